@@ -1,0 +1,1 @@
+"""Built-in executors, registered through the ``mirror.executors`` entry points."""

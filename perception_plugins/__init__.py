@@ -1,0 +1,1 @@
+"""Built-in perception frontends, registered through the ``mirror.perception`` entry points."""

@@ -1,0 +1,152 @@
+"""Core subcommands: ``plugins``, ``observe``, ``execute``, ``evaluate``, ``schema``."""
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import sys
+from importlib import metadata
+
+from .errors import MirrorError, PluginError, ValidationError
+from .observations import Plan, json_schemas
+from . import plugins as registry
+
+
+def _options(pairs: list[str] | None) -> dict:
+    """``--option key=value`` pairs (values parsed as JSON when they are JSON)."""
+    out = {}
+    for pair in pairs or []:
+        if "=" not in pair:
+            raise ValidationError(f"--option expects key=value, got {pair!r}")
+        key, value = pair.split("=", 1)
+        try:
+            out[key] = json.loads(value)
+        except json.JSONDecodeError:
+            out[key] = value
+    return out
+
+
+def cmd_plugins(args) -> int:
+    import warnings
+    with warnings.catch_warnings():  # the table itself says what was skipped and why
+        warnings.simplefilter("ignore", RuntimeWarning)
+        infos = registry.list_plugins()
+    if args.json:
+        print(json.dumps([{"name": i.name, "kind": i.kind, "version": i.version, "status": i.status,
+                           "origin": i.origin, "reason": i.reason} for i in infos], indent=2))
+        return 0
+    rows = [("NAME", "KIND", "VERSION", "STATUS", "REASON")] + [
+        (i.name, i.kind, i.version, i.status, i.reason) for i in infos]
+    widths = [max(len(r[c]) for r in rows) for c in range(4)]
+    for r in rows:
+        print("  ".join(r[c].ljust(widths[c]) for c in range(4)) + ("  " + r[4] if r[4] else ""))
+    return 0
+
+
+def cmd_observe(args) -> int:
+    plugin = registry.get_perception(args.plugin)
+    options = _options(args.option)
+    lines = []
+    try:
+        for obs in plugin.observe(args.source, **options):
+            lines.append(obs.model_dump_json())
+    except MirrorError:
+        raise
+    except Exception as exc:  # a plugin's own crash: report it, keep what came before
+        if lines and args.partial:
+            sys.stdout.write("".join(line + "\n" for line in lines))
+        raise PluginError(f"perception plugin {args.plugin!r} failed after {len(lines)} observations: "
+                          f"{type(exc).__name__}: {exc}") from exc
+    sys.stdout.write("".join(line + "\n" for line in lines))  # only a complete stream is printed
+    return 0
+
+
+def cmd_execute(args) -> int:
+    from .streams import read_plan
+    if (args.plan is None) == (args.commands is None):
+        raise ValidationError("give a plan file or --commands \"Cmd(...); Cmd(...)\" (exactly one)")
+    plan = read_plan(args.plan) if args.plan else Plan.parse(args.commands, source="observed")
+    executor = registry.get_executor(args.executor)
+    options = _options(args.option)
+    for key in ("scene", "out"):
+        if getattr(args, key, None):
+            options[key] = getattr(args, key)
+    if args.json and args.executor == "log":
+        options.setdefault("stream", sys.stderr)
+    try:
+        report = executor.execute(plan, **options)
+    except MirrorError:
+        raise
+    except Exception as exc:
+        raise PluginError(f"executor {args.executor!r} crashed: {type(exc).__name__}: {exc}") from exc
+    if args.json:
+        print(json.dumps(report.to_json(), indent=2))
+    else:
+        for c in report.commands:
+            mark = "ok  " if c.success else "FAIL"
+            extra = f"  ({c.reason})" if c.reason else ""
+            print(f"{mark} {c.command}  {c.duration_s:.3f}s{extra}")
+        print(f"{'success' if report.success else 'failed'}: {sum(c.success for c in report.commands)}/{len(report.commands)} commands")
+    return 0 if report.success else 1
+
+
+def cmd_evaluate(args) -> int:
+    """``mirror evaluate NAME ...`` → an evaluator plugin named NAME, else the lexicon evaluator."""
+    argv = list(args.rest)
+    if not argv:
+        raise ValidationError("usage: mirror evaluate LEXICON TEST.jsonl | mirror evaluate <evaluator> ARGS...")
+    evaluators = {ep.name: ep for ep in metadata.entry_points(group="mirror.evaluators")}
+    if argv[0] in evaluators:
+        try:
+            func = evaluators[argv[0]].load()
+        except Exception as exc:
+            raise PluginError(f"evaluator {argv[0]!r} failed to import: {exc}") from exc
+        return int(func(argv[1:]) or 0)
+    try:
+        module = importlib.import_module("reasoner.ccg.evaluation")
+    except ModuleNotFoundError:
+        raise PluginError("the lexicon evaluator is not built yet; known evaluators: "
+                          + (", ".join(sorted(evaluators)) or "none")) from None
+    return int(module.main(argv) or 0)
+
+
+def cmd_schema(args) -> int:
+    schemas = json_schemas()
+    if args.name:
+        if args.name not in schemas:
+            raise ValidationError(f"no schema {args.name!r}; known: {', '.join(sorted(schemas))}")
+        print(json.dumps(schemas[args.name], indent=2))
+    else:
+        print(json.dumps(schemas, indent=2))
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("plugins", help="list perception and executor plugins with their status")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_plugins)
+
+    p = sub.add_parser("observe", help="run a perception plugin on a source; prints observations as JSONL")
+    p.add_argument("plugin")
+    p.add_argument("source")
+    p.add_argument("--option", "-o", action="append", metavar="KEY=VALUE", help="plugin option (repeatable)")
+    p.add_argument("--partial", action="store_true", help="on a plugin crash, still print what came before")
+    p.set_defaults(func=cmd_observe)
+
+    p = sub.add_parser("execute", help="run a plan on an executor (exit 0 all done, 1 a command failed)")
+    p.add_argument("executor")
+    p.add_argument("plan", nargs="?", help="plan file (JSON {'commands': [...]} or one command per line)")
+    p.add_argument("--commands", help="commands separated by ';' instead of a plan file")
+    p.add_argument("--scene", help="scene file (executors that model one)")
+    p.add_argument("--out", help="output folder or log file")
+    p.add_argument("--option", "-o", action="append", metavar="KEY=VALUE")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_execute)
+
+    p = sub.add_parser("evaluate", help="evaluate a lexicon on test data, or run a named evaluator")
+    p.add_argument("rest", nargs=argparse.REMAINDER)
+    p.set_defaults(func=cmd_evaluate)
+
+    p = sub.add_parser("schema", help="print the JSON Schemas of the data model")
+    p.add_argument("name", nargs="?")
+    p.set_defaults(func=cmd_schema)

@@ -1,0 +1,191 @@
+"""Reading and writing observation streams: triplet text, JSONL and CSV, visual-sentence JSONL, plans.
+
+Every reader validates each record and raises one ``ValidationError``/``ParseError`` naming the
+file, the line and the field; nothing is returned for a file with a bad record.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+from typing import Iterable, Iterator
+
+from .errors import MirrorError, ParseError, ValidationError
+from .fileio import atomic_write, read_text
+from .observations import (Command, Plan, Triplet, VisualSentence, parse_observation)
+
+__all__ = ["parse_triplet_line", "read_triplets", "iter_triplets", "read_visual_sentences",
+           "read_observations", "read_plan", "write_jsonl", "triplets_from_text", "sniff_format"]
+
+
+def parse_triplet_line(line: str, *, source: str | None = None, lineno: int | None = None,
+                       index: int | None = None) -> Triplet:
+    """``LeftHand Grasp Knife`` (optionally followed by ``start end``) as a Triplet."""
+    parts = line.split()
+    if len(parts) not in (3, 5):
+        raise ParseError(f"expected 'Subject Action Patient' (optionally followed by 'start end'), got {len(parts)} fields",
+                         source=source, line=lineno, column=1, text=None)
+    start = end = None
+    if len(parts) == 5:
+        try:
+            start, end = int(parts[3]), int(parts[4])
+        except ValueError:
+            raise ParseError(f"start and end must be integers, got {parts[3]!r} {parts[4]!r}",
+                             source=source, line=lineno) from None
+    elif index is not None:
+        start = end = index
+    try:
+        return Triplet(subject=parts[0], action=parts[1], patient=parts[2], start=start, end=end)
+    except ValidationError as exc:
+        raise ValidationError(exc.message, source=source, line=lineno) from None
+
+
+def sniff_format(text: str) -> str:
+    """``jsonl``, ``csv`` or ``text`` by the first non-comment line."""
+    for line in text.splitlines():
+        s = line.strip()
+        if not s or s.startswith("#"):
+            continue
+        if s.startswith("{"):
+            return "jsonl"
+        if "," in s and not s.startswith("Grasp_") and "(" not in s:
+            return "csv"
+        return "text"
+    return "text"
+
+
+def _jsonl_records(text: str, source: str) -> Iterator[tuple[int, dict]]:
+    for lineno, line in enumerate(text.splitlines(), 1):
+        s = line.strip()
+        if not s or s.startswith("#"):
+            continue
+        try:
+            record = json.loads(s)
+        except json.JSONDecodeError as exc:
+            raise ParseError(f"not valid JSON: {exc.msg}", source=source, line=lineno, column=exc.colno,
+                             text=text) from None
+        if not isinstance(record, dict):
+            raise ParseError(f"expected a JSON object, got {type(record).__name__}", source=source, line=lineno)
+        yield lineno, record
+
+
+def triplets_from_text(text: str, source: str = "<text>", fmt: str | None = None) -> list[Triplet]:
+    """Triplets from text in any of the three formats (``fmt`` sniffed when not given)."""
+    fmt = fmt or sniff_format(text)
+    out: list[Triplet] = []
+    if fmt == "jsonl":
+        for lineno, record in _jsonl_records(text, source):
+            try:
+                record = {"type": "triplet", **record}
+                obs = parse_observation(record)
+            except ValidationError as exc:
+                raise ValidationError(exc.message, source=source, line=lineno) from None
+            if not isinstance(obs, Triplet):
+                raise ValidationError(f"expected a triplet record, got {obs.type}", source=source, line=lineno)
+            out.append(obs)
+    elif fmt == "csv":
+        rows = list(csv.reader(io.StringIO(text)))
+        header = [h.strip() for h in rows[0]] if rows else []
+        has_header = {"subject", "action", "patient"} <= set(header)
+        body = rows[1:] if has_header else rows
+        first_line = 2 if has_header else 1
+        for offset, row in enumerate(body):
+            lineno = first_line + offset
+            if not row or all(not c.strip() for c in row) or row[0].strip().startswith("#"):
+                continue
+            if has_header:
+                if len(row) != len(header):
+                    raise ParseError(f"expected {len(header)} columns, got {len(row)}", source=source, line=lineno)
+                record = {k: v.strip() for k, v in zip(header, row) if v.strip() != ""}
+            else:
+                if len(row) not in (3, 5):
+                    raise ParseError(f"expected 3 or 5 columns (subject,action,patient[,start,end]), got {len(row)}",
+                                     source=source, line=lineno)
+                record = dict(zip(["subject", "action", "patient", "start", "end"], (c.strip() for c in row)))
+            try:
+                out.append(Triplet.model_validate(record))
+            except ValidationError as exc:
+                raise ValidationError(exc.message, source=source, line=lineno) from None
+    else:
+        index = 0
+        for lineno, line in enumerate(text.splitlines(), 1):
+            s = line.split("#", 1)[0].strip()
+            if not s:
+                continue
+            out.append(parse_triplet_line(s.rstrip(";"), source=source, lineno=lineno, index=index))
+            index += 1
+    return out
+
+
+def read_triplets(path: str | Path, fmt: str | None = None) -> list[Triplet]:
+    """Read a triplet stream file (text lines, JSONL of Triplet, or CSV)."""
+    return triplets_from_text(read_text(path), source=str(path), fmt=fmt)
+
+
+def iter_triplets(lines: Iterable[str], source: str = "<stdin>") -> Iterator[Triplet]:
+    """Triplets from text lines, one at a time (for streaming from stdin)."""
+    for lineno, line in enumerate(lines, 1):
+        s = line.split("#", 1)[0].strip()
+        if s.startswith("{"):
+            yield triplets_from_text(s, source=source, fmt="jsonl")[0]
+        elif s:
+            yield parse_triplet_line(s, source=source, lineno=lineno)
+
+
+def read_visual_sentences(path: str | Path) -> list[VisualSentence]:
+    """Read visual-sentence JSONL (``left_grasp``, ``left_object``, ``action``, ``right_grasp``, ``right_object``)."""
+    text, source = read_text(path), str(path)
+    out = []
+    for lineno, record in _jsonl_records(text, source):
+        try:
+            out.append(VisualSentence.model_validate({"type": "visual_sentence", **record}))
+        except ValidationError as exc:
+            raise ValidationError(exc.message, source=source, line=lineno) from None
+    return out
+
+
+def read_observations(path: str | Path) -> list:
+    """Read a JSONL stream of mixed observations (each with a ``type`` field)."""
+    text, source = read_text(path), str(path)
+    out = []
+    for lineno, record in _jsonl_records(text, source):
+        try:
+            out.append(parse_observation(record))
+        except ValidationError as exc:
+            raise ValidationError(exc.message, source=source, line=lineno) from None
+    return out
+
+
+def read_plan(path: str | Path) -> Plan:
+    """A plan file: JSON ``{"commands": ["Grasp_PoS(LeftHand, Knife)", ...], "source": ...}`` or text."""
+    text, source = read_text(path), str(path)
+    if not text.strip():
+        raise ParseError("empty plan file", source=source)
+    if text.lstrip().startswith("{"):
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ParseError(f"not valid JSON: {exc.msg}", source=source, line=exc.lineno, column=exc.colno,
+                             text=text) from None
+        if not isinstance(data, dict) or not isinstance(data.get("commands"), list):
+            raise ValidationError("a plan file needs a 'commands' list", source=source)
+        commands = []
+        for i, c in enumerate(data["commands"]):
+            try:
+                commands.append(Command.parse(c) if isinstance(c, str) else Command.model_validate(c))
+            except MirrorError as exc:
+                raise ValidationError(f"command {i}: {exc.message}", source=source) from None
+        try:
+            return Plan(commands=tuple(commands), **{k: v for k, v in data.items() if k != "commands"})
+        except ValidationError as exc:
+            raise ValidationError(exc.message, source=source) from None
+    try:
+        return Plan.parse(text)
+    except MirrorError as exc:
+        raise type(exc)(exc.message, source=source) from None
+
+
+def write_jsonl(path: str | Path, values: Iterable) -> Path:
+    """Write values (pydantic models) as JSONL, atomically."""
+    return atomic_write(path, "".join(v.model_dump_json() + "\n" for v in values))
