@@ -1,0 +1,278 @@
+"""Video input shared by the perception plugins.
+
+``open_video(source, depth=None)`` accepts a file OpenCV can read (avi, mp4, ...), a folder of
+images (sorted by name), or an iterable of frames (H×W×3 uint8 BGR arrays), and optionally an
+aligned depth stream (a folder of 16-bit PNGs, a ``.npy`` array T×H×W, or an iterable of arrays).
+Iterating a ``Video`` yields ``Frame`` values; every problem is a ``PerceptionError`` naming the
+source and the frame.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Iterable, Iterator
+
+import cv2
+import numpy as np
+
+from reasoner.errors import PerceptionError
+
+__all__ = ["Frame", "Video", "open_video", "read_frames", "write_video", "IMAGE_SUFFIXES"]
+
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm")
+DEFAULT_FPS = 30.0
+
+
+@dataclass(frozen=True, eq=False)
+class Frame:
+    """One video frame: its 0-based ``index``, the BGR ``image`` (H×W×3 uint8), optional ``depth``
+    (H×W, float32 metres or raw units) and its ``time`` in seconds."""
+    index: int
+    image: np.ndarray
+    depth: np.ndarray | None = None
+    time: float = 0.0
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """(width, height)."""
+        return int(self.image.shape[1]), int(self.image.shape[0])
+
+
+def _check_image(img, source: str, index: int) -> np.ndarray:
+    if not isinstance(img, np.ndarray):
+        raise PerceptionError(f"frame {index} is a {type(img).__name__}, expected a numpy array", source=source)
+    if img.ndim == 2:
+        img = cv2.cvtColor(img.astype(np.uint8), cv2.COLOR_GRAY2BGR)
+    if img.ndim != 3 or img.shape[2] not in (3, 4):
+        raise PerceptionError(f"frame {index} has shape {img.shape}, expected H×W×3", source=source)
+    if img.shape[2] == 4:
+        img = img[:, :, :3]
+    if img.dtype != np.uint8:
+        if np.issubdtype(img.dtype, np.floating) and img.size and float(np.nanmax(img)) <= 1.0:
+            img = np.clip(img * 255.0, 0, 255)
+        img = np.clip(img, 0, 255).astype(np.uint8)
+    if img.shape[0] < 2 or img.shape[1] < 2:
+        raise PerceptionError(f"frame {index} is {img.shape[1]}×{img.shape[0]}, too small", source=source)
+    return np.ascontiguousarray(img)
+
+
+class _DepthStream:
+    """Aligned depth frames from a PNG folder, a .npy file or an iterable of arrays."""
+
+    def __init__(self, depth, source: str):
+        self.source = source
+        self.length: int | None = None
+        if isinstance(depth, (str, os.PathLike)):
+            path = Path(depth)
+            if path.is_dir():
+                files = sorted(p for p in path.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
+                if not files:
+                    raise PerceptionError("depth folder holds no images", source=str(path))
+                self.length = len(files)
+                self._it = (self._read_png(p) for p in files)
+            elif path.suffix.lower() == ".npy":
+                try:
+                    arr = np.load(path, mmap_mode="r")
+                except (OSError, ValueError) as exc:
+                    raise PerceptionError(f"cannot read depth array: {exc}", source=str(path)) from None
+                if arr.ndim != 3:
+                    raise PerceptionError(f"depth array has shape {arr.shape}, expected T×H×W", source=str(path))
+                self.length = int(arr.shape[0])
+                self._it = (np.asarray(a, dtype=np.float32) for a in arr)
+            elif not path.exists():
+                raise PerceptionError("no such depth file or folder", source=str(path))
+            else:
+                raise PerceptionError("depth must be a folder of 16-bit PNGs or a .npy array", source=str(path))
+        elif isinstance(depth, np.ndarray):
+            if depth.ndim != 3:
+                raise PerceptionError(f"depth array has shape {depth.shape}, expected T×H×W", source=source)
+            self.length = int(depth.shape[0])
+            self._it = (np.asarray(a, dtype=np.float32) for a in depth)
+        else:
+            self._it = (np.asarray(a, dtype=np.float32) for a in depth)
+
+    @staticmethod
+    def _read_png(p: Path) -> np.ndarray:
+        img = cv2.imread(str(p), cv2.IMREAD_ANYDEPTH)
+        if img is None:
+            raise PerceptionError("unreadable depth image", source=str(p))
+        return img.astype(np.float32)
+
+    def next(self, index: int, shape: tuple[int, int]) -> np.ndarray:
+        try:
+            d = next(self._it)
+        except StopIteration:
+            raise PerceptionError(f"depth stream ends at frame {index}, before the video does",
+                                  source=self.source) from None
+        if d.shape[:2] != shape:
+            raise PerceptionError(f"depth frame {index} is {d.shape[1]}×{d.shape[0]}, video frame is "
+                                  f"{shape[1]}×{shape[0]}", source=self.source)
+        return d
+
+    def assert_exhausted(self, n: int) -> None:
+        if self.length is not None and self.length != n:
+            raise PerceptionError(f"depth stream has {self.length} frames, video has {n}", source=self.source)
+        if self.length is None:
+            try:
+                next(self._it)
+            except StopIteration:
+                return
+            raise PerceptionError(f"depth stream is longer than the video ({n} frames)", source=self.source)
+
+
+@dataclass(eq=False)
+class Video:
+    """A readable frame source; iterate it (once per ``open_video``) for ``Frame`` values.
+
+    ``fps`` comes from the container (or ``DEFAULT_FPS`` for folders and iterators), ``size`` is
+    (width, height) of the first frame; every later frame must have that size.
+    """
+    source: str
+    fps: float
+    size: tuple[int, int]
+    frame_count: int | None
+    _frames: Iterator[np.ndarray] = field(repr=False, default=None)
+    _first: np.ndarray | None = field(repr=False, default=None)
+    _depth: _DepthStream | None = field(repr=False, default=None)
+    _used: bool = field(repr=False, default=False)
+
+    def __iter__(self) -> Iterator[Frame]:
+        if self._used:
+            raise PerceptionError("this video was already read; open it again", source=self.source)
+        self._used = True
+        w, h = self.size
+        n = 0
+        for img in _chain(self._first, self._frames):
+            img = _check_image(img, self.source, n)
+            if img.shape[:2] != (h, w):
+                raise PerceptionError(f"frame {n} is {img.shape[1]}×{img.shape[0]}, earlier frames are {w}×{h}",
+                                      source=self.source)
+            depth = self._depth.next(n, (h, w)) if self._depth is not None else None
+            yield Frame(n, img, depth, n / self.fps)
+            n += 1
+        if self._depth is not None:
+            self._depth.assert_exhausted(n)
+
+    @property
+    def has_depth(self) -> bool:
+        return self._depth is not None
+
+
+def _chain(first, rest):
+    if first is not None:
+        yield first
+    yield from rest
+
+
+def _capture_frames(cap) -> Iterator[np.ndarray]:
+    try:
+        while True:
+            ok, img = cap.read()
+            if not ok:
+                break
+            yield img
+    finally:
+        cap.release()
+
+
+def _folder_frames(files: list[Path]) -> Iterator[np.ndarray]:
+    for p in files:
+        img = cv2.imread(str(p), cv2.IMREAD_COLOR)
+        if img is None:
+            raise PerceptionError("unreadable image in the sequence", source=str(p))
+        yield img
+
+
+def open_video(source, depth=None, fps: float | None = None) -> Video:
+    """Open ``source`` (path to a video file or image folder, or an iterable of frames).
+
+    ``depth``: optional aligned depth stream (PNG folder, ``.npy`` T×H×W, array or iterable).
+    ``fps`` overrides the frame rate. Raises ``PerceptionError`` for missing, unreadable or empty
+    sources.
+    """
+    if isinstance(source, Video):
+        return source
+    if isinstance(source, (str, os.PathLike)):
+        path = Path(source)
+        name = str(path)
+        if not path.exists():
+            raise PerceptionError("no such video file or image folder", source=name)
+        if path.is_dir():
+            files = sorted(p for p in path.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
+            if not files:
+                raise PerceptionError(f"image folder holds no images ({', '.join(IMAGE_SUFFIXES)})", source=name)
+            frames = _folder_frames(files)
+            count = len(files)
+            rate = fps or DEFAULT_FPS
+        else:
+            cap = cv2.VideoCapture(name)
+            if not cap.isOpened():
+                cap.release()
+                raise PerceptionError("OpenCV cannot read this file as a video", source=name)
+            rate = fps or float(cap.get(cv2.CAP_PROP_FPS) or 0.0) or DEFAULT_FPS
+            reported = int(cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0)
+            count = reported if reported > 0 else None
+            frames = _capture_frames(cap)
+    else:
+        name = f"<{type(source).__name__}>"
+        if isinstance(source, np.ndarray):
+            if source.ndim not in (3, 4):
+                raise PerceptionError(f"frame array has shape {source.shape}, expected T×H×W(×3)", source=name)
+            count = int(source.shape[0])
+            frames = iter(list(source))
+        else:
+            try:
+                frames = iter(source)
+            except TypeError:
+                raise PerceptionError(f"cannot read frames from a {type(source).__name__}") from None
+            count = len(source) if hasattr(source, "__len__") else None
+        rate = fps or DEFAULT_FPS
+    try:
+        first = next(frames)
+    except StopIteration:
+        raise PerceptionError("the video has no frames", source=name) from None
+    first = _check_image(first, name, 0)
+    if rate <= 0:
+        raise PerceptionError(f"frame rate must be positive, got {rate}", source=name)
+    dstream = _DepthStream(depth, name if not isinstance(depth, (str, os.PathLike)) else str(depth)) \
+        if depth is not None else None
+    return Video(name, float(rate), (int(first.shape[1]), int(first.shape[0])), count, frames, first, dstream)
+
+
+def read_frames(source, depth=None, fps: float | None = None) -> list[Frame]:
+    """All frames of ``source`` as a list (small videos and tests)."""
+    return list(open_video(source, depth, fps))
+
+
+def write_video(path, frames: Iterable[np.ndarray], fps: float = DEFAULT_FPS) -> Path:
+    """Write BGR frames to ``path``: a video file (.avi MJPG / .mp4 mp4v) or, for a path without a
+    video suffix, a folder of PNGs. The file appears only when complete (temporary + rename)."""
+    path = Path(path)
+    frames = iter(frames)
+    try:
+        first = next(frames)
+    except StopIteration:
+        raise PerceptionError("no frames to write", source=str(path)) from None
+    h, w = first.shape[:2]
+    suffix = path.suffix.lower()
+    if suffix in (".avi", ".mp4", ".mkv"):
+        fourcc = {".avi": "MJPG", ".mp4": "mp4v", ".mkv": "MJPG"}[suffix]
+        tmp = path.with_name(f".{path.stem}.tmp{suffix}")
+        writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*fourcc), float(fps), (w, h))
+        if not writer.isOpened():
+            raise PerceptionError("OpenCV cannot open a video writer here", source=str(path))
+        try:
+            for img in _chain(first, frames):
+                if img.shape[:2] != (h, w):
+                    raise PerceptionError("frames of changing size", source=str(path))
+                writer.write(np.ascontiguousarray(img))
+        finally:
+            writer.release()
+        os.replace(tmp, path)
+        return path
+    path.mkdir(parents=True, exist_ok=True)
+    for i, img in enumerate(_chain(first, frames)):
+        if not cv2.imwrite(str(path / f"{i:05d}.png"), img):
+            raise PerceptionError(f"cannot write frame {i}", source=str(path))
+    return path
