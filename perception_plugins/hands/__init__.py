@@ -1,0 +1,2 @@
+"""Hands: kinematic hand model, generated poses, skeleton grasp classifier, skin-colour
+localisation and tracking, trajectory action features (SPEC §8)."""
