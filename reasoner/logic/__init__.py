@@ -1,0 +1,28 @@
+"""The typed λ-calculus at the centre of mirror: terms, syntax, β/η/α, types, unification and
+bridges to sympy and the ASP compiler. Imports nothing of the project but ``reasoner.errors``.
+
+Stable API: ``parse``, ``normalize``, ``alpha_equivalent``, ``equivalent``.
+"""
+from __future__ import annotations
+
+from .terms import (All, And, App, Binary, Binder, Const, Eq, Exists, Iff, Imp, Lam, Not, Or,
+                    Quantifier, Term, Var, is_variable_name, make_name)
+from .parser import parse
+from .printer import to_ascii, to_unicode
+from .ops import (alpha_equivalent, alpha_key, app, conj, constants, disj, eta_reduce,
+                  free_names, free_variables, fresh_name, lam, names, size, substitute,
+                  substitute_many, subterms, uncurry)
+from .normal import is_normal, normalize
+from .walk import (conjuncts, disjuncts, is_atom, literals, split_implication, strip_lambdas,
+                   strip_quantifiers)
+
+__all__ = [
+    "Term", "Var", "Const", "App", "Lam", "Not", "And", "Or", "Imp", "Iff", "All", "Exists", "Eq",
+    "Binary", "Binder", "Quantifier", "is_variable_name", "make_name",
+    "parse", "to_ascii", "to_unicode",
+    "alpha_equivalent", "alpha_key", "app", "conj", "disj", "constants", "eta_reduce",
+    "free_names", "free_variables", "fresh_name", "lam", "names", "size", "substitute",
+    "substitute_many", "subterms", "uncurry", "is_normal", "normalize",
+    "conjuncts", "disjuncts", "is_atom", "literals", "split_implication", "strip_lambdas",
+    "strip_quantifiers",
+]

@@ -1,0 +1,182 @@
+"""β-normalisation in normal order, iterative, with a step and size bound.
+
+The normaliser is an environment machine: a term is reduced to weak head normal form by
+unwinding its application spine and binding λ-variables to unevaluated closures
+(call-by-name, so the leftmost-outermost redex is always contracted first), then read back
+under binders with fresh variable names. Work is an explicit stack; nothing recurses, so a
+10,000-deep chain normalises. A closure's normal form is memoised once computed, so an argument
+used many times is normalised once. Every binder in the result is named after its source binder,
+renamed (``x1``, ``x2``…) only where that name is already in scope or free in the input.
+"""
+from __future__ import annotations
+
+from ..errors import NormalizationError
+from .ops import free_names
+from .terms import All, And, App, Binary, Binder, Const, Eq, Exists, Iff, Imp, Lam, Not, Or, Term, Var
+
+__all__ = ["normalize", "DEFAULT_MAX_STEPS", "DEFAULT_MAX_SIZE", "is_normal"]
+
+DEFAULT_MAX_STEPS = 250_000
+DEFAULT_MAX_SIZE = 2_000_000
+
+_EMPTY: dict = {}
+
+
+class _Closure:
+    __slots__ = ("term", "env", "nf")
+
+    def __init__(self, term, env):
+        self.term = term
+        self.env = env
+        self.nf = None
+
+
+# task codes
+_EVAL, _CLOS, _MEMO, _APP, _BIND, _UNSCOPE, _UNARY, _BINARY = range(8)
+
+
+def is_normal(term: Term) -> bool:
+    """True when ``term`` has no β-redex."""
+    stack = [term]
+    while stack:
+        t = stack.pop()
+        if type(t) is App and isinstance(t.fn, Lam):
+            return False
+        stack.extend(t.children())
+    return True
+
+
+def normalize(term: Term, *, max_steps: int = DEFAULT_MAX_STEPS,
+              max_size: int = DEFAULT_MAX_SIZE) -> Term:
+    """The β-normal form of ``term`` (normal order). Raises ``NormalizationError`` when more than
+    ``max_steps`` β-steps or ``max_size`` result nodes are needed (e.g. untyped, divergent input)."""
+    if not isinstance(term, Term):
+        raise TypeError(f"normalize() needs a Term, got {type(term).__name__}")
+    if is_normal(term):
+        return term
+    avoid_free = free_names(term)
+    inscope: dict[str, int] = {}
+    steps = 0
+    built = 0
+    out: list[Term] = []
+    tasks: list = [(_EVAL, term, _EMPTY)]
+    pop, push = tasks.pop, tasks.append
+
+    while tasks:
+        task = pop()
+        code = task[0]
+        if code == _EVAL:
+            t, env = task[1], task[2]
+            args: list = []
+            # weak head normal form: unwind the spine, contract head redexes
+            while True:
+                tt = type(t)
+                if tt is App:
+                    args.append(_Closure(t.arg, env) if env else _Closure(t.arg, _EMPTY))
+                    t = t.fn
+                elif tt is Var:
+                    v = env.get(t.name)
+                    if v is None:
+                        break
+                    if type(v) is _Closure:
+                        if v.nf is not None:
+                            t, env = v.nf, _EMPTY
+                        else:
+                            t, env = v.term, v.env
+                    else:
+                        t, env = v, _EMPTY
+                        if type(t) is Var:
+                            break
+                elif tt is Lam and args:
+                    env = dict(env)
+                    while type(t) is Lam and args:
+                        env[t.var.name] = args.pop()
+                        t = t.body
+                        steps += 1
+                    if steps > max_steps:
+                        raise NormalizationError(
+                            f"β-normalisation exceeded {max_steps} steps (the term may have no "
+                            f"normal form: is it well-typed?)")
+                else:
+                    break
+            if args:
+                push((_APP, len(args)))
+                for c in args:
+                    push((_CLOS, c))
+            tt = type(t)
+            if tt is Var or tt is Const:
+                out.append(t)
+            elif isinstance(t, Binder):
+                names = []
+                while type(t) is tt:
+                    names.append(t.var.name)
+                    t = t.body
+                chosen = []
+                env = dict(env)
+                for x in names:
+                    y = x
+                    if y in inscope or y in avoid_free:
+                        i = 1
+                        stem = x.rstrip("0123456789") or x
+                        while f"{stem}{i}" in inscope or f"{stem}{i}" in avoid_free:
+                            i += 1
+                        y = f"{stem}{i}"
+                    inscope[y] = inscope.get(y, 0) + 1
+                    v = Var(y)
+                    env[x] = v
+                    chosen.append(v)
+                push((_BIND, tt, chosen))
+                push((_UNSCOPE, chosen))
+                push((_EVAL, t, env))
+            elif tt is Not:
+                push((_UNARY,))
+                push((_EVAL, t.body, env))
+            else:
+                push((_BINARY, tt))
+                push((_EVAL, t.right, env))
+                push((_EVAL, t.left, env))
+        elif code == _CLOS:
+            c = task[1]
+            if c.nf is not None:
+                out.append(c.nf)
+            else:
+                push((_MEMO, c))
+                push((_EVAL, c.term, c.env))
+        elif code == _MEMO:
+            task[1].nf = out[-1]
+        elif code == _APP:
+            n = task[1]
+            base = len(out) - n - 1
+            fn = out[base]
+            for i in range(base + 1, len(out)):
+                fn = App(fn, out[i])
+            del out[base:]
+            out.append(fn)
+            built += n
+        elif code == _UNSCOPE:
+            for v in task[1]:
+                c = inscope[v.name] - 1
+                if c:
+                    inscope[v.name] = c
+                else:
+                    del inscope[v.name]
+        elif code == _BIND:
+            cls, chosen = task[1], task[2]
+            body = out.pop()
+            for v in reversed(chosen):
+                body = cls(v, body)
+            out.append(body)
+            built += len(chosen)
+        elif code == _UNARY:
+            out.append(Not(out.pop()))
+            built += 1
+        else:
+            right = out.pop()
+            left = out.pop()
+            out.append(task[1](left, right))
+            built += 1
+        if built > max_size:
+            raise NormalizationError(
+                f"β-normalisation exceeded the size bound of {max_size} nodes (the term may have "
+                f"no normal form: is it well-typed?)")
+    return out[0]

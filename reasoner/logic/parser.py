@@ -1,0 +1,156 @@
+"""Parsing λ-terms from text with the lark grammar ``syntax.lark`` (LALR, no recursion).
+
+The LALR parser builds terms bottom-up through inline callbacks, so no parse tree is built and
+nothing recurses, whatever the nesting depth.
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+from lark import Lark, Transformer, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+
+from ..errors import ParseError
+from .terms import (All, And, App, Const, Eq, Exists, Iff, Imp, Lam, Not, Or, RESERVED, Term, Var,
+                    VARIABLE_NAME)
+
+__all__ = ["parse"]
+
+_GRAMMAR = Path(__file__).with_name("syntax.lark")
+
+_DISPLAY = {
+    "NAME": "a name", "_LPAR": "'('", "_RPAR": "')'", "_COMMA": "','", "_DOT": "'.'",
+    "_AND": "'&'", "_OR": "'|'", "_IMP": "'->'", "_IFF": "'<->'", "_EQ": "'='", "_NEQ": "'!='",
+    "_NOT": "'-'", "_LAMBDA": "'\\'", "_ALL": "'all'", "_EXISTS": "'exists'", "_FORALL": "'forall'", "_EXIST": "'exist'",
+    "_SOME": "'some'", "_ALL_U": "'∀'", "_EXISTS_U": "'∃'", "$END": "end of input",
+}
+
+
+def _rebind(body: Term, name: str) -> Term:
+    """Turn free ``Const(name)`` in ``body`` into ``Var(name)`` (a binder with a constant-like name)."""
+    from .ops import rename_constants
+    return rename_constants(body, {name: Var(name)})
+
+
+def _bind(cls, names, body):
+    for tok in reversed(names):
+        name = str(tok)
+        if not VARIABLE_NAME.match(name):
+            body = _rebind(body, name)
+        body = cls(Var(name), body)
+    return body
+
+
+@v_args(inline=True)
+class _Build(Transformer):
+    def name(self, tok):
+        s = str(tok)
+        return Var(s) if VARIABLE_NAME.match(s) else Const(s)
+
+    def pred(self, tok, args):
+        s = str(tok)
+        term = Var(s) if VARIABLE_NAME.match(s) else Const(s)
+        for a in args:
+            term = App(term, a)
+        return term
+
+    def apply(self, fn, args):
+        for a in args:
+            fn = App(fn, a)
+        return fn
+
+    def args(self, *items):
+        return items
+
+    def vars(self, *toks):
+        return toks
+
+    def not_(self, body):
+        return Not(body)
+
+    def lam(self, names, body):
+        return _bind(Lam, names, body)
+
+    def all_(self, names, body):
+        return _bind(All, names, body)
+
+    def exists_(self, names, body):
+        return _bind(Exists, names, body)
+
+    def and_(self, a, b):
+        return And(a, b)
+
+    def or_(self, a, b):
+        return Or(a, b)
+
+    def imp(self, a, b):
+        return Imp(a, b)
+
+    def iff(self, a, b):
+        return Iff(a, b)
+
+    def eq(self, a, b):
+        return Eq(a, b)
+
+    def neq(self, a, b):
+        return Not(Eq(a, b))
+
+
+@lru_cache(maxsize=1)
+def _parser() -> Lark:
+    return Lark(_GRAMMAR.read_text(encoding="utf-8"), parser="lalr", lexer="basic",
+                transformer=_Build(), propagate_positions=False, maybe_placeholders=False)
+
+
+def _expected(names) -> str:
+    shown = sorted({_DISPLAY.get(n, n) for n in names})
+    if not shown:
+        return ""
+    if len(shown) > 6:
+        shown = shown[:6] + ["…"]
+    return "expected " + ", ".join(shown)
+
+
+def parse(text: str, source: str | None = None) -> Term:
+    """Parse a λ-term (ASCII NLTK notation or Unicode); bad text raises ``ParseError``."""
+    if not isinstance(text, str):
+        raise TypeError(f"parse() needs a str, got {type(text).__name__}")
+    if not text.strip():
+        raise ParseError("empty λ-term: expected an expression", source=source, line=1, column=1,
+                         text=text)
+    try:
+        return _parser().parse(text)
+    except UnexpectedInput as exc:
+        raise _error(exc, text, source) from None
+
+
+def _error(exc: UnexpectedInput, text: str, source: str | None) -> ParseError:
+    line, column = getattr(exc, "line", None), getattr(exc, "column", None)
+    if isinstance(exc, UnexpectedCharacters):
+        ch = text[exc.pos_in_stream] if exc.pos_in_stream < len(text) else ""
+        msg = f"unexpected character {ch!r}"
+        if ch in "[]{}~#$%*+/;:<>`\"":
+            msg = f"unknown operator {ch!r}"
+        exp = _expected(exc.allowed or ())
+        return ParseError(f"{msg}; {exp}" if exp else msg, source=source, line=line, column=column,
+                          text=text)
+    if isinstance(exc, UnexpectedEOF) or (isinstance(exc, UnexpectedToken) and exc.token.type == "$END"):
+        lines = text.splitlines() or [""]
+        line, column = len(lines), len(lines[-1]) + 1
+        exp = _expected(exc.expected)
+        opened = text.count("(") - text.count(")")
+        hint = f" ({opened} unclosed '(')" if opened > 0 else ""
+        return ParseError(f"unexpected end of input{hint}; {exp}", source=source, line=line,
+                          column=column, text=text)
+    tok = exc.token
+    exp = _expected(exc.expected)
+    if str(tok) in RESERVED and "NAME" in exc.expected:
+        msg = f"{str(tok)!r} is a reserved word and cannot be used as a name; {exp}"
+    elif tok.type == "_DOT" and "NAME" in exc.expected:
+        msg = f"a binder needs at least one variable before '.'; {exp}"
+    elif tok.type == "_RPAR" and "_RPAR" not in exc.expected:
+        msg = f"unbalanced ')'; {exp}"
+    else:
+        msg = f"unexpected {str(tok)!r}; {exp}"
+    return ParseError(msg, source=source, line=tok.line, column=tok.column, text=text)

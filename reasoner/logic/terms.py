@@ -1,0 +1,311 @@
+"""λ-terms: immutable, hashable values with iterative (recursion-free) equality.
+
+Application is curried: ``cut(knife,cucumber)`` is ``App(App(Const('cut'), Const('knife')),
+Const('cucumber'))``. Every node caches its hash at construction (O(1) from its children's), so
+hashing a 10,000-deep term never recurses; ``==`` is structural and walks an explicit stack.
+"""
+from __future__ import annotations
+
+import re
+
+__all__ = [
+    "Term", "Var", "Const", "App", "Lam", "Not", "And", "Or", "Imp", "Iff", "All", "Exists", "Eq",
+    "Binary", "Binder", "Quantifier", "VARIABLE_NAME", "is_variable_name", "make_name",
+]
+
+# A free name is a variable when it looks like one (NLTK's convention: one letter, then digits);
+# any name bound by λ or a quantifier is a variable inside its scope.
+VARIABLE_NAME = re.compile(r"[A-Za-z][0-9]*\Z")
+NAME = re.compile(r"[A-Za-z0-9_?@][A-Za-z0-9_?@']*\Z")
+RESERVED = frozenset({"all", "forall", "exists", "exist", "some"})
+
+
+def is_variable_name(name: str) -> bool:
+    """True for names that denote a variable when free (``x``, ``y2``, ``P``)."""
+    return VARIABLE_NAME.match(name) is not None
+
+
+def make_name(name: str) -> "Var | Const":
+    """``Var`` for variable-like names, ``Const`` otherwise."""
+    return Var(name) if VARIABLE_NAME.match(name) else Const(name)
+
+
+_set = object.__setattr__
+
+
+class Term:
+    """Base class of all λ-terms. Subclasses are frozen; ``str()`` is canonical ASCII."""
+
+    __slots__ = ("_hash",)
+
+    def __setattr__(self, key, value):
+        raise AttributeError(f"{type(self).__name__} is immutable")
+
+    __delattr__ = __setattr__
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __eq__(self, other):
+        if self is other:
+            return True
+        if not isinstance(other, Term):
+            return NotImplemented
+        if type(other) is not type(self) or other._hash != self._hash:
+            return False
+        return _struct_eq(self, other)
+
+    def __ne__(self, other):
+        result = self.__eq__(other)
+        return result if result is NotImplemented else not result
+
+    def __str__(self) -> str:
+        from .printer import to_ascii
+        return to_ascii(self)
+
+    def unicode(self) -> str:
+        """The Unicode rendering (``λx.``, ``∧``, ``¬``, ``∀x.``)."""
+        from .printer import to_unicode
+        return to_unicode(self)
+
+    def __repr__(self) -> str:
+        return f"parse({str(self)!r})"
+
+    def __copy__(self):
+        return self
+
+    def __deepcopy__(self, memo):
+        return self
+
+    def children(self) -> tuple["Term", ...]:
+        """Immediate subterms (a binder's variable is not a child)."""
+        return ()
+
+    # convenience: f(a, b) builds curried applications, a & b conjunctions, etc.
+    def __call__(self, *args: "Term") -> "Term":
+        term = self
+        for arg in args:
+            term = App(term, arg)
+        return term
+
+    def __and__(self, other: "Term") -> "Term":
+        return And(self, other)
+
+    def __or__(self, other: "Term") -> "Term":
+        return Or(self, other)
+
+    def __invert__(self) -> "Term":
+        return Not(self)
+
+
+def _check_name(name, cls):
+    if not isinstance(name, str) or not NAME.match(name):
+        raise TypeError(f"{cls}: invalid name {name!r} (letters, digits, _ ? @ ')")
+    if name in RESERVED:
+        raise TypeError(f"{cls}: {name!r} is a reserved word")
+
+
+class Var(Term):
+    """A variable (bound by λ/∀/∃, or free)."""
+
+    __slots__ = ("name",)
+
+    def __init__(self, name: str):
+        _check_name(name, "Var")
+        _set(self, "name", name)
+        _set(self, "_hash", hash(("Var", name)))
+
+    def __repr__(self):
+        return f"Var({self.name!r})"
+
+    def __reduce__(self):
+        return (Var, (self.name,))
+
+
+class Const(Term):
+    """A constant: an entity (``knife``), an action or status function (``cut``, ``divided``)."""
+
+    __slots__ = ("name",)
+
+    def __init__(self, name: str):
+        _check_name(name, "Const")
+        _set(self, "name", name)
+        _set(self, "_hash", hash(("Const", name)))
+
+    def __repr__(self):
+        return f"Const({self.name!r})"
+
+    def __reduce__(self):
+        return (Const, (self.name,))
+
+
+def _need_term(value, what):
+    if not isinstance(value, Term):
+        raise TypeError(f"{what} must be a Term, got {type(value).__name__}")
+
+
+class App(Term):
+    """Application of ``fn`` to one ``arg`` (curried)."""
+
+    __slots__ = ("fn", "arg")
+
+    def __init__(self, fn: Term, arg: Term):
+        _need_term(fn, "App.fn")
+        _need_term(arg, "App.arg")
+        _set(self, "fn", fn)
+        _set(self, "arg", arg)
+        _set(self, "_hash", hash((3, fn._hash, arg._hash)))
+
+    def children(self):
+        return (self.fn, self.arg)
+
+    def __reduce__(self):
+        return (App, (self.fn, self.arg))
+
+
+class Binder(Term):
+    """A term binding ``var`` in ``body``: λ, ∀ and ∃."""
+
+    __slots__ = ("var", "body")
+    _tag = 0
+
+    def __init__(self, var: Var, body: Term):
+        if not isinstance(var, Var):
+            raise TypeError(f"{type(self).__name__}.var must be a Var, got {type(var).__name__}")
+        _need_term(body, f"{type(self).__name__}.body")
+        _set(self, "var", var)
+        _set(self, "body", body)
+        _set(self, "_hash", hash((self._tag, var._hash, body._hash)))
+
+    def children(self):
+        return (self.body,)
+
+    def __reduce__(self):
+        return (type(self), (self.var, self.body))
+
+
+class Lam(Binder):
+    """λ-abstraction ``\\var.body``."""
+
+    __slots__ = ()
+    _tag = 4
+
+
+class Quantifier(Binder):
+    """∀ or ∃."""
+
+    __slots__ = ()
+
+
+class All(Quantifier):
+    """Universal quantification ``all var.body``."""
+
+    __slots__ = ()
+    _tag = 5
+
+
+class Exists(Quantifier):
+    """Existential quantification ``exists var.body``."""
+
+    __slots__ = ()
+    _tag = 6
+
+
+class Not(Term):
+    """Negation ``-body``."""
+
+    __slots__ = ("body",)
+
+    def __init__(self, body: Term):
+        _need_term(body, "Not.body")
+        _set(self, "body", body)
+        _set(self, "_hash", hash((7, body._hash)))
+
+    def children(self):
+        return (self.body,)
+
+    def __reduce__(self):
+        return (Not, (self.body,))
+
+
+class Binary(Term):
+    """A two-place connective (and equality)."""
+
+    __slots__ = ("left", "right")
+    _tag = 0
+
+    def __init__(self, left: Term, right: Term):
+        _need_term(left, f"{type(self).__name__}.left")
+        _need_term(right, f"{type(self).__name__}.right")
+        _set(self, "left", left)
+        _set(self, "right", right)
+        _set(self, "_hash", hash((self._tag, left._hash, right._hash)))
+
+    def children(self):
+        return (self.left, self.right)
+
+    def __reduce__(self):
+        return (type(self), (self.left, self.right))
+
+
+class And(Binary):
+    """Conjunction ``left & right``."""
+
+    __slots__ = ()
+    _tag = 8
+
+
+class Or(Binary):
+    """Disjunction ``left | right``."""
+
+    __slots__ = ()
+    _tag = 9
+
+
+class Imp(Binary):
+    """Implication ``left -> right``."""
+
+    __slots__ = ()
+    _tag = 10
+
+
+class Iff(Binary):
+    """Biconditional ``left <-> right``."""
+
+    __slots__ = ()
+    _tag = 11
+
+
+class Eq(Binary):
+    """Equality ``left = right`` (``a != b`` is ``Not(Eq(a, b))``)."""
+
+    __slots__ = ()
+    _tag = 12
+
+
+def _struct_eq(a: Term, b: Term) -> bool:
+    stack = [(a, b)]
+    pop, push = stack.pop, stack.append
+    while stack:
+        x, y = pop()
+        if x is y:
+            continue
+        tx = type(x)
+        if tx is not type(y) or x._hash != y._hash:
+            return False
+        if tx is App:
+            push((x.arg, y.arg))
+            push((x.fn, y.fn))
+        elif tx is Var or tx is Const:
+            if x.name != y.name:
+                return False
+        elif issubclass(tx, Binder):
+            if x.var.name != y.var.name:
+                return False
+            push((x.body, y.body))
+        elif tx is Not:
+            push((x.body, y.body))
+        else:
+            push((x.right, y.right))
+            push((x.left, y.left))
+    return True
