@@ -1,0 +1,30 @@
+% Common sense the thesis says is missing [6.5.5] (SPEC §5). Each rule is tested alone in
+% tests/axioms/test_axioms.py.
+
+#program state(t).
+
+% on_top_connects: something on top of another object touches it.
+derive("on_top_connects",connected(X,Y),(on_top(X,Y),),t) :- holds(on_top(X,Y),t).
+
+% contained and on_top are irreflexive ...
+violation("contained is irreflexive",contained(X,X),t) :- holds(contained(X,X),t).
+violation("on_top is irreflexive",on_top(X,X),t) :- holds(on_top(X,X),t).
+
+% ... and acyclic: no chain of containers (stack of objects) leads back to where it started.
+inside(X,Y,t) :- holds(contained(X,Y),t).
+inside(X,Z,t) :- inside(X,Y,t), holds(contained(Y,Z),t).
+violation("contained is acyclic",contained(X,Y),t) :- holds(contained(X,Y),t), inside(Y,X,t), X != Y.
+above(X,Y,t) :- holds(on_top(X,Y),t).
+above(X,Z,t) :- above(X,Y,t), holds(on_top(Y,Z),t).
+violation("on_top is acyclic",on_top(X,Y),t) :- holds(on_top(X,Y),t), above(Y,X,t), X != Y.
+
+#program step(t).
+
+% disconnect_ends_on_top: losing contact ends being on top (taking a cup off a bowl ends
+% on_top(cup,bowl), which take_down's annotation, -connected(cup,bowl), alone does not say).
+cause("disconnect_ends_on_top",del,on_top(X,Y),(connected(X,Y),),t) :-
+    terminated(connected(X,Y),t), p(on_top(X,Y),t-1).
+
+% content_moves_with_container: what a container holds moves with it.
+cause("content_moves_with_container",add,moved(Y),(contained(X,Y),moved(X)),t) :-
+    initiated(moved(X),t), holds(contained(X,Y),t-1).

@@ -1,0 +1,133 @@
+"""A reasoning domain: the action schemas of a lexicon plus the axioms, as one ASP program."""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from ..errors import MirrorError, ReasoningError
+from ..fileio import read_text
+from .asp import check_program, encoding
+from .compiler import ActionSchema, AxiomRule, compile_action, compile_axiom
+
+__all__ = ["Domain", "read_axioms", "lexicon_entries", "actions_from_lexicon"]
+
+_NAMED = re.compile(r"^\s*([A-Za-z][A-Za-z0-9_\-]*)\s*:\s*(?!=)(.*)$")
+
+
+@dataclass(frozen=True)
+class Domain:
+    """Actions (from a lexicon) and axioms (shipped, and the user's in either notation).
+
+    ``thesis`` switches the four axioms A1–A4 on, ``commonsense`` the added common sense of
+    ``commonsense.lp``; ``asp`` holds user rules written directly in ASP as (source, text).
+    """
+    actions: tuple[ActionSchema, ...] = ()
+    axioms: tuple[AxiomRule, ...] = ()
+    asp: tuple[tuple[str, str], ...] = ()
+    thesis: bool = True
+    commonsense: bool = True
+    skipped: tuple[str, ...] = field(default=(), compare=False)
+
+    @classmethod
+    def from_lexicon(cls, lexicon, **kw) -> "Domain":
+        actions, skipped = actions_from_lexicon(lexicon)
+        return cls(actions=actions, skipped=skipped, **kw)
+
+    def with_axioms(self, *paths_or_texts) -> "Domain":
+        """This domain plus the axioms of files (``.lp``: ASP; otherwise logic notation)."""
+        rules, asp = list(self.axioms), list(self.asp)
+        for item in paths_or_texts:
+            path = Path(item)
+            text = read_text(path)
+            if path.suffix == ".lp":
+                check_program(text, source=str(path))
+                asp.append((str(path), text))
+            else:
+                rules.extend(read_axioms(text, source=str(path)))
+        return replace(self, axioms=tuple(rules), asp=tuple(asp))
+
+    def action(self, name: str) -> ActionSchema:
+        for a in self.actions:
+            if a.name == name:
+                return a
+        raise ReasoningError(f"no action {name!r} in the domain (known: {', '.join(a.name for a in self.actions)})")
+
+    def axiom_program(self) -> str:
+        """The time layer and every axiom: the program deduction grounds."""
+        parts = [encoding("time.lp")]
+        if self.thesis:
+            parts.append(encoding("thesis.lp"))
+        if self.commonsense:
+            parts.append(encoding("commonsense.lp"))
+        if self.axioms:
+            parts.append("% ---- user axioms (compiled from logic notation)\n#program state(t).\n"
+                         + "".join(r.asp() for r in self.axioms))
+        for source, text in self.asp:
+            parts.append(f"% ---- user axioms from {source}\n#program base.\n{text}\n")
+        return "\n".join(parts)
+
+    def planning_program(self, actions: tuple[ActionSchema, ...] | None = None) -> str:
+        """Deduction's program plus the body, the action schemas and the planning layer."""
+        actions = self.actions if actions is None else actions
+        schemas = "".join(a.asp() for a in actions)
+        return "\n".join([self.axiom_program(), encoding("body.lp"),
+                          "% ---- action schemas (compiled from the lexicon)\n#program base.\n" + schemas,
+                          encoding("planning.lp")])
+
+
+def read_axioms(text: str, source: str = "<axioms>") -> list[AxiomRule]:
+    """Axioms in logic notation, one per line: ``[name:] formula``; ``#``/``%`` start comments."""
+    rules = []
+    for lineno, line in enumerate(text.splitlines(), 1):
+        body = line.split("#", 1)[0].split("%", 1)[0].strip()
+        if not body:
+            continue
+        m = _NAMED.match(body)
+        name, formula = (m.group(1), m.group(2)) if m else (f"{Path(source).stem}:{lineno}", body)
+        try:
+            rules.append(compile_axiom(formula, name))
+        except MirrorError as exc:
+            raise ReasoningError(exc.message, source=source, line=lineno) from None
+    return rules
+
+
+def lexicon_entries(lexicon) -> list:
+    """The entries of a CCG lexicon (whatever container it keeps them in), in a stable order."""
+    entries = getattr(lexicon, "entries", None)
+    if callable(entries):
+        entries = entries()
+    if entries is None:
+        entries = list(lexicon)
+    if isinstance(entries, dict):
+        entries = [e for v in entries.values() for e in (v if isinstance(v, (list, tuple)) else [v])]
+    return sorted(entries, key=lambda e: (e.word, str(e.category), str(e.semantics)))
+
+
+def actions_from_lexicon(lexicon) -> tuple[tuple[ActionSchema, ...], tuple[str, ...]]:
+    """Every λ-entry of the lexicon that compiles to an action, one schema per predicate.
+
+    Several entries for one predicate with different effects: the highest weight wins (ties:
+    the alphabetically first meaning); the others are listed as skipped.
+    """
+    from ..logic.terms import Lam
+    best: dict[str, tuple[float, str, ActionSchema]] = {}
+    skipped = []
+    for entry in lexicon_entries(lexicon):
+        if not isinstance(entry.semantics, Lam):
+            continue  # objects and other entities
+        try:
+            schema = compile_action(entry.semantics, word=entry.word)
+        except ReasoningError as exc:
+            skipped.append(f"{entry.word} := {entry.category} : {entry.semantics}  ({exc.message})")
+            continue
+        weight = float(getattr(entry, "weight", 0.0) or 0.0)
+        key = (-weight, str(entry.semantics))
+        old = best.get(schema.name)
+        if old is None or key < old[:2]:
+            if old is not None and old[2].signature != schema.signature:
+                skipped.append(f"{old[2].word} : {old[2].source}  (outweighed by {entry.word})")
+            best[schema.name] = (key[0], key[1], schema)
+        elif old[2].signature != schema.signature:
+            skipped.append(f"{entry.word} : {entry.semantics}  (outweighed by {old[2].word})")
+    return tuple(best[n][2] for n in sorted(best)), tuple(skipped)

@@ -1,0 +1,213 @@
+"""Planning toward a goal by multi-shot incremental solving (clingo's base/step/check pattern).
+
+One Control grounds ``base``, ``state(0)``, ``check(0)`` and then, per time step t, the parts
+``step(t)``, ``state(t)``, ``plan(t)``, ``check(t)``: nothing is re-grounded. ``query(t)`` is an
+external atom switched on for the current horizon only, so the first horizon with an answer set
+gives a shortest plan (one action per step: fewest commands).
+
+Deterministic choice among equally short plans: the plan whose sequence of actions is
+lexicographically least, comparing step 1 first, where actions are ordered by the text of
+their ASP atoms (``cut(knife,cucumber)`` < ``grasp(left_hand,knife)`` < ``grasp(right_hand,…)``).
+It is computed by a lexicographic ``#minimize`` (a priority per step). Several plans: the n
+least in that order, found by excluding each plan found and solving again.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Iterable, Sequence
+
+import clingo
+
+from ..errors import InconsistencyError, PlanningError, ReasoningError
+from ..observations import Command, Plan
+from .asp import HANDS, hand_name, new_control
+from .compiler import ActionSchema, Atom, compile_goal, ground_atom, term_text, to_dnf
+from .domain import Domain
+from .grasps import grasp_for
+from .world import World
+
+__all__ = ["PlanResult", "plan", "planning_actions", "problem_objects", "to_command"]
+
+Feasibility = Callable[[Command], bool]
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """Shortest plans for a goal: the commands, the ASP actions, the length and timing."""
+    plans: tuple[Plan, ...]
+    actions: tuple[tuple[str, ...], ...]
+    steps: int
+    optimal: bool
+    goal: str
+    objects: tuple[str, ...]
+    time_s: float = field(default=0.0, compare=False)
+
+    @property
+    def plan(self) -> Plan:
+        return self.plans[0]
+
+    def to_json(self) -> dict:
+        out = {"plan": [str(c) for c in self.plan.commands], "steps": self.steps, "optimal": self.optimal}
+        if len(self.plans) > 1:
+            out["plans"] = [[str(c) for c in p.commands] for p in self.plans]
+        return out
+
+
+def planning_actions(domain: Domain, names: Sequence[str] | None = None) -> tuple[ActionSchema, ...]:
+    """The actions the planner may use: the named ones, or every action of the domain with
+    synonyms merged (actions with the same effects: the shortest name wins, then the first
+    alphabetically — ``cut`` over ``cutting``)."""
+    if names:
+        return tuple(domain.action(n) for n in names)
+    best: dict[tuple, ActionSchema] = {}
+    for a in domain.actions:
+        old = best.get(a.signature)
+        if old is None or (len(a.name), a.name) < (len(old.name), old.name):
+            best[a.signature] = a
+    return tuple(sorted(best.values(), key=lambda a: a.name))
+
+
+def problem_objects(objects: Iterable[str], init: Iterable[Atom], goal) -> tuple[str, ...]:
+    """The objects present: those named, and the constants of the initial state and the goal."""
+    from .compiler import Literal, _body_literal, _Vars
+    names = set(objects)
+    atoms = list(init)
+    for disjunct in to_dnf(goal):
+        for lit in disjunct:
+            compiled: Literal = _body_literal(lit, _Vars(), goal)
+            if compiled.atom is not None:
+                atoms.append(compiled.atom)
+            else:
+                names.update(a for a in compiled.compare if not a[:1].isupper())
+    for atom in atoms:
+        names.update(a for a in atom.args if not a[:1].isupper())
+    return tuple(sorted(n for n in names if n not in HANDS))
+
+
+def to_command(action: clingo.Symbol, tools: frozenset[str] = frozenset()) -> Command:
+    """An ASP action as a robot command: ``grasp(left_hand,knife)`` -> ``Grasp_PoS(LeftHand, knife)``."""
+    args = [str(a) for a in action.arguments]
+    if action.name == "grasp":
+        return Command(action="Grasp", args=(hand_name(args[0]), args[1]),
+                       grasp=grasp_for(args[1], args[1] in tools))
+    if action.name == "ungrasp":
+        return Command(action="Ungrasp", args=(hand_name(args[0]), args[1]))
+    return Command(action=action.name[:1].upper() + action.name[1:], args=tuple(args))
+
+
+class _Context:
+    """The grounding context: ``@feasible(A)`` asks the executor's check about action A."""
+
+    def __init__(self, check: Feasibility | None):
+        self.check = check
+        self.asked: dict[str, bool] = {}
+
+    def feasible(self, action: clingo.Symbol) -> clingo.Symbol:
+        ok = True
+        if self.check is not None:
+            ok = bool(self.check(to_command(action)))
+        self.asked[str(action)] = ok
+        return clingo.Number(1 if ok else 0)
+
+
+def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterable[str] = (), *,
+         horizon: int = 30, time_limit: float | None = None, n_plans: int = 1,
+         feasible: Feasibility | None = None, actions: Sequence[str] | None = None,
+         tie_break: bool = True) -> PlanResult:
+    """Shortest plans reaching ``goal`` (a formula) from ``init`` (primitive facts).
+
+    ``horizon`` bounds the plan length, ``time_limit`` (seconds) the whole search: running out
+    raises ``PlanningError`` ("no plan within …"), never a wrong plan. ``feasible`` is the
+    executor's check of a command (consulted once per ground action while grounding).
+    ``tie_break=False`` skips the lexicographic tie-break (faster; any shortest plan).
+    """
+    t0 = time.perf_counter()
+    deadline = None if time_limit is None else t0 + float(time_limit)
+    goal_term = term_text(goal)
+    init_atoms = [a if isinstance(a, Atom) else ground_atom(a) for a in init]
+    objs = problem_objects(objects, init_atoms, goal_term)
+    if not objs:
+        raise PlanningError("no objects: name them with objects=… (--objects), the initial state or the goal")
+    schemas = planning_actions(domain, actions)
+    # The initial state must itself be consistent.
+    World((), domain, init_atoms)
+    goal_rules = compile_goal(goal_term)
+
+    ctl = new_control()
+    facts = ["hand(left_hand). hand(right_hand)."]
+    facts += [f"object({o})." for o in objs]
+    facts += [f"init({a})." for a in sorted(str(a) for a in init_atoms)]
+    facts.append("feasible(A) :- act(A), @feasible(A) = 1." if feasible else "feasible(A) :- act(A).")
+    try:
+        ctl.add("base", [], "\n".join(facts) + "\n#show occurs/2.\n")
+        ctl.add("base", [], domain.planning_program(schemas))
+        ctl.add("check", ["t"], goal_rules)
+        context = _Context(feasible)
+        ctl.ground([("base", [])], context=context)
+    except RuntimeError as exc:
+        raise ReasoningError(f"clingo could not ground the planning problem: {'; '.join(ctl.messages) or exc}") from None
+    acts = sorted((s.symbol for s in ctl.symbolic_atoms.by_signature("act", 1)), key=str)
+    if tie_break:
+        ctl.add("ranks", [], "".join(f"rank({a},{i}).\n" for i, a in enumerate(acts)))
+        ctl.add("plan", ["t"], f"#minimize {{ R@({horizon + 1}-t),t : occurs(A,t), rank(A,R) }}.")
+        ctl.ground([("ranks", [])])
+
+    def remaining() -> float | None:
+        if deadline is None:
+            return None
+        left = deadline - time.perf_counter()
+        if left <= 0:
+            raise PlanningError(f"no plan within {time_limit:g} s (time limit reached at horizon {t})")
+        return left
+
+    for t in range(0, horizon + 1):
+        remaining()
+        if t == 0:
+            ctl.ground([("state", [clingo.Number(0)]), ("check", [clingo.Number(0)])], context=context)
+        else:
+            ctl.release_external(clingo.Function("query", [clingo.Number(t - 1)]))
+            parts = [(p, [clingo.Number(t)]) for p in ("step", "state", "plan", "check")]
+            ctl.ground(parts, context=context)
+        ctl.assign_external(clingo.Function("query", [clingo.Number(t)]), True)
+        found = _solve(ctl, remaining, time_limit, t)
+        if found is None:
+            continue
+        plans = [found]
+        while len(plans) < n_plans:
+            ctl.add(f"exclude{len(plans)}", [], ":- " + ", ".join(f"occurs({a},{i})" for i, a in enumerate(plans[-1], 1)) + ".")
+            ctl.ground([(f"exclude{len(plans)}", [])])
+            nxt = _solve(ctl, remaining, time_limit, t)
+            if nxt is None:
+                break
+            plans.append(nxt)
+        return PlanResult(tuple(_as_plan(p, str(goal_term)) for p in plans), tuple(tuple(str(a) for a in p) for p in plans),
+                          t, True, str(goal_term), objs, time.perf_counter() - t0)
+    raise PlanningError(f"no plan of at most {horizon} steps reaches {goal_term}")
+
+
+def _solve(ctl: clingo.Control, remaining, time_limit, t) -> list[clingo.Symbol] | None:
+    best: list[list[clingo.Symbol]] = []
+
+    def on_model(model: clingo.Model):  # a Model is valid only inside its callback: copy out
+        occ = sorted((s for s in model.symbols(shown=True) if s.name == "occurs"), key=lambda s: s.arguments[1].number)
+        best[:] = [[s.arguments[0] for s in occ]]
+
+    with ctl.solve(on_model=on_model, async_=True) as handle:
+        left = remaining()
+        finished = handle.wait(left) if left is not None else handle.wait()
+        if not finished:
+            handle.cancel()
+            if not best:
+                raise PlanningError(f"no plan within {time_limit:g} s (still searching at horizon {t})")
+        result = handle.get()
+    if best:
+        return best[0]
+    if result.unsatisfiable or result.exhausted:
+        return None
+    raise PlanningError(f"no plan within {time_limit:g} s (still searching at horizon {t})")
+
+
+def _as_plan(actions: list[clingo.Symbol], goal: str) -> Plan:
+    tools = frozenset(str(a.arguments[0]) for a in actions if a.name not in ("grasp", "ungrasp") and a.arguments)
+    return Plan(commands=tuple(to_command(a, tools) for a in actions), source="planned", goal=goal)

@@ -1,0 +1,434 @@
+"""Deduction: an episode's state at every time, observed facts and hidden ones with their reasons.
+
+An episode is a sequence of observed actions, each with its direct effects (from the lexicon's
+meaning). clingo grounds the time layer and the axioms step by step (``step(t)``, ``state(t)``)
+in chunks of ``chunk`` steps, so memory stays flat on long episodes; each chunk starts from the
+primitive state the previous one ended in. The program is stratified, so its one answer set is
+computed by grounding alone. Rule applications are reified (``derive``/``cause`` atoms), which
+gives every hidden fact the axiom and the facts it used.
+"""
+from __future__ import annotations
+
+import bisect
+from dataclasses import dataclass, field
+from typing import Iterable, Sequence
+
+import clingo
+
+from ..errors import InconsistencyError, ReasoningError
+from .asp import hand_constant, new_control, parse_symbol
+from .compiler import Atom, compile_query, ground_atom, ground_effects, term_text
+from .domain import Domain, lexicon_entries
+
+__all__ = ["Observed", "Fact", "State", "World", "observations_from_semantics",
+           "observations_from_triplets", "observation_from_semantics"]
+
+
+@dataclass(frozen=True)
+class Observed:
+    """One observed action: its atom and direct effects, with the text it came from."""
+    action: Atom
+    adds: tuple[Atom, ...] = ()
+    dels: tuple[Atom, ...] = ()
+    text: str = ""
+
+    def facts(self, t: int) -> str:
+        out = [f"occurs({self.action},{t})."]
+        out += [f"effect({t},add,{a})." for a in self.adds]
+        out += [f"effect({t},del,{d})." for d in self.dels]
+        return " ".join(out)
+
+    def __str__(self) -> str:
+        return self.text or str(self.action)
+
+
+@dataclass(frozen=True)
+class Fact:
+    """A fact with its provenance: ``observed`` (an action's effect), ``hidden`` (an axiom or a
+    ramification derived it) or ``initial``; ``because`` lists the facts the axiom used."""
+    fact: str
+    kind: str
+    step: int | None = None
+    axiom: str | None = None
+    because: tuple[str, ...] = ()
+
+    def to_json(self) -> dict:
+        return {"fact": self.fact, "because": list(self.because), "axiom": self.axiom}
+
+    def __str__(self) -> str:
+        if self.kind == "hidden":
+            return f"{self.fact}  [hidden: {self.axiom} from {', '.join(self.because) or 'nothing'}]"
+        if self.kind == "observed":
+            return f"{self.fact}  [observed at step {self.step}]"
+        return f"{self.fact}  [initial]"
+
+
+@dataclass(frozen=True)
+class State:
+    """The facts holding at one time, each with where it came from."""
+    time: int
+    facts: tuple[Fact, ...]
+
+    @property
+    def all(self) -> tuple[str, ...]:
+        return tuple(f.fact for f in self.facts)
+
+    @property
+    def observed(self) -> tuple[str, ...]:
+        return tuple(f.fact for f in self.facts if f.kind == "observed")
+
+    @property
+    def hidden(self) -> tuple[Fact, ...]:
+        return tuple(f for f in self.facts if f.kind == "hidden")
+
+    @property
+    def initial(self) -> tuple[str, ...]:
+        return tuple(f.fact for f in self.facts if f.kind == "initial")
+
+    def __contains__(self, fact: str) -> bool:
+        return fact in self.all
+
+    def to_json(self) -> dict:
+        return {"observed": list(self.observed), "hidden": [h.to_json() for h in self.hidden],
+                "final": list(self.all)}
+
+
+def _args(sym: clingo.Symbol) -> list[str]:
+    return [str(a) for a in sym.arguments]
+
+
+@dataclass
+class _Origin:
+    step: int
+    kind: str           # observed | hidden | initial
+    axiom: str | None = None
+    because: tuple[str, ...] = ()
+
+
+class World:
+    """The timeline of one episode under a domain's axioms.
+
+    ``World(observations, domain, init)`` deduces at once; ``state(t)`` / ``final`` give the
+    state after ``t`` actions with provenance, ``holds(formula, t)`` answers queries with
+    bindings. Contradictory observations raise ``InconsistencyError`` whose ``explanation``
+    lists the clashing observations and axioms.
+    """
+
+    def __init__(self, observations: Sequence[Observed] = (), domain: Domain | None = None,
+                 init: Iterable[str | Atom] = (), chunk: int = 100):
+        self.domain = domain or Domain()
+        self.observations: tuple[Observed, ...] = tuple(observations)
+        self.init: tuple[str, ...] = tuple(sorted({str(a) if isinstance(a, Atom) else str(ground_atom(a)) for a in init}))
+        self.chunk = max(1, int(chunk))
+        self._program = self.domain.axiom_program()
+        self._initiations: dict[str, list[tuple[int, _Origin]]] = {}
+        self._deltas: list[tuple[frozenset[str], frozenset[str]]] = []
+        self._final_primitive: frozenset[str] = frozenset()
+        self._cache: dict[int, State] = {}
+        self.ground_atoms = 0          # grounding size (atoms) summed over the chunks
+        self.ground_rules = 0
+        self._run()
+
+    # ------------------------------------------------------------------ construction
+
+    @classmethod
+    def from_semantics(cls, meanings: Iterable, **kw) -> "World":
+        return cls(observations_from_semantics(meanings), **kw)
+
+    @classmethod
+    def from_triplets(cls, triplets: Iterable, lexicon, **kw) -> "World":
+        kw.setdefault("domain", Domain.from_lexicon(lexicon))
+        return cls(observations_from_triplets(triplets, lexicon), **kw)
+
+    @property
+    def steps(self) -> int:
+        return len(self.observations)
+
+    def _run(self) -> None:
+        state = set(self.init)
+        for f in self.init:
+            self._initiations[f] = [(0, _Origin(0, "initial"))]
+        self._check_violations(self._solve_chunk(state, 0, [])[2].get(0, []), 0, state)
+        start = 0
+        while start < len(self.observations):
+            batch = self.observations[start:start + self.chunk]
+            init_t, term_t, violations, causes = self._solve_chunk(state, start, batch)
+            for local in range(1, len(batch) + 1):
+                t = start + local
+                ini, ter = init_t.get(local, set()), term_t.get(local, set())
+                before = set(state)
+                state -= ter
+                state |= ini - ter
+                for f in sorted(ini - ter):
+                    self._initiations.setdefault(f, []).append((t, self._origin_of(f, t, batch[local - 1], causes.get(local, {}))))
+                self._deltas.append((frozenset(state - before), frozenset(before - state)))
+                if violations.get(local):
+                    self._final_primitive = frozenset(state)
+                    self._check_violations(violations[local], t, state, ini, ter, causes.get(local, {}))
+            start += len(batch)
+        self._final_primitive = frozenset(state)
+
+    def _origin_of(self, fact: str, t: int, obs: Observed, causes: dict) -> _Origin:
+        if fact in {str(a) for a in obs.adds}:
+            return _Origin(t, "observed")
+        name, because = sorted(causes.get(fact, [("?", ())]))[0]
+        return _Origin(t, "hidden", name, because)
+
+    def _solve_chunk(self, state: set[str], offset: int, batch: Sequence[Observed]):
+        ctl = new_control()
+        facts = [f"init({f})." for f in sorted(state)]
+        facts += [obs.facts(i) for i, obs in enumerate(batch, 1)]
+        shows = "#show initiated/2. #show terminated/2. #show cause/5. #show violation/3."
+        try:
+            ctl.add("base", [], "\n".join(facts) + "\n" + shows)
+            ctl.add("base", [], self._program)
+            parts = [("base", []), ("state", [clingo.Number(0)])]
+            for t in range(1, len(batch) + 1):
+                parts += [("step", [clingo.Number(t)]), ("state", [clingo.Number(t)])]
+            ctl.ground(parts)
+        except RuntimeError as exc:
+            detail = "; ".join(getattr(ctl, "messages", [])) or str(exc)
+            raise ReasoningError(f"clingo could not ground the episode: {detail}") from None
+        self.ground_atoms += len(ctl.symbolic_atoms)
+        init_t: dict[int, set[str]] = {}
+        term_t: dict[int, set[str]] = {}
+        violations: dict[int, list[tuple[str, str]]] = {}
+        causes: dict[int, dict[str, list]] = {}
+
+        def on_model(model):
+            for sym in model.symbols(shown=True):
+                name, args = sym.name, sym.arguments
+                if name == "initiated":
+                    init_t.setdefault(args[1].number, set()).add(str(args[0]))
+                elif name == "terminated":
+                    term_t.setdefault(args[1].number, set()).add(str(args[0]))
+                elif name == "violation":
+                    violations.setdefault(args[2].number, []).append((args[0].string, str(args[1])))
+                elif name == "cause":
+                    causes.setdefault(args[4].number, {}).setdefault(str(args[2]), []).append(
+                        (args[0].string, tuple(_args(args[3]))))
+
+        result = ctl.solve(on_model=on_model)
+        self.ground_rules += int(ctl.statistics["problem"]["lp"]["rules"])
+        if not result.satisfiable:  # the deduction program has no constraints: this is a bug in user ASP
+            raise InconsistencyError("the user's ASP axioms have no answer set for this episode",
+                                     ["an integrity constraint in a user .lp file rejects the episode"])
+        return init_t, term_t, violations, causes
+
+    # ------------------------------------------------------------------ states
+
+    def primitive(self, t: int) -> frozenset[str]:
+        """The primitive (inertial) facts after ``t`` actions."""
+        self._check_time(t)
+        if t == len(self._deltas):
+            return self._final_primitive
+        state = set(self.init)
+        for added, removed in self._deltas[:t]:
+            state -= removed
+            state |= added
+        return frozenset(state)
+
+    def _check_time(self, t: int) -> None:
+        if not isinstance(t, int) or not 0 <= t <= len(self._deltas):
+            raise ReasoningError(f"time {t} is outside the episode (0..{len(self._deltas)})")
+
+    def _origin(self, fact: str, t: int) -> _Origin:
+        hist = self._initiations.get(fact, [])
+        i = bisect.bisect_right([s for s, _ in hist], t) - 1
+        return hist[i][1] if i >= 0 else _Origin(0, "initial")
+
+    def _snapshot(self, primitive: Iterable[str], extra: str = "", show: str = "") -> list[clingo.Symbol]:
+        ctl = new_control()
+        ctl.add("base", [], "".join(f"init({f}).\n" for f in sorted(primitive)) + extra + show)
+        ctl.add("base", [], self._program)
+        ctl.ground([("base", []), ("state", [clingo.Number(0)])])
+        out: list[clingo.Symbol] = []
+        ctl.solve(on_model=lambda m: out.extend(m.symbols(shown=True)))
+        return out
+
+    def _derivations(self, primitive: frozenset[str]) -> tuple[dict[str, tuple[str, tuple[str, ...]]], list]:
+        syms = self._snapshot(primitive, show="#show derive/4. #show violation/3.")
+        derives = sorted(((s.arguments[0].string, str(s.arguments[1]), tuple(_args(s.arguments[2])))
+                          for s in syms if s.name == "derive"), key=lambda d: (d[1], d[0], d[2]))
+        violations = sorted((s.arguments[0].string, str(s.arguments[1])) for s in syms if s.name == "violation")
+        # A well-founded (shortest) derivation per derived fact: rounds of a fixpoint.
+        known = set(primitive)
+        chosen: dict[str, tuple[str, tuple[str, ...]]] = {}
+        pending = [d for d in derives if d[1] not in known]
+        while pending:
+            ready = [d for d in pending if all(b in known for b in d[2])]
+            if not ready:
+                break
+            for name, fact, body in ready:
+                if fact not in chosen:
+                    chosen[fact] = (name, body)
+            known.update(chosen)
+            pending = [d for d in pending if d[1] not in known]
+        return chosen, violations
+
+    def state(self, t: int | None = None) -> State:
+        """The state after ``t`` actions (default: the end), with the provenance of every fact."""
+        t = len(self._deltas) if t is None else t
+        self._check_time(t)
+        if t not in self._cache:
+            primitive = self.primitive(t)
+            derived, _ = self._derivations(primitive)
+            facts = []
+            for f in primitive:
+                o = self._origin(f, t)
+                facts.append(Fact(f, o.kind, o.step, o.axiom, o.because))
+            for f, (name, body) in derived.items():
+                facts.append(Fact(f, "hidden", t, name, body))
+            self._cache[t] = State(t, tuple(sorted(facts, key=lambda x: x.fact)))
+        return self._cache[t]
+
+    @property
+    def final(self) -> State:
+        return self.state()
+
+    def holds(self, formula, t: int | None = None) -> list[dict[str, str]]:
+        """Bindings of the formula's free variables that make it true after ``t`` actions.
+
+        A ground formula gives ``[{}]`` when it holds and ``[]`` when it does not.
+        """
+        t = len(self._deltas) if t is None else t
+        rules, names = compile_query(term_text(formula), time="0")
+        state = self.state(t)
+        ctl = new_control()
+        ctl.add("base", [], "".join(f"holds({f},0).\n" for f in state.all) + rules + "#show answer/%d." % len(names))
+        ctl.ground([("base", [])])
+        answers: list[dict[str, str]] = []
+        ctl.solve(on_model=lambda m: answers.extend(
+            dict(zip(names, _args(s))) for s in m.symbols(shown=True)))
+        return sorted(answers, key=lambda d: [d[n] for n in names])
+
+    # ------------------------------------------------------------------ inconsistency
+
+    def _trace(self, fact: str, t: int, primitive: frozenset[str], derived: dict, seen: set) -> list[str]:
+        """Lines explaining why ``fact`` holds at ``t``, down to observations."""
+        if fact in seen:
+            return []
+        seen.add(fact)
+        if fact in derived:
+            name, body = derived[fact]
+            lines = [f"{fact} follows by {name} from {', '.join(body) or 'nothing'}"]
+            for b in body:
+                lines += self._trace(b, t, primitive, derived, seen)
+            return lines
+        o = self._origin(fact, t)
+        if o.kind == "observed":
+            return [f"{fact} is an effect of step {o.step}: {self.observations[o.step - 1]}"]
+        if o.kind == "hidden":
+            lines = [f"{fact} follows at step {o.step} by {o.axiom} from {', '.join(o.because)}"]
+            for b in o.because:
+                lines += self._trace(b, max(o.step - 1, 0), self.primitive(max(o.step - 1, 0)), derived, seen)
+            return lines
+        return [f"{fact} holds initially"]
+
+    def _check_violations(self, violations, t, state, ini=(), ter=(), causes=None) -> None:
+        if not violations:
+            return
+        name, fact = sorted(violations)[0]
+        where = f"after step {t} ({self.observations[t - 1]})" if t else "in the initial state"
+        lines = [f"{name}: {fact} {where}"]
+        if name == "conflicting effects":
+            obs = self.observations[t - 1]
+            for kind, group in (("makes", ini), ("ends", ter)):
+                if fact in {str(a) for a in (obs.adds if kind == "makes" else obs.dels)}:
+                    lines.append(f"step {t} ({obs}) {kind} {fact} directly")
+                for cname, because in sorted((causes or {}).get(fact, [])):
+                    lines.append(f"{cname} {kind} {fact} because of {', '.join(because)}")
+        else:
+            primitive = frozenset(state)
+            derived, _ = self._derivations(primitive)
+            seen: set[str] = set()
+            for f in self._involved(name, fact, primitive, derived):
+                lines += self._trace(f, t, primitive, derived, seen)
+            if name == "effect contradicted by the axioms":
+                lines.append(f"step {t} ({self.observations[t - 1]}) says {fact} no longer holds")
+        raise InconsistencyError(f"inconsistent observations: {'; '.join(lines)}", lines)
+
+    def _involved(self, name: str, fact: str, primitive, derived) -> list[str]:
+        """The facts a violation rests on: for a cycle, its edges; otherwise the fact itself."""
+        if "acyclic" not in name:
+            return [fact]
+        import networkx as nx
+        pred = fact.split("(", 1)[0]
+        g = nx.DiGraph()
+        for f in sorted(set(primitive) | set(derived)):
+            s = parse_symbol(f)
+            if s.name == pred and len(s.arguments) == 2:
+                g.add_edge(str(s.arguments[0]), str(s.arguments[1]))
+        start = str(parse_symbol(fact).arguments[0])
+        try:
+            cycle = nx.find_cycle(g, start)
+        except nx.NetworkXNoCycle:
+            return [fact]
+        return [f"{pred}({a},{b})" for a, b in cycle]
+
+
+# --------------------------------------------------------------------------- reading episodes
+
+def observation_from_semantics(meaning, text: str | None = None) -> Observed:
+    """One observed action from its ground meaning ``cut(knife,cucumber) -> divided(cucumber)``."""
+    term = term_text(meaning)
+    action, adds, dels = ground_effects(term)
+    return Observed(action, adds, dels, text or str(term))
+
+
+def observations_from_semantics(meanings: Iterable) -> list[Observed]:
+    return [observation_from_semantics(m) for m in meanings]
+
+
+_BODY_ACTIONS = {"grasp": "grasp", "ungrasp": "ungrasp", "release": "ungrasp"}
+
+
+def _entity_constant(word: str, lexicon) -> str:
+    """The constant a lexicon gives a word (``Knife := N : knife``), else the word lower-cased."""
+    hand = hand_constant(word)
+    if hand:
+        return hand
+    from ..logic.terms import Const
+    for entry in lexicon_entries(lexicon) if lexicon is not None else []:
+        if entry.word in (word, word.lower()) and isinstance(entry.semantics, Const):
+            return entry.semantics.name
+    return word[:1].lower() + word[1:]
+
+
+def observations_from_triplets(triplets: Iterable, lexicon) -> list[Observed]:
+    """Observed actions from triplets: Grasp/Ungrasp as the body's actions, the rest parsed by the
+    CCG lexicon into their meanings (the best parse)."""
+    out = []
+    for i, trip in enumerate(triplets, 1):
+        subject, action, patient = trip.subject, trip.action, trip.patient
+        base = action.split("_", 1)[0].lower() if action.lower().startswith("grasp_") else action.lower()
+        if base in _BODY_ACTIONS and hand_constant(subject):
+            hand, obj = hand_constant(subject), _entity_constant(patient, lexicon)
+            atom = Atom(_BODY_ACTIONS[base], (hand, obj))
+            held = Atom("holding", (hand, obj))
+            out.append(Observed(atom, (held,), (), str(trip)) if _BODY_ACTIONS[base] == "grasp"
+                       else Observed(atom, (), (held,), str(trip)))
+            continue
+        meaning = _parse_triplet(trip, lexicon, i)
+        try:
+            out.append(observation_from_semantics(meaning, f"{trip} => {meaning}"))
+        except ReasoningError as exc:
+            raise ReasoningError(f"observation {i} ({trip}): {exc.message}") from None
+    return out
+
+
+def _parse_triplet(trip, lexicon, index: int):
+    from ..ccg import parse as ccg_parse
+    from ..errors import MirrorError
+    tokens = [trip.subject, trip.action, trip.patient]
+    last: Exception | None = None
+    for toks in (tokens, [t.lower() for t in tokens]):
+        try:
+            parses = ccg_parse(lexicon, toks, k=1)
+        except MirrorError as exc:
+            last = exc
+            continue
+        if parses:
+            return parses[0].semantics
+    msg = last.message if isinstance(last, MirrorError) else "no parse"
+    raise ReasoningError(f"observation {index} ({trip}): the lexicon gives no meaning: {msg}")
