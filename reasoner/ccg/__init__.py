@@ -1,0 +1,34 @@
+"""CCG with a typed λ-calculus: categories, combinators, weighted lexicons, a packed-chart
+parser and the log-linear PCCG (SPEC §4).
+
+>>> from reasoner.ccg import Lexicon, parse
+>>> lex = Lexicon.load("corpora/maniac/seed.ccg")
+>>> best = parse(lex, "knife cut cucumber", k=1)[0]
+>>> str(best.semantics), best.probability          # doctest: +SKIP
+('cut(knife,cucumber) -> divided(cucumber)', 1.0)
+"""
+from __future__ import annotations
+
+from .category import Atom, CatVar, Category, Functor, parse_category, semantic_type
+from .chart import Chart, build_chart, tokenize
+from .combinators import ALL_RULES, DEFAULT_RULES, NLTK_RULES, expand_rules
+from .derivation import Derivation, layout, tree
+from .lexicon import Generator, LexicalEntry, Lexicon, UnaryRule
+from .pccg import Expectations, Parse, count_derivations, derivations, expected_features
+from . import pccg as _pccg
+
+__all__ = ["Lexicon", "LexicalEntry", "UnaryRule", "Generator", "parse", "Parse", "Derivation",
+           "Category", "Atom", "CatVar", "Functor", "parse_category", "semantic_type",
+           "build_chart", "Chart", "tokenize", "expected_features", "Expectations",
+           "derivations", "count_derivations", "layout", "tree", "ALL_RULES", "DEFAULT_RULES",
+           "NLTK_RULES", "expand_rules"]
+
+
+def parse(lexicon: Lexicon, tokens_or_text, k: int | None = 10, *, rules=None,
+          max_items: int | None = None) -> list[Parse]:
+    """Parse tokens (a list, or a whitespace-separated string) into their ``k`` most probable
+    meanings (all when ``k`` is None), best first. An empty list means no complete parse;
+    a token with no entry and no generator raises ``CCGParseError``."""
+    kw = {} if max_items is None else {"max_items": max_items}
+    chart = build_chart(lexicon, tokens_or_text, rules=rules, **kw)
+    return _pccg.parses(chart, k)

@@ -1,0 +1,292 @@
+"""CCG categories: immutable values, parsed from text (``category.lark``), printed canonically.
+
+A category is an :class:`Atom` (``NP``, ``S[dcl]``), a category variable :class:`CatVar`
+(NLTK's ``var``, used by coordination), or a :class:`Functor` ``result/arg`` or
+``result\\arg``. A slash may carry NLTK-style modes: ``,`` forbids composition, ``.``
+forbids crossed (permuting) combination, ``_`` is a variable mode.
+
+Unification follows NLTK's rule, so that imported NLTK lexicons parse the same: an argument
+pattern ``X[f]`` accepts ``X`` with at least the features ``f``; variables bind to whatever
+they meet (an unbound variable on the *other* side binds only to a complex category).
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+from lark import Lark, Transformer, UnexpectedInput
+
+from ..errors import ParseError
+
+__all__ = ["Category", "Atom", "CatVar", "Functor", "parse_category", "unify", "substitute",
+           "semantic_type", "innermost", "arity"]
+
+
+class Category:
+    """Base of the three category kinds; values are immutable and hashable."""
+
+    __slots__ = ("_hash", "has_var")
+
+    def __setattr__(self, name, value):
+        raise AttributeError(f"{type(self).__name__} is immutable")
+
+    def __delattr__(self, name):
+        raise AttributeError(f"{type(self).__name__} is immutable")
+
+    def __hash__(self):
+        return self._hash
+
+    def __repr__(self):
+        return f"Category({str(self)!r})"
+
+    def __lt__(self, other):  # a stable order for sorted output
+        return str(self) < str(other)
+
+    is_atom = is_var = is_functor = False
+
+
+class Atom(Category):
+    """A primitive category ``name[features]``; features are a sorted tuple of strings."""
+
+    __slots__ = ("name", "features")
+    is_atom = True
+
+    def __init__(self, name: str, features: tuple[str, ...] | list[str] = ()):
+        feats = tuple(features)
+        object.__setattr__(self, "name", name)
+        object.__setattr__(self, "features", feats)
+        object.__setattr__(self, "has_var", False)
+        object.__setattr__(self, "_hash", hash(("A", name, feats)))
+
+    def __eq__(self, other):
+        return self is other or (isinstance(other, Atom) and self.name == other.name
+                                 and self.features == other.features)
+
+    __hash__ = Category.__hash__
+
+    def __str__(self):
+        return f"{self.name}[{','.join(self.features)}]" if self.features else self.name
+
+    def __reduce__(self):
+        return (Atom, (self.name, self.features))
+
+
+class CatVar(Category):
+    """A category variable; printed ``var`` (a lexical category has at most one)."""
+
+    __slots__ = ("ident",)
+    is_var = True
+
+    def __init__(self, ident: int | str = 0):
+        object.__setattr__(self, "ident", ident)
+        object.__setattr__(self, "has_var", True)
+        object.__setattr__(self, "_hash", hash(("V", ident)))
+
+    def __eq__(self, other):
+        return self is other or (isinstance(other, CatVar) and self.ident == other.ident)
+
+    __hash__ = Category.__hash__
+
+    def __str__(self):
+        return "var"
+
+    def __reduce__(self):
+        return (CatVar, (self.ident,))
+
+
+class Functor(Category):
+    """``result/arg`` (``slash == '/'``, argument on the right) or ``result\\arg``."""
+
+    __slots__ = ("result", "slash", "arg", "modes")
+    is_functor = True
+
+    def __init__(self, result: Category, slash: str, arg: Category, modes: str = ""):
+        if slash not in ("/", "\\"):
+            raise ValueError(f"slash must be '/' or '\\\\', not {slash!r}")
+        object.__setattr__(self, "result", result)
+        object.__setattr__(self, "slash", slash)
+        object.__setattr__(self, "arg", arg)
+        object.__setattr__(self, "modes", modes)
+        object.__setattr__(self, "has_var", result.has_var or arg.has_var)
+        object.__setattr__(self, "_hash", hash(("F", result._hash, slash, arg._hash, modes)))
+
+    @property
+    def forward(self) -> bool:
+        return self.slash == "/"
+
+    @property
+    def can_compose(self) -> bool:
+        return "," not in self.modes
+
+    @property
+    def can_cross(self) -> bool:
+        return "." not in self.modes
+
+    def __eq__(self, other):
+        return self is other or (isinstance(other, Functor) and self._hash == other._hash
+                                 and self.slash == other.slash and self.modes == other.modes
+                                 and self.arg == other.arg and self.result == other.result)
+
+    __hash__ = Category.__hash__
+
+    def __str__(self):
+        res = f"({self.result})" if self.result.is_functor else str(self.result)
+        arg = f"({self.arg})" if self.arg.is_functor else str(self.arg)
+        return f"{res}{self.slash}{self.modes}{arg}"
+
+    def __reduce__(self):
+        return (Functor, (self.result, self.slash, self.arg, self.modes))
+
+
+# ---------------------------------------------------------------------------- parsing
+
+class _ToCategory(Transformer):
+    def atom(self, items):
+        name = str(items[0])
+        if len(items) > 1:
+            feats = tuple(f.strip() for f in str(items[1])[1:-1].split(",") if f.strip())
+            return Atom(name, feats)
+        if name == "var":
+            return CatVar(0)
+        return Atom(name)
+
+    def functor(self, items):
+        res, slash, arg = items
+        s = str(slash)
+        return Functor(res, s[0], arg, s[1:])
+
+
+@lru_cache(maxsize=1)
+def category_parser() -> Lark:
+    """The LALR parser of ``category.lark`` (built once)."""
+    return Lark.open(str(Path(__file__).with_name("category.lark")), parser="lalr",
+                     maybe_placeholders=False)
+
+
+def parse_category(text: str, *, source: str | None = None, line: int = 1, column: int = 1,
+                   full_text: str | None = None) -> Category:
+    """Parse ``(AP\\NP)/NP``; errors carry the position, shifted by ``line``/``column``."""
+    try:
+        tree = category_parser().parse(text)
+    except UnexpectedInput as exc:
+        ln = (exc.line if exc.line and exc.line > 0 else 1)
+        col = (exc.column if exc.column and exc.column > 0 else len(text) + 1)
+        abs_line = line + ln - 1
+        abs_col = (column + col - 1) if ln == 1 else col
+        raise ParseError(f"malformed category {text.strip()!r}", source=source, line=abs_line,
+                         column=abs_col, text=full_text if full_text is not None else text) from None
+    return _ToCategory().transform(tree) if not isinstance(tree, Category) else tree
+
+
+# ---------------------------------------------------------------------------- unification
+
+def _resolve(cat: Category, subs: dict) -> Category:
+    while cat.is_var and cat.ident in subs:
+        cat = subs[cat.ident]
+    return cat
+
+
+def unify(pattern: Category, target: Category, subs: dict | None = None) -> dict | None:
+    """Match ``pattern`` (a function's argument) against ``target``; return the variable
+    bindings (a new dict) or ``None``. Features: the pattern's must all be on the target."""
+    if not pattern.has_var and not target.has_var:
+        return ({} if subs is None else subs) if _match_ground(pattern, target) else None
+    out = dict(subs) if subs else {}
+    return out if _unify(pattern, target, out) else None
+
+
+@lru_cache(maxsize=65536)
+def _match_ground(p: Category, t: Category) -> bool:
+    if p is t or p == t:
+        return True
+    if p.is_atom:
+        return t.is_atom and p.name == t.name and all(f in t.features for f in p.features)
+    if p.is_functor and t.is_functor:
+        return (p.slash == t.slash and p.modes == t.modes and _match_ground(p.result, t.result)
+                and _match_ground(p.arg, t.arg))
+    return False
+
+
+def _unify(p: Category, t: Category, subs: dict) -> bool:
+    p = _resolve(p, subs)
+    t = _resolve(t, subs)
+    if p.is_var:
+        if not (t.is_var and t.ident == p.ident):
+            subs[p.ident] = t
+        return True
+    if p.is_atom:
+        return t.is_atom and p.name == t.name and all(f in t.features for f in p.features)
+    # p is a functor
+    if t.is_var:
+        subs[t.ident] = p
+        return True
+    if not t.is_functor:
+        return False
+    modes_ok = (p.modes == t.modes or p.modes == "_" or t.modes == "_")
+    return p.slash == t.slash and modes_ok and _unify(p.result, t.result, subs) and \
+        _unify(p.arg, t.arg, subs)
+
+
+def substitute(cat: Category, subs: dict) -> Category:
+    """``cat`` with its bound variables replaced (recursively)."""
+    if not subs or not cat.has_var:
+        return cat
+    if cat.is_var:
+        seen = 0
+        while cat.is_var and cat.ident in subs and seen < 64:
+            cat = subs[cat.ident]
+            seen += 1
+        return substitute(cat, subs) if cat.has_var and not cat.is_var else cat
+    if cat.is_functor:
+        return Functor(substitute(cat.result, subs), cat.slash, substitute(cat.arg, subs), cat.modes)
+    return cat
+
+
+def rename_vars(cat: Category, ident) -> Category:
+    """``cat`` with every variable renamed to ``ident`` (lexical entries own their variable)."""
+    if not cat.has_var:
+        return cat
+    if cat.is_var:
+        return CatVar(ident)
+    return Functor(rename_vars(cat.result, ident), cat.slash, rename_vars(cat.arg, ident), cat.modes)
+
+
+# ---------------------------------------------------------------------------- structure
+
+def innermost(cat: Category) -> Category:
+    """The functor reached by following results while they are functors ((N\\N)/(S/NP) → N\\N)."""
+    while cat.is_functor and cat.result.is_functor:
+        cat = cat.result
+    return cat
+
+
+def arity(cat: Category) -> int:
+    """How many arguments ``cat`` takes before reaching a non-functor result."""
+    n = 0
+    while cat.is_functor:
+        n += 1
+        cat = cat.result
+    return n
+
+
+def atoms(cat: Category) -> set[str]:
+    """The atom names used in ``cat``."""
+    if cat.is_atom:
+        return {cat.name}
+    if cat.is_functor:
+        return atoms(cat.result) | atoms(cat.arg)
+    return set()
+
+
+def semantic_type(cat: Category, atom_types: dict, fresh):
+    """The semantic type a category implies: an atom's declared type (a fresh type variable when
+    undeclared), a variable's own type variable, ``X|Y`` → ``<type(Y), type(X)>``.
+    ``fresh(key)`` makes a type variable; ``atom_types`` maps atom names to types."""
+    from . import semantics as sem
+    if cat.is_atom:
+        t = atom_types.get(cat.name)
+        return t if t is not None else fresh(None)
+    if cat.is_var:
+        return fresh(("var", cat.ident))
+    return sem.function_type(semantic_type(cat.arg, atom_types, fresh),
+                             semantic_type(cat.result, atom_types, fresh))

@@ -1,0 +1,252 @@
+"""CKY over a packed chart: items are (span, category, meaning up to α-equivalence).
+
+Each item keeps every way of deriving it (backpointers), so derivations whose β-normal
+semantics are α-equivalent share one item: the chart is the packed forest over which
+:mod:`.pccg` sums (SPEC eq. 6.5). Every new meaning is β-normalised and type checked; an
+ill-typed combination is dropped. Type raising is triggered by a neighbour (see
+:mod:`.combinators`); declared unary rules close each cell.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..errors import CCGParseError, ResourceLimitError
+from . import semantics as sem
+from .category import Category, substitute, unify
+from .combinators import BINARY_RULES, combine, raise_against, expand_rules
+from .lexicon import LexicalEntry, Lexicon
+
+__all__ = ["Item", "Back", "Chart", "build_chart", "tokenize", "MAX_ITEMS"]
+
+#: Default bound on the number of chart items (``ResourceLimitError`` beyond it).
+MAX_ITEMS = 500_000
+
+
+class Back:
+    """One way of deriving an item: ``rule`` applied to ``children``, with local features."""
+
+    __slots__ = ("rule", "children", "entry", "features", "score")
+
+    def __init__(self, rule: str, children: tuple, entry, features: tuple, score: float):
+        self.rule = rule
+        self.children = children
+        self.entry = entry
+        self.features = features
+        self.score = score
+
+
+class Item:
+    """A chart item: a category with a meaning over the span [start, end)."""
+
+    __slots__ = ("cat", "sem", "key", "start", "end", "backs", "index", "bp_keys")
+
+    def __init__(self, cat, term, key, start, end, index):
+        self.cat = cat
+        self.sem = term
+        self.key = key
+        self.start = start
+        self.end = end
+        self.backs: list[Back] = []
+        self.bp_keys: set = set()
+        self.index = index
+
+    def __repr__(self):
+        return f"Item({self.start},{self.end} {self.cat} : {self.sem})"
+
+
+@dataclass
+class Chart:
+    """The packed chart of one token sequence (``cells[(i, j)]``: key → Item)."""
+    tokens: tuple[str, ...]
+    lexicon: Lexicon
+    rules: tuple[str, ...]
+    cells: dict
+    items: list
+    rejected: int = 0
+
+    def cell(self, i: int, j: int) -> list[Item]:
+        return list(self.cells.get((i, j), {}).values())
+
+    def roots(self) -> list[Item]:
+        """Items spanning the input whose category is a start category (any, when none)."""
+        n = len(self.tokens)
+        out = []
+        starts = self.lexicon.starts
+        for item in self.cells.get((0, n), {}).values():
+            if not starts or any(unify(s, item.cat) is not None for s in starts):
+                out.append(item)
+        return out
+
+
+def tokenize(tokens_or_text) -> tuple[str, ...]:
+    """A token tuple from a list or a whitespace-separated string."""
+    if isinstance(tokens_or_text, str):
+        toks = tokens_or_text.split()
+    else:
+        toks = [str(t) for t in tokens_or_text]
+    if not toks:
+        raise CCGParseError("nothing to parse: no tokens")
+    return tuple(toks)
+
+
+class _Builder:
+    def __init__(self, lexicon: Lexicon, tokens, rules, max_items):
+        self.lex = lexicon
+        self.tokens = tokens
+        self.rules = rules
+        self.binary = [r for r in rules if r in BINARY_RULES]
+        self.fwd_raise = ">T" in rules
+        self.bwd_raise = "<T" in rules
+        self.max_items = max_items
+        self.cells: dict = {}
+        self.by_cat: dict = {}
+        self.items: list = []
+        self.rw = lexicon.rule_weight
+        self.sem_memo: dict = {}
+        self.type_memo: dict = {}
+        self.rejected = 0
+
+    # -------------------------------------------------------------- item store
+    def _rule_back(self, rule, children, default=0.0):
+        return Back(rule, children, None, ((("rule", rule), 1),), self.rw.get(rule, default))
+
+    def add(self, i, j, cat, term, back: Back) -> Item | None:
+        if term is not None:
+            ok = self.type_memo.get(term)
+            if ok is None:
+                ok = sem.well_typed(term)
+                self.type_memo[term] = ok
+            if not ok:
+                self.rejected += 1
+                return None
+        key = (cat, sem.key(term))
+        cell = self.cells.setdefault((i, j), {})
+        item = cell.get(key)
+        new = item is None
+        if new:
+            if len(self.items) >= self.max_items:
+                raise ResourceLimitError(
+                    f"chart exceeds {self.max_items} items for {len(self.tokens)} tokens; "
+                    f"restrict the combinators or raise max_items")
+            item = Item(cat, term, key, i, j, len(self.items))
+            cell[key] = item
+            self.items.append(item)
+            self.by_cat.setdefault((i, j), {}).setdefault(cat, []).append(item)
+        bk = (back.rule, tuple(c.index for c in back.children), id(back.entry) if back.entry else None)
+        if bk in item.bp_keys:
+            return item if new else None
+        item.bp_keys.add(bk)
+        item.backs.append(back)
+        return item if new else None
+
+    # -------------------------------------------------------------- phases
+    def lexical(self):
+        for i, tok in enumerate(self.tokens):
+            for e in self.lex.lookup(tok):
+                self.add(i, i + 1, e.category, e.semantics,
+                         Back("lex", (), e, ((e, 1),), e.weight))
+            self.close_unary(i, i + 1)
+
+    def close_unary(self, i, j):
+        if not self.lex.unary:
+            return
+        cell = self.cells.get((i, j), {})
+        queue = list(cell.values())
+        while queue:
+            item = queue.pop(0)
+            for u in self.lex.unary:
+                s = unify(u.source, item.cat)
+                if s is None:
+                    continue
+                target = substitute(u.target, s)
+                term = None if item.sem is None else sem.apply_unary(u.semantics, item.sem)
+                key = (target, sem.key(term))
+                existing = cell.get(key)
+                if existing is not None and (existing is item or self._reaches(item, existing)):
+                    continue  # would make a unary cycle
+                back = self._rule_back(u.name, (item,), u.weight)
+                new = self.add(i, j, target, term, back)
+                if new is not None:
+                    queue.append(new)
+
+    @staticmethod
+    def _reaches(src: Item, target: Item) -> bool:
+        """True when ``src`` is derived (through same-span unary steps) from ``target``."""
+        stack, seen = [src], set()
+        while stack:
+            it = stack.pop()
+            if it is target:
+                return True
+            if it.index in seen:
+                continue
+            seen.add(it.index)
+            for b in it.backs:
+                if len(b.children) == 1 and b.children[0].start == src.start and b.children[0].end == src.end:
+                    stack.append(b.children[0])
+        return False
+
+    def raise_types(self, lspan, rspan):
+        lcats = self.by_cat.get(lspan, {})
+        rcats = self.by_cat.get(rspan, {})
+        if self.fwd_raise:
+            for lcat in [c for c in lcats if c.is_atom]:
+                for rcat in list(rcats):
+                    raised = raise_against(">T", lcat, rcat)
+                    if raised is not None:
+                        for it in list(lcats[lcat]):
+                            self.add(*lspan, raised, None if it.sem is None else sem.type_raise(it.sem),
+                                     self._rule_back(">T", (it,)))
+        if self.bwd_raise:
+            for rcat in [c for c in rcats if c.is_atom]:
+                for lcat in list(lcats):
+                    raised = raise_against("<T", rcat, lcat)
+                    if raised is not None:
+                        for it in list(rcats[rcat]):
+                            self.add(*rspan, raised, None if it.sem is None else sem.type_raise(it.sem),
+                                     self._rule_back("<T", (it,)))
+
+    def combine_cells(self, i, k, j):
+        lspan, rspan = (i, k), (k, j)
+        if lspan not in self.by_cat or rspan not in self.by_cat:
+            return
+        if self.fwd_raise or self.bwd_raise:
+            self.raise_types(lspan, rspan)
+        lcats = list(self.by_cat[lspan].items())
+        rcats = list(self.by_cat[rspan].items())
+        memo = self.sem_memo
+        for lcat, litems in lcats:
+            for rcat, ritems in rcats:
+                for rule in self.binary:
+                    res = combine(rule, lcat, rcat)
+                    if res is None:
+                        continue
+                    cat, op = res
+                    for li in litems:
+                        for ri in ritems:
+                            if li.sem is None or ri.sem is None:
+                                term = None
+                            else:
+                                mk = (op, li.sem, ri.sem)
+                                term = memo.get(mk)
+                                if term is None:
+                                    term = sem.combine(op, li.sem, ri.sem)
+                                    memo[mk] = term
+                            self.add(i, j, cat, term, self._rule_back(rule, (li, ri)))
+
+    def run(self):
+        n = len(self.tokens)
+        self.lexical()
+        for length in range(2, n + 1):
+            for i in range(0, n - length + 1):
+                j = i + length
+                for k in range(i + 1, j):
+                    self.combine_cells(i, k, j)
+                self.close_unary(i, j)
+        return Chart(self.tokens, self.lex, self.rules, self.cells, self.items, self.rejected)
+
+
+def build_chart(lexicon: Lexicon, tokens_or_text, *, rules=None, max_items: int = MAX_ITEMS) -> Chart:
+    """Fill the packed chart for a token sequence (``rules`` overrides the lexicon's)."""
+    tokens = tokenize(tokens_or_text)
+    active = lexicon.rules if rules is None else expand_rules(rules)
+    return _Builder(lexicon, tokens, active, max_items).run()

@@ -1,0 +1,608 @@
+"""Weighted CCG lexicons: entries, unary rules, generators; the ``.ccg`` and NLTK notations.
+
+A :class:`Lexicon` is an immutable value. ``Lexicon.load(path)`` / ``Lexicon.from_text(text)``
+read either notation (``lexicon.lark`` for ``.ccg``, ``nltk_lexicon.lark`` for NLTK's);
+``to_text()`` writes the ``.ccg`` notation back so that ``from_text(lex.to_text()) == lex``.
+Changes return new lexicons (``with_entries``, ``with_weights``, ``without_entries``).
+"""
+from __future__ import annotations
+
+import difflib
+import math
+import re
+from dataclasses import dataclass, field, replace
+from functools import cached_property, lru_cache
+from pathlib import Path
+
+from lark import Lark, Token, Transformer, UnexpectedInput, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedToken, VisitError
+
+from .. import logic
+from ..errors import CCGParseError, LexiconError, MirrorError, ParseError
+from ..fileio import atomic_write, read_text
+from . import semantics as sem
+from .category import Atom, CatVar, Category, Functor, atoms, rename_vars, semantic_type
+from .combinators import DEFAULT_RULES, NLTK_RULES, expand_rules
+
+__all__ = ["LexicalEntry", "UnaryRule", "Generator", "Lexicon", "KEYWORDS"]
+
+KEYWORDS = frozenset({"include", "combinators", "type", "start", "unary", "rule", "generator"})
+_HERE = Path(__file__).parent
+
+
+@dataclass(frozen=True)
+class Location:
+    """Where a statement was read: file (or ``<text>``), 1-based line."""
+    source: str
+    line: int
+
+    def __str__(self):
+        return f"{self.source}:{self.line}"
+
+
+@dataclass(frozen=True)
+class LexicalEntry:
+    """``word := category : semantics @ weight``. ``generator`` names the regex that made an
+    entry for an unknown token (``None`` for written entries). ``semantic_type`` is the type
+    of the semantics as checked against the category."""
+    word: str
+    category: Category
+    semantics: logic.Term | None = None
+    weight: float = 0.0
+    generator: str | None = None
+    semantic_type: object = field(default=None, compare=False, repr=False)
+    location: Location | None = field(default=None, compare=False, repr=False)
+
+    def __str__(self):
+        return _entry_line(self)
+
+
+@dataclass(frozen=True)
+class UnaryRule:
+    """A type-changing rule ``source => target`` with optional semantics (applied to the
+    source's meaning; identity when absent) and a weight."""
+    source: Category
+    target: Category
+    semantics: logic.Term | None = None
+    weight: float = 0.0
+
+    @property
+    def name(self) -> str:
+        return f"{self.source}=>{self.target}"
+
+    def __str__(self):
+        out = f"unary {self.source} => {self.target}"
+        if self.semantics is not None:
+            out += f" : {self.semantics}"
+        return out + _weight_text(self.weight)
+
+
+@dataclass(frozen=True)
+class Generator:
+    """Makes an entry for a token with no written entry: when ``pattern`` matches the whole
+    token, ``template`` (λ-term text where ``<token>`` and ``<lower>`` stand for the token as
+    written and lower-cased) gives its semantics."""
+    pattern: str
+    category: Category
+    template: str | None = None
+    weight: float = 0.0
+
+    @cached_property
+    def regex(self) -> re.Pattern:
+        return re.compile(self.pattern)
+
+    def generate(self, token: str, atom_types: dict) -> LexicalEntry | None:
+        """The entry for ``token``, or None when the pattern does not match or the token
+        cannot be a λ-calculus name."""
+        if not self.regex.fullmatch(token):
+            return None
+        term = None
+        if self.template is not None:
+            text = self.template.replace("<token>", token).replace("<lower>", token.lower())
+            try:
+                term = logic.parse(text)
+            except ParseError:
+                return None
+            term = sem.normalize(term)
+            try:
+                stype = _check_entry_type(term, self.category, atom_types, f"generated entry {token!r}")
+            except LexiconError:
+                return None
+        else:
+            stype = None
+        return LexicalEntry(token, self.category, term, self.weight, generator=self.pattern,
+                            semantic_type=stype)
+
+    def __str__(self):
+        out = f"generator /{self.pattern}/ := {self.category}"
+        if self.template is not None:
+            out += f" : {self.template}"
+        return out + _weight_text(self.weight)
+
+
+def _weight_text(w: float) -> str:
+    return "" if w == 0.0 else f" @ {w!r}"
+
+
+def _word_text(word: str) -> str:
+    if word in KEYWORDS or not re.fullmatch(r"[^\s:#@\"]+", word):
+        return '"' + word.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    return word
+
+
+def _entry_line(e: LexicalEntry) -> str:
+    out = f"{_word_text(e.word)} := {e.category}"
+    if e.semantics is not None:
+        out += f" : {e.semantics}"
+    return out + _weight_text(e.weight)
+
+
+def _check_entry_type(term, category, atom_types, where, **loc):
+    cache: dict = {}
+
+    def fresh(k):
+        if k is None:
+            return sem.fresh_type()
+        if k not in cache:
+            cache[k] = sem.fresh_type()
+        return cache[k]
+
+    return sem.check_type(term, semantic_type(category, atom_types, fresh), where, **loc)
+
+
+# ============================================================================ the lexicon
+
+@dataclass(frozen=True)
+class Lexicon:
+    """A weighted CCG lexicon with its grammar settings.
+
+    ``rules``: the active combinators; ``starts``: categories a complete parse may have
+    (empty: any); ``atom_types``: semantic types of atomic categories (undeclared atoms are
+    unconstrained); ``unary``: type-changing rules; ``rule_weights``: weights of rule features;
+    ``generators``: entries for unknown tokens."""
+    entries: tuple[LexicalEntry, ...] = ()
+    rules: tuple[str, ...] = DEFAULT_RULES
+    starts: tuple[Category, ...] = ()
+    atom_types: tuple[tuple[str, object], ...] = ()
+    unary: tuple[UnaryRule, ...] = ()
+    rule_weights: tuple[tuple[str, float], ...] = ()
+    generators: tuple[Generator, ...] = ()
+    source: str | None = field(default=None, compare=False)
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def load(cls, path, notation: str | None = None) -> "Lexicon":
+        """Read a lexicon file (``.ccg``, or NLTK notation: detected, or ``notation='nltk'``)."""
+        path = Path(path)
+        text = read_text(path)
+        return cls.from_text(text, source=str(path), notation=notation, base=path.parent)
+
+    @classmethod
+    def from_text(cls, text: str, *, source: str = "<text>", notation: str | None = None,
+                  base=None) -> "Lexicon":
+        """Parse lexicon text in either notation (``notation``: ``'ccg'``, ``'nltk'`` or None to
+        detect). Includes are resolved relative to ``base`` (default: the current folder)."""
+        notation = notation or detect_notation(text)
+        if notation == "nltk":
+            return _read_nltk(text, source)
+        if notation != "ccg":
+            raise LexiconError(f"unknown lexicon notation {notation!r} (ccg or nltk)")
+        return _read_ccg(text, source, Path(base) if base is not None else Path.cwd())
+
+    # ------------------------------------------------------------------ output
+    def to_text(self) -> str:
+        """The lexicon in ``.ccg`` notation (written back losslessly)."""
+        lines = [f"# CCG lexicon ({len(self.entries)} entries)", "combinators " + " ".join(self.rules)]
+        for name, t in self.atom_types:
+            lines.append(f"type {name} : {sem.type_str(t)}")
+        if self.starts:
+            lines.append("start " + " ".join(str(c) for c in self.starts))
+        lines += [str(u) for u in self.unary]
+        lines += [f"rule {name}{_weight_text(w) or ' @ 0.0'}" for name, w in self.rule_weights]
+        lines += [_entry_line(e) for e in self.entries]
+        lines += [str(g) for g in self.generators]
+        return "\n".join(lines) + "\n"
+
+    def save(self, path) -> Path:
+        """Write ``to_text()`` atomically."""
+        return atomic_write(path, self.to_text())
+
+    def __str__(self):
+        return self.to_text()
+
+    # ------------------------------------------------------------------ queries
+    @cached_property
+    def _by_word(self) -> dict[str, tuple[LexicalEntry, ...]]:
+        out: dict[str, list] = {}
+        for e in self.entries:
+            out.setdefault(e.word, []).append(e)
+        return {w: tuple(v) for w, v in out.items()}
+
+    @cached_property
+    def _by_folded(self) -> dict[str, tuple[LexicalEntry, ...]]:
+        out: dict[str, list] = {}
+        for e in self.entries:
+            out.setdefault(e.word.casefold(), []).append(e)
+        return {w: tuple(v) for w, v in out.items()}
+
+    @cached_property
+    def types(self) -> dict:
+        """Atom name → semantic type."""
+        return dict(self.atom_types)
+
+    @cached_property
+    def rule_weight(self) -> dict[str, float]:
+        return dict(self.rule_weights)
+
+    @property
+    def words(self) -> list[str]:
+        return sorted(self._by_word)
+
+    def entries_for(self, word: str) -> tuple[LexicalEntry, ...]:
+        """Written entries for ``word`` (exact spelling first, else case-insensitive)."""
+        found = self._by_word.get(word)
+        if found is None:
+            found = self._by_folded.get(word.casefold(), ())
+        return found
+
+    def lookup(self, token: str) -> tuple[LexicalEntry, ...]:
+        """Entries for a token: written ones, else those the generators make. No entry at all
+        raises ``CCGParseError`` listing near matches."""
+        found = self.entries_for(token)
+        if found:
+            return found
+        generated = [e for g in self.generators
+                     if (e := g.generate(token, self.types)) is not None]
+        if generated:
+            return tuple(generated)
+        near = difflib.get_close_matches(token, self.words, n=5, cutoff=0.6)
+        hint = f"; near matches: {', '.join(near)}" if near else ""
+        gens = f" and no generator matches it" if self.generators else " (the lexicon has no generators)"
+        raise CCGParseError(f"no lexical entry for {token!r}{gens}{hint}")
+
+    # ------------------------------------------------------------------ changes
+    def with_entries(self, *entries: LexicalEntry) -> "Lexicon":
+        """A new lexicon with ``entries`` added (each checked against its category's type);
+        an entry equal to an existing one (word, category, semantics) replaces its weight."""
+        current = list(self.entries)
+        index = {(e.word, e.category, e.semantics): i for i, e in enumerate(current)}
+        for e in entries:
+            if not isinstance(e, LexicalEntry):
+                raise TypeError(f"with_entries takes LexicalEntry values, not {type(e).__name__}")
+            if e.semantics is not None and e.semantic_type is None:
+                stype = _check_entry_type(e.semantics, e.category, self.types, f"entry {e.word!r}")
+                e = replace(e, semantic_type=stype)
+            k = (e.word, e.category, e.semantics)
+            if k in index:
+                current[index[k]] = replace(current[index[k]], weight=e.weight)
+            else:
+                index[k] = len(current)
+                current.append(e)
+        return replace(self, entries=tuple(current))
+
+    def add(self, word: str, category: str | Category, semantics: str | logic.Term | None = None,
+            weight: float = 0.0) -> "Lexicon":
+        """A new lexicon with one more entry, given as text or values."""
+        from .category import parse_category
+        cat = parse_category(category) if isinstance(category, str) else category
+        term = logic.parse(semantics) if isinstance(semantics, str) else semantics
+        if term is not None:
+            term = sem.normalize(term)
+        return self.with_entries(LexicalEntry(word, cat, term, float(weight)))
+
+    def without_entries(self, predicate) -> "Lexicon":
+        """A new lexicon without the entries for which ``predicate(entry)`` is true."""
+        return replace(self, entries=tuple(e for e in self.entries if not predicate(e)))
+
+    def with_weights(self, weights: dict) -> "Lexicon":
+        """A new lexicon whose entry weights are taken from ``weights`` (entry → weight;
+        entries not in it keep theirs). Keys may also be ``('rule', name)``."""
+        entries = tuple(replace(e, weight=float(weights[e])) if e in weights else e
+                        for e in self.entries)
+        rw = dict(self.rule_weights)
+        for k, w in weights.items():
+            if isinstance(k, tuple) and len(k) == 2 and k[0] == "rule":
+                rw[k[1]] = float(w)
+        return replace(self, entries=entries, rule_weights=tuple(sorted(rw.items())))
+
+    def with_rules(self, rules) -> "Lexicon":
+        """A new lexicon with another combinator set (names or set names such as ``nltk``)."""
+        return replace(self, rules=expand_rules(rules))
+
+
+# ============================================================================ notation detection
+
+def detect_notation(text: str) -> str:
+    """``'nltk'`` or ``'ccg'`` from the first statement of the text."""
+    for raw in text.splitlines():
+        line = raw.split("#", 1)[0].strip()
+        if not line:
+            continue
+        if line.startswith(":-"):
+            return "nltk"
+        first = line.split(None, 1)[0]
+        if first in KEYWORDS or ":=" in line:
+            return "ccg"
+        if re.search(r"\s*(::|[-=]+>)\s*", line):
+            return "nltk"
+        return "ccg"
+    return "ccg"
+
+
+# ============================================================================ .ccg reader
+
+@lru_cache(maxsize=1)
+def _ccg_parser() -> Lark:
+    return Lark.open(str(_HERE / "lexicon.lark"), parser="lalr", maybe_placeholders=False,
+                     propagate_positions=True)
+
+
+@lru_cache(maxsize=1)
+def _nltk_parser() -> Lark:
+    return Lark.open(str(_HERE / "nltk_lexicon.lark"), parser="lalr", maybe_placeholders=False,
+                     propagate_positions=True)
+
+
+def _syntax_error(exc: UnexpectedInput, text: str, source: str, what: str) -> ParseError:
+    line = exc.line if getattr(exc, "line", -1) and exc.line > 0 else text.count("\n") + 1
+    column = exc.column if getattr(exc, "column", -1) and exc.column > 0 else 1
+    if isinstance(exc, UnexpectedCharacters):
+        ch = text[exc.pos_in_stream] if exc.pos_in_stream < len(text) else ""
+        msg = f"unexpected character {ch!r} in {what}"
+    elif isinstance(exc, UnexpectedToken):
+        tok = exc.token
+        shown = "end of line" if tok.type in ("_NL", "$END") else repr(str(tok))
+        exp = sorted(exc.expected)[:6]
+        msg = f"unexpected {shown} in {what}; expected one of {', '.join(exp)}"
+    else:
+        msg = f"unexpected end of input in {what}"
+    return ParseError(msg, source=source, line=line, column=column, text=text)
+
+
+class _Cat(Transformer):
+    """Category subtrees → Category values."""
+
+    def atom(self, items):
+        name = str(items[0])
+        if len(items) > 1:
+            feats = tuple(f.strip() for f in str(items[1])[1:-1].split(",") if f.strip())
+            return Atom(name, feats)
+        return CatVar(0) if name == "var" else Atom(name)
+
+    def functor(self, items):
+        res, slash, arg = items
+        s = str(slash)
+        return Functor(res, s[0], arg, s[1:])
+
+
+def _read_ccg(text: str, source: str, base: Path, _stack: tuple = ()) -> Lexicon:
+    if not text.endswith("\n"):
+        text += "\n"
+    try:
+        tree = _ccg_parser().parse(text)
+    except UnexpectedInput as exc:
+        raise _syntax_error(exc, text, source, "lexicon") from None
+    cats = _Cat()
+    state = _State(source=source, text=text)
+    for st in tree.children:
+        kind = st.data
+        line = st.meta.line if not st.meta.empty else 0
+        loc = dict(source=source, line=line, text=text)
+        if kind == "include":
+            rel = _unquote(str(st.children[0]))
+            path = (base / rel).resolve()
+            if str(path) in _stack or str(path) == str(Path(source).resolve()):
+                raise LexiconError(f"include cycle through {rel}", **loc, column=1)
+            sub_text = read_text(path)
+            sub = _read_ccg(sub_text, str(path), path.parent, _stack + (str(Path(source).resolve()),))
+            state.merge(sub, loc)
+        elif kind == "combinators":
+            try:
+                state.rules = expand_rules([str(t) for t in st.children])
+            except ValueError as exc:
+                tok = next((t for t in st.children if str(t) in str(exc)), st.children[0])
+                raise LexiconError(str(exc), source=source, line=tok.line, column=tok.column, text=text) from None
+        elif kind == "type_decl":
+            name, ttext = str(st.children[0]), st.children[1]
+            try:
+                t = sem.parse_type(str(ttext).strip())
+            except MirrorError as exc:
+                raise LexiconError(f"malformed type {str(ttext).strip()!r}: {exc.message}",
+                                   source=source, line=ttext.line, column=ttext.column, text=text) from None
+            state.atom_types[name] = t
+        elif kind == "start_decl":
+            state.starts.extend(cats.transform(c) if not isinstance(c, Token) else cats.atom([c]) for c in st.children)
+        elif kind == "unary":
+            parts = list(st.children)
+            src = _as_cat(cats, parts[0])
+            dst = _as_cat(cats, parts[1])
+            term, weight = None, 0.0
+            for p in parts[2:]:
+                if isinstance(p, Token) and p.type == "TEXT":
+                    term = _term(p, text, source)
+                elif getattr(p, "data", None) == "weight":
+                    weight = float(p.children[0])
+            state.unary.append(UnaryRule(src, dst, term, weight))
+        elif kind == "rule_weight":
+            name = str(st.children[0])
+            try:
+                expand_rules([name])
+            except ValueError as exc:
+                raise LexiconError(str(exc), **loc, column=st.children[0].column) from None
+            state.rule_weights[name] = float(st.children[1].children[0])
+        elif kind in ("entry", "generator"):
+            parts = list(st.children)
+            head = parts[0]
+            if kind == "entry":
+                wtok = head.children[0]
+                word = _unquote(str(wtok)) if wtok.type == "STRING" else str(wtok)
+            else:
+                word = str(head)[1:-1]
+                try:
+                    re.compile(word)
+                except re.error as exc:
+                    raise LexiconError(f"bad generator regex /{word}/: {exc}", **loc,
+                                       column=head.column) from None
+            cat = _as_cat(cats, parts[1])
+            ttok, weight = None, 0.0
+            for p in parts[2:]:
+                if isinstance(p, Token) and p.type == "TEXT":
+                    ttok = p
+                elif getattr(p, "data", None) == "weight":
+                    weight = float(p.children[0])
+            if kind == "generator":
+                template = str(ttok).strip() if ttok is not None else None
+                if template is not None:
+                    probe = template.replace("<token>", "probe").replace("<lower>", "probe")
+                    _term(ttok, text, source, probe)
+                state.generators.append(Generator(word, rename_vars(cat, ("gen", len(state.generators))),
+                                                  template, weight))
+                continue
+            term = _term(ttok, text, source) if ttok is not None else None
+            state.add_entry(word, cat, term, weight, Location(source, line),
+                            column=(ttok.column if ttok is not None else 1))
+    return state.build()
+
+
+def _as_cat(cats: _Cat, node):
+    if isinstance(node, Token):
+        return cats.atom([node])
+    return cats.transform(node)
+
+
+def _unquote(s: str) -> str:
+    body = s[1:-1]
+    return re.sub(r"\\(.)", r"\1", body)
+
+
+def _term(tok: Token, text: str, source: str, override: str | None = None):
+    raw = str(tok)
+    stripped = raw.rstrip()
+    body = override if override is not None else stripped
+    term = sem.parse_term(body, source=source, line=tok.line, column=tok.column, full_text=text)
+    return sem.normalize(term)
+
+
+@dataclass
+class _State:
+    source: str
+    text: str
+    rules: tuple = DEFAULT_RULES
+    starts: list = field(default_factory=list)
+    atom_types: dict = field(default_factory=dict)
+    unary: list = field(default_factory=list)
+    rule_weights: dict = field(default_factory=dict)
+    generators: list = field(default_factory=list)
+    pending: list = field(default_factory=list)
+    seen: dict = field(default_factory=dict)
+
+    def add_entry(self, word, cat, term, weight, loc: Location, column=1):
+        self.pending.append((word, cat, term, weight, loc, column))
+
+    def merge(self, sub: Lexicon, loc):
+        self.rules = sub.rules if sub.rules != DEFAULT_RULES else self.rules
+        self.starts.extend(c for c in sub.starts if c not in self.starts)
+        for name, t in sub.atom_types:
+            self.atom_types.setdefault(name, t)
+        self.unary.extend(sub.unary)
+        self.rule_weights.update(dict(sub.rule_weights))
+        self.generators.extend(sub.generators)
+        for e in sub.entries:
+            self.pending.append((e.word, e.category, e.semantics, e.weight, e.location, 1))
+
+    def build(self) -> Lexicon:
+        entries = []
+        for i, (word, cat, term, weight, loc, column) in enumerate(self.pending):
+            cat = rename_vars(cat, i)
+            stype = None
+            src, line = (loc.source, loc.line) if loc else (self.source, None)
+            text = self.text if src == self.source else None
+            if term is not None:
+                stype = _check_entry_type(term, cat, self.atom_types, f"entry {word!r}",
+                                          source=src, line=line, column=column, text=text)
+            k = (word, cat, term)
+            if k in self.seen:
+                prev = self.seen[k]
+                if prev.weight != weight:
+                    raise LexiconError(f"entry {word!r} := {cat} repeated with another weight "
+                                       f"(first at {prev.location})", source=src, line=line)
+                continue
+            e = LexicalEntry(word, cat, term, float(weight), semantic_type=stype, location=loc)
+            self.seen[k] = e
+            entries.append(e)
+        for u in self.unary:
+            if u.semantics is not None:
+                _check_entry_type(u.semantics, Functor(u.target, "/", u.source), self.atom_types,
+                                  f"unary rule {u.name}", source=self.source)
+        return Lexicon(entries=tuple(entries), rules=tuple(self.rules), starts=tuple(self.starts),
+                       atom_types=tuple(sorted(self.atom_types.items())), unary=tuple(self.unary),
+                       rule_weights=tuple(sorted(self.rule_weights.items())),
+                       generators=tuple(self.generators), source=self.source)
+
+
+# ============================================================================ NLTK reader
+
+def _read_nltk(text: str, source: str) -> Lexicon:
+    """NLTK's ``lexicon.fromstring`` notation: ``:-`` primitives (the first is the target),
+    ``Family :: Cat``, ``word => Cat {semantics}``; ``var`` categories."""
+    if not text.endswith("\n"):
+        text += "\n"
+    try:
+        tree = _nltk_parser().parse(text)
+    except UnexpectedInput as exc:
+        raise _syntax_error(exc, text, source, "NLTK lexicon") from None
+    primitives: list[str] = []
+    families: dict[str, Category] = {}
+    state = _State(source=source, text=text, rules=NLTK_RULES)
+    for st in tree.children:
+        line = st.meta.line
+        if st.data == "primitives":
+            primitives.extend(str(t) for t in st.children)
+            continue
+        cat_node = st.children[1] if st.data == "family" else st.children[2]
+        cat = _nltk_category(cat_node, set(primitives), families, source, text)
+        if st.data == "family":
+            families[str(st.children[0])] = cat
+            continue
+        word = str(st.children[0])
+        term, column = None, 1
+        if len(st.children) > 3:
+            stok = st.children[3]
+            body = str(stok)[1:-1]
+            offset = 1
+            m = re.match(r"\s*sem\s*=", body)
+            if m:
+                body, offset = body[m.end():], offset + m.end()
+            term = sem.normalize(sem.parse_term(body, source=source, line=stok.line,
+                                                  column=stok.column + offset, full_text=text))
+            column = stok.column
+        state.add_entry(word, cat, term, 0.0, Location(source, line), column=column)
+    if primitives:
+        state.starts = [Atom(primitives[0])]
+    return state.build()
+
+
+def _nltk_category(node, primitives: set, families: dict, source: str, text: str) -> Category:
+    if isinstance(node, Token):  # a bare ATOM
+        return _nltk_atom(node, None, primitives, families, source, text)
+    if node.data == "atom":
+        tok = node.children[0]
+        feats = node.children[1] if len(node.children) > 1 else None
+        return _nltk_atom(tok, feats, primitives, families, source, text)
+    res, slash, arg = node.children
+    s = str(slash)
+    return Functor(_nltk_category(res, primitives, families, source, text), s[0],
+                   _nltk_category(arg, primitives, families, source, text), s[1:])
+
+
+def _nltk_atom(tok, feats, primitives, families, source, text) -> Category:
+    name = str(tok)
+    if name == "var" and feats is None:
+        return CatVar(0)
+    if name in families and feats is None:
+        return families[name]
+    if name in primitives:
+        fs = tuple(f.strip() for f in str(feats)[1:-1].split(",")) if feats is not None else ()
+        return Atom(name, fs)
+    raise LexiconError(f"{name!r} is neither a family nor a primitive category (declare it "
+                       f"with ':- {name}')", source=source, line=tok.line, column=tok.column, text=text)

@@ -1,0 +1,228 @@
+"""The CCG side of the λ-calculus: building, normalising, keying and typing meanings.
+
+Every use of :mod:`reasoner.logic` by the parser goes through here: the combinators' semantic
+operations (application, composition, substitution, type raising), β-normalisation, the
+α-equivalence key used to merge derivations, and type checking (with a small unifier over
+``reasoner.logic`` types, used to check a lexical term against its category's type).
+"""
+from __future__ import annotations
+
+import itertools
+
+from .. import logic
+from ..logic import types as _types
+from ..logic import infer as _infer
+from ..errors import LexiconError, LogicTypeError, MirrorError, ParseError
+from ..logic import App, Lam, Term, Var
+
+__all__ = ["parse_term", "combine", "type_raise", "apply_unary", "key", "normalize",
+           "check_type", "function_type", "fresh_type", "unify_types", "type_str"]
+
+
+def parse_term(text: str, *, source=None, line=1, column=1, full_text=None) -> Term:
+    """Parse a λ-term written inside a lexicon file; errors are placed in that file."""
+    try:
+        return logic.parse(text)
+    except ParseError as exc:
+        ln = exc.line or 1
+        col = exc.column or 1
+        raise ParseError(f"malformed semantics: {exc.message}", source=source,
+                         line=line + ln - 1, column=(column + col - 1) if ln == 1 else col,
+                         text=full_text if full_text is not None else text) from None
+
+
+def normalize(term: Term) -> Term:
+    """β-normal form, with nested implications exported: ``a -> (b -> c)`` becomes
+    ``(a & b) -> c`` (an equivalence), so a quantified action reads
+    ``all y.((tomato(y) & cut(knife,y)) -> divided(y))``."""
+    return export_implications(logic.normalize(term))
+
+
+def export_implications(term: Term) -> Term:
+    """Rewrite every ``a -> (b -> c)`` as ``(a & b) -> c``, bottom-up."""
+    if not _has_nested_imp(term):
+        return term
+    return _export(term)
+
+
+def _has_nested_imp(term: Term) -> bool:
+    stack = [term]
+    while stack:
+        t = stack.pop()
+        if isinstance(t, logic.Imp) and isinstance(t.right, logic.Imp):
+            return True
+        stack.extend(t.children())
+    return False
+
+
+def _export(t: Term) -> Term:
+    if isinstance(t, logic.Imp):
+        left, right = _export(t.left), _export(t.right)
+        while isinstance(right, logic.Imp):
+            left, right = logic.And(left, right.left), right.right
+        return logic.Imp(left, right)
+    if isinstance(t, logic.Binary):
+        return type(t)(_export(t.left), _export(t.right))
+    if isinstance(t, logic.Binder):
+        return type(t)(t.var, _export(t.body))
+    if isinstance(t, logic.Not):
+        return logic.Not(_export(t.body))
+    if isinstance(t, App):
+        return App(_export(t.fn), _export(t.arg))
+    return t
+
+
+def key(term: Term | None):
+    """Hashable key equal exactly for α-equivalent terms (``None`` for no semantics)."""
+    return None if term is None else logic.alpha_key(term)
+
+
+def _fresh(avoid: set[str], base: str = "z") -> Var:
+    return Var(logic.fresh_name(base, avoid))
+
+
+def _names(*terms: Term) -> set[str]:
+    out: set[str] = set()
+    for t in terms:
+        out |= logic.names(t)
+    return out
+
+
+def combine(op: str, left: Term, right: Term) -> Term:
+    """The β-normal meaning of a binary combination (``op`` from :mod:`.combinators`)."""
+    if op == "app<":
+        built = App(left, right)
+    elif op == "app>":
+        built = App(right, left)
+    else:
+        f, g = (left, right) if op.endswith("<") else (right, left)
+        z = _fresh(_names(f, g))
+        if op.startswith("comp"):
+            built = Lam(z, App(f, App(g, z)))
+        elif op.startswith("sub"):
+            built = Lam(z, App(App(f, z), App(g, z)))
+        else:
+            raise ValueError(f"unknown semantic operation {op!r}")
+    return normalize(built)
+
+
+def type_raise(term: Term) -> Term:
+    """λF.F(a)."""
+    f = _fresh(_names(term), "F")
+    return Lam(f, App(f, term))
+
+
+def apply_unary(fn: Term | None, term: Term) -> Term:
+    """A unary rule's meaning applied to ``term`` (identity when the rule has none)."""
+    return term if fn is None else normalize(App(fn, term))
+
+
+# ------------------------------------------------------------------------------- types
+
+def function_type(arg, result):
+    return _types.FunctionType(arg, result)
+
+
+_counter = itertools.count()
+
+
+def fresh_type():
+    """A type variable never used before (names are process-unique)."""
+    return _types.TypeVar(f"c{next(_counter)}")
+
+
+def _is_fn(t) -> bool:
+    return isinstance(t, _types.FunctionType)
+
+
+def _fn_parts(t):
+    return t.arg, t.res
+
+
+def _is_var(t) -> bool:
+    return isinstance(t, _types.TypeVar)
+
+
+def _walk(t, subst):
+    while _is_var(t) and t in subst:
+        t = subst[t]
+    return t
+
+
+def unify_types(a, b, subst: dict) -> bool:
+    """Unify two types, extending ``subst`` (TypeVar → type); False on a clash."""
+    a, b = _walk(a, subst), _walk(b, subst)
+    if a == b:
+        return True
+    if _is_var(a):
+        if _occurs(a, b, subst):
+            return False
+        subst[a] = b
+        return True
+    if _is_var(b):
+        return unify_types(b, a, subst)
+    if _is_fn(a) and _is_fn(b):
+        (a1, r1), (a2, r2) = _fn_parts(a), _fn_parts(b)
+        return unify_types(a1, a2, subst) and unify_types(r1, r2, subst)
+    return False
+
+
+def _occurs(v, t, subst) -> bool:
+    t = _walk(t, subst)
+    if t == v:
+        return True
+    if _is_fn(t):
+        a, r = _fn_parts(t)
+        return _occurs(v, a, subst) or _occurs(v, r, subst)
+    return False
+
+
+def resolve(t, subst):
+    """``t`` with ``subst`` applied throughout."""
+    t = _walk(t, subst)
+    if _is_fn(t):
+        a, r = _fn_parts(t)
+        return function_type(resolve(a, subst), resolve(r, subst))
+    return t
+
+
+def type_str(t) -> str:
+    return str(t)
+
+
+def infer(term: Term):
+    """The term's type (``reasoner.logic.infer_types``); raises ``LogicTypeError``."""
+    return _infer.infer_types(term).type
+
+
+def well_typed(term: Term) -> bool:
+    """True when the term has a consistent typing (constants inferred)."""
+    try:
+        _infer.infer_types(term)
+    except MirrorError:
+        return False
+    return True
+
+
+def check_type(term: Term, category_type, where: str, **loc):
+    """Check a lexical term against the type its category implies; return the unified type.
+    A clash raises ``LexiconError`` naming both types."""
+    try:
+        term_type = infer(term)
+    except LogicTypeError as exc:
+        raise LexiconError(f"{where}: ill-typed semantics: {exc.message}", **loc) from None
+    subst: dict = {}
+    if not unify_types(category_type, term_type, subst):
+        hint = ""
+        if isinstance(term, logic.Binary) and isinstance(term.left, Lam):
+            hint = ("; note that a λ binds only the next primary: write \\y.\\x.(… -> …) "
+                    "to put an implication under the λ")
+        raise LexiconError(f"{where}: the semantics has type {type_str(term_type)} but the "
+                           f"category implies {type_str(resolve(category_type, subst))}{hint}",
+                           **loc)
+    return resolve(category_type, subst)
+
+
+def parse_type(text: str):
+    """A type from text (``<e,t>``, ``e -> t``)."""
+    return _types.parse_type(text)
