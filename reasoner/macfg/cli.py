@@ -1,0 +1,184 @@
+"""``mirror trees`` (on-line MACFG forests of a triplet stream) and ``mirror commands``
+(Viterbi trees of visual sentences, reverse-parsed into robot commands)."""
+from __future__ import annotations
+
+import json
+import sys
+import warnings
+from pathlib import Path
+
+from ..errors import MirrorError, ValidationError
+from ..fileio import read_text
+from ..streams import read_visual_sentences, triplets_from_text
+
+__all__ = ["register", "cmd_trees", "cmd_commands", "cmd_treebank"]
+
+
+def _read_triplets(path: str):
+    if path == "-":
+        return triplets_from_text(sys.stdin.read(), source="<stdin>")
+    return triplets_from_text(read_text(path), source=path)
+
+
+def cmd_trees(args) -> int:
+    from . import OnlineParser, Treebank, episode_from_parser, load_grammar, write_treebank
+    from .actions import load_action_table
+    from .commands import commands_from_forests
+    triplets = _read_triplets(args.file)
+    grammar = load_grammar(args.grammar) if args.grammar else None
+    table = load_action_table(args.actions) if args.actions else None
+    parser = OnlineParser(grammar, table, lenient=args.lenient)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # reported below from parser.warnings
+        for t in triplets:
+            try:
+                parser.feed(t)
+            except MirrorError as exc:
+                raise type(exc)(exc.message, source=args.file if args.file != "-" else "<stdin>") from None
+    for msg in parser.warnings:
+        print(f"mirror: warning: {msg}", file=sys.stderr)
+    for err in parser.errors:
+        print(f"mirror: error (lenient, skipped): {err.message}", file=sys.stderr)
+    if args.treebank:
+        name = args.episode or Path(args.file).stem.replace(".", "_") if args.file != "-" else (args.episode or "stdin")
+        write_treebank(args.treebank, Treebank((episode_from_parser(name, parser, {"source": args.file}),)))
+    out: list[str] = []
+    if args.commands:
+        cmds = commands_from_forests(parser.forests(), grasp_types=parser.grasp_types,
+                                     default_grasp=args.default_grasp, grammar=parser.grammar)
+        out = [json.dumps([str(c) for c in cmds])] if args.format == "json" else [str(c) for c in cmds]
+    else:
+        for step in parser.history:
+            f = step.forest
+            if args.format == "penn":
+                out.append(f.to_penn(ids=args.ids))
+            elif args.format == "json":
+                out.append(json.dumps({"index": step.index, "observation": str(step.observation),
+                                       "forest": f.to_json() if args.ids else [t.strip_ids().to_json() for t in f],
+                                       "penn": f.to_penn(ids=args.ids),
+                                       "error": step.error.message if step.error else None}))
+            elif args.format == "text":
+                out.append(f"# {step.index}: {step.observation}" + (" (rejected)" if step.error else ""))
+                out.append(f.draw(ids=args.ids))
+            else:
+                out.append(f.to_dot(ids=args.ids, name=f"forest_{step.index}"))
+    sys.stdout.write("".join(line + "\n" for line in out))
+    return 1 if parser.errors else 0
+
+
+def cmd_commands(args) -> int:
+    from . import kbest_parse, load_grammar, reverse_parse
+    from .viterbi import ViterbiParser
+    grammar = load_grammar(args.grammar) if args.grammar else load_grammar("pmacfg")
+    parser = ViterbiParser(grammar)
+    if args.file == "-":
+        import tempfile
+        with tempfile.NamedTemporaryFile("w", suffix=".jsonl", delete=False) as tmp:
+            tmp.write(sys.stdin.read())
+        sentences = read_visual_sentences(tmp.name)
+        Path(tmp.name).unlink()
+    else:
+        sentences = read_visual_sentences(args.file)
+    if args.k < 1:
+        raise ValidationError(f"--k must be at least 1, got {args.k}")
+    out = []
+    for n, vs in enumerate(sentences, 1):
+        try:
+            parses = parser.parse(vs, k=args.k)
+            if not parses:
+                raise MirrorError("the grammar has no parse for this sentence")
+            results = [(p, reverse_parse(p.tree, grammar=grammar)) for p in parses]
+        except MirrorError as exc:
+            raise type(exc)(f"sentence {n}{f' ({vs.id})' if vs.id else ''}: {exc.message}", source=args.file) from None
+        best, cmds = results[0]
+        if args.json:
+            record = {"tree": best.tree.to_penn(), "probability": best.probability, "commands": [str(c) for c in cmds]}
+            if args.k > 1:
+                record["kbest"] = [{"tree": p.tree.to_penn(), "probability": p.probability,
+                                    "commands": [str(c) for c in c_]} for p, c_ in results]
+            out.append(json.dumps(record))
+        else:
+            out.append(f"# sentence {n}" + (f" ({vs.id})" if vs.id else ""))
+            for rank, (p, c_) in enumerate(results, 1):
+                prefix = f"{rank}. " if args.k > 1 else ""
+                out.append(f"{prefix}tree: {p.tree.to_penn()}")
+                out.append(f"{' ' * len(prefix)}probability: {p.probability:.6g}")
+                out.append(f"{' ' * len(prefix)}commands: {'; '.join(str(c) for c in c_)}")
+    sys.stdout.write("".join(line + "\n" for line in out))
+    return 0
+
+
+def cmd_treebank(args) -> int:
+    from . import OnlineParser, Treebank, episode_from_parser, load_grammar, read_treebank, write_treebank
+    from .actions import load_action_table
+    grammar = load_grammar(args.grammar) if args.grammar else None
+    table = load_action_table(args.actions) if args.actions else None
+    if args.check:
+        bank, bad = read_treebank(args.check), 0
+        for ep in bank.episodes:
+            parser = OnlineParser(grammar, table, lenient=True)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                parser.feed_all(ep.triplets())
+            for entry, step in zip(ep.entries, parser.history):
+                if entry.forest != step.forest or entry.error != (step.error.message if step.error else None):
+                    bad += 1
+                    print(f"{args.check}: episode {ep.name}, observation {entry.index} ({entry.observation}): "
+                          f"stored forest differs from the parser's", file=sys.stderr)
+                    break
+        print(f"{len(bank.episodes)} episodes, {sum(len(e.entries) for e in bank.episodes)} observations, "
+              f"{bad} differing")
+        return 1 if bad else 0
+    if not args.output or not args.files:
+        raise ValidationError("give triplet files and -o OUT (or --check BANK)")
+    episodes = []
+    for path in args.files:
+        parser = OnlineParser(grammar, table, lenient=args.lenient)
+        for t in _read_triplets(path):
+            try:
+                parser.feed(t)
+            except MirrorError as exc:
+                raise type(exc)(exc.message, source=path) from None
+        episodes.append(episode_from_parser(Path(path).stem, parser, {"source": Path(path).name}))
+    write_treebank(args.output, Treebank(tuple(episodes)))
+    print(f"wrote {args.output}: {len(episodes)} episodes, {sum(len(e.entries) for e in episodes)} observations")
+    return 0
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("trees", help="on-line MACFG forests of a triplet stream (SPEC §2)",
+                              description="Parse a triplet stream (one 'Subject Action Patient' per line, JSONL "
+                                          "or CSV; '-' for stdin) and print the forest after each observation.")
+    p.add_argument("file", help="triplet stream file, or - for stdin")
+    p.add_argument("--format", choices=("penn", "text", "json", "dot"), default="penn",
+                   help="penn: one line per observation, the forest as space-separated bracketed trees")
+    p.add_argument("--ids", action="store_true", help="show node ids (HP.1)")
+    p.add_argument("--lenient", action="store_true", help="record rejected observations and go on (exit 1)")
+    p.add_argument("--grammar", help="a MACFG grammar file (default: the shipped macfg)")
+    p.add_argument("--actions", help="a constructive/destructive action table (TSV)")
+    p.add_argument("--treebank", metavar="OUT", help="also write the forests as a tree bank")
+    p.add_argument("--episode", help="episode name in the tree bank (default: the file's stem)")
+    p.add_argument("--commands", action="store_true", help="print the reverse-parsed command sequence instead")
+    p.add_argument("--default-grasp", help="grasp type for grasps whose triplet carries none (e.g. PoS)")
+    p.set_defaults(func=cmd_trees)
+
+    b = subparsers.add_parser("treebank", help="build or check a MACFG tree bank of triplet streams",
+                              description="Parse each triplet file on-line and write one tree-bank episode per "
+                                          "file (named by the file's stem), or re-parse a tree bank and check it.")
+    b.add_argument("files", nargs="*", help="triplet stream files")
+    b.add_argument("-o", "--output", help="tree-bank file to write")
+    b.add_argument("--check", metavar="BANK", help="re-parse BANK's triplets and compare the forests")
+    b.add_argument("--lenient", action="store_true", help="record rejected observations in the bank")
+    b.add_argument("--grammar", help="a MACFG grammar file")
+    b.add_argument("--actions", help="a constructive/destructive action table (TSV)")
+    b.set_defaults(func=cmd_treebank)
+
+    c = subparsers.add_parser("commands", help="Viterbi trees of visual sentences as robot commands (SPEC §3)",
+                              description="Read visual sentences (JSONL with left_grasp, left_object, action, "
+                                          "right_grasp, right_object beliefs) and print each one's most likely "
+                                          "tree, its probability and its commands.")
+    c.add_argument("file", help="visual-sentence JSONL file, or - for stdin")
+    c.add_argument("--json", action="store_true", help='one {"tree", "probability", "commands"} object per line')
+    c.add_argument("--k", type=int, default=1, help="also show the k best trees")
+    c.add_argument("--grammar", help="a probabilistic MACFG file (default: the shipped pmacfg)")
+    c.set_defaults(func=cmd_commands)

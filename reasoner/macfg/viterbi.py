@@ -1,0 +1,279 @@
+"""The probabilistic MACFG parser of SPEC §3: exact Viterbi CKY in log space, 1-best and k-best.
+
+A sentence is a sequence of ``Position``s. A slot position (``@left_grasp``) carries a belief
+over labels, and a rule ``X -> @slot`` covers it with each label's belief as the rule
+probability; a literal position (``'LeftHand'``) is matched by rules ``X -> 'LeftHand' [p]``.
+A tree's probability is the product of its rule probabilities and beliefs, which is what NLTK's
+``ViterbiParser`` reports for the equivalent PCFG (see ``nltk_equivalent``).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Sequence
+
+from ..errors import MACFGError, ResourceLimitError, ValidationError
+from ..observations import Belief, VisualSentence, parse_robot_grasp
+from .grammar import Grammar, PMACFG
+from .tree import Tree
+
+__all__ = ["Position", "Parse", "ViterbiParser", "viterbi_parse", "kbest_parse", "sentence_positions",
+           "nltk_equivalent", "from_nltk_tree", "MAX_POSITIONS"]
+
+MAX_POSITIONS = 256
+_NEG = -math.inf
+
+
+@dataclass(frozen=True)
+class Position:
+    """One token position: a belief over labels, read by rules ``X -> @slot`` (``slot`` set) or
+    ``X -> 'label'`` (``slot`` is None)."""
+    belief: Belief
+    slot: str | None = None
+
+    @classmethod
+    def word(cls, word: str) -> "Position":
+        return cls(Belief.certain(word))
+
+
+@dataclass(frozen=True)
+class Parse:
+    """A parse tree with its natural-log probability."""
+    tree: Tree
+    log_probability: float
+
+    @property
+    def probability(self) -> float:
+        return math.exp(self.log_probability)
+
+    def __str__(self) -> str:
+        return f"{self.tree.to_penn()}  p={self.probability:.6g}"
+
+
+def _grasp_belief(b: Belief) -> Belief:
+    """A grasp belief with every label as the 6-type short code (masses of synonyms summed)."""
+    out: dict[str, float] = {}
+    for label, mass in b.p.items():
+        code = parse_robot_grasp(label).code
+        out[code] = out.get(code, 0.0) + mass
+    return Belief(out)
+
+
+def sentence_positions(sentence: VisualSentence, grammar: Grammar | None = None) -> tuple[Position, ...]:
+    """The token positions of a visual sentence by the grammar's ``sentence`` layout.
+
+    Grasp slots (names ending in ``grasp``) accept the 6-type short codes (``PoS``, ``PrL``,
+    ``Rest``) and the data model's names, and are normalised to the short codes.
+    """
+    grammar = grammar or PMACFG()
+    if not grammar.sentence:
+        raise MACFGError("the grammar has no 'sentence' layout for visual sentences")
+    out = []
+    for sym in grammar.sentence:
+        if sym.kind == "terminal":
+            out.append(Position.word(sym.name))
+            continue
+        belief = getattr(sentence, sym.name, None)
+        if not isinstance(belief, Belief):
+            raise MACFGError(f"the grammar's sentence position @{sym.name} is not a belief of a visual sentence")
+        if sym.name.endswith("grasp"):
+            try:
+                belief = _grasp_belief(belief)
+            except ValidationError as exc:
+                raise ValidationError(f"{sym.name}: {exc.message}") from None
+        out.append(Position(belief, sym.name))
+    return tuple(out)
+
+
+class ViterbiParser:
+    """Exact Viterbi CKY over a probabilistic grammar's binary and lexical rules."""
+
+    def __init__(self, grammar: Grammar | None = None):
+        grammar = grammar or PMACFG()
+        if not grammar.probabilistic:
+            raise MACFGError("the Viterbi parser needs a probabilistic grammar (rules with [p])")
+        self.grammar = grammar
+        self._slot_rules: dict[str, list[str]] = {}
+        self._word_rules: dict[str, list[tuple[str, float]]] = {}
+        for r in grammar.lexical:
+            sym = r.rhs[0]
+            if sym.kind == "slot":
+                self._slot_rules.setdefault(sym.name, []).append(r.lhs)
+            else:
+                self._word_rules.setdefault(sym.name, []).append((r.lhs, math.log(r.prob)))
+        by_left: dict[str, list[tuple[str, str, float]]] = {}
+        for r in grammar.binary:
+            by_left.setdefault(r.rhs[0].name, []).append((r.rhs[1].name, r.lhs, math.log(r.prob)))
+        self._by_left = by_left
+
+    def positions(self, sentence) -> tuple[Position, ...]:
+        if isinstance(sentence, VisualSentence):
+            return sentence_positions(sentence, self.grammar)
+        out = tuple(Position.word(p) if isinstance(p, str) else p for p in sentence)
+        if not all(isinstance(p, Position) for p in out):
+            raise MACFGError("a sentence is a VisualSentence or a sequence of Positions / words")
+        return out
+
+    def _lexical(self, pos: Position, k: int) -> dict[str, list[tuple[float, object]]]:
+        cell: dict[str, list[tuple[float, object]]] = {}
+        if pos.slot is not None:
+            labels = pos.belief.top(k) if k > 1 else [max(pos.belief.p.items(), key=_mass)]
+            for lhs in self._slot_rules.get(pos.slot, ()):
+                cell[lhs] = [(math.log(m), w) for w, m in labels if m > 0]
+        else:
+            for w, m in pos.belief.p.items():
+                if m <= 0:
+                    continue
+                for lhs, lp in self._word_rules.get(w, ()):
+                    cell.setdefault(lhs, []).append((lp + math.log(m), w))
+            for lhs in cell:
+                cell[lhs] = _best(cell[lhs], k)
+        return {lhs: v for lhs, v in cell.items() if v}
+
+    def parse(self, sentence, k: int = 1, beam: float | None = None) -> list[Parse]:
+        """The k most likely trees, most likely first (empty when the grammar has none).
+
+        Ties keep the derivation found first (shorter left parts first, rules in file order).
+        ``beam`` (a log-probability margin) prunes each chart cell; ``None`` is exact.
+        """
+        positions = self.positions(sentence)
+        n = len(positions)
+        if n == 0:
+            return []
+        if n > MAX_POSITIONS:
+            raise ResourceLimitError(f"sentence of {n} positions exceeds the limit of {MAX_POSITIONS}")
+        if k < 1:
+            raise MACFGError(f"k must be at least 1, got {k}")
+        chart: list[list[dict]] = [[{} for _ in range(n + 1)] for _ in range(n + 1)]
+        for i, pos in enumerate(positions):
+            chart[i][i + 1] = self._lexical(pos, k)
+        by_left = self._by_left
+        for span in range(2, n + 1):
+            for i in range(n - span + 1):
+                j = i + span
+                cell: dict[str, list] = {}
+                for m in range(i + 1, j):
+                    left_cell, right_cell = chart[i][m], chart[m][j]
+                    if not left_cell or not right_cell:
+                        continue
+                    for b, lefts in left_cell.items():
+                        for c, a, lp in by_left.get(b, ()):
+                            rights = right_cell.get(c)
+                            if rights is None:
+                                continue
+                            entries = cell.setdefault(a, [])
+                            if k == 1:
+                                score = lp + lefts[0][0] + rights[0][0]
+                                if not entries:
+                                    entries.append((score, (m, b, 0, c, 0)))
+                                elif score > entries[0][0]:
+                                    entries[0] = (score, (m, b, 0, c, 0))
+                            else:
+                                for ib, (sb, _) in enumerate(lefts):
+                                    for ic, (sc, _) in enumerate(rights):
+                                        entries.append((lp + sb + sc, (m, b, ib, c, ic)))
+                if k > 1:
+                    cell = {a: _best(v, k) for a, v in cell.items()}
+                if beam is not None and cell:
+                    top = max(v[0][0] for v in cell.values())
+                    cell = {a: [e for e in v if e[0] >= top - beam] for a, v in cell.items()}
+                    cell = {a: v for a, v in cell.items() if v}
+                chart[i][j] = cell
+        roots = chart[0][n].get(self.grammar.start, [])
+        return [Parse(self._tree(chart, 0, n, self.grammar.start, r), score)
+                for r, (score, _) in enumerate(roots)]
+
+    def _tree(self, chart, i: int, j: int, label: str, rank: int) -> Tree:
+        score, back = chart[i][j][label][rank]
+        if isinstance(back, str):
+            return Tree(label, (back,))
+        m, b, ib, c, ic = back
+        return Tree(label, (self._tree(chart, i, m, b, ib), self._tree(chart, m, j, c, ic)))
+
+
+def _mass(item: tuple[str, float]) -> float:
+    return item[1]
+
+
+def _best(entries: list, k: int) -> list:
+    # stable: among equal scores the entry found first stays first
+    return sorted(entries, key=lambda e: -e[0])[:k]
+
+
+@lru_cache(maxsize=16)
+def _parser_for(grammar: Grammar) -> ViterbiParser:
+    return ViterbiParser(grammar)
+
+
+def viterbi_parse(sentence, grammar: Grammar | None = None) -> Parse:
+    """The most likely tree of a visual sentence (or of positions); ``MACFGError`` when none."""
+    parses = _parser_for(grammar or PMACFG()).parse(sentence, k=1)
+    if not parses:
+        raise MACFGError("the grammar has no parse for this sentence")
+    return parses[0]
+
+
+def kbest_parse(sentence, k: int, grammar: Grammar | None = None) -> list[Parse]:
+    """The k most likely trees, most likely first."""
+    return _parser_for(grammar or PMACFG()).parse(sentence, k=k)
+
+
+# ----------------------------------------------------------------------------- NLTK bridge
+
+def _qualified(slot: str, label: str) -> str:
+    return f"{slot}:{label}"
+
+
+def nltk_equivalent(sentence, grammar: Grammar | None = None, labels: Sequence[str] | None = None):
+    """The equivalent ``nltk.PCFG`` and token list for NLTK's ``ViterbiParser`` (an oracle).
+
+    A slot's labels become terminals qualified by the slot (``left_object:knife``) so that a
+    position reads only its own belief; ``labels`` picks the label of each slot position
+    (default: each belief's most likely label). Needs nltk (a test dependency).
+    """
+    import nltk
+    grammar = grammar or PMACFG()
+    positions = _parser_for(grammar).positions(sentence)
+    slot_beliefs: dict[str, Belief] = {}
+    for p in positions:
+        if p.slot is not None:
+            if slot_beliefs.setdefault(p.slot, p.belief) != p.belief:
+                raise MACFGError(f"slot @{p.slot} carries two different beliefs; NLTK cannot express that")
+        elif len(p.belief.p) != 1:
+            raise MACFGError("an uncertain literal position has no NLTK equivalent")
+    lines = []
+    for r in grammar.rules:
+        sym = r.rhs[0]
+        if r.is_lexical and sym.kind == "slot":
+            belief = slot_beliefs.get(sym.name)
+            if belief is None:
+                continue
+            for w, m in belief.p.items():
+                if m > 0:
+                    lines.append(nltk.grammar.ProbabilisticProduction(nltk.Nonterminal(r.lhs), [_qualified(sym.name, w)], prob=m))
+        elif r.is_lexical:
+            lines.append(nltk.grammar.ProbabilisticProduction(nltk.Nonterminal(r.lhs), [sym.name], prob=r.prob))
+        else:
+            lines.append(nltk.grammar.ProbabilisticProduction(
+                nltk.Nonterminal(r.lhs), [nltk.Nonterminal(s.name) for s in r.rhs], prob=r.prob))
+    used = {p.lhs() for p in lines}
+    lines = [p for p in lines if all(not isinstance(s, nltk.Nonterminal) or s in used for s in p.rhs())]
+    pcfg = nltk.PCFG(nltk.Nonterminal(grammar.start), lines)
+    tokens, picks = [], iter(labels) if labels is not None else None
+    for p in positions:
+        if p.slot is None:
+            tokens.append(p.belief.labels[0])
+        else:
+            w = next(picks) if picks is not None else p.belief.argmax()
+            tokens.append(_qualified(p.slot, w))
+    return pcfg, tokens
+
+
+def from_nltk_tree(t) -> Tree:
+    """Our ``Tree`` from an NLTK tree produced over ``nltk_equivalent`` (slot qualifiers dropped)."""
+    kids = []
+    for c in t:
+        kids.append(c.split(":", 1)[1] if isinstance(c, str) and ":" in c else c if isinstance(c, str) else from_nltk_tree(c))
+    label = t.label()
+    return Tree(str(label.symbol() if hasattr(label, "symbol") else label), tuple(kids))
