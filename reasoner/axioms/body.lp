@@ -26,3 +26,16 @@ held(O,t-1) :- hand(H), p(holding(H,O),t-1).
 % once letting go, leaves the state as it was, so no shortest plan does it.
 :- occurs(grasp(H,O),t), occurs(ungrasp(H,O),t-1).
 :- occurs(ungrasp(H,O),t), occurs(grasp(H,O),t-1).
+
+% Redundant (sound for shortest plans, and they keep the least plan of the planner's
+% tie-break): two neighbouring actions that commute are taken in clingo's term order. Body
+% actions on different hands and objects commute; so do a body action and an action whose
+% tool is another object (holding is no premise of any axiom, and a tool only needs holding).
+#program base.
+body_act(grasp(H,O),H,O)   :- act(grasp(H,O)).
+body_act(ungrasp(H,O),H,O) :- act(ungrasp(H,O)).
+
+#program plan(t).
+:- occurs(A,t-1), occurs(B,t), body_act(A,H1,O1), body_act(B,H2,O2), H1 != H2, O1 != O2, B < A.
+:- occurs(A,t-1), occurs(B,t), body_act(A,_,O), tool(B,X), X != O, B < A.
+:- occurs(A,t-1), occurs(B,t), tool(A,X), body_act(B,_,O), X != O, B < A.

@@ -224,6 +224,24 @@ def compile_action(meaning: Term | str, word: str | None = None) -> ActionSchema
     meaning = term_text(meaning)
     variables, bound = _Vars(), []
     body = meaning
+    if isinstance(meaning, Imp) and isinstance(meaning.left, Lam):
+        # NLTK precedence reads `\y.\x.act(x,y) -> eff(y)` as `(\y x.act(x,y)) -> eff(y)`; the
+        # lexicon means the λ-prefix to cover the effects, so read it that way.
+        lam, prefix = meaning.left, []
+        while isinstance(lam, Lam):
+            prefix.append(lam.var)
+            lam = lam.body
+        body = Imp(lam, meaning.right)
+        bound = [v.name for v in prefix]
+        return _action(meaning, body, bound, word)
+    while isinstance(body, Lam):
+        bound.append(body.var.name)
+        body = body.body
+    return _action(meaning, body, bound, word)
+
+
+def _action(meaning: Term, body: Term, bound: list[str], word: str | None) -> ActionSchema:
+    variables = _Vars()
     while isinstance(body, Lam):
         bound.append(body.var.name)
         body = body.body

@@ -6,8 +6,9 @@ external atom switched on for the current horizon only, so the first horizon wit
 gives a shortest plan (one action per step: fewest commands).
 
 Deterministic choice among equally short plans: the plan whose sequence of actions is
-lexicographically least, comparing step 1 first, where actions are ordered by the text of
-their ASP atoms (``cut(knife,cucumber)`` < ``grasp(left_hand,knife)`` < ``grasp(right_hand,…)``).
+lexicographically least, comparing step 1 first, where actions are ordered by clingo's term
+order (fewer arguments first, then the name, then the arguments:
+``cut(knife,cucumber)`` < ``grasp(left_hand,knife)`` < ``grasp(right_hand,knife)``).
 It is computed by a lexicographic ``#minimize`` (a priority per step). Several plans: the n
 least in that order, found by excluding each plan found and solving again.
 """
@@ -27,9 +28,13 @@ from .domain import Domain
 from .grasps import grasp_for
 from .world import World
 
-__all__ = ["PlanResult", "plan", "planning_actions", "problem_objects", "to_command"]
+__all__ = ["PlanResult", "plan", "planning_actions", "problem_objects", "to_command", "ground_action", "replay"]
 
 Feasibility = Callable[[Command], bool]
+
+# Unsatisfiable-core optimisation proves the lexicographic tie-break much faster than
+# branch-and-bound here; "handy" suits the large per-step programs of planning.
+_SOLVER_OPTIONS = ("--opt-strategy=usc", "--configuration=handy")
 
 
 @dataclass(frozen=True)
@@ -134,7 +139,7 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
     World((), domain, init_atoms)
     goal_rules = compile_goal(goal_term)
 
-    ctl = new_control()
+    ctl = new_control(_SOLVER_OPTIONS)
     facts = ["hand(left_hand). hand(right_hand)."]
     facts += [f"object({o})." for o in objs]
     facts += [f"init({a})." for a in sorted(str(a) for a in init_atoms)]
@@ -147,7 +152,7 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
         ctl.ground([("base", [])], context=context)
     except RuntimeError as exc:
         raise ReasoningError(f"clingo could not ground the planning problem: {'; '.join(ctl.messages) or exc}") from None
-    acts = sorted((s.symbol for s in ctl.symbolic_atoms.by_signature("act", 1)), key=str)
+    acts = sorted(s.symbol.arguments[0] for s in ctl.symbolic_atoms.by_signature("act", 1))
     if tie_break:
         ctl.add("ranks", [], "".join(f"rank({a},{i}).\n" for i, a in enumerate(acts)))
         ctl.add("plan", ["t"], f"#minimize {{ R@({horizon + 1}-t),t : occurs(A,t), rank(A,R) }}.")
@@ -211,3 +216,22 @@ def _solve(ctl: clingo.Control, remaining, time_limit, t) -> list[clingo.Symbol]
 def _as_plan(actions: list[clingo.Symbol], goal: str) -> Plan:
     tools = frozenset(str(a.arguments[0]) for a in actions if a.name not in ("grasp", "ungrasp") and a.arguments)
     return Plan(commands=tuple(to_command(a, tools) for a in actions), source="planned", goal=goal)
+
+
+def ground_action(domain: Domain, action: str | clingo.Symbol):
+    """The observed-action form (atom and effects) of one ground planned action."""
+    from .world import Observed
+    sym = clingo.parse_term(action) if isinstance(action, str) else action
+    args = tuple(str(a) for a in sym.arguments)
+    if sym.name in ("grasp", "ungrasp"):
+        held = Atom("holding", args)
+        return Observed(Atom(sym.name, args), (held,) if sym.name == "grasp" else (), (held,) if sym.name == "ungrasp" else (), str(sym))
+    schema = domain.action(sym.name)
+    sub = dict(zip(schema.params, args))
+    inst = lambda a: Atom(a.pred, tuple(sub.get(x, x) for x in a.args))
+    return Observed(Atom(sym.name, args), tuple(inst(a) for a in schema.adds), tuple(inst(d) for d in schema.dels), str(sym))
+
+
+def replay(domain: Domain, actions: Iterable[str | clingo.Symbol], init: Iterable[str | Atom] = ()) -> World:
+    """Deduce what a plan does: its actions observed from ``init`` (checks a plan independently)."""
+    return World([ground_action(domain, a) for a in actions], domain, init)
