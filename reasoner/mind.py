@@ -1,0 +1,246 @@
+"""``Mind``: the one obvious entry point — observe, query, plan, execute, learn.
+
+A Mind is a lexicon (the meanings of actions and objects), a MACFG grammar (the syntax of
+action), a domain (the axiom base, with the lexicon's actions compiled to ASP) and the plugins.
+Every part has a default that works out of the box:
+
+>>> from reasoner import Mind
+>>> mind = Mind()
+>>> episode = mind.observe("corpora/sequences/eggplant.txt")
+>>> [str(s) for s in episode.semantics if s is not None]
+['cut(knife,eggplant) -> divided(eggplant)']
+>>> mind.query("divided(x)").bindings
+[{'x': 'eggplant'}]
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable, Sequence
+
+from .errors import MirrorError, ValidationError
+from .fileio import atomic_write, read_text
+from .observations import Consequence, ExecutionReport, Plan, Triplet, VisualSentence
+
+ROOT = Path(__file__).resolve().parent.parent
+DEFAULT_LEXICON = ROOT / "corpora" / "maniac" / "seed.ccg"
+
+__all__ = ["Mind", "EpisodeResult", "QueryResult", "PlanOutcome"]
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    """What one observed episode amounted to."""
+    observations: tuple            # every observation the plugin yielded, in order
+    triplets: tuple[Triplet, ...]
+    forests: tuple                 # the MACFG forest after each triplet (the tree sequence)
+    semantics: tuple               # each triplet's meaning (a Term), None for body actions
+    world: Any = field(repr=False)  # the reasoner.axioms.World of the episode
+
+    @property
+    def final(self):
+        """The final state: every fact with its provenance (observed, hidden, initial)."""
+        return self.world.final
+
+    @property
+    def hidden(self):
+        """Facts nobody saw, each with the axiom and the facts that derived it."""
+        return self.world.final.hidden
+
+    @property
+    def consequences(self) -> tuple[Consequence, ...]:
+        return tuple(o for o in self.observations if isinstance(o, Consequence))
+
+    def to_json(self) -> dict:
+        return {"triplets": [str(t) for t in self.triplets],
+                "trees": [str(f) for f in self.forests],
+                "semantics": [None if s is None else str(s) for s in self.semantics],
+                **self.final.to_json()}
+
+
+@dataclass(frozen=True)
+class QueryResult:
+    """Whether a formula holds, the bindings of its free variables, and why."""
+    formula: str
+    time: int
+    bindings: list
+    why: tuple = ()
+
+    @property
+    def holds(self) -> bool:
+        return bool(self.bindings)
+
+    def __bool__(self) -> bool:
+        return self.holds
+
+
+@dataclass(frozen=True)
+class PlanOutcome:
+    """A plan and the MACFG trees a person performing it would produce."""
+    plan: Plan
+    forests: tuple
+    steps: int
+    optimal: bool
+
+    def __str__(self) -> str:
+        return str(self.plan)
+
+
+class Mind:
+    """Lexicon + grammar + axioms + plugins, with defaults that work out of the box.
+
+    ``lexicon``: a ``reasoner.ccg.Lexicon`` or a path (default ``corpora/maniac/seed.ccg``);
+    ``axioms``: extra axiom files (``.lp`` or logic notation) added to the shipped base;
+    ``thesis`` / ``commonsense``: switch the thesis's A1–A4 and the added common sense.
+    """
+
+    def __init__(self, lexicon=None, axioms: Sequence[str] = (), thesis: bool = True,
+                 commonsense: bool = True, grammar=None):
+        from .ccg import Lexicon
+        if lexicon is None or isinstance(lexicon, (str, Path)):
+            lexicon = Lexicon.load(lexicon or DEFAULT_LEXICON)
+        self._lexicon = lexicon
+        self.axioms = tuple(str(a) for a in axioms)
+        self.thesis, self.commonsense = thesis, commonsense
+        self.grammar = grammar
+        self._domain = None
+        self.episode: EpisodeResult | None = None
+
+    # ------------------------------------------------------------------ parts
+    @property
+    def lexicon(self):
+        return self._lexicon
+
+    @lexicon.setter
+    def lexicon(self, value) -> None:
+        self._lexicon, self._domain = value, None
+
+    @property
+    def domain(self):
+        """The axiom base with this lexicon's actions (rebuilt when the lexicon changes)."""
+        if self._domain is None:
+            from .axioms import Domain
+            domain = Domain.from_lexicon(self._lexicon, thesis=self.thesis, commonsense=self.commonsense)
+            self._domain = domain.with_axioms(*self.axioms) if self.axioms else domain
+        return self._domain
+
+    # ------------------------------------------------------------------ observing
+    def observe(self, source, plugin: str = "replay", **options) -> EpisodeResult:
+        """Perceive ``source`` with a perception plugin, then parse, interpret and deduce.
+
+        ``source`` may also be an iterable of observations already made."""
+        from .axioms import World
+        from .axioms.world import observations_from_triplets
+        from .macfg import OnlineParser, default_action_table
+        from . import plugins
+        if isinstance(source, (str, Path)):
+            observations = tuple(plugins.get_perception(plugin).observe(source, **options))
+        else:
+            observations = tuple(source)
+        triplets = tuple(o for o in observations if isinstance(o, Triplet))
+        parser = OnlineParser(**({"grammar": self.grammar} if self.grammar is not None else {}))
+        forests = tuple(parser.feed(t) for t in triplets)
+        # destructive actions (FinishedCut, ...) end a contact: they carry no meaning of their own
+        table = default_action_table()
+        meaningful = [t for t in triplets if table.kind(t.action) != "destructive" or t.action == "Ungrasp"]
+        observed = observations_from_triplets(meaningful, self._lexicon)
+        by_triplet = dict(zip(map(id, meaningful), observed))
+        semantics = tuple(None if id(t) not in by_triplet or by_triplet[id(t)].action.pred in ("grasp", "ungrasp")
+                          else _meaning(by_triplet[id(t)]) for t in triplets)
+        world = World(observed, self.domain)
+        self.episode = EpisodeResult(observations, triplets, forests, semantics, world)
+        return self.episode
+
+    def query(self, formula: str, t: int | None = None) -> QueryResult:
+        """Is ``formula`` true after ``t`` actions (default: at the end), for which bindings, and why."""
+        if self.episode is None:
+            raise ValidationError("nothing observed yet: call observe() first")
+        world = self.episode.world
+        time = world.steps if t is None else t
+        bindings = world.holds(formula, time)
+        state = world.state(time)
+        why = tuple(f for f in state.facts if _mentions(formula, f.fact, bindings))
+        return QueryResult(str(formula), time, bindings, why)
+
+    # ------------------------------------------------------------------ acting
+    def plan(self, goal: str, objects: Iterable[str] = (), init: Iterable[str] | None = None,
+             time_limit: float | None = 60.0, horizon: int = 30, feasible=None) -> PlanOutcome:
+        """A shortest plan reaching ``goal`` from ``init`` (facts; default: nothing holds).
+
+        The objects present are ``objects`` plus those the goal and ``init`` name; the robot's two
+        hands start empty. Pass ``init=mind.episode.final.all`` to continue from an observation."""
+        from .axioms import plan as asp_plan
+        from .macfg import OnlineParser, triplets_from_commands
+        init = tuple(f for f in (init or ()) if not f.startswith("holding("))  # the robot starts empty-handed
+        result = asp_plan(self.domain, goal, init=init, objects=tuple(objects), time_limit=time_limit,
+                          horizon=horizon, feasible=feasible)
+        plan = result.plan
+        parser = OnlineParser()
+        forests = tuple(parser.feed(t) for t in triplets_from_commands(plan.commands))
+        return PlanOutcome(plan, forests, result.steps, result.optimal)
+
+    def execute(self, plan: Plan | PlanOutcome, executor: str = "baxter", **options) -> ExecutionReport:
+        """Run a plan on an executor plugin (``baxter`` simulates the robot by default)."""
+        from . import plugins
+        if isinstance(plan, PlanOutcome):
+            plan = plan.plan
+        return plugins.get_executor(executor).execute(plan, **options)
+
+    # ------------------------------------------------------------------ learning
+    def learn(self, examples, **options):
+        """Learn the lexicon from training examples (a JSONL path or parsed examples), starting
+        from the current lexicon as the seed; the Mind then uses the learned lexicon."""
+        from . import ccg
+        if not hasattr(ccg, "learn"):
+            raise MirrorError("the lexicon learner is not built yet")
+        if isinstance(examples, (str, Path)):
+            from .ccg.training import read_examples
+            examples = read_examples(examples)
+        self.lexicon = ccg.learn(examples, self._lexicon, **options)
+        return self.lexicon
+
+    # ------------------------------------------------------------------ configuration
+    def save(self, path) -> Path:
+        """Write the whole configuration (lexicon text included) as one JSON file, atomically."""
+        config = {"mirror": 1, "lexicon": self._lexicon.to_text(), "axioms": list(self.axioms),
+                  "thesis": self.thesis, "commonsense": self.commonsense}
+        return atomic_write(path, json.dumps(config, indent=2) + "\n")
+
+    @classmethod
+    def load(cls, path) -> "Mind":
+        from .ccg import Lexicon
+        text = read_text(path)
+        try:
+            config = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ValidationError(f"not a mind configuration (JSON): {exc.msg}", source=str(path),
+                                  line=exc.lineno, column=exc.colno) from None
+        if not isinstance(config, dict) or config.get("mirror") != 1 or "lexicon" not in config:
+            raise ValidationError("not a mind configuration (needs \"mirror\": 1 and \"lexicon\")", source=str(path))
+        lexicon = Lexicon.from_text(config["lexicon"], source=f"{path}:lexicon", base=Path(path).parent)
+        return cls(lexicon, axioms=config.get("axioms", ()), thesis=config.get("thesis", True),
+                   commonsense=config.get("commonsense", True))
+
+
+def _meaning(observed):
+    """The λ-term an observed action came from (kept in its text as ``triplet => meaning``)."""
+    from .logic import parse
+    text = observed.text
+    return parse(text.split("=>", 1)[1].strip()) if "=>" in text else None
+
+
+def _mentions(formula: str, fact: str, bindings: list) -> bool:
+    """Whether ``fact`` is an instance of one of the formula's atoms under the bindings."""
+    from .logic import literals, parse, substitute_many, Var, Const
+    try:
+        term = parse(formula)
+        atoms = [a for _, a in literals(term)]
+    except MirrorError:
+        return False
+    for b in bindings or [{}]:
+        for atom in atoms:
+            ground = substitute_many(atom, {Var(k): Const(v) for k, v in b.items()})
+            if str(ground).replace(" ", "") == fact.replace(" ", ""):
+                return True
+    return False
