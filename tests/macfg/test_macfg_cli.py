@@ -1,0 +1,103 @@
+"""``mirror trees`` and ``mirror commands`` on the shipped files of corpora/sequences/."""
+import json
+from pathlib import Path
+
+import pytest
+
+from reasoner.cli import main
+
+SEQUENCES = Path(__file__).resolve().parents[2] / "corpora" / "sequences"
+EGG = str(SEQUENCES / "eggplant.txt")
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_trees_penn_one_line_per_observation(capsys):
+    code, out, err = run(capsys, "trees", EGG, "--format", "penn")
+    lines = out.splitlines()
+    assert code == 0 and len(lines) == 6 and err == ""
+    assert lines[0] == "(HP (H LeftHand) (AP (A Grasp1) (O Knife)))"
+    assert lines[5] == "(H LeftHand) (O Knife) (H RightHand) (O Eggplant)"
+    assert "DUMMY" not in out and ".1" not in out
+    code, out, _ = run(capsys, "trees", EGG, "--ids")
+    assert out.splitlines()[0] == "(HP.5 (H.1 LeftHand) (AP.4 (A.3 Grasp1) (O.2 Knife)))"
+
+
+@pytest.mark.parametrize("name", ["sandwich", "bread", "saw_plank", "assemble_plank"])
+def test_trees_on_every_lab_sequence(capsys, name):
+    code, out, _ = run(capsys, "trees", str(SEQUENCES / f"{name}.txt"))
+    n = sum(1 for line in (SEQUENCES / f"{name}.txt").read_text().splitlines() if line.strip() and not line.startswith("#"))
+    assert code == 0 and len(out.splitlines()) == n
+
+
+def test_trees_jsonl_input_and_json_text_dot_output(tmp_path, capsys):
+    path = tmp_path / "s.jsonl"
+    path.write_text('{"subject": "LeftHand", "action": "Grasp", "patient": "Knife"}\n'
+                    '{"subject": "LeftHand", "action": "Ungrasp", "patient": "Knife"}\n')
+    code, out, _ = run(capsys, "trees", str(path), "--format", "json")
+    records = [json.loads(line) for line in out.splitlines()]
+    assert code == 0 and records[0]["penn"] == "(HP (H LeftHand) (AP (A Grasp1) (O Knife)))"
+    assert records[1]["forest"] == [{"label": "H", "children": ["LeftHand"]}, {"label": "O", "children": ["Knife"]}]
+    code, out, _ = run(capsys, "trees", str(path), "--format", "text")
+    assert out.startswith("# 0: LeftHand Grasp Knife\nDUMMY\n└── HP")
+    code, out, _ = run(capsys, "trees", str(path), "--format", "dot")
+    assert out.count("digraph forest_") == 2
+
+
+def test_trees_errors_exit_2_with_nothing_on_stdout(tmp_path, capsys):
+    path = tmp_path / "bad.txt"
+    path.write_text("LeftHand Grasp Knife\nKnife FinishedCut Eggplant\n")
+    code, out, err = run(capsys, "trees", str(path))
+    assert code == 2 and out == ""
+    assert "observation 1 (Knife FinishedCut Eggplant)" in err and len(err.strip().splitlines()) == 1
+    code, out, err = run(capsys, "trees", str(path), "--lenient")
+    assert code == 1 and len(out.splitlines()) == 2 and "lenient" in err
+    code, out, err = run(capsys, "trees", str(tmp_path / "missing.txt"))
+    assert code == 2 and "no such file" in err
+
+
+def test_trees_commands_and_treebank(tmp_path, capsys):
+    code, out, _ = run(capsys, "trees", EGG, "--commands", "--default-grasp", "PoS")
+    assert out.splitlines() == ["Grasp_PoS(LeftHand, Knife)", "Grasp_PoS(RightHand, Eggplant)",
+                                "Cut(Knife, Eggplant)", "Ungrasp(RightHand, Eggplant)", "Ungrasp(LeftHand, Knife)"]
+    bank = tmp_path / "egg.treebank"
+    code, _, _ = run(capsys, "trees", EGG, "--treebank", str(bank))
+    code, out, _ = run(capsys, "treebank", "--check", str(bank))
+    assert code == 0 and "0 differing" in out
+
+
+def test_shipped_treebank_checks(capsys):
+    code, out, _ = run(capsys, "treebank", "--check", str(SEQUENCES / "lab.treebank"))
+    assert code == 0 and out.strip() == "5 episodes, 38 observations, 0 differing"
+
+
+def test_commands_json_on_shipped_sentences(capsys):
+    code, out, _ = run(capsys, "commands", str(SEQUENCES / "visual_sentences.jsonl"), "--json")
+    records = [json.loads(line) for line in out.splitlines()]
+    assert code == 0 and len(records) == 22
+    assert set(records[0]) == {"tree", "probability", "commands"}
+    assert records[0]["commands"] == ["Grasp_PoS(LeftHand, Knife)", "Grasp_PrS(RightHand, Tofu)", "Cut(Knife, Tofu)"]
+    assert records[0]["tree"].startswith("(HP (HP (H LeftHand) (AP (G1 PoS) (O1 Knife)))")
+    assert records[1]["commands"][0] == "Grasp_PrS(LeftHand, spoon)"  # data-model name precision_small
+    assert all(0 < r["probability"] < 1 for r in records)
+
+
+def test_commands_text_and_kbest(capsys):
+    code, out, _ = run(capsys, "commands", str(SEQUENCES / "visual_sentences.jsonl"), "--k", "2")
+    assert code == 0 and out.startswith("# sentence 1 (cut_tofu)\n1. tree: (HP")
+    assert "2. tree:" in out and "   commands: Grasp_PoS(LeftHand, Knife); Grasp_PrS(RightHand, Tofu); Cut(Knife, Tofu)" in out
+
+
+def test_commands_bad_input_exit_2(tmp_path, capsys):
+    path = tmp_path / "vs.jsonl"
+    path.write_text('{"left_grasp": {"Claw": 1}, "left_object": {"k": 1}, "action": {"Cut": 1}, '
+                    '"right_grasp": {"PoS": 1}, "right_object": {"t": 1}}\n')
+    code, out, err = run(capsys, "commands", str(path))
+    assert code == 2 and out == "" and "sentence 1" in err and "Claw" in err
+    path.write_text('{"left_grasp": {"PoS": -1}}\n')
+    code, out, err = run(capsys, "commands", str(path))
+    assert code == 2 and out == "" and ":1" in err
