@@ -10,7 +10,7 @@ from ..fileio import read_text
 from .asp import check_program, encoding
 from .compiler import ActionSchema, AxiomRule, compile_action, compile_axiom
 
-__all__ = ["Domain", "read_axioms", "lexicon_entries", "actions_from_lexicon"]
+__all__ = ["Domain", "read_axioms", "lexicon_entries", "actions_from_lexicon", "is_action_category"]
 
 _NAMED = re.compile(r"^\s*([A-Za-z][A-Za-z0-9_\-]*)\s*:\s*(?!=)(.*)$")
 
@@ -104,6 +104,16 @@ def lexicon_entries(lexicon) -> list:
     return sorted(entries, key=lambda e: (e.word, str(e.category), str(e.semantics)))
 
 
+def is_action_category(category) -> bool:
+    """True for categories of actions: ``AP`` after taking noun phrases (``(AP\\NP)/NP``, ``AP\\NP``)."""
+    cat, args = category, 0
+    while hasattr(cat, "result") and hasattr(cat, "arg"):
+        if getattr(cat.arg, "name", None) not in ("NP", "N"):
+            return False
+        cat, args = cat.result, args + 1
+    return args > 0 and getattr(cat, "name", None) == "AP"
+
+
 def actions_from_lexicon(lexicon) -> tuple[tuple[ActionSchema, ...], tuple[str, ...]]:
     """Every λ-entry of the lexicon that compiles to an action, one schema per predicate.
 
@@ -114,8 +124,8 @@ def actions_from_lexicon(lexicon) -> tuple[tuple[ActionSchema, ...], tuple[str, 
     best: dict[str, tuple[float, str, ActionSchema]] = {}
     skipped = []
     for entry in lexicon_entries(lexicon):
-        if not isinstance(entry.semantics, Lam):
-            continue  # objects and other entities
+        if not isinstance(entry.semantics, Lam) or not is_action_category(entry.category):
+            continue  # objects, nouns, connectives: not actions
         try:
             schema = compile_action(entry.semantics, word=entry.word)
         except ReasoningError as exc:

@@ -28,7 +28,7 @@ from .domain import Domain
 from .grasps import grasp_for
 from .world import World
 
-__all__ = ["PlanResult", "plan", "planning_actions", "problem_objects", "to_command", "ground_action", "replay"]
+__all__ = ["PlanResult", "plan", "planning_actions", "problem_objects", "to_command", "ground_action", "replay", "plan_trees"]
 
 Feasibility = Callable[[Command], bool]
 
@@ -235,3 +235,20 @@ def ground_action(domain: Domain, action: str | clingo.Symbol):
 def replay(domain: Domain, actions: Iterable[str | clingo.Symbol], init: Iterable[str | Atom] = ()) -> World:
     """Deduce what a plan does: its actions observed from ``init`` (checks a plan independently)."""
     return World([ground_action(domain, a) for a in actions], domain, init)
+
+
+def plan_trees(p: Plan) -> list:
+    """The MACFG forests a person performing the plan would produce, one per observed triplet
+    (empty when the MACFG part is absent or the plan starts with objects already held)."""
+    try:
+        from ..macfg import OnlineParser, triplets_from_commands
+    except ImportError:
+        return []
+    import warnings
+    from ..errors import MirrorError
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return OnlineParser().feed_all(triplets_from_commands(p.commands))
+    except MirrorError:
+        return []

@@ -160,7 +160,10 @@ class World:
                 state -= ter
                 state |= ini - ter
                 for f in sorted(ini - ter):
-                    self._initiations.setdefault(f, []).append((t, self._origin_of(f, t, batch[local - 1], causes.get(local, {}))))
+                    origin = self._origin_of(f, t, batch[local - 1], causes.get(local, {}))
+                    # a fact that already held keeps its reason unless an action re-asserts it
+                    if f not in before or origin.kind == "observed":
+                        self._initiations.setdefault(f, []).append((t, origin))
                 self._deltas.append((frozenset(state - before), frozenset(before - state)))
                 if violations.get(local):
                     self._final_primitive = frozenset(state)
@@ -389,8 +392,13 @@ def _entity_constant(word: str, lexicon) -> str:
     if hand:
         return hand
     from ..logic.terms import Const
-    for entry in lexicon_entries(lexicon) if lexicon is not None else []:
-        if entry.word in (word, word.lower()) and isinstance(entry.semantics, Const):
+    if lexicon is not None and hasattr(lexicon, "entries_for"):
+        entries = lexicon.entries_for(word)
+    else:
+        entries = [e for e in (lexicon_entries(lexicon) if lexicon is not None else [])
+                   if e.word.casefold() == word.casefold()]
+    for entry in entries:
+        if isinstance(entry.semantics, Const):
             return entry.semantics.name
     return word[:1].lower() + word[1:]
 

@@ -1,0 +1,238 @@
+"""``mirror deduce`` (final state with hidden facts and reasons), ``mirror plan`` (shortest plan
+for a goal, optionally exported as PDDL) and ``mirror asp`` (print the generated ASP program)."""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from ..errors import MirrorError, PlanningError, ReasoningError
+from ..fileio import read_text
+
+__all__ = ["register", "cmd_deduce", "cmd_plan", "cmd_asp", "read_sequence", "read_init"]
+
+
+def _add_domain_options(p, lexicon_required: bool = False) -> None:
+    p.add_argument("--lexicon", required=lexicon_required, help="CCG lexicon (.ccg) whose action meanings are used")
+    p.add_argument("--axioms", action="append", default=[], metavar="FILE",
+                   help="more axioms: .lp files in ASP, others one formula per line ([name:] all x.(... -> ...))")
+    p.add_argument("--no-thesis", action="store_true", help="leave out the thesis's axioms A1-A4")
+    p.add_argument("--no-commonsense", action="store_true", help="leave out the added common-sense axioms")
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("deduce", help="deduce an episode's final state: observed and hidden facts with reasons",
+                              description="Reads a triplet stream (one 'subject action patient' per line, JSONL or "
+                                          "CSV; needs --lexicon) or parsed semantics (JSONL with 'semantics' or "
+                                          "'parses', or one meaning per line) and prints the state.")
+    p.add_argument("sequence", help="the episode file ('-' for stdin)")
+    _add_domain_options(p)
+    p.add_argument("--at", type=int, metavar="T", help="the state after T actions instead of the final one")
+    p.add_argument("--json", action="store_true", help='{"observed": [...], "hidden": [{"fact", "because", "axiom"}], "final": [...]}')
+    p.set_defaults(func=cmd_deduce)
+
+    p = subparsers.add_parser("plan", help="plan the shortest command sequence reaching a goal",
+                              description="Plans with the lexicon's action meanings, the axioms and the robot's "
+                                          "two hands (grasp needs a free hand, a tool must be held).")
+    _add_domain_options(p, lexicon_required=True)
+    p.add_argument("--goal", required=True, help='a formula, e.g. "divided(cucumber) & on_top(cucumber,plate)"')
+    p.add_argument("--init", metavar="FACTS_OR_SEQUENCE",
+                   help="initial facts (inline 'a & b', or a file of facts), or an episode whose final state is used")
+    p.add_argument("--objects", default="", help="comma-separated objects present (besides those of --init and --goal)")
+    p.add_argument("--actions", default="", help="comma-separated action predicates to plan with (default: all, synonyms merged)")
+    p.add_argument("--horizon", type=int, default=30, help="longest plan considered (default 30)")
+    p.add_argument("--time-limit", type=float, default=None, metavar="S", help="give up after S seconds")
+    p.add_argument("--plans", type=int, default=1, metavar="N", help="the N least shortest plans")
+    p.add_argument("--pddl", metavar="OUT_DIR", help="also write domain.pddl and problem.pddl there")
+    p.add_argument("--json", action="store_true", help='{"plan": [...], "steps": n, "optimal": true}')
+    p.set_defaults(func=cmd_plan)
+
+    p = subparsers.add_parser("asp", help="print the ASP program generated from a lexicon and axioms")
+    _add_domain_options(p)
+    p.add_argument("--planning", action="store_true", help="the planning program (body, schemas, planner layer)")
+    p.set_defaults(func=cmd_asp)
+
+
+# --------------------------------------------------------------------------- inputs
+
+def _lexicon(path):
+    if not path:
+        return None
+    from ..ccg import Lexicon
+    return Lexicon.load(path)
+
+
+def _domain(args, lexicon):
+    from .domain import Domain
+    base = Domain.from_lexicon(lexicon) if lexicon is not None else Domain()
+    from dataclasses import replace
+    base = replace(base, thesis=not args.no_thesis, commonsense=not args.no_commonsense)
+    return base.with_axioms(*args.axioms) if args.axioms else base
+
+
+def _text(path: str) -> tuple[str, str]:
+    if path == "-":
+        return sys.stdin.read(), "<stdin>"
+    return read_text(path), path
+
+
+def read_sequence(text: str, source: str, lexicon):
+    """Observed actions from a triplet stream or from parsed semantics (sniffed)."""
+    from ..streams import triplets_from_text
+    from .world import observation_from_semantics, observations_from_triplets
+    lines = [(i, l.strip()) for i, l in enumerate(text.splitlines(), 1) if l.strip() and not l.strip().startswith("#")]
+    if not lines:
+        raise ReasoningError("empty episode", source=source)
+    first = lines[0][1]
+    records = None
+    if first.startswith("{"):
+        try:
+            head = json.loads(first)
+        except json.JSONDecodeError as exc:
+            raise ReasoningError(f"not valid JSON: {exc.msg}", source=source, line=lines[0][0]) from None
+        if isinstance(head, dict) and ("semantics" in head or "parses" in head):
+            records = []
+            for lineno, line in lines:
+                try:
+                    rec = json.loads(line)
+                except json.JSONDecodeError as exc:
+                    raise ReasoningError(f"not valid JSON: {exc.msg}", source=source, line=lineno) from None
+                sem = rec.get("semantics") if isinstance(rec, dict) else None
+                if sem is None and isinstance(rec, dict) and rec.get("parses"):
+                    sem = rec["parses"][0].get("semantics")
+                if not isinstance(sem, str):
+                    raise ReasoningError("record has no 'semantics' (or 'parses') text", source=source, line=lineno)
+                records.append((lineno, sem))
+    elif "(" in first:
+        records = [(lineno, line) for lineno, line in lines]
+    if records is not None:
+        out = []
+        for lineno, sem in records:
+            try:
+                out.append(observation_from_semantics(sem))
+            except MirrorError as exc:
+                raise ReasoningError(exc.message, source=source, line=lineno) from None
+        return out
+    if lexicon is None:
+        raise ReasoningError("a triplet stream needs --lexicon to give the actions their meanings", source=source)
+    return observations_from_triplets(triplets_from_text(text, source=source), lexicon)
+
+
+def read_init(spec: str | None, lexicon, domain) -> list[str]:
+    """Initial primitive facts: inline facts, a facts file, or the final state of an episode."""
+    from .compiler import ground_atom, term_text
+    from .world import World
+    if not spec:
+        return []
+    path = Path(spec)
+    if spec == "-" or path.is_file():
+        text, source = _text(spec)
+        body = [l.split("#", 1)[0].strip() for l in text.splitlines()]
+        body = [l for l in body if l]
+        episode = any(l.startswith("{") or "->" in l or ("(" not in l and len(l.split()) in (3, 5)) for l in body)
+        if episode:
+            world = World(read_sequence(text, source, lexicon), domain)
+            return sorted(world.primitive(world.steps))
+        facts = []
+        for lineno, line in enumerate(text.splitlines(), 1):
+            line = line.split("#", 1)[0].strip().rstrip(".")
+            if line:
+                try:
+                    facts += _facts(term_text(line))
+                except MirrorError as exc:
+                    raise ReasoningError(exc.message, source=source, line=lineno) from None
+        return facts
+    return _facts(term_text(spec))
+
+
+def _facts(term) -> list[str]:
+    from ..logic.terms import And
+    from .compiler import ground_atom
+    out, stack = [], [term]
+    while stack:
+        t = stack.pop()
+        if isinstance(t, And):
+            stack += [t.right, t.left]
+        else:
+            out.append(str(ground_atom(t)))
+    return out
+
+
+# --------------------------------------------------------------------------- commands
+
+def cmd_deduce(args) -> int:
+    from .world import World
+    lexicon = _lexicon(args.lexicon)
+    domain = _domain(args, lexicon)
+    text, source = _text(args.sequence)
+    world = World(read_sequence(text, source, lexicon), domain)
+    state = world.state(args.at)
+    if args.json:
+        print(json.dumps(state.to_json()))
+        return 0
+    print(f"state after {state.time} of {world.steps} actions: {len(state.facts)} facts, "
+          f"{len(state.observed)} observed, {len(state.hidden)} hidden")
+    width = max((len(f.fact) for f in state.facts), default=0)
+    for f in state.facts:
+        if f.kind == "hidden":
+            why = f"HIDDEN by {f.axiom} from {', '.join(f.because) or 'nothing'}"
+        elif f.kind == "observed":
+            why = f"observed: step {f.step}, {world.observations[f.step - 1]}"
+        else:
+            why = "initial"
+        print(f"  {f.fact.ljust(width)}  {why}")
+    return 0
+
+
+def cmd_plan(args) -> int:
+    from .planner import plan, plan_trees
+    lexicon = _lexicon(args.lexicon)
+    domain = _domain(args, lexicon)
+    init = read_init(args.init, lexicon, domain)
+    objects = [o.strip() for o in args.objects.split(",") if o.strip()]
+    actions = [a.strip() for a in args.actions.split(",") if a.strip()] or None
+    if args.plans < 1 or args.horizon < 0:
+        raise ReasoningError("--plans must be at least 1 and --horizon at least 0")
+    if args.pddl:
+        from .pddl import write_pddl
+        write_pddl(args.pddl, domain, args.goal, init=init, objects=objects, actions=actions)
+    try:
+        result = plan(domain, args.goal, init=init, objects=objects, horizon=args.horizon,
+                      time_limit=args.time_limit, n_plans=args.plans, actions=actions)
+    except PlanningError as exc:
+        if args.json:
+            print(json.dumps({"plan": None, "steps": None, "optimal": False, "reason": exc.message}))
+        print(f"mirror: {exc.message}", file=sys.stderr)
+        return 1
+    if args.json:
+        print(json.dumps(result.to_json()))
+        return 0
+    print(f"goal: {result.goal}")
+    print(f"shortest plan: {result.steps} steps (objects: {', '.join(result.objects)}; {result.time_s:.2f} s)")
+    for k, p in enumerate(result.plans):
+        if len(result.plans) > 1:
+            print(f"plan {k + 1}:")
+        for i, c in enumerate(p.commands, 1):
+            print(f"  {i}. {c}")
+    trees = plan_trees(result.plan)
+    if trees:
+        print("as MACFG trees (what a person doing it would be seen doing):")
+        for i, forest in enumerate(trees, 1):
+            print(f"  {i}. {forest.to_penn()}")
+    return 0
+
+
+def cmd_asp(args) -> int:
+    lexicon = _lexicon(args.lexicon)
+    domain = _domain(args, lexicon)
+    from .planner import planning_actions
+    if args.planning:
+        print(domain.planning_program(planning_actions(domain)))
+    else:
+        print(domain.axiom_program())
+        if domain.actions:
+            print("% ---- action schemas of the lexicon (used by the planner)")
+            print("% " + "\n% ".join("".join(a.asp() for a in domain.actions).splitlines()))
+    for s in domain.skipped:
+        print(f"% skipped lexicon entry: {s}")
+    return 0
