@@ -134,6 +134,7 @@ class WordNet:
         self._index: dict[str, dict[str, tuple[int, ...]]] | None = None
         self._exceptions: dict[str, dict[str, tuple[str, ...]]] | None = None
         self._cache: dict[tuple[str, int], Synset] = {}
+        self._tags: dict[tuple[str, str], int] | None = None
         for pos in POS_LIST:  # fail early and clearly when the install is incomplete
             _require(self.root / f"index.{_FILE_POS[pos]}")
             _require(self.root / f"data.{_FILE_POS[pos]}")
@@ -186,6 +187,27 @@ class WordNet:
             self._exceptions = table
         return self._exceptions
 
+    def tag_count(self, lemma: str, pos: str) -> int:
+        """Times ``lemma`` was sense-tagged as ``pos`` in the semantic concordances (index.sense).
+
+        A frequency prior for telling a noun use from a verb use; 0 when ``index.sense``
+        (Debian ``wordnet-sense-index``) is absent or the lemma was never tagged.
+        """
+        if self._tags is None:
+            tags: dict[tuple[str, str], int] = {}
+            path = self.root / "index.sense"
+            if path.is_file():
+                ss_types = {"1": NOUN, "2": VERB, "3": ADJ, "4": ADV, "5": ADJ}
+                for line in path.read_text(encoding="utf-8").splitlines():
+                    key, _, rest = line.partition(" ")
+                    name, _, lex = key.partition("%")
+                    fields = rest.split()
+                    if len(fields) == 3 and lex[:1] in ss_types and fields[2].isdigit():
+                        k = (name, ss_types[lex[:1]])
+                        tags[k] = tags.get(k, 0) + int(fields[2])
+            self._tags = tags
+        return self._tags.get((lemma.lower().replace(" ", "_"), _INDEX_POS[pos]), 0)
+
     # -- synsets ---------------------------------------------------------------------------
     def synset_at(self, pos: str, offset: int) -> Synset:
         """The synset at byte ``offset`` of ``data.<pos>``."""
@@ -236,6 +258,20 @@ class WordNet:
                     if pos is None or pos == synset.pos or pos == ADJ:
                         yield synset
                 start = end + 1
+
+    def glosses(self, pos: str | None = None) -> Iterator[tuple[str, tuple[str, ...], str, tuple[str, ...]]]:
+        """(pos, lemmas, definition, examples) of every synset, fast and without building synsets."""
+        for p in (POS_LIST if pos is None else (_INDEX_POS[pos],)):
+            for raw in self._data_bytes(p).split(b"\n"):
+                if not raw or raw[:1] == b" ":
+                    continue
+                line = raw.decode("utf-8")
+                head, _, gloss = line.partition(" | ")
+                fields = head.split(" ", 4 + 2 * int(line[14:16], 16))
+                words = tuple(w[: w.index("(")] if w.endswith(")") and "(" in w else w for w in fields[4:-1:2])
+                gloss = gloss.strip()
+                yield (fields[2], words, _QUOTED_SPAN.sub("", gloss).strip().strip("; "),
+                       tuple(_QUOTED.findall(gloss)))
 
     def _parse_data_line(self, line: str) -> Synset:
         head, _, gloss = line.partition(" | ")
