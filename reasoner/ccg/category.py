@@ -15,6 +15,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from lark import Lark, Transformer, UnexpectedInput
+from lark.exceptions import UnexpectedEOF, UnexpectedToken
 
 from ..errors import ParseError
 
@@ -171,9 +172,14 @@ def parse_category(text: str, *, source: str | None = None, line: int = 1, colum
     except UnexpectedInput as exc:
         ln = (exc.line if exc.line and exc.line > 0 else 1)
         col = (exc.column if exc.column and exc.column > 0 else len(text) + 1)
+        at_end = isinstance(exc, UnexpectedEOF) or (
+            isinstance(exc, UnexpectedToken) and exc.token.type == "$END")
+        if at_end:
+            ln, col = 1, len(text.rstrip()) + 1
         abs_line = line + ln - 1
         abs_col = (column + col - 1) if ln == 1 else col
-        raise ParseError(f"malformed category {text.strip()!r}", source=source, line=abs_line,
+        what = "unexpected end of category" if at_end else "unexpected character"
+        raise ParseError(f"malformed category {text.strip()!r}: {what}", source=source, line=abs_line,
                          column=abs_col, text=full_text if full_text is not None else text) from None
     return _ToCategory().transform(tree) if not isinstance(tree, Category) else tree
 

@@ -207,16 +207,16 @@ def well_typed(term: Term) -> bool:
 def check_type(term: Term, category_type, where: str, **loc):
     """Check a lexical term against the type its category implies; return the unified type.
     A clash raises ``LexiconError`` naming both types."""
+    hint = ""
+    if isinstance(term, logic.Binary) and isinstance(term.left, Lam):
+        hint = ("; note that a λ binds only the next primary: write \\y.\\x.(… -> …) "
+                "to put an implication under the λ")
     try:
         term_type = infer(term)
     except LogicTypeError as exc:
-        raise LexiconError(f"{where}: ill-typed semantics: {exc.message}", **loc) from None
+        raise LexiconError(f"{where}: ill-typed semantics: {exc.message}{hint}", **loc) from None
     subst: dict = {}
     if not unify_types(category_type, term_type, subst):
-        hint = ""
-        if isinstance(term, logic.Binary) and isinstance(term.left, Lam):
-            hint = ("; note that a λ binds only the next primary: write \\y.\\x.(… -> …) "
-                    "to put an implication under the λ")
         raise LexiconError(f"{where}: the semantics has type {type_str(term_type)} but the "
                            f"category implies {type_str(resolve(category_type, subst))}{hint}",
                            **loc)

@@ -1,0 +1,47 @@
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from reasoner.cli import main
+
+SEED = str(Path(__file__).resolve().parents[2] / "corpora" / "maniac" / "seed.ccg")
+
+
+def test_done_when(capsys):
+    assert main(["parse", "--lexicon", SEED, "knife cut cucumber", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["tokens"] == ["knife", "cut", "cucumber"]
+    assert out["parses"][0]["semantics"] == "cut(knife,cucumber) -> divided(cucumber)"
+    assert out["parses"][0]["probability"] == 1.0
+
+
+def test_human_output_and_k(capsys):
+    assert main(["parse", "-l", SEED, "-k", "3", "knife cut cucumber before spoon stir bowl "
+                 "then hand push box"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("1. before(") and "\n2. before(" in out and "-<" in out
+
+
+def test_stdin_lines():
+    proc = subprocess.run([sys.executable, "-m", "reasoner.cli", "parse", "-l", SEED, "--json",
+                           "--no-derivation"], input="knife cut cucumber\n\nspoon stir bowl\n",
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    lines = [json.loads(line) for line in proc.stdout.splitlines()]
+    assert [line["parses"][0]["semantics"] for line in lines] == [
+        "cut(knife,cucumber) -> divided(cucumber)", "stir(spoon,bowl)"]
+
+
+def test_bad_input_exits_2(capsys, tmp_path):
+    bad = tmp_path / "bad.ccg"
+    bad.write_text("cut := (AP\\NP/NP : x\n")
+    assert main(["parse", "-l", str(bad), "cut"]) == 2
+    err = capsys.readouterr()
+    assert err.out == "" and f"{bad}:1:" in err.err
+    assert main(["parse", "-l", SEED, "knife cut cucumber", "-k", "0"]) == 2
+
+
+def test_no_parse_exits_1(capsys):
+    assert main(["parse", "-l", SEED, "knife knife"]) == 1
+    assert "no parse" in capsys.readouterr().out
