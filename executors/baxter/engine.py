@@ -1,0 +1,389 @@
+"""From commands to arm motion: effector choice, waypoints, batched IK, trajectories, and the
+kinematic simulation of what the motion does to the objects.
+
+Each command is planned in full (every waypoint solved, the whole trajectory checked) before
+anything moves; a refused command leaves the world exactly as it was and the report says why.
+Later commands are still attempted against that unchanged world (so a command that depends on
+a failed one fails with its own reason), unless ``stop_on_failure`` is set, in which case they
+are reported as not attempted.
+"""
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from reasoner.observations import Command, CommandResult, GraspClass, Hand, HAND_ALIASES, grasp_class
+
+from . import ik
+from .model import SIDES, Arm, Robot
+from .motions import MotionLibrary, expand
+from .motions import flatten_steps
+from .scene import Scene, pose_matrix
+from .trajectory import Trajectory, min_jerk
+from .world import Hold, World, grip_tuple, settled_pose, with_pose
+
+EFFECTOR = {GraspClass.POWER: "vacuum", GraspClass.PRECISION: "parallel", GraspClass.REST: "open"}
+_HANDLIKE = re.compile(r"^[A-Z][A-Za-z]*Hand$")
+
+
+@dataclass(frozen=True)
+class Config:
+    """Executor settings (documented in the executor's docstring)."""
+    mirror: bool = False                      # robot faces the human: LeftHand -> right arm
+    grippers: tuple = (("left", ("parallel", "vacuum")), ("right", ("parallel", "vacuum")))
+    speed: float = 0.5                        # fraction of each joint's velocity limit
+    dt: float = 0.02                          # s, simulation step
+    retries: int = 12                         # IK starts per waypoint
+    lift: float = 0.10                        # m, pre-grasp height and lift after a grasp
+    max_opening: float = 0.10                 # m, widest object the parallel gripper closes on
+    clearance: float = 0.0                    # m, kept between arm spheres and the table top
+    stop_on_failure: bool = False
+    seed: int = 0
+
+    def mounted(self, side: str) -> tuple[str, ...]:
+        return dict(self.grippers)[side] + ("open",)
+
+
+class Refusal(Exception):
+    """A command that cannot be done; the message is the report's reason."""
+
+
+@dataclass(frozen=True)
+class Sample:
+    t: float
+    q: dict            # side -> 7 joint angles
+    tips: dict         # side -> tip position (3,)
+    objects: dict      # moving object -> position (3,)
+
+
+@dataclass(frozen=True, eq=False)
+class Step:
+    """One command's motion: the arm, its trajectory, and events at via points."""
+    side: str
+    targets: np.ndarray               # (N,4,4) tip poses of the via points after the start
+    traj: Trajectory
+    events: tuple                     # (via index (1-based in traj.via_index), kind, object)
+    effector: str
+    pos_err: float
+    consequence: str | None = None
+
+
+def arm_for(hand: Hand, mirror: bool) -> str:
+    side = "left" if hand is Hand.LEFT else "right"
+    return {"left": "right", "right": "left"}[side] if mirror else side
+
+
+def effector_for(cmd: Command) -> str:
+    """SPEC §1: power grasps use the vacuum gripper, precision the parallel one, rest the open hand."""
+    return EFFECTOR[grasp_class(cmd.grasp)]
+
+
+def _raised(T: np.ndarray, dz: float) -> np.ndarray:
+    out = T.copy()
+    out[2, 3] += dz
+    return out
+
+
+def _rot(axis: str, a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    R = {"x": [[1, 0, 0], [0, c, -s], [0, s, c]], "y": [[c, 0, s], [0, 1, 0], [-s, 0, c]],
+         "z": [[c, -s, 0], [s, c, 0], [0, 0, 1]]}[axis]
+    T = np.eye(4)
+    T[:3, :3] = R
+    return T
+
+
+@dataclass
+class Engine:
+    robot: Robot
+    scene: Scene
+    motions: MotionLibrary
+    config: Config = field(default_factory=Config)
+
+    # ------------------------------------------------------------------ planning one command
+
+    def _object(self, name: str, world: World):
+        obj = self.scene.get(name)
+        if obj is None:
+            raise Refusal(f"unknown object {name!r} (the scene has: {', '.join(sorted(self.scene.names))})")
+        return obj
+
+    def plan(self, world: World, cmd: Command) -> Step:
+        if cmd.action == "Grasp":
+            return self._plan_grasp(world, cmd)
+        if cmd.action == "Ungrasp":
+            return self._plan_ungrasp(world, cmd)
+        return self._plan_action(world, cmd)
+
+    def _plan_grasp(self, world: World, cmd: Command) -> Step:
+        side = arm_for(cmd.hand, self.config.mirror)
+        obj = self._object(cmd.args[1], world)
+        effector = effector_for(cmd)
+        if effector not in self.config.mounted(side):
+            raise Refusal(f"the {side} arm carries no {effector} gripper (mounted: "
+                          f"{', '.join(self.config.mounted(side))}); {cmd.grasp.code} needs one")
+        if side in world.held:
+            raise Refusal(f"{cmd.hand} ({side} arm) already holds {world.held[side].obj}; ungrasp it first")
+        if side in world.resting:
+            raise Refusal(f"{cmd.hand} ({side} arm) is resting on {world.resting[side]}; ungrasp it first")
+        holder = world.holder(obj.name)
+        if holder is not None:
+            raise Refusal(f"{obj.name} is already held by the {holder} arm: two grippers on one object")
+        other_rest = [s for s, o in world.resting.items() if o == obj.name]
+        if effector != "open" and other_rest:
+            raise Refusal(f"{obj.name} is under the {other_rest[0]} arm's open hand: two grippers on one object")
+        if effector == "parallel":
+            width = obj.size[1] if abs(math.sin(obj.grasp_yaw)) < 0.5 else obj.size[0]
+            if width > self.config.max_opening:
+                raise Refusal(f"{obj.name} is {width:.3f} m wide at its grasp frame; the parallel "
+                              f"gripper opens to {self.config.max_opening:.3f} m")
+        G = obj.grasp_pose(world.pose(obj.name))
+        lift = self.config.lift
+        if effector == "open":
+            targets = [_raised(G, lift), _raised(G, 0.01)]
+            events = ((2, "rest_on", obj.name),)
+        else:
+            targets = [_raised(G, lift), G, _raised(G, lift)]
+            events = ((2, "close", obj.name),)
+        return self._solve(world, side, targets, events, effector)
+
+    def _plan_ungrasp(self, world: World, cmd: Command) -> Step:
+        side = arm_for(cmd.hand, self.config.mirror)
+        name = cmd.args[1]
+        self._object(name, world)
+        tip = self.robot.arm(side).fk(world.joints(side))[0]
+        if world.resting.get(side) == self.scene.get(name).name:
+            return self._solve(world, side, [_raised(tip, self.config.lift)], ((1, "rest_off", name),), "open")
+        hold = world.held.get(side)
+        if hold is None or hold.obj != self.scene.get(name).name:
+            what = f"holds {hold.obj}" if hold else "holds nothing"
+            raise Refusal(f"{cmd.hand} ({side} arm) {what}, not {name}")
+        T_obj = tip @ hold.G()
+        rest = settled_pose(self.scene, world, hold.obj, T_obj)
+        if rest is None:
+            raise Refusal(f"{hold.obj} is not over the table: letting go would drop it")
+        down = tip.copy()
+        down[2, 3] += rest[2, 3] - T_obj[2, 3] + 0.005
+        targets = [down, _raised(down, self.config.lift)]
+        return self._solve(world, side, targets, ((1, "open", hold.obj),), hold.effector)
+
+    def _tool(self, world: World, name: str):
+        """(side, held object or None) for an action's first argument."""
+        if name in HAND_ALIASES:
+            side = arm_for(HAND_ALIASES[name], self.config.mirror)
+            if side in world.held:
+                raise Refusal(f"{name} holds {world.held[side].obj}; a bare-hand action needs a free hand")
+            return side, None
+        if _HANDLIKE.match(name):
+            raise Refusal(f"Baxter has two arms (LeftHand, RightHand); {name!r} would be a third")
+        obj = self._object(name, world)
+        for side, h in world.held.items():
+            if h.obj == obj.name:
+                return side, obj
+        if obj.name in world.resting.values():
+            raise Refusal(f"{obj.name} is only touched by an open hand (rest grasp), not held; grasp it to use it as a tool")
+        raise Refusal(f"tool {obj.name} is not in a gripper (grasp it first)")
+
+    def _plan_action(self, world: World, cmd: Command) -> Step:
+        motion = self.motions.get(cmd.action)
+        if motion is None:
+            raise Refusal(f"no motion pattern for action {cmd.action!r} (known: {', '.join(self.motions.actions)})")
+        if len(cmd.args) != 2:
+            raise Refusal(f"{cmd.action} takes (tool, patient), got {len(cmd.args)} arguments")
+        side, tool = self._tool(world, cmd.args[0])
+        patient = self._object(cmd.args[1], world)
+        if tool is not None and tool.name == patient.name:
+            raise Refusal(f"{cmd.action}: the tool and the patient are the same object ({tool.name})")
+        pholder = world.holder(patient.name)
+        if pholder == side:
+            raise Refusal(f"{patient.name} is held by the {side} arm, which also moves the tool")
+        attaches = any(s.get("event") == "attach" for s in flatten_steps(motion.steps))
+        if attaches and pholder is not None:
+            raise Refusal(f"{cmd.action} would take {patient.name} out of the {pholder} arm's gripper")
+        arm = self.robot.arm(side)
+        tip = arm.fk(world.joints(side))[0]
+        if tool is None:
+            P = world.pose(patient.name)
+            heading = math.atan2(P[1, 3], P[0, 3])
+            ref = tip[:3, 3]
+            tip_now = tip
+        else:
+            T_obj = tip @ world.held[side].G()
+            heading = math.atan2(T_obj[1, 0], T_obj[0, 0])
+            if motion.point == "working" and tool.working_point is not None:
+                local = np.array(tool.working_point)
+            elif motion.point == "bottom":
+                local = np.array([0.0, 0.0, -tool.size[2] / 2])
+            else:
+                local = np.zeros(3)
+            ref = T_obj[:3, :3] @ local + T_obj[:3, 3]
+            tip_now = tip
+        H0 = pose_matrix(ref, yaw=heading)
+        K = np.linalg.inv(H0) @ tip_now
+        P = world.pose(patient.name)
+        top = P[:3, 3] + np.array([0.0, 0.0, patient.size[2] / 2])
+        waypoints = expand(motion, top, heading, max(patient.size[0], patient.size[1]) / 2, patient.size[2])
+        targets, events = [], []
+        for i, wp in enumerate(waypoints, start=1):
+            H = pose_matrix(wp.position, yaw=heading) @ _rot("y", wp.tilt) @ _rot("x", wp.roll)
+            targets.append(H @ K)
+            if wp.event == "attach":
+                events.append((i, "attach", patient.name))
+            elif wp.event == "detach":
+                events.append((i, "detach", patient.name))
+            elif wp.event == "release":
+                if tool is None:
+                    raise Refusal(f"{cmd.action} releases a held object, but {cmd.args[0]} is a bare hand")
+                events.append((i, "open", tool.name))
+        effector = "open" if tool is None else world.held[side].effector
+        consequence = f"{motion.consequence}({patient.name})" if motion.consequence else None
+        return self._solve(world, side, targets, tuple(events), effector, consequence)
+
+    def _solve(self, world: World, side: str, targets, events, effector: str,
+               consequence: str | None = None) -> Step:
+        arm = self.robot.arm(side)
+        targets = np.asarray(targets)
+        q0 = world.joints(side)
+        res = ik.solve(arm, targets, q0, retries=self.config.retries, rng=self.config.seed)
+        if not res.ok.all():
+            i = int(np.flatnonzero(~res.ok)[0])
+            p = targets[i, :3, 3]
+            raise Refusal(f"unreachable: the {side} arm cannot reach waypoint {i + 1} of {len(targets)} at "
+                          f"({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m (best IK error {res.pos_err[i]:.3f} m, "
+                          f"{math.degrees(res.rot_err[i]):.1f} deg)")
+        traj = min_jerk(np.vstack([q0, res.q]), arm.vmax, speed=self.config.speed, dt=self.config.dt)
+        violation = check_trajectory(arm, traj, self.scene, self.config.clearance)
+        if violation:
+            raise Refusal(violation)
+        return Step(side, targets, traj, tuple(events), effector, float(res.pos_err[-1]), consequence)
+
+    # ------------------------------------------------------------------ simulating one step
+
+    def simulate(self, world: World, step: Step, q_final: np.ndarray | None = None) -> tuple[World, list[Sample]]:
+        """Integrate the step's trajectory: arms move, held and carried objects move with the
+        gripper, events change what is held. Returns the new world and the samples."""
+        arm = self.robot.arm(step.side)
+        traj = step.traj
+        tips = arm.fk(traj.q)
+        held = dict(world.held)
+        attached = dict(world.attached)
+        resting = dict(world.resting)
+        w = world
+        samples = []
+        by_via = {}
+        for via, kind, obj in step.events:
+            by_via.setdefault(traj.via_index[via], []).append((kind, obj))
+        other = {s: w.joints(s) for s in SIDES if s != step.side}
+        for k in range(len(traj.t)):
+            T = tips[k]
+            moving = {}
+            if step.side in held:
+                h = held[step.side]
+                Tobj = T @ h.G()
+                w = with_pose(w, h.obj, Tobj)
+                moving[h.obj] = Tobj[:3, 3]
+            for obj, g in attached.get(step.side, ()):
+                Tobj = T @ np.array(g).reshape(4, 4)
+                w = with_pose(w, obj, Tobj)
+                moving[obj] = Tobj[:3, 3]
+            for kind, obj in by_via.get(k, ()):
+                name = self.scene.get(obj).name
+                if kind == "close":
+                    held[step.side] = Hold(name, step.effector, grip_tuple(np.linalg.inv(T) @ w.pose(name)))
+                elif kind == "open":
+                    held.pop(step.side, None)
+                    w = replace(w, held=held)
+                    rest = settled_pose(self.scene, w, name, w.pose(name))
+                    w = with_pose(w, name, rest if rest is not None else w.pose(name))
+                    moving[name] = w.pose(name)[:3, 3]
+                elif kind == "attach":
+                    attached[step.side] = attached.get(step.side, ()) + ((name, grip_tuple(np.linalg.inv(T) @ w.pose(name))),)
+                elif kind == "detach":
+                    attached[step.side] = tuple(x for x in attached.get(step.side, ()) if x[0] != name)
+                    w = replace(w, attached=attached)
+                    rest = settled_pose(self.scene, w, name, w.pose(name))
+                    w = with_pose(w, name, rest if rest is not None else w.pose(name))
+                    moving[name] = w.pose(name)[:3, 3]
+                elif kind == "rest_on":
+                    resting[step.side] = name
+                elif kind == "rest_off":
+                    resting.pop(step.side, None)
+                w = replace(w, held=dict(held), attached=dict(attached), resting=dict(resting))
+            q_all = {step.side: traj.q[k], **other}
+            tip_all = {step.side: T[:3, 3]}
+            for s, qs in other.items():
+                tip_all[s] = self.robot.arm(s).fk(qs)[0][:3, 3] if k == 0 else samples[-1].tips[s]
+            samples.append(Sample(world.time + float(traj.t[k]), q_all, tip_all, moving))
+        q_end = traj.q[-1] if q_final is None else np.asarray(q_final)
+        effects = world.effects + ((step.consequence,) if step.consequence else ())
+        w = replace(w, q={**w.q, step.side: tuple(float(v) for v in q_end)}, held=held, attached=attached,
+                    resting=resting, effects=effects, time=world.time + traj.duration)
+        return w, samples
+
+
+def check_trajectory(arm: Arm, traj: Trajectory, scene: Scene, clearance: float = 0.0) -> str | None:
+    """The first violation along a trajectory (joint limit, velocity limit, arm–table
+    collision), or None when it is clean."""
+    inside = arm.within_limits(traj.q)
+    if not inside.all():
+        k = int(np.flatnonzero(~inside)[0])
+        j = int(np.flatnonzero((traj.q[k] < arm.low - 1e-9) | (traj.q[k] > arm.high + 1e-9))[0])
+        return (f"joint limit: {arm.joint_names[j]} reaches {traj.q[k, j]:.3f} rad at t={traj.t[k]:.2f} s "
+                f"(limits {arm.low[j]:.3f}..{arm.high[j]:.3f})")
+    over = np.abs(traj.qd) > arm.vmax * (1 + 1e-6)
+    if over.any():
+        k, j = (int(v[0]) for v in np.nonzero(over))
+        return f"velocity limit: {arm.joint_names[j]} at {traj.qd[k, j]:.2f} rad/s (limit {arm.vmax[j]:.2f})"
+    centres, radii = arm.collision_spheres(traj.q)
+    t = scene.table
+    over_table = ((np.abs(centres[..., 0] - t.center[0]) <= t.size[0] / 2 + radii)
+                  & (np.abs(centres[..., 1] - t.center[1]) <= t.size[1] / 2 + radii))
+    below = centres[..., 2] - radii < t.top + clearance
+    hit = over_table & below
+    if hit.any():
+        k, s = (int(v[0]) for v in np.nonzero(hit))
+        c = centres[k, s]
+        return (f"collision: the {arm.side} arm meets the table at t={traj.t[k]:.2f} s near "
+                f"({c[0]:.3f}, {c[1]:.3f}, {c[2]:.3f}) m")
+    return None
+
+
+def run(engine: Engine, world: World, commands, backend) -> tuple[World, list[CommandResult], list[Sample], list[dict]]:
+    """Execute commands in order on a backend; returns the final world, the per-command results,
+    the samples (for plots and the log) and one log record per command."""
+    results, samples, records = [], [], []
+    failed = False
+    for cmd in commands:
+        text = str(cmd)
+        if failed and engine.config.stop_on_failure:
+            results.append(CommandResult(command=text, success=False, reason="not attempted: an earlier command failed"))
+            records.append({"command": text, "success": False})
+            continue
+        try:
+            step = engine.plan(world, cmd)
+        except Refusal as exc:
+            results.append(CommandResult(command=text, success=False, reason=str(exc)))
+            records.append({"command": text, "success": False, "reason": str(exc)})
+            failed = True
+            continue
+        outcome = backend.perform(engine, world, step)
+        if not outcome.success:
+            results.append(CommandResult(command=text, success=False, reason=outcome.reason,
+                                         duration_s=outcome.duration, position_error_m=outcome.position_error))
+            records.append({"command": text, "success": False, "reason": outcome.reason})
+            failed = True
+            world = outcome.world if outcome.world is not None else world
+            continue
+        world = outcome.world
+        samples.extend(outcome.samples)
+        results.append(CommandResult(command=text, success=True, duration_s=round(step.traj.duration, 4),
+                                     position_error_m=outcome.position_error))
+        records.append({"command": text, "success": True, "arm": step.side, "effector": step.effector,
+                        "start_s": outcome.samples[0].t if outcome.samples else world.time,
+                        "duration_s": step.traj.duration, "consequence": step.consequence,
+                        "t": [round(float(v), 4) for v in step.traj.t],
+                        "q": [[round(float(x), 6) for x in row] for row in step.traj.q]})
+    return world, results, samples, records

@@ -1,0 +1,95 @@
+"""Batched inverse kinematics with pytorch-kinematics' ``PseudoInverseIK``.
+
+Every target gets several starts: the seed (the arm's current joints), perturbations of it,
+and uniform samples inside the joint limits (deterministic, from a seeded generator). Among
+the starts that converged, the one nearest the previous waypoint's answer is kept, so a
+sequence of waypoints yields a continuous joint path. Joint limits are enforced: an answer
+outside them is not a solution.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pytorch_kinematics as pk
+import torch
+
+from .model import DTYPE, Arm
+
+POS_TOL = 1e-3   # m
+ROT_TOL = 1e-2   # rad
+
+
+@dataclass(frozen=True, eq=False)
+class IKResult:
+    q: np.ndarray          # (N,7) chosen joint vectors
+    ok: np.ndarray         # (N,) converged within tolerance and inside the limits
+    pos_err: np.ndarray    # (N,) m, measured by FK of q
+    rot_err: np.ndarray    # (N,) rad
+
+
+def pose_errors(arm: Arm, q: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Position (m) and rotation (rad) distance of FK(q) from the targets."""
+    T = arm.fk(q)
+    pos = np.linalg.norm(T[:, :3, 3] - targets[:, :3, 3], axis=1)
+    rel = np.einsum("nji,njk->nik", targets[:, :3, :3], T[:, :3, :3])
+    cos = np.clip((np.trace(rel, axis1=1, axis2=2) - 1) / 2, -1.0, 1.0)
+    return pos, np.arccos(cos)
+
+
+def _starts(arm: Arm, n: int, seed: np.ndarray | None, retries: int, gen: torch.Generator) -> torch.Tensor:
+    low = torch.as_tensor(arm.low, dtype=DTYPE)
+    high = torch.as_tensor(arm.high, dtype=DTYPE)
+    uniform = low + torch.rand((n, retries, 7), generator=gen, dtype=DTYPE) * (high - low)
+    if seed is None:
+        return uniform
+    s = torch.as_tensor(np.broadcast_to(seed, (n, 7)).copy(), dtype=DTYPE)
+    k = min(retries, max(1, retries // 3))
+    near = s[:, None, :] + 0.25 * torch.randn((n, k, 7), generator=gen, dtype=DTYPE)
+    near[:, 0] = s
+    near = torch.minimum(torch.maximum(near, low), high)
+    return torch.cat([near, uniform[:, k:]], dim=1)
+
+
+def solve(arm: Arm, targets: np.ndarray, seed: np.ndarray | None = None, *, retries: int = 12,
+          max_iterations: int = 60, rng: int = 0, continuous: bool = True) -> IKResult:
+    """Joint vectors reaching the gripper-tip poses ``targets`` (N,4,4) in the torso frame.
+
+    With ``continuous``, waypoint i's answer is the converged start nearest waypoint i-1's
+    (the first is compared with ``seed``); otherwise each target independently keeps the
+    converged start nearest the seed (or the most accurate one without a seed).
+    """
+    targets = np.asarray(targets, dtype=float).reshape(-1, 4, 4)
+    n = len(targets)
+    gen = torch.Generator().manual_seed(rng)
+    starts = _starts(arm, n, seed, retries, gen)
+    limits = torch.as_tensor(np.stack([arm.low, arm.high], axis=1), dtype=DTYPE)
+    solver = pk.PseudoInverseIK(arm.chain, retry_configs=starts[0], joint_limits=limits,
+                                max_iterations=max_iterations, pos_tolerance=POS_TOL,
+                                rot_tolerance=ROT_TOL, early_stopping_any_converged=not continuous,
+                                early_stopping_no_improvement=None if continuous else "any")
+    solver.initial_config = starts  # one set of starts per target
+    goal = pk.Transform3d(matrix=torch.as_tensor(targets, dtype=DTYPE), dtype=DTYPE)
+    sol = solver.solve(goal)
+    cand = sol.solutions.detach().numpy()                     # (N,R,7)
+    inside = np.all((cand >= arm.low - 1e-9) & (cand <= arm.high + 1e-9), axis=-1)
+    good = sol.converged.numpy() & inside
+    err = sol.err_pos.numpy() + sol.err_rot.numpy() * 0.1
+    chosen = np.empty((n, 7))
+    prev = None if seed is None else np.asarray(seed, dtype=float)
+    for i in range(n):
+        if good[i].any():
+            idx = np.flatnonzero(good[i])
+            if prev is not None:
+                pick = idx[np.argmin(np.abs(cand[i, idx] - prev).sum(axis=1))]
+            else:
+                pick = idx[np.argmin(err[i, idx])]
+        else:
+            pick = int(np.argmin(np.where(inside[i], err[i], np.inf + err[i]))) if inside[i].any() else int(np.argmin(err[i]))
+        chosen[i] = cand[i, pick]
+        if continuous:
+            prev = chosen[i]
+    chosen = np.clip(chosen, arm.low, arm.high)
+    pos, rot = pose_errors(arm, chosen, targets)
+    ok = good.any(axis=1) & (pos <= POS_TOL * 1.0001) & (rot <= ROT_TOL * 1.0001)
+    return IKResult(chosen, ok, pos, rot)

@@ -1,0 +1,161 @@
+"""The scene: a table and the objects a plan names, with poses, sizes, grasp frames and tools'
+working points, read from a JSON scene file or the default kitchen layout (``data/kitchen.json``).
+
+Poses are in Baxter's torso frame (metres; x forward, y left, z up); an object's frame sits at
+its centre, yawed about z. A scene is immutable: the simulation derives new poses, never
+edits these.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from reasoner.errors import ExecutionError
+from reasoner.fileio import read_text
+
+DEFAULT_SCENE = Path(__file__).parent / "data" / "kitchen.json"
+
+
+@dataclass(frozen=True)
+class Table:
+    center: tuple[float, float]
+    size: tuple[float, float]
+    top: float
+
+    def covers(self, x: float, y: float, margin: float = 0.0) -> bool:
+        return (abs(x - self.center[0]) <= self.size[0] / 2 + margin
+                and abs(y - self.center[1]) <= self.size[1] / 2 + margin)
+
+
+@dataclass(frozen=True)
+class SceneObject:
+    """An object: centre position, yaw (rad), box size, grasp frame and optional working point."""
+    name: str
+    position: tuple[float, float, float]
+    yaw: float
+    size: tuple[float, float, float]
+    grasp_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    grasp_yaw: float = 0.0
+    working_point: tuple[float, float, float] | None = None
+    kind: str = "object"
+
+    def pose(self) -> np.ndarray:
+        return pose_matrix(self.position, yaw=self.yaw)
+
+    def grasp_pose(self, pose: np.ndarray | None = None) -> np.ndarray:
+        """The top-down gripper-tip pose that grasps this object (tip z points down)."""
+        T = self.pose() if pose is None else pose
+        p = T[:3, :3] @ np.array(self.grasp_offset) + T[:3, 3]
+        yaw = math.atan2(T[1, 0], T[0, 0]) + self.grasp_yaw
+        return top_down(p, yaw)
+
+
+@dataclass(frozen=True)
+class Scene:
+    table: Table
+    objects: tuple[SceneObject, ...] = field(default=())
+    source: str = "default kitchen"
+
+    def get(self, name: str) -> SceneObject | None:
+        """The object called ``name`` (exact, else case-insensitive), or None."""
+        for o in self.objects:
+            if o.name == name:
+                return o
+        low = name.lower()
+        return next((o for o in self.objects if o.name.lower() == low), None)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(o.name for o in self.objects)
+
+
+def pose_matrix(position, yaw: float = 0.0, R: np.ndarray | None = None) -> np.ndarray:
+    T = np.eye(4)
+    if R is None:
+        c, s = math.cos(yaw), math.sin(yaw)
+        R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    T[:3, :3] = R
+    T[:3, 3] = position
+    return T
+
+
+def top_down(position, yaw: float) -> np.ndarray:
+    """A gripper pose at ``position`` pointing straight down, its x axis at ``yaw``."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    R = np.array([[c, s, 0.0], [s, -c, 0.0], [0.0, 0.0, -1.0]])
+    return pose_matrix(position, R=R)
+
+
+def _vec(data, key: str, n: int, where: str, default=None) -> tuple[float, ...]:
+    value = data.get(key, default)
+    if value is None:
+        raise ExecutionError(f"{where}: missing {key!r}")
+    if (not isinstance(value, (list, tuple)) or len(value) != n
+            or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in value)):
+        raise ExecutionError(f"{where}: {key!r} must be a list of {n} finite numbers, got {value!r}")
+    return tuple(float(v) for v in value)
+
+
+def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
+    """Validate and build a scene; errors name the file and the offending entry."""
+    if not isinstance(data, dict):
+        raise ExecutionError(f"{source}: a scene is a JSON object with 'table' and 'objects'")
+    tdata = data.get("table")
+    if not isinstance(tdata, dict):
+        raise ExecutionError(f"{source}: missing 'table' object")
+    table = Table(_vec(tdata, "center", 2, f"{source}: table"), _vec(tdata, "size", 2, f"{source}: table"),
+                  _vec({"top": [tdata.get("top")]} if "top" in tdata else {}, "top", 1, f"{source}: table")[0])
+    if min(table.size) <= 0:
+        raise ExecutionError(f"{source}: table size must be positive")
+    objects, seen = [], set()
+    raw = data.get("objects", [])
+    if not isinstance(raw, list):
+        raise ExecutionError(f"{source}: 'objects' must be a list")
+    for i, od in enumerate(raw):
+        where = f"{source}: objects[{i}]"
+        if not isinstance(od, dict) or not isinstance(od.get("name"), str) or not od["name"]:
+            raise ExecutionError(f"{where}: each object needs a 'name'")
+        name = od["name"]
+        where = f"{source}: object {name!r}"
+        if name.lower() in seen:
+            raise ExecutionError(f"{where}: duplicate object name")
+        seen.add(name.lower())
+        size = _vec(od, "size", 3, where)
+        if min(size) <= 0:
+            raise ExecutionError(f"{where}: size must be positive")
+        pos = od.get("position")
+        if isinstance(pos, list) and len(pos) == 2:
+            position = _vec(od, "position", 2, where) + (table.top + size[2] / 2,)
+        else:
+            position = _vec(od, "position", 3, where)
+        grasp = od.get("grasp", {}) or {}
+        if not isinstance(grasp, dict):
+            raise ExecutionError(f"{where}: 'grasp' must be an object")
+        wp = od.get("working_point")
+        objects.append(SceneObject(
+            name=name, position=position, yaw=math.radians(float(od.get("yaw", 0.0))), size=size,
+            grasp_offset=_vec(grasp, "offset", 3, f"{where} grasp", (0.0, 0.0, size[2] / 2)),
+            grasp_yaw=math.radians(float(grasp.get("yaw", 0.0))),
+            working_point=None if wp is None else _vec(od, "working_point", 3, where),
+            kind=str(od.get("kind", "object"))))
+    return Scene(table, tuple(objects), source)
+
+
+def load_scene(path: str | Path | None = None) -> Scene:
+    """A scene from a JSON file, or the default kitchen when ``path`` is None."""
+    path = DEFAULT_SCENE if path is None else Path(path)
+    text = read_text(path)
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ExecutionError(f"not valid JSON: {exc.msg}", source=str(path), line=exc.lineno,
+                             column=exc.colno, text=text) from None
+    return scene_from_dict(data, "default kitchen" if path == DEFAULT_SCENE else str(path))
+
+
+def default_scene() -> Scene:
+    return load_scene(None)
