@@ -16,6 +16,7 @@ _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")
 _NUMBERED = re.compile(r"^(.*?[^0-9])([0-9]+)$")
 
 
+@lru_cache(maxsize=65536)
 def action_name(word: str) -> str:
     """The action of a numbered action leaf: ``Grasp2`` → ``Grasp`` (unnumbered words pass through)."""
     m = _NUMBERED.match(word)

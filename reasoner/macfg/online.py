@@ -148,17 +148,17 @@ class OnlineParser:
         if i_s is not None and i_s == i_p:
             raise self._fail(index, t, f"{s!r} and {p!r} are already in one tree")
         if i_s is None:
-            left, next_id = Tree(cs, (s,), next_id), next_id + 1
+            left, next_id = Tree.make(cs, (s,), next_id), next_id + 1
         else:
             left = trees[i_s]
         if i_p is None:
-            right, next_id = Tree(cp, (p,), next_id), next_id + 1
+            right, next_id = Tree.make(cp, (p,), next_id), next_id + 1
         else:
             right = trees[i_p]
         counts = dict(self._counts)
         counts[t.action] = counts.get(t.action, 0) + 1
         word = f"{t.action}{counts[t.action]}"
-        act = Tree(g.action, (word,), next_id)
+        act = Tree.make(g.action, (word,), next_id)
         next_id += 1
         combined, next_id = self._combine(left, act, right, next_id, index, t)
         present = [i for i in (i_s, i_p) if i is not None]
@@ -180,14 +180,14 @@ class OnlineParser:
         if mid is not None:
             top = pairs.get((left.label, mid))
             if top is not None:
-                inner = Tree(mid, (act, right), next_id)
-                return Tree(top, (left, inner), next_id + 1), next_id + 2
+                inner = Tree.make(mid, (act, right), next_id)
+                return Tree.make(top, (left, inner), next_id + 1), next_id + 2
         mid = pairs.get((left.label, act.label))
         if mid is not None:
             top = pairs.get((mid, right.label))
             if top is not None:
-                inner = Tree(mid, (left, act), next_id)
-                return Tree(top, (inner, right), next_id + 1), next_id + 2
+                inner = Tree.make(mid, (left, act), next_id)
+                return Tree.make(top, (inner, right), next_id + 1), next_id + 2
         raise self._fail(index, t, f"the grammar cannot combine {left.label} {act.label} {right.label} "
                                    f"({' '.join(left.leaves())} | {act.children[0]} | {' '.join(right.leaves())})")
 
@@ -201,8 +201,11 @@ class OnlineParser:
         tree = self._forest.trees[i]
         s_path = _path_to_word(tree, s)
         best = None
-        for a_path, word in _action_leaves(tree, self._g.action):
+        for word in tree.words:
             if action_name(word) != target:
+                continue
+            a_path = _path_to_word(tree, word)  # to the action preterminal
+            if _node_at(tree, a_path).label != self._g.action:
                 continue
             lca = _common_prefix(s_path, a_path)
             phrase = _node_at(tree, a_path[:-1]) if len(a_path) >= 1 else tree

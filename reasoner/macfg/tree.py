@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import json
 import re
-from dataclasses import dataclass
-from functools import cached_property, lru_cache
+from dataclasses import dataclass, field
+from functools import lru_cache
 from importlib import resources
 from typing import Iterator, Union
 
@@ -30,22 +30,32 @@ class Tree:
     label: str
     children: tuple[Child, ...] = ()
     id: int | None = None
+    _words: frozenset | None = field(default=None, init=False, repr=False, compare=False, hash=False)
+
+    @classmethod
+    def make(cls, label: str, children: tuple[Child, ...], id: int | None = None) -> "Tree":
+        """The same as ``Tree(label, children, id)`` for trusted arguments, without the dataclass overhead."""
+        t = object.__new__(cls)
+        t.__dict__.update(label=label, children=children, id=id, _words=None)
+        return t
 
     # ------------------------------------------------------------------ structure
     @property
     def is_preterminal(self) -> bool:
         return len(self.children) == 1 and isinstance(self.children[0], str)
 
-    @cached_property
+    @property
     def words(self) -> frozenset[str]:
-        """Every leaf word below this node."""
-        out: set[str] = set()
-        for c in self.children:
-            if isinstance(c, str):
-                out.add(c)
+        """Every leaf word below this node (computed once)."""
+        words = self._words
+        if words is None:
+            kids = self.children
+            if len(kids) == 1 and isinstance(kids[0], str):
+                words = frozenset(kids)
             else:
-                out |= c.words
-        return frozenset(out)
+                words = frozenset().union(*(c.words if isinstance(c, Tree) else (c,) for c in kids))
+            object.__setattr__(self, "_words", words)
+        return words
 
     def leaves(self) -> list[str]:
         """Leaf words, left to right."""

@@ -14,7 +14,7 @@ from functools import lru_cache
 from typing import Sequence
 
 from ..errors import MACFGError, ResourceLimitError, ValidationError
-from ..observations import Belief, VisualSentence, parse_robot_grasp
+from ..observations import Belief, RobotGrasp, VisualSentence, parse_robot_grasp
 from .grammar import Grammar, PMACFG
 from .tree import Tree
 
@@ -22,6 +22,7 @@ __all__ = ["Position", "Parse", "ViterbiParser", "viterbi_parse", "kbest_parse",
            "nltk_equivalent", "from_nltk_tree", "MAX_POSITIONS"]
 
 MAX_POSITIONS = 256
+_CODES = frozenset(g.code for g in RobotGrasp)
 _NEG = -math.inf
 
 
@@ -53,6 +54,8 @@ class Parse:
 
 def _grasp_belief(b: Belief) -> Belief:
     """A grasp belief with every label as the 6-type short code (masses of synonyms summed)."""
+    if all(label in _CODES for label in b.p):
+        return b
     out: dict[str, float] = {}
     for label, mass in b.p.items():
         code = parse_robot_grasp(label).code
@@ -60,7 +63,8 @@ def _grasp_belief(b: Belief) -> Belief:
     return Belief(out)
 
 
-def sentence_positions(sentence: VisualSentence, grammar: Grammar | None = None) -> tuple[Position, ...]:
+def sentence_positions(sentence: VisualSentence, grammar: Grammar | None = None,
+                       _literals: dict | None = None) -> tuple[Position, ...]:
     """The token positions of a visual sentence by the grammar's ``sentence`` layout.
 
     Grasp slots (names ending in ``grasp``) accept the 6-type short codes (``PoS``, ``PrL``,
@@ -72,7 +76,7 @@ def sentence_positions(sentence: VisualSentence, grammar: Grammar | None = None)
     out = []
     for sym in grammar.sentence:
         if sym.kind == "terminal":
-            out.append(Position.word(sym.name))
+            out.append(_literals[sym.name] if _literals and sym.name in _literals else Position.word(sym.name))
             continue
         belief = getattr(sentence, sym.name, None)
         if not isinstance(belief, Belief):
@@ -106,10 +110,11 @@ class ViterbiParser:
         for r in grammar.binary:
             by_left.setdefault(r.rhs[0].name, []).append((r.rhs[1].name, r.lhs, math.log(r.prob)))
         self._by_left = by_left
+        self._literals = {s.name: Position.word(s.name) for s in grammar.sentence if s.kind == "terminal"}
 
     def positions(self, sentence) -> tuple[Position, ...]:
         if isinstance(sentence, VisualSentence):
-            return sentence_positions(sentence, self.grammar)
+            return sentence_positions(sentence, self.grammar, self._literals)
         out = tuple(Position.word(p) if isinstance(p, str) else p for p in sentence)
         if not all(isinstance(p, Position) for p in out):
             raise MACFGError("a sentence is a VisualSentence or a sequence of Positions / words")
@@ -145,6 +150,8 @@ class ViterbiParser:
             raise ResourceLimitError(f"sentence of {n} positions exceeds the limit of {MAX_POSITIONS}")
         if k < 1:
             raise MACFGError(f"k must be at least 1, got {k}")
+        if k == 1 and beam is None:
+            return self._parse1(positions)
         chart: list[list[dict]] = [[{} for _ in range(n + 1)] for _ in range(n + 1)]
         for i, pos in enumerate(positions):
             chart[i][i + 1] = self._lexical(pos, k)
@@ -183,6 +190,65 @@ class ViterbiParser:
         roots = chart[0][n].get(self.grammar.start, [])
         return [Parse(self._tree(chart, 0, n, self.grammar.start, r), score)
                 for r, (score, _) in enumerate(roots)]
+
+    def _parse1(self, positions: tuple[Position, ...]) -> list[Parse]:
+        """The exact 1-best chart (same result as ``parse(k=1)``'s general path, less bookkeeping)."""
+        n, log = len(positions), math.log
+        chart: dict[tuple[int, int], dict] = {}
+        for i, pos in enumerate(positions):
+            cell: dict = {}
+            if pos.slot is not None:
+                lhss = self._slot_rules.get(pos.slot)
+                if lhss:
+                    p = pos.belief.p
+                    w = max(p, key=p.get)  # ties: the first label (labels are sorted)
+                    m = p[w]
+                    if m > 0:
+                        for lhs in lhss:
+                            cell[lhs] = (log(m), w)
+            else:
+                for lhs, entries in self._lexical(pos, 1).items():
+                    cell[lhs] = entries[0]
+            chart[i, i + 1] = cell
+        by_left = self._by_left
+        ends = [[i + 1] if chart[i, i + 1] else [] for i in range(n)]  # non-empty cells (i, m) by start
+        get = chart.get
+        for span in range(2, n + 1):
+            for i in range(n - span + 1):
+                j = i + span
+                cell = {}
+                for m in ends[i]:
+                    if m >= j:
+                        break
+                    right = get((m, j))
+                    if not right:
+                        continue
+                    for b, (sb, _) in chart[i, m].items():
+                        rules = by_left.get(b)
+                        if rules is None:
+                            continue
+                        for c, a, lp in rules:
+                            r = right.get(c)
+                            if r is None:
+                                continue
+                            score = lp + sb + r[0]
+                            old = cell.get(a)
+                            if old is None or score > old[0]:
+                                cell[a] = (score, (m, b, c))
+                if cell:
+                    chart[i, j] = cell
+                    ends[i].append(j)
+        root = chart.get((0, n), {}).get(self.grammar.start)
+        if root is None:
+            return []
+        return [Parse(self._tree1(chart, 0, n, self.grammar.start), root[0])]
+
+    def _tree1(self, chart, i: int, j: int, label: str) -> Tree:
+        back = chart[i, j][label][1]
+        if isinstance(back, str):
+            return Tree.make(label, (back,))
+        m, b, c = back
+        return Tree.make(label, (self._tree1(chart, i, m, b), self._tree1(chart, m, j, c)))
 
     def _tree(self, chart, i: int, j: int, label: str, rank: int) -> Tree:
         score, back = chart[i][j][label][rank]
