@@ -51,45 +51,68 @@ def _starts(arm: Arm, n: int, seed: np.ndarray | None, retries: int, gen: torch.
     return torch.cat([near, uniform[:, k:]], dim=1)
 
 
+def _run(arm: Arm, targets: np.ndarray, starts: torch.Tensor, max_iterations: int, early: bool):
+    """Candidates (N,R,7) and their validity (N,R) and error (N,R) for per-target starts."""
+    limits = torch.as_tensor(np.stack([arm.low, arm.high], axis=1), dtype=DTYPE)
+    solver = pk.PseudoInverseIK(arm.chain, retry_configs=starts[0], joint_limits=limits,
+                                max_iterations=max_iterations, pos_tolerance=POS_TOL,
+                                rot_tolerance=ROT_TOL, early_stopping_any_converged=early,
+                                early_stopping_no_improvement=None if not early else "any")
+    solver.initial_config = starts  # one set of starts per target
+    goal = pk.Transform3d(matrix=torch.as_tensor(targets, dtype=DTYPE), dtype=DTYPE)
+    sol = solver.solve(goal)
+    cand = sol.solutions.detach().numpy()
+    inside = np.all((cand >= arm.low - 1e-9) & (cand <= arm.high + 1e-9), axis=-1)
+    good = sol.converged.numpy() & inside
+    err = sol.err_pos.numpy() + sol.err_rot.numpy() * 0.1
+    return cand, good, err
+
+
+def _pick(cand, good, err, seed, continuous: bool) -> tuple[np.ndarray, np.ndarray]:
+    n = len(cand)
+    chosen = np.empty((n, cand.shape[-1]))
+    found = good.any(axis=1)
+    prev = None if seed is None else np.asarray(seed, dtype=float)
+    for i in range(n):
+        if found[i]:
+            idx = np.flatnonzero(good[i])
+            pick = idx[np.argmin(np.abs(cand[i, idx] - prev).sum(axis=1))] if prev is not None else idx[np.argmin(err[i, idx])]
+        else:
+            pick = int(np.argmin(err[i]))
+        chosen[i] = cand[i, pick]
+        if continuous:
+            prev = chosen[i]
+    return chosen, found
+
+
 def solve(arm: Arm, targets: np.ndarray, seed: np.ndarray | None = None, *, retries: int = 12,
-          max_iterations: int = 60, rng: int = 0, continuous: bool = True) -> IKResult:
+          max_iterations: int = 60, rng: int = 0, continuous: bool = True, passes: int = 2) -> IKResult:
     """Joint vectors reaching the gripper-tip poses ``targets`` (N,4,4) in the torso frame.
 
     With ``continuous``, waypoint i's answer is the converged start nearest waypoint i-1's
-    (the first is compared with ``seed``); otherwise each target independently keeps the
-    converged start nearest the seed (or the most accurate one without a seed).
+    (the first is compared with ``seed``), and ``passes`` refinement rounds re-solve every
+    waypoint from its predecessor's answer (batched), so the joint path does not jump between
+    IK branches; otherwise each target independently keeps the converged start nearest the
+    seed (or the most accurate one without a seed).
     """
     targets = np.asarray(targets, dtype=float).reshape(-1, 4, 4)
     n = len(targets)
     gen = torch.Generator().manual_seed(rng)
     starts = _starts(arm, n, seed, retries, gen)
-    limits = torch.as_tensor(np.stack([arm.low, arm.high], axis=1), dtype=DTYPE)
-    solver = pk.PseudoInverseIK(arm.chain, retry_configs=starts[0], joint_limits=limits,
-                                max_iterations=max_iterations, pos_tolerance=POS_TOL,
-                                rot_tolerance=ROT_TOL, early_stopping_any_converged=not continuous,
-                                early_stopping_no_improvement=None if continuous else "any")
-    solver.initial_config = starts  # one set of starts per target
-    goal = pk.Transform3d(matrix=torch.as_tensor(targets, dtype=DTYPE), dtype=DTYPE)
-    sol = solver.solve(goal)
-    cand = sol.solutions.detach().numpy()                     # (N,R,7)
-    inside = np.all((cand >= arm.low - 1e-9) & (cand <= arm.high + 1e-9), axis=-1)
-    good = sol.converged.numpy() & inside
-    err = sol.err_pos.numpy() + sol.err_rot.numpy() * 0.1
-    chosen = np.empty((n, 7))
-    prev = None if seed is None else np.asarray(seed, dtype=float)
-    for i in range(n):
-        if good[i].any():
-            idx = np.flatnonzero(good[i])
-            if prev is not None:
-                pick = idx[np.argmin(np.abs(cand[i, idx] - prev).sum(axis=1))]
-            else:
-                pick = idx[np.argmin(err[i, idx])]
-        else:
-            pick = int(np.argmin(np.where(inside[i], err[i], np.inf + err[i]))) if inside[i].any() else int(np.argmin(err[i]))
-        chosen[i] = cand[i, pick]
-        if continuous:
-            prev = chosen[i]
+    cand, good, err = _run(arm, targets, starts, max_iterations, early=not continuous)
+    chosen, found = _pick(cand, good, err, seed, continuous)
+    if continuous:
+        low, high = torch.as_tensor(arm.low, dtype=DTYPE), torch.as_tensor(arm.high, dtype=DTYPE)
+        for _ in range(passes):
+            prev = np.vstack([np.asarray(seed if seed is not None else chosen[0], dtype=float)[None], chosen[:-1]])
+            base = torch.as_tensor(np.stack([prev, chosen], axis=1), dtype=DTYPE)      # (N,2,7)
+            jitter = torch.as_tensor(prev, dtype=DTYPE)[:, None, :] + 0.05 * torch.randn((n, 2, 7), generator=gen, dtype=DTYPE)
+            more = torch.minimum(torch.maximum(torch.cat([base, jitter], dim=1), low), high)
+            c2, g2, e2 = _run(arm, targets, more, max_iterations, early=False)
+            cand, good, err = (np.concatenate([cand, c2], axis=1), np.concatenate([good, g2], axis=1),
+                               np.concatenate([err, e2], axis=1))
+            chosen, found = _pick(cand, good, err, seed, continuous)
     chosen = np.clip(chosen, arm.low, arm.high)
     pos, rot = pose_errors(arm, chosen, targets)
-    ok = good.any(axis=1) & (pos <= POS_TOL * 1.0001) & (rot <= ROT_TOL * 1.0001)
+    ok = found & (pos <= POS_TOL * 1.0001) & (rot <= ROT_TOL * 1.0001)
     return IKResult(chosen, ok, pos, rot)

@@ -1,0 +1,154 @@
+"""The ``baxter`` executor: a Plan of commands performed by a (simulated or real) Baxter.
+
+``mirror execute baxter PLAN.json [--scene SCENE.json] [--out DIR] [--json] [--option k=v ...]``
+or ``mirror execute baxter --commands "Grasp_PoS(LeftHand, Knife); Grasp_PrS(RightHand, Tofu); Cut(Knife, Tofu)"``.
+Exit 0 when every command succeeded, 1 when one failed, 2 for bad input.
+
+Options (``execute(plan, **options)``; from the CLI as ``--option key=value`` strings):
+- ``scene``: a JSON scene file (see ``data/kitchen.json``), a dict, or a ``Scene``; default: the kitchen.
+- ``out``: a folder for ``trajectory.json`` (the joint-trajectory log), ``joints.png`` and
+  ``paths.png``; with ``gif=true`` also ``arms.gif``. Nothing is written without ``out``.
+- ``backend``: ``sim`` (default, kinematic simulation) or ``ros`` (the Baxter SDK; needs
+  ``baxter_interface``); ``sdk`` (an object with the SDK's ``RobotEnable``, ``Limb`` and
+  ``Gripper``, used instead of importing it), ``realtime`` (pace the ros stream, default true).
+- ``mirror`` (false): the robot faces the human, so LeftHand drives the right arm.
+- ``grippers``: effectors mounted per arm, e.g. ``left=vacuum,right=parallel``
+  (``+`` joins several: ``left=parallel+vacuum``); default both on both arms.
+- ``speed`` (0.5): fraction of each joint's velocity limit; ``dt`` (0.02 s) simulation step.
+- ``stop_on_failure`` (false): after a failed command, report the rest as not attempted
+  (otherwise they are attempted on the unchanged world and fail with their own reason when they
+  depend on the failed one).
+- ``motions``: a motion-pattern file replacing ``data/motions.json``; ``seed`` (0); ``threads`` (1)
+  torch threads while planning.
+
+Grasp types pick the effector (SPEC §1): power → vacuum, precision → parallel, rest → the
+open hand resting on the object. An action ``A(tool, patient)`` moves the arm holding ``tool``
+(or the named bare hand) through ``A``'s motion pattern relative to ``patient``; the other
+arm keeps its pose (holding the patient, when it does).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from reasoner.errors import ExecutionError
+from reasoner.observations import ExecutionReport, Plan
+
+_TRUE = {"1", "true", "yes", "on"}
+_FALSE = {"0", "false", "no", "off"}
+KNOWN = ("scene", "out", "backend", "sdk", "realtime", "mirror", "grippers", "speed", "dt",
+         "stop_on_failure", "motions", "seed", "threads", "gif", "plots")
+
+
+def _bool(key: str, v: Any) -> bool:
+    if isinstance(v, bool):
+        return v
+    if isinstance(v, str) and v.lower() in _TRUE | _FALSE:
+        return v.lower() in _TRUE
+    raise ExecutionError(f"baxter executor: option {key}={v!r} is not a boolean (true/false)")
+
+
+def _number(key: str, v: Any, lo: float, hi: float, kind=float):
+    try:
+        x = kind(v)
+    except (TypeError, ValueError):
+        raise ExecutionError(f"baxter executor: option {key}={v!r} is not a number") from None
+    if not lo <= x <= hi:
+        raise ExecutionError(f"baxter executor: option {key}={x} is outside {lo}..{hi}")
+    return x
+
+
+def _grippers(v: Any) -> tuple:
+    if isinstance(v, dict):
+        items = v.items()
+    else:
+        items = []
+        for part in str(v).split(","):
+            if "=" not in part:
+                raise ExecutionError(f"baxter executor: grippers={v!r}: expected side=effector[+effector], ...")
+            side, eff = part.split("=", 1)
+            items.append((side.strip(), eff.strip()))
+    out = {"left": ("parallel", "vacuum"), "right": ("parallel", "vacuum")}
+    for side, eff in items:
+        if side not in out:
+            raise ExecutionError(f"baxter executor: grippers: unknown arm {side!r} (left, right)")
+        effs = tuple(eff.split("+")) if isinstance(eff, str) else tuple(eff)
+        bad = [e for e in effs if e not in ("parallel", "vacuum")]
+        if bad:
+            raise ExecutionError(f"baxter executor: grippers: unknown effector {bad[0]!r} (parallel, vacuum)")
+        out[side] = effs
+    return tuple(sorted(out.items()))
+
+
+class BaxterExecutor:
+    """Performs a plan on Baxter (see the module docstring for the options)."""
+    name = "baxter"
+    api_version = 1
+
+    def execute(self, plan: Plan, **options: Any) -> ExecutionReport:
+        unknown = sorted(set(options) - set(KNOWN))
+        if unknown:
+            raise ExecutionError(f"baxter executor: unknown options {', '.join(unknown)} (known: {', '.join(KNOWN)})")
+        if not isinstance(plan, Plan):
+            raise ExecutionError("baxter executor: expected a Plan")
+        import torch
+
+        from .backends import make_backend
+        from .engine import Config, Engine, run
+        from .model import load_robot
+        from .motions import load_motions
+        from .scene import Scene, load_scene, scene_from_dict
+        from .world import initial_world
+
+        scene_opt = options.get("scene")
+        if isinstance(scene_opt, Scene):
+            scene = scene_opt
+        elif isinstance(scene_opt, dict):
+            scene = scene_from_dict(scene_opt)
+        else:
+            scene = load_scene(scene_opt)
+        config = Config(
+            mirror=_bool("mirror", options.get("mirror", False)),
+            grippers=_grippers(options["grippers"]) if "grippers" in options else Config().grippers,
+            speed=_number("speed", options.get("speed", 0.5), 0.01, 1.0),
+            dt=_number("dt", options.get("dt", 0.02), 0.001, 0.5),
+            stop_on_failure=_bool("stop_on_failure", options.get("stop_on_failure", False)),
+            seed=_number("seed", options.get("seed", 0), 0, 2**31, int))
+        motions = load_motions(None if options.get("motions") is None else str(options["motions"]))
+        backend_name = str(options.get("backend", "sim"))
+        kw = {}
+        if backend_name == "ros":
+            kw = {"sdk": options.get("sdk"), "realtime": _bool("realtime", options.get("realtime", True))}
+        elif "sdk" in options or "realtime" in options:
+            raise ExecutionError("baxter executor: sdk/realtime apply to backend=ros only")
+        out = options.get("out")
+        if out is not None:
+            out = Path(out)
+            if out.exists() and not out.is_dir():
+                raise ExecutionError(f"baxter executor: out={out} exists and is not a folder")
+        gif = _bool("gif", options.get("gif", False))
+        plots = _bool("plots", options.get("plots", True))
+        threads = _number("threads", options.get("threads", 1), 1, 256, int)
+        backend = make_backend(backend_name, **kw)
+        old_threads = torch.get_num_threads()
+        torch.set_num_threads(threads)
+        try:
+            robot = load_robot()
+            engine = Engine(robot, scene, motions, config)
+            world0 = initial_world(scene)
+            world, results, samples, records = run(engine, world0, plan.commands, backend)
+        finally:
+            torch.set_num_threads(old_threads)
+        details = {"backend": backend_name, "scene": scene.source, "mirror": str(config.mirror).lower(),
+                   "consequences": "; ".join(world.effects),
+                   "held": ", ".join(f"{s}: {h.obj}" for s, h in sorted(world.held.items())) or "nothing"}
+        if out is not None:
+            from . import report
+            out.mkdir(parents=True, exist_ok=True)
+            details["log"] = str(report.write_log(out / "trajectory.json", records, results, scene, world, backend_name))
+            if plots and samples:
+                details["joints_png"] = str(report.plot_joints(out / "joints.png", samples, str(plan)))
+                details["paths_png"] = str(report.plot_paths(out / "paths.png", samples, scene, world0, str(plan)))
+            if gif and samples:
+                details["gif"] = str(report.animate(out / "arms.gif", samples, robot, scene))
+        return ExecutionReport(executor=self.name, commands=tuple(results), details=details)
