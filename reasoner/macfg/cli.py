@@ -20,6 +20,20 @@ def _read_triplets(path: str):
     return triplets_from_text(read_text(path), source=path)
 
 
+def _visual_sentences(text: str, source: str):
+    from ..observations import VisualSentence
+    out = []
+    for lineno, line in enumerate(text.splitlines(), 1):
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        try:
+            out.append(VisualSentence.model_validate_json(line))
+        except MirrorError as exc:
+            raise ValidationError(exc.message, source=source, line=lineno) from None
+    return out
+
+
 def cmd_trees(args) -> int:
     from . import OnlineParser, Treebank, episode_from_parser, load_grammar, write_treebank
     from .actions import load_action_table
@@ -72,11 +86,7 @@ def cmd_commands(args) -> int:
     grammar = load_grammar(args.grammar) if args.grammar else load_grammar("pmacfg")
     parser = ViterbiParser(grammar)
     if args.file == "-":
-        import tempfile
-        with tempfile.NamedTemporaryFile("w", suffix=".jsonl", delete=False) as tmp:
-            tmp.write(sys.stdin.read())
-        sentences = read_visual_sentences(tmp.name)
-        Path(tmp.name).unlink()
+        sentences = _visual_sentences(sys.stdin.read(), "<stdin>")
     else:
         sentences = read_visual_sentences(args.file)
     if args.k < 1:

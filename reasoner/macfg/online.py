@@ -224,14 +224,20 @@ class OnlineParser:
         if not lca:
             trees[i:i + 1] = pieces
             return Forest(tuple(trees)), self._next_id, dict(self._counts)
-        holder = next(k for k, piece in enumerate(pieces) if s in piece.words)
+        # SPEC §2 attaches the highest piece holding s to T's parent; where the grammar forbids
+        # that (a hand handing its object over), the first piece the grammar allows there goes.
         parent = _node_at(tree, lca[:-1])
-        kids = list(parent.children)
-        kids[lca[-1]] = pieces[holder]
-        labels = tuple(c.label for c in kids)
-        if len(labels) == 2 and self._g.pairs.get(labels) != parent.label:
-            raise self._fail(index, t, f"after deleting {top.label}, {pieces[holder].label} cannot take its "
-                                       f"place under {parent.label} by the grammar")
+        first = next(k for k, piece in enumerate(pieces) if s in piece.words)
+        holder, kids = None, None
+        for k in [first] + [k for k in range(len(pieces)) if k != first]:
+            trial = list(parent.children)
+            trial[lca[-1]] = pieces[k]
+            if self._g.pairs.get(tuple(c.label for c in trial)) == parent.label:
+                holder, kids = k, trial
+                break
+        if holder is None:
+            raise self._fail(index, t, f"after deleting {top.label}, no remaining piece can take its place "
+                                       f"under {parent.label} by the grammar")
         rebuilt = _replace(tree, lca[:-1], Tree(parent.label, tuple(kids), parent.id))
         rest = [piece for k, piece in enumerate(pieces) if k != holder]
         trees[i:i + 1] = [rebuilt] + rest

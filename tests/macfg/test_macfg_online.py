@@ -175,3 +175,13 @@ def test_long_simulated_stream_parses_and_forest_stays_bounded():
     assert len(parser.history) == 3000 and not parser.errors
     assert max(len(s.forest) for s in parser.history) <= 14
     assert max(max(tr.height() for tr in s.forest) for s in parser.history) <= 6
+
+
+def test_handover_from_one_hand_to_the_other():
+    parser = parse_triplets(stream("LeftHand Grasp Knife\nRightHand Grasp Knife\nLeftHand Ungrasp Knife\n"
+                                   "RightHand Ungrasp Knife"))
+    f = [x.to_penn() for x in parser.forests()]
+    assert f[1] == "(HP (H RightHand) (AP (A Grasp2) (HP (H LeftHand) (AP (A Grasp1) (O Knife)))))"
+    # the left hand's H cannot stand under the right hand's AP; the knife takes the place
+    assert f[2] == "(HP (H RightHand) (AP (A Grasp2) (O Knife))) (H LeftHand)"
+    assert f[3] == "(H RightHand) (O Knife) (H LeftHand)"
