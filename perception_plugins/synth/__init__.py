@@ -28,8 +28,8 @@ SCENE_KINDS = tuple(SCENES)
 
 @dataclass(frozen=True, eq=False)
 class Rendered:
-    """A rendered scene: BGR frames (T×H×W×3 uint8), per-object visible masks (name → T×H×W
-    bool) and the ground truth."""
+    """A rendered scene: BGR frames (T×H×W×3 uint8), per-object and per-hand visible masks
+    (name → T×H×W bool; hands include the arm) and the ground truth."""
     frames: np.ndarray
     masks: dict
     truth: GroundTruth
@@ -61,7 +61,7 @@ def render_scene(kind: str, seed: int = 0, options: SceneOptions | None = None, 
     background = table(rng, W, H, tuple(float(v) for v in rng.uniform(100, 140, 3)))
     frames = np.empty((T, H, W, 3), np.uint8)
     names = sorted({layer[0] for fr in script.frames for layer in fr} |
-                   {layer[0] for fr in script.tools for layer in fr})
+                   {layer[0] for fr in script.tools for layer in fr}) + ["LeftHand", "RightHand"]
     masks = {n: np.zeros((T, H, W), bool) for n in names}
     hand_boxes = {h: [] for h in ("LeftHand", "RightHand")}
     for t in range(T):
