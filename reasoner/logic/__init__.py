@@ -15,6 +15,12 @@ from .ops import (alpha_equivalent, alpha_key, app, conj, constants, disj, eta_r
 from .normal import is_normal, normalize
 from .walk import (conjuncts, disjuncts, is_atom, literals, split_implication, strip_lambdas,
                    strip_quantifiers)
+from .types import (E, T, BasicType, FunctionType, Signature, Type, TypeVar, arity_type,
+                    parse_type)
+from .infer import TypeResult, infer_types, well_typed
+from .unify import (abstract_occurrences, instantiate, match, solve_argument, solve_function,
+                    unify_pattern)
+from .bridge import equivalent, from_sympy, simplify, to_sympy
 
 __all__ = [
     "Term", "Var", "Const", "App", "Lam", "Not", "And", "Or", "Imp", "Iff", "All", "Exists", "Eq",
@@ -25,4 +31,8 @@ __all__ = [
     "substitute_many", "subterms", "uncurry", "is_normal", "normalize",
     "conjuncts", "disjuncts", "is_atom", "literals", "split_implication", "strip_lambdas",
     "strip_quantifiers",
+    "E", "T", "BasicType", "FunctionType", "Signature", "Type", "TypeVar", "arity_type",
+    "parse_type", "TypeResult", "infer_types", "well_typed",
+    "abstract_occurrences", "instantiate", "match", "solve_argument", "solve_function",
+    "unify_pattern", "equivalent", "from_sympy", "simplify", "to_sympy",
 ]

@@ -72,7 +72,15 @@ def normalize(term: Term, *, max_steps: int = DEFAULT_MAX_STEPS,
             while True:
                 tt = type(t)
                 if tt is App:
-                    args.append(_Closure(t.arg, env) if env else _Closure(t.arg, _EMPTY))
+                    a = t.arg
+                    ta = type(a)
+                    if ta is Var:
+                        v = env.get(a.name)
+                        args.append(a if v is None else v)  # share, never wrap a variable
+                    elif ta is Const:
+                        args.append(a)
+                    else:
+                        args.append(_Closure(a, env))
                     t = t.fn
                 elif tt is Var:
                     v = env.get(t.name)
@@ -137,7 +145,9 @@ def normalize(term: Term, *, max_steps: int = DEFAULT_MAX_STEPS,
                 push((_EVAL, t.left, env))
         elif code == _CLOS:
             c = task[1]
-            if c.nf is not None:
+            if type(c) is not _Closure:
+                out.append(c)  # an already normal term (a variable, constant or shared result)
+            elif c.nf is not None:
                 out.append(c.nf)
             else:
                 push((_MEMO, c))

@@ -1,0 +1,270 @@
+"""Type inference (monomorphic, Hindley–Milner style unification) against a signature.
+
+Unknown constants get type variables that are solved from their use; each name has one type
+throughout a term. Connectives and quantified bodies are ``t``; ``=`` relates two terms of one
+type. A clash raises ``LogicTypeError`` naming the subterm and both types. Everything is
+iterative (explicit stacks), including unification and the occurs check.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..errors import LogicTypeError
+from .terms import App, Binary, Binder, Const, Eq, Lam, Not, Quantifier, Term, Var
+from .types import E, FunctionType, Signature, T, Type, TypeVar
+
+__all__ = ["TypeResult", "infer_types", "well_typed"]
+
+
+@dataclass(frozen=True)
+class TypeResult:
+    """The inferred ``type`` of a term, and the types of its constants and free variables."""
+
+    type: Type
+    constants: dict[str, Type] = field(default_factory=dict)
+    free_variables: dict[str, Type] = field(default_factory=dict)
+
+    def __str__(self):
+        return str(self.type)
+
+
+class _Solver:
+    def __init__(self):
+        self.bind: dict[str, Type] = {}
+        self.count = 0
+
+    def fresh(self) -> TypeVar:
+        self.count += 1
+        return TypeVar(f"?{self.count}")
+
+    def find(self, t: Type) -> Type:
+        while type(t) is TypeVar and t.name in self.bind:
+            t = self.bind[t.name]
+        return t
+
+    def resolve(self, t: Type) -> Type:
+        out: list[Type] = []
+        stack: list = [t]
+        while stack:
+            item = stack.pop()
+            if item is None:
+                res = out.pop()
+                arg = out.pop()
+                out.append(FunctionType(arg, res))
+                continue
+            item = self.find(item)
+            if type(item) is FunctionType:
+                stack.append(None)
+                stack.append(item.res)
+                stack.append(item.arg)
+            else:
+                out.append(item)
+        return out[0]
+
+    def occurs(self, name: str, t: Type) -> bool:
+        stack = [t]
+        while stack:
+            x = self.find(stack.pop())
+            if type(x) is TypeVar:
+                if x.name == name:
+                    return True
+            elif type(x) is FunctionType:
+                stack.append(x.arg)
+                stack.append(x.res)
+        return False
+
+    def unify(self, a: Type, b: Type) -> bool:
+        stack = [(a, b)]
+        while stack:
+            x, y = stack.pop()
+            x, y = self.find(x), self.find(y)
+            if x is y or x == y:
+                continue
+            if type(x) is TypeVar:
+                if self.occurs(x.name, y):
+                    return False
+                self.bind[x.name] = y
+            elif type(y) is TypeVar:
+                if self.occurs(y.name, x):
+                    return False
+                self.bind[y.name] = x
+            elif type(x) is FunctionType and type(y) is FunctionType:
+                stack.append((x.res, y.res))
+                stack.append((x.arg, y.arg))
+            else:
+                return False
+        return True
+
+
+def _instantiate(solver: _Solver, ty: Type, mapping: dict[str, TypeVar]) -> Type:
+    if not ty.variables():
+        return ty
+    out: list[Type] = []
+    stack: list = [ty]
+    while stack:
+        item = stack.pop()
+        if item is None:
+            res = out.pop()
+            arg = out.pop()
+            out.append(FunctionType(arg, res))
+        elif type(item) is FunctionType:
+            stack.extend((None, item.res, item.arg))
+        elif type(item) is TypeVar:
+            if item.name not in mapping:
+                mapping[item.name] = solver.fresh()
+            out.append(mapping[item.name])
+        else:
+            out.append(item)
+    return out[0]
+
+
+def _pretty(solver: _Solver, types: list[Type]) -> list[Type]:
+    """Resolve and rename remaining variables ?a, ?b, … in order of appearance."""
+    resolved = [solver.resolve(t) for t in types]
+    names: dict[str, TypeVar] = {}
+    alphabet = "abcdefghijklmnopqrstuvwxyz"
+
+    def rename(t: Type) -> Type:
+        order = []
+        stack = [t]
+        while stack:
+            x = stack.pop()
+            if type(x) is FunctionType:
+                stack.append(x.res)
+                stack.append(x.arg)
+            elif type(x) is TypeVar and x.name not in names:
+                i = len(names)
+                names[x.name] = TypeVar("?" + (alphabet[i] if i < 26 else f"t{i}"))
+                order.append(x)
+        if not names:
+            return t
+        tmp = _Solver()
+        tmp.bind = {k: v for k, v in names.items()}
+        return tmp.resolve(t)
+
+    return [rename(t) for t in resolved]
+
+
+def infer_types(term: Term, signature: Signature | dict | None = None, *,
+                expect: Type | str | None = None) -> TypeResult:
+    """Infer the type of ``term`` (optionally required to be ``expect``), using and extending
+    ``signature`` (name → type; applies to constants and free variables)."""
+    if signature is None:
+        sig = Signature()
+    elif isinstance(signature, Signature):
+        sig = signature
+    else:
+        sig = Signature(signature)
+    solver = _Solver()
+    named: dict[tuple[str, str], Type] = {}   # ("c"|"v", name) -> type of that free name
+    scope: dict[str, list[Type]] = {}
+    out: list[Type] = []
+    stack: list = [(0, term)]
+    pop, push = stack.pop, stack.append
+
+    def free_type(kind: str, name: str) -> Type:
+        key = (kind, name)
+        ty = named.get(key)
+        if ty is None:
+            given = sig.get(name)
+            ty = _instantiate(solver, given, {}) if given is not None else solver.fresh()
+            named[key] = ty
+        return ty
+
+    def show(t: Type) -> str:
+        return str(_pretty(solver, [t])[0])
+
+    while stack:
+        phase, t = pop()
+        tt = type(t)
+        if phase == 0:
+            if tt is Var:
+                bound = scope.get(t.name)
+                out.append(bound[-1] if bound else free_type("v", t.name))
+            elif tt is Const:
+                out.append(free_type("c", t.name))
+            elif isinstance(t, Binder):
+                v = solver.fresh()
+                scope.setdefault(t.var.name, []).append(v)
+                push((1, t))
+                push((0, t.body))
+            else:
+                push((1, t))
+                for k in reversed(t.children()):
+                    push((0, k))
+            continue
+        # phase 1: children's types are on ``out``
+        if tt is App:
+            arg_t = out.pop()
+            fn_t = out.pop()
+            res = solver.fresh()
+            if not solver.unify(fn_t, FunctionType(arg_t, res)):
+                f = solver.find(fn_t)
+                if type(f) is FunctionType:
+                    raise LogicTypeError(
+                        f"type clash in {t}: the function {t.fn} has type {show(fn_t)} and cannot "
+                        f"take {t.arg} of type {show(arg_t)} (its argument must have type "
+                        f"{show(f.arg)})")
+                if type(f) is TypeVar:
+                    raise LogicTypeError(
+                        f"type clash in {t}: {t.fn} would need an infinite type (a function "
+                        f"taking {t.arg} of type {show(arg_t)}, which is itself)")
+                raise LogicTypeError(
+                    f"type clash in {t}: {t.fn} has type {show(fn_t)}, not a function type, so it "
+                    f"cannot take {t.arg} of type {show(arg_t)}")
+            out.append(res)
+        elif isinstance(t, Binder):
+            body_t = out.pop()
+            var_t = scope[t.var.name].pop()
+            if not scope[t.var.name]:
+                del scope[t.var.name]
+            if tt is Lam:
+                out.append(FunctionType(var_t, body_t))
+            else:
+                if not solver.unify(body_t, T):
+                    raise LogicTypeError(
+                        f"type clash in {t}: the body {t.body} has type {show(body_t)}, "
+                        f"but a quantified body must have type t")
+                out.append(T)
+        elif tt is Not:
+            body_t = out.pop()
+            if not solver.unify(body_t, T):
+                raise LogicTypeError(f"type clash in {t}: the negated {t.body} has type "
+                                     f"{show(body_t)}, but negation needs type t")
+            out.append(T)
+        elif tt is Eq:
+            right_t = out.pop()
+            left_t = out.pop()
+            if not solver.unify(left_t, right_t):
+                raise LogicTypeError(f"type clash in {t}: {t.left} has type {show(left_t)} but "
+                                     f"{t.right} has type {show(right_t)}; '=' needs one type")
+            out.append(T)
+        else:
+            right_t = out.pop()
+            left_t = out.pop()
+            op = {"And": "&", "Or": "|", "Imp": "->", "Iff": "<->"}[tt.__name__]
+            for side, st in ((t.left, left_t), (t.right, right_t)):
+                if not solver.unify(st, T):
+                    raise LogicTypeError(f"type clash in {t}: the operand {side} of '{op}' has type "
+                                         f"{show(st)}, but '{op}' needs type t")
+            out.append(T)
+    result = out[0]
+    if expect is not None:
+        from .types import parse_type
+        want = parse_type(expect)
+        if not solver.unify(result, _instantiate(solver, want, {})):
+            raise LogicTypeError(f"{term} has type {show(result)}, expected {want}")
+    keys = sorted(named)
+    pretty = _pretty(solver, [result] + [named[k] for k in keys])
+    consts = {k[1]: ty for k, ty in zip(keys, pretty[1:]) if k[0] == "c"}
+    frees = {k[1]: ty for k, ty in zip(keys, pretty[1:]) if k[0] == "v"}
+    return TypeResult(pretty[0], consts, frees)
+
+
+def well_typed(term: Term, signature: Signature | dict | None = None) -> bool:
+    """True when ``term`` has a type under ``signature``."""
+    try:
+        infer_types(term, signature)
+    except LogicTypeError:
+        return False
+    return True
