@@ -270,7 +270,7 @@ def action_prior(left_object: Belief, right_object: Belief, actions: Sequence[st
     ``actions`` defaults to SPEC §1's ten (``Cut``, ``Pour``, …); labels come back as given.
     Objects outside the 48 are widened through WordNet (a word it lacks is a LanguageError).
     """
-    actions = tuple(actions or SPEC_ACTIONS)
+    actions = SPEC_ACTIONS if actions is None else tuple(actions)
     if not actions:
         raise LanguageError("action_prior needs at least one candidate action")
     if stats is None:
