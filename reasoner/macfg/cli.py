@@ -11,7 +11,7 @@ from ..errors import MirrorError, ValidationError
 from ..fileio import read_text
 from ..streams import read_visual_sentences, triplets_from_text
 
-__all__ = ["register", "cmd_trees", "cmd_commands", "cmd_treebank"]
+__all__ = ["register", "cmd_trees", "cmd_commands", "cmd_treebank", "cmd_grammar"]
 
 
 def _read_triplets(path: str):
@@ -81,7 +81,7 @@ def cmd_trees(args) -> int:
 
 
 def cmd_commands(args) -> int:
-    from . import kbest_parse, load_grammar, reverse_parse
+    from . import load_grammar, reverse_parse
     from .viterbi import ViterbiParser
     grammar = load_grammar(args.grammar) if args.grammar else load_grammar("pmacfg")
     parser = ViterbiParser(grammar)
@@ -155,6 +155,17 @@ def cmd_treebank(args) -> int:
     return 0
 
 
+def cmd_grammar(args) -> int:
+    from . import load_grammar
+    g = load_grammar(args.grammar)
+    if args.json:
+        print(json.dumps({"start": g.start, "probabilistic": g.probabilistic,
+                          "sentence": [str(s) for s in g.sentence], "rules": [str(r) for r in g.rules]}))
+    else:
+        sys.stdout.write(str(g))
+    return 0
+
+
 def register(subparsers) -> None:
     p = subparsers.add_parser("trees", help="on-line MACFG forests of a triplet stream (SPEC §2)",
                               description="Parse a triplet stream (one 'Subject Action Patient' per line, JSONL "
@@ -182,6 +193,13 @@ def register(subparsers) -> None:
     b.add_argument("--grammar", help="a MACFG grammar file")
     b.add_argument("--actions", help="a constructive/destructive action table (TSV)")
     b.set_defaults(func=cmd_treebank)
+
+    gr = subparsers.add_parser("grammar", help="validate and print a MACFG grammar (shipped name or file)",
+                               description="Load a MACFG grammar file (or a shipped one: macfg, pmacfg), validate "
+                                           "it and print it in canonical form.")
+    gr.add_argument("grammar", nargs="?", default="macfg", help="macfg, pmacfg or a grammar file")
+    gr.add_argument("--json", action="store_true")
+    gr.set_defaults(func=cmd_grammar)
 
     c = subparsers.add_parser("commands", help="Viterbi trees of visual sentences as robot commands (SPEC §3)",
                               description="Read visual sentences (JSONL with left_grasp, left_object, action, "

@@ -9,7 +9,7 @@ from __future__ import annotations
 from typing import Iterable, Mapping, Sequence
 
 from ..errors import MACFGError, ValidationError
-from ..observations import Belief, Command, RobotGrasp, Triplet, is_hand, parse_robot_grasp
+from ..observations import Belief, Command, RobotGrasp, Triplet, parse_robot_grasp
 from .actions import ActionTable, action_name, default_action_table
 from .tree import Forest, Tree
 

@@ -14,7 +14,7 @@ from functools import cached_property, lru_cache
 from importlib import resources
 from pathlib import Path
 
-from lark import Lark, Token, Transformer, v_args
+from lark import Lark, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from ..errors import GrammarError
@@ -198,7 +198,7 @@ def validate_grammar(g: Grammar) -> None:
             fail(f"unary rule '{r}' is not supported (rules are binary 'X -> Y Z' or lexical 'X -> @slot' / \"X -> 'word'\")", r)
         if len(r.rhs) > 2:
             fail(f"rule '{r}' has {len(r.rhs)} symbols; rules are binary or lexical", r)
-        if len(r.rhs) == 2 and "nonterminal" != kinds[0] or len(r.rhs) == 2 and kinds[1] != "nonterminal":
+        if len(r.rhs) == 2 and kinds != ["nonterminal", "nonterminal"]:
             fail(f"rule '{r}' mixes terminals into a binary rule", r)
         for s in r.rhs:
             if s.kind == "nonterminal" and s.name not in defined:

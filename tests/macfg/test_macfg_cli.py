@@ -101,3 +101,12 @@ def test_commands_bad_input_exit_2(tmp_path, capsys):
     path.write_text('{"left_grasp": {"PoS": -1}}\n')
     code, out, err = run(capsys, "commands", str(path))
     assert code == 2 and out == "" and ":1" in err
+
+
+def test_grammar_command_prints_and_validates(tmp_path, capsys):
+    code, out, _ = run(capsys, "grammar", "pmacfg")
+    assert code == 0 and out.startswith("start HP\nsentence 'LeftHand' @left_grasp")
+    bad = tmp_path / "bad.macfg"
+    bad.write_text("start HP\nHP -> H AP [0.7]\nH -> @hand\nAP -> @x\n")
+    code, out, err = run(capsys, "grammar", str(bad))
+    assert code == 2 and out == "" and f"{bad}:2: probabilities of HP sum to 0.7" in err

@@ -68,3 +68,8 @@ def test_extension_without_code_a_third_effector():
 def test_unknown_shipped_grammar():
     with pytest.raises(GrammarError, match="no shipped grammar"):
         load_grammar("nonesuch")
+
+
+def test_binary_rules_take_nonterminals_only():
+    with pytest.raises(GrammarError, match="mixes terminals"):
+        parse_grammar("start HP\nHP -> H 'x'\nH -> @hand\n")

@@ -8,7 +8,7 @@ import pytest
 nltk = pytest.importorskip("nltk")
 
 from reasoner.errors import MACFGError, ValidationError
-from reasoner.macfg import (PMACFG, Position, ViterbiParser, kbest_parse, nltk_equivalent, parse_grammar,
+from reasoner.macfg import (Position, ViterbiParser, kbest_parse, nltk_equivalent, parse_grammar,
                             random_visual_sentence, sentence_positions, viterbi_parse)
 from reasoner.macfg.generate import Vocabulary, default_vocabulary
 from reasoner.macfg.viterbi import from_nltk_tree
