@@ -103,12 +103,20 @@ def _parser() -> Lark:
                 transformer=_Build(), propagate_positions=False, maybe_placeholders=False)
 
 
+_EXPR_START = {"NAME", "_LPAR", "_NOT", "_LAMBDA", "_ALL", "_EXISTS"}
+_ALTERNATES = {"_FORALL": "_ALL", "_ALL_U": "_ALL", "_EXIST": "_EXISTS", "_SOME": "_EXISTS",
+               "_EXISTS_U": "_EXISTS"}
+
+
 def _expected(names) -> str:
-    shown = sorted({_DISPLAY.get(n, n) for n in names})
+    kinds = {_ALTERNATES.get(n, n) for n in names}
+    shown = []
+    if _EXPR_START <= kinds:
+        kinds -= _EXPR_START
+        shown.append("an expression")
+    shown += sorted(_DISPLAY.get(n, n) for n in kinds)
     if not shown:
         return ""
-    if len(shown) > 6:
-        shown = shown[:6] + ["…"]
     return "expected " + ", ".join(shown)
 
 
@@ -129,12 +137,10 @@ def _error(exc: UnexpectedInput, text: str, source: str | None) -> ParseError:
     line, column = getattr(exc, "line", None), getattr(exc, "column", None)
     if isinstance(exc, UnexpectedCharacters):
         ch = text[exc.pos_in_stream] if exc.pos_in_stream < len(text) else ""
-        msg = f"unexpected character {ch!r}"
-        if ch in "[]{}~#$%*+/;:<>`\"":
-            msg = f"unknown operator {ch!r}"
-        exp = _expected(exc.allowed or ())
-        return ParseError(f"{msg}; {exp}" if exp else msg, source=source, line=line, column=column,
-                          text=text)
+        what = "unknown operator" if ch in "[]{}~#$%*+/;:<>`\"" else "unexpected character"
+        msg = (f"{what} {ch!r}: expected a name or one of ( ) , . \\ - & | -> <-> = != "
+               f"all exists (or λ ¬ ∧ ∨ → ↔ ∀ ∃ ≠)")
+        return ParseError(msg, source=source, line=line, column=column, text=text)
     if isinstance(exc, UnexpectedEOF) or (isinstance(exc, UnexpectedToken) and exc.token.type == "$END"):
         lines = text.splitlines() or [""]
         line, column = len(lines), len(lines[-1]) + 1
@@ -149,8 +155,8 @@ def _error(exc: UnexpectedInput, text: str, source: str | None) -> ParseError:
         msg = f"{str(tok)!r} is a reserved word and cannot be used as a name; {exp}"
     elif tok.type == "_DOT" and "NAME" in exc.expected:
         msg = f"a binder needs at least one variable before '.'; {exp}"
-    elif tok.type == "_RPAR" and "_RPAR" not in exc.expected:
-        msg = f"unbalanced ')'; {exp}"
+    elif tok.type == "_RPAR" and text[:tok.start_pos + 1].count(")") > text[:tok.start_pos].count("("):
+        msg = f"unbalanced ')': no '(' to close; {exp}"
     else:
         msg = f"unexpected {str(tok)!r}; {exp}"
     return ParseError(msg, source=source, line=tok.line, column=tok.column, text=text)
