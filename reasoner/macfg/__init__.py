@@ -8,8 +8,8 @@ the tree bank and reverse parsing to robot commands (SPEC §2, §3).
 (HP (H LeftHand) (AP (A Grasp1) (O Knife)))
 """
 from .actions import ActionTable, action_name, default_action_table, load_action_table, parse_action_table
-from .commands import (action_labels, commands_from_forests, commands_from_triplets, reverse_parse,
-                       triplets_from_commands)
+from .commands import (action_labels, commands_from_forests, commands_from_triplets, forests_from_commands,
+                       reverse_parse, triplets_from_commands)
 from .generate import Vocabulary, default_vocabulary, random_visual_sentence, simulate_episode
 from .grammar import MACFG, PMACFG, Grammar, Rule, Symbol, load_grammar, parse_grammar
 from .online import MACFGWarning, OnlineParser, Step, parse_triplets
@@ -22,7 +22,8 @@ from ..errors import GrammarError, MACFGError
 
 __all__ = [
     "ActionTable", "action_name", "default_action_table", "load_action_table", "parse_action_table",
-    "action_labels", "commands_from_forests", "commands_from_triplets", "reverse_parse", "triplets_from_commands",
+    "action_labels", "commands_from_forests", "commands_from_triplets", "forests_from_commands", "reverse_parse",
+    "triplets_from_commands",
     "Vocabulary", "default_vocabulary", "random_visual_sentence", "simulate_episode",
     "MACFG", "PMACFG", "Grammar", "Rule", "Symbol", "load_grammar", "parse_grammar",
     "MACFGWarning", "OnlineParser", "Step", "parse_triplets",

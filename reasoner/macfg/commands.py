@@ -14,7 +14,7 @@ from .actions import ActionTable, action_name, default_action_table
 from .tree import Forest, Tree
 
 __all__ = ["reverse_parse", "commands_from_forests", "triplets_from_commands", "commands_from_triplets",
-           "action_labels"]
+           "forests_from_commands", "action_labels"]
 
 GRASP = "Grasp"
 UNGRASP = "Ungrasp"
@@ -184,6 +184,14 @@ def triplets_from_commands(commands: Iterable[Command | str], *, table: ActionTa
         if finish and end is not None and end != UNGRASP:
             out.append(Triplet(subject=s, action=end, patient=p))
     return [t.model_copy(update={"start": i, "end": i}) for i, t in enumerate(out)]
+
+
+def forests_from_commands(commands: Iterable[Command | str], *, grammar=None, table: ActionTable | None = None,
+                          finish: bool = True) -> list[Forest]:
+    """The on-line forest sequence a person carrying out these commands would produce."""
+    from .online import OnlineParser
+    parser = OnlineParser(grammar, table)
+    return parser.feed_all(triplets_from_commands(commands, table=table, finish=finish))
 
 
 def commands_from_triplets(triplets: Iterable[Triplet], *, grammar=None, table: ActionTable | None = None,

@@ -7,6 +7,7 @@ history of forests is kept. A rejected observation raises ``MACFGError`` (with `
 from __future__ import annotations
 
 import warnings
+from collections import deque
 from dataclasses import dataclass
 from typing import Iterable
 
@@ -58,13 +59,17 @@ class OnlineParser:
     """Dynamic MACFG parsing of a triplet stream (SPEC §2 construction and destruction)."""
 
     def __init__(self, grammar: Grammar | None = None, table: ActionTable | None = None, *,
-                 lenient: bool = False):
+                 lenient: bool = False, max_history: int | None = None):
+        """``max_history`` keeps only the latest steps (for unbounded live streams); None keeps all."""
         self.grammar = grammar or MACFG()
         self.table = table or default_action_table()
         self.lenient = lenient
         self._g = _Compiled(self.grammar)
         self._forest = Forest()
-        self._history: list[Step] = []
+        if max_history is not None and max_history < 1:
+            raise MACFGError(f"max_history must be at least 1, got {max_history}")
+        self._history: deque[Step] = deque(maxlen=max_history)
+        self._count = 0
         self._next_id = 1
         self._counts: dict[str, int] = {}
         self._grasp_types: dict[str, RobotGrasp] = {}
@@ -80,6 +85,11 @@ class OnlineParser:
     @property
     def history(self) -> tuple[Step, ...]:
         return tuple(self._history)
+
+    @property
+    def observations_seen(self) -> int:
+        """How many observations were fed (accepted or rejected)."""
+        return self._count
 
     def forests(self) -> list[Forest]:
         """The forest after each observation, in order."""
@@ -97,7 +107,7 @@ class OnlineParser:
     # ------------------------------------------------------------------ feeding
     def feed(self, triplet: Triplet) -> Forest:
         """Apply one observation; return the new forest (unchanged on a lenient error)."""
-        index = len(self._history)
+        index = self._count
         try:
             forest, next_id, counts, grasp = self._apply(triplet, index)
         except MACFGError as exc:
@@ -106,11 +116,13 @@ class OnlineParser:
                 raise
             self.errors.append(exc)
             self._history.append(Step(index, triplet, self._forest, exc))
+            self._count += 1
             return self._forest
         self._forest, self._next_id, self._counts = forest, next_id, counts
         if grasp is not None:
             self._grasp_types[grasp[0]] = grasp[1]
         self._history.append(Step(index, triplet, forest))
+        self._count += 1
         return forest
 
     def feed_all(self, triplets: Iterable[Triplet]) -> list[Forest]:

@@ -73,3 +73,17 @@ def test_hesitation_yields_grasp_and_ungrasp_commands():
     cmds = commands_from_triplets(triplets_from_text(text), default_grasp=RobotGrasp.POWER_LARGE)
     assert strs(cmds) == ["Grasp_PoL(LeftHand, Knife)", "Ungrasp(LeftHand, Knife)", "Grasp_PoL(LeftHand, Saw)",
                           "Saw(Saw, Plank)"]
+
+
+def test_forests_from_a_planned_command_sequence():
+    from reasoner.macfg import forests_from_commands
+    plan = ["Grasp_PoS(LeftHand, Knife)", "Grasp_PrS(RightHand, Eggplant)", "Cut(Knife, Eggplant)",
+            "Ungrasp(RightHand, Eggplant)", "Ungrasp(LeftHand, Knife)"]
+    forests = forests_from_commands(plan)
+    assert [f.to_penn() for f in forests] == [
+        "(HP (H LeftHand) (AP (A Grasp1) (O Knife)))",
+        "(HP (H LeftHand) (AP (A Grasp1) (O Knife))) (HP (H RightHand) (AP (A Grasp2) (O Eggplant)))",
+        "(HP (HP (H LeftHand) (AP (A Grasp1) (O Knife))) (AP (A Cut1) (HP (H RightHand) (AP (A Grasp2) (O Eggplant)))))",
+        "(HP (H LeftHand) (AP (A Grasp1) (O Knife))) (HP (H RightHand) (AP (A Grasp2) (O Eggplant)))",
+        "(HP (H LeftHand) (AP (A Grasp1) (O Knife))) (H RightHand) (O Eggplant)",
+        "(H LeftHand) (O Knife) (H RightHand) (O Eggplant)"]

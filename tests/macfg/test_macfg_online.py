@@ -185,3 +185,12 @@ def test_handover_from_one_hand_to_the_other():
     # the left hand's H cannot stand under the right hand's AP; the knife takes the place
     assert f[2] == "(HP (H RightHand) (AP (A Grasp2) (O Knife))) (H LeftHand)"
     assert f[3] == "(H RightHand) (O Knife) (H LeftHand)"
+
+
+def test_bounded_history_for_live_streams():
+    parser = OnlineParser(max_history=3)
+    parser.feed_all(stream(EGGPLANT))
+    assert [s.index for s in parser.history] == [3, 4, 5] and parser.observations_seen == 6
+    assert parser.forest.to_penn() == EGGPLANT_FORESTS[-1]
+    with pytest.raises(MACFGError):
+        OnlineParser(max_history=0)
