@@ -174,3 +174,15 @@ def test_no_parse_and_bad_arguments():
         ViterbiParser(MACFG())
     with pytest.raises(MACFGError, match="k must be"):
         kbest_parse(random_visual_sentence(random.Random(1)), 0)
+
+
+def test_an_uncertain_literal_position_weighs_rule_and_belief():
+    grammar = parse_grammar("start HP\nHP -> H O [1]\nH -> 'LeftHand' [0.5] | 'RightHand' [0.5]\nO -> @object\n")
+    hand = Position(Belief({"LeftHand": 0.2, "RightHand": 0.8}))
+    obj = Position(Belief({"cup": 0.6, "bowl": 0.4}), "object")
+    top = kbest_parse([hand, obj], 4, grammar)
+    assert [p.tree.to_penn() for p in top] == ["(HP (H RightHand) (O cup))", "(HP (H RightHand) (O bowl))",
+                                               "(HP (H LeftHand) (O cup))", "(HP (H LeftHand) (O bowl))"]
+    assert [p.probability for p in top] == pytest.approx([0.5 * 0.8 * 0.6, 0.5 * 0.8 * 0.4, 0.5 * 0.2 * 0.6,
+                                                          0.5 * 0.2 * 0.4])
+    assert viterbi_parse([hand, obj], grammar).probability == pytest.approx(0.24)
