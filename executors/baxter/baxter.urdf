@@ -71,7 +71,7 @@
     <child link="left_lower_forearm"/>
     <origin xyz="0.01 0 0.2707" rpy="-1.570796327 -1.570796327 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.5708" upper="2.094" effort="15" velocity="4"/>
+    <limit lower="-1.570796327" upper="2.094" effort="15" velocity="4"/>
   </joint>
   <link name="left_wrist">
     <collision><origin xyz="0 0 0.041775" rpy="0 0 0"/><geometry><cylinder radius="0.04" length="0.08355"/></geometry></collision>
@@ -165,7 +165,7 @@
     <child link="right_lower_forearm"/>
     <origin xyz="0.01 0 0.2707" rpy="-1.570796327 -1.570796327 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.5708" upper="2.094" effort="15" velocity="4"/>
+    <limit lower="-1.570796327" upper="2.094" effort="15" velocity="4"/>
   </joint>
   <link name="right_wrist">
     <collision><origin xyz="0 0 0.041775" rpy="0 0 0"/><geometry><cylinder radius="0.04" length="0.08355"/></geometry></collision>

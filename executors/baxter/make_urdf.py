@@ -69,7 +69,7 @@ def urdf_text() -> str:
         for jname, child, oxyz, rpy, (lo, hi), vel, radius in JOINTS:
             link = f"{side}_{child}"
             out.append(_link(link, _segment_cylinder(NEXT_ORIGIN[child], radius)))
-            limit = (f'    <axis xyz="0 0 1"/>\n    <limit lower="{lo:.6g}" upper="{hi:.6g}" '
+            limit = (f'    <axis xyz="0 0 1"/>\n    <limit lower="{lo:.10g}" upper="{hi:.10g}" '
                      f'effort="{EFFORT[jname]:g}" velocity="{vel:g}"/>\n')
             out.append(_joint(f"{side}_{jname}", "revolute", parent, link, oxyz, rpy, limit))
             parent = link
