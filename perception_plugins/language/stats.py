@@ -178,7 +178,8 @@ def build_stats(vocabulary: Vocabulary | None = None, corpora: Iterable[str | Pa
 
 
 @functools.lru_cache(maxsize=8)
-def _memo_stats(corpora: tuple[str, ...], extra: tuple[tuple[str, tuple[str, ...]], ...]) -> LanguageStats:
+def _memo_stats(corpora: tuple[str, ...], extra: tuple[tuple[str, tuple[str, ...]], ...],
+                _env: tuple[str, str, str]) -> LanguageStats:
     wn = open_wordnet()
     vocabulary = default_vocabulary().extended(wn, {k: list(v) for k, v in extra})
     return build_stats(vocabulary, corpora, wordnet=wn)
@@ -190,7 +191,8 @@ def stats_for(objects: Iterable[str] = (), actions: Iterable[str] = (), corpora:
     objs = tuple(sorted({canonical(o) for o in objects if canonical(o) not in NULL_LABELS and vocab.get(o, "object") is None}))
     acts = tuple(sorted({canonical(a) for a in actions if vocab.get(a, "action") is None}))
     extra = tuple(x for x in (("object", objs), ("action", acts)) if x[1])
-    return _memo_stats(tuple(str(Path(c).resolve()) for c in corpora), extra)
+    env = (str(default_corpus_dir()), str(cache_dir()), os.environ.get("MIRROR_WORDNET", ""))
+    return _memo_stats(tuple(str(Path(c).resolve()) for c in corpora), extra, env)
 
 
 # -- probabilities ---------------------------------------------------------------------------
