@@ -23,6 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import nltk  # noqa: E402
 
 from reasoner.macfg import OnlineParser, ViterbiParser, nltk_equivalent, random_visual_sentence, simulate_episode  # noqa: E402
+from reasoner.macfg.generate import iter_episode  # noqa: E402
 from reasoner.macfg.viterbi import from_nltk_tree  # noqa: E402
 
 
@@ -80,27 +81,37 @@ def bench_viterbi(n: int, seed: int, repeat: int) -> None:
           f"same trees and probabilities: {agree}")
 
 
-def bench_online(n: int, seed: int, window: int = 10_000) -> None:
-    triplets = simulate_episode(n, seed=seed)
-    parser = OnlineParser()
-    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    windows = []
-    t_all = time.perf_counter()
+def _feed_windows(parser, triplets, n: int, window: int) -> list[float]:
+    """Seconds per observation in consecutive windows of ``window`` observations."""
+    it, out = iter(triplets), []
     for start in range(0, n, window):
+        size = min(window, n - start)
         t0 = time.perf_counter()
-        for t in triplets[start:start + window]:
-            parser.feed(t)
-        windows.append((time.perf_counter() - t0) / len(triplets[start:start + window]))
-    total = time.perf_counter() - t_all
-    rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    rate = n / total
+        for _ in range(size):
+            parser.feed(next(it))
+        out.append((time.perf_counter() - t0) / size)
+    return out
+
+
+def bench_online(n: int, seed: int, window: int = 10_000) -> None:
     print(f"On-line MACFG parser on a generated stream of {n} triplets (simulate_episode, seed {seed}); no peer")
-    print(f"  total {total:.2f} s, {rate:,.0f} triplets/s = {rate / 30:,.0f}x the 30 observations/s of perception")
-    print(f"  per-observation cost by window of {window}: " + " ".join(f"{w * 1e6:.1f}" for w in windows) + " us")
-    first, last = statistics.mean(windows[:2]), statistics.mean(windows[-2:])
-    print(f"  last/first windows: {last / first:.2f} (flat = 1); max forest size "
-          f"{max(len(s.forest) for s in parser.history)} trees; history {len(parser.history)} steps; "
-          f"peak RSS growth {(rss1 - rss0) / 1024:.0f} MiB")
+    runs = [("whole stream in memory, full history kept (the default)",
+             OnlineParser(), simulate_episode(n, seed=seed)),
+            ("live stream: triplets generated one by one, max_history=1000",
+             OnlineParser(max_history=1000), iter_episode(n, seed=seed))]
+    for what, parser, triplets in runs:
+        rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        windows = _feed_windows(parser, triplets, n, window)
+        rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        total = sum(windows) * window
+        rate = n / total
+        first, last = statistics.mean(windows[:2]), statistics.mean(windows[-2:])
+        print(f"  {what}:")
+        print(f"    {rate:,.0f} triplets/s = {rate / 30:,.0f}x the 30 observations/s of perception; "
+              f"per-observation cost by window of {window}: " + " ".join(f"{w * 1e6:.0f}" for w in windows) + " us")
+        print(f"    last/first windows {last / first:.2f} (flat = 1); median window {statistics.median(windows) * 1e6:.1f} us; "
+              f"max forest {max(len(s.forest) for s in parser.history)} trees; peak RSS growth {(rss1 - rss0) / 1024:.0f} MiB")
+        del parser, triplets
 
 
 def main(argv=None) -> int:

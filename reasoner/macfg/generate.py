@@ -4,12 +4,14 @@ from __future__ import annotations
 import json
 import random
 from dataclasses import dataclass
+from typing import Iterator
 from functools import lru_cache
 from importlib import resources
 
 from ..observations import Belief, Triplet, VisualSentence
 
-__all__ = ["Vocabulary", "default_vocabulary", "random_belief", "random_visual_sentence", "simulate_episode"]
+__all__ = ["Vocabulary", "default_vocabulary", "random_belief", "random_visual_sentence", "simulate_episode",
+           "iter_episode"]
 
 
 @dataclass(frozen=True)
@@ -44,7 +46,12 @@ _TOOL_ACTIONS = (("Cut", "FinishedCut"), ("Saw", "FinishedSaw"), ("Assemble", "F
 
 
 def simulate_episode(n: int, seed: int = 0, objects: tuple[str, ...] | None = None) -> list[Triplet]:
-    """``n`` valid triplets of two hands grasping, using tools on objects and releasing them.
+    """``n`` valid triplets of two hands grasping, using tools on objects and releasing them."""
+    return list(iter_episode(n, seed, objects))
+
+
+def iter_episode(n: int, seed: int = 0, objects: tuple[str, ...] | None = None) -> Iterator[Triplet]:
+    """The triplets of ``simulate_episode``, generated one at a time (for live-stream benchmarks).
 
     The simulated person hesitates now and then (grasps, releases, grasps another), works with
     both hands in parallel, and acts on objects held by the other hand or lying on the table.
@@ -54,12 +61,15 @@ def simulate_episode(n: int, seed: int = 0, objects: tuple[str, ...] | None = No
     pool = list(objects or ("Knife", "Bread", "Plank", "Saw", "Spoon", "Bowl", "Eggplant", "Cup",
                             "Spreader", "Jelly", "Screwdriver", "Tomato"))
     held: dict[str, str | None] = {"LeftHand": None, "RightHand": None}
-    out: list[Triplet] = []
+    count = 0
+    pending: list[Triplet] = []
 
     def emit(s, a, p):
-        out.append(Triplet(subject=s, action=a, patient=p, start=len(out), end=len(out)))
+        nonlocal count
+        pending.append(Triplet(subject=s, action=a, patient=p, start=count, end=count))
+        count += 1
 
-    while len(out) < n:
+    while True:
         hand = rng.choice(("LeftHand", "RightHand"))
         other = "RightHand" if hand == "LeftHand" else "LeftHand"
         free = [o for o in pool if o not in held.values()]
@@ -68,8 +78,8 @@ def simulate_episode(n: int, seed: int = 0, objects: tuple[str, ...] | None = No
             emit(hand, "Grasp", obj)
             if rng.random() < 0.1:  # hesitation: wrong tool, put it back, take another
                 emit(hand, "Ungrasp", obj)
-                emit(hand, "Grasp", rng.choice([o for o in free if o != obj]))
-                obj = out[-1].patient
+                obj = rng.choice([o for o in free if o != obj])
+                emit(hand, "Grasp", obj)
             held[hand] = obj
         elif rng.random() < 0.5:
             tool = held[hand]
@@ -81,4 +91,8 @@ def simulate_episode(n: int, seed: int = 0, objects: tuple[str, ...] | None = No
         else:
             emit(hand, "Ungrasp", held[hand])
             held[hand] = None
-    return out[:n]
+        for t in pending:
+            if t.start >= n:
+                return
+            yield t
+        pending.clear()

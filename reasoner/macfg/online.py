@@ -25,7 +25,7 @@ class MACFGWarning(UserWarning):
     """An action the look-up table does not know (treated as constructive)."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Step:
     """One observation of the history: its index, the triplet, the forest after it, any error."""
     index: int

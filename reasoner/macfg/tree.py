@@ -22,9 +22,10 @@ __all__ = ["Tree", "Forest", "parse_tree", "parse_forest", "DUMMY"]
 DUMMY = "DUMMY"
 _ID_LABEL = re.compile(r"^(.+)\.(\d+)$")
 Child = Union["Tree", str]
+_new, _set = object.__new__, object.__setattr__
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Tree:
     """A labelled node: ``label``, ordered ``children`` (trees or leaf words) and an optional ``id``."""
     label: str
@@ -35,8 +36,11 @@ class Tree:
     @classmethod
     def make(cls, label: str, children: tuple[Child, ...], id: int | None = None) -> "Tree":
         """The same as ``Tree(label, children, id)`` for trusted arguments, without the dataclass overhead."""
-        t = object.__new__(cls)
-        t.__dict__.update(label=label, children=children, id=id, _words=None)
+        t = _new(cls)
+        _set(t, "label", label)
+        _set(t, "children", children)
+        _set(t, "id", id)
+        _set(t, "_words", None)
         return t
 
     # ------------------------------------------------------------------ structure
@@ -189,10 +193,11 @@ def _dot(trees, ids: bool, name: str) -> str:
     return "\n".join(out) + "\n"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Forest:
     """The on-line parser's state: an ordered tuple of trees (shown under a ``DUMMY`` root)."""
     trees: tuple[Tree, ...] = ()
+    _index: dict | None = field(default=None, init=False, repr=False, compare=False, hash=False)
 
     def __iter__(self) -> Iterator[Tree]:
         return iter(self.trees)
@@ -205,10 +210,14 @@ class Forest:
 
     def find(self, word: str) -> int | None:
         """Index of the tree holding ``word`` (the highest subtree containing it), or None."""
-        for i, t in enumerate(self.trees):
-            if word in t.words:
-                return i
-        return None
+        index = self._index
+        if index is None:  # built once per forest: word -> first tree holding it
+            index = {}
+            for i in range(len(self.trees) - 1, -1, -1):
+                for w in self.trees[i].words:
+                    index[w] = i
+            _set(self, "_index", index)
+        return index.get(word)
 
     def words(self) -> frozenset[str]:
         return frozenset().union(*(t.words for t in self.trees))
