@@ -115,16 +115,18 @@ class World:
     """
 
     def __init__(self, observations: Sequence[Observed] = (), domain: Domain | None = None,
-                 init: Iterable[str | Atom] = (), chunk: int = 100):
+                 init: Iterable[str | Atom] = (), chunk: int = 100, pack: bool = True):
         self.domain = domain or Domain()
         self.observations: tuple[Observed, ...] = tuple(observations)
         self.init: tuple[str, ...] = tuple(sorted({str(a) if isinstance(a, Atom) else str(ground_atom(a)) for a in init}))
-        self.chunk = max(1, int(chunk))
+        self.chunk = max(1, int(chunk))   # most time steps one clingo grounding covers
+        self.pack = pack                  # let independent parts of the world share time steps
         self._program = self.domain.axiom_program()
         self._initiations: dict[str, list[tuple[int, _Origin]]] = {}
         self._deltas: list[tuple[frozenset[str], frozenset[str]]] = []
         self._final_primitive: frozenset[str] = frozenset()
         self._cache: dict[int, State] = {}
+        self._objs: dict[str, tuple[str, ...]] = {}   # fact -> its arguments (objects)
         self.ground_atoms = 0          # grounding size (atoms) summed over the chunks
         self.ground_rules = 0
         self._run()
@@ -148,28 +150,157 @@ class World:
         state = set(self.init)
         for f in self.init:
             self._initiations[f] = [(0, _Origin(0, "initial"))]
-        self._check_violations(self._solve_chunk(state, 0, [])[2].get(0, []), 0, state)
-        start = 0
-        while start < len(self.observations):
-            batch = self.observations[start:start + self.chunk]
-            init_t, term_t, violations, causes = self._solve_chunk(state, start, batch)
-            for local in range(1, len(batch) + 1):
-                t = start + local
-                ini, ter = init_t.get(local, set()), term_t.get(local, set())
-                before = set(state)
-                state -= ter
-                state |= ini - ter
+            self._note(parse_symbol(f))
+        index: dict[str, set[str]] = {}
+        for f in state:
+            for o in self._objs[f]:
+                index.setdefault(o, set()).add(f)
+        self._check_violations(self._solve_chunk(state, [])[2].get(0, []), 0, state)
+        packable = self.pack and self._packable()
+        g, n = 0, len(self.observations)
+        while g < n:
+            if packable:
+                facts_in, schedule = self._pack(g, state, index)
+            else:
+                facts_in = state
+                schedule = [(g + i, i + 1, None) for i in range(min(self.chunk, n - g))]
+            init_t, term_t, violations, causes = self._solve_chunk(facts_in, schedule)
+            per_action = self._assign(schedule, init_t, term_t, violations, causes)
+            for gi, _, _ in schedule:
+                t = gi + 1
+                ini, ter, viol, cause = per_action.get(gi, (set(), set(), [], {}))
+                removed = {f for f in ter if f in state}
+                added = {f for f in ini - ter if f not in state}
+                obs = self.observations[gi]
                 for f in sorted(ini - ter):
-                    origin = self._origin_of(f, t, batch[local - 1], causes.get(local, {}))
+                    origin = self._origin_of(f, t, obs, cause)
                     # a fact that already held keeps its reason unless an action re-asserts it
-                    if f not in before or origin.kind == "observed":
+                    if f in added or origin.kind == "observed":
                         self._initiations.setdefault(f, []).append((t, origin))
-                self._deltas.append((frozenset(state - before), frozenset(before - state)))
-                if violations.get(local):
+                state -= removed
+                state |= added
+                for f in removed:
+                    for o in self._objs[f]:
+                        index[o].discard(f)
+                for f in added:
+                    for o in self._objs[f]:
+                        index.setdefault(o, set()).add(f)
+                self._deltas.append((frozenset(added), frozenset(removed)))
+                if viol:
                     self._final_primitive = frozenset(state)
-                    self._check_violations(violations[local], t, state, ini, ter, causes.get(local, {}))
-            start += len(batch)
+                    self._check_violations(viol, t, state, ini, ter, cause)
+            g = schedule[-1][0] + 1
         self._final_primitive = frozenset(state)
+
+    # Packing: components of the object graph (objects linked by the facts that mention them)
+    # never interact under connected axioms, so independent components share one chunk's time
+    # steps; each chunk grounds only the components its actions touch. Cost per action then
+    # depends on the size of the touched components, not on the size of the whole state.
+
+    def _note(self, sym: clingo.Symbol) -> str:
+        f = str(sym)
+        if f not in self._objs:
+            self._objs[f] = tuple(str(a) for a in sym.arguments)
+        return f
+
+    def _packable(self) -> bool:
+        if self.domain.asp:
+            return False
+        for rule in self.domain.axioms:
+            atoms = [l.atom for l in rule.body if l.atom is not None and l.positive] + list(rule.heads) + list(rule.forbids)
+            if any(not a.args for a in atoms) or not _connected(atoms):
+                return False
+        for obs in self.observations:
+            if any(not a.args for a in obs.adds + obs.dels):
+                return False
+        return True
+
+    def _component(self, obj: str, index, seen_objs: set[str], facts: set[str]) -> set[str]:
+        objs, stack = {obj}, [obj]
+        while stack:
+            o = stack.pop()
+            for f in index.get(o, ()):
+                if f not in facts:
+                    facts.add(f)
+                    for o2 in self._objs[f]:
+                        if o2 not in objs and o2 not in seen_objs:
+                            objs.add(o2)
+                            stack.append(o2)
+        return objs
+
+    def _pack(self, g: int, state, index) -> tuple[set[str], list]:
+        root: dict[str, int] = {}          # object -> component id within the chunk
+        members: dict[int, set[str]] = {}  # component id -> its objects
+        clock: dict[int, int] = {}         # component id -> its last local step
+        facts: set[str] = set()
+        schedule = []
+        next_id = 0
+        cap = self.chunk * 50
+        while g < len(self.observations) and len(schedule) < cap:
+            obs = self.observations[g]
+            objs = set(obs.action.args) | {x for a in obs.adds + obs.dels for x in a.args}
+            comps = set()
+            for o in sorted(objs):
+                if o not in root:
+                    cid = next_id
+                    next_id += 1
+                    found = self._component(o, index, set(root), facts)
+                    members[cid] = found
+                    clock[cid] = 0
+                    for x in found:
+                        root[x] = cid
+                comps.add(root[o])
+            t = max(clock[c] for c in comps) + 1 if comps else 1
+            if t > self.chunk:
+                break
+            keep = min(comps)
+            for c in sorted(comps - {keep}):
+                members[keep] |= members.pop(c)
+                clock.pop(c)
+                for x in members[keep]:
+                    root[x] = keep
+            clock[keep] = t
+            schedule.append((g, t, frozenset(members[keep])))
+            g += 1
+        return facts, schedule
+
+    def _assign(self, schedule, init_t, term_t, violations, causes) -> dict:
+        """Results per local step -> per action (by the objects of each fact)."""
+        at: dict[int, list] = {}
+        for gi, t, objs in schedule:
+            at.setdefault(t, []).append((gi, objs))
+        out: dict[int, tuple] = {}
+
+        def owner(t: int, fact: str) -> int:
+            acts = at[t]
+            if len(acts) == 1:
+                return acts[0][0]
+            objs = self._objs.get(fact) or tuple(str(a) for a in parse_symbol(fact).arguments)
+            for gi, members in acts:
+                if members is None or any(o in members for o in objs):
+                    return gi
+            raise ReasoningError(f"internal: fact {fact} at step {t} belongs to no action")
+
+        def slot(gi):
+            if gi not in out:
+                out[gi] = (set(), set(), [], {})
+            return out[gi]
+
+        for t, facts in init_t.items():
+            for f in facts:
+                slot(owner(t, f))[0].add(f)
+        for t, facts in term_t.items():
+            for f in facts:
+                slot(owner(t, f))[1].add(f)
+        for t, items in violations.items():
+            if t == 0:
+                continue
+            for name, f in items:
+                slot(owner(t, f))[2].append((name, f))
+        for t, by_fact in causes.items():
+            for f, reasons in by_fact.items():
+                slot(owner(t, f))[3].setdefault(f, []).extend(reasons)
+        return out
 
     def _origin_of(self, fact: str, t: int, obs: Observed, causes: dict) -> _Origin:
         if fact in {str(a) for a in obs.adds}:
@@ -177,16 +308,17 @@ class World:
         name, because = sorted(causes.get(fact, [("?", ())]))[0]
         return _Origin(t, "hidden", name, because)
 
-    def _solve_chunk(self, state: set[str], offset: int, batch: Sequence[Observed]):
+    def _solve_chunk(self, state: set[str], schedule: Sequence[tuple]):
         ctl = new_control()
         facts = [f"init({f})." for f in sorted(state)]
-        facts += [obs.facts(i) for i, obs in enumerate(batch, 1)]
+        facts += [self.observations[gi].facts(t) for gi, t, _ in schedule]
+        horizon = max((t for _, t, _ in schedule), default=0)
         shows = "#show initiated/2. #show terminated/2. #show cause/5. #show violation/3."
         try:
             ctl.add("base", [], "\n".join(facts) + "\n" + shows)
             ctl.add("base", [], self._program)
             parts = [("base", []), ("state", [clingo.Number(0)])]
-            for t in range(1, len(batch) + 1):
+            for t in range(1, horizon + 1):
                 parts += [("step", [clingo.Number(t)]), ("state", [clingo.Number(t)])]
             ctl.ground(parts)
         except RuntimeError as exc:
@@ -198,13 +330,15 @@ class World:
         violations: dict[int, list[tuple[str, str]]] = {}
         causes: dict[int, dict[str, list]] = {}
 
+        note = self._note
+
         def on_model(model):
             for sym in model.symbols(shown=True):
                 name, args = sym.name, sym.arguments
                 if name == "initiated":
-                    init_t.setdefault(args[1].number, set()).add(str(args[0]))
+                    init_t.setdefault(args[1].number, set()).add(note(args[0]))
                 elif name == "terminated":
-                    term_t.setdefault(args[1].number, set()).add(str(args[0]))
+                    term_t.setdefault(args[1].number, set()).add(note(args[0]))
                 elif name == "violation":
                     violations.setdefault(args[2].number, []).append((args[0].string, str(args[1])))
                 elif name == "cause":
@@ -368,6 +502,24 @@ class World:
         except nx.NetworkXNoCycle:
             return [fact]
         return [f"{pred}({a},{b})" for a, b in cycle]
+
+
+def _connected(atoms) -> bool:
+    """True when the atoms are linked through shared variables or constants."""
+    if len(atoms) <= 1:
+        return True
+    groups = [set(a.args) for a in atoms]
+    linked = groups[0]
+    rest = groups[1:]
+    changed = True
+    while rest and changed:
+        changed = False
+        for g in list(rest):
+            if g & linked:
+                linked |= g
+                rest.remove(g)
+                changed = True
+    return not rest
 
 
 # --------------------------------------------------------------------------- reading episodes

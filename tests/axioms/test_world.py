@@ -160,3 +160,21 @@ def test_bad_observations_are_refused():
         World.from_semantics(["cut(x,cucumber) -> divided(cucumber)"])
     with pytest.raises(ReasoningError, match="not ground"):
         World.from_semantics([r"\x.cut(x,cucumber)"])
+
+
+def test_packed_independent_scenes_equal_the_plain_timeline():
+    scenes = []
+    for g in range(4):
+        c, a, b, lid, knife = (f"pot{g}", f"ball{g}", f"bag{g}", f"lid{g}", f"knife{g}")
+        scenes.append([f"hiding({b},{a}) -> contained({b},{a}) & moved({b})",
+                       f"hiding({c},{b}) -> contained({c},{b}) & moved({c})",
+                       f"put_on_top({lid},{c}) -> on_top({lid},{c}) & moved({lid})",
+                       f"cut({knife},{c}) -> divided({c})",
+                       f"take_down({lid},{c}) -> -connected({lid},{c}) & moved({lid})",
+                       f"push({knife},{c}) -> moved({c})"])
+    seq = [scenes[i % 4][i // 4] for i in range(24)]
+    seq.insert(10, "hiding(pot1,pot2) -> contained(pot1,pot2) & moved(pot1)")  # joins two scenes
+    packed, plain = World.from_semantics(seq, chunk=3), World.from_semantics(seq, pack=False)
+    for t in range(len(seq) + 1):
+        assert packed.state(t) == plain.state(t)
+    assert "moved(ball2)" in {h.fact for h in packed.final.hidden}
