@@ -115,11 +115,12 @@ def _fingerprint(vocabulary: Vocabulary, wn: WordNet, files: Sequence[Path], use
     digest = hashlib.sha256()
     digest.update(json.dumps({"version": STATS_VERSION, "vocabulary": vocabulary.signature(),
                               "wordnet": use_wordnet}, sort_keys=True).encode())
-    for name in _DATA_FILES:  # the glosses, and the lemmas/tag counts the matcher relies on
+    for name in _DATA_FILES:  # glosses, lemmas, tag counts: identified by path, size and mtime
         path = wn.root / name
-        digest.update(name.encode())
+        digest.update(str(path.resolve()).encode())
         if path.is_file():
-            digest.update(hashlib.sha256(path.read_bytes()).digest())
+            st = path.stat()
+            digest.update(f"{st.st_size}:{st.st_mtime_ns}".encode())
     for path in files:
         digest.update(str(path.resolve()).encode())
         digest.update(hashlib.sha256(path.read_bytes()).digest())
@@ -188,8 +189,8 @@ def _memo_stats(corpora: tuple[str, ...], extra: tuple[tuple[str, tuple[str, ...
 def stats_for(objects: Iterable[str] = (), actions: Iterable[str] = (), corpora: Iterable[str | Path] = ()) -> LanguageStats:
     """Default statistics, extended with classes for words outside the default vocabulary."""
     vocab = default_vocabulary()
-    objs = tuple(sorted({canonical(o) for o in objects if canonical(o) not in NULL_LABELS and vocab.get(o, "object") is None}))
-    acts = tuple(sorted({canonical(a) for a in actions if vocab.get(a, "action") is None}))
+    objs = tuple(sorted({canonical(o) for o in objects if canonical(o) not in NULL_LABELS and not vocab.has(o, "object")}))
+    acts = tuple(sorted({canonical(a) for a in actions if not vocab.has(a, "action")}))
     extra = tuple(x for x in (("object", objs), ("action", acts)) if x[1])
     env = (str(default_corpus_dir()), str(cache_dir()), os.environ.get("MIRROR_WORDNET", ""))
     return _memo_stats(tuple(str(Path(c).resolve()) for c in corpora), extra, env)

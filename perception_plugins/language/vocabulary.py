@@ -90,40 +90,54 @@ def _default_rows(path: str) -> tuple[tuple[str, str, tuple[str, ...]], ...]:
 
 @dataclass(frozen=True)
 class Vocabulary:
-    """The classes statistics are counted for; immutable, and hashable for cache keys."""
-    classes: tuple[WordClass, ...]
+    """The classes statistics are counted for, given as rows (kind, name, senses).
+
+    Classes are widened through WordNet only when first needed, so a cached statistics file
+    can be found (its key is built from the rows) without touching WordNet.
+    """
+    rows: tuple[tuple[str, str, tuple[str, ...]], ...]
+    depth: int = DEPTH
+    wordnet_root: str | None = None
+
+    @functools.cached_property
+    def classes(self) -> tuple[WordClass, ...]:
+        wn = open_wordnet(self.wordnet_root)
+        return tuple(widen(wn, name, kind, senses, self.depth) for kind, name, senses in self.rows)
 
     def of_kind(self, kind: str) -> tuple[WordClass, ...]:
         return tuple(c for c in self.classes if c.kind == kind)
 
     def names(self, kind: str) -> tuple[str, ...]:
-        return tuple(c.name for c in self.of_kind(kind))
+        return tuple(name for k, name, _ in self.rows if k == kind)
+
+    def has(self, name: str, kind: str) -> bool:
+        key = canonical(name)
+        return any(k == kind and n == key for k, n, _ in self.rows)
 
     def get(self, name: str, kind: str) -> WordClass | None:
         key = canonical(name)
         return next((c for c in self.classes if c.kind == kind and c.name == key), None)
 
     def signature(self) -> list:
-        """A JSON-able description of every class (senses and lemmas), for cache keys."""
-        return [[c.kind, c.name, list(c.synsets), sorted(c.lemmas)] for c in self.classes]
+        """A JSON-able description of the rows and depth (with WordNet's files it fixes the classes)."""
+        return [self.depth, [[k, n, list(s)] for k, n, s in self.rows]]
 
     def extended(self, wn: WordNet, names: dict[str, list[str]] | None = None) -> "Vocabulary":
-        """This vocabulary plus WordNet-built classes for ``{kind: [names]}`` it lacks."""
-        extra = []
+        """This vocabulary plus rows for ``{kind: [names]}`` it lacks (their first WordNet sense)."""
+        extra: list[tuple[str, str, tuple[str, ...]]] = []
         for kind, words in (names or {}).items():
             for word in words:
-                if canonical(word) in NULL_LABELS:
+                key = canonical(word)
+                if key in NULL_LABELS or self.has(key, kind) or any(r[:2] == (kind, key) for r in extra):
                     continue
-                if self.get(word, kind) is None and all(c.name != canonical(word) or c.kind != kind for c in extra):
-                    extra.append(from_wordnet(wn, word, kind))
-        return self if not extra else Vocabulary(self.classes + tuple(extra))
+                extra.append((kind, key, from_wordnet(wn, key, kind).synsets))
+        return self if not extra else Vocabulary(self.rows + tuple(extra), self.depth, self.wordnet_root)
 
 
 @functools.lru_cache(maxsize=2)
 def default_vocabulary(wordnet_root: str | None = None) -> Vocabulary:
-    """SPEC §1's 48 objects and 10 actions plus kitchen scenes, widened through WordNet."""
-    wn = open_wordnet(wordnet_root)
-    return Vocabulary(tuple(widen(wn, name, kind, senses) for kind, name, senses in _default_rows(str(VOCABULARY_FILE))))
+    """SPEC §1's 48 objects and 10 actions plus kitchen scenes (``vocabulary.tsv``)."""
+    return Vocabulary(_default_rows(str(VOCABULARY_FILE)), DEPTH, wordnet_root)
 
 
 OBJECTS = ("apple", "blender", "bowl", "bread", "broccoli", "brush", "butter", "carrot", "chicken",

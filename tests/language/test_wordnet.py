@@ -33,6 +33,7 @@ def _sample(wn, pos, k, seed):
     return [wn.synset_at(pos, o) for o in random.Random(seed).sample(offsets, k)]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("pos", ["n", "v", "a", "r"])
 def test_synset_fields_and_relations_match_nltk(wn, nltk_wn, pos):
     for s in _sample(wn, pos, 150, seed=7):
@@ -50,6 +51,7 @@ def test_synset_fields_and_relations_match_nltk(wn, nltk_wn, pos):
         assert wn.synset(s.name) == s
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("pos", ["n", "v"])
 def test_paths_closures_similarity_match_nltk(wn, nltk_wn, pos):
     sample = _sample(wn, pos, 40, seed=11)
