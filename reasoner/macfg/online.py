@@ -155,7 +155,7 @@ class OnlineParser:
                 raise self._fail(index, t, f"the grammar has no category for {ent!r}")
         next_id, trees = self._next_id, list(self._forest.trees)
         i_s, i_p = self._forest.find(s), self._forest.find(p)
-        if cs != g.hand and i_s is None and i_p is None:
+        if cs == g.object and i_s is None and i_p is None:  # object-object with both unseen
             raise self._fail(index, t, f"neither {s!r} nor {p!r} is in the forest")
         if i_s is not None and i_s == i_p:
             raise self._fail(index, t, f"{s!r} and {p!r} are already in one tree")

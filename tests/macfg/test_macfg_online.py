@@ -194,3 +194,17 @@ def test_bounded_history_for_live_streams():
     assert parser.forest.to_penn() == EGGPLANT_FORESTS[-1]
     with pytest.raises(MACFGError):
         OnlineParser(max_history=0)
+
+
+def test_new_nonterminals_from_a_grammar_file(tmp_path):
+    from reasoner.macfg import load_grammar
+    path = tmp_path / "robot.macfg"
+    path.write_text("start HP\nAP -> A O | A HP | A EP\nHP -> H AP | HP AP\nEP -> E AP | EP AP\n"
+                    "H -> @hand\nE -> 'Gripper'\nA -> @action\nO -> @object\n")
+    parser = parse_triplets(stream("Gripper Grasp Tofu\nLeftHand Grasp Knife\nKnife Cut Tofu\n"
+                                   "Knife FinishedCut Tofu\nGripper Ungrasp Tofu"), grammar=load_grammar(path))
+    f = [x.to_penn() for x in parser.forests()]
+    assert f[0] == "(EP (E Gripper) (AP (A Grasp1) (O Tofu)))"
+    assert f[2] == ("(HP (HP (H LeftHand) (AP (A Grasp2) (O Knife))) (AP (A Cut1) "
+                    "(EP (E Gripper) (AP (A Grasp1) (O Tofu)))))")
+    assert f[4] == "(HP (H LeftHand) (AP (A Grasp2) (O Knife))) (E Gripper) (O Tofu)"
