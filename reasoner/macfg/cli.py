@@ -34,14 +34,54 @@ def _visual_sentences(text: str, source: str):
     return out
 
 
+def _format_step(step, fmt: str, ids: bool) -> list[str]:
+    f = step.forest
+    if fmt == "penn":
+        return [f.to_penn(ids=ids)]
+    if fmt == "json":
+        return [json.dumps({"index": step.index, "observation": str(step.observation),
+                            "forest": f.to_json() if ids else [t.strip_ids().to_json() for t in f],
+                            "penn": f.to_penn(ids=ids), "error": step.error.message if step.error else None})]
+    if fmt == "text":
+        return [f"# {step.index}: {step.observation}" + (" (rejected)" if step.error else ""), f.draw(ids=ids)]
+    return [f.to_dot(ids=ids, name=f"forest_{step.index}")]
+
+
+def _follow(args, parser) -> int:
+    """Print each forest as soon as its observation arrives (a live pipe from perception)."""
+    from ..streams import iter_triplets
+    source = "<stdin>" if args.file == "-" else args.file
+    lines = sys.stdin if args.file == "-" else read_text(args.file).splitlines()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for t in iter_triplets(lines, source=source):
+            try:
+                parser.feed(t)
+            except MirrorError as exc:
+                raise type(exc)(exc.message, source=source) from None
+            for w in caught:
+                print(f"mirror: warning: {w.message}", file=sys.stderr)
+            caught.clear()
+            step = parser.history[-1]
+            if step.error is not None:
+                print(f"mirror: error (lenient, skipped): {step.error.message}", file=sys.stderr)
+            sys.stdout.write("".join(line + "\n" for line in _format_step(step, args.format, args.ids)))
+            sys.stdout.flush()
+    return 1 if parser.errors else 0
+
+
 def cmd_trees(args) -> int:
     from . import OnlineParser, Treebank, episode_from_parser, load_grammar, write_treebank
     from .actions import load_action_table
     from .commands import commands_from_forests
-    triplets = _read_triplets(args.file)
     grammar = load_grammar(args.grammar) if args.grammar else None
     table = load_action_table(args.actions) if args.actions else None
     parser = OnlineParser(grammar, table, lenient=args.lenient)
+    if args.follow:
+        if args.commands or args.treebank:
+            raise ValidationError("--follow prints forests as they come; it does not combine with --commands or --treebank")
+        return _follow(args, parser)
+    triplets = _read_triplets(args.file)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # reported below from parser.warnings
         for t in triplets:
@@ -54,7 +94,7 @@ def cmd_trees(args) -> int:
     for err in parser.errors:
         print(f"mirror: error (lenient, skipped): {err.message}", file=sys.stderr)
     if args.treebank:
-        name = args.episode or Path(args.file).stem.replace(".", "_") if args.file != "-" else (args.episode or "stdin")
+        name = args.episode or ("stdin" if args.file == "-" else Path(args.file).stem.replace(".", "_"))
         write_treebank(args.treebank, Treebank((episode_from_parser(name, parser, {"source": args.file}),)))
     out: list[str] = []
     if args.commands:
@@ -63,19 +103,7 @@ def cmd_trees(args) -> int:
         out = [json.dumps([str(c) for c in cmds])] if args.format == "json" else [str(c) for c in cmds]
     else:
         for step in parser.history:
-            f = step.forest
-            if args.format == "penn":
-                out.append(f.to_penn(ids=args.ids))
-            elif args.format == "json":
-                out.append(json.dumps({"index": step.index, "observation": str(step.observation),
-                                       "forest": f.to_json() if args.ids else [t.strip_ids().to_json() for t in f],
-                                       "penn": f.to_penn(ids=args.ids),
-                                       "error": step.error.message if step.error else None}))
-            elif args.format == "text":
-                out.append(f"# {step.index}: {step.observation}" + (" (rejected)" if step.error else ""))
-                out.append(f.draw(ids=args.ids))
-            else:
-                out.append(f.to_dot(ids=args.ids, name=f"forest_{step.index}"))
+            out.extend(_format_step(step, args.format, args.ids))
     sys.stdout.write("".join(line + "\n" for line in out))
     return 1 if parser.errors else 0
 
@@ -180,6 +208,9 @@ def register(subparsers) -> None:
     p.add_argument("--treebank", metavar="OUT", help="also write the forests as a tree bank")
     p.add_argument("--episode", help="episode name in the tree bank (default: the file's stem)")
     p.add_argument("--commands", action="store_true", help="print the reverse-parsed command sequence instead")
+    p.add_argument("--follow", action="store_true",
+                   help="print each forest as its observation arrives (for a live pipe); an error stops "
+                        "after the forests already printed")
     p.add_argument("--default-grasp", help="grasp type for grasps whose triplet carries none (e.g. PoS)")
     p.set_defaults(func=cmd_trees)
 

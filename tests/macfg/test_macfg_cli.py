@@ -110,3 +110,14 @@ def test_grammar_command_prints_and_validates(tmp_path, capsys):
     bad.write_text("start HP\nHP -> H AP [0.7]\nH -> @hand\nAP -> @x\n")
     code, out, err = run(capsys, "grammar", str(bad))
     assert code == 2 and out == "" and f"{bad}:2: probabilities of HP sum to 0.7" in err
+
+
+def test_trees_follow_prints_as_it_goes_and_stops_on_error(tmp_path, capsys):
+    path = tmp_path / "s.txt"
+    path.write_text("LeftHand Grasp Knife\nKnife FinishedCut Eggplant\nLeftHand Ungrasp Knife\n")
+    code, out, err = run(capsys, "trees", str(path), "--follow")
+    assert code == 2 and out == "(HP (H LeftHand) (AP (A Grasp1) (O Knife)))\n" and "observation 1" in err
+    code, out, err = run(capsys, "trees", str(path), "--follow", "--lenient")
+    assert code == 1 and out.splitlines()[-1] == "(H LeftHand) (O Knife)" and "lenient" in err
+    code, out, err = run(capsys, "trees", str(path), "--follow", "--commands")
+    assert code == 2 and "does not combine" in err
