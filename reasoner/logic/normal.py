@@ -12,7 +12,8 @@ from __future__ import annotations
 
 from ..errors import NormalizationError
 from .ops import free_names
-from .terms import All, And, App, Binary, Binder, Const, Eq, Exists, Iff, Imp, Lam, Not, Or, Term, Var
+from .terms import (All, And, App, Binary, Binder, Const, Eq, Exists, Iff, Imp, Lam, Not, Or, Term,
+                    Var, mk_app, mk_binary, mk_binder)
 
 __all__ = ["normalize", "DEFAULT_MAX_STEPS", "DEFAULT_MAX_SIZE", "is_normal"]
 
@@ -54,7 +55,7 @@ def normalize(term: Term, *, max_steps: int = DEFAULT_MAX_STEPS,
         raise TypeError(f"normalize() needs a Term, got {type(term).__name__}")
     if is_normal(term):
         return term
-    avoid_free = free_names(term)
+    avoid_free = None  # the input's free names, computed when a binder is first read back
     inscope: dict[str, int] = {}
     steps = 0
     built = 0
@@ -107,11 +108,18 @@ def normalize(term: Term, *, max_steps: int = DEFAULT_MAX_STEPS,
                             f"normal form: is it well-typed?)")
                 else:
                     break
+            tt = type(t)
             if args:
+                if (tt is Var or tt is Const) and not any(type(c) is _Closure for c in args):
+                    # a predication of normal arguments: build it at once
+                    for c in reversed(args):
+                        t = mk_app(t, c)
+                    built += len(args)
+                    out.append(t)
+                    continue
                 push((_APP, len(args)))
                 for c in args:
                     push((_CLOS, c))
-            tt = type(t)
             if tt is Var or tt is Const:
                 out.append(t)
             elif isinstance(t, Binder):
@@ -121,6 +129,8 @@ def normalize(term: Term, *, max_steps: int = DEFAULT_MAX_STEPS,
                     t = t.body
                 chosen = []
                 env = dict(env)
+                if avoid_free is None:
+                    avoid_free = free_names(term)
                 for x in names:
                     y = x
                     if y in inscope or y in avoid_free:
@@ -159,7 +169,7 @@ def normalize(term: Term, *, max_steps: int = DEFAULT_MAX_STEPS,
             base = len(out) - n - 1
             fn = out[base]
             for i in range(base + 1, len(out)):
-                fn = App(fn, out[i])
+                fn = mk_app(fn, out[i])
             del out[base:]
             out.append(fn)
             built += n
@@ -174,7 +184,7 @@ def normalize(term: Term, *, max_steps: int = DEFAULT_MAX_STEPS,
             cls, chosen = task[1], task[2]
             body = out.pop()
             for v in reversed(chosen):
-                body = cls(v, body)
+                body = mk_binder(cls, v, body)
             out.append(body)
             built += len(chosen)
         elif code == _UNARY:
@@ -183,7 +193,7 @@ def normalize(term: Term, *, max_steps: int = DEFAULT_MAX_STEPS,
         else:
             right = out.pop()
             left = out.pop()
-            out.append(task[1](left, right))
+            out.append(mk_binary(task[1], left, right))
             built += 1
         if built > max_size:
             raise NormalizationError(

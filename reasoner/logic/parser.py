@@ -12,6 +12,7 @@ from lark import Lark, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from ..errors import ParseError
+from .lalr import FastLALR
 from .terms import (All, And, App, Const, Eq, Exists, Iff, Imp, Lam, Not, Or, RESERVED, Term, Var,
                     VARIABLE_NAME)
 
@@ -42,59 +43,52 @@ def _bind(cls, names, body):
     return body
 
 
+def _name(tok):
+    s = str(tok)
+    return Var(s) if VARIABLE_NAME.match(s) else Const(s)
+
+
+def _pred(tok, args):
+    term = _name(tok)
+    for a in args:
+        term = App(term, a)
+    return term
+
+
+def _apply(fn, args):
+    for a in args:
+        fn = App(fn, a)
+    return fn
+
+
+# one builder per named rule of syntax.lark; each takes the rule's kept children
+_BUILDERS = {
+    "name": _name,
+    "pred": _pred,
+    "apply": _apply,
+    "args": lambda *items: items,
+    "vars": lambda *toks: toks,
+    "not_": Not,
+    "lam": lambda names, body: _bind(Lam, names, body),
+    "all_": lambda names, body: _bind(All, names, body),
+    "exists_": lambda names, body: _bind(Exists, names, body),
+    "and_": And,
+    "or_": Or,
+    "imp": Imp,
+    "iff": Iff,
+    "eq": Eq,
+    "neq": lambda a, b: Not(Eq(a, b)),
+}
+
+
 @v_args(inline=True)
 class _Build(Transformer):
-    def name(self, tok):
-        s = str(tok)
-        return Var(s) if VARIABLE_NAME.match(s) else Const(s)
+    """The same builders as lark callbacks (used by lark's own parser, e.g. for error reports)."""
 
-    def pred(self, tok, args):
-        s = str(tok)
-        term = Var(s) if VARIABLE_NAME.match(s) else Const(s)
-        for a in args:
-            term = App(term, a)
-        return term
 
-    def apply(self, fn, args):
-        for a in args:
-            fn = App(fn, a)
-        return fn
-
-    def args(self, *items):
-        return items
-
-    def vars(self, *toks):
-        return toks
-
-    def not_(self, body):
-        return Not(body)
-
-    def lam(self, names, body):
-        return _bind(Lam, names, body)
-
-    def all_(self, names, body):
-        return _bind(All, names, body)
-
-    def exists_(self, names, body):
-        return _bind(Exists, names, body)
-
-    def and_(self, a, b):
-        return And(a, b)
-
-    def or_(self, a, b):
-        return Or(a, b)
-
-    def imp(self, a, b):
-        return Imp(a, b)
-
-    def iff(self, a, b):
-        return Iff(a, b)
-
-    def eq(self, a, b):
-        return Eq(a, b)
-
-    def neq(self, a, b):
-        return Not(Eq(a, b))
+for _rule_name, _fn in _BUILDERS.items():
+    setattr(_Build, _rule_name, staticmethod(_fn))
+_Build = v_args(inline=True)(_Build)
 
 
 @lru_cache(maxsize=1)
@@ -106,6 +100,11 @@ def _parser() -> Lark:
 _EXPR_START = {"NAME", "_LPAR", "_NOT", "_LAMBDA", "_ALL", "_EXISTS"}
 _ALTERNATES = {"_FORALL": "_ALL", "_ALL_U": "_ALL", "_EXIST": "_EXISTS", "_SOME": "_EXISTS",
                "_EXISTS_U": "_EXISTS"}
+
+
+@lru_cache(maxsize=1)
+def _fast() -> FastLALR:
+    return FastLALR(_parser(), _BUILDERS)
 
 
 def _expected(names) -> str:
@@ -127,7 +126,10 @@ def parse(text: str, source: str | None = None) -> Term:
     if not text.strip():
         raise ParseError("empty λ-term: expected an expression", source=source, line=1, column=1,
                          text=text)
-    try:
+    result = _fast().parse(text)
+    if result is not None:
+        return result
+    try:  # lark's own parser finds and describes the error
         return _parser().parse(text)
     except UnexpectedInput as exc:
         raise _error(exc, text, source) from None

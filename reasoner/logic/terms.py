@@ -309,3 +309,31 @@ def _struct_eq(a: Term, b: Term) -> bool:
             push((x.right, y.right))
             push((x.left, y.left))
     return True
+
+
+# Unchecked constructors for the library's own hot loops (arguments are known to be Terms).
+_new = object.__new__
+
+
+def mk_app(fn: Term, arg: Term) -> App:
+    t = _new(App)
+    _set(t, "fn", fn)
+    _set(t, "arg", arg)
+    _set(t, "_hash", hash((3, fn._hash, arg._hash)))
+    return t
+
+
+def mk_binary(cls, left: Term, right: Term) -> Binary:
+    t = _new(cls)
+    _set(t, "left", left)
+    _set(t, "right", right)
+    _set(t, "_hash", hash((cls._tag, left._hash, right._hash)))
+    return t
+
+
+def mk_binder(cls, var: Var, body: Term) -> Binder:
+    t = _new(cls)
+    _set(t, "var", var)
+    _set(t, "body", body)
+    _set(t, "_hash", hash((cls._tag, var._hash, body._hash)))
+    return t

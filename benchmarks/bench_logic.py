@@ -1,0 +1,164 @@
+"""Benchmark of reasoner.logic against nltk.sem.logic: parsing and β-normalisation on the same
+generated families, measured in one run.
+
+    .venv/bin/python benchmarks/bench_logic.py [--repeat 3] [--quick]
+
+Families (size n):
+- deep:  n nested redexes ``(\\x.ff(x))((\\x.ff(x))(…(a)))``, normal form ``ff(ff(…(a)))``;
+- wide:  ``(\\x.(p0(x) & p1(x) & … & pn(x)))(a)``, a redex around an n-way conjunction;
+- args:  ``(\\x1 … xn.gg(x1,…,xn))(c1,…,cn)``, an n-argument λ applied to n arguments.
+Parsing times both parsers on the same text. NLTK's parser refuses nesting deeper than its
+MAX_PARSE_DEPTH (200 in this NLTK), so for the normalisation rows both terms are built directly
+from constructors, the same structure on both sides; normalisation is ours ``normalize`` vs
+NLTK's ``simplify()``. Time is process CPU time, best of ``--repeat`` runs; peak memory (ours,
+then NLTK's) is measured in a separate untimed run with tracemalloc. A failing NLTK run (e.g.
+RecursionError at Python's default limit) is shown as such.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+import tracemalloc
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from nltk.sem import logic as nl  # noqa: E402
+
+from reasoner.logic import App, And, Const, Lam, Var, alpha_equivalent, normalize, parse  # noqa: E402
+
+
+def text_of(family: str, n: int) -> str:
+    if family == "deep":
+        return r"(\x.ff(x))(" * n + "obj" + ")" * n
+    if family == "wide":
+        return r"(\x.(" + " & ".join(f"pr{i}(x)" for i in range(n)) + "))(obj)"
+    xs = [f"x{i}" for i in range(n)]
+    return "(\\" + " ".join(xs) + ".gg(" + ",".join(xs) + "))(" + ",".join(f"cc{i}" for i in range(n)) + ")"
+
+
+def ours_term(family: str, n: int):
+    x, a = Var("x"), Const("obj")
+    if family == "deep":
+        t = a
+        f = Lam(x, App(Const("ff"), x))
+        for _ in range(n):
+            t = App(f, t)
+        return t
+    if family == "wide":
+        body = App(Const("pr0"), x)
+        for i in range(1, n):
+            body = And(body, App(Const(f"pr{i}"), x))
+        return App(Lam(x, body), a)
+    xs = [Var(f"x{i}") for i in range(n)]
+    body = Const("gg")
+    for v in xs:
+        body = App(body, v)
+    for v in reversed(xs):
+        body = Lam(v, body)
+    for i in range(n):
+        body = App(body, Const(f"cc{i}"))
+    return body
+
+
+def nltk_term(family: str, n: int):
+    V = nl.Variable
+    x = V("x")
+    xe = nl.VariableExpression(x)
+    a = nl.ConstantExpression(V("obj"))
+    if family == "deep":
+        t = a
+        f = nl.LambdaExpression(x, nl.ApplicationExpression(nl.ConstantExpression(V("ff")), xe))
+        for _ in range(n):
+            t = nl.ApplicationExpression(f, t)
+        return t
+    if family == "wide":
+        body = nl.ApplicationExpression(nl.ConstantExpression(V("pr0")), xe)
+        for i in range(1, n):
+            body = nl.AndExpression(body, nl.ApplicationExpression(nl.ConstantExpression(V(f"pr{i}")), xe))
+        return nl.ApplicationExpression(nl.LambdaExpression(x, body), a)
+    xs = [V(f"x{i}") for i in range(n)]
+    body = nl.ConstantExpression(V("gg"))
+    for v in xs:
+        body = nl.ApplicationExpression(body, nl.VariableExpression(v))
+    for v in reversed(xs):
+        body = nl.LambdaExpression(v, body)
+    for i in range(n):
+        body = nl.ApplicationExpression(body, nl.ConstantExpression(V(f"cc{i}")))
+    return body
+
+
+def timed(fn, repeat: int):
+    best = None
+    for _ in range(repeat):
+        t0 = time.process_time()
+        try:
+            fn()
+        except (RecursionError, nl.LogicalExpressionException) as exc:
+            return None, type(exc).__name__
+        dt = time.process_time() - t0
+        best = dt if best is None else min(best, dt)
+    return best, None
+
+
+def peak_mib(fn) -> float | None:
+    tracemalloc.start()
+    try:
+        fn()
+    except (RecursionError, nl.LogicalExpressionException):
+        return None
+    finally:
+        _, peak = tracemalloc.get_traced_memory()
+        tracemalloc.stop()
+    return peak / 2 ** 20
+
+
+def check(family: str, n: int) -> None:
+    """Both sides must compute the same normal form (checked on the small sizes)."""
+    ours = normalize(ours_term(family, n))
+    theirs = parse(str(nltk_term(family, n).simplify()))
+    if not alpha_equivalent(ours, theirs):
+        raise SystemExit(f"normal forms differ for {family} {n}: {ours} vs {theirs}")
+
+
+def rows(repeat: int, quick: bool):
+    parse_sizes = [25, 50, 100, 190] if quick else [25, 50, 100, 190, 1000, 10000]
+    norm_sizes = [25, 100, 250] if quick else [25, 100, 250, 500, 1000, 10000]
+    for family in ("deep", "wide", "args"):
+        for n in (10, 25):
+            check(family, n)
+        for n in parse_sizes:
+            text = text_of(family, n)
+            ours_t, _ = timed(lambda: parse(text), repeat)
+            theirs_t, err = timed(lambda: nl.Expression.fromstring(text), repeat)
+            yield (f"{family}/parse", n, ours_t, theirs_t, err, peak_mib(lambda: parse(text)),
+                   peak_mib(lambda: nl.Expression.fromstring(text)) if err is None else None)
+        for n in norm_sizes:
+            ot, nt = ours_term(family, n), nltk_term(family, n)
+            ours_t, _ = timed(lambda: normalize(ot), repeat)
+            theirs_t, err = timed(lambda: nt.simplify(), repeat if n <= 1000 else 1)
+            yield (f"{family}/normalize", n, ours_t, theirs_t, err, peak_mib(lambda: normalize(ot)),
+                   peak_mib(lambda: nt.simplify()) if err is None else None)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--quick", action="store_true", help="small sizes only")
+    args = ap.parse_args(argv)
+    print("reasoner.logic vs nltk.sem.logic (process CPU seconds, best of "
+          f"{args.repeat}; peak MiB by tracemalloc, ours / nltk)")
+    head = f"{'family':<16} {'size':>6} {'ours (s)':>10} {'nltk (s)':>16} {'ratio':>8} {'peak MiB':>15}"
+    print(head)
+    print("-" * len(head))
+    for family, n, ours_t, theirs_t, err, our_mem, their_mem in rows(args.repeat, args.quick):
+        theirs = f"{theirs_t:.5f}" if theirs_t is not None else f"fails: {err}"
+        ratio = f"{theirs_t / ours_t:.1f}x" if theirs_t is not None and ours_t else "-"
+        mem = f"{our_mem:.2f} / " + (f"{their_mem:.2f}" if their_mem is not None else "-")
+        print(f"{family:<16} {n:>6} {ours_t:>10.5f} {theirs:>16} {ratio:>8} {mem:>15}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
