@@ -39,7 +39,7 @@ class Feasibility:
     def _reach(self, side: str, key: tuple, poses: np.ndarray) -> bool:
         if key not in self._cache:
             res = ik.solve(self.robot.arm(side), poses, np.array(NEUTRAL), retries=self.config.retries,
-                           rng=self.config.seed)
+                           rng=self.config.seed, continuous=False)
             self._cache[key] = bool(res.ok.all())
         return self._cache[key]
 

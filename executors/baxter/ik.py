@@ -105,10 +105,10 @@ def solve(arm: Arm, targets: np.ndarray, seed: np.ndarray | None = None, *, retr
         low, high = torch.as_tensor(arm.low, dtype=DTYPE), torch.as_tensor(arm.high, dtype=DTYPE)
         for _ in range(passes):
             prev = np.vstack([np.asarray(seed if seed is not None else chosen[0], dtype=float)[None], chosen[:-1]])
-            base = torch.as_tensor(np.stack([prev, chosen], axis=1), dtype=DTYPE)      # (N,2,7)
-            jitter = torch.as_tensor(prev, dtype=DTYPE)[:, None, :] + 0.05 * torch.randn((n, 2, 7), generator=gen, dtype=DTYPE)
+            base = torch.as_tensor(prev, dtype=DTYPE)[:, None, :]                      # (N,1,7)
+            jitter = base + 0.05 * torch.randn((n, 2, 7), generator=gen, dtype=DTYPE)
             more = torch.minimum(torch.maximum(torch.cat([base, jitter], dim=1), low), high)
-            c2, g2, e2 = _run(arm, targets, more, max_iterations, early=False)
+            c2, g2, e2 = _run(arm, targets, more, max_iterations, early=True)
             cand, good, err = (np.concatenate([cand, c2], axis=1), np.concatenate([good, g2], axis=1),
                                np.concatenate([err, e2], axis=1))
             chosen, found = _pick(cand, good, err, seed, continuous)

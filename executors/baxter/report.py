@@ -94,8 +94,8 @@ def plot_paths(path: Path, samples, scene: Scene, world0, title: str = "") -> Pa
     return atomic_write(path, data)
 
 
-def animate(path: Path, samples, robot: Robot, scene: Scene, frames: int = 60) -> Path:
-    """A GIF of both arms as stick figures (top view and side view)."""
+def animate(path: Path, samples, robot: Robot, scene: Scene, frames: int = 40) -> Path:
+    """A GIF of both arms as stick figures (from above and from the side)."""
     plt = _plt()
     from matplotlib.animation import PillowWriter
     idx = np.unique(np.linspace(0, len(samples) - 1, min(frames, len(samples))).astype(int))
@@ -104,33 +104,35 @@ def animate(path: Path, samples, robot: Robot, scene: Scene, frames: int = 60) -
         q = np.array([samples[i].q[side] for i in idx])
         poses = robot.arm(side).link_poses(q)
         chains[side] = np.stack([poses[n][:, :3, 3] for n in poses], axis=1)  # (F, links, 3)
-    fig, (top, front) = plt.subplots(1, 2, figsize=(9, 4.5))
+    fig, (top, front) = plt.subplots(1, 2, figsize=(8, 4))
     tb = scene.table
-    writer = PillowWriter(fps=10)
-    tmp = Path(path).with_suffix(".tmp.gif")
-    with writer.saving(fig, str(tmp), dpi=80):
+    top.set_title("from above")
+    top.fill_between([tb.center[1] - tb.size[1] / 2, tb.center[1] + tb.size[1] / 2],
+                     tb.center[0] - tb.size[0] / 2, tb.center[0] + tb.size[0] / 2, color="#f3ead8")
+    front.set_title("from the side")
+    front.fill_between([tb.center[0] - tb.size[0] / 2, tb.center[0] + tb.size[0] / 2], tb.top - 0.05, tb.top,
+                       color="#f3ead8")
+    top.set_xlim(0.8, -0.8)
+    top.set_ylim(-0.1, 1.2)
+    front.set_xlim(-0.1, 1.2)
+    front.set_ylim(-0.4, 0.8)
+    for ax in (top, front):
+        ax.set_aspect("equal")
+    lines = {}
+    for side, c in (("left", "#c0392b"), ("right", "#2471a3")):
+        lines[side] = (top.plot([], [], "-o", color=c, ms=2)[0], front.plot([], [], "-o", color=c, ms=2)[0])
+    carried = (top.plot([], [], "s", color="k", ms=4)[0], front.plot([], [], "s", color="k", ms=4)[0])
+    writer = PillowWriter(fps=8)
+    tmp = Path(path).with_name(f".{Path(path).name}.tmp.gif")
+    with writer.saving(fig, str(tmp), dpi=70):
         for f in range(len(idx)):
-            for ax in (top, front):
-                ax.cla()
-            top.set_title("from above")
-            top.fill_between([tb.center[1] - tb.size[1] / 2, tb.center[1] + tb.size[1] / 2],
-                             tb.center[0] - tb.size[0] / 2, tb.center[0] + tb.size[0] / 2, color="#f3ead8")
-            front.set_title("from the side")
-            front.fill_between([tb.center[0] - tb.size[0] / 2, tb.center[0] + tb.size[0] / 2], tb.top - 0.05, tb.top,
-                               color="#f3ead8")
-            for side, c in (("left", "#c0392b"), ("right", "#2471a3")):
+            for side in SIDES:
                 pts = chains[side][f]
-                top.plot(pts[:, 1], pts[:, 0], "-o", color=c, ms=2)
-                front.plot(pts[:, 0], pts[:, 2], "-o", color=c, ms=2)
-            for name, p in samples[idx[f]].objects.items():
-                top.plot(p[1], p[0], "s", color="k", ms=4)
-                front.plot(p[0], p[2], "s", color="k", ms=4)
-            top.set_xlim(0.8, -0.8)
-            top.set_ylim(-0.1, 1.2)
-            front.set_xlim(-0.1, 1.2)
-            front.set_ylim(-0.4, 0.8)
-            for ax in (top, front):
-                ax.set_aspect("equal")
+                lines[side][0].set_data(pts[:, 1], pts[:, 0])
+                lines[side][1].set_data(pts[:, 0], pts[:, 2])
+            objs = np.array(list(samples[idx[f]].objects.values())).reshape(-1, 3)
+            carried[0].set_data(objs[:, 1], objs[:, 0])
+            carried[1].set_data(objs[:, 0], objs[:, 2])
             writer.grab_frame()
     plt.close(fig)
     data = tmp.read_bytes()
