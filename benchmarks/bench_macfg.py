@@ -10,6 +10,7 @@ parser; triplets per second, per-window cost and peak RSS for the on-line parser
 from __future__ import annotations
 
 import argparse
+import itertools
 import random
 import resource
 import statistics
@@ -35,13 +36,16 @@ def peak_kib(fn) -> float:
     return peak / 1024
 
 
-def best_of(fn, repeat: int) -> float:
-    times = []
+def best_of(fn, repeat: int) -> tuple[float, float]:
+    """Best wall-clock and best CPU (process) time of ``repeat`` runs: CPU time is the steadier
+    figure on a shared machine, wall-clock the one a user waits."""
+    walls, cpus = [], []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    return min(walls), min(cpus)
 
 
 def bench_viterbi(n: int, seed: int, repeat: int) -> None:
@@ -66,52 +70,63 @@ def bench_viterbi(n: int, seed: int, repeat: int) -> None:
     a, b = run_ours(), run_nltk_parse_only()
     agree = all(from_nltk_tree(t) == p.tree and abs(t.prob() - p.probability) <= 1e-9 * p.probability
                 for p, t in zip(a, b))
-    t_ours = best_of(run_ours, repeat)
-    t_nltk = best_of(run_nltk_parse_only, repeat)
-    t_nltk_full = best_of(run_nltk_with_grammar, 1)
+    (t_ours, c_ours), (t_nltk, c_nltk) = best_of(run_ours, repeat), best_of(run_nltk_parse_only, repeat)
+    t_full, c_full = best_of(run_nltk_with_grammar, 1)
     m_ours, m_nltk = peak_kib(run_ours), peak_kib(run_nltk_parse_only)
     print(f"Viterbi parse of {n} random visual sentences (48 objects, 6 grasps, 10 actions; seed {seed}; "
-          f"best of {repeat})")
-    print(f"  ours (reasoner.macfg.ViterbiParser)      {t_ours * 1e3:9.1f} ms  {t_ours / n * 1e6:8.1f} us/sentence  "
-          f"peak {m_ours:8.0f} KiB")
-    print(f"  peer (nltk.ViterbiParser, parse only)    {t_nltk * 1e3:9.1f} ms  {t_nltk / n * 1e6:8.1f} us/sentence  "
-          f"peak {m_nltk:8.0f} KiB")
-    print(f"  peer (nltk, building the sentence PCFG)  {t_nltk_full * 1e3:9.1f} ms  {t_nltk_full / n * 1e6:8.1f} us/sentence")
-    print(f"  ratio peer/ours: {t_nltk / t_ours:.1f}x (parse only), {t_nltk_full / t_ours:.1f}x (with grammar); "
-          f"same trees and probabilities: {agree}")
+          f"best of {repeat}; wall-clock / CPU time)")
+    for name, wall, cpu, mem in (("ours (reasoner.macfg.ViterbiParser)", t_ours, c_ours, m_ours),
+                                 ("peer (nltk.ViterbiParser, parse only)", t_nltk, c_nltk, m_nltk),
+                                 ("peer (nltk, building the sentence PCFG)", t_full, c_full, None)):
+        print(f"  {name:42s} {wall * 1e3:8.1f} / {cpu * 1e3:8.1f} ms  {wall / n * 1e6:8.1f} / {cpu / n * 1e6:8.1f} us/sentence"
+              + (f"  peak {mem:6.0f} KiB" if mem is not None else ""))
+    print(f"  ratio peer/ours, wall-clock: {t_nltk / t_ours:.1f}x (parse only), {t_full / t_ours:.1f}x (with grammar); "
+          f"CPU: {c_nltk / c_ours:.1f}x, {c_full / c_ours:.1f}x; same trees and probabilities: {agree}")
 
 
-def _feed_windows(parser, triplets, n: int, window: int) -> list[float]:
-    """Seconds per observation in consecutive windows of ``window`` observations."""
-    it, out = iter(triplets), []
-    for start in range(0, n, window):
-        size = min(window, n - start)
-        t0 = time.perf_counter()
-        for _ in range(size):
-            parser.feed(next(it))
-        out.append((time.perf_counter() - t0) / size)
-    return out
+def _feed_windows(parser, chunks, window: int) -> tuple[list[float], list[float]]:
+    """Wall-clock and CPU seconds per observation for each window of observations fed."""
+    walls, cpus = [], []
+    for chunk in chunks:
+        t0, c0 = time.perf_counter(), time.process_time()
+        for t in chunk:
+            parser.feed(t)
+        walls.append((time.perf_counter() - t0) / len(chunk))
+        cpus.append((time.process_time() - c0) / len(chunk))
+    return walls, cpus
+
+
+def _chunked(iterator, size: int):
+    """Lists of ``size`` items, each made before it is fed (generation stays out of the timing)."""
+    while True:
+        chunk = list(itertools.islice(iterator, size))
+        if not chunk:
+            return
+        yield chunk
 
 
 def bench_online(n: int, seed: int, window: int = 10_000) -> None:
     print(f"On-line MACFG parser on a generated stream of {n} triplets (simulate_episode, seed {seed}); no peer")
-    runs = [("whole stream in memory, full history kept (the default)",
-             OnlineParser(), simulate_episode(n, seed=seed)),
-            ("live stream: triplets generated one by one, max_history=1000",
-             OnlineParser(max_history=1000), iter_episode(n, seed=seed))]
-    for what, parser, triplets in runs:
+    stream = simulate_episode(n, seed=seed)
+    runs = [("whole stream in memory, full history kept (the default)", OnlineParser(),
+             [stream[i:i + window] for i in range(0, n, window)]),
+            ("live stream: generated window by window, max_history=1000", OnlineParser(max_history=1000),
+             _chunked(iter_episode(n, seed=seed), window))]
+    for what, parser, chunks in runs:
+        if "live" in what:
+            del stream[:]
         rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        windows = _feed_windows(parser, triplets, n, window)
+        walls, cpus = _feed_windows(parser, chunks, window)
         rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        total = sum(windows) * window
-        rate = n / total
-        first, last = statistics.mean(windows[:2]), statistics.mean(windows[-2:])
+        rate, cpu_rate = n / (sum(walls) * window), n / (sum(cpus) * window)
+        first, last = statistics.mean(cpus[:2]), statistics.mean(cpus[-2:])
         print(f"  {what}:")
-        print(f"    {rate:,.0f} triplets/s = {rate / 30:,.0f}x the 30 observations/s of perception; "
-              f"per-observation cost by window of {window}: " + " ".join(f"{w * 1e6:.0f}" for w in windows) + " us")
-        print(f"    last/first windows {last / first:.2f} (flat = 1); median window {statistics.median(windows) * 1e6:.1f} us; "
-              f"max forest {max(len(s.forest) for s in parser.history)} trees; peak RSS growth {(rss1 - rss0) / 1024:.0f} MiB")
-        del parser, triplets
+        print(f"    wall-clock {rate:,.0f} triplets/s = {rate / 30:,.0f}x the 30 observations/s of perception; "
+              f"CPU {cpu_rate:,.0f} triplets/s = {cpu_rate / 30:,.0f}x")
+        print(f"    CPU cost per observation by window of {window}: " + " ".join(f"{c * 1e6:.0f}" for c in cpus)
+              + f" us; last/first {last / first:.2f} (flat = 1)")
+        print(f"    max forest {max(len(s.forest) for s in parser.history)} trees; history kept "
+              f"{len(parser.history)} steps; peak RSS growth {(rss1 - rss0) / 1024:.0f} MiB")
 
 
 def main(argv=None) -> int:

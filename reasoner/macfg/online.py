@@ -109,7 +109,7 @@ class OnlineParser:
         """Apply one observation; return the new forest (unchanged on a lenient error)."""
         index = self._count
         try:
-            forest, next_id, counts, grasp = self._apply(triplet, index)
+            forest, next_id, occurrence, grasp = self._apply(triplet, index)
         except MACFGError as exc:
             exc.index, exc.observation = index, triplet
             if not self.lenient:
@@ -118,7 +118,9 @@ class OnlineParser:
             self._history.append(Step(index, triplet, self._forest, exc))
             self._count += 1
             return self._forest
-        self._forest, self._next_id, self._counts = forest, next_id, counts
+        self._forest, self._next_id = forest, next_id
+        if occurrence is not None:
+            self._counts[occurrence[0]] = occurrence[1]
         if grasp is not None:
             self._grasp_types[grasp[0]] = grasp[1]
         self._history.append(Step(index, triplet, forest))
@@ -167,23 +169,26 @@ class OnlineParser:
             right, next_id = Tree.make(cp, (p,), next_id), next_id + 1
         else:
             right = trees[i_p]
-        counts = dict(self._counts)
-        counts[t.action] = counts.get(t.action, 0) + 1
-        word = f"{t.action}{counts[t.action]}"
+        occurrence = self._counts.get(t.action, 0) + 1
+        word = f"{t.action}{occurrence}"
         act = Tree.make(g.action, (word,), next_id)
         next_id += 1
         combined, next_id = self._combine(left, act, right, next_id, index, t)
-        present = [i for i in (i_s, i_p) if i is not None]
-        where = min(present) if present else len(trees)
-        trees = [tr for i, tr in enumerate(trees) if i not in present]
-        trees.insert(min(where, len(trees)), combined)
+        if i_s is None and i_p is None:
+            trees.append(combined)
+        elif i_s is None or i_p is None:
+            trees[i_s if i_p is None else i_p] = combined
+        else:
+            lo, hi = (i_s, i_p) if i_s < i_p else (i_p, i_s)
+            del trees[hi]
+            trees[lo] = combined
         grasp = None
         if t.beliefs and "grasp" in t.beliefs:
             try:
                 grasp = (word, parse_robot_grasp(t.beliefs["grasp"].argmax()))
             except ValidationError as exc:
                 raise self._fail(index, t, exc.message) from None
-        return Forest(tuple(trees)), next_id, counts, grasp
+        return Forest(tuple(trees)), next_id, (t.action, occurrence), grasp
 
     def _combine(self, left: Tree, act: Tree, right: Tree, next_id: int, index: int, t: Triplet):
         """Bottom-up chart over [left, A, right]: (A right) first, then (left A)."""
@@ -235,7 +240,7 @@ class OnlineParser:
         trees = list(self._forest.trees)
         if not lca:
             trees[i:i + 1] = pieces
-            return Forest(tuple(trees)), self._next_id, dict(self._counts)
+            return Forest(tuple(trees)), self._next_id, None
         # SPEC §2 attaches the highest piece holding s to T's parent; where the grammar forbids
         # that (a hand handing its object over), the first piece the grammar allows there goes.
         parent = _node_at(tree, lca[:-1])
@@ -253,7 +258,7 @@ class OnlineParser:
         rebuilt = _replace(tree, lca[:-1], Tree(parent.label, tuple(kids), parent.id))
         rest = [piece for k, piece in enumerate(pieces) if k != holder]
         trees[i:i + 1] = [rebuilt] + rest
-        return Forest(tuple(trees)), self._next_id, dict(self._counts)
+        return Forest(tuple(trees)), self._next_id, None
 
 
 def _occurrence(word: str) -> int:

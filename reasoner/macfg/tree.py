@@ -197,7 +197,6 @@ def _dot(trees, ids: bool, name: str) -> str:
 class Forest:
     """The on-line parser's state: an ordered tuple of trees (shown under a ``DUMMY`` root)."""
     trees: tuple[Tree, ...] = ()
-    _index: dict | None = field(default=None, init=False, repr=False, compare=False, hash=False)
 
     def __iter__(self) -> Iterator[Tree]:
         return iter(self.trees)
@@ -210,14 +209,10 @@ class Forest:
 
     def find(self, word: str) -> int | None:
         """Index of the tree holding ``word`` (the highest subtree containing it), or None."""
-        index = self._index
-        if index is None:  # built once per forest: word -> first tree holding it
-            index = {}
-            for i in range(len(self.trees) - 1, -1, -1):
-                for w in self.trees[i].words:
-                    index[w] = i
-            _set(self, "_index", index)
-        return index.get(word)
+        for i, t in enumerate(self.trees):
+            if word in (t._words or t.words):
+                return i
+        return None
 
     def words(self) -> frozenset[str]:
         return frozenset().union(*(t.words for t in self.trees))
