@@ -16,4 +16,4 @@ def test_benchmark_runs_and_agrees_with_nltk(capsys):
     assert bench.main(["--sentences", "3", "--triplets", "2000", "--repeat", "1"]) == 0
     out = capsys.readouterr().out
     assert "same trees and probabilities: True" in out
-    assert "ratio peer/ours" in out and out.count("wall-clock ") == 2
+    assert "ratio peer/ours" in out and "full history kept" in out and "live stream" in out
