@@ -119,9 +119,10 @@ def load_cnn(path) -> TrainedCNN:
 
 def train_cnn(arch: str, images, labels, classes=None, *, epochs: int = 10, batch_size: int = 64,
               lr: float = 0.01, momentum: float = 0.9, weight_decay: float = 5e-4, lr_decay: float = 0.9,
-              seed: int = 0, num_threads: int = 1) -> TrainedCNN:
+              seed: int = 0, num_threads: int = 1, balance: bool = False) -> TrainedCNN:
     """SGD with momentum; the rate is multiplied by ``lr_decay`` after each epoch. Seeded: the
-    same inputs and seed give the same weights (on one machine and thread count)."""
+    same inputs and seed give the same weights (on one machine and thread count). ``balance``
+    weights the loss by inverse class frequency (for skewed data such as video frames)."""
     x = as_batch(images, arch)
     labels = [str(l) for l in labels]
     if len(labels) != len(x):
@@ -141,7 +142,11 @@ def train_cnn(arch: str, images, labels, classes=None, *, epochs: int = 10, batc
     opt = torch.optim.SGD(net.parameters(), lr=lr, momentum=momentum, weight_decay=weight_decay)
     sched = torch.optim.lr_scheduler.ExponentialLR(opt, gamma=lr_decay)
     gen = torch.Generator().manual_seed(seed)
-    loss_fn = nn.CrossEntropyLoss()
+    weight = None
+    if balance:
+        counts = torch.bincount(y, minlength=len(classes)).float()
+        weight = torch.where(counts > 0, counts.sum() / (len(classes) * counts.clamp(min=1)), torch.zeros(()))
+    loss_fn = nn.CrossEntropyLoss(weight=weight)
     t0 = time.perf_counter()
     net.train()
     threads = torch.get_num_threads()

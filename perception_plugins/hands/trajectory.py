@@ -83,11 +83,11 @@ def fit_action_classifier(features, actions, *, seed: int = 0) -> ActionClassifi
 
 # Tool-hand motion per action: (axis weights of the oscillation, strokes per second, amplitude m,
 # drift m/s per axis); the other hand holds the patient nearly still. Our choice of prototypes:
-# cut = vertical strokes, saw = strokes along the blade (y), stir = circles in the table plane,
+# cut = vertical strokes, saw = strokes along the blade (x, y), stir = circles in the table plane,
 # spread = slow wide strokes across (x), pour = lift then tilt forward, transfer = carry along x.
 ACTION_MOTIONS = {
-    "Cut": dict(osc=((0, 0, 1),), freq=2.0, amp=0.04, drift=(0.0, 0.0, 0.0)),
-    "Saw": dict(osc=((0, 1, 0),), freq=2.0, amp=0.05, drift=(0.0, 0.0, 0.0)),
+    "Cut": dict(osc=((0, 0, 1),), freq=1.6, amp=0.05, drift=(0.0, 0.0, 0.0)),
+    "Saw": dict(osc=((1, 0.6, 0),), freq=2.0, amp=0.05, drift=(0.0, 0.0, 0.0)),
     "Stir": dict(osc=((1, 0, 0), (0, 1, 0)), freq=1.0, amp=0.05, drift=(0.0, 0.0, 0.0)),
     "Spread": dict(osc=((1, 0, 0),), freq=0.7, amp=0.08, drift=(0.0, 0.0, 0.0)),
     "Pour": dict(osc=((0, 0, 1),), freq=0.25, amp=0.08, drift=(0.0, 0.04, 0.0)),
@@ -98,14 +98,14 @@ ACTION_MOTIONS = {
 def generate_trajectory(action: str, *, frames: int = 60, fps: float = 30.0, seed: int = 0,
                         noise: float = 0.004, tool_hand: str = "right") -> tuple[np.ndarray, np.ndarray]:
     """(left, right) tracks of ``frames`` 3-D positions (m) for a generated ``action``: the tool hand
-    moves by the prototype with random frequency (±25%), amplitude (±30%), phase and start; the
+    moves by the prototype with random frequency (±50%), amplitude (±30%), phase and start; the
     other hand holds still; both get N(0, noise) jitter."""
     if action not in ACTION_MOTIONS:
         raise PerceptionError(f"unknown generated action {action!r} (known: {', '.join(ACTION_MOTIONS)})")
     spec = ACTION_MOTIONS[action]
     rng = np.random.default_rng(seed)
     t = np.arange(frames) / fps
-    freq = spec["freq"] * rng.uniform(0.75, 1.25)
+    freq = spec["freq"] * rng.uniform(0.5, 1.5)
     amp = spec["amp"] * rng.uniform(0.7, 1.3)
     phase = rng.uniform(0, 2 * np.pi)
     tool = np.tile(rng.uniform(-0.2, 0.2, size=3), (frames, 1))
@@ -120,13 +120,18 @@ def generate_trajectory(action: str, *, frames: int = 60, fps: float = 30.0, see
 
 
 def generated_action_set(actions=("Cut", "Saw", "Stir", "Spread", "Pour", "Transfer"), n_per_action: int = 40,
-                         *, seed: int = 0) -> tuple[np.ndarray, list[str]]:
-    """Features and labels of generated trajectories (lengths 40–90 frames)."""
+                         *, seed: int = 0, plane: str = "xyz", frames=(40, 91)) -> tuple[np.ndarray, list[str]]:
+    """Features and labels of generated trajectories (lengths uniform in ``frames``). ``plane``
+    "xz" keeps what a camera facing the table sees (x across, z up) as 2-D tracks."""
+    if plane not in ("xyz", "xz"):
+        raise PerceptionError(f"plane must be 'xyz' or 'xz', got {plane!r}")
     rng = np.random.default_rng(seed)
     feats, labels = [], []
     for a in actions:
         for _ in range(n_per_action):
-            left, right = generate_trajectory(a, frames=int(rng.integers(40, 91)), seed=int(rng.integers(1 << 31)))
+            left, right = generate_trajectory(a, frames=int(rng.integers(*frames)), seed=int(rng.integers(1 << 31)))
+            if plane == "xz":
+                left, right = left[:, [0, 2]], right[:, [0, 2]]
             feats.append(trajectory_features(left, right))
             labels.append(a)
     return np.stack(feats), labels

@@ -1,0 +1,152 @@
+"""Hands in video: skin-colour localisation (YCrCb box, from the attention module) and CamShift
+tracking started from the first detection, yielding per-frame palm centres, boxes and patches.
+
+Localisation: each skin component of enough area is an arm+hand; it enters the frame at a
+border (its border pixels' mean is the entry point) and its palm is the component's pixel
+farthest from the entry (a component inside the frame: its centroid). A hand is Left or Right by
+the side of its entry point. Tracking: each hand's skin-hue histogram (OpenCV ``calcHist`` over
+its first palm box) is back-projected every frame and ``cv2.CamShift`` follows the palm window;
+when skin localisation finds the hand the window is re-centred on it, when it does not (merged
+or occluded skin) the CamShift window is the estimate, marked ``tracked``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from reasoner.errors import PerceptionError
+from reasoner.observations import Hand
+
+from ..attention import skin_mask
+
+
+@dataclass(frozen=True)
+class HandObservation:
+    """One hand in one frame: palm centre (x, y) pixels, box (x0, y0, x1, y1), palm radius, and how
+    it was found (``skin`` detection or ``tracked`` by CamShift alone)."""
+    hand: Hand
+    frame: int
+    centre: tuple[float, float]
+    box: tuple[int, int, int, int]
+    radius: float
+    source: str
+
+
+def _components(mask: np.ndarray, min_area: int):
+    n, lab, stats, cents = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
+    for i in range(1, n):
+        if stats[i, cv2.CC_STAT_AREA] >= min_area:
+            yield lab == i, cents[i]
+
+
+def locate_hands(image: np.ndarray, *, min_area: int = 80, index: int = 0) -> dict[Hand, HandObservation]:
+    """Skin-colour hand localisation in one BGR frame (see the module doc)."""
+    if not isinstance(image, np.ndarray) or image.ndim != 3 or image.shape[2] != 3:
+        raise PerceptionError(f"hand localisation needs an H×W×3 BGR image, got {getattr(image, 'shape', None)}")
+    h, w = image.shape[:2]
+    skin = skin_mask(image)
+    found: dict[Hand, tuple[int, HandObservation]] = {}
+    for comp, centroid in _components(skin, min_area):
+        border = np.zeros_like(comp)
+        border[0, :], border[-1, :], border[:, 0], border[:, -1] = comp[0, :], comp[-1, :], comp[:, 0], comp[:, -1]
+        ys, xs = np.nonzero(comp)
+        if border.any():
+            by, bx = np.nonzero(border)
+            ex, ey = bx.mean(), by.mean()
+            far = np.argmax((xs - ex) ** 2 + (ys - ey) ** 2)
+            px, py = float(xs[far]), float(ys[far])
+            side_x = ex
+        else:
+            px, py = float(centroid[0]), float(centroid[1])
+            side_x = px
+        # palm radius: the largest inscribed circle of the skin near the extremity
+        dist = cv2.distanceTransform(comp.astype(np.uint8), cv2.DIST_L2, 3)
+        win = 0.08 * max(h, w)
+        near = ((xs - px) ** 2 + (ys - py) ** 2) <= (3 * win) ** 2
+        r = float(dist[ys[near], xs[near]].max()) if near.any() else 3.0
+        # move the extremity inward to the palm centre: the deepest point within 2r of it
+        sel = ((xs - px) ** 2 + (ys - py) ** 2) <= (2.5 * r) ** 2
+        k = np.argmax(dist[ys[sel], xs[sel]])
+        cx, cy = float(xs[sel][k]), float(ys[sel][k])
+        half = 2.2 * r
+        box = (max(0, int(cx - half)), max(0, int(cy - half)), min(w, int(cx + half) + 1), min(h, int(cy + half) + 1))
+        hand = Hand.LEFT if side_x < w / 2 else Hand.RIGHT
+        obs = HandObservation(hand, index, (cx, cy), box, r, "skin")
+        if hand not in found or found[hand][0] < comp.sum():
+            found[hand] = (int(comp.sum()), obs)
+    return {hd: o for hd, (_, o) in found.items()}
+
+
+def _skin_hist(image: np.ndarray, box) -> np.ndarray:
+    hsv = cv2.cvtColor(image, cv2.COLOR_BGR2HSV)
+    x0, y0, x1, y1 = box
+    mask = np.zeros(image.shape[:2], np.uint8)
+    mask[y0:y1, x0:x1] = skin_mask(image)[y0:y1, x0:x1].astype(np.uint8)
+    hist = cv2.calcHist([hsv], [0, 1], mask, [16, 16], [0, 180, 0, 256])
+    cv2.normalize(hist, hist, 0, 255, cv2.NORM_MINMAX)
+    return hist
+
+
+def track_hands(frames, *, min_area: int = 80) -> dict[Hand, list[HandObservation | None]]:
+    """Per hand, one observation per frame (None before the hand is first seen, or when lost)."""
+    tracks: dict[Hand, list] = {Hand.LEFT: [], Hand.RIGHT: []}
+    hists: dict[Hand, np.ndarray] = {}
+    windows: dict[Hand, tuple] = {}
+    crit = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 10, 1)
+    n = 0
+    for t, image in enumerate(frames):
+        n += 1
+        found = locate_hands(image, min_area=min_area, index=t)
+        hsv = None
+        for hand in (Hand.LEFT, Hand.RIGHT):
+            obs = found.get(hand)
+            if obs is not None:
+                if hand not in hists:
+                    hists[hand] = _skin_hist(image, obs.box)
+                x0, y0, x1, y1 = obs.box
+                windows[hand] = (x0, y0, max(1, x1 - x0), max(1, y1 - y0))
+                tracks[hand].append(obs)
+                continue
+            if hand not in hists or hand not in windows:
+                tracks[hand].append(None)
+                continue
+            hsv = cv2.cvtColor(image, cv2.COLOR_BGR2HSV) if hsv is None else hsv
+            back = cv2.calcBackProject([hsv], [0, 1], hists[hand], [0, 180, 0, 256], 1)
+            x, y, bw, bh = windows[hand]
+            if back[y:y + bh, x:x + bw].sum() <= 0:   # nothing skin-like left in the window: lost
+                tracks[hand].append(None)
+                windows.pop(hand)
+                continue
+            rot, win = cv2.CamShift(back, windows[hand], crit)
+            windows[hand] = tuple(int(v) for v in win)
+            (cx, cy), _, _ = rot
+            last = next((o for o in reversed(tracks[hand]) if o is not None), None)
+            r = last.radius if last else 5.0
+            H, W = image.shape[:2]
+            half = 2.2 * r
+            box = (max(0, int(cx - half)), max(0, int(cy - half)), min(W, int(cx + half) + 1), min(H, int(cy + half) + 1))
+            tracks[hand].append(HandObservation(hand, t, (float(cx), float(cy)), box, r, "tracked"))
+    if n == 0:
+        raise PerceptionError("hand tracking: the video has no frames")
+    return tracks
+
+
+def hand_patch(image: np.ndarray, obs: HandObservation, size: int = 32, scale: float = 1.0,
+               skin_only: bool = False) -> np.ndarray:
+    """The square grey patch around a hand (box side × ``scale``), resized to ``size``×``size``.
+    ``skin_only`` paints non-skin pixels mid-grey, leaving the hand's silhouette and shading
+    (the grasp is in the hand's shape; backgrounds and held objects vary)."""
+    x0, y0, x1, y1 = obs.box
+    cx, cy = obs.centre
+    half = max(x1 - x0, y1 - y0) * scale / 2
+    grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY) if image.ndim == 3 else image
+    if skin_only and image.ndim == 3:
+        grey = np.where(skin_mask(image), grey, np.uint8(128))
+    pad = int(half) + 2
+    padded = cv2.copyMakeBorder(grey, pad, pad, pad, pad, cv2.BORDER_REPLICATE)
+    xa, ya = int(round(cx - half)) + pad, int(round(cy - half)) + pad
+    side = max(2, int(round(2 * half)))
+    crop = padded[ya:ya + side, xa:xa + side]
+    return cv2.resize(crop, (size, size), interpolation=cv2.INTER_AREA)

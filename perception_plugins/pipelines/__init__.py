@@ -1,0 +1,2 @@
+"""Perception pipelines registered as plugins: ``lab`` (video → Triplet stream) and ``web``
+(video clip → VisualSentence)."""

@@ -1,0 +1,192 @@
+"""The ``lab`` perception plugin: a video of hands manipulating objects → a time-ordered Triplet
+stream for the on-line MACFG parser (SPEC §2, §8).
+
+Per frame: both hands found by skin colour and tracked (CamShift), each hand patch classified by
+the 6-type grasp CNN, every pixel labelled by the colour-kNN object models. Per hand: Grasp when
+the (mode-filtered) grasp leaves rest, Ungrasp when it returns; the object is the one nearest
+the palm (Euclidean, within ``reach`` palm radii) over the first frames of the grasp. Tool
+actions: while two held objects touch, the one whose hand moves more is the tool; its hand's
+track over the contact (in metres, from the palm radius ≈ 4.3 cm) is classified by the 30-d
+trajectory features; each action gets its destructive partner at the end of contact. When the
+consequences plugin package is importable its ASSEMBLE events add ``o1 Assemble o2``.
+"""
+from __future__ import annotations
+
+import os
+from collections import Counter
+from typing import Any, Iterator
+
+import cv2
+import numpy as np
+
+from reasoner.errors import PerceptionError
+from reasoner.observations import Hand, RobotGrasp
+
+from ..hands.events import grasp_events
+from ..hands.trajectory import trajectory_features
+from ..hands.video_hands import hand_patch, track_hands
+from ..objects.colour_knn import BACKGROUND, nearest_object, object_map
+from ..video import open_video
+from .assembly import HandEventObs, ToolAction, assemble_triplets
+from .training import LabModels, default_lab_models
+
+PALM_RADIUS_M = 0.043   # half the palm breadth of a 19 cm hand (0.45 × 0.19 / 2)
+_OPTIONS = ("seed", "window", "min_run", "reach", "contact_px", "min_contact", "cache", "models")
+
+
+def _as_int(name, value, lo):
+    try:
+        v = int(value)
+    except (TypeError, ValueError):
+        raise PerceptionError(f"lab: option {name} must be an integer, got {value!r}") from None
+    if v < lo:
+        raise PerceptionError(f"lab: option {name} must be >= {lo}, got {v}")
+    return v
+
+
+def analyse(frames: list[np.ndarray], models: LabModels, *, window: int = 5, min_run: int = 8,
+            reach: float = 3.0, contact_px: int = 3, min_contact: int = 3, consequences=()) -> dict:
+    """Everything the lab pipeline sees in ``frames``: tracks, grasp labels, events, triplets."""
+    tracks = track_hands(frames)
+    classes = models.grasp.classes
+    rest = {RobotGrasp.REST.value}
+    labels, probs = {}, {}
+    for hand, obs in tracks.items():
+        idx = [t for t, o in enumerate(obs) if o is not None]
+        lab = [None] * len(frames)
+        if idx:
+            p = models.grasp.predict_proba(np.stack([hand_patch(frames[t], obs[t], 32, skin_only=True) for t in idx]))
+            for t, row in zip(idx, p):
+                lab[t] = classes[int(np.argmax(row))]
+            probs[hand] = (idx, p)
+        labels[hand] = lab
+    omaps = [object_map(f, models.objects) for f in frames]
+    names = models.objects.classes
+    hand_events, held = [], []
+    for hand, obs in tracks.items():
+        events = grasp_events(labels[hand], rest, window=window, min_run=min_run)
+        current = None
+        for e in events:
+            if e.kind == "Grasp":
+                votes = Counter()
+                for t in range(e.frame, min(len(frames), e.frame + 5)):
+                    o = obs[t]
+                    if o is not None:
+                        name, _ = nearest_object(o.centre, omaps[t], names, reach * o.radius)
+                        if name:
+                            votes[name] += 1
+                if not votes:
+                    continue   # a grasp with no object in reach: no triplet (documented)
+                obj = votes.most_common(1)[0][0]
+                hand_events.append(HandEventObs(hand, "Grasp", obj, e.frame, votes[obj] / sum(votes.values())))
+                current = (obj, e.frame)
+            elif current is not None:
+                hand_events.append(HandEventObs(hand, "Ungrasp", current[0], e.frame))
+                held.append((hand, current[0], current[1], e.frame))
+                current = None
+        if current is not None:
+            held.append((hand, current[0], current[1], len(frames) - 1))
+    actions = _tool_actions(held, tracks, omaps, names, models, contact_px, min_contact)
+    triplets = assemble_triplets(hand_events, actions, consequences)
+    return {"tracks": tracks, "labels": labels, "hand_events": hand_events, "held": held,
+            "actions": actions, "triplets": triplets}
+
+
+def _contact(omap, a: int, b: int, px: int) -> bool:
+    ma = (omap == a).astype(np.uint8)
+    if not ma.any():
+        return False
+    grown = cv2.dilate(ma, np.ones((2 * px + 1, 2 * px + 1), np.uint8)) > 0
+    return bool((grown & (omap == b)).any())
+
+
+def _runs(flags, min_len: int, gap: int = 4):
+    runs, start, last = [], None, None
+    for t, f in enumerate(flags):
+        if f:
+            if start is None:
+                start = t
+            elif t - last > gap + 1:
+                runs.append((start, last))
+                start = t
+            last = t
+    if start is not None:
+        runs.append((start, last))
+    return [(s, e) for s, e in runs if e - s + 1 >= min_len]
+
+
+def _track_xy(obs, start, end):
+    pts = [(o.centre if o is not None else (np.nan, np.nan)) for o in obs[start:end + 1]]
+    radius = np.nanmedian([o.radius for o in obs[start:end + 1] if o is not None] or [np.nan])
+    return np.asarray(pts, float), radius
+
+
+def _tool_actions(held, tracks, omaps, names, models, contact_px, min_contact) -> list[ToolAction]:
+    out = []
+    for i, (ha, oa, sa, ea) in enumerate(held):
+        for hb, ob, sb, eb in held[i + 1:]:
+            if ha == hb or oa == ob:
+                continue
+            s, e = max(sa, sb), min(ea, eb)
+            if e - s + 1 < min_contact:
+                continue
+            ia, ib = names.index(oa), names.index(ob)
+            flags = [False] * len(omaps)
+            for t in range(s, e + 1):
+                flags[t] = _contact(omaps[t], ia, ib, contact_px)
+            for rs, re_ in _runs(flags, min_contact):
+                tr_a, ra = _track_xy(tracks[ha], rs, re_)
+                tr_b, rb = _track_xy(tracks[hb], rs, re_)
+                move = lambda tr: float(np.nansum(np.linalg.norm(np.diff(tr, axis=0), axis=1)))  # noqa: E731
+                if move(tr_a) >= move(tr_b):
+                    tool, patient, tool_hand, tool_tr, other_tr, r = oa, ob, ha, tr_a, tr_b, ra
+                else:
+                    tool, patient, tool_hand, tool_tr, other_tr, r = ob, oa, hb, tr_b, tr_a, rb
+                if not np.isfinite(r) or r <= 0 or np.isfinite(tool_tr).all(axis=1).sum() < 2 \
+                        or np.isfinite(other_tr).all(axis=1).sum() < 2:
+                    continue
+                m_per_px = PALM_RADIUS_M / r
+                to_world = lambda tr: np.stack([tr[:, 0], -tr[:, 1]], axis=1) * m_per_px  # noqa: E731  x across, z up
+                left, right = (to_world(tool_tr), to_world(other_tr)) if tool_hand == Hand.LEFT else \
+                    (to_world(other_tr), to_world(tool_tr))
+                # the classifier was trained with the tool in the right hand: mirror a left-hand tool
+                if tool_hand == Hand.LEFT:
+                    left, right = right * np.array([-1, 1]), left * np.array([-1, 1])
+                action = models.actions.predict(trajectory_features(left, right))[0]
+                out.append(ToolAction(tool, action, patient, rs, re_))
+    return out
+
+
+class LabPipeline:
+    """``mirror observe lab VIDEO``: Triplets from a lab video (options: seed, window, min_run,
+    reach, contact_px, min_contact, cache = folder for the trained grasp CNN)."""
+    name = "lab"
+    api_version = 1
+
+    def observe(self, source: Any, **options: Any) -> Iterator[Any]:
+        unknown = sorted(set(options) - set(_OPTIONS))
+        if unknown:
+            raise PerceptionError(f"lab: unknown options {', '.join(unknown)} (known: {', '.join(_OPTIONS)})")
+        seed = _as_int("seed", options.get("seed", 0), 0)
+        models = options.get("models") or default_lab_models(
+            seed, cache=options.get("cache", os.environ.get("MIRROR_CACHE", ".mirror-cache")))
+        frames = [f.image for f in open_video(source)]
+        if not frames:
+            raise PerceptionError("lab: the video has no frames", source=str(source))
+        consequences = _consequences(source)
+        result = analyse(frames, models, window=_as_int("window", options.get("window", 5), 1),
+                         min_run=_as_int("min_run", options.get("min_run", 8), 1),
+                         reach=float(options.get("reach", 3.0)),
+                         contact_px=_as_int("contact_px", options.get("contact_px", 3), 0),
+                         min_contact=_as_int("min_contact", options.get("min_contact", 3), 1),
+                         consequences=consequences)
+        yield from result["triplets"]
+
+
+def _consequences(source) -> list:
+    """ASSEMBLE/DIVIDE events from the consequences package when it offers ``detect_consequences``."""
+    try:
+        from ..consequences import detect_consequences  # type: ignore[attr-defined]
+    except ImportError:
+        return []
+    return [c for c in detect_consequences(source)]

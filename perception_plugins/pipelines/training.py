@@ -1,0 +1,81 @@
+"""Models the pipelines use by default, trained on data the project generates (no downloads):
+
+- the video grasp CNN (``grasp6``, 32×32 grey): hand patches cut by our own hand tracker from
+  synthetic scenes (``perception_plugins.synth``, seeds from 1000, all scene kinds), labelled
+  with the generator's per-frame grasp type mapped to the 6 robot types;
+- the colour kNN: kernel-weighted HSV histograms of the scenes' object masks, every 6th frame;
+- the action classifier: generated trajectories seen in the image plane (x across, z up).
+Evaluation videos use other seeds (the kitchen episode with seeds 0…), so no test frame is
+trained on; they share the renderer, which makes the task easier than real video (said in the
+report).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from reasoner.observations import ImageGrasp, image_to_robot
+
+from ..grasp.cnn import TrainedCNN, load_cnn, train_cnn
+from ..grasp.patches import grasp_classes
+from ..hands.trajectory import ActionClassifier, fit_action_classifier, generated_action_set
+from ..hands.video_hands import hand_patch, track_hands
+from ..objects.colour_knn import ColourKNN, fit_colour_knn
+from ..tracking.colour import bin_image, mask_histogram, n_bins
+
+TRAIN_KINDS = ("kitchen", "divide", "assemble", "transfer", "deform", "create", "consume")
+LAB_ACTIONS = ("Cut", "Saw", "Stir", "Spread", "Pour", "Transfer")
+
+
+@dataclass(frozen=True, eq=False)
+class LabModels:
+    grasp: TrainedCNN
+    objects: ColourKNN
+    actions: ActionClassifier
+
+
+def scene_training_data(seeds, kinds=TRAIN_KINDS, frames: int = 60, object_every: int = 6):
+    """(hand patches, robot-grasp labels, object histograms, object names) from rendered scenes."""
+    from ..synth import render_scene
+    patches, labels, hists, names = [], [], [], []
+    for seed in seeds:
+        for kind in kinds:
+            r = render_scene(kind, seed=int(seed), frames=frames)
+            tracks = track_hands(r.frames)
+            for hand, obs in tracks.items():
+                truth = r.truth.hands[hand.value].grasps
+                for t, o in enumerate(obs):
+                    if o is None or r.truth.hands[hand.value].boxes[t] is None:
+                        continue
+                    patches.append(hand_patch(r.frames[t], o, 32, skin_only=True))
+                    labels.append(image_to_robot(ImageGrasp(truth[t])).value)
+            for name, masks in sorted(r.masks.items()):
+                if name.endswith("Hand"):
+                    continue
+                for t in range(0, frames, object_every):
+                    if masks[t].sum() >= 30:
+                        hists.append(mask_histogram(bin_image(r.frames[t]), masks[t], n_bins(False)))
+                        names.append(name)
+    return np.stack(patches), labels, np.stack(hists), names
+
+
+@lru_cache(maxsize=2)
+def default_lab_models(seed: int = 0, n_scene_seeds: int = 3, epochs: int = 6,
+                       cache: str | None = None) -> LabModels:
+    """Train (or load the grasp CNN from ``cache``, a folder) the lab pipeline's models."""
+    seeds = range(1000 + 10 * seed, 1000 + 10 * seed + n_scene_seeds)
+    patches, labels, hists, names = scene_training_data(seeds)
+    path = Path(cache) / f"lab-grasp6-skin-s{seed}-n{n_scene_seeds}-e{epochs}.pt" if cache else None
+    if path is not None and path.exists():
+        grasp = load_cnn(path)
+    else:
+        grasp = train_cnn("grasp6", patches, labels, classes=grasp_classes("robot6"), epochs=epochs,
+                          batch_size=32, lr=0.03, seed=seed, balance=True)
+        if path is not None:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            grasp.save(path)
+    x, y = generated_action_set(LAB_ACTIONS, 40, seed=seed, plane="xz", frames=(20, 91))
+    return LabModels(grasp, fit_colour_knn(hists, names), fit_action_classifier(x, y, seed=seed))
