@@ -28,6 +28,11 @@ class TypeResult:
         return str(self.type)
 
 
+def _short(term, limit: int = 160) -> str:
+    text = str(term)
+    return text if len(text) <= limit else text[:limit - 1] + "…"
+
+
 class _Solver:
     def __init__(self):
         self.bind: dict[str, Type] = {}
@@ -38,8 +43,15 @@ class _Solver:
         return TypeVar(f"?{self.count}")
 
     def find(self, t: Type) -> Type:
-        while type(t) is TypeVar and t.name in self.bind:
-            t = self.bind[t.name]
+        bind = self.bind
+        if type(t) is not TypeVar or t.name not in bind:
+            return t
+        path = []
+        while type(t) is TypeVar and t.name in bind:
+            path.append(t.name)
+            t = bind[t.name]
+        for name in path[:-1]:  # path compression
+            bind[name] = t
         return t
 
     def resolve(self, t: Type) -> Type:
@@ -202,16 +214,16 @@ def infer_types(term: Term, signature: Signature | dict | None = None, *,
                 f = solver.find(fn_t)
                 if type(f) is FunctionType:
                     raise LogicTypeError(
-                        f"type clash in {t}: the function {t.fn} has type {show(fn_t)} and cannot "
-                        f"take {t.arg} of type {show(arg_t)} (its argument must have type "
+                        f"type clash in {_short(t)}: the function {_short(t.fn)} has type {show(fn_t)} and cannot "
+                        f"take {_short(t.arg)} of type {show(arg_t)} (its argument must have type "
                         f"{show(f.arg)})")
                 if type(f) is TypeVar:
                     raise LogicTypeError(
-                        f"type clash in {t}: {t.fn} would need an infinite type (a function "
-                        f"taking {t.arg} of type {show(arg_t)}, which is itself)")
+                        f"type clash in {_short(t)}: {_short(t.fn)} would need an infinite type (a function "
+                        f"taking {_short(t.arg)} of type {show(arg_t)}, which is itself)")
                 raise LogicTypeError(
-                    f"type clash in {t}: {t.fn} has type {show(fn_t)}, not a function type, so it "
-                    f"cannot take {t.arg} of type {show(arg_t)}")
+                    f"type clash in {_short(t)}: {_short(t.fn)} has type {show(fn_t)}, not a function type, so it "
+                    f"cannot take {_short(t.arg)} of type {show(arg_t)}")
             out.append(res)
         elif isinstance(t, Binder):
             body_t = out.pop()
@@ -223,21 +235,21 @@ def infer_types(term: Term, signature: Signature | dict | None = None, *,
             else:
                 if not solver.unify(body_t, T):
                     raise LogicTypeError(
-                        f"type clash in {t}: the body {t.body} has type {show(body_t)}, "
+                        f"type clash in {_short(t)}: the body {_short(t.body)} has type {show(body_t)}, "
                         f"but a quantified body must have type t")
                 out.append(T)
         elif tt is Not:
             body_t = out.pop()
             if not solver.unify(body_t, T):
-                raise LogicTypeError(f"type clash in {t}: the negated {t.body} has type "
+                raise LogicTypeError(f"type clash in {_short(t)}: the negated {_short(t.body)} has type "
                                      f"{show(body_t)}, but negation needs type t")
             out.append(T)
         elif tt is Eq:
             right_t = out.pop()
             left_t = out.pop()
             if not solver.unify(left_t, right_t):
-                raise LogicTypeError(f"type clash in {t}: {t.left} has type {show(left_t)} but "
-                                     f"{t.right} has type {show(right_t)}; '=' needs one type")
+                raise LogicTypeError(f"type clash in {_short(t)}: {_short(t.left)} has type {show(left_t)} but "
+                                     f"{_short(t.right)} has type {show(right_t)}; '=' needs one type")
             out.append(T)
         else:
             right_t = out.pop()
@@ -245,7 +257,7 @@ def infer_types(term: Term, signature: Signature | dict | None = None, *,
             op = {"And": "&", "Or": "|", "Imp": "->", "Iff": "<->"}[tt.__name__]
             for side, st in ((t.left, left_t), (t.right, right_t)):
                 if not solver.unify(st, T):
-                    raise LogicTypeError(f"type clash in {t}: the operand {side} of '{op}' has type "
+                    raise LogicTypeError(f"type clash in {_short(t)}: the operand {_short(side)} of '{op}' has type "
                                          f"{show(st)}, but '{op}' needs type t")
             out.append(T)
     result = out[0]
@@ -253,7 +265,7 @@ def infer_types(term: Term, signature: Signature | dict | None = None, *,
         from .types import parse_type
         want = parse_type(expect)
         if not solver.unify(result, _instantiate(solver, want, {})):
-            raise LogicTypeError(f"{term} has type {show(result)}, expected {want}")
+            raise LogicTypeError(f"{_short(term)} has type {show(result)}, expected {want}")
     keys = sorted(named)
     pretty = _pretty(solver, [result] + [named[k] for k in keys])
     consts = {k[1]: ty for k, ty in zip(keys, pretty[1:]) if k[0] == "c"}

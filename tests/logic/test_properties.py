@@ -138,7 +138,7 @@ nltk_logic = pytest.importorskip("nltk.sem.logic")
 @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(terms())
 def test_agrees_with_nltk_on_random_terms(t):
-    from tests.logic.test_nltk_differential import from_nltk
+    from .test_nltk_differential import from_nltk
     theirs = nltk_logic.Expression.fromstring(str(t))
     assert alpha_equivalent(from_nltk(theirs), t)
     assert alpha_equivalent(from_nltk(theirs.simplify()), normalize(t))

@@ -122,3 +122,12 @@ def test_cli(capsys):
     captured = capsys.readouterr()
     assert captured.out == "" and "1:10" in captured.err
     assert main(["type", "--signature", "cut:<e,<e,t>>", "--", r"-cut(knife)"]) == 2
+
+
+def test_deep_terms_type_without_recursion():
+    n = 10_000
+    chain = parse(r"(\x.ff(x))(" * n + "obj" + ")" * n)
+    assert infer_types(chain, {"ff": "e -> e"}).type == E
+    with pytest.raises(LogicTypeError) as info:
+        infer_types(parse("ff(" * n + "obj" + ")" * n + " & moved(obj)"), {"ff": "e -> e", "obj": "e"})
+    assert len(info.value.message) < 1000  # huge subterms are abbreviated
