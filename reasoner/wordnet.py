@@ -135,6 +135,7 @@ class WordNet:
         self._exceptions: dict[str, dict[str, tuple[str, ...]]] | None = None
         self._cache: dict[tuple[str, int], Synset] = {}
         self._tags: dict[tuple[str, str], int] | None = None
+        self._related: dict[tuple[str, int, tuple[str, ...]], tuple[Synset, ...]] = {}
         for pos in POS_LIST:  # fail early and clearly when the install is incomplete
             _require(self.root / f"index.{_FILE_POS[pos]}")
             _require(self.root / f"data.{_FILE_POS[pos]}")
@@ -308,8 +309,12 @@ class WordNet:
     # -- relations -------------------------------------------------------------------------
     def related(self, synset: Synset, *symbols: str) -> tuple[Synset, ...]:
         """Synsets reached by semantic pointers with any of ``symbols``, sorted by name."""
-        found = {self.synset_at(p.pos, p.offset) for p in synset.pointers if p.symbol in symbols and p.semantic}
-        return tuple(sorted(found))
+        key = (synset.pos, synset.offset, symbols)
+        found = self._related.get(key)
+        if found is None:
+            found = self._related[key] = tuple(sorted(
+                {self.synset_at(p.pos, p.offset) for p in synset.pointers if p.symbol in symbols and p.semantic}))
+        return found
 
     def hypernyms(self, synset: Synset) -> tuple[Synset, ...]:
         return self.related(synset, HYPERNYM)
