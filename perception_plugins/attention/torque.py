@@ -62,23 +62,27 @@ def _grey(image: np.ndarray) -> np.ndarray:
     return image
 
 
-def colour_gradient(image: np.ndarray, blur: float = 1.0, chroma_gain: float = 2.0):
-    """Sobel gradient (dx, dy as int16) of the CIELAB channel with the largest magnitude at each
-    pixel (chroma channels amplified by ``chroma_gain``): isoluminant colour borders stay edges."""
+def colour_gradient(image: np.ndarray, blur: float = 1.0, chroma_gain: int = 2):
+    """Sobel gradient (dx, dy as int16) of the YCrCb channel with the largest (L1) magnitude at
+    each pixel (chroma channels amplified by ``chroma_gain``, an integer): isoluminant colour
+    borders stay edges."""
     if image.ndim == 2:
         g = cv2.GaussianBlur(image, (0, 0), blur) if blur else image
         return cv2.Sobel(g, cv2.CV_16S, 1, 0, ksize=3), cv2.Sobel(g, cv2.CV_16S, 0, 1, ksize=3)
-    lab = cv2.cvtColor(image, cv2.COLOR_BGR2Lab)
+    lab = cv2.cvtColor(image, cv2.COLOR_BGR2YCrCb)  # opponent channels, cheap (CIELAB costs 15× more)
     if blur:
         lab = cv2.GaussianBlur(lab, (0, 0), blur)
-    lab = lab.astype(np.float32)
-    lab[:, :, 1:] = (lab[:, :, 1:] - 128.0) * chroma_gain
-    dx = cv2.Sobel(lab, cv2.CV_32F, 1, 0, ksize=3)
-    dy = cv2.Sobel(lab, cv2.CV_32F, 0, 1, ksize=3)
-    pick = np.argmax(dx * dx + dy * dy, axis=2)[:, :, None]
-    gx = np.take_along_axis(dx, pick, axis=2)[:, :, 0]
-    gy = np.take_along_axis(dy, pick, axis=2)[:, :, 0]
-    return (np.clip(gx, -32767, 32767).astype(np.int16), np.clip(gy, -32767, 32767).astype(np.int16))
+    dx = cv2.Sobel(lab, cv2.CV_16S, 1, 0, ksize=3)
+    dy = cv2.Sobel(lab, cv2.CV_16S, 0, 1, ksize=3)
+    gain = np.int16(chroma_gain)
+    gx, gy = dx[:, :, 0], dy[:, :, 0]
+    best = np.abs(gx).astype(np.int32) + np.abs(gy)
+    for c in (1, 2):
+        cx, cy = dx[:, :, c] * gain, dy[:, :, c] * gain
+        mag = np.abs(cx).astype(np.int32) + np.abs(cy)
+        sel = mag > best
+        gx, gy, best = np.where(sel, cx, gx), np.where(sel, cy, gy), np.where(sel, mag, best)
+    return np.ascontiguousarray(gx, np.int16), np.ascontiguousarray(gy, np.int16)
 
 
 def edge_tangents(image: np.ndarray, low: float = 40, high: float = 100, blur: float = 1.0):

@@ -154,7 +154,7 @@ def scene_assemble(rng: np.random.Generator, o: SceneOptions) -> Script:
     """Two breads: the right hand carries one onto the other."""
     c = _Ctx(rng, o)
     sc = Script("assemble", hand_size=21 * c.s)
-    colour = (70, 160, 215)
+    colour = (35, 165, 205)
     hx, hy = rng.uniform(26, 32), rng.uniform(20, 25)
     a = rect_sprite(c.tile(hx + 2, hy + 2, colour, spots=0.8), (hx * c.s, hy * c.s), 7 * c.s)
     b = rect_sprite(c.tile(hx + 2, hy + 2, colour, spots=0.8), (hx * c.s, hy * c.s), 7 * c.s)
@@ -211,7 +211,7 @@ def scene_deform(rng: np.random.Generator, o: SceneOptions) -> Script:
     c = _Ctx(rng, o)
     sc = Script("deform", hand_size=21 * c.s)
     hx, hy = rng.uniform(24, 30), rng.uniform(30, 36)
-    cover = c.colour((45, 40, 150))
+    cover = c.colour((120, 75, 30))
     pos = c.p(160, 125, 12)
     t0, t1 = c.f(0.3, 0.04), c.f(0.62, 0.04)
     big = c.tile(2 * hx + 3, hy + 3, cover, contrast=8)
@@ -222,7 +222,7 @@ def scene_deform(rng: np.random.Generator, o: SceneOptions) -> Script:
     for t in range(o.frames):
         a = _smooth((t - t0) / max(1, t1 - t0))
         tile = big.copy()
-        white = int(a * 1.6 * hx * c.s)
+        white = int(a * 3.0 * hx * c.s)
         x_mid = W // 2
         tile[:, x_mid - white // 2: x_mid + white // 2 + 1] = pages[:, x_mid - white // 2: x_mid + white // 2 + 1]
         book = rect_sprite(tile, ((1 + a) * hx * c.s, hy * c.s), 2 * c.s)
@@ -236,7 +236,7 @@ def scene_deform(rng: np.random.Generator, o: SceneOptions) -> Script:
 
 def _box(c: _Ctx, rng) -> Sprite:
     hx, hy = rng.uniform(16, 21), rng.uniform(14, 18)
-    return rect_sprite(c.tile(hx + 2, hy + 2, (30, 130, 235), stripes=3.0), (hx * c.s, hy * c.s), 3 * c.s)
+    return rect_sprite(c.tile(hx + 2, hy + 2, (20, 200, 230), stripes=3.0), (hx * c.s, hy * c.s), 3 * c.s)
 
 
 def _plate(c: _Ctx, rng) -> tuple[str, Sprite, float, float]:
@@ -313,7 +313,7 @@ def scene_kitchen(rng: np.random.Generator, o: SceneOptions) -> Script:
     # the knife: a grey blade above a brown handle, lying upright on the left of the table
     kh, kw = int(70 * c.s) + 4, int(10 * c.s) + 4
     ktile = textured(rng, kh, kw, c.colour((190, 190, 195), 6), contrast=4)
-    ktile[:int(0.4 * kh)] = textured(rng, int(0.4 * kh), kw, c.colour((40, 70, 110), 8), contrast=6)
+    ktile[:int(0.4 * kh)] = textured(rng, int(0.4 * kh), kw, c.colour((35, 35, 42), 6), contrast=5)
     knife = rect_sprite(ktile, (4 * c.s, 33 * c.s), 1.5 * c.s)
     kpos0 = c.p(60, 160, 8)
     grip = -20 * c.s  # the palm sits on the handle, above the knife's centre

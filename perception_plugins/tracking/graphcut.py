@@ -40,14 +40,15 @@ class CutParams:
     fill_holes: bool = True
 
 
-def probabilistic_edges(image: np.ndarray, thresholds=((30, 70), (50, 110), (80, 170)), blur: float = 1.0) -> np.ndarray:
-    """I_E in [0, 1]: the fraction of Canny detectors (at several hysteresis thresholds, on the
-    colour gradient) that mark a pixel as an edge (H×W float32)."""
+def probabilistic_edges(image: np.ndarray, low: float = 30, high: float = 170, blur: float = 1.0) -> np.ndarray:
+    """I_E in [0, 1]: Canny's thin edges at the low hysteresis threshold, each weighted by how far
+    its gradient magnitude rises from ``low`` to ``high`` (a soft Canny: the probability that a
+    detector with a threshold drawn uniformly in [low, high] keeps the pixel). H×W float32."""
     gx, gy = colour_gradient(image, blur)
-    acc = np.zeros(gx.shape, np.float32)
-    for lo, hi in thresholds:
-        acc += cv2.Canny(gx, gy, lo, hi, L2gradient=True) > 0
-    return acc / float(len(thresholds))
+    edges = cv2.Canny(gx, gy, low, low * 2.0, L2gradient=True) > 0
+    fx, fy = gx.astype(np.float32), gy.astype(np.float32)
+    mag = cv2.magnitude(fx, fy)
+    return np.where(edges, np.clip((mag - low) / (high - low), 0.0, 1.0), 0.0).astype(np.float32)
 
 
 def cut_window(size: tuple[int, int], centre, extent, margin: float = 1.6, min_half: int = 6):

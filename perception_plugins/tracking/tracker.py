@@ -48,9 +48,9 @@ class TrackerConfig:
     occluded_area: float = 0.12        # ... or under this share while a hand touches it
     max_surround_similarity: float = 0.6   # ρ(object, surrounding ring) of a new object
     lost_frames: int = 3
-    acquire_every: int = 3             # frames between searches for new objects
+    acquire_every: int = 4             # frames between searches for new objects
     confirm_frames: int = 3            # a new object must be segmented this many frames in a row
-    max_fixations: int = 12
+    max_fixations: int = 6
     torque_aspects: tuple[float, ...] = (1.0, 2.5, 0.4)
     hands_from_skin: bool = True       # exclude skin-coloured regions (no hand track given)
     depth_range: tuple[float, float] | None = None
@@ -117,6 +117,8 @@ class ObjectState:
     rho: float = 1.0
     touching_hand: bool = False
     footprint: np.ndarray | None = None
+    seg_hist: np.ndarray | None = None          # the last segment's own histogram
+    first_hist: np.ndarray | None = None        # the model it started with
 
 
 @dataclass(frozen=True, eq=False)
@@ -133,6 +135,8 @@ class TrackedObject:
     rho: float
     occluded: float                     # share of the usual area hidden (0 = fully visible)
     touching_hand: bool = False
+    segment_hist: np.ndarray | None = None   # histogram of this frame's segment (None on a miss)
+    missing: bool = False                # this frame's segment was too small (occluded or leaving)
 
 
 @dataclass(frozen=True)
@@ -268,7 +272,8 @@ class MultiTracker:
         samples = samples[:n]
         oid = self._new_id()
         self.objects[oid] = ObjectState(oid, samples, np.full(n, 1.0 / n), model, mask, c, axes, area, area,
-                                        parents=parents, born=ctx.index, confirmed=confirmed)
+                                        parents=parents, born=ctx.index, confirmed=confirmed, footprint=mask,
+                                        seg_hist=mask_histogram(ctx.bins, mask, self.nb), first_hist=model.hist)
         return oid
 
     def add_at(self, ctx: FrameContext, x: float, y: float, radius: float, confirmed: bool = True) -> str | None:
@@ -303,19 +308,29 @@ class MultiTracker:
         """Search torque fixations away from hands and known objects for new objects (torque is
         computed at half resolution above 200 pixels width: fixations need no finer grid)."""
         limit = limit or self.cfg.max_fixations
-        taken = ctx.hands.copy()
+        taken = np.zeros(ctx.hands.shape, bool)
         for o in self.objects.values():
             taken |= o.mask
-        taken = cv2.dilate(taken.astype(np.uint8), np.ones((7, 7), np.uint8)) > 0
+        if taken.any() and ctx.hands.any():
+            # a hand touching a tracked object hides part of it: what shows beyond the hand is that
+            # object too, so the hand joins the region new objects may not touch
+            both = cv2.dilate((taken | ctx.hands).astype(np.uint8), np.ones((3, 3), np.uint8))
+            _, lab = cv2.connectedComponents(both, connectivity=8)
+            held = np.isin(lab, np.unique(lab[taken])) & ctx.hands
+            taken |= held
+        taken = cv2.dilate(taken.astype(np.uint8), np.ones((9, 9), np.uint8)) > 0
         f_scale = 2 if ctx.size[0] > 200 else 1
         small = ctx.image if f_scale == 1 else cv2.resize(ctx.image, None, fx=0.5, fy=0.5,
                                                            interpolation=cv2.INTER_AREA)
-        tm = torque_map(small, aspects=self.cfg.torque_aspects)
+        short = min(small.shape[:2])
+        lo, hi = max(5.0, short / 40), max(7.0, short / 2.5)
+        scales = np.unique(np.geomspace(lo, hi, int(np.ceil(np.log(hi / lo) / np.log(1.25))) + 1).astype(int) | 1)
+        tm = torque_map(small, scales=scales, aspects=self.cfg.torque_aspects)
         fix = [Fixation(min(ctx.size[0] - 1, f.x * f_scale), min(ctx.size[1] - 1, f.y * f_scale),
                         f.scale * f_scale, f.torque, (f.shape[0] * f_scale, f.shape[1] * f_scale))
                for f in torque_fixations(tm, k=3 * limit)]
-        fix = [f for f in fix if not taken[f.y, f.x]][:limit]
-        new = []
+        fix = [f for f in fix if not taken[f.y, f.x] and not ctx.hands[f.y, f.x]][:limit]
+        found: list[np.ndarray] = []
         for f in fix:
             if taken[f.y, f.x]:
                 continue
@@ -323,9 +338,38 @@ class MultiTracker:
             mask = self._segment_fixation(ctx, f.x, f.y, (0.5 * fw, 0.5 * fh))
             if mask is None or not self._is_object(ctx, mask, taken):
                 continue
-            new.append(self.add(ctx, mask, confirmed=confirmed))
+            found.append(mask)
             taken |= cv2.dilate(mask.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
+        new = [self.add(ctx, m, confirmed=confirmed) for m in self._join_across_hands(ctx, found)]
         return new, tuple(fix)
+
+    def _join_across_hands(self, ctx: FrameContext, masks: list[np.ndarray]) -> list[np.ndarray]:
+        """Candidates of one colour that a hand over the object keeps apart are one object."""
+        if len(masks) < 2 or not ctx.hands.any():
+            return masks
+        union = np.zeros(ctx.hands.shape, bool)
+        for m in masks:
+            union |= m
+        bridge = cv2.dilate((union | ctx.hands).astype(np.uint8), np.ones((3, 3), np.uint8))
+        _, lab = cv2.connectedComponents(bridge, connectivity=8)
+        hists = [mask_histogram(ctx.bins, m, self.nb) for m in masks]
+        groups: list[list[int]] = []
+        for i, m in enumerate(masks):
+            li = np.bincount(lab[m]).argmax()
+            for g in groups:
+                j = g[0]
+                if np.bincount(lab[masks[j]]).argmax() == li and float(bhattacharyya(hists[i], hists[j])) >= 0.7:
+                    g.append(i)
+                    break
+            else:
+                groups.append([i])
+        out = []
+        for g in groups:
+            m = masks[g[0]].copy()
+            for i in g[1:]:
+                m |= masks[i]
+            out.append(m)
+        return out
 
     def _is_object(self, ctx: FrameContext, mask: np.ndarray, taken: np.ndarray) -> bool:
         area = float(mask.sum())
@@ -334,19 +378,26 @@ class MultiTracker:
             return False
         if mask[0, :].any() or mask[-1, :].any() or mask[:, 0].any() or mask[:, -1].any():
             return False  # not wholly in view yet
-        if (mask & taken).sum() > 0.2 * area:
-            return False
+        if (mask & taken).any():
+            return False  # touching a tracked object: a part of it, not a new one
         if _compactness(mask) < self.cfg.min_compactness:
             return False
         if _edge_support(mask, ctx.edges) < self.cfg.min_edge_support:
             return False
+        hist = mask_histogram(ctx.bins, mask, self.nb)
+        for o in self.objects.values():
+            # near a tracked object and of its first colour: a part it lost (e.g. as it deformed)
+            reach = int(max(3, 0.5 * np.sqrt(max(o.ref_area, 1.0))))
+            near = cv2.dilate(o.mask.astype(np.uint8), np.ones((2 * reach + 1, 2 * reach + 1), np.uint8)) > 0
+            if (near & mask).any() and float(bhattacharyya(hist, o.first_hist)) >= 0.5:
+                return False
         # an object differs in colour from its surround (rejects enclosed patches of table)
         m8 = mask.astype(np.uint8)
         ring = (cv2.dilate(m8, np.ones((13, 13), np.uint8)) > 0) & ~(cv2.dilate(m8, np.ones((5, 5), np.uint8)) > 0)
         ring &= ~ctx.hands
         if ring.sum() < 10:
             return False
-        rho = float(bhattacharyya(mask_histogram(ctx.bins, mask, self.nb), mask_histogram(ctx.bins, ring, self.nb)))
+        rho = float(bhattacharyya(hist, mask_histogram(ctx.bins, ring, self.nb)))
         return rho <= self.cfg.max_surround_similarity
 
     # ------------------------------------------------------------------ per frame
@@ -394,8 +445,9 @@ class MultiTracker:
         full_keep = _full(ctx.edges.shape, win, keep)
         footprint = full_keep | (o.footprint & ctx.hands) if o.footprint is not None else full_keep
         model = o.model
+        seg_hist = mask_histogram(ctx.bins[y0:y1, x0:x1], keep, self.nb)
         if cfg.update_rate > 0:
-            model = model.updated(mask_histogram(ctx.bins[y0:y1, x0:x1], keep, self.nb), cfg.update_rate)
+            model = model.updated(seg_hist, cfg.update_rate)
         vel = (c[0] - o.centroid[0], c[1] - o.centroid[1])
         k = int(cfg.reseed_fraction * len(s))
         if k:
@@ -408,6 +460,7 @@ class MultiTracker:
         # occlusion must not shrink the usual size: while a hand touches, it only grows
         ref = max(o.ref_area, area) if touching_hand else 0.8 * o.ref_area + 0.2 * area
         new = replace(o, samples=s, weights=pi, model=model, mask=full_keep, footprint=footprint, centroid=c,
+                      seg_hist=seg_hist,
                       axes=axes if not touching_hand else (max(axes[0], 0.8 * o.axes[0]), max(axes[1], 0.8 * o.axes[1])),
                       area=area, ref_area=ref, velocity=vel, misses=0, hits=o.hits + 1, rho=float(rho.max()),
                       pieces=o.pieces + 1 if len(pieces) >= 2 else 0, touching_hand=touching_hand)
@@ -503,5 +556,7 @@ class MultiTracker:
         ys, xs = np.nonzero(o.mask)
         bbox = (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1) if len(xs) else (0, 0, 0, 0)
         hist = o.model.hist
+        seg = o.seg_hist if o.seg_hist is not None else hist
         return TrackedObject(o.id, o.mask, o.centroid, o.area, bbox, hist, o.parents, o.born, o.rho,
-                             float(np.clip(1.0 - o.area / max(o.ref_area, 1.0), 0.0, 1.0)), o.touching_hand)
+                             float(np.clip(1.0 - o.area / max(o.ref_area, 1.0), 0.0, 1.0)), o.touching_hand,
+                             None if o.misses else seg, o.misses > 0)

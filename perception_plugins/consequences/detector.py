@@ -1,0 +1,227 @@
+"""Consequence detection over the VSG sequence (SPEC §6).
+
+Two stages, so that thresholds can be swept without tracking again (the ROC):
+
+* ``measure`` walks the tracker's frames, builds each frame's VSG and records, per frame, the
+  topological changes (split → DIVIDE, merge → ASSEMBLE, new → CREATE, lost → CONSUME, from the
+  correspondence) and the normalised measures: contour proximity of every pair (ASSEMBLE/DIVIDE
+  by an edge appearing/vanishing), object speed (TRANSFER) and appearance change — the
+  Hellinger distance √(1 − ρ) of the colour histograms and the shape-context cost against the
+  object ``deform_lag`` frames earlier, not compared while a hand hides part of it (DEFORM).
+* ``decide`` thresholds and debounces them: a topological change is tested first, and frames
+  spanned by one do not test TRANSFER or DEFORM; a TRANSFER/DEFORM must hold ``min_frames``
+  frames, ends after ``gap`` frames below the threshold, and a TRANSFER must also carry the
+  object at least ``min_displacement`` of its size.
+"""
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field, replace
+from typing import Iterable
+
+import numpy as np
+
+from reasoner.errors import PerceptionError
+from reasoner.observations import Consequence
+
+from ..tracking import TrackFrame, bhattacharyya
+from .shape import shape_distance
+from .vsg import build_graph, correspondence, shape_of
+
+__all__ = ["DetectorConfig", "FrameMeasures", "measure", "decide", "KINDS"]
+
+KINDS = ("DIVIDE", "ASSEMBLE", "CREATE", "CONSUME", "TRANSFER", "DEFORM")
+
+
+@dataclass(frozen=True)
+class DetectorConfig:
+    """Thresholds (on measures normalised to [0, 1]) and debouncing."""
+    divide: float = 0.2            # balance of the two largest pieces, 2·a2/(a1 + a2)
+    assemble: float = 0.9          # contour proximity 1 − d/D (D = proximity_range · diagonal)
+    create: float = 0.5            # new object's score
+    consume: float = 0.3           # share of the object gone when lost
+    transfer: float = 0.5          # speed / (speed_range · diagonal per frame), capped at 1
+    deform: float = 0.35           # max(√(1 − ρ) colour, shape-context cost) against deform_lag earlier
+    proximity_range: float = 0.1
+    speed_range: float = 0.012
+    deform_lag: int = 10
+    shape_weight: float = 1.0
+    edge_frames: int = 4           # an edge must appear/vanish for this long
+    min_frames: int = 3
+    deform_frames: int = 4
+    gap: int = 3
+    min_displacement: float = 0.6  # × √area
+    touch_px: float = 3.0
+    max_occlusion: float = 0.15    # appearance is not compared while a hand hides more of the object
+
+    def scaled(self, factor: float, kinds=KINDS) -> "DetectorConfig":
+        """All thresholds of ``kinds`` multiplied by ``factor`` (clipped to [0, 1]): the ROC sweep."""
+        return replace(self, **{k.lower(): float(min(1.0, max(0.0, getattr(self, k.lower()) * factor)))
+                                for k in kinds})
+
+
+@dataclass(frozen=True, eq=False)
+class FrameMeasures:
+    """What one frame pair contributes: topological changes and per-object / per-pair measures."""
+    index: int
+    topological: tuple = ()          # (kind, objects, start, score)
+    proximity: dict = field(default_factory=dict)      # (a, b) -> 1 − d/D
+    related: frozenset = frozenset()                   # pairs of one lineage (siblings, parent/child)
+    speed: dict = field(default_factory=dict)          # id -> normalised speed
+    appearance: dict = field(default_factory=dict)     # id -> normalised appearance change
+    location: dict = field(default_factory=dict)       # id -> (x, y)
+    size: dict = field(default_factory=dict)           # id -> √area
+    objects: int = 0
+
+
+def measure(frames: Iterable[TrackFrame], size: tuple[int, int], config: DetectorConfig = DetectorConfig()) -> list[FrameMeasures]:
+    """Per-frame measures of a tracked video (see the module docstring)."""
+    diag = float(np.hypot(*size))
+    d_range = config.proximity_range * diag
+    v_ref = config.speed_range * diag
+    out: list[FrameMeasures] = []
+    prev = None
+    speeds: dict[str, deque] = {}
+    history: dict[str, deque] = {}
+    lineage: dict[str, tuple[str, ...]] = {}
+    for tf in frames:
+        g = build_graph(tf, touch=config.touch_px, horizon=d_range)
+        topo = []
+        for ev in tf.events:
+            if ev.kind == "split":
+                topo.append(("DIVIDE", ev.objects + ev.result, ev.start, ev.score))
+            elif ev.kind == "merge":
+                topo.append(("ASSEMBLE", ev.objects + ev.result, ev.start, ev.score))
+            elif ev.kind == "new":
+                topo.append(("CREATE", ev.result, ev.start, ev.score))
+            elif ev.kind == "lost":
+                topo.append(("CONSUME", ev.objects, ev.start, ev.score))
+        for o in tf.objects:
+            lineage.setdefault(o.id, o.parents)
+        prox = {}
+        related = set()
+        for (a, b), d in g.graph.get("distances", {}).items():
+            prox[(a, b)] = float(max(0.0, 1.0 - d / max(d_range, 1e-9)))
+            if set(lineage.get(a, ())) & set(lineage.get(b, ())) or a in lineage.get(b, ()) or b in lineage.get(a, ()):
+                related.add((a, b))
+        speed, appearance, loc, sz = {}, {}, {}, {}
+        corr = correspondence(prev, g, tf.events) if prev is not None else {}
+        for v in g.nodes:
+            data = g.nodes[v]
+            loc[v] = data["location"]
+            sz[v] = float(np.sqrt(max(data["area"], 1.0)))
+            if data["missing"]:
+                continue
+            hq = history.setdefault(v, deque(maxlen=config.deform_lag + 1))
+            hq.append((data["hist"], shape_of(g, v), data["occluded"]))
+            if prev is not None and v in prev.nodes and corr.get(v) == (v,) and not prev.nodes[v]["missing"]:
+                (x0, y0), (x1, y1) = prev.nodes[v]["location"], data["location"]
+                q = speeds.setdefault(v, deque(maxlen=3))
+                q.append(float(np.hypot(x1 - x0, y1 - y0)))
+                speed[v] = float(min(1.0, np.mean(q) / max(v_ref, 1e-9)))
+            if len(hq) > config.deform_lag and max(data["occluded"], hq[0][2]) <= config.max_occlusion:
+                h0, s0, _ = hq[0]
+                colour = float(np.sqrt(max(0.0, 1.0 - float(bhattacharyya(data["hist"], h0)))))
+                shape = config.shape_weight * shape_distance(shape_of(g, v), s0) if config.shape_weight else 0.0
+                appearance[v] = float(np.clip(max(colour, shape), 0.0, 1.0))
+        out.append(FrameMeasures(tf.index, tuple(topo), prox, frozenset(related), speed, appearance, loc, sz,
+                                 g.number_of_nodes()))
+        prev = g
+    return out
+
+
+def _runs(series: dict[int, float], threshold: float, min_frames: int, gap: int):
+    """Runs of frames with value ≥ threshold lasting ≥ min_frames, bridged over gaps < ``gap``;
+    yields (start, end, peak). Frames absent from ``series`` neither extend nor break a run."""
+    start = end = None
+    peak = 0.0
+    above = 0
+    below = 0
+    for t in sorted(series):
+        v = series[t]
+        if v >= threshold:
+            if start is None:
+                start, above, peak = t, 0, 0.0
+            end = t
+            above += 1
+            below = 0
+            peak = max(peak, v)
+        elif start is not None:
+            below += 1
+            if below >= gap:
+                if above >= min_frames:
+                    yield start, end, peak
+                start = None
+    if start is not None and above >= min_frames:
+        yield start, end, peak
+
+
+def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfig()) -> list[Consequence]:
+    """Thresholded, debounced consequences, sorted by start frame."""
+    found: list[Consequence] = []
+    topo_frames: set[int] = set()
+    thr = {"DIVIDE": config.divide, "ASSEMBLE": config.assemble, "CREATE": config.create, "CONSUME": config.consume}
+    for fm in measures:
+        for kind, objects, start, score in fm.topological:
+            if score >= thr[kind]:
+                found.append(Consequence(kind=kind, objects=objects, start=min(start, fm.index), end=fm.index,
+                                         score=float(np.clip(score, 0, 1))))
+                topo_frames.update(range(min(start, fm.index), fm.index + 1))
+    # edges appearing (ASSEMBLE) or vanishing (DIVIDE) between two tracked objects
+    pairs = sorted({p for fm in measures for p in fm.proximity} |
+                   {p for fm in measures for p in _present_pairs(fm)})
+    for pair in pairs:
+        state, since, count, peak = None, None, 0, 0.0
+        for fm in measures:
+            a, b = pair
+            if a not in fm.location or b not in fm.location or pair in fm.related:
+                state, since, count = None, None, 0
+                continue
+            m = fm.proximity.get(pair, 0.0)
+            adj = m >= config.assemble
+            if state is None:
+                state = adj
+            elif adj == state:
+                since, count = None, 0
+            else:
+                if since is None:
+                    since, count, peak = fm.index, 0, 0.0
+                count += 1
+                peak = max(peak, m if adj else 1.0 - m)
+                if count >= config.edge_frames:
+                    found.append(Consequence(kind="ASSEMBLE" if adj else "DIVIDE", objects=pair, start=since,
+                                             end=fm.index, score=float(np.clip(peak, 0, 1))))
+                    topo_frames.update(range(since, fm.index + 1))
+                    state, since, count = adj, None, 0
+    ids = sorted({v for fm in measures for v in fm.location}, key=_id_key)
+    for v in ids:
+        sp = {fm.index: fm.speed[v] for fm in measures if v in fm.speed and fm.index not in topo_frames}
+        loc = {fm.index: fm.location[v] for fm in measures if v in fm.location}
+        size = {fm.index: fm.size[v] for fm in measures if v in fm.size}
+        for start, end, peak in _runs(sp, config.transfer, config.min_frames, config.gap):
+            a, b = loc.get(max(start - 1, min(loc)), loc[start]), loc[end]
+            if np.hypot(b[0] - a[0], b[1] - a[1]) >= config.min_displacement * size.get(start, 1.0):
+                found.append(Consequence(kind="TRANSFER", objects=(v,), start=start, end=end, score=float(peak)))
+        ap = {fm.index: fm.appearance[v] for fm in measures if v in fm.appearance and fm.index not in topo_frames}
+        for start, end, peak in _runs(ap, config.deform, config.deform_frames, config.gap):
+            found.append(Consequence(kind="DEFORM", objects=(v,), start=max(0, start - config.deform_lag // 2),
+                                     end=end, score=float(peak)))
+    found.sort(key=lambda c: (c.start, c.kind.value, c.objects))
+    return found
+
+
+def _present_pairs(fm: FrameMeasures):
+    ids = sorted(fm.location, key=_id_key)
+    return [(a, b) for i, a in enumerate(ids) for b in ids[i + 1:]]
+
+
+def _id_key(v: str):
+    return (len(v), v)
+
+
+def check_config(config: DetectorConfig) -> DetectorConfig:
+    for k in (k.lower() for k in KINDS):
+        v = getattr(config, k)
+        if not 0.0 <= v <= 1.0:
+            raise PerceptionError(f"threshold {k} must be in [0, 1], got {v}")
+    return config
