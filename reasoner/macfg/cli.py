@@ -94,7 +94,8 @@ def cmd_trees(args) -> int:
     for err in parser.errors:
         print(f"mirror: error (lenient, skipped): {err.message}", file=sys.stderr)
     if args.treebank:
-        name = args.episode or ("stdin" if args.file == "-" else Path(args.file).stem.replace(".", "_"))
+        from .treebank import episode_name
+        name = args.episode or episode_name("stdin" if args.file == "-" else Path(args.file).stem)
         write_treebank(args.treebank, Treebank((episode_from_parser(name, parser, {"source": args.file}),)))
     out: list[str] = []
     if args.commands:
@@ -177,7 +178,8 @@ def cmd_treebank(args) -> int:
                 parser.feed(t)
             except MirrorError as exc:
                 raise type(exc)(exc.message, source=path) from None
-        episodes.append(episode_from_parser(Path(path).stem, parser, {"source": Path(path).name}))
+        from .treebank import episode_name
+        episodes.append(episode_from_parser(episode_name(Path(path).stem), parser, {"source": Path(path).name}))
     write_treebank(args.output, Treebank(tuple(episodes)))
     print(f"wrote {args.output}: {len(episodes)} episodes, {sum(len(e.entries) for e in episodes)} observations")
     return 0

@@ -7,6 +7,7 @@ text is reproduced exactly.
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
@@ -21,8 +22,9 @@ from ..observations import Belief, Triplet
 from .tree import Forest, Tree
 
 __all__ = ["TreebankEntry", "TreebankEpisode", "Treebank", "parse_treebank", "format_treebank",
-           "read_treebank", "write_treebank", "episode_from_parser"]
+           "read_treebank", "write_treebank", "episode_from_parser", "episode_name"]
 
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")
 HEADER = "# mirror MACFG tree bank v1: per episode, each observation and the forest after it (SPEC §2)"
 
 
@@ -51,6 +53,11 @@ class TreebankEpisode:
     entries: tuple[TreebankEntry, ...] = ()
     meta: tuple[tuple[str, str], ...] = ()
 
+    def __post_init__(self):
+        for what, value in [("episode name", self.name)] + [("meta key", k) for k, _ in self.meta]:
+            if not _NAME.match(value):
+                raise ValidationError(f"{what} {value!r} is not a name (letters, digits, _ or -, not starting with a digit)")
+
     def forests(self) -> list[Forest]:
         return [e.forest for e in self.entries]
 
@@ -78,6 +85,12 @@ def _canonical(t: Triplet) -> Triplet:
     if t.beliefs and "grasp" in t.beliefs:
         beliefs = {"grasp": Belief.certain(t.beliefs["grasp"].argmax())}
     return Triplet(subject=t.subject, action=t.action, patient=t.patient, start=t.start, end=t.end, beliefs=beliefs)
+
+
+def episode_name(text: str) -> str:
+    """A valid episode name from any text (a file stem): other characters become ``_``."""
+    name = re.sub(r"[^A-Za-z0-9_\-]", "_", text) or "episode"
+    return name if _NAME.match(name) else f"e_{name}"
 
 
 def episode_from_parser(name: str, parser, meta: dict[str, str] | None = None) -> TreebankEpisode:

@@ -113,3 +113,11 @@ def test_treebank_syntax_error_has_a_line():
     assert info.value.source == "bad.treebank" and info.value.line == 2
     with pytest.raises(ParseError, match="used twice"):
         parse_treebank("episode a\nend\nepisode a\nend\n")
+
+
+def test_episode_names_are_checked_and_made_from_file_stems():
+    from reasoner.errors import ValidationError
+    from reasoner.macfg.treebank import TreebankEpisode, episode_name
+    with pytest.raises(ValidationError, match="not a name"):
+        TreebankEpisode("my episode")
+    assert episode_name("my episode.v2") == "my_episode_v2" and episode_name("3rd") == "e_3rd"
