@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 from ..errors import CCGParseError, ResourceLimitError
 from . import semantics as sem
+from . import typecheck as tc
 from .category import Category, substitute, unify
 from .combinators import BINARY_RULES, combine, raise_against, expand_rules
 from .lexicon import LexicalEntry, Lexicon
@@ -38,11 +39,13 @@ class Back:
 class Item:
     """A chart item: a category with a meaning over the span [start, end)."""
 
-    __slots__ = ("cat", "sem", "key", "start", "end", "backs", "index", "bp_keys")
+    __slots__ = ("cat", "sem", "key", "start", "end", "backs", "index", "bp_keys", "info", "free")
 
-    def __init__(self, cat, term, key, start, end, index):
+    def __init__(self, cat, term, key, start, end, index, info=None, free=frozenset()):
         self.cat = cat
         self.sem = term
+        self.info = info
+        self.free = free
         self.key = key
         self.start = start
         self.end = end
@@ -103,23 +106,18 @@ class _Builder:
         self.items: list = []
         self.rw = lexicon.rule_weight
         self.sem_memo: dict = {}
-        self.type_memo: dict = {}
         self.rejected = 0
+        self.raised_done: set = set()
 
     # -------------------------------------------------------------- item store
     def _rule_back(self, rule, children, default=0.0):
         return Back(rule, children, None, ((("rule", rule), 1),), self.rw.get(rule, default))
 
-    def add(self, i, j, cat, term, back: Back) -> Item | None:
-        if term is not None:
-            ok = self.type_memo.get(term)
-            if ok is None:
-                ok = sem.well_typed(term)
-                self.type_memo[term] = ok
-            if not ok:
-                self.rejected += 1
-                return None
-        key = (cat, sem.key(term))
+    def add(self, i, j, cat, term, info, back: Back, free=None, skey=False) -> Item | None:
+        if term is not None and info is None:
+            self.rejected += 1       # an ill-typed meaning
+            return None
+        key = (cat, sem.key(term) if skey is False else skey)
         cell = self.cells.setdefault((i, j), {})
         item = cell.get(key)
         new = item is None
@@ -128,7 +126,9 @@ class _Builder:
                 raise ResourceLimitError(
                     f"chart exceeds {self.max_items} items for {len(self.tokens)} tokens; "
                     f"restrict the combinators or raise max_items")
-            item = Item(cat, term, key, i, j, len(self.items))
+            if free is None:
+                free = sem.free_names(term) if term is not None else frozenset()
+            item = Item(cat, term, key, i, j, len(self.items), info, free)
             cell[key] = item
             self.items.append(item)
             self.by_cat.setdefault((i, j), {}).setdefault(cat, []).append(item)
@@ -143,7 +143,7 @@ class _Builder:
     def lexical(self):
         for i, tok in enumerate(self.tokens):
             for e in self.lex.lookup(tok):
-                self.add(i, i + 1, e.category, e.semantics,
+                self.add(i, i + 1, e.category, e.semantics, e.type_info,
                          Back("lex", (), e, ((e, 1),), e.weight))
             self.close_unary(i, i + 1)
 
@@ -159,13 +159,16 @@ class _Builder:
                 if s is None:
                     continue
                 target = substitute(u.target, s)
-                term = None if item.sem is None else sem.apply_unary(u.semantics, item.sem)
+                term = info = None
+                if item.sem is not None:
+                    term = sem.apply_unary(u.semantics, item.sem)
+                    info = item.info if u.semantics is None else tc.combine("app<", u.type_info, item.info)
                 key = (target, sem.key(term))
                 existing = cell.get(key)
                 if existing is not None and (existing is item or self._reaches(item, existing)):
                     continue  # would make a unary cycle
                 back = self._rule_back(u.name, (item,), u.weight)
-                new = self.add(i, j, target, term, back)
+                new = self.add(i, j, target, term, info, back)
                 if new is not None:
                     queue.append(new)
 
@@ -194,16 +197,25 @@ class _Builder:
                     raised = raise_against(">T", lcat, rcat)
                     if raised is not None:
                         for it in list(lcats[lcat]):
-                            self.add(*lspan, raised, None if it.sem is None else sem.type_raise(it.sem),
-                                     self._rule_back(">T", (it,)))
+                            self._add_raised(lspan, raised, it, ">T")
         if self.bwd_raise:
             for rcat in [c for c in rcats if c.is_atom]:
                 for lcat in list(lcats):
                     raised = raise_against("<T", rcat, lcat)
                     if raised is not None:
                         for it in list(rcats[rcat]):
-                            self.add(*rspan, raised, None if it.sem is None else sem.type_raise(it.sem),
-                                     self._rule_back("<T", (it,)))
+                            self._add_raised(rspan, raised, it, "<T")
+
+    def _add_raised(self, span, cat, it, rule):
+        mk = (it.index, cat, rule)
+        if mk in self.raised_done:
+            return
+        self.raised_done.add(mk)
+        if it.sem is None:
+            self.add(*span, cat, None, None, self._rule_back(rule, (it,)))
+        else:
+            self.add(*span, cat, sem.type_raise(it.sem, it.free), tc.raised(it.info),
+                     self._rule_back(rule, (it,)), it.free)
 
     def combine_cells(self, i, k, j):
         lspan, rspan = (i, k), (k, j)
@@ -224,14 +236,21 @@ class _Builder:
                     for li in litems:
                         for ri in ritems:
                             if li.sem is None or ri.sem is None:
-                                term = None
+                                term = info = skey = None
+                                free = frozenset()
                             else:
-                                mk = (op, li.sem, ri.sem)
-                                term = memo.get(mk)
-                                if term is None:
-                                    term = sem.combine(op, li.sem, ri.sem)
-                                    memo[mk] = term
-                            self.add(i, j, cat, term, self._rule_back(rule, (li, ri)))
+                                mk = (op, li.key[1], ri.key[1])
+                                got = memo.get(mk)
+                                if got is None:
+                                    info = tc.combine(op, li.info, ri.info)
+                                    free = li.free | ri.free
+                                    term = None if info is None else sem.combine(op, li.sem, ri.sem, free)
+                                    got = memo[mk] = (term, info, free, sem.key(term))
+                                term, info, free, skey = got
+                                if info is None:
+                                    self.rejected += 1
+                                    continue
+                            self.add(i, j, cat, term, info, self._rule_back(rule, (li, ri)), free, skey)
 
     def run(self):
         n = len(self.tokens)

@@ -52,6 +52,7 @@ class LexicalEntry:
     generator: str | None = None
     semantic_type: object = field(default=None, compare=False, repr=False)
     location: Location | None = field(default=None, compare=False, repr=False)
+    type_info: object = field(default=None, compare=False, repr=False)
 
     def __str__(self):
         return _entry_line(self)
@@ -65,6 +66,7 @@ class UnaryRule:
     target: Category
     semantics: logic.Term | None = None
     weight: float = 0.0
+    type_info: object = field(default=None, compare=False, repr=False)
 
     @property
     def name(self) -> str:
@@ -105,13 +107,14 @@ class Generator:
                 return None
             term = sem.normalize(term)
             try:
-                stype = _check_entry_type(term, self.category, atom_types, f"generated entry {token!r}")
+                stype, info = _check_entry_type(term, self.category, atom_types,
+                                                f"generated entry {token!r}")
             except LexiconError:
                 return None
         else:
-            stype = None
+            stype = info = None
         return LexicalEntry(token, self.category, term, self.weight, generator=self.pattern,
-                            semantic_type=stype)
+                            semantic_type=stype, type_info=info)
 
     def __str__(self):
         out = f"generator /{self.pattern}/ := {self.category}"
@@ -269,9 +272,10 @@ class Lexicon:
         for e in entries:
             if not isinstance(e, LexicalEntry):
                 raise TypeError(f"with_entries takes LexicalEntry values, not {type(e).__name__}")
-            if e.semantics is not None and e.semantic_type is None:
-                stype = _check_entry_type(e.semantics, e.category, self.types, f"entry {e.word!r}")
-                e = replace(e, semantic_type=stype)
+            if e.semantics is not None and e.type_info is None:
+                stype, info = _check_entry_type(e.semantics, e.category, self.types,
+                                                f"entry {e.word!r}")
+                e = replace(e, semantic_type=stype, type_info=info)
             k = (e.word, e.category, e.semantics)
             if k in index:
                 current[index[k]] = replace(current[index[k]], weight=e.weight)
@@ -514,12 +518,12 @@ class _State:
         entries = []
         for i, (word, cat, term, weight, loc, column) in enumerate(self.pending):
             cat = rename_vars(cat, i)
-            stype = None
+            stype = info = None
             src, line = (loc.source, loc.line) if loc else (self.source, None)
             text = self.text if src == self.source else None
             if term is not None:
-                stype = _check_entry_type(term, cat, self.atom_types, f"entry {word!r}",
-                                          source=src, line=line, column=column, text=text)
+                stype, info = _check_entry_type(term, cat, self.atom_types, f"entry {word!r}",
+                                                source=src, line=line, column=column, text=text)
             k = (word, cat, term)
             if k in self.seen:
                 prev = self.seen[k]
@@ -527,13 +531,18 @@ class _State:
                     raise LexiconError(f"entry {word!r} := {cat} repeated with another weight "
                                        f"(first at {prev.location})", source=src, line=line)
                 continue
-            e = LexicalEntry(word, cat, term, float(weight), semantic_type=stype, location=loc)
+            e = LexicalEntry(word, cat, term, float(weight), semantic_type=stype, location=loc,
+                             type_info=info)
             self.seen[k] = e
             entries.append(e)
+        unary = []
         for u in self.unary:
             if u.semantics is not None:
-                _check_entry_type(u.semantics, Functor(u.target, "/", u.source), self.atom_types,
-                                  f"unary rule {u.name}", source=self.source)
+                _, info = _check_entry_type(u.semantics, Functor(u.target, "/", u.source),
+                                            self.atom_types, f"unary rule {u.name}", source=self.source)
+                u = replace(u, type_info=info)
+            unary.append(u)
+        self.unary = unary
         return Lexicon(entries=tuple(entries), rules=tuple(self.rules), starts=tuple(self.starts),
                        atom_types=tuple(sorted(self.atom_types.items())), unary=tuple(self.unary),
                        rule_weights=tuple(sorted(self.rule_weights.items())),

@@ -189,7 +189,7 @@ def parses(chart: Chart, k: int | None = 10) -> list[Parse]:
         return []
     groups: dict = {}
     for r in sc.roots:
-        groups.setdefault(r.key[1], []).append(r)
+        groups.setdefault(_root_key(r), []).append(r)
     results = []
     counts = _counts(chart)
     for key, items in groups.items():
@@ -201,10 +201,19 @@ def parses(chart: Chart, k: int | None = 10) -> list[Parse]:
         results = results[:k]
     out = []
     for lp, _s, item, items in results:
-        out.append(Parse(chart.tokens, item.sem, math.exp(lp), lp, _viterbi(sc, item, chart.tokens),
+        out.append(Parse(chart.tokens, _root_sem(item), math.exp(lp), lp, _viterbi(sc, item, chart.tokens),
                          tuple(sorted({str(i.cat) for i in items})),
                          sum(counts[i.index] for i in items)))
     return out
+
+
+def _root_sem(item: Item):
+    """A root's meaning in canonical form (nested implications exported)."""
+    return None if item.sem is None else sem.export_implications(item.sem)
+
+
+def _root_key(item: Item):
+    return sem.key(_root_sem(item))
 
 
 def _counts(chart: Chart) -> dict:
@@ -286,7 +295,7 @@ def expected_features(lexicon, tokens, target=None, *, rules=None, chart: Chart 
     if isinstance(target, str):
         target = logic.parse(target)
     tkey = sem.key(sem.normalize(target))
-    troots = [r for r in sc.roots if r.key[1] == tkey]
+    troots = [r for r in sc.roots if _root_key(r) == tkey]
     tz = logsumexp(sc.inside[r.index] for r in troots)
     return Expectations(sc.log_z, expected, tz, _expect(sc, troots, tz))
 

@@ -13,7 +13,7 @@ from .. import logic
 from ..logic import types as _types
 from ..logic import infer as _infer
 from ..errors import LexiconError, LogicTypeError, MirrorError, ParseError
-from ..logic import App, Lam, Term, Var
+from ..logic import App, Const, Lam, Term, Var
 
 __all__ = ["parse_term", "combine", "type_raise", "apply_unary", "key", "normalize",
            "check_type", "function_type", "fresh_type", "unify_types", "type_str"]
@@ -88,28 +88,77 @@ def _names(*terms: Term) -> set[str]:
     return out
 
 
-def combine(op: str, left: Term, right: Term) -> Term:
-    """The β-normal meaning of a binary combination (``op`` from :mod:`.combinators`)."""
+def beta_apply(f: Term, a: Term) -> Term:
+    """The β-normal form of ``f(a)`` for normal ``f`` and ``a`` (hereditary substitution:
+    a redex created by substituting a λ is reduced on the spot)."""
+    if type(f) is not Lam:
+        return App(f, a)
+    try:
+        return _hsub(f.body, f.var.name, a, frozenset(logic.free_names(a)))
+    except RecursionError:  # very deep terms: the iterative normaliser
+        return logic.normalize(App(f, a))
+
+
+def _hsub(t: Term, x: str, v: Term, vfree: frozenset) -> Term:
+    """``t[x := v]`` in normal form, for normal ``t`` and ``v``; capture-avoiding."""
+    tt = type(t)
+    if tt is Var:
+        return v if t.name == x else t
+    if tt is Const:
+        return t
+    if tt is App:
+        fn = _hsub(t.fn, x, v, vfree)
+        arg = _hsub(t.arg, x, v, vfree)
+        if type(fn) is Lam and fn is not t.fn:      # a redex made by the substitution
+            return _hsub(fn.body, fn.var.name, arg, frozenset(logic.free_names(arg)))
+        if fn is t.fn and arg is t.arg:
+            return t
+        return App(fn, arg)
+    if tt is logic.Not:
+        body = _hsub(t.body, x, v, vfree)
+        return t if body is t.body else logic.Not(body)
+    if issubclass(tt, logic.Binder):
+        y = t.var.name
+        if y == x:
+            return t
+        body = t.body
+        var = t.var
+        if y in vfree:                               # rename the binder out of the way
+            new = logic.fresh_name(y, set(vfree) | logic.names(body) | {x})
+            var = Var(new)
+            body = _hsub(body, y, var, frozenset((new,)))
+        nb = _hsub(body, x, v, vfree)
+        return t if (nb is t.body and var is t.var) else tt(var, nb)
+    # binary connectives and equality
+    left = _hsub(t.left, x, v, vfree)
+    right = _hsub(t.right, x, v, vfree)
+    return t if (left is t.left and right is t.right) else tt(left, right)
+
+
+def combine(op: str, left: Term, right: Term, avoid=None) -> Term:
+    """The β-normal meaning of a binary combination (``op`` from :mod:`.combinators`) of two
+    normal meanings; ``avoid``: names free in them (computed when not given)."""
     if op == "app<":
-        built = App(left, right)
-    elif op == "app>":
-        built = App(right, left)
-    else:
-        f, g = (left, right) if op.endswith("<") else (right, left)
-        z = _fresh(_names(f, g))
-        if op.startswith("comp"):
-            built = Lam(z, App(f, App(g, z)))
-        elif op.startswith("sub"):
-            built = Lam(z, App(App(f, z), App(g, z)))
-        else:
-            raise ValueError(f"unknown semantic operation {op!r}")
-    return normalize(built)
+        return beta_apply(left, right)
+    if op == "app>":
+        return beta_apply(right, left)
+    f, g = (left, right) if op.endswith("<") else (right, left)
+    z = _fresh(set(avoid) if avoid is not None else _names(f, g))
+    if op.startswith("comp"):        # λz.f(g(z))
+        return Lam(z, beta_apply(f, beta_apply(g, z)))
+    if op.startswith("sub"):         # λz.f(z)(g(z))
+        return Lam(z, beta_apply(beta_apply(f, z), beta_apply(g, z)))
+    raise ValueError(f"unknown semantic operation {op!r}")
 
 
-def type_raise(term: Term) -> Term:
+def type_raise(term: Term, avoid=None) -> Term:
     """λF.F(a)."""
-    f = _fresh(_names(term), "F")
+    f = _fresh(set(avoid) if avoid is not None else _names(term), "F")
     return Lam(f, App(f, term))
+
+
+def free_names(term: Term) -> frozenset:
+    return frozenset(logic.free_names(term))
 
 
 def apply_unary(fn: Term | None, term: Term) -> Term:
@@ -205,22 +254,28 @@ def well_typed(term: Term) -> bool:
 
 
 def check_type(term: Term, category_type, where: str, **loc):
-    """Check a lexical term against the type its category implies; return the unified type.
-    A clash raises ``LexiconError`` naming both types."""
+    """Check a lexical term against the type its category implies. Returns the unified type
+    and the term's :class:`~.typecheck.TypeInfo`; a clash raises ``LexiconError`` naming both
+    types."""
+    from .typecheck import from_result
     hint = ""
     if isinstance(term, logic.Binary) and isinstance(term.left, Lam):
         hint = ("; note that a λ binds only the next primary: write \\y.\\x.(… -> …) "
                 "to put an implication under the λ")
     try:
-        term_type = infer(term)
+        result = _infer.infer_types(term)
     except LogicTypeError as exc:
         raise LexiconError(f"{where}: ill-typed semantics: {exc.message}{hint}", **loc) from None
+    term_type = result.type
     subst: dict = {}
     if not unify_types(category_type, term_type, subst):
         raise LexiconError(f"{where}: the semantics has type {type_str(term_type)} but the "
                            f"category implies {type_str(resolve(category_type, subst))}{hint}",
                            **loc)
-    return resolve(category_type, subst)
+    unified = resolve(category_type, subst)
+    info = from_result(unified, {k: resolve(v, subst) for k, v in result.constants.items()},
+                       {k: resolve(v, subst) for k, v in result.free_variables.items()})
+    return unified, info
 
 
 def parse_type(text: str):
