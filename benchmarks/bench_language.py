@@ -104,7 +104,7 @@ def main() -> None:
     import resource
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"{'statistics from WordNet glosses':34s} cold {cold:7.2f} s ({stats.units} sentences)  "
-          f"cached {warm * 1000:7.1f} ms (cached={again.cached})  peer: none  process max RSS {rss:.0f} MiB")
+          f"cached {warm * 1000:7.1f} ms (cached={again.cached})  peer: none  process max RSS {rss:.0f} MiB (includes the NLTK reader above)")
     shutil.rmtree(tmp, ignore_errors=True)
 
 
