@@ -107,6 +107,7 @@ def test_destruction_below_a_parent_reattaches_the_subject():
     ("LeftHand Grasp Knife\nLeftHand Grasp Knife", 1, "already in one tree"),
     ("LeftHand Grasp LeftHand", 0, "subject and patient are both"),
     ("LeftHand Grasp Knife\nEggplant Cut LeftHand", 1, "cannot combine O A HP"),
+    ("LeftHand Step2 Knife", 0, "ends in a digit"),
 ])
 def test_errors_name_the_observation_and_leave_the_forest_unchanged(text, index, message):
     triplets = stream(text)
