@@ -135,6 +135,9 @@ class OnlineParser:
 
     def _apply(self, t: Triplet, index: int):
         kind = self.table.kind(t.action)
+        if kind != "destructive" and t.action[-1].isdigit():
+            raise self._fail(index, t, f"action {t.action!r} ends in a digit; action leaves are numbered "
+                                       f"per occurrence ({t.action}1 would be ambiguous)")
         if kind is None:
             if t.action not in self._warned:
                 self._warned.add(t.action)
@@ -149,9 +152,6 @@ class OnlineParser:
     # ------------------------------------------------------------------ construction
     def _construct(self, t: Triplet, index: int):
         g, s, p = self._g, t.subject, t.patient
-        if t.action[-1].isdigit():
-            raise self._fail(index, t, f"action {t.action!r} ends in a digit; action leaves are numbered "
-                                       f"per occurrence ({t.action}1 would be ambiguous)")
         if s == p:
             raise self._fail(index, t, f"subject and patient are both {s!r}")
         cs, cp = g.category(s), g.category(p)
