@@ -33,8 +33,10 @@ def pose_errors(arm: Arm, q: np.ndarray, targets: np.ndarray) -> tuple[np.ndarra
     T = arm.fk(q)
     pos = np.linalg.norm(T[:, :3, 3] - targets[:, :3, 3], axis=1)
     rel = np.einsum("nji,njk->nik", targets[:, :3, :3], T[:, :3, :3])
-    cos = np.clip((np.trace(rel, axis1=1, axis2=2) - 1) / 2, -1.0, 1.0)
-    return pos, np.arccos(cos)
+    cos = (np.trace(rel, axis1=1, axis2=2) - 1) / 2
+    skew = rel - np.transpose(rel, (0, 2, 1))
+    sin = np.linalg.norm(np.stack([skew[:, 2, 1], skew[:, 0, 2], skew[:, 1, 0]], axis=1), axis=1) / 2
+    return pos, np.arctan2(sin, cos)  # the rotation angle, accurate near zero (arccos is not)
 
 
 def _starts(arm: Arm, n: int, seed: np.ndarray | None, retries: int, gen: torch.Generator) -> torch.Tensor:

@@ -62,15 +62,16 @@ def plot_joints(path: Path, samples, title: str = "") -> Path:
 
 def plot_paths(path: Path, samples, scene: Scene, world0, title: str = "") -> Path:
     plt = _plt()
-    from matplotlib.patches import Rectangle
+    from matplotlib.patches import Polygon, Rectangle
     fig, ax = plt.subplots(figsize=(7, 7))
     tb = scene.table
     ax.add_patch(Rectangle((tb.center[1] - tb.size[1] / 2, tb.center[0] - tb.size[0] / 2), tb.size[1], tb.size[0],
                            fc="#f3ead8", ec="#8a7a5a"))
     for o in scene.objects:
         P = world0.pose(o.name)
-        ax.add_patch(Rectangle((P[1, 3] - o.size[1] / 2, P[0, 3] - o.size[0] / 2), o.size[1], o.size[0],
-                               fc="#cfd8e3", ec="#60708a", lw=0.8))
+        local = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * np.array(o.size[:2]) / 2
+        corners = local @ P[:2, :2].T + P[:2, 3]          # footprint in the torso frame (x, y)
+        ax.add_patch(Polygon(corners[:, ::-1], closed=True, fc="#cfd8e3", ec="#60708a", lw=0.8))
         ax.text(P[1, 3], P[0, 3], o.name, fontsize=6, ha="center", va="center")
     colors = {"left": "#c0392b", "right": "#2471a3"}
     for side in SIDES:

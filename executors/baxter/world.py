@@ -88,7 +88,7 @@ def settled_pose(scene: Scene, world: World, name: str, T: np.ndarray) -> np.nda
     z = support_height(scene, world, name, T[:2, 3])
     if z is None:
         return None
-    yaw = math.atan2(T[1, 0], T[0, 0]) if abs(T[2, 2]) > 0.5 else math.atan2(T[1, 0], T[0, 0])
+    yaw = math.atan2(T[1, 0], T[0, 0])  # the heading of its x axis; tilt and roll are undone
     return pose_matrix((T[0, 3], T[1, 3], z + obj.size[2] / 2), yaw=yaw)
 
 
