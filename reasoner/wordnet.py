@@ -395,6 +395,27 @@ class WordNet:
         deepest = max(depth.values())
         return tuple(sorted(s for s in common if depth[s] == deepest))
 
+    # -- word-level conveniences (for the learner's generalisation) -----------------------
+    def synonyms(self, word: str, pos: str | None = None) -> tuple[str, ...]:
+        """Lemma names sharing a synset with any sense of ``word`` (sorted, ``word`` excluded)."""
+        base = {f for p in (POS_LIST if pos is None else (pos,)) for f in self.base_forms(word, p)}
+        names = {l.lower() for s in self.synsets(word, pos) for l in s.lemmas}
+        return tuple(sorted(names - base - {word.lower()}))
+
+    def word_is_a(self, word: str, ancestor: str | Synset, pos: str | None = None) -> bool:
+        """True when some sense of ``word`` is ``ancestor`` or lies under it (``slicing`` is a ``cut.v.01``)."""
+        target = self.synset(ancestor) if isinstance(ancestor, str) else ancestor
+        return any(self.is_under(s, target) for s in self.synsets(word, pos or target.pos))
+
+    def word_similarity(self, a: str, b: str, pos: str | None = None) -> float:
+        """Largest path similarity over the senses of two words (0.0 when unrelated or unknown)."""
+        best = 0.0
+        for sa in self.synsets(a, pos):
+            for sb in self.synsets(b, pos or sa.pos):
+                if sa.pos == sb.pos or {sa.pos, sb.pos} <= {ADJ, ADJ_SAT}:
+                    best = max(best, self.path_similarity(sa, sb) or 0.0)
+        return best
+
     # -- morphology ------------------------------------------------------------------------
     def base_forms(self, form: str, pos: str) -> tuple[str, ...]:
         """Lemmas of WordNet that ``form`` may inflect (morphy(7WN)); empty when none."""

@@ -107,3 +107,14 @@ def test_malformed_index_line_names_file_and_line(tmp_path):
 def test_open_wordnet_is_shared(wn):
     assert open_wordnet() is open_wordnet()
     assert open_wordnet().synset("knife.n.01") == wn.synset("knife.n.01")
+
+
+def test_word_level_helpers(wn, nltk_wn):
+    assert wn.word_is_a("slicing", "cut.v.01") and wn.word_is_a("dice", "cut.v.01")
+    assert not wn.word_is_a("stir", "cut.v.01")
+    assert "pare" in wn.synonyms("peel", "v") and "peel" not in wn.synonyms("peel", "v")
+    for a, b in (("slice", "cut"), ("stir", "mix"), ("knife", "spoon"), ("pour", "chop")):
+        theirs = max((x.path_similarity(y) or 0.0) for x in nltk_wn.synsets(a, "v" if a != "knife" else "n")
+                     for y in nltk_wn.synsets(b, "v" if b != "spoon" else "n"))
+        assert wn.word_similarity(a, b, "v" if a != "knife" else "n") == pytest.approx(theirs)
+    assert wn.word_similarity("xyzzyq", "cut") == 0.0
