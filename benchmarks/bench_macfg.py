@@ -10,6 +10,7 @@ parser; triplets per second, per-window cost and peak RSS for the on-line parser
 from __future__ import annotations
 
 import argparse
+import gc
 import itertools
 import random
 import resource
@@ -84,16 +85,18 @@ def bench_viterbi(n: int, seed: int, repeat: int) -> None:
           f"CPU: {c_nltk / c_ours:.1f}x, {c_full / c_ours:.1f}x; same trees and probabilities: {agree}")
 
 
-def _feed_windows(parser, chunks, window: int) -> tuple[list[float], list[float]]:
-    """Wall-clock and CPU seconds per observation for each window of observations fed."""
-    walls, cpus = [], []
+def _feed_windows(parser, chunks) -> tuple[list[float], list[float], float, float]:
+    """Wall-clock and CPU seconds per observation for each window fed, and the two totals."""
+    walls, cpus, wall, cpu = [], [], 0.0, 0.0
     for chunk in chunks:
         t0, c0 = time.perf_counter(), time.process_time()
         for t in chunk:
             parser.feed(t)
-        walls.append((time.perf_counter() - t0) / len(chunk))
-        cpus.append((time.process_time() - c0) / len(chunk))
-    return walls, cpus
+        w, c = time.perf_counter() - t0, time.process_time() - c0
+        walls.append(w / len(chunk))
+        cpus.append(c / len(chunk))
+        wall, cpu = wall + w, cpu + c
+    return walls, cpus, wall, cpu
 
 
 def _chunked(iterator, size: int):
@@ -107,18 +110,22 @@ def _chunked(iterator, size: int):
 
 def bench_online(n: int, seed: int, window: int = 10_000) -> None:
     print(f"On-line MACFG parser on a generated stream of {n} triplets (simulate_episode, seed {seed}); no peer")
-    stream = simulate_episode(n, seed=seed)
-    runs = [("whole stream in memory, full history kept (the default)", OnlineParser(),
-             [stream[i:i + window] for i in range(0, n, window)]),
-            ("live stream: generated window by window, max_history=1000", OnlineParser(max_history=1000),
-             _chunked(iter_episode(n, seed=seed), window))]
-    for what, parser, chunks in runs:
-        if "live" in what:
-            del stream[:]
+
+    def default_run():
+        stream = simulate_episode(n, seed=seed)
+        return OnlineParser(), [stream[i:i + window] for i in range(0, n, window)]
+
+    def live_run():
+        return OnlineParser(max_history=1000), _chunked(iter_episode(n, seed=seed), window)
+
+    for what, make in (("live stream: generated window by window, max_history=1000", live_run),
+                       ("whole stream in memory, full history kept (the default)", default_run)):
+        parser, chunks = make()  # the previous run's parser and stream are garbage by now
+        gc.collect()
         rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        walls, cpus = _feed_windows(parser, chunks, window)
+        walls, cpus, wall, cpu = _feed_windows(parser, chunks)
         rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        rate, cpu_rate = n / (sum(walls) * window), n / (sum(cpus) * window)
+        rate, cpu_rate = n / wall, n / cpu
         first, last = statistics.mean(cpus[:2]), statistics.mean(cpus[-2:])
         print(f"  {what}:")
         print(f"    wall-clock {rate:,.0f} triplets/s = {rate / 30:,.0f}x the 30 observations/s of perception; "
@@ -127,6 +134,7 @@ def bench_online(n: int, seed: int, window: int = 10_000) -> None:
               + f" us; last/first {last / first:.2f} (flat = 1)")
         print(f"    max forest {max(len(s.forest) for s in parser.history)} trees; history kept "
               f"{len(parser.history)} steps; peak RSS growth {(rss1 - rss0) / 1024:.0f} MiB")
+        del parser, chunks
 
 
 def main(argv=None) -> int:
