@@ -156,3 +156,22 @@ def test_default_statistics_from_wordnet_glosses(tmp_path_factory, monkeypatch):
     for tool, obj, action in (("knife", "tomato", "cut"), ("spoon", "bowl", "stir"), ("pitcher", "cup", "pour")):
         assert rank_actions(stats, tool, obj)[0][0] == action
     assert build_stats().cached
+
+
+def test_action_prior_is_a_convex_mixture(tmp_path):
+    from hypothesis import given, settings, strategies as st
+    stats, _ = _build(tmp_path)
+    objects = ["knife", "spoon", "tomato", "bowl", "cup", "pitcher", "milk"]
+    actions = ("cut", "stir", "pour", "chop")
+    table = {(a, b): action_given_objects(stats, a, b, actions) for a in objects for b in objects}
+    weights = st.dictionaries(st.sampled_from(objects), st.floats(0.01, 10), min_size=1, max_size=4)
+
+    @settings(max_examples=60, deadline=None)
+    @given(weights, weights)
+    def check(left, right):
+        prior = action_prior(Belief(left), Belief(right), actions, stats)
+        assert sum(prior.p.values()) == pytest.approx(1.0)
+        for a in actions:
+            values = [table[(o1, o2)][a] for o1 in left for o2 in right]
+            assert min(values) - 1e-9 <= prior.p[a] <= max(values) + 1e-9
+    check()
