@@ -62,7 +62,7 @@ def _follow(args, parser) -> int:
             for w in caught:
                 print(f"mirror: warning: {w.message}", file=sys.stderr)
             caught.clear()
-            step = parser.history[-1]
+            step = parser.latest
             if step.error is not None:
                 print(f"mirror: error (lenient, skipped): {step.error.message}", file=sys.stderr)
             sys.stdout.write("".join(line + "\n" for line in _format_step(step, args.format, args.ids)))

@@ -87,6 +87,11 @@ class OnlineParser:
         return tuple(self._history)
 
     @property
+    def latest(self) -> Step | None:
+        """The last step of the history (O(1), unlike ``history[-1]``, which copies it)."""
+        return self._history[-1] if self._history else None
+
+    @property
     def observations_seen(self) -> int:
         """How many observations were fed (accepted or rejected)."""
         return self._count

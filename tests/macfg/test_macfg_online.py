@@ -192,6 +192,7 @@ def test_bounded_history_for_live_streams():
     parser = OnlineParser(max_history=3)
     parser.feed_all(stream(EGGPLANT))
     assert [s.index for s in parser.history] == [3, 4, 5] and parser.observations_seen == 6
+    assert parser.latest.index == 5 and OnlineParser().latest is None
     assert parser.forest.to_penn() == EGGPLANT_FORESTS[-1]
     with pytest.raises(MACFGError):
         OnlineParser(max_history=0)
