@@ -40,6 +40,7 @@ class Config:
     lift: float = 0.10                        # m, pre-grasp height and lift after a grasp
     max_opening: float = 0.10                 # m, widest object the parallel gripper closes on
     clearance: float = 0.0                    # m, kept between arm spheres and the table top
+    self_collision: bool = False              # also refuse motions whose spheres meet the other arm's
     stop_on_failure: bool = False
     seed: int = 0
 
@@ -256,6 +257,9 @@ class Engine:
                           f"{math.degrees(res.rot_err[i]):.1f} deg)")
         traj = min_jerk(np.vstack([q0, res.q]), arm.vmax, speed=self.config.speed, dt=self.config.dt)
         violation = check_trajectory(arm, traj, self.scene, self.config.clearance)
+        if violation is None and self.config.self_collision:
+            other = next(s for s in SIDES if s != side)
+            violation = check_arms(arm, traj, self.robot.arm(other), world.joints(other))
         if violation:
             raise Refusal(violation)
         return Step(side, targets, traj, tuple(events), effector, float(res.pos_err[-1]), consequence)
@@ -349,6 +353,19 @@ def check_trajectory(arm: Arm, traj: Trajectory, scene: Scene, clearance: float 
         return (f"collision: the {arm.side} arm meets the table at t={traj.t[k]:.2f} s near "
                 f"({c[0]:.3f}, {c[1]:.3f}, {c[2]:.3f}) m")
     return None
+
+
+def check_arms(arm: Arm, traj: Trajectory, other: Arm, q_other: np.ndarray) -> str | None:
+    """The first moment the moving arm's collision spheres meet the still arm's, or None."""
+    moving, r1 = arm.collision_spheres(traj.q)
+    still, r2 = other.collision_spheres(q_other[None])
+    gap = np.linalg.norm(moving[:, :, None, :] - still[0][None, None, :, :], axis=-1) - (r1[:, None] + r2[None, :])
+    hit = gap.min(axis=(1, 2)) < 0
+    if not hit.any():
+        return None
+    k = int(np.flatnonzero(hit)[0])
+    return (f"collision: the {arm.side} arm meets the {other.side} arm at t={traj.t[k]:.2f} s "
+            f"(spheres overlap by {-gap[k].min():.3f} m)")
 
 
 def run(engine: Engine, world: World, commands, backend) -> tuple[World, list[CommandResult], list[Sample], list[dict]]:

@@ -18,6 +18,10 @@ Options (``execute(plan, **options)``; from the CLI as ``--option key=value`` st
 - ``stop_on_failure`` (false): after a failed command, report the rest as not attempted
   (otherwise they are attempted on the unchanged world and fail with their own reason when they
   depend on the failed one).
+- ``self_collision`` (false): also refuse a motion whose collision spheres meet the other
+  (still) arm's. Off by default: the sphere model is conservative, and in the two-arm actions
+  of the default kitchen the tool arm works where the holding gripper is, so the spheres of the
+  two wrists overlap by 1-8 cm (see the report of issue 11).
 - ``motions``: a motion-pattern file replacing ``data/motions.json``; ``seed`` (0); ``threads`` (1)
   torch threads while planning.
 
@@ -37,7 +41,7 @@ from reasoner.observations import ExecutionReport, Plan
 _TRUE = {"1", "true", "yes", "on"}
 _FALSE = {"0", "false", "no", "off"}
 KNOWN = ("scene", "out", "backend", "sdk", "realtime", "mirror", "grippers", "speed", "dt",
-         "stop_on_failure", "motions", "seed", "threads", "gif", "plots")
+         "stop_on_failure", "self_collision", "motions", "seed", "threads", "gif", "plots")
 
 
 def _bool(key: str, v: Any) -> bool:
@@ -113,6 +117,7 @@ class BaxterExecutor:
             speed=_number("speed", options.get("speed", 0.5), 0.01, 1.0),
             dt=_number("dt", options.get("dt", 0.02), 0.001, 0.5),
             stop_on_failure=_bool("stop_on_failure", options.get("stop_on_failure", False)),
+            self_collision=_bool("self_collision", options.get("self_collision", False)),
             seed=_number("seed", options.get("seed", 0), 0, 2**31, int))
         motions = load_motions(None if options.get("motions") is None else str(options["motions"]))
         backend_name = str(options.get("backend", "sim"))

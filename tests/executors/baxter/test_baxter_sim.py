@@ -118,3 +118,11 @@ def test_later_commands_continue_or_stop_as_configured(execute):
 def test_missing_effector_is_refused(execute):
     _, results, _, _ = execute("Grasp_PoS(LH, Knife)", grippers=(("left", ("parallel",)), ("right", ("vacuum",))))
     assert not results[0].success and "no vacuum gripper" in results[0].reason
+
+
+def test_arm_against_arm_check_is_opt_in(execute):
+    _, results, _, _ = execute(SPEC_EXAMPLE, self_collision=True)
+    assert results[0].success and results[1].success     # each arm alone stays clear of the other
+    assert not results[2].success and "the left arm meets the right arm" in results[2].reason
+    _, results, _, _ = execute(SPEC_EXAMPLE)
+    assert results[2].success
