@@ -93,7 +93,8 @@ def tokenize(tokens_or_text) -> tuple[str, ...]:
 
 
 class _Builder:
-    def __init__(self, lexicon: Lexicon, tokens, rules, max_items):
+    def __init__(self, lexicon: Lexicon, tokens, rules, max_items, syntactic=False):
+        self.syntactic = syntactic
         self.lex = lexicon
         self.tokens = tokens
         self.rules = rules
@@ -143,8 +144,11 @@ class _Builder:
     def lexical(self):
         for i, tok in enumerate(self.tokens):
             for e in self.lex.lookup(tok):
-                self.add(i, i + 1, e.category, e.semantics, e.type_info,
-                         Back("lex", (), e, ((e, 1),), e.weight))
+                if self.syntactic:
+                    self.add(i, i + 1, e.category, None, None, Back("lex", (), e, ((e, 1),), e.weight))
+                else:
+                    self.add(i, i + 1, e.category, e.semantics, e.type_info,
+                             Back("lex", (), e, ((e, 1),), e.weight))
             self.close_unary(i, i + 1)
 
     def close_unary(self, i, j):
@@ -168,6 +172,7 @@ class _Builder:
                 if existing is not None and (existing is item or self._reaches(item, existing)):
                     continue  # would make a unary cycle
                 back = self._rule_back(u.name, (item,), u.weight)
+                back.entry = u
                 new = self.add(i, j, target, term, info, back)
                 if new is not None:
                     queue.append(new)
@@ -264,8 +269,91 @@ class _Builder:
         return Chart(self.tokens, self.lex, self.rules, self.cells, self.items, self.rejected)
 
 
-def build_chart(lexicon: Lexicon, tokens_or_text, *, rules=None, max_items: int = MAX_ITEMS) -> Chart:
-    """Fill the packed chart for a token sequence (``rules`` overrides the lexicon's)."""
+def build_chart(lexicon: Lexicon, tokens_or_text, *, rules=None, max_items: int = MAX_ITEMS,
+                prune: bool = True) -> Chart:
+    """Fill the packed chart for a token sequence (``rules`` overrides the lexicon's).
+
+    Two passes: CKY over categories (the syntactic chart), then meanings, bottom-up, for the
+    category items that belong to a complete parse (all of them with ``prune=False``)."""
     tokens = tokenize(tokens_or_text)
     active = lexicon.rules if rules is None else expand_rules(rules)
-    return _Builder(lexicon, tokens, active, max_items).run()
+    syn = _Builder(lexicon, tokens, active, max_items, syntactic=True).run()
+    return _meanings(syn, lexicon, active, max_items, prune)
+
+
+def _meanings(syn: Chart, lexicon: Lexicon, rules, max_items: int, prune: bool) -> Chart:
+    from .pccg import topological
+    if prune:
+        keep: set = set()
+        stack = list(syn.roots())
+        while stack:
+            it = stack.pop()
+            if it.index in keep:
+                continue
+            keep.add(it.index)
+            for b in it.backs:
+                stack.extend(b.children)
+    else:
+        keep = {it.index for it in syn.items}
+    out = _Builder(lexicon, syn.tokens, rules, max_items)
+    of: dict = {}            # syntactic item index -> its meaning items
+    memo = out.sem_memo
+    for s_item in topological(syn):
+        if s_item.index not in keep:
+            continue
+        i, j = s_item.start, s_item.end
+        made: dict = {}
+        for b in s_item.backs:
+            if b.rule == "lex":
+                e = b.entry
+                got = out.add(i, j, s_item.cat, e.semantics, e.type_info,
+                              Back("lex", (), e, b.features, b.score))
+                _note(made, got, out, i, j, s_item.cat, e.semantics)
+                continue
+            if len(b.children) == 1:
+                child = b.children[0]
+                for m in of.get(child.index, ()):
+                    back = Back(b.rule, (m,), b.entry, b.features, b.score)
+                    if m.sem is None:
+                        term = info = None
+                    elif b.rule in (">T", "<T"):
+                        term, info = sem.type_raise(m.sem, m.free), tc.raised(m.info)
+                    else:
+                        u = b.entry
+                        term = sem.apply_unary(u.semantics, m.sem)
+                        info = m.info if u.semantics is None else tc.combine("app<", u.type_info, m.info)
+                    got = out.add(i, j, s_item.cat, term, info, back, m.free if term is not None else None)
+                    _note(made, got, out, i, j, s_item.cat, term)
+                continue
+            lc, rc = b.children
+            _, op = combine(b.rule, lc.cat, rc.cat)
+            for li in of.get(lc.index, ()):
+                for ri in of.get(rc.index, ()):
+                    back = Back(b.rule, (li, ri), None, b.features, b.score)
+                    if li.sem is None or ri.sem is None:
+                        got = out.add(i, j, s_item.cat, None, None, back, frozenset(), None)
+                        _note(made, got, out, i, j, s_item.cat, None)
+                        continue
+                    mk = (op, li.key[1], ri.key[1])
+                    hit = memo.get(mk)
+                    if hit is None:
+                        info = tc.combine(op, li.info, ri.info)
+                        free = li.free | ri.free
+                        term = None if info is None else sem.combine(op, li.sem, ri.sem, free)
+                        hit = memo[mk] = (term, info, free, None if term is None else sem.key(term))
+                    term, info, free, skey = hit
+                    if info is None:
+                        out.rejected += 1
+                        continue
+                    got = out.add(i, j, s_item.cat, term, info, back, free, skey)
+                    _note(made, got, out, i, j, s_item.cat, term, skey)
+        of[s_item.index] = list(made.values())
+    return Chart(syn.tokens, lexicon, rules, out.cells, out.items, out.rejected)
+
+
+def _note(made: dict, new, out, i, j, cat, term, skey=False):
+    """Record the meaning item (new or existing) that a back was added to."""
+    key = (cat, sem.key(term) if skey is False else skey)
+    item = out.cells[(i, j)].get(key) if (i, j) in out.cells else None
+    if item is not None:
+        made[key] = item

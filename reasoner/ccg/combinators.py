@@ -56,6 +56,14 @@ SUB_LEFT_FN = "sub<"      # λz.L(z)(R(z))
 SUB_RIGHT_FN = "sub>"     # λz.R(z)(L(z))
 
 
+_INTERNED: dict = {}
+
+
+def intern(cat: Category) -> Category:
+    """One shared object per distinct category (equality checks become identity checks)."""
+    return _INTERNED.setdefault(cat, cat)
+
+
 def expand_rules(names) -> tuple[str, ...]:
     """Rule names and set names (``nltk``, ``composition``) → a tuple of rule names in
     canonical order. Unknown names raise ``ValueError`` naming them."""
@@ -74,6 +82,11 @@ def expand_rules(names) -> tuple[str, ...]:
 @lru_cache(maxsize=200_000)
 def combine(rule: str, left: Category, right: Category) -> tuple[Category, str] | None:
     """The result category of ``rule`` on (left, right) and its semantic operation, or None."""
+    res = _combine(rule, left, right)
+    return None if res is None else (intern(res[0]), res[1])
+
+
+def _combine(rule: str, left: Category, right: Category):
     if rule == ">":
         if left.is_functor and left.slash == "/":
             s = unify(left.arg, right)
@@ -147,4 +160,4 @@ def raise_against(rule: str, x: Category, other: Category) -> Category | None:
         return None
     t = substitute(inner.result, s)
     outer = "\\" if inner.slash == "/" else "/"
-    return Functor(t, outer, Functor(t, inner.slash, x, inner.modes), inner.modes)
+    return intern(Functor(t, outer, Functor(t, inner.slash, x, inner.modes), inner.modes))

@@ -22,7 +22,7 @@ from ..errors import CCGParseError, LexiconError, MirrorError, ParseError
 from ..fileio import atomic_write, read_text
 from . import semantics as sem
 from .category import Atom, CatVar, Category, Functor, atoms, rename_vars, semantic_type
-from .combinators import DEFAULT_RULES, NLTK_RULES, expand_rules
+from .combinators import DEFAULT_RULES, NLTK_RULES, expand_rules, intern
 
 __all__ = ["LexicalEntry", "UnaryRule", "Generator", "Lexicon", "KEYWORDS"]
 
@@ -517,7 +517,7 @@ class _State:
     def build(self) -> Lexicon:
         entries = []
         for i, (word, cat, term, weight, loc, column) in enumerate(self.pending):
-            cat = rename_vars(cat, i)
+            cat = intern(rename_vars(cat, i))
             stype = info = None
             src, line = (loc.source, loc.line) if loc else (self.source, None)
             text = self.text if src == self.source else None

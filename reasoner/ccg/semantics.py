@@ -72,9 +72,29 @@ def _export(t: Term) -> Term:
     return t
 
 
+class AlphaKey:
+    """``reasoner.logic.alpha_key`` with its hash computed once (keys of chart items)."""
+
+    __slots__ = ("key", "_hash")
+
+    def __init__(self, key: tuple):
+        self.key = key
+        self._hash = hash(key)
+
+    def __hash__(self):
+        return self._hash
+
+    def __eq__(self, other):
+        return self is other or (isinstance(other, AlphaKey) and self._hash == other._hash
+                                 and self.key == other.key)
+
+    def __repr__(self):
+        return f"AlphaKey({self._hash})"
+
+
 def key(term: Term | None):
     """Hashable key equal exactly for α-equivalent terms (``None`` for no semantics)."""
-    return None if term is None else logic.alpha_key(term)
+    return None if term is None else AlphaKey(logic.alpha_key(term))
 
 
 def _fresh(avoid: set[str], base: str = "z") -> Var:

@@ -48,10 +48,10 @@ def test_binary_combinator_semantics(rule, entries, sentence, expected):
 def test_type_raising():
     lex = Lexicon.from_text("a := NP : a\nv := (S\\NP)/NP : \\y x.v(x,y)\nb := NP : b\n"
                             "w := (S/NP)/NP : \\y x.w(x,y)\n")
-    ch = build_chart(lex, "a v", rules=[">T"])
+    ch = build_chart(lex, "a v", rules=[">T"], prune=False)
     raised = [it for it in ch.cell(0, 1) if str(it.cat) == "S/(S\\NP)"]
     assert len(raised) == 1 and same(raised[0].sem, "\\F.F(a)")
-    ch = build_chart(lex, "w b", rules=["<T"])
+    ch = build_chart(lex, "w b", rules=["<T"], prune=False)
     raised = [it for it in ch.cell(1, 2) if str(it.cat) == "S\\(S/NP)"]
     assert len(raised) == 1 and same(raised[0].sem, "\\F.F(b)")
     # raising + composition + application gives the application meaning
