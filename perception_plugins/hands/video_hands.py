@@ -136,17 +136,30 @@ def track_hands(frames, *, min_area: int = 80) -> dict[Hand, list[HandObservatio
 def hand_patch(image: np.ndarray, obs: HandObservation, size: int = 32, scale: float = 1.0,
                skin_only: bool = False) -> np.ndarray:
     """The square grey patch around a hand (box side × ``scale``), resized to ``size``×``size``.
-    ``skin_only`` paints non-skin pixels mid-grey, leaving the hand's silhouette and shading
-    (the grasp is in the hand's shape; backgrounds and held objects vary)."""
+    ``skin_only`` paints mid-grey every pixel but the skin component nearest the centre, leaving
+    the hand's silhouette and shading (the grasp is in the hand's shape; backgrounds, held
+    objects and the other hand vary)."""
     x0, y0, x1, y1 = obs.box
     cx, cy = obs.centre
     half = max(x1 - x0, y1 - y0) * scale / 2
     grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY) if image.ndim == 3 else image
-    if skin_only and image.ndim == 3:
-        grey = np.where(skin_mask(image), grey, np.uint8(128))
     pad = int(half) + 2
-    padded = cv2.copyMakeBorder(grey, pad, pad, pad, pad, cv2.BORDER_REPLICATE)
     xa, ya = int(round(cx - half)) + pad, int(round(cy - half)) + pad
     side = max(2, int(round(2 * half)))
-    crop = padded[ya:ya + side, xa:xa + side]
+    crop = cv2.copyMakeBorder(grey, pad, pad, pad, pad, cv2.BORDER_REPLICATE)[ya:ya + side, xa:xa + side]
+    if skin_only and image.ndim == 3:
+        skin = cv2.copyMakeBorder(skin_mask(image).astype(np.uint8), pad, pad, pad, pad,
+                                  cv2.BORDER_CONSTANT, value=0)[ya:ya + side, xa:xa + side]
+        crop = np.where(_own_component(skin), crop, np.uint8(128))
     return cv2.resize(crop, (size, size), interpolation=cv2.INTER_AREA)
+
+
+def _own_component(skin: np.ndarray) -> np.ndarray:
+    """The skin component nearest the crop's centre (the other hand, when close, is dropped)."""
+    n, lab = cv2.connectedComponents(skin, connectivity=8)
+    if n <= 1:
+        return skin.astype(bool)
+    ys, xs = np.nonzero(lab)
+    c = (skin.shape[1] / 2, skin.shape[0] / 2)
+    k = np.argmin((xs - c[0]) ** 2 + (ys - c[1]) ** 2)
+    return lab == lab[ys[k], xs[k]]

@@ -7,8 +7,11 @@ the (mode-filtered) grasp leaves rest, Ungrasp when it returns; the object is th
 the palm (Euclidean, within ``reach`` palm radii) over the first frames of the grasp. Tool
 actions: while two held objects touch, the one whose hand moves more is the tool; its hand's
 track over the contact (in metres, from the palm radius ≈ 4.3 cm) is classified by the 30-d
-trajectory features; each action gets its destructive partner at the end of contact. When the
-consequences plugin package is importable its ASSEMBLE events add ``o1 Assemble o2``.
+trajectory features; each action gets its destructive partner at the end of contact. With the
+consequences package (option ``consequences``: auto = when importable, on, off) its events,
+renamed to object names by the colour kNN, confirm tool actions (a DIVIDE/DEFORM of the patient
+during the action keeps confidence 1, else 0.7) and its ASSEMBLE events add ``o1 Assemble o2``
+when they are not the contact of a recognised tool action.
 """
 from __future__ import annotations
 
@@ -20,7 +23,7 @@ import cv2
 import numpy as np
 
 from reasoner.errors import PerceptionError
-from reasoner.observations import Hand, RobotGrasp
+from reasoner.observations import Consequence, Hand, RobotGrasp
 
 from ..hands.events import grasp_events
 from ..hands.trajectory import trajectory_features
@@ -31,7 +34,7 @@ from .assembly import HandEventObs, ToolAction, assemble_triplets
 from .training import LabModels, default_lab_models
 
 PALM_RADIUS_M = 0.043   # half the palm breadth of a 19 cm hand (0.45 × 0.19 / 2)
-_OPTIONS = ("seed", "window", "min_run", "reach", "contact_px", "min_contact", "cache", "models")
+_OPTIONS = ("seed", "window", "min_run", "reach", "contact_px", "min_contact", "cache", "models", "consequences")
 
 
 def _as_int(name, value, lo):
@@ -87,7 +90,16 @@ def analyse(frames: list[np.ndarray], models: LabModels, *, window: int = 5, min
         if current is not None:
             held.append((hand, current[0], current[1], len(frames) - 1))
     actions = _tool_actions(held, tracks, omaps, names, models, contact_px, min_contact)
-    triplets = assemble_triplets(hand_events, actions, consequences)
+    # a tool action whose patient divides or deforms meanwhile is confirmed by the consequence
+    changed = [(c.objects, c.start, c.end) for c in consequences if c.kind.value in ("DIVIDE", "DEFORM")]
+    actions = [a if any(a.patient in objs and s0 <= a.end and a.start <= e0 for objs, s0, e0 in changed)
+               or not consequences else ToolAction(a.tool, a.action, a.patient, a.start, a.end, 0.7)
+               for a in actions]
+    # ASSEMBLE makes a triplet unless it is a tool action's contact between the same objects
+    merges = [c for c in consequences if c.kind.value == "ASSEMBLE" and len(c.objects) >= 2
+              and not any({c.objects[0], c.objects[1]} == {a.tool, a.patient} and c.start <= a.end
+                          and a.start <= c.end for a in actions)]
+    triplets = assemble_triplets(hand_events, actions, merges)
     return {"tracks": tracks, "labels": labels, "hand_events": hand_events, "held": held,
             "actions": actions, "triplets": triplets}
 
@@ -168,25 +180,55 @@ class LabPipeline:
         if unknown:
             raise PerceptionError(f"lab: unknown options {', '.join(unknown)} (known: {', '.join(_OPTIONS)})")
         seed = _as_int("seed", options.get("seed", 0), 0)
-        models = options.get("models") or default_lab_models(
-            seed, cache=options.get("cache", os.environ.get("MIRROR_CACHE", ".mirror-cache")))
+        params = dict(window=_as_int("window", options.get("window", 5), 1),
+                      min_run=_as_int("min_run", options.get("min_run", 8), 1),
+                      reach=_as_float("reach", options.get("reach", 3.0)),
+                      contact_px=_as_int("contact_px", options.get("contact_px", 3), 0),
+                      min_contact=_as_int("min_contact", options.get("min_contact", 3), 1))
+        mode = str(options.get("consequences", "auto"))
+        if mode not in ("auto", "on", "off"):
+            raise PerceptionError(f"lab: option consequences must be auto, on or off, got {mode!r}")
         frames = [f.image for f in open_video(source)]
         if not frames:
             raise PerceptionError("lab: the video has no frames", source=str(source))
-        consequences = _consequences(source)
-        result = analyse(frames, models, window=_as_int("window", options.get("window", 5), 1),
-                         min_run=_as_int("min_run", options.get("min_run", 8), 1),
-                         reach=float(options.get("reach", 3.0)),
-                         contact_px=_as_int("contact_px", options.get("contact_px", 3), 0),
-                         min_contact=_as_int("min_contact", options.get("min_contact", 3), 1),
-                         consequences=consequences)
-        yield from result["triplets"]
+        models = options.get("models") or default_lab_models(
+            seed, cache=options.get("cache", os.environ.get("MIRROR_CACHE", ".mirror-cache")))
+        consequences = [] if mode == "off" else named_consequences(source, models, required=mode == "on")
+        yield from analyse(frames, models, consequences=consequences, **params)["triplets"]
 
 
-def _consequences(source) -> list:
-    """ASSEMBLE/DIVIDE events from the consequences package when it offers ``detect_consequences``."""
+def _as_float(name, value) -> float:
     try:
-        from ..consequences import detect_consequences  # type: ignore[attr-defined]
+        v = float(value)
+    except (TypeError, ValueError):
+        raise PerceptionError(f"lab: option {name} must be a number, got {value!r}") from None
+    if not v > 0:
+        raise PerceptionError(f"lab: option {name} must be positive, got {v}")
+    return v
+
+
+def named_consequences(source, models: LabModels, required: bool = False) -> list:
+    """The consequences package's events on ``source`` with its tracker ids renamed to object
+    names (the colour kNN's majority over the frames each id was tracked); ids never recognised
+    are dropped, a consequence left without objects is dropped. [] when the package is absent
+    (an error when ``required``)."""
+    try:
+        from ..consequences import run_pipeline
     except ImportError:
+        if required:
+            raise PerceptionError("lab: consequences=on but the consequences package is not importable") from None
         return []
-    return [c for c in detect_consequences(source)]
+    result = run_pipeline(source, keep_frames=True)
+    votes: dict[str, Counter] = {}
+    for tf in result.track_frames:
+        for o in tf.objects:
+            name, _ = models.objects.recognise(np.asarray(o.hist)[None])[0]
+            if name:
+                votes.setdefault(o.id, Counter())[name] += 1
+    names = {i: c.most_common(1)[0][0] for i, c in votes.items()}
+    out = []
+    for c in result.consequences:
+        objs = tuple(dict.fromkeys(names[o] for o in c.objects if o in names))
+        if objs:
+            out.append(Consequence(kind=c.kind, objects=objs, start=c.start, end=c.end, score=c.score))
+    return out

@@ -68,7 +68,7 @@ def default_lab_models(seed: int = 0, n_scene_seeds: int = 3, epochs: int = 6,
     """Train (or load the grasp CNN from ``cache``, a folder) the lab pipeline's models."""
     seeds = range(1000 + 10 * seed, 1000 + 10 * seed + n_scene_seeds)
     patches, labels, hists, names = scene_training_data(seeds)
-    path = Path(cache) / f"lab-grasp6-skin-s{seed}-n{n_scene_seeds}-e{epochs}.pt" if cache else None
+    path = Path(cache) / f"lab-grasp6-skincc-s{seed}-n{n_scene_seeds}-e{epochs}.pt" if cache else None
     if path is not None and path.exists():
         grasp = load_cnn(path)
     else:
