@@ -237,6 +237,9 @@ def open_video(source, depth=None, fps: float | None = None) -> Video:
         raise PerceptionError(f"frame rate must be positive, got {rate}", source=name)
     dstream = _DepthStream(depth, name if not isinstance(depth, (str, os.PathLike)) else str(depth)) \
         if depth is not None else None
+    exact = not (isinstance(source, (str, os.PathLike)) and Path(source).is_file())  # containers estimate
+    if dstream is not None and exact and count is not None and dstream.length is not None and count != dstream.length:
+        raise PerceptionError(f"depth stream has {dstream.length} frames, video has {count}", source=name)
     return Video(name, float(rate), (int(first.shape[1]), int(first.shape[0])), count, frames, first, dstream)
 
 

@@ -9,7 +9,7 @@ Two stages, so that thresholds can be swept without tracking again (the ROC):
   Hellinger distance √(1 − ρ) of the colour histograms and the shape-context cost against the
   object ``deform_lag`` frames earlier, not compared while a hand hides part of it (DEFORM).
 * ``decide`` thresholds and debounces them: a topological change is tested first, and frames
-  spanned by one do not test TRANSFER or DEFORM; a TRANSFER/DEFORM must hold ``min_frames``
+  spanned by one do not test TRANSFER or DEFORM (and end a run of them); a TRANSFER/DEFORM must hold ``min_frames``
   frames, ends after ``gap`` frames below the threshold, and a TRANSFER must also carry the
   object at least ``min_displacement`` of its size.
 """
@@ -55,8 +55,9 @@ class DetectorConfig:
     max_occlusion: float = 0.15    # appearance is not compared while a hand hides more of the object
 
     def scaled(self, factor: float, kinds=KINDS) -> "DetectorConfig":
-        """All thresholds of ``kinds`` multiplied by ``factor`` (clipped to [0, 1]): the ROC sweep."""
-        return replace(self, **{k.lower(): float(min(1.0, max(0.0, getattr(self, k.lower()) * factor)))
+        """All thresholds of ``kinds`` multiplied by ``factor`` (a threshold above 1 passes nothing,
+        as every measure is at most 1): the ROC sweep."""
+        return replace(self, **{k.lower(): float(max(0.0, getattr(self, k.lower()) * factor))
                                 for k in kinds})
 
 
@@ -132,13 +133,19 @@ def measure(frames: Iterable[TrackFrame], size: tuple[int, int], config: Detecto
 
 def _runs(series: dict[int, float], threshold: float, min_frames: int, gap: int):
     """Runs of frames with value ≥ threshold lasting ≥ min_frames, bridged over gaps < ``gap``;
-    yields (start, end, peak). Frames absent from ``series`` neither extend nor break a run."""
+    yields (start, end, peak). Frames absent from ``series`` neither extend nor break a run; a
+    ``None`` value (a topological change) ends it."""
     start = end = None
     peak = 0.0
     above = 0
     below = 0
     for t in sorted(series):
         v = series[t]
+        if v is None:
+            if start is not None and above >= min_frames:
+                yield start, end, peak
+            start = None
+            continue
         if v >= threshold:
             if start is None:
                 start, above, peak = t, 0, 0.0
@@ -195,14 +202,15 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
                     state, since, count = adj, None, 0
     ids = sorted({v for fm in measures for v in fm.location}, key=_id_key)
     for v in ids:
-        sp = {fm.index: fm.speed[v] for fm in measures if v in fm.speed and fm.index not in topo_frames}
+        sp = {fm.index: (None if fm.index in topo_frames else fm.speed[v]) for fm in measures if v in fm.speed}
         loc = {fm.index: fm.location[v] for fm in measures if v in fm.location}
         size = {fm.index: fm.size[v] for fm in measures if v in fm.size}
         for start, end, peak in _runs(sp, config.transfer, config.min_frames, config.gap):
             a, b = loc.get(max(start - 1, min(loc)), loc[start]), loc[end]
             if np.hypot(b[0] - a[0], b[1] - a[1]) >= config.min_displacement * size.get(start, 1.0):
                 found.append(Consequence(kind="TRANSFER", objects=(v,), start=start, end=end, score=float(peak)))
-        ap = {fm.index: fm.appearance[v] for fm in measures if v in fm.appearance and fm.index not in topo_frames}
+        ap = {fm.index: (None if fm.index in topo_frames else fm.appearance[v]) for fm in measures
+              if v in fm.appearance}
         for start, end, peak in _runs(ap, config.deform, config.deform_frames, config.gap):
             found.append(Consequence(kind="DEFORM", objects=(v,), start=max(0, start - config.deform_lag // 2),
                                      end=end, score=float(peak)))

@@ -38,7 +38,7 @@ class TrackerConfig:
     reseed_fraction: float = 0.4       # weakest samples redrawn over the (slightly grown) segment
     min_area_frac: float = 0.002       # objects smaller than this fraction of the frame are ignored
     max_area_frac: float = 0.3
-    min_compactness: float = 0.35      # 4πA/P²: thinner shapes are tools or clutter, not objects
+    min_compactness: float = 0.45      # 4πA/P²: thinner shapes are tools or clutter, not objects
     min_edge_support: float = 0.35     # mean I_E along a new object's contour
     piece_frac: float = 0.15           # a component ≥ this share of the segment is a piece
     split_frames: int = 2              # pieces must persist this long to make a split
@@ -46,6 +46,8 @@ class TrackerConfig:
     merge_frames: int = 2
     lost_area: float = 0.45            # a segment under this share of its usual area is a miss
     occluded_area: float = 0.12        # ... or under this share while a hand touches it
+    max_growth: float = 2.5            # a segment this many times its usual area has leaked: a miss
+    min_rho: float = 0.5               # no sample this like the model: the object is not in view
     max_surround_similarity: float = 0.6   # ρ(object, surrounding ring) of a new object
     lost_frames: int = 3
     acquire_every: int = 4             # frames between searches for new objects
@@ -294,7 +296,12 @@ class MultiTracker:
         s = init_samples(self.rng, self.cfg.n_samples, (x, y), (0.6 * ax, 0.6 * ay), spread=0.45)
         s[:, HX], s[:, HY] = 0.3 * ax, 0.3 * ay
         _, pi = observe(s, ctx.bins, q, self.cfg.sigma)
-        win, crop = segment_at(ctx, s[:, :2], tracked_point_weights(pi), (x, y), (2.2 * ax, 2.2 * ay), self.cfg)
+        w, h = ctx.size
+        # the whole frame, as in the SPEC (its border is outside): room for any object's contour;
+        # the grid budget keeps it cheap, tracking then refines the segment in a small window
+        win = (0, 0, w, h)
+        inside = graph_cut(ctx.edges, s[:, :2], tracked_point_weights(pi), (x, y), win, self.cfg.cut)
+        crop = inside & ~ctx.hands
         pieces = _pieces(crop, self.min_area, 0.5)
         if not pieces:
             return None
@@ -435,10 +442,12 @@ class MultiTracker:
         near = cv2.dilate(keep.astype(np.uint8), np.ones((7, 7), np.uint8)) > 0 if area else keep
         touching_hand = bool((near & ctx.hands[y0:y1, x0:x1]).any())
         floor = cfg.occluded_area if touching_hand else cfg.lost_area
-        if area < floor * o.ref_area or area < self.min_area:
+        leaked = area > cfg.max_growth * o.ref_area
+        if area < floor * o.ref_area or area < self.min_area or leaked or float(rho.max()) < cfg.min_rho:
             # keep predicting from the samples; the model is not updated from a bad segment
+            trusted = not leaked and float(rho.max()) >= cfg.min_rho
             new = replace(o, samples=s, weights=pi, misses=o.misses + 1, rho=float(rho.max()), pieces=0,
-                          mask=_full(ctx.edges.shape, win, keep), area=area)
+                          mask=_full(ctx.edges.shape, win, keep & trusted), area=area if trusted else 0.0)
             return new, []
         # the footprint: what is seen, plus what a hand hides of the last footprint (samples are
         # redrawn over it, so a part uncovered by a passing hand is seeded again)

@@ -1,0 +1,52 @@
+"""``mirror synth``, ``mirror observe consequences`` and ``mirror evaluate consequences``."""
+import json
+
+import pytest
+
+from reasoner.cli import main
+from reasoner.observations import Consequence
+
+
+def test_synth_observe_evaluate(tmp_path, capsys):
+    video = tmp_path / "t.avi"
+    assert main(["synth", "transfer", str(video), "--seed", "2", "--size", "160x120", "--frames", "36"]) == 0
+    assert (tmp_path / "t.json").exists()
+    capsys.readouterr()
+    assert main(["observe", "consequences", str(video)]) == 0
+    lines = [l for l in capsys.readouterr().out.splitlines() if l.strip()]
+    found = [Consequence.model_validate_json(l) for l in lines]
+    assert any(c.kind.value == "TRANSFER" for c in found)
+    roc = tmp_path / "roc.png"
+    assert main(["evaluate", "consequences", str(video), str(tmp_path / "t.json"), "--roc", str(roc), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["kinds"]["TRANSFER"]["recall"] == 1.0 and roc.stat().st_size > 1000
+
+
+def test_debug_dir(tmp_path, capsys):
+    video = tmp_path / "d.avi"
+    assert main(["synth", "divide", str(video), "--size", "96x72", "--frames", "16"]) == 0
+    capsys.readouterr()
+    out = tmp_path / "dbg"
+    assert main(["observe", "consequences", str(video), "--option", f"debug_dir={out}"]) == 0
+    assert (out / "timeline.png").exists() and len(list(out.glob("frame_*.png"))) == 16
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["observe", "consequences", "/nonexistent/v.avi"], "no such video"),
+    (["evaluate", "consequences", "only_one_arg"], "VIDEO GROUND_TRUTH pairs"),
+    (["synth", "juggle", "x.avi"], "unknown scene kind"),
+    (["synth", "divide", "x.avi", "--size", "big"], "WIDTHxHEIGHT"),
+])
+def test_bad_input_exits_2_with_one_line(argv, message, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr()
+    assert message in err.err and err.out == ""
+
+
+def test_unknown_plugin_option(tmp_path, capsys):
+    video = tmp_path / "u.avi"
+    main(["synth", "divide", str(video), "--size", "96x72", "--frames", "14"])
+    capsys.readouterr()
+    assert main(["observe", "consequences", str(video), "--option", "frobnicate=1"]) == 2
+    assert "unknown option 'frobnicate'" in capsys.readouterr().err

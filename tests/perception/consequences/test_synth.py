@@ -1,0 +1,79 @@
+"""The synthetic scene generator: deterministic, with consistent ground truth, and its files."""
+import json
+
+import numpy as np
+import pytest
+
+from perception_plugins.synth import (SCENE_KINDS, load_ground_truth, load_masks, render_kitchen_episode,
+                                      render_scene, write_scene)
+from perception_plugins.video import read_frames
+from reasoner.errors import PerceptionError
+
+KIND_EVENT = {"divide": "DIVIDE", "assemble": "ASSEMBLE", "transfer": "TRANSFER", "deform": "DEFORM",
+              "create": "CREATE", "consume": "CONSUME", "kitchen": "DIVIDE"}
+
+
+@pytest.mark.parametrize("kind", SCENE_KINDS)
+def test_each_scene_has_its_event_and_masks(kind):
+    r = render_scene(kind, 4, width=160, height=120, frames=30)
+    assert r.frames.shape == (30, 120, 160, 3) and r.frames.dtype == np.uint8
+    assert KIND_EVENT[kind] in {e.kind for e in r.truth.events}
+    for e in r.truth.events:
+        assert 0 <= e.start <= e.end < 30
+        for name in e.objects:
+            assert r.masks[name].any()
+    assert r.masks["RightHand"].any()
+
+
+def test_deterministic_and_seed_dependent():
+    a = render_scene("transfer", 7, width=96, height=72, frames=14)
+    b = render_scene("transfer", 7, width=96, height=72, frames=14)
+    c = render_scene("transfer", 8, width=96, height=72, frames=14)
+    assert np.array_equal(a.frames, b.frames) and not np.array_equal(a.frames, c.frames)
+
+
+def test_divide_masks_follow_the_story():
+    r = render_scene("divide", 1, width=160, height=120, frames=30)
+    from scipy import ndimage
+    (ev,) = r.truth.events
+    before = ndimage.label(r.masks["Cucumber"][0])[1]
+    after = ndimage.label(r.masks["Cucumber"][-1])[1]
+    assert before == 1 and after == 2
+
+
+def test_write_scene_files_round_trip(tmp_path):
+    truth = write_scene(tmp_path / "v.avi", "consume", 2, write_masks=True, width=96, height=72, frames=16)
+    assert (tmp_path / "v.avi").exists() and truth.video == "v.avi"
+    loaded = load_ground_truth(tmp_path / "v.json")
+    assert loaded == truth or loaded.to_dict() == truth.to_dict()
+    masks = load_masks(tmp_path / truth.masks)
+    assert masks["Box"].shape == (16, 72, 96)
+    assert len(read_frames(tmp_path / "v.avi")) == 16
+
+
+def test_kitchen_episode_truth(tmp_path):
+    truth = render_kitchen_episode(tmp_path / "k.avi", seed=5, width=160, height=120, frames=60)
+    text = [str(t) for t in truth.triplets]
+    assert text == ["LeftHand Grasp Knife", "RightHand Grasp Cucumber", "Knife Cut Cucumber",
+                    "LeftHand Ungrasp Knife", "RightHand Ungrasp Cucumber"]
+    starts = [t.start for t in truth.triplets]
+    assert starts == sorted(starts)
+    left = truth.hands["LeftHand"]
+    g = truth.triplets[0].start
+    assert left.holding[g] == "Knife" and left.grasps[g] == "power_cylindrical" and left.holding[g - 1] is None
+    assert truth.hands["RightHand"].grasps[truth.triplets[1].start] == "precision_pinch"
+    assert {"DIVIDE", "TRANSFER"} <= {e.kind for e in truth.events}
+    data = json.loads((tmp_path / "k.json").read_text())
+    assert data["triplets"][2]["action"] == "Cut"
+
+
+def test_bad_requests(tmp_path):
+    with pytest.raises(PerceptionError, match="unknown scene kind"):
+        render_scene("juggle")
+    with pytest.raises(PerceptionError, match="at least 12 frames"):
+        render_scene("divide", frames=3)
+    with pytest.raises(PerceptionError, match="out of range"):
+        render_scene("divide", width=10, height=10)
+    (tmp_path / "bad.json").write_text('{"kind": "x"}')
+    with pytest.raises(PerceptionError, match="malformed ground truth"):
+        load_ground_truth(tmp_path / "bad.json")
