@@ -4,8 +4,9 @@
    (2 -> 12) and plan length (2 -> 16): ours (clingo, incremental) vs Fast Downward (A* + LM-cut
    on the axiom-free STRIPS export; A* blind on the derived-predicate export, LM-cut has no
    axioms) and pyperplan (breadth-first search, STRIPS only). Each planner runs in a fresh
-   process (wall time includes start-up and parsing/grounding); peak memory is that process's
-   maximum resident set size.
+   process; times are the planners' own planning times (see the table header), peak memory is
+   that process's maximum resident set size. Problems: the world facts a random valid command
+   sequence of the given length produces (so the optimal plan is at most that long).
 2. Deduction on generated episodes of 10 -> 10,000 actions over 10 -> 1,000 objects: time,
    time per action, grounding size (atoms, rules) and peak RSS, against a naive Python
    baseline that forward-chains the same axioms from scratch after every action.
@@ -86,7 +87,7 @@ def ours(goal, objects, bare, limit):
     if wall is None:
         return None, rss, None
     data = json.loads([l for l in out.splitlines() if l.startswith("{")][-1])
-    return wall, rss, data["steps"]
+    return data["solve_s"], rss, data["steps"]
 
 
 def fast_downward(folder, search, limit):
@@ -98,21 +99,24 @@ def fast_downward(folder, search, limit):
     plan_file = Path(folder) / "fd.plan"
     if plan_file.exists():
         plan_file.unlink()
-    wall, rss, _ = run_measured([sys.executable, str(fd), "--overall-time-limit", f"{int(limit)}s",
-                                 "--plan-file", str(plan_file), "domain.pddl", "problem.pddl",
-                                 "--search", search], limit + 30, cwd=folder)
+    wall, rss, out = run_measured([sys.executable, str(fd), "--overall-time-limit", f"{int(limit)}s",
+                                   "--plan-file", str(plan_file), "domain.pddl", "problem.pddl",
+                                   "--search", search], limit + 30, cwd=folder)
     if wall is None or not plan_file.exists():
         return None, rss, None
-    return wall, rss, sum(1 for l in plan_file.read_text().splitlines() if l.startswith("("))
+    # FD's own "Planner time": translation + search, without the driver's start-up
+    times = [float(l.split()[-1].rstrip("s")) for l in out.splitlines() if "Planner time:" in l]
+    return (times[-1] if times else wall), rss, sum(1 for l in plan_file.read_text().splitlines() if l.startswith("("))
 
 
 PYPERPLAN = """
-import logging, sys
+import logging, sys, time
 logging.disable(logging.INFO)
 from pyperplan.planner import search_plan
 from pyperplan.search import breadth_first_search
+t = time.perf_counter()
 sol = search_plan("domain.pddl", "problem.pddl", breadth_first_search, None)
-print("STEPS", len(sol) if sol is not None else -1)
+print("STEPS", len(sol) if sol is not None else -1, time.perf_counter() - t)
 """
 
 
@@ -120,8 +124,8 @@ def pyperplan(folder, limit):
     wall, rss, out = run_measured([sys.executable, "-c", PYPERPLAN], limit, cwd=folder)
     if wall is None:
         return None, rss, None
-    steps = int([l for l in out.splitlines() if l.startswith("STEPS")][-1].split()[1])
-    return wall, rss, steps
+    _, steps, took = [l for l in out.splitlines() if l.startswith("STEPS")][-1].split()
+    return float(took), rss, int(steps)
 
 
 # ------------------------------------------------------------------------------- problems
@@ -162,7 +166,9 @@ def bench_planning(args) -> None:
     if args.quick:
         grid = grid[:4]
     rng = random.Random(args.seed)
-    print("== planning: shortest plans, same problem for every planner (wall s incl. start-up; peak RSS MiB)")
+    print("== planning: shortest plans, same problem for every planner. Times are each planner's own\n"
+          "   planning time (ours: plan() = grounding + solving; FD: 'Planner time' = translate + search;\n"
+          "   pyperplan: search_plan = parse + ground + search), without interpreter start-up; MiB = peak RSS")
     for track, domain in (("strips (no axioms)", BARE), ("with axioms (derived predicates)", DOMAIN)):
         print(f"-- {track}")
         head = f"{'objs':>4} {'len':>3} {'ours s':>8} {'MiB':>5} | {'FD s':>8} {'MiB':>5} {'FD/ours':>7}"
@@ -264,7 +270,7 @@ def bench_deduction(args) -> None:
             final = world.final
             ours_t = time.perf_counter() - t0
             rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-            if n * n_obj <= 1_000_000:
+            if n * n_obj <= 200_000:
                 t0 = time.perf_counter()
                 size = naive(meanings)
                 naive_t = time.perf_counter() - t0

@@ -28,14 +28,23 @@ held(O,t-1) :- hand(H), p(holding(H,O),t-1).
 :- occurs(ungrasp(H,O),t), occurs(grasp(H,O),t-1).
 
 % Redundant (sound for shortest plans, and they keep the least plan of the planner's
-% tie-break): two neighbouring actions that commute are taken in clingo's term order. Body
-% actions on different hands and objects commute; so do a body action and an action whose
-% tool is another object (holding is no premise of any axiom, and a tool only needs holding).
+% tie-break): two neighbouring actions that commute are taken in rank order (rank(A,R): the
+% position of A in clingo's term order, given by the planner). ge(t,R): the action at t has
+% rank at least R (a ladder, so that comparing with the previous action grounds in linear
+% size). Body actions on different hands and objects commute; so do a body action and an
+% action whose tool is another object (holding is no premise of any axiom, and a tool only
+% needs holding). The planner adds the pairs of lexicon actions that commute.
 #program base.
 body_act(grasp(H,O),H,O)   :- act(grasp(H,O)).
 body_act(ungrasp(H,O),H,O) :- act(ungrasp(H,O)).
 
 #program plan(t).
-:- occurs(A,t-1), occurs(B,t), body_act(A,H1,O1), body_act(B,H2,O2), H1 != H2, O1 != O2, B < A.
-:- occurs(A,t-1), occurs(B,t), body_act(A,_,O), tool(B,X), X != O, B < A.
-:- occurs(A,t-1), occurs(B,t), tool(A,X), body_act(B,_,O), X != O, B < A.
+ge(t,R) :- occurs(A,t), rank(A,R).
+ge(t,R) :- ge(t,R+1), R >= 0.
+prev_body(t,H,O) :- occurs(A,t), body_act(A,H,O).
+prev_tool(t,X)   :- occurs(A,t), tool(A,X).
+prev_kind(t,N)   :- occurs(A,t), kind(A,N).
+:- occurs(B,t), body_act(B,H2,O2), prev_body(t-1,H1,O1), H1 != H2, O1 != O2, rank(B,R), ge(t-1,R+1).
+:- occurs(B,t), tool(B,X), prev_body(t-1,_,O), X != O, rank(B,R), ge(t-1,R+1).
+:- occurs(B,t), body_act(B,_,O), prev_tool(t-1,X), X != O, rank(B,R), ge(t-1,R+1).
+:- occurs(B,t), kind(B,N2), prev_kind(t-1,N1), commuting(N1,N2), rank(B,R), ge(t-1,R+1).

@@ -408,7 +408,6 @@ def compile_goal(goal: Term | str, head: str = "goal(t)", time: str = "t") -> st
 def compile_query(query: Term | str, time: str = "0") -> tuple[str, list[str]]:
     """Rules ``answer(V1,...)`` for a query; returns the rules and the answer variables' names."""
     query = term_text(query)
-    from ..logic.terms import Term as _T  # noqa: F401  (types only)
     free = sorted(_free_names(query))
     variables = _Vars()
     asp_names = [variables.get(n) for n in free]

@@ -28,7 +28,7 @@ from .domain import Domain
 from .grasps import grasp_for
 from .world import World
 
-__all__ = ["PlanResult", "plan", "planning_actions", "problem_objects", "to_command", "ground_action", "replay", "plan_trees"]
+__all__ = ["PlanResult", "plan", "planning_actions", "relevant_actions", "problem_objects", "to_command", "ground_action", "replay", "plan_trees"]
 
 Feasibility = Callable[[Command], bool]
 
@@ -73,6 +73,53 @@ def planning_actions(domain: Domain, names: Sequence[str] | None = None) -> tupl
     return tuple(sorted(best.values(), key=lambda a: a.name))
 
 
+# Which predicates each shipped axiom derives from which (head -> bodies), for relevance.
+_THESIS_DEPS = {"on_top": {"contained", "on_top"}, "contained": {"contained"}, "divided": {"contained", "divided"}}
+_COMMONSENSE_DEPS = {"connected": {"on_top"}}
+
+
+def relevant_actions(domain: Domain, schemas: Sequence[ActionSchema], goal_predicates: set[str]) -> tuple[ActionSchema, ...]:
+    """The schemas that can matter for the goal: leaving out an action that changes only
+    predicates nothing relevant depends on leaves every shortest plan valid and as short.
+
+    Relevant are the goal's predicates, those of constraints, the premises of axioms deriving a
+    relevant predicate, and what a kept action deletes (an axiom could contradict it); actions
+    with no effect at all are never needed. With user ASP rules (not analysable) all are kept."""
+    if domain.asp:
+        return tuple(schemas)
+    deps: dict[str, set[str]] = {}
+    relevant = set(goal_predicates)
+    if domain.thesis:
+        for h, b in _THESIS_DEPS.items():
+            deps.setdefault(h, set()).update(b)
+    if domain.commonsense:
+        for h, b in _COMMONSENSE_DEPS.items():
+            deps.setdefault(h, set()).update(b)
+        relevant |= {"contained", "on_top"}
+    for rule in domain.axioms:
+        body = {l.atom.pred for l in rule.body if l.atom is not None}
+        for h in rule.heads:
+            deps.setdefault(h.pred, set()).update(body)
+        if rule.forbids:
+            relevant |= body | {f.pred for f in rule.forbids}
+
+    def affected(a: ActionSchema) -> set[str]:
+        out = {x.pred for x in a.adds + a.dels}
+        if domain.commonsense and "connected" in {d.pred for d in a.dels}:
+            out.add("on_top")
+        return out
+
+    while True:
+        size = len(relevant)
+        for p in list(relevant):
+            relevant |= deps.get(p, set())
+        kept = [a for a in schemas if affected(a) & relevant]
+        for a in kept:
+            relevant |= {d.pred for d in a.dels}
+        if len(relevant) == size:
+            return tuple(kept)
+
+
 def problem_objects(objects: Iterable[str], init: Iterable[Atom], goal) -> tuple[str, ...]:
     """The objects present: those named, and the constants of the initial state and the goal."""
     from .compiler import Literal, _body_literal, _Vars
@@ -88,6 +135,35 @@ def problem_objects(objects: Iterable[str], init: Iterable[Atom], goal) -> tuple
     for atom in atoms:
         names.update(a for a in atom.args if not a[:1].isupper())
     return tuple(sorted(n for n in names if n not in HANDS))
+
+
+def _commuting(domain: Domain, schemas: Sequence[ActionSchema]) -> list[str]:
+    """``kind`` of every ground lexicon action and the pairs of action kinds that commute in every
+    state: both only add facts, and not one adds ``moved`` while the other adds ``contained``
+    (the container ramification reads containment). Sound because the shipped axioms are
+    monotone; with user axioms no pair is declared."""
+    out = []
+    for a in schemas:
+        if a.params:
+            head = str(a.atom)
+            out.append(f"kind({head},{a.name}) :- act({head}).")
+    if domain.axioms or domain.asp:
+        return out
+    adds = {a.name: {x.pred for x in a.adds} for a in schemas}
+    free = [a for a in schemas if a.params and not a.dels]
+    for a in free:
+        for b in free:
+            clash = domain.commonsense and (("moved" in adds[a.name] and "contained" in adds[b.name])
+                                            or ("contained" in adds[a.name] and "moved" in adds[b.name]))
+            if not clash:
+                out.append(f"commuting({a.name},{b.name}).")
+    return out
+
+
+def _goal_predicates(goal) -> set[str]:
+    from .compiler import _body_literal, _Vars
+    return {lit.atom.pred for d in to_dnf(goal) for lit in (_body_literal(x, _Vars(), goal) for x in d)
+            if lit.atom is not None}
 
 
 def to_command(action: clingo.Symbol, tools: frozenset[str] = frozenset()) -> Command:
@@ -135,6 +211,7 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
     if not objs:
         raise PlanningError("no objects: name them with objects=… (--objects), the initial state or the goal")
     schemas = planning_actions(domain, actions)
+    schemas = relevant_actions(domain, schemas, _goal_predicates(goal_term))
     # The initial state must itself be consistent.
     World((), domain, init_atoms)
     goal_rules = compile_goal(goal_term)
@@ -144,6 +221,7 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
     facts += [f"object({o})." for o in objs]
     facts += [f"init({a})." for a in sorted(str(a) for a in init_atoms)]
     facts.append("feasible(A) :- act(A), @feasible(A) = 1." if feasible else "feasible(A) :- act(A).")
+    facts += _commuting(domain, schemas)
     try:
         ctl.add("base", [], "\n".join(facts) + "\n#show occurs/2.\n")
         ctl.add("base", [], domain.planning_program(schemas))
@@ -153,10 +231,10 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
     except RuntimeError as exc:
         raise ReasoningError(f"clingo could not ground the planning problem: {'; '.join(ctl.messages) or exc}") from None
     acts = sorted(s.symbol.arguments[0] for s in ctl.symbolic_atoms.by_signature("act", 1))
+    ctl.add("ranks", [], "".join(f"rank({a},{i}).\n" for i, a in enumerate(acts)))
     if tie_break:
-        ctl.add("ranks", [], "".join(f"rank({a},{i}).\n" for i, a in enumerate(acts)))
         ctl.add("plan", ["t"], f"#minimize {{ R@({horizon + 1}-t),t : occurs(A,t), rank(A,R) }}.")
-        ctl.ground([("ranks", [])])
+    ctl.ground([("ranks", [])])
 
     def remaining() -> float | None:
         if deadline is None:

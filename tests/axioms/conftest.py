@@ -1,4 +1,11 @@
+import sys
+from pathlib import Path
+
 import pytest
+
+# The independent Python model of the planning domain (axioms_model.py) is shared by the
+# planner and PDDL tests; pytest runs with --import-mode=importlib, so make it importable.
+sys.path.insert(0, str(Path(__file__).parent))
 
 from reasoner.axioms import Domain, compile_action
 
