@@ -23,7 +23,7 @@ from .motions import MotionLibrary, expand
 from .motions import flatten_steps
 from .scene import Scene, pose_matrix
 from .trajectory import Trajectory, min_jerk
-from .world import Hold, World, grip_tuple, settled_pose, with_pose
+from .world import Hold, World, grip_tuple, settled_pose, stacked_on, with_pose
 
 EFFECTOR = {GraspClass.POWER: "vacuum", GraspClass.PRECISION: "parallel", GraspClass.REST: "open"}
 _HANDLIKE = re.compile(r"^[A-Z][A-Za-z]*Hand$")
@@ -137,7 +137,7 @@ class Engine:
         if effector != "open" and other_rest:
             raise Refusal(f"{obj.name} is under the {other_rest[0]} arm's open hand: two grippers on one object")
         if effector == "parallel":
-            width = obj.size[1] if abs(math.sin(obj.grasp_yaw)) < 0.5 else obj.size[0]
+            width = obj.width_at_grasp()
             if width > self.config.max_opening:
                 raise Refusal(f"{obj.name} is {width:.3f} m wide at its grasp frame; the parallel "
                               f"gripper opens to {self.config.max_opening:.3f} m")
@@ -296,13 +296,20 @@ class Engine:
             for kind, obj in by_via.get(k, ()):
                 name = self.scene.get(obj).name
                 if kind == "close":
+                    riders = stacked_on(self.scene, w, name)   # what sits on it is lifted with it
                     held[step.side] = Hold(name, step.effector, grip_tuple(np.linalg.inv(T) @ w.pose(name)))
+                    attached[step.side] = attached.get(step.side, ()) + tuple(
+                        (r, grip_tuple(np.linalg.inv(T) @ w.pose(r))) for r in riders)
                 elif kind == "open":
+                    # letting go: the held object, then whatever the gripper carried, come to rest
+                    carried = [name] + sorted((o for o, _ in attached.get(step.side, ())), key=lambda o: w.pose(o)[2, 3])
                     held.pop(step.side, None)
-                    w = replace(w, held=held)
-                    rest = settled_pose(self.scene, w, name, w.pose(name))
-                    w = with_pose(w, name, rest if rest is not None else w.pose(name))
-                    moving[name] = w.pose(name)[:3, 3]
+                    attached.pop(step.side, None)
+                    w = replace(w, held=dict(held), attached=dict(attached))
+                    for i, o in enumerate(carried):   # lowest first; the ones above are not supports yet
+                        rest = settled_pose(self.scene, w, o, w.pose(o), ignore=carried[i + 1:])
+                        w = with_pose(w, o, rest if rest is not None else w.pose(o))
+                        moving[o] = w.pose(o)[:3, 3]
                 elif kind == "attach":
                     attached[step.side] = attached.get(step.side, ()) + ((name, grip_tuple(np.linalg.inv(T) @ w.pose(name))),)
                 elif kind == "detach":

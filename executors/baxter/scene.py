@@ -42,6 +42,13 @@ class SceneObject:
     grasp_yaw: float = 0.0
     working_point: tuple[float, float, float] | None = None
     kind: str = "object"
+    grasp_width: float | None = None   # what the fingers close over (a rim, a handle); None: the whole extent
+
+    def width_at_grasp(self) -> float:
+        """The extent a parallel gripper must span at the grasp frame."""
+        if self.grasp_width is not None:
+            return self.grasp_width
+        return self.size[1] if abs(math.sin(self.grasp_yaw)) < 0.5 else self.size[0]
 
     def pose(self) -> np.ndarray:
         return pose_matrix(self.position, yaw=self.yaw)
@@ -141,6 +148,7 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
             grasp_offset=_vec(grasp, "offset", 3, f"{where} grasp", (0.0, 0.0, size[2] / 2)),
             grasp_yaw=math.radians(float(grasp.get("yaw", 0.0))),
             working_point=None if wp is None else _vec(od, "working_point", 3, where),
+            grasp_width=None if grasp.get("width") is None else _vec({"w": [grasp["width"]]}, "w", 1, f"{where} grasp width")[0],
             kind=str(od.get("kind", "object"))))
     return Scene(table, tuple(objects), source)
 

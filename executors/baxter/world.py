@@ -67,10 +67,10 @@ def with_pose(world: World, name: str, T: np.ndarray) -> World:
     return replace(world, poses={**world.poses, name: _flat(T)})
 
 
-def support_height(scene: Scene, world: World, name: str, xy) -> float | None:
+def support_height(scene: Scene, world: World, name: str, xy, ignore=()) -> float | None:
     """Top of the highest resting thing under ``xy`` (the table or another object), or None off the table."""
     best = scene.table.top if scene.table.covers(xy[0], xy[1]) else None
-    carried = {o for o in world.poses if world.holder(o) is not None}
+    carried = {o for o in world.poses if world.holder(o) is not None} | set(ignore)
     for other in scene.objects:
         if other.name == name or other.name in carried:
             continue
@@ -82,10 +82,29 @@ def support_height(scene: Scene, world: World, name: str, xy) -> float | None:
     return best
 
 
-def settled_pose(scene: Scene, world: World, name: str, T: np.ndarray) -> np.ndarray | None:
+def stacked_on(scene: Scene, world: World, name: str) -> tuple[str, ...]:
+    """Objects resting on ``name`` (directly or on each other), lowest first."""
+    out, frontier = [], [name]
+    while frontier:
+        base = frontier.pop()
+        obj, T = scene.get(base), world.pose(base)
+        top = T[2, 3] + obj.size[2] / 2
+        for other in scene.objects:
+            if other.name in out or other.name == name or world.holder(other.name) is not None:
+                continue
+            P = world.pose(other.name)
+            local = T[:3, :3].T @ (P[:3, 3] - T[:3, 3])
+            if (abs(P[2, 3] - other.size[2] / 2 - top) < 2e-3 and abs(local[0]) <= obj.size[0] / 2
+                    and abs(local[1]) <= obj.size[1] / 2):
+                out.append(other.name)
+                frontier.append(other.name)
+    return tuple(sorted(out, key=lambda n: world.pose(n)[2, 3]))
+
+
+def settled_pose(scene: Scene, world: World, name: str, T: np.ndarray, ignore=()) -> np.ndarray | None:
     """Where a let-go object comes to rest: upright, same yaw, on the support below its centre."""
     obj = scene.get(name)
-    z = support_height(scene, world, name, T[:2, 3])
+    z = support_height(scene, world, name, T[:2, 3], ignore)
     if z is None:
         return None
     yaw = math.atan2(T[1, 0], T[0, 0])  # the heading of its x axis; tilt and roll are undone

@@ -126,3 +126,16 @@ def test_arm_against_arm_check_is_opt_in(execute):
     assert not results[2].success and "the left arm meets the right arm" in results[2].reason
     _, results, _, _ = execute(SPEC_EXAMPLE)
     assert results[2].success
+
+
+def test_what_sits_on_a_lifted_object_goes_with_it(execute, kitchen):
+    text = "Grasp_PrS(LH, Tomato); Put(Tomato, Plate); Grasp_PrL(RH, Plate)"
+    world, results, _, _ = execute(text)
+    assert all(r.success for r in results), results
+    plate, tomato = world.pose("Plate")[:3, 3], world.pose("Tomato")[:3, 3]
+    assert abs(plate[2] - kitchen.get("Plate").position[2] - 0.10) < 2e-3          # lifted
+    assert abs(tomato[2] - plate[2] - (0.01 + 0.03)) < 1e-6                           # still on it
+    world, results, _, _ = execute(text + "; Ungrasp(RH, Plate)")
+    assert results[-1].success
+    np.testing.assert_allclose(world.pose("Plate")[2, 3], kitchen.get("Plate").position[2], atol=1e-9)
+    assert abs(world.pose("Tomato")[2, 3] - (world.pose("Plate")[2, 3] + 0.04)) < 1e-9
