@@ -20,13 +20,16 @@ _ids = itertools.count()
 
 
 class TypeInfo:
-    """A meaning's type and its free names' types (immutable)."""
+    """A meaning's type, its free names' types, and (a superset of) the type variables in them
+    (immutable). Infos over disjoint material have disjoint variables, so combining them needs
+    no renaming; overlapping ones (an entry used twice) are renamed apart."""
 
-    __slots__ = ("type", "names")
+    __slots__ = ("type", "names", "vars")
 
-    def __init__(self, type_, names: dict):
+    def __init__(self, type_, names: dict, vars_: frozenset = frozenset()):
         object.__setattr__(self, "type", type_)
         object.__setattr__(self, "names", names)
+        object.__setattr__(self, "vars", vars_)
 
     def __setattr__(self, k, v):
         raise AttributeError("TypeInfo is immutable")
@@ -64,7 +67,8 @@ def from_result(term_type, constants: dict, free_variables: dict) -> TypeInfo:
     varmap: dict = {}
     names = {("c", k): _from_logic(v, varmap) for k, v in constants.items()}
     names.update({("v", k): _from_logic(v, varmap) for k, v in free_variables.items()})
-    return TypeInfo(_from_logic(term_type, varmap), names)
+    t = _from_logic(term_type, varmap)
+    return TypeInfo(t, names, frozenset(varmap.values()))
 
 
 def _walk(t, s):
@@ -101,7 +105,23 @@ def _unify(a, b, s) -> bool:
     return False
 
 
+_GROUND: dict = {}   # a cache: type → whether it has no type variable
+
+
+def _ground(t) -> bool:
+    if type(t) is str:
+        return True
+    if type(t) is int:
+        return False
+    g = _GROUND.get(t)
+    if g is None:
+        g = _GROUND[t] = _ground(t[1]) and _ground(t[2])
+    return g
+
+
 def _resolve(t, s):
+    if type(t) is str or (type(t) is tuple and _ground(t)):
+        return t
     t = _walk(t, s)
     if type(t) is tuple:
         return (">", _resolve(t[1], s), _resolve(t[2], s))
@@ -109,14 +129,16 @@ def _resolve(t, s):
 
 
 def _rename(t, m):
+    if type(t) is str:
+        return t
     if type(t) is int:
         v = m.get(t)
         if v is None:
             v = m[t] = next(_ids)
         return v
-    if type(t) is tuple:
-        return (">", _rename(t[1], m), _rename(t[2], m))
-    return t
+    if _ground(t):
+        return t
+    return (">", _rename(t[1], m), _rename(t[2], m))
 
 
 def _fresh():
@@ -124,18 +146,29 @@ def _fresh():
 
 
 def _merge(left: TypeInfo, right: TypeInfo, s: dict):
-    """Both infos renamed apart, their shared names unified; returns (ltype, rtype, names)."""
-    ml, mr = {}, {}
-    lt, rt = _rename(left.type, ml), _rename(right.type, mr)
-    names = {k: _rename(v, ml) for k, v in left.names.items()}
+    """The infos' types (the right one renamed apart when their variables overlap) and their
+    names with the shared ones unified; returns (ltype, rtype, names, vars)."""
+    lt, rt = left.type, right.type
+    rename = bool(left.vars & right.vars)
+    vars_ = left.vars | right.vars
+    mr: dict = {}
+    if rename:
+        rt = _rename(rt, mr)
+    names = dict(left.names)
     for k, v in right.names.items():
-        v = _rename(v, mr)
-        if k in names:
-            if not _unify(names[k], v, s):
+        if rename and not (type(v) is str or _ground(v)):
+            v = _rename(v, mr)
+        old = names.get(k)
+        if old is not None and old == v:
+            continue
+        if old is not None:
+            if not _unify(old, v, s):
                 return None
         else:
             names[k] = v
-    return lt, rt, names
+    if mr:
+        vars_ = vars_ | frozenset(mr.values())
+    return lt, rt, names, vars_
 
 
 def combine(op: str, left: TypeInfo, right: TypeInfo) -> TypeInfo | None:
@@ -144,13 +177,15 @@ def combine(op: str, left: TypeInfo, right: TypeInfo) -> TypeInfo | None:
     merged = _merge(left, right, s)
     if merged is None:
         return None
-    lt, rt, names = merged
+    lt, rt, names, vars_ = merged
     f, g = (lt, rt) if op.endswith("<") else (rt, lt)
     if op.startswith("app"):
         res = _fresh()
+        new = (res,)
         ok = _unify(f, (">", g, res), s)
     else:
         a, b, c = _fresh(), _fresh(), _fresh()
+        new = (a, b, c)
         if op.startswith("comp"):      # λz.f(g(z))
             ok = _unify(g, (">", a, b), s) and _unify(f, (">", b, c), s)
         else:                          # λz.f(z)(g(z))
@@ -158,10 +193,12 @@ def combine(op: str, left: TypeInfo, right: TypeInfo) -> TypeInfo | None:
         res = (">", a, c)
     if not ok:
         return None
-    return TypeInfo(_resolve(res, s), {k: _resolve(v, s) for k, v in names.items()})
+    if s:
+        names = {k: _resolve(v, s) for k, v in names.items()}
+    return TypeInfo(_resolve(res, s), names, vars_.union(new))
 
 
 def raised(info: TypeInfo) -> TypeInfo:
     """The info of ``λF.F(a)``: ``<<type(a),r>,r>``."""
     r = _fresh()
-    return TypeInfo((">", (">", info.type, r), r), info.names)
+    return TypeInfo((">", (">", info.type, r), r), info.names, info.vars | {r})
