@@ -20,6 +20,26 @@ class _Splice(list):
     """Children of an inlined (``_name``) rule, spliced into the parent's children."""
 
 
+def _literals(regex: str) -> list[str]:
+    """The literal alternatives of a lark string-terminal regex such as ``(?:\\->|=>|→)``."""
+    body = regex[3:-1] if regex.startswith("(?:") and regex.endswith(")") else regex
+    out, cur, i = [], [], 0
+    while i < len(body):
+        ch = body[i]
+        if ch == "\\" and i + 1 < len(body):
+            cur.append(body[i + 1])
+            i += 2
+            continue
+        if ch == "|":
+            out.append("".join(cur))
+            cur = []
+        else:
+            cur.append(ch)
+        i += 1
+    out.append("".join(cur))
+    return out
+
+
 class FastLALR:
     """Parse with ``lark_parser``'s own LALR table and terminals; ``builders`` maps rule names
     and aliases to functions of the kept children (as lark's ``v_args(inline=True)``)."""
@@ -68,11 +88,22 @@ class FastLALR:
                 continue
             ops.append(t)
         ops.sort(key=lambda t: (-t.pattern.max_width, -len(t.pattern.value), t.name))
+        # every operator terminal is a set of literal strings; find them by matching the
+        # terminal's own regex against the characters and strings the grammar mentions
+        self.ops: dict[str, str] = {}
         for t in ops:
-            parts.append(f"(?P<{t.name}>{t.pattern.to_regexp()})")
-        regex = "|".join([f"(?:{'|'.join(ws)})"] + parts + [f"(?P<NAME>{name_def.pattern.to_regexp()})",
-                                                          "(?P<_BAD>.)"])
-        self.token_re = re.compile(regex, re.S)
+            rx = re.compile(t.pattern.to_regexp())
+            for lit in _literals(t.pattern.to_regexp()):
+                if rx.fullmatch(lit):
+                    self.ops.setdefault(lit, t.name)
+        alts = "|".join(f"(?:{t.pattern.to_regexp()})" for t in ops)
+        # one optional run of ignored text before each token (each ignore terminal is itself a
+        # repetition, so ``?`` suffices and nothing can backtrack badly)
+        space = f"(?:{'|'.join(ws)})?" if len(ws) == 1 else f"(?:{'|'.join(ws)})*"
+        # the token group is optional, so trailing ignored text ends in one empty match instead
+        # of backtracking; ``.`` catches any other character (then lark reports it)
+        self.token_re = re.compile(f"{space}({alts}|{name_def.pattern.to_regexp()}|.)?", re.S)
+        self.name_re = name_re
         self.keywords = keywords
 
     def _reducer(self, rule, builders):
@@ -100,15 +131,17 @@ class FastLALR:
         push_state, push_value = states.append, values.append
         reduce = self._reduce
         units = self._units
-        for m in self.token_re.finditer(text):
-            ttype = m.lastgroup
+        ops = self.ops
+        name_match = self.name_re.fullmatch
+        for tok in self.token_re.findall(text):
+            if not tok:
+                continue
+            ttype = ops.get(tok)
             if ttype is None:
-                continue  # whitespace
-            if ttype == "NAME":
-                value = m.group()
-                ttype = keywords.get(value, "NAME")
-            elif ttype == "_BAD":
-                return None
+                if not name_match(tok):
+                    return None  # a character no terminal accepts
+                ttype = keywords.get(tok, "NAME")
+                value = tok
             else:
                 value = None
             while True:
