@@ -3,6 +3,7 @@ poses (ours: pytorch-kinematics PseudoInverseIK; peer: ikpy's scipy solver), and
 command triples of SPEC §3's kind in simulation with their plots.
 
     python benchmarks/bench_baxter.py [--n 1000] [--batch 100] [--peer-n 50] [--out DIR] [--quick]
+                                      [--sections fk,ik,triples]
 
 Prints our time, the peer's time, the ratio and the peak memory (ru_maxrss).
 """
@@ -158,6 +159,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=None, help="folder for the triples' logs and plots")
     ap.add_argument("--quick", action="store_true", help="small sizes (make bench)")
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--sections", default="fk,ik,triples", help="comma-separated: fk, ik, triples")
     args = ap.parse_args(argv)
     import torch
     torch.set_num_threads(args.threads)
@@ -165,11 +167,15 @@ def main(argv=None) -> int:
         args.n, args.peer_n, args.fk_n = 200, 10, 2000
     from executors.baxter.model import load_robot
     robot = load_robot()
-    bench_fk(robot, args.fk_n)
-    bench_ik(robot, args.n, args.batch, args.peer_n, args.retries)
-    if args.out is not None:
-        args.out.mkdir(parents=True, exist_ok=True)
-    bench_triples(args.out)
+    sections = set(args.sections.split(","))
+    if "fk" in sections:
+        bench_fk(robot, args.fk_n)
+    if "ik" in sections:
+        bench_ik(robot, args.n, args.batch, args.peer_n, args.retries)
+    if "triples" in sections:
+        if args.out is not None:
+            args.out.mkdir(parents=True, exist_ok=True)
+        bench_triples(args.out)
     print(f"peak memory (max RSS): {peak_mb():.0f} MB")
     return 0
 
