@@ -14,11 +14,14 @@ What is timed, per sentence (best of ``--repeat``, both in this process, interle
 - NLTK + meaning: the chart plus the first derivation tree with its semantics (NLTK builds all
   trees of the first root edge to give it, which grows exponentially); measured while it stays
   under ``--tree-cap`` seconds, then skipped for longer sentences.
+- ours, syntax only: the same lexicon without its semantics (categories and probabilities only,
+  like NLTK's chart), for a like-for-like view of the chart itself.
 Peak memory: a separate, untimed run of each (tracemalloc; NLTK's chart only).
 """
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import time
 import tracemalloc
@@ -105,13 +108,14 @@ def main(argv=None) -> int:
 
     text = lexicon_text()
     ours = Lexicon.from_text(text, notation="nltk")
+    ours_syntax = Lexicon.from_text(re.sub(r"\s*\{[^}]*\}", "", text), notation="nltk")
     theirs = nltk_lexicon.fromstring(text, True)
     parser = nltk_chart.CCGChartParser(theirs, nltk_chart.DefaultRuleSet, max_time=None)
 
     print("reasoner.ccg vs nltk.ccg.chart.CCGChartParser — DefaultRuleSet, same lexicon "
           f"({len(ours.entries)} entries), best of {args.repeat}")
     print(f"{'tokens':>6} {'ours s':>9} {'nltk s':>9} {'ratio':>7} {'nltk+sem s':>11} {'ratio':>8} "
-          f"{'ours KiB':>9} {'nltk KiB':>9}  best meaning (P)")
+          f"{'syn s':>8} {'ratio':>7} {'ours KiB':>9} {'nltk KiB':>9}  best meaning (P)")
     lengths = list(range(args.min_length, args.max_length + 1, args.step))
     if lengths[-1] != args.max_length:
         lengths.append(args.max_length)
@@ -130,8 +134,13 @@ def main(argv=None) -> int:
             first = next(iter(parser.parse(toks)), None)
             result["n"] = first.label()[0].semantics() if first is not None else None
 
+        def run_ours_syntax():
+            parse(ours_syntax, toks, k=10)
+
         run_ours()  # the grammar-level caches (categories) are warm from here on
+        run_ours_syntax()
         t_ours = best_of(run_ours, args.repeat)
+        t_syn = best_of(run_ours_syntax, args.repeat)
         t_nltk = best_of(run_nltk_chart, args.repeat)
         t_first = None
         if tree_ok:
@@ -146,8 +155,9 @@ def main(argv=None) -> int:
                  else f"{'skipped':>11} {'':>8}")
         sem = str(best.semantics)
         shown = sem if len(sem) <= 50 else sem[:47] + "..."
-        print(f"{n:>6} {t_ours:>9.4f} {t_nltk:>9.4f} {ratio:>6.2f}x {first} {m_ours:>9.0f} "
-              f"{m_nltk:>9.0f}  {shown} ({best.probability:.3g})", flush=True)
+        print(f"{n:>6} {t_ours:>9.4f} {t_nltk:>9.4f} {ratio:>6.2f}x {first} {t_syn:>8.4f} "
+              f"{t_nltk / t_syn:>6.2f}x {m_ours:>9.0f} {m_nltk:>9.0f}  {shown} "
+              f"({best.probability:.3g})", flush=True)
         if t_first is not None and result.get("n") is not None:
             from reasoner import logic
             from reasoner.ccg import semantics as S
