@@ -14,7 +14,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 from ..errors import ParseError
 from .lalr import FastLALR
 from .terms import (All, And, App, Const, Eq, Exists, Iff, Imp, Lam, Not, Or, RESERVED, Term, Var,
-                    VARIABLE_NAME)
+                    VARIABLE_NAME, mk_app, mk_binary, mk_binder, mk_leaf, mk_not)
 
 __all__ = ["parse"]
 
@@ -39,25 +39,38 @@ def _bind(cls, names, body):
         name = str(tok)
         if not VARIABLE_NAME.match(name):
             body = _rebind(body, name)
-        body = cls(Var(name), body)
+        body = mk_binder(cls, _name(name), body) if VARIABLE_NAME.match(name) else \
+            mk_binder(cls, mk_leaf(Var, name), body)
     return body
 
 
+_LEAVES: dict[str, Term] = {}
+
+
 def _name(tok):
-    s = str(tok)
-    return Var(s) if VARIABLE_NAME.match(s) else Const(s)
+    """The leaf for a lexed name (shared: terms are immutable)."""
+    leaf = _LEAVES.get(tok)
+    if leaf is None:
+        s = str(tok)
+        if s in RESERVED:  # lark's lexer never yields these as NAME; kept for safety
+            raise ParseError(f"{s!r} is a reserved word")
+        leaf = mk_leaf(Var if VARIABLE_NAME.match(s) else Const, s)
+        if len(_LEAVES) > 100_000:
+            _LEAVES.clear()
+        _LEAVES[s] = leaf
+    return leaf
 
 
 def _pred(tok, args):
     term = _name(tok)
     for a in args:
-        term = App(term, a)
+        term = mk_app(term, a)
     return term
 
 
 def _apply(fn, args):
     for a in args:
-        fn = App(fn, a)
+        fn = mk_app(fn, a)
     return fn
 
 
@@ -68,16 +81,16 @@ _BUILDERS = {
     "apply": _apply,
     "args": lambda *items: items,
     "vars": lambda *toks: toks,
-    "not_": Not,
+    "not_": mk_not,
     "lam": lambda names, body: _bind(Lam, names, body),
     "all_": lambda names, body: _bind(All, names, body),
     "exists_": lambda names, body: _bind(Exists, names, body),
-    "and_": And,
-    "or_": Or,
-    "imp": Imp,
-    "iff": Iff,
-    "eq": Eq,
-    "neq": lambda a, b: Not(Eq(a, b)),
+    "and_": lambda a, b: mk_binary(And, a, b),
+    "or_": lambda a, b: mk_binary(Or, a, b),
+    "imp": lambda a, b: mk_binary(Imp, a, b),
+    "iff": lambda a, b: mk_binary(Iff, a, b),
+    "eq": lambda a, b: mk_binary(Eq, a, b),
+    "neq": lambda a, b: mk_not(mk_binary(Eq, a, b)),
 }
 
 

@@ -337,3 +337,17 @@ def mk_binder(cls, var: Var, body: Term) -> Binder:
     _set(t, "body", body)
     _set(t, "_hash", hash((cls._tag, var._hash, body._hash)))
     return t
+
+
+def mk_leaf(cls, name: str) -> Term:
+    t = _new(cls)
+    _set(t, "name", name)
+    _set(t, "_hash", hash((cls.__name__, name)))
+    return t
+
+
+def mk_not(body: Term) -> Not:
+    t = _new(Not)
+    _set(t, "body", body)
+    _set(t, "_hash", hash((7, body._hash)))
+    return t
