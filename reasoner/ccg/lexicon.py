@@ -272,7 +272,7 @@ class Lexicon:
         for e in entries:
             if not isinstance(e, LexicalEntry):
                 raise TypeError(f"with_entries takes LexicalEntry values, not {type(e).__name__}")
-            if e.semantics is not None and e.type_info is None:
+            if e.semantics is not None and (e.type_info is None or e.semantic_type is None):
                 stype, info = _check_entry_type(e.semantics, e.category, self.types,
                                                 f"entry {e.word!r}")
                 e = replace(e, semantic_type=stype, type_info=info)
