@@ -1,0 +1,264 @@
+"""Learning a weighted lexicon (SPEC §4, "Learning"): GENLEX, then stochastic gradient ascent.
+
+1. GENLEX (:mod:`.genlex`) proposes entries for each example's unknown tokens by inverse-λ;
+   the union of all proposals, at weight 0, joins the seed (whose template-less generators are
+   dropped). GENLEX runs over ``workers`` processes; results are gathered in input order, so
+   the lexicon is the same as on one core.
+2. SGD on the conditional log-likelihood ``Σ log P(L | M)``, marginalising over derivations by
+   the inside–outside pass of :mod:`.pccg`: for each example, in an order shuffled by
+   ``random.Random(seed)`` each epoch, ``θ += η_t (E[f | L, M] − E[f | M] − λ θ_f)`` over the
+   lexical entries f of that example's chart (L2 applied lazily to those entries), with
+   ``η_t = rate / (1 + decay · t)`` after t epochs. Charts are built once per distinct token
+   sequence and re-scored with the current weights. Rule features keep their weights.
+3. Pruning: a learned entry whose final weight is below ``prune_below`` is dropped, unless it
+   is the best entry of its word.
+
+Examples with the same tokens and different meanings are kept: their entries share the
+probability mass, and :class:`Contradiction` reports them. An annotation that no entry can
+derive is listed in :attr:`LearnResult.underivable` with the reason.
+"""
+from __future__ import annotations
+
+import math
+import random
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, replace
+
+from .. import logic
+from ..errors import LearningError, MirrorError
+from . import semantics as sem
+from .chart import build_chart
+from .genlex import genlex, split_seed
+from .lexicon import LexicalEntry, Lexicon
+from .pccg import expected_features, parses
+from .training import Example
+
+__all__ = ["LearnConfig", "EpochStats", "Underivable", "Contradiction", "LearnResult", "train",
+           "learn", "sgd_step"]
+
+
+@dataclass(frozen=True)
+class LearnConfig:
+    """Hyper-parameters of :func:`train`."""
+    epochs: int = 10
+    rate: float = 1.0
+    decay: float = 0.5
+    l2: float = 0.001
+    seed: int = 0
+    prune_below: float = -0.5
+    workers: int = 1
+    max_unknown: int = 2
+
+    def __post_init__(self):
+        if self.epochs < 0 or self.rate <= 0 or self.decay < 0 or self.l2 < 0 or self.workers < 1:
+            raise LearningError(f"bad learning settings: {self}")
+
+
+@dataclass(frozen=True)
+class EpochStats:
+    epoch: int
+    log_likelihood: float
+    accuracy: float
+    rate: float
+
+
+@dataclass(frozen=True)
+class Underivable:
+    id: str
+    tokens: tuple[str, ...]
+    semantics: str
+    reason: str
+
+
+@dataclass(frozen=True)
+class Contradiction:
+    """Examples with the same tokens and different meanings; ``meanings``: (meaning, number of
+    examples, its probability under the learned lexicon)."""
+    tokens: tuple[str, ...]
+    meanings: tuple[tuple[str, int, float], ...]
+
+
+@dataclass(frozen=True)
+class LearnResult:
+    lexicon: Lexicon
+    epochs: tuple[EpochStats, ...]
+    underivable: tuple[Underivable, ...]
+    contradictions: tuple[Contradiction, ...]
+    proposed: int
+    pruned: int
+
+
+def _genlex_one(args):
+    base, syntax, tokens, meaning, max_unknown = args
+    r = genlex(base, tokens, meaning, max_unknown=max_unknown, syntax=syntax)
+    return r.entries, r.reason
+
+
+class _Model:
+    """Charts of the distinct token sequences, re-scored with the current weights."""
+
+    def __init__(self, lexicon: Lexicon):
+        self.lexicon = lexicon
+        self.charts: dict = {}
+
+    def chart(self, tokens):
+        if tokens not in self.charts:
+            try:
+                ch = build_chart(self.lexicon, tokens)
+            except MirrorError as exc:
+                self.charts[tokens] = (None, str(exc))
+                return self.charts[tokens]
+            backs = [(b, b.entry) for it in ch.items for b in it.backs if b.rule == "lex"]
+            self.charts[tokens] = (ch, backs)
+        return self.charts[tokens]
+
+    def expectations(self, tokens, target, theta: dict):
+        ch, backs = self.chart(tokens)
+        if ch is None:
+            return None
+        for b, e in backs:
+            b.score = theta.get(e, 0.0)
+        return expected_features(self.lexicon, tokens, target, chart=ch)
+
+    def best(self, tokens, theta: dict):
+        ch, backs = self.chart(tokens)
+        if ch is None:
+            return None
+        for b, e in backs:
+            b.score = theta.get(e, 0.0)
+        top = parses(ch, 1)
+        return top[0].semantics if top else None
+
+
+def sgd_step(theta: dict, exp, rate: float, l2: float) -> dict:
+    """One stochastic gradient ascent step on ``log P(L | M)`` from its ``Expectations``:
+    a new weight dict (lexical entries only; L2 on the entries of the example)."""
+    grad = exp.gradient()
+    out = dict(theta)
+    for f, g in grad.items():
+        if isinstance(f, LexicalEntry):
+            w = theta.get(f, 0.0)
+            out[f] = w + rate * (g - l2 * w)
+    return out
+
+
+def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
+          progress=None) -> LearnResult:
+    """Learn a weighted lexicon from ``examples`` (``training.Example`` values) and a seed
+    lexicon holding only syntax. ``progress(EpochStats)`` is called after each epoch."""
+    examples = tuple(examples)
+    if not examples:
+        raise LearningError("no training examples")
+    base, syntax = split_seed(seed_lexicon)
+    jobs = [(base, syntax, ex.tokens, ex.semantics, config.max_unknown) for ex in examples]
+    if config.workers > 1 and len(jobs) > 1:
+        with ProcessPoolExecutor(config.workers) as pool:
+            results = list(pool.map(_genlex_one, jobs, chunksize=max(1, len(jobs) // (4 * config.workers))))
+    else:
+        results = [_genlex_one(j) for j in jobs]
+    proposals: dict = {}
+    reasons: dict = {}
+    for ex, (entries, reason) in zip(examples, results):
+        for e in entries:
+            proposals.setdefault((e.word, str(e.category), str(e.semantics)), e)
+        if not entries:
+            reasons[ex.id] = reason
+    learned = [proposals[k] for k in sorted(proposals)]
+    lexicon = base.with_entries(*learned)
+    model = _Model(lexicon)
+    theta: dict = {e: e.weight for e in lexicon.entries}
+    rng = random.Random(config.seed)
+    order = list(range(len(examples)))
+    stats: list[EpochStats] = []
+    for epoch in range(config.epochs):
+        rate = config.rate / (1.0 + config.decay * epoch)
+        rng.shuffle(order)
+        ll = 0.0
+        for i in order:
+            ex = examples[i]
+            exp = model.expectations(ex.tokens, ex.semantics, theta)
+            if exp is None or exp.log_z_target is None or exp.log_z_target == -math.inf:
+                continue
+            ll += exp.log_probability
+            theta = sgd_step(theta, exp, rate, config.l2)
+        acc = _accuracy(model, examples, theta)
+        st = EpochStats(epoch + 1, ll, acc, rate)
+        stats.append(st)
+        if progress is not None:
+            progress(st)
+    final, pruned = _finish(base, lexicon, learned, theta, config.prune_below)
+    underivable = _underivable(examples, model, theta, reasons)
+    contradictions = _contradictions(examples, final)
+    return LearnResult(final, tuple(stats), underivable, contradictions, len(learned), pruned)
+
+
+def learn(examples, seed_lexicon: Lexicon, **settings) -> Lexicon:
+    """``train(examples, seed_lexicon, LearnConfig(**settings)).lexicon``."""
+    return train(examples, seed_lexicon, LearnConfig(**settings)).lexicon
+
+
+def _accuracy(model: _Model, examples, theta) -> float:
+    best: dict = {}
+    ok = 0
+    for ex in examples:
+        if ex.tokens not in best:
+            best[ex.tokens] = model.best(ex.tokens, theta)
+        got = best[ex.tokens]
+        ok += got is not None and logic.alpha_equivalent(got, ex.semantics)
+    return ok / len(examples)
+
+
+def _finish(base: Lexicon, lexicon: Lexicon, learned, theta, prune_below):
+    top: dict = {}
+    for e in learned:
+        w = theta.get(e, 0.0)
+        if e.word not in top or w > top[e.word]:
+            top[e.word] = w
+    kept, pruned = [], 0
+    for e in learned:
+        w = theta.get(e, 0.0)
+        if w < prune_below and w < top[e.word]:
+            pruned += 1
+            continue
+        kept.append(replace(e, weight=round(w, 6)))
+    kept.sort(key=lambda e: (e.word, -e.weight, str(e.category), str(e.semantics)))
+    seed_entries = tuple(replace(e, weight=round(theta.get(e, e.weight), 6)) for e in base.entries)
+    out = replace(base, entries=seed_entries + tuple(kept))
+    return out, pruned
+
+
+def _underivable(examples, model, theta, reasons) -> tuple:
+    out = []
+    for ex in examples:
+        ch, info = model.chart(ex.tokens)
+        if ch is None:
+            out.append(Underivable(ex.id, ex.tokens, str(ex.semantics), info))
+            continue
+        exp = model.expectations(ex.tokens, ex.semantics, theta)
+        if exp.log_z_target is None or exp.log_z_target == -math.inf:
+            why = reasons.get(ex.id) or "the lexicon's entries derive other meanings only"
+            out.append(Underivable(ex.id, ex.tokens, str(ex.semantics), why))
+    return tuple(out)
+
+
+def _contradictions(examples, lexicon: Lexicon) -> tuple:
+    groups: dict = {}
+    for ex in examples:
+        groups.setdefault(ex.tokens, {}).setdefault(sem.key(ex.semantics), [ex.semantics, 0])[1] += 1
+    out = []
+    for tokens, meanings in sorted(groups.items()):
+        if len(meanings) < 2:
+            continue
+        try:
+            probs = {sem.key(p.semantics): p.probability
+                     for p in parses_of(lexicon, tokens)}
+        except MirrorError:
+            probs = {}
+        rows = tuple(sorted(((str(m), n, probs.get(k, 0.0)) for k, (m, n) in meanings.items()),
+                            key=lambda r: (-r[2], r[0])))
+        out.append(Contradiction(tokens, rows))
+    return tuple(out)
+
+
+def parses_of(lexicon: Lexicon, tokens):
+    return parses(build_chart(lexicon, tokens), None)
