@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 from ..errors import LogicTypeError
 from .terms import App, Binary, Binder, Const, Eq, Lam, Not, Quantifier, Term, Var
-from .types import E, FunctionType, Signature, T, Type, TypeVar
+from .types import BasicType, E, FunctionType, Signature, T, Type, TypeVar
 
 __all__ = ["TypeResult", "infer_types", "well_typed"]
 
@@ -34,9 +34,16 @@ def _short(term, limit: int = 160) -> str:
 
 
 class _Solver:
-    def __init__(self):
+    def __init__(self, subtypes: dict[str, str] | None = None):
         self.bind: dict[str, Type] = {}
         self.count = 0
+        self.up = subtypes or {}
+
+    def compatible(self, x: Type, y: Type) -> bool:
+        """Two basic types meet when one is an ancestor of the other in ``subtypes``."""
+        if type(x) is not BasicType or type(y) is not BasicType or not self.up:
+            return False
+        return _above(self.up, x.name, y.name) or _above(self.up, y.name, x.name)
 
     def fresh(self) -> TypeVar:
         self.count += 1
@@ -103,9 +110,16 @@ class _Solver:
             elif type(x) is FunctionType and type(y) is FunctionType:
                 stack.append((x.res, y.res))
                 stack.append((x.arg, y.arg))
-            else:
+            elif not self.compatible(x, y):
                 return False
         return True
+
+
+def _above(up: dict[str, str], name: str, ancestor: str) -> bool:
+    seen = 0
+    while name != ancestor and name in up and seen <= len(up):
+        name, seen = up[name], seen + 1
+    return name == ancestor
 
 
 def _instantiate(solver: _Solver, ty: Type, mapping: dict[str, TypeVar]) -> Type:
@@ -158,16 +172,20 @@ def _pretty(solver: _Solver, types: list[Type]) -> list[Type]:
 
 
 def infer_types(term: Term, signature: Signature | dict | None = None, *,
-                expect: Type | str | None = None) -> TypeResult:
+                expect: Type | str | None = None,
+                subtypes: dict[str, str] | None = None) -> TypeResult:
     """Infer the type of ``term`` (optionally required to be ``expect``), using and extending
-    ``signature`` (name → type; applies to constants and free variables)."""
+    ``signature`` (name → type; applies to constants and free variables). ``subtypes`` (basic
+    type name → parent, e.g. ``{"s": "lo", "lo": "e"}``) lets two basic types meet when one is
+    an ancestor of the other (a state where a location is expected, an entity variable
+    where a state is); a type variable takes the first basic type it meets."""
     if signature is None:
         sig = Signature()
     elif isinstance(signature, Signature):
         sig = signature
     else:
         sig = Signature(signature)
-    solver = _Solver()
+    solver = _Solver(subtypes)
     named: dict[tuple[str, str], Type] = {}   # ("c"|"v", name) -> type of that free name
     scope: dict[str, list[Type]] = {}
     out: list[Type] = []

@@ -191,7 +191,12 @@ class FastLALR:
         else:
             vals = []
         if splices:
-            children = []
+            first = vals[kept[0]] if kept else None
+            if kind == _SPLICE and type(first) is _Splice:
+                children = first  # a left-recursive list rule: extend in place, O(1) a step
+                kept = kept[1:]
+            else:
+                children = []
             for i in kept:
                 v = vals[i]
                 if type(v) is _Splice:
@@ -203,7 +208,7 @@ class FastLALR:
         if kind == _CALL:
             value = fn(*children)
         elif kind == _SPLICE:
-            value = _Splice(children)
+            value = children if type(children) is _Splice else _Splice(children)
         else:
             value = children[0]
         states.append(goto[(states[-1], origin)])
