@@ -1,7 +1,16 @@
-"""The typed λ-calculus at the centre of mirror: terms, syntax, β/η/α, types, unification and
+r"""The typed λ-calculus at the centre of mirror: terms, syntax, β/η/α, types, unification and
 bridges to sympy and the ASP compiler. Imports nothing of the project but ``reasoner.errors``.
 
 Stable API: ``parse``, ``normalize``, ``alpha_equivalent``, ``equivalent``.
+
+Notation (NLTK's, with Unicode twins): ``\x.`` ``λx.``, ``-`` ``¬``, ``&`` ``∧``, ``|`` ``∨``,
+``->`` ``→``, ``<->`` ``↔``, ``all x.`` ``∀x.``, ``exists x.`` ``∃x.``, ``=``, ``!=`` ``≠``;
+``\x y.`` abbreviates ``\x.\y.``; ``f(a,b)`` is ``f(a)(b)``. Precedence is NLTK's: a λ or ``-``
+takes only the next primary as its body and a quantifier an equality-level body, so
+``\x.P(x) & Q(x)`` is ``(\x.P(x)) & Q(x)``: write ``\x.(P(x) & Q(x))``. All binary connectives
+are left-associative (``P -> Q -> R`` is ``(P -> Q) -> R``). A free name is a variable when it is
+one letter plus digits (``x``, ``P``, ``e2``), otherwise a constant (``knife``, ``take_down``);
+any name bound by a binder is a variable in its scope.
 """
 from __future__ import annotations
 
