@@ -14,7 +14,7 @@ import numpy as np
 
 from reasoner.errors import ExecutionError
 
-from .engine import Engine, Sample, Step
+from .engine import Engine, Step
 from .world import World
 
 GRIPPER_TYPE = {"parallel": "electric", "vacuum": "suction"}

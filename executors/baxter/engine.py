@@ -19,9 +19,8 @@ from reasoner.observations import Command, CommandResult, GraspClass, Hand, HAND
 
 from . import ik
 from .model import SIDES, Arm, Robot
-from .motions import MotionLibrary, expand
-from .motions import flatten_steps
-from .scene import Scene, pose_matrix
+from .motions import MotionLibrary, expand, flatten_steps
+from .scene import Scene, pose_matrix, top_down
 from .trajectory import Trajectory, min_jerk
 from .world import Hold, World, grip_tuple, settled_pose, stacked_on, with_pose
 
@@ -208,9 +207,9 @@ class Engine:
         tip = arm.fk(world.joints(side))[0]
         if tool is None:
             P = world.pose(patient.name)
-            heading = math.atan2(P[1, 3], P[0, 3])
+            heading = math.atan2(P[1, 3], P[0, 3])   # a bare hand pushes away from the robot
             ref = tip[:3, 3]
-            tip_now = tip
+            tip_now = top_down(ref, heading)           # and works pointing down
         else:
             T_obj = tip @ world.held[side].G()
             heading = math.atan2(T_obj[1, 0], T_obj[0, 0])
@@ -221,7 +220,7 @@ class Engine:
             else:
                 local = np.zeros(3)
             ref = T_obj[:3, :3] @ local + T_obj[:3, 3]
-            tip_now = tip
+            tip_now = tip                              # the tool keeps its pose in the gripper
         H0 = pose_matrix(ref, yaw=heading)
         K = np.linalg.inv(H0) @ tip_now
         P = world.pose(patient.name)

@@ -139,3 +139,13 @@ def test_what_sits_on_a_lifted_object_goes_with_it(execute, kitchen):
     assert results[-1].success
     np.testing.assert_allclose(world.pose("Plate")[2, 3], kitchen.get("Plate").position[2], atol=1e-9)
     assert abs(world.pose("Tomato")[2, 3] - (world.pose("Plate")[2, 3] + 0.04)) < 1e-9
+
+
+def test_bare_hand_push(execute, kitchen):
+    world, results, _, records = execute("Push(RightHand, Egg)")
+    assert results[0].success, results[0].reason
+    assert records[0]["effector"] == "open" and records[0]["arm"] == "right"
+    moved = world.pose("Egg")[:3, 3] - np.array(kitchen.get("Egg").position)
+    assert 0.08 < np.linalg.norm(moved[:2]) < 0.12
+    _, results, _, _ = execute("Grasp_PoS(RH, Knife); Push(RightHand, Egg)")
+    assert "bare-hand action needs a free hand" in results[1].reason
