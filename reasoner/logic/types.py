@@ -155,11 +155,9 @@ _anon = itertools.count(1)
 
 @v_args(inline=True)
 class _BuildType(Transformer):
-    def entity(self):
-        return E
-
-    def truth(self):
-        return T
+    def basic(self, tok):
+        name = str(tok)
+        return E if name == "e" else T if name == "t" else BasicType(name)
 
     def typevar(self, tok):
         name = str(tok)

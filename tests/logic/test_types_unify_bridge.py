@@ -131,3 +131,14 @@ def test_deep_terms_type_without_recursion():
     with pytest.raises(LogicTypeError) as info:
         infer_types(parse("ff(" * n + "obj" + ")" * n + " & moved(obj)"), {"ff": "e -> e", "obj": "e"})
     assert len(info.value.message) < 1000  # huge subterms are abbreviated
+
+
+def test_subtype_hierarchy():
+    sig = {"loc": "<lo,<lo,t>>", "texas": "s", "city": "<c,t>"}
+    hierarchy = {"s": "lo", "c": "lo", "lo": "e"}
+    assert str(parse_type("<lo,<lo,t>>")) == "<lo,<lo,t>>"
+    assert infer_types(parse("loc(texas,x)"), sig, subtypes=hierarchy).type == T
+    with pytest.raises(LogicTypeError):
+        infer_types(parse("loc(texas,x)"), sig)  # without the hierarchy s is not lo
+    with pytest.raises(LogicTypeError):
+        infer_types(parse("city(texas)"), sig, subtypes=hierarchy)  # siblings do not agree
