@@ -142,3 +142,17 @@ def test_agrees_with_nltk_on_random_terms(t):
     theirs = nltk_logic.Expression.fromstring(str(t))
     assert alpha_equivalent(from_nltk(theirs), t)
     assert alpha_equivalent(from_nltk(theirs.simplify()), normalize(t))
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.sampled_from(list("\\λx yPQab().,&|-!=<>¬∧∨→↔∀∃") + ["all ", "exists ", "->",
+                                                                    "knife", "<->"]),
+                max_size=30).map("".join))
+def test_any_text_parses_or_fails_cleanly(text):
+    from reasoner.errors import ParseError
+    try:
+        t = parse(text)
+    except ParseError as err:
+        assert err.line is not None and err.column is not None and err.message
+    else:
+        assert parse(str(t)) == t
