@@ -59,18 +59,20 @@ def fit_colour_knn(hists, names, *, k: int = 3, max_distance: float = 0.85) -> C
 
 
 def object_map(image: np.ndarray, recogniser: ColourKNN, *, ratio: float = 4.0, min_area: int = 30,
-               exclude_skin: bool = True) -> np.ndarray:
+               exclude_skin: bool = True, only=None) -> np.ndarray:
     """Per-pixel class index into ``recogniser.classes`` (or BACKGROUND = -1).
 
     The frame's own histogram stands for the background (a table dominates the view); a pixel
     belongs to class c when q_c(h(x)) ≥ ``ratio`` · q_frame(h(x)) and c is the best such class;
     skin pixels are excluded; each class's pixels are closed and components under ``min_area``
-    dropped."""
+    dropped. ``only``: names of the classes allowed to claim pixels (e.g. the objects known to
+    be in the scene); indices still refer to ``recogniser.classes``."""
     bins = bin_image(image)
     nb = n_bins(False)
     frame_hist = np.bincount(bins.ravel(), minlength=nb).astype(float)
     frame_hist /= frame_hist.sum()
-    like = np.stack([m.hist for m in recogniser.models])            # (C, nb)
+    allowed = np.array([only is None or c in only for c in recogniser.classes])
+    like = np.stack([m.hist for m in recogniser.models]) * allowed[:, None]   # (C, nb)
     score = like / np.maximum(frame_hist[None], 1e-6)
     best = np.argmax(score, axis=0)
     ok = score[best, np.arange(nb)] >= ratio
@@ -80,7 +82,7 @@ def object_map(image: np.ndarray, recogniser: ColourKNN, *, ratio: float = 4.0, 
         labels[skin_mask(image)] = BACKGROUND
     out = np.full(labels.shape, BACKGROUND, np.int32)
     kernel = np.ones((3, 3), np.uint8)
-    for c in range(len(recogniser.classes)):
+    for c in np.flatnonzero(allowed):
         m = cv2.morphologyEx((labels == c).astype(np.uint8), cv2.MORPH_CLOSE, kernel)
         n, lab, stats, _ = cv2.connectedComponentsWithStats(m, connectivity=8)
         for i in range(1, n):

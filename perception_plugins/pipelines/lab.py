@@ -6,7 +6,7 @@ the 6-type grasp CNN, every pixel labelled by the colour-kNN object models. Per 
 the (mode-filtered) grasp leaves rest, Ungrasp when it returns; the object is the one nearest
 the palm (Euclidean, within ``reach`` palm radii) over the first frames of the grasp. Tool
 actions: while two held objects touch, the one whose hand moves more is the tool; its hand's
-track over the contact (in metres, from the palm radius ≈ 4.3 cm) is classified by the 30-d
+track over the contact (judged on an object map restricted to the held objects; in metres, from the palm radius ≈ 4.3 cm) is classified by the 30-d
 trajectory features; each action gets its destructive partner at the end of contact. With the
 consequences package (option ``consequences``: auto = when importable, on, off) its events,
 renamed to object names by the colour kNN, confirm tool actions (a DIVIDE/DEFORM of the patient
@@ -89,6 +89,9 @@ def analyse(frames: list[np.ndarray], models: LabModels, *, window: int = 5, min
                 current = None
         if current is not None:
             held.append((hand, current[0], current[1], len(frames) - 1))
+    in_scene = {obj for _, obj, _, _ in held}
+    if in_scene:   # contacts are judged among the objects the hands were seen to hold
+        omaps = [object_map(f, models.objects, only=in_scene) for f in frames]
     actions = _tool_actions(held, tracks, omaps, names, models, contact_px, min_contact)
     # a tool action whose patient divides or deforms meanwhile is confirmed by the consequence
     changed = [(c.objects, c.start, c.end) for c in consequences if c.kind.value in ("DIVIDE", "DEFORM")]
@@ -112,7 +115,7 @@ def _contact(omap, a: int, b: int, px: int) -> bool:
     return bool((grown & (omap == b)).any())
 
 
-def _runs(flags, min_len: int, gap: int = 4):
+def _runs(flags, min_len: int, gap: int = 10):
     runs, start, last = [], None, None
     for t, f in enumerate(flags):
         if f:

@@ -50,13 +50,16 @@ def test_lab_pipeline_yields_an_ordered_triplet_stream(models, video):
             assert any(u.action == f"Finished{t.action}" and u.start == t.end for u in out[i:])
 
 
-def test_lab_options_are_checked(models, video):
+def test_lab_options_are_checked(video):
+    # options are checked, and the video opened, before any model is trained or loaded
     with pytest.raises(PerceptionError, match="unknown options"):
-        list(LabPipeline().observe(str(video[0]), models=models, colour="red"))
+        list(LabPipeline().observe(str(video[0]), colour="red"))
     with pytest.raises(PerceptionError, match="integer"):
-        list(LabPipeline().observe(str(video[0]), models=models, window="wide"))
+        list(LabPipeline().observe(str(video[0]), window="wide"))
+    with pytest.raises(PerceptionError, match="auto, on or off"):
+        list(LabPipeline().observe(str(video[0]), consequences="maybe"))
     with pytest.raises(PerceptionError):
-        list(LabPipeline().observe("/nonexistent/video.avi", models=models))
+        list(LabPipeline().observe("/nonexistent/video.avi"))
 
 
 @pytest.mark.slow
@@ -72,3 +75,25 @@ def test_web_pipeline_one_visual_sentence(models, video):
     assert abs(sum(vs.right_object.p.values()) - 1) < 1e-9
     with pytest.raises(PerceptionError, match="unknown options"):
         list(WebPipeline().observe(str(video[0]), bogus=1))
+
+
+def test_evaluate_lab_checks_its_arguments(tmp_path):
+    from perception_plugins.pipelines.evaluate import evaluate
+    with pytest.raises(PerceptionError, match="pairs"):
+        evaluate(["video.avi"])
+    bad = tmp_path / "truth.json"
+    bad.write_text("[1, 2]", encoding="utf-8")
+    with pytest.raises(PerceptionError, match="JSON object"):
+        evaluate(["video.avi", str(bad)])
+
+
+def test_object_map_restricted_to_named_classes(video):
+    from perception_plugins.objects.colour_knn import BACKGROUND, object_map
+    from perception_plugins.synth import render_scene
+    from tests.perception.hands.test_video_objects import _examples
+    r = render_scene("divide", seed=3, frames=20)
+    knn = fit_colour_knn(*_examples(r))
+    frame = r.frames[2]
+    om = object_map(frame, knn, only={"Cucumber"})
+    knife = knn.classes.index("Knife")
+    assert not (om == knife).any() and (om != BACKGROUND).any()

@@ -85,3 +85,12 @@ def test_mode_filter_and_event_rules():
     assert [(e.frame, e.kind) for e in ev] == [(6, "Grasp"), (24, "Ungrasp")]
     ev = grasp_events(["g"] * 6 + ["r"] * 6, "r", window=1)
     assert [(e.frame, e.kind) for e in ev] == [(0, "Grasp"), (6, "Ungrasp")]
+
+
+def test_fit_needs_all_four_types():
+    from perception_plugins.hands.skeleton import fit_skeleton_classifier
+    kp, labels = generate_poses({S.REST: ("relaxed",), S.FIRM: ("cylindrical",)}, 10, seed=0)
+    with pytest.raises(PerceptionError, match="4 types"):
+        fit_skeleton_classifier(kp, labels)
+    with pytest.raises(PerceptionError, match="at least 8"):
+        fit_skeleton_classifier(kp[:3], labels[:3])
