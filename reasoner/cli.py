@@ -22,6 +22,7 @@ COMMAND_MODULES = [
     "reasoner.cli_core",
     "reasoner.logic.cli",
     "reasoner.ccg.cli",
+    "reasoner.ccg.learn_cli",
     "reasoner.macfg.cli",
     "reasoner.axioms.cli",
     "reasoner.repl",

@@ -21,7 +21,7 @@ __all__ = ["Lexicon", "LexicalEntry", "UnaryRule", "Generator", "parse", "Parse"
            "Category", "Atom", "CatVar", "Functor", "parse_category", "semantic_type",
            "build_chart", "Chart", "tokenize", "expected_features", "Expectations",
            "derivations", "count_derivations", "layout", "tree", "ALL_RULES", "DEFAULT_RULES",
-           "NLTK_RULES", "expand_rules"]
+           "NLTK_RULES", "expand_rules", "learn"]
 
 
 def parse(lexicon: Lexicon, tokens_or_text, k: int | None = 10, *, rules=None,
@@ -32,3 +32,10 @@ def parse(lexicon: Lexicon, tokens_or_text, k: int | None = 10, *, rules=None,
     kw = {} if max_items is None else {"max_items": max_items}
     chart = build_chart(lexicon, tokens_or_text, rules=rules, **kw)
     return _pccg.parses(chart, k)
+
+
+def learn(examples, seed_lexicon: Lexicon, **settings) -> Lexicon:
+    """Learn a weighted lexicon from ``training.Example`` values and a syntax-only seed
+    (GENLEX by inverse-λ, then SGD; settings as in ``learn.LearnConfig``)."""
+    from .learn import learn as _learn
+    return _learn(examples, seed_lexicon, **settings)

@@ -35,7 +35,7 @@ __all__ = ["Proposal", "GenlexResult", "genlex", "split_seed", "unknown_tokens",
 
 MAX_DERIVATIONS = 64
 MAX_SPLITS = 6
-MAX_PROPOSALS = 32
+MAX_PROPOSALS = 12
 _INVERTIBLE = {">", "<"}
 
 

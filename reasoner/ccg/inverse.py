@@ -23,7 +23,7 @@ from ..logic import App, Binary, Binder, Const, Lam, Not, Term, Var
 __all__ = ["inverse_left", "inverse_right", "canonical", "MAX_CANDIDATES", "MAX_OCCURRENCES"]
 
 #: Most functions ``inverse_left`` returns for one problem.
-MAX_CANDIDATES = 8
+MAX_CANDIDATES = 4
 #: Partial abstractions are tried only when G occurs at most this many times in H.
 MAX_OCCURRENCES = 4
 
