@@ -56,7 +56,7 @@ class Sample:
     t: float
     q: dict            # side -> 7 joint angles
     tips: dict         # side -> tip position (3,)
-    objects: dict      # moving object -> position (3,)
+    objects: dict      # held or carried object -> position (3,)
 
 
 @dataclass(frozen=True, eq=False)
@@ -280,9 +280,13 @@ class Engine:
         for via, kind, obj in step.events:
             by_via.setdefault(traj.via_index[via], []).append((kind, obj))
         other = {s: w.joints(s) for s in SIDES if s != step.side}
+        still = {}   # what the other arm holds or carries stays where it is, and is drawn there
+        for s in other:
+            names = ([world.held[s].obj] if s in world.held else []) + [o for o, _ in world.attached.get(s, ())]
+            still.update({o: world.pose(o)[:3, 3] for o in names})
         for k in range(len(traj.t)):
             T = tips[k]
-            moving = {}
+            moving = dict(still)
             if step.side in held:
                 h = held[step.side]
                 Tobj = T @ h.G()
