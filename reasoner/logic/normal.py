@@ -150,9 +150,16 @@ def normalize(term: Term, *, max_steps: int = DEFAULT_MAX_STEPS,
                 push((_UNARY,))
                 push((_EVAL, t.body, env))
             else:
-                push((_BINARY, tt))
-                push((_EVAL, t.right, env))
-                push((_EVAL, t.left, env))
+                # a left-nested chain of one connective (a & b & c …) in one task
+                rights = [t.right]
+                left = t.left
+                while type(left) is tt:
+                    rights.append(left.right)
+                    left = left.left
+                push((_BINARY, tt, len(rights)))
+                for r in rights:
+                    push((_EVAL, r, env))
+                push((_EVAL, left, env))
         elif code == _CLOS:
             c = task[1]
             if type(c) is not _Closure:
@@ -191,10 +198,14 @@ def normalize(term: Term, *, max_steps: int = DEFAULT_MAX_STEPS,
             out.append(Not(out.pop()))
             built += 1
         else:
-            right = out.pop()
-            left = out.pop()
-            out.append(mk_binary(task[1], left, right))
-            built += 1
+            cls, n = task[1], task[2]
+            base = len(out) - n - 1
+            acc = out[base]
+            for i in range(base + 1, len(out)):
+                acc = mk_binary(cls, acc, out[i])
+            del out[base:]
+            out.append(acc)
+            built += n
         if built > max_size:
             raise NormalizationError(
                 f"β-normalisation exceeded the size bound of {max_size} nodes (the term may have "

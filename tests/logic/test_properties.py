@@ -85,8 +85,10 @@ def rename_bound(term, counter=None):
 @SETTINGS
 @given(terms())
 def test_print_parse_round_trip(t):
+    from reasoner.logic.parser import _parser
     assert parse(str(t)) == t
     assert parse(t.unicode()) == t
+    assert _parser().parse(t.unicode()) == t  # lark's own parser builds the same term
 
 
 @SETTINGS
@@ -149,7 +151,16 @@ def test_agrees_with_nltk_on_random_terms(t):
                                                                     "knife", "<->"]),
                 max_size=30).map("".join))
 def test_any_text_parses_or_fails_cleanly(text):
+    from lark.exceptions import UnexpectedInput
+
     from reasoner.errors import ParseError
+    from reasoner.logic.parser import _fast, _parser
+    fast = _fast().parse(text)  # the lean LALR driver agrees with lark's own parser
+    try:
+        slow = _parser().parse(text)
+    except UnexpectedInput:
+        slow = None
+    assert fast == slow
     try:
         t = parse(text)
     except ParseError as err:
