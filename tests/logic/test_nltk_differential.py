@@ -117,3 +117,61 @@ def test_against_nltk(text):
 def test_the_listed_differences_are_real():
     for text in WE_ACCEPT:
         assert text in CORPUS and nltk_parse(text) is None
+
+
+# -- types: NLTK's type checker (LogicParser(type_check=True)) on the doctest's typed examples --
+
+def _typed_corpus() -> list[tuple[str, dict]]:
+    found = []
+    for ex in doctest.DocTestParser().get_examples(DOCTEST.read_text(encoding="utf-8")):
+        try:
+            tree = ast.parse(ex.source)
+        except SyntaxError:
+            continue
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and \
+                    node.func.attr == "parse" and getattr(node.func.value, "id", "") == "tlp" and \
+                    node.args and isinstance(node.args[0], ast.Constant):
+                sig = {}
+                if len(node.args) > 1 and isinstance(node.args[1], ast.Dict):
+                    sig = {k.value: v.value for k, v in zip(node.args[1].keys, node.args[1].values)}
+                elif len(node.args) > 1:
+                    continue  # a signature computed at run time
+                found.append((node.args[0].value, sig))
+    return list(dict.fromkeys((t, tuple(sorted(s.items()))) for t, s in found))
+
+
+TYPED = _typed_corpus()
+
+# NLTK's checker types every individual-variable-looking name (x, y, c…) as e; we do not (a
+# λ-bound f or g may be an action phrase of type t, as in \f g.before(f,g)), so we accept:
+WE_TYPE = {
+    r"\x y.see(x,y)(\x.man(x))": "x, y are not forced to type e",
+}
+
+
+def _nltk_type_to_ours(text: str):
+    from reasoner.logic import parse_type
+    return parse_type(text)  # each NLTK '?' becomes a distinct type variable
+
+
+@pytest.mark.parametrize("text, sig", TYPED)
+def test_types_against_nltk(text, sig):
+    from reasoner.errors import LogicTypeError
+    from reasoner.logic import infer_types
+    sig = dict(sig)
+    try:
+        theirs = nltk_logic.LogicParser(type_check=True).parse(text, sig or None)
+    except (nltk_logic.TypeException, nltk_logic.InconsistentTypeHierarchyException):
+        if text in WE_TYPE:
+            infer_types(parse(text), sig)  # we type it (see WE_TYPE)
+        else:
+            with pytest.raises(LogicTypeError):
+                infer_types(parse(text), sig)
+        return
+    # our type and NLTK's must agree wherever both are determined (NLTK's '?' is unknown)
+    infer_types(parse(text), sig, expect=_nltk_type_to_ours(str(theirs.type)))
+
+
+def test_typed_corpus_is_there():
+    assert len(TYPED) >= 30 and set(WE_TYPE) <= {t for t, _ in TYPED}
