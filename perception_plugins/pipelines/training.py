@@ -11,12 +11,14 @@ report).
 """
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
+from reasoner.fileio import atomic_write
 from reasoner.observations import ImageGrasp, image_to_robot
 
 from ..grasp.cnn import TrainedCNN, load_cnn, train_cnn
@@ -63,19 +65,26 @@ def scene_training_data(seeds, kinds=TRAIN_KINDS, frames: int = 60, object_every
 
 
 @lru_cache(maxsize=2)
-def default_lab_models(seed: int = 0, n_scene_seeds: int = 3, epochs: int = 6,
+def default_lab_models(seed: int = 0, n_scene_seeds: int = 3, epochs: int = 8,
                        cache: str | None = None) -> LabModels:
-    """Train (or load the grasp CNN from ``cache``, a folder) the lab pipeline's models."""
+    """Train the lab pipeline's models; with ``cache`` (a folder) the grasp CNN and the colour
+    examples are saved there and loaded on later calls (the action SVM is refitted: < 1 s)."""
     seeds = range(1000 + 10 * seed, 1000 + 10 * seed + n_scene_seeds)
-    patches, labels, hists, names = scene_training_data(seeds)
     path = Path(cache) / f"lab-grasp6-skincc-s{seed}-n{n_scene_seeds}-e{epochs}.pt" if cache else None
-    if path is not None and path.exists():
+    examples = path.with_suffix(".objects.npz") if path is not None else None
+    if path is not None and path.exists() and examples.exists():
         grasp = load_cnn(path)
+        with np.load(examples) as data:
+            hists, names = data["hists"], [str(n) for n in data["names"]]
     else:
+        patches, labels, hists, names = scene_training_data(seeds)
         grasp = train_cnn("grasp6", patches, labels, classes=grasp_classes("robot6"), epochs=epochs,
                           batch_size=32, lr=0.03, seed=seed, balance=True)
         if path is not None:
             path.parent.mkdir(parents=True, exist_ok=True)
             grasp.save(path)
+            buf = io.BytesIO()
+            np.savez(buf, hists=hists, names=np.array(names))
+            atomic_write(examples, buf.getvalue())
     x, y = generated_action_set(LAB_ACTIONS, 40, seed=seed, plane="xz", frames=(20, 91))
     return LabModels(grasp, fit_colour_knn(hists, names), fit_action_classifier(x, y, seed=seed))

@@ -17,7 +17,7 @@ from perception_plugins.synth import render_kitchen_episode
 @pytest.fixture(scope="module")
 def models():
     """Small models: grasp CNN on two training scenes (2 epochs), colour kNN, action SVM."""
-    patches, labels, hists, names = scene_training_data([1000], kinds=("kitchen", "divide"), frames=60)
+    patches, labels, hists, names = scene_training_data([1000], kinds=("kitchen",), frames=60)
     grasp = train_cnn("grasp6", patches, labels, classes=grasp_classes("robot6"), epochs=10, batch_size=32,
                       lr=0.03, balance=True)
     x, y = generated_action_set(LAB_ACTIONS, 15, seed=0, plane="xz", frames=(20, 91))
