@@ -38,7 +38,7 @@ class TrackerConfig:
     reseed_fraction: float = 0.4       # weakest samples redrawn over the (slightly grown) segment
     min_area_frac: float = 0.002       # objects smaller than this fraction of the frame are ignored
     max_area_frac: float = 0.3
-    min_compactness: float = 0.45      # 4πA/P²: thinner shapes are tools or clutter, not objects
+    min_compactness: float = 0.4       # 4πA/P²: thinner shapes are tools or clutter, not objects
     min_edge_support: float = 0.35     # mean I_E along a new object's contour
     piece_frac: float = 0.15           # a component ≥ this share of the segment is a piece
     split_frames: int = 2              # pieces must persist this long to make a split
@@ -53,6 +53,7 @@ class TrackerConfig:
     acquire_every: int = 4             # frames between searches for new objects
     confirm_frames: int = 3            # a new object must be segmented this many frames in a row
     max_fixations: int = 6
+    fixation_nodes: int = 12000        # grid budget of the cut that segments a new fixation
     torque_aspects: tuple[float, ...] = (1.0, 2.5, 0.4)
     hands_from_skin: bool = True       # exclude skin-coloured regions (no hand track given)
     depth_range: tuple[float, float] | None = None
@@ -180,6 +181,7 @@ def _compactness(mask: np.ndarray) -> float:
     if not cs:
         return 0.0
     c = max(cs, key=cv2.contourArea)
+    c = cv2.approxPolyDP(c, 1.5, True)  # pixel staircases and ragged cuts must not count as length
     a, p = cv2.contourArea(c), cv2.arcLength(c, True)
     return float(4 * np.pi * a / (p * p)) if p > 0 else 0.0
 
@@ -297,11 +299,13 @@ class MultiTracker:
         s[:, HX], s[:, HY] = 0.3 * ax, 0.3 * ay
         _, pi = observe(s, ctx.bins, q, self.cfg.sigma)
         w, h = ctx.size
-        # the whole frame, as in the SPEC (its border is outside): room for any object's contour;
-        # the grid budget keeps it cheap, tracking then refines the segment in a small window
-        win = (0, 0, w, h)
-        inside = graph_cut(ctx.edges, s[:, :2], tracked_point_weights(pi), (x, y), win, self.cfg.cut)
-        crop = inside & ~ctx.hands
+        # a wide window (its border is outside, as the SPEC's frame border): room for the whole
+        # contour of an object larger than the fixated patch; tracking then refines the segment
+        reach = (max(4.0 * ax, 0.3 * w), max(4.0 * ay, 0.3 * h))
+        win = cut_window(ctx.size, (x, y), reach, margin=1.0)
+        params = replace(self.cfg.cut, max_nodes=self.cfg.fixation_nodes)
+        inside = graph_cut(ctx.edges, s[:, :2], tracked_point_weights(pi), (x, y), win, params)
+        crop = inside & ~ctx.hands[win[1]:win[3], win[0]:win[2]]
         pieces = _pieces(crop, self.min_area, 0.5)
         if not pieces:
             return None
@@ -442,7 +446,10 @@ class MultiTracker:
         near = cv2.dilate(keep.astype(np.uint8), np.ones((7, 7), np.uint8)) > 0 if area else keep
         touching_hand = bool((near & ctx.hands[y0:y1, x0:x1]).any())
         floor = cfg.occluded_area if touching_hand else cfg.lost_area
-        leaked = area > cfg.max_growth * o.ref_area
+        # a leak runs out over the ground to the cut window's border; a segment that just grew
+        # (a first segment that held only part of the object) stays inside it
+        at_border = bool(keep[0, :].any() or keep[-1, :].any() or keep[:, 0].any() or keep[:, -1].any())
+        leaked = area > cfg.max_growth * o.ref_area and at_border
         if area < floor * o.ref_area or area < self.min_area or leaked or float(rho.max()) < cfg.min_rho:
             # keep predicting from the samples; the model is not updated from a bad segment
             trusted = not leaked and float(rho.max()) >= cfg.min_rho

@@ -44,10 +44,10 @@ def test_division_gives_two_children_of_one_parent():
     for t in range(16):
         gap = min(12, 2 * (t - 5))
         if t < 6:
-            frames.append(_draw(bg, [("rect", (40, 160, 50), ((40, 50), (120, 70)))]))
+            frames.append(_draw(bg, [("rect", (40, 160, 50), ((50, 50), (110, 70)))]))
         else:
-            frames.append(_draw(bg, [("rect", (40, 160, 50), ((40, 50), (79, 70))),
-                                     ("rect", (40, 160, 50), ((80 + gap, 50), (120 + gap, 70)))]))
+            frames.append(_draw(bg, [("rect", (40, 160, 50), ((50, 50), (79, 70))),
+                                     ("rect", (40, 160, 50), ((80 + gap, 50), (110 + gap, 70)))]))
     out = list(track_video(frames))
     assert len(out[0].objects) == 1
     splits = [e for tf in out for e in tf.events if e.kind == "split"]

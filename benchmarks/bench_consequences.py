@@ -1,0 +1,210 @@
+"""Benchmarks and evidence for consequence detection (issue 8).
+
+1. Detection: per-kind precision/recall on generated videos (``--videos`` per scene kind, seeds
+   100.., noise and lighting drawn per seed, hands occluding), an event counting when detected
+   within ±5 frames; the ROC-style sweep over the thresholds (PNG).
+2. Segmentation: IoU against the generated masks while the book deforms and while the cucumber
+   divides, our tracker with the model update against the same tracker without it.
+3. Speed: frames per second of the whole pipeline and per stage at 320×240 and 640×480, against
+   OpenCV's CamShift on a hue back-projection (a plain colour tracker; the peer's time per frame).
+4. A real video: Debian's opencv-doc ``vtest.avi`` (people walking), tracker and TRANSFER.
+
+Prints our time, the peer's time, the ratio and peak memory (ru_maxrss); figures go to ``--out``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+VTEST = Path("/usr/share/doc/opencv-doc/examples/data/vtest.avi")
+KINDS = ("divide", "assemble", "transfer", "deform", "create", "consume")
+
+
+def peak_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def line(name: str, ours: float, peer: float | None = None, extra: str = "") -> None:
+    ratio = f"{ours / peer:7.2f}" if peer else "      -"
+    peer_s = f"{peer:9.4f}s" if peer else "         -"
+    print(f"{name:<40} ours {ours:9.4f}s  peer {peer_s}  ratio {ratio}  peak {peak_mb():7.1f} MB  {extra}", flush=True)
+
+
+def detection(n: int, out: Path) -> dict:
+    from perception_plugins.consequences import run_pipeline
+    from perception_plugins.consequences.evaluate import plot_roc, score, sweep, total
+    from perception_plugins.synth import render_scene
+    print(f"\n== detection: {n} videos per kind, 320×240, 60 frames, tolerance ±5 frames ==")
+    measures, truths, scores, per_kind = [], [], [], {}
+    t0 = time.perf_counter()
+    frames = 0
+    for kind in KINDS:
+        ks = []
+        for seed in range(100, 100 + n):
+            r = render_scene(kind, seed)
+            res = run_pipeline(r.frames)
+            frames += res.frames
+            measures.append(list(res.measures))
+            truths.append(list(r.truth.events))
+            s = score(truths[-1], res.consequences)
+            scores.append(s)
+            ks.append(s)
+        per_kind[kind] = total(ks)
+    elapsed = time.perf_counter() - t0
+    tot = total(scores)
+    print(f"{'kind':<10} {'precision':>9} {'recall':>7} {'tp':>4} {'det':>4} {'gt':>4}")
+    for k, s in tot.items():
+        print(f"{k:<10} {s.precision:>9.2f} {s.recall:>7.2f} {s.tp:>4} {s.detected:>4} {s.truth:>4}")
+    print("by scene (recall of the scene's own kind, false detections of any kind):")
+    for kind, s in per_kind.items():
+        own = s[kind.upper()]
+        fp = sum(v.detected - v.tp for v in s.values())
+        print(f"  {kind:<9} recall {own.recall:.2f} ({own.tp}/{own.truth})  false detections {fp} in {n} videos")
+    curves = sweep(measures, truths)
+    plot_roc(out / "consequences_roc.png", curves, f"{len(truths)} generated videos, 320×240")
+    line(f"detection pipeline, {frames} frames", elapsed, extra=f"{frames / elapsed:.1f} fps overall")
+    return {k: {"precision": s.precision, "recall": s.recall, "tp": s.tp, "detected": s.detected, "truth": s.truth}
+            for k, s in tot.items()}
+
+
+def _iou_run(kind: str, obj: str, rate: float, seed: int, span) -> float:
+    from perception_plugins.synth import render_scene
+    from perception_plugins.tracking import TrackerConfig, track_video
+    r = render_scene(kind, seed)
+    out = list(track_video(r.frames, TrackerConfig(update_rate=rate)))
+    a, b = span(r.truth)
+    vals = []
+    for t in range(a, min(b + 1, len(out))):
+        truth = r.masks[obj][t]
+        seg = np.zeros_like(truth)
+        for o in out[t].objects:
+            if (o.mask & truth).sum() > 0.3 * max(o.area, 1):
+                seg |= o.mask
+        vals.append((seg & truth).sum() / max((seg | truth).sum(), 1))
+    return float(np.mean(vals)) if vals else 0.0
+
+
+def segmentation(n: int) -> dict:
+    print(f"\n== segmentation IoU against generated masks ({n} seeds each; baseline: no model update) ==")
+    res = {}
+    spans = {"deform": ("Book", lambda t: (t.events[0].start, t.frames - 1)),
+             "divide": ("Cucumber", lambda t: (t.events[0].start, t.frames - 1))}
+    for kind, (obj, span) in spans.items():
+        ours = [_iou_run(kind, obj, 0.25, s, span) for s in range(200, 200 + n)]
+        base = [_iou_run(kind, obj, 0.0, s, span) for s in range(200, 200 + n)]
+        res[kind] = {"update": float(np.mean(ours)), "no_update": float(np.mean(base))}
+        print(f"  {kind:<7} from the event to the end: IoU with model update {np.mean(ours):.3f} "
+              f"(min {np.min(ours):.3f}), without {np.mean(base):.3f} (min {np.min(base):.3f})")
+    return res
+
+
+def camshift(frames: np.ndarray, box) -> float:
+    """Seconds per frame of OpenCV's CamShift on a hue back-projection (the peer)."""
+    x, y, w, h = box
+    hsv0 = cv2.cvtColor(frames[0], cv2.COLOR_BGR2HSV)
+    roi = hsv0[y:y + h, x:x + w]
+    hist = cv2.calcHist([roi], [0, 1], None, [8, 8], [0, 180, 0, 256])
+    cv2.normalize(hist, hist, 0, 255, cv2.NORM_MINMAX)
+    term = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 10, 1)
+    window = (x, y, w, h)
+    t = time.perf_counter()
+    for f in frames:
+        hsv = cv2.cvtColor(f, cv2.COLOR_BGR2HSV)
+        bp = cv2.calcBackProject([hsv], [0, 1], hist, [0, 180, 0, 256], 1)
+        _, window = cv2.CamShift(bp, window, term)
+        if window[2] <= 0 or window[3] <= 0:
+            window = (x, y, w, h)
+    return (time.perf_counter() - t) / len(frames)
+
+
+def speed(repeat: int) -> dict:
+    from perception_plugins.consequences import run_pipeline
+    from perception_plugins.synth import render_scene
+    print("\n== speed of the whole pipeline (60-frame scenes; per-stage seconds per frame) ==")
+    out = {}
+    for w, h in ((320, 240), (640, 480)):
+        for kind in ("transfer", "divide", "assemble"):
+            r = render_scene(kind, 7, width=w, height=h)
+            best = None
+            for _ in range(repeat):
+                res = run_pipeline(r.frames)
+                if best is None or sum(res.timings.values()) < sum(best.timings.values()):
+                    best = res
+            per = {k: v / best.frames for k, v in best.timings.items()}
+            obj = r.truth.events[0].objects[0]
+            x0, y0, x1, y1 = next(b for b in r.truth.objects[obj] if b)
+            peer = camshift(r.frames, (x0, y0, x1 - x0, y1 - y0))
+            total = sum(per.values())
+            out[f"{w}x{h}/{kind}"] = {"fps": 1.0 / total, **per, "camshift_s": peer}
+            line(f"{w}×{h} {kind} (per frame)", total, peer,
+                 f"{1 / total:5.1f} fps | " + " ".join(f"{k} {v * 1000:.1f} ms" for k, v in per.items()))
+    return out
+
+
+def real_video(max_frames: int) -> dict:
+    from perception_plugins.consequences import run_pipeline
+    from perception_plugins.video import open_video
+    print(f"\n== real video: {VTEST.name} (first {max_frames} frames) ==")
+    if not VTEST.exists():
+        print(f"  skipped: {VTEST} not installed (Debian package opencv-doc)")
+        return {}
+    video = open_video(VTEST)
+    frames = []
+    for f in video:
+        frames.append(f.image)
+        if len(frames) >= max_frames:
+            break
+    res = run_pipeline(frames, keep_frames=True)
+    ids = {o.id for tf in res.track_frames for o in tf.objects}
+    lengths = {}
+    for tf in res.track_frames:
+        for o in tf.objects:
+            lengths[o.id] = lengths.get(o.id, 0) + 1
+    kinds = {}
+    for c in res.consequences:
+        kinds[c.kind.value] = kinds.get(c.kind.value, 0) + 1
+    transfers = [c for c in res.consequences if c.kind.value == "TRANSFER"]
+    total = sum(res.timings.values())
+    line(f"vtest {video.size[0]}×{video.size[1]}, {res.frames} frames", total,
+         extra=f"{res.frames / total:.1f} fps | " + " ".join(f"{k} {v / res.frames * 1000:.0f} ms"
+                                                               for k, v in res.timings.items()))
+    print(f"  tracks: {len(ids)}; tracked ≥ 20 frames: {sum(1 for v in lengths.values() if v >= 20)}; "
+          f"median track length {int(np.median(list(lengths.values()))) if lengths else 0} frames")
+    print(f"  consequences: {kinds}")
+    for c in transfers[:12]:
+        print(f"    TRANSFER {c.objects[0]} frames {c.start}-{c.end} score {c.score:.2f}")
+    return {"tracks": len(ids), "consequences": kinds, "fps": res.frames / total,
+            "transfers": [(c.objects[0], c.start, c.end) for c in transfers]}
+
+
+def main(argv=None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--videos", type=int, default=10, help="generated videos per kind (default 10)")
+    p.add_argument("--quick", action="store_true", help="a smoke run: 2 videos per kind, fewer frames")
+    p.add_argument("--out", default="bench-out/consequences", help="folder for figures and the JSON summary")
+    p.add_argument("--skip", action="append", default=[], choices=["detection", "segmentation", "speed", "real"])
+    args = p.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    n = 2 if args.quick else args.videos
+    summary = {}
+    if "speed" not in args.skip:
+        summary["speed"] = speed(1 if args.quick else 2)
+    if "detection" not in args.skip:
+        summary["detection"] = detection(n, out)
+    if "segmentation" not in args.skip:
+        summary["segmentation"] = segmentation(2 if args.quick else 5)
+    if "real" not in args.skip:
+        summary["vtest"] = real_video(60 if args.quick else 300)
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=str))
+    print(f"\nfigures and summary in {out}/")
+
+
+if __name__ == "__main__":
+    main()
