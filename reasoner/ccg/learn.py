@@ -94,6 +94,37 @@ def _genlex_one(args):
     return r.entries, r.reason
 
 
+_WORKER: dict = {}
+
+
+def _worker_init(seed_text: str, source: str) -> None:
+    lex = Lexicon.from_text(seed_text, source=source)
+    _WORKER["seed"] = split_seed(lex)
+
+
+def _genlex_remote(args):
+    """GENLEX in a worker process; entries travel as text (typed values do not pickle)."""
+    tokens, meaning, max_unknown = args
+    base, syntax = _WORKER["seed"]
+    r = genlex(base, tokens, logic.parse(meaning), max_unknown=max_unknown, syntax=syntax)
+    return tuple((e.word, str(e.category), str(e.semantics)) for e in r.entries), r.reason
+
+
+def _genlex_parallel(seed_lexicon: Lexicon, base: Lexicon, examples, config) -> list:
+    from .category import parse_category
+    jobs = [(ex.tokens, str(ex.semantics), config.max_unknown) for ex in examples]
+    chunk = max(1, len(jobs) // (4 * config.workers))
+    with ProcessPoolExecutor(config.workers, initializer=_worker_init,
+                             initargs=(seed_lexicon.to_text(), seed_lexicon.source or "<seed>")) as pool:
+        raw = list(pool.map(_genlex_remote, jobs, chunksize=chunk))
+    out = []
+    for rows, reason in raw:
+        entries = tuple(LexicalEntry(w, parse_category(c), sem.normalize(logic.parse(t)))
+                        for w, c, t in rows)
+        out.append((entries, reason))
+    return out
+
+
 class _Model:
     """Charts of the distinct token sequences, re-scored with the current weights."""
 
@@ -150,12 +181,11 @@ def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
     if not examples:
         raise LearningError("no training examples")
     base, syntax = split_seed(seed_lexicon)
-    jobs = [(base, syntax, ex.tokens, ex.semantics, config.max_unknown) for ex in examples]
-    if config.workers > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(config.workers) as pool:
-            results = list(pool.map(_genlex_one, jobs, chunksize=max(1, len(jobs) // (4 * config.workers))))
+    if config.workers > 1 and len(examples) > 1:
+        results = _genlex_parallel(seed_lexicon, base, examples, config)
     else:
-        results = [_genlex_one(j) for j in jobs]
+        results = [_genlex_one((base, syntax, ex.tokens, ex.semantics, config.max_unknown))
+                   for ex in examples]
     proposals: dict = {}
     reasons: dict = {}
     for ex, (entries, reason) in zip(examples, results):
@@ -232,7 +262,8 @@ def _underivable(examples, model, theta, reasons) -> tuple:
     for ex in examples:
         ch, info = model.chart(ex.tokens)
         if ch is None:
-            out.append(Underivable(ex.id, ex.tokens, str(ex.semantics), info))
+            why = reasons.get(ex.id)
+            out.append(Underivable(ex.id, ex.tokens, str(ex.semantics), f"{why}; {info}" if why else info))
             continue
         exp = model.expectations(ex.tokens, ex.semantics, theta)
         if exp.log_z_target is None or exp.log_z_target == -math.inf:
