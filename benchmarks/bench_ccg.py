@@ -13,7 +13,7 @@ What is timed, per sentence (best of ``--repeat``, both in this process, interle
   no semantics, no probabilities (the ratio column is NLTK chart / ours).
 - NLTK + meaning: the chart plus the first derivation tree with its semantics (NLTK builds all
   trees of the first root edge to give it, which grows exponentially); measured while it stays
-  under ``--tree-cap`` seconds, then skipped for longer sentences.
+  under ``--tree-cap`` seconds and up to ``--tree-max-length`` tokens, then skipped.
 - ours, syntax only: the same lexicon without its semantics (categories and probabilities only,
   like NLTK's chart), for a like-for-like view of the chart itself.
 Peak memory: a separate, untimed run of each (tracemalloc; NLTK's chart only).
@@ -104,6 +104,8 @@ def main(argv=None) -> int:
     ap.add_argument("--step", type=int, default=3)
     ap.add_argument("--tree-cap", type=float, default=2.0,
                     help="stop timing NLTK's first tree once it takes longer than this (s)")
+    ap.add_argument("--tree-max-length", type=int, default=15,
+                    help="never time NLTK's first tree beyond this many tokens (it is exponential)")
     args = ap.parse_args(argv)
 
     text = lexicon_text()
@@ -143,7 +145,7 @@ def main(argv=None) -> int:
         t_syn = best_of(run_ours_syntax, args.repeat)
         t_nltk = best_of(run_nltk_chart, args.repeat)
         t_first = None
-        if tree_ok:
+        if tree_ok and n <= args.tree_max_length:
             t_first = best_of(run_nltk_first, 1)
             tree_ok = t_first < args.tree_cap
         m_ours = peak_kib(run_ours)

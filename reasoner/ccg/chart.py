@@ -14,7 +14,7 @@ from ..errors import CCGParseError, ResourceLimitError
 from . import semantics as sem
 from . import typecheck as tc
 from .category import Category, substitute, unify
-from .combinators import BINARY_RULES, combine, raise_against, expand_rules
+from .combinators import BINARY_RULES, combine, combine_all, raise_against, expand_rules
 from .lexicon import LexicalEntry, Lexicon
 
 __all__ = ["Item", "Back", "Chart", "build_chart", "tokenize", "MAX_ITEMS"]
@@ -98,7 +98,7 @@ class _Builder:
         self.lex = lexicon
         self.tokens = tokens
         self.rules = rules
-        self.binary = [r for r in rules if r in BINARY_RULES]
+        self.binary = tuple(r for r in rules if r in BINARY_RULES)
         self.fwd_raise = ">T" in rules
         self.bwd_raise = "<T" in rules
         self.max_items = max_items
@@ -231,13 +231,10 @@ class _Builder:
         lcats = list(self.by_cat[lspan].items())
         rcats = list(self.by_cat[rspan].items())
         memo = self.sem_memo
+        binary = self.binary
         for lcat, litems in lcats:
             for rcat, ritems in rcats:
-                for rule in self.binary:
-                    res = combine(rule, lcat, rcat)
-                    if res is None:
-                        continue
-                    cat, op = res
+                for rule, cat, op in combine_all(binary, lcat, rcat):
                     for li in litems:
                         for ri in ritems:
                             if li.sem is None or ri.sem is None:

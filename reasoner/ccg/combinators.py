@@ -86,6 +86,17 @@ def combine(rule: str, left: Category, right: Category) -> tuple[Category, str] 
     return None if res is None else (intern(res[0]), res[1])
 
 
+@lru_cache(maxsize=200_000)
+def combine_all(rules: tuple, left: Category, right: Category) -> tuple:
+    """``(rule, result, op)`` for every rule of ``rules`` that combines (left, right)."""
+    out = []
+    for rule in rules:
+        res = combine(rule, left, right)
+        if res is not None:
+            out.append((rule, res[0], res[1]))
+    return tuple(out)
+
+
 def _combine(rule: str, left: Category, right: Category):
     if rule == ">":
         if left.is_functor and left.slash == "/":
