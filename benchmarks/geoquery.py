@@ -1,0 +1,117 @@
+"""GeoQuery (Geo880) benchmark: train on folds 0–9 (600), test on test.ccg (280).
+
+    .venv/bin/python benchmarks/geoquery.py [--data DIR] [--json] [--quick] [--only LEARNER]
+
+Prints precision (correct / parsed), recall (correct / all), F1, training and test time for
+the inverse-λ learner and the ZC05 template-GENLEX baseline, the published figures, and the
+most frequent error kinds. ``--json`` prints one object for the main (inverse-λ) learner.
+``--quick``: train on fold 0, test on fold 1, one epoch (for CI). The data (GPL) is read from
+``../shared/geoquery`` relative to the repository root unless ``--data`` is given.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from reasoner.spf import TypeHierarchy, load_examples, load_lexicon  # noqa: E402
+from reasoner.spf.errors_kinds import error_kind  # noqa: E402
+from reasoner.spf.learn import Settings, evaluate, train  # noqa: E402
+from reasoner.spf.parser import Entry  # noqa: E402
+
+PUBLISHED = [("Zettlemoyer & Collins 2005", 79.3, 96.25), ("Zettlemoyer & Collins 2007", 86.1, 91.6),
+             ("Kwiatkowski et al. 2010 (UBL)", 87.9, None),
+             ("Kwiatkowski et al. 2011 (FUBL)", 88.6, None)]
+
+
+def load(data: Path, quick: bool):
+    h = TypeHierarchy.load(data / "geo.types")
+    skipped = []
+    seed = []
+    for name, origin in (("seed.lex", "seed"), ("np-list.lex", "np")):
+        r = load_lexicon(data / name, h)
+        skipped += r.problems
+        seed += [Entry(tuple(e.word.split()), e.category, e.semantics, origin) for e in r.items]
+    folds = [0] if quick else range(10)
+    train_ex = []
+    for k in folds:
+        r = load_examples(data / f"fold{k}.ccg", h)
+        skipped += r.problems
+        train_ex += r.items
+    r = load_examples(data / ("fold1.ccg" if quick else "test.ccg"), h)
+    skipped += r.problems
+    return h, seed, train_ex, list(r.items), skipped
+
+
+def run(name, settings, h, seed, train_ex, test_ex, verbose):
+    t0 = time.perf_counter()
+    model = train(train_ex, seed, h, settings,
+                  progress=(lambda e, n, s: print(f"  [{name}] epoch {e} example {n}: {s}",
+                                                  file=sys.stderr, flush=True))
+                  if verbose else None)
+    train_s = time.perf_counter() - t0
+    res = evaluate(model, test_ex)
+    return model, res, train_s
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--data", default=str(ROOT.parent / "shared" / "geoquery"))
+    ap.add_argument("--json", action="store_true")
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--only", choices=["inverse", "template"], default=None)
+    ap.add_argument("--epochs", type=int, default=None)
+    ap.add_argument("--verbose", action="store_true")
+    args = ap.parse_args(argv)
+    data = Path(args.data)
+    if not (data / "geo.types").exists():
+        print(f"GeoQuery data not found at {data} (give --data DIR)", file=sys.stderr)
+        return 2
+    h, seed, train_ex, test_ex, skipped = load(data, args.quick)
+    epochs = args.epochs or (1 if args.quick else 3)
+    learners = [("inverse", Settings(genlex="inverse", epochs=epochs)),
+                ("template", Settings(genlex="template", epochs=epochs))]
+    if args.only:
+        learners = [lr for lr in learners if lr[0] == args.only]
+    if args.json:
+        learners = learners[:1]
+    out = {}
+    for name, st in learners:
+        model, res, train_s = run(name, st, h, seed, train_ex, test_ex, args.verbose)
+        out[name] = (model, res, train_s)
+    if args.json:
+        model, res, train_s = out[learners[0][0]]
+        print(json.dumps({"precision": round(res.precision, 4), "recall": round(res.recall, 4),
+                          "f1": round(res.f1, 4), "train_s": round(train_s, 1),
+                          "test_s": round(res.seconds, 1)}))
+        return 0
+    print(f"GeoQuery: {len(train_ex)} training, {len(test_ex)} test sentences; "
+          f"{len(seed)} seed+NP entries; {len(skipped)} malformed records skipped")
+    for p in skipped:
+        print(f"  skipped {p}")
+    print(f"{'learner':<34}{'P':>7}{'R':>7}{'F1':>7}{'train s':>9}{'test s':>8}{'lexicon':>9}")
+    for name, (model, res, train_s) in out.items():
+        label = {"inverse": "ours: inverse-λ GENLEX", "template": "ours: ZC05 template GENLEX"}[name]
+        print(f"{label:<34}{100 * res.precision:7.1f}{100 * res.recall:7.1f}{100 * res.f1:7.1f}"
+              f"{train_s:9.1f}{res.seconds:8.1f}{len(model.lexicon):9d}")
+    for label, r, p in PUBLISHED:
+        ps = f"{p:7.1f}" if p else f"{'-':>7}"
+        print(f"{label:<34}{ps}{r:7.1f}")
+    print(f"peak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
+    for name, (model, res, _) in out.items():
+        kinds = Counter(error_kind(ex, it) for ex, it in res.errors)
+        print(f"most frequent error kinds ({name}, {len(res.errors)} errors):")
+        for kind, k in kinds.most_common(10):
+            print(f"  {k:4d}  {kind}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,231 @@
+"""A beam CKY parser for SPF-style lexicons: multi-word entries, word skipping with a learned
+cost, and an optional target constraint for learning.
+
+It wraps the project's CCG pieces (``reasoner.ccg.combinators.combine`` for categories and
+``reasoner.ccg.semantics.combine`` for β-normal meanings) in a chart that the GeoQuery lexicons
+need and ``reasoner.ccg.chart`` does not provide: a lexical item may span several tokens, a
+token may be skipped (feature ``SKIP``, weight learned), and each span keeps only the ``beam``
+best items by linear score (the beam; items are first merged by category and α-equivalent
+meaning, keeping the best-scoring derivation: Viterbi on a packed chart). With ``target``
+given, an item survives only when every constant occurs in it no more often than in the target
+(the learner's constrained parse).
+"""
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass
+
+from ..ccg import semantics as sem
+from ..ccg.category import Category
+from ..ccg.combinators import combine as combine_categories
+from ..logic import And, App, Const, Lam, Not, Or, Term
+
+__all__ = ["Entry", "Lexicon", "Item", "parse", "SKIP", "RULES", "constant_counts"]
+
+SKIP = "SKIP"
+RULES = (">", "<", ">B", "<B")
+
+
+@dataclass(frozen=True)
+class Entry:
+    """``words := category : meaning``; ``origin`` says where it came from (seed, np, genlex
+    kind) and is not part of its identity."""
+    words: tuple[str, ...]
+    category: Category
+    meaning: Term
+    origin: str = ""
+
+    def __hash__(self):
+        return hash((self.words, self.category, self.meaning))
+
+    def __eq__(self, other):
+        return (isinstance(other, Entry) and self.words == other.words
+                and self.category == other.category and self.meaning == other.meaning)
+
+    def __str__(self):
+        from .logical_form import write_logical_form
+        return f"{' '.join(self.words)} :- {self.category} : {write_logical_form(self.meaning)}"
+
+
+class Lexicon:
+    """Entries indexed by their word tuple (immutable once built; ``with_entries`` copies)."""
+
+    def __init__(self, entries=()):
+        self.index: dict[tuple[str, ...], tuple[Entry, ...]] = {}
+        acc: dict[tuple[str, ...], dict[Entry, None]] = {}
+        for e in entries:
+            acc.setdefault(e.words, {})[e] = None
+        self.index = {k: tuple(v) for k, v in acc.items()}
+        self.longest = max((len(k) for k in self.index), default=1)
+
+    def __len__(self):
+        return sum(len(v) for v in self.index.values())
+
+    def __iter__(self):
+        for k in sorted(self.index):
+            yield from self.index[k]
+
+    def __contains__(self, e):
+        return e in self.index.get(e.words, ())
+
+    def lookup(self, words: tuple[str, ...]) -> tuple[Entry, ...]:
+        return self.index.get(words, ())
+
+    def with_entries(self, entries) -> "Lexicon":
+        new = [e for e in entries if e not in self]
+        if not new:
+            return self
+        return Lexicon(list(self) + new)
+
+
+class Item:
+    """A chart item: category, β-normal meaning, Viterbi score and back-pointer."""
+    __slots__ = ("cat", "sem", "key", "score", "back", "start", "end", "counts")
+
+    def __init__(self, cat, sem_, key, score, back, start, end, counts=None):
+        self.cat, self.sem, self.key, self.score, self.back = cat, sem_, key, score, back
+        self.start, self.end, self.counts = start, end, counts
+
+    def features(self) -> Counter:
+        """Counts of the entries (and ``SKIP``) of this item's best derivation."""
+        out: Counter = Counter()
+        stack = [self]
+        while stack:
+            it = stack.pop()
+            kind = it.back[0]
+            if kind == "lex":
+                out[it.back[1]] += 1
+            elif kind == "skip":
+                out[SKIP] += 1
+                stack.append(it.back[1])
+            else:
+                stack.append(it.back[1])
+                stack.append(it.back[2])
+        return out
+
+    def entries(self) -> list[Entry]:
+        return [f for f in self.features() if f != SKIP]
+
+
+def constant_counts(term: Term) -> Counter:
+    out: Counter = Counter()
+    stack = [term]
+    while stack:
+        t = stack.pop()
+        tt = type(t)
+        if tt is Const:
+            out[t.name] += 1
+        elif tt is App:
+            stack.append(t.fn)
+            stack.append(t.arg)
+        elif tt is Lam or tt is Not:
+            stack.append(t.body)
+        elif tt is And or tt is Or:
+            stack.append(t.left)
+            stack.append(t.right)
+    return out
+
+
+_COMBINE_CACHE: dict = {}
+
+
+def _rules_for(lc: Category, rc: Category, rules) -> list:
+    k = (lc, rc, rules)
+    hit = _COMBINE_CACHE.get(k)
+    if hit is None:
+        hit = []
+        for r in rules:
+            res = combine_categories(r, lc, rc)
+            if res is not None:
+                hit.append(res)
+        if len(_COMBINE_CACHE) > 500_000:
+            _COMBINE_CACHE.clear()
+        _COMBINE_CACHE[k] = hit
+    return hit
+
+
+def parse(lexicon: Lexicon, tokens, weights: dict, *, beam: int = 40, skip: bool = True,
+          target: Term | None = None, extra: Lexicon | None = None, rules=RULES,
+          max_items: int = 60_000, chart_out: dict | None = None) -> list[Item]:
+    """The items spanning all of ``tokens``, best first. ``extra``: more entries for this
+    sentence only (GENLEX). ``weights``: feature → weight (entries, ``SKIP``); missing ones
+    are 0. ``chart_out``: filled with every span's items."""
+    tokens = tuple(tokens)
+    n = len(tokens)
+    limit = Counter() if target is None else constant_counts(target)
+    w = weights.get
+    skip_w = w(SKIP, -1.0)
+    chart: dict[tuple[int, int], list[Item]] = {} if chart_out is None else chart_out
+    made = 0
+
+    def fits(counts) -> bool:
+        for c, k in counts.items():
+            if limit.get(c, 0) < k:
+                return False
+        return True
+
+    constrained = target is not None
+    lex_counts: dict = {}
+
+    longest = max(lexicon.longest, extra.longest if extra is not None else 1)
+    for length in range(1, n + 1):
+        for i in range(0, n - length + 1):
+            j = i + length
+            cell: dict = {}
+
+            def add(cat, meaning, score, back, counts=None, _cell=cell, _i=i, _j=j):
+                key = (cat, sem.key(meaning))
+                old = _cell.get(key)
+                if old is None or score > old.score:
+                    _cell[key] = Item(cat, meaning, key[1], score, back, _i, _j, counts)
+
+            if length <= longest:
+                words = tokens[i:j]
+                for lex in (lexicon, extra):
+                    if lex is None:
+                        continue
+                    for e in lex.lookup(words):
+                        counts = None
+                        if constrained:
+                            counts = lex_counts.get(e.meaning)
+                            if counts is None:
+                                counts = lex_counts[e.meaning] = constant_counts(e.meaning)
+                            if not fits(counts):
+                                continue
+                        add(e.category, e.meaning, w(e, 0.0), ("lex", e), counts)
+            if skip and length > 1:
+                for it in chart[(i + 1, j)]:
+                    add(it.cat, it.sem, it.score + skip_w, ("skip", it), it.counts)
+                for it in chart[(i, j - 1)]:
+                    add(it.cat, it.sem, it.score + skip_w, ("skip", it), it.counts)
+            for k in range(i + 1, j):
+                left, right = chart[(i, k)], chart[(k, j)]
+                if not left or not right:
+                    continue
+                lcats: dict = {}
+                for it in left:
+                    lcats.setdefault(it.cat, []).append(it)
+                rcats: dict = {}
+                for it in right:
+                    rcats.setdefault(it.cat, []).append(it)
+                for lc, litems in lcats.items():
+                    for rc, ritems in rcats.items():
+                        for cat, op in _rules_for(lc, rc, rules):
+                            for a in litems:
+                                for b in ritems:
+                                    counts = None
+                                    if constrained:   # upper bound: the sum of the parts
+                                        counts = a.counts + b.counts
+                                        if not fits(counts):
+                                            continue
+                                    made += 1
+                                    try:   # meanings are closed: no name can be captured
+                                        m = sem.combine(op, a.sem, b.sem, avoid=())
+                                    except Exception:   # noqa: BLE001 - ill-formed meaning
+                                        continue
+                                    add(cat, m, a.score + b.score, ("bin", a, b), counts)
+                if made > max_items:
+                    break
+            items = sorted(cell.values(), key=lambda it: -it.score)
+            chart[(i, j)] = items[:beam]
+    return chart.get((0, n), [])
