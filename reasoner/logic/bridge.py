@@ -71,7 +71,6 @@ def to_sympy(term: Term, atoms: dict | None = None):
 
 def from_sympy(expr, atoms: dict) -> Term:
     """The term for a sympy boolean expression over ``atoms`` (as returned by ``to_sympy``)."""
-    from .terms import Const
     out: list[Term] = []
     stack: list = [expr]
     while stack:

@@ -10,8 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..errors import LogicTypeError
-from .terms import App, Binary, Binder, Const, Eq, Lam, Not, Quantifier, Term, Var
-from .types import BasicType, E, FunctionType, Signature, T, Type, TypeVar
+from .terms import App, Binder, Const, Eq, Lam, Not, Term, Var
+from .types import BasicType, FunctionType, Signature, T, Type, TypeVar
 
 __all__ = ["TypeResult", "infer_types", "well_typed"]
 

@@ -12,8 +12,7 @@ from __future__ import annotations
 
 from ..errors import NormalizationError
 from .ops import free_names
-from .terms import (All, And, App, Binary, Binder, Const, Eq, Exists, Iff, Imp, Lam, Not, Or, Term,
-                    Var, mk_app, mk_binary, mk_binder)
+from .terms import App, Binder, Const, Lam, Not, Term, Var, mk_app, mk_binary, mk_binder
 
 __all__ = ["normalize", "DEFAULT_MAX_STEPS", "DEFAULT_MAX_SIZE", "is_normal"]
 

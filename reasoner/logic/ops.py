@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from typing import Callable, Iterable, Iterator
 
-from .terms import (All, And, App, Binary, Binder, Const, Eq, Exists, Iff, Imp, Lam, Not, Or,
-                    Term, Var, VARIABLE_NAME, make_name)
+from .terms import (And, App, Binary, Binder, Const, Lam, Not, Or, Term, Var, VARIABLE_NAME,
+                    make_name)
 
 __all__ = [
     "free_variables", "free_names", "constants", "names", "substitute", "substitute_many",

@@ -13,8 +13,8 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
 from ..errors import ParseError
 from .lalr import FastLALR
-from .terms import (All, And, App, Const, Eq, Exists, Iff, Imp, Lam, Not, Or, RESERVED, Term, Var,
-                    VARIABLE_NAME, mk_app, mk_binary, mk_binder, mk_leaf, mk_not)
+from .terms import (All, And, Const, Eq, Exists, Iff, Imp, Lam, Or, RESERVED, Term, Var, VARIABLE_NAME,
+                    mk_app, mk_binary, mk_binder, mk_leaf, mk_not)
 
 __all__ = ["parse"]
 

@@ -6,7 +6,7 @@ so is every compound operand of ``=`` and every compound λ/quantifier body.
 """
 from __future__ import annotations
 
-from .terms import App, All, And, Binder, Const, Eq, Exists, Iff, Imp, Lam, Not, Or, Term, Var
+from .terms import App, All, And, Const, Eq, Exists, Iff, Imp, Lam, Not, Or, Term, Var
 
 __all__ = ["to_ascii", "to_unicode", "ASCII", "UNICODE"]
 

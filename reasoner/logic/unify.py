@@ -14,7 +14,7 @@ from typing import Iterable
 from ..errors import UnificationError
 from .normal import normalize
 from .ops import alpha_equivalent, alpha_key, fresh_name, free_names, names, substitute_many, uncurry
-from .terms import App, Binary, Binder, Const, Lam, Not, Term, Var
+from .terms import App, Binder, Const, Lam, Not, Term, Var
 
 __all__ = ["match", "unify_pattern", "solve_function", "solve_argument", "abstract_occurrences",
            "instantiate"]

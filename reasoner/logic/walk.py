@@ -4,7 +4,7 @@ from __future__ import annotations
 from typing import Iterator
 
 from ..errors import ReasoningError
-from .terms import All, And, App, Binder, Const, Eq, Exists, Imp, Lam, Not, Quantifier, Term, Var
+from .terms import All, And, App, Const, Eq, Imp, Lam, Not, Quantifier, Term, Var
 
 __all__ = ["conjuncts", "disjuncts", "split_implication", "literals", "strip_lambdas",
            "strip_quantifiers", "is_atom"]
