@@ -10,8 +10,9 @@
    lexical entries f of that example's chart (L2 applied lazily to those entries), with
    ``η_t = rate / (1 + decay · t)`` after t epochs. Charts are built once per distinct token
    sequence and re-scored with the current weights. Rule features keep their weights.
-3. Pruning: a learned entry whose final weight is below ``prune_below`` is dropped, unless it
-   is the best entry of its word.
+3. Pruning, after every epoch: a learned entry whose weight is more than ``prune_margin``
+   below the best entry of the same word and category is dropped (charts are rebuilt without
+   it), so ties and contradictory annotations keep all their entries.
 
 Examples with the same tokens and different meanings are kept: their entries share the
 probability mass, and :class:`Contradiction` reports them. An annotation that no entry can
@@ -45,12 +46,13 @@ class LearnConfig:
     decay: float = 0.5
     l2: float = 0.001
     seed: int = 0
-    prune_below: float = -0.5
+    prune_margin: float | None = 2.0
     workers: int = 1
     max_unknown: int = 2
 
     def __post_init__(self):
-        if self.epochs < 0 or self.rate <= 0 or self.decay < 0 or self.l2 < 0 or self.workers < 1:
+        if self.epochs < 0 or self.rate <= 0 or self.decay < 0 or self.l2 < 0 or self.workers < 1 \
+                or (self.prune_margin is not None and self.prune_margin < 0):
             raise LearningError(f"bad learning settings: {self}")
 
 
@@ -161,6 +163,15 @@ class _Model:
         return top[0].semantics if top else None
 
 
+def _update(theta: dict, exp, rate: float, l2: float) -> None:
+    """:func:`sgd_step` in place (the training loop's cost stays independent of the
+    lexicon's size)."""
+    for f, g in exp.gradient().items():
+        if isinstance(f, LexicalEntry):
+            w = theta.get(f, 0.0)
+            theta[f] = w + rate * (g - l2 * w)
+
+
 def sgd_step(theta: dict, exp, rate: float, l2: float) -> dict:
     """One stochastic gradient ascent step on ``log P(L | M)`` from its ``Expectations``:
     a new weight dict (lexical entries only; L2 on the entries of the example)."""
@@ -200,6 +211,8 @@ def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
     rng = random.Random(config.seed)
     order = list(range(len(examples)))
     stats: list[EpochStats] = []
+    pruned = 0
+    n_proposed = len(learned)
     for epoch in range(config.epochs):
         rate = config.rate / (1.0 + config.decay * epoch)
         rng.shuffle(order)
@@ -210,16 +223,25 @@ def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
             if exp is None or exp.log_z_target is None or exp.log_z_target == -math.inf:
                 continue
             ll += exp.log_probability
-            theta = sgd_step(theta, exp, rate, config.l2)
+            _update(theta, exp, rate, config.l2)
         acc = _accuracy(model, examples, theta)
+        if config.prune_margin is not None:
+            drop = _pruned(learned, theta, config.prune_margin)
+            if drop:
+                pruned += len(drop)
+                learned = [e for e in learned if e not in drop]
+                lexicon = lexicon.without_entries(lambda e: e in drop)
+                for e in drop:
+                    del theta[e]
+                model = _Model(lexicon)
         st = EpochStats(epoch + 1, ll, acc, rate)
         stats.append(st)
         if progress is not None:
             progress(st)
-    final, pruned = _finish(base, lexicon, learned, theta, config.prune_below)
+    final = _finish(base, learned, theta)
     underivable = _underivable(examples, model, theta, reasons)
     contradictions = _contradictions(examples, final)
-    return LearnResult(final, tuple(stats), underivable, contradictions, len(learned), pruned)
+    return LearnResult(final, tuple(stats), underivable, contradictions, n_proposed, pruned)
 
 
 def learn(examples, seed_lexicon: Lexicon, **settings) -> Lexicon:
@@ -238,23 +260,19 @@ def _accuracy(model: _Model, examples, theta) -> float:
     return ok / len(examples)
 
 
-def _finish(base: Lexicon, lexicon: Lexicon, learned, theta, prune_below):
+def _pruned(learned, theta, margin: float) -> set:
     top: dict = {}
     for e in learned:
-        w = theta.get(e, 0.0)
-        if e.word not in top or w > top[e.word]:
-            top[e.word] = w
-    kept, pruned = [], 0
-    for e in learned:
-        w = theta.get(e, 0.0)
-        if w < prune_below and w < top[e.word]:
-            pruned += 1
-            continue
-        kept.append(replace(e, weight=round(w, 6)))
+        k = (e.word, e.category)
+        top[k] = max(top.get(k, -math.inf), theta.get(e, 0.0))
+    return {e for e in learned if theta.get(e, 0.0) < top[(e.word, e.category)] - margin}
+
+
+def _finish(base: Lexicon, learned, theta) -> Lexicon:
+    kept = [replace(e, weight=round(theta.get(e, 0.0), 6)) for e in learned]
     kept.sort(key=lambda e: (e.word, -e.weight, str(e.category), str(e.semantics)))
     seed_entries = tuple(replace(e, weight=round(theta.get(e, e.weight), 6)) for e in base.entries)
-    out = replace(base, entries=seed_entries + tuple(kept))
-    return out, pruned
+    return replace(base, entries=seed_entries + tuple(kept))
 
 
 def _underivable(examples, model, theta, reasons) -> tuple:

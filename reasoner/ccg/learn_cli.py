@@ -20,7 +20,8 @@ def register(subparsers) -> None:
     p.add_argument("--rate", type=float, default=1.0, help="initial learning rate")
     p.add_argument("--decay", type=float, default=0.5, help="rate_t = rate / (1 + decay t)")
     p.add_argument("--l2", type=float, default=0.001)
-    p.add_argument("--prune-below", type=float, default=-0.5)
+    p.add_argument("--prune-margin", type=float, default=2.0,
+                   help="after each epoch drop entries this far below their word's best")
     p.add_argument("--workers", type=int, default=1, help="processes for GENLEX parsing")
     p.set_defaults(func=cmd_learn)
 
@@ -32,7 +33,7 @@ def cmd_learn(args) -> int:
     examples = read_examples(args.train)
     seed = Lexicon.load(args.seed_lexicon)
     cfg = LearnConfig(epochs=args.epochs, rate=args.rate, decay=args.decay, l2=args.l2,
-                      seed=args.seed, prune_below=args.prune_below, workers=args.workers)
+                      seed=args.seed, prune_margin=args.prune_margin, workers=args.workers)
     t0 = time.perf_counter()
 
     def progress(st):
