@@ -6,6 +6,12 @@ parser and the log-linear PCCG (SPEC §4).
 >>> best = parse(lex, "knife cut cucumber", k=1)[0]
 >>> str(best.semantics), best.probability          # doctest: +SKIP
 ('cut(knife,cucumber) -> divided(cucumber)', 1.0)
+
+For learning, ``expected_features(lexicon, tokens, target=meaning)`` runs inside–outside and
+returns ``log Z``, E[f | M], and with a target ``log Z_L``, E[f | L, M] and ``gradient()``;
+features are the ``LexicalEntry`` values used and ``('rule', name)``. A lexicon is an
+immutable value: ``add``, ``with_entries``, ``with_weights``, ``without_entries`` and
+``with_rules`` return new lexicons; ``to_text``/``save`` write it back losslessly.
 """
 from __future__ import annotations
 

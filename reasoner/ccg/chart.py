@@ -2,9 +2,14 @@
 
 Each item keeps every way of deriving it (backpointers), so derivations whose β-normal
 semantics are α-equivalent share one item: the chart is the packed forest over which
-:mod:`.pccg` sums (SPEC eq. 6.5). Every new meaning is β-normalised and type checked; an
-ill-typed combination is dropped. Type raising is triggered by a neighbour (see
-:mod:`.combinators`); declared unary rules close each cell.
+:mod:`.pccg` sums (SPEC eq. 6.5). Every new meaning is β-normalised and type checked
+(:mod:`.typecheck`); an ill-typed combination is dropped. Type raising is triggered by a
+neighbour (see :mod:`.combinators`); declared unary rules close each cell.
+
+Two passes: CKY over categories alone (any sentence length, O(n³) cell pairs), then meanings
+bottom-up for the category items that take part in a complete parse; items that cannot reach
+a complete parse contribute nothing to any probability, so they get no meaning
+(``prune=False`` computes them all).
 """
 from __future__ import annotations
 

@@ -2,7 +2,7 @@
 
 1. GENLEX (:mod:`.genlex`) proposes entries for each example's unknown tokens by inverse-λ;
    the union of all proposals, at weight 0, joins the seed (whose template-less generators are
-   dropped). GENLEX runs over ``workers`` processes; results are gathered in input order, so
+   dropped). Repeated (tokens, meaning) pairs are induced once. GENLEX runs over ``workers`` processes; results are gathered in input order, so
    the lexicon is the same as on one core.
 2. SGD on the conditional log-likelihood ``Σ log P(L | M)``, marginalising over derivations by
    the inside–outside pass of :mod:`.pccg`: for each example, in an order shuffled by
@@ -192,11 +192,18 @@ def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
     if not examples:
         raise LearningError("no training examples")
     base, syntax = split_seed(seed_lexicon)
-    if config.workers > 1 and len(examples) > 1:
-        results = _genlex_parallel(seed_lexicon, base, examples, config)
+    # GENLEX is a function of (tokens, meaning): repeated pairs are induced once.
+    first: dict = {}
+    for ex in examples:
+        first.setdefault((ex.tokens, sem.key(ex.semantics)), ex)
+    distinct = list(first.values())
+    if config.workers > 1 and len(distinct) > 1:
+        got = _genlex_parallel(seed_lexicon, base, distinct, config)
     else:
-        results = [_genlex_one((base, syntax, ex.tokens, ex.semantics, config.max_unknown))
-                   for ex in examples]
+        got = [_genlex_one((base, syntax, ex.tokens, ex.semantics, config.max_unknown))
+               for ex in distinct]
+    by_pair = dict(zip(first, got))
+    results = [by_pair[(ex.tokens, sem.key(ex.semantics))] for ex in examples]
     proposals: dict = {}
     reasons: dict = {}
     for ex, (entries, reason) in zip(examples, results):
