@@ -167,6 +167,20 @@ class FastLALR:
                             top = goto[(below, a[1][1])]
                         units[key] = top
                     states[-1] = top
+                elif red[2] == _CALL and not red[5]:  # the common case, inline
+                    n = red[0]
+                    vals = values[-n:]
+                    del values[-n:]
+                    del states[-n:]
+                    kept = red[4]
+                    if len(kept) == 1:
+                        value = red[3](vals[kept[0]])
+                    elif len(kept) == 2:
+                        value = red[3](vals[kept[0]], vals[kept[1]])
+                    else:
+                        value = red[3](*[vals[i] for i in kept])
+                    push_state(goto[(states[-1], red[1])])
+                    push_value(value)
                 else:
                     reduce(red, states, values, goto)
         end = self.end
