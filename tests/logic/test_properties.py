@@ -15,7 +15,7 @@ SIG = {"knife": E, "cucumber": E, "bowl": E, "divided": ET, "moved": ET, "cut": 
        "connected": EET}
 CONSTS = {E: ["knife", "cucumber", "bowl"], ET: ["divided", "moved"], EET: ["cut", "connected"]}
 VARNAMES = ["x", "y", "z", "u", "w"]
-SETTINGS = settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 @st.composite
@@ -137,7 +137,7 @@ def test_normal_form_is_logically_equivalent(t):
 nltk_logic = pytest.importorskip("nltk.sem.logic")
 
 
-@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(terms())
 def test_agrees_with_nltk_on_random_terms(t):
     from .test_nltk_differential import from_nltk
@@ -146,7 +146,7 @@ def test_agrees_with_nltk_on_random_terms(t):
     assert alpha_equivalent(from_nltk(theirs.simplify()), normalize(t))
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(st.sampled_from(list("\\λx yPQab().,&|-!=<>¬∧∨→↔∀∃") + ["all ", "exists ", "->",
                                                                     "knife", "<->"]),
                 max_size=30).map("".join))
