@@ -11,7 +11,9 @@ violation("contained is irreflexive",contained(X,X),t) :- holds(contained(X,X),t
 violation("on_top is irreflexive",on_top(X,X),t) :- holds(on_top(X,X),t).
 
 % ... and acyclic: no chain of containers (stack of objects) leads back to where it started.
-inside(X,Y,t) :- holds(contained(X,Y),t).
+% (With A2 containment is transitive, so a cycle already derives contained(x,x): the closure
+% is then left out.)
+inside(X,Y,t) :- holds(contained(X,Y),t), not transitive_containment.
 inside(X,Z,t) :- inside(X,Y,t), holds(contained(Y,Z),t).
 violation("contained is acyclic",contained(X,Y),t) :- holds(contained(X,Y),t), inside(Y,X,t), X != Y.
 above(X,Y,t) :- holds(on_top(X,Y),t).

@@ -33,8 +33,9 @@ __all__ = ["PlanResult", "plan", "planning_actions", "relevant_actions", "proble
 Feasibility = Callable[[Command], bool]
 
 # Unsatisfiable-core optimisation proves the lexicographic tie-break much faster than
-# branch-and-bound here; "handy" suits the large per-step programs of planning.
-_SOLVER_OPTIONS = ("--opt-strategy=usc", "--configuration=handy")
+# branch-and-bound here; "frumpy" (conservative defaults) was the fastest configuration on
+# the benchmark's unsatisfiable horizons (about 2x over handy/trendy on 12 objects).
+_SOLVER_OPTIONS = ("--opt-strategy=usc", "--configuration=frumpy")
 
 
 @dataclass(frozen=True)

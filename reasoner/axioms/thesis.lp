@@ -2,6 +2,9 @@
 % argument order: contained(Container, Content) -- hiding(bucket,ball) gives contained(bucket,ball).
 % The thesis writes them with an existential; they are meant universally, as here.
 
+#program base.
+transitive_containment.   % A2 below makes containment transitive (read by commonsense.lp)
+
 #program state(t).
 
 % A1  contained(y,x) & on_top(z,y) -> on_top(z,x)

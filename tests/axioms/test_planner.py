@@ -113,3 +113,12 @@ def test_inconsistent_initial_state_and_impossible_goal(kitchen):
         plan(kitchen, "divided(cup)", init=["contained(cup,bowl)", "contained(bowl,cup)"])
     with pytest.raises(PlanningError, match="at most 3 steps"):
         plan(kitchen, "on_top(cup,cup)", horizon=3)
+
+
+def test_plan_as_macfg_trees(kitchen):
+    from reasoner.axioms.planner import plan_trees
+    r = plan(kitchen, "divided(cucumber)", objects=["knife", "cucumber"], actions=["cut"])
+    penn = [f.to_penn() for f in plan_trees(r.plan)]
+    # grasp, cut (the tool's hand phrase acting on the cucumber), and the cut finished again
+    assert penn[0] == "(HP (H LeftHand) (AP (A Grasp1) (O knife)))"
+    assert penn[1] == "(HP (HP (H LeftHand) (AP (A Grasp1) (O knife))) (AP (A Cut1) (O cucumber)))"
