@@ -83,6 +83,24 @@ def train_pairs(rng: random.Random) -> list[dict]:
     return out
 
 
+def generated_pairs(n: int, seed: int = 2015) -> list[dict]:
+    """``n`` training pairs in the Table 6.1 patterns (actions in turn, objects drawn from each
+    action's pools), for the learner's scale benchmark; not written to disk."""
+    rng = random.Random(seed)
+    actions = list(PATTERNS)
+    out = []
+    for i in range(n):
+        action = actions[i % len(actions)]
+        _, subjects, patients = PATTERNS[action]
+        while True:
+            x, y = rng.choice(subjects), rng.choice(patients)
+            if x != y:
+                break
+        out.append({"id": f"gen-{i + 1:06d}", "tokens": [x, action, y], "semantics": meaning(action, x, y),
+                    "source": f"Table 6.1 pattern, generated (seed {seed})"})
+    return out
+
+
 def test_chains(rng: random.Random) -> list[dict]:
     out, tasks = [], list(TASKS)
     for i, length in enumerate(LENGTHS):

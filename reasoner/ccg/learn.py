@@ -10,7 +10,7 @@
    lexical entries f of that example's chart (L2 applied lazily to those entries), with
    ``η_t = rate / (1 + decay · t)`` after t epochs. Charts are built once per distinct token
    sequence and re-scored with the current weights. Rule features keep their weights.
-3. Pruning, after every epoch: a learned entry whose weight is more than ``prune_margin``
+3. Pruning, after every epoch and every ``prune_every`` SGD steps: a learned entry whose weight is more than ``prune_margin``
    below the best entry of the same word and category is dropped (charts are rebuilt without
    it), so ties and contradictory annotations keep all their entries.
 
@@ -47,12 +47,14 @@ class LearnConfig:
     l2: float = 0.001
     seed: int = 0
     prune_margin: float | None = 2.0
+    prune_every: int | None = 1000
     workers: int = 1
     max_unknown: int = 2
 
     def __post_init__(self):
         if self.epochs < 0 or self.rate <= 0 or self.decay < 0 or self.l2 < 0 or self.workers < 1 \
-                or (self.prune_margin is not None and self.prune_margin < 0):
+                or (self.prune_margin is not None and self.prune_margin < 0) \
+                or (self.prune_every is not None and self.prune_every < 1):
             raise LearningError(f"bad learning settings: {self}")
 
 
@@ -224,23 +226,18 @@ def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
         rate = config.rate / (1.0 + config.decay * epoch)
         rng.shuffle(order)
         ll = 0.0
-        for i in order:
+        for n, i in enumerate(order, 1):
             ex = examples[i]
             exp = model.expectations(ex.tokens, ex.semantics, theta)
-            if exp is None or exp.log_z_target is None or exp.log_z_target == -math.inf:
-                continue
-            ll += exp.log_probability
-            _update(theta, exp, rate, config.l2)
+            if exp is not None and exp.log_z_target is not None and exp.log_z_target != -math.inf:
+                ll += exp.log_probability
+                _update(theta, exp, rate, config.l2)
+            if config.prune_every and n % config.prune_every == 0 and n < len(order):
+                lexicon, learned, model, k = _prune(lexicon, learned, model, theta, config)
+                pruned += k
         acc = _accuracy(model, examples, theta)
-        if config.prune_margin is not None:
-            drop = _pruned(learned, theta, config.prune_margin)
-            if drop:
-                pruned += len(drop)
-                learned = [e for e in learned if e not in drop]
-                lexicon = lexicon.without_entries(lambda e: e in drop)
-                for e in drop:
-                    del theta[e]
-                model = _Model(lexicon)
+        lexicon, learned, model, k = _prune(lexicon, learned, model, theta, config)
+        pruned += k
         st = EpochStats(epoch + 1, ll, acc, rate)
         stats.append(st)
         if progress is not None:
@@ -265,6 +262,19 @@ def _accuracy(model: _Model, examples, theta) -> float:
         got = best[ex.tokens]
         ok += got is not None and logic.alpha_equivalent(got, ex.semantics)
     return ok / len(examples)
+
+
+def _prune(lexicon, learned, model, theta, config):
+    """Drop the entries far below their word's best; charts are rebuilt without them."""
+    if config.prune_margin is None:
+        return lexicon, learned, model, 0
+    drop = _pruned(learned, theta, config.prune_margin)
+    if not drop:
+        return lexicon, learned, model, 0
+    for e in drop:
+        del theta[e]
+    lexicon = lexicon.without_entries(lambda e: e in drop)
+    return lexicon, [e for e in learned if e not in drop], _Model(lexicon), len(drop)
 
 
 def _pruned(learned, theta, margin: float) -> set:
