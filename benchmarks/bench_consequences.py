@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import time
 from pathlib import Path
@@ -127,6 +128,8 @@ def speed(repeat: int) -> dict:
     from perception_plugins.consequences import run_pipeline
     from perception_plugins.synth import render_scene
     print("\n== speed of the whole pipeline (60-frame scenes; per-stage seconds per frame) ==")
+    print(f"   load average now {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores; 'fps CPU' = frames per "
+          "second of process CPU time")
     out = {}
     for w, h in ((320, 240), (640, 480)):
         for kind in ("transfer", "divide", "assemble"):
@@ -137,13 +140,15 @@ def speed(repeat: int) -> dict:
                 if best is None or sum(res.timings.values()) < sum(best.timings.values()):
                     best = res
             per = {k: v / best.frames for k, v in best.timings.items()}
+            cpu = best.cpu_seconds / best.frames
             obj = r.truth.events[0].objects[0]
             x0, y0, x1, y1 = next(b for b in r.truth.objects[obj] if b)
             peer = camshift(r.frames, (x0, y0, x1 - x0, y1 - y0))
             total = sum(per.values())
-            out[f"{w}x{h}/{kind}"] = {"fps": 1.0 / total, **per, "camshift_s": peer}
+            out[f"{w}x{h}/{kind}"] = {"fps": 1.0 / total, "cpu_fps": 1.0 / cpu, **per, "camshift_s": peer}
             line(f"{w}×{h} {kind} (per frame)", total, peer,
-                 f"{1 / total:5.1f} fps | " + " ".join(f"{k} {v * 1000:.1f} ms" for k, v in per.items()))
+                 f"{1 / total:5.1f} fps wall, {1 / cpu:5.1f} fps CPU | "
+                 + " ".join(f"{k} {v * 1000:.1f} ms" for k, v in per.items()))
     return out
 
 
@@ -172,7 +177,7 @@ def real_video(max_frames: int) -> dict:
     transfers = [c for c in res.consequences if c.kind.value == "TRANSFER"]
     total = sum(res.timings.values())
     line(f"vtest {video.size[0]}×{video.size[1]}, {res.frames} frames", total,
-         extra=f"{res.frames / total:.1f} fps | " + " ".join(f"{k} {v / res.frames * 1000:.0f} ms"
+         extra=f"{res.frames / total:.1f} fps wall, {res.frames / res.cpu_seconds:.1f} fps CPU | " + " ".join(f"{k} {v / res.frames * 1000:.0f} ms"
                                                                for k, v in res.timings.items()))
     print(f"  tracks: {len(ids)}; tracked ≥ 20 frames: {sum(1 for v in lengths.values() if v >= 20)}; "
           f"median track length {int(np.median(list(lengths.values()))) if lengths else 0} frames")

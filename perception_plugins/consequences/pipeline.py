@@ -30,6 +30,7 @@ class PipelineResult:
     fps: float
     timings: dict = field(default_factory=dict)
     track_frames: tuple = ()
+    cpu_seconds: float = 0.0            # process CPU time of the run (robust to a shared machine)
 
     def throughput(self) -> float:
         """Frames per second of the whole pipeline."""
@@ -42,6 +43,7 @@ def run_pipeline(source, depth=None, tracker: TrackerConfig = TrackerConfig(),
                  keep_frames: bool = False, debug_dir=None) -> PipelineResult:
     """Run the pipeline on any ``open_video`` source. ``hands``: optional per-frame hand masks.
     ``debug_dir``: write overlays and the measures timeline there (implies keeping frames)."""
+    cpu0 = time.process_time()
     video = open_video(source, depth)
     mt = MultiTracker(video.size, tracker, seed, depth=video.has_depth)
     hand_iter = iter(hands) if hands is not None else None
@@ -73,7 +75,7 @@ def run_pipeline(source, depth=None, tracker: TrackerConfig = TrackerConfig(),
     t2 = time.perf_counter()
     result = PipelineResult(tuple(found), tuple(ms), video.size, n, video.fps,
                             {"frame": t_frame, "track": t_track, "vsg": t1 - t0, "decide": t2 - t1},
-                            tuple(kept))
+                            tuple(kept), time.process_time() - cpu0)
     if debug_dir is not None:
         from .debug import write_debug
         write_debug(Path(debug_dir), images, result, detector)

@@ -18,23 +18,27 @@ from .shape import contour_points
 __all__ = ["build_graph", "contour_distance", "correspondence"]
 
 
-def contour_distance(a: np.ndarray, b: np.ndarray, limit: float) -> float:
+def _box(m: np.ndarray):
+    x, y, w, h = cv2.boundingRect(m.astype(np.uint8))
+    return (x, y, x + w - 1, y + h - 1) if w and h else None
+
+
+def contour_distance(a: np.ndarray, b: np.ndarray, limit: float, boxes=None) -> float:
     """Minimum Euclidean distance between the pixels of masks ``a`` and ``b`` (0 when they touch
-    or overlap), computed in the union of their boxes grown by ``limit``; ``limit`` or more is
-    reported as ``inf`` beyond that."""
-    ya, xa = np.nonzero(a)
-    yb, xb = np.nonzero(b)
-    if len(xa) == 0 or len(xb) == 0:
+    or overlap), computed in the union of their boxes grown by ``limit``; beyond ``limit`` it is
+    reported as ``inf``. ``boxes``: the masks' inclusive (x0, y0, x1, y1) boxes, if known."""
+    ba, bb = boxes if boxes is not None else (_box(a), _box(b))
+    if ba is None or bb is None:
         return float("inf")
     lim = int(np.ceil(limit))
     h, w = a.shape
-    x0 = max(0, min(xa.min(), xb.min()) - lim)
-    y0 = max(0, min(ya.min(), yb.min()) - lim)
-    x1 = min(w, max(xa.max(), xb.max()) + lim + 1)
-    y1 = min(h, max(ya.max(), yb.max()) + lim + 1)
+    x0 = max(0, min(ba[0], bb[0]) - lim)
+    y0 = max(0, min(ba[1], bb[1]) - lim)
+    x1 = min(w, max(ba[2], bb[2]) + lim + 1)
+    y1 = min(h, max(ba[3], bb[3]) + lim + 1)
     # boxes farther apart than the limit cannot be closer than it
-    gap_x = max(xa.min() - xb.max(), xb.min() - xa.max(), 0)
-    gap_y = max(ya.min() - yb.max(), yb.min() - ya.max(), 0)
+    gap_x = max(ba[0] - bb[2], bb[0] - ba[2], 0)
+    gap_y = max(ba[1] - bb[3], bb[1] - ba[3], 0)
     if np.hypot(gap_x, gap_y) > limit:
         return float("inf")
     crop_a = a[y0:y1, x0:x1]
@@ -55,7 +59,9 @@ def build_graph(frame: TrackFrame, touch: float = 3.0, horizon: float = 40.0) ->
                    occluded=o.occluded, touching_hand=o.touching_hand, shape=None)
     for i, a in enumerate(objs):
         for b in objs[i + 1:]:
-            d = contour_distance(a.mask, b.mask, horizon)
+            d = contour_distance(a.mask, b.mask, horizon,
+                                 ((a.bbox[0], a.bbox[1], a.bbox[2] - 1, a.bbox[3] - 1),
+                                  (b.bbox[0], b.bbox[1], b.bbox[2] - 1, b.bbox[3] - 1)))
             if not np.isfinite(d):
                 continue
             contains = _contains(a.bbox, b.bbox) or _contains(b.bbox, a.bbox)

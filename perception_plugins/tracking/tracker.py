@@ -17,7 +17,7 @@ import numpy as np
 from reasoner.errors import PerceptionError
 
 from ..attention import fixations as torque_fixations
-from ..attention import Fixation, skin_mask, torque_map
+from ..attention import Fixation, rank_by_hands, skin_mask, torque_map
 from ..video import Frame
 from .colour import ColourModel, bhattacharyya, bin_image, ellipse_histogram, mask_histogram, n_bins
 from .graphcut import CutParams, cut_window, graph_cut, probabilistic_edges
@@ -53,7 +53,7 @@ class TrackerConfig:
     acquire_every: int = 4             # frames between searches for new objects
     confirm_frames: int = 3            # a new object must be segmented this many frames in a row
     max_fixations: int = 6
-    fixation_nodes: int = 12000        # grid budget of the cut that segments a new fixation
+    fixation_nodes: int = 8000         # grid budget of the cut that segments a new fixation
     torque_aspects: tuple[float, ...] = (1.0, 2.5, 0.4)
     hands_from_skin: bool = True       # exclude skin-coloured regions (no hand track given)
     depth_range: tuple[float, float] | None = None
@@ -340,7 +340,10 @@ class MultiTracker:
         fix = [Fixation(min(ctx.size[0] - 1, f.x * f_scale), min(ctx.size[1] - 1, f.y * f_scale),
                         f.scale * f_scale, f.torque, (f.shape[0] * f_scale, f.shape[1] * f_scale))
                for f in torque_fixations(tm, k=3 * limit)]
-        fix = [f for f in fix if not taken[f.y, f.x] and not ctx.hands[f.y, f.x]][:limit]
+        fix = [f for f in fix if not taken[f.y, f.x] and not ctx.hands[f.y, f.x]]
+        if ctx.hands.any():
+            fix = rank_by_hands(fix, ctx.hands)  # top-down: where a hand meets high torque comes first
+        fix = fix[:limit]
         found: list[np.ndarray] = []
         for f in fix:
             if taken[f.y, f.x]:
@@ -468,8 +471,11 @@ class MultiTracker:
         k = int(cfg.reseed_fraction * len(s))
         if k:
             worst = np.argsort(pi, kind="stable")[:k]
-            grown = cv2.dilate(footprint.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
-            s[worst] = samples_in_mask(rng, k, grown, axes, (0, 0), vel)
+            fx, fy, fw, fh = cv2.boundingRect(footprint.astype(np.uint8))
+            gx0, gy0 = max(0, fx - 2), max(0, fy - 2)
+            gx1, gy1 = min(ctx.size[0], fx + fw + 2), min(ctx.size[1], fy + fh + 2)
+            grown = cv2.dilate(footprint[gy0:gy1, gx0:gx1].astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
+            s[worst] = samples_in_mask(rng, k, grown, axes, (gx0, gy0), vel)
             pi = pi.copy()
             pi[worst] = pi.mean()
             pi /= pi.sum()
@@ -569,8 +575,8 @@ class MultiTracker:
         return [self.objects[k] for k in sorted(self.objects, key=lambda s: int(s[1:]))]
 
     def _public(self, o: ObjectState, ctx: FrameContext) -> TrackedObject:
-        ys, xs = np.nonzero(o.mask)
-        bbox = (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1) if len(xs) else (0, 0, 0, 0)
+        bx, by, bw, bh = cv2.boundingRect(o.mask.astype(np.uint8))
+        bbox = (bx, by, bx + bw, by + bh)
         hist = o.model.hist
         seg = o.seg_hist if o.seg_hist is not None else hist
         return TrackedObject(o.id, o.mask, o.centroid, o.area, bbox, hist, o.parents, o.born, o.rho,

@@ -86,3 +86,18 @@ def test_matching_and_sweep():
     curves = sweep([list(res.measures)], [list(r.truth.events)], DetectorConfig(), factors=(0.01, 1.0, 50.0))
     recall = [p[1] for p in curves["TRANSFER"]]
     assert recall[0] >= recall[1] >= recall[2] and recall[2] == 0.0
+
+
+def test_depth_channel_and_flow_options(tmp_path):
+    """Depth adds a fourth histogram channel and depth edges; Farnebäck flow can replace the
+    constant-velocity term; both run through the plugin's options."""
+    from perception_plugins.consequences import ConsequencesPlugin
+    r = render_scene("transfer", 3, width=128, height=96, frames=30)
+    depth = np.where(r.masks["Cup"], 0.8, 1.2).astype(np.float32)
+    np.save(tmp_path / "d.npy", depth)
+    res = run_pipeline(r.frames, depth=tmp_path / "d.npy")
+    assert any(c.kind.value == "TRANSFER" for c in res.consequences)
+    found = list(ConsequencesPlugin().observe(r.frames, flow="true", transfer="0.4"))
+    assert any(c.kind.value == "TRANSFER" for c in found)
+    with pytest.raises(Exception, match="depth stream has 29 frames"):
+        run_pipeline(r.frames, depth=depth[:29])
