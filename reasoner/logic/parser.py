@@ -18,7 +18,9 @@ from .terms import (All, And, Const, Eq, Exists, Iff, Imp, Lam, Or, RESERVED, Te
 
 __all__ = ["parse"]
 
-_GRAMMAR = Path(__file__).with_name("syntax.lark")
+_GRAMMARS = {"nltk": Path(__file__).with_name("syntax.lark"),
+             "wide": Path(__file__).with_name("syntax_wide.lark")}
+SCOPES = tuple(_GRAMMARS)
 
 _DISPLAY = {
     "NAME": "a name", "_LPAR": "'('", "_RPAR": "')'", "_COMMA": "','", "_DOT": "'.'",
@@ -104,9 +106,9 @@ for _rule_name, _fn in _BUILDERS.items():
 _Build = v_args(inline=True)(_Build)
 
 
-@lru_cache(maxsize=1)
-def _parser() -> Lark:
-    return Lark(_GRAMMAR.read_text(encoding="utf-8"), parser="lalr", lexer="basic",
+@lru_cache(maxsize=None)
+def _parser(scope: str = "nltk") -> Lark:
+    return Lark(_GRAMMARS[scope].read_text(encoding="utf-8"), parser="lalr", lexer="basic",
                 transformer=_Build(), propagate_positions=False, maybe_placeholders=False)
 
 
@@ -115,9 +117,9 @@ _ALTERNATES = {"_FORALL": "_ALL", "_ALL_U": "_ALL", "_EXIST": "_EXISTS", "_SOME"
                "_EXISTS_U": "_EXISTS"}
 
 
-@lru_cache(maxsize=1)
-def _fast() -> FastLALR:
-    return FastLALR(_parser(), _BUILDERS)
+@lru_cache(maxsize=None)
+def _fast(scope: str = "nltk") -> FastLALR:
+    return FastLALR(_parser(scope), _BUILDERS)
 
 
 def _expected(names) -> str:
@@ -132,18 +134,26 @@ def _expected(names) -> str:
     return "expected " + ", ".join(shown)
 
 
-def parse(text: str, source: str | None = None) -> Term:
-    """Parse a λ-term (ASCII NLTK notation or Unicode); bad text raises ``ParseError``."""
+def parse(text: str, source: str | None = None, *, scope: str = "nltk") -> Term:
+    """Parse a λ-term (ASCII NLTK notation or Unicode); bad text raises ``ParseError``.
+
+    ``scope="nltk"`` (default): nltk.sem.logic's precedence, a binder's body is the next primary
+    (``\\x.P(x) & Q`` is ``(\\x.P(x)) & Q``). ``scope="wide"``: a binder's body extends as far
+    right as possible (``\\x.P(x) & Q`` is ``\\x.(P(x) & Q)``), the notation of the project's
+    lexicon files, axioms and goals. Canonical printing parenthesises so it reads back the same
+    under both."""
+    if scope not in _GRAMMARS:
+        raise ValueError(f"scope must be one of {', '.join(_GRAMMARS)}, not {scope!r}")
     if not isinstance(text, str):
         raise TypeError(f"parse() needs a str, got {type(text).__name__}")
     if not text.strip():
         raise ParseError("empty λ-term: expected an expression", source=source, line=1, column=1,
                          text=text)
-    result = _fast().parse(text)
+    result = _fast(scope).parse(text)
     if result is not None:
         return result
     try:  # lark's own parser finds and describes the error
-        return _parser().parse(text)
+        return _parser(scope).parse(text)
     except UnexpectedInput as exc:
         raise _error(exc, text, source) from None
 

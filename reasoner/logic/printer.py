@@ -2,7 +2,9 @@
 
 Parentheses are the fewest that make the text parse back (with NLTK's precedence) to the same
 term, plus a few for readability: a λ or quantifier left of a connective is parenthesised, and
-so is every compound operand of ``=`` and every compound λ/quantifier body.
+so is every compound operand of ``=`` and every compound λ/quantifier body. A left operand
+whose text would end in an open binder (``-\\x.f(x)``, ``a & \\x.f(x)``) is parenthesised too,
+so the text reads back the same with wide binder scope (``parse(..., scope="wide")``).
 """
 from __future__ import annotations
 
@@ -41,6 +43,23 @@ def _kind(t: Term) -> int:
     return BIN
 
 
+def _ends_open(t: Term) -> bool:
+    """Whether ``t``'s text ends in a binder whose body is not closed by a parenthesis."""
+    while True:
+        tt = type(t)
+        if tt is Lam or tt is All or tt is Exists:
+            return True
+        if tt is Not and type(t.body) is not Eq:
+            t = t.body
+        elif tt in PREC:
+            right = t.right
+            if type(right) in PREC and PREC[type(right)] >= PREC[tt]:
+                return False  # printed in parentheses
+            t = right
+        else:
+            return False
+
+
 def _needs_parens(t: Term, ctx: int, prec: int) -> bool:
     if ctx == TOP:
         return False
@@ -52,9 +71,9 @@ def _needs_parens(t: Term, ctx: int, prec: int) -> bool:
     if ctx == EQOP:
         return k not in (ATOM, APPLVL)
     if ctx == LEFT:
-        if k == BIN:
-            return PREC[type(t)] > prec
-        return type(t) in (Lam, All, Exists)
+        if k == BIN and PREC[type(t)] > prec:
+            return True
+        return _ends_open(t)
     # RIGHT
     if k == BIN:
         return PREC[type(t)] >= prec
