@@ -300,6 +300,7 @@ def _meanings(syn: Chart, lexicon: Lexicon, rules, max_items: int, prune: bool) 
     out = _Builder(lexicon, syn.tokens, rules, max_items)
     of: dict = {}            # syntactic item index -> its meaning items
     memo = out.sem_memo
+    fcache: dict = {}        # free names of subterms, for substitution
     for s_item in topological(syn):
         if s_item.index not in keep:
             continue
@@ -341,7 +342,7 @@ def _meanings(syn: Chart, lexicon: Lexicon, rules, max_items: int, prune: bool) 
                     if hit is None:
                         info = tc.combine(op, li.info, ri.info)
                         free = li.free | ri.free
-                        term = None if info is None else sem.combine(op, li.sem, ri.sem, free)
+                        term = None if info is None else sem.combine(op, li.sem, ri.sem, free, fcache)
                         hit = memo[mk] = (term, info, free, None if term is None else sem.key(term))
                     term, info, free, skey = hit
                     if info is None:

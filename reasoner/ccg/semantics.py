@@ -19,10 +19,13 @@ __all__ = ["parse_term", "combine", "type_raise", "apply_unary", "key", "normali
            "check_type", "function_type", "fresh_type", "unify_types", "type_str"]
 
 
-def parse_term(text: str, *, source=None, line=1, column=1, full_text=None) -> Term:
-    """Parse a λ-term written inside a lexicon file; errors are placed in that file."""
+def parse_term(text: str, *, source=None, line=1, column=1, full_text=None, scope="wide") -> Term:
+    """Parse a λ-term written inside a lexicon file; errors are placed in that file.
+
+    ``.ccg`` files read binder bodies with wide scope (``\\y.\\x.cut(x,y) -> divided(y)`` is one
+    λ-term, as the thesis writes meanings); NLTK-notation lexicons pass ``scope="nltk"``."""
     try:
-        return logic.parse(text)
+        return logic.parse(text, scope=scope)
     except ParseError as exc:
         ln = exc.line or 1
         col = exc.column or 1
@@ -108,66 +111,86 @@ def _names(*terms: Term) -> set[str]:
     return out
 
 
-def beta_apply(f: Term, a: Term) -> Term:
+def beta_apply(f: Term, a: Term, cache: dict | None = None) -> Term:
     """The β-normal form of ``f(a)`` for normal ``f`` and ``a`` (hereditary substitution:
-    a redex created by substituting a λ is reduced on the spot)."""
+    a redex created by substituting a λ is reduced on the spot). ``cache`` holds free-name
+    sets of subterms (one dict per parse)."""
     if type(f) is not Lam:
         return App(f, a)
+    if cache is None:
+        cache = {}
     try:
-        return _hsub(f.body, f.var.name, a, frozenset(logic.free_names(a)))
+        return _hsub(f.body, f.var.name, a, _free(a, cache), cache)
     except RecursionError:  # very deep terms: the iterative normaliser
         return logic.normalize(App(f, a))
 
 
-def _hsub(t: Term, x: str, v: Term, vfree: frozenset) -> Term:
-    """``t[x := v]`` in normal form, for normal ``t`` and ``v``; capture-avoiding."""
+def _free(t: Term, cache: dict) -> frozenset:
+    """Free names of ``t``, cached per subterm object for the duration of one parse (keyed by
+    identity; the cache holds the term, so the id stays its own)."""
+    hit = cache.get(id(t))
+    if hit is not None and hit[0] is t:
+        return hit[1]
     tt = type(t)
     if tt is Var:
-        return v if t.name == x else t
-    if tt is Const:
+        got = frozenset((t.name,))
+    elif tt is Const:
+        got = frozenset()
+    elif tt is App:
+        got = _free(t.fn, cache) | _free(t.arg, cache)
+    elif tt is logic.Not:
+        got = _free(t.body, cache)
+    elif issubclass(tt, logic.Binder):
+        got = _free(t.body, cache) - {t.var.name}
+    else:
+        got = _free(t.left, cache) | _free(t.right, cache)
+    cache[id(t)] = (t, got)
+    return got
+
+
+def _hsub(t: Term, x: str, v: Term, vfree: frozenset, cache: dict) -> Term:
+    """``t[x := v]`` in normal form, for normal ``t`` and ``v``; capture-avoiding. Subterms in
+    which ``x`` is not free are shared, not copied."""
+    if x not in _free(t, cache):
         return t
+    tt = type(t)
+    if tt is Var:
+        return v
     if tt is App:
-        fn = _hsub(t.fn, x, v, vfree)
-        arg = _hsub(t.arg, x, v, vfree)
+        fn = _hsub(t.fn, x, v, vfree, cache)
+        arg = _hsub(t.arg, x, v, vfree, cache)
         if type(fn) is Lam and fn is not t.fn:      # a redex made by the substitution
-            return _hsub(fn.body, fn.var.name, arg, frozenset(logic.free_names(arg)))
-        if fn is t.fn and arg is t.arg:
-            return t
+            return _hsub(fn.body, fn.var.name, arg, _free(arg, cache), cache)
         return App(fn, arg)
     if tt is logic.Not:
-        body = _hsub(t.body, x, v, vfree)
-        return t if body is t.body else logic.Not(body)
+        return logic.Not(_hsub(t.body, x, v, vfree, cache))
     if issubclass(tt, logic.Binder):
         y = t.var.name
-        if y == x:
-            return t
-        body = t.body
-        var = t.var
+        body, var = t.body, t.var
         if y in vfree:                               # rename the binder out of the way
             new = logic.fresh_name(y, set(vfree) | logic.names(body) | {x})
             var = Var(new)
-            body = _hsub(body, y, var, frozenset((new,)))
-        nb = _hsub(body, x, v, vfree)
-        return t if (nb is t.body and var is t.var) else tt(var, nb)
-    # binary connectives and equality
-    left = _hsub(t.left, x, v, vfree)
-    right = _hsub(t.right, x, v, vfree)
-    return t if (left is t.left and right is t.right) else tt(left, right)
+            body = _hsub(body, y, var, frozenset((new,)), cache)
+        return tt(var, _hsub(body, x, v, vfree, cache))
+    return tt(_hsub(t.left, x, v, vfree, cache), _hsub(t.right, x, v, vfree, cache))
 
 
-def combine(op: str, left: Term, right: Term, avoid=None) -> Term:
+def combine(op: str, left: Term, right: Term, avoid=None, cache: dict | None = None) -> Term:
     """The β-normal meaning of a binary combination (``op`` from :mod:`.combinators`) of two
-    normal meanings; ``avoid``: names free in them (computed when not given)."""
+    normal meanings; ``avoid``: names free in them (computed when not given); ``cache``: see
+    :func:`beta_apply`."""
+    if cache is None:
+        cache = {}
     if op == "app<":
-        return beta_apply(left, right)
+        return beta_apply(left, right, cache)
     if op == "app>":
-        return beta_apply(right, left)
+        return beta_apply(right, left, cache)
     f, g = (left, right) if op.endswith("<") else (right, left)
     z = _fresh(set(avoid) if avoid is not None else _names(f, g))
     if op.startswith("comp"):        # λz.f(g(z))
-        return Lam(z, beta_apply(f, beta_apply(g, z)))
+        return Lam(z, beta_apply(f, beta_apply(g, z, cache), cache))
     if op.startswith("sub"):         # λz.f(z)(g(z))
-        return Lam(z, beta_apply(beta_apply(f, z), beta_apply(g, z)))
+        return Lam(z, beta_apply(beta_apply(f, z, cache), beta_apply(g, z, cache), cache))
     raise ValueError(f"unknown semantic operation {op!r}")
 
 
