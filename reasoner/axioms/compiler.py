@@ -37,7 +37,7 @@ def _parse(text: str) -> Term:
         from ..logic import parse
     except ImportError:
         from ..logic.parser import parse
-    return parse(text)
+    return parse(text, scope="wide")  # axioms and goals: a binder's body extends to the right
 
 
 def term_text(term: Term | str) -> Term:

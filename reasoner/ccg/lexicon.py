@@ -102,7 +102,7 @@ class Generator:
         if self.template is not None:
             text = self.template.replace("<token>", token).replace("<lower>", token.lower())
             try:
-                term = logic.parse(text)
+                term = logic.parse(text, scope="wide")
             except ParseError:
                 return None
             term = sem.normalize(term)
@@ -289,7 +289,7 @@ class Lexicon:
         """A new lexicon with one more entry, given as text or values."""
         from .category import parse_category
         cat = parse_category(category) if isinstance(category, str) else category
-        term = logic.parse(semantics) if isinstance(semantics, str) else semantics
+        term = logic.parse(semantics, scope="wide") if isinstance(semantics, str) else semantics
         if term is not None:
             term = sem.normalize(term)
         return self.with_entries(LexicalEntry(word, cat, term, float(weight)))
@@ -582,7 +582,7 @@ def _read_nltk(text: str, source: str) -> Lexicon:
             m = re.match(r"\s*sem\s*=", body)
             if m:
                 body, offset = body[m.end():], offset + m.end()
-            term = sem.normalize(sem.parse_term(body, source=source, line=stok.line,
+            term = sem.normalize(sem.parse_term(body, source=source, scope="nltk", line=stok.line,
                                                   column=stok.column + offset, full_text=text))
             column = stok.column
         state.add_entry(word, cat, term, 0.0, Location(source, line), column=column)

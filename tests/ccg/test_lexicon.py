@@ -118,11 +118,15 @@ def test_malformed_semantics_position():
 
 
 def test_type_clash_names_both_types():
+    # .ccg files read binder bodies with wide scope: the λ-prefix covers the implication
     text = "type N : e\ntype NP : e\ntype AP : t\ncut := (AP\\NP)/NP : \\y.\\x.cut(x,y) -> divided(y)\n"
+    (entry,) = Lexicon.from_text(text, source="t.ccg").entries
+    assert str(entry.semantics) == "\\y x.(cut(x,y) -> divided(y))"
+    text = "type N : e\ntype NP : e\ntype AP : t\ncut := (AP\\NP)/NP : (\\y.\\x.cut(x,y)) -> divided(y)\n"
     with pytest.raises(LexiconError) as err:
         Lexicon.from_text(text, source="t.ccg")
     msg = str(err.value)
-    assert "t.ccg:4" in msg and "binds only the next primary" in msg and "needs type t" in msg
+    assert "t.ccg:4" in msg and "needs type t" in msg
     with pytest.raises(LexiconError) as err:
         Lexicon.from_text("type N : e\nknife := N : \\x.knife(x)\n", source="t.ccg")
     msg = str(err.value)
