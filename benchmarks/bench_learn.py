@@ -1,4 +1,4 @@
-"""Benchmark of the lexicon learner (``reasoner.ccg.learn``): training time against corpus size,
+"""Benchmark of the lexicon learner (``reasoner.ccg.learner``): training time against corpus size,
 and learning curves.
 
     python benchmarks/bench_learn.py                    # scale: 120, 1,000, 10,000 pairs; curves
@@ -41,7 +41,7 @@ def _generator():
 
 def one(n: int, epochs: int, workers: int) -> dict:
     from reasoner.ccg import Lexicon
-    from reasoner.ccg.learn import LearnConfig, train
+    from reasoner.ccg.learner import LearnConfig, train
     from reasoner.ccg.training import parse_examples
     rows = _generator().generated_pairs(n)
     examples = parse_examples("".join(json.dumps(r) + "\n" for r in rows), f"<generated {n}>")
@@ -94,7 +94,7 @@ def scale(sizes, epochs, workers) -> None:
 def curves() -> None:
     from reasoner.ccg import Lexicon
     from reasoner.ccg.evaluation import evaluate, summary
-    from reasoner.ccg.learn import LearnConfig, train
+    from reasoner.ccg.learner import LearnConfig, train
     from reasoner.ccg.training import read_examples
     seed = Lexicon.load(CORPUS / "seed-syntax.ccg")
     data = read_examples(CORPUS / "train.jsonl")

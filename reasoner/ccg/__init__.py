@@ -43,5 +43,5 @@ def parse(lexicon: Lexicon, tokens_or_text, k: int | None = 10, *, rules=None,
 def learn(examples, seed_lexicon: Lexicon, **settings) -> Lexicon:
     """Learn a weighted lexicon from ``training.Example`` values and a syntax-only seed
     (GENLEX by inverse-λ, then SGD; settings as in ``learn.LearnConfig``)."""
-    from .learn import learn as _learn
+    from .learner import learn as _learn
     return _learn(examples, seed_lexicon, **settings)

@@ -99,7 +99,7 @@ def main(argv) -> int:
         print(f"with generalised entries: {s['generalised_examples']} "
               f"({s['generalised_exact']} exact)")
         for o in outcomes:
-            if o.generalised and (args.all or True):
+            if o.generalised:
                 print(f"  generalised {o.id} {' '.join(o.tokens)} => {o.got}"
                       f"{'' if o.exact else '   [WRONG]'}")
                 for g in o.generalised:

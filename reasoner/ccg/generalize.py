@@ -28,6 +28,7 @@ from .. import logic
 from ..errors import CCGParseError
 from ..logic import Const, Term
 from . import semantics as sem
+from .category import parse_category
 from .lexicon import LexicalEntry, Lexicon
 
 __all__ = ["Generalisation", "generalise", "parse_generalised", "similarity"]
@@ -133,16 +134,14 @@ def generalise(lexicon: Lexicon, tokens, *, wordnet=None, threshold: float = 0.5
                 if entry is not None:
                     made.append(Generalisation(tok, entry, None, "template", 0.0))
         if wn.synsets(tok, "n") and not wn.morphy(tok, "v"):
-            made.append(Generalisation(tok, LexicalEntry(tok, _entity_category(lexicon), Const(tok.lower()),
+            made.append(Generalisation(tok, LexicalEntry(tok, _ENTITY, Const(tok.lower()),
                                                          template_weight), None, "entity", 0.0))
     if not made:
         return lexicon, ()
     return lexicon.with_entries(*(g.entry for g in made if g.relation != "segment")), tuple(made)
 
 
-def _entity_category(lexicon: Lexicon):
-    from .category import parse_category
-    return parse_category("N")
+_ENTITY = parse_category("N")
 
 
 def _bare(tok: str, cat, weight: float) -> LexicalEntry | None:

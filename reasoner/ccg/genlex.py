@@ -23,14 +23,14 @@ from dataclasses import dataclass, replace
 
 from .. import logic
 from ..errors import CCGParseError, LexiconError, MirrorError
-from ..logic import Const, Term, Var
+from ..logic import Term, Var
 from . import semantics as sem
 from .chart import build_chart
 from .inverse import canonical, inverse_left, inverse_right
 from .lexicon import LexicalEntry, Lexicon
 from .pccg import derivations
 
-__all__ = ["Proposal", "GenlexResult", "genlex", "split_seed", "unknown_tokens",
+__all__ = ["GenlexResult", "genlex", "split_seed", "unknown_tokens",
            "MAX_DERIVATIONS", "MAX_SPLITS", "MAX_PROPOSALS"]
 
 MAX_DERIVATIONS = 64
@@ -45,8 +45,6 @@ class GenlexResult:
     entries: tuple[LexicalEntry, ...]
     reason: str | None = None
 
-
-Proposal = LexicalEntry
 
 
 def split_seed(seed: Lexicon) -> tuple[Lexicon, tuple]:

@@ -4,7 +4,6 @@ from __future__ import annotations
 import sys
 import time
 
-from ..errors import MirrorError
 
 
 def register(subparsers) -> None:
@@ -27,7 +26,7 @@ def register(subparsers) -> None:
 
 
 def cmd_learn(args) -> int:
-    from .learn import LearnConfig, train
+    from .learner import LearnConfig, train
     from .lexicon import Lexicon
     from .training import read_examples
     examples = read_examples(args.train)

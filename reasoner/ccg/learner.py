@@ -32,7 +32,6 @@ from .chart import build_chart
 from .genlex import genlex, split_seed
 from .lexicon import LexicalEntry, Lexicon
 from .pccg import expected_features, parses
-from .training import Example
 
 __all__ = ["LearnConfig", "EpochStats", "Underivable", "Contradiction", "LearnResult", "train",
            "learn", "sgd_step"]
@@ -114,7 +113,7 @@ def _genlex_remote(args):
     return tuple((e.word, str(e.category), str(e.semantics)) for e in r.entries), r.reason
 
 
-def _genlex_parallel(seed_lexicon: Lexicon, base: Lexicon, examples, config) -> list:
+def _genlex_parallel(seed_lexicon: Lexicon, examples, config) -> list:
     from .category import parse_category
     jobs = [(ex.tokens, str(ex.semantics), config.max_unknown) for ex in examples]
     chunk = max(1, len(jobs) // (4 * config.workers))
@@ -200,7 +199,7 @@ def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
         first.setdefault((ex.tokens, sem.key(ex.semantics)), ex)
     distinct = list(first.values())
     if config.workers > 1 and len(distinct) > 1:
-        got = _genlex_parallel(seed_lexicon, base, distinct, config)
+        got = _genlex_parallel(seed_lexicon, distinct, config)
     else:
         got = [_genlex_one((base, syntax, ex.tokens, ex.semantics, config.max_unknown))
                for ex in distinct]

@@ -2,7 +2,7 @@ import pytest
 
 from reasoner import logic
 from reasoner.ccg import Lexicon, learn, parse
-from reasoner.ccg.learn import LearnConfig, train
+from reasoner.ccg.learner import LearnConfig, train
 from reasoner.ccg.training import example
 from reasoner.errors import LearningError
 

@@ -3,7 +3,7 @@ import math
 import pytest
 
 from reasoner.ccg import Lexicon, expected_features
-from reasoner.ccg.learn import sgd_step
+from reasoner.ccg.learner import sgd_step
 
 TEXT = r"""
 combinators > < >B <B >T <T
