@@ -148,8 +148,9 @@ def hand_patch(image: np.ndarray, obs: HandObservation, size: int = 32, scale: f
     side = max(2, int(round(2 * half)))
     crop = cv2.copyMakeBorder(grey, pad, pad, pad, pad, cv2.BORDER_REPLICATE)[ya:ya + side, xa:xa + side]
     if skin_only and image.ndim == 3:
-        skin = cv2.copyMakeBorder(skin_mask(image).astype(np.uint8), pad, pad, pad, pad,
-                                  cv2.BORDER_CONSTANT, value=0)[ya:ya + side, xa:xa + side]
+        # no opening and a 1-pixel dilation: thin fingers survive video compression's chroma blur
+        skin = cv2.dilate(skin_mask(image, open_px=0).astype(np.uint8), np.ones((3, 3), np.uint8))
+        skin = cv2.copyMakeBorder(skin, pad, pad, pad, pad, cv2.BORDER_CONSTANT, value=0)[ya:ya + side, xa:xa + side]
         crop = np.where(_own_component(skin), crop, np.uint8(128))
     return cv2.resize(crop, (size, size), interpolation=cv2.INTER_AREA)
 

@@ -1,8 +1,9 @@
 """Models the pipelines use by default, trained on data the project generates (no downloads):
 
 - the video grasp CNN (``grasp6``, 32×32 grey): hand patches cut by our own hand tracker from
-  synthetic scenes (``perception_plugins.synth``, seeds from 1000, all scene kinds), labelled
-  with the generator's per-frame grasp type mapped to the 6 robot types;
+  synthetic scenes (``perception_plugins.synth``, seeds from 1000, all scene kinds; each frame
+  JPEG-compressed, patch scale jittered), labelled with the generator's per-frame grasp type
+  mapped to the 6 robot types; only the hand's own skin component is kept in a patch;
 - the colour kNN: kernel-weighted HSV histograms of the scenes' object masks, every 6th frame;
 - the action classifier: generated trajectories seen in the image plane (x across, z up).
 Evaluation videos use other seeds (the kitchen episode with seeds 0…), so no test frame is
@@ -16,6 +17,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
+import cv2
 import numpy as np
 
 from reasoner.fileio import atomic_write
@@ -39,27 +41,36 @@ class LabModels:
     actions: ActionClassifier
 
 
+def _codec(image: np.ndarray, quality: int) -> np.ndarray:
+    """A JPEG round trip: video files (MJPG, mp4) carry compression artefacts, so training does too."""
+    ok, buf = cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, quality])
+    return cv2.imdecode(buf, cv2.IMREAD_COLOR) if ok else image
+
+
 def scene_training_data(seeds, kinds=TRAIN_KINDS, frames: int = 60, object_every: int = 6):
-    """(hand patches, robot-grasp labels, object histograms, object names) from rendered scenes."""
+    """(hand patches, robot-grasp labels, object histograms, object names) from rendered scenes,
+    each frame through a JPEG round trip (quality 70–95), patch scale jittered ±15%."""
     from ..synth import render_scene
     patches, labels, hists, names = [], [], [], []
     for seed in seeds:
+        rng = np.random.default_rng(int(seed))
         for kind in kinds:
             r = render_scene(kind, seed=int(seed), frames=frames)
-            tracks = track_hands(r.frames)
+            images = [_codec(f, int(rng.integers(70, 96))) for f in r.frames]
+            tracks = track_hands(images)
             for hand, obs in tracks.items():
                 truth = r.truth.hands[hand.value].grasps
                 for t, o in enumerate(obs):
                     if o is None or r.truth.hands[hand.value].boxes[t] is None:
                         continue
-                    patches.append(hand_patch(r.frames[t], o, 32, skin_only=True))
+                    patches.append(hand_patch(images[t], o, 32, scale=float(rng.uniform(0.85, 1.15)), skin_only=True))
                     labels.append(image_to_robot(ImageGrasp(truth[t])).value)
             for name, masks in sorted(r.masks.items()):
                 if name.endswith("Hand"):
                     continue
                 for t in range(0, frames, object_every):
                     if masks[t].sum() >= 30:
-                        hists.append(mask_histogram(bin_image(r.frames[t]), masks[t], n_bins(False)))
+                        hists.append(mask_histogram(bin_image(images[t]), masks[t], n_bins(False)))
                         names.append(name)
     return np.stack(patches), labels, np.stack(hists), names
 
@@ -70,7 +81,7 @@ def default_lab_models(seed: int = 0, n_scene_seeds: int = 3, epochs: int = 8,
     """Train the lab pipeline's models; with ``cache`` (a folder) the grasp CNN and the colour
     examples are saved there and loaded on later calls (the action SVM is refitted: < 1 s)."""
     seeds = range(1000 + 10 * seed, 1000 + 10 * seed + n_scene_seeds)
-    path = Path(cache) / f"lab-grasp6-skincc-s{seed}-n{n_scene_seeds}-e{epochs}.pt" if cache else None
+    path = Path(cache) / f"lab-grasp6-v5-s{seed}-n{n_scene_seeds}-e{epochs}.pt" if cache else None
     examples = path.with_suffix(".objects.npz") if path is not None else None
     if path is not None and path.exists() and examples.exists():
         grasp = load_cnn(path)
