@@ -303,8 +303,8 @@ def check_type(term: Term, category_type, where: str, **loc):
     from .typecheck import from_result
     hint = ""
     if isinstance(term, logic.Binary) and isinstance(term.left, Lam):
-        hint = ("; note that a λ binds only the next primary: write \\y.\\x.(… -> …) "
-                "to put an implication under the λ")
+        hint = ("; note that in NLTK notation a λ binds only the next primary: write "
+                "\\y.\\x.(… -> …) to put an implication under the λ")
     try:
         result = _infer.infer_types(term)
     except LogicTypeError as exc:
