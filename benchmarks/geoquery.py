@@ -5,7 +5,9 @@
 Prints precision (correct / parsed), recall (correct / all), F1, training and test time for
 the inverse-λ learner and the ZC05 template-GENLEX baseline, the published figures, and the
 most frequent error kinds. ``--json`` prints one object for the main (inverse-λ) learner.
-``--quick``: train on fold 0, test on fold 1, one epoch (for CI). The data (GPL) is read from
+``--quick``: train on the first 40 pairs of fold 0, test on the first 40 of fold 1, one epoch
+(for CI). The main learner's GENLEX is
+inverse-λ with the templates as fallback where inverse-λ finds no correct parse. The data (GPL) is read from
 ``../shared/geoquery`` relative to the repository root unless ``--data`` is given.
 """
 from __future__ import annotations
@@ -26,6 +28,7 @@ from reasoner.spf.errors_kinds import error_kind  # noqa: E402
 from reasoner.spf.learn import Settings, evaluate, train  # noqa: E402
 from reasoner.spf.parser import Entry  # noqa: E402
 
+QUICK = 40   # --quick: the first 40 pairs of fold 0 to train, of fold 1 to test
 PUBLISHED = [("Zettlemoyer & Collins 2005", 79.3, 96.25), ("Zettlemoyer & Collins 2007", 86.1, 91.6),
              ("Kwiatkowski et al. 2010 (UBL)", 87.9, None),
              ("Kwiatkowski et al. 2011 (FUBL)", 88.6, None)]
@@ -47,12 +50,15 @@ def load(data: Path, quick: bool):
         train_ex += r.items
     r = load_examples(data / ("fold1.ccg" if quick else "test.ccg"), h)
     skipped += r.problems
-    return h, seed, train_ex, list(r.items), skipped
+    test_ex = list(r.items)
+    if quick:
+        train_ex, test_ex = train_ex[:QUICK], test_ex[:QUICK]
+    return h, seed, train_ex, test_ex, skipped
 
 
-def run(name, settings, h, seed, train_ex, test_ex, verbose):
+def run(name, settings, h, seed, train_ex, test_ex, verbose, budget=None):
     t0 = time.perf_counter()
-    model = train(train_ex, seed, h, settings,
+    model = train(train_ex, seed, h, settings, budget_s=budget,
                   progress=(lambda e, n, s: print(f"  [{name}] epoch {e} example {n}: {s}",
                                                   file=sys.stderr, flush=True))
                   if verbose else None)
@@ -69,6 +75,10 @@ def main(argv=None) -> int:
     ap.add_argument("--only", choices=["inverse", "template"], default=None)
     ap.add_argument("--epochs", type=int, default=None)
     ap.add_argument("--verbose", action="store_true")
+    ap.add_argument("--budget", type=float, default=None,
+                    help="stop training after this many seconds (the report says where)")
+    ap.add_argument("--limit", type=int, default=0, help="use only the first N train/test pairs")
+    ap.add_argument("--save", default=None, help="write the full report (text) to this file too")
     args = ap.parse_args(argv)
     data = Path(args.data)
     if not (data / "geo.types").exists():
@@ -76,7 +86,9 @@ def main(argv=None) -> int:
         return 2
     h, seed, train_ex, test_ex, skipped = load(data, args.quick)
     epochs = args.epochs or (1 if args.quick else 3)
-    learners = [("inverse", Settings(genlex="inverse", epochs=epochs)),
+    if args.limit:
+        train_ex, test_ex = train_ex[:args.limit], test_ex[:args.limit]
+    learners = [("inverse", Settings(genlex="inverse+template", epochs=epochs)),
                 ("template", Settings(genlex="template", epochs=epochs))]
     if args.only:
         learners = [lr for lr in learners if lr[0] == args.only]
@@ -84,7 +96,8 @@ def main(argv=None) -> int:
         learners = learners[:1]
     out = {}
     for name, st in learners:
-        model, res, train_s = run(name, st, h, seed, train_ex, test_ex, args.verbose)
+        model, res, train_s = run(name, st, h, seed, train_ex, test_ex, args.verbose,
+                                  args.budget)
         out[name] = (model, res, train_s)
     if args.json:
         model, res, train_s = out[learners[0][0]]
@@ -96,17 +109,20 @@ def main(argv=None) -> int:
           f"{len(seed)} seed+NP entries; {len(skipped)} malformed records skipped")
     for p in skipped:
         print(f"  skipped {p}")
-    print(f"{'learner':<34}{'P':>7}{'R':>7}{'F1':>7}{'train s':>9}{'test s':>8}{'lexicon':>9}")
+    print(f"{'learner':<38}{'P':>7}{'R':>7}{'F1':>7}{'train s':>9}{'test s':>8}{'lexicon':>9}")
     for name, (model, res, train_s) in out.items():
-        label = {"inverse": "ours: inverse-λ GENLEX", "template": "ours: ZC05 template GENLEX"}[name]
-        print(f"{label:<34}{100 * res.precision:7.1f}{100 * res.recall:7.1f}{100 * res.f1:7.1f}"
+        label = {"inverse": "ours: inverse-λ (+template) GENLEX",
+                 "template": "ours: ZC05 template GENLEX"}[name]
+        print(f"{label:<38}{100 * res.precision:7.1f}{100 * res.recall:7.1f}{100 * res.f1:7.1f}"
               f"{train_s:9.1f}{res.seconds:8.1f}{len(model.lexicon):9d}")
     for label, r, p in PUBLISHED:
         ps = f"{p:7.1f}" if p else f"{'-':>7}"
-        print(f"{label:<34}{ps}{r:7.1f}")
+        print(f"{label:<38}{ps}{r:7.1f}")
+    for name, (model, res, _) in out.items():
+        print(f"training log ({name}): {model.log}")
     print(f"peak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
     for name, (model, res, _) in out.items():
-        kinds = Counter(error_kind(ex, it) for ex, it in res.errors)
+        kinds = Counter(error_kind(ex, it, model.lexicon) for ex, it in res.errors)
         print(f"most frequent error kinds ({name}, {len(res.errors)} errors):")
         for kind, k in kinds.most_common(10):
             print(f"  {k:4d}  {kind}")

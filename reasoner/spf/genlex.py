@@ -111,7 +111,7 @@ def template_genlex(tokens, target: Term, max_words: int = 3) -> list[Entry]:
 def _known(lexicon: Lexicon, tokens, target, weights, beam) -> dict:
     """Items over every span from a target-constrained chart of the current lexicon."""
     chart: dict = {}
-    parse(lexicon, tokens, weights, beam=beam, skip=False, target=target, chart_out=chart)
+    parse(lexicon, tokens, weights, beam=beam, skip=True, target=target, chart_out=chart)
     return {span: items[:8] for span, items in chart.items() if items}
 
 
@@ -132,7 +132,7 @@ def _split(h: Term, cat, known: Item, known_left: bool):
 
 
 def inverse_genlex(lexicon: Lexicon, tokens, target: Term, weights: dict, *, max_words: int = 3,
-                   beam: int = 20, depth: int = 3, roots=("S",)) -> list[Entry]:
+                   beam: int = 20, depth: int = 6, roots=("S",)) -> list[Entry]:
     """Inverse-λ GENLEX: entries for unknown spans found by splitting known items off the
     target, recursively (``depth`` splits), keeping spans of ≤ ``max_words`` tokens."""
     tokens = tuple(tokens)

@@ -5,7 +5,8 @@ For each training pair, in order, for ``epochs`` passes:
 1. parse with the current lexicon (beam, word skipping); if the best parse is right, go on;
 2. GENLEX: parse again constrained to the target with the current lexicon plus the candidate
    entries (``template_genlex`` for the ZC05 baseline, ``inverse_genlex`` for the inverse-λ
-   learner); the entries of the best correct parse join the lexicon;
+   learner, which falls back to the templates when inverse-λ yields no correct parse in
+   ``inverse+template``); the entries of the best correct parse join the lexicon;
 3. if the best unconstrained parse is still wrong, the perceptron moves the weights towards
    the best correct parse's features and away from the wrong one's.
 
@@ -18,7 +19,7 @@ import time
 from dataclasses import dataclass, field
 
 from ..errors import LogicTypeError
-from ..logic import free_variables
+from ..logic import FunctionType, free_variables
 from .genlex import inverse_genlex, template_genlex
 from .logical_form import check_types, lf_key
 from .parser import SKIP, Entry, Lexicon, parse
@@ -30,7 +31,7 @@ __all__ = ["Settings", "Model", "train", "predict", "evaluate", "Result"]
 
 @dataclass(frozen=True)
 class Settings:
-    genlex: str = "inverse"          # "inverse" | "template" | "both"
+    genlex: str = "inverse+template"  # "inverse" | "template" | "inverse+template" (fallback)
     epochs: int = 3
     beam: int = 30                   # items kept per span (test and learning)
     genlex_beam: int = 60            # items kept per span in the constrained GENLEX parse
@@ -38,7 +39,7 @@ class Settings:
     skip_weight: float = -2.0        # initial cost of skipping a word (then learned)
     rate: float = 1.0
     seed_weight: float = 0.5
-    new_weight: float = -1.5         # initial weight of an entry GENLEX proposes
+    new_weight: float = -1.0         # initial weight per word of an entry GENLEX proposes
 
 
 @dataclass
@@ -71,13 +72,41 @@ class _Averaged:
         return {f: v - self.u.get(f, 0.0) / self.c for f, v in self.w.items()}
 
 
+_KINDS = {"inverse": ("inverse",), "template": ("template",),
+          "inverse+template": ("inverse", "template")}
+ROOTS = frozenset({"S", "NP", "N"})
+
+
+def _roots(items):
+    """Full-span items that can be an answer: an S, NP or N with a closed meaning."""
+    return [it for it in items if it.cat.is_atom and it.cat.name in ROOTS
+            and not free_variables(it.sem)]
+
+
+def _slashes(cat) -> int:
+    return 0 if cat.is_atom else 1 + _slashes(cat.result) + _slashes(cat.arg)
+
+
+def _initial(e: Entry, s: "Settings") -> float:
+    """A proposed entry's first weight: shorter phrases and simpler categories first."""
+    return s.new_weight * len(e.words) - 0.5 * max(0, _slashes(e.category) - 1)
+
+
 def _correct(items, key):
-    return [it for it in items if lf_key(it.sem) == key]
+    return [it for it in _roots(items) if lf_key(it.sem) == key]
+
+
+def _best(items):
+    r = _roots(items)
+    return r[0] if r else None
 
 
 def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
-          settings: Settings = Settings(), progress=None) -> Model:
-    """Learn a lexicon and weights from ``examples`` starting from ``seed`` entries."""
+          settings: Settings = Settings(), progress=None, budget_s: float | None = None) -> Model:
+    """Learn a lexicon and weights from ``examples`` starting from ``seed`` entries. With
+    ``budget_s``, training stops (after the current example) once that many seconds have
+    passed; ``Model.log`` then records how far it got."""
+    start = time.perf_counter()
     s = settings
     lex = Lexicon(seed)
     init = {e: s.seed_weight for e in seed}
@@ -87,59 +116,63 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
     for epoch in range(s.epochs):
         stats = {"epoch": epoch, "right": 0, "added": 0, "updates": 0, "unreachable": 0}
         for n, ex in enumerate(examples):
+            if budget_s is not None and time.perf_counter() - start > budget_s:
+                stats["stopped_at"] = n
+                break
             key = lf_key(ex.meaning)
-            pred = parse(lex, ex.tokens, avg.w, beam=s.beam)
-            if pred and lf_key(pred[0].sem) == key:
+            pred = _best(parse(lex, ex.tokens, avg.w, beam=s.beam))
+            if pred is not None and lf_key(pred.sem) == key:
                 stats["right"] += 1
                 avg.tick()
                 continue
-            cands = []
-            if s.genlex in ("template", "both"):
-                cands += template_genlex(ex.tokens, ex.meaning, s.max_words)
-            if s.genlex in ("inverse", "both"):
-                cands += inverse_genlex(lex, ex.tokens, ex.meaning, avg.w,
-                                        max_words=s.max_words)
-            cands = [e for e in cands if e not in lex]
-            for e in cands:
-                avg.w.setdefault(e, s.new_weight)
-            good = _correct(parse(lex, ex.tokens, avg.w, beam=s.genlex_beam,
-                                  target=ex.meaning, extra=Lexicon(cands)), key)
-            for e in cands:
-                if avg.w.get(e) == s.new_weight and e not in avg.u:
-                    del avg.w[e]
+            good = []
+            for kind in _KINDS[s.genlex]:
+                if kind == "template":
+                    cands = template_genlex(ex.tokens, ex.meaning, s.max_words)
+                else:
+                    cands = inverse_genlex(lex, ex.tokens, ex.meaning, avg.w,
+                                           max_words=s.max_words)
+                cands = [e for e in cands if e not in lex]
+                for e in cands:
+                    avg.w.setdefault(e, _initial(e, s))
+                good = _correct(parse(lex, ex.tokens, avg.w, beam=s.genlex_beam,
+                                      target=ex.meaning, extra=Lexicon(cands)), key)
+                for e in cands:
+                    if avg.w.get(e) == _initial(e, s) and e not in avg.u:
+                        del avg.w[e]
+                if good:
+                    break
             if good:
                 new = [e for e in good[0].entries() if e not in lex]
                 if new:
                     lex = lex.with_entries(new)
                     for e in new:
-                        avg.w.setdefault(e, s.new_weight)
+                        avg.w.setdefault(e, _initial(e, s))
                     stats["added"] += len(new)
             else:
                 stats["unreachable"] += 1
-            if not (pred and lf_key(pred[0].sem) == key):
-                pred = parse(lex, ex.tokens, avg.w, beam=s.beam)
-                target = _correct(parse(lex, ex.tokens, avg.w, beam=s.genlex_beam,
-                                        target=ex.meaning), key)
-                if target and pred and lf_key(pred[0].sem) != key:
-                    avg.update(target[0].features(), pred[0].features(), s.rate)
-                    stats["updates"] += 1
-                elif target and not pred:
-                    avg.update(target[0].features(), {}, s.rate)
+            if good:   # the best correct parse (its new entries now in the lexicon)
+                avg.update(good[0].features(), pred.features() if pred is not None else {},
+                           s.rate)
+                stats["updates"] += 1
             avg.tick()
             if progress is not None and n % 50 == 0:
                 progress(epoch, n, stats)
         log.append(stats)
+        if "stopped_at" in stats:
+            break
     return Model(lex, avg.averaged(), hierarchy, s, log)
 
 
 def predict(model: Model, tokens):
     """The best closed, well-typed full-span meaning (or None)."""
-    for it in parse(model.lexicon, tokens, model.weights, beam=model.settings.beam):
-        if free_variables(it.sem):
-            continue
+    for it in _roots(parse(model.lexicon, tokens, model.weights, beam=model.settings.beam)):
         try:
-            check_types(it.sem, model.hierarchy)
+            ty = check_types(it.sem, model.hierarchy)
         except (LogicTypeError, RecursionError):
+            continue
+        if isinstance(ty, FunctionType) and (isinstance(ty.arg, FunctionType)
+                                            or isinstance(ty.res, FunctionType)):
             continue
         return it
     return None

@@ -15,7 +15,7 @@ from lark import Lark, Token, Tree, UnexpectedInput
 
 from ..errors import LogicTypeError, ParseError
 from ..logic import And, App, Const, Lam, Not, Or, Term, Var, infer_types
-from ..logic.ops import alpha_key
+from ..logic.ops import alpha_key, eta_reduce
 from .types import (STAR, TypeHierarchy, constant_type, decode_constant, encode_constant,
                     parse_spf_type, spf_type_text)
 
@@ -179,8 +179,9 @@ def canonical(t: Term) -> Term:
 
 def lf_key(t: Term):
     """A hashable key equal for logical forms equal up to α and conjunct order. Bound
-    variables are renamed by position before sorting so that names do not affect order."""
-    return alpha_key(canonical(_rename_bound(t)))
+    variables are renamed by position before sorting so that names do not affect order;
+    η-redexes are reduced first (``size:<lo,i>`` and ``(lambda $1:e (size:<lo,i> $1))`` agree)."""
+    return alpha_key(canonical(_rename_bound(eta_reduce(t))))
 
 
 def _rename_bound(t: Term) -> Term:

@@ -174,10 +174,10 @@ def parse(lexicon: Lexicon, tokens, weights: dict, *, beam: int = 40, skip: bool
             cell: dict = {}
 
             def add(cat, meaning, score, back, counts=None, _cell=cell, _i=i, _j=j):
-                key = (cat, sem.key(meaning))
+                key = (cat, meaning)   # structural (hash-consed names make most merges)
                 old = _cell.get(key)
                 if old is None or score > old.score:
-                    _cell[key] = Item(cat, meaning, key[1], score, back, _i, _j, counts)
+                    _cell[key] = Item(cat, meaning, meaning, score, back, _i, _j, counts)
 
             if length <= longest:
                 words = tokens[i:j]
@@ -189,7 +189,7 @@ def parse(lexicon: Lexicon, tokens, weights: dict, *, beam: int = 40, skip: bool
                         if constrained:
                             counts = lex_counts.get(e.meaning)
                             if counts is None:
-                                counts = lex_counts[e.meaning] = constant_counts(e.meaning)
+                                counts = lex_counts[e.meaning] = dict(constant_counts(e.meaning))
                             if not fits(counts):
                                 continue
                         add(e.category, e.meaning, w(e, 0.0), ("lex", e), counts)
@@ -215,9 +215,17 @@ def parse(lexicon: Lexicon, tokens, weights: dict, *, beam: int = 40, skip: bool
                                 for b in ritems:
                                     counts = None
                                     if constrained:   # upper bound: the sum of the parts
-                                        counts = a.counts + b.counts
-                                        if not fits(counts):
+                                        ac = a.counts
+                                        bad = False
+                                        for c, k in b.counts.items():
+                                            if limit.get(c, 0) < k + ac.get(c, 0):
+                                                bad = True
+                                                break
+                                        if bad:
                                             continue
+                                        counts = dict(ac)
+                                        for c, k in b.counts.items():
+                                            counts[c] = counts.get(c, 0) + k
                                     made += 1
                                     try:   # meanings are closed: no name can be captured
                                         m = sem.combine(op, a.sem, b.sem, avoid=())

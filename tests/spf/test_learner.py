@@ -1,0 +1,108 @@
+"""Parser, GENLEX and learner on a tiny geography written for these tests (not GeoQuery)."""
+import pytest
+
+from reasoner.ccg.category import parse_category
+from reasoner.spf import TypeHierarchy, read_examples, read_lexicon, read_logical_form, same_meaning
+from reasoner.spf.errors_kinds import error_kind
+from reasoner.spf.genlex import inverse_genlex, template_genlex
+from reasoner.spf.learn import Settings, evaluate, predict, train
+from reasoner.spf.parser import SKIP, Entry, Lexicon, parse
+
+TYPES = "(\n(i e)\n(lo e)\n(s lo)\n(c lo)\n(r lo)\n)"
+SEED = """
+what :- S/NP : (lambda $0:e $0)
+is :- NP/NP : (lambda $0:e $0)
+the :- NP/NP : (lambda $0:e $0)
+of :- NP/NP : (lambda $0:e $0)
+in :- PP/NP : (lambda $0:e (lambda $1:e (loc:<lo,<lo,t>> $1 $0)))
+are :- (S\\NP)/PP : (lambda $0:<e,t> $0)
+rivers :- S/(S\\NP) : (lambda $0:<e,t> (lambda $1:e (and:<t*,t> (river:<r,t> $1) ($0 $1))))
+ohio :- NP : ohio:s
+iowa :- NP : iowa:s
+new amsterdam :- NP : new_amsterdam:c
+"""
+TRAIN = """what is the population of ohio
+(population:<lo,i> ohio:s)
+
+what is the population of new amsterdam
+(population:<lo,i> new_amsterdam:c)
+
+what is the area of iowa
+(area:<lo,i> iowa:s)
+
+rivers are in iowa
+(lambda $0:e (and:<t*,t> (river:<r,t> $0) (loc:<lo,<lo,t>> $0 iowa:s)))
+"""
+
+
+@pytest.fixture(scope="module")
+def h():
+    return TypeHierarchy.parse(TYPES)
+
+
+@pytest.fixture(scope="module")
+def seed(h):
+    r = read_lexicon(SEED, h)
+    assert r.skipped == 0
+    return [Entry(tuple(e.word.split()), e.category, e.semantics, "seed") for e in r.items]
+
+
+@pytest.fixture(scope="module")
+def examples(h):
+    return list(read_examples(TRAIN, h).items)
+
+
+def test_multiword_entry_and_skipping(h, seed):
+    lex = Lexicon(seed)
+    items = parse(lex, "what town new amsterdam".split(), {SKIP: -1.0})
+    assert items and str(items[0].sem) == "new_amsterdam@c"
+    assert items[0].features()[SKIP] == 1          # "town" has no entry: skipped once
+    assert parse(lex, "what town new amsterdam".split(), {}, skip=False) == []
+
+
+def test_constrained_parse_keeps_only_target_constants(h, seed):
+    lex = Lexicon(seed)
+    want = read_logical_form("(lambda $0:e (and:<t*,t> (river:<r,t> $0) (loc:<lo,<lo,t>> $0 ohio:s)))", h)
+    free = parse(lex, "rivers are in ohio".split(), {})
+    assert any(same_meaning(it.sem, want) for it in free)
+    other = read_logical_form("(lambda $0:e (and:<t*,t> (river:<r,t> $0) (loc:<lo,<lo,t>> $0 iowa:s)))", h)
+    kept = parse(lex, "rivers are in ohio".split(), {}, target=other)
+    assert kept and all("ohio" not in str(it.sem) for it in kept)   # "ohio" only skipped
+    assert parse(lex, "rivers are in ohio".split(), {}, target=other, skip=False) == []
+
+
+def test_template_genlex_proposes_the_function_word(h, examples):
+    ex = examples[0]
+    cands = template_genlex(ex.tokens, ex.meaning)
+    pop = read_logical_form("(lambda $0:e (population:<lo,i> $0))", h)
+    assert any(e.words == ("population",) and str(e.category) == "NP/NP"
+               and same_meaning(e.meaning, pop) for e in cands)
+
+
+def test_inverse_genlex_splits_known_items_off(h, seed, examples):
+    ex = examples[0]                      # "what is the population of ohio"
+    cands = inverse_genlex(Lexicon(seed), ex.tokens, ex.meaning, {}, max_words=2)
+    pop = read_logical_form("(lambda $0:e (population:<lo,i> $0))", h)
+    found = {(" ".join(e.words), str(e.category)) for e in cands if same_meaning(e.meaning, pop)}
+    assert ("population", "NP/NP") in found or ("population of", "NP/NP") in found
+
+
+def test_learner_generalises_a_new_word(h, seed, examples):
+    for kind in ("template", "inverse", "inverse+template"):
+        model = train(examples, seed, h, Settings(genlex=kind, epochs=2))
+        test = read_examples("what is the population of iowa\n(population:<lo,i> iowa:s)\n", h).items
+        res = evaluate(model, list(test))
+        assert res.recall == 1.0 and res.precision == 1.0, kind
+        it = predict(model, "the area of ohio".split())
+        assert it is not None and str(it.sem) == "area@Llo_iR(ohio@s)"
+
+
+def test_error_kinds(h, examples):
+    ex = examples[0]
+    assert error_kind(ex, None) == "no parse"
+
+    class It:                              # a prediction with the wrong function
+        sem = read_logical_form("(area:<lo,i> ohio:s)", h)
+    assert error_kind(ex, It()) == "population read as area"
+    cat = parse_category("NP")
+    assert cat.is_atom
