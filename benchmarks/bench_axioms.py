@@ -259,7 +259,8 @@ def naive(meanings: list[str]) -> int:
 
 def bench_deduction(args) -> None:
     sizes = [10, 100, 1000, 10000] if not args.quick else [10, 100, 1000]
-    print("== deduction: generated episodes (chunks of 100 steps; one clingo grounding per chunk)")
+    print("== deduction: generated episodes (scenes of 10 objects interleaved; independent parts of the world\n"
+          "   share a chunk's time steps, at most 100 per chunk; RSS is the process's peak so far)")
     print(f"{'actions':>7} {'objects':>7} {'ours s':>8} {'ms/action':>9} {'atoms':>10} {'rules':>10} "
           f"{'RSS MiB':>7} | {'naive s':>8} {'naive/ours':>10}  final facts")
     for n_obj in (10, 100, 1000):
