@@ -52,7 +52,7 @@ def test_classifier_accuracy_on_held_out_generated_poses():
 
 
 def test_two_d_keypoints_are_classified():
-    model = default_skeleton_model(2)
+    model = default_skeleton_model(2, n_per_class=150)
     kp, labels = generate_poses(SKELETON_POSTURES, 50, seed=5, dims=2, noise=PoseNoise(max_rotation_deg=40))
     assert np.mean([p == l for p, l in zip(model.predict(kp), labels)]) > 0.6
 
