@@ -54,6 +54,7 @@ def one(n: int, epochs: int, workers: int) -> dict:
     first = marks[0] if marks else (wall, cpu)
     return {"n": n, "epochs": epochs, "wall_s": wall, "cpu_s": cpu,
             "first_epoch_wall_s": first[0], "later_epochs_wall_s": wall - first[0],
+            "first_epoch_cpu_s": first[1], "later_epochs_cpu_s": cpu - first[1],
             "distinct": len({e.tokens for e in examples}),
             "entries": len(res.lexicon.entries) - len(seed.entries), "proposed": res.proposed,
             "final_accuracy": res.epochs[-1].accuracy if res.epochs else None,
@@ -69,7 +70,7 @@ def exponent(points) -> float:
 
 def scale(sizes, epochs, workers) -> None:
     print(f"training time vs corpus size ({epochs} epochs, {workers} worker(s); no peer learner exists)")
-    print(f"{'pairs':>8} {'distinct':>8} {'wall s':>9} {'cpu s':>9} {'epoch1 s':>9} {'rest s':>8} "
+    print(f"{'pairs':>8} {'distinct':>8} {'wall s':>9} {'cpu s':>9} {'cpu ep.1':>9} {'cpu rest':>9} "
           f"{'entries':>7} {'acc':>5} {'peak MB':>8}")
     rows = []
     for n in sizes:
@@ -81,7 +82,7 @@ def scale(sizes, epochs, workers) -> None:
         r = json.loads(proc.stdout.strip().splitlines()[-1])
         rows.append(r)
         print(f"{r['n']:>8} {r['distinct']:>8} {r['wall_s']:>9.2f} {r['cpu_s']:>9.2f} "
-              f"{r['first_epoch_wall_s']:>9.2f} {r['later_epochs_wall_s']:>8.2f} {r['entries']:>7} "
+              f"{r['first_epoch_cpu_s']:>9.2f} {r['later_epochs_cpu_s']:>9.2f} {r['entries']:>7} "
               f"{r['final_accuracy']:>5.2f} {r['peak_rss_mb']:>8.1f}", flush=True)
     if len(rows) >= 2:
         print(f"growth exponent (cpu time ~ N^b): b = {exponent([(r['n'], r['cpu_s']) for r in rows]):.2f}; "
@@ -89,6 +90,11 @@ def scale(sizes, epochs, workers) -> None:
         big = [r for r in rows if r["n"] >= 1000]
         if len(big) >= 2:
             print(f"  over N >= 1000: cpu b = {exponent([(r['n'], r['cpu_s']) for r in big]):.2f}")
+        if epochs >= 2:
+            print(f"  epochs 2..{epochs} (SGD over the pruned lexicon): cpu b = "
+                  f"{exponent([(r['n'], r['later_epochs_cpu_s']) for r in rows]):.2f}")
+        print("  (GENLEX and the first, unpruned charts are paid once per distinct pair; the "
+              "generator has at most 249 distinct triplets)")
 
 
 def curves() -> None:
