@@ -148,6 +148,8 @@ def _bare(tok: str, cat, weight: float) -> LexicalEntry | None:
     """``λ…x.tok(x, …)`` for a functor category of n NP arguments (innermost first)."""
     n, c = 0, cat
     while not c.is_atom:
+        if not (c.arg.is_atom and str(c.arg) == "NP"):
+            return None        # only entity arguments: an action template, not a connective
         n += 1
         c = c.result
     if n == 0:
