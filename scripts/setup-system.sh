@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # System packages mirror uses: WordNet (learner, language priors), OpenCV's sample videos (a real
-# video for perception tests), tmux (REPL terminal test), chromium (report page test).
+# video for perception tests), tmux (REPL terminal test), chromium (report page test), PostgreSQL
+# (the tree bank's server backend; its test starts a throwaway server with initdb/pg_ctl).
 # Installs what is missing when run as root with apt-get; otherwise says what to install.
 set -u
 need=()
@@ -8,6 +9,7 @@ need=()
 [ -d /usr/share/doc/opencv-doc/examples/data ] || need+=(opencv-doc)
 command -v tmux >/dev/null 2>&1 || need+=(tmux)
 command -v chromium >/dev/null 2>&1 || need+=(chromium)
+{ command -v initdb >/dev/null 2>&1 || ls /usr/lib/postgresql/*/bin/initdb >/dev/null 2>&1; } || need+=(postgresql)
 [ ${#need[@]} -eq 0 ] && exit 0
 if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
   echo "setup: installing system packages: ${need[*]}"

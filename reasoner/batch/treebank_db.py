@@ -1,0 +1,291 @@
+"""The tree bank at scale: batch results in SQLite (default) or PostgreSQL (a DSN), one interface.
+
+Tables: ``episodes`` (key, source, plugin), ``triplets`` (episode, idx, subject, action, object,
+start, end, grasp), ``trees`` (episode, idx, forest text), ``semantics`` (episode, idx, term),
+``facts`` (the final state: episode, pred, a1..a3, kind observed/hidden), ``consequences``
+(episode, idx, kind, objects, start, end, score); indexed by action, object, predicate and
+episode position. Queries (:func:`TreeBankDB.query`):
+
+* a logic formula, e.g. ``exists x. divided(x)`` or ``cut(knife, y) & divided(y)``: a positive
+  conjunction of atoms under optional leading ∃; the episodes whose final state satisfies it, with
+  the bindings of the variables (translated into one SQL self-join over ``facts``);
+* ``which episodes contain ACTION``: episodes with a triplet of that action;
+* ``what action|object usually follows ACTION [of a OBJECT]``: the actions (or objects) of the
+  next triplet after each such triplet, counted, most frequent first.
+
+Names compare case-insensitively (perception writes ``Knife``, semantics ``knife``).
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+from lark import Lark
+from lark.exceptions import UnexpectedInput
+
+from ..errors import MirrorError, ParseError, ValidationError
+
+__all__ = ["TreeBankDB", "QueryAnswer", "open_treebank", "is_dsn"]
+
+SCHEMA = [
+    "CREATE TABLE IF NOT EXISTS episodes (id {pk}, key TEXT UNIQUE NOT NULL, source TEXT, plugin TEXT)",
+    "CREATE TABLE IF NOT EXISTS triplets (episode INTEGER NOT NULL, idx INTEGER NOT NULL, subject TEXT, "
+    "action TEXT, object TEXT, t_start INTEGER, t_end INTEGER, grasp TEXT, PRIMARY KEY (episode, idx))",
+    "CREATE TABLE IF NOT EXISTS trees (episode INTEGER NOT NULL, idx INTEGER NOT NULL, forest TEXT, PRIMARY KEY (episode, idx))",
+    "CREATE TABLE IF NOT EXISTS semantics (episode INTEGER NOT NULL, idx INTEGER NOT NULL, term TEXT, PRIMARY KEY (episode, idx))",
+    "CREATE TABLE IF NOT EXISTS facts (episode INTEGER NOT NULL, pred TEXT NOT NULL, arity INTEGER NOT NULL, "
+    "a1 TEXT, a2 TEXT, a3 TEXT, kind TEXT, fact TEXT)",
+    "CREATE TABLE IF NOT EXISTS consequences (episode INTEGER NOT NULL, idx INTEGER NOT NULL, kind TEXT, "
+    "objects TEXT, t_start INTEGER, t_end INTEGER, score REAL)",
+    "CREATE INDEX IF NOT EXISTS triplets_action ON triplets (action, object)",
+    "CREATE INDEX IF NOT EXISTS facts_pred ON facts (pred, a1, a2)",
+    "CREATE INDEX IF NOT EXISTS facts_episode ON facts (episode)",
+    "CREATE INDEX IF NOT EXISTS consequences_kind ON consequences (kind)",
+]
+
+
+def is_dsn(target: str) -> bool:
+    t = str(target)
+    return t.startswith(("postgresql://", "postgres://")) or ("=" in t and not Path(t).suffix)
+
+
+@dataclass(frozen=True)
+class QueryAnswer:
+    question: str
+    kind: str                 # formula | contains | follows
+    columns: tuple[str, ...]
+    rows: tuple[tuple, ...]
+
+    def to_json(self) -> dict:
+        return {"question": self.question, "kind": self.kind, "columns": list(self.columns),
+                "rows": [list(r) for r in self.rows]}
+
+    def __str__(self) -> str:
+        lines = ["\t".join(self.columns)] + ["\t".join(str(v) for v in r) for r in self.rows]
+        return "\n".join(lines)
+
+
+class TreeBankDB:
+    """A tree bank in SQLite (a path) or PostgreSQL (a DSN); use as a context manager."""
+
+    def __init__(self, target):
+        self.target = str(target)
+        self.postgres = is_dsn(self.target)
+        if self.postgres:
+            try:
+                import psycopg
+            except ImportError:
+                raise MirrorError("a PostgreSQL tree bank needs psycopg: pip install 'mirror[distributed]'") from None
+            try:
+                self.conn = psycopg.connect(self.target)
+            except psycopg.Error as exc:
+                raise MirrorError(f"cannot connect to PostgreSQL {self.target!r}: {exc}") from None
+            self.ph, pk = "%s", "SERIAL PRIMARY KEY"
+        else:
+            import sqlite3
+            try:
+                self.conn = sqlite3.connect(self.target)
+            except sqlite3.Error as exc:
+                raise MirrorError(f"cannot open tree bank {self.target!r}: {exc}") from None
+            self.ph, pk = "?", "INTEGER PRIMARY KEY"
+        cur = self.conn.cursor()
+        for stmt in SCHEMA:
+            cur.execute(stmt.format(pk=pk))
+        self.conn.commit()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def close(self) -> None:
+        self.conn.close()
+
+    def _sql(self, text: str) -> str:
+        return text.replace("?", self.ph)
+
+    # ------------------------------------------------------------------ writing
+    def add_result(self, result: dict, source: str | None = None, commit: bool = True) -> int | None:
+        """Store one batch result (see :func:`reasoner.batch.observe_clip`); an episode already
+        stored (same key) is left as it is. Returns the episode id, None when already there."""
+        return self.add_many([(result, source)], commit)[0] if result else None
+
+    def add_many(self, items, commit: bool = True) -> list:
+        cur = self.conn.cursor()
+        ids = []
+        for result, source in items:
+            key = result["key"]
+            cur.execute(self._sql("SELECT id FROM episodes WHERE key = ?"), (key,))
+            if cur.fetchone() is not None:
+                ids.append(None)
+                continue
+            cur.execute(self._sql("INSERT INTO episodes (key, source, plugin) VALUES (?, ?, ?)"
+                                  + (" RETURNING id" if self.postgres else "")),
+                        (key, source, result.get("plugin")))
+            eid = cur.fetchone()[0] if self.postgres else cur.lastrowid
+            ids.append(eid)
+            obs = result.get("observations", [])
+            trip = [o for o in obs if o.get("type") == "triplet"]
+            cons = [o for o in obs if o.get("type") == "consequence"]
+            cur.executemany(self._sql("INSERT INTO triplets VALUES (?, ?, ?, ?, ?, ?, ?, ?)"),
+                            [(eid, i, t.get("subject"), t.get("action"), t.get("patient"), t.get("start"),
+                              t.get("end"), _grasp(t)) for i, t in enumerate(trip)])
+            cur.executemany(self._sql("INSERT INTO consequences VALUES (?, ?, ?, ?, ?, ?, ?)"),
+                            [(eid, i, c.get("kind"), ",".join(c.get("objects", ())), c.get("start"),
+                              c.get("end"), c.get("score")) for i, c in enumerate(cons)])
+            ep = result.get("episode")
+            if ep:
+                cur.executemany(self._sql("INSERT INTO trees VALUES (?, ?, ?)"),
+                                [(eid, i, f) for i, f in enumerate(ep.get("trees", []))])
+                cur.executemany(self._sql("INSERT INTO semantics VALUES (?, ?, ?)"),
+                                [(eid, i, s) for i, s in enumerate(ep.get("semantics", [])) if s is not None])
+                hidden = {h["fact"] for h in ep.get("hidden", [])}
+                rows = []
+                for fact in ep.get("final", []):
+                    pred, args = _split_fact(fact)
+                    if pred is None or len(args) > 3:
+                        continue
+                    args = [a.lower() for a in args] + [None] * (3 - len(args))
+                    rows.append((eid, pred, len([a for a in args if a is not None]), *args,
+                                 "hidden" if fact in hidden else "observed", fact))
+                cur.executemany(self._sql("INSERT INTO facts VALUES (?, ?, ?, ?, ?, ?, ?, ?)"), rows)
+        if commit:
+            self.conn.commit()
+        return ids
+
+    def add_directory(self, out) -> int:
+        """Store every result of a batch output directory (its ``index.json``); the count added."""
+        from .observe import read_result
+        out = Path(out)
+        try:
+            index = json.loads((out / "index.json").read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise ValidationError(f"not a batch output directory: {exc}", source=str(out)) from None
+        items = []
+        for clip in index.get("clips", []):
+            if clip.get("result"):
+                r = read_result(out / clip["result"])
+                if r is not None:
+                    items.append((r, clip["sources"][0]))
+        return sum(i is not None for i in self.add_many(items))
+
+    def count(self, table: str = "episodes") -> int:
+        if table not in ("episodes", "triplets", "trees", "semantics", "facts", "consequences"):
+            raise ValidationError(f"no table {table!r}")
+        cur = self.conn.cursor()
+        cur.execute(f"SELECT COUNT(*) FROM {table}")
+        return cur.fetchone()[0]
+
+    # ------------------------------------------------------------------ querying
+    def query(self, question: str, limit: int | None = 100) -> QueryAnswer:
+        """Answer a question (see the module docstring)."""
+        text = question.strip()
+        if not text:
+            raise ValidationError("empty query")
+        if text.split()[0].lower() in ("which", "what"):
+            try:
+                tree = _grammar().parse(text)
+            except UnexpectedInput as exc:
+                raise ParseError(f"not a tree-bank question: {text!r}", source="<query>", line=1,
+                                 column=exc.column, text=text) from None
+            names = [str(t) for t in tree.scan_values(lambda v: v.type == "NAME")]
+            if tree.data == "contains":
+                return self._contains(text, names[0], limit)
+            kind = next(str(t) for t in tree.scan_values(lambda v: v.type == "KIND")).lower()
+            return self._follows(text, kind, names[0], names[1] if len(names) > 1 else None, limit)
+        return self._formula(text, limit)
+
+    def _run(self, sql: str, params) -> list:
+        cur = self.conn.cursor()
+        cur.execute(self._sql(sql), tuple(params))
+        return [tuple(r) for r in cur.fetchall()]
+
+    def _limit(self, limit):
+        return f" LIMIT {int(limit)}" if limit else ""
+
+    def _contains(self, text, action, limit):
+        rows = self._run("SELECT e.key, e.source, COUNT(*) FROM episodes e JOIN triplets t ON t.episode = e.id "
+                         "WHERE LOWER(t.action) = ? GROUP BY e.id, e.key, e.source ORDER BY e.id" + self._limit(limit),
+                         [action.lower()])
+        return QueryAnswer(text, "contains", ("episode", "source", "occurrences"), tuple(rows))
+
+    def _follows(self, text, kind, action, obj, limit):
+        column = "action" if kind == "action" else "object"
+        where, params = "LOWER(a.action) = ?", [action.lower()]
+        if obj is not None:
+            where += " AND LOWER(a.object) = ?"
+            params.append(obj.lower())
+        rows = self._run(f"SELECT b.{column}, COUNT(*) AS n FROM triplets a JOIN triplets b "
+                         f"ON b.episode = a.episode AND b.idx = a.idx + 1 WHERE {where} "
+                         f"GROUP BY b.{column} ORDER BY n DESC, b.{column}" + self._limit(limit), params)
+        total = sum(n for _, n in rows)
+        return QueryAnswer(text, "follows", (column, "count", "share"),
+                           tuple((v, n, round(n / total, 4)) for v, n in rows))
+
+    def _formula(self, text, limit):
+        from .. import logic
+        from ..logic.terms import App, Const, Exists, Var
+        from ..logic.walk import literals
+        term = logic.parse(text)
+        while isinstance(term, Exists):
+            term = term.body
+        atoms = []
+        for positive, atom in literals(term):
+            if not positive:
+                raise ValidationError(f"tree-bank formulas are positive conjunctions; {atom} is negated")
+            args = []
+            while isinstance(atom, App):
+                args.insert(0, atom.arg)
+                atom = atom.fn
+            if not isinstance(atom, Const) or len(args) > 3 or not all(isinstance(a, (Var, Const)) for a in args):
+                raise ValidationError(f"not an atom over names and variables (at most 3): {text!r}")
+            atoms.append((atom.name, args))
+        joins, where, params, seen = [], [], [], {}
+        for n, (pred, args) in enumerate(atoms):
+            alias = f"f{n}"
+            joins.append(f"facts {alias}")
+            where += [f"{alias}.pred = ?", f"{alias}.arity = ?"]
+            params += [pred, len(args)]
+            if n:
+                where.append(f"{alias}.episode = f0.episode")
+            for i, a in enumerate(args, 1):
+                col = f"{alias}.a{i}"
+                if isinstance(a, Const):
+                    where.append(f"{col} = ?")
+                    params.append(a.name.lower())
+                elif a.name in seen:
+                    where.append(f"{col} = {seen[a.name]}")
+                else:
+                    seen[a.name] = col
+        variables = sorted(seen)
+        select = ", ".join(["e.key", "e.source"] + [seen[v] for v in variables])
+        sql = (f"SELECT DISTINCT {select} FROM {', '.join(joins)} JOIN episodes e ON e.id = f0.episode "
+               f"WHERE {' AND '.join(where)} ORDER BY e.key" + "".join(f", {seen[v]}" for v in variables)
+               + self._limit(limit))
+        rows = self._run(sql, params)
+        return QueryAnswer(text, "formula", ("episode", "source", *variables), tuple(rows))
+
+
+def _grasp(t: dict):
+    g = (t.get("beliefs") or {}).get("grasp")
+    return max(g, key=g.get) if isinstance(g, dict) and g else None
+
+
+def _split_fact(fact: str):
+    fact = fact.strip()
+    if "(" not in fact:
+        return (fact, []) if fact.isidentifier() else (None, [])
+    pred, _, rest = fact.partition("(")
+    return pred.strip(), [a.strip() for a in rest.rstrip(")").split(",") if a.strip()]
+
+
+@lru_cache(maxsize=1)
+def _grammar() -> Lark:
+    return Lark((Path(__file__).parent / "query.lark").read_text(encoding="utf-8"), parser="lalr")
+
+
+def open_treebank(target) -> TreeBankDB:
+    return TreeBankDB(target)
