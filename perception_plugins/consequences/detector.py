@@ -6,7 +6,8 @@ Two stages, so that thresholds can be swept without tracking again (the ROC):
   topological changes (split → DIVIDE, merge → ASSEMBLE, new → CREATE, lost → CONSUME, from the
   correspondence) and the normalised measures: contour proximity of every pair (ASSEMBLE/DIVIDE
   by an edge appearing/vanishing), object speed (TRANSFER) and appearance change — the
-  Hellinger distance √(1 − ρ) of the colour histograms and the shape-context cost against the
+  Hellinger distance √(1 − ρ) of the hue–saturation histograms (brightness summed out, so a
+  lighting drift is no deformation) and the shape-context cost against the
   object ``deform_lag`` frames earlier, not compared while a hand hides part of it (DEFORM).
 * ``decide`` thresholds and debounces them: a topological change is tested first, and frames
   spanned by one do not test TRANSFER or DEFORM (and end a run of them); a TRANSFER/DEFORM must hold ``min_frames``
@@ -24,7 +25,7 @@ import numpy as np
 from reasoner.errors import PerceptionError
 from reasoner.observations import Consequence
 
-from ..tracking import TrackFrame, bhattacharyya
+from ..tracking import HSV_BINS, TrackFrame, bhattacharyya
 from .shape import shape_distance
 from .vsg import build_graph, correspondence, shape_of
 
@@ -114,7 +115,7 @@ def measure(frames: Iterable[TrackFrame], size: tuple[int, int], config: Detecto
             if data["missing"]:
                 continue
             hq = history.setdefault(v, deque(maxlen=config.deform_lag + 1))
-            hq.append((data["hist"], shape_of(g, v), data["occluded"]))
+            hq.append((_hue_saturation(data["hist"]), shape_of(g, v), data["occluded"]))
             if prev is not None and v in prev.nodes and corr.get(v) == (v,) and not prev.nodes[v]["missing"]:
                 (x0, y0), (x1, y1) = prev.nodes[v]["location"], data["location"]
                 q = speeds.setdefault(v, deque(maxlen=3))
@@ -122,13 +123,20 @@ def measure(frames: Iterable[TrackFrame], size: tuple[int, int], config: Detecto
                 speed[v] = float(min(1.0, np.mean(q) / max(v_ref, 1e-9)))
             if len(hq) > config.deform_lag and max(data["occluded"], hq[0][2]) <= config.max_occlusion:
                 h0, s0, _ = hq[0]
-                colour = float(np.sqrt(max(0.0, 1.0 - float(bhattacharyya(data["hist"], h0)))))
+                colour = float(np.sqrt(max(0.0, 1.0 - float(bhattacharyya(hq[-1][0], h0)))))
                 shape = config.shape_weight * shape_distance(shape_of(g, v), s0) if config.shape_weight else 0.0
                 appearance[v] = float(np.clip(max(colour, shape), 0.0, 1.0))
         out.append(FrameMeasures(tf.index, tuple(topo), prox, frozenset(related), speed, appearance, loc, sz,
                                  g.number_of_nodes()))
         prev = g
     return out
+
+
+def _hue_saturation(hist: np.ndarray) -> np.ndarray:
+    """The colour histogram summed over its brightness bins (and depth, if any): appearance
+    change compared this way ignores a lighting drift."""
+    h, s, v = HSV_BINS
+    return hist.reshape(h, s, v, -1).sum(axis=(2, 3)).ravel()
 
 
 def _runs(series: dict[int, float], threshold: float, min_frames: int, gap: int):

@@ -186,6 +186,17 @@ def _compactness(mask: np.ndarray) -> float:
     return float(4 * np.pi * a / (p * p)) if p > 0 else 0.0
 
 
+def _with_hidden(mask: np.ndarray, hands: np.ndarray) -> np.ndarray:
+    """The mask plus the hand pixels inside its convex hull: the shape of an object a hand
+    partly covers (its visible parts alone may be thin slivers)."""
+    if not (hands.any() and mask.any()):
+        return mask
+    pts = cv2.findNonZero(mask.astype(np.uint8))
+    hull = np.zeros(mask.shape, np.uint8)
+    cv2.fillConvexPoly(hull, cv2.convexHull(pts), 1)
+    return mask | (hands & (hull > 0))
+
+
 def _edge_support(mask: np.ndarray, edges: np.ndarray) -> float:
     m = mask.astype(np.uint8)
     ring = cv2.morphologyEx(m, cv2.MORPH_GRADIENT, np.ones((3, 3), np.uint8)) > 0
@@ -350,11 +361,12 @@ class MultiTracker:
                 continue
             fw, fh = f.shape or (f.scale, f.scale)
             mask = self._segment_fixation(ctx, f.x, f.y, (0.5 * fw, 0.5 * fh))
-            if mask is None or not self._is_object(ctx, mask, taken):
+            if mask is None or not self._is_object(ctx, mask, taken, shape=False):
                 continue
             found.append(mask)
             taken |= cv2.dilate(mask.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
-        new = [self.add(ctx, m, confirmed=confirmed) for m in self._join_across_hands(ctx, found)]
+        new = [self.add(ctx, m, confirmed=confirmed) for m in self._join_across_hands(ctx, found)
+               if _compactness(_with_hidden(m, ctx.hands)) >= self.cfg.min_compactness]
         return new, tuple(fix)
 
     def _join_across_hands(self, ctx: FrameContext, masks: list[np.ndarray]) -> list[np.ndarray]:
@@ -385,7 +397,7 @@ class MultiTracker:
             out.append(m)
         return out
 
-    def _is_object(self, ctx: FrameContext, mask: np.ndarray, taken: np.ndarray) -> bool:
+    def _is_object(self, ctx: FrameContext, mask: np.ndarray, taken: np.ndarray, shape: bool = True) -> bool:
         area = float(mask.sum())
         w, h = ctx.size
         if not (self.min_area <= area <= self.cfg.max_area_frac * w * h):
@@ -394,7 +406,7 @@ class MultiTracker:
             return False  # not wholly in view yet
         if (mask & taken).any():
             return False  # touching a tracked object: a part of it, not a new one
-        if _compactness(mask) < self.cfg.min_compactness:
+        if shape and _compactness(mask) < self.cfg.min_compactness:
             return False
         if _edge_support(mask, ctx.edges) < self.cfg.min_edge_support:
             return False

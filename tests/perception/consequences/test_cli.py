@@ -7,6 +7,7 @@ from reasoner.cli import main
 from reasoner.observations import Consequence
 
 
+@pytest.mark.slow
 def test_synth_observe_evaluate(tmp_path, capsys):
     video = tmp_path / "t.avi"
     assert main(["synth", "transfer", str(video), "--seed", "2", "--size", "160x120", "--frames", "36"]) == 0
