@@ -44,7 +44,7 @@ class ReplayPlugin:
             if s.startswith("{"):
                 try:
                     record = json.loads(s)
-                except json.JSONDecodeError:
+                except (json.JSONDecodeError, RecursionError):
                     return "jsonl"  # the reader reports the bad line
                 if isinstance(record, dict) and "type" in record and record["type"] != "triplet":
                     return "mixed"

@@ -16,12 +16,14 @@ from typing import Iterable, Iterator
 import cv2
 import numpy as np
 
-from reasoner.errors import PerceptionError
+from reasoner.errors import PerceptionError, ResourceLimitError
 
 __all__ = ["Frame", "Video", "open_video", "read_frames", "write_video", "IMAGE_SUFFIXES"]
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm")
 DEFAULT_FPS = 30.0
+#: Largest frame accepted (pixels; 4096×4096): bigger frames raise ``ResourceLimitError``.
+MAX_PIXELS = 4096 * 4096
 
 
 @dataclass(frozen=True, eq=False)
@@ -42,6 +44,9 @@ class Frame:
 def _check_image(img, source: str, index: int) -> np.ndarray:
     if not isinstance(img, np.ndarray):
         raise PerceptionError(f"frame {index} is a {type(img).__name__}, expected a numpy array", source=source)
+    if img.ndim >= 2 and img.shape[0] * img.shape[1] > MAX_PIXELS:
+        raise ResourceLimitError(f"frame {index} is {img.shape[1]}×{img.shape[0]}, more than the limit of "
+                                 f"{MAX_PIXELS} pixels (downscale the video)", source=source)
     if img.ndim == 2:
         img = cv2.cvtColor(img.astype(np.uint8), cv2.COLOR_GRAY2BGR)
     if img.ndim != 3 or img.shape[2] not in (3, 4):

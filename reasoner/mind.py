@@ -213,6 +213,8 @@ class Mind:
         text = read_text(path)
         try:
             config = json.loads(text)
+        except RecursionError:
+            raise ValidationError("not a mind configuration (JSON): nested too deeply", source=str(path)) from None
         except json.JSONDecodeError as exc:
             raise ValidationError(f"not a mind configuration (JSON): {exc.msg}", source=str(path),
                                   line=exc.lineno, column=exc.colno) from None

@@ -351,8 +351,8 @@ def interactive(session: Session) -> int:
 def cmd_repl(args) -> int:
     session = Session.start(args.lexicon)
     if args.script:
-        with open(args.script, encoding="utf-8") as handle:
-            return run_script(session, handle)
+        from .fileio import read_text
+        return run_script(session, read_text(args.script).splitlines(keepends=True))
     if not sys.stdin.isatty():
         return run_script(session, sys.stdin)
     return interactive(session)

@@ -62,6 +62,8 @@ def _jsonl_records(text: str, source: str) -> Iterator[tuple[int, dict]]:
             continue
         try:
             record = json.loads(s)
+        except RecursionError:
+            raise ParseError("not valid JSON: nested too deeply", source=source, line=lineno) from None
         except json.JSONDecodeError as exc:
             raise ParseError(f"not valid JSON: {exc.msg}", source=source, line=lineno, column=exc.colno,
                              text=text) from None
@@ -85,7 +87,11 @@ def triplets_from_text(text: str, source: str = "<text>", fmt: str | None = None
                 raise ValidationError(f"expected a triplet record, got {obs.type}", source=source, line=lineno)
             out.append(obs)
     elif fmt == "csv":
-        rows = list(csv.reader(io.StringIO(text)))
+        reader = csv.reader(io.StringIO(text))
+        try:
+            rows = list(reader)
+        except csv.Error as exc:
+            raise ParseError(f"malformed CSV: {exc}", source=source, line=reader.line_num) from None
         header = [h.strip() for h in rows[0]] if rows else []
         has_header = {"subject", "action", "patient"} <= set(header)
         body = rows[1:] if has_header else rows
@@ -165,6 +171,8 @@ def read_plan(path: str | Path) -> Plan:
     if text.lstrip().startswith("{"):
         try:
             data = json.loads(text)
+        except RecursionError:
+            raise ParseError("not valid JSON: nested too deeply", source=source) from None
         except json.JSONDecodeError as exc:
             raise ParseError(f"not valid JSON: {exc.msg}", source=source, line=exc.lineno, column=exc.colno,
                              text=text) from None

@@ -159,6 +159,8 @@ def load_scene(path: str | Path | None = None) -> Scene:
     text = read_text(path)
     try:
         data = json.loads(text)
+    except RecursionError:
+        raise ExecutionError("not valid JSON: nested too deeply", source=str(path)) from None
     except json.JSONDecodeError as exc:
         raise ExecutionError(f"not valid JSON: {exc.msg}", source=str(path), line=exc.lineno,
                              column=exc.colno, text=text) from None

@@ -88,6 +88,8 @@ def read_sequence(text: str, source: str, lexicon):
     if first.startswith("{"):
         try:
             head = json.loads(first)
+        except RecursionError:
+            raise ReasoningError("not valid JSON: nested too deeply", source=source, line=lines[0][0]) from None
         except json.JSONDecodeError as exc:
             raise ReasoningError(f"not valid JSON: {exc.msg}", source=source, line=lines[0][0]) from None
         if isinstance(head, dict) and ("semantics" in head or "parses" in head):
@@ -95,6 +97,8 @@ def read_sequence(text: str, source: str, lexicon):
             for lineno, line in lines:
                 try:
                     rec = json.loads(line)
+                except RecursionError:
+                    raise ReasoningError("not valid JSON: nested too deeply", source=source, line=lineno) from None
                 except json.JSONDecodeError as exc:
                     raise ReasoningError(f"not valid JSON: {exc.msg}", source=source, line=lineno) from None
                 sem = rec.get("semantics") if isinstance(rec, dict) else None

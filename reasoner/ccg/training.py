@@ -89,6 +89,8 @@ def parse_examples(text: str, source: str = "<text>") -> tuple[Example, ...]:
             continue
         try:
             obj = json.loads(line)
+        except RecursionError:
+            raise ValidationError("bad JSON: nested too deeply", source=source, line=lineno) from None
         except json.JSONDecodeError as exc:
             raise ValidationError(f"bad JSON: {exc.msg}", source=source, line=lineno,
                                   column=exc.colno) from None

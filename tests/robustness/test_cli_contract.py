@@ -1,0 +1,165 @@
+"""The CLI contract over every ``mirror`` subcommand: bad arguments, missing, unreadable, empty
+and binary files give exit status 2, one ``error:`` line on stderr, and nothing on stdout.
+
+Commands run in-process through ``reasoner.cli.main`` (the same code path as the console
+script, minus interpreter start-up)."""
+from __future__ import annotations
+
+import argparse
+import os
+import re
+from pathlib import Path
+
+import pytest
+
+from reasoner.cli import build_parser, main
+
+ROOT = Path(__file__).resolve().parents[2]
+SEED = str(ROOT / "corpora" / "maniac" / "seed.ccg")
+BREAD = str(ROOT / "corpora" / "sequences" / "bread.txt")
+TRAIN = str(ROOT / "corpora" / "maniac" / "train.jsonl")
+
+#: Per subcommand, invocations with one file argument ``{F}`` under test.
+FILE_CASES = {
+    "observe": [["observe", "replay", "{F}"]],
+    "execute": [["execute", "log", "{F}"], ["execute", "baxter", "--scene", "{F}", "--commands", "Cut(Knife, Tofu)"]],
+    "evaluate": [["evaluate", "{F}", TRAIN]],
+    "parse": [["parse", "--lexicon", "{F}", "knife", "cut", "cucumber"]],
+    "learn": [["learn", "--seed-lexicon", SEED, "-o", "{OUT}", "{F}"],
+              ["learn", "--seed-lexicon", "{F}", "-o", "{OUT}", TRAIN]],
+    "trees": [["trees", "{F}"], ["trees", "--grammar", "{F}", BREAD], ["trees", "--actions", "{F}", BREAD]],
+    "treebank": [["treebank", "{F}", "-o", "{OUT}"], ["treebank", "--check", "{F}"]],
+    "grammar": [["grammar", "{F}"]],
+    "commands": [["commands", "{F}"], ["commands", "--grammar", "{F}", "-"]],
+    "deduce": [["deduce", "{F}"], ["deduce", "--lexicon", "{F}", BREAD], ["deduce", "--axioms", "{F}", BREAD]],
+    "plan": [["plan", "--lexicon", "{F}", "--goal", "divided(cucumber)"],
+             ["plan", "--lexicon", SEED, "--axioms", "{F}", "--goal", "divided(cucumber)"]],
+    "asp": [["asp", "--lexicon", "{F}"], ["asp", "--axioms", "{F}"]],
+    "repl": [["repl", "--script", "{F}"], ["repl", "--lexicon", "{F}", "--script", os.devnull]],
+    "describe": [["describe", "{F}"]],
+    "query": [["query", "treebank", "--db", "{F}", "which episodes contain Cut"]],
+    "batch": [["batch", "store", "--db", "{OUT}", "{F}"]],
+}
+
+#: Bad arguments (no file involved) per subcommand.
+BAD_ARGS = {
+    "plugins": [["plugins", "--frobnicate"]],
+    "observe": [["observe", "no_such_plugin", BREAD], ["observe", "replay", BREAD, "--option", "novalue"]],
+    "execute": [["execute", "no_such_executor", "--commands", "Cut(Knife, Tofu)"],
+                ["execute", "log", "--commands", "Cut(Knife"]],
+    "evaluate": [["evaluate"]],
+    "schema": [["schema", "no_such_model"]],
+    "normalize": [["normalize", "(\\x."], ["normalize", "f(x)", "--max-steps", "many"]],
+    "type": [["type", "f(f)"], ["type", "x", "--signature", "cut<e"]],
+    "parse": [["parse"], ["parse", "--lexicon", SEED, "-k", "-3", "knife"], ["parse", "--lexicon", SEED, "--rules", "%%", "knife"]],
+    "learn": [["learn", TRAIN], ["learn", "--seed-lexicon", SEED, "-o", "{OUT}", "--epochs", "-1", TRAIN]],
+    "trees": [["trees"], ["trees", BREAD, "--format", "xml"], ["trees", BREAD, "--commands", "--default-grasp", "Hold"]],
+    "treebank": [["treebank", "--frobnicate"]],
+    "grammar": [["grammar", "no_such_grammar_name"]],
+    "commands": [["commands"], ["commands", BREAD, "--k", "zero"]],
+    "deduce": [["deduce"], ["deduce", BREAD, "--at", "-5"]],
+    "plan": [["plan", "--lexicon", SEED], ["plan", "--lexicon", SEED, "--goal", "divided(("],
+             ["plan", "--lexicon", SEED, "--goal", "divided(cucumber)", "--horizon", "-1"]],
+    "asp": [["asp", "--frobnicate"]],
+    "repl": [["repl", "--frobnicate"]],
+    "describe": [["describe"]],
+    "language": [["language", "no_such_subcommand"]],
+    "batch": [["batch", "no_such_action"]],
+    "query": [["query", "no_such_store"]],
+    "synth": [["synth", "no_such_kind", "{OUT}"], ["synth", "all", "{OUT}", "--size", "0x0"]],
+}
+
+
+#: Empty files that are a valid empty input (an empty stream, no extra axioms, an empty script or
+#: lexicon): these commands succeed (0) or report a failed result (1) instead of exit 2.
+EMPTY_ACCEPTED = {
+    "observe replay": "an empty observation stream: no observations",
+    "trees {F}": "an empty triplet stream: no forests",
+    "commands {F}": "no visual sentences: no commands",
+    "treebank {F}": "an episode with no observations",
+    "treebank --check": "a bank with no episodes",
+    "asp --lexicon": "an empty lexicon: a program without actions",
+    "asp --axioms": "no extra axioms",
+    "plan --lexicon {F}": "no actions: 'no plan' (exit 1)",
+    "plan --lexicon " + SEED + " --axioms": "no extra axioms",
+    "repl --script": "an empty script",
+    "repl --lexicon": "an empty lexicon",
+    "evaluate {F}": "an empty lexicon covers nothing: a failed result (exit 1)",
+    "learn --seed-lexicon {F}": "learning from an empty seed (see the robustness report: questionable)",
+}
+
+
+def subcommands() -> list[str]:
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return sorted(sub.choices)
+
+
+def _run(argv, capsys, monkeypatch):
+    monkeypatch.setattr("sys.stdin", open(os.devnull))
+    try:
+        code = main(argv)
+    except SystemExit as exc:
+        code = exc.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _assert_contract(argv, code, out, err):
+    lines = [ln for ln in err.splitlines() if re.match(r"(mirror|usage)[^:]*: error", ln) or "error:" in ln]
+    assert code == 2, f"{argv}: exit {code}, stderr {err!r}, stdout {out[:300]!r}"
+    assert out == "", f"{argv}: stdout {out[:300]!r}"
+    assert len(lines) == 1, f"{argv}: stderr {err!r}"
+    assert "Traceback" not in err
+
+
+def _bad_file(kind: str, tmp: Path) -> Path:
+    p = tmp / f"bad_{kind}.txt"
+    if kind == "missing":
+        return tmp / "no_such_file.txt"
+    if kind == "directory":
+        p.mkdir()
+    elif kind == "empty":
+        p.write_bytes(b"")
+    elif kind == "binary":
+        p.write_bytes(bytes(range(256)) * 4)
+    elif kind == "latin1":
+        p.write_bytes("caf\xe9 knife\n".encode("latin-1"))
+    elif kind == "garbage":
+        p.write_text("}{ ((( ;; := @@ \\x. -> ]]\n" * 3, encoding="utf-8")
+    elif kind == "unreadable":
+        p.write_text("LeftHand Grasp Knife\n", encoding="utf-8")
+        p.chmod(0)
+    return p
+
+
+KINDS = ["missing", "directory", "empty", "binary", "latin1", "garbage", "unreadable"]
+
+
+def test_every_subcommand_is_covered():
+    assert set(subcommands()) <= set(FILE_CASES) | set(BAD_ARGS)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("argv", [a for cases in BAD_ARGS.values() for a in cases], ids=lambda a: " ".join(a)[:60])
+def test_bad_arguments(argv, tmp_path, capsys, monkeypatch):
+    argv = [a.replace("{OUT}", str(tmp_path / "out")) for a in argv]
+    _assert_contract(argv, *_run(argv, capsys, monkeypatch))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("argv", [a for cases in FILE_CASES.values() for a in cases], ids=lambda a: " ".join(a)[:60])
+def test_bad_files(argv, kind, tmp_path, capsys, monkeypatch):
+    if kind == "unreadable" and os.geteuid() == 0:
+        pytest.skip("root reads mode-000 files")
+    bad = _bad_file(kind, tmp_path)
+    template = argv
+    argv = [a.replace("{F}", str(bad)).replace("{OUT}", str(tmp_path / "out.ccg")) for a in argv]
+    key = " ".join(template)
+    code, out, err = _run(argv, capsys, monkeypatch)
+    if kind == "empty" and any(key.startswith(k) for k in EMPTY_ACCEPTED):
+        assert code in (0, 1) and "Traceback" not in err, (argv, code, err)
+        return
+    _assert_contract(argv, code, out, err)
+    out_file = tmp_path / "out.ccg"
+    assert not out_file.exists(), "a failed command wrote its output file"
