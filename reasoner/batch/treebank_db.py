@@ -262,8 +262,8 @@ class TreeBankDB:
                     seen[a.name] = col
         variables = sorted(seen)
         select = ", ".join(["e.key", "e.source"] + [seen[v] for v in variables])
-        sql = (f"SELECT DISTINCT {select} FROM {', '.join(joins)} JOIN episodes e ON e.id = f0.episode "
-               f"WHERE {' AND '.join(where)} ORDER BY e.key" + "".join(f", {seen[v]}" for v in variables)
+        sql = (f"SELECT DISTINCT {select} FROM episodes e, {', '.join(joins)} "
+               f"WHERE e.id = f0.episode AND {' AND '.join(where)} ORDER BY e.key" + "".join(f", {seen[v]}" for v in variables)
                + self._limit(limit))
         rows = self._run(sql, params)
         return QueryAnswer(text, "formula", ("episode", "source", *variables), tuple(rows))

@@ -34,7 +34,7 @@ from .lexicon import LexicalEntry, Lexicon
 from .pccg import expected_features, parses
 
 __all__ = ["LearnConfig", "EpochStats", "Underivable", "Contradiction", "LearnResult", "train",
-           "learn", "sgd_step"]
+           "learn", "sgd_step", "example_gradient"]
 
 
 @dataclass(frozen=True)
@@ -173,6 +173,21 @@ def _update(theta: dict, exp, rate: float, l2: float) -> None:
             theta[f] = w + rate * (g - l2 * w)
 
 
+def example_gradient(model: "_Model", tokens, target, theta: dict):
+    """``(log P(L | M), {lexical entry: gradient})`` of one example under ``theta``, or None
+    when no parse yields the annotation (what a ``map_fn`` of :func:`train` computes)."""
+    exp = model.expectations(tokens, target, theta)
+    if exp is None or exp.log_z_target is None or exp.log_z_target == -math.inf:
+        return None
+    return exp.log_probability, {f: g for f, g in exp.gradient().items() if isinstance(f, LexicalEntry)}
+
+
+def _apply(theta: dict, grad: dict, rate: float, l2: float) -> None:
+    for f, g in grad.items():
+        w = theta.get(f, 0.0)
+        theta[f] = w + rate * (g - l2 * w)
+
+
 def sgd_step(theta: dict, exp, rate: float, l2: float) -> dict:
     """One stochastic gradient ascent step on ``log P(L | M)`` from its ``Expectations``:
     a new weight dict (lexical entries only; L2 on the entries of the example)."""
@@ -186,9 +201,16 @@ def sgd_step(theta: dict, exp, rate: float, l2: float) -> dict:
 
 
 def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
-          progress=None) -> LearnResult:
+          progress=None, map_fn=None) -> LearnResult:
     """Learn a weighted lexicon from ``examples`` (``training.Example`` values) and a seed
-    lexicon holding only syntax. ``progress(EpochStats)`` is called after each epoch."""
+    lexicon holding only syntax. ``progress(EpochStats)`` is called after each epoch.
+
+    ``map_fn(lexicon, theta, jobs)``, when given, computes an epoch's expectations elsewhere
+    (``reasoner.batch.learn``: processes or Ray): ``jobs`` are the (tokens, meaning) pairs in the
+    epoch's shuffled order, the answer one :func:`example_gradient` value per job, all from the
+    weights at the epoch's start (synchronous SGD; pruning after each epoch only). The updates
+    are applied in that order, so any ``map_fn`` computing the same values gives the same
+    lexicon bit for bit."""
     examples = tuple(examples)
     if not examples:
         raise LearningError("no training examples")
@@ -225,7 +247,13 @@ def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
         rate = config.rate / (1.0 + config.decay * epoch)
         rng.shuffle(order)
         ll = 0.0
-        for n, i in enumerate(order, 1):
+        if map_fn is not None:
+            jobs = [(examples[i].tokens, examples[i].semantics) for i in order]
+            for got in map_fn(lexicon, theta, jobs):
+                if got is not None:
+                    ll += got[0]
+                    _apply(theta, got[1], rate, config.l2)
+        for n, i in enumerate(order if map_fn is None else (), 1):
             ex = examples[i]
             exp = model.expectations(ex.tokens, ex.semantics, theta)
             if exp is not None and exp.log_z_target is not None and exp.log_z_target != -math.inf:
