@@ -93,10 +93,20 @@ def observe_clip(task: ClipTask) -> dict:
               "options": dict(task.options),
               "observations": [json.loads(o.model_dump_json()) for o in observations]}
     if task.deduce:
-        from ..mind import Mind
-        episode = Mind().observe(observations)
-        result["episode"] = episode.to_json()
+        result["episode"] = _mind().observe(observations).to_json()
     return result
+
+
+_MINDS: list = []
+
+
+def _mind():
+    """The worker's default ``Mind`` (lexicon and axiom base built once per process; each
+    ``observe`` starts a fresh world, so results do not depend on what the worker saw before)."""
+    if not _MINDS:
+        from ..mind import Mind
+        _MINDS.append(Mind())
+    return _MINDS[0]
 
 
 def read_result(path) -> dict | None:
