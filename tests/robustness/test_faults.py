@@ -260,13 +260,20 @@ def test_full_disk_tiny_tmpfs(which, tiny_tmpfs, tmp_path):
     path, write = _writers(tmp_path)[which]
     target = tiny_tmpfs / path.name
     target.write_text("old contents\n")
-    (tiny_tmpfs / "filler").write_bytes(b"x" * 20000)  # leave less room than one file needs
+    fd = os.open(tiny_tmpfs / "filler", os.O_WRONLY | os.O_CREAT)   # fill the file system up
+    try:
+        while os.write(fd, b"x" * 512):
+            pass
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
     try:
         write(target)
     except MirrorError as exc:
         assert "No space left on device" in str(exc)
         assert target.read_text() == "old contents\n"
-        assert sorted(p.name for p in tiny_tmpfs.iterdir()) == ["filler", path.name]
+        assert sorted(p.name for p in tiny_tmpfs.iterdir()) == sorted(["filler", path.name])
     else:
         pytest.fail(f"{which}: {target.stat().st_size} bytes fit in the remaining space; enlarge the filler")
 
