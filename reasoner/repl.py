@@ -89,7 +89,10 @@ class Session:
         return "\n".join(f"added {e}" for e in one.entries)
 
     def cmd_lexicon(self, pattern: str) -> str:
-        rx = re.compile(pattern) if pattern else None
+        try:
+            rx = re.compile(pattern) if pattern else None
+        except re.error as exc:
+            raise ValidationError(f"bad pattern {pattern!r}: {exc}") from None
         lines = [str(e) for e in self.lexicon.entries if rx is None or rx.search(e.word)]
         return "\n".join(lines) if lines else "(no entries)"
 
@@ -129,6 +132,8 @@ class Session:
             value = float(parts[2])
         except ValueError:
             raise ValidationError(f"weight must be a number, got {parts[2]!r}") from None
+        if value != value or value in (float("inf"), float("-inf")):
+            raise ValidationError(f"weight must be finite, got {parts[2]!r}")
         self._change(self.lexicon.with_weights({entry: value}))
         return f"weight of {entry.word} #{parts[1]} = {value}"
 

@@ -89,7 +89,7 @@ TOKENS = {
     "spf_examples": ["\n", "(", ")", "texas:s", "\n\n", "capital:<s,c>", "//"],
     "spf_ontology": ["(", ")", "\n", ":", "<r,t>", "texas", "//"],
     "repl": ["\n", "parse ", "normalize ", "type ", "unify ", " ; ", "lexicon ", "remove ", "weight ",
-             "undo", ":=", "(", "[", "*", "\\x."],
+             "undo", ":=", "(", "[", "*", "\\x.", "nan", "inf", "1e999", "-0"],
 }
 
 

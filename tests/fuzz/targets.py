@@ -221,12 +221,22 @@ _REPL_SKIP = ("plan", "deduce", "learn", "save", "load", "observe", "quit", "exi
 
 
 def repl(text: str) -> None:
+    """REPL lines; whatever state they leave, the session's lexicon saves and reloads equal."""
+    from reasoner.ccg import Lexicon
     from reasoner.repl import Session
     session = Session(lexicon=_seed_lexicon())
-    for line in text.splitlines()[:8]:
-        if line.strip().split(" ", 1)[0] in _REPL_SKIP:
-            continue
-        session.run(line)
+    try:
+        for line in text.splitlines()[:8]:
+            if line.strip().split(" ", 1)[0] in _REPL_SKIP:
+                continue
+            session.run(line)
+    finally:
+        saved = session.lexicon.to_text()
+        try:
+            back = Lexicon.from_text(saved, notation="ccg").to_text()
+        except Exception as exc:
+            raise RoundTripError(f"the REPL's lexicon does not reload: {exc}") from None
+        _same(back, saved, "REPL lexicon")
 
 
 # --------------------------------------------------------------------------- registry
