@@ -19,7 +19,7 @@ def _options(pairs) -> dict:
 
 def _observe(args) -> int:
     from .observe import run_batch
-    say = None if args.quiet else (lambda m: print(m, file=sys.stderr, flush=True))
+    say = None if (args.quiet or args.batch_quiet) else (lambda m: print(m, file=sys.stderr, flush=True))
     report = run_batch(args.plugin, args.sources, args.out, backend=args.backend, address=args.address,
                        deduce=args.deduce, retries=args.retries, workers=args.workers,
                        options=_options(args.option), progress=say,
@@ -40,7 +40,7 @@ def _observe(args) -> int:
 
 def _learn(args) -> int:
     from .learn import learn_batch
-    say = None if args.quiet else (lambda m: print(m, file=sys.stderr, flush=True))
+    say = None if (args.quiet or args.batch_quiet) else (lambda m: print(m, file=sys.stderr, flush=True))
     result, seconds = learn_batch(args.examples, args.seed_lexicon, args.output, backend=args.backend,
                                   address=args.address, epochs=args.epochs, seed=args.seed,
                                   workers=args.workers, progress=say)
@@ -78,14 +78,14 @@ def register(subparsers) -> None:
         p.add_argument("--address", help="Ray cluster address (ray backend; default: start a local one)")
         p.add_argument("--workers", type=int, help="processes / CPUs (default: all cores)")
         p.add_argument("--json", action="store_true")
-        p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+        p.add_argument("--quiet", dest="batch_quiet", action="store_true", help="no progress on stderr")
 
     o = sub.add_parser("observe", help="one task per clip: results/<hash>.json + index.json, resumable")
     o.add_argument("plugin")
     o.add_argument("sources", nargs="+")
     o.add_argument("--out", required=True)
     o.add_argument("--deduce", action="store_true", help="also parse, interpret and deduce each clip")
-    o.add_argument("--retries", type=int, default=2)
+    o.add_argument("--retries", type=int, default=2, help="retries of a failed clip (default 2)")
     o.add_argument("--option", action="append", metavar="KEY=VALUE", help="plugin option")
     o.add_argument("--treebank", help="SQLite path or PostgreSQL DSN (default OUT/treebank.sqlite)")
     o.add_argument("--no-treebank", action="store_true")

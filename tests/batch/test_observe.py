@@ -81,3 +81,19 @@ def test_bad_input(clips, tmp_path):
         run_batch("replay", clips, tmp_path / "out", retries=-1)
     with pytest.raises(ValidationError, match="unknown backend"):
         run_batch("replay", clips, tmp_path / "out", backend="spark")
+
+
+def test_cli_observe_then_query(clips, tmp_path, capsys):
+    from reasoner.cli import main
+    out = tmp_path / "out"
+    argv = ["batch", "observe", "replay", *map(str, clips), "--out", str(out), "--workers", "1", "--json"]
+    assert main(argv) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["done"] == 3 and summary["failed"] == []
+    assert main(argv) == 0 and json.loads(capsys.readouterr().out)["skipped"] == 3
+    db = str(out / "treebank.sqlite")
+    assert main(["query", "treebank", "which episodes contain Cut", "--db", db, "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["rows"]
+    assert sorted(r[1] for r in rows) == sorted(str(c) for c in clips[:2])
+    assert main(["query", "treebank", "what action usually follows Grasp of a Knife", "--db", db]) == 0
+    assert "Cut" in capsys.readouterr().out
