@@ -126,10 +126,12 @@ class Mind:
         return self._domain
 
     # ------------------------------------------------------------------ observing
-    def observe(self, source, plugin: str = "replay", **options) -> EpisodeResult:
+    def observe(self, source, plugin: str = "replay", init: Iterable[str] = (), **options) -> EpisodeResult:
         """Perceive ``source`` with a perception plugin, then parse, interpret and deduce.
 
-        ``source`` may also be an iterable of observations already made."""
+        ``source`` may also be an iterable of observations already made; ``init`` holds facts
+        known of the scene before the first action (``on_top(cucumber,board)``); ``options`` go
+        to the plugin."""
         from .axioms import World
         from .axioms.world import observations_from_triplets
         from .macfg import OnlineParser, default_action_table
@@ -148,7 +150,7 @@ class Mind:
         by_triplet = dict(zip(map(id, meaningful), observed))
         semantics = tuple(None if id(t) not in by_triplet or by_triplet[id(t)].action.pred in ("grasp", "ungrasp")
                           else _meaning(by_triplet[id(t)]) for t in triplets)
-        world = World(observed, self.domain)
+        world = World(observed, self.domain, init=tuple(init))
         self.episode = EpisodeResult(observations, triplets, forests, semantics, world)
         return self.episode
 

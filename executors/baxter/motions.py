@@ -44,12 +44,15 @@ class MotionLibrary:
     aliases: dict
 
     def get(self, action: str) -> Motion | None:
-        """The pattern of an action (names and aliases match case-insensitively)."""
-        by_lower = {k.lower(): v for k, v in self.motions.items()}
-        alias = {k.lower(): v for k, v in self.aliases.items()}
-        key = action.lower()
-        key = alias.get(key, key).lower() if key in alias else key
-        return by_lower.get(key)
+        """The pattern of an action (names and aliases match case-insensitively and ignoring
+        underscores, so the lexicon's ``Put_on_top`` finds the alias ``PutOnTop``)."""
+        def fold(name: str) -> str:
+            return name.replace("_", "").lower()
+        by_fold = {fold(k): v for k, v in self.motions.items()}
+        alias = {fold(k): v for k, v in self.aliases.items()}
+        key = fold(action)
+        key = fold(alias[key]) if key in alias else key
+        return by_fold.get(key)
 
     @property
     def actions(self) -> tuple[str, ...]:
