@@ -179,6 +179,9 @@ def test_sigkill_during_lexicon_save(tmp_path):
     Lexicon.load(SEED).save(path)
     _kill_while_writing("lexicon", path)
     lex = Lexicon.load(path)   # intact and loadable: one complete version
+    # a killed writer can leave its hidden temporary file behind, never a partial lex.ccg
+    assert all(p.name == "lex.ccg" or (p.name.startswith(".lex.ccg.") and p.name.endswith(".tmp"))
+               for p in tmp_path.iterdir())
     assert len(lex.entries) in (10, 20, 30, len(Lexicon.load(SEED).entries))
 
 
