@@ -208,6 +208,7 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
                                              end=fm.index, score=float(np.clip(peak, 0, 1))))
                     topo_frames.update(range(since, fm.index + 1))
                     state, since, count = adj, None, 0
+    found = _drop_echoes(found, config)
     ids = sorted({v for fm in measures for v in fm.location}, key=_id_key)
     for v in ids:
         sp = {fm.index: (None if fm.index in topo_frames else fm.speed[v]) for fm in measures if v in fm.speed}
@@ -224,6 +225,21 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
                                      end=end, score=float(peak)))
     found.sort(key=lambda c: (c.start, c.kind.value, c.objects))
     return found
+
+
+def _drop_echoes(found: list[Consequence], config: DetectorConfig) -> list[Consequence]:
+    """An edge appearing (vanishing) between objects that the tracker merged (split) at about the
+    same time is the same ASSEMBLE (DIVIDE), not a second one."""
+    lineage = [c for c in found if len(c.objects) >= 3]
+    slack = 2 * config.edge_frames
+    out = []
+    for c in found:
+        if len(c.objects) == 2 and any(
+                o.kind == c.kind and set(c.objects) & set(o.objects) and o.start - slack <= c.end
+                and c.start <= o.end + slack for o in lineage):
+            continue
+        out.append(c)
+    return out
 
 
 def _present_pairs(fm: FrameMeasures):
