@@ -83,6 +83,7 @@ class TreeBankDB:
             except psycopg.Error as exc:
                 raise MirrorError(f"cannot connect to PostgreSQL {self.target!r}: {exc}") from None
             self.ph, pk = "%s", "SERIAL PRIMARY KEY"
+            db_error = psycopg.Error
         else:
             import sqlite3
             try:
@@ -90,10 +91,15 @@ class TreeBankDB:
             except sqlite3.Error as exc:
                 raise MirrorError(f"cannot open tree bank {self.target!r}: {exc}") from None
             self.ph, pk = "?", "INTEGER PRIMARY KEY"
+            db_error = sqlite3.Error
         cur = self.conn.cursor()
-        for stmt in SCHEMA:
-            cur.execute(stmt.format(pk=pk))
-        self.conn.commit()
+        try:
+            for stmt in SCHEMA:
+                cur.execute(stmt.format(pk=pk))
+            self.conn.commit()
+        except db_error as exc:   # e.g. a file that is not a database
+            self.conn.close()
+            raise MirrorError(f"cannot open tree bank {self.target!r}: {exc}") from None
 
     def __enter__(self):
         return self

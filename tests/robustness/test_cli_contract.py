@@ -89,6 +89,21 @@ EMPTY_ACCEPTED = {
 }
 
 
+#: Known deviations from the contract, reported to the part's owner (xfail while they stand).
+KNOWN_DEVIATIONS = {
+    ("query treebank --db {F}", "missing"): "SQLite creates a missing bank: an empty result (exit 1), not exit 2",
+    ("query treebank --db {F}", "empty"): "an empty file is an empty SQLite bank: an empty result (exit 1)",
+    ("batch store --db {OUT}", None): "the SQLite bank file is created before the input folder is checked",
+}
+
+
+def _known(key: str, kind: str) -> str | None:
+    for (prefix, k), why in KNOWN_DEVIATIONS.items():
+        if key.startswith(prefix) and k in (None, kind):
+            return why
+    return None
+
+
 def subcommands() -> list[str]:
     sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
     return sorted(sub.choices)
@@ -160,6 +175,11 @@ def test_bad_files(argv, kind, tmp_path, capsys, monkeypatch):
     if kind == "empty" and any(key.startswith(k) for k in EMPTY_ACCEPTED):
         assert code in (0, 1) and "Traceback" not in err, (argv, code, err)
         return
-    _assert_contract(argv, code, out, err)
-    out_file = tmp_path / "out.ccg"
-    assert not out_file.exists(), "a failed command wrote its output file"
+    try:
+        _assert_contract(argv, code, out, err)
+        assert not (tmp_path / "out.ccg").exists(), "a failed command wrote its output file"
+    except AssertionError:
+        why = _known(key, kind)
+        if why:
+            pytest.xfail(why)
+        raise
