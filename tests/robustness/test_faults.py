@@ -101,6 +101,7 @@ def test_executor_failing_mid_plan(capsys):
     assert done[2][1] is False   # later commands are not reported as done
 
 
+@pytest.mark.slow
 def test_baxter_failing_mid_plan(capsys):
     """The real executor: grasping an object the scene lacks fails that command with its reason.
     By default baxter still tries the later commands (each on its own merits: here the Ungrasp of
