@@ -147,6 +147,12 @@ def register(sub) -> None:
     p.add_argument("rest", nargs=argparse.REMAINDER)
     p.set_defaults(func=cmd_evaluate)
 
+    p = sub.add_parser("demo", help="the end-to-end demo: video → trees → meanings → plan → robot (writes a report)")
+    p.add_argument("--out", default="demo-out")
+    p.add_argument("--seed", type=int, default=3)
+    p.set_defaults(func=lambda a: __import__("reasoner.demo", fromlist=["main"]).main(
+        ["--out", a.out, "--seed", str(a.seed)] + (["--quiet"] if a.quiet else [])))
+
     p = sub.add_parser("schema", help="print the JSON Schemas of the data model")
     p.add_argument("name", nargs="?")
     p.set_defaults(func=cmd_schema)

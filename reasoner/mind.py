@@ -15,6 +15,7 @@ Every part has a default that works out of the box:
 from __future__ import annotations
 
 import json
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Sequence
@@ -37,6 +38,7 @@ class EpisodeResult:
     forests: tuple                 # the MACFG forest after each triplet (the tree sequence)
     semantics: tuple               # each triplet's meaning (a Term), None for body actions
     world: Any = field(repr=False)  # the reasoner.axioms.World of the episode
+    syntax_errors: tuple = ()      # observations the MACFG could not attach (forest kept unchanged)
 
     @property
     def final(self):
@@ -54,6 +56,7 @@ class EpisodeResult:
 
     def to_json(self) -> dict:
         return {"triplets": [str(t) for t in self.triplets],
+                "syntax_errors": [str(e) for e in self.syntax_errors],
                 "trees": [str(f) for f in self.forests],
                 "semantics": [None if s is None else str(s) for s in self.semantics],
                 **self.final.to_json()}
@@ -134,15 +137,19 @@ class Mind:
         to the plugin."""
         from .axioms import World
         from .axioms.world import observations_from_triplets
-        from .macfg import OnlineParser, default_action_table
+        from .macfg import MACFGWarning, OnlineParser, default_action_table
         from . import plugins
         if isinstance(source, (str, Path)):
             observations = tuple(plugins.get_perception(plugin).observe(source, **options))
         else:
             observations = tuple(source)
         triplets = tuple(o for o in observations if isinstance(o, Triplet))
-        parser = OnlineParser(**({"grammar": self.grammar} if self.grammar is not None else {}))
-        forests = tuple(parser.feed(t) for t in triplets)
+        # lenient: an observation the grammar cannot attach leaves the forest as it was and is
+        # reported in ``syntax_errors``; meaning and deduction still use it
+        parser = OnlineParser(lenient=True, **({"grammar": self.grammar} if self.grammar is not None else {}))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", MACFGWarning)  # unknown actions are constructive: expected here
+            forests = tuple(parser.feed(t) for t in triplets)
         # destructive actions (FinishedCut, ...) end a contact: they carry no meaning of their own
         table = default_action_table()
         meaningful = [t for t in triplets if table.kind(t.action) != "destructive" or t.action == "Ungrasp"]
@@ -151,7 +158,7 @@ class Mind:
         semantics = tuple(None if id(t) not in by_triplet or by_triplet[id(t)].action.pred in ("grasp", "ungrasp")
                           else _meaning(by_triplet[id(t)]) for t in triplets)
         world = World(observed, self.domain, init=tuple(init))
-        self.episode = EpisodeResult(observations, triplets, forests, semantics, world)
+        self.episode = EpisodeResult(observations, triplets, forests, semantics, world, tuple(parser.errors))
         return self.episode
 
     def query(self, formula: str, t: int | None = None) -> QueryResult:
@@ -178,8 +185,11 @@ class Mind:
         result = asp_plan(self.domain, goal, init=init, objects=tuple(objects), time_limit=time_limit,
                           horizon=horizon, feasible=feasible)
         plan = result.plan
-        parser = OnlineParser()
-        forests = tuple(parser.feed(t) for t in triplets_from_commands(plan.commands))
+        from .macfg import MACFGWarning
+        parser = OnlineParser(lenient=True)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", MACFGWarning)
+            forests = tuple(parser.feed(t) for t in triplets_from_commands(plan.commands))
         return PlanOutcome(plan, forests, result.steps, result.optimal)
 
     def execute(self, plan: Plan | PlanOutcome, executor: str = "baxter", **options) -> ExecutionReport:
