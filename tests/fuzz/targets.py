@@ -223,20 +223,24 @@ _REPL_SKIP = ("plan", "deduce", "learn", "save", "load", "observe", "quit", "exi
 def repl(text: str) -> None:
     """REPL lines; whatever state they leave, the session's lexicon saves and reloads equal."""
     from reasoner.ccg import Lexicon
+    from reasoner.errors import MirrorError
     from reasoner.repl import Session
-    session = Session(lexicon=_seed_lexicon())
+    session, error = Session(lexicon=_seed_lexicon()), None
     try:
         for line in text.splitlines()[:8]:
-            if line.strip().split(" ", 1)[0] in _REPL_SKIP:
-                continue
-            session.run(line)
-    finally:
+            if line.strip().split(" ", 1)[0] not in _REPL_SKIP:
+                session.run(line)
+    except MirrorError as exc:
+        error = exc
+    if session.lexicon is not _seed_lexicon():   # the seed itself round-trips (ccg_lexicon target)
         saved = session.lexicon.to_text()
         try:
             back = Lexicon.from_text(saved, notation="ccg").to_text()
-        except Exception as exc:
+        except MirrorError as exc:
             raise RoundTripError(f"the REPL's lexicon does not reload: {exc}") from None
         _same(back, saved, "REPL lexicon")
+    if error is not None:
+        raise error
 
 
 # --------------------------------------------------------------------------- registry
