@@ -155,7 +155,7 @@ def bench_treebank(n: int, distinct: int) -> None:
                 t0 = time.perf_counter()
                 peer = scan()
                 t_p = time.perf_counter() - t0
-                agree = len(ans.rows) == len(peer) if not q.startswith("what") else \
+                agree = {r[0] for r in ans.rows} == peer if not q.startswith("what") else \
                     {r[0]: r[1] for r in ans.rows} == peer
                 print(f"  {q!r}: ours {1000 * t_q:.1f} ms ({len(ans.rows)} rows), Python scan {1000 * t_p:.1f} ms, "
                       f"ratio {t_q / t_p:.2f}, agree {agree}; peak {peak_mb():.0f} MB")

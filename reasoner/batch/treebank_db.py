@@ -39,7 +39,7 @@ SCHEMA = [
     "a1 TEXT, a2 TEXT, a3 TEXT, kind TEXT, fact TEXT)",
     "CREATE TABLE IF NOT EXISTS consequences (episode INTEGER NOT NULL, idx INTEGER NOT NULL, kind TEXT, "
     "objects TEXT, t_start INTEGER, t_end INTEGER, score REAL)",
-    "CREATE INDEX IF NOT EXISTS triplets_action ON triplets (action, object)",
+    "CREATE INDEX IF NOT EXISTS triplets_action ON triplets ((LOWER(action)), (LOWER(object)))",
     "CREATE INDEX IF NOT EXISTS facts_pred ON facts (pred, a1, a2)",
     "CREATE INDEX IF NOT EXISTS facts_episode ON facts (episode)",
     "CREATE INDEX IF NOT EXISTS consequences_kind ON consequences (kind)",
