@@ -111,7 +111,7 @@ def template_genlex(tokens, target: Term, max_words: int = 3) -> list[Entry]:
 def _known(lexicon: Lexicon, tokens, target, weights, beam) -> dict:
     """Items over every span from a target-constrained chart of the current lexicon."""
     chart: dict = {}
-    parse(lexicon, tokens, weights, beam=beam, skip=True, target=target, chart_out=chart)
+    parse(lexicon, tokens, weights, beam=beam, skip=False, target=target, chart_out=chart)
     return {span: items[:8] for span, items in chart.items() if items}
 
 
@@ -121,7 +121,7 @@ def _split(h: Term, cat, known: Item, known_left: bool):
     kc, g = known.cat, known.sem
     slash = "\\" if known_left else "/"
     # unknown side is the function, known side its argument: F(G) = H
-    for fn in solve_function(h, g)[:3]:
+    for fn in solve_function(h, g)[:2]:
         out.append((Functor(cat, slash, kc), fn))
     # known side is the function X/Y (or X\Y) whose result is cat: F(G') = H
     if kc.is_functor and kc.result == cat and kc.slash == ("/" if known_left else "\\"):
@@ -131,10 +131,16 @@ def _split(h: Term, cat, known: Item, known_left: bool):
     return out
 
 
+def _identity(t: Term) -> bool:
+    return type(t) is Lam and t.body == t.var
+
+
 def inverse_genlex(lexicon: Lexicon, tokens, target: Term, weights: dict, *, max_words: int = 3,
-                   beam: int = 20, depth: int = 6, roots=("S",)) -> list[Entry]:
+                   beam: int = 20, depth: int = 3, roots=("S",),
+                   max_nodes: int = 400) -> list[Entry]:
     """Inverse-λ GENLEX: entries for unknown spans found by splitting known items off the
-    target, recursively (``depth`` splits), keeping spans of ≤ ``max_words`` tokens."""
+    target, recursively (``depth`` splits), keeping spans of ≤ ``max_words`` tokens; at most
+    ``max_nodes`` (span, category, meaning) goals are expanded (a bound on the search)."""
     tokens = tuple(tokens)
     known = _known(lexicon, tokens, target, weights, beam)
     out: dict[Entry, None] = {}
@@ -142,7 +148,7 @@ def inverse_genlex(lexicon: Lexicon, tokens, target: Term, weights: dict, *, max
 
     def go(i, j, cat, h, d):
         key = (i, j, cat, sem.key(h))
-        if key in seen:
+        if key in seen or len(seen) >= max_nodes:
             return
         seen.add(key)
         if j - i <= max_words:
@@ -152,15 +158,17 @@ def inverse_genlex(lexicon: Lexicon, tokens, target: Term, weights: dict, *, max
         for k in range(i + 1, j):
             for (ki, kj), unk in (((i, k), (k, j)), ((k, j), (i, k))):
                 items = known.get((ki, kj), ())
-                for it in items[:4]:
+                for it in items[:3]:
                     try:
                         splits = _split(h, cat, it, known_left=(ki == i))
                     except (MirrorError, RecursionError, ValueError):
                         continue
+                    # passing through an identity (the, of, is) costs no depth
+                    cost = 0 if _identity(it.sem) else 1
                     for c2, m2 in splits:
                         if free_variables(m2):
                             continue
-                        go(unk[0], unk[1], c2, m2, d - 1)
+                        go(unk[0], unk[1], c2, m2, d - cost)
 
     for r in roots:
         go(0, len(tokens), parse_category(r), target, depth)
