@@ -13,11 +13,10 @@ $(BIN)/python:
 
 # torch==2.13.0 first: a CPU build of that version is served locally; an unpinned torch
 # would pull a multi-GB CUDA build.
-$(STAMP): $(BIN)/python pyproject.toml tests/plugins/testplugin/pyproject.toml
+$(STAMP): $(BIN)/python pyproject.toml
 	@scripts/setup-system.sh
 	$(BIN)/pip install -q torch==2.13.0
 	$(BIN)/pip install -q -e '.[all,test]'
-	$(BIN)/pip install -q -e tests/plugins/testplugin
 	@touch $(STAMP)
 
 setup: $(STAMP)
