@@ -49,6 +49,7 @@ BAD_ARGS = {
                 ["execute", "log", "--commands", "Cut(Knife"]],
     "evaluate": [["evaluate"]],
     "schema": [["schema", "no_such_model"]],
+    "demo": [["demo", "--seed", "many"], ["demo", "--frobnicate"]],
     "normalize": [["normalize", "(\\x."], ["normalize", "f(x)", "--max-steps", "many"]],
     "type": [["type", "f(f)"], ["type", "x", "--signature", "cut<e"]],
     "parse": [["parse"], ["parse", "--lexicon", SEED, "-k", "-3", "knife"], ["parse", "--lexicon", SEED, "--rules", "%%", "knife"]],
