@@ -3,7 +3,8 @@
 A typed SPF constant ``loc:<lo,<lo,t>>`` becomes one project ``Const`` whose name carries its
 type (``loc@Llo_Llo_tRR``), so that overloaded names (``population:<lo,i>`` and
 ``population:<lo,<i,t>>``, ``texas:s`` and ``texas:n``) stay distinct and the type can always be
-read back from the term. Characters a project name cannot hold are written ``?xx`` (hex).
+read back from the term. Characters a project name cannot hold are written ``?xx`` (hex; beyond
+U+00FF ``?uxxxxxx``).
 """
 from __future__ import annotations
 
@@ -157,7 +158,8 @@ _SAFE = re.compile(r"[A-Za-z0-9_]")
 
 def encode_constant(name: str, ty: Type) -> str:
     """``loc`` + ``<lo,<lo,t>>`` → ``loc@Llo_Llo_tRR`` (a valid project constant name)."""
-    safe = "".join(ch if _SAFE.match(ch) else f"?{ord(ch):02x}" for ch in name)
+    safe = "".join(ch if _SAFE.match(ch) else f"?{ord(ch):02x}" if ord(ch) < 0x100 else f"?u{ord(ch):06x}"
+                   for ch in name)
     return f"{safe}@{_code(ty)}"
 
 
@@ -167,7 +169,7 @@ def decode_constant(const_name: str) -> tuple[str, Type] | None:
     if "@" not in const_name:
         return None
     safe, code = const_name.rsplit("@", 1)
-    name = re.sub(r"\?([0-9a-f]{2})", lambda m: chr(int(m.group(1), 16)), safe)
+    name = re.sub(r"\?(u[0-9a-f]{6}|[0-9a-f]{2})", lambda m: chr(int(m.group(1).lstrip("u"), 16)), safe)
     try:
         ty, end = _uncode(code)
     except (AttributeError, IndexError):
