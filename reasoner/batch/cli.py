@@ -99,7 +99,7 @@ def register(subparsers) -> None:
 
     le = sub.add_parser("learn", help="learn a lexicon with each epoch's parsing spread over workers")
     le.add_argument("examples")
-    le.add_argument("--seed-lexicon", default=None)
+    le.add_argument("--seed-lexicon", default=None, help="syntax-only seed (default corpora/maniac/seed-syntax.ccg)")
     le.add_argument("--output", "-o", required=True)
     le.add_argument("--epochs", type=int, default=10)
     le.add_argument("--seed", type=int, default=0)

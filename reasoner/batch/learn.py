@@ -115,11 +115,11 @@ def learn_batch(examples, seed_lexicon=None, output=None, backend: str = "local"
     from ..ccg.learner import LearnConfig, train
     from ..ccg.training import read_examples
     from ..fileio import atomic_write
-    from ..mind import DEFAULT_LEXICON
+    from ..mind import ROOT
     if isinstance(examples, (str, Path)):
         examples = read_examples(examples)
     if seed_lexicon is None or isinstance(seed_lexicon, (str, Path)):
-        seed_lexicon = Lexicon.load(seed_lexicon or DEFAULT_LEXICON)
+        seed_lexicon = Lexicon.load(seed_lexicon or ROOT / "corpora" / "maniac" / "seed-syntax.ccg")
     say = progress or (lambda m: None)
     with EpochMap(backend, workers, address) as fn:
         result = train(examples, seed_lexicon, LearnConfig(epochs=epochs, seed=seed, **settings),
