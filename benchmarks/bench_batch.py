@@ -39,10 +39,13 @@ def triplet_clips(d: Path, n: int) -> list[Path]:
     return out
 
 
+ORDER = ["local", "ray"]
+
+
 def run_both(plugin, clips, d: Path, workers: int, deduce: bool) -> dict:
     from reasoner.batch import run_batch
     times = {}
-    for backend in ("local", "ray"):
+    for backend in ORDER:
         t0 = time.perf_counter()
         rep = run_batch(plugin, clips, d / backend, backend=backend, workers=workers, deduce=deduce)
         times[backend] = time.perf_counter() - t0
@@ -181,7 +184,10 @@ def main(argv=None) -> int:
     ap.add_argument("--epochs", type=int, default=2)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--only", choices=("observe", "lab", "learn", "treebank"), action="append")
+    ap.add_argument("--ray-first", action="store_true", help="run the Ray backend before the local one")
     args = ap.parse_args(argv)
+    if args.ray_first:
+        ORDER.reverse()
     only = set(args.only or ("observe", "lab", "learn", "treebank"))
     if "observe" in only:
         bench_observe(args.clips, args.workers)
