@@ -23,6 +23,17 @@ def _describe(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {text[0] if text else ''}".rstrip(": ")
 
 
+def _worker_init() -> None:
+    """One thread of numeric libraries per worker process, as Ray gives its one-CPU tasks
+    (otherwise W workers × all cores threads oversubscribe the machine)."""
+    import sys
+    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
+    torch = sys.modules.get("torch")  # inherited from the parent by fork; never imported here
+    if torch is not None:
+        torch.set_num_threads(1)
+
+
 class LocalBackend:
     """A process pool on this machine; a broken pool (a worker killed) is rebuilt and every
     task it held is resubmitted (each counted as one attempt)."""
@@ -36,7 +47,7 @@ class LocalBackend:
         attempts = {t.key: 0 for t in tasks}
         pending = list(tasks)
         while pending:
-            self.pool = ProcessPoolExecutor(max_workers=min(self.workers, len(pending)))
+            self.pool = ProcessPoolExecutor(max_workers=min(self.workers, len(pending)), initializer=_worker_init)
             futures = {}
             for t in pending:
                 attempts[t.key] += 1
