@@ -9,8 +9,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT.parent / "shared" / "geoquery"
 
-# Floors set from measurements of --quick on this machine (recall 0.20–0.25 measured on
-# fold 0 → fold 1 while tuning); well below them means the learner broke.
+# Floors set from measurements of --quick on this machine (final code: P 0.256, R 0.250,
+# train 31 s, test 2 s on the loaded 2-core machine); well below them means the learner broke.
 FLOOR_RECALL = 0.10
 FLOOR_PRECISION = 0.10
 
