@@ -29,7 +29,14 @@ from .types import (E, T, BasicType, FunctionType, Signature, Type, TypeVar, ari
 from .infer import TypeResult, infer_types, well_typed
 from .unify import (abstract_occurrences, instantiate, match, solve_argument, solve_function,
                     unify_pattern)
-from .bridge import equivalent, from_sympy, simplify, to_sympy
+_BRIDGE = ("equivalent", "from_sympy", "simplify", "to_sympy")
+
+
+def __getattr__(name):  # the sympy bridge loads on first use (sympy takes ~0.4 s to import)
+    if name in _BRIDGE:
+        from . import bridge
+        return getattr(bridge, name)
+    raise AttributeError(f"module 'reasoner.logic' has no attribute {name!r}")
 
 __all__ = [
     "Term", "Var", "Const", "App", "Lam", "Not", "And", "Or", "Imp", "Iff", "All", "Exists", "Eq",
