@@ -334,28 +334,26 @@ def lam(variables: Iterable[str | Var] | str | Var, body: Term) -> Term:
     return body
 
 
-def conj(*terms: Term) -> Term:
-    """Left-nested conjunction ``t1 & t2 & …`` (as the parser builds it)."""
+def _fold(cls, name: str, terms: tuple) -> Term:
+    """Left-nested ``cls`` over ``terms`` (a tuple of terms, or one iterable of them)."""
     if len(terms) == 1 and not isinstance(terms[0], Term):
         terms = tuple(terms[0])
     if not terms:
-        raise ValueError("conj() needs at least one term")
+        raise ValueError(f"{name}() needs at least one term")
     result = terms[0]
     for t in terms[1:]:
-        result = And(result, t)
+        result = cls(result, t)
     return result
+
+
+def conj(*terms: Term) -> Term:
+    """Left-nested conjunction ``t1 & t2 & …`` (as the parser builds it)."""
+    return _fold(And, "conj", terms)
 
 
 def disj(*terms: Term) -> Term:
     """Left-nested disjunction ``t1 | t2 | …``."""
-    if len(terms) == 1 and not isinstance(terms[0], Term):
-        terms = tuple(terms[0])
-    if not terms:
-        raise ValueError("disj() needs at least one term")
-    result = terms[0]
-    for t in terms[1:]:
-        result = Or(result, t)
-    return result
+    return _fold(Or, "disj", terms)
 
 
 def uncurry(term: Term) -> tuple[Term, list[Term]]:
