@@ -18,6 +18,13 @@ from reasoner.errors import ExecutionError
 from reasoner.fileio import read_text
 
 DEFAULT_SCENE = Path(__file__).parent / "data" / "kitchen.json"
+SPEC_TRIPLES = Path(__file__).parent / "data" / "triples.txt"
+
+
+def spec_triples() -> list[str]:
+    """The twelve command triples of SPEC §3's kind for the default kitchen (``data/triples.txt``)."""
+    lines = SPEC_TRIPLES.read_text(encoding="utf-8").splitlines()
+    return [line.strip() for line in lines if line.strip() and not line.startswith("#")]
 
 
 @dataclass(frozen=True)

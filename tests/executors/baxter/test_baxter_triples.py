@@ -2,22 +2,10 @@
 import pytest
 
 from executors.baxter import BaxterExecutor
+from executors.baxter.scene import spec_triples
 from reasoner.observations import Plan
 
-TRIPLES = [
-    "Grasp_PoS(LH, Knife); Grasp_PrS(RH, Tofu); Cut(Knife, Tofu)",
-    "Grasp_PoS(LH, Knife); Grasp_PrS(RH, Cucumber); Chop(Knife, Cucumber)",
-    "Grasp_PoS(LH, Spoon); Grasp_PoL(RH, Bowl); Stir(Spoon, Bowl)",
-    "Grasp_PoL(LH, Cup); Grasp_Rest(RH, Bowl); Pour(Cup, Bowl)",
-    "Grasp_PoS(LH, Spreader); Grasp_PrL(RH, Bread); Spread(Spreader, Bread)",
-    "Grasp_PoS(LH, Whisk); Grasp_PoL(RH, Bowl); Mix(Whisk, Bowl)",
-    "Grasp_PoP(LH, Salt); Grasp_Rest(RH, Pan); Sprinkle(Salt, Pan)",
-    "Grasp_PoS(LH, Knife); Grasp_PrS(RH, Carrot); Peel(Knife, Carrot)",
-    "Grasp_PoS(LH, Spatula); Grasp_Rest(RH, Egg); Transfer(Spatula, Egg)",
-    "Grasp_PoS(LH, Tongs); Grasp_Rest(RH, Meat); Grip(Tongs, Meat)",
-    "Grasp_PrS(LH, Tomato); Grasp_Rest(RH, Plate); Put(Tomato, Plate)",
-    "Grasp_PoS(LH, Spatula); Grasp_Rest(RH, Butter); Push(Spatula, Butter)",
-]
+TRIPLES = spec_triples()
 
 
 @pytest.mark.slow
