@@ -4,7 +4,7 @@ Type an entry ``Cut := (AP\\NP)/NP : \\y.\\x.cut(x,y) -> divided(y)`` to parse, 
 add it; ``help`` lists the commands. The same commands run from a pipe
 (``mirror repl < script.txt``): each line is echoed as ``> line``, and the first error stops the
 script with exit status 2. A line ending in ``\\`` (or with an unclosed parenthesis) continues on
-the next. State changes (entries added, removed, reweighted, loaded, learned) can be undone.
+the next. A failed command prints only its error (on stderr). State changes (entries added, removed, reweighted, loaded, learned) can be undone.
 """
 from __future__ import annotations
 
@@ -285,19 +285,20 @@ def _logical_lines(lines):
         yield buf
 
 
-def run_script(session: Session, lines, out=sys.stdout) -> int:
+def run_script(session: Session, lines, out=None) -> int:
     """Run commands non-interactively; stop at the first error (exit status 2)."""
+    out = sys.stdout if out is None else out  # looked up per call: sys.stdout may be replaced
     for n, line in enumerate(_logical_lines(lines), 1):
         if not line.strip() or line.strip().startswith("#"):
             continue
-        print(f"> {line}", file=out)
         try:
             result = session.run(line)
         except EOFError:
             return 0
-        except MirrorError as exc:
+        except MirrorError as exc:  # a failed command prints nothing on stdout, only the error
             print(f"mirror repl: error in command {n}: {exc}", file=sys.stderr)
             return 2
+        print(f"> {line}", file=out)
         if result:
             print(result, file=out)
     return 0
