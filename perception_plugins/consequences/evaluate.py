@@ -16,7 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from reasoner.errors import MirrorError, PerceptionError
+from reasoner.errors import MirrorError
+
+from ..evaluation import read_evaluator_args
 
 from ..synth.groundtruth import Event, load_ground_truth
 from .detector import KINDS, DetectorConfig, decide
@@ -132,23 +134,8 @@ def _parser() -> argparse.ArgumentParser:
 def evaluate(argv: list[str]) -> int:
     """Entry point of ``mirror evaluate consequences``; 0 ok, 2 bad input."""
     parser = _parser()
-
-    def fail(message):
-        raise PerceptionError(f"evaluate consequences: {message}")
-    parser.error = fail  # type: ignore[method-assign]
-    args = parser.parse_args(argv)
-    if len(args.pairs) % 2:
-        raise PerceptionError("evaluate consequences: give VIDEO GROUND_TRUTH pairs")
-    if args.tolerance < 0:
-        raise PerceptionError(f"evaluate consequences: tolerance must be ≥ 0, got {args.tolerance}")
-    options = {}
-    for item in args.option:
-        if "=" not in item:
-            raise PerceptionError(f"evaluate consequences: option {item!r} is not KEY=VALUE")
-        k, v = item.split("=", 1)
-        options[k] = v
+    args, options, pairs = read_evaluator_args(parser, argv, "consequences")
     run, tracker, detector = parse_options(options)
-    pairs = [(Path(args.pairs[i]), Path(args.pairs[i + 1])) for i in range(0, len(args.pairs), 2)]
     truths = [load_ground_truth(gt) for _, gt in pairs]   # validate every file before the slow part
     measures, scores = [], []
     for (video, _), truth in zip(pairs, truths):

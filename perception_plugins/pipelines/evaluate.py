@@ -6,10 +6,8 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
 
-from reasoner.errors import PerceptionError
-
+from ..evaluation import read_evaluator_args
 from .assembly import score_triplets, with_destructive_partners
 
 
@@ -22,22 +20,7 @@ def evaluate(argv: list[str]) -> int:
     parser.add_argument("--tolerance", type=int, default=15, help="frames for point triplets (default 15)")
     parser.add_argument("--option", action="append", default=[], help="KEY=VALUE passed to the lab plugin")
     parser.add_argument("--json", action="store_true")
-
-    def fail(message):
-        raise PerceptionError(f"evaluate lab: {message}")
-    parser.error = fail  # type: ignore[method-assign]
-    args = parser.parse_args(argv)
-    if len(args.pairs) % 2:
-        raise PerceptionError("evaluate lab: give VIDEO GROUND_TRUTH pairs")
-    if args.tolerance < 0:
-        raise PerceptionError(f"evaluate lab: tolerance must be >= 0, got {args.tolerance}")
-    options = {}
-    for item in args.option:
-        if "=" not in item:
-            raise PerceptionError(f"evaluate lab: option {item!r} is not KEY=VALUE")
-        k, v = item.split("=", 1)
-        options[k] = v
-    pairs = [(Path(args.pairs[i]), Path(args.pairs[i + 1])) for i in range(0, len(args.pairs), 2)]
+    args, options, pairs = read_evaluator_args(parser, argv, "lab")
     truths = [load_ground_truth(gt) for _, gt in pairs]    # every file checked before the slow part
     plugin = LabPipeline()
     rows, total = [], [0, 0, 0]
