@@ -6,9 +6,10 @@ Prints precision (correct / parsed), recall (correct / all), F1, training and te
 the inverse-λ learner and the ZC05 template-GENLEX baseline, the published figures, and the
 most frequent error kinds. ``--json`` prints one object for the main (inverse-λ) learner.
 ``--quick``: train on the first 40 pairs of fold 0, test on the first 40 of fold 1, one epoch
-(for CI). The main learner's GENLEX is
-inverse-λ with the templates as fallback where inverse-λ finds no correct parse. The data (GPL) is read from
-``../shared/geoquery`` relative to the repository root unless ``--data`` is given.
+(for CI). The main learner's GENLEX is inverse-λ, with inverse-λ and the ZC05 templates
+together where inverse-λ alone reaches no correct parse (``reasoner.spf.learn``);
+``--only factored`` runs the experimental factored-lexicon learner instead. The data (GPL) is
+read from ``../shared/geoquery`` relative to the repository root unless ``--data`` is given.
 """
 from __future__ import annotations
 
@@ -72,7 +73,9 @@ def main(argv=None) -> int:
     ap.add_argument("--data", default=str(ROOT.parent / "shared" / "geoquery"))
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--only", choices=["inverse", "template"], default=None)
+    ap.add_argument("--only", choices=["inverse", "template", "factored"], default=None,
+                    help="run one learner (factored: the factored-lexicon learner, not run "
+                         "by default)")
     ap.add_argument("--epochs", type=int, default=None)
     ap.add_argument("--verbose", action="store_true")
     ap.add_argument("--budget", type=float, default=None,
@@ -90,7 +93,9 @@ def main(argv=None) -> int:
         train_ex, test_ex = train_ex[:args.limit], test_ex[:args.limit]
     learners = [("inverse", Settings(genlex="inverse+template", epochs=epochs)),
                 ("template", Settings(genlex="template", epochs=epochs))]
-    if args.only:
+    if args.only == "factored":
+        learners = [("factored", Settings(genlex="factored", epochs=epochs, cooc_weight=4.0))]
+    elif args.only:
         learners = [lr for lr in learners if lr[0] == args.only]
     if args.json:
         learners = learners[:1]
@@ -112,7 +117,8 @@ def main(argv=None) -> int:
     print(f"{'learner':<38}{'P':>7}{'R':>7}{'F1':>7}{'train s':>9}{'test s':>8}{'lexicon':>9}")
     for name, (model, res, train_s) in out.items():
         label = {"inverse": "ours: inverse-λ (+template) GENLEX",
-                 "template": "ours: ZC05 template GENLEX"}[name]
+                 "template": "ours: ZC05 template GENLEX",
+                 "factored": "ours: factored lexicon (experimental)"}[name]
         print(f"{label:<38}{100 * res.precision:7.1f}{100 * res.recall:7.1f}{100 * res.f1:7.1f}"
               f"{train_s:9.1f}{res.seconds:8.1f}{len(model.lexicon):9d}")
     for label, r, p in PUBLISHED:

@@ -4,14 +4,23 @@ For each training pair, in order, for ``epochs`` passes:
 
 1. parse with the current lexicon (beam, word skipping); if the best parse is right, go on;
 2. GENLEX: parse again constrained to the target with the current lexicon plus the candidate
-   entries (``template_genlex`` for the ZC05 baseline, ``inverse_genlex`` for the inverse-λ
-   learner, which falls back to the templates when inverse-λ yields no correct parse in
-   ``inverse+template``); the entries of the best correct parse join the lexicon;
+   entries; the entries of the best correct parse join the lexicon. Candidates, tried in turn
+   until one set reaches the target: ``inverse`` (inverse-λ splits of the target against the
+   known items, categories of at most ``max_slashes`` slashes), then inverse-λ and the ZC05
+   templates together (``inverse+template``, the main learner); ``template`` alone for the
+   ZC05 baseline; ``factored`` for the factored-lexicon learner (:mod:`.factored`). GENLEX
+   proposes a constant-free entry (``name :- S/N : λf.f``) only in a category and meaning the
+   seed lexicon already has (inverse-λ otherwise invents identity readings of content words
+   that the perceptron then rewards in every sentence) and no
+   entry holding an aggregate (count, argmax, argmin, sum) that none of its words is
+   associated with under IBM Model 1 (:mod:`.cooccurrence`);
 3. if the best unconstrained parse is still wrong, the perceptron moves the weights towards
    the best correct parse's features and away from the wrong one's.
 
-Test parses use the averaged weights; the answer is the best full-span item whose meaning is
-closed and well typed under the subtype hierarchy.
+Test parses use the averaged weights; the answer is the best full-span item of a root
+category (``S``) whose meaning is closed and well typed under the subtype hierarchy. When the
+learnt lexicon gives none, a factored backoff lexicon (each learnt word with the other
+templates of its type shape) is tried.
 """
 from __future__ import annotations
 
@@ -20,26 +29,39 @@ from dataclasses import dataclass, field
 
 from ..errors import LogicTypeError
 from ..logic import FunctionType, free_variables
+from .cooccurrence import association
+from .factored import FactoredLexicon, Lexeme, Template, factor, instantiate
 from .genlex import inverse_genlex, template_genlex
 from .logical_form import check_types, lf_key
-from .parser import SKIP, Entry, Lexicon, parse
+from .parser import SKIP, Entry, Lexicon, constant_counts, parse
 from .readers import Example
-from .types import TypeHierarchy
+from .types import TypeHierarchy, decode_constant
 
 __all__ = ["Settings", "Model", "train", "predict", "evaluate", "Result"]
 
 
 @dataclass(frozen=True)
 class Settings:
-    genlex: str = "inverse+template"  # "inverse" | "template" | "inverse+template" (fallback)
+    genlex: str = "inverse+template"  # | "inverse" | "template" | "factored"
     epochs: int = 3
     beam: int = 30                   # items kept per span (test and learning)
     genlex_beam: int = 60            # items kept per span in the constrained GENLEX parse
     max_words: int = 3               # longest new entry
+    max_slashes: int = 3             # most complex category an inverse-λ split may propose
     skip_weight: float = -2.0        # initial cost of skipping a word (then learned)
     rate: float = 1.0
     seed_weight: float = 0.5
     new_weight: float = -1.0         # initial weight per word of an entry GENLEX proposes
+    cooc_weight: float = 0.0         # × IBM Model 1 association of the entry's words and constants
+    cooc_floor: float = 0.2          # association below which a constant counts against
+    template_weight: float = -1.0    # initial weight of a template found by GENLEX
+    roots: str = "S"                 # categories a full parse may have ("S NP N": any)
+    combinators: bool = False        # may GENLEX propose any constant-free entry (λf.f), or
+                                     # only in a category and meaning the seed already has?
+    backoff: bool = True             # factored backoff lexicon for unparsed test sentences
+    backoff_cost: float = 2.0        # its cost for a lexeme–template pairing not learnt
+    aggregate_floor: float = 0.15    # an entry GENLEX proposes may hold count/argmax/argmin/sum
+                                     # only if one of its words has t(c|w) ≥ this (0: any)
 
 
 @dataclass
@@ -49,6 +71,7 @@ class Model:
     hierarchy: TypeHierarchy
     settings: Settings
     log: list = field(default_factory=list)
+    backoff: object = None           # built on first need by predict()
 
 
 class _Averaged:
@@ -73,13 +96,15 @@ class _Averaged:
 
 
 _KINDS = {"inverse": ("inverse",), "template": ("template",),
-          "inverse+template": ("inverse", "template")}
+          "inverse+template": ("inverse", "inverse|template"),
+          "factored": ("factored", "inverse", "template")}
 ROOTS = frozenset({"S", "NP", "N"})
 
 
-def _roots(items):
-    """Full-span items that can be an answer: an S, NP or N with a closed meaning."""
-    return [it for it in items if it.cat.is_atom and it.cat.name in ROOTS
+def _roots(items, roots=ROOTS):
+    """Full-span items that can be an answer: a root category (S, NP or N) with a closed
+    meaning."""
+    return [it for it in items if it.cat.is_atom and it.cat.name in roots
             and not free_variables(it.sem)]
 
 
@@ -87,18 +112,105 @@ def _slashes(cat) -> int:
     return 0 if cat.is_atom else 1 + _slashes(cat.result) + _slashes(cat.arg)
 
 
-def _initial(e: Entry, s: "Settings") -> float:
-    """A proposed entry's first weight: shorter phrases and simpler categories first."""
-    return s.new_weight * len(e.words) - 0.5 * max(0, _slashes(e.category) - 1)
+AGGREGATES = frozenset({"count", "argmax", "argmin", "sum"})
 
 
-def _correct(items, key):
-    return [it for it in _roots(items) if lf_key(it.sem) == key]
+class _Init:
+    """First weights of what GENLEX proposes: IBM Model 1 association of the words with the
+    constants, less a cost per word and per slash; and the aggregate filter."""
+
+    def __init__(self, examples, s: "Settings"):
+        self.t = association(examples) if (s.cooc_weight or s.aggregate_floor) else {}
+        self.s = s
+
+    def plausible(self, e: Entry) -> bool:
+        """False when ``e`` holds an aggregate (count, argmax, …) none of its words is
+        associated with: inverse-λ otherwise hands "how many"'s count to "in"."""
+        floor = self.s.aggregate_floor
+        if not floor or not self.t:
+            return True
+        for c in constant_counts(e.meaning):
+            d = decode_constant(c)
+            if d is not None and d[0] in AGGREGATES and max(
+                    self.t.get((w, c), 0.0) for w in e.words) < floor:
+                return False
+        return True
+
+    def assoc(self, words, constants) -> float:
+        """Σ over constants of (best word's t(c|w) − ``cooc_floor``): a constant no word of
+        the entry explains costs, one a word explains earns."""
+        if not constants or not self.t:
+            return 0.0
+        t, floor = self.t, self.s.cooc_floor
+        return sum(max(t.get((w, c), 0.0) for w in words) - floor for c in constants)
+
+    def lexeme(self, lx: Lexeme) -> float:
+        return self.s.cooc_weight * self.assoc(lx.words, lx.constants) + self.s.new_weight * len(lx.words)
+
+    def entry(self, e: Entry) -> float:
+        consts = list(constant_counts(e.meaning))
+        return (self.s.cooc_weight * self.assoc(e.words, consts) + self.s.new_weight * len(e.words)
+                - 0.5 * max(0, _slashes(e.category) - 1))
 
 
-def _best(items):
-    r = _roots(items)
+def _correct(items, key, roots=ROOTS):
+    return [it for it in _roots(items, roots) if lf_key(it.sem) == key]
+
+
+def _best(items, roots=ROOTS):
+    r = _roots(items, roots)
     return r[0] if r else None
+
+
+def _as_factored(entries, origin: str) -> list[Entry]:
+    """GENLEX entries in factored form (features: entry, lexeme, template)."""
+    out = []
+    for e in entries:
+        lx, t = factor(e)
+        f = instantiate(lx, t, origin) if t.shapes else Entry(e.words, e.category, t.meaning,
+                                                               origin, (t,))
+        if f is not None:
+            out.append(f)
+    return out
+
+
+def _candidates(kind, lex, ex, weights, s: "Settings", factored: bool, memo: dict) -> list[Entry]:
+    """GENLEX entries of one kind for one pair (``memo``: kind → entries, for this pair)."""
+    if kind in memo:
+        return memo[kind]
+    if kind == "inverse|template":   # both at once: one word by a split, another by a template
+        out = (_candidates("inverse", lex, ex, weights, s, factored, memo)
+               + _candidates("template", lex, ex, weights, s, factored, memo))
+    elif kind == "factored":
+        out = lex.entries_for(lex.candidate_lexemes(ex.tokens, ex.meaning, s.max_words))
+    else:
+        if kind == "template":
+            cands = template_genlex(ex.tokens, ex.meaning, s.max_words)
+        else:
+            cands = [e for e in inverse_genlex(lex, ex.tokens, ex.meaning, weights,
+                                               max_words=s.max_words)
+                     if _slashes(e.category) <= s.max_slashes]
+        out = _as_factored(cands, kind) if factored else cands
+    memo[kind] = out
+    return out
+
+
+def _initialise(e: Entry, w: dict, init: _Init, s: "Settings", fresh: list):
+    """Give ``e``'s features their first weights where they have none (noted in ``fresh``)."""
+    for f in e.feats:
+        if f in w:
+            continue
+        if isinstance(f, Lexeme):
+            w[f] = init.lexeme(f)
+        elif isinstance(f, Template):
+            w[f] = s.template_weight
+        elif f is e and not e.parts:
+            w[f] = init.entry(e)
+        elif f is e and not any(isinstance(p, Lexeme) for p in e.parts):
+            w[f] = init.entry(e)   # slot-free entry: its words carry the weight
+        else:
+            w[f] = 0.0
+        fresh.append(f)
 
 
 def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
@@ -108,65 +220,81 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
     passed; ``Model.log`` then records how far it got."""
     start = time.perf_counter()
     s = settings
-    lex = Lexicon(seed)
-    init = {e: s.seed_weight for e in seed}
-    init[SKIP] = s.skip_weight
-    avg = _Averaged(init)
+    if s.genlex not in _KINDS:
+        raise ValueError(f"unknown GENLEX {s.genlex!r} (one of {sorted(_KINDS)})")
+    factored = s.genlex == "factored"
+    init = _Init(examples, s)
+    if factored:
+        lex = FactoredLexicon.from_entries(seed)
+        w0: dict = {}
+        for e in lex:
+            for f in e.feats:
+                if isinstance(f, Lexeme) or (f is e and len(e.parts) == 1):
+                    w0[f] = s.seed_weight
+                else:
+                    w0.setdefault(f, 0.0)
+    else:
+        lex = Lexicon(seed)
+        w0 = {e: s.seed_weight for e in seed}
+    w0[SKIP] = s.skip_weight
+    avg = _Averaged(w0)
     log = []
+    roots = frozenset(s.roots.split())
+    combinators = {(e.category, lf_key(e.meaning)) for e in seed
+                   if not constant_counts(e.meaning)}
     for epoch in range(s.epochs):
         stats = {"epoch": epoch, "right": 0, "added": 0, "updates": 0, "unreachable": 0}
+        unreachable: list[int] = []
         for n, ex in enumerate(examples):
             if budget_s is not None and time.perf_counter() - start > budget_s:
                 stats["stopped_at"] = n
                 break
             key = lf_key(ex.meaning)
-            pred = _best(parse(lex, ex.tokens, avg.w, beam=s.beam))
+            pred = _best(parse(lex, ex.tokens, avg.w, beam=s.beam), roots)
             if pred is not None and lf_key(pred.sem) == key:
                 stats["right"] += 1
                 avg.tick()
                 continue
             good = []
+            memo: dict = {}
             for kind in _KINDS[s.genlex]:
-                if kind == "template":
-                    cands = template_genlex(ex.tokens, ex.meaning, s.max_words)
-                else:
-                    cands = inverse_genlex(lex, ex.tokens, ex.meaning, avg.w,
-                                           max_words=s.max_words)
-                cands = [e for e in cands if e not in lex]
+                cands = [e for e in _candidates(kind, lex, ex, avg.w, s, factored, memo)
+                         if e not in lex and init.plausible(e) and (
+                             s.combinators or constant_counts(e.meaning)
+                             or (e.category, lf_key(e.meaning)) in combinators)]
+                fresh: list = []
                 for e in cands:
-                    avg.w.setdefault(e, _initial(e, s))
+                    _initialise(e, avg.w, init, s, fresh)
                 good = _correct(parse(lex, ex.tokens, avg.w, beam=s.genlex_beam,
-                                      target=ex.meaning, extra=Lexicon(cands)), key)
-                for e in cands:
-                    if avg.w.get(e) == _initial(e, s) and e not in avg.u:
-                        del avg.w[e]
+                                      target=ex.meaning, extra=Lexicon(cands)), key, roots)
+                keep = set(good[0].features()) if good else set()
+                for f in fresh:
+                    if f not in keep:
+                        del avg.w[f]
                 if good:
                     break
             if good:
                 new = [e for e in good[0].entries() if e not in lex]
                 if new:
                     lex = lex.with_entries(new)
-                    for e in new:
-                        avg.w.setdefault(e, _initial(e, s))
                     stats["added"] += len(new)
-            else:
-                stats["unreachable"] += 1
-            if good:   # the best correct parse (its new entries now in the lexicon)
                 avg.update(good[0].features(), pred.features() if pred is not None else {},
                            s.rate)
                 stats["updates"] += 1
+            else:
+                stats["unreachable"] += 1
+                unreachable.append(n)
             avg.tick()
             if progress is not None and n % 50 == 0:
                 progress(epoch, n, stats)
-        log.append(stats)
+        log.append(dict(stats, unreachable_at=tuple(unreachable)))
         if "stopped_at" in stats:
             break
     return Model(lex, avg.averaged(), hierarchy, s, log)
 
 
-def predict(model: Model, tokens):
-    """The best closed, well-typed full-span meaning (or None)."""
-    for it in _roots(parse(model.lexicon, tokens, model.weights, beam=model.settings.beam)):
+def _answer(items, model: Model, roots):
+    for it in _roots(items, roots):
         try:
             ty = check_types(it.sem, model.hierarchy)
         except (LogicTypeError, RecursionError):
@@ -176,6 +304,59 @@ def predict(model: Model, tokens):
             continue
         return it
     return None
+
+
+class _Backoff:
+    """The learnt lexicon factored (lexemes × templates) for sentences it cannot parse: an
+    entry it learnt keeps its weight; a new pairing scores the best weight of its lexeme plus
+    the best weight of its template, less ``backoff_cost``."""
+
+    def __init__(self, model: Model):
+        self.lexicon = FactoredLexicon.from_entries(list(model.lexicon))
+        self.known: dict = {}
+        self.lex_w: dict = {}
+        self.tpl_w: dict = {}
+        for e in model.lexicon:
+            w = model.weights.get(e, 0.0)
+            lx, t = factor(e)
+            k = (e.words, e.category, lf_key(e.meaning))
+            self.known[k] = max(w, self.known.get(k, w))
+            self.lex_w[lx] = max(w, self.lex_w.get(lx, w))
+            self.tpl_w[t] = max(w, self.tpl_w.get(t, w))
+        self.cost = model.settings.backoff_cost
+        self.base = {SKIP: model.weights.get(SKIP, model.settings.skip_weight)}
+
+    def weights(self, tokens) -> dict:
+        """Weights for every entry the backoff lexicon has for spans of ``tokens``."""
+        w = dict(self.base)
+        n = len(tokens)
+        for i in range(n):
+            for j in range(i + 1, min(n, i + self.lexicon.longest) + 1):
+                for e in self.lexicon.lookup(tuple(tokens[i:j])):
+                    k = (e.words, e.category, lf_key(e.meaning))
+                    if k in self.known:
+                        w[e] = self.known[k]
+                    else:
+                        lx = next((p for p in e.parts if isinstance(p, Lexeme)), None)
+                        t = next(p for p in e.parts if isinstance(p, Template))
+                        w[e] = self.lex_w.get(lx, 0.0) + self.tpl_w.get(t, 0.0) - self.cost
+        return w
+
+
+def predict(model: Model, tokens):
+    """The best closed, well-typed full-span meaning (or None). Where the learnt lexicon
+    gives none and ``settings.backoff`` is on, the factored backoff lexicon is tried."""
+    tokens = tuple(tokens)
+    roots = frozenset(model.settings.roots.split())
+    it = _answer(parse(model.lexicon, tokens, model.weights, beam=model.settings.beam),
+                 model, roots)
+    if it is None and model.settings.backoff:
+        if model.backoff is None:
+            model.backoff = _Backoff(model)
+        bo = model.backoff
+        it = _answer(parse(bo.lexicon, tokens, bo.weights(tokens), beam=model.settings.beam),
+                     model, roots)
+    return it
 
 
 @dataclass(frozen=True)

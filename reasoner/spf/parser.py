@@ -13,7 +13,7 @@ given, an item survives only when every constant occurs in it no more often than
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ..ccg import semantics as sem
 from ..ccg.category import Category
@@ -29,11 +29,18 @@ RULES = (">", "<", ">B", "<B")
 @dataclass(frozen=True)
 class Entry:
     """``words := category : meaning``; ``origin`` says where it came from (seed, np, genlex
-    kind) and is not part of its identity."""
+    kind) and ``parts`` its factors (lexeme, template; see :mod:`.factored`): neither is part
+    of its identity. An entry's score is the sum of the weights of :attr:`feats`."""
     words: tuple[str, ...]
     category: Category
     meaning: Term
     origin: str = ""
+    parts: tuple = field(default=())
+
+    @property
+    def feats(self) -> tuple:
+        """The features an occurrence of this entry counts: itself and its factors."""
+        return (self,) + self.parts
 
     def __hash__(self):
         return hash((self.words, self.category, self.meaning))
@@ -94,7 +101,8 @@ class Item:
             it = stack.pop()
             kind = it.back[0]
             if kind == "lex":
-                out[it.back[1]] += 1
+                for f in it.back[1].feats:
+                    out[f] += 1
             elif kind == "skip":
                 out[SKIP] += 1
                 stack.append(it.back[1])
@@ -104,7 +112,20 @@ class Item:
         return out
 
     def entries(self) -> list[Entry]:
-        return [f for f in self.features() if f != SKIP]
+        """The lexical entries of this item's best derivation (each once, in no set order)."""
+        out: dict = {}
+        stack = [self]
+        while stack:
+            it = stack.pop()
+            kind = it.back[0]
+            if kind == "lex":
+                out[it.back[1]] = None
+            elif kind == "skip":
+                stack.append(it.back[1])
+            else:
+                stack.append(it.back[1])
+                stack.append(it.back[2])
+        return list(out)
 
 
 def constant_counts(term: Term) -> Counter:
@@ -192,7 +213,10 @@ def parse(lexicon: Lexicon, tokens, weights: dict, *, beam: int = 40, skip: bool
                                 counts = lex_counts[e.meaning] = dict(constant_counts(e.meaning))
                             if not fits(counts):
                                 continue
-                        add(e.category, e.meaning, w(e, 0.0), ("lex", e), counts)
+                        score = 0.0
+                        for f in e.feats:
+                            score += w(f, 0.0)
+                        add(e.category, e.meaning, score, ("lex", e), counts)
             if skip and length > 1:
                 for it in chart[(i + 1, j)]:
                     add(it.cat, it.sem, it.score + skip_w, ("skip", it), it.counts)

@@ -93,7 +93,7 @@ def test_learner_generalises_a_new_word(h, seed, examples):
         test = read_examples("what is the population of iowa\n(population:<lo,i> iowa:s)\n", h).items
         res = evaluate(model, list(test))
         assert res.recall == 1.0 and res.precision == 1.0, kind
-        it = predict(model, "the area of ohio".split())
+        it = predict(model, "what is the area of ohio".split())
         assert it is not None and str(it.sem) == "area@Llo_iR(ohio@s)"
 
 
@@ -106,3 +106,70 @@ def test_error_kinds(h, examples):
     assert error_kind(ex, It()) == "population read as area"
     cat = parse_category("NP")
     assert cat.is_atom
+
+
+COUNTS = TRAIN + """
+how many rivers are in iowa
+(count:<<e,t>,i> (lambda $0:e (and:<t*,t> (river:<r,t> $0) (loc:<lo,<lo,t>> $0 iowa:s))))
+
+how many rivers are in ohio
+(count:<<e,t>,i> (lambda $0:e (and:<t*,t> (river:<r,t> $0) (loc:<lo,<lo,t>> $0 ohio:s))))
+"""
+
+
+def test_genlex_keeps_aggregates_with_their_words_and_invents_no_combinators(h, seed):
+    examples = list(read_examples(COUNTS, h).items)
+    model = train(examples, seed, h, Settings(epochs=2))
+    learnt = [e for e in model.lexicon if e.origin not in ("seed",)]
+    assert learnt
+    from reasoner.spf import lf_key
+    from reasoner.spf.parser import constant_counts
+    seed_free = {(e.category, lf_key(e.meaning)) for e in seed if not constant_counts(e.meaning)}
+    for e in learnt:
+        consts = constant_counts(e.meaning)
+        assert consts or (e.category, lf_key(e.meaning)) in seed_free, \
+            f"constant-free entry in a shape the seed lacks: {e}"
+        if any(c.startswith("count@") for c in consts):
+            assert {"how", "many"} & set(e.words), f"count given to {e}"
+    res = evaluate(model, examples)
+    assert res.recall == 1.0
+    # every epoch logs which training pairs GENLEX could not reach
+    assert all("unreachable_at" in s for s in model.log)
+
+
+def test_backoff_pairs_a_learnt_word_with_another_template(h):
+    from reasoner.spf.learn import Model
+    entries = [Entry(("list",), parse_category("S/N"), read_logical_form("(lambda $0:<e,t> $0)", h)),
+               Entry(("rivers",), parse_category("N"), read_logical_form("river:<r,t>", h)),
+               Entry(("major",), parse_category("N/N"), read_logical_form(
+                   "(lambda $0:<e,t> (lambda $1:e (and:<t*,t> ($0 $1) (major:<lo,t> $1))))", h))]
+    weights = {e: 1.0 for e in entries}
+    weights[SKIP] = -3.0
+    for backoff, want in ((False, None), (True, "major@Llo_tR")):
+        model = Model(Lexicon(entries), dict(weights), h, Settings(backoff=backoff))
+        it = predict(model, ("list", "major"))      # major is only ever N/N here
+        assert (it and str(it.sem)) == want or (it is None and want is None)
+    assert str(predict(model, ("list", "major", "rivers")).sem).count("major") == 1
+
+
+def test_roots_setting_limits_the_answer_category(h, seed):
+    lex = Lexicon(seed)
+    from reasoner.spf.learn import Model
+    np_only = Model(lex, {SKIP: -1.0}, h, Settings(roots="S", backoff=False))
+    anything = Model(lex, {SKIP: -1.0}, h, Settings(roots="S NP N", backoff=False))
+    assert predict(np_only, ("ohio",)) is None
+    assert str(predict(anything, ("ohio",)).sem) == "ohio@s"
+    with pytest.raises(ValueError):
+        train([], seed, h, Settings(genlex="nonsense"))
+
+
+def test_a_new_word_may_take_a_combinator_the_seed_has(h, seed):
+    examples = list(read_examples(TRAIN + """
+list the population of iowa
+(population:<lo,i> iowa:s)
+""", h).items)
+    model = train(examples, seed, h, Settings(epochs=2, skip_weight=-5.0))
+    got = {str(e.category) for e in model.lexicon if e.words == ("list",)}
+    assert got == {"S/NP"}                       # as "what :- S/NP : λx.x" in the seed
+    it = predict(model, "list the area of ohio".split())
+    assert it is not None and str(it.sem) == "area@Llo_iR(ohio@s)"
