@@ -24,7 +24,7 @@ __all__ = ["template_genlex", "inverse_genlex", "target_constants"]
 
 _C = {s: parse_category(s) for s in (
     "NP", "N", "S", "PP", "N/N", "NP/NP", "NP/N", "S\\NP", "(S\\NP)/NP", "PP/NP", "(N\\N)/NP",
-    "S/NP", "N\\N", "S/N")}
+    "S/NP", "N\\N", "S/N", "(S\\NP)/N", "PP/N", "(N\\N)/N")}
 _HIGHER = {"argmax", "argmin", "count", "sum", "exists", "the", "forall", "equals"}
 
 
@@ -84,7 +84,23 @@ def _templates(term: Term):
             for e in entities:
                 out += [(_C["N/N"], Lam(f, Lam(x, And(App(f, x), App(App(c, x), e))))),
                         (_C["N"], Lam(x, App(App(c, x), e)))]
+            ex = _const(term, "exists")
+            if ex is not None:   # "states that border states …": the relation over a set
+                g = Var("g2")
+                for rel in (App(App(c, x), y), App(App(c, y), x)):
+                    some = App(ex, Lam(y, And(App(f, y), rel)))
+                    out += [(_C["(S\\NP)/N"], Lam(f, Lam(x, some))),
+                            (_C["PP/N"], Lam(f, Lam(x, some))),
+                            (_C["(N\\N)/N"], Lam(f, Lam(g, Lam(x, And(App(g, x), some)))))]
     return [(cat, m) for cat, m in out if m is not None]
+
+
+def _const(term: Term, head: str):
+    """The typed constant named ``head`` in ``term`` (None when it has none)."""
+    for name in constant_counts(term):
+        if name.rsplit("@", 1)[0] == head:
+            return Const(name)
+    return None
 
 
 def _app(head: str, g: Term, c: Term, term: Term):

@@ -62,6 +62,7 @@ class Settings:
     backoff_cost: float = 2.0        # its cost for a lexeme–template pairing not learnt
     aggregate_floor: float = 0.15    # an entry GENLEX proposes may hold count/argmax/argmin/sum
                                      # only if one of its words has t(c|w) ≥ this (0: any)
+    assoc_floor: float = 0.05        # … and any other domain constant only if t(c|w) ≥ this
 
 
 @dataclass
@@ -113,6 +114,7 @@ def _slashes(cat) -> int:
 
 
 AGGREGATES = frozenset({"count", "argmax", "argmin", "sum"})
+STRUCTURAL = frozenset({"exists", "equals", "the", "not", "true", "forall"})   # no word of their own
 
 
 class _Init:
@@ -120,19 +122,24 @@ class _Init:
     constants, less a cost per word and per slash; and the aggregate filter."""
 
     def __init__(self, examples, s: "Settings"):
-        self.t = association(examples) if (s.cooc_weight or s.aggregate_floor) else {}
+        self.t = (association(examples) if (s.cooc_weight or s.aggregate_floor or s.assoc_floor)
+                  else {})
         self.s = s
 
     def plausible(self, e: Entry) -> bool:
-        """False when ``e`` holds an aggregate (count, argmax, …) none of its words is
-        associated with: inverse-λ otherwise hands "how many"'s count to "in"."""
-        floor = self.s.aggregate_floor
-        if not floor or not self.t:
+        """False when ``e`` holds a constant none of its words is associated with (IBM
+        Model 1 t(c|w) below ``aggregate_floor`` for count, argmax, argmin, sum, below
+        ``assoc_floor`` for the other domain constants; exists, equals, the, not are exempt):
+        otherwise inverse-λ hands "how many"'s count to "in" and the templates make "the" an
+        argmax over elevation."""
+        if not self.t:
             return True
         for c in constant_counts(e.meaning):
             d = decode_constant(c)
-            if d is not None and d[0] in AGGREGATES and max(
-                    self.t.get((w, c), 0.0) for w in e.words) < floor:
+            if d is None or d[0] in STRUCTURAL:
+                continue
+            floor = self.s.aggregate_floor if d[0] in AGGREGATES else self.s.assoc_floor
+            if floor and max(self.t.get((w, c), 0.0) for w in e.words) < floor:
                 return False
         return True
 
@@ -174,13 +181,22 @@ def _as_factored(entries, origin: str) -> list[Entry]:
     return out
 
 
-def _candidates(kind, lex, ex, weights, s: "Settings", factored: bool, memo: dict) -> list[Entry]:
+def _openers(tokens, openers, max_words: int) -> list[Entry]:
+    """The seed's constant-free sentence heads (``show :- S/N : λf.f``) for the first one to
+    ``max_words`` tokens: "name", "give me", "can you tell me" open a sentence."""
+    return [Entry(tuple(tokens[:j]), cat, m, "opener") for j in range(1, min(len(tokens), max_words) + 1)
+            for cat, m in openers]
+
+
+def _candidates(kind, lex, ex, weights, s: "Settings", factored: bool, memo: dict,
+                openers=()) -> list[Entry]:
     """GENLEX entries of one kind for one pair (``memo``: kind → entries, for this pair)."""
     if kind in memo:
         return memo[kind]
     if kind == "inverse|template":   # both at once: one word by a split, another by a template
         out = (_candidates("inverse", lex, ex, weights, s, factored, memo)
-               + _candidates("template", lex, ex, weights, s, factored, memo))
+               + _candidates("template", lex, ex, weights, s, factored, memo)
+               + _openers(ex.tokens, openers, s.max_words))
     elif kind == "factored":
         out = lex.entries_for(lex.candidate_lexemes(ex.tokens, ex.meaning, s.max_words))
     else:
@@ -242,6 +258,9 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
     roots = frozenset(s.roots.split())
     combinators = {(e.category, lf_key(e.meaning)) for e in seed
                    if not constant_counts(e.meaning)}
+    openers = list({(e.category, lf_key(e.meaning)): (e.category, e.meaning) for e in seed
+                    if not constant_counts(e.meaning) and not e.category.is_atom
+                    and e.category.result.is_atom and e.category.result.name == "S"}.values())
     for epoch in range(s.epochs):
         stats = {"epoch": epoch, "right": 0, "added": 0, "updates": 0, "unreachable": 0}
         unreachable: list[int] = []
@@ -258,7 +277,7 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
             good = []
             memo: dict = {}
             for kind in _KINDS[s.genlex]:
-                cands = [e for e in _candidates(kind, lex, ex, avg.w, s, factored, memo)
+                cands = [e for e in _candidates(kind, lex, ex, avg.w, s, factored, memo, openers)
                          if e not in lex and init.plausible(e) and (
                              s.combinators or constant_counts(e.meaning)
                              or (e.category, lf_key(e.meaning)) in combinators)]
