@@ -125,7 +125,9 @@ def main(argv=None) -> int:
         ps = f"{p:7.1f}" if p else f"{'-':>7}"
         print(f"{label:<38}{ps}{r:7.1f}")
     for name, (model, res, _) in out.items():
-        print(f"training log ({name}): {model.log}")
+        log = [{k: v for k, v in s.items() if k != "unreachable_at"} for s in model.log]
+        print(f"training log ({name}; unreachable: pairs no GENLEX candidate set could parse"
+              f" to the target): {log}")
     print(f"peak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
     for name, (model, res, _) in out.items():
         kinds = Counter(error_kind(ex, it, model.lexicon) for ex, it in res.errors)

@@ -212,7 +212,9 @@ def _candidates(kind, lex, ex, weights, s: "Settings", factored: bool, memo: dic
 
 
 def _initialise(e: Entry, w: dict, init: _Init, s: "Settings", fresh: list):
-    """Give ``e``'s features their first weights where they have none (noted in ``fresh``)."""
+    """Give ``e``'s features their first weights where they have none (noted in ``fresh``):
+    a lexeme its association score, a template ``template_weight``, an entry without a
+    lexeme (unfactored, or slot-free) the entry score, a factored entry 0."""
     for f in e.feats:
         if f in w:
             continue
@@ -220,10 +222,8 @@ def _initialise(e: Entry, w: dict, init: _Init, s: "Settings", fresh: list):
             w[f] = init.lexeme(f)
         elif isinstance(f, Template):
             w[f] = s.template_weight
-        elif f is e and not e.parts:
+        elif not any(isinstance(p, Lexeme) for p in e.parts):
             w[f] = init.entry(e)
-        elif f is e and not any(isinstance(p, Lexeme) for p in e.parts):
-            w[f] = init.entry(e)   # slot-free entry: its words carry the weight
         else:
             w[f] = 0.0
         fresh.append(f)
