@@ -9,10 +9,10 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT.parent / "shared" / "geoquery"
 
-# Floors set from measurements of --quick on this machine (final code: P 0.256, R 0.250,
-# train 31 s, test 2 s on the loaded 2-core machine); well below them means the learner broke.
-FLOOR_RECALL = 0.10
-FLOOR_PRECISION = 0.10
+# Floors set from measurements of --quick on this machine (P 0.314, R 0.275, train 17 s,
+# test 2 s, idle 2-core machine); well below them means the learner broke.
+FLOOR_RECALL = 0.15
+FLOOR_PRECISION = 0.15
 
 
 @pytest.mark.slow
