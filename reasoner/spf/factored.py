@@ -24,7 +24,7 @@ from ..ccg.category import Category
 from ..logic import And, App, Const, Lam, Not, Or, Term
 from ..logic.types import BasicType, FunctionType
 from .logical_form import _rename_bound
-from .parser import Entry
+from .parser import Entry, constant_names
 from .types import constant_type, decode_constant
 
 __all__ = ["FIXED", "Lexeme", "Template", "FactoredLexicon", "factor", "instantiate",
@@ -83,23 +83,7 @@ def is_slot_constant(name: str) -> bool:
 
 def slot_constants(term: Term) -> list[str]:
     """The slot constants of ``term``, distinct, in pre-order (left to right)."""
-    out: dict[str, None] = {}
-    stack = [term]
-    while stack:
-        t = stack.pop()
-        tt = type(t)
-        if tt is Const:
-            if t.name not in out and is_slot_constant(t.name):
-                out[t.name] = None
-        elif tt is App:
-            stack.append(t.arg)
-            stack.append(t.fn)
-        elif tt is Lam or tt is Not:
-            stack.append(t.body)
-        elif tt is And or tt is Or:
-            stack.append(t.right)
-            stack.append(t.left)
-    return list(out)
+    return list(dict.fromkeys(c for c in constant_names(term) if is_slot_constant(c)))
 
 
 def _replace(t: Term, mapping: dict) -> Term:

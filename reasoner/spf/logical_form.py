@@ -11,7 +11,7 @@ from __future__ import annotations
 from functools import lru_cache
 from pathlib import Path
 
-from lark import Lark, Token, Tree, UnexpectedInput
+from lark import Lark, Token, UnexpectedInput
 
 from ..errors import LogicTypeError, ParseError
 from ..logic import And, App, Const, Lam, Not, Or, Term, Var, infer_types

@@ -20,7 +20,7 @@ from ..ccg.category import Category
 from ..ccg.combinators import combine as combine_categories
 from ..logic import And, App, Const, Lam, Not, Or, Term
 
-__all__ = ["Entry", "Lexicon", "Item", "parse", "SKIP", "RULES", "constant_counts"]
+__all__ = ["Entry", "Lexicon", "Item", "parse", "SKIP", "RULES", "constant_counts", "constant_names"]
 
 SKIP = "SKIP"
 RULES = (">", "<", ">B", "<B")
@@ -128,23 +128,28 @@ class Item:
         return list(out)
 
 
-def constant_counts(term: Term) -> Counter:
-    out: Counter = Counter()
+def constant_names(term: Term) -> list[str]:
+    """The names of ``term``'s constants, with repetition, in pre-order (left to right)."""
+    out: list[str] = []
     stack = [term]
     while stack:
         t = stack.pop()
         tt = type(t)
         if tt is Const:
-            out[t.name] += 1
+            out.append(t.name)
         elif tt is App:
-            stack.append(t.fn)
             stack.append(t.arg)
+            stack.append(t.fn)
         elif tt is Lam or tt is Not:
             stack.append(t.body)
         elif tt is And or tt is Or:
-            stack.append(t.left)
             stack.append(t.right)
+            stack.append(t.left)
     return out
+
+
+def constant_counts(term: Term) -> Counter:
+    return Counter(constant_names(term))
 
 
 _COMBINE_CACHE: dict = {}
