@@ -104,10 +104,8 @@ def _const(term: Term, head: str):
 
 
 def _app(head: str, g: Term, c: Term, term: Term):
-    for name in constant_counts(term):
-        if name.rsplit("@", 1)[0] == head:
-            return App(App(Const(name), g), c)
-    return None
+    h = _const(term, head)
+    return None if h is None else App(App(h, g), c)
 
 
 def template_genlex(tokens, target: Term, max_words: int = 3) -> list[Entry]:

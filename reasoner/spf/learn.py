@@ -99,12 +99,11 @@ class _Averaged:
 _KINDS = {"inverse": ("inverse",), "template": ("template",),
           "inverse+template": ("inverse", "inverse|template"),
           "factored": ("factored", "inverse", "template")}
-ROOTS = frozenset({"S", "NP", "N"})
 
 
-def _roots(items, roots=ROOTS):
-    """Full-span items that can be an answer: a root category (S, NP or N) with a closed
-    meaning."""
+def _roots(items, roots):
+    """Full-span items that can be an answer: one of the ``roots`` categories (Settings.roots)
+    with a closed meaning."""
     return [it for it in items if it.cat.is_atom and it.cat.name in roots
             and not free_variables(it.sem)]
 
@@ -160,11 +159,11 @@ class _Init:
                 - 0.5 * max(0, _slashes(e.category) - 1))
 
 
-def _correct(items, key, roots=ROOTS):
+def _correct(items, key, roots):
     return [it for it in _roots(items, roots) if lf_key(it.sem) == key]
 
 
-def _best(items, roots=ROOTS):
+def _best(items, roots):
     r = _roots(items, roots)
     return r[0] if r else None
 

@@ -93,39 +93,35 @@ class Item:
         self.cat, self.sem, self.key, self.score, self.back = cat, sem_, key, score, back
         self.start, self.end, self.counts = start, end, counts
 
-    def features(self) -> Counter:
-        """Counts of the entries (and ``SKIP``) of this item's best derivation."""
-        out: Counter = Counter()
+    def _leaves(self):
+        """The entries of this item's best derivation, and ``SKIP`` once per skipped word."""
         stack = [self]
         while stack:
             it = stack.pop()
             kind = it.back[0]
             if kind == "lex":
-                for f in it.back[1].feats:
-                    out[f] += 1
+                yield it.back[1]
             elif kind == "skip":
-                out[SKIP] += 1
+                yield SKIP
                 stack.append(it.back[1])
             else:
                 stack.append(it.back[1])
                 stack.append(it.back[2])
+
+    def features(self) -> Counter:
+        """Counts of the entries (their features) and ``SKIP`` of this item's best derivation."""
+        out: Counter = Counter()
+        for leaf in self._leaves():
+            if leaf is SKIP:
+                out[SKIP] += 1
+            else:
+                for f in leaf.feats:
+                    out[f] += 1
         return out
 
     def entries(self) -> list[Entry]:
         """The lexical entries of this item's best derivation (each once, in no set order)."""
-        out: dict = {}
-        stack = [self]
-        while stack:
-            it = stack.pop()
-            kind = it.back[0]
-            if kind == "lex":
-                out[it.back[1]] = None
-            elif kind == "skip":
-                stack.append(it.back[1])
-            else:
-                stack.append(it.back[1])
-                stack.append(it.back[2])
-        return list(out)
+        return list(dict.fromkeys(leaf for leaf in self._leaves() if leaf is not SKIP))
 
 
 def constant_names(term: Term) -> list[str]:
