@@ -18,13 +18,18 @@ For each training pair, in order, for ``epochs`` passes:
    the best correct parse's features and away from the wrong one's.
 
 Test parses use the averaged weights; the answer is the best full-span item of a root
-category (``S``) whose meaning is closed and well typed under the subtype hierarchy. When the
+category (``S``) whose meaning is closed and well typed under the subtype hierarchy (with
+``lf_features``, full-span items are ranked by their parse score plus the weights of their
+logical-form features, :mod:`.lf_features`, which the perceptron learns beside the lexical
+ones). A test word no entry covers borrows the entries of its
+WordNet relatives that the lexicon knows (:mod:`.synonyms`). When the
 learnt lexicon gives none, a factored backoff lexicon (each learnt word with the other
 templates of its type shape) is tried.
 """
 from __future__ import annotations
 
 import time
+from collections import ChainMap
 from dataclasses import dataclass, field
 
 from ..errors import LogicTypeError
@@ -32,9 +37,11 @@ from ..logic import FunctionType, free_variables
 from .cooccurrence import association
 from .factored import FactoredLexicon, Lexeme, Template, factor, instantiate
 from .genlex import inverse_genlex, template_genlex
+from .lf_features import lf_features, lf_score
 from .logical_form import check_types, lf_key
 from .parser import SKIP, Entry, Lexicon, constant_counts, parse
 from .readers import Example
+from .synonyms import Borrower
 from .types import TypeHierarchy, decode_constant
 
 __all__ = ["Settings", "Model", "train", "predict", "evaluate", "Result"]
@@ -63,6 +70,9 @@ class Settings:
     aggregate_floor: float = 0.15    # an entry GENLEX proposes may hold count/argmax/argmin/sum
                                      # only if one of its words has t(c|w) ≥ this (0: any)
     assoc_floor: float = 0.05        # … and any other domain constant only if t(c|w) ≥ this
+    lf_features: bool = False        # rerank full parses by logical-form features (.lf_features)
+    wordnet: bool = True             # test words without entries borrow their WordNet
+    wordnet_cost: float = 1.0        # relatives' entries (.synonyms), at this cost
 
 
 @dataclass
@@ -73,6 +83,7 @@ class Model:
     settings: Settings
     log: list = field(default_factory=list)
     backoff: object = None           # built on first need by predict()
+    borrower: object = None          # likewise (WordNet relatives for unseen words)
 
 
 class _Averaged:
@@ -101,11 +112,24 @@ _KINDS = {"inverse": ("inverse",), "template": ("template",),
           "factored": ("factored", "inverse", "template")}
 
 
-def _roots(items, roots):
+def _roots(items, roots, weights=None):
     """Full-span items that can be an answer: one of the ``roots`` categories (Settings.roots)
-    with a closed meaning."""
-    return [it for it in items if it.cat.is_atom and it.cat.name in roots
-            and not free_variables(it.sem)]
+    with a closed meaning; with ``weights``, best first by parse score plus the weights of
+    their logical-form features."""
+    out = [it for it in items if it.cat.is_atom and it.cat.name in roots
+           and not free_variables(it.sem)]
+    if weights is not None:
+        out.sort(key=lambda it: -(it.score + lf_score(it.sem, weights)))
+    return out
+
+
+def _features(item, s: "Settings"):
+    """What the perceptron updates for a full parse: its lexical features, and its
+    logical-form features when ``s.lf_features``."""
+    f = item.features()
+    if s.lf_features:
+        f.update(lf_features(item.sem))
+    return f
 
 
 def _slashes(cat) -> int:
@@ -163,8 +187,8 @@ def _correct(items, key, roots):
     return [it for it in _roots(items, roots) if lf_key(it.sem) == key]
 
 
-def _best(items, roots):
-    r = _roots(items, roots)
+def _best(items, roots, weights=None):
+    r = _roots(items, roots, weights)
     return r[0] if r else None
 
 
@@ -268,7 +292,8 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
                 stats["stopped_at"] = n
                 break
             key = lf_key(ex.meaning)
-            pred = _best(parse(lex, ex.tokens, avg.w, beam=s.beam), roots)
+            pred = _best(parse(lex, ex.tokens, avg.w, beam=s.beam), roots,
+                         avg.w if s.lf_features else None)
             if pred is not None and lf_key(pred.sem) == key:
                 stats["right"] += 1
                 avg.tick()
@@ -296,7 +321,7 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
                 if new:
                     lex = lex.with_entries(new)
                     stats["added"] += len(new)
-                avg.update(good[0].features(), pred.features() if pred is not None else {},
+                avg.update(_features(good[0], s), _features(pred, s) if pred is not None else {},
                            s.rate)
                 stats["updates"] += 1
             else:
@@ -312,7 +337,7 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
 
 
 def _answer(items, model: Model, roots):
-    for it in _roots(items, roots):
+    for it in _roots(items, roots, model.weights if model.settings.lf_features else None):
         try:
             ty = check_types(it.sem, model.hierarchy)
         except (LogicTypeError, RecursionError):
@@ -366,7 +391,15 @@ def predict(model: Model, tokens):
     gives none and ``settings.backoff`` is on, the factored backoff lexicon is tried."""
     tokens = tuple(tokens)
     roots = frozenset(model.settings.roots.split())
-    it = _answer(parse(model.lexicon, tokens, model.weights, beam=model.settings.beam),
+    extra, weights = None, model.weights
+    if model.settings.wordnet:
+        if model.borrower is None:
+            model.borrower = Borrower(model.lexicon, model.weights,
+                                      cost=model.settings.wordnet_cost)
+        new, w = model.borrower.borrow(tokens)
+        if new:
+            extra, weights = Lexicon(new), ChainMap(w, model.weights)
+    it = _answer(parse(model.lexicon, tokens, weights, beam=model.settings.beam, extra=extra),
                  model, roots)
     if it is None and model.settings.backoff:
         if model.backoff is None:
