@@ -18,10 +18,10 @@ For each training pair, in order, for ``epochs`` passes:
    the best correct parse's features and away from the wrong one's.
 
 Test parses use the averaged weights; the answer is the best full-span item of a root
-category (``S``) whose meaning is closed and well typed under the subtype hierarchy (with
-``lf_features``, full-span items are ranked by their parse score plus the weights of their
-logical-form features, :mod:`.lf_features`, which the perceptron learns beside the lexical
-ones). A test word no entry covers borrows the entries of its
+category (``S``) whose meaning is closed and well typed under the subtype hierarchy, the
+full-span items ranked by their parse score plus the weights of their logical-form features
+(:mod:`.lf_features`: which kinds of argument each predicate takes), which the perceptron
+learns beside the lexical ones at a tenth of their step (``lf_rate``). A test word no entry covers borrows the entries of its
 WordNet relatives that the lexicon knows (:mod:`.synonyms`). When the
 learnt lexicon gives none, a factored backoff lexicon (each learnt word with the other
 templates of its type shape) is tried.
@@ -70,7 +70,8 @@ class Settings:
     aggregate_floor: float = 0.15    # an entry GENLEX proposes may hold count/argmax/argmin/sum
                                      # only if one of its words has t(c|w) ≥ this (0: any)
     assoc_floor: float = 0.05        # … and any other domain constant only if t(c|w) ≥ this
-    lf_features: bool = False        # rerank full parses by logical-form features (.lf_features)
+    lf_features: bool = True         # rerank full parses by logical-form features (.lf_features)
+    lf_rate: float = 0.1             # their perceptron step, relative to the lexical features
     wordnet: bool = True             # test words without entries borrow their WordNet
     wordnet_cost: float = 1.0        # relatives' entries (.synonyms), at this cost
 
@@ -128,7 +129,8 @@ def _features(item, s: "Settings"):
     logical-form features when ``s.lf_features``."""
     f = item.features()
     if s.lf_features:
-        f.update(lf_features(item.sem))
+        for k, n in lf_features(item.sem).items():
+            f[k] += s.lf_rate * n
     return f
 
 

@@ -61,7 +61,7 @@ def test_the_learner_reads_an_ambiguous_name_by_what_takes_it(use_lf):
             for e in read_lexicon(SEED, H).items]
     examples = list(read_examples(TRAIN, H).items)
     m = train(examples, seed, H, Settings(genlex="inverse", epochs=4, lf_features=use_lf,
-                                          backoff=False))
+                                          lf_rate=1.0, backoff=False))
     right = [same_meaning(predict(m, ex.tokens).sem, ex.meaning) for ex in examples]
     # one word, two readings, two contexts: lexical weights can be right in only one of them
     assert right == [True, True] if use_lf else sum(right) == 1
