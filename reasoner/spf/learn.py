@@ -29,11 +29,13 @@ templates of its type shape) is tried.
 from __future__ import annotations
 
 import time
+import warnings
 from collections import ChainMap
 from dataclasses import dataclass, field
 
 from ..errors import LogicTypeError
 from ..logic import FunctionType, free_variables
+from ..wordnet import WordNetError
 from .cooccurrence import association
 from .factored import FactoredLexicon, Lexeme, Template, factor, instantiate
 from .genlex import inverse_genlex, template_genlex
@@ -394,10 +396,15 @@ def predict(model: Model, tokens):
     tokens = tuple(tokens)
     roots = frozenset(model.settings.roots.split())
     extra, weights = None, model.weights
-    if model.settings.wordnet:
-        if model.borrower is None:
+    if model.settings.wordnet and model.borrower is None:
+        try:
             model.borrower = Borrower(model.lexicon, model.weights,
                                       cost=model.settings.wordnet_cost)
+        except WordNetError as e:   # say so once; unseen words are then skipped
+            warnings.warn(f"{e}; unseen words are skipped (Settings.wordnet=False: no WordNet)",
+                          stacklevel=2)
+            model.borrower = False
+    if model.settings.wordnet and model.borrower:
         new, w = model.borrower.borrow(tokens)
         if new:
             extra, weights = Lexicon(new), ChainMap(w, model.weights)

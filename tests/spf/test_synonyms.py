@@ -63,3 +63,11 @@ def test_predict_reads_an_unseen_verb_through_its_synonym(wn, lexicon):
         m = Model(lexicon, {"SKIP": -2.0}, H, Settings(wordnet=on, backoff=False))
         it = predict(m, "which states adjoin texas".split())
         assert (it is not None and same_meaning(it.sem, gold)) is on
+
+
+def test_without_wordnet_predict_warns_once_and_skips_unseen_words(lexicon, monkeypatch, tmp_path):
+    monkeypatch.setenv("MIRROR_WORDNET", str(tmp_path))       # an empty folder: no database
+    m = Model(lexicon, {"SKIP": -2.0}, H, Settings(wordnet=True, backoff=False))
+    with pytest.warns(UserWarning, match="WordNet database file .* is missing"):
+        it = predict(m, "which states adjoin texas".split())
+    assert m.borrower is False and (it is None or "next_to" not in str(it.sem))
