@@ -57,6 +57,7 @@ class Settings:
     genlex_beam: int = 60            # items kept per span in the constrained GENLEX parse
     max_words: int = 3               # longest new entry
     max_slashes: int = 3             # most complex category an inverse-λ split may propose
+    inverse_depth: int = 3           # nested inverse-λ splits (identities, "the", cost none)
     skip_weight: float = -2.0        # initial cost of skipping a word (then learned)
     rate: float = 1.0
     seed_weight: float = 0.5
@@ -231,7 +232,7 @@ def _candidates(kind, lex, ex, weights, s: "Settings", factored: bool, memo: dic
             cands = template_genlex(ex.tokens, ex.meaning, s.max_words)
         else:
             cands = [e for e in inverse_genlex(lex, ex.tokens, ex.meaning, weights,
-                                               max_words=s.max_words)
+                                               max_words=s.max_words, depth=s.inverse_depth)
                      if _slashes(e.category) <= s.max_slashes]
         out = _as_factored(cands, kind) if factored else cands
     memo[kind] = out

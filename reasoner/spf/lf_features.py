@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from collections import Counter
 
-from ..logic import And, App, Const, FunctionType, Lam, Not, Or, Term, Var
+from ..logic import And, App, Const, FunctionType, Lam, Not, Or, Term, Var, conjuncts
 from .types import decode_constant
 
 __all__ = ["lf_features", "lf_score"]
@@ -36,22 +36,10 @@ def _spine(t: Term):
     return t, args[::-1]
 
 
-def _conjuncts(t: Term):
-    stack, out = [t], []
-    while stack:
-        x = stack.pop()
-        if type(x) is And:
-            stack.append(x.right)
-            stack.append(x.left)
-        else:
-            out.append(x)
-    return out
-
-
 def _unary_on(body: Term, var: Var) -> tuple[str, ...]:
     """Names of the unary predicates ``body``'s top-level conjunction applies to ``var``."""
     out = []
-    for c in _conjuncts(body):
+    for c in conjuncts(body):
         f, args = _spine(c)
         if type(f) is Const and len(args) == 1 and type(args[0]) is Var and args[0].name == var.name:
             out.append(_name(f))
@@ -91,7 +79,7 @@ def lf_features(term: Term) -> Counter:
             for i, a in enumerate(unary):
                 for b in unary[i + 1:]:
                     out[("conj", a, b)] += 1
-            for c in _conjuncts(t.body):
+            for c in conjuncts(t.body):
                 if type(c) is Const:
                     out[("bare", _name(c))] += 1
             env2 = dict(env)
