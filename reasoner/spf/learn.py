@@ -75,6 +75,8 @@ class Settings:
     assoc_floor: float = 0.05        # … and any other domain constant only if t(c|w) ≥ this
     lf_features: bool = True         # rerank full parses by logical-form features (.lf_features)
     lf_rate: float = 0.1             # their perceptron step, relative to the lexical features
+    margin: float = 0.0              # also update when a right parse beats the best wrong one
+                                     # by less than this (0: plain perceptron)
     wordnet: bool = True             # test words without entries borrow their WordNet
     wordnet_cost: float = 1.0        # relatives' entries (.synonyms), at this cost
 
@@ -123,8 +125,13 @@ def _roots(items, roots, weights=None):
     out = [it for it in items if it.cat.is_atom and it.cat.name in roots
            and not free_variables(it.sem)]
     if weights is not None:
-        out.sort(key=lambda it: -(it.score + lf_score(it.sem, weights)))
+        out.sort(key=lambda it: -_total(it, weights))
     return out
+
+
+def _total(item, lf_weights) -> float:
+    """An item's score as the ranking sees it (with logical-form features when given)."""
+    return item.score + (lf_score(item.sem, lf_weights) if lf_weights is not None else 0.0)
 
 
 def _features(item, s: "Settings"):
@@ -190,11 +197,6 @@ class _Init:
 
 def _correct(items, key, roots):
     return [it for it in _roots(items, roots) if lf_key(it.sem) == key]
-
-
-def _best(items, roots, weights=None):
-    r = _roots(items, roots, weights)
-    return r[0] if r else None
 
 
 def _as_factored(entries, origin: str) -> list[Entry]:
@@ -297,10 +299,16 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
                 stats["stopped_at"] = n
                 break
             key = lf_key(ex.meaning)
-            pred = _best(parse(lex, ex.tokens, avg.w, beam=s.beam), roots,
-                         avg.w if s.lf_features else None)
+            lfw = avg.w if s.lf_features else None
+            ranked = _roots(parse(lex, ex.tokens, avg.w, beam=s.beam), roots, lfw)
+            pred = ranked[0] if ranked else None
             if pred is not None and lf_key(pred.sem) == key:
                 stats["right"] += 1
+                if s.margin > 0:
+                    rival = next((it for it in ranked[1:] if lf_key(it.sem) != key), None)
+                    if rival is not None and (_total(pred, lfw) - _total(rival, lfw) < s.margin):
+                        avg.update(_features(pred, s), _features(rival, s), s.rate)
+                        stats["margin_updates"] = stats.get("margin_updates", 0) + 1
                 avg.tick()
                 continue
             good = []

@@ -65,3 +65,14 @@ def test_the_learner_reads_an_ambiguous_name_by_what_takes_it(use_lf):
     right = [same_meaning(predict(m, ex.tokens).sem, ex.meaning) for ex in examples]
     # one word, two readings, two contexts: lexical weights can be right in only one of them
     assert right == [True, True] if use_lf else sum(right) == 1
+
+
+def test_margin_updates_right_parses_that_win_narrowly():
+    seed = [Entry(tuple(e.word.split()), e.category, e.semantics, "seed")
+            for e in read_lexicon(SEED, H).items]
+    examples = list(read_examples(TRAIN, H).items)
+    plain = train(examples, seed, H, Settings(genlex="inverse", epochs=3, backoff=False))
+    wide = train(examples, seed, H, Settings(genlex="inverse", epochs=3, backoff=False,
+                                             margin=5.0))
+    assert all("margin_updates" not in e for e in plain.log)
+    assert sum(e.get("margin_updates", 0) for e in wide.log) > 0
