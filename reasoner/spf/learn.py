@@ -18,7 +18,8 @@ For each training pair, in order, for ``epochs`` passes:
    the best correct parse's features and away from the wrong one's.
 
 Test parses use the averaged weights; the answer is the best full-span item of a root
-category (``S``) whose meaning is closed and well typed under the subtype hierarchy, the
+category (``S``) whose meaning is closed and well typed under the subtype hierarchy, with a
+type some training answer has (a set, or an atomic type such as ``i`` or ``c``), the
 full-span items ranked by their parse score plus the weights of their logical-form features
 (:mod:`.lf_features`: which kinds of argument each predicate takes), which the perceptron
 learns beside the lexical ones at a tenth of their step (``lf_rate``). A test word no entry covers borrows the entries of its
@@ -46,7 +47,7 @@ from .readers import Example
 from .synonyms import Borrower
 from .types import TypeHierarchy, decode_constant
 
-__all__ = ["Settings", "Model", "train", "predict", "evaluate", "Result"]
+__all__ = ["Settings", "Model", "train", "predict", "evaluate", "Result", "answer_types"]
 
 
 @dataclass(frozen=True)
@@ -75,6 +76,8 @@ class Settings:
     assoc_floor: float = 0.05        # … and any other domain constant only if t(c|w) ≥ this
     lf_features: bool = True         # rerank full parses by logical-form features (.lf_features)
     lf_rate: float = 0.1             # their perceptron step, relative to the lexical features
+    answer_types: bool = True        # an answer's type must be a set or an atomic type some
+                                     # training answer has (no truth values, no bare states)
     margin: float = 0.0              # also update when a right parse beats the best wrong one
                                      # by less than this (0: plain perceptron)
     wordnet: bool = True             # test words without entries borrow their WordNet
@@ -90,6 +93,7 @@ class Model:
     log: list = field(default_factory=list)
     backoff: object = None           # built on first need by predict()
     borrower: object = None          # likewise (WordNet relatives for unseen words)
+    answer_types: frozenset = frozenset()   # types of the training answers (str)
 
 
 class _Averaged:
@@ -346,7 +350,29 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
         log.append(dict(stats, unreachable_at=tuple(unreachable)))
         if "stopped_at" in stats:
             break
-    return Model(lex, avg.averaged(), hierarchy, s, log)
+    return Model(lex, avg.averaged(), hierarchy, s, log,
+                 answer_types=answer_types(examples, hierarchy))
+
+
+def answer_types(examples, hierarchy: TypeHierarchy) -> frozenset:
+    """The types (as written) of the training answers, for ``Settings.answer_types``."""
+    out = set()
+    for ex in examples:
+        try:
+            out.add(str(check_types(ex.meaning, hierarchy)))
+        except (LogicTypeError, RecursionError):
+            continue
+    return frozenset(out)
+
+
+def _answer_type_ok(ty, model: Model) -> bool:
+    """A set (``<X,t>``) or an atomic type a training answer has; anything when the model
+    records no training answer types or ``settings.answer_types`` is off."""
+    if not (model.settings.answer_types and model.answer_types):
+        return True
+    if isinstance(ty, FunctionType):
+        return str(ty.res) == "t" and not isinstance(ty.arg, FunctionType)
+    return str(ty) in model.answer_types
 
 
 def _answer(items, model: Model, roots):
@@ -357,6 +383,8 @@ def _answer(items, model: Model, roots):
             continue
         if isinstance(ty, FunctionType) and (isinstance(ty.arg, FunctionType)
                                             or isinstance(ty.res, FunctionType)):
+            continue
+        if not _answer_type_ok(ty, model):
             continue
         return it
     return None

@@ -173,3 +173,17 @@ list the population of iowa
     assert got == {"S/NP"}                       # as "what :- S/NP : λx.x" in the seed
     it = predict(model, "list the area of ohio".split())
     assert it is not None and str(it.sem) == "area@Llo_iR(ohio@s)"
+
+
+def test_answers_take_the_types_training_answers_have(h, seed, examples):
+    from reasoner.spf.learn import Model, _answer_type_ok, answer_types
+    from reasoner.spf.logical_form import check_types
+    m = train(examples, seed, h, Settings(genlex="inverse", epochs=1))
+    assert m.answer_types == answer_types(examples, h) == {"i", "<r,t>"}
+    ty = lambda text: check_types(read_logical_form(text, h), h)   # noqa: E731
+    assert _answer_type_ok(ty("(population:<lo,i> iowa:s)"), m)
+    assert _answer_type_ok(ty("(lambda $0:e (state:<s,t> $0))"), m)          # any set
+    assert not _answer_type_ok(ty("(loc:<lo,<lo,t>> ohio:s iowa:s)"), m)      # a truth value
+    assert not _answer_type_ok(ty("iowa:s"), m)                              # no answer was an s
+    off = Model(m.lexicon, m.weights, h, Settings(answer_types=False), answer_types=m.answer_types)
+    assert _answer_type_ok(ty("iowa:s"), off)
