@@ -366,12 +366,13 @@ def answer_types(examples, hierarchy: TypeHierarchy) -> frozenset:
 
 
 def _answer_type_ok(ty, model: Model) -> bool:
-    """A set (``<X,t>``) or an atomic type a training answer has; anything when the model
-    records no training answer types or ``settings.answer_types`` is off."""
+    """A set (``<X,t>``; :func:`_answer` has already ruled out higher-order types) or an
+    atomic type a training answer has; anything when the model records no training answer
+    types or ``settings.answer_types`` is off."""
     if not (model.settings.answer_types and model.answer_types):
         return True
     if isinstance(ty, FunctionType):
-        return str(ty.res) == "t" and not isinstance(ty.arg, FunctionType)
+        return str(ty.res) == "t"
     return str(ty) in model.answer_types
 
 
@@ -427,24 +428,30 @@ class _Backoff:
         return w
 
 
+def _borrowed(model: Model, tokens):
+    """The extra lexicon of WordNet-borrowed entries for ``tokens`` (None when nothing is
+    borrowed) and the weights to parse with. The borrower is built on first need; without a
+    WordNet database that is said once and unseen words are skipped."""
+    if not model.settings.wordnet:
+        return None, model.weights
+    if model.borrower is None:
+        try:
+            model.borrower = Borrower(model.lexicon, model.weights,
+                                      cost=model.settings.wordnet_cost)
+        except WordNetError as e:
+            warnings.warn(f"{e}; unseen words are skipped (Settings.wordnet=False: no WordNet)",
+                          stacklevel=3)
+            model.borrower = False
+    new, w = model.borrower.borrow(tokens) if model.borrower else ((), {})
+    return (Lexicon(new), ChainMap(w, model.weights)) if new else (None, model.weights)
+
+
 def predict(model: Model, tokens):
     """The best closed, well-typed full-span meaning (or None). Where the learnt lexicon
     gives none and ``settings.backoff`` is on, the factored backoff lexicon is tried."""
     tokens = tuple(tokens)
     roots = frozenset(model.settings.roots.split())
-    extra, weights = None, model.weights
-    if model.settings.wordnet and model.borrower is None:
-        try:
-            model.borrower = Borrower(model.lexicon, model.weights,
-                                      cost=model.settings.wordnet_cost)
-        except WordNetError as e:   # say so once; unseen words are then skipped
-            warnings.warn(f"{e}; unseen words are skipped (Settings.wordnet=False: no WordNet)",
-                          stacklevel=2)
-            model.borrower = False
-    if model.settings.wordnet and model.borrower:
-        new, w = model.borrower.borrow(tokens)
-        if new:
-            extra, weights = Lexicon(new), ChainMap(w, model.weights)
+    extra, weights = _borrowed(model, tokens)
     it = _answer(parse(model.lexicon, tokens, weights, beam=model.settings.beam, extra=extra),
                  model, roots)
     if it is None and model.settings.backoff:

@@ -41,7 +41,7 @@ class Borrower:
         """Words of the lexicon related to ``word``: inflections of its base forms first, then
         its WordNet synonyms' (multi-word lemmas left out)."""
         out: list[str] = []
-        for b in list(self._bases(word)) + [s for s in self.wn.synonyms(word) if "_" not in s]:
+        for b in self._bases(word) + [s for s in self.wn.synonyms(word) if "_" not in s]:
             for w in self.by_base.get(b, ()):
                 if w != word and w not in out:
                     out.append(w)
@@ -54,14 +54,12 @@ class Borrower:
     def borrow(self, tokens) -> tuple[list[Entry], dict]:
         """Entries for the unknown ``tokens`` and their weights (the relative entry's score
         less ``cost``)."""
-        entries, weights = [], {}
+        weights: dict[Entry, float] = {}   # in the order first borrowed
         for t in self.unknown(tokens):
             for rel in self.relatives(t):
                 for e in self.lexicon.lookup((rel,)):
                     b = Entry((t,), e.category, e.meaning, f"wordnet:{rel}")
                     score = sum(self.weights.get(f, 0.0) for f in e.feats) - self.cost
-                    if b not in weights or score > weights[b]:
-                        if b not in weights:
-                            entries.append(b)
+                    if score > weights.get(b, float("-inf")):
                         weights[b] = score
-        return entries, weights
+        return list(weights), weights
