@@ -41,7 +41,7 @@ from .cooccurrence import association
 from .factored import FactoredLexicon, Lexeme, Template, factor, instantiate
 from .genlex import inverse_genlex, template_genlex
 from .lf_features import lf_features, lf_score
-from .logical_form import check_types, lf_key
+from .logical_form import WellTyped, check_types, lf_key
 from .parser import SKIP, Entry, Lexicon, constant_counts, parse
 from .readers import Example
 from .synonyms import Borrower
@@ -82,6 +82,8 @@ class Settings:
                                      # by less than this (0: plain perceptron)
     wordnet: bool = True             # test words without entries borrow their WordNet
     wordnet_cost: float = 1.0        # relatives' entries (.synonyms), at this cost
+    typed: bool = True               # test parses keep only well-typed items in each span
+    typed_learning: bool = False     # … and so do the learner's parses
 
 
 @dataclass
@@ -94,6 +96,7 @@ class Model:
     backoff: object = None           # built on first need by predict()
     borrower: object = None          # likewise (WordNet relatives for unseen words)
     answer_types: frozenset = frozenset()   # types of the training answers (str)
+    typed: object = None             # the chart's type test (WellTyped), built on first need
 
 
 class _Averaged:
@@ -223,12 +226,12 @@ def _openers(tokens, openers, max_words: int) -> list[Entry]:
 
 
 def _candidates(kind, lex, ex, weights, s: "Settings", factored: bool, memo: dict,
-                openers=()) -> list[Entry]:
+                openers=(), typed=None) -> list[Entry]:
     """GENLEX entries of one kind for one pair (``memo``: kind → entries, for this pair)."""
     if kind in memo:
         return memo[kind]
     if kind == "inverse|template":   # both at once: one word by a split, another by a template
-        out = (_candidates("inverse", lex, ex, weights, s, factored, memo)
+        out = (_candidates("inverse", lex, ex, weights, s, factored, memo, typed=typed)
                + _candidates("template", lex, ex, weights, s, factored, memo)
                + _openers(ex.tokens, openers, s.max_words))
     elif kind == "factored":
@@ -238,7 +241,8 @@ def _candidates(kind, lex, ex, weights, s: "Settings", factored: bool, memo: dic
             cands = template_genlex(ex.tokens, ex.meaning, s.max_words)
         else:
             cands = [e for e in inverse_genlex(lex, ex.tokens, ex.meaning, weights,
-                                               max_words=s.max_words, depth=s.inverse_depth)
+                                               max_words=s.max_words, depth=s.inverse_depth,
+                                               typed=typed)
                      if _slashes(e.category) <= s.max_slashes]
         out = _as_factored(cands, kind) if factored else cands
     memo[kind] = out
@@ -290,6 +294,7 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
     avg = _Averaged(w0)
     log = []
     roots = frozenset(s.roots.split())
+    typed = WellTyped(hierarchy) if s.typed_learning else None
     combinators = {(e.category, lf_key(e.meaning)) for e in seed
                    if not constant_counts(e.meaning)}
     openers = list({(e.category, lf_key(e.meaning)): (e.category, e.meaning) for e in seed
@@ -304,7 +309,7 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
                 break
             key = lf_key(ex.meaning)
             lfw = avg.w if s.lf_features else None
-            ranked = _roots(parse(lex, ex.tokens, avg.w, beam=s.beam), roots, lfw)
+            ranked = _roots(parse(lex, ex.tokens, avg.w, beam=s.beam, typed=typed), roots, lfw)
             pred = ranked[0] if ranked else None
             if pred is not None and lf_key(pred.sem) == key:
                 stats["right"] += 1
@@ -318,14 +323,15 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
             good = []
             memo: dict = {}
             for kind in _KINDS[s.genlex]:
-                cands = [e for e in _candidates(kind, lex, ex, avg.w, s, factored, memo, openers)
+                cands = [e for e in _candidates(kind, lex, ex, avg.w, s, factored, memo, openers,
+                                                typed)
                          if e not in lex and init.plausible(e) and (
                              s.combinators or constant_counts(e.meaning)
                              or (e.category, lf_key(e.meaning)) in combinators)]
                 fresh: list = []
                 for e in cands:
                     _initialise(e, avg.w, init, s, fresh)
-                good = _correct(parse(lex, ex.tokens, avg.w, beam=s.genlex_beam,
+                good = _correct(parse(lex, ex.tokens, avg.w, beam=s.genlex_beam, typed=typed,
                                       target=ex.meaning, extra=Lexicon(cands)), key, roots)
                 keep = set(good[0].features()) if good else set()
                 for f in fresh:
@@ -448,18 +454,28 @@ def _borrowed(model: Model, tokens):
 
 def predict(model: Model, tokens):
     """The best closed, well-typed full-span meaning (or None). Where the learnt lexicon
-    gives none and ``settings.backoff`` is on, the factored backoff lexicon is tried."""
+    gives none, or only by skipping words, and ``settings.backoff`` is on, the factored
+    backoff lexicon is tried; its answer is taken when it skips fewer words."""
     tokens = tuple(tokens)
-    roots = frozenset(model.settings.roots.split())
+    s = model.settings
+    roots = frozenset(s.roots.split())
+    typed = None
+    if getattr(s, "typed", False):
+        if getattr(model, "typed", None) is None:
+            model.typed = WellTyped(model.hierarchy)
+        typed = model.typed
     extra, weights = _borrowed(model, tokens)
-    it = _answer(parse(model.lexicon, tokens, weights, beam=model.settings.beam, extra=extra),
+    it = _answer(parse(model.lexicon, tokens, weights, beam=s.beam, extra=extra, typed=typed),
                  model, roots)
-    if it is None and model.settings.backoff:
+    skipped = it.features()[SKIP] if it is not None else None
+    if s.backoff and (it is None or skipped):
         if model.backoff is None:
             model.backoff = _Backoff(model)
         bo = model.backoff
-        it = _answer(parse(bo.lexicon, tokens, bo.weights(tokens), beam=model.settings.beam),
-                     model, roots)
+        alt = _answer(parse(bo.lexicon, tokens, bo.weights(tokens), beam=s.beam, typed=typed),
+                      model, roots)
+        if alt is not None and (it is None or alt.features()[SKIP] < skipped):
+            it = alt
     return it
 
 

@@ -227,4 +227,29 @@ def check_types(term: Term, hierarchy: TypeHierarchy):
     return infer_types(term, signature_of(term), subtypes=hierarchy.as_dict()).type
 
 
-__all__ += ["LogicTypeError"]
+class WellTyped:
+    """``WellTyped(hierarchy)(term)``: does ``term`` type-check under the subtype hierarchy?
+    Answers are remembered (up to ``size`` terms, then forgotten at once): a chart asks about
+    the same meanings over and over."""
+
+    def __init__(self, hierarchy: TypeHierarchy, size: int = 200_000):
+        self.hierarchy, self.size, self.memo = hierarchy, size, {}
+
+    def __call__(self, term: Term) -> bool:
+        hit = self.memo.get(term)
+        if hit is None:
+            try:
+                check_types(term, self.hierarchy)
+                hit = True
+            except (LogicTypeError, RecursionError):
+                hit = False
+            if len(self.memo) >= self.size:
+                self.memo.clear()
+            self.memo[term] = hit
+        return hit
+
+    def __getstate__(self):      # a pickled model does not carry the memo
+        return {"hierarchy": self.hierarchy, "size": self.size, "memo": {}}
+
+
+__all__ += ["LogicTypeError", "WellTyped"]

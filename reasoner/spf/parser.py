@@ -8,7 +8,9 @@ token may be skipped (feature ``SKIP``, weight learned), and each span keeps onl
 best items by linear score (the beam; items are first merged by category and α-equivalent
 meaning, keeping the best-scoring derivation: Viterbi on a packed chart). With ``target``
 given, an item survives only when every constant occurs in it no more often than in the target
-(the learner's constrained parse).
+(the learner's constrained parse). With ``typed`` given (a test on meanings, such as
+:class:`reasoner.spf.logical_form.WellTyped`), ill-typed items are dropped before the beam cut,
+so that they do not take the places of well-typed ones.
 """
 from __future__ import annotations
 
@@ -168,10 +170,12 @@ def _rules_for(lc: Category, rc: Category, rules) -> list:
 
 def parse(lexicon: Lexicon, tokens, weights: dict, *, beam: int = 40, skip: bool = True,
           target: Term | None = None, extra: Lexicon | None = None, rules=RULES,
-          max_items: int = 60_000, chart_out: dict | None = None) -> list[Item]:
+          max_items: int = 60_000, chart_out: dict | None = None,
+          typed=None) -> list[Item]:
     """The items spanning all of ``tokens``, best first. ``extra``: more entries for this
     sentence only (GENLEX). ``weights``: feature → weight (entries, ``SKIP``); missing ones
-    are 0. ``chart_out``: filled with every span's items."""
+    are 0. ``chart_out``: filled with every span's items. ``typed``: meaning → bool; a span
+    keeps the ``beam`` best items whose meanings pass it."""
     tokens = tuple(tokens)
     n = len(tokens)
     limit = Counter() if target is None else constant_counts(target)
@@ -260,5 +264,14 @@ def parse(lexicon: Lexicon, tokens, weights: dict, *, beam: int = 40, skip: bool
                 if made > max_items:
                     break
             items = sorted(cell.values(), key=lambda it: -it.score)
-            chart[(i, j)] = items[:beam]
+            if typed is None:
+                chart[(i, j)] = items[:beam]
+            else:
+                kept = []
+                for it in items:
+                    if typed(it.sem):
+                        kept.append(it)
+                        if len(kept) == beam:
+                            break
+                chart[(i, j)] = kept
     return chart.get((0, n), [])

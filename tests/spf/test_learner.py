@@ -187,3 +187,45 @@ def test_answers_take_the_types_training_answers_have(h, seed, examples):
     assert not _answer_type_ok(ty("iowa:s"), m)                              # no answer was an s
     off = Model(m.lexicon, m.weights, h, Settings(answer_types=False), answer_types=m.answer_types)
     assert _answer_type_ok(ty("iowa:s"), off)
+
+
+def test_typed_chart_keeps_well_typed_items_in_the_beam(h):
+    from reasoner.spf.logical_form import WellTyped
+    lf = lambda s: read_logical_form(s, h)                       # noqa: E731
+    city = Entry(("city",), parse_category("N"), lf("city:<c,t>"))
+    as_state = Entry(("big",), parse_category("N/N"), lf(
+        "(lambda $0:<e,t> (lambda $1:e (and:<t*,t> ($0 $1) (state:<s,t> $1))))"))
+    as_major = Entry(("big",), parse_category("N/N"), lf(
+        "(lambda $0:<e,t> (lambda $1:e (and:<t*,t> ($0 $1) (major:<lo,t> $1))))"))
+    lex, w = Lexicon([city, as_state, as_major]), {city: 0.0, as_state: 2.0, as_major: 1.0}
+    typed = WellTyped(h)
+    plain = parse(lex, ("big", "city"), w, beam=2, skip=False)
+    assert "state" in str(plain[0].sem) and not typed(plain[0].sem)   # a city that is a state
+    kept = parse(lex, ("big", "city"), w, beam=2, skip=False, typed=typed)
+    assert len(kept) == 1 and "major" in str(kept[0].sem) and typed(kept[0].sem)
+    assert typed.memo                                              # answers are remembered
+    import pickle
+    assert pickle.loads(pickle.dumps(typed)).memo == {}
+
+
+def test_backoff_replaces_a_parse_that_skips_words(h):
+    from reasoner.spf.learn import Model
+    lf = lambda s: read_logical_form(s, h)                       # noqa: E731
+    entries = [Entry(("list",), parse_category("S/N"), lf("(lambda $0:<e,t> $0)")),
+               Entry(("rivers",), parse_category("N"), lf("river:<r,t>")),
+               Entry(("iowa",), parse_category("NP"), lf("iowa:s")),
+               Entry(("in",), parse_category("PP/NP"), lf(       # "in" learnt only as PP/NP
+                   "(lambda $0:e (lambda $1:e (loc:<lo,<lo,t>> $1 $0)))")),
+               Entry(("near",), parse_category("(N\\N)/NP"), lf(
+                   "(lambda $0:e (lambda $1:<e,t> (lambda $2:e (and:<t*,t> ($1 $2) "
+                   "(next_to:<lo,<lo,t>> $2 $0)))))"))]
+    weights = {e: 1.0 for e in entries}
+    weights[SKIP] = -3.0
+    got = {}
+    for backoff in (False, True):
+        model = Model(Lexicon(entries), dict(weights), h, Settings(backoff=backoff, wordnet=False))
+        got[backoff] = predict(model, "list rivers in iowa".split())
+    assert str(got[False].sem) == "river@Lr_tR" and got[False].features()[SKIP] == 2
+    assert got[True].features()[SKIP] == 0
+    assert same_meaning(got[True].sem, lf(
+        "(lambda $0:e (and:<t*,t> (river:<r,t> $0) (loc:<lo,<lo,t>> $0 iowa:s)))"))
