@@ -122,11 +122,11 @@ def template_genlex(tokens, target: Term, max_words: int = 3) -> list[Entry]:
 
 # -- inverse-λ ---------------------------------------------------------------------------------
 
-def _known(lexicon: Lexicon, tokens, target, weights, beam, typed=None) -> dict:
+def _known(lexicon: Lexicon, tokens, target, weights, beam, typed=None, unary=()) -> dict:
     """Items over every span from a target-constrained chart of the current lexicon."""
     chart: dict = {}
     parse(lexicon, tokens, weights, beam=beam, skip=False, target=target, chart_out=chart,
-          typed=typed)
+          typed=typed, unary=unary)
     return {span: items[:8] for span, items in chart.items() if items}
 
 
@@ -152,13 +152,13 @@ def _identity(t: Term) -> bool:
 
 def inverse_genlex(lexicon: Lexicon, tokens, target: Term, weights: dict, *, max_words: int = 3,
                    beam: int = 20, depth: int = 3, roots=("S",),
-                   max_nodes: int = 400, typed=None) -> list[Entry]:
+                   max_nodes: int = 400, typed=None, unary=()) -> list[Entry]:
     """Inverse-λ GENLEX: entries for unknown spans found by splitting known items off the
     target, recursively (``depth`` splits), keeping spans of ≤ ``max_words`` tokens; at most
     ``max_nodes`` (span, category, meaning) goals are expanded (a bound on the search).
-    ``typed``: the known items' chart keeps only meanings that pass it (see ``parse``)."""
+    ``typed``, ``unary``: for the known items' chart (see ``parse``)."""
     tokens = tuple(tokens)
-    known = _known(lexicon, tokens, target, weights, beam, typed)
+    known = _known(lexicon, tokens, target, weights, beam, typed, unary)
     out: dict[Entry, None] = {}
     seen = set()
 

@@ -42,7 +42,7 @@ from .factored import FactoredLexicon, Lexeme, Template, factor, instantiate
 from .genlex import inverse_genlex, template_genlex
 from .lf_features import lf_features, lf_score
 from .logical_form import WellTyped, check_types, lf_key
-from .parser import SKIP, Entry, Lexicon, constant_counts, parse
+from .parser import SKIP, UNARY, Entry, Lexicon, constant_counts, parse
 from .readers import Example
 from .synonyms import Borrower
 from .types import TypeHierarchy, decode_constant
@@ -60,6 +60,7 @@ class Settings:
     max_slashes: int = 3             # most complex category an inverse-λ split may propose
     inverse_depth: int = 3           # nested inverse-λ splits (identities, "the", cost none)
     skip_weight: float = -2.0        # initial cost of skipping a word (then learned)
+    learn_skip: bool = True          # … or kept at skip_weight when False
     rate: float = 1.0
     seed_weight: float = 0.5
     new_weight: float = -1.0         # initial weight per word of an entry GENLEX proposes
@@ -84,6 +85,8 @@ class Settings:
     wordnet_cost: float = 1.0        # relatives' entries (.synonyms), at this cost
     typed: bool = True               # test parses keep only well-typed items in each span
     typed_learning: bool = False     # … and so do the learner's parses
+    unary: str = ""                  # type-shifting rules (parser.UNARY names: "pp vp")
+    unary_weight: float = 0.0        # their initial weight (then learned)
 
 
 @dataclass
@@ -143,12 +146,23 @@ def _total(item, lf_weights) -> float:
 
 def _features(item, s: "Settings"):
     """What the perceptron updates for a full parse: its lexical features, and its
-    logical-form features when ``s.lf_features``."""
+    logical-form features when ``s.lf_features``; the skip count unless ``s.learn_skip`` is
+    off."""
     f = item.features()
+    if not s.learn_skip:
+        f.pop(SKIP, None)
     if s.lf_features:
         for k, n in lf_features(item.sem).items():
             f[k] += s.lf_rate * n
     return f
+
+
+def unary_rules(s: "Settings") -> tuple:
+    """The type-shifting rules ``s.unary`` names (:data:`.parser.UNARY`)."""
+    unknown = [n for n in s.unary.split() if n not in UNARY]
+    if unknown:
+        raise ValueError(f"unknown unary rule(s) {unknown} (known: {sorted(UNARY)})")
+    return tuple(UNARY[n] for n in s.unary.split())
 
 
 def _slashes(cat) -> int:
@@ -226,12 +240,13 @@ def _openers(tokens, openers, max_words: int) -> list[Entry]:
 
 
 def _candidates(kind, lex, ex, weights, s: "Settings", factored: bool, memo: dict,
-                openers=(), typed=None) -> list[Entry]:
+                openers=(), typed=None, unary=()) -> list[Entry]:
     """GENLEX entries of one kind for one pair (``memo``: kind → entries, for this pair)."""
     if kind in memo:
         return memo[kind]
     if kind == "inverse|template":   # both at once: one word by a split, another by a template
-        out = (_candidates("inverse", lex, ex, weights, s, factored, memo, typed=typed)
+        out = (_candidates("inverse", lex, ex, weights, s, factored, memo, typed=typed,
+                           unary=unary)
                + _candidates("template", lex, ex, weights, s, factored, memo)
                + _openers(ex.tokens, openers, s.max_words))
     elif kind == "factored":
@@ -291,6 +306,9 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
         lex = Lexicon(seed)
         w0 = {e: s.seed_weight for e in seed}
     w0[SKIP] = s.skip_weight
+    unary = unary_rules(s)
+    for rule in unary:
+        w0[rule] = s.unary_weight
     avg = _Averaged(w0)
     log = []
     roots = frozenset(s.roots.split())
@@ -309,7 +327,8 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
                 break
             key = lf_key(ex.meaning)
             lfw = avg.w if s.lf_features else None
-            ranked = _roots(parse(lex, ex.tokens, avg.w, beam=s.beam, typed=typed), roots, lfw)
+            ranked = _roots(parse(lex, ex.tokens, avg.w, beam=s.beam, typed=typed, unary=unary),
+                            roots, lfw)
             pred = ranked[0] if ranked else None
             if pred is not None and lf_key(pred.sem) == key:
                 stats["right"] += 1
@@ -324,7 +343,7 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
             memo: dict = {}
             for kind in _KINDS[s.genlex]:
                 cands = [e for e in _candidates(kind, lex, ex, avg.w, s, factored, memo, openers,
-                                                typed)
+                                                typed, unary)
                          if e not in lex and init.plausible(e) and (
                              s.combinators or constant_counts(e.meaning)
                              or (e.category, lf_key(e.meaning)) in combinators)]
@@ -332,7 +351,8 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
                 for e in cands:
                     _initialise(e, avg.w, init, s, fresh)
                 good = _correct(parse(lex, ex.tokens, avg.w, beam=s.genlex_beam, typed=typed,
-                                      target=ex.meaning, extra=Lexicon(cands)), key, roots)
+                                      unary=unary, target=ex.meaning, extra=Lexicon(cands)),
+                                key, roots)
                 keep = set(good[0].features()) if good else set()
                 for f in fresh:
                     if f not in keep:
@@ -416,6 +436,8 @@ class _Backoff:
             self.tpl_w[t] = max(w, self.tpl_w.get(t, w))
         self.cost = model.settings.backoff_cost
         self.base = {SKIP: model.weights.get(SKIP, model.settings.skip_weight)}
+        for rule in unary_rules(model.settings):
+            self.base[rule] = model.weights.get(rule, 0.0)
 
     def weights(self, tokens) -> dict:
         """Weights for every entry the backoff lexicon has for spans of ``tokens``."""
@@ -465,15 +487,16 @@ def predict(model: Model, tokens):
             model.typed = WellTyped(model.hierarchy)
         typed = model.typed
     extra, weights = _borrowed(model, tokens)
-    it = _answer(parse(model.lexicon, tokens, weights, beam=s.beam, extra=extra, typed=typed),
-                 model, roots)
+    unary = unary_rules(s) if getattr(s, "unary", "") else ()
+    it = _answer(parse(model.lexicon, tokens, weights, beam=s.beam, extra=extra, typed=typed,
+                       unary=unary), model, roots)
     skipped = it.features()[SKIP] if it is not None else None
     if s.backoff and (it is None or skipped):
         if model.backoff is None:
             model.backoff = _Backoff(model)
         bo = model.backoff
-        alt = _answer(parse(bo.lexicon, tokens, bo.weights(tokens), beam=s.beam, typed=typed),
-                      model, roots)
+        alt = _answer(parse(bo.lexicon, tokens, bo.weights(tokens), beam=s.beam, typed=typed,
+                            unary=unary), model, roots)
         if alt is not None and (it is None or alt.features()[SKIP] < skipped):
             it = alt
     return it

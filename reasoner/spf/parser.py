@@ -18,14 +18,40 @@ from collections import Counter
 from dataclasses import dataclass, field
 
 from ..ccg import semantics as sem
-from ..ccg.category import Category
+from ..ccg.category import Category, parse_category
 from ..ccg.combinators import combine as combine_categories
-from ..logic import And, App, Const, Lam, Not, Or, Term
+from ..logic import And, App, Const, Lam, Not, Or, Term, Var
 
-__all__ = ["Entry", "Lexicon", "Item", "parse", "SKIP", "RULES", "constant_counts", "constant_names"]
+__all__ = ["Entry", "Lexicon", "Item", "parse", "SKIP", "RULES", "constant_counts", "constant_names",
+           "Unary", "UNARY"]
 
 SKIP = "SKIP"
 RULES = (">", "<", ">B", "<B")
+
+
+@dataclass(frozen=True)
+class Unary:
+    """A type-shifting rule ``source ⇒ target : meaning(item)``; each use counts as a feature
+    (the rule itself), so its cost is learned like a word's."""
+    name: str
+    source: Category
+    target: Category
+    meaning: Term
+
+    def __str__(self):
+        return f"{self.source} => {self.target} ({self.name})"
+
+
+def _modifier() -> Term:
+    g, f, x = Var("ug"), Var("uf"), Var("ux")
+    return Lam(g, Lam(f, Lam(x, And(App(f, x), App(g, x)))))
+
+
+#: The type-shifting rules parse() knows (Settings.unary names them): a prepositional phrase
+#: or a verb phrase modifies a noun ("states [that border texas]", "rivers [in texas]",
+#: "states [bordering texas]"): PP or S\NP : g  ⇒  N\N : λf.λx.f(x) ∧ g(x).
+UNARY = {"pp": Unary("pp", parse_category("PP"), parse_category("N\\N"), _modifier()),
+         "vp": Unary("vp", parse_category("S\\NP"), parse_category("N\\N"), _modifier())}
 
 
 @dataclass(frozen=True)
@@ -106,6 +132,9 @@ class Item:
             elif kind == "skip":
                 yield SKIP
                 stack.append(it.back[1])
+            elif kind == "un":
+                yield it.back[2]
+                stack.append(it.back[1])
             else:
                 stack.append(it.back[1])
                 stack.append(it.back[2])
@@ -114,8 +143,8 @@ class Item:
         """Counts of the entries (their features) and ``SKIP`` of this item's best derivation."""
         out: Counter = Counter()
         for leaf in self._leaves():
-            if leaf is SKIP:
-                out[SKIP] += 1
+            if leaf is SKIP or type(leaf) is Unary:
+                out[leaf] += 1
             else:
                 for f in leaf.feats:
                     out[f] += 1
@@ -123,7 +152,8 @@ class Item:
 
     def entries(self) -> list[Entry]:
         """The lexical entries of this item's best derivation (each once, in no set order)."""
-        return list(dict.fromkeys(leaf for leaf in self._leaves() if leaf is not SKIP))
+        return list(dict.fromkeys(leaf for leaf in self._leaves()
+                                  if leaf is not SKIP and type(leaf) is not Unary))
 
 
 def constant_names(term: Term) -> list[str]:
@@ -171,11 +201,12 @@ def _rules_for(lc: Category, rc: Category, rules) -> list:
 def parse(lexicon: Lexicon, tokens, weights: dict, *, beam: int = 40, skip: bool = True,
           target: Term | None = None, extra: Lexicon | None = None, rules=RULES,
           max_items: int = 60_000, chart_out: dict | None = None,
-          typed=None) -> list[Item]:
+          typed=None, unary=()) -> list[Item]:
     """The items spanning all of ``tokens``, best first. ``extra``: more entries for this
     sentence only (GENLEX). ``weights``: feature → weight (entries, ``SKIP``); missing ones
     are 0. ``chart_out``: filled with every span's items. ``typed``: meaning → bool; a span
-    keeps the ``beam`` best items whose meanings pass it."""
+    keeps the ``beam`` best items whose meanings pass it. ``unary``: type-shifting rules
+    (:data:`UNARY`) applied to each span's items before the beam cut."""
     tokens = tuple(tokens)
     n = len(tokens)
     limit = Counter() if target is None else constant_counts(target)
@@ -263,6 +294,14 @@ def parse(lexicon: Lexicon, tokens, weights: dict, *, beam: int = 40, skip: bool
                                     add(cat, m, a.score + b.score, ("bin", a, b), counts)
                 if made > max_items:
                     break
+            for rule in unary:
+                rw = w(rule, 0.0)
+                for it in [it for it in cell.values() if it.cat == rule.source]:
+                    try:
+                        m = sem.apply_unary(rule.meaning, it.sem)
+                    except Exception:   # noqa: BLE001 - ill-formed meaning
+                        continue
+                    add(rule.target, m, it.score + rw, ("un", it, rule), it.counts)
             items = sorted(cell.values(), key=lambda it: -it.score)
             if typed is None:
                 chart[(i, j)] = items[:beam]

@@ -229,3 +229,25 @@ def test_backoff_replaces_a_parse_that_skips_words(h):
     assert got[True].features()[SKIP] == 0
     assert same_meaning(got[True].sem, lf(
         "(lambda $0:e (and:<t*,t> (river:<r,t> $0) (loc:<lo,<lo,t>> $0 iowa:s)))"))
+
+
+def test_unary_rule_lets_a_prepositional_phrase_modify_a_noun(h):
+    from reasoner.spf.learn import unary_rules
+    from reasoner.spf.parser import UNARY
+    lf = lambda s: read_logical_form(s, h)                       # noqa: E731
+    lex = Lexicon([Entry(("list",), parse_category("S/N"), lf("(lambda $0:<e,t> $0)")),
+                   Entry(("rivers",), parse_category("N"), lf("river:<r,t>")),
+                   Entry(("iowa",), parse_category("NP"), lf("iowa:s")),
+                   Entry(("in",), parse_category("PP/NP"), lf(
+                       "(lambda $0:e (lambda $1:e (loc:<lo,<lo,t>> $1 $0)))"))])
+    words = "list rivers in iowa".split()
+    assert parse(lex, words, {SKIP: -5.0})[0].features()[SKIP] == 2     # no rule: skip 2
+    pp = UNARY["pp"]
+    best = parse(lex, words, {SKIP: -5.0, pp: -0.5}, unary=(pp,))[0]
+    assert same_meaning(best.sem, lf(
+        "(lambda $0:e (and:<t*,t> (river:<r,t> $0) (loc:<lo,<lo,t>> $0 iowa:s)))"))
+    assert best.features()[pp] == 1 and best.features()[SKIP] == 0
+    assert pp not in best.entries() and best.score == pytest.approx(-0.5)
+    assert unary_rules(Settings(unary="pp vp")) == (pp, UNARY["vp"])
+    with pytest.raises(ValueError, match="unknown unary"):
+        unary_rules(Settings(unary="pp nonsense"))
