@@ -35,7 +35,7 @@ from collections import ChainMap
 from dataclasses import dataclass, field
 
 from ..errors import LogicTypeError
-from ..logic import FunctionType, free_variables
+from ..logic import FunctionType, Lam, free_variables
 from ..wordnet import WordNetError
 from .cooccurrence import association
 from .factored import FactoredLexicon, Lexeme, Template, factor, instantiate
@@ -417,13 +417,35 @@ def _answer(items, model: Model, roots):
     return None
 
 
+def _is_head(e: Entry) -> bool:
+    """A constant-free sentence head: ``S/X : λx.x`` ("give me", "name", "what is")."""
+    c, m = e.category, e.meaning
+    return (not c.is_atom and c.result.is_atom and c.result.name == "S" and type(m) is Lam
+            and m.body == m.var)
+
+
+def _heads(lexicon: Lexicon, weights: dict, cost: float) -> dict:
+    """Each sentence head of the lexicon in the other head categories it knows ("give me"
+    learnt as ``S/N`` also as ``S/NP``), at ``cost`` below its weight: entry → weight."""
+    heads = [e for e in lexicon if _is_head(e)]
+    forms = {(e.category, lf_key(e.meaning)): e for e in heads}.values()
+    out: dict = {}
+    for e in heads:
+        w = weights.get(e, 0.0) - cost
+        for f in forms:
+            v = Entry(e.words, f.category, f.meaning, "head")
+            if f.category != e.category and v not in lexicon and w > out.get(v, float("-inf")):
+                out[v] = w
+    return out
+
+
 class _Backoff:
     """The learnt lexicon factored (lexemes × templates) for sentences it cannot parse: an
     entry it learnt keeps its weight; a new pairing scores the best weight of its lexeme plus
     the best weight of its template, less ``backoff_cost``."""
 
     def __init__(self, model: Model):
-        self.lexicon = FactoredLexicon.from_entries(list(model.lexicon))
+        self.cost = model.settings.backoff_cost
         self.known: dict = {}
         self.lex_w: dict = {}
         self.tpl_w: dict = {}
@@ -434,7 +456,10 @@ class _Backoff:
             self.known[k] = max(w, self.known.get(k, w))
             self.lex_w[lx] = max(w, self.lex_w.get(lx, w))
             self.tpl_w[t] = max(w, self.tpl_w.get(t, w))
-        self.cost = model.settings.backoff_cost
+        heads = _heads(model.lexicon, model.weights, self.cost)
+        for e, w in heads.items():
+            self.known.setdefault((e.words, e.category, lf_key(e.meaning)), w)
+        self.lexicon = FactoredLexicon.from_entries(list(model.lexicon) + list(heads))
         self.base = {SKIP: model.weights.get(SKIP, model.settings.skip_weight)}
         for rule in unary_rules(model.settings):
             self.base[rule] = model.weights.get(rule, 0.0)

@@ -47,11 +47,19 @@ def _modifier() -> Term:
     return Lam(g, Lam(f, Lam(x, And(App(f, x), App(g, x)))))
 
 
+def _raise() -> Term:
+    a, g = Var("ua"), Var("ug")
+    return Lam(a, Lam(g, App(g, a)))
+
+
 #: The type-shifting rules parse() knows (Settings.unary names them): a prepositional phrase
 #: or a verb phrase modifies a noun ("states [that border texas]", "rivers [in texas]",
-#: "states [bordering texas]"): PP or S\NP : g  ⇒  N\N : λf.λx.f(x) ∧ g(x).
+#: "states [bordering texas]"): PP or S\NP : g  ⇒  N\N : λf.λx.f(x) ∧ g(x); and forward
+#: type raising, so that a subject composes with a transitive verb ("states [that [alabama
+#: borders]]"): NP : a  ⇒  S/(S\NP) : λg.g(a).
 UNARY = {"pp": Unary("pp", parse_category("PP"), parse_category("N\\N"), _modifier()),
-         "vp": Unary("vp", parse_category("S\\NP"), parse_category("N\\N"), _modifier())}
+         "vp": Unary("vp", parse_category("S\\NP"), parse_category("N\\N"), _modifier()),
+         "tr": Unary("tr", parse_category("NP"), parse_category("S/(S\\NP)"), _raise())}
 
 
 @dataclass(frozen=True)

@@ -251,3 +251,34 @@ def test_unary_rule_lets_a_prepositional_phrase_modify_a_noun(h):
     assert unary_rules(Settings(unary="pp vp")) == (pp, UNARY["vp"])
     with pytest.raises(ValueError, match="unknown unary"):
         unary_rules(Settings(unary="pp nonsense"))
+
+
+def test_type_raising_composes_a_subject_with_its_verb(h):
+    from reasoner.spf.parser import UNARY
+    lf = lambda s: read_logical_form(s, h)                       # noqa: E731
+    lex = Lexicon([Entry(("states",), parse_category("N"), lf("state:<s,t>")),
+                   Entry(("that",), parse_category("PP/(S/NP)"), lf("(lambda $0:<e,t> $0)")),
+                   Entry(("iowa",), parse_category("NP"), lf("iowa:s")),
+                   Entry(("borders",), parse_category("(S\\NP)/NP"), lf(
+                       "(lambda $0:e (lambda $1:e (next_to:<lo,<lo,t>> $1 $0)))"))])
+    words = "states that iowa borders".split()
+    assert parse(lex, words, {SKIP: -9.0}, skip=False, unary=(UNARY["pp"],)) == []
+    best = parse(lex, words, {SKIP: -9.0}, skip=False, unary=(UNARY["pp"], UNARY["tr"]))[0]
+    assert same_meaning(best.sem, lf(
+        "(lambda $0:e (and:<t*,t> (state:<s,t> $0) (next_to:<lo,<lo,t>> iowa:s $0)))"))
+    assert best.features()[UNARY["tr"]] == 1 and best.features()[UNARY["pp"]] == 1
+
+
+def test_backoff_gives_a_sentence_head_the_other_head_categories(h):
+    from reasoner.spf.learn import Model
+    lf = lambda s: read_logical_form(s, h)                       # noqa: E731
+    show = Entry(("show",), parse_category("S/N"), lf("(lambda $0:<e,t> $0)"))
+    what = Entry(("what",), parse_category("S/NP"), lf("(lambda $0:e $0)"))
+    ohio = Entry(("ohio",), parse_category("NP"), lf("ohio:s"))
+    weights = {show: 1.0, what: 1.0, ohio: 1.0, SKIP: -3.0}
+    for backoff, want in ((False, None), (True, "ohio@s")):
+        model = Model(Lexicon([show, what, ohio]), dict(weights), h,
+                      Settings(backoff=backoff, wordnet=False))
+        it = predict(model, ("show", "ohio"))        # "show" is only ever S/N here
+        assert (it is None and want is None) or str(it.sem) == want
+    assert it.score == pytest.approx(1.0 - model.settings.backoff_cost + 1.0)
