@@ -2,7 +2,9 @@
 
 For each training pair, in order, for ``epochs`` passes:
 
-1. parse with the current lexicon (beam, word skipping); if the best parse is right, go on;
+1. parse with the current lexicon (beam, word skipping, the type-shifting rules ``unary``
+   names: a PP modifies a noun, a subject type-raises to compose with its verb); if the best
+   parse is right, go on;
 2. GENLEX: parse again constrained to the target with the current lexicon plus the candidate
    entries; the entries of the best correct parse join the lexicon. Candidates, tried in turn
    until one set reaches the target: ``inverse`` (inverse-λ splits of the target against the
@@ -17,15 +19,17 @@ For each training pair, in order, for ``epochs`` passes:
 3. if the best unconstrained parse is still wrong, the perceptron moves the weights towards
    the best correct parse's features and away from the wrong one's.
 
-Test parses use the averaged weights; the answer is the best full-span item of a root
+Test parses use the averaged weights, and each span keeps only well-typed items (``typed``);
+the answer is the best full-span item of a root
 category (``S``) whose meaning is closed and well typed under the subtype hierarchy, with a
 type some training answer has (a set, or an atomic type such as ``i`` or ``c``), the
 full-span items ranked by their parse score plus the weights of their logical-form features
 (:mod:`.lf_features`: which kinds of argument each predicate takes), which the perceptron
 learns beside the lexical ones at a tenth of their step (``lf_rate``). A test word no entry covers borrows the entries of its
 WordNet relatives that the lexicon knows (:mod:`.synonyms`). When the
-learnt lexicon gives none, a factored backoff lexicon (each learnt word with the other
-templates of its type shape) is tried.
+learnt lexicon gives no answer, or one only by skipping words, a factored backoff lexicon
+(each learnt word with the other templates of its type shape, each sentence head in the other
+head categories) is tried, and its answer taken if it skips fewer words.
 """
 from __future__ import annotations
 
@@ -85,7 +89,7 @@ class Settings:
     wordnet_cost: float = 1.0        # relatives' entries (.synonyms), at this cost
     typed: bool = True               # test parses keep only well-typed items in each span
     typed_learning: bool = False     # … and so do the learner's parses
-    unary: str = ""                  # type-shifting rules (parser.UNARY names: "pp vp")
+    unary: str = "pp tr"             # type-shifting rules (parser.UNARY names: "pp vp tr")
     unary_weight: float = 0.0        # their initial weight (then learned)
 
 

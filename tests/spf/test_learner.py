@@ -223,7 +223,8 @@ def test_backoff_replaces_a_parse_that_skips_words(h):
     weights[SKIP] = -3.0
     got = {}
     for backoff in (False, True):
-        model = Model(Lexicon(entries), dict(weights), h, Settings(backoff=backoff, wordnet=False))
+        model = Model(Lexicon(entries), dict(weights), h,
+                      Settings(backoff=backoff, wordnet=False, unary=""))   # no PP => N\N
         got[backoff] = predict(model, "list rivers in iowa".split())
     assert str(got[False].sem) == "river@Lr_tR" and got[False].features()[SKIP] == 2
     assert got[True].features()[SKIP] == 0
