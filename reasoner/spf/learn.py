@@ -261,7 +261,7 @@ def _candidates(kind, lex, ex, weights, s: "Settings", factored: bool, memo: dic
         else:
             cands = [e for e in inverse_genlex(lex, ex.tokens, ex.meaning, weights,
                                                max_words=s.max_words, depth=s.inverse_depth,
-                                               typed=typed)
+                                               typed=typed, unary=unary)
                      if _slashes(e.category) <= s.max_slashes]
         out = _as_factored(cands, kind) if factored else cands
     memo[kind] = out
@@ -516,7 +516,7 @@ def predict(model: Model, tokens):
             model.typed = WellTyped(model.hierarchy)
         typed = model.typed
     extra, weights = _borrowed(model, tokens)
-    unary = unary_rules(s) if getattr(s, "unary", "") else ()
+    unary = unary_rules(s)
     it = _answer(parse(model.lexicon, tokens, weights, beam=s.beam, extra=extra, typed=typed,
                        unary=unary), model, roots)
     skipped = it.features()[SKIP] if it is not None else None
