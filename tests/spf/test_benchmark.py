@@ -9,8 +9,9 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT.parent / "shared" / "geoquery"
 
-# Floors set from measurements of --quick on this machine (P 0.314, R 0.275, train 17 s,
-# test 2 s, idle 2-core machine); well below them means the learner broke.
+# Floors set from measurements of --quick on this machine (first P 0.314, R 0.275, train 17 s,
+# test 2 s; with the type-shifting rules P 0.342, R 0.325, train 16 s, test 6 s; idle 2-core
+# machine); well below them means the learner broke.
 FLOOR_RECALL = 0.15
 FLOOR_PRECISION = 0.15
 
