@@ -20,7 +20,7 @@ from ..logic.unify import solve_argument, solve_function
 from .parser import Entry, Item, Lexicon, constant_counts, parse
 from .types import constant_type
 
-__all__ = ["template_genlex", "inverse_genlex", "target_constants"]
+__all__ = ["template_genlex", "inverse_genlex", "target_constants", "is_identity"]
 
 _C = {s: parse_category(s) for s in (
     "NP", "N", "S", "PP", "N/N", "NP/NP", "NP/N", "S\\NP", "(S\\NP)/NP", "PP/NP", "(N\\N)/NP",
@@ -146,7 +146,8 @@ def _split(h: Term, cat, known: Item, known_left: bool):
     return out
 
 
-def _identity(t: Term) -> bool:
+def is_identity(t: Term) -> bool:
+    """Is ``t`` the identity ``λx.x``?"""
     return type(t) is Lam and t.body == t.var
 
 
@@ -180,7 +181,7 @@ def inverse_genlex(lexicon: Lexicon, tokens, target: Term, weights: dict, *, max
                     except (MirrorError, RecursionError, ValueError):
                         continue
                     # passing through an identity (the, of, is) costs no depth
-                    cost = 0 if _identity(it.sem) else 1
+                    cost = 0 if is_identity(it.sem) else 1
                     for c2, m2 in splits:
                         if free_variables(m2):
                             continue

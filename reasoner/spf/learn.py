@@ -39,11 +39,11 @@ from collections import ChainMap
 from dataclasses import dataclass, field
 
 from ..errors import LogicTypeError
-from ..logic import FunctionType, Lam, free_variables
+from ..logic import FunctionType, free_variables
 from ..wordnet import WordNetError
 from .cooccurrence import association
 from .factored import FactoredLexicon, Lexeme, Template, factor, instantiate
-from .genlex import inverse_genlex, template_genlex
+from .genlex import inverse_genlex, is_identity, template_genlex
 from .lf_features import lf_features, lf_score
 from .logical_form import WellTyped, check_types, lf_key
 from .parser import SKIP, UNARY, Entry, Lexicon, constant_counts, parse
@@ -423,9 +423,8 @@ def _answer(items, model: Model, roots):
 
 def _is_head(e: Entry) -> bool:
     """A constant-free sentence head: ``S/X : λx.x`` ("give me", "name", "what is")."""
-    c, m = e.category, e.meaning
-    return (not c.is_atom and c.result.is_atom and c.result.name == "S" and type(m) is Lam
-            and m.body == m.var)
+    c = e.category
+    return not c.is_atom and c.result.is_atom and c.result.name == "S" and is_identity(e.meaning)
 
 
 def _heads(lexicon: Lexicon, weights: dict, cost: float) -> dict:
@@ -446,7 +445,8 @@ def _heads(lexicon: Lexicon, weights: dict, cost: float) -> dict:
 class _Backoff:
     """The learnt lexicon factored (lexemes × templates) for sentences it cannot parse: an
     entry it learnt keeps its weight; a new pairing scores the best weight of its lexeme plus
-    the best weight of its template, less ``backoff_cost``."""
+    the best weight of its template, less ``backoff_cost``; a sentence head in another head
+    category (:func:`_heads`) its own weight less ``backoff_cost``."""
 
     def __init__(self, model: Model):
         self.cost = model.settings.backoff_cost
@@ -510,11 +510,9 @@ def predict(model: Model, tokens):
     tokens = tuple(tokens)
     s = model.settings
     roots = frozenset(s.roots.split())
-    typed = None
-    if getattr(s, "typed", False):
-        if getattr(model, "typed", None) is None:
-            model.typed = WellTyped(model.hierarchy)
-        typed = model.typed
+    if s.typed and model.typed is None:
+        model.typed = WellTyped(model.hierarchy)
+    typed = model.typed if s.typed else None
     extra, weights = _borrowed(model, tokens)
     unary = unary_rules(s)
     it = _answer(parse(model.lexicon, tokens, weights, beam=s.beam, extra=extra, typed=typed,
