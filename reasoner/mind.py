@@ -230,11 +230,40 @@ class Mind:
         except json.JSONDecodeError as exc:
             raise ValidationError(f"not a mind configuration (JSON): {exc.msg}", source=str(path),
                                   line=exc.lineno, column=exc.colno) from None
-        if not isinstance(config, dict) or config.get("mirror") != 1 or "lexicon" not in config:
+        if not isinstance(config, dict) or type(config.get("mirror")) is not int or config["mirror"] != 1 \
+                or "lexicon" not in config:
             raise ValidationError("not a mind configuration (needs \"mirror\": 1 and \"lexicon\")", source=str(path))
+        _check_config(config, str(path))
         lexicon = Lexicon.from_text(config["lexicon"], source=f"{path}:lexicon", base=Path(path).parent)
         return cls(lexicon, axioms=config.get("axioms", ()), thesis=config.get("thesis", True),
                    commonsense=config.get("commonsense", True))
+
+
+#: The keys of a saved configuration and what each must be (JSON kinds).
+_CONFIG_KEYS = {"mirror": "number", "lexicon": "string", "axioms": "array of strings",
+                "thesis": "boolean", "commonsense": "boolean"}
+
+
+def _check_config(config: dict, source: str) -> None:
+    """Each key of a mind configuration has its JSON type: no coercion (``"thesis": "no"`` is
+    an error, not true), no unknown keys (a misspelt key would be silently ignored)."""
+    from .observations import json_kind, json_text
+    unknown = sorted(set(config) - set(_CONFIG_KEYS))
+    if unknown:
+        raise ValidationError(f"unknown key {unknown[0]!r} in the mind configuration "
+                              f"(known: {', '.join(_CONFIG_KEYS)})", source=source)
+    for key in ("lexicon", "thesis", "commonsense"):
+        if key in config and json_kind(config[key]) != _CONFIG_KEYS[key]:
+            raise ValidationError(f"\"{key}\" must be a JSON {_CONFIG_KEYS[key]}, not a {json_kind(config[key])} "
+                                  f"({json_text(config[key])})", source=source)
+    axioms = config.get("axioms", [])
+    if not isinstance(axioms, list):
+        raise ValidationError(f"\"axioms\" must be a JSON array of strings (file names), not a {json_kind(axioms)} "
+                              f"({json_text(axioms)})", source=source)
+    for i, item in enumerate(axioms):
+        if not isinstance(item, str):
+            raise ValidationError(f"\"axioms\"[{i}] must be a string (a file name), not a {json_kind(item)} "
+                                  f"({json_text(item)})", source=source)
 
 
 def _meaning(observed):

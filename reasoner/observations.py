@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import enum
 import math
+import numbers
 import re
 from typing import Annotated, Any, Literal, Union
 
@@ -22,7 +23,7 @@ __all__ = [
     "SkeletonGrasp", "grasp_class", "image_to_robot", "skeleton_to_image", "skeleton_to_robot",
     "parse_robot_grasp", "Belief", "Triplet", "VisualSentence", "ConsequenceKind", "Consequence",
     "Command", "Plan", "Observation", "Episode", "CommandResult", "ExecutionReport",
-    "json_schemas", "validation_message", "parse_observation",
+    "json_schemas", "validation_message", "parse_observation", "json_kind", "json_text",
 ]
 
 _FROZEN = ConfigDict(frozen=True, extra="forbid")
@@ -218,6 +219,17 @@ class Belief(BaseModel):
             return {"p": data}
         return data
 
+    @field_validator("p", mode="before")
+    @classmethod
+    def _numbers_only(cls, p: Any) -> Any:
+        """Masses are numbers: a string ``"1"`` or a boolean ``true`` is refused, not coerced."""
+        if isinstance(p, dict):
+            for label, mass in p.items():
+                if isinstance(mass, bool) or not isinstance(mass, numbers.Real):
+                    raise ValueError(f"belief mass of {label!r} is a JSON {json_kind(mass)} ({json_text(mass)}), "
+                                     "not a number")
+        return p
+
     @field_validator("p")
     @classmethod
     def _normalise(cls, p: dict[str, float]) -> dict[str, float]:
@@ -230,7 +242,12 @@ class Belief(BaseModel):
                 raise ValueError(f"belief mass of {label!r} is {mass}")
             if mass < 0:
                 raise ValueError(f"belief mass of {label!r} is negative ({mass})")
-        total = math.fsum(p.values())
+        try:
+            total = math.fsum(p.values())
+        except OverflowError:  # finite masses whose sum is not (1e308 + 1e308): scale by the largest first
+            peak = max(p.values())
+            total = math.fsum(m / peak for m in p.values())
+            return {label: (p[label] / peak) / total for label in sorted(p)}
         if total <= 0:
             raise ValueError("belief has zero total mass")
         if abs(total - 1.0) <= 1e-9:  # already normalised: keep the values exactly (lossless JSON round trip)
@@ -277,6 +294,17 @@ class Belief(BaseModel):
         return "{" + ", ".join(f"{k}: {v:.3g}" for k, v in self.top(len(self.p))) + "}"
 
 
+def _as_belief(v: Any) -> Any:
+    """A belief field's value built here, so that a bad mass is reported under the field's name
+    (a nested ``Belief`` raising on its own would lose it)."""
+    if isinstance(v, dict):
+        try:
+            return Belief(v)
+        except ValidationError as exc:
+            raise ValueError(exc.message.removeprefix("invalid Belief: ").removeprefix("field 'p': ")) from None
+    return v
+
+
 # --------------------------------------------------------------------------- observations
 
 def _check_name(kind: str, value: str) -> str:
@@ -321,6 +349,19 @@ class Triplet(_Spanned):
     def _action(cls, v: str) -> str:
         return _check_name("action", v)
 
+    @field_validator("beliefs", mode="before")
+    @classmethod
+    def _beliefs(cls, v: Any) -> Any:
+        if not isinstance(v, dict):
+            return v
+        out = {}
+        for key, belief in v.items():
+            try:
+                out[key] = _as_belief(belief)
+            except ValueError as exc:
+                raise ValueError(f"belief {key!r}: {exc}") from None
+        return out
+
     def __hash__(self) -> int:
         return hash((self.subject, self.action, self.patient, self.start, self.end, self.confidence,
                      tuple(sorted((self.beliefs or {}).items()))))
@@ -342,6 +383,11 @@ class VisualSentence(_Spanned):
     right_grasp: Belief
     right_object: Belief
     id: str | None = None
+
+    @field_validator("left_grasp", "left_object", "action", "right_grasp", "right_object", mode="before")
+    @classmethod
+    def _belief(cls, v: Any) -> Any:
+        return _as_belief(v)
 
     def __hash__(self) -> int:
         return hash((self.left_grasp, self.left_object, self.action, self.right_grasp,
@@ -540,6 +586,30 @@ def parse_observation(data: Any) -> Triplet | VisualSentence | Consequence:
         return _OBSERVATION.validate_python(data)
     except PydanticValidationError as exc:
         raise ValidationError(f"invalid observation: {validation_message(exc)}") from None
+
+
+def json_kind(value: Any) -> str:
+    """The JSON name of a decoded value's type, for messages: ``string``, ``boolean``, ``null``…"""
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "boolean"
+    if isinstance(value, numbers.Real):
+        return "number"
+    for types, name in (((str,), "string"), ((list, tuple), "array"), ((dict,), "object")):
+        if isinstance(value, types):
+            return name
+    return type(value).__name__
+
+
+def json_text(value: Any, limit: int = 40) -> str:
+    """A value as JSON text, cut to ``limit`` characters, for messages."""
+    import json
+    try:
+        text = json.dumps(value, ensure_ascii=False)
+    except (TypeError, ValueError):
+        text = repr(value)
+    return text if len(text) <= limit else text[:limit - 1] + "…"
 
 
 def validation_message(exc: PydanticValidationError) -> str:

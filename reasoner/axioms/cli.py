@@ -8,6 +8,7 @@ from pathlib import Path
 
 from ..errors import MirrorError, PlanningError, ReasoningError
 from ..fileio import read_text
+from ..observations import json_kind
 
 __all__ = ["register", "cmd_deduce", "cmd_plan", "cmd_asp", "read_sequence", "read_init"]
 
@@ -81,8 +82,8 @@ def read_sequence(text: str, source: str, lexicon):
     from ..streams import triplets_from_text
     from .world import observation_from_semantics, observations_from_triplets
     lines = [(i, l.strip()) for i, l in enumerate(text.splitlines(), 1) if l.strip() and not l.strip().startswith("#")]
-    if not lines:
-        raise ReasoningError("empty episode", source=source)
+    if not lines:  # an empty stream is an episode with no actions, as for `trees` and `commands`
+        return []
     first = lines[0][1]
     records = None
     if first.startswith("{"):
@@ -101,12 +102,7 @@ def read_sequence(text: str, source: str, lexicon):
                     raise ReasoningError("not valid JSON: nested too deeply", source=source, line=lineno) from None
                 except json.JSONDecodeError as exc:
                     raise ReasoningError(f"not valid JSON: {exc.msg}", source=source, line=lineno) from None
-                sem = rec.get("semantics") if isinstance(rec, dict) else None
-                if sem is None and isinstance(rec, dict) and rec.get("parses"):
-                    sem = rec["parses"][0].get("semantics")
-                if not isinstance(sem, str):
-                    raise ReasoningError("record has no 'semantics' (or 'parses') text", source=source, line=lineno)
-                records.append((lineno, sem))
+                records.append((lineno, _record_semantics(rec, source, lineno)))
     elif "(" in first:
         records = [(lineno, line) for lineno, line in lines]
     if records is not None:
@@ -120,6 +116,35 @@ def read_sequence(text: str, source: str, lexicon):
     if lexicon is None:
         raise ReasoningError("a triplet stream needs --lexicon to give the actions their meanings", source=source)
     return observations_from_triplets(triplets_from_text(text, source=source), lexicon)
+
+
+def _record_semantics(rec, source: str, lineno: int) -> str:
+    """The meaning text of one parsed-semantics record: ``{"semantics": "..."}`` or the first
+    parse of ``{"parses": [{"semantics": "..."}, ...]}`` (as ``mirror parse --json`` prints)."""
+    def bad(what: str):
+        return ReasoningError(what, source=source, line=lineno)
+    if not isinstance(rec, dict):
+        raise bad(f"record is a JSON {json_kind(rec)}, not an object with 'semantics' or 'parses'")
+    if rec.get("semantics") is not None:
+        sem = rec["semantics"]
+        if not isinstance(sem, str):
+            raise bad(f"'semantics' is a JSON {json_kind(sem)}, not a string")
+        return sem
+    if "parses" not in rec:
+        raise bad("record has no 'semantics' (or 'parses') text")
+    parses = rec["parses"]
+    if not isinstance(parses, list):
+        raise bad(f"'parses' is a JSON {json_kind(parses)}, not a list of parses")
+    if not parses:
+        raise bad("'parses' is empty: the sentence has no parse")
+    first = parses[0]
+    if not isinstance(first, dict):
+        raise bad(f"'parses[0]' is a JSON {json_kind(first)}, not an object with 'semantics'")
+    sem = first.get("semantics")
+    if not isinstance(sem, str):
+        what = "has no 'semantics'" if sem is None else f"has 'semantics' as a JSON {json_kind(sem)}, not a string"
+        raise bad(f"'parses[0]' {what}")
+    return sem
 
 
 def read_init(spec: str | None, lexicon, domain) -> list[str]:

@@ -7,7 +7,7 @@ import sys
 import warnings
 from pathlib import Path
 
-from ..errors import MirrorError, ValidationError
+from ..errors import MACFGError, MirrorError, ValidationError
 from ..fileio import read_text
 from ..streams import read_visual_sentences, triplets_from_text
 
@@ -123,6 +123,7 @@ def cmd_commands(args) -> int:
     out = []
     for n, vs in enumerate(sentences, 1):
         try:
+            _check_action_labels(vs)
             parses = parser.parse(vs, k=args.k)
             if not parses:
                 raise MirrorError("the grammar has no parse for this sentence")
@@ -145,6 +146,15 @@ def cmd_commands(args) -> int:
                 out.append(f"{' ' * len(prefix)}commands: {'; '.join(str(c) for c in c_)}")
     sys.stdout.write("".join(line + "\n" for line in out))
     return 0
+
+
+def _check_action_labels(vs) -> None:
+    """The rule `trees` applies to triplets: an action ending in a digit is refused, since
+    reverse parsing reads a trailing number as the leaf's occurrence (``Cut2`` would be ``Cut``)."""
+    for label in vs.action.labels:
+        if label[-1].isdigit():
+            raise MACFGError(f"action {label!r} ends in a digit; action leaves are numbered per occurrence "
+                             f"({label}1 would be ambiguous)")
 
 
 def cmd_treebank(args) -> int:
