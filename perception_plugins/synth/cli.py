@@ -34,6 +34,7 @@ def register(subparsers) -> None:
 
 def _run(args) -> int:
     from . import SCENE_KINDS, write_scene
+    from .scenes import SceneOptions
     m = _SIZE.match(args.size)
     if not m:
         raise PerceptionError(f"synth: --size must be WIDTHxHEIGHT, got {args.size!r}")
@@ -44,6 +45,9 @@ def _run(args) -> int:
     for k in kinds:
         if k not in SCENE_KINDS:
             raise PerceptionError(f"synth: unknown scene kind {k!r} (known: {', '.join(SCENE_KINDS)}, all)")
+    # every option checked before anything is written (--frames 0 is refused, not the default)
+    SceneOptions(width=w, height=h, frames=60 if args.frames is None else args.frames, fps=args.fps,
+                 noise=args.noise, drift=args.drift)
     out = Path(args.output)
     many = args.count > 1 or len(kinds) > 1
     if many:
@@ -52,7 +56,7 @@ def _run(args) -> int:
     for k in kinds:
         for seed in range(args.seed, args.seed + args.count):
             path = out / f"{k}_{seed:03d}.avi" if many else out
-            frames = args.frames or (120 if k == "kitchen" else 60)
+            frames = args.frames if args.frames is not None else (120 if k == "kitchen" else 60)
             truth = write_scene(path, k, seed, write_masks=args.masks, width=w, height=h, frames=frames,
                                 fps=args.fps, noise=args.noise, drift=args.drift, occlusion=not args.no_occlusion)
             written.append({"video": str(path), "truth": str(path.with_name(path.stem + ".json")),

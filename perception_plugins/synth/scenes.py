@@ -6,6 +6,7 @@ scaled to the requested size; times are fractions of the video length, jittered 
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -37,8 +38,12 @@ class SceneOptions:
             raise PerceptionError(f"scene size {self.width}×{self.height} out of range (48×36 .. 4096×4096)")
         if self.frames < 12:
             raise PerceptionError(f"a scene needs at least 12 frames, got {self.frames}")
-        if self.fps <= 0:
-            raise PerceptionError(f"fps must be positive, got {self.fps}")
+        if not (math.isfinite(self.fps) and self.fps > 0):
+            raise PerceptionError(f"fps must be a positive number, got {self.fps}")
+        for name in ("noise", "drift"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value >= 0):
+                raise PerceptionError(f"{name} must be a non-negative number, got {value}")
 
 
 @dataclass(frozen=True)

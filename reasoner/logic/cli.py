@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 
+from ..errors import ValidationError
 from .infer import infer_types
 from .normal import normalize
 from .parser import parse
@@ -10,6 +11,8 @@ from .types import Signature
 
 
 def _normalize(args) -> int:
+    if args.max_steps < 0:
+        raise ValidationError(f"--max-steps must be at least 0, got {args.max_steps}")
     term = parse(args.term, source="<term>")
     nf = normalize(term, max_steps=args.max_steps)
     if args.json:
