@@ -181,6 +181,8 @@ class Mind:
         hands start empty. Pass ``init=mind.episode.final.all`` to continue from an observation."""
         from .axioms import plan as asp_plan
         from .macfg import OnlineParser, triplets_from_commands
+        if isinstance(objects, str) or isinstance(init, str):  # a string would be read letter by letter
+            raise ValidationError("Mind.plan: objects and init are lists of names/facts, not one string")
         init = tuple(f for f in (init or ()) if not f.startswith("holding("))  # the robot starts empty-handed
         result = asp_plan(self.domain, goal, init=init, objects=tuple(objects), time_limit=time_limit,
                           horizon=horizon, feasible=feasible)

@@ -171,7 +171,20 @@ def read_init(spec: str | None, lexicon, domain) -> list[str]:
                 except MirrorError as exc:
                     raise ReasoningError(exc.message, source=source, line=lineno) from None
         return facts
-    return _facts(term_text(spec))
+    try:
+        return _facts(term_text(spec))
+    except ReasoningError as exc:
+        raise ReasoningError(exc.message, source="--init") from None
+
+
+def _check_names(objects: list[str], actions: list[str] | None) -> None:
+    """``--objects`` and ``--actions`` are ASP names (the planner checks them too; here the error
+    names the option)."""
+    from .asp import check_name, check_object
+    for o in objects:
+        check_object(o, "in --objects")
+    for a in actions or ():
+        check_name(a, "action", "in --actions", numbers=False)
 
 
 def _facts(term) -> list[str]:
@@ -220,6 +233,7 @@ def cmd_plan(args) -> int:
     init = read_init(args.init, lexicon, domain)
     objects = [o.strip() for o in args.objects.split(",") if o.strip()]
     actions = [a.strip() for a in args.actions.split(",") if a.strip()] or None
+    _check_names(objects, actions)
     if args.plans < 1 or args.horizon < 0:
         raise ReasoningError("--plans must be at least 1 and --horizon at least 0")
     if args.pddl:

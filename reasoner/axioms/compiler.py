@@ -14,22 +14,38 @@ Supported fragment (anything else is refused with a ``ReasoningError`` naming th
   (no choice of which disjunct or which witness is made for the user), nested quantifiers,
   λ-terms or connectives inside arguments, and unsafe rules (a head, negated or compared
   variable that no positive body atom binds).
-* **Goals and queries**: any combination of ``&``, ``|``, ``-``, ``->`` and ``exists`` over
-  atoms and (in)equalities, turned into disjunctive normal form; free variables are existential
-  in goals and answer variables in queries.
+  An axiom is ``static`` (the default: it holds in every state) or ``causal`` (it fires at a
+  step that initiates one of its trigger atoms, the rest of the body read in the state before
+  the step, and its result persists by inertia); see ``AxiomRule``.
+* **Goals and queries**: any combination of ``&``, ``|``, ``-``, ``->``, ``<->`` and ``exists``
+  over atoms and (in)equalities. Small formulas become one rule per disjunct of their disjunctive
+  normal form; larger ones get an auxiliary atom per disjunctive subformula (Tseitin-style, each
+  subformula compiled once), so the program grows linearly with the formula and clingo does the
+  case analysis. Free variables are existential in goals and answer variables in queries.
+
+Names (the ASP boundary, see ``asp.py``): predicates and constants must pass ``check_name`` (an
+error names the item and the formula); bound variables become fresh ASP variables (``_x`` ->
+``V_x``), each binder its own; ``@``-names are refused (reserved for the reasoner's context
+functions).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
 
 from ..errors import ReasoningError
 from ..logic.terms import All, And, App, Const, Eq, Exists, Iff, Imp, Lam, Not, Or, Term, Var
-from .asp import is_identifier
+from .asp import asp_string, asp_variable, check_name, comment, name_problem
 
 __all__ = ["Atom", "Literal", "ActionSchema", "AxiomRule", "compile_action", "compile_axiom",
-           "compile_goal", "compile_query", "ground_atom", "ground_effects", "to_dnf", "term_text"]
+           "compile_goal", "compile_query", "ground_atom", "ground_effects", "to_dnf", "term_text",
+           "check_atom", "goal_literals", "MAX_GOAL_SIZE"]
 
-_NUMBER_TEXT = str.isdigit
+# The most literals a compiled goal or query (or a DNF) may have: bigger ones are refused.
+MAX_GOAL_SIZE = 20_000
+# Up to this many disjuncts an AND of disjunctions is expanded in place (readable rules);
+# beyond it the disjunctions get auxiliary atoms.
+_INLINE_DISJUNCTS = 16
 
 
 def _parse(text: str) -> Term:
@@ -109,7 +125,7 @@ class ActionSchema:
         head = str(self.atom)
         objs = ", ".join(f"object({p})" for p in self.params)
         distinct = "".join(f", {a} != {b}" for i, a in enumerate(self.params) for b in self.params[i + 1:])
-        lines = [f"% {self.word} := {self.source}",
+        lines = [comment(f"{self.word} := {self.source}"),
                  f"act({head}) :- {objs}{distinct}." if self.params else f"act({head})."]
         if self.params:
             lines.append(f"tool({head},{self.params[0]}) :- act({head}).")
@@ -120,56 +136,103 @@ class ActionSchema:
 
 @dataclass(frozen=True)
 class AxiomRule:
-    """A compiled axiom: body literals with the heads it derives and the atoms it forbids."""
+    """A compiled axiom: body literals with the heads it derives and the atoms it forbids.
+
+    ``kind`` is ``static`` (a state constraint: the heads hold in every state whose facts satisfy
+    the body, recomputed at each time, like A1) or ``causal`` (a law that fires at a step that
+    initiates one of its ``triggers`` while the rest of the body held before the step; its heads
+    are then made true, its negated heads false, and they persist by inertia, like A3).
+    """
     name: str
     body: tuple[Literal, ...]
     heads: tuple[Atom, ...]
     forbids: tuple[Atom, ...]
     source: str
+    kind: str = "static"
+    triggers: tuple[Atom, ...] = ()
+
+    @property
+    def program(self) -> str:
+        """The program part the rules belong to: ``state`` (static) or ``step`` (causal)."""
+        return "step" if self.kind == "causal" else "state"
+
+    def _reason(self) -> str:
+        positives = [lit.atom for lit in self.body if lit.positive and lit.atom is not None]
+        return "(" + ",".join(str(a) for a in positives) + ("," if len(positives) == 1 else "") + ")"
 
     def asp(self) -> str:
-        """ASP rules for the ``state(t)`` program: reified ``derive`` atoms and violations."""
-        positives = [lit.atom for lit in self.body if lit.positive and lit.atom is not None]
-        reason = "(" + ",".join(str(a) for a in positives) + ("," if len(positives) == 1 else "") + ")"
+        """ASP rules for the ``state(t)`` program (static: reified ``derive`` atoms and violations)
+        or the ``step(t)`` program (causal: reified ``cause`` atoms, one rule per trigger)."""
+        reason = self._reason()
+        name = asp_string(self.name)
+        if self.kind == "causal":
+            lines = [comment(f"{self.name} (causal, when {', '.join(map(str, self.triggers))}): {self.source}")]
+            for trigger in self.triggers:
+                rest = [lit.asp("t-1") for lit in self.body if lit.atom != trigger or not lit.positive]
+                body = ", ".join([f"initiated({trigger},t)"] + rest)
+                lines += [f"cause({name},add,{h},{reason},t) :- {body}." for h in self.heads]
+                lines += [f"cause({name},del,{f},{reason},t) :- {body}." for f in self.forbids]
+            return "\n".join(lines) + "\n"
         body = ", ".join(lit.asp() for lit in self.body)
         sep = " :- " if body else ""
-        name = _asp_string(self.name)
-        lines = [f"% {self.name}: {self.source}"]
+        lines = [comment(f"{self.name}: {self.source}")]
         lines += [f"derive({name},{h},{reason},t){sep}{body}." for h in self.heads]
         lines += [f"violation({name},{f},t) :- {body + ', ' if body else ''}holds({f},t)." for f in self.forbids]
         return "\n".join(lines) + "\n"
 
 
-def _asp_string(text: str) -> str:
-    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
-
-
 # --------------------------------------------------------------------------- atoms and variables
 
 class _Vars:
-    """Maps λ/quantifier variable names to distinct ASP variable names (``x`` -> ``X``)."""
+    """Maps λ/quantifier variable names to distinct ASP variable names (``x`` -> ``X``, ``_x`` ->
+    ``V_x``); ``bind``/``unbind`` give a binder its own fresh variable inside its scope."""
 
     def __init__(self):
         self.names: dict[str, str] = {}
+        self.scopes: dict[str, list[str]] = {}
+        self.used: set[str] = set()
 
     def get(self, name: str) -> str:
+        scoped = self.scopes.get(name)
+        if scoped:
+            return scoped[-1]
         if name not in self.names:
-            base = name[:1].upper() + name[1:].replace("'", "_")
-            cand, i = base, 1
-            while cand in self.names.values():
-                cand, i = f"{base}_{i}", i + 1
-            self.names[name] = cand
+            self.names[name] = self._fresh(name)
         return self.names[name]
+
+    def _fresh(self, name: str) -> str:
+        cand = asp_variable(name, self.used)
+        self.used.add(cand)
+        return cand
+
+    def bind(self, name: str) -> str:
+        cand = self._fresh(name)
+        self.scopes.setdefault(name, []).append(cand)
+        return cand
+
+    def unbind(self, name: str) -> None:
+        self.scopes[name].pop()
+
+
+def _variable_problem(name: str) -> str | None:
+    if name.startswith("@"):
+        return "starts with '@': @-names are reserved for the reasoner's own context functions"
+    if not name.isascii():
+        return "is not ASCII"
+    return None
 
 
 def _argument(term: Term, variables: _Vars, whole: Term) -> str:
     if isinstance(term, Var):
+        problem = _variable_problem(term.name)
+        if problem:
+            raise ReasoningError(f"variable {term.name!r} in {whole} is not allowed: it {problem}")
         return variables.get(term.name)
     if isinstance(term, Const):
-        if is_identifier(term.name) or _NUMBER_TEXT(term.name):
+        problem = name_problem(term.name)
+        if problem is None:
             return term.name
-        raise ReasoningError(f"constant {term.name!r} in {whole} is not an ASP constant "
-                             "(names must start with a lower-case letter)")
+        raise ReasoningError(f"constant {term.name!r} in {whole} is not an ASP name: it {problem}")
     raise ReasoningError(f"argument {term} of {whole} is not a constant or a variable "
                          "(only first-order atoms compile to ASP)")
 
@@ -183,9 +246,9 @@ def _atom(term: Term, variables: _Vars, whole: Term | None = None) -> Atom:
         head = head.fn
     if not isinstance(head, Const):
         raise ReasoningError(f"{term} is not an atom (a predicate applied to arguments)")
-    if not is_identifier(head.name):
-        raise ReasoningError(f"predicate {head.name!r} in {whole} is not an ASP name "
-                             "(names must start with a lower-case letter)")
+    if isinstance(head, Const) and name_problem(head.name, numbers=False):
+        raise ReasoningError(f"predicate {head.name!r} in {whole} is not an ASP name: it "
+                             f"{name_problem(head.name, numbers=False)}")
     return Atom(head.name, tuple(_argument(a, variables, whole) for a in reversed(args)))
 
 
@@ -308,8 +371,18 @@ def ground_atom(term: Term | str) -> Atom:
 
 # --------------------------------------------------------------------------- axioms
 
-def compile_axiom(formula: Term | str, name: str) -> AxiomRule:
-    """An axiom ``all x y.(body -> head)`` as a rule of the ``state(t)`` program."""
+AXIOM_KINDS = ("static", "causal")
+
+
+def compile_axiom(formula: Term | str, name: str, kind: str = "static",
+                  triggers: Sequence[Term | str] = ()) -> AxiomRule:
+    """An axiom ``all x y.(body -> head)``: static (a rule of the ``state(t)`` program) or causal
+    (a rule of the ``step(t)`` program that fires when a step initiates one of ``triggers``,
+    atoms of the body written with the formula's variables; default: any positive body atom)."""
+    if kind not in AXIOM_KINDS:
+        raise ReasoningError(f"axiom {name}: unknown kind {kind!r} (static or causal)")
+    if triggers and kind != "causal":
+        raise ReasoningError(f"axiom {name}: only a causal axiom has triggers ('when …')")
     formula = term_text(formula)
     body = formula
     while isinstance(body, All):
@@ -344,65 +417,227 @@ def compile_axiom(formula: Term | str, name: str) -> AxiomRule:
     for atom in heads + forbids:
         if not atom.variables <= bound:
             raise ReasoningError(f"unsafe axiom {formula}: head {atom} uses a variable the body does not bind")
-    return AxiomRule(name, tuple(lits), tuple(heads), tuple(forbids), str(formula))
+    if kind == "static":
+        return AxiomRule(name, tuple(lits), tuple(heads), tuple(forbids), str(formula))
+    positives = [l.atom for l in lits if l.positive and l.atom is not None]
+    if not positives:
+        raise ReasoningError(f"causal axiom {name} ({formula}) has no positive body atom to fire on")
+    chosen: list[Atom] = []
+    for trigger in triggers:
+        term = term_text(trigger)
+        if not _is_atom(term):
+            raise ReasoningError(f"trigger {term} of causal axiom {name} is not an atom")
+        atom = _atom(term, variables, term)
+        if atom not in positives:
+            raise ReasoningError(f"trigger {term} of causal axiom {name} is not a positive atom of its body "
+                                 f"({', '.join(map(str, lits))}); write it with the formula's variables")
+        if atom not in chosen:
+            chosen.append(atom)
+    return AxiomRule(name, tuple(lits), tuple(heads), tuple(forbids), str(formula), "causal",
+                     tuple(chosen or dict.fromkeys(positives)))
 
 
 # --------------------------------------------------------------------------- goals and queries
 
-def to_dnf(term: Term) -> list[list[Term]]:
-    """Disjunctive normal form over literals (atoms, negated atoms, (in)equalities)."""
-    def nnf(t: Term, positive: bool) -> Term | tuple:
-        if isinstance(t, Not):
-            return nnf(t.body, not positive)
-        if isinstance(t, Exists):
-            if not positive:
-                raise ReasoningError(f"-({t}) is a universal statement; not supported here")
-            return nnf(t.body, True)
-        if isinstance(t, All):
-            if positive:
-                raise ReasoningError(f"{t}: universal quantifiers are not supported in goals and queries")
-            return nnf(t.body, False)
-        if isinstance(t, Imp):
-            return nnf(Or(Not(t.left), t.right), positive)
-        if isinstance(t, Iff):
-            return nnf(Or(And(t.left, t.right), And(Not(t.left), Not(t.right))), positive)
-        if isinstance(t, (And, Or)):
-            op = "and" if isinstance(t, And) == positive else "or"
-            return (op, nnf(t.left, positive), nnf(t.right, positive))
-        if _is_atom(t) or isinstance(t, Eq):
-            return t if positive else Not(t)
-        raise ReasoningError(f"{t} cannot be a goal or query (expected atoms combined with & | - ->)")
+def to_dnf(term: Term, limit: int = MAX_GOAL_SIZE) -> list[list[Term]]:
+    """Disjunctive normal form over literals (atoms, negated atoms, (in)equalities); refused with
+    a ``ReasoningError`` when it would have more than ``limit`` literals (DNF can be exponential:
+    the planner and queries compile formulas without it, see ``compile_goal``)."""
+    budget = [limit]
 
-    def dnf(t) -> list[list[Term]]:
-        if isinstance(t, tuple):
-            op, left, right = t
-            a, b = dnf(left), dnf(right)
-            if op == "or":
-                return a + b
-            return [x + y for x in a for y in b]
-        return [[t]]
+    def spend(n: int) -> None:
+        budget[0] -= n
+        if budget[0] < 0:
+            raise ReasoningError(f"{term} is too large in disjunctive normal form (more than {limit} literals)")
 
-    return dnf(nnf(term, True))
+    def dnf(t: Term, positive: bool) -> list[list[Term]]:
+        spend(1)
+        kind, parts = _connective(t, positive)
+        if kind == "lit":
+            return [[parts]]
+        if kind == "or":
+            out = []
+            for p, pos in parts:
+                out += dnf(p, pos)
+            return out
+        if kind == "iff":
+            return dnf_and(parts[:2]) + dnf_and(parts[2:])
+        return dnf_and(parts)
+
+    def dnf_and(parts) -> list[list[Term]]:
+        acc: list[list[Term]] = [[]]
+        for p, pos in parts:
+            d = dnf(p, pos)
+            spend(len(acc) * len(d))
+            acc = [x + y for x in acc for y in d]
+        return acc
+
+    return dnf(term, True)
 
 
-def _disjunct_body(lits: list[Term], variables: _Vars, whole: Term, time: str) -> tuple[str, frozenset[str]]:
-    compiled = [_body_literal(l, variables, whole) for l in lits]
-    bound = frozenset().union(*[l.variables for l in compiled if l.positive and l.atom is not None])
-    for lit in compiled:
-        if not lit.variables <= bound:
-            raise ReasoningError(f"{whole}: {lit} uses a variable that no positive atom binds, so its "
-                                 "meaning would depend on which objects exist")
-    return ", ".join(l.asp(time) for l in compiled), bound
+def _connective(t: Term, positive: bool):
+    """One step of negation normal form: ("lit", literal term) or ("and"/"or", [(sub, polarity)])
+    (``exists`` is passed through as ("exists", (var, body)) only by ``_Compiler``)."""
+    while isinstance(t, Not):
+        t, positive = t.body, not positive
+    if isinstance(t, Exists):
+        if not positive:
+            raise ReasoningError(f"-({t}) is a universal statement; not supported here")
+        return "or", [(t.body, True)]
+    if isinstance(t, All):
+        if positive:
+            raise ReasoningError(f"{t}: universal quantifiers are not supported in goals and queries")
+        return "or", [(t.body, False)]
+    if isinstance(t, Imp):
+        return ("or" if positive else "and"), [(t.left, not positive), (t.right, positive)]
+    if isinstance(t, Iff):
+        if positive:   # (l & r) | (-l & -r)
+            return "iff", [(t.left, True), (t.right, True), (t.left, False), (t.right, False)]
+        return "iff", [(t.left, True), (t.right, False), (t.left, False), (t.right, True)]
+    if isinstance(t, (And, Or)):
+        cls = type(t)
+        parts, stack = [], [t]
+        while stack:   # a chain of one connective as one n-ary node (no deep recursion)
+            x = stack.pop()
+            if type(x) is cls:
+                stack += [x.right, x.left]
+            else:
+                parts.append((x, positive))
+        return ("and" if (cls is And) == positive else "or"), parts
+    if _is_atom(t) or isinstance(t, Eq):
+        return "lit", (t if positive else Not(t))
+    raise ReasoningError(f"{t} cannot be a goal or query (expected atoms combined with & | - -> <->)")
+
+
+# A compiled disjunct: body items (text, variables it binds positively, all its variables).
+_Item = tuple[str, frozenset, frozenset]
+
+
+class _Compiler:
+    """A goal or query formula as ASP rule bodies, without exponential blow-up.
+
+    ``compile`` returns disjuncts (lists of body items). An AND whose expansion would have more
+    than ``_INLINE_DISJUNCTS`` disjuncts gives each safe disjunctive child an auxiliary atom
+    ``_<prefix><k>(V...,time)`` with one rule per disjunct of the child; the parameters are the
+    child's variables shared with the rest of the formula. Each (subformula, polarity, variables)
+    is compiled once, so ``<->`` chains and shared subterms stay linear."""
+
+    def __init__(self, whole: Term, variables: _Vars, time: str, prefix: str):
+        self.whole, self.variables, self.time, self.prefix = whole, variables, time, prefix
+        self.rules: list[str] = []
+        self.aux = 0
+        self.size = 0
+        self.memo: dict = {}
+        self.free_memo: dict[int, frozenset[str]] = {}
+        self._keep: list[Term] = []   # memo keys are ids: keep their terms alive
+
+    def spend(self, n: int) -> None:
+        self.size += n
+        if self.size > MAX_GOAL_SIZE:
+            raise ReasoningError(f"{self.whole} is too large to compile (more than {MAX_GOAL_SIZE} literals)")
+
+    def literal(self, term: Term) -> _Item:
+        lit = _body_literal(term, self.variables, self.whole)
+        binds = lit.variables if lit.positive and lit.atom is not None else frozenset()
+        return lit.asp(self.time), binds, lit.variables
+
+    def compile(self, t: Term, positive: bool) -> list[list[_Item]]:
+        self.spend(1)
+        if isinstance(t, Exists) and positive or isinstance(t, All) and not positive:
+            problem = _variable_problem(t.var.name)
+            if problem:
+                raise ReasoningError(f"variable {t.var.name!r} in {self.whole} is not allowed: it {problem}")
+            self.variables.bind(t.var.name)
+            try:
+                return self.compile(t.body, positive)
+            finally:
+                self.variables.unbind(t.var.name)
+        key = (id(t), positive, tuple(sorted((n, v[-1]) for n, v in self.variables.scopes.items() if v)))
+        if key in self.memo:
+            return self.memo[key]
+        self._keep.append(t)
+        kind, parts = _connective(t, positive)
+        if kind == "lit":
+            out = [[self.literal(parts)]]
+        elif kind == "or":
+            out = [d for p, pos in parts for d in self.compile(p, pos)]
+        elif kind == "and":
+            out = self.conjunction([self.compile(p, pos) for p, pos in parts])
+        else:  # iff: (a & b) | (c & d)
+            a, b, c, d = (self.compile(p, pos) for p, pos in parts)
+            out = self.conjunction([a, b]) + self.conjunction([c, d])
+        self.spend(sum(len(d) for d in out))
+        self.memo[key] = out
+        return out
+
+    def conjunction(self, children: list[list[list[_Item]]]) -> list[list[_Item]]:
+        def product(lists):
+            n = 1
+            for x in lists:
+                n *= len(x)
+            return n
+        children = list(children)
+        while product(children) > _INLINE_DISJUNCTS:
+            candidates = [i for i, c in enumerate(children) if len(c) > 1]
+            replaced = False
+            for i in sorted(candidates, key=lambda i: -len(children[i])):
+                shared = frozenset().union(*[_vars_of(c) for j, c in enumerate(children) if j != i])
+                aux = self.auxiliary(children[i], shared)
+                if aux is not None:
+                    children[i] = [[aux]]
+                    replaced = True
+                    break
+            if not replaced:
+                break
+        acc: list[list[_Item]] = [[]]
+        for c in children:
+            self.spend(len(acc) * len(c))
+            acc = [x + y for x in acc for y in c]
+        return acc
+
+    def auxiliary(self, disjuncts: list[list[_Item]], shared: frozenset[str]) -> _Item | None:
+        """An atom standing for the disjunction, or None when a disjunct needs its variables bound
+        by the rest of the formula (then it is expanded in place)."""
+        params = sorted(_vars_of(disjuncts) & shared)
+        for d in disjuncts:
+            if not _safe(d, frozenset(params)):
+                return None
+        name = f"_{self.prefix}{self.aux}"
+        self.aux += 1
+        head = f"{name}({','.join(params + [self.time])})"
+        for d in disjuncts:
+            self.rules.append(f"{head} :- {', '.join(x[0] for x in d)}." if d else f"{head}.")
+        self.spend(sum(len(d) + 1 for d in disjuncts))
+        return head, frozenset(params), frozenset(params)
+
+    def body(self, disjunct: list[_Item], must_bind: frozenset[str] = frozenset()) -> str:
+        bound = frozenset().union(*[x[1] for x in disjunct])
+        for text, binds, names in disjunct:
+            if not names <= bound:
+                raise ReasoningError(f"{self.whole}: {text} uses a variable that no positive atom binds, so "
+                                     "its meaning would depend on which objects exist")
+        return ", ".join(x[0] for x in disjunct)
+
+
+def _vars_of(disjuncts) -> frozenset[str]:
+    return frozenset().union(*[x[2] for d in disjuncts for x in d])
+
+
+def _safe(disjunct: list[_Item], params: frozenset[str]) -> bool:
+    bound = frozenset().union(*[x[1] for x in disjunct])
+    return params <= bound and all(x[2] <= bound for x in disjunct)
 
 
 def compile_goal(goal: Term | str, head: str = "goal(t)", time: str = "t") -> str:
-    """Rules ``goal(t) :- ...`` (one per disjunct); free variables are existential."""
+    """Rules ``goal(t) :- ...`` (one per disjunct, with auxiliary rules for large formulas); free
+    variables are existential."""
     goal = term_text(goal)
+    comp = _Compiler(goal, _Vars(), time, "goal")
     rules = []
-    for disjunct in to_dnf(goal):
-        body, _ = _disjunct_body(disjunct, _Vars(), goal, time)
+    for disjunct in comp.compile(goal, True):
+        body = comp.body(disjunct)
         rules.append(f"{head} :- {body}." if body else f"{head}.")
-    return "\n".join(rules) + "\n"
+    return "\n".join(comp.rules + rules) + "\n"
 
 
 def compile_query(query: Term | str, time: str = "0") -> tuple[str, list[str]]:
@@ -410,16 +645,65 @@ def compile_query(query: Term | str, time: str = "0") -> tuple[str, list[str]]:
     query = term_text(query)
     free = sorted(_free_names(query))
     variables = _Vars()
+    for n in free:
+        problem = _variable_problem(n)
+        if problem:
+            raise ReasoningError(f"variable {n!r} in {query} is not allowed: it {problem}")
     asp_names = [variables.get(n) for n in free]
     head = f"answer({','.join(asp_names)})" if asp_names else "answer"
+    comp = _Compiler(query, variables, time, "query")
     rules = []
-    for disjunct in to_dnf(query):
-        body, bound = _disjunct_body(disjunct, variables, query, time)
+    for disjunct in comp.compile(query, True):
+        body = comp.body(disjunct)
+        bound = frozenset().union(*[x[1] for x in disjunct])
         missing = [n for n, a in zip(free, asp_names) if a not in bound]
         if missing:
             raise ReasoningError(f"query {query}: variable {missing[0]} is not bound in every disjunct")
         rules.append(f"{head} :- {body}." if body else f"{head}.")
-    return "\n".join(rules) + "\n", free
+    return "\n".join(comp.rules + rules) + "\n", free
+
+
+def goal_literals(goal: Term | str) -> list[Literal]:
+    """Every literal of a goal formula (each subterm once, no normal form), with its constants
+    checked: what the planner needs to know which objects and predicates a goal mentions."""
+    goal = term_text(goal)
+    variables = _Vars()
+    out: list[Literal] = []
+    seen: set[int] = set()
+    stack: list[Term] = [goal]
+    while stack:
+        t = stack.pop()
+        if id(t) in seen:
+            continue
+        seen.add(id(t))
+        while isinstance(t, Not):
+            t = t.body
+        if _is_atom(t) or isinstance(t, Eq):
+            out.append(_body_literal(t, variables, goal))
+        elif isinstance(t, (And, Or, Imp, Iff)):
+            stack += [t.right, t.left]
+        elif isinstance(t, (Exists, All)):
+            problem = _variable_problem(t.var.name)
+            if problem:
+                raise ReasoningError(f"variable {t.var.name!r} in {goal} is not allowed: it {problem}")
+            stack.append(t.body)
+        else:
+            _connective(t, True)   # raises the goal error for anything else
+    return out
+
+
+def check_atom(atom: Atom, what: str = "fact") -> Atom:
+    """``atom`` when its predicate and arguments are ASP names (variables: upper-case first)."""
+    if not isinstance(atom, Atom):
+        raise ReasoningError(f"{what} {atom!r} is not an atom")
+    check_name(atom.pred, "predicate", f"of {what} {atom}", numbers=False)
+    if not isinstance(atom.args, tuple):
+        raise ReasoningError(f"{what} {atom}: its arguments are not a tuple")
+    for a in atom.args:
+        if isinstance(a, str) and a[:1].isupper() and a == asp_variable(a):
+            continue
+        check_name(a, "argument", f"of {what} {atom}")
+    return atom
 
 
 def _free_names(term: Term) -> set[str]:

@@ -22,8 +22,8 @@ import clingo
 
 from ..errors import InconsistencyError, PlanningError, ReasoningError
 from ..observations import Command, Plan
-from .asp import HANDS, hand_name, new_control
-from .compiler import ActionSchema, Atom, compile_goal, ground_atom, term_text, to_dnf
+from .asp import HANDS, Context, check_object, fact, hand_name, new_control, term
+from .compiler import ActionSchema, Atom, check_atom, compile_goal, goal_literals, ground_atom, term_text
 from .domain import Domain
 from .grasps import grasp_for
 from .world import World
@@ -123,16 +123,13 @@ def relevant_actions(domain: Domain, schemas: Sequence[ActionSchema], goal_predi
 
 def problem_objects(objects: Iterable[str], init: Iterable[Atom], goal) -> tuple[str, ...]:
     """The objects present: those named, and the constants of the initial state and the goal."""
-    from .compiler import Literal, _body_literal, _Vars
-    names = set(objects)
+    names = {check_object(o, "(an object of the planning problem)") for o in objects}
     atoms = list(init)
-    for disjunct in to_dnf(goal):
-        for lit in disjunct:
-            compiled: Literal = _body_literal(lit, _Vars(), goal)
-            if compiled.atom is not None:
-                atoms.append(compiled.atom)
-            else:
-                names.update(a for a in compiled.compare if not a[:1].isupper())
+    for compiled in goal_literals(goal):
+        if compiled.atom is not None:
+            atoms.append(compiled.atom)
+        else:
+            names.update(a for a in compiled.compare if not a[:1].isupper())
     for atom in atoms:
         names.update(a for a in atom.args if not a[:1].isupper())
     return tuple(sorted(n for n in names if n not in HANDS))
@@ -162,9 +159,7 @@ def _commuting(domain: Domain, schemas: Sequence[ActionSchema]) -> list[str]:
 
 
 def _goal_predicates(goal) -> set[str]:
-    from .compiler import _body_literal, _Vars
-    return {lit.atom.pred for d in to_dnf(goal) for lit in (_body_literal(x, _Vars(), goal) for x in d)
-            if lit.atom is not None}
+    return {lit.atom.pred for lit in goal_literals(goal) if lit.atom is not None}
 
 
 def to_command(action: clingo.Symbol, tools: frozenset[str] = frozenset()) -> Command:
@@ -207,7 +202,7 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
     t0 = time.perf_counter()
     deadline = None if time_limit is None else t0 + float(time_limit)
     goal_term = term_text(goal)
-    init_atoms = [a if isinstance(a, Atom) else ground_atom(a) for a in init]
+    init_atoms = [check_atom(a, "initial fact") if isinstance(a, Atom) else ground_atom(a) for a in init]
     objs = problem_objects(objects, init_atoms, goal_term)
     if not objs:
         raise PlanningError("no objects: name them with objects=… (--objects), the initial state or the goal")
@@ -219,15 +214,16 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
 
     ctl = new_control(_SOLVER_OPTIONS)
     facts = ["hand(left_hand). hand(right_hand)."]
-    facts += [f"object({o})." for o in objs]
-    facts += [f"init({a})." for a in sorted(str(a) for a in init_atoms)]
+    facts += [fact("object", o) for o in objs]    # clingo's symbol API, from checked names
+    facts += sorted(fact("init", term(a.pred, a.args)) for a in init_atoms)
     facts.append("feasible(A) :- act(A), @feasible(A) = 1." if feasible else "feasible(A) :- act(A).")
     facts += _commuting(domain, schemas)
     try:
         ctl.add("base", [], "\n".join(facts) + "\n#show occurs/2.\n")
         ctl.add("base", [], domain.planning_program(schemas))
         ctl.add("check", ["t"], goal_rules)
-        context = _Context(feasible)
+        checker = _Context(feasible)
+        context = Context(feasible=checker.feasible)   # only @feasible is callable from ASP
         ctl.ground([("base", [])], context=context)
     except RuntimeError as exc:
         raise ReasoningError(f"clingo could not ground the planning problem: {'; '.join(ctl.messages) or exc}") from None

@@ -16,8 +16,8 @@ from typing import Iterable, Sequence
 import clingo
 
 from ..errors import InconsistencyError, ReasoningError
-from .asp import hand_constant, new_control, parse_symbol
-from .compiler import Atom, compile_query, ground_atom, ground_effects, term_text
+from .asp import check_object, hand_constant, new_control, parse_symbol
+from .compiler import Atom, check_atom, compile_query, ground_atom, ground_effects, term_text
 from .domain import Domain, lexicon_entries
 
 __all__ = ["Observed", "Fact", "State", "World", "observations_from_semantics",
@@ -117,8 +117,9 @@ class World:
     def __init__(self, observations: Sequence[Observed] = (), domain: Domain | None = None,
                  init: Iterable[str | Atom] = (), chunk: int = 100, pack: bool = True):
         self.domain = domain or Domain()
-        self.observations: tuple[Observed, ...] = tuple(observations)
-        self.init: tuple[str, ...] = tuple(sorted({str(a) if isinstance(a, Atom) else str(ground_atom(a)) for a in init}))
+        self.observations: tuple[Observed, ...] = tuple(_checked(o, i) for i, o in enumerate(observations, 1))
+        self.init: tuple[str, ...] = tuple(sorted({str(check_atom(a, "initial fact")) if isinstance(a, Atom)
+                                                   else str(ground_atom(a)) for a in init}))
         self.chunk = max(1, int(chunk))   # most time steps one clingo grounding covers
         self.pack = pack                  # let independent parts of the world share time steps
         self._program = self.domain.axiom_program()
@@ -504,6 +505,18 @@ class World:
         return [f"{pred}({a},{b})" for a, b in cycle]
 
 
+def _checked(obs: Observed, index: int) -> Observed:
+    """An observation whose atoms are all ASP names (the boundary: ``Observed`` values built by
+    callers, not only by the readers below, reach clingo)."""
+    if not isinstance(obs, Observed):
+        raise ReasoningError(f"observation {index} is a {type(obs).__name__}, not an Observed action")
+    where = f"observation {index}"
+    check_atom(obs.action, f"the action of {where}")
+    for a in obs.adds + obs.dels:
+        check_atom(a, f"an effect of {where}")
+    return obs
+
+
 def _connected(atoms) -> bool:
     """True when the atoms are linked through shared variables or constants."""
     if len(atoms) <= 1:
@@ -564,6 +577,7 @@ def observations_from_triplets(triplets: Iterable, lexicon) -> list[Observed]:
         base = action.split("_", 1)[0].lower() if action.lower().startswith("grasp_") else action.lower()
         if base in _BODY_ACTIONS and hand_constant(subject):
             hand, obj = hand_constant(subject), _entity_constant(patient, lexicon)
+            check_object(obj, f"(the patient {patient!r} of observation {i}: {trip})")
             atom = Atom(_BODY_ACTIONS[base], (hand, obj))
             held = Atom("holding", (hand, obj))
             out.append(Observed(atom, (held,), (), str(trip)) if _BODY_ACTIONS[base] == "grasp"
