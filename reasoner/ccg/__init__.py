@@ -31,11 +31,14 @@ __all__ = ["Lexicon", "LexicalEntry", "UnaryRule", "Generator", "parse", "Parse"
 
 
 def parse(lexicon: Lexicon, tokens_or_text, k: int | None = 10, *, rules=None,
-          max_items: int | None = None) -> list[Parse]:
+          max_items: int | None = None, max_nodes: int | None = None) -> list[Parse]:
     """Parse tokens (a list, or a whitespace-separated string) into their ``k`` most probable
     meanings (all when ``k`` is None), best first. An empty list means no complete parse;
-    a token with no entry and no generator raises ``CCGParseError``."""
+    a token with no entry and no generator raises ``CCGParseError``; a chart past its bounds
+    (``max_items``, ``max_nodes``: see :mod:`.chart`) raises ``ResourceLimitError``."""
     kw = {} if max_items is None else {"max_items": max_items}
+    if max_nodes is not None:
+        kw["max_nodes"] = max_nodes
     chart = build_chart(lexicon, tokens_or_text, rules=rules, **kw)
     return _pccg.parses(chart, k)
 

@@ -10,6 +10,13 @@ Two passes: CKY over categories alone (any sentence length, O(n³) cell pairs), 
 bottom-up for the category items that take part in a complete parse; items that cannot reach
 a complete parse contribute nothing to any probability, so they get no meaning
 (``prune=False`` computes them all).
+
+Bounds (``ResourceLimitError``, raised as soon as one is passed): ``max_items`` chart items in
+either pass, and ``max_nodes`` λ-term nodes over all the meanings the chart makes (each
+combination's β-normal form, unary and type-raised meanings, counted once when made). The
+node bound is the one that grows with ambiguity: an ambiguous sentence has one meaning per
+bracketing in each cell, each as long as its span, so memory and time follow the nodes (about
+400 bytes and a few microseconds each), not the item count.
 """
 from __future__ import annotations
 
@@ -22,10 +29,12 @@ from .category import Category, substitute, unify
 from .combinators import BINARY_RULES, combine, combine_all, raise_against, expand_rules
 from .lexicon import LexicalEntry, Lexicon
 
-__all__ = ["Item", "Back", "Chart", "build_chart", "tokenize", "MAX_ITEMS"]
+__all__ = ["Item", "Back", "Chart", "build_chart", "tokenize", "MAX_ITEMS", "MAX_NODES"]
 
 #: Default bound on the number of chart items (``ResourceLimitError`` beyond it).
 MAX_ITEMS = 500_000
+#: Default bound on the λ-term nodes of all meanings the chart makes (about 200 MB of terms).
+MAX_NODES = 500_000
 
 
 class Back:
@@ -98,8 +107,11 @@ def tokenize(tokens_or_text) -> tuple[str, ...]:
 
 
 class _Builder:
-    def __init__(self, lexicon: Lexicon, tokens, rules, max_items, syntactic=False):
+    def __init__(self, lexicon: Lexicon, tokens, rules, max_items, syntactic=False,
+                 max_nodes=MAX_NODES):
         self.syntactic = syntactic
+        self.max_nodes = max_nodes
+        self.nodes = 0
         self.lex = lexicon
         self.tokens = tokens
         self.rules = rules
@@ -116,6 +128,18 @@ class _Builder:
         self.raised_done: set = set()
 
     # -------------------------------------------------------------- item store
+    def made(self, term, i, j):
+        """Count a meaning just made for span [i, j) against the node bound."""
+        if term is None:
+            return term
+        self.nodes += term._size
+        if self.nodes > self.max_nodes:
+            raise ResourceLimitError(
+                f"chart meanings exceed {self.max_nodes:,} λ-term nodes for {len(self.tokens)} "
+                f"tokens (at tokens {i + 1}-{j}): the sentence is too ambiguous; parse a shorter "
+                f"one, restrict the combinators or raise max_nodes")
+        return term
+
     def _rule_back(self, rule, children, default=0.0):
         return Back(rule, children, None, ((("rule", rule), 1),), self.rw.get(rule, default))
 
@@ -170,7 +194,7 @@ class _Builder:
                 target = substitute(u.target, s)
                 term = info = None
                 if item.sem is not None:
-                    term = sem.apply_unary(u.semantics, item.sem)
+                    term = self.made(sem.apply_unary(u.semantics, item.sem), i, j)
                     info = item.info if u.semantics is None else tc.combine("app<", u.type_info, item.info)
                 key = (target, sem.key(term))
                 existing = cell.get(key)
@@ -224,7 +248,7 @@ class _Builder:
         if it.sem is None:
             self.add(*span, cat, None, None, self._rule_back(rule, (it,)))
         else:
-            self.add(*span, cat, sem.type_raise(it.sem, it.free), tc.raised(it.info),
+            self.add(*span, cat, self.made(sem.type_raise(it.sem, it.free), *span), tc.raised(it.info),
                      self._rule_back(rule, (it,)), it.free)
 
     def combine_cells(self, i, k, j):
@@ -252,6 +276,7 @@ class _Builder:
                                     info = tc.combine(op, li.info, ri.info)
                                     free = li.free | ri.free
                                     term = None if info is None else sem.combine(op, li.sem, ri.sem, free)
+                                    self.made(term, i, j)
                                     got = memo[mk] = (term, info, free, sem.key(term))
                                 term, info, free, skey = got
                                 if info is None:
@@ -272,18 +297,21 @@ class _Builder:
 
 
 def build_chart(lexicon: Lexicon, tokens_or_text, *, rules=None, max_items: int = MAX_ITEMS,
-                prune: bool = True) -> Chart:
+                prune: bool = True, max_nodes: int = MAX_NODES) -> Chart:
     """Fill the packed chart for a token sequence (``rules`` overrides the lexicon's).
 
     Two passes: CKY over categories (the syntactic chart), then meanings, bottom-up, for the
-    category items that belong to a complete parse (all of them with ``prune=False``)."""
+    category items that belong to a complete parse (all of them with ``prune=False``).
+    ``ResourceLimitError`` when either pass makes more than ``max_items`` items or the meanings
+    made have more than ``max_nodes`` λ-term nodes in all (see the module docstring)."""
     tokens = tokenize(tokens_or_text)
     active = lexicon.rules if rules is None else expand_rules(rules)
     syn = _Builder(lexicon, tokens, active, max_items, syntactic=True).run()
-    return _meanings(syn, lexicon, active, max_items, prune)
+    return _meanings(syn, lexicon, active, max_items, prune, max_nodes)
 
 
-def _meanings(syn: Chart, lexicon: Lexicon, rules, max_items: int, prune: bool) -> Chart:
+def _meanings(syn: Chart, lexicon: Lexicon, rules, max_items: int, prune: bool,
+              max_nodes: int = MAX_NODES) -> Chart:
     from .pccg import topological
     if prune:
         keep: set = set()
@@ -297,7 +325,7 @@ def _meanings(syn: Chart, lexicon: Lexicon, rules, max_items: int, prune: bool) 
                 stack.extend(b.children)
     else:
         keep = {it.index for it in syn.items}
-    out = _Builder(lexicon, syn.tokens, rules, max_items)
+    out = _Builder(lexicon, syn.tokens, rules, max_items, max_nodes=max_nodes)
     of: dict = {}            # syntactic item index -> its meaning items
     memo = out.sem_memo
     fcache: dict = {}        # free names of subterms, for substitution
@@ -320,10 +348,10 @@ def _meanings(syn: Chart, lexicon: Lexicon, rules, max_items: int, prune: bool) 
                     if m.sem is None:
                         term = info = None
                     elif b.rule in (">T", "<T"):
-                        term, info = sem.type_raise(m.sem, m.free), tc.raised(m.info)
+                        term, info = out.made(sem.type_raise(m.sem, m.free), i, j), tc.raised(m.info)
                     else:
                         u = b.entry
-                        term = sem.apply_unary(u.semantics, m.sem)
+                        term = out.made(sem.apply_unary(u.semantics, m.sem), i, j)
                         info = m.info if u.semantics is None else tc.combine("app<", u.type_info, m.info)
                     got = out.add(i, j, s_item.cat, term, info, back, m.free if term is not None else None)
                     _note(made, got, out, i, j, s_item.cat, term)
@@ -343,6 +371,7 @@ def _meanings(syn: Chart, lexicon: Lexicon, rules, max_items: int, prune: bool) 
                         info = tc.combine(op, li.info, ri.info)
                         free = li.free | ri.free
                         term = None if info is None else sem.combine(op, li.sem, ri.sem, free, fcache)
+                        out.made(term, i, j)
                         hit = memo[mk] = (term, info, free, None if term is None else sem.key(term))
                     term, info, free, skey = hit
                     if info is None:

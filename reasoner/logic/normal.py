@@ -7,12 +7,18 @@ under binders with fresh variable names. Work is an explicit stack; nothing recu
 10,000-deep chain normalises. A closure's normal form is memoised once computed, so an argument
 used many times is normalised once. Every binder in the result is named after its source binder,
 renamed (``x1``, ``x2``…) only where that name is already in scope or free in the input.
+
+Because of that memo the result may share subterms: ``(\\x.g(x,x))`` applied 30 times to ``a``
+gives 62 distinct nodes standing for a tree of over 2³¹. The size bound applies to the tree (the size every node
+caches), so no normal form handed on is larger than ``max_size`` nodes when walked or printed;
+the work is bounded by ``max_steps`` β-steps and ``max_size`` nodes built.
 """
 from __future__ import annotations
 
 from ..errors import NormalizationError
 from .ops import free_names
-from .terms import App, Binder, Const, Lam, Not, Term, Var, mk_app, mk_binary, mk_binder
+from .terms import (SHARED_MIN_SIZE, App, Binder, Const, Lam, Not, Term, Var, mk_app, mk_binary,
+                    mk_binder)
 
 __all__ = ["normalize", "DEFAULT_MAX_STEPS", "DEFAULT_MAX_SIZE", "is_normal"]
 
@@ -36,12 +42,18 @@ _EVAL, _CLOS, _MEMO, _APP, _BIND, _UNSCOPE, _UNARY, _BINARY = range(8)
 
 
 def is_normal(term: Term) -> bool:
-    """True when ``term`` has no β-redex."""
+    """True when ``term`` has no β-redex. A shared subterm of ``SHARED_MIN_SIZE`` nodes or more is
+    visited once, so the work is linear in the distinct nodes (times that constant)."""
     stack = [term]
+    seen: set = set()
     while stack:
         t = stack.pop()
         if type(t) is App and isinstance(t.fn, Lam):
             return False
+        if t._size >= SHARED_MIN_SIZE:
+            if id(t) in seen:
+                continue
+            seen.add(id(t))
         stack.extend(t.children())
     return True
 
@@ -49,11 +61,22 @@ def is_normal(term: Term) -> bool:
 def normalize(term: Term, *, max_steps: int = DEFAULT_MAX_STEPS,
               max_size: int = DEFAULT_MAX_SIZE) -> Term:
     """The β-normal form of ``term`` (normal order). Raises ``NormalizationError`` when more than
-    ``max_steps`` β-steps or ``max_size`` result nodes are needed (e.g. untyped, divergent input)."""
+    ``max_steps`` β-steps or ``max_size`` nodes are needed (e.g. untyped, divergent input) or
+    when the normal form, as a tree, has more than ``max_size`` nodes (shared subterms counted
+    at every occurrence: the input returned unchanged, when normal, is not checked)."""
     if not isinstance(term, Term):
         raise TypeError(f"normalize() needs a Term, got {type(term).__name__}")
     if is_normal(term):
         return term
+    nf = _normalize(term, max_steps, max_size)
+    if nf._size > max_size:
+        raise NormalizationError(
+            f"β-normal form too large: {nf._size} nodes (counting every occurrence of a shared "
+            f"subterm), over the size bound of {max_size:,}")
+    return nf
+
+
+def _normalize(term: Term, max_steps: int, max_size: int) -> Term:
     avoid_free = None  # the input's free names, computed when a binder is first read back
     inscope: dict[str, int] = {}
     steps = 0

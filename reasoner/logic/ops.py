@@ -26,14 +26,9 @@ def subterms(term: Term) -> Iterator[Term]:
 
 
 def size(term: Term) -> int:
-    """Number of nodes."""
-    n = 0
-    stack = [term]
-    while stack:
-        t = stack.pop()
-        n += 1
-        stack.extend(t.children())
-    return n
+    """Number of nodes of ``term`` as a tree (a shared subterm counts at every occurrence); O(1),
+    cached at construction."""
+    return term._size
 
 
 def names(term: Term) -> set[str]:

@@ -5,12 +5,23 @@ term, plus a few for readability: a λ or quantifier left of a connective is par
 so is every compound operand of ``=`` and every compound λ/quantifier body. A left operand
 whose text would end in an open binder (``-\\x.f(x)``, ``a & \\x.f(x)``) is parenthesised too,
 so the text reads back the same with wide binder scope (``parse(..., scope="wide")``).
+
+Printing is bounded: a term whose tree (every occurrence of a shared subterm counted) has more
+than ``MAX_PRINT_SIZE`` nodes raises ``ResourceLimitError`` before any text is made — the size
+is cached in each node, so the check is O(1) even for a term of 30 shared nodes standing for
+2³⁰ leaves. Within the bound, time and memory are linear in the printed text.
 """
 from __future__ import annotations
 
+from ..errors import ResourceLimitError
+from .normal import DEFAULT_MAX_SIZE
 from .terms import App, All, And, Const, Eq, Exists, Iff, Imp, Lam, Not, Or, Term, Var
 
-__all__ = ["to_ascii", "to_unicode", "ASCII", "UNICODE"]
+__all__ = ["to_ascii", "to_unicode", "ASCII", "UNICODE", "MAX_PRINT_SIZE"]
+
+#: The largest term (in tree nodes) that prints: the normaliser's default size bound, so every
+#: normal form it returns prints. A larger term raises ``ResourceLimitError``.
+MAX_PRINT_SIZE = DEFAULT_MAX_SIZE
 
 ASCII = {"lam": "\\", "all": "all ", "exists": "exists ", "not": "-", And: " & ", Or: " | ",
          Imp: " -> ", Iff: " <-> ", "eq": " = ", "neq": " != "}
@@ -81,6 +92,10 @@ def _needs_parens(t: Term, ctx: int, prec: int) -> bool:
 
 
 def _render(term: Term, sym: dict) -> str:
+    if term._size > MAX_PRINT_SIZE:
+        raise ResourceLimitError(
+            f"term too large to print: {term._size} nodes (counting every occurrence of a shared "
+            f"subterm), over the limit of {MAX_PRINT_SIZE:,}")
     out: list[str] = []
     emit = out.append
     stack: list = [(term, TOP, 0)]

@@ -1,8 +1,16 @@
 """λ-terms: immutable, hashable values with iterative (recursion-free) equality.
 
 Application is curried: ``cut(knife,cucumber)`` is ``App(App(Const('cut'), Const('knife')),
-Const('cucumber'))``. Every node caches its hash at construction (O(1) from its children's), so
-hashing a 10,000-deep term never recurses; ``==`` is structural and walks an explicit stack.
+Const('cucumber'))``. Every node caches its hash and its size at construction (O(1) from its
+children's), so hashing a 10,000-deep term never recurses; ``==`` is structural and walks an
+explicit stack.
+
+Terms may share subterms (a normal form made by :func:`~reasoner.logic.normalize` reuses one
+argument's normal form wherever the argument occurs), so a term of ``n`` distinct nodes can
+stand for a tree of ``2**n`` nodes. The cached size is the *tree* size (every occurrence of a
+shared subterm counted), so bounds on printing and normalisation see the real size in O(1);
+``==`` compares each pair of large shared subterms once (by identity), so its cost is bounded
+by the pairs of distinct nodes, not by the tree size.
 """
 from __future__ import annotations
 
@@ -11,6 +19,7 @@ import re
 __all__ = [
     "Term", "Var", "Const", "App", "Lam", "Not", "And", "Or", "Imp", "Iff", "All", "Exists", "Eq",
     "Binary", "Binder", "Quantifier", "VARIABLE_NAME", "is_variable_name", "make_name",
+    "SHARED_MIN_SIZE",
 ]
 
 # A free name is a variable when it looks like one (NLTK's convention: one letter, then digits);
@@ -36,7 +45,7 @@ _set = object.__setattr__
 class Term:
     """Base class of all λ-terms. Subclasses are frozen; ``str()`` is canonical ASCII."""
 
-    __slots__ = ("_hash",)
+    __slots__ = ("_hash", "_size")
 
     def __setattr__(self, key, value):
         raise AttributeError(f"{type(self).__name__} is immutable")
@@ -51,7 +60,8 @@ class Term:
             return True
         if not isinstance(other, Term):
             return NotImplemented
-        if type(other) is not type(self) or other._hash != self._hash:
+        if (type(other) is not type(self) or other._hash != self._hash
+                or other._size != self._size):
             return False
         return _struct_eq(self, other)
 
@@ -69,6 +79,9 @@ class Term:
         return to_unicode(self)
 
     def __repr__(self) -> str:
+        from .printer import MAX_PRINT_SIZE
+        if self._size > MAX_PRINT_SIZE:
+            return f"<{type(self).__name__} of {self._size} nodes, too large to print>"
         return f"parse({str(self)!r})"
 
     def __copy__(self):
@@ -114,6 +127,7 @@ class Var(Term):
         _check_name(name, "Var")
         _set(self, "name", name)
         _set(self, "_hash", hash(("Var", name)))
+        _set(self, "_size", 1)
 
     def __repr__(self):
         return f"Var({self.name!r})"
@@ -131,6 +145,7 @@ class Const(Term):
         _check_name(name, "Const")
         _set(self, "name", name)
         _set(self, "_hash", hash(("Const", name)))
+        _set(self, "_size", 1)
 
     def __repr__(self):
         return f"Const({self.name!r})"
@@ -155,6 +170,7 @@ class App(Term):
         _set(self, "fn", fn)
         _set(self, "arg", arg)
         _set(self, "_hash", hash((3, fn._hash, arg._hash)))
+        _set(self, "_size", 1 + fn._size + arg._size)
 
     def children(self):
         return (self.fn, self.arg)
@@ -176,6 +192,7 @@ class Binder(Term):
         _set(self, "var", var)
         _set(self, "body", body)
         _set(self, "_hash", hash((self._tag, var._hash, body._hash)))
+        _set(self, "_size", 1 + body._size)
 
     def children(self):
         return (self.body,)
@@ -220,6 +237,7 @@ class Not(Term):
         _need_term(body, "Not.body")
         _set(self, "body", body)
         _set(self, "_hash", hash((7, body._hash)))
+        _set(self, "_size", 1 + body._size)
 
     def children(self):
         return (self.body,)
@@ -240,6 +258,7 @@ class Binary(Term):
         _set(self, "left", left)
         _set(self, "right", right)
         _set(self, "_hash", hash((self._tag, left._hash, right._hash)))
+        _set(self, "_size", 1 + left._size + right._size)
 
     def children(self):
         return (self.left, self.right)
@@ -283,16 +302,31 @@ class Eq(Binary):
     _tag = 12
 
 
+#: Pairs of subterms at least this large are compared once per ``==`` (remembered by identity);
+#: smaller pairs are compared again where they recur, which costs at most this many steps each.
+SHARED_MIN_SIZE = 32
+
+
 def _struct_eq(a: Term, b: Term) -> bool:
+    """Structural equality, iterative. A pair of subterms of ``SHARED_MIN_SIZE`` nodes or more is
+    compared at most once (shared subterms recur without cost), so the work is
+    O(p · SHARED_MIN_SIZE) for ``p`` distinct pairs of nodes met — linear in the distinct nodes for
+    two terms of the same shape — never the tree size of a term with shared subterms."""
     stack = [(a, b)]
     pop, push = stack.pop, stack.append
+    done: set = set()
     while stack:
         x, y = pop()
         if x is y:
             continue
         tx = type(x)
-        if tx is not type(y) or x._hash != y._hash:
+        if tx is not type(y) or x._hash != y._hash or x._size != y._size:
             return False
+        if x._size >= SHARED_MIN_SIZE:
+            pair = (id(x), id(y))
+            if pair in done:
+                continue
+            done.add(pair)
         if tx is App:
             push((x.arg, y.arg))
             push((x.fn, y.fn))
@@ -320,6 +354,7 @@ def mk_app(fn: Term, arg: Term) -> App:
     _set(t, "fn", fn)
     _set(t, "arg", arg)
     _set(t, "_hash", hash((3, fn._hash, arg._hash)))
+    _set(t, "_size", 1 + fn._size + arg._size)
     return t
 
 
@@ -328,6 +363,7 @@ def mk_binary(cls, left: Term, right: Term) -> Binary:
     _set(t, "left", left)
     _set(t, "right", right)
     _set(t, "_hash", hash((cls._tag, left._hash, right._hash)))
+    _set(t, "_size", 1 + left._size + right._size)
     return t
 
 
@@ -336,6 +372,7 @@ def mk_binder(cls, var: Var, body: Term) -> Binder:
     _set(t, "var", var)
     _set(t, "body", body)
     _set(t, "_hash", hash((cls._tag, var._hash, body._hash)))
+    _set(t, "_size", 1 + body._size)
     return t
 
 
@@ -343,6 +380,7 @@ def mk_leaf(cls, name: str) -> Term:
     t = _new(cls)
     _set(t, "name", name)
     _set(t, "_hash", hash((cls.__name__, name)))
+    _set(t, "_size", 1)
     return t
 
 
@@ -350,4 +388,5 @@ def mk_not(body: Term) -> Not:
     t = _new(Not)
     _set(t, "body", body)
     _set(t, "_hash", hash((7, body._hash)))
+    _set(t, "_size", 1 + body._size)
     return t
