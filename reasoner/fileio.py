@@ -113,6 +113,9 @@ def read_bytes(path: str | os.PathLike, limit: int | None = None) -> bytes:
 
 
 def _decode(raw: bytes, source: str) -> str:
+    """UTF-8 text; a leading byte-order mark (``EF BB BF``, as some editors write) is dropped."""
+    if raw.startswith(b"\xef\xbb\xbf"):
+        raw = raw[3:]
     if b"\x00" in raw:
         raise MirrorError(f"{source}: binary file (NUL bytes), expected UTF-8 text")
     try:
@@ -144,7 +147,7 @@ def read_stdin(stream=None, source: str = "<stdin>") -> str:
     text = stream.read(limit + 1)   # a text stream (tests, StringIO): bounded in characters
     if len(text) > limit:
         raise _too_big(source, None, limit)
-    return text
+    return text.removeprefix("\ufeff")
 
 
 def _umask() -> int:
