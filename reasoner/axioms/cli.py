@@ -29,6 +29,9 @@ def register(subparsers) -> None:
     p.add_argument("sequence", help="the episode file ('-' for stdin)")
     _add_domain_options(p)
     p.add_argument("--at", type=int, metavar="T", help="the state after T actions instead of the final one")
+    p.add_argument("--init", metavar="FACTS_OR_SEQUENCE",
+                   help="what holds before the episode: inline facts ('a & b'), a file of facts, or an "
+                        "episode whose final state is used")
     p.add_argument("--json", action="store_true", help='{"observed": [...], "hidden": [{"fact", "because", "axiom"}], "final": [...]}')
     p.set_defaults(func=cmd_deduce)
 
@@ -206,8 +209,9 @@ def cmd_deduce(args) -> int:
     from .world import World
     lexicon = _lexicon(args.lexicon)
     domain = _domain(args, lexicon)
+    init = read_init(args.init, lexicon, domain)
     text, source = _text(args.sequence)
-    world = World(read_sequence(text, source, lexicon), domain)
+    world = World(read_sequence(text, source, lexicon), domain, init)
     state = world.state(args.at)
     if args.json:
         print(json.dumps(state.to_json()))
@@ -218,12 +222,29 @@ def cmd_deduce(args) -> int:
     for f in state.facts:
         if f.kind == "hidden":
             why = f"HIDDEN by {f.axiom} from {', '.join(f.because) or 'nothing'}"
+            if f.causal:  # a causal axiom fired at that step; the fact has persisted since
+                why += f" (fired at step {f.step})"
         elif f.kind == "observed":
             why = f"observed: step {f.step}, {world.observations[f.step - 1]}"
         else:
             why = "initial"
         print(f"  {f.fact.ljust(width)}  {why}")
     return 0
+
+
+def _check_objects(args, lexicon, objects, init) -> None:
+    """A goal over objects neither the lexicon knows nor --objects/--init declares is refused
+    (one error naming them); a declared object the lexicon does not know is planned with, with
+    a warning."""
+    from .compiler import ground_atom, term_text
+    from .diagnose import check_goal_objects, lexicon_objects, suggest
+    known = lexicon_objects(lexicon)
+    declared = set(objects) | {x for f in init for x in ground_atom(f).args}
+    check_goal_objects(term_text(args.goal), known, declared, source=f"the lexicon {args.lexicon}")
+    for o in objects:
+        if o not in known:
+            print(f"mirror: warning: object {o!r} (--objects) is not in the lexicon {args.lexicon}; "
+                  f"planned as a plain object{suggest(o, known)}", file=sys.stderr)
 
 
 def cmd_plan(args) -> int:
@@ -234,6 +255,7 @@ def cmd_plan(args) -> int:
     objects = [o.strip() for o in args.objects.split(",") if o.strip()]
     actions = [a.strip() for a in args.actions.split(",") if a.strip()] or None
     _check_names(objects, actions)
+    _check_objects(args, lexicon, objects, init)
     if args.plans < 1 or args.horizon < 0:
         raise ReasoningError("--plans must be at least 1 and --horizon at least 0")
     if args.pddl:

@@ -1,5 +1,17 @@
 % Common sense the thesis says is missing [6.5.5] (SPEC §5). Each rule is tested alone in
 % tests/axioms/test_axioms.py.
+%
+% Kinds (see thesis.lp): on_top_connects and the constraints are static; the two ramifications
+% below are causal (they fire at the step that ends connected / initiates moved).
+
+#program base.
+axiom("on_top_connects",static).
+axiom("contained is irreflexive",static).
+axiom("on_top is irreflexive",static).
+axiom("contained is acyclic",static).
+axiom("on_top is acyclic",static).
+axiom("disconnect_ends_on_top",causal).
+axiom("content_moves_with_container",causal).
 
 #program state(t).
 

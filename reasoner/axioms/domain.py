@@ -1,18 +1,29 @@
 """A reasoning domain: the action schemas of a lexicon plus the axioms, as one ASP program."""
 from __future__ import annotations
 
+import difflib
 import re
+import warnings
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..errors import MirrorError, ReasoningError
 from ..fileio import read_text
-from .asp import check_program, encoding
+from .asp import asp_string, check_program, encoding
 from .compiler import ActionSchema, AxiomRule, compile_action, compile_axiom
 
-__all__ = ["Domain", "read_axioms", "lexicon_entries", "actions_from_lexicon", "is_action_category"]
+__all__ = ["Domain", "ReasoningWarning", "read_axioms", "lexicon_entries", "actions_from_lexicon", "is_action_category"]
 
 _NAMED = re.compile(r"^\s*([A-Za-z][A-Za-z0-9_\-]*)\s*:\s*(?!=)(.*)$")
+# `[static|causal] [NAME] [when TRIGGER, ...]: FORMULA` (the kind keyword needs a space after it)
+_KIND = re.compile(r"^\s*(static|causal)\s+(.*)$")
+_TRIGGERED = re.compile(r"^\s*(?:([A-Za-z][A-Za-z0-9_\-]*)\s+)?when\s+([^:]+?)\s*:(?!=)\s*(.*)$")
+_DECLARED = re.compile(r'^axiom\("((?:[^"\\]|\\.)*)",(static|causal)\)\.', re.M)
+
+
+class ReasoningWarning(UserWarning):
+    """Input the reasoner uses but that probably does not do what was meant (an ``.lp`` part
+    that is never grounded, rules that see no state)."""
 
 
 @dataclass(frozen=True)
@@ -42,6 +53,9 @@ class Domain:
             text = read_text(path)
             if path.suffix == ".lp":
                 check_program(text, source=str(path))
+                from .diagnose import lp_warnings  # late: diagnose reads Domain
+                for message in lp_warnings(text, source=str(path)):
+                    warnings.warn(f"mirror: warning: {message}", ReasoningWarning, stacklevel=2)
                 asp.append((str(path), text))
             else:
                 rules.extend(read_axioms(text, source=str(path)))
@@ -61,11 +75,25 @@ class Domain:
         if self.commonsense:
             parts.append(encoding("commonsense.lp"))
         if self.axioms:
-            parts.append("% ---- user axioms (compiled from logic notation)\n#program state(t).\n"
-                         + "".join(r.asp() for r in self.axioms))
+            text = ["% ---- user axioms (compiled from logic notation)\n#program base.\n"]
+            text += [f"axiom({asp_string(r.name)},{r.kind}).\n" for r in self.axioms]
+            for program in ("state", "step"):
+                rules = [r.asp() for r in self.axioms if r.program == program]
+                if rules:
+                    text.append(f"#program {program}(t).\n" + "".join(rules))
+            parts.append("".join(text))
         for source, text in self.asp:
             parts.append(f"% ---- user axioms from {source}\n#program base.\n{text}\n")
         return "\n".join(parts)
+
+    def laws(self) -> tuple[tuple[str, str], ...]:
+        """(name, kind) of every axiom in force, shipped and the user's in logic notation; the kind
+        is ``static`` or ``causal`` (the shipped files declare theirs as ``axiom(Name,Kind)``)."""
+        out = []
+        for flag, name in ((self.thesis, "thesis.lp"), (self.commonsense, "commonsense.lp")):
+            if flag:
+                out += _DECLARED.findall(encoding(name))
+        return tuple(out) + tuple((r.name, r.kind) for r in self.axioms)
 
     def planning_program(self, actions: tuple[ActionSchema, ...] | None = None) -> str:
         """Deduction's program plus the body, the action schemas and the planning layer."""
@@ -77,19 +105,63 @@ class Domain:
 
 
 def read_axioms(text: str, source: str = "<axioms>") -> list[AxiomRule]:
-    """Axioms in logic notation, one per line: ``[name:] formula``; ``#``/``%`` start comments."""
+    """Axioms in logic notation, one per line; ``#``/``%`` start comments::
+
+        [static|causal] [name] [when trigger, ...]: formula      (or just: [static|causal] formula)
+
+    ``static`` (the default) holds in every state; ``causal`` fires at a step that initiates a
+    trigger (an atom of the body, in the formula's variables; default: any positive body atom).
+    """
     rules = []
     for lineno, line in enumerate(text.splitlines(), 1):
         body = line.split("#", 1)[0].split("%", 1)[0].strip()
         if not body:
             continue
-        m = _NAMED.match(body)
-        name, formula = (m.group(1), m.group(2)) if m else (f"{Path(source).stem}:{lineno}", body)
         try:
-            rules.append(compile_axiom(formula, name))
+            kind, name, triggers, formula = _axiom_line(body)
+            rules.append(compile_axiom(formula, name or f"{Path(source).stem}:{lineno}", kind, triggers))
         except MirrorError as exc:
-            raise ReasoningError(exc.message, source=source, line=lineno) from None
+            raise ReasoningError(exc.message, source=source, line=lineno, column=exc.column,
+                                 text=text if exc.column else None) from None
     return rules
+
+
+def _axiom_line(body: str) -> tuple[str, str | None, list[str], str]:
+    """(kind, name or None, trigger texts, formula) of one axiom line."""
+    kind, rest = "static", body
+    m = _KIND.match(body)
+    if m and not m.group(2).startswith(":"):
+        kind, rest = m.group(1), m.group(2)
+    else:
+        word = re.match(r"^([A-Za-z]+)\s+(?:[A-Za-z][A-Za-z0-9_\-]*\s*(?:when\b[^:]*)?):(?!=)", body)
+        if word:
+            close = difflib.get_close_matches(word.group(1), ("static", "causal"), n=1)
+            hint = f"; did you mean {close[0]}?" if close else ""
+            raise ReasoningError(f"unknown axiom kind {word.group(1)!r} (static or causal){hint}", column=1)
+    m = _TRIGGERED.match(rest)
+    if m:
+        return kind, m.group(1), _split_atoms(m.group(2)), m.group(3)
+    m = _NAMED.match(rest)
+    if m:
+        return kind, m.group(1), [], m.group(2)
+    return kind, None, [], rest
+
+
+def _split_atoms(text: str) -> list[str]:
+    """``divided(y), on_top(x,y)`` (or with ``&``) -> the atoms' texts (commas inside brackets kept)."""
+    out, depth, start = [], 0, 0
+    for i, c in enumerate(text + ","):
+        if c == "(":
+            depth += 1
+        elif c == ")":
+            depth -= 1
+        elif c in ",&" and depth == 0:
+            if text[start:i].strip():
+                out.append(text[start:i].strip())
+            start = i + 1
+    if not out:
+        raise ReasoningError("'when' names no trigger atom")
+    return out
 
 
 def lexicon_entries(lexicon) -> list:

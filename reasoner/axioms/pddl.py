@@ -120,7 +120,7 @@ def _shipped_axioms(domain: Domain) -> list[AxiomRule]:
     if domain.thesis:
         out += [compile_axiom("all x y z.(contained(y,x) & on_top(z,y) -> on_top(z,x))", "A1"),
                 compile_axiom("all x y z.(contained(y,x) & contained(z,y) -> contained(z,x))", "A2"),
-                compile_axiom("all x y.(contained(y,x) & divided(y) -> divided(x))", "A3"),
+                compile_axiom("all x y.(contained(y,x) & divided(y) -> divided(x))", "A3", "causal", ["divided(y)"]),
                 compile_axiom("all x y z.(contained(y,x) & on_top(y,z) -> on_top(x,z))", "A4")]
     if domain.commonsense:
         out.append(compile_axiom("all x y.(on_top(x,y) -> connected(x,y))", "on_top_connects"))
@@ -135,6 +135,10 @@ def to_pddl(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iter
         raise ReasoningError(f"unknown PDDL flavour {flavour!r} (adl or strips)")
     if domain.asp:
         raise ReasoningError("axioms written in ASP cannot be exported to PDDL; write them in logic notation")
+    causal = [r.name for r in domain.axioms if r.kind == "causal"]
+    if causal:
+        raise ReasoningError(f"causal axioms ({', '.join(causal)}) cannot be exported to PDDL yet; "
+                             "only static axioms (derived predicates) and the shipped causal A3 are")
     goal_term = term_text(goal)
     init_atoms = [a if isinstance(a, Atom) else ground_atom(a) for a in init]
     objs = problem_objects(objects, init_atoms, goal_term)
@@ -246,6 +250,8 @@ def _adl(domain, schemas, preds, objs, init_atoms, dnf, name) -> tuple[str, str]
         names, params = _params(n, base="h")
         derived.append(f"  (:derived ({p}{''.join(' ' + x + ' - thing' for x in names)}) ({'p_' + p}{''.join(' ' + x for x in names)}))")
     for rule in _shipped_axioms(domain) + list(domain.axioms):
+        if rule.kind == "causal":  # an effect of the actions that trigger it (A3: below)
+            continue
         for h in rule.heads:
             derived.append(_rule(h, rule.body, preds))
         for f in rule.forbids:
@@ -284,6 +290,11 @@ def _adl(domain, schemas, preds, objs, init_atoms, dnf, name) -> tuple[str, str]
             if domain.commonsense and d.pred == "connected":  # disconnect_ends_on_top
                 on = Atom("on_top", d.args)
                 eff += [f"(not {_atom(on, 'p_')})", f"(when {_atom(on, 'p_')} {_atom(on, 'del_')})"]
+        if domain.thesis:
+            for a in s.adds:
+                if a.pred == "divided":  # A3 (causal): what the cut thing holds (contained is transitive)
+                    x = _arg(a.args[0])
+                    eff.append(f"(forall (?m - thing) (when (contained {x} ?m) (p_divided ?m)))")
         if domain.commonsense:
             for a in s.adds:
                 if a.pred == "moved":  # content_moves_with_container (nested: contained is transitive)

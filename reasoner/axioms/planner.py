@@ -151,8 +151,11 @@ def _commuting(domain: Domain, schemas: Sequence[ActionSchema]) -> list[str]:
     free = [a for a in schemas if a.params and not a.dels]
     for a in free:
         for b in free:
-            clash = domain.commonsense and (("moved" in adds[a.name] and "contained" in adds[b.name])
-                                            or ("contained" in adds[a.name] and "moved" in adds[b.name]))
+            # a shipped causal law reads containment before the step that initiates its trigger:
+            # content_moves_with_container (moved) and A3 (divided) do not commute with a hide
+            triggers = ({"moved"} if domain.commonsense else set()) | ({"divided"} if domain.thesis else set())
+            clash = bool((adds[a.name] & triggers and "contained" in adds[b.name])
+                         or ("contained" in adds[a.name] and adds[b.name] & triggers))
             if not clash:
                 out.append(f"commuting({a.name},{b.name}).")
     return out
@@ -218,6 +221,8 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
     facts += sorted(fact("init", term(a.pred, a.args)) for a in init_atoms)
     facts.append("feasible(A) :- act(A), @feasible(A) = 1." if feasible else "feasible(A) :- act(A).")
     facts += _commuting(domain, schemas)
+    from .diagnose import check_goal  # a goal fluent nothing produces: one clear error, no search
+    check_goal(domain, goal_term, init_atoms, schemas)
     try:
         ctl.add("base", [], "\n".join(facts) + "\n#show occurs/2.\n")
         ctl.add("base", [], domain.planning_program(schemas))

@@ -11,8 +11,11 @@
 %   holds(F,T)         F holds at T, primitive or derived
 %   violation(N,F,T)   the state at T breaks constraint N at fact F
 %
-% Design rule: inertia applies to primitive fluents only; axiom-derived facts are recomputed
-% at every time step, so a derived fact does not outlive the facts it was derived from.
+% Design rule: inertia applies to primitive fluents only. A static axiom's facts (derive/4,
+% state(t)) are recomputed at every time step, so such a fact does not outlive the facts it was
+% derived from. A causal axiom (cause/5, step(t)) fires at a step that initiates its trigger,
+% reading the rest of its body in the state before the step; what it adds or deletes is then
+% primitive and persists by inertia (A3: what a container held when it was cut stays divided).
 
 #program base.
 p(F,0) :- init(F).

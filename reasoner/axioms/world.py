@@ -45,19 +45,26 @@ class Observed:
 @dataclass(frozen=True)
 class Fact:
     """A fact with its provenance: ``observed`` (an action's effect), ``hidden`` (an axiom or a
-    ramification derived it) or ``initial``; ``because`` lists the facts the axiom used."""
+    ramification derived it) or ``initial``; ``because`` lists the facts the axiom used.
+
+    ``causal`` marks a hidden fact a causal axiom made true (A3, the ramifications): it is then
+    primitive and persists, ``step`` is the step the axiom fired at and ``because`` the trigger
+    and the facts that held before that step. A static axiom's fact holds at the state's time
+    (``step``) because its premises hold there."""
     fact: str
     kind: str
     step: int | None = None
     axiom: str | None = None
     because: tuple[str, ...] = ()
+    causal: bool = False
 
     def to_json(self) -> dict:
         return {"fact": self.fact, "because": list(self.because), "axiom": self.axiom}
 
     def __str__(self) -> str:
         if self.kind == "hidden":
-            return f"{self.fact}  [hidden: {self.axiom} from {', '.join(self.because) or 'nothing'}]"
+            fired = f" at step {self.step}" if self.causal else ""
+            return f"{self.fact}  [hidden: {self.axiom}{fired} from {', '.join(self.because) or 'nothing'}]"
         if self.kind == "observed":
             return f"{self.fact}  [observed at step {self.step}]"
         return f"{self.fact}  [initial]"
@@ -414,7 +421,7 @@ class World:
             facts = []
             for f in primitive:
                 o = self._origin(f, t)
-                facts.append(Fact(f, o.kind, o.step, o.axiom, o.because))
+                facts.append(Fact(f, o.kind, o.step, o.axiom, o.because, causal=o.kind == "hidden"))
             for f, (name, body) in derived.items():
                 facts.append(Fact(f, "hidden", t, name, body))
             self._cache[t] = State(t, tuple(sorted(facts, key=lambda x: x.fact)))

@@ -1,5 +1,5 @@
 """An independent model of the planning domain in plain Python (the test oracle for optimality):
-the thesis axioms, on_top -> connected, the two ramifications, the constraints and the body."""
+the thesis axioms (A3 causal), on_top -> connected, the two ramifications, the constraints and the body."""
 from collections import deque
 from itertools import permutations
 
@@ -9,7 +9,8 @@ HANDS = ("left_hand", "right_hand")
 # ----------------------------------------------------------------- an independent model in Python
 
 def closure(prim):
-    """Derived facts: A1-A4 and on_top -> connected, to a fixpoint."""
+    """Derived facts of the static axioms: A1, A2, A4 and on_top -> connected, to a fixpoint
+    (A3 is causal: see successors)."""
     facts = set(prim)
     while True:
         new = set()
@@ -22,8 +23,6 @@ def closure(prim):
             for z, y2 in cont:
                 if y2 == y:
                     new.add(("contained", z, x))         # A2
-            if ("divided", y) in facts:
-                new.add(("divided", x))                  # A3
             for y2, z in on:
                 if y2 == y:
                     new.add(("on_top", x, z))            # A4
@@ -74,6 +73,8 @@ def successors(prim, objects, names):
             if ("moved", x) in add or ("moved", y) in add:
                 movers = [a[1] for a in add if a[0] == "moved"]
                 add |= {("moved", f[2]) for f in full if f[0] == "contained" and f[1] in movers}
+            cut = [a[1] for a in add if a[0] == "divided"]   # A3 (causal): what a cut thing held
+            add |= {("divided", f[2]) for f in full if f[0] == "contained" and f[1] in cut}
             if add & dele:
                 continue
             nxt = (prim - dele) | add

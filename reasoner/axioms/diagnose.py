@@ -1,0 +1,177 @@
+"""Checks a planner user needs before any search: a goal fluent nothing produces (a misspelt
+``ontop``), a goal over objects no lexicon knows, an ``.lp`` file that contributes nothing.
+
+Each check names the item, says why and, where a close name exists, suggests it (difflib).
+Errors are ``ReasoningError`` (bad input: the CLI exits 2); ``lp_warnings`` returns messages to
+warn with (the file is still used).
+"""
+from __future__ import annotations
+
+import difflib
+import re
+from typing import Iterable, Sequence
+
+from ..errors import ReasoningError
+from .compiler import ActionSchema, Atom, Literal, _body_literal, _Vars, to_dnf
+from .domain import Domain, lexicon_entries
+
+__all__ = ["vocabulary", "producers", "check_goal", "lexicon_objects", "check_goal_objects", "lp_warnings",
+           "suggest"]
+
+# What the shipped encodings produce (head predicate -> arity): the thesis's axioms and the
+# common sense (on_top_connects; the ramifications add moved and delete on_top).
+_THESIS_HEADS = {"on_top": 2, "contained": 2, "divided": 1}
+_COMMONSENSE_HEADS = {"connected": 2, "moved": 1}
+_BODY = {"holding": 2}   # grasp adds it, ungrasp deletes it (body.lp)
+
+
+def suggest(name: str, known: Iterable[str]) -> str:
+    """``; did you mean X?`` for the closest known name, or an empty string."""
+    close = difflib.get_close_matches(name, sorted(set(known)), n=1, cutoff=0.6)
+    return f"; did you mean {close[0]}?" if close else ""
+
+
+def producers(domain: Domain, schemas: Sequence[ActionSchema]) -> dict[str, dict[int, list[str]]]:
+    """predicate -> arity -> what can make it true (``action cut``, ``axiom A3``, ``the body``)."""
+    out: dict[str, dict[int, list[str]]] = {}
+
+    def note(pred: str, n: int, what: str) -> None:
+        out.setdefault(pred, {}).setdefault(n, []).append(what)
+
+    for p, n in _BODY.items():
+        note(p, n, "grasp")
+    if domain.thesis:
+        for p, n in _THESIS_HEADS.items():
+            note(p, n, "the thesis's axioms")
+    if domain.commonsense:
+        for p, n in _COMMONSENSE_HEADS.items():
+            note(p, n, "the common-sense axioms")
+    for s in schemas:
+        for a in s.adds:
+            note(a.pred, len(a.args), f"action {s.name}")
+    for r in domain.axioms:
+        for h in r.heads:
+            note(h.pred, len(h.args), f"axiom {r.name}")
+    return out
+
+
+def vocabulary(domain: Domain, init: Iterable[Atom] = ()) -> dict[str, set[int]]:
+    """Every predicate the domain mentions (actions' effects, axioms, the body, the initial
+    state), with the arities it is used with."""
+    out: dict[str, set[int]] = {}
+    atoms: list[Atom] = list(init)
+    for s in domain.actions:
+        atoms += list(s.adds) + list(s.dels)
+    for r in domain.axioms:
+        atoms += list(r.heads) + list(r.forbids) + [l.atom for l in r.body if l.atom is not None]
+    for a in atoms:
+        out.setdefault(a.pred, set()).add(len(a.args))
+    for table, on in ((_BODY, True), (_THESIS_HEADS, domain.thesis), (_COMMONSENSE_HEADS, domain.commonsense)):
+        if on:
+            for p, n in table.items():
+                out.setdefault(p, set()).add(n)
+    return out
+
+
+def _goal_literals(goal) -> list[Literal]:
+    return [_body_literal(x, _Vars(), goal) for d in to_dnf(goal) for x in d]
+
+
+def check_goal(domain: Domain, goal, init: Sequence[Atom], schemas: Sequence[ActionSchema]) -> None:
+    """Refuse a goal literal whose fluent nothing can make true (and that does not hold
+    initially), or that is written with another number of arguments than the domain uses.
+
+    Skipped for domains with ASP axioms (``.lp`` files can define anything)."""
+    if domain.asp:
+        return
+    made = producers(domain, schemas)
+    known = vocabulary(domain, init)
+    initially = {(a.pred, len(a.args)) for a in init}
+    for lit in _goal_literals(goal):
+        if lit.atom is None:
+            continue
+        pred, n = lit.atom.pred, len(lit.atom.args)
+        if pred not in known:
+            raise ReasoningError(f"goal fluent '{pred}' ({lit}) is produced by no action or axiom and "
+                                 f"mentioned nowhere in the domain{suggest(pred, known)}")
+        if n not in known[pred]:
+            arities = " or ".join(str(k) for k in sorted(known[pred]))
+            raise ReasoningError(f"goal fluent {lit}: {pred} takes {arities} argument"
+                                 f"{'s' if arities != '1' else ''} in the domain, not {n}")
+        if lit.positive and n not in made.get(pred, {}) and (pred, n) not in initially:
+            by = [a.name for a in domain.actions if any(x.pred == pred and len(x.args) == n for x in a.adds)]
+            left_out = f" (the actions planned with leave out {', '.join(sorted(by))}, which produce it)" if by else ""
+            raise ReasoningError(f"goal fluent '{pred}' ({lit}) is produced by no action or axiom"
+                                 f"{left_out} and does not hold initially{'' if by else suggest(pred, made)}")
+
+
+def lexicon_objects(lexicon) -> frozenset[str]:
+    """The constants a lexicon gives objects (``bowl := N : bowl``)."""
+    from ..logic.terms import Const
+    out = set()
+    for e in lexicon_entries(lexicon):
+        if isinstance(e.semantics, Const) and str(e.category) in ("N", "NP"):
+            out.add(e.semantics.name)
+    return frozenset(out)
+
+
+def check_goal_objects(goal, known: Iterable[str], declared: Iterable[str], source: str = "the lexicon") -> None:
+    """Refuse a goal naming an object that is neither known (to the lexicon) nor declared
+    present (``--objects``, ``--init``): one error naming every such object."""
+    known, declared = set(known), set(declared)
+    unknown = []
+    for lit in _goal_literals(goal):
+        args = lit.atom.args if lit.atom is not None else lit.compare
+        unknown += [a for a in args if not a[:1].isupper() and not a.isdigit() and a not in known | declared]
+    unknown = sorted(set(unknown))
+    if unknown:
+        names = ", ".join(u + suggest(u, known | declared).replace("; did you mean", " (did you mean")
+                          .replace("?", "?)") for u in unknown)
+        raise ReasoningError(f"the goal names {'an object' if len(unknown) == 1 else 'objects'} "
+                             f"{source} does not know: {names}; declare an object that is present with "
+                             "--objects (or an initial fact)")
+
+
+# --------------------------------------------------------------------------- .lp files
+
+_PARTS = {"base": 0, "state": 1, "step": 1, "plan": 1, "check": 1}
+_TIMED = re.compile(r"\b(holds|p|occurs|initiated|terminated|effect|cause|derive|violation)\(")
+
+
+def lp_warnings(text: str, source: str = "<asp>") -> list[str]:
+    """Why parts of a user ``.lp`` file can contribute nothing: no rules at all, rules over the
+    time-indexed atoms (holds/2, occurs/2, …) in the base part (grounded before any state
+    exists), parts the reasoner never grounds (``#program foo.``, ``#program state.``)."""
+    import clingo.ast as ast
+    part, params = "base", 0
+    out: list[str] = []
+    rules = 0
+    lines = text.splitlines()
+
+    def visit(stmt) -> None:
+        nonlocal part, params, rules
+        line = stmt.location.begin.line
+        if stmt.ast_type == ast.ASTType.Program:
+            part, params = stmt.name, len(stmt.parameters)
+            if part not in _PARTS or _PARTS[part] != params:
+                want = ", ".join(f"{n}(t)" if k else n for n, k in _PARTS.items())
+                out.append(f"{source}:{line}: part '{stmt}' is never grounded by the reasoner "
+                           f"(its parts are {want}){suggest(part, _PARTS)}")
+            return
+        if stmt.ast_type != ast.ASTType.Rule:
+            return
+        rules += 1
+        used = _TIMED.search(str(stmt))
+        if part == "base" and used:
+            src = lines[line - 1].strip() if 0 < line <= len(lines) else str(stmt)
+            out.append(f"{source}:{line}: '{src}' uses {used.group(1)}/… in the base part, where no "
+                       "state exists yet, so it contributes nothing; put it after '#program state(t).' "
+                       "(facts of a state) or '#program step(t).' (what a step does)")
+
+    try:
+        ast.parse_string(text, visit, logger=lambda code, msg: None)
+    except RuntimeError:
+        return out  # syntax errors are check_program's to report
+    if rules == 0:
+        out.append(f"{source}: contributes nothing: it has no rules or facts")
+    return out
