@@ -4,7 +4,10 @@
 images (sorted by name), or an iterable of frames (H×W×3 uint8 BGR arrays), and optionally an
 aligned depth stream (a folder of 16-bit PNGs, a ``.npy`` array T×H×W, or an iterable of arrays).
 Iterating a ``Video`` yields ``Frame`` values; every problem is a ``PerceptionError`` naming the
-source and the frame.
+source and the frame. A video file that ends before the frame count its header announces
+(truncated, or damaged so that decoding stops) raises one at the end of the iteration, saying how
+many frames were read. FFmpeg's own decoder messages (``[mjpeg @ 0x…] overread 8``) are silenced:
+set ``OPENCV_FFMPEG_LOGLEVEL=16`` (errors) in the environment to see them.
 """
 from __future__ import annotations
 
@@ -13,10 +16,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Iterator
 
-import cv2
-import numpy as np
+# FFmpeg's raw log lines on stderr say nothing a user can act on; a short read is reported as a
+# PerceptionError instead. Read when OpenCV first opens a file with FFmpeg; the user's setting wins.
+os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
 
-from reasoner.errors import PerceptionError, ResourceLimitError
+import cv2  # noqa: E402
+import numpy as np  # noqa: E402
+
+from reasoner.errors import PerceptionError, ResourceLimitError  # noqa: E402
 
 __all__ = ["Frame", "Video", "open_video", "read_frames", "write_video", "IMAGE_SUFFIXES"]
 
@@ -24,6 +31,9 @@ IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pg
 DEFAULT_FPS = 30.0
 #: Largest frame accepted (pixels; 4096×4096): bigger frames raise ``ResourceLimitError``.
 MAX_PIXELS = 4096 * 4096
+#: Containers whose header counts the frames exactly; for others OpenCV estimates the count from
+#: the duration, and a read one frame short of it is not taken for a truncated file.
+_COUNTED = (".avi", ".mp4", ".m4v", ".mov")
 
 
 @dataclass(frozen=True, eq=False)
@@ -141,6 +151,8 @@ class Video:
     _first: np.ndarray | None = field(repr=False, default=None)
     _depth: _DepthStream | None = field(repr=False, default=None)
     _used: bool = field(repr=False, default=False)
+    _announced: int | None = field(repr=False, default=None)   # a video file's header frame count
+    _slack: int = field(repr=False, default=0)                 # frames short of it still complete
 
     def __iter__(self) -> Iterator[Frame]:
         if self._used:
@@ -156,6 +168,9 @@ class Video:
             depth = self._depth.next(n, (h, w)) if self._depth is not None else None
             yield Frame(n, img, depth, n / self.fps)
             n += 1
+        if self._announced is not None and n < self._announced - self._slack:
+            raise PerceptionError(f"the video file ended early: {n} of the {self._announced} frames its header "
+                                  f"announces were read (a truncated or damaged file)", source=self.source)
         if self._depth is not None:
             self._depth.assert_exhausted(n)
 
@@ -198,6 +213,7 @@ def open_video(source, depth=None, fps: float | None = None) -> Video:
     """
     if isinstance(source, Video):
         return source
+    announced, slack = None, 0
     if isinstance(source, (str, os.PathLike)):
         path = Path(source)
         name = str(path)
@@ -218,6 +234,7 @@ def open_video(source, depth=None, fps: float | None = None) -> Video:
             rate = fps or float(cap.get(cv2.CAP_PROP_FPS) or 0.0) or DEFAULT_FPS
             reported = int(cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0)
             count = reported if reported > 0 else None
+            announced, slack = count, 0 if path.suffix.lower() in _COUNTED else 1
             frames = _capture_frames(cap)
     else:
         name = f"<{type(source).__name__}>"
@@ -236,6 +253,9 @@ def open_video(source, depth=None, fps: float | None = None) -> Video:
     try:
         first = next(frames)
     except StopIteration:
+        if announced:
+            raise PerceptionError(f"the video file ended early: none of the {announced} frames its header "
+                                  f"announces could be read (a truncated or damaged file)", source=name) from None
         raise PerceptionError("the video has no frames", source=name) from None
     first = _check_image(first, name, 0)
     if rate <= 0:
@@ -245,7 +265,8 @@ def open_video(source, depth=None, fps: float | None = None) -> Video:
     exact = not (isinstance(source, (str, os.PathLike)) and Path(source).is_file())  # containers estimate
     if dstream is not None and exact and count is not None and dstream.length is not None and count != dstream.length:
         raise PerceptionError(f"depth stream has {dstream.length} frames, video has {count}", source=name)
-    return Video(name, float(rate), (int(first.shape[1]), int(first.shape[0])), count, frames, first, dstream)
+    return Video(name, float(rate), (int(first.shape[1]), int(first.shape[0])), count, frames, first, dstream,
+                 _announced=announced, _slack=slack)
 
 
 def read_frames(source, depth=None, fps: float | None = None) -> list[Frame]:

@@ -1,4 +1,9 @@
 """Video input: files, folders, iterators, depth, and the errors bad input gets."""
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import cv2
 import numpy as np
 import pytest
@@ -75,3 +80,69 @@ def test_a_video_reads_once():
     list(v)
     with pytest.raises(PerceptionError, match="already read"):
         list(v)
+
+
+# ---------------------------------------------------------------- truncated and damaged files (issue 21)
+
+OPENCV_SAMPLE = Path("/usr/share/doc/opencv-doc/examples/data/Megamind.avi")
+
+
+def _truncated(tmp_path, source: Path, keep: float) -> Path:
+    """A copy of ``source`` cut to ``keep`` of its bytes (a download or a copy that stopped)."""
+    data = source.read_bytes()
+    out = tmp_path / f"cut_{source.name}"
+    out.write_bytes(data[:int(len(data) * keep)])
+    return out
+
+
+def test_truncated_video_file_says_how_many_frames_were_read(tmp_path):
+    whole = write_video(tmp_path / "whole.avi", [np.random.default_rng(i).integers(0, 255, (48, 64, 3), np.uint8)
+                                                 for i in range(24)], fps=12)
+    assert len(read_frames(whole)) == 24          # the whole file reads without complaint
+    cut = _truncated(tmp_path, whole, 0.5)
+    v = open_video(cut)
+    assert v.frame_count == 24                    # the header still announces every frame
+    with pytest.raises(PerceptionError, match=r"ended early: (\d+) of the 24 frames") as info:
+        list(v)
+    assert info.value.source == str(cut)
+    read = int(info.value.message.split(": ", 1)[1].split()[0])
+    assert 0 < read < 24
+
+
+def test_video_damaged_mid_file_is_reported(tmp_path):
+    whole = write_video(tmp_path / "whole.avi", [np.random.default_rng(i).integers(0, 255, (48, 64, 3), np.uint8)
+                                                 for i in range(24)], fps=12)
+    data = bytearray(whole.read_bytes())
+    middle = len(data) // 2
+    data[middle:middle + 4000] = bytes(4000)      # zeroed blocks in the middle, the end intact
+    damaged = tmp_path / "damaged.avi"
+    damaged.write_bytes(bytes(data))
+    with pytest.raises(PerceptionError, match="ended early: .* of the 24 frames"):
+        read_frames(damaged)
+
+
+@pytest.mark.skipif(not OPENCV_SAMPLE.is_file(), reason="opencv-doc's sample videos are not installed "
+                                                          "(scripts/setup-system.sh installs them)")
+def test_truncated_opencv_sample_video(tmp_path):
+    cut = _truncated(tmp_path, OPENCV_SAMPLE, 0.3)
+    with pytest.raises(PerceptionError, match="ended early: .* of the 270 frames its header announces"):
+        read_frames(cut)
+
+
+def test_ffmpeg_decoder_lines_are_silenced(tmp_path):
+    """The raw ``[mjpeg @ 0x…] overread 8`` lines do not reach stderr; the error says it all."""
+    # 160×120 noise: each JPEG frame is ~15 kB, so the cut falls inside a frame and the decoder complains
+    whole = write_video(tmp_path / "whole.avi", [np.random.default_rng(i).integers(0, 255, (120, 160, 3), np.uint8)
+                                                 for i in range(12)], fps=12)
+    cut = _truncated(tmp_path, whole, 0.5)
+    env = {k: v for k, v in os.environ.items() if not k.startswith("OPENCV_FFMPEG")}
+    code = ("import sys\nfrom perception_plugins.video import read_frames\nfrom reasoner.errors import MirrorError\n"
+            "try:\n    read_frames(sys.argv[1])\nexcept MirrorError as exc:\n    print(exc.message)\n")
+    done = subprocess.run([sys.executable, "-c", code, str(cut)], capture_output=True, text=True, env=env,
+                          cwd=Path(__file__).resolve().parents[3], timeout=120)
+    assert done.stdout.startswith("the video file ended early") and done.stdout.count("\n") == 1, done.stdout
+    assert done.stderr == "", done.stderr
+    env["OPENCV_FFMPEG_LOGLEVEL"] = "16"    # the user's own setting wins: the decoder speaks (OpenCV prints to stdout)
+    done = subprocess.run([sys.executable, "-c", code, str(cut)], capture_output=True, text=True, env=env,
+                          cwd=Path(__file__).resolve().parents[3], timeout=120)
+    assert "ended early" in done.stdout and "FFMPEG" in done.stdout + done.stderr
