@@ -185,6 +185,7 @@ class Lexicon:
                   base=None) -> "Lexicon":
         """Parse lexicon text in either notation (``notation``: ``'ccg'``, ``'nltk'`` or None to
         detect). Includes are resolved relative to ``base`` (default: the current folder)."""
+        text = text.removeprefix("\ufeff")   # a byte-order mark (read_text drops it too)
         notation = notation or detect_notation(text)
         if notation == "nltk":
             return _read_nltk(text, source)
@@ -292,7 +293,10 @@ class Lexicon:
         term = logic.parse(semantics, scope="wide") if isinstance(semantics, str) else semantics
         if term is not None:
             term = sem.normalize(term)
-        return self.with_entries(LexicalEntry(word, cat, term, float(weight)))
+        weight = float(weight)
+        if not math.isfinite(weight):
+            raise LexiconError(f"entry {word!r}: weight {weight!r} is not a finite number")
+        return self.with_entries(LexicalEntry(word, cat, term, weight))
 
     def without_entries(self, predicate) -> "Lexicon":
         """A new lexicon without the entries for which ``predicate(entry)`` is true."""
@@ -347,9 +351,15 @@ def _nltk_parser() -> Lark:
                      propagate_positions=True)
 
 
-def _syntax_error(exc: UnexpectedInput, text: str, source: str, what: str) -> ParseError:
+def _syntax_error(exc: UnexpectedInput, text: str, source: str, what: str,
+                  included_from: str | None = None) -> ParseError:
+    """The error for text that does not parse; for an included file, only where (its text is
+    not echoed: ``include "/etc/passwd"`` must not print the file's first line)."""
     line = exc.line if getattr(exc, "line", -1) and exc.line > 0 else text.count("\n") + 1
     column = exc.column if getattr(exc, "column", -1) and exc.column > 0 else 1
+    if included_from is not None:
+        return ParseError(f"not a .ccg lexicon (syntax error; included from {included_from})",
+                          source=source, line=line, column=column)
     if isinstance(exc, UnexpectedCharacters):
         ch = text[exc.pos_in_stream] if exc.pos_in_stream < len(text) else ""
         msg = f"unexpected character {ch!r} in {what}"
@@ -379,15 +389,17 @@ class _Cat(Transformer):
         return Functor(res, s[0], arg, s[1:])
 
 
-def _read_ccg(text: str, source: str, base: Path, _stack: tuple = ()) -> Lexicon:
+def _read_ccg(text: str, source: str, base: Path, _stack: tuple = (),
+              _included_from: str | None = None) -> Lexicon:
     if not text.endswith("\n"):
         text += "\n"
     try:
         tree = _ccg_parser().parse(text)
     except UnexpectedInput as exc:
-        raise _syntax_error(exc, text, source, "lexicon") from None
+        raise _syntax_error(exc, text, source, "lexicon", _included_from) from None
     cats = _Cat()
     state = _State(source=source, text=text)
+    type_lines: dict[str, int] = {}   # atom -> the line of its `type` statement in this file
     for st in tree.children:
         kind = st.data
         line = st.meta.line if not st.meta.empty else 0
@@ -398,7 +410,8 @@ def _read_ccg(text: str, source: str, base: Path, _stack: tuple = ()) -> Lexicon
             if str(path) in _stack or str(path) == str(Path(source).resolve()):
                 raise LexiconError(f"include cycle through {rel}", **loc, column=1)
             sub_text = read_text(path)
-            sub = _read_ccg(sub_text, str(path), path.parent, _stack + (str(Path(source).resolve()),))
+            sub = _read_ccg(sub_text, str(path), path.parent, _stack + (str(Path(source).resolve()),),
+                            f"{source}:{line}")
             state.merge(sub, loc)
         elif kind == "combinators":
             try:
@@ -413,6 +426,13 @@ def _read_ccg(text: str, source: str, base: Path, _stack: tuple = ()) -> Lexicon
             except MirrorError as exc:
                 raise LexiconError(f"malformed type {str(ttext).strip()!r}: {exc.message}",
                                    source=source, line=ttext.line, column=ttext.column, text=text) from None
+            if name in type_lines or (name in state.atom_types and state.atom_types[name] != t):
+                first = (f"at line {type_lines[name]}" if name in type_lines
+                         else f"in an included file, as {sem.type_str(state.atom_types[name])}")
+                raise LexiconError(f"type of {name} declared again (first {first})",
+                                   source=source, line=line, column=st.children[0].column,
+                                   text=text)
+            type_lines[name] = line
             state.atom_types[name] = t
         elif kind == "start_decl":
             state.starts.extend(cats.transform(c) if not isinstance(c, Token) else cats.atom([c]) for c in st.children)
@@ -425,7 +445,7 @@ def _read_ccg(text: str, source: str, base: Path, _stack: tuple = ()) -> Lexicon
                 if isinstance(p, Token) and p.type == "TEXT":
                     term = _term(p, text, source)
                 elif getattr(p, "data", None) == "weight":
-                    weight = float(p.children[0])
+                    weight = _weight(p.children[0], source, text)
             state.unary.append(UnaryRule(src, dst, term, weight))
         elif kind == "rule_weight":
             name = str(st.children[0])
@@ -433,13 +453,18 @@ def _read_ccg(text: str, source: str, base: Path, _stack: tuple = ()) -> Lexicon
                 expand_rules([name])
             except ValueError as exc:
                 raise LexiconError(str(exc), **loc, column=st.children[0].column) from None
-            state.rule_weights[name] = float(st.children[1].children[0])
+            state.rule_weights[name] = _weight(st.children[1].children[0], source, text)
         elif kind in ("entry", "generator"):
             parts = list(st.children)
             head = parts[0]
             if kind == "entry":
                 wtok = head.children[0]
                 word = _unquote(str(wtok)) if wtok.type == "STRING" else str(wtok)
+                if not word or any(ch.isspace() for ch in word):
+                    raise LexiconError(
+                        f"word {word!r} can never be a token: " + (
+                            "it is empty" if not word else "tokens are split at white space"),
+                        source=source, line=wtok.line, column=wtok.column, text=text)
             else:
                 word = str(head)[1:-1]
                 try:
@@ -453,7 +478,7 @@ def _read_ccg(text: str, source: str, base: Path, _stack: tuple = ()) -> Lexicon
                 if isinstance(p, Token) and p.type == "TEXT":
                     ttok = p
                 elif getattr(p, "data", None) == "weight":
-                    weight = float(p.children[0])
+                    weight = _weight(p.children[0], source, text)
             if kind == "generator":
                 template = str(ttok).strip() if ttok is not None else None
                 if template is not None:
@@ -484,7 +509,28 @@ def _term(tok: Token, text: str, source: str, override: str | None = None):
     stripped = raw.rstrip()
     body = override if override is not None else stripped
     term = sem.parse_term(body, source=source, line=tok.line, column=tok.column, full_text=text)
-    return sem.normalize(term)
+    return _normal(term, source, tok, text)
+
+
+def _normal(term, source: str, tok: Token, text: str):
+    """``sem.normalize``, with a bound it passes (``NormalizationError``) placed at ``tok``."""
+    try:
+        return sem.normalize(term)
+    except MirrorError as exc:
+        if exc.source is not None:
+            raise
+        raise type(exc)(f"semantics: {exc.message}", source=source, line=tok.line,
+                        column=tok.column, text=text) from None
+
+
+def _weight(tok: Token, source: str, text: str) -> float:
+    """The number after ``@``, which must be finite (``1e400`` would be infinity: P = nan, and
+    ``-1e400`` would silently disable the entry)."""
+    w = float(tok)
+    if not math.isfinite(w):
+        raise LexiconError(f"weight {str(tok)} is not a finite number", source=source,
+                           line=tok.line, column=tok.column, text=text)
+    return w
 
 
 @dataclass
@@ -582,8 +628,9 @@ def _read_nltk(text: str, source: str) -> Lexicon:
             m = re.match(r"\s*sem\s*=", body)
             if m:
                 body, offset = body[m.end():], offset + m.end()
-            term = sem.normalize(sem.parse_term(body, source=source, scope="nltk", line=stok.line,
-                                                  column=stok.column + offset, full_text=text))
+            term = _normal(sem.parse_term(body, source=source, scope="nltk", line=stok.line,
+                                          column=stok.column + offset, full_text=text),
+                           source, stok, text)
             column = stok.column
         state.add_entry(word, cat, term, 0.0, Location(source, line), column=column)
     if primitives:
