@@ -54,16 +54,18 @@ def _learn(args) -> int:
 
 def _query(args) -> int:
     from .treebank_db import open_treebank
-    with open_treebank(args.db) as db:
+    with open_treebank(args.db, create=False) as db:   # a missing file is an error, not a new bank
         answer = db.query(args.question, limit=args.limit or None)
     print(json.dumps(answer.to_json()) if args.json else str(answer))
     return 0 if answer.rows else 1
 
 
 def _store(args) -> int:
+    from .observe import read_index
     from .treebank_db import open_treebank
+    index = read_index(args.out)   # checked before the bank is opened (or created)
     with open_treebank(args.db) as db:
-        n = db.add_directory(args.out)
+        n = db.add_directory(args.out, index)
         total = db.count()
     print(f"{n} episodes added ({total} in the tree bank)")
     return 0

@@ -114,8 +114,10 @@ def learn_batch(examples, seed_lexicon=None, output=None, backend: str = "local"
     from ..ccg import Lexicon
     from ..ccg.learner import LearnConfig, train
     from ..ccg.training import read_examples
-    from ..fileio import atomic_write
+    from ..fileio import atomic_write, check_writable
     from ..mind import ROOT
+    if output is not None:
+        check_writable(output)   # an unwritable path fails now, not after training
     if isinstance(examples, (str, Path)):
         examples = read_examples(examples)
     if seed_lexicon is None or isinstance(seed_lexicon, (str, Path)):

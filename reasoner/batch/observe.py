@@ -17,10 +17,10 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from ..errors import MirrorError, ValidationError
-from ..fileio import atomic_write
+from ..fileio import atomic_write, read_text, regular_file
 
 __all__ = ["ClipTask", "ClipOutcome", "BatchReport", "clip_key", "observe_clip", "run_batch",
-           "read_result", "RESULT_VERSION"]
+           "read_result", "read_index", "RESULT_VERSION"]
 
 RESULT_VERSION = 1
 INDEX = "index.json"
@@ -64,6 +64,10 @@ class BatchReport:
 def clip_key(source, plugin: str, options: dict | None = None, deduce: bool = False) -> str:
     """SHA-256 of the clip's bytes and of what is done to it."""
     path = Path(source)
+    try:
+        regular_file(path)   # a FIFO or /dev/zero would be hashed for ever
+    except MirrorError as exc:
+        raise ValidationError(f"cannot read clip: {exc.message}", source=str(source)) from None
     try:
         h = hashlib.sha256()
         with path.open("rb") as f:
@@ -111,11 +115,54 @@ def _mind():
 
 def read_result(path) -> dict | None:
     """A finished result file, or None when absent or not a complete result."""
+    if not Path(path).is_file():
+        return None
     try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+        data = json.loads(read_text(path))
+    except (MirrorError, ValueError, RecursionError):
         return None
     return data if isinstance(data, dict) and data.get("mirror_batch") == RESULT_VERSION else None
+
+
+_STATUSES = ("done", "skipped", "failed")
+
+
+def read_index(out, missing_ok: bool = False) -> dict | None:
+    """The batch output directory ``out``'s ``index.json``, checked (a ``ValidationError`` naming
+    the clip and what is wrong); None when absent and ``missing_ok``."""
+    if not Path(out).is_dir():
+        raise ValidationError("not a batch output directory (no such folder)", source=str(out))
+    path = Path(out) / INDEX
+    if missing_ok and not path.exists() and not path.is_symlink():
+        return None
+    try:
+        index = json.loads(read_text(path))
+    except MirrorError as exc:
+        raise ValidationError(f"not a batch output directory: {exc.message}", source=str(path)) from None
+    except (ValueError, RecursionError) as exc:
+        raise ValidationError(f"not valid JSON: {exc}", source=str(path)) from None
+    if not isinstance(index, dict):
+        raise ValidationError(f"a batch index is a JSON object, got {type(index).__name__}", source=str(path))
+    clips = index.get("clips")
+    if not isinstance(clips, list):
+        raise ValidationError(f'"clips" must be a list, got {type(clips).__name__}', source=str(path))
+    for i, clip in enumerate(clips):
+        where = f"clip {i + 1}"
+        if not isinstance(clip, dict):
+            raise ValidationError(f"{where} is a {type(clip).__name__}, expected an object", source=str(path))
+        key, sources, result = clip.get("key"), clip.get("sources"), clip.get("result")
+        if not isinstance(key, str) or not key:
+            raise ValidationError(f'{where} has no "key"', source=str(path))
+        where = f"clip {i + 1} ({key[:12]})"
+        if not isinstance(sources, list) or not sources or not all(isinstance(s, str) for s in sources):
+            raise ValidationError(f'{where}: "sources" must be a non-empty list of paths', source=str(path))
+        if clip.get("status") not in _STATUSES:
+            raise ValidationError(f'{where}: "status" must be one of {", ".join(_STATUSES)}', source=str(path))
+        if result is not None and (not isinstance(result, str) or Path(result).is_absolute()
+                                   or ".." in Path(result).parts):
+            raise ValidationError(f'{where}: "result" must be a path inside the directory or null',
+                                  source=str(path))
+    return index
 
 
 def result_path(out: Path, key: str) -> Path:
@@ -129,8 +176,10 @@ def run_batch(plugin: str, sources: Sequence, out, backend: str = "local", addre
     """Observe every clip of ``sources`` into ``out`` (``results/<key>.json`` + ``index.json``).
 
     Clips whose result exists are skipped; a failed task (an exception or a dead worker) is
-    retried up to ``retries`` times, then reported with its error. ``treebank``: a SQLite path
-    or PostgreSQL DSN the results are stored into (see :mod:`.treebank_db`)."""
+    retried up to ``retries`` times, then reported with its error. An ``index.json`` already in
+    ``out`` (an earlier run, same plugin, options and deduction flag) is merged with this run's
+    clips, so no earlier result is orphaned. ``treebank``: a SQLite path or PostgreSQL DSN the
+    results are stored into (see :mod:`.treebank_db`)."""
     from .backends import make_backend
     if retries < 0:
         raise ValidationError(f"--retries must be >= 0, got {retries}")
@@ -139,6 +188,13 @@ def run_batch(plugin: str, sources: Sequence, out, backend: str = "local", addre
     out = Path(out)
     opts = {str(k): str(v) for k, v in (options or {}).items()}
     t0 = time.perf_counter()
+    previous = read_index(out, missing_ok=True) if out.exists() else None
+    if previous is not None:
+        before = (previous.get("plugin"), previous.get("options", {}), bool(previous.get("deduce")))
+        if before != (plugin, opts, bool(deduce)):
+            raise ValidationError(f"holds an earlier batch of plugin {before[0]!r}, options {before[1]}, deduce "
+                                  f"{str(before[2]).lower()}; this run is plugin {plugin!r}, options {opts}, deduce "
+                                  f"{str(bool(deduce)).lower()}: use another --out", source=str(out / INDEX))
     by_key: dict[str, list[str]] = {}
     for s in sources:
         by_key.setdefault(clip_key(s, plugin, opts, deduce), []).append(str(s))
@@ -177,11 +233,13 @@ def run_batch(plugin: str, sources: Sequence, out, backend: str = "local", addre
         finally:
             runner.close()
     ordered = tuple(outcomes[k] for k in by_key)
-    index = {"mirror_batch_index": RESULT_VERSION, "plugin": plugin, "options": opts, "deduce": deduce,
-             "clips": [{"key": o.key, "sources": list(o.sources), "status": o.status,
-                        "attempts": o.attempts, "error": o.error,
+    clips = {c["key"]: c for c in previous["clips"]} if previous is not None else {}  # earlier runs first
+    for o in ordered:
+        clips[o.key] = {"key": o.key, "sources": list(o.sources), "status": o.status, "attempts": o.attempts,
+                        "error": o.error,
                         "result": str(result_path(out, o.key).relative_to(out)) if o.status != "failed" else None}
-                       for o in ordered]}
+    index = {"mirror_batch_index": RESULT_VERSION, "plugin": plugin, "options": opts, "deduce": deduce,
+             "clips": list(clips.values())}
     atomic_write(out / INDEX, json.dumps(index, indent=1, sort_keys=True) + "\n")
     if treebank is not None:
         from .treebank_db import open_treebank

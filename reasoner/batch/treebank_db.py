@@ -8,7 +8,8 @@ episode position. Queries (:func:`TreeBankDB.query`):
 
 * a logic formula, e.g. ``exists x. divided(x)`` or ``cut(knife, y) & divided(y)``: a positive
   conjunction of atoms under optional leading ∃; the episodes whose final state satisfies it, with
-  the bindings of the variables (translated into one SQL self-join over ``facts``);
+  the bindings of the variables (a self-join over ``facts`` per group of ``JOIN_WIDTH`` atoms,
+  the groups joined as sub-queries: no bound from SQLite's 64-table join limit);
 * ``which episodes contain ACTION``: episodes with a triplet of that action;
 * ``what action|object usually follows ACTION [of a OBJECT]``: the actions (or objects) of the
   next triplet after each such triplet, counted, most frequent first.
@@ -25,9 +26,17 @@ from pathlib import Path
 from lark import Lark
 from lark.exceptions import UnexpectedInput
 
-from ..errors import MirrorError, ParseError, ValidationError
+from ..fileio import regular_file
+from ..errors import MirrorError, ParseError, ResourceLimitError, ValidationError
 
-__all__ = ["TreeBankDB", "QueryAnswer", "open_treebank", "is_dsn"]
+__all__ = ["TreeBankDB", "QueryAnswer", "open_treebank", "is_dsn", "BUSY_TIMEOUT", "MAX_CONJUNCTS"]
+
+#: Seconds a SQLite writer waits for another writer's lock before a clear error (docs/limits.md).
+BUSY_TIMEOUT = 10.0
+#: Most conjuncts in a tree-bank formula query (docs/limits.md).
+MAX_CONJUNCTS = 1000
+#: Atoms per self-join (SQLite joins at most 64 tables).
+JOIN_WIDTH = 32
 
 SCHEMA = [
     "CREATE TABLE IF NOT EXISTS episodes (id {pk}, key TEXT UNIQUE NOT NULL, source TEXT, plugin TEXT)",
@@ -68,11 +77,16 @@ class QueryAnswer:
 
 
 class TreeBankDB:
-    """A tree bank in SQLite (a path) or PostgreSQL (a DSN); use as a context manager."""
+    """A tree bank in SQLite (a path) or PostgreSQL (a DSN); use as a context manager.
 
-    def __init__(self, target):
+    ``create``: a missing SQLite file is created with the schema (when False, as for queries, a
+    missing file is an error and the file is opened read-only). ``timeout``: seconds a writer
+    waits for another writer's lock (``BUSY_TIMEOUT``) before a clear error."""
+
+    def __init__(self, target, create: bool = True, timeout: float | None = None):
         self.target = str(target)
         self.postgres = is_dsn(self.target)
+        self.timeout = float(BUSY_TIMEOUT if timeout is None else timeout)
         if self.postgres:
             try:
                 import psycopg
@@ -83,23 +97,40 @@ class TreeBankDB:
             except psycopg.Error as exc:
                 raise MirrorError(f"cannot connect to PostgreSQL {self.target!r}: {exc}") from None
             self.ph, pk = "%s", "SERIAL PRIMARY KEY"
-            db_error = psycopg.Error
+            self._db_error = psycopg.Error
         else:
             import sqlite3
+            path = Path(self.target)
+            if path.exists() or not create:
+                regular_file(path)   # missing, a directory, a device: a clear error, nothing created
             try:
-                self.conn = sqlite3.connect(self.target)
+                if create:
+                    self.conn = sqlite3.connect(self.target, timeout=self.timeout)
+                else:
+                    self.conn = sqlite3.connect(f"{path.resolve().as_uri()}?mode=ro", uri=True, timeout=self.timeout)
             except sqlite3.Error as exc:
                 raise MirrorError(f"cannot open tree bank {self.target!r}: {exc}") from None
             self.ph, pk = "?", "INTEGER PRIMARY KEY"
-            db_error = sqlite3.Error
+            self._db_error = sqlite3.Error
         cur = self.conn.cursor()
         try:
-            for stmt in SCHEMA:
-                cur.execute(stmt.format(pk=pk))
-            self.conn.commit()
-        except db_error as exc:   # e.g. a file that is not a database
+            if create:
+                for stmt in SCHEMA:
+                    cur.execute(stmt.format(pk=pk))
+                self.conn.commit()
+            else:
+                cur.execute("SELECT COUNT(*) FROM episodes JOIN facts ON 0")   # a tree bank at all?
+        except self._db_error as exc:   # e.g. a file that is not a database, or not a tree bank
             self.conn.close()
-            raise MirrorError(f"cannot open tree bank {self.target!r}: {exc}") from None
+            raise MirrorError(f"cannot open tree bank {self.target!r}: {self._explain(exc)}") from None
+
+    def _explain(self, exc) -> str:
+        text = str(exc).strip() or type(exc).__name__
+        if "locked" in text or "busy" in text:
+            return f"{text} (another writer held it for more than {self.timeout:g} s; try again later)"
+        if "readonly" in text or "read-only" in text:
+            return f"{text} (the file or its folder is read-only)"
+        return text
 
     def __enter__(self):
         return self
@@ -120,6 +151,21 @@ class TreeBankDB:
         return self.add_many([(result, source)], commit)[0] if result else None
 
     def add_many(self, items, commit: bool = True) -> list:
+        """Store ``(result, source)`` pairs in one transaction (all or none); episode ids, None for
+        those already stored. A locked (past ``timeout``) or read-only database is a ``MirrorError``."""
+        try:
+            ids = self._add_many(items)
+            if commit:
+                self.conn.commit()
+        except self._db_error as exc:
+            self.conn.rollback()
+            raise MirrorError(f"cannot write tree bank {self.target!r}: {self._explain(exc)}") from None
+        except (AttributeError, KeyError, TypeError, ValueError) as exc:   # a hand-edited result file
+            self.conn.rollback()
+            raise ValidationError(f"malformed batch result, nothing stored: {type(exc).__name__}: {exc}") from None
+        return ids
+
+    def _add_many(self, items) -> list:
         cur = self.conn.cursor()
         ids = []
         for result, source in items:
@@ -158,21 +204,17 @@ class TreeBankDB:
                     rows.append((eid, pred, len([a for a in args if a is not None]), *args,
                                  "hidden" if fact in hidden else "observed", fact))
                 cur.executemany(self._sql("INSERT INTO facts VALUES (?, ?, ?, ?, ?, ?, ?, ?)"), rows)
-        if commit:
-            self.conn.commit()
         return ids
 
-    def add_directory(self, out) -> int:
-        """Store every result of a batch output directory (its ``index.json``); the count added."""
-        from .observe import read_result
+    def add_directory(self, out, index: dict | None = None) -> int:
+        """Store every result of a batch output directory (its ``index.json``, or ``index`` when
+        already read by :func:`reasoner.batch.observe.read_index`); the count added."""
+        from .observe import read_index, read_result
         out = Path(out)
-        try:
-            index = json.loads((out / "index.json").read_text(encoding="utf-8"))
-        except (OSError, ValueError) as exc:
-            raise ValidationError(f"not a batch output directory: {exc}", source=str(out)) from None
+        index = read_index(out) if index is None else index
         items = []
-        for clip in index.get("clips", []):
-            if clip.get("result"):
+        for clip in index["clips"]:
+            if clip["result"]:
                 r = read_result(out / clip["result"])
                 if r is not None:
                     items.append((r, clip["sources"][0]))
@@ -206,8 +248,11 @@ class TreeBankDB:
 
     def _run(self, sql: str, params) -> list:
         cur = self.conn.cursor()
-        cur.execute(self._sql(sql), tuple(params))
-        return [tuple(r) for r in cur.fetchall()]
+        try:
+            cur.execute(self._sql(sql), tuple(params))
+            return [tuple(r) for r in cur.fetchall()]
+        except self._db_error as exc:
+            raise MirrorError(f"cannot query tree bank {self.target!r}: {self._explain(exc)}") from None
 
     def _limit(self, limit):
         return f" LIMIT {int(limit)}" if limit else ""
@@ -249,30 +294,69 @@ class TreeBankDB:
             if not isinstance(atom, Const) or len(args) > 3 or not all(isinstance(a, (Var, Const)) for a in args):
                 raise ValidationError(f"not an atom over names and variables (at most 3): {text!r}")
             atoms.append((atom.name, args))
-        joins, where, params, seen = [], [], [], {}
-        for n, (pred, args) in enumerate(atoms):
-            alias = f"f{n}"
-            joins.append(f"facts {alias}")
-            where += [f"{alias}.pred = ?", f"{alias}.arity = ?"]
-            params += [pred, len(args)]
-            if n:
-                where.append(f"{alias}.episode = f0.episode")
-            for i, a in enumerate(args, 1):
-                col = f"{alias}.a{i}"
-                if isinstance(a, Const):
-                    where.append(f"{col} = ?")
-                    params.append(a.name.lower())
-                elif a.name in seen:
-                    where.append(f"{col} = {seen[a.name]}")
-                else:
-                    seen[a.name] = col
-        variables = sorted(seen)
-        select = ", ".join(["e.key", "e.source"] + [seen[v] for v in variables])
-        sql = (f"SELECT DISTINCT {select} FROM episodes e, {', '.join(joins)} "
-               f"WHERE e.id = f0.episode AND {' AND '.join(where)} ORDER BY e.key" + "".join(f", {seen[v]}" for v in variables)
-               + self._limit(limit))
+        if not atoms:
+            raise ValidationError(f"a tree-bank formula needs at least one atom: {text!r}")
+        if len(atoms) > MAX_CONJUNCTS:
+            raise ResourceLimitError(f"tree-bank formula of {len(atoms)} conjuncts, more than the limit of "
+                                     f"{MAX_CONJUNCTS} (docs/limits.md)")
+        names = sorted({a.name for _, args in atoms for a in args if isinstance(a, Var)})
+        column = {v: f"v{i}" for i, v in enumerate(names)}   # SQL-safe column names
+        # SQLite joins at most 64 tables: a group of JOIN_WIDTH atoms is one self-join over facts
+        # (a DISTINCT sub-query: episode and its variables), groups are joined JOIN_WIDTH at a time.
+        parts = [_atoms_sql(atoms[i:i + JOIN_WIDTH], column) for i in range(0, len(atoms), JOIN_WIDTH)]
+        while len(parts) > 1:
+            parts = [_join_sql(parts[i:i + JOIN_WIDTH], column) for i in range(0, len(parts), JOIN_WIDTH)]
+        inner, params, _ = parts[0]
+        cols = [f"r.{column[v]}" for v in names]
+        sql = (f"SELECT DISTINCT {', '.join(['e.key', 'e.source'] + cols)} FROM episodes e JOIN ({inner}) r "
+               f"ON e.id = r.episode ORDER BY {', '.join(['e.key'] + cols)}" + self._limit(limit))
         rows = self._run(sql, params)
-        return QueryAnswer(text, "formula", ("episode", "source", *variables), tuple(rows))
+        return QueryAnswer(text, "formula", ("episode", "source", *names), tuple(rows))
+
+
+def _atoms_sql(atoms, column: dict) -> tuple[str, list, list]:
+    """One self-join over ``facts`` for ``atoms``: SQL selecting ``episode`` and a column per
+    variable (named by ``column``), its parameters and its variables."""
+    from ..logic.terms import Const
+    tables, where, params, seen = [], [], [], {}
+    for n, (pred, args) in enumerate(atoms):
+        alias = f"f{n}"
+        tables.append(f"facts {alias}")
+        where += [f"{alias}.pred = ?", f"{alias}.arity = ?"]
+        params += [pred, len(args)]
+        if n:
+            where.append(f"{alias}.episode = f0.episode")
+        for i, a in enumerate(args, 1):
+            col = f"{alias}.a{i}"
+            if isinstance(a, Const):
+                where.append(f"{col} = ?")
+                params.append(a.name.lower())
+            elif a.name in seen:
+                where.append(f"{col} = {seen[a.name]}")
+            else:
+                seen[a.name] = col
+    select = ", ".join(["f0.episode AS episode"] + [f"{c} AS {column[v]}" for v, c in seen.items()])
+    return f"SELECT DISTINCT {select} FROM {', '.join(tables)} WHERE {' AND '.join(where)}", params, list(seen)
+
+
+def _join_sql(parts, column: dict) -> tuple[str, list, list]:
+    """Join sub-queries from :func:`_atoms_sql` (or from this) on episode and shared variables."""
+    tables, where, params, seen = [], [], [], {}
+    for n, (sql, p, variables) in enumerate(parts):
+        alias = f"r{n}"
+        tables.append(f"({sql}) {alias}")
+        params += p
+        if n:
+            where.append(f"{alias}.episode = r0.episode")
+        for v in variables:
+            col = f"{alias}.{column[v]}"
+            if v in seen:
+                where.append(f"{col} = {seen[v]}")
+            else:
+                seen[v] = col
+    select = ", ".join(["r0.episode AS episode"] + [f"{c} AS {column[v]}" for v, c in seen.items()])
+    sql = f"SELECT DISTINCT {select} FROM {', '.join(tables)}" + (f" WHERE {' AND '.join(where)}" if where else "")
+    return sql, params, list(seen)
 
 
 def _grasp(t: dict):
@@ -293,5 +377,5 @@ def _grammar() -> Lark:
     return Lark((Path(__file__).parent / "query.lark").read_text(encoding="utf-8"), parser="lalr")
 
 
-def open_treebank(target) -> TreeBankDB:
-    return TreeBankDB(target)
+def open_treebank(target, create: bool = True, timeout: float | None = None) -> TreeBankDB:
+    return TreeBankDB(target, create=create, timeout=timeout)

@@ -26,9 +26,11 @@ def register(subparsers) -> None:
 
 
 def cmd_learn(args) -> int:
+    from ..fileio import check_writable
     from .learner import LearnConfig, train
     from .lexicon import Lexicon
     from .training import read_examples
+    check_writable(args.output)   # an unwritable path fails now, not after training
     examples = read_examples(args.train)
     seed = Lexicon.load(args.seed_lexicon)
     cfg = LearnConfig(epochs=args.epochs, rate=args.rate, decay=args.decay, l2=args.l2,

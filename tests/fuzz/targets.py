@@ -152,6 +152,35 @@ def treebank(text: str) -> None:
     _same(parse_treebank(format_treebank(bank)), bank, "tree bank")
 
 
+@lru_cache(maxsize=1)
+def _query_bank():
+    from reasoner.batch import TreeBankDB
+    db = TreeBankDB(":memory:")
+    obs = [{"type": "triplet", "subject": "LeftHand", "action": "Grasp", "patient": "Knife", "start": 0, "end": 1},
+           {"type": "triplet", "subject": "Knife", "action": "Cut", "patient": "Cucumber", "start": 1, "end": 2}]
+    db.add_many([({"mirror_batch": 1, "key": f"e{i}", "plugin": "replay", "observations": obs,
+                   "episode": {"trees": [], "semantics": [], "hidden": [],
+                               "final": ["divided(cucumber)", "cut(knife,cucumber)", f"on(cucumber,plate{i})"]}},
+                  f"e{i}.txt") for i in range(2)])
+    return db
+
+
+def treebank_query(text: str) -> None:
+    """A tree-bank question (``mirror query treebank``) over a small in-memory bank."""
+    _query_bank().query(text, limit=20)
+
+
+def batch_index(text: str) -> None:
+    """A batch output directory's ``index.json`` (``mirror batch store``), results absent."""
+    from reasoner.batch import TreeBankDB
+    from reasoner.batch.observe import read_index
+    with tempfile.TemporaryDirectory() as d:
+        (Path(d) / "index.json").write_text(text, encoding="utf-8", errors="surrogatepass")
+        index = read_index(d)
+        with TreeBankDB(Path(d) / "tb.sqlite") as db:
+            db.add_directory(d, index)
+
+
 def plan_file(text: str) -> None:
     from reasoner.streams import read_plan
     plan = _via_file(text, read_plan)
@@ -287,6 +316,11 @@ def _seeds() -> dict[str, tuple[str, ...]]:
         "visual_sentences": (_file("corpora/sequences/visual_sentences.jsonl", 700),),
         "observations": ('{"type": "triplet", "subject": "Knife", "action": "Cut", "patient": "Tofu"}\n',),
         "treebank": (_file("corpora/sequences/lab.treebank", 30000),),
+        "treebank_query": ("exists x. divided(x)", "cut(knife, y) & divided(y) & on(y, z)",
+                           "which episodes contain Cut", "what action usually follows Grasp of a knife?"),
+        "batch_index": ('{"mirror_batch_index": 1, "plugin": "replay", "options": {}, "deduce": false, "clips": '
+                        '[{"key": "ab12", "sources": ["a.txt"], "status": "done", "attempts": 1, "error": null, '
+                        '"result": "results/ab12.json"}]}',),
         "plan_file": ("Grasp_PoS(LeftHand, Knife); Cut(Knife, Tofu)\n",
                       '{"commands": ["Grasp_PrS(RightHand, Tofu)", "Ungrasp(RightHand, Tofu)"], "source": "planned"}'),
         "command": ("Grasp_PoS(LeftHand, Knife)", "Cut(Knife, Tofu)", "Ungrasp(RightHand, Bowl)"),
