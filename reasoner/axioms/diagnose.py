@@ -9,19 +9,20 @@ from __future__ import annotations
 
 import difflib
 import re
-from typing import Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
 from ..errors import ReasoningError
 from .compiler import ActionSchema, Atom, Literal, _body_literal, _Vars, to_dnf
 from .domain import Domain, lexicon_entries
 
-__all__ = ["vocabulary", "producers", "check_goal", "lexicon_objects", "check_goal_objects", "lp_warnings",
-           "suggest"]
+__all__ = ["check_goal", "check_goal_objects", "lexicon_objects", "lp_warnings", "producers", "suggest",
+           "vocabulary"]
 
-# What the shipped encodings produce (head predicate -> arity): the thesis's axioms and the
-# common sense (on_top_connects; the ramifications add moved and delete on_top).
-_THESIS_HEADS = {"on_top": 2, "contained": 2, "divided": 1}
-_COMMONSENSE_HEADS = {"connected": 2, "moved": 1}
+# What the shipped encodings can make true, and from what (head -> the premises' predicates):
+# the thesis's axioms and the common sense (on_top_connects, content_moves_with_container).
+_THESIS_RULES = (("on_top", 2, ("contained", "on_top")), ("contained", 2, ("contained",)),
+                 ("divided", 1, ("contained", "divided")))
+_COMMONSENSE_RULES = (("connected", 2, ("on_top",)), ("moved", 1, ("contained", "moved")))
 _BODY = {"holding": 2}   # grasp adds it, ungrasp deletes it (body.lp)
 
 
@@ -31,27 +32,28 @@ def suggest(name: str, known: Iterable[str]) -> str:
     return f"; did you mean {close[0]}?" if close else ""
 
 
-def producers(domain: Domain, schemas: Sequence[ActionSchema]) -> dict[str, dict[int, list[str]]]:
-    """predicate -> arity -> what can make it true (``action cut``, ``axiom A3``, ``the body``)."""
-    out: dict[str, dict[int, list[str]]] = {}
-
-    def note(pred: str, n: int, what: str) -> None:
-        out.setdefault(pred, {}).setdefault(n, []).append(what)
-
+def producers(domain: Domain, schemas: Sequence[ActionSchema], init: Iterable[Atom] = ()) -> dict[str, set[int]]:
+    """predicate -> the arities it can hold with: initially, as an effect of one of ``schemas``
+    (or the body's grasp), or as the head of an axiom whose premises can hold (a fixpoint)."""
+    out: dict[str, set[int]] = {}
+    for a in init:
+        out.setdefault(a.pred, set()).add(len(a.args))
     for p, n in _BODY.items():
-        note(p, n, "grasp")
-    if domain.thesis:
-        for p, n in _THESIS_HEADS.items():
-            note(p, n, "the thesis's axioms")
-    if domain.commonsense:
-        for p, n in _COMMONSENSE_HEADS.items():
-            note(p, n, "the common-sense axioms")
+        out.setdefault(p, set()).add(n)
     for s in schemas:
         for a in s.adds:
-            note(a.pred, len(a.args), f"action {s.name}")
+            out.setdefault(a.pred, set()).add(len(a.args))
+    rules = list(_THESIS_RULES if domain.thesis else ()) + list(_COMMONSENSE_RULES if domain.commonsense else ())
     for r in domain.axioms:
-        for h in r.heads:
-            note(h.pred, len(h.args), f"axiom {r.name}")
+        premises = tuple(l.atom.pred for l in r.body if l.positive and l.atom is not None)
+        rules += [(h.pred, len(h.args), premises) for h in r.heads]
+    changed = True
+    while changed:
+        changed = False
+        for head, n, premises in rules:
+            if all(p in out for p in premises) and n not in out.get(head, ()):
+                out.setdefault(head, set()).add(n)
+                changed = True
     return out
 
 
@@ -66,9 +68,11 @@ def vocabulary(domain: Domain, init: Iterable[Atom] = ()) -> dict[str, set[int]]
         atoms += list(r.heads) + list(r.forbids) + [l.atom for l in r.body if l.atom is not None]
     for a in atoms:
         out.setdefault(a.pred, set()).add(len(a.args))
-    for table, on in ((_BODY, True), (_THESIS_HEADS, domain.thesis), (_COMMONSENSE_HEADS, domain.commonsense)):
+    for p, n in _BODY.items():
+        out.setdefault(p, set()).add(n)
+    for rules, on in ((_THESIS_RULES, domain.thesis), (_COMMONSENSE_RULES, domain.commonsense)):
         if on:
-            for p, n in table.items():
+            for p, n, _ in rules:
                 out.setdefault(p, set()).add(n)
     return out
 
@@ -84,9 +88,8 @@ def check_goal(domain: Domain, goal, init: Sequence[Atom], schemas: Sequence[Act
     Skipped for domains with ASP axioms (``.lp`` files can define anything)."""
     if domain.asp:
         return
-    made = producers(domain, schemas)
+    made = producers(domain, schemas, init)
     known = vocabulary(domain, init)
-    initially = {(a.pred, len(a.args)) for a in init}
     for lit in _goal_literals(goal):
         if lit.atom is None:
             continue
@@ -98,9 +101,11 @@ def check_goal(domain: Domain, goal, init: Sequence[Atom], schemas: Sequence[Act
             arities = " or ".join(str(k) for k in sorted(known[pred]))
             raise ReasoningError(f"goal fluent {lit}: {pred} takes {arities} argument"
                                  f"{'s' if arities != '1' else ''} in the domain, not {n}")
-        if lit.positive and n not in made.get(pred, {}) and (pred, n) not in initially:
-            by = [a.name for a in domain.actions if any(x.pred == pred and len(x.args) == n for x in a.adds)]
-            left_out = f" (the actions planned with leave out {', '.join(sorted(by))}, which produce it)" if by else ""
+        if lit.positive and n not in made.get(pred, ()):
+            planned = {s.name for s in schemas}
+            by = sorted(a.name for a in domain.actions if a.name not in planned
+                        and n in producers(domain, (*schemas, a), init).get(pred, ()))
+            left_out = f" (the actions planned with leave out {', '.join(by)}, which can lead to it)" if by else ""
             raise ReasoningError(f"goal fluent '{pred}' ({lit}) is produced by no action or axiom"
                                  f"{left_out} and does not hold initially{'' if by else suggest(pred, made)}")
 
@@ -142,7 +147,7 @@ def lp_warnings(text: str, source: str = "<asp>") -> list[str]:
     """Why parts of a user ``.lp`` file can contribute nothing: no rules at all, rules over the
     time-indexed atoms (holds/2, occurs/2, …) in the base part (grounded before any state
     exists), parts the reasoner never grounds (``#program foo.``, ``#program state.``)."""
-    import clingo.ast as ast
+    from clingo import ast
     part, params = "base", 0
     out: list[str] = []
     rules = 0

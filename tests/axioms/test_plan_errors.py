@@ -1,0 +1,147 @@
+"""Errors a planner user needs (issue 22 §6): a goal fluent nothing produces, a goal over objects
+no lexicon knows, an .lp file that contributes nothing, a time limit with its horizon, and
+mirror deduce --init."""
+import json
+import warnings
+
+import pytest
+
+from reasoner.axioms import Domain, plan
+from reasoner.axioms.diagnose import lp_warnings
+from reasoner.axioms.domain import ReasoningWarning
+from reasoner.cli import main
+from reasoner.errors import PlanningError, ReasoningError
+
+SEED = "corpora/maniac/seed.ccg"
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+# ----------------------------------------------------------------- goal fluents
+
+def test_a_misspelt_goal_fluent_is_named_with_a_suggestion(kitchen):
+    with pytest.raises(ReasoningError, match=r"'ontop' .*produced by no action or axiom.*did you mean on_top\?"):
+        plan(kitchen, "ontop(cup,bowl)", objects=["knife"])
+    with pytest.raises(ReasoningError, match=r"'dividd'.*did you mean divided\?"):
+        plan(kitchen, "divided(cup) & -dividd(bowl)")       # a negated misspelling too
+
+
+def test_a_goal_fluent_with_the_wrong_number_of_arguments(kitchen):
+    with pytest.raises(ReasoningError, match=r"on_top takes 2 arguments in the domain, not 1"):
+        plan(kitchen, "on_top(cup)")
+
+
+def test_a_goal_fluent_only_left_out_actions_produce(kitchen):
+    with pytest.raises(ReasoningError, match=r"'contained'.*leave out hide"):
+        plan(kitchen, "contained(box,ball)", objects=["knife"], actions=["cut"])
+    # ... unless it holds initially, or an axiom produces it
+    assert plan(kitchen, "contained(box,ball)", init=["contained(box,ball)"], actions=["cut"]).steps == 0
+    assert plan(kitchen, "connected(cup,bowl)", actions=["put_on_top"]).steps == 2   # on_top_connects
+
+
+def test_a_fluent_mentioned_only_by_a_user_axiom_is_known(kitchen):
+    from dataclasses import replace
+
+    from reasoner.axioms import read_axioms
+    d = replace(kitchen, axioms=tuple(read_axioms("juice: all x y.(divided(y) & on_top(y,x) -> dirty(x))")))
+    r = plan(d, "dirty(plate)", objects=["knife", "tomato"], actions=["cut", "put_on_top"], time_limit=60)
+    assert r.steps >= 3
+
+
+def test_the_cli_answers_a_misspelt_fluent_with_exit_2(capsys):
+    code, out, err = run(capsys, "plan", "--lexicon", SEED, "--objects", "knife,cup,bowl", "--goal", "ontop(cup,bowl)", "--json")
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and "did you mean on_top?" in err
+
+
+# ----------------------------------------------------------------- objects
+
+def test_a_goal_over_an_object_no_lexicon_knows_is_one_error(capsys):
+    code, out, err = run(capsys, "plan", "--lexicon", SEED, "--objects", "knife", "--goal",
+                         "divided(tomatoe) & on_top(tomatoe,plaet)")
+    assert code == 2 and out == ""
+    assert "plaet (did you mean plate?)" in err and "tomatoe (did you mean tomato?)" in err
+    assert "--objects" in err and err.count("\n") == 1
+
+
+def test_a_declared_object_the_lexicon_does_not_know_is_planned_with_a_warning(capsys):
+    # not bad input (exit 2): planned with (whether a plan exists is the kinds' business)
+    code, out, err = run(capsys, "plan", "--lexicon", SEED, "--objects", "knife,gizmo", "--goal", "divided(gizmo)", "--json")
+    assert code in (0, 1) and "plan" in json.loads(out)
+    assert "warning: object 'gizmo' (--objects) is not in the lexicon" in err
+    code, out, err = run(capsys, "plan", "--lexicon", SEED, "--init", "on_top(gizmo,plate)", "--goal",
+                         "on_top(gizmo,plate)", "--json")
+    assert code == 0 and json.loads(out)["steps"] == 0 and "warning" not in err   # declared by an initial fact
+
+
+# ----------------------------------------------------------------- .lp files
+
+def test_lp_rules_over_states_in_the_base_part_are_reported():
+    text = "% no part\n:- holds(on_top(X,Y),T), holds(on_top(Y,X),T).\n"
+    (msg,) = lp_warnings(text, "k.lp")
+    assert msg.startswith("k.lp:2: ':- holds(on_top(X,Y),T)") and "#program state(t)." in msg
+
+
+def test_lp_parts_never_grounded_and_empty_files_are_reported():
+    assert lp_warnings("#program stat(t).\n:- holds(on_top(X,cup),t).\n", "k.lp") == [
+        ("k.lp:1: part '#program stat(t).' is never grounded by the reasoner (its parts are base, state(t), "
+         "step(t), plan(t), check(t)); did you mean state?")]
+    assert "parts are" in lp_warnings("#program state.\nfoo.\n", "k.lp")[0]
+    assert lp_warnings("% only a comment\n", "e.lp") == ["e.lp: contributes nothing: it has no rules or facts"]
+    assert lp_warnings("#program state(t).\n:- holds(on_top(X,cup),t).\n", "ok.lp") == []
+    assert lp_warnings("#program base.\nheavy(anvil).\n", "ok.lp") == []
+
+
+def test_an_lp_file_that_contributes_nothing_warns_and_is_still_used(tmp_path, capsys):
+    lp = tmp_path / "k.lp"
+    lp.write_text(":- holds(on_top(X,Y),T), holds(on_top(Y,X),T).\n")
+    with pytest.warns(ReasoningWarning, match=r"k\.lp:1: .*contributes nothing"):
+        d = Domain().with_axioms(lp)
+    assert len(d.asp) == 1
+    good = tmp_path / "g.lp"
+    good.write_text("#program state(t).\nviolation(\"no cup on the bowl\",on_top(cup,bowl),t) :- holds(on_top(cup,bowl),t).\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        Domain().with_axioms(good)
+
+
+# ----------------------------------------------------------------- time limit
+
+def test_a_time_limit_says_the_horizon_it_reached(kitchen):
+    goal = " & ".join(f"on_top(thing{i},thing{i + 1})" for i in range(1, 7)) + " & divided(thing9)"
+    with pytest.raises(PlanningError, match=r"no plan within 0\.2 s \(.*horizon \d+"):
+        plan(kitchen, goal, time_limit=0.2, optimal=True)
+
+
+# ----------------------------------------------------------------- deduce --init
+
+def test_deduce_init_inline_and_from_a_file(tmp_path, capsys):
+    ep = tmp_path / "cut.txt"
+    ep.write_text("cut(knife,bread) -> divided(bread)\n")
+    code, out, _ = run(capsys, "deduce", str(ep), "--init", "contained(bread,meat) & on_top(bread,plate)", "--json")
+    data = json.loads(out)
+    assert code == 0 and "divided(meat)" in data["final"] and "on_top(meat,plate)" in data["final"]
+    assert {h["fact"]: h["axiom"] for h in data["hidden"]}["divided(meat)"] == "A3"
+    facts = tmp_path / "init.facts"
+    facts.write_text("contained(bread,meat)\n")
+    code, out, _ = run(capsys, "deduce", str(ep), "--init", str(facts))
+    assert code == 0 and "initial" in out and "fired at step 1" in out
+    code, out, _ = run(capsys, "deduce", str(ep))
+    assert "divided(meat)" not in out
+
+
+def test_deduce_init_from_an_episode_and_bad_init(tmp_path, capsys):
+    first = tmp_path / "first.txt"
+    first.write_text("hiding(bread,meat) -> contained(bread,meat)\n")
+    ep = tmp_path / "cut.txt"
+    ep.write_text("cut(knife,bread) -> divided(bread)\n")
+    code, out, _ = run(capsys, "deduce", str(ep), "--init", str(first), "--json")
+    assert code == 0 and "divided(meat)" in json.loads(out)["final"]
+    code, out, err = run(capsys, "deduce", str(ep), "--init", "contained(bread,")
+    assert code == 2 and out == ""
+    code, out, err = run(capsys, "deduce", str(ep), "--init", "contained(bread,meat) & contained(meat,bread)")
+    assert code == 2 and "inconsistent" in err and out == ""
