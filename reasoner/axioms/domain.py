@@ -12,13 +12,13 @@ from ..fileio import read_text
 from .asp import asp_string, check_program, encoding
 from .compiler import ActionSchema, AxiomRule, compile_action, compile_axiom
 
-__all__ = ["Domain", "ReasoningWarning", "read_axioms", "lexicon_entries", "actions_from_lexicon", "is_action_category"]
+__all__ = ["Domain", "ReasoningWarning", "actions_from_lexicon", "is_action_category", "lexicon_entries", "read_axioms"]
 
 _NAMED = re.compile(r"^\s*([A-Za-z][A-Za-z0-9_\-]*)\s*:\s*(?!=)(.*)$")
 # `[static|causal] [NAME] [when TRIGGER, ...]: FORMULA` (the kind keyword needs a space after it)
 _KIND = re.compile(r"^\s*(static|causal)\s+(.*)$")
 _TRIGGERED = re.compile(r"^\s*(?:([A-Za-z][A-Za-z0-9_\-]*)\s+)?when\s+([^:]+?)\s*:(?!=)\s*(.*)$")
-_DECLARED = re.compile(r'^axiom\("((?:[^"\\]|\\.)*)",(static|causal)\)\.', re.M)
+_DECLARED = re.compile(r'^axiom\("((?:[^"\\]|\\.)*)",(static|causal)\)\.', re.MULTILINE)
 
 
 class ReasoningWarning(UserWarning):
