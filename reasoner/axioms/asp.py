@@ -46,7 +46,7 @@ __all__ = [
 ]
 
 # The shipped encodings, in the order they are loaded.
-ENCODINGS = ("time.lp", "thesis.lp", "commonsense.lp", "body.lp", "planning.lp")
+ENCODINGS = ("time.lp", "thesis.lp", "commonsense.lp", "body.lp", "kinds.lp", "planning.lp")
 
 # ASP constants for the robot's two hands, and the data model's names for them.
 HANDS = {"left_hand": "LeftHand", "right_hand": "RightHand"}

@@ -120,11 +120,14 @@ class ActionSchema:
         norm = lambda atoms: tuple(sorted(str(Atom(a.pred, tuple(rename.get(x, x) for x in a.args))) for a in atoms))
         return (len(self.params), norm(self.adds), norm(self.dels))
 
-    def asp(self) -> str:
-        """The schema's rules for the planner (which ground actions exist, their tool and effects)."""
+    def asp(self, kinded: tuple[int, ...] = ()) -> str:
+        """The schema's rules for the planner (which ground actions exist, their tool and effects).
+        ``kinded``: the 1-based arguments that need a kind; they take only objects that fit
+        (``fits/3`` of kinds.lp, reasoner/axioms/affordances.py)."""
         head = str(self.atom)
         objs = ", ".join(f"object({p})" for p in self.params)
         distinct = "".join(f", {a} != {b}" for i, a in enumerate(self.params) for b in self.params[i + 1:])
+        distinct += "".join(f", fits({self.name},{i},{self.params[i - 1]})" for i in kinded)
         lines = [comment(f"{self.word} := {self.source}"),
                  f"act({head}) :- {objs}{distinct}." if self.params else f"act({head})."]
         if self.params:

@@ -11,6 +11,7 @@ from ..errors import MirrorError, ReasoningError
 from ..fileio import read_text
 from .asp import asp_string, check_program, encoding
 from .compiler import ActionSchema, AxiomRule, compile_action, compile_axiom
+from ..kinds import Kinds
 
 __all__ = ["Domain", "ReasoningWarning", "actions_from_lexicon", "is_action_category", "lexicon_entries", "read_axioms"]
 
@@ -39,11 +40,20 @@ class Domain:
     thesis: bool = True
     commonsense: bool = True
     skipped: tuple[str, ...] = field(default=(), compare=False)
+    kinds: Kinds = field(default_factory=Kinds)   # affordances (reasoner/kinds.py)
 
     @classmethod
-    def from_lexicon(cls, lexicon, **kw) -> "Domain":
+    def from_lexicon(cls, lexicon, observed=(), **kw) -> "Domain":
+        """The actions of a lexicon, with its kinds (``kind``/``argkinds`` statements) and the
+        argument kinds learned from ``observed`` training pairs for actions it declares none for."""
+        from .affordances import domain_kinds
         actions, skipped = actions_from_lexicon(lexicon)
+        kw.setdefault("kinds", domain_kinds(lexicon, actions, observed))
         return cls(actions=actions, skipped=skipped, **kw)
+
+    def kinds_of(self, obj: str) -> tuple[str, ...]:
+        """The kinds of an object (sorted; empty when unknown): see ``reasoner.kinds``."""
+        return tuple(sorted(self.kinds.kinds_of(obj) or ()))
 
     def with_axioms(self, *paths_or_texts) -> "Domain":
         """This domain plus the axioms of files (``.lp``: ASP; otherwise logic notation)."""
@@ -98,7 +108,10 @@ class Domain:
     def planning_program(self, actions: tuple[ActionSchema, ...] | None = None) -> str:
         """Deduction's program plus the body, the action schemas and the planning layer."""
         actions = self.actions if actions is None else actions
-        schemas = "".join(a.asp() for a in actions)
+        from .affordances import kinded_positions
+        schemas = "".join(a.asp(kinded_positions(self.kinds, a.name)) for a in actions)
+        if any(kinded_positions(self.kinds, a.name) for a in actions):
+            schemas += encoding("kinds.lp")
         return "\n".join([self.axiom_program(), encoding("body.lp"),
                           "% ---- action schemas (compiled from the lexicon)\n#program base.\n" + schemas,
                           encoding("planning.lp")])

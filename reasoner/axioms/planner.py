@@ -24,6 +24,7 @@ from ..errors import InconsistencyError, PlanningError, ReasoningError
 from ..observations import Command, Plan
 from .asp import HANDS, Context, check_object, fact, hand_name, new_control, term
 from .compiler import ActionSchema, Atom, check_atom, compile_goal, goal_literals, ground_atom, term_text
+from .affordances import explain_unreachable, kind_facts
 from .domain import Domain
 from .grasps import grasp_for
 from .world import World
@@ -211,6 +212,9 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
         raise PlanningError("no objects: name them with objects=… (--objects), the initial state or the goal")
     schemas = planning_actions(domain, actions)
     schemas = relevant_actions(domain, schemas, _goal_predicates(goal_term))
+    why = explain_unreachable(domain, schemas, objs, goal_term, init_atoms)   # kinds (affordances)
+    if why:
+        raise PlanningError(f"no plan reaches {goal_term}: {why}")
     # The initial state must itself be consistent.
     World((), domain, init_atoms)
     goal_rules = compile_goal(goal_term)
@@ -221,6 +225,7 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
     facts += sorted(fact("init", term(a.pred, a.args)) for a in init_atoms)
     facts.append("feasible(A) :- act(A), @feasible(A) = 1." if feasible else "feasible(A) :- act(A).")
     facts += _commuting(domain, schemas)
+    facts += kind_facts(domain.kinds, schemas, objs)   # needs/3, is_a/2 (kinds.lp)
     from .diagnose import check_goal  # a goal fluent nothing produces: one clear error, no search
     check_goal(domain, goal_term, init_atoms, schemas)
     try:

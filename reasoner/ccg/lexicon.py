@@ -26,7 +26,8 @@ from .combinators import DEFAULT_RULES, NLTK_RULES, expand_rules, intern
 
 __all__ = ["LexicalEntry", "UnaryRule", "Generator", "Lexicon", "KEYWORDS"]
 
-KEYWORDS = frozenset({"include", "combinators", "type", "start", "unary", "rule", "generator"})
+KEYWORDS = frozenset({"include", "combinators", "type", "start", "unary", "rule", "generator",
+                      "kind", "argkinds"})
 _HERE = Path(__file__).parent
 
 
@@ -170,6 +171,7 @@ class Lexicon:
     unary: tuple[UnaryRule, ...] = ()
     rule_weights: tuple[tuple[str, float], ...] = ()
     generators: tuple[Generator, ...] = ()
+    kinds: tuple = ()   # KindStatement values: kind/argkinds statements (reasoner/kinds.py)
     source: str | None = field(default=None, compare=False)
 
     # ------------------------------------------------------------------ construction
@@ -205,6 +207,7 @@ class Lexicon:
         lines += [f"rule {name}{_weight_text(w) or ' @ 0.0'}" for name, w in self.rule_weights]
         lines += [_entry_line(e) for e in self.entries]
         lines += [str(g) for g in self.generators]
+        lines += [str(k) for k in self.kinds]
         return "\n".join(lines) + "\n"
 
     def save(self, path) -> Path:
@@ -454,6 +457,12 @@ def _read_ccg(text: str, source: str, base: Path, _stack: tuple = (),
             except ValueError as exc:
                 raise LexiconError(str(exc), **loc, column=st.children[0].column) from None
             state.rule_weights[name] = _weight(st.children[1].children[0], source, text)
+        elif kind in ("kind_root", "kind_sub", "kind_of", "argkinds_decl"):
+            from ..kinds import KindStatement  # late: reasoner.kinds reads WordNet and spf's types
+            groups = [tuple(str(t) for t in g.children) for g in st.children]
+            relation = {"kind_root": "", "kind_sub": "<"}.get(kind, ":")
+            state.kinds.append(KindStatement("argkinds" if kind == "argkinds_decl" else "kind", groups[0],
+                                             relation, groups[1] if len(groups) > 1 else (), source, line))
         elif kind in ("entry", "generator"):
             parts = list(st.children)
             head = parts[0]
@@ -545,6 +554,7 @@ class _State:
     generators: list = field(default_factory=list)
     pending: list = field(default_factory=list)
     seen: dict = field(default_factory=dict)
+    kinds: list = field(default_factory=list)
 
     def add_entry(self, word, cat, term, weight, loc: Location, column=1):
         self.pending.append((word, cat, term, weight, loc, column))
@@ -557,8 +567,16 @@ class _State:
         self.unary.extend(sub.unary)
         self.rule_weights.update(dict(sub.rule_weights))
         self.generators.extend(sub.generators)
+        self.kinds.extend(sub.kinds)
         for e in sub.entries:
             self.pending.append((e.word, e.category, e.semantics, e.weight, e.location, 1))
+
+    def _checked_kinds(self) -> tuple:
+        """The kind statements, checked together (an unknown kind, a cycle: file:line)."""
+        if self.kinds:
+            from ..kinds import Kinds
+            Kinds.from_statements(self.kinds)
+        return tuple(self.kinds)
 
     def build(self) -> Lexicon:
         entries = []
@@ -592,7 +610,7 @@ class _State:
         return Lexicon(entries=tuple(entries), rules=tuple(self.rules), starts=tuple(self.starts),
                        atom_types=tuple(sorted(self.atom_types.items())), unary=tuple(self.unary),
                        rule_weights=tuple(sorted(self.rule_weights.items())),
-                       generators=tuple(self.generators), source=self.source)
+                       generators=tuple(self.generators), kinds=self._checked_kinds(), source=self.source)
 
 
 # ============================================================================ NLTK reader

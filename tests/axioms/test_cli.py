@@ -70,7 +70,9 @@ def test_plan_json_contract_with_four_fact_goal(capsys):
                        "--goal", goal, "--json", "--time-limit", "120")
     data = json.loads(out)
     assert code == 0 and set(data) == {"plan", "steps", "optimal"}
-    assert data["optimal"] is True and data["steps"] == len(data["plan"]) == 6
+    # 7, not 6: the seed's kinds forbid the 6-step plan (Cut(cup, cucumber), Hide(cucumber, knife))
+    assert data["optimal"] is True and data["steps"] == len(data["plan"]) == 7
+    assert "Cut(knife, cucumber)" in data["plan"]
     assert data["plan"][0].startswith("Grasp_")
 
 

@@ -1,0 +1,269 @@
+"""Affordances in planning: which ground actions are well-kinded, as ASP facts, and why a goal
+cannot be reached when kinds are the reason.
+
+The knowledge (kind tree, objects' kinds, WordNet defaults, learning) is :mod:`reasoner.kinds`;
+a :class:`~reasoner.axioms.domain.Domain` carries it (``Domain.kinds``). This module joins it to
+the planner:
+
+* :func:`domain_kinds` builds a domain's kinds from its lexicon (declared, learned from
+  observations, shared by synonyms) and checks them against the actions (file:line errors);
+* :func:`kind_facts` gives the planner ``needs(Action,I,Kind)`` and ``is_a(Object,Kind)``; with the
+  rule of ``kinds.lp`` and the ``fits/3`` guard of each kinded schema (``ActionSchema.asp``), an
+  ill-kinded action is never grounded;
+* :func:`well_kinded_actions` is the same set in Python (for PDDL export and checks);
+* :func:`explain_unreachable` says, before any search, why no well-kinded plan can reach a goal
+  ("nothing here can cut tomato: no edge tool among bowl, plate, tomato").
+"""
+from __future__ import annotations
+
+from itertools import product
+from typing import Iterable, Sequence
+
+from ..kinds import THING, KindError, Kinds, KindStatement, _hint, kind_phrase, kind_text, learn_argkinds, observed_actions
+from .compiler import ActionSchema, Atom, _body_literal, _Vars, term_text, to_dnf
+
+__all__ = ["domain_kinds", "kinded_positions", "kind_facts", "well_kinded_actions", "explain_unreachable",
+           "lexicon_objects"]
+
+
+def lexicon_objects(lexicon) -> tuple[str, ...]:
+    """The objects a lexicon names: words with an entity entry ``word := N : word`` (sorted)."""
+    from ..logic.terms import Const
+    from .domain import lexicon_entries
+    out = set()
+    for e in lexicon_entries(lexicon):
+        if getattr(e.category, "name", None) in ("N", "NP") and isinstance(e.semantics, Const):
+            out.add(e.semantics.name)
+    return tuple(sorted(out))
+
+
+def domain_kinds(lexicon, actions: Sequence[ActionSchema], observed: Iterable = ()) -> Kinds:
+    """The kinds of a lexicon's domain: its ``kind``/``argkinds`` statements, argument kinds
+    learned from ``observed`` (training pairs or (action, args) pairs) for actions the lexicon
+    does not declare, and for an action with none the kinds of its synonyms (actions with the
+    same effects; differing ones generalised to their common kind).
+
+    Errors (``KindError``, at the statement's file:line): argument kinds for an action the
+    lexicon does not have, or of the wrong number, or of a kind no object of the lexicon has."""
+    statements: tuple[KindStatement, ...] = tuple(getattr(lexicon, "kinds", ()) or ())
+    kinds = Kinds.from_statements(statements)
+    observed = list(observed)
+    if observed:
+        pairs = [o for o in observed if not (isinstance(o, tuple) and len(o) == 2 and isinstance(o[1], tuple))]
+        ground = [o for o in observed if o not in pairs] + observed_actions(pairs)
+        kinds = learn_argkinds(ground, kinds)
+    by_name = {a.name: a for a in actions}
+    where = {st_name: st for st in statements if st.keyword == "argkinds" for st_name in st.names}
+    for name, needs in kinds.argkinds:
+        st = where.get(name)
+        schema = by_name.get(name)
+        if schema is None:
+            if st is None:
+                continue   # learned for an action this lexicon does not have: unused
+            raise st.error(f"argkinds for {name!r}, which is no action of the lexicon" + _hint(name, by_name))
+        if len(needs) != len(schema.params):
+            msg = (f"argkinds {name} gives {len(needs)} kinds; {name} has {len(schema.params)} "
+                   f"arguments ({schema.word} := {schema.source})")
+            raise st.error(msg) if st is not None else KindError(msg)
+    # synonyms share affordances
+    groups: dict[tuple, list[ActionSchema]] = {}
+    for a in actions:
+        groups.setdefault(a.signature, []).append(a)
+    for group in groups.values():
+        known = [kinds.needs(a.name) for a in group if kinds.needs(a.name) is not None]
+        if not known:
+            continue
+        shared = tuple(kinds.common_kind(frozenset(kinds.ancestors(n[i])) for n in known)
+                       for i in range(len(known[0])))
+        for a in group:
+            if kinds.needs(a.name) is None:
+                kinds = kinds.with_argkinds(a.name, shared, origin="shared with its synonyms")
+    # every argument kind must be some object's
+    objects = lexicon_objects(lexicon)
+    for name, needs in kinds.argkinds:
+        if name not in by_name:
+            continue
+        for k in set(needs) - {THING}:
+            if _some_object_is(kinds, k, objects):
+                continue
+            msg = (f"argkinds {name}: no object of the lexicon is of kind {k!r} (declare one with "
+                   f"'kind OBJECT : {k}')")
+            st = where.get(name)
+            raise st.error(msg) if st is not None else KindError(msg)
+    return kinds
+
+
+def _some_object_is(kinds: Kinds, kind: str, objects: Sequence[str]) -> bool:
+    """True when a declared object, or an object of the lexicon by WordNet, is of ``kind``."""
+    if any(kind in (kinds.kinds_of(o) or ()) for o, _ in kinds.objects):
+        return True
+    undeclared = [o for o in objects if not kinds.declared(o)]
+    found = False
+    for o in undeclared:
+        ks = kinds.kinds_of(o)
+        if ks is None:
+            continue
+        found = True
+        if kind in ks:
+            return True
+    # without WordNet (nothing undeclared is known), the lexicon cannot be judged: accept it
+    return not found and bool(undeclared)
+
+
+def kinded_positions(kinds: Kinds, action: str) -> tuple[int, ...]:
+    """The 1-based argument positions of ``action`` that need a kind other than ``thing``."""
+    needs = kinds.needs(action) or ()
+    return tuple(i for i, k in enumerate(needs, 1) if k != THING)
+
+
+def kind_facts(kinds: Kinds, schemas: Sequence[ActionSchema], objects: Iterable[str]) -> list[str]:
+    """ASP facts of the kinds a planning problem needs: ``needs(cut,1,edge_tool).`` for every
+    kinded argument of the schemas, ``is_a(knife,edge_tool).`` for every object and needed kind
+    it has (an object of unknown kind has them all). Empty when no schema needs a kind."""
+    needed: set[str] = set()
+    out = []
+    for a in schemas:
+        needs = kinds.needs(a.name) or ()
+        for i in kinded_positions(kinds, a.name):
+            out.append(f"needs({a.name},{i},{needs[i - 1]}).")
+            needed.add(needs[i - 1])
+    for o in sorted(set(objects)):
+        out += [f"is_a({o},{k})." for k in sorted(needed) if kinds.is_a(o, k)]
+    return out
+
+
+def well_kinded_actions(kinds: Kinds, schemas: Sequence[ActionSchema], objects: Iterable[str]) -> list[tuple[str, tuple[str, ...]]]:
+    """Every ground action of the schemas over distinct objects whose arguments have the kinds the
+    action needs, as (name, args), sorted: what the planner grounds (``act/1``)."""
+    objs = sorted(set(objects))
+    out = []
+    for a in schemas:
+        for args in product(objs, repeat=len(a.params)):
+            if len(set(args)) == len(args) and kinds.well_kinded(a.name, args):
+                out.append((a.name, args))
+    return sorted(out)
+
+
+# ============================================================================ explanation
+
+def explain_unreachable(domain, schemas: Sequence[ActionSchema], objects: Sequence[str], goal,
+                        init: Iterable[Atom] = ()) -> str | None:
+    """Why no well-kinded plan reaches ``goal`` from ``init`` with these objects, when the kinds
+    are the reason; None when they are not (or it cannot be told).
+
+    A goal atom is out of reach when it does not hold initially, every action that adds it lacks
+    a well-kinded grounding that makes it, and no axiom can derive its predicate from what can be
+    made (a predicate-level over-approximation: the answer is never a false "unreachable"). The
+    goal is out of reach when every disjunct of it has such an atom. User rules in ASP cannot be
+    analysed: then None."""
+    kinds: Kinds = domain.kinds
+    if domain.asp or not any(kinds.needs(a.name) for a in schemas):
+        return None
+    objs = sorted(set(objects))
+    init = list(init)
+    goal = term_text(goal)
+    try:
+        disjuncts = to_dnf(goal, limit=2000)
+    except Exception:  # noqa: BLE001 - a goal too large to analyse is not explained
+        return None
+    made = {a.pred for a in init}
+    for a in schemas:
+        if any(True for _ in _groundings(kinds, a, {}, objs)):
+            made |= {x.pred for x in a.adds}
+    deps = _axiom_dependencies(domain)
+    changed = True
+    while changed:
+        changed = False
+        for head, bodies in deps.items():
+            if head not in made and any(b <= made for b in bodies):
+                made.add(head)
+                changed = True
+    reasons = []
+    for d in disjuncts:
+        variables = _Vars()
+        why = None
+        for lit in (_body_literal(x, variables, goal) for x in d):
+            if lit.atom is None or not lit.positive:
+                continue
+            why = _atom_out_of_reach(kinds, schemas, objs, lit.atom, init, made, deps)
+            if why:
+                break
+        if why is None:
+            return None
+        reasons.append(why)
+    return reasons[0] if len(set(reasons)) == 1 else "; ".join(dict.fromkeys(reasons))
+
+
+def _axiom_dependencies(domain) -> dict[str, list[frozenset[str]]]:
+    """head predicate -> the sets of body predicates an axiom in force derives it from."""
+    from .planner import _COMMONSENSE_DEPS, _THESIS_DEPS   # the planner's relevance knowledge
+    out: dict[str, list[frozenset[str]]] = {}
+    if domain.thesis:
+        for h, b in _THESIS_DEPS.items():
+            out.setdefault(h, []).append(frozenset(b))
+    if domain.commonsense:
+        for h, b in _COMMONSENSE_DEPS.items():
+            out.setdefault(h, []).append(frozenset(b))
+    for rule in domain.axioms:
+        body = frozenset(lit.atom.pred for lit in rule.body if lit.atom is not None and lit.positive)
+        for h in rule.heads:
+            out.setdefault(h.pred, []).append(body)
+    return out
+
+
+def _groundings(kinds: Kinds | None, schema: ActionSchema, binding: dict[str, str], objs: Sequence[str]):
+    """Argument tuples of ``schema`` over distinct ``objs`` agreeing with ``binding`` (and
+    well-kinded, unless ``kinds`` is None)."""
+    choices = [[binding[p]] if p in binding else objs for p in schema.params]
+    for args in product(*choices):
+        if len(set(args)) == len(args) and (kinds is None or kinds.well_kinded(schema.name, args)):
+            yield args
+
+
+def _atom_out_of_reach(kinds, schemas, objs, atom: Atom, init, made, deps) -> str | None:
+    if any(a.pred == atom.pred and len(a.args) == len(atom.args)
+           and all(x == y or x[:1].isupper() for x, y in zip(atom.args, a.args)) for a in init):
+        return None
+    if atom.pred in deps and atom.pred in made:
+        return None   # an axiom may derive it
+    producers = []
+    for a in schemas:
+        for eff in a.adds:
+            if eff.pred != atom.pred or len(eff.args) != len(atom.args):
+                continue
+            binding, ok = {}, True
+            for e, g in zip(eff.args, atom.args):
+                if e in a.params:
+                    if not g[:1].isupper():
+                        ok = ok and binding.setdefault(e, g) == g
+                elif not g[:1].isupper() and e != g:
+                    ok = False
+            if ok:
+                producers.append((a, binding))
+    if not producers:
+        return None    # nothing makes it at all: not a matter of kinds (see diagnose)
+    if any(any(True for _ in _groundings(kinds, a, b, objs)) for a, b in producers):
+        return None
+    producers = [(a, b) for a, b in producers if any(True for _ in _groundings(None, a, b, objs))]
+    if not producers:
+        return None    # not even an ill-kinded action makes it: not a matter of kinds
+    parts = []
+    for a, binding in producers:
+        needs = kinds.needs(a.name) or ()
+        problems = []
+        for p, k in zip(a.params, needs):
+            if k == THING:
+                continue
+            if p in binding:
+                o = binding[p]
+                if not kinds.is_a(o, k):
+                    problems.append(f"{o} is {kinds.describe(o)}, not {kind_phrase(k)}")
+            elif not any(kinds.is_a(o, k) for o in objs if o not in binding.values()):
+                problems.append(f"no {kind_text(k)} among {', '.join(objs)}")
+        bound = [binding[p] for p in a.params if p in binding]
+        if len(bound) > 1:
+            what = f"no well-kinded {a.name}({', '.join(binding.get(p, '_') for p in a.params)})"
+        else:
+            what = f"nothing here can {kind_text(a.name)}{' ' + bound[0] if bound else ''}"
+        parts.append(f"{what}: {'; '.join(problems) or 'no well-kinded choice of its arguments'}")
+    return "; ".join(dict.fromkeys(parts))
