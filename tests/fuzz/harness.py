@@ -13,6 +13,7 @@ import warnings
 
 from reasoner.errors import MirrorError
 
+from .asp_boundary import TOKENS as ASP_TOKENS
 from .targets import TIME_BOUND, Target
 
 
@@ -82,6 +83,7 @@ TOKENS = {
     "command": ["(", ")", ",", "Grasp_", "PoS", "LeftHand", "_", " "],
     "axioms": ["all x.", "(", ")", "->", "&", "-", ":", "#", "%", "\n", "p(x)", "exists y."],
     "goal": ["(", ")", "&", "|", "-", "exists x.", "all y.", "on(x,y)", "=", "->"],
+    "asp_boundary": ASP_TOKENS,
     "scene": ["{", "}", "[", "]", "\"objects\"", "\"size\"", ":", "0", "-1", "1e400", "\"position\"", ","],
     "spf_types": ["(", ")", "\n", "e", "lo", "//", " "],
     "spf_logical_form": ["(", ")", "lambda ", "$0", ":e", ":<t*,t>", "and", "texas:s", ":<r,t>", " ", "argmax"],

@@ -203,6 +203,13 @@ def goal(text: str) -> None:
     compile_goal(text)
 
 
+def asp_boundary(text: str) -> None:
+    """Names, variables and meanings through plan/deduce; an escape into ASP is a crash
+    (issue 21, ``asp_boundary.py``)."""
+    from .asp_boundary import check
+    check(text)
+
+
 def scene(text: str) -> None:
     from executors.baxter.scene import load_scene
     _via_file(text, load_scene, ".json")
@@ -294,6 +301,11 @@ def _file(rel: str, limit: int = 4000) -> str:
     return "".join(out)
 
 
+def _asp_boundary_seeds() -> tuple[str, ...]:
+    from .asp_boundary import SEEDS
+    return SEEDS
+
+
 def _seeds() -> dict[str, tuple[str, ...]]:
     seed_ccg = _file("corpora/maniac/seed.ccg")
     return {
@@ -325,6 +337,7 @@ def _seeds() -> dict[str, tuple[str, ...]]:
                       '{"commands": ["Grasp_PrS(RightHand, Tofu)", "Ungrasp(RightHand, Tofu)"], "source": "planned"}'),
         "command": ("Grasp_PoS(LeftHand, Knife)", "Cut(Knife, Tofu)", "Ungrasp(RightHand, Bowl)"),
         "axioms": ("A5: all x.(divided(x) -> -whole(x))\n", "all x.all y.(on(x,y) -> -on(y,x))  # comment\n"),
+        "asp_boundary": _asp_boundary_seeds(),
         "goal": ("divided(cucumber)", "exists x.(on(x,plate) & divided(x))", "-whole(bread) | in(egg,bowl)"),
         "scene": (_file("executors/baxter/data/kitchen.json") or '{"objects": []}',),
         "spf_types": (_SPF_TYPES,),

@@ -12,7 +12,7 @@ from .targets import corpus_inputs, targets
 
 TARGETS = targets()
 #: Inputs per target in CI (the slow readers get fewer).
-COUNT = {"repl": 200, "ccg_parse": 400, "logic_normalize": 800, "treebank": 800}
+COUNT = {"repl": 200, "ccg_parse": 400, "logic_normalize": 800, "treebank": 800, "asp_boundary": 600}
 
 
 @pytest.mark.slow
