@@ -180,3 +180,51 @@ def test_deduce_says_when_a_causal_axiom_fired(tmp_path, capsys):
     assert main(["deduce", str(ep), "--no-thesis", "--axioms", str(ax), "--json"]) == 0
     hid = json.loads(capsys.readouterr().out)["hidden"]
     assert hid == [{"fact": "divided(meat)", "because": ["contained(bread,meat)", "divided(bread)"], "axiom": "A5"}]
+
+
+# ----------------------------------------------------------------- docs/planning.md's examples
+
+def _doc_blocks(lang):
+    from pathlib import Path
+    text = (Path(__file__).parents[2] / "docs" / "planning.md").read_text()
+    blocks, current = [], None
+    for line in text.splitlines(keepends=True):
+        if line.startswith("```"):
+            if current is None:
+                current = [line[3:].strip(), ""]
+            else:
+                blocks.append(current)
+                current = None
+        elif current is not None:
+            current[1] += line
+    return [body for tag, body in blocks if tag == lang]
+
+
+def test_the_docs_axiom_file_reads_with_the_kinds_it_says():
+    (block,) = [b for b in _doc_blocks("") if b.startswith("# kitchen.axioms")]
+    rules = {r.name: r for r in read_axioms(block)}
+    assert {n: r.kind for n, r in rules.items()} == {"juice": "static", "sandwich": "causal", "melt": "causal"}
+    d = Domain(thesis=False, axioms=tuple(rules.values()))
+    w = World.from_semantics(["heat(stove,ice) -> heated(ice)"] + HIDE_THEN_CUT, domain=d, init=["frozen(ice)"])
+    assert {"wet(ice)", "divided(meat)"} <= set(w.final.all) and "frozen(ice)" not in w.final
+
+
+def test_the_docs_asp_examples_work(tmp_path, kitchen):
+    from reasoner.errors import InconsistencyError
+    state, plan_rule, step = _doc_blocks("lp")
+    files = []
+    for i, text in enumerate((state, plan_rule, step)):
+        files.append(tmp_path / f"r{i}.lp")
+        files[-1].write_text(text)
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        doms = [Domain().with_axioms(f) for f in files]
+    with pytest.raises(InconsistencyError, match="no cup on the bowl"):
+        World.from_semantics(["put_on_top(cup,bowl) -> on_top(cup,bowl)"], domain=doms[0])
+    cold = World.from_semantics(["hiding(fridge,milk) -> contained(fridge,milk)"], domain=doms[2]).final
+    assert hidden(cold)["cold(milk)"].axiom == "cooling"
+    left_only = kitchen.with_axioms(files[1])
+    r = plan(left_only, "divided(tomato)", init=["holding(left_hand,bowl)"], objects=["knife"], actions=["cut"],
+             feasible=knife_cuts)
+    assert r.actions[0] == ("ungrasp(left_hand,bowl)", "grasp(left_hand,knife)", "cut(knife,tomato)")
