@@ -25,7 +25,9 @@ import numpy as np  # noqa: E402
 
 from reasoner.errors import PerceptionError, ResourceLimitError  # noqa: E402
 
-__all__ = ["Frame", "Video", "open_video", "read_frames", "write_video", "IMAGE_SUFFIXES"]
+from .image_header import image_size  # noqa: E402
+
+__all__ = ["Frame", "Video", "open_video", "read_frames", "write_video", "check_image_file", "IMAGE_SUFFIXES"]
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm")
 DEFAULT_FPS = 30.0
@@ -49,6 +51,15 @@ class Frame:
     def size(self) -> tuple[int, int]:
         """(width, height)."""
         return int(self.image.shape[1]), int(self.image.shape[0])
+
+
+def check_image_file(path, what: str = "image") -> None:
+    """Refuse an image file whose header gives more than ``MAX_PIXELS`` pixels, before it is
+    decoded (a small PNG can claim 30000×30000: gigabytes once decoded)."""
+    size = image_size(path)
+    if size is not None and size[0] * size[1] > MAX_PIXELS:
+        raise ResourceLimitError(f"{what} is {size[0]}×{size[1]} (from its header), more than the limit of "
+                                 f"{MAX_PIXELS} pixels (downscale it)", source=str(path))
 
 
 def _check_image(img, source: str, index: int) -> np.ndarray:
@@ -109,6 +120,7 @@ class _DepthStream:
 
     @staticmethod
     def _read_png(p: Path) -> np.ndarray:
+        check_image_file(p, "depth image")
         img = cv2.imread(str(p), cv2.IMREAD_ANYDEPTH)
         if img is None:
             raise PerceptionError("unreadable depth image", source=str(p))
@@ -197,7 +209,8 @@ def _capture_frames(cap) -> Iterator[np.ndarray]:
 
 
 def _folder_frames(files: list[Path]) -> Iterator[np.ndarray]:
-    for p in files:
+    for i, p in enumerate(files):
+        check_image_file(p, f"frame {i}")
         img = cv2.imread(str(p), cv2.IMREAD_COLOR)
         if img is None:
             raise PerceptionError("unreadable image in the sequence", source=str(p))
@@ -227,10 +240,16 @@ def open_video(source, depth=None, fps: float | None = None) -> Video:
             count = len(files)
             rate = fps or DEFAULT_FPS
         else:
+            check_image_file(path, "frame 0")   # a single image read as a video
             cap = cv2.VideoCapture(name)
             if not cap.isOpened():
                 cap.release()
                 raise PerceptionError("OpenCV cannot read this file as a video", source=name)
+            width, height = int(cap.get(cv2.CAP_PROP_FRAME_WIDTH) or 0), int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT) or 0)
+            if width * height > MAX_PIXELS:     # the container's header: refuse before decoding a frame
+                cap.release()
+                raise ResourceLimitError(f"frames are {width}×{height}, more than the limit of {MAX_PIXELS} "
+                                         f"pixels (downscale the video)", source=name)
             rate = fps or float(cap.get(cv2.CAP_PROP_FPS) or 0.0) or DEFAULT_FPS
             reported = int(cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0)
             count = reported if reported > 0 else None

@@ -8,6 +8,8 @@ import numpy as np
 
 from reasoner.errors import PerceptionError
 
+from ..video import check_image_file
+
 SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm")
 
 
@@ -34,6 +36,7 @@ def load_image_folder(root, size: int, grey: bool, classes=None) -> tuple[np.nda
             raise PerceptionError(f"class folder {folder.name!r} has no images ({', '.join(SUFFIXES)})",
                                   source=str(folder))
         for f in files:
+            check_image_file(f)
             img = cv2.imread(str(f), cv2.IMREAD_GRAYSCALE if grey else cv2.IMREAD_COLOR)
             if img is None:
                 raise PerceptionError("unreadable image", source=str(f))

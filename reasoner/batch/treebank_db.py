@@ -18,7 +18,6 @@ Names compare case-insensitively (perception writes ``Knife``, semantics ``knife
 """
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -26,8 +25,8 @@ from pathlib import Path
 from lark import Lark
 from lark.exceptions import UnexpectedInput
 
-from ..fileio import regular_file
 from ..errors import MirrorError, ParseError, ResourceLimitError, ValidationError
+from ..fileio import regular_file
 
 __all__ = ["TreeBankDB", "QueryAnswer", "open_treebank", "is_dsn", "BUSY_TIMEOUT", "MAX_CONJUNCTS"]
 

@@ -9,8 +9,14 @@ import stat
 import pytest
 
 from reasoner.errors import MirrorError, ResourceLimitError
-from reasoner.fileio import (MAX_TEXT_BYTES, atomic_write, check_writable, max_text_bytes, read_stdin,
-                             read_text)
+from reasoner.fileio import (
+    MAX_TEXT_BYTES,
+    atomic_write,
+    check_writable,
+    max_text_bytes,
+    read_stdin,
+    read_text,
+)
 
 
 def test_default_bound_is_documented():
