@@ -239,7 +239,7 @@ class Belief(BaseModel):
             if not isinstance(label, str) or not label:
                 raise ValueError(f"belief label {label!r} must be a non-empty string")
             if math.isnan(mass) or math.isinf(mass):
-                raise ValueError(f"belief mass of {label!r} is {mass}")
+                raise ValueError(f"belief mass of {label!r} is {mass}, not a finite number")
             if mass < 0:
                 raise ValueError(f"belief mass of {label!r} is negative ({mass})")
         try:

@@ -1,5 +1,6 @@
 import json
 import math
+import re
 
 import pytest
 from hypothesis import given, strategies as st
@@ -8,7 +9,7 @@ from reasoner.errors import MirrorError, ParseError, ValidationError
 from reasoner.observations import (Belief, Command, Consequence, ConsequenceKind, Episode,
                                    ExecutionReport, CommandResult, GraspClass, Hand, ImageGrasp,
                                    Plan, RobotGrasp, SkeletonGrasp, Triplet, VisualSentence,
-                                   grasp_class, image_to_robot, json_schemas, parse_hand,
+                                   grasp_class, image_to_robot, json_kind, json_schemas, json_text, parse_hand,
                                    parse_observation, parse_robot_grasp, skeleton_to_robot)
 
 names = st.from_regex(r"[A-Za-z_][A-Za-z0-9_]{0,10}", fullmatch=True).filter(lambda s: not s.endswith("Hand"))
@@ -121,3 +122,53 @@ def test_json_schemas_export():
     assert {"Triplet", "VisualSentence", "Consequence", "Command", "Plan", "Episode", "Belief"} <= set(schemas)
     json.dumps(schemas)
     assert schemas["VisualSentence"]["$defs"]["Belief"]["type"] == "object"
+
+
+# ---------------------------------------------------------------- issue 21: masses are numbers
+
+@pytest.mark.parametrize("mass, kind", [("1", 'JSON string ("1")'), (True, "JSON boolean (true)"),
+                                        (None, "JSON null"), ([1], "JSON array")])
+def test_belief_masses_are_numbers_not_coerced(mass, kind):
+    with pytest.raises(ValidationError, match=re.escape(f"belief mass of 'PoS' is a {kind}")):
+        Belief({"PoS": mass, "PrS": 0.5})
+    with pytest.raises(ValidationError, match=re.escape(f"belief mass of 'PoS' is a {kind}")):
+        Belief.model_validate_json(json.dumps({"PoS": mass, "PrS": 0.5}))
+
+
+def test_belief_masses_of_other_number_types():
+    import numpy as np
+    b = Belief({"a": np.float32(3), "b": np.int64(1), "c": 0})
+    assert b.p == {"a": 0.75, "b": 0.25, "c": 0.0}
+
+
+def test_belief_of_huge_finite_masses_is_normalised_not_an_overflow():
+    b = Belief({"PoS": 1e308, "PrS": 1e308})
+    assert b.p == {"PoS": 0.5, "PrS": 0.5}
+    b = Belief({"a": 1.5e308, "b": 0.5e308, "c": 1e-300})
+    assert math.isclose(b["a"], 0.75) and math.isclose(b["b"], 0.25) and 0 <= b["c"] < 1e-300
+    assert math.isclose(math.fsum(b.p.values()), 1.0)
+
+
+@pytest.mark.parametrize("mass", [float("inf"), float("nan")])
+def test_belief_non_finite_masses(mass):
+    with pytest.raises(ValidationError, match="not a finite number"):
+        Belief({"PoS": mass})
+
+
+def test_bad_belief_names_its_field():
+    ok = {"a": 1.0}
+    with pytest.raises(ValidationError, match=r"invalid VisualSentence: field 'right_object': belief mass of 'Tofu' "
+                                              r"is a JSON string"):
+        VisualSentence.model_validate({"left_grasp": ok, "left_object": ok, "action": ok, "right_grasp": ok,
+                                       "right_object": {"Tofu": "0.9"}})
+    with pytest.raises(ValidationError, match=r"field 'beliefs': belief 'grasp': belief mass of 'PoS' is a JSON "
+                                              r"boolean"):
+        Triplet(subject="LeftHand", action="Grasp", patient="Knife", beliefs={"grasp": {"PoS": True}})
+    t = Triplet(subject="LeftHand", action="Grasp", patient="Knife", beliefs={"grasp": {"PoS": 2}})
+    assert t.beliefs["grasp"] == Belief.certain("PoS")
+
+
+def test_json_kind_and_text():
+    assert [json_kind(v) for v in (None, True, 1, 1.5, "a", [], (), {})] == \
+        ["null", "boolean", "number", "number", "string", "array", "array", "object"]
+    assert json_text("x" * 100, limit=10) == '"xxxxxxxx…' and json_text(True) == "true"

@@ -62,3 +62,30 @@ def test_save_and_load_round_trip(tmp_path):
 
 def test_mind_is_lazy():
     assert "Mind" in reasoner.__all__ and reasoner.Mind is Mind
+
+
+MIND_CONFIGS = Path(__file__).resolve().parents[1] / "corpus" / "mind_config"
+
+
+@pytest.mark.parametrize("name, message", [
+    ("lexicon-number.json", r'"lexicon" must be a JSON string, not a number \(5\)'),
+    ("axioms-number.json", r'"axioms" must be a JSON array of strings \(file names\), not a number \(5\)'),
+    ("axioms-string.json", r'"axioms" must be a JSON array of strings .*not a string \("a.lp"\)'),
+    ("thesis-string.json", r'"thesis" must be a JSON boolean, not a string \("no"\)'),
+    ("commonsense-number.json", r'"commonsense" must be a JSON boolean, not a number \(0\)'),
+    ("mirror-boolean.json", r'needs "mirror": 1'),
+    ("unknown-key.json", r"unknown key 'comonsense'"),
+])
+def test_load_checks_each_key(name, message):
+    """issue 21: Mind.load read ``"thesis": "no"`` as true and crashed on ``"lexicon": 5``; the
+    inputs are the fuzz regression corpus's mind configurations."""
+    path = MIND_CONFIGS / name
+    with pytest.raises(ValidationError, match=message) as info:
+        Mind.load(path)
+    assert info.value.source == str(path)
+
+
+def test_load_keeps_false_switches(tmp_path):
+    mind = Mind(thesis=False, commonsense=False)
+    again = Mind.load(mind.save(tmp_path / "m.json"))
+    assert again.thesis is False and again.commonsense is False and again.axioms == ()
