@@ -4,13 +4,19 @@ Unknown constants get type variables that are solved from their use; each name h
 throughout a term. Connectives and quantified bodies are ``t``; ``=`` relates two terms of one
 type. A clash raises ``LogicTypeError`` naming the subterm and both types. Everything is
 iterative (explicit stacks), including unification and the occurs check.
+
+A shared subterm (the same object at several places, as normal forms have) of
+``SHARED_MIN_SIZE`` nodes or more that binds no variable is typed once: in a monomorphic term
+every occurrence gets the same type, so the work is linear in the distinct nodes, not in the
+tree (2³⁰ leaves for a 30-deep ``(\\x.g(x,x))(…)``). Subterms with binders are typed at each
+occurrence (their bound variables may take other types there).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 from ..errors import LogicTypeError
-from .terms import App, Binder, Const, Eq, Lam, Not, Term, Var
+from .terms import SHARED_MIN_SIZE, App, Binder, Const, Eq, Lam, Not, Term, Var
 from .types import BasicType, FunctionType, Signature, T, Type, TypeVar
 
 __all__ = ["TypeResult", "infer_types", "well_typed"]
@@ -29,7 +35,8 @@ class TypeResult:
 
 
 def _short(term, limit: int = 160) -> str:
-    text = str(term)
+    from .printer import to_ascii
+    text = to_ascii(term, limit=limit)
     return text if len(text) <= limit else text[:limit - 1] + "…"
 
 
@@ -189,6 +196,8 @@ def infer_types(term: Term, signature: Signature | dict | None = None, *,
     named: dict[tuple[str, str], Type] = {}   # ("c"|"v", name) -> type of that free name
     scope: dict[str, list[Type]] = {}
     out: list[Type] = []
+    plain: list[bool] = []     # beside ``out``: whether that subterm binds no variable
+    memo: dict[int, Type] = {}   # id of a large binder-free subterm -> its type
     stack: list = [(0, term)]
     pop, push = stack.pop, stack.append
 
@@ -211,8 +220,13 @@ def infer_types(term: Term, signature: Signature | dict | None = None, *,
             if tt is Var:
                 bound = scope.get(t.name)
                 out.append(bound[-1] if bound else free_type("v", t.name))
+                plain.append(True)
             elif tt is Const:
                 out.append(free_type("c", t.name))
+                plain.append(True)
+            elif t._size >= SHARED_MIN_SIZE and id(t) in memo:
+                out.append(memo[id(t)])
+                plain.append(True)
             elif isinstance(t, Binder):
                 v = solver.fresh()
                 scope.setdefault(t.var.name, []).append(v)
@@ -224,6 +238,9 @@ def infer_types(term: Term, signature: Signature | dict | None = None, *,
                     push((0, k))
             continue
         # phase 1: children's types are on ``out``
+        ok = plain.pop()
+        if not (tt is Not or isinstance(t, Binder)):
+            ok = plain.pop() and ok
         if tt is App:
             arg_t = out.pop()
             fn_t = out.pop()
@@ -278,6 +295,10 @@ def infer_types(term: Term, signature: Signature | dict | None = None, *,
                     raise LogicTypeError(f"type clash in {_short(t)}: the operand {_short(side)} of '{op}' has type "
                                          f"{show(st)}, but '{op}' needs type t")
             out.append(T)
+        ok = ok and not isinstance(t, Binder)
+        plain.append(ok)
+        if ok and t._size >= SHARED_MIN_SIZE:
+            memo[id(t)] = out[-1]
     result = out[0]
     if expect is not None:
         from .types import parse_type

@@ -91,8 +91,8 @@ def _needs_parens(t: Term, ctx: int, prec: int) -> bool:
     return False
 
 
-def _render(term: Term, sym: dict) -> str:
-    if term._size > MAX_PRINT_SIZE:
+def _render(term: Term, sym: dict, limit: int | None = None) -> str:
+    if limit is None and term._size > MAX_PRINT_SIZE:
         raise ResourceLimitError(
             f"term too large to print: {term._size} nodes (counting every occurrence of a shared "
             f"subterm), over the limit of {MAX_PRINT_SIZE:,}")
@@ -102,6 +102,8 @@ def _render(term: Term, sym: dict) -> str:
     pop, push = stack.pop, stack.append
     binder_word = {Lam: sym["lam"], All: sym["all"], Exists: sym["exists"]}
     while stack:
+        if limit is not None and len(out) > limit:   # each piece is at least one character
+            break
         item = pop()
         if type(item) is str:
             emit(item)
@@ -165,11 +167,20 @@ def _render(term: Term, sym: dict) -> str:
     return "".join(out)
 
 
-def to_ascii(term: Term) -> str:
-    """Canonical ASCII text (NLTK notation) that parses back to ``term``."""
-    return _render(term, ASCII)
+def _bounded(term: Term, sym: dict, limit: int | None) -> str:
+    if limit is None:
+        return _render(term, sym)
+    return _render(term, sym, limit)[:limit + 1]
 
 
-def to_unicode(term: Term) -> str:
-    """Unicode text (``λx.``, ``∧``, ``∨``, ``¬``, ``→``, ``↔``, ``∀x.``, ``∃x.``)."""
-    return _render(term, UNICODE)
+def to_ascii(term: Term, limit: int | None = None) -> str:
+    """Canonical ASCII text (NLTK notation) that parses back to ``term``. With ``limit``, an
+    excerpt: the text's first ``limit + 1`` characters at most, made in time linear in ``limit``
+    whatever the term's size (no size bound applies; longer than ``limit``: the text goes on)."""
+    return _bounded(term, ASCII, limit)
+
+
+def to_unicode(term: Term, limit: int | None = None) -> str:
+    """Unicode text (``λx.``, ``∧``, ``∨``, ``¬``, ``→``, ``↔``, ``∀x.``, ``∃x.``); ``limit`` as
+    for :func:`to_ascii`."""
+    return _bounded(term, UNICODE, limit)

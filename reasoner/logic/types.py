@@ -231,16 +231,24 @@ class Signature:
 
     @classmethod
     def parse(cls, text: str, source: str | None = None) -> "Signature":
-        """``"cut:<e,<e,t>>, divided:e -> t"`` (entries separated by commas or newlines)."""
+        """``"cut:<e,<e,t>>, divided:e -> t"`` (entries separated by commas or newlines); a name
+        given twice is a ``ParseError``."""
         entries = {}
         for line_no, line in enumerate(text.splitlines() or [""], 1):
+            pos = 0
             for part in _split_top(line):
+                pos = max(0, line.find(part, pos))
+                column = pos + 1
+                pos += len(part)
                 name, sep, ty = part.partition(":")
                 if not sep or not name.strip():
                     raise ParseError(f"bad signature entry {part!r}: expected name:type",
-                                     source=source, line=line_no, column=max(1, line.find(part) + 1),
-                                     text=text)
-                entries[name.strip()] = parse_type(ty.strip(), source)
+                                     source=source, line=line_no, column=column, text=text)
+                name = name.strip()
+                if name in entries:
+                    raise ParseError(f"{name!r} is given a type twice in the signature",
+                                     source=source, line=line_no, column=column, text=text)
+                entries[name] = parse_type(ty.strip(), source)
         return cls(entries)
 
     def __getitem__(self, name):
