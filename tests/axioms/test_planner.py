@@ -102,8 +102,9 @@ def test_several_plans_and_determinism(kitchen):
 
 
 def test_time_limit_is_honoured(kitchen):
-    goal = " & ".join(f"on_top(o{i},o{i + 1})" for i in range(1, 7)) + " & divided(o9) & contained(o8,o2)"
-    goal = goal.replace("o", "thing")
+    # (the objects were once renamed with goal.replace("o", "thing"), which made the fluents
+    # nonsense too: "thingn_tthingp"; a goal fluent nothing produces is now refused at once)
+    goal = " & ".join(f"on_top(thing{i},thing{i + 1})" for i in range(1, 7)) + " & divided(thing9) & contained(thing8,thing2)"
     with pytest.raises(PlanningError, match="no plan within 0.5 s"):
         plan(kitchen, goal, time_limit=0.5)
 
