@@ -20,21 +20,31 @@ and may fill any argument: the robot knows nothing against it.
 Argument kinds are declared or learned from observations (:func:`learn_argkinds`): the least
 common WordNet hypernym of the objects seen in an argument (knives and cleavers: edge_tool).
 The kind hierarchy reuses GeoQuery's :class:`~reasoner.spf.types.TypeHierarchy` (a tree of names
-with ``ancestors``/``is_subtype``); its ``as_dict()`` is the ``subtypes`` argument of
-:func:`reasoner.logic.infer_types`, so kinds can be read as subtypes of entities.
+with ``ancestors``/``is_subtype``); ``Kinds.subtypes()`` is the ``subtypes`` argument of
+:func:`reasoner.logic.infer_types`, so kinds can be read as subtypes of entities (``e``).
 """
 from __future__ import annotations
 
 import difflib
+from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from functools import cached_property, lru_cache
-from typing import Iterable
 
 from .errors import LexiconError, MirrorError
 from .spf.types import TypeHierarchy
 
-__all__ = ["THING", "KindStatement", "KindError", "Kinds", "object_senses", "wordnet_names",
-           "observed_actions", "learn_argkinds", "kind_text", "kind_phrase"]
+__all__ = [
+    "THING",
+    "KindError",
+    "KindStatement",
+    "Kinds",
+    "kind_phrase",
+    "kind_text",
+    "learn_argkinds",
+    "object_senses",
+    "observed_actions",
+    "wordnet_names",
+]
 
 THING = "thing"
 _KITCHEN_FILES = ("noun.artifact", "noun.food")
@@ -136,7 +146,7 @@ class Kinds:
 
     # ------------------------------------------------------------------ construction
     @classmethod
-    def from_statements(cls, statements: Iterable[KindStatement], *, wordnet: bool = True) -> "Kinds":
+    def from_statements(cls, statements: Iterable[KindStatement], *, wordnet: bool = True) -> Kinds:
         """Check and collect declarations (in any order). Errors name the statement's file:line:
         an unknown kind, a kind with two parents, a cycle, a name both kind and object, an
         action given argument kinds twice."""
@@ -206,7 +216,7 @@ class Kinds:
                    tuple(sorted((o, tuple(sorted(k))) for o, k in objects.items())),
                    tuple(sorted(argkinds.items())), wordnet, tuple(sorted(origins.items())))
 
-    def with_argkinds(self, action: str, kinds: Iterable[str], origin: str = "learned") -> "Kinds":
+    def with_argkinds(self, action: str, kinds: Iterable[str], origin: str = "learned") -> Kinds:
         """These kinds plus (or with new) argument kinds for ``action``."""
         kinds = tuple(kinds)
         for k in kinds:
@@ -216,7 +226,7 @@ class Kinds:
         origins = dict(self.origins) | {action: origin}
         return replace(self, argkinds=tuple(sorted(table.items())), origins=tuple(sorted(origins.items())))
 
-    def with_kind(self, kind: str, parent: str = THING, children: Iterable[str] = ()) -> "Kinds":
+    def with_kind(self, kind: str, parent: str = THING, children: Iterable[str] = ()) -> Kinds:
         """These kinds plus a new kind under ``parent`` with the given kinds moved under it."""
         table = dict(self.hierarchy.parents) | {kind: parent} | {c: kind for c in children}
         return replace(self, hierarchy=TypeHierarchy(tuple(sorted(table.items()))))
@@ -256,6 +266,30 @@ class Kinds:
             raise KindError(f"unknown kind {kind!r}" + _hint(kind, self.kinds))
         up = self.hierarchy.ancestors(kind)
         return up if up[-1] == THING else up + (THING,)
+
+    def subtypes(self) -> dict[str, str]:
+        """The kind tree as λ-calculus subtypes of entities (kind -> parent, ``thing`` -> ``e``):
+        the ``subtypes`` argument of :func:`reasoner.logic.infer_types`."""
+        return self.hierarchy.as_dict() | {THING: "e"}
+
+    def signature(self, objects: Iterable[str] = ()) -> dict:
+        """λ-calculus types from the kinds: each action with argument kinds ``<k1,<k2,t>>``, each
+        object with one most specific kind that kind (objects of several kinds, or unknown ones,
+        are left out: the types have no intersections). With ``subtypes()``, ``infer_types``
+        then refuses ``cut(bowl,tomato)``."""
+        from .logic.types import BasicType, FunctionType
+        out: dict = {}
+        for action, needs in self.argkinds:
+            ty = BasicType("t")
+            for k in reversed(needs):
+                ty = FunctionType(BasicType(k), ty)
+            out[action] = ty
+        for o in objects:
+            kinds = self.kinds_of(o)
+            low = [] if kinds is None else [k for k in kinds if not any(x != k and self.is_subkind(x, k) for x in kinds)]
+            if len(low) == 1:
+                out[o] = BasicType(low[0])
+        return out
 
     def is_subkind(self, kind: str, other: str) -> bool:
         return other in self.ancestors(kind)

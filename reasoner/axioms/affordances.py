@@ -16,14 +16,31 @@ the planner:
 """
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from itertools import product
-from typing import Iterable, Sequence
 
-from ..kinds import THING, KindError, Kinds, KindStatement, _hint, kind_phrase, kind_text, learn_argkinds, observed_actions
+from ..kinds import (
+    THING,
+    KindError,
+    Kinds,
+    KindStatement,
+    _hint,
+    kind_phrase,
+    kind_text,
+    learn_argkinds,
+    observed_actions,
+)
+from .asp import fact
 from .compiler import ActionSchema, Atom, _body_literal, _Vars, term_text, to_dnf
 
-__all__ = ["domain_kinds", "kinded_positions", "kind_facts", "well_kinded_actions", "explain_unreachable",
-           "lexicon_objects"]
+__all__ = [
+    "domain_kinds",
+    "explain_unreachable",
+    "kind_facts",
+    "kinded_positions",
+    "lexicon_objects",
+    "well_kinded_actions",
+]
 
 
 def lexicon_objects(lexicon) -> tuple[str, ...]:
@@ -65,6 +82,18 @@ def domain_kinds(lexicon, actions: Sequence[ActionSchema], observed: Iterable = 
             msg = (f"argkinds {name} gives {len(needs)} kinds; {name} has {len(schema.params)} "
                    f"arguments ({schema.word} := {schema.source})")
             raise st.error(msg) if st is not None else KindError(msg)
+    # every argument kind must be some object's (then so is their common kind, shared below)
+    objects = lexicon_objects(lexicon)
+    for name, needs in kinds.argkinds:
+        if name not in by_name:
+            continue
+        for k in set(needs) - {THING}:
+            if _some_object_is(kinds, k, objects):
+                continue
+            msg = (f"argkinds {name}: no object of the lexicon is of kind {k!r} (declare one with "
+                   f"'kind OBJECT : {k}')")
+            st = where.get(name)
+            raise st.error(msg) if st is not None else KindError(msg)
     # synonyms share affordances
     groups: dict[tuple, list[ActionSchema]] = {}
     for a in actions:
@@ -78,18 +107,6 @@ def domain_kinds(lexicon, actions: Sequence[ActionSchema], observed: Iterable = 
         for a in group:
             if kinds.needs(a.name) is None:
                 kinds = kinds.with_argkinds(a.name, shared, origin="shared with its synonyms")
-    # every argument kind must be some object's
-    objects = lexicon_objects(lexicon)
-    for name, needs in kinds.argkinds:
-        if name not in by_name:
-            continue
-        for k in set(needs) - {THING}:
-            if _some_object_is(kinds, k, objects):
-                continue
-            msg = (f"argkinds {name}: no object of the lexicon is of kind {k!r} (declare one with "
-                   f"'kind OBJECT : {k}')")
-            st = where.get(name)
-            raise st.error(msg) if st is not None else KindError(msg)
     return kinds
 
 
@@ -125,10 +142,10 @@ def kind_facts(kinds: Kinds, schemas: Sequence[ActionSchema], objects: Iterable[
     for a in schemas:
         needs = kinds.needs(a.name) or ()
         for i in kinded_positions(kinds, a.name):
-            out.append(f"needs({a.name},{i},{needs[i - 1]}).")
+            out.append(fact("needs", a.name, i, needs[i - 1]))   # checked names (asp.fact)
             needed.add(needs[i - 1])
     for o in sorted(set(objects)):
-        out += [f"is_a({o},{k})." for k in sorted(needed) if kinds.is_a(o, k)]
+        out += [fact("is_a", o, k) for k in sorted(needed) if kinds.is_a(o, k)]
     return out
 
 
@@ -196,7 +213,10 @@ def explain_unreachable(domain, schemas: Sequence[ActionSchema], objects: Sequen
 
 def _axiom_dependencies(domain) -> dict[str, list[frozenset[str]]]:
     """head predicate -> the sets of body predicates an axiom in force derives it from."""
-    from .planner import _COMMONSENSE_DEPS, _THESIS_DEPS   # the planner's relevance knowledge
+    from .planner import (  # the planner's relevance knowledge
+        _COMMONSENSE_DEPS,
+        _THESIS_DEPS,
+    )
     out: dict[str, list[frozenset[str]]] = {}
     if domain.thesis:
         for h, b in _THESIS_DEPS.items():

@@ -458,7 +458,9 @@ def _read_ccg(text: str, source: str, base: Path, _stack: tuple = (),
                 raise LexiconError(str(exc), **loc, column=st.children[0].column) from None
             state.rule_weights[name] = _weight(st.children[1].children[0], source, text)
         elif kind in ("kind_root", "kind_sub", "kind_of", "argkinds_decl"):
-            from ..kinds import KindStatement  # late: reasoner.kinds reads WordNet and spf's types
+            # late: reasoner.kinds reads WordNet and spf's types
+            from ..kinds import KindStatement
+
             groups = [tuple(str(t) for t in g.children) for g in st.children]
             relation = {"kind_root": "", "kind_sub": "<"}.get(kind, ":")
             state.kinds.append(KindStatement("argkinds" if kind == "argkinds_decl" else "kind", groups[0],
