@@ -12,7 +12,7 @@ import re
 from collections.abc import Iterable, Sequence
 
 from ..errors import ReasoningError
-from .compiler import ActionSchema, Atom, Literal, _body_literal, _Vars, to_dnf
+from .compiler import ActionSchema, Atom, Literal, goal_literals
 from .domain import Domain, lexicon_entries
 
 __all__ = ["check_goal", "check_goal_objects", "lexicon_objects", "lp_warnings", "producers", "suggest",
@@ -78,7 +78,7 @@ def vocabulary(domain: Domain, init: Iterable[Atom] = ()) -> dict[str, set[int]]
 
 
 def _goal_literals(goal) -> list[Literal]:
-    return [_body_literal(x, _Vars(), goal) for d in to_dnf(goal) for x in d]
+    return goal_literals(goal)   # every literal once, no DNF (a CNF of 22 clauses has 2^22 disjuncts)
 
 
 def check_goal(domain: Domain, goal, init: Sequence[Atom], schemas: Sequence[ActionSchema]) -> None:
