@@ -1,5 +1,6 @@
 """The CLI contract over every ``mirror`` subcommand: bad arguments, missing, unreadable, empty
-and binary files give exit status 2, one ``error:`` line on stderr, and nothing on stdout.
+and binary files, FIFOs and devices (``/dev/zero``) give exit status 2, one ``error:`` line on
+stderr, and nothing on stdout.
 
 Commands run in-process through ``reasoner.cli.main`` (the same code path as the console
 script, minus interpreter start-up)."""
@@ -35,7 +36,7 @@ FILE_CASES = {
     "plan": [["plan", "--lexicon", "{F}", "--goal", "divided(cucumber)"],
              ["plan", "--lexicon", SEED, "--axioms", "{F}", "--goal", "divided(cucumber)"]],
     "asp": [["asp", "--lexicon", "{F}"], ["asp", "--axioms", "{F}"]],
-    "repl": [["repl", "--script", "{F}"], ["repl", "--lexicon", "{F}", "--script", os.devnull]],
+    "repl": [["repl", "--script", "{F}"], ["repl", "--lexicon", "{F}", "--script", "{EMPTY}"]],
     "describe": [["describe", "{F}"]],
     "query": [["query", "treebank", "--db", "{F}", "which episodes contain Cut"]],
     "batch": [["batch", "store", "--db", "{OUT}", "{F}"]],
@@ -53,7 +54,10 @@ BAD_ARGS = {
     "normalize": [["normalize", "(\\x."], ["normalize", "f(x)", "--max-steps", "many"]],
     "type": [["type", "f(f)"], ["type", "x", "--signature", "cut<e"]],
     "parse": [["parse"], ["parse", "--lexicon", SEED, "-k", "-3", "knife"], ["parse", "--lexicon", SEED, "--rules", "%%", "knife"]],
-    "learn": [["learn", TRAIN], ["learn", "--seed-lexicon", SEED, "-o", "{OUT}", "--epochs", "-1", TRAIN]],
+    "learn": [["learn", TRAIN], ["learn", "--seed-lexicon", SEED, "-o", "{OUT}", "--epochs", "-1", TRAIN],
+              # an unwritable output is refused before training (issue 21 §6)
+              ["learn", "--seed-lexicon", SEED, "-o", "{OUT}/no_such_folder/out.ccg", TRAIN],
+              ["learn", "--seed-lexicon", SEED, "-o", "/dev/null", TRAIN]],
     "trees": [["trees"], ["trees", BREAD, "--format", "xml"], ["trees", BREAD, "--commands", "--default-grasp", "Hold"]],
     "treebank": [["treebank", "--frobnicate"]],
     "grammar": [["grammar", "no_such_grammar_name"]],
@@ -65,7 +69,8 @@ BAD_ARGS = {
     "repl": [["repl", "--frobnicate"]],
     "describe": [["describe"]],
     "language": [["language", "no_such_subcommand"]],
-    "batch": [["batch", "no_such_action"]],
+    "batch": [["batch", "no_such_action"],
+              ["batch", "learn", TRAIN, "--seed-lexicon", SEED, "-o", "{OUT}/no_such_folder/out.ccg"]],
     "query": [["query", "no_such_store"]],
     "synth": [["synth", "no_such_kind", "{OUT}"], ["synth", "all", "{OUT}", "--size", "0x0"]],
 }
@@ -91,11 +96,7 @@ EMPTY_ACCEPTED = {
 
 
 #: Known deviations from the contract, reported to the part's owner (xfail while they stand).
-KNOWN_DEVIATIONS = {
-    ("query treebank --db {F}", "missing"): "SQLite creates a missing bank: an empty result (exit 1), not exit 2",
-    ("query treebank --db {F}", "empty"): "an empty file is an empty SQLite bank: an empty result (exit 1)",
-    ("batch store --db {OUT}", None): "the SQLite bank file is created before the input folder is checked",
-}
+KNOWN_DEVIATIONS: dict = {}
 
 
 def _known(key: str, kind: str) -> str | None:
@@ -142,13 +143,17 @@ def _bad_file(kind: str, tmp: Path) -> Path:
         p.write_bytes("caf\xe9 knife\n".encode("latin-1"))
     elif kind == "garbage":
         p.write_text("}{ ((( ;; := @@ \\x. -> ]]\n" * 3, encoding="utf-8")
+    elif kind == "fifo":           # a named pipe nobody writes to: must not hang the reader
+        os.mkfifo(p)
+    elif kind == "device":         # endless input (issue 21 §2)
+        return Path("/dev/zero")
     elif kind == "unreadable":
         p.write_text("LeftHand Grasp Knife\n", encoding="utf-8")
         p.chmod(0)
     return p
 
 
-KINDS = ["missing", "directory", "empty", "binary", "latin1", "garbage", "unreadable"]
+KINDS = ["missing", "directory", "empty", "binary", "latin1", "garbage", "fifo", "device", "unreadable"]
 
 
 def test_every_subcommand_is_covered():
@@ -169,8 +174,10 @@ def test_bad_files(argv, kind, tmp_path, capsys, monkeypatch):
     if kind == "unreadable" and os.geteuid() == 0:
         pytest.skip("root reads mode-000 files")
     bad = _bad_file(kind, tmp_path)
+    (tmp_path / "empty_script").write_text("")
     template = argv
-    argv = [a.replace("{F}", str(bad)).replace("{OUT}", str(tmp_path / "out.ccg")) for a in argv]
+    argv = [a.replace("{F}", str(bad)).replace("{OUT}", str(tmp_path / "out.ccg"))
+            .replace("{EMPTY}", str(tmp_path / "empty_script")) for a in argv]
     key = " ".join(template)
     code, out, err = _run(argv, capsys, monkeypatch)
     if kind == "empty" and any(key.startswith(k) for k in EMPTY_ACCEPTED):
