@@ -4,14 +4,21 @@ from __future__ import annotations
 import json
 import sys
 
-from ..errors import MirrorError
+from ..errors import MirrorError, ResourceLimitError
+from ..logic.cli import emit
 
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "parse", help="parse tokens into meanings with a weighted CCG lexicon",
         description="Parse a token sequence (e.g. 'knife cut cucumber') into its most probable "
-                    "meanings. Without TEXT, each line of stdin is parsed.")
+                    "meanings. Without TEXT, each line of stdin is parsed and its result printed "
+                    "at once; a line that fails (a token with no entry, not UTF-8, a bound "
+                    "passed) is reported on stderr as '<stdin>:LINE: ...', the other lines are "
+                    "still parsed, and the exit status is 1.",
+        epilog="Tokens starting with '-' go after '--', which ends the options: "
+               "%(prog)s --lexicon L -- -x cut y. An error in the lexicon prints its message, "
+               "then the offending line and a caret under the bad character.")
     p.add_argument("text", nargs="*", help="the tokens (one sentence); read stdin lines when absent")
     p.add_argument("--lexicon", "-l", required=True, help="a .ccg or NLTK-notation lexicon file")
     p.add_argument("-k", type=int, default=1, help="how many meanings to report (default 1)")
@@ -39,6 +46,37 @@ def _render(tokens, parses, args) -> str:
     return "\n".join(out)
 
 
+_HINT = "print the CCG layout (no --tree)"
+
+
+def _stdin_lines(stream=None):
+    """``(line number, text or None, error or None)`` for each line of standard input, read as
+    bytes and decoded line by line (a leading byte-order mark dropped), so that a line that is
+    not UTF-8 is reported by number; a line longer than the text-file bound stops the reading."""
+    from ..fileio import max_text_bytes
+    stream = sys.stdin if stream is None else stream
+    binary = getattr(stream, "buffer", None)
+    limit = max_text_bytes()
+    lineno = 0
+    while True:
+        raw = binary.readline(limit + 1) if binary is not None else stream.readline(limit + 1)
+        if not raw:
+            return
+        lineno += 1
+        if len(raw) > limit:
+            raise ResourceLimitError(f"<stdin>:{lineno}: line longer than the limit of {limit} "
+                                     f"bytes for text input (docs/limits.md)")
+        if lineno == 1:
+            raw = raw.removeprefix(b"\xef\xbb\xbf" if binary is not None else "\ufeff")
+        if binary is None:
+            yield lineno, raw, None
+            continue
+        try:
+            yield lineno, raw.decode("utf-8"), None
+        except UnicodeDecodeError as exc:
+            yield lineno, None, MirrorError(f"not valid UTF-8 text (byte {exc.start + 1} of the line)")
+
+
 def cmd_parse(args) -> int:
     from . import Lexicon, parse, tokenize
     if args.k < 1:
@@ -53,22 +91,28 @@ def cmd_parse(args) -> int:
     if args.text:
         tokens = tokenize(" ".join(args.text))
         parses = parse(lex, tokens, k=args.k)
-        print(_render(tokens, parses, args))
+        emit(_render(tokens, parses, args), hint=_HINT if args.tree else "")
         return 0 if parses else 1
     status = 0
-    for lineno, line in enumerate(sys.stdin, 1):
-        if not line.strip():
-            continue
-        tokens = tokenize(line)
+    for lineno, line, error in _stdin_lines():
+        tokens = ()
         try:
+            if error is not None:
+                raise error
+            if not line.strip():
+                continue
+            tokens = tokenize(line)
             parses = parse(lex, tokens, k=args.k)
+            text = _render(tokens, parses, args)
         except MirrorError as exc:
-            print(f"mirror: error: <stdin>:{lineno}: {exc}", file=sys.stderr)
+            print(f"mirror: error: <stdin>:{lineno}: {exc}", file=sys.stderr, flush=True)
             status = 1
             if args.json:
-                print(json.dumps({"tokens": list(tokens), "parses": [], "error": str(exc)}))
+                emit(json.dumps({"line": lineno, "tokens": list(tokens), "parses": [],
+                                 "error": str(exc)}))
             continue
-        print(_render(tokens, parses, args), flush=True)
+        emit(text, hint=_HINT if args.tree else "")
+        sys.stdout.flush()
         if not parses:
             status = 1
     return status

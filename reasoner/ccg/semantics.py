@@ -14,6 +14,7 @@ from ..logic import types as _types
 from ..logic import infer as _infer
 from ..errors import LexiconError, LogicTypeError, MirrorError, ParseError
 from ..logic import App, Const, Lam, Term, Var
+from ..logic.terms import SHARED_MIN_SIZE
 
 __all__ = ["parse_term", "combine", "type_raise", "apply_unary", "key", "normalize",
            "check_type", "function_type", "fresh_type", "unify_types", "type_str"]
@@ -42,7 +43,9 @@ def normalize(term: Term) -> Term:
 
 
 def export_implications(term: Term) -> Term:
-    """Rewrite every ``a -> (b -> c)`` as ``(a & b) -> c``, bottom-up."""
+    """Rewrite every ``a -> (b -> c)`` as ``(a & b) -> c``, bottom-up. Iterative (a 10,000-deep
+    chain of implications is fine); a shared subterm of ``SHARED_MIN_SIZE`` nodes or more is
+    visited once and stays shared, so the work is linear in the distinct nodes."""
     if not _has_nested_imp(term):
         return term
     return _export(term)
@@ -50,29 +53,57 @@ def export_implications(term: Term) -> Term:
 
 def _has_nested_imp(term: Term) -> bool:
     stack = [term]
+    seen: set = set()
     while stack:
         t = stack.pop()
-        if isinstance(t, logic.Imp) and isinstance(t.right, logic.Imp):
+        if type(t) is logic.Imp and type(t.right) is logic.Imp:
             return True
+        if t._size >= SHARED_MIN_SIZE:
+            if id(t) in seen:
+                continue
+            seen.add(id(t))
         stack.extend(t.children())
     return False
 
 
-def _export(t: Term) -> Term:
-    if isinstance(t, logic.Imp):
-        left, right = _export(t.left), _export(t.right)
-        while isinstance(right, logic.Imp):
-            left, right = logic.And(left, right.left), right.right
-        return logic.Imp(left, right)
-    if isinstance(t, logic.Binary):
-        return type(t)(_export(t.left), _export(t.right))
-    if isinstance(t, logic.Binder):
-        return type(t)(t.var, _export(t.body))
-    if isinstance(t, logic.Not):
-        return logic.Not(_export(t.body))
-    if isinstance(t, App):
-        return App(_export(t.fn), _export(t.arg))
-    return t
+def _export(term: Term) -> Term:
+    out: list[Term] = []
+    memo: dict[int, Term] = {}
+    stack: list = [(term, False)]
+    pop, push = stack.pop, stack.append
+    while stack:
+        t, done = pop()
+        kids = t.children()
+        if not done:
+            if not kids:
+                out.append(t)
+            elif t._size >= SHARED_MIN_SIZE and id(t) in memo:
+                out.append(memo[id(t)])
+            else:
+                push((t, True))
+                for k in reversed(kids):
+                    push((k, False))
+            continue
+        new = out[-len(kids):]
+        del out[-len(kids):]
+        tt = type(t)
+        if tt is logic.Imp:
+            left, right = new
+            while type(right) is logic.Imp:
+                left, right = logic.And(left, right.left), right.right
+            result = logic.Imp(left, right)
+        elif all(a is b for a, b in zip(new, kids)):
+            result = t
+        elif isinstance(t, logic.Binder):
+            result = tt(t.var, new[0])
+        elif tt is logic.Not:
+            result = logic.Not(new[0])
+        else:   # App and the binary connectives
+            result = tt(new[0], new[1])
+        if t._size >= SHARED_MIN_SIZE:
+            memo[id(t)] = result
+        out.append(result)
+    return out[0]
 
 
 class AlphaKey:
