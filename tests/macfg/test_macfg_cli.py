@@ -121,3 +121,48 @@ def test_trees_follow_prints_as_it_goes_and_stops_on_error(tmp_path, capsys):
     assert code == 1 and out.splitlines()[-1] == "(H LeftHand) (O Knife)" and "lenient" in err
     code, out, err = run(capsys, "trees", str(path), "--follow", "--commands")
     assert code == 2 and "does not combine" in err
+
+
+CORPUS = Path(__file__).resolve().parents[1] / "corpus" / "visual_sentences"
+
+
+def test_action_ending_in_a_digit_is_refused_by_trees_and_commands_alike(tmp_path, capsys):
+    """issue 21: ``commands`` read action ``Cut2`` as ``Cut(…)`` (a trailing number is a leaf's
+    occurrence) while ``trees`` refused it; now both refuse it with the same reason."""
+    stream = tmp_path / "cut2.txt"
+    stream.write_text("LeftHand Grasp Knife\nRightHand Grasp Tofu\nKnife Cut2 Tofu\n")
+    reasons = []
+    for argv in (["trees", str(stream)], ["trees", str(stream), "--commands"],
+                 ["commands", str(CORPUS / "action-ends-in-digit.jsonl")]):
+        code, out, err = run(capsys, *argv)
+        assert code == 2 and out == "" and "Traceback" not in err, (argv, code, err)
+        assert "'Cut2' ends in a digit" in err
+        reasons.append(err.split("'Cut2' ", 1)[1].split(")", 1)[0])   # trees adds "; the forest is unchanged"
+    assert len(set(reasons)) == 1, reasons
+
+
+def test_commands_normalises_huge_finite_masses(tmp_path, capsys):
+    """``{"PoS": 1e308, "PrS": 1e308}`` overflowed the mass sum (a traceback); it is the even
+    belief ``{"PoS": 0.5, "PrS": 0.5}`` and gives the same trees and probabilities."""
+    huge = CORPUS / "belief-sum-overflows.jsonl"
+    record = json.loads(huge.read_text())
+    record["left_grasp"] = {"PoS": 0.5, "PrS": 0.5}
+    even = tmp_path / "even.jsonl"
+    even.write_text(json.dumps(record) + "\n")
+    code, out, err = run(capsys, "commands", str(huge), "--json", "--k", "3")
+    assert code == 0 and err == ""
+    code2, out2, _ = run(capsys, "commands", str(even), "--json", "--k", "3")
+    assert code2 == 0 and out == out2
+
+
+def test_empty_inputs_agree(tmp_path, capsys):
+    """issue 21: an empty stream is valid input for trees, commands and deduce alike (an episode
+    with no observations), as a pipe from a perception run that saw nothing is."""
+    empty = tmp_path / "empty.txt"
+    empty.write_text("# nothing observed\n\n")
+    assert run(capsys, "trees", str(empty)) == (0, "", "")
+    assert run(capsys, "commands", str(empty)) == (0, "", "")
+    code, out, err = run(capsys, "deduce", str(empty))
+    assert (code, err) == (0, "") and out == "state after 0 of 0 actions: 0 facts, 0 observed, 0 hidden\n"
+    code, out, err = run(capsys, "deduce", str(empty), "--json")
+    assert code == 0 and json.loads(out) == {"observed": [], "hidden": [], "final": []}

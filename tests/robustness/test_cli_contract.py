@@ -51,7 +51,8 @@ BAD_ARGS = {
     "evaluate": [["evaluate"]],
     "schema": [["schema", "no_such_model"]],
     "demo": [["demo", "--seed", "many"], ["demo", "--frobnicate"]],
-    "normalize": [["normalize", "(\\x."], ["normalize", "f(x)", "--max-steps", "many"]],
+    "normalize": [["normalize", "(\\x."], ["normalize", "f(x)", "--max-steps", "many"],
+                  ["normalize", "f(x)", "--max-steps", "-1"]],
     "type": [["type", "f(f)"], ["type", "x", "--signature", "cut<e"]],
     "parse": [["parse"], ["parse", "--lexicon", SEED, "-k", "-3", "knife"], ["parse", "--lexicon", SEED, "--rules", "%%", "knife"]],
     "learn": [["learn", TRAIN], ["learn", "--seed-lexicon", SEED, "-o", "{OUT}", "--epochs", "-1", TRAIN],
@@ -72,7 +73,9 @@ BAD_ARGS = {
     "batch": [["batch", "no_such_action"],
               ["batch", "learn", TRAIN, "--seed-lexicon", SEED, "-o", "{OUT}/no_such_folder/out.ccg"]],
     "query": [["query", "no_such_store"]],
-    "synth": [["synth", "no_such_kind", "{OUT}"], ["synth", "all", "{OUT}", "--size", "0x0"]],
+    "synth": [["synth", "no_such_kind", "{OUT}"], ["synth", "all", "{OUT}", "--size", "0x0"],
+              ["synth", "divide", "{OUT}", "--frames", "0"], ["synth", "divide", "{OUT}", "--fps", "nan"],
+              ["synth", "all", "{OUT}", "--noise", "-1"]],
 }
 
 
@@ -92,6 +95,7 @@ EMPTY_ACCEPTED = {
     "repl --lexicon": "an empty lexicon",
     "evaluate {F}": "an empty lexicon covers nothing: a failed result (exit 1)",
     "learn --seed-lexicon {F}": "learning from an empty seed (see the robustness report: questionable)",
+    "deduce {F}": "an empty episode: no actions, the initial state (as trees and commands read an empty stream)",
 }
 
 
@@ -191,3 +195,55 @@ def test_bad_files(argv, kind, tmp_path, capsys, monkeypatch):
         if why:
             pytest.xfail(why)
         raise
+
+
+# --------------------------------------------------------------------------- issue 21: bad records
+
+CORPUS = ROOT / "tests" / "corpus"
+
+#: (argv with {F}, a regression input of the fuzz corpus, what the one error line must say).
+BAD_RECORDS = [
+    (["deduce", "{F}"], "episode/parses-item-string.jsonl", ":1: 'parses[0]' is a JSON string, not an object"),
+    (["deduce", "{F}"], "episode/parses-object.jsonl", ":1: 'parses' is a JSON object, not a list"),
+    (["deduce", "{F}"], "episode/parses-string.jsonl", ":1: 'parses' is a JSON string, not a list"),
+    (["deduce", "{F}"], "episode/parses-item-null.jsonl", ":1: 'parses[0]' is a JSON null"),
+    (["deduce", "{F}"], "episode/parses-empty.jsonl", ":1: 'parses' is empty"),
+    (["deduce", "{F}"], "episode/parses-semantics-number-line2.jsonl", ":2: 'parses[0]' has 'semantics' as a JSON number"),
+    (["deduce", "{F}"], "episode/semantics-array.jsonl", ":1: 'semantics' is a JSON array, not a string"),
+    (["deduce", "{F}"], "episode/record-array-line2.jsonl", ":2: record is a JSON array"),
+    (["plan", "--lexicon", SEED, "--goal", "divided(cucumber)", "--init", "{F}"], "episode/parses-item-null.jsonl",
+     ":1: 'parses[0]' is a JSON null"),
+    (["commands", "{F}"], "visual_sentences/belief-mass-string.jsonl",
+     ":1: invalid VisualSentence: field 'left_grasp': belief mass of 'PoS' is a JSON string (\"1\"), not a number"),
+    (["commands", "{F}"], "visual_sentences/belief-mass-boolean.jsonl",
+     "field 'left_grasp': belief mass of 'PoS' is a JSON boolean (true), not a number"),
+    (["commands", "{F}"], "visual_sentences/belief-mass-infinite.jsonl",
+     "field 'left_grasp': belief mass of 'PoS' is inf, not a finite number"),
+    (["commands", "{F}"], "visual_sentences/action-ends-in-digit.jsonl", "sentence 1: action 'Cut2' ends in a digit"),
+]
+
+
+@pytest.mark.parametrize("argv, name, says", BAD_RECORDS, ids=lambda v: v if isinstance(v, str) and "/" in v else "")
+def test_bad_records(argv, name, says, capsys, monkeypatch):
+    """Each input of issue 21 §4-5: exit 2, one error line naming the record, nothing on stdout."""
+    path = CORPUS / name
+    assert path.is_file(), f"the regression input {name} is missing"
+    argv = [a.replace("{F}", str(path)) for a in argv]
+    code, out, err = _run(argv, capsys, monkeypatch)
+    _assert_contract(argv, code, out, err)
+    assert f"{path}{says}" in err or says in err, err
+
+
+def test_truncated_video(tmp_path, capsys, monkeypatch):
+    """A cut video file: exit 2 and one line saying how many frames were read (it exited 0 with
+    no observations and raw FFmpeg lines)."""
+    np = pytest.importorskip("numpy")
+    video = pytest.importorskip("perception_plugins.video")
+    whole = video.write_video(tmp_path / "whole.avi", [np.random.default_rng(i).integers(0, 255, (48, 64, 3), np.uint8)
+                                                       for i in range(16)], fps=8)
+    cut = tmp_path / "cut.avi"
+    cut.write_bytes(whole.read_bytes()[:whole.stat().st_size // 2])
+    argv = ["observe", "consequences", str(cut)]
+    code, out, err = _run(argv, capsys, monkeypatch)
+    _assert_contract(argv, code, out, err)
+    assert re.search(r"the video file ended early: \d+ of the 16 frames its header announces were read", err), err
