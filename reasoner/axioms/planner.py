@@ -22,7 +22,7 @@ import clingo
 
 from ..errors import InconsistencyError, PlanningError, ReasoningError
 from ..observations import Command, Plan
-from .asp import HANDS, Context, check_object, fact, hand_name, new_control, term
+from .asp import HANDS, Context, check_object, fact, hand_name, new_control, parse_symbol, term
 from .compiler import ActionSchema, Atom, check_atom, compile_goal, goal_literals, ground_atom, term_text
 from .affordances import explain_unreachable, kind_facts
 from .domain import Domain
@@ -306,7 +306,7 @@ def _as_plan(actions: list[clingo.Symbol], goal: str) -> Plan:
 def ground_action(domain: Domain, action: str | clingo.Symbol):
     """The observed-action form (atom and effects) of one ground planned action."""
     from .world import Observed
-    sym = clingo.parse_term(action) if isinstance(action, str) else action
+    sym = parse_symbol(action) if isinstance(action, str) else action   # a ReasoningError for non-terms
     args = tuple(str(a) for a in sym.arguments)
     if sym.name in ("grasp", "ungrasp"):
         held = Atom("holding", args)

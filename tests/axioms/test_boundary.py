@@ -320,6 +320,15 @@ def test_api_values_are_checked_at_the_boundary(watched):
         plan(domain, "divided(cucumber)", init=[Atom("on_top", ("knife", CALL))], objects=["knife"])
 
 
+def test_replayed_actions_are_terms_with_asp_names(watched):
+    from reasoner.axioms.planner import replay
+    domain = Domain(actions=(compile_action(r"\y.\x.(cut(x,y) -> divided(y))", "cut"),))
+    assert "divided(cucumber)" in replay(domain, ["grasp(left_hand,knife)", "cut(knife,cucumber)"]).final
+    for bad in [f"cut(knife,{INCLUDE})", 'cut(knife,"x y")', "cut(knife,@f(1))"]:
+        with pytest.raises(ReasoningError):
+            replay(domain, [bad])
+
+
 def test_nothing_runs_after_enable_python(tmp_path):
     """With clingo's Python scripting switched on (as an embedding program may do), a payload
     with a #script block reaches no clingo program: the marker file is never written."""

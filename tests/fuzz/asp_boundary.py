@@ -95,7 +95,8 @@ def inspect_program(text: str) -> None:
                 and st.head.atom.ast_type == ast.ASTType.BooleanConstant:
             raise Escape(f"a generated program contains the rule {str(st)!r}")
         calls: list[str] = []
-        _walk(st, calls)
+        if "@" in code:   # no '@' outside strings and comments: no call to look for
+            _walk(st, calls)
         if any(c != "feasible" for c in calls):
             raise Escape(f"a generated program calls @{calls[0]}: {str(st)[:120]!r}")
 
