@@ -15,6 +15,7 @@ from __future__ import annotations
 import functools
 import os
 import re
+from bisect import bisect_left
 from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
@@ -132,6 +133,8 @@ class WordNet:
         self._lexnames = _lexnames()
         self._data: dict[str, bytes] = {}
         self._index: dict[str, dict[str, tuple[int, ...]]] | None = None
+        self._index_lines: dict[str, tuple[list[bytes], list[bytes], int]] = {}
+        self._satellites: frozenset[int] | None = None
         self._exceptions: dict[str, dict[str, tuple[str, ...]]] | None = None
         self._cache: dict[tuple[str, int], Synset] = {}
         self._tags: dict[tuple[str, str], int] | None = None
@@ -165,6 +168,31 @@ class WordNet:
                     entry[ADJ_SAT] = tuple(o for o in entry[ADJ] if o in satellites)
             self._index = table
         return self._index
+
+    def _offsets(self, lemma: str, pos: str) -> tuple[int, ...]:
+        """Synset offsets of ``lemma`` as ``pos``, in sense order: from the whole index once it is
+        read, else by binary search of the sorted ``index.<pos>`` file (a lookup then costs the
+        one file's split, not the parse of all four index files)."""
+        if self._index is not None:
+            return self._index.get(lemma, {}).get(pos, ())
+        name = _FILE_POS[pos]
+        if name not in self._index_lines:
+            path = _require(self.root / f"index.{name}")
+            raw = path.read_bytes().split(b"\n")
+            header = next((i for i, line in enumerate(raw) if line and not line.startswith(b" ")), len(raw))
+            lines = [line for line in raw[header:] if line and not line.startswith(b" ")]
+            self._index_lines[name] = ([line[: line.find(b" ")] for line in lines], lines, header)
+        keys, lines, header = self._index_lines[name]
+        key = lemma.encode("utf-8")
+        i = bisect_left(keys, key)
+        if i == len(keys) or keys[i] != key:
+            return ()
+        _, offsets = _parse_index_line(lines[i].decode("utf-8"), self.root / f"index.{name}", header + i + 1)
+        if pos == ADJ_SAT:
+            if self._satellites is None:
+                self._satellites = self._satellite_offsets()
+            offsets = tuple(o for o in offsets if o in self._satellites)
+        return offsets
 
     def _satellite_offsets(self) -> frozenset[int]:
         data = self._data_bytes(ADJ)
@@ -230,7 +258,7 @@ class WordNet:
         if len(parts) != 3 or not parts[2].isdigit() or parts[1] not in _FILE_POS or not parts[0]:
             raise WordNetError(f"malformed synset name {name!r} (expected lemma.pos.NN, e.g. cut.v.01)")
         lemma, pos, number = parts[0].lower(), parts[1], int(parts[2])
-        offsets = self.index.get(lemma, {}).get(pos, ())
+        offsets = self._offsets(lemma, pos)
         if not 1 <= number <= len(offsets):
             raise WordNetError(f"no synset {name!r}: {lemma!r} has {len(offsets)} sense(s) as pos {pos!r}")
         return self.synset_at(pos, offsets[number - 1])
@@ -241,7 +269,7 @@ class WordNet:
         result: list[Synset] = []
         for p in (POS_LIST if pos is None else (pos,)):
             for form in self.base_forms(word, p):
-                for offset in self.index[form].get(p, ()):
+                for offset in self._offsets(form, p):
                     result.append(self.synset_at(p, offset))
         return tuple(result)
 
@@ -299,7 +327,7 @@ class WordNet:
         examples = _QUOTED.findall(gloss)  # examples are the quoted parts of the gloss
         definition = _QUOTED_SPAN.sub("", gloss).strip().strip("; ")
         first = words[0].lower()
-        senses = self.index.get(first, {}).get(pos, ())
+        senses = self._offsets(first, pos)
         number = senses.index(offset) + 1 if offset in senses else 0
         return Synset(name=f"{first}.{pos}.{number:02d}", pos=pos, offset=offset,
                       lexname=self._lexnames[lexnum] if lexnum < len(self._lexnames) else str(lexnum),
@@ -425,7 +453,7 @@ class WordNet:
         def known(forms: Iterable[str]) -> list[str]:
             out: list[str] = []
             for f in forms:
-                if index_pos in self.index.get(f, {}) and f not in out:
+                if self._offsets(f, index_pos) and f not in out:
                     out.append(f)
             return out
 
