@@ -27,7 +27,7 @@ from types import MappingProxyType
 from typing import Iterable, Mapping, Sequence
 
 from reasoner.errors import MirrorError
-from reasoner.fileio import atomic_write
+from reasoner.fileio import atomic_write, read_bytes
 from reasoner.observations import Belief
 from reasoner.wordnet import WordNet, open_wordnet
 
@@ -123,7 +123,7 @@ def _fingerprint(vocabulary: Vocabulary, wn: WordNet, files: Sequence[Path], use
             digest.update(f"{st.st_size}:{st.st_mtime_ns}".encode())
     for path in files:
         digest.update(str(path.resolve()).encode())
-        digest.update(hashlib.sha256(path.read_bytes()).digest())
+        digest.update(hashlib.sha256(read_bytes(path)).digest())   # bounded; a FIFO or /dev/zero refused
     return digest.hexdigest()
 
 
