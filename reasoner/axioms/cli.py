@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from ..errors import MirrorError, PlanningError, ReasoningError
-from ..fileio import read_text
+from ..fileio import read_stdin, read_text
 from ..observations import json_kind
 
 __all__ = ["register", "cmd_deduce", "cmd_plan", "cmd_asp", "read_sequence", "read_init"]
@@ -76,7 +76,7 @@ def _domain(args, lexicon):
 
 def _text(path: str) -> tuple[str, str]:
     if path == "-":
-        return sys.stdin.read(), "<stdin>"
+        return read_stdin(), "<stdin>"
     return read_text(path), path
 
 
@@ -94,8 +94,8 @@ def read_sequence(text: str, source: str, lexicon):
             head = json.loads(first)
         except RecursionError:
             raise ReasoningError("not valid JSON: nested too deeply", source=source, line=lines[0][0]) from None
-        except json.JSONDecodeError as exc:
-            raise ReasoningError(f"not valid JSON: {exc.msg}", source=source, line=lines[0][0]) from None
+        except ValueError as exc:  # JSONDecodeError, or a number of more than 4300 digits
+            raise ReasoningError(f"not valid JSON: {getattr(exc, 'msg', exc)}", source=source, line=lines[0][0]) from None
         if isinstance(head, dict) and ("semantics" in head or "parses" in head):
             records = []
             for lineno, line in lines:
@@ -103,8 +103,8 @@ def read_sequence(text: str, source: str, lexicon):
                     rec = json.loads(line)
                 except RecursionError:
                     raise ReasoningError("not valid JSON: nested too deeply", source=source, line=lineno) from None
-                except json.JSONDecodeError as exc:
-                    raise ReasoningError(f"not valid JSON: {exc.msg}", source=source, line=lineno) from None
+                except ValueError as exc:
+                    raise ReasoningError(f"not valid JSON: {getattr(exc, 'msg', exc)}", source=source, line=lineno) from None
                 records.append((lineno, _record_semantics(rec, source, lineno)))
     elif "(" in first:
         records = [(lineno, line) for lineno, line in lines]

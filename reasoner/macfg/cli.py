@@ -8,7 +8,7 @@ import warnings
 from pathlib import Path
 
 from ..errors import MACFGError, MirrorError, ValidationError
-from ..fileio import read_text
+from ..fileio import read_stdin, read_text
 from ..streams import read_visual_sentences, triplets_from_text
 
 __all__ = ["register", "cmd_trees", "cmd_commands", "cmd_treebank", "cmd_grammar"]
@@ -16,7 +16,7 @@ __all__ = ["register", "cmd_trees", "cmd_commands", "cmd_treebank", "cmd_grammar
 
 def _read_triplets(path: str):
     if path == "-":
-        return triplets_from_text(sys.stdin.read(), source="<stdin>")
+        return triplets_from_text(read_stdin(), source="<stdin>")
     return triplets_from_text(read_text(path), source=path)
 
 
@@ -115,7 +115,7 @@ def cmd_commands(args) -> int:
     grammar = load_grammar(args.grammar) if args.grammar else load_grammar("pmacfg")
     parser = ViterbiParser(grammar)
     if args.file == "-":
-        sentences = _visual_sentences(sys.stdin.read(), "<stdin>")
+        sentences = _visual_sentences(read_stdin(), "<stdin>")
     else:
         sentences = read_visual_sentences(args.file)
     if args.k < 1:

@@ -53,3 +53,12 @@ def test_text_bound_from_environment(tmp_path, capsys, monkeypatch):
     monkeypatch.setenv("MIRROR_MAX_TEXT_BYTES", "lots")
     code, out, err = _run(["parse", "--lexicon", lexicon, "knife"], capsys)
     _one_error(code, out, err, "MIRROR_MAX_TEXT_BYTES must be a whole number")
+
+
+@pytest.mark.parametrize("argv", [["trees", "-"], ["commands", "-"], ["deduce", "-"]])
+def test_stdin_over_the_bound(argv, capsys, monkeypatch):
+    import io
+    monkeypatch.setenv("MIRROR_MAX_TEXT_BYTES", "1000")
+    monkeypatch.setattr("sys.stdin", io.TextIOWrapper(io.BytesIO(b"LeftHand Grasp Knife\n" * 100), encoding="utf-8"))
+    code, out, err = _run(argv, capsys)
+    _one_error(code, out, err, "<stdin>: more than the limit of 1000 bytes")
