@@ -696,15 +696,14 @@ def goal_literals(goal: Term | str) -> list[Literal]:
 
 
 def check_atom(atom: Atom, what: str = "fact") -> Atom:
-    """``atom`` when its predicate and arguments are ASP names (variables: upper-case first)."""
+    """``atom`` when it is ground and its predicate and arguments are ASP names: the check of
+    ``Atom`` values callers build themselves (facts, observed actions and effects)."""
     if not isinstance(atom, Atom):
         raise ReasoningError(f"{what} {atom!r} is not an atom")
-    check_name(atom.pred, "predicate", f"of {what} {atom}", numbers=False)
     if not isinstance(atom.args, tuple):
         raise ReasoningError(f"{what} {atom}: its arguments are not a tuple")
+    check_name(atom.pred, "predicate", f"of {what} {atom}", numbers=False)
     for a in atom.args:
-        if isinstance(a, str) and a[:1].isupper() and a == asp_variable(a):
-            continue
         check_name(a, "argument", f"of {what} {atom}")
     return atom
 
