@@ -153,3 +153,23 @@ def test_check_writable(tmp_path):
                 check_writable(ro / "out.ccg")
         finally:
             os.chmod(ro, 0o755)
+
+
+def test_repl_save_keeps_devices_and_modes(tmp_path, capsys):
+    """The issue's cases through the REPL: ``save /dev/full`` (as root it replaced the device
+    node) and a 0664 lexicon that became 0600."""
+    from reasoner.cli import main
+    lexicon = tmp_path / "lex.ccg"
+    lexicon.write_text("type NP : e\ncut := (AP\\NP)/NP : \\y.\\x.cut(x,y) @ 0.5\n", encoding="utf-8")
+    os.chmod(lexicon, 0o664)
+    script = tmp_path / "save.txt"
+    script.write_text(f"save {lexicon}\n", encoding="utf-8")
+    assert main(["repl", "--lexicon", str(lexicon), "--script", str(script)]) == 0
+    assert stat.S_IMODE(lexicon.stat().st_mode) == 0o664
+    if os.path.exists("/dev/full"):
+        before = os.stat("/dev/full")
+        script.write_text("save /dev/full\n", encoding="utf-8")
+        assert main(["repl", "--lexicon", str(lexicon), "--script", str(script)]) == 2
+        assert "character device, not a regular file" in capsys.readouterr().err
+        after = os.stat("/dev/full")
+        assert stat.S_ISCHR(after.st_mode) and after.st_rdev == before.st_rdev
