@@ -94,8 +94,8 @@ def read_sequence(text: str, source: str, lexicon):
             head = json.loads(first)
         except RecursionError:
             raise ReasoningError("not valid JSON: nested too deeply", source=source, line=lines[0][0]) from None
-        except ValueError as exc:  # JSONDecodeError, or a number of more than 4300 digits
-            raise ReasoningError(f"not valid JSON: {getattr(exc, 'msg', exc)}", source=source, line=lines[0][0]) from None
+        except ValueError as exc:  # JSONDecodeError, or an integer past Python's digit limit
+            raise ReasoningError(f"not valid JSON: {_json_problem(exc)}", source=source, line=lines[0][0]) from None
         if isinstance(head, dict) and ("semantics" in head or "parses" in head):
             records = []
             for lineno, line in lines:
@@ -104,7 +104,7 @@ def read_sequence(text: str, source: str, lexicon):
                 except RecursionError:
                     raise ReasoningError("not valid JSON: nested too deeply", source=source, line=lineno) from None
                 except ValueError as exc:
-                    raise ReasoningError(f"not valid JSON: {getattr(exc, 'msg', exc)}", source=source, line=lineno) from None
+                    raise ReasoningError(f"not valid JSON: {_json_problem(exc)}", source=source, line=lineno) from None
                 records.append((lineno, _record_semantics(rec, source, lineno)))
     elif "(" in first:
         records = [(lineno, line) for lineno, line in lines]
@@ -119,6 +119,13 @@ def read_sequence(text: str, source: str, lexicon):
     if lexicon is None:
         raise ReasoningError("a triplet stream needs --lexicon to give the actions their meanings", source=source)
     return observations_from_triplets(triplets_from_text(text, source=source), lexicon)
+
+
+def _json_problem(exc: ValueError) -> str:
+    """What ``json.loads`` objected to: a syntax error, or an integer of too many digits."""
+    if isinstance(exc, json.JSONDecodeError):
+        return exc.msg
+    return f"a number has more than {sys.get_int_max_str_digits()} digits"
 
 
 def _record_semantics(rec, source: str, lineno: int) -> str:

@@ -181,6 +181,22 @@ def batch_index(text: str) -> None:
             db.add_directory(d, index)
 
 
+def episode(text: str) -> None:
+    """An episode for ``mirror deduce`` / ``plan --init``: parsed semantics or a triplet stream."""
+    from reasoner.axioms.cli import read_sequence
+    read_sequence(text, "<fuzz>", _seed_lexicon())
+
+
+def mind_config(text: str) -> None:
+    """A saved ``Mind`` configuration; what loads saves and reloads equal."""
+    from reasoner.mind import Mind
+    mind = _via_file(text, Mind.load, ".json")
+    with tempfile.TemporaryDirectory() as d:
+        back = Mind.load(mind.save(Path(d) / "mind.json"))
+    _same((back.lexicon.to_text(), back.axioms, back.thesis, back.commonsense),
+          (mind.lexicon.to_text(), mind.axioms, mind.thesis, mind.commonsense), "mind configuration")
+
+
 def plan_file(text: str) -> None:
     from reasoner.streams import read_plan
     plan = _via_file(text, read_plan)
@@ -328,6 +344,11 @@ def _seeds() -> dict[str, tuple[str, ...]]:
         "visual_sentences": (_file("corpora/sequences/visual_sentences.jsonl", 700),),
         "observations": ('{"type": "triplet", "subject": "Knife", "action": "Cut", "patient": "Tofu"}\n',),
         "treebank": (_file("corpora/sequences/lab.treebank", 30000),),
+        "episode": ('{"semantics": "cut(knife,cucumber)"}\n{"semantics": "divided(cucumber)"}\n',
+                    '{"tokens": ["knife", "cut", "cucumber"], "parses": [{"semantics": "cut(knife,cucumber)"}]}\n',
+                    "cut(knife,cucumber)\n", _file("corpora/sequences/eggplant.txt")),
+        "mind_config": (json.dumps({"mirror": 1, "lexicon": "type NP : e\ncut := (AP\\NP)/NP : \\y.\\x.cut(x,y) @ 0.5\n",
+                                    "axioms": [], "thesis": True, "commonsense": False}),),
         "treebank_query": ("exists x. divided(x)", "cut(knife, y) & divided(y) & on(y, z)",
                            "which episodes contain Cut", "what action usually follows Grasp of a knife?"),
         "batch_index": ('{"mirror_batch_index": 1, "plugin": "replay", "options": {}, "deduce": false, "clips": '
