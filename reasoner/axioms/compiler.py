@@ -30,16 +30,44 @@ functions).
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 from ..errors import ReasoningError
-from ..logic.terms import All, And, App, Const, Eq, Exists, Iff, Imp, Lam, Not, Or, Term, Var
+from ..logic.terms import (
+    All,
+    And,
+    App,
+    Const,
+    Eq,
+    Exists,
+    Iff,
+    Imp,
+    Lam,
+    Not,
+    Or,
+    Term,
+    Var,
+)
 from .asp import asp_string, asp_variable, check_name, comment, name_problem
 
-__all__ = ["Atom", "Literal", "ActionSchema", "AxiomRule", "compile_action", "compile_axiom",
-           "compile_goal", "compile_query", "ground_atom", "ground_effects", "to_dnf", "term_text",
-           "check_atom", "goal_literals", "MAX_GOAL_SIZE"]
+__all__ = [
+    "MAX_GOAL_SIZE",
+    "ActionSchema",
+    "Atom",
+    "AxiomRule",
+    "Literal",
+    "check_atom",
+    "compile_action",
+    "compile_axiom",
+    "compile_goal",
+    "compile_query",
+    "goal_literals",
+    "ground_atom",
+    "ground_effects",
+    "term_text",
+    "to_dnf",
+]
 
 # The most literals a compiled goal or query (or a DNF) may have: bigger ones are refused.
 MAX_GOAL_SIZE = 20_000
@@ -288,7 +316,7 @@ def _body_literal(term: Term, variables: _Vars, whole: Term) -> Literal:
 def compile_action(meaning: Term | str, word: str | None = None) -> ActionSchema:
     """An action schema from a lexicon meaning ``\\y.\\x.act(x,y) -> effects``."""
     meaning = term_text(meaning)
-    variables, bound = _Vars(), []
+    bound: list[str] = []
     body = meaning
     if isinstance(meaning, Imp) and isinstance(meaning.left, Lam):
         # NLTK precedence reads `\y.\x.act(x,y) -> eff(y)` as `(\y x.act(x,y)) -> eff(y)`; the

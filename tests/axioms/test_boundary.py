@@ -12,13 +12,27 @@ from pathlib import Path
 import clingo
 import pytest
 
-from reasoner.axioms import Domain, World, compile_action, compile_axiom, compile_goal, plan, read_axioms
-from reasoner.axioms.asp import Context, asp_variable, check_name, check_object, comment, fact
+from reasoner.axioms import (
+    Domain,
+    World,
+    compile_action,
+    compile_axiom,
+    compile_goal,
+    plan,
+    read_axioms,
+)
+from reasoner.axioms.asp import (
+    Context,
+    asp_variable,
+    check_name,
+    check_object,
+    comment,
+    fact,
+)
 from reasoner.axioms.compiler import Atom, compile_query, goal_literals, to_dnf
 from reasoner.axioms.world import Observed, observations_from_triplets
 from reasoner.cli import main
 from reasoner.errors import MirrorError, ReasoningError
-
 from tests.fuzz.asp_boundary import Escape, inspect_program, watching
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -117,7 +131,7 @@ def test_the_escape_detector_sees_escapes():
 def test_an_unchecked_planner_would_be_caught(monkeypatch, watched):
     """The detector is live on the planner's path: with the object check taken out and the facts
     pasted as text (the old code), the fuzz target's Control reports the escape."""
-    import reasoner.axioms.planner as planner
+    from reasoner.axioms import planner
     monkeypatch.setattr(planner, "check_object", lambda o, where="": o)
     monkeypatch.setattr(planner, "fact", lambda pred, *args: f"{pred}({','.join(map(str, args))}).")
     domain = Domain(actions=(compile_action(r"\y.\x.(cut(x,y) -> divided(y))", "cut"),))
@@ -352,7 +366,7 @@ def test_nothing_runs_after_enable_python(tmp_path):
                 refused += 1
         print(refused, os.path.exists("MARKER"))
     """)
-    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300, check=False)
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == ["3", "False"]
     assert not (tmp_path / "MARKER").exists()
@@ -414,7 +428,7 @@ FORMULAS = ["divided(x) & (moved(x) | on_top(x,plate)) & -on_top(bowl,x)",
 def test_auxiliary_atoms_give_the_same_answers_as_dnf(monkeypatch, watched):
     """Every disjunction that can stand alone gets an auxiliary atom (no inlining at all): the
     answers are those of the DNF rules."""
-    import reasoner.axioms.compiler as compiler
+    from reasoner.axioms import compiler
     obs = [Observed(Atom("put", ("cup", "plate")), (Atom("on_top", ("cup", "plate")), Atom("moved", ("cup",)))),
            Observed(Atom("cut", ("knife", "cup")), (Atom("divided", ("cup",)),)),
            Observed(Atom("put", ("bowl", "cup")), (Atom("on_top", ("bowl", "cup")),)),

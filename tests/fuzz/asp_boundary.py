@@ -19,7 +19,6 @@ out of the inspection (they are code).
 """
 from __future__ import annotations
 
-import re
 from contextlib import contextmanager
 
 import clingo
@@ -28,7 +27,6 @@ from clingo import ast
 #: The directives the reasoner's generated programs use (anything else came from user text).
 _ALLOWED = {ast.ASTType.Rule, ast.ASTType.Program, ast.ASTType.ShowSignature, ast.ASTType.Minimize,
             getattr(ast.ASTType, "Comment", ast.ASTType.Rule)}
-_COMMENTS = re.compile(r"%\*.*?\*%|%[^\n]*", re.S)
 
 
 class Escape(AssertionError):
@@ -164,8 +162,8 @@ def check(text: str) -> None:
         facts = stage(lambda: [str(ground_atom(p)) for p in init.split("&")], []) if init.strip() else []
         observed = []
         for o in objects[:3]:
-            observed += stage(lambda: observations_from_triplets([Triplet(subject="LeftHand", action="Grasp",
-                                                                          patient=o)], None), [])
+            observed += stage(lambda o=o: observations_from_triplets([Triplet(subject="LeftHand", action="Grasp",
+                                                                              patient=o)], None), [])
         world = stage(lambda: World(observed, domain, facts))
         if world is not None:
             stage(lambda: world.final)
