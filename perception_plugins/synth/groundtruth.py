@@ -107,6 +107,9 @@ def load_ground_truth(path) -> GroundTruth:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise PerceptionError(f"not JSON: {exc.msg}", source=str(path), line=exc.lineno, column=exc.colno) from None
+    except (ValueError, RecursionError) as exc:   # an integer past Python's digit limit, or nesting too deep
+        why = "nested too deeply" if isinstance(exc, RecursionError) else "a number has too many digits"
+        raise PerceptionError(f"not JSON: {why}", source=str(path)) from None
     if not isinstance(data, dict):
         raise PerceptionError("ground truth must be a JSON object", source=str(path))
     return GroundTruth.from_dict(data, source=str(path))

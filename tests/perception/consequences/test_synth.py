@@ -77,3 +77,32 @@ def test_bad_requests(tmp_path):
     (tmp_path / "bad.json").write_text('{"kind": "x"}')
     with pytest.raises(PerceptionError, match="malformed ground truth"):
         load_ground_truth(tmp_path / "bad.json")
+
+
+@pytest.mark.parametrize("text, why", [('{"fps": 1' + "5" * 5000 + "}", "a number has too many digits"),
+                                       ("[" * 100000 + "]" * 100000, "nested too deeply")])
+def test_ground_truth_json_past_the_parser_limits(tmp_path, text, why):
+    """A 5000-digit number or deep nesting was a ValueError/RecursionError traceback (issue 21)."""
+    (tmp_path / "gt.json").write_text(text)
+    with pytest.raises(PerceptionError, match=f"not JSON: {why}"):
+        load_ground_truth(tmp_path / "gt.json")
+
+
+@pytest.mark.parametrize("options, says", [({"frames": 0}, "at least 12 frames, got 0"),
+                                           ({"fps": float("nan")}, "fps must be a positive number, got nan"),
+                                           ({"fps": float("inf")}, "fps must be a positive number"),
+                                           ({"noise": -1.0}, "noise must be a non-negative number"),
+                                           ({"drift": float("nan")}, "drift must be a non-negative number")])
+def test_scene_options_refuse_bad_numbers(options, says):
+    """issue 21: synth --frames 0 was read as the default; --fps nan reached the video writer."""
+    from perception_plugins.synth.scenes import SceneOptions
+    with pytest.raises(PerceptionError, match=says):
+        SceneOptions(**options)
+
+
+def test_synth_cli_frames_zero_writes_nothing(tmp_path, capsys):
+    from reasoner.cli import main
+    code = main(["synth", "all", str(tmp_path / "out"), "--frames", "0"])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == "" and "at least 12 frames, got 0" in err
+    assert not (tmp_path / "out").exists()
