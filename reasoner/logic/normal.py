@@ -8,10 +8,11 @@ under binders with fresh variable names. Work is an explicit stack; nothing recu
 used many times is normalised once. Every binder in the result is named after its source binder,
 renamed (``x1``, ``x2``…) only where that name is already in scope or free in the input.
 
-Because of that memo the result may share subterms: ``(\\x.g(x,x))`` applied 30 times to ``a``
-gives 62 distinct nodes standing for a tree of over 2³¹. The size bound applies to the tree (the size every node
-caches), so no normal form handed on is larger than ``max_size`` nodes when walked or printed;
-the work is bounded by ``max_steps`` β-steps and ``max_size`` nodes built.
+Because of that memo the result may share subterms: ``(\\x.g(x,x))`` applied 30 times to
+``a`` gives 62 distinct nodes standing for a tree of 2³² − 3. The size bound applies to the
+tree (the size every node caches), so no normal form handed on is larger than ``max_size``
+nodes when walked or printed; the work is bounded by ``max_steps`` β-steps and ``max_size``
+nodes built.
 """
 from __future__ import annotations
 

@@ -143,3 +143,14 @@ def parse_type_t():
 def test_cli_signature_duplicate(capsys):
     code, out, err = _cli(["type", "cut(x,y)", "--signature", "cut:<e,<e,t>>,cut:<e,t>"], capsys)
     assert code == 2 and out == "" and "given a type twice" in err
+
+
+def test_parse_error_contract_is_the_documented_one(capsys):
+    """docs/cli.md: message line, source line indented by two, caret under the column."""
+    from pathlib import Path
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "cli.md").read_text(encoding="utf-8")
+    block = doc.split("$ mirror normalize '\\x.(f(x)'\n", 1)[1].split("```", 1)[0]
+    code, out, err = _cli(["normalize", "\\x.(f(x)"], capsys)
+    assert code == 2 and out == ""
+    assert err == block
+    assert err.splitlines()[2].index("^") == 2 + 8   # column 9, under the end of the input
