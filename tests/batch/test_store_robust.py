@@ -203,3 +203,14 @@ def test_learn_checks_output_before_training(command, tmp_path, monkeypatch, cap
         _clear_error(code, text, err)
         assert message in err
     assert not (tmp_path / "missing").exists()
+
+
+@pytest.mark.parametrize("clip", ["/dev/zero", "fifo"])
+def test_endless_clip_is_refused(clip, tmp_path):
+    import os
+    if clip == "fifo":
+        clip = tmp_path / "pipe.txt"
+        os.mkfifo(clip)
+    with pytest.raises(ValidationError, match="cannot read clip: .*expected a regular file"):
+        run_batch("replay", [clip], tmp_path / "out", workers=1, treebank=None)
+    assert not (tmp_path / "out").exists()
