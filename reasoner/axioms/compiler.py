@@ -52,6 +52,7 @@ from ..logic.terms import (
 from .asp import asp_string, asp_variable, check_name, comment, name_problem
 
 __all__ = [
+    "MAX_GOAL_DEPTH",
     "MAX_GOAL_SIZE",
     "ActionSchema",
     "Atom",
@@ -71,6 +72,9 @@ __all__ = [
 
 # The most literals a compiled goal or query (or a DNF) may have: bigger ones are refused.
 MAX_GOAL_SIZE = 20_000
+# The deepest nesting of different connectives (->, <->, -, & within |, ...) a goal may have
+# (chains of one connective, a & b & c ..., count once).
+MAX_GOAL_DEPTH = 250
 # Up to this many disjuncts an AND of disjunctions is expanded in place (readable rules);
 # beyond it the disjunctions get auxiliary atoms.
 _INLINE_DISJUNCTS = 16
@@ -479,31 +483,38 @@ def to_dnf(term: Term, limit: int = MAX_GOAL_SIZE) -> list[list[Term]]:
     def spend(n: int) -> None:
         budget[0] -= n
         if budget[0] < 0:
-            raise ReasoningError(f"{term} is too large in disjunctive normal form (more than {limit} literals)")
+            raise ReasoningError(f"{_short(term)} is too large in disjunctive normal form (more than {limit} literals)")
 
-    def dnf(t: Term, positive: bool) -> list[list[Term]]:
+    def dnf(t: Term, positive: bool, depth: int = 0) -> list[list[Term]]:
         spend(1)
+        if depth > MAX_GOAL_DEPTH:
+            raise ReasoningError(f"{_short(term)} is nested more than {MAX_GOAL_DEPTH} connectives deep")
         kind, parts = _connective(t, positive)
         if kind == "lit":
             return [[parts]]
         if kind == "or":
             out = []
             for p, pos in parts:
-                out += dnf(p, pos)
+                out += dnf(p, pos, depth + 1)
             return out
         if kind == "iff":
-            return dnf_and(parts[:2]) + dnf_and(parts[2:])
-        return dnf_and(parts)
+            return dnf_and(parts[:2], depth) + dnf_and(parts[2:], depth)
+        return dnf_and(parts, depth)
 
-    def dnf_and(parts) -> list[list[Term]]:
+    def dnf_and(parts, depth: int) -> list[list[Term]]:
         acc: list[list[Term]] = [[]]
         for p, pos in parts:
-            d = dnf(p, pos)
+            d = dnf(p, pos, depth + 1)
             spend(len(acc) * len(d))
             acc = [x + y for x in acc for y in d]
         return acc
 
     return dnf(term, True)
+
+
+def _short(term: Term, width: int = 120) -> str:
+    text = str(term)
+    return text if len(text) <= width else text[:width] + "…"
 
 
 def _connective(t: Term, positive: bool):
@@ -519,8 +530,12 @@ def _connective(t: Term, positive: bool):
         if positive:
             raise ReasoningError(f"{t}: universal quantifiers are not supported in goals and queries")
         return "or", [(t.body, False)]
-    if isinstance(t, Imp):
-        return ("or" if positive else "and"), [(t.left, not positive), (t.right, positive)]
+    if isinstance(t, Imp):   # a -> (b -> c) is -a | -b | c; -(a -> (b -> c)) is a & b & -c
+        parts = []
+        while isinstance(t, Imp):
+            parts.append((t.left, not positive))
+            t = t.right
+        return ("or" if positive else "and"), parts + [(t, positive)]
     if isinstance(t, Iff):
         if positive:   # (l & r) | (-l & -r)
             return "iff", [(t.left, True), (t.right, True), (t.left, False), (t.right, False)]
@@ -557,6 +572,7 @@ class _Compiler:
         self.whole, self.variables, self.time, self.prefix = whole, variables, time, prefix
         self.rules: list[str] = []
         self.aux = 0
+        self.depth = 0
         self.size = 0
         self.memo: dict = {}
         self.free_memo: dict[int, frozenset[str]] = {}
@@ -565,7 +581,7 @@ class _Compiler:
     def spend(self, n: int) -> None:
         self.size += n
         if self.size > MAX_GOAL_SIZE:
-            raise ReasoningError(f"{self.whole} is too large to compile (more than {MAX_GOAL_SIZE} literals)")
+            raise ReasoningError(f"{_short(self.whole)} is too large to compile (more than {MAX_GOAL_SIZE} literals)")
 
     def literal(self, term: Term) -> _Item:
         lit = _body_literal(term, self.variables, self.whole)
@@ -574,6 +590,15 @@ class _Compiler:
 
     def compile(self, t: Term, positive: bool) -> list[list[_Item]]:
         self.spend(1)
+        self.depth += 1
+        try:
+            return self._compile(t, positive)
+        finally:
+            self.depth -= 1
+
+    def _compile(self, t: Term, positive: bool) -> list[list[_Item]]:
+        if self.depth > MAX_GOAL_DEPTH:
+            raise ReasoningError(f"{_short(self.whole)} is nested more than {MAX_GOAL_DEPTH} connectives deep")
         if isinstance(t, Exists) and positive or isinstance(t, All) and not positive:
             problem = _variable_problem(t.var.name)
             if problem:

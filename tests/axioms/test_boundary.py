@@ -175,7 +175,7 @@ def test_cli_plan_existential_with_an_underscore_variable_is_an_existential(caps
                          "--objects", "knife,cucumber", "--json")
     assert code == 0, err
     steps = json.loads(out)["plan"]
-    assert "_x" not in out and any(s.startswith("Cut") for s in steps)
+    assert all("_x" not in s for s in steps) and any(s.startswith("Cut") for s in steps)
     assert steps[-1] in ("Cut(knife, cucumber)", "Cut(cucumber, knife)")
 
 
@@ -394,6 +394,20 @@ def test_large_disjunctive_goals_compile_linearly():
     with pytest.raises(ReasoningError, match="disjunctive normal form"):
         to_dnf(compile_goal.__globals__["term_text"](_cnf(40)))
     assert {l.atom.pred for l in goal_literals(_iff_chain(24))} == {"base"} | {f"prop{i}" for i in range(24)}
+
+
+def test_deep_formulas_are_refused_or_flattened_not_a_recursion_error():
+    from reasoner.axioms.compiler import MAX_GOAL_DEPTH, term_text
+    chain = "divided(aa)"
+    for i in range(3000):
+        chain = f"(moved(bb{i}) -> {chain})"      # one n-ary disjunction: compiles
+    assert compile_goal(chain).count("goal(t) :-") == 3001
+    nested = "divided(aa)"
+    for i in range(MAX_GOAL_DEPTH + 50):
+        nested = f"(moved(bb{i}) <-> -{nested})"
+    for f in (compile_goal, lambda g: compile_query(g), lambda g: to_dnf(term_text(g))):
+        with pytest.raises(ReasoningError, match="nested more than"):
+            f(nested)
 
 
 def test_iff_chain_and_cnf_queries_answer(watched):
