@@ -39,6 +39,8 @@ __all__ = [
     "kind_facts",
     "kinded_positions",
     "lexicon_objects",
+    "pddl_kind_preconditions",
+    "pddl_kinds",
     "well_kinded_actions",
 ]
 
@@ -287,3 +289,30 @@ def _atom_out_of_reach(kinds, schemas, objs, atom: Atom, init, made, deps) -> st
             what = f"nothing here can {kind_text(a.name)}{' ' + bound[0] if bound else ''}"
         parts.append(f"{what}: {'; '.join(problems) or 'no well-kinded choice of its arguments'}")
     return "; ".join(dict.fromkeys(parts))
+
+
+# ============================================================================ PDDL
+
+def pddl_kind_predicate(kind: str) -> str:
+    """The static PDDL predicate of a kind: ``edge_tool`` -> ``kind_edge_tool``."""
+    return "kind_" + kind.replace("'", "_")
+
+
+def pddl_kinds(kinds: Kinds | None, schemas: Sequence[ActionSchema], objects: Iterable[str]) -> tuple[list[str], list[str]]:
+    """(predicate declarations, initial facts) of the kinds the schemas need, for the PDDL
+    export: ``(kind_edge_tool ?o - thing)`` and ``(kind_edge_tool knife)`` (the facts of
+    ``is_a/2``, so Fast Downward plans over the same well-kinded actions as clingo)."""
+    if kinds is None:
+        return [], []
+    needed = sorted({(kinds.needs(a.name) or ())[i - 1] for a in schemas for i in kinded_positions(kinds, a.name)})
+    decls = [f"({pddl_kind_predicate(k)} ?o - thing)" for k in needed]
+    facts = [f"({pddl_kind_predicate(k)} {o})" for o in sorted(set(objects)) for k in needed if kinds.is_a(o, k)]
+    return decls, facts
+
+
+def pddl_kind_preconditions(kinds: Kinds | None, schema: ActionSchema, var) -> list[str]:
+    """The kind preconditions of one action in PDDL (``var`` names a parameter: ``x`` -> ``?x``)."""
+    if kinds is None:
+        return []
+    needs = kinds.needs(schema.name) or ()
+    return [f"({pddl_kind_predicate(needs[i - 1])} {var(schema.params[i - 1])})" for i in kinded_positions(kinds, schema.name)]

@@ -19,6 +19,7 @@ from typing import Iterable, Sequence
 
 from ..errors import ReasoningError
 from ..fileio import atomic_write
+from .affordances import pddl_kind_preconditions, pddl_kinds
 from .asp import HANDS
 from .compiler import ActionSchema, Atom, AxiomRule, Literal, _body_literal, _Vars, ground_atom, term_text, to_dnf
 from .domain import Domain
@@ -155,7 +156,7 @@ def to_pddl(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iter
         if has_axioms:
             raise ReasoningError("the strips flavour has no derived predicates: use a domain without axioms "
                                  "(--no-thesis --no-commonsense) or the adl flavour")
-        return _strips(schemas, preds, objs, init_atoms, dnf, name)
+        return _strips(schemas, preds, objs, init_atoms, dnf, name, domain.kinds)
     return _adl(domain, schemas, preds, objs, init_atoms, dnf, name)
 
 
@@ -202,7 +203,7 @@ def _body_state(init_atoms) -> tuple[list[str], set[str], set[str]]:
     return lines, held, busy
 
 
-def _strips(schemas, preds, objs, init_atoms, dnf, name) -> tuple[str, str]:
+def _strips(schemas, preds, objs, init_atoms, dnf, name, kinds=None) -> tuple[str, str]:
     for lits in dnf:
         for lit in lits:
             if not lit.positive or lit.atom is None or lit.atom.variables:
@@ -211,6 +212,8 @@ def _strips(schemas, preds, objs, init_atoms, dnf, name) -> tuple[str, str]:
         raise ReasoningError("the strips flavour needs a conjunctive goal")
     decls = ["(holding ?h - hand ?o - thing)", "(free ?h - hand)", "(held ?o - thing)", "(unheld ?o - thing)",
              "(different ?a - thing ?b - thing)"] + [_decl(p, n) for p, n in preds.items()]
+    kind_decls, kind_init = pddl_kinds(kinds, schemas, objs)   # affordances: static kind_K predicates
+    decls += kind_decls
     acts = [
         "  (:action grasp :parameters (?h - hand ?o - thing)\n"
         "    :precondition (and (free ?h) (unheld ?o))\n"
@@ -222,6 +225,7 @@ def _strips(schemas, preds, objs, init_atoms, dnf, name) -> tuple[str, str]:
         params = " ".join(f"{_v(p)} - thing" for p in s.params)
         pre = [f"(held {_v(s.params[0])})"] if s.params else []
         pre += [f"(different {_v(a)} {_v(b)})" for i, a in enumerate(s.params) for b in s.params[i + 1:]]
+        pre += pddl_kind_preconditions(kinds, s, _v)
         eff = [_atom(a) for a in s.adds] + [f"(not {_atom(d)})" for d in s.dels]
         acts.append(f"  (:action {s.name} :parameters ({params})\n"
                     f"    :precondition (and {' '.join(pre)})\n"
@@ -233,7 +237,7 @@ def _strips(schemas, preds, objs, init_atoms, dnf, name) -> tuple[str, str]:
     lines += [f"(free {h})" for h in sorted(HANDS) if h not in busy]
     lines += [f"(held {o})" for o in sorted(held)] + [f"(unheld {o})" for o in objs if o not in held]
     lines += [f"(different {a} {b})" for a in objs for b in objs if a != b]
-    lines += [_atom(a) for a in init_atoms if a.pred != "holding"]
+    lines += [_atom(a) for a in init_atoms if a.pred != "holding"] + kind_init
     return dom, _problem(name, objs, lines, _goal_text(dnf))
 
 
@@ -245,6 +249,8 @@ def _adl(domain, schemas, preds, objs, init_atoms, dnf, name) -> tuple[str, str]
              "(inside ?a - thing ?b - thing)", "(above ?a - thing ?b - thing)"]
     decls += [_decl(p, n, "p_") for p, n in preds.items()] + [_decl(p, n) for p, n in preds.items()]
     decls += [_decl(p, preds[p], "del_") for p in deletable]
+    kind_decls, kind_init = pddl_kinds(domain.kinds, schemas, objs)   # affordances: static kind_K predicates
+    decls += kind_decls
     derived = []
     for p, n in preds.items():
         names, params = _params(n, base="h")
@@ -283,6 +289,7 @@ def _adl(domain, schemas, preds, objs, init_atoms, dnf, name) -> tuple[str, str]
         params = " ".join(f"{_v(p)} - thing" for p in s.params)
         pre = ["(not (bad))"] + ([f"(held {_v(s.params[0])})"] if s.params else [])
         pre += [f"(not (= {_v(a)} {_v(b)}))" for i, a in enumerate(s.params) for b in s.params[i + 1:]]
+        pre += pddl_kind_preconditions(domain.kinds, s, _v)
         eff = list(clear)
         eff += [_atom(a, "p_") for a in s.adds]
         for d in s.dels:
@@ -311,7 +318,7 @@ def _adl(domain, schemas, preds, objs, init_atoms, dnf, name) -> tuple[str, str]
     lines, held, busy = _body_state(init_atoms)
     lines += [f"(free {h})" for h in sorted(HANDS) if h not in busy]
     lines += [f"(held {o})" for o in sorted(held)]
-    lines += [_atom(a, "p_") for a in init_atoms if a.pred != "holding"]
+    lines += [_atom(a, "p_") for a in init_atoms if a.pred != "holding"] + kind_init
     goal = _goal_text(dnf)
     goal = f"(and {goal} (not (bad)))"
     return dom, _problem(name, objs, lines, goal)

@@ -258,3 +258,23 @@ def test_domain_kinds_state_unchanged_on_error():
     with pytest.raises(LexiconError):
         domain_kinds(replace(lex, kinds=lex.kinds + (KindStatement("argkinds", ("hide",), ":", ("nope", THING)),)), d.actions)
     assert d.kinds.needs("hide") is None
+
+
+# --------------------------------------------------------------------------- PDDL export
+
+@wordnet
+@pytest.mark.parametrize("flavour", ["adl", "strips"])
+def test_pddl_export_carries_the_kinds(seed, tmp_path, flavour):
+    from reasoner.axioms.pddl import to_pddl, write_pddl
+    domain = seed if flavour == "adl" else replace(seed, thesis=False, commonsense=False)
+    goal, objects = "divided(tomato) & on_top(tomato,plate)", ["knife", "tomato", "plate", "bowl"]
+    dom, prob = to_pddl(domain, goal, objects=objects, flavour=flavour)
+    assert "(kind_edge_tool ?o - thing)" in dom and "(kind_edge_tool ?x)" in dom
+    assert "(kind_edge_tool knife)" in prob and "(kind_edge_tool bowl)" not in prob
+    from test_pddl import fast_downward, run_fd
+    if not fast_downward():
+        pytest.skip("up-fast-downward is not installed")
+    write_pddl(tmp_path, domain, goal, objects=objects, flavour=flavour)
+    theirs = run_fd(tmp_path, "astar(blind())" if flavour == "adl" else "astar(lmcut())")
+    assert len(theirs) == plan(domain, goal, objects=objects).steps == 4
+    assert "(cut knife tomato)" in theirs and not any(s.startswith("(cut bowl") for s in theirs)
