@@ -186,6 +186,18 @@ def test_cli_query_seventy_conjuncts(tmp_path, capsys):
     assert [r[0] for r in json.loads(text)["rows"]] == ["e1", "e2"]
 
 
+def _unwritable_folder(folder) -> bool:
+    import tempfile
+    try:
+        fd, name = tempfile.mkstemp(dir=folder)
+    except OSError:
+        return True
+    import os
+    os.close(fd)
+    os.unlink(name)
+    return False
+
+
 @pytest.mark.parametrize("command", ["learn", "batch learn"])
 def test_learn_checks_output_before_training(command, tmp_path, monkeypatch, capsys):
     from reasoner.mind import ROOT
@@ -196,8 +208,11 @@ def test_learn_checks_output_before_training(command, tmp_path, monkeypatch, cap
     monkeypatch.setattr("reasoner.ccg.learner.train", no_training)
     train = ROOT / "corpora" / "maniac" / "train.jsonl"
     seed = ROOT / "corpora" / "maniac" / "seed-syntax.ccg"
-    for target, message in ((tmp_path / "missing" / "out.ccg", "no such folder"),
-                            (tmp_path, "is a directory")):
+    cases = [(tmp_path / "missing" / "out.ccg", "no such folder"), (tmp_path, "is a directory"),
+             ("/dev/null", "character device")]
+    if _unwritable_folder("/sys"):      # a read-only folder even for root
+        cases.append(("/sys/mirror-out.ccg", "cannot write /sys/mirror-out.ccg"))
+    for target, message in cases:
         argv = [*command.split(), train, "--seed-lexicon", seed, "-o", target]
         code, text, err = _cli(argv, capsys)
         _clear_error(code, text, err)
