@@ -278,3 +278,13 @@ def test_pddl_export_carries_the_kinds(seed, tmp_path, flavour):
     theirs = run_fd(tmp_path, "astar(blind())" if flavour == "adl" else "astar(lmcut())")
     assert len(theirs) == plan(domain, goal, objects=objects).steps == 4
     assert "(cut knife tomato)" in theirs and not any(s.startswith("(cut bowl") for s in theirs)
+
+
+def test_cli_refuses_a_bad_kind_with_file_and_line(tmp_path, capsys):
+    from reasoner.cli import main
+    bad = tmp_path / "bad.ccg"
+    bad.write_text(f'include "{SEED}"\nkind a < b\nkind b < a\n')
+    code = main(["plan", "--lexicon", str(bad), "--objects", "knife", "--goal", "divided(tomato)"])
+    captured = capsys.readouterr()
+    assert code == 2 and captured.out == ""
+    assert f"{bad}:3: cyclic kind hierarchy: a < b < a" in captured.err
