@@ -311,10 +311,11 @@ def _struct_eq(a: Term, b: Term) -> bool:
     """Structural equality, iterative. A pair of subterms of ``SHARED_MIN_SIZE`` nodes or more is
     compared at most once (shared subterms recur without cost), so the work is
     O(p · SHARED_MIN_SIZE) for ``p`` distinct pairs of nodes met — linear in the distinct nodes for
-    two terms of the same shape — never the tree size of a term with shared subterms."""
+    two terms of the same shape — never the tree size of a term with shared subterms. Both terms
+    stay alive meanwhile, so the ids remembered stay theirs."""
     stack = [(a, b)]
     pop, push = stack.pop, stack.append
-    done: set = set()
+    done: set = set()   # pairs of large subterms met, as one int: id(x) << 64 | id(y)
     while stack:
         x, y = pop()
         if x is y:
@@ -323,7 +324,7 @@ def _struct_eq(a: Term, b: Term) -> bool:
         if tx is not type(y) or x._hash != y._hash or x._size != y._size:
             return False
         if x._size >= SHARED_MIN_SIZE:
-            pair = (id(x), id(y))
+            pair = id(x) << 64 | id(y)
             if pair in done:
                 continue
             done.add(pair)

@@ -49,6 +49,16 @@ def test_equality_and_hash_of_shared_terms_are_not_exponential():
     assert left != right
 
 
+def test_equality_with_two_partners_per_shared_subterm():
+    # b's level k has two distinct (equal) objects, both over b's level k-1 pair: every shared
+    # node of ``a`` is met with two partners, alternately; each pair is still compared once
+    p = q = a
+    for _ in range(60):
+        p, q = App(App(g, p), q), App(App(g, p), q)
+    assert p is not q and doubling(60) == p and q == doubling(60)
+    assert doubling(60, leaf=b) != p
+
+
 def test_normal_form_over_the_size_bound_is_refused():
     term = parse(nested_text(30))
     with pytest.raises(NormalizationError, match=r"too large: 4294967293 nodes.*2,000,000"):
