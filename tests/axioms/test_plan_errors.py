@@ -145,3 +145,10 @@ def test_deduce_init_from_an_episode_and_bad_init(tmp_path, capsys):
     assert code == 2 and out == ""
     code, out, err = run(capsys, "deduce", str(ep), "--init", "contained(bread,meat) & contained(meat,bread)")
     assert code == 2 and "inconsistent" in err and out == ""
+
+
+def test_a_lexicon_naming_no_objects_is_not_checked_against(tmp_path, capsys):
+    lex = tmp_path / "actions.ccg"
+    lex.write_text("cut := (AP\\NP)/NP : \\y.\\x.cut(x,y) -> divided(y)\n")
+    code, out, err = run(capsys, "plan", "--lexicon", str(lex), "--objects", "knife", "--goal", "divided(cucumber)", "--json")
+    assert code == 0 and json.loads(out)["steps"] == 2 and "warning" not in err
