@@ -539,7 +539,7 @@ def _weight(tok: Token, source: str, text: str) -> float:
     ``-1e400`` would silently disable the entry)."""
     w = float(tok)
     if not math.isfinite(w):
-        raise LexiconError(f"weight {str(tok)} is not a finite number", source=source,
+        raise LexiconError(f"weight {tok!s} is not a finite number", source=source,
                            line=tok.line, column=tok.column, text=text)
     return w
 
