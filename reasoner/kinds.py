@@ -30,7 +30,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from functools import cached_property, lru_cache
 
-from .errors import LexiconError, MirrorError
+from .errors import LexiconError
 from .spf.types import TypeHierarchy
 
 __all__ = [
@@ -417,7 +417,7 @@ def learn_argkinds(observations: Iterable[tuple[str, tuple[str, ...]]], kinds: K
             continue
         arities = {len(a) for a in seen[action]}
         if len(arities) != 1:
-            raise MirrorError(f"action {action!r} observed with {sorted(arities)} arguments")
+            raise KindError(f"action {action!r} observed with {sorted(arities)} arguments")
         learned = []
         for i in range(arities.pop()):
             objs = sorted({a[i] for a in seen[action]})
