@@ -225,8 +225,8 @@ def episode(n_actions: int, n_objects: int) -> list[str]:
 
 
 def naive(meanings: list[str]) -> int:
-    """Baseline: Python forward chaining of A1-A4, on_top->connected and the two ramifications,
-    from scratch after every action."""
+    """Baseline: Python forward chaining of A1, A2, A4 and on_top->connected from scratch after
+    every action, with the causal laws (A3 and the two ramifications) applied at their step."""
     from reasoner.axioms.world import observation_from_semantics
     prim: set[tuple] = set()
     facts: set[tuple] = set()
@@ -239,6 +239,8 @@ def naive(meanings: list[str]) -> int:
         adds = {(a.pred, *a.args) for a in obs.adds}
         movers = {a[1] for a in adds if a[0] == "moved"}
         adds |= {("moved", f[2]) for f in facts if f[0] == "contained" and f[1] in movers}
+        cut = {a[1] for a in adds if a[0] == "divided"}       # A3 (causal): what a cut thing held
+        adds |= {("divided", f[2]) for f in facts if f[0] == "contained" and f[1] in cut}
         prim |= adds
         facts = set(prim)
         while True:
@@ -249,8 +251,6 @@ def naive(meanings: list[str]) -> int:
                 new |= {("on_top", z, x) for z, y2 in on if y2 == y}
                 new |= {("contained", z, x) for z, y2 in cont if y2 == y}
                 new |= {("on_top", x, z) for y2, z in on if y2 == y}
-                if ("divided", y) in facts:
-                    new.add(("divided", x))
             if new <= facts:
                 break
             facts |= new
