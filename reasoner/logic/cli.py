@@ -18,6 +18,19 @@ DASH_NOTE = ("A TERM starting with '-' (a negation) goes after '--', which ends 
              "%(prog)s -- '-p(x)'.")
 
 
+def dash_hint(parser, what: str = "TERM") -> None:
+    """Make ``parser``'s usage errors say how to pass an argument starting with ``-``: argparse
+    takes ``-p(x)`` for an option and then reports the argument missing."""
+    error = parser.error
+
+    def hinted(message):
+        if "required" in message or "unrecognized arguments: -" in message:
+            message += f" (a {what} starting with '-' goes after '--': {parser.prog} -- '-p(x)')"
+        error(message)
+
+    parser.error = hinted
+
+
 def emit(text: str, stream=None, hint: str = "") -> None:
     """Print ``text``; a ``MirrorError`` (nothing printed) when the output's encoding cannot
     write it (e.g. ``PYTHONIOENCODING=ascii`` with Unicode output). ``hint``: another way out."""
@@ -72,6 +85,7 @@ def register(subparsers) -> None:
     p.add_argument("--max-steps", type=int, default=250_000, help="β-step bound (default 250000)")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(func=_normalize)
+    dash_hint(p)
     q = subparsers.add_parser("type", help="infer the type of a λ-term",
                               description="Infer a λ-term's type and its constants' types.",
                               epilog=DASH_NOTE)
@@ -80,3 +94,4 @@ def register(subparsers) -> None:
                    help="known types, e.g. 'cut:<e,<e,t>>,divided:e -> t' (each name once)")
     q.add_argument("--json", action="store_true", help="machine-readable output")
     q.set_defaults(func=_type)
+    dash_hint(q)

@@ -119,6 +119,10 @@ def test_cli_term_starting_with_dash(capsys):
     with pytest.raises(SystemExit):
         main(["normalize", "--help"])
     assert "after '--'" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as stop:
+        main(["normalize", "-p(x)"])
+    err = capsys.readouterr().err
+    assert stop.value.code == 2 and "goes after '--': mirror normalize -- '-p(x)'" in err
 
 
 def test_cli_unicode_to_an_ascii_output(capsys, monkeypatch):
