@@ -163,6 +163,9 @@ def read_observations(path: str | Path) -> list:
     return out
 
 
+_PLAN_RESULT_KEYS = frozenset({"commands", "plan", "plans", "steps", "optimal"})
+
+
 def read_plan(path: str | Path) -> Plan:
     """A plan file: JSON ``{"commands": ["Grasp_PoS(LeftHand, Knife)", ...], "source": ...}`` or text."""
     text, source = read_text(path), str(path)
@@ -184,8 +187,8 @@ def read_plan(path: str | Path) -> Plan:
                 commands.append(Command.parse(c) if isinstance(c, str) else Command.model_validate(c))
             except MirrorError as exc:
                 raise ValidationError(f"command {i}: {exc.message}", source=source) from None
-        try:
-            return Plan(commands=tuple(commands), **{k: v for k, v in data.items() if k != "commands"})
+        try:   # a planner's result (mirror plan --json) is a plan file: its figures are read past
+            return Plan(commands=tuple(commands), **{k: v for k, v in data.items() if k not in _PLAN_RESULT_KEYS})
         except ValidationError as exc:
             raise ValidationError(exc.message, source=source) from None
     try:

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from reasoner.axioms.body import BodyModel, BodyState, body_model
 from reasoner.observations import Command, CommandResult, GraspClass, Hand, HAND_ALIASES, grasp_class
 
 from . import ik
@@ -69,11 +70,23 @@ class Step:
     effector: str
     pos_err: float
     consequence: str | None = None
+    does: str | None = None           # the body model's effect on the hand: take, rest, let_go or None
 
 
 def arm_for(hand: Hand, mirror: bool) -> str:
     side = "left" if hand is Hand.LEFT else "right"
     return {"left": "right", "right": "left"}[side] if mirror else side
+
+
+def hand_for(side: str, mirror: bool) -> Hand:
+    """The hand whose commands an arm performs (the inverse of ``arm_for``)."""
+    return next(h for h in Hand if arm_for(h, mirror) == side)
+
+
+def body_state(world: World, mirror: bool = False) -> BodyState:
+    """What the hands have in an executor world, as the body model (``body.toml``) sees it."""
+    return BodyState.of({hand_for(s, mirror): h.obj for s, h in world.held.items()},
+                        {hand_for(s, mirror): o for s, o in world.resting.items()})
 
 
 def effector_for(cmd: Command) -> str:
@@ -102,6 +115,7 @@ class Engine:
     scene: Scene
     motions: MotionLibrary
     config: Config = field(default_factory=Config)
+    body: BodyModel = field(default_factory=body_model)   # what a command needs of the hands and does to them
 
     # ------------------------------------------------------------------ planning one command
 
@@ -113,10 +127,18 @@ class Engine:
 
     def plan(self, world: World, cmd: Command) -> Step:
         if cmd.action == "Grasp":
-            return self._plan_grasp(world, cmd)
-        if cmd.action == "Ungrasp":
-            return self._plan_ungrasp(world, cmd)
-        return self._plan_action(world, cmd)
+            step = self._plan_grasp(world, cmd)
+        elif cmd.action == "Ungrasp":
+            step = self._plan_ungrasp(world, cmd)
+        else:
+            step = self._plan_action(world, cmd)
+        return replace(step, does=self.body.effect(cmd))
+
+    def _body_check(self, world: World, cmd: Command) -> None:
+        """Refuse what the body model says the hands cannot do now (the planner's preconditions)."""
+        reason = self.body.check(body_state(world, self.config.mirror), cmd)
+        if reason:
+            raise Refusal(reason)
 
     def _plan_grasp(self, world: World, cmd: Command) -> Step:
         side = arm_for(cmd.hand, self.config.mirror)
@@ -125,16 +147,10 @@ class Engine:
         if effector not in self.config.mounted(side):
             raise Refusal(f"the {side} arm carries no {effector} gripper (mounted: "
                           f"{', '.join(self.config.mounted(side))}); {cmd.grasp.code} needs one")
-        if side in world.held:
-            raise Refusal(f"{cmd.hand} ({side} arm) already holds {world.held[side].obj}; ungrasp it first")
-        if side in world.resting:
-            raise Refusal(f"{cmd.hand} ({side} arm) is resting on {world.resting[side]}; ungrasp it first")
+        self._body_check(world, cmd)
         holder = world.holder(obj.name)
-        if holder is not None:
-            raise Refusal(f"{obj.name} is already held by the {holder} arm: two grippers on one object")
-        other_rest = [s for s, o in world.resting.items() if o == obj.name]
-        if effector != "open" and other_rest:
-            raise Refusal(f"{obj.name} is under the {other_rest[0]} arm's open hand: two grippers on one object")
+        if holder is not None:   # carried by the other arm's tool: not a hand's, but not free either
+            raise Refusal(f"{obj.name} is carried by the {holder} arm's tool: two grippers on one object")
         if effector == "parallel":
             width = obj.width_at_grasp()
             if width > self.config.max_opening:
@@ -152,15 +168,12 @@ class Engine:
 
     def _plan_ungrasp(self, world: World, cmd: Command) -> Step:
         side = arm_for(cmd.hand, self.config.mirror)
-        name = cmd.args[1]
-        self._object(name, world)
+        name = self._object(cmd.args[1], world).name
+        self._body_check(world, cmd)
         tip = self.robot.arm(side).fk(world.joints(side))[0]
-        if world.resting.get(side) == self.scene.get(name).name:
+        if world.resting.get(side) == name:
             return self._solve(world, side, [_raised(tip, self.config.lift)], ((1, "rest_off", name),), "open")
-        hold = world.held.get(side)
-        if hold is None or hold.obj != self.scene.get(name).name:
-            what = f"holds {hold.obj}" if hold else "holds nothing"
-            raise Refusal(f"{cmd.hand} ({side} arm) {what}, not {name}")
+        hold = world.held[side]
         T_obj = tip @ hold.G()
         rest = settled_pose(self.scene, world, hold.obj, T_obj)
         if rest is None:
@@ -173,19 +186,10 @@ class Engine:
     def _tool(self, world: World, name: str):
         """(side, held object or None) for an action's first argument."""
         if name in HAND_ALIASES:
-            side = arm_for(HAND_ALIASES[name], self.config.mirror)
-            if side in world.held:
-                raise Refusal(f"{name} holds {world.held[side].obj}; a bare-hand action needs a free hand")
-            return side, None
-        if _HANDLIKE.match(name):
-            raise Refusal(f"Baxter has two arms (LeftHand, RightHand); {name!r} would be a third")
+            return arm_for(HAND_ALIASES[name], self.config.mirror), None
         obj = self._object(name, world)
-        for side, h in world.held.items():
-            if h.obj == obj.name:
-                return side, obj
-        if obj.name in world.resting.values():
-            raise Refusal(f"{obj.name} is only touched by an open hand (rest grasp), not held; grasp it to use it as a tool")
-        raise Refusal(f"tool {obj.name} is not in a gripper (grasp it first)")
+        side = next(side for side, h in world.held.items() if h.obj == obj.name)   # the body check passed
+        return side, obj
 
     def _plan_action(self, world: World, cmd: Command) -> Step:
         motion = self.motions.get(cmd.action)
@@ -193,8 +197,13 @@ class Engine:
             raise Refusal(f"no motion pattern for action {cmd.action!r} (known: {', '.join(self.motions.actions)})")
         if len(cmd.args) != 2:
             raise Refusal(f"{cmd.action} takes (tool, patient), got {len(cmd.args)} arguments")
-        side, tool = self._tool(world, cmd.args[0])
+        if cmd.args[0] not in HAND_ALIASES:
+            if _HANDLIKE.match(cmd.args[0]):
+                raise Refusal(f"Baxter has two arms (LeftHand, RightHand); {cmd.args[0]!r} would be a third")
+            self._object(cmd.args[0], world)
         patient = self._object(cmd.args[1], world)
+        self._body_check(world, cmd)
+        side, tool = self._tool(world, cmd.args[0])
         if tool is not None and tool.name == patient.name:
             raise Refusal(f"{cmd.action}: the tool and the patient are the same object ({tool.name})")
         pholder = world.holder(patient.name)
@@ -234,10 +243,10 @@ class Engine:
                 events.append((i, "attach", patient.name))
             elif wp.event == "detach":
                 events.append((i, "detach", patient.name))
-            elif wp.event == "release":
-                if tool is None:
-                    raise Refusal(f"{cmd.action} releases a held object, but {cmd.args[0]} is a bare hand")
-                events.append((i, "open", tool.name))
+            elif wp.event == "release":   # the body model keeps the tool in hand: only Ungrasp lets go
+                raise Refusal(f"the motion of {cmd.action} releases {cmd.args[0]} at waypoint {i}, but in the "
+                              f"body model (reasoner/axioms/body.toml) an action keeps its tool in hand; "
+                              f"only Ungrasp lets go")
         effector = "open" if tool is None else world.held[side].effector
         consequence = f"{motion.consequence}({patient.name})" if motion.consequence else None
         return self._solve(world, side, targets, tuple(events), effector, consequence)

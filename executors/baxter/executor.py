@@ -5,7 +5,9 @@ or ``mirror execute baxter --commands "Grasp_PoS(LeftHand, Knife); Grasp_PrS(Rig
 Exit 0 when every command succeeded, 1 when one failed, 2 for bad input.
 
 Options (``execute(plan, **options)``; from the CLI as ``--option key=value`` strings):
-- ``scene``: a JSON scene file (see ``data/kitchen.json``), a dict, or a ``Scene``; default: the kitchen.
+- ``scene``: a JSON scene file (see ``data/kitchen.json``), a dict, a ``Scene``, or ``kitchen`` (the
+  default kitchen's fixed layout); default: the plan scene — the objects the plan names, shaped
+  as in the kitchen, in a row where both arms reach them (``scene.plan_scene``).
 - ``out``: a folder for ``trajectory.json`` (the joint-trajectory log), ``joints.png`` and
   ``paths.png``; with ``gif=true`` also ``arms.gif``. Nothing is written without ``out``.
 - ``backend``: ``sim`` (default, kinematic simulation) or ``ros`` (the Baxter SDK; needs
@@ -84,6 +86,21 @@ def _grippers(v: Any) -> tuple:
     return tuple(sorted(out.items()))
 
 
+def resolve_scene(scene_opt: Any, objects) -> "Scene":
+    """The scene of the ``scene`` option: a ``Scene``, a dict, a JSON file, ``kitchen`` (the
+    default kitchen's fixed layout), or None: the plan scene of ``objects`` (``plan_scene``)."""
+    from .scene import Scene, load_scene, plan_scene, scene_from_dict
+    if isinstance(scene_opt, Scene):
+        return scene_opt
+    if isinstance(scene_opt, dict):
+        return scene_from_dict(scene_opt)
+    if scene_opt is None:
+        return plan_scene(objects)
+    if str(scene_opt) == "kitchen":
+        return load_scene(None)
+    return load_scene(scene_opt)
+
+
 class BaxterExecutor:
     """Performs a plan on Baxter (see the module docstring for the options)."""
     name = "baxter"
@@ -101,16 +118,10 @@ class BaxterExecutor:
         from .engine import Config, Engine, run
         from .model import load_robot
         from .motions import load_motions
-        from .scene import Scene, load_scene, scene_from_dict
+        from .scene import plan_objects
         from .world import initial_world
 
-        scene_opt = options.get("scene")
-        if isinstance(scene_opt, Scene):
-            scene = scene_opt
-        elif isinstance(scene_opt, dict):
-            scene = scene_from_dict(scene_opt)
-        else:
-            scene = load_scene(scene_opt)
+        scene = resolve_scene(options.get("scene"), plan_objects(plan.commands))
         config = Config(
             mirror=_bool("mirror", options.get("mirror", False)),
             grippers=_grippers(options["grippers"]) if "grippers" in options else Config().grippers,

@@ -176,3 +176,89 @@ def load_scene(path: str | Path | None = None) -> Scene:
 
 def default_scene() -> Scene:
     return load_scene(None)
+
+
+# Where a plan's objects go (see plan_scene): one row across the table in front of the robot,
+# at the distance where both arms reach every object top-down and a held tool's working point
+# (a knife's blade, 15 cm ahead of the gripper) reaches every other object; rows behind it when
+# one row is full.
+WORK_ROW_X = 0.68          # m, the first row's distance in front of the torso
+WORK_ROW_HALF_WIDTH = 0.30  # m, a row spans y in [-0.30, 0.30]
+WORK_ROW_STEP = 0.24       # m, the next row's distance behind (x grows)
+WORK_GAP = 0.05            # m, kept between neighbours in a row
+
+
+def _generic_object(name: str) -> dict:
+    """A scene entry for an object the kitchen does not have, shaped by its planner grasp
+    (``reasoner.axioms.grasps``): handles are long tools, big containers boxes with a rim, round
+    things small cubes, flat things plates; anything else a small block."""
+    from reasoner.axioms.grasps import GRASP_TABLE
+    from reasoner.observations import RobotGrasp
+    shape = GRASP_TABLE.get(name.lower())
+    if shape is RobotGrasp.POWER_SMALL:
+        return {"name": name, "size": [0.24, 0.03, 0.03], "grasp": {"offset": [-0.07, 0, 0.0]},
+                "working_point": [0.07, 0, -0.01], "kind": "tool"}
+    if shape is RobotGrasp.POWER_LARGE:
+        return {"name": name, "size": [0.12, 0.12, 0.08], "grasp": {"offset": [0, 0, 0.04]}, "kind": "container"}
+    if shape is RobotGrasp.POWER_SPHERICAL:
+        return {"name": name, "size": [0.06, 0.06, 0.06], "grasp": {"offset": [0, 0, 0.03]}, "kind": "food"}
+    if shape is RobotGrasp.PRECISION_LARGE:
+        return {"name": name, "size": [0.16, 0.16, 0.02], "grasp": {"offset": [0, -0.08, 0.01], "width": 0.02},
+                "kind": "surface"}
+    return {"name": name, "size": [0.08, 0.05, 0.04], "grasp": {"offset": [0, 0, 0.02]}, "kind": "object"}
+
+
+def plan_scene(names, base: Scene | None = None) -> Scene:
+    """The default scene for a plan: exactly the objects it names, in the work rows (see
+    ``WORK_ROW_X``), facing away from the robot (yaw 0), in sorted-name order from the robot's
+    right to its left. Each object keeps its shape, grasp and working point from ``base`` (the
+    default kitchen) when it has one there (names match case-insensitively, the plan's spelling is
+    kept), else a generic one for its kind. Deterministic: the same names give the same scene."""
+    base = default_scene() if base is None else base
+    unique: dict[str, str] = {}
+    for n in names:
+        unique.setdefault(n.lower(), n)
+    entries = []
+    for key in sorted(unique):
+        name = unique[key]
+        known = base.get(name)
+        if known is None:
+            entry = _generic_object(name)
+        else:
+            entry = {"name": name, "size": list(known.size), "kind": known.kind,
+                     "grasp": {"offset": list(known.grasp_offset), "yaw": math.degrees(known.grasp_yaw),
+                               **({"width": known.grasp_width} if known.grasp_width is not None else {})},
+                     **({"working_point": list(known.working_point)} if known.working_point else {})}
+        entries.append(entry)
+    rows: list[list[dict]] = [[]]
+    used = 0.0
+    for e in entries:
+        w = e["size"][1]
+        if rows[-1] and used + WORK_GAP + w > 2 * WORK_ROW_HALF_WIDTH:
+            rows.append([])
+            used = 0.0
+        used += (WORK_GAP if rows[-1] else 0.0) + w
+        rows[-1].append(e)
+    for r, row in enumerate(rows):
+        width = sum(e["size"][1] for e in row) + WORK_GAP * (len(row) - 1)
+        y = -width / 2
+        x = WORK_ROW_X + r * WORK_ROW_STEP
+        for e in row:
+            e["position"] = [x, round(y + e["size"][1] / 2, 6)]
+            e["yaw"] = 0
+            y += e["size"][1] + WORK_GAP
+    t = base.table
+    table = {"center": list(t.center), "size": list(t.size), "top": t.top}
+    scene = scene_from_dict({"table": table, "objects": entries}, "plan scene")
+    return scene
+
+
+def plan_objects(commands) -> tuple[str, ...]:
+    """The objects a plan's commands name (hands left out), in order of first mention."""
+    from reasoner.observations import is_hand
+    out: dict[str, str] = {}
+    for c in commands:
+        for a in (c.args[1:] if c.action in ("Grasp", "Ungrasp") else c.args):
+            if not is_hand(a):
+                out.setdefault(a.lower(), a)
+    return tuple(out.values())

@@ -1,27 +1,15 @@
-% The robot's body as preconditions of planned actions (SPEC §5, planning).
+% Search constraints over the robot's body (SPEC §5, planning). The body itself — the ground
+% grasp/ungrasp actions, their effects and every precondition (busy/2, held/2) — is generated
+% from the action model reasoner/axioms/body.toml by reasoner/axioms/body.py and loaded just
+% before this file. Everything here is redundant: it prunes the search, never a shortest plan.
 %   hand(H), object(O)   the two hands and the objects present
 %   act(A)               a ground action the planner may choose
-%   tool(A,X)            X is the tool of A (its first argument): it must be held to act
-%   schema_effect(A,K,F) action A adds (K=add) or deletes (K=del) F
+%   tool(A,X)            X is the tool of A (its first argument)
+%   pinned(A,Y)          A's patient Y must rest, held by no hand (body.toml: patient_unheld)
 
-#program base.
-act(grasp(H,O))   :- hand(H), object(O).
-act(ungrasp(H,O)) :- hand(H), object(O).
-schema_effect(grasp(H,O),add,holding(H,O))   :- act(grasp(H,O)).
-schema_effect(ungrasp(H,O),del,holding(H,O)) :- act(ungrasp(H,O)).
+#defined pinned/2.
 
 #program plan(t).
-busy(H,t-1) :- hand(H), p(holding(H,O),t-1).
-held(O,t-1) :- hand(H), p(holding(H,O),t-1).
-
-% A grasp needs a free hand (so a hand holds at most one object) and a free object.
-:- occurs(grasp(H,O),t), busy(H,t-1).
-:- occurs(grasp(H,O),t), held(O,t-1).
-% Only what is held can be let go.
-:- occurs(ungrasp(H,O),t), not p(holding(H,O),t-1).
-% An action's tool must be in a hand.
-:- occurs(A,t), tool(A,X), not held(X,t-1).
-
 % Redundant (sound for shortest plans): letting go and at once re-taking, or taking and at
 % once letting go, leaves the state as it was, so no shortest plan does it.
 :- occurs(grasp(H,O),t), occurs(ungrasp(H,O),t-1).
@@ -33,7 +21,8 @@ held(O,t-1) :- hand(H), p(holding(H,O),t-1).
 % rank at least R (a ladder, so that comparing with the previous action grounds in linear
 % size). Body actions on different hands and objects commute; so do a body action and an
 % action whose tool is another object (holding is no premise of any axiom, and a tool only
-% needs holding). The planner adds the pairs of lexicon actions that commute.
+% needs holding) — unless the body action takes or frees the other action's pinned patient.
+% The planner adds the pairs of lexicon actions that commute.
 #program base.
 body_act(grasp(H,O),H,O)   :- act(grasp(H,O)).
 body_act(ungrasp(H,O),H,O) :- act(ungrasp(H,O)).
@@ -44,7 +33,8 @@ ge(t,R) :- ge(t,R+1), R >= 0.
 prev_body(t,H,O) :- occurs(A,t), body_act(A,H,O).
 prev_tool(t,X)   :- occurs(A,t), tool(A,X).
 prev_kind(t,N)   :- occurs(A,t), kind(A,N).
+prev_pinned(t,Y) :- occurs(A,t), pinned(A,Y).
 :- occurs(B,t), body_act(B,H2,O2), prev_body(t-1,H1,O1), H1 != H2, O1 != O2, rank(B,R), ge(t-1,R+1).
-:- occurs(B,t), tool(B,X), prev_body(t-1,_,O), X != O, rank(B,R), ge(t-1,R+1).
-:- occurs(B,t), body_act(B,_,O), prev_tool(t-1,X), X != O, rank(B,R), ge(t-1,R+1).
+:- occurs(B,t), tool(B,X), prev_body(t-1,_,O), X != O, not pinned(B,O), rank(B,R), ge(t-1,R+1).
+:- occurs(B,t), body_act(B,_,O), prev_tool(t-1,X), X != O, not prev_pinned(t-1,O), rank(B,R), ge(t-1,R+1).
 :- occurs(B,t), kind(B,N2), prev_kind(t-1,N1), commuting(N1,N2), rank(B,R), ge(t-1,R+1).

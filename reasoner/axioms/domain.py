@@ -112,7 +112,8 @@ class Domain:
         schemas = "".join(a.asp(kinded_positions(self.kinds, a.name)) for a in actions)
         if any(kinded_positions(self.kinds, a.name) for a in actions):
             schemas += encoding("kinds.lp")
-        return "\n".join([self.axiom_program(), encoding("body.lp"),
+        from .body import asp_program as body_program   # the body model (body.toml) and body.lp
+        return "\n".join([self.axiom_program(), body_program(actions),
                           "% ---- action schemas (compiled from the lexicon)\n#program base.\n" + schemas,
                           encoding("planning.lp")])
 

@@ -224,6 +224,7 @@ def _strips(schemas, preds, objs, init_atoms, dnf, name, kinds=None) -> tuple[st
     for s in schemas:
         params = " ".join(f"{_v(p)} - thing" for p in s.params)
         pre = [f"(held {_v(s.params[0])})"] if s.params else []
+        pre += [f"(unheld {_v(s.params[1])})"] if _pinned(s) else []   # body.toml: patient_unheld
         pre += [f"(different {_v(a)} {_v(b)})" for i, a in enumerate(s.params) for b in s.params[i + 1:]]
         pre += pddl_kind_preconditions(kinds, s, _v)
         eff = [_atom(a) for a in s.adds] + [f"(not {_atom(d)})" for d in s.dels]
@@ -288,6 +289,7 @@ def _adl(domain, schemas, preds, objs, init_atoms, dnf, name) -> tuple[str, str]
     for s in schemas:
         params = " ".join(f"{_v(p)} - thing" for p in s.params)
         pre = ["(not (bad))"] + ([f"(held {_v(s.params[0])})"] if s.params else [])
+        pre += [f"(not (held {_v(s.params[1])}))"] if _pinned(s) else []   # body.toml: patient_unheld
         pre += [f"(not (= {_v(a)} {_v(b)}))" for i, a in enumerate(s.params) for b in s.params[i + 1:]]
         pre += pddl_kind_preconditions(domain.kinds, s, _v)
         eff = list(clear)
@@ -333,3 +335,9 @@ def write_pddl(out_dir, domain: Domain, goal, **kw) -> tuple[Path, Path]:
         raise ReasoningError(f"cannot create {out}: {exc.strerror or exc}") from None
     dom, prob = to_pddl(domain, goal, **kw)
     return atomic_write(out / "domain.pddl", dom), atomic_write(out / "problem.pddl", prob)
+
+
+def _pinned(schema) -> bool:
+    """Whether the body model (body.toml) wants the action's patient to rest (held by no hand)."""
+    from .body import body_model
+    return len(schema.params) == 2 and "patient_unheld" in body_model().for_action(schema.name).needs

@@ -55,7 +55,11 @@ class PlanResult:
         return self.plans[0]
 
     def to_json(self) -> dict:
-        out = {"plan": [str(c) for c in self.plan.commands], "steps": self.steps, "optimal": self.optimal}
+        """A plan file (``commands``, ``source``, ``goal``: ``mirror execute`` reads it) with the
+        planner's figures; ``plan`` repeats the commands (the older key)."""
+        commands = [str(c) for c in self.plan.commands]
+        out = {"commands": commands, "source": "planned", "goal": self.goal,
+               "plan": commands, "steps": self.steps, "optimal": self.optimal}
         if len(self.plans) > 1:
             out["plans"] = [[str(c) for c in p.commands] for p in self.plans]
         return out

@@ -51,6 +51,9 @@ EFFECTS = {  # name -> (adds, dels) over argument positions
 }
 
 
+PINNED = {"push"}   # actions whose patient must rest (reasoner/axioms/body.toml, patient_unheld)
+
+
 def successors(prim, objects, names):
     full = closure(prim)
     held = {f[2] for f in prim if f[0] == "holding"}
@@ -64,7 +67,7 @@ def successors(prim, objects, names):
     for name in names:
         adds, dels = EFFECTS[name]
         for x, y in permutations(objects, 2):
-            if x not in held:
+            if x not in held or (y in held and name in PINNED):   # the body: tool held, a carried patient rests
                 continue
             args = (x, y)
             add = {(p, *(args[i] for i in ix)) for p, *ix in adds}

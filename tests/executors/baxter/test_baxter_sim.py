@@ -60,12 +60,18 @@ def test_mirroring_swaps_the_arms(execute):
 
 
 def test_put_on_top_and_ungrasp_settle_objects(execute, kitchen):
+    # Put keeps the tomato in hand, just above the plate (body.toml: only Ungrasp lets go) ...
     world, results, _, _ = execute("Grasp_PrS(LH, Tomato); Put(Tomato, Plate)")
     assert all(r.success for r in results)
     plate = kitchen.get("Plate")
-    tomato = world.pose("Tomato")[:3, 3]
-    assert "left" not in world.held
-    assert abs(tomato[2] - (plate.position[2] + plate.size[2] / 2 + kitchen.get("Tomato").size[2] / 2)) < 1e-9
+    on_plate = plate.position[2] + plate.size[2] / 2 + kitchen.get("Tomato").size[2] / 2
+    assert world.held["left"].obj == "Tomato"
+    assert 0 < world.pose("Tomato")[2, 3] - on_plate < 0.01
+    # ... and Ungrasp sets it down on the plate
+    world, results, _, _ = execute("Grasp_PrS(LH, Tomato); Put(Tomato, Plate); Ungrasp(LH, Tomato)")
+    assert all(r.success for r in results) and "left" not in world.held
+    assert abs(world.pose("Tomato")[2, 3] - on_plate) < 1e-9
+    np.testing.assert_allclose(world.pose("Tomato")[:2, 3], plate.position[:2], atol=0.02)
     world, results, _, _ = execute("Grasp_PoS(LH, Knife); Ungrasp(LH, Knife)")
     assert all(r.success for r in results) and not world.held
     np.testing.assert_allclose(world.pose("Knife")[2, 3], kitchen.get("Knife").position[2], atol=1e-9)
@@ -129,7 +135,7 @@ def test_arm_against_arm_check_is_opt_in(execute):
 
 
 def test_what_sits_on_a_lifted_object_goes_with_it(execute, kitchen):
-    text = "Grasp_PrS(LH, Tomato); Put(Tomato, Plate); Grasp_PrL(RH, Plate)"
+    text = "Grasp_PrS(LH, Tomato); Put(Tomato, Plate); Ungrasp(LH, Tomato); Grasp_PrL(RH, Plate)"
     world, results, _, _ = execute(text)
     assert all(r.success for r in results), results
     plate, tomato = world.pose("Plate")[:3, 3], world.pose("Tomato")[:3, 3]

@@ -1,0 +1,320 @@
+"""The robot's body as one action model, read from ``body.toml``: what each command needs of the
+hands and objects and what it does to them.
+
+The one model serves everyone who reasons about hands:
+
+* the planner — ``asp_program(schemas)`` is the ASP of the body (the ground grasp and ungrasp
+  actions, their effects and every precondition), loaded with ``body.lp``'s search constraints;
+* the executors — ``BodyModel.check(state, command)`` says why a command cannot be done in a
+  ``BodyState`` (None when it can), ``BodyModel.apply`` gives the state after it; the simulated
+  Baxter refuses with that reason before planning any motion, and its ROS adapter opens and
+  closes the grippers where the model's ``effect`` says.
+
+The file's comment defines the vocabulary; errors name the file and the table.
+"""
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field
+from functools import cache
+from importlib import resources
+from pathlib import Path
+from typing import Iterable, Mapping
+
+from ..errors import ReasoningError
+from ..fileio import read_text
+from ..observations import HAND_ALIASES, Command, GraspClass, Hand, grasp_class, parse_hand
+
+__all__ = ["BodyModel", "BodyState", "CommandModel", "CONDITIONS", "EFFECTS", "load_body", "body_model",
+           "asp_program", "fold"]
+
+CONDITIONS = ("hand_free", "object_unheld", "object_untouched", "hand_has", "tool_held", "patient_unheld")
+EFFECTS = ("take", "rest", "let_go")
+_TABLES = {"grasp": ("needs", "does"), "grasp_rest": ("needs", "does"), "ungrasp": ("needs", "does"),
+           "action": ("needs",)}
+_HAND_CONDITIONS = {"hand_free", "object_unheld", "object_untouched", "hand_has"}
+_ACTION_CONDITIONS = {"tool_held", "patient_unheld"}
+_ASP_HANDS = {Hand.LEFT: "left_hand", Hand.RIGHT: "right_hand"}
+
+
+def fold(name: str) -> str:
+    """An action name as the model matches it: lower case, no underscores (Take_down = TakeDown)."""
+    return name.replace("_", "").lower()
+
+
+@dataclass(frozen=True)
+class CommandModel:
+    """One kind of command: its name in the file, what it needs and (grasps, ungrasp) what it does."""
+    name: str
+    needs: tuple[str, ...]
+    does: str | None = None
+
+
+@dataclass(frozen=True)
+class BodyState:
+    """What each hand has: ``holds`` and ``rests`` map a hand to an object name."""
+    holds: tuple[tuple[Hand, str], ...] = ()
+    rests: tuple[tuple[Hand, str], ...] = ()
+
+    @classmethod
+    def of(cls, holds: Mapping[Hand, str] = {}, rests: Mapping[Hand, str] = {}) -> "BodyState":
+        order = lambda d: tuple(sorted(d.items(), key=lambda kv: kv[0].value))
+        return cls(order(holds), order(rests))
+
+    def held_by(self, hand: Hand) -> str | None:
+        return dict(self.holds).get(hand)
+
+    def rested_on(self, hand: Hand) -> str | None:
+        return dict(self.rests).get(hand)
+
+    def holder(self, obj: str) -> Hand | None:
+        return next((h for h, o in self.holds if _same(o, obj)), None)
+
+    def rester(self, obj: str) -> Hand | None:
+        return next((h for h, o in self.rests if _same(o, obj)), None)
+
+    def __str__(self) -> str:
+        parts = [f"{h.value} holds {o}" for h, o in self.holds] + [f"{h.value} rests on {o}" for h, o in self.rests]
+        return ", ".join(parts) or "both hands free"
+
+
+def _same(a: str, b: str) -> bool:
+    return a.lower() == b.lower()   # the planner writes knife, a scene may call it Knife
+
+
+@dataclass(frozen=True)
+class BodyModel:
+    grasp: CommandModel
+    grasp_rest: CommandModel
+    ungrasp: CommandModel
+    action: CommandModel
+    special: tuple[tuple[str, CommandModel], ...] = ()   # folded action name -> its model
+    source: str = field(default="body.toml", compare=False)
+
+    # ------------------------------------------------------------------ which entry
+    def entry(self, command: Command) -> CommandModel:
+        if command.action == "Grasp":
+            return self.grasp_rest if grasp_class(command.grasp) is GraspClass.REST else self.grasp
+        if command.action == "Ungrasp":
+            return self.ungrasp
+        return self.for_action(command.action)
+
+    def for_action(self, name: str) -> CommandModel:
+        """The model of an action A(tool, patient) called ``name`` (any spelling, see ``fold``)."""
+        return dict(self.special).get(fold(name), self.action)
+
+    # ------------------------------------------------------------------ the executors' side
+    def check(self, state: BodyState, command: Command) -> str | None:
+        """Why ``command`` cannot be done in ``state`` (None when the body can)."""
+        model = self.entry(command)
+        for need in model.needs:
+            reason = self._unmet(need, state, command)
+            if reason:
+                return reason
+        return None
+
+    def _unmet(self, need: str, state: BodyState, cmd: Command) -> str | None:
+        if need in _HAND_CONDITIONS:
+            hand, obj = cmd.hand, cmd.args[1]
+            if need == "hand_free":
+                has = state.held_by(hand)
+                if has is not None:
+                    return f"{hand.value} already holds {has}; ungrasp it first"
+                on = state.rested_on(hand)
+                return None if on is None else f"{hand.value} is resting on {on}; ungrasp it first"
+            if need == "object_unheld":
+                who = state.holder(obj)
+                return None if who is None else f"{obj} is already held by {who.value}: two grippers on one object"
+            if need == "object_untouched":
+                who = state.rester(obj)
+                return None if who is None else f"{obj} is under {who.value}'s open hand: two grippers on one object"
+            if need == "hand_has":
+                has, on = state.held_by(hand), state.rested_on(hand)
+                if (has is not None and _same(has, obj)) or (on is not None and _same(on, obj)):
+                    return None
+                what = f"holds {has}" if has else f"rests on {on}" if on else "holds nothing"
+                return f"{hand.value} {what}, not {obj}"
+        if len(cmd.args) != 2:
+            return f"{cmd.action} takes (tool, patient), got {len(cmd.args)} arguments"
+        tool, patient = cmd.args
+        if need == "tool_held":
+            if tool in HAND_ALIASES:   # a bare hand is the tool: it must be free
+                hand = HAND_ALIASES[tool]
+                has = state.held_by(hand)
+                return None if has is None else f"{tool} holds {has}; a bare-hand action needs a free hand"
+            if state.holder(tool) is not None:
+                return None
+            if state.rester(tool) is not None:
+                return f"{tool} is only touched by an open hand (rest grasp), not held; grasp it to use it as a tool"
+            return f"tool {tool} is not in a gripper (grasp it first)"
+        if need == "patient_unheld":
+            who = state.holder(patient)
+            return None if who is None else (f"{cmd.action} carries {patient} along, but {who.value} holds it "
+                                             f"(the patient must rest: ungrasp it first)")
+        raise AssertionError(need)  # load_body admits only CONDITIONS
+
+    def effect(self, command: Command) -> str | None:
+        """What ``command`` does to its hand: take, rest, let_go, or None (hands unchanged)."""
+        return self.entry(command).does
+
+    def apply(self, state: BodyState, command: Command) -> BodyState:
+        """The state after ``command`` (which ``check`` admitted)."""
+        does = self.effect(command)
+        if does is None:
+            return state
+        holds, rests = dict(state.holds), dict(state.rests)
+        hand, obj = command.hand, command.args[1]
+        if does == "take":
+            holds[hand] = obj
+        elif does == "rest":
+            rests[hand] = obj
+        else:
+            holds.pop(hand, None)
+            rests.pop(hand, None)
+        return BodyState.of(holds, rests)
+
+    def replay(self, commands: Iterable[Command], state: BodyState = BodyState()) -> list[BodyState]:
+        """The states after each command (raises ``ReasoningError`` at the first the body cannot do)."""
+        out = []
+        for i, c in enumerate(commands, 1):
+            reason = self.check(state, c)
+            if reason:
+                raise ReasoningError(f"command {i} {c}: {reason}")
+            state = self.apply(state, c)
+            out.append(state)
+        return out
+
+    # ------------------------------------------------------------------ the planner's side
+    def asp(self, schemas: Iterable = ()) -> str:
+        """The body as ASP: ground grasp/ungrasp actions, their effects and every precondition
+        (the grasp/ungrasp entries and each lexicon action schema's entry). Rest grasps are not
+        planned (the planner's grasps are power or precision grasps, ``grasps.grasp_for``)."""
+        out = [f"% The robot's body, generated from {Path(self.source).name} by reasoner/axioms/body.py.",
+               "#program base.",
+               "act(grasp(H,O))   :- hand(H), object(O).",
+               "act(ungrasp(H,O)) :- hand(H), object(O).",
+               _effect_rule("grasp", self.grasp.does), _effect_rule("ungrasp", self.ungrasp.does),
+               "#program plan(t).",
+               "busy(H,t-1) :- hand(H), p(holding(H,O),t-1).",
+               "held(O,t-1) :- hand(H), p(holding(H,O),t-1)."]
+        hand_rules = {"hand_free": ":- occurs({a}(H,O),t), busy(H,t-1).",
+                      "object_unheld": ":- occurs({a}(H,O),t), held(O,t-1).",
+                      "object_untouched": None,   # nothing rests in a plan: no fluent to test
+                      "hand_has": ":- occurs({a}(H,O),t), not p(holding(H,O),t-1)."}
+        for name, model in (("grasp", self.grasp), ("ungrasp", self.ungrasp)):
+            out.append(f"% {name}: needs {', '.join(model.needs) or 'nothing'}")
+            out += [hand_rules[n].format(a=name) for n in model.needs if hand_rules[n]]
+        base = []
+        for s in schemas:
+            if len(s.params) != 2:
+                continue   # actions of other arities have no tool and patient: the body needs nothing
+            model = self.for_action(s.name)
+            head, (x, y) = str(s.atom), s.params
+            out.append(f"% {s.name}: needs {', '.join(model.needs) or 'nothing'}")
+            if "tool_held" in model.needs:
+                out.append(f":- occurs({head},t), not held({x},t-1).")
+            if "patient_unheld" in model.needs:
+                out.append(f":- occurs({head},t), held({y},t-1).")
+                base.append(f"pinned({head},{y}) :- act({head}).")
+        if base:
+            out += ["% pinned(A,Y): A's patient Y must rest (the search constraints of body.lp read it)",
+                    "#program base."] + base
+        return "\n".join(out) + "\n"
+
+
+def _effect_rule(name: str, does: str) -> str:
+    kind = {"take": "add", "let_go": "del"}[does]
+    return f"schema_effect({name}(H,O),{kind},holding(H,O)) :- act({name}(H,O))."
+
+
+def asp_program(schemas: Iterable = (), model: BodyModel | None = None) -> str:
+    """The planner's body: the generated preconditions and effects, then ``body.lp`` (the
+    redundant constraints that only prune the search)."""
+    from .asp import encoding
+    return (model or body_model()).asp(schemas) + "\n" + encoding("body.lp")
+
+
+# ------------------------------------------------------------------------------ reading the file
+
+def _bad(source: str, where: str, what: str) -> ReasoningError:
+    return ReasoningError(f"{where}: {what}", source=source)
+
+
+def _command_model(data, name: str, keys: tuple[str, ...], allowed: set[str], source: str) -> CommandModel:
+    where = f"[{name}]"
+    if not isinstance(data, dict):
+        raise _bad(source, where, "must be a table")
+    groups = {k for k, v in data.items() if isinstance(v, dict)} if name == "action" else set()
+    unknown = sorted(set(data) - set(keys) - ({"actions"} if "." in name else set()) - groups)
+    if unknown:
+        raise _bad(source, where, f"unknown key {unknown[0]!r} (known: {', '.join(keys)})")
+    needs = data.get("needs", [])
+    if not isinstance(needs, list) or not all(isinstance(n, str) for n in needs):
+        raise _bad(source, where, "'needs' must be a list of condition names")
+    for n in needs:
+        if n not in CONDITIONS:
+            raise _bad(source, where, f"unknown condition {n!r} (known: {', '.join(CONDITIONS)})")
+        if n not in allowed:
+            raise _bad(source, where, f"condition {n!r} does not apply here (it applies to "
+                                      f"{'grasps and ungrasp' if n in _HAND_CONDITIONS else 'actions'})")
+    does = None
+    if "does" in keys:
+        does = data.get("does")
+        if does not in EFFECTS:
+            raise _bad(source, where, f"'does' must be one of {', '.join(EFFECTS)}, got {does!r}")
+    return CommandModel(name, tuple(needs), does)
+
+
+def load_body(path: str | Path | None = None) -> BodyModel:
+    """The body model of a TOML file (default: the shipped ``body.toml``)."""
+    if path is None:
+        text = resources.files(__package__).joinpath("body.toml").read_text(encoding="utf-8")
+        source = str(Path(__file__).with_name("body.toml"))
+    else:
+        text, source = read_text(path), str(path)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ReasoningError(f"not valid TOML: {exc}", source=source) from None
+    unknown = sorted(set(data) - set(_TABLES))
+    if unknown:
+        raise _bad(source, f"[{unknown[0]}]", f"unknown table (known: {', '.join(_TABLES)})")
+    missing = [t for t in _TABLES if t not in data]
+    if missing:
+        raise _bad(source, f"[{missing[0]}]", "missing table")
+    models = {}
+    for name, keys in _TABLES.items():
+        allowed = _ACTION_CONDITIONS if name == "action" else _HAND_CONDITIONS
+        models[name] = _command_model(data[name], name, keys, allowed, source)
+    for name in ("grasp", "ungrasp"):
+        if models[name].does not in ({"take"} if name == "grasp" else {"let_go"}):
+            raise _bad(source, f"[{name}]", f"a planned {name} must do {'take' if name == 'grasp' else 'let_go'}")
+    special: dict[str, CommandModel] = {}
+    for group, gdata in sorted(data["action"].items()):
+        if not isinstance(gdata, dict):
+            continue   # 'needs' of [action] itself
+        gname = f"action.{group}"
+        model = _command_model(gdata, gname, ("needs",), _ACTION_CONDITIONS, source)
+        names = gdata.get("actions")
+        if not isinstance(names, list) or not names or not all(isinstance(n, str) and n for n in names):
+            raise _bad(source, f"[{gname}]", "'actions' must be a non-empty list of action names")
+        for n in names:
+            key = fold(n)
+            if key in special:
+                raise _bad(source, f"[{gname}]", f"action {n!r} is also in [{special[key].name}]")
+            special[key] = model
+    return BodyModel(models["grasp"], models["grasp_rest"], models["ungrasp"], models["action"],
+                     tuple(sorted(special.items())), source)
+
+
+@cache
+def body_model() -> BodyModel:
+    """The shipped body model (read once)."""
+    return load_body(None)
+
+
+def hand_of(name: str) -> Hand:
+    """A hand from a planner constant (left_hand) or a data-model name (LeftHand, LH)."""
+    inverse = {v: k for k, v in _ASP_HANDS.items()}
+    return inverse[name] if name in inverse else parse_hand(name)
+
