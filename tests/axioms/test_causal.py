@@ -228,3 +228,23 @@ def test_the_docs_asp_examples_work(tmp_path, kitchen):
     r = plan(left_only, "divided(tomato)", init=["holding(left_hand,bowl)"], objects=["knife"], actions=["cut"],
              feasible=knife_cuts)
     assert r.actions[0] == ("ungrasp(left_hand,bowl)", "grasp(left_hand,knife)", "cut(knife,tomato)")
+
+
+def test_fast_downward_agrees_on_the_causal_sandwich(kitchen, tmp_path):
+    from test_pddl import (  # importable: see conftest.py
+        asp_action,
+        fast_downward,
+        run_fd,
+    )
+    if not fast_downward():
+        pytest.skip("up-fast-downward is not installed (pip install .[test])")
+    from reasoner.axioms.pddl import write_pddl
+    domain = replace(kitchen, actions=tuple(a for a in kitchen.actions if a.name in ("cut", "hide")))
+    init = ["divided(cucumber)", "holding(right_hand,cucumber)", "holding(left_hand,knife)"]
+    # cut the tomato, then hide it (with A3 static, hiding it in the cut cucumber was enough)
+    goal = "divided(tomato) & contained(cucumber,tomato)"
+    ours = plan(domain, goal, init=init, objects=["tomato"])
+    write_pddl(tmp_path, domain, goal, init=init, objects=["tomato"])
+    theirs = [asp_action(s) for s in run_fd(tmp_path, "astar(blind())")]
+    assert ours.steps == len(theirs) == 2
+    assert replay(domain, theirs, init).holds(goal) == [{}]
