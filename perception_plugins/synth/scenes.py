@@ -22,6 +22,13 @@ __all__ = ["SceneOptions", "Script", "HandState", "SCENES", "KITCHEN"]
 KITCHEN = "kitchen"
 
 
+#: Bounds of the scene options: frames per second; noise σ in grey levels (255 saturates every
+#: pixel); lighting drift, the gain's amplitude (1 ± drift: above 1 the gain turns negative).
+MAX_FPS = 1000.0
+MAX_NOISE = 255.0
+MAX_DRIFT = 1.0
+
+
 @dataclass(frozen=True)
 class SceneOptions:
     """Size, length and nuisance levels of a rendered scene."""
@@ -40,10 +47,14 @@ class SceneOptions:
             raise PerceptionError(f"a scene needs at least 12 frames, got {self.frames}")
         if not (math.isfinite(self.fps) and self.fps > 0):
             raise PerceptionError(f"fps must be a positive number, got {self.fps}")
-        for name in ("noise", "drift"):
+        if not 1 <= self.fps <= MAX_FPS:   # OpenCV's video writers refuse fps < 1
+            raise PerceptionError(f"fps must be in 1..{MAX_FPS}, got {self.fps}")
+        for name, top in (("noise", MAX_NOISE), ("drift", MAX_DRIFT)):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value >= 0):
                 raise PerceptionError(f"{name} must be a non-negative number, got {value}")
+            if value is not None and value > top:   # past it the frame is saturated (and float32 overflows)
+                raise PerceptionError(f"{name} must be at most {top}, got {value}")
 
 
 @dataclass(frozen=True)

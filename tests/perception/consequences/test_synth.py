@@ -92,12 +92,27 @@ def test_ground_truth_json_past_the_parser_limits(tmp_path, text, why):
                                            ({"fps": float("nan")}, "fps must be a positive number, got nan"),
                                            ({"fps": float("inf")}, "fps must be a positive number"),
                                            ({"noise": -1.0}, "noise must be a non-negative number"),
-                                           ({"drift": float("nan")}, "drift must be a non-negative number")])
+                                           ({"drift": float("nan")}, "drift must be a non-negative number"),
+                                           ({"noise": 1e308}, "noise must be at most 255"),
+                                           ({"drift": 1e308}, "drift must be at most 1"),
+                                           ({"fps": 1e308}, "fps must be in 1..1000"),
+                                           ({"fps": 1e-300}, "fps must be in 1..1000")])
 def test_scene_options_refuse_bad_numbers(options, says):
     """issue 21: synth --frames 0 was read as the default; --fps nan reached the video writer."""
     from perception_plugins.synth.scenes import SceneOptions
     with pytest.raises(PerceptionError, match=says):
         SceneOptions(**options)
+
+
+def test_synth_extreme_options_print_no_numpy_or_opencv_lines(tmp_path, capfd):
+    """--noise 1e308 printed numpy's 'overflow encountered in cast', --fps 1e308 OpenCV's raw
+    writer errors; both are refused first now, with one line and nothing from the libraries."""
+    from reasoner.cli import main
+    for option in (["--noise", "1e308"], ["--drift", "1e308"], ["--fps", "1e308"], ["--fps", "0.5"]):
+        code = main(["synth", "divide", str(tmp_path / "v.avi"), *option])
+        out, err = capfd.readouterr()
+        assert code == 2 and out == "" and len(err.splitlines()) == 1 and err.startswith("mirror: error:"), err
+    assert not list(tmp_path.iterdir())
 
 
 def test_synth_cli_frames_zero_writes_nothing(tmp_path, capsys):
