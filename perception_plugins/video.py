@@ -20,12 +20,12 @@ from typing import Iterable, Iterator
 # PerceptionError instead. Read when OpenCV first opens a file with FFmpeg; the user's setting wins.
 os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
 
-import cv2  # noqa: E402
-import numpy as np  # noqa: E402
+import cv2
+import numpy as np
 
-from reasoner.errors import PerceptionError, ResourceLimitError  # noqa: E402
+from reasoner.errors import PerceptionError, ResourceLimitError
 
-from .image_header import image_size  # noqa: E402
+from .image_header import image_size
 
 __all__ = ["Frame", "Video", "open_video", "read_frames", "write_video", "check_image_file", "IMAGE_SUFFIXES"]
 

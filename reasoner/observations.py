@@ -226,8 +226,9 @@ class Belief(BaseModel):
         if isinstance(p, dict):
             for label, mass in p.items():
                 if isinstance(mass, bool) or not isinstance(mass, numbers.Real):
-                    raise ValueError(f"belief mass of {label!r} is a JSON {json_kind(mass)} ({json_text(mass)}), "
-                                     "not a number")
+                    # a ValueError, not a TypeError: pydantic reports only ValueError as a field's problem
+                    raise ValueError(f"belief mass of {label!r} is a JSON {json_kind(mass)} "  # noqa: TRY004
+                                     f"({json_text(mass)}), not a number")
         return p
 
     @field_validator("p")

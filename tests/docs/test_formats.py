@@ -11,13 +11,13 @@ FORMATS = (ROOT / "docs" / "formats.md").read_text(encoding="utf-8")
 
 
 def _section(title: str) -> str:
-    m = re.search(rf"^## {re.escape(title)}.*?$(.*?)(?=^## |\Z)", FORMATS, re.S | re.M)
+    m = re.search(rf"^## {re.escape(title)}.*?$(.*?)(?=^## |\Z)", FORMATS, re.DOTALL | re.MULTILINE)
     assert m, f"docs/formats.md has no section {title!r}"
     return m.group(1)
 
 
 def _blocks(section: str) -> list[str]:
-    return re.findall(r"```\n(.*?)```", section, re.S)
+    return re.findall(r"```\n(.*?)```", section, re.DOTALL)
 
 
 def test_tree_bank_example_parses_and_is_what_the_parser_builds():

@@ -138,11 +138,11 @@ def test_ffmpeg_decoder_lines_are_silenced(tmp_path):
     env = {k: v for k, v in os.environ.items() if not k.startswith("OPENCV_FFMPEG")}
     code = ("import sys\nfrom perception_plugins.video import read_frames\nfrom reasoner.errors import MirrorError\n"
             "try:\n    read_frames(sys.argv[1])\nexcept MirrorError as exc:\n    print(exc.message)\n")
-    done = subprocess.run([sys.executable, "-c", code, str(cut)], capture_output=True, text=True, env=env,
+    done = subprocess.run([sys.executable, "-c", code, str(cut)], check=False, capture_output=True, text=True, env=env,
                           cwd=Path(__file__).resolve().parents[3], timeout=120)
     assert done.stdout.startswith("the video file ended early") and done.stdout.count("\n") == 1, done.stdout
     assert done.stderr == "", done.stderr
     env["OPENCV_FFMPEG_LOGLEVEL"] = "16"    # the user's own setting wins: the decoder speaks (OpenCV prints to stdout)
-    done = subprocess.run([sys.executable, "-c", code, str(cut)], capture_output=True, text=True, env=env,
+    done = subprocess.run([sys.executable, "-c", code, str(cut)], check=False, capture_output=True, text=True, env=env,
                           cwd=Path(__file__).resolve().parents[3], timeout=120)
     assert "ended early" in done.stdout and "FFMPEG" in done.stdout + done.stderr
