@@ -25,7 +25,7 @@ import clingo
 from clingo import ast
 
 #: The directives the reasoner's generated programs use (anything else came from user text).
-_ALLOWED = {ast.ASTType.Rule, ast.ASTType.Program, ast.ASTType.ShowSignature, ast.ASTType.Minimize,
+_ALLOWED = {ast.ASTType.Rule, ast.ASTType.Program, ast.ASTType.ShowSignature, ast.ASTType.Minimize, ast.ASTType.Defined,
             getattr(ast.ASTType, "Comment", ast.ASTType.Rule)}
 
 
