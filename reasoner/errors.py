@@ -104,3 +104,58 @@ class ExecutionError(MirrorError):
 
 class ResourceLimitError(MirrorError):
     """A documented resource bound (term size, sentence length, chart size, …) was exceeded."""
+
+
+# ---------------------------------------------------------------------------- lark error words
+# A lark parse error names the grammar's terminals (``__ANON_2``, ``_NL``, ``LPAR``, ``NAME``):
+# internals of a ``*.lark`` file that mean nothing to the person who wrote the text. Readers turn
+# them into the notation's own words with these two helpers.
+
+def lark_terminal_words(name: str, parser=None, names: dict[str, str] | None = None) -> str:
+    """What the lark terminal ``name`` stands for, in words: ``names[name]`` when given, the
+    literal (quoted) for a string terminal of ``parser``, "end of line"/"end of input" for the
+    newline and end terminals, else a lower-case description (never the terminal's own name)."""
+    if names and name in names:
+        return names[name]
+    if name == "$END":
+        return "end of input"
+    term = None
+    if parser is not None:
+        term = next((t for t in getattr(parser, "terminals", ()) if t.name == name), None)
+    pattern = getattr(term, "pattern", None)
+    if pattern is not None and pattern.type == "str":
+        return f"'{pattern.value}'"
+    if name.lstrip("_") == "NL" or (pattern is not None and pattern.value in ("(\r?\n)+", "\r?\n", "\n")):
+        return "end of line"
+    if name.startswith("__ANON") or not name.strip("_"):
+        return "another token"
+    return "a " + name.strip("_").lower().replace("_", " ")
+
+
+def lark_expected(expected, parser=None, names: dict[str, str] | None = None, limit: int = 8) -> str:
+    """``expected one of ':', '@', end of line`` for a lark error's ``expected`` terminal names
+    (in words, see ``lark_terminal_words``); an empty string when nothing is expected."""
+    words = sorted({lark_terminal_words(n, parser, names) for n in expected or ()},
+                   key=lambda w: (w.startswith(("a ", "an ", "end ", "another ")), w))
+    if not words:
+        return ""
+    if len(words) > limit:
+        words = words[:limit] + ["…"]
+    return "expected " + (words[0] if len(words) == 1 else "one of " + ", ".join(words))
+
+
+def lark_found(exc, text: str) -> str:
+    """What a lark ``UnexpectedInput`` stopped at, in words: ``'x'``, ``character '{'``,
+    ``end of line`` or ``end of input`` (never a terminal name)."""
+    token = getattr(exc, "token", None)
+    if token is not None:
+        if token.type == "$END":
+            return "end of input"
+        if token.type.lstrip("_") == "NL" or not str(token).strip():
+            return "end of line"
+        return repr(str(token))
+    pos = getattr(exc, "pos_in_stream", None)
+    if isinstance(pos, int) and 0 <= pos < len(text):
+        ch = text[pos]
+        return "end of line" if ch in "\r\n" else f"character {ch!r}"
+    return "end of input"

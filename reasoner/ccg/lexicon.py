@@ -18,7 +18,7 @@ from lark import Lark, Token, Transformer, UnexpectedInput, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedToken, VisitError
 
 from .. import logic
-from ..errors import CCGParseError, LexiconError, MirrorError, ParseError
+from ..errors import CCGParseError, LexiconError, MirrorError, ParseError, lark_expected, lark_found
 from ..fileio import atomic_write, read_text
 from . import semantics as sem
 from .category import Atom, CatVar, Category, Functor, atoms, rename_vars, semantic_type
@@ -367,13 +367,21 @@ def _syntax_error(exc: UnexpectedInput, text: str, source: str, what: str,
         ch = text[exc.pos_in_stream] if exc.pos_in_stream < len(text) else ""
         msg = f"unexpected character {ch!r} in {what}"
     elif isinstance(exc, UnexpectedToken):
-        tok = exc.token
-        shown = "end of line" if tok.type in ("_NL", "$END") else repr(str(tok))
-        exp = sorted(exc.expected)[:6]
-        msg = f"unexpected {shown} in {what}; expected one of {', '.join(exp)}"
+        parser = _nltk_parser() if what.startswith("NLTK") else _ccg_parser()
+        exp = lark_expected(exc.expected, parser, _TERMINAL_WORDS)
+        msg = f"unexpected {lark_found(exc, text)} in {what}" + (f"; {exp}" if exp else "")
     else:
         msg = f"unexpected end of input in {what}"
     return ParseError(msg, source=source, line=line, column=column, text=text)
+
+
+# lexicon.lark's and nltk_lexicon.lark's regex terminals in the notation's words (error messages)
+_TERMINAL_WORDS = {
+    "ATOM": "a category name", "NAME": "a category name", "SLASH": "a slash ('/' or '\\')",
+    "FEATURES": "features in [...]", "RULE": "a combinator (> < >B <B >T ... or a set name)",
+    "WORD": "a word", "STRING": "a quoted string", "REGEX": "a /regex/",
+    "TEXT": "a type or semantics", "NUMBER": "a number", "ARROW": "'=>'", "SEM": "semantics in {...}",
+}
 
 
 class _Cat(Transformer):

@@ -11,7 +11,7 @@ from pathlib import Path
 from lark import Lark, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
-from ..errors import ParseError
+from ..errors import ParseError, lark_terminal_words
 from .lalr import FastLALR
 from .terms import (All, And, Const, Eq, Exists, Iff, Imp, Lam, Or, RESERVED, Term, Var, VARIABLE_NAME,
                     mk_app, mk_binary, mk_binder, mk_leaf, mk_not)
@@ -128,7 +128,7 @@ def _expected(names) -> str:
     if _EXPR_START <= kinds:
         kinds -= _EXPR_START
         shown.append("an expression")
-    shown += sorted(_DISPLAY.get(n, n) for n in kinds)
+    shown += sorted(lark_terminal_words(n, None, _DISPLAY) for n in kinds)  # never a raw terminal name
     if not shown:
         return ""
     return "expected " + ", ".join(shown)

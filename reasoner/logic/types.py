@@ -10,7 +10,7 @@ from pathlib import Path
 from lark import Lark, Transformer, v_args
 from lark.exceptions import UnexpectedInput
 
-from ..errors import ParseError
+from ..errors import ParseError, lark_found, lark_terminal_words
 
 __all__ = ["Type", "BasicType", "FunctionType", "TypeVar", "E", "T", "parse_type", "Signature",
            "arity_type"]
@@ -183,10 +183,10 @@ def parse_type(text: str | Type, source: str | None = None) -> Type:
         tok = getattr(exc, "token", None)
         shown = sorted(getattr(exc, "expected", None) or getattr(exc, "allowed", None) or ())
         what = f"unexpected {str(tok)!r}" if tok is not None and tok.type != "$END" else \
-            ("unexpected end of type" if tok is not None else "unexpected character")
-        names = {"_GT": "'>'", "_LT": "'<'", "_COMMA": "','", "_ARROW": "'->'", "_RPAR": "')'",
-                 "_LPAR": "'('", "E": "'e'", "T": "'t'", "TYPEVAR": "a type variable"}
-        exp = ", ".join(sorted({names.get(s, s) for s in shown}))
+            ("unexpected end of type" if tok is not None else f"unexpected {lark_found(exc, text)}")
+        names = {"_ARROW": "'->'", "BASIC": "a basic type (e, t, ...)", "TYPEVAR": "a type variable",
+                 "$END": "end of type"}
+        exp = ", ".join(sorted({lark_terminal_words(s, _type_parser(), names) for s in shown}))
         line = getattr(exc, "line", 1)
         col = getattr(exc, "column", 1)
         if tok is not None and tok.type == "$END":

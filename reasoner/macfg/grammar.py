@@ -17,7 +17,7 @@ from pathlib import Path
 from lark import Lark, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
-from ..errors import GrammarError
+from ..errors import GrammarError, lark_expected, lark_found
 from ..fileio import read_text
 
 __all__ = ["Symbol", "Rule", "Grammar", "parse_grammar", "load_grammar", "MACFG", "PMACFG"]
@@ -164,14 +164,21 @@ class _ToGrammar(Transformer):
             self.rules.append(Rule(lhs, symbols, prob, meta.line))
 
 
+# grammar_file.lark's regex terminals in the format's words (error messages)
+_TERMINAL_WORDS = {"NAME": "a symbol name", "TERMINAL": "a 'quoted' terminal", "NUMBER": "a probability"}
+
+
 def parse_grammar(text: str, source: str = "<grammar>", validate: bool = True) -> Grammar:
     """Parse grammar-file text; syntax and validation errors are ``GrammarError`` with a location."""
     try:
         tree = _parser().parse(text if text.endswith("\n") else text + "\n")
     except UnexpectedInput as exc:
         what = "unexpected end of file" if isinstance(exc, UnexpectedEOF) else (
-            f"unexpected {exc.token!r}" if isinstance(exc, UnexpectedToken) else
+            f"unexpected {lark_found(exc, text)}" if isinstance(exc, UnexpectedToken) else
             f"unexpected character {text[exc.pos_in_stream]!r}" if isinstance(exc, UnexpectedCharacters) else "syntax error")
+        if isinstance(exc, UnexpectedToken):
+            exp = lark_expected(exc.expected, _parser(), _TERMINAL_WORDS)
+            what += f"; {exp}" if exp else ""
         raise GrammarError(what, source=source, line=getattr(exc, "line", None),
                            column=getattr(exc, "column", None), text=text) from None
     build = _ToGrammar()
