@@ -8,6 +8,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import sys
 from pathlib import Path
 from typing import Iterable, Iterator
 
@@ -67,6 +68,9 @@ def _jsonl_records(text: str, source: str) -> Iterator[tuple[int, dict]]:
         except json.JSONDecodeError as exc:
             raise ParseError(f"not valid JSON: {exc.msg}", source=source, line=lineno, column=exc.colno,
                              text=text) from None
+        except ValueError:  # an integer past Python's digit limit (sys.get_int_max_str_digits)
+            raise ParseError(f"not valid JSON: a number has more than {sys.get_int_max_str_digits()} digits",
+                             source=source, line=lineno) from None
         if not isinstance(record, dict):
             raise ParseError(f"expected a JSON object, got {type(record).__name__}", source=source, line=lineno)
         yield lineno, record

@@ -222,6 +222,10 @@ BAD_RECORDS = [
     (["commands", "{F}"], "visual_sentences/belief-mass-infinite.jsonl",
      "field 'left_grasp': belief mass of 'PoS' is inf, not a finite number"),
     (["commands", "{F}"], "visual_sentences/action-ends-in-digit.jsonl", "sentence 1: action 'Cut2' ends in a digit"),
+    # a JSON integer past Python's 4300-digit limit was a ValueError traceback
+    (["commands", "{F}"], "visual_sentences/number-too-many-digits.jsonl", ":1: not valid JSON: a number has more than"),
+    (["trees", "{F}"], "triplets/number-too-many-digits.jsonl", ":1: not valid JSON: a number has more than"),
+    (["deduce", "{F}"], "episode/number-too-many-digits.jsonl", ":1: not valid JSON: a number has more than"),
 ]
 
 
