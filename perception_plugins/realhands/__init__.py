@@ -1,0 +1,35 @@
+"""Hands in real photographs: MediaPipe's pretrained landmarker on several views (``detect``), grasp
+type and holding from the 21 keypoints with a classifier trained on generated hands (``grasp``),
+and ``mirror hands IMAGE...`` (``cli``)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .detect import MEDIAPIPE_ALONE, PASSES, DetectedHand, HandDetector
+from .grasp import GraspEstimate, default_grasp_model
+
+__all__ = ["HandReading", "read_hands", "HandDetector", "DetectedHand", "GraspEstimate", "PASSES",
+           "MEDIAPIPE_ALONE"]
+
+
+@dataclass(frozen=True)
+class HandReading:
+    """A detected hand and its grasp (None when its keypoints are unusable)."""
+    hand: DetectedHand
+    grasp: GraspEstimate | None
+
+    def to_json(self) -> dict:
+        h, g = self.hand, self.grasp
+        return {"side": h.side.value, "box": list(h.box),
+                "keypoints": [[round(float(x), 1), round(float(y), 1)] for x, y in h.keypoints[:, :2]],
+                "holding": bool(g.holding) if g else None, "p_holding": round(g.p_holding, 3) if g else None,
+                "grasp": g.grasp if g else None, "p": round(g.p, 3) if g else None,
+                "score": round(h.score, 3), "views": h.votes}
+
+
+def read_hands(image: np.ndarray, detector: HandDetector) -> tuple[HandReading, ...]:
+    """Every hand in a BGR image with its grasp (from MediaPipe's metric 3-D world keypoints)."""
+    model = default_grasp_model()
+    return tuple(HandReading(h, model.estimate(h.world)) for h in detector.detect(image))

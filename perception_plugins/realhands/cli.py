@@ -1,0 +1,104 @@
+"""``mirror hands IMAGE... [--json] [--draw DIR]``: hands, keypoints, holding and grasp type in
+photographs (MediaPipe's landmarker on several views; see ``perception_plugins.realhands``).
+
+Every path is checked (exists, a readable image header, size limits) before any result is printed:
+a bad one is one error line naming it (exit 2) and nothing on stdout. ``--json`` prints one JSON
+object per image and line: ``{"image": PATH, "hands": [{"side", "box", "keypoints", "holding",
+"grasp", "p", ...}]}`` (``grasp`` a code of PoS PoL PoP PrS PrL Rest, ``p`` its belief).
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+__all__ = ["register", "draw_hands"]
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("hands", help="find hands in photographs: keypoints, holding, grasp type",
+                              description="Find hands in photographs with MediaPipe's pretrained hand landmarker "
+                                          "(run on the whole image and on rotated, tiled and skin-region views) "
+                                          "and say for each hand its side, box, 21 keypoints, whether it holds "
+                                          "something and its grasp type (PoS PoL PoP PrS PrL Rest).")
+    p.add_argument("images", nargs="+", metavar="IMAGE", help="image files (PNG, JPEG, BMP, TIFF, PNM, WebP)")
+    p.add_argument("--json", action="store_true", help="one JSON object per image and line")
+    p.add_argument("--draw", metavar="DIR", help="write each image with its hands drawn to DIR/<name>.hands.png")
+    p.add_argument("--mediapipe-only", action="store_true",
+                   help="run MediaPipe on the whole image only (no extra views: faster, finds fewer hands)")
+    p.set_defaults(func=_run)
+
+
+def _run(args) -> int:
+    from reasoner.errors import PerceptionError
+
+    from . import MEDIAPIPE_ALONE, PASSES, HandDetector, read_hands
+    from .images import check_image_path, read_image
+    for path in args.images:
+        check_image_path(path)
+    out_dir = None
+    if args.draw:
+        out_dir = Path(args.draw)
+        if out_dir.exists() and not out_dir.is_dir():
+            raise PerceptionError("--draw: not a folder", source=str(out_dir))
+        try:
+            out_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise PerceptionError(f"--draw: cannot create the folder: {exc.strerror}", source=str(out_dir)) from None
+    detector = HandDetector(MEDIAPIPE_ALONE if args.mediapipe_only else PASSES)
+    names: dict[str, int] = {}
+    for path in args.images:
+        image = read_image(path)
+        readings = read_hands(image, detector)
+        if args.json:
+            print(json.dumps({"image": str(path), "hands": [r.to_json() for r in readings]}), flush=True)
+        else:
+            print(f"{path}: {len(readings)} hand{'s' if len(readings) != 1 else ''}")
+            for r in readings:
+                g = r.grasp
+                what = (f"{'holding' if g.holding else 'not holding'} (p {g.p_holding:.2f}), grasp {g.grasp} "
+                        f"(p {g.p:.2f})") if g else "keypoints unusable"
+                print(f"  {r.hand.side.value:9s} box {list(r.hand.box)}  {what}")
+            sys.stdout.flush()
+        if out_dir is not None:
+            stem = Path(path).stem
+            n = names.get(stem, 0)
+            names[stem] = n + 1
+            draw_hands(image, readings, out_dir / (f"{stem}.hands.png" if n == 0 else f"{stem}.{n}.hands.png"))
+    return 0
+
+
+_BONES = ((0, 1), (1, 2), (2, 3), (3, 4), (0, 5), (5, 6), (6, 7), (7, 8), (5, 9), (9, 10), (10, 11), (11, 12),
+          (9, 13), (13, 14), (14, 15), (15, 16), (13, 17), (0, 17), (17, 18), (18, 19), (19, 20))
+
+
+def draw_hands(image, readings, path) -> Path:
+    """Write ``image`` with each hand's box, skeleton and label drawn (PNG, atomically)."""
+    import cv2
+    import numpy as np
+
+    from reasoner.errors import PerceptionError
+    from reasoner.fileio import atomic_write
+    canvas = image.copy()
+    h, w = canvas.shape[:2]
+    thick = max(1, round(max(h, w) / 400))
+    for r in readings:
+        colour = (255, 128, 0) if r.hand.side.value == "LeftHand" else (0, 128, 255)
+        x0, y0, x1, y1 = r.hand.box
+        cv2.rectangle(canvas, (x0, y0), (x1, y1), colour, thick)
+        pts = np.round(r.hand.keypoints[:, :2]).astype(int)
+        for a, b in _BONES:
+            cv2.line(canvas, tuple(map(int, pts[a])), tuple(map(int, pts[b])), (0, 255, 0), thick)
+        for x, y in pts:
+            cv2.circle(canvas, (int(x), int(y)), thick + 1, (0, 0, 255), -1)
+        g = r.grasp
+        label = f"{r.hand.side.short} {g.grasp} {g.p:.2f}{' holding' if g.holding else ''}" if g else r.hand.side.short
+        scale = 0.4 * thick
+        (tw, th), _ = cv2.getTextSize(label, cv2.FONT_HERSHEY_SIMPLEX, scale, thick)
+        ty = y0 - 4 if y0 - th - 4 >= 0 else min(y1 + th + 4, h - 1)
+        cv2.rectangle(canvas, (x0, ty - th - 2), (x0 + tw + 2, ty + 2), colour, -1)
+        cv2.putText(canvas, label, (x0 + 1, ty), cv2.FONT_HERSHEY_SIMPLEX, scale, (255, 255, 255), thick, cv2.LINE_AA)
+    ok, data = cv2.imencode(".png", canvas)
+    if not ok:
+        raise PerceptionError("cannot encode the drawing as PNG", source=str(path))
+    return atomic_write(path, data.tobytes())

@@ -1,0 +1,85 @@
+"""Reading a photograph for the hand detector: one clear error or a warning for odd files.
+
+Refused (``PerceptionError``/``ResourceLimitError``, naming the file): a missing file, a folder, a
+file OpenCV cannot decode, a header claiming more than ``video.MAX_PIXELS`` pixels (checked before
+decoding), an image under ``MIN_SIDE`` pixels a side. Accepted with a warning: grey-scale (made
+3-channel; skin colour is then unavailable) and 16-bit or floating-point images (scaled to 8 bits
+by their maximum). An alpha channel is dropped; EXIF orientation is applied.
+"""
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from reasoner.errors import PerceptionError, ResourceLimitError
+
+from ..image_header import image_size
+from ..video import MAX_PIXELS, check_image_file
+
+__all__ = ["MIN_SIDE", "check_image_path", "read_image", "to_bgr8"]
+
+MIN_SIDE = 16
+
+
+def check_image_path(path) -> Path:
+    """Everything that can be said of ``path`` without decoding it (raises on a bad one)."""
+    p = Path(path)
+    if not p.exists():
+        raise PerceptionError("no such file", source=str(path))
+    if p.is_dir():
+        raise PerceptionError("is a folder, not an image file", source=str(path))
+    check_image_file(p)
+    size = image_size(p)
+    if size is not None and min(size) < MIN_SIDE:
+        raise PerceptionError(f"image is {size[0]}×{size[1]}, too small to show a hand "
+                              f"(at least {MIN_SIDE} pixels a side)", source=str(path))
+    if size is None and not cv2.haveImageReader(str(p)):
+        raise PerceptionError("not an image file OpenCV can read (PNG, JPEG, BMP, TIFF, PNM, WebP)",
+                              source=str(path))
+    return p
+
+
+def read_image(path) -> np.ndarray:
+    """The image at ``path`` as H×W×3 uint8 BGR (see the module doc for what is refused)."""
+    p = check_image_path(path)
+    try:
+        img = cv2.imread(str(p), cv2.IMREAD_ANYDEPTH | cv2.IMREAD_ANYCOLOR)
+    except cv2.error as exc:
+        raise PerceptionError(f"cannot decode the image: {exc.msg.strip() if hasattr(exc, 'msg') else exc}",
+                              source=str(path)) from None
+    if img is None:
+        raise PerceptionError("not an image OpenCV can decode (unknown format, truncated or damaged)",
+                              source=str(path))
+    return to_bgr8(img, str(path))
+
+
+def to_bgr8(img: np.ndarray, source: str = "image") -> np.ndarray:
+    """Convert a decoded image (grey, BGR, BGRA; 8/16-bit or float) to H×W×3 uint8 BGR."""
+    if not isinstance(img, np.ndarray) or img.ndim not in (2, 3) or img.size == 0:
+        raise PerceptionError(f"expected a 2-D grey or H×W×C image, got {getattr(img, 'shape', type(img))}",
+                              source=source)
+    h, w = img.shape[:2]
+    if h * w > MAX_PIXELS:
+        raise ResourceLimitError(f"image is {w}×{h}, more than the limit of {MAX_PIXELS} pixels (downscale it)",
+                                 source=source)
+    if min(h, w) < MIN_SIDE:
+        raise PerceptionError(f"image is {w}×{h}, too small to show a hand (at least {MIN_SIDE} pixels a side)",
+                              source=source)
+    if img.dtype != np.uint8:
+        top = float(np.nanmax(img)) if np.isfinite(img).any() else 0.0
+        kind = f"{img.dtype.itemsize * 8}-bit" if np.issubdtype(img.dtype, np.integer) else "floating-point"
+        warnings.warn(f"{source}: {kind} image, scaled to 8 bits by its maximum ({top:g})", stacklevel=2)
+        scale = 255.0 / top if top > 0 else 0.0
+        img = np.clip(np.nan_to_num(img.astype(np.float64)) * scale, 0, 255).astype(np.uint8)
+    if img.ndim == 2 or img.shape[2] == 1:
+        warnings.warn(f"{source}: grey-scale image: hands are found from shape alone (no skin colour)",
+                      stacklevel=2)
+        img = cv2.cvtColor(img.reshape(h, w), cv2.COLOR_GRAY2BGR)
+    elif img.shape[2] == 4:
+        img = cv2.cvtColor(img, cv2.COLOR_BGRA2BGR)
+    elif img.shape[2] != 3:
+        raise PerceptionError(f"image has {img.shape[2]} channels, expected 1, 3 or 4", source=source)
+    return np.ascontiguousarray(img)
