@@ -10,8 +10,15 @@ import numpy as np
 from .detect import MEDIAPIPE_ALONE, PASSES, DetectedHand, HandDetector
 from .grasp import GraspEstimate, default_grasp_model
 
-__all__ = ["HandReading", "read_hands", "HandDetector", "DetectedHand", "GraspEstimate", "PASSES",
-           "MEDIAPIPE_ALONE"]
+__all__ = [
+    "MEDIAPIPE_ALONE",
+    "PASSES",
+    "DetectedHand",
+    "GraspEstimate",
+    "HandDetector",
+    "HandReading",
+    "read_hands",
+]
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ import json
 import sys
 from pathlib import Path
 
-__all__ = ["register", "draw_hands"]
+__all__ = ["draw_hands", "register"]
 
 
 def register(subparsers) -> None:

@@ -28,7 +28,7 @@ from reasoner.observations import Hand
 
 from .landmarker import Landmarker, RawHand, quiet
 
-__all__ = ["DetectedHand", "HandDetector", "PASSES", "MEDIAPIPE_ALONE"]
+__all__ = ["MEDIAPIPE_ALONE", "PASSES", "DetectedHand", "HandDetector"]
 
 PASSES = ("full", "rotated", "tiles", "skin")
 MEDIAPIPE_ALONE = ("full",)

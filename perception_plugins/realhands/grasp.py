@@ -26,10 +26,15 @@ from sklearn.preprocessing import StandardScaler
 from reasoner.observations import Belief, GraspClass, RobotGrasp, grasp_class
 
 from ..hands.kinematics import DIGITS, LANDMARK_NAMES, landmarks
-from ..hands.poses import ROBOT_POSTURES, PoseNoise, generate_poses, place, sample_angles
+from ..hands.poses import (
+    ROBOT_POSTURES,
+    PoseNoise,
+    generate_poses,
+    place,
+)
 from ..hands.skeleton import arch_features, check_keypoints
 
-__all__ = ["GraspEstimate", "KeypointGraspModel", "default_grasp_model", "closure_features", "grasp_features"]
+__all__ = ["GraspEstimate", "KeypointGraspModel", "closure_features", "default_grasp_model", "grasp_features"]
 
 _L = {n: i for i, n in enumerate(LANDMARK_NAMES)}
 _TIPS = ("index_tip", "middle_tip", "ring_tip", "pinky_tip")

@@ -1,0 +1,150 @@
+"""Perception on real material (issue 23), in sections; each prints its own table.
+
+    python benchmarks/bench_real.py [--data ../shared/realdata] [--quick] [--section photos ...]
+
+Section ``photos`` (real photographs of ``images/`` in MANIFEST.tsv), per source: hands found /
+labelled (precision, recall; count match, see ``perception_plugins.realhands.evaluate``), holding
+accuracy, power/precision/rest accuracy and seconds per image, for
+
+- ``ours``: MediaPipe's landmarker on all views (``realhands.detect.PASSES``) + the keypoint grasp
+  classifier (``realhands.grasp``, trained on generated hands only);
+- ``mediapipe``: MediaPipe on the whole image only, same grasp classifier;
+- ``hog``: the HoG + bag-of-words + SVM baseline of ``perception_plugins.grasp.hog_baseline``,
+  trained on the rendered 6-type hand patches, applied to the crops of the hands ``ours`` found.
+
+Nothing is fitted to a real photograph (all models are trained on generated data, the thresholds
+are fixed at 0.5), so no per-source cross-validation is needed: every figure is held-out.
+Video sections (fps at native resolution, calibration error) belong in this file as further
+entries of ``SECTIONS``. The data folder is never copied into the project; a missing one skips.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from collections import defaultdict
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+
+DEFAULT_DATA = HERE.parent.parent / "shared" / "realdata"
+
+
+def _pct(a: int, b: int) -> str:
+    return f"{a}/{b} {100.0 * a / b:5.1f}%" if b else "  n/a"
+
+
+def _fmt(x: float) -> str:
+    return "  n/a" if math.isnan(x) else f"{100 * x:5.1f}%"
+
+
+def _hog_model(quick: bool):
+    from perception_plugins.grasp.hog_baseline import train_hog_bow_svm
+    from perception_plugins.grasp.patches import render_hand_patches
+    from reasoner.observations import RobotGrasp
+    patches, labels = render_hand_patches("robot6", 40 if quick else 120, size=64, seed=0)
+    codes = {g.value: g.code for g in RobotGrasp}
+    return train_hog_bow_svm(list(patches), [codes[label] for label in labels], words=64, seed=0)
+
+
+def _hog_read(model, image, hands):
+    """(holding, class) of an image from the HoG baseline on each found hand's crop."""
+    import cv2
+
+    from reasoner.observations import grasp_class, parse_robot_grasp
+    grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+    classes = []
+    for h in hands:
+        x0, y0, x1, y1 = h.box
+        side = max(x1 - x0, y1 - y0, 16)
+        cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+        m = cv2.getRotationMatrix2D((cx, cy), 0, 64.0 / side)
+        m[0, 2] += 32 - cx
+        m[1, 2] += 32 - cy
+        crop = cv2.warpAffine(grey, m, (64, 64), borderMode=cv2.BORDER_REPLICATE)
+        classes.append(grasp_class(parse_robot_grasp(model.predict([crop])[0])).value)
+    held = [c for c in classes if c != "rest"]
+    return (True, held[0]) if held else (False, "rest")
+
+
+def photos(data: Path, quick: bool) -> int:
+    from perception_plugins.realhands import (
+        MEDIAPIPE_ALONE,
+        PASSES,
+        HandDetector,
+        read_hands,
+    )
+    from perception_plugins.realhands.evaluate import (
+        ImageResult,
+        image_truth,
+        read_manifest,
+        score,
+    )
+    from perception_plugins.realhands.images import read_image
+    from perception_plugins.realhands.landmarker import mediapipe_available
+    if not mediapipe_available():
+        print("photos: skipped (MediaPipe not installed: make setup installs it)")
+        return 0
+    labels = read_manifest(data)
+    t0 = time.perf_counter()
+    hog = _hog_model(quick)
+    hog_train = time.perf_counter() - t0
+    detectors = {"ours": HandDetector(PASSES), "mediapipe": HandDetector(MEDIAPIPE_ALONE)}
+    results = defaultdict(list)
+    for label in labels:
+        image = read_image(data / label.file)
+        for name, det in detectors.items():
+            t = time.perf_counter()
+            readings = read_hands(image, det)
+            seconds = time.perf_counter() - t
+            holding, cls = image_truth(readings)
+            results[name].append(ImageResult(label, len(readings), holding, cls, seconds))
+            if name == "ours":
+                t = time.perf_counter()
+                holding, cls = _hog_read(hog, image, [r.hand for r in readings])
+                results["hog"].append(ImageResult(label, len(readings), holding, cls,
+                                                  seconds + time.perf_counter() - t))
+    sources = sorted({lab.source for lab in labels})
+    real = [s for s in sources if "semi-synthetic" not in s]
+    print(f"photos: {len(labels)} labelled photographs from {data} (HoG baseline trained in {hog_train:.1f} s "
+          f"on rendered patches)")
+    head = (f"{'source':44s} {'method':10s} {'hands found/labelled':>21s} {'precision':>9s} {'recall':>7s} "
+            f"{'holding acc':>16s} {'pow/prec/rest acc':>17s} {'power/prec acc':>15s} {'s/image':>8s}")
+    print(head)
+    groups = [(s, [s]) for s in sources] + [("ALL REAL", real)]
+    for title, members in groups:
+        for method in ("ours", "mediapipe", "hog"):
+            rs = [r for r in results[method] if r.label.source in members]
+            sc = score(rs)
+            print(f"{title[:44]:44s} {method:10s} {sc.true_pos:>4d} of {sc.found:>3d} / {sc.labelled_hands:>3d} "
+                  f"{_fmt(sc.precision):>12s} {_fmt(sc.recall):>7s} {_pct(sc.holding_correct, sc.holding_total):>16s} "
+                  f"{_pct(sc.class_correct, sc.class_total):>17s} {_pct(sc.pp_correct, sc.pp_total):>15s} "
+                  f"{sc.seconds / max(sc.images, 1):8.2f}")
+    print("goals on real photographs: hand recall >= 85%, holding accuracy >= 85%, power/precision >= 80%")
+    print("(hog uses the hands 'ours' found, so its detection columns repeat ours; its time adds its own)")
+    return 0
+
+
+SECTIONS = {"photos": photos}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--data", type=Path, default=DEFAULT_DATA)
+    ap.add_argument("--quick", action="store_true", help="smaller baseline training set")
+    ap.add_argument("--section", nargs="*", choices=sorted(SECTIONS), default=None)
+    args = ap.parse_args()
+    if not (args.data / "MANIFEST.tsv").is_file():
+        print(f"bench_real: skipped ({args.data} has no MANIFEST.tsv)")
+        return 0
+    failed = 0
+    for name in args.section or list(SECTIONS):
+        print(f"\n--- {name}")
+        failed += SECTIONS[name](args.data, args.quick)
+    return failed
+
+
+if __name__ == "__main__":
+    sys.exit(main())

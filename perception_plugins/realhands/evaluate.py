@@ -1,0 +1,128 @@
+"""Scoring hand detection, holding and grasp class on labelled real photographs
+(``../shared/realdata/MANIFEST.tsv``: per file ``n_hands``, ``hand_grasps_object``, ``grasp_kind``).
+
+The labels give counts, not boxes: an image with ``n`` labelled hands and ``k`` found counts
+``min(n, k)`` true positives, ``k - n`` false positives when ``k > n`` and ``n - k`` misses when
+``k < n`` (a count match, not a location match). Holding per image: labelled ``yes…`` or ``no…``
+(``uncertain`` and contact-only labels are left out); predicted holding when any found hand holds
+(no hand found: not holding). Grasp class per image: ``power…``/``precision…`` for a holding image,
+``rest`` for a labelled non-holding one, others left out; predicted: the class of the most
+confident holding hand, else rest. Semi-synthetic files (composited backgrounds) form a source of
+their own, outside the real total.
+"""
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+from reasoner.errors import PerceptionError
+
+__all__ = ["ImageResult", "PhotoLabel", "Score", "image_truth", "read_manifest", "score"]
+
+
+@dataclass(frozen=True)
+class PhotoLabel:
+    file: str
+    source: str
+    hands: int
+    holding: bool | None
+    grasp_class: str | None        # power / precision / rest, None when not usable
+
+
+def _holding(text: str) -> bool | None:
+    t = text.strip().lower()
+    if t.startswith("yes"):
+        return True
+    if t.startswith("no"):
+        return False
+    return None
+
+
+def _grasp_class(kind: str, holding: bool | None) -> str | None:
+    k = kind.strip().lower()
+    if holding is False:
+        return "rest"
+    if holding is True and k.startswith("power"):
+        return "power"
+    if holding is True and k.startswith("precision"):
+        return "precision"
+    return None
+
+
+def read_manifest(root) -> tuple[PhotoLabel, ...]:
+    """The labelled photographs (``images/…``) of a realdata folder, sorted by file."""
+    path = Path(root) / "MANIFEST.tsv"
+    if not path.is_file():
+        raise PerceptionError("no MANIFEST.tsv in the real-data folder", source=str(root))
+    out = []
+    with path.open(encoding="utf-8", newline="") as f:
+        for i, row in enumerate(csv.DictReader(f, delimiter="\t"), start=2):
+            if not row.get("file", "").startswith("images/"):
+                continue
+            try:
+                n = int(row["n_hands"])
+            except (KeyError, ValueError):
+                raise PerceptionError(f"n_hands is not a number: {row.get('n_hands')!r}", source=str(path),
+                                      line=i) from None
+            holding = _holding(row.get("hand_grasps_object", ""))
+            source = row.get("source_repo", "?")
+            if row.get("realism", "").upper().startswith("SEMI-SYNTHETIC"):
+                source += " (semi-synthetic)"
+            out.append(PhotoLabel(row["file"], source, n, holding, _grasp_class(row.get("grasp_kind", ""), holding)))
+    return tuple(sorted(out, key=lambda p: p.file))
+
+
+@dataclass(frozen=True)
+class ImageResult:
+    """What one method said of one photograph: hands found, holding, grasp class, seconds."""
+    label: PhotoLabel
+    found: int
+    holding: bool
+    grasp_class: str
+    seconds: float
+
+
+def image_truth(readings) -> tuple[bool, str]:
+    """(holding, class) of an image from its hands' grasps (``HandReading``-like: ``.grasp``)."""
+    holders = [r.grasp for r in readings if r.grasp is not None and r.grasp.holding]
+    if not holders:
+        return False, "rest"
+    best = max(holders, key=lambda g: g.p_holding)
+    return True, best.grasp_class.value
+
+
+@dataclass(frozen=True)
+class Score:
+    images: int
+    labelled_hands: int
+    found: int
+    true_pos: int
+    holding_correct: int
+    holding_total: int
+    class_correct: int
+    class_total: int
+    pp_correct: int                  # power/precision images whose class is right
+    pp_total: int
+    seconds: float
+
+    @property
+    def precision(self) -> float:
+        return self.true_pos / self.found if self.found else float("nan")
+
+    @property
+    def recall(self) -> float:
+        return self.true_pos / self.labelled_hands if self.labelled_hands else float("nan")
+
+
+def score(results) -> Score:
+    results = list(results)
+    tp = sum(min(r.found, r.label.hands) for r in results)
+    hold = [r for r in results if r.label.holding is not None]
+    cls = [r for r in results if r.label.grasp_class is not None]
+    pp = [r for r in cls if r.label.grasp_class in ("power", "precision")]
+    return Score(len(results), sum(r.label.hands for r in results), sum(r.found for r in results), tp,
+                 sum(r.holding == r.label.holding for r in hold), len(hold),
+                 sum(r.grasp_class == r.label.grasp_class for r in cls), len(cls),
+                 sum(r.grasp_class == r.label.grasp_class for r in pp), len(pp),
+                 sum(r.seconds for r in results))
