@@ -15,7 +15,6 @@ Every part has a default that works out of the box:
 from __future__ import annotations
 
 import json
-import sys
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -226,16 +225,8 @@ class Mind:
     def load(cls, path) -> "Mind":
         from .ccg import Lexicon
         text = read_text(path)
-        try:
-            config = json.loads(text)
-        except RecursionError:
-            raise ValidationError("not a mind configuration (JSON): nested too deeply", source=str(path)) from None
-        except json.JSONDecodeError as exc:
-            raise ValidationError(f"not a mind configuration (JSON): {exc.msg}", source=str(path),
-                                  line=exc.lineno, column=exc.colno) from None
-        except ValueError:  # an integer past Python's digit limit
-            raise ValidationError(f"not a mind configuration (JSON): a number has more than "
-                                  f"{sys.get_int_max_str_digits()} digits", source=str(path)) from None
+        from .streams import load_json
+        config = load_json(text, str(path), error=ValidationError, what="not a mind configuration (JSON)")
         if not isinstance(config, dict) or type(config.get("mirror")) is not int or config["mirror"] != 1 \
                 or "lexicon" not in config:
             raise ValidationError("not a mind configuration (needs \"mirror\": 1 and \"lexicon\")", source=str(path))

@@ -17,7 +17,7 @@ from .fileio import atomic_write, read_text
 from .observations import (Command, Plan, Triplet, VisualSentence, parse_observation)
 
 __all__ = ["parse_triplet_line", "read_triplets", "iter_triplets", "read_visual_sentences",
-           "read_observations", "read_plan", "write_jsonl", "triplets_from_text", "sniff_format"]
+           "read_observations", "read_plan", "write_jsonl", "triplets_from_text", "sniff_format", "load_json"]
 
 
 def parse_triplet_line(line: str, *, source: str | None = None, lineno: int | None = None,
@@ -56,21 +56,30 @@ def sniff_format(text: str) -> str:
     return "text"
 
 
+def load_json(text: str, source: str | None = None, *, line: int | None = None, full_text: str | None = None,
+              error: type[MirrorError] = ParseError, what: str = "not valid JSON"):
+    """``json.loads`` whose every failure is one ``error`` naming the source, line and column:
+    a syntax error, nesting too deep (``RecursionError``) or an integer past Python's digit limit
+    (a ``ValueError``). ``line``: the line ``text`` starts on in ``full_text`` (JSONL records)."""
+    try:
+        return json.loads(text)
+    except RecursionError:
+        raise error(f"{what}: nested too deeply", source=source, line=line) from None
+    except json.JSONDecodeError as exc:
+        where = exc.lineno if line is None else line + exc.lineno - 1
+        raise error(f"{what}: {exc.msg}", source=source, line=where, column=exc.colno,
+                    text=full_text if full_text is not None else text) from None
+    except ValueError:  # int('1555…') past sys.get_int_max_str_digits()
+        raise error(f"{what}: a number has more than {sys.get_int_max_str_digits()} digits",
+                    source=source, line=line) from None
+
+
 def _jsonl_records(text: str, source: str) -> Iterator[tuple[int, dict]]:
     for lineno, line in enumerate(text.splitlines(), 1):
         s = line.strip()
         if not s or s.startswith("#"):
             continue
-        try:
-            record = json.loads(s)
-        except RecursionError:
-            raise ParseError("not valid JSON: nested too deeply", source=source, line=lineno) from None
-        except json.JSONDecodeError as exc:
-            raise ParseError(f"not valid JSON: {exc.msg}", source=source, line=lineno, column=exc.colno,
-                             text=text) from None
-        except ValueError:  # an integer past Python's digit limit (sys.get_int_max_str_digits)
-            raise ParseError(f"not valid JSON: a number has more than {sys.get_int_max_str_digits()} digits",
-                             source=source, line=lineno) from None
+        record = load_json(s, source, line=lineno, full_text=text)
         if not isinstance(record, dict):
             raise ParseError(f"expected a JSON object, got {type(record).__name__}", source=source, line=lineno)
         yield lineno, record
@@ -176,13 +185,7 @@ def read_plan(path: str | Path) -> Plan:
     if not text.strip():
         raise ParseError("empty plan file", source=source)
     if text.lstrip().startswith("{"):
-        try:
-            data = json.loads(text)
-        except RecursionError:
-            raise ParseError("not valid JSON: nested too deeply", source=source) from None
-        except json.JSONDecodeError as exc:
-            raise ParseError(f"not valid JSON: {exc.msg}", source=source, line=exc.lineno, column=exc.colno,
-                             text=text) from None
+        data = load_json(text, source)
         if not isinstance(data, dict) or not isinstance(data.get("commands"), list):
             raise ValidationError("a plan file needs a 'commands' list", source=source)
         commands = []

@@ -12,6 +12,7 @@ from pathlib import Path
 from reasoner.errors import PerceptionError
 from reasoner.fileio import atomic_write, read_text
 from reasoner.observations import Consequence, ConsequenceKind, Triplet
+from reasoner.streams import load_json
 
 __all__ = ["Event", "HandTruth", "GroundTruth", "load_ground_truth"]
 
@@ -103,13 +104,7 @@ class GroundTruth:
 def load_ground_truth(path) -> GroundTruth:
     """Read a ground-truth JSON file written by the generator."""
     text = read_text(path)
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise PerceptionError(f"not JSON: {exc.msg}", source=str(path), line=exc.lineno, column=exc.colno) from None
-    except (ValueError, RecursionError) as exc:   # an integer past Python's digit limit, or nesting too deep
-        why = "nested too deeply" if isinstance(exc, RecursionError) else "a number has too many digits"
-        raise PerceptionError(f"not JSON: {why}", source=str(path)) from None
+    data = load_json(text, str(path), error=PerceptionError, what="not JSON")
     if not isinstance(data, dict):
         raise PerceptionError("ground truth must be a JSON object", source=str(path))
     return GroundTruth.from_dict(data, source=str(path))

@@ -82,7 +82,7 @@ def _text(path: str) -> tuple[str, str]:
 
 def read_sequence(text: str, source: str, lexicon):
     """Observed actions from a triplet stream or from parsed semantics (sniffed)."""
-    from ..streams import triplets_from_text
+    from ..streams import load_json, triplets_from_text
     from .world import observation_from_semantics, observations_from_triplets
     lines = [(i, l.strip()) for i, l in enumerate(text.splitlines(), 1) if l.strip() and not l.strip().startswith("#")]
     if not lines:  # an empty stream is an episode with no actions, as for `trees` and `commands`
@@ -90,21 +90,11 @@ def read_sequence(text: str, source: str, lexicon):
     first = lines[0][1]
     records = None
     if first.startswith("{"):
-        try:
-            head = json.loads(first)
-        except RecursionError:
-            raise ReasoningError("not valid JSON: nested too deeply", source=source, line=lines[0][0]) from None
-        except ValueError as exc:  # JSONDecodeError, or an integer past Python's digit limit
-            raise ReasoningError(f"not valid JSON: {_json_problem(exc)}", source=source, line=lines[0][0]) from None
+        head = load_json(first, source, line=lines[0][0], full_text=text, error=ReasoningError)
         if isinstance(head, dict) and ("semantics" in head or "parses" in head):
             records = []
             for lineno, line in lines:
-                try:
-                    rec = json.loads(line)
-                except RecursionError:
-                    raise ReasoningError("not valid JSON: nested too deeply", source=source, line=lineno) from None
-                except ValueError as exc:
-                    raise ReasoningError(f"not valid JSON: {_json_problem(exc)}", source=source, line=lineno) from None
+                rec = load_json(line, source, line=lineno, full_text=text, error=ReasoningError)
                 records.append((lineno, _record_semantics(rec, source, lineno)))
     elif "(" in first:
         records = [(lineno, line) for lineno, line in lines]
@@ -119,13 +109,6 @@ def read_sequence(text: str, source: str, lexicon):
     if lexicon is None:
         raise ReasoningError("a triplet stream needs --lexicon to give the actions their meanings", source=source)
     return observations_from_triplets(triplets_from_text(text, source=source), lexicon)
-
-
-def _json_problem(exc: ValueError) -> str:
-    """What ``json.loads`` objected to: a syntax error, or an integer of too many digits."""
-    if isinstance(exc, json.JSONDecodeError):
-        return exc.msg
-    return f"a number has more than {sys.get_int_max_str_digits()} digits"
 
 
 def _record_semantics(rec, source: str, lineno: int) -> str:

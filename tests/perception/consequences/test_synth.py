@@ -79,7 +79,7 @@ def test_bad_requests(tmp_path):
         load_ground_truth(tmp_path / "bad.json")
 
 
-@pytest.mark.parametrize("text, why", [('{"fps": 1' + "5" * 5000 + "}", "a number has too many digits"),
+@pytest.mark.parametrize("text, why", [('{"fps": 1' + "5" * 5000 + "}", "a number has more than 4300 digits"),
                                        ("[" * 100000 + "]" * 100000, "nested too deeply")])
 def test_ground_truth_json_past_the_parser_limits(tmp_path, text, why):
     """A 5000-digit number or deep nesting was a ValueError/RecursionError traceback (issue 21)."""
