@@ -94,7 +94,8 @@ def cmd_evaluate(args) -> int:
     """``mirror evaluate NAME ...`` → an evaluator plugin named NAME, else the lexicon evaluator."""
     argv = list(args.rest)
     if not argv:
-        raise ValidationError("usage: mirror evaluate LEXICON TEST.jsonl | mirror evaluate <evaluator> ARGS...")
+        raise ValidationError("usage: mirror evaluate LEXICON TEST.jsonl [--json] [--all] [--no-generalize] "
+                              "| mirror evaluate <evaluator> ARGS...")
     evaluators = {ep.name: ep for ep in metadata.entry_points(group="mirror.evaluators")}
     if argv[0] in evaluators:
         try:
@@ -143,8 +144,24 @@ def register(sub) -> None:
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_execute)
 
-    p = sub.add_parser("evaluate", help="evaluate a lexicon on test data, or run a named evaluator")
-    p.add_argument("rest", nargs=argparse.REMAINDER)
+    p = sub.add_parser(
+        "evaluate", help="evaluate a lexicon on test data, or run a named evaluator",
+        usage="%(prog)s LEXICON TEST.jsonl [--json] [--all] [--no-generalize]\n"
+              "       %(prog)s EVALUATOR [ARGS...]",
+        description="With a lexicon: parse every example of TEST.jsonl (training lines or test "
+                    "chains) and compare the best meaning with the annotation (exact match by "
+                    "α-equivalence, logical equivalence by sympy); words with no entry are "
+                    "generalised as the lexicon's 'generalize' directive says (written by "
+                    "'mirror learn'). Exit 0 when every example parsed, 1 otherwise. With the "
+                    "name of an evaluator plugin (entry-point group mirror.evaluators) first, "
+                    "the remaining arguments go to that evaluator.",
+        epilog="Lexicon evaluator arguments: LEXICON (a .ccg or NLTK lexicon file), TEST.jsonl "
+               "(annotated examples), --json (machine output: summary and outcomes), --all (list "
+               "every example, not only errors and generalisations), --no-generalize (ignore the "
+               "lexicon's 'generalize' directive: an unknown word fails its example). "
+               "'mirror evaluate LEXICON TEST.jsonl --help' prints the evaluator's own help.")
+    p.add_argument("rest", nargs=argparse.REMAINDER, metavar="ARGS",
+                   help="LEXICON TEST.jsonl [options], or EVALUATOR [ARGS...] (see below)")
     p.set_defaults(func=cmd_evaluate)
 
     p = sub.add_parser("demo", help="the end-to-end demo: video → trees → meanings → plan → robot (writes a report)")

@@ -39,6 +39,7 @@ class EpisodeResult:
     semantics: tuple               # each triplet's meaning (a Term), None for body actions
     world: Any = field(repr=False)  # the reasoner.axioms.World of the episode
     syntax_errors: tuple = ()      # observations the MACFG could not attach (forest kept unchanged)
+    generalised: tuple = ()        # "word: provenance" for each word the lexicon had no entry for
 
     @property
     def final(self):
@@ -57,6 +58,7 @@ class EpisodeResult:
     def to_json(self) -> dict:
         return {"triplets": [str(t) for t in self.triplets],
                 "syntax_errors": [str(e) for e in self.syntax_errors],
+                "generalised": list(self.generalised),
                 "trees": [str(f) for f in self.forests],
                 "semantics": [None if s is None else str(s) for s in self.semantics],
                 **self.final.to_json()}
@@ -95,11 +97,14 @@ class Mind:
 
     ``lexicon``: a ``reasoner.ccg.Lexicon`` or a path (default ``corpora/maniac/seed.ccg``);
     ``axioms``: extra axiom files (``.lp`` or logic notation) added to the shipped base;
-    ``thesis`` / ``commonsense``: switch the thesis's A1–A4 and the added common sense.
+    ``thesis`` / ``commonsense``: switch the thesis's A1–A4 and the added common sense;
+    ``generalize=False``: ignore the lexicon's ``generalize`` directive when observing (an
+    action word with no entry is then an error; with it, an unseen verb borrows the meaning of
+    its nearest known WordNet relative, listed in ``EpisodeResult.generalised``).
     """
 
     def __init__(self, lexicon=None, axioms: Sequence[str] = (), thesis: bool = True,
-                 commonsense: bool = True, grammar=None):
+                 commonsense: bool = True, grammar=None, generalize: bool = True):
         from .ccg import Lexicon
         if lexicon is None or isinstance(lexicon, (str, Path)):
             lexicon = Lexicon.load(lexicon or DEFAULT_LEXICON)
@@ -107,6 +112,7 @@ class Mind:
         self.axioms = tuple(str(a) for a in axioms)
         self.thesis, self.commonsense = thesis, commonsense
         self.grammar = grammar
+        self.generalize = generalize
         self._domain = None
         self.episode: EpisodeResult | None = None
 
@@ -153,12 +159,14 @@ class Mind:
         # destructive actions (FinishedCut, ...) end a contact: they carry no meaning of their own
         table = default_action_table()
         meaningful = [t for t in triplets if table.kind(t.action) != "destructive" or t.action == "Ungrasp"]
-        observed = observations_from_triplets(meaningful, self._lexicon)
+        lexicon = self._lexicon if self.generalize else self._lexicon.with_generalize(None)
+        observed = observations_from_triplets(meaningful, lexicon)
         by_triplet = dict(zip(map(id, meaningful), observed))
         semantics = tuple(None if id(t) not in by_triplet or by_triplet[id(t)].action.pred in ("grasp", "ungrasp")
                           else _meaning(by_triplet[id(t)]) for t in triplets)
         world = World(observed, self.domain, init=tuple(init))
-        self.episode = EpisodeResult(observations, triplets, forests, semantics, world, tuple(parser.errors))
+        self.episode = EpisodeResult(observations, triplets, forests, semantics, world, tuple(parser.errors),
+                                     _generalised(meaningful, lexicon))
         return self.episode
 
     def query(self, formula: str, t: int | None = None) -> QueryResult:
@@ -261,6 +269,29 @@ def _check_config(config: dict, source: str) -> None:
         if not isinstance(item, str):
             raise ValidationError(f"\"axioms\"[{i}] must be a string (a file name), not a {json_kind(item)} "
                                   f"({json_text(item)})", source=source)
+
+
+def _generalised(triplets, lexicon) -> tuple[str, ...]:
+    """``word: provenance`` for the words of ``triplets`` that ``lexicon``'s ``generalize``
+    directive gave entries (those the best parse used), in order of first use."""
+    if not lexicon.generalize:
+        return ()
+    from .ccg import parse
+    out: dict = {}
+    for t in triplets:
+        tokens = [t.subject, t.action, t.patient]
+        if all(lexicon.entries_for(w) or lexicon.entries_for(w.lower()) for w in tokens):
+            continue
+        for toks in (tokens, [w.lower() for w in tokens]):
+            try:
+                parses = parse(lexicon, toks, k=1)
+            except MirrorError:
+                continue
+            if parses:
+                for e in parses[0].generalised:
+                    out.setdefault(f"{e.word}: {e.provenance}", None)
+                break
+    return tuple(out)
 
 
 def _meaning(observed):
