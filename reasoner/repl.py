@@ -47,13 +47,20 @@ class Session:
     undo_stack: list = field(default_factory=list)
     triplets: list = field(default_factory=list)
     world: object = None
+    generalize: bool = True   # False: ignore the lexicon's 'generalize' directive
 
     @classmethod
-    def start(cls, lexicon_path: str | None = None) -> "Session":
+    def start(cls, lexicon_path: str | None = None, generalize: bool = True) -> "Session":
         from .ccg import Lexicon
         path = Path(lexicon_path) if lexicon_path else (DEFAULT_LEXICON if DEFAULT_LEXICON.exists() else None)
         lexicon = Lexicon.load(path) if path else Lexicon()
-        return cls(lexicon=lexicon, path=path if lexicon_path else None)
+        return cls(lexicon=lexicon, path=path if lexicon_path else None, generalize=generalize)
+
+    @property
+    def parsing_lexicon(self):
+        """The lexicon parsing uses: the session's, without its 'generalize' directive when
+        generalisation is off."""
+        return self.lexicon if self.generalize else self.lexicon.with_generalize(None)
 
     # ------------------------------------------------------------------ dispatch
     def run(self, line: str) -> str:
@@ -194,13 +201,14 @@ class Session:
         from .ccg.derivation import layout
         if not rest:
             raise ValidationError("usage: parse TOKEN...")
-        parses = parse(self.lexicon, rest, k=3)
+        parses = parse(self.parsing_lexicon, rest, k=3)
         if not parses:
             return f"no parse for {rest!r}"
         best = parses[0]
         out = [layout(best.derivation), ""]
         for p in parses:
             out.append(f"{p.probability:.4f}  {p.semantics}")
+            out.extend(f"        {e.word}: {e.provenance} ({e})" for e in p.generalised)
         return "\n".join(out)
 
     # ------------------------------------------------------------------ reasoning
@@ -210,7 +218,7 @@ class Session:
             raise ValidationError("usage: observe FILE")
         triplets = read_triplets(rest)
         from .axioms import Domain, World
-        world = World.from_triplets(triplets, self.lexicon, domain=Domain.from_lexicon(self.lexicon))
+        world = World.from_triplets(triplets, self.parsing_lexicon, domain=Domain.from_lexicon(self.lexicon))
         self.triplets, self.world = triplets, world
         return f"observed {len(triplets)} triplets, {world.steps} actions with meanings"
 
@@ -355,7 +363,7 @@ def interactive(session: Session) -> int:
 
 
 def cmd_repl(args) -> int:
-    session = Session.start(args.lexicon)
+    session = Session.start(args.lexicon, generalize=not args.no_generalize)
     if args.script:
         from .fileio import read_text
         return run_script(session, read_text(args.script).splitlines(keepends=True))
@@ -368,4 +376,6 @@ def register(sub) -> None:
     p = sub.add_parser("repl", help="compose lexicon entries interactively (or run a REPL script from stdin)")
     p.add_argument("--lexicon", help="start from this lexicon (default: corpora/maniac/seed.ccg)")
     p.add_argument("--script", help="run the commands of this file and exit")
+    p.add_argument("--no-generalize", action="store_true",
+                   help="ignore the lexicon's 'generalize' directive: a word with no entry is an error")
     p.set_defaults(func=cmd_repl)

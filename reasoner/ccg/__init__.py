@@ -31,11 +31,16 @@ __all__ = ["Lexicon", "LexicalEntry", "UnaryRule", "Generator", "parse", "Parse"
 
 
 def parse(lexicon: Lexicon, tokens_or_text, k: int | None = 10, *, rules=None,
-          max_items: int | None = None, max_nodes: int | None = None) -> list[Parse]:
+          max_items: int | None = None, max_nodes: int | None = None,
+          generalize: bool = True) -> list[Parse]:
     """Parse tokens (a list, or a whitespace-separated string) into their ``k`` most probable
     meanings (all when ``k`` is None), best first. An empty list means no complete parse;
-    a token with no entry and no generator raises ``CCGParseError``; a chart past its bounds
-    (``max_items``, ``max_nodes``: see :mod:`.chart`) raises ``ResourceLimitError``."""
+    a token with no entry and no generator raises ``CCGParseError``, unless the lexicon's
+    ``generalize`` directive gives it entries (``Parse.generalised`` lists those used;
+    ``generalize=False`` ignores the directive); a chart past its bounds (``max_items``,
+    ``max_nodes``: see :mod:`.chart`) raises ``ResourceLimitError``."""
+    if not generalize:
+        lexicon = lexicon.with_generalize(None)
     kw = {} if max_items is None else {"max_items": max_items}
     if max_nodes is not None:
         kw["max_nodes"] = max_nodes

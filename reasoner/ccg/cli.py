@@ -15,7 +15,11 @@ def register(subparsers) -> None:
                     "meanings. Without TEXT, each line of stdin is parsed and its result printed "
                     "at once; a line that fails (a token with no entry, not UTF-8, a bound "
                     "passed) is reported on stderr as '<stdin>:LINE: ...', the other lines are "
-                    "still parsed, and the exit status is 1.",
+                    "still parsed, and the exit status is 1. A word with no entry gets one by "
+                    "the lexicon's 'generalize' directive when it has one ('generalize "
+                    "wordnet', written by 'mirror learn': an unseen verb borrows the entry of "
+                    "its nearest known WordNet relative at a lower weight); such entries are "
+                    "listed under the meaning as 'generalised ...'.",
         epilog="Tokens starting with '-' go after '--', which ends the options: "
                "%(prog)s --lexicon L -- -x cut y. An error in the lexicon prints its message, "
                "then the offending line and a caret under the bad character.")
@@ -26,6 +30,8 @@ def register(subparsers) -> None:
     p.add_argument("--tree", action="store_true", help="print derivations as trees, not the CCG layout")
     p.add_argument("--no-derivation", action="store_true", help="print meanings only")
     p.add_argument("--rules", help="override the lexicon's combinators (e.g. 'nltk' or '> < >B <B')")
+    p.add_argument("--no-generalize", action="store_true",
+                   help="ignore the lexicon's 'generalize' directive: a word with no entry is an error")
     p.set_defaults(func=cmd_parse)
 
 
@@ -41,6 +47,8 @@ def _render(tokens, parses, args) -> str:
         out.append(f"{rank}. {p.semantics if p.semantics is not None else p.category}"
                    f"   P={p.probability:.6g}  ({p.derivation_count} derivation"
                    f"{'s' if p.derivation_count != 1 else ''}, {p.category})")
+        for e in p.generalised:
+            out.append(f"   {e.word}: {e.provenance}: {e}")
         if not args.no_derivation:
             out.append(tree(p.derivation) if args.tree else layout(p.derivation))
     return "\n".join(out)
@@ -82,6 +90,8 @@ def cmd_parse(args) -> int:
     if args.k < 1:
         raise MirrorError(f"-k must be at least 1, got {args.k}")
     lex = Lexicon.load(args.lexicon)
+    if args.no_generalize:
+        lex = lex.with_generalize(None)
     rules = args.rules.split() if args.rules else None
     if rules is not None:
         try:

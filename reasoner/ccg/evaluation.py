@@ -1,7 +1,9 @@
 """``mirror evaluate LEXICON TEST.jsonl``: a learned lexicon against annotated test data.
 
-Each example (training lines or test chains, :mod:`.training`) is parsed with generalisation
-(:mod:`.generalize`); its best meaning is compared with the annotation by α-equivalence (exact
+Each example (training lines or test chains, :mod:`.training`) is parsed as ``mirror parse``
+parses, with generalisation as the lexicon's ``generalize`` directive says (:mod:`.generalize`;
+``generalize=False`` / ``--no-generalize``: none; an explicit ``wordnet`` reader: WordNet
+generalisation with that reader, directive or not); its best meaning is compared with the annotation by α-equivalence (exact
 match) and by the sympy bridge ``reasoner.logic.equivalent`` (logical equivalence). Coverage is
 the share of examples with any parse. The generalised entries used are listed, and the errors.
 """
@@ -37,12 +39,17 @@ class Outcome:
                 "generalised": list(self.generalised), "error": self.error}
 
 
-def evaluate(lexicon: Lexicon, examples, *, wordnet=None) -> tuple[Outcome, ...]:
+def evaluate(lexicon: Lexicon, examples, *, wordnet=None, generalize: bool = True
+             ) -> tuple[Outcome, ...]:
     """One :class:`Outcome` per example, in order."""
+    from . import parse
     out = []
     for ex in examples:
         try:
-            parses, used = parse_generalised(lexicon, ex.tokens, k=1, wordnet=wordnet)
+            if wordnet is not None and generalize:
+                parses, _ = parse_generalised(lexicon, ex.tokens, k=1, wordnet=wordnet)
+            else:
+                parses = parse(lexicon, ex.tokens, k=1, generalize=generalize)
         except MirrorError as exc:
             out.append(Outcome(ex.id, ex.tokens, str(ex.semantics), None, False, False, (), exc.message))
             continue
@@ -52,7 +59,7 @@ def evaluate(lexicon: Lexicon, examples, *, wordnet=None) -> tuple[Outcome, ...]
         got = parses[0].semantics
         exact = logic.alpha_equivalent(got, ex.semantics)
         equiv = exact or logic.equivalent(got, ex.semantics)
-        gen = tuple(str(g) for g in used if g.relation != "segment")
+        gen = tuple(f"{e.word}: {e.provenance}: {e}" for e in parses[0].generalised)
         out.append(Outcome(ex.id, ex.tokens, str(ex.semantics), str(got), exact, equiv, gen))
     return tuple(out)
 
@@ -71,22 +78,26 @@ def summary(outcomes) -> dict:
 
 def main(argv) -> int:
     p = argparse.ArgumentParser(prog="mirror evaluate",
-                                description="Evaluate a lexicon on annotated JSONL test data.")
-    p.add_argument("lexicon")
-    p.add_argument("test")
+                                description="Evaluate a lexicon on annotated JSONL test data "
+                                            "(exit 0 when every example parsed, 1 otherwise).")
+    p.add_argument("lexicon", help="a .ccg or NLTK-notation lexicon file (e.g. from 'mirror learn')")
+    p.add_argument("test", help="annotated examples: training JSONL lines or test chains")
     p.add_argument("--json", action="store_true", help="machine output")
     p.add_argument("--all", action="store_true", help="list every example, not only errors and generalisations")
+    p.add_argument("--no-generalize", action="store_true",
+                   help="ignore the lexicon's 'generalize' directive: an unknown word fails its example")
     try:
         args = p.parse_args(argv)
     except SystemExit as exc:
         if exc.code:
-            raise ValidationError("usage: mirror evaluate LEXICON TEST.jsonl [--json] [--all]") from None
+            raise ValidationError("usage: mirror evaluate LEXICON TEST.jsonl [--json] [--all] "
+                                  "[--no-generalize]") from None
         return 0
     lex = Lexicon.load(args.lexicon)
     examples = read_examples(args.test)
     if not examples:
         raise ValidationError("no test examples", source=args.test)
-    outcomes = evaluate(lex, examples)
+    outcomes = evaluate(lex, examples, generalize=not args.no_generalize)
     s = summary(outcomes)
     if args.json:
         print(json.dumps({"summary": s, "outcomes": [o.to_dict() for o in outcomes]}, indent=1))

@@ -18,20 +18,28 @@ For each token without a written entry:
 
 :func:`parse_generalised` parses with the extended lexicon and reports the generalised entries
 its best derivation used.
+
+Where users parse, a lexicon's ``generalize wordnet`` directive (written by ``mirror learn``)
+makes ``Lexicon.lookup`` call :func:`generalised_entries` for a token with neither an entry nor
+a generator, so ``mirror parse``, ``Mind.observe``, the REPL and ``mirror evaluate`` all
+generalise; each entry made carries its ``provenance``, and :func:`generalised` lists those a
+derivation used. Without WordNet installed the directive warns once
+(:class:`GeneralizationWarning`) and unknown words are errors.
 """
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 from .. import logic
-from ..errors import CCGParseError
 from ..logic import Const, Term
 from . import semantics as sem
 from .category import parse_category
 from .lexicon import LexicalEntry, Lexicon
 
-__all__ = ["Generalisation", "generalise", "parse_generalised", "similarity"]
+__all__ = ["Generalisation", "GeneralizationWarning", "generalise", "generalise_word",
+           "generalised", "generalised_entries", "parse_generalised", "similarity"]
 
 
 @dataclass(frozen=True)
@@ -97,6 +105,40 @@ def _rename(term: Term, old: str, new: str) -> Term:
     return logic.App(_rename(term.fn, old, new), _rename(term.arg, old, new))
 
 
+def generalise_word(lexicon: Lexicon, token: str, wordnet, *, threshold: float = 0.5,
+                    penalty: float = 1.0, template_weight: float = -3.0,
+                    templates: dict | None = None) -> tuple[Generalisation, ...]:
+    """What generalisation makes for one token with neither a written entry nor a generator
+    (see the module docstring); each entry's ``provenance`` says where it comes from."""
+    if templates is None:
+        templates = _templates(lexicon)
+    made: list[Generalisation] = []
+    by_cat: dict = {}
+    for word, cats in sorted(templates.items()):
+        s, why = similarity(wordnet, token, word)
+        for cat, e in cats.items():
+            best = by_cat.get(cat)
+            if best is None or (s, e.weight) > (best[0], best[2].weight):
+                by_cat[cat] = (s, why, e, word)
+    for cat, (s, why, e, word) in sorted(by_cat.items(), key=lambda kv: str(kv[0])):
+        new_sem = _rename(e.semantics, word, token) if s >= threshold else None
+        if new_sem is not None:
+            entry = LexicalEntry(token, cat, sem.normalize(new_sem),
+                                 round(e.weight + math.log(s) - penalty, 6),
+                                 provenance=f"generalised from {word} via WordNet ({why}, "
+                                            f"similarity {s:.2f}; weight {e.weight:g} there)")
+            made.append(Generalisation(token, entry, word, why, s))
+        else:
+            entry = _bare(token, cat, template_weight)
+            if entry is not None:
+                made.append(Generalisation(token, entry, None, "template", 0.0))
+    if wordnet.synsets(token, "n") and not wordnet.morphy(token, "v"):
+        made.append(Generalisation(token, LexicalEntry(
+            token, _ENTITY, Const(token.lower()), template_weight,
+            provenance="generalised as an entity (a WordNet noun)"), None, "entity", 0.0))
+    return tuple(made)
+
+
 def generalise(lexicon: Lexicon, tokens, *, wordnet=None, threshold: float = 0.5,
                penalty: float = 1.0, template_weight: float = -3.0
                ) -> tuple[Lexicon, tuple[Generalisation, ...]]:
@@ -106,39 +148,71 @@ def generalise(lexicon: Lexicon, tokens, *, wordnet=None, threshold: float = 0.5
     for tok in dict.fromkeys(tokens):
         if lexicon.entries_for(tok):
             continue
-        try:
-            generated = lexicon.lookup(tok)
-        except CCGParseError:
-            generated = ()
+        generated = tuple(e for g in lexicon.generators
+                          if (e := g.generate(tok, lexicon.types)) is not None)
         if generated:
             made.extend(Generalisation(tok, e, None, "segment", 1.0) for e in generated)
             continue
-        wn = _wordnet(wordnet)
         if templates is None:
             templates = _templates(lexicon)
-        by_cat: dict = {}
-        for word, cats in sorted(templates.items()):
-            s, why = similarity(wn, tok, word)
-            for cat, e in cats.items():
-                best = by_cat.get(cat)
-                if best is None or (s, e.weight) > (best[0], best[2].weight):
-                    by_cat[cat] = (s, why, e, word)
-        for cat, (s, why, e, word) in sorted(by_cat.items(), key=lambda kv: str(kv[0])):
-            new_sem = _rename(e.semantics, word, tok) if s >= threshold else None
-            if new_sem is not None:
-                entry = LexicalEntry(tok, cat, sem.normalize(new_sem),
-                                     round(e.weight + math.log(s) - penalty, 6))
-                made.append(Generalisation(tok, entry, word, why, s))
-            else:
-                entry = _bare(tok, cat, template_weight)
-                if entry is not None:
-                    made.append(Generalisation(tok, entry, None, "template", 0.0))
-        if wn.synsets(tok, "n") and not wn.morphy(tok, "v"):
-            made.append(Generalisation(tok, LexicalEntry(tok, _ENTITY, Const(tok.lower()),
-                                                         template_weight), None, "entity", 0.0))
+        made.extend(generalise_word(lexicon, tok, _wordnet(wordnet), threshold=threshold,
+                                    penalty=penalty, template_weight=template_weight,
+                                    templates=templates))
     if not made:
         return lexicon, ()
     return lexicon.with_entries(*(g.entry for g in made if g.relation != "segment")), tuple(made)
+
+
+class GeneralizationWarning(UserWarning):
+    """A lexicon's ``generalize`` directive names a resource that is not available."""
+
+
+_UNAVAILABLE: dict = {}    # resource key -> the reason, warned about once per process
+
+
+def _resource(name: str):
+    """The resource a ``generalize NAME`` directive names, or None (warned once) when it is
+    not available."""
+    if name != "wordnet":
+        return None
+    import os
+    from ..wordnet import DEFAULT_ROOT, WordNetError, open_wordnet
+    key = (name, os.environ.get("MIRROR_WORDNET") or DEFAULT_ROOT)
+    if key in _UNAVAILABLE:
+        return None
+    try:
+        return open_wordnet()
+    except (WordNetError, OSError) as exc:
+        _UNAVAILABLE[key] = str(exc)
+        warnings.warn(f"mirror: warning: the lexicon's 'generalize wordnet' needs WordNet, which "
+                      f"is not available ({exc}); words with no entry are errors",
+                      GeneralizationWarning, stacklevel=4)
+        return None
+
+
+def generalised_entries(lexicon: Lexicon, token: str) -> tuple[LexicalEntry, ...]:
+    """The entries ``lexicon.generalize`` makes for ``token`` (memoised per lexicon); empty
+    when the lexicon has no directive or its resource is not available."""
+    if not lexicon.generalize:
+        return ()
+    cache = lexicon.generalisation_cache
+    if token in cache:
+        return cache[token]
+    wordnet = _resource(lexicon.generalize)
+    if wordnet is None:
+        return ()
+    if "\0templates" not in cache:
+        cache["\0templates"] = _templates(lexicon)
+    made = generalise_word(lexicon, token, wordnet, templates=cache["\0templates"])
+    entries = tuple(lexicon.typed(g.entry) for g in made)
+    cache[token] = entries
+    return entries
+
+
+def generalised(derivation) -> tuple[LexicalEntry, ...]:
+    """The entries with a provenance (made by generalisation) a derivation uses, in order."""
+    return tuple(leaf.entry for leaf in derivation.leaves()
+                 if leaf.entry is not None and getattr(leaf.entry, "provenance", None))
 
 
 _ENTITY = parse_category("N")
@@ -159,7 +233,9 @@ def _bare(tok: str, cat, weight: float) -> LexicalEntry | None:
     term = body
     for v in names:
         term = logic.Lam(logic.Var(v), term)
-    return LexicalEntry(tok, cat, sem.normalize(term), weight)
+    return LexicalEntry(tok, cat, sem.normalize(term), weight,
+                        provenance="generalised from no known word: no WordNet relative among "
+                                   "the learned verbs, the bare template")
 
 
 def parse_generalised(lexicon: Lexicon, tokens, *, k: int = 1, wordnet=None, **options):
@@ -167,10 +243,10 @@ def parse_generalised(lexicon: Lexicon, tokens, *, k: int = 1, wordnet=None, **o
     from . import parse
     tokens = tuple(tokens.split()) if isinstance(tokens, str) else tuple(tokens)
     lex, made = generalise(lexicon, tokens, wordnet=wordnet, **options)
-    results = parse(lex, tokens, k=k)
+    results = parse(lex.with_generalize(None), tokens, k=k)
     used = ()
     if results:
-        leaves = {(l.word, l.entry.category, l.entry.semantics) for l in results[0].derivation.leaves()
-                  if l.entry is not None}
+        leaves = {(leaf.word, leaf.entry.category, leaf.entry.semantics)
+                  for leaf in results[0].derivation.leaves() if leaf.entry is not None}
         used = tuple(g for g in made if (g.word, g.entry.category, g.entry.semantics) in leaves)
     return results, used

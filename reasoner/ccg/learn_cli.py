@@ -10,7 +10,10 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "learn", help="learn a weighted CCG lexicon from (tokens, meaning) pairs",
         description="GENLEX by inverse-λ, then SGD on the conditional log-likelihood. Progress "
-                    "per epoch goes to stderr; the lexicon is written atomically.")
+                    "per epoch goes to stderr; the lexicon is written atomically, with the "
+                    "directive 'generalize wordnet' (unless --no-generalize) so that 'mirror "
+                    "parse', 'mirror evaluate', the REPL and Mind.observe generalise to unseen "
+                    "verbs.")
     p.add_argument("train", help="training JSONL (tokens, semantics, id, source)")
     p.add_argument("--seed-lexicon", required=True, help="the syntax-only seed (.ccg)")
     p.add_argument("-o", "--output", required=True, help="where to write the learned lexicon")
@@ -22,6 +25,10 @@ def register(subparsers) -> None:
     p.add_argument("--prune-margin", type=float, default=2.0,
                    help="after each epoch drop entries this far below their word's best")
     p.add_argument("--workers", type=int, default=1, help="processes for GENLEX parsing")
+    p.add_argument("--no-generalize", action="store_true",
+                   help="do not write 'generalize wordnet' into the learned lexicon (by default "
+                        "parsing with it gives an unseen verb the entry of its nearest known "
+                        "WordNet relative)")
     p.set_defaults(func=cmd_learn)
 
 
@@ -34,7 +41,8 @@ def cmd_learn(args) -> int:
     examples = read_examples(args.train)
     seed = Lexicon.load(args.seed_lexicon)
     cfg = LearnConfig(epochs=args.epochs, rate=args.rate, decay=args.decay, l2=args.l2,
-                      seed=args.seed, prune_margin=args.prune_margin, workers=args.workers)
+                      seed=args.seed, prune_margin=args.prune_margin, workers=args.workers,
+                      generalize=None if args.no_generalize else "wordnet")
     t0 = time.perf_counter()
 
     def progress(st):

@@ -13,6 +13,9 @@
 3. Pruning, after every epoch and every ``prune_every`` SGD steps: a learned entry whose weight is more than ``prune_margin``
    below the best entry of the same word and category is dropped (charts are rebuilt without
    it), so ties and contradictory annotations keep all their entries.
+4. The learned lexicon records ``generalize wordnet`` (``LearnConfig.generalize``; None: none),
+   so where it is used to parse, an unseen verb borrows its nearest known relative's entry
+   (:mod:`.generalize`).
 
 Examples with the same tokens and different meanings are kept: their entries share the
 probability mass, and :class:`Contradiction` reports them. An annotation that no entry can
@@ -30,7 +33,7 @@ from ..errors import LearningError, MirrorError
 from . import semantics as sem
 from .chart import build_chart
 from .genlex import genlex, split_seed
-from .lexicon import LexicalEntry, Lexicon
+from .lexicon import GENERALIZERS, LexicalEntry, Lexicon
 from .pccg import expected_features, parses
 
 __all__ = ["LearnConfig", "EpochStats", "Underivable", "Contradiction", "LearnResult", "train",
@@ -49,12 +52,16 @@ class LearnConfig:
     prune_every: int | None = 1000
     workers: int = 1
     max_unknown: int = 2
+    generalize: str | None = "wordnet"   # the learned lexicon's ``generalize`` directive
 
     def __post_init__(self):
         if self.epochs < 0 or self.rate <= 0 or self.decay < 0 or self.l2 < 0 or self.workers < 1 \
                 or (self.prune_margin is not None and self.prune_margin < 0) \
                 or (self.prune_every is not None and self.prune_every < 1):
             raise LearningError(f"bad learning settings: {self}")
+        if self.generalize is not None and self.generalize not in GENERALIZERS:
+            raise LearningError(f"unknown generalisation {self.generalize!r} (known: "
+                                f"{', '.join(GENERALIZERS)}, or None)")
 
 
 @dataclass(frozen=True)
@@ -214,6 +221,8 @@ def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
     examples = tuple(examples)
     if not examples:
         raise LearningError("no training examples")
+    # training sees only the written entries; the learned lexicon records how it generalises
+    seed_lexicon = seed_lexicon.with_generalize(None)
     base, syntax = split_seed(seed_lexicon)
     # GENLEX is a function of (tokens, meaning): repeated pairs are induced once.
     first: dict = {}
@@ -269,7 +278,7 @@ def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
         stats.append(st)
         if progress is not None:
             progress(st)
-    final = _finish(base, learned, theta)
+    final = _finish(base, learned, theta).with_generalize(config.generalize)
     underivable = _underivable(examples, model, theta, reasons)
     contradictions = _contradictions(examples, final)
     return LearnResult(final, tuple(stats), underivable, contradictions, n_proposed, pruned)

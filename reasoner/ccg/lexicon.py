@@ -24,10 +24,12 @@ from . import semantics as sem
 from .category import Atom, CatVar, Category, Functor, atoms, rename_vars, semantic_type
 from .combinators import DEFAULT_RULES, NLTK_RULES, expand_rules, intern
 
-__all__ = ["LexicalEntry", "UnaryRule", "Generator", "Lexicon", "KEYWORDS"]
+__all__ = ["LexicalEntry", "UnaryRule", "Generator", "Lexicon", "KEYWORDS", "GENERALIZERS"]
 
 KEYWORDS = frozenset({"include", "combinators", "type", "start", "unary", "rule", "generator",
-                      "kind", "argkinds"})
+                      "kind", "argkinds", "generalize"})
+#: What a ``generalize NAME`` statement may name (see :mod:`.generalize`).
+GENERALIZERS = ("wordnet",)
 _HERE = Path(__file__).parent
 
 
@@ -45,7 +47,8 @@ class Location:
 class LexicalEntry:
     """``word := category : semantics @ weight``. ``generator`` names the regex that made an
     entry for an unknown token (``None`` for written entries). ``semantic_type`` is the type
-    of the semantics as checked against the category."""
+    of the semantics as checked against the category. ``provenance`` says where an entry
+    nobody wrote comes from (``generalised from cutting via WordNet (hyponym, 0.90)``)."""
     word: str
     category: Category
     semantics: logic.Term | None = None
@@ -54,6 +57,7 @@ class LexicalEntry:
     semantic_type: object = field(default=None, compare=False, repr=False)
     location: Location | None = field(default=None, compare=False, repr=False)
     type_info: object = field(default=None, compare=False, repr=False)
+    provenance: str | None = field(default=None, compare=False)
 
     def __str__(self):
         return _entry_line(self)
@@ -163,7 +167,8 @@ class Lexicon:
     ``rules``: the active combinators; ``starts``: categories a complete parse may have
     (empty: any); ``atom_types``: semantic types of atomic categories (undeclared atoms are
     unconstrained); ``unary``: type-changing rules; ``rule_weights``: weights of rule features;
-    ``generators``: entries for unknown tokens."""
+    ``generators``: entries for unknown tokens; ``generalize``: how a token with neither an
+    entry nor a generator is treated (``"wordnet"``: :mod:`.generalize`; None: an error)."""
     entries: tuple[LexicalEntry, ...] = ()
     rules: tuple[str, ...] = DEFAULT_RULES
     starts: tuple[Category, ...] = ()
@@ -172,6 +177,7 @@ class Lexicon:
     rule_weights: tuple[tuple[str, float], ...] = ()
     generators: tuple[Generator, ...] = ()
     kinds: tuple = ()   # KindStatement values: kind/argkinds statements (reasoner/kinds.py)
+    generalize: str | None = None
     source: str | None = field(default=None, compare=False)
 
     # ------------------------------------------------------------------ construction
@@ -203,6 +209,8 @@ class Lexicon:
             lines.append(f"type {name} : {sem.type_str(t)}")
         if self.starts:
             lines.append("start " + " ".join(str(c) for c in self.starts))
+        if self.generalize:
+            lines.append(f"generalize {self.generalize}")
         lines += [str(u) for u in self.unary]
         lines += [f"rule {name}{_weight_text(w) or ' @ 0.0'}" for name, w in self.rule_weights]
         lines += [_entry_line(e) for e in self.entries]
@@ -252,9 +260,15 @@ class Lexicon:
             found = self._by_folded.get(word.casefold(), ())
         return found
 
+    @cached_property
+    def generalisation_cache(self) -> dict:
+        """Per-lexicon memo of :mod:`.generalize` (templates, entries made per token)."""
+        return {}
+
     def lookup(self, token: str) -> tuple[LexicalEntry, ...]:
-        """Entries for a token: written ones, else those the generators make. No entry at all
-        raises ``CCGParseError`` listing near matches."""
+        """Entries for a token: written ones, else those the generators make, else (with a
+        ``generalize`` directive) those generalisation makes. No entry at all raises
+        ``CCGParseError`` listing near matches."""
         found = self.entries_for(token)
         if found:
             return found
@@ -262,6 +276,11 @@ class Lexicon:
                      if (e := g.generate(token, self.types)) is not None]
         if generated:
             return tuple(generated)
+        if self.generalize:
+            from .generalize import generalised_entries   # late: generalize reads this module
+            made = generalised_entries(self, token)
+            if made:
+                return made
         near = difflib.get_close_matches(token, self.words, n=5, cutoff=0.6)
         hint = f"; near matches: {', '.join(near)}" if near else ""
         gens = f" and no generator matches it" if self.generators else " (the lexicon has no generators)"
@@ -274,12 +293,7 @@ class Lexicon:
         current = list(self.entries)
         index = {(e.word, e.category, e.semantics): i for i, e in enumerate(current)}
         for e in entries:
-            if not isinstance(e, LexicalEntry):
-                raise TypeError(f"with_entries takes LexicalEntry values, not {type(e).__name__}")
-            if e.semantics is not None and (e.type_info is None or e.semantic_type is None):
-                stype, info = _check_entry_type(e.semantics, e.category, self.types,
-                                                f"entry {e.word!r}")
-                e = replace(e, semantic_type=stype, type_info=info)
+            e = self.typed(e)
             k = (e.word, e.category, e.semantics)
             if k in index:
                 current[index[k]] = replace(current[index[k]], weight=e.weight)
@@ -287,6 +301,17 @@ class Lexicon:
                 index[k] = len(current)
                 current.append(e)
         return replace(self, entries=tuple(current))
+
+    def typed(self, entry: LexicalEntry) -> LexicalEntry:
+        """``entry`` with its semantic type checked against this lexicon's atom types
+        (``LexiconError`` when it does not fit its category)."""
+        if not isinstance(entry, LexicalEntry):
+            raise TypeError(f"with_entries takes LexicalEntry values, not {type(entry).__name__}")
+        if entry.semantics is not None and (entry.type_info is None or entry.semantic_type is None):
+            stype, info = _check_entry_type(entry.semantics, entry.category, self.types,
+                                            f"entry {entry.word!r}")
+            entry = replace(entry, semantic_type=stype, type_info=info)
+        return entry
 
     def add(self, word: str, category: str | Category, semantics: str | logic.Term | None = None,
             weight: float = 0.0) -> "Lexicon":
@@ -319,6 +344,13 @@ class Lexicon:
     def with_rules(self, rules) -> "Lexicon":
         """A new lexicon with another combinator set (names or set names such as ``nltk``)."""
         return replace(self, rules=expand_rules(rules))
+
+    def with_generalize(self, name: str | None) -> "Lexicon":
+        """A new lexicon treating unknown words by ``name`` (one of ``GENERALIZERS``), or as
+        errors (None)."""
+        if name is not None and name not in GENERALIZERS:
+            raise LexiconError(f"unknown generalisation {name!r} (known: {', '.join(GENERALIZERS)})")
+        return self if name == self.generalize else replace(self, generalize=name)
 
 
 # ============================================================================ notation detection
@@ -465,6 +497,13 @@ def _read_ccg(text: str, source: str, base: Path, _stack: tuple = (),
             except ValueError as exc:
                 raise LexiconError(str(exc), **loc, column=st.children[0].column) from None
             state.rule_weights[name] = _weight(st.children[1].children[0], source, text)
+        elif kind == "generalize_decl":
+            tok = st.children[0]
+            name = str(tok)
+            if name not in GENERALIZERS:
+                raise LexiconError(f"unknown generalisation {name!r} (known: {', '.join(GENERALIZERS)})",
+                                   source=source, line=tok.line, column=tok.column, text=text)
+            state.generalize = name
         elif kind in ("kind_root", "kind_sub", "kind_of", "argkinds_decl"):
             # late: reasoner.kinds reads WordNet and spf's types
             from ..kinds import KindStatement
@@ -565,6 +604,7 @@ class _State:
     pending: list = field(default_factory=list)
     seen: dict = field(default_factory=dict)
     kinds: list = field(default_factory=list)
+    generalize: str | None = None
 
     def add_entry(self, word, cat, term, weight, loc: Location, column=1):
         self.pending.append((word, cat, term, weight, loc, column))
@@ -578,6 +618,7 @@ class _State:
         self.rule_weights.update(dict(sub.rule_weights))
         self.generators.extend(sub.generators)
         self.kinds.extend(sub.kinds)
+        self.generalize = self.generalize or sub.generalize
         for e in sub.entries:
             self.pending.append((e.word, e.category, e.semantics, e.weight, e.location, 1))
 
@@ -620,7 +661,8 @@ class _State:
         return Lexicon(entries=tuple(entries), rules=tuple(self.rules), starts=tuple(self.starts),
                        atom_types=tuple(sorted(self.atom_types.items())), unary=tuple(self.unary),
                        rule_weights=tuple(sorted(self.rule_weights.items())),
-                       generators=tuple(self.generators), kinds=self._checked_kinds(), source=self.source)
+                       generators=tuple(self.generators), kinds=self._checked_kinds(),
+                       generalize=self.generalize, source=self.source)
 
 
 # ============================================================================ NLTK reader

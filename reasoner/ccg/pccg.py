@@ -55,10 +55,21 @@ class Parse:
     def category(self):
         return self.derivation.category
 
+    @property
+    def generalised(self) -> tuple:
+        """The entries of the best derivation that generalisation made for words with no
+        entry (each with its ``provenance``), in token order."""
+        from .generalize import generalised
+        return generalised(self.derivation)
+
     def to_dict(self, derivation: bool = False) -> dict:
         d = {"semantics": None if self.semantics is None else str(self.semantics),
              "probability": self.probability, "log_probability": self.log_probability,
              "category": str(self.category), "derivations": self.derivation_count}
+        gen = self.generalised
+        if gen:
+            d["generalised"] = [{"word": e.word, "entry": str(e), "weight": e.weight,
+                                 "provenance": e.provenance} for e in gen]
         if derivation:
             d["derivation"] = self.derivation.to_dict()
         return d

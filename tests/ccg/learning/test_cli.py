@@ -34,7 +34,7 @@ def test_learn_then_evaluate(small_file, tmp_path, capsys):
     assert main(["evaluate", str(out), str(test), "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     assert res["summary"]["coverage"] == 1.0 and res["summary"]["exact"] == 1
-    assert res["outcomes"][0]["generalised"] and "from 'cutting'" in res["outcomes"][0]["generalised"][0]
+    assert res["outcomes"][0]["generalised"] and "from cutting via WordNet" in res["outcomes"][0]["generalised"][0]
     assert res["outcomes"][1]["exact"] is False
 
 
