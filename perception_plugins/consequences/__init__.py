@@ -5,10 +5,10 @@ the six consequences DIVIDE, ASSEMBLE, CREATE, CONSUME, TRANSFER, DEFORM.
 decisions); ``ConsequencesPlugin`` is the ``consequences`` perception plugin.
 """
 from .detector import KINDS, DetectorConfig, FrameMeasures, decide, measure
-from .pipeline import PipelineResult, detect_consequences, run_pipeline
+from .pipeline import PipelineResult, detect_consequences, run_pipeline, stream_consequences
 from .plugin import ConsequencesPlugin
 from .vsg import build_graph, contour_distance, correspondence
 
 __all__ = ["KINDS", "DetectorConfig", "FrameMeasures", "decide", "measure", "PipelineResult",
-           "detect_consequences", "run_pipeline", "ConsequencesPlugin", "build_graph", "contour_distance",
+           "detect_consequences", "run_pipeline", "stream_consequences", "ConsequencesPlugin", "build_graph", "contour_distance",
            "correspondence"]

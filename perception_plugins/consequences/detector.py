@@ -29,7 +29,7 @@ from ..tracking import HSV_BINS, TrackFrame, bhattacharyya
 from .shape import shape_distance
 from .vsg import build_graph, correspondence, shape_of
 
-__all__ = ["DetectorConfig", "FrameMeasures", "measure", "decide", "KINDS"]
+__all__ = ["DetectorConfig", "FrameMeasures", "Measurer", "measure", "decide", "OnlineDecider", "KINDS"]
 
 KINDS = ("DIVIDE", "ASSEMBLE", "CREATE", "CONSUME", "TRANSFER", "DEFORM")
 
@@ -76,17 +76,23 @@ class FrameMeasures:
     objects: int = 0
 
 
-def measure(frames: Iterable[TrackFrame], size: tuple[int, int], config: DetectorConfig = DetectorConfig()) -> list[FrameMeasures]:
-    """Per-frame measures of a tracked video (see the module docstring)."""
-    diag = float(np.hypot(*size))
-    d_range = config.proximity_range * diag
-    v_ref = config.speed_range * diag
-    out: list[FrameMeasures] = []
-    prev = None
-    speeds: dict[str, deque] = {}
-    history: dict[str, deque] = {}
-    lineage: dict[str, tuple[str, ...]] = {}
-    for tf in frames:
+class Measurer:
+    """``measure`` one frame at a time: ``add(track_frame)`` returns that frame's
+    ``FrameMeasures`` (state: the previous graph and short per-object histories only)."""
+
+    def __init__(self, size: tuple[int, int], config: DetectorConfig = DetectorConfig()):
+        self.config = config
+        diag = float(np.hypot(*size))
+        self.d_range = config.proximity_range * diag
+        self.v_ref = config.speed_range * diag
+        self.prev = None
+        self.speeds: dict[str, deque] = {}
+        self.history: dict[str, deque] = {}
+        self.lineage: dict[str, tuple[str, ...]] = {}
+
+    def add(self, tf: TrackFrame) -> FrameMeasures:
+        config, lineage, prev = self.config, self.lineage, self.prev
+        d_range, v_ref = self.d_range, self.v_ref
         g = build_graph(tf, touch=config.touch_px, horizon=d_range)
         topo = []
         for ev in tf.events:
@@ -114,11 +120,11 @@ def measure(frames: Iterable[TrackFrame], size: tuple[int, int], config: Detecto
             sz[v] = float(np.sqrt(max(data["area"], 1.0)))
             if data["missing"]:
                 continue
-            hq = history.setdefault(v, deque(maxlen=config.deform_lag + 1))
+            hq = self.history.setdefault(v, deque(maxlen=config.deform_lag + 1))
             hq.append((_hue_saturation(data["hist"]), shape_of(g, v), data["occluded"]))
             if prev is not None and v in prev.nodes and corr.get(v) == (v,) and not prev.nodes[v]["missing"]:
                 (x0, y0), (x1, y1) = prev.nodes[v]["location"], data["location"]
-                q = speeds.setdefault(v, deque(maxlen=3))
+                q = self.speeds.setdefault(v, deque(maxlen=3))
                 q.append(float(np.hypot(x1 - x0, y1 - y0)))
                 speed[v] = float(min(1.0, np.mean(q) / max(v_ref, 1e-9)))
             if len(hq) > config.deform_lag and max(data["occluded"], hq[0][2]) <= config.max_occlusion:
@@ -126,10 +132,19 @@ def measure(frames: Iterable[TrackFrame], size: tuple[int, int], config: Detecto
                 colour = float(np.sqrt(max(0.0, 1.0 - float(bhattacharyya(hq[-1][0], h0)))))
                 shape = config.shape_weight * shape_distance(shape_of(g, v), s0) if config.shape_weight else 0.0
                 appearance[v] = float(np.clip(max(colour, shape), 0.0, 1.0))
-        out.append(FrameMeasures(tf.index, tuple(topo), prox, frozenset(related), speed, appearance, loc, sz,
-                                 g.number_of_nodes()))
-        prev = g
-    return out
+        alive = {o.id for o in tf.objects}
+        for v in [k for k in self.history if k not in alive]:   # forget objects no longer tracked
+            self.history.pop(v, None)
+            self.speeds.pop(v, None)
+        self.prev = g
+        return FrameMeasures(tf.index, tuple(topo), prox, frozenset(related), speed, appearance, loc, sz,
+                             g.number_of_nodes())
+
+
+def measure(frames: Iterable[TrackFrame], size: tuple[int, int], config: DetectorConfig = DetectorConfig()) -> list[FrameMeasures]:
+    """Per-frame measures of a tracked video (see the module docstring)."""
+    m = Measurer(size, config)
+    return [m.add(tf) for tf in frames]
 
 
 def _hue_saturation(hist: np.ndarray) -> np.ndarray:
@@ -257,3 +272,50 @@ def check_config(config: DetectorConfig) -> DetectorConfig:
         if not 0.0 <= v <= 1.0:
             raise PerceptionError(f"threshold {k} must be in [0, 1], got {v}")
     return config
+
+
+class OnlineDecider:
+    """``decide`` while the video is read: ``add(measures)`` returns the consequences that are
+    settled, i.e. that no later frame can change (their end lies more than ``settle`` frames
+    back: runs close after ``gap`` frames, echoes are dropped within 2·``edge_frames``);
+    ``finish()`` returns the rest. Decisions are re-made every ``every`` frames over the last
+    ``window`` frames of measures (memory and time stay bounded on a long video); a consequence
+    is reported once."""
+
+    def __init__(self, config: DetectorConfig = DetectorConfig(), window: int = 900, every: int = 10):
+        self.config = config
+        self.window: deque = deque(maxlen=max(window, 4 * every))
+        self.every = max(1, every)
+        self.settle = max(config.gap, 2 * config.edge_frames, config.deform_frames, config.min_frames) + 2
+        self.reported: set = set()
+        self._since = 0
+
+    def _new(self, final: bool) -> list[Consequence]:
+        ms = list(self.window)
+        if not ms:
+            return []
+        now, first = ms[-1].index, ms[0].index
+        full = len(ms) == self.window.maxlen
+        out = []
+        for c in decide(ms, self.config):
+            key = (c.kind, c.objects, c.start)
+            if key in self.reported:
+                continue
+            if not final and c.end > now - self.settle:
+                continue     # may still grow or be dropped as an echo
+            if full and c.start <= first + self.settle:
+                continue     # may be cut by the window (reported while it was whole)
+            self.reported.add(key)
+            out.append(c)
+        return out
+
+    def add(self, fm: FrameMeasures) -> list[Consequence]:
+        self.window.append(fm)
+        self._since += 1
+        if self._since < self.every:
+            return []
+        self._since = 0
+        return self._new(final=False)
+
+    def finish(self) -> list[Consequence]:
+        return self._new(final=True)

@@ -1,21 +1,134 @@
 """The whole consequence pipeline: video → tracking → VSG and measures → debounced decisions.
 
-``run_pipeline`` returns the consequences with the per-frame measures (for re-thresholding and
-plots) and the wall time of every stage; ``detect_consequences`` returns just the consequences.
+``stream_consequences`` reads the video once, frame by frame, and yields each consequence as
+soon as it is settled (``OnlineDecider``): memory holds the current frame, the tracker's state
+and a window of small per-frame measures, never the video. Frames larger than ``work_pixels``
+are downscaled (INTER_AREA) before tracking; frame indices, and so consequence spans, are those
+of the video. ``run_pipeline`` returns the consequences with the per-frame measures (for
+re-thresholding and plots) and the wall time of every stage; ``detect_consequences`` returns
+just the consequences.
 """
 from __future__ import annotations
 
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable, Iterator
+
+import cv2
+import numpy as np
 
 from reasoner.observations import Consequence
 
 from ..tracking import MultiTracker, TrackerConfig, make_context
-from ..video import open_video
-from .detector import DetectorConfig, FrameMeasures, decide, measure
+from ..video import Frame, open_video
+from .detector import DetectorConfig, FrameMeasures, Measurer, OnlineDecider, decide
 
-__all__ = ["PipelineResult", "run_pipeline", "detect_consequences"]
+__all__ = ["PipelineResult", "run_pipeline", "detect_consequences", "stream_consequences", "working_scale",
+           "Progress", "WORK_PIXELS"]
+
+#: Default working resolution of the streaming plugin (pixels): 320×240, the resolution the
+#: tracker's constants were set at. A 960×540 frame is tracked at 0.36 scale (346×195).
+WORK_PIXELS = 320 * 240
+
+
+def working_scale(size: tuple[int, int], work_pixels: int | None) -> float:
+    """The factor (≤ 1) that brings a frame of ``size`` down to ``work_pixels`` pixels (1 when
+    ``work_pixels`` is None or 0, or the frame is already small enough)."""
+    if not work_pixels or size[0] * size[1] <= work_pixels:
+        return 1.0
+    return float(np.sqrt(work_pixels / (size[0] * size[1])))
+
+
+def _scaled(frame: Frame, scale: float) -> Frame:
+    if scale == 1.0:
+        return frame
+    h, w = frame.image.shape[:2]
+    size = (max(2, int(round(w * scale))), max(2, int(round(h * scale))))
+    img = cv2.resize(frame.image, size, interpolation=cv2.INTER_AREA)
+    depth = None if frame.depth is None else cv2.resize(frame.depth, size, interpolation=cv2.INTER_NEAREST)
+    return Frame(frame.index, img, depth, frame.time)
+
+
+def _scaled_mask(mask, size):
+    if mask is None or mask.shape[::-1] == size:
+        return mask
+    return cv2.resize(mask.astype(np.uint8), size, interpolation=cv2.INTER_NEAREST).astype(bool)
+
+
+class Progress:
+    """A one-line progress report on ``stream`` (stderr) — only when it is a terminal, unless
+    ``force``: frames read / announced, frames per second (wall and process CPU)."""
+
+    def __init__(self, total: int | None, label: str, force: bool = False, stream=None, every: float = 0.5):
+        self.stream = stream or sys.stderr
+        self.on = force or bool(getattr(self.stream, "isatty", lambda: False)())
+        self.total, self.label, self.every = total, label, every
+        self.t0, self.c0, self.last = time.perf_counter(), time.process_time(), 0.0
+        self.n = 0
+
+    def update(self, n: int, found: int = 0) -> None:
+        self.n = n
+        now = time.perf_counter()
+        if not self.on or now - self.last < self.every:
+            return
+        self.last = now
+        self.stream.write("\r" + self._line(found))
+        self.stream.flush()
+
+    def _line(self, found: int) -> str:
+        wall, cpu = time.perf_counter() - self.t0, time.process_time() - self.c0
+        of = f"/{self.total}" if self.total else ""
+        return (f"{self.label}: frame {self.n}{of}, {found} found, {self.n / max(wall, 1e-9):.1f} fps "
+                f"({self.n / max(cpu, 1e-9):.1f} per CPU second)   ")
+
+    def done(self, found: int = 0) -> None:
+        if self.on:
+            self.stream.write("\r" + self._line(found) + "\n")
+            self.stream.flush()
+
+
+def stream_consequences(source, depth=None, tracker: TrackerConfig = TrackerConfig(),
+                        detector: DetectorConfig = DetectorConfig(), seed: int = 0, hands=None,
+                        work_pixels: int | None = WORK_PIXELS, progress: bool = False,
+                        on_frame: Callable | None = None, stats: dict | None = None) -> Iterator[Consequence]:
+    """Consequences of ``source`` (any ``open_video`` source) in the order they are settled.
+    ``hands``: optional per-frame hand masks (video size). ``on_frame(track_frame, image)`` is
+    called for every frame (the image at working resolution). ``stats`` (a dict) receives
+    ``frames``, ``size``, ``work_size``, ``scale``, ``fps``, ``cpu_seconds`` and ``wall_seconds``."""
+    cpu0, wall0 = time.process_time(), time.perf_counter()
+    video = open_video(source, depth)
+    scale = working_scale(video.size, work_pixels)
+    work = (max(2, int(round(video.size[0] * scale))), max(2, int(round(video.size[1] * scale)))) \
+        if scale != 1.0 else video.size
+    mt = MultiTracker(work, tracker, seed, depth=video.has_depth)
+    measurer = Measurer(work, detector)
+    decider = OnlineDecider(detector)
+    hand_iter = iter(hands) if hands is not None else None
+    bar = Progress(video.frame_count, "consequences", force=progress)
+    ctx, n, found = None, 0, 0
+    try:
+        for frame in video:
+            small = _scaled(frame, scale)
+            hmask = next(hand_iter, None) if hand_iter is not None else None
+            ctx = make_context(small, tracker, ctx, _scaled_mask(hmask, work))
+            tf = mt.step(ctx)
+            if on_frame is not None:
+                on_frame(tf, small.image)
+            n += 1
+            for c in decider.add(measurer.add(tf)):
+                found += 1
+                yield c
+            bar.update(n, found)
+        for c in decider.finish():
+            found += 1
+            yield c
+    finally:
+        bar.done(found)
+        if stats is not None:
+            stats.update(frames=n, size=video.size, work_size=work, scale=scale, fps=video.fps,
+                         cpu_seconds=time.process_time() - cpu0, wall_seconds=time.perf_counter() - wall0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,41 +153,44 @@ class PipelineResult:
 
 def run_pipeline(source, depth=None, tracker: TrackerConfig = TrackerConfig(),
                  detector: DetectorConfig = DetectorConfig(), seed: int = 0, hands=None,
-                 keep_frames: bool = False, debug_dir=None) -> PipelineResult:
+                 keep_frames: bool = False, debug_dir=None, work_pixels: int | None = None) -> PipelineResult:
     """Run the pipeline on any ``open_video`` source. ``hands``: optional per-frame hand masks.
-    ``debug_dir``: write overlays and the measures timeline there (implies keeping frames)."""
+    ``debug_dir``: write overlays and the measures timeline there (implies keeping frames).
+    ``work_pixels``: downscale larger frames to about this many pixels (None: native; the
+    tracker's masks are then at the working size)."""
     cpu0 = time.process_time()
     video = open_video(source, depth)
-    mt = MultiTracker(video.size, tracker, seed, depth=video.has_depth)
+    scale = working_scale(video.size, work_pixels)
+    work = (max(2, int(round(video.size[0] * scale))), max(2, int(round(video.size[1] * scale)))) \
+        if scale != 1.0 else video.size
+    mt = MultiTracker(work, tracker, seed, depth=video.has_depth)
+    measurer = Measurer(work, detector)
     hand_iter = iter(hands) if hands is not None else None
-    t_frame = t_track = 0.0
+    t_frame = t_track = t_vsg = 0.0
     ctx = None
-    kept = []
-    images = []
-    track_frames = []
+    kept, images, ms = [], [], []
     keep = keep_frames or debug_dir is not None
     for frame in video:
         t0 = time.perf_counter()
+        small = _scaled(frame, scale)
         hmask = next(hand_iter, None) if hand_iter is not None else None
-        ctx = make_context(frame, tracker, ctx, hmask)
+        ctx = make_context(small, tracker, ctx, _scaled_mask(hmask, work))
         t1 = time.perf_counter()
         tf = mt.step(ctx)
         t2 = time.perf_counter()
+        ms.append(measurer.add(tf))
         t_frame += t1 - t0
         t_track += t2 - t1
-        track_frames.append(tf)
+        t_vsg += time.perf_counter() - t2
         if keep:
             kept.append(tf)
             if debug_dir is not None:
-                images.append(frame.image)
-    n = len(track_frames)
-    t0 = time.perf_counter()
-    ms = measure(track_frames, video.size, detector)
+                images.append(small.image)
     t1 = time.perf_counter()
     found = decide(ms, detector)
     t2 = time.perf_counter()
-    result = PipelineResult(tuple(found), tuple(ms), video.size, n, video.fps,
-                            {"frame": t_frame, "track": t_track, "vsg": t1 - t0, "decide": t2 - t1},
+    result = PipelineResult(tuple(found), tuple(ms), work, len(ms), video.fps,
+                            {"frame": t_frame, "track": t_track, "vsg": t_vsg, "decide": t2 - t1},
                             tuple(kept), time.process_time() - cpu0)
     if debug_dir is not None:
         from .debug import write_debug
@@ -85,3 +201,4 @@ def run_pipeline(source, depth=None, tracker: TrackerConfig = TrackerConfig(),
 def detect_consequences(source, depth=None, **options) -> list[Consequence]:
     """The consequences of a video, sorted by start frame (see ``run_pipeline`` for options)."""
     return list(run_pipeline(source, depth, **options).consequences)
+

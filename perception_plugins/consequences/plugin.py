@@ -8,7 +8,7 @@ from reasoner.errors import PerceptionError
 
 from ..tracking import TrackerConfig
 from .detector import DetectorConfig, check_config
-from .pipeline import run_pipeline
+from .pipeline import WORK_PIXELS, run_pipeline, stream_consequences
 
 __all__ = ["ConsequencesPlugin", "parse_options"]
 
@@ -32,6 +32,17 @@ def _coerce(name: str, value: Any, default: Any) -> Any:
     return value
 
 
+def _run_option(key: str, name: str, value: Any) -> Any:
+    if name in ("seed", "work_pixels"):
+        v = _coerce(key, value, 0)
+        if not isinstance(v, int) or isinstance(v, bool) or v < 0:
+            raise PerceptionError(f"consequences: option {key}={value!r} must be a whole number >= 0")
+        return v
+    if name == "progress":
+        return _coerce(key, value, False)
+    return value
+
+
 def parse_options(options: dict) -> tuple[dict, TrackerConfig, DetectorConfig]:
     """Split ``options`` into pipeline arguments and tracker/detector settings (by field name;
     detector thresholds may be given as ``threshold_<kind>`` or by the kind's name)."""
@@ -45,14 +56,14 @@ def parse_options(options: dict) -> tuple[dict, TrackerConfig, DetectorConfig]:
         name = key.replace("-", "_")
         if name.startswith("threshold_"):
             name = name[len("threshold_"):].lower()
-        if name in ("depth", "debug_dir", "seed"):
-            run[name] = int(value) if name == "seed" else value
+        if name in ("depth", "debug_dir", "seed", "work_pixels", "progress"):
+            run[name] = _run_option(key, name, value)
         elif name in d_names:
             detector = replace(detector, **{name: _coerce(key, value, d_names[name])})
         elif name in t_names:
             tracker = replace(tracker, **{name: _coerce(key, value, t_names[name])})
         else:
-            known = ", ".join(["depth", "debug_dir", "seed"] + sorted(d_names) + sorted(t_names))
+            known = ", ".join(["depth", "debug_dir", "seed", "work_pixels", "progress"] + sorted(d_names) + sorted(t_names))
             raise PerceptionError(f"consequences: unknown option {key!r} (known: {known})")
     return run, tracker, check_config(detector)
 
@@ -62,15 +73,22 @@ class ConsequencesPlugin:
 
     ``source``: a video file, an image folder or an iterable of frames. Options: ``depth`` (aligned
     depth: PNG folder or .npy), ``debug_dir`` (overlays and the measures timeline), ``seed``,
-    ``flow`` (Farnebäck flow), any threshold (``divide``, ``assemble``, ``create``, ``consume``,
-    ``transfer``, ``deform``) and other tracker/detector settings by name. Consequences are
-    yielded in order of their start frame once the video is read.
+    ``flow`` (Farnebäck flow), ``work_pixels`` (frames larger than this are tracked downscaled;
+    default 320×240, 0 = native), ``progress`` (a progress line on stderr even when it is not a
+    terminal), any threshold (``divide``, ``assemble``, ``create``, ``consume``, ``transfer``,
+    ``deform``) and other tracker/detector settings by name. Consequences are yielded as soon as
+    they are settled, while the video is read (with ``debug_dir``: once it is read, by start).
     """
     name = "consequences"
     api_version = 1
 
     def observe(self, source: Any, **options: Any) -> Iterator[Any]:
         run, tracker, detector = parse_options(options)
-        result = run_pipeline(source, run.get("depth"), tracker=tracker, detector=detector,
-                              seed=run.get("seed", 0), debug_dir=run.get("debug_dir"))
-        yield from result.consequences
+        work = run.get("work_pixels", WORK_PIXELS)
+        if run.get("debug_dir") is not None:
+            result = run_pipeline(source, run.get("depth"), tracker=tracker, detector=detector,
+                                  seed=run.get("seed", 0), debug_dir=run.get("debug_dir"), work_pixels=work)
+            yield from result.consequences
+            return
+        yield from stream_consequences(source, run.get("depth"), tracker=tracker, detector=detector,
+                                       seed=run.get("seed", 0), work_pixels=work, progress=run.get("progress", False))
