@@ -25,17 +25,16 @@ __all__ = ["EpochMap", "learn_batch", "gradient_chunk"]
 _MODEL: dict = {}
 
 
-def gradient_chunk(text: str, digest: str, weights: list, jobs) -> list:
+def gradient_chunk(lexicon, digest: str, weights: list, jobs) -> list:
     """A worker's share of one epoch: for each (tokens, meaning) job, ``(log P, [(entry index,
-    gradient)])`` or None. The lexicon travels as its text (entries do not pickle) and the
-    weights as a list aligned with its entries."""
-    from ..ccg import Lexicon
-    from ..ccg.learner import _Model, example_gradient
+    gradient)])`` or None. The lexicon travels pickled (``digest`` names it, so a worker keeps
+    its charts while the lexicon stays the same) and the weights as a list aligned with its
+    entries."""
+    from ..ccg.learner import ChartModel, example_gradient
     got = _MODEL.get(digest)
     if got is None:
         _MODEL.clear()
-        lexicon = Lexicon.from_text(text)
-        got = _MODEL[digest] = (_Model(lexicon), {e: i for i, e in enumerate(lexicon.entries)})
+        got = _MODEL[digest] = (ChartModel(lexicon), {e: i for i, e in enumerate(lexicon.entries)})
     model, index = got
     theta = {e: weights[i] for e, i in index.items()}
     out = []
@@ -83,13 +82,13 @@ class EpochMap:
         weights = [theta.get(e, 0.0) for e in entries]
         chunks = _chunks(list(jobs), self.workers)
         if self.backend == "serial":
-            parts = [gradient_chunk(text, digest, weights, c) for c in chunks]
+            parts = [gradient_chunk(lexicon, digest, weights, c) for c in chunks]
         elif self.backend == "local":
             n = len(chunks)
-            parts = list(self.pool.map(gradient_chunk, [text] * n, [digest] * n, [weights] * n, chunks))
+            parts = list(self.pool.map(gradient_chunk, [lexicon] * n, [digest] * n, [weights] * n, chunks))
         else:
-            text_ref, weights_ref = self.ray.put(text), self.ray.put(weights)   # broadcast once per epoch
-            parts = self.ray.get([self.remote.remote(text_ref, digest, weights_ref, c) for c in chunks])
+            lex_ref, weights_ref = self.ray.put(lexicon), self.ray.put(weights)   # broadcast once per epoch
+            parts = self.ray.get([self.remote.remote(lex_ref, digest, weights_ref, c) for c in chunks])
         self.seconds.append(time.perf_counter() - t0)
         return [None if g is None else (g[0], {entries[i]: v for i, v in g[1]})
                 for part in parts for g in part]

@@ -25,9 +25,9 @@ from dataclasses import dataclass
 from ..errors import CCGParseError, ResourceLimitError
 from . import semantics as sem
 from . import typecheck as tc
-from .category import Category, substitute, unify
+from .category import substitute, unify
 from .combinators import BINARY_RULES, combine, combine_all, raise_against, expand_rules
-from .lexicon import LexicalEntry, Lexicon
+from .lexicon import Lexicon
 
 __all__ = ["Item", "Back", "Chart", "build_chart", "tokenize", "MAX_ITEMS", "MAX_NODES"]
 

@@ -33,7 +33,7 @@ import warnings
 from dataclasses import dataclass
 
 from .. import logic
-from ..logic import Const, Term
+from ..logic import Const
 from . import semantics as sem
 from .category import parse_category
 from .lexicon import LexicalEntry, Lexicon
@@ -89,22 +89,6 @@ def _templates(lexicon: Lexicon) -> dict:
     return out
 
 
-def _rename(term: Term, old: str, new: str) -> Term:
-    """``term`` with the constant ``old`` renamed ``new``."""
-    t = type(term)
-    if t is Const:
-        return Const(new) if term.name == old else term
-    if t is logic.Var:
-        return term
-    if isinstance(term, logic.Binder):
-        return t(term.var, _rename(term.body, old, new))
-    if isinstance(term, logic.Binary):
-        return t(_rename(term.left, old, new), _rename(term.right, old, new))
-    if t is logic.Not:
-        return logic.Not(_rename(term.body, old, new))
-    return logic.App(_rename(term.fn, old, new), _rename(term.arg, old, new))
-
-
 def generalise_word(lexicon: Lexicon, token: str, wordnet, *, threshold: float = 0.5,
                     penalty: float = 1.0, template_weight: float = -3.0,
                     templates: dict | None = None) -> tuple[Generalisation, ...]:
@@ -121,7 +105,7 @@ def generalise_word(lexicon: Lexicon, token: str, wordnet, *, threshold: float =
             if best is None or (s, e.weight) > (best[0], best[2].weight):
                 by_cat[cat] = (s, why, e, word)
     for cat, (s, why, e, word) in sorted(by_cat.items(), key=lambda kv: str(kv[0])):
-        new_sem = _rename(e.semantics, word, token) if s >= threshold else None
+        new_sem = logic.rename_constants(e.semantics, {word: Const(token)}) if s >= threshold else None
         if new_sem is not None:
             entry = LexicalEntry(token, cat, sem.normalize(new_sem),
                                  round(e.weight + math.log(s) - penalty, 6),

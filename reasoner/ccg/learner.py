@@ -36,7 +36,7 @@ from .genlex import genlex, split_seed
 from .lexicon import GENERALIZERS, LexicalEntry, Lexicon
 from .pccg import expected_features, parses
 
-__all__ = ["LearnConfig", "EpochStats", "Underivable", "Contradiction", "LearnResult", "train",
+__all__ = ["ChartModel", "LearnConfig", "EpochStats", "Underivable", "Contradiction", "LearnResult", "train",
            "learn", "sgd_step", "example_gradient"]
 
 
@@ -107,36 +107,29 @@ def _genlex_one(args):
 _WORKER: dict = {}
 
 
-def _worker_init(seed_text: str, source: str) -> None:
-    lex = Lexicon.from_text(seed_text, source=source)
-    _WORKER["seed"] = split_seed(lex)
+def _worker_init(seed: Lexicon) -> None:
+    _WORKER["seed"] = split_seed(seed)
 
 
 def _genlex_remote(args):
-    """GENLEX in a worker process; entries travel as text (typed values do not pickle)."""
+    """GENLEX in a worker process (the seed, meanings and entries travel pickled)."""
     tokens, meaning, max_unknown = args
     base, syntax = _WORKER["seed"]
-    r = genlex(base, tokens, logic.parse(meaning), max_unknown=max_unknown, syntax=syntax)
-    return tuple((e.word, str(e.category), str(e.semantics)) for e in r.entries), r.reason
+    r = genlex(base, tokens, meaning, max_unknown=max_unknown, syntax=syntax)
+    return r.entries, r.reason
 
 
 def _genlex_parallel(seed_lexicon: Lexicon, examples, config) -> list:
-    from .category import parse_category
-    jobs = [(ex.tokens, str(ex.semantics), config.max_unknown) for ex in examples]
+    jobs = [(ex.tokens, ex.semantics, config.max_unknown) for ex in examples]
     chunk = max(1, len(jobs) // (4 * config.workers))
     with ProcessPoolExecutor(config.workers, initializer=_worker_init,
-                             initargs=(seed_lexicon.to_text(), seed_lexicon.source or "<seed>")) as pool:
-        raw = list(pool.map(_genlex_remote, jobs, chunksize=chunk))
-    out = []
-    for rows, reason in raw:
-        entries = tuple(LexicalEntry(w, parse_category(c), sem.normalize(logic.parse(t)))
-                        for w, c, t in rows)
-        out.append((entries, reason))
-    return out
+                             initargs=(seed_lexicon,)) as pool:
+        return list(pool.map(_genlex_remote, jobs, chunksize=chunk))
 
 
-class _Model:
-    """Charts of the distinct token sequences, re-scored with the current weights."""
+class ChartModel:
+    """Charts of the distinct token sequences of a lexicon, re-scored with the current weights
+    (``theta``: entry → weight): the learner's model, and each distributed worker's."""
 
     def __init__(self, lexicon: Lexicon):
         self.lexicon = lexicon
@@ -180,7 +173,7 @@ def _update(theta: dict, exp, rate: float, l2: float) -> None:
             theta[f] = w + rate * (g - l2 * w)
 
 
-def example_gradient(model: "_Model", tokens, target, theta: dict):
+def example_gradient(model: "ChartModel", tokens, target, theta: dict):
     """``(log P(L | M), {lexical entry: gradient})`` of one example under ``theta``, or None
     when no parse yields the annotation (what a ``map_fn`` of :func:`train` computes)."""
     exp = model.expectations(tokens, target, theta)
@@ -245,7 +238,7 @@ def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
             reasons[ex.id] = reason
     learned = [proposals[k] for k in sorted(proposals)]
     lexicon = base.with_entries(*learned)
-    model = _Model(lexicon)
+    model = ChartModel(lexicon)
     theta: dict = {e: e.weight for e in lexicon.entries}
     rng = random.Random(config.seed)
     order = list(range(len(examples)))
@@ -289,7 +282,7 @@ def learn(examples, seed_lexicon: Lexicon, **settings) -> Lexicon:
     return train(examples, seed_lexicon, LearnConfig(**settings)).lexicon
 
 
-def _accuracy(model: _Model, examples, theta) -> float:
+def _accuracy(model: ChartModel, examples, theta) -> float:
     best: dict = {}
     ok = 0
     for ex in examples:
@@ -310,7 +303,7 @@ def _prune(lexicon, learned, model, theta, config):
     for e in drop:
         del theta[e]
     lexicon = lexicon.without_entries(lambda e: e in drop)
-    return lexicon, [e for e in learned if e not in drop], _Model(lexicon), len(drop)
+    return lexicon, [e for e in learned if e not in drop], ChartModel(lexicon), len(drop)
 
 
 def _pruned(learned, theta, margin: float) -> set:

@@ -10,21 +10,22 @@ from __future__ import annotations
 import difflib
 import math
 import re
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from functools import cached_property, lru_cache
 from pathlib import Path
 
-from lark import Lark, Token, Transformer, UnexpectedInput, v_args
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedToken, VisitError
+from lark import Lark, Token, Transformer, UnexpectedInput
+from lark.exceptions import UnexpectedCharacters, UnexpectedToken
 
 from .. import logic
 from ..errors import CCGParseError, LexiconError, MirrorError, ParseError, lark_expected, lark_found
 from ..fileio import atomic_write, read_text
 from . import semantics as sem
-from .category import Atom, CatVar, Category, Functor, atoms, rename_vars, semantic_type
+from .category import Atom, CatVar, Category, Functor, rename_vars, semantic_type
 from .combinators import DEFAULT_RULES, NLTK_RULES, expand_rules, intern
 
-__all__ = ["LexicalEntry", "UnaryRule", "Generator", "Lexicon", "KEYWORDS", "GENERALIZERS"]
+__all__ = ["LexicalEntry", "UnaryRule", "Generator", "Lexicon", "KEYWORDS", "GENERALIZERS",
+           "PICKLE_FORMAT", "pickle_version"]
 
 KEYWORDS = frozenset({"include", "combinators", "type", "start", "unary", "rule", "generator",
                       "kind", "argkinds", "generalize"})
@@ -180,6 +181,12 @@ class Lexicon:
     generalize: str | None = None
     source: str | None = field(default=None, compare=False)
 
+    # ------------------------------------------------------------------ pickling
+    def __reduce__(self):
+        """Pickles with the version that wrote it (``pickle_version()``); memos are left out."""
+        state = {f.name: getattr(self, f.name) for f in fields(self)}
+        return (_unpickle_lexicon, (pickle_version(), state))
+
     # ------------------------------------------------------------------ construction
     @classmethod
     def load(cls, path, notation: str | None = None) -> "Lexicon":
@@ -283,7 +290,7 @@ class Lexicon:
                 return made
         near = difflib.get_close_matches(token, self.words, n=5, cutoff=0.6)
         hint = f"; near matches: {', '.join(near)}" if near else ""
-        gens = f" and no generator matches it" if self.generators else " (the lexicon has no generators)"
+        gens = " and no generator matches it" if self.generators else " (the lexicon has no generators)"
         raise CCGParseError(f"no lexical entry for {token!r}{gens}{hint}")
 
     # ------------------------------------------------------------------ changes
@@ -351,6 +358,26 @@ class Lexicon:
         if name is not None and name not in GENERALIZERS:
             raise LexiconError(f"unknown generalisation {name!r} (known: {', '.join(GENERALIZERS)})")
         return self if name == self.generalize else replace(self, generalize=name)
+
+
+# ============================================================================ pickling
+
+#: Bumped when the pickled layout of lexicons, entries or type infos changes.
+PICKLE_FORMAT = 1
+
+
+def pickle_version() -> str:
+    """The version stamp a pickled lexicon carries: the package version and the pickle format."""
+    from .. import __version__
+    return f"mirror {__version__}, lexicon pickle format {PICKLE_FORMAT}"
+
+
+def _unpickle_lexicon(version: str, state: dict) -> "Lexicon":
+    here = pickle_version()
+    if version != here:
+        raise LexiconError(f"this lexicon was pickled by {version}, which this program ({here}) "
+                           f"cannot read: re-learn it, or load its .ccg text (Lexicon.save writes it)")
+    return Lexicon(**state)
 
 
 # ============================================================================ notation detection

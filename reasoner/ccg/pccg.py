@@ -9,7 +9,7 @@ meaning's best derivation. Sums are log-sum-exp, so long chains do not underflow
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from . import semantics as sem
 from .chart import Chart, Item

@@ -37,6 +37,17 @@ class TypeInfo:
     def __repr__(self):
         return f"TypeInfo({_show(self.type)})"
 
+    def __reduce__(self):
+        return (_unpickled, (self.type, self.names, self.vars))
+
+
+def _unpickled(type_, names: dict, vars_: frozenset) -> TypeInfo:
+    """A pickled info with its type variables renamed to fresh ones of this process (variables
+    are process-unique counters: another process's numbers would meet this one's)."""
+    m: dict = {}
+    return TypeInfo(_rename(type_, m), {k: _rename(v, m) for k, v in names.items()},
+                    frozenset(_rename(v, m) for v in sorted(vars_)))
+
 
 def _from_logic(t, varmap: dict):
     if isinstance(t, _types.FunctionType):

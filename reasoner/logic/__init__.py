@@ -18,9 +18,9 @@ from .terms import (All, And, App, Binary, Binder, Const, Eq, Exists, Iff, Imp, 
                     Quantifier, Term, Var, is_variable_name, make_name)
 from .parser import parse
 from .printer import to_ascii, to_unicode
-from .ops import (alpha_equivalent, alpha_key, app, conj, constants, disj, eta_reduce,
-                  free_names, free_variables, fresh_name, lam, names, size, substitute,
-                  substitute_many, subterms, uncurry)
+from .ops import (alpha_equivalent, alpha_key, app, conj, constant_counts, constant_names,
+                  constants, disj, eta_reduce, free_names, free_variables, fresh_name, lam,
+                  names, rename_constants, size, substitute, substitute_many, subterms, uncurry)
 from .normal import is_normal, normalize
 from .walk import (conjuncts, disjuncts, is_atom, literals, split_implication, strip_lambdas,
                    strip_quantifiers)
@@ -42,7 +42,8 @@ __all__ = [
     "Term", "Var", "Const", "App", "Lam", "Not", "And", "Or", "Imp", "Iff", "All", "Exists", "Eq",
     "Binary", "Binder", "Quantifier", "is_variable_name", "make_name",
     "parse", "to_ascii", "to_unicode",
-    "alpha_equivalent", "alpha_key", "app", "conj", "disj", "constants", "eta_reduce",
+    "alpha_equivalent", "alpha_key", "app", "conj", "disj", "constants", "constant_counts",
+    "constant_names", "rename_constants", "eta_reduce",
     "free_names", "free_variables", "fresh_name", "lam", "names", "size", "substitute",
     "substitute_many", "subterms", "uncurry", "is_normal", "normalize",
     "conjuncts", "disjuncts", "is_atom", "literals", "split_implication", "strip_lambdas",

@@ -2,6 +2,7 @@
 substitution, α-equivalence and its canonical key, η-reduction and small constructors."""
 from __future__ import annotations
 
+from collections import Counter
 from typing import Callable, Iterable, Iterator
 
 from .terms import (And, App, Binary, Binder, Const, Lam, Not, Or, Term, Var, VARIABLE_NAME,
@@ -10,7 +11,8 @@ from .terms import (And, App, Binary, Binder, Const, Lam, Not, Or, Term, Var, VA
 __all__ = [
     "free_variables", "free_names", "constants", "names", "substitute", "substitute_many",
     "alpha_key", "alpha_equivalent", "eta_reduce", "app", "lam", "conj", "disj", "uncurry",
-    "subterms", "size", "fresh_name", "rename_constants", "map_leaves",
+    "subterms", "size", "fresh_name", "rename_constants", "map_leaves", "constant_names",
+    "constant_counts",
 ]
 
 
@@ -98,6 +100,30 @@ def free_variables(term: Term) -> frozenset[Var]:
 def constants(term: Term) -> frozenset[Const]:
     """Every constant occurring in ``term``."""
     return frozenset(t for t in subterms(term) if type(t) is Const)
+
+
+def constant_names(term: Term) -> list[str]:
+    """The names of ``term``'s constants with repetition, in pre-order (left to right), under
+    every connective, quantifier and ``=`` (``all x.(dog(x) -> barks(x))`` → dog, barks)."""
+    out: list[str] = []
+    stack = [term]
+    pop, push = stack.pop, stack.append
+    while stack:
+        t = pop()
+        tt = type(t)
+        if tt is Const:
+            out.append(t.name)
+        elif tt is App:
+            push(t.arg)
+            push(t.fn)
+        elif tt is not Var:
+            stack.extend(reversed(t.children()))
+    return out
+
+
+def constant_counts(term: Term) -> Counter:
+    """How often each constant name occurs in ``term`` (see :func:`constant_names`)."""
+    return Counter(constant_names(term))
 
 
 def fresh_name(base: str, avoid: set[str] | frozenset[str]) -> str:

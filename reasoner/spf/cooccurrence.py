@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections import defaultdict
 
-from .parser import constant_counts
+from ..logic import constant_counts
 
 __all__ = ["ibm_model1", "association"]
 

@@ -1,7 +1,7 @@
 """Classifying GeoQuery errors (for the benchmark's error table)."""
 from __future__ import annotations
 
-from .parser import constant_counts
+from ..logic import constant_counts
 
 __all__ = ["error_kind"]
 

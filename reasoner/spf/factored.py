@@ -21,10 +21,11 @@ from dataclasses import dataclass
 from itertools import permutations
 
 from ..ccg.category import Category
-from ..logic import And, App, Const, Lam, Not, Or, Term
+from ..logic import Const, Term
 from ..logic.types import BasicType, FunctionType
 from .logical_form import _rename_bound
-from .parser import Entry, constant_names
+from ..logic import constant_names, rename_constants
+from .parser import Entry
 from .types import constant_type, decode_constant
 
 __all__ = ["FIXED", "Lexeme", "Template", "FactoredLexicon", "factor", "instantiate",
@@ -86,25 +87,10 @@ def slot_constants(term: Term) -> list[str]:
     return list(dict.fromkeys(c for c in constant_names(term) if is_slot_constant(c)))
 
 
-def _replace(t: Term, mapping: dict) -> Term:
-    tt = type(t)
-    if tt is Const:
-        return mapping.get(t.name, t)
-    if tt is App:
-        return App(_replace(t.fn, mapping), _replace(t.arg, mapping))
-    if tt is Lam:
-        return Lam(t.var, _replace(t.body, mapping))
-    if tt is Not:
-        return Not(_replace(t.body, mapping))
-    if tt is And or tt is Or:
-        return tt(_replace(t.left, mapping), _replace(t.right, mapping))
-    return t
-
-
 def factor(entry: Entry) -> tuple[Lexeme, Template]:
     """The lexeme and template of an entry (bound variables renamed canonically)."""
     consts = slot_constants(entry.meaning)
-    meaning = _replace(_rename_bound(entry.meaning),
+    meaning = rename_constants(_rename_bound(entry.meaning),
                        {c: Const(f"{_SLOT}{i}") for i, c in enumerate(consts)})
     shapes = tuple(shape(constant_type(c)) for c in consts)
     return Lexeme(entry.words, tuple(consts)), Template(entry.category, meaning, shapes)
@@ -119,7 +105,7 @@ def instantiate(lexeme: Lexeme, template: Template, origin: str = "") -> Entry |
     are the entry itself, the lexeme and the template."""
     if lexeme_shapes(lexeme) != template.shapes:
         return None
-    meaning = _replace(template.meaning,
+    meaning = rename_constants(template.meaning,
                        {f"{_SLOT}{i}": Const(c) for i, c in enumerate(lexeme.constants)})
     return Entry(lexeme.words, template.category, meaning, origin, (lexeme, template))
 

@@ -17,7 +17,8 @@ from ..errors import MirrorError
 from ..logic import And, App, Const, Lam, Term, Var, free_variables
 from ..logic.types import FunctionType
 from ..logic.unify import solve_argument, solve_function
-from .parser import Entry, Item, Lexicon, constant_counts, parse
+from ..logic import constant_counts
+from .parser import Entry, Item, Lexicon, parse
 from .types import constant_type
 
 __all__ = ["template_genlex", "inverse_genlex", "target_constants", "is_identity"]

@@ -46,7 +46,8 @@ from .factored import FactoredLexicon, Lexeme, Template, factor, instantiate
 from .genlex import inverse_genlex, is_identity, template_genlex
 from .lf_features import lf_features, lf_score
 from .logical_form import WellTyped, check_types, lf_key
-from .parser import SKIP, UNARY, Entry, Lexicon, constant_counts, parse
+from ..logic import constant_counts
+from .parser import SKIP, UNARY, Entry, Lexicon, parse
 from .readers import Example
 from .synonyms import Borrower
 from .types import TypeHierarchy, decode_constant

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from collections import Counter
 
-from ..logic import And, App, Const, FunctionType, Lam, Not, Or, Term, Var, conjuncts
+from ..logic import And, App, Const, FunctionType, Lam, Not, Or, Term, Var, conjuncts, uncurry
 from .types import decode_constant
 
 __all__ = ["lf_features", "lf_score"]
@@ -28,19 +28,11 @@ def _name(c: Const) -> str:
     return c.name if d is None else d[0]
 
 
-def _spine(t: Term):
-    args = []
-    while type(t) is App:
-        args.append(t.arg)
-        t = t.fn
-    return t, args[::-1]
-
-
 def _unary_on(body: Term, var: Var) -> tuple[str, ...]:
     """Names of the unary predicates ``body``'s top-level conjunction applies to ``var``."""
     out = []
     for c in conjuncts(body):
-        f, args = _spine(c)
+        f, args = uncurry(c)
         if type(f) is Const and len(args) == 1 and type(args[0]) is Var and args[0].name == var.name:
             out.append(_name(f))
     return tuple(sorted(set(out)))
@@ -56,13 +48,13 @@ def _labels(t: Term, env: dict) -> tuple[str, ...]:
     if tt is Var:
         return env.get(t.name, ("e",))
     if tt is App:
-        f, _ = _spine(t)
+        f, _ = uncurry(t)
         return (_name(f) if type(f) is Const else "app",)
     if tt is Lam:   # by what it ranges over, else by the head of its body
         unary = _unary_on(t.body, t.var)
         if unary:
             return tuple("λ" + u for u in unary)
-        f, _ = _spine(t.body)
+        f, _ = uncurry(t.body)
         return ("λ" + (_name(f) if type(f) is Const else type(t.body).__name__),)
     return (tt.__name__,)
 
@@ -86,7 +78,7 @@ def lf_features(term: Term) -> Counter:
             env2[t.var.name] = unary or ("e",)
             stack.append((t.body, env2))
         elif tt is App:
-            f, args = _spine(t)
+            f, args = uncurry(t)
             if type(f) is Const:
                 p = _name(f)
                 labels = [_labels(a, env) for a in args]

@@ -14,13 +14,14 @@ from pathlib import Path
 from lark import Lark, Token, UnexpectedInput
 
 from ..errors import LogicTypeError, ParseError
-from ..logic import And, App, Const, Lam, Not, Or, Term, Var, infer_types
+from ..logic import (And, App, Const, Lam, Not, Or, Term, Var, conjuncts, disjuncts, infer_types,
+                     uncurry)
 from ..logic.ops import alpha_key, eta_reduce
 from .types import (STAR, TypeHierarchy, constant_type, decode_constant, encode_constant,
                     parse_spf_type, spf_type_text)
 
 __all__ = ["read_logical_form", "write_logical_form", "canonical", "lf_key", "same_meaning",
-           "signature_of", "check_types", "flatten"]
+           "signature_of", "check_types"]
 
 _HERE = Path(__file__).parent
 _CONNECTIVES = {"and": And, "or": Or}
@@ -124,34 +125,18 @@ def _write(t: Term, names: dict, counter: list) -> str:
         return f"(lambda {v}:e {_write(t.body, inner, counter)})"
     if tt in (And, Or):
         op = "and" if tt is And else "or"
-        parts = [_write(p, names, counter) for p in flatten(t, tt)]
+        parts = [_write(p, names, counter) for p in (conjuncts(t) if tt is And else disjuncts(t))]
         return f"({op}:<t*,t> {' '.join(parts)})"
     if tt is Not:
         return f"(not:<t,t> {_write(t.body, names, counter)})"
     if tt is App:
-        head, args = t, []
-        while type(head) is App:
-            args.append(head.arg)
-            head = head.fn
-        parts = [_write(head, names, counter)] + [_write(a, names, counter) for a in reversed(args)]
+        head, args = uncurry(t)
+        parts = [_write(head, names, counter)] + [_write(a, names, counter) for a in args]
         return "(" + " ".join(parts) + ")"
     return str(t)
 
 
 # -- comparison --------------------------------------------------------------------------------
-
-def flatten(t: Term, cls) -> list[Term]:
-    """The operands of a nest of ``cls`` (And or Or), left to right."""
-    out, stack = [], [t]
-    while stack:
-        x = stack.pop()
-        if type(x) is cls:
-            stack.append(x.right)
-            stack.append(x.left)
-        else:
-            out.append(x)
-    return out
-
 
 def canonical(t: Term) -> Term:
     """``t`` with every and/or nest flattened, its operands sorted (by α-key) and duplicates
@@ -159,7 +144,7 @@ def canonical(t: Term) -> Term:
     the commutativity and associativity of ``and``/``or``."""
     tt = type(t)
     if tt in (And, Or):
-        parts = [canonical(p) for p in flatten(t, tt)]
+        parts = [canonical(p) for p in (conjuncts(t) if tt is And else disjuncts(t))]
         uniq = {}
         for p in parts:
             uniq.setdefault(alpha_key(p), p)

@@ -20,10 +20,9 @@ from dataclasses import dataclass, field
 from ..ccg import semantics as sem
 from ..ccg.category import Category, parse_category
 from ..ccg.combinators import combine as combine_categories
-from ..logic import And, App, Const, Lam, Not, Or, Term, Var
+from ..logic import And, App, Lam, Term, Var, constant_counts
 
-__all__ = ["Entry", "Lexicon", "Item", "parse", "SKIP", "RULES", "constant_counts", "constant_names",
-           "Unary", "UNARY"]
+__all__ = ["Entry", "Lexicon", "Item", "parse", "SKIP", "RULES", "Unary", "UNARY"]
 
 SKIP = "SKIP"
 RULES = (">", "<", ">B", "<B")
@@ -162,30 +161,6 @@ class Item:
         """The lexical entries of this item's best derivation (each once, in no set order)."""
         return list(dict.fromkeys(leaf for leaf in self._leaves()
                                   if leaf is not SKIP and type(leaf) is not Unary))
-
-
-def constant_names(term: Term) -> list[str]:
-    """The names of ``term``'s constants, with repetition, in pre-order (left to right)."""
-    out: list[str] = []
-    stack = [term]
-    while stack:
-        t = stack.pop()
-        tt = type(t)
-        if tt is Const:
-            out.append(t.name)
-        elif tt is App:
-            stack.append(t.arg)
-            stack.append(t.fn)
-        elif tt is Lam or tt is Not:
-            stack.append(t.body)
-        elif tt is And or tt is Or:
-            stack.append(t.right)
-            stack.append(t.left)
-    return out
-
-
-def constant_counts(term: Term) -> Counter:
-    return Counter(constant_names(term))
 
 
 _COMBINE_CACHE: dict = {}

@@ -123,7 +123,7 @@ def test_genlex_keeps_aggregates_with_their_words_and_invents_no_combinators(h, 
     learnt = [e for e in model.lexicon if e.origin not in ("seed",)]
     assert learnt
     from reasoner.spf import lf_key
-    from reasoner.spf.parser import constant_counts
+    from reasoner.logic import constant_counts
     seed_free = {(e.category, lf_key(e.meaning)) for e in seed if not constant_counts(e.meaning)}
     for e in learnt:
         consts = constant_counts(e.meaning)
