@@ -4,7 +4,14 @@ Type an entry ``Cut := (AP\\NP)/NP : \\y.\\x.cut(x,y) -> divided(y)`` to parse, 
 add it; ``help`` lists the commands. The same commands run from a pipe
 (``mirror repl < script.txt``): each line is echoed as ``> line``, and the first error stops the
 script with exit status 2. A line ending in ``\\`` (or with an unclosed parenthesis) continues on
-the next. A failed command prints only its error (on stderr). State changes (entries added, removed, reweighted, loaded, learned) can be undone.
+the next; an empty line ends the entry as it stands (Ctrl-C at the terminal cancels it). A failed
+command prints only its error (on stderr). State changes (entries added, removed, reweighted,
+loaded, learned) can be undone. At the terminal Ctrl-C cancels the current input and Ctrl-D on an
+empty line quits, asking first when the lexicon has unsaved changes.
+
+λ-terms typed at the REPL (``normalize``, ``type``, ``unify``, ``why``) read the way entries do:
+a binder's body extends as far right as it can (``\\x.p(x) -> q(x)`` is one λ-term), the
+``scope="wide"`` of :func:`reasoner.logic.parse`.
 """
 from __future__ import annotations
 
@@ -23,20 +30,28 @@ HISTORY = Path(os.environ.get("MIRROR_HISTORY", Path.home() / ".mirror_history")
 
 HELP = """\
 Entries     Word := Category : semantics [@ weight]   add an entry (type-checked)
+            word => Category {semantics}             ... in NLTK's notation
 parse W...  the best parses of the tokens with their derivation
 normalize T β-normal form of a λ-term          type T     its type (and the constants')
 unify A ; B higher-order pattern unification (free variables of A are the unknowns)
 lexicon [P] entries whose word matches the regex P
 remove W [N]  remove W's entries (or its N-th)  weight W N X  set the N-th entry's weight
 learn FILE  learn from a training JSONL, starting from the current lexicon
-observe FILE  read a triplet stream; deduce  its final state with hidden facts
-why FACT    the reason of a fact in the final state   holds F   bindings that make F true
-plan GOAL [with o1,o2,...]   a shortest plan for the goal formula
-save [FILE]  load FILE  undo  help  quit"""
+observe FILE  read a triplet stream   observe S A P [; S A P ...]  add typed triplets to it
+deduce      the final state with hidden facts     why FACT  the reason of a fact (facts are lower case)
+holds F     bindings that make F true             plan GOAL [with o1,o2,...]  a shortest plan
+save [FILE.ccg | FILE.json]  a lexicon, or a Mind configuration (Mind.load reads it)
+load FILE   undo (says what it undid)  help  quit
+λ-terms read with wide binder scope, as entries do: \\x.p(x) -> q(x) is one λ-term.
+Ctrl-C cancels the current input (an unfinished '(' too; or end it with an empty line);
+Ctrl-D on an empty line quits (asking first when there are unsaved changes)."""
 
 COMMANDS = ["parse", "normalize", "type", "unify", "lexicon", "remove", "weight", "learn", "observe",
             "deduce", "why", "holds", "plan", "save", "load", "undo", "help", "quit", "exit"]
 _ENTRY = re.compile(r"^\s*\S.*?:=")
+_NLTK_ENTRY = re.compile(r"^\s*[^\s:=]+\s*[-=]+>")   # NLTK's ``word => Category {semantics}``
+_FILE_COMMANDS = ("save", "load", "learn", "observe")   # their argument is a path (tab-completed)
+_LOWER_CASE_HINT = "facts are lower case"
 
 
 @dataclass
@@ -48,6 +63,11 @@ class Session:
     triplets: list = field(default_factory=list)
     world: object = None
     generalize: bool = True   # False: ignore the lexicon's 'generalize' directive
+    saved: object = None   # the lexicon as last loaded or saved (unsaved changes: lexicon is not saved)
+
+    def __post_init__(self):
+        if self.saved is None:
+            self.saved = self.lexicon
 
     @classmethod
     def start(cls, lexicon_path: str | None = None, generalize: bool = True) -> "Session":
@@ -71,6 +91,8 @@ class Session:
         if _ENTRY.match(line):
             return self.add_entry(line)
         word, _, rest = line.partition(" ")
+        if word not in COMMANDS and _NLTK_ENTRY.match(line):
+            return self.add_entry(line, notation="nltk")
         handler = getattr(self, f"cmd_{word}", None)
         if handler is None:
             import difflib
@@ -79,21 +101,56 @@ class Session:
             raise ValidationError(f"unknown command {word!r}{hint}; an entry needs ':=' — type 'help'")
         return handler(rest.strip())
 
-    def _change(self, lexicon) -> None:
-        self.undo_stack.append(self.lexicon)
+    def _change(self, lexicon, what: str) -> None:
+        """Make ``lexicon`` current; ``what`` (``added Slice := ...``) is what ``undo`` undoes."""
+        self.undo_stack.append((self.lexicon, what))
         self.lexicon = lexicon
 
+    @property
+    def unsaved(self) -> list[str]:
+        """What changed since the lexicon was last loaded or saved (oldest first)."""
+        if self.lexicon is self.saved:
+            return []
+        pending = []
+        for previous, what in reversed(self.undo_stack):
+            pending.append(what)
+            if previous is self.saved:
+                break
+        return pending[::-1]
+
     # ------------------------------------------------------------------ lexicon
-    def add_entry(self, text: str) -> str:
-        from .ccg import Lexicon
-        one = Lexicon.from_text(text, source="<repl>", notation="ccg")
+    def add_entry(self, text: str, notation: str = "ccg") -> str:
+        """Add the entry of one line (``.ccg`` notation, or NLTK's ``word => Cat {sem}``)."""
+        one = _read_nltk_entry(text) if notation == "nltk" else _read_entry(text)
         if not one.entries:
             raise ValidationError("no entry found in the line")
         from dataclasses import replace
         # re-check each entry against this lexicon's atom types (NP : e, AP : t, ...)
         new = self.lexicon.with_entries(*(replace(e, semantic_type=None) for e in one.entries))
-        self._change(new)
-        return "\n".join(f"added {e}" for e in one.entries)
+        warnings = self._unknown_atoms(one.entries)
+        self._change(new, "added " + "; ".join(str(e) for e in one.entries))
+        return "\n".join([f"added {e}" for e in one.entries] + warnings)
+
+    def _unknown_atoms(self, entries) -> list[str]:
+        """Warnings for atomic categories that no entry, ``type`` or ``start`` line knows."""
+        from .ccg.category import atoms
+        known = set(dict(self.lexicon.atom_types))
+        for e in self.lexicon.entries:
+            known |= atoms(e.category)
+        for c in self.lexicon.starts:
+            known |= atoms(c)
+        for rule in (*self.lexicon.unary, *self.lexicon.generators):
+            known |= atoms(rule.category) if hasattr(rule, "category") else atoms(rule.source) | atoms(rule.target)
+        import difflib
+        out = []
+        for e in entries:
+            for name in sorted(atoms(e.category) - known):
+                near = [k for k in sorted(known) if k.casefold() == name.casefold()] or \
+                    difflib.get_close_matches(name, sorted(known), n=1)
+                hint = f" (did you mean {near[0]}?)" if near else ""
+                out.append(f"warning: the atomic category {name!r} in {e.word}'s entry is new: no "
+                           f"entry or 'type' line of the lexicon uses it{hint}")
+        return out
 
     def cmd_lexicon(self, pattern: str) -> str:
         try:
@@ -116,7 +173,8 @@ class Session:
         found = self._entries(parts[0])
         victims = found if len(parts) == 1 else [found[self._index(parts[1], found)]]
         ids = {id(e) for e in victims}
-        self._change(self.lexicon.without_entries(lambda e: id(e) in ids))
+        self._change(self.lexicon.without_entries(lambda e: id(e) in ids),
+                     "removed " + "; ".join(str(e) for e in victims))
         return "\n".join(f"removed {e}" for e in victims)
 
     @staticmethod
@@ -141,30 +199,46 @@ class Session:
             raise ValidationError(f"weight must be a number, got {parts[2]!r}") from None
         if value != value or value in (float("inf"), float("-inf")):
             raise ValidationError(f"weight must be finite, got {parts[2]!r}")
-        self._change(self.lexicon.with_weights({entry: value}))
+        self._change(self.lexicon.with_weights({entry: value}),
+                     f"weight of {entry.word} #{parts[1]} {entry.weight} -> {value}")
         return f"weight of {entry.word} #{parts[1]} = {value}"
 
     def cmd_undo(self, rest: str) -> str:
         if not self.undo_stack:
             return "nothing to undo"
-        self.lexicon = self.undo_stack.pop()
-        return f"undone ({len(self.lexicon.entries)} entries)"
+        self.lexicon, what = self.undo_stack.pop()
+        return f"undid: {what} (now {len(self.lexicon.entries)} entries)"
 
     def cmd_save(self, rest: str) -> str:
         path = Path(rest) if rest else self.path
         if path is None:
-            raise ValidationError("usage: save FILE (no file loaded yet)")
-        self.lexicon.save(path)
-        self.path = path
-        return f"saved {len(self.lexicon.entries)} entries to {path}"
+            raise ValidationError("usage: save FILE.ccg (a lexicon) or FILE.json (a Mind configuration); "
+                                  "no file loaded yet")
+        suffix = path.suffix.lower()
+        if suffix == ".json":  # what Mind.load reads: the configuration with this lexicon
+            from .mind import Mind
+            Mind(self.lexicon).save(path)
+            what = "as a Mind configuration: Mind.load reads it"
+        elif suffix == ".ccg":
+            self.lexicon.save(path)
+            what = "as a .ccg lexicon"
+        else:
+            raise ValidationError(f"save writes FILE.ccg (a lexicon) or FILE.json (a Mind configuration), "
+                                  f"not {path.name!r}: the suffix says the format")
+        self.path, self.saved = path, self.lexicon
+        return f"saved {len(self.lexicon.entries)} entries to {path} {what}"
 
     def cmd_load(self, rest: str) -> str:
         from .ccg import Lexicon
         if not rest:
             raise ValidationError("usage: load FILE")
-        lexicon = Lexicon.load(rest)
-        self._change(lexicon)
-        self.path = Path(rest)
+        if Path(rest).suffix.lower() == ".json":
+            from .mind import Mind
+            lexicon = Mind.load(rest).lexicon
+        else:
+            lexicon = Lexicon.load(rest)
+        self._change(lexicon, f"load {rest} ({len(self.lexicon.entries)} entries before)")
+        self.path, self.saved = Path(rest), lexicon
         return f"loaded {len(lexicon.entries)} entries from {rest}"
 
     def cmd_learn(self, rest: str) -> str:
@@ -174,26 +248,26 @@ class Session:
         from .ccg.training import read_examples
         examples = read_examples(rest)
         learned = ccg.learn(examples, self.lexicon)
-        self._change(learned)
+        self._change(learned, f"learn {rest} ({len(self.lexicon.entries)} entries before)")
         return f"learned from {len(examples)} examples: {len(learned.entries)} entries"
 
     # ------------------------------------------------------------------ logic
     def cmd_normalize(self, rest: str) -> str:
-        from .logic import normalize, parse
-        return str(normalize(parse(rest, source="<repl>")))
+        from .logic import normalize
+        return str(normalize(_term(rest)))
 
     def cmd_type(self, rest: str) -> str:
-        from .logic import infer_types, parse
-        result = infer_types(parse(rest, source="<repl>"))
+        from .logic import infer_types
+        result = infer_types(_term(rest))
         consts = ", ".join(f"{k}: {v}" for k, v in sorted(result.constants.items()))
         return f"{result.type}" + (f"   where {consts}" if consts else "")
 
     def cmd_unify(self, rest: str) -> str:
-        from .logic import parse, unify_pattern
+        from .logic import unify_pattern
         if ";" not in rest:
             raise ValidationError("usage: unify PATTERN ; TERM")
         a, b = (s.strip() for s in rest.split(";", 1))
-        solution = unify_pattern(parse(a, source="<repl>"), parse(b, source="<repl>"), ground_args="abstract")
+        solution = unify_pattern(_term(a), _term(b), ground_args="abstract")
         return "\n".join(f"{k} := {v}" for k, v in sorted(solution.items(), key=lambda kv: str(kv[0]))) or "(identical)"
 
     def cmd_parse(self, rest: str) -> str:
@@ -209,18 +283,28 @@ class Session:
         for p in parses:
             out.append(f"{p.probability:.4f}  {p.semantics}")
             out.extend(f"        {e.word}: {e.provenance} ({e})" for e in p.generalised)
+        out.extend(_generated_notes(best.derivation))
         return "\n".join(out)
 
     # ------------------------------------------------------------------ reasoning
     def cmd_observe(self, rest: str) -> str:
-        from .streams import read_triplets
-        if not rest:
-            raise ValidationError("usage: observe FILE")
-        triplets = read_triplets(rest)
+        triplets = self._observed(rest)
         from .axioms import Domain, World
         world = World.from_triplets(triplets, self.parsing_lexicon, domain=Domain.from_lexicon(self.lexicon))
         self.triplets, self.world = triplets, world
         return f"observed {len(triplets)} triplets, {world.steps} actions with meanings"
+
+    def _observed(self, rest: str) -> list:
+        """``observe FILE`` (a new sequence) or ``observe S A P [; S A P ...]`` (triplets typed
+        at the prompt, appended to the current sequence)."""
+        from .streams import parse_triplet_line, read_triplets
+        if not rest:
+            raise ValidationError("usage: observe FILE, or observe SUBJECT ACTION PATIENT [; ...]")
+        if Path(rest).exists() or len(rest.split()) == 1:
+            return read_triplets(rest)
+        typed = [parse_triplet_line(part, source="<repl>", index=len(self.triplets) + i)
+                 for i, part in enumerate(p for p in rest.split(";") if p.strip())]
+        return [*self.triplets, *typed]
 
     def _need_world(self):
         if self.world is None:
@@ -233,12 +317,16 @@ class Session:
         return f"final state after {state.time} actions:\n" + ("\n".join(lines) or "  (nothing holds)")
 
     def cmd_why(self, rest: str) -> str:
-        from .logic import parse
         state = self._need_world().final
-        wanted = str(parse(rest, source="<repl>"))
+        wanted = str(_term(rest))
         for f in state.facts:
             if f.fact.replace(" ", "") == wanted.replace(" ", ""):
                 return str(f)
+        if wanted != wanted.lower():
+            lower = [f for f in state.facts if f.fact.replace(" ", "") == wanted.lower().replace(" ", "")]
+            hint = f"; {_LOWER_CASE_HINT}: {lower[0]}" if lower else \
+                f" ({_LOWER_CASE_HINT}: try why {wanted.lower()})"
+            return f"{wanted} does not hold in the final state{hint}"
         return f"{wanted} does not hold in the final state"
 
     def cmd_holds(self, rest: str) -> str:
@@ -272,17 +360,61 @@ class Session:
 
 # ---------------------------------------------------------------------- front ends
 
+def _term(text: str):
+    """A λ-term typed at the REPL, read as entries are (wide binder scope)."""
+    from .logic import parse
+    return parse(text, source="<repl>", scope="wide")
+
+
+def _read_entry(text: str):
+    from .ccg import Lexicon
+    return Lexicon.from_text(text, source="<repl>", notation="ccg")
+
+
+def _read_nltk_entry(text: str):
+    """NLTK's ``peeling => (AP\\NP)/NP {\\y.\\x.peel(x,y)}`` as lexicon files read it; the atoms
+    it names are declared primitives (an atom new to the lexicon gets a warning instead)."""
+    from .ccg import Lexicon
+    rest = text.partition(">")[2]
+    names = sorted(set(re.findall(r"[A-Za-z][A-Za-z0-9_]*", rest.split("{", 1)[0])) - {"var"})
+    prefix = f":- {', '.join(names)}\n" if names else ""
+    try:
+        return Lexicon.from_text(prefix + text, source="<repl>", notation="nltk")
+    except MirrorError as exc:
+        if not prefix or exc.line is None or exc.line < 2 or type(exc).__init__ is not MirrorError.__init__:
+            raise
+        raise type(exc)(exc.message, source="<repl>", line=exc.line - 1, column=exc.column,
+                        text=text) from None
+
+
+def _generated_notes(derivation) -> list[str]:
+    """Notes for the words of a parse that no written entry supplied (a generator made them)."""
+    out = []
+    for leaf in derivation.leaves():
+        entry = leaf.entry
+        pattern = getattr(entry, "generator", None)
+        if pattern is not None:
+            out.append(f"note: {leaf.word!r} has no entry: generator /{pattern}/ supplied "
+                       f"{leaf.category} : {leaf.semantics} (a misspelling? 'lexicon' lists the words)")
+    return out
+
+
 def _incomplete(text: str) -> bool:
     return text.endswith("\\") or text.count("(") > text.count(")")
 
 
 def _logical_lines(lines):
-    """Join continuation lines (trailing backslash or unclosed parenthesis)."""
+    """Join continuation lines (trailing backslash or unclosed parenthesis); an empty line ends
+    an unfinished one as it stands (its error then says what is missing)."""
     buf = ""
     for raw in lines:
         line = raw.rstrip("\n")
+        if buf and not line.strip():
+            yield buf.removesuffix("\\")
+            buf = ""
+            continue
         if buf:
-            buf = (buf[:-1] if buf.endswith("\\") else buf).rstrip() + " " + line.strip()
+            buf = buf.removesuffix("\\").rstrip() + " " + line.strip()
         else:
             buf = line
         if _incomplete(buf):
@@ -313,12 +445,19 @@ def run_script(session: Session, lines, out=None) -> int:
 
 
 def _completer(session: Session):
-    from prompt_toolkit.completion import Completer, Completion
+    from prompt_toolkit.completion import Completer, Completion, PathCompleter
+    from prompt_toolkit.document import Document
+    paths = PathCompleter(expanduser=True)
 
     class _C(Completer):
         def get_completions(self, document, complete_event):
             word = document.get_word_before_cursor(WORD=True)
             before = document.text_before_cursor
+            command, _, arg = before.lstrip().partition(" ")
+            if command in _FILE_COMMANDS and " " in before.lstrip():  # a file path
+                arg = arg.lstrip()
+                yield from paths.get_completions(Document(arg, len(arg)), complete_event)
+                return
             pool = set(COMMANDS) if " " not in before.strip() else set()
             pool |= set(session.lexicon.words)
             for e in session.lexicon.entries:
@@ -341,25 +480,58 @@ def interactive(session: Session) -> int:
     except OSError:
         history = None
     prompt = PromptSession(history=history, completer=_completer(session), complete_while_typing=False)
-    print("mirror lexicon REPL — 'help' for commands, Ctrl-D to quit")
+    print("mirror lexicon REPL — 'help' for commands, Ctrl-C cancels the input, Ctrl-D quits")
+    hinted = False
     while True:
         try:
             text = prompt.prompt("mirror> ")
             while _incomplete(text):
+                if not hinted:
+                    print("(unfinished: go on on the next line; an empty line ends it, Ctrl-C cancels it)")
+                    hinted = True
                 more = prompt.prompt("   ...> ")
-                text = (text[:-1] if text.endswith("\\") else text) + " " + more
-        except (EOFError, KeyboardInterrupt):
-            print()
-            return 0
+                if not more.strip():
+                    text = text.removesuffix("\\")
+                    break
+                text = text.removesuffix("\\") + " " + more
+        except KeyboardInterrupt:  # cancels the current input, not the REPL
+            print("(cancelled)")
+            continue
+        except EOFError:
+            if _may_quit(session, prompt):
+                return 0
+            continue
         try:
             result = session.run(text)
         except EOFError:
-            return 0
+            if _may_quit(session, prompt):
+                return 0
+            continue
         except MirrorError as exc:
             print(f"error: {exc}")
             continue
         if result:
             print(result)
+
+
+def _may_quit(session: Session, prompt) -> bool:
+    """Quit now? Asks first when the lexicon has unsaved changes (y or Ctrl-D: quit)."""
+    pending = session.unsaved
+    if not pending:
+        print()
+        return True
+    shown = "; ".join(pending[-3:]) + (f" and {len(pending) - 3} more" if len(pending) > 3 else "")
+    print(f"unsaved changes ({len(pending)}): {shown}")
+    try:
+        answer = prompt.prompt("quit without saving? [y/N] ", completer=None)
+    except EOFError:
+        answer = "y"
+    except KeyboardInterrupt:
+        answer = ""
+    if answer.strip().lower() in ("y", "yes"):
+        return True
+    print("not quitting ('save FILE.ccg' keeps the changes)")
+    return False
 
 
 def cmd_repl(args) -> int:

@@ -66,7 +66,11 @@ def normalize(term: Term, *, max_steps: int = DEFAULT_MAX_STEPS,
     when the normal form, as a tree, has more than ``max_size`` nodes (shared subterms counted
     at every occurrence: the input returned unchanged, when normal, is not checked)."""
     if not isinstance(term, Term):
-        raise TypeError(f"normalize() needs a Term, got {type(term).__name__}")
+        from .parser import is_nltk_expression, parse
+        if not is_nltk_expression(term):
+            raise TypeError(f"normalize() needs a Term (parse(text) makes one) or an nltk.sem.logic "
+                            f"Expression, got {type(term).__name__}")
+        term = parse(term)
     if is_normal(term):
         return term
     nf = _normalize(term, max_steps, max_size)

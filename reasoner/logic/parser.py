@@ -5,6 +5,7 @@ nothing recurses, whatever the nesting depth.
 """
 from __future__ import annotations
 
+import re
 from functools import lru_cache
 from pathlib import Path
 
@@ -145,7 +146,9 @@ def parse(text: str, source: str | None = None, *, scope: str = "nltk") -> Term:
     if scope not in _GRAMMARS:
         raise ValueError(f"scope must be one of {', '.join(_GRAMMARS)}, not {scope!r}")
     if not isinstance(text, str):
-        raise TypeError(f"parse() needs a str, got {type(text).__name__}")
+        if not is_nltk_expression(text):
+            raise TypeError(f"parse() needs a str (or an nltk.sem.logic Expression), got {type(text).__name__}")
+        text, scope = str(text), "nltk"   # NLTK prints its own notation (narrow scope)
     if not text.strip():
         raise ParseError("empty λ-term: expected an expression", source=source, line=1, column=1,
                          text=text)
@@ -155,7 +158,27 @@ def parse(text: str, source: str | None = None, *, scope: str = "nltk") -> Term:
     try:  # lark's own parser finds and describes the error
         return _parser(scope).parse(text)
     except UnexpectedInput as exc:
-        raise _error(exc, text, source) from None
+        raise _word_operator_hint(_error(exc, text, source), text) from None
+
+
+def is_nltk_expression(value) -> bool:
+    """An ``nltk.sem.logic.Expression`` (told by its class, without importing nltk)."""
+    return any(c.__name__ == "Expression" and c.__module__ == "nltk.sem.logic" for c in type(value).__mro__)
+
+
+# NLTK's word operators; they are names in this notation (``not(x)`` applies a constant ``not``,
+# generators make constants of words such as "and"), so they get a hint rather than a meaning
+_WORD_OPERATORS = {"and": "&", "or": "|", "not": "-", "implies": "->", "iff": "<->"}
+_BARE_WORD = re.compile(r"(?<![A-Za-z0-9_?@'])(and|or|not|implies|iff)(?![A-Za-z0-9_?@'(])")
+
+
+def _word_operator_hint(err: ParseError, text: str) -> ParseError:
+    words = sorted(set(_BARE_WORD.findall(text)), key=list(_WORD_OPERATORS).index)
+    if not words:
+        return err
+    how = ", ".join(f"{w!r} as {_WORD_OPERATORS[w]!r}" for w in words)
+    return ParseError(f"{err.message} (NLTK's word operators are symbols here: write {how})",
+                      source=err.source, line=err.line, column=err.column, text=err.text)
 
 
 def _error(exc: UnexpectedInput, text: str, source: str | None) -> ParseError:
