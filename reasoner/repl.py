@@ -510,6 +510,9 @@ def interactive(session: Session) -> int:
         except MirrorError as exc:
             print(f"error: {exc}")
             continue
+        except KeyboardInterrupt:  # Ctrl-C during a long command (a plan, a parse): the REPL goes on
+            print("(interrupted: the lexicon is as it was before the command)")
+            continue
         if result:
             print(result)
 

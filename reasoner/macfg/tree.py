@@ -15,7 +15,7 @@ from typing import Iterator, Union
 from lark import Lark
 from lark.exceptions import UnexpectedInput
 
-from ..errors import ParseError
+from ..errors import ParseError, lark_expected, lark_found
 
 __all__ = ["Tree", "Forest", "parse_tree", "parse_forest", "DUMMY"]
 
@@ -277,12 +277,20 @@ def _build(node) -> Tree:
     return Tree(label, kids, node_id)
 
 
+def _bad_tree(exc, text: str, source: str) -> ParseError:
+    """``bad bracketed tree: unexpected ')'; expected a label`` (no grammar terminal names)."""
+    exp = lark_expected(getattr(exc, "expected", None), _penn(), {"SYMBOL": "a label or a word"})
+    msg = f"bad bracketed tree: unexpected {lark_found(exc, text)}" + (f"; {exp}" if exp else "")
+    return ParseError(msg, source=source, line=exc.line if exc.line and exc.line > 0 else None,
+                      column=exc.column if exc.column and exc.column > 0 else None, text=text)
+
+
 def parse_forest(text: str, source: str = "<forest>") -> Forest:
     """Bracketed trees separated by spaces; a single ``(DUMMY ...)`` is unwrapped."""
     try:
         parsed = _penn().parse(text)
     except UnexpectedInput as exc:
-        raise ParseError("bad bracketed tree", source=source, line=exc.line, column=exc.column, text=text) from None
+        raise _bad_tree(exc, text, source) from None
     trees = tuple(_build(t) for t in parsed.children)
     if len(trees) == 1 and trees[0].label == DUMMY:
         if any(isinstance(c, str) for c in trees[0].children):
@@ -296,7 +304,7 @@ def parse_tree(text: str, source: str = "<tree>") -> Tree:
     try:
         parsed = _penn().parse(text)
     except UnexpectedInput as exc:
-        raise ParseError("bad bracketed tree", source=source, line=exc.line, column=exc.column, text=text) from None
+        raise _bad_tree(exc, text, source) from None
     if len(parsed.children) != 1:
         raise ParseError(f"expected one tree, found {len(parsed.children)}", source=source)
     return _build(parsed.children[0])

@@ -16,7 +16,7 @@ from pathlib import Path
 from lark import Lark
 from lark.exceptions import UnexpectedInput
 
-from ..errors import ParseError, ValidationError
+from ..errors import ParseError, ValidationError, lark_expected, lark_found
 from ..fileio import atomic_write, read_text
 from ..observations import Belief, Triplet
 from .tree import Forest, Tree
@@ -133,11 +133,19 @@ def _tree(node) -> Tree:
     return Tree(label, tuple(str(c.children[0]) if c.data == "word" else _tree(c) for c in node.children[1:]), node_id)
 
 
+# treebank.lark's regex terminals in the format's words (error messages)
+_TERMINAL_WORDS = {"NAME": "a name", "VALUE": "a value", "INT": "an observation index",
+                   "STRING": "a quoted string", "SYMBOL": "a label or a word"}
+
+
 def parse_treebank(text: str, source: str = "<treebank>") -> Treebank:
     try:
         parsed = _parser().parse(text)
     except UnexpectedInput as exc:
-        raise ParseError("not a tree bank line", source=source, line=exc.line, column=exc.column, text=text) from None
+        exp = lark_expected(getattr(exc, "expected", None), _parser(), _TERMINAL_WORDS)
+        raise ParseError(f"not a tree bank line: unexpected {lark_found(exc, text)}" + (f"; {exp}" if exp else ""),
+                         source=source, line=exc.line if exc.line and exc.line > 0 else None,
+                         column=exc.column if exc.column and exc.column > 0 else None, text=text) from None
     episodes = []
     for ep in parsed.children:
         name = str(ep.children[0])

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from lark import Lark, Transformer, UnexpectedInput
 
-from ..errors import ParseError
+from ..errors import ParseError, lark_expected, lark_found
 from ..fileio import read_text
 from ..logic import E, T, BasicType, FunctionType, Type
 
@@ -109,8 +109,9 @@ def parse_spf_type(text: str, hierarchy: TypeHierarchy | None = None, *, source:
     try:
         ty = _parse_type_cached(text)
     except UnexpectedInput as exc:
-        raise ParseError(f"malformed type {text!r}", source=source, line=line,
-                         column=getattr(exc, "column", 1), text=text) from None
+        exp = lark_expected(getattr(exc, "expected", None), _type_parser(), {"BASIC": "a type name"})
+        raise ParseError(f"malformed type {text!r}: unexpected {lark_found(exc, text)}" + (f"; {exp}" if exp else ""),
+                         source=source, line=line, column=getattr(exc, "column", 1), text=text) from None
     if hierarchy is not None:
         known = hierarchy.names
         for name in _basic_names(ty):

@@ -135,3 +135,21 @@ def test_the_helpers_never_return_a_terminal_name():
     class Stop:  # an UnexpectedCharacters-like error at '{'
         pos_in_stream = 2
     assert lark_found(Stop(), "a {b}") == "character '{'"
+
+
+@pytest.mark.parametrize("grammar, text, words", [
+    ("ccg/lexicon.lark", "Cut NP", "unexpected 'NP' in lexicon; expected ':='"),
+    ("ccg/lexicon.lark", "Cut := (AP\\NP", "expected one of ')', a slash ('/' or '\\')"),
+    ("ccg/nltk_lexicon.lark", ":- S NP", "expected one of ',', end of line"),
+    ("macfg/grammar_file.lark", "A B", "unexpected 'B'; expected '->'"),
+    ("macfg/grammar_file.lark", "A -> B [x]", "expected a probability"),
+    ("macfg/penn.lark", "A)", "bad bracketed tree: unexpected 'A'; expected '('"),
+    ("macfg/treebank.lark", "x", "unexpected 'x'; expected one of 'episode', end of line"),
+    ("logic/types.lark", "e,t", "unexpected ','; expected end of type"),
+    ("spf/spf_type.lark", "<>", "expected one of '<', a type name"),
+])
+def test_errors_say_what_was_expected_in_the_notations_words(grammar, text, words):
+    reader = _readers()[grammar][1]
+    with pytest.raises(MirrorError) as info:
+        reader(text)
+    assert words in str(info.value)

@@ -336,3 +336,39 @@ def test_path_completion(session, tmp_path):
     assert found == ["ique.ccg"]
     text = "norm"
     assert [c.text for c in _completer(session).get_completions(Document(text, len(text)), CompleteEvent())] == ["normalize"]
+
+
+def test_interactive_keys_without_a_terminal(session, tmp_path, monkeypatch):
+    """The interactive loop driven through prompt_toolkit's pipe input (no tmux needed): Ctrl-C
+    cancels a line and interrupts a running command, Ctrl-D asks about unsaved changes."""
+    import contextlib
+    import io
+
+    from prompt_toolkit.application import create_app_session
+    from prompt_toolkit.input import create_pipe_input
+    from prompt_toolkit.output import DummyOutput
+
+    import reasoner.repl as repl
+    monkeypatch.setattr(repl, "HISTORY", tmp_path / "history")
+    run = Session.run
+
+    def slow(self, line):  # a command interrupted by Ctrl-C while it runs
+        if line == "slow":
+            raise KeyboardInterrupt
+        return run(self, line)
+    monkeypatch.setattr(Session, "run", slow)
+    out = io.StringIO()
+    with create_pipe_input() as keys, create_app_session(input=keys, output=DummyOutput()), \
+            contextlib.redirect_stdout(out):
+        keys.send_text("normalize (\\u.p(u))(zz)\x03")       # Ctrl-C on a typed line
+        keys.send_text("normalize (\\x.q(x\r\x03")           # Ctrl-C in a multi-line entry
+        keys.send_text("slow\r")
+        keys.send_text("normalize (\\x.f(x))(a)\r")
+        keys.send_text("Peel := NP : peel\r")
+        keys.send_text("\x04n\r")                           # Ctrl-D, unsaved: stay
+        keys.send_text("\x04y\r")                           # Ctrl-D, unsaved: quit
+        assert repl.interactive(session) == 0
+    shown = out.getvalue()
+    assert shown.count("(cancelled)") == 2 and "p(zz)" not in shown
+    assert "(interrupted" in shown and "f(a)" in shown
+    assert shown.count("unsaved changes (1): added Peel := NP : peel") == 2 and "not quitting" in shown
