@@ -182,16 +182,25 @@ class Mind:
 
     # ------------------------------------------------------------------ acting
     def plan(self, goal: str, objects: Iterable[str] = (), init: Iterable[str] | None = None,
-             time_limit: float | None = 60.0, horizon: int = 30, feasible=None) -> PlanOutcome:
+             time_limit: float | None = 60.0, horizon: int = 30, feasible=None, executor: str | None = None,
+             **executor_options) -> PlanOutcome:
         """A shortest plan reaching ``goal`` from ``init`` (facts; default: nothing holds).
 
         The objects present are ``objects`` plus those the goal and ``init`` name; the robot's two
-        hands start empty. Pass ``init=mind.episode.final.all`` to continue from an observation."""
+        hands start empty. Pass ``init=mind.episode.final.all`` to continue from an observation.
+        ``executor`` (e.g. ``"baxter"``): plan only what that executor's body can do — its
+        feasibility check is consulted (``executor_options`` as for ``execute``, e.g. ``scene``);
+        ``feasible``: a check of your own instead."""
         from .axioms import plan as asp_plan
         from .macfg import OnlineParser, triplets_from_commands
         if isinstance(objects, str) or isinstance(init, str):  # a string would be read letter by letter
             raise ValidationError("Mind.plan: objects and init are lists of names/facts, not one string")
         init = tuple(f for f in (init or ()) if not f.startswith("holding("))  # the robot starts empty-handed
+        if executor is not None and feasible is None:
+            from .axioms.reach import executor_feasibility
+            feasible = executor_feasibility(executor, goal, init, tuple(objects), **executor_options)
+        elif executor_options:
+            raise ValidationError(f"Mind.plan: options {', '.join(sorted(executor_options))} need executor=…")
         result = asp_plan(self.domain, goal, init=init, objects=tuple(objects), time_limit=time_limit,
                           horizon=horizon, feasible=feasible)
         plan = result.plan
@@ -202,11 +211,15 @@ class Mind:
             forests = tuple(parser.feed(t) for t in triplets_from_commands(plan.commands))
         return PlanOutcome(plan, forests, result.steps, result.optimal)
 
-    def execute(self, plan: Plan | PlanOutcome, executor: str = "baxter", **options) -> ExecutionReport:
-        """Run a plan on an executor plugin (``baxter`` simulates the robot by default)."""
+    def execute(self, plan: Plan | PlanOutcome | str | Path, executor: str = "baxter", **options) -> ExecutionReport:
+        """Run a plan on an executor plugin (``baxter`` simulates the robot by default); ``plan``
+        may be a plan file (``mirror plan --json`` writes one)."""
         from . import plugins
         if isinstance(plan, PlanOutcome):
             plan = plan.plan
+        elif isinstance(plan, (str, Path)):
+            from .streams import read_plan
+            plan = read_plan(plan)
         return plugins.get_executor(executor).execute(plan, **options)
 
     # ------------------------------------------------------------------ learning

@@ -18,6 +18,10 @@ from .engine import Engine, Step
 from .world import World
 
 GRIPPER_TYPE = {"parallel": "electric", "vacuum": "suction"}
+# What the gripper does for the body model's effect of a command (reasoner/axioms/body.toml):
+# a grasp that takes the object closes it, ungrasp opens it; a rest grasp (the open hand) and
+# every action leave it as it is.
+GRIPPER_ACTION = {"take": "close", "let_go": "open"}
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,14 +79,19 @@ class RosBackend:
     def perform(self, engine: Engine, world: World, step: Step) -> Outcome:
         side = step.side
         limb, gripper = self.limbs[side], self.grippers[side]
-        if step.effector in GRIPPER_TYPE and any(k in ("close", "open") for _, k, _ in step.events):
+        want = GRIPPER_ACTION.get(step.does) if step.effector in GRIPPER_TYPE else None
+        at = [v for v, k, _ in step.events if k == want]
+        if want and not at:
+            return Outcome(False, None, reason=f"the body model says the {side} gripper must {want} here, "
+                                               f"but the motion has no {want} point")
+        if want:
             have = gripper.type()
             if have != GRIPPER_TYPE[step.effector]:
                 return Outcome(False, None, reason=f"the {side} gripper is {have!r}; a {step.effector} "
                                                    f"grasp needs {GRIPPER_TYPE[step.effector]!r}")
         names = self._names(side)
         traj = step.traj
-        actions = {traj.via_index[v]: k for v, k, _ in step.events if k in ("close", "open")}
+        actions = {traj.via_index[at[0]]: want} if want else {}
         start = time.monotonic()
         for k in range(1, len(traj.t)):
             limb.set_joint_positions(dict(zip(names, (float(x) for x in traj.q[k]))))

@@ -86,6 +86,18 @@ def _grippers(v: Any) -> tuple:
     return tuple(sorted(out.items()))
 
 
+def _config(options: dict):
+    from .engine import Config
+    return Config(
+        mirror=_bool("mirror", options.get("mirror", False)),
+        grippers=_grippers(options["grippers"]) if "grippers" in options else Config().grippers,
+        speed=_number("speed", options.get("speed", 0.5), 0.01, 1.0),
+        dt=_number("dt", options.get("dt", 0.02), 0.001, 0.5),
+        stop_on_failure=_bool("stop_on_failure", options.get("stop_on_failure", False)),
+        self_collision=_bool("self_collision", options.get("self_collision", False)),
+        seed=_number("seed", options.get("seed", 0), 0, 2**31, int))
+
+
 def resolve_scene(scene_opt: Any, objects) -> "Scene":
     """The scene of the ``scene`` option: a ``Scene``, a dict, a JSON file, ``kitchen`` (the
     default kitchen's fixed layout), or None: the plan scene of ``objects`` (``plan_scene``)."""
@@ -106,6 +118,20 @@ class BaxterExecutor:
     name = "baxter"
     api_version = 1
 
+    def feasibility(self, objects=(), **options: Any):
+        """The planner's hook for this body (``executors.baxter.feasibility.Feasibility``) in the
+        scene a plan over ``objects`` is executed in: the ``scene`` option, or the plan scene of
+        ``objects``. Options as for ``execute`` (``scene``, ``mirror``, ``grippers``, ``motions``,
+        ``seed``; the others do not change what is feasible and are accepted)."""
+        unknown = sorted(set(options) - set(KNOWN))
+        if unknown:
+            raise ExecutionError(f"baxter executor: unknown options {', '.join(unknown)} (known: {', '.join(KNOWN)})")
+        from .feasibility import Feasibility
+        from .motions import load_motions
+        motions = load_motions(None if options.get("motions") is None else str(options["motions"]))
+        return Feasibility(scene=resolve_scene(options.get("scene"), tuple(objects)), config=_config(options),
+                           motions=motions, threads=_number("threads", options.get("threads", 1), 1, 256, int))
+
     def execute(self, plan: Plan, **options: Any) -> ExecutionReport:
         unknown = sorted(set(options) - set(KNOWN))
         if unknown:
@@ -115,21 +141,14 @@ class BaxterExecutor:
         import torch
 
         from .backends import make_backend
-        from .engine import Config, Engine, run
+        from .engine import Engine, run
         from .model import load_robot
         from .motions import load_motions
         from .scene import plan_objects
         from .world import initial_world
 
         scene = resolve_scene(options.get("scene"), plan_objects(plan.commands))
-        config = Config(
-            mirror=_bool("mirror", options.get("mirror", False)),
-            grippers=_grippers(options["grippers"]) if "grippers" in options else Config().grippers,
-            speed=_number("speed", options.get("speed", 0.5), 0.01, 1.0),
-            dt=_number("dt", options.get("dt", 0.02), 0.001, 0.5),
-            stop_on_failure=_bool("stop_on_failure", options.get("stop_on_failure", False)),
-            self_collision=_bool("self_collision", options.get("self_collision", False)),
-            seed=_number("seed", options.get("seed", 0), 0, 2**31, int))
+        config = _config(options)
         motions = load_motions(None if options.get("motions") is None else str(options["motions"]))
         backend_name = str(options.get("backend", "sim"))
         kw = {}

@@ -208,12 +208,15 @@ def _generic_object(name: str) -> dict:
     return {"name": name, "size": [0.08, 0.05, 0.04], "grasp": {"offset": [0, 0, 0.02]}, "kind": "object"}
 
 
-def plan_scene(names, base: Scene | None = None) -> Scene:
+def plan_scene(names, base: Scene | None = None, on=()) -> Scene:
     """The default scene for a plan: exactly the objects it names, in the work rows (see
     ``WORK_ROW_X``), facing away from the robot (yaw 0), in sorted-name order from the robot's
     right to its left. Each object keeps its shape, grasp and working point from ``base`` (the
     default kitchen) when it has one there (names match case-insensitively, the plan's spelling is
-    kept), else a generic one for its kind. Deterministic: the same names give the same scene."""
+    kept), else a generic one for its kind. ``on``: (upper, lower) pairs of objects that start
+    stacked (a planning problem's initial ``on_top``/``contained`` facts): the upper one stands
+    centred on the lower one instead of taking a place in the row. Deterministic: the same names
+    give the same scene."""
     base = default_scene() if base is None else base
     unique: dict[str, str] = {}
     for n in names:
@@ -230,9 +233,20 @@ def plan_scene(names, base: Scene | None = None) -> Scene:
                                **({"width": known.grasp_width} if known.grasp_width is not None else {})},
                      **({"working_point": list(known.working_point)} if known.working_point else {})}
         entries.append(entry)
+    below = {u.lower(): l.lower() for u, l in on}
+    for upper in below:   # a stack must end on the table: no cycles, no unknown objects
+        seen, k = {upper}, upper
+        while k in below:
+            k = below[k]
+            if k in seen or k not in unique:
+                raise ExecutionError(f"plan scene: cannot stack {upper} "
+                                     + ("in a cycle" if k in seen else f"on {k}, which is not among the objects"))
+            seen.add(k)
     rows: list[list[dict]] = [[]]
     used = 0.0
     for e in entries:
+        if e["name"].lower() in below:
+            continue
         w = e["size"][1]
         if rows[-1] and used + WORK_GAP + w > 2 * WORK_ROW_HALF_WIDTH:
             rows.append([])
@@ -248,9 +262,21 @@ def plan_scene(names, base: Scene | None = None) -> Scene:
             e["yaw"] = 0
             y += e["size"][1] + WORK_GAP
     t = base.table
+    by_key = {e["name"].lower(): e for e in entries}
+
+    def place(key: str) -> None:   # centred on what it stands on, which is placed first
+        e = by_key[key]
+        if "position" in e:
+            return
+        lower = by_key[below[key]]
+        place(below[key])
+        z = lower["position"][2] + lower["size"][2] / 2 if len(lower["position"]) == 3 else t.top + lower["size"][2]
+        e["position"] = [lower["position"][0], lower["position"][1], z + e["size"][2] / 2]
+        e["yaw"] = 0
+    for key in sorted(below):
+        place(key)
     table = {"center": list(t.center), "size": list(t.size), "top": t.top}
-    scene = scene_from_dict({"table": table, "objects": entries}, "plan scene")
-    return scene
+    return scene_from_dict({"table": table, "objects": entries}, "plan scene")
 
 
 def plan_objects(commands) -> tuple[str, ...]:

@@ -194,6 +194,7 @@ class BodyModel:
                "act(grasp(H,O))   :- hand(H), object(O).",
                "act(ungrasp(H,O)) :- hand(H), object(O).",
                _effect_rule("grasp", self.grasp.does), _effect_rule("ungrasp", self.ungrasp.does),
+               "#defined infeasible_use/2.",
                "#program plan(t).",
                "busy(H,t-1) :- hand(H), p(holding(H,O),t-1).",
                "held(O,t-1) :- hand(H), p(holding(H,O),t-1)."]
@@ -213,6 +214,8 @@ class BodyModel:
             out.append(f"% {s.name}: needs {', '.join(model.needs) or 'nothing'}")
             if "tool_held" in model.needs:
                 out.append(f":- occurs({head},t), not held({x},t-1).")
+                # the executor's reach, per hand (planner.py adds infeasible_use/2 from @feasible_use)
+                out.append(f":- occurs({head},t), p(holding(H,{x}),t-1), infeasible_use({head},H).")
             if "patient_unheld" in model.needs:
                 out.append(f":- occurs({head},t), held({y},t-1).")
                 base.append(f"pinned({head},{y}) :- act({head}).")

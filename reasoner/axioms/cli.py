@@ -48,7 +48,11 @@ def register(subparsers) -> None:
     p.add_argument("--time-limit", type=float, default=None, metavar="S", help="give up after S seconds")
     p.add_argument("--plans", type=int, default=1, metavar="N", help="the N least shortest plans")
     p.add_argument("--pddl", metavar="OUT_DIR", help="also write domain.pddl and problem.pddl there")
-    p.add_argument("--json", action="store_true", help='{"plan": [...], "steps": n, "optimal": true}')
+    p.add_argument("--executor", metavar="NAME",
+                   help="plan only what this executor's body can do (baxter: every command's reach in its scene)")
+    p.add_argument("--scene", metavar="FILE", help="with --executor: the scene it runs in (baxter default: the plan scene)")
+    p.add_argument("--json", action="store_true",
+                   help='a plan file for mirror execute: {"commands": [...], "source": "planned", "goal": ..., "steps": n, "optimal": true}')
     p.set_defaults(func=cmd_plan)
 
     p = subparsers.add_parser("asp", help="print the ASP program generated from a lexicon and axioms")
@@ -253,9 +257,16 @@ def cmd_plan(args) -> int:
     if args.pddl:
         from .pddl import write_pddl
         write_pddl(args.pddl, domain, args.goal, init=init, objects=objects, actions=actions)
+    feasible = None
+    if args.executor:
+        from .reach import executor_feasibility
+        feasible = executor_feasibility(args.executor, args.goal, init, objects,
+                                        **({"scene": args.scene} if args.scene else {}))
+    elif args.scene:
+        raise ReasoningError("--scene needs --executor (the executor whose scene it is)")
     try:
         result = plan(domain, args.goal, init=init, objects=objects, horizon=args.horizon,
-                      time_limit=args.time_limit, n_plans=args.plans, actions=actions)
+                      time_limit=args.time_limit, n_plans=args.plans, actions=actions, feasible=feasible)
     except PlanningError as exc:
         if args.json:
             print(json.dumps({"plan": None, "steps": None, "optimal": False, "reason": exc.message}))

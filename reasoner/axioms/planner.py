@@ -195,6 +195,13 @@ class _Context:
         self.asked[str(action)] = ok
         return clingo.Number(1 if ok else 0)
 
+    def feasible_use(self, hand: clingo.Symbol, action: clingo.Symbol) -> clingo.Symbol:
+        """``@feasible_use(H,A)``: can action A be done with its tool in hand H (the check's ``use``
+        method, when it has one; body.py's program reads the answer)."""
+        use = getattr(self.check, "use", None)
+        ok = True if use is None else bool(use(to_command(action), hand_name(str(hand))))
+        return clingo.Number(1 if ok else 0)
+
 
 def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterable[str] = (), *,
          horizon: int = 30, time_limit: float | None = None, n_plans: int = 1,
@@ -228,6 +235,8 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
     facts += [fact("object", o) for o in objs]    # clingo's symbol API, from checked names
     facts += sorted(fact("init", term(a.pred, a.args)) for a in init_atoms)
     facts.append("feasible(A) :- act(A), @feasible(A) = 1." if feasible else "feasible(A) :- act(A).")
+    if feasible is not None and hasattr(feasible, "use"):   # per hand: body.py's program reads it
+        facts.append("infeasible_use(A,H) :- act(A), tool(A,_), hand(H), @feasible_use(H,A) = 0.")
     facts += _commuting(domain, schemas)
     facts += kind_facts(domain.kinds, schemas, objs)   # needs/3, is_a/2 (kinds.lp)
     from .diagnose import check_goal  # a goal fluent nothing produces: one clear error, no search
@@ -237,7 +246,7 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
         ctl.add("base", [], domain.planning_program(schemas))
         ctl.add("check", ["t"], goal_rules)
         checker = _Context(feasible)
-        context = Context(feasible=checker.feasible)   # only @feasible is callable from ASP
+        context = Context(feasible=checker.feasible, feasible_use=checker.feasible_use)   # the only @-functions
         ctl.ground([("base", [])], context=context)
     except RuntimeError as exc:
         raise ReasoningError(f"clingo could not ground the planning problem: {'; '.join(ctl.messages) or exc}") from None
