@@ -2,11 +2,13 @@
 
     python benchmarks/bench_real.py [--data ../shared/realdata] [--quick] [--section photos ...]
 
-Section ``photos`` (real photographs of ``images/`` in MANIFEST.tsv), per source: hands found /
+Section ``photos`` (real photographs of ``images/`` in MANIFEST.tsv) and section ``frames`` (still
+frames of the real clips of ``videos/``, labelled by us in ``bench_real_frames.tsv`` the way
+MANIFEST.tsv labels photographs), per source: hands found /
 labelled (precision, recall; count match, see ``perception_plugins.realhands.evaluate``), holding
 accuracy, power/precision/rest accuracy and seconds per image, for
 
-- ``ours``: MediaPipe's landmarker on all views (``realhands.detect.PASSES``) + the keypoint grasp
+- ``ours``: MediaPipe's landmarker on the default views (``realhands.detect.DEFAULT_PASSES``) + the keypoint grasp
   classifier (``realhands.grasp``, trained on generated hands only);
 - ``mediapipe``: MediaPipe on the whole image only, same grasp classifier;
 - ``hog``: the HoG + bag-of-words + SVM baseline of ``perception_plugins.grasp.hog_baseline``,
@@ -24,6 +26,7 @@ import math
 import sys
 import time
 from collections import defaultdict
+from functools import lru_cache
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -40,6 +43,7 @@ def _fmt(x: float) -> str:
     return "  n/a" if math.isnan(x) else f"{100 * x:5.1f}%"
 
 
+@lru_cache(maxsize=2)
 def _hog_model(quick: bool):
     from perception_plugins.grasp.hog_baseline import train_hog_bow_svm
     from perception_plugins.grasp.patches import render_hand_patches
@@ -70,31 +74,42 @@ def _hog_read(model, image, hands):
 
 
 def photos(data: Path, quick: bool) -> int:
+    """The photographs of MANIFEST.tsv."""
+    from perception_plugins.realhands.evaluate import read_manifest
+    from perception_plugins.realhands.images import read_image
+    items = [(label, lambda label=label: read_image(data / label.file)) for label in read_manifest(data)]
+    return _still_images("photos", f"{len(items)} labelled photographs from {data}", items, quick)
+
+
+def frames(data: Path, quick: bool) -> int:
+    """Still frames of the real clips, labelled by us (``bench_real_frames.tsv``)."""
+    from perception_plugins.realhands.evaluate import read_frame, read_frame_labels
+    rows = read_frame_labels(HERE / "bench_real_frames.tsv", data)
+    items = [(label, lambda v=video, i=index: read_frame(v, i)) for label, video, index in rows]
+    return _still_images("frames", f"{len(items)} frames of {len({str(v) for _, v, _ in rows})} real clips, labelled in "
+                         "benchmarks/bench_real_frames.tsv", items, quick)
+
+
+def _still_images(section: str, what: str, items, quick: bool) -> int:
     from perception_plugins.realhands import (
+        DEFAULT_PASSES,
         MEDIAPIPE_ALONE,
-        PASSES,
         HandDetector,
         read_hands,
     )
-    from perception_plugins.realhands.evaluate import (
-        ImageResult,
-        image_truth,
-        read_manifest,
-        score,
-    )
-    from perception_plugins.realhands.images import read_image
+    from perception_plugins.realhands.evaluate import ImageResult, image_truth, score
     from perception_plugins.realhands.landmarker import mediapipe_available
     if not mediapipe_available():
-        print("photos: skipped (MediaPipe not installed: make setup installs it)")
+        print(f"{section}: skipped (MediaPipe not installed: make setup installs it)")
         return 0
-    labels = read_manifest(data)
+    labels = [label for label, _ in items]
     t0 = time.perf_counter()
     hog = _hog_model(quick)
     hog_train = time.perf_counter() - t0
-    detectors = {"ours": HandDetector(PASSES), "mediapipe": HandDetector(MEDIAPIPE_ALONE)}
+    detectors = {"ours": HandDetector(DEFAULT_PASSES), "mediapipe": HandDetector(MEDIAPIPE_ALONE)}
     results = defaultdict(list)
-    for label in labels:
-        image = read_image(data / label.file)
+    for label, load in items:
+        image = load()
         for name, det in detectors.items():
             t = time.perf_counter()
             readings = read_hands(image, det)
@@ -108,12 +123,11 @@ def photos(data: Path, quick: bool) -> int:
                                                   seconds + time.perf_counter() - t))
     sources = sorted({lab.source for lab in labels})
     real = [s for s in sources if "semi-synthetic" not in s]
-    print(f"photos: {len(labels)} labelled photographs from {data} (HoG baseline trained in {hog_train:.1f} s "
-          f"on rendered patches)")
+    print(f"{section}: {what} (HoG baseline trained in {hog_train:.1f} s on rendered patches)")
     head = (f"{'source':44s} {'method':10s} {'hands found/labelled':>21s} {'precision':>9s} {'recall':>7s} "
             f"{'holding acc':>16s} {'pow/prec/rest acc':>17s} {'power/prec acc':>15s} {'s/image':>8s}")
     print(head)
-    groups = [(s, [s]) for s in sources] + [("ALL REAL", real)]
+    groups = [(s, [s]) for s in sources] + [("ALL REAL", real)] * (len(real) > 1 or len(sources) > 1)
     for title, members in groups:
         for method in ("ours", "mediapipe", "hog"):
             rs = [r for r in results[method] if r.label.source in members]
@@ -127,7 +141,7 @@ def photos(data: Path, quick: bool) -> int:
     return 0
 
 
-SECTIONS = {"photos": photos}
+SECTIONS = {"photos": photos, "frames": frames}
 
 
 def main() -> int:

@@ -4,13 +4,24 @@ and ``mirror hands IMAGE...`` (``cli``)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import numpy as np
+from ..lazy import lazy_exports
 
-from .detect import MEDIAPIPE_ALONE, PASSES, DetectedHand, HandDetector
-from .grasp import GraspEstimate, default_grasp_model
+if TYPE_CHECKING:
+    import numpy as np
+
+    from .detect import DetectedHand, HandDetector
+    from .grasp import GraspEstimate
+
+# Imported on first use: MediaPipe, torch and scikit-learn stay out of ``mirror`` start-up.
+_EXPORTS = {**dict.fromkeys(("DEFAULT_PASSES", "MEDIAPIPE_ALONE", "PASSES",
+                             "DetectedHand", "HandDetector"), ".detect"),
+            **dict.fromkeys(("GraspEstimate", "default_grasp_model"), ".grasp")}
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
 
 __all__ = [
+    "DEFAULT_PASSES",
     "MEDIAPIPE_ALONE",
     "PASSES",
     "DetectedHand",
@@ -38,5 +49,6 @@ class HandReading:
 
 def read_hands(image: np.ndarray, detector: HandDetector) -> tuple[HandReading, ...]:
     """Every hand in a BGR image with its grasp (from MediaPipe's metric 3-D world keypoints)."""
+    from .grasp import default_grasp_model
     model = default_grasp_model()
     return tuple(HandReading(h, model.estimate(h.world)) for h in detector.detect(image))

@@ -26,13 +26,16 @@ def register(subparsers) -> None:
     p.add_argument("--draw", metavar="DIR", help="write each image with its hands drawn to DIR/<name>.hands.png")
     p.add_argument("--mediapipe-only", action="store_true",
                    help="run MediaPipe on the whole image only (no extra views: faster, finds fewer hands)")
+    p.add_argument("--all-views", action="store_true",
+                   help="also the whole image rotated, zoomed out and downscaled (slower; found nothing more on "
+                        "the project's real photographs)")
     p.set_defaults(func=_run)
 
 
 def _run(args) -> int:
     from reasoner.errors import PerceptionError
 
-    from . import MEDIAPIPE_ALONE, PASSES, HandDetector, read_hands
+    from . import DEFAULT_PASSES, MEDIAPIPE_ALONE, PASSES, HandDetector, read_hands
     from .images import check_image_path, read_image
     for path in args.images:
         check_image_path(path)
@@ -45,7 +48,7 @@ def _run(args) -> int:
             out_dir.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise PerceptionError(f"--draw: cannot create the folder: {exc.strerror}", source=str(out_dir)) from None
-    detector = HandDetector(MEDIAPIPE_ALONE if args.mediapipe_only else PASSES)
+    detector = HandDetector(MEDIAPIPE_ALONE if args.mediapipe_only else PASSES if args.all_views else DEFAULT_PASSES)
     names: dict[str, int] = {}
     for path in args.images:
         image = read_image(path)

@@ -8,7 +8,7 @@ give it more chances, each a square crop warped to ``VIEW_SIZE`` pixels:
 - ``full``: the whole image (alone, this is "MediaPipe alone" in the benchmark);
 - ``rotated``: the whole image turned by 90°, 180° and 270° (hands pointing down or sideways),
   zoomed out (1.5× its side, for a hand filling the frame) and downscaled to 256 and 512 pixels;
-- ``tiles``: overlapping windows of half the image side at 2× zoom (small hands);
+- ``tiles``: square windows of 0.75, 0.5 and 0.35 of the longer side, half a window apart (small hands);
 - ``skin``: a square around each skin-coloured region (``attention.skin_mask``), at 0° and 180°.
 
 A detection in any view is mapped back to image pixels; detections of one hand (mean keypoint
@@ -28,15 +28,22 @@ from reasoner.observations import Hand
 
 from .landmarker import Landmarker, RawHand, quiet
 
-__all__ = ["MEDIAPIPE_ALONE", "PASSES", "DetectedHand", "HandDetector"]
+__all__ = ["DEFAULT_PASSES", "MEDIAPIPE_ALONE", "PASSES", "DetectedHand", "HandDetector"]
 
 PASSES = ("full", "rotated", "tiles", "skin")
+#: the default views: the rotated/zoomed/scaled whole image found no hand the others missed on the
+#: real photographs (and cost 40 % of the time), so it is left out unless asked for
+DEFAULT_PASSES = ("full", "tiles", "skin")
 MEDIAPIPE_ALONE = ("full",)
 VIEW_SIZE = 384
 SAME_HAND = 0.35
 LONE_SCORE = 0.8
 MAX_SKIN_REGIONS = 6
 PART_OF = 0.6
+#: smallest hand kept (longer side of its keypoint box, pixels): below it the 21 keypoints are a pixel
+#: or two apart, and magnified skin crops (a face, an elbow) turn into hands
+MIN_HAND_PX = 24
+TILE_SIDES = (0.75, 0.5, 0.35)
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,13 +106,22 @@ def _square(cx: float, cy: float, side: float, name: str, angle: float = 0.0) ->
     return _View(name, m, (VIEW_SIZE, VIEW_SIZE))
 
 
+def _centres(extent: int, side: float) -> np.ndarray:
+    """Window centres along one axis: half a window apart, the windows inside [0, extent]."""
+    if extent <= side:
+        return np.array([extent / 2.0])
+    n = int(np.ceil((extent - side) / (side / 2))) + 1
+    return np.linspace(side / 2, extent - side / 2, n)
+
+
 def _tile_views(w: int, h: int) -> list[_View]:
-    side = max(min(w, h) / 2.0, 1.0)
-    if side < 96:
-        return []
-    xs = np.linspace(side / 2, w - side / 2, max(2, int(np.ceil(w / side * 1.5)) - 1))
-    ys = np.linspace(side / 2, h - side / 2, max(2, int(np.ceil(h / side * 1.5)) - 1))
-    return [_square(x, y, side, "tiles") for y in ys for x in xs]
+    """Square windows of ``TILE_SIDES`` × the image's longer side, half a window apart, inside it."""
+    views = []
+    for frac in TILE_SIDES:
+        side = frac * max(w, h)
+        if side >= 64:
+            views += [_square(x, y, side, "tiles") for y in _centres(h, side) for x in _centres(w, side)]
+    return views
 
 
 def _skin_views(image: np.ndarray) -> list[_View]:
@@ -130,7 +146,7 @@ def _skin_views(image: np.ndarray) -> list[_View]:
 class HandDetector:
     """Detect hands in BGR images with the views of ``passes`` (a subset of ``PASSES``)."""
 
-    def __init__(self, passes=PASSES, *, landmarker: Landmarker | None = None):
+    def __init__(self, passes=DEFAULT_PASSES, *, landmarker: Landmarker | None = None):
         bad = sorted(set(passes) - set(PASSES))
         if bad or not passes:
             raise PerceptionError(f"hand detector: unknown passes {bad} (known: {', '.join(PASSES)})")
@@ -231,6 +247,8 @@ def _merge(found, w: int, h: int) -> tuple[DetectedHand, ...]:
             votes[raw.side] += raw.score
         side = max(votes, key=lambda s: (votes[s], s.value))
         pts = best[2]
+        if float(max(np.ptp(pts, axis=0))) < MIN_HAND_PX:
+            continue
         if not np.isfinite(pts).all() or not (pts[:, 0].max() > 0 and pts[:, 0].min() < w
                                               and pts[:, 1].max() > 0 and pts[:, 1].min() < h):
             continue

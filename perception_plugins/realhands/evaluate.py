@@ -73,6 +73,40 @@ def read_manifest(root) -> tuple[PhotoLabel, ...]:
     return tuple(sorted(out, key=lambda p: p.file))
 
 
+def read_frame_labels(path, root) -> tuple[tuple[PhotoLabel, Path, int], ...]:
+    """Labelled still frames of the real clips: rows ``video, frame, source_repo, n_hands,
+    hand_grasps_object, grasp_kind`` (labels as in MANIFEST.tsv). Returns (label, video path, frame)."""
+    path = Path(path)
+    out = []
+    with path.open(encoding="utf-8", newline="") as f:
+        for i, row in enumerate(csv.DictReader(f, delimiter="\t"), start=2):
+            try:
+                n, frame = int(row["n_hands"]), int(row["frame"])
+            except (KeyError, TypeError, ValueError):
+                raise PerceptionError("n_hands and frame must be numbers", source=str(path), line=i) from None
+            holding = _holding(row.get("hand_grasps_object", ""))
+            label = PhotoLabel(f"{row['video']}#{frame}", row.get("source_repo", "?") + " (video frames)", n,
+                               holding, _grasp_class(row.get("grasp_kind", ""), holding))
+            out.append((label, Path(root) / row["video"], frame))
+    return tuple(out)
+
+
+def read_frame(video: Path, index: int):
+    """Frame ``index`` of a video file as BGR uint8 (``PerceptionError`` when it cannot be read)."""
+    import cv2
+    if not video.is_file():
+        raise PerceptionError("no such video", source=str(video))
+    cap = cv2.VideoCapture(str(video))
+    try:
+        cap.set(cv2.CAP_PROP_POS_FRAMES, index)
+        ok, image = cap.read()
+    finally:
+        cap.release()
+    if not ok or image is None:
+        raise PerceptionError(f"cannot read frame {index}", source=str(video))
+    return image
+
+
 @dataclass(frozen=True)
 class ImageResult:
     """What one method said of one photograph: hands found, holding, grasp class, seconds."""
