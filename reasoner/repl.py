@@ -49,7 +49,7 @@ Ctrl-D on an empty line quits (asking first when there are unsaved changes)."""
 COMMANDS = ["parse", "normalize", "type", "unify", "lexicon", "remove", "weight", "learn", "observe",
             "deduce", "why", "holds", "plan", "save", "load", "undo", "help", "quit", "exit"]
 _ENTRY = re.compile(r"^\s*\S.*?:=")
-_NLTK_ENTRY = re.compile(r"^\s*[^\s:=]+\s*[-=]+>")   # NLTK's ``word => Category {semantics}``
+_NLTK_ENTRY = re.compile(r"^\s*[^\s:=-]+\s*=>")   # NLTK's ``word => Category {semantics}``
 _FILE_COMMANDS = ("save", "load", "learn", "observe")   # their argument is a path (tab-completed)
 _LOWER_CASE_HINT = "facts are lower case"
 

@@ -281,6 +281,8 @@ def test_nltk_entry_lines(session):
     with pytest.raises(MirrorError) as info:
         session.run(r"peeled => (AP\NP)/NP {\y.\x.peel(x,y}")
     assert str(info.value).startswith("<repl>:1:") and "peeled =>" in str(info.value)
+    with pytest.raises(MirrorError, match="unknown command 'x'"):
+        session.run("x -> y")   # not an entry: NLTK writes its entries with '=>'
 
 
 def test_why_says_facts_are_lower_case(session):
