@@ -1,14 +1,19 @@
 """The ``mirror`` command line.
 
 Each part of the project contributes its subcommands through a module with a
-``register(subparsers)`` function (listed in ``COMMAND_MODULES``); plugins contribute theirs
-through the ``mirror.commands`` entry-point group the same way. A subcommand's handler takes the
+``register(subparsers)`` function (listed in ``COMMAND_MODULES`` with the commands it adds);
+plugins contribute theirs through the ``mirror.commands`` entry-point group the same way, the
+entry point named after the command it adds. Registration is lazy: ``mirror COMMAND ...`` imports
+only the module (or loads only the entry point) that adds COMMAND, so a reasoner command never
+imports a plugin (torch, OpenCV); ``mirror --help``, no command or an unknown one build the whole
+parser (an unknown command gets the nearest names suggested). A subcommand's handler takes the
 parsed ``argparse.Namespace`` and returns an exit code: 0 ok, 1 a failed result, 2 bad input.
 A ``MirrorError`` prints one message on stderr and exits 2; ``--verbose`` shows the traceback.
 """
 from __future__ import annotations
 
 import argparse
+import difflib
 import importlib
 import sys
 import traceback
@@ -17,17 +22,20 @@ from importlib import metadata
 
 from .errors import MirrorError
 
-# Modules of the reasoner that add subcommands. A module not yet built is absent and skipped.
-COMMAND_MODULES = [
-    "reasoner.cli_core",
-    "reasoner.logic.cli",
-    "reasoner.ccg.cli",
-    "reasoner.ccg.learn_cli",
-    "reasoner.macfg.cli",
-    "reasoner.axioms.cli",
-    "reasoner.repl",
-    "reasoner.batch",
-]
+# Modules of the reasoner that add subcommands, with the commands each adds (a test checks that
+# this matches what their register() adds). A module not yet built is absent and skipped.
+COMMAND_MODULES = {
+    "reasoner.cli_core": ("plugins", "observe", "execute", "evaluate", "demo", "schema"),
+    "reasoner.logic.cli": ("normalize", "type"),
+    "reasoner.ccg.cli": ("parse",),
+    "reasoner.ccg.learn_cli": ("learn",),
+    "reasoner.macfg.cli": ("trees", "treebank", "grammar", "commands"),
+    "reasoner.axioms.cli": ("deduce", "plan", "asp"),
+    "reasoner.repl": ("repl",),
+    "reasoner.batch": ("batch", "query"),
+}
+COMMANDS = {command: module for module, commands in COMMAND_MODULES.items() for command in commands}
+_TOP_OPTIONS = {"--version", "--verbose", "--quiet", "-h", "--help"}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -35,6 +43,14 @@ class _Parser(argparse.ArgumentParser):
         self.print_usage(sys.stderr)
         print(f"{self.prog}: error: {message}", file=sys.stderr)
         sys.exit(2)
+
+    def _check_value(self, action, value):
+        if isinstance(action, argparse._SubParsersAction) and value not in action.choices:
+            close = difflib.get_close_matches(value, list(action.choices), n=3, cutoff=0.6)
+            hint = (f"; did you mean {' or '.join(repr(c) for c in close)}?" if close
+                    else f" (known: {', '.join(sorted(action.choices))})")
+            raise argparse.ArgumentError(action, f"unknown command {value!r}{hint}")
+        super()._check_value(action, value)
 
 
 def version() -> str:
@@ -44,25 +60,56 @@ def version() -> str:
         return "0+unknown"
 
 
-def build_parser() -> argparse.ArgumentParser:
+def command_of(argv: list[str]) -> str | None:
+    """The subcommand named by ``argv`` (the first word that is not a top-level option)."""
+    for word in argv:
+        if word == "--":
+            return None
+        if word not in _TOP_OPTIONS:
+            return None if word.startswith("-") else word
+    return None
+
+
+def _add_module(sub, name: str) -> None:
+    try:
+        module = importlib.import_module(name)
+    except ModuleNotFoundError as exc:
+        if exc.name is not None and name.startswith(exc.name):
+            return  # that part of the project is not built: its commands are absent
+        raise
+    module.register(sub)
+
+
+def _add_plugin_commands(sub, ep) -> None:
+    try:
+        ep.load()(sub)
+    except Exception as exc:  # a broken plugin must not take the CLI down
+        print(f"mirror: warning: plugin commands {ep.name!r} skipped: {exc}", file=sys.stderr)
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``mirror`` parser: with ``command``, only the module or plugin entry point that adds it
+    is registered (fast start); without (or for a command nobody adds), every command."""
     parser = _Parser(prog="mirror", description="Understand manipulation actions, reason about them, plan and execute.")
     parser.add_argument("--version", action="version", version=f"mirror {version()}")
     parser.add_argument("--verbose", action="store_true", help="show tracebacks on errors")
     parser.add_argument("--quiet", action="store_true", help="no progress output")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    plugin_commands = sorted(metadata.entry_points(group="mirror.commands"), key=lambda e: e.name)
+    if command is not None:
+        named = [ep for ep in plugin_commands if ep.name == command]
+        if command in COMMANDS:
+            _add_module(sub, COMMANDS[command])
+        elif named:
+            _add_plugin_commands(sub, named[0])
+        if command in sub.choices:
+            return parser
+        if sub.choices:  # the module or entry point did not add its command: build everything
+            return build_parser()
     for name in COMMAND_MODULES:
-        try:
-            module = importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            if exc.name is not None and name.startswith(exc.name):
-                continue  # that part of the project is not built: its commands are absent
-            raise
-        module.register(sub)
-    for ep in sorted(metadata.entry_points(group="mirror.commands"), key=lambda e: e.name):
-        try:
-            ep.load()(sub)
-        except Exception as exc:  # a broken plugin must not take the CLI down
-            print(f"mirror: warning: plugin commands {ep.name!r} skipped: {exc}", file=sys.stderr)
+        _add_module(sub, name)
+    for ep in plugin_commands:
+        _add_plugin_commands(sub, ep)
     return parser
 
 
@@ -71,7 +118,7 @@ def main(argv: list[str] | None = None) -> int:
     verbose = "--verbose" in argv
     warnings.formatwarning = lambda message, category, *a, **k: f"{message}\n"
     try:
-        parser = build_parser()
+        parser = build_parser(command_of(argv))
         args = parser.parse_args(argv)
         if not getattr(args, "func", None):
             parser.print_help(sys.stderr)

@@ -30,7 +30,7 @@ def cmd_plugins(args) -> int:
     import warnings
     with warnings.catch_warnings():  # the table itself says what was skipped and why
         warnings.simplefilter("ignore", RuntimeWarning)
-        infos = registry.list_plugins()
+        infos = registry.list_plugins(load=args.check)
     if args.json:
         print(json.dumps([{"name": i.name, "kind": i.kind, "version": i.version, "status": i.status,
                            "origin": i.origin, "reason": i.reason} for i in infos], indent=2))
@@ -86,8 +86,17 @@ def cmd_execute(args) -> int:
             mark = "ok  " if c.success else "FAIL"
             extra = f"  ({c.reason})" if c.reason else ""
             print(f"{mark} {c.command}  {c.duration_s:.3f}s{extra}")
-        print(f"{'success' if report.success else 'failed'}: {sum(c.success for c in report.commands)}/{len(report.commands)} commands")
+        print(_summary(report))
     return 0 if report.success else 1
+
+
+def _summary(report) -> str:
+    """The last line of ``mirror execute``: "success: 8/8 commands done" or "failed: 2 of 8
+    commands failed (6 done)"."""
+    total, done = len(report.commands), sum(c.success for c in report.commands)
+    if report.success:
+        return f"success: {done}/{total} commands done"
+    return f"failed: {total - done} of {total} commands failed ({done} done)"
 
 
 def cmd_evaluate(args) -> int:
@@ -123,8 +132,14 @@ def cmd_schema(args) -> int:
 
 
 def register(sub) -> None:
-    p = sub.add_parser("plugins", help="list perception and executor plugins with their status")
+    p = sub.add_parser("plugins", help="list perception and executor plugins with their status",
+                       description="List the plugins of the entry-point groups mirror.perception and "
+                                   "mirror.executors from their metadata, without importing them (status "
+                                   "'available'); --check imports and checks each one (status 'loaded', "
+                                   "or 'skipped' with the reason).")
     p.add_argument("--json", action="store_true")
+    p.add_argument("--check", action="store_true",
+                   help="import every plugin and check its protocol and api_version (slow: torch, OpenCV)")
     p.set_defaults(func=cmd_plugins)
 
     p = sub.add_parser("observe", help="run a perception plugin on a source; prints observations as JSONL")

@@ -1,8 +1,10 @@
 """The plugin registry: perception frontends and executors found through entry points.
 
-Groups: ``mirror.perception`` and ``mirror.executors`` (``importlib.metadata``). Discovery is
-lazy and cached per registry. A plugin that fails to import, lacks the protocol or declares an
-incompatible ``api_version`` is *skipped* with a warning naming it and the reason, and the host
+Groups: ``mirror.perception`` and ``mirror.executors`` (``importlib.metadata``). Discovery reads
+the entry-point metadata only and is cached per registry; a plugin's module (torch, OpenCV, ...)
+is imported when that plugin is first used, so the host starts fast. A plugin that fails to
+import, lacks the protocol or declares an incompatible ``api_version`` is *skipped* (when it is
+first used, or by ``infos(load=True)``) with a warning naming it and the reason, and the host
 keeps working; set ``MIRROR_STRICT_PLUGINS=1`` to make that an error (for plugin developers).
 
 Duplicate names: the first entry point in (distribution name, entry-point value) order wins and
@@ -54,7 +56,7 @@ class PluginInfo:
     kind: str
     origin: str
     version: str
-    status: str            # "loaded" or "skipped"
+    status: str            # "loaded", "available" (not imported yet) or "skipped"
     reason: str = ""
     cls: Any = field(default=None, compare=False, repr=False)
 
@@ -77,48 +79,60 @@ def _check(cls: Any, kind: str) -> str | None:
 
 
 class Registry:
-    """Plugins of both kinds, discovered on first use."""
+    """Plugins of both kinds. Discovery reads entry-point metadata only; a plugin's module is
+    imported (and its class checked) when that plugin is first used, or when ``infos(load=True)``
+    asks for every one (``mirror plugins --check``)."""
 
     def __init__(self) -> None:
-        self._infos: dict[tuple[str, str], PluginInfo] | None = None
+        self._entries: dict[tuple[str, str], _Entry] | None = None
+        self._loaded: dict[tuple[str, str], PluginInfo] = {}
         self._skipped: list[PluginInfo] = []
         self._instances: dict[tuple[str, str], Any] = {}
 
     def _problem(self, info: PluginInfo) -> None:
         if _strict():
             raise PluginError(f"{info.kind} plugin {info.name!r} ({info.origin}): {info.reason}")
-        warnings.warn(f"mirror: {info.kind} plugin {info.name!r} skipped: {info.reason}", RuntimeWarning, stacklevel=3)
+        warnings.warn(f"mirror: {info.kind} plugin {info.name!r} skipped: {info.reason}", RuntimeWarning, stacklevel=4)
         self._skipped.append(info)
 
-    def _discover(self) -> dict[tuple[str, str], PluginInfo]:
-        if self._infos is not None:
-            return self._infos
-        found: dict[tuple[str, str], PluginInfo] = {}
+    def _discover(self) -> dict[tuple[str, str], _Entry]:
+        """The entry points of both groups by (kind, name); nothing is imported."""
+        if self._entries is not None:
+            return self._entries
+        found: dict[tuple[str, str], _Entry] = {}
         for kind, group in GROUPS.items():
             eps = metadata.entry_points(group=group)
             ordered = sorted(eps, key=lambda e: ((e.dist.name if e.dist else ""), e.value, e.name))
             for ep in ordered:
                 dist = ep.dist.name if ep.dist else "?"
                 version = ep.dist.version if ep.dist else "?"
-                origin = f"{dist}:{ep.value}"
+                entry = _Entry(ep.name, kind, f"{dist}:{ep.value}", version, ep)
                 if (kind, ep.name) in found:
                     first = found[(kind, ep.name)]
-                    self._problem(PluginInfo(ep.name, kind, origin, version, "skipped",
-                                             f"duplicate of {first.origin} (first in distribution order wins)"))
+                    self._problem(entry.info("skipped", f"duplicate of {first.origin} (first in distribution order wins)"))
                     continue
-                try:
-                    cls = ep.load()
-                except Exception as exc:  # any failure inside a plugin's import is the plugin's
-                    self._problem(PluginInfo(ep.name, kind, origin, version, "skipped",
-                                             f"failed to import: {type(exc).__name__}: {exc}"))
-                    continue
-                reason = _check(cls, kind)
-                if reason:
-                    self._problem(PluginInfo(ep.name, kind, origin, version, "skipped", reason))
-                    continue
-                found[(kind, ep.name)] = PluginInfo(ep.name, kind, origin, version, "loaded", "", cls)
-        self._infos = found
+                found[(kind, ep.name)] = entry
+        self._entries = found
         return found
+
+    def _load(self, key: tuple[str, str]) -> PluginInfo | None:
+        """Import and check one discovered plugin (once); None when it had to be skipped."""
+        if key in self._loaded:
+            return self._loaded[key]
+        entry = self._discover()[key]
+        try:
+            cls = entry.ep.load()
+        except Exception as exc:  # any failure inside a plugin's import is the plugin's
+            reason = f"failed to import: {type(exc).__name__}: {exc}"
+        else:
+            reason = _check(cls, entry.kind)
+        del self._discover()[key]
+        if reason:
+            self._problem(entry.info("skipped", reason))
+            return None
+        info = entry.info("loaded", "", cls)
+        self._loaded[key] = info
+        return info
 
     def register(self, cls: Any, kind: str) -> None:
         """Add (or replace) a plugin by hand, checked like a discovered one."""
@@ -127,28 +141,54 @@ class Registry:
         reason = _check(cls, kind)
         if reason:
             raise PluginError(f"{kind} plugin {getattr(cls, 'name', cls)!r}: {reason}")
-        self._discover()[(kind, cls.name)] = PluginInfo(cls.name, kind, "register()", "-", "loaded", "", cls)
+        self._discover().pop((kind, cls.name), None)
+        self._loaded[(kind, cls.name)] = PluginInfo(cls.name, kind, "register()", "-", "loaded", "", cls)
         self._instances.pop((kind, cls.name), None)
 
+    def names(self, kind: str) -> list[str]:
+        """The usable (loaded or not yet imported) plugins of ``kind``, sorted."""
+        keys = set(self._discover()) | set(self._loaded)
+        return sorted(n for (k, n) in keys if k == kind)
+
     def get(self, kind: str, name: str) -> Any:
-        """An instance of the named plugin (created once)."""
-        infos = self._discover()
-        if (kind, name) not in infos:
-            known = sorted(n for (k, n) in infos if k == kind)
+        """An instance of the named plugin (imported and created once)."""
+        key = (kind, name)
+        if key in self._discover():
+            self._load(key)
+        if key not in self._loaded:
             skipped = [i for i in self._skipped if i.kind == kind and i.name == name]
-            why = f" (it was skipped: {skipped[0].reason})" if skipped else ""
-            raise PluginError(f"no {kind} plugin named {name!r}{why}; available: {', '.join(known) or 'none'}")
-        if (kind, name) not in self._instances:
+            why = f" (it was skipped: {skipped[-1].reason})" if skipped else ""
+            raise PluginError(f"no {kind} plugin named {name!r}{why}; available: {', '.join(self.names(kind)) or 'none'}")
+        if key not in self._instances:
             try:
-                self._instances[(kind, name)] = infos[(kind, name)].cls()
+                self._instances[key] = self._loaded[key].cls()
             except Exception as exc:
                 raise PluginError(f"{kind} plugin {name!r} failed to start: {type(exc).__name__}: {exc}") from exc
-        return self._instances[(kind, name)]
+        return self._instances[key]
 
-    def infos(self) -> list[PluginInfo]:
-        """Every plugin seen, loaded and skipped, sorted by kind and name."""
-        infos = list(self._discover().values()) + self._skipped
-        return sorted(infos, key=lambda i: (i.kind, i.name, i.status != "loaded", i.origin))
+    def infos(self, load: bool = False) -> list[PluginInfo]:
+        """Every plugin seen, sorted by kind and name: "loaded" (imported and checked),
+        "available" (found in the metadata, not imported yet) or "skipped" (with the reason).
+        ``load=True`` imports and checks every plugin first."""
+        if load:
+            for key in sorted(self._discover()):
+                self._load(key)
+        infos = ([e.info("available") for e in self._discover().values()] + list(self._loaded.values())
+                 + self._skipped)
+        return sorted(infos, key=lambda i: (i.kind, i.name, i.status == "skipped", i.origin))
+
+
+@dataclass(frozen=True)
+class _Entry:
+    """One entry point of a plugin group, not imported."""
+    name: str
+    kind: str
+    origin: str
+    version: str
+    ep: metadata.EntryPoint = field(compare=False, repr=False)
+
+    def info(self, status: str, reason: str = "", cls: Any = None) -> PluginInfo:
+        return PluginInfo(self.name, self.kind, self.origin, self.version, status, reason, cls)
 
 
 registry = Registry()
@@ -166,5 +206,6 @@ def register(cls: Any, kind: str) -> None:
     registry.register(cls, kind)
 
 
-def list_plugins() -> list[PluginInfo]:
-    return registry.infos()
+def list_plugins(load: bool = False) -> list[PluginInfo]:
+    """The plugin table; ``load=True`` imports and checks every plugin (slow: torch, OpenCV)."""
+    return registry.infos(load)

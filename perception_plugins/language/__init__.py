@@ -9,9 +9,14 @@
 
 WordNet itself is :mod:`reasoner.wordnet` (shared with the learner).
 """
-from .stats import (LanguageStats, action_given_objects, action_prior, build_stats, llr, p_verb_given_noun,
-                    rank_actions, stats_for, verb_distribution)
-from .vocabulary import ACTIONS, OBJECTS, SPEC_ACTIONS, LanguageError, Vocabulary, default_vocabulary
+from ..lazy import lazy_exports
+
+# Imported on first use (numpy, scikit-learn stay out of ``mirror`` start-up).
+_EXPORTS = {**dict.fromkeys(("LanguageStats", "action_given_objects", "action_prior", "build_stats", "llr",
+                             "p_verb_given_noun", "rank_actions", "stats_for", "verb_distribution"), ".stats"),
+            **dict.fromkeys(("ACTIONS", "OBJECTS", "SPEC_ACTIONS", "LanguageError", "Vocabulary",
+                             "default_vocabulary"), ".vocabulary")}
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
 
 __all__ = ["LanguageStats", "action_given_objects", "action_prior", "build_stats", "llr", "p_verb_given_noun",
            "rank_actions", "stats_for", "verb_distribution", "ACTIONS", "OBJECTS", "SPEC_ACTIONS", "LanguageError",

@@ -16,7 +16,12 @@ def run(*args, input=None):
 def test_version_and_plugins_table():
     r = run("--version")
     assert r.returncode == 0 and r.stdout.startswith("mirror ")
-    r = run("plugins")
+    r = run("plugins")  # from the metadata: nothing imported
+    lines = {tuple(line.split()[:4]) for line in r.stdout.splitlines()}
+    assert ("replay", "perception", "0.1.0", "available") in lines
+    assert ("baxter", "executor", "0.1.0", "available") in lines
+    assert any(line.startswith("replay") and "skipped" in line and "duplicate" in line for line in r.stdout.splitlines())
+    r = run("plugins", "--check")
     lines = {tuple(line.split()[:4]) for line in r.stdout.splitlines()}
     assert ("replay", "perception", "0.1.0", "loaded") in lines
     assert ("log", "executor", "0.1.0", "loaded") in lines

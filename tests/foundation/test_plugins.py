@@ -14,7 +14,7 @@ def fresh():
 
 def test_builtin_and_third_party_plugins_load():
     with pytest.warns(RuntimeWarning):
-        infos = {(i.kind, i.name, i.status): i for i in fresh().infos()}
+        infos = {(i.kind, i.name, i.status): i for i in fresh().infos(load=True)}
     assert ("perception", "replay", "loaded") in infos
     assert ("executor", "log", "loaded") in infos
     assert ("perception", "countdown", "loaded") in infos  # the external test package
@@ -23,7 +23,7 @@ def test_builtin_and_third_party_plugins_load():
 def test_broken_old_and_duplicate_plugins_are_skipped_with_reasons():
     reg = fresh()
     with pytest.warns(RuntimeWarning) as caught:
-        infos = reg.infos()
+        infos = reg.infos(load=True)
     skipped = {i.name: i.reason for i in infos if i.status == "skipped"}
     assert "failed to import" in skipped["countdown_broken"] and "frobnicate" in skipped["countdown_broken"]
     assert "api_version 0" in skipped["countdown_oldapi"]
@@ -35,8 +35,15 @@ def test_broken_old_and_duplicate_plugins_are_skipped_with_reasons():
 
 def test_strict_mode_turns_skips_into_errors(monkeypatch):
     monkeypatch.setenv("MIRROR_STRICT_PLUGINS", "1")
-    with pytest.raises(PluginError, match="countdown"):
-        fresh().infos()
+    with pytest.raises(PluginError, match="replay.*duplicate"):
+        fresh().infos()  # a duplicate is known from the metadata alone
+    reg = fresh()
+    monkeypatch.delenv("MIRROR_STRICT_PLUGINS")
+    with pytest.warns(RuntimeWarning):
+        reg.infos()
+    monkeypatch.setenv("MIRROR_STRICT_PLUGINS", "1")
+    with pytest.raises(PluginError, match="countdown_broken.*failed to import"):
+        reg.get("perception", "countdown_broken")
 
 
 def test_unknown_plugin_and_skipped_reason():
@@ -46,6 +53,23 @@ def test_unknown_plugin_and_skipped_reason():
             reg.get("perception", "nope")
     with pytest.raises(PluginError, match="it was skipped: failed to import"):
         reg.get("perception", "countdown_broken")
+
+
+def test_listing_reads_metadata_without_importing():
+    """Listing plugins or using one imports no other plugin's module (torch, OpenCV stay out)."""
+    code = ("import sys, warnings\n"
+            "warnings.simplefilter('ignore')\n"
+            "from reasoner import plugins\n"
+            "infos = {(i.kind, i.name): i.status for i in plugins.list_plugins()}\n"
+            "assert infos[('perception', 'consequences')] == 'available', infos\n"
+            "assert infos[('executor', 'baxter')] == 'available', infos\n"
+            "plugins.get_executor('log'); plugins.get_perception('replay')\n"
+            "infos = {(i.kind, i.name): i.status for i in plugins.list_plugins()}\n"
+            "assert infos[('executor', 'log')] == 'loaded' and infos[('perception', 'lab')] == 'available'\n"
+            "heavy = sorted(m for m in sys.modules if m.split('.')[0] in ('torch', 'cv2', 'numpy', 'sklearn')\n"
+            "               or m.startswith(('perception_plugins.consequences', 'executors.baxter', 'mirror_testplugin')))\n"
+            "assert not heavy, heavy\n")
+    subprocess.run([sys.executable, "-c", code], check=True)
 
 
 def test_register_checks_protocol():
