@@ -1,5 +1,4 @@
 """The lexicon REPL: its commands, the piped (scripted) mode, and a real terminal via tmux."""
-import os
 import shutil
 import subprocess
 import sys
@@ -10,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from reasoner.errors import MirrorError
-from reasoner.repl import Session, run_script, _logical_lines
+from reasoner.repl import Session, _logical_lines
 
 ROOT = Path(__file__).resolve().parents[2]
 SEED = ROOT / "corpora" / "maniac" / "seed.ccg"
@@ -331,6 +330,7 @@ def test_piped_unclosed_parenthesis_is_reported_in_the_notations_words():
 def test_path_completion(session, tmp_path):
     from prompt_toolkit.completion import CompleteEvent
     from prompt_toolkit.document import Document
+
     from reasoner.repl import _completer
     (tmp_path / "mine_unique.ccg").write_text("")
     text = f"load {tmp_path}/mine_un"
@@ -350,7 +350,7 @@ def test_interactive_keys_without_a_terminal(session, tmp_path, monkeypatch):
     from prompt_toolkit.input import create_pipe_input
     from prompt_toolkit.output import DummyOutput
 
-    import reasoner.repl as repl
+    from reasoner import repl
     monkeypatch.setattr(repl, "HISTORY", tmp_path / "history")
     run = Session.run
 
