@@ -114,6 +114,7 @@ def _parser(scope: str = "nltk") -> Lark:
 
 
 _EXPR_START = {"NAME", "_LPAR", "_NOT", "_LAMBDA", "_ALL", "_EXISTS"}
+_OPERATORS = {"_IFF", "_IMP", "_OR", "_AND", "_EQ", "_NEQ"}
 _ALTERNATES = {"_FORALL": "_ALL", "_ALL_U": "_ALL", "_EXIST": "_EXISTS", "_SOME": "_EXISTS",
                "_EXISTS_U": "_EXISTS"}
 
@@ -129,6 +130,9 @@ def _expected(names) -> str:
     if _EXPR_START <= kinds:
         kinds -= _EXPR_START
         shown.append("an expression")
+    if "_IFF" in kinds:  # the loosest operator: LALR reduced a term that any operator could extend
+        kinds -= _OPERATORS
+        shown.append("an operator (& | -> <-> = !=)")
     shown += sorted(lark_terminal_words(n, None, _DISPLAY) for n in kinds)  # never a raw terminal name
     if not shown:
         return ""
