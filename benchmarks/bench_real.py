@@ -11,6 +11,8 @@ accuracy, power/precision/rest accuracy and seconds per image, for
 - ``ours``: MediaPipe's landmarker on the default views (``realhands.detect.DEFAULT_PASSES``) + the keypoint grasp
   classifier (``realhands.grasp``, trained on generated hands only);
 - ``mediapipe``: MediaPipe on the whole image only, same grasp classifier;
+- ``skeleton4``: the project's 4-type skeleton-arch classifier (``hands.skeleton``) on the hands
+  ``ours`` found (firm → power, delicate → precision, rest/extension → not holding);
 - ``hog``: the HoG + bag-of-words + SVM baseline of ``perception_plugins.grasp.hog_baseline``,
   trained on the rendered 6-type hand patches, applied to the crops of the hands ``ours`` found.
 
@@ -73,6 +75,25 @@ def _hog_read(model, image, hands):
     return (True, held[0]) if held else (False, "rest")
 
 
+def _skeleton_read(readings):
+    """(holding, class) from the project's 4-type skeleton-arch classifier (``hands.skeleton``, generated
+    3-D hands): firm → power, delicate → precision (holding); rest and extension → not holding."""
+    from perception_plugins.hands.skeleton import default_skeleton_model
+    from reasoner.observations import GraspClass, grasp_class
+    model = default_skeleton_model(3)
+    best = None
+    for r in readings:
+        proba, ok = model.predict_proba(r.hand.world)
+        if not ok[0]:
+            continue
+        classes = model.classes
+        i = int(proba[0].argmax())
+        cls = grasp_class(classes[i])
+        if cls != GraspClass.REST and (best is None or proba[0, i] > best[0]):
+            best = (float(proba[0, i]), cls.value)
+    return (True, best[1]) if best else (False, "rest")
+
+
 def photos(data: Path, quick: bool) -> int:
     """The photographs of MANIFEST.tsv."""
     from perception_plugins.realhands.evaluate import read_manifest
@@ -121,6 +142,10 @@ def _still_images(section: str, what: str, items, quick: bool) -> int:
                 holding, cls = _hog_read(hog, image, [r.hand for r in readings])
                 results["hog"].append(ImageResult(label, len(readings), holding, cls,
                                                   seconds + time.perf_counter() - t))
+                t = time.perf_counter()
+                holding, cls = _skeleton_read(readings)
+                results["skeleton4"].append(ImageResult(label, len(readings), holding, cls,
+                                                        seconds + time.perf_counter() - t))
     sources = sorted({lab.source for lab in labels})
     real = [s for s in sources if "semi-synthetic" not in s]
     print(f"{section}: {what} (HoG baseline trained in {hog_train:.1f} s on rendered patches)")
@@ -129,7 +154,7 @@ def _still_images(section: str, what: str, items, quick: bool) -> int:
     print(head)
     groups = [(s, [s]) for s in sources] + [("ALL REAL", real)] * (len(real) > 1 or len(sources) > 1)
     for title, members in groups:
-        for method in ("ours", "mediapipe", "hog"):
+        for method in ("ours", "mediapipe", "skeleton4", "hog"):
             rs = [r for r in results[method] if r.label.source in members]
             sc = score(rs)
             print(f"{title[:44]:44s} {method:10s} {sc.true_pos:>4d} of {sc.found:>3d} / {sc.labelled_hands:>3d} "
@@ -137,7 +162,8 @@ def _still_images(section: str, what: str, items, quick: bool) -> int:
                   f"{_pct(sc.class_correct, sc.class_total):>17s} {_pct(sc.pp_correct, sc.pp_total):>15s} "
                   f"{sc.seconds / max(sc.images, 1):8.2f}")
     print("goals on real photographs: hand recall >= 85%, holding accuracy >= 85%, power/precision >= 80%")
-    print("(hog uses the hands 'ours' found, so its detection columns repeat ours; its time adds its own)")
+    print("(skeleton4 and hog classify the hands 'ours' found: their detection columns repeat ours, their time "
+          "adds their own)")
     return 0
 
 
