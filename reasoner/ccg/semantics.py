@@ -2,8 +2,8 @@
 
 Every use of :mod:`reasoner.logic` by the parser goes through here: the combinators' semantic
 operations (application, composition, substitution, type raising), β-normalisation, the
-α-equivalence key used to merge derivations, and type checking (with a small unifier over
-``reasoner.logic`` types, used to check a lexical term against its category's type).
+α-equivalence key used to merge derivations, and type checking (a lexical term against its
+category's type, with ``reasoner.logic``'s type unifier).
 """
 from __future__ import annotations
 
@@ -254,59 +254,15 @@ def fresh_type():
     return _types.TypeVar(f"c{next(_counter)}")
 
 
-def _is_fn(t) -> bool:
-    return isinstance(t, _types.FunctionType)
-
-
-def _fn_parts(t):
-    return t.arg, t.res
-
-
-def _is_var(t) -> bool:
-    return isinstance(t, _types.TypeVar)
-
-
-def _walk(t, subst):
-    while _is_var(t) and t in subst:
-        t = subst[t]
-    return t
-
-
 def unify_types(a, b, subst: dict) -> bool:
-    """Unify two types, extending ``subst`` (TypeVar → type); False on a clash."""
-    a, b = _walk(a, subst), _walk(b, subst)
-    if a == b:
-        return True
-    if _is_var(a):
-        if _occurs(a, b, subst):
-            return False
-        subst[a] = b
-        return True
-    if _is_var(b):
-        return unify_types(b, a, subst)
-    if _is_fn(a) and _is_fn(b):
-        (a1, r1), (a2, r2) = _fn_parts(a), _fn_parts(b)
-        return unify_types(a1, a2, subst) and unify_types(r1, r2, subst)
-    return False
-
-
-def _occurs(v, t, subst) -> bool:
-    t = _walk(t, subst)
-    if t == v:
-        return True
-    if _is_fn(t):
-        a, r = _fn_parts(t)
-        return _occurs(v, a, subst) or _occurs(v, r, subst)
-    return False
+    """Unify two types, extending ``subst`` (variable name → type): ``reasoner.logic``'s
+    unifier."""
+    return _types.unify_types(a, b, subst)
 
 
 def resolve(t, subst):
     """``t`` with ``subst`` applied throughout."""
-    t = _walk(t, subst)
-    if _is_fn(t):
-        a, r = _fn_parts(t)
-        return function_type(resolve(a, subst), resolve(r, subst))
-    return t
+    return _types.resolve_type(t, subst)
 
 
 def type_str(t) -> str:

@@ -5,18 +5,23 @@ the constants and free variables in it. Combining two items unifies their infos 
 combinator builds the term (application, composition, substitution, raising), so every
 derivation's meaning is type checked without re-inferring the whole term; a constant used at
 two types anywhere in a derivation is a clash. Lexical infos come from
-``reasoner.logic.infer_types`` at load time. Internally a type is ``'e'``, ``'t'``, another
-basic name, an ``int`` (a type variable) or ``('>', arg, result)``.
+``reasoner.logic.infer_types`` at load time. Types are ``reasoner.logic`` types and the
+unification is ``reasoner.logic.types.unify_types`` (the project's one type unifier); the type
+variables of infos are process-unique (``?k<n>``).
 """
 from __future__ import annotations
 
 import itertools
 
-from ..logic import types as _types
+from ..logic.types import FunctionType, TypeVar, resolve_type, unify_types
 
 __all__ = ["TypeInfo", "from_result", "combine", "raised", "to_logic"]
 
 _ids = itertools.count()
+
+
+def _fresh() -> TypeVar:
+    return TypeVar(f"?k{next(_ids)}")
 
 
 class TypeInfo:
@@ -35,7 +40,7 @@ class TypeInfo:
         raise AttributeError("TypeInfo is immutable")
 
     def __repr__(self):
-        return f"TypeInfo({_show(self.type)})"
+        return f"TypeInfo({self.type})"
 
     def __reduce__(self):
         return (_unpickled, (self.type, self.names, self.vars))
@@ -45,32 +50,28 @@ def _unpickled(type_, names: dict, vars_: frozenset) -> TypeInfo:
     """A pickled info with its type variables renamed to fresh ones of this process (variables
     are process-unique counters: another process's numbers would meet this one's)."""
     m: dict = {}
+    for v in sorted(vars_, key=lambda v: v.name):
+        _rename(v, m)
     return TypeInfo(_rename(type_, m), {k: _rename(v, m) for k, v in names.items()},
-                    frozenset(_rename(v, m) for v in sorted(vars_)))
+                    frozenset(_rename(v, m) for v in vars_))
 
 
 def _from_logic(t, varmap: dict):
-    if isinstance(t, _types.FunctionType):
-        return (">", _from_logic(t.arg, varmap), _from_logic(t.res, varmap))
-    if isinstance(t, _types.TypeVar):
-        v = varmap.get(t.name)
-        if v is None:
-            v = varmap[t.name] = next(_ids)
-        return v
-    return t.name
+    """``t`` with its type variables renamed to fresh info variables (``varmap``: old name →
+    new variable)."""
+    if not t.variables():
+        return t
+    if type(t) is FunctionType:
+        return FunctionType(_from_logic(t.arg, varmap), _from_logic(t.res, varmap))
+    v = varmap.get(t.name)
+    if v is None:
+        v = varmap[t.name] = _fresh()
+    return v
 
 
 def to_logic(t):
-    """An internal type as a ``reasoner.logic`` type."""
-    if type(t) is tuple:
-        return _types.FunctionType(to_logic(t[1]), to_logic(t[2]))
-    if type(t) is int:
-        return _types.TypeVar(f"t{t}")
-    return _types.BasicType(t)
-
-
-def _show(t) -> str:
-    return str(to_logic(t))
+    """An info's type as a ``reasoner.logic`` type (they are the same values)."""
+    return t
 
 
 def from_result(term_type, constants: dict, free_variables: dict) -> TypeInfo:
@@ -82,78 +83,35 @@ def from_result(term_type, constants: dict, free_variables: dict) -> TypeInfo:
     return TypeInfo(t, names, frozenset(varmap.values()))
 
 
-def _walk(t, s):
-    while type(t) is int and t in s:
-        t = s[t]
-    return t
-
-
-def _occurs(v, t, s) -> bool:
-    t = _walk(t, s)
-    if t == v:
-        return True
-    if type(t) is tuple:
-        return _occurs(v, t[1], s) or _occurs(v, t[2], s)
-    return False
-
-
-def _unify(a, b, s) -> bool:
-    a, b = _walk(a, s), _walk(b, s)
-    if a == b:
-        return True
-    if type(a) is int:
-        if _occurs(a, b, s):
-            return False
-        s[a] = b
-        return True
-    if type(b) is int:
-        if _occurs(b, a, s):
-            return False
-        s[b] = a
-        return True
-    if type(a) is tuple and type(b) is tuple:
-        return _unify(a[1], b[1], s) and _unify(a[2], b[2], s)
-    return False
-
-
 _GROUND: dict = {}   # a cache: type → whether it has no type variable
 
 
 def _ground(t) -> bool:
-    if type(t) is str:
-        return True
-    if type(t) is int:
+    tt = type(t)
+    if tt is TypeVar:
         return False
+    if tt is not FunctionType:
+        return True
     g = _GROUND.get(t)
     if g is None:
-        g = _GROUND[t] = _ground(t[1]) and _ground(t[2])
+        g = _GROUND[t] = _ground(t.arg) and _ground(t.res)
     return g
 
 
-def _resolve(t, s):
-    if type(t) is str or (type(t) is tuple and _ground(t)):
-        return t
-    t = _walk(t, s)
-    if type(t) is tuple:
-        return (">", _resolve(t[1], s), _resolve(t[2], s))
-    return t
-
-
-def _rename(t, m):
-    if type(t) is str:
-        return t
-    if type(t) is int:
-        v = m.get(t)
-        if v is None:
-            v = m[t] = next(_ids)
-        return v
+def _rename(t, m: dict):
+    """``t`` with each variable renamed to a fresh one (``m``: old variable → new)."""
     if _ground(t):
         return t
-    return (">", _rename(t[1], m), _rename(t[2], m))
+    if type(t) is TypeVar:
+        v = m.get(t)
+        if v is None:
+            v = m[t] = _fresh()
+        return v
+    return FunctionType(_rename(t.arg, m), _rename(t.res, m))
 
 
-def _fresh():
-    return next(_ids)
+def _resolve(t, s: dict):
+    return t if _ground(t) else resolve_type(t, s)
 
 
 def _merge(left: TypeInfo, right: TypeInfo, s: dict):
@@ -167,13 +125,13 @@ def _merge(left: TypeInfo, right: TypeInfo, s: dict):
         rt = _rename(rt, mr)
     names = dict(left.names)
     for k, v in right.names.items():
-        if rename and not (type(v) is str or _ground(v)):
+        if rename:
             v = _rename(v, mr)
         old = names.get(k)
         if old is not None and old == v:
             continue
         if old is not None:
-            if not _unify(old, v, s):
+            if not unify_types(old, v, s):
                 return None
         else:
             names[k] = v
@@ -193,15 +151,16 @@ def combine(op: str, left: TypeInfo, right: TypeInfo) -> TypeInfo | None:
     if op.startswith("app"):
         res = _fresh()
         new = (res,)
-        ok = _unify(f, (">", g, res), s)
+        ok = unify_types(f, FunctionType(g, res), s)
     else:
         a, b, c = _fresh(), _fresh(), _fresh()
         new = (a, b, c)
         if op.startswith("comp"):      # λz.f(g(z))
-            ok = _unify(g, (">", a, b), s) and _unify(f, (">", b, c), s)
+            ok = unify_types(g, FunctionType(a, b), s) and unify_types(f, FunctionType(b, c), s)
         else:                          # λz.f(z)(g(z))
-            ok = _unify(g, (">", a, b), s) and _unify(f, (">", a, (">", b, c)), s)
-        res = (">", a, c)
+            ok = (unify_types(g, FunctionType(a, b), s)
+                  and unify_types(f, FunctionType(a, FunctionType(b, c)), s))
+        res = FunctionType(a, c)
     if not ok:
         return None
     if s:
@@ -212,4 +171,5 @@ def combine(op: str, left: TypeInfo, right: TypeInfo) -> TypeInfo | None:
 def raised(info: TypeInfo) -> TypeInfo:
     """The info of ``λF.F(a)``: ``<<type(a),r>,r>``."""
     r = _fresh()
-    return TypeInfo((">", (">", info.type, r), r), info.names, info.vars | {r})
+    return TypeInfo(FunctionType(FunctionType(info.type, r), r), info.names, info.vars | {r})
+

@@ -17,7 +17,8 @@ from dataclasses import dataclass, field
 
 from ..errors import LogicTypeError
 from .terms import SHARED_MIN_SIZE, App, Binder, Const, Eq, Lam, Not, Term, Var
-from .types import BasicType, FunctionType, Signature, T, Type, TypeVar
+from .types import (BasicType, FunctionType, Signature, T, Type, TypeVar, find_type, occurs_in,
+                    resolve_type, unify_types)
 
 __all__ = ["TypeResult", "infer_types", "well_typed"]
 
@@ -57,69 +58,16 @@ class _Solver:
         return TypeVar(f"?{self.count}")
 
     def find(self, t: Type) -> Type:
-        bind = self.bind
-        if type(t) is not TypeVar or t.name not in bind:
-            return t
-        path = []
-        while type(t) is TypeVar and t.name in bind:
-            path.append(t.name)
-            t = bind[t.name]
-        for name in path[:-1]:  # path compression
-            bind[name] = t
-        return t
+        return find_type(t, self.bind)
 
     def resolve(self, t: Type) -> Type:
-        out: list[Type] = []
-        stack: list = [t]
-        while stack:
-            item = stack.pop()
-            if item is None:
-                res = out.pop()
-                arg = out.pop()
-                out.append(FunctionType(arg, res))
-                continue
-            item = self.find(item)
-            if type(item) is FunctionType:
-                stack.append(None)
-                stack.append(item.res)
-                stack.append(item.arg)
-            else:
-                out.append(item)
-        return out[0]
+        return resolve_type(t, self.bind)
 
     def occurs(self, name: str, t: Type) -> bool:
-        stack = [t]
-        while stack:
-            x = self.find(stack.pop())
-            if type(x) is TypeVar:
-                if x.name == name:
-                    return True
-            elif type(x) is FunctionType:
-                stack.append(x.arg)
-                stack.append(x.res)
-        return False
+        return occurs_in(name, t, self.bind)
 
     def unify(self, a: Type, b: Type) -> bool:
-        stack = [(a, b)]
-        while stack:
-            x, y = stack.pop()
-            x, y = self.find(x), self.find(y)
-            if x is y or x == y:
-                continue
-            if type(x) is TypeVar:
-                if self.occurs(x.name, y):
-                    return False
-                self.bind[x.name] = y
-            elif type(y) is TypeVar:
-                if self.occurs(y.name, x):
-                    return False
-                self.bind[y.name] = x
-            elif type(x) is FunctionType and type(y) is FunctionType:
-                stack.append((x.res, y.res))
-                stack.append((x.arg, y.arg))
-            elif not self.compatible(x, y):
-                return False
-        return True
+        return unify_types(a, b, self.bind, self.compatible if self.up else None)
 
 
 def _above(up: dict[str, str], name: str, ancestor: str) -> bool:

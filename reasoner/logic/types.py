@@ -13,7 +13,7 @@ from lark.exceptions import UnexpectedInput
 from ..errors import ParseError, lark_found, lark_terminal_words
 
 __all__ = ["Type", "BasicType", "FunctionType", "TypeVar", "E", "T", "parse_type", "Signature",
-           "arity_type"]
+           "arity_type", "unify_types", "resolve_type", "find_type", "occurs_in"]
 
 _set = object.__setattr__
 
@@ -140,6 +140,87 @@ class FunctionType(Type):
 
 E = BasicType("e")
 T = BasicType("t")
+
+
+# ----------------------------------------------------------------------------- unification
+# The one type unifier of the project (type inference, lexicon checking and the CCG chart's
+# incremental type checking all use it). A substitution is a dict from a type variable's name
+# to a type; every function is iterative.
+
+def find_type(t: Type, bind: dict) -> Type:
+    """``t`` with the variable chain at its top followed (path-compressed in ``bind``)."""
+    if type(t) is not TypeVar or t.name not in bind:
+        return t
+    path = []
+    while type(t) is TypeVar and t.name in bind:
+        path.append(t.name)
+        t = bind[t.name]
+    for name in path[:-1]:
+        bind[name] = t
+    return t
+
+
+def resolve_type(t: Type, bind: dict) -> Type:
+    """``t`` with the substitution ``bind`` applied throughout."""
+    if not bind:
+        return t
+    out: list[Type] = []
+    stack: list = [t]
+    while stack:
+        item = stack.pop()
+        if item is None:
+            res = out.pop()
+            arg = out.pop()
+            out.append(FunctionType(arg, res))
+            continue
+        item = find_type(item, bind)
+        if type(item) is FunctionType:
+            stack.append(None)
+            stack.append(item.res)
+            stack.append(item.arg)
+        else:
+            out.append(item)
+    return out[0]
+
+
+def occurs_in(name: str, t: Type, bind: dict) -> bool:
+    """Whether the variable ``name`` occurs in ``t`` under ``bind`` (the occurs check)."""
+    stack = [t]
+    while stack:
+        x = find_type(stack.pop(), bind)
+        if type(x) is TypeVar:
+            if x.name == name:
+                return True
+        elif type(x) is FunctionType:
+            stack.append(x.arg)
+            stack.append(x.res)
+    return False
+
+
+def unify_types(a: Type, b: Type, bind: dict, compatible=None) -> bool:
+    """Unify ``a`` and ``b``, extending ``bind`` (variable name → type); False on a clash (the
+    bindings made before it stay). ``compatible(x, y)``, when given, lets two different basic
+    types meet (a subtype hierarchy)."""
+    stack = [(a, b)]
+    while stack:
+        x, y = stack.pop()
+        x, y = find_type(x, bind), find_type(y, bind)
+        if x is y or x == y:
+            continue
+        if type(x) is TypeVar:
+            if occurs_in(x.name, y, bind):
+                return False
+            bind[x.name] = y
+        elif type(y) is TypeVar:
+            if occurs_in(y.name, x, bind):
+                return False
+            bind[y.name] = x
+        elif type(x) is FunctionType and type(y) is FunctionType:
+            stack.append((x.res, y.res))
+            stack.append((x.arg, y.arg))
+        elif compatible is None or not compatible(x, y):
+            return False
+    return True
 
 
 def arity_type(n: int, result: Type = T, arg: Type = E) -> Type:

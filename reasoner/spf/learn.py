@@ -36,9 +36,9 @@ from __future__ import annotations
 import time
 import warnings
 from collections import ChainMap
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
-from ..errors import LogicTypeError
+from ..errors import LearningError, LogicTypeError
 from ..logic import FunctionType, free_variables
 from ..wordnet import WordNetError
 from .cooccurrence import association
@@ -105,6 +105,20 @@ class Model:
     borrower: object = None          # likewise (WordNet relatives for unseen words)
     answer_types: frozenset = frozenset()   # types of the training answers (str)
     typed: object = None             # the chart's type test (WellTyped), built on first need
+
+    def __reduce__(self):
+        """Pickles with the version that wrote it; one of another version is a clear error."""
+        from ..ccg.lexicon import pickle_version
+        return (_unpickle_model, (pickle_version(), {f.name: getattr(self, f.name) for f in fields(self)}))
+
+
+def _unpickle_model(version: str, state: dict) -> Model:
+    from ..ccg.lexicon import pickle_version
+    here = pickle_version()
+    if version != here:
+        raise LearningError(f"this GeoQuery model was pickled by {version}, which this program "
+                            f"({here}) cannot read: train it again")
+    return Model(**state)
 
 
 class _Averaged:

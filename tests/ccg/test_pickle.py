@@ -7,6 +7,7 @@ import pytest
 from reasoner.ccg import Lexicon, parse
 from reasoner.ccg import lexicon as lexicon_module
 from reasoner.errors import LexiconError
+from reasoner.logic import FunctionType
 
 SEED = "corpora/maniac/seed.ccg"
 POLY = r"""
@@ -31,8 +32,8 @@ def test_an_entry_pickles_with_fresh_type_variables():
     assert e.type_info.vars                        # an unconstrained atom: a polymorphic type
     back = pickle.loads(pickle.dumps(e))
     assert back == e
-    arrow, a, b = back.type_info.type               # <?a,?a>, as before, in fresh variables
-    assert arrow == ">" and a == b and back.type_info.vars == {a}
+    t = back.type_info.type                         # <?a,?a>, as before, in fresh variables
+    assert isinstance(t, FunctionType) and t.arg == t.res and back.type_info.vars == {t.arg}
     # variables are process-unique numbers: an unpickled info gets new ones, never another's
     assert not (back.type_info.vars & e.type_info.vars)
     assert str(parse(pickle.loads(pickle.dumps(lex)), "id thing", k=1)[0].semantics) == "thing"

@@ -283,3 +283,21 @@ def test_backoff_gives_a_sentence_head_the_other_head_categories(h):
         it = predict(model, ("show", "ohio"))        # "show" is only ever S/N here
         assert (it is None and want is None) or str(it.sem) == want
     assert it.score == pytest.approx(1.0 - model.settings.backoff_cost + 1.0)
+
+
+def test_a_model_pickles_and_one_of_another_version_names_both(h, seed, examples, monkeypatch):
+    import pickle
+
+    from reasoner.ccg import lexicon as ccg_lexicon
+    from reasoner.errors import LearningError
+    model = train(examples, seed, h, Settings(epochs=1))
+    back = pickle.loads(pickle.dumps(model))
+    assert [str(predict(back, ex.tokens).sem) for ex in examples] == \
+        [str(predict(model, ex.tokens).sem) for ex in examples]
+    monkeypatch.setattr(ccg_lexicon, "PICKLE_FORMAT", 0)
+    old = pickle.dumps(model)
+    monkeypatch.undo()
+    with pytest.raises(LearningError) as info:
+        pickle.loads(old)
+    assert "lexicon pickle format 0" in info.value.message
+    assert f"lexicon pickle format {ccg_lexicon.PICKLE_FORMAT}" in info.value.message
