@@ -1,4 +1,5 @@
-"""``make bench``: run every ``benchmarks/bench_*.py`` in turn, each printing its own table of
+"""``make bench``: run every ``benchmarks/bench_*.py`` in turn (bench_startup: start-up time of the
+reasoner-only commands against the 0.5 s goal, among them), each printing its own table of
 our time, the peer's time, the ratio and peak memory.
 
     python benchmarks/run_all.py [--only NAME ...] [--quick]
