@@ -257,3 +257,36 @@ def test_real_photo_hand_keypoints_and_mirrored_side(tmp_path, capsys):
     assert hd["grasp"] in CODES and 0 <= hd["p"] <= 1 and hd["holding"] is False   # a thumbs-up holds nothing
     drawn = cv2.imread(str(tmp_path / "drawn" / "mps_hand_thumb_up.hands.png"))
     assert drawn.shape == image.shape and not np.array_equal(drawn, image)
+
+
+def test_mirror_hands_without_mediapipe_is_one_clear_error(tmp_path, capsys, monkeypatch):
+    from perception_plugins.realhands import landmarker
+
+    def missing():
+        raise PerceptionError(landmarker.MEDIAPIPE_HINT + " (ModuleNotFoundError: No module named 'mediapipe')")
+    monkeypatch.setattr(landmarker, "_solution", missing)
+    image = tmp_path / "hand.png"
+    cv2.imwrite(str(image), np.zeros((64, 64, 3), np.uint8))
+    assert main(["hands", str(image)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and "MediaPipe is not installed" in err and err.count("\n") == 1
+
+
+def test_committed_frame_labels_parse():
+    """benchmarks/bench_real_frames.tsv: our labels of still frames of the real clips."""
+    from perception_plugins.realhands.evaluate import read_frame_labels
+    tsv = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_real_frames.tsv"
+    rows = read_frame_labels(tsv, REALDATA)
+    assert len(rows) >= 15 and all(path.suffix == ".mp4" and frame >= 0 for _, path, frame in rows)
+    classes = {label.grasp_class for label, _, _ in rows}
+    assert {"power", "precision", "rest"} <= classes
+    assert all(label.source.endswith("(video frames)") for label, _, _ in rows)
+
+
+@needs_realdata
+def test_frames_of_the_real_clips_are_read():
+    from perception_plugins.realhands.evaluate import read_frame
+    image = read_frame(REALDATA / "videos" / "sam2_03_blocks.mp4", 48)
+    assert image.ndim == 3 and image.shape[2] == 3 and image.dtype == np.uint8
+    with pytest.raises(PerceptionError, match="no such video"):
+        read_frame(REALDATA / "videos" / "absent.mp4", 0)
