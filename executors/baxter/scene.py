@@ -179,13 +179,14 @@ def default_scene() -> Scene:
 
 
 # Where a plan's objects go (see plan_scene): one row across the table in front of the robot,
-# at the distance where both arms reach every object top-down and a held tool's working point
-# (a knife's blade, 15 cm ahead of the gripper) reaches every other object; rows behind it when
-# one row is full.
-WORK_ROW_X = 0.68          # m, the first row's distance in front of the torso
-WORK_ROW_HALF_WIDTH = 0.30  # m, a row spans y in [-0.30, 0.30]
-WORK_ROW_STEP = 0.24       # m, the next row's distance behind (x grows)
-WORK_GAP = 0.05            # m, kept between neighbours in a row
+# where both arms reach every object top-down, down to the table (measured with the arms' IK:
+# at x = 0.62 m the left arm reaches low poses for y >= -0.18 m, the right arm mirrored), and a
+# held tool's working point (a knife's blade, 15 cm ahead of the gripper) reaches every other
+# object; a second row nearer the robot when one row is full.
+WORK_ROW_X = 0.62          # m, the first row's distance in front of the torso
+WORK_ROW_HALF_WIDTH = 0.18  # m, a row spans y in [-0.18, 0.18]
+WORK_ROW_STEP = -0.20      # m, where the next row is (nearer the robot)
+WORK_GAP = 0.04            # m, kept between neighbours in a row
 
 
 def _generic_object(name: str) -> dict:
