@@ -14,6 +14,7 @@ least in that order, found by excluding each plan found and solving again.
 """
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Sequence
@@ -206,31 +207,48 @@ class _Context:
 def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterable[str] = (), *,
          horizon: int = 30, time_limit: float | None = None, n_plans: int = 1,
          feasible: Feasibility | None = None, actions: Sequence[str] | None = None,
-         tie_break: bool = True) -> PlanResult:
+         tie_break: bool = True, optimal: bool | None = None,
+         progress: Callable[[str], None] | None = None) -> PlanResult:
     """Shortest plans reaching ``goal`` (a formula) from ``init`` (primitive facts).
 
-    ``horizon`` bounds the plan length, ``time_limit`` (seconds) the whole search: running out
-    raises ``PlanningError`` ("no plan within …"), never a wrong plan. ``feasible`` is the
-    executor's check of a command (consulted once per ground action while grounding).
-    ``tie_break=False`` skips the lexicographic tie-break (faster; any shortest plan).
+    ``horizon`` bounds the plan length, ``time_limit`` (seconds, finite and positive; None or
+    ``inf``: no limit) the whole search, grounding included: running out raises
+    ``PlanningError`` ("no plan within …"), never a wrong plan. ``feasible`` is the executor's
+    check of a command (consulted once per ground action while grounding).
+
+    ``optimal=True``: the exact prover (one action per step; the first horizon with a plan is
+    the fewest commands; ``tie_break`` picks the lexicographically least of them, ``False``
+    any). ``optimal=False``: the fast planner for kitchen-sized scenes (see ``_fast_search``:
+    relevant objects only, parallel steps, fewest commands found within a budget, canonical
+    order); its result says ``optimal=False`` (not proven). ``optimal=None`` (default): the
+    prover for problems of at most ``EXACT_OBJECTS`` objects or several plans, else the fast
+    planner. ``progress`` is called with a line per horizon reached.
     """
     t0 = time.perf_counter()
-    deadline = None if time_limit is None else t0 + float(time_limit)
+    time_limit = check_time_limit(time_limit)
+    deadline = None if time_limit is None else t0 + time_limit
     goal_term = term_text(goal)
     init_atoms = [check_atom(a, "initial fact") if isinstance(a, Atom) else ground_atom(a) for a in init]
     objs = problem_objects(objects, init_atoms, goal_term)
     if not objs:
         raise PlanningError("no objects: name them with objects=… (--objects), the initial state or the goal")
     schemas = planning_actions(domain, actions)
+    from .diagnose import check_goal  # a goal fluent nothing produces: one clear error, no search
+    check_goal(domain, goal_term, init_atoms, schemas)
     schemas = relevant_actions(domain, schemas, _goal_predicates(goal_term))
     why = explain_unreachable(domain, schemas, objs, goal_term, init_atoms)   # kinds (affordances)
     if why:
         raise PlanningError(f"no plan reaches {goal_term}: {why}")
+    if horizon < 0 or n_plans < 1:
+        raise ReasoningError(f"horizon must be at least 0 (got {horizon}) and n_plans at least 1 (got {n_plans})")
+    exact = bool(optimal) or n_plans > 1 or (optimal is None and len(objs) <= EXACT_OBJECTS)
+    if not exact:
+        objs, init_atoms = relevant_objects(domain, objs, init_atoms, goal_term, schemas)
     # The initial state must itself be consistent.
     World((), domain, init_atoms)
     goal_rules = compile_goal(goal_term)
 
-    ctl = new_control(_SOLVER_OPTIONS)
+    ctl = new_control(_SOLVER_OPTIONS if exact else _FAST_OPTIONS)
     facts = ["hand(left_hand). hand(right_hand)."]
     facts += [fact("object", o) for o in objs]    # clingo's symbol API, from checked names
     facts += sorted(fact("init", term(a.pred, a.args)) for a in init_atoms)
@@ -239,8 +257,8 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
         facts.append("infeasible_use(A,H) :- act(A), tool(A,_), hand(H), @feasible_use(H,A) = 0.")
     facts += _commuting(domain, schemas)
     facts += kind_facts(domain.kinds, schemas, objs)   # needs/3, is_a/2 (kinds.lp)
-    from .diagnose import check_goal  # a goal fluent nothing produces: one clear error, no search
-    check_goal(domain, goal_term, init_atoms, schemas)
+    search = _Search(t0, deadline, time_limit, horizon, progress)
+    search.before_base(len(objs), len(schemas))
     try:
         ctl.add("base", [], "\n".join(facts) + "\n#show occurs/2.\n")
         ctl.add("base", [], domain.planning_program(schemas))
@@ -250,6 +268,9 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
         ctl.ground([("base", [])], context=context)
     except RuntimeError as exc:
         raise ReasoningError(f"clingo could not ground the planning problem: {'; '.join(ctl.messages) or exc}") from None
+    if not exact:
+        return _fast_search(ctl, context, search,
+                            str(goal_term), objs, "\n".join(facts), domain.planning_program(schemas), goal_rules)
     acts = sorted(s.symbol.arguments[0] for s in ctl.symbolic_atoms.by_signature("act", 1))
     ctl.add("ranks", [], "".join(f"rank({a},{i}).\n" for i, a in enumerate(acts)))
     if tie_break:
@@ -269,10 +290,12 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
         if t == 0:
             ctl.ground([("state", [clingo.Number(0)]), ("check", [clingo.Number(0)])], context=context)
         else:
+            search.before_grounding(t, len(objs))
             ctl.release_external(clingo.Function("query", [clingo.Number(t - 1)]))
-            parts = [(p, [clingo.Number(t)]) for p in ("step", "state", "plan", "check")]
-            ctl.ground(parts, context=context)
+            parts = [(p, [clingo.Number(t)]) for p in ("step", "state", "plan", "seq", "check")]
+            search.ground(ctl, parts, context)
         ctl.assign_external(clingo.Function("query", [clingo.Number(t)]), True)
+        search.report(t)
         found = _solve(ctl, remaining, time_limit, t)
         if found is None:
             continue
@@ -350,3 +373,290 @@ def plan_trees(p: Plan) -> list:
             return OnlineParser().feed_all(triplets_from_commands(p.commands))
     except MirrorError:
         return []
+
+
+# --------------------------------------------------------------------------- time limits
+
+def check_time_limit(limit) -> float | None:
+    """A planning time limit in seconds: None or ``inf`` mean none; anything else must be a finite
+    number above 0 (``ReasoningError`` otherwise: bad input, not a failed search)."""
+    if limit is None:
+        return None
+    if isinstance(limit, bool):
+        raise ReasoningError(f"time limit {limit!r} is not a number of seconds")
+    try:
+        value = float(limit)
+    except (TypeError, ValueError):
+        raise ReasoningError(f"time limit {limit!r} is not a number of seconds") from None
+    if math.isnan(value):
+        raise ReasoningError("time limit nan is not a number of seconds")
+    if value == math.inf:
+        return None
+    if value <= 0:
+        raise ReasoningError(f"time limit {value:g} must be above 0 seconds (inf: no limit)")
+    return value
+
+
+# The command line's default time limit (seconds); Mind.plan's is the same.
+DEFAULT_TIME_LIMIT = 60.0
+
+# Grounding one step costs about this many seconds per objects^3 (the static axioms join three
+# objects; measured with the seed lexicon: 22 objects, about 0.2 s a step on an idle core, 1 s at
+# load 10); used to refuse a first step that cannot be grounded within the time limit (clingo's
+# grounding cannot be interrupted; later steps are predicted from the step before).
+_GROUND_S_PER_UNIT = 2e-5
+# ... and the ground actions per objects^2 x action schemas (302 objects, 5 schemas: 25-60 s at load 10).
+_BASE_S_PER_UNIT = 5e-6
+
+
+class _Search:
+    """The clock of one planning call: the deadline, grounding within it, progress lines."""
+
+    def __init__(self, t0: float, deadline: float | None, limit: float | None, horizon: int,
+                 progress: Callable[[str], None] | None):
+        self.t0, self.deadline, self.limit, self.horizon, self.progress = t0, deadline, limit, horizon, progress
+        self.last_ground = 0.0
+        self.reached = 0
+
+    def left(self, t: int) -> float | None:
+        """Seconds left (None: no limit); ``PlanningError`` when none are."""
+        if self.deadline is None:
+            return None
+        left = self.deadline - time.perf_counter()
+        if left <= 0:
+            raise PlanningError(f"no plan within {self.limit:g} s (time limit reached at horizon {t})")
+        return left
+
+    def before_grounding(self, t: int, n_objects: int) -> None:
+        """Refuse to start grounding horizon ``t`` when it would not end within the limit:
+        predicted from the last step's grounding time, or for the first step from the problem's
+        size."""
+        left = self.left(t - 1)
+        if left is None:
+            return
+        guess = self.last_ground if t > 1 else _GROUND_S_PER_UNIT * n_objects ** 3
+        if guess > left:
+            raise PlanningError(f"no plan within {self.limit:g} s (time limit reached at horizon {t - 1}: "
+                                f"grounding horizon {t} for {n_objects} objects would take about {guess:.1f} s)")
+
+    def before_base(self, n_objects: int, n_schemas: int) -> None:
+        """Refuse to ground the ground actions (objects^2 x schemas) when that would not end
+        within the limit."""
+        left = self.left(0)
+        guess = _BASE_S_PER_UNIT * n_objects ** 2 * max(1, n_schemas)
+        if left is not None and guess > left:
+            raise PlanningError(f"no plan within {self.limit:g} s (time limit reached at horizon 0: grounding the "
+                                f"actions of {n_objects} objects would take about {guess:.1f} s)")
+
+    def ground(self, ctl: clingo.Control, parts, context) -> None:
+        g0 = time.perf_counter()
+        ctl.ground(parts, context=context)
+        self.last_ground = time.perf_counter() - g0
+
+    def report(self, t: int, what: str = "searching") -> None:
+        self.reached = t
+        if self.progress is not None:
+            self.progress(f"horizon {t}: {what} ({time.perf_counter() - self.t0:.1f} s)")
+
+
+# --------------------------------------------------------------------------- the fast planner
+#
+# For kitchen-sized scenes (plan(..., optimal=False)). What it does, in order (the remedies of
+# the planning study; each was measured with benchmarks/bench_plan_kitchen.py, see docs/planning.md):
+#  1. relevance: only the objects the goal names, those the initial state links to them, the
+#     objects held, and of the blank objects (named nowhere) at most SPARES per kind among those
+#     that can be the tool of an action acting on something else (a knife to cut with, a bowl to
+#     carry things in); more blank objects of one kind are interchangeable with the one kept;
+#  2. parallel steps (planning.lp, par(t)): a step is a set of actions every order of which is a
+#     valid sequence with one result, in earliest-step normal form, the hands' symmetry broken;
+#     the solver prefers leaving actions out (a sign heuristic: without it plans were 3x longer);
+#  3. horizons: each gets a slice of FAST_SLICE conflicts; a horizon not refuted within it is
+#     passed over (a plan fits every longer horizon too, with empty last steps);
+#  4. fewest commands: a #minimize of the number of actions over the first horizon with a plan
+#     plus FAST_SLACK steps, below the first plan's count, within FAST_BUDGET conflicts; the best
+#     plan found is kept. Budgets count solver conflicts, not seconds, so the plan does not
+#     depend on the machine's load (the time limit still stops everything);
+#  5. the canonical order: the steps in order, the actions of a step in clingo's term order
+#     (``cut(knife,cucumber)`` < ``grasp(left_hand,knife)`` < ``grasp(right_hand,knife)``):
+#     deterministic (one solver thread, fixed seed, work budgets);
+#  6. the sequence is replayed through the exact prover's program (one action per step: the
+#     body, the axioms, feasibility) and must reach the goal.
+# Measured and left out: greedy shortening (dropping commands that still replay) never shortened
+# a plan after step 4 and cost up to 2 s; two spares per kind instead of one gave longer plans
+# (80 against 78 commands on 8 tasks) more slowly; a slack of 2 steps: 79 commands.
+# The result is not proven optimal (PlanResult.optimal is False): the exact prover is
+# plan(..., optimal=True).
+
+EXACT_OBJECTS = 5
+SPARES = 1
+FAST_SLACK = 1
+FAST_SLICE = 500
+FAST_BUDGET = 5000
+_FAST_OPTIONS = ("--heuristic=Domain", "--opt-strategy=bb")
+
+
+def _goal_constants(goal) -> tuple[set[str], bool]:
+    """The constants a goal names, and whether it has (existential) variables."""
+    names, variables = set(), False
+    for lit in goal_literals(goal):
+        args = lit.atom.args if lit.atom is not None else lit.compare
+        for a in args:
+            if a[:1].isupper():
+                variables = True
+            else:
+                names.add(a)
+    return names, variables
+
+
+def _kind_key(domain: Domain, obj: str) -> tuple:
+    """What tells interchangeable blank objects apart: their kinds, where the domain has any."""
+    of = getattr(getattr(domain, "kinds", None), "kinds_of", None)
+    if not callable(of):
+        return ()
+    kinds = of(obj)
+    return ("?",) if kinds is None else tuple(sorted(str(k) for k in kinds))
+
+
+def _fits_first(domain: Domain, schema: ActionSchema, obj: str) -> bool:
+    """Whether ``obj`` may be the first argument (the tool) of ``schema`` by the domain's kinds."""
+    kinds = getattr(domain, "kinds", None)
+    needs = getattr(kinds, "needs", None)
+    if not callable(needs):
+        return True
+    need = needs(schema.name)
+    if not need or need[0] == "thing":
+        return True
+    have = kinds.kinds_of(obj)
+    return have is None or need[0] in have
+
+
+def _spare_use(schema: ActionSchema) -> bool:
+    """Whether a blank object can help as the tool of ``schema``: an effect on another argument
+    (``cut``: divided(y); ``push``: moved(y)) or the tool as a container (``hide``: contained(x,y),
+    a carrier whose moves and cuts reach what it holds). Effects only about the tool itself
+    (``put_on_top(x,y)`` puts the blank object somewhere) never serve a goal that does not name it."""
+    if not schema.params:
+        return False
+    tool = schema.params[0]
+    return any(tool not in a.args or (a.pred == "contained" and a.args[:1] == (tool,)) for a in schema.adds)
+
+
+def relevant_objects(domain: Domain, objs: Sequence[str], init: Sequence[Atom], goal,
+                     schemas: Sequence[ActionSchema] = ()) -> tuple[tuple[str, ...], list[Atom]]:
+    """The objects (and initial facts) the fast planner grounds (see step 1 above): the goal's,
+    those the initial state links to them (closed over shared facts), the objects held, and of
+    the blank objects (named by no initial fact) at most ``SPARES`` per kind among those that
+    can be the tool of an action with an effect on something else.
+
+    A goal with variables (``exists x. divided(x)``) may be met by any object: all are kept."""
+    named, variables = _goal_constants(goal)
+    if variables:
+        return tuple(objs), list(init)
+    relevant = set(named) | {a.args[1] for a in init if a.pred == "holding" and len(a.args) == 2}
+    facts = [a for a in init if a.pred != "holding"]
+    changed = True
+    while changed:
+        changed = False
+        for a in facts:
+            args = set(a.args)
+            if args & relevant and not args <= relevant:
+                relevant |= args
+                changed = True
+    mentioned = {x for a in init for x in a.args}
+    useful = [s for s in schemas if _spare_use(s)]
+    per_kind: dict[tuple, int] = {}
+    for o in sorted(objs):
+        if o in relevant or o in mentioned or not any(_fits_first(domain, s, o) for s in useful):
+            continue
+        key = _kind_key(domain, o)
+        if per_kind.get(key, 0) < SPARES:
+            per_kind[key] = per_kind.get(key, 0) + 1
+            relevant.add(o)
+    kept = tuple(o for o in objs if o in relevant)
+    return kept, [a for a in init if all(x in relevant or x in HANDS for x in a.args)]
+
+
+def _fast_search(ctl: clingo.Control, context, search: _Search, goal: str, objs: tuple[str, ...],
+                 facts: str, program: str, goal_rules: str) -> PlanResult:
+    ctl.configuration.solve.opt_mode = "ignore"
+    parts = ("step", "state", "plan", "par", "cost", "check")
+
+    def grow(t: int) -> None:
+        if t == 0:
+            search.ground(ctl, [("state", [clingo.Number(0)]), ("check", [clingo.Number(0)])], context)
+        else:
+            search.before_grounding(t, len(objs))
+            ctl.release_external(clingo.Function("query", [clingo.Number(t - 1)]))
+            search.ground(ctl, [(p, [clingo.Number(t)]) for p in parts], context)
+        ctl.assign_external(clingo.Function("query", [clingo.Number(t)]), True)
+
+    found = None
+    for t in range(0, search.horizon + 1):
+        grow(t)
+        search.report(t)
+        # a time slice per horizon: a horizon too short is often slow to refute (a counting
+        # argument over the hands), and a plan also fits every longer horizon (empty last steps)
+        found, _ = _solve_steps(ctl, search, t, FAST_SLICE)
+        if found is not None:
+            break
+    if found is None:
+        raise PlanningError(f"no plan of at most {search.horizon} steps reaches {goal}")
+    first = t
+    proven = not found
+    if found:
+        top = min(first + FAST_SLACK, search.horizon)
+        for t in range(first + 1, top + 1):
+            grow(t)
+        ctl.configuration.solve.opt_mode = f"opt,{len(found) - 1}"
+        search.report(top, f"first plan {len(found)} commands at horizon {first}; fewest commands")
+        better, proven = _solve_steps(ctl, search, top, FAST_BUDGET, have_plan=True)
+        if better is not None:
+            found = better
+        search.report(top, f"{len(found)} commands{' (fewest at this horizon)' if proven else ''}")
+    actions = [a for _, a in sorted(found, key=lambda x: (x[0], x[1]))]
+    replay_ok = _replays(facts, program, goal_rules, actions, context)
+    if not replay_ok:
+        raise ReasoningError(f"the fast planner's plan {', '.join(map(str, actions))} does not replay; "
+                             "plan with optimal=True")
+    return PlanResult((_as_plan(actions, goal),), (tuple(str(a) for a in actions),), len(actions), False,
+                      goal, objs, time.perf_counter() - search.t0)
+
+
+def _solve_steps(ctl: clingo.Control, search: _Search, t: int, conflicts: int | None, have_plan: bool = False):
+    """One solve: ([(step, action)] of the last model or None, whether the search was complete).
+    ``conflicts``: stop after that many conflicts (a budget of solver work, not of time, so that
+    the result does not depend on the machine's load) and keep the best model so far.
+    Out of time: ``PlanningError``, unless ``have_plan`` (a plan is known: keep it)."""
+    best: list = []
+
+    def on_model(model: clingo.Model):
+        best[:] = [[(s.arguments[1].number, s.arguments[0]) for s in model.symbols(shown=True) if s.name == "occurs"]]
+
+    ctl.configuration.solve.solve_limit = "umax,umax" if conflicts is None else f"{int(conflicts)},umax"
+    with ctl.solve(on_model=on_model, async_=True) as handle:
+        left = search.left(t)
+        finished = handle.wait(left) if left is not None else handle.wait()
+        if not finished:
+            handle.cancel()
+        result = handle.get()
+    if not finished and not best and not have_plan:
+        raise PlanningError(f"no plan within {search.limit:g} s (still searching at horizon {t})")
+    complete = finished and bool(result.exhausted or result.unsatisfiable)
+    return (best[0] if best else None), complete
+
+
+def _replays(facts: str, program: str, goal_rules: str, actions: Sequence[clingo.Symbol], context) -> bool:
+    """Whether ``actions``, one per step, are valid for the exact prover's program (the body,
+    the axioms, feasibility) and reach the goal."""
+    ctl = new_control()
+    occurs = "".join(f"{clingo.Function('occurs', [a, clingo.Number(i)])}.\n" for i, a in enumerate(actions, 1))
+    ctl.add("base", [], facts + "\n" + program + "\n#program base.\n" + occurs
+            + ":- occurs(A,_), not act(A).\n:- occurs(A,_), not feasible(A).\n")
+    ctl.add("check", ["t"], goal_rules)
+    ctl.ground([("base", []), ("state", [clingo.Number(0)])], context=context)
+    n = len(actions)
+    for t in range(1, n + 1):
+        ctl.ground([(p, [clingo.Number(t)]) for p in ("step", "state", "plan")], context=context)
+    ctl.ground([("check", [clingo.Number(n)])], context=context)
+    ctl.assign_external(clingo.Function("query", [clingo.Number(n)]), True)
+    return bool(ctl.solve().satisfiable)

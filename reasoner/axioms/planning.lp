@@ -1,13 +1,75 @@
-% Sequential planning by incremental (multi-shot) solving: the Python driver grounds
-% base, state(0), check(0), then step(t), state(t), plan(t), check(t) for t = 1, 2, ...
-% and solves with query(t) true until the goal is reached.
+% Planning by incremental (multi-shot) solving: the Python driver grounds base, state(0),
+% check(0), then step(t), state(t), plan(t), MODE(t), check(t) for t = 1, 2, ... and solves with
+% query(t) true until the goal is reached. MODE is one of
+%   seq  one action per step: the first horizon with a plan gives a shortest plan (the exact
+%        prover, planner.plan(..., optimal=True));
+%   par  parallel steps (the fast planner, planner.plan(..., optimal=False)): a set of actions
+%        per step such that every order of them is a valid sequence with the same result.
 
 #program plan(t).
-% Exactly one feasible action per step: the shortest plan is the one with fewest commands.
-1 { occurs(A,t) : act(A), feasible(A) } 1.
 effect(t,K,F) :- occurs(A,t), schema_effect(A,K,F).
 % A planned state must be consistent with the axioms.
 :- violation(_,_,t).
+
+#program seq(t).
+% Exactly one feasible action per step: the shortest plan is the one with fewest commands.
+1 { occurs(A,t) : act(A), feasible(A) } 1.
+
+#program base.
+lexicon_kind(N) :- kind(_,N).
+% A lexicon action without arguments has no kind: it never shares a step (see par below).
+bare_act(A) :- act(A), not body_act(A,_,_), not kind(A,_).
+
+#program par(t).
+% Any set of feasible actions; the solver tries "not done" first (a sign heuristic: it looks
+% for plans with few actions first; needs --heuristic=Domain).
+{ occurs(A,t) : act(A), feasible(A) }.
+#heuristic occurs(A,t) : act(A). [1,false]
+
+% (P1) A hand, and an object, take part in at most one grasp or ungrasp per step.
+:- hand(H), #count { A : occurs(A,t), body_act(A,H,_) } > 1.
+:- object(O), #count { A : occurs(A,t), body_act(A,_,O) } > 1.
+% (P2) A tool is not let go in the step it works (a grasp of it fails anyway: it is held).
+used_tool(X,t) :- occurs(A,t), tool(A,X).
+:- used_tool(X,t), occurs(ungrasp(_,X),t).
+% (P3) Lexicon actions share a step only when they commute (commuting/2, given by the planner:
+% both only add facts and no causal law reads what the other adds); an action without
+% arguments is alone among them.
+used_kind(N,t) :- occurs(A,t), kind(A,N).
+:- used_kind(N,t), used_kind(M,t), N < M, not commuting(N,M).
+:- lexicon_kind(N), not commuting(N,N), #count { A : occurs(A,t), kind(A,N) } > 1.
+:- occurs(A,t), bare_act(A), #count { B : occurs(B,t), act(B), not body_act(B,_,_) } > 1.
+% Holding is no premise of any shipped axiom, so grasps and ungrasps commute with lexicon actions
+% whose tool they leave alone: (P1)-(P3) make every order of a step's actions valid and equal.
+
+% Earliest steps (a normal form, t > 1): an action at step t could not have been done at t-1,
+% because what it needs came about at t-1 or something done at t-1 does not commute with it.
+% Every parallel plan has one such form (move each action to its earliest step), with the
+% same commands; it leaves one plan per set of commands and dependency order.
+hand_full(H,t-1) :- hand(H), p(holding(H,_),t-1).
+obj_held(O,t-1)  :- object(O), p(holding(_,O),t-1).
+body_hand(H,t)   :- occurs(A,t), body_act(A,H,_).
+body_obj(O,t)    :- occurs(A,t), body_act(A,_,O).
+blocked(N,t)     :- lexicon_kind(N), used_kind(M,t), not commuting(M,N).
+blocked(N,t)     :- lexicon_kind(N), occurs(A,t), bare_act(A).
+:- occurs(grasp(H,O),t), t > 1, not hand_full(H,t-2), not obj_held(O,t-2),
+   not body_hand(H,t-1), not body_obj(O,t-1).
+:- occurs(ungrasp(H,O),t), t > 1, p(holding(H,O),t-2),
+   not body_hand(H,t-1), not body_obj(O,t-1), not used_tool(O,t-1).
+:- occurs(A,t), t > 1, kind(A,N), tool(A,X), obj_held(X,t-2),
+   not body_obj(X,t-1), not blocked(N,t-1).
+
+% Hand symmetry: while both hands are empty the rest of a plan can swap them, so a step that
+% starts with both hands empty grasps with the left hand if it grasps at all -- unless the
+% hands differ for the feasibility check (one arm cannot reach something the other can).
+hands_differ :- act(grasp(H,O)), feasible(grasp(H,O)), hand(H2), H2 != H, not feasible(grasp(H2,O)).
+hands_differ :- act(ungrasp(H,O)), feasible(ungrasp(H,O)), hand(H2), H2 != H, not feasible(ungrasp(H2,O)).
+:- not hands_differ, occurs(grasp(right_hand,_),t), not occurs(grasp(left_hand,_),t),
+   not hand_full(left_hand,t-1), not hand_full(right_hand,t-1).
+
+#program cost(t).
+% The fast planner's objective: fewest commands.
+#minimize { 1,A,t : occurs(A,t) }.
 
 #program check(t).
 #external query(t).

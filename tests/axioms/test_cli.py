@@ -77,7 +77,7 @@ def test_plan_json_contract_with_four_fact_goal(capsys):
 
 
 def test_plan_text_from_an_observed_episode_with_pddl(tmp_path, capsys):
-    code, out, _ = run(capsys, "plan", "--lexicon", SEED, "--init", EPISODE, "--goal", "on_top(meat,bowl)",
+    code, out, _ = run(capsys, "plan", "--optimal", "--lexicon", SEED, "--init", EPISODE, "--goal", "on_top(meat,bowl)",
                        "--pddl", str(tmp_path / "pddl"))
     assert code == 0 and "shortest plan: 2 steps" in out and "Put_on_top(bread, bowl)" in out
     assert (tmp_path / "pddl" / "domain.pddl").read_text().count(":derived") > 5
