@@ -45,7 +45,16 @@ def register(subparsers) -> None:
     p.add_argument("--objects", default="", help="comma-separated objects present (besides those of --init and --goal)")
     p.add_argument("--actions", default="", help="comma-separated action predicates to plan with (default: all, synonyms merged)")
     p.add_argument("--horizon", type=int, default=30, help="longest plan considered (default 30)")
-    p.add_argument("--time-limit", type=float, default=None, metavar="S", help="give up after S seconds")
+    from .planner import DEFAULT_TIME_LIMIT, EXACT_OBJECTS
+    p.add_argument("--time-limit", default=str(DEFAULT_TIME_LIMIT), metavar="S",
+                   help=f"give up after S seconds, grounding included (default {DEFAULT_TIME_LIMIT:g}; inf: never); "
+                        "after 2 s the horizons reached are reported on stderr")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--optimal", action="store_true",
+                      help="the exact prover (proves the fewest commands; small scenes)")
+    mode.add_argument("--fast", action="store_true",
+                      help="the fast planner (kitchen-sized scenes; fewest commands found, not proven). "
+                           f"Default: the prover up to {EXACT_OBJECTS} objects, else the fast planner")
     p.add_argument("--plans", type=int, default=1, metavar="N", help="the N least shortest plans")
     p.add_argument("--pddl", metavar="OUT_DIR", help="also write domain.pddl and problem.pddl there")
     p.add_argument("--executor", metavar="NAME",
@@ -244,7 +253,8 @@ def _check_objects(args, lexicon, objects, init) -> None:
 
 
 def cmd_plan(args) -> int:
-    from .planner import plan, plan_trees
+    from .planner import check_time_limit, plan, plan_trees
+    time_limit = check_time_limit(_seconds(args.time_limit, "--time-limit"))
     lexicon = _lexicon(args.lexicon)
     domain = _domain(args, lexicon)
     init = read_init(args.init, lexicon, domain)
@@ -266,7 +276,9 @@ def cmd_plan(args) -> int:
         raise ReasoningError("--scene needs --executor (the executor whose scene it is)")
     try:
         result = plan(domain, args.goal, init=init, objects=objects, horizon=args.horizon,
-                      time_limit=args.time_limit, n_plans=args.plans, actions=actions, feasible=feasible)
+                      time_limit=time_limit, n_plans=args.plans, actions=actions, feasible=feasible,
+                      optimal=True if args.optimal else (False if args.fast else None),
+                      progress=_progress_after(2.0))
     except PlanningError as exc:
         if args.json:
             print(json.dumps({"plan": None, "steps": None, "optimal": False, "reason": exc.message}))
@@ -276,7 +288,8 @@ def cmd_plan(args) -> int:
         print(json.dumps(result.to_json()))
         return 0
     print(f"goal: {result.goal}")
-    print(f"shortest plan: {result.steps} steps (objects: {', '.join(result.objects)}; {result.time_s:.2f} s)")
+    kind = "shortest plan" if result.optimal else "plan (fewest commands found, not proven shortest)"
+    print(f"{kind}: {result.steps} steps (objects: {', '.join(result.objects)}; {result.time_s:.2f} s)")
     for k, p in enumerate(result.plans):
         if len(result.plans) > 1:
             print(f"plan {k + 1}:")
@@ -288,6 +301,25 @@ def cmd_plan(args) -> int:
         for i, forest in enumerate(trees, 1):
             print(f"  {i}. {forest.to_penn()}")
     return 0
+
+
+def _seconds(text: str, option: str) -> float:
+    """A number of seconds from the command line (``inf`` allowed; range checked by the planner)."""
+    try:
+        return float(text)
+    except ValueError:
+        raise ReasoningError(f"{option} {text!r} is not a number of seconds") from None
+
+
+def _progress_after(delay: float):
+    """A progress callback writing to stderr, silent for the first ``delay`` seconds."""
+    import time
+    start = time.perf_counter()
+
+    def report(line: str) -> None:
+        if time.perf_counter() - start >= delay:
+            print(f"mirror plan: {line}", file=sys.stderr, flush=True)
+    return report
 
 
 def cmd_asp(args) -> int:
