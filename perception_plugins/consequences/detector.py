@@ -54,6 +54,8 @@ class DetectorConfig:
     min_displacement: float = 0.6  # × √area
     touch_px: float = 3.0
     max_occlusion: float = 0.15    # appearance is not compared while a hand hides more of the object
+    reid_frames: int = 90          # an object lost and one of its colour found within this many frames: the same
+    reid_similarity: float = 0.7   # ρ of their hue–saturation histograms to be taken for the same object
 
     def scaled(self, factor: float, kinds=KINDS) -> "DetectorConfig":
         """All thresholds of ``kinds`` multiplied by ``factor`` (a threshold above 1 passes nothing,
@@ -74,6 +76,7 @@ class FrameMeasures:
     location: dict = field(default_factory=dict)       # id -> (x, y)
     size: dict = field(default_factory=dict)           # id -> √area
     objects: int = 0
+    descriptors: dict = field(default_factory=dict)    # id -> (hue–sat hist, (x, y), √area, contour) at CREATE/CONSUME
 
 
 class Measurer:
@@ -89,6 +92,8 @@ class Measurer:
         self.speeds: dict[str, deque] = {}
         self.history: dict[str, deque] = {}
         self.lineage: dict[str, tuple[str, ...]] = {}
+        self.last_seen: dict[str, tuple] = {}
+        self.sizes: dict[str, deque] = {}
 
     def add(self, tf: TrackFrame) -> FrameMeasures:
         config, lineage, prev = self.config, self.lineage, self.prev
@@ -106,6 +111,21 @@ class Measurer:
                 topo.append(("CONSUME", ev.objects, ev.start, ev.score))
         for o in tf.objects:
             lineage.setdefault(o.id, o.parents)
+        desc = {}
+        for ev in tf.events:
+            if ev.kind == "lost":
+                desc.update({v: self.last_seen[v] for v in ev.objects if v in self.last_seen})
+            elif ev.kind == "new":
+                for v in ev.result:
+                    if v not in g.nodes:
+                        continue
+                    desc[v] = self._descriptor(g, v)
+                    x, y = g.nodes[v]["location"]
+                    reach = 4.0 * np.sqrt(max(g.nodes[v]["area"], 1.0))
+                    for u in g.nodes:   # its neighbours: a tracked object it may have come off
+                        ux, uy = g.nodes[u]["location"]
+                        if u != v and not g.nodes[u]["missing"] and np.hypot(ux - x, uy - y) <= reach:
+                            desc.setdefault(u, self._descriptor(g, u))
         prox = {}
         related = set()
         for (a, b), d in g.graph.get("distances", {}).items():
@@ -120,6 +140,12 @@ class Measurer:
             sz[v] = float(np.sqrt(max(data["area"], 1.0)))
             if data["missing"]:
                 continue
+            hist_, loc_, size_, shape_ = self._descriptor(g, v)
+            sizes = self.sizes.setdefault(v, deque(maxlen=2 * config.deform_lag))
+            sizes.append(size_)
+            if data["occluded"] > config.max_occlusion and v in self.last_seen:
+                shape_ = self.last_seen[v][3]      # its shape as last seen whole
+            self.last_seen[v] = (hist_, loc_, max(sizes), shape_)   # its size before a hand hid part of it
             hq = self.history.setdefault(v, deque(maxlen=config.deform_lag + 1))
             hq.append((_hue_saturation(data["hist"]), shape_of(g, v), data["occluded"]))
             if prev is not None and v in prev.nodes and corr.get(v) == (v,) and not prev.nodes[v]["missing"]:
@@ -136,9 +162,18 @@ class Measurer:
         for v in [k for k in self.history if k not in alive]:   # forget objects no longer tracked
             self.history.pop(v, None)
             self.speeds.pop(v, None)
+        for v in [k for k in self.last_seen if k not in alive]:
+            self.last_seen.pop(v)
+            self.sizes.pop(v, None)
         self.prev = g
         return FrameMeasures(tf.index, tuple(topo), prox, frozenset(related), speed, appearance, loc, sz,
-                             g.number_of_nodes())
+                             g.number_of_nodes(), desc)
+
+    @staticmethod
+    def _descriptor(g, v) -> tuple:
+        data = g.nodes[v]
+        return (_hue_saturation(data["hist"]), tuple(data["location"]), float(np.sqrt(max(data["area"], 1.0))),
+                shape_of(g, v))
 
 
 def measure(frames: Iterable[TrackFrame], size: tuple[int, int], config: DetectorConfig = DetectorConfig()) -> list[FrameMeasures]:
@@ -186,17 +221,101 @@ def _runs(series: dict[int, float], threshold: float, min_frames: int, gap: int)
         yield start, end, peak
 
 
-def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfig()) -> list[Consequence]:
-    """Thresholded, debounced consequences, sorted by start frame."""
-    found: list[Consequence] = []
-    topo_frames: set[int] = set()
-    thr = {"DIVIDE": config.divide, "ASSEMBLE": config.assemble, "CREATE": config.create, "CONSUME": config.consume}
+def _reconciled(measures: list[FrameMeasures], config: DetectorConfig, final: bool) -> list[tuple]:
+    """The tracker's topological changes, (kind, objects, start, end, score), read with object
+    permanence: an object lost (under a hand, say) and an object of its colour found within
+    ``reid_frames`` are one object — a TRANSFER when it moved by ``min_displacement`` of its
+    size (and an ASSEMBLE when it came back touching an object it did not touch before), a
+    DIVIDE when two such objects come back smaller; a new object of the colour of a tracked
+    neighbour that shrank meanwhile came off it (DIVIDE). A loss is a CONSUME only when nothing
+    took it up within ``reid_frames`` (while the video lasts: not yet, unless ``final``)."""
+    events, lost, new = [], [], []
+    by_index = {fm.index: fm for fm in measures}
+    last = measures[-1].index if measures else 0
     for fm in measures:
         for kind, objects, start, score in fm.topological:
-            if score >= thr[kind]:
-                found.append(Consequence(kind=kind, objects=objects, start=min(start, fm.index), end=fm.index,
-                                         score=float(np.clip(score, 0, 1))))
-                topo_frames.update(range(min(start, fm.index), fm.index + 1))
+            e = [kind, tuple(objects), min(start, fm.index), fm.index, float(score), fm]
+            if kind == "CONSUME" and objects and objects[0] in fm.descriptors:
+                lost.append(e)
+            elif kind == "CREATE" and objects and objects[0] in fm.descriptors:
+                new.append(e)
+            else:
+                events.append(e)
+    used: set[int] = set()
+    for c in lost:
+        oid = c[1][0]
+        hist, loc, size, shape = c[5].descriptors[oid]
+        cands = []
+        for j, n in enumerate(new):
+            if j in used or not (c[3] < n[3] <= c[3] + config.reid_frames):
+                continue
+            h2, l2, s2, _ = n[5].descriptors[n[1][0]]
+            rho = float(bhattacharyya(hist, h2))
+            if rho >= config.reid_similarity:
+                cands.append((rho, j, l2, s2))
+        pieces = sorted(cands, reverse=True)[:2]
+        if len(pieces) == 2 and pieces[0][3] ** 2 + pieces[1][3] ** 2 <= 1.6 * size ** 2:
+            (_, j1, _, _), (_, j2, _, _) = pieces
+            used.update((j1, j2))
+            ids = (oid, new[j1][1][0], new[j2][1][0])
+            events.append(["DIVIDE", ids, c[2], max(new[j1][3], new[j2][3]), 1.0, None])
+            continue
+        if cands:
+            rho, j, l2, s2 = max(cands)
+            used.add(j)
+            n = new[j]
+            moved = float(np.hypot(l2[0] - loc[0], l2[1] - loc[1]))
+            if moved >= config.min_displacement * size:
+                events.append(["TRANSFER", (oid,), c[2], n[3], float(min(1.0, rho * moved / (2 * size))), None])
+            change = max(float(np.sqrt(max(0.0, 1.0 - rho))),
+                         config.shape_weight * shape_distance(shape, n[5].descriptors[n[1][0]][3]))
+            if moved < config.min_displacement * size and change >= config.deform:
+                # it came back in place looking different: deformed while hidden (a moved one is
+                # a TRANSFER: its first view after the hand is often partial)
+                events.append(["DEFORM", (oid,), c[2], n[3], float(min(1.0, change)), None])
+            fm_n = by_index[n[3]]
+            nid = n[1][0]
+            for (a, b), p in fm_n.proximity.items():
+                if nid in (a, b) and p >= config.assemble:
+                    other = b if a == nid else a
+                    if c[5].proximity.get((oid, other), c[5].proximity.get((other, oid), 0.0)) < config.assemble:
+                        events.append(["ASSEMBLE", (oid, other), max(c[2], n[3] - config.edge_frames), n[3], p, None])
+            continue
+        if final or c[3] + config.reid_frames <= last:
+            events.append(c)
+    for j, n in enumerate(new):
+        if j in used:
+            continue
+        nid = n[1][0]
+        h2 = n[5].descriptors[nid][0]
+        came_off = None
+        for u, (hu, _, su, _) in n[5].descriptors.items():
+            if u == nid or float(bhattacharyya(h2, hu)) < config.reid_similarity:
+                continue
+            before = [fm.size[u] for fm in measures if u in fm.size and n[2] - 2 * config.deform_lag <= fm.index < n[2]]
+            if before and su * su < 0.75 * max(before) ** 2:
+                came_off = u
+                break
+        if came_off is not None:
+            events.append(["DIVIDE", (came_off, nid), n[2], n[3], 1.0, None])
+        else:
+            events.append(n)
+    return [tuple(e[:5]) for e in events]
+
+
+def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfig(), final: bool = True) -> list[Consequence]:
+    """Thresholded, debounced consequences, sorted by start frame (``final``: the video ends
+    with ``measures``; otherwise a loss still within ``reid_frames`` of the end is not yet a CONSUME)."""
+    found: list[Consequence] = []
+    topo_frames: set[int] = set()
+    thr = {"DIVIDE": config.divide, "ASSEMBLE": config.assemble, "CREATE": config.create, "CONSUME": config.consume,
+           "TRANSFER": config.transfer, "DEFORM": config.deform}
+    for kind, objects, start, end, score in _reconciled(measures, config, final):
+        if score >= thr[kind]:
+            found.append(Consequence(kind=kind, objects=objects, start=start, end=end,
+                                     score=float(np.clip(score, 0, 1))))
+            if kind not in ("TRANSFER", "DEFORM"):
+                topo_frames.update(range(start, end + 1))
     # edges appearing (ASSEMBLE) or vanishing (DIVIDE) between two tracked objects
     pairs = sorted({p for fm in measures for p in fm.proximity} |
                    {p for fm in measures for p in _present_pairs(fm)})
@@ -297,7 +416,7 @@ class OnlineDecider:
         now, first = ms[-1].index, ms[0].index
         full = len(ms) == self.window.maxlen
         out = []
-        for c in decide(ms, self.config):
+        for c in decide(ms, self.config, final=final):
             key = (c.kind, c.objects, c.start)
             if key in self.reported:
                 continue

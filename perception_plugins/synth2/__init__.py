@@ -524,7 +524,8 @@ def load_truth(path) -> tuple[GTEvent, ...]:
 def score_scene(events, detections, tolerance: int = 8) -> dict[str, tuple[int, int, int]]:
     """Per kind (hits, false alarms, misses): a detection hits a required event of its kind whose
     span (widened by ``tolerance`` frames) it overlaps, one to one; one overlapping only an
-    optional event of its kind is ignored; any other is a false alarm."""
+    optional event of its kind is ignored; any other (a second report of a matched event too) is
+    a false alarm."""
     out = {}
     for kind in KINDS:
         req = sorted((e for e in events if e.kind == kind and not e.optional), key=lambda e: e.start)
@@ -537,7 +538,7 @@ def score_scene(events, detections, tolerance: int = 8) -> dict[str, tuple[int, 
             if j is not None:
                 used.add(j)
                 hits += 1
-            elif not any(d.start <= e.end + tolerance and d.end >= e.start - tolerance for e in opt + req):
+            elif not any(d.start <= e.end + tolerance and d.end >= e.start - tolerance for e in opt):
                 fa += 1
         out[kind] = (hits, fa, len(req) - hits)
     return out

@@ -9,6 +9,7 @@ events, and finds new objects at torque fixations.
 """
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, field, replace
 
 import cv2
@@ -19,7 +20,7 @@ from reasoner.errors import PerceptionError
 from ..attention import fixations as torque_fixations
 from ..attention import Fixation, rank_by_hands, skin_mask, torque_map
 from ..video import Frame
-from .colour import ColourModel, bhattacharyya, bin_image, ellipse_histogram, mask_histogram, n_bins
+from .colour import HSV_BINS, ColourModel, bhattacharyya, bin_image, ellipse_histogram, mask_histogram, n_bins
 from .graphcut import CutParams, cut_window, graph_cut, probabilistic_edges
 from .samples import HX, HY, VX, VY, X, Y, init_samples, observe, propagate, samples_in_mask, select
 
@@ -56,6 +57,7 @@ class TrackerConfig:
     fixation_nodes: int = 8000         # grid budget of the cut that segments a new fixation
     torque_aspects: tuple[float, ...] = (1.0, 2.5, 0.4)
     hands_from_skin: bool = True       # exclude skin-coloured regions (no hand track given)
+    memory_lag: int = 8                # frames the scene memory lags behind (a new object is compared with it)
     depth_range: tuple[float, float] | None = None
 
 
@@ -164,6 +166,11 @@ class TrackFrame:
     samples: dict = field(default_factory=dict)     # id -> N×2 sample centres (for overlays)
 
 
+def _hue_sat(hist: np.ndarray) -> np.ndarray:
+    h, s, v = HSV_BINS
+    return hist.reshape(h, s, v, -1).sum(axis=(2, 3)).ravel()
+
+
 def region_stats(mask: np.ndarray, offset: tuple[int, int] = (0, 0)):
     """(area, centroid (x, y), half-axes (2σx, 2σy)) of a mask whose (0, 0) sits at ``offset``."""
     m = cv2.moments(mask.astype(np.uint8), binaryImage=True)
@@ -260,6 +267,10 @@ class MultiTracker:
         self._piece_start: dict[str, int] = {}
         self._miss_start: dict[str, int] = {}
         self.min_area = config.min_area_frac * size[0] * size[1]
+        # the scene memory: per pixel, its colour bin when last seen without a hand, ``memory_lag``
+        # frames ago or more (-1: not seen yet); a new object that was already there is no CREATE
+        self._recent: deque = deque()
+        self._memory: np.ndarray | None = None
 
     # ------------------------------------------------------------------ creation
 
@@ -404,13 +415,13 @@ class MultiTracker:
             return False
         if mask[0, :].any() or mask[-1, :].any() or mask[:, 0].any() or mask[:, -1].any():
             return False  # not wholly in view yet
-        if (mask & taken).any():
+        hist = mask_histogram(ctx.bins, mask, self.nb)
+        if (mask & taken).any() and not self._beside(ctx, mask, hist):
             return False  # touching a tracked object: a part of it, not a new one
         if shape and _compactness(mask) < self.cfg.min_compactness:
             return False
         if _edge_support(mask, ctx.edges) < self.cfg.min_edge_support:
             return False
-        hist = mask_histogram(ctx.bins, mask, self.nb)
         for o in self.objects.values():
             # near a tracked object and of its first colour: a part it lost (e.g. as it deformed)
             reach = int(max(3, 0.5 * np.sqrt(max(o.ref_area, 1.0))))
@@ -425,6 +436,19 @@ class MultiTracker:
             return False
         rho = float(bhattacharyya(hist, mask_histogram(ctx.bins, ring, self.nb)))
         return rho <= self.cfg.max_surround_similarity
+
+    def _beside(self, ctx: FrameContext, mask: np.ndarray, hist: np.ndarray) -> bool:
+        """A candidate touching tracked objects is an object of its own beside them (one set down
+        against another) when no hand touches it, it overlaps none of them, and its colour is
+        unlike each one's (ρ < 0.3 against both the first and the current model)."""
+        grown = cv2.dilate(mask.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
+        if (grown & ctx.hands).any():
+            return False
+        near = [o for o in self.objects.values() if (grown & o.mask).any()]
+        if not near or any((mask & o.mask).sum() > 0.02 * mask.sum() for o in near):
+            return False
+        return all(max(float(bhattacharyya(hist, o.first_hist)), float(bhattacharyya(hist, o.model.hist))) < 0.3
+                   for o in near)
 
     # ------------------------------------------------------------------ per frame
 
@@ -574,7 +598,8 @@ class MultiTracker:
         for oid, o in list(self.objects.items()):
             if not o.confirmed and o.hits >= cfg.confirm_frames:
                 self.objects[oid] = replace(o, confirmed=True)
-                events.append(TrackEvent("new", (), (oid,), ctx.index, o.born, 1.0))
+                events.append(TrackEvent("new", (), (oid,), ctx.index, o.born, self._appeared(ctx, o.mask)))
+        self._remember(ctx)
         # acquisition
         fix: tuple = ()
         if ctx.index == 0 or (cfg.acquire_every and ctx.index % cfg.acquire_every == 0):
@@ -582,6 +607,28 @@ class MultiTracker:
                                   limit=3 * cfg.max_fixations if ctx.index == 0 else None)
         return TrackFrame(ctx.index, tuple(self._public(o, ctx) for o in self._ordered() if o.confirmed),
                           tuple(events), fix, {o.id: o.samples[:, :2].copy() for o in self._ordered()})
+
+    def _remember(self, ctx: FrameContext) -> None:
+        self._recent.append((ctx.bins, ctx.hands))
+        if len(self._recent) <= self.cfg.memory_lag:
+            return
+        bins, hands = self._recent.popleft()
+        if self._memory is None:
+            self._memory = np.full(bins.shape, -1, bins.dtype)
+        self._memory[~hands] = bins[~hands]
+
+    def _appeared(self, ctx: FrameContext, mask: np.ndarray) -> float:
+        """How much the place of a new object changed: 1 − ρ between the hue–saturation histograms
+        of the object now and of the same pixels in the scene memory (0 when under half of them
+        were seen before: an object there since the video began, found late, was not created)."""
+        if self._memory is None:
+            return 0.0
+        known = mask & (self._memory >= 0)
+        if known.sum() < 0.5 * max(1, mask.sum()):
+            return 0.0
+        now = _hue_sat(mask_histogram(ctx.bins, known, self.nb))
+        before = _hue_sat(mask_histogram(self._memory, known, self.nb))
+        return float(np.clip(1.0 - float(bhattacharyya(now, before)), 0.0, 1.0))
 
     def _ordered(self) -> list[ObjectState]:
         return [self.objects[k] for k in sorted(self.objects, key=lambda s: int(s[1:]))]
