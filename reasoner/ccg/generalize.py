@@ -160,6 +160,7 @@ def _resource(name: str):
     if name != "wordnet":
         return None
     import os
+
     from ..wordnet import DEFAULT_ROOT, WordNetError, open_wordnet
     key = (name, os.environ.get("MIRROR_WORDNET") or DEFAULT_ROOT)
     if key in _UNAVAILABLE:

@@ -21,10 +21,9 @@ from dataclasses import dataclass
 from itertools import permutations
 
 from ..ccg.category import Category
-from ..logic import Const, Term
+from ..logic import Const, Term, constant_names, rename_constants
 from ..logic.types import BasicType, FunctionType
 from .logical_form import _rename_bound
-from ..logic import constant_names, rename_constants
 from .parser import Entry
 from .types import constant_type, decode_constant
 

@@ -14,10 +14,9 @@ from __future__ import annotations
 from ..ccg import semantics as sem
 from ..ccg.category import Functor, parse_category
 from ..errors import MirrorError
-from ..logic import And, App, Const, Lam, Term, Var, free_variables
+from ..logic import And, App, Const, Lam, Term, Var, constant_counts, free_variables
 from ..logic.types import FunctionType
 from ..logic.unify import solve_argument, solve_function
-from ..logic import constant_counts
 from .parser import Entry, Item, Lexicon, parse
 from .types import constant_type
 

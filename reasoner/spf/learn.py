@@ -39,14 +39,13 @@ from collections import ChainMap
 from dataclasses import dataclass, field, fields
 
 from ..errors import LearningError, LogicTypeError
-from ..logic import FunctionType, free_variables
+from ..logic import FunctionType, constant_counts, free_variables
 from ..wordnet import WordNetError
 from .cooccurrence import association
 from .factored import FactoredLexicon, Lexeme, Template, factor, instantiate
 from .genlex import inverse_genlex, is_identity, template_genlex
 from .lf_features import lf_features, lf_score
 from .logical_form import WellTyped, check_types, lf_key
-from ..logic import constant_counts
 from .parser import SKIP, UNARY, Entry, Lexicon, parse
 from .readers import Example
 from .synonyms import Borrower

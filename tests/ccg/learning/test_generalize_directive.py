@@ -159,3 +159,10 @@ def test_evaluate_help_documents_its_arguments(capsys):
     out = capsys.readouterr().out
     assert "LEXICON TEST.jsonl" in out and "--no-generalize" in out and "EVALUATOR" in out
     assert " rest" not in out
+
+
+def test_a_word_spelt_like_the_keyword_is_quoted_and_round_trips():
+    lex = Lexicon.from_text(LEARNED).add("generalize", "N", "generalize_thing")
+    assert '"generalize" := N : generalize_thing' in lex.to_text()
+    back = Lexicon.from_text(lex.to_text())
+    assert back == lex and back.generalize is None
