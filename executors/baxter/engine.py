@@ -16,7 +16,14 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from reasoner.axioms.body import BodyModel, BodyState, body_model
-from reasoner.observations import Command, CommandResult, GraspClass, Hand, HAND_ALIASES, grasp_class
+from reasoner.observations import (
+    HAND_ALIASES,
+    Command,
+    CommandResult,
+    GraspClass,
+    Hand,
+    grasp_class,
+)
 
 from . import ik
 from .model import SIDES, Arm, Robot

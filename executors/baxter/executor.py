@@ -98,7 +98,7 @@ def _config(options: dict):
         seed=_number("seed", options.get("seed", 0), 0, 2**31, int))
 
 
-def resolve_scene(scene_opt: Any, objects) -> "Scene":
+def resolve_scene(scene_opt: Any, objects):
     """The scene of the ``scene`` option: a ``Scene``, a dict, a JSON file, ``kitchen`` (the
     default kitchen's fixed layout), or None: the plan scene of ``objects`` (``plan_scene``)."""
     from .scene import Scene, load_scene, plan_scene, scene_from_dict

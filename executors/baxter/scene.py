@@ -206,7 +206,8 @@ def _generic_object(name: str) -> dict:
     if shape is RobotGrasp.PRECISION_LARGE:
         return {"name": name, "size": [0.16, 0.16, 0.02], "grasp": {"offset": [0, -0.08, 0.01], "width": 0.02},
                 "kind": "surface"}
-    return {"name": name, "size": [0.08, 0.05, 0.04], "grasp": {"offset": [0, 0, 0.02]}, "kind": "object"}
+    # 6 cm tall, as the tomato: a knife cutting a lower thing on the table brings the wrist to the table
+    return {"name": name, "size": [0.08, 0.05, 0.06], "grasp": {"offset": [0, 0, 0.03]}, "kind": "object"}
 
 
 def plan_scene(names, base: Scene | None = None, on=()) -> Scene:

@@ -15,18 +15,34 @@ The file's comment defines the vocabulary; errors name the file and the table.
 from __future__ import annotations
 
 import tomllib
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from functools import cache
 from importlib import resources
 from pathlib import Path
-from typing import Iterable, Mapping
 
 from ..errors import ReasoningError
 from ..fileio import read_text
-from ..observations import HAND_ALIASES, Command, GraspClass, Hand, grasp_class, parse_hand
+from ..observations import (
+    HAND_ALIASES,
+    Command,
+    GraspClass,
+    Hand,
+    grasp_class,
+    parse_hand,
+)
 
-__all__ = ["BodyModel", "BodyState", "CommandModel", "CONDITIONS", "EFFECTS", "load_body", "body_model",
-           "asp_program", "fold"]
+__all__ = [
+    "CONDITIONS",
+    "EFFECTS",
+    "BodyModel",
+    "BodyState",
+    "CommandModel",
+    "asp_program",
+    "body_model",
+    "fold",
+    "load_body",
+]
 
 CONDITIONS = ("hand_free", "object_unheld", "object_untouched", "hand_has", "tool_held", "patient_unheld")
 EFFECTS = ("take", "rest", "let_go")
@@ -57,7 +73,7 @@ class BodyState:
     rests: tuple[tuple[Hand, str], ...] = ()
 
     @classmethod
-    def of(cls, holds: Mapping[Hand, str] = {}, rests: Mapping[Hand, str] = {}) -> "BodyState":
+    def of(cls, holds: Mapping[Hand, str] = {}, rests: Mapping[Hand, str] = {}) -> BodyState:
         order = lambda d: tuple(sorted(d.items(), key=lambda kv: kv[0].value))
         return cls(order(holds), order(rests))
 

@@ -8,7 +8,8 @@ never imports an executor: the plugin registry hands it over.
 """
 from __future__ import annotations
 
-from typing import Any, Iterable
+from collections.abc import Iterable
+from typing import Any
 
 from ..errors import MirrorError, PluginError
 from .compiler import Atom, ground_atom, term_text

@@ -12,10 +12,10 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 README = (ROOT / "README.md").read_text(encoding="utf-8")
-CONSOLE_PLANS = [line[2:] for block in re.findall(r"```console\n(.*?)```", README, re.S)
+CONSOLE_PLANS = [line[2:] for block in re.findall(r"```console\n(.*?)```", README, re.DOTALL)
                  for line in block.splitlines() if line.startswith("$ mirror plan ")]
-PYTHON_PLANS = re.findall(r"mind\.plan\((.*?)\)\s*(?:#|\n)", "\n".join(re.findall(r"```python\n(.*?)```", README, re.S)))
-REPL_PLANS = re.findall(r"^mirror> plan (.+?) with (\S+)$", README, re.M)
+PYTHON_PLANS = re.findall(r"mind\.plan\((.*?)\)\s*(?:#|\n)", "\n".join(re.findall(r"```python\n(.*?)```", README, re.DOTALL)))
+REPL_PLANS = re.findall(r"^mirror> plan (.+?) with (\S+)$", README, re.MULTILINE)
 
 
 def test_the_readme_has_plan_examples():
