@@ -156,9 +156,11 @@ class Mind:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", MACFGWarning)  # unknown actions are constructive: expected here
             forests = tuple(parser.feed(t) for t in triplets)
-        # destructive actions (FinishedCut, ...) end a contact: they carry no meaning of their own
+        # destructive end markers (FinishedCut, ...) end a contact: they carry no meaning of their
+        # own; destructive actions that undo one (Ungrasp, take_down) keep theirs
         table = default_action_table()
-        meaningful = [t for t in triplets if table.kind(t.action) != "destructive" or t.action == "Ungrasp"]
+        meaningful = [t for t in triplets if table.kind(t.action) != "destructive" or t.action == "Ungrasp"
+                      or table.undoes(t.action)]
         lexicon = self._lexicon if self.generalize else self._lexicon.with_generalize(None)
         observed = observations_from_triplets(meaningful, lexicon)
         by_triplet = dict(zip(map(id, meaningful), observed))

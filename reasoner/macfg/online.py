@@ -227,7 +227,7 @@ class OnlineParser:
         s_path = _path_to_word(tree, s)
         best = None
         for word in tree.words:
-            if action_name(word) != target:
+            if not self.table.same(action_name(word), target):
                 continue
             a_path = _path_to_word(tree, word)  # to the action preterminal
             if _node_at(tree, a_path).label != self._g.action:
