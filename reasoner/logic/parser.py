@@ -1,7 +1,11 @@
-"""Parsing λ-terms from text with the lark grammar ``syntax.lark`` (LALR, no recursion).
+"""Parsing λ-terms from text: the grammar ``syntax.lark`` (and ``syntax_wide.lark``) is the
+specification, ``reader.read`` the hand-written reader that runs it.
 
-The LALR parser builds terms bottom-up through inline callbacks, so no parse tree is built and
-nothing recurses, whatever the nesting depth.
+The reader (operator precedence over an explicit stack, nothing recurses) builds a term with the
+builders below; a text it rejects is re-parsed by lark's LALR parser of the same grammar, which
+finds and describes the error (so lark is imported only on that path). lark's parser builds the
+same terms through the same builders (inline callbacks); ``tests/logic/test_reader_differential.py``
+checks that the two agree, tree for tree and error for error.
 """
 from __future__ import annotations
 
@@ -9,13 +13,28 @@ import re
 from functools import lru_cache
 from pathlib import Path
 
-from lark import Lark, Transformer, v_args
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
-
 from ..errors import ParseError, lark_terminal_words
-from .lalr import FastLALR
-from .terms import (All, And, Const, Eq, Exists, Iff, Imp, Lam, Or, RESERVED, Term, Var, VARIABLE_NAME,
-                    mk_app, mk_binary, mk_binder, mk_leaf, mk_not)
+from .reader import read
+from .terms import (
+    RESERVED,
+    VARIABLE_NAME,
+    All,
+    And,
+    Const,
+    Eq,
+    Exists,
+    Iff,
+    Imp,
+    Lam,
+    Or,
+    Term,
+    Var,
+    mk_app,
+    mk_binary,
+    mk_binder,
+    mk_leaf,
+    mk_not,
+)
 
 __all__ = ["parse"]
 
@@ -97,31 +116,25 @@ _BUILDERS = {
 }
 
 
-@v_args(inline=True)
-class _Build(Transformer):
-    """The same builders as lark callbacks (used by lark's own parser, e.g. for error reports)."""
-
-
-for _rule_name, _fn in _BUILDERS.items():
-    setattr(_Build, _rule_name, staticmethod(_fn))
-_Build = v_args(inline=True)(_Build)
-
-
 @lru_cache(maxsize=None)
-def _parser(scope: str = "nltk") -> Lark:
+def _parser(scope: str = "nltk"):
+    """lark's LALR parser of the grammar, building terms with the same builders (inline)."""
+    from lark import Lark, Transformer, v_args
+
+    class _Build(Transformer):
+        pass
+
+    for rule_name, fn in _BUILDERS.items():
+        setattr(_Build, rule_name, staticmethod(fn))
+    build = v_args(inline=True)(_Build)
     return Lark(_GRAMMARS[scope].read_text(encoding="utf-8"), parser="lalr", lexer="basic",
-                transformer=_Build(), propagate_positions=False, maybe_placeholders=False)
+                transformer=build(), propagate_positions=False, maybe_placeholders=False)
 
 
 _EXPR_START = {"NAME", "_LPAR", "_NOT", "_LAMBDA", "_ALL", "_EXISTS"}
 _OPERATORS = {"_IFF", "_IMP", "_OR", "_AND", "_EQ", "_NEQ"}
 _ALTERNATES = {"_FORALL": "_ALL", "_ALL_U": "_ALL", "_EXIST": "_EXISTS", "_SOME": "_EXISTS",
                "_EXISTS_U": "_EXISTS"}
-
-
-@lru_cache(maxsize=None)
-def _fast(scope: str = "nltk") -> FastLALR:
-    return FastLALR(_parser(scope), _BUILDERS)
 
 
 def _expected(names) -> str:
@@ -156,9 +169,10 @@ def parse(text: str, source: str | None = None, *, scope: str = "nltk") -> Term:
     if not text.strip():
         raise ParseError("empty λ-term: expected an expression", source=source, line=1, column=1,
                          text=text)
-    result = _fast(scope).parse(text)
+    result = read(text, scope == "wide")
     if result is not None:
         return result
+    from lark.exceptions import UnexpectedInput
     try:  # lark's own parser finds and describes the error
         return _parser(scope).parse(text)
     except UnexpectedInput as exc:
@@ -185,7 +199,9 @@ def _word_operator_hint(err: ParseError, text: str) -> ParseError:
                       source=err.source, line=err.line, column=err.column, text=err.text)
 
 
-def _error(exc: UnexpectedInput, text: str, source: str | None) -> ParseError:
+def _error(exc, text: str, source: str | None) -> ParseError:
+    """The ParseError for lark's ``UnexpectedInput`` ``exc`` on ``text``."""
+    from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedToken
     line, column = getattr(exc, "line", None), getattr(exc, "column", None)
     if isinstance(exc, UnexpectedCharacters):
         ch = text[exc.pos_in_stream] if exc.pos_in_stream < len(text) else ""

@@ -347,47 +347,54 @@ def _struct_eq(a: Term, b: Term) -> bool:
 
 
 # Unchecked constructors for the library's own hot loops (arguments are known to be Terms).
+# The slots' own descriptors set the fields (no attribute lookup per field): ~40% faster than
+# object.__setattr__, the same values.
 _new = object.__new__
+_APP_FN, _APP_ARG = App.fn.__set__, App.arg.__set__
+_BIN_LEFT, _BIN_RIGHT = Binary.left.__set__, Binary.right.__set__
+_BINDER_VAR, _BINDER_BODY = Binder.var.__set__, Binder.body.__set__
+_NOT_BODY = Not.body.__set__
+_HASH, _SIZE = Term._hash.__set__, Term._size.__set__
 
 
 def mk_app(fn: Term, arg: Term) -> App:
     t = _new(App)
-    _set(t, "fn", fn)
-    _set(t, "arg", arg)
-    _set(t, "_hash", hash((3, fn._hash, arg._hash)))
-    _set(t, "_size", 1 + fn._size + arg._size)
+    _APP_FN(t, fn)
+    _APP_ARG(t, arg)
+    _HASH(t, hash((3, fn._hash, arg._hash)))
+    _SIZE(t, 1 + fn._size + arg._size)
     return t
 
 
 def mk_binary(cls, left: Term, right: Term) -> Binary:
     t = _new(cls)
-    _set(t, "left", left)
-    _set(t, "right", right)
-    _set(t, "_hash", hash((cls._tag, left._hash, right._hash)))
-    _set(t, "_size", 1 + left._size + right._size)
+    _BIN_LEFT(t, left)
+    _BIN_RIGHT(t, right)
+    _HASH(t, hash((cls._tag, left._hash, right._hash)))
+    _SIZE(t, 1 + left._size + right._size)
     return t
 
 
 def mk_binder(cls, var: Var, body: Term) -> Binder:
     t = _new(cls)
-    _set(t, "var", var)
-    _set(t, "body", body)
-    _set(t, "_hash", hash((cls._tag, var._hash, body._hash)))
-    _set(t, "_size", 1 + body._size)
+    _BINDER_VAR(t, var)
+    _BINDER_BODY(t, body)
+    _HASH(t, hash((cls._tag, var._hash, body._hash)))
+    _SIZE(t, 1 + body._size)
     return t
 
 
 def mk_leaf(cls, name: str) -> Term:
     t = _new(cls)
-    _set(t, "name", name)
-    _set(t, "_hash", hash((cls.__name__, name)))
-    _set(t, "_size", 1)
+    cls.name.__set__(t, name)
+    _HASH(t, hash((cls.__name__, name)))
+    _SIZE(t, 1)
     return t
 
 
 def mk_not(body: Term) -> Not:
     t = _new(Not)
-    _set(t, "body", body)
-    _set(t, "_hash", hash((7, body._hash)))
-    _set(t, "_size", 1 + body._size)
+    _NOT_BODY(t, body)
+    _HASH(t, hash((7, body._hash)))
+    _SIZE(t, 1 + body._size)
     return t

@@ -154,8 +154,9 @@ def test_any_text_parses_or_fails_cleanly(text):
     from lark.exceptions import UnexpectedInput
 
     from reasoner.errors import ParseError
-    from reasoner.logic.parser import _fast, _parser
-    fast = _fast().parse(text)  # the lean LALR driver agrees with lark's own parser
+    from reasoner.logic.parser import _parser
+    from reasoner.logic.reader import read
+    fast = read(text)  # the hand-written reader agrees with lark's own parser
     try:
         slow = _parser().parse(text)
     except UnexpectedInput:

@@ -1,0 +1,233 @@
+"""A hand-written reader for the λ-term notation: operator precedence over an explicit stack.
+
+``syntax.lark`` (nltk scope) and ``syntax_wide.lark`` (wide scope) are the specification; this
+reader accepts exactly the texts they accept and builds exactly the terms their rules build (the
+same builders, ``parser._BUILDERS``), without lark's per-token machinery: one C-level regex pass
+checks and splits the text, one loop over the tokens builds the term. Nothing recurses, whatever
+the nesting depth. It reports no errors itself: ``read`` returns ``None`` for a text the grammar
+rejects, and ``parser.parse`` then asks lark's parser, which finds and describes the error (so an
+error says the same words at the same place as before). ``tests/logic/test_reader_differential.py``
+checks the two readers against each other.
+
+The grammar as precedence levels (loosest first)::
+
+    1 <->   2 ->   3 |   4 &   5 = !=   (all binary, left-associative)
+    6 application  f(a, b)  (postfix, after any primary)
+    7 primary: NAME, NAME(args) (binds before any prefix operator), (expr), -primary, binders
+
+A prefix operator takes a body that extends while the operators met are at least its level:
+``-`` always a primary (7); under nltk scope ``\\x.`` a primary (7) and a quantifier an equality
+(5); under wide scope every binder's body extends as far right as possible (1).
+"""
+from __future__ import annotations
+
+import re
+
+from .terms import (
+    All,
+    And,
+    Eq,
+    Exists,
+    Iff,
+    Imp,
+    Lam,
+    Or,
+    Var,
+    mk_app,
+    mk_binary,
+    mk_binder,
+    mk_not,
+)
+
+__all__ = ["read"]
+
+_WS = r"[ \t\f\r\n]*"   # lark's common.WS
+_NAME = r"[A-Za-z0-9_?@][A-Za-z0-9_?@']*"
+# longest match first, as lark's lexer: '<->' before '->' before '-', '!=' before '!', '=>' before '='
+_OPS = r"<->|<=>|->|=>|!=|[()&|,.=\-!^\\λ¬∧∨→↔≠∀∃]"
+# a predication of names, ``f(x, y)``, is one token (the commonest shape, split by _NAMES)
+_FLAT = rf"{_NAME}\({_WS}{_NAME}{_WS}(?:,{_WS}{_NAME}{_WS})*\)"
+_TOKENS = re.compile(f"{_WS}({_FLAT}|{_NAME}|{_OPS})")
+_NAMES = re.compile(_NAME)
+# possessive/atomic throughout: a long name before a bad character fails in linear time
+_WHOLE = re.compile(f"(?:{_WS}+(?>{_NAME}+|{_OPS}))*+{_WS}+")
+
+# token kinds
+(_K_LPAR, _K_RPAR, _K_COMMA, _K_DOT, _K_NOT, _K_LAMBDA, _K_ALL, _K_EXISTS, _K_BIN) = range(9)
+
+
+def _neq(a, b):
+    return mk_not(mk_binary(Eq, a, b))
+
+
+_BIN = {}   # token -> (level, builder)
+for _toks, _level, _build in (
+        (("<->", "<=>", "↔"), 1, lambda a, b: mk_binary(Iff, a, b)),
+        (("->", "=>", "→"), 2, lambda a, b: mk_binary(Imp, a, b)),
+        (("|", "∨"), 3, lambda a, b: mk_binary(Or, a, b)),
+        (("&", "^", "∧"), 4, lambda a, b: mk_binary(And, a, b)),
+        (("=",), 5, lambda a, b: mk_binary(Eq, a, b)),
+        (("!=", "≠"), 5, _neq)):
+    for _t in _toks:
+        _BIN[_t] = (_level, _build)
+
+_KIND = {"(": _K_LPAR, ")": _K_RPAR, ",": _K_COMMA, ".": _K_DOT,
+         "-": _K_NOT, "!": _K_NOT, "¬": _K_NOT, "\\": _K_LAMBDA, "λ": _K_LAMBDA,
+         "all": _K_ALL, "forall": _K_ALL, "∀": _K_ALL,
+         "exists": _K_EXISTS, "exist": _K_EXISTS, "some": _K_EXISTS, "∃": _K_EXISTS}
+for _t in _BIN:
+    _KIND[_t] = _K_BIN
+
+# operator-stack entries: (tag, level, payload, names); a prefix entry's payload is None for '-'
+# or the binder's class, its names the binder's variables (leaves)
+_T_BIN, _T_PRE, _T_GROUP, _T_CALL = range(4)
+_APP_LEVEL = 6
+
+
+def _prefix(entry, body, bind):
+    cls = entry[2]
+    if cls is None:
+        return mk_not(body)
+    leaves = entry[3]
+    if all(type(v) is Var for v in leaves):
+        for v in reversed(leaves):
+            body = mk_binder(cls, v, body)
+        return body
+    return bind(cls, [v.name for v in leaves], body)   # a constant-like name bound
+
+
+def read(text: str, wide: bool = False):
+    """The term ``text`` denotes under the grammar (``wide``: syntax_wide.lark), or ``None`` when
+    the grammar rejects the text (the caller asks lark why)."""
+    if _WHOLE.fullmatch(text) is None:
+        return None
+    from .parser import _LEAVES, _bind, _name
+    toks = _TOKENS.findall(text)
+    kind_of = _KIND.get
+    leaf = _LEAVES.get
+    names_of = _NAMES.findall
+    binder_level = 1 if wide else 7
+    quant_level = 1 if wide else 5
+    values: list = []
+    ops: list = []
+    vpush, vpop, opush, opop = values.append, values.pop, ops.append, ops.pop
+    operand = True          # expecting an operand (else an operator, ')' ',' or the end)
+    prev_name = False       # the last token was a bare NAME operand (so '(' makes a pred)
+    i, n = 0, len(toks)
+
+    def reduce(level):
+        """Pop the operators that bind tighter than an operator of ``level`` arriving."""
+        while ops:
+            top = ops[-1]
+            tag = top[0]
+            if tag == _T_BIN:
+                if top[1] < level:
+                    return
+                opop()
+                right = vpop()
+                values[-1] = top[2](values[-1], right)
+            elif tag == _T_PRE:
+                if top[1] <= level:
+                    return
+                opop()
+                values[-1] = _prefix(top, values[-1], _bind)
+            else:
+                return
+
+    while i < n:
+        tok = toks[i]
+        i += 1
+        kind = kind_of(tok)
+        if operand:
+            if kind is None:                    # a name, or a flat predication
+                if tok[-1] == ")":
+                    fn = None
+                    for name in names_of(tok):
+                        if name in _KIND:
+                            return None         # a keyword is no name
+                        a = leaf(name) or _name(name)
+                        fn = a if fn is None else mk_app(fn, a)
+                    vpush(fn)
+                    prev_name = False
+                else:
+                    vpush(leaf(tok) or _name(tok))
+                    prev_name = True
+                operand = False
+            elif kind == _K_LPAR:
+                opush((_T_GROUP, 0, None, None))
+            elif kind == _K_NOT:
+                opush((_T_PRE, 7, None, None))
+            elif kind == _K_LAMBDA or kind == _K_ALL or kind == _K_EXISTS:
+                leaves = []
+                while i < n and kind_of(toks[i]) is None:
+                    name = toks[i]
+                    if name[-1] == ")":
+                        return None             # a predication where a variable belongs
+                    leaves.append(leaf(name) or _name(name))
+                    i += 1
+                if not leaves or i >= n or toks[i] != ".":
+                    return None
+                i += 1
+                if kind == _K_LAMBDA:
+                    opush((_T_PRE, binder_level, Lam, leaves))
+                else:
+                    opush((_T_PRE, quant_level, All if kind == _K_ALL else Exists, leaves))
+            else:
+                return None
+            continue
+        # an operator position
+        prev, prev_name = prev_name, False
+        if kind == _K_BIN:
+            level, build = _BIN[tok]
+            top = ops[-1] if ops else None
+            if top is not None and top[0] == _T_BIN and top[1] == level:
+                # a chain of one level (a & b & c ...): below the top, by the invariant of the
+                # stack, nothing binds tighter than this level, so one reduction is all
+                right = vpop()
+                values[-1] = top[2](values[-1], right)
+                ops[-1] = (_T_BIN, level, build, None)
+            else:
+                reduce(level)
+                opush((_T_BIN, level, build, None))
+            operand = True
+        elif kind == _K_RPAR:
+            while ops:                          # reduce down to the innermost '('
+                top = ops[-1]
+                tag = top[0]
+                if tag == _T_BIN:
+                    opop()
+                    right = vpop()
+                    values[-1] = top[2](values[-1], right)
+                elif tag == _T_PRE:
+                    opop()
+                    values[-1] = _prefix(top, values[-1], _bind)
+                else:
+                    break
+            else:
+                return None                     # unbalanced ')'
+            opop()
+            if tag == _T_CALL:
+                fn = top[2]
+                for a in top[3]:
+                    fn = mk_app(fn, a)
+                values[-1] = mk_app(fn, values[-1])
+            # a group closes: its value stays
+        elif kind == _K_LPAR:
+            if not prev:                        # application of a finished primary
+                reduce(_APP_LEVEL)
+            opush((_T_CALL, 0, vpop(), []))
+            operand = True
+        elif kind == _K_COMMA:
+            reduce(0)
+            if not ops or ops[-1][0] != _T_CALL:
+                return None                     # ',' outside an argument list
+            ops[-1][3].append(vpop())
+            operand = True
+        else:
+            return None
+    if operand:
+        return None
+    reduce(0)
+    if ops:
+        return None                             # an unclosed '('
+    return values[0]

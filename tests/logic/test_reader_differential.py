@@ -1,0 +1,124 @@
+"""Differential test of the two λ-term readers (issue 26): the hand-written reader
+(``reasoner.logic.reader.read``) and lark's LALR parser of the grammar it implements
+(``syntax.lark`` / ``syntax_wide.lark``, the specification). On every text — NLTK's logic.doctest
+expressions, the fuzz corpus and seeds, hypothesis-generated terms (printed ASCII and Unicode) and
+near-valid edits of them — both scopes must give the same tree, or both reject the text; a
+rejected text's ``ParseError`` is lark's error (same words, line and column) and names no grammar
+terminal."""
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from lark.exceptions import UnexpectedInput
+
+from reasoner.errors import ParseError
+from reasoner.logic import parse
+from reasoner.logic.parser import _error, _parser, _word_operator_hint
+from reasoner.logic.reader import read
+
+from .test_properties import terms
+
+ROOT = Path(__file__).resolve().parents[2]
+SCOPES = ("nltk", "wide")
+TERMINAL = ("NAME", "_LPAR", "_RPAR", "$END", "__ANON", "Token(")
+
+
+def _lark(text, scope):
+    try:
+        return _parser(scope).parse(text), None
+    except UnexpectedInput as exc:
+        return None, exc
+
+
+def agree(text: str) -> None:
+    for scope in SCOPES:
+        ours = read(text, scope == "wide")
+        theirs, exc = _lark(text, scope)
+        if exc is None:
+            assert ours is not None, f"{scope}: lark accepts {text!r}, the reader refuses it"
+            assert ours == theirs and repr(ours) == repr(theirs), f"{scope}: trees differ for {text!r}"
+            assert parse(text, scope=scope) == theirs
+            continue
+        assert ours is None, f"{scope}: lark refuses {text!r}, the reader builds {ours!r}"
+        if not text.strip():
+            continue   # parse() reports an empty term itself
+        want = _word_operator_hint(_error(exc, text, "<t>"), text)
+        with pytest.raises(ParseError) as info:
+            parse(text, "<t>", scope=scope)
+        got = info.value
+        assert (got.message, got.line, got.column) == (want.message, want.line, want.column), text
+        assert not any(t in got.message for t in TERMINAL), got.message
+
+
+def _nltk_corpus():
+    pytest.importorskip("nltk")
+    from .test_nltk_differential import CORPUS
+    return CORPUS
+
+
+def test_nltk_doctest_expressions():
+    corpus = _nltk_corpus()
+    assert len(corpus) > 100
+    for text in corpus:
+        agree(text)
+
+
+def _fuzz_texts():
+    texts = [p.read_text(encoding="utf-8") for p in sorted((ROOT / "tests/corpus/logic_term").glob("*"))]
+    from tests.fuzz.targets import targets
+    for name in ("logic_term", "logic_normalize"):
+        texts += list(targets()[name].seeds)
+    return texts
+
+
+def test_fuzz_corpus_and_seeds():
+    texts = _fuzz_texts()
+    assert texts
+    for text in texts:
+        agree(text)
+
+
+# the shapes where precedence decides: prefix operators before applications, binders' scope,
+# chains of one level, '!=' among '=', keywords where names belong, empty and unbalanced lists
+TRICKY = [
+    "-f(x)", "-(f)(x)", "-f(x)(y)", r"\x.f(x)(y)", r"\x.(f)(y)", r"all x.f(x)(y) & q", "a != b = c",
+    r"a = all x.b = c & d", r"\x y.P(x,y)", r"\P.P(x)", r"\P x.P(x) & Q", "a <-> b -> c | d & e = f",
+    "(a)", "f(x, g(y))(z)", "f( x , y )", "f(x)(y)(z)", "--a", "-\\x.a & b", r"exists x y.a -> b",
+    "∀x.∃y.R(x,y)", "λx.¬P(x) ∧ Q ∨ R → S ↔ T", "a ≠ b", "a^b", "a=>b<=>c", "f(all)", "f(x,all)",
+    "\\x all.a", "f(a)b", "a(b)(c", "((a)", "(a))", "(a,b)", "f()", "f(,)", "a b", "all", "\\.x",
+    "x.", "f(x) g", "a = = b", "a -> ", "\\x f(x).a", "\\f(x).a", "a\tb", "a\v", " a ", "allx(y)",
+    "some x.P(x)", "exist x.P", "forall x.P", "P(x')", "?x", "@a", "a-b", "a!b", "a !b", "!a", "¬¬a",
+    "f(x)(", "#", "{x}", "x and y", "not(x)", "\\x.\\y.f(x)(y) = g", "a & b = c & d | e -> f <-> g",
+    "all x.-P(x) = Q", "-all x.P(x) & Q", "(\\x.f(x))(a)", r"(\x.(p(x) & q(x)))(obj)",
+]
+
+
+@pytest.mark.parametrize("text", TRICKY)
+def test_tricky_texts(text):
+    agree(text)
+
+
+SETTINGS = settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@SETTINGS
+@given(terms())
+def test_generated_terms(t):
+    agree(str(t))
+    agree(t.unicode())
+
+
+@SETTINGS
+@given(st.lists(st.sampled_from(list("\\λx yPQab().,&|-!=<>^¬∧∨→↔∀∃≠\t") + [
+    "all ", "exists ", "->", "=>", "<=>", "<->", "!=", "knife", "f(x)", "g(x, y)", "some", "x'"]),
+    max_size=30).map("".join))
+def test_random_token_texts(text):
+    agree(text)
+
+
+@SETTINGS
+@given(st.data())
+def test_near_valid_edits(data):
+    from tests.fuzz.strategies import near_valid
+    agree(data.draw(near_valid("logic_term")))
