@@ -10,6 +10,7 @@ accuracy, power/precision/rest accuracy and seconds per image, for
 
 - ``ours``: MediaPipe's landmarker on the default views (``realhands.detect.DEFAULT_PASSES``) + the keypoint grasp
   classifier (``realhands.grasp``, trained on generated hands only);
+- ``ours-all``: the same on all views (``PASSES``: rotations, finer windows, skin regions too);
 - ``mediapipe``: MediaPipe on the whole image only, same grasp classifier;
 - ``skeleton4``: the project's 4-type skeleton-arch classifier (``hands.skeleton``) on the hands
   ``ours`` found (firm → power, delicate → precision, rest/extension → not holding);
@@ -115,6 +116,7 @@ def _still_images(section: str, what: str, items, quick: bool) -> int:
     from perception_plugins.realhands import (
         DEFAULT_PASSES,
         MEDIAPIPE_ALONE,
+        PASSES,
         HandDetector,
         read_hands,
     )
@@ -124,10 +126,15 @@ def _still_images(section: str, what: str, items, quick: bool) -> int:
         print(f"{section}: skipped (MediaPipe not installed: make setup installs it)")
         return 0
     labels = [label for label, _ in items]
+    from perception_plugins.hands.skeleton import default_skeleton_model
+    from perception_plugins.realhands.grasp import default_grasp_model
+    default_grasp_model()                 # trained once on generated hands, outside the timings
+    default_skeleton_model(3)
     t0 = time.perf_counter()
     hog = _hog_model(quick)
     hog_train = time.perf_counter() - t0
-    detectors = {"ours": HandDetector(DEFAULT_PASSES), "mediapipe": HandDetector(MEDIAPIPE_ALONE)}
+    detectors = {"ours": HandDetector(DEFAULT_PASSES), "ours-all": HandDetector(PASSES),
+                 "mediapipe": HandDetector(MEDIAPIPE_ALONE)}
     results = defaultdict(list)
     for label, load in items:
         image = load()
@@ -154,7 +161,7 @@ def _still_images(section: str, what: str, items, quick: bool) -> int:
     print(head)
     groups = [(s, [s]) for s in sources] + [("ALL REAL", real)] * (len(real) > 1 or len(sources) > 1)
     for title, members in groups:
-        for method in ("ours", "mediapipe", "skeleton4", "hog"):
+        for method in ("ours", "ours-all", "mediapipe", "skeleton4", "hog"):
             rs = [r for r in results[method] if r.label.source in members]
             sc = score(rs)
             print(f"{title[:44]:44s} {method:10s} {sc.true_pos:>4d} of {sc.found:>3d} / {sc.labelled_hands:>3d} "
@@ -163,7 +170,7 @@ def _still_images(section: str, what: str, items, quick: bool) -> int:
                   f"{sc.seconds / max(sc.images, 1):8.2f}")
     print("goals on real photographs: hand recall >= 85%, holding accuracy >= 85%, power/precision >= 80%")
     print("(skeleton4 and hog classify the hands 'ours' found: their detection columns repeat ours, their time "
-          "adds their own)")
+          "adds their own; times are wall-clock on this machine, whatever else runs on it)")
     return 0
 
 

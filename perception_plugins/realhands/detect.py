@@ -8,8 +8,13 @@ give it more chances, each a square crop warped to ``VIEW_SIZE`` pixels:
 - ``full``: the whole image (alone, this is "MediaPipe alone" in the benchmark);
 - ``rotated``: the whole image turned by 90°, 180° and 270° (hands pointing down or sideways),
   zoomed out (1.5× its side, for a hand filling the frame) and downscaled to 256 and 512 pixels;
-- ``tiles``: square windows of 0.75, 0.5 and 0.35 of the longer side, half a window apart (small hands);
+- ``tiles``: square windows of 0.75 and 0.5 of the longer side, half a window apart (small hands);
+- ``fine``: windows of 0.35 of the longer side (smaller hands; as many calls as all the rest);
 - ``skin``: a square around each skin-coloured region (``attention.skin_mask``), at 0° and 180°.
+
+The default is ``full`` + ``tiles`` (``DEFAULT_PASSES``): on the 35 real photographs and frames of
+the benchmark (50 labelled hands) MediaPipe alone found 32 hands, the default 35 with 9 calls per
+image, all views 36 with 32 calls per image (none a false count; see ``benchmarks/bench_real.py``).
 
 A detection in any view is mapped back to image pixels; detections of one hand (mean keypoint
 distance under ``SAME_HAND`` of its size) are merged, keeping the one with the best handedness
@@ -30,10 +35,9 @@ from .landmarker import Landmarker, RawHand, quiet
 
 __all__ = ["DEFAULT_PASSES", "MEDIAPIPE_ALONE", "PASSES", "DetectedHand", "HandDetector"]
 
-PASSES = ("full", "rotated", "tiles", "skin")
-#: the default views: the rotated/zoomed/scaled whole image found no hand the others missed on the
-#: real photographs (and cost 40 % of the time), so it is left out unless asked for
-DEFAULT_PASSES = ("full", "tiles", "skin")
+PASSES = ("full", "rotated", "tiles", "fine", "skin")
+#: the default views (see the module doc for what the others add and cost)
+DEFAULT_PASSES = ("full", "tiles")
 MEDIAPIPE_ALONE = ("full",)
 VIEW_SIZE = 384
 SAME_HAND = 0.35
@@ -43,7 +47,8 @@ PART_OF = 0.6
 #: smallest hand kept (longer side of its keypoint box, pixels): below it the 21 keypoints are a pixel
 #: or two apart, and magnified skin crops (a face, an elbow) turn into hands
 MIN_HAND_PX = 24
-TILE_SIDES = (0.75, 0.5, 0.35)
+TILE_SIDES = (0.75, 0.5)
+FINE_SIDES = (0.35,)
 
 
 @dataclass(frozen=True, eq=False)
@@ -114,10 +119,10 @@ def _centres(extent: int, side: float) -> np.ndarray:
     return np.linspace(side / 2, extent - side / 2, n)
 
 
-def _tile_views(w: int, h: int) -> list[_View]:
-    """Square windows of ``TILE_SIDES`` × the image's longer side, half a window apart, inside it."""
+def _tile_views(w: int, h: int, sides=TILE_SIDES) -> list[_View]:
+    """Square windows of ``sides`` × the image's longer side, half a window apart, inside it."""
     views = []
-    for frac in TILE_SIDES:
+    for frac in sides:
         side = frac * max(w, h)
         if side >= 64:
             views += [_square(x, y, side, "tiles") for y in _centres(h, side) for x in _centres(w, side)]
@@ -160,6 +165,8 @@ class HandDetector:
         views = _full_views(w, h, "rotated" in self.passes)
         if "tiles" in self.passes:
             views += _tile_views(w, h)
+        if "fine" in self.passes:
+            views += _tile_views(w, h, FINE_SIDES)
         if "skin" in self.passes:
             views += _skin_views(image)
         return views
