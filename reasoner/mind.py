@@ -185,18 +185,21 @@ class Mind:
     # ------------------------------------------------------------------ acting
     def plan(self, goal: str, objects: Iterable[str] = (), init: Iterable[str] | None = None,
              time_limit: float | None = 60.0, horizon: int = 30, feasible=None, executor: str | None = None,
-             **executor_options) -> PlanOutcome:
+             actions: Iterable[str] | None = None, **executor_options) -> PlanOutcome:
         """A shortest plan reaching ``goal`` from ``init`` (facts; default: nothing holds).
 
         The objects present are ``objects`` plus those the goal and ``init`` name; the robot's two
         hands start empty. Pass ``init=mind.episode.final.all`` to continue from an observation.
         ``executor`` (e.g. ``"baxter"``): plan only what that executor's body can do — its
         feasibility check is consulted (``executor_options`` as for ``execute``, e.g. ``scene``);
-        ``feasible``: a check of your own instead."""
+        ``feasible``: a check of your own instead. ``actions``: the lexicon's action predicates
+        to plan with (``["cut", "put_on_top"]``; default all, synonyms merged), as ``mirror plan
+        --actions``."""
         from .axioms import plan as asp_plan
         from .macfg import OnlineParser, triplets_from_commands
-        if isinstance(objects, str) or isinstance(init, str):  # a string would be read letter by letter
-            raise ValidationError("Mind.plan: objects and init are lists of names/facts, not one string")
+        if isinstance(objects, str) or isinstance(init, str) or isinstance(actions, str):
+            # a string would be read letter by letter
+            raise ValidationError("Mind.plan: objects, init and actions are lists of names/facts, not one string")
         init = tuple(f for f in (init or ()) if not f.startswith("holding("))  # the robot starts empty-handed
         if executor is not None and feasible is None:
             from .axioms.reach import executor_feasibility
@@ -204,7 +207,7 @@ class Mind:
         elif executor_options:
             raise ValidationError(f"Mind.plan: options {', '.join(sorted(executor_options))} need executor=…")
         result = asp_plan(self.domain, goal, init=init, objects=tuple(objects), time_limit=time_limit,
-                          horizon=horizon, feasible=feasible)
+                          horizon=horizon, feasible=feasible, actions=tuple(actions) if actions else None)
         plan = result.plan
         from .macfg import MACFGWarning
         parser = OnlineParser(lenient=True)

@@ -2,7 +2,7 @@
 
     python corpora/maniac/make_corpora.py      # rewrites train.jsonl and test_chains.jsonl
 
-The annotation patterns are SPEC §4's Table 6.1 (one per MANIAC action); the objects vary across
+The annotation patterns are the thesis's Table 6.1 (§6.3) (one per MANIAC action); the objects vary across
 versions as MANIAC's do. Nothing here is copied from the MANIAC dataset: the pairs are written
 from the patterns. Test chains use segment ids (``object_014``) as perception would, and include
 actions training never shows (``slicing``, ``dicing``, ``carving``, ``sawing``, ``shoving``,
@@ -36,7 +36,7 @@ PATTERNS = {
     "uncover": ("uncover({x},{y}) -> appear({y}) & moved({x})", ["box", "bucket", "cup", "bowl", "lid", "pot"],
                 ["apple", "ball", "lemon", "sponge", "banana", "can"]),
 }
-# SPEC Table 6.1, version 1 of each action
+# thesis Table 6.1, version 1 of each action
 TABLE_6_1 = {"chopping": ("cleaver", "carrot"), "cutting": ("spatula", "pepper"), "stirring": ("spoon", "bucket"),
              "take_down": ("cup", "bucket"), "put_on_top": ("cup", "bowl"), "hiding": ("bucket", "ball"),
              "pushing": ("hand", "box"), "uncover": ("box", "apple")}
@@ -79,7 +79,7 @@ def train_pairs(rng: random.Random) -> list[dict]:
                         break
             seen.add((x, y))
             out.append({"id": f"{action}-{version:02d}", "tokens": [x, action, y], "semantics": meaning(action, x, y),
-                        "source": "SPEC Table 6.1" if version == 1 else f"Table 6.1 pattern, generated (seed 2015)"})
+                        "source": "thesis Table 6.1" if version == 1 else f"Table 6.1 pattern, generated (seed 2015)"})
     return out
 
 

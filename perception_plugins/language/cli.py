@@ -210,7 +210,7 @@ def register_language(subparsers) -> None:
     p = sub.add_parser("actions", help="candidate actions ranked by P(action | tool, object)")
     p.add_argument("tool")
     p.add_argument("object")
-    p.add_argument("--actions", help="comma-separated candidates (default: SPEC's 10)")
+    p.add_argument("--actions", help="comma-separated candidates (default: the thesis's 10, §7.3.1)")
     p.add_argument("--json", action="store_true")
     _corpus_option(p)
     p.set_defaults(func=_cmd_actions)

@@ -13,8 +13,14 @@ from ..observations import json_kind
 __all__ = ["register", "cmd_deduce", "cmd_plan", "cmd_asp", "read_sequence", "read_init"]
 
 
-def _add_domain_options(p, lexicon_required: bool = False) -> None:
-    p.add_argument("--lexicon", required=lexicon_required, help="CCG lexicon (.ccg) whose action meanings are used")
+def _add_domain_options(p, seed_default: bool = False) -> None:
+    if seed_default:  # as Mind: the seed lexicon unless another is given
+        from ..mind import DEFAULT_LEXICON
+        p.add_argument("--lexicon", default=str(DEFAULT_LEXICON),
+                       help="CCG lexicon (.ccg) whose action meanings are used (default: the seed lexicon "
+                            "corpora/maniac/seed.ccg, as Mind)")
+    else:
+        p.add_argument("--lexicon", help="CCG lexicon (.ccg) whose action meanings are used")
     p.add_argument("--axioms", action="append", default=[], metavar="FILE",
                    help="more axioms: .lp files in ASP, others one formula per line ([name:] all x.(... -> ...))")
     p.add_argument("--no-thesis", action="store_true", help="leave out the thesis's axioms A1-A4")
@@ -24,10 +30,10 @@ def _add_domain_options(p, lexicon_required: bool = False) -> None:
 def register(subparsers) -> None:
     p = subparsers.add_parser("deduce", help="deduce an episode's final state: observed and hidden facts with reasons",
                               description="Reads a triplet stream (one 'subject action patient' per line, JSONL or "
-                                          "CSV; needs --lexicon) or parsed semantics (JSONL with 'semantics' or "
+                                          "CSV; its actions' meanings from --lexicon) or parsed semantics (JSONL with 'semantics' or "
                                           "'parses', or one meaning per line) and prints the state.")
     p.add_argument("sequence", help="the episode file ('-' for stdin)")
-    _add_domain_options(p)
+    _add_domain_options(p, seed_default=True)
     p.add_argument("--at", type=int, metavar="T", help="the state after T actions instead of the final one")
     p.add_argument("--init", metavar="FACTS_OR_SEQUENCE",
                    help="what holds before the episode: inline facts ('a & b'), a file of facts, or an "
@@ -38,7 +44,7 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("plan", help="plan the shortest command sequence reaching a goal",
                               description="Plans with the lexicon's action meanings, the axioms and the robot's "
                                           "two hands (grasp needs a free hand, a tool must be held).")
-    _add_domain_options(p, lexicon_required=True)
+    _add_domain_options(p, seed_default=True)
     p.add_argument("--goal", required=True, help='a formula, e.g. "divided(cucumber) & on_top(cucumber,plate)"')
     p.add_argument("--init", metavar="FACTS_OR_SEQUENCE",
                    help="initial facts (inline 'a & b', or a file of facts), or an episode whose final state is used")

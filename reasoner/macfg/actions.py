@@ -1,4 +1,4 @@
-"""The constructive/destructive action look-up table (thesis §5.2, SPEC §2), read from a TSV data file:
+"""The constructive/destructive action look-up table (thesis §5.3.1–5.3.2), read from a TSV data file:
 the one action vocabulary of the MACFG, the lexicon's verbs and the planner's commands."""
 from __future__ import annotations
 

@@ -207,7 +207,7 @@ def cmd_grammar(args) -> int:
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("trees", help="on-line MACFG forests of a triplet stream (SPEC §2)",
+    p = subparsers.add_parser("trees", help="on-line MACFG forests of a triplet stream (thesis §5.3.1–5.3.2)",
                               description="Parse a triplet stream (one 'Subject Action Patient' per line, JSONL "
                                           "or CSV; '-' for stdin) and print the forest after each observation.")
     p.add_argument("file", help="triplet stream file, or - for stdin")
@@ -244,7 +244,7 @@ def register(subparsers) -> None:
     gr.add_argument("--json", action="store_true")
     gr.set_defaults(func=cmd_grammar)
 
-    c = subparsers.add_parser("commands", help="Viterbi trees of visual sentences as robot commands (SPEC §3)",
+    c = subparsers.add_parser("commands", help="Viterbi trees of visual sentences as robot commands (thesis §7.3.2)",
                               description="Read visual sentences (JSONL with left_grasp, left_object, action, "
                                           "right_grasp, right_object beliefs) and print each one's most likely "
                                           "tree, its probability and its commands.")

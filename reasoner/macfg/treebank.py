@@ -25,7 +25,7 @@ __all__ = ["TreebankEntry", "TreebankEpisode", "Treebank", "parse_treebank", "fo
            "read_treebank", "write_treebank", "episode_from_parser", "episode_name"]
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")
-HEADER = "# mirror MACFG tree bank v1: per episode, each observation and the forest after it (SPEC §2)"
+HEADER = "# mirror MACFG tree bank v1: per episode, each observation and the forest after it (thesis §5.3.1–5.3.2)"
 
 
 @dataclass(frozen=True)

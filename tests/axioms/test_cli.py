@@ -52,8 +52,8 @@ def test_deduce_parsed_semantics_jsonl(tmp_path, capsys):
 def test_deduce_errors(tmp_path, capsys):
     trip = tmp_path / "t.txt"
     trip.write_text("Knife cut Bread\n")
-    code, out, err = run(capsys, "deduce", str(trip))
-    assert code == 2 and out == "" and "needs --lexicon" in err
+    code, out, err = run(capsys, "deduce", str(trip))  # --lexicon defaults to the seed lexicon, as Mind
+    assert code == 0 and "divided(bread)" in out
     cyc = tmp_path / "c.txt"
     cyc.write_text("hiding(box,ball) -> contained(box,ball)\nhiding(ball,box) -> contained(ball,box)\n")
     code, out, err = run(capsys, "deduce", str(cyc))

@@ -112,3 +112,21 @@ def test_table_is_case_insensitive_with_forms_and_undo():
     assert table.kind("take_down") == "destructive" and table.undoes("Take_down")
     assert table.destructive_of("put_on_top") is None  # take_down is never added after a planned put_on_top
     assert table.same("Chopping", "chop") and not table.same("chop", "cut")
+
+
+def test_no_spec_citation_in_shipped_files_or_help():
+    """No SPEC ships with the project: the corpora and every --help cite the thesis's sections."""
+    import argparse
+
+    from reasoner.cli import build_parser
+    cited = [rel for rel in corpus_files() if not rel.endswith(".png")
+             and "SPEC" in (CORPORA / rel).read_text(encoding="utf-8")]
+    assert cited == []
+
+    def helps(parser, name):
+        yield name, parser.format_help()
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for sub_name, sub in action.choices.items():
+                    yield from helps(sub, f"{name} {sub_name}")
+    assert [name for name, text in helps(build_parser(), "mirror") if "SPEC" in text] == []
