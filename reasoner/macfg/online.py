@@ -74,6 +74,7 @@ class OnlineParser:
         self._counts: dict[str, int] = {}
         self._grasp_types: dict[str, RobotGrasp] = {}
         self._warned: set[str] = set()
+        self._same: dict[tuple[str, str], bool] = {}   # table.same(action, constructive), memoised
         self.errors: list[MACFGError] = []
         self.warnings: list[str] = []
 
@@ -108,6 +109,7 @@ class OnlineParser:
     def add_pair(self, constructive: str, destructive: str) -> None:
         """Extend the look-up table at run time."""
         self.table = self.table.with_pair(constructive, destructive)
+        self._same.clear()
 
     # ------------------------------------------------------------------ feeding
     def feed(self, triplet: Triplet) -> Forest:
@@ -224,13 +226,15 @@ class OnlineParser:
         if i is None:
             raise self._fail(index, t, f"destructive {t.action} but {s!r} is not in the forest")
         tree = self._forest.trees[i]
-        s_path = _path_to_word(tree, s)
+        leaves, s_path = _action_leaves(tree, self._g.action, s)
         best = None
-        for word in tree.words:
-            if not self.table.same(action_name(word), target):
-                continue
-            a_path = _path_to_word(tree, word)  # to the action preterminal
-            if _node_at(tree, a_path).label != self._g.action:
+        same = self._same
+        for a_path, word in leaves:  # tree order: ties keep the first
+            action = action_name(word)
+            ok = same.get((action, target))
+            if ok is None:
+                ok = same[(action, target)] = self.table.same(action, target)
+            if not ok:
                 continue
             lca = _common_prefix(s_path, a_path)
             phrase = _node_at(tree, a_path[:-1]) if len(a_path) >= 1 else tree
@@ -274,24 +278,28 @@ def _occurrence(word: str) -> int:
     return int(digits) if digits else 0
 
 
-def _path_to_word(tree: Tree, word: str) -> tuple[int, ...]:
-    for k, c in enumerate(tree.children):
-        if isinstance(c, str):
-            if c == word:
-                return ()
-        elif word in c.words:
-            return (k,) + _path_to_word(c, word)
-    raise KeyError(word)
-
-
-def _action_leaves(tree: Tree, action_label: str, prefix: tuple[int, ...] = ()):
-    """(path to the action preterminal, word) of every action leaf."""
-    if tree.label == action_label and tree.is_preterminal:
-        yield prefix, tree.children[0]
-        return
-    for k, c in enumerate(tree.children):
-        if isinstance(c, Tree):
-            yield from _action_leaves(c, action_label, prefix + (k,))
+def _action_leaves(tree: Tree, action_label: str, word: str):
+    """(path to the action preterminal, action word) of every action leaf, left to right, and the
+    path to the node holding the leaf ``word``, in one walk without recursion."""
+    out, stack, found = [], [(tree, ())], None
+    while stack:
+        node, prefix = stack.pop()
+        kids = node.children
+        if len(kids) == 1 and type(kids[0]) is str:
+            if node.label == action_label:
+                out.append((prefix, kids[0]))
+            if kids[0] == word:
+                found = prefix
+            continue
+        for k in range(len(kids) - 1, -1, -1):
+            c = kids[k]
+            if type(c) is not str:
+                stack.append((c, prefix + (k,)))
+            elif c == word:
+                found = prefix
+    if found is None:
+        raise KeyError(word)
+    return out, found
 
 
 def _common_prefix(a: tuple[int, ...], b: tuple[int, ...]) -> tuple[int, ...]:

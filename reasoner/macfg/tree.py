@@ -32,6 +32,7 @@ class Tree:
     children: tuple[Child, ...] = ()
     id: int | None = None
     _words: frozenset | None = field(default=None, init=False, repr=False, compare=False, hash=False)
+    _penn: str | None = field(default=None, init=False, repr=False, compare=False, hash=False)
 
     @classmethod
     def make(cls, label: str, children: tuple[Child, ...], id: int | None = None) -> "Tree":
@@ -41,6 +42,7 @@ class Tree:
         _set(t, "children", children)
         _set(t, "id", id)
         _set(t, "_words", None)
+        _set(t, "_penn", None)
         return t
 
     # ------------------------------------------------------------------ structure
@@ -54,8 +56,10 @@ class Tree:
         words = self._words
         if words is None:
             kids = self.children
-            if len(kids) == 1 and isinstance(kids[0], str):
+            if len(kids) == 1 and type(kids[0]) is str:
                 words = frozenset(kids)
+            elif len(kids) == 2 and type(kids[0]) is Tree and type(kids[1]) is Tree:  # the common case
+                words = (kids[0]._words or kids[0].words) | (kids[1]._words or kids[1].words)
             else:
                 words = frozenset().union(*(c.words if isinstance(c, Tree) else (c,) for c in kids))
             object.__setattr__(self, "_words", words)
@@ -87,7 +91,17 @@ class Tree:
 
     # ------------------------------------------------------------------ Penn brackets
     def to_penn(self, ids: bool = False) -> str:
-        head = f"{self.label}.{self.id}" if ids and self.id is not None else self.label
+        """Penn brackets; without ids computed once per node (the on-line parser's forests share
+        their unchanged trees from step to step, so each step prints only what is new)."""
+        if not ids:
+            penn = self._penn
+            if penn is None:
+                kids = self.children
+                penn = (f"({self.label} " + " ".join(c if type(c) is str else c._penn or c.to_penn() for c in kids) + ")"
+                        if kids else f"({self.label})")
+                object.__setattr__(self, "_penn", penn)
+            return penn
+        head = f"{self.label}.{self.id}" if self.id is not None else self.label
         if not self.children:
             return f"({head})"
         return f"({head} " + " ".join(c if isinstance(c, str) else c.to_penn(ids) for c in self.children) + ")"
@@ -218,7 +232,7 @@ class Forest:
         return frozenset().union(*(t.words for t in self.trees))
 
     def to_penn(self, ids: bool = False, dummy: bool = False) -> str:
-        body = " ".join(t.to_penn(ids) for t in self.trees)
+        body = " ".join([t._penn or t.to_penn() for t in self.trees] if not ids else [t.to_penn(ids) for t in self.trees])
         if dummy:
             return f"({DUMMY} {body})" if body else f"({DUMMY})"
         return body
