@@ -175,6 +175,10 @@ def _still_images(section: str, what: str, items, quick: bool) -> int:
 
 
 SECTIONS = {"photos": photos, "frames": frames}
+# the video sections (fps at native resolution, calibration/ECE, consequence P/R per generator)
+from real_video import SECTIONS as _VIDEO_SECTIONS  # noqa: E402  (benchmarks/real_video.py)
+
+SECTIONS.update(_VIDEO_SECTIONS)
 
 
 def main() -> int:

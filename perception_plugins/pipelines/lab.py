@@ -28,13 +28,18 @@ from reasoner.observations import Consequence, Hand, RobotGrasp
 from ..hands.events import grasp_events
 from ..hands.trajectory import trajectory_features
 from ..hands.video_hands import hand_patch, track_hands
-from ..objects.colour_knn import BACKGROUND, nearest_object, object_map
-from ..video import open_video
+from ..consequences.pipeline import WORK_PIXELS
+from ..objects.colour_knn import nearest_object
 from .assembly import HandEventObs, ToolAction, assemble_triplets
+from .confidence import LazyObjectMaps, ObjectViews, honest_triplets, object_names, read_working_frames
 from .training import LabModels, default_lab_models
 
 PALM_RADIUS_M = 0.043   # half the palm breadth of a 19 cm hand (0.45 × 0.19 / 2)
-_OPTIONS = ("seed", "window", "min_run", "reach", "contact_px", "min_contact", "cache", "models", "consequences")
+_OPTIONS = ("seed", "window", "min_run", "reach", "contact_px", "min_contact", "cache", "models", "consequences",
+            "work_pixels", "progress")
+#: Most frames the lab pipeline keeps (at working resolution, JPEG-compressed in memory: about
+#: 15 kB each, so 9000 frames ≈ 135 MB); a longer video is read up to here, with a warning.
+MAX_FRAMES = 9000
 
 
 def _as_int(name, value, lo):
@@ -63,7 +68,7 @@ def analyse(frames: list[np.ndarray], models: LabModels, *, window: int = 5, min
                 lab[t] = classes[int(np.argmax(row))]
             probs[hand] = (idx, p)
         labels[hand] = lab
-    omaps = [object_map(f, models.objects) for f in frames]
+    omaps = LazyObjectMaps(frames, models.objects)
     names = models.objects.classes
     hand_events, held = [], []
     for hand, obs in tracks.items():
@@ -91,7 +96,7 @@ def analyse(frames: list[np.ndarray], models: LabModels, *, window: int = 5, min
             held.append((hand, current[0], current[1], len(frames) - 1))
     in_scene = {obj for _, obj, _, _ in held}
     if in_scene:   # contacts are judged among the objects the hands were seen to hold
-        omaps = [object_map(f, models.objects, only=in_scene) for f in frames]
+        omaps = LazyObjectMaps(frames, models.objects, only=in_scene)
     actions = _tool_actions(held, tracks, omaps, names, models, contact_px, min_contact)
     # a tool action whose patient divides or deforms meanwhile is confirmed by the consequence
     changed = [(c.objects, c.start, c.end) for c in consequences if c.kind.value in ("DIVIDE", "DEFORM")]
@@ -191,13 +196,14 @@ class LabPipeline:
         mode = str(options.get("consequences", "auto"))
         if mode not in ("auto", "on", "off"):
             raise PerceptionError(f"lab: option consequences must be auto, on or off, got {mode!r}")
-        frames = [f.image for f in open_video(source)]
-        if not frames:
-            raise PerceptionError("lab: the video has no frames", source=str(source))
+        work = _as_int("work_pixels", options.get("work_pixels", WORK_PIXELS), 0)
+        progress = str(options.get("progress", "0")).lower() in ("1", "true", "yes", "on")
+        frames = read_working_frames(source, work, max_frames=MAX_FRAMES, progress=progress)
         models = options.get("models") or default_lab_models(
             seed, cache=options.get("cache", os.environ.get("MIRROR_CACHE", ".mirror-cache")))
-        consequences = [] if mode == "off" else named_consequences(source, models, required=mode == "on")
-        yield from analyse(frames, models, consequences=consequences, **params)["triplets"]
+        consequences = [] if mode == "off" else named_consequences(frames, models, required=mode == "on")
+        result = analyse(frames, models, consequences=consequences, **params)
+        yield from honest_triplets(result["triplets"], models, frames, result)
 
 
 def _as_float(name, value) -> float:
@@ -210,28 +216,25 @@ def _as_float(name, value) -> float:
     return v
 
 
-def named_consequences(source, models: LabModels, required: bool = False) -> list:
-    """The consequences package's events on ``source`` with its tracker ids renamed to object
-    names (the colour kNN's majority over the frames each id was tracked); ids never recognised
-    are dropped, a consequence left without objects is dropped. [] when the package is absent
-    (an error when ``required``)."""
+def named_consequences(frames, models: LabModels, required: bool = False) -> list:
+    """The consequences package's events on ``frames`` with its tracker ids renamed to object
+    names (``object_names``: the colour kNN's calibrated majority, else ``unknown_<id>_<colour>_<shape>``);
+    the score is multiplied by the naming confidence. [] when the package is absent (an error
+    when ``required``)."""
     try:
-        from ..consequences import run_pipeline
+        from ..consequences import stream_consequences
     except ImportError:
         if required:
             raise PerceptionError("lab: consequences=on but the consequences package is not importable") from None
         return []
-    result = run_pipeline(source, keep_frames=True)
-    votes: dict[str, Counter] = {}
-    for tf in result.track_frames:
-        for o in tf.objects:
-            name, _ = models.objects.recognise(np.asarray(o.hist)[None])[0]
-            if name:
-                votes.setdefault(o.id, Counter())[name] += 1
-    names = {i: c.most_common(1)[0][0] for i, c in votes.items()}
+    seen = ObjectViews()
+    found = list(stream_consequences(frames, work_pixels=None, on_frame=seen))
+    names = object_names(seen, models)
     out = []
-    for c in result.consequences:
-        objs = tuple(dict.fromkeys(names[o] for o in c.objects if o in names))
+    for c in found:
+        objs = tuple(dict.fromkeys(names[o][0] for o in c.objects if o in names))
         if objs:
-            out.append(Consequence(kind=c.kind, objects=objs, start=c.start, end=c.end, score=c.score))
+            conf = min([names[o][1] for o in c.objects if o in names] + [1.0])
+            out.append(Consequence(kind=c.kind, objects=objs, start=c.start, end=c.end,
+                                   score=float(c.score * conf)))
     return out

@@ -17,6 +17,7 @@ is neither a hit nor a false alarm. ``score_scene`` scores detections against a 
 """
 from __future__ import annotations
 
+import itertools
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,8 +28,17 @@ import numpy as np
 from reasoner.errors import PerceptionError
 from reasoner.fileio import atomic_write, read_text
 
-__all__ = ["KINDS", "GTEvent", "Scene2", "make_scene", "write_scene", "load_truth", "score_scene",
-           "h264_available", "split_seeds"]
+__all__ = [
+    "KINDS",
+    "GTEvent",
+    "Scene2",
+    "h264_available",
+    "load_truth",
+    "make_scene",
+    "score_scene",
+    "split_seeds",
+    "write_scene",
+]
 
 KINDS = ("DIVIDE", "ASSEMBLE", "CREATE", "CONSUME", "TRANSFER", "DEFORM")
 TEXTURES = ("weave", "mat", "marble", "slate", "wood")
@@ -52,6 +62,7 @@ class Scene2:
     events: tuple[GTEvent, ...]
     size: tuple[int, int]
     fps: float = 30.0
+    masks: tuple = field(default=(), repr=False)    # (frame, {name: visible mask}) every ``mask_every`` frames
 
     def truth_json(self) -> str:
         return json.dumps({"generator": "synth2", "kind": self.kind, "seed": self.seed,
@@ -190,16 +201,16 @@ def _warped(o: _Obj):
     s = o.template.shape[0]
     if o.sx == 1.0 and o.sy == 1.0:
         return o.template, o.texture
-    w, h = max(2, int(round(s * o.sx))), max(2, int(round(s * o.sy)))
+    w, h = max(2, round(s * o.sx)), max(2, round(s * o.sy))
     m = cv2.resize(o.template.astype(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST).astype(bool)
     tex = cv2.resize(o.texture, (w, h), interpolation=cv2.INTER_LINEAR)
     return m, tex
 
 
-def _paste(canvas, mask, tex, cx, cy, shadow=True):
+def _paste(canvas, mask, tex, cx, cy, shadow=True, out=None):
     h, w = mask.shape
     H, W = canvas.shape[:2]
-    x0, y0 = int(round(cx - w / 2)), int(round(cy - h / 2))
+    x0, y0 = round(cx - w / 2), round(cy - h / 2)
     xa, ya, xb, yb = max(0, x0), max(0, y0), min(W, x0 + w), min(H, y0 + h)
     if xa >= xb or ya >= yb:
         return
@@ -213,6 +224,8 @@ def _paste(canvas, mask, tex, cx, cy, shadow=True):
             canvas[sya:syb, sxa:sxb] *= (1 - 0.35 * sh[sya - sy0:syb - sy0, sxa - sx0:sxb - sx0])[:, :, None]
     region = canvas[ya:yb, xa:xb]
     region[m] = tex[ya - y0:yb - y0, xa - x0:xb - x0][m]
+    if out is not None:
+        out[ya:yb, xa:xb] |= m
 
 
 # --------------------------------------------------------------------------- hands
@@ -295,8 +308,11 @@ def _lerp(p, q, a):
     return (p[0] + (q[0] - p[0]) * a, p[1] + (q[1] - p[1]) * a)
 
 
-def make_scene(kind: str, seed: int = 0, width: int = 640, height: int = 360, frames: int = 96) -> Scene2:
-    """One scene showing ``kind`` (see the module doc); deterministic in ``seed``."""
+def make_scene(kind: str, seed: int = 0, width: int = 640, height: int = 360, frames: int = 96,
+               mask_every: int = 6) -> Scene2:
+    """One scene showing ``kind`` (see the module doc); deterministic in ``seed``. ``masks``
+    holds every ``mask_every``-th frame's visible object masks (what hands and other objects
+    leave of them)."""
     if kind not in KINDS:
         raise PerceptionError(f"synth2: unknown consequence kind {kind!r} (known: {', '.join(KINDS)})")
     if width < 160 or height < 90 or frames < 60:
@@ -322,7 +338,7 @@ def make_scene(kind: str, seed: int = 0, width: int = 640, height: int = 360, fr
     hand = _new_hand(rng, w, h)
     n_by = int(rng.integers(1, 3))
     # the phases (frames): reach, act, leave
-    t_reach, t_act0, t_act1, t_leave = 8, int(0.3 * T), int(0.62 * T), int(0.85 * T)
+    t_act0, t_act1, t_leave = int(0.3 * T), int(0.62 * T), int(0.85 * T)
     ex, ey = hand.entry
     d = np.array([ex - w / 2, ey - h / 2])
     d /= np.linalg.norm(d)
@@ -338,15 +354,15 @@ def make_scene(kind: str, seed: int = 0, width: int = 640, height: int = 360, fr
     script = {}
     if kind == "TRANSFER":
         dest = (mx + (0.3 if left else -0.3) * w, my + rng.uniform(-0.1, 0.1) * h)
-        script = dict(path=[(off, 0), (grip(mx, my), t_act0), (grip(*dest), t_act1), (off, t_leave)],
-                      carry=(a, t_act0, t_act1, dest))
+        script = {"path": [(off, 0), (grip(mx, my), t_act0), (grip(*dest), t_act1), (off, t_leave)],
+                      "carry": (a, t_act0, t_act1, dest)}
         events.append(GTEvent("TRANSFER", ("A",), t_act0, t_act1))
     elif kind == "ASSEMBLE":
         bx = mx + (0.3 if left else -0.3) * w
         b = obj("B", bx, my)
         dest = (bx - (1 if left else -1) * 0.8 * size, my)
-        script = dict(path=[(off, 0), (grip(mx, my), t_act0), (grip(*dest), t_act1), (off, t_leave)],
-                      carry=(a, t_act0, t_act1, dest))
+        script = {"path": [(off, 0), (grip(mx, my), t_act0), (grip(*dest), t_act1), (off, t_leave)],
+                      "carry": (a, t_act0, t_act1, dest)}
         events.append(GTEvent("ASSEMBLE", ("A", b.name), t_act1 - 8, t_act1 + 8))
         events.append(GTEvent("TRANSFER", ("A",), t_act0, t_act1, optional=True))
     elif kind == "DIVIDE":
@@ -361,28 +377,28 @@ def make_scene(kind: str, seed: int = 0, width: int = 640, height: int = 360, fr
         objs.append(_Obj("A2", half, a.texture.copy(), a.x, a.y))
         dest = (a.x + (0.25 if left else -0.25) * w, a.y + rng.uniform(-0.08, 0.08) * h)
         side = 0.3 * size if left else -0.3 * size
-        script = dict(path=[(off, 0), (grip(a.x + side, a.y), t_act0), (grip(dest[0] + side, dest[1]), t_act1),
-                            (off, t_leave)], carry=(objs[-1], t_act0, t_act1, dest))
+        script = {"path": [(off, 0), (grip(a.x + side, a.y), t_act0), (grip(dest[0] + side, dest[1]), t_act1),
+                            (off, t_leave)], "carry": (objs[-1], t_act0, t_act1, dest)}
         events.append(GTEvent("DIVIDE", ("A",), t_act0, t_act0 + 16))
         events.append(GTEvent("TRANSFER", ("A2",), t_act0, t_act1, optional=True))
     elif kind == "CREATE":
         # the hand brings an object hidden in its fist and sets it down
         a.visible = False
-        script = dict(path=[(off, 0), ((mx, my), t_act0), ((mx, my), t_act0 + 5), (grip(mx, my), t_act0 + 9),
-                            (off, t_act1)], reveal=(a, t_act0 + 4))
+        script = {"path": [(off, 0), ((mx, my), t_act0), ((mx, my), t_act0 + 5), (grip(mx, my), t_act0 + 9),
+                            (off, t_act1)], "reveal": (a, t_act0 + 4)}
         events.append(GTEvent("CREATE", ("A",), t_act0 + 4, t_act1 + 8))
     elif kind == "CONSUME":
         # the hand closes over the object and takes it away in its fist
-        script = dict(path=[(off, 0), (grip(mx, my), t_act0 - 4), ((mx, my), t_act0), ((mx, my), t_act0 + 6),
-                            (off, t_act1)], hide=(a, t_act0 + 4))
+        script = {"path": [(off, 0), (grip(mx, my), t_act0 - 4), ((mx, my), t_act0), ((mx, my), t_act0 + 6),
+                            (off, t_act1)], "hide": (a, t_act0 + 4)}
         events.append(GTEvent("CONSUME", ("A",), t_act0, t_act0 + 16))
     else:   # DEFORM: the hand presses the object flat (or, half the time, it changes colour untouched)
         if rng.integers(2):
-            script = dict(path=[(off, 0), (grip(mx, my), t_act0), ((mx, my + 0.1 * size), t_act1 - 6),
-                                (off, t_leave)], squash=(a, t_act0, t_act1 - 6))
+            script = {"path": [(off, 0), (grip(mx, my), t_act0), ((mx, my + 0.1 * size), t_act1 - 6),
+                                (off, t_leave)], "squash": (a, t_act0, t_act1 - 6)}
         else:
             a.tint_to = _paint(rng, exclude=used)[0][None, None, :] * np.ones_like(a.texture)
-            script = dict(path=[(off, 0), (off, T)], tint=(a, t_act0, t_act1), hand=False)
+            script = {"path": [(off, 0), (off, T)], "tint": (a, t_act0, t_act1), "hand": False}
         events.append(GTEvent("DEFORM", ("A",), t_act0, t_act1))
     # bystanders: away from the main object and the hand's path
     for k in range(n_by):
@@ -391,7 +407,7 @@ def make_scene(kind: str, seed: int = 0, width: int = 640, height: int = 360, fr
             if all(np.hypot(bx - o.x, by - o.y) > 1.7 * size for o in objs) and not _on_path(script, bx, by, size):
                 obj(f"Z{k}", bx, by, int(size * rng.uniform(0.7, 0.95)))
                 break
-    out = []
+    out, masks = [], []
     noise_sigma = rng.uniform(2.0, 6.0)
     blur = rng.uniform(0.0, 1.1)
     shake = rng.uniform(0.2, 0.9)
@@ -422,15 +438,23 @@ def make_scene(kind: str, seed: int = 0, width: int = 640, height: int = 360, fr
             o, t0, t1 = script["tint"]
             o.tint = _ease((t - t0) / max(1, t1 - t0))
         canvas = table.copy()
+        shown: dict = {}
         for o in objs:
             if not o.visible:
                 continue
             m, tex = _warped(o)
             if o.tint_to is not None and o.tint > 0:
                 tex = (1 - o.tint) * tex + o.tint * cv2.resize(o.tint_to, (tex.shape[1], tex.shape[0]))
-            _paste(canvas, m, tex, o.x, o.y)
+            vis = np.zeros((h, w), bool) if t % mask_every == 0 else None
+            _paste(canvas, m, tex, o.x, o.y, out=vis)
+            if vis is not None:
+                for other in shown.values():
+                    other &= ~vis
+                shown[o.name] = vis
         if script.get("hand", True):
-            _draw_hand(canvas, hand, palm)
+            hand_mask = _draw_hand(canvas, hand, palm)
+            for vis in shown.values():
+                vis &= ~hand_mask
         canvas *= light[t]
         # camera: shake (sub-pixel), defocus, sensor noise
         dx, dy = rng.normal(0, shake, 2)
@@ -439,11 +463,13 @@ def make_scene(kind: str, seed: int = 0, width: int = 640, height: int = 360, fr
             canvas = cv2.GaussianBlur(canvas, (0, 0), blur)
         canvas += rng.normal(0, noise_sigma, canvas.shape).astype(np.float32)
         out.append(np.clip(canvas, 0, 255).astype(np.uint8))
-    return Scene2(kind, seed, tuple(out), tuple(events), (w, h))
+        if shown:
+            masks.append((t, {k: v for k, v in shown.items() if v.any()}))
+    return Scene2(kind, seed, tuple(out), tuple(events), (w, h), masks=tuple(masks))
 
 
 def _along(path, t):
-    for (p, t0), (q, t1) in zip(path, path[1:]):
+    for (p, t0), (q, t1) in itertools.pairwise(path):
         if t0 <= t <= t1:
             return _lerp(p, q, (t - t0) / max(1, t1 - t0))
     return path[-1][0]
@@ -453,7 +479,7 @@ def _on_path(script, x, y, size) -> bool:
     pts = [p for p, _ in script.get("path", [])]
     if "carry" in script:
         pts.append(script["carry"][3])
-    for p, q in zip(pts, pts[1:]):
+    for p, q in itertools.pairwise(pts):
         for a in np.linspace(0, 1, 12):
             if np.hypot(x - (p[0] + (q[0] - p[0]) * a), y - (p[1] + (q[1] - p[1]) * a)) < 1.6 * size:
                 return True
@@ -493,7 +519,7 @@ def write_scene(scene: Scene2, path, codec: str = "mjpg") -> Path:
         import av
         tmp = path.with_name(f".{path.stem}.tmp.mp4")
         with av.open(str(tmp), "w") as box:
-            st = box.add_stream("libx264", rate=int(round(scene.fps)))
+            st = box.add_stream("libx264", rate=round(scene.fps))
             st.width, st.height, st.pix_fmt = w, h, "yuv420p"
             st.options = {"crf": "26", "preset": "veryfast"}
             for f in scene.frames:

@@ -3,10 +3,23 @@ streaming decider (issue 23, item 7)."""
 import numpy as np
 import pytest
 
-from perception_plugins.consequences import DetectorConfig, decide, run_pipeline, stream_consequences
+from perception_plugins.consequences import (
+    DetectorConfig,
+    decide,
+    run_pipeline,
+    stream_consequences,
+)
 from perception_plugins.consequences.detector import FrameMeasures, OnlineDecider
-from perception_plugins.synth2 import (KINDS, GTEvent, h264_available, load_truth, make_scene, score_scene,
-                                       split_seeds, write_scene)
+from perception_plugins.synth2 import (
+    KINDS,
+    GTEvent,
+    h264_available,
+    load_truth,
+    make_scene,
+    score_scene,
+    split_seeds,
+    write_scene,
+)
 from perception_plugins.video import read_frames
 from reasoner.errors import PerceptionError
 from reasoner.observations import Consequence
@@ -122,7 +135,7 @@ def test_streaming_equals_the_batch_decision_on_a_scene():
     s = make_scene("TRANSFER", 7, width=320, height=180, frames=72)
     batch = run_pipeline(list(s.frames)).consequences
     streamed = list(stream_consequences(list(s.frames), work_pixels=None))
-    key = lambda c: (c.kind.value, c.objects, c.start, c.end)  # noqa: E731
+    key = lambda c: (c.kind.value, c.objects, c.start, c.end)
     assert sorted(map(key, streamed)) == sorted(map(key, batch))
 
 
@@ -131,5 +144,5 @@ def test_streaming_equals_the_batch_decision_on_a_scene():
 def test_the_detector_finds_the_kind_on_a_held_out_scene(kind):
     s = make_scene(kind, split_seeds("test", 1)[0])
     found = list(stream_consequences(list(s.frames)))
-    hits, false, missed = score_scene(s.events, found)[kind]
+    hits, _false, missed = score_scene(s.events, found)[kind]
     assert hits == 1 and missed == 0, found
