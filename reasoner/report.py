@@ -15,7 +15,7 @@ from typing import Iterable, Sequence
 
 from .fileio import atomic_write
 
-__all__ = ["Section", "tree_svg", "forest_svg", "timeline_svg", "write_report"]
+__all__ = ["Section", "forest_svg", "forests_svg_document", "timeline_svg", "tree_svg", "write_report"]
 
 _STYLE = """
 body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;color:#222;line-height:1.4}
@@ -81,25 +81,52 @@ def _layout(tree, x0: float, depth: int, out: list, edges: list, dx: float = 70.
     return widths[id(tree)], positions
 
 
-def forest_svg(trees: Sequence, dy: float = 42.0) -> str:
-    """An SVG drawing of a forest (a sequence of MACFG trees), side by side."""
-    nodes, edges, positions, x = [], [], {}, 10.0
+def _forest_parts(trees: Sequence, x0: float, y0: float, dy: float) -> tuple[list[str], float, float]:
+    """SVG elements drawing ``trees`` side by side from (x0, y0); with the width and height used."""
+    nodes, edges, positions, x = [], [], {}, x0
     for tree in trees:
         w, pos = _layout(tree, x, 0, nodes, edges)
         positions.update(pos)
         x += w + 20
     if not nodes:
-        return "<p><em>(empty forest)</em></p>"
+        return [], 0.0, 0.0
     height = (max(d for _, d, _, _ in nodes) + 1) * dy + 10
-    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{x:.0f}" height="{height:.0f}" role="img">']
+    parts = []
     for a, b in edges:
         (x1, d1), (x2, d2) = positions[a], positions[b]
-        parts.append(f'<line x1="{x1:.1f}" y1="{d1 * dy + 22:.1f}" x2="{x2:.1f}" y2="{d2 * dy + 10:.1f}" stroke="#999"/>')
+        parts.append(f'<line x1="{x1:.1f}" y1="{y0 + d1 * dy + 22:.1f}" x2="{x2:.1f}" y2="{y0 + d2 * dy + 10:.1f}" stroke="#999"/>')
     for cx, d, label, leaf in nodes:
         colour = "#05642e" if leaf else "#1a4f8b"
-        parts.append(f'<text x="{cx:.1f}" y="{d * dy + 18:.1f}" text-anchor="middle" fill="{colour}">{esc(label)}</text>')
-    parts.append("</svg>")
-    return "".join(parts)
+        parts.append(f'<text x="{cx:.1f}" y="{y0 + d * dy + 18:.1f}" text-anchor="middle" fill="{colour}">{esc(label)}</text>')
+    return parts, x - x0, height
+
+
+def forest_svg(trees: Sequence, dy: float = 42.0) -> str:
+    """An SVG drawing of a forest (a sequence of MACFG trees), side by side."""
+    parts, width, height = _forest_parts(trees, 10.0, 0.0, dy)
+    if not parts:
+        return "<p><em>(empty forest)</em></p>"
+    return (f'<svg xmlns="http://www.w3.org/2000/svg" width="{width + 10:.0f}" height="{height:.0f}" role="img">'
+            + "".join(parts) + "</svg>")
+
+
+def forests_svg_document(steps: Sequence[tuple[str, Sequence]], dy: float = 42.0) -> str:
+    """A standalone SVG file (no graphviz) of a forest sequence: per step its caption (e.g. the
+    observation) and the forest after it, one below the other."""
+    parts, y, width = [], 10.0, 200.0
+    for caption, trees in steps:
+        parts.append(f'<text x="10" y="{y + 12:.1f}" class="caption">{esc(caption)}</text>')
+        y += 20
+        drawn, w, h = _forest_parts(trees, 10.0, y, dy)
+        if not drawn:
+            drawn, h = [f'<text x="10" y="{y + 14:.1f}" class="caption">(empty forest)</text>'], 24.0
+        parts.extend(drawn)
+        width, y = max(width, w + 20), y + h + 14
+    return ('<?xml version="1.0" encoding="UTF-8"?>\n'
+            f'<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0f}" height="{y:.0f}" role="img" '
+            f'font-family="monospace" font-size="11">'
+            '<style>.caption{font-family:sans-serif;font-size:12px;fill:#333}</style>'
+            f'<rect width="100%" height="100%" fill="white"/>' + "".join(parts) + "</svg>\n")
 
 
 def tree_svg(tree) -> str:

@@ -80,6 +80,9 @@ def cmd_trees(args) -> int:
     if args.follow:
         if args.commands or args.treebank:
             raise ValidationError("--follow prints forests as they come; it does not combine with --commands or --treebank")
+        if args.format == "svg":
+            raise ValidationError("--follow prints forests as they come; --format svg draws the whole sequence "
+                                  "as one picture (use penn, text, json or dot with --follow)")
         return _follow(args, parser)
     triplets = _read_triplets(args.file)
     with warnings.catch_warnings():
@@ -102,6 +105,11 @@ def cmd_trees(args) -> int:
         cmds = commands_from_forests(parser.forests(), grasp_types=parser.grasp_types,
                                      default_grasp=args.default_grasp, grammar=parser.grammar)
         out = [json.dumps([str(c) for c in cmds])] if args.format == "json" else [str(c) for c in cmds]
+    elif args.format == "svg":  # drawn by the project (reasoner.report): no graphviz needed
+        from ..report import forests_svg_document
+        out = [forests_svg_document([
+            (f"after observation {step.index}: {step.observation}" + (" (rejected)" if step.error else ""),
+             [t if args.ids else t.strip_ids() for t in step.forest]) for step in parser.history]).rstrip("\n")]
     else:
         for step in parser.history:
             out.extend(_format_step(step, args.format, args.ids))
@@ -211,8 +219,11 @@ def register(subparsers) -> None:
                               description="Parse a triplet stream (one 'Subject Action Patient' per line, JSONL "
                                           "or CSV; '-' for stdin) and print the forest after each observation.")
     p.add_argument("file", help="triplet stream file, or - for stdin")
-    p.add_argument("--format", choices=("penn", "text", "json", "dot"), default="penn",
-                   help="penn: one line per observation, the forest as space-separated bracketed trees")
+    p.add_argument("--format", choices=("penn", "text", "json", "dot", "svg"), default="penn",
+                   help="penn: one line per observation, the forest as space-separated bracketed trees; text: "
+                        "drawn in characters; json: one object per observation; dot: graphviz input; svg: one "
+                        "picture of the whole sequence (drawn by mirror itself, no graphviz needed: "
+                        "mirror trees FILE --format svg > trees.svg)")
     p.add_argument("--ids", action="store_true", help="show node ids (HP.1)")
     p.add_argument("--lenient", action="store_true", help="record rejected observations and go on (exit 1)")
     p.add_argument("--grammar", help="a MACFG grammar file (default: the shipped macfg)")

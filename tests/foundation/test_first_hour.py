@@ -53,3 +53,16 @@ def test_mind_plan_takes_actions():
         mind.plan("divided(cucumber)", objects=["knife", "cucumber"], actions=["frobnicate"])
     with pytest.raises(ValidationError, match="not one string"):
         mind.plan("divided(cucumber)", actions="cut")
+
+
+def test_trees_svg_is_drawn_without_graphviz(capsys, monkeypatch):
+    import xml.dom.minidom
+    monkeypatch.setenv("PATH", "/nonexistent")  # no dot binary anywhere
+    code, out, err = run(capsys, "trees", "corpora/sequences/eggplant.txt", "--format", "svg")
+    assert code == 0 and err == ""
+    doc = xml.dom.minidom.parseString(out)
+    texts = [t.firstChild.data for t in doc.getElementsByTagName("text")]
+    assert "after observation 2: Knife Cut Eggplant" in texts and "Cut1" in texts and "HP" in texts
+    assert not any(".1" in t for t in texts if t.startswith("HP"))  # no node ids unless --ids
+    code, out, err = run(capsys, "trees", "corpora/sequences/eggplant.txt", "--format", "svg", "--follow")
+    assert code == 2 and out == "" and "--format svg draws the whole sequence" in err
