@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 from ..ccg import semantics as sem
 from ..ccg.category import Category, parse_category
-from ..ccg.combinators import combine as combine_categories
+from ..ccg.combinators import combine_all
 from ..logic import And, App, Lam, Term, Var, constant_counts
 
 __all__ = ["Entry", "Lexicon", "Item", "parse", "SKIP", "RULES", "Unary", "UNARY"]
@@ -163,24 +163,6 @@ class Item:
                                   if leaf is not SKIP and type(leaf) is not Unary))
 
 
-_COMBINE_CACHE: dict = {}
-
-
-def _rules_for(lc: Category, rc: Category, rules) -> list:
-    k = (lc, rc, rules)
-    hit = _COMBINE_CACHE.get(k)
-    if hit is None:
-        hit = []
-        for r in rules:
-            res = combine_categories(r, lc, rc)
-            if res is not None:
-                hit.append(res)
-        if len(_COMBINE_CACHE) > 500_000:
-            _COMBINE_CACHE.clear()
-        _COMBINE_CACHE[k] = hit
-    return hit
-
-
 def parse(lexicon: Lexicon, tokens, weights: dict, *, beam: int = 40, skip: bool = True,
           target: Term | None = None, extra: Lexicon | None = None, rules=RULES,
           max_items: int = 60_000, chart_out: dict | None = None,
@@ -191,6 +173,7 @@ def parse(lexicon: Lexicon, tokens, weights: dict, *, beam: int = 40, skip: bool
     keeps the ``beam`` best items whose meanings pass it. ``unary``: type-shifting rules
     (:data:`UNARY`) applied to each span's items before the beam cut."""
     tokens = tuple(tokens)
+    rules = tuple(rules)
     n = len(tokens)
     limit = Counter() if target is None else constant_counts(target)
     w = weights.get
@@ -253,7 +236,7 @@ def parse(lexicon: Lexicon, tokens, weights: dict, *, beam: int = 40, skip: bool
                     rcats.setdefault(it.cat, []).append(it)
                 for lc, litems in lcats.items():
                     for rc, ritems in rcats.items():
-                        for cat, op in _rules_for(lc, rc, rules):
+                        for _, cat, op in combine_all(rules, lc, rc):
                             for a in litems:
                                 for b in ritems:
                                     counts = None
