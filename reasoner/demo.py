@@ -94,6 +94,40 @@ def triplet_scores(found: list[Triplet], truth: list[Triplet], tolerance: int = 
     return correct, len(found), len(truth)
 
 
+EXACT_M = 1e-9  # an end-effector error below this is floating-point noise of the simulation
+
+
+def error_text(position_error_m: float | None) -> str:
+    """The end-effector error as the report shows it: "exact in simulation" for rounding noise."""
+    if position_error_m is None:
+        return ""
+    if position_error_m < EXACT_M:
+        return f"exact in simulation ({position_error_m:.0e} m: floating-point rounding)"
+    return f"{position_error_m:.2e}"
+
+
+def plan_tree_steps(commands, forests) -> list[tuple[str, list]]:
+    """The plan as the tree sequence a person doing it would produce: (the observed triplet, the
+    forest after it) per step, so every command (``Cut(knife, tomato)``) is drawn, not only the
+    final forest (where the hands have let go and the trees have fallen apart)."""
+    from .macfg import triplets_from_commands
+    triplets = triplets_from_commands(commands)
+    return [(str(t), list(f)) for t, f in zip(triplets, forests)]
+
+
+def during(event, triplets) -> list[str]:
+    """The tool actions (subject not a hand) whose frames overlap ``event``'s: what it happened
+    during (the consequences plugin names its segments o1, o2, ...; the lab pipeline names the
+    objects it recognised)."""
+    es, ee = event.start or 0, event.end if event.end is not None else (event.start or 0)
+    out = []
+    for t in triplets:
+        ts, te = t.start or 0, t.end if t.end is not None else (t.start or 0)
+        if not t.subject_is_hand and ts <= ee and es <= te:
+            out.append(str(t))
+    return out
+
+
 def _lower(word: str) -> str:
     return word[:1].lower() + word[1:]
 
@@ -134,7 +168,10 @@ def run(out: Path, seed: int = 3, quiet: bool = False) -> int:
     for trip, meaning in zip(episode.triplets, episode.semantics):
         if meaning is not None:
             story.say(f"{trip}  ⇒  {meaning}")
-    story.say(f"final forest: {episode.forests[-1] if episode.forests else '(empty)'}")
+    last = episode.forests[-1] if episode.forests else None
+    story.say(f"final forest: {last if last is not None else '(empty)'}"
+              + (" (the hands have let go: every object is a tree of its own)"
+                 if last is not None and len(last) and all(t.is_preterminal for t in last) else ""))
 
     # 4. deduce --------------------------------------------------------------------------
     story.stage("deduce: the final state under the axioms (scene knowledge: " + ", ".join(SCENE_FACTS) + ")")
@@ -199,18 +236,30 @@ def write_demo_report(out, truth, episode, events, frames_dir, goal, reached, ou
     body += f"<p>Overlays: tracked segments, sample points and fixations drawn by the consequences plugin. Video: <code>{rp.esc(Path(truth.video or 'kitchen.avi').name)}</code>.</p>"
     sections.append(rp.Section("frames", "Key frames", body))
 
+    def event_label(e) -> str:
+        context = during(e, episode.triplets)
+        return f"{e.kind.value} {','.join(e.objects)}" + (f" (during {'; '.join(context)})" if context else "")
+
     rows = [("triplets (lab)", [(t.start or 0, t.end or t.start or 0, f"{t.subject} {t.action} {t.patient}") for t in episode.triplets]),
-            ("consequences", [(e.start or 0, e.end or e.start or 0, f"{e.kind.value} {','.join(e.objects)}") for e in events]),
+            ("consequences", [(e.start or 0, e.end or e.start or 0, event_label(e)) for e in events]),
             ("ground truth", [(t.start or 0, t.end or t.start or 0, str(t)) for t in with_partners(list(truth.triplets))])]
     correct, found, true = scores
     body = rp.timeline_svg(rows, truth.frames)
     body += f"<p>Triplets against the generator's ground truth (±15 frames): {correct} of {found} correct, {correct} of {true} found.</p>"
+    body += (f"<p>Consequence events: {len(events)} detected, {len(truth.events)} in the ground truth. The "
+             f"consequences plugin works on tracked segments of its own (named o1, o2, … by the tracker, not by "
+             f"the objects the lab pipeline recognised); each event is shown with the tool action it happened "
+             f"during. It reports every change it measures — a segment split or merged by the tracker, a hand "
+             f"moving an object — so it finds more events than the scene's scripted consequences"
+             f"{'' if len(events) <= len(truth.events) else ' (here ' + str(len(events) - len(truth.events)) + ' more)'}.</p>")
     if timeline_png is not None:
         body += rp.image(timeline_png, out, "measures of the consequence detector over time")
     sections.append(rp.Section("timeline", "Timeline of grasps, actions and consequences", body))
 
     steps = "".join(f'<div class="step"><p>after observation {i}: <code>{rp.esc(t)}</code></p>{rp.forest_svg(list(f))}</div>'
                     for i, (t, f) in enumerate(zip(episode.triplets, episode.forests), 1))
+    steps += ("<p>When the last <code>Ungrasp</code> lets go, the trees fall apart: the final forest is the "
+              "objects as separate leaves (nothing is held, nothing is being acted on).</p>")
     sections.append(rp.Section("trees", "MACFG tree sequence", steps))
 
     meanings = [(str(t), str(m)) for t, m in zip(episode.triplets, episode.semantics) if m is not None]
@@ -226,11 +275,16 @@ def write_demo_report(out, truth, episode, events, frames_dir, goal, reached, ou
     body = (f"<p>The person reached <code>{rp.esc(' & '.join(sorted(reached)))}</code>. The robot imitates the goal with "
             f"other objects: <code>{rp.esc(goal)}</code> ({outcome.steps} steps, optimal: {outcome.optimal}).</p>")
     body += "<ol>" + "".join(f"<li><code>{rp.esc(c)}</code></li>" for c in outcome.plan.commands) + "</ol>"
-    body += "<p>The plan as the trees a person performing it would produce:</p>" + rp.forest_svg(list(outcome.forests[-1])) if outcome.forests else ""
+    if outcome.forests:
+        body += ("<p>The plan as the trees a person performing it would produce, step by step (each tool action "
+                 "is followed by its end, e.g. <code>FinishedCut</code>, which splits the tree again; at the end the "
+                 "hands have let go, so the final forest is the objects as separate leaves):</p>")
+        body += "".join(f'<div class="step"><p>{i}. <code>{rp.esc(t)}</code></p>{rp.forest_svg(f)}</div>'
+                        for i, (t, f) in enumerate(plan_tree_steps(outcome.plan.commands, outcome.forests), 1))
     sections.append(rp.Section("plan", "Plan for the robot", body))
 
-    rows = [(c.command, "ok" if c.success else "failed", f"{c.duration_s:.1f}",
-             "" if c.position_error_m is None else f"{c.position_error_m:.2e}", c.reason or "") for c in report.commands]
+    rows = [(c.command, "ok" if c.success else "failed", f"{c.duration_s:.1f}", error_text(c.position_error_m),
+             c.reason or "") for c in report.commands]
     body = rp.table(["command", "result", "simulated s", "end-effector error (m)", "reason"], rows)
     for name, caption in (("joints.png", "joint angles over time"), ("paths.png", "end-effector paths over the table, from above")):
         if (robot_dir / name).exists():
