@@ -16,7 +16,6 @@ other host would; the reasoner imports no plugin code.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 import warnings
