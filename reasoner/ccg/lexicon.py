@@ -25,7 +25,7 @@ from .category import Atom, CatVar, Category, Functor, rename_vars, semantic_typ
 from .combinators import DEFAULT_RULES, NLTK_RULES, expand_rules, intern
 
 __all__ = ["LexicalEntry", "UnaryRule", "Generator", "Lexicon", "KEYWORDS", "GENERALIZERS",
-           "PICKLE_FORMAT", "pickle_version"]
+           "PICKLE_FORMAT", "pickle_version", "check_pickle_version"]
 
 KEYWORDS = frozenset({"include", "combinators", "type", "start", "unary", "rule", "generator",
                       "kind", "argkinds", "generalize"})
@@ -372,11 +372,16 @@ def pickle_version() -> str:
     return f"mirror {__version__}, lexicon pickle format {PICKLE_FORMAT}"
 
 
-def _unpickle_lexicon(version: str, state: dict) -> "Lexicon":
+def check_pickle_version(version: str, what: str, advice: str, error=LexiconError) -> None:
+    """Raise ``error`` naming both versions when a pickled ``what`` carries another stamp."""
     here = pickle_version()
     if version != here:
-        raise LexiconError(f"this lexicon was pickled by {version}, which this program ({here}) "
-                           f"cannot read: re-learn it, or load its .ccg text (Lexicon.save writes it)")
+        raise error(f"this {what} was pickled by {version}, which this program ({here}) cannot "
+                    f"read: {advice}")
+
+
+def _unpickle_lexicon(version: str, state: dict) -> "Lexicon":
+    check_pickle_version(version, "lexicon", "re-learn it, or load its .ccg text (Lexicon.save writes it)")
     return Lexicon(**state)
 
 

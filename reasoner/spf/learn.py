@@ -112,11 +112,8 @@ class Model:
 
 
 def _unpickle_model(version: str, state: dict) -> Model:
-    from ..ccg.lexicon import pickle_version
-    here = pickle_version()
-    if version != here:
-        raise LearningError(f"this GeoQuery model was pickled by {version}, which this program "
-                            f"({here}) cannot read: train it again")
+    from ..ccg.lexicon import check_pickle_version
+    check_pickle_version(version, "GeoQuery model", "train it again", LearningError)
     return Model(**state)
 
 
