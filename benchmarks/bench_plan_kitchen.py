@@ -7,6 +7,10 @@ Per task: our plan's length and time (``plan(..., optimal=False)``, the fast pla
 parallel steps, fewest commands within a budget, canonical order), the optimum and where it comes
 from, Fast Downward's times, the ratio, our peak memory, whether our plan is well-kinded and whether
 it ran to success on the simulated Baxter (``Mind.execute``'s executor plugin, default scene).
+The plans are made without the Baxter feasibility hook (``mirror plan --executor baxter``): with
+it, grounding asks the executor about every ground action, which did not finish within 30 s for a
+15-object task (measured at load 11), so the Baxter column shows what the body makes of plans
+made for the action model alone.
 
 The optimum, with the axioms on. Fast Downward's A* + LM-cut refuses derived predicates (the
 static axioms A1, A2, A4, on_top -> connected and the constraints are derived predicates in the
@@ -155,7 +159,7 @@ if {execute} and out.get("plan") is not None:
         out["baxter_why"] = (str(fails[0].command) + ": " + (fails[0].reason or "")) if fails else ""
     except Exception as exc:  # reported in the table as a failure, whatever it is
         out["baxter"] = False
-        out["baxter_why"] = f"{type(exc).__name__}: {exc}"
+        out["baxter_why"] = type(exc).__name__ + ": " + str(exc)
 print(json.dumps(out))
 """
 

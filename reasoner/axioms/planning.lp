@@ -39,8 +39,13 @@ used_kind(N,t) :- occurs(A,t), kind(A,N).
 :- used_kind(N,t), used_kind(M,t), N < M, not commuting(N,M).
 :- lexicon_kind(N), not commuting(N,N), #count { A : occurs(A,t), kind(A,N) } > 1.
 :- occurs(A,t), bare_act(A), #count { B : occurs(B,t), act(B), not body_act(B,_,_) } > 1.
+% (P4) A patient that must rest (pinned/2, body.toml's patient_unheld) is not taken or let go in
+% the step that acts on it.
+pinned_at(Y,t) :- occurs(A,t), pinned(A,Y).
+:- pinned_at(Y,t), occurs(B,t), body_act(B,_,Y).
 % Holding is no premise of any shipped axiom, so grasps and ungrasps commute with lexicon actions
-% whose tool they leave alone: (P1)-(P3) make every order of a step's actions valid and equal.
+% whose tool and pinned patient they leave alone: (P1)-(P4) make every order of a step's actions
+% valid and equal.
 
 % Earliest steps (a normal form, t > 1): an action at step t could not have been done at t-1,
 % because what it needs came about at t-1 or something done at t-1 does not commute with it.
@@ -53,17 +58,20 @@ body_obj(O,t)    :- occurs(A,t), body_act(A,_,O).
 blocked(N,t)     :- lexicon_kind(N), used_kind(M,t), not commuting(M,N).
 blocked(N,t)     :- lexicon_kind(N), occurs(A,t), bare_act(A).
 :- occurs(grasp(H,O),t), t > 1, not hand_full(H,t-2), not obj_held(O,t-2),
-   not body_hand(H,t-1), not body_obj(O,t-1).
+   not body_hand(H,t-1), not body_obj(O,t-1), not pinned_at(O,t-1).
 :- occurs(ungrasp(H,O),t), t > 1, p(holding(H,O),t-2),
    not body_hand(H,t-1), not body_obj(O,t-1), not used_tool(O,t-1).
 :- occurs(A,t), t > 1, kind(A,N), tool(A,X), obj_held(X,t-2),
-   not body_obj(X,t-1), not blocked(N,t-1).
+   not body_obj(X,t-1), not blocked(N,t-1), not pinned_moved(A,t-1).
+pinned_moved(A,t-1) :- occurs(A,t), pinned(A,Y), body_obj(Y,t-1).
 
 % Hand symmetry: while both hands are empty the rest of a plan can swap them, so a step that
 % starts with both hands empty grasps with the left hand if it grasps at all -- unless the
 % hands differ for the feasibility check (one arm cannot reach something the other can).
 hands_differ :- act(grasp(H,O)), feasible(grasp(H,O)), hand(H2), H2 != H, not feasible(grasp(H2,O)).
 hands_differ :- act(ungrasp(H,O)), feasible(ungrasp(H,O)), hand(H2), H2 != H, not feasible(ungrasp(H2,O)).
+hands_differ :- infeasible_use(_,_).
+#defined infeasible_use/2.
 :- not hands_differ, occurs(grasp(right_hand,_),t), not occurs(grasp(left_hand,_),t),
    not hand_full(left_hand,t-1), not hand_full(right_hand,t-1).
 
