@@ -43,7 +43,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from benchmarks.bench_axioms import fast_downward, run_measured  # noqa: E402
+from benchmarks.bench_axioms import fast_downward
 
 SEED = ROOT / "corpora" / "maniac" / "seed.ccg"
 
@@ -190,7 +190,7 @@ def ours(task: Task, limit: float, optimal: bool, execute: bool) -> dict:
     code = WORKER.format(root=str(ROOT), goal=task.goal, init=list(task.init), objects=task.scene(),
                          limit=limit, optimal=optimal, execute=execute)
     try:
-        proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=limit + 120)
+        proc = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=limit + 120)
     except subprocess.TimeoutExpired:
         return {"steps": None, "error": "timeout"}
     lines = [l for l in proc.stdout.splitlines() if l.startswith("{")]
@@ -202,6 +202,7 @@ def ours(task: Task, limit: float, optimal: bool, execute: bool) -> dict:
 def fd_runs(task: Task, limit: float) -> tuple[tuple, tuple]:
     """(FD blind A* on the axiom export, FD LM-cut on the axiom-free export): (time, steps) each."""
     from dataclasses import replace
+
     from reasoner.axioms.pddl import write_pddl
     from reasoner.errors import MirrorError
     d = domain()

@@ -96,3 +96,20 @@ def test_asp_prints_the_program(capsys):
     assert code == 0 and 'derive("A1"' in out and "schema_effect(cut(X,Y),add,divided(Y))" in out
     code, out, _ = run(capsys, "asp", "--lexicon", SEED, "--planning")
     assert "#external query(t)." in out and "act(take_down(X,Y))" in out
+
+
+@pytest.mark.parametrize("limit", ["-1", "0", "nan", "soon"])
+def test_plan_bad_time_limit_exits_2(capsys, limit):
+    code, out, err = run(capsys, "plan", "--lexicon", SEED, "--objects", "knife,cucumber",
+                         "--goal", "divided(cucumber)", "--time-limit", limit)
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1 and ("time limit" in err or "time-limit" in err)
+
+
+def test_plan_infinite_time_limit_and_modes(capsys):
+    base = ["plan", "--lexicon", SEED, "--objects", "knife,cucumber", "--goal", "divided(cucumber)"]
+    code, out, _ = run(capsys, *base, "--time-limit", "inf")
+    assert code == 0 and "shortest plan: 2 steps" in out
+    code, out, _ = run(capsys, *base, "--fast")
+    assert code == 0 and "not proven shortest): 2 steps" in out
+    code, out, _ = run(capsys, *base, "--optimal", "--json")
+    assert code == 0 and json.loads(out)["optimal"] is True

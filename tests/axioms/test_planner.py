@@ -1,13 +1,13 @@
 """Planning: optimal length against a breadth-first search written here, the robot's body,
 the feasibility hook, time and horizon limits, several plans, determinism, replay validity."""
 import random
+
 import pytest
+from axioms_model import bfs, fmt, random_problem
 
 from reasoner.axioms import Domain, plan
 from reasoner.axioms.planner import replay
 from reasoner.errors import InconsistencyError, PlanningError
-
-from axioms_model import bfs, fmt, random_problem
 
 
 @pytest.mark.parametrize("seed", range(8))
@@ -123,3 +123,103 @@ def test_plan_as_macfg_trees(kitchen):
     # grasp, cut (the tool's hand phrase acting on the cucumber), and the cut finished again
     assert penn[0] == "(HP (H LeftHand) (AP (A Grasp1) (O knife)))"
     assert penn[1] == "(HP (HP (H LeftHand) (AP (A Grasp1) (O knife))) (AP (A Cut1) (O cucumber)))"
+
+
+# --------------------------------------------------------------------------- the fast planner
+
+@pytest.mark.parametrize("seed", range(6))
+def test_fast_plan_is_valid_and_as_short_as_breadth_first_search(kitchen, seed):
+    rng = random.Random(100 + seed)
+    names = ["cut", "put_on_top", "take_down", "hide"]
+    domain = Domain(actions=tuple(a for a in kitchen.actions if a.name in names))
+    objects, goal = random_problem(rng, 3, names)
+    if not goal:
+        pytest.skip("random walk produced no fact")
+    text = " & ".join(fmt(f) for f in sorted(goal))
+    fast = plan(domain, text, objects=objects, optimal=False)
+    assert fast.optimal is False
+    assert replay(domain, fast.actions[0]).holds(text) == [{}]
+    # on problems this small the budgeted minimisation finds the proven optimum
+    assert fast.steps == bfs((), objects, names, set(goal))
+
+
+def test_fast_plan_grounds_only_relevant_objects_and_is_deterministic(kitchen):
+    clutter = [f"thing{i}" for i in range(25)]
+    goal = "divided(cucumber) & on_top(cucumber,plate)"
+    a = plan(kitchen, goal, objects=["knife", *clutter], optimal=False)
+    b = plan(kitchen, goal, objects=["knife", *clutter], optimal=False)
+    assert a.actions == b.actions
+    # the goal's objects and one blank object (a tool) of the 27, not all of them
+    assert {"cucumber", "plate"} <= set(a.objects) and len(a.objects) <= 4
+    assert a.steps == plan(kitchen, goal, objects=["knife"], optimal=True).steps == 4
+    held = {}
+    for c in a.plan.commands:   # the body's rules hold in the canonical sequence
+        if c.action == "Grasp":
+            assert c.args[0] not in held
+            held[c.args[0]] = c.args[1]
+        elif c.action == "Ungrasp":
+            assert held.pop(c.args[0]) == c.args[1]
+        else:
+            assert c.args[0] in held.values()
+
+
+def test_fast_plan_keeps_objects_the_initial_state_links_to_the_goal(kitchen):
+    # the tomato is in the bowl: putting the bowl on the plate puts the tomato there (A4)
+    init = ["contained(bowl,tomato)"]
+    r = plan(kitchen, "on_top(tomato,plate)", init=init, objects=["cup", "spoon", "thing1", "thing2"],
+             optimal=False)
+    assert "bowl" in r.objects and r.steps == 2
+    assert replay(kitchen, r.actions[0], init).holds("on_top(tomato,plate)") == [{}]
+
+
+def test_fast_plan_respects_causal_a3(kitchen):
+    # hiding the tomato in a bread already cut divides nothing: the tomato must be cut itself
+    r = plan(kitchen, "contained(bread,tomato) & divided(tomato)", init=["divided(bread)"],
+             objects=["knife", "thing1", "thing2", "thing3", "thing4"], optimal=False)
+    assert replay(kitchen, r.actions[0], ["divided(bread)"]).holds("contained(bread,tomato) & divided(tomato)") == [{}]
+    assert r.steps == plan(kitchen, "contained(bread,tomato) & divided(tomato)", init=["divided(bread)"],
+                           objects=["knife"], optimal=True).steps
+
+
+def test_auto_mode_uses_the_prover_for_small_scenes(kitchen):
+    r = plan(kitchen, "divided(cucumber)", objects=["knife", "cucumber"], actions=["cut"])
+    assert r.optimal is True
+    big = plan(kitchen, "divided(cucumber)", objects=["knife", "cucumber", *[f"thing{i}" for i in range(8)]],
+               actions=["cut"])
+    assert big.optimal is False and big.steps == 2
+
+
+# --------------------------------------------------------------------------- time limits (issue 21 §2)
+
+@pytest.mark.parametrize("bad", [-1, 0, float("nan"), "soon", True])
+def test_bad_time_limits_are_bad_input_not_a_failed_search(kitchen, bad):
+    from reasoner.errors import ReasoningError
+    with pytest.raises(ReasoningError) as info:
+        plan(kitchen, "divided(cucumber)", objects=["knife"], time_limit=bad)
+    assert not isinstance(info.value, PlanningError)
+    assert "time limit" in info.value.message
+
+
+def test_infinite_time_limit_means_none(kitchen):
+    assert plan(kitchen, "divided(cucumber)", objects=["knife"], time_limit=float("inf")).steps == 2
+    assert plan(kitchen, "divided(cucumber)", objects=["knife"], time_limit="inf").steps == 2
+
+
+def test_grounding_that_cannot_end_in_time_is_not_started(kitchen):
+    # 300 objects: the prover's ground actions alone took 40 s (issue 21 §2); refused beforehand
+    objects = [f"thing{i}" for i in range(300)]
+    with pytest.raises(PlanningError, match=r"no plan within 0\.5 s \(time limit reached at horizon 0: grounding"):
+        plan(kitchen, "divided(thing1) & on_top(thing1,thing2)", objects=objects, time_limit=0.5, optimal=True)
+    # the fast planner grounds only the relevant objects and plans within the limit
+    r = plan(kitchen, "divided(thing1) & on_top(thing1,thing2)", objects=objects, time_limit=30, optimal=False)
+    assert r.steps == 4 and len(r.objects) <= 4
+
+
+def test_progress_reports_each_horizon(kitchen):
+    lines = []
+    plan(kitchen, "divided(cucumber) & on_top(cucumber,plate)", objects=["knife"], progress=lines.append)
+    assert lines[0].startswith("horizon 0:") and any(l.startswith("horizon 4:") for l in lines)
+    fast = []
+    plan(kitchen, "divided(cucumber)", objects=["knife", *[f"thing{i}" for i in range(8)]], optimal=False,
+         progress=fast.append)
+    assert any("first plan" in l for l in fast)
