@@ -213,7 +213,7 @@ def _generic_object(name: str) -> dict:
 def plan_scene(names, base: Scene | None = None, on=()) -> Scene:
     """The default scene for a plan: exactly the objects it names, in the work rows (see
     ``WORK_ROW_X``), facing away from the robot (yaw 0), in sorted-name order from the robot's
-    right to its left. Each object keeps its shape, grasp and working point from ``base`` (the
+    right to its left, tools (objects with a working point) at the row's two ends. Each object keeps its shape, grasp and working point from ``base`` (the
     default kitchen) when it has one there (names match case-insensitively, the plan's spelling is
     kept), else a generic one for its kind. ``on``: (upper, lower) pairs of objects that start
     stacked (a planning problem's initial ``on_top``/``contained`` facts): the upper one stands
@@ -235,6 +235,11 @@ def plan_scene(names, base: Scene | None = None, on=()) -> Scene:
                                **({"width": known.grasp_width} if known.grasp_width is not None else {})},
                      **({"working_point": list(known.working_point)} if known.working_point else {})}
         entries.append(entry)
+    # tools (things with a working point) at the two ends of the row, the rest in the middle,
+    # where a held tool reaches them from either arm
+    tools = [e for e in entries if e.get("working_point")]
+    others = [e for e in entries if not e.get("working_point")]
+    entries = tools[:len(tools) // 2] + others + tools[len(tools) // 2:]
     below = {u.lower(): l.lower() for u, l in on}
     for upper in below:   # a stack must end on the table: no cycles, no unknown objects
         seen, k = {upper}, upper

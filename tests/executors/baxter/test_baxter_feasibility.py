@@ -53,3 +53,24 @@ def test_unreachable_tool_gets_another_tool(domain):
     r = axioms.plan(domain, "divided(cucumber)", objects=["knife", "saw", "cucumber"], feasible=Feasibility(sc))
     assert "knife" not in str(r.plan) and "Cut(saw, cucumber)" in str(r.plan)
     assert BaxterExecutor().execute(r.plan, scene=sc).success
+
+
+def test_the_tool_action_is_checked_per_hand_along_its_whole_motion():
+    """The README's cucumber plan on the kitchen layout: the cucumber lies at the robot's right,
+    x = 0.42 m; the blind plan's cut (knife in the right hand, 15 cm behind its blade) cannot
+    reach waypoint 1 (issue 22). The hook plans the whole motion per hand, so the returned
+    plan runs on the kitchen; Mind.plan(executor="baxter") consults it by default."""
+    from reasoner import Mind
+    from executors.baxter.scene import default_scene
+    goal, objects = "divided(cucumber) & on_top(cucumber,plate)", ["knife", "cucumber", "plate"]
+    mind = Mind()
+    blind = mind.plan(goal, objects=objects)
+    report = BaxterExecutor().execute(blind.plan, scene="kitchen")
+    assert not report.success and "unreachable" in report.commands[2].reason
+    hook = Feasibility(default_scene())
+    assert not hook.use(Command.parse("Cut(knife, cucumber)"), "RightHand")
+    assert hook.use(Command.parse("Cut(knife, cucumber)"), "LeftHand")
+    outcome = mind.plan(goal, objects=objects, executor="baxter", scene="kitchen")
+    assert outcome.plan.commands[0] == Command.parse("Grasp_PoS(LeftHand, knife)")
+    report = mind.execute(outcome, executor="baxter", scene="kitchen")
+    assert report.success, [(c.command, c.reason) for c in report.commands if not c.success]

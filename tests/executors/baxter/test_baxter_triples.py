@@ -12,7 +12,7 @@ TRIPLES = spec_triples()
 def test_twelve_triples_succeed_in_simulation():
     failures = []
     for text in TRIPLES:
-        report = BaxterExecutor().execute(Plan.parse(text))
+        report = BaxterExecutor().execute(Plan.parse(text), scene="kitchen")
         failures += [(c.command, c.reason) for c in report.commands if not c.success]
         assert report.details["consequences"], text
     assert failures == []
@@ -20,6 +20,6 @@ def test_twelve_triples_succeed_in_simulation():
 
 @pytest.mark.slow
 def test_stick_figure_animation(tmp_path):
-    report = BaxterExecutor().execute(Plan.parse(TRIPLES[0]), out=str(tmp_path), gif="true")
+    report = BaxterExecutor().execute(Plan.parse(TRIPLES[0]), scene="kitchen", out=str(tmp_path), gif="true")
     assert report.success
     assert (tmp_path / "arms.gif").read_bytes()[:6] == b"GIF89a"
