@@ -111,7 +111,7 @@ def plan_tree_steps(commands, forests) -> list[tuple[str, list]]:
     final forest (where the hands have let go and the trees have fallen apart)."""
     from .macfg import triplets_from_commands
     triplets = triplets_from_commands(commands)
-    return [(str(t), list(f)) for t, f in zip(triplets, forests)]
+    return [(str(t), [tree.strip_ids() for tree in f]) for t, f in zip(triplets, forests)]
 
 
 def during(event, triplets) -> list[str]:
@@ -275,9 +275,11 @@ def write_demo_report(out, truth, episode, events, frames_dir, goal, reached, ou
             f"other objects: <code>{rp.esc(goal)}</code> ({outcome.steps} steps, optimal: {outcome.optimal}).</p>")
     body += "<ol>" + "".join(f"<li><code>{rp.esc(c)}</code></li>" for c in outcome.plan.commands) + "</ol>"
     if outcome.forests:
-        body += ("<p>The plan as the trees a person performing it would produce, step by step (each tool action "
-                 "is followed by its end, e.g. <code>FinishedCut</code>, which splits the tree again; at the end the "
-                 "hands have let go, so the final forest is the objects as separate leaves):</p>")
+        last = outcome.forests[-1]
+        body += ("<p>The plan as the trees a person performing it would produce, step by step (a tool action "
+                 "is followed by its end, e.g. <code>FinishedCut</code>, which splits its tree again"
+                 + ("; at the end the hands have let go, so the final forest is the objects as separate leaves"
+                    if len(last) and all(t.is_preterminal for t in last) else "") + "):</p>")
         body += "".join(f'<div class="step"><p>{i}. <code>{rp.esc(t)}</code></p>{rp.forest_svg(f)}</div>'
                         for i, (t, f) in enumerate(plan_tree_steps(outcome.plan.commands, outcome.forests), 1))
     sections.append(rp.Section("plan", "Plan for the robot", body))
