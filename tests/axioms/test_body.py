@@ -1,6 +1,7 @@
 """The body model (reasoner/axioms/body.toml): one source for the planner's preconditions and
 the executors' refusals (issue 22 §3)."""
 import json
+from pathlib import Path
 
 import pytest
 
@@ -109,3 +110,17 @@ def test_plan_json_is_a_plan_file(tmp_path):
     p = read_plan(path)
     assert isinstance(p, Plan) and p.commands == r.plan.commands and p.goal == r.goal and p.source == "planned"
     assert data["plan"] == data["commands"] and data["steps"] == len(p.commands)
+
+
+def test_plan_cli_executor_options(capsys):
+    from reasoner.cli import main
+    seed = str(Path(__file__).resolve().parents[2] / "corpora" / "maniac" / "seed.ccg")
+    base = ["plan", "--lexicon", seed, "--objects", "knife,tomato", "--goal", "divided(tomato)", "--json"]
+    assert main(base) == 0
+    blind = json.loads(capsys.readouterr().out)
+    assert main(base + ["--executor", "log"]) == 0          # an executor with no check can do anything
+    assert json.loads(capsys.readouterr().out)["commands"] == blind["commands"]
+    assert main(base + ["--scene", "kitchen.json"]) == 2    # a scene needs its executor
+    assert "--scene needs --executor" in capsys.readouterr().err
+    assert main(base + ["--executor", "nosuch"]) == 2
+    assert "no executor plugin named 'nosuch'" in capsys.readouterr().err
