@@ -127,6 +127,13 @@ def during(event, triplets) -> list[str]:
     return out
 
 
+def event_text(event, triplets) -> str:
+    """A consequence event with the tool action it happened during: ``DIVIDE(o4, o5) during Knife Cut
+    Cucumber``."""
+    context = during(event, triplets)
+    return str(event) + (f" during {'; '.join(context)}" if context else "")
+
+
 def _lower(word: str) -> str:
     return word[:1].lower() + word[1:]
 
@@ -228,19 +235,16 @@ def write_demo_report(out, truth, episode, events, frames_dir, goal, reached, ou
     for f in keys:
         path = frames_dir / f"frame_{f:05d}.png"
         if path.exists():
-            what = [str(t) for t in episode.triplets if t.start == f] + [str(e) for e in events if e.start == f]
+            what = ([str(t) for t in episode.triplets if t.start == f]
+                    + [event_text(e, episode.triplets) for e in events if e.start == f])
             figs.append(rp.image(path, out, f"frame {f}: " + "; ".join(what), width=240))
     timeline_png = next(iter(sorted(frames_dir.glob("*timeline*.png"))), None) if frames_dir.exists() else None
     body = f'<div class="frames">{"".join(figs)}</div>'
     body += f"<p>Overlays: tracked segments, sample points and fixations drawn by the consequences plugin. Video: <code>{rp.esc(Path(truth.video or 'kitchen.avi').name)}</code>.</p>"
     sections.append(rp.Section("frames", "Key frames", body))
 
-    def event_label(e) -> str:
-        context = during(e, episode.triplets)
-        return f"{e.kind.value} {','.join(e.objects)}" + (f" (during {'; '.join(context)})" if context else "")
-
     rows = [("triplets (lab)", [(t.start or 0, t.end or t.start or 0, f"{t.subject} {t.action} {t.patient}") for t in episode.triplets]),
-            ("consequences", [(e.start or 0, e.end or e.start or 0, event_label(e)) for e in events]),
+            ("consequences", [(e.start or 0, e.end or e.start or 0, event_text(e, episode.triplets)) for e in events]),
             ("ground truth", [(t.start or 0, t.end or t.start or 0, str(t)) for t in with_partners(list(truth.triplets))])]
     correct, found, true = scores
     body = rp.timeline_svg(rows, truth.frames)

@@ -40,3 +40,10 @@ def test_report_page_mode_follows_the_umask(tmp_path):
     finally:
         os.umask(old)
     assert stat.S_IMODE(page.stat().st_mode) == 0o644
+
+
+def test_event_text_names_the_action():
+    from reasoner.demo import event_text
+    cut = Triplet(subject="Knife", action="Cut", patient="Cucumber", start=40, end=70)
+    event = Consequence(kind=ConsequenceKind.DIVIDE, objects=("o4", "o5"), start=60, end=65)
+    assert event_text(event, [cut]) == "DIVIDE(o4, o5) during Knife Cut Cucumber"
