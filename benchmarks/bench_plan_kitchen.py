@@ -18,7 +18,8 @@ export), so it is no oracle here. The optimum is taken from the exact planners t
 axioms, whichever finishes within ``--limit``: ``asp`` = our sequential prover
 (``plan(..., optimal=True)``: one action per step, the first horizon with a plan), ``fd`` = Fast
 Downward's blind A* on the derived-predicate export (exact, but it scales only to a few objects).
-Both are run; where both finish they must agree (checked, reported as ``DISAGREE`` otherwise).
+Both are run (blind A* up to 12 objects, the prover up to 20: beyond, neither finished in 10 s in
+a first run); where both finish they must agree (checked, reported as ``DISAGREE`` otherwise).
 Fast Downward's A* + LM-cut runs on the export *without* axioms as the time reference
 (``FD-lmcut``: its plan length is an optimum of a different problem, shown in brackets).
 
@@ -131,6 +132,8 @@ TASKS = (
     Task("mixed-6", 20, "divided(tomato) & divided(cucumber) & on_top(cucumber,plate) & contained(bowl,tomato) & on_top(mug,tray) & contained(pot,egg)"),
     Task("mixed-8", 30, "divided(tomato) & divided(cucumber) & divided(onion) & on_top(tomato,plate) & on_top(cucumber,plate) & contained(bowl,onion) & on_top(cup,tray) & contained(pot,egg)"),
 )
+BLIND_OBJECTS = 12    # Fast Downward's blind A* (with axioms) is run up to this many objects
+PROVER_OBJECTS = 20   # our sequential prover is run up to this many objects
 QUICK = ("cut-1", "place-2", "sandwich-build", "kind-cut-hide", "serve", "mixed-6", "soup")
 
 WORKER = """
@@ -200,7 +203,8 @@ def ours(task: Task, limit: float, optimal: bool, execute: bool) -> dict:
 
 
 def fd_runs(task: Task, limit: float) -> tuple[tuple, tuple]:
-    """(FD blind A* on the axiom export, FD LM-cut on the axiom-free export): (time, steps) each."""
+    """(FD blind A* on the axiom export, FD LM-cut on the axiom-free export): (time, steps, note)
+    each. Blind A* runs up to BLIND_OBJECTS objects only (at 20 it did not finish in 10 s)."""
     from dataclasses import replace
 
     from reasoner.axioms.pddl import write_pddl
@@ -209,6 +213,9 @@ def fd_runs(task: Task, limit: float) -> tuple[tuple, tuple]:
     out = []
     for flavour, search, dom in (("adl", "astar(blind())", d),
                                  ("strips", "astar(lmcut())", replace(d, thesis=False, commonsense=False))):
+        if flavour == "adl" and task.objects > BLIND_OBJECTS:
+            out.append((None, None, "skip"))
+            continue
         with tempfile.TemporaryDirectory() as tmp:
             try:
                 write_pddl(tmp, dom, task.goal, init=list(task.init), objects=task.scene(), flavour=flavour)
@@ -246,7 +253,8 @@ def main() -> None:
     failures = []
     for task in tasks:
         r = ours(task, args.budget, False, True)
-        prover = ours(task, args.limit, True, False) if not args.no_prover else {"steps": None}
+        run_prover = not args.no_prover and task.objects <= PROVER_OBJECTS
+        prover = ours(task, args.limit, True, False) if run_prover else {"steps": None, "time": None}
         (fb_t, fb_s, fb_note), (fl_t, fl_s, fl_note) = fd_runs(task, args.limit) if not args.no_fd else ((None, None, "skip"),) * 2
         optimum, source = None, "-"
         if prover.get("steps") is not None:
@@ -263,7 +271,7 @@ def main() -> None:
         opt_text = "-" if optimum is None else f"{optimum} {source}"
         print(f"{task.name:<15} {task.objects:>4} {r.get('grounded', '-'):>3} {facts:>5} {steps if steps is not None else 'ERR':>3} "
               f"{opt_text:>7} {fmt_t(r.get('time')):>7} {r.get('rss', 0):5.0f} | "
-              f"{fmt_t(prover.get('time'), '>' + format(args.limit, 'g')):>8} {fmt_t(fb_t, fb_note):>10} "
+              f"{fmt_t(prover.get('time'), ('>' + format(args.limit, 'g')) if run_prover else 'skip'):>8} {fmt_t(fb_t, fb_note):>10} "
               f"{fmt_t(fl_t, fl_note) + ('' if fl_s is None else f' [{fl_s}]'):>10} {ratio:>10} | "
               f"{'-' if kinded is None else ('yes' if kinded else 'NO'):>5} "
               f"{'-' if 'baxter' not in r else ('ok' if r['baxter'] else 'FAIL'):>6}", flush=True)
