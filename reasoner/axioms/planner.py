@@ -269,8 +269,13 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
     except RuntimeError as exc:
         raise ReasoningError(f"clingo could not ground the planning problem: {'; '.join(ctl.messages) or exc}") from None
     if not exact:
-        return _fast_search(ctl, context, search,
-                            str(goal_term), objs, "\n".join(facts), domain.planning_program(schemas), goal_rules)
+        try:
+            return _fast_search(ctl, context, search, str(goal_term), objs, "\n".join(facts),
+                                domain.planning_program(schemas), goal_rules)
+        except _NotSequential:   # user axioms the parallel steps do not model: the prover decides
+            left = None if deadline is None else max(deadline - time.perf_counter(), 1e-3)
+            return plan(domain, goal, init, objects, horizon=horizon, time_limit=left, feasible=feasible,
+                        actions=actions, tie_break=tie_break, optimal=True, progress=progress)
     acts = sorted(s.symbol.arguments[0] for s in ctl.symbolic_atoms.by_signature("act", 1))
     ctl.add("ranks", [], "".join(f"rank({a},{i}).\n" for i, a in enumerate(acts)))
     if tie_break:
@@ -616,10 +621,14 @@ def _fast_search(ctl: clingo.Control, context, search: _Search, goal: str, objs:
     actions = [a for _, a in sorted(found, key=lambda x: (x[0], x[1]))]
     replay_ok = _replays(facts, program, goal_rules, actions, context)
     if not replay_ok:
-        raise ReasoningError(f"the fast planner's plan {', '.join(map(str, actions))} does not replay; "
-                             "plan with optimal=True")
+        raise _NotSequential(", ".join(map(str, actions)))
     return PlanResult((_as_plan(actions, goal),), (tuple(str(a) for a in actions),), len(actions), False,
                       goal, objs, time.perf_counter() - search.t0)
+
+
+class _NotSequential(Exception):
+    """The parallel plan's canonical sequence does not replay (possible only with user axioms
+    that read what the parallel steps assume no axiom reads, such as holding)."""
 
 
 def _solve_steps(ctl: clingo.Control, search: _Search, t: int, conflicts: int | None, have_plan: bool = False):

@@ -223,3 +223,11 @@ def test_progress_reports_each_horizon(kitchen):
     plan(kitchen, "divided(cucumber)", objects=["knife", *[f"thing{i}" for i in range(8)]], optimal=False,
          progress=fast.append)
     assert any("first plan" in l for l in fast)
+
+
+def test_fast_plan_that_does_not_replay_falls_back_to_the_prover(kitchen, monkeypatch):
+    import reasoner.axioms.planner as planner
+    monkeypatch.setattr(planner, "_replays", lambda *a, **k: False)
+    r = plan(kitchen, "divided(cucumber)", objects=["knife", "cucumber", *[f"thing{i}" for i in range(8)]],
+             actions=["cut"], optimal=False)
+    assert r.optimal is True and r.steps == 2   # never an unchecked plan
