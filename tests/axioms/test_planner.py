@@ -226,7 +226,7 @@ def test_progress_reports_each_horizon(kitchen):
 
 
 def test_fast_plan_that_does_not_replay_falls_back_to_the_prover(kitchen, monkeypatch):
-    import reasoner.axioms.planner as planner
+    from reasoner.axioms import planner
     monkeypatch.setattr(planner, "_replays", lambda *a, **k: False)
     r = plan(kitchen, "divided(cucumber)", objects=["knife", "cucumber", *[f"thing{i}" for i in range(8)]],
              actions=["cut"], optimal=False)
