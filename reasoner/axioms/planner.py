@@ -21,7 +21,7 @@ from typing import Callable, Iterable, Sequence
 
 import clingo
 
-from ..errors import InconsistencyError, PlanningError, ReasoningError
+from ..errors import PlanningError, ReasoningError
 from ..observations import Command, Plan
 from .asp import HANDS, Context, check_object, fact, hand_name, new_control, parse_symbol, term
 from .compiler import ActionSchema, Atom, check_atom, compile_goal, goal_literals, ground_atom, term_text
@@ -290,7 +290,7 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
             raise PlanningError(f"no plan within {time_limit:g} s (time limit reached at horizon {t})")
         return left
 
-    for t in range(0, horizon + 1):
+    for t in range(horizon + 1):
         remaining()
         if t == 0:
             ctl.ground([("state", [clingo.Number(0)]), ("check", [clingo.Number(0)])], context=context)
@@ -596,7 +596,7 @@ def _fast_search(ctl: clingo.Control, context, search: _Search, goal: str, objs:
         ctl.assign_external(clingo.Function("query", [clingo.Number(t)]), True)
 
     found = None
-    for t in range(0, search.horizon + 1):
+    for t in range(search.horizon + 1):
         grow(t)
         search.report(t)
         # a time slice per horizon: a horizon too short is often slow to refute (a counting
