@@ -1,7 +1,14 @@
 """Benchmark of reasoner.logic against nltk.sem.logic: parsing and β-normalisation on the same
 generated families, measured in one run.
 
-    .venv/bin/python benchmarks/bench_logic.py [--repeat 3] [--quick]
+    .venv/bin/python benchmarks/bench_logic.py [--repeat 3] [--quick] [--profile DIR]
+
+First the rows of issue 26, parsing *and* normalising from text on both sides (ours ``parse`` +
+``normalize``, NLTK ``Expression.fromstring`` + ``simplify()``), the goal ≥ 10x:
+- chain:  a chain of 60 applications ``(\\x.ff(x))((\\x.ff(x))(…(obj)))``;
+- wide:   8 terms ``(\\x.(p0(x) & … & p149(x)))(obj)`` of 150 conjuncts each (distinct names);
+- church: Church numerals, 6 × 6 (``mult`` applied to the numerals six and six).
+``--profile DIR`` saves a cProfile of our side of each row there (``logic_<row>.prof``).
 
 Families (size n):
 - deep:  n nested redexes ``(\\x.ff(x))((\\x.ff(x))(…(a)))``, normal form ``ff(ff(…(a)))``;
@@ -122,6 +129,46 @@ def check(family: str, n: int) -> None:
         raise SystemExit(f"normal forms differ for {family} {n}: {ours} vs {theirs}")
 
 
+def _church(n: int) -> str:
+    return "(\\F x." + "F(" * n + "x" + ")" * n + ")"
+
+
+ISSUE_ROWS = {
+    "chain of 60 applications": [r"(\x.ff(x))(" * 60 + "obj" + ")" * 60],
+    "8 x 150-conjunct wide terms": [r"(\x.(" + " & ".join(f"pr{i}_{k}(x)" for i in range(150)) + f"))(obj{k})"
+                                    for k in range(8)],
+    "Church numerals 6 x 6": [r"(\M N F.M(N(F)))(" + _church(6) + "," + _church(6) + ")"],
+}
+
+
+def issue_rows(repeat: int, profile_dir: str | None) -> None:
+    """Parse + normalise from text, ours and NLTK's, alternating in one run (CPU time, best of)."""
+    print(f"parse + normalise from text (process CPU ms, best of {max(repeat, 5)}; goal >= 10x)")
+    head = f"{'work':<30} {'ours ms':>9} {'(parse':>8} {'normal)':>8} {'nltk ms':>9} {'ratio':>7}  goal"
+    print(head)
+    print("-" * len(head))
+    for name, texts in ISSUE_ROWS.items():
+        for t in texts:   # the same normal form on both sides
+            theirs = nl.Expression.fromstring(t).simplify()
+            if not alpha_equivalent(normalize(parse(t)), parse(str(theirs))):
+                raise SystemExit(f"normal forms differ for {name}")
+        ours_t, _ = timed(lambda: [normalize(parse(t)) for t in texts], max(repeat, 5))
+        parse_t, _ = timed(lambda: [parse(t) for t in texts], max(repeat, 5))
+        terms = [parse(t) for t in texts]
+        norm_t, _ = timed(lambda: [normalize(t) for t in terms], max(repeat, 5))
+        theirs_t, _ = timed(lambda: [nl.Expression.fromstring(t).simplify() for t in texts], max(repeat, 5))
+        ratio = theirs_t / ours_t
+        print(f"{name:<30} {ours_t * 1e3:>9.3f} {parse_t * 1e3:>8.3f} {norm_t * 1e3:>8.3f} "
+              f"{theirs_t * 1e3:>9.3f} {ratio:>6.1f}x  {'met' if ratio >= 10 else 'not met'} (>= 10x)", flush=True)
+        if profile_dir:
+            import cProfile
+            Path(profile_dir).mkdir(parents=True, exist_ok=True)
+            slug = name.split()[0].lower()
+            cProfile.runctx("for _ in range(200): [normalize(parse(t)) for t in texts]", globals(),
+                            {"texts": texts}, str(Path(profile_dir) / f"logic_{slug}.prof"))
+    print()
+
+
 def rows(repeat: int, quick: bool):
     parse_sizes = [25, 50, 100, 190] if quick else [25, 50, 100, 190, 1000, 10000]
     norm_sizes = [25, 100, 250] if quick else [25, 100, 250, 500, 1000, 10000]
@@ -146,7 +193,9 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--quick", action="store_true", help="small sizes only")
+    ap.add_argument("--profile", metavar="DIR", help="save a cProfile of our side of each issue-26 row")
     args = ap.parse_args(argv)
+    issue_rows(args.repeat, args.profile)
     print("reasoner.logic vs nltk.sem.logic (process CPU seconds, best of "
           f"{args.repeat}; peak MiB by tracemalloc, ours / nltk)")
     head = f"{'family':<16} {'size':>6} {'ours (s)':>10} {'nltk (s)':>16} {'ratio':>8} {'peak MiB':>15}"

@@ -3,15 +3,27 @@ parser) on the same random visual sentences, and the on-line parser's throughput
 generated triplet stream (no peer: NLTK has no on-line MACFG parser).
 
     .venv/bin/python benchmarks/bench_macfg.py [--sentences 300] [--triplets 100000] [--seed 0]
+        [--cli-sentences 4000] [--cli-observations 100002] [--million] [--quick] [--profile DIR]
 
 Prints our time, the peer's time, their ratio and peak memory (tracemalloc) for the Viterbi
 parser; triplets per second, per-window cost and peak RSS for the on-line parser.
+
+The end-to-end rows of issue 26 run the installed CLI as a user would, JSON in and out, each in
+its own process (CPU time and peak RSS of that process from ``wait4``):
+- ``mirror commands FILE --json`` on 4,000 random visual sentences, per sentence with start-up
+  excluded (the run on 4,000 minus a run on one sentence), against NLTK's ViterbiParser on the
+  same sentences in this process (its per-sentence PCFG built, and parse only);
+- ``mirror trees FILE`` on 100,002 generated observations (observations/s, start-up included),
+  and with ``--million`` on 10^6 as well: the same rate and a bounded RSS show a flat cost.
+``--profile DIR`` saves a cProfile of each CLI run (in-process) as ``macfg_<command>.prof``.
 """
 from __future__ import annotations
 
 import argparse
 import gc
 import itertools
+import os
+import tempfile
 import random
 import resource
 import statistics
@@ -137,13 +149,123 @@ def bench_online(n: int, seed: int, window: int = 10_000) -> None:
         del parser, chunks
 
 
+# the CLI as `mirror` runs it, reporting its own peak RSS at exit: VmHWM belongs to the process's
+# own address space (ru_maxrss would count the benchmark's pages: Linux carries a parent's peak
+# into a child across fork/spawn and exec)
+_CHILD = """import atexit, sys
+def _hwm():
+    try:
+        with open('/proc/self/status') as f:
+            sys.stderr.write(''.join('@' + l for l in f if l.startswith('VmHWM')))
+    except OSError:
+        pass
+atexit.register(_hwm)
+from reasoner.cli import main
+sys.argv[0] = 'mirror'
+sys.exit(main(sys.argv[1:]))
+"""
+MIRROR = [sys.executable, "-c", _CHILD]
+
+
+def run_cli(args: list[str]) -> tuple[float, float, int]:
+    """CPU seconds (user + sys), wall seconds and peak RSS (KiB) of one ``mirror`` process; its
+    stdout goes to /dev/null. Started with posix_spawn and reaped with wait4 for its own usage."""
+    with tempfile.TemporaryFile() as err:
+        actions = [(os.POSIX_SPAWN_OPEN, 1, os.devnull, os.O_WRONLY, 0),
+                   (os.POSIX_SPAWN_DUP2, err.fileno(), 2)]
+        t0 = time.perf_counter()
+        pid = os.posix_spawn(sys.executable, MIRROR + args, os.environ, file_actions=actions)
+        _, status, usage = os.wait4(pid, 0)
+        wall = time.perf_counter() - t0
+        code = os.waitstatus_to_exitcode(status)
+        err.seek(0)
+        text = err.read().decode()
+        if code != 0:
+            raise SystemExit(f"mirror {' '.join(args)} failed ({code}): {text}")
+    hwm = [int(line.split()[1]) for line in text.splitlines() if line.startswith("@VmHWM")]
+    return usage.ru_utime + usage.ru_stime, wall, hwm[0] if hwm else usage.ru_maxrss
+
+
+def profile_cli(args: list[str], path: Path) -> None:
+    import contextlib
+    import cProfile
+    import io
+    from reasoner.cli import main as mirror_main
+    with contextlib.redirect_stdout(io.StringIO()):
+        cProfile.runctx("mirror_main(args)", {"mirror_main": mirror_main, "args": args}, {}, str(path))
+
+
+def write_sentences(path: Path, n: int, seed: int) -> list:
+    rng = random.Random(seed)
+    sentences = [random_visual_sentence(rng) for _ in range(n)]
+    with open(path, "w", encoding="utf-8") as f:
+        for vs in sentences:
+            f.write(vs.model_dump_json(exclude={"type"}) + "\n")
+    return sentences
+
+
+def bench_cli(n_sentences: int, n_obs: int, million: bool, seed: int, peer_sentences: int,
+              profile_dir: str | None) -> None:
+    print(f"End to end through the CLI (one process per run; CPU = user + sys of that process; "
+          f"load {os.getloadavg()[0]:.1f} at start)")
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        sentences = write_sentences(tmp / "vs.jsonl", n_sentences, seed)
+        write_sentences(tmp / "one.jsonl", 1, seed)
+        # our per-sentence cost: n sentences minus one (start-up excluded), best of 2
+        runs = [run_cli(["commands", str(tmp / "vs.jsonl"), "--json"]) for _ in range(2)]
+        ones = [run_cli(["commands", str(tmp / "one.jsonl"), "--json"]) for _ in range(2)]
+        ours = (min(r[0] for r in runs) - min(o[0] for o in ones)) / (n_sentences - 1)
+        rss = max(r[2] for r in runs)
+        # the peer on the first sentences, in this process (its grammar built per sentence)
+        subset = sentences[:peer_sentences]
+        t_full = best_of(lambda: [next(nltk.ViterbiParser(nltk_equivalent(vs)[0]).parse(nltk_equivalent(vs)[1]))
+                                  for vs in subset], 1)[1] / len(subset)
+        prepared = [nltk_equivalent(vs) for vs in subset]
+        t_parse = best_of(lambda: [next(nltk.ViterbiParser(g).parse(toks)) for g, toks in prepared], 1)[1] / len(subset)
+        print(f"  mirror commands FILE --json, {n_sentences} visual sentences (48 objects, 10 actions, 6 grasps):")
+        print(f"    ours {ours * 1e3:.3f} ms/sentence CPU (start-up {min(o[0] for o in ones):.2f} s excluded), "
+              f"peak RSS {rss / 1024:.0f} MiB")
+        print(f"    peer nltk.ViterbiParser on {len(subset)} of them: {t_full * 1e3:.2f} ms/sentence building the "
+              f"sentence PCFG, {t_parse * 1e3:.2f} ms parse only")
+        print(f"    ratio {t_full / ours:.1f}x (with the PCFG), {t_parse / ours:.1f}x (parse only); goal >= 50x: "
+              f"{'met' if t_full / ours >= 50 else 'not met'}", flush=True)
+        sizes = [n_obs] + ([1_000_000] if million else [])
+        for n in sizes:
+            path = tmp / f"trip{n}.txt"
+            with open(path, "w", encoding="utf-8") as f:
+                for t in iter_episode(n, seed=seed):
+                    f.write(f"{t.subject} {t.action} {t.patient}\n")
+            cpu, wall, rss = min((run_cli(["trees", str(path)]) for _ in range(2)), key=lambda r: r[0])
+            print(f"  mirror trees FILE, {n:,} observations (penn out, start-up included): "
+                  f"{n / cpu:,.0f} obs/s CPU, {n / wall:,.0f} obs/s wall; {cpu / n * 1e6:.1f} us/observation; "
+                  f"peak RSS {rss / 1024:.0f} MiB; goal >= 30,000 obs/s: {'met' if n / cpu >= 30_000 else 'not met'}",
+                  flush=True)
+        if profile_dir:
+            out = Path(profile_dir)
+            out.mkdir(parents=True, exist_ok=True)
+            profile_cli(["commands", str(tmp / "vs.jsonl"), "--json"], out / "macfg_commands.prof")
+            profile_cli(["trees", str(tmp / f"trip{n_obs}.txt")], out / "macfg_trees.prof")
+            print(f"  profiles saved in {out}/macfg_commands.prof, macfg_trees.prof")
+    print()
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sentences", type=int, default=300)
     ap.add_argument("--triplets", type=int, default=100_000)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--cli-sentences", type=int, default=4000)
+    ap.add_argument("--cli-observations", type=int, default=100_002)
+    ap.add_argument("--peer-sentences", type=int, default=200, help="sentences NLTK parses for its per-sentence cost")
+    ap.add_argument("--million", action="store_true", help="also run mirror trees on 10^6 observations")
+    ap.add_argument("--quick", action="store_true", help="smaller CLI runs")
+    ap.add_argument("--profile", metavar="DIR", help="save cProfiles of the CLI runs")
     args = ap.parse_args(argv)
+    if args.quick:
+        args.cli_sentences, args.cli_observations, args.peer_sentences = 1000, 30_000, 60
+    bench_cli(args.cli_sentences, args.cli_observations, args.million, args.seed, args.peer_sentences, args.profile)
     bench_viterbi(args.sentences, args.seed, args.repeat)
     bench_online(args.triplets, args.seed)
     return 0

@@ -225,6 +225,9 @@ class Belief(BaseModel):
         """Masses are numbers: a string ``"1"`` or a boolean ``true`` is refused, not coerced."""
         if isinstance(p, dict):
             for label, mass in p.items():
+                kind = type(mass)
+                if kind is float or kind is int:  # JSON's numbers, told apart without the ABC check
+                    continue
                 if isinstance(mass, bool) or not isinstance(mass, numbers.Real):
                     # a ValueError, not a TypeError: pydantic reports only ValueError as a field's problem
                     raise ValueError(f"belief mass of {label!r} is a JSON {json_kind(mass)} "  # noqa: TRY004
@@ -239,7 +242,7 @@ class Belief(BaseModel):
         for label, mass in p.items():
             if not isinstance(label, str) or not label:
                 raise ValueError(f"belief label {label!r} must be a non-empty string")
-            if math.isnan(mass) or math.isinf(mass):
+            if not math.isfinite(mass):
                 raise ValueError(f"belief mass of {label!r} is {mass}, not a finite number")
             if mass < 0:
                 raise ValueError(f"belief mass of {label!r} is negative ({mass})")

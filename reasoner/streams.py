@@ -8,6 +8,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import re
 import sys
 from pathlib import Path
 from typing import Iterable, Iterator
@@ -17,7 +18,7 @@ from .fileio import atomic_write, read_text
 from .observations import (Command, Plan, Triplet, VisualSentence, parse_observation)
 
 __all__ = ["parse_triplet_line", "read_triplets", "iter_triplets", "read_visual_sentences",
-           "read_observations", "read_plan", "write_jsonl", "triplets_from_text", "sniff_format", "load_json"]
+           "read_observations", "read_plan", "write_jsonl", "triplets_from_text", "iter_triplets_from_text", "sniff_format", "load_json"]
 
 
 def parse_triplet_line(line: str, *, source: str | None = None, lineno: int | None = None,
@@ -36,10 +37,30 @@ def parse_triplet_line(line: str, *, source: str | None = None, lineno: int | No
                              source=source, line=lineno) from None
     elif index is not None:
         start = end = index
-    try:
-        return Triplet(subject=parts[0], action=parts[1], patient=parts[2], start=start, end=end)
-    except ValidationError as exc:
-        raise ValidationError(exc.message, source=source, line=lineno) from None
+    key = (parts[0], parts[1], parts[2])
+    template = _VALIDATED.get(key)
+    if template is None:
+        try:
+            triplet = Triplet(subject=parts[0], action=parts[1], patient=parts[2], start=start, end=end)
+        except ValidationError as exc:
+            raise ValidationError(exc.message, source=source, line=lineno) from None
+        if len(parts) == 3:
+            if len(_VALIDATED) >= 4096:
+                _VALIDATED.clear()
+            _VALIDATED[key] = triplet
+        return triplet
+    if len(parts) == 5:   # a span read from the line: validated with the triplet
+        try:
+            return Triplet(subject=parts[0], action=parts[1], patient=parts[2], start=start, end=end)
+        except ValidationError as exc:
+            raise ValidationError(exc.message, source=source, line=lineno) from None
+    # the same three names validated before (a stream repeats its entities and actions): a copy
+    # with this line's span (an observation index, or none) skips validating them again
+    return template.model_copy(update={"start": start, "end": end}) if template.start != start else template
+
+
+# (subject, action, patient) of text lines -> the Triplet they validated to (bounded)
+_VALIDATED: dict[tuple[str, str, str], Triplet] = {}
 
 
 def sniff_format(text: str) -> str:
@@ -60,7 +81,17 @@ def load_json(text: str, source: str | None = None, *, line: int | None = None, 
               error: type[MirrorError] = ParseError, what: str = "not valid JSON"):
     """``json.loads`` whose every failure is one ``error`` naming the source, line and column:
     a syntax error, nesting too deep (``RecursionError``) or an integer past Python's digit limit
-    (a ``ValueError``). ``line``: the line ``text`` starts on in ``full_text`` (JSONL records)."""
+    (a ``ValueError``). ``line``: the line ``text`` starts on in ``full_text`` (JSONL records).
+
+    orjson reads it when it can (5x faster on belief records); whatever orjson refuses (bad JSON,
+    NaN, 1e400, lone surrogates, deep nesting) is read by ``json.loads``, and so is any text
+    with a run of 19 digits or more (orjson reads an integer past 64 bits as a float), so the
+    values and the errors are ``json``'s."""
+    if _orjson_loads is not None and _LONG_INTEGER.search(text) is None:
+        try:
+            return _orjson_loads(text)
+        except ValueError:  # orjson.JSONDecodeError
+            pass
     try:
         return json.loads(text)
     except RecursionError:
@@ -74,8 +105,28 @@ def load_json(text: str, source: str | None = None, *, line: int | None = None, 
                     source=source, line=line) from None
 
 
+try:
+    from orjson import loads as _orjson_loads
+except ImportError:  # pragma: no cover - orjson is a dependency; json alone gives the same values
+    _orjson_loads = None
+# an integer literal orjson would read as a float (19 digits or more; in a string it only costs
+# the fast path)
+_LONG_INTEGER = re.compile(r"(?<![.\deE+])\d{19,}(?![.\deE])")
+
+
+def _lines(text: str, block: int = 1 << 20) -> Iterator[str]:
+    """``text.splitlines()`` one line at a time: blocks of about ``block`` characters cut after a
+    '\n' (so a '\r\n' stays whole and every block but the last ends a line), each split alone."""
+    start, n = 0, len(text)
+    while start < n:
+        end = text.find("\n", start + block)
+        end = n if end < 0 else end + 1
+        yield from text[start:end].splitlines()
+        start = end
+
+
 def _jsonl_records(text: str, source: str) -> Iterator[tuple[int, dict]]:
-    for lineno, line in enumerate(text.splitlines(), 1):
+    for lineno, line in enumerate(_lines(text), 1):
         s = line.strip()
         if not s or s.startswith("#"):
             continue
@@ -87,8 +138,12 @@ def _jsonl_records(text: str, source: str) -> Iterator[tuple[int, dict]]:
 
 def triplets_from_text(text: str, source: str = "<text>", fmt: str | None = None) -> list[Triplet]:
     """Triplets from text in any of the three formats (``fmt`` sniffed when not given)."""
+    return list(iter_triplets_from_text(text, source, fmt))
+
+
+def iter_triplets_from_text(text: str, source: str = "<text>", fmt: str | None = None) -> Iterator[Triplet]:
+    """``triplets_from_text`` one at a time (a long stream is never held as a list of triplets)."""
     fmt = fmt or sniff_format(text)
-    out: list[Triplet] = []
     if fmt == "jsonl":
         for lineno, record in _jsonl_records(text, source):
             try:
@@ -98,7 +153,7 @@ def triplets_from_text(text: str, source: str = "<text>", fmt: str | None = None
                 raise ValidationError(exc.message, source=source, line=lineno) from None
             if not isinstance(obs, Triplet):
                 raise ValidationError(f"expected a triplet record, got {obs.type}", source=source, line=lineno)
-            out.append(obs)
+            yield obs
     elif fmt == "csv":
         reader = csv.reader(io.StringIO(text))
         try:
@@ -123,18 +178,17 @@ def triplets_from_text(text: str, source: str = "<text>", fmt: str | None = None
                                      source=source, line=lineno)
                 record = dict(zip(["subject", "action", "patient", "start", "end"], (c.strip() for c in row)))
             try:
-                out.append(Triplet.model_validate(record))
+                yield Triplet.model_validate(record)
             except ValidationError as exc:
                 raise ValidationError(exc.message, source=source, line=lineno) from None
     else:
         index = 0
-        for lineno, line in enumerate(text.splitlines(), 1):
+        for lineno, line in enumerate(_lines(text), 1):
             s = line.split("#", 1)[0].strip()
             if not s:
                 continue
-            out.append(parse_triplet_line(s.rstrip(";"), source=source, lineno=lineno, index=index))
+            yield parse_triplet_line(s.rstrip(";"), source=source, lineno=lineno, index=index)
             index += 1
-    return out
 
 
 def read_triplets(path: str | Path, fmt: str | None = None) -> list[Triplet]:

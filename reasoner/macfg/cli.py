@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import json
+import shutil
 import sys
+import tempfile
 import warnings
 from pathlib import Path
 
 from ..errors import MACFGError, MirrorError, ValidationError
 from ..fileio import read_stdin, read_text
-from ..streams import read_visual_sentences, triplets_from_text
+from ..streams import iter_triplets_from_text, read_visual_sentences, triplets_from_text
 
 __all__ = ["register", "cmd_trees", "cmd_commands", "cmd_treebank", "cmd_grammar"]
 
@@ -70,50 +72,72 @@ def _follow(args, parser) -> int:
     return 1 if parser.errors else 0
 
 
+def _iter_triplets(path: str):
+    if path == "-":
+        return iter_triplets_from_text(read_stdin(), source="<stdin>")
+    return iter_triplets_from_text(read_text(path), source=path)
+
+
 def cmd_trees(args) -> int:
     from . import OnlineParser, Treebank, episode_from_parser, load_grammar, write_treebank
     from .actions import load_action_table
     from .commands import commands_from_forests
     grammar = load_grammar(args.grammar) if args.grammar else None
     table = load_action_table(args.actions) if args.actions else None
-    parser = OnlineParser(grammar, table, lenient=args.lenient)
     if args.follow:
         if args.commands or args.treebank:
             raise ValidationError("--follow prints forests as they come; it does not combine with --commands or --treebank")
         if args.format == "svg":
             raise ValidationError("--follow prints forests as they come; --format svg draws the whole sequence "
                                   "as one picture (use penn, text, json or dot with --follow)")
-        return _follow(args, parser)
-    triplets = _read_triplets(args.file)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # reported below from parser.warnings
-        for t in triplets:
-            try:
-                parser.feed(t)
-            except MirrorError as exc:
-                raise type(exc)(exc.message, source=args.file if args.file != "-" else "<stdin>") from None
-    for msg in parser.warnings:
-        print(f"mirror: warning: {msg}", file=sys.stderr)
-    for err in parser.errors:
-        print(f"mirror: error (lenient, skipped): {err.message}", file=sys.stderr)
-    if args.treebank:
-        from .treebank import episode_name
-        name = args.episode or episode_name("stdin" if args.file == "-" else Path(args.file).stem)
-        write_treebank(args.treebank, Treebank((episode_from_parser(name, parser, {"source": args.file}),)))
-    out: list[str] = []
-    if args.commands:
-        cmds = commands_from_forests(parser.forests(), grasp_types=parser.grasp_types,
-                                     default_grasp=args.default_grasp, grammar=parser.grammar)
-        out = [json.dumps([str(c) for c in cmds])] if args.format == "json" else [str(c) for c in cmds]
-    elif args.format == "svg":  # drawn by the project (reasoner.report): no graphviz needed
-        from ..report import forests_svg_document
-        out = [forests_svg_document([
-            (f"after observation {step.index}: {step.observation}" + (" (rejected)" if step.error else ""),
-             [t if args.ids else t.strip_ids() for t in step.forest]) for step in parser.history]).rstrip("\n")]
-    else:
-        for step in parser.history:
-            out.extend(_format_step(step, args.format, args.ids))
-    sys.stdout.write("".join(line + "\n" for line in out))
+        return _follow(args, OnlineParser(grammar, table, lenient=args.lenient))
+    # printing forests needs only the latest step: the history stays one step long and the
+    # output is spooled (to a temporary file past 4 MiB), written out only when the whole stream
+    # parsed, so memory stays bounded however long the stream (a tree bank, the commands and the
+    # svg picture need the whole history)
+    keep = bool(args.treebank or args.commands or args.format == "svg")
+    parser = OnlineParser(grammar, table, lenient=args.lenient, max_history=None if keep else 1)
+    source = args.file if args.file != "-" else "<stdin>"
+    fmt, ids = args.format, args.ids
+    with tempfile.SpooledTemporaryFile(max_size=1 << 22, mode="w+", encoding="utf-8", newline="") as out:
+        write = out.write
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # reported below from parser.warnings
+            feed = parser.feed
+            for t in _iter_triplets(args.file):
+                try:
+                    feed(t)
+                except MirrorError as exc:
+                    raise type(exc)(exc.message, source=source) from None
+                if not keep:
+                    if fmt == "penn" and not ids:
+                        write(parser.latest.forest.to_penn())
+                        write("\n")
+                    else:
+                        write("".join(line + "\n" for line in _format_step(parser.latest, fmt, ids)))
+        for msg in parser.warnings:
+            print(f"mirror: warning: {msg}", file=sys.stderr)
+        for err in parser.errors:
+            print(f"mirror: error (lenient, skipped): {err.message}", file=sys.stderr)
+        if args.treebank:
+            from .treebank import episode_name
+            name = args.episode or episode_name("stdin" if args.file == "-" else Path(args.file).stem)
+            write_treebank(args.treebank, Treebank((episode_from_parser(name, parser, {"source": args.file}),)))
+        if args.commands:
+            cmds = commands_from_forests(parser.forests(), grasp_types=parser.grasp_types,
+                                         default_grasp=args.default_grasp, grammar=parser.grammar)
+            lines = [json.dumps([str(c) for c in cmds])] if args.format == "json" else [str(c) for c in cmds]
+            write("".join(line + "\n" for line in lines))
+        elif fmt == "svg":  # drawn by the project (reasoner.report): no graphviz needed
+            from ..report import forests_svg_document
+            write(forests_svg_document([
+                (f"after observation {step.index}: {step.observation}" + (" (rejected)" if step.error else ""),
+                 [t if ids else t.strip_ids() for t in step.forest]) for step in parser.history]).rstrip("\n") + "\n")
+        elif keep:
+            for step in parser.history:
+                write("".join(line + "\n" for line in _format_step(step, fmt, ids)))
+        out.seek(0)
+        shutil.copyfileobj(out, sys.stdout, 1 << 16)
     return 1 if parser.errors else 0
 
 

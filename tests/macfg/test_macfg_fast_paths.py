@@ -1,0 +1,112 @@
+"""The fast paths of issue 26 give what the plain ones gave: streamed `mirror trees` output,
+lazily split lines, validated-once triplets, orjson-read JSON, cached Penn brackets."""
+import json
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from reasoner.cli import main
+from reasoner.errors import ParseError
+from reasoner.macfg import OnlineParser, simulate_episode
+from reasoner.macfg.tree import Tree, parse_tree
+from reasoner.observations import Triplet
+from reasoner.streams import (
+    _lines,
+    iter_triplets_from_text,
+    load_json,
+    parse_triplet_line,
+    triplets_from_text,
+)
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.sampled_from(["a", "bb ", "\n", "\r", "\r\n", "\x0b", "\u2028", "\x1c"]), max_size=40).map("".join),
+       st.integers(1, 8))
+def test_lines_are_splitlines(text, block):
+    assert list(_lines(text, block)) == text.splitlines()
+
+
+def test_triplet_lines_validated_once_are_equal_to_validated_ones():
+    text = "LeftHand Grasp Knife\nleft Grasp Knife\nLeftHand Grasp Knife 3 4\nLeftHand Grasp Knife\n"
+    got = triplets_from_text(text)
+    assert got == list(iter_triplets_from_text(text))
+    want = [Triplet(subject="LeftHand", action="Grasp", patient="Knife", start=0, end=0),
+            Triplet(subject="left", action="Grasp", patient="Knife", start=1, end=1),
+            Triplet(subject="LeftHand", action="Grasp", patient="Knife", start=3, end=4),
+            Triplet(subject="LeftHand", action="Grasp", patient="Knife", start=3, end=3)]
+    assert got == want and [hash(t) for t in got] == [hash(t) for t in want]
+    # a span read from a line is still checked when the names were seen before
+    with pytest.raises(Exception, match="before start"):
+        parse_triplet_line("LeftHand Grasp Knife 5 4")
+    with pytest.raises(Exception, match="not a name"):
+        parse_triplet_line("LeftHand Gr@sp Knife")
+
+
+@pytest.mark.parametrize("text", ['{"a": NaN}', "[1e400]", "1" * 30, "-9223372036854775809",
+                                  '{"n": 18446744073709551616}', '{"a": 1, "a": 2}', '"\\ud800"',
+                                  '{"p": 0.32755892922119056}', "[1, 2]"])
+def test_load_json_gives_json_values(text):
+    got, want = load_json(text), json.loads(text)
+    assert repr(got) == repr(want) and type(got) is type(want)
+
+
+@pytest.mark.parametrize("text", ["[1, 2,]", '{"a": }', '{"a": 1} x', "[" * 100_000])
+def test_load_json_gives_json_errors(text):
+    with pytest.raises(ParseError) as info:
+        load_json(text, "<t>")
+    try:
+        json.loads(text)
+    except json.JSONDecodeError as exc:
+        assert info.value.message == f"not valid JSON: {exc.msg}" and info.value.column == exc.colno
+    except RecursionError:
+        assert "nested too deeply" in info.value.message
+
+
+def _penn(t, ids):  # the uncached printer
+    head = f"{t.label}.{t.id}" if ids and t.id is not None else t.label
+    return f"({head} " + " ".join(c if isinstance(c, str) else _penn(c, ids) for c in t.children) + ")"
+
+
+def test_cached_penn_brackets_are_the_printed_ones():
+    parser = OnlineParser()
+    for t in simulate_episode(400, seed=3):
+        forest = parser.feed(t)
+        for tree in forest:
+            assert tree.to_penn() == _penn(tree, False) and tree.to_penn(ids=True) == _penn(tree, True)
+        assert forest.to_penn() == " ".join(_penn(x, False) for x in forest)
+    t = parse_tree("(HP (H LeftHand) (AP (A Grasp1) (O Knife)))")
+    assert str(t) == "(HP (H LeftHand) (AP (A Grasp1) (O Knife)))" and Tree("X", ()).to_penn() == "(X)"
+
+
+def test_trees_streamed_output_is_the_whole_history(tmp_path, capsys):
+    stream = simulate_episode(300, seed=1)
+    path = tmp_path / "s.txt"
+    path.write_text("".join(f"{t.subject} {t.action} {t.patient}\n" for t in stream), encoding="utf-8")
+    parser = OnlineParser()
+    parser.feed_all(triplets_from_text(path.read_text(encoding="utf-8")))
+    code, out, err = run(capsys, "trees", str(path))
+    assert code == 0 and err == ""
+    assert out.splitlines() == [s.forest.to_penn() for s in parser.history]
+    code, out, _ = run(capsys, "trees", str(path), "--format", "json")
+    assert code == 0 and [json.loads(line)["index"] for line in out.splitlines()] == list(range(300))
+
+
+def test_trees_error_late_in_a_long_stream_prints_nothing(tmp_path, capsys):
+    """Output is spooled until the stream parsed: an error at the end leaves stdout empty."""
+    stream = simulate_episode(5000, seed=2)
+    path = tmp_path / "s.txt"
+    path.write_text("".join(f"{t.subject} {t.action} {t.patient}\n" for t in stream) + "LeftHand Grasp\n",
+                    encoding="utf-8")
+    code, out, err = run(capsys, "trees", str(path))
+    assert code == 2 and out == "" and "5001" in err and err.count("\n") == 1
+    path.write_text("".join(f"{t.subject} {t.action} {t.patient}\n" for t in stream) + "Knife Cut Knife\n",
+                    encoding="utf-8")
+    code, out, err = run(capsys, "trees", str(path))
+    assert code == 2 and out == "" and "both 'Knife'" in err
