@@ -69,7 +69,8 @@ def test_plan_json_contract_with_four_fact_goal(capsys):
     code, out, _ = run(capsys, "plan", "--lexicon", SEED, "--init", "on_top(cup,bowl)", "--objects", "knife",
                        "--goal", goal, "--json", "--time-limit", "120")
     data = json.loads(out)
-    assert code == 0 and set(data) == {"plan", "steps", "optimal"}
+    assert code == 0 and set(data) == {"commands", "source", "goal", "plan", "steps", "optimal"}   # a plan file
+    assert data["commands"] == data["plan"] and data["source"] == "planned"
     # 7, not 6: the seed's kinds forbid the 6-step plan (Cut(cup, cucumber), Hide(cucumber, knife))
     assert data["optimal"] is True and data["steps"] == len(data["plan"]) == 7
     assert "Cut(knife, cucumber)" in data["plan"]
