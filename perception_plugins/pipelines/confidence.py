@@ -1,5 +1,5 @@
 """Honest confidence for the lab pipeline (issue 23, item 6): working-resolution frames kept
-compressed, lazily computed object maps, calibrated object naming and abstention.
+compressed (lossless), lazily computed object maps, calibrated object naming and abstention.
 
 An object is named only when the colour kNN's calibrated probability that the name is right
 is at least one half; otherwise it is ``unknown_<id>_<colour>_<shape>``: the tracker's id (or
@@ -24,7 +24,7 @@ import numpy as np
 
 from reasoner.errors import PerceptionError
 from reasoner.fileio import read_text
-from reasoner.observations import Triplet
+from reasoner.observations import RobotGrasp, Triplet
 
 from ..consequences.pipeline import Progress, working_scale
 from ..objects.colour_knn import object_map
@@ -49,41 +49,41 @@ CALIBRATION_PATH = Path(__file__).with_name("naming_calibration.json")
 
 
 class WorkingFrames:
-    """Frames at working resolution, JPEG-compressed in memory (quality 92), decoded on access:
-    a sequence (``len``, indexing, iteration) of BGR arrays."""
+    """Frames at working resolution, PNG-compressed in memory (lossless: the pipeline sees exactly
+    the downscaled frames), decoded on access: a sequence (``len``, indexing, iteration) of BGR arrays."""
 
-    def __init__(self, quality: int = 92):
-        self._jpegs: list[bytes] = []
-        self.quality = quality
+    def __init__(self, level: int = 1):
+        self._packed: list[bytes] = []
+        self.level = level
         self.scale = 1.0
         self.size: tuple[int, int] | None = None
 
     def append(self, image: np.ndarray) -> None:
-        ok, buf = cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, self.quality])
+        ok, buf = cv2.imencode(".png", image, [cv2.IMWRITE_PNG_COMPRESSION, self.level])
         if not ok:
             raise PerceptionError("lab: cannot compress a frame")
-        self._jpegs.append(buf.tobytes())
+        self._packed.append(buf.tobytes())
         self.size = (int(image.shape[1]), int(image.shape[0]))
 
     def __len__(self) -> int:
-        return len(self._jpegs)
+        return len(self._packed)
 
     def __getitem__(self, t: int) -> np.ndarray:
-        return _decode(self._jpegs[t])
+        return _decode(self._packed[t])
 
     def __iter__(self):
-        return (_decode(b) for b in self._jpegs)
+        return (_decode(b) for b in self._packed)
 
     @property
     def nbytes(self) -> int:
-        return sum(len(b) for b in self._jpegs)
+        return sum(len(b) for b in self._packed)
 
 
 def _decode(b: bytes) -> np.ndarray:
     return cv2.imdecode(np.frombuffer(b, np.uint8), cv2.IMREAD_COLOR)
 
 
-def read_working_frames(source, work_pixels: int | None, max_frames: int = 9000,
+def read_working_frames(source, work_pixels: int | None, max_frames: int = 5400,
                         progress: bool = False) -> WorkingFrames:
     """Read ``source`` once, downscaling frames above ``work_pixels`` pixels (INTER_AREA); at most
     ``max_frames`` are kept (a warning says where a longer video was cut)."""
@@ -260,8 +260,10 @@ def _describe_hist(hist: np.ndarray, mask: np.ndarray) -> str:
 
 def honest_triplets(triplets, models, frames, result, calibration: NamingCalibration | None = None) -> list[Triplet]:
     """The lab triplets with calibrated confidence: each hand event's object is recognised again
-    from its own pixels (the component of its class nearest the palm, at the event's frame); a
-    name below P = ½ becomes ``unknown_g<frame>_<description>`` (the same for its Ungrasp)."""
+    from its own pixels (the component of its class nearest the palm, at the event's frame); its
+    confidence is the naming probability times the grasp CNN's probability that the hand holds
+    (not Rest) over the grasp's first frames; a name below P = ½ becomes
+    ``unknown_g<frame>_<description>`` (the same for its Ungrasp)."""
     cal = calibration or naming_calibration()
     names = models.objects.classes
     nb = n_bins(False)
@@ -277,7 +279,7 @@ def honest_triplets(triplets, models, frames, result, calibration: NamingCalibra
             renamed[(hand.value, obj, start)] = (f"unknown_g{start}_unseen", 0.0)
             continue
         (_, d), = models.objects.recognise(mask_histogram(bin_image(img), comp, nb)[None])
-        p = float(cal(d))
+        p = float(cal(d)) * _holding(result, hand, start)
         renamed[(hand.value, obj, start)] = (obj, p) if p >= 0.5 else (f"unknown_g{start}_{describe(img, comp)}", p)
     out, current = [], {}
     for t in triplets:
@@ -293,6 +295,20 @@ def honest_triplets(triplets, models, frames, result, calibration: NamingCalibra
         else:
             out.append(t)
     return out
+
+
+def _holding(result, hand, start: int) -> float:
+    """The grasp CNN's mean probability that the hand is not at rest over the first ``min_run``
+    frames of a grasp (1 when the probabilities are not known)."""
+    if hand not in result.get("probs", {}):
+        return 1.0
+    idx, p = result["probs"][hand]
+    classes = list(result["classes"])
+    if RobotGrasp.REST.value not in classes:
+        return 1.0
+    rest = classes.index(RobotGrasp.REST.value)
+    sel = [i for i, t in enumerate(idx) if start <= t < start + result.get("min_run", 8)]
+    return float(np.mean(1.0 - p[sel, rest])) if sel else 1.0
 
 
 def _component_near(mask: np.ndarray, point) -> np.ndarray | None:

@@ -37,9 +37,10 @@ from .training import LabModels, default_lab_models
 PALM_RADIUS_M = 0.043   # half the palm breadth of a 19 cm hand (0.45 × 0.19 / 2)
 _OPTIONS = ("seed", "window", "min_run", "reach", "contact_px", "min_contact", "cache", "models", "consequences",
             "work_pixels", "progress")
-#: Most frames the lab pipeline keeps (at working resolution, JPEG-compressed in memory: about
-#: 15 kB each, so 9000 frames ≈ 135 MB); a longer video is read up to here, with a warning.
-MAX_FRAMES = 9000
+#: Most frames the lab pipeline keeps (at working resolution, PNG-compressed in memory: about
+#: 100 kB each, so 5400 frames — 3 minutes at 30 fps — ≈ 0.5 GB); a longer video is read up to
+#: here, with a warning.
+MAX_FRAMES = 5400
 
 
 def _as_int(name, value, lo):
@@ -108,8 +109,8 @@ def analyse(frames: list[np.ndarray], models: LabModels, *, window: int = 5, min
               and not any({c.objects[0], c.objects[1]} == {a.tool, a.patient} and c.start <= a.end
                           and a.start <= c.end for a in actions)]
     triplets = assemble_triplets(hand_events, actions, merges)
-    return {"tracks": tracks, "labels": labels, "hand_events": hand_events, "held": held,
-            "actions": actions, "triplets": triplets}
+    return {"tracks": tracks, "labels": labels, "probs": probs, "classes": classes, "hand_events": hand_events,
+            "held": held, "actions": actions, "triplets": triplets, "min_run": min_run}
 
 
 def _contact(omap, a: int, b: int, px: int) -> bool:

@@ -48,7 +48,7 @@ def test_working_frames_are_downscaled_and_compressed(tmp_path):
     frames = [np.full((540, 960, 3), (i * 20) % 255, np.uint8) for i in range(5)]
     wf = read_working_frames(frames, 320 * 240)
     assert len(wf) == 5 and wf[0].shape[:2] == (round(540 * wf.scale), round(960 * wf.scale))
-    assert wf.nbytes < 5 * wf[0].nbytes / 10           # kept compressed
+    assert wf.nbytes < 5 * wf[0].nbytes / 10           # kept compressed (flat frames: PNG packs them tight)
     assert int(np.median(wf[3])) == 60
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
