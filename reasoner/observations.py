@@ -224,9 +224,11 @@ class Belief(BaseModel):
     def _numbers_only(cls, p: Any) -> Any:
         """Masses are numbers: a string ``"1"`` or a boolean ``true`` is refused, not coerced."""
         if isinstance(p, dict):
+            if set(map(type, p.values())) <= _JSON_NUMBERS:  # JSON's numbers, without the ABC check
+                return p
             for label, mass in p.items():
                 kind = type(mass)
-                if kind is float or kind is int:  # JSON's numbers, told apart without the ABC check
+                if kind is float or kind is int:
                     continue
                 if isinstance(mass, bool) or not isinstance(mass, numbers.Real):
                     # a ValueError, not a TypeError: pydantic reports only ValueError as a field's problem
@@ -239,13 +241,9 @@ class Belief(BaseModel):
     def _normalise(cls, p: dict[str, float]) -> dict[str, float]:
         if not p:
             raise ValueError("a belief needs at least one label")
-        for label, mass in p.items():
-            if not isinstance(label, str) or not label:
-                raise ValueError(f"belief label {label!r} must be a non-empty string")
-            if not math.isfinite(mass):
-                raise ValueError(f"belief mass of {label!r} is {mass}, not a finite number")
-            if mass < 0:
-                raise ValueError(f"belief mass of {label!r} is negative ({mass})")
+        values = p.values()
+        if not (set(map(type, p)) <= _STR and "" not in p and all(map(math.isfinite, values)) and min(values) >= 0):
+            _check_masses(p)  # the first bad label or mass, named
         try:
             total = math.fsum(p.values())
         except OverflowError:  # finite masses whose sum is not (1e308 + 1e308): scale by the largest first
@@ -296,6 +294,22 @@ class Belief(BaseModel):
 
     def __str__(self) -> str:
         return "{" + ", ".join(f"{k}: {v:.3g}" for k, v in self.top(len(self.p))) + "}"
+
+
+_JSON_NUMBERS = frozenset({float, int})
+_STR = frozenset({str})
+
+
+def _check_masses(p: dict) -> None:
+    """Raise for the first label that is not a non-empty string or mass that is not finite and
+    non-negative (the slow path of ``Belief._normalise``, taken only when one is bad)."""
+    for label, mass in p.items():
+        if not isinstance(label, str) or not label:
+            raise ValueError(f"belief label {label!r} must be a non-empty string")
+        if not math.isfinite(mass):
+            raise ValueError(f"belief mass of {label!r} is {mass}, not a finite number")
+        if mass < 0:
+            raise ValueError(f"belief mass of {label!r} is negative ({mass})")
 
 
 def _as_belief(v: Any) -> Any:

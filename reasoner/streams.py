@@ -109,9 +109,9 @@ try:
     from orjson import loads as _orjson_loads
 except ImportError:  # pragma: no cover - orjson is a dependency; json alone gives the same values
     _orjson_loads = None
-# an integer literal orjson would read as a float (19 digits or more; in a string it only costs
-# the fast path)
-_LONG_INTEGER = re.compile(r"(?<![.\deE+])\d{19,}(?![.\deE])")
+# 19 digits in a row: maybe an integer orjson would read as a float (past 64 bits); a float's
+# digits or a string's only cost the fast path. No look-arounds: they made it 15x slower.
+_LONG_INTEGER = re.compile(r"[0-9]{19}")
 
 
 def _lines(text: str, block: int = 1 << 20) -> Iterator[str]:
