@@ -132,9 +132,20 @@ def _default_action_labels() -> frozenset[str]:
 
 
 def action_labels(grammar) -> frozenset[str]:
-    """Preterminals that head action phrases: those of ``@action`` and of ``@…grasp`` slots."""
-    return frozenset(r.lhs for r in grammar.lexical
-                     if r.rhs[0].kind == "slot" and (r.rhs[0].name == "action" or r.rhs[0].name.endswith("grasp")))
+    """Preterminals that head action phrases: those of ``@action`` and of ``@…grasp`` slots
+    (computed once per grammar, an immutable value: reverse parsing asks for every tree)."""
+    hit = _LABELS.get(id(grammar))
+    if hit is not None and hit[0] is grammar:
+        return hit[1]
+    labels = frozenset(r.lhs for r in grammar.lexical
+                       if r.rhs[0].kind == "slot" and (r.rhs[0].name == "action" or r.rhs[0].name.endswith("grasp")))
+    if len(_LABELS) >= 64:
+        _LABELS.clear()
+    _LABELS[id(grammar)] = (grammar, labels)   # the grammar held, so its id is not reused meanwhile
+    return labels
+
+
+_LABELS: dict[int, tuple[object, frozenset[str]]] = {}
 
 
 def commands_from_forests(forests: Sequence[Forest], *, grasp_types: GraspSource = None,
