@@ -41,11 +41,19 @@ def working_scale(size: tuple[int, int], work_pixels: int | None) -> float:
     return float(np.sqrt(work_pixels / (size[0] * size[1])))
 
 
+def _start(source, depth, tracker, detector, seed, work_pixels):
+    """The opened video, its working scale and size, a tracker and a measurer at that size."""
+    video = open_video(source, depth)
+    scale = working_scale(video.size, work_pixels)
+    work = (max(2, round(video.size[0] * scale)), max(2, round(video.size[1] * scale))) if scale != 1.0 else video.size
+    return video, scale, work, MultiTracker(work, tracker, seed, depth=video.has_depth), Measurer(work, detector)
+
+
 def _scaled(frame: Frame, scale: float) -> Frame:
     if scale == 1.0:
         return frame
     h, w = frame.image.shape[:2]
-    size = (max(2, int(round(w * scale))), max(2, int(round(h * scale))))
+    size = (max(2, round(w * scale)), max(2, round(h * scale)))
     img = cv2.resize(frame.image, size, interpolation=cv2.INTER_AREA)
     depth = None if frame.depth is None else cv2.resize(frame.depth, size, interpolation=cv2.INTER_NEAREST)
     return Frame(frame.index, img, depth, frame.time)
@@ -98,12 +106,7 @@ def stream_consequences(source, depth=None, tracker: TrackerConfig = TrackerConf
     called for every frame (the image at working resolution). ``stats`` (a dict) receives
     ``frames``, ``size``, ``work_size``, ``scale``, ``fps``, ``cpu_seconds`` and ``wall_seconds``."""
     cpu0, wall0 = time.process_time(), time.perf_counter()
-    video = open_video(source, depth)
-    scale = working_scale(video.size, work_pixels)
-    work = (max(2, int(round(video.size[0] * scale))), max(2, int(round(video.size[1] * scale)))) \
-        if scale != 1.0 else video.size
-    mt = MultiTracker(work, tracker, seed, depth=video.has_depth)
-    measurer = Measurer(work, detector)
+    video, scale, work, mt, measurer = _start(source, depth, tracker, detector, seed, work_pixels)
     decider = OnlineDecider(detector)
     hand_iter = iter(hands) if hands is not None else None
     bar = Progress(video.frame_count, "consequences", force=progress)
@@ -159,12 +162,7 @@ def run_pipeline(source, depth=None, tracker: TrackerConfig = TrackerConfig(),
     ``work_pixels``: downscale larger frames to about this many pixels (None: native; the
     tracker's masks are then at the working size)."""
     cpu0 = time.process_time()
-    video = open_video(source, depth)
-    scale = working_scale(video.size, work_pixels)
-    work = (max(2, int(round(video.size[0] * scale))), max(2, int(round(video.size[1] * scale)))) \
-        if scale != 1.0 else video.size
-    mt = MultiTracker(work, tracker, seed, depth=video.has_depth)
-    measurer = Measurer(work, detector)
+    video, scale, work, mt, measurer = _start(source, depth, tracker, detector, seed, work_pixels)
     hand_iter = iter(hands) if hands is not None else None
     t_frame = t_track = t_vsg = 0.0
     ctx = None
