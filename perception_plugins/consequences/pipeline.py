@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Iterator
 
 import cv2
 import numpy as np
@@ -25,8 +25,15 @@ from ..tracking import MultiTracker, TrackerConfig, make_context
 from ..video import Frame, open_video
 from .detector import DetectorConfig, FrameMeasures, Measurer, OnlineDecider, decide
 
-__all__ = ["PipelineResult", "run_pipeline", "detect_consequences", "stream_consequences", "working_scale",
-           "Progress", "WORK_PIXELS"]
+__all__ = [
+    "WORK_PIXELS",
+    "PipelineResult",
+    "Progress",
+    "detect_consequences",
+    "run_pipeline",
+    "stream_consequences",
+    "working_scale",
+]
 
 #: Default working resolution of the streaming plugin (pixels): 320×240, the resolution the
 #: tracker's constants were set at. A 960×540 frame is tracked at 0.36 scale (346×195).

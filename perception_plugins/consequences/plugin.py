@@ -1,8 +1,9 @@
 """The ``consequences`` perception plugin: ``mirror observe consequences VIDEO [--option ...]``."""
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import fields, replace
-from typing import Any, Iterator
+from typing import Any
 
 from reasoner.errors import PerceptionError
 
