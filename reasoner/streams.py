@@ -18,7 +18,8 @@ from .fileio import atomic_write, read_text
 from .observations import (Command, Plan, Triplet, VisualSentence, parse_observation)
 
 __all__ = ["parse_triplet_line", "read_triplets", "iter_triplets", "read_visual_sentences",
-           "read_observations", "read_plan", "write_jsonl", "triplets_from_text", "iter_triplets_from_text", "sniff_format", "load_json"]
+           "read_observations", "read_plan", "write_jsonl", "triplets_from_text", "iter_triplets_from_text", "iter_visual_sentences", "sniff_format",
+           "load_json"]
 
 
 def parse_triplet_line(line: str, *, source: str | None = None, lineno: int | None = None,
@@ -208,14 +209,16 @@ def iter_triplets(lines: Iterable[str], source: str = "<stdin>") -> Iterator[Tri
 
 def read_visual_sentences(path: str | Path) -> list[VisualSentence]:
     """Read visual-sentence JSONL (``left_grasp``, ``left_object``, ``action``, ``right_grasp``, ``right_object``)."""
-    text, source = read_text(path), str(path)
-    out = []
+    return list(iter_visual_sentences(read_text(path), str(path)))
+
+
+def iter_visual_sentences(text: str, source: str = "<text>") -> Iterator[VisualSentence]:
+    """Visual sentences of JSONL ``text`` one at a time (a long file is never held as a list)."""
     for lineno, record in _jsonl_records(text, source):
         try:
-            out.append(VisualSentence.model_validate({"type": "visual_sentence", **record}))
+            yield VisualSentence.model_validate({"type": "visual_sentence", **record})
         except ValidationError as exc:
             raise ValidationError(exc.message, source=source, line=lineno) from None
-    return out
 
 
 def read_observations(path: str | Path) -> list:

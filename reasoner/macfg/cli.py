@@ -11,7 +11,7 @@ from pathlib import Path
 
 from ..errors import MACFGError, MirrorError, ValidationError
 from ..fileio import read_stdin, read_text
-from ..streams import iter_triplets_from_text, read_visual_sentences, triplets_from_text
+from ..streams import iter_triplets_from_text, iter_visual_sentences, triplets_from_text
 
 __all__ = ["register", "cmd_trees", "cmd_commands", "cmd_treebank", "cmd_grammar"]
 
@@ -146,37 +146,41 @@ def cmd_commands(args) -> int:
     from .viterbi import ViterbiParser
     grammar = load_grammar(args.grammar) if args.grammar else load_grammar("pmacfg")
     parser = ViterbiParser(grammar)
-    if args.file == "-":
-        sentences = _visual_sentences(read_stdin(), "<stdin>")
-    else:
-        sentences = read_visual_sentences(args.file)
     if args.k < 1:
         raise ValidationError(f"--k must be at least 1, got {args.k}")
-    out = []
-    for n, vs in enumerate(sentences, 1):
-        try:
-            _check_action_labels(vs)
-            parses = parser.parse(vs, k=args.k)
-            if not parses:
-                raise MirrorError("the grammar has no parse for this sentence")
-            results = [(p, reverse_parse(p.tree, grammar=grammar)) for p in parses]
-        except MirrorError as exc:
-            raise type(exc)(f"sentence {n}{f' ({vs.id})' if vs.id else ''}: {exc.message}", source=args.file) from None
-        best, cmds = results[0]
-        if args.json:
-            record = {"tree": best.tree.to_penn(), "probability": best.probability, "commands": [str(c) for c in cmds]}
-            if args.k > 1:
-                record["kbest"] = [{"tree": p.tree.to_penn(), "probability": p.probability,
-                                    "commands": [str(c) for c in c_]} for p, c_ in results]
-            out.append(json.dumps(record))
-        else:
-            out.append(f"# sentence {n}" + (f" ({vs.id})" if vs.id else ""))
-            for rank, (p, c_) in enumerate(results, 1):
-                prefix = f"{rank}. " if args.k > 1 else ""
-                out.append(f"{prefix}tree: {p.tree.to_penn()}")
-                out.append(f"{' ' * len(prefix)}probability: {p.probability:.6g}")
-                out.append(f"{' ' * len(prefix)}commands: {'; '.join(str(c) for c in c_)}")
-    sys.stdout.write("".join(line + "\n" for line in out))
+    if args.file == "-":
+        sentences = _visual_sentences(read_stdin(), "<stdin>")
+    else:  # one at a time, the output spooled (bounded memory) and written when all parsed
+        sentences = iter_visual_sentences(read_text(args.file), args.file)
+    with tempfile.SpooledTemporaryFile(max_size=1 << 22, mode="w+", encoding="utf-8", newline="") as spool:
+        write = spool.write
+        for n, vs in enumerate(sentences, 1):
+            try:
+                _check_action_labels(vs)
+                parses = parser.parse(vs, k=args.k)
+                if not parses:
+                    raise MirrorError("the grammar has no parse for this sentence")
+                results = [(p, reverse_parse(p.tree, grammar=grammar)) for p in parses]
+            except MirrorError as exc:
+                raise type(exc)(f"sentence {n}{f' ({vs.id})' if vs.id else ''}: {exc.message}", source=args.file) from None
+            best, cmds = results[0]
+            out = []
+            if args.json:
+                record = {"tree": best.tree.to_penn(), "probability": best.probability, "commands": [str(c) for c in cmds]}
+                if args.k > 1:
+                    record["kbest"] = [{"tree": p.tree.to_penn(), "probability": p.probability,
+                                        "commands": [str(c) for c in c_]} for p, c_ in results]
+                out.append(json.dumps(record))
+            else:
+                out.append(f"# sentence {n}" + (f" ({vs.id})" if vs.id else ""))
+                for rank, (p, c_) in enumerate(results, 1):
+                    prefix = f"{rank}. " if args.k > 1 else ""
+                    out.append(f"{prefix}tree: {p.tree.to_penn()}")
+                    out.append(f"{' ' * len(prefix)}probability: {p.probability:.6g}")
+                    out.append(f"{' ' * len(prefix)}commands: {'; '.join(str(c) for c in c_)}")
+            write("".join(line + "\n" for line in out))
+        spool.seek(0)
+        shutil.copyfileobj(spool, sys.stdout, 1 << 16)
     return 0
 
 

@@ -110,3 +110,27 @@ def test_trees_error_late_in_a_long_stream_prints_nothing(tmp_path, capsys):
                     encoding="utf-8")
     code, out, err = run(capsys, "trees", str(path))
     assert code == 2 and out == "" and "both 'Knife'" in err
+
+
+def test_commands_read_one_at_a_time_print_nothing_on_a_late_error(tmp_path, capsys):
+    import random
+
+    from reasoner.macfg import ViterbiParser, random_visual_sentence, reverse_parse
+    rng = random.Random(4)
+    sentences = [random_visual_sentence(rng) for _ in range(40)]
+    lines = [vs.model_dump_json(exclude={"type"}) for vs in sentences]
+    path = tmp_path / "vs.jsonl"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    code, out, err = run(capsys, "commands", str(path), "--json")
+    parser = ViterbiParser()
+    want = []
+    for vs in sentences:
+        best = parser.parse(vs)[0]
+        want.append({"tree": best.tree.to_penn(), "probability": best.probability,
+                     "commands": [str(c) for c in reverse_parse(best.tree, grammar=parser.grammar)]})
+    assert code == 0 and err == "" and [json.loads(line) for line in out.splitlines()] == want
+    bad = json.loads(lines[0])
+    bad["action"] = {"Cut": -1.0}
+    path.write_text("\n".join(lines + [json.dumps(bad)]) + "\n", encoding="utf-8")
+    code, out, err = run(capsys, "commands", str(path), "--json")
+    assert code == 2 and out == "" and ":41" in err and "negative" in err and err.count("\n") == 1
