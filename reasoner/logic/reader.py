@@ -200,7 +200,11 @@ def read(text: str, wide: bool = False):
                     values[-1] = top[2](values[-1], right)
                 elif tag == _T_PRE:
                     opop()
-                    values[-1] = _prefix(top, values[-1], _bind)
+                    leaves = top[3]
+                    if leaves is not None and len(leaves) == 1 and type(leaves[0]) is Var:
+                        values[-1] = mk_binder(top[2], leaves[0], values[-1])   # \x. (the commonest)
+                    else:
+                        values[-1] = _prefix(top, values[-1], _bind)
                 else:
                     break
             else:
