@@ -57,7 +57,23 @@ def parse_triplet_line(line: str, *, source: str | None = None, lineno: int | No
             raise ValidationError(exc.message, source=source, line=lineno) from None
     # the same three names validated before (a stream repeats its entities and actions): a copy
     # with this line's span (an observation index, or none) skips validating them again
-    return template.model_copy(update={"start": start, "end": end}) if template.start != start else template
+    return _with_span(template, start, end) if template.start != start else template
+
+
+_new, _set = object.__new__, object.__setattr__
+
+
+def _with_span(t: Triplet, start: int | None, end: int | None) -> Triplet:
+    """A copy of the validated ``t`` with another span, set as pydantic's ``model_construct`` sets
+    a model's state (``model_copy(update=...)`` costs 3x as much, for the same value)."""
+    new = _new(Triplet)
+    state = t.__dict__.copy()
+    state["start"], state["end"] = start, end
+    _set(new, "__dict__", state)
+    _set(new, "__pydantic_fields_set__", set(t.__pydantic_fields_set__))
+    _set(new, "__pydantic_extra__", None)
+    _set(new, "__pydantic_private__", None)
+    return new
 
 
 # (subject, action, patient) of text lines -> the Triplet they validated to (bounded)
