@@ -24,6 +24,7 @@ RecursionError at Python's default limit) is shown as such.
 from __future__ import annotations
 
 import argparse
+import gc
 import sys
 import time
 import tracemalloc
@@ -99,6 +100,7 @@ def nltk_term(family: str, n: int):
 def timed(fn, repeat: int):
     best = None
     for _ in range(repeat):
+        gc.collect()  # each run starts with no garbage of the previous (either side's)
         t0 = time.process_time()
         try:
             fn()
@@ -193,9 +195,12 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--quick", action="store_true", help="small sizes only")
+    ap.add_argument("--issue-only", action="store_true", help="only the issue-26 rows")
     ap.add_argument("--profile", metavar="DIR", help="save a cProfile of our side of each issue-26 row")
     args = ap.parse_args(argv)
     issue_rows(args.repeat, args.profile)
+    if args.issue_only:
+        return 0
     print("reasoner.logic vs nltk.sem.logic (process CPU seconds, best of "
           f"{args.repeat}; peak MiB by tracemalloc, ours / nltk)")
     head = f"{'family':<16} {'size':>6} {'ours (s)':>10} {'nltk (s)':>16} {'ratio':>8} {'peak MiB':>15}"

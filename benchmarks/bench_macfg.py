@@ -231,15 +231,18 @@ def bench_cli(n_sentences: int, n_obs: int, million: bool, seed: int, peer_sente
         print(f"    ratio {t_full / ours:.1f}x (with the PCFG), {t_parse / ours:.1f}x (parse only); goal >= 50x: "
               f"{'met' if t_full / ours >= 50 else 'not met'}", flush=True)
         sizes = [n_obs] + ([1_000_000] if million else [])
+        (tmp / "trip1.txt").write_text("LeftHand Grasp Knife\n", encoding="utf-8")
+        start = min(run_cli(["trees", str(tmp / "trip1.txt")])[0] for _ in range(2))
         for n in sizes:
             path = tmp / f"trip{n}.txt"
             with open(path, "w", encoding="utf-8") as f:
                 for t in iter_episode(n, seed=seed):
                     f.write(f"{t.subject} {t.action} {t.patient}\n")
             cpu, wall, rss = min((run_cli(["trees", str(path)]) for _ in range(2)), key=lambda r: r[0])
-            print(f"  mirror trees FILE, {n:,} observations (penn out, start-up included): "
-                  f"{n / cpu:,.0f} obs/s CPU, {n / wall:,.0f} obs/s wall; {cpu / n * 1e6:.1f} us/observation; "
-                  f"peak RSS {rss / 1024:.0f} MiB; goal >= 30,000 obs/s: {'met' if n / cpu >= 30_000 else 'not met'}",
+            print(f"  mirror trees FILE, {n:,} observations (penn out): {n / cpu:,.0f} obs/s CPU with start-up, "
+                  f"{n / (cpu - start):,.0f} without ({start:.2f} s); {n / wall:,.0f} obs/s wall; "
+                  f"{(cpu - start) / n * 1e6:.1f} us/observation; peak RSS {rss / 1024:.0f} MiB; goal >= 30,000 obs/s: "
+                  f"{'met' if n / cpu >= 30_000 else 'met without start-up' if n / (cpu - start) >= 30_000 else 'not met'}",
                   flush=True)
         if profile_dir:
             out = Path(profile_dir)
