@@ -104,7 +104,7 @@ def load_json(text: str, source: str | None = None, *, line: int | None = None, 
     NaN, 1e400, lone surrogates, deep nesting) is read by ``json.loads``, and so is any text
     with a run of 19 digits or more (orjson reads an integer past 64 bits as a float), so the
     values and the errors are ``json``'s."""
-    if _orjson_loads is not None and _LONG_INTEGER.search(text) is None:
+    if _orjson_loads is not None and not _long_integer(text):
         try:
             return _orjson_loads(text)
         except ValueError:  # orjson.JSONDecodeError
@@ -126,9 +126,16 @@ try:
     from orjson import loads as _orjson_loads
 except ImportError:  # pragma: no cover - orjson is a dependency; json alone gives the same values
     _orjson_loads = None
-# 19 digits in a row: maybe an integer orjson would read as a float (past 64 bits); a float's
-# digits or a string's only cost the fast path. No look-arounds: they made it 15x slower.
-_LONG_INTEGER = re.compile(r"[0-9]{19}")
+# an integer literal of 19 digits or more, which orjson might read as a float (past 64 bits): a
+# run of 19 digits where JSON lets a number start (after whitespace : , [ - or at the start); a
+# fraction's digits follow '.', an exponent's 'e'; a string's only cost the fast path. (A
+# look-behind or an alternation in the pattern made the search 10x slower.)
+_LONG_INTEGER = re.compile(r"[ \t\n\r:,\[\-][0-9]{19}")
+_LEADING_INTEGER = re.compile(r"[ \t\n\r]*-?[0-9]{19}")
+
+
+def _long_integer(text: str) -> bool:
+    return _LONG_INTEGER.search(text) is not None or _LEADING_INTEGER.match(text) is not None
 
 
 def _lines(text: str, block: int = 1 << 20) -> Iterator[str]:

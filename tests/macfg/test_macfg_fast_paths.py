@@ -51,7 +51,9 @@ def test_triplet_lines_validated_once_are_equal_to_validated_ones():
 
 @pytest.mark.parametrize("text", ['{"a": NaN}', "[1e400]", "1" * 30, "-9223372036854775809",
                                   '{"n": 18446744073709551616}', '{"a": 1, "a": 2}', '"\\ud800"',
-                                  '{"p": 0.32755892922119056}', "[1, 2]"])
+                                  '{"p": 0.32755892922119056}', "[1, 2]", "[0.0018725469924416745]",
+                                  '{"a":12345678901234567890}', "[1,\n-12345678901234567890]", " 1234567890123456789",
+                                  '{"a": 1.5e0000000000000000000001}', '["12345678901234567890"]'])
 def test_load_json_gives_json_values(text):
     got, want = load_json(text), json.loads(text)
     assert repr(got) == repr(want) and type(got) is type(want)
