@@ -100,7 +100,6 @@ def nltk_term(family: str, n: int):
 def timed(fn, repeat: int):
     best = None
     for _ in range(repeat):
-        gc.collect()  # each run starts with no garbage of the previous (either side's)
         t0 = time.process_time()
         try:
             fn()
@@ -150,6 +149,7 @@ def issue_rows(repeat: int, profile_dir: str | None) -> None:
     print(head)
     print("-" * len(head))
     for name, texts in ISSUE_ROWS.items():
+        gc.collect()  # each row starts with no garbage of the previous (either side's)
         for t in texts:   # the same normal form on both sides
             theirs = nl.Expression.fromstring(t).simplify()
             if not alpha_equivalent(normalize(parse(t)), parse(str(theirs))):
