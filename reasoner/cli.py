@@ -33,6 +33,7 @@ COMMAND_MODULES = {
     "reasoner.axioms.cli": ("deduce", "plan", "asp"),
     "reasoner.repl": ("repl",),
     "reasoner.batch": ("batch", "query"),
+    "reasoner.instruct": ("instruct",),
 }
 COMMANDS = {command: module for module, commands in COMMAND_MODULES.items() for command in commands}
 _TOP_OPTIONS = {"--version", "--verbose", "--quiet", "-h", "--help"}

@@ -227,6 +227,14 @@ class Mind:
             plan = read_plan(plan)
         return plugins.get_executor(executor).execute(plan, **options)
 
+    def instruct(self, text: str, objects: Iterable[str] = (), execute: str | None = None, **options):
+        """Read an English instruction, plan its goals in order and, with ``execute`` (an executor
+        name), run the plan: see ``reasoner.instruct`` (``options``: ``time_limit``, ``horizon``,
+        executor options)."""
+        from .instruct import instruct
+        return instruct(self, text, tuple(objects) if not isinstance(objects, str) else objects,
+                        execute=execute, **options)
+
     # ------------------------------------------------------------------ learning
     def learn(self, examples, **options):
         """Learn the lexicon from training examples (a JSONL path or parsed examples), starting

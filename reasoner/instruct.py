@@ -1,0 +1,359 @@
+"""Told in words: an English instruction becomes goals, a plan and a robot run (issue 27, item 1).
+
+``read_instruction`` parses an imperative with the instruction grammar
+(``corpora/instructions/english.ccg``, whose objects are the Mind lexicon's entity entries) into
+a goal of the planner's typed λ-calculus (``divided(tomato) & on_top(tomato,plate)``) or, when
+the sentence says "then" (or a full stop separates sentences), an ordered sequence of goals
+(``then(p, q)``). ``instruct`` plans each goal in turn from the state the previous plan reached
+(its hands included) and runs the whole plan on an executor when asked.
+
+Pronouns: "it" (and "them") refers to the last mentioned patient — the first object named after
+the most recent verb (a simple antecedent rule: "put the tomato on the plate and hide it" hides
+the tomato, not the plate). It is resolved before parsing; with no antecedent, an error.
+
+Objects present: those the sentence names, ``objects`` given, and, for a goal only actions that
+need a tool reach (``divided`` needs an edge tool: reasoner/kinds.py), a default tool of that
+kind when none is present (``knife`` for an edge tool), reported in ``Instruction.defaults``.
+An instrument ("with the knife") is made present; it does not change the goal.
+
+>>> from reasoner import Mind
+>>> str(Mind().instruct("cut the tomato and put it on the plate").instruction.meaning)
+'divided(tomato) & on_top(tomato,plate)'
+"""
+from __future__ import annotations
+
+import difflib
+import json
+import re
+import sys
+from dataclasses import dataclass, field, replace
+from functools import lru_cache
+from pathlib import Path
+
+from .errors import MirrorError, ParseError, PluginError, ValidationError
+
+ROOT = Path(__file__).resolve().parent.parent
+INSTRUCTION_LEXICON = ROOT / "corpora" / "instructions" / "english.ccg"
+
+#: The object a goal gets when it needs a tool of a kind no object present has (else the first
+#: object of the lexicon of that kind, alphabetically).
+DEFAULT_TOOLS = {"edge_tool": "knife", "stirrer": "spoon"}
+PRONOUNS = frozenset({"it", "them"})
+_TOKEN = re.compile(r"[A-Za-z_][A-Za-z0-9_'-]*|[,.;]|\S+")
+
+__all__ = [
+    "Instruction",
+    "InstructionError",
+    "InstructionOutcome",
+    "instruct",
+    "instruction_lexicon",
+    "read_instruction",
+    "register",
+    "run",
+]
+
+
+class InstructionError(ParseError):
+    """An instruction the grammar cannot read, or a reference with nothing to refer to."""
+
+
+@dataclass(frozen=True)
+class Token:
+    word: str       # lower-cased
+    column: int     # 1-based column in the instruction's text
+
+
+@dataclass(frozen=True)
+class Instruction:
+    """What an instruction means: its goals in order, and the objects it needs present."""
+    text: str
+    tokens: tuple[str, ...]                  # as parsed (pronouns resolved)
+    meaning: object                          # the λ-term (a Term)
+    goals: tuple[str, ...]                   # in the order asked for (one unless "then")
+    objects: tuple[str, ...]                 # present: named, given and default tools
+    referents: tuple[str, ...] = ()          # "it (column 31) -> tomato"
+    defaults: tuple[str, ...] = ()           # "knife: divided(tomato) needs an edge tool; none named"
+    probability: float = 1.0                 # of the reading taken (P(meaning | words))
+    readings: int = 1                        # how many meanings the grammar found
+
+    def to_json(self) -> dict:
+        return {"instruction": self.text, "tokens": list(self.tokens), "meaning": str(self.meaning),
+                "goals": list(self.goals), "objects": list(self.objects), "referents": list(self.referents),
+                "defaults": list(self.defaults), "probability": self.probability, "readings": self.readings}
+
+
+@dataclass(frozen=True)
+class InstructionOutcome:
+    """An instruction, the plan of each of its goals in turn, the whole plan, and the run."""
+    instruction: Instruction
+    steps: tuple                              # reasoner.axioms.PlanResult per goal
+    plan: object                              # the whole reasoner.observations.Plan
+    report: object = field(default=None)      # ExecutionReport when executed
+
+    def to_json(self) -> dict:
+        out = self.instruction.to_json()
+        out["plans"] = [{"goal": g, "commands": [str(c) for c in r.plan.commands], "optimal": r.optimal}
+                        for g, r in zip(self.instruction.goals, self.steps)]
+        out["commands"] = [str(c) for c in self.plan.commands]
+        out["source"] = "planned"
+        out["goal"] = " & ".join(self.instruction.goals) if len(self.instruction.goals) > 1 else self.instruction.goals[0]
+        if self.report is not None:
+            out["execution"] = self.report.to_json()
+        return out
+
+
+# --------------------------------------------------------------------------- the grammar
+
+def _entities(lexicon) -> tuple:
+    """The lexicon's object entries ``word := N : word``."""
+    from .axioms.domain import lexicon_entries
+    from .logic.terms import Const
+    return tuple(e for e in lexicon_entries(lexicon)
+                 if getattr(e.category, "name", None) == "N" and isinstance(e.semantics, Const))
+
+
+@lru_cache(maxsize=8)
+def _instruction_lexicon(entities: tuple, path: str):
+    from .ccg import Lexicon
+    return Lexicon.load(path).with_entries(*entities)
+
+
+def instruction_lexicon(objects_lexicon, path=INSTRUCTION_LEXICON):
+    """The instruction grammar with ``objects_lexicon``'s objects as its nouns."""
+    return _instruction_lexicon(_entities(objects_lexicon), str(path))
+
+
+def _tokens(text: str) -> list[Token]:
+    """Words with their columns; a final full stop is dropped, one between sentences reads "then"."""
+    toks = [Token(m.group().lower(), m.start() + 1) for m in _TOKEN.finditer(text)]
+    while toks and toks[-1].word == ".":
+        toks.pop()
+    return [Token("then", t.column) if t.word in (".", ";") else t for t in toks]
+
+
+def _is_verb(entry) -> bool:
+    """An entry taking its patient NP first and making an instruction (S/NP, (S/PP)/NP)."""
+    cat = str(entry.category)
+    return cat.endswith("/NP") and cat.startswith(("S", "(S")) and "\\" not in cat[:-3]
+
+
+def _is_object(entry) -> bool:
+    return str(entry.category) == "N"
+
+
+def _resolve(tokens: list[Token], lexicon, text: str) -> tuple[list[Token], list[str]]:
+    """Pronouns replaced by the last mentioned patient (the first object after the latest verb)."""
+    out, notes = [], []
+    patient, expecting = None, False
+    for t in tokens:
+        entries = lexicon.entries_for(t.word)
+        if t.word in PRONOUNS and not any(_is_object(e) for e in entries):
+            if patient is None:
+                raise InstructionError(f"'{t.word}' refers to nothing: no object was acted on before it "
+                                       "(it means the last mentioned patient)",
+                                       source="<instruction>", line=1, column=t.column, text=text)
+            notes.append(f"{t.word} (column {t.column}) -> {patient}")
+            out.append(Token(patient, t.column))
+            expecting = False
+            continue
+        if any(_is_verb(e) for e in entries):
+            expecting = True
+        elif expecting and any(_is_object(e) for e in entries):
+            patient, expecting = t.word, False
+        out.append(t)
+    return out, notes
+
+
+def _error_at(message: str, tok: Token, text: str) -> InstructionError:
+    return InstructionError(message, source="<instruction>", line=1, column=tok.column, text=text)
+
+
+def _parses(lexicon, words: list[str]) -> list:
+    from .ccg import parse
+    from .errors import CCGParseError
+    try:
+        return parse(lexicon, words, k=5, generalize=False)
+    except CCGParseError:
+        return []
+
+
+def _unreadable(lexicon, tokens: list[Token], text: str) -> InstructionError:
+    """The tokens no reading places: between the longest prefix and the longest suffix that parse."""
+    words = [t.word for t in tokens]
+    n = len(words)
+    start = next((k for k in range(n - 1, 0, -1) if _parses(lexicon, words[:k])), 0)
+    end = next((m for m in range(start + 1, n) if _parses(lexicon, words[m:])), n)
+    if start == 0 and end == n:   # no part reads on its own
+        return _error_at(f"cannot read the instruction {' '.join(words)!r}: no reading of the grammar covers "
+                         "it (an unfinished instruction, or words out of order)", tokens[0], text)
+    left = " ".join(words[start:end])
+    where = f"after {' '.join(words[:start])!r}" if start else f"before {' '.join(words[end:])!r}"
+    message = f"cannot place {left!r} {where} (the grammar reads no instruction with it there)"
+    if end == n and start:
+        message = f"cannot place {left!r} after {' '.join(words[:start])!r} (incomplete, or not an instruction)"
+    return _error_at(message, tokens[start], text)
+
+
+def _goals(term) -> list:
+    """The goals of a meaning in order: ``then(p, q)`` is p, then q's."""
+    from .logic.ops import uncurry
+    from .logic.terms import Const
+    head, args = uncurry(term)
+    if isinstance(head, Const) and head.name == "then" and len(args) == 2:
+        return _goals(args[0]) + _goals(args[1])
+    return [term]
+
+
+def _known_objects(mind) -> tuple[str, ...]:
+    from .axioms.affordances import lexicon_objects
+    return lexicon_objects(mind.lexicon)
+
+
+def _default_tools(mind, goals: list, objects: list[str]) -> list[tuple[str, str]]:
+    """(tool, why) for each goal atom that only actions needing a tool reach, when no object
+    present is of that kind."""
+    from .axioms.planner import planning_actions
+    from .kinds import kind_phrase
+    from .logic import literals
+    kinds = mind.domain.kinds
+    actions = planning_actions(mind.domain)
+    known = _known_objects(mind)
+    out = []
+    for goal in goals:
+        for positive, atom in literals(goal):
+            pred = str(atom).split("(", 1)[0]
+            makers = sorted(a.name for a in actions if positive and any(x.pred == pred for x in a.adds))
+            needs = [kinds.needs(a) for a in makers]
+            tools = {n[0] for n in needs if n and (n[0] == "tool" or kinds.is_subkind(n[0], "tool"))}
+            if not makers or len(tools) != 1 or not all(n and n[0] in tools for n in needs):
+                continue
+            kind = tools.pop()
+            if any(kinds.is_a(o, kind) for o in objects + [t for t, _ in out]):
+                continue
+            tool = DEFAULT_TOOLS.get(kind)
+            if tool is None or tool not in known:
+                tool = next((o for o in known if kinds.is_a(o, kind)), None)
+            if tool is None:
+                continue   # the planner will say that nothing can reach the goal
+            out.append((tool, f"{atom} needs {kind_phrase(kind)}; none named"))
+    return out
+
+
+def read_instruction(mind, text: str, objects=()) -> Instruction:
+    """Parse ``text`` into its goals and the objects it needs (see the module's doc)."""
+    if isinstance(objects, str):
+        raise ValidationError("objects is a list of names, not one string")
+    if not isinstance(text, str) or not text.strip():
+        raise InstructionError("empty instruction: say what to do, e.g. \"cut the tomato\"")
+    lexicon = instruction_lexicon(mind.lexicon)
+    known = _known_objects(mind)
+    for name in objects:
+        if name not in known:
+            close = difflib.get_close_matches(name, known, n=3)
+            hint = f"; did you mean {' or '.join(close)}?" if close else ""
+            raise ValidationError(f"unknown object {name!r}: not an object of the lexicon{hint}")
+    tokens = _tokens(text)
+    for t in tokens:
+        if t.word not in PRONOUNS and not lexicon.entries_for(t.word):
+            close = difflib.get_close_matches(t.word, lexicon.words, n=3)
+            hint = f"; did you mean {' or '.join(close)}?" if close else ""
+            raise _error_at(f"unknown word {t.word!r}: neither an object the mind knows nor a word of the "
+                            f"instruction grammar{hint}", t, text)
+    tokens, referents = _resolve(tokens, lexicon, text)
+    words = [t.word for t in tokens]
+    parses = _parses(lexicon, words)
+    if not parses:
+        raise _unreadable(lexicon, tokens, text)
+    best = parses[0]
+    goals = _goals(best.semantics)
+    named = [w for w in dict.fromkeys(words) if any(_is_object(e) for e in lexicon.entries_for(w))]
+    present = list(dict.fromkeys([*named, *objects]))
+    tools = _default_tools(mind, goals, present)
+    return Instruction(text, tuple(words), best.semantics, tuple(str(g) for g in goals),
+                       tuple(present + [t for t, _ in tools]), tuple(referents),
+                       tuple(f"{t}: {why}" for t, why in tools), best.probability, len(parses))
+
+
+# --------------------------------------------------------------------------- planning and running
+
+def instruct(mind, text: str, objects=(), execute: str | None = None, time_limit: float | None = 60.0,
+             horizon: int = 30, stream=None, **executor_options) -> InstructionOutcome:
+    """Read ``text``, plan its goals in order (each from the state the previous plan reached,
+    the robot's hands included) and, with ``execute`` (``baxter``, ``log``), run the whole plan.
+    Every goal is planned before anything runs: a bad or impossible request runs nothing."""
+    from .axioms import plan as asp_plan
+    from .axioms.planner import replay
+    from .observations import Plan
+    ins = read_instruction(mind, text, objects)
+    state: tuple[str, ...] = ()
+    steps, commands = [], []
+    for goal in ins.goals:
+        result = asp_plan(mind.domain, goal, init=state, objects=ins.objects, time_limit=time_limit,
+                          horizon=horizon)
+        steps.append(result)
+        commands += result.plan.commands
+        state = replay(mind.domain, [a for step in result.actions for a in step], state).final.all
+    whole = Plan(commands=tuple(commands), source="planned", goal=" & ".join(ins.goals))
+    outcome = InstructionOutcome(ins, tuple(steps), whole)
+    return outcome if execute is None else run(outcome, execute, stream=stream, **executor_options)
+
+
+def run(outcome: InstructionOutcome, executor: str, stream=None, **options) -> InstructionOutcome:
+    """The outcome with its whole plan run on ``executor`` (``stream``: where ``log`` writes)."""
+    from . import plugins
+    plugin = plugins.get_executor(executor)
+    if executor == "log" and stream is not None:
+        options.setdefault("stream", stream)
+    try:
+        report = plugin.execute(outcome.plan, **options)
+    except MirrorError:
+        raise
+    except Exception as exc:
+        raise PluginError(f"executor {executor!r} crashed: {type(exc).__name__}: {exc}") from exc
+    return replace(outcome, report=report)
+
+
+# --------------------------------------------------------------------------- command line
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("instruct", help="read an English instruction, plan it and (optionally) run it",
+                              description="Parses an imperative with the instruction grammar "
+                                          "(corpora/instructions/english.ccg), shows its meaning (goals; "
+                                          "'then' orders them), plans each goal in turn and runs the plan.")
+    p.add_argument("instruction", help='e.g. "cut the tomato with the knife and put it on the plate"')
+    p.add_argument("--objects", default="", help="comma-separated objects present besides those named")
+    p.add_argument("--lexicon", help="the objects' and actions' lexicon (default corpora/maniac/seed.ccg)")
+    p.add_argument("--execute", metavar="EXECUTOR", help="run the plan on this executor (baxter, log)")
+    p.add_argument("--time-limit", type=float, default=60.0, metavar="S", help="planning time limit per goal")
+    p.add_argument("--json", action="store_true", help="meaning, goals, objects, plans and the run as JSON")
+    p.set_defaults(func=cmd_instruct)
+
+
+def cmd_instruct(args) -> int:
+    from .mind import Mind
+    mind = Mind(args.lexicon) if args.lexicon else Mind()
+    objects = [o.strip() for o in args.objects.split(",") if o.strip()]
+    out = instruct(mind, args.instruction, objects, time_limit=args.time_limit)
+    if args.json:
+        if args.execute:
+            out = run(out, args.execute, stream=sys.stderr)
+        print(json.dumps(out.to_json(), indent=2))
+    else:
+        ins = out.instruction
+        print(f"meaning: {ins.meaning}")
+        for r in ins.referents:
+            print(f"referent: {r}")
+        for d in ins.defaults:
+            print(f"default: {d}")
+        print(f"objects: {', '.join(ins.objects)}")
+        for i, (goal, r) in enumerate(zip(ins.goals, out.steps), 1):
+            label = f"goal {i}: " if len(ins.goals) > 1 else "goal: "
+            print(f"{label}{goal}")
+            for c in r.plan.commands:
+                print(f"  {c}")
+        if args.execute:
+            sys.stdout.flush()
+            out = run(out, args.execute)
+            from .cli_core import _summary
+            print(_summary(out.report))
+    return 0 if out.report is None or out.report.success else 1
