@@ -24,6 +24,7 @@ import cv2
 import numpy as np
 
 from reasoner.errors import PerceptionError, ResourceLimitError
+from reasoner.fileio import regular_file
 
 from .image_header import image_size
 
@@ -55,7 +56,9 @@ class Frame:
 
 def check_image_file(path, what: str = "image") -> None:
     """Refuse an image file whose header gives more than ``MAX_PIXELS`` pixels, before it is
-    decoded (a small PNG can claim 30000×30000: gigabytes once decoded)."""
+    decoded (a small PNG can claim 30000×30000: gigabytes once decoded). Anything but a regular
+    file (a FIFO nobody writes to, a device) is refused before it is opened."""
+    regular_file(path)
     size = image_size(path)
     if size is not None and size[0] * size[1] > MAX_PIXELS:
         raise ResourceLimitError(f"{what} is {size[0]}×{size[1]} (from its header), more than the limit of "

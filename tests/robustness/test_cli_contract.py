@@ -38,6 +38,7 @@ FILE_CASES = {
     "asp": [["asp", "--lexicon", "{F}"], ["asp", "--axioms", "{F}"]],
     "repl": [["repl", "--script", "{F}"], ["repl", "--lexicon", "{F}", "--script", "{EMPTY}"]],
     "describe": [["describe", "{F}"]],
+    "hands": [["hands", "{F}"], ["hands", "--json", "{F}"]],
     "query": [["query", "treebank", "--db", "{F}", "which episodes contain Cut"]],
     "batch": [["batch", "store", "--db", "{OUT}", "{F}"]],
 }
@@ -71,6 +72,7 @@ BAD_ARGS = {
     "asp": [["asp", "--frobnicate"]],
     "repl": [["repl", "--frobnicate"]],
     "describe": [["describe"]],
+    "hands": [["hands"], ["hands", BREAD, "--frobnicate"]],
     "language": [["language", "no_such_subcommand"]],
     "batch": [["batch", "no_such_action"],
               ["batch", "learn", TRAIN, "--seed-lexicon", SEED, "-o", "{OUT}/no_such_folder/out.ccg"]],
@@ -91,7 +93,6 @@ EMPTY_ACCEPTED = {
     "treebank --check": "a bank with no episodes",
     "asp --lexicon": "an empty lexicon: a program without actions",
     "asp --axioms": "no extra axioms",
-    "plan --lexicon {F}": "no actions: 'no plan' (exit 1)",
     "plan --lexicon " + SEED + " --axioms": "no extra axioms",
     "repl --script": "an empty script",
     "repl --lexicon": "an empty lexicon",
