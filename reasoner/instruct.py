@@ -14,7 +14,8 @@ the tomato, not the plate). It is resolved before parsing; with no antecedent, a
 Objects present: those the sentence names, ``objects`` given, and, for a goal only actions that
 need a tool reach (``divided`` needs an edge tool: reasoner/kinds.py), a default tool of that
 kind when none is present (``knife`` for an edge tool), reported in ``Instruction.defaults``.
-An instrument ("with the knife") is made present; it does not change the goal.
+An instrument ("with the knife") is made present and does not change the goal; the plan uses it
+rather than another tool of its kind present (a feasibility check given to the planner).
 
 >>> from reasoner import Mind
 >>> str(Mind().instruct("cut the tomato and put it on the plate").instruction.meaning)
@@ -75,11 +76,13 @@ class Instruction:
     defaults: tuple[str, ...] = ()           # "knife: divided(tomato) needs an edge tool; none named"
     probability: float = 1.0                 # of the reading taken (P(meaning | words))
     readings: int = 1                        # how many meanings the grammar found
+    instruments: tuple[str, ...] = ()        # named with "with"/"using": the plan uses these
 
     def to_json(self) -> dict:
         return {"instruction": self.text, "tokens": list(self.tokens), "meaning": str(self.meaning),
                 "goals": list(self.goals), "objects": list(self.objects), "referents": list(self.referents),
-                "defaults": list(self.defaults), "probability": self.probability, "readings": self.readings}
+                "defaults": list(self.defaults), "instruments": list(self.instruments),
+                "probability": self.probability, "readings": self.readings}
 
 
 @dataclass(frozen=True)
@@ -139,6 +142,45 @@ def _is_verb(entry) -> bool:
 
 def _is_object(entry) -> bool:
     return str(entry.category) == "N"
+
+
+def _is_instrumental(entry) -> bool:
+    """The words "with", "using": an instruction modifier taking the instrument NP ((S\\S)/NP)."""
+    return str(entry.category) == "(S\\S)/NP"
+
+
+def _instruments(tokens: list[Token], lexicon) -> list[str]:
+    """The first object after each instrumental word."""
+    out, expecting = [], False
+    for t in tokens:
+        entries = lexicon.entries_for(t.word)
+        if any(_is_instrumental(e) for e in entries):
+            expecting = True
+        elif expecting and any(_is_object(e) for e in entries):
+            out.append(t.word)
+            expecting = False
+    return list(dict.fromkeys(out))
+
+
+@dataclass(frozen=True)
+class _UseInstruments:
+    """A planner feasibility check: no action uses, as its tool, another object of a named
+    instrument's own kind of tool ("cut it with the knife" with a cleaver present uses the knife)."""
+    others: frozenset
+
+    def __call__(self, command) -> bool:
+        return not command.args or command.args[0] not in self.others
+
+
+def _instrument_check(mind, ins: Instruction):
+    kinds = mind.domain.kinds
+    tool_kinds = set()
+    for i in ins.instruments:
+        own = {k for k in mind.domain.kinds_of(i) if kinds.is_subkind(k, "tool")}
+        tool_kinds |= (own - {"tool"}) or own
+    others = frozenset(o for o in ins.objects if o not in ins.instruments
+                       and any(kinds.is_a(o, k) for k in tool_kinds))
+    return _UseInstruments(others) if others else None
 
 
 def _resolve(tokens: list[Token], lexicon, text: str) -> tuple[list[Token], list[str]]:
@@ -271,7 +313,8 @@ def read_instruction(mind, text: str, objects=()) -> Instruction:
     tools = _default_tools(mind, goals, present)
     return Instruction(text, tuple(words), best.semantics, tuple(str(g) for g in goals),
                        tuple(present + [t for t, _ in tools]), tuple(referents),
-                       tuple(f"{t}: {why}" for t, why in tools), best.probability, len(parses))
+                       tuple(f"{t}: {why}" for t, why in tools), best.probability, len(parses),
+                       tuple(_instruments(tokens, lexicon)))
 
 
 # --------------------------------------------------------------------------- planning and running
@@ -287,9 +330,10 @@ def instruct(mind, text: str, objects=(), execute: str | None = None, time_limit
     ins = read_instruction(mind, text, objects)
     state: tuple[str, ...] = ()
     steps, commands = [], []
+    feasible = _instrument_check(mind, ins)
     for goal in ins.goals:
         result = asp_plan(mind.domain, goal, init=state, objects=ins.objects, time_limit=time_limit,
-                          horizon=horizon)
+                          horizon=horizon, feasible=feasible)
         steps.append(result)
         commands += result.plan.commands
         state = replay(mind.domain, [a for step in result.actions for a in step], state).final.all
@@ -345,6 +389,8 @@ def cmd_instruct(args) -> int:
             print(f"referent: {r}")
         for d in ins.defaults:
             print(f"default: {d}")
+        if ins.instruments:
+            print(f"instruments: {', '.join(ins.instruments)}")
         print(f"objects: {', '.join(ins.objects)}")
         for i, (goal, r) in enumerate(zip(ins.goals, out.steps), 1):
             label = f"goal {i}: " if len(ins.goals) > 1 else "goal: "

@@ -86,6 +86,17 @@ def test_plan_end_to_end_then_keeps_the_order(mind):
     assert [c.action for c in other.plan.commands][:2] == ["Grasp", "Cut"]
 
 
+def test_named_instrument_is_the_one_used(mind):
+    # with both present the planner alone takes the cleaver (its least plan); the words decide
+    assert [str(c) for c in instruct(mind, "cut the tomato", objects=["cleaver", "knife"]).plan.commands][1] \
+        == "Cut(cleaver, tomato)"
+    out = instruct(mind, "cut the tomato with the knife", objects=["cleaver"])
+    assert out.instruction.instruments == ("knife",)
+    assert [str(c) for c in out.plan.commands] == ["Grasp_PoS(LeftHand, knife)", "Cut(knife, tomato)"]
+    out = instruct(mind, "cut the tomato using the cleaver", objects=["knife"])
+    assert [str(c) for c in out.plan.commands][1] == "Cut(cleaver, tomato)"
+
+
 def test_log_executor_runs_the_plan(mind):
     import io
     stream = io.StringIO()
