@@ -49,15 +49,23 @@ def cmd_observe(args) -> int:
     lines = []
     try:
         for obs in plugin.observe(args.source, **options):
-            lines.append(obs.model_dump_json())
+            if args.stream:  # each observation as soon as the plugin yields it
+                sys.stdout.write(obs.model_dump_json() + "\n")
+                sys.stdout.flush()
+                lines.append("")
+            else:
+                lines.append(obs.model_dump_json())
     except MirrorError:
+        if args.stream and lines:
+            sys.stderr.write(f"mirror observe: {len(lines)} observations were printed before the error\n")
         raise
     except Exception as exc:  # a plugin's own crash: report it, keep what came before
-        if lines and args.partial:
+        if lines and args.partial and not args.stream:
             sys.stdout.write("".join(line + "\n" for line in lines))
         raise PluginError(f"perception plugin {args.plugin!r} failed after {len(lines)} observations: "
                           f"{type(exc).__name__}: {exc}") from exc
-    sys.stdout.write("".join(line + "\n" for line in lines))  # only a complete stream is printed
+    if not args.stream:
+        sys.stdout.write("".join(line + "\n" for line in lines))  # only a complete stream is printed
     return 0
 
 
@@ -147,6 +155,9 @@ def register(sub) -> None:
     p.add_argument("source")
     p.add_argument("--option", "-o", action="append", metavar="KEY=VALUE", help="plugin option (repeatable)")
     p.add_argument("--partial", action="store_true", help="on a plugin crash, still print what came before")
+    p.add_argument("--stream", action="store_true",
+                   help="print each observation as soon as it is found (by default only a complete stream "
+                        "is printed; with --stream, lines printed before an error stay printed)")
     p.set_defaults(func=cmd_observe)
 
     p = sub.add_parser("execute", help="run a plan on an executor (exit 0 all done, 1 a command failed)")
