@@ -327,6 +327,9 @@ def instruct(mind, text: str, objects=(), execute: str | None = None, time_limit
     from .axioms import plan as asp_plan
     from .axioms.planner import replay
     from .observations import Plan
+    if execute is not None:   # an unknown executor is refused before planning
+        from . import plugins
+        plugins.get_executor(execute)
     ins = read_instruction(mind, text, objects)
     state: tuple[str, ...] = ()
     steps, commands = [], []
@@ -377,6 +380,9 @@ def cmd_instruct(args) -> int:
     from .mind import Mind
     mind = Mind(args.lexicon) if args.lexicon else Mind()
     objects = [o.strip() for o in args.objects.split(",") if o.strip()]
+    if args.execute:   # an unknown executor is bad input: refused before anything is printed
+        from . import plugins
+        plugins.get_executor(args.execute)
     out = instruct(mind, args.instruction, objects, time_limit=args.time_limit)
     if args.json:
         if args.execute:

@@ -177,3 +177,9 @@ def test_impossible_request_runs_nothing(mind):
     with pytest.raises(MirrorError):
         instruct(mind, "put the tomato on the plate then cut the knife", execute="log", stream=stream)
     assert stream.getvalue() == ""
+
+
+def test_unknown_executor_is_refused_before_anything_is_printed(capsys):
+    assert main(["instruct", "cut the tomato", "--execute", "no_such_executor"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and "no_such_executor" in captured.err

@@ -41,6 +41,7 @@ FILE_CASES = {
     "hands": [["hands", "{F}"], ["hands", "--json", "{F}"]],
     "query": [["query", "treebank", "--db", "{F}", "which episodes contain Cut"]],
     "batch": [["batch", "store", "--db", "{OUT}", "{F}"]],
+    "instruct": [["instruct", "--lexicon", "{F}", "cut the tomato"]],
 }
 
 #: Bad arguments (no file involved) per subcommand.
@@ -80,6 +81,11 @@ BAD_ARGS = {
     "synth": [["synth", "no_such_kind", "{OUT}"], ["synth", "all", "{OUT}", "--size", "0x0"],
               ["synth", "divide", "{OUT}", "--frames", "0"], ["synth", "divide", "{OUT}", "--fps", "nan"],
               ["synth", "all", "{OUT}", "--noise", "-1"]],
+    "instruct": [["instruct"], ["instruct", ""], ["instruct", "cut the tomato the plate", "--execute", "log"],
+                 ["instruct", "put it on the plate", "--execute", "log"], ["instruct", "cut the zorg"],
+                 ["instruct", "cut the tomato", "--objects", "knif", "--execute", "log"],
+                 ["instruct", "cut the tomato", "--execute", "no_such_executor"],
+                 ["instruct", "cut the tomato", "--time-limit", "soon"]],
 }
 
 
