@@ -239,6 +239,39 @@ def substitute_many(term: Term, mapping: dict[Var, Term] | dict[str, Term]) -> T
     return out[0]
 
 
+def bind_constant_names(term: Term) -> Term:
+    """Turn each ``Const(n)`` that lies under a binder of ``Var(n)`` into ``Var(n)``: a binder may
+    bind a constant-like name (``exists _x.p(_x)``). One iterative pass, O(size) for any nesting
+    (renaming per binder was quadratic in the nesting depth)."""
+    out: list[Term] = []
+    stack: list = [(term, frozenset())]
+    pop, push = stack.pop, stack.append
+    while stack:
+        item = pop()
+        if type(item) is _Build:
+            _assemble(out, item)
+            continue
+        t, bound = item
+        tt = type(t)
+        if tt is Const:
+            out.append(Var(t.name) if t.name in bound else t)
+        elif tt is Var:
+            out.append(t)
+        elif isinstance(t, Binder):
+            push(_Build(tt, t.var))
+            x = t.var.name
+            push((t.body, bound if x in bound else bound | {x}))
+        elif tt is Not:
+            push(_Build(Not))
+            push((t.body, bound))
+        else:
+            push(_Build(tt))
+            kids = t.children()
+            push((kids[1], bound))
+            push((kids[0], bound))
+    return out[0]
+
+
 def substitute(term: Term, var: Var | str, replacement: Term) -> Term:
     """``term[var := replacement]``, renaming binders that would capture free variables."""
     return substitute_many(term, {var: replacement})

@@ -24,6 +24,7 @@ from __future__ import annotations
 import re
 
 from .terms import (
+    VARIABLE_NAME,
     All,
     And,
     Eq,
@@ -36,6 +37,7 @@ from .terms import (
     mk_app,
     mk_binary,
     mk_binder,
+    mk_leaf,
     mk_not,
 )
 
@@ -101,7 +103,14 @@ def read(text: str, wide: bool = False):
     the grammar rejects the text (the caller asks lark why)."""
     if _WHOLE.fullmatch(text) is None:
         return None
-    from .parser import _LEAVES, _bind, _name
+    from .parser import _LEAVES, _name
+    deferred = []   # a binder bound a constant-like name: one renaming pass at the end
+
+    def _bind(cls, names, body):
+        for name in reversed(names):
+            body = mk_binder(cls, _name(name) if VARIABLE_NAME.match(name) else mk_leaf(Var, name), body)
+        deferred.append(True)
+        return body
     toks = _TOKENS.findall(text)
     kind_of = _KIND.get
     leaf = _LEAVES.get
@@ -234,4 +243,7 @@ def read(text: str, wide: bool = False):
     reduce(0)
     if ops:
         return None                             # an unclosed '('
+    if deferred:
+        from .ops import bind_constant_names
+        return bind_constant_names(values[0])
     return values[0]
