@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import io
 import json
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -41,6 +42,11 @@ def _plt():
     return plt
 
 
+def _wrapped(title: str, width: int = 90) -> str:
+    """A long title (a whole plan) on several lines, so the figure does not cut it off."""
+    return "\n".join(textwrap.wrap(title, width, break_long_words=False, break_on_hyphens=False))
+
+
 def plot_joints(path: Path, samples, title: str = "") -> Path:
     plt = _plt()
     t = np.array([s.t for s in samples])
@@ -53,7 +59,7 @@ def plot_joints(path: Path, samples, title: str = "") -> Path:
         ax.grid(alpha=0.3)
     axes[0].legend(ncol=7, fontsize=8, loc="upper center")
     axes[-1].set_xlabel("time (s)")
-    fig.suptitle(title or "joint angles")
+    fig.suptitle(_wrapped(title) or "joint angles", fontsize=9 if title else None)
     fig.tight_layout()
     data = _figure_bytes(fig)
     plt.close(fig)
@@ -88,7 +94,7 @@ def plot_paths(path: Path, samples, scene: Scene, world0, title: str = "") -> Pa
     ax.set_xlim(tb.center[1] + tb.size[1] / 2, tb.center[1] - tb.size[1] / 2)
     ax.set_ylim(min(0.0, tb.center[0] - tb.size[0] / 2) - 0.05, tb.center[0] + tb.size[0] / 2 + 0.05)
     ax.legend(fontsize=7, loc="lower left")
-    ax.set_title(title or "end-effector paths from above")
+    ax.set_title(_wrapped(title) or "end-effector paths from above", fontsize=8 if title else None)
     fig.tight_layout()
     data = _figure_bytes(fig)
     plt.close(fig)
