@@ -36,6 +36,10 @@ READERS: dict[str, list[tuple[list[str], tuple[int, ...]]]] = {
     "maniac/seed-syntax.ccg": [(["parse", "--lexicon", "{f}", "knife cut cucumber"], (0,))],
     # an include file of kind statements (no words): a lexicon that loads, with nothing to parse
     "maniac/kinds.ccg": [(["repl", "--lexicon", "{f}"], (0,))],
+    # the instruction grammar (no nouns: mirror instruct adds the mind lexicon's objects): loads, and
+    # instruct reads an instruction with it
+    "instructions/english.ccg": [(["repl", "--lexicon", "{f}"], (0,)),
+                                 (["instruct", "cut the tomato with the knife then put it on the plate"], (0,))],
     # exit 1: some examples do not match the annotation (a result, not a rejection of the file)
     "maniac/train.jsonl": [(["evaluate", SEED, "{f}"], (0, 1))],
     "maniac/test_chains.jsonl": [(["evaluate", SEED, "{f}"], (0, 1))],

@@ -170,6 +170,12 @@ def test_repl_save_keeps_devices_and_modes(tmp_path, capsys):
         before = os.stat("/dev/full")
         script.write_text("save /dev/full\n", encoding="utf-8")
         assert main(["repl", "--lexicon", str(lexicon), "--script", str(script)]) == 2
+        assert "the suffix says the format" in capsys.readouterr().err   # refused before writing
+        link = tmp_path / "full.ccg"             # a lexicon name that leads to the device
+        link.symlink_to("/dev/full")
+        script.write_text(f"save {link}\n", encoding="utf-8")
+        assert main(["repl", "--lexicon", str(lexicon), "--script", str(script)]) == 2
         assert "character device, not a regular file" in capsys.readouterr().err
+        assert link.is_symlink()
         after = os.stat("/dev/full")
         assert stat.S_ISCHR(after.st_mode) and after.st_rdev == before.st_rdev

@@ -99,6 +99,7 @@ EMPTY_ACCEPTED = {
     "treebank --check": "a bank with no episodes",
     "asp --lexicon": "an empty lexicon: a program without actions",
     "asp --axioms": "no extra axioms",
+    "deduce --axioms": "no extra axioms",
     "plan --lexicon " + SEED + " --axioms": "no extra axioms",
     "repl --script": "an empty script",
     "repl --lexicon": "an empty lexicon",

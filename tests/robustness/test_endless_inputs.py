@@ -58,7 +58,8 @@ def test_text_bound_from_environment(tmp_path, capsys, monkeypatch):
 @pytest.mark.parametrize("argv", [["trees", "-"], ["commands", "-"], ["deduce", "-"]])
 def test_stdin_over_the_bound(argv, capsys, monkeypatch):
     import io
-    monkeypatch.setenv("MIRROR_MAX_TEXT_BYTES", "1000")
-    monkeypatch.setattr("sys.stdin", io.TextIOWrapper(io.BytesIO(b"LeftHand Grasp Knife\n" * 100), encoding="utf-8"))
+    # the bound leaves room for deduce's default lexicon (the seed, 6 KiB), not for the stream
+    monkeypatch.setenv("MIRROR_MAX_TEXT_BYTES", "16000")
+    monkeypatch.setattr("sys.stdin", io.TextIOWrapper(io.BytesIO(b"LeftHand Grasp Knife\n" * 1000), encoding="utf-8"))
     code, out, err = _run(argv, capsys)
-    _one_error(code, out, err, "<stdin>: more than the limit of 1000 bytes")
+    _one_error(code, out, err, "<stdin>: more than the limit of 15.6 KiB")

@@ -108,11 +108,13 @@ def test_baxter_failing_mid_plan(capsys):
     the knife does not depend on the failed grasp); with ``stop_on_failure`` they are reported
     as not attempted."""
     plan = "Grasp_PoS(LeftHand, Knife); Grasp_PoS(RightHand, Unicorn); Ungrasp(LeftHand, Knife)"
-    code, out, err = _cli(["execute", "baxter", "--json", "--commands", plan], capsys)
+    # the fixed kitchen layout (the default scene now holds whatever objects the plan names)
+    code, out, err = _cli(["execute", "baxter", "--scene", "kitchen", "--json", "--commands", plan], capsys)
     results = json.loads(out)["commands"]
     assert code == 1 and [c["success"] for c in results] == [True, False, True]
     assert "unknown object 'Unicorn'" in results[1]["reason"]
-    code, out, err = _cli(["execute", "baxter", "--json", "--option", "stop_on_failure=true", "--commands", plan], capsys)
+    code, out, err = _cli(["execute", "baxter", "--scene", "kitchen", "--json", "--option", "stop_on_failure=true",
+                           "--commands", plan], capsys)
     results = json.loads(out)["commands"]
     assert code == 1 and [c["success"] for c in results] == [True, False, False]
     assert "not attempted" in results[2]["reason"]
@@ -129,7 +131,8 @@ def test_planner_time_limit():
     t0 = time.monotonic()
     with pytest.raises(PlanningError, match=r"no plan within 0\.05 s"):
         plan(domain, "divided(cucumber) & divided(tomato) & divided(bread) & divided(onion)",
-             objects=["cucumber", "tomato", "bread", "onion", "knife", "plate", "bowl"], time_limit=0.05)
+             objects=["cucumber", "tomato", "bread", "onion", "knife", "plate", "bowl"], time_limit=0.05,
+             optimal=True)   # the exact prover (the fast planner solves this one within 0.05 s)
     assert time.monotonic() - t0 < 30   # it gave up instead of searching on
 
 
