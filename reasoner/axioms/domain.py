@@ -9,9 +9,9 @@ from pathlib import Path
 
 from ..errors import MirrorError, ReasoningError
 from ..fileio import read_text
+from ..kinds import Kinds
 from .asp import asp_string, check_program, encoding
 from .compiler import ActionSchema, AxiomRule, compile_action, compile_axiom
-from ..kinds import Kinds
 
 __all__ = ["Domain", "ReasoningWarning", "actions_from_lexicon", "is_action_category", "lexicon_entries", "read_axioms"]
 
