@@ -22,7 +22,7 @@ from typing import Any, Iterable, Sequence
 
 from .errors import MirrorError, ValidationError
 from .fileio import atomic_write, read_text
-from .observations import Consequence, ExecutionReport, Plan, Triplet, VisualSentence
+from .observations import Consequence, ExecutionReport, Plan, Triplet
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_LEXICON = ROOT / "corpora" / "maniac" / "seed.ccg"

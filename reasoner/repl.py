@@ -15,7 +15,6 @@ a binder's body extends as far right as it can (``\\x.p(x) -> q(x)`` is one λ-t
 """
 from __future__ import annotations
 
-import argparse
 import os
 import re
 import sys

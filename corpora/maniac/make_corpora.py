@@ -79,7 +79,7 @@ def train_pairs(rng: random.Random) -> list[dict]:
                         break
             seen.add((x, y))
             out.append({"id": f"{action}-{version:02d}", "tokens": [x, action, y], "semantics": meaning(action, x, y),
-                        "source": "thesis Table 6.1" if version == 1 else f"Table 6.1 pattern, generated (seed 2015)"})
+                        "source": "thesis Table 6.1" if version == 1 else "Table 6.1 pattern, generated (seed 2015)"})
     return out
 
 

@@ -15,7 +15,7 @@ from reasoner.errors import PerceptionError
 from reasoner.observations import Triplet
 
 from .groundtruth import Event
-from .render import SKIN_BGR, Sprite, ellipse_sprite, hand_mask, rect_sprite, textured
+from .render import Sprite, ellipse_sprite, rect_sprite, textured
 
 __all__ = ["SceneOptions", "Script", "HandState", "SCENES", "KITCHEN"]
 

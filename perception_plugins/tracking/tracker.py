@@ -22,7 +22,7 @@ from ..attention import Fixation, rank_by_hands, skin_mask, torque_map
 from ..video import Frame
 from .colour import HSV_BINS, ColourModel, bhattacharyya, bin_image, ellipse_histogram, mask_histogram, n_bins
 from .graphcut import CutParams, cut_window, graph_cut, probabilistic_edges
-from .samples import HX, HY, VX, VY, X, Y, init_samples, observe, propagate, samples_in_mask, select
+from .samples import HX, HY, X, Y, init_samples, observe, propagate, samples_in_mask, select
 
 __all__ = ["TrackerConfig", "FrameContext", "make_context", "ObjectState", "TrackedObject", "TrackEvent",
            "TrackFrame", "MultiTracker", "segment_at", "region_stats"]

@@ -161,7 +161,7 @@ def _record_semantics(rec, source: str, lineno: int) -> str:
 
 def read_init(spec: str | None, lexicon, domain) -> list[str]:
     """Initial primitive facts: inline facts, a facts file, or the final state of an episode."""
-    from .compiler import ground_atom, term_text
+    from .compiler import term_text
     from .world import World
     if not spec:
         return []

@@ -21,7 +21,7 @@ from ..errors import ReasoningError
 from ..fileio import atomic_write
 from .affordances import pddl_kind_preconditions, pddl_kinds
 from .asp import HANDS
-from .compiler import ActionSchema, Atom, AxiomRule, Literal, _body_literal, _Vars, ground_atom, term_text, to_dnf
+from .compiler import Atom, AxiomRule, Literal, _body_literal, _Vars, ground_atom, term_text, to_dnf
 from .domain import Domain
 from .planner import planning_actions, problem_objects
 

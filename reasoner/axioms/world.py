@@ -10,7 +10,7 @@ gives every hidden fact the axiom and the facts it used.
 from __future__ import annotations
 
 import bisect
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Iterable, Sequence
 
 import clingo

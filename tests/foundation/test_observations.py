@@ -5,7 +5,7 @@ import re
 import pytest
 from hypothesis import given, strategies as st
 
-from reasoner.errors import MirrorError, ParseError, ValidationError
+from reasoner.errors import MirrorError, ValidationError
 from reasoner.observations import (Belief, Command, Consequence, ConsequenceKind, Episode,
                                    ExecutionReport, CommandResult, GraspClass, Hand, ImageGrasp,
                                    Plan, RobotGrasp, SkeletonGrasp, Triplet, VisualSentence,

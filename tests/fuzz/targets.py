@@ -9,7 +9,6 @@ round-trip, or a run past ``TIME_BOUND`` seconds is a crash.
 from __future__ import annotations
 
 import json
-import os
 import tempfile
 from dataclasses import dataclass
 from functools import lru_cache
