@@ -18,6 +18,7 @@ from typing import Callable, Sequence
 
 from ..errors import MirrorError, ValidationError
 from ..fileio import atomic_write, read_text, regular_file
+from ..streams import load_json
 
 __all__ = ["ClipTask", "ClipOutcome", "BatchReport", "clip_key", "observe_clip", "run_batch",
            "read_result", "read_index", "RESULT_VERSION"]
@@ -118,8 +119,8 @@ def read_result(path) -> dict | None:
     if not Path(path).is_file():
         return None
     try:
-        data = json.loads(read_text(path))
-    except (MirrorError, ValueError, RecursionError):
+        data = load_json(read_text(path), str(path))
+    except MirrorError:
         return None
     return data if isinstance(data, dict) and data.get("mirror_batch") == RESULT_VERSION else None
 
