@@ -15,7 +15,7 @@ import itertools
 
 from ..logic.types import FunctionType, TypeVar, resolve_type, unify_types
 
-__all__ = ["TypeInfo", "from_result", "combine", "raised", "to_logic"]
+__all__ = ["TypeInfo", "from_result", "combine", "raised"]
 
 _ids = itertools.count()
 
@@ -56,31 +56,13 @@ def _unpickled(type_, names: dict, vars_: frozenset) -> TypeInfo:
                     frozenset(_rename(v, m) for v in vars_))
 
 
-def _from_logic(t, varmap: dict):
-    """``t`` with its type variables renamed to fresh info variables (``varmap``: old name →
-    new variable)."""
-    if not t.variables():
-        return t
-    if type(t) is FunctionType:
-        return FunctionType(_from_logic(t.arg, varmap), _from_logic(t.res, varmap))
-    v = varmap.get(t.name)
-    if v is None:
-        v = varmap[t.name] = _fresh()
-    return v
-
-
-def to_logic(t):
-    """An info's type as a ``reasoner.logic`` type (they are the same values)."""
-    return t
-
-
 def from_result(term_type, constants: dict, free_variables: dict) -> TypeInfo:
     """The info of a lexical meaning from its (unified) type and ``infer_types`` names."""
-    varmap: dict = {}
-    names = {("c", k): _from_logic(v, varmap) for k, v in constants.items()}
-    names.update({("v", k): _from_logic(v, varmap) for k, v in free_variables.items()})
-    t = _from_logic(term_type, varmap)
-    return TypeInfo(t, names, frozenset(varmap.values()))
+    m: dict = {}   # the result's type variables renamed to fresh info variables
+    names = {("c", k): _rename(v, m) for k, v in constants.items()}
+    names.update({("v", k): _rename(v, m) for k, v in free_variables.items()})
+    t = _rename(term_type, m)
+    return TypeInfo(t, names, frozenset(m.values()))
 
 
 _GROUND: dict = {}   # a cache: type → whether it has no type variable
