@@ -354,20 +354,17 @@ def observed_actions(pairs: Iterable) -> list[tuple[str, tuple[str, ...]]]:
     """The ground actions of training pairs (``{"semantics": "chopping(cleaver,carrot) -> ..."}``
     or objects with a ``semantics`` attribute): the action atom of each meaning, as
     (predicate, constants). Pairs whose meaning is not an action over constants are skipped."""
-    from .logic import parse
-    from .logic.terms import App, Const, Imp
+    from .logic import parse, uncurry
+    from .logic.terms import Const, Imp
     out = []
     for pair in pairs:
         text = pair.get("semantics") if isinstance(pair, dict) else getattr(pair, "semantics", pair)
         term = parse(text, scope="wide") if isinstance(text, str) else text
         if isinstance(term, Imp):
             term = term.left
-        args, head = [], term
-        while isinstance(head, App):
-            args.append(head.arg)
-            head = head.fn
+        head, args = uncurry(term)
         if isinstance(head, Const) and args and all(isinstance(a, Const) for a in args):
-            out.append((head.name, tuple(a.name for a in reversed(args))))
+            out.append((head.name, tuple(a.name for a in args)))
     return out
 
 

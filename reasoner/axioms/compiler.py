@@ -34,10 +34,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from ..errors import ReasoningError
+from ..logic.ops import uncurry
 from ..logic.terms import (
     All,
     And,
-    App,
     Const,
     Eq,
     Exists,
@@ -274,23 +274,17 @@ def _argument(term: Term, variables: _Vars, whole: Term) -> str:
 
 def _atom(term: Term, variables: _Vars, whole: Term | None = None) -> Atom:
     whole = term if whole is None else whole
-    args: list[Term] = []
-    head = term
-    while isinstance(head, App):
-        args.append(head.arg)
-        head = head.fn
+    head, args = uncurry(term)
     if not isinstance(head, Const):
         raise ReasoningError(f"{term} is not an atom (a predicate applied to arguments)")
     if isinstance(head, Const) and name_problem(head.name, numbers=False):
         raise ReasoningError(f"predicate {head.name!r} in {whole} is not an ASP name: it "
                              f"{name_problem(head.name, numbers=False)}")
-    return Atom(head.name, tuple(_argument(a, variables, whole) for a in reversed(args)))
+    return Atom(head.name, tuple(_argument(a, variables, whole) for a in args))
 
 
 def _is_atom(term: Term) -> bool:
-    while isinstance(term, App):
-        term = term.fn
-    return isinstance(term, Const)
+    return isinstance(uncurry(term)[0], Const)
 
 
 def _conjuncts(term: Term) -> list[Term]:
@@ -347,8 +341,9 @@ def _action(meaning: Term, body: Term, bound: list[str], word: str | None) -> Ac
     if not _is_atom(antecedent):
         raise ReasoningError(f"{antecedent} in {meaning} is not an action atom (expected e.g. cut(x,y))")
     action = _atom(antecedent, variables, meaning)
-    names = [a.name for a in _atom_args(antecedent)]
-    if any(not isinstance(a, Var) for a in _atom_args(antecedent)) or len(set(names)) != len(names) \
+    args = uncurry(antecedent)[1]
+    names = [a.name for a in args]
+    if any(not isinstance(a, Var) for a in args) or len(set(names)) != len(names) \
             or set(names) != set(bound):
         raise ReasoningError(f"the action atom {antecedent} of {meaning} must take each λ-bound "
                              f"variable ({', '.join(bound) or 'none'}) exactly once as its arguments")
@@ -363,14 +358,6 @@ def _action(meaning: Term, body: Term, bound: list[str], word: str | None) -> Ac
         (adds if lit.positive else dels).append(lit.atom)
     return ActionSchema(action.pred, action.args, tuple(adds), tuple(dels),
                         word or action.pred, str(meaning))
-
-
-def _atom_args(term: Term) -> list[Term]:
-    args = []
-    while isinstance(term, App):
-        args.append(term.arg)
-        term = term.fn
-    return args[::-1]
 
 
 def ground_effects(semantics: Term | str) -> tuple[Atom, tuple[Atom, ...], tuple[Atom, ...]]:
