@@ -14,13 +14,13 @@ from functools import lru_cache
 from pathlib import Path
 
 from ..errors import ParseError, lark_terminal_words
+from .reader import name_leaf as _name
 from .reader import read
 from .terms import (
     RESERVED,
     VARIABLE_NAME,
     All,
     And,
-    Const,
     Eq,
     Exists,
     Iff,
@@ -64,23 +64,6 @@ def _bind(cls, names, body):
         body = mk_binder(cls, _name(name), body) if VARIABLE_NAME.match(name) else \
             mk_binder(cls, mk_leaf(Var, name), body)
     return body
-
-
-_LEAVES: dict[str, Term] = {}
-
-
-def _name(tok):
-    """The leaf for a lexed name (shared: terms are immutable)."""
-    leaf = _LEAVES.get(tok)
-    if leaf is None:
-        s = str(tok)
-        if s in RESERVED:  # lark's lexer never yields these as NAME; kept for safety
-            raise ParseError(f"{s!r} is a reserved word")
-        leaf = mk_leaf(Var if VARIABLE_NAME.match(s) else Const, s)
-        if len(_LEAVES) > 100_000:
-            _LEAVES.clear()
-        _LEAVES[s] = leaf
-    return leaf
 
 
 def _pred(tok, args):

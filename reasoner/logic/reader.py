@@ -23,9 +23,12 @@ from __future__ import annotations
 
 import re
 
+from ..errors import ParseError
 from .terms import (
+    RESERVED,
     VARIABLE_NAME,
     All,
+    Const,
     And,
     Eq,
     Exists,
@@ -33,6 +36,7 @@ from .terms import (
     Imp,
     Lam,
     Or,
+    Term,
     Var,
     mk_app,
     mk_binary,
@@ -41,7 +45,7 @@ from .terms import (
     mk_not,
 )
 
-__all__ = ["read"]
+__all__ = ["read", "name_leaf"]
 
 _WS = r"[ \t\f\r\n]*"   # lark's common.WS
 _NAME = r"[A-Za-z0-9_?@][A-Za-z0-9_?@']*"
@@ -56,6 +60,23 @@ _WHOLE = re.compile(f"(?:{_WS}+(?>{_NAME}+|{_OPS}))*+{_WS}+")
 
 # token kinds
 (_K_LPAR, _K_RPAR, _K_COMMA, _K_DOT, _K_NOT, _K_LAMBDA, _K_ALL, _K_EXISTS, _K_BIN) = range(9)
+
+
+_LEAVES: dict[str, Term] = {}
+
+
+def name_leaf(tok):
+    """The leaf for a lexed name (shared: terms are immutable); the parser's ``name`` builder."""
+    leaf = _LEAVES.get(tok)
+    if leaf is None:
+        s = str(tok)
+        if s in RESERVED:  # lark's lexer never yields these as NAME; kept for safety
+            raise ParseError(f"{s!r} is a reserved word")
+        leaf = mk_leaf(Var if VARIABLE_NAME.match(s) else Const, s)
+        if len(_LEAVES) > 100_000:
+            _LEAVES.clear()
+        _LEAVES[s] = leaf
+    return leaf
 
 
 def _neq(a, b):
@@ -103,12 +124,11 @@ def read(text: str, wide: bool = False):
     the grammar rejects the text (the caller asks lark why)."""
     if _WHOLE.fullmatch(text) is None:
         return None
-    from .parser import _LEAVES, _name
     deferred = []   # a binder bound a constant-like name: one renaming pass at the end
 
     def _bind(cls, names, body):
         for name in reversed(names):
-            body = mk_binder(cls, _name(name) if VARIABLE_NAME.match(name) else mk_leaf(Var, name), body)
+            body = mk_binder(cls, name_leaf(name) if VARIABLE_NAME.match(name) else mk_leaf(Var, name), body)
         deferred.append(True)
         return body
     toks = _TOKENS.findall(text)
@@ -154,12 +174,12 @@ def read(text: str, wide: bool = False):
                     for name in names_of(tok):
                         if name in _KIND:
                             return None         # a keyword is no name
-                        a = leaf(name) or _name(name)
+                        a = leaf(name) or name_leaf(name)
                         fn = a if fn is None else mk_app(fn, a)
                     vpush(fn)
                     prev_name = False
                 else:
-                    vpush(leaf(tok) or _name(tok))
+                    vpush(leaf(tok) or name_leaf(tok))
                     prev_name = True
                 operand = False
             elif kind == _K_LPAR:
@@ -172,7 +192,7 @@ def read(text: str, wide: bool = False):
                     name = toks[i]
                     if name[-1] == ")":
                         return None             # a predication where a variable belongs
-                    leaves.append(leaf(name) or _name(name))
+                    leaves.append(leaf(name) or name_leaf(name))
                     i += 1
                 if not leaves or i >= n or toks[i] != ".":
                     return None
