@@ -159,3 +159,10 @@ def lark_found(exc, text: str) -> str:
         ch = text[pos]
         return "end of line" if ch in "\r\n" else f"character {ch!r}"
     return "end of input"
+
+
+def lark_unexpected(exc, text: str, parser=None, names: dict[str, str] | None = None) -> str:
+    """``unexpected ')'; expected a label`` for a lark ``UnexpectedInput`` (``lark_found`` and
+    ``lark_expected`` of its ``expected`` terminals, when it has any)."""
+    exp = lark_expected(getattr(exc, "expected", None), parser, names)
+    return f"unexpected {lark_found(exc, text)}" + (f"; {exp}" if exp else "")

@@ -15,7 +15,7 @@ from typing import Iterator, Union
 from lark import Lark
 from lark.exceptions import UnexpectedInput
 
-from ..errors import ParseError, lark_expected, lark_found
+from ..errors import ParseError, lark_unexpected
 
 __all__ = ["Tree", "Forest", "parse_tree", "parse_forest", "DUMMY"]
 
@@ -293,8 +293,7 @@ def _build(node) -> Tree:
 
 def _bad_tree(exc, text: str, source: str) -> ParseError:
     """``bad bracketed tree: unexpected ')'; expected a label`` (no grammar terminal names)."""
-    exp = lark_expected(getattr(exc, "expected", None), _penn(), {"SYMBOL": "a label or a word"})
-    msg = f"bad bracketed tree: unexpected {lark_found(exc, text)}" + (f"; {exp}" if exp else "")
+    msg = "bad bracketed tree: " + lark_unexpected(exc, text, _penn(), {"SYMBOL": "a label or a word"})
     return ParseError(msg, source=source, line=exc.line if exc.line and exc.line > 0 else None,
                       column=exc.column if exc.column and exc.column > 0 else None, text=text)
 

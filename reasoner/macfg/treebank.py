@@ -16,7 +16,7 @@ from pathlib import Path
 from lark import Lark
 from lark.exceptions import UnexpectedInput
 
-from ..errors import ParseError, ValidationError, lark_expected, lark_found
+from ..errors import ParseError, ValidationError, lark_unexpected
 from ..fileio import atomic_write, read_text
 from ..observations import Belief, Triplet
 from .tree import Forest, Tree
@@ -142,8 +142,7 @@ def parse_treebank(text: str, source: str = "<treebank>") -> Treebank:
     try:
         parsed = _parser().parse(text)
     except UnexpectedInput as exc:
-        exp = lark_expected(getattr(exc, "expected", None), _parser(), _TERMINAL_WORDS)
-        raise ParseError(f"not a tree bank line: unexpected {lark_found(exc, text)}" + (f"; {exp}" if exp else ""),
+        raise ParseError("not a tree bank line: " + lark_unexpected(exc, text, _parser(), _TERMINAL_WORDS),
                          source=source, line=exc.line if exc.line and exc.line > 0 else None,
                          column=exc.column if exc.column and exc.column > 0 else None, text=text) from None
     episodes = []
