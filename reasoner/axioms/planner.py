@@ -282,16 +282,8 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
         ctl.add("plan", ["t"], f"#minimize {{ R@({horizon + 1}-t),t : occurs(A,t), rank(A,R) }}.")
     ctl.ground([("ranks", [])])
 
-    def remaining() -> float | None:
-        if deadline is None:
-            return None
-        left = deadline - time.perf_counter()
-        if left <= 0:
-            raise PlanningError(f"no plan within {time_limit:g} s (time limit reached at horizon {t})")
-        return left
-
     for t in range(horizon + 1):
-        remaining()
+        search.left(t)
         if t == 0:
             ctl.ground([("state", [clingo.Number(0)]), ("check", [clingo.Number(0)])], context=context)
         else:
@@ -301,14 +293,14 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
             search.ground(ctl, parts, context)
         ctl.assign_external(clingo.Function("query", [clingo.Number(t)]), True)
         search.report(t)
-        found = _solve(ctl, remaining, time_limit, t)
+        found = _solve(ctl, search, t)
         if found is None:
             continue
         plans = [found]
         while len(plans) < n_plans:
             ctl.add(f"exclude{len(plans)}", [], ":- " + ", ".join(f"occurs({a},{i})" for i, a in enumerate(plans[-1], 1)) + ".")
             ctl.ground([(f"exclude{len(plans)}", [])])
-            nxt = _solve(ctl, remaining, time_limit, t)
+            nxt = _solve(ctl, search, t)
             if nxt is None:
                 break
             plans.append(nxt)
@@ -317,7 +309,7 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
     raise PlanningError(f"no plan of at most {horizon} steps reaches {goal_term}")
 
 
-def _solve(ctl: clingo.Control, remaining, time_limit, t) -> list[clingo.Symbol] | None:
+def _solve(ctl: clingo.Control, search: _Search, t: int) -> list[clingo.Symbol] | None:
     best: list[list[clingo.Symbol]] = []
 
     def on_model(model: clingo.Model):  # a Model is valid only inside its callback: copy out
@@ -325,18 +317,18 @@ def _solve(ctl: clingo.Control, remaining, time_limit, t) -> list[clingo.Symbol]
         best[:] = [[s.arguments[0] for s in occ]]
 
     with ctl.solve(on_model=on_model, async_=True) as handle:
-        left = remaining()
+        left = search.left(t)
         finished = handle.wait(left) if left is not None else handle.wait()
         if not finished:
             handle.cancel()
             if not best:
-                raise PlanningError(f"no plan within {time_limit:g} s (still searching at horizon {t})")
+                raise PlanningError(f"no plan within {search.limit:g} s (still searching at horizon {t})")
         result = handle.get()
     if best:
         return best[0]
     if result.unsatisfiable or result.exhausted:
         return None
-    raise PlanningError(f"no plan within {time_limit:g} s (still searching at horizon {t})")
+    raise PlanningError(f"no plan within {search.limit:g} s (still searching at horizon {t})")
 
 
 def _as_plan(actions: list[clingo.Symbol], goal: str) -> Plan:
