@@ -244,31 +244,33 @@ def bind_constant_names(term: Term) -> Term:
     bind a constant-like name (``exists _x.p(_x)``). One iterative pass, O(size) for any nesting
     (renaming per binder was quadratic in the nesting depth)."""
     out: list[Term] = []
-    stack: list = [(term, frozenset())]
+    depth: dict[str, int] = {}   # name -> how many binders of it enclose the current node
+    stack: list = [term]
     pop, push = stack.pop, stack.append
     while stack:
-        item = pop()
-        if type(item) is _Build:
-            _assemble(out, item)
-            continue
-        t, bound = item
+        t = pop()
         tt = type(t)
-        if tt is Const:
-            out.append(Var(t.name) if t.name in bound else t)
+        if tt is _Build:
+            if t.var is not None:   # a binder's scope ends
+                depth[t.var.name] -= 1
+            _assemble(out, t)
+        elif tt is Const:
+            out.append(Var(t.name) if depth.get(t.name) else t)
         elif tt is Var:
             out.append(t)
         elif isinstance(t, Binder):
-            push(_Build(tt, t.var))
             x = t.var.name
-            push((t.body, bound if x in bound else bound | {x}))
+            depth[x] = depth.get(x, 0) + 1
+            push(_Build(tt, t.var))
+            push(t.body)
         elif tt is Not:
             push(_Build(Not))
-            push((t.body, bound))
+            push(t.body)
         else:
             push(_Build(tt))
             kids = t.children()
-            push((kids[1], bound))
-            push((kids[0], bound))
+            push(kids[1])
+            push(kids[0])
     return out[0]
 
 
