@@ -12,7 +12,7 @@ import re
 from collections.abc import Iterable, Sequence
 
 from ..errors import ReasoningError
-from .compiler import ActionSchema, Atom, Literal, goal_literals
+from .compiler import ActionSchema, Atom, goal_literals
 from .domain import Domain, lexicon_entries
 
 __all__ = ["check_goal", "check_goal_objects", "lexicon_objects", "lp_warnings", "producers", "suggest",
@@ -77,10 +77,6 @@ def vocabulary(domain: Domain, init: Iterable[Atom] = ()) -> dict[str, set[int]]
     return out
 
 
-def _goal_literals(goal) -> list[Literal]:
-    return goal_literals(goal)   # every literal once, no DNF (a CNF of 22 clauses has 2^22 disjuncts)
-
-
 def check_goal(domain: Domain, goal, init: Sequence[Atom], schemas: Sequence[ActionSchema]) -> None:
     """Refuse a goal literal whose fluent nothing can make true (and that does not hold
     initially), or that is written with another number of arguments than the domain uses.
@@ -90,7 +86,7 @@ def check_goal(domain: Domain, goal, init: Sequence[Atom], schemas: Sequence[Act
         return
     made = producers(domain, schemas, init)
     known = vocabulary(domain, init)
-    for lit in _goal_literals(goal):
+    for lit in goal_literals(goal):
         if lit.atom is None:
             continue
         pred, n = lit.atom.pred, len(lit.atom.args)
@@ -125,7 +121,7 @@ def check_goal_objects(goal, known: Iterable[str], declared: Iterable[str], sour
     present (``--objects``, ``--init``): one error naming every such object."""
     known, declared = set(known), set(declared)
     unknown = []
-    for lit in _goal_literals(goal):
+    for lit in goal_literals(goal):
         args = lit.atom.args if lit.atom is not None else lit.compare
         unknown += [a for a in args if not a[:1].isupper() and not a.isdigit() and a not in known | declared]
     unknown = sorted(set(unknown))
