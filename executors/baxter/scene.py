@@ -7,7 +7,6 @@ edits these.
 """
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -16,6 +15,7 @@ import numpy as np
 
 from reasoner.errors import ExecutionError
 from reasoner.fileio import read_text
+from reasoner.streams import load_json
 
 DEFAULT_SCENE = Path(__file__).parent / "data" / "kitchen.json"
 SPEC_TRIPLES = Path(__file__).parent / "data" / "triples.txt"
@@ -163,14 +163,7 @@ def scene_from_dict(data: dict, source: str = "<scene>") -> Scene:
 def load_scene(path: str | Path | None = None) -> Scene:
     """A scene from a JSON file, or the default kitchen when ``path`` is None."""
     path = DEFAULT_SCENE if path is None else Path(path)
-    text = read_text(path)
-    try:
-        data = json.loads(text)
-    except RecursionError:
-        raise ExecutionError("not valid JSON: nested too deeply", source=str(path)) from None
-    except json.JSONDecodeError as exc:
-        raise ExecutionError(f"not valid JSON: {exc.msg}", source=str(path), line=exc.lineno,
-                             column=exc.colno, text=text) from None
+    data = load_json(read_text(path), str(path), error=ExecutionError)
     return scene_from_dict(data, "default kitchen" if path == DEFAULT_SCENE else str(path))
 
 
