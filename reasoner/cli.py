@@ -88,6 +88,10 @@ def _add_plugin_commands(sub, ep) -> None:
         print(f"mirror: warning: plugin commands {ep.name!r} skipped: {exc}", file=sys.stderr)
 
 
+def _plugin_commands() -> list:
+    return sorted(metadata.entry_points(group="mirror.commands"), key=lambda e: e.name)
+
+
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The ``mirror`` parser: with ``command``, only the module or plugin entry point that adds it
     is registered (fast start); without (or for a command nobody adds), every command."""
@@ -96,20 +100,22 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     parser.add_argument("--verbose", action="store_true", help="show tracebacks on errors")
     parser.add_argument("--quiet", action="store_true", help="no progress output")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    plugin_commands = sorted(metadata.entry_points(group="mirror.commands"), key=lambda e: e.name)
+    plugin_commands = None   # the mirror.commands entry points, read only when needed (~10 ms)
     if command is not None:
-        named = [ep for ep in plugin_commands if ep.name == command]
         if command in COMMANDS:
             _add_module(sub, COMMANDS[command])
-        elif named:
-            _add_plugin_commands(sub, named[0])
+        else:
+            plugin_commands = _plugin_commands()
+            named = [ep for ep in plugin_commands if ep.name == command]
+            if named:
+                _add_plugin_commands(sub, named[0])
         if command in sub.choices:
             return parser
         if sub.choices:  # the module or entry point did not add its command: build everything
             return build_parser()
     for name in COMMAND_MODULES:
         _add_module(sub, name)
-    for ep in plugin_commands:
+    for ep in plugin_commands if plugin_commands is not None else _plugin_commands():
         _add_plugin_commands(sub, ep)
     return parser
 
