@@ -132,8 +132,7 @@ def generalise(lexicon: Lexicon, tokens, *, wordnet=None, threshold: float = 0.5
     for tok in dict.fromkeys(tokens):
         if lexicon.entries_for(tok):
             continue
-        generated = tuple(e for g in lexicon.generators
-                          if (e := g.generate(tok, lexicon.types)) is not None)
+        generated = lexicon.generated(tok)
         if generated:
             made.extend(Generalisation(tok, e, None, "segment", 1.0) for e in generated)
             continue

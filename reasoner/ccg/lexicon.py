@@ -272,6 +272,10 @@ class Lexicon:
         """Per-lexicon memo of :mod:`.generalize` (templates, entries made per token)."""
         return {}
 
+    def generated(self, token: str) -> tuple[LexicalEntry, ...]:
+        """The entries the generators make for ``token`` (empty when none matches)."""
+        return tuple(e for g in self.generators if (e := g.generate(token, self.types)) is not None)
+
     def lookup(self, token: str) -> tuple[LexicalEntry, ...]:
         """Entries for a token: written ones, else those the generators make, else (with a
         ``generalize`` directive) those generalisation makes. No entry at all raises
@@ -279,10 +283,9 @@ class Lexicon:
         found = self.entries_for(token)
         if found:
             return found
-        generated = [e for g in self.generators
-                     if (e := g.generate(token, self.types)) is not None]
+        generated = self.generated(token)
         if generated:
-            return tuple(generated)
+            return generated
         if self.generalize:
             from .generalize import generalised_entries   # late: generalize reads this module
             made = generalised_entries(self, token)
