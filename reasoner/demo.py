@@ -134,6 +134,11 @@ def event_text(event, triplets) -> str:
     return str(event) + (f" during {'; '.join(context)}" if context else "")
 
 
+def _let_go(forest) -> bool:
+    """Whether a final forest is the objects as separate leaves (the hands have let go)."""
+    return len(forest) > 0 and all(t.is_preterminal for t in forest)
+
+
 def _lower(word: str) -> str:
     return word[:1].lower() + word[1:]
 
@@ -177,7 +182,7 @@ def run(out: Path, seed: int = 3, quiet: bool = False) -> int:
     last = episode.forests[-1] if episode.forests else None
     story.say(f"final forest: {last if last is not None else '(empty)'}"
               + (" (the hands have let go: every object is a tree of its own)"
-                 if last is not None and len(last) and all(t.is_preterminal for t in last) else ""))
+                 if last is not None and _let_go(last) else ""))
 
     # 4. deduce --------------------------------------------------------------------------
     story.stage("deduce: the final state under the axioms (scene knowledge: " + ", ".join(SCENE_FACTS) + ")")
@@ -283,7 +288,7 @@ def write_demo_report(out, truth, episode, events, frames_dir, goal, reached, ou
         body += ("<p>The plan as the trees a person performing it would produce, step by step (a tool action "
                  "is followed by its end, e.g. <code>FinishedCut</code>, which splits its tree again"
                  + ("; at the end the hands have let go, so the final forest is the objects as separate leaves"
-                    if len(last) and all(t.is_preterminal for t in last) else "") + "):</p>")
+                    if _let_go(last) else "") + "):</p>")
         body += "".join(f'<div class="step"><p>{i}. <code>{rp.esc(t)}</code></p>{rp.forest_svg(f)}</div>'
                         for i, (t, f) in enumerate(plan_tree_steps(outcome.plan.commands, outcome.forests), 1))
     sections.append(rp.Section("plan", "Plan for the robot", body))
