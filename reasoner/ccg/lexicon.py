@@ -358,9 +358,16 @@ class Lexicon:
     def with_generalize(self, name: str | None) -> "Lexicon":
         """A new lexicon treating unknown words by ``name`` (one of ``GENERALIZERS``), or as
         errors (None)."""
-        if name is not None and name not in GENERALIZERS:
-            raise LexiconError(f"unknown generalisation {name!r} (known: {', '.join(GENERALIZERS)})")
+        if name is not None:
+            _check_generalizer(name)
         return self if name == self.generalize else replace(self, generalize=name)
+
+
+def _check_generalizer(name: str, **where) -> str:
+    """``name`` when it is one of ``GENERALIZERS``, else a ``LexiconError`` (at ``where``)."""
+    if name not in GENERALIZERS:
+        raise LexiconError(f"unknown generalisation {name!r} (known: {', '.join(GENERALIZERS)})", **where)
+    return name
 
 
 # ============================================================================ pickling
@@ -534,11 +541,8 @@ def _read_ccg(text: str, source: str, base: Path, _stack: tuple = (),
             state.rule_weights[name] = _weight(st.children[1].children[0], source, text)
         elif kind == "generalize_decl":
             tok = st.children[0]
-            name = str(tok)
-            if name not in GENERALIZERS:
-                raise LexiconError(f"unknown generalisation {name!r} (known: {', '.join(GENERALIZERS)})",
-                                   source=source, line=tok.line, column=tok.column, text=text)
-            state.generalize = name
+            state.generalize = _check_generalizer(str(tok), source=source, line=tok.line,
+                                                  column=tok.column, text=text)
         elif kind in ("kind_root", "kind_sub", "kind_of", "argkinds_decl"):
             # late: reasoner.kinds reads WordNet and spf's types
             from ..kinds import KindStatement
