@@ -29,7 +29,6 @@ from ..observations import (
     GraspClass,
     Hand,
     grasp_class,
-    parse_hand,
 )
 
 __all__ = [
@@ -50,7 +49,6 @@ _TABLES = {"grasp": ("needs", "does"), "grasp_rest": ("needs", "does"), "ungrasp
            "action": ("needs",)}
 _HAND_CONDITIONS = {"hand_free", "object_unheld", "object_untouched", "hand_has"}
 _ACTION_CONDITIONS = {"tool_held", "patient_unheld"}
-_ASP_HANDS = {Hand.LEFT: "left_hand", Hand.RIGHT: "right_hand"}
 
 
 def fold(name: str) -> str:
@@ -330,10 +328,4 @@ def load_body(path: str | Path | None = None) -> BodyModel:
 def body_model() -> BodyModel:
     """The shipped body model (read once)."""
     return load_body(None)
-
-
-def hand_of(name: str) -> Hand:
-    """A hand from a planner constant (left_hand) or a data-model name (LeftHand, LH)."""
-    inverse = {v: k for k, v in _ASP_HANDS.items()}
-    return inverse[name] if name in inverse else parse_hand(name)
 
