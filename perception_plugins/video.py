@@ -54,15 +54,17 @@ class Frame:
         return int(self.image.shape[1]), int(self.image.shape[0])
 
 
-def check_image_file(path, what: str = "image") -> None:
+def check_image_file(path, what: str = "image") -> tuple[int, int] | None:
     """Refuse an image file whose header gives more than ``MAX_PIXELS`` pixels, before it is
     decoded (a small PNG can claim 30000×30000: gigabytes once decoded). Anything but a regular
-    file (a FIFO nobody writes to, a device) is refused before it is opened."""
+    file (a FIFO nobody writes to, a device) is refused before it is opened. Returns the header's
+    ``(width, height)``, or ``None`` when ``image_header.image_size`` cannot read it."""
     regular_file(path)
     size = image_size(path)
     if size is not None and size[0] * size[1] > MAX_PIXELS:
         raise ResourceLimitError(f"{what} is {size[0]}×{size[1]} (from its header), more than the limit of "
                                  f"{MAX_PIXELS} pixels (downscale it)", source=str(path))
+    return size
 
 
 def _check_image(img, source: str, index: int) -> np.ndarray:

@@ -16,7 +16,6 @@ import numpy as np
 
 from reasoner.errors import PerceptionError, ResourceLimitError
 
-from ..image_header import image_size
 from ..video import MAX_PIXELS, check_image_file
 
 __all__ = ["MIN_SIDE", "check_image_path", "read_image", "to_bgr8"]
@@ -31,8 +30,7 @@ def check_image_path(path) -> Path:
         raise PerceptionError("no such file", source=str(path))
     if p.is_dir():
         raise PerceptionError("is a folder, not an image file", source=str(path))
-    check_image_file(p)
-    size = image_size(p)
+    size = check_image_file(p)
     if size is not None and min(size) < MIN_SIDE:
         raise PerceptionError(f"image is {size[0]}×{size[1]}, too small to show a hand "
                               f"(at least {MIN_SIDE} pixels a side)", source=str(path))
