@@ -7,6 +7,7 @@ import shutil
 import sys
 import tempfile
 import warnings
+from contextlib import contextmanager
 from pathlib import Path
 
 from ..errors import MACFGError, MirrorError, ValidationError
@@ -34,6 +35,16 @@ def _visual_sentences(text: str, source: str):
         except MirrorError as exc:
             raise ValidationError(exc.message, source=source, line=lineno) from None
     return out
+
+
+@contextmanager
+def _spooled_stdout():
+    """A text spool (in memory up to 4 MiB, then a temporary file) written to standard output
+    when the block ends without an error: output is printed only once all of it was made."""
+    with tempfile.SpooledTemporaryFile(max_size=1 << 22, mode="w+", encoding="utf-8", newline="") as spool:
+        yield spool
+        spool.seek(0)
+        shutil.copyfileobj(spool, sys.stdout, 1 << 16)
 
 
 def _format_step(step, fmt: str, ids: bool) -> list[str]:
@@ -99,7 +110,7 @@ def cmd_trees(args) -> int:
     parser = OnlineParser(grammar, table, lenient=args.lenient, max_history=None if keep else 1)
     source = args.file if args.file != "-" else "<stdin>"
     fmt, ids = args.format, args.ids
-    with tempfile.SpooledTemporaryFile(max_size=1 << 22, mode="w+", encoding="utf-8", newline="") as out:
+    with _spooled_stdout() as out:
         write = out.write
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # reported below from parser.warnings
@@ -136,8 +147,6 @@ def cmd_trees(args) -> int:
         elif keep:
             for step in parser.history:
                 write("".join(line + "\n" for line in _format_step(step, fmt, ids)))
-        out.seek(0)
-        shutil.copyfileobj(out, sys.stdout, 1 << 16)
     return 1 if parser.errors else 0
 
 
@@ -152,7 +161,7 @@ def cmd_commands(args) -> int:
         sentences = _visual_sentences(read_stdin(), "<stdin>")
     else:  # one at a time, the output spooled (bounded memory) and written when all parsed
         sentences = iter_visual_sentences(read_text(args.file), args.file)
-    with tempfile.SpooledTemporaryFile(max_size=1 << 22, mode="w+", encoding="utf-8", newline="") as spool:
+    with _spooled_stdout() as spool:
         write = spool.write
         for n, vs in enumerate(sentences, 1):
             try:
@@ -179,8 +188,6 @@ def cmd_commands(args) -> int:
                     out.append(f"{' ' * len(prefix)}probability: {p.probability:.6g}")
                     out.append(f"{' ' * len(prefix)}commands: {'; '.join(str(c) for c in c_)}")
             write("".join(line + "\n" for line in out))
-        spool.seek(0)
-        shutil.copyfileobj(spool, sys.stdout, 1 << 16)
     return 0
 
 
