@@ -1,7 +1,6 @@
 """A reasoning domain: the action schemas of a lexicon plus the axioms, as one ASP program."""
 from __future__ import annotations
 
-import difflib
 import re
 import warnings
 from dataclasses import dataclass, field, replace
@@ -149,9 +148,9 @@ def _axiom_line(body: str) -> tuple[str, str | None, list[str], str]:
     else:
         word = re.match(r"^([A-Za-z]+)\s+(?:[A-Za-z][A-Za-z0-9_\-]*\s*(?:when\b[^:]*)?):(?!=)", body)
         if word:
-            close = difflib.get_close_matches(word.group(1), ("static", "causal"), n=1)
-            hint = f"; did you mean {close[0]}?" if close else ""
-            raise ReasoningError(f"unknown axiom kind {word.group(1)!r} (static or causal){hint}", column=1)
+            from .diagnose import suggest  # late: diagnose reads Domain
+            raise ReasoningError(f"unknown axiom kind {word.group(1)!r} (static or causal)"
+                                 f"{suggest(word.group(1), ('static', 'causal'))}", column=1)
     m = _TRIGGERED.match(rest)
     if m:
         return kind, m.group(1), _split_atoms(m.group(2)), m.group(3)
