@@ -192,12 +192,11 @@ def cmd_commands(args) -> int:
 
 
 def _check_action_labels(vs) -> None:
-    """The rule `trees` applies to triplets: an action ending in a digit is refused, since
-    reverse parsing reads a trailing number as the leaf's occurrence (``Cut2`` would be ``Cut``)."""
+    """The rule `trees` applies to triplets (``online.digit_ending``)."""
+    from .online import digit_ending
     for label in vs.action.labels:
         if label[-1].isdigit():
-            raise MACFGError(f"action {label!r} ends in a digit; action leaves are numbered per occurrence "
-                             f"({label}1 would be ambiguous)")
+            raise MACFGError(digit_ending(label))
 
 
 def cmd_treebank(args) -> int:

@@ -143,8 +143,7 @@ class OnlineParser:
     def _apply(self, t: Triplet, index: int):
         kind = self.table.kind(t.action)
         if kind != "destructive" and t.action[-1].isdigit():
-            raise self._fail(index, t, f"action {t.action!r} ends in a digit; action leaves are numbered "
-                                       f"per occurrence ({t.action}1 would be ambiguous)")
+            raise self._fail(index, t, digit_ending(t.action))
         if kind is None:
             if t.action not in self._warned:
                 self._warned.add(t.action)
@@ -276,6 +275,12 @@ class OnlineParser:
 def _occurrence(word: str) -> int:
     digits = word[len(action_name(word)):]
     return int(digits) if digits else 0
+
+
+def digit_ending(action: str) -> str:
+    """Why an action name ending in a digit is refused: reverse parsing reads a trailing number
+    as the leaf's occurrence (``Cut2`` would be ``Cut``)."""
+    return f"action {action!r} ends in a digit; action leaves are numbered per occurrence ({action}1 would be ambiguous)"
 
 
 def _action_leaves(tree: Tree, action_label: str, word: str):
