@@ -34,7 +34,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from ..errors import ReasoningError
-from ..logic.ops import uncurry
+from ..logic.ops import free_names, uncurry
 from ..logic.terms import (
     All,
     And,
@@ -686,7 +686,7 @@ def compile_goal(goal: Term | str, head: str = "goal(t)", time: str = "t") -> st
 def compile_query(query: Term | str, time: str = "0") -> tuple[str, list[str]]:
     """Rules ``answer(V1,...)`` for a query; returns the rules and the answer variables' names."""
     query = term_text(query)
-    free = sorted(_free_names(query))
+    free = sorted(free_names(query))
     variables = _Vars()
     for n in free:
         problem = _variable_problem(n)
@@ -746,18 +746,3 @@ def check_atom(atom: Atom, what: str = "fact") -> Atom:
     for a in atom.args:
         check_name(a, "argument", f"of {what} {atom}")
     return atom
-
-
-def _free_names(term: Term) -> set[str]:
-    out: set[str] = set()
-    stack: list[tuple[Term, frozenset[str]]] = [(term, frozenset())]
-    while stack:
-        t, bound = stack.pop()
-        if isinstance(t, Var):
-            if t.name not in bound:
-                out.add(t.name)
-        elif isinstance(t, (Lam, All, Exists)):
-            stack.append((t.body, bound | {t.var.name}))
-        else:
-            stack.extend((c, bound) for c in t.children())
-    return out
