@@ -98,6 +98,12 @@ def _config(options: dict):
         seed=_number("seed", options.get("seed", 0), 0, 2**31, int))
 
 
+def _check_options(options: dict) -> None:
+    unknown = sorted(set(options) - set(KNOWN))
+    if unknown:
+        raise ExecutionError(f"baxter executor: unknown options {', '.join(unknown)} (known: {', '.join(KNOWN)})")
+
+
 def resolve_scene(scene_opt: Any, objects):
     """The scene of the ``scene`` option: a ``Scene``, a dict, a JSON file, ``kitchen`` (the
     default kitchen's fixed layout), or None: the plan scene of ``objects`` (``plan_scene``)."""
@@ -123,9 +129,7 @@ class BaxterExecutor:
         scene a plan over ``objects`` is executed in: the ``scene`` option, or the plan scene of
         ``objects``. Options as for ``execute`` (``scene``, ``mirror``, ``grippers``, ``motions``,
         ``seed``; the others do not change what is feasible and are accepted)."""
-        unknown = sorted(set(options) - set(KNOWN))
-        if unknown:
-            raise ExecutionError(f"baxter executor: unknown options {', '.join(unknown)} (known: {', '.join(KNOWN)})")
+        _check_options(options)
         from .feasibility import Feasibility
         from .motions import load_motions
         motions = load_motions(None if options.get("motions") is None else str(options["motions"]))
@@ -133,9 +137,7 @@ class BaxterExecutor:
                            motions=motions, threads=_number("threads", options.get("threads", 1), 1, 256, int))
 
     def execute(self, plan: Plan, **options: Any) -> ExecutionReport:
-        unknown = sorted(set(options) - set(KNOWN))
-        if unknown:
-            raise ExecutionError(f"baxter executor: unknown options {', '.join(unknown)} (known: {', '.join(KNOWN)})")
+        _check_options(options)
         if not isinstance(plan, Plan):
             raise ExecutionError("baxter executor: expected a Plan")
         import torch
