@@ -46,26 +46,26 @@ def cmd_plugins(args) -> int:
 def cmd_observe(args) -> int:
     plugin = registry.get_perception(args.plugin)
     options = _options(args.option)
-    lines = []
+    lines = []   # held back until the stream is complete (without --stream)
+    count = 0
     try:
         for obs in plugin.observe(args.source, **options):
             if args.stream:  # each observation as soon as the plugin yields it
                 sys.stdout.write(obs.model_dump_json() + "\n")
                 sys.stdout.flush()
-                lines.append("")
             else:
                 lines.append(obs.model_dump_json())
+            count += 1   # observations serialised (a malformed one raises above)
     except MirrorError:
-        if args.stream and lines:
-            sys.stderr.write(f"mirror observe: {len(lines)} observations were printed before the error\n")
+        if args.stream and count:
+            sys.stderr.write(f"mirror observe: {count} observations were printed before the error\n")
         raise
     except Exception as exc:  # a plugin's own crash: report it, keep what came before
-        if lines and args.partial and not args.stream:
+        if lines and args.partial:
             sys.stdout.write("".join(line + "\n" for line in lines))
-        raise PluginError(f"perception plugin {args.plugin!r} failed after {len(lines)} observations: "
+        raise PluginError(f"perception plugin {args.plugin!r} failed after {count} observations: "
                           f"{type(exc).__name__}: {exc}") from exc
-    if not args.stream:
-        sys.stdout.write("".join(line + "\n" for line in lines))  # only a complete stream is printed
+    sys.stdout.write("".join(line + "\n" for line in lines))  # only a complete stream is printed
     return 0
 
 
