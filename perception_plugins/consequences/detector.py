@@ -25,7 +25,7 @@ import numpy as np
 from reasoner.errors import PerceptionError
 from reasoner.observations import Consequence
 
-from ..tracking import HSV_BINS, TrackFrame, bhattacharyya
+from ..tracking import TrackFrame, bhattacharyya, hue_saturation
 from .shape import shape_distance
 from .vsg import build_graph, correspondence, shape_of
 
@@ -147,7 +147,7 @@ class Measurer:
                 shape_ = self.last_seen[v][3]      # its shape as last seen whole
             self.last_seen[v] = (hist_, loc_, max(sizes), shape_)   # its size before a hand hid part of it
             hq = self.history.setdefault(v, deque(maxlen=config.deform_lag + 1))
-            hq.append((_hue_saturation(data["hist"]), shape_of(g, v), data["occluded"]))
+            hq.append((hue_saturation(data["hist"]), shape_of(g, v), data["occluded"]))
             if prev is not None and v in prev.nodes and corr.get(v) == (v,) and not prev.nodes[v]["missing"]:
                 (x0, y0), (x1, y1) = prev.nodes[v]["location"], data["location"]
                 q = self.speeds.setdefault(v, deque(maxlen=3))
@@ -172,7 +172,7 @@ class Measurer:
     @staticmethod
     def _descriptor(g, v) -> tuple:
         data = g.nodes[v]
-        return (_hue_saturation(data["hist"]), tuple(data["location"]), float(np.sqrt(max(data["area"], 1.0))),
+        return (hue_saturation(data["hist"]), tuple(data["location"]), float(np.sqrt(max(data["area"], 1.0))),
                 shape_of(g, v))
 
 
@@ -180,13 +180,6 @@ def measure(frames: Iterable[TrackFrame], size: tuple[int, int], config: Detecto
     """Per-frame measures of a tracked video (see the module docstring)."""
     m = Measurer(size, config)
     return [m.add(tf) for tf in frames]
-
-
-def _hue_saturation(hist: np.ndarray) -> np.ndarray:
-    """The colour histogram summed over its brightness bins (and depth, if any): appearance
-    change compared this way ignores a lighting drift."""
-    h, s, v = HSV_BINS
-    return hist.reshape(h, s, v, -1).sum(axis=(2, 3)).ravel()
 
 
 def _runs(series: dict[int, float], threshold: float, min_frames: int, gap: int):

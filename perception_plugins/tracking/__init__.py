@@ -10,13 +10,13 @@ from typing import Iterator
 
 from ..video import open_video
 from .colour import (DEPTH_BINS, HSV_BINS, ColourModel, batch_histograms, bhattacharyya, bin_image,
-                     ellipse_histogram, mask_histogram, n_bins)
+                     ellipse_histogram, hue_saturation, mask_histogram, n_bins)
 from .graphcut import CutParams, graph_cut, probabilistic_edges
 from .tracker import (FrameContext, MultiTracker, ObjectState, TrackedObject, TrackerConfig, TrackEvent,
                       TrackFrame, make_context, region_stats, segment_at)
 
 __all__ = ["HSV_BINS", "DEPTH_BINS", "ColourModel", "batch_histograms", "bhattacharyya", "bin_image",
-           "ellipse_histogram", "mask_histogram", "n_bins", "CutParams", "graph_cut", "probabilistic_edges",
+           "ellipse_histogram", "hue_saturation", "mask_histogram", "n_bins", "CutParams", "graph_cut", "probabilistic_edges",
            "FrameContext", "MultiTracker", "ObjectState", "TrackedObject", "TrackerConfig", "TrackEvent",
            "TrackFrame", "make_context", "region_stats", "segment_at", "track_video"]
 

@@ -15,7 +15,7 @@ import numpy as np
 from reasoner.errors import PerceptionError
 
 __all__ = ["HSV_BINS", "DEPTH_BINS", "bin_image", "n_bins", "ellipse_histogram", "mask_histogram",
-           "batch_histograms", "bhattacharyya", "ColourModel", "DISC"]
+           "batch_histograms", "bhattacharyya", "hue_saturation", "ColourModel", "DISC"]
 
 HSV_BINS = (8, 8, 4)
 DEPTH_BINS = 8
@@ -104,6 +104,13 @@ def mask_histogram(bins: np.ndarray, mask: np.ndarray, nb: int) -> np.ndarray:
     k = np.clip(1.0 - r2, 0.0, None) + 1e-3  # pixels of the segment beyond 2σ still count a little
     hist = np.bincount(bins[ys, xs], weights=k, minlength=nb)
     return hist / hist.sum()
+
+
+def hue_saturation(hist: np.ndarray) -> np.ndarray:
+    """The colour histogram summed over its brightness bins (and depth, if any): appearance
+    change compared this way ignores a lighting drift."""
+    h, s, v = HSV_BINS
+    return hist.reshape(h, s, v, -1).sum(axis=(2, 3)).ravel()
 
 
 def bhattacharyya(p: np.ndarray, q: np.ndarray) -> np.ndarray:

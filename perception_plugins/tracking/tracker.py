@@ -20,7 +20,8 @@ from reasoner.errors import PerceptionError
 from ..attention import fixations as torque_fixations
 from ..attention import Fixation, rank_by_hands, skin_mask, torque_map
 from ..video import Frame
-from .colour import HSV_BINS, ColourModel, bhattacharyya, bin_image, ellipse_histogram, mask_histogram, n_bins
+from .colour import (ColourModel, bhattacharyya, bin_image, ellipse_histogram, hue_saturation, mask_histogram,
+                     n_bins)
 from .graphcut import CutParams, cut_window, graph_cut, probabilistic_edges
 from .samples import HX, HY, X, Y, init_samples, observe, propagate, samples_in_mask, select
 
@@ -164,11 +165,6 @@ class TrackFrame:
     events: tuple[TrackEvent, ...]
     fixations: tuple = ()
     samples: dict = field(default_factory=dict)     # id -> N×2 sample centres (for overlays)
-
-
-def _hue_sat(hist: np.ndarray) -> np.ndarray:
-    h, s, v = HSV_BINS
-    return hist.reshape(h, s, v, -1).sum(axis=(2, 3)).ravel()
 
 
 def region_stats(mask: np.ndarray, offset: tuple[int, int] = (0, 0)):
@@ -626,8 +622,8 @@ class MultiTracker:
         known = mask & (self._memory >= 0)
         if known.sum() < 0.5 * max(1, mask.sum()):
             return 0.0
-        now = _hue_sat(mask_histogram(ctx.bins, known, self.nb))
-        before = _hue_sat(mask_histogram(self._memory, known, self.nb))
+        now = hue_saturation(mask_histogram(ctx.bins, known, self.nb))
+        before = hue_saturation(mask_histogram(self._memory, known, self.nb))
         return float(np.clip(1.0 - float(bhattacharyya(now, before)), 0.0, 1.0))
 
     def _ordered(self) -> list[ObjectState]:
