@@ -31,6 +31,7 @@ __all__ = [
     "Progress",
     "detect_consequences",
     "run_pipeline",
+    "scaled_frame",
     "stream_consequences",
     "working_scale",
 ]
@@ -56,7 +57,8 @@ def _start(source, depth, tracker, detector, seed, work_pixels):
     return video, scale, work, MultiTracker(work, tracker, seed, depth=video.has_depth), Measurer(work, detector)
 
 
-def _scaled(frame: Frame, scale: float) -> Frame:
+def scaled_frame(frame: Frame, scale: float) -> Frame:
+    """``frame`` resized by ``scale`` (INTER_AREA; its depth INTER_NEAREST); itself when ``scale`` is 1."""
     if scale == 1.0:
         return frame
     h, w = frame.image.shape[:2]
@@ -120,7 +122,7 @@ def stream_consequences(source, depth=None, tracker: TrackerConfig = TrackerConf
     ctx, n, found = None, 0, 0
     try:
         for frame in video:
-            small = _scaled(frame, scale)
+            small = scaled_frame(frame, scale)
             hmask = next(hand_iter, None) if hand_iter is not None else None
             ctx = make_context(small, tracker, ctx, _scaled_mask(hmask, work))
             tf = mt.step(ctx)
@@ -177,7 +179,7 @@ def run_pipeline(source, depth=None, tracker: TrackerConfig = TrackerConfig(),
     keep = keep_frames or debug_dir is not None
     for frame in video:
         t0 = time.perf_counter()
-        small = _scaled(frame, scale)
+        small = scaled_frame(frame, scale)
         hmask = next(hand_iter, None) if hand_iter is not None else None
         ctx = make_context(small, tracker, ctx, _scaled_mask(hmask, work))
         t1 = time.perf_counter()

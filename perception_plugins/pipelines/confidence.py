@@ -26,7 +26,7 @@ from reasoner.errors import PerceptionError
 from reasoner.fileio import read_text
 from reasoner.observations import RobotGrasp, Triplet
 
-from ..consequences.pipeline import Progress, working_scale
+from ..consequences.pipeline import Progress, scaled_frame, working_scale
 from ..objects.colour_knn import object_map
 from ..tracking.colour import bin_image, mask_histogram, n_bins
 from ..video import open_video
@@ -97,11 +97,7 @@ def read_working_frames(source, work_pixels: int | None, max_frames: int = 5400,
             warnings.warn(f"lab: {video.source}: only the first {max_frames} frames are analysed", RuntimeWarning,
                           stacklevel=2)
             break
-        img = frame.image
-        if scale != 1.0:
-            img = cv2.resize(img, (max(2, round(img.shape[1] * scale)), max(2, round(img.shape[0] * scale))),
-                             interpolation=cv2.INTER_AREA)
-        out.append(img)
+        out.append(scaled_frame(frame, scale).image)
         bar.update(len(out))
     bar.done()
     if not len(out):
