@@ -6,10 +6,11 @@ import importlib
 import json
 import sys
 from importlib import metadata
+from pathlib import Path
 
+from . import plugins as registry
 from .errors import MirrorError, PluginError, ValidationError
 from .observations import Plan, json_schemas
-from . import plugins as registry
 
 
 def _options(pairs: list[str] | None) -> dict:
@@ -71,6 +72,11 @@ def cmd_observe(args) -> int:
 
 def cmd_execute(args) -> int:
     from .streams import read_plan
+    executors = registry.registry.names("executor")
+    if args.plan is None and args.commands is None and args.executor not in executors \
+            and Path(args.executor).exists():
+        raise ValidationError(f"{args.executor!r} is a file, not an executor: name the executor first, "
+                              f"mirror execute EXECUTOR {args.executor} (executors: {', '.join(executors)})")
     if (args.plan is None) == (args.commands is None):
         raise ValidationError("give a plan file or --commands \"Cmd(...); Cmd(...)\" (exactly one)")
     plan = read_plan(args.plan) if args.plan else Plan.parse(args.commands, source="observed")

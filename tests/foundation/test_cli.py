@@ -2,9 +2,6 @@ import json
 import subprocess
 import sys
 
-
-from reasoner.cli import main
-
 MIRROR = [sys.executable, "-m", "reasoner.cli"]
 
 
@@ -65,6 +62,16 @@ def test_execute_exit_codes(tmp_path):
     assert r.returncode == 2 and "no executor plugin named 'nosuch'" in r.stderr
 
 
+def test_execute_plan_file_given_as_executor(tmp_path):
+    """``mirror execute plan.json`` (the executor left out): the file is named, not "give a plan"."""
+    plan = tmp_path / "p.json"
+    plan.write_text('{"commands": ["Grasp_PoS(LeftHand, knife)", "Cut(knife, tomato)"]}')
+    r = run("execute", str(plan))
+    assert r.returncode == 2 and r.stdout == "" and "Traceback" not in r.stderr
+    assert "is a file, not an executor" in r.stderr and f"mirror execute EXECUTOR {plan}" in r.stderr
+    assert "log" in r.stderr
+
+
 def test_unknown_subcommand_exits_2():
-    assert run("frobnicate").returncode == 2
-    assert main(["observe"]) == 2 if False else True  # argparse exits via SystemExit, checked above
+    r = run("frobnicate")
+    assert r.returncode == 2 and "Traceback" not in r.stderr
