@@ -89,16 +89,24 @@ def _skin_hist(image: np.ndarray, box) -> np.ndarray:
     return hist
 
 
-def track_hands(frames, *, min_area: int = 80) -> dict[Hand, list[HandObservation | None]]:
-    """Per hand, one observation per frame (None before the hand is first seen, or when lost)."""
-    tracks: dict[Hand, list] = {Hand.LEFT: [], Hand.RIGHT: []}
-    hists: dict[Hand, np.ndarray] = {}
-    windows: dict[Hand, tuple] = {}
-    crit = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 10, 1)
-    n = 0
-    for t, image in enumerate(frames):
-        n += 1
-        found = locate_hands(image, min_area=min_area, index=t)
+class HandTracker:
+    """``track_hands`` one frame at a time: ``step(image, t)`` returns each hand's observation in
+    that frame (None before the hand is first seen, or when lost); the state is the two skin
+    histograms and CamShift windows, so a video of any length is tracked in constant memory."""
+
+    def __init__(self, *, min_area: int = 80):
+        self.min_area = min_area
+        self.hists: dict[Hand, np.ndarray] = {}
+        self.windows: dict[Hand, tuple] = {}
+        self.last: dict[Hand, HandObservation] = {}
+        self.frames = 0
+
+    def step(self, image: np.ndarray, t: int) -> dict[Hand, HandObservation | None]:
+        crit = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 10, 1)
+        self.frames += 1
+        found = locate_hands(image, min_area=self.min_area, index=t)
+        hists, windows = self.hists, self.windows
+        out: dict[Hand, HandObservation | None] = {}
         hsv = None
         for hand in (Hand.LEFT, Hand.RIGHT):
             obs = found.get(hand)
@@ -107,28 +115,37 @@ def track_hands(frames, *, min_area: int = 80) -> dict[Hand, list[HandObservatio
                     hists[hand] = _skin_hist(image, obs.box)
                 x0, y0, x1, y1 = obs.box
                 windows[hand] = (x0, y0, max(1, x1 - x0), max(1, y1 - y0))
-                tracks[hand].append(obs)
+                out[hand] = self.last[hand] = obs
                 continue
+            out[hand] = None
             if hand not in hists or hand not in windows:
-                tracks[hand].append(None)
                 continue
             hsv = cv2.cvtColor(image, cv2.COLOR_BGR2HSV) if hsv is None else hsv
             back = cv2.calcBackProject([hsv], [0, 1], hists[hand], [0, 180, 0, 256], 1)
             x, y, bw, bh = windows[hand]
             if back[y:y + bh, x:x + bw].sum() <= 0:   # nothing skin-like left in the window: lost
-                tracks[hand].append(None)
                 windows.pop(hand)
                 continue
             rot, win = cv2.CamShift(back, windows[hand], crit)
             windows[hand] = tuple(int(v) for v in win)
             (cx, cy), _, _ = rot
-            last = next((o for o in reversed(tracks[hand]) if o is not None), None)
+            last = self.last.get(hand)
             r = last.radius if last else 5.0
             H, W = image.shape[:2]
             half = 2.2 * r
             box = (max(0, int(cx - half)), max(0, int(cy - half)), min(W, int(cx + half) + 1), min(H, int(cy + half) + 1))
-            tracks[hand].append(HandObservation(hand, t, (float(cx), float(cy)), box, r, "tracked"))
-    if n == 0:
+            out[hand] = self.last[hand] = HandObservation(hand, t, (float(cx), float(cy)), box, r, "tracked")
+        return out
+
+
+def track_hands(frames, *, min_area: int = 80) -> dict[Hand, list[HandObservation | None]]:
+    """Per hand, one observation per frame (None before the hand is first seen, or when lost)."""
+    tracks: dict[Hand, list] = {Hand.LEFT: [], Hand.RIGHT: []}
+    tracker = HandTracker(min_area=min_area)
+    for t, image in enumerate(frames):
+        for hand, obs in tracker.step(image, t).items():
+            tracks[hand].append(obs)
+    if tracker.frames == 0:
         raise PerceptionError("hand tracking: the video has no frames")
     return tracks
 
