@@ -261,7 +261,11 @@ _PLAN_RESULT_KEYS = frozenset({"commands", "plan", "plans", "steps", "optimal"})
 
 def read_plan(path: str | Path) -> Plan:
     """A plan file: JSON ``{"commands": ["Grasp_PoS(LeftHand, Knife)", ...], "source": ...}`` or text."""
-    text, source = read_text(path), str(path)
+    return plan_from_text(read_text(path), str(path))
+
+
+def plan_from_text(text: str, source: str = "<text>") -> Plan:
+    """A plan file's text (see ``read_plan``); errors name ``source``."""
     if not text.strip():
         raise ParseError("empty plan file", source=source)
     if text.lstrip().startswith("{"):

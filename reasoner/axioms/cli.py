@@ -3,6 +3,7 @@ for a goal, optionally exported as PDDL) and ``mirror asp`` (print the generated
 from __future__ import annotations
 
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -31,7 +32,8 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("deduce", help="deduce an episode's final state: observed and hidden facts with reasons",
                               description="Reads a triplet stream (one 'subject action patient' per line, JSONL or "
                                           "CSV; its actions' meanings from --lexicon) or parsed semantics (JSONL with 'semantics' or "
-                                          "'parses', or one meaning per line) and prints the state.")
+                                          "'parses', or one meaning per line) or a plan (one command per line, or the JSON "
+                                          "file of mirror plan --json) and prints the state.")
     p.add_argument("sequence", help="the episode file ('-' for stdin)")
     _add_domain_options(p, seed_default=True)
     p.add_argument("--at", type=int, metavar="T", help="the state after T actions instead of the final one")
@@ -100,7 +102,8 @@ def _text(path: str) -> tuple[str, str]:
 
 
 def read_sequence(text: str, source: str, lexicon):
-    """Observed actions from a triplet stream or from parsed semantics (sniffed)."""
+    """Observed actions from a triplet stream, from parsed semantics or from a plan (robot
+    commands, as ``mirror plan`` prints them or its ``--json`` file), sniffed."""
     from ..streams import load_json, triplets_from_text
     from .world import observation_from_semantics, observations_from_triplets
     lines = [(i, l.strip()) for i, l in enumerate(text.splitlines(), 1) if l.strip() and not l.strip().startswith("#")]
@@ -108,6 +111,8 @@ def read_sequence(text: str, source: str, lexicon):
         return []
     first = lines[0][1]
     records = None
+    if _is_plan(text, first):
+        return _plan_observations(text, source, lexicon)
     if first.startswith("{"):
         head = load_json(first, source, line=lines[0][0], full_text=text, error=ReasoningError)
         if isinstance(head, dict) and ("semantics" in head or "parses" in head):
@@ -128,6 +133,33 @@ def read_sequence(text: str, source: str, lexicon):
     if lexicon is None:
         raise ReasoningError("a triplet stream needs --lexicon to give the actions their meanings", source=source)
     return observations_from_triplets(triplets_from_text(text, source=source), lexicon)
+
+
+# a robot command: a capitalised name and its arguments (meanings' predicates are lower case)
+_COMMAND = re.compile(r"[A-Z][A-Za-z0-9_]*\s*\(")
+
+
+def _is_plan(text: str, first: str) -> bool:
+    """A plan: its first line is a command, or the text is a JSON object with a "commands" list."""
+    if _COMMAND.match(first):
+        return True
+    return first.startswith("{") and '"commands"' in text
+
+
+def _plan_observations(text: str, source: str, lexicon):
+    """The observations of a person carrying out a plan: its commands as the triplets they are
+    seen as (``macfg.commands.triplets_from_commands``), their meanings from the lexicon."""
+    from ..macfg.commands import triplets_from_commands
+    from ..streams import plan_from_text
+    from .world import observations_from_triplets
+    plan = plan_from_text(text, source)
+    if lexicon is None:
+        raise ReasoningError("a plan needs --lexicon to give its commands their meanings", source=source)
+    try:
+        triplets = triplets_from_commands(plan.commands)
+    except MirrorError as exc:
+        raise ReasoningError(exc.message, source=source) from None
+    return observations_from_triplets(triplets, lexicon)
 
 
 def _record_semantics(rec, source: str, lineno: int) -> str:
