@@ -7,6 +7,17 @@ the sentence says "then" (or a full stop separates sentences), an ordered sequen
 (``then(p, q)``). ``instruct`` plans each goal in turn from the state the previous plan reached
 (its hands included) and runs the whole plan on an executor when asked.
 
+Unseen verbs: when the grammar says ``generalize wordnet`` (both ``english.ccg`` and a lexicon
+learned from ``corpora/instructions/pairs.jsonl``, :mod:`reasoner.instruct_learn`), a word with no
+entry borrows the entry of its nearest known verb by WordNet (``dice`` reads as ``cut``:
+``reasoner.ccg.generalize.generalise_word`` with the grammar's verbs as templates; an instruction
+verb's meaning is a goal, not its own predicate, so the borrowed entry is used unchanged), reported
+in ``Instruction.generalised``. A word with no relative stays an unknown word.
+
+Ambiguity: every reading the grammar finds is kept (``Instruction.alternatives``: meaning,
+probability, and why the objects cannot afford it, e.g. "to the tray" read as "into the tray"
+when the tray is no container); the most probable reading the objects afford is taken.
+
 Pronouns: "it" (and "them") refers to the last mentioned patient — the first object named after
 the most recent verb (a simple antecedent rule: "put the tomato on the plate and hide it" hides
 the tomato, not the plate). It is resolved before parsing; with no antecedent, an error.
@@ -46,6 +57,8 @@ __all__ = [
     "Instruction",
     "InstructionError",
     "InstructionOutcome",
+    "Reading",
+    "describe",
     "instruct",
     "instruction_lexicon",
     "read_instruction",
@@ -77,12 +90,35 @@ class Instruction:
     probability: float = 1.0                 # of the reading taken (P(meaning | words))
     readings: int = 1                        # how many meanings the grammar found
     instruments: tuple[str, ...] = ()        # named with "with"/"using": the plan uses these
+    alternatives: tuple[Reading, ...] = ()    # every reading, most probable first (the one taken marked)
+    generalised: tuple[str, ...] = ()        # "dice := S/NP : ... (generalised from cut via WordNet ...)"
 
     def to_json(self) -> dict:
         return {"instruction": self.text, "tokens": list(self.tokens), "meaning": str(self.meaning),
                 "goals": list(self.goals), "objects": list(self.objects), "referents": list(self.referents),
                 "defaults": list(self.defaults), "instruments": list(self.instruments),
-                "probability": self.probability, "readings": self.readings}
+                "probability": self.probability, "readings": self.readings,
+                "alternatives": [r.to_json() for r in self.alternatives],
+                "generalised": list(self.generalised)}
+
+
+@dataclass(frozen=True)
+class Reading:
+    """One meaning the grammar gives an instruction: its probability, whether it is the one
+    taken, and, when the objects present cannot afford it, why (the planner's kinds)."""
+    meaning: str
+    probability: float
+    taken: bool = False
+    unafforded: str | None = None
+
+    def __str__(self):
+        mark = "*" if self.taken else " "
+        why = f"  (not taken: {self.unafforded})" if self.unafforded else ""
+        return f"{mark} P={self.probability:.3f}  {self.meaning}{why}"
+
+    def to_json(self) -> dict:
+        return {"meaning": self.meaning, "probability": self.probability, "taken": self.taken,
+                "unafforded": self.unafforded}
 
 
 @dataclass(frozen=True)
@@ -116,14 +152,18 @@ def _entities(lexicon) -> tuple:
 
 
 @lru_cache(maxsize=8)
-def _instruction_lexicon(entities: tuple, path: str):
+def _instruction_lexicon(entities: tuple, grammar):
     from .ccg import Lexicon
-    return Lexicon.load(path).with_entries(*entities)
+    lexicon = grammar if isinstance(grammar, Lexicon) else Lexicon.load(grammar)
+    return lexicon.with_entries(*entities)
 
 
-def instruction_lexicon(objects_lexicon, path=INSTRUCTION_LEXICON):
-    """The instruction grammar with ``objects_lexicon``'s objects as its nouns."""
-    return _instruction_lexicon(_entities(objects_lexicon), str(path))
+def instruction_lexicon(objects_lexicon, grammar=INSTRUCTION_LEXICON):
+    """The instruction grammar (a ``.ccg`` path or a ``Lexicon``, e.g. a learned one) with
+    ``objects_lexicon``'s objects as its nouns."""
+    from .ccg import Lexicon
+    return _instruction_lexicon(_entities(objects_lexicon),
+                                grammar if isinstance(grammar, Lexicon) else str(grammar))
 
 
 def _tokens(text: str) -> list[Token]:
@@ -138,6 +178,11 @@ def _is_verb(entry) -> bool:
     """An entry taking its patient NP first and making an instruction (S/NP, (S/PP)/NP)."""
     cat = str(entry.category)
     return cat.endswith("/NP") and cat.startswith(("S", "(S")) and "\\" not in cat[:-3]
+
+
+def _entries(lexicon, word: str) -> tuple:
+    """A word's written entries, else those its generators make (a seed's verb categories)."""
+    return lexicon.entries_for(word) or lexicon.generated(word)
 
 
 def _is_object(entry) -> bool:
@@ -188,7 +233,7 @@ def _resolve(tokens: list[Token], lexicon, text: str) -> tuple[list[Token], list
     out, notes = [], []
     patient, expecting = None, False
     for t in tokens:
-        entries = lexicon.entries_for(t.word)
+        entries = _entries(lexicon, t.word)
         if t.word in PRONOUNS and not any(_is_object(e) for e in entries):
             if patient is None:
                 raise InstructionError(f"'{t.word}' refers to nothing: no object was acted on before it "
@@ -204,6 +249,35 @@ def _resolve(tokens: list[Token], lexicon, text: str) -> tuple[list[Token], list
             patient, expecting = t.word, False
         out.append(t)
     return out, notes
+
+
+def _verb_templates(lexicon) -> dict:
+    """Verb → {category: its best entry}: what an unseen verb may borrow."""
+    out: dict = {}
+    for e in lexicon.entries:
+        if _is_verb(e) and e.semantics is not None:
+            best = out.setdefault(e.word, {}).get(e.category)
+            if best is None or e.weight > best.weight:
+                out[e.word][e.category] = e
+    return out
+
+
+def _generalise(lexicon, words: list[str]):
+    """The lexicon with entries for the words it lacks that WordNet relates to one of its verbs
+    (see the module's doc), and whether it made any."""
+    unknown = [w for w in dict.fromkeys(words) if w not in PRONOUNS and not _entries(lexicon, w)]
+    if not unknown or lexicon.generalize != "wordnet":
+        return lexicon, False
+    from .ccg.generalize import generalise_word
+    from .wordnet import WordNetError, open_wordnet
+    try:
+        wordnet = open_wordnet()
+    except (WordNetError, OSError):
+        return lexicon, False   # without WordNet an unseen word stays unknown (the error says so)
+    templates = _verb_templates(lexicon)
+    made = [g for w in unknown for g in generalise_word(lexicon, w, wordnet, templates=templates)
+            if g.source is not None]   # a relative's entry; not the bare template or a noun guess
+    return lexicon.with_entries(*(g.entry for g in made)), bool(made)
 
 
 def _error_at(message: str, tok: Token, text: str) -> InstructionError:
@@ -281,13 +355,44 @@ def _default_tools(mind, goals: list, objects: list[str]) -> list[tuple[str, str
     return out
 
 
-def read_instruction(mind, text: str, objects=()) -> Instruction:
-    """Parse ``text`` into its goals and the objects it needs (see the module's doc)."""
+def _unafforded(mind, goals: list) -> str | None:
+    """Why no action the planner has could make some goal atom with these arguments, by their
+    kinds ("tray is a surface, not a container"), or None. Only the arguments the atom names
+    are judged: a reading is kept unless the kinds rule it out."""
+    from .axioms.planner import planning_actions
+    from .kinds import kind_phrase
+    from .logic import literals
+    from .logic.ops import uncurry
+    kinds = mind.domain.kinds
+    actions = planning_actions(mind.domain)
+    for goal in goals:
+        for positive, atom in literals(goal):
+            if not positive:
+                continue
+            head, args = uncurry(atom)
+            names = [str(a) for a in args]
+            verdicts = []   # per action making the atom: what its kinds rule out (empty: nothing)
+            for a in actions:
+                for eff in a.adds:
+                    if eff.pred == str(head) and len(eff.args) == len(names):
+                        bound = dict(zip(eff.args, names))
+                        verdicts.append([f"{bound[p]} is {kinds.describe(bound[p])}, not {kind_phrase(k)}"
+                                         for p, k in zip(a.params, kinds.needs(a.name) or ())
+                                         if p in bound and not kinds.is_a(bound[p], k)])
+            if verdicts and all(verdicts):
+                return f"{atom}: {'; '.join(dict.fromkeys(x for v in verdicts for x in v))}"
+    return None
+
+
+def read_instruction(mind, text: str, objects=(), grammar=None) -> Instruction:
+    """Parse ``text`` into its goals and the objects it needs (see the module's doc).
+    ``grammar``: the instruction lexicon (a ``.ccg`` path or a ``Lexicon``; default
+    ``corpora/instructions/english.ccg``)."""
     if isinstance(objects, str):
         raise ValidationError("objects is a list of names, not one string")
     if not isinstance(text, str) or not text.strip():
         raise InstructionError("empty instruction: say what to do, e.g. \"cut the tomato\"")
-    lexicon = instruction_lexicon(mind.lexicon)
+    lexicon = instruction_lexicon(mind.lexicon, INSTRUCTION_LEXICON if grammar is None else grammar)
     known = _known_objects(mind)
     for name in objects:
         if name not in known:
@@ -295,42 +400,55 @@ def read_instruction(mind, text: str, objects=()) -> Instruction:
             hint = f"; did you mean {' or '.join(close)}?" if close else ""
             raise ValidationError(f"unknown object {name!r}: not an object of the lexicon{hint}")
     tokens = _tokens(text)
+    lexicon, generalised = _generalise(lexicon, [t.word for t in tokens])
     for t in tokens:
         if t.word not in PRONOUNS and not lexicon.entries_for(t.word):
             close = difflib.get_close_matches(t.word, lexicon.words, n=3)
             hint = f"; did you mean {' or '.join(close)}?" if close else ""
+            unseen = " (and WordNet relates it to none of the grammar's verbs)" if lexicon.generalize else ""
             raise _error_at(f"unknown word {t.word!r}: neither an object the mind knows nor a word of the "
-                            f"instruction grammar{hint}", t, text)
+                            f"instruction grammar{unseen}{hint}", t, text)
     tokens, referents = _resolve(tokens, lexicon, text)
     words = [t.word for t in tokens]
     parses = _parses(lexicon, words)
     if not parses:
         raise _unreadable(lexicon, tokens, text)
-    best = parses[0]
-    goals = _goals(best.semantics)
     named = [w for w in dict.fromkeys(words) if any(_is_object(e) for e in lexicon.entries_for(w))]
     present = list(dict.fromkeys([*named, *objects]))
-    tools = _default_tools(mind, goals, present)
+    readings = []   # (parse, goals, default tools, why not afforded)
+    for p in parses:
+        goals = _goals(p.semantics)
+        tools = _default_tools(mind, goals, present)
+        why = _unafforded(mind, goals) if len(parses) > 1 else None
+        readings.append((p, goals, tools, why))
+    taken = next((r for r in readings if r[3] is None), readings[0])
+    best, goals, tools, _ = taken
+    from .ccg.generalize import generalised as borrowed
+    notes = tuple(f"{e.word} := {e.category} : {e.semantics}  ({e.provenance})"
+                  for e in dict.fromkeys(borrowed(best.derivation))) if generalised else ()
+    alternatives = tuple(Reading(str(p.semantics), p.probability, r is taken, why)
+                         for r in readings for p, _, _, why in [r])
     return Instruction(text, tuple(words), best.semantics, tuple(str(g) for g in goals),
                        tuple(present + [t for t, _ in tools]), tuple(referents),
                        tuple(f"{t}: {why}" for t, why in tools), best.probability, len(parses),
-                       tuple(_instruments(tokens, lexicon)))
+                       tuple(_instruments(tokens, lexicon)), alternatives, notes)
 
 
 # --------------------------------------------------------------------------- planning and running
 
 def instruct(mind, text: str, objects=(), execute: str | None = None, time_limit: float | None = 60.0,
-             horizon: int = 30, stream=None, **executor_options) -> InstructionOutcome:
+             horizon: int = 30, stream=None, grammar=None, **executor_options) -> InstructionOutcome:
     """Read ``text``, plan its goals in order (each from the state the previous plan reached,
     the robot's hands included) and, with ``execute`` (``baxter``, ``log``), run the whole plan.
-    Every goal is planned before anything runs: a bad or impossible request runs nothing."""
+    Every goal is planned before anything runs: a bad or impossible request runs nothing.
+    ``grammar``: the instruction lexicon, as for :func:`read_instruction`."""
     from .axioms import plan as asp_plan
     from .axioms.planner import replay
     from .observations import Plan
     if execute is not None:   # an unknown executor is refused before planning
         from . import plugins
         plugins.get_executor(execute)
-    ins = read_instruction(mind, text, objects)
+    ins = read_instruction(mind, text, objects, grammar)
     state: tuple[str, ...] = ()
     steps, commands = [], []
     feasible = _instrument_check(mind, ins)
@@ -362,6 +480,22 @@ def run(outcome: InstructionOutcome, executor: str, stream=None, **options) -> I
 
 # --------------------------------------------------------------------------- command line
 
+def describe(ins: Instruction) -> str:
+    """An instruction's reading as text: meaning, readings when more than one, words borrowed
+    from WordNet, referents, default tools, instruments and objects."""
+    lines = [f"meaning: {ins.meaning}"]
+    if len(ins.alternatives) > 1:
+        lines.append(f"ambiguous: {len(ins.alternatives)} readings (* the one taken)")
+        lines += [f"  {r}" for r in ins.alternatives]
+    lines += [f"generalised: {g}" for g in ins.generalised]
+    lines += [f"referent: {r}" for r in ins.referents]
+    lines += [f"default: {d}" for d in ins.defaults]
+    if ins.instruments:
+        lines.append(f"instruments: {', '.join(ins.instruments)}")
+    lines.append(f"objects: {', '.join(ins.objects)}")
+    return "\n".join(lines)
+
+
 def register(subparsers) -> None:
     p = subparsers.add_parser("instruct", help="read an English instruction, plan it and (optionally) run it",
                               description="Parses an imperative with the instruction grammar "
@@ -370,6 +504,8 @@ def register(subparsers) -> None:
     p.add_argument("instruction", help='e.g. "cut the tomato with the knife and put it on the plate"')
     p.add_argument("--objects", default="", help="comma-separated objects present besides those named")
     p.add_argument("--lexicon", help="the objects' and actions' lexicon (default corpora/maniac/seed.ccg)")
+    p.add_argument("--grammar", help="the instruction lexicon (default corpora/instructions/english.ccg; "
+                                     "e.g. one learned by 'python -m reasoner.instruct_learn')")
     p.add_argument("--execute", metavar="EXECUTOR", help="run the plan on this executor (baxter, log)")
     p.add_argument("--time-limit", type=float, default=60.0, metavar="S", help="planning time limit per goal")
     p.add_argument("--json", action="store_true", help="meaning, goals, objects, plans and the run as JSON")
@@ -383,21 +519,18 @@ def cmd_instruct(args) -> int:
     if args.execute:   # an unknown executor is bad input: refused before anything is printed
         from . import plugins
         plugins.get_executor(args.execute)
-    out = instruct(mind, args.instruction, objects, time_limit=args.time_limit)
+    grammar = None
+    if args.grammar:
+        from .ccg import Lexicon
+        grammar = Lexicon.load(args.grammar)
+    out = instruct(mind, args.instruction, objects, time_limit=args.time_limit, grammar=grammar)
     if args.json:
         if args.execute:
             out = run(out, args.execute, stream=sys.stderr)
         print(json.dumps(out.to_json(), indent=2))
     else:
         ins = out.instruction
-        print(f"meaning: {ins.meaning}")
-        for r in ins.referents:
-            print(f"referent: {r}")
-        for d in ins.defaults:
-            print(f"default: {d}")
-        if ins.instruments:
-            print(f"instruments: {', '.join(ins.instruments)}")
-        print(f"objects: {', '.join(ins.objects)}")
+        print(describe(ins))
         for i, (goal, r) in enumerate(zip(ins.goals, out.steps), 1):
             label = f"goal {i}: " if len(ins.goals) > 1 else "goal: "
             print(f"{label}{goal}")
