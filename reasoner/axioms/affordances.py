@@ -32,6 +32,7 @@ from ..kinds import (
 )
 from .asp import fact
 from .compiler import ActionSchema, Atom, _body_literal, _Vars, term_text, to_dnf
+from .domain import derivable
 
 __all__ = [
     "domain_kinds",
@@ -176,7 +177,8 @@ def explain_unreachable(domain, schemas: Sequence[ActionSchema], objects: Sequen
     goal is out of reach when every disjunct of it has such an atom. User rules in ASP cannot be
     analysed: then None."""
     kinds: Kinds = domain.kinds
-    if domain.asp or not any(kinds.needs(a.name) for a in schemas):
+    laws = domain.dependencies()
+    if laws is None or not any(kinds.needs(a.name) for a in schemas):
         return None
     objs = sorted(set(objects))
     init = list(init)
@@ -185,18 +187,15 @@ def explain_unreachable(domain, schemas: Sequence[ActionSchema], objects: Sequen
         disjuncts = to_dnf(goal, limit=2000)
     except Exception:  # noqa: BLE001 - a goal too large to analyse is not explained
         return None
-    made = {a.pred for a in init}
+    made: dict[str, set[int]] = {}
+    for a in init:
+        made.setdefault(a.pred, set()).add(len(a.args))
     for a in schemas:
         if any(True for _ in _groundings(kinds, a, {}, objs)):
-            made |= {x.pred for x in a.adds}
-    deps = _axiom_dependencies(domain)
-    changed = True
-    while changed:
-        changed = False
-        for head, bodies in deps.items():
-            if head not in made and any(b <= made for b in bodies):
-                made.add(head)
-                changed = True
+            for x in a.adds:
+                made.setdefault(x.pred, set()).add(len(x.args))
+    made = derivable(laws, made)
+    deps = {law.head for law in laws if law.positive}
     reasons = []
     for d in disjuncts:
         variables = _Vars()
@@ -211,26 +210,6 @@ def explain_unreachable(domain, schemas: Sequence[ActionSchema], objects: Sequen
             return None
         reasons.append(why)
     return reasons[0] if len(set(reasons)) == 1 else "; ".join(dict.fromkeys(reasons))
-
-
-def _axiom_dependencies(domain) -> dict[str, list[frozenset[str]]]:
-    """head predicate -> the sets of body predicates an axiom in force derives it from."""
-    from .planner import (  # the planner's relevance knowledge
-        _COMMONSENSE_DEPS,
-        _THESIS_DEPS,
-    )
-    out: dict[str, list[frozenset[str]]] = {}
-    if domain.thesis:
-        for h, b in _THESIS_DEPS.items():
-            out.setdefault(h, []).append(frozenset(b))
-    if domain.commonsense:
-        for h, b in _COMMONSENSE_DEPS.items():
-            out.setdefault(h, []).append(frozenset(b))
-    for rule in domain.axioms:
-        body = frozenset(lit.atom.pred for lit in rule.body if lit.atom is not None and lit.positive)
-        for h in rule.heads:
-            out.setdefault(h.pred, []).append(body)
-    return out
 
 
 def _groundings(kinds: Kinds | None, schema: ActionSchema, binding: dict[str, str], objs: Sequence[str]):

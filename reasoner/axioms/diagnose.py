@@ -13,16 +13,13 @@ from collections.abc import Iterable, Sequence
 
 from ..errors import ReasoningError
 from .compiler import ActionSchema, Atom, goal_literals
-from .domain import Domain, lexicon_entries
+from .domain import Domain, derivable, lexicon_entries
 
 __all__ = ["check_goal", "check_goal_objects", "lexicon_objects", "lp_warnings", "producers", "suggest",
            "vocabulary"]
 
-# What the shipped encodings can make true, and from what (head -> the premises' predicates):
-# the thesis's axioms and the common sense (on_top_connects, content_moves_with_container).
-_THESIS_RULES = (("on_top", 2, ("contained", "on_top")), ("contained", 2, ("contained",)),
-                 ("divided", 1, ("contained", "divided")))
-_COMMONSENSE_RULES = (("connected", 2, ("on_top",)), ("moved", 1, ("contained", "moved")))
+# What the axioms can make true, and from what, is read from their programs
+# (Domain.dependencies, domain.program_laws).
 _BODY = {"holding": 2}   # grasp adds it, ungrasp deletes it (body.lp)
 
 
@@ -43,18 +40,7 @@ def producers(domain: Domain, schemas: Sequence[ActionSchema], init: Iterable[At
     for s in schemas:
         for a in s.adds:
             out.setdefault(a.pred, set()).add(len(a.args))
-    rules = list(_THESIS_RULES if domain.thesis else ()) + list(_COMMONSENSE_RULES if domain.commonsense else ())
-    for r in domain.axioms:
-        premises = tuple(l.atom.pred for l in r.body if l.positive and l.atom is not None)
-        rules += [(h.pred, len(h.args), premises) for h in r.heads]
-    changed = True
-    while changed:
-        changed = False
-        for head, n, premises in rules:
-            if all(p in out for p in premises) and n not in out.get(head, ()):
-                out.setdefault(head, set()).add(n)
-                changed = True
-    return out
+    return derivable(domain.dependencies() or (), out)
 
 
 def vocabulary(domain: Domain, init: Iterable[Atom] = ()) -> dict[str, set[int]]:
@@ -64,16 +50,13 @@ def vocabulary(domain: Domain, init: Iterable[Atom] = ()) -> dict[str, set[int]]
     atoms: list[Atom] = list(init)
     for s in domain.actions:
         atoms += list(s.adds) + list(s.dels)
-    for r in domain.axioms:
-        atoms += list(r.heads) + list(r.forbids) + [l.atom for l in r.body if l.atom is not None]
     for a in atoms:
         out.setdefault(a.pred, set()).add(len(a.args))
     for p, n in _BODY.items():
         out.setdefault(p, set()).add(n)
-    for rules, on in ((_THESIS_RULES, domain.thesis), (_COMMONSENSE_RULES, domain.commonsense)):
-        if on:
-            for p, n, _ in rules:
-                out.setdefault(p, set()).add(n)
+    for law in domain.dependencies() or ():
+        for p, n in law.fluents:
+            out.setdefault(p, set()).add(n)
     return out
 
 
@@ -81,8 +64,8 @@ def check_goal(domain: Domain, goal, init: Sequence[Atom], schemas: Sequence[Act
     """Refuse a goal literal whose fluent nothing can make true (and that does not hold
     initially), or that is written with another number of arguments than the domain uses.
 
-    Skipped for domains with ASP axioms (``.lp`` files can define anything)."""
-    if domain.asp:
+    Skipped for domains with ASP axioms the table cannot describe (``Domain.dependencies``)."""
+    if domain.dependencies() is None:
         return
     made = producers(domain, schemas, init)
     known = vocabulary(domain, init)

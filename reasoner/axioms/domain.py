@@ -3,8 +3,13 @@ from __future__ import annotations
 
 import re
 import warnings
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from pathlib import Path
+
+import clingo
+from clingo import ast
 
 from ..errors import MirrorError, ReasoningError
 from ..fileio import read_text
@@ -12,7 +17,8 @@ from ..kinds import Kinds
 from .asp import asp_string, check_program, encoding
 from .compiler import ActionSchema, AxiomRule, compile_action, compile_axiom
 
-__all__ = ["Domain", "ReasoningWarning", "actions_from_lexicon", "is_action_category", "lexicon_entries", "read_axioms"]
+__all__ = ["Domain", "Law", "ReasoningWarning", "actions_from_lexicon", "derivable", "is_action_category",
+           "lexicon_entries", "program_laws", "read_axioms"]
 
 _NAMED = re.compile(r"^\s*([A-Za-z][A-Za-z0-9_\-]*)\s*:\s*(?!=)(.*)$")
 # `[static|causal] [NAME] [when TRIGGER, ...]: FORMULA` (the kind keyword needs a space after it)
@@ -42,7 +48,7 @@ class Domain:
     kinds: Kinds = field(default_factory=Kinds)   # affordances (reasoner/kinds.py)
 
     @classmethod
-    def from_lexicon(cls, lexicon, observed=(), **kw) -> "Domain":
+    def from_lexicon(cls, lexicon, observed=(), **kw) -> Domain:
         """The actions of a lexicon, with its kinds (``kind``/``argkinds`` statements) and the
         argument kinds learned from ``observed`` training pairs for actions it declares none for."""
         from .affordances import domain_kinds
@@ -54,7 +60,7 @@ class Domain:
         """The kinds of an object (sorted; empty when unknown): see ``reasoner.kinds``."""
         return tuple(sorted(self.kinds.kinds_of(obj) or ()))
 
-    def with_axioms(self, *paths_or_texts) -> "Domain":
+    def with_axioms(self, *paths_or_texts) -> Domain:
         """This domain plus the axioms of files (``.lp``: ASP; otherwise logic notation)."""
         rules, asp = list(self.axioms), list(self.asp)
         for item in paths_or_texts:
@@ -78,11 +84,14 @@ class Domain:
 
     def axiom_program(self) -> str:
         """The time layer and every axiom: the program deduction grounds."""
-        parts = [encoding("time.lp")]
-        if self.thesis:
-            parts.append(encoding("thesis.lp"))
-        if self.commonsense:
-            parts.append(encoding("commonsense.lp"))
+        parts = [encoding("time.lp")] + [text for _, text in self._axiom_parts()]
+        return "\n".join(parts)
+
+    def _axiom_parts(self) -> list[tuple[str, str]]:
+        """(source, ASP text) of every axiom program in force: the shipped files, the user's
+        axioms in logic notation (compiled), the user's ``.lp`` files."""
+        parts = [(name, encoding(name)) for flag, name in ((self.thesis, "thesis.lp"),
+                                                           (self.commonsense, "commonsense.lp")) if flag]
         if self.axioms:
             text = ["% ---- user axioms (compiled from logic notation)\n#program base.\n"]
             text += [f"axiom({asp_string(r.name)},{r.kind}).\n" for r in self.axioms]
@@ -90,10 +99,24 @@ class Domain:
                 rules = [r.asp() for r in self.axioms if r.program == program]
                 if rules:
                     text.append(f"#program {program}(t).\n" + "".join(rules))
-            parts.append("".join(text))
+            parts.append(("<axioms>", "".join(text)))
         for source, text in self.asp:
-            parts.append(f"% ---- user axioms from {source}\n#program base.\n{text}\n")
-        return "\n".join(parts)
+            parts.append((source, f"% ---- user axioms from {source}\n#program base.\n{text}\n"))
+        return parts
+
+    def dependencies(self) -> tuple[Law, ...] | None:
+        """What every axiom in force makes true or false, and from what: one ``Law`` per rule of
+        the axiom programs (shipped, compiled or the user's ``.lp``), read from the programs
+        themselves (``program_laws``). None when a user ``.lp`` rule cannot be analysed (it
+        defines actions or effects, or reads a fluent it does not name): then nothing may be
+        concluded from the table."""
+        out: list[Law] = []
+        for source, text in self._axiom_parts():
+            laws = program_laws(text, source)
+            if laws is None:
+                return None
+            out += laws
+        return tuple(out)
 
     def laws(self) -> tuple[tuple[str, str], ...]:
         """(name, kind) of every axiom in force, shipped and the user's in logic notation; the kind
@@ -111,10 +134,213 @@ class Domain:
         schemas = "".join(a.asp(kinded_positions(self.kinds, a.name)) for a in actions)
         if any(kinded_positions(self.kinds, a.name) for a in actions):
             schemas += encoding("kinds.lp")
-        from .body import asp_program as body_program   # the body model (body.toml) and body.lp
+        from .body import (
+            asp_program as body_program,  # the body model (body.toml) and body.lp
+        )
         return "\n".join([self.axiom_program(), body_program(actions),
                           "% ---- action schemas (compiled from the lexicon)\n#program base.\n" + schemas,
                           encoding("planning.lp")])
+
+
+# --------------------------------------------------------------------------- the axioms' table
+
+@dataclass(frozen=True)
+class Law:
+    """One rule of an axiom program as the planner's analyses read it (relevance, what a goal can
+    be reached through, the vocabulary).
+
+    ``does``: ``derive`` (a static axiom's ``derive/4``, or a ``holds/2`` head), ``add``/``del``
+    (a causal law's ``cause/5``, or a ``p``/``initiated``/``terminated`` head), ``forbid`` (a
+    ``violation/3`` or an integrity constraint) or ``aux`` (any other head: an auxiliary
+    predicate such as ``inside/3``). ``head`` is the fluent's predicate, or ``name/arity`` for an
+    auxiliary predicate (empty for an integrity constraint). ``needs`` are the nodes (fluent
+    predicates, ``name/arity``) of the body's positive literals (all must hold for the rule to
+    fire); ``reads`` every node the body mentions (under ``not`` and in aggregates too);
+    ``triggers`` the (add|del, predicate) of its ``initiated``/``terminated`` literals;
+    ``fluents`` every (predicate, arity) it names."""
+    name: str
+    head: str
+    arity: int
+    does: str
+    kind: str
+    needs: frozenset[str]
+    reads: frozenset[str]
+    triggers: frozenset[tuple[str, str]]
+    fluents: frozenset[tuple[str, int]]
+    source: str
+    line: int
+
+    @property
+    def positive(self) -> bool:
+        """Whether the rule makes its head true (derive, add, aux)."""
+        return self.does in ("derive", "add", "aux")
+
+
+_PART_KIND = {"state": "static", "step": "causal"}
+# heads of the time layer: (does, index of the fluent argument); cause/5's sign is its 2nd argument
+_FLUENT_HEADS = {"derive": ("derive", 1), "cause": (None, 2), "violation": ("forbid", 1),
+                 "holds": ("derive", 0), "p": ("add", 0), "initiated": ("add", 0), "terminated": ("del", 0)}
+_FLUENT_BODIES = {"holds": 0, "p": 0, "init": 0, "initiated": 0, "terminated": 0, "derive": 1, "cause": 2}
+# what planning, actions and goals are made of: a user rule defining or reading these is not an axiom
+_NOT_AXIOMS = frozenset({"occurs", "effect", "act", "feasible", "schema_effect", "goal", "query", "tool",
+                         "kind", "commuting", "body_act", "pinned", "needs", "is_a", "fits", "violation"})
+
+
+class _Opaque(Exception):
+    """A rule the table cannot describe."""
+
+
+def _fluent(term) -> tuple[str, int]:
+    """(predicate, arity) of a fluent term (``on_top(X,Y)``, ``appear``); a variable: opaque."""
+    if term.ast_type == ast.ASTType.Function and term.name and not term.external:
+        return term.name, len(term.arguments)
+    if term.ast_type == ast.ASTType.SymbolicTerm and term.symbol.type == clingo.SymbolType.Function \
+            and term.symbol.name:
+        return term.symbol.name, len(term.symbol.arguments)
+    raise _Opaque
+
+
+def _atom_parts(atom) -> tuple[str, list]:
+    """(name, arguments) of a symbolic atom's term."""
+    sym = atom.symbol
+    if sym.ast_type == ast.ASTType.Function and not sym.external:
+        return sym.name, list(sym.arguments)
+    if sym.ast_type == ast.ASTType.SymbolicTerm and sym.symbol.type == clingo.SymbolType.Function:
+        return sym.symbol.name, []   # a constant (``transitive_containment``)
+    raise _Opaque
+
+
+def _body_node(atom, fluents: set, triggers: set) -> str:
+    """The node a body atom reads: a fluent predicate, or ``name/arity``."""
+    name, args = _atom_parts(atom)
+    if name in _FLUENT_BODIES and len(args) > _FLUENT_BODIES[name]:
+        pred, n = _fluent(args[_FLUENT_BODIES[name]])
+        fluents.add((pred, n))
+        if name in ("initiated", "terminated"):
+            triggers.add(("add" if name == "initiated" else "del", pred))
+        return pred
+    if name in _NOT_AXIOMS:
+        raise _Opaque
+    return f"{name}/{len(args)}"
+
+
+def _symbolic_atoms(node):
+    """Every symbolic atom under an AST node (conditional literals, aggregates)."""
+    if node.ast_type == ast.ASTType.SymbolicAtom:
+        yield node
+        return
+    for key in node.child_keys:
+        child = getattr(node, key)
+        for c in (child if isinstance(child, (list, tuple)) else [child]):
+            if c is not None and hasattr(c, "ast_type"):
+                yield from _symbolic_atoms(c)
+
+
+def _law(rule, part: str, source: str) -> Law:
+    needs, reads, fluents, triggers = set(), set(), set(), set()
+    for lit in rule.body:
+        if lit.ast_type == ast.ASTType.Literal and lit.atom.ast_type == ast.ASTType.SymbolicAtom:
+            positive = lit.sign == ast.Sign.NoSign
+            node = _body_node(lit.atom, fluents, triggers if positive else set())
+            reads.add(node)
+            if positive:
+                needs.add(node)
+            continue
+        for atom in _symbolic_atoms(lit):
+            reads.add(_body_node(atom, fluents, set()))
+    head = rule.head
+    kind = _PART_KIND.get(part, part)
+    line = rule.location.begin.line
+    if head.ast_type == ast.ASTType.Literal and head.atom.ast_type == ast.ASTType.BooleanConstant:
+        if head.atom.value:
+            raise _Opaque
+        return Law("", "", 0, "forbid", kind, frozenset(needs), frozenset(reads), frozenset(triggers),
+                   frozenset(fluents), source, line)
+    if head.ast_type != ast.ASTType.Literal or head.sign != ast.Sign.NoSign \
+            or head.atom.ast_type != ast.ASTType.SymbolicAtom:
+        raise _Opaque   # choices, disjunctions, aggregates, negated heads: not an axiom's shape
+    name, args = _atom_parts(head.atom)
+    if name in _FLUENT_HEADS:
+        does, at = _FLUENT_HEADS[name]
+        if len(args) <= at:
+            raise _Opaque
+        if does is None:   # cause(Name, add|del, F, Reason, T)
+            sign = args[1]
+            if sign.ast_type != ast.ASTType.SymbolicTerm or str(sign.symbol) not in ("add", "del"):
+                raise _Opaque
+            does = str(sign.symbol)
+        pred, n = _fluent(args[at])
+        fluents.add((pred, n))
+        label = ""
+        if at > 0 and args[0].ast_type == ast.ASTType.SymbolicTerm:
+            label = str(args[0].symbol).strip('"')
+        return Law(label, pred, n, does, kind, frozenset(needs), frozenset(reads), frozenset(triggers),
+                   frozenset(fluents), source, line)
+    if name in _NOT_AXIOMS:
+        raise _Opaque
+    return Law(name, f"{name}/{len(args)}", len(args), "aux", kind, frozenset(needs), frozenset(reads),
+               frozenset(triggers), frozenset(fluents), source, line)
+
+
+@lru_cache(maxsize=128)
+def program_laws(text: str, source: str = "<asp>") -> tuple[Law, ...] | None:
+    """The ``Law`` of every rule of an axiom program (clingo's parser reads it: heads and
+    bodies, part by part), or None when a rule is not of an axiom's shape (it defines or reads
+    actions, effects or goals, reads a fluent through a variable, has a choice or disjunctive
+    head). Read once per text."""
+    from clingo import ast
+    laws: list[Law] = []
+    part = ["base"]
+    opaque = []
+
+    def visit(stmt) -> None:
+        if opaque:
+            return
+        if stmt.ast_type == ast.ASTType.Program:
+            part[0] = stmt.name
+        elif stmt.ast_type == ast.ASTType.Rule:
+            try:
+                laws.append(_law(stmt, part[0], source))
+            except _Opaque:
+                opaque.append(stmt)
+        elif stmt.ast_type not in (ast.ASTType.Comment, ast.ASTType.Defined, ast.ASTType.ShowSignature):
+            opaque.append(stmt)   # #external, #heuristic, #minimize, ...: not axioms
+
+    try:
+        ast.parse_string(text, visit, logger=lambda code, msg: None)
+    except RuntimeError:
+        return None
+    return None if opaque else tuple(laws)
+
+
+def derivable(laws: Iterable[Law], made: Mapping[str, Iterable[int]]) -> dict[str, set[int]]:
+    """The fluents (predicate -> arities) that can hold given those in ``made``: a rule that
+    makes its head true fires when every node it needs can hold (a fixpoint; an auxiliary
+    predicate no rule defines is a given fact). Auxiliary predicates are left out of the answer."""
+    laws = [law for law in laws if law.positive]
+    defined = {law.head for law in laws}
+    out = {p: set(n) for p, n in made.items()}
+    aux: set[str] = set()
+
+    def holds(node: str) -> bool:
+        if "/" in node:
+            return node in aux or node not in defined
+        return node in out
+
+    changed = True
+    while changed:
+        changed = False
+        for law in laws:
+            if not all(holds(n) for n in law.needs):
+                continue
+            if law.does == "aux":
+                if law.head not in aux:
+                    aux.add(law.head)
+                    changed = True
+            elif law.arity not in out.get(law.head, ()):
+                out.setdefault(law.head, set()).add(law.arity)
+                changed = True
+    return out
 
 
 def read_axioms(text: str, source: str = "<axioms>") -> list[AxiomRule]:

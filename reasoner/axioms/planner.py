@@ -16,21 +16,38 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Iterable, Sequence
 
 import clingo
 
 from ..errors import PlanningError, ReasoningError
 from ..observations import Command, Plan
-from .asp import HANDS, Context, check_object, fact, hand_name, new_control, parse_symbol, term
-from .compiler import ActionSchema, Atom, check_atom, compile_goal, goal_literals, ground_atom, term_text
 from .affordances import explain_unreachable, kind_facts
+from .asp import (
+    HANDS,
+    Context,
+    check_object,
+    fact,
+    hand_name,
+    new_control,
+    parse_symbol,
+    term,
+)
+from .compiler import (
+    ActionSchema,
+    Atom,
+    check_atom,
+    compile_goal,
+    goal_literals,
+    ground_atom,
+    term_text,
+)
 from .domain import Domain
 from .grasps import grasp_for
 from .world import World
 
-__all__ = ["PlanResult", "plan", "planning_actions", "relevant_actions", "problem_objects", "to_command", "ground_action", "replay", "plan_trees"]
+__all__ = ["PlanResult", "ground_action", "plan", "plan_trees", "planning_actions", "problem_objects", "relevant_actions", "replay", "to_command"]
 
 Feasibility = Callable[[Command], bool]
 
@@ -80,41 +97,29 @@ def planning_actions(domain: Domain, names: Sequence[str] | None = None) -> tupl
     return tuple(sorted(best.values(), key=lambda a: a.name))
 
 
-# Which predicates each shipped axiom derives from which (head -> bodies), for relevance.
-_THESIS_DEPS = {"on_top": {"contained", "on_top"}, "contained": {"contained"}, "divided": {"contained", "divided"}}
-_COMMONSENSE_DEPS = {"connected": {"on_top"}}
-
-
 def relevant_actions(domain: Domain, schemas: Sequence[ActionSchema], goal_predicates: set[str]) -> tuple[ActionSchema, ...]:
     """The schemas that can matter for the goal: leaving out an action that changes only
     predicates nothing relevant depends on leaves every shortest plan valid and as short.
 
-    Relevant are the goal's predicates, those of constraints, the premises of axioms deriving a
-    relevant predicate, and what a kept action deletes (an axiom could contradict it); actions
-    with no effect at all are never needed. With user ASP rules (not analysable) all are kept."""
-    if domain.asp:
+    Relevant are the goal's predicates, everything a constraint or a deleting law reads, what an
+    axiom making a relevant predicate reads, and what a kept action deletes (an axiom could
+    contradict it); an action also changes the heads of the causal laws it triggers. Actions
+    with no effect at all are never needed. The axioms are read from their programs
+    (``Domain.dependencies``); user ASP rules that cannot be analysed keep every action."""
+    laws = domain.dependencies()
+    if laws is None:
         return tuple(schemas)
     deps: dict[str, set[str]] = {}
     relevant = set(goal_predicates)
-    if domain.thesis:
-        for h, b in _THESIS_DEPS.items():
-            deps.setdefault(h, set()).update(b)
-    if domain.commonsense:
-        for h, b in _COMMONSENSE_DEPS.items():
-            deps.setdefault(h, set()).update(b)
-        relevant |= {"contained", "on_top"}
-    for rule in domain.axioms:
-        body = {l.atom.pred for l in rule.body if l.atom is not None}
-        for h in rule.heads:
-            deps.setdefault(h.pred, set()).update(body)
-        if rule.forbids:
-            relevant |= body | {f.pred for f in rule.forbids}
+    for law in laws:
+        deps.setdefault(law.head, set()).update(law.reads)
+        if law.does in ("forbid", "del"):
+            relevant |= law.reads
+    triggered = [(sign, pred, law.head) for law in laws if law.kind == "causal" for sign, pred in law.triggers]
 
     def affected(a: ActionSchema) -> set[str]:
-        out = {x.pred for x in a.adds + a.dels}
-        if domain.commonsense and "connected" in {d.pred for d in a.dels}:
-            out.add("on_top")
-        return out
+        changes = {"add": {x.pred for x in a.adds}, "del": {d.pred for d in a.dels}}
+        return changes["add"] | changes["del"] | {head for sign, pred, head in triggered if pred in changes[sign]}
 
     while True:
         size = len(relevant)
@@ -233,7 +238,9 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
     if not objs:
         raise PlanningError("no objects: name them with objects=… (--objects), the initial state or the goal")
     schemas = planning_actions(domain, actions)
-    from .diagnose import check_goal  # a goal fluent nothing produces: one clear error, no search
+    from .diagnose import (
+        check_goal,  # a goal fluent nothing produces: one clear error, no search
+    )
     check_goal(domain, goal_term, init_atoms, schemas)
     schemas = relevant_actions(domain, schemas, _goal_predicates(goal_term))
     why = explain_unreachable(domain, schemas, objs, goal_term, init_atoms)   # kinds (affordances)
@@ -363,6 +370,7 @@ def plan_trees(p: Plan) -> list:
     except ImportError:
         return []
     import warnings
+
     from ..errors import MirrorError
     try:
         with warnings.catch_warnings():
