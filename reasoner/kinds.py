@@ -189,9 +189,13 @@ class Kinds:
         objects: dict[str, set[str]] = {}
         argkinds: dict[str, tuple[str, ...]] = {}
         origins: dict[str, str] = {}
+        typed = {obj: st for st in statements if st.keyword == "kind" and st.relation == ":" for obj in st.names}
         for st in statements:
             if st.keyword == "kind" and st.relation == ":":
                 for kind in st.targets:
+                    if kind in typed and kind not in known:
+                        raise st.error(f"{kind!r} is an object (at {typed[kind].where}: 'kind {kind} : …'), "
+                                       f"not a kind; a sub-kind is declared with 'kind {kind} < PARENT'")
                     if kind not in known:
                         raise st.error(f"unknown kind {kind!r} (declare it with 'kind {kind}')" + _hint(kind, known))
                 for obj in st.names:

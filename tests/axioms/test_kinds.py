@@ -236,6 +236,8 @@ def _atom(text):
     ("kind tool\nkind tool : tool\n", r"k\.ccg:5: 'tool' is declared a kind"),
     ("kind tool\nargkinds cut : tool tols\n", r"k\.ccg:5: unknown kind 'tols' in argkinds"),
     ("kind thing < tool\nkind tool\n", r"'thing' is the root kind"),
+    ("kind a\nkind b : a\nkind c : b\n", r"k\.ccg:6: 'b' is an object \(at .*k\.ccg:5: 'kind b : …'\), not a kind; "
+                                         r"a sub-kind is declared with 'kind b < PARENT'"),
 ])
 def test_bad_declarations_name_file_and_line(text, message):
     with pytest.raises(LexiconError, match=message):
