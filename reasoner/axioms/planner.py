@@ -148,9 +148,10 @@ def problem_objects(objects: Iterable[str], init: Iterable[Atom], goal) -> tuple
 
 def _commuting(domain: Domain, schemas: Sequence[ActionSchema]) -> list[str]:
     """``kind`` of every ground lexicon action and the pairs of action kinds that commute in every
-    state: both only add facts, and not one adds ``moved`` while the other adds ``contained``
-    (the container ramification reads containment). Sound because the shipped axioms are
-    monotone; with user axioms no pair is declared."""
+    state: both only add facts, and neither adds the trigger of a causal law that reads, in the
+    state before the step, what the other adds (content_moves_with_container and A3 read
+    containment: a push or a cut does not commute with a hide). Sound because the shipped axioms
+    are monotone; with user axioms no pair is declared."""
     out = []
     for a in schemas:
         if a.params:
@@ -158,16 +159,18 @@ def _commuting(domain: Domain, schemas: Sequence[ActionSchema]) -> list[str]:
             out.append(f"kind({head},{a.name}) :- act({head}).")
     if domain.axioms or domain.asp:
         return out
+    # (trigger, what the law reads besides it) of each causal law a step's additions can fire
+    causal = [(pred, law.reads - {pred}) for law in domain.dependencies() or () if law.kind == "causal"
+              for sign, pred in law.triggers if sign == "add"]
     adds = {a.name: {x.pred for x in a.adds} for a in schemas}
     free = [a for a in schemas if a.params and not a.dels]
+
+    def clash(x: set[str], y: set[str]) -> bool:
+        return any(trigger in x and reads & y for trigger, reads in causal)
+
     for a in free:
         for b in free:
-            # a shipped causal law reads containment before the step that initiates its trigger:
-            # content_moves_with_container (moved) and A3 (divided) do not commute with a hide
-            triggers = ({"moved"} if domain.commonsense else set()) | ({"divided"} if domain.thesis else set())
-            clash = bool((adds[a.name] & triggers and "contained" in adds[b.name])
-                         or ("contained" in adds[a.name] and adds[b.name] & triggers))
-            if not clash:
+            if not (clash(adds[a.name], adds[b.name]) or clash(adds[b.name], adds[a.name])):
                 out.append(f"commuting({a.name},{b.name}).")
     return out
 

@@ -114,3 +114,17 @@ def test_moved_through_a_container_is_not_called_unreachable():
     why = explain_unreachable(d, schemas, ["tomato", "spoon"], "moved(tomato)")
     assert why.startswith("nothing here can push tomato: tomato is")
     assert producers(d, schemas)["moved"] == {1}
+
+
+def test_commuting_kinds_come_from_the_causal_laws(kitchen):
+    """A step's actions commute unless one triggers a causal law reading what the other adds:
+    A3 (divided) and content_moves_with_container (moved) read containment, so cut and push do
+    not share a step with hide (which adds contained); cut and push commute."""
+    from reasoner.axioms.planner import _commuting
+    pairs = {tuple(x[len("commuting("):-2].split(",")) for x in _commuting(kitchen, planning_actions(kitchen))
+             if x.startswith("commuting(")}
+    assert ("cut", "push") in pairs and ("push", "cut") in pairs and ("cut", "cut") in pairs
+    for a in ("cut", "push", "put_on_top", "hide", "uncover"):   # each adds divided or moved
+        assert (a, "hide") not in pairs and ("hide", a) not in pairs
+    assert ("stir", "hide") in pairs   # stir adds nothing a causal law reads or is triggered by
+    assert not any("take_down" in p for p in pairs)   # it deletes: never declared
