@@ -232,16 +232,10 @@ def _check_names(objects: list[str], actions: list[str] | None) -> None:
 
 
 def _facts(term) -> list[str]:
-    from ..logic.terms import And
+    """The ground facts of a conjunction (``--init``), each checked by ``ground_atom``."""
+    from ..logic import conjuncts
     from .compiler import ground_atom
-    out, stack = [], [term]
-    while stack:
-        t = stack.pop()
-        if isinstance(t, And):
-            stack += [t.right, t.left]
-        else:
-            out.append(str(ground_atom(t)))
-    return out
+    return [str(ground_atom(t)) for t in conjuncts(term)]
 
 
 # --------------------------------------------------------------------------- commands
