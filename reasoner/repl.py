@@ -39,6 +39,7 @@ learn FILE  learn from a training JSONL, starting from the current lexicon
 observe FILE  read a triplet stream   observe S A P [; S A P ...]  add typed triplets to it
 deduce      the final state with hidden facts     why FACT  the reason of a fact (facts are lower case)
 holds F     bindings that make F true             plan GOAL [with o1,o2,...]  a shortest plan
+instruct TEXT [| o1,o2,...]  read an English instruction (its readings and probabilities), plan it
 save [FILE.ccg | FILE.json]  a lexicon, or a Mind configuration (Mind.load reads it)
 load FILE   undo (says what it undid)  help  quit
 λ-terms read with wide binder scope, as entries do: \\x.p(x) -> q(x) is one λ-term.
@@ -46,7 +47,7 @@ Ctrl-C cancels the current input (an unfinished '(' too; or end it with an empty
 Ctrl-D on an empty line quits (asking first when there are unsaved changes)."""
 
 COMMANDS = ["parse", "normalize", "type", "unify", "lexicon", "remove", "weight", "learn", "observe",
-            "deduce", "why", "holds", "plan", "save", "load", "undo", "help", "quit", "exit"]
+            "deduce", "why", "holds", "plan", "instruct", "save", "load", "undo", "help", "quit", "exit"]
 _ENTRY = re.compile(r"^\s*\S.*?:=")
 _NLTK_ENTRY = re.compile(r"^\s*[^\s:=-]+\s*=>")   # NLTK's ``word => Category {semantics}``
 _FILE_COMMANDS = ("save", "load", "learn", "observe")   # their argument is a path (tab-completed)
@@ -347,6 +348,22 @@ class Session:
         init = self.world.final.all if self.world is not None else ()
         result = plan(Domain.from_lexicon(self.lexicon), goal.strip(), init=init, objects=objects, time_limit=30)
         return "\n".join(f"{i + 1}. {c}" for i, c in enumerate(result.plan.commands)) or "(the goal already holds)"
+
+    def cmd_instruct(self, rest: str) -> str:
+        """Read an instruction with the instruction grammar (reasoner/instruct.py) and plan it;
+        after '|' the objects present besides those it names."""
+        from .instruct import describe, instruct
+        from .mind import Mind
+        text, _, objects = rest.partition("|")
+        if not text.strip():
+            raise ValidationError("usage: instruct TEXT [| obj1,obj2,...]")
+        mind = Mind(self.lexicon, generalize=self.generalize)
+        out = instruct(mind, text.strip(), [o.strip() for o in objects.split(",") if o.strip()], time_limit=30)
+        lines = [describe(out.instruction)]
+        for goal, step in zip(out.instruction.goals, out.steps):
+            lines.append(f"goal: {goal}")
+            lines += [f"  {i + 1}. {c}" for i, c in enumerate(step.plan.commands)] or ["  (it already holds)"]
+        return "\n".join(lines)
 
     def cmd_help(self, rest: str) -> str:
         return HELP
