@@ -18,10 +18,23 @@ from __future__ import annotations
 
 from ..errors import NormalizationError
 from .ops import free_names
-from .terms import (SHARED_MIN_SIZE, App, Binder, Const, Lam, Not, Term, Var, mk_app, mk_binary,
-                    mk_binder)
+from .terms import (
+    SHARED_MIN_SIZE,
+    App,
+    Binder,
+    Const,
+    Lam,
+    Not,
+    Term,
+    Var,
+    mk_app,
+    mk_binary,
+    mk_binder,
+    mk_leaf,
+    mk_not,
+)
 
-__all__ = ["normalize", "DEFAULT_MAX_STEPS", "DEFAULT_MAX_SIZE", "is_normal"]
+__all__ = ["DEFAULT_MAX_SIZE", "DEFAULT_MAX_STEPS", "is_normal", "normalize"]
 
 DEFAULT_MAX_STEPS = 250_000
 DEFAULT_MAX_SIZE = 2_000_000
@@ -30,7 +43,7 @@ _EMPTY: dict = {}
 
 
 class _Closure:
-    __slots__ = ("term", "env", "nf")
+    __slots__ = ("env", "nf", "term")
 
     def __init__(self, term, env):
         self.term = term
@@ -73,12 +86,156 @@ def normalize(term: Term, *, max_steps: int = DEFAULT_MAX_STEPS,
         term = parse(term)
     if is_normal(term):
         return term
-    nf = _normalize(term, max_steps, max_size)
+    try:
+        nf = _normalize_fast(term, max_steps, max_size)
+    except (_TooDeep, RecursionError):  # deeply nested: the stack machine, from the start
+        nf = _normalize(term, max_steps, max_size)
     if nf._size > max_size:
         raise NormalizationError(
             f"β-normal form too large: {nf._size} nodes (counting every occurrence of a shared "
             f"subterm), over the size bound of {max_size:,}")
     return nf
+
+
+class _TooDeep(Exception):
+    """The fast normaliser reached ``FAST_DEPTH`` nested calls."""
+
+
+#: Nesting depth (of arguments, binders and connectives) up to which the fast normaliser works;
+#: deeper terms are normalised by the stack machine ``_normalize`` (started afresh).
+FAST_DEPTH = 160
+
+
+def _too_many_steps(max_steps):
+    return NormalizationError(f"β-normalisation exceeded {max_steps} steps (the term may have no "
+                              f"normal form: is it well-typed?)")
+
+
+def _too_large(max_size):
+    return NormalizationError(f"β-normalisation exceeded the size bound of {max_size} nodes (the term "
+                              f"may have no normal form: is it well-typed?)")
+
+
+def _fresh(x: str, inscope: dict, avoid: set) -> str:
+    """``x``, or ``stem1``, ``stem2``… : the first not in scope and not free in the input."""
+    if x not in inscope and x not in avoid:
+        return x
+    i = 1
+    stem = x.rstrip("0123456789") or x
+    while f"{stem}{i}" in inscope or f"{stem}{i}" in avoid:
+        i += 1
+    return f"{stem}{i}"
+
+
+def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
+    """The same machine as ``_normalize`` (same order of evaluation, same closures and memo, same
+    names, same counts against the bounds), written as a recursive function: Python's own call
+    stack holds the continuations, which is several times cheaper than a stack of task tuples.
+    It gives up (``_TooDeep``) past ``FAST_DEPTH`` nested calls, so it never nears Python's
+    recursion limit; the caller then runs ``_normalize``."""
+    inscope: dict[str, int] = {}
+    avoid = None   # the input's free names, computed when a binder is first read back
+    steps = built = 0
+    Closure, empty = _Closure, _EMPTY
+
+    def nf(t, env, depth):
+        nonlocal steps, built, avoid
+        if depth > FAST_DEPTH:
+            raise _TooDeep
+        args: list = []
+        # weak head normal form: unwind the spine, contract head redexes
+        while True:
+            tt = type(t)
+            if tt is App:
+                a = t.arg
+                ta = type(a)
+                if ta is Var:
+                    v = env.get(a.name)
+                    args.append(a if v is None else v)  # share, never wrap a variable
+                elif ta is Const:
+                    args.append(a)
+                else:
+                    args.append(Closure(a, env))
+                t = t.fn
+            elif tt is Var:
+                v = env.get(t.name)
+                if v is None:
+                    break
+                if type(v) is Closure:
+                    if v.nf is not None:
+                        t, env = v.nf, empty
+                    else:
+                        t, env = v.term, v.env
+                else:
+                    t, env = v, empty
+                    if type(t) is Var:
+                        break
+            elif tt is Lam and args:
+                env = dict(env)
+                while type(t) is Lam and args:
+                    env[t.var.name] = args.pop()
+                    t = t.body
+                    steps += 1
+                if steps > max_steps:
+                    raise _too_many_steps(max_steps)
+            else:
+                break
+        if tt is Var or tt is Const:
+            head = t
+        elif tt is Not:
+            head = mk_not(nf(t.body, env, depth + 1))
+            built += 1
+        elif isinstance(t, Binder):
+            names = []
+            while type(t) is tt:
+                names.append(t.var.name)
+                t = t.body
+            env = dict(env)
+            if avoid is None:
+                avoid = free_names(term)
+            chosen = []
+            for x in names:
+                y = _fresh(x, inscope, avoid)
+                inscope[y] = inscope.get(y, 0) + 1
+                v = mk_leaf(Var, y)
+                env[x] = v
+                chosen.append(v)
+            head = nf(t, env, depth + 1)
+            for v in chosen:
+                c = inscope[v.name] - 1
+                if c:
+                    inscope[v.name] = c
+                else:
+                    del inscope[v.name]
+            for v in reversed(chosen):
+                head = mk_binder(tt, v, head)
+            built += len(chosen)
+        else:
+            # a left-nested chain of one connective (a & b & c …) at one depth
+            rights = [t.right]
+            left = t.left
+            while type(left) is tt:
+                rights.append(left.right)
+                left = left.left
+            head = nf(left, env, depth + 1)
+            for r in reversed(rights):
+                head = mk_binary(tt, head, nf(r, env, depth + 1))
+            built += len(rights)
+        if args:
+            for c in reversed(args):
+                if type(c) is Closure:
+                    a = c.nf
+                    if a is None:
+                        a = c.nf = nf(c.term, c.env, depth + 1)
+                    head = mk_app(head, a)
+                else:
+                    head = mk_app(head, c)
+            built += len(args)
+        if built > max_size:
+            raise _too_large(max_size)
+        return head
+
+    return nf(term, _EMPTY, 0)
 
 
 def _normalize(term: Term, max_steps: int, max_size: int) -> Term:
@@ -130,9 +287,7 @@ def _normalize(term: Term, max_steps: int, max_size: int) -> Term:
                         t = t.body
                         steps += 1
                     if steps > max_steps:
-                        raise NormalizationError(
-                            f"β-normalisation exceeded {max_steps} steps (the term may have no "
-                            f"normal form: is it well-typed?)")
+                        raise _too_many_steps(max_steps)
                 else:
                     break
             tt = type(t)
@@ -142,6 +297,8 @@ def _normalize(term: Term, max_steps: int, max_size: int) -> Term:
                     for c in reversed(args):
                         t = mk_app(t, c)
                     built += len(args)
+                    if built > max_size:
+                        raise _too_large(max_size)
                     out.append(t)
                     continue
                 push((_APP, len(args)))
@@ -234,7 +391,5 @@ def _normalize(term: Term, max_steps: int, max_size: int) -> Term:
             out.append(acc)
             built += n
         if built > max_size:
-            raise NormalizationError(
-                f"β-normalisation exceeded the size bound of {max_size} nodes (the term may have "
-                f"no normal form: is it well-typed?)")
+            raise _too_large(max_size)
     return out[0]

@@ -1,0 +1,103 @@
+"""The two normalisers of ``reasoner.logic.normal`` (issue 26): the recursive fast path
+(``_normalize_fast``) and the stack machine it falls back to past ``FAST_DEPTH``
+(``_normalize``) give the same normal form — the same tree with the same binder names, ``repr``
+for ``repr`` — and the same errors, on NLTK's doctest expressions, the fuzz seeds, generated
+terms and terms around the depth where one hands over to the other."""
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from reasoner.errors import NormalizationError, ParseError
+from reasoner.logic import App, Const, Lam, Var, normal, normalize, parse
+from reasoner.logic.normal import FAST_DEPTH, _normalize, _normalize_fast
+
+from .test_properties import terms
+
+STEPS, SIZE = normal.DEFAULT_MAX_STEPS, normal.DEFAULT_MAX_SIZE
+
+
+def both(term, max_steps=STEPS, max_size=SIZE):
+    """(fast result or error, machine result or error), each as (repr, error message)."""
+    out = []
+    for fn in (_normalize_fast, _normalize):
+        try:
+            t = fn(term, max_steps, max_size)
+            out.append((repr(t), t._size, None))
+        except NormalizationError as exc:
+            out.append((None, None, exc.message))
+    return out
+
+
+def same(term, **kw):
+    fast, machine = both(term, **kw)
+    assert fast == machine, term
+
+
+def test_nltk_doctest_expressions():
+    pytest.importorskip("nltk")
+    from .test_nltk_differential import CORPUS
+    checked = 0
+    for text in CORPUS:
+        try:
+            term = parse(text)
+        except ParseError:  # texts NLTK accepts and we refuse: tested in test_nltk_differential
+            continue
+        same(term)
+        checked += 1
+    assert checked > 100
+
+
+def test_fuzz_seeds_and_capture():
+    texts = [r"(\x.f(x))(a)", r"(\f.\x.f(f(x)))(\y.g(y))", r"(\x y.x(y))(y)", r"(\x.\y.y(x))(y)(x)",
+             r"(\x.\x1.\x2.r(x,x1,x2))(x1)", r"(\M N F.M(N(F)))(\F x.F(F(x)), \F x.F(F(F(x))))",
+             r"all x.(\y.exists x.r(x,y))(x)", r"(\P.-P(a) & (P(b) | P(c)))(\z.q(z) -> s(z))",
+             r"(\x.g(x,x))((\x.g(x,x))((\x.g(x,x))(a)))", r"\x.(\y.y)(\z.x(z))", r"(\x.x)(all y.p(y))(a)"]
+    for text in texts:
+        same(parse(text))
+        same(parse(text, scope="wide"))
+
+
+def test_bounds_give_the_same_errors():
+    omega = parse(r"(\x.x(x))(\x.x(x))")
+    same(omega, max_steps=50)
+    same(parse(r"(\x.g(x,x))(" * 12 + "a" + ")" * 12), max_size=100)
+    same(parse(r"(\f.\x.f(f(f(x))))(\y.h(y,y))(a)"), max_size=10)
+
+
+def _chain(n):
+    t = Const("obj")
+    f = Lam(Var("x"), App(Const("ff"), Var("x")))
+    for _ in range(n):
+        t = App(f, t)
+    return t
+
+
+@pytest.mark.parametrize("n", [FAST_DEPTH - 1, FAST_DEPTH, FAST_DEPTH + 1, FAST_DEPTH + 2, 3 * FAST_DEPTH])
+def test_around_the_hand_over(n):
+    term = _chain(n)
+    want = _normalize(term, STEPS, SIZE)
+    assert normalize(term) == want and repr(normalize(term)) == repr(want)
+    if n - 1 > FAST_DEPTH:   # a chain of n redexes nests n - 1 argument closures
+        with pytest.raises(normal._TooDeep):
+            _normalize_fast(term, STEPS, SIZE)
+    else:
+        assert repr(_normalize_fast(term, STEPS, SIZE)) == repr(want)
+
+
+def test_deep_terms_still_normalise():
+    term = _chain(10_000)
+    nf = normalize(term)
+    assert nf._size == 2 * 10_000 + 1 and str(nf).startswith("ff(ff(")
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(terms(depth=5, free=("u", "w")))
+def test_generated_terms(term):
+    same(term)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(terms(depth=5), st.integers(1, 30))
+def test_generated_terms_small_bounds(term, bound):
+    same(term, max_steps=bound)
+    same(term, max_size=bound)
