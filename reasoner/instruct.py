@@ -57,11 +57,14 @@ __all__ = [
     "Instruction",
     "InstructionError",
     "InstructionOutcome",
+    "Prepared",
     "Reading",
     "describe",
     "instruct",
     "instruction_lexicon",
+    "prepare",
     "read_instruction",
+    "read_prepared",
     "register",
     "run",
 ]
@@ -228,7 +231,7 @@ def _instrument_check(mind, ins: Instruction):
     return _UseInstruments(others) if others else None
 
 
-def _resolve(tokens: list[Token], lexicon, text: str) -> tuple[list[Token], list[str]]:
+def _resolve(tokens: list[Token], lexicon, text: str) -> tuple[list[Token], list[tuple[int, str]]]:
     """Pronouns replaced by the last mentioned patient (the first object after the latest verb)."""
     out, notes = [], []
     patient, expecting = None, False
@@ -239,7 +242,7 @@ def _resolve(tokens: list[Token], lexicon, text: str) -> tuple[list[Token], list
                 raise InstructionError(f"'{t.word}' refers to nothing: no object was acted on before it "
                                        "(it means the last mentioned patient)",
                                        source="<instruction>", line=1, column=t.column, text=text)
-            notes.append(f"{t.word} (column {t.column}) -> {patient}")
+            notes.append((t.column, f"{t.word} (column {t.column}) -> {patient}"))
             out.append(Token(patient, t.column))
             expecting = False
             continue
@@ -384,10 +387,21 @@ def _unafforded(mind, goals: list) -> str | None:
     return None
 
 
-def read_instruction(mind, text: str, objects=(), grammar=None) -> Instruction:
-    """Parse ``text`` into its goals and the objects it needs (see the module's doc).
-    ``grammar``: the instruction lexicon (a ``.ccg`` path or a ``Lexicon``; default
-    ``corpora/instructions/english.ccg``)."""
+@dataclass(frozen=True)
+class Prepared:
+    """An instruction text made ready to parse: the grammar with the objects and any verbs
+    borrowed from WordNet, the tokens with pronouns resolved, and what "it" referred to."""
+    text: str
+    lexicon: object
+    tokens: tuple[Token, ...]
+    referents: tuple[tuple[int, str], ...]   # (column, "it (column 31) -> tomato")
+    objects: tuple[str, ...]
+    generalised: bool
+
+
+def prepare(mind, text: str, objects=(), grammar=None) -> Prepared:
+    """Check the objects and words of ``text``, borrow entries for unseen verbs and resolve its
+    pronouns (the first half of :func:`read_instruction`; a recipe reads its sentences from one)."""
     if isinstance(objects, str):
         raise ValidationError("objects is a list of names, not one string")
     if not isinstance(text, str) or not text.strip():
@@ -409,12 +423,21 @@ def read_instruction(mind, text: str, objects=(), grammar=None) -> Instruction:
             raise _error_at(f"unknown word {t.word!r}: neither an object the mind knows nor a word of the "
                             f"instruction grammar{unseen}{hint}", t, text)
     tokens, referents = _resolve(tokens, lexicon, text)
+    return Prepared(text, lexicon, tuple(tokens), tuple(referents), tuple(objects), generalised)
+
+
+def read_prepared(mind, prep: Prepared, tokens=None, text: str | None = None) -> Instruction:
+    """Parse prepared tokens (all of ``prep``'s, or a part such as one sentence of a recipe, whose
+    ``text`` it then is) into an :class:`Instruction` (the second half of :func:`read_instruction`)."""
+    tokens = list(prep.tokens if tokens is None else tokens)
+    text = prep.text if text is None else text
+    lexicon = prep.lexicon
     words = [t.word for t in tokens]
     parses = _parses(lexicon, words)
     if not parses:
-        raise _unreadable(lexicon, tokens, text)
+        raise _unreadable(lexicon, tokens, prep.text)
     named = [w for w in dict.fromkeys(words) if any(_is_object(e) for e in lexicon.entries_for(w))]
-    present = list(dict.fromkeys([*named, *objects]))
+    present = list(dict.fromkeys([*named, *prep.objects]))
     readings = []   # (parse, goals, default tools, why not afforded)
     for p in parses:
         goals = _goals(p.semantics)
@@ -425,13 +448,22 @@ def read_instruction(mind, text: str, objects=(), grammar=None) -> Instruction:
     best, goals, tools, _ = taken
     from .ccg.generalize import generalised as borrowed
     notes = tuple(f"{e.word} := {e.category} : {e.semantics}  ({e.provenance})"
-                  for e in dict.fromkeys(borrowed(best.derivation))) if generalised else ()
+                  for e in dict.fromkeys(borrowed(best.derivation))) if prep.generalised else ()
     alternatives = tuple(Reading(str(p.semantics), p.probability, r is taken, why)
                          for r in readings for p, _, _, why in [r])
+    columns = {t.column for t in tokens}
+    referents = tuple(note for column, note in prep.referents if column in columns)
     return Instruction(text, tuple(words), best.semantics, tuple(str(g) for g in goals),
-                       tuple(present + [t for t, _ in tools]), tuple(referents),
+                       tuple(present + [t for t, _ in tools]), referents,
                        tuple(f"{t}: {why}" for t, why in tools), best.probability, len(parses),
                        tuple(_instruments(tokens, lexicon)), alternatives, notes)
+
+
+def read_instruction(mind, text: str, objects=(), grammar=None) -> Instruction:
+    """Parse ``text`` into its goals and the objects it needs (see the module's doc).
+    ``grammar``: the instruction lexicon (a ``.ccg`` path or a ``Lexicon``; default
+    ``corpora/instructions/english.ccg``)."""
+    return read_prepared(mind, prepare(mind, text, objects, grammar))
 
 
 # --------------------------------------------------------------------------- planning and running
