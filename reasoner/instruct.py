@@ -533,7 +533,11 @@ def register(subparsers) -> None:
                               description="Parses an imperative with the instruction grammar "
                                           "(corpora/instructions/english.ccg), shows its meaning (goals; "
                                           "'then' orders them), plans each goal in turn and runs the plan.")
-    p.add_argument("instruction", help='e.g. "cut the tomato with the knife and put it on the plate"')
+    p.add_argument("instruction", nargs="?", help='e.g. "cut the tomato with the knife and put it on the plate"')
+    p.add_argument("--recipe", metavar="FILE", help="read a recipe file instead (reasoner/recipes.py): its steps, "
+                                                    "their plans and the MACFG trees of carrying it out")
+    p.add_argument("--treebank", metavar="BANK", help="with --recipe: add the recipe's episode to this tree bank "
+                                                      "(created when missing)")
     p.add_argument("--objects", default="", help="comma-separated objects present besides those named")
     p.add_argument("--lexicon", help="the objects' and actions' lexicon (default corpora/maniac/seed.ccg)")
     p.add_argument("--grammar", help="the instruction lexicon (default corpora/instructions/english.ccg; "
@@ -542,6 +546,46 @@ def register(subparsers) -> None:
     p.add_argument("--time-limit", type=float, default=60.0, metavar="S", help="planning time limit per goal")
     p.add_argument("--json", action="store_true", help="meaning, goals, objects, plans and the run as JSON")
     p.set_defaults(func=cmd_instruct)
+
+
+def _cmd_recipe(args, mind, objects, grammar) -> int:
+    from .fileio import check_writable
+    from .recipes import read_recipe, store_recipes
+    if args.treebank:
+        check_writable(args.treebank)
+    recipe = read_recipe(mind, args.recipe, objects=objects, grammar=grammar, time_limit=args.time_limit)
+    report = None
+    if args.execute:
+        from . import plugins
+        report = plugins.get_executor(args.execute).execute(recipe.plan, **(
+            {"stream": sys.stderr} if args.execute == "log" else {}))
+    if args.treebank:
+        store_recipes(args.treebank, [recipe])
+    if args.json:
+        out = recipe.to_json()
+        if report is not None:
+            out["execution"] = report.to_json()
+        print(json.dumps(out, indent=2))
+    else:
+        print(f"recipe {recipe.name}" + (f": {recipe.title}" if recipe.title else ""))
+        print(f"objects: {', '.join(recipe.objects)}")
+        for step in recipe.steps:
+            print(f"step {step.number} (line {step.line}): {step.text}")
+            print(f"  meaning: {step.instruction.meaning}")
+            for r in step.instruction.referents:
+                print(f"  referent: {r}")
+            for c in step.commands:
+                print(f"    {c}")
+        for n in recipe.notes:
+            print(f"default: {n}")
+        forest = recipe.episode.entries[-1].forest.to_penn() if recipe.episode.entries else ""
+        print(f"trees: {forest}")
+        if args.treebank:
+            print(f"stored episode {recipe.name} ({len(recipe.episode.entries)} observations) in {args.treebank}")
+        if report is not None:
+            from .cli_core import _summary
+            print(_summary(report))
+    return 0 if report is None or report.success else 1
 
 
 def cmd_instruct(args) -> int:
@@ -555,6 +599,12 @@ def cmd_instruct(args) -> int:
     if args.grammar:
         from .ccg import Lexicon
         grammar = Lexicon.load(args.grammar)
+    if (args.instruction is None) == (args.recipe is None):
+        raise ValidationError("give an instruction or --recipe FILE (one of them)")
+    if args.treebank and not args.recipe:
+        raise ValidationError("--treebank goes with --recipe")
+    if args.recipe:
+        return _cmd_recipe(args, mind, objects, grammar)
     out = instruct(mind, args.instruction, objects, time_limit=args.time_limit, grammar=grammar)
     if args.json:
         if args.execute:
