@@ -33,7 +33,8 @@ from pathlib import Path
 from .errors import MirrorError, PlanningError
 from .fileio import read_text
 
-__all__ = ["Recipe", "RecipeError", "RecipeStep", "read_recipe", "recipe_from_text", "store_recipes"]
+__all__ = ["NextAction", "Recipe", "RecipeError", "RecipeStep", "next_actions", "read_recipe", "recipe_from_text",
+           "store_recipes"]
 
 _HEADER = re.compile(r"^\s*(title|equipment|ingredients)\s*:(.*)$", re.IGNORECASE)
 _STEP_NUMBER = re.compile(r"^(\s*)(\d+\s*[.)])")
@@ -226,3 +227,44 @@ def store_recipes(bank_path, recipes) -> Path:
     new = [r.episode for r in recipes]
     names = {e.name for e in new}
     return write_treebank(path, Treebank(tuple(e for e in old if e.name not in names) + tuple(new)))
+
+
+@dataclass(frozen=True)
+class NextAction:
+    """What followed a sequence of observations in the tree bank: the triplet, how often, its
+    share of all continuations, and the episodes it came from."""
+    triplet: str
+    count: int
+    probability: float
+    episodes: tuple[str, ...]
+
+
+def next_actions(bank, done) -> tuple[NextAction, ...]:
+    """What the tree bank's episodes (observed or read from recipes alike) did next after the
+    observations ``done`` (triplets, or ``"Subject Action Patient"`` strings; compared without
+    case), most frequent first. Empty ``done``: how episodes begin."""
+    from .observations import Triplet
+
+    def key(t) -> tuple[str, str, str]:
+        if isinstance(t, Triplet):
+            return t.subject.lower(), t.action.lower(), t.patient.lower()
+        parts = str(t).split()
+        if len(parts) != 3:
+            raise RecipeError(f"{t!r} is not a triplet 'Subject Action Patient'")
+        return parts[0].lower(), parts[1].lower(), parts[2].lower()
+
+    want = [key(t) for t in done]
+    counts: dict = {}
+    for ep in bank.episodes:
+        seq = ep.triplets()
+        keys = [key(t) for t in seq]
+        for i in (range(len(want), len(seq)) if want else range(min(1, len(seq)))):
+            if keys[i - len(want):i] == want:
+                nxt = seq[i]
+                row = counts.setdefault(f"{nxt.subject} {nxt.action} {nxt.patient}", [0, []])
+                row[0] += 1
+                if ep.name not in row[1]:
+                    row[1].append(ep.name)
+    total = sum(c for c, _ in counts.values())
+    return tuple(NextAction(t, c, c / total, tuple(eps))
+                 for t, (c, eps) in sorted(counts.items(), key=lambda kv: (-kv[1][0], kv[0])))
