@@ -40,6 +40,9 @@ READERS: dict[str, list[tuple[list[str], tuple[int, ...]]]] = {
     # instruct reads an instruction with it
     "instructions/english.ccg": [(["repl", "--lexicon", "{f}"], (0,)),
                                  (["instruct", "cut the tomato with the knife then put it on the plate"], (0,))],
+    # the syntax-only seed for learning the instruction lexicon (no verbs, no nouns): loads
+    "instructions/seed-syntax.ccg": [(["repl", "--lexicon", "{f}"], (0,))],
+    "instructions/recipes/*.txt": [(["instruct", "--recipe", "{f}"], (0,))],
     # exit 1: some examples do not match the annotation (a result, not a rejection of the file)
     "maniac/train.jsonl": [(["evaluate", SEED, "{f}"], (0, 1))],
     "maniac/test_chains.jsonl": [(["evaluate", SEED, "{f}"], (0, 1))],
@@ -56,6 +59,9 @@ NOT_READ = {
     "README.md": "documentation",
     "*/README.md": "documentation",
     "maniac/make_corpora.py": "the script that wrote train.jsonl and test_chains.jsonl (run by the maniac tests)",
+    "instructions/pairs.jsonl": "instruction-meaning pairs, read by reasoner.instruct_learn (tests/instruct, "
+                                "benchmarks/bench_instruct.py)",
+    "instructions/make_pairs.py": "the script that wrote instructions/pairs.jsonl",
     "language/evidence/*.txt": "recorded command output (the README's evidence), not an input format",
     "language/evidence/*.json": "recorded command output (the README's evidence), not an input format",
     "language/evidence/*.png": "a recorded figure",

@@ -60,9 +60,19 @@ def test_steps_are_planned_in_order_from_the_state_reached(mind):
         r.steps[2].instruction.generalised == ()       # without WordNet "lay" would be unknown
 
 
+NO_KNIFE = """# A recipe whose kitchen has no edge tool: reading it says so.
+Title: diced onion in a pot
+Equipment: pot, spoon
+Ingredients: onion
+
+Dice the onion.
+Put it in the pot.
+"""
+
+
 def test_absent_tool_is_refused_with_the_step(mind):
     with pytest.raises(RecipeError) as err:
-        read_recipe(mind, RECIPES / "no_knife.txt")
+        recipe_from_text(mind, NO_KNIFE, "no_knife.txt")
     msg = err.value.message
     assert "step 1 (line 6) 'Dice the onion.'" in msg and "needs a tool that is not present" in msg
     assert "edge tool" in msg and err.value.line == 6
@@ -133,9 +143,11 @@ def test_cli_recipe_to_treebank(tmp_path, capsys):
 
 def test_cli_recipe_bad_input_exits_2_and_stores_nothing(tmp_path, capsys):
     bank = tmp_path / "bank.treebank"
-    assert main(["instruct", "--recipe", str(RECIPES / "no_knife.txt"), "--treebank", str(bank)]) == 2
+    recipe = tmp_path / "no_knife.txt"
+    recipe.write_text(NO_KNIFE)
+    assert main(["instruct", "--recipe", str(recipe), "--treebank", str(bank)]) == 2
     captured = capsys.readouterr()
     assert captured.out == "" and "needs a tool that is not present" in captured.err
     assert not bank.exists()
-    assert main(["instruct", "cut the tomato", "--recipe", str(RECIPES / "no_knife.txt")]) == 2
+    assert main(["instruct", "cut the tomato", "--recipe", str(recipe)]) == 2
     assert main(["instruct", "cut the tomato", "--treebank", str(bank)]) == 2
