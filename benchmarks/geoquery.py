@@ -24,10 +24,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from dataclasses import replace  # noqa: E402
+
+from reasoner.ccg.online import Settings, evaluate, train  # noqa: E402
 from reasoner.spf import TypeHierarchy, load_examples, load_lexicon  # noqa: E402
 from reasoner.spf.errors_kinds import error_kind  # noqa: E402
-from reasoner.spf.learn import Settings, evaluate, train  # noqa: E402
-from reasoner.spf.parser import Entry  # noqa: E402
 
 QUICK = 40   # --quick: the first 40 pairs of fold 0 to train, of fold 1 to test
 PUBLISHED = [("Zettlemoyer & Collins 2005", 79.3, 96.25), ("Zettlemoyer & Collins 2007", 86.1, 91.6),
@@ -42,7 +43,7 @@ def load(data: Path, quick: bool):
     for name, origin in (("seed.lex", "seed"), ("np-list.lex", "np")):
         r = load_lexicon(data / name, h)
         skipped += r.problems
-        seed += [Entry(tuple(e.word.split()), e.category, e.semantics, origin) for e in r.items]
+        seed += [replace(e, provenance=origin) for e in r.items]
     folds = [0] if quick else range(10)
     train_ex = []
     for k in folds:
@@ -120,7 +121,7 @@ def main(argv=None) -> int:
                  "template": "ours: ZC05 template GENLEX",
                  "factored": "ours: factored lexicon (experimental)"}[name]
         print(f"{label:<38}{100 * res.precision:7.1f}{100 * res.recall:7.1f}{100 * res.f1:7.1f}"
-              f"{train_s:9.1f}{res.seconds:8.1f}{len(model.lexicon):9d}")
+              f"{train_s:9.1f}{res.seconds:8.1f}{len(model.lexicon.entries):9d}")
     for label, r, p in PUBLISHED:
         ps = f"{p:7.1f}" if p else f"{'-':>7}"
         print(f"{label:<38}{ps}{r:7.1f}")

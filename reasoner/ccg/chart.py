@@ -27,9 +27,10 @@ from . import semantics as sem
 from . import typecheck as tc
 from .category import substitute, unify
 from .combinators import BINARY_RULES, combine, combine_all, raise_against, expand_rules
-from .lexicon import Lexicon
+from .lexicon import Lexicon, UnaryRule
 
-__all__ = ["Item", "Back", "Chart", "build_chart", "tokenize", "MAX_ITEMS", "MAX_NODES"]
+__all__ = ["Item", "Back", "Chart", "build_chart", "tokenize", "MAX_ITEMS", "MAX_NODES",
+           "ChartPolicy", "BeamItem", "SKIP", "TYPE_SHIFTS", "best_features", "best_entries"]
 
 #: Default bound on the number of chart items (``ResourceLimitError`` beyond it).
 MAX_ITEMS = 500_000
@@ -171,14 +172,30 @@ class _Builder:
 
     # -------------------------------------------------------------- phases
     def lexical(self):
+        n = len(self.tokens)
+        covered: set = set()     # tokens inside a multi-word entry
+        for length in range(2, min(n, self.lex.longest) + 1):
+            for i in range(0, n - length + 1):
+                for e in self.lex.phrase(self.tokens[i:i + length]):
+                    self._add_entry(i, i + length, e)
+                    covered.update(range(i, i + length))
         for i, tok in enumerate(self.tokens):
-            for e in self.lex.lookup(tok):
-                if self.syntactic:
-                    self.add(i, i + 1, e.category, None, None, Back("lex", (), e, ((e, 1),), e.weight))
-                else:
-                    self.add(i, i + 1, e.category, e.semantics, e.type_info,
-                             Back("lex", (), e, ((e, 1),), e.weight))
+            try:
+                found = self.lex.lookup(tok)
+            except CCGParseError:
+                if i in covered:
+                    continue
+                raise
+            for e in found:
+                self._add_entry(i, i + 1, e)
             self.close_unary(i, i + 1)
+
+    def _add_entry(self, i, j, e):
+        feats = tuple((f, 1) for f in e.feats)
+        if self.syntactic:
+            self.add(i, j, e.category, None, None, Back("lex", (), e, feats, e.weight))
+        else:
+            self.add(i, j, e.category, e.semantics, e.type_info, Back("lex", (), e, feats, e.weight))
 
     def close_unary(self, i, j):
         if not self.lex.unary:
@@ -297,13 +314,21 @@ class _Builder:
 
 
 def build_chart(lexicon: Lexicon, tokens_or_text, *, rules=None, max_items: int = MAX_ITEMS,
-                prune: bool = True, max_nodes: int = MAX_NODES) -> Chart:
-    """Fill the packed chart for a token sequence (``rules`` overrides the lexicon's).
+                prune: bool = True, max_nodes: int = MAX_NODES, policy: "ChartPolicy | None" = None,
+                weights=None, extra=None) -> Chart:
+    """Fill the chart for a token sequence (``rules`` overrides the lexicon's).
 
-    Two passes: CKY over categories (the syntactic chart), then meanings, bottom-up, for the
-    category items that belong to a complete parse (all of them with ``prune=False``).
-    ``ResourceLimitError`` when either pass makes more than ``max_items`` items or the meanings
-    made have more than ``max_nodes`` λ-term nodes in all (see the module docstring)."""
+    Without a ``policy`` (or one without a beam): the exact packed chart, in two passes: CKY
+    over categories (the syntactic chart), then meanings, bottom-up, for the category items
+    that belong to a complete parse (all of them with ``prune=False``). ``ResourceLimitError``
+    when either pass makes more than ``max_items`` items or the meanings made have more than
+    ``max_nodes`` λ-term nodes in all (see the module docstring).
+
+    With ``policy.beam``: the beam chart (:class:`ChartPolicy`), scored by ``weights`` (feature
+    → weight) over the entries of ``lexicon`` and ``extra`` (more entries for this sentence)."""
+    if policy is not None and policy.beam is not None:
+        return _beam_chart(lexicon, tuple(tokens_or_text), policy, weights or {}, extra,
+                           lexicon.rules if rules is None else expand_rules(rules))
     tokens = tokenize(tokens_or_text)
     active = lexicon.rules if rules is None else expand_rules(rules)
     syn = _Builder(lexicon, tokens, active, max_items, syntactic=True).run()
@@ -389,3 +414,218 @@ def _note(made: dict, new, out, i, j, cat, term, skey=False):
     item = out.cells[(i, j)].get(key) if (i, j) in out.cells else None
     if item is not None:
         made[key] = item
+
+
+# ============================================================================ the beam chart
+
+#: The feature of a skipped token (its weight is the cost of skipping; -1 when unset).
+SKIP = "SKIP"
+
+
+@dataclass(frozen=True)
+class ChartPolicy:
+    """How :func:`build_chart` fills a chart. ``beam`` None: the exact packed chart (every
+    derivation; inside–outside in :mod:`.pccg`). With ``beam``: each span keeps the ``beam``
+    best items by linear score (items merged by category and meaning, keeping the best
+    derivation: Viterbi on a packed chart), and
+
+    * ``skip``: a token may be skipped, at the weight of the feature :data:`SKIP`;
+    * ``typed``: meaning → bool; a span keeps the ``beam`` best items whose meanings pass it
+      (ill-typed items do not take the places of well-typed ones);
+    * ``unary``: type-shifting rules (:class:`UnaryRule`, e.g. :data:`TYPE_SHIFTS`) applied to
+      each span's items before the cut, each use counting the feature ``('rule', name)``;
+    * ``target``: an item survives only when every constant occurs in it no more often than in
+      the target (the learner's constrained parse);
+    * ``max_items``: a span stops combining once this many combinations were made in all.
+    """
+    beam: int | None = None
+    skip: bool = True
+    typed: object = None
+    unary: tuple = ()
+    target: object = None
+    max_items: int = 60_000
+
+
+class BeamItem(Item):
+    """An item of a beam chart: its best derivation only (``backs[0]``) and its score."""
+    __slots__ = ("score", "counts")
+
+    def __init__(self, cat, term, start, end, back: Back, score: float, counts):
+        self.cat, self.sem, self.key = cat, term, (cat, term)
+        self.start, self.end, self.index, self.info = start, end, -1, None
+        self.backs = [back]
+        self.score, self.counts = score, counts
+
+    def features(self):
+        return best_features(self)
+
+    def entries(self):
+        return best_entries(self)
+
+
+def _best_backs(item: Item):
+    """The backs of an item's best derivation (``backs[0]`` at every node), top down."""
+    stack = [item]
+    while stack:
+        b = stack.pop().backs[0]
+        yield b
+        stack.extend(b.children)
+
+
+def best_features(item: Item):
+    """Feature counts (entries and their factors, ``SKIP``, ``('rule', name)``) of a beam
+    item's derivation."""
+    from collections import Counter
+    out: Counter = Counter()
+    for b in _best_backs(item):
+        for f, k in b.features:
+            out[f] += k
+    return out
+
+
+def best_entries(item: Item) -> list:
+    """The lexical entries of a beam item's derivation (each once)."""
+    return list(dict.fromkeys(b.entry for b in _best_backs(item) if b.rule == "lex"))
+
+
+def _type_shifts() -> dict:
+    from ..logic import And, App, Lam, Var
+    from .category import parse_category
+    g, f, x, a = Var("ug"), Var("uf"), Var("ux"), Var("ua")
+    modifier = Lam(g, Lam(f, Lam(x, And(App(f, x), App(g, x)))))
+    raise_ = Lam(a, Lam(g, App(g, a)))
+    return {"pp": UnaryRule(parse_category("PP"), parse_category("N\\N"), modifier),
+            "vp": UnaryRule(parse_category("S\\NP"), parse_category("N\\N"), modifier),
+            "tr": UnaryRule(parse_category("NP"), parse_category("S/(S\\NP)"), raise_)}
+
+
+#: Type-shifting rules for a beam chart (``ChartPolicy.unary``), by name: a prepositional
+#: phrase or a verb phrase modifies a noun ("states [that border texas]", "rivers [in texas]",
+#: "states [bordering texas]"): PP or S\NP : g  ⇒  N\N : λf.λx.f(x) ∧ g(x); and forward type
+#: raising, so that a subject composes with a transitive verb ("states [that [alabama
+#: borders]]"): NP : a  ⇒  S/(S\NP) : λg.g(a).
+TYPE_SHIFTS = _type_shifts()
+
+
+def _beam_chart(lexicon, tokens: tuple, policy: ChartPolicy, weights, extra, rules) -> Chart:
+    """CKY with a beam per span (see :class:`ChartPolicy`); ``chart.cell(0, n)`` lists the
+    full-span items, best first."""
+    from collections import Counter
+
+    from ..logic import constant_counts
+    n = len(tokens)
+    target = policy.target
+    limit = Counter() if target is None else constant_counts(target)
+    w = weights.get
+    skip_w = w(SKIP, -1.0)
+    beam, typed, unary, skip, max_items = (policy.beam, policy.typed, policy.unary, policy.skip,
+                                           policy.max_items)
+    cells: dict[tuple[int, int], dict] = {}
+    made = 0
+    constrained = target is not None
+    lex_counts: dict = {}
+    skip_feats = ((SKIP, 1),)
+    rule_feats = {u: ((("rule", u.name), 1),) for u in unary}
+
+    def fits(counts) -> bool:
+        for c, k in counts.items():
+            if limit.get(c, 0) < k:
+                return False
+        return True
+
+    longest = max(lexicon.longest, extra.longest if extra is not None else 1)
+    for length in range(1, n + 1):
+        for i in range(0, n - length + 1):
+            j = i + length
+            cell: dict = {}
+
+            def add(cat, meaning, score, back, counts=None, _cell=cell, _i=i, _j=j):
+                key = (cat, meaning)   # structural (hash-consed names make most merges)
+                old = _cell.get(key)
+                if old is None or score > old.score:
+                    _cell[key] = BeamItem(cat, meaning, _i, _j, back, score, counts)
+
+            if length <= longest:
+                words = tokens[i:j]
+                for lex in (lexicon, extra):
+                    if lex is None:
+                        continue
+                    for e in lex.phrase(words):
+                        counts = None
+                        if constrained:
+                            counts = lex_counts.get(e.semantics)
+                            if counts is None:
+                                counts = lex_counts[e.semantics] = dict(constant_counts(e.semantics))
+                            if not fits(counts):
+                                continue
+                        feats = e.feats
+                        score = 0.0
+                        for f in feats:
+                            score += w(f, 0.0)
+                        add(e.category, e.semantics, score,
+                            Back("lex", (), e, tuple((f, 1) for f in feats), score), counts)
+            if skip and length > 1:
+                for it in cells[(i + 1, j)].values():
+                    add(it.cat, it.sem, it.score + skip_w, Back("skip", (it,), None, skip_feats, skip_w),
+                        it.counts)
+                for it in cells[(i, j - 1)].values():
+                    add(it.cat, it.sem, it.score + skip_w, Back("skip", (it,), None, skip_feats, skip_w),
+                        it.counts)
+            for k in range(i + 1, j):
+                left, right = cells[(i, k)], cells[(k, j)]
+                if not left or not right:
+                    continue
+                lcats: dict = {}
+                for it in left.values():
+                    lcats.setdefault(it.cat, []).append(it)
+                rcats: dict = {}
+                for it in right.values():
+                    rcats.setdefault(it.cat, []).append(it)
+                for lc, litems in lcats.items():
+                    for rc, ritems in rcats.items():
+                        for rule, cat, op in combine_all(rules, lc, rc):
+                            for a in litems:
+                                for b in ritems:
+                                    counts = None
+                                    if constrained:   # upper bound: the sum of the parts
+                                        ac = a.counts
+                                        bad = False
+                                        for c, k2 in b.counts.items():
+                                            if limit.get(c, 0) < k2 + ac.get(c, 0):
+                                                bad = True
+                                                break
+                                        if bad:
+                                            continue
+                                        counts = dict(ac)
+                                        for c, k2 in b.counts.items():
+                                            counts[c] = counts.get(c, 0) + k2
+                                    made += 1
+                                    try:   # meanings are closed: no name can be captured
+                                        m = sem.combine(op, a.sem, b.sem, avoid=())
+                                    except Exception:   # noqa: BLE001 - ill-formed meaning
+                                        continue
+                                    add(cat, m, a.score + b.score, Back(rule, (a, b), None, (), 0.0),
+                                        counts)
+                if made > max_items:
+                    break
+            for rule in unary:
+                rw = w(("rule", rule.name), 0.0)
+                for it in [it for it in cell.values() if it.cat == rule.source]:
+                    try:
+                        m = sem.apply_unary(rule.semantics, it.sem)
+                    except Exception:   # noqa: BLE001 - ill-formed meaning
+                        continue
+                    add(rule.target, m, it.score + rw,
+                        Back(rule.name, (it,), rule, rule_feats[rule], rw), it.counts)
+            items = sorted(cell.values(), key=lambda it: -it.score)
+            if typed is None:
+                kept = items[:beam]
+            else:
+                kept = []
+                for it in items:
+                    if typed(it.sem):
+                        kept.append(it)
+                        if len(kept) == beam:
+                            break
+            cells[(i, j)] = {it.key: it for it in kept}
+    return Chart(tokens, lexicon, tuple(rules), cells, [])

@@ -19,6 +19,12 @@ For each token without a written entry:
 :func:`parse_generalised` parses with the extended lexicon and reports the generalised entries
 its best derivation used.
 
+A beam chart's learner (:mod:`.online`, GeoQuery) borrows instead (:class:`Borrower`): an
+unseen word ("adjoin", "metropolis") takes the entries of its WordNet relatives the lexicon
+knows: other inflections of its base forms ("adjoins" → "adjoin"), then the lemmas sharing a
+synset with it ("adjoin" → "border", "metropolis" → "city"), each single-word entry copied at
+its relative's weight less a cost.
+
 Where users parse, a lexicon's ``generalize wordnet`` directive (written by ``mirror learn``)
 makes ``Lexicon.lookup`` call :func:`generalised_entries` for a token with neither an entry nor
 a generator, so ``mirror parse``, ``Mind.observe``, the REPL and ``mirror evaluate`` all
@@ -39,7 +45,8 @@ from .category import parse_category
 from .lexicon import LexicalEntry, Lexicon
 
 __all__ = ["Generalisation", "GeneralizationWarning", "generalise", "generalise_word",
-           "generalised", "generalised_entries", "parse_generalised", "similarity"]
+           "generalised", "generalised_entries", "is_generalised", "parse_generalised",
+           "similarity", "Borrower"]
 
 
 @dataclass(frozen=True)
@@ -193,10 +200,15 @@ def generalised_entries(lexicon: Lexicon, token: str) -> tuple[LexicalEntry, ...
     return entries
 
 
+def is_generalised(entry) -> bool:
+    """Was ``entry`` made by generalisation (its provenance says ``generalised …``)?"""
+    return (getattr(entry, "provenance", None) or "").startswith("generalised")
+
+
 def generalised(derivation) -> tuple[LexicalEntry, ...]:
-    """The entries with a provenance (made by generalisation) a derivation uses, in order."""
-    return tuple(leaf.entry for leaf in derivation.leaves()
-                 if leaf.entry is not None and getattr(leaf.entry, "provenance", None))
+    """The entries made by generalisation (:func:`is_generalised`) a derivation uses, in
+    order."""
+    return tuple(leaf.entry for leaf in derivation.leaves() if is_generalised(leaf.entry))
 
 
 _ENTITY = parse_category("N")
@@ -234,3 +246,58 @@ def parse_generalised(lexicon: Lexicon, tokens, *, k: int = 1, wordnet=None, **o
                   for leaf in results[0].derivation.leaves() if leaf.entry is not None}
         used = tuple(g for g in made if (g.word, g.entry.category, g.entry.semantics) in leaves)
     return results, used
+
+
+class Borrower:
+    """Borrows entries from ``lexicon`` (a ``Lexicon`` or ``FactoredLexicon``: anything with
+    ``entries`` and ``phrase``) for the words it lacks (one per model; reads WordNet).
+    ``weights``: feature → weight, as a beam chart scores entries."""
+
+    def __init__(self, lexicon, weights: dict, wordnet=None, cost: float = 1.0):
+        from ..wordnet import WordNet
+        self.wn = wordnet or WordNet()
+        self.lexicon, self.weights, self.cost = lexicon, weights, cost
+        phrases = dict.fromkeys(e.words for e in lexicon.entries)
+        self.covered = {w for words in phrases for w in words}
+        self.by_base: dict[str, list[str]] = {}
+        for words in phrases:
+            if len(words) == 1:
+                for b in self._bases(words[0]):
+                    self.by_base.setdefault(b, []).append(words[0])
+
+    def _bases(self, word: str) -> list[str]:
+        from ..wordnet import POS_LIST
+        out = [word]
+        for pos in POS_LIST:
+            for b in self.wn.base_forms(word, pos):
+                if b not in out:
+                    out.append(b)
+        return out
+
+    def relatives(self, word: str) -> list[str]:
+        """Words of the lexicon related to ``word``: inflections of its base forms first, then
+        its WordNet synonyms' (multi-word lemmas left out)."""
+        out: list[str] = []
+        for b in self._bases(word) + [s for s in self.wn.synonyms(word) if "_" not in s]:
+            for w in self.by_base.get(b, ()):
+                if w != word and w not in out:
+                    out.append(w)
+        return out
+
+    def unknown(self, tokens) -> list[str]:
+        """The tokens no entry of the lexicon covers."""
+        return [t for t in dict.fromkeys(tokens) if t not in self.covered]
+
+    def borrow(self, tokens) -> tuple[list[LexicalEntry], dict]:
+        """Entries for the unknown ``tokens`` and their weights (the relative entry's score
+        less ``cost``); each entry's provenance names its relative."""
+        weights: dict[LexicalEntry, float] = {}   # in the order first borrowed
+        for t in self.unknown(tokens):
+            for rel in self.relatives(t):
+                for e in self.lexicon.phrase((rel,)):
+                    b = LexicalEntry(t, e.category, e.semantics,
+                                     provenance=f"generalised from {rel} via WordNet (relative)")
+                    score = sum(self.weights.get(f, 0.0) for f in e.feats) - self.cost
+                    if score > weights.get(b, float("-inf")):
+                        weights[b] = score
+        return list(weights), weights

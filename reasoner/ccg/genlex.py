@@ -15,6 +15,17 @@ meaning and β-normalising: it must give H up to α.
 Bounds: at most ``max_unknown`` (2) unknown tokens, :data:`MAX_DERIVATIONS` derivations per
 root, :data:`MAX_SPLITS` splits per node, ``inverse.MAX_CANDIDATES`` per inverse problem and
 :data:`MAX_PROPOSALS` entries per example.
+
+The on-line learner (:mod:`.online`) proposes entries for any span, not only unknown tokens:
+
+* :func:`inverse_genlex` — inverse-λ over a beam chart (as NL2KR): the known items of a
+  target-constrained chart over the current lexicon are split off the target meaning: when the
+  target of a span is H and a neighbouring known item has meaning G, the rest of the span gets
+  F with F(G) = H (``solve_function``) or G' with F(G') = H (``solve_argument``), for
+  application and composition, recursively down to spans of ``max_words`` tokens;
+* :func:`template_genlex` — Zettlemoyer & Collins (2005): every span of up to ``max_words``
+  tokens paired with every (category, meaning) template the target triggers (the templates
+  are the data's: ``reasoner.spf.templates`` for GeoQuery).
 """
 from __future__ import annotations
 
@@ -23,14 +34,17 @@ from dataclasses import dataclass, replace
 
 from .. import logic
 from ..errors import CCGParseError, LexiconError, MirrorError
-from ..logic import Term, Var
+from ..logic import Lam, Term, Var, free_variables
+from ..logic.unify import solve_argument, solve_function
 from . import semantics as sem
-from .chart import build_chart
+from .category import Functor, parse_category
+from .chart import ChartPolicy, build_chart
 from .inverse import canonical, inverse_left, inverse_right
 from .lexicon import LexicalEntry, Lexicon
 from .pccg import derivations
 
-__all__ = ["GenlexResult", "genlex", "split_seed", "unknown_tokens",
+__all__ = ["GenlexResult", "genlex", "split_seed", "unknown_tokens", "inverse_genlex",
+           "template_genlex", "is_identity",
            "MAX_DERIVATIONS", "MAX_SPLITS", "MAX_PROPOSALS"]
 
 MAX_DERIVATIONS = 64
@@ -211,3 +225,88 @@ def _entry(base: Lexicon, tok: str, cat, term: Term) -> LexicalEntry | None:
     except (LexiconError, MirrorError):
         return None
     return lex.entries[-1]
+
+
+# ============================================================================ over a beam chart
+
+def template_genlex(tokens, templates, max_words: int = 3) -> list[LexicalEntry]:
+    """ZC05 GENLEX: every span of ≤ ``max_words`` tokens × every (category, meaning) of
+    ``templates``."""
+    tokens = tuple(tokens)
+    out = []
+    for i in range(len(tokens)):
+        for j in range(i + 1, min(len(tokens), i + max_words) + 1):
+            phrase = " ".join(tokens[i:j])
+            for cat, m in templates:
+                out.append(LexicalEntry(phrase, cat, m, provenance="template"))
+    return out
+
+
+def _known(lexicon, tokens, target, weights, beam, typed=None, unary=()) -> dict:
+    """Items over every span from a target-constrained beam chart of the current lexicon."""
+    chart = build_chart(lexicon, tokens, weights=weights, rules=(">", "<", ">B", "<B"),
+                        policy=ChartPolicy(beam=beam, skip=False, target=target, typed=typed,
+                                           unary=unary))
+    return {span: list(cell.values())[:8] for span, cell in chart.cells.items() if cell}
+
+
+def _split(h: Term, cat, known, known_left: bool):
+    """Categories and meanings for the unknown side, given the known neighbour."""
+    out = []
+    kc, g = known.cat, known.sem
+    slash = "\\" if known_left else "/"
+    # unknown side is the function, known side its argument: F(G) = H
+    for fn in solve_function(h, g)[:2]:
+        out.append((Functor(cat, slash, kc), fn))
+    # known side is the function X/Y (or X\Y) whose result is cat: F(G') = H
+    if kc.is_functor and kc.result == cat and kc.slash == ("/" if known_left else "\\"):
+        arg = solve_argument(h, g)
+        if arg is not None:
+            out.append((kc.arg, arg))
+    return out
+
+
+def is_identity(t: Term) -> bool:
+    """Is ``t`` the identity ``λx.x``?"""
+    return type(t) is Lam and t.body == t.var
+
+
+def inverse_genlex(lexicon, tokens, target: Term, weights: dict, *, max_words: int = 3,
+                   beam: int = 20, depth: int = 3, roots=("S",),
+                   max_nodes: int = 400, typed=None, unary=()) -> list[LexicalEntry]:
+    """Inverse-λ GENLEX: entries for unknown spans found by splitting known items off the
+    target, recursively (``depth`` splits), keeping spans of ≤ ``max_words`` tokens; at most
+    ``max_nodes`` (span, category, meaning) goals are expanded (a bound on the search).
+    ``typed``, ``unary``: for the known items' chart (see :class:`.chart.ChartPolicy`)."""
+    tokens = tuple(tokens)
+    known = _known(lexicon, tokens, target, weights, beam, typed, unary)
+    out: dict[LexicalEntry, None] = {}
+    seen = set()
+
+    def go(i, j, cat, h, d):
+        key = (i, j, cat, sem.key(h))
+        if key in seen or len(seen) >= max_nodes:
+            return
+        seen.add(key)
+        if j - i <= max_words:
+            out[LexicalEntry(" ".join(tokens[i:j]), cat, h, provenance="inverse")] = None
+        if d == 0:
+            return
+        for k in range(i + 1, j):
+            for (ki, kj), unk in (((i, k), (k, j)), ((k, j), (i, k))):
+                items = known.get((ki, kj), ())
+                for it in items[:3]:
+                    try:
+                        splits = _split(h, cat, it, known_left=(ki == i))
+                    except (MirrorError, RecursionError, ValueError):
+                        continue
+                    # passing through an identity (the, of, is) costs no depth
+                    cost = 0 if is_identity(it.sem) else 1
+                    for c2, m2 in splits:
+                        if free_variables(m2):
+                            continue
+                        go(unk[0], unk[1], c2, m2, d - cost)
+
+    for r in roots:
+        go(0, len(tokens), parse_category(r), target, depth)
+    return list(out)

@@ -49,7 +49,9 @@ class LexicalEntry:
     """``word := category : semantics @ weight``. ``generator`` names the regex that made an
     entry for an unknown token (``None`` for written entries). ``semantic_type`` is the type
     of the semantics as checked against the category. ``provenance`` says where an entry
-    nobody wrote comes from (``generalised from cutting via WordNet (hyponym, 0.90)``)."""
+    nobody wrote comes from (``generalised from cutting via WordNet (hyponym, 0.90)``, or
+    ``template`` for one GENLEX proposed). ``parts``: the entry's factors in a factored lexicon
+    (:mod:`.factored`), which its occurrences count as features too; not part of its identity."""
     word: str
     category: Category
     semantics: logic.Term | None = None
@@ -59,6 +61,19 @@ class LexicalEntry:
     location: Location | None = field(default=None, compare=False, repr=False)
     type_info: object = field(default=None, compare=False, repr=False)
     provenance: str | None = field(default=None, compare=False)
+    parts: tuple = field(default=(), compare=False, repr=False)
+
+    @property
+    def words(self) -> tuple[str, ...]:
+        """The tokens the entry spans (a multi-word entry's ``word`` is the phrase, its
+        tokens joined by single spaces)."""
+        return tuple(self.word.split(" "))
+
+    @property
+    def feats(self) -> tuple:
+        """The features an occurrence of this entry counts: the entry itself and its
+        factors (``parts``: a factored lexicon's lexeme and template)."""
+        return (self,) + self.parts
 
     def __str__(self):
         return _entry_line(self)
@@ -260,6 +275,20 @@ class Lexicon:
     def words(self) -> list[str]:
         return sorted(self._by_word)
 
+    @cached_property
+    def longest(self) -> int:
+        """The most tokens an entry spans (1 without multi-word entries)."""
+        return max((len(e.words) for e in self.entries), default=1)
+
+    def phrase(self, words: tuple[str, ...]) -> tuple[LexicalEntry, ...]:
+        """The written entries spanning exactly the tokens ``words`` (exact spelling; empty
+        when none): the lookup of a chart over multi-word entries."""
+        return self._by_word.get(" ".join(words), ())
+
+    def __contains__(self, entry) -> bool:
+        """Is ``entry`` (word, category, semantics, weight) one of the written entries?"""
+        return entry in self._by_word.get(getattr(entry, "word", None), ())
+
     def entries_for(self, word: str) -> tuple[LexicalEntry, ...]:
         """Written entries for ``word`` (exact spelling first, else case-insensitive)."""
         found = self._by_word.get(word)
@@ -373,7 +402,7 @@ def _check_generalizer(name: str, **where) -> str:
 # ============================================================================ pickling
 
 #: Bumped when the pickled layout of lexicons, entries or type infos changes.
-PICKLE_FORMAT = 1
+PICKLE_FORMAT = 2
 
 
 def pickle_version() -> str:

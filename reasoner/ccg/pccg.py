@@ -173,7 +173,7 @@ def _viterbi(sc: Scores, item: Item, tokens) -> Derivation:
     b = sc.best_back[item.index]
     if b.rule == "lex":
         return Derivation("lex", item.cat, item.sem, (item.start, item.end), (),
-                          tokens[item.start], b.entry)
+                          " ".join(tokens[item.start:item.end]), b.entry)
     kids = tuple(_viterbi(sc, c, tokens) for c in b.children)
     return Derivation(b.rule, item.cat, item.sem, (item.start, item.end), kids)
 
@@ -323,7 +323,7 @@ def derivations(chart: Chart, item: Item, limit: int = 10_000):
         for b in it.backs:
             if b.rule == "lex":
                 res.append(Derivation("lex", it.cat, it.sem, (it.start, it.end), (),
-                                      tokens[it.start], b.entry))
+                                      " ".join(tokens[it.start:it.end]), b.entry))
                 continue
             kid_lists = [of(c) for c in b.children]
             combos: list = [()]

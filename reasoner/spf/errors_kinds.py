@@ -18,12 +18,12 @@ def error_kind(example, item, lexicon=None) -> str:
             covered = set()
             for i in range(n):
                 for j in range(i + 1, min(n, i + lexicon.longest) + 1):
-                    if lexicon.lookup(example.tokens[i:j]):
+                    if lexicon.phrase(example.tokens[i:j]):
                         covered.update(range(i, j))
             if len(covered) < n:
                 return "no parse (words without entries)"
         return "no parse"
-    want, got = constant_counts(example.meaning), constant_counts(item.sem)
+    want, got = constant_counts(example.semantics), constant_counts(item.sem)
     missing, extra = want - got, got - want
     if not missing and not extra:
         return "same constants, different structure (scope, argument order, quantifier)"

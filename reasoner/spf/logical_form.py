@@ -21,7 +21,7 @@ from .types import (STAR, TypeHierarchy, constant_type, decode_constant, encode_
                     parse_spf_type, spf_type_text)
 
 __all__ = ["read_logical_form", "write_logical_form", "canonical", "lf_key", "same_meaning",
-           "signature_of", "check_types"]
+           "signature_of", "check_types", "rename_bound"]
 
 _HERE = Path(__file__).parent
 _CONNECTIVES = {"and": And, "or": Or}
@@ -166,10 +166,12 @@ def lf_key(t: Term):
     """A hashable key equal for logical forms equal up to α and conjunct order. Bound
     variables are renamed by position before sorting so that names do not affect order;
     η-redexes are reduced first (``size:<lo,i>`` and ``(lambda $1:e (size:<lo,i> $1))`` agree)."""
-    return alpha_key(canonical(_rename_bound(eta_reduce(t))))
+    return alpha_key(canonical(rename_bound(eta_reduce(t))))
 
 
-def _rename_bound(t: Term) -> Term:
+def rename_bound(t: Term) -> Term:
+    """``t`` with its bound variables renamed ``v0``, ``v1`` … in pre-order (a canonical
+    spelling: α-equivalent terms become equal)."""
     counter = [0]
 
     def go(x, env):

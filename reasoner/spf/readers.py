@@ -12,9 +12,10 @@ from pathlib import Path
 
 from ..ccg.category import Category, parse_category
 from ..ccg.lexicon import LexicalEntry, Location
+from ..ccg.training import Example
 from ..errors import LogicTypeError, MirrorError, ParseError
 from ..fileio import read_text
-from ..logic import Term, Type
+from ..logic import Type
 from .logical_form import check_types, read_logical_form
 from .types import TypeHierarchy, encode_constant, parse_spf_type
 
@@ -31,19 +32,6 @@ class Problem:
 
     def __str__(self):
         return f"{self.source}:{self.line}: {self.message}"
-
-
-@dataclass(frozen=True)
-class Example:
-    """A sentence (lower-case tokens) paired with its logical form."""
-    tokens: tuple[str, ...]
-    meaning: Term
-    source: str = "<text>"
-    line: int = 1
-
-    @property
-    def sentence(self) -> str:
-        return " ".join(self.tokens)
 
 
 @dataclass(frozen=True)
@@ -109,7 +97,8 @@ def _entry(line: str, h: TypeHierarchy, source: str, n: int, raw: str) -> Lexica
 
 
 def read_examples(text: str, hierarchy: TypeHierarchy, source: str = "<text>") -> ReadResult:
-    """Sentence/logical-form/blank-line records → ``Example`` values; a record whose logical
+    """Sentence/logical-form/blank-line records → ``reasoner.ccg.training.Example`` values (the
+    one example type; id and location ``file:line`` of the sentence); a record whose logical
     form is malformed or ill-typed, or that lacks one, is reported and skipped."""
     examples, problems = [], []
     block: list[tuple[int, str]] = []
@@ -136,7 +125,8 @@ def read_examples(text: str, hierarchy: TypeHierarchy, source: str = "<text>") -
         except (ParseError, LogicTypeError) as exc:
             problems.append(Problem(source, nl, getattr(exc, "message", str(exc)).splitlines()[0]))
             continue
-        examples.append(Example(tuple(sent.lower().split()), term, source, ns))
+        examples.append(Example(f"{source}:{ns}", tuple(sent.lower().split()), term,
+                                location=f"{source}:{ns}"))
     return ReadResult(tuple(examples), tuple(problems))
 
 

@@ -1,10 +1,12 @@
 """The factored lexicon (lexemes × templates) and the IBM Model 1 association, on inline data."""
 from reasoner.ccg.category import parse_category
 from reasoner.spf import TypeHierarchy, read_examples, read_logical_form, same_meaning
-from reasoner.spf.cooccurrence import association, ibm_model1
-from reasoner.spf.factored import (FactoredLexicon, Lexeme, factor, instantiate, shape,
+from reasoner.ccg.chart import SKIP
+from reasoner.ccg.cooccurrence import association, ibm_model1
+from reasoner.ccg.factored import (FactoredLexicon, Lexeme, factor, instantiate, shape,
                                    slot_constants)
-from reasoner.spf.parser import SKIP, Entry, parse
+from reasoner.ccg.lexicon import LexicalEntry
+from reasoner.ccg.online import parse
 from reasoner.spf.types import constant_type
 
 H = TypeHierarchy.parse("(\n(i e)\n(lo e)\n(s lo)\n(c lo)\n(r lo)\n)")
@@ -15,7 +17,7 @@ def lf(text):
 
 
 def entry(words, cat, text):
-    return Entry(tuple(words.split()), parse_category(cat), lf(text), "seed")
+    return LexicalEntry(words, parse_category(cat), lf(text), provenance="seed")
 
 
 def test_shape_writes_every_subtype_of_e_as_e():
@@ -32,7 +34,7 @@ def test_factor_abstracts_domain_constants_and_keeps_logical_ones():
     assert lx.constants[0].startswith("size@")
     assert t.shapes == ("<e,e>",) and "argmax" in str(t.meaning) and "slot0" in str(t.meaning)
     back = instantiate(lx, t)
-    assert same_meaning(back.meaning, e.meaning) and back.category == e.category
+    assert same_meaning(back.semantics, e.semantics) and back.category == e.category
     assert back.parts == (lx, t)
 
 
@@ -56,10 +58,10 @@ def test_a_lexeme_meets_every_template_of_its_shape():
         entry("what", "S/N", "(lambda $0:<e,t> $0)"),
     ])
     # rivers learnt as N also reads as the N/N modifier that major taught
-    cats = {str(e.category) for e in lex.lookup(("rivers",))}
+    cats = {str(e.category) for e in lex.phrase(("rivers",))}
     assert cats == {"N", "N/N"}
     # slot-free entries stay whole: "the" does not become "what"
-    assert {str(e.category) for e in lex.lookup(("the",))} == {"N/N"}
+    assert {str(e.category) for e in lex.phrase(("the",))} == {"N/N"}
     want = lf("(lambda $0:e (and:<t*,t> (river:<r,t> $0) (major:<lo,t> $0)))")
     items = parse(lex, "what the major rivers".split(), {SKIP: -5.0})
     assert items and same_meaning(items[0].sem, want)
@@ -75,9 +77,9 @@ def test_with_entries_is_a_copy_and_candidates_are_new_lexemes():
     cands = lex.candidate_lexemes(("states", "rivers"), target, max_words=1)
     assert Lexeme(("rivers",), (lf("river:<r,t>").name,)) not in cands   # known already
     assert Lexeme(("states",), (lf("state:<s,t>").name,)) in cands
-    bigger = lex.with_entries(lex.entries_for(cands))
-    assert bigger is not lex and len(bigger) > len(lex)
-    assert lex.lookup(("states",)) == ()
+    bigger = lex.with_entries(*lex.entries_for(cands))
+    assert bigger is not lex and len(bigger.entries) > len(lex.entries)
+    assert lex.phrase(("states",)) == ()
 
 
 def test_ibm_model1_aligns_words_with_their_constants():

@@ -1,12 +1,21 @@
-"""Parser, GENLEX and learner on a tiny geography written for these tests (not GeoQuery)."""
+"""The beam chart, GENLEX and the on-line learner of reasoner.ccg on a tiny geography written
+for these tests (not GeoQuery), read by the GeoQuery adapter (reasoner.spf)."""
 import pytest
 
 from reasoner.ccg.category import parse_category
+from reasoner.ccg.chart import SKIP, TYPE_SHIFTS
+from reasoner.ccg.genlex import inverse_genlex, template_genlex
+from reasoner.ccg.lexicon import LexicalEntry
+from reasoner.ccg.online import Settings, evaluate, parse, predict, train
+from reasoner.ccg.online import lexicon_of as Lexicon
 from reasoner.spf import TypeHierarchy, read_examples, read_lexicon, read_logical_form, same_meaning
 from reasoner.spf.errors_kinds import error_kind
-from reasoner.spf.genlex import inverse_genlex, template_genlex
-from reasoner.spf.learn import Settings, evaluate, predict, train
-from reasoner.spf.parser import SKIP, Entry, Lexicon, parse
+from reasoner.spf.templates import templates
+
+
+def Entry(words, category, meaning, origin=None):
+    return LexicalEntry(" ".join(words), category, meaning, provenance=origin)
+
 
 TYPES = "(\n(i e)\n(lo e)\n(s lo)\n(c lo)\n(r lo)\n)"
 SEED = """
@@ -44,7 +53,7 @@ def h():
 def seed(h):
     r = read_lexicon(SEED, h)
     assert r.skipped == 0
-    return [Entry(tuple(e.word.split()), e.category, e.semantics, "seed") for e in r.items]
+    return [LexicalEntry(e.word, e.category, e.semantics, provenance="seed") for e in r.items]
 
 
 @pytest.fixture(scope="module")
@@ -73,17 +82,17 @@ def test_constrained_parse_keeps_only_target_constants(h, seed):
 
 def test_template_genlex_proposes_the_function_word(h, examples):
     ex = examples[0]
-    cands = template_genlex(ex.tokens, ex.meaning)
+    cands = template_genlex(ex.tokens, templates(ex.semantics))
     pop = read_logical_form("(lambda $0:e (population:<lo,i> $0))", h)
     assert any(e.words == ("population",) and str(e.category) == "NP/NP"
-               and same_meaning(e.meaning, pop) for e in cands)
+               and same_meaning(e.semantics, pop) for e in cands)
 
 
 def test_inverse_genlex_splits_known_items_off(h, seed, examples):
     ex = examples[0]                      # "what is the population of ohio"
-    cands = inverse_genlex(Lexicon(seed), ex.tokens, ex.meaning, {}, max_words=2)
+    cands = inverse_genlex(Lexicon(seed), ex.tokens, ex.semantics, {}, max_words=2)
     pop = read_logical_form("(lambda $0:e (population:<lo,i> $0))", h)
-    found = {(" ".join(e.words), str(e.category)) for e in cands if same_meaning(e.meaning, pop)}
+    found = {(" ".join(e.words), str(e.category)) for e in cands if same_meaning(e.semantics, pop)}
     assert ("population", "NP/NP") in found or ("population of", "NP/NP") in found
 
 
@@ -120,14 +129,14 @@ how many rivers are in ohio
 def test_genlex_keeps_aggregates_with_their_words_and_invents_no_combinators(h, seed):
     examples = list(read_examples(COUNTS, h).items)
     model = train(examples, seed, h, Settings(epochs=2))
-    learnt = [e for e in model.lexicon if e.origin not in ("seed",)]
+    learnt = [e for e in model.lexicon.entries if e.provenance not in ("seed",)]
     assert learnt
     from reasoner.spf import lf_key
     from reasoner.logic import constant_counts
-    seed_free = {(e.category, lf_key(e.meaning)) for e in seed if not constant_counts(e.meaning)}
+    seed_free = {(e.category, lf_key(e.semantics)) for e in seed if not constant_counts(e.semantics)}
     for e in learnt:
-        consts = constant_counts(e.meaning)
-        assert consts or (e.category, lf_key(e.meaning)) in seed_free, \
+        consts = constant_counts(e.semantics)
+        assert consts or (e.category, lf_key(e.semantics)) in seed_free, \
             f"constant-free entry in a shape the seed lacks: {e}"
         if any(c.startswith("count@") for c in consts):
             assert {"how", "many"} & set(e.words), f"count given to {e}"
@@ -138,7 +147,7 @@ def test_genlex_keeps_aggregates_with_their_words_and_invents_no_combinators(h, 
 
 
 def test_backoff_pairs_a_learnt_word_with_another_template(h):
-    from reasoner.spf.learn import Model
+    from reasoner.ccg.online import Model
     entries = [Entry(("list",), parse_category("S/N"), read_logical_form("(lambda $0:<e,t> $0)", h)),
                Entry(("rivers",), parse_category("N"), read_logical_form("river:<r,t>", h)),
                Entry(("major",), parse_category("N/N"), read_logical_form(
@@ -154,7 +163,7 @@ def test_backoff_pairs_a_learnt_word_with_another_template(h):
 
 def test_roots_setting_limits_the_answer_category(h, seed):
     lex = Lexicon(seed)
-    from reasoner.spf.learn import Model
+    from reasoner.ccg.online import Model
     np_only = Model(lex, {SKIP: -1.0}, h, Settings(roots="S", backoff=False))
     anything = Model(lex, {SKIP: -1.0}, h, Settings(roots="S NP N", backoff=False))
     assert predict(np_only, ("ohio",)) is None
@@ -169,14 +178,14 @@ list the population of iowa
 (population:<lo,i> iowa:s)
 """, h).items)
     model = train(examples, seed, h, Settings(epochs=2, skip_weight=-5.0))
-    got = {str(e.category) for e in model.lexicon if e.words == ("list",)}
+    got = {str(e.category) for e in model.lexicon.entries if e.words == ("list",)}
     assert got == {"S/NP"}                       # as "what :- S/NP : λx.x" in the seed
     it = predict(model, "list the area of ohio".split())
     assert it is not None and str(it.sem) == "area@Llo_iR(ohio@s)"
 
 
 def test_answers_take_the_types_training_answers_have(h, seed, examples):
-    from reasoner.spf.learn import Model, _answer_type_ok, answer_types
+    from reasoner.ccg.online import Model, _answer_type_ok, answer_types
     from reasoner.spf.logical_form import check_types
     m = train(examples, seed, h, Settings(genlex="inverse", epochs=1))
     assert m.answer_types == answer_types(examples, h) == {"i", "<r,t>"}
@@ -209,7 +218,7 @@ def test_typed_chart_keeps_well_typed_items_in_the_beam(h):
 
 
 def test_backoff_replaces_a_parse_that_skips_words(h):
-    from reasoner.spf.learn import Model
+    from reasoner.ccg.online import Model
     lf = lambda s: read_logical_form(s, h)                       # noqa: E731
     entries = [Entry(("list",), parse_category("S/N"), lf("(lambda $0:<e,t> $0)")),
                Entry(("rivers",), parse_category("N"), lf("river:<r,t>")),
@@ -233,8 +242,7 @@ def test_backoff_replaces_a_parse_that_skips_words(h):
 
 
 def test_unary_rule_lets_a_prepositional_phrase_modify_a_noun(h):
-    from reasoner.spf.learn import unary_rules
-    from reasoner.spf.parser import UNARY
+    from reasoner.ccg.online import unary_rules
     lf = lambda s: read_logical_form(s, h)                       # noqa: E731
     lex = Lexicon([Entry(("list",), parse_category("S/N"), lf("(lambda $0:<e,t> $0)")),
                    Entry(("rivers",), parse_category("N"), lf("river:<r,t>")),
@@ -243,19 +251,18 @@ def test_unary_rule_lets_a_prepositional_phrase_modify_a_noun(h):
                        "(lambda $0:e (lambda $1:e (loc:<lo,<lo,t>> $1 $0)))"))])
     words = "list rivers in iowa".split()
     assert parse(lex, words, {SKIP: -5.0})[0].features()[SKIP] == 2     # no rule: skip 2
-    pp = UNARY["pp"]
-    best = parse(lex, words, {SKIP: -5.0, pp: -0.5}, unary=(pp,))[0]
+    pp = TYPE_SHIFTS["pp"]
+    best = parse(lex, words, {SKIP: -5.0, ("rule", pp.name): -0.5}, unary=(pp,))[0]
     assert same_meaning(best.sem, lf(
         "(lambda $0:e (and:<t*,t> (river:<r,t> $0) (loc:<lo,<lo,t>> $0 iowa:s)))"))
-    assert best.features()[pp] == 1 and best.features()[SKIP] == 0
+    assert best.features()[("rule", pp.name)] == 1 and best.features()[SKIP] == 0
     assert pp not in best.entries() and best.score == pytest.approx(-0.5)
-    assert unary_rules(Settings(unary="pp vp")) == (pp, UNARY["vp"])
+    assert unary_rules(Settings(unary="pp vp")) == (pp, TYPE_SHIFTS["vp"])
     with pytest.raises(ValueError, match="unknown unary"):
         unary_rules(Settings(unary="pp nonsense"))
 
 
 def test_type_raising_composes_a_subject_with_its_verb(h):
-    from reasoner.spf.parser import UNARY
     lf = lambda s: read_logical_form(s, h)                       # noqa: E731
     lex = Lexicon([Entry(("states",), parse_category("N"), lf("state:<s,t>")),
                    Entry(("that",), parse_category("PP/(S/NP)"), lf("(lambda $0:<e,t> $0)")),
@@ -263,15 +270,16 @@ def test_type_raising_composes_a_subject_with_its_verb(h):
                    Entry(("borders",), parse_category("(S\\NP)/NP"), lf(
                        "(lambda $0:e (lambda $1:e (next_to:<lo,<lo,t>> $1 $0)))"))])
     words = "states that iowa borders".split()
-    assert parse(lex, words, {SKIP: -9.0}, skip=False, unary=(UNARY["pp"],)) == []
-    best = parse(lex, words, {SKIP: -9.0}, skip=False, unary=(UNARY["pp"], UNARY["tr"]))[0]
+    assert parse(lex, words, {SKIP: -9.0}, skip=False, unary=(TYPE_SHIFTS["pp"],)) == []
+    best = parse(lex, words, {SKIP: -9.0}, skip=False, unary=(TYPE_SHIFTS["pp"], TYPE_SHIFTS["tr"]))[0]
     assert same_meaning(best.sem, lf(
         "(lambda $0:e (and:<t*,t> (state:<s,t> $0) (next_to:<lo,<lo,t>> iowa:s $0)))"))
-    assert best.features()[UNARY["tr"]] == 1 and best.features()[UNARY["pp"]] == 1
+    assert best.features()[("rule", TYPE_SHIFTS["tr"].name)] == 1
+    assert best.features()[("rule", TYPE_SHIFTS["pp"].name)] == 1
 
 
 def test_backoff_gives_a_sentence_head_the_other_head_categories(h):
-    from reasoner.spf.learn import Model
+    from reasoner.ccg.online import Model
     lf = lambda s: read_logical_form(s, h)                       # noqa: E731
     show = Entry(("show",), parse_category("S/N"), lf("(lambda $0:<e,t> $0)"))
     what = Entry(("what",), parse_category("S/NP"), lf("(lambda $0:e $0)"))
@@ -289,7 +297,7 @@ def test_a_model_pickles_and_one_of_another_version_names_both(h, seed, examples
     import pickle
 
     from reasoner.ccg import lexicon as ccg_lexicon
-    from reasoner.errors import LearningError
+    from reasoner.errors import LearningError, LexiconError
     model = train(examples, seed, h, Settings(epochs=1))
     back = pickle.loads(pickle.dumps(model))
     assert [str(predict(back, ex.tokens).sem) for ex in examples] == \
@@ -297,7 +305,7 @@ def test_a_model_pickles_and_one_of_another_version_names_both(h, seed, examples
     monkeypatch.setattr(ccg_lexicon, "PICKLE_FORMAT", 0)
     old = pickle.dumps(model)
     monkeypatch.undo()
-    with pytest.raises(LearningError) as info:
+    with pytest.raises((LearningError, LexiconError)) as info:   # its lexicon's stamp is read first
         pickle.loads(old)
     assert "lexicon pickle format 0" in info.value.message
     assert f"lexicon pickle format {ccg_lexicon.PICKLE_FORMAT}" in info.value.message

@@ -3,9 +3,9 @@ its lexical weights alone cannot (inline data written for these tests, not GeoQu
 import pytest
 
 from reasoner.spf import TypeHierarchy, read_examples, read_lexicon, read_logical_form, same_meaning
-from reasoner.spf.learn import Settings, predict, train
-from reasoner.spf.lf_features import lf_features, lf_score
-from reasoner.spf.parser import Entry
+from reasoner.ccg.lexicon import LexicalEntry
+from reasoner.ccg.lf_features import lf_features, lf_score
+from reasoner.ccg.online import Settings, predict, train
 
 H = TypeHierarchy.parse("(\n(i e)\n(lo e)\n(s lo)\n(c lo)\n(r lo)\n)")
 
@@ -57,18 +57,18 @@ what is the length of mississippi
 
 @pytest.mark.parametrize("use_lf", [True, False])
 def test_the_learner_reads_an_ambiguous_name_by_what_takes_it(use_lf):
-    seed = [Entry(tuple(e.word.split()), e.category, e.semantics, "seed")
+    seed = [LexicalEntry(e.word, e.category, e.semantics, provenance="seed")
             for e in read_lexicon(SEED, H).items]
     examples = list(read_examples(TRAIN, H).items)
     m = train(examples, seed, H, Settings(genlex="inverse", epochs=4, lf_features=use_lf,
                                           lf_rate=1.0, backoff=False))
-    right = [same_meaning(predict(m, ex.tokens).sem, ex.meaning) for ex in examples]
+    right = [same_meaning(predict(m, ex.tokens).sem, ex.semantics) for ex in examples]
     # one word, two readings, two contexts: lexical weights can be right in only one of them
     assert right == [True, True] if use_lf else sum(right) == 1
 
 
 def test_margin_updates_right_parses_that_win_narrowly():
-    seed = [Entry(tuple(e.word.split()), e.category, e.semantics, "seed")
+    seed = [LexicalEntry(e.word, e.category, e.semantics, provenance="seed")
             for e in read_lexicon(SEED, H).items]
     examples = list(read_examples(TRAIN, H).items)
     plain = train(examples, seed, H, Settings(genlex="inverse", epochs=3, backoff=False))

@@ -103,10 +103,10 @@ def test_examples_skip_malformed_with_location(h):
             "untyped\n(state:<s,t> ohio)\n\n"
             "Population of Ohio\n(population:<lo,i> ohio:s)\n")
     r = read_examples(text, h, source="mini.ccg")
-    assert [e.sentence for e in r.items] == ["rivers in ohio", "population of ohio"]
+    assert [" ".join(e.tokens) for e in r.items] == ["rivers in ohio", "population of ohio"]
     assert r.skipped == 2
     assert [str(p).split(": ")[0] for p in r.problems] == ["mini.ccg:5", "mini.ccg:8"]
-    assert r.items[1].line == 10
+    assert r.items[1].location == "mini.ccg:10" and r.items[1].id == "mini.ccg:10"
 
 
 def test_lexicon_multiword_and_errors(h):

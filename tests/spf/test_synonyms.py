@@ -3,9 +3,10 @@ import pytest
 
 from reasoner.ccg.category import parse_category
 from reasoner.spf import TypeHierarchy, read_logical_form, same_meaning
-from reasoner.spf.learn import Model, Settings, predict
-from reasoner.spf.parser import Entry, Lexicon
-from reasoner.spf.synonyms import Borrower
+from reasoner.ccg.generalize import Borrower, is_generalised
+from reasoner.ccg.lexicon import LexicalEntry
+from reasoner.ccg.online import Model, Settings, predict
+from reasoner.ccg.online import lexicon_of as Lexicon
 from reasoner.wordnet import WordNet, WordNetError
 
 H = TypeHierarchy.parse("(\n(i e)\n(lo e)\n(s lo)\n(c lo)\n(r lo)\n)")
@@ -20,7 +21,7 @@ def wn():
 
 
 def entry(words, cat, text):
-    return Entry(tuple(words.split()), parse_category(cat), read_logical_form(text, H), "seed")
+    return LexicalEntry(words, parse_category(cat), read_logical_form(text, H), provenance="seed")
 
 
 @pytest.fixture(scope="module")
@@ -47,11 +48,12 @@ def test_relatives_are_inflections_then_synonyms(wn, lexicon):
 
 
 def test_borrowed_entries_cost_more_than_their_source(wn, lexicon):
-    src = lexicon.lookup(("borders",))[0]
+    src = lexicon.phrase(("borders",))[0]
     b = Borrower(lexicon, {src: 0.75}, wn, cost=1.0)
     entries, weights = b.borrow("which states adjoin texas".split())
     assert [e.words for e in entries] == [("adjoin",)]
-    assert entries[0].origin == "wordnet:borders" and entries[0].meaning == src.meaning
+    assert entries[0].provenance == "generalised from borders via WordNet (relative)"
+    assert is_generalised(entries[0]) and entries[0].semantics == src.semantics
     assert weights[entries[0]] == pytest.approx(-0.25)
     assert b.borrow("which states borders texas".split()) == ([], {})   # nothing unseen
 

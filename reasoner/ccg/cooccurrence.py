@@ -39,9 +39,10 @@ def ibm_model1(pairs, iterations: int = 10) -> dict[tuple[str, str], float]:
 
 
 def association(examples, iterations: int = 10) -> dict[tuple[str, str], float]:
-    """t(constant | word) over GeoQuery examples (constants with repetition, as they occur)."""
+    """t(constant | word) over examples (``training.Example``: the constants of their
+    semantics, with repetition, as they occur)."""
     pairs = []
     for ex in examples:
-        cs = [c for c, k in constant_counts(ex.meaning).items() for _ in range(k)]
+        cs = [c for c, k in constant_counts(ex.semantics).items() for _ in range(k)]
         pairs.append((ex.tokens, cs))
     return ibm_model1(pairs, iterations)

@@ -20,12 +20,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from itertools import permutations
 
-from ..ccg.category import Category
 from ..logic import Const, Term, constant_names, rename_constants
 from ..logic.types import BasicType, FunctionType
-from .logical_form import _rename_bound
-from .parser import Entry
-from .types import constant_type, decode_constant
+from ..spf.logical_form import rename_bound
+from ..spf.types import constant_type, decode_constant
+from .category import Category
+from .lexicon import LexicalEntry
 
 __all__ = ["FIXED", "Lexeme", "Template", "FactoredLexicon", "factor", "instantiate",
            "slot_constants", "shape"]
@@ -86,10 +86,10 @@ def slot_constants(term: Term) -> list[str]:
     return list(dict.fromkeys(c for c in constant_names(term) if is_slot_constant(c)))
 
 
-def factor(entry: Entry) -> tuple[Lexeme, Template]:
+def factor(entry: LexicalEntry) -> tuple[Lexeme, Template]:
     """The lexeme and template of an entry (bound variables renamed canonically)."""
-    consts = slot_constants(entry.meaning)
-    meaning = rename_constants(_rename_bound(entry.meaning),
+    consts = slot_constants(entry.semantics)
+    meaning = rename_constants(rename_bound(entry.semantics),
                        {c: Const(f"{_SLOT}{i}") for i, c in enumerate(consts)})
     shapes = tuple(shape(constant_type(c)) for c in consts)
     return Lexeme(entry.words, tuple(consts)), Template(entry.category, meaning, shapes)
@@ -99,20 +99,21 @@ def lexeme_shapes(lexeme: Lexeme) -> tuple[str, ...]:
     return tuple(shape(constant_type(c)) for c in lexeme.constants)
 
 
-def instantiate(lexeme: Lexeme, template: Template, origin: str = "") -> Entry | None:
+def instantiate(lexeme: Lexeme, template: Template, origin: str | None = None) -> LexicalEntry | None:
     """The entry ``lexeme`` × ``template`` (None when the slot shapes differ); its features
     are the entry itself, the lexeme and the template."""
     if lexeme_shapes(lexeme) != template.shapes:
         return None
     meaning = rename_constants(template.meaning,
                        {f"{_SLOT}{i}": Const(c) for i, c in enumerate(lexeme.constants)})
-    return Entry(lexeme.words, template.category, meaning, origin, (lexeme, template))
+    return LexicalEntry(" ".join(lexeme.words), template.category, meaning, provenance=origin,
+                        parts=(lexeme, template))
 
 
 class FactoredLexicon:
     """Lexemes × templates, plus slot-free entries kept whole. Immutable: ``with_*`` copy.
-    ``lookup(words)`` is the :class:`~reasoner.spf.parser.Lexicon` interface the parser uses
-    (each word tuple's entries are built once and cached)."""
+    ``phrase(words)`` and ``longest`` are the :class:`~reasoner.ccg.lexicon.Lexicon` interface
+    a beam chart reads (each word tuple's entries are built once and cached)."""
 
     def __init__(self, lexemes=(), templates=(), fixed=()):
         self.lexemes: dict[tuple, dict[Lexeme, None]] = {}
@@ -122,15 +123,15 @@ class FactoredLexicon:
         for t in templates:
             if t.shapes:
                 self.templates.setdefault(t.shapes, {})[t] = None
-        self.fixed: dict[tuple, dict[Entry, None]] = {}
+        self.fixed: dict[tuple, dict[LexicalEntry, None]] = {}
         for e in fixed:
             self.fixed.setdefault(e.words, {})[e] = None
         self.longest = max([len(k) for k in self.lexemes] + [len(k) for k in self.fixed] + [1])
-        self._cache: dict[tuple, tuple[Entry, ...]] = {}
+        self._cache: dict[tuple, tuple[LexicalEntry, ...]] = {}
 
     @classmethod
     def from_entries(cls, entries) -> "FactoredLexicon":
-        return cls().with_entries(entries)
+        return cls().with_entries(*entries)
 
     def lexeme_set(self):
         return {lx for d in self.lexemes.values() for lx in d}
@@ -141,14 +142,15 @@ class FactoredLexicon:
     def fixed_set(self):
         return {e for d in self.fixed.values() for e in d}
 
-    def with_entries(self, entries, origin: str = "") -> "FactoredLexicon":
+    def with_entries(self, *entries: LexicalEntry, origin: str | None = None) -> "FactoredLexicon":
         """A copy that also holds ``entries`` (factored; slot-free ones kept whole)."""
         lexemes, templates, fixed = self.lexeme_set(), self.template_set(), self.fixed_set()
         new_l, new_t, new_f = [], [], []
         for e in entries:
             lx, t = factor(e)
             if not t.shapes:
-                whole = Entry(e.words, e.category, t.meaning, e.origin or origin, (t,))
+                whole = LexicalEntry(e.word, e.category, t.meaning, provenance=e.provenance or origin,
+                                     parts=(t,))
                 if whole not in fixed:
                     fixed.add(whole)
                     new_f.append(whole)
@@ -177,10 +179,10 @@ class FactoredLexicon:
             out._cache = {k: v for k, v in self._cache.items() if k not in changed}
         return out
 
-    def lookup(self, words: tuple[str, ...]) -> tuple[Entry, ...]:
+    def phrase(self, words: tuple[str, ...]) -> tuple[LexicalEntry, ...]:
         hit = self._cache.get(words)
         if hit is None:
-            out: dict[Entry, None] = dict.fromkeys(self.fixed.get(words, ()))
+            out: dict[LexicalEntry, None] = dict.fromkeys(self.fixed.get(words, ()))
             for lx in self.lexemes.get(words, ()):
                 for t in self.templates.get(lexeme_shapes(lx), ()):
                     e = instantiate(lx, t)
@@ -189,15 +191,13 @@ class FactoredLexicon:
             hit = self._cache[words] = tuple(out)
         return hit
 
-    def __len__(self):
-        return sum(len(self.lookup(k)) for k in set(self.lexemes) | set(self.fixed))
+    @property
+    def entries(self) -> tuple[LexicalEntry, ...]:
+        """Every entry (each word tuple's lexemes × templates, and the slot-free entries)."""
+        return tuple(e for k in sorted(set(self.lexemes) | set(self.fixed)) for e in self.phrase(k))
 
-    def __iter__(self):
-        for k in sorted(set(self.lexemes) | set(self.fixed)):
-            yield from self.lookup(k)
-
-    def __contains__(self, e: Entry) -> bool:
-        return e in self.lookup(e.words)
+    def __contains__(self, e: LexicalEntry) -> bool:
+        return e in self.phrase(e.words)
 
     def knows(self, lexeme: Lexeme) -> bool:
         return lexeme in self.lexemes.get(lexeme.words, ())
@@ -219,7 +219,7 @@ class FactoredLexicon:
                         out.append(lx)
         return out
 
-    def entries_for(self, lexemes, origin: str = "factored") -> list[Entry]:
+    def entries_for(self, lexemes, origin: str = "factored") -> list[LexicalEntry]:
         """Every entry the given lexemes make with the known templates."""
         out = []
         for lx in lexemes:

@@ -18,7 +18,7 @@ from __future__ import annotations
 from collections import Counter
 
 from ..logic import And, App, Const, FunctionType, Lam, Not, Or, Term, Var, conjuncts, uncurry
-from .types import decode_constant
+from ..spf.types import decode_constant
 
 __all__ = ["lf_features", "lf_score"]
 

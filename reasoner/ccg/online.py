@@ -1,4 +1,6 @@
-"""The GeoQuery learner: online lexicon induction and an averaged perceptron, ZC07-style.
+"""The on-line learner over a beam chart: lexicon induction and an averaged perceptron,
+ZC07-style (the GeoQuery learner; :func:`.learner.train` runs it for
+``LearnConfig(update="perceptron")``).
 
 For each training pair, in order, for ``epochs`` passes:
 
@@ -40,18 +42,46 @@ from dataclasses import dataclass, field, fields
 
 from ..errors import LearningError, LogicTypeError
 from ..logic import FunctionType, constant_counts, free_variables
+from ..spf.logical_form import WellTyped, check_types, lf_key
+from ..spf.templates import templates as geo_templates
+from ..spf.types import TypeHierarchy, decode_constant
 from ..wordnet import WordNetError
+from .chart import SKIP, TYPE_SHIFTS, ChartPolicy, build_chart
 from .cooccurrence import association
 from .factored import FactoredLexicon, Lexeme, Template, factor, instantiate
+from .generalize import Borrower
 from .genlex import inverse_genlex, is_identity, template_genlex
+from .lexicon import LexicalEntry, Lexicon
 from .lf_features import lf_features, lf_score
-from .logical_form import WellTyped, check_types, lf_key
-from .parser import SKIP, UNARY, Entry, Lexicon, parse
-from .readers import Example
-from .synonyms import Borrower
-from .types import TypeHierarchy, decode_constant
+from .training import Example
 
-__all__ = ["Settings", "Model", "train", "predict", "evaluate", "Result", "answer_types"]
+__all__ = ["Settings", "Model", "train", "predict", "evaluate", "Result", "answer_types",
+           "unary_rules", "RULES", "parse"]
+
+#: The combinators of the beam chart.
+RULES = (">", "<", ">B", "<B")
+
+
+def parse(lexicon, tokens, weights: dict, *, beam: int = 40, skip: bool = True, target=None,
+          extra=None, typed=None, unary=()) -> list:
+    """The full-span items of a beam chart (:class:`.chart.ChartPolicy`) of ``tokens``, best
+    first."""
+    tokens = tuple(tokens)
+    chart = build_chart(lexicon, tokens, rules=RULES, weights=weights, extra=extra,
+                        policy=ChartPolicy(beam=beam, skip=skip, target=target, typed=typed,
+                                           unary=unary))
+    return chart.cell(0, len(tokens))
+
+
+def lexicon_of(entries) -> Lexicon:
+    """A lexicon of ``entries`` for the beam chart (its combinators: :data:`RULES`)."""
+    return Lexicon(rules=RULES).with_entries(*entries)
+
+
+def _extra(entries) -> Lexicon:
+    """A sentence's extra entries (GENLEX candidates, borrowed words): a lexicon for the beam
+    chart only (not type-checked against categories: the chart's type test judges them)."""
+    return Lexicon(entries=tuple(dict.fromkeys(entries)), rules=RULES)
 
 
 @dataclass(frozen=True)
@@ -89,13 +119,13 @@ class Settings:
     wordnet_cost: float = 1.0        # relatives' entries (.synonyms), at this cost
     typed: bool = True               # test parses keep only well-typed items in each span
     typed_learning: bool = False     # … and so do the learner's parses
-    unary: str = "pp tr"             # type-shifting rules (parser.UNARY names: "pp vp tr")
+    unary: str = "pp tr"             # type-shifting rules (chart.TYPE_SHIFTS names: "pp vp tr")
     unary_weight: float = 0.0        # their initial weight (then learned)
 
 
 @dataclass
 class Model:
-    lexicon: Lexicon
+    lexicon: object                  # Lexicon, or FactoredLexicon (genlex="factored")
     weights: dict
     hierarchy: TypeHierarchy
     settings: Settings
@@ -107,12 +137,12 @@ class Model:
 
     def __reduce__(self):
         """Pickles with the version that wrote it; one of another version is a clear error."""
-        from ..ccg.lexicon import pickle_version
+        from .lexicon import pickle_version
         return (_unpickle_model, (pickle_version(), {f.name: getattr(self, f.name) for f in fields(self)}))
 
 
 def _unpickle_model(version: str, state: dict) -> Model:
-    from ..ccg.lexicon import check_pickle_version
+    from .lexicon import check_pickle_version
     check_pickle_version(version, "GeoQuery model", "train it again", LearningError)
     return Model(**state)
 
@@ -173,11 +203,11 @@ def _features(item, s: "Settings"):
 
 
 def unary_rules(s: "Settings") -> tuple:
-    """The type-shifting rules ``s.unary`` names (:data:`.parser.UNARY`)."""
-    unknown = [n for n in s.unary.split() if n not in UNARY]
+    """The type-shifting rules ``s.unary`` names (:data:`.chart.TYPE_SHIFTS`)."""
+    unknown = [n for n in s.unary.split() if n not in TYPE_SHIFTS]
     if unknown:
-        raise ValueError(f"unknown unary rule(s) {unknown} (known: {sorted(UNARY)})")
-    return tuple(UNARY[n] for n in s.unary.split())
+        raise ValueError(f"unknown unary rule(s) {unknown} (known: {sorted(TYPE_SHIFTS)})")
+    return tuple(TYPE_SHIFTS[n] for n in s.unary.split())
 
 
 def _slashes(cat) -> int:
@@ -197,7 +227,7 @@ class _Init:
                   else {})
         self.s = s
 
-    def plausible(self, e: Entry) -> bool:
+    def plausible(self, e: LexicalEntry) -> bool:
         """False when ``e`` holds a constant none of its words is associated with (IBM
         Model 1 t(c|w) below ``aggregate_floor`` for count, argmax, argmin, sum, below
         ``assoc_floor`` for the other domain constants; exists, equals, the, not are exempt):
@@ -205,7 +235,7 @@ class _Init:
         argmax over elevation."""
         if not self.t:
             return True
-        for c in constant_counts(e.meaning):
+        for c in constant_counts(e.semantics):
             d = decode_constant(c)
             if d is None or d[0] in STRUCTURAL:
                 continue
@@ -225,8 +255,8 @@ class _Init:
     def lexeme(self, lx: Lexeme) -> float:
         return self.s.cooc_weight * self.assoc(lx.words, lx.constants) + self.s.new_weight * len(lx.words)
 
-    def entry(self, e: Entry) -> float:
-        consts = list(constant_counts(e.meaning))
+    def entry(self, e: LexicalEntry) -> float:
+        consts = list(constant_counts(e.semantics))
         return (self.s.cooc_weight * self.assoc(e.words, consts) + self.s.new_weight * len(e.words)
                 - 0.5 * max(0, _slashes(e.category) - 1))
 
@@ -235,27 +265,27 @@ def _correct(items, key, roots):
     return [it for it in _roots(items, roots) if lf_key(it.sem) == key]
 
 
-def _as_factored(entries, origin: str) -> list[Entry]:
+def _as_factored(entries, origin: str) -> list[LexicalEntry]:
     """GENLEX entries in factored form (features: entry, lexeme, template)."""
     out = []
     for e in entries:
         lx, t = factor(e)
-        f = instantiate(lx, t, origin) if t.shapes else Entry(e.words, e.category, t.meaning,
-                                                               origin, (t,))
+        f = instantiate(lx, t, origin) if t.shapes else LexicalEntry(
+            e.word, e.category, t.meaning, provenance=origin, parts=(t,))
         if f is not None:
             out.append(f)
     return out
 
 
-def _openers(tokens, openers, max_words: int) -> list[Entry]:
+def _openers(tokens, openers, max_words: int) -> list[LexicalEntry]:
     """The seed's constant-free sentence heads (``show :- S/N : λf.f``) for the first one to
     ``max_words`` tokens: "name", "give me", "can you tell me" open a sentence."""
-    return [Entry(tuple(tokens[:j]), cat, m, "opener") for j in range(1, min(len(tokens), max_words) + 1)
-            for cat, m in openers]
+    return [LexicalEntry(" ".join(tokens[:j]), cat, m, provenance="opener")
+            for j in range(1, min(len(tokens), max_words) + 1) for cat, m in openers]
 
 
 def _candidates(kind, lex, ex, weights, s: "Settings", factored: bool, memo: dict,
-                openers=(), typed=None, unary=()) -> list[Entry]:
+                openers=(), typed=None, unary=()) -> list[LexicalEntry]:
     """GENLEX entries of one kind for one pair (``memo``: kind → entries, for this pair)."""
     if kind in memo:
         return memo[kind]
@@ -265,12 +295,12 @@ def _candidates(kind, lex, ex, weights, s: "Settings", factored: bool, memo: dic
                + _candidates("template", lex, ex, weights, s, factored, memo)
                + _openers(ex.tokens, openers, s.max_words))
     elif kind == "factored":
-        out = lex.entries_for(lex.candidate_lexemes(ex.tokens, ex.meaning, s.max_words))
+        out = lex.entries_for(lex.candidate_lexemes(ex.tokens, ex.semantics, s.max_words))
     else:
         if kind == "template":
-            cands = template_genlex(ex.tokens, ex.meaning, s.max_words)
+            cands = template_genlex(ex.tokens, geo_templates(ex.semantics), s.max_words)
         else:
-            cands = [e for e in inverse_genlex(lex, ex.tokens, ex.meaning, weights,
+            cands = [e for e in inverse_genlex(lex, ex.tokens, ex.semantics, weights,
                                                max_words=s.max_words, depth=s.inverse_depth,
                                                typed=typed, unary=unary)
                      if _slashes(e.category) <= s.max_slashes]
@@ -279,7 +309,7 @@ def _candidates(kind, lex, ex, weights, s: "Settings", factored: bool, memo: dic
     return out
 
 
-def _initialise(e: Entry, w: dict, init: _Init, s: "Settings", fresh: list):
+def _initialise(e: LexicalEntry, w: dict, init: _Init, s: "Settings", fresh: list):
     """Give ``e``'s features their first weights where they have none (noted in ``fresh``):
     a lexeme its association score, a template ``template_weight``, an entry without a
     lexeme (unfactored, or slot-free) the entry score, a factored entry 0."""
@@ -297,7 +327,7 @@ def _initialise(e: Entry, w: dict, init: _Init, s: "Settings", fresh: list):
         fresh.append(f)
 
 
-def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
+def train(examples: list[Example], seed: list[LexicalEntry], hierarchy: TypeHierarchy,
           settings: Settings = Settings(), progress=None, budget_s: float | None = None) -> Model:
     """Learn a lexicon and weights from ``examples`` starting from ``seed`` entries. With
     ``budget_s``, training stops (after the current example) once that many seconds have
@@ -311,27 +341,27 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
     if factored:
         lex = FactoredLexicon.from_entries(seed)
         w0: dict = {}
-        for e in lex:
+        for e in lex.entries:
             for f in e.feats:
                 if isinstance(f, Lexeme) or (f is e and len(e.parts) == 1):
                     w0[f] = s.seed_weight
                 else:
                     w0.setdefault(f, 0.0)
     else:
-        lex = Lexicon(seed)
+        lex = lexicon_of(seed)
         w0 = {e: s.seed_weight for e in seed}
     w0[SKIP] = s.skip_weight
     unary = unary_rules(s)
     for rule in unary:
-        w0[rule] = s.unary_weight
+        w0[("rule", rule.name)] = s.unary_weight
     avg = _Averaged(w0)
     log = []
     roots = frozenset(s.roots.split())
     typed = WellTyped(hierarchy) if s.typed_learning else None
-    combinators = {(e.category, lf_key(e.meaning)) for e in seed
-                   if not constant_counts(e.meaning)}
-    openers = list({(e.category, lf_key(e.meaning)): (e.category, e.meaning) for e in seed
-                    if not constant_counts(e.meaning) and not e.category.is_atom
+    combinators = {(e.category, lf_key(e.semantics)) for e in seed
+                   if not constant_counts(e.semantics)}
+    openers = list({(e.category, lf_key(e.semantics)): (e.category, e.semantics) for e in seed
+                    if not constant_counts(e.semantics) and not e.category.is_atom
                     and e.category.result.is_atom and e.category.result.name == "S"}.values())
     for epoch in range(s.epochs):
         stats = {"epoch": epoch, "right": 0, "added": 0, "updates": 0, "unreachable": 0}
@@ -340,7 +370,7 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
             if budget_s is not None and time.perf_counter() - start > budget_s:
                 stats["stopped_at"] = n
                 break
-            key = lf_key(ex.meaning)
+            key = lf_key(ex.semantics)
             lfw = avg.w if s.lf_features else None
             ranked = _roots(parse(lex, ex.tokens, avg.w, beam=s.beam, typed=typed, unary=unary),
                             roots, lfw)
@@ -360,13 +390,13 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
                 cands = [e for e in _candidates(kind, lex, ex, avg.w, s, factored, memo, openers,
                                                 typed, unary)
                          if e not in lex and init.plausible(e) and (
-                             s.combinators or constant_counts(e.meaning)
-                             or (e.category, lf_key(e.meaning)) in combinators)]
+                             s.combinators or constant_counts(e.semantics)
+                             or (e.category, lf_key(e.semantics)) in combinators)]
                 fresh: list = []
                 for e in cands:
                     _initialise(e, avg.w, init, s, fresh)
                 good = _correct(parse(lex, ex.tokens, avg.w, beam=s.genlex_beam, typed=typed,
-                                      unary=unary, target=ex.meaning, extra=Lexicon(cands)),
+                                      unary=unary, target=ex.semantics, extra=_extra(cands)),
                                 key, roots)
                 keep = set(good[0].features()) if good else set()
                 for f in fresh:
@@ -377,7 +407,7 @@ def train(examples: list[Example], seed: list[Entry], hierarchy: TypeHierarchy,
             if good:
                 new = [e for e in good[0].entries() if e not in lex]
                 if new:
-                    lex = lex.with_entries(new)
+                    lex = lex.with_entries(*new)
                     stats["added"] += len(new)
                 avg.update(_features(good[0], s), _features(pred, s) if pred is not None else {},
                            s.rate)
@@ -400,7 +430,7 @@ def answer_types(examples, hierarchy: TypeHierarchy) -> frozenset:
     out = set()
     for ex in examples:
         try:
-            out.add(str(check_types(ex.meaning, hierarchy)))
+            out.add(str(check_types(ex.semantics, hierarchy)))
         except (LogicTypeError, RecursionError):
             continue
     return frozenset(out)
@@ -432,22 +462,22 @@ def _answer(items, model: Model, roots):
     return None
 
 
-def _is_head(e: Entry) -> bool:
+def _is_head(e: LexicalEntry) -> bool:
     """A constant-free sentence head: ``S/X : λx.x`` ("give me", "name", "what is")."""
     c = e.category
-    return not c.is_atom and c.result.is_atom and c.result.name == "S" and is_identity(e.meaning)
+    return not c.is_atom and c.result.is_atom and c.result.name == "S" and is_identity(e.semantics)
 
 
 def _heads(lexicon: Lexicon, weights: dict, cost: float) -> dict:
     """Each sentence head of the lexicon in the other head categories it knows ("give me"
     learnt as ``S/N`` also as ``S/NP``), at ``cost`` below its weight: entry → weight."""
-    heads = [e for e in lexicon if _is_head(e)]
-    forms = {(e.category, lf_key(e.meaning)): e for e in heads}.values()
+    heads = [e for e in lexicon.entries if _is_head(e)]
+    forms = {(e.category, lf_key(e.semantics)): e for e in heads}.values()
     out: dict = {}
     for e in heads:
         w = weights.get(e, 0.0) - cost
         for f in forms:
-            v = Entry(e.words, f.category, f.meaning, "head")
+            v = LexicalEntry(e.word, f.category, f.semantics, provenance="head")
             if f.category != e.category and v not in lexicon and w > out.get(v, float("-inf")):
                 out[v] = w
     return out
@@ -464,20 +494,20 @@ class _Backoff:
         self.known: dict = {}
         self.lex_w: dict = {}
         self.tpl_w: dict = {}
-        for e in model.lexicon:
+        for e in model.lexicon.entries:
             w = model.weights.get(e, 0.0)
             lx, t = factor(e)
-            k = (e.words, e.category, lf_key(e.meaning))
+            k = (e.words, e.category, lf_key(e.semantics))
             self.known[k] = max(w, self.known.get(k, w))
             self.lex_w[lx] = max(w, self.lex_w.get(lx, w))
             self.tpl_w[t] = max(w, self.tpl_w.get(t, w))
         heads = _heads(model.lexicon, model.weights, self.cost)
         for e, w in heads.items():
-            self.known.setdefault((e.words, e.category, lf_key(e.meaning)), w)
-        self.lexicon = FactoredLexicon.from_entries(list(model.lexicon) + list(heads))
+            self.known.setdefault((e.words, e.category, lf_key(e.semantics)), w)
+        self.lexicon = FactoredLexicon.from_entries(list(model.lexicon.entries) + list(heads))
         self.base = {SKIP: model.weights.get(SKIP, model.settings.skip_weight)}
         for rule in unary_rules(model.settings):
-            self.base[rule] = model.weights.get(rule, 0.0)
+            self.base[("rule", rule.name)] = model.weights.get(("rule", rule.name), 0.0)
 
     def weights(self, tokens) -> dict:
         """Weights for every entry the backoff lexicon has for spans of ``tokens``."""
@@ -485,8 +515,8 @@ class _Backoff:
         n = len(tokens)
         for i in range(n):
             for j in range(i + 1, min(n, i + self.lexicon.longest) + 1):
-                for e in self.lexicon.lookup(tuple(tokens[i:j])):
-                    k = (e.words, e.category, lf_key(e.meaning))
+                for e in self.lexicon.phrase(tuple(tokens[i:j])):
+                    k = (e.words, e.category, lf_key(e.semantics))
                     if k in self.known:
                         w[e] = self.known[k]
                     else:
@@ -511,7 +541,7 @@ def _borrowed(model: Model, tokens):
                           stacklevel=3)
             model.borrower = False
     new, w = model.borrower.borrow(tokens) if model.borrower else ((), {})
-    return (Lexicon(new), ChainMap(w, model.weights)) if new else (None, model.weights)
+    return (_extra(new), ChainMap(w, model.weights)) if new else (None, model.weights)
 
 
 def predict(model: Model, tokens):
@@ -573,7 +603,7 @@ def evaluate(model: Model, examples: list[Example]) -> Result:
             errors.append((ex, None))
             continue
         parsed += 1
-        if lf_key(it.sem) == lf_key(ex.meaning):
+        if lf_key(it.sem) == lf_key(ex.semantics):
             correct += 1
         else:
             errors.append((ex, it))
