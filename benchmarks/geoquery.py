@@ -7,7 +7,8 @@ the inverse-λ learner and the ZC05 template-GENLEX baseline, the published figu
 most frequent error kinds. ``--json`` prints one object for the main (inverse-λ) learner.
 ``--quick``: train on the first 40 pairs of fold 0, test on the first 40 of fold 1, one epoch
 (for CI). The main learner's GENLEX is inverse-λ, with inverse-λ and the ZC05 templates
-together where inverse-λ alone reaches no correct parse (``reasoner.spf.learn``);
+together where inverse-λ alone reaches no correct parse (``reasoner.ccg.learner.train`` with
+``update="perceptron"``: ``reasoner.ccg.online``; ``reasoner.spf`` reads the data);
 ``--only factored`` runs the experimental factored-lexicon learner instead. The data (GPL) is
 read from ``../shared/geoquery`` relative to the repository root unless ``--data`` is given.
 """
@@ -26,7 +27,9 @@ sys.path.insert(0, str(ROOT))
 
 from dataclasses import replace  # noqa: E402
 
-from reasoner.ccg.online import Settings, evaluate, train  # noqa: E402
+from reasoner.ccg.learner import LearnConfig, train  # noqa: E402
+from reasoner.ccg.online import RULES, Settings, evaluate  # noqa: E402
+from reasoner.ccg.lexicon import Lexicon  # noqa: E402
 from reasoner.spf import TypeHierarchy, load_examples, load_lexicon  # noqa: E402
 from reasoner.spf.errors_kinds import error_kind  # noqa: E402
 
@@ -59,11 +62,14 @@ def load(data: Path, quick: bool):
 
 
 def run(name, settings, h, seed, train_ex, test_ex, verbose, budget=None):
+    """Train with the one learner (``reasoner.ccg.learner.train``, perceptron update) and test."""
     t0 = time.perf_counter()
-    model = train(train_ex, seed, h, settings, budget_s=budget,
-                  progress=(lambda e, n, s: print(f"  [{name}] epoch {e} example {n}: {s}",
-                                                  file=sys.stderr, flush=True))
-                  if verbose else None)
+    config = LearnConfig(update="perceptron", epochs=settings.epochs, online=settings,
+                         hierarchy=h, generalize=None)
+    result = train(train_ex, Lexicon(rules=RULES).with_entries(*seed), config, budget_s=budget,
+                   progress=(lambda st: print(f"  [{name}] {st}", file=sys.stderr, flush=True))
+                   if verbose else None)
+    model = result.model
     train_s = time.perf_counter() - t0
     res = evaluate(model, test_ex)
     return model, res, train_s

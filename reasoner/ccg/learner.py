@@ -1,4 +1,18 @@
-"""Learning a weighted lexicon (SPEC §4, "Learning"): GENLEX, then stochastic gradient ascent.
+"""Learning a weighted lexicon (SPEC §4, "Learning"): the one learner, :func:`train`, used by
+``Mind.learn``, ``mirror learn``, ``mirror batch learn`` and the GeoQuery benchmark.
+
+``LearnConfig.update`` chooses the update over the one chart builder (:mod:`.chart`):
+
+* ``"sgd"`` (default; below): GENLEX by inverse-λ over the exact packed chart, then SGD on
+  the conditional log-likelihood by inside–outside; distributed epochs through ``map_fn``;
+* ``"perceptron"``: the on-line learner over a beam chart (:mod:`.online`, ZC07-style:
+  inverse-λ GENLEX with template fallback, factored lexicon, logical-form features, averaged
+  perceptron), with ``LearnConfig.online`` its settings and ``LearnConfig.hierarchy`` the
+  subtype hierarchy of typed constants (GeoQuery's); the learned lexicon holds each entry at
+  its averaged weight, and ``LearnResult.model`` the whole model (every feature) for
+  :func:`.online.predict`.
+
+The SGD learner:
 
 1. GENLEX (:mod:`.genlex`) proposes entries for each example's unknown tokens by inverse-λ;
    the union of all proposals, at weight 0, joins the seed (whose template-less generators are
@@ -36,8 +50,12 @@ from .genlex import genlex, split_seed
 from .lexicon import GENERALIZERS, LexicalEntry, Lexicon
 from .pccg import expected_features, parses
 
-__all__ = ["ChartModel", "LearnConfig", "EpochStats", "Underivable", "Contradiction", "LearnResult", "train",
+__all__ = ["UPDATES", "ChartModel", "LearnConfig", "EpochStats", "Underivable", "Contradiction", "LearnResult", "train",
            "learn", "sgd_step", "example_gradient"]
+
+
+#: The updates :func:`train` knows (``LearnConfig.update``).
+UPDATES = ("sgd", "perceptron")
 
 
 @dataclass(frozen=True)
@@ -53,8 +71,13 @@ class LearnConfig:
     workers: int = 1
     max_unknown: int = 2
     generalize: str | None = "wordnet"   # the learned lexicon's ``generalize`` directive
+    update: str = "sgd"                  # | "perceptron" (the on-line learner, .online)
+    online: object = None                # .online.Settings for "perceptron" (None: defaults)
+    hierarchy: object = None             # spf.TypeHierarchy of typed constants ("perceptron")
 
     def __post_init__(self):
+        if self.update not in UPDATES:
+            raise LearningError(f"unknown update {self.update!r} (known: {', '.join(UPDATES)})")
         if self.epochs < 0 or self.rate <= 0 or self.decay < 0 or self.l2 < 0 or self.workers < 1 \
                 or (self.prune_margin is not None and self.prune_margin < 0) \
                 or (self.prune_every is not None and self.prune_every < 1):
@@ -90,12 +113,15 @@ class Contradiction:
 
 @dataclass(frozen=True)
 class LearnResult:
+    """What :func:`train` learned. ``model``: for ``update="perceptron"``, the on-line
+    learner's :class:`.online.Model` (its lexicon, every feature weight, its settings)."""
     lexicon: Lexicon
     epochs: tuple[EpochStats, ...]
     underivable: tuple[Underivable, ...]
     contradictions: tuple[Contradiction, ...]
     proposed: int
     pruned: int
+    model: object = None
 
 
 def _genlex_one(args):
@@ -201,7 +227,7 @@ def sgd_step(theta: dict, exp, rate: float, l2: float) -> dict:
 
 
 def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
-          progress=None, map_fn=None) -> LearnResult:
+          progress=None, map_fn=None, budget_s: float | None = None) -> LearnResult:
     """Learn a weighted lexicon from ``examples`` (``training.Example`` values) and a seed
     lexicon holding only syntax. ``progress(EpochStats)`` is called after each epoch.
 
@@ -216,6 +242,11 @@ def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
         raise LearningError("no training examples")
     # training sees only the written entries; the learned lexicon records how it generalises
     seed_lexicon = seed_lexicon.with_generalize(None)
+    if config.update == "perceptron":
+        if map_fn is not None or config.workers > 1:
+            raise LearningError("distributed epochs (map_fn, workers > 1) are for update='sgd'; "
+                                "the perceptron learns on one process")
+        return _train_online(examples, seed_lexicon, config, progress, budget_s)
     base, syntax = split_seed(seed_lexicon)
     # GENLEX is a function of (tokens, meaning): repeated pairs are induced once.
     first: dict = {}
@@ -275,6 +306,35 @@ def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
     underivable = _underivable(examples, model, theta, reasons)
     contradictions = _contradictions(examples, final)
     return LearnResult(final, tuple(stats), underivable, contradictions, n_proposed, pruned)
+
+
+def _train_online(examples, seed: Lexicon, config: LearnConfig, progress, budget_s) -> LearnResult:
+    """``update="perceptron"``: :func:`.online.train` from the seed's entries; the learned
+    lexicon is the seed's settings with every entry at its averaged weight."""
+    from ..spf.types import TypeHierarchy
+    from .online import Settings
+    from .online import train as online_train
+    settings = replace(config.online or Settings(), epochs=config.epochs)
+    n = len(examples)
+
+    def on_epoch(log):
+        if progress is not None:
+            progress(EpochStats(log["epoch"] + 1, math.nan, log["right"] / n, settings.rate))
+
+    model = online_train(list(examples), list(seed.entries), config.hierarchy or TypeHierarchy(),
+                         settings, budget_s=budget_s, on_epoch=on_epoch)
+    w = model.weights
+    entries = tuple(replace(e, weight=round(sum(w.get(f, 0.0) for f in e.feats), 6), parts=())
+                    for e in model.lexicon.entries)
+    final = replace(seed, entries=()).with_entries(*entries).with_generalize(config.generalize)
+    stats = tuple(EpochStats(s["epoch"] + 1, math.nan, s["right"] / n, settings.rate)
+                  for s in model.log)
+    last = model.log[-1] if model.log else {"unreachable_at": ()}
+    underivable = tuple(Underivable(examples[i].id, examples[i].tokens, str(examples[i].semantics),
+                                    "no GENLEX candidate set parses it to the annotation")
+                        for i in last["unreachable_at"])
+    proposed = sum(s["added"] for s in model.log)
+    return LearnResult(final, stats, underivable, (), proposed, 0, model)
 
 
 def learn(examples, seed_lexicon: Lexicon, **settings) -> Lexicon:

@@ -328,10 +328,13 @@ def _initialise(e: LexicalEntry, w: dict, init: _Init, s: "Settings", fresh: lis
 
 
 def train(examples: list[Example], seed: list[LexicalEntry], hierarchy: TypeHierarchy,
-          settings: Settings = Settings(), progress=None, budget_s: float | None = None) -> Model:
+          settings: Settings = Settings(), progress=None, budget_s: float | None = None,
+          on_epoch=None) -> Model:
     """Learn a lexicon and weights from ``examples`` starting from ``seed`` entries. With
     ``budget_s``, training stops (after the current example) once that many seconds have
-    passed; ``Model.log`` then records how far it got."""
+    passed; ``Model.log`` then records how far it got. ``progress(epoch, n, stats)`` is called
+    every 50 examples, ``on_epoch(stats)`` after each epoch (``stats``: its ``Model.log``
+    record)."""
     start = time.perf_counter()
     s = settings
     if s.genlex not in _KINDS:
@@ -419,6 +422,8 @@ def train(examples: list[Example], seed: list[LexicalEntry], hierarchy: TypeHier
             if progress is not None and n % 50 == 0:
                 progress(epoch, n, stats)
         log.append(dict(stats, unreachable_at=tuple(unreachable)))
+        if on_epoch is not None:
+            on_epoch(log[-1])
         if "stopped_at" in stats:
             break
     return Model(lex, avg.averaged(), hierarchy, s, log,
