@@ -242,20 +242,16 @@ class _Builder:
     def raise_types(self, lspan, rspan):
         lcats = self.by_cat.get(lspan, {})
         rcats = self.by_cat.get(rspan, {})
-        if self.fwd_raise:
-            for lcat in [c for c in lcats if c.is_atom]:
-                for rcat in list(rcats):
-                    raised = raise_against(">T", lcat, rcat)
+        for rule, on, own, other, span in ((">T", self.fwd_raise, lcats, rcats, lspan),
+                                           ("<T", self.bwd_raise, rcats, lcats, rspan)):
+            if not on:
+                continue
+            for cat in [c for c in own if c.is_atom]:
+                for ocat in list(other):      # (raised items join the cells as they are made)
+                    raised = raise_against(rule, cat, ocat)
                     if raised is not None:
-                        for it in list(lcats[lcat]):
-                            self._add_raised(lspan, raised, it, ">T")
-        if self.bwd_raise:
-            for rcat in [c for c in rcats if c.is_atom]:
-                for lcat in list(lcats):
-                    raised = raise_against("<T", rcat, lcat)
-                    if raised is not None:
-                        for it in list(rcats[rcat]):
-                            self._add_raised(rspan, raised, it, "<T")
+                        for it in list(own[cat]):
+                            self._add_raised(span, raised, it, rule)
 
     def _add_raised(self, span, cat, it, rule):
         mk = (it.index, cat, rule)

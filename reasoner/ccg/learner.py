@@ -172,31 +172,35 @@ class ChartModel:
             self.charts[tokens] = (ch, backs)
         return self.charts[tokens]
 
-    def expectations(self, tokens, target, theta: dict):
+    def scored(self, tokens, theta: dict):
+        """The chart of ``tokens`` with its lexical steps scored by ``theta`` (None when the
+        lexicon cannot chart them)."""
         ch, backs = self.chart(tokens)
         if ch is None:
             return None
         for b, e in backs:
             b.score = theta.get(e, 0.0)
-        return expected_features(self.lexicon, tokens, target, chart=ch)
+        return ch
+
+    def expectations(self, tokens, target, theta: dict):
+        ch = self.scored(tokens, theta)
+        return None if ch is None else expected_features(self.lexicon, tokens, target, chart=ch)
 
     def best(self, tokens, theta: dict):
-        ch, backs = self.chart(tokens)
-        if ch is None:
-            return None
-        for b, e in backs:
-            b.score = theta.get(e, 0.0)
-        top = parses(ch, 1)
+        ch = self.scored(tokens, theta)
+        top = [] if ch is None else parses(ch, 1)
         return top[0].semantics if top else None
+
+
+def _lexical(grad: dict) -> dict:
+    """The lexical-entry part of a gradient (rule features keep their weights)."""
+    return {f: g for f, g in grad.items() if isinstance(f, LexicalEntry)}
 
 
 def _update(theta: dict, exp, rate: float, l2: float) -> None:
     """:func:`sgd_step` in place (the training loop's cost stays independent of the
     lexicon's size)."""
-    for f, g in exp.gradient().items():
-        if isinstance(f, LexicalEntry):
-            w = theta.get(f, 0.0)
-            theta[f] = w + rate * (g - l2 * w)
+    _apply(theta, _lexical(exp.gradient()), rate, l2)
 
 
 def example_gradient(model: "ChartModel", tokens, target, theta: dict):
@@ -205,7 +209,7 @@ def example_gradient(model: "ChartModel", tokens, target, theta: dict):
     exp = model.expectations(tokens, target, theta)
     if exp is None or exp.log_z_target is None or exp.log_z_target == -math.inf:
         return None
-    return exp.log_probability, {f: g for f, g in exp.gradient().items() if isinstance(f, LexicalEntry)}
+    return exp.log_probability, _lexical(exp.gradient())
 
 
 def _apply(theta: dict, grad: dict, rate: float, l2: float) -> None:
@@ -217,12 +221,8 @@ def _apply(theta: dict, grad: dict, rate: float, l2: float) -> None:
 def sgd_step(theta: dict, exp, rate: float, l2: float) -> dict:
     """One stochastic gradient ascent step on ``log P(L | M)`` from its ``Expectations``:
     a new weight dict (lexical entries only; L2 on the entries of the example)."""
-    grad = exp.gradient()
     out = dict(theta)
-    for f, g in grad.items():
-        if isinstance(f, LexicalEntry):
-            w = theta.get(f, 0.0)
-            out[f] = w + rate * (g - l2 * w)
+    _apply(out, _lexical(exp.gradient()), rate, l2)
     return out
 
 

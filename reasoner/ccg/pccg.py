@@ -180,15 +180,7 @@ def _viterbi(sc: Scores, item: Item, tokens) -> Derivation:
 
 def count_derivations(chart: Chart, items: list[Item]) -> int:
     """How many derivations the items have in total (exact, by dynamic programming)."""
-    counts: dict = {}
-    for it in topological(chart):
-        total = 0
-        for b in it.backs:
-            p = 1
-            for c in b.children:
-                p *= counts[c.index]
-            total += p
-        counts[it.index] = total
+    counts = _counts(chart)
     return sum(counts[i.index] for i in items)
 
 
