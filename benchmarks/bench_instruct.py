@@ -7,8 +7,8 @@ held-out instructions, plan them and run the plans on the simulated Baxter.
 2. Meanings: every held-out pair (split by verb: none of its verbs is in the training split) is
    read with the learned lexicon; exact match = α-equivalence with the annotated goal. The
    hand-written grammar (``english.ccg``) is read the same way as the reference ("peer").
-3. Executed: a subset of the held-out pairs (every k-th, ``--execute N``, default 40; the Baxter
-   simulation takes 1-6 s a plan) goes through ``Mind.instruct`` (read, plan each goal in turn)
+3. Executed: a subset of the held-out pairs (``--execute N``, default 60, drawn with
+   ``random.Random(27)``; the Baxter simulation takes 1-6 s a plan) goes through ``Mind.instruct`` (read, plan each goal in turn)
    and ``Mind.execute(plan, "baxter")``; an instruction counts as executed when the report says
    success. A read or planning error counts as not executed.
 
@@ -42,15 +42,17 @@ def _uptime() -> str:
 
 
 def _subset(pairs, n: int):
+    """``n`` pairs drawn without replacement (``random.Random(27)``), in corpus order."""
     if n >= len(pairs):
         return list(pairs)
-    step = len(pairs) / n
-    return [pairs[int(i * step)] for i in range(n)]
+    import random
+    keep = set(random.Random(27).sample(range(len(pairs)), n))
+    return [p for i, p in enumerate(pairs) if i in keep]
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--execute", type=int, default=40, metavar="N",
+    ap.add_argument("--execute", type=int, default=60, metavar="N",
                     help="held-out instructions to run on the simulated Baxter (0: none)")
     ap.add_argument("--quick", action="store_true", help="10 runs on the Baxter instead of --execute")
     ap.add_argument("--epochs", type=int, default=5)
@@ -100,6 +102,9 @@ def main(argv=None) -> int:
         runs.append({"id": p.id, "text": p.text, "executed": ok, "why": why, "plan_s": t_plan,
                      "baxter_s": time.perf_counter() - t0, "commands": len(outcome.plan.commands)})
     executed = sum(r["executed"] for r in runs) / len(runs) if runs else None
+    correct = {s.pair.id for s in ours if s.correct}
+    read_runs = [r for r in runs if r["id"] in correct]
+    executed_read = sum(r["executed"] for r in read_runs) / len(read_runs) if read_runs else None
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     figures = {
         "pairs": len(pairs), "train": len(train), "held_out": len(test),
@@ -108,6 +113,7 @@ def main(argv=None) -> int:
         "read_ms_per_instruction": round(1000 * t_ours, 2),
         "read_ms_per_instruction_hand_grammar": round(1000 * t_peer, 2),
         "executed_subset": len(runs), "executed_fraction": None if executed is None else round(executed, 4),
+        "executed_fraction_of_correctly_read": None if executed_read is None else round(executed_read, 4),
         "plan_ms_per_instruction": round(1000 * sum(r["plan_s"] for r in runs) / max(1, len(runs)), 1),
         "baxter_s_per_instruction": round(sum(r["baxter_s"] for r in runs) / max(1, len(runs)), 2),
         "peak_mib": round(peak, 1), "uptime": _uptime(),
@@ -126,7 +132,9 @@ def main(argv=None) -> int:
               f"{t_ours / t_peer if t_peer else float('nan'):8.2f}")
         if runs:
             print(f"executed on the simulated Baxter: {sum(r['executed'] for r in runs)}/{len(runs)} = "
-                  f"{100 * executed:.1f} % (every {len(test) / len(runs):.1f}-th held-out pair); read+plan "
+                  f"{100 * executed:.1f} % of a random {len(runs)} of the {len(test)} held out"
+                  + (f" ({100 * executed_read:.1f} % of the {len(read_runs)} read right)" if read_runs else "")
+                  + "; read+plan "
                   f"{figures['plan_ms_per_instruction']:.0f} ms, Baxter {figures['baxter_s_per_instruction']:.2f} s "
                   "per instruction")
         print(f"peak memory {peak:.0f} MiB; {figures['uptime']}")
