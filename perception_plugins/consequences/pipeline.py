@@ -27,6 +27,7 @@ from .detector import DetectorConfig, FrameMeasures, Measurer, OnlineDecider, de
 
 __all__ = [
     "WORK_PIXELS",
+    "ConsequenceStream",
     "PipelineResult",
     "Progress",
     "detect_consequences",
@@ -34,6 +35,7 @@ __all__ = [
     "scaled_frame",
     "stream_consequences",
     "working_scale",
+    "working_size",
 ]
 
 #: Default working resolution of the streaming plugin (pixels): 320×240, the resolution the
@@ -49,11 +51,18 @@ def working_scale(size: tuple[int, int], work_pixels: int | None) -> float:
     return float(np.sqrt(work_pixels / (size[0] * size[1])))
 
 
+def working_size(size: tuple[int, int], work_pixels: int | None) -> tuple[float, tuple[int, int]]:
+    """(scale, working size) of a frame of ``size`` (see ``working_scale``)."""
+    scale = working_scale(size, work_pixels)
+    if scale == 1.0:
+        return scale, tuple(size)
+    return scale, (max(2, round(size[0] * scale)), max(2, round(size[1] * scale)))
+
+
 def _start(source, depth, tracker, detector, seed, work_pixels):
     """The opened video, its working scale and size, a tracker and a measurer at that size."""
     video = open_video(source, depth)
-    scale = working_scale(video.size, work_pixels)
-    work = (max(2, round(video.size[0] * scale)), max(2, round(video.size[1] * scale))) if scale != 1.0 else video.size
+    scale, work = working_size(video.size, work_pixels)
     return video, scale, work, MultiTracker(work, tracker, seed, depth=video.has_depth), Measurer(work, detector)
 
 
@@ -76,34 +85,88 @@ def _scaled_mask(mask, size):
 
 class Progress:
     """A one-line progress report on ``stream`` (stderr) — only when it is a terminal, unless
-    ``force``: frames read / announced, frames per second (wall and process CPU)."""
+    ``force``: the stage, frames read / announced, frames per second (wall and process CPU),
+    what was found and, when the frame count is known, the estimated time left."""
 
     def __init__(self, total: int | None, label: str, force: bool = False, stream=None, every: float = 0.5):
         self.stream = stream or sys.stderr
         self.on = force or bool(getattr(self.stream, "isatty", lambda: False)())
         self.total, self.label, self.every = total, label, every
         self.t0, self.c0, self.last = time.perf_counter(), time.process_time(), 0.0
-        self.n = 0
+        self.n, self.stage, self._width = 0, None, 0
 
-    def update(self, n: int, found: int = 0) -> None:
+    def update(self, n: int, found: int = 0, stage: str | None = None) -> None:
         self.n = n
+        self.stage = stage if stage is not None else self.stage
         now = time.perf_counter()
         if not self.on or now - self.last < self.every:
             return
         self.last = now
-        self.stream.write("\r" + self._line(found))
+        self._write(self._line(found))
+
+    def say(self, stage: str) -> None:
+        """Show ``stage`` now (a step with no frames, e.g. loading models)."""
+        self.stage = stage
+        if self.on:
+            self._write(f"{self.label}: {stage}")
+
+    def _write(self, line: str) -> None:
+        pad = max(0, self._width - len(line))
+        self._width = len(line)
+        self.stream.write("\r" + line + " " * pad)
         self.stream.flush()
 
     def _line(self, found: int) -> str:
         wall, cpu = time.perf_counter() - self.t0, time.process_time() - self.c0
+        rate = self.n / max(wall, 1e-9)
         of = f"/{self.total}" if self.total else ""
-        return (f"{self.label}: frame {self.n}{of}, {found} found, {self.n / max(wall, 1e-9):.1f} fps "
-                f"({self.n / max(cpu, 1e-9):.1f} per CPU second)   ")
+        eta = ""
+        if self.total and self.n and self.n < self.total:
+            left = (self.total - self.n) / rate
+            eta = f", ETA {int(left // 60)}:{int(left % 60):02d}"
+        stage = f"{self.stage}, " if self.stage else ""
+        return (f"{self.label}: {stage}frame {self.n}{of}, {found} found, {rate:.1f} fps "
+                f"({self.n / max(cpu, 1e-9):.1f} per CPU second){eta}")
 
     def done(self, found: int = 0) -> None:
         if self.on:
-            self.stream.write("\r" + self._line(found) + "\n")
+            self.stage = "done"
+            self._write(self._line(found))
+            self.stream.write("\n")
             self.stream.flush()
+
+
+class ConsequenceStream:
+    """The streaming pipeline one frame at a time, for a caller that reads the video itself (the
+    lab pipeline): ``step(frame)`` takes a frame already at ``work`` size (``scaled_frame``) and
+    returns the consequences settled by it; ``finish()`` the rest. ``on_frame(track_frame,
+    image)`` is called for every frame."""
+
+    def __init__(self, work: tuple[int, int], tracker: TrackerConfig = TrackerConfig(),
+                 detector: DetectorConfig = DetectorConfig(), seed: int = 0, depth: bool = False,
+                 on_frame: Callable | None = None):
+        self.work, self.config = work, tracker
+        self.tracker = MultiTracker(work, tracker, seed, depth=depth)
+        self.measurer, self.decider = Measurer(work, detector), OnlineDecider(detector)
+        self.on_frame = on_frame
+        self._ctx = None
+        self.frames = 0
+
+    @property
+    def delay(self) -> int:
+        """Frames after its end by which a consequence is settled (reported at the latest)."""
+        return self.decider.settle + self.decider.every
+
+    def step(self, small: Frame, hand_mask=None) -> list[Consequence]:
+        self._ctx = make_context(small, self.config, self._ctx, _scaled_mask(hand_mask, self.work))
+        tf = self.tracker.step(self._ctx)
+        if self.on_frame is not None:
+            self.on_frame(tf, small.image)
+        self.frames += 1
+        return self.decider.add(self.measurer.add(tf))
+
+    def finish(self) -> list[Consequence]:
+        return self.decider.finish()
 
 
 def stream_consequences(source, depth=None, tracker: TrackerConfig = TrackerConfig(),
@@ -115,31 +178,26 @@ def stream_consequences(source, depth=None, tracker: TrackerConfig = TrackerConf
     called for every frame (the image at working resolution). ``stats`` (a dict) receives
     ``frames``, ``size``, ``work_size``, ``scale``, ``fps``, ``cpu_seconds`` and ``wall_seconds``."""
     cpu0, wall0 = time.process_time(), time.perf_counter()
-    video, scale, work, mt, measurer = _start(source, depth, tracker, detector, seed, work_pixels)
-    decider = OnlineDecider(detector)
+    video = open_video(source, depth)
+    scale, work = working_size(video.size, work_pixels)
+    cs = ConsequenceStream(work, tracker, detector, seed, depth=video.has_depth, on_frame=on_frame)
     hand_iter = iter(hands) if hands is not None else None
     bar = Progress(video.frame_count, "consequences", force=progress)
-    ctx, n, found = None, 0, 0
+    found = 0
     try:
         for frame in video:
-            small = scaled_frame(frame, scale)
             hmask = next(hand_iter, None) if hand_iter is not None else None
-            ctx = make_context(small, tracker, ctx, _scaled_mask(hmask, work))
-            tf = mt.step(ctx)
-            if on_frame is not None:
-                on_frame(tf, small.image)
-            n += 1
-            for c in decider.add(measurer.add(tf)):
+            for c in cs.step(scaled_frame(frame, scale), hmask):
                 found += 1
                 yield c
-            bar.update(n, found)
-        for c in decider.finish():
+            bar.update(cs.frames, found)
+        for c in cs.finish():
             found += 1
             yield c
     finally:
         bar.done(found)
         if stats is not None:
-            stats.update(frames=n, size=video.size, work_size=work, scale=scale, fps=video.fps,
+            stats.update(frames=cs.frames, size=video.size, work_size=work, scale=scale, fps=video.fps,
                          cpu_seconds=time.process_time() - cpu0, wall_seconds=time.perf_counter() - wall0)
 
 

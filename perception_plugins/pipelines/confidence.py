@@ -1,5 +1,5 @@
-"""Honest confidence for the lab pipeline (issue 23, item 6): working-resolution frames kept
-compressed (lossless), lazily computed object maps, calibrated object naming and abstention.
+"""Honest confidence for the lab pipeline (issue 23, item 6): calibrated object naming and
+abstention.
 
 An object is named only when the colour kNN's calibrated probability that the name is right
 is at least one half; otherwise it is ``unknown_<id>_<colour>_<shape>``: the tracker's id (or
@@ -14,7 +14,6 @@ keeps a low confidence.
 from __future__ import annotations
 
 import json
-import warnings
 from collections import Counter
 from functools import lru_cache
 from pathlib import Path
@@ -24,102 +23,21 @@ import numpy as np
 
 from reasoner.errors import PerceptionError
 from reasoner.fileio import read_text
-from reasoner.observations import RobotGrasp, Triplet
 
-from ..consequences.pipeline import Progress, scaled_frame, working_scale
-from ..objects.colour_knn import object_map
 from ..tracking.colour import bin_image, mask_histogram, n_bins
-from ..video import open_video
 
 __all__ = [
     "CALIBRATION_PATH",
-    "LazyObjectMaps",
     "NamingCalibration",
     "ObjectViews",
-    "WorkingFrames",
     "describe",
-    "honest_triplets",
+    "grasp_name",
     "name_votes",
     "naming_calibration",
     "object_names",
-    "read_working_frames",
 ]
 
 CALIBRATION_PATH = Path(__file__).with_name("naming_calibration.json")
-
-
-class WorkingFrames:
-    """Frames at working resolution, PNG-compressed in memory (lossless: the pipeline sees exactly
-    the downscaled frames), decoded on access: a sequence (``len``, indexing, iteration) of BGR arrays."""
-
-    def __init__(self, level: int = 1):
-        self._packed: list[bytes] = []
-        self.level = level
-        self.scale = 1.0
-        self.size: tuple[int, int] | None = None
-
-    def append(self, image: np.ndarray) -> None:
-        ok, buf = cv2.imencode(".png", image, [cv2.IMWRITE_PNG_COMPRESSION, self.level])
-        if not ok:
-            raise PerceptionError("lab: cannot compress a frame")
-        self._packed.append(buf.tobytes())
-        self.size = (int(image.shape[1]), int(image.shape[0]))
-
-    def __len__(self) -> int:
-        return len(self._packed)
-
-    def __getitem__(self, t: int) -> np.ndarray:
-        return _decode(self._packed[t])
-
-    def __iter__(self):
-        return (_decode(b) for b in self._packed)
-
-    @property
-    def nbytes(self) -> int:
-        return sum(len(b) for b in self._packed)
-
-
-def _decode(b: bytes) -> np.ndarray:
-    return cv2.imdecode(np.frombuffer(b, np.uint8), cv2.IMREAD_COLOR)
-
-
-def read_working_frames(source, work_pixels: int | None, max_frames: int = 5400,
-                        progress: bool = False) -> WorkingFrames:
-    """Read ``source`` once, downscaling frames above ``work_pixels`` pixels (INTER_AREA); at most
-    ``max_frames`` are kept (a warning says where a longer video was cut)."""
-    video = open_video(source)
-    scale = working_scale(video.size, work_pixels)
-    out = WorkingFrames()
-    out.scale = scale
-    bar = Progress(video.frame_count, "lab: reading", force=progress)
-    for frame in video:
-        if len(out) >= max_frames:
-            warnings.warn(f"lab: {video.source}: only the first {max_frames} frames are analysed", RuntimeWarning,
-                          stacklevel=2)
-            break
-        out.append(scaled_frame(frame, scale).image)
-        bar.update(len(out))
-    bar.done()
-    if not len(out):
-        raise PerceptionError("lab: the video has no frames", source=video.source)
-    return out
-
-
-class LazyObjectMaps:
-    """``object_map`` of frame t, computed when first asked for (a few hundred frames are kept)."""
-
-    def __init__(self, frames, recogniser, only=None, keep: int = 256):
-        self.frames, self.recogniser, self.only = frames, recogniser, only
-        self._get = lru_cache(maxsize=keep)(self._compute)
-
-    def _compute(self, t: int) -> np.ndarray:
-        return object_map(self.frames[t], self.recogniser, only=self.only)
-
-    def __len__(self) -> int:
-        return len(self.frames)
-
-    def __getitem__(self, t: int) -> np.ndarray:
-        return self._get(int(t))
 
 
 # --------------------------------------------------------------------------- descriptions
@@ -254,57 +172,20 @@ def _describe_hist(hist: np.ndarray, mask: np.ndarray) -> str:
     return describe(patch, mask)
 
 
-def honest_triplets(triplets, models, frames, result, calibration: NamingCalibration | None = None) -> list[Triplet]:
-    """The lab triplets with calibrated confidence: each hand event's object is recognised again
-    from its own pixels (the component of its class nearest the palm, at the event's frame); its
-    confidence is the naming probability times the grasp CNN's probability that the hand holds
-    (not Rest) over the grasp's first frames; a name below P = ½ becomes
-    ``unknown_g<frame>_<description>`` (the same for its Ungrasp)."""
+def grasp_name(image: np.ndarray, omap: np.ndarray, obs, obj: str, models, holding: float = 1.0,
+               calibration: NamingCalibration | None = None) -> tuple[str, float]:
+    """The name of the object a hand grasps, and P(it is right), at the grasp's first frame: the
+    component of ``obj``'s class (in ``omap``) nearest the palm is recognised again from its own
+    pixels; P = the naming calibration of its distance times ``holding`` (the grasp CNN's
+    probability that the hand holds). Below P = ½ the name is ``unknown_g<frame>_<description>``."""
     cal = calibration or naming_calibration()
     names = models.objects.classes
-    nb = n_bins(False)
-    renamed: dict[tuple, tuple[str, float]] = {}
-    for hand, obj, start, _end in result.get("held", ()):
-        obs = result["tracks"][hand][start]
-        if obj not in names or obs is None:
-            continue
-        img = frames[start]
-        omap = object_map(img, models.objects)
-        comp = _component_near(omap == names.index(obj), obs.centre)
-        if comp is None:
-            renamed[(hand.value, obj, start)] = (f"unknown_g{start}_unseen", 0.0)
-            continue
-        (_, d), = models.objects.recognise(mask_histogram(bin_image(img), comp, nb)[None])
-        p = float(cal(d)) * _holding(result, hand, start)
-        renamed[(hand.value, obj, start)] = (obj, p) if p >= 0.5 else (f"unknown_g{start}_{describe(img, comp)}", p)
-    out, current = [], {}
-    for t in triplets:
-        key = None
-        if t.action == "Grasp":
-            key = (t.subject, t.patient, t.start)
-            current[t.subject] = key
-        elif t.action == "Ungrasp":
-            key = current.pop(t.subject, None)
-        if key in renamed:
-            name, p = renamed[key]
-            out.append(t.model_copy(update={"patient": name, "confidence": float(t.confidence * p)}))
-        else:
-            out.append(t)
-    return out
-
-
-def _holding(result, hand, start: int) -> float:
-    """The grasp CNN's mean probability that the hand is not at rest over the first ``min_run``
-    frames of a grasp (1 when the probabilities are not known)."""
-    if hand not in result.get("probs", {}):
-        return 1.0
-    idx, p = result["probs"][hand]
-    classes = list(result["classes"])
-    if RobotGrasp.REST.value not in classes:
-        return 1.0
-    rest = classes.index(RobotGrasp.REST.value)
-    sel = [i for i, t in enumerate(idx) if start <= t < start + result.get("min_run", 8)]
-    return float(np.mean(1.0 - p[sel, rest])) if sel else 1.0
+    comp = _component_near(omap == names.index(obj), obs.centre) if obj in names else None
+    if comp is None:
+        return f"unknown_g{obs.frame}_unseen", 0.0
+    (_, d), = models.objects.recognise(mask_histogram(bin_image(image), comp, n_bins(False))[None])
+    p = float(cal(d)) * holding
+    return (obj, p) if p >= 0.5 else (f"unknown_g{obs.frame}_{describe(image, comp)}", p)
 
 
 def _component_near(mask: np.ndarray, point) -> np.ndarray | None:

@@ -1,21 +1,31 @@
 """The ``lab`` perception plugin: a video of hands manipulating objects → a time-ordered Triplet
-stream for the on-line MACFG parser (SPEC §2, §8).
+stream for the on-line MACFG parser (SPEC §2, §8), streamed while the video is read.
 
 Per frame: both hands found by skin colour and tracked (CamShift), each hand patch classified by
 the 6-type grasp CNN, every pixel labelled by the colour-kNN object models. Per hand: Grasp when
 the (mode-filtered) grasp leaves rest, Ungrasp when it returns; the object is the one nearest
 the palm (Euclidean, within ``reach`` palm radii) over the first frames of the grasp. Tool
 actions: while two held objects touch, the one whose hand moves more is the tool; its hand's
-track over the contact (judged on an object map restricted to the held objects; in metres, from the palm radius ≈ 4.3 cm) is classified by the 30-d
-trajectory features; each action gets its destructive partner at the end of contact. With the
-consequences package (option ``consequences``: auto = when importable, on, off) its events,
-renamed to object names by the colour kNN, confirm tool actions (a DIVIDE/DEFORM of the patient
-during the action keeps confidence 1, else 0.7) and its ASSEMBLE events add ``o1 Assemble o2``
-when they are not the contact of a recognised tool action.
+track over the contact (judged on an object map restricted to the objects held so far; in
+metres, from the palm radius ≈ 4.3 cm) is classified by the 30-d trajectory features; each
+action gets its destructive partner at the end of contact. With the consequences package
+(option ``consequences``: auto = when importable, on, off) its events, renamed to object names
+by the colour kNN, confirm tool actions (a DIVIDE/DEFORM of the patient during the action keeps
+confidence 1, else 0.7) and its ASSEMBLE events add ``o1 Assemble o2`` when they are not the
+contact of a recognised tool action.
+
+Streaming (``LabStream``): the video is read once; frames are downscaled to the working
+resolution, and only a window of the last ``keep`` frames is held (the grasp decisions, the
+object votes and the contact tests look back at most ``min_run`` + ``window`` + a CNN batch
+frames). A triplet is yielded as soon as nothing later can come before it: the stream is
+ordered by start frame (consequences, settled with their own delay, may rarely place an
+``Assemble`` a little late).
 """
 from __future__ import annotations
 
+import heapq
 import os
+import warnings
 from collections import Counter
 from typing import Any, Iterator
 
@@ -23,24 +33,25 @@ import cv2
 import numpy as np
 
 from reasoner.errors import PerceptionError
-from reasoner.observations import Consequence, Hand, RobotGrasp
+from reasoner.observations import Consequence, ConsequenceKind, Hand, RobotGrasp, Triplet
 
-from ..hands.events import grasp_events
+from ..consequences.pipeline import WORK_PIXELS, Progress, scaled_frame, working_size
+from ..hands.events import GraspEventStream
 from ..hands.trajectory import trajectory_features
-from ..hands.video_hands import hand_patch, track_hands
-from ..consequences.pipeline import WORK_PIXELS
-from ..objects.colour_knn import nearest_object
+from ..hands.video_hands import HandTracker, hand_patch
+from ..objects.colour_knn import nearest_object, object_map
+from ..video import Frame, open_video
 from .assembly import HandEventObs, ToolAction, assemble_triplets
-from .confidence import LazyObjectMaps, ObjectViews, honest_triplets, object_names, read_working_frames
+from .confidence import ObjectViews, grasp_name, naming_calibration, object_names
 from .training import LabModels, default_lab_models
 
 PALM_RADIUS_M = 0.043   # half the palm breadth of a 19 cm hand (0.45 × 0.19 / 2)
 _OPTIONS = ("seed", "window", "min_run", "reach", "contact_px", "min_contact", "cache", "models", "consequences",
             "work_pixels", "progress")
-#: Most frames the lab pipeline keeps (at working resolution, PNG-compressed in memory: about
-#: 100 kB each, so 5400 frames — 3 minutes at 30 fps — ≈ 0.5 GB); a longer video is read up to
-#: here, with a warning.
-MAX_FRAMES = 5400
+_HANDS = (Hand.LEFT, Hand.RIGHT)
+_GAP = 10                 # frames without contact that still continue a contact run
+_VOTE_FRAMES = 5          # frames from a grasp's first over which its object is voted
+_BATCH = 8                # hand patches classified together
 
 
 def _as_int(name, value, lo):
@@ -53,64 +64,14 @@ def _as_int(name, value, lo):
     return v
 
 
-def analyse(frames: list[np.ndarray], models: LabModels, *, window: int = 5, min_run: int = 8,
-            reach: float = 3.0, contact_px: int = 3, min_contact: int = 3, consequences=()) -> dict:
-    """Everything the lab pipeline sees in ``frames``: tracks, grasp labels, events, triplets."""
-    tracks = track_hands(frames)
-    classes = models.grasp.classes
-    rest = {RobotGrasp.REST.value}
-    labels, probs = {}, {}
-    for hand, obs in tracks.items():
-        idx = [t for t, o in enumerate(obs) if o is not None]
-        lab = [None] * len(frames)
-        if idx:
-            p = models.grasp.predict_proba(np.stack([hand_patch(frames[t], obs[t], 32, skin_only=True) for t in idx]))
-            for t, row in zip(idx, p):
-                lab[t] = classes[int(np.argmax(row))]
-            probs[hand] = (idx, p)
-        labels[hand] = lab
-    omaps = LazyObjectMaps(frames, models.objects)
-    names = models.objects.classes
-    hand_events, held = [], []
-    for hand, obs in tracks.items():
-        events = grasp_events(labels[hand], rest, window=window, min_run=min_run)
-        current = None
-        for e in events:
-            if e.kind == "Grasp":
-                votes = Counter()
-                for t in range(e.frame, min(len(frames), e.frame + 5)):
-                    o = obs[t]
-                    if o is not None:
-                        name, _ = nearest_object(o.centre, omaps[t], names, reach * o.radius)
-                        if name:
-                            votes[name] += 1
-                if not votes:
-                    continue   # a grasp with no object in reach: no triplet (documented)
-                obj = votes.most_common(1)[0][0]
-                hand_events.append(HandEventObs(hand, "Grasp", obj, e.frame, votes[obj] / sum(votes.values())))
-                current = (obj, e.frame)
-            elif current is not None:
-                hand_events.append(HandEventObs(hand, "Ungrasp", current[0], e.frame))
-                held.append((hand, current[0], current[1], e.frame))
-                current = None
-        if current is not None:
-            held.append((hand, current[0], current[1], len(frames) - 1))
-    in_scene = {obj for _, obj, _, _ in held}
-    if in_scene:   # contacts are judged among the objects the hands were seen to hold
-        omaps = LazyObjectMaps(frames, models.objects, only=in_scene)
-    actions = _tool_actions(held, tracks, omaps, names, models, contact_px, min_contact)
-    # a tool action whose patient divides or deforms meanwhile is confirmed by the consequence
-    changed = [(c.objects, c.start, c.end) for c in consequences if c.kind.value in ("DIVIDE", "DEFORM")]
-    actions = [a if any(a.patient in objs and s0 <= a.end and a.start <= e0 for objs, s0, e0 in changed)
-               or not consequences else ToolAction(a.tool, a.action, a.patient, a.start, a.end, 0.7)
-               for a in actions]
-    # ASSEMBLE makes a triplet unless it is a tool action's contact between the same objects
-    merges = [c for c in consequences if c.kind.value == "ASSEMBLE" and len(c.objects) >= 2
-              and not any({c.objects[0], c.objects[1]} == {a.tool, a.patient} and c.start <= a.end
-                          and a.start <= c.end for a in actions)]
-    triplets = assemble_triplets(hand_events, actions, merges)
-    return {"tracks": tracks, "labels": labels, "probs": probs, "classes": classes, "hand_events": hand_events,
-            "held": held, "actions": actions, "triplets": triplets, "min_run": min_run}
+def _as_float(name, value) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise PerceptionError(f"lab: option {name} must be a number, got {value!r}") from None
+    if not v > 0:
+        raise PerceptionError(f"lab: option {name} must be positive, got {v}")
+    return v
 
 
 def _contact(omap, a: int, b: int, px: int) -> bool:
@@ -121,66 +82,370 @@ def _contact(omap, a: int, b: int, px: int) -> bool:
     return bool((grown & (omap == b)).any())
 
 
-def _runs(flags, min_len: int, gap: int = 10):
-    runs, start, last = [], None, None
-    for t, f in enumerate(flags):
-        if f:
-            if start is None:
-                start = t
-            elif t - last > gap + 1:
-                runs.append((start, last))
-                start = t
-            last = t
-    if start is not None:
-        runs.append((start, last))
-    return [(s, e) for s, e in runs if e - s + 1 >= min_len]
+class _Hold:
+    """One hand holding one object from ``start`` to ``end`` (None while held): the colour kNN's
+    name ``obj`` (for the object maps) and the reported ``name`` with its probability ``p``."""
+    __slots__ = ("hand", "obj", "name", "p", "start", "end")
+
+    def __init__(self, hand, obj, name, p, start):
+        self.hand, self.obj, self.name, self.p, self.start, self.end = hand, obj, name, p, start, None
 
 
-def _track_xy(obs, start, end):
-    pts = [(o.centre if o is not None else (np.nan, np.nan)) for o in obs[start:end + 1]]
-    radius = np.nanmedian([o.radius for o in obs[start:end + 1] if o is not None] or [np.nan])
-    return np.asarray(pts, float), radius
+class _Action:
+    """A recognised tool action (``action``, in the colour kNN's names) between two holds."""
+    __slots__ = ("action", "tool", "patient")
+
+    def __init__(self, action: ToolAction, tool: _Hold, patient: _Hold):
+        self.action, self.tool, self.patient = action, tool, patient
+
+    def reported(self, factor: float) -> ToolAction:
+        """As reported: the confidence ``factor`` times the naming probability of the less sure
+        of its two objects (a low confidence where a grasp abstained from naming one: the
+        trajectory, not the colour, says what the tool did)."""
+        a = self.action
+        return ToolAction(a.tool, a.action, a.patient, a.start, a.end,
+                          float(factor * min(1.0, self.tool.p, self.patient.p)))
 
 
-def _tool_actions(held, tracks, omaps, names, models, contact_px, min_contact) -> list[ToolAction]:
-    out = []
-    for i, (ha, oa, sa, ea) in enumerate(held):
-        for hb, ob, sb, eb in held[i + 1:]:
-            if ha == hb or oa == ob:
+class LabStream:
+    """The lab pipeline one frame at a time: ``step(image)`` (a frame at working resolution)
+    returns the triplets that are settled, ``finish()`` the rest. ``consequences``: a
+    ``ConsequenceStream`` fed the same frames (or None)."""
+
+    def __init__(self, models: LabModels, *, window: int = 5, min_run: int = 8, reach: float = 3.0,
+                 contact_px: int = 3, min_contact: int = 3, consequences=None, calibration=None):
+        self.models, self.reach, self.contact_px, self.min_contact = models, reach, contact_px, min_contact
+        self.min_run = min_run
+        self.cal = calibration or naming_calibration()
+        self.classes = list(models.grasp.classes)
+        self.rest_index = self.classes.index(RobotGrasp.REST.value) if RobotGrasp.REST.value in self.classes else None
+        self.names = list(models.objects.classes)
+        self.hands = HandTracker()
+        self.events = {h: GraspEventStream({RobotGrasp.REST.value}, window=window, min_run=min_run) for h in _HANDS}
+        self.tracks: dict[Hand, dict[int, Any]] = {h: {} for h in _HANDS}
+        self.probs: dict[Hand, dict[int, np.ndarray]] = {h: {} for h in _HANDS}
+        self.keep = max(64, 2 * (min_run + window + _BATCH) + _VOTE_FRAMES + 8)
+        self.images: dict[int, np.ndarray] = {}
+        self._maps: dict[tuple, np.ndarray] = {}
+        self._patches: list[tuple[Hand, int, np.ndarray]] = []
+        self._labelled = 0                                      # frames whose labels went to the events
+        self._raw: dict[Hand, list] = {h: [] for h in _HANDS}   # decided events not yet turned into triplets
+        self.current: dict[Hand, _Hold | None] = {h: None for h in _HANDS}
+        self.holds: list[_Hold] = []
+        self.in_scene: set[str] = set()
+        self._checked = 0                                       # frames whose contacts are tested
+        self._runs: dict[tuple, list] = {}                      # (hold a, hold b) -> [start, last]
+        self._actions: list[ToolAction] = []                    # awaiting the consequences of their span
+        self.actions: list[ToolAction] = []                     # every tool action reported
+        self.consequences = consequences
+        self.views = ObjectViews()
+        if consequences is not None:
+            consequences.on_frame = self.views
+        self._named: list[Consequence] = []
+        self._merges: list[Consequence] = []
+        self._heap: list = []
+        self._seq = 0
+        self.t = -1
+        self.found = 0
+
+    # ------------------------------------------------------------------ per frame
+    def step(self, image: np.ndarray) -> list[Triplet]:
+        self.t = t = self.t + 1
+        self.images[t] = image
+        self.images.pop(t - self.keep, None)
+        for key in [k for k in self._maps if k[0] <= t - self.keep]:
+            del self._maps[key]
+        for hand, obs in self.hands.step(image, t).items():
+            if obs is not None:
+                self.tracks[hand][t] = obs
+                self._patches.append((hand, t, hand_patch(image, obs, 32, skin_only=True)))
+        if self.consequences is not None:
+            self._consequences(self.consequences.step(Frame(t, image)))
+        if (t + 1) % _BATCH == 0:
+            self._classify(t + 1)
+        self._advance(final=False)
+        return self._emit(self._safe())
+
+    def finish(self) -> list[Triplet]:
+        if self.t < 0:
+            raise PerceptionError("lab: the video has no frames")
+        self._classify(self.t + 1)
+        if self.consequences is not None:
+            self._consequences(self.consequences.finish())
+        for hand in _HANDS:
+            self._raw[hand] += self.events[hand].finish()
+        self._advance(final=True)
+        return self._emit(None)
+
+    def _classify(self, upto: int) -> None:
+        """Grasp labels of the frames before ``upto`` (one CNN batch), fed to the event streams."""
+        if self._patches:
+            p = self.models.grasp.predict_proba(np.stack([x for _, _, x in self._patches]))
+            for (hand, t, _), row in zip(self._patches, p):
+                self.probs[hand][t] = row
+            self._patches = []
+        for t in range(self._labelled, upto):
+            for hand in _HANDS:
+                row = self.probs[hand].get(t)
+                label = None if row is None else self.classes[int(np.argmax(row))]
+                self._raw[hand] += self.events[hand].add(label)
+        self._labelled = max(self._labelled, upto)
+
+    def _omap(self, t: int, only=None) -> np.ndarray | None:
+        key = (t, None if only is None else frozenset(only))
+        if key not in self._maps:
+            if t not in self.images:
+                return None
+            self._maps[key] = object_map(self.images[t], self.models.objects, only=only)
+        return self._maps[key]
+
+    # ------------------------------------------------------------------ hand events
+    def _advance(self, final: bool) -> None:
+        for hand in _HANDS:
+            raw = self._raw[hand]
+            while raw:
+                e = raw[0]
+                if e.kind == "Grasp" and not final and self.t < e.frame + _VOTE_FRAMES - 1:
+                    break            # the votes need the grasp's first frames
+                raw.pop(0)
+                self._hand_event(hand, e)
+        self._contacts(final)
+        self._settle_actions(final)
+        self._settle_merges(final)
+        if self.t % 256 == 0 or final:
+            self._prune()
+
+    def _hand_event(self, hand: Hand, e) -> None:
+        if e.kind == "Grasp":
+            votes: Counter = Counter()
+            for t in range(e.frame, min(self.t + 1, e.frame + _VOTE_FRAMES)):
+                o, omap = self.tracks[hand].get(t), self._omap(t)
+                if o is not None and omap is not None:
+                    name, _ = nearest_object(o.centre, omap, self.names, self.reach * o.radius)
+                    if name:
+                        votes[name] += 1
+            if not votes:
+                return       # a grasp with no object in reach: no triplet (documented)
+            obj = votes.most_common(1)[0][0]
+            obs, omap = self.tracks[hand].get(e.frame), self._omap(e.frame)
+            if obs is None or omap is None:
+                name, p = f"unknown_g{e.frame}_unseen", 0.0
+            else:
+                name, p = grasp_name(self.images[e.frame], omap, obs, obj, self.models, self._holding(hand, e.frame),
+                                     self.cal)
+            hold = _Hold(hand, obj, name, p, e.frame)
+            self.current[hand] = hold
+            self.holds.append(hold)
+            self.in_scene.add(obj)
+            share = votes[obj] / sum(votes.values())
+            self._push(e.frame, 0, assemble_triplets([HandEventObs(hand, "Grasp", name, e.frame, float(share * p))], [])[0])
+        elif self.current[hand] is not None:
+            hold = self.current[hand]
+            hold.end = e.frame
+            self.current[hand] = None
+            self._push(e.frame, 3, assemble_triplets([HandEventObs(hand, "Ungrasp", hold.name, e.frame, float(hold.p))],
+                                                     [])[0])
+
+    def _holding(self, hand: Hand, start: int) -> float:
+        """The grasp CNN's mean probability that the hand is not at rest over the first ``min_run``
+        frames of a grasp (1 when there is no Rest class)."""
+        if self.rest_index is None:
+            return 1.0
+        rows = [self.probs[hand][t] for t in range(start, start + self.min_run) if t in self.probs[hand]]
+        return float(np.mean([1.0 - r[self.rest_index] for r in rows])) if rows else 1.0
+
+    def _frontier(self) -> int:
+        """The first frame a hand event not yet turned into a triplet can fall on."""
+        out = self._labelled
+        for hand in _HANDS:
+            out = min(out, self.events[hand].frontier)
+            if self._raw[hand]:
+                out = min(out, self._raw[hand][0].frame)
+        return out
+
+    # ------------------------------------------------------------------ tool actions
+    def _contacts(self, final: bool) -> None:
+        """Contact tests of the frames whose holds are decided (all of them when ``final``)."""
+        upto = self.t + 1 if final else min(self._frontier(), self.t + 1)
+        for t in range(self._checked, upto):
+            active = [h for h in self.holds if h.start <= t and (h.end is None or t <= h.end)]
+            for i, a in enumerate(active):
+                for b in active[i + 1:]:
+                    if a.hand == b.hand or a.obj == b.obj:
+                        continue
+                    left, right = (a, b) if a.hand == Hand.LEFT else (b, a)
+                    omap = self._omap(t, self.in_scene)
+                    if omap is not None and _contact(omap, self.names.index(left.obj), self.names.index(right.obj),
+                                                     self.contact_px):
+                        run = self._runs.get((left, right))
+                        if run is not None and t - run[1] > _GAP + 1:
+                            self._close(left, right, run)
+                            run = None
+                        if run is None:
+                            self._runs[(left, right)] = [t, t]
+                        else:
+                            run[1] = t
+        self._checked = max(self._checked, upto)
+        for (a, b), run in list(self._runs.items()):
+            over = min(e if e is not None else np.inf for e in (a.end, b.end))
+            if final or self._checked - 1 - run[1] > _GAP + 1 or self._checked - 1 >= over:
+                self._close(a, b, run)
+
+    def _close(self, a: _Hold, b: _Hold, run) -> None:
+        del self._runs[(a, b)]
+        rs, re_ = run
+        if re_ - rs + 1 < self.min_contact:
+            return
+        action = self._tool_action(a, b, rs, re_)
+        if action is not None:
+            self._actions.append(action)
+
+    def _track_xy(self, hand, start, end):
+        obs = [self.tracks[hand].get(t) for t in range(start, end + 1)]
+        pts = [(o.centre if o is not None else (np.nan, np.nan)) for o in obs]
+        radius = np.nanmedian([o.radius for o in obs if o is not None] or [np.nan])
+        return np.asarray(pts, float), radius
+
+    def _tool_action(self, a: _Hold, b: _Hold, rs: int, re_: int) -> ToolAction | None:
+        """The action of the contact ``rs``..``re_`` between the objects of holds a (left hand) and b."""
+        tr_a, ra = self._track_xy(a.hand, rs, re_)
+        tr_b, rb = self._track_xy(b.hand, rs, re_)
+        move = lambda tr: float(np.nansum(np.linalg.norm(np.diff(tr, axis=0), axis=1)))  # noqa: E731
+        if move(tr_a) >= move(tr_b):
+            tool, patient, tool_tr, other_tr, r = a, b, tr_a, tr_b, ra
+        else:
+            tool, patient, tool_tr, other_tr, r = b, a, tr_b, tr_a, rb
+        if not np.isfinite(r) or r <= 0 or np.isfinite(tool_tr).all(axis=1).sum() < 2 \
+                or np.isfinite(other_tr).all(axis=1).sum() < 2:
+            return None
+        m_per_px = PALM_RADIUS_M / r
+        to_world = lambda tr: np.stack([tr[:, 0], -tr[:, 1]], axis=1) * m_per_px  # noqa: E731  x across, z up
+        left, right = (to_world(tool_tr), to_world(other_tr)) if tool.hand == Hand.LEFT else \
+            (to_world(other_tr), to_world(tool_tr))
+        # the classifier was trained with the tool in the right hand: mirror a left-hand tool
+        if tool.hand == Hand.LEFT:
+            left, right = right * np.array([-1, 1]), left * np.array([-1, 1])
+        action = self.models.actions.predict(trajectory_features(left, right))[0]
+        return _Action(ToolAction(tool.obj, action, patient.obj, rs, re_), tool, patient)
+
+    def _delay(self) -> int:
+        return self.consequences.delay if self.consequences is not None else 0
+
+    def _settle_actions(self, final: bool) -> None:
+        """A tool action is reported once the consequences of its span are settled: a DIVIDE or
+        DEFORM of its patient meanwhile keeps its confidence, none makes it 0.7 of it."""
+        keep = []
+        for x in self._actions:
+            a = x.action
+            if not final and self.t < a.end + self._delay():
+                keep.append(x)
                 continue
-            s, e = max(sa, sb), min(ea, eb)
-            if e - s + 1 < min_contact:
+            confirmed = not self._named or any(
+                a.patient in c.objects and c.start <= a.end and a.start <= c.end for c in self._named
+                if c.kind.value in ("DIVIDE", "DEFORM"))
+            self.actions.append(a)
+            self._push_all(assemble_triplets([], [x.reported(1.0 if confirmed else 0.7)]))
+        self._actions = keep
+
+    # ------------------------------------------------------------------ consequences
+    def _consequences(self, found) -> None:
+        """Consequences renamed to object names (``object_names`` over the views so far: the
+        colour kNN's calibrated majority, else ``unknown_<id>_<colour>_<shape>``), the score
+        multiplied by the naming confidence."""
+        found = list(found)
+        if not found:
+            return
+        names = object_names(self.views, self.models, self.cal)
+        for c in found:
+            objs = tuple(dict.fromkeys(names[o][0] for o in c.objects if o in names))
+            if not objs:
                 continue
-            ia, ib = names.index(oa), names.index(ob)
-            flags = [False] * len(omaps)
-            for t in range(s, e + 1):
-                flags[t] = _contact(omaps[t], ia, ib, contact_px)
-            for rs, re_ in _runs(flags, min_contact):
-                tr_a, ra = _track_xy(tracks[ha], rs, re_)
-                tr_b, rb = _track_xy(tracks[hb], rs, re_)
-                move = lambda tr: float(np.nansum(np.linalg.norm(np.diff(tr, axis=0), axis=1)))  # noqa: E731
-                if move(tr_a) >= move(tr_b):
-                    tool, patient, tool_hand, tool_tr, other_tr, r = oa, ob, ha, tr_a, tr_b, ra
-                else:
-                    tool, patient, tool_hand, tool_tr, other_tr, r = ob, oa, hb, tr_b, tr_a, rb
-                if not np.isfinite(r) or r <= 0 or np.isfinite(tool_tr).all(axis=1).sum() < 2 \
-                        or np.isfinite(other_tr).all(axis=1).sum() < 2:
-                    continue
-                m_per_px = PALM_RADIUS_M / r
-                to_world = lambda tr: np.stack([tr[:, 0], -tr[:, 1]], axis=1) * m_per_px  # noqa: E731  x across, z up
-                left, right = (to_world(tool_tr), to_world(other_tr)) if tool_hand == Hand.LEFT else \
-                    (to_world(other_tr), to_world(tool_tr))
-                # the classifier was trained with the tool in the right hand: mirror a left-hand tool
-                if tool_hand == Hand.LEFT:
-                    left, right = right * np.array([-1, 1]), left * np.array([-1, 1])
-                action = models.actions.predict(trajectory_features(left, right))[0]
-                out.append(ToolAction(tool, action, patient, rs, re_))
-    return out
+            conf = min([names[o][1] for o in c.objects if o in names] + [1.0])
+            named = Consequence(kind=c.kind, objects=objs, start=c.start, end=c.end, score=float(c.score * conf))
+            self._named.append(named)
+            if named.kind == ConsequenceKind.ASSEMBLE and len(objs) >= 2:
+                self._merges.append(named)
+
+    def _settle_merges(self, final: bool) -> None:
+        """An ASSEMBLE makes a triplet unless it is a tool action's contact between the same
+        objects (decided once no contact run that could be one is open)."""
+        keep = []
+        for c in self._merges:
+            pair = {c.objects[0], c.objects[1]}
+            pending = self._checked <= c.end or any({a.obj, b.obj} == pair for a, b in self._runs) \
+                or any({x.action.tool, x.action.patient} == pair for x in self._actions)
+            if pending and not final:
+                keep.append(c)
+                continue
+            if not any({c.objects[0], c.objects[1]} == {a.tool, a.patient} and c.start <= a.end and a.start <= c.end
+                       for a in self.actions):
+                self._push_all(assemble_triplets([], [], [c]))
+        self._merges = keep
+
+    # ------------------------------------------------------------------ output
+    def _push_all(self, triplets: list[Triplet]) -> None:
+        """A tool action's (or ASSEMBLE's) triplet and its destructive partner, in that order."""
+        for rank, tr in enumerate(triplets, start=1):
+            self._push(tr.start, rank, tr)
+
+    def _push(self, frame: int, rank: int, triplet: Triplet) -> None:
+        heapq.heappush(self._heap, (frame, rank, self._seq, triplet))
+        self._seq += 1
+
+    def _safe(self) -> int:
+        """Every triplet still to come starts at this frame or later."""
+        safe = min(self._frontier(), self._checked)
+        safe = min([safe] + [r[0] for r in self._runs.values()] + [x.action.start for x in self._actions]
+                   + [c.start for c in self._merges])
+        if self.consequences is not None:   # an ASSEMBLE settles its delay after its end
+            safe = min(safe, self.t - 2 * self._delay())
+        return safe
+
+    def _emit(self, safe: int | None) -> list[Triplet]:
+        out = []
+        while self._heap and (safe is None or self._heap[0][0] < safe):
+            out.append(heapq.heappop(self._heap)[3])
+        self.found += len(out)
+        return out
+
+    def _prune(self) -> None:
+        """Forget per-frame hand data no later decision can look at."""
+        opened = [h.start for h in self.current.values() if h is not None] + [r[0] for r in self._runs.values()]
+        horizon = min([self._frontier(), self._checked] + opened) - self.keep
+        for hand in _HANDS:
+            for d in (self.tracks[hand], self.probs[hand]):
+                for t in [t for t in d if t < horizon]:
+                    del d[t]
+
+
+def analyse(frames, models: LabModels, *, consequences: bool = False, **params) -> list[Triplet]:
+    """The lab triplets of a list of frames (at the resolution they have), with the consequence
+    detector when ``consequences``."""
+    if not len(frames):
+        raise PerceptionError("lab: the video has no frames")
+    stream = _consequence_stream(tuple(frames[0].shape[1::-1]), bool(consequences), required=bool(consequences))
+    lab = LabStream(models, consequences=stream, **params)
+    out = [tr for image in frames for tr in lab.step(image)]
+    return out + lab.finish()
+
+
+def _consequence_stream(work, wanted: bool, required: bool):
+    if not wanted:
+        return None
+    try:
+        from ..consequences.pipeline import ConsequenceStream
+    except ImportError:
+        if required:
+            raise PerceptionError("lab: consequences=on but the consequences package is not importable") from None
+        return None
+    return ConsequenceStream(work)
 
 
 class LabPipeline:
-    """``mirror observe lab VIDEO``: Triplets from a lab video (options: seed, window, min_run,
-    reach, contact_px, min_contact, cache = folder for the trained grasp CNN)."""
+    """``mirror observe lab VIDEO``: Triplets from a lab video, streamed as they are found
+    (options: seed, window, min_run, reach, contact_px, min_contact, cache = folder for the
+    trained grasp CNN, consequences = auto/on/off, work_pixels = working resolution in pixels,
+    0 = native, progress = a progress line on stderr even when it is not a terminal)."""
     name = "lab"
     api_version = 1
 
@@ -197,45 +462,28 @@ class LabPipeline:
         mode = str(options.get("consequences", "auto"))
         if mode not in ("auto", "on", "off"):
             raise PerceptionError(f"lab: option consequences must be auto, on or off, got {mode!r}")
-        work = _as_int("work_pixels", options.get("work_pixels", WORK_PIXELS), 0)
+        work_pixels = _as_int("work_pixels", options.get("work_pixels", WORK_PIXELS), 0)
         progress = str(options.get("progress", "0")).lower() in ("1", "true", "yes", "on")
-        frames = read_working_frames(source, work, max_frames=MAX_FRAMES, progress=progress)
+        video = open_video(source)          # checked before any model is loaded
+        scale, work = working_size(video.size, work_pixels)
+        bar = Progress(video.frame_count, "lab", force=progress)
+        bar.say("loading models")
         models = options.get("models") or default_lab_models(
             seed, cache=options.get("cache", os.environ.get("MIRROR_CACHE", ".mirror-cache")))
-        consequences = [] if mode == "off" else named_consequences(frames, models, required=mode == "on")
-        result = analyse(frames, models, consequences=consequences, **params)
-        yield from honest_triplets(result["triplets"], models, frames, result)
-
-
-def _as_float(name, value) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise PerceptionError(f"lab: option {name} must be a number, got {value!r}") from None
-    if not v > 0:
-        raise PerceptionError(f"lab: option {name} must be positive, got {v}")
-    return v
-
-
-def named_consequences(frames, models: LabModels, required: bool = False) -> list:
-    """The consequences package's events on ``frames`` with its tracker ids renamed to object
-    names (``object_names``: the colour kNN's calibrated majority, else ``unknown_<id>_<colour>_<shape>``);
-    the score is multiplied by the naming confidence. [] when the package is absent (an error
-    when ``required``)."""
-    try:
-        from ..consequences import stream_consequences
-    except ImportError:
-        if required:
-            raise PerceptionError("lab: consequences=on but the consequences package is not importable") from None
-        return []
-    seen = ObjectViews()
-    found = list(stream_consequences(frames, work_pixels=None, on_frame=seen))
-    names = object_names(seen, models)
-    out = []
-    for c in found:
-        objs = tuple(dict.fromkeys(names[o][0] for o in c.objects if o in names))
-        if objs:
-            conf = min([names[o][1] for o in c.objects if o in names] + [1.0])
-            out.append(Consequence(kind=c.kind, objects=objs, start=c.start, end=c.end,
-                                   score=float(c.score * conf)))
-    return out
+        lab = LabStream(models, consequences=_consequence_stream(work, mode != "off", mode == "on"), **params)
+        n = 0
+        try:
+            try:
+                for frame in video:
+                    yield from lab.step(scaled_frame(frame, scale).image)
+                    n += 1
+                    bar.update(n, lab.found, "tracking hands and objects")
+            except PerceptionError as exc:
+                if n == 0 or "ended early" not in str(exc):
+                    raise
+                warnings.warn(f"lab: {exc}; the triplets are those of the {n} frames read", RuntimeWarning,
+                              stacklevel=2)
+            bar.update(n, lab.found, "finishing")
+            yield from lab.finish()
+        finally:
+            bar.done(lab.found)

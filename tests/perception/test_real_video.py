@@ -2,7 +2,6 @@
 memory, abstention. The real clips live in ../shared/realdata (never committed): tests that need
 them skip when it is absent."""
 import io
-import warnings
 from itertools import islice
 from pathlib import Path
 
@@ -15,13 +14,10 @@ from perception_plugins.consequences.pipeline import Progress, working_scale
 from perception_plugins.pipelines.confidence import (
     NamingCalibration,
     ObjectViews,
-    WorkingFrames,
     describe,
     object_names,
-    read_working_frames,
 )
 from perception_plugins.video import open_video
-from reasoner.errors import PerceptionError
 
 REAL = Path(__file__).resolve().parents[3] / "shared" / "realdata" / "videos"
 CUPS = REAL / "sam2_02_cups_shuffle.mp4"
@@ -42,21 +38,6 @@ def test_progress_only_on_a_terminal_unless_forced():
     bar.done(1)
     assert quiet.getvalue() == ""
     assert "frame 5/10" in loud.getvalue() and "per CPU second" in loud.getvalue()
-
-
-def test_working_frames_are_downscaled_and_compressed(tmp_path):
-    frames = [np.full((540, 960, 3), (i * 20) % 255, np.uint8) for i in range(5)]
-    wf = read_working_frames(frames, 320 * 240)
-    assert len(wf) == 5 and wf[0].shape[:2] == (round(540 * wf.scale), round(960 * wf.scale))
-    assert wf.nbytes < 5 * wf[0].nbytes / 10           # kept compressed (flat frames: PNG packs them tight)
-    assert int(np.median(wf[3])) == 60
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        short = read_working_frames(frames, None, max_frames=3)
-    assert len(short) == 3 and "first 3 frames" in str(caught[0].message)
-    with pytest.raises(PerceptionError, match="no frames"):
-        read_working_frames([], None)
-    assert isinstance(WorkingFrames(), WorkingFrames)
 
 
 def test_describe_colour_and_shape():

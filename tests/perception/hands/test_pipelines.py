@@ -97,3 +97,21 @@ def test_object_map_restricted_to_named_classes(video):
     om = object_map(frame, knn, only={"Cucumber"})
     knife = knn.classes.index("Knife")
     assert not (om == knife).any() and (om != BACKGROUND).any()
+
+
+@pytest.mark.slow
+def test_lab_pipeline_streams_triplets_while_reading(models, video):
+    """The first triplet comes out before the last frame is read (a frame window, not the video)."""
+    from perception_plugins.video import open_video
+    frames = [f.image for f in open_video(str(video[0]))]
+    read = []
+
+    def source():
+        for image in frames:
+            read.append(1)
+            yield image
+    stream = LabPipeline().observe(source(), models=models, consequences="off")
+    first = next(stream)
+    assert isinstance(first, Triplet) and len(read) < len(frames)
+    rest = list(stream)
+    assert [t.start for t in [first] + rest] == sorted(t.start for t in [first] + rest)

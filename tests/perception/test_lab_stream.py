@@ -1,0 +1,133 @@
+"""The streaming lab pipeline (issue 23 item 5, issue 25 'start-up and silence'): grasp events
+decided one label at a time, a bounded frame window, progress with stage and ETA, and a
+truncated video read as far as it goes."""
+import io
+import random
+import warnings
+
+import cv2
+import numpy as np
+import pytest
+
+from perception_plugins.consequences.pipeline import Progress
+from perception_plugins.grasp.patches import grasp_classes
+from perception_plugins.hands.events import GraspEventStream, grasp_events
+from perception_plugins.objects.colour_knn import fit_colour_knn
+from perception_plugins.pipelines.lab import LabPipeline, LabStream
+from perception_plugins.pipelines.training import LabModels
+from perception_plugins.tracking.colour import n_bins
+from perception_plugins.video import write_video
+from reasoner.errors import PerceptionError
+from reasoner.observations import RobotGrasp
+
+
+def _labels(rng, n):
+    out, cur = [], rng.choice("rgh")
+    for _ in range(n):
+        if rng.random() < 0.15:
+            cur = rng.choice("rgh")
+        out.append(None if rng.random() < 0.1 else (cur if rng.random() < 0.85 else rng.choice("rgh")))
+    return out
+
+
+def test_streamed_grasp_events_are_the_batch_events():
+    rng = random.Random(0)
+    for _ in range(800):
+        labels = _labels(rng, rng.randint(0, 50))
+        window, min_run, rest = rng.randint(1, 7), rng.randint(1, 9), rng.choice(["r", {"r", "h"}])
+        batch = [(e.frame, e.kind) for e in grasp_events(labels, rest, window=window, min_run=min_run)]
+        stream, got = GraspEventStream(rest, window=window, min_run=min_run), []
+        for label in labels:
+            before = stream.frontier
+            new = stream.add(label)
+            assert all(e.frame >= before for e in new)     # nothing lands before the announced frontier
+            got += new
+        got += stream.finish()
+        assert [(e.frame, e.kind) for e in got] == batch, (labels, window, min_run)
+
+
+def test_stream_decides_a_long_run_before_the_video_ends():
+    stream = GraspEventStream("r", window=1, min_run=3)
+    out = [e for label in "rrrrgggg" for e in stream.add(label)]
+    assert [(e.frame, e.kind) for e in out] == [(4, "Grasp")]     # decided at its third frame, not at the end
+
+
+class _Grasp:
+    classes = grasp_classes("robot6")
+
+    def predict_proba(self, x):
+        p = np.zeros((len(x), len(self.classes)))
+        p[:, self.classes.index(RobotGrasp.REST.value)] = 1.0
+        return p
+
+
+class _Actions:
+    def predict(self, x):
+        return ["Cut"] * len(x)
+
+
+def _models():
+    rng = np.random.default_rng(0)
+    hists = rng.random((6, n_bins(False)))
+    hists /= hists.sum(axis=1, keepdims=True)
+    return LabModels(_Grasp(), fit_colour_knn(hists, ["Cup", "Cup", "Knife", "Knife", "Plate", "Plate"]), _Actions())
+
+
+def _frames(n, size=(96, 72)):
+    rng = np.random.default_rng(1)
+    out = []
+    for i in range(n):
+        img = np.full((size[1], size[0], 3), 180, np.uint8)
+        cv2.circle(img, (10 + i % 70, 36), 9, (60, 120, 200), -1)      # a skin-coloured blob moving
+        out.append(np.clip(img + rng.integers(0, 8, img.shape), 0, 255).astype(np.uint8))
+    return out
+
+
+def test_lab_stream_keeps_a_bounded_window():
+    lab = LabStream(_models())
+    peak = 0
+    for image in _frames(400):
+        lab.step(image)
+        peak = max(peak, len(lab.images), len(lab._maps))
+    lab.finish()
+    assert peak <= lab.keep < 400
+    # per-frame hand data is forgotten behind the decisions (pruned every 256 frames)
+    assert all(len(lab.tracks[h]) <= 256 + lab.keep for h in lab.tracks)
+
+
+def test_lab_stream_with_no_frames_is_an_error():
+    with pytest.raises(PerceptionError, match="no frames"):
+        LabStream(_models()).finish()
+
+
+def test_progress_shows_stage_and_time_left():
+    out = io.StringIO()
+    bar = Progress(100, "lab", force=True, stream=out, every=0.0)
+    bar.say("loading models")
+    bar.update(25, 2, "tracking")
+    bar.done(2)
+    text = out.getvalue()
+    assert "lab: loading models" in text and "tracking, frame 25/100, 2 found" in text and "ETA" in text
+    assert text.endswith("\n") and "done" in text
+    quiet = io.StringIO()
+    Progress(100, "lab", stream=quiet).say("loading models")
+    assert quiet.getvalue() == ""              # not a terminal: nothing
+
+
+def test_truncated_video_gives_a_warning_and_the_frames_read(tmp_path):
+    path = write_video(tmp_path / "clip.avi", _frames(60))
+    data = path.read_bytes()
+    cut = tmp_path / "cut.avi"
+    cut.write_bytes(data[: len(data) * 2 // 3])
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        list(LabPipeline().observe(str(cut), models=_models(), consequences="off"))
+    msgs = [str(w.message) for w in caught if "ended early" in str(w.message)]
+    assert msgs and "frames read" in msgs[0]
+
+
+def test_not_a_video_is_one_clear_error(tmp_path):
+    bad = tmp_path / "notes.mp4"
+    bad.write_text("this is not a video\n", encoding="utf-8")
+    with pytest.raises(PerceptionError, match="cannot read this file as a video|no frames|ended early"):
+        list(LabPipeline().observe(str(bad), models=_models()))
