@@ -242,9 +242,9 @@ def template_genlex(tokens, templates, max_words: int = 3) -> list[LexicalEntry]
     return out
 
 
-def _known(lexicon, tokens, target, weights, beam, typed=None, unary=()) -> dict:
+def _known(lexicon, tokens, target, weights, beam, typed=None, unary=(), rules=None) -> dict:
     """Items over every span from a target-constrained beam chart of the current lexicon."""
-    chart = build_chart(lexicon, tokens, weights=weights, rules=(">", "<", ">B", "<B"),
+    chart = build_chart(lexicon, tokens, weights=weights, rules=rules,
                         policy=ChartPolicy(beam=beam, skip=False, target=target, typed=typed,
                                            unary=unary))
     return {span: list(cell.values())[:8] for span, cell in chart.cells.items() if cell}
@@ -273,13 +273,15 @@ def is_identity(t: Term) -> bool:
 
 def inverse_genlex(lexicon, tokens, target: Term, weights: dict, *, max_words: int = 3,
                    beam: int = 20, depth: int = 3, roots=("S",),
-                   max_nodes: int = 400, typed=None, unary=()) -> list[LexicalEntry]:
+                   max_nodes: int = 400, typed=None, unary=(),
+                   rules=(">", "<", ">B", "<B")) -> list[LexicalEntry]:
     """Inverse-λ GENLEX: entries for unknown spans found by splitting known items off the
     target, recursively (``depth`` splits), keeping spans of ≤ ``max_words`` tokens; at most
     ``max_nodes`` (span, category, meaning) goals are expanded (a bound on the search).
-    ``typed``, ``unary``: for the known items' chart (see :class:`.chart.ChartPolicy`)."""
+    ``typed``, ``unary``, ``rules``: for the known items' beam chart (see
+    :class:`.chart.ChartPolicy`)."""
     tokens = tuple(tokens)
-    known = _known(lexicon, tokens, target, weights, beam, typed, unary)
+    known = _known(lexicon, tokens, target, weights, beam, typed, unary, rules)
     out: dict[LexicalEntry, None] = {}
     seen = set()
 

@@ -302,7 +302,7 @@ def _candidates(kind, lex, ex, weights, s: "Settings", factored: bool, memo: dic
         else:
             cands = [e for e in inverse_genlex(lex, ex.tokens, ex.semantics, weights,
                                                max_words=s.max_words, depth=s.inverse_depth,
-                                               typed=typed, unary=unary)
+                                               typed=typed, unary=unary, rules=RULES)
                      if _slashes(e.category) <= s.max_slashes]
         out = _as_factored(cands, kind) if factored else cands
     memo[kind] = out
