@@ -170,11 +170,19 @@ def instruction_lexicon(objects_lexicon, grammar=INSTRUCTION_LEXICON):
 
 
 def _tokens(text: str) -> list[Token]:
-    """Words with their columns; a final full stop is dropped, one between sentences reads "then"."""
+    """Words with their columns; a final full stop is dropped, one between sentences reads "then"
+    (and a "Then" starting the next sentence is that same "then")."""
     toks = [Token(m.group().lower(), m.start() + 1) for m in _TOKEN.finditer(text)]
     while toks and toks[-1].word == ".":
         toks.pop()
-    return [Token("then", t.column) if t.word in (".", ";") else t for t in toks]
+    out: list[Token] = []
+    for t in toks:
+        if t.word in (".", ";"):
+            t = Token("then", t.column)
+        elif t.word == "then" and out and out[-1].word == "then" and text[out[-1].column - 1] in ".;":
+            continue
+        out.append(t)
+    return out
 
 
 def _is_verb(entry) -> bool:
@@ -232,26 +240,104 @@ def _instrument_check(mind, ins: Instruction):
 
 
 def _resolve(tokens: list[Token], lexicon, text: str) -> tuple[list[Token], list[tuple[int, str]]]:
-    """Pronouns replaced by the last mentioned patient (the first object after the latest verb)."""
+    """Pronouns replaced by the last mentioned patient: the first object after the latest verb
+    ("it"), or with "them" all the objects coordinated with it ("cut the tomato and the cucumber,
+    then put them on the plate")."""
     out, notes = [], []
-    patient, expecting = None, False
+    patients: list[str] = []
+    phase = None   # "verb": a verb seen, its patient not yet; "phrase"/"and": in the patient's phrase
     for t in tokens:
         entries = _entries(lexicon, t.word)
         if t.word in PRONOUNS and not any(_is_object(e) for e in entries):
-            if patient is None:
+            if not patients:
                 raise InstructionError(f"'{t.word}' refers to nothing: no object was acted on before it "
                                        "(it means the last mentioned patient)",
                                        source="<instruction>", line=1, column=t.column, text=text)
-            notes.append((t.column, f"{t.word} (column {t.column}) -> {patient}"))
-            out.append(Token(patient, t.column))
-            expecting = False
+            these = patients if t.word == "them" else patients[:1]
+            notes.append((t.column, f"{t.word} (column {t.column}) -> {' and '.join(these)}"))
+            for n, word in enumerate(these):
+                out += [Token("and", t.column), Token("the", t.column)] if n else []
+                out.append(Token(word, t.column))
+            phase = None
             continue
+        determiner = any(str(e.category) == "NP/N" for e in entries)
         if any(_is_verb(e) for e in entries):
-            expecting = True
-        elif expecting and any(_is_object(e) for e in entries):
-            patient, expecting = t.word, False
+            phase = "verb"
+        elif phase in ("verb", "and") and any(_is_object(e) for e in entries):
+            patients = [t.word] if phase == "verb" else patients + [t.word]
+            phase = "phrase"
+        elif phase == "phrase":
+            phase = "and" if t.word == "and" else None
+        elif phase == "and" and not determiner:
+            phase = None
         out.append(t)
     return out, notes
+
+
+def _fill_ellipsis(tokens: list[Token], lexicon) -> tuple[list[Token], list[tuple[int, str]]]:
+    """A clause after "then" that starts with its object ("Put the apple in the bowl. Then the
+    lemon.") gets the verb of the latest clause with a verb and, when it says no more, that clause's
+    words after its object ("put the lemon in the bowl"); a note per clause filled."""
+    def kind(t: Token) -> str:
+        entries = _entries(lexicon, t.word)
+        if any(_is_verb(e) for e in entries):
+            return "verb"
+        if any(_is_object(e) for e in entries) or t.word in PRONOUNS:
+            return "object"
+        return "det" if any(str(e.category) == "NP/N" for e in entries) else "other"
+
+    def object_end(seg: list[Token], j: int) -> int:
+        """The index after the object phrase starting at j (det? object (and det? object)*), or j."""
+        k, end = j, j
+        while True:
+            k += k < len(seg) and kind(seg[k]) == "det"
+            if k >= len(seg) or kind(seg[k]) != "object":
+                return end
+            end = k = k + 1
+            if k < len(seg) and seg[k].word == "and" and k + 1 < len(seg) and kind(seg[k + 1]) in ("det", "object"):
+                k += 1
+                continue
+            return end
+
+    segments: list[list[Token]] = [[]]
+    for t in tokens:
+        if t.word == "then":
+            segments.append([t])
+        else:
+            segments[-1].append(t)
+    out, notes = [], []
+    verb, rest = None, []
+    for seg in segments:
+        head = 1 if seg and seg[0].word == "then" else 0
+        body = seg[head:]
+        verbs = [i for i, t in enumerate(body) if kind(t) == "verb"]
+        if verbs:
+            v = verbs[-1]
+            end = object_end(body, v + 1)
+            stop = next((i for i in range(end, len(body)) if body[i].word in ("and", ",")), len(body))
+            verb, rest = body[v].word, [t.word for t in body[end:stop]]
+        elif head and verb is not None and body and kind(body[0]) in ("det", "object"):
+            end = object_end(body, 0)
+            if end:
+                tail = body[end:]
+                own = [t for t in tail if t.word not in ("and", ",")]
+                col = body[0].column
+                filled = [Token(verb, col), *body[:end], *([] if own else [Token(w, col) for w in rest]), *tail]
+                words = [t.word for t in filled]
+                while words and words[-1] in ("and", ","):
+                    words.pop()
+                notes.append((col, f"ellipsis (column {col}) -> {' '.join(words)}"))
+                body = filled
+        out += seg[:head] + body
+    return out, notes
+
+
+def resolve(tokens: list[Token], lexicon, text: str) -> tuple[list[Token], tuple[tuple[int, str], ...]]:
+    """Elided verbs filled in, then pronouns resolved (:func:`_fill_ellipsis`, :func:`_resolve`):
+    the words the grammar parses, and a (column, note) for each word supplied."""
+    tokens, elided = _fill_ellipsis(tokens, lexicon)
+    tokens, referents = _resolve(tokens, lexicon, text)
+    return tokens, tuple(sorted(elided + referents))
 
 
 def _verb_templates(lexicon) -> dict:
@@ -422,8 +508,8 @@ def prepare(mind, text: str, objects=(), grammar=None) -> Prepared:
             unseen = " (and WordNet relates it to none of the grammar's verbs)" if lexicon.generalize else ""
             raise _error_at(f"unknown word {t.word!r}: neither an object the mind knows nor a word of the "
                             f"instruction grammar{unseen}{hint}", t, text)
-    tokens, referents = _resolve(tokens, lexicon, text)
-    return Prepared(text, lexicon, tuple(tokens), tuple(referents), tuple(objects), generalised)
+    tokens, referents = resolve(tokens, lexicon, text)
+    return Prepared(text, lexicon, tuple(tokens), referents, tuple(objects), generalised)
 
 
 def read_prepared(mind, prep: Prepared, tokens=None, text: str | None = None) -> Instruction:

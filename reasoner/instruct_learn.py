@@ -9,7 +9,8 @@ held out by verb) and, optionally, ``objects`` present besides those named.
 (``reasoner.ccg.learner.train``, what ``mirror learn`` runs: GENLEX by inverse-λ, then SGD) from
 the syntax-only seed ``corpora/instructions/seed-syntax.ccg`` (closed-class words, no verb) with
 the Mind's objects as nouns. Each training text is tokenised as :func:`reasoner.instruct.read_instruction`
-tokenises it, "it" resolved to the last patient (a word the seed does not know is a verb). The
+tokenises it, elided verbs filled in and "it" resolved to the last patient (a word the seed does
+not know is a verb). The
 learned lexicon records ``generalize wordnet``: read with it, an unseen verb borrows the entry of
 its nearest learned verb (``reasoner/instruct.py``). :func:`evaluate` reads each pair with a
 grammar and scores the meaning by exact match (α-equivalence of β-normal terms).
@@ -115,13 +116,14 @@ def seed_lexicon(mind, path=SEED):
 
 
 def training_examples(pairs, seed) -> tuple:
-    """``reasoner.ccg.training.Example`` values: the pairs' texts tokenised and "it" resolved as
-    ``read_instruction`` does (against ``seed``, whose unknown words are verbs)."""
+    """``reasoner.ccg.training.Example`` values: the pairs' texts tokenised, elided verbs filled
+    in and "it" resolved as ``read_instruction`` does (against ``seed``, whose unknown words are
+    verbs)."""
     from .ccg.training import example
-    from .instruct import _resolve, _tokens
+    from .instruct import _tokens, resolve
     out = []
     for p in pairs:
-        tokens, _ = _resolve(_tokens(p.text), seed, p.text)
+        tokens, _ = resolve(_tokens(p.text), seed, p.text)
         out.append(example([t.word for t in tokens], p.semantics, p.id, p.location))
     return tuple(out)
 

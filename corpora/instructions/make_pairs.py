@@ -75,6 +75,13 @@ FRAMES = [
     ("{v0} the {f} and {v1} the {f2}", "divided({f}) & divided({f2})", [DIVIDE, DIVIDE]),
     ("{v0} the {x} in the {c} then {v1} the {c} with the {o}", "then(contained({c},{x}),moved({c}))", [HIDE, PUSH]),
     ("{v0} the {x} under the {c} then {v1} it", "then(contained({c},{x}),appear({x}))", [HIDE, UNCOVER]),
+    # coordinated objects, "them", and a verb left out after "then" (ellipsis)
+    ("{v0} the {f} and the {f2}", "divided({f}) & divided({f2})", [DIVIDE]),
+    ("{v0} the {x} and the {f} in the {c}", "contained({c},{x}) & contained({c},{f})", [PLACE]),
+    ("{v0} the {f} and the {f2}, then {v1} them on the {s}",
+     "then((divided({f}) & divided({f2})),(on_top({f},{s}) & on_top({f2},{s})))", [DIVIDE, PLACE]),
+    ("{V0} the {x} in the {c}. Then the {f}.", "then(contained({c},{x}),contained({c},{f}))", [PLACE]),
+    ("{v0} the {f}, then the {f2}", "then(divided({f}),divided({f2}))", [DIVIDE]),
 ]
 
 TRAIN_PER_VERB = 4   # instances of a frame per training verb (a pair of verbs: per verb of its first slot)

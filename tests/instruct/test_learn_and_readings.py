@@ -136,3 +136,43 @@ def test_repl_instruct_shows_readings_and_plan():
     assert "objects: ball, bowl" in out and "Uncover(bowl, ball)" in out
     with pytest.raises(ValidationError, match="usage: instruct"):
         s.run("instruct  ")
+
+
+COORDINATION_AND_ELLIPSIS = [
+    ("cut the tomato and the cucumber", "divided(tomato) & divided(cucumber)", ()),
+    ("put the apple and the lemon in the bowl", "contained(bowl,apple) & contained(bowl,lemon)", ()),
+    # "them" is every coordinated patient, "it" the first
+    ("cut the tomato and the cucumber then put them on the plate",
+     "then((divided(tomato) & divided(cucumber)),(on_top(tomato,plate) & on_top(cucumber,plate)))",
+     ("them (column 42) -> tomato and cucumber",)),
+    ("cut the tomato and the cucumber then put it on the plate",
+     "then((divided(tomato) & divided(cucumber)),on_top(tomato,plate))", ("it (column 42) -> tomato",)),
+    # ellipsis: the verb (and, when the clause says no more, its place) of the clause before
+    ("Put the apple in the bowl. Then the lemon.", "then(contained(bowl,apple),contained(bowl,lemon))",
+     ("ellipsis (column 33) -> put the lemon in the bowl",)),
+    ("put the apple in the bowl then the lemon in the jar", "then(contained(bowl,apple),contained(jar,lemon))",
+     ("ellipsis (column 32) -> put the lemon in the jar",)),
+    ("Cut the tomato, then the cucumber.", "then(divided(tomato),divided(cucumber))",
+     ("ellipsis (column 22) -> cut the cucumber",)),
+    # the object of a filled-in clause is the patient "it" refers to
+    ("Put the tomato on the plate. Then the cucumber. Cut it.",
+     "then(on_top(tomato,plate),then(on_top(cucumber,plate),divided(cucumber)))",
+     ("ellipsis (column 35) -> put the cucumber on the plate", "it (column 53) -> cucumber")),
+    # a sentence starting with "Then" after a full stop: one "then" (was: cannot place 'then then')
+    ("Cut the tomato. Then put it in the bowl.", "then(divided(tomato),contained(bowl,tomato))",
+     ("it (column 26) -> tomato",)),
+]
+
+
+@pytest.mark.parametrize("text,meaning,notes", COORDINATION_AND_ELLIPSIS)
+def test_coordination_them_and_ellipsis(mind, text, meaning, notes):
+    ins = read_instruction(mind, text)
+    assert str(ins.meaning) == meaning and ins.readings == 1
+    assert ins.referents == notes
+
+
+def test_ellipsis_needs_a_verb_before(mind):
+    with pytest.raises(InstructionError, match="cannot read the instruction 'then the lemon'"):
+        read_instruction(mind, "then the lemon")
+    with pytest.raises(InstructionError, match="'then then'"):   # typed twice: still an error
+        read_instruction(mind, "cut the tomato then then push it")
