@@ -492,6 +492,14 @@ class _Search:
 # Measured and left out: greedy shortening (dropping commands that still replay) never shortened
 # a plan after step 4 and cost up to 2 s; two spares per kind instead of one gave longer plans
 # (80 against 78 commands on 8 tasks) more slowly; a slack of 2 steps: 79 commands.
+# The solver configuration (benchmarks/bench_plan_kitchen.py, all 33 tasks, the same conflict
+# budgets, load 7-9): clasp's "jumpy" found 179 commands against the default's 183 with a third
+# less time (contain-4: 10 commands, the proven optimum, instead of 12; mixed-8: 14 instead of
+# 16), and with it 2500 conflicts for the fewest commands gave the same plans as 5000 in half the
+# time (1500: 53 against 52 commands on the 5 slowest tasks; 1000: 54). tweety, trendy, crafty,
+# handy, --restart-on-model, --opt-heuristic=sign,model, bb,dec and usc were no better (usc: 59
+# against 56 on those 5). #edge for on_top's acyclicity instead of the ground closure (above/3):
+# 68 against 65 commands and slower on 7 tasks, so not used.
 # The result is not proven optimal (PlanResult.optimal is False): the exact prover is
 # plan(..., optimal=True).
 
@@ -499,8 +507,8 @@ EXACT_OBJECTS = 5
 SPARES = 1
 FAST_SLACK = 1
 FAST_SLICE = 500
-FAST_BUDGET = 5000
-_FAST_OPTIONS = ("--heuristic=Domain", "--opt-strategy=bb")
+FAST_BUDGET = 2500
+_FAST_OPTIONS = ("--heuristic=Domain", "--opt-strategy=bb", "--configuration=jumpy")
 
 
 def _goal_constants(goal) -> tuple[set[str], bool]:
