@@ -429,7 +429,9 @@ class ChartPolicy:
     * ``typed``: meaning → bool; a span keeps the ``beam`` best items whose meanings pass it
       (ill-typed items do not take the places of well-typed ones);
     * ``unary``: type-shifting rules (:class:`UnaryRule`, e.g. :data:`TYPE_SHIFTS`) applied to
-      each span's items before the cut, each use counting the feature ``('rule', name)``;
+      each span's items before the cut, after them the lexicon's own unary rules (``N => NP``),
+      each use counting the feature ``('rule', name)`` (a rule's source must equal the item's
+      category; each rule is applied once, in order);
     * ``target``: an item survives only when every constant occurs in it no more often than in
       the target (the learner's constrained parse);
     * ``max_items``: a span stops combining once this many combinations were made in all.
@@ -514,8 +516,8 @@ def _beam_chart(lexicon, tokens: tuple, policy: ChartPolicy, weights, extra, rul
     limit = Counter() if target is None else constant_counts(target)
     w = weights.get
     skip_w = w(SKIP, -1.0)
-    beam, typed, unary, skip, max_items = (policy.beam, policy.typed, policy.unary, policy.skip,
-                                           policy.max_items)
+    beam, typed, skip, max_items = policy.beam, policy.typed, policy.skip, policy.max_items
+    unary = tuple(policy.unary) + tuple(getattr(lexicon, "unary", ()))   # the lexicon's too
     cells: dict[tuple[int, int], dict] = {}
     made = 0
     constrained = target is not None

@@ -25,6 +25,10 @@ def register(subparsers) -> None:
     p.add_argument("--prune-margin", type=float, default=2.0,
                    help="after each epoch drop entries this far below their word's best")
     p.add_argument("--workers", type=int, default=1, help="processes for GENLEX parsing")
+    p.add_argument("--update", choices=("sgd", "perceptron"), default="sgd",
+                   help="sgd (default): GENLEX over the exact chart, then SGD on the "
+                        "log-likelihood; perceptron: the on-line learner over a beam chart "
+                        "(GENLEX per example, averaged perceptron; the GeoQuery learner)")
     p.add_argument("--no-generalize", action="store_true",
                    help="do not write 'generalize wordnet' into the learned lexicon (by default "
                         "parsing with it gives an unseen verb the entry of its nearest known "
@@ -42,12 +46,13 @@ def cmd_learn(args) -> int:
     seed = Lexicon.load(args.seed_lexicon)
     cfg = LearnConfig(epochs=args.epochs, rate=args.rate, decay=args.decay, l2=args.l2,
                       seed=args.seed, prune_margin=args.prune_margin, workers=args.workers,
-                      generalize=None if args.no_generalize else "wordnet")
+                      generalize=None if args.no_generalize else "wordnet", update=args.update)
     t0 = time.perf_counter()
 
     def progress(st):
         bar = "#" * st.epoch + "." * (cfg.epochs - st.epoch)
-        print(f"[{bar}] epoch {st.epoch}/{cfg.epochs}  log-likelihood {st.log_likelihood:.4f}  "
+        ll = "" if st.log_likelihood != st.log_likelihood else f"log-likelihood {st.log_likelihood:.4f}  "
+        print(f"[{bar}] epoch {st.epoch}/{cfg.epochs}  {ll}"
               f"accuracy {100 * st.accuracy:.1f}%  rate {st.rate:.3f}  "
               f"({time.perf_counter() - t0:.1f} s)", file=sys.stderr, flush=True)
 

@@ -315,13 +315,15 @@ def _train_online(examples, seed: Lexicon, config: LearnConfig, progress, budget
     from .online import Settings
     from .online import train as online_train
     settings = replace(config.online or Settings(), epochs=config.epochs)
+    if config.online is None and seed.starts:     # answers of the seed's start categories
+        settings = replace(settings, roots=" ".join(str(c) for c in seed.starts))
     n = len(examples)
 
     def on_epoch(log):
         if progress is not None:
             progress(EpochStats(log["epoch"] + 1, math.nan, log["right"] / n, settings.rate))
 
-    model = online_train(list(examples), list(seed.entries), config.hierarchy or TypeHierarchy(),
+    model = online_train(list(examples), seed, config.hierarchy or TypeHierarchy(),
                          settings, budget_s=budget_s, on_epoch=on_epoch)
     w = model.weights
     entries = tuple(replace(e, weight=round(sum(w.get(f, 0.0) for f in e.feats), 6), parts=())

@@ -38,7 +38,7 @@ from __future__ import annotations
 import time
 import warnings
 from collections import ChainMap
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 
 from ..errors import LearningError, LogicTypeError
 from ..logic import FunctionType, constant_counts, free_variables
@@ -302,7 +302,8 @@ def _candidates(kind, lex, ex, weights, s: "Settings", factored: bool, memo: dic
         else:
             cands = [e for e in inverse_genlex(lex, ex.tokens, ex.semantics, weights,
                                                max_words=s.max_words, depth=s.inverse_depth,
-                                               typed=typed, unary=unary, rules=RULES)
+                                               typed=typed, unary=unary, rules=RULES,
+                                               roots=tuple(s.roots.split()))
                      if _slashes(e.category) <= s.max_slashes]
         out = _as_factored(cands, kind) if factored else cands
     memo[kind] = out
@@ -327,16 +328,20 @@ def _initialise(e: LexicalEntry, w: dict, init: _Init, s: "Settings", fresh: lis
         fresh.append(f)
 
 
-def train(examples: list[Example], seed: list[LexicalEntry], hierarchy: TypeHierarchy,
+def train(examples: list[Example], seed, hierarchy: TypeHierarchy,
           settings: Settings = Settings(), progress=None, budget_s: float | None = None,
           on_epoch=None) -> Model:
-    """Learn a lexicon and weights from ``examples`` starting from ``seed`` entries. With
+    """Learn a lexicon and weights from ``examples`` starting from ``seed``: entries, or a
+    ``Lexicon`` whose unary rules (``N => NP``) the beam chart applies too (its generators
+    are not used: GENLEX proposes entries for any span). With
     ``budget_s``, training stops (after the current example) once that many seconds have
     passed; ``Model.log`` then records how far it got. ``progress(epoch, n, stats)`` is called
     every 50 examples, ``on_epoch(stats)`` after each epoch (``stats``: its ``Model.log``
     record)."""
     start = time.perf_counter()
     s = settings
+    base = replace(seed, rules=RULES, generators=(), generalize=None) if isinstance(seed, Lexicon) else None
+    seed = list(seed.entries) if base is not None else list(seed)
     if s.genlex not in _KINDS:
         raise ValueError(f"unknown GENLEX {s.genlex!r} (one of {sorted(_KINDS)})")
     factored = s.genlex == "factored"
@@ -351,7 +356,7 @@ def train(examples: list[Example], seed: list[LexicalEntry], hierarchy: TypeHier
                 else:
                     w0.setdefault(f, 0.0)
     else:
-        lex = lexicon_of(seed)
+        lex = lexicon_of(seed) if base is None else base
         w0 = {e: s.seed_weight for e in seed}
     w0[SKIP] = s.skip_weight
     unary = unary_rules(s)

@@ -36,7 +36,7 @@ what is the area of iowa
 
 
 @pytest.fixture(scope="module")
-def seed():
+def geo_seed():
     return Lexicon(rules=RULES).with_entries(*read_lexicon(SEED, H).items)
 
 
@@ -46,8 +46,8 @@ def examples():
 
 
 @pytest.fixture(scope="module")
-def result(seed, examples):
-    return train(examples, seed, LearnConfig(update="perceptron", epochs=2, hierarchy=H,
+def result(geo_seed, examples):
+    return train(examples, geo_seed, LearnConfig(update="perceptron", epochs=2, hierarchy=H,
                                              online=Settings(wordnet=False)))
 
 
@@ -78,21 +78,21 @@ def test_a_token_only_inside_a_phrase_needs_no_entry_of_its_own():
         parse(lex, "york")
 
 
-def test_beam_policy_skips_at_the_skip_weight(seed):
-    chart = build_chart(seed, ("what", "town", "iowa"), rules=RULES, weights={SKIP: -1.5},
+def test_beam_policy_skips_at_the_skip_weight(geo_seed):
+    chart = build_chart(geo_seed, ("what", "town", "iowa"), rules=RULES, weights={SKIP: -1.5},
                         policy=ChartPolicy(beam=10))
     top = chart.cell(0, 3)[0]
     assert str(top.sem) == "iowa@s" and top.features()[SKIP] == 1 and top.score == pytest.approx(-1.5)
-    none = build_chart(seed, ("what", "town", "iowa"), rules=RULES, policy=ChartPolicy(beam=10, skip=False))
+    none = build_chart(geo_seed, ("what", "town", "iowa"), rules=RULES, policy=ChartPolicy(beam=10, skip=False))
     assert none.cell(0, 3) == []
 
 
-def test_perceptron_settings_are_checked(seed, examples):
+def test_perceptron_settings_are_checked(geo_seed, examples):
     with pytest.raises(LearningError, match="unknown update 'adagrad'"):
         LearnConfig(update="adagrad")
     with pytest.raises(LearningError, match="distributed epochs"):
-        train(examples, seed, LearnConfig(update="perceptron", workers=2, hierarchy=H))
-    assert learn(examples, seed, update="perceptron", epochs=1, hierarchy=H,
+        train(examples, geo_seed, LearnConfig(update="perceptron", workers=2, hierarchy=H))
+    assert learn(examples, geo_seed, update="perceptron", epochs=1, hierarchy=H,
                  online=Settings(wordnet=False)).entries
 
 
@@ -101,3 +101,30 @@ def test_the_learned_lexicon_and_model_pickle(result):
     assert back.lexicon == result.lexicon
     assert str(predict(back.model, ("what", "is", "the", "area", "of", "iowa")).sem) == \
         str(predict(result.model, ("what", "is", "the", "area", "of", "iowa")).sem)
+
+
+def test_perceptron_learns_maniac_actions_from_the_syntax_only_seed(small, seed):
+    """The MANIAC seed's unary rule (N => NP) and start category (AP) serve the beam chart;
+    the learned lexicon parses an action phrase with the exact chart."""
+    lexicon = learn(small, seed, update="perceptron", epochs=2,
+                    generalize=None)
+    for ex in small:
+        best = parse(lexicon, ex.tokens, k=1)
+        assert best and same_meaning(best[0].semantics, ex.semantics), ex.id
+
+
+def test_mirror_learn_update_perceptron(small, tmp_path, capsys):
+    from reasoner.ccg.training import write_examples
+    from reasoner.cli import main
+
+    from .conftest import CORPUS
+    data = tmp_path / "train.jsonl"
+    write_examples(data, small)
+    out = tmp_path / "learned.ccg"
+    assert main(["learn", str(data), "--seed-lexicon", str(CORPUS / "seed-syntax.ccg"), "-o",
+                 str(out), "--epochs", "2", "--update", "perceptron", "--no-generalize"]) == 0
+    cap = capsys.readouterr()
+    assert "epoch 2/2" in cap.err and "accuracy 100.0%" in cap.err and "log-likelihood" not in cap.err
+    ex = small[0]
+    best = parse(Lexicon.load(out), ex.tokens, k=1)
+    assert best and same_meaning(best[0].semantics, ex.semantics)
