@@ -586,10 +586,11 @@ def _read_ccg(text: str, source: str, base: Path, _stack: tuple = (),
             if kind == "entry":
                 wtok = head.children[0]
                 word = _unquote(str(wtok)) if wtok.type == "STRING" else str(wtok)
-                if not word or any(ch.isspace() for ch in word):
+                if not word or word != " ".join(word.split()) or "\u00a0" in word:
                     raise LexiconError(
                         f"word {word!r} can never be a token: " + (
-                            "it is empty" if not word else "tokens are split at white space"),
+                            "it is empty" if not word else "tokens are split at white space "
+                            "(a multi-word entry's tokens are separated by single spaces)"),
                         source=source, line=wtok.line, column=wtok.column, text=text)
             else:
                 word = str(head)[1:-1]

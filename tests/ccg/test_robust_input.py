@@ -117,11 +117,18 @@ def test_repeated_type_statement(tmp_path):
         Lexicon.load(tmp_path / "bad.ccg")
 
 
-@pytest.mark.parametrize("word", ['""', '"a b"', '"a\tb"'])
+@pytest.mark.parametrize("word", ['""', '"a\tb"', '"a  b"', '" a"', '"a "'])
 def test_words_that_can_never_be_tokens(word):
     with pytest.raises(LexiconError, match="can never be a token") as info:
         Lexicon.from_text(BASE + f"{word} := N : k\n", source="w.ccg")
     assert (info.value.line, info.value.column) == (3, 1)
+
+
+def test_a_multiword_entry_reads_writes_and_parses():
+    lex = Lexicon.from_text('type NP : e\n"new york" := NP : new_york\nbig := NP/NP : \\x.x\n')
+    assert [e.words for e in lex.entries] == [("new", "york"), ("big",)] and lex.longest == 2
+    assert Lexicon.from_text(lex.to_text()) == lex                  # quoted back, losslessly
+    assert [str(p.semantics) for p in ccg.parse(lex, "big new york")] == ["new_york"]
 
 
 def test_include_error_does_not_echo_the_included_text(tmp_path):
