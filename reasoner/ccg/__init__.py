@@ -9,7 +9,10 @@ parser and the log-linear PCCG (SPEC §4).
 
 For learning, ``expected_features(lexicon, tokens, target=meaning)`` runs inside–outside and
 returns ``log Z``, E[f | M], and with a target ``log Z_L``, E[f | L, M] and ``gradient()``;
-features are the ``LexicalEntry`` values used and ``('rule', name)``. A lexicon is an
+features are the ``LexicalEntry`` values used and ``('rule', name)``. The same builder fills
+a beam chart (``build_chart(..., policy=ChartPolicy(beam=...))``: word skipping, a type filter,
+type-shifting rules) for the on-line learner; ``learner.train`` is the one learner (SGD or,
+``update="perceptron"``, the on-line perceptron of :mod:`.online`). A lexicon is an
 immutable value: ``add``, ``with_entries``, ``with_weights``, ``without_entries`` and
 ``with_rules`` return new lexicons; ``to_text``/``save`` write it back losslessly.
 """

@@ -1,5 +1,10 @@
-"""Readers for the Cornell Semantic Parsing Framework (SPF) formats and the GeoQuery learner:
-typed logical forms with subtypes, ontologies, lexicons (multi-word entries) and examples."""
+"""The GeoQuery data adapter: readers for the Cornell Semantic Parsing Framework (SPF) formats
+(typed logical forms with subtypes, ontologies, lexicons with multi-word entries, examples),
+the type hierarchy, GeoQuery's GENLEX templates (:mod:`.templates`) and the benchmark's error
+kinds. Parsing and learning are the one CCG stack's: lexicons are ``reasoner.ccg.Lexicon``
+values of ``LexicalEntry``, examples ``reasoner.ccg.training.Example``, the chart
+``reasoner.ccg.chart.build_chart`` with a beam ``ChartPolicy``, the learner
+``reasoner.ccg.learner.train`` with ``update="perceptron"`` (:mod:`reasoner.ccg.online`)."""
 from __future__ import annotations
 
 from .types import TypeHierarchy, decode_constant, encode_constant, parse_spf_type
