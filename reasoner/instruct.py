@@ -399,6 +399,20 @@ def _unreadable(lexicon, tokens: list[Token], text: str) -> InstructionError:
     return _error_at(message, tokens[start], text)
 
 
+def _tidy(term):
+    """A meaning with repeated conjuncts said once ("chop the carrot until it is divided" is
+    ``divided(carrot)``), inside ``then`` too."""
+    from .logic import conjuncts
+    from .logic.ops import app, conj, uncurry
+    from .logic.terms import Const
+    head, args = uncurry(term)
+    if isinstance(head, Const) and head.name == "then" and len(args) == 2:
+        return app(head, _tidy(args[0]), _tidy(args[1]))
+    parts = conjuncts(term)
+    once = list(dict.fromkeys(parts))
+    return term if len(once) == len(parts) else conj(*once)
+
+
 def _goals(term) -> list:
     """The goals of a meaning in order: ``then(p, q)`` is p, then q's."""
     from .logic.ops import uncurry
@@ -525,6 +539,13 @@ def read_prepared(mind, prep: Prepared, tokens=None, text: str | None = None) ->
     named = [w for w in dict.fromkeys(words) if any(_is_object(e) for e in lexicon.entries_for(w))]
     present = list(dict.fromkeys([*named, *prep.objects]))
     readings = []   # (parse, goals, default tools, why not afforded)
+    merged: dict = {}   # tidied meanings that coincide are one reading (their probabilities summed)
+    for p in parses:
+        p = replace(p, semantics=_tidy(p.semantics))
+        first = merged.setdefault(str(p.semantics), p)
+        if first is not p:
+            merged[str(p.semantics)] = replace(first, probability=first.probability + p.probability)
+    parses = list(merged.values())
     for p in parses:
         goals = _goals(p.semantics)
         tools = _default_tools(mind, goals, present)

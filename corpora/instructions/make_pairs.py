@@ -82,6 +82,8 @@ FRAMES = [
      "then((divided({f}) & divided({f2})),(on_top({f},{s}) & on_top({f2},{s})))", [DIVIDE, PLACE]),
     ("{V0} the {x} in the {c}. Then the {f}.", "then(contained({c},{x}),contained({c},{f}))", [PLACE]),
     ("{v0} the {f}, then the {f2}", "then(divided({f}),divided({f2}))", [DIVIDE]),
+    # "until": the state named is reached as well
+    ("{v0} the {c} until it is on the {s}", "moved({c}) & on_top({c},{s})", [PUSH]),
 ]
 
 TRAIN_PER_VERB = 4   # instances of a frame per training verb (a pair of verbs: per verb of its first slot)

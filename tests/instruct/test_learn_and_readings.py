@@ -176,3 +176,24 @@ def test_ellipsis_needs_a_verb_before(mind):
         read_instruction(mind, "then the lemon")
     with pytest.raises(InstructionError, match="'then then'"):   # typed twice: still an error
         read_instruction(mind, "cut the tomato then then push it")
+
+
+UNTIL = [
+    ("push the bowl until it is on the tray", "moved(bowl) & on_top(bowl,tray)"),
+    ("move the cup until it is in the box then cut the tomato", "then((moved(cup) & contained(box,cup)),divided(tomato))"),
+    # the state the verb reaches anyway is said once
+    ("chop the carrot until it is divided", "divided(carrot)"),
+    ("uncover the ball until it is visible", "appear(ball)"),
+]
+
+
+@pytest.mark.parametrize("text,meaning", UNTIL)
+def test_until_adds_the_state_to_reach(mind, text, meaning):
+    ins = read_instruction(mind, text)
+    assert str(ins.meaning) == meaning and ins.readings == 1
+
+
+def test_until_plans_the_state(mind):
+    from reasoner.instruct import instruct
+    out = instruct(mind, "push the bowl until it is on the tray")
+    assert [str(c) for c in out.plan.commands][-1] == "Put_on_top(bowl, tray)"
