@@ -17,6 +17,14 @@ combination's β-normal form, unary and type-raised meanings, counted once when 
 node bound is the one that grows with ambiguity: an ambiguous sentence has one meaning per
 bracketing in each cell, each as long as its span, so memory and time follow the nodes (about
 400 bytes and a few microseconds each), not the item count.
+
+A multi-word entry (``"new york" := NP``) is a lexical item over its whole span; a token that
+only such an entry covers needs no entry of its own.
+
+The same builder fills a *beam* chart when :class:`ChartPolicy` sets ``beam`` (the on-line
+learner's, :mod:`.online`): Viterbi items with a linear score from a weight dict, the best
+``beam`` per span, optional word skipping, a type test on meanings, type-shifting rules and a
+target constraint (see :class:`ChartPolicy`).
 """
 from __future__ import annotations
 
@@ -421,7 +429,8 @@ SKIP = "SKIP"
 @dataclass(frozen=True)
 class ChartPolicy:
     """How :func:`build_chart` fills a chart. ``beam`` None: the exact packed chart (every
-    derivation; inside–outside in :mod:`.pccg`). With ``beam``: each span keeps the ``beam``
+    derivation; inside–outside in :mod:`.pccg`; the other fields are not used: it has the
+    lexicon's unary rules and type raising, and never skips). With ``beam``: each span keeps the ``beam``
     best items by linear score (items merged by category and meaning, keeping the best
     derivation: Viterbi on a packed chart), and
 
