@@ -13,6 +13,7 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -33,6 +34,7 @@ __all__ = [
     "detect_consequences",
     "run_pipeline",
     "scaled_frame",
+    "single_threaded",
     "stream_consequences",
     "working_scale",
     "working_size",
@@ -64,6 +66,26 @@ def _start(source, depth, tracker, detector, seed, work_pixels):
     video = open_video(source, depth)
     scale, work = working_size(video.size, work_pixels)
     return video, scale, work, MultiTracker(work, tracker, seed, depth=video.has_depth), Measurer(work, detector)
+
+
+@contextmanager
+def single_threaded():
+    """One thread for BLAS/OpenMP (and torch, when it is loaded) while a pipeline runs: its
+    batches are small (a few hand patches, a few hundred histograms, one frame's arrays), and on
+    a busy machine thread hand-offs cost several times the work (measured on the 2-core machine
+    at load 9: the lab's grasp CNN on 16 patches 111 ms CPU with the default threads, 13 ms with
+    one; the colour kNN on 300 histograms 103 ms against 6.5 ms)."""
+    from threadpoolctl import threadpool_limits
+    torch = sys.modules.get("torch")
+    before = torch.get_num_threads() if torch is not None else None
+    if torch is not None:
+        torch.set_num_threads(1)
+    try:
+        with threadpool_limits(1):
+            yield
+    finally:
+        if torch is not None:
+            torch.set_num_threads(before)
 
 
 def scaled_frame(frame: Frame, scale: float) -> Frame:
@@ -185,15 +207,16 @@ def stream_consequences(source, depth=None, tracker: TrackerConfig = TrackerConf
     bar = Progress(video.frame_count, "consequences", force=progress)
     found = 0
     try:
-        for frame in video:
-            hmask = next(hand_iter, None) if hand_iter is not None else None
-            for c in cs.step(scaled_frame(frame, scale), hmask):
+        with single_threaded():
+            for frame in video:
+                hmask = next(hand_iter, None) if hand_iter is not None else None
+                for c in cs.step(scaled_frame(frame, scale), hmask):
+                    found += 1
+                    yield c
+                bar.update(cs.frames, found)
+            for c in cs.finish():
                 found += 1
                 yield c
-            bar.update(cs.frames, found)
-        for c in cs.finish():
-            found += 1
-            yield c
     finally:
         bar.done(found)
         if stats is not None:

@@ -143,13 +143,15 @@ def name_votes(hists, models) -> tuple[str | None, float, float]:
     return name, float(np.median([dist for n, dist in res if n == name])), k / len(res)
 
 
-def object_names(seen: ObjectViews, models, calibration: NamingCalibration | None = None) -> dict:
-    """id -> (name, P(name right)) for tracked objects: the kNN's majority name over the kept
-    views with the median distance of its votes; below one half the name is
-    ``unknown_<id>_<description>`` (an abstention: its confidence stays the low P)."""
+def object_names(seen: ObjectViews, models, calibration: NamingCalibration | None = None, ids=None) -> dict:
+    """id -> (name, P(name right)) for tracked objects (those of ``ids`` when given): the kNN's
+    majority name over the kept views with the median distance of its votes; below one half the
+    name is ``unknown_<id>_<description>`` (an abstention: its confidence stays the low P)."""
     cal = calibration or naming_calibration()
     out = {}
     for oid, hists in sorted(seen.hists.items()):
+        if ids is not None and oid not in ids:
+            continue
         name, d, share = name_votes(hists, models)
         p = float(cal(d, share)) if name is not None else 0.0
         if name is not None and p >= 0.5:

@@ -35,7 +35,7 @@ import numpy as np
 from reasoner.errors import PerceptionError
 from reasoner.observations import Consequence, ConsequenceKind, Hand, RobotGrasp, Triplet
 
-from ..consequences.pipeline import WORK_PIXELS, Progress, scaled_frame, working_size
+from ..consequences.pipeline import WORK_PIXELS, Progress, scaled_frame, single_threaded, working_size
 from ..hands.events import GraspEventStream
 from ..hands.trajectory import trajectory_features
 from ..hands.video_hands import HandTracker, hand_patch
@@ -355,7 +355,7 @@ class LabStream:
         found = list(found)
         if not found:
             return
-        names = object_names(self.views, self.models, self.cal)
+        names = object_names(self.views, self.models, self.cal, ids={o for c in found for o in c.objects})
         for c in found:
             objs = tuple(dict.fromkeys(names[o][0] for o in c.objects if o in names))
             if not objs:
@@ -472,18 +472,19 @@ class LabPipeline:
             seed, cache=options.get("cache", os.environ.get("MIRROR_CACHE", ".mirror-cache")))
         lab = LabStream(models, consequences=_consequence_stream(work, mode != "off", mode == "on"), **params)
         n = 0
-        try:
+        with single_threaded():
             try:
-                for frame in video:
-                    yield from lab.step(scaled_frame(frame, scale).image)
-                    n += 1
-                    bar.update(n, lab.found, "tracking hands and objects")
-            except PerceptionError as exc:
-                if n == 0 or "ended early" not in str(exc):
-                    raise
-                warnings.warn(f"lab: {exc}; the triplets are those of the {n} frames read", RuntimeWarning,
-                              stacklevel=2)
-            bar.update(n, lab.found, "finishing")
-            yield from lab.finish()
-        finally:
-            bar.done(lab.found)
+                try:
+                    for frame in video:
+                        yield from lab.step(scaled_frame(frame, scale).image)
+                        n += 1
+                        bar.update(n, lab.found, "tracking hands and objects")
+                except PerceptionError as exc:
+                    if n == 0 or "ended early" not in str(exc):
+                        raise
+                    warnings.warn(f"lab: {exc}; the triplets are those of the {n} frames read", RuntimeWarning,
+                                  stacklevel=2)
+                bar.update(n, lab.found, "finishing")
+                yield from lab.finish()
+            finally:
+                bar.done(lab.found)
