@@ -62,6 +62,7 @@ __all__ = [
     "describe",
     "instruct",
     "instruction_lexicon",
+    "plan_goals",
     "prepare",
     "read_instruction",
     "read_prepared",
@@ -575,29 +576,38 @@ def read_instruction(mind, text: str, objects=(), grammar=None) -> Instruction:
 
 # --------------------------------------------------------------------------- planning and running
 
+def plan_goals(mind, ins: Instruction, state, objects, time_limit: float | None = 60.0,
+               horizon: int = 30) -> tuple[list, tuple[str, ...]]:
+    """Plan an instruction's goals in order, each from the state the previous plan reached (the
+    robot's hands included), the named instruments the tools used: the planner's result per
+    goal, and the state reached."""
+    from .axioms import plan as asp_plan
+    from .axioms.planner import replay
+    state = tuple(state)
+    results = []
+    feasible = _instrument_check(mind, ins)
+    for goal in ins.goals:
+        result = asp_plan(mind.domain, goal, init=state, objects=tuple(objects), time_limit=time_limit,
+                          horizon=horizon, feasible=feasible)
+        results.append(result)
+        state = replay(mind.domain, [a for step in result.actions for a in step], state).final.all
+    return results, state
+
+
 def instruct(mind, text: str, objects=(), execute: str | None = None, time_limit: float | None = 60.0,
              horizon: int = 30, stream=None, grammar=None, **executor_options) -> InstructionOutcome:
     """Read ``text``, plan its goals in order (each from the state the previous plan reached,
     the robot's hands included) and, with ``execute`` (``baxter``, ``log``), run the whole plan.
     Every goal is planned before anything runs: a bad or impossible request runs nothing.
     ``grammar``: the instruction lexicon, as for :func:`read_instruction`."""
-    from .axioms import plan as asp_plan
-    from .axioms.planner import replay
     from .observations import Plan
     if execute is not None:   # an unknown executor is refused before planning
         from . import plugins
         plugins.get_executor(execute)
     ins = read_instruction(mind, text, objects, grammar)
-    state: tuple[str, ...] = ()
-    steps, commands = [], []
-    feasible = _instrument_check(mind, ins)
-    for goal in ins.goals:
-        result = asp_plan(mind.domain, goal, init=state, objects=ins.objects, time_limit=time_limit,
-                          horizon=horizon, feasible=feasible)
-        steps.append(result)
-        commands += result.plan.commands
-        state = replay(mind.domain, [a for step in result.actions for a in step], state).final.all
-    whole = Plan(commands=tuple(commands), source="planned", goal=" & ".join(ins.goals))
+    steps, _ = plan_goals(mind, ins, (), ins.objects, time_limit=time_limit, horizon=horizon)
+    whole = Plan(commands=tuple(c for r in steps for c in r.plan.commands), source="planned",
+                 goal=" & ".join(ins.goals))
     outcome = InstructionOutcome(ins, tuple(steps), whole)
     return outcome if execute is None else run(outcome, execute, stream=stream, **executor_options)
 

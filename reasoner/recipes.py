@@ -131,9 +131,7 @@ def recipe_from_text(mind, text: str, source: str = "<recipe>", name: str | None
                      objects=(), grammar=None, time_limit: float | None = 60.0, horizon: int = 30) -> Recipe:
     """Read, plan and parse a recipe (see the module's doc); ``objects``: present besides the
     declared kitchen (or, without one, besides those the recipe names)."""
-    from .axioms import plan as asp_plan
-    from .axioms.planner import replay
-    from .instruct import _instrument_check, prepare, read_prepared
+    from .instruct import plan_goals, prepare, read_prepared
     from .macfg import (
         OnlineParser,
         episode_from_parser,
@@ -181,17 +179,12 @@ def recipe_from_text(mind, text: str, source: str = "<recipe>", name: str | None
     done, commands = [], []
     for n, (group, sentence, ins) in enumerate(steps, 1):
         line = _position(method, group[0].column)[0]
-        mine = []
-        feasible = _instrument_check(mind, ins)
-        for goal in ins.goals:
-            try:
-                result = asp_plan(mind.domain, goal, init=state, objects=present, time_limit=time_limit,
-                                  horizon=horizon, feasible=feasible)
-            except PlanningError as exc:
-                raise PlanningError(f"step {n} (line {line}) {sentence!r}: {exc.message}", source=source,
-                                    line=line) from None
-            mine += result.plan.commands
-            state = replay(mind.domain, [a for step in result.actions for a in step], state).final.all
+        try:
+            results, state = plan_goals(mind, ins, state, present, time_limit=time_limit, horizon=horizon)
+        except PlanningError as exc:
+            raise PlanningError(f"step {n} (line {line}) {sentence!r}: {exc.message}", source=source,
+                                line=line) from None
+        mine = [c for r in results for c in r.plan.commands]
         commands += mine
         done.append(RecipeStep(n, line, sentence, ins, tuple(str(c) for c in mine)))
     plan = Plan(commands=tuple(commands), source="planned", goal=" & ".join(g for s in done for g in s.instruction.goals))
