@@ -45,20 +45,28 @@ def cmd_plugins(args) -> int:
 
 
 def cmd_observe(args) -> int:
+    """Observations as JSONL. With ``--stream``, or when stdout is a terminal, each line is
+    printed as soon as the plugin yields it (on a terminal the plugin's progress line on stderr
+    is cleared first, so the two do not mix); otherwise only a complete stream is printed."""
     plugin = registry.get_perception(args.plugin)
     options = _options(args.option)
-    lines = []   # held back until the stream is complete (without --stream)
+    stream = args.stream or _is_terminal(sys.stdout)
+    clear = stream and _is_terminal(sys.stderr)
+    lines = []   # held back until the stream is complete (when not streaming)
     count = 0
     try:
         for obs in plugin.observe(args.source, **options):
-            if args.stream:  # each observation as soon as the plugin yields it
+            if stream:  # each observation as soon as the plugin yields it
+                if clear:
+                    sys.stderr.write("\r\x1b[K")
+                    sys.stderr.flush()
                 sys.stdout.write(obs.model_dump_json() + "\n")
                 sys.stdout.flush()
             else:
                 lines.append(obs.model_dump_json())
             count += 1   # observations serialised (a malformed one raises above)
     except MirrorError:
-        if args.stream and count:
+        if stream and count:
             sys.stderr.write(f"mirror observe: {count} observations were printed before the error\n")
         raise
     except Exception as exc:  # a plugin's own crash: report it, keep what came before
@@ -68,6 +76,13 @@ def cmd_observe(args) -> int:
                           f"{type(exc).__name__}: {exc}") from exc
     sys.stdout.write("".join(line + "\n" for line in lines))  # only a complete stream is printed
     return 0
+
+
+def _is_terminal(stream) -> bool:
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError):
+        return False
 
 
 def cmd_execute(args) -> int:

@@ -39,3 +39,31 @@ def test_stream_keeps_what_was_printed_and_says_so(monkeypatch, capsys):
         cli_core.cmd_observe(type("A", (), {"plugin": "x", "option": [], "source": "v.mp4", "stream": False,
                                             "partial": False})())
     assert capsys.readouterr().out == ""  # without --stream nothing reaches stdout on an error
+
+
+class _Tty:
+    """A stream that says it is a terminal and records what is written."""
+
+    def __init__(self):
+        self.text = ""
+
+    def isatty(self):
+        return True
+
+    def write(self, s):
+        self.text += s
+
+    def flush(self):
+        pass
+
+
+def test_a_terminal_gets_the_stream_as_found(monkeypatch):
+    monkeypatch.setattr(cli_core.registry, "get_perception", lambda name: _Failing())
+    out, err = _Tty(), _Tty()
+    monkeypatch.setattr(cli_core.sys, "stdout", out)
+    monkeypatch.setattr(cli_core.sys, "stderr", err)
+    with pytest.raises(PerceptionError):
+        cli_core.cmd_observe(type("A", (), {"plugin": "x", "option": [], "source": "v.mp4", "stream": False,
+                                            "partial": False})())
+    assert out.text.count("\n") == 2                  # streamed without --stream: stdout is a terminal
+    assert "\r\x1b[K" in err.text and "2 observations were printed before the error" in err.text
