@@ -3,8 +3,11 @@
 The normaliser is an environment machine: a term is reduced to weak head normal form by
 unwinding its application spine and binding λ-variables to unevaluated closures
 (call-by-name, so the leftmost-outermost redex is always contracted first), then read back
-under binders with fresh variable names. Work is an explicit stack; nothing recurses, so a
-10,000-deep chain normalises. A closure's normal form is memoised once computed, so an argument
+under binders with fresh variable names. It runs as a recursive function (``_normalize_fast``:
+Python's call stack holds the continuations, the last argument of a neutral spine is a loop, and
+a neutral head's arguments need no closures) up to ``FAST_DEPTH`` nested calls; a deeper term is
+normalised afresh by the same machine over an explicit stack (``_normalize``), so a 10,000-deep
+term normalises. A closure's normal form is memoised once computed, so an argument
 used many times is normalised once. Every binder in the result is named after its source binder,
 renamed (``x1``, ``x2``…) only where that name is already in scope or free in the input.
 
@@ -58,6 +61,11 @@ _EVAL, _CLOS, _MEMO, _APP, _BIND, _UNSCOPE, _UNARY, _BINARY = range(8)
 def is_normal(term: Term) -> bool:
     """True when ``term`` has no β-redex. A shared subterm of ``SHARED_MIN_SIZE`` nodes or more is
     visited once, so the work is linear in the distinct nodes (times that constant)."""
+    t = term
+    while type(t) is App:  # the head redex, if any, first (a redex is commonest there)
+        if type(t.fn) is Lam:
+            return False
+        t = t.fn
     stack = [term]
     seen: set = set()
     while stack:
@@ -142,98 +150,194 @@ def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
         nonlocal steps, built, avoid
         if depth > FAST_DEPTH:
             raise _TooDeep
-        args: list = []
-        # weak head normal form: unwind the spine, contract head redexes
+        # the last argument of a neutral spine is normalised in this loop, not by a call (so a
+        # chain f(g(h(…))) or (\x.f(x))((\x.f(x))(…)) costs no depth): what is left to do
+        # once it is known waits here as (the head so far, the closure to memoise, nodes made)
+        pending = []
         while True:
-            tt = type(t)
-            if tt is App:
+            # a neutral head (a constant, or a variable the environment leaves a variable): its
+            # arguments are normalised where they stand, in order, as the machine would force
+            # the closures it made for them (no one else could reach those closures)
+            h = t
+            while type(h) is App:
+                h = h.fn
+            th = type(h)
+            if th is Var:
+                v = env.get(h.name)
+                if v is None:
+                    th = Const          # free: neutral
+                elif type(v) is Var:
+                    h, th = v, Const    # a variable read back: neutral
+            if th is Const:
+                if type(t) is not App:
+                    r = h
+                    break
                 a = t.arg
+                f = t.fn
+                count = 1
+                if type(f) is App:      # the arguments before the last, in order
+                    spine = []
+                    while type(f) is App:
+                        spine.append(f.arg)
+                        f = f.fn
+                    count += len(spine)
+                    for b in reversed(spine):
+                        tb = type(b)
+                        if tb is Var:
+                            v = env.get(b.name)
+                            if v is not None:
+                                if type(v) is Closure:
+                                    b = v.nf
+                                    if b is None:
+                                        b = v.nf = nf(v.term, v.env, depth + 1)
+                                else:
+                                    b = v
+                        elif tb is not Const:
+                            b = nf(b, env, depth + 1)
+                        h = mk_app(h, b)
+                # the last argument
                 ta = type(a)
                 if ta is Var:
                     v = env.get(a.name)
-                    args.append(a if v is None else v)  # share, never wrap a variable
-                elif ta is Const:
-                    args.append(a)
-                else:
-                    args.append(Closure(a, env))
-                t = t.fn
-            elif tt is Var:
-                v = env.get(t.name)
-                if v is None:
-                    break
-                if type(v) is Closure:
-                    if v.nf is not None:
-                        t, env = v.nf, empty
-                    else:
-                        t, env = v.term, v.env
-                else:
-                    t, env = v, empty
-                    if type(t) is Var:
-                        break
-            elif tt is Lam and args:
-                env = dict(env)
-                while type(t) is Lam and args:
-                    env[t.var.name] = args.pop()
-                    t = t.body
-                    steps += 1
-                if steps > max_steps:
-                    raise _too_many_steps(max_steps)
-            else:
+                    if v is not None:
+                        if type(v) is Closure:
+                            a = v.nf
+                            if a is None:
+                                pending.append((h, v, count))
+                                t, env = v.term, v.env
+                                continue
+                        else:
+                            a = v
+                elif ta is not Const:
+                    pending.append((h, None, count))
+                    t = a
+                    continue
+                r = mk_app(h, a)
+                built += count
                 break
-        if tt is Var or tt is Const:
-            head = t
-        elif tt is Not:
-            head = mk_not(nf(t.body, env, depth + 1))
-            built += 1
-        elif isinstance(t, Binder):
-            names = []
-            while type(t) is tt:
-                names.append(t.var.name)
-                t = t.body
-            env = dict(env)
-            if avoid is None:
-                avoid = free_names(term)
-            chosen = []
-            for x in names:
-                y = _fresh(x, inscope, avoid)
-                inscope[y] = inscope.get(y, 0) + 1
-                v = mk_leaf(Var, y)
-                env[x] = v
-                chosen.append(v)
-            head = nf(t, env, depth + 1)
-            for v in chosen:
-                c = inscope[v.name] - 1
-                if c:
-                    inscope[v.name] = c
+            args: list = []
+            # weak head normal form: unwind the spine, contract head redexes
+            while True:
+                tt = type(t)
+                if tt is App:
+                    a = t.arg
+                    ta = type(a)
+                    if ta is Var:
+                        v = env.get(a.name)
+                        args.append(a if v is None else v)  # share, never wrap a variable
+                    elif ta is Const:
+                        args.append(a)
+                    else:
+                        args.append(Closure(a, env))
+                    t = t.fn
+                elif tt is Var:
+                    v = env.get(t.name)
+                    if v is None:
+                        break
+                    if type(v) is Closure:
+                        if v.nf is not None:
+                            t, env = v.nf, empty
+                        else:
+                            t, env = v.term, v.env
+                    else:
+                        t, env = v, empty
+                        if type(t) is Var:
+                            break
+                elif tt is Lam and args:
+                    env = dict(env)
+                    while type(t) is Lam and args:
+                        env[t.var.name] = args.pop()
+                        t = t.body
+                        steps += 1
+                    if steps > max_steps:
+                        raise _too_many_steps(max_steps)
                 else:
-                    del inscope[v.name]
-            for v in reversed(chosen):
-                head = mk_binder(tt, v, head)
-            built += len(chosen)
-        else:
-            # a left-nested chain of one connective (a & b & c …) at one depth
-            rights = [t.right]
-            left = t.left
-            while type(left) is tt:
-                rights.append(left.right)
-                left = left.left
-            head = nf(left, env, depth + 1)
-            for r in reversed(rights):
-                head = mk_binary(tt, head, nf(r, env, depth + 1))
-            built += len(rights)
-        if args:
-            for c in reversed(args):
+                    break
+            if tt is Var or tt is Const:
+                head = t
+            elif tt is Not:
+                head = mk_not(nf(t.body, env, depth + 1))
+                built += 1
+            elif isinstance(t, Binder):
+                names = []
+                while type(t) is tt:
+                    names.append(t.var.name)
+                    t = t.body
+                env = dict(env)
+                if avoid is None:
+                    avoid = free_names(term)
+                chosen = []
+                for x in names:
+                    y = _fresh(x, inscope, avoid)
+                    inscope[y] = inscope.get(y, 0) + 1
+                    v = mk_leaf(Var, y)
+                    env[x] = v
+                    chosen.append(v)
+                head = nf(t, env, depth + 1)
+                for v in chosen:
+                    c = inscope[v.name] - 1
+                    if c:
+                        inscope[v.name] = c
+                    else:
+                        del inscope[v.name]
+                for v in reversed(chosen):
+                    head = mk_binder(tt, v, head)
+                built += len(chosen)
+            else:
+                # a left-nested chain of one connective (a & b & c …) at one depth
+                rights = [t.right]
+                left = t.left
+                while type(left) is tt:
+                    rights.append(left.right)
+                    left = left.left
+                head = nf(left, env, depth + 1)
+                for r in reversed(rights):
+                    # a predication of one leaf (p(x), the commonest conjunct) at once
+                    if type(r) is App and type(r.fn) is Const and (type(r.arg) is Var or type(r.arg) is Const):
+                        a = r.arg
+                        v = env.get(a.name) if type(a) is Var else None
+                        if type(v) is Closure:
+                            r = nf(r, env, depth + 1)
+                        else:
+                            r = mk_app(r.fn, a if v is None else v)
+                            built += 1
+                            if built > max_size:
+                                raise _too_large(max_size)
+                    else:
+                        r = nf(r, env, depth + 1)
+                    head = mk_binary(tt, head, r)
+                built += len(rights)
+            if not args:
+                r = head
+                break
+            if built > max_size:
+                raise _too_large(max_size)
+            for k in range(len(args) - 1, -1, -1):
+                c = args[k]
                 if type(c) is Closure:
                     a = c.nf
                     if a is None:
+                        if k == 0:
+                            pending.append((head, c, len(args)))
+                            t, env = c.term, c.env
+                            break
                         a = c.nf = nf(c.term, c.env, depth + 1)
                     head = mk_app(head, a)
                 else:
                     head = mk_app(head, c)
-            built += len(args)
+            else:
+                built += len(args)
+                r = head
+                break
+        while pending:
+            h, c, k = pending.pop()
+            if c is not None:
+                c.nf = r
+            r = mk_app(h, r)
+            built += k
         if built > max_size:
             raise _too_large(max_size)
-        return head
+        return r
 
     return nf(term, _EMPTY, 0)
 

@@ -3,8 +3,9 @@
 ``syntax.lark`` (nltk scope) and ``syntax_wide.lark`` (wide scope) are the specification; this
 reader accepts exactly the texts they accept and builds exactly the terms their rules build (the
 same builders, ``parser._BUILDERS``), without lark's per-token machinery: one C-level regex pass
-checks and splits the text, one loop over the tokens builds the term. Nothing recurses, whatever
-the nesting depth. It reports no errors itself: ``read`` returns ``None`` for a text the grammar
+splits the text (a count of the characters it covers checks it), one loop over the tokens builds
+the term (a run of one operator over names and predications of names in an inner loop). Nothing
+recurses, whatever the nesting depth. It reports no errors itself: ``read`` returns ``None`` for a text the grammar
 rejects, and ``parser.parse`` then asks lark's parser, which finds and describes the error (so an
 error says the same words at the same place as before). ``tests/logic/test_reader_differential.py``
 checks the two readers against each other.
@@ -28,8 +29,8 @@ from .terms import (
     RESERVED,
     VARIABLE_NAME,
     All,
-    Const,
     And,
+    Const,
     Eq,
     Exists,
     Iff,
@@ -45,18 +46,23 @@ from .terms import (
     mk_not,
 )
 
-__all__ = ["read", "name_leaf"]
+__all__ = ["name_leaf", "read"]
 
 _WS = r"[ \t\f\r\n]*"   # lark's common.WS
 _NAME = r"[A-Za-z0-9_?@][A-Za-z0-9_?@']*"
 # longest match first, as lark's lexer: '<->' before '->' before '-', '!=' before '!', '=>' before '='
 _OPS = r"<->|<=>|->|=>|!=|[()&|,.=\-!^\\λ¬∧∨→↔≠∀∃]"
-# a predication of names, ``f(x, y)``, is one token (the commonest shape, split by _NAMES)
-_FLAT = rf"{_NAME}\({_WS}{_NAME}{_WS}(?:,{_WS}{_NAME}{_WS})*\)"
-_TOKENS = re.compile(f"{_WS}({_FLAT}|{_NAME}|{_OPS})")
-_NAMES = re.compile(_NAME)
-# possessive/atomic throughout: a long name before a bad character fails in linear time
-_WHOLE = re.compile(f"(?:{_WS}+(?>{_NAME}+|{_OPS}))*+{_WS}+")
+# a predication of names, ``f(x, y)``, is one token (the commonest shape): a name, then
+# optionally its list of names (the names possessive: what may follow one is no name character)
+_PNAME = r"[A-Za-z0-9_?@][A-Za-z0-9_?@']*+"
+_PWS = _WS + "+"   # possessive: white space is never given back
+_FLAT_ARGS = rf"\({_PWS}{_PNAME}{_PWS}(?:,{_PWS}{_PNAME}{_PWS})*\)"
+_TOKENS = re.compile(f"{_PWS}({_PNAME}(?:{_FLAT_ARGS})?|{_OPS})")
+
+
+def _solid(s: str) -> int:
+    """The characters of ``s`` that are not lark's white space (``common.WS``)."""
+    return len(s) - s.count(" ") - s.count("\n") - s.count("\t") - s.count("\r") - s.count("\f")
 
 # token kinds
 (_K_LPAR, _K_RPAR, _K_COMMA, _K_DOT, _K_NOT, _K_LAMBDA, _K_ALL, _K_EXISTS, _K_BIN) = range(9)
@@ -79,20 +85,36 @@ def name_leaf(tok):
     return leaf
 
 
-def _neq(a, b):
-    return mk_not(mk_binary(Eq, a, b))
-
-
-_BIN = {}   # token -> (level, builder)
-for _toks, _level, _build in (
-        (("<->", "<=>", "↔"), 1, lambda a, b: mk_binary(Iff, a, b)),
-        (("->", "=>", "→"), 2, lambda a, b: mk_binary(Imp, a, b)),
-        (("|", "∨"), 3, lambda a, b: mk_binary(Or, a, b)),
-        (("&", "^", "∧"), 4, lambda a, b: mk_binary(And, a, b)),
-        (("=",), 5, lambda a, b: mk_binary(Eq, a, b)),
-        (("!=", "≠"), 5, _neq)):
+_BIN = {}   # token -> (level, class); '!=' is (5, None): Not(Eq(a, b))
+for _toks, _level, _cls in (
+        (("<->", "<=>", "↔"), 1, Iff),
+        (("->", "=>", "→"), 2, Imp),
+        (("|", "∨"), 3, Or),
+        (("&", "^", "∧"), 4, And),
+        (("=",), 5, Eq),
+        (("!=", "≠"), 5, None)):
     for _t in _toks:
-        _BIN[_t] = (_level, _build)
+        _BIN[_t] = (_level, _cls)
+
+
+def _flat(tok, flats):
+    """The term of a flat predication token ``f(x, y)``, remembered in ``flats``; ``None`` when a
+    keyword stands where a name belongs."""
+    fn = None
+    head, _, rest = tok[:-1].partition("(")
+    for name in (head, *rest.split(",")):
+        name = name.strip()
+        if name in _KIND:
+            return None
+        a = _LEAVES.get(name) or name_leaf(name)
+        fn = a if fn is None else mk_app(fn, a)
+    flats[tok] = fn
+    return fn
+
+
+def _binary(cls, a, b):
+    return mk_binary(cls, a, b) if cls is not None else mk_not(mk_binary(Eq, a, b))
+
 
 _KIND = {"(": _K_LPAR, ")": _K_RPAR, ",": _K_COMMA, ".": _K_DOT,
          "-": _K_NOT, "!": _K_NOT, "¬": _K_NOT, "\\": _K_LAMBDA, "λ": _K_LAMBDA,
@@ -122,7 +144,10 @@ def _prefix(entry, body, bind):
 def read(text: str, wide: bool = False):
     """The term ``text`` denotes under the grammar (``wide``: syntax_wide.lark), or ``None`` when
     the grammar rejects the text (the caller asks lark why)."""
-    if _WHOLE.fullmatch(text) is None:
+    toks = _TOKENS.findall(text)
+    # the tokens cover every character but white space, or lark's lexer fails on one: findall
+    # skips what no token matches, so the counts of the other characters tell
+    if _solid("".join(toks)) != _solid(text):
         return None
     deferred = []   # a binder bound a constant-like name: one renaming pass at the end
 
@@ -131,10 +156,9 @@ def read(text: str, wide: bool = False):
             body = mk_binder(cls, name_leaf(name) if VARIABLE_NAME.match(name) else mk_leaf(Var, name), body)
         deferred.append(True)
         return body
-    toks = _TOKENS.findall(text)
     kind_of = _KIND.get
     leaf = _LEAVES.get
-    names_of = _NAMES.findall
+    flats: dict = {}   # the predications of names read so far (terms are immutable: shared)
     binder_level = 1 if wide else 7
     quant_level = 1 if wide else 5
     values: list = []
@@ -154,7 +178,7 @@ def read(text: str, wide: bool = False):
                     return
                 opop()
                 right = vpop()
-                values[-1] = top[2](values[-1], right)
+                values[-1] = _binary(top[2], values[-1], right)
             elif tag == _T_PRE:
                 if top[1] <= level:
                     return
@@ -170,12 +194,9 @@ def read(text: str, wide: bool = False):
         if operand:
             if kind is None:                    # a name, or a flat predication
                 if tok[-1] == ")":
-                    fn = None
-                    for name in names_of(tok):
-                        if name in _KIND:
-                            return None         # a keyword is no name
-                        a = leaf(name) or name_leaf(name)
-                        fn = a if fn is None else mk_app(fn, a)
+                    fn = flats.get(tok) or _flat(tok, flats)
+                    if fn is None:
+                        return None             # a keyword is no name
                     vpush(fn)
                     prev_name = False
                 else:
@@ -207,18 +228,39 @@ def read(text: str, wide: bool = False):
         # an operator position
         prev, prev_name = prev_name, False
         if kind == _K_BIN:
-            level, build = _BIN[tok]
+            level, cls = _BIN[tok]
             top = ops[-1] if ops else None
             if top is not None and top[0] == _T_BIN and top[1] == level:
                 # a chain of one level (a & b & c ...): below the top, by the invariant of the
                 # stack, nothing binds tighter than this level, so one reduction is all
                 right = vpop()
-                values[-1] = top[2](values[-1], right)
-                ops[-1] = (_T_BIN, level, build, None)
+                prev_cls = top[2]
+                if prev_cls is not None:
+                    values[-1] = mk_binary(prev_cls, values[-1], right)
+                else:
+                    values[-1] = mk_not(mk_binary(Eq, values[-1], right))
+                if prev_cls is not cls:
+                    ops[-1] = (_T_BIN, level, cls, None)
             else:
                 reduce(level)
-                opush((_T_BIN, level, build, None))
+                opush((_T_BIN, level, cls, None))
             operand = True
+            if cls is not None:
+                # a run "op a op b op …" of this operator over names and predications of names:
+                # each operand is whole (the same operator follows it), so it joins the left
+                # operand at once, as the chain above would
+                while i + 1 < n and toks[i + 1] == tok:
+                    f = toks[i]
+                    if kind_of(f) is not None:
+                        break
+                    if f[-1] == ")":
+                        f = flats.get(f) or _flat(f, flats)
+                        if f is None:
+                            return None
+                    else:
+                        f = leaf(f) or name_leaf(f)
+                    values[-1] = mk_binary(cls, values[-1], f)
+                    i += 2
         elif kind == _K_RPAR:
             while ops:                          # reduce down to the innermost '('
                 top = ops[-1]
@@ -226,7 +268,7 @@ def read(text: str, wide: bool = False):
                 if tag == _T_BIN:
                     opop()
                     right = vpop()
-                    values[-1] = top[2](values[-1], right)
+                    values[-1] = _binary(top[2], values[-1], right)
                 elif tag == _T_PRE:
                     opop()
                     leaves = top[3]

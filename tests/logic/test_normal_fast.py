@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from reasoner.errors import NormalizationError, ParseError
-from reasoner.logic import App, Const, Lam, Var, normal, normalize, parse
+from reasoner.logic import App, Const, Lam, Not, Var, normal, normalize, parse
 from reasoner.logic.normal import FAST_DEPTH, _normalize, _normalize_fast
 
 from .test_properties import terms
@@ -72,22 +72,38 @@ def _chain(n):
     return t
 
 
-@pytest.mark.parametrize("n", [FAST_DEPTH - 1, FAST_DEPTH, FAST_DEPTH + 1, FAST_DEPTH + 2, 3 * FAST_DEPTH])
+def _negations(n):
+    """n negations around a redex: each one a nested call of the fast path."""
+    t = App(Lam(Var("x"), App(Const("ff"), Var("x"))), Const("obj"))
+    for _ in range(n):
+        t = Not(t)
+    return t
+
+
+@pytest.mark.parametrize("n", [FAST_DEPTH - 1, FAST_DEPTH, FAST_DEPTH + 1, 3 * FAST_DEPTH])
 def test_around_the_hand_over(n):
-    term = _chain(n)
+    term = _negations(n)
     want = _normalize(term, STEPS, SIZE)
     assert normalize(term) == want and repr(normalize(term)) == repr(want)
-    if n - 1 > FAST_DEPTH:   # a chain of n redexes nests n - 1 argument closures
+    if n > FAST_DEPTH:
         with pytest.raises(normal._TooDeep):
             _normalize_fast(term, STEPS, SIZE)
     else:
         assert repr(_normalize_fast(term, STEPS, SIZE)) == repr(want)
 
 
-def test_deep_terms_still_normalise():
+def test_chains_take_no_depth():
+    """The last argument of a neutral spine is normalised in a loop: a chain of 10,000 redexes
+    stays on the fast path, the same normal form as the machine's."""
     term = _chain(10_000)
-    nf = normalize(term)
+    nf = _normalize_fast(term, STEPS, SIZE)
     assert nf._size == 2 * 10_000 + 1 and str(nf).startswith("ff(ff(")
+    assert nf == _normalize(term, STEPS, SIZE)
+
+
+def test_deep_terms_still_normalise():
+    nf = normalize(_negations(10_000))
+    assert nf._size == 10_000 + 3 and str(nf).startswith("--")
 
 
 @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])

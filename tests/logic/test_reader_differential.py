@@ -91,6 +91,12 @@ TRICKY = [
     "some x.P(x)", "exist x.P", "forall x.P", "P(x')", "?x", "@a", "a-b", "a!b", "a !b", "!a", "¬¬a",
     "f(x)(", "#", "{x}", "x and y", "not(x)", "\\x.\\y.f(x)(y) = g", "a & b = c & d | e -> f <-> g",
     "all x.-P(x) = Q", "-all x.P(x) & Q", "(\\x.f(x))(a)", r"(\x.(p(x) & q(x)))(obj)",
+    # runs of one operator (read at once), the characters no token covers, repeated predications
+    "a & b & c(d) & e", "p(x) & q(x) = r & s", "a & all & b", "a & b(c)(d) & e", "a & b ( c ) & d",
+    r"f(x) & \x.g(x) & h", "a & b | c & d & e", "a != b != c", "a = b = c != d = e", "a & b & -c & d",
+    "a & f(all) & b", "a & f(x, exists) & b", "x & y(", "a & b # & c", "p(x)\v & q", "a &", "& a",
+    "a & & b", "f(x) & f(x) & f(x)", "f(x)(f(x))", "p( x )& q(y ,z)&r", "a\u00a0& b", "a & b'", "'a & b",
+    "a<-b", "a<=b", "a-->b", "a!=>b", "a<->>b", "a<=>=b", "x & y & all x.p(x) & z",
 ]
 
 
