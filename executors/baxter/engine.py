@@ -32,6 +32,7 @@ from .scene import Scene, pose_matrix, top_down
 from .trajectory import Trajectory, min_jerk
 from .world import Hold, World, grip_tuple, settled_pose, stacked_on, with_pose
 
+IK_ATTEMPTS = 3   # draws of IK starts (seed, seed + 1, ...) before a colliding joint path is a refusal
 EFFECTOR = {GraspClass.POWER: "vacuum", GraspClass.PRECISION: "parallel", GraspClass.REST: "open"}
 _HANDLIKE = re.compile(r"^[A-Z][A-Za-z]*Hand$")
 
@@ -263,21 +264,30 @@ class Engine:
         arm = self.robot.arm(side)
         targets = np.asarray(targets)
         q0 = world.joints(side)
-        res = ik.solve(arm, targets, q0, retries=self.config.retries, rng=self.config.seed)
-        if not res.ok.all():
-            i = int(np.flatnonzero(~res.ok)[0])
-            p = targets[i, :3, 3]
-            raise Refusal(f"unreachable: the {side} arm cannot reach waypoint {i + 1} of {len(targets)} at "
-                          f"({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m (best IK error {res.pos_err[i]:.3f} m, "
-                          f"{math.degrees(res.rot_err[i]):.1f} deg)")
-        traj = min_jerk(np.vstack([q0, res.q]), arm.vmax, speed=self.config.speed, dt=self.config.dt)
-        violation = check_trajectory(arm, traj, self.scene, self.config.clearance)
-        if violation is None and self.config.self_collision:
-            other = next(s for s in SIDES if s != side)
-            violation = check_arms(arm, traj, self.robot.arm(other), world.joints(other))
-        if violation:
-            raise Refusal(violation)
-        return Step(side, targets, traj, tuple(events), effector, float(res.pos_err[-1]), consequence)
+        scene, clearance = self.scene, self.config.clearance
+
+        def clear(q):   # an IK answer whose arm meets the table is no answer
+            return ~table_contact(arm, q, scene, clearance).any(axis=1)
+        violation = None
+        for attempt in range(IK_ATTEMPTS):   # another draw of starts when the joint path between answers fails
+            res = ik.solve(arm, targets, q0, retries=self.config.retries, rng=self.config.seed + attempt,
+                           admissible=clear)
+            if not res.ok.all():
+                i = int(np.flatnonzero(~res.ok)[0])
+                p = targets[i, :3, 3]
+                where = f"waypoint {i + 1} of {len(targets)} at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m"
+                if res.blocked is not None and res.blocked[i]:
+                    raise Refusal(f"collision: the {side} arm meets the table in every pose found reaching {where}")
+                raise Refusal(f"unreachable: the {side} arm cannot reach {where} (best IK error "
+                              f"{res.pos_err[i]:.3f} m, {math.degrees(res.rot_err[i]):.1f} deg)")
+            traj = min_jerk(np.vstack([q0, res.q]), arm.vmax, speed=self.config.speed, dt=self.config.dt)
+            violation = check_trajectory(arm, traj, self.scene, self.config.clearance)
+            if violation is None and self.config.self_collision:
+                other = next(s for s in SIDES if s != side)
+                violation = check_arms(arm, traj, self.robot.arm(other), world.joints(other))
+            if violation is None:
+                return Step(side, targets, traj, tuple(events), effector, float(res.pos_err[-1]), consequence)
+        raise Refusal(violation)
 
     # ------------------------------------------------------------------ simulating one step
 
@@ -354,6 +364,17 @@ class Engine:
         return w, samples
 
 
+def table_contact(arm: Arm, q, scene: Scene, clearance: float = 0.0, centres: bool = False):
+    """(N,S) bool: which of the arm's collision spheres, at joint vectors ``q`` (N,7), dip below
+    the table top (plus ``clearance``) over the table; with ``centres`` also the (N,S,3) centres."""
+    c, radii = arm.collision_spheres(q)
+    t = scene.table
+    over_table = ((np.abs(c[..., 0] - t.center[0]) <= t.size[0] / 2 + radii)
+                  & (np.abs(c[..., 1] - t.center[1]) <= t.size[1] / 2 + radii))
+    hit = over_table & (c[..., 2] - radii < t.top + clearance)
+    return (hit, c) if centres else hit
+
+
 def check_trajectory(arm: Arm, traj: Trajectory, scene: Scene, clearance: float = 0.0) -> str | None:
     """The first violation along a trajectory (joint limit, velocity limit, arm–table
     collision), or None when it is clean."""
@@ -367,12 +388,7 @@ def check_trajectory(arm: Arm, traj: Trajectory, scene: Scene, clearance: float 
     if over.any():
         k, j = (int(v[0]) for v in np.nonzero(over))
         return f"velocity limit: {arm.joint_names[j]} at {traj.qd[k, j]:.2f} rad/s (limit {arm.vmax[j]:.2f})"
-    centres, radii = arm.collision_spheres(traj.q)
-    t = scene.table
-    over_table = ((np.abs(centres[..., 0] - t.center[0]) <= t.size[0] / 2 + radii)
-                  & (np.abs(centres[..., 1] - t.center[1]) <= t.size[1] / 2 + radii))
-    below = centres[..., 2] - radii < t.top + clearance
-    hit = over_table & below
+    hit, centres = table_contact(arm, traj.q, scene, clearance, centres=True)
     if hit.any():
         k, s = (int(v[0]) for v in np.nonzero(hit))
         c = centres[k, s]

@@ -7,7 +7,8 @@ Exit 0 when every command succeeded, 1 when one failed, 2 for bad input.
 Options (``execute(plan, **options)``; from the CLI as ``--option key=value`` strings):
 - ``scene``: a JSON scene file (see ``data/kitchen.json``), a dict, a ``Scene``, or ``kitchen`` (the
   default kitchen's fixed layout); default: the plan scene — the objects the plan names, shaped
-  as in the kitchen, in a row where both arms reach them (``scene.plan_scene``).
+  as in the kitchen, in the band of the table where the arms work, each on the side of the
+  arm the plan uses it with (in the middle when both do) (``scene.plan_scene``).
 - ``out``: a folder for ``trajectory.json`` (the joint-trajectory log), ``joints.png`` and
   ``paths.png``; with ``gif=true`` also ``arms.gif``. Nothing is written without ``out``.
 - ``backend``: ``sim`` (default, kinematic simulation) or ``ros`` (the Baxter SDK; needs
@@ -104,16 +105,17 @@ def _check_options(options: dict) -> None:
         raise ExecutionError(f"baxter executor: unknown options {', '.join(unknown)} (known: {', '.join(KNOWN)})")
 
 
-def resolve_scene(scene_opt: Any, objects):
+def resolve_scene(scene_opt: Any, objects, sides=None):
     """The scene of the ``scene`` option: a ``Scene``, a dict, a JSON file, ``kitchen`` (the
-    default kitchen's fixed layout), or None: the plan scene of ``objects`` (``plan_scene``)."""
+    default kitchen's fixed layout), or None: the plan scene of ``objects`` (``plan_scene``;
+    ``sides``: which arms use each object, ``scene.plan_sides``)."""
     from .scene import Scene, load_scene, plan_scene, scene_from_dict
     if isinstance(scene_opt, Scene):
         return scene_opt
     if isinstance(scene_opt, dict):
         return scene_from_dict(scene_opt)
     if scene_opt is None:
-        return plan_scene(objects)
+        return plan_scene(objects, sides=sides)
     if str(scene_opt) == "kitchen":
         return load_scene(None)
     return load_scene(scene_opt)
@@ -146,11 +148,13 @@ class BaxterExecutor:
         from .engine import Engine, run
         from .model import load_robot
         from .motions import load_motions
-        from .scene import plan_objects
+        from .scene import plan_objects, plan_sides
         from .world import initial_world
 
-        scene = resolve_scene(options.get("scene"), plan_objects(plan.commands))
         config = _config(options)
+        # the plan scene lays the objects out by the arms the plan uses them with
+        scene = resolve_scene(options.get("scene"), plan_objects(plan.commands),
+                              plan_sides(plan.commands, config.mirror))
         motions = load_motions(None if options.get("motions") is None else str(options["motions"]))
         backend_name = str(options.get("backend", "sim"))
         kw = {}

@@ -4,7 +4,10 @@ Every target gets several starts: the seed (the arm's current joints), perturbat
 and uniform samples inside the joint limits (deterministic, from a seeded generator). Among
 the starts that converged, the one nearest the previous waypoint's answer is kept, so a
 sequence of waypoints yields a continuous joint path. Joint limits are enforced: an answer
-outside them is not a solution.
+outside them is not a solution, and neither is one the caller's ``admissible`` check refuses
+(the engine passes "the arm clears the table", so the redundant arm's elbow-up answers are
+chosen over those that reach the pose through the table). Waypoints no start reached get a
+second round with more starts (their neighbours' answers and fresh samples).
 """
 from __future__ import annotations
 
@@ -26,6 +29,7 @@ class IKResult:
     ok: np.ndarray         # (N,) converged within tolerance and inside the limits
     pos_err: np.ndarray    # (N,) m, measured by FK of q
     rot_err: np.ndarray    # (N,) rad
+    blocked: np.ndarray | None = None   # (N,) not ok, though some answer reached it: ``admissible`` refused them all
 
 
 def pose_errors(arm: Arm, q: np.ndarray, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -53,8 +57,11 @@ def _starts(arm: Arm, n: int, seed: np.ndarray | None, retries: int, gen: torch.
     return torch.cat([near, uniform[:, k:]], dim=1)
 
 
-def _run(arm: Arm, targets: np.ndarray, starts: torch.Tensor, max_iterations: int, early: bool):
-    """Candidates (N,R,7) and their validity (N,R) and error (N,R) for per-target starts."""
+def _run(arm: Arm, targets: np.ndarray, starts: torch.Tensor, max_iterations: int, early: bool,
+         admissible=None):
+    """Candidates (N,R,7), their validity (N,R), error (N,R) and which targets (N,) some
+    candidate reached at all, for per-target starts; ``admissible`` (M,7) -> (M,) bool, when
+    given, also decides validity."""
     limits = torch.as_tensor(np.stack([arm.low, arm.high], axis=1), dtype=DTYPE)
     solver = pk.PseudoInverseIK(arm.chain, retry_configs=starts[0], joint_limits=limits,
                                 max_iterations=max_iterations, pos_tolerance=POS_TOL,
@@ -66,8 +73,14 @@ def _run(arm: Arm, targets: np.ndarray, starts: torch.Tensor, max_iterations: in
     cand = sol.solutions.detach().numpy()
     inside = np.all((cand >= arm.low - 1e-9) & (cand <= arm.high + 1e-9), axis=-1)
     good = sol.converged.numpy() & inside
+    reached = good.any(axis=1)
+    if admissible is not None and good.any():
+        flat = good.reshape(-1).copy()
+        idx = np.flatnonzero(flat)
+        flat[idx] = np.asarray(admissible(cand.reshape(-1, cand.shape[-1])[idx]), dtype=bool)
+        good = flat.reshape(good.shape)
     err = sol.err_pos.numpy() + sol.err_rot.numpy() * 0.1
-    return cand, good, err
+    return cand, good, err, reached
 
 
 def _pick(cand, good, err, seed, continuous: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -87,22 +100,63 @@ def _pick(cand, good, err, seed, continuous: bool) -> tuple[np.ndarray, np.ndarr
     return chosen, found
 
 
+def _rescue(arm: Arm, targets, cand, good, err, reached, chosen, found, seed, retries, max_iterations, gen,
+            admissible):
+    """A second round for the targets no start reached: the neighbouring waypoints' answers
+    (and the seed) jittered, and 3 x ``retries`` fresh uniform samples; merged into the pool."""
+    miss = np.flatnonzero(~found)
+    if not len(miss):
+        return cand, good, err, reached
+    n = len(targets)
+    low, high = torch.as_tensor(arm.low, dtype=DTYPE), torch.as_tensor(arm.high, dtype=DTYPE)
+    near = []
+    for i in miss:
+        ref = [chosen[j] for j in (i - 1, i + 1) if 0 <= j < n and found[j]]
+        if seed is not None:
+            ref.append(np.asarray(seed, dtype=float))
+        ref = (ref + [chosen[i]])[:3]
+        while len(ref) < 3:
+            ref.append(ref[-1])
+        near.append(np.stack(ref))
+    base = torch.as_tensor(np.stack(near), dtype=DTYPE)                         # (M,3,7)
+    jitter = base + 0.3 * torch.randn(base.shape, generator=gen, dtype=DTYPE)
+    uniform = low + torch.rand((len(miss), 3 * retries, 7), generator=gen, dtype=DTYPE) * (high - low)
+    starts = torch.minimum(torch.maximum(torch.cat([base, jitter, uniform], dim=1), low), high)
+    c2, g2, e2, r2 = _run(arm, targets[miss], starts, max_iterations, early=True, admissible=admissible)
+    reached = reached.copy()
+    reached[miss] |= r2
+    r = c2.shape[1]
+    pad_c = np.repeat(cand[:, :1], r, axis=1)                                   # placeholders elsewhere
+    pad_g = np.zeros((n, r), dtype=bool)
+    pad_e = np.full((n, r), np.inf)
+    pad_c[miss], pad_g[miss], pad_e[miss] = c2, g2, e2
+    return (np.concatenate([cand, pad_c], axis=1), np.concatenate([good, pad_g], axis=1),
+            np.concatenate([err, pad_e], axis=1), reached)
+
+
 def solve(arm: Arm, targets: np.ndarray, seed: np.ndarray | None = None, *, retries: int = 12,
-          max_iterations: int = 60, rng: int = 0, continuous: bool = True, passes: int = 2) -> IKResult:
+          max_iterations: int = 60, rng: int = 0, continuous: bool = True, passes: int = 2,
+          admissible=None) -> IKResult:
     """Joint vectors reaching the gripper-tip poses ``targets`` (N,4,4) in the torso frame.
 
     With ``continuous``, waypoint i's answer is the converged start nearest waypoint i-1's
     (the first is compared with ``seed``), and ``passes`` refinement rounds re-solve every
     waypoint from its predecessor's answer (batched), so the joint path does not jump between
     IK branches; otherwise each target independently keeps the converged start nearest the
-    seed (or the most accurate one without a seed).
+    seed (or the most accurate one without a seed). ``admissible``: (M,7) joint vectors ->
+    (M,) bool, a further condition on an answer (e.g. no arm-table contact).
     """
     targets = np.asarray(targets, dtype=float).reshape(-1, 4, 4)
     n = len(targets)
     gen = torch.Generator().manual_seed(rng)
     starts = _starts(arm, n, seed, retries, gen)
-    cand, good, err = _run(arm, targets, starts, max_iterations, early=not continuous)
+    cand, good, err, reached = _run(arm, targets, starts, max_iterations, early=not continuous,
+                                    admissible=admissible)
     chosen, found = _pick(cand, good, err, seed, continuous)
+    if not found.all():
+        cand, good, err, reached = _rescue(arm, targets, cand, good, err, reached, chosen, found, seed, retries,
+                                           max_iterations, gen, admissible)
+        chosen, found = _pick(cand, good, err, seed, continuous)
     if continuous:
         low, high = torch.as_tensor(arm.low, dtype=DTYPE), torch.as_tensor(arm.high, dtype=DTYPE)
         for _ in range(passes):
@@ -110,11 +164,12 @@ def solve(arm: Arm, targets: np.ndarray, seed: np.ndarray | None = None, *, retr
             base = torch.as_tensor(prev, dtype=DTYPE)[:, None, :]                      # (N,1,7)
             jitter = base + 0.05 * torch.randn((n, 2, 7), generator=gen, dtype=DTYPE)
             more = torch.minimum(torch.maximum(torch.cat([base, jitter], dim=1), low), high)
-            c2, g2, e2 = _run(arm, targets, more, max_iterations, early=True)
+            c2, g2, e2, r2 = _run(arm, targets, more, max_iterations, early=True, admissible=admissible)
+            reached = reached | r2
             cand, good, err = (np.concatenate([cand, c2], axis=1), np.concatenate([good, g2], axis=1),
                                np.concatenate([err, e2], axis=1))
             chosen, found = _pick(cand, good, err, seed, continuous)
     chosen = np.clip(chosen, arm.low, arm.high)
     pos, rot = pose_errors(arm, chosen, targets)
     ok = found & (pos <= POS_TOL * 1.0001) & (rot <= ROT_TOL * 1.0001)
-    return IKResult(chosen, ok, pos, rot)
+    return IKResult(chosen, ok, pos, rot, reached & ~ok)

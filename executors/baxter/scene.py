@@ -171,15 +171,16 @@ def default_scene() -> Scene:
     return load_scene(None)
 
 
-# Where a plan's objects go (see plan_scene): one row across the table in front of the robot,
-# where both arms reach every object top-down, down to the table (measured with the arms' IK:
-# at x = 0.62 m the left arm reaches low poses for y >= -0.18 m, the right arm mirrored), and a
-# held tool's working point (a knife's blade, 15 cm ahead of the gripper) reaches every other
-# object; a second row nearer the robot when one row is full.
-WORK_ROW_X = 0.62          # m, the first row's distance in front of the torso
-WORK_ROW_HALF_WIDTH = 0.18  # m, a row spans y in [-0.18, 0.18]
-WORK_ROW_STEP = -0.20      # m, where the next row is (nearer the robot)
-WORK_GAP = 0.04            # m, kept between neighbours in a row
+# Where a plan's objects go (see plan_scene): the band of the table where Baxter's arms work
+# top-down down to the table, and a held tool's working point (a knife's blade 14-15 cm ahead of
+# the gripper) reaches what lies there (measured with the arms' IK and the table check: at
+# x = 0.45-0.75 m the left arm grasps and cuts for y >= -0.3 m, the right arm mirrored; beyond
+# x = 0.8 m neither reaches low poses, and the table's front edge is at x = 0.33 m).
+WORK_NEAR_X = 0.46      # m, the near edge of the work band (objects' near sides)
+WORK_FAR_X = 0.82       # m, its far edge (objects' far sides)
+WORK_SIDE_Y = 0.16      # m, where an arm's own side begins (the middle: |y| < WORK_SIDE_Y)
+WORK_GAP = 0.04         # m, kept between neighbours
+SIDE_MARGIN = 0.05      # m, kept from the table's side edges
 
 
 def _generic_object(name: str) -> dict:
@@ -203,15 +204,22 @@ def _generic_object(name: str) -> dict:
     return {"name": name, "size": [0.08, 0.05, 0.06], "grasp": {"offset": [0, 0, 0.03]}, "kind": "object"}
 
 
-def plan_scene(names, base: Scene | None = None, on=()) -> Scene:
-    """The default scene for a plan: exactly the objects it names, in the work rows (see
-    ``WORK_ROW_X``), facing away from the robot (yaw 0), in sorted-name order from the robot's
-    right to its left, tools (objects with a working point) at the row's two ends. Each object keeps its shape, grasp and working point from ``base`` (the
-    default kitchen) when it has one there (names match case-insensitively, the plan's spelling is
-    kept), else a generic one for its kind. ``on``: (upper, lower) pairs of objects that start
-    stacked (a planning problem's initial ``on_top``/``contained`` facts): the upper one stands
-    centred on the lower one instead of taking a place in the row. Deterministic: the same names
-    give the same scene."""
+def plan_scene(names, base: Scene | None = None, on=(), sides=None) -> Scene:
+    """The default scene for a plan: exactly the objects it names, laid out in the work band
+    (``WORK_NEAR_X``..``WORK_FAR_X``), facing away from the robot (yaw 0). Each object keeps its
+    shape, grasp and working point from ``base`` (the default kitchen) when it has one there
+    (names match case-insensitively, the plan's spelling is kept), else a generic one for its
+    kind. ``on``: (upper, lower) pairs of objects that start stacked (a planning problem's
+    initial ``on_top``/``contained`` facts): the upper one stands centred on the lower one.
+
+    ``sides``: which arms work with each object (name -> a set of ``left``/``right``; see
+    ``plan_sides``): an object only the left arm grasps or acts on lies on the robot's left
+    (y > ``WORK_SIDE_Y``), one only the right arm uses on its right, the others (both arms, or
+    unknown: no ``sides``) in the middle, where both arms reach them with a hand or a held
+    tool. Within a group objects go in sorted-name order, in columns from front to back (as
+    many as the band's depth holds), the columns side by side with ``WORK_GAP`` between them:
+    the middle group centred on y = 0, the left group beyond it to the left, the right group to
+    the right. Deterministic: the same names (and sides) give the same scene."""
     base = default_scene() if base is None else base
     unique: dict[str, str] = {}
     for n in names:
@@ -228,11 +236,6 @@ def plan_scene(names, base: Scene | None = None, on=()) -> Scene:
                                **({"width": known.grasp_width} if known.grasp_width is not None else {})},
                      **({"working_point": list(known.working_point)} if known.working_point else {})}
         entries.append(entry)
-    # tools (things with a working point) at the two ends of the row, the rest in the middle,
-    # where a held tool reaches them from either arm
-    tools = [e for e in entries if e.get("working_point")]
-    others = [e for e in entries if not e.get("working_point")]
-    entries = tools[:len(tools) // 2] + others + tools[len(tools) // 2:]
     below = {u.lower(): l.lower() for u, l in on}
     for upper in below:   # a stack must end on the table: no cycles, no unknown objects
         seen, k = {upper}, upper
@@ -242,26 +245,36 @@ def plan_scene(names, base: Scene | None = None, on=()) -> Scene:
                 raise ExecutionError(f"plan scene: cannot stack {upper} "
                                      + ("in a cycle" if k in seen else f"on {k}, which is not among the objects"))
             seen.add(k)
-    rows: list[list[dict]] = [[]]
-    used = 0.0
+    used = {str(k).lower(): frozenset(v) for k, v in (sides or {}).items()}
+    groups: dict[str, list[dict]] = {"left": [], "middle": [], "right": []}
     for e in entries:
         if e["name"].lower() in below:
             continue
-        w = e["size"][1]
-        if rows[-1] and used + WORK_GAP + w > 2 * WORK_ROW_HALF_WIDTH:
-            rows.append([])
-            used = 0.0
-        used += (WORK_GAP if rows[-1] else 0.0) + w
-        rows[-1].append(e)
-    for r, row in enumerate(rows):
-        width = sum(e["size"][1] for e in row) + WORK_GAP * (len(row) - 1)
-        y = -width / 2
-        x = WORK_ROW_X + r * WORK_ROW_STEP
-        for e in row:
-            e["position"] = [x, round(y + e["size"][1] / 2, 6)]
-            e["yaw"] = 0
-            y += e["size"][1] + WORK_GAP
+        arms = used.get(e["name"].lower(), frozenset())
+        groups[next(iter(arms)) if len(arms) == 1 else "middle"].append(e)
     t = base.table
+    columns = {g: _columns(es) for g, es in groups.items()}
+    width = {g: sum(w for w, _ in cols) + WORK_GAP * max(len(cols) - 1, 0) for g, cols in columns.items()}
+    # the middle centred on y = 0; each side group from the middle's edge (or WORK_SIDE_Y) outwards
+    edge = max(width["middle"] / 2 + (WORK_GAP if columns["middle"] else 0.0), WORK_SIDE_Y)
+    starts = {"middle": (width["middle"] / 2, -1.0), "left": (edge, 1.0), "right": (-edge, -1.0)}
+    limit = t.size[1] / 2 - SIDE_MARGIN
+    for g in ("left", "middle", "right"):
+        y, direction = starts[g]
+        lo, hi = sorted((y, y + direction * width[g]))
+        if columns[g] and not (t.center[1] - limit <= lo and hi <= t.center[1] + limit):
+            raise ExecutionError(f"plan scene: {len(entries)} objects do not fit on the table's work band "
+                                 f"({WORK_NEAR_X}-{WORK_FAR_X} m in front of the robot, "
+                                 f"{2 * limit:.2f} m wide)")
+        for w, col in columns[g]:   # from the middle outwards (the middle group: left to right)
+            yc = y + direction * w / 2
+            depth = sum(e["size"][0] for e in col) + WORK_GAP * (len(col) - 1)
+            x = (WORK_NEAR_X + WORK_FAR_X) / 2 - depth / 2
+            for e in col:
+                e["position"] = [round(x + e["size"][0] / 2, 6), round(yc, 6)]
+                e["yaw"] = 0
+                x += e["size"][0] + WORK_GAP
+            y += direction * (w + WORK_GAP)
     by_key = {e["name"].lower(): e for e in entries}
 
     def place(key: str) -> None:   # centred on what it stands on, which is placed first
@@ -277,6 +290,72 @@ def plan_scene(names, base: Scene | None = None, on=()) -> Scene:
         place(key)
     table = {"center": list(t.center), "size": list(t.size), "top": t.top}
     return scene_from_dict({"table": table, "objects": entries}, "plan scene")
+
+
+def _columns(entries: list[dict]) -> list[tuple[float, list[dict]]]:
+    """Objects in columns, front to back, as many as the work band's depth holds (an object
+    deeper than the band gets a column of its own): (column width, objects) in order."""
+    out: list[tuple[float, list[dict]]] = []
+    depth = 0.0
+    for e in entries:
+        d = e["size"][0]
+        if out and depth + WORK_GAP + d <= WORK_FAR_X - WORK_NEAR_X:
+            w, col = out[-1]
+            out[-1] = (max(w, e["size"][1]), col + [e])
+            depth += WORK_GAP + d
+        else:
+            out.append((e["size"][1], [e]))
+            depth = d
+    return out
+
+
+def plan_sides(commands, mirror: bool = False) -> dict[str, frozenset]:
+    """Which arms work where each object starts, over a plan: the arm that grasps an object
+    there (or rests a hand on it), and the arm whose hand or held tool acts on what lies there
+    (``Cut(knife, x)``: the arm holding the knife, at x's place). Things move: an object a
+    command puts on, hides in or works at another (``Put_on_top(cup, plate)``) is from then on
+    at that one's place, and so is what stands on it (a carried stack moves whole), so a later
+    ``Grasp(..., cup)`` counts at the plate's place. Keys are lower-case names of the objects
+    whose places are used; hands are left out. ``mirror`` as the executor's option."""
+    from reasoner.observations import HAND_ALIASES, is_hand
+
+    from .engine import arm_for
+    uses: dict[str, set] = {}
+    place: dict[str, str] = {}     # object -> the object whose starting place it is at now
+    on: dict[str, str] = {}        # object -> what it stands on
+    holding: dict[str, str] = {}   # object -> the side holding it
+
+    def at(obj: str) -> str:
+        return place.setdefault(obj, obj)
+
+    def move(obj: str, to: str) -> None:   # obj and everything standing on it go to ``to``'s place
+        place[obj] = to
+        for upper in [u for u, lower in on.items() if lower == obj]:
+            move(upper, to)
+    for c in commands:
+        if c.action in ("Grasp", "Ungrasp"):
+            hand, obj = c.args[0], c.args[1].lower()
+            if hand not in HAND_ALIASES:
+                continue
+            side = arm_for(HAND_ALIASES[hand], mirror)
+            if c.action == "Grasp":
+                uses.setdefault(at(obj), set()).add(side)
+                holding[obj] = side
+                on.pop(obj, None)
+            else:
+                holding.pop(obj, None)
+            continue
+        if len(c.args) != 2 or is_hand(c.args[1]):
+            continue
+        tool, patient = c.args[0].lower(), c.args[1].lower()
+        side = arm_for(HAND_ALIASES[c.args[0]], mirror) if c.args[0] in HAND_ALIASES else holding.get(tool)
+        if side is None:
+            continue
+        uses.setdefault(at(patient), set()).add(side)
+        if c.args[0] not in HAND_ALIASES:   # the held tool (and what it carries) is now over the patient
+            move(tool, at(patient))
+            on[tool] = patient
+    return {k: frozenset(v) for k, v in uses.items()}
 
 
 def plan_objects(commands) -> tuple[str, ...]:
