@@ -18,7 +18,8 @@ __all__ = ["draw_hands", "register"]
 def register(subparsers) -> None:
     p = subparsers.add_parser("hands", help="find hands in photographs: keypoints, holding, grasp type",
                               description="Find hands in photographs with MediaPipe's pretrained hand landmarker "
-                                          "(run on the whole image and on overlapping windows; --all-views adds more) "
+                                          "(run on the whole image and on overlapping windows, and its keypoint model alone on "
+                                          "turned crops; --all-views adds more) "
                                           "and say for each hand its side, box, 21 keypoints, whether it holds "
                                           "something and its grasp type (PoS PoL PoP PrS PrL Rest).")
     p.add_argument("images", nargs="+", metavar="IMAGE", help="image files (PNG, JPEG, BMP, TIFF, PNM, WebP)")
@@ -28,7 +29,8 @@ def register(subparsers) -> None:
                    help="run MediaPipe on the whole image only (no extra views: faster, finds fewer hands)")
     p.add_argument("--all-views", action="store_true",
                    help="also the whole image rotated, zoomed out and downscaled, finer windows and skin "
-                        "regions (about 3× slower; found 1 more of 50 hands on the project's real photographs)")
+                        "regions for the palm detector (slower; found no further hand on the project's real "
+                        "photographs once the keypoint model runs on crops)")
     p.set_defaults(func=_run)
 
 

@@ -10,16 +10,27 @@ give it more chances, each a square crop warped to ``VIEW_SIZE`` pixels:
   zoomed out (1.5× its side, for a hand filling the frame) and downscaled to 256 and 512 pixels;
 - ``tiles``: square windows of 0.75 and 0.5 of the longer side, half a window apart (small hands);
 - ``fine``: windows of 0.35 of the longer side (smaller hands; as many calls as all the rest);
-- ``skin``: a square around each skin-coloured region (``attention.skin_mask``), at 0° and 180°.
+- ``skin``: a square around each skin-coloured region (``attention.skin_mask``), at 0° and 180°;
+- ``crops``: MediaPipe's keypoint model alone (``landmarker.CropLandmarker``, no palm detector) on
+  square windows of 1, 0.6 and 0.4 of the longer side, half a window apart, and around each skin
+  region, each turned by 0°, 90°, 180° and 270° (windows of 0.25 found no further hand on the
+  project's 28 real photographs, at 4 times the calls). A crop whose hand-presence score reaches
+  ``CROP_SEED`` is cut again around its keypoints the way MediaPipe's tracker does (rotated so the
+  wrist is below the middle knuckle, 2× the palm's extent) and kept when the presence score of that
+  second crop reaches ``CROP_PRESENCE``. It finds hands the palm detector never proposes (a V sign
+  filling the frame, a fist around a spoon handle).
 
-The default is ``full`` + ``tiles`` (``DEFAULT_PASSES``): on the 35 real photographs and frames of
-the benchmark (50 labelled hands) MediaPipe alone found 32 hands, the default 35 with 9 calls per
-image, all views 36 with 32 calls per image (none a false count; see ``benchmarks/bench_real.py``).
+The default is ``full`` + ``tiles`` + ``crops`` (``DEFAULT_PASSES``). On the 28 real photographs
+of ``../shared/realdata`` and ``../shared/realdata_extra`` (45 labelled hands) ``full`` + ``tiles``
+found 29, adding ``crops`` 32 (about 110 more keypoint-model calls per image, ~12 ms each), none a
+false count; the misses are gloved or ~15-pixel hands (COCO skiers, baseball), a hand behind
+another and hands interlocked (see ``benchmarks/bench_real.py``).
 
 A detection in any view is mapped back to image pixels; detections of one hand (mean keypoint
 distance under ``SAME_HAND`` of its size) are merged, keeping the one with the best handedness
-score, and counted as ``votes``. A hand that only one extra view found must have a handedness score
-of at least ``LONE_SCORE`` (one-view detections on skin-like texture are the common false alarm).
+score, and counted as ``votes``. A hand that only one extra view found must have a confidence
+(the handedness score; the presence score for ``crops``) of at least ``LONE_SCORE`` (one-view
+detections on skin-like texture are the common false alarm).
 """
 from __future__ import annotations
 
@@ -31,13 +42,13 @@ import numpy as np
 from reasoner.errors import PerceptionError
 from reasoner.observations import Hand
 
-from .landmarker import Landmarker, RawHand, quiet
+from .landmarker import CROP_SIZE, CropLandmarker, Landmarker, RawHand, quiet
 
 __all__ = ["DEFAULT_PASSES", "MEDIAPIPE_ALONE", "PASSES", "DetectedHand", "HandDetector"]
 
-PASSES = ("full", "rotated", "tiles", "fine", "skin")
+PASSES = ("full", "rotated", "tiles", "fine", "skin", "crops")
 #: the default views (see the module doc for what the others add and cost)
-DEFAULT_PASSES = ("full", "tiles")
+DEFAULT_PASSES = ("full", "tiles", "crops")
 MEDIAPIPE_ALONE = ("full",)
 VIEW_SIZE = 384
 SAME_HAND = 0.35
@@ -49,6 +60,16 @@ PART_OF = 0.6
 MIN_HAND_PX = 24
 TILE_SIDES = (0.75, 0.5)
 FINE_SIDES = (0.35,)
+CROP_SIDES = (1.0, 0.6, 0.4)
+CROP_ANGLES = (0, 90, 180, 270)
+#: presence score a first crop needs to be cut again around its keypoints, and the second to be kept
+CROP_SEED = 0.5
+CROP_PRESENCE = 0.9
+#: MediaPipe's landmarks-to-ROI rule: the keypoints without the fingertips' two outer joints...
+_ROI_POINTS = (0, 1, 2, 3, 5, 6, 9, 10, 13, 14, 17, 18)
+#: ...their extent in the hand's frame times ROI_SCALE, shifted by ROI_SHIFT of it towards the fingers
+ROI_SCALE = 2.0
+ROI_SHIFT = 0.1
 
 
 @dataclass(frozen=True, eq=False)
@@ -129,7 +150,8 @@ def _tile_views(w: int, h: int, sides=TILE_SIDES) -> list[_View]:
     return views
 
 
-def _skin_views(image: np.ndarray) -> list[_View]:
+def _skin_regions(image: np.ndarray) -> list[tuple[float, float, float]]:
+    """(cx, cy, side) of a square around each of the largest skin-coloured regions."""
     from ..attention import skin_mask
     h, w = image.shape[:2]
     mask = skin_mask(image).astype(np.uint8)
@@ -138,20 +160,63 @@ def _skin_views(image: np.ndarray) -> list[_View]:
     min_area = max(64, int(0.0005 * w * h))
     regions = sorted((stats[i] for i in range(1, n) if stats[i, cv2.CC_STAT_AREA] >= min_area),
                      key=lambda s: -int(s[cv2.CC_STAT_AREA]))[:MAX_SKIN_REGIONS]
-    views = []
+    out = []
     for x, y, bw, bh, _ in regions:
         side = max(1.6 * max(bw, bh), 48.0)
-        if side >= 0.9 * max(w, h):
-            continue                            # the whole image: the full view covers it
-        for angle in (0, 180):
-            views.append(_square(x + bw / 2.0, y + bh / 2.0, side, "skin", angle))
-    return views
+        if side < 0.9 * max(w, h):              # else the whole image: the full view covers it
+            out.append((x + bw / 2.0, y + bh / 2.0, side))
+    return out
+
+
+def _skin_views(image: np.ndarray) -> list[_View]:
+    return [_square(cx, cy, side, "skin", angle) for cx, cy, side in _skin_regions(image) for angle in (0, 180)]
+
+
+def _crop_matrix(cx: float, cy: float, side: float, angle: float) -> np.ndarray:
+    """2×3 affine: image pixels → a CROP_SIZE square of ``side`` pixels at (cx, cy), turned by
+    ``angle`` degrees counter-clockwise (OpenCV's sense)."""
+    m = cv2.getRotationMatrix2D((float(cx), float(cy)), float(angle), CROP_SIZE / max(float(side), 1.0))
+    m[0, 2] += CROP_SIZE / 2.0 - cx
+    m[1, 2] += CROP_SIZE / 2.0 - cy
+    return m
+
+
+def roi_from_keypoints(pts: np.ndarray) -> tuple[float, float, float, float]:
+    """(cx, cy, side, angle) of the crop MediaPipe's tracker would cut next around a hand's (21, 2)
+    image keypoints: turned so the wrist→middle-knuckle direction points up, ``ROI_SCALE`` × the
+    extent of ``_ROI_POINTS`` in that frame, moved ``ROI_SHIFT`` of it towards the fingers."""
+    pts = np.asarray(pts, float)[:, :2]
+    d = pts[9] - pts[0]
+    up = np.degrees(np.arctan2(-d[1], d[0]))        # screen angle of wrist→middle MCP (y up)
+    angle = 90.0 - up                               # turning by it (counter-clockwise) points it up
+    t = np.radians(angle)
+    rot = np.array([[np.cos(t), np.sin(t)], [-np.sin(t), np.cos(t)]])   # image → hand frame (OpenCV's rotation)
+    sub = pts[list(_ROI_POINTS)] @ rot.T
+    lo, hi = sub.min(axis=0), sub.max(axis=0)
+    centre = (lo + hi) / 2.0
+    extent = float(max(hi - lo))
+    centre[1] -= ROI_SHIFT * extent                 # towards the fingers (up in the hand frame)
+    cx, cy = np.linalg.solve(rot, centre)
+    return float(cx), float(cy), ROI_SCALE * extent, float(angle)
+
+
+def _crop_windows(image: np.ndarray) -> list[tuple[float, float, float, float]]:
+    """(cx, cy, side, angle) of every first crop of the ``crops`` pass."""
+    h, w = image.shape[:2]
+    boxes = []
+    for frac in CROP_SIDES:
+        side = frac * max(w, h)
+        if side >= 48:
+            boxes += [(x, y, side) for y in _centres(h, side) for x in _centres(w, side)]
+    boxes += _skin_regions(image)
+    return [(x, y, side, a) for x, y, side in boxes for a in CROP_ANGLES]
 
 
 class HandDetector:
     """Detect hands in BGR images with the views of ``passes`` (a subset of ``PASSES``)."""
 
-    def __init__(self, passes=DEFAULT_PASSES, *, landmarker: Landmarker | None = None):
+    def __init__(self, passes=DEFAULT_PASSES, *, landmarker: Landmarker | None = None,
+                 crop_landmarker: CropLandmarker | None = None):
         bad = sorted(set(passes) - set(PASSES))
         if bad or not passes:
             raise PerceptionError(f"hand detector: unknown passes {bad} (known: {', '.join(PASSES)})")
@@ -159,6 +224,7 @@ class HandDetector:
             raise PerceptionError("hand detector: the 'full' pass is always needed")
         self.passes = tuple(p for p in PASSES if p in passes)
         self.landmarker = landmarker or Landmarker()
+        self.crop_landmarker = crop_landmarker or (CropLandmarker() if "crops" in self.passes else None)
 
     def views(self, image: np.ndarray) -> list[_View]:
         h, w = image.shape[:2]
@@ -181,7 +247,7 @@ class HandDetector:
 
     def _detect(self, image: np.ndarray) -> tuple[DetectedHand, ...]:
         rgb = cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
-        found: list[tuple[str, RawHand, np.ndarray]] = []
+        found: list[tuple[str, RawHand, np.ndarray, float]] = []
         for view in self.views(image):
             if view.name == "full":
                 warped = rgb
@@ -191,8 +257,36 @@ class HandDetector:
             inverse = cv2.invertAffineTransform(view.matrix)
             for raw in self.landmarker(warped):
                 pts = raw.keypoints[:, :2] @ inverse[:, :2].T + inverse[:, 2]
-                found.append((view.name, raw, pts))
+                found.append((view.name, raw, pts, raw.score))
+        if "crops" in self.passes:
+            found += self._crops(rgb)
         return _merge(found, image.shape[1], image.shape[0])
+
+    def _crop(self, rgb: np.ndarray, cx: float, cy: float, side: float, angle: float):
+        """(presence, raw hand, image keypoints) of one crop, or None."""
+        m = _crop_matrix(cx, cy, side, angle)
+        crop = cv2.warpAffine(rgb, m, (CROP_SIZE, CROP_SIZE), flags=cv2.INTER_LINEAR,
+                              borderMode=cv2.BORDER_CONSTANT, borderValue=(0, 0, 0))
+        out = self.crop_landmarker(crop)
+        if out is None:
+            return None
+        presence, raw = out
+        inverse = cv2.invertAffineTransform(m)
+        return presence, raw, raw.keypoints[:, :2] @ inverse[:, :2].T + inverse[:, 2]
+
+    def _crops(self, rgb: np.ndarray) -> list:
+        found = []
+        for cx, cy, side, angle in _crop_windows(rgb):
+            first = self._crop(rgb, cx, cy, side, angle)
+            if first is None or first[0] < CROP_SEED or not np.isfinite(first[2]).all():
+                continue
+            if any(_same_hand(first[2], pts) for _, _, pts, _ in found):
+                continue                              # that hand is already cut around its keypoints
+            second = self._crop(rgb, *roi_from_keypoints(first[2]))
+            if second is not None and second[0] >= CROP_PRESENCE and np.isfinite(second[2]).all():
+                presence, raw, pts = second
+                found.append(("crops", raw, pts, presence))
+        return found
 
 
 def _box(pts: np.ndarray, w: int, h: int) -> tuple[int, int, int, int]:
@@ -228,15 +322,17 @@ def _drop_parts(groups):
     return keep
 
 
+def _same_hand(pts: np.ndarray, ref: np.ndarray) -> bool:
+    """Two (21, 2) keypoint sets of one hand: mean keypoint distance under ``SAME_HAND`` of the larger."""
+    scale = max(float(max(np.ptp(pts, axis=0))), float(max(np.ptp(ref, axis=0))), 1.0)
+    return float(np.linalg.norm(pts - ref, axis=1).mean()) < SAME_HAND * scale
+
+
 def _merge(found, w: int, h: int) -> tuple[DetectedHand, ...]:
-    groups: list[list[tuple[str, RawHand, np.ndarray]]] = []
+    groups: list[list[tuple[str, RawHand, np.ndarray, float]]] = []
     for item in found:
-        pts = item[2]
-        size = float(max(np.ptp(pts, axis=0)))
         for g in groups:
-            ref = g[0][2]
-            scale = max(size, float(max(np.ptp(ref, axis=0))), 1.0)
-            if float(np.linalg.norm(pts - ref, axis=1).mean()) < SAME_HAND * scale:
+            if _same_hand(item[2], g[0][2]):
                 g.append(item)
                 break
         else:
@@ -244,14 +340,14 @@ def _merge(found, w: int, h: int) -> tuple[DetectedHand, ...]:
     groups = _drop_parts(groups)
     hands = []
     for g in groups:
-        views = {name for name, _, _ in g}
-        best = max(g, key=lambda it: (it[0] == "full", it[1].score))
-        if len(views) == 1 and "full" not in views and best[1].score < LONE_SCORE:
+        views = {item[0] for item in g}
+        best = max(g, key=lambda it: (it[0] == "full", it[0] == "crops", it[3]))
+        if len(views) == 1 and "full" not in views and max(it[3] for it in g) < LONE_SCORE:
             continue
         # the side: handedness scores summed over the group's detections (views disagree on hard hands)
         votes = {Hand.LEFT: 0.0, Hand.RIGHT: 0.0}
-        for _, raw, _ in g:
-            votes[raw.side] += raw.score
+        for item in g:
+            votes[item[1].side] += item[1].score
         side = max(votes, key=lambda s: (votes[s], s.value))
         pts = best[2]
         if float(max(np.ptp(pts, axis=0))) < MIN_HAND_PX:

@@ -135,9 +135,9 @@ def test_views_of_one_hand_merge_and_lone_weak_views_are_dropped():
     rng = np.random.default_rng(0)
     hand = rng.uniform(100, 200, size=(21, 2))
     other = hand + 300
-    found = [("full", _raw(hand, 0.95), hand), ("tiles", _raw(hand + 3, 0.9, Hand.RIGHT), hand + 3),
-             ("skin", _raw(hand - 2, 0.99), hand - 2),
-             ("tiles", _raw(other, 0.5), other)]                     # one extra view, weak: dropped
+    found = [("full", _raw(hand, 0.95), hand, 0.95), ("tiles", _raw(hand + 3, 0.9, Hand.RIGHT), hand + 3, 0.9),
+             ("skin", _raw(hand - 2, 0.99), hand - 2, 0.99),
+             ("tiles", _raw(other, 0.5), other, 0.5)]                # one extra view, weak: dropped
     hands = det._merge(found, 640, 480)
     assert len(hands) == 1
     h = hands[0]
@@ -147,9 +147,48 @@ def test_views_of_one_hand_merge_and_lone_weak_views_are_dropped():
     # a strong detection in the same single view keeps that hand (with the weak one: 2 votes); a hand
     # lying inside one found by more views is a part of it (a fist seen by a zoomed tile) and goes
     part = hand[:5].repeat(5, axis=0)[:21] * 0.3 + hand.mean(axis=0) * 0.7
-    found += [("tiles", _raw(other, 0.95), other), ("skin", _raw(part, 0.99), part)]
+    found += [("tiles", _raw(other, 0.95), other, 0.95), ("skin", _raw(part, 0.99), part, 0.99)]
     hands = det._merge(found, 640, 480)
     assert [(h.votes, h.view) for h in hands] == [(3, "full"), (2, "tiles")]
+
+
+def test_a_lone_crop_is_judged_by_its_presence_score():
+    """A hand found only by the keypoint model on a crop is kept on its presence score (its handedness
+    score may be low: the model is unsure which hand it is, not whether it is one)."""
+    hand = np.random.default_rng(1).uniform(100, 200, size=(21, 2))
+    (kept,) = det._merge([("crops", _raw(hand, 0.55), hand, 0.97)], 640, 480)
+    assert kept.view == "crops" and kept.votes == 1
+    assert det._merge([("crops", _raw(hand, 0.99), hand, 0.6)], 640, 480) == ()
+
+
+def test_roi_from_keypoints_turns_the_wrist_below_the_knuckles():
+    """The second crop is cut the way MediaPipe's tracker cuts it: wrist at the bottom, fingers up."""
+    rng = np.random.default_rng(3)
+    base = np.array([[0.0, 0.0]] + [[rng.uniform(-30, 30), rng.uniform(20, 100)] for _ in range(20)])
+    base[9] = (0.0, 60.0)                                   # middle knuckle straight ahead of the wrist
+    for turn in (0, 37, 90, 180, 250):
+        t = np.radians(turn)
+        rot = np.array([[np.cos(t), -np.sin(t)], [np.sin(t), np.cos(t)]])
+        pts = base @ rot.T + (300.0, 200.0)
+        cx, cy, side, angle = det.roi_from_keypoints(pts)
+        m = det._crop_matrix(cx, cy, side, angle)
+        crop = pts @ m[:, :2].T + m[:, 2]
+        wrist, knuckle = crop[0], crop[9]
+        assert knuckle[1] < wrist[1] and abs(knuckle[0] - wrist[0]) < 1e-6 * det.CROP_SIZE + 1e-6, turn
+        sub = crop[list(det._ROI_POINTS)]
+        # the palm's keypoints fill half the crop (ROI_SCALE 2), all inside it
+        assert (sub >= 0).all() and (sub <= det.CROP_SIZE).all()
+        assert max(np.ptp(sub, axis=0)) == pytest.approx(det.CROP_SIZE / det.ROI_SCALE, rel=1e-6)
+
+
+def test_crop_windows_cover_the_image_at_each_turn():
+    image = np.zeros((300, 400, 3), np.uint8)
+    windows = det._crop_windows(image)
+    assert {a for *_, a in windows} == set(det.CROP_ANGLES)
+    sides = sorted({round(s) for _, _, s, _ in windows})
+    assert sides == sorted(round(f * 400) for f in det.CROP_SIDES)
+    for _, _, side, _ in windows:
+        assert side >= 48
 
 
 def test_views_map_back_to_image_pixels():
@@ -257,6 +296,29 @@ def test_real_photo_hand_keypoints_and_mirrored_side(tmp_path, capsys):
     assert hd["grasp"] in CODES and 0 <= hd["p"] <= 1 and hd["holding"] is False   # a thumbs-up holds nothing
     drawn = cv2.imread(str(tmp_path / "drawn" / "mps_hand_thumb_up.hands.png"))
     assert drawn.shape == image.shape and not np.array_equal(drawn, image)
+
+
+@needs_mediapipe
+def test_crop_landmarker_needs_its_crop_size():
+    from perception_plugins.realhands.landmarker import CROP_SIZE, CropLandmarker
+    lm = CropLandmarker()
+    presence, raw = lm(np.zeros((CROP_SIZE, CROP_SIZE, 3), np.uint8))
+    assert presence < 0.5 and raw.keypoints.shape == (21, 3) and raw.world.shape == (21, 3)
+    with pytest.raises(PerceptionError, match="224"):
+        lm(np.zeros((100, 100, 3), np.uint8))
+
+
+@needs_mediapipe
+@needs_realdata
+def test_crops_find_a_hand_the_palm_detector_misses():
+    """A V sign filling a 1500×2000 photo: MediaPipe's palm detector proposes nothing at any scale or
+    turn; the keypoint model on the whole-image crop finds it (presence > 0.99)."""
+    image = read_image(REALDATA / "images" / "mps_hand_victory.jpg")
+    assert det.HandDetector(det.MEDIAPIPE_ALONE).detect(image) == ()
+    (hand,) = det.HandDetector(("full", "crops")).detect(image)
+    assert hand.view == "crops" and hand.size > 600
+    x0, y0, x1, y1 = hand.box
+    assert 200 < x0 < x1 < 1200 and 100 < y0 < y1 < 1900
 
 
 def test_mirror_hands_without_mediapipe_is_one_clear_error(tmp_path, capsys, monkeypatch):
