@@ -161,24 +161,29 @@ def cmd_commands(args) -> int:
         sentences = _visual_sentences(read_stdin(), "<stdin>")
     else:  # one at a time, the output spooled (bounded memory) and written when all parsed
         sentences = iter_visual_sentences(read_text(args.file), args.file)
+    k, as_json = args.k, args.json
+    parse = parser.parse
     with _spooled_stdout() as spool:
         write = spool.write
         for n, vs in enumerate(sentences, 1):
             try:
                 _check_action_labels(vs)
-                parses = parser.parse(vs, k=args.k)
+                parses = parse(vs, k=k)
                 if not parses:
                     raise MirrorError("the grammar has no parse for this sentence")
                 results = [(p, reverse_parse(p.tree, grammar=grammar)) for p in parses]
             except MirrorError as exc:
                 raise type(exc)(f"sentence {n}{f' ({vs.id})' if vs.id else ''}: {exc.message}", source=args.file) from None
             best, cmds = results[0]
+            if as_json and k == 1:   # the common case: one line
+                write(json.dumps({"tree": best.tree.to_penn(), "probability": best.probability,
+                              "commands": [str(c) for c in cmds]}) + "\n")
+                continue
             out = []
-            if args.json:
+            if as_json:
                 record = {"tree": best.tree.to_penn(), "probability": best.probability, "commands": [str(c) for c in cmds]}
-                if args.k > 1:
-                    record["kbest"] = [{"tree": p.tree.to_penn(), "probability": p.probability,
-                                        "commands": [str(c) for c in c_]} for p, c_ in results]
+                record["kbest"] = [{"tree": p.tree.to_penn(), "probability": p.probability,
+                                    "commands": [str(c) for c in c_]} for p, c_ in results]
                 out.append(json.dumps(record))
             else:
                 out.append(f"# sentence {n}" + (f" ({vs.id})" if vs.id else ""))
@@ -193,9 +198,9 @@ def cmd_commands(args) -> int:
 
 def _check_action_labels(vs) -> None:
     """The rule `trees` applies to triplets (``online.digit_ending``)."""
-    from .online import digit_ending
-    for label in vs.action.labels:
+    for label in vs.action.p:
         if label[-1].isdigit():
+            from .online import digit_ending
             raise MACFGError(digit_ending(label))
 
 

@@ -6,6 +6,7 @@ grasps, any other ``AP → A X`` is ``Action(tool, patient)`` with the patient t
 """
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import Iterable, Mapping, Sequence
 
 from ..errors import MACFGError, ValidationError
@@ -21,11 +22,20 @@ UNGRASP = "Ungrasp"
 GraspSource = Mapping[str, RobotGrasp | str] | None
 
 
+@lru_cache(maxsize=4096)
 def _grasp_code(word: str) -> RobotGrasp | None:
+    """The robot grasp a leaf word names, or None (asked for every action leaf: remembered)."""
     try:
         return parse_robot_grasp(word)
     except ValidationError:
         return None
+
+
+@lru_cache(maxsize=16384)
+def _command(action: str, args: tuple[str, ...], grasp: RobotGrasp | None = None) -> Command:
+    """The validated ``Command`` (an immutable value, so one is made per distinct command and
+    shared; a bad one raises every time, as ``Command`` does)."""
+    return Command(action=action, args=args) if grasp is None else Command(action=action, args=args, grasp=grasp)
 
 
 class _Reverse:
@@ -37,7 +47,10 @@ class _Reverse:
 
     # structure ----------------------------------------------------------
     def is_action_leaf(self, t) -> bool:
-        return isinstance(t, Tree) and t.is_preterminal and t.label in self.action_labels
+        if type(t) is not Tree and not isinstance(t, Tree):
+            return False
+        kids = t.children
+        return len(kids) == 1 and isinstance(kids[0], str) and t.label in self.action_labels
 
     def is_action_phrase(self, t: Tree) -> bool:
         return len(t.children) == 2 and self.is_action_leaf(t.children[0])
@@ -86,8 +99,8 @@ class _Reverse:
         patient = self.head(second)
         if self.is_grasp(phrase):
             hand = self.hand(agent)
-            return Command(action=GRASP, grasp=self.grasp_of(phrase, hand, patient), args=(hand, patient))
-        return Command(action=action_name(first.children[0]), args=(self.head(agent), patient))
+            return _command(GRASP, (hand, patient), self.grasp_of(phrase, hand, patient))
+        return _command(action_name(first.children[0]), (self.head(agent), patient))
 
     def commands(self, t: Tree, agent: Tree | None = None) -> list[Command]:
         if t.is_preterminal or not t.children:
@@ -163,7 +176,7 @@ def commands_from_forests(forests: Sequence[Forest], *, grasp_types: GraspSource
         current = {w: (ph, ag) for t in forest for w, ph, ag in _action_phrases(rev, t)}
         for word, (phrase, agent) in previous.items():
             if word not in current and rev.is_grasp(phrase):
-                out.append(Command(action=UNGRASP, args=(rev.hand(agent), rev.head(phrase.children[1]))))
+                out.append(_command(UNGRASP, (rev.hand(agent), rev.head(phrase.children[1]))))
         for word, (phrase, agent) in current.items():
             if word not in previous:
                 out.append(rev.phrase_command(phrase, agent))

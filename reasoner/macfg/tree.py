@@ -35,14 +35,23 @@ class Tree:
     _penn: str | None = field(default=None, init=False, repr=False, compare=False, hash=False)
 
     @classmethod
-    def make(cls, label: str, children: tuple[Child, ...], id: int | None = None) -> "Tree":
-        """The same as ``Tree(label, children, id)`` for trusted arguments, without the dataclass overhead."""
+    def make(cls, label: str, children: tuple[Child, ...], id: int | None = None, *,
+             penn: str | None = None) -> "Tree":
+        """The same as ``Tree(label, children, id)`` for trusted arguments, without the dataclass
+        overhead; ``penn``: its Penn brackets without ids, when the caller made them already."""
         t = _new(cls)
+        if cls is Tree:   # the slots' own descriptors (no attribute lookup per field)
+            _LABEL(t, label)
+            _CHILDREN(t, children)
+            _ID(t, id)
+            _WORDS(t, None)
+            _PENN(t, penn)
+            return t
         _set(t, "label", label)
         _set(t, "children", children)
         _set(t, "id", id)
         _set(t, "_words", None)
-        _set(t, "_penn", None)
+        _set(t, "_penn", penn)
         return t
 
     # ------------------------------------------------------------------ structure
@@ -206,6 +215,10 @@ def _dot(trees, ids: bool, name: str) -> str:
     out.append("}")
     return "\n".join(out) + "\n"
 
+
+
+_LABEL, _CHILDREN, _ID = Tree.label.__set__, Tree.children.__set__, Tree.id.__set__
+_WORDS, _PENN = Tree._words.__set__, Tree._penn.__set__
 
 @dataclass(frozen=True, slots=True)
 class Forest:

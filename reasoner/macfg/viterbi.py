@@ -37,6 +37,15 @@ class Position:
     def word(cls, word: str) -> "Position":
         return cls(Belief.certain(word))
 
+    @classmethod
+    def _make(cls, belief: Belief, slot: str | None) -> Position:
+        """``Position(belief, slot)`` for arguments known to be right, without the frozen
+        dataclass's ``__init__`` (one per slot of every sentence parsed)."""
+        pos = object.__new__(cls)
+        object.__setattr__(pos, "belief", belief)
+        object.__setattr__(pos, "slot", slot)
+        return pos
+
 
 @dataclass(frozen=True)
 class Parse:
@@ -54,7 +63,7 @@ class Parse:
 
 def _grasp_belief(b: Belief) -> Belief:
     """A grasp belief with every label as the 6-type short code (masses of synonyms summed)."""
-    if all(label in _CODES for label in b.p):
+    if _CODES.issuperset(b.p):
         return b
     out: dict[str, float] = {}
     for label, mass in b.p.items():
@@ -86,7 +95,7 @@ def sentence_positions(sentence: VisualSentence, grammar: Grammar | None = None,
                 belief = _grasp_belief(belief)
             except ValidationError as exc:
                 raise ValidationError(f"{sym.name}: {exc.message}") from None
-        out.append(Position(belief, sym.name))
+        out.append(Position._make(belief, sym.name))
     return tuple(out)
 
 
@@ -111,6 +120,10 @@ class ViterbiParser:
             by_left.setdefault(r.rhs[0].name, []).append((r.rhs[1].name, r.lhs, math.log(r.prob)))
         self._by_left = by_left
         self._literals = {s.name: Position.word(s.name) for s in grammar.sentence if s.kind == "terminal"}
+        # the 1-best lexical cells of those literal positions, the same for every sentence (keyed
+        # by the position's id: the parser holds the positions, so no other object has their id)
+        self._literal_cells = {id(pos): {lhs: entries[0] for lhs, entries in self._lexical(pos, 1).items()}
+                               for pos in self._literals.values()}
 
     def positions(self, sentence) -> tuple[Position, ...]:
         if isinstance(sentence, VisualSentence):
@@ -207,8 +220,12 @@ class ViterbiParser:
                         for lhs in lhss:
                             cell[lhs] = (log(m), w)
             else:
-                for lhs, entries in self._lexical(pos, 1).items():
-                    cell[lhs] = entries[0]
+                known = self._literal_cells.get(id(pos))
+                if known is not None:
+                    cell = known   # read only, like every cell of the chart
+                else:
+                    for lhs, entries in self._lexical(pos, 1).items():
+                        cell[lhs] = entries[0]
             chart[i, i + 1] = cell
         by_left = self._by_left
         ends = [[i + 1] if chart[i, i + 1] else [] for i in range(n)]  # non-empty cells (i, m) by start
@@ -244,11 +261,14 @@ class ViterbiParser:
         return [Parse(self._tree1(chart, 0, n, self.grammar.start), root[0])]
 
     def _tree1(self, chart, i: int, j: int, label: str) -> Tree:
+        """The best tree of the span with its Penn brackets, made on the way (``to_penn`` then
+        costs nothing; printing the tree is what ``mirror commands`` does with it)."""
         back = chart[i, j][label][1]
         if isinstance(back, str):
-            return Tree.make(label, (back,))
+            return Tree.make(label, (back,), penn=f"({label} {back})")
         m, b, c = back
-        return Tree.make(label, (self._tree1(chart, i, m, b), self._tree1(chart, m, j, c)))
+        left, right = self._tree1(chart, i, m, b), self._tree1(chart, m, j, c)
+        return Tree.make(label, (left, right), penn=f"({label} {left._penn} {right._penn})")
 
     def _tree(self, chart, i: int, j: int, label: str, rank: int) -> Tree:
         score, back = chart[i][j][label][rank]

@@ -136,3 +136,63 @@ def test_commands_read_one_at_a_time_print_nothing_on_a_late_error(tmp_path, cap
     path.write_text("\n".join(lines + [json.dumps(bad)]) + "\n", encoding="utf-8")
     code, out, err = run(capsys, "commands", str(path), "--json")
     assert code == 2 and out == "" and ":41" in err and "negative" in err and err.count("\n") == 1
+
+
+def _random_sentences(n, seed):
+    import random
+
+    from reasoner.macfg import random_visual_sentence
+    rng = random.Random(seed)
+    return [random_visual_sentence(rng) for _ in range(n)]
+
+
+def test_viterbi_trees_carry_their_printed_penn_brackets():
+    """The 1-best path makes each tree's Penn brackets as it builds it: they are the brackets a
+    tree without them prints, and the trees are the general k-best path's."""
+    from reasoner.macfg import ViterbiParser
+    parser = ViterbiParser()
+    for vs in _random_sentences(60, 5):
+        best = parser.parse(vs)[0]
+        again = parse_tree(best.tree.to_penn())
+        assert again == best.tree and again.to_penn() == best.tree.to_penn() == _penn(best.tree, False)
+        general = parser.parse(vs, k=1, beam=float("inf"))[0]   # the general chart (no shortcut)
+        assert general.tree == best.tree and general.log_probability == best.log_probability
+
+
+def test_literal_cells_are_per_parser_and_the_computed_ones():
+    from reasoner.macfg import ViterbiParser
+    from reasoner.macfg.viterbi import Position
+    parser = ViterbiParser()
+    for pos in parser._literals.values():
+        cell = parser._literal_cells[id(pos)]
+        assert cell == {lhs: entries[0] for lhs, entries in parser._lexical(pos, 1).items()}
+    # an equal literal position made by the caller is not the parser's: it is computed, the same
+    words = ["LeftHand", Position.word("PoS"), "knife", "Cut", Position.word("RightHand"), "PoS", "tofu"]
+    assert parser.parse(words) == parser.parse(words, k=1, beam=float("inf"))
+
+
+def test_reverse_parse_shares_commands_and_refuses_bad_names_every_time():
+    from reasoner.errors import ValidationError
+    from reasoner.macfg import ViterbiParser, reverse_parse
+    from reasoner.macfg.commands import _command
+    from reasoner.observations import Command
+    parser = ViterbiParser()
+    for vs in _random_sentences(30, 6):
+        tree = parser.parse(vs)[0].tree
+        first, second = reverse_parse(tree, grammar=parser.grammar), reverse_parse(tree, grammar=parser.grammar)
+        assert first == second and all(a is b for a, b in zip(first, second))
+        assert [Command.parse(str(c)) for c in first] == first
+    for _ in range(2):
+        with pytest.raises(ValidationError, match="argument 'my knife' is not a name"):
+            _command("Cut", ("my knife", "tofu"))
+
+
+def test_commands_cli_refuses_a_label_that_is_no_name(tmp_path, capsys):
+    vs = _random_sentences(1, 7)[0]
+    record = json.loads(vs.model_dump_json(exclude={"type"}))
+    record["left_object"] = {"my knife": 1.0}
+    path = tmp_path / "vs.jsonl"
+    path.write_text(json.dumps(record) + "\n" + json.dumps(record) + "\n", encoding="utf-8")
+    code, out, err = run(capsys, "commands", str(path), "--json")
+    assert code == 2 and out == "" and "sentence 1" in err and "'my knife' is not a name" in err
+    assert err.count("\n") == 1
