@@ -2,14 +2,17 @@
 
     python benchmarks/bench_real.py [--data ../shared/realdata] [--quick] [--section photos ...]
 
-Section ``photos`` (real photographs of ``images/`` in MANIFEST.tsv) and section ``frames`` (still
+Section ``photos`` (real photographs of ``images/`` in MANIFEST.tsv, and of ``../realdata_extra``
+beside it when present) and section ``frames`` (still
 frames of the real clips of ``videos/``, labelled by us in ``bench_real_frames.tsv`` the way
 MANIFEST.tsv labels photographs), per source: hands found /
 labelled (precision, recall; count match, see ``perception_plugins.realhands.evaluate``), holding
-accuracy, power/precision/rest accuracy and seconds per image, for
+accuracy, power/precision/rest accuracy and seconds per image, then the images where ``ours`` fails
+and how, for
 
-- ``ours``: MediaPipe's landmarker on the default views (``realhands.detect.DEFAULT_PASSES``) + the keypoint grasp
-  classifier (``realhands.grasp``, trained on generated hands only);
+- ``ours``: MediaPipe's landmarker on the default views (``realhands.detect.DEFAULT_PASSES``: whole
+  image, windows, and its keypoint model alone on turned crops) + the keypoint grasp classifier
+  (``realhands.grasp``, trained on generated hands only);
 - ``ours-all``: the same on all views (``PASSES``: rotations, finer windows, skin regions too);
 - ``mediapipe``: MediaPipe on the whole image only, same grasp classifier;
 - ``skeleton4``: the project's 4-type skeleton-arch classifier (``hands.skeleton``) on the hands
@@ -36,6 +39,8 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
 DEFAULT_DATA = HERE.parent.parent / "shared" / "realdata"
+#: further labelled real photographs, beside the data folder (same MANIFEST.tsv columns; never committed)
+EXTRA_NAME = "realdata_extra"
 
 
 def _pct(a: int, b: int) -> str:
@@ -96,11 +101,21 @@ def _skeleton_read(readings):
 
 
 def photos(data: Path, quick: bool) -> int:
-    """The photographs of MANIFEST.tsv."""
+    """The photographs of MANIFEST.tsv, and of ``realdata_extra`` beside it when present (further real
+    photographs labelled the same way; their sources are marked ``[extra]``)."""
+    from dataclasses import replace
+
     from perception_plugins.realhands.evaluate import read_manifest
     from perception_plugins.realhands.images import read_image
     items = [(label, lambda label=label: read_image(data / label.file)) for label in read_manifest(data)]
-    return _still_images("photos", f"{len(items)} labelled photographs from {data}", items, quick)
+    what = f"{len(items)} labelled photographs from {data}"
+    extra = data.parent / EXTRA_NAME
+    if (extra / "MANIFEST.tsv").is_file():
+        more = [(replace(label, source=f"{label.source} [extra]"), lambda label=label: read_image(extra / label.file))
+                for label in read_manifest(extra)]
+        items += more
+        what += f" and {len(more)} from {extra}"
+    return _still_images("photos", what, items, quick)
 
 
 def frames(data: Path, quick: bool) -> int:
@@ -168,10 +183,28 @@ def _still_images(section: str, what: str, items, quick: bool) -> int:
                   f"{_fmt(sc.precision):>12s} {_fmt(sc.recall):>7s} {_pct(sc.holding_correct, sc.holding_total):>16s} "
                   f"{_pct(sc.class_correct, sc.class_total):>17s} {_pct(sc.pp_correct, sc.pp_total):>15s} "
                   f"{sc.seconds / max(sc.images, 1):8.2f}")
+    _failures(results["ours"])
     print("goals on real photographs: hand recall >= 85%, holding accuracy >= 85%, power/precision >= 80%")
     print("(skeleton4 and hog classify the hands 'ours' found: their detection columns repeat ours, their time "
           "adds their own; times are wall-clock on this machine, whatever else runs on it)")
     return 0
+
+
+def _failures(results) -> None:
+    """Per image, what 'ours' got wrong: hands missed or extra (count match), holding, class."""
+    bad = []
+    for r in results:
+        lab, why = r.label, []
+        if r.found != lab.hands:
+            why.append(f"found {r.found} of {lab.hands} hands")
+        if lab.holding is not None and r.holding != lab.holding:
+            why.append(f"holding {'yes' if r.holding else 'no'} (label {'yes' if lab.holding else 'no'})")
+        if lab.grasp_class is not None and r.grasp_class != lab.grasp_class:
+            why.append(f"class {r.grasp_class} (label {lab.grasp_class})")
+        if why:
+            bad.append(f"  {Path(lab.file).name:44s} {'; '.join(why)}  [{lab.source}]")
+    print(f"where 'ours' fails ({len(bad)} of {len(results)} images):")
+    print("\n".join(bad) if bad else "  nowhere")
 
 
 SECTIONS = {"photos": photos, "frames": frames}
