@@ -26,6 +26,10 @@ import re
 
 from ..errors import ParseError
 from .terms import (
+    _BIN_LEFT,
+    _BIN_RIGHT,
+    _HASH,
+    _SIZE,
     RESERVED,
     VARIABLE_NAME,
     All,
@@ -47,6 +51,8 @@ from .terms import (
 )
 
 __all__ = ["name_leaf", "read"]
+
+_new = object.__new__
 
 _WS = r"[ \t\f\r\n]*"   # lark's common.WS
 _NAME = r"[A-Za-z0-9_?@][A-Za-z0-9_?@']*"
@@ -100,8 +106,14 @@ for _toks, _level, _cls in (
 def _flat(tok, flats):
     """The term of a flat predication token ``f(x, y)``, remembered in ``flats``; ``None`` when a
     keyword stands where a name belongs."""
-    fn = None
     head, _, rest = tok[:-1].partition("(")
+    if "," not in rest:   # one argument (the commonest)
+        rest = rest.strip()
+        if head in _KIND or rest in _KIND:
+            return None
+        fn = flats[tok] = mk_app(_LEAVES.get(head) or name_leaf(head), _LEAVES.get(rest) or name_leaf(rest))
+        return fn
+    fn = None
     for name in (head, *rest.split(",")):
         name = name.strip()
         if name in _KIND:
@@ -158,6 +170,7 @@ def read(text: str, wide: bool = False):
         return body
     kind_of = _KIND.get
     leaf = _LEAVES.get
+    new, set_left, set_right, set_hash, set_size = _new, _BIN_LEFT, _BIN_RIGHT, _HASH, _SIZE
     flats: dict = {}   # the predications of names read so far (terms are immutable: shared)
     binder_level = 1 if wide else 7
     quant_level = 1 if wide else 5
@@ -245,7 +258,8 @@ def read(text: str, wide: bool = False):
                 reduce(level)
                 opush((_T_BIN, level, cls, None))
             operand = True
-            if cls is not None:
+            if cls is not None and i + 1 < n and toks[i + 1] == tok:
+                tag = cls._tag
                 # a run "op a op b op …" of this operator over names and predications of names:
                 # each operand is whole (the same operator follows it), so it joins the left
                 # operand at once, as the chain above would
@@ -259,7 +273,13 @@ def read(text: str, wide: bool = False):
                             return None
                     else:
                         f = leaf(f) or name_leaf(f)
-                    values[-1] = mk_binary(cls, values[-1], f)
+                    left = values[-1]    # mk_binary(cls, left, f), inlined
+                    t = new(cls)
+                    set_left(t, left)
+                    set_right(t, f)
+                    set_hash(t, hash((tag, left._hash, f._hash)))
+                    set_size(t, 1 + left._size + f._size)
+                    values[-1] = t
                     i += 2
         elif kind == _K_RPAR:
             while ops:                          # reduce down to the innermost '('
