@@ -247,6 +247,19 @@ class _Builder:
                     stack.append(b.children[0])
         return False
 
+    def combined(self, op, li, ri, i, j, fcache=None):
+        """The meaning of ``li`` and ``ri`` combined by ``op`` over [i, j), memoised by their
+        meanings: ``(term, info, free names, key)``; ``info`` None when ill-typed."""
+        mk = (op, li.key[1], ri.key[1])
+        got = self.sem_memo.get(mk)
+        if got is None:
+            info = tc.combine(op, li.info, ri.info)
+            free = li.free | ri.free
+            term = None if info is None else sem.combine(op, li.sem, ri.sem, free, fcache)
+            self.made(term, i, j)
+            got = self.sem_memo[mk] = (term, info, free, sem.key(term))
+        return got
+
     def raise_types(self, lspan, rspan):
         lcats = self.by_cat.get(lspan, {})
         rcats = self.by_cat.get(rspan, {})
@@ -280,7 +293,6 @@ class _Builder:
             self.raise_types(lspan, rspan)
         lcats = list(self.by_cat[lspan].items())
         rcats = list(self.by_cat[rspan].items())
-        memo = self.sem_memo
         binary = self.binary
         for lcat, litems in lcats:
             for rcat, ritems in rcats:
@@ -291,15 +303,7 @@ class _Builder:
                                 term = info = skey = None
                                 free = frozenset()
                             else:
-                                mk = (op, li.key[1], ri.key[1])
-                                got = memo.get(mk)
-                                if got is None:
-                                    info = tc.combine(op, li.info, ri.info)
-                                    free = li.free | ri.free
-                                    term = None if info is None else sem.combine(op, li.sem, ri.sem, free)
-                                    self.made(term, i, j)
-                                    got = memo[mk] = (term, info, free, sem.key(term))
-                                term, info, free, skey = got
+                                term, info, free, skey = self.combined(op, li, ri, i, j)
                                 if info is None:
                                     self.rejected += 1
                                     continue
@@ -356,7 +360,6 @@ def _meanings(syn: Chart, lexicon: Lexicon, rules, max_items: int, prune: bool,
         keep = {it.index for it in syn.items}
     out = _Builder(lexicon, syn.tokens, rules, max_items, max_nodes=max_nodes)
     of: dict = {}            # syntactic item index -> its meaning items
-    memo = out.sem_memo
     fcache: dict = {}        # free names of subterms, for substitution
     for s_item in topological(syn):
         if s_item.index not in keep:
@@ -394,15 +397,7 @@ def _meanings(syn: Chart, lexicon: Lexicon, rules, max_items: int, prune: bool,
                         got = out.add(i, j, s_item.cat, None, None, back, frozenset(), None)
                         _note(made, got, out, i, j, s_item.cat, None)
                         continue
-                    mk = (op, li.key[1], ri.key[1])
-                    hit = memo.get(mk)
-                    if hit is None:
-                        info = tc.combine(op, li.info, ri.info)
-                        free = li.free | ri.free
-                        term = None if info is None else sem.combine(op, li.sem, ri.sem, free, fcache)
-                        out.made(term, i, j)
-                        hit = memo[mk] = (term, info, free, None if term is None else sem.key(term))
-                    term, info, free, skey = hit
+                    term, info, free, skey = out.combined(op, li, ri, i, j, fcache)
                     if info is None:
                         out.rejected += 1
                         continue
