@@ -68,6 +68,9 @@ def test_the_exact_chart_parses_the_learned_lexicon_multiword_entries_included(r
                                  read_logical_form("(population:<lo,i> new_amsterdam:c)", H))
     leaves = [d.word for d in best[0].derivation.leaves()]
     assert "new amsterdam" in leaves                     # one leaf over two tokens
+    # learned entries say where they came from, but only generalisation marks a parse
+    assert {d.entry.provenance for d in best[0].derivation.leaves()} & {"inverse", "template"}
+    assert best[0].generalised == ()
 
 
 def test_a_token_only_inside_a_phrase_needs_no_entry_of_its_own():
