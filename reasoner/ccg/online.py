@@ -28,7 +28,7 @@ type some training answer has (a set, or an atomic type such as ``i`` or ``c``),
 full-span items ranked by their parse score plus the weights of their logical-form features
 (:mod:`.lf_features`: which kinds of argument each predicate takes), which the perceptron
 learns beside the lexical ones at a tenth of their step (``lf_rate``). A test word no entry covers borrows the entries of its
-WordNet relatives that the lexicon knows (:mod:`.synonyms`). When the
+WordNet relatives that the lexicon knows (:class:`.generalize.Borrower`). When the
 learnt lexicon gives no answer, or one only by skipping words, a factored backoff lexicon
 (each learnt word with the other templates of its type shape, each sentence head in the other
 head categories) is tried, and its answer taken if it skips fewer words.
@@ -116,7 +116,7 @@ class Settings:
     margin: float = 0.0              # also update when a right parse beats the best wrong one
                                      # by less than this (0: plain perceptron)
     wordnet: bool = True             # test words without entries borrow their WordNet
-    wordnet_cost: float = 1.0        # relatives' entries (.synonyms), at this cost
+    wordnet_cost: float = 1.0        # relatives' entries (generalize.Borrower), at this cost
     typed: bool = True               # test parses keep only well-typed items in each span
     typed_learning: bool = False     # … and so do the learner's parses
     unary: str = "pp tr"             # type-shifting rules (chart.TYPE_SHIFTS names: "pp vp tr")
