@@ -60,7 +60,9 @@ UPDATES = ("sgd", "perceptron")
 
 @dataclass(frozen=True)
 class LearnConfig:
-    """Hyper-parameters of :func:`train`."""
+    """Hyper-parameters of :func:`train`. With ``update="perceptron"`` only ``epochs``,
+    ``generalize``, ``online`` (the perceptron's own settings: beam, GENLEX kinds, step, …) and
+    ``hierarchy`` apply."""
     epochs: int = 10
     rate: float = 1.0
     decay: float = 0.5
