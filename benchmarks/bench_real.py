@@ -18,7 +18,9 @@ and how, for
 - ``skeleton4``: the project's 4-type skeleton-arch classifier (``hands.skeleton``) on the hands
   ``ours`` found (firm → power, delicate → precision, rest/extension → not holding);
 - ``hog``: the HoG + bag-of-words + SVM baseline of ``perception_plugins.grasp.hog_baseline``,
-  trained on the rendered 6-type hand patches, applied to the crops of the hands ``ours`` found.
+  trained on the rendered 6-type hand patches, applied to the crops of the hands ``ours`` found;
+- ``always-no``: the trivial answer (no hand, never holding, class rest): a holding accuracy no
+  better than its own says the method has not learnt holding.
 
 Nothing is fitted to a real photograph (all models are trained on generated data, the thresholds
 are fixed at 0.5), so no per-source cross-validation is needed: every figure is held-out.
@@ -160,6 +162,7 @@ def _still_images(section: str, what: str, items, quick: bool) -> int:
             holding, cls = image_truth(readings)
             results[name].append(ImageResult(label, len(readings), holding, cls, seconds))
             if name == "ours":
+                results["always-no"].append(ImageResult(label, 0, False, "rest", 0.0))
                 t = time.perf_counter()
                 holding, cls = _hog_read(hog, image, [r.hand for r in readings])
                 results["hog"].append(ImageResult(label, len(readings), holding, cls,
@@ -176,7 +179,7 @@ def _still_images(section: str, what: str, items, quick: bool) -> int:
     print(head)
     groups = [(s, [s]) for s in sources] + [("ALL REAL", real)] * (len(real) > 1 or len(sources) > 1)
     for title, members in groups:
-        for method in ("ours", "ours-all", "mediapipe", "skeleton4", "hog"):
+        for method in ("ours", "ours-all", "mediapipe", "skeleton4", "hog", "always-no"):
             rs = [r for r in results[method] if r.label.source in members]
             sc = score(rs)
             print(f"{title[:44]:44s} {method:10s} {sc.true_pos:>4d} of {sc.found:>3d} / {sc.labelled_hands:>3d} "
