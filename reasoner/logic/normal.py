@@ -22,6 +22,10 @@ from __future__ import annotations
 from ..errors import NormalizationError
 from .ops import free_names
 from .terms import (
+    _APP_ARG,
+    _APP_FN,
+    _HASH,
+    _SIZE,
     SHARED_MIN_SIZE,
     App,
     Binder,
@@ -145,6 +149,7 @@ def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
     avoid = None   # the input's free names, computed when a binder is first read back
     steps = built = 0
     Closure, empty = _Closure, _EMPTY
+    new, set_fn, set_arg, set_hash, set_size = object.__new__, _APP_FN, _APP_ARG, _HASH, _SIZE
 
     def nf(t, env, depth):
         nonlocal steps, built, avoid
@@ -333,7 +338,12 @@ def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
             h, c, k = pending.pop()
             if c is not None:
                 c.nf = r
-            r = mk_app(h, r)
+            a = new(App)    # mk_app(h, r), inlined
+            set_fn(a, h)
+            set_arg(a, r)
+            set_hash(a, hash((3, h._hash, r._hash)))
+            set_size(a, 1 + h._size + r._size)
+            r = a
             built += k
         if built > max_size:
             raise _too_large(max_size)

@@ -63,7 +63,8 @@ _OPS = r"<->|<=>|->|=>|!=|[()&|,.=\-!^\\λ¬∧∨→↔≠∀∃]"
 _PNAME = r"[A-Za-z0-9_?@][A-Za-z0-9_?@']*+"
 _PWS = _WS + "+"   # possessive: white space is never given back
 _FLAT_ARGS = rf"\({_PWS}{_PNAME}{_PWS}(?:,{_PWS}{_PNAME}{_PWS})*\)"
-_TOKENS = re.compile(f"{_PWS}({_PNAME}(?:{_FLAT_ARGS})?|{_OPS})")
+# a name and the '(' after it, ``f(``, are one token too where the arguments are no flat list
+_TOKENS = re.compile(f"{_PWS}({_PNAME}(?:{_FLAT_ARGS}|{_PWS}\\()?|{_OPS})")
 
 
 def _solid(s: str) -> int:
@@ -206,12 +207,19 @@ def read(text: str, wide: bool = False):
         kind = kind_of(tok)
         if operand:
             if kind is None:                    # a name, or a flat predication
-                if tok[-1] == ")":
+                last = tok[-1]
+                if last == ")":
                     fn = flats.get(tok) or _flat(tok, flats)
                     if fn is None:
                         return None             # a keyword is no name
                     vpush(fn)
                     prev_name = False
+                elif last == "(":               # f( : a predication's arguments follow
+                    name = tok[:-1].rstrip()
+                    if name in _KIND:
+                        return None             # a keyword is no name
+                    opush((_T_CALL, 0, leaf(name) or name_leaf(name), []))
+                    continue                    # an operand follows
                 else:
                     vpush(leaf(tok) or name_leaf(tok))
                     prev_name = True
@@ -224,7 +232,7 @@ def read(text: str, wide: bool = False):
                 leaves = []
                 while i < n and kind_of(toks[i]) is None:
                     name = toks[i]
-                    if name[-1] == ")":
+                    if name[-1] in ")(":
                         return None             # a predication where a variable belongs
                     leaves.append(leaf(name) or name_leaf(name))
                     i += 1
@@ -265,7 +273,7 @@ def read(text: str, wide: bool = False):
                 # operand at once, as the chain above would
                 while i + 1 < n and toks[i + 1] == tok:
                     f = toks[i]
-                    if kind_of(f) is not None:
+                    if kind_of(f) is not None or f[-1] == "(":
                         break
                     if f[-1] == ")":
                         f = flats.get(f) or _flat(f, flats)

@@ -97,6 +97,9 @@ TRICKY = [
     "a & f(all) & b", "a & f(x, exists) & b", "x & y(", "a & b # & c", "p(x)\v & q", "a &", "& a",
     "a & & b", "f(x) & f(x) & f(x)", "f(x)(f(x))", "p( x )& q(y ,z)&r", "a\u00a0& b", "a & b'", "'a & b",
     "a<-b", "a<=b", "a-->b", "a!=>b", "a<->>b", "a<=>=b", "x & y & all x.p(x) & z",
+    # a name and its '(' as one token
+    "a & f( & b", "a & f ( & b", "f (g(x))", "f(g (x), h(y))(z)", "all(x)", "f(all(x))", "\\x y(.a",
+    "-f (x) & g", "f ( ", "f(", "(f)(x)", "a & f(g(x)) & b", "x(y)(z)(w)", "F(F(F(x)))",
 ]
 
 
