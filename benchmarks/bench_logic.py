@@ -145,7 +145,8 @@ ISSUE_ROWS = {
 def issue_rows(repeat: int, profile_dir: str | None) -> None:
     """Parse + normalise from text, ours and NLTK's, alternating in one run (CPU time, best of)."""
     print(f"parse + normalise from text (process CPU ms, best of {max(repeat, 5)}; goal >= 10x)")
-    head = f"{'work':<30} {'ours ms':>9} {'(parse':>8} {'normal)':>8} {'nltk ms':>9} {'ratio':>7}  goal"
+    head = (f"{'work':<30} {'ours ms':>9} {'(parse':>8} {'normal)':>8} {'nltk ms':>9} {'ratio':>7} "
+            f"{'peak KiB ours/nltk':>19}  goal")
     print(head)
     print("-" * len(head))
     for name, texts in ISSUE_ROWS.items():
@@ -160,8 +161,11 @@ def issue_rows(repeat: int, profile_dir: str | None) -> None:
         norm_t, _ = timed(lambda: [normalize(t) for t in terms], max(repeat, 5))
         theirs_t, _ = timed(lambda: [nl.Expression.fromstring(t).simplify() for t in texts], max(repeat, 5))
         ratio = theirs_t / ours_t
+        ours_m = peak_mib(lambda: [normalize(parse(t)) for t in texts]) * 1024
+        theirs_m = peak_mib(lambda: [nl.Expression.fromstring(t).simplify() for t in texts]) * 1024
         print(f"{name:<30} {ours_t * 1e3:>9.3f} {parse_t * 1e3:>8.3f} {norm_t * 1e3:>8.3f} "
-              f"{theirs_t * 1e3:>9.3f} {ratio:>6.1f}x  {'met' if ratio >= 10 else 'not met'} (>= 10x)", flush=True)
+              f"{theirs_t * 1e3:>9.3f} {ratio:>6.1f}x {f'{ours_m:.0f} / {theirs_m:.0f}':>19}  "
+              f"{'met' if ratio >= 10 else 'not met'} (>= 10x)", flush=True)
         if profile_dir:
             import cProfile
             Path(profile_dir).mkdir(parents=True, exist_ok=True)
