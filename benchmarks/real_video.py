@@ -1,25 +1,27 @@
 """The video sections of ``bench_real.py`` (issue 23, items 5–7); each takes (data, quick) and
 returns the number of failed goals it checks.
 
-- ``video``: every real clip of ``videos/`` through ``mirror observe consequences`` and
-  ``mirror observe lab`` (streaming, internal working resolution) at its own resolution: frames,
-  frames per second by wall time and by process CPU time, the load average beside them, peak
-  memory, what was found, and for the lab the triplets with confidence ≥ 0.5 whose object is a
-  vocabulary name that the clip's MANIFEST objects do not include (goal: none).
-- ``calibration``: the naming calibration's reliability diagram and expected calibration error
-  (ECE) on held-out scenes (renderer seeds 3000 + i, synth2 test split), and the ECE of the
-  consequence detector's raw scores (a detection is right when it hits an event of its kind).
-- ``consequences``: per-kind precision and recall of the consequence detector on the synth2
-  held-out test split (MJPG and, when PyAV has libx264, H.264), on the project's renderer, and,
-  per clip, on the real clips against the kinds their MANIFEST action implies.
+- ``video``: every real clip of ``videos/`` through the ``consequences`` and ``lab`` plugins
+  (streaming, internal working resolution), each run in its own process from the file at the
+  clip's own resolution: frames, frames per second by wall time and by process CPU time, the
+  load average beside them, peak RSS, what was found, and for the lab the triplets with
+  confidence ≥ 0.5 whose object is a vocabulary name that the clip's MANIFEST objects do not
+  include (goal: none); goal ≥ 10 frames per CPU second at 960×540 and above.
+- ``calibration``: reliability diagrams and expected calibration error (ECE) on held-out
+  scenes (renderer seeds 3000 + i, synth2 test split) of the naming calibration and of the
+  consequence scores, raw and calibrated (``consequences/calibrate.py``, fitted on the dev
+  seeds; a detection is right when ``synth2.judge_detections`` says so), with what abstaining
+  below 0.5 keeps.
+- ``consequences``: per-kind precision and recall of the consequence detector, raw and as the
+  plugin reports them (calibrated, abstaining below 0.5), on the synth2 held-out test split
+  (MJPG and, when PyAV has libx264, H.264), on the project's renderer, and, per clip, on the
+  real clips against the kinds their MANIFEST action implies.
 """
 from __future__ import annotations
 
 import csv
 import os
-import resource
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -42,49 +44,76 @@ def _clips(data: Path):
     return sorted((data / "videos").glob("*.mp4")) if (data / "videos").is_dir() else []
 
 
-def _rss_mb() -> float:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+def _measure(clip: str, pipeline: str, limit: int | None) -> dict:
+    """Run one pipeline on one clip in a fresh process (so its peak memory is its own): frames,
+    wall and CPU seconds, peak RSS, load average and what it found."""
+    import json
+    import subprocess
+    import sys
+    code = f"""
+import json, os, resource, sys, time
+from itertools import islice
+from perception_plugins.video import open_video
+clip, pipeline, limit = {clip!r}, {pipeline!r}, {limit!r}
+src = [f.image for f in islice(open_video(clip), limit)] if limit else clip
+if pipeline == 'lab':
+    from perception_plugins.pipelines.training import default_lab_models
+    default_lab_models(0, cache=os.environ.get('MIRROR_CACHE', '.mirror-cache'))   # loaded before the clock
+    from perception_plugins.pipelines.lab import LabPipeline as P
+else:
+    from perception_plugins.consequences import ConsequencesPlugin as P
+r0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+c0, w0 = time.process_time(), time.perf_counter()
+out = list(P().observe(src))
+cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+print(json.dumps(dict(cpu=cpu, wall=wall, rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+                      rss_before_mb=r0 / 1024, load=os.getloadavg()[0],
+                      found=[[str(o), o.start, o.end, getattr(o, 'confidence', getattr(o, 'score', None)),
+                              getattr(o, 'subject', None), getattr(o, 'patient', None)] for o in out])))
+"""
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
+    if res.returncode:
+        raise RuntimeError(f"{pipeline} on {clip} failed: {res.stderr.strip().splitlines()[-1:]}")
+    return json.loads(res.stdout.strip().splitlines()[-1])
 
 
 def video(data: Path, quick: bool) -> int:
-    """Real clips end to end: fps (wall and CPU) at native resolution, memory, what is found."""
-    from perception_plugins.consequences import stream_consequences
-    from perception_plugins.pipelines.lab import LabPipeline
+    """Real clips end to end, each pipeline in its own process from the file at the clip's own
+    resolution: fps (wall and CPU), peak memory, what is found."""
     from perception_plugins.video import open_video
     manifest = _manifest(data)
     failed = 0
     limit = 90 if quick else None
     print(f"{'clip':28s} {'size':>9s} {'frames':>6s} {'pipeline':>12s} {'fps wall':>8s} {'fps cpu':>8s} "
           f"{'load1':>5s} {'peak MB':>7s}  found")
+    slow = []
     for clip in _clips(data):
         v = open_video(clip)
         size = f"{v.size[0]}x{v.size[1]}"
-        frames = [f.image for f in v] if limit else None
-        src = frames[:limit] if limit else str(clip)
-        st: dict = {}
-        found = list(stream_consequences(src, stats=st))
-        print(f"{clip.name:28s} {size:>9s} {st['frames']:6d} {'consequences':>12s} "
-              f"{st['frames'] / st['wall_seconds']:8.1f} {st['frames'] / st['cpu_seconds']:8.1f} "
-              f"{os.getloadavg()[0]:5.1f} {_rss_mb():7.0f}  "
-              + (", ".join(f"{c}@{c.start}-{c.end}:{c.score:.2f}" for c in found) or "nothing"))
-        c0, w0 = time.process_time(), time.perf_counter()
-        triplets = list(LabPipeline().observe(src))
-        cpu, wall = time.process_time() - c0, time.perf_counter() - w0
-        n = st["frames"]
+        n = min(limit or 10**9, v.frame_count or 10**9)
         objects = manifest.get(f"videos/{clip.name}", {}).get("objects", "").lower()
         allowed = {name for word, name in VOCABULARY_WORDS.items() if word in objects}
         vocab = set(VOCABULARY_WORDS.values()) | {"BreadB"}
-        wrong = [t for t in triplets if t.confidence >= 0.5 and
-                 any(e in vocab and e not in allowed for e in (t.subject, t.patient))]
-        print(f"{'':28s} {'':>9s} {n:6d} {'lab':>12s} {n / wall:8.1f} {n / cpu:8.1f} "
-              f"{os.getloadavg()[0]:5.1f} {_rss_mb():7.0f}  "
-              + ("; ".join(f"{t.subject} {t.action} {t.patient}@{t.start}:{t.confidence:.2f}" for t in triplets)
-                 or "no triplet"))
-        if wrong:
-            failed += 1
-            print(f"{'':28s} FAIL: {len(wrong)} wrong triplet(s) with confidence >= 0.5")
-    print("(fps: frames / seconds of the whole pipeline from the file; cpu = process CPU time, which a "
-          "shared machine's load does not inflate; the lab reads the video once more for its consequences)")
+        for pipeline in ("consequences", "lab"):
+            m = _measure(str(clip), pipeline, limit)
+            found = m["found"]
+            text = ("; ".join(f"{s}@{a}-{b}:{c:.2f}" for s, a, b, c, _, _ in found) or "nothing")
+            print(f"{clip.name:28s} {size:>9s} {n:6d} {pipeline:>12s} {n / m['wall']:8.1f} {n / m['cpu']:8.1f} "
+                  f"{m['load']:5.1f} {m['rss_mb']:7.0f}  {text}")
+            if v.size[0] * v.size[1] >= 960 * 540 and n / m["cpu"] < 10:
+                slow.append(f"{clip.name} {pipeline}")
+            if pipeline == "lab":
+                wrong = [f for f in found if f[3] >= 0.5 and any(e in vocab and e not in allowed for e in f[4:6])]
+                if wrong:
+                    failed += 1
+                    print(f"{'':28s} FAIL: {len(wrong)} wrong triplet(s) with confidence >= 0.5")
+    if slow:
+        failed += 1
+        print(f"FAIL: under 10 frames per CPU second at >= 960x540: {', '.join(slow)}")
+    print("(fps: frames / seconds from the file, models loaded before the clock; cpu = process CPU time, which "
+          "a shared machine's load does not inflate — the goal is checked on it; wall fps is CPU fps only when "
+          "load1 < the number of cores; peak MB = the process's peak RSS, libraries and models included; "
+          "the consequences plugin reports calibrated scores and abstains below 0.5)")
     return failed
 
 
@@ -116,18 +145,30 @@ def calibration(data: Path, quick: bool) -> int:
     named = p >= 0.5
     print(f"  named (p >= 0.5): {int(named.sum())}, of which right {int(y[named].sum())}; "
           f"abstained: {int((~named).sum())}, of which a right name was withheld {int(y[~named].sum())}")
-    ps, ys = [], []
-    for scene, dets in _synth2_runs("test", 1 if quick else 3, "mjpg"):
-        for d in dets:
-            ps.append(d.score)
-            ys.append(_hits(scene, d))
-    cece = _print_reliability("consequence scores (synth2 test, raw detector scores)", ps, ys)
+    from perception_plugins.consequences.calibrate import consequence_calibration, consequence_examples
+    from perception_plugins.synth2 import KINDS
+    ccal = consequence_calibration()
+    seeds = 1 if quick else 3
+    kinds, raw, spans, right, source = consequence_examples(split_seeds("test", seeds), range(3000, 3000 + seeds))
+    print(f"consequence scores, held out (synth2 test seeds 5000.., renderer seeds 3000..; fitted on the dev "
+          f"seeds: {ccal.provenance.get('examples', '?')} detections)")
+    _print_reliability("  raw detector scores", raw, right)
+    p = np.array([float(ccal(k, s, n)) for k, s, n in zip(kinds, raw, spans)])
+    cece = _print_reliability("  calibrated", p, right)
+    kept = p >= 0.5
+    print(f"  reported (p >= 0.5): {int(kept.sum())} of {len(p)}, right {int(right[kept].sum())} "
+          f"(precision {right[kept].mean() if kept.any() else float('nan'):.2f} against "
+          f"{right.mean() if len(right) else float('nan'):.2f} for all); abstained {int((~kept).sum())}, "
+          f"of which right {int(right[~kept].sum())}")
+    for src in ("synth2", "renderer"):
+        sel = source == src
+        if sel.any():
+            e, _ = _ece(p[sel], right[sel])
+            print(f"  ECE on {src} alone: {e:.3f} (n={int(sel.sum())})")
+    print("  per kind (n, right, mean calibrated p): " + ", ".join(
+        f"{k} {int((kinds == k).sum())}/{int(right[kinds == k].sum())}/"
+        f"{p[kinds == k].mean() if (kinds == k).any() else float('nan'):.2f}" for k in KINDS))
     return int(ece > 0.15) + int(cece > 0.15)
-
-
-def _hits(scene_events, d) -> bool:
-    k = d.kind.value
-    return any(e.kind == k and d.start <= e.end + 8 and d.end >= e.start - 8 for e in scene_events)
 
 
 def _synth2_runs(split: str, n: int, codec: str):
@@ -165,12 +206,20 @@ def consequences(data: Path, quick: bool) -> int:
     from perception_plugins.consequences import stream_consequences
     from perception_plugins.synth import render_scene
     from perception_plugins.synth2 import GTEvent, h264_available
+    from perception_plugins.consequences.calibrate import calibrated
     n = 2 if quick else 5
     failed = 0
-    res = _pr_table(f"synth2 test split (seeds 5000..{5000 + n - 1}, MJPG)", _synth2_runs("test", n, "mjpg"))
+
+    def both(title, runs):
+        """The raw detections' table, then the plugin's (calibrated, abstaining below 0.5)."""
+        runs = list(runs)
+        _pr_table(f"{title}: raw detections", runs)
+        return _pr_table(f"{title}: as reported (calibrated p >= 0.5)",
+                         [(events, list(calibrated(dets, min_confidence=0.5))) for events, dets in runs])
+    res = both(f"synth2 test split (seeds 5000..{5000 + n - 1}, MJPG)", _synth2_runs("test", n, "mjpg"))
     failed += sum(1 for p, r in res.values() if not (p >= 0.8 and r >= 0.8))
     if h264_available():
-        _pr_table(f"synth2 test split (seeds 5000..{5000 + n - 1}, H.264 crf 26)", _synth2_runs("test", n, "h264"))
+        both(f"synth2 test split (seeds 5000..{5000 + n - 1}, H.264 crf 26)", _synth2_runs("test", n, "h264"))
     else:
         print("synth2 H.264: skipped (PyAV with libx264 not installed; the local OpenCV cannot write H.264)")
 
@@ -180,19 +229,20 @@ def consequences(data: Path, quick: bool) -> int:
                 r = render_scene(kind, seed=seed)
                 events = [GTEvent(e.kind, e.objects, e.start, e.end) for e in r.truth.events]
                 yield events, list(stream_consequences(list(r.frames)))
-    _pr_table(f"project renderer (perception_plugins.synth, seeds 3000..{3000 + n - 1})", synth_runs())
+    both(f"project renderer (perception_plugins.synth, seeds 3000..{3000 + n - 1})", synth_runs())
     print("real clips (clip level: the kinds the MANIFEST action implies, see REAL_KINDS)")
     for clip in _clips(data):
         want = REAL_KINDS.get(clip.name)
         if want is None:
             continue
-        dets = list(stream_consequences(str(clip)))
-        kinds = sorted({d.kind.value for d in dets})
-        right = [d for d in dets if d.kind.value in want]
-        prec = len(right) / len(dets) if dets else float("nan")
-        rec = len(want & set(kinds)) / len(want) if want else float("nan")
-        print(f"  {clip.name:28s} expected {sorted(want) or 'nothing'}; found {len(dets)}: {kinds}; "
-              f"precision {prec:.2f}, kinds recalled {rec:.2f}")
+        raw = list(stream_consequences(str(clip)))
+        for label, dets in (("raw", raw), ("reported", list(calibrated(raw, min_confidence=0.5)))):
+            kinds = sorted({d.kind.value for d in dets})
+            right = [d for d in dets if d.kind.value in want]
+            prec = len(right) / len(dets) if dets else float("nan")
+            rec = len(want & set(kinds)) / len(want) if want else float("nan")
+            print(f"  {clip.name:28s} {label:8s} expected {sorted(want) or 'nothing'}; found {len(dets)}: {kinds}; "
+                  f"precision {prec:.2f}, kinds recalled {rec:.2f}")
     return failed
 
 

@@ -8,6 +8,7 @@ from typing import Any
 from reasoner.errors import PerceptionError
 
 from ..tracking import TrackerConfig
+from .calibrate import calibrated, consequence_calibration
 from .detector import DetectorConfig, check_config
 from .pipeline import WORK_PIXELS, run_pipeline, stream_consequences
 
@@ -39,9 +40,17 @@ def _run_option(key: str, name: str, value: Any) -> Any:
         if not isinstance(v, int) or isinstance(v, bool) or v < 0:
             raise PerceptionError(f"consequences: option {key}={value!r} must be a whole number >= 0")
         return v
-    if name == "progress":
+    if name in ("progress", "calibrated"):
         return _coerce(key, value, False)
+    if name == "min_confidence":
+        v = _coerce(key, value, 0.0)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0.0 <= v <= 1.0:
+            raise PerceptionError(f"consequences: option {key}={value!r} must be a number from 0 to 1")
+        return float(v)
     return value
+
+
+_RUN = ("depth", "debug_dir", "seed", "work_pixels", "progress", "calibrated", "min_confidence")
 
 
 def parse_options(options: dict) -> tuple[dict, TrackerConfig, DetectorConfig]:
@@ -57,14 +66,14 @@ def parse_options(options: dict) -> tuple[dict, TrackerConfig, DetectorConfig]:
         name = key.replace("-", "_")
         if name.startswith("threshold_"):
             name = name[len("threshold_"):].lower()
-        if name in ("depth", "debug_dir", "seed", "work_pixels", "progress"):
+        if name in _RUN:
             run[name] = _run_option(key, name, value)
         elif name in d_names:
             detector = replace(detector, **{name: _coerce(key, value, d_names[name])})
         elif name in t_names:
             tracker = replace(tracker, **{name: _coerce(key, value, t_names[name])})
         else:
-            known = ", ".join(["depth", "debug_dir", "seed", "work_pixels", "progress"] + sorted(d_names) + sorted(t_names))
+            known = ", ".join(list(_RUN) + sorted(d_names) + sorted(t_names))
             raise PerceptionError(f"consequences: unknown option {key!r} (known: {known})")
     return run, tracker, check_config(detector)
 
@@ -77,8 +86,11 @@ class ConsequencesPlugin:
     ``flow`` (Farnebäck flow), ``work_pixels`` (frames larger than this are tracked downscaled;
     default 320×240, 0 = native), ``progress`` (a progress line on stderr even when it is not a
     terminal), any threshold (``divide``, ``assemble``, ``create``, ``consume``, ``transfer``,
-    ``deform``) and other tracker/detector settings by name. Consequences are yielded as soon as
-    they are settled, while the video is read (with ``debug_dir``: once it is read, by start).
+    ``deform``) and other tracker/detector settings by name, ``calibrated`` (default on: the
+    score is the calibrated probability that the consequence is right, ``calibrate.py``) and
+    ``min_confidence`` (default 0.5: a consequence less likely than that is not reported — the
+    detector abstains; 0 reports all). Consequences are yielded as soon as they are settled,
+    while the video is read (with ``debug_dir``: once it is read, by start).
     """
     name = "consequences"
     api_version = 1
@@ -86,10 +98,14 @@ class ConsequencesPlugin:
     def observe(self, source: Any, **options: Any) -> Iterator[Any]:
         run, tracker, detector = parse_options(options)
         work = run.get("work_pixels", WORK_PIXELS)
+        if run.get("calibrated", True):
+            cal, floor = consequence_calibration(), run.get("min_confidence", 0.5)
+        elif "min_confidence" in run:
+            raise PerceptionError("consequences: min_confidence needs calibrated scores (calibrated=on)")
         if run.get("debug_dir") is not None:
-            result = run_pipeline(source, run.get("depth"), tracker=tracker, detector=detector,
-                                  seed=run.get("seed", 0), debug_dir=run.get("debug_dir"), work_pixels=work)
-            yield from result.consequences
-            return
-        yield from stream_consequences(source, run.get("depth"), tracker=tracker, detector=detector,
-                                       seed=run.get("seed", 0), work_pixels=work, progress=run.get("progress", False))
+            found = run_pipeline(source, run.get("depth"), tracker=tracker, detector=detector,
+                                 seed=run.get("seed", 0), debug_dir=run.get("debug_dir"), work_pixels=work).consequences
+        else:
+            found = stream_consequences(source, run.get("depth"), tracker=tracker, detector=detector,
+                                        seed=run.get("seed", 0), work_pixels=work, progress=run.get("progress", False))
+        yield from calibrated(found, cal, floor) if run.get("calibrated", True) else found

@@ -35,6 +35,7 @@ import numpy as np
 from reasoner.errors import PerceptionError
 from reasoner.observations import Consequence, ConsequenceKind, Hand, RobotGrasp, Triplet
 
+from ..consequences.calibrate import calibrated, consequence_calibration
 from ..consequences.pipeline import WORK_PIXELS, Progress, scaled_frame, single_threaded, working_size
 from ..hands.events import GraspEventStream
 from ..hands.trajectory import trajectory_features
@@ -138,6 +139,9 @@ class LabStream:
         self._actions: list[ToolAction] = []                    # awaiting the consequences of their span
         self.actions: list[ToolAction] = []                     # every tool action reported
         self.consequences = consequences
+        self.consequence_cal = None
+        if consequences is not None:
+            self.consequence_cal = consequence_calibration()
         self.views = ObjectViews()
         if consequences is not None:
             consequences.on_frame = self.views
@@ -351,12 +355,12 @@ class LabStream:
     def _consequences(self, found) -> None:
         """Consequences renamed to object names (``object_names`` over the views so far: the
         colour kNN's calibrated majority, else ``unknown_<id>_<colour>_<shape>``), the score
-        multiplied by the naming confidence."""
+        the calibrated probability (``consequences.calibrate``) times the naming confidence."""
         found = list(found)
         if not found:
             return
         names = object_names(self.views, self.models, self.cal, ids={o for c in found for o in c.objects})
-        for c in found:
+        for c in calibrated(found, self.consequence_cal):
             objs = tuple(dict.fromkeys(names[o][0] for o in c.objects if o in names))
             if not objs:
                 continue

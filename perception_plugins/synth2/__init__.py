@@ -33,6 +33,7 @@ __all__ = [
     "GTEvent",
     "Scene2",
     "h264_available",
+    "judge_detections",
     "load_truth",
     "make_scene",
     "score_scene",
@@ -547,26 +548,39 @@ def load_truth(path) -> tuple[GTEvent, ...]:
         raise PerceptionError(f"synth2 ground truth is malformed: {exc}", source=str(p)) from None
 
 
-def score_scene(events, detections, tolerance: int = 8) -> dict[str, tuple[int, int, int]]:
-    """Per kind (hits, false alarms, misses): a detection hits a required event of its kind whose
-    span (widened by ``tolerance`` frames) it overlaps, one to one; one overlapping only an
-    optional event of its kind is ignored; any other (a second report of a matched event too) is
-    a false alarm."""
-    out = {}
+def judge_detections(events, detections, tolerance: int = 8) -> list[bool | None]:
+    """Per detection (in the order given): True when it hits a required event of its kind whose
+    span (widened by ``tolerance`` frames) it overlaps, one to one in order of start; None when
+    it overlaps only an optional event of its kind (ignored); False otherwise (a false alarm, a
+    second report of a matched event too)."""
+    out: list[bool | None] = [False] * len(detections)
     for kind in KINDS:
         req = sorted((e for e in events if e.kind == kind and not e.optional), key=lambda e: e.start)
         opt = [e for e in events if e.kind == kind and e.optional]
-        dets = sorted((d for d in detections if _kind(d) == kind), key=lambda d: d.start)
-        used, hits, fa = set(), 0, 0
-        for d in dets:
-            j = next((i for i, e in enumerate(req) if i not in used and
+        order = sorted((i for i, d in enumerate(detections) if _kind(d) == kind), key=lambda i: detections[i].start)
+        used = set()
+        for i in order:
+            d = detections[i]
+            j = next((k for k, e in enumerate(req) if k not in used and
                       d.start <= e.end + tolerance and d.end >= e.start - tolerance), None)
             if j is not None:
                 used.add(j)
-                hits += 1
-            elif not any(d.start <= e.end + tolerance and d.end >= e.start - tolerance for e in opt):
-                fa += 1
-        out[kind] = (hits, fa, len(req) - hits)
+                out[i] = True
+            elif any(d.start <= e.end + tolerance and d.end >= e.start - tolerance for e in opt):
+                out[i] = None
+    return out
+
+
+def score_scene(events, detections, tolerance: int = 8) -> dict[str, tuple[int, int, int]]:
+    """Per kind (hits, false alarms, misses), from ``judge_detections``."""
+    detections = list(detections)
+    verdicts = judge_detections(events, detections, tolerance)
+    out = {}
+    for kind in KINDS:
+        mine = [v for d, v in zip(detections, verdicts) if _kind(d) == kind]
+        hits = sum(1 for v in mine if v is True)
+        required = sum(1 for e in events if e.kind == kind and not e.optional)
+        out[kind] = (hits, sum(1 for v in mine if v is False), required - hits)
     return out
 
 

@@ -1,0 +1,170 @@
+"""Calibrated consequence scores (issue 23, item 6): ``python -m
+perception_plugins.consequences.calibrate [--seeds N]`` fits them on held-out data.
+
+The detector's raw score of a consequence (how far its measure went past the kind's
+threshold) is not a probability: on real clips it said 1.0 for events that did not happen.
+Examples are the detections of the streaming pipeline on the *dev* scenes of both generators
+(the second generator ``synth2``, MJPG, dev seeds 0..; the project's renderer, seeds 2000..,
+which neither tuning nor training used), each judged right or wrong by
+``synth2.judge_detections`` (one to one, ±8 frames). P(right | kind, score) is a logistic
+regression on the raw score with one intercept per kind (one slope: a kind has a few dozen
+examples), written with its provenance to ``consequence_calibration.json`` beside this
+module. The benchmark reports its reliability diagram and ECE on the *test* seeds. A
+consequence whose calibrated probability is under ``min_confidence`` (default ½) is not
+reported by the plugin: it abstains.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from reasoner.errors import PerceptionError
+from reasoner.fileio import atomic_write, read_text
+from reasoner.observations import Consequence
+
+from .detector import KINDS
+
+__all__ = ["CALIBRATION_PATH", "ConsequenceCalibration", "calibrated", "consequence_calibration",
+           "consequence_examples", "fit", "main"]
+
+CALIBRATION_PATH = Path(__file__).with_name("consequence_calibration.json")
+RENDERER_KINDS = ("divide", "assemble", "create", "consume", "transfer", "deform")
+
+
+class ConsequenceCalibration:
+    """P(right) = 1 / (1 + exp(−(a_kind + b · score + c · log(1 + frames)))), ``frames`` the
+    consequence's span (end − start)."""
+
+    def __init__(self, intercepts: dict, slope: float, provenance: dict | None = None, duration: float = 0.0):
+        missing = sorted(set(KINDS) - set(intercepts))
+        if missing:
+            raise PerceptionError(f"consequence calibration lacks the kinds {', '.join(missing)}")
+        self.intercepts = {k: float(intercepts[k]) for k in KINDS}
+        self.slope, self.duration, self.provenance = float(slope), float(duration), provenance or {}
+
+    def __call__(self, kind: str, score, frames=0) -> np.ndarray:
+        z = self.intercepts[kind] + self.slope * np.asarray(score, float) \
+            + self.duration * np.log1p(np.maximum(np.asarray(frames, float), 0))
+        return 1.0 / (1.0 + np.exp(-z))
+
+    def to_json(self) -> str:
+        return json.dumps({"intercepts": self.intercepts, "slope": self.slope, "duration": self.duration,
+                           "provenance": self.provenance}, indent=1)
+
+    @classmethod
+    def load(cls, path=CALIBRATION_PATH) -> ConsequenceCalibration:
+        try:
+            data = json.loads(read_text(path))
+            return cls(data["intercepts"], data["slope"], data.get("provenance"), data.get("duration", 0.0))
+        except (KeyError, TypeError, ValueError, AttributeError) as exc:
+            raise PerceptionError(f"consequence calibration is malformed: {exc}", source=str(path)) from None
+
+
+@lru_cache(maxsize=1)
+def consequence_calibration() -> ConsequenceCalibration:
+    """The stored calibration (an error naming the file and the command that makes it if absent)."""
+    if not CALIBRATION_PATH.exists():
+        raise PerceptionError("the consequence calibration is missing: run "
+                              "python -m perception_plugins.consequences.calibrate", source=str(CALIBRATION_PATH))
+    return ConsequenceCalibration.load()
+
+
+def calibrated(found, calibration: ConsequenceCalibration | None = None, min_confidence: float = 0.0):
+    """``found`` (consequences) with their score replaced by the calibrated probability; those
+    under ``min_confidence`` are left out (an abstention)."""
+    cal = calibration or consequence_calibration()
+    for c in found:
+        p = float(cal(c.kind.value, c.score, c.end - c.start))
+        if p >= min_confidence:
+            yield Consequence(kind=c.kind, objects=c.objects, start=c.start, end=c.end, score=p)
+
+
+def _runs(synth2_seeds, renderer_seeds, codec: str = "mjpg"):
+    """(source, events, detections) of every scene: synth2 through a video file, the renderer's frames directly."""
+    from ..synth import render_scene
+    from ..synth2 import KINDS as S2_KINDS, GTEvent, make_scene, write_scene
+    from .pipeline import stream_consequences
+    with tempfile.TemporaryDirectory() as tmp:
+        for seed in synth2_seeds:
+            for kind in S2_KINDS:
+                s = make_scene(kind, seed)
+                path = write_scene(s, Path(tmp) / f"{kind}_{seed}.{'avi' if codec == 'mjpg' else 'mp4'}", codec)
+                yield "synth2", s.events, list(stream_consequences(str(path)))
+    for seed in renderer_seeds:
+        for kind in RENDERER_KINDS:
+            r = render_scene(kind, seed=seed)
+            events = [GTEvent(e.kind, e.objects, e.start, e.end) for e in r.truth.events]
+            yield "renderer", events, list(stream_consequences(list(r.frames)))
+
+
+def consequence_examples(synth2_seeds, renderer_seeds, codec: str = "mjpg"):
+    """(kinds N, raw scores N, spans N (end − start), right N bool, source N): every judged
+    detection (ignored ones left out)."""
+    from ..synth2 import judge_detections
+    kinds, scores, spans, right, source = [], [], [], [], []
+    for src, events, dets in _runs(synth2_seeds, renderer_seeds, codec):
+        for d, ok in zip(dets, judge_detections(events, dets)):
+            if ok is None:
+                continue
+            kinds.append(d.kind.value)
+            scores.append(float(d.score))
+            spans.append(int(d.end - d.start))
+            right.append(bool(ok))
+            source.append(src)
+    return np.array(kinds), np.array(scores, float), np.array(spans, int), np.array(right, bool), np.array(source)
+
+
+def fit(kinds, scores, spans, right, provenance: dict | None = None, c: float = 1.0) -> ConsequenceCalibration:
+    """The logistic fit (one intercept per kind, one slope for the score and one for the log
+    span; L2 with ``c``); a kind with no example gets the pooled intercept."""
+    from sklearn.linear_model import LogisticRegression
+    if len(set(right.tolist())) < 2:
+        raise PerceptionError("consequence calibration needs right and wrong detections")
+    present = [k for k in KINDS if (kinds == k).any()]
+    x = np.column_stack([scores, np.log1p(np.maximum(spans, 0))] + [(kinds == k).astype(float) for k in present])
+    model = LogisticRegression(C=c, fit_intercept=True).fit(x, right)
+    b0, slope, duration = float(model.intercept_[0]), float(model.coef_[0][0]), float(model.coef_[0][1])
+    intercepts = {k: b0 for k in KINDS}
+    for i, k in enumerate(present):
+        intercepts[k] = b0 + float(model.coef_[0][2 + i])
+    return ConsequenceCalibration(intercepts, slope, provenance, duration)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m perception_plugins.consequences.calibrate",
+                                 description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=4, help="dev seeds per generator and kind (default 4)")
+    ap.add_argument("--examples", help="also write the examples to this .npz (or, when it exists, fit from it)")
+    args = ap.parse_args(argv)
+    from ..synth2 import split_seeds
+    s2 = split_seeds("dev", args.seeds)
+    rend = list(range(2000, 2000 + args.seeds))
+    if args.examples and Path(args.examples).exists():
+        with np.load(args.examples) as z:
+            kinds, scores, spans, right, source = z["kinds"], z["scores"], z["spans"], z["right"], z["source"]
+    else:
+        kinds, scores, spans, right, source = consequence_examples(s2, rend)
+        if args.examples:
+            np.savez(args.examples, kinds=kinds, scores=scores, spans=spans, right=right, source=source)
+    cal = fit(kinds, scores, spans, right, provenance={
+        "synth2_dev_seeds": s2, "renderer_seeds": rend, "codec": "mjpg", "examples": int(len(right)),
+        "right": int(right.sum()), "per_kind": {k: [int(((kinds == k) & right).sum()), int((kinds == k).sum())]
+                                                for k in KINDS},
+        "made_by": "python -m perception_plugins.consequences.calibrate"})
+    atomic_write(CALIBRATION_PATH, cal.to_json() + "\n")
+    print(f"{len(right)} detections ({int(right.sum())} right) -> {CALIBRATION_PATH}")
+    for k in KINDS:
+        sel = kinds == k
+        print(f"  {k:9s} n={int(sel.sum()):3d} right={int(right[sel].sum()):3d}  P(score 1, 3 frames)="
+              f"{float(cal(k, 1.0, 3)):.2f} P(score 1, 30 frames)={float(cal(k, 1.0, 30)):.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,79 @@
+"""Calibrated consequence scores and abstention (issue 23, item 6)."""
+import numpy as np
+import pytest
+
+from perception_plugins.consequences.calibrate import (
+    CALIBRATION_PATH,
+    ConsequenceCalibration,
+    calibrated,
+    consequence_calibration,
+    fit,
+)
+from perception_plugins.consequences.detector import KINDS
+from perception_plugins.consequences.plugin import ConsequencesPlugin, parse_options
+from perception_plugins.synth2 import GTEvent, judge_detections, score_scene
+from reasoner.errors import PerceptionError
+from reasoner.observations import Consequence
+
+
+def _c(kind, start, end, score=1.0, objects=("o1",)):
+    return Consequence(kind=kind, objects=objects, start=start, end=end, score=score)
+
+
+def test_judge_is_one_to_one_and_ignores_optional_events():
+    events = [GTEvent("TRANSFER", ("a",), 10, 20), GTEvent("DEFORM", ("a",), 40, 50, True)]
+    dets = [_c("TRANSFER", 12, 18), _c("TRANSFER", 15, 19), _c("DEFORM", 45, 46), _c("DIVIDE", 5, 6)]
+    assert judge_detections(events, dets) == [True, False, None, False]
+    assert score_scene(events, dets)["TRANSFER"] == (1, 1, 0) and score_scene(events, dets)["DIVIDE"] == (0, 1, 0)
+
+
+def test_fit_is_monotone_in_the_score_and_separates_kinds(tmp_path):
+    rng = np.random.default_rng(0)
+    kinds = np.array([KINDS[i % 6] for i in range(600)])
+    scores = rng.random(600)
+    # TRANSFER is right when its score is high; CREATE mostly wrong
+    spans = rng.integers(1, 40, 600)
+    right = np.where(kinds == "CREATE", rng.random(600) < 0.1, rng.random(600) < scores) & (spans > 3)
+    cal = fit(kinds, scores, spans, right)
+    assert cal("TRANSFER", 0.9, 20) > cal("TRANSFER", 0.2, 20)
+    assert cal("CREATE", 0.9, 20) < cal("TRANSFER", 0.9, 20)
+    assert cal("TRANSFER", 0.9, 2) < cal("TRANSFER", 0.9, 30)       # short spans were wrong
+    path = tmp_path / "cal.json"
+    path.write_text(cal.to_json(), encoding="utf-8")
+    again = ConsequenceCalibration.load(path)
+    assert float(again("DIVIDE", 0.5, 7)) == pytest.approx(float(cal("DIVIDE", 0.5, 7)))
+    with pytest.raises(PerceptionError, match="right and wrong"):
+        fit(kinds, scores, spans, np.ones(600, bool))
+
+
+def test_calibrated_replaces_scores_and_abstains():
+    cal = ConsequenceCalibration({k: 0.0 for k in KINDS} | {"CREATE": -5.0}, 2.0)
+    found = [_c("TRANSFER", 0, 5, 1.0), _c("CREATE", 3, 4, 1.0)]
+    out = list(calibrated(found, cal, min_confidence=0.5))
+    assert [c.kind.value for c in out] == ["TRANSFER"] and out[0].score == pytest.approx(1 / (1 + np.exp(-2)))
+    assert len(list(calibrated(found, cal))) == 2           # 0 keeps everything, scores still calibrated
+
+
+def test_stored_calibration_loads_and_says_where_it_came_from():
+    assert CALIBRATION_PATH.exists()
+    cal = consequence_calibration()
+    assert set(cal.intercepts) == set(KINDS) and cal.provenance.get("examples", 0) > 0
+    assert "synth2_dev_seeds" in cal.provenance
+
+
+def test_malformed_calibration_is_a_clear_error(tmp_path):
+    bad = tmp_path / "c.json"
+    bad.write_text('{"slope": 1}', encoding="utf-8")
+    with pytest.raises(PerceptionError, match="malformed"):
+        ConsequenceCalibration.load(bad)
+    with pytest.raises(PerceptionError, match="lacks the kinds"):
+        ConsequenceCalibration({"DIVIDE": 0.0}, 1.0)
+
+
+def test_plugin_options_for_calibration():
+    run, _, _ = parse_options({"min_confidence": "0.3", "calibrated": "on"})
+    assert run == {"min_confidence": 0.3, "calibrated": True}
+    with pytest.raises(PerceptionError, match="from 0 to 1"):
+        parse_options({"min_confidence": "2"})
+    with pytest.raises(PerceptionError, match="needs calibrated"):
+        list(ConsequencesPlugin().observe([np.zeros((20, 20, 3), np.uint8)], calibrated="off", min_confidence="0.2"))
