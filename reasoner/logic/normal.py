@@ -143,8 +143,9 @@ def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
     """The same machine as ``_normalize`` (same order of evaluation, same closures and memo, same
     names, same counts against the bounds), written as a recursive function: Python's own call
     stack holds the continuations, which is several times cheaper than a stack of task tuples.
-    It gives up (``_TooDeep``) past ``FAST_DEPTH`` nested calls, so it never nears Python's
-    recursion limit; the caller then runs ``_normalize``."""
+    It gives up (``_TooDeep``) past ``FAST_DEPTH`` nested calls, well inside Python's recursion
+    limit (a ``RecursionError``, from a caller already deep, gives up too); the caller then runs
+    ``_normalize``. Nothing it made is shared with that run (its closures are its own)."""
     inscope: dict[str, int] = {}
     avoid = None   # the input's free names, computed when a binder is first read back
     steps = built = 0
