@@ -117,3 +117,17 @@ def test_generated_terms(term):
 def test_generated_terms_small_bounds(term, bound):
     same(term, max_steps=bound)
     same(term, max_size=bound)
+
+
+def test_a_caller_near_the_recursion_limit_gets_the_machine():
+    """Called with little of Python's stack left, the fast path's RecursionError hands over."""
+    import sys
+    term = _negations(FAST_DEPTH - 10)
+    want = repr(_normalize(term, STEPS, SIZE))
+    frame, depth = sys._getframe(), 0
+    while frame is not None:
+        frame, depth = frame.f_back, depth + 1
+
+    def deep(k):
+        return repr(normalize(term)) if k == 0 else deep(k - 1)
+    assert deep(sys.getrecursionlimit() - depth - 60) == want
