@@ -28,7 +28,17 @@ from reasoner.fileio import regular_file
 
 from .image_header import image_size
 
-__all__ = ["Frame", "Video", "open_video", "read_frames", "write_video", "check_image_file", "IMAGE_SUFFIXES"]
+__all__ = ["Frame", "TruncatedVideoError", "Video", "open_video", "read_frames", "write_video", "check_image_file",
+           "IMAGE_SUFFIXES"]
+
+
+class TruncatedVideoError(PerceptionError):
+    """A video file that ended before the frame count its header announces; ``frames`` were read
+    (a streaming pipeline can report what it found in them, with a warning)."""
+
+    def __init__(self, message: str, *, frames: int, **kw):
+        super().__init__(message, **kw)
+        self.frames = frames
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm")
 DEFAULT_FPS = 30.0
@@ -186,8 +196,9 @@ class Video:
             yield Frame(n, img, depth, n / self.fps)
             n += 1
         if self._announced is not None and n < self._announced - self._slack:
-            raise PerceptionError(f"the video file ended early: {n} of the {self._announced} frames its header "
-                                  f"announces were read (a truncated or damaged file)", source=self.source)
+            raise TruncatedVideoError(f"the video file ended early: {n} of the {self._announced} frames its header "
+                                      f"announces were read (a truncated or damaged file)", frames=n,
+                                      source=self.source)
         if self._depth is not None:
             self._depth.assert_exhausted(n)
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import sys
 import time
+import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -23,7 +24,7 @@ import numpy as np
 from reasoner.observations import Consequence
 
 from ..tracking import MultiTracker, TrackerConfig, make_context
-from ..video import Frame, open_video
+from ..video import Frame, TruncatedVideoError, open_video
 from .detector import DetectorConfig, FrameMeasures, Measurer, OnlineDecider, decide
 
 __all__ = [
@@ -208,12 +209,16 @@ def stream_consequences(source, depth=None, tracker: TrackerConfig = TrackerConf
     found = 0
     try:
         with single_threaded():
-            for frame in video:
-                hmask = next(hand_iter, None) if hand_iter is not None else None
-                for c in cs.step(scaled_frame(frame, scale), hmask):
-                    found += 1
-                    yield c
-                bar.update(cs.frames, found)
+            try:
+                for frame in video:
+                    hmask = next(hand_iter, None) if hand_iter is not None else None
+                    for c in cs.step(scaled_frame(frame, scale), hmask):
+                        found += 1
+                        yield c
+                    bar.update(cs.frames, found)
+            except TruncatedVideoError as exc:
+                warnings.warn(f"consequences: {exc}; what follows is found in the {exc.frames} frames read",
+                              RuntimeWarning, stacklevel=2)
             for c in cs.finish():
                 found += 1
                 yield c

@@ -41,7 +41,7 @@ from ..hands.events import GraspEventStream
 from ..hands.trajectory import trajectory_features
 from ..hands.video_hands import HandTracker, hand_patch
 from ..objects.colour_knn import nearest_object, object_map
-from ..video import Frame, open_video
+from ..video import Frame, TruncatedVideoError, open_video
 from .assembly import HandEventObs, ToolAction, assemble_triplets
 from .confidence import ObjectViews, grasp_name, naming_calibration, object_names
 from .training import LabModels, default_lab_models
@@ -483,11 +483,9 @@ class LabPipeline:
                         yield from lab.step(scaled_frame(frame, scale).image)
                         n += 1
                         bar.update(n, lab.found, "tracking hands and objects")
-                except PerceptionError as exc:
-                    if n == 0 or "ended early" not in str(exc):
-                        raise
-                    warnings.warn(f"lab: {exc}; the triplets are those of the {n} frames read", RuntimeWarning,
-                                  stacklevel=2)
+                except TruncatedVideoError as exc:
+                    warnings.warn(f"lab: {exc}; the triplets are those of the {exc.frames} frames read",
+                                  RuntimeWarning, stacklevel=2)
                 bar.update(n, lab.found, "finishing")
                 yield from lab.finish()
             finally:

@@ -131,3 +131,22 @@ def test_not_a_video_is_one_clear_error(tmp_path):
     bad.write_text("this is not a video\n", encoding="utf-8")
     with pytest.raises(PerceptionError, match="cannot read this file as a video|no frames|ended early"):
         list(LabPipeline().observe(str(bad), models=_models()))
+
+
+def test_truncated_video_consequences_warn_and_report_the_frames_read(tmp_path):
+    from perception_plugins.consequences import stream_consequences
+    from perception_plugins.video import TruncatedVideoError, open_video
+    path = write_video(tmp_path / "clip.avi", _frames(60))
+    data = path.read_bytes()
+    cut = tmp_path / "cut.avi"
+    cut.write_bytes(data[: len(data) * 2 // 3])
+    with pytest.raises(TruncatedVideoError) as err:
+        list(open_video(cut))                           # reading it whole: one clear error
+    assert 0 < err.value.frames < 60
+    stats = {}
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        list(stream_consequences(str(cut), stats=stats))
+    assert any("ended early" in str(w.message) and f"{err.value.frames} frames read" in str(w.message)
+               for w in caught)
+    assert stats["frames"] == err.value.frames
