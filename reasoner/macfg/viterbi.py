@@ -124,6 +124,7 @@ class ViterbiParser:
         # by the position's id: the parser holds the positions, so no other object has their id)
         self._literal_cells = {id(pos): {lhs: entries[0] for lhs, entries in self._lexical(pos, 1).items()}
                                for pos in self._literals.values()}
+        self._templates: dict[tuple, tuple | None] = {}   # by layout: see _layout_template
 
     def positions(self, sentence) -> tuple[Position, ...]:
         if isinstance(sentence, VisualSentence):
@@ -204,8 +205,71 @@ class ViterbiParser:
         return [Parse(self._tree(chart, 0, n, self.grammar.start, r), score)
                 for r, (score, _) in enumerate(roots)]
 
+    def _layout_template(self, positions: tuple[Position, ...]):
+        """The one derivation of a sentence of this layout, or None.
+
+        The chart's shape — which cells hold which labels, and each entry's candidates — depends
+        on the positions' slots (and the parser's literal positions) only, not on the beliefs:
+        a slot position's cell holds every label of its slot. When every entry of that chart has
+        exactly one candidate, every sentence of the layout has that one tree; its score is then
+        replayed in the order the chart adds it (``_replay``), the same float. Computed once per
+        layout (``None`` when some entry has rival candidates: the chart decides)."""
+        key = tuple(pos.slot if pos.slot is not None else id(pos) for pos in positions)
+        try:
+            return self._templates[key]
+        except KeyError:
+            pass
+        template = None
+        n = len(positions)
+        cells: dict = {}
+        ok = True
+        for i, pos in enumerate(positions):
+            if pos.slot is not None:
+                cells[i, i + 1] = {lhs: (i,) for lhs in self._slot_rules.get(pos.slot, ())}
+            else:   # the parser's own literal position (else the key could not match)
+                cells[i, i + 1] = {lhs: (i,) for lhs in self._literal_cells[id(pos)]}
+        for span in range(2, n + 1):
+            for i in range(n - span + 1):
+                j, cell = i + span, {}
+                for m in range(i + 1, j):
+                    left, right = cells.get((i, m)), cells.get((m, j))
+                    if not left or not right:
+                        continue
+                    for b, sub_b in left.items():
+                        for c, a, lp in self._by_left.get(b, ()):
+                            if c in right:
+                                if a in cell:
+                                    ok = False   # rival candidates: scores decide
+                                cell[a] = (a, lp, (b, sub_b), (c, right[c]))
+                if cell:
+                    cells[i, j] = cell
+        root = cells.get((0, n), {}).get(self.grammar.start)
+        if ok and root is not None:
+            template = (self.grammar.start, root)
+        if len(self._templates) >= 64:
+            self._templates.clear()
+        self._templates[key] = template
+        return template
+
     def _parse1(self, positions: tuple[Position, ...]) -> list[Parse]:
         """The exact 1-best chart (same result as ``parse(k=1)``'s general path, less bookkeeping)."""
+        if all(pos.slot is not None or id(pos) in self._literal_cells for pos in positions):
+            template = self._layout_template(positions)
+            if template is not None:
+                leaves = []
+                for pos in positions:
+                    if pos.slot is not None:
+                        p = pos.belief.p
+                        w = max(p, key=p.get)  # ties: the first label (labels are sorted)
+                        m = p[w]
+                        if m <= 0:
+                            break
+                        leaves.append((math.log(m), w))
+                    else:
+                        leaves.append(None)   # the literal's entry, by label
+                else:
+                    tree, score = self._replay(template[0], template[1], leaves, positions)
+                    return [Parse(tree, score)]
         n, log = len(positions), math.log
         chart: dict[tuple[int, int], dict] = {}
         for i, pos in enumerate(positions):
@@ -259,6 +323,19 @@ class ViterbiParser:
         if root is None:
             return []
         return [Parse(self._tree1(chart, 0, n, self.grammar.start), root[0])]
+
+    def _replay(self, label: str, node, leaves: list, positions) -> tuple[Tree, float]:
+        """A template's tree for these leaves, and its score added up as the chart adds it
+        (an entry's score is ``rule + left + right``; a leaf's is its lexical entry's)."""
+        if len(node) == 1:   # a leaf: the position's index
+            i = node[0]
+            entry = leaves[i] or self._literal_cells[id(positions[i])][label]
+            w = entry[1]
+            return Tree.make(label, (w,), penn=f"({label} {w})"), entry[0]
+        _, lp, (b, sub_b), (c, sub_c) = node
+        left, sb = self._replay(b, sub_b, leaves, positions)
+        right, sc = self._replay(c, sub_c, leaves, positions)
+        return Tree.make(label, (left, right), penn=f"({label} {left._penn} {right._penn})"), lp + sb + sc
 
     def _tree1(self, chart, i: int, j: int, label: str) -> Tree:
         """The best tree of the span with its Penn brackets, made on the way (``to_penn`` then

@@ -196,3 +196,39 @@ def test_commands_cli_refuses_a_label_that_is_no_name(tmp_path, capsys):
     code, out, err = run(capsys, "commands", str(path), "--json")
     assert code == 2 and out == "" and "sentence 1" in err and "'my knife' is not a name" in err
     assert err.count("\n") == 1
+
+
+def test_layout_template_gives_the_charts_tree_and_score():
+    """A visual sentence's layout has one derivation under the shipped grammar: its tree and its
+    score, added up in the chart's order, are the chart's (the very same float)."""
+    from reasoner.macfg import ViterbiParser
+    parser = ViterbiParser()
+    sentences = _random_sentences(200, 8)
+    assert parser._layout_template(parser.positions(sentences[0])) is not None
+    chart_only = ViterbiParser()
+    for vs in sentences:
+        chart_only._templates[tuple(p.slot if p.slot is not None else id(p)
+                                    for p in chart_only.positions(vs))] = None
+        ours, theirs = parser.parse(vs)[0], chart_only.parse(vs)[0]
+        assert ours.tree == theirs.tree and ours.log_probability == theirs.log_probability
+        assert ours.tree.to_penn() == theirs.tree.to_penn()
+
+
+def test_an_ambiguous_layout_has_no_template():
+    from reasoner.macfg import ViterbiParser
+    from reasoner.macfg.grammar import parse_grammar
+    grammar = parse_grammar("""start S
+sentence @left_object @action @right_object
+S -> X C [0.5] | A Y [0.5]
+X -> A B [1.0]
+Y -> B C [1.0]
+A -> @left_object
+B -> @action
+C -> @right_object
+""")
+    parser = ViterbiParser(grammar)
+    for vs in _random_sentences(20, 9):
+        assert parser._layout_template(parser.positions(vs)) is None
+        best = parser.parse(vs)[0]
+        general = parser.parse(vs, k=1, beam=float("inf"))[0]
+        assert best.tree == general.tree and best.log_probability == general.log_probability
