@@ -8,6 +8,12 @@
 %   pinned(A,Y)          A's patient Y must rest, held by no hand (body.toml: patient_unheld)
 
 #defined pinned/2.
+#defined watch/2.
+#defined rides/3.
+#defined stacked/2.
+#defined carried/2.
+#defined arg/2.
+#defined rider_pair/1.
 
 #program plan(t).
 % Redundant (sound for shortest plans): letting go and at once re-taking, or taking and at
@@ -34,7 +40,24 @@ prev_body(t,H,O) :- occurs(A,t), body_act(A,H,O).
 prev_tool(t,X)   :- occurs(A,t), tool(A,X).
 prev_kind(t,N)   :- occurs(A,t), kind(A,N).
 prev_pinned(t,Y) :- occurs(A,t), pinned(A,Y).
-:- occurs(B,t), body_act(B,H2,O2), prev_body(t-1,H1,O1), H1 != H2, O1 != O2, rank(B,R), ge(t-1,R+1).
-:- occurs(B,t), tool(B,X), prev_body(t-1,_,O), X != O, not pinned(B,O), rank(B,R), ge(t-1,R+1).
-:- occurs(B,t), body_act(B,_,O), prev_tool(t-1,X), X != O, not prev_pinned(t-1,O), rank(B,R), ge(t-1,R+1).
-:- occurs(B,t), kind(B,N2), prev_kind(t-1,N1), commuting(N1,N2), rank(B,R), ge(t-1,R+1).
+#program seq(t).
+% Riders (body.toml's carried conditions; rides/3, stacked/2, carried/2 come from body.py): the
+% action at t and the one before do not commute when one reads whether Z is carried (watch/2)
+% and the other acts on something near Z (what Z stands on or in, what stands on or in it, or Z
+% itself while it is stacked), or when the action at t needed the one before to end a ride. (The
+% exact prover's one-action steps only; the fast planner's replay orders its steps.)
+near(Z,O,t-1)     :- rides(Z,O,t-1).
+near(Z,O,t-1)     :- rides(O,Z,t-1).
+near(Z,Z,t-1)     :- stacked(Z,t-1).
+watched(Z,t)      :- occurs(A,t), watch(A,Z).
+touched(O,t)      :- occurs(A,t), arg(A,O).
+near_watched(O,t) :- near(Z,O,t-2), watched(Z,t-1).
+near_touched(Z,t) :- near(Z,O,t-2), touched(O,t-1).
+rider_pair(t)     :- occurs(B,t), arg(B,O), near_watched(O,t).
+rider_pair(t)     :- occurs(B,t), watch(B,Z), near_touched(Z,t).
+rider_pair(t)     :- occurs(B,t), watch(B,Z), carried(Z,t-2).
+#program plan(t).
+:- occurs(B,t), body_act(B,H2,O2), prev_body(t-1,H1,O1), H1 != H2, O1 != O2, rank(B,R), ge(t-1,R+1), not rider_pair(t).
+:- occurs(B,t), tool(B,X), prev_body(t-1,_,O), X != O, not pinned(B,O), rank(B,R), ge(t-1,R+1), not rider_pair(t).
+:- occurs(B,t), body_act(B,_,O), prev_tool(t-1,X), X != O, not prev_pinned(t-1,O), rank(B,R), ge(t-1,R+1), not rider_pair(t).
+:- occurs(B,t), kind(B,N2), prev_kind(t-1,N1), commuting(N1,N2), rank(B,R), ge(t-1,R+1), not rider_pair(t).

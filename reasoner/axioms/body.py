@@ -43,12 +43,14 @@ __all__ = [
     "load_body",
 ]
 
-CONDITIONS = ("hand_free", "object_unheld", "object_untouched", "hand_has", "tool_held", "patient_unheld")
+CONDITIONS = ("hand_free", "object_unheld", "object_untouched", "object_uncarried", "hand_has", "tool_held",
+              "patient_off_tool", "patient_unheld", "patient_uncarried")
 EFFECTS = ("take", "rest", "let_go")
 _TABLES = {"grasp": ("needs", "does"), "grasp_rest": ("needs", "does"), "ungrasp": ("needs", "does"),
            "action": ("needs",)}
-_HAND_CONDITIONS = {"hand_free", "object_unheld", "object_untouched", "hand_has"}
-_ACTION_CONDITIONS = {"tool_held", "patient_unheld"}
+_HAND_CONDITIONS = {"hand_free", "object_unheld", "object_untouched", "object_uncarried", "hand_has"}
+_ACTION_CONDITIONS = {"tool_held", "patient_off_tool", "patient_unheld", "patient_uncarried"}
+_CARRY_CONDITIONS = {"object_uncarried", "patient_off_tool", "patient_uncarried"}
 
 
 def fold(name: str) -> str:
@@ -66,14 +68,22 @@ class CommandModel:
 
 @dataclass(frozen=True)
 class BodyState:
-    """What each hand has: ``holds`` and ``rests`` map a hand to an object name."""
+    """What each hand has: ``holds`` and ``rests`` map a hand to an object name; ``carries`` pairs
+    a hand with each object it lifts along with the one it holds (what stood on or in it)."""
     holds: tuple[tuple[Hand, str], ...] = ()
     rests: tuple[tuple[Hand, str], ...] = ()
+    carries: tuple[tuple[Hand, str], ...] = ()
 
     @classmethod
-    def of(cls, holds: Mapping[Hand, str] = {}, rests: Mapping[Hand, str] = {}) -> BodyState:
+    def of(cls, holds: Mapping[Hand, str] = {}, rests: Mapping[Hand, str] = {},
+           carries: Mapping[Hand, Iterable[str]] = {}) -> BodyState:
         order = lambda d: tuple(sorted(d.items(), key=lambda kv: kv[0].value))
-        return cls(order(holds), order(rests))
+        riders = tuple(sorted(((h, o) for h, objs in carries.items() for o in objs), key=lambda x: (x[0].value, x[1])))
+        return cls(order(holds), order(rests), riders)
+
+    def carrier(self, obj: str) -> Hand | None:
+        """The hand that carries ``obj`` along with what it holds (None: none does)."""
+        return next((h for h, o in self.carries if _same(o, obj)), None)
 
     def held_by(self, hand: Hand) -> str | None:
         return dict(self.holds).get(hand)
@@ -89,6 +99,7 @@ class BodyState:
 
     def __str__(self) -> str:
         parts = [f"{h.value} holds {o}" for h, o in self.holds] + [f"{h.value} rests on {o}" for h, o in self.rests]
+        parts += [f"{h.value} carries {o}" for h, o in self.carries]
         return ", ".join(parts) or "both hands free"
 
 
@@ -142,6 +153,10 @@ class BodyModel:
             if need == "object_untouched":
                 who = state.rester(obj)
                 return None if who is None else f"{obj} is under {who.value}'s open hand: two grippers on one object"
+            if need == "object_uncarried":
+                who = state.carrier(obj)
+                return None if who is None else (f"{obj} is carried by {who.value} (it stands on or in "
+                                                 f"{state.held_by(who)}): two grippers on one object")
             if need == "hand_has":
                 has, on = state.held_by(hand), state.rested_on(hand)
                 if (has is not None and _same(has, obj)) or (on is not None and _same(on, obj)):
@@ -165,27 +180,42 @@ class BodyModel:
             who = state.holder(patient)
             return None if who is None else (f"{cmd.action} carries {patient} along, but {who.value} holds it "
                                              f"(the patient must rest: ungrasp it first)")
+        if need == "patient_off_tool":
+            who = state.carrier(patient)
+            if who is None or tool in HAND_ALIASES or not _same(state.held_by(who) or "", tool):
+                return None
+            return f"{patient} stands on or in {tool}, which lifts it: {cmd.action} cannot work on what its tool carries"
+        if need == "patient_uncarried":
+            who = state.carrier(patient)
+            return None if who is None else (f"{cmd.action} carries {patient} along, but {who.value} carries it "
+                                             f"(it stands on or in {state.held_by(who)}; the patient must rest)")
         raise AssertionError(need)  # load_body admits only CONDITIONS
 
     def effect(self, command: Command) -> str | None:
         """What ``command`` does to its hand: take, rest, let_go, or None (hands unchanged)."""
         return self.entry(command).does
 
-    def apply(self, state: BodyState, command: Command) -> BodyState:
-        """The state after ``command`` (which ``check`` admitted)."""
+    def apply(self, state: BodyState, command: Command, riders: Iterable[str] = ()) -> BodyState:
+        """The state after ``command`` (which ``check`` admitted); ``riders``: what stands on or in
+        the object a grasp takes (the hand carries them; the caller knows the stacks)."""
         does = self.effect(command)
         if does is None:
             return state
         holds, rests = dict(state.holds), dict(state.rests)
+        carries: dict[Hand, list[str]] = {}
+        for h, o in state.carries:
+            carries.setdefault(h, []).append(o)
         hand, obj = command.hand, command.args[1]
         if does == "take":
             holds[hand] = obj
+            carries[hand] = [r for r in riders if not _same(r, obj)]
         elif does == "rest":
             rests[hand] = obj
         else:
             holds.pop(hand, None)
             rests.pop(hand, None)
-        return BodyState.of(holds, rests)
+            carries.pop(hand, None)
+        return BodyState.of(holds, rests, carries)
 
     def replay(self, commands: Iterable[Command], state: BodyState = BodyState()) -> list[BodyState]:
         """The states after each command (raises ``ReasoningError`` at the first the body cannot do)."""
@@ -203,23 +233,45 @@ class BodyModel:
         """The body as ASP: ground grasp/ungrasp actions, their effects and every precondition
         (the grasp/ungrasp entries and each lexicon action schema's entry). Rest grasps are not
         planned (the planner's grasps are power or precision grasps, ``grasps.grasp_for``)."""
+        schemas = list(schemas)
         out = [f"% The robot's body, generated from {Path(self.source).name} by reasoner/axioms/body.py.",
                "#program base.",
                "act(grasp(H,O))   :- hand(H), object(O).",
                "act(ungrasp(H,O)) :- hand(H), object(O).",
                _effect_rule("grasp", self.grasp.does), _effect_rule("ungrasp", self.ungrasp.does),
                "#defined infeasible_use/2.",
-               "#program plan(t).",
-               "busy(H,t-1) :- hand(H), p(holding(H,O),t-1).",
-               "held(O,t-1) :- hand(H), p(holding(H,O),t-1)."]
+               "% arg(A,O): O is an argument of A (the search constraints of body.lp and planning.lp read it)",
+               "arg(grasp(H,O),O) :- act(grasp(H,O)).",
+               "arg(ungrasp(H,O),O) :- act(ungrasp(H,O))."]
+        out += [f"arg({s.atom},{p}) :- act({s.atom})." for s in schemas for p in dict.fromkeys(s.params)]
+        out += ["#program plan(t).",
+                "busy(H,t-1) :- hand(H), p(holding(H,O),t-1).",
+                "held(O,t-1) :- hand(H), p(holding(H,O),t-1)."]
+        models = [self.grasp, self.ungrasp, *(self.for_action(s.name) for s in schemas if len(s.params) == 2)]
+        if any(set(m.needs) & _CARRY_CONDITIONS for m in models):
+            out += ["% Riders: what stands on or in an object (on_top, contained: a container stands over what it",
+                    "% holds), directly or up a stack, is lifted with it; a hand carries the riders of what it",
+                    "% holds that no hand holds (carried_by(Z,O,T): Z rides on the held O). stacked(O,T): O stands",
+                    "% on or in something, or something on or in it (the search constraints read it).",
+                    "sits(Z,O,t-1) :- holds(on_top(Z,O),t-1), Z != O.",
+                    "sits(Z,O,t-1) :- holds(contained(Z,O),t-1), Z != O.",
+                    "rides(Z,O,t-1) :- sits(Z,O,t-1).",
+                    "rides(Z,O,t-1) :- rides(Z,Y,t-1), sits(Y,O,t-1), Z != O.",
+                    "carried_by(Z,O,t-1) :- rides(Z,O,t-1), held(O,t-1), not held(Z,t-1).",
+                    "carried(Z,t-1) :- carried_by(Z,_,t-1).",
+                    "stacked(O,t-1) :- sits(O,_,t-1).",
+                    "stacked(O,t-1) :- sits(_,O,t-1)."]
         hand_rules = {"hand_free": ":- occurs({a}(H,O),t), busy(H,t-1).",
                       "object_unheld": ":- occurs({a}(H,O),t), held(O,t-1).",
                       "object_untouched": None,   # nothing rests in a plan: no fluent to test
+                      "object_uncarried": ":- occurs({a}(H,O),t), carried(O,t-1).",
                       "hand_has": ":- occurs({a}(H,O),t), not p(holding(H,O),t-1)."}
+        base = []
         for name, model in (("grasp", self.grasp), ("ungrasp", self.ungrasp)):
             out.append(f"% {name}: needs {', '.join(model.needs) or 'nothing'}")
             out += [hand_rules[n].format(a=name) for n in model.needs if hand_rules[n]]
-        base = []
+            if "object_uncarried" in model.needs:
+                base.append(f"watch({name}(H,O),O) :- act({name}(H,O)).")
         for s in schemas:
             if len(s.params) != 2:
                 continue   # actions of other arities have no tool and patient: the body needs nothing
@@ -230,11 +282,18 @@ class BodyModel:
                 out.append(f":- occurs({head},t), not held({x},t-1).")
                 # the executor's reach, per hand (planner.py adds infeasible_use/2 from @feasible_use)
                 out.append(f":- occurs({head},t), p(holding(H,{x}),t-1), infeasible_use({head},H).")
+            if "patient_off_tool" in model.needs:
+                out.append(f":- occurs({head},t), carried_by({y},{x},t-1).")
             if "patient_unheld" in model.needs:
                 out.append(f":- occurs({head},t), held({y},t-1).")
                 base.append(f"pinned({head},{y}) :- act({head}).")
+            if "patient_uncarried" in model.needs:
+                out.append(f":- occurs({head},t), carried({y},t-1).")
+            if set(model.needs) & {"patient_off_tool", "patient_uncarried"}:
+                base.append(f"watch({head},{y}) :- act({head}).")
         if base:
-            out += ["% pinned(A,Y): A's patient Y must rest (the search constraints of body.lp read it)",
+            out += ["% pinned(A,Y): A's patient Y must rest; watch(A,Z): A's preconditions read whether Z is",
+                    "% carried (the search constraints of body.lp and planning.lp read them)",
                     "#program base."] + base
         return "\n".join(out) + "\n"
 

@@ -629,10 +629,9 @@ def _fast_search(ctl: clingo.Control, context, search: _Search, goal: str, objs:
         if better is not None:
             found = better
         search.report(top, f"{len(found)} commands{' (fewest at this horizon)' if proven else ''}")
-    actions = [a for _, a in sorted(found, key=lambda x: (x[0], x[1]))]
-    replay_ok = _replays(facts, program, goal_rules, actions, context)
-    if not replay_ok:
-        raise _NotSequential(", ".join(map(str, actions)))
+    actions = _sequence(facts, program, goal_rules, found, context)
+    if actions is None:
+        raise _NotSequential(", ".join(str(a) for _, a in sorted(found)))
     return PlanResult((_as_plan(actions, goal),), (tuple(str(a) for a in actions),), len(actions), False,
                       goal, objs, time.perf_counter() - search.t0)
 
@@ -665,18 +664,49 @@ def _solve_steps(ctl: clingo.Control, search: _Search, t: int, conflicts: int | 
     return (best[0] if best else None), complete
 
 
-def _replays(facts: str, program: str, goal_rules: str, actions: Sequence[clingo.Symbol], context) -> bool:
+def _sequence(facts: str, program: str, goal_rules: str, found, context) -> list[clingo.Symbol] | None:
+    """The parallel plan ``found`` ([(step, action)]) as a sequence the exact prover's program
+    accepts: the canonical order (steps in order, a step's actions in clingo's term order) when it
+    is valid, else the first valid order of each step's actions the solver finds (riders: a grasp
+    that lifts what another command of the step acts on comes after it); None when none is."""
+    actions = [a for _, a in sorted(found, key=lambda x: (x[0], x[1]))]
+    if _replays(facts, program, goal_rules, actions, context):
+        return actions
+    steps: dict[int, list[clingo.Symbol]] = {}
+    for t, a in sorted(found, key=lambda x: (x[0], x[1])):
+        steps.setdefault(t, []).append(a)
+    choice, first = [], 1
+    for k, (t, acts) in enumerate(sorted(steps.items())):
+        slots = range(first, first + len(acts))
+        choice += [f"slot({k},{p})." for p in slots] + [f"member({k},{a})." for a in acts]
+        first += len(acts)
+    choice.append("1 { occurs(A,P) : slot(S,P) } 1 :- member(S,A).\n:- slot(_,P), #count { A : occurs(A,P) } != 1.")
+    return _replays(facts, program, goal_rules, [], context, "\n".join(choice), len(actions)) or None
+
+
+def _replays(facts: str, program: str, goal_rules: str, actions: Sequence[clingo.Symbol], context,
+             choice: str = "", n: int | None = None):
     """Whether ``actions``, one per step, are valid for the exact prover's program (the body,
-    the axioms, feasibility) and reach the goal."""
+    the axioms, feasibility) and reach the goal. With ``choice`` (rules choosing ``occurs/2`` for
+    steps 1..``n``): the first valid sequence it allows, or None."""
     ctl = new_control()
     occurs = "".join(f"{clingo.Function('occurs', [a, clingo.Number(i)])}.\n" for i, a in enumerate(actions, 1))
-    ctl.add("base", [], facts + "\n" + program + "\n#program base.\n" + occurs
-            + ":- occurs(A,_), not act(A).\n:- occurs(A,_), not feasible(A).\n")
+    ctl.add("base", [], facts + "\n" + program + "\n#program base.\n" + occurs + choice
+            + "\n:- occurs(A,_), not act(A).\n:- occurs(A,_), not feasible(A).\n")
     ctl.add("check", ["t"], goal_rules)
     ctl.ground([("base", []), ("state", [clingo.Number(0)])], context=context)
-    n = len(actions)
+    n = len(actions) if n is None else n
     for t in range(1, n + 1):
         ctl.ground([(p, [clingo.Number(t)]) for p in ("step", "state", "plan")], context=context)
     ctl.ground([("check", [clingo.Number(n)])], context=context)
     ctl.assign_external(clingo.Function("query", [clingo.Number(n)]), True)
-    return bool(ctl.solve().satisfiable)
+    if not choice:
+        return bool(ctl.solve().satisfiable)
+    seq: list = []
+
+    def on_model(model: clingo.Model):
+        occ = [s for s in model.symbols(atoms=True) if s.name == "occurs" and len(s.arguments) == 2]
+        seq[:] = [s.arguments[0] for s in sorted(occ, key=lambda s: s.arguments[1].number)]
+
+    ctl.solve(on_model=on_model)
+    return seq or None

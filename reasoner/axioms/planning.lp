@@ -45,7 +45,10 @@ pinned_at(Y,t) :- occurs(A,t), pinned(A,Y).
 :- pinned_at(Y,t), occurs(B,t), body_act(B,_,Y).
 % Holding is no premise of any shipped axiom, so grasps and ungrasps commute with lexicon actions
 % whose tool and pinned patient they leave alone: (P1)-(P4) make every order of a step's actions
-% valid and equal.
+% equal, and valid but for riders (body.toml's carried conditions): a grasp of O lifts what stands
+% on or in O, an ungrasp of Y puts Y down on the tool it stands on. A step whose canonical order
+% breaks a carried condition has a valid order (what a grasp would lift, and the action on a tool's
+% rider, first: stacks are acyclic), which the planner's replay finds.
 
 % Earliest steps (a normal form, t > 1): an action at step t could not have been done at t-1,
 % because what it needs came about at t-1 or something done at t-1 does not commute with it.
@@ -57,13 +60,18 @@ body_hand(H,t)   :- occurs(A,t), body_act(A,H,_).
 body_obj(O,t)    :- occurs(A,t), body_act(A,_,O).
 blocked(N,t)     :- lexicon_kind(N), used_kind(M,t), not commuting(M,N).
 blocked(N,t)     :- lexicon_kind(N), occurs(A,t), bare_act(A).
+% A grasp, or an action whose patient must rest, waits for its object to stop riding on a held
+% thing (carried/2, generated from body.toml): then it could not have been done a step earlier.
+% (An action on its tool's rider cannot wait: nothing but letting go of the tool ends the ride.)
+#defined carried/2.
 :- occurs(grasp(H,O),t), t > 1, not hand_full(H,t-2), not obj_held(O,t-2),
-   not body_hand(H,t-1), not body_obj(O,t-1), not pinned_at(O,t-1).
+   not body_hand(H,t-1), not body_obj(O,t-1), not pinned_at(O,t-1), not carried(O,t-2).
 :- occurs(ungrasp(H,O),t), t > 1, p(holding(H,O),t-2),
    not body_hand(H,t-1), not body_obj(O,t-1), not used_tool(O,t-1).
 :- occurs(A,t), t > 1, kind(A,N), tool(A,X), obj_held(X,t-2),
    not body_obj(X,t-1), not blocked(N,t-1), not pinned_moved(A,t-1).
 pinned_moved(A,t-1) :- occurs(A,t), pinned(A,Y), body_obj(Y,t-1).
+pinned_moved(A,t-1) :- occurs(A,t), pinned(A,Y), carried(Y,t-2).
 
 % Hand symmetry: while both hands are empty the rest of a plan can swap them, so a step that
 % starts with both hands empty grasps with the left hand if it grasps at all -- unless the

@@ -54,13 +54,28 @@ EFFECTS = {  # name -> (adds, dels) over argument positions
 PINNED = {"push"}   # actions whose patient must rest (reasoner/axioms/body.toml, patient_unheld)
 
 
+def riders(full, obj, held):
+    """What lifting ``obj`` lifts: what stands on or in it (on_top, contained), up the stack, held by
+    no hand (body.toml: carried)."""
+    out, todo = set(), [obj]
+    while todo:
+        o = todo.pop()
+        for f in full:
+            if f[0] in ("on_top", "contained") and f[2] == o and f[1] != obj and f[1] not in out:
+                out.add(f[1])
+                todo.append(f[1])
+    return out - held
+
+
 def successors(prim, objects, names):
     full = closure(prim)
     held = {f[2] for f in prim if f[0] == "holding"}
     busy = {f[1] for f in prim if f[0] == "holding"}
+    lifts = {o: riders(full, o, held) for o in held}
+    carried = set().union(*lifts.values())
     for h in HANDS:
         for o in objects:
-            if h not in busy and o not in held:
+            if h not in busy and o not in held and o not in carried:
                 yield ("grasp", h, o), prim | {("holding", h, o)}
             if ("holding", h, o) in prim:
                 yield ("ungrasp", h, o), prim - {("holding", h, o)}
@@ -68,6 +83,8 @@ def successors(prim, objects, names):
         adds, dels = EFFECTS[name]
         for x, y in permutations(objects, 2):
             if x not in held or (y in held and name in PINNED):   # the body: tool held, a carried patient rests
+                continue
+            if y in lifts[x] or (y in carried and name in PINNED):   # no tool works on what it lifts
                 continue
             args = (x, y)
             add = {(p, *(args[i] for i in ix)) for p, *ix in adds}

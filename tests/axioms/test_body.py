@@ -19,8 +19,8 @@ PUT = compile_action(r"\y.\x.put_on_top(x,y) -> on_top(x,y) & moved(x)", "put_on
 def test_the_shipped_model_and_its_asp():
     model = body_model()
     assert model.grasp.does == "take" and model.ungrasp.does == "let_go"
-    assert model.for_action("Put_on_top").needs == ("tool_held",)          # placing keeps the object
-    assert model.for_action("Push").needs == ("tool_held", "patient_unheld")
+    assert model.for_action("Put_on_top").needs == ("tool_held", "patient_off_tool")   # placing keeps the object
+    assert model.for_action("Push").needs == ("tool_held", "patient_off_tool", "patient_unheld", "patient_uncarried")
     assert model.for_action("push") is model.for_action("P_u_s_h")
     asp = model.asp([CUT, PUSH])
     assert ":- occurs(cut(X,Y),t), not held(X,t-1)." in asp
@@ -30,7 +30,7 @@ def test_the_shipped_model_and_its_asp():
 
 def test_the_planner_reads_the_data(tmp_path):
     """Change the file and the planner's program changes: no second hand-written copy."""
-    text = body_model_text().replace('needs = ["tool_held", "patient_unheld"]', 'needs = ["tool_held"]')
+    text = body_model_text().replace('"patient_unheld", ', '')
     path = tmp_path / "body.toml"
     path.write_text(text, encoding="utf-8")
     assert "held(Y,t-1)" not in load_body(path).asp([PUSH])
@@ -42,7 +42,7 @@ def body_model_text() -> str:
 
 
 @pytest.mark.parametrize("edit, message", [
-    (('needs = ["tool_held"]\n', 'needs = ["tool_hold"]\n'), "unknown condition 'tool_hold'"),
+    (('needs = ["tool_held", "patient_off_tool"]\n', 'needs = ["tool_hold"]\n'), "unknown condition 'tool_hold'"),
     (('does = "let_go"', 'does = "drop"'), "'does' must be one of"),
     (('[ungrasp]', '[ungrab]'), "[ungrab]: unknown table"),
     (('actions = ["push"', 'actions = ["cut", "push"'), None),
@@ -124,3 +124,69 @@ def test_plan_cli_executor_options(capsys):
     assert "--scene needs --executor" in capsys.readouterr().err
     assert main(base + ["--executor", "nosuch"]) == 2
     assert "no executor plugin named 'nosuch'" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------- riders
+
+def test_the_model_refuses_to_take_or_work_on_what_a_hand_carries():
+    """Lifting an object lifts what stands on or in it (body.toml: object_uncarried,
+    patient_off_tool, patient_uncarried): the executor passes what each hand carries."""
+    model = body_model()
+    grasp = lambda hand, obj: Command.parse(f"Grasp_PoS({hand}, {obj})")
+    holding = BodyState.of({Hand.LEFT: "plate"}, carries={Hand.LEFT: ["cup"]})
+    assert "cup is carried by LeftHand (it stands on or in plate)" in model.check(holding, grasp("RightHand", "cup"))
+    both = model.apply(holding, grasp("RightHand", "knife"))
+    assert model.check(both, Command(action="Cut", args=("knife", "cup"))) is None   # the other hand's tool
+    assert "cannot work on what its tool carries" in model.check(holding, Command(action="Cut", args=("plate", "cup")))
+    assert "LeftHand carries it" in model.check(both, Command(action="Push", args=("knife", "cup")))
+    # a grasp takes the riders the caller names; letting go puts them down with the object
+    s = model.apply(BodyState(), grasp("LeftHand", "plate"), riders=["cup", "plate"])
+    assert s == holding and str(s) == "LeftHand holds plate, LeftHand carries cup"
+    assert model.apply(s, Command(action="Ungrasp", args=("LeftHand", "plate"))) == BodyState()
+    asp = model.asp([CUT, PUSH])
+    assert ":- occurs(grasp(H,O),t), carried(O,t-1)." in asp
+    assert ":- occurs(cut(X,Y),t), carried_by(Y,X,t-1)." in asp
+    assert ":- occurs(push(X,Y),t), carried(Y,t-1)." in asp
+
+
+@pytest.mark.parametrize("optimal", [True, False])
+def test_plans_do_not_take_or_use_what_a_held_thing_lifts(kitchen, optimal):
+    """The prover and the fast planner (parallel steps, P5 of planning.lp) alike."""
+    # the cup stands on the plate the left hand holds: it cannot be taken before the plate is let go
+    r = plan(kitchen, "on_top(cup,tray)", init=["holding(left_hand,plate)", "on_top(cup,plate)"],
+             objects=["tray"], actions=["put_on_top"], optimal=optimal)
+    acts = list(r.actions[0])
+    assert acts.index("ungrasp(left_hand,plate)") < next(i for i, a in enumerate(acts) if a.startswith("grasp(") and "cup" in a)
+    assert r.steps == 3
+    # the box stands over the ball (contained(box,ball)): the ball that lifts it cannot cut it
+    r = plan(kitchen, "divided(ball) & divided(box)", init=["contained(box,ball)"], objects=["knife"],
+             actions=["cut"], optimal=optimal)
+    assert "cut(ball,box)" not in r.actions[0] and r.steps == 2
+    # a push carries its patient along: not one the other hand carries on its plate
+    r = plan(kitchen, "moved(cup)", init=["holding(left_hand,plate)", "on_top(cup,plate)"],
+             objects=["knife"], actions=["push"], optimal=optimal)
+    acts = list(r.actions[0])
+    assert acts.index("ungrasp(left_hand,plate)") < next(i for i, a in enumerate(acts) if a.startswith("push("))
+
+
+@pytest.mark.parametrize("optimal", [True, False])
+def test_a_stack_lifted_from_below_carries_every_layer(kitchen, optimal):
+    """rides/3 follows a stack: the lid on the bowl on the tray rides the tray (else two steps:
+    take the lid with the free hand, put it on the plate)."""
+    r = plan(kitchen, "on_top(lid,plate)", init=["holding(left_hand,tray)", "on_top(bowl,tray)", "on_top(lid,bowl)"],
+             objects=["plate"], optimal=optimal)
+    assert r.actions[0][0] == "ungrasp(left_hand,tray)" and r.steps == 3
+
+
+def test_a_parallel_step_is_ordered_so_that_nothing_is_taken_while_lifted(kitchen, monkeypatch):
+    """The fast planner may take the cup and the plate it stands on in one step; in the canonical
+    order (left hand first) the plate would lift the cup, so the replay finds the valid order."""
+    from reasoner.axioms import planner
+    tried = []
+    replays = planner._replays
+    monkeypatch.setattr(planner, "_replays", lambda *a, **k: tried.append(bool(a[5:])) or replays(*a, **k))
+    goal, init = "on_top(cup,tray) & on_top(plate,bowl)", ["on_top(cup,plate)"]
+    r = plan(kitchen, goal, init=init, objects=["tray", "bowl"], actions=["put_on_top"], optimal=False)
+    acts = list(r.actions[0])
+    assert acts[:2] == ["grasp(right_hand,cup)", "grasp(left_hand,plate)"] and tried == [False, True]
+    assert r.steps == plan(kitchen, goal, init=init, objects=["tray", "bowl"], actions=["put_on_top"], optimal=True).steps

@@ -71,7 +71,9 @@ def test_goal_already_true_and_goal_through_axioms(kitchen):
     assert plan(kitchen, "contained(box,ball)", init=["contained(box,ball)"]).steps == 0
     goal = "divided(ball) & divided(box)"
     r = plan(kitchen, goal, init=["contained(box,ball)"], objects=["knife"], actions=["cut"])
-    assert [str(c) for c in r.plan.commands] == ["Grasp_PoP(LeftHand, ball)", "Cut(ball, box)"]  # A3 divides the ball
+    # A3 divides the ball; the ball is no tool for cutting the box, which stands over it and would
+    # be lifted with it (body.toml: patient_off_tool)
+    assert [str(c) for c in r.plan.commands] == ["Grasp_PoS(LeftHand, knife)", "Cut(knife, box)"]
     blind = Domain(actions=kitchen.actions, thesis=False)
     assert plan(blind, goal, init=["contained(box,ball)"], objects=["knife"], actions=["cut"]).steps == 3
 
