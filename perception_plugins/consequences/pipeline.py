@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import sys
 import time
-import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -216,9 +215,11 @@ def stream_consequences(source, depth=None, tracker: TrackerConfig = TrackerConf
                         found += 1
                         yield c
                     bar.update(cs.frames, found)
-            except TruncatedVideoError as exc:
-                warnings.warn(f"consequences: {exc}; what follows is found in the {exc.frames} frames read",
-                              RuntimeWarning, stacklevel=2)
+            except TruncatedVideoError:
+                for c in cs.finish():      # what the frames read show, then the error
+                    found += 1
+                    yield c
+                raise
             for c in cs.finish():
                 found += 1
                 yield c

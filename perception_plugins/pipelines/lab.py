@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import heapq
 import os
-import warnings
 from collections import Counter
 from typing import Any, Iterator
 
@@ -483,9 +482,9 @@ class LabPipeline:
                         yield from lab.step(scaled_frame(frame, scale).image)
                         n += 1
                         bar.update(n, lab.found, "tracking hands and objects")
-                except TruncatedVideoError as exc:
-                    warnings.warn(f"lab: {exc}; the triplets are those of the {exc.frames} frames read",
-                                  RuntimeWarning, stacklevel=2)
+                except TruncatedVideoError:
+                    yield from lab.finish()    # what the frames read show, then the error
+                    raise
                 bar.update(n, lab.found, "finishing")
                 yield from lab.finish()
             finally:

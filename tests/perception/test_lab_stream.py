@@ -3,7 +3,6 @@ decided one label at a time, a bounded frame window, progress with stage and ETA
 truncated video read as far as it goes."""
 import io
 import random
-import warnings
 
 import cv2
 import numpy as np
@@ -114,16 +113,17 @@ def test_progress_shows_stage_and_time_left():
     assert quiet.getvalue() == ""              # not a terminal: nothing
 
 
-def test_truncated_video_gives_a_warning_and_the_frames_read(tmp_path):
+def test_truncated_video_reports_the_frames_read_then_the_error(tmp_path):
+    """The triplets of the frames read come out (printed under --stream), then one clear error."""
+    from perception_plugins.video import TruncatedVideoError
     path = write_video(tmp_path / "clip.avi", _frames(60))
     data = path.read_bytes()
     cut = tmp_path / "cut.avi"
     cut.write_bytes(data[: len(data) * 2 // 3])
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        list(LabPipeline().observe(str(cut), models=_models(), consequences="off"))
-    msgs = [str(w.message) for w in caught if "ended early" in str(w.message)]
-    assert msgs and "frames read" in msgs[0]
+    stream = LabPipeline().observe(str(cut), models=_models(), consequences="off")
+    with pytest.raises(TruncatedVideoError, match="ended early") as err:
+        list(stream)
+    assert 0 < err.value.frames < 60
 
 
 def test_not_a_video_is_one_clear_error(tmp_path):
@@ -133,20 +133,13 @@ def test_not_a_video_is_one_clear_error(tmp_path):
         list(LabPipeline().observe(str(bad), models=_models()))
 
 
-def test_truncated_video_consequences_warn_and_report_the_frames_read(tmp_path):
+def test_truncated_video_consequences_report_the_frames_read_then_the_error(tmp_path):
     from perception_plugins.consequences import stream_consequences
-    from perception_plugins.video import TruncatedVideoError, open_video
     path = write_video(tmp_path / "clip.avi", _frames(60))
     data = path.read_bytes()
     cut = tmp_path / "cut.avi"
     cut.write_bytes(data[: len(data) * 2 // 3])
-    with pytest.raises(TruncatedVideoError) as err:
-        list(open_video(cut))                           # reading it whole: one clear error
-    assert 0 < err.value.frames < 60
     stats = {}
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
+    with pytest.raises(PerceptionError, match="ended early") as err:
         list(stream_consequences(str(cut), stats=stats))
-    assert any("ended early" in str(w.message) and f"{err.value.frames} frames read" in str(w.message)
-               for w in caught)
-    assert stats["frames"] == err.value.frames
+    assert stats["frames"] == err.value.frames and 0 < stats["frames"] < 60
