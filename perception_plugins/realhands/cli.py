@@ -29,8 +29,8 @@ def register(subparsers) -> None:
                    help="run MediaPipe on the whole image only (no extra views: faster, finds fewer hands)")
     p.add_argument("--all-views", action="store_true",
                    help="also the whole image rotated, zoomed out and downscaled, finer windows and skin "
-                        "regions for the palm detector (slower; found no further hand on the project's real "
-                        "photographs once the keypoint model runs on crops)")
+                        "regions for the palm detector, and everything again on the mirrored image (about 3× "
+                        "slower; on the project's 28 real photographs: 2 more of 45 hands, 1 false)")
     p.set_defaults(func=_run)
 
 

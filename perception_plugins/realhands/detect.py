@@ -18,7 +18,10 @@ give it more chances, each a square crop warped to ``VIEW_SIZE`` pixels:
   ``CROP_SEED`` is cut again around its keypoints the way MediaPipe's tracker does (rotated so the
   wrist is below the middle knuckle, 2× the palm's extent) and kept when the presence score of that
   second crop reaches ``CROP_PRESENCE``. It finds hands the palm detector never proposes (a V sign
-  filling the frame, a fist around a spoon handle).
+  filling the frame, a fist around a spoon handle);
+- ``flip``: all the other passes again on the left-right mirrored image (its hands mapped back, their
+  side swapped): the models are not mirror-symmetric. On the 28 real photographs it found one more
+  hand (one holding a plate) and one hand that is not there, for twice the calls: not a default.
 
 The default is ``full`` + ``tiles`` + ``crops`` (``DEFAULT_PASSES``). On the 28 real photographs
 of ``../shared/realdata`` and ``../shared/realdata_extra`` (45 labelled hands) ``full`` + ``tiles``
@@ -46,7 +49,7 @@ from .landmarker import CROP_SIZE, CropLandmarker, Landmarker, RawHand, quiet
 
 __all__ = ["DEFAULT_PASSES", "MEDIAPIPE_ALONE", "PASSES", "DetectedHand", "HandDetector"]
 
-PASSES = ("full", "rotated", "tiles", "fine", "skin", "crops")
+PASSES = ("full", "rotated", "tiles", "fine", "skin", "crops", "flip")
 #: the default views (see the module doc for what the others add and cost)
 DEFAULT_PASSES = ("full", "tiles", "crops")
 MEDIAPIPE_ALONE = ("full",)
@@ -247,6 +250,15 @@ class HandDetector:
 
     def _detect(self, image: np.ndarray) -> tuple[DetectedHand, ...]:
         rgb = cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
+        found = self._found(image, rgb)
+        if "flip" in self.passes:
+            found += [("flipped", _mirrored(raw), _mirror_x(pts, image.shape[1]), conf)
+                      for _, raw, pts, conf in self._found(image[:, ::-1], np.ascontiguousarray(rgb[:, ::-1]))]
+        return _merge(found, image.shape[1], image.shape[0])
+
+    def _found(self, image: np.ndarray, rgb: np.ndarray) -> list[tuple[str, RawHand, np.ndarray, float]]:
+        """Every detection of every view (but ``flip``) of one image: (view, raw hand, image keypoints,
+        confidence)."""
         found: list[tuple[str, RawHand, np.ndarray, float]] = []
         for view in self.views(image):
             if view.name == "full":
@@ -260,7 +272,7 @@ class HandDetector:
                 found.append((view.name, raw, pts, raw.score))
         if "crops" in self.passes:
             found += self._crops(rgb)
-        return _merge(found, image.shape[1], image.shape[0])
+        return found
 
     def _crop(self, rgb: np.ndarray, cx: float, cy: float, side: float, angle: float):
         """(presence, raw hand, image keypoints) of one crop, or None."""
@@ -287,6 +299,22 @@ class HandDetector:
                 presence, raw, pts = second
                 found.append(("crops", raw, pts, presence))
         return found
+
+
+def _mirror_x(pts: np.ndarray, w: int) -> np.ndarray:
+    """Keypoints of the left-right mirrored image (width ``w``) in the original's pixels."""
+    out = np.array(pts, dtype=float, copy=True)
+    out[:, 0] = w - 1 - out[:, 0]
+    return out
+
+
+def _mirrored(raw: RawHand) -> RawHand:
+    """A hand found in the mirrored image, as a hand of the original: the other side, its metric
+    keypoints mirrored (its pixel keypoints stay those of the view it was found in)."""
+    world = np.array(raw.world, dtype=float, copy=True)
+    world[:, 0] = -world[:, 0]
+    side = Hand.LEFT if raw.side == Hand.RIGHT else Hand.RIGHT
+    return RawHand(raw.keypoints, world, side, raw.score)
 
 
 def _box(pts: np.ndarray, w: int, h: int) -> tuple[int, int, int, int]:

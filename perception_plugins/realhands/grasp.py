@@ -10,6 +10,15 @@ postures of ``hands.poses.ROBOT_POSTURES``); the Rest class also gets the gestur
 ``gestures.json`` (fist, thumbs-up, OK sign, victory, pointing), which close the fingers but hold
 nothing. Scaler → Gaussian naive Bayes (the skeleton classifier's model). ``holding`` is the mass
 off Rest. Nothing here was fitted to a real photograph.
+
+On real photographs this does not transfer (``benchmarks/bench_real.py``, 26 real photographs with a
+holding label, 10 of them holding): MediaPipe's keypoints of hands that hold a spoon, a phone, a
+purse or a fork fall among those of relaxed hands and gestures in these 12 features, and the
+holding accuracy (17/26) is that of answering "not holding" every time (16/26). Even a logistic
+regression fitted on the real hands themselves, left out one image at a time, reaches only 11-14 of
+26 with these features, finger curl and a colour "object between fingers and palm" cue: the signal
+is not in the keypoints. What the classifier does tell apart is a fist or thumbs-up (not holding)
+from a hand around something large.
 """
 from __future__ import annotations
 

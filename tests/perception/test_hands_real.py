@@ -383,3 +383,19 @@ def test_extra_photographs_are_labelled_like_realdata():
     if (REALDATA / "MANIFEST.tsv").is_file():
         names = {Path(lab.file).name for lab in read_manifest(REALDATA)}
         assert not {Path(lab.file).name for lab in labels} & names        # no photo counted twice
+
+
+def test_a_hand_of_the_mirrored_image_maps_back_with_its_side_swapped():
+    rng = np.random.default_rng(5)
+    pts = rng.uniform(10, 90, size=(21, 2))
+    world = rng.normal(size=(21, 3))
+    raw = RawHand(np.concatenate([pts, np.zeros((21, 1))], axis=1), world, Hand.LEFT, 0.9)
+    back = det._mirrored(raw)
+    assert back.side == Hand.RIGHT and back.score == 0.9
+    assert np.allclose(back.world[:, 0], -world[:, 0]) and np.allclose(back.world[:, 1:], world[:, 1:])
+    assert np.allclose(det._mirror_x(det._mirror_x(pts, 100), 100), pts)
+    assert np.allclose(det._mirror_x(pts, 100)[:, 0], 99 - pts[:, 0])
+    # the arch and closure features do not change under a mirror: the grasp is the same
+    from perception_plugins.realhands.grasp import grasp_features
+    f, g = grasp_features(world[None]), grasp_features(back.world[None])
+    assert np.allclose(f, g, equal_nan=True)
