@@ -149,6 +149,12 @@ class Engine:
             raise Refusal(reason)
 
     def _plan_grasp(self, world: World, cmd: Command) -> Step:
+        side, targets, events, effector = self.grasp_targets(world, cmd)
+        return self._solve(world, side, targets, events, effector)
+
+    def grasp_targets(self, world: World, cmd: Command):
+        """What a grasp asks of the arm in ``world``, before any IK: (side, gripper-tip targets
+        (N,4,4), events, effector); a ``Refusal`` when the body, the gripper or the scene rule it out."""
         side = arm_for(cmd.hand, self.config.mirror)
         obj = self._object(cmd.args[1], world)
         effector = effector_for(cmd)
@@ -172,7 +178,7 @@ class Engine:
         else:
             targets = [_raised(G, lift), G, _raised(G, lift)]
             events = ((2, "close", obj.name),)
-        return self._solve(world, side, targets, events, effector)
+        return side, np.asarray(targets), events, effector
 
     def _plan_ungrasp(self, world: World, cmd: Command) -> Step:
         side = arm_for(cmd.hand, self.config.mirror)
@@ -200,6 +206,13 @@ class Engine:
         return side, obj
 
     def _plan_action(self, world: World, cmd: Command) -> Step:
+        side, targets, events, effector, consequence = self.action_targets(world, cmd)
+        return self._solve(world, side, targets, events, effector, consequence)
+
+    def action_targets(self, world: World, cmd: Command):
+        """What an action ``A(tool, patient)`` asks of the arm in ``world``, before any IK:
+        (side, gripper-tip targets (N,4,4), events, effector, consequence); a ``Refusal`` when
+        the body or the scene rules it out."""
         motion = self.motions.get(cmd.action)
         if motion is None:
             raise Refusal(f"no motion pattern for action {cmd.action!r} (known: {', '.join(self.motions.actions)})")
@@ -257,17 +270,22 @@ class Engine:
                               f"only Ungrasp lets go")
         effector = "open" if tool is None else world.held[side].effector
         consequence = f"{motion.consequence}({patient.name})" if motion.consequence else None
-        return self._solve(world, side, targets, tuple(events), effector, consequence)
+        return side, np.asarray(targets), tuple(events), effector, consequence
+
+    def clear_of_table(self, side: str):
+        """The IK admissibility check of ``side``'s answers: (M,7) -> (M,) no sphere meets the table."""
+        arm, scene, clearance = self.robot.arm(side), self.scene, self.config.clearance
+
+        def clear(q):   # an IK answer whose arm meets the table is no answer
+            return ~table_contact(arm, q, scene, clearance).any(axis=1)
+        return clear
 
     def _solve(self, world: World, side: str, targets, events, effector: str,
                consequence: str | None = None) -> Step:
         arm = self.robot.arm(side)
         targets = np.asarray(targets)
         q0 = world.joints(side)
-        scene, clearance = self.scene, self.config.clearance
-
-        def clear(q):   # an IK answer whose arm meets the table is no answer
-            return ~table_contact(arm, q, scene, clearance).any(axis=1)
+        clear = self.clear_of_table(side)
         violation = None
         for attempt in range(IK_ATTEMPTS):   # another draw of starts when the joint path between answers fails
             res = ik.solve(arm, targets, q0, retries=self.config.retries, rng=self.config.seed + attempt,

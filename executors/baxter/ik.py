@@ -6,8 +6,9 @@ the starts that converged, the one nearest the previous waypoint's answer is kep
 sequence of waypoints yields a continuous joint path. Joint limits are enforced: an answer
 outside them is not a solution, and neither is one the caller's ``admissible`` check refuses
 (the engine passes "the arm clears the table", so the redundant arm's elbow-up answers are
-chosen over those that reach the pose through the table). Waypoints no start reached get a
-second round with more starts (their neighbours' answers and fresh samples).
+chosen over those that reach the pose through the table). Waypoints no start reached, but
+some came near, get a second round with more starts (their neighbours' answers and fresh
+samples).
 """
 from __future__ import annotations
 
@@ -21,6 +22,7 @@ from .model import DTYPE, Arm
 
 POS_TOL = 1e-3   # m
 ROT_TOL = 1e-2   # rad
+RESCUE_ERR = 0.05   # m (+ 0.1 x rad): a missed target this near gets a second round of starts
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,9 +104,11 @@ def _pick(cand, good, err, seed, continuous: bool) -> tuple[np.ndarray, np.ndarr
 
 def _rescue(arm: Arm, targets, cand, good, err, reached, chosen, found, seed, retries, max_iterations, gen,
             admissible):
-    """A second round for the targets no start reached: the neighbouring waypoints' answers
-    (and the seed) jittered, and 3 x ``retries`` fresh uniform samples; merged into the pool."""
-    miss = np.flatnonzero(~found)
+    """A second round for the targets no start reached but some came near (best error under
+    ``RESCUE_ERR``, or reached only through the table): the neighbouring waypoints' answers
+    (and the seed) jittered, and 3 x ``retries`` fresh uniform samples; merged into the pool.
+    A target every start ended far from is out of the arm's reach: no second round."""
+    miss = np.flatnonzero(~found & ((err.min(axis=1) < RESCUE_ERR) | reached))
     if not len(miss):
         return cand, good, err, reached
     n = len(targets)
@@ -136,7 +140,7 @@ def _rescue(arm: Arm, targets, cand, good, err, reached, chosen, found, seed, re
 
 def solve(arm: Arm, targets: np.ndarray, seed: np.ndarray | None = None, *, retries: int = 12,
           max_iterations: int = 60, rng: int = 0, continuous: bool = True, passes: int = 2,
-          admissible=None) -> IKResult:
+          admissible=None, rescue: bool = True) -> IKResult:
     """Joint vectors reaching the gripper-tip poses ``targets`` (N,4,4) in the torso frame.
 
     With ``continuous``, waypoint i's answer is the converged start nearest waypoint i-1's
@@ -144,7 +148,8 @@ def solve(arm: Arm, targets: np.ndarray, seed: np.ndarray | None = None, *, retr
     waypoint from its predecessor's answer (batched), so the joint path does not jump between
     IK branches; otherwise each target independently keeps the converged start nearest the
     seed (or the most accurate one without a seed). ``admissible``: (M,7) joint vectors ->
-    (M,) bool, a further condition on an answer (e.g. no arm-table contact).
+    (M,) bool, a further condition on an answer (e.g. no arm-table contact); ``rescue``:
+    give near misses a second round of starts (``_rescue``).
     """
     targets = np.asarray(targets, dtype=float).reshape(-1, 4, 4)
     n = len(targets)
@@ -153,7 +158,7 @@ def solve(arm: Arm, targets: np.ndarray, seed: np.ndarray | None = None, *, retr
     cand, good, err, reached = _run(arm, targets, starts, max_iterations, early=not continuous,
                                     admissible=admissible)
     chosen, found = _pick(cand, good, err, seed, continuous)
-    if not found.all():
+    if rescue and not found.all():
         cand, good, err, reached = _rescue(arm, targets, cand, good, err, reached, chosen, found, seed, retries,
                                            max_iterations, gen, admissible)
         chosen, found = _pick(cand, good, err, seed, continuous)

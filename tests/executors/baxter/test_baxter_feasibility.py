@@ -28,8 +28,8 @@ def test_reachable_is_ik_and_cached():
     assert hook.reachable("right", "Knife") and hook.reachable("RightHand", "knife")
     assert not hook.reachable("left", "Knife")
     assert not hook.reachable("left", "Spaceship")
-    n = len(hook._cache)
-    assert hook.reachable("right", "Knife") and len(hook._cache) == n
+    n = hook.solved
+    assert hook.reachable("right", "Knife") and hook.solved == n   # each pose is solved once
     assert hook(Command.parse("Grasp_PoS(LeftHand, knife)")) is False
     assert hook(Command.parse("Grasp_PoS(RightHand, knife)")) is True
     assert hook(Command.parse("Cut(knife, cucumber)")) is True
@@ -60,8 +60,8 @@ def test_the_tool_action_is_checked_per_hand_along_its_whole_motion():
     x = 0.42 m; the blind plan's cut (knife in the right hand, 15 cm behind its blade) cannot
     reach waypoint 1 (issue 22). The hook plans the whole motion per hand, so the returned
     plan runs on the kitchen; Mind.plan(executor="baxter") consults it by default."""
-    from reasoner import Mind
     from executors.baxter.scene import default_scene
+    from reasoner import Mind
     goal, objects = "divided(cucumber) & on_top(cucumber,plate)", ["knife", "cucumber", "plate"]
     mind = Mind()
     blind = mind.plan(goal, objects=objects)
