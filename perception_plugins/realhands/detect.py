@@ -128,11 +128,7 @@ def _rotated(angle: int, w: int, h: int) -> _View:
 
 def _square(cx: float, cy: float, side: float, name: str, angle: float = 0.0) -> _View:
     """A square of ``side`` pixels centred at (cx, cy), turned by ``angle``, warped to VIEW_SIZE."""
-    s = VIEW_SIZE / max(side, 1.0)
-    m = cv2.getRotationMatrix2D((cx, cy), angle, s)
-    m[0, 2] += VIEW_SIZE / 2.0 - cx
-    m[1, 2] += VIEW_SIZE / 2.0 - cy
-    return _View(name, m, (VIEW_SIZE, VIEW_SIZE))
+    return _View(name, _crop_matrix(cx, cy, side, angle, VIEW_SIZE), (VIEW_SIZE, VIEW_SIZE))
 
 
 def _centres(extent: int, side: float) -> np.ndarray:
@@ -175,12 +171,12 @@ def _skin_views(image: np.ndarray) -> list[_View]:
     return [_square(cx, cy, side, "skin", angle) for cx, cy, side in _skin_regions(image) for angle in (0, 180)]
 
 
-def _crop_matrix(cx: float, cy: float, side: float, angle: float) -> np.ndarray:
-    """2×3 affine: image pixels → a CROP_SIZE square of ``side`` pixels at (cx, cy), turned by
-    ``angle`` degrees counter-clockwise (OpenCV's sense)."""
-    m = cv2.getRotationMatrix2D((float(cx), float(cy)), float(angle), CROP_SIZE / max(float(side), 1.0))
-    m[0, 2] += CROP_SIZE / 2.0 - cx
-    m[1, 2] += CROP_SIZE / 2.0 - cy
+def _crop_matrix(cx: float, cy: float, side: float, angle: float, size: int = CROP_SIZE) -> np.ndarray:
+    """2×3 affine: image pixels → a ``size``-pixel square showing ``side`` pixels around (cx, cy),
+    turned by ``angle`` degrees counter-clockwise (OpenCV's sense)."""
+    m = cv2.getRotationMatrix2D((float(cx), float(cy)), float(angle), size / max(float(side), 1.0))
+    m[0, 2] += size / 2.0 - cx
+    m[1, 2] += size / 2.0 - cy
     return m
 
 
