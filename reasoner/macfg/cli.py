@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import shutil
 import sys
 import tempfile
@@ -15,6 +16,8 @@ from ..fileio import read_stdin, read_text
 from ..streams import iter_triplets_from_text, iter_visual_sentences, triplets_from_text
 
 __all__ = ["register", "cmd_trees", "cmd_commands", "cmd_treebank", "cmd_grammar"]
+
+_json_string = json.encoder.encode_basestring_ascii   # json.dumps's string encoder (ensure_ascii)
 
 
 def _read_triplets(path: str):
@@ -176,8 +179,7 @@ def cmd_commands(args) -> int:
                 raise type(exc)(f"sentence {n}{f' ({vs.id})' if vs.id else ''}: {exc.message}", source=args.file) from None
             best, cmds = results[0]
             if as_json and k == 1:   # the common case: one line
-                write(json.dumps({"tree": best.tree.to_penn(), "probability": best.probability,
-                              "commands": [str(c) for c in cmds]}) + "\n")
+                write(_json_line(best.tree.to_penn(), best.probability, [str(c) for c in cmds]))
                 continue
             out = []
             if as_json:
@@ -194,6 +196,17 @@ def cmd_commands(args) -> int:
                     out.append(f"{' ' * len(prefix)}commands: {'; '.join(str(c) for c in c_)}")
             write("".join(line + "\n" for line in out))
     return 0
+
+
+def _json_line(tree: str, probability: float, commands: list[str]) -> str:
+    """``json.dumps({"tree": …, "probability": …, "commands": […]}) + "\n"``, written out: the
+    same text (json's string escapes, ``repr`` of a finite float, its separators) without the
+    encoder's per-call set-up."""
+    if not math.isfinite(probability):
+        return json.dumps({"tree": tree, "probability": probability, "commands": commands}) + "\n"
+    quote = _json_string
+    return (f'{{"tree": {quote(tree)}, "probability": {float.__repr__(probability)}, '
+            f'"commands": [{", ".join(map(quote, commands))}]}}\n')
 
 
 def _check_action_labels(vs) -> None:

@@ -70,11 +70,12 @@ class _Reverse:
         """The entity a phrase stands for: a leaf's word, a hand phrase's tool, an AP's patient."""
         if t is None:
             raise MACFGError("an action without a subject")
-        if t.is_preterminal:
-            return t.children[0]
-        if len(t.children) != 2 or not all(isinstance(c, Tree) for c in t.children):
+        kids = t.children
+        if len(kids) == 1 and isinstance(kids[0], str):   # a preterminal
+            return kids[0]
+        if len(kids) != 2 or not (isinstance(kids[0], Tree) and isinstance(kids[1], Tree)):
             raise MACFGError(f"cannot reverse-parse {t.to_penn()}")
-        first, second = t.children
+        first, second = kids
         if self.is_action_leaf(first):
             return self.head(second)
         if self.is_action_phrase(second) and self.is_grasp(second):
@@ -103,11 +104,12 @@ class _Reverse:
         return _command(action_name(first.children[0]), (self.head(agent), patient))
 
     def commands(self, t: Tree, agent: Tree | None = None) -> list[Command]:
-        if t.is_preterminal or not t.children:
+        kids = t.children
+        if not kids or (len(kids) == 1 and isinstance(kids[0], str)):   # a leaf or preterminal
             return []
-        if len(t.children) != 2 or not all(isinstance(c, Tree) for c in t.children):
+        if len(kids) != 2 or not (isinstance(kids[0], Tree) and isinstance(kids[1], Tree)):
             raise MACFGError(f"cannot reverse-parse {t.label} with children {[str(c) for c in t.children]}")
-        first, second = t.children
+        first, second = kids
         if self.is_action_leaf(first):  # an action phrase (A X) / (G O)
             return self.commands(second) + [self.phrase_command(t, agent)]
         # a hand phrase (Y AP)

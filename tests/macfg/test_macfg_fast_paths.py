@@ -232,3 +232,11 @@ C -> @right_object
         best = parser.parse(vs)[0]
         general = parser.parse(vs, k=1, beam=float("inf"))[0]
         assert best.tree == general.tree and best.log_probability == general.log_probability
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.text(), st.floats(allow_nan=True, allow_infinity=True), st.lists(st.text(), max_size=4))
+def test_commands_json_line_is_json_dumps(tree, probability, commands):
+    from reasoner.macfg.cli import _json_line
+    want = json.dumps({"tree": tree, "probability": probability, "commands": commands}) + "\n"
+    assert _json_line(tree, probability, commands) == want
