@@ -481,8 +481,9 @@ class _Search:
 #  3. horizons: each gets a slice of FAST_SLICE conflicts; a horizon not refuted within it is
 #     passed over (a plan fits every longer horizon too, with empty last steps);
 #  4. fewest commands: a #minimize of the number of actions over the first horizon with a plan
-#     plus FAST_SLACK steps, below the first plan's count, within FAST_BUDGET conflicts; the best
-#     plan found is kept. Budgets count solver conflicts, not seconds, so the plan does not
+#     plus FAST_SLACK steps, below the first plan's count, in chunks of FAST_CHUNK conflicts until
+#     FAST_PATIENCE chunks in a row find nothing better or FAST_BUDGET conflicts are spent; the
+#     best plan found is kept. Budgets count solver conflicts, not seconds, so the plan does not
 #     depend on the machine's load (the time limit still stops everything);
 #  5. the canonical order: the steps in order, the actions of a step in clingo's term order
 #     (``cut(knife,cucumber)`` < ``grasp(left_hand,knife)`` < ``grasp(right_hand,knife)``):
@@ -496,7 +497,10 @@ class _Search:
 # budgets, load 7-9): clasp's "jumpy" found 179 commands against the default's 183 with a third
 # less time (contain-4: 10 commands, the proven optimum, instead of 12; mixed-8: 14 instead of
 # 16), and with it 2500 conflicts for the fewest commands gave the same plans as 5000 in half the
-# time (1500: 53 against 52 commands on the 5 slowest tasks; 1000: 54). tweety, trendy, crafty,
+# time (1500: 53 against 52 commands on the 5 slowest tasks; 1000: 54). The fewest-commands search
+# runs in chunks of FAST_CHUNK conflicts and stops after FAST_PATIENCE chunks without a better plan
+# (or FAST_BUDGET in all): on the 10 slowest tasks the same 88 commands as one 2500-conflict solve,
+# with about 30% less CPU (mixed-6: 1.1 against 1.7 s), where no better plan turns up. tweety, trendy, crafty,
 # handy, --restart-on-model, --opt-heuristic=sign,model, bb,dec and usc were no better (usc: 59
 # against 56 on those 5). #edge for on_top's acyclicity instead of the ground closure (above/3):
 # 68 against 65 commands and slower on 7 tasks, so not used.
@@ -507,7 +511,9 @@ EXACT_OBJECTS = 5
 SPARES = 1
 FAST_SLACK = 1
 FAST_SLICE = 500
-FAST_BUDGET = 2500
+FAST_BUDGET = 5000
+FAST_CHUNK = 500
+FAST_PATIENCE = 2
 _FAST_OPTIONS = ("--heuristic=Domain", "--opt-strategy=bb", "--configuration=jumpy")
 
 
@@ -623,11 +629,17 @@ def _fast_search(ctl: clingo.Control, context, search: _Search, goal: str, objs:
         top = min(first + FAST_SLACK, search.horizon)
         for t in range(first + 1, top + 1):
             grow(t)
-        ctl.configuration.solve.opt_mode = f"opt,{len(found) - 1}"
         search.report(top, f"first plan {len(found)} commands at horizon {first}; fewest commands")
-        better, proven = _solve_steps(ctl, search, top, FAST_BUDGET, have_plan=True)
-        if better is not None:
-            found = better
+        spent, stalled = 0, 0
+        while spent < FAST_BUDGET and stalled < FAST_PATIENCE:
+            ctl.configuration.solve.opt_mode = f"opt,{len(found) - 1}"
+            better, proven = _solve_steps(ctl, search, top, FAST_CHUNK, have_plan=True)
+            spent += FAST_CHUNK
+            stalled = 0 if better is not None else stalled + 1
+            if better is not None:
+                found = better
+            if proven:
+                break
         search.report(top, f"{len(found)} commands{' (fewest at this horizon)' if proven else ''}")
     actions = _sequence(facts, program, goal_rules, found, context)
     if actions is None:
