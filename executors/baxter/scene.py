@@ -180,7 +180,8 @@ WORK_NEAR_X = 0.46      # m, the near edge of the work band (objects' near sides
 WORK_FAR_X = 0.82       # m, its far edge (objects' far sides)
 WORK_SIDE_Y = 0.16      # m, where an arm's own side begins (the middle: |y| < WORK_SIDE_Y)
 WORK_GAP = 0.04         # m, kept between neighbours
-SIDE_MARGIN = 0.05      # m, kept from the table's side edges
+SIDE_MARGIN = 0.05      # m, kept from the table's edges
+BAND_STEP = 0.06        # m, how much deeper the band gets for objects it does not hold
 
 
 def _generic_object(name: str) -> dict:
@@ -216,7 +217,7 @@ def plan_scene(names, base: Scene | None = None, on=(), sides=None) -> Scene:
     ``plan_sides``): an object only the left arm grasps or acts on lies on the robot's left
     (y > ``WORK_SIDE_Y``), one only the right arm uses on its right, the others (both arms, or
     unknown: no ``sides``) in the middle, where both arms reach them with a hand or a held
-    tool. Within a group objects go in sorted-name order, in columns from front to back (as
+    tool. Within a group objects go in columns from front to back (first fit, deepest first, as
     many as the band's depth holds), the columns side by side with ``WORK_GAP`` between them:
     the middle group centred on y = 0, the left group beyond it to the left, the right group to
     the right. Deterministic: the same names (and sides) give the same scene."""
@@ -253,23 +254,30 @@ def plan_scene(names, base: Scene | None = None, on=(), sides=None) -> Scene:
         arms = used.get(e["name"].lower(), frozenset())
         groups[next(iter(arms)) if len(arms) == 1 else "middle"].append(e)
     t = base.table
-    columns = {g: _columns(es) for g, es in groups.items()}
-    width = {g: sum(w for w, _ in cols) + WORK_GAP * max(len(cols) - 1, 0) for g, cols in columns.items()}
-    # the middle centred on y = 0; each side group from the middle's edge (or WORK_SIDE_Y) outwards
-    edge = max(width["middle"] / 2 + (WORK_GAP if columns["middle"] else 0.0), WORK_SIDE_Y)
-    starts = {"middle": (width["middle"] / 2, -1.0), "left": (edge, 1.0), "right": (-edge, -1.0)}
     limit = t.size[1] / 2 - SIDE_MARGIN
+    far_edge = t.center[0] + t.size[0] / 2 - SIDE_MARGIN
+    band = WORK_FAR_X - WORK_NEAR_X
+    while True:   # more than the work band holds: deeper columns, out to the table's far edge
+        columns = {g: _columns(es, band) for g, es in groups.items()}
+        width = {g: sum(w for w, _ in cols) + WORK_GAP * max(len(cols) - 1, 0) for g, cols in columns.items()}
+        # the middle centred on y = 0; each side group from the middle's edge (or WORK_SIDE_Y) outwards
+        edge = max(width["middle"] / 2 + (WORK_GAP if columns["middle"] else 0.0), WORK_SIDE_Y)
+        starts = {"middle": (width["middle"] / 2, -1.0), "left": (edge, 1.0), "right": (-edge, -1.0)}
+        fits = all(not columns[g] or (t.center[1] - limit <= min(y, y + d * width[g])
+                                      and max(y, y + d * width[g]) <= t.center[1] + limit)
+                   for g, (y, d) in starts.items())
+        if fits:
+            break
+        if WORK_NEAR_X + band + BAND_STEP > far_edge:
+            raise ExecutionError(f"plan scene: {len(entries)} objects do not fit on the table "
+                                 f"({WORK_NEAR_X}-{far_edge:.2f} m in front of the robot, {2 * limit:.2f} m wide)")
+        band += BAND_STEP
     for g in ("left", "middle", "right"):
         y, direction = starts[g]
-        lo, hi = sorted((y, y + direction * width[g]))
-        if columns[g] and not (t.center[1] - limit <= lo and hi <= t.center[1] + limit):
-            raise ExecutionError(f"plan scene: {len(entries)} objects do not fit on the table's work band "
-                                 f"({WORK_NEAR_X}-{WORK_FAR_X} m in front of the robot, "
-                                 f"{2 * limit:.2f} m wide)")
         for w, col in columns[g]:   # from the middle outwards (the middle group: left to right)
             yc = y + direction * w / 2
             depth = sum(e["size"][0] for e in col) + WORK_GAP * (len(col) - 1)
-            x = (WORK_NEAR_X + WORK_FAR_X) / 2 - depth / 2
+            x = max(WORK_NEAR_X, (WORK_NEAR_X + WORK_FAR_X) / 2 - depth / 2)   # centred on the band
             for e in col:
                 e["position"] = [round(x + e["size"][0] / 2, 6), round(yc, 6)]
                 e["yaw"] = 0
@@ -292,21 +300,19 @@ def plan_scene(names, base: Scene | None = None, on=(), sides=None) -> Scene:
     return scene_from_dict({"table": table, "objects": entries}, "plan scene")
 
 
-def _columns(entries: list[dict]) -> list[tuple[float, list[dict]]]:
-    """Objects in columns, front to back, as many as the work band's depth holds (an object
-    deeper than the band gets a column of its own): (column width, objects) in order."""
-    out: list[tuple[float, list[dict]]] = []
-    depth = 0.0
-    for e in entries:
-        d = e["size"][0]
-        if out and depth + WORK_GAP + d <= WORK_FAR_X - WORK_NEAR_X:
-            w, col = out[-1]
-            out[-1] = (max(w, e["size"][1]), col + [e])
-            depth += WORK_GAP + d
+def _columns(entries: list[dict], band: float) -> list[tuple[float, list[dict]]]:
+    """Objects in columns, front to back, as many as ``band`` (m of depth) holds: first fit,
+    deepest first (ties by name), each object into the first column with room for it (an
+    object deeper than the band gets a column of its own). (column width, objects) in order."""
+    cols: list[list[dict]] = []
+    for e in sorted(entries, key=lambda e: (-e["size"][0], e["name"].lower())):
+        for col in cols:
+            if sum(o["size"][0] for o in col) + WORK_GAP * len(col) + e["size"][0] <= band:
+                col.append(e)
+                break
         else:
-            out.append((e["size"][1], [e]))
-            depth = d
-    return out
+            cols.append([e])
+    return [(max(o["size"][1] for o in col), col) for col in cols]
 
 
 def plan_sides(commands, mirror: bool = False) -> dict[str, frozenset]:
@@ -314,12 +320,14 @@ def plan_sides(commands, mirror: bool = False) -> dict[str, frozenset]:
     there (or rests a hand on it), and the arm whose hand or held tool acts on what lies there
     (``Cut(knife, x)``: the arm holding the knife, at x's place). Things move: an object a
     command puts on, hides in or works at another (``Put_on_top(cup, plate)``) is from then on
-    at that one's place, and so is what stands on it (a carried stack moves whole), so a later
+    at that one's place, and so is what was put on it (a carried stack moves whole), so a later
     ``Grasp(..., cup)`` counts at the plate's place. Keys are lower-case names of the objects
     whose places are used; hands are left out. ``mirror`` as the executor's option."""
     from reasoner.observations import HAND_ALIASES, is_hand
 
     from .engine import arm_for
+    from .motions import load_motions
+    motions = load_motions()
     uses: dict[str, set] = {}
     place: dict[str, str] = {}     # object -> the object whose starting place it is at now
     on: dict[str, str] = {}        # object -> what it stands on
@@ -352,9 +360,11 @@ def plan_sides(commands, mirror: bool = False) -> dict[str, frozenset]:
         if side is None:
             continue
         uses.setdefault(at(patient), set()).add(side)
-        if c.args[0] not in HAND_ALIASES:   # the held tool (and what it carries) is now over the patient
+        if c.args[0] not in HAND_ALIASES:   # the held tool (and what stands on it) is now at the patient
             move(tool, at(patient))
-            on[tool] = patient
+            motion = motions.get(c.action)
+            if motion is not None and motion.point == "bottom":   # put down on it (Put, Hide), not beside
+                on[tool] = patient
     return {k: frozenset(v) for k, v in uses.items()}
 
 
