@@ -2,13 +2,19 @@
 the six consequences DIVIDE, ASSEMBLE, CREATE, CONSUME, TRANSFER, DEFORM.
 
 ``detect_consequences(source)`` runs the whole pipeline (video → tracker → VSG → measures →
-decisions); ``ConsequencesPlugin`` is the ``consequences`` perception plugin.
+decisions); ``stream_consequences`` yields them while the video is read; ``ConsequencesPlugin``
+is the ``consequences`` perception plugin. The names are imported on first use (the package
+itself imports nothing heavy).
 """
-from .detector import KINDS, DetectorConfig, FrameMeasures, decide, measure
-from .pipeline import PipelineResult, detect_consequences, run_pipeline, stream_consequences
-from .plugin import ConsequencesPlugin
-from .vsg import build_graph, contour_distance, correspondence
+from ..lazy import lazy_exports
 
-__all__ = ["KINDS", "DetectorConfig", "FrameMeasures", "decide", "measure", "PipelineResult",
-           "detect_consequences", "run_pipeline", "stream_consequences", "ConsequencesPlugin", "build_graph", "contour_distance",
-           "correspondence"]
+_EXPORTS = {
+    "KINDS": ".detector", "DetectorConfig": ".detector", "FrameMeasures": ".detector", "decide": ".detector",
+    "measure": ".detector",
+    "ConsequenceStream": ".pipeline", "PipelineResult": ".pipeline", "detect_consequences": ".pipeline",
+    "run_pipeline": ".pipeline", "stream_consequences": ".pipeline",
+    "ConsequencesPlugin": ".plugin",
+    "build_graph": ".vsg", "contour_distance": ".vsg", "correspondence": ".vsg",
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
