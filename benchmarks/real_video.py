@@ -145,7 +145,10 @@ def calibration(data: Path, quick: bool) -> int:
     named = p >= 0.5
     print(f"  named (p >= 0.5): {int(named.sum())}, of which right {int(y[named].sum())}; "
           f"abstained: {int((~named).sum())}, of which a right name was withheld {int(y[~named].sum())}")
-    from perception_plugins.consequences.calibrate import consequence_calibration, consequence_examples
+    from perception_plugins.consequences.calibrate import (
+        consequence_calibration,
+        consequence_examples,
+    )
     from perception_plugins.synth2 import KINDS
     ccal = consequence_calibration()
     seeds = 1 if quick else 3
@@ -204,9 +207,9 @@ def _pr_table(title: str, runs) -> dict:
 def consequences(data: Path, quick: bool) -> int:
     """Per-kind precision and recall per generator (held-out seeds) and on the real clips."""
     from perception_plugins.consequences import stream_consequences
+    from perception_plugins.consequences.calibrate import calibrated
     from perception_plugins.synth import render_scene
     from perception_plugins.synth2 import GTEvent, h264_available
-    from perception_plugins.consequences.calibrate import calibrated
     n = 2 if quick else 5
     failed = 0
 

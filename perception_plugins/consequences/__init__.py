@@ -16,5 +16,7 @@ _EXPORTS = {
     "ConsequencesPlugin": ".plugin",
     "build_graph": ".vsg", "contour_distance": ".vsg", "correspondence": ".vsg",
 }
-__all__ = sorted(_EXPORTS)
+__all__ = ["KINDS", "ConsequenceStream", "ConsequencesPlugin", "DetectorConfig", "FrameMeasures", "PipelineResult",
+           "build_graph", "contour_distance", "correspondence", "decide", "detect_consequences", "measure",
+           "run_pipeline", "stream_consequences"]
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -88,7 +88,8 @@ def calibrated(found, calibration: ConsequenceCalibration | None = None, min_con
 def _runs(synth2_seeds, renderer_seeds, codec: str = "mjpg"):
     """(source, events, detections) of every scene: synth2 through a video file, the renderer's frames directly."""
     from ..synth import render_scene
-    from ..synth2 import KINDS as S2_KINDS, GTEvent, make_scene, write_scene
+    from ..synth2 import KINDS as S2_KINDS
+    from ..synth2 import GTEvent, make_scene, write_scene
     from .pipeline import stream_consequences
     with tempfile.TemporaryDirectory() as tmp:
         for seed in synth2_seeds:

@@ -26,16 +26,29 @@ from __future__ import annotations
 import heapq
 import os
 from collections import Counter
-from typing import Any, Iterator
+from collections.abc import Iterator
+from typing import Any
 
 import cv2
 import numpy as np
 
 from reasoner.errors import PerceptionError
-from reasoner.observations import Consequence, ConsequenceKind, Hand, RobotGrasp, Triplet
+from reasoner.observations import (
+    Consequence,
+    ConsequenceKind,
+    Hand,
+    RobotGrasp,
+    Triplet,
+)
 
 from ..consequences.calibrate import calibrated, consequence_calibration
-from ..consequences.pipeline import WORK_PIXELS, Progress, scaled_frame, single_threaded, working_size
+from ..consequences.pipeline import (
+    WORK_PIXELS,
+    Progress,
+    scaled_frame,
+    single_threaded,
+    working_size,
+)
 from ..hands.events import GraspEventStream
 from ..hands.trajectory import trajectory_features
 from ..hands.video_hands import HandTracker, hand_patch
@@ -85,7 +98,7 @@ def _contact(omap, a: int, b: int, px: int) -> bool:
 class _Hold:
     """One hand holding one object from ``start`` to ``end`` (None while held): the colour kNN's
     name ``obj`` (for the object maps) and the reported ``name`` with its probability ``p``."""
-    __slots__ = ("hand", "obj", "name", "p", "start", "end")
+    __slots__ = ("end", "hand", "name", "obj", "p", "start")
 
     def __init__(self, hand, obj, name, p, start):
         self.hand, self.obj, self.name, self.p, self.start, self.end = hand, obj, name, p, start, None
@@ -93,7 +106,7 @@ class _Hold:
 
 class _Action:
     """A recognised tool action (``action``, in the colour kNN's names) between two holds."""
-    __slots__ = ("action", "tool", "patient")
+    __slots__ = ("action", "patient", "tool")
 
     def __init__(self, action: ToolAction, tool: _Hold, patient: _Hold):
         self.action, self.tool, self.patient = action, tool, patient
