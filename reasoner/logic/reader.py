@@ -53,6 +53,7 @@ from .terms import (
 __all__ = ["name_leaf", "read"]
 
 _new = object.__new__
+_AND_TAG = And._tag
 
 _WS = r"[ \t\f\r\n]*"   # lark's common.WS
 _NAME = r"[A-Za-z0-9_?@][A-Za-z0-9_?@']*"
@@ -64,7 +65,9 @@ _PNAME = r"[A-Za-z0-9_?@][A-Za-z0-9_?@']*+"
 _PWS = _WS + "+"   # possessive: white space is never given back
 _FLAT_ARGS = rf"\({_PWS}{_PNAME}{_PWS}(?:,{_PWS}{_PNAME}{_PWS})*\)"
 # a name and the '(' after it, ``f(``, are one token too where the arguments are no flat list
-_TOKENS = re.compile(f"{_PWS}({_PNAME}(?:{_FLAT_ARGS}|{_PWS}\\()?|{_OPS})")
+# and a run of predications of names joined by '&', ``p(x) & q(x) & r(x)``, is one token (split
+# by str.split: the commonest shape of a meaning's body)
+_TOKENS = re.compile(f"{_PWS}({_PNAME}(?:{_FLAT_ARGS}(?:{_PWS}&{_PWS}{_PNAME}{_FLAT_ARGS})*|{_PWS}\\()?|{_OPS})")
 
 
 def _solid(s: str) -> int:
@@ -209,10 +212,37 @@ def read(text: str, wide: bool = False):
             if kind is None:                    # a name, or a flat predication
                 last = tok[-1]
                 if last == ")":
-                    fn = flats.get(tok) or _flat(tok, flats)
-                    if fn is None:
-                        return None             # a keyword is no name
-                    vpush(fn)
+                    if "&" in tok:              # a run p(x) & q(x) & …, as its tokens one by one
+                        parts = tok.split("&")
+                        for k, part in enumerate(parts):
+                            part = part.strip()
+                            fn = flats.get(part) or _flat(part, flats)
+                            if fn is None:
+                                return None     # a keyword is no name
+                            if k == 0:          # the first operand, then the first '&'
+                                vpush(fn)
+                                top = ops[-1] if ops else None
+                                if top is not None and top[0] == _T_BIN and top[1] == 4:
+                                    right = vpop()
+                                    values[-1] = mk_binary(top[2], values[-1], right)   # level 4: And
+                                else:
+                                    reduce(4)
+                                    opush((_T_BIN, 4, And, None))
+                            elif k < len(parts) - 1:    # whole: the same operator follows it
+                                left = values[-1]   # mk_binary(And, left, fn), inlined
+                                t = new(And)
+                                set_left(t, left)
+                                set_right(t, fn)
+                                set_hash(t, hash((_AND_TAG, left._hash, fn._hash)))
+                                set_size(t, 1 + left._size + fn._size)
+                                values[-1] = t
+                            else:               # the last: an operand, as any other
+                                vpush(fn)
+                    else:
+                        fn = flats.get(tok) or _flat(tok, flats)
+                        if fn is None:
+                            return None         # a keyword is no name
+                        vpush(fn)
                     prev_name = False
                 elif last == "(":               # f( : a predication's arguments follow
                     name = tok[:-1].rstrip()
@@ -273,7 +303,7 @@ def read(text: str, wide: bool = False):
                 # operand at once, as the chain above would
                 while i + 1 < n and toks[i + 1] == tok:
                     f = toks[i]
-                    if kind_of(f) is not None or f[-1] == "(":
+                    if kind_of(f) is not None or f[-1] == "(" or "&" in f:   # not a run of '&' either
                         break
                     if f[-1] == ")":
                         f = flats.get(f) or _flat(f, flats)

@@ -100,6 +100,12 @@ TRICKY = [
     # a name and its '(' as one token
     "a & f( & b", "a & f ( & b", "f (g(x))", "f(g (x), h(y))(z)", "all(x)", "f(all(x))", "\\x y(.a",
     "-f (x) & g", "f ( ", "f(", "(f)(x)", "a & f(g(x)) & b", "x(y)(z)(w)", "F(F(F(x)))",
+    # a run of predications joined by '&' as one token
+    "-p(x) & q(x)", "\\x.p(x) & q(x) & r(x)", "a = p(x) & q(x) & r(x) = b", "p(x) & q(x)(y) & r(x)",
+    "p(x) & all(x) & q(y)", "p(x) & q(x) | r(x) & s(x)", "p(x)&q(x)&", "p(x) & q(x) & (r(x))",
+    "p(x) ^ q(x) & r(x)", "p(x) & q(x) -> r(x) & s(x)", "all x.p(x) & q(x) & r(x)", "a != p(x) & q(x)",
+    "p(x) & q(x, all) & r(x)", "(p(x) & q(x)) & r(x) & s(x)", "a & p(x) & q(x)", "p( x ) &\tq(y ,z) & r()",
+    "exists y.p(y) & q(y) & r(y)", "p(x) & q(x) = r(x) & s(x)", "f(p(x) & q(x), r(x) & s(x))", "p(x) && q(x)",
 ]
 
 
