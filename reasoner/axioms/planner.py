@@ -271,7 +271,8 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
     search.before_base(len(objs), len(schemas))
     try:
         ctl.add("base", [], "\n".join(facts) + "\n#show occurs/2.\n")
-        ctl.add("base", [], domain.planning_program(schemas))
+        program = domain.planning_program(schemas)
+        ctl.add("base", [], program)
         ctl.add("check", ["t"], goal_rules)
         checker = _Context(feasible)
         context = Context(feasible=checker.feasible, feasible_use=checker.feasible_use)   # the only @-functions
@@ -281,7 +282,7 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
     if not exact:
         try:
             return _fast_search(ctl, context, search, str(goal_term), objs, "\n".join(facts),
-                                domain.planning_program(schemas), goal_rules)
+                                program, goal_rules)
         except _NotSequential:   # user axioms the parallel steps do not model: the prover decides
             left = None if deadline is None else max(deadline - time.perf_counter(), 1e-3)
             return plan(domain, goal, init, objects, horizon=horizon, time_limit=left, feasible=feasible,
