@@ -144,7 +144,10 @@ ISSUE_ROWS = {
 
 def issue_rows(repeat: int, profile_dir: str | None) -> None:
     """Parse + normalise from text, ours and NLTK's, alternating in one run (CPU time, best of)."""
-    print(f"parse + normalise from text (process CPU ms, best of {max(repeat, 5)}; goal >= 10x)")
+    # best of at least 20: the cyclic collector runs every 700 allocations, deterministically, so
+    # with a handful of runs every one of them can hold a collection (the first row's did)
+    runs = max(repeat, 20)
+    print(f"parse + normalise from text (process CPU ms, best of {runs}, garbage collector on; goal >= 10x)")
     head = (f"{'work':<30} {'ours ms':>9} {'(parse':>8} {'normal)':>8} {'nltk ms':>9} {'ratio':>7} "
             f"{'peak KiB ours/nltk':>19}  goal")
     print(head)
@@ -155,11 +158,11 @@ def issue_rows(repeat: int, profile_dir: str | None) -> None:
             theirs = nl.Expression.fromstring(t).simplify()
             if not alpha_equivalent(normalize(parse(t)), parse(str(theirs))):
                 raise SystemExit(f"normal forms differ for {name}")
-        ours_t, _ = timed(lambda: [normalize(parse(t)) for t in texts], max(repeat, 5))
-        parse_t, _ = timed(lambda: [parse(t) for t in texts], max(repeat, 5))
+        ours_t, _ = timed(lambda: [normalize(parse(t)) for t in texts], runs)
+        parse_t, _ = timed(lambda: [parse(t) for t in texts], runs)
         terms = [parse(t) for t in texts]
-        norm_t, _ = timed(lambda: [normalize(t) for t in terms], max(repeat, 5))
-        theirs_t, _ = timed(lambda: [nl.Expression.fromstring(t).simplify() for t in texts], max(repeat, 5))
+        norm_t, _ = timed(lambda: [normalize(t) for t in terms], runs)
+        theirs_t, _ = timed(lambda: [nl.Expression.fromstring(t).simplify() for t in texts], runs)
         ratio = theirs_t / ours_t
         ours_m = peak_mib(lambda: [normalize(parse(t)) for t in texts]) * 1024
         theirs_m = peak_mib(lambda: [nl.Expression.fromstring(t).simplify() for t in texts]) * 1024
