@@ -67,7 +67,11 @@ _FLAT_ARGS = rf"\({_PWS}{_PNAME}{_PWS}(?:,{_PWS}{_PNAME}{_PWS})*\)"
 # a name and the '(' after it, ``f(``, are one token too where the arguments are no flat list
 # and a run of predications of names joined by '&', ``p(x) & q(x) & r(x)``, is one token (split
 # by str.split: the commonest shape of a meaning's body)
-_TOKENS = re.compile(f"{_PWS}({_PNAME}(?:{_FLAT_ARGS}(?:{_PWS}&{_PWS}{_PNAME}{_FLAT_ARGS})*|{_PWS}\\()?|{_OPS})")
+# A run of white space no token follows (at the end, or before a character no token matches) is
+# one match of its own (an empty token, dropped): else findall would try it again from each of its
+# characters, a quadratic scan ('x' and 40,000 spaces took 46 s).
+_TOKENS = re.compile(f"{_PWS}({_PNAME}(?:{_FLAT_ARGS}(?:{_PWS}&{_PWS}{_PNAME}{_FLAT_ARGS})*|{_PWS}\\()?|{_OPS})"
+                     r"|[ \t\f\r\n]++")
 
 
 def _solid(s: str) -> int:
@@ -161,6 +165,8 @@ def read(text: str, wide: bool = False):
     """The term ``text`` denotes under the grammar (``wide``: syntax_wide.lark), or ``None`` when
     the grammar rejects the text (the caller asks lark why)."""
     toks = _TOKENS.findall(text)
+    if "" in toks:
+        toks = [t for t in toks if t]
     # the tokens cover every character but white space, or lark's lexer fails on one: findall
     # skips what no token matches, so the counts of the other characters tell
     if _solid("".join(toks)) != _solid(text):

@@ -137,3 +137,13 @@ def test_random_token_texts(text):
 def test_near_valid_edits(data):
     from tests.fuzz.strategies import near_valid
     agree(data.draw(near_valid("logic_term")))
+
+
+def test_long_white_space_runs():
+    """A run of white space no token follows is one match: the reader is linear in it (40,000
+    trailing spaces took 46 s when findall tried the run from each of its characters)."""
+    assert parse("x" + " " * 40_000) == parse("x")
+    assert parse("f(" + " " * 40_000 + "x" + " " * 40_000 + ")") == parse("f(x)")
+    assert read("x" + " " * 40_000 + "<") is None and read("p(x)" + " \t" * 20_000 + "&") is None
+    for text in ("x" + " " * 300 + "<", "  \n\t ", "a" + " " * 200 + "#" + " " * 200 + "b", "f(x) " * 50):
+        agree(text)
