@@ -6,11 +6,13 @@ every axiom on.
 Per task: our plan's length and time (``plan(..., optimal=False)``, the fast planner: relevance,
 parallel steps, fewest commands within a budget, canonical order), the optimum and where it comes
 from, Fast Downward's times, the ratio, our peak memory, whether our plan is well-kinded and whether
-it ran to success on the simulated Baxter (``Mind.execute``'s executor plugin, default scene).
-The plans are made without the Baxter feasibility hook (``mirror plan --executor baxter``): with
-it, grounding asks the executor about every ground action, which did not finish within 30 s for a
-15-object task (measured at load 11), so the Baxter column shows what the body makes of plans
-made for the action model alone.
+it ran to success on the simulated Baxter (``Mind.execute``'s executor plugin, default scene:
+the plan scene, objects laid out by the arms the plan uses them with). These plans are made
+without the Baxter feasibility hook, so the Baxter column shows what the body makes of plans
+made for the action model alone. Tasks of at most ``--hook`` objects (default 10) are planned a
+second time with the hook (``mirror plan --executor baxter``: every ground action's reach asked
+of the executor while grounding): ``hook s`` is that planning time, hook built (torch and the
+robot model loaded) and consulted, and ``hook-bx`` whether that plan ran on the simulated Baxter.
 
 The optimum, with the axioms on. Fast Downward's A* + LM-cut refuses derived predicates (the
 static axioms A1, A2, A4, on_top -> connected and the constraints are derived predicates in the
@@ -145,7 +147,15 @@ from reasoner.errors import MirrorError
 d = domain()
 out = {{}}
 try:
-    r = plan(d, {goal!r}, init={init!r}, objects={objects!r}, time_limit={limit}, optimal={optimal})
+    feasible = None
+    if {hook}:
+        from reasoner.axioms.reach import executor_feasibility
+        t_hook = time.perf_counter()
+        feasible = executor_feasibility("baxter", {goal!r}, {init!r}, {objects!r})
+    r = plan(d, {goal!r}, init={init!r}, objects={objects!r}, time_limit={limit}, optimal={optimal},
+             feasible=feasible)
+    if {hook}:
+        out["hook_time"] = time.perf_counter() - t_hook
     out.update(steps=r.steps, time=r.time_s, plan=[str(c) for c in r.plan.commands], actions=list(r.actions[0]),
                optimal=r.optimal, grounded=len(r.objects))
 except MirrorError as exc:
@@ -189,9 +199,9 @@ def well_kinded(d, actions: list[str]) -> bool | None:
     return True
 
 
-def ours(task: Task, limit: float, optimal: bool, execute: bool) -> dict:
+def ours(task: Task, limit: float, optimal: bool, execute: bool, hook: bool = False) -> dict:
     code = WORKER.format(root=str(ROOT), goal=task.goal, init=list(task.init), objects=task.scene(),
-                         limit=limit, optimal=optimal, execute=execute)
+                         limit=limit, optimal=optimal, execute=execute, hook=hook)
     try:
         proc = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=limit + 120)
     except subprocess.TimeoutExpired:
@@ -239,6 +249,8 @@ def main() -> None:
     ap.add_argument("--only", nargs="*", help="task names")
     ap.add_argument("--no-fd", action="store_true", help="skip Fast Downward")
     ap.add_argument("--no-prover", action="store_true", help="skip the exact ASP prover")
+    ap.add_argument("--hook", type=int, default=10, metavar="N",
+                    help="also plan tasks of at most N objects with the Baxter feasibility hook (default 10; 0: none)")
     args = ap.parse_args()
     tasks = [t for t in TASKS if (not args.quick or t.name in QUICK) and (not args.only or t.name in args.only)]
     print(f"== kitchen planning, axioms on, {len(tasks)} tasks; load {os.getloadavg()[0]:.2f} "
@@ -246,13 +258,16 @@ def main() -> None:
     print("   len: our plan; opt: the optimum (asp = sequential prover, fd = FD blind A* with axioms, '-': neither "
           f"finished in {args.limit:g} s); FD-blind/FD-lmcut: Fast Downward (LM-cut without axioms, its length in [])")
     head = (f"{'task':<15} {'objs':>4} {'gnd':>3} {'facts':>5} {'len':>3} {'opt':>7} {'ours s':>7} {'MiB':>5} | "
-            f"{'prover s':>8} {'FD-blind s':>10} {'FD-lmcut s':>10} {'lmcut/ours':>10} | {'kinds':>5} {'baxter':>6}")
+            f"{'prover s':>8} {'FD-blind s':>10} {'FD-lmcut s':>10} {'lmcut/ours':>10} | {'kinds':>5} {'baxter':>6} | "
+            f"{'hook s':>6} {'hook-bx':>7}")
     print(head)
     d = domain()
-    totals = {"n": 0, "opt_known": 0, "opt_match": 0, "baxter": 0, "kinded": 0, "le2": 0, "le10": 0}
+    totals = {"n": 0, "opt_known": 0, "opt_match": 0, "baxter": 0, "kinded": 0, "le2": 0, "le10": 0,
+              "hooked": 0, "hook_ok": 0}
     failures = []
     for task in tasks:
         r = ours(task, args.budget, False, True)
+        hooked = ours(task, args.budget, False, True, hook=True) if task.objects <= args.hook else None
         run_prover = not args.no_prover and task.objects <= PROVER_OBJECTS
         prover = ours(task, args.limit, True, False) if run_prover else {"steps": None, "time": None}
         (fb_t, fb_s, fb_note), (fl_t, fl_s, fl_note) = fd_runs(task, args.limit) if not args.no_fd else ((None, None, "skip"),) * 2
@@ -274,7 +289,15 @@ def main() -> None:
               f"{fmt_t(prover.get('time'), ('>' + format(args.limit, 'g')) if run_prover else 'skip'):>8} {fmt_t(fb_t, fb_note):>10} "
               f"{fmt_t(fl_t, fl_note) + ('' if fl_s is None else f' [{fl_s}]'):>10} {ratio:>10} | "
               f"{'-' if kinded is None else ('yes' if kinded else 'NO'):>5} "
-              f"{'-' if 'baxter' not in r else ('ok' if r['baxter'] else 'FAIL'):>6}", flush=True)
+              f"{'-' if 'baxter' not in r else ('ok' if r['baxter'] else 'FAIL'):>6} | "
+              f"{'skip' if hooked is None else fmt_t(hooked.get('hook_time'), 'ERR'):>6} "
+              f"{'-' if hooked is None or 'baxter' not in hooked else ('ok' if hooked['baxter'] else 'FAIL'):>7}",
+              flush=True)
+        if hooked is not None:
+            totals["hooked"] += 1
+            totals["hook_ok"] += bool(hooked.get("baxter"))
+            if not hooked.get("baxter"):
+                failures.append(f"{task.name}: with the hook: {hooked.get('error') or hooked.get('baxter_why')}")
         if steps is None:
             failures.append(f"{task.name}: {r.get('error')}")
             continue
@@ -293,7 +316,8 @@ def main() -> None:
     print(f"-- {totals['n']}/{len(tasks)} planned; optimum known for {totals['opt_known']}, ours equal to it on "
           f"{totals['opt_match']}; <=20 objects within 2 s: {totals['le2']}/{small}; >20 objects within 10 s: "
           f"{totals['le10']}/{len(tasks) - small}; well-kinded: {totals['kinded']}; ran on the simulated Baxter: "
-          f"{totals['baxter']}/{totals['n']}; load {os.getloadavg()[0]:.2f}")
+          f"{totals['baxter']}/{totals['n']}; planned with the hook and ran: {totals['hook_ok']}/{totals['hooked']}; "
+          f"load {os.getloadavg()[0]:.2f}")
     for f in failures:
         print(f"   {f}")
 

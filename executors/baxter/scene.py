@@ -181,7 +181,10 @@ WORK_FAR_X = 0.82       # m, its far edge (objects' far sides)
 WORK_SIDE_Y = 0.16      # m, where an arm's own side begins (the middle: |y| < WORK_SIDE_Y)
 WORK_GAP = 0.04         # m, kept between neighbours
 SIDE_MARGIN = 0.05      # m, kept from the table's edges
-BAND_STEP = 0.06        # m, how much deeper the band gets for objects it does not hold
+WORK_CENTRE_X = 0.62    # m, where a column is centred (both arms reach |y| <= 0.2 m low there)
+MIDDLE_HALF_Y = 0.20    # m, how far from y = 0 the middle group may spread before its columns deepen
+BAND_MIN = 0.16         # m, the shallowest columns (one plate deep)
+BAND_STEP = 0.06        # m, how much deeper the columns get when a group does not fit
 
 
 def _generic_object(name: str) -> dict:
@@ -217,10 +220,14 @@ def plan_scene(names, base: Scene | None = None, on=(), sides=None) -> Scene:
     ``plan_sides``): an object only the left arm grasps or acts on lies on the robot's left
     (y > ``WORK_SIDE_Y``), one only the right arm uses on its right, the others (both arms, or
     unknown: no ``sides``) in the middle, where both arms reach them with a hand or a held
-    tool. Within a group objects go in columns from front to back (first fit, deepest first, as
-    many as the band's depth holds), the columns side by side with ``WORK_GAP`` between them:
-    the middle group centred on y = 0, the left group beyond it to the left, the right group to
-    the right. Deterministic: the same names (and sides) give the same scene."""
+    tool. Within a group objects go in columns from front to back (first fit, deepest first),
+    each centred on x = ``WORK_CENTRE_X``, the columns side by side with ``WORK_GAP`` between
+    them: the middle group centred on y = 0 (from left to right), the left and right groups from
+    the middle's edges outwards. Columns start one object deep (a row across the table) and
+    deepen while the middle group spreads beyond |y| = ``MIDDLE_HALF_Y`` (up to the work band's
+    depth) or the groups do not fit the table's width (up to the table's far edge: some 25
+    kitchen objects need that; the arms reach less or nothing there, and the feasibility hook
+    says so). Deterministic: the same names (and sides) give the same scene."""
     base = default_scene() if base is None else base
     unique: dict[str, str] = {}
     for n in names:
@@ -256,8 +263,12 @@ def plan_scene(names, base: Scene | None = None, on=(), sides=None) -> Scene:
     t = base.table
     limit = t.size[1] / 2 - SIDE_MARGIN
     far_edge = t.center[0] + t.size[0] / 2 - SIDE_MARGIN
-    band = WORK_FAR_X - WORK_NEAR_X
-    while True:   # more than the work band holds: deeper columns, out to the table's far edge
+    standard = WORK_FAR_X - WORK_NEAR_X
+    band = BAND_MIN
+    # shallow columns first (a row across the table at WORK_CENTRE_X, where both arms reach
+    # best), deeper while the middle group is wider than both arms reach (MIDDLE_HALF_Y) or the
+    # groups do not fit the table; past the work band only for the table
+    while True:
         columns = {g: _columns(es, band) for g, es in groups.items()}
         width = {g: sum(w for w, _ in cols) + WORK_GAP * max(len(cols) - 1, 0) for g, cols in columns.items()}
         # the middle centred on y = 0; each side group from the middle's edge (or WORK_SIDE_Y) outwards
@@ -266,18 +277,20 @@ def plan_scene(names, base: Scene | None = None, on=(), sides=None) -> Scene:
         fits = all(not columns[g] or (t.center[1] - limit <= min(y, y + d * width[g])
                                       and max(y, y + d * width[g]) <= t.center[1] + limit)
                    for g, (y, d) in starts.items())
-        if fits:
+        if fits and (width["middle"] <= 2 * MIDDLE_HALF_Y or band >= standard - 1e-9):
             break
-        if WORK_NEAR_X + band + BAND_STEP > far_edge:
+        if WORK_NEAR_X + band + BAND_STEP > far_edge + 1e-9:
+            if fits:
+                break
             raise ExecutionError(f"plan scene: {len(entries)} objects do not fit on the table "
                                  f"({WORK_NEAR_X}-{far_edge:.2f} m in front of the robot, {2 * limit:.2f} m wide)")
-        band += BAND_STEP
+        band = standard if band < standard - 1e-9 and band + BAND_STEP > standard else band + BAND_STEP
     for g in ("left", "middle", "right"):
         y, direction = starts[g]
         for w, col in columns[g]:   # from the middle outwards (the middle group: left to right)
             yc = y + direction * w / 2
             depth = sum(e["size"][0] for e in col) + WORK_GAP * (len(col) - 1)
-            x = max(WORK_NEAR_X, (WORK_NEAR_X + WORK_FAR_X) / 2 - depth / 2)   # centred on the band
+            x = max(WORK_NEAR_X, WORK_CENTRE_X - depth / 2)   # centred on the row, within the band
             for e in col:
                 e["position"] = [round(x + e["size"][0] / 2, 6), round(yc, 6)]
                 e["yaw"] = 0

@@ -18,7 +18,7 @@ from executors.baxter.backends import SimBackend
 from executors.baxter.engine import Engine, Refusal, body_state
 from executors.baxter.model import load_robot
 from executors.baxter.motions import load_motions
-from executors.baxter.scene import plan_objects, plan_scene
+from executors.baxter.scene import plan_objects, plan_scene, plan_sides
 from executors.baxter.world import initial_world
 from reasoner.axioms.planner import plan, replay
 
@@ -96,7 +96,9 @@ def test_planner_and_executor_agree_step_by_step(robot, name, domain, goal, init
     result = plan(domain, goal, init=init, objects=objects, actions=actions, time_limit=120)
     commands = result.plan.commands
     planned = replay(domain, result.actions[0], init)
-    scene = plan_scene(plan_objects(commands) + tuple(objects), on=_stack(init))
+    # the executor's own default scene: laid out by the arms the plan uses each object with
+    stacked = tuple(o for pair in _stack(init) for o in pair)   # a stack's base the plan need not name
+    scene = plan_scene(plan_objects(commands) + tuple(objects) + stacked, on=_stack(init), sides=plan_sides(commands))
     engine = Engine(robot, scene, load_motions())
     world = initial_world(scene)
     for i, (cmd, action) in enumerate(zip(commands, result.actions[0]), 1):
