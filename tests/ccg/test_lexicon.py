@@ -4,7 +4,7 @@ from pathlib import Path
 import pytest
 
 from reasoner import logic
-from reasoner.ccg import Lexicon, LexicalEntry, parse_category
+from reasoner.ccg import Lexicon, parse_category
 from reasoner.errors import CCGParseError, LexiconError, MirrorError, ParseError
 
 SEED = Path(__file__).resolve().parents[2] / "corpora" / "maniac" / "seed.ccg"

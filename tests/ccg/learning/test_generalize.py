@@ -1,6 +1,5 @@
 import pytest
 
-from reasoner import logic
 from reasoner.ccg import Lexicon
 from reasoner.ccg.generalize import generalise, parse_generalised
 
