@@ -15,9 +15,9 @@ def test_constants_under_quantifiers_implications_and_equality():
     assert logic.constant_names(logic.parse("x")) == []
 
 
-def test_spf_uses_the_logic_counts():
-    from reasoner.spf import cooccurrence, errors_kinds, genlex, learn
-    for module in (cooccurrence, errors_kinds, genlex, learn):
+def test_the_learner_and_geoquery_adapter_use_the_logic_counts():
+    from reasoner.ccg import cooccurrence, factored, online
+    from reasoner.spf import errors_kinds, templates
+    for module in (cooccurrence, errors_kinds, templates, online):
         assert module.constant_counts is logic.constant_counts
-    from reasoner.spf import factored
     assert factored.constant_names is logic.constant_names
