@@ -126,6 +126,10 @@ class Progress:
         self.last = now
         self._write(self._line(found))
 
+    def restart(self) -> None:
+        """Start the clocks now (after a set-up step, so rates and time left count frames only)."""
+        self.t0, self.c0 = time.perf_counter(), time.process_time()
+
     def say(self, stage: str) -> None:
         """Show ``stage`` now (a step with no frames, e.g. loading models)."""
         self.stage = stage

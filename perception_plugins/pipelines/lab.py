@@ -487,6 +487,7 @@ class LabPipeline:
         models = options.get("models") or default_lab_models(
             seed, cache=options.get("cache", os.environ.get("MIRROR_CACHE", ".mirror-cache")))
         lab = LabStream(models, consequences=_consequence_stream(work, mode != "off", mode == "on"), **params)
+        bar.restart()
         n = 0
         with single_threaded():
             try:
