@@ -212,9 +212,12 @@ def bench_cli(n_sentences: int, n_obs: int, million: bool, seed: int, peer_sente
         tmp = Path(tmp)
         sentences = write_sentences(tmp / "vs.jsonl", n_sentences, seed)
         write_sentences(tmp / "one.jsonl", 1, seed)
-        # our per-sentence cost: n sentences minus one (start-up excluded), best of 2
-        runs = [run_cli(["commands", str(tmp / "vs.jsonl"), "--json"]) for _ in range(2)]
-        ones = [run_cli(["commands", str(tmp / "one.jsonl"), "--json"]) for _ in range(2)]
+        # our per-sentence cost: n sentences minus one (start-up excluded), best of 3 each (the
+        # difference of two process times: one slow run of either moves it by its whole delay)
+        runs, ones = [], []
+        for _ in range(3):
+            runs.append(run_cli(["commands", str(tmp / "vs.jsonl"), "--json"]))
+            ones.append(run_cli(["commands", str(tmp / "one.jsonl"), "--json"]))
         ours = (min(r[0] for r in runs) - min(o[0] for o in ones)) / (n_sentences - 1)
         rss = max(r[2] for r in runs)
         # the peer on the first sentences, in this process (its grammar built per sentence)
