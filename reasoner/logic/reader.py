@@ -31,6 +31,7 @@ from .terms import (
     _HASH,
     _SIZE,
     RESERVED,
+    SHARED_MIN_SIZE,
     VARIABLE_NAME,
     All,
     And,
@@ -113,7 +114,9 @@ for _toks, _level, _cls in (
 
 def _flat(tok, flats):
     """The term of a flat predication token ``f(x, y)``, remembered in ``flats``; ``None`` when a
-    keyword stands where a name belongs."""
+    keyword stands where a name belongs. Only terms under ``SHARED_MIN_SIZE`` nodes are shared:
+    the same text may stand under different binders (``\\x.f(x) & \\x.f(x)``), and type inference
+    remembers a large subterm's type by identity."""
     head, _, rest = tok[:-1].partition("(")
     if "," not in rest:   # one argument (the commonest)
         rest = rest.strip()
@@ -128,7 +131,8 @@ def _flat(tok, flats):
             return None
         a = _LEAVES.get(name) or name_leaf(name)
         fn = a if fn is None else mk_app(fn, a)
-    flats[tok] = fn
+    if fn._size < SHARED_MIN_SIZE:
+        flats[tok] = fn
     return fn
 
 

@@ -147,3 +147,15 @@ def test_long_white_space_runs():
     assert read("x" + " " * 40_000 + "<") is None and read("p(x)" + " \t" * 20_000 + "&") is None
     for text in ("x" + " " * 300 + "<", "  \n\t ", "a" + " " * 200 + "#" + " " * 200 + "b", "f(x) " * 50):
         agree(text)
+
+
+def test_repeated_predications_share_only_small_terms():
+    """A predication repeated in one text is one term when small; a large one (type inference
+    remembers large subterms by identity) is made at each place, as the same text may stand under
+    different binders."""
+    small = parse(r"(\x.f(x)) & (\x.f(x))")
+    assert small.left.body is small.right.body
+    args = ",".join(["x"] * 16)
+    large = parse(rf"(\x.f({args})) & (\x.f({args}))")
+    assert large.left.body == large.right.body and large.left.body is not large.right.body
+    assert large.left.body._size >= 32
