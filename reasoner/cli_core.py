@@ -177,8 +177,9 @@ def register(sub) -> None:
     p.add_argument("--option", "-o", action="append", metavar="KEY=VALUE", help="plugin option (repeatable)")
     p.add_argument("--partial", action="store_true", help="on a plugin crash, still print what came before")
     p.add_argument("--stream", action="store_true",
-                   help="print each observation as soon as it is found (by default only a complete stream "
-                        "is printed; with --stream, lines printed before an error stay printed)")
+                   help="print each observation as soon as it is found, also when piped (on a terminal this "
+                        "is the default; piped, only a complete stream is printed unless --stream; "
+                        "lines printed before an error stay printed)")
     p.set_defaults(func=cmd_observe)
 
     p = sub.add_parser("execute", help="run a plan on an executor (exit 0 all done, 1 a command failed)")
