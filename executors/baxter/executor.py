@@ -105,17 +105,18 @@ def _check_options(options: dict) -> None:
         raise ExecutionError(f"baxter executor: unknown options {', '.join(unknown)} (known: {', '.join(KNOWN)})")
 
 
-def resolve_scene(scene_opt: Any, objects, sides=None):
+def resolve_scene(scene_opt: Any, objects, sides=None, focus=()):
     """The scene of the ``scene`` option: a ``Scene``, a dict, a JSON file, ``kitchen`` (the
     default kitchen's fixed layout), or None: the plan scene of ``objects`` (``plan_scene``;
-    ``sides``: which arms use each object, ``scene.plan_sides``)."""
+    ``sides``: which arms use each object, ``scene.plan_sides``; ``focus``: objects to lay out
+    nearest the middle)."""
     from .scene import Scene, load_scene, plan_scene, scene_from_dict
     if isinstance(scene_opt, Scene):
         return scene_opt
     if isinstance(scene_opt, dict):
         return scene_from_dict(scene_opt)
     if scene_opt is None:
-        return plan_scene(objects, sides=sides)
+        return plan_scene(objects, sides=sides, focus=focus)
     if str(scene_opt) == "kitchen":
         return load_scene(None)
     return load_scene(scene_opt)
@@ -126,16 +127,18 @@ class BaxterExecutor:
     name = "baxter"
     api_version = 1
 
-    def feasibility(self, objects=(), **options: Any):
+    def feasibility(self, objects=(), focus=(), **options: Any):
         """The planner's hook for this body (``executors.baxter.feasibility.Feasibility``) in the
         scene a plan over ``objects`` is executed in: the ``scene`` option, or the plan scene of
-        ``objects``. Options as for ``execute`` (``scene``, ``mirror``, ``grippers``, ``motions``,
+        ``objects`` (no plan yet: all in the middle, tools and the ``focus`` objects — the
+        goal's, from ``reasoner.axioms.reach`` — nearest y = 0, where both arms reach them). Options as for ``execute`` (``scene``, ``mirror``, ``grippers``, ``motions``,
         ``seed``; the others do not change what is feasible and are accepted)."""
         _check_options(options)
         from .feasibility import Feasibility
         from .motions import load_motions
         motions = load_motions(None if options.get("motions") is None else str(options["motions"]))
-        return Feasibility(scene=resolve_scene(options.get("scene"), tuple(objects)), config=_config(options),
+        return Feasibility(scene=resolve_scene(options.get("scene"), tuple(objects), focus=tuple(focus)),
+                           config=_config(options),
                            motions=motions, threads=_number("threads", options.get("threads", 1), 1, 256, int))
 
     def execute(self, plan: Plan, **options: Any) -> ExecutionReport:

@@ -208,7 +208,7 @@ def _generic_object(name: str) -> dict:
     return {"name": name, "size": [0.08, 0.05, 0.06], "grasp": {"offset": [0, 0, 0.03]}, "kind": "object"}
 
 
-def plan_scene(names, base: Scene | None = None, on=(), sides=None) -> Scene:
+def plan_scene(names, base: Scene | None = None, on=(), sides=None, focus=()) -> Scene:
     """The default scene for a plan: exactly the objects it names, laid out in the work band
     (``WORK_NEAR_X``..``WORK_FAR_X``), facing away from the robot (yaw 0). Each object keeps its
     shape, grasp and working point from ``base`` (the default kitchen) when it has one there
@@ -222,8 +222,10 @@ def plan_scene(names, base: Scene | None = None, on=(), sides=None) -> Scene:
     unknown: no ``sides``) in the middle, where both arms reach them with a hand or a held
     tool. Within a group objects go in columns from front to back (first fit, deepest first),
     each centred on x = ``WORK_CENTRE_X``, the columns side by side with ``WORK_GAP`` between
-    them: the middle group centred on y = 0 (from left to right), the left and right groups from
-    the middle's edges outwards. Columns start one object deep (a row across the table) and
+    them: the middle group centred on y = 0 (its first columns — tools and the ``focus`` objects,
+    e.g. a goal's, deepest first, then the rest, deepest first — in the centre, the next ones
+    alternately left and right of them), the left and right groups from the middle's edges
+    outwards. Columns start one object deep (a row across the table) and
     deepen while the middle group spreads beyond |y| = ``MIDDLE_HALF_Y`` (up to the work band's
     depth) or the groups do not fit the table's width (up to the table's far edge: some 25
     kitchen objects need that; the arms reach less or nothing there, and the feasibility hook
@@ -265,11 +267,17 @@ def plan_scene(names, base: Scene | None = None, on=(), sides=None) -> Scene:
     far_edge = t.center[0] + t.size[0] / 2 - SIDE_MARGIN
     standard = WORK_FAR_X - WORK_NEAR_X
     band = BAND_MIN
+    first = {e["name"].lower() for e in entries if e.get("working_point")} | {str(f).lower() for f in focus}
     # shallow columns first (a row across the table at WORK_CENTRE_X, where both arms reach
     # best), deeper while the middle group is wider than both arms reach (MIDDLE_HALF_Y) or the
     # groups do not fit the table; past the work band only for the table
     while True:
-        columns = {g: _columns(es, band) for g, es in groups.items()}
+        columns = {g: _columns(es, band, first) for g, es in groups.items()}
+        # the middle group centre-out: its first columns (the deepest: tools, then plates and
+        # trays) nearest y = 0, where both arms reach them; the later ones alternately to the
+        # left and the right
+        mid = columns["middle"]
+        columns["middle"] = mid[1::2][::-1] + mid[:1] + mid[2::2]
         width = {g: sum(w for w, _ in cols) + WORK_GAP * max(len(cols) - 1, 0) for g, cols in columns.items()}
         # the middle centred on y = 0; each side group from the middle's edge (or WORK_SIDE_Y) outwards
         edge = max(width["middle"] / 2 + (WORK_GAP if columns["middle"] else 0.0), WORK_SIDE_Y)
@@ -313,12 +321,13 @@ def plan_scene(names, base: Scene | None = None, on=(), sides=None) -> Scene:
     return scene_from_dict({"table": table, "objects": entries}, "plan scene")
 
 
-def _columns(entries: list[dict], band: float) -> list[tuple[float, list[dict]]]:
+def _columns(entries: list[dict], band: float, first=frozenset()) -> list[tuple[float, list[dict]]]:
     """Objects in columns, front to back, as many as ``band`` (m of depth) holds: first fit,
-    deepest first (ties by name), each object into the first column with room for it (an
-    object deeper than the band gets a column of its own). (column width, objects) in order."""
+    the objects named in ``first`` before the others, each part deepest first (ties by name),
+    each object into the first column with room for it (an object deeper than the band gets a
+    column of its own). (column width, objects) in order."""
     cols: list[list[dict]] = []
-    for e in sorted(entries, key=lambda e: (-e["size"][0], e["name"].lower())):
+    for e in sorted(entries, key=lambda e: (e["name"].lower() not in first, -e["size"][0], e["name"].lower())):
         for col in cols:
             if sum(o["size"][0] for o in col) + WORK_GAP * len(col) + e["size"][0] <= band:
                 col.append(e)

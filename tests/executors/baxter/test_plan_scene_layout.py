@@ -141,3 +141,19 @@ def test_the_kitchen_plans_that_failed_run_on_the_simulated_baxter(task):
     result = plan(domain(), t.goal, init=list(t.init), objects=t.scene(), time_limit=60, optimal=False)
     report = BaxterExecutor().execute(Plan(commands=tuple(result.plan.commands), source="planned", goal=t.goal))
     assert report.success, [(c.command, c.reason) for c in report.commands if not c.success]
+
+
+def test_the_hook_scene_keeps_tools_and_the_goal_objects_in_the_middle():
+    """sandwich-build with the hook found no plan: in the hook's scene (no plan yet, all ten
+    objects in the middle group, spread to |y| = 0.38 m) the tools lay at the left, where only
+    the left arm grasps them, and the bread at the right, out of the left arm's reach, so no
+    hand could cut it. Tools and the goal's objects (reach.py passes them as ``focus``) now
+    take the middle columns."""
+    from benchmarks.bench_plan_kitchen import TASKS
+    from reasoner.axioms.reach import executor_feasibility
+    task = next(t for t in TASKS if t.name == "sandwich-build")
+    hook = executor_feasibility("baxter", task.goal, list(task.init), task.scene())
+    y = {o.name: abs(o.position[1]) for o in hook.scene.objects}
+    assert max(y[n] for n in ("bread", "meat", "knife", "cleaver", "spoon")) <= 0.2
+    assert max(y.values()) > 0.2   # the others lie further out
+    assert hook(Command.parse("Hide(bread, meat)")) and hook(Command.parse("Cut(cleaver, bread)"))
