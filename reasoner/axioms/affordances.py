@@ -37,6 +37,7 @@ from .domain import derivable
 __all__ = [
     "domain_kinds",
     "explain_unreachable",
+    "kind_clash_hint",
     "kind_facts",
     "kinded_positions",
     "lexicon_objects",
@@ -221,12 +222,22 @@ def _groundings(kinds: Kinds | None, schema: ActionSchema, binding: dict[str, st
             yield args
 
 
+def _in_init(atom: Atom, init) -> bool:
+    return any(a.pred == atom.pred and len(a.args) == len(atom.args)
+               and all(x == y or x[:1].isupper() for x, y in zip(atom.args, a.args)) for a in init)
+
+
 def _atom_out_of_reach(kinds, schemas, objs, atom: Atom, init, made, deps) -> str | None:
-    if any(a.pred == atom.pred and len(a.args) == len(atom.args)
-           and all(x == y or x[:1].isupper() for x, y in zip(atom.args, a.args)) for a in init):
+    if _in_init(atom, init):
         return None
     if atom.pred in deps and atom.pred in made:
         return None   # an axiom may derive it
+    return _ill_kinded_producers(kinds, schemas, objs, atom)
+
+
+def _ill_kinded_producers(kinds, schemas, objs, atom: Atom) -> str | None:
+    """Why no action makes ``atom`` directly in a well-kinded way, when some action would make it
+    ill-kinded; None when a well-kinded action makes it, or none at all does."""
     producers = []
     for a in schemas:
         for eff in a.adds:
@@ -268,6 +279,56 @@ def _atom_out_of_reach(kinds, schemas, objs, atom: Atom, init, made, deps) -> st
             what = f"nothing here can {kind_text(a.name)}{' ' + bound[0] if bound else ''}"
         parts.append(f"{what}: {'; '.join(problems) or 'no well-kinded choice of its arguments'}")
     return "; ".join(dict.fromkeys(parts))
+
+
+def kind_clash_hint(domain, schemas: Sequence[ActionSchema], objects: Sequence[str], goal,
+                    init: Iterable[Atom] = ()) -> str | None:
+    """For a goal the search found no plan for: the goal atoms (ground, positive, not true
+    initially) that no well-kinded action makes directly although an ill-kinded one would, with
+    the kind clash, and the swapped atom as a suggestion where a well-kinded action makes it
+    (``contained(cucumber,bowl)``: hide's first argument is the container). None when there is none
+    (the search's own answer then stands alone). Read after a failed search only: an axiom might
+    still have derived the atom, so this explains, it does not decide."""
+    kinds: Kinds = domain.kinds
+    if not any(kinds.needs(a.name) for a in schemas):
+        return None
+    objs, init = sorted(set(objects)), list(init)
+    try:
+        disjuncts = to_dnf(term_text(goal), limit=2000)
+    except Exception:  # noqa: BLE001 - a goal too large to analyse is not explained
+        return None
+    out = []
+    for d in disjuncts:
+        variables = _Vars()
+        for lit in (_body_literal(x, variables, str(goal)) for x in d):
+            atom = lit.atom
+            if atom is None or not lit.positive or any(a[:1].isupper() for a in atom.args) or _in_init(atom, init):
+                continue
+            why = _ill_kinded_producers(kinds, schemas, objs, atom)
+            if why is None:
+                continue
+            text = why
+            if len(atom.args) == 2 and atom.args[0] != atom.args[1]:
+                swapped = Atom(atom.pred, atom.args[::-1])
+                makers = [a for a in schemas for eff in a.adds if eff.pred == atom.pred and len(eff.args) == 2
+                          and _makes_well_kinded(kinds, a, eff, swapped, objs)]
+                if makers:
+                    a = makers[0]
+                    order = ", ".join(kind_text(k) for k in (kinds.needs(a.name) or ()))
+                    text += f"; did you mean {swapped}? ({a.name} takes {order})"
+            out.append(text)
+    return "; ".join(dict.fromkeys(out)) or None
+
+
+def _makes_well_kinded(kinds, schema: ActionSchema, eff: Atom, atom: Atom, objs) -> bool:
+    binding = {}
+    for e, g in zip(eff.args, atom.args):
+        if e in schema.params:
+            if binding.setdefault(e, g) != g:
+                return False
+        elif e != g:
+            return False
+    return any(True for _ in _groundings(kinds, schema, binding, objs))
 
 
 # ============================================================================ PDDL

@@ -14,6 +14,7 @@
 #defined carried/2.
 #defined arg/2.
 #defined rider_pair/1.
+#defined move_clash/2.
 
 #program plan(t).
 % Redundant (sound for shortest plans): letting go and at once re-taking, or taking and at
@@ -28,7 +29,8 @@
 % size). Body actions on different hands and objects commute; so do a body action and an
 % action whose tool is another object (holding is no premise of any axiom, and a tool only
 % needs holding) — unless the body action takes or frees the other action's pinned patient.
-% The planner adds the pairs of lexicon actions that commute.
+% The planner adds the pairs of lexicon actions that commute; two of them that move interacting
+% objects (planning.lp's move_clash) keep either order.
 #program base.
 body_act(grasp(H,O),H,O)   :- act(grasp(H,O)).
 body_act(ungrasp(H,O),H,O) :- act(ungrasp(H,O)).
@@ -60,4 +62,5 @@ rider_pair(t)     :- occurs(B,t), watch(B,Z), carried(Z,t-2).
 :- occurs(B,t), body_act(B,H2,O2), prev_body(t-1,H1,O1), H1 != H2, O1 != O2, rank(B,R), ge(t-1,R+1), not rider_pair(t).
 :- occurs(B,t), tool(B,X), prev_body(t-1,_,O), X != O, not pinned(B,O), rank(B,R), ge(t-1,R+1), not rider_pair(t).
 :- occurs(B,t), body_act(B,_,O), prev_tool(t-1,X), X != O, not prev_pinned(t-1,O), rank(B,R), ge(t-1,R+1), not rider_pair(t).
-:- occurs(B,t), kind(B,N2), prev_kind(t-1,N1), commuting(N1,N2), rank(B,R), ge(t-1,R+1), not rider_pair(t).
+:- occurs(B,t), kind(B,N2), prev_kind(t-1,N1), commuting(N1,N2), rank(B,R), ge(t-1,R+1), not rider_pair(t),
+   not move_clash(B,t-1).

@@ -1,7 +1,7 @@
 % Common sense the thesis says is missing [6.5.5] (SPEC §5). Each rule is tested alone in
 % tests/axioms/test_axioms.py.
 %
-% Kinds (see thesis.lp): on_top_connects and the constraints are static; the two ramifications
+% Kinds (see thesis.lp): on_top_connects and the constraints are static; the three ramifications
 % below are causal (they fire at the step that ends connected / initiates moved).
 
 #program base.
@@ -12,6 +12,7 @@ axiom("contained is acyclic",static).
 axiom("on_top is acyclic",static).
 axiom("disconnect_ends_on_top",causal).
 axiom("content_moves_with_container",causal).
+axiom("move_ends_support",causal).
 
 #program state(t).
 
@@ -42,3 +43,14 @@ cause("disconnect_ends_on_top",del,on_top(X,Y),(connected(X,Y),),t) :-
 % content_moves_with_container: what a container holds moves with it.
 cause("content_moves_with_container",add,moved(Y),(contained(X,Y),moved(X)),t) :-
     initiated(moved(X),t), holds(contained(X,Y),t-1).
+
+% move_ends_support: what moves leaves its support -- what it stood on (on_top(x,z)) and what held
+% it (contained(z,x)) -- unless the support moves in the same step (a container carries what it
+% holds: content_moves_with_container) or the step puts it there again (put_on_top(x,z) twice).
+% Putting the bowl on the plate, then on the tray, ends on_top(bowl,plate), so A4 no longer puts
+% the cucumber in the bowl on the plate. What stands on or in x is not ended: it rides along
+% (body.toml's riders), and moves only where an axiom says so.
+cause("move_ends_support",del,on_top(X,Z),(on_top(X,Z),moved(X)),t) :-
+    initiated(moved(X),t), p(on_top(X,Z),t-1), not initiated(moved(Z),t), not initiated(on_top(X,Z),t).
+cause("move_ends_support",del,contained(Z,X),(contained(Z,X),moved(X)),t) :-
+    initiated(moved(X),t), p(contained(Z,X),t-1), not initiated(moved(Z),t), not initiated(contained(Z,X),t).

@@ -5,8 +5,8 @@ Two flavours:
 * ``adl`` (default) keeps the axioms as **PDDL derived predicates**: each fluent ``f`` has a
   primitive part ``p_f`` that actions change and a derived ``f`` (``p_f`` or an axiom); the
   ramifications become effects (a lost ``connected`` also deletes ``p_on_top``; what a container
-  holds is moved by a conditional effect); the constraints (irreflexive, acyclic, no effect
-  contradicted by the axioms) define a derived ``bad`` that every action's precondition and the
+  holds is moved by a conditional effect; what moves leaves its support, by another); the
+  constraints (irreflexive, acyclic, no effect contradicted by the axioms) define a derived ``bad`` that every action's precondition and the
   goal forbid. Needs ``:derived-predicates`` and ``:conditional-effects`` (Fast Downward).
 * ``strips`` for planners without those (pyperplan): only for domains without axioms; negative
   preconditions are compiled away with complementary predicates (``free``, ``unheld``) and
@@ -246,6 +246,8 @@ def _adl(domain, schemas, preds, objs, init_atoms, dnf, name) -> tuple[str, str]
     deletable = sorted({d.pred for s in schemas for d in s.dels})
     if "connected" in deletable and domain.commonsense and "on_top" not in deletable:
         deletable = sorted(set(deletable) | {"on_top"})
+    if domain.commonsense and any(a.pred == "moved" for s in schemas for a in s.adds):   # move_ends_support
+        deletable = sorted(set(deletable) | {"on_top", "contained"})
     decls = ["(holding ?h - hand ?o - thing)", "(free ?h - hand)", "(held ?o - thing)", "(bad)",
              "(inside ?a - thing ?b - thing)", "(above ?a - thing ?b - thing)"]
     decls += [_decl(p, n, "p_") for p, n in preds.items()] + [_decl(p, n) for p, n in preds.items()]
@@ -309,6 +311,7 @@ def _adl(domain, schemas, preds, objs, init_atoms, dnf, name) -> tuple[str, str]
                 if a.pred == "moved":  # content_moves_with_container (nested: contained is transitive)
                     x = _arg(a.args[0])
                     eff.append(f"(forall (?m - thing) (when (contained {x} ?m) (p_moved ?m)))")
+            eff += _support_ends(s)
         acts.append(f"  (:action {s.name} :parameters ({params})\n"
                     f"    :precondition (and {' '.join(pre)})\n"
                     f"    :effect (and {' '.join(eff)}))")
@@ -335,6 +338,28 @@ def write_pddl(out_dir, domain: Domain, goal, **kw) -> tuple[Path, Path]:
         raise ReasoningError(f"cannot create {out}: {exc.strerror or exc}") from None
     dom, prob = to_pddl(domain, goal, **kw)
     return atomic_write(out / "domain.pddl", dom), atomic_write(out / "problem.pddl", prob)
+
+
+def _support_ends(schema) -> list[str]:
+    """move_ends_support as conditional effects: what the action moves (its moved arguments and,
+    content_moves_with_container, what they hold) leaves what it stood on and what held it,
+    unless that moves too or the action puts it there again (read in the state before)."""
+    movers = [_arg(a.args[0]) for a in schema.adds if a.pred == "moved"]
+    if not movers:
+        return []
+
+    def moves(v: str) -> str:
+        return "(or " + " ".join(f"(= {v} {m}) (contained {m} {v})" for m in movers) + ")"
+
+    def kept(pred: str, first: str, second: str) -> str:
+        again = [a for a in schema.adds if a.pred == pred]
+        return "".join(f" (not (and (= {first} {_arg(a.args[0])}) (= {second} {_arg(a.args[1])})))" for a in again)
+
+    on_top = (f"(forall (?sa ?sb - thing) (when (and (p_on_top ?sa ?sb) {moves('?sa')} (not {moves('?sb')})"
+              f"{kept('on_top', '?sa', '?sb')}) (and (not (p_on_top ?sa ?sb)) (del_on_top ?sa ?sb))))")
+    contained = (f"(forall (?sa ?sb - thing) (when (and (p_contained ?sb ?sa) {moves('?sa')} (not {moves('?sb')})"
+                 f"{kept('contained', '?sb', '?sa')}) (and (not (p_contained ?sb ?sa)) (del_contained ?sb ?sa))))")
+    return [on_top, contained]
 
 
 def _pinned(schema) -> bool:

@@ -23,7 +23,7 @@ import clingo
 
 from ..errors import PlanningError, ReasoningError
 from ..observations import Command, Plan
-from .affordances import explain_unreachable, kind_facts
+from .affordances import explain_unreachable, kind_clash_hint, kind_facts
 from .asp import (
     HANDS,
     Context,
@@ -146,12 +146,21 @@ def problem_objects(objects: Iterable[str], init: Iterable[Atom], goal) -> tuple
     return tuple(sorted(n for n in names if n not in HANDS))
 
 
+# Causal laws whose interactions the planning program checks per object instead of per action kind
+# (planning.lp, moving/3 and move_clash/2): move_ends_support reads the moves of the step itself and
+# ends supports, which two moves of unrelated objects (or a move and a cut elsewhere) never notice.
+OBJECT_LEVEL_LAWS = frozenset({"move_ends_support"})
+
+
 def _commuting(domain: Domain, schemas: Sequence[ActionSchema]) -> list[str]:
     """``kind`` of every ground lexicon action and the pairs of action kinds that commute in every
     state: both only add facts, and neither adds the trigger of a causal law that reads, in the
     state before the step, what the other adds (content_moves_with_container and A3 read
-    containment: a push or a cut does not commute with a hide). Sound because the shipped axioms
-    are monotone; with user axioms no pair is declared."""
+    containment: a push or a cut does not commute with a hide). The laws of OBJECT_LEVEL_LAWS are
+    left to planning.lp, which keeps two actions apart where, object by object, they interact
+    through them (two moves of one thing or of things one stands on or in the other, a move out of
+    a container that a cut of the same step divides). Sound because the shipped axioms are
+    analysed; with user axioms no pair is declared."""
     out = []
     for a in schemas:
         if a.params:
@@ -160,7 +169,8 @@ def _commuting(domain: Domain, schemas: Sequence[ActionSchema]) -> list[str]:
     if domain.axioms or domain.asp:
         return out
     # (trigger, what the law reads besides it) of each causal law a step's additions can fire
-    causal = [(pred, law.reads - {pred}) for law in domain.dependencies() or () if law.kind == "causal"
+    causal = [(pred, law.reads - {pred}) for law in domain.dependencies() or ()
+              if law.kind == "causal" and law.name not in OBJECT_LEVEL_LAWS
               for sign, pred in law.triggers if sign == "add"]
     adds = {a.name: {x.pred for x in a.adds} for a in schemas}
     free = [a for a in schemas if a.params and not a.dels]
@@ -252,6 +262,23 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
     if horizon < 0 or n_plans < 1:
         raise ReasoningError(f"horizon must be at least 0 (got {horizon}) and n_plans at least 1 (got {n_plans})")
     exact = bool(optimal) or n_plans > 1 or (optimal is None and len(objs) <= EXACT_OBJECTS)
+    try:
+        return _plan(domain, goal_term, init_atoms, objs, schemas, exact, horizon=horizon, time_limit=time_limit,
+                     feasible=feasible, actions=actions, tie_break=tie_break, n_plans=n_plans, progress=progress,
+                     t0=t0, deadline=deadline)
+    except PlanningError as exc:
+        if not exc.message.startswith("no plan of at most"):
+            raise
+        hint = kind_clash_hint(domain, schemas, objs, goal_term, init_atoms)
+        if hint is None:
+            raise
+        raise PlanningError(f"{exc.message}: {hint}") from None
+
+
+def _plan(domain, goal_term, init_atoms, objs, schemas, exact, *, horizon, time_limit, feasible, actions,
+          tie_break, n_plans, progress, t0, deadline) -> PlanResult:
+    """The search of ``plan`` (its arguments checked)."""
+    all_objs, all_init = objs, init_atoms   # the prover's fallback plans over the whole problem
     if not exact:
         objs, init_atoms = relevant_objects(domain, objs, init_atoms, goal_term, schemas)
     # The initial state must itself be consistent.
@@ -285,7 +312,7 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
                                 program, goal_rules)
         except _NotSequential:   # user axioms the parallel steps do not model: the prover decides
             left = None if deadline is None else max(deadline - time.perf_counter(), 1e-3)
-            return plan(domain, goal, init, objects, horizon=horizon, time_limit=left, feasible=feasible,
+            return plan(domain, goal_term, all_init, all_objs, horizon=horizon, time_limit=left, feasible=feasible,
                         actions=actions, tie_break=tie_break, optimal=True, progress=progress)
     acts = sorted(s.symbol.arguments[0] for s in ctl.symbolic_atoms.by_signature("act", 1))
     ctl.add("ranks", [], "".join(f"rank({a},{i}).\n" for i, a in enumerate(acts)))

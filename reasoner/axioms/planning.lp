@@ -11,6 +11,30 @@ effect(t,K,F) :- occurs(A,t), schema_effect(A,K,F).
 % A planned state must be consistent with the axioms.
 :- violation(_,_,t).
 
+% Moves, object by object (commonsense.lp's move_ends_support; the planner leaves this law out of
+% commuting/2): moving(A,X,t) -- the action at t moves X, itself or as what a moved container holds
+% (content_moves_with_container). move_clash(A,t-1): the action A at t and one at t-1 would not
+% give one result in either order, or in one step: they move one object, or two objects one of
+% which stands on or in the other (a support the step would spare, a sequence ends), or one moves
+% something out of a container the other cuts (A3 reads containment before the step). Evaluated in
+% the state before step t-1; body.lp's ladder and par's earliest steps read it, par forbids it.
+#defined schema_effect/3.
+moving(A,X,t) :- occurs(A,t), schema_effect(A,add,moved(X)).
+moving(A,Y,t) :- moving(A,X,t), holds(contained(X,Y),t-1).
+mv_at(X,t)    :- moving(_,X,t).
+cut_at(Y,t)   :- occurs(A,t), schema_effect(A,add,divided(Y)).
+near(X,Y,t-1) :- p(on_top(X,Y),t-1).
+near(X,Y,t-1) :- p(contained(X,Y),t-1).
+% out_of(Y,t): at t something leaves the container Y (what A3 reads when Y is cut)
+out_of(Y,t)   :- moving(A,X,t), holds(contained(Y,X),t-1), not moving(A,Y,t).
+would_move(A,X,t-1) :- occurs(A,t), t > 1, schema_effect(A,add,moved(X)).
+would_move(A,Y,t-1) :- would_move(A,X,t-1), holds(contained(X,Y),t-2).
+move_clash(A,t-1) :- would_move(A,X,t-1), mv_at(X,t-1).
+move_clash(A,t-1) :- would_move(A,X,t-1), near(X,Y,t-2), mv_at(Y,t-1).
+move_clash(A,t-1) :- would_move(A,X,t-1), near(Y,X,t-2), mv_at(Y,t-1).
+move_clash(A,t-1) :- would_move(A,X,t-1), cut_at(Y,t-1), holds(contained(Y,X),t-2), not would_move(A,Y,t-1).
+move_clash(A,t-1) :- occurs(A,t), t > 1, schema_effect(A,add,divided(Y)), out_of(Y,t-1).
+
 #program seq(t).
 % Exactly one feasible action per step: the shortest plan is the one with fewest commands.
 1 { occurs(A,t) : act(A), feasible(A) } 1.
@@ -39,6 +63,11 @@ used_kind(N,t) :- occurs(A,t), kind(A,N).
 :- used_kind(N,t), used_kind(M,t), N < M, not commuting(N,M).
 :- lexicon_kind(N), not commuting(N,N), #count { A : occurs(A,t), kind(A,N) } > 1.
 :- occurs(A,t), bare_act(A), #count { B : occurs(B,t), act(B), not body_act(B,_,_) } > 1.
+% (P5) Moves that interact object by object (move_clash above) do not share a step (with one
+% mover per object, more than one action moving X or Y means two actions move them).
+:- object(X), #count { A : moving(A,X,t) } > 1.
+:- near(X,Y,t-1), #count { A : moving(A,X,t); A : moving(A,Y,t) } > 1.
+:- cut_at(Y,t), out_of(Y,t).
 % (P4) A patient that must rest (pinned/2, body.toml's patient_unheld) is not taken or let go in
 % the step that acts on it.
 pinned_at(Y,t) :- occurs(A,t), pinned(A,Y).
@@ -69,7 +98,7 @@ blocked(N,t)     :- lexicon_kind(N), occurs(A,t), bare_act(A).
 :- occurs(ungrasp(H,O),t), t > 1, p(holding(H,O),t-2),
    not body_hand(H,t-1), not body_obj(O,t-1), not used_tool(O,t-1).
 :- occurs(A,t), t > 1, kind(A,N), tool(A,X), obj_held(X,t-2),
-   not body_obj(X,t-1), not blocked(N,t-1), not pinned_moved(A,t-1).
+   not body_obj(X,t-1), not blocked(N,t-1), not pinned_moved(A,t-1), not move_clash(A,t-1).
 pinned_moved(A,t-1) :- occurs(A,t), pinned(A,Y), body_obj(Y,t-1).
 pinned_moved(A,t-1) :- occurs(A,t), pinned(A,Y), carried(Y,t-2).
 

@@ -3,8 +3,9 @@
 An episode is a sequence of observed actions, each with its direct effects (from the lexicon's
 meaning). clingo grounds the time layer and the axioms step by step (``step(t)``, ``state(t)``)
 in chunks of ``chunk`` steps, so memory stays flat on long episodes; each chunk starts from the
-primitive state the previous one ended in. The program is stratified, so its one answer set is
-computed by grounding alone. Rule applications are reified (``derive``/``cause`` atoms), which
+primitive state the previous one ended in. The program has one answer set (no atom depends on
+itself through negation: move_ends_support reads what the step initiates, never what it ends), which
+clingo computes almost entirely while grounding. Rule applications are reified (``derive``/``cause`` atoms), which
 gives every hidden fact the axiom and the facts it used.
 """
 from __future__ import annotations

@@ -1,5 +1,7 @@
 """An independent model of the planning domain in plain Python (the test oracle for optimality):
-the thesis axioms (A3 causal), on_top -> connected, the two ramifications, the constraints and the body."""
+the thesis axioms (A3 causal), on_top -> connected, the three ramifications (a lost contact ends
+on_top, a container's content moves with it, a move ends the mover's support), the constraints and
+the body."""
 from collections import deque
 from itertools import permutations
 
@@ -93,6 +95,12 @@ def successors(prim, objects, names):
             if ("moved", x) in add or ("moved", y) in add:
                 movers = [a[1] for a in add if a[0] == "moved"]
                 add |= {("moved", f[2]) for f in full if f[0] == "contained" and f[1] in movers}
+                # move_ends_support: a mover leaves what it stood on and what held it, unless that
+                # moves too or the action puts it there again
+                moving = {a[1] for a in add if a[0] == "moved"}
+                dele |= {f for f in prim if f not in add and (
+                    (f[0] == "on_top" and f[1] in moving and f[2] not in moving) or
+                    (f[0] == "contained" and f[2] in moving and f[1] not in moving))}
             cut = [a[1] for a in add if a[0] == "divided"]   # A3 (causal): what a cut thing held
             add |= {("divided", f[2]) for f in full if f[0] == "contained" and f[1] in cut}
             if add & dele:

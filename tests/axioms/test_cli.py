@@ -19,7 +19,12 @@ def test_deduce_shipped_episode_shows_hidden_facts_with_reasons(capsys):
     code, out, _ = run(capsys, "deduce", "--lexicon", SEED, EPISODE)
     assert code == 0
     assert "HIDDEN by A3 from contained(bread,meat), divided(bread)" in out
-    assert "HIDDEN by A4" in out and "HIDDEN by A2" in out
+    assert "HIDDEN by A2" in out
+    # the stack on the plate: A4 puts the fillings on it until the last step pushes the bread away
+    # (move_ends_support: what moves leaves what it stood on; the plate stays)
+    _, before, _ = run(capsys, "deduce", "--lexicon", SEED, EPISODE, "--at", "14")
+    assert "on_top(meat,plate)" in before and "HIDDEN by A4 from contained(bread,meat), on_top(bread,plate)" in before
+    assert "on_top(bread,plate)" not in out and "on_top(meat,plate)" not in out
 
 
 def test_deduce_json_contract(capsys):
@@ -71,9 +76,10 @@ def test_plan_json_contract_with_four_fact_goal(capsys):
     data = json.loads(out)
     assert code == 0 and set(data) == {"commands", "source", "goal", "plan", "steps", "optimal"}   # a plan file
     assert data["commands"] == data["plan"] and data["source"] == "planned"
-    # 7, not 6: the seed's kinds forbid the 6-step plan (Cut(cup, cucumber), Hide(cucumber, knife))
-    assert data["optimal"] is True and data["steps"] == len(data["plan"]) == 7
-    assert "Cut(knife, cucumber)" in data["plan"]
+    # 6: pushing the cup moves it off the bowl (move_ends_support), which ends connected(cup,bowl);
+    # the seed's kinds forbid cutting with anything but the knife
+    assert data["optimal"] is True and data["steps"] == len(data["plan"]) == 6
+    assert "Cut(knife, cucumber)" in data["plan"] and any(c.endswith(", cup)") for c in data["plan"])
     assert data["plan"][0].startswith("Grasp_")
 
 

@@ -31,6 +31,8 @@ COMMONSENSE = {
     ("forbid", "static", "on_top is acyclic", "on_top", 2, ("above/3", "on_top"), ()),
     ("del", "causal", "disconnect_ends_on_top", "on_top", 2, ("connected", "on_top"), (("del", "connected"),)),
     ("add", "causal", "content_moves_with_container", "moved", 1, ("contained", "moved"), (("add", "moved"),)),
+    ("del", "causal", "move_ends_support", "on_top", 2, ("moved", "on_top"), (("add", "moved"),)),
+    ("del", "causal", "move_ends_support", "contained", 2, ("contained", "moved"), (("add", "moved"),)),
 }
 
 

@@ -152,3 +152,26 @@ def test_a_lexicon_naming_no_objects_is_not_checked_against(tmp_path, capsys):
     lex.write_text("cut := (AP\\NP)/NP : \\y.\\x.cut(x,y) -> divided(y)\n")
     code, out, err = run(capsys, "plan", "--lexicon", str(lex), "--objects", "knife", "--goal", "divided(cucumber)", "--json")
     assert code == 0 and json.loads(out)["steps"] == 2 and "warning" not in err
+
+
+# ----------------------------------------------------------------- kind clashes in a goal
+
+def test_a_goal_with_its_arguments_swapped_names_the_kind_clash_and_the_swap(capsys):
+    code, out, err = run(capsys, "plan", "--objects", "knife,cucumber,bowl", "--goal", "contained(cucumber,bowl)")
+    assert code == 1 and out == "" and len(err.strip().splitlines()) == 1
+    assert "no plan of at most 30 steps reaches contained(cucumber,bowl)" in err
+    assert "cucumber is a food, not a container" in err and "did you mean contained(bowl,cucumber)?" in err
+    code, out, _ = run(capsys, "plan", "--objects", "knife,cucumber,bowl", "--goal", "contained(bowl,cucumber)")
+    assert code == 0 and "Hide(bowl, cucumber)" in out
+
+
+def test_mind_plan_says_the_same():
+    from reasoner import Mind
+    with pytest.raises(PlanningError, match=r"cucumber is a food, not a container; did you mean contained\(bowl,cucumber\)\?"):
+        Mind().plan("contained(cucumber,bowl)", objects=["knife", "cucumber", "bowl"])
+
+
+def test_a_swap_that_is_no_better_is_not_suggested(capsys):
+    # two foods: neither order is well-kinded, so the clash is named without a suggestion
+    code, _, err = run(capsys, "plan", "--objects", "knife,cucumber,tomato", "--goal", "contained(cucumber,tomato)")
+    assert code == 1 and "cucumber is a food, not a container" in err and "did you mean" not in err
