@@ -97,7 +97,8 @@ def planning_actions(domain: Domain, names: Sequence[str] | None = None) -> tupl
     return tuple(sorted(best.values(), key=lambda a: a.name))
 
 
-def relevant_actions(domain: Domain, schemas: Sequence[ActionSchema], goal_predicates: set[str]) -> tuple[ActionSchema, ...]:
+def relevant_actions(domain: Domain, schemas: Sequence[ActionSchema], goal_predicates: set[str],
+                     ignore: frozenset[str] = frozenset()) -> tuple[ActionSchema, ...]:
     """The schemas that can matter for the goal: leaving out an action that changes only
     predicates nothing relevant depends on leaves every shortest plan valid and as short.
 
@@ -105,10 +106,13 @@ def relevant_actions(domain: Domain, schemas: Sequence[ActionSchema], goal_predi
     axiom making a relevant predicate reads, and what a kept action deletes (an axiom could
     contradict it); an action also changes the heads of the causal laws it triggers. Actions
     with no effect at all are never needed. The axioms are read from their programs
-    (``Domain.dependencies``); user ASP rules that cannot be analysed keep every action."""
+    (``Domain.dependencies``); user ASP rules that cannot be analysed keep every action.
+    ``ignore``: names of laws left out of the analysis (the fast planner's heuristic, see
+    ``_supports_matter``)."""
     laws = domain.dependencies()
     if laws is None:
         return tuple(schemas)
+    laws = [law for law in laws if law.name not in ignore]
     deps: dict[str, set[str]] = {}
     relevant = set(goal_predicates)
     for law in laws:
@@ -185,6 +189,38 @@ def _commuting(domain: Domain, schemas: Sequence[ActionSchema]) -> list[str]:
     return out
 
 
+def _supports_matter(domain: Domain, init: Sequence[Atom], goal) -> bool:
+    """Whether ending a support (move_ends_support) can matter to the fast planner's relevance: an
+    initial fact or a negated goal literal of what the law ends (on_top, contained). Where none
+    is, nothing stands on or in anything but what the plan itself puts there, and an action that
+    is relevant only because it ends supports (a push, an uncover, for a placing goal) is left out:
+    a heuristic, not proven (the exact prover never leaves it out; the fast plan is replayed)."""
+    heads = {law.head for law in domain.dependencies() or () if law.name in OBJECT_LEVEL_LAWS}
+    if any(a.pred in heads for a in init):
+        return True
+    return any(not lit.positive and lit.atom is not None and lit.atom.pred in heads for lit in goal_literals(goal))
+
+
+def _goal_objects(goal, objects: Sequence[str]):
+    """The goal with each free variable that names a declared object (``objects``; an initial
+    fact is ground, so it names none) read as that object: in the notation a name of one letter and digits (``o5``, ``x1``) is
+    a variable, but ``divided(o5)`` over the object o5 means o5. Any other free variable is an
+    error (``ReasoningError``): "any object" is written ``exists x.…``, so a goal never quietly
+    means something other than what it names."""
+    from ..logic import Const, free_names, substitute_many
+    free = sorted(free_names(goal))
+    if not free:
+        return goal
+    declared = {str(o) for o in objects}
+    unknown = [n for n in free if n not in declared]
+    if unknown:
+        n = unknown[0]
+        raise ReasoningError(f"goal {goal}: {n!r} reads as a variable (one letter and digits) and names no "
+                             f"object of the problem: write 'exists {n}.…' for any object, or declare {n} "
+                             "(--objects, objects=…)")
+    return substitute_many(goal, {n: Const(n) for n in free})
+
+
 def _goal_predicates(goal) -> set[str]:
     return {lit.atom.pred for lit in goal_literals(goal) if lit.atom is not None}
 
@@ -246,7 +282,9 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
     time_limit = check_time_limit(time_limit)
     deadline = None if time_limit is None else t0 + time_limit
     goal_term = term_text(goal)
+    objects = tuple(objects)
     init_atoms = [check_atom(a, "initial fact") if isinstance(a, Atom) else ground_atom(a) for a in init]
+    goal_term = _goal_objects(goal_term, objects)
     objs = problem_objects(objects, init_atoms, goal_term)
     if not objs:
         raise PlanningError("no objects: name them with objects=… (--objects), the initial state or the goal")
@@ -255,13 +293,14 @@ def plan(domain: Domain, goal, init: Iterable[str | Atom] = (), objects: Iterabl
         check_goal,  # a goal fluent nothing produces: one clear error, no search
     )
     check_goal(domain, goal_term, init_atoms, schemas)
-    schemas = relevant_actions(domain, schemas, _goal_predicates(goal_term))
-    why = explain_unreachable(domain, schemas, objs, goal_term, init_atoms)   # kinds (affordances)
-    if why:
-        raise PlanningError(f"no plan reaches {goal_term}: {why}")
     if horizon < 0 or n_plans < 1:
         raise ReasoningError(f"horizon must be at least 0 (got {horizon}) and n_plans at least 1 (got {n_plans})")
     exact = bool(optimal) or n_plans > 1 or (optimal is None and len(objs) <= EXACT_OBJECTS)
+    ignore = frozenset() if exact or _supports_matter(domain, init_atoms, goal_term) else OBJECT_LEVEL_LAWS
+    schemas = relevant_actions(domain, schemas, _goal_predicates(goal_term), ignore)
+    why = explain_unreachable(domain, schemas, objs, goal_term, init_atoms)   # kinds (affordances)
+    if why:
+        raise PlanningError(f"no plan reaches {goal_term}: {why}")
     try:
         return _plan(domain, goal_term, init_atoms, objs, schemas, exact, horizon=horizon, time_limit=time_limit,
                      feasible=feasible, actions=actions, tie_break=tie_break, n_plans=n_plans, progress=progress,

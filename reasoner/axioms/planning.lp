@@ -12,27 +12,30 @@ effect(t,K,F) :- occurs(A,t), schema_effect(A,K,F).
 :- violation(_,_,t).
 
 % Moves, object by object (commonsense.lp's move_ends_support; the planner leaves this law out of
-% commuting/2): moving(A,X,t) -- the action at t moves X, itself or as what a moved container holds
-% (content_moves_with_container). move_clash(A,t-1): the action A at t and one at t-1 would not
-% give one result in either order, or in one step: they move one object, or two objects one of
-% which stands on or in the other (a support the step would spare, a sequence ends), or one moves
-% something out of a container the other cuts (A3 reads containment before the step). Evaluated in
-% the state before step t-1; body.lp's ladder and par's earliest steps read it, par forbids it.
+% commuting/2): dm(A,X,t) -- the action at t moves X; mv_at(X,t) -- X moves at t, itself or as what
+% a moving container holds (content_moves_with_container). Two actions do not give one result in
+% either order, or in one step, when they move one thing, or two things one of which stands on or
+% in the other (a support the step would spare, a sequence ends), or when one moves something out
+% of a container the other cuts (A3 reads containment before the step): par forbids such a step
+% (P5), and move_clash(A,t-1) -- the action A at t would so interact with the step before --
+% excuses A from the earliest-step normal form and body.lp's ladder (read per object, so it may
+% excuse more than needed, which only keeps more orders).
 #defined schema_effect/3.
-moving(A,X,t) :- occurs(A,t), schema_effect(A,add,moved(X)).
-moving(A,Y,t) :- moving(A,X,t), holds(contained(X,Y),t-1).
-mv_at(X,t)    :- moving(_,X,t).
+dm(A,X,t)     :- occurs(A,t), schema_effect(A,add,moved(X)).
+mv_at(X,t)    :- dm(_,X,t).
+mv_at(Y,t)    :- mv_at(X,t), holds(contained(X,Y),t-1).
 cut_at(Y,t)   :- occurs(A,t), schema_effect(A,add,divided(Y)).
 near(X,Y,t-1) :- p(on_top(X,Y),t-1).
 near(X,Y,t-1) :- p(contained(X,Y),t-1).
-% out_of(Y,t): at t something leaves the container Y (what A3 reads when Y is cut)
-out_of(Y,t)   :- moving(A,X,t), holds(contained(Y,X),t-1), not moving(A,Y,t).
-would_move(A,X,t-1) :- occurs(A,t), t > 1, schema_effect(A,add,moved(X)).
-would_move(A,Y,t-1) :- would_move(A,X,t-1), holds(contained(X,Y),t-2).
-move_clash(A,t-1) :- would_move(A,X,t-1), mv_at(X,t-1).
-move_clash(A,t-1) :- would_move(A,X,t-1), near(X,Y,t-2), mv_at(Y,t-1).
-move_clash(A,t-1) :- would_move(A,X,t-1), near(Y,X,t-2), mv_at(Y,t-1).
-move_clash(A,t-1) :- would_move(A,X,t-1), cut_at(Y,t-1), holds(contained(Y,X),t-2), not would_move(A,Y,t-1).
+out_of(Y,t)   :- mv_at(X,t), holds(contained(Y,X),t-1), not mv_at(Y,t).
+co_ride(X,Y,t) :- p(on_top(X,Y),t-1), holds(contained(W,X),t-1), holds(contained(W,Y),t-1), mv_at(W,t).
+hot0(X,t-1)   :- mv_at(X,t-1).
+hot0(X,t-1)   :- near(X,Y,t-2), mv_at(Y,t-1).
+hot0(X,t-1)   :- near(Y,X,t-2), mv_at(Y,t-1).
+hot0(X,t-1)   :- cut_at(Y,t-1), holds(contained(Y,X),t-2).
+hot(X,t-1)    :- hot0(X,t-1).
+hot(X,t-1)    :- holds(contained(X,Y),t-2), hot0(Y,t-1).
+move_clash(A,t-1) :- occurs(A,t), t > 1, schema_effect(A,add,moved(X)), hot(X,t-1).
 move_clash(A,t-1) :- occurs(A,t), t > 1, schema_effect(A,add,divided(Y)), out_of(Y,t-1).
 
 #program seq(t).
@@ -63,10 +66,10 @@ used_kind(N,t) :- occurs(A,t), kind(A,N).
 :- used_kind(N,t), used_kind(M,t), N < M, not commuting(N,M).
 :- lexicon_kind(N), not commuting(N,N), #count { A : occurs(A,t), kind(A,N) } > 1.
 :- occurs(A,t), bare_act(A), #count { B : occurs(B,t), act(B), not body_act(B,_,_) } > 1.
-% (P5) Moves that interact object by object (move_clash above) do not share a step (with one
-% mover per object, more than one action moving X or Y means two actions move them).
-:- object(X), #count { A : moving(A,X,t) } > 1.
-:- near(X,Y,t-1), #count { A : moving(A,X,t); A : moving(A,Y,t) } > 1.
+% (P5) Moves that interact object by object (above) do not share a step.
+:- object(X), #count { A : dm(A,X,t) } > 1.
+:- dm(_,X,t), holds(contained(X,Y),t-1), dm(_,Y,t), X != Y.
+:- p(on_top(X,Y),t-1), mv_at(X,t), mv_at(Y,t), not co_ride(X,Y,t).
 :- cut_at(Y,t), out_of(Y,t).
 % (P4) A patient that must rest (pinned/2, body.toml's patient_unheld) is not taken or let go in
 % the step that acts on it.

@@ -175,3 +175,23 @@ def test_a_swap_that_is_no_better_is_not_suggested(capsys):
     # two foods: neither order is well-kinded, so the clash is named without a suggestion
     code, _, err = run(capsys, "plan", "--objects", "knife,cucumber,tomato", "--goal", "contained(cucumber,tomato)")
     assert code == 1 and "cucumber is a food, not a container" in err and "did you mean" not in err
+
+
+# ----------------------------------------------------------------- names that read as variables
+
+def test_a_goal_variable_named_after_a_declared_object_means_that_object(kitchen, capsys):
+    r = plan(kitchen, "divided(o5)", objects=["knife", "o5", "cucumber"], actions=["cut"])
+    assert r.actions[0][-1].endswith(",o5)") and r.objects == ("cucumber", "knife", "o5")   # o5 itself is cut
+    r = plan(kitchen, "on_top(x1,plate) & divided(x1)", objects=["x1", "knife", "plate"], actions=["put_on_top", "cut"])
+    assert "put_on_top(x1,plate)" in r.actions[0] and any(a.endswith(",x1)") for a in r.actions[0])
+    code, out, _ = run(capsys, "plan", "--objects", "knife,o5", "--goal", "divided(o5)", "--json")
+    assert code == 0 and json.loads(out)["commands"][-1] == "Cut(knife, o5)"
+
+
+def test_any_other_free_goal_variable_is_an_error_pointing_to_exists(kitchen, capsys):
+    with pytest.raises(ReasoningError, match=r"'x1' reads as a variable .*write 'exists x1\.…' for any object"):
+        plan(kitchen, "divided(x1)", objects=["knife", "cucumber"])
+    code, out, err = run(capsys, "plan", "--objects", "knife,cucumber", "--goal", "divided(x1) & divided(cucumber)")
+    assert code == 2 and out == "" and "'x1' reads as a variable" in err and len(err.strip().splitlines()) == 1
+    # the existential is how "any object" is written, and it still plans over every object
+    assert plan(kitchen, "exists x1.divided(x1)", objects=["knife", "cucumber"], actions=["cut"]).steps == 2
