@@ -42,10 +42,6 @@ def _bench_problems():
     return out
 
 
-RIDERS = ("known disagreement: lifting an object lifts what stands on or in it (the box in the ball), "
-          "which the planner does not know; its plan cuts the box with the ball that carries it")
-
-
 def _axioms_problems():
     """The planning problems of tests/axioms/test_planner.py (its kitchen domain)."""
     import importlib.util
@@ -60,8 +56,7 @@ def _axioms_problems():
         ("axioms cut", kitchen, "divided(cucumber)", (), ("knife", "cucumber"), ["cut"]),
         ("axioms four facts", kitchen, "divided(cucumber) & on_top(cucumber,plate) & moved(knife) & -connected(cup,bowl)",
          ("on_top(cup,bowl)",), ("knife",), None),
-        pytest.param("axioms A3", kitchen, "divided(ball) & divided(box)", ("contained(box,ball)",), ("knife",), ["cut"],
-                     marks=pytest.mark.xfail(strict=True, reason=RIDERS)),
+        ("axioms A3", kitchen, "divided(ball) & divided(box)", ("contained(box,ball)",), ("knife",), ["cut"]),
         ("axioms three cuts", kitchen, "divided(apple) & divided(pear)", (), ("knife", "cleaver"), ["cut"]),
     ]
 
