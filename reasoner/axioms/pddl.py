@@ -249,7 +249,8 @@ def _adl(domain, schemas, preds, objs, init_atoms, dnf, name) -> tuple[str, str]
     if domain.commonsense and any(a.pred == "moved" for s in schemas for a in s.adds):   # move_ends_support
         deletable = sorted(set(deletable) | {"on_top", "contained"})
     decls = ["(holding ?h - hand ?o - thing)", "(free ?h - hand)", "(held ?o - thing)", "(bad)",
-             "(inside ?a - thing ?b - thing)", "(above ?a - thing ?b - thing)"]
+             "(inside ?a - thing ?b - thing)", "(above ?a - thing ?b - thing)",
+             "(rides ?a - thing ?b - thing)", "(carried ?a - thing)"]
     decls += [_decl(p, n, "p_") for p, n in preds.items()] + [_decl(p, n) for p, n in preds.items()]
     decls += [_decl(p, preds[p], "del_") for p in deletable]
     kind_decls, kind_init = pddl_kinds(domain.kinds, schemas, objs)   # affordances: static kind_K predicates
@@ -273,6 +274,8 @@ def _adl(domain, schemas, preds, objs, init_atoms, dnf, name) -> tuple[str, str]
             "  (:derived (above ?a - thing ?b - thing) (exists (?c - thing) (and (above ?a ?c) (on_top ?c ?b))))",
             "  (:derived (bad) (exists (?a - thing) (inside ?a ?a)))",
             "  (:derived (bad) (exists (?a - thing) (above ?a ?a)))"]
+    riders = _riders(preds)
+    derived += riders
     for p in deletable:  # an effect the axioms contradict: deleted at this step, yet derived
         names, params = _params(preds[p])
         args = "".join(" " + x for x in names)
@@ -283,7 +286,8 @@ def _adl(domain, schemas, preds, objs, init_atoms, dnf, name) -> tuple[str, str]
         clear.append(f"(forall ({params}) (not (del_{p}{''.join(' ' + x for x in names)})))")
     acts = [
         "  (:action grasp :parameters (?h - hand ?o - thing)\n"
-        "    :precondition (and (not (bad)) (free ?h) (not (held ?o)))\n"
+        "    :precondition (and (not (bad)) (free ?h) (not (held ?o))"
+        + (" (not (carried ?o))" if riders else "") + ")\n"   # body.toml: object_uncarried
         f"    :effect (and (holding ?h ?o) (held ?o) (not (free ?h)) {' '.join(clear)}))",
         "  (:action ungrasp :parameters (?h - hand ?o - thing)\n"
         "    :precondition (and (not (bad)) (holding ?h ?o))\n"
@@ -294,6 +298,7 @@ def _adl(domain, schemas, preds, objs, init_atoms, dnf, name) -> tuple[str, str]
         pre += [f"(not (held {_v(s.params[1])}))"] if _pinned(s) else []   # body.toml: patient_unheld
         pre += [f"(not (= {_v(a)} {_v(b)}))" for i, a in enumerate(s.params) for b in s.params[i + 1:]]
         pre += pddl_kind_preconditions(domain.kinds, s, _v)
+        pre += _rider_preconditions(s) if riders else []
         eff = list(clear)
         eff += [_atom(a, "p_") for a in s.adds]
         for d in s.dels:
@@ -360,6 +365,30 @@ def _support_ends(schema) -> list[str]:
     contained = (f"(forall (?sa ?sb - thing) (when (and (p_contained ?sb ?sa) {moves('?sa')} (not {moves('?sb')})"
                  f"{kept('contained', '?sb', '?sa')}) (and (not (p_contained ?sb ?sa)) (del_contained ?sb ?sa))))")
     return [on_top, contained]
+
+
+def _riders(preds) -> list[str]:
+    """Lifting carries what stands on or in a thing (body.toml: object_uncarried,
+    patient_off_tool, patient_uncarried) as derived predicates: ``rides a b`` (a stands on or in
+    b, up a stack: on_top(a,b) or contained(b,a), transitively) and ``carried a`` (a rides on
+    something a hand holds). None when the domain has neither on_top nor contained."""
+    base = (["(on_top ?a ?b)"] if "on_top" in preds else []) + (["(contained ?b ?a)"] if "contained" in preds else [])
+    if not base:
+        return []
+    return [f"  (:derived (rides ?a - thing ?b - thing) {b})" for b in base] + [
+        "  (:derived (rides ?a - thing ?b - thing) (exists (?c - thing) (and (rides ?a ?c) (rides ?c ?b))))",
+        "  (:derived (carried ?a - thing) (exists (?c - thing) (and (held ?c) (rides ?a ?c))))"]
+
+
+def _rider_preconditions(schema) -> list[str]:
+    """The body model's rider conditions of an action ``A(tool, patient)``."""
+    from .body import body_model
+    if len(schema.params) != 2:
+        return []
+    needs = body_model().for_action(schema.name).needs
+    tool, patient = _v(schema.params[0]), _v(schema.params[1])
+    return ([f"(not (rides {patient} {tool}))"] if "patient_off_tool" in needs else []) + \
+           ([f"(not (carried {patient}))"] if "patient_uncarried" in needs else [])
 
 
 def _pinned(schema) -> bool:

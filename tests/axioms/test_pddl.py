@@ -124,6 +124,21 @@ def test_axioms_through_fast_downward_hand_picked(domain, tmp_path):
     assert replay(domain, [asp_action(s) for s in theirs], init).holds(goal) == [{}]
 
 
+def test_riders_through_fast_downward(domain, tmp_path):
+    """Lifting carries what stands on a thing (body.toml's rider conditions) in the export too:
+    with the lid on the pot, the pot cannot push the lid off (it lifts it), so FD's optimum is
+    ours, 4 (another thing pushes the lid off), not 3 (grasp pot, push(pot,lid), hide(pot,egg))."""
+    if not fast_downward():
+        pytest.skip("up-fast-downward is not installed")
+    init, goal, objects = ["on_top(lid,pot)"], "-on_top(lid,pot) & contained(pot,egg)", ["lid", "pot", "egg", "bowl"]
+    ours = plan(domain, goal, init=init, objects=objects, optimal=True)
+    write_pddl(tmp_path, domain, goal, init=init, objects=objects)
+    theirs = run_fd(tmp_path, "astar(blind())")
+    assert len(theirs) == ours.steps == 4, theirs
+    assert "(push pot lid)" not in theirs
+    assert replay(domain, [asp_action(s) for s in theirs], init).holds(goal) == [{}]
+
+
 def test_export_refusals(domain):
     with pytest.raises(ReasoningError, match="strips flavour has no derived"):
         to_pddl(domain, "divided(ball)", flavour="strips")
