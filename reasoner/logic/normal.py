@@ -139,6 +139,51 @@ def _fresh(x: str, inscope: dict, avoid: set) -> str:
     return f"{stem}{i}"
 
 
+def _whnf(t: Term, env: dict, steps: int, max_steps: int) -> tuple:
+    """Weak head normal form of ``t`` in ``env``: unwind the spine, its arguments made closures
+    (a variable or constant shared, never wrapped), and contract head redexes, counting β-steps
+    against ``max_steps``. Returns ``(the term it stopped at, its env, the arguments last first,
+    steps)``. Both machines below use it."""
+    args: list = []
+    while True:
+        tt = type(t)
+        if tt is App:
+            a = t.arg
+            ta = type(a)
+            if ta is Var:
+                v = env.get(a.name)
+                args.append(a if v is None else v)  # share, never wrap a variable
+            elif ta is Const:
+                args.append(a)
+            else:
+                args.append(_Closure(a, env))
+            t = t.fn
+        elif tt is Var:
+            v = env.get(t.name)
+            if v is None:
+                break
+            if type(v) is _Closure:
+                if v.nf is not None:
+                    t, env = v.nf, _EMPTY
+                else:
+                    t, env = v.term, v.env
+            else:
+                t, env = v, _EMPTY
+                if type(t) is Var:
+                    break
+        elif tt is Lam and args:
+            env = dict(env)
+            while type(t) is Lam and args:
+                env[t.var.name] = args.pop()
+                t = t.body
+                steps += 1
+            if steps > max_steps:
+                raise _too_many_steps(max_steps)
+        else:
+            break
+    return t, env, args, steps
+
+
 def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
     """The same machine as ``_normalize`` (same order of evaluation, same closures and memo, same
     names, same counts against the bounds), written as a recursive function: Python's own call
@@ -149,7 +194,7 @@ def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
     inscope: dict[str, int] = {}
     avoid = None   # the input's free names, computed when a binder is first read back
     steps = built = 0
-    Closure, empty = _Closure, _EMPTY
+    Closure = _Closure
     new, set_fn, set_arg, set_hash, set_size = object.__new__, _APP_FN, _APP_ARG, _HASH, _SIZE
 
     def nf(t, env, depth):
@@ -221,44 +266,8 @@ def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
                 r = mk_app(h, a)
                 built += count
                 break
-            args: list = []
-            # weak head normal form: unwind the spine, contract head redexes
-            while True:
-                tt = type(t)
-                if tt is App:
-                    a = t.arg
-                    ta = type(a)
-                    if ta is Var:
-                        v = env.get(a.name)
-                        args.append(a if v is None else v)  # share, never wrap a variable
-                    elif ta is Const:
-                        args.append(a)
-                    else:
-                        args.append(Closure(a, env))
-                    t = t.fn
-                elif tt is Var:
-                    v = env.get(t.name)
-                    if v is None:
-                        break
-                    if type(v) is Closure:
-                        if v.nf is not None:
-                            t, env = v.nf, empty
-                        else:
-                            t, env = v.term, v.env
-                    else:
-                        t, env = v, empty
-                        if type(t) is Var:
-                            break
-                elif tt is Lam and args:
-                    env = dict(env)
-                    while type(t) is Lam and args:
-                        env[t.var.name] = args.pop()
-                        t = t.body
-                        steps += 1
-                    if steps > max_steps:
-                        raise _too_many_steps(max_steps)
-                else:
-                    break
+            t, env, args, steps = _whnf(t, env, steps, max_steps)
+            tt = type(t)
             if tt is Var or tt is Const:
                 head = t
             elif tt is Not:
@@ -367,44 +376,7 @@ def _normalize(term: Term, max_steps: int, max_size: int) -> Term:
         code = task[0]
         if code == _EVAL:
             t, env = task[1], task[2]
-            args: list = []
-            # weak head normal form: unwind the spine, contract head redexes
-            while True:
-                tt = type(t)
-                if tt is App:
-                    a = t.arg
-                    ta = type(a)
-                    if ta is Var:
-                        v = env.get(a.name)
-                        args.append(a if v is None else v)  # share, never wrap a variable
-                    elif ta is Const:
-                        args.append(a)
-                    else:
-                        args.append(_Closure(a, env))
-                    t = t.fn
-                elif tt is Var:
-                    v = env.get(t.name)
-                    if v is None:
-                        break
-                    if type(v) is _Closure:
-                        if v.nf is not None:
-                            t, env = v.nf, _EMPTY
-                        else:
-                            t, env = v.term, v.env
-                    else:
-                        t, env = v, _EMPTY
-                        if type(t) is Var:
-                            break
-                elif tt is Lam and args:
-                    env = dict(env)
-                    while type(t) is Lam and args:
-                        env[t.var.name] = args.pop()
-                        t = t.body
-                        steps += 1
-                    if steps > max_steps:
-                        raise _too_many_steps(max_steps)
-                else:
-                    break
+            t, env, args, steps = _whnf(t, env, steps, max_steps)
             tt = type(t)
             if args:
                 if (tt is Var or tt is Const) and not any(type(c) is _Closure for c in args):
