@@ -111,10 +111,12 @@ def read_sequence(text: str, source: str, lexicon):
         return []
     first = lines[0][1]
     records = None
-    if _is_plan(text, first):
+    if _COMMAND.match(first) or first == "{":   # command lines, or a plan file's JSON over lines
         return _plan_observations(text, source, lexicon)
     if first.startswith("{"):
         head = load_json(first, source, line=lines[0][0], full_text=text, error=ReasoningError)
+        if isinstance(head, dict) and "commands" in head:   # mirror plan --json
+            return _plan_observations(text, source, lexicon)
         if isinstance(head, dict) and ("semantics" in head or "parses" in head):
             records = []
             for lineno, line in lines:
@@ -137,13 +139,6 @@ def read_sequence(text: str, source: str, lexicon):
 
 # a robot command: a capitalised name and its arguments (meanings' predicates are lower case)
 _COMMAND = re.compile(r"[A-Z][A-Za-z0-9_]*\s*\(")
-
-
-def _is_plan(text: str, first: str) -> bool:
-    """A plan: its first line is a command, or the text is a JSON object with a "commands" list."""
-    if _COMMAND.match(first):
-        return True
-    return first.startswith("{") and '"commands"' in text
 
 
 def _plan_observations(text: str, source: str, lexicon):

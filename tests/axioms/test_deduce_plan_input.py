@@ -37,3 +37,18 @@ def test_deduce_bad_command_is_located(tmp_path):
     r = run("deduce", str(f))
     assert r.returncode == 2 and r.stdout == "" and "Traceback" not in r.stderr
     assert str(f) in r.stderr and "Cut(knife)" in r.stderr
+
+
+def test_deduce_reads_a_plan_file_over_lines_and_semantics_naming_commands(tmp_path):
+    """A pretty-printed plan file is a plan; a semantics record that merely mentions "commands"
+    is read as semantics."""
+    f = tmp_path / "p.json"
+    f.write_text(json.dumps({"commands": ["Grasp_PoS(LeftHand, knife)", "Cut(knife, tomato)"]}, indent=2))
+    r = run("deduce", str(f), "--json")
+    assert r.returncode == 0, r.stderr
+    assert "divided(tomato)" in json.loads(r.stdout)["final"]
+    g = tmp_path / "s.jsonl"
+    g.write_text(json.dumps({"semantics": "cut(knife,tomato) -> divided(tomato)", "note": "commands"}) + "\n")
+    r = run("deduce", str(g), "--json")
+    assert r.returncode == 0, r.stderr
+    assert "divided(tomato)" in json.loads(r.stdout)["final"]
