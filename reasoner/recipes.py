@@ -29,9 +29,13 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .errors import MirrorError, PlanningError
 from .fileio import read_text
+
+if TYPE_CHECKING:
+    from .observations import Triplet
 
 __all__ = ["NextAction", "Recipe", "RecipeError", "RecipeStep", "next_actions", "read_recipe", "recipe_from_text",
            "store_recipes"]
@@ -225,8 +229,9 @@ def store_recipes(bank_path, recipes) -> Path:
 @dataclass(frozen=True)
 class NextAction:
     """What followed a sequence of observations in the tree bank: the triplet, how often, its
-    share of all continuations, and the episodes it came from."""
-    triplet: str
+    share of all continuations, and the episodes it came from (``str(triplet)`` is
+    ``"Subject Action Patient"``)."""
+    triplet: Triplet
     count: int
     probability: float
     episodes: tuple[str, ...]
@@ -237,16 +242,20 @@ def next_actions(bank, done) -> tuple[NextAction, ...]:
     observations ``done`` (triplets, or ``"Subject Action Patient"`` strings; compared without
     case), most frequent first. Empty ``done``: how episodes begin."""
     from .observations import Triplet
+    from .streams import parse_triplet_line
 
-    def key(t) -> tuple[str, str, str]:
+    def key(t: Triplet) -> tuple[str, str, str]:
+        return t.subject.lower(), t.action.lower(), t.patient.lower()
+
+    def triplet(t) -> Triplet:
         if isinstance(t, Triplet):
-            return t.subject.lower(), t.action.lower(), t.patient.lower()
-        parts = str(t).split()
-        if len(parts) != 3:
-            raise RecipeError(f"{t!r} is not a triplet 'Subject Action Patient'")
-        return parts[0].lower(), parts[1].lower(), parts[2].lower()
+            return t
+        try:
+            return parse_triplet_line(str(t))
+        except MirrorError as exc:
+            raise RecipeError(f"{t!r} is not a triplet 'Subject Action Patient': {exc.message}") from None
 
-    want = [key(t) for t in done]
+    want = [key(triplet(t)) for t in done]
     counts: dict = {}
     for ep in bank.episodes:
         seq = ep.triplets()
@@ -254,10 +263,10 @@ def next_actions(bank, done) -> tuple[NextAction, ...]:
         for i in (range(len(want), len(seq)) if want else range(min(1, len(seq)))):
             if keys[i - len(want):i] == want:
                 nxt = seq[i]
-                row = counts.setdefault(f"{nxt.subject} {nxt.action} {nxt.patient}", [0, []])
+                row = counts.setdefault(Triplet(subject=nxt.subject, action=nxt.action, patient=nxt.patient), [0, []])
                 row[0] += 1
                 if ep.name not in row[1]:
                     row[1].append(ep.name)
     total = sum(c for c, _ in counts.values())
     return tuple(NextAction(t, c, c / total, tuple(eps))
-                 for t, (c, eps) in sorted(counts.items(), key=lambda kv: (-kv[1][0], kv[0])))
+                 for t, (c, eps) in sorted(counts.items(), key=lambda kv: (-kv[1][0], str(kv[0]))))

@@ -14,6 +14,7 @@ from reasoner.cli import main
 from reasoner.errors import PlanningError
 from reasoner.instruct import InstructionError
 from reasoner.macfg import read_treebank
+from reasoner.observations import Triplet
 from reasoner.recipes import (
     RecipeError,
     next_actions,
@@ -122,7 +123,8 @@ def test_stored_with_observed_episodes_and_next_action_queries(mind, tmp_path):
     assert back.names() == observed + ["tomato_salad"]
     assert back["tomato_salad"].entries == r.episode.entries
     after = next_actions(back, ["LeftHand Grasp Knife"])
-    by = {a.triplet: a for a in after}
+    by = {str(a.triplet): a for a in after}
+    assert all(isinstance(a.triplet, Triplet) for a in after)
     assert "knife Cut tomato" in by and by["knife Cut tomato"].episodes == ("tomato_salad",)
     assert any("eggplant" in a.episodes for a in after)        # an observed episode answers too
     assert sum(a.probability for a in after) == pytest.approx(1.0)
