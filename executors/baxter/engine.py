@@ -92,9 +92,12 @@ def hand_for(side: str, mirror: bool) -> Hand:
 
 
 def body_state(world: World, mirror: bool = False) -> BodyState:
-    """What the hands have in an executor world, as the body model (``body.toml``) sees it."""
+    """What the hands have in an executor world, as the body model (``body.toml``) sees it:
+    what each gripper holds, what each open hand rests on, and what each arm carries along
+    with what it holds (what stood on or in it when the gripper closed, what its tool picked up)."""
     return BodyState.of({hand_for(s, mirror): h.obj for s, h in world.held.items()},
-                        {hand_for(s, mirror): o for s, o in world.resting.items()})
+                        {hand_for(s, mirror): o for s, o in world.resting.items()},
+                        {hand_for(s, mirror): [o for o, _ in items] for s, items in world.attached.items() if items})
 
 
 def effector_for(cmd: Command) -> str:

@@ -133,3 +133,25 @@ def test_the_executor_refuses_what_the_body_model_refuses(robot):
         assert body_state(world) == state, cmd
     assert refused == ["Grasp_PrS(LeftHand, tofu)", "Grasp_PrS(RightHand, knife)", "Cut(tofu, knife)",
                        "Push(knife, tofu)", "Ungrasp(RightHand, knife)"]
+
+
+def test_body_state_carries_what_stands_on_the_held_object(robot):
+    """The executor's world tells the body model what an arm carries along (riders attached when
+    its gripper closed), so its refusals are the body model's for riders too."""
+    from reasoner.axioms.body import body_model
+    from reasoner.observations import Command, Hand
+    scene = plan_scene(["plate", "cup"], on=[("cup", "plate")])
+    engine = Engine(robot, scene, load_motions())
+    world = initial_world(scene)
+    assert body_state(world).carries == ()
+    grasp = Command.parse("Grasp_PoS(LeftHand, plate)")
+    world = SimBackend().perform(engine, world, engine.plan(world, grasp)).world
+    state = body_state(world)
+    assert state.carries == ((Hand.LEFT, "cup"),) and state.carrier("cup") is Hand.LEFT
+    assert state == body_model().apply(body_state(initial_world(scene)), grasp, riders=["cup"])
+    take = Command.parse("Grasp_PrS(RightHand, cup)")
+    reason = body_model().check(state, take)
+    assert reason is not None
+    with pytest.raises(Refusal) as err:
+        engine.plan(world, take)
+    assert str(err.value) == reason
