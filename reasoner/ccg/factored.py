@@ -17,7 +17,7 @@ every slot-free construction.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import permutations
 
 from ..logic import Const, Term, constant_names, rename_constants
@@ -25,10 +25,10 @@ from ..logic.types import BasicType, FunctionType
 from ..spf.logical_form import rename_bound
 from ..spf.types import constant_type, decode_constant
 from .category import Category
-from .lexicon import LexicalEntry
+from .lexicon import LexicalEntry, Lexicon, check_pickle_version, pickle_version
 
 __all__ = ["FIXED", "Lexeme", "Template", "FactoredLexicon", "factor", "instantiate",
-           "slot_constants", "shape"]
+           "as_factored", "slot_constants", "shape"]
 
 FIXED = frozenset({"argmax", "argmin", "count", "exists", "sum", "the", "forall", "equals",
                    "true", ">", "<", "=", "a", "not", "and", "or"})
@@ -110,12 +110,42 @@ def instantiate(lexeme: Lexeme, template: Template, origin: str | None = None) -
                         parts=(lexeme, template))
 
 
-class FactoredLexicon:
-    """Lexemes × templates, plus slot-free entries kept whole. Immutable: ``with_*`` copy.
-    ``phrase(words)`` and ``longest`` are the :class:`~reasoner.ccg.lexicon.Lexicon` interface
-    a beam chart reads (each word tuple's entries are built once and cached)."""
+def _whole(e: LexicalEntry, template: Template, origin: str | None) -> LexicalEntry:
+    """A slot-free entry kept whole: its template's meaning, the template as its factor."""
+    return LexicalEntry(e.word, e.category, template.meaning, provenance=origin, parts=(template,))
 
-    def __init__(self, lexemes=(), templates=(), fixed=()):
+
+def as_factored(entries, origin: str) -> list[LexicalEntry]:
+    """``entries`` in factored form, each marked ``origin``: an entry with slots as its
+    lexeme × template (features: entry, lexeme, template), a slot-free one whole (features:
+    entry, template)."""
+    out = []
+    for e in entries:
+        lx, t = factor(e)
+        f = instantiate(lx, t, origin) if t.shapes else _whole(e, t, origin)
+        if f is not None:
+            out.append(f)
+    return out
+
+
+#: What a factored lexicon reads from its base :class:`~reasoner.ccg.lexicon.Lexicon`.
+_SETTINGS = frozenset({"rules", "starts", "atom_types", "unary", "rule_weights", "rule_weight",
+                       "generators", "generated", "kinds", "generalize", "types", "source"})
+
+
+class FactoredLexicon:
+    """A view of a :class:`~reasoner.ccg.lexicon.Lexicon` that adds lexemes × templates.
+
+    ``base`` is an ordinary lexicon: its settings (combinators, unary rules, start categories,
+    atom types, generators, ``generalize``) are this lexicon's, and its entries are the
+    slot-free ones kept whole; every lexeme pairs with every template of its shape. It reads as
+    a lexicon does — ``phrase(words)`` and ``longest`` (what a chart reads), ``entries``,
+    ``entries_for(word)``, ``lookup``, ``in``, the settings, ``to_text``/``save`` (of
+    :meth:`as_lexicon`, every entry written out), pickling with the version stamp — and is
+    immutable: ``with_entries`` copies. Each word tuple's entries are built once and cached."""
+
+    def __init__(self, lexemes=(), templates=(), fixed=(), *, base: Lexicon | None = None):
+        base = Lexicon() if base is None else base
         self.lexemes: dict[tuple, dict[Lexeme, None]] = {}
         for lx in lexemes:
             self.lexemes.setdefault(lx.words, {})[lx] = None
@@ -123,15 +153,25 @@ class FactoredLexicon:
         for t in templates:
             if t.shapes:
                 self.templates.setdefault(t.shapes, {})[t] = None
-        self.fixed: dict[tuple, dict[LexicalEntry, None]] = {}
-        for e in fixed:
-            self.fixed.setdefault(e.words, {})[e] = None
-        self.longest = max([len(k) for k in self.lexemes] + [len(k) for k in self.fixed] + [1])
+        fixed = tuple(e for e in dict.fromkeys(fixed) if e not in base)
+        self.base = replace(base, entries=base.entries + fixed) if fixed else base
+        self.longest = self._longest()
         self._cache: dict[tuple, tuple[LexicalEntry, ...]] = {}
 
+    def _longest(self) -> int:
+        return max([len(k) for k in self.lexemes] + [self.base.longest, 1])
+
+    def __getattr__(self, name):
+        if name in _SETTINGS:
+            return getattr(self.base, name)
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
     @classmethod
-    def from_entries(cls, entries) -> "FactoredLexicon":
-        return cls().with_entries(*entries)
+    def from_entries(cls, entries, base: Lexicon | None = None) -> "FactoredLexicon":
+        """The factored lexicon of ``entries`` (and of ``base``'s entries), with ``base``'s
+        settings (default: an empty ``Lexicon()``'s)."""
+        base = Lexicon() if base is None else base
+        return cls(base=replace(base, entries=())).with_entries(*base.entries, *entries)
 
     def lexeme_set(self):
         return {lx for d in self.lexemes.values() for lx in d}
@@ -140,7 +180,7 @@ class FactoredLexicon:
         return {t for d in self.templates.values() for t in d}
 
     def fixed_set(self):
-        return {e for d in self.fixed.values() for e in d}
+        return set(self.base.entries)
 
     def with_entries(self, *entries: LexicalEntry, origin: str | None = None) -> "FactoredLexicon":
         """A copy that also holds ``entries`` (factored; slot-free ones kept whole)."""
@@ -149,8 +189,7 @@ class FactoredLexicon:
         for e in entries:
             lx, t = factor(e)
             if not t.shapes:
-                whole = LexicalEntry(e.word, e.category, t.meaning, provenance=e.provenance or origin,
-                                     parts=(t,))
+                whole = _whole(e, t, e.provenance or origin)
                 if whole not in fixed:
                     fixed.add(whole)
                     new_f.append(whole)
@@ -163,26 +202,26 @@ class FactoredLexicon:
                 new_t.append(t)
         if not (new_l or new_t or new_f):
             return self
-        out = FactoredLexicon()
+        out = FactoredLexicon(base=replace(self.base, entries=self.base.entries + tuple(new_f))
+                              if new_f else self.base)
         out.lexemes = {k: dict(v) for k, v in self.lexemes.items()}
         for lx in new_l:
             out.lexemes.setdefault(lx.words, {})[lx] = None
         out.templates = {k: dict(v) for k, v in self.templates.items()}
         for t in new_t:
             out.templates.setdefault(t.shapes, {})[t] = None
-        out.fixed = {k: dict(v) for k, v in self.fixed.items()}
-        for e in new_f:
-            out.fixed.setdefault(e.words, {})[e] = None
-        out.longest = max([len(k) for k in out.lexemes] + [len(k) for k in out.fixed] + [1])
+        out.longest = out._longest()
         if not new_t:   # only new word tuples change: keep the other cached lookups
             changed = {lx.words for lx in new_l} | {e.words for e in new_f}
             out._cache = {k: v for k, v in self._cache.items() if k not in changed}
         return out
 
     def phrase(self, words: tuple[str, ...]) -> tuple[LexicalEntry, ...]:
+        """The entries spanning exactly the tokens ``words``: the base's (slot-free) ones,
+        then each lexeme of ``words`` with each template of its shape."""
         hit = self._cache.get(words)
         if hit is None:
-            out: dict[LexicalEntry, None] = dict.fromkeys(self.fixed.get(words, ()))
+            out: dict[LexicalEntry, None] = dict.fromkeys(self.base.phrase(words))
             for lx in self.lexemes.get(words, ()):
                 for t in self.templates.get(lexeme_shapes(lx), ()):
                     e = instantiate(lx, t)
@@ -194,10 +233,64 @@ class FactoredLexicon:
     @property
     def entries(self) -> tuple[LexicalEntry, ...]:
         """Every entry (each word tuple's lexemes × templates, and the slot-free entries)."""
-        return tuple(e for k in sorted(set(self.lexemes) | set(self.fixed)) for e in self.phrase(k))
+        keys = set(self.lexemes) | {e.words for e in self.base.entries}
+        return tuple(e for k in sorted(keys) for e in self.phrase(k))
 
-    def __contains__(self, e: LexicalEntry) -> bool:
-        return e in self.phrase(e.words)
+    @property
+    def words(self) -> list[str]:
+        return sorted({" ".join(k) for k in self.lexemes} | set(self.base.words))
+
+    def __contains__(self, e) -> bool:
+        words = getattr(e, "words", None)
+        return words is not None and e in self.phrase(words)
+
+    def entries_for(self, word_or_lexemes, origin: str = "factored"):
+        """For a word (a str): its entries, as :meth:`Lexicon.entries_for` gives them (exact
+        spelling first, else the base's case-insensitive match). For lexemes: every entry they
+        make with the known templates (GENLEX's candidates), marked ``origin``."""
+        if isinstance(word_or_lexemes, str):
+            return self.phrase(tuple(word_or_lexemes.split(" "))) or \
+                self.base.entries_for(word_or_lexemes)
+        out = []
+        for lx in word_or_lexemes:
+            for t in self.templates.get(lexeme_shapes(lx), ()):
+                e = instantiate(lx, t, origin)
+                if e is not None:
+                    out.append(e)
+        return out
+
+    def lookup(self, token: str) -> tuple[LexicalEntry, ...]:
+        """Entries for a token as :meth:`Lexicon.lookup` finds them: its factored and slot-free
+        entries, else the base's generators or ``generalize`` directive, else
+        ``CCGParseError``."""
+        return self.phrase((token,)) or self.base.lookup(token)
+
+    def as_lexicon(self) -> Lexicon:
+        """The ordinary lexicon of every entry, with the base's settings."""
+        return replace(self.base, entries=self.entries)
+
+    def to_text(self) -> str:
+        return self.as_lexicon().to_text()
+
+    def save(self, path):
+        return self.as_lexicon().save(path)
+
+    def __reduce__(self):
+        """Pickles with the version that wrote it; one of another version is a clear error."""
+        return (_unpickle_factored, (pickle_version(), self.base,
+                                     tuple(lx for d in self.lexemes.values() for lx in d),
+                                     tuple(t for d in self.templates.values() for t in d)))
+
+    def __eq__(self, other):
+        return isinstance(other, FactoredLexicon) and self.base == other.base and \
+            self.lexeme_set() == other.lexeme_set() and self.template_set() == other.template_set()
+
+    def __hash__(self):
+        return hash((self.base, frozenset(self.lexeme_set()), frozenset(self.template_set())))
+
+    def __repr__(self):
+        return (f"FactoredLexicon({len(self.lexeme_set())} lexemes, {len(self.template_set())} "
+                f"templates, {len(self.base.entries)} slot-free entries)")
 
     def knows(self, lexeme: Lexeme) -> bool:
         return lexeme in self.lexemes.get(lexeme.words, ())
@@ -219,12 +312,7 @@ class FactoredLexicon:
                         out.append(lx)
         return out
 
-    def entries_for(self, lexemes, origin: str = "factored") -> list[LexicalEntry]:
-        """Every entry the given lexemes make with the known templates."""
-        out = []
-        for lx in lexemes:
-            for t in self.templates.get(lexeme_shapes(lx), ()):
-                e = instantiate(lx, t, origin)
-                if e is not None:
-                    out.append(e)
-        return out
+
+def _unpickle_factored(version: str, base: Lexicon, lexemes, templates) -> FactoredLexicon:
+    check_pickle_version(version, "factored lexicon", "re-learn it")
+    return FactoredLexicon(lexemes, templates, base=base)

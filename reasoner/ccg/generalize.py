@@ -19,18 +19,20 @@ For each token without a written entry:
 :func:`parse_generalised` parses with the extended lexicon and reports the generalised entries
 its best derivation used.
 
-A beam chart's learner (:mod:`.online`, GeoQuery) borrows instead (:class:`Borrower`): an
-unseen word ("adjoin", "metropolis") takes the entries of its WordNet relatives the lexicon
-knows: other inflections of its base forms ("adjoins" → "adjoin"), then the lemmas sharing a
-synset with it ("adjoin" → "border", "metropolis" → "city"), each single-word entry copied at
-its relative's weight less a cost.
+A beam chart's learner (:mod:`.online`, GeoQuery) borrows instead (:class:`Borrower`, through
+:func:`borrowed`): an unseen word ("adjoin", "metropolis") takes the entries of its WordNet
+relatives the lexicon knows: other inflections of its base forms ("adjoins" → "adjoin"), then
+the lemmas sharing a synset with it ("adjoin" → "border", "metropolis" → "city"), each
+single-word entry copied at its relative's weight less a cost. (GeoQuery's meanings are typed
+domain constants, not the word itself, so the renaming of the first kind finds nothing there.)
 
 Where users parse, a lexicon's ``generalize wordnet`` directive (written by ``mirror learn``)
 makes ``Lexicon.lookup`` call :func:`generalised_entries` for a token with neither an entry nor
 a generator, so ``mirror parse``, ``Mind.observe``, the REPL and ``mirror evaluate`` all
 generalise; each entry made carries its ``provenance``, and :func:`generalised` lists those a
 derivation used. Without WordNet installed the directive warns once
-(:class:`GeneralizationWarning`) and unknown words are errors.
+(:class:`GeneralizationWarning`) and unknown words are errors; a beam model's borrowing warns
+the same way, once per process for both, and skips unseen words.
 """
 from __future__ import annotations
 
@@ -46,7 +48,7 @@ from .lexicon import LexicalEntry, Lexicon
 
 __all__ = ["Generalisation", "GeneralizationWarning", "generalise", "generalise_word",
            "generalised", "generalised_entries", "is_generalised", "parse_generalised",
-           "similarity", "Borrower"]
+           "similarity", "Borrower", "borrowed"]
 
 
 @dataclass(frozen=True)
@@ -160,9 +162,11 @@ class GeneralizationWarning(UserWarning):
 _UNAVAILABLE: dict = {}    # resource key -> the reason, warned about once per process
 
 
-def _resource(name: str):
-    """The resource a ``generalize NAME`` directive names, or None (warned once) when it is
-    not available."""
+def _resource(name: str, what: str = "the lexicon's 'generalize wordnet'",
+              consequence: str = "words with no entry are errors"):
+    """The resource a ``generalize NAME`` directive (or a beam model's WordNet borrowing)
+    names, or None when it is not available: warned once per process and resource (``what``
+    needs it; ``consequence``). The one place that opens WordNet for generalisation."""
     if name != "wordnet":
         return None
     import os
@@ -175,9 +179,8 @@ def _resource(name: str):
         return open_wordnet()
     except (WordNetError, OSError) as exc:
         _UNAVAILABLE[key] = str(exc)
-        warnings.warn(f"mirror: warning: the lexicon's 'generalize wordnet' needs WordNet, which "
-                      f"is not available ({exc}); words with no entry are errors",
-                      GeneralizationWarning, stacklevel=4)
+        warnings.warn(f"mirror: warning: {what} needs WordNet, which is not available ({exc}); "
+                      f"{consequence}", GeneralizationWarning, stacklevel=4)
         return None
 
 
@@ -254,8 +257,7 @@ class Borrower:
     ``weights``: feature → weight, as a beam chart scores entries."""
 
     def __init__(self, lexicon, weights: dict, wordnet=None, cost: float = 1.0):
-        from ..wordnet import WordNet
-        self.wn = wordnet or WordNet()
+        self.wn = _wordnet(wordnet)
         self.lexicon, self.weights, self.cost = lexicon, weights, cost
         phrases = dict.fromkeys(e.words for e in lexicon.entries)
         self.covered = {w for words in phrases for w in words}
@@ -301,3 +303,21 @@ class Borrower:
                     if score > weights.get(b, float("-inf")):
                         weights[b] = score
         return list(weights), weights
+
+
+def borrowed(model, tokens) -> tuple[list[LexicalEntry], dict]:
+    """A beam model's WordNet borrowing for ``tokens`` (:class:`.online.Model`: anything with
+    ``lexicon``, ``weights``, ``settings.wordnet``, ``settings.wordnet_cost`` and a ``borrower``
+    slot): the borrowed entries, in the order first borrowed, and their weights (empty when
+    nothing is borrowed or ``settings.wordnet`` is off). The :class:`Borrower` is built on first
+    need and kept in ``model.borrower``; without a WordNet database that is warned once per
+    process (as for a lexicon's ``generalize wordnet``), ``model.borrower`` becomes False and
+    unseen words are skipped."""
+    if not model.settings.wordnet:
+        return [], {}
+    if model.borrower is None:
+        wn = _resource("wordnet", "WordNet borrowing for unseen words (Settings.wordnet)",
+                       "unseen words are skipped (Settings.wordnet=False: no WordNet)")
+        model.borrower = (Borrower(model.lexicon, model.weights, wn,
+                                   cost=model.settings.wordnet_cost) if wn is not None else False)
+    return model.borrower.borrow(tokens) if model.borrower else ([], {})

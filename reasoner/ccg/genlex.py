@@ -44,7 +44,7 @@ from .lexicon import LexicalEntry, Lexicon
 from .pccg import derivations
 
 __all__ = ["GenlexResult", "genlex", "split_seed", "unknown_tokens", "inverse_genlex",
-           "template_genlex", "is_identity",
+           "template_genlex", "is_identity", "slashes", "openers", "candidates", "KINDS",
            "MAX_DERIVATIONS", "MAX_SPLITS", "MAX_PROPOSALS"]
 
 MAX_DERIVATIONS = 64
@@ -312,3 +312,64 @@ def inverse_genlex(lexicon, tokens, target: Term, weights: dict, *, max_words: i
     for r in roots:
         go(0, len(tokens), parse_category(r), target, depth)
     return list(out)
+
+
+# ============================================================================ the on-line proposals
+
+#: The GENLEX kinds tried in turn for each ``Settings.genlex`` of the on-line learner
+#: (:mod:`.online`): the first whose candidates let the constrained parse reach the target wins.
+KINDS = {"inverse": ("inverse",), "template": ("template",),
+         "inverse+template": ("inverse", "inverse|template"),
+         "factored": ("factored", "inverse", "template")}
+
+
+def slashes(cat) -> int:
+    """How many slashes a category has (``(S\\NP)/NP``: 2)."""
+    return 0 if cat.is_atom else 1 + slashes(cat.result) + slashes(cat.arg)
+
+
+def openers(tokens, heads, max_words: int) -> list[LexicalEntry]:
+    """The seed's constant-free sentence heads ``heads`` ((category, meaning) pairs, such as
+    ``show :- S/N : λf.f``) for the first one to ``max_words`` tokens: "name", "give me",
+    "can you tell me" open a sentence."""
+    return [LexicalEntry(" ".join(tokens[:j]), cat, m, provenance="opener")
+            for j in range(1, min(len(tokens), max_words) + 1) for cat, m in heads]
+
+
+def candidates(kind: str, lex, ex, weights, s, factored: bool, memo: dict, heads=(),
+               typed=None, unary=(), *, templates, rules) -> list[LexicalEntry]:
+    """The on-line learner's GENLEX entries of one ``kind`` (see :data:`KINDS`) for one
+    example ``ex`` (``tokens``, ``semantics``): ``inverse`` (:func:`inverse_genlex` over the
+    beam chart of ``lex`` with ``rules``, ``typed``, ``unary``; categories of at most
+    ``s.max_slashes`` slashes), ``template`` (:func:`template_genlex` over
+    ``templates(meaning)``, the data's templates), ``inverse|template`` (both, and the sentence
+    ``heads`` as :func:`openers`), ``factored`` (new lexemes of a factored ``lex``
+    with its templates). ``s``: the learner's settings (``max_words``, ``max_slashes``,
+    ``inverse_depth``, ``roots``); ``factored``: give the entries in factored form
+    (:func:`.factored.as_factored`); ``memo``: kind → entries, for this example."""
+    if kind in memo:
+        return memo[kind]
+    if kind == "inverse|template":   # both at once: one word by a split, another by a template
+        out = (candidates("inverse", lex, ex, weights, s, factored, memo, typed=typed,
+                          unary=unary, templates=templates, rules=rules)
+               + candidates("template", lex, ex, weights, s, factored, memo,
+                            templates=templates, rules=rules)
+               + openers(ex.tokens, heads, s.max_words))
+    elif kind == "factored":
+        out = lex.entries_for(lex.candidate_lexemes(ex.tokens, ex.semantics, s.max_words))
+    else:
+        if kind == "template":
+            cands = template_genlex(ex.tokens, templates(ex.semantics), s.max_words)
+        else:
+            cands = [e for e in inverse_genlex(lex, ex.tokens, ex.semantics, weights,
+                                               max_words=s.max_words, depth=s.inverse_depth,
+                                               typed=typed, unary=unary, rules=rules,
+                                               roots=tuple(s.roots.split()))
+                     if slashes(e.category) <= s.max_slashes]
+        if factored:
+            from .factored import as_factored   # late: it reads the GeoQuery adapter (spf)
+            out = as_factored(cands, kind)
+        else:
+            out = cands
+    memo[kind] = out
+    return out
