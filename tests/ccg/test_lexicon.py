@@ -167,3 +167,15 @@ def test_bad_input_is_a_mirror_error(tmp_path):
         Lexicon.from_text("combinators > < >Q\n")
     with pytest.raises(ParseError):
         Lexicon.from_text("knife N knife\n")
+
+
+def test_typed_constants_with_an_at_sign_round_trip():
+    """GeoQuery's typed constants are written name@type (river@Lr_tR): an '@' not followed by
+    a number is part of the semantics, so a learned GeoQuery lexicon reads back from its text."""
+    text = ("rivers := N : river@Lr_tR @ 1.5\n"
+            "big := N/N : \\f x.(f(x) & major@Llo_tR(x)) @-0.5\n"
+            "small := N/N : \\f.f @ .25\n")
+    lex = Lexicon.from_text(text)
+    assert [(str(e.semantics), e.weight) for e in lex.entries] == [
+        ("river@Lr_tR", 1.5), (r"\f x.(f(x) & major@Llo_tR(x))", -0.5), (r"\f.f", 0.25)]
+    assert Lexicon.from_text(lex.to_text()) == lex
