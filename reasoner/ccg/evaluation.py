@@ -76,8 +76,17 @@ def summary(outcomes) -> dict:
             "generalised_examples": len(gen), "generalised_exact": sum(o.exact for o in gen)}
 
 
+USAGE = "mirror evaluate LEXICON TEST.jsonl [--json] [--all] [--no-generalize]"
+
+
+class _Arguments(argparse.ArgumentParser):
+    def error(self, message):
+        """Bad arguments: one line (a ``ValidationError``), not argparse's usage and exit."""
+        raise ValidationError(f"{message}; usage: {USAGE}")
+
+
 def main(argv) -> int:
-    p = argparse.ArgumentParser(prog="mirror evaluate",
+    p = _Arguments(prog="mirror evaluate",
                                 description="Evaluate a lexicon on annotated JSONL test data "
                                             "(exit 0 when every example parsed, 1 otherwise).")
     p.add_argument("lexicon", help="a .ccg or NLTK-notation lexicon file (e.g. from 'mirror learn')")
@@ -88,10 +97,7 @@ def main(argv) -> int:
                    help="ignore the lexicon's 'generalize' directive: an unknown word fails its example")
     try:
         args = p.parse_args(argv)
-    except SystemExit as exc:
-        if exc.code:
-            raise ValidationError("usage: mirror evaluate LEXICON TEST.jsonl [--json] [--all] "
-                                  "[--no-generalize]") from None
+    except SystemExit:   # --help, printed
         return 0
     lex = Lexicon.load(args.lexicon)
     examples = read_examples(args.test)

@@ -45,3 +45,19 @@ def test_bad_input_exits_2(capsys, tmp_path):
 def test_no_parse_exits_1(capsys):
     assert main(["parse", "-l", SEED, "knife knife"]) == 1
     assert "no parse" in capsys.readouterr().out
+
+
+def test_evaluate_with_bad_arguments_says_one_line(capsys, tmp_path):
+    """mirror evaluate's own arguments: a missing or unknown one is one error line naming it
+    and the usage (was: argparse's usage, its error, then a second error line)."""
+    test = tmp_path / "t.jsonl"
+    test.write_text('{"tokens": ["knife", "cut", "cucumber"], '
+                    '"semantics": "cut(knife,cucumber) -> divided(cucumber)"}\n')
+    for argv, what in ((["evaluate", SEED], "the following arguments are required: test"),
+                       (["evaluate", SEED, str(test), "--bogus"], "unrecognized arguments: --bogus")):
+        assert main(argv) == 2
+        out, err = capsys.readouterr()
+        assert out == "" and len(err.strip().splitlines()) == 1, err
+        assert what in err and "usage: mirror evaluate LEXICON TEST.jsonl" in err
+    assert main(["evaluate", SEED, str(test)]) == 0
+    assert "exact match (α-equivalence): 1/1" in capsys.readouterr().out
