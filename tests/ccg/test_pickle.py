@@ -39,13 +39,17 @@ def test_an_entry_pickles_with_fresh_type_variables():
     assert str(parse(pickle.loads(pickle.dumps(lex)), "id thing", k=1)[0].semantics) == "thing"
 
 
-def test_a_lexicon_pickled_by_another_version_names_both(monkeypatch):
-    lex = Lexicon.from_text(POLY)
+def unpickling_another_version(value, monkeypatch) -> str:
+    """The error message of loading ``value`` as pickled by lexicon pickle format 0."""
     monkeypatch.setattr(lexicon_module, "PICKLE_FORMAT", 0)
-    old = pickle.dumps(lex)
+    old = pickle.dumps(value)
     monkeypatch.undo()
     with pytest.raises(LexiconError) as info:
         pickle.loads(old)
-    msg = info.value.message
+    return info.value.message
+
+
+def test_a_lexicon_pickled_by_another_version_names_both(monkeypatch):
+    msg = unpickling_another_version(Lexicon.from_text(POLY), monkeypatch)
     assert "lexicon pickle format 0" in msg and f"lexicon pickle format {lexicon_module.PICKLE_FORMAT}" in msg
     assert "re-learn it" in msg

@@ -16,10 +16,11 @@ from reasoner.ccg.factored import FactoredLexicon, as_factored
 from reasoner.ccg.generalize import GeneralizationWarning, borrowed
 from reasoner.ccg.lexicon import LexicalEntry, Lexicon
 from reasoner.ccg.online import Model, Settings
-from reasoner.errors import CCGParseError, LexiconError
+from reasoner.errors import CCGParseError
 from reasoner.spf import TypeHierarchy, read_examples, read_lexicon, read_logical_form
 from reasoner.spf.templates import templates as geo_templates
 
+from ..test_pickle import unpickling_another_version
 from .conftest import wordnet_or_skip
 from .test_online import SEED, TRAIN, TYPES
 
@@ -172,11 +173,6 @@ def test_a_factored_lexicon_pickles_the_same_and_names_both_versions(monkeypatch
     back = pickle.loads(pickle.dumps(lex))
     assert back == lex and back is not lex
     assert _full(back.entries) == _full(lex.entries)         # the same entries, the same order
-    monkeypatch.setattr(lexicon_module, "PICKLE_FORMAT", 0)
-    old = pickle.dumps(lex)
-    monkeypatch.undo()
-    with pytest.raises(LexiconError) as info:
-        pickle.loads(old)
-    msg = info.value.message
+    msg = unpickling_another_version(lex, monkeypatch)
     assert "lexicon pickle format 0" in msg and "re-learn it" in msg
     assert f"lexicon pickle format {lexicon_module.PICKLE_FORMAT}" in msg
