@@ -57,6 +57,13 @@ def evaluate(lexicon: Lexicon, examples, *, wordnet=None, generalize: bool = Tru
             out.append(Outcome(ex.id, ex.tokens, str(ex.semantics), None, False, False, (), "no parse"))
             continue
         got = parses[0].semantics
+        if got is None:    # entries without semantics (a seed's template-less generator)
+            bare = sorted({leaf.word for leaf in parses[0].derivation.leaves()
+                           if leaf.entry is not None and leaf.entry.semantics is None})
+            out.append(Outcome(ex.id, ex.tokens, str(ex.semantics), None, False, False, (),
+                               "the best parse has no meaning (no semantics for "
+                               + ", ".join(repr(w) for w in bare) + ")"))
+            continue
         exact = logic.alpha_equivalent(got, ex.semantics)
         equiv = exact or logic.equivalent(got, ex.semantics)
         gen = tuple(f"{e.word}: {e.provenance}: {e}" for e in parses[0].generalised)

@@ -61,3 +61,23 @@ def test_evaluate_with_bad_arguments_says_one_line(capsys, tmp_path):
         assert what in err and "usage: mirror evaluate LEXICON TEST.jsonl" in err
     assert main(["evaluate", SEED, str(test)]) == 0
     assert "exact match (α-equivalence): 1/1" in capsys.readouterr().out
+
+
+def test_evaluate_a_parse_without_meaning_is_an_error_of_its_example(capsys, tmp_path):
+    """A lexicon keeping a template-less generator (a learning seed's 'an unknown word may be
+    an action') parses an unseen verb to no meaning: that example fails with the reason, the
+    others are still scored (was: AttributeError from the α-equivalence of None)."""
+    lex = tmp_path / "L.ccg"
+    lex.write_text("type N : e\ntype NP : e\ntype AP : t\nstart AP\nunary N => NP\n"
+                   "knife := N : knife\ncucumber := N : cucumber\n"
+                   "cut := (AP\\NP)/NP : \\y.\\x.cut(x,y) -> divided(y)\n"
+                   "generator /[a-z]+/ := (AP\\NP)/NP\n")
+    test = tmp_path / "t.jsonl"
+    test.write_text('{"id": "a", "tokens": ["knife", "cut", "cucumber"], '
+                    '"semantics": "cut(knife,cucumber) -> divided(cucumber)"}\n'
+                    '{"id": "b", "tokens": ["knife", "dice", "cucumber"], '
+                    '"semantics": "dice(knife,cucumber) -> divided(cucumber)"}\n')
+    assert main(["evaluate", str(lex), str(test)]) == 1
+    out = capsys.readouterr().out
+    assert "coverage: 1/2" in out and "exact match (α-equivalence): 1/2" in out
+    assert "b knife dice cucumber: expected" in out and "the best parse has no meaning (no semantics for 'dice')" in out
