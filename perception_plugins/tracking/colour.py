@@ -15,7 +15,7 @@ import numpy as np
 from reasoner.errors import PerceptionError
 
 __all__ = ["HSV_BINS", "DEPTH_BINS", "bin_image", "n_bins", "ellipse_histogram", "mask_histogram",
-           "batch_histograms", "bhattacharyya", "hue_saturation", "ColourModel", "DISC"]
+           "batch_histograms", "batch_similarity", "bhattacharyya", "hue_saturation", "ColourModel", "DISC"]
 
 HSV_BINS = (8, 8, 4)
 DEPTH_BINS = 8
@@ -59,16 +59,43 @@ def bin_image(image: np.ndarray, depth: np.ndarray | None = None,
     return b
 
 
-def batch_histograms(bins: np.ndarray, ellipses: np.ndarray, nb: int) -> np.ndarray:
-    """Kernel-weighted histograms of many ellipses ``(x, y, hx, hy)`` rows: shape (N, nb), rows sum to 1."""
+_DISC_K64: dict[int, np.ndarray] = {}
+
+
+def _disc_weights(n: int) -> np.ndarray:
+    """The kernel weights of ``n`` ellipses' pattern points, flat (float64, as ``bincount`` wants)."""
+    k = _DISC_K64.get(n)
+    if k is None:
+        k = np.tile(_DISC_K.astype(np.float64), n)
+        k.setflags(write=False)
+        if len(_DISC_K64) < 16:     # a few sample-set sizes recur (the tracker's N, a fixation's)
+            _DISC_K64[n] = k
+    return k
+
+
+def _batch_counts(bins: np.ndarray, ellipses: np.ndarray, nb: int) -> np.ndarray:
+    """Unnormalised kernel-weighted histograms of the ellipses' pattern points, (N, nb) float64."""
     h, w = bins.shape
     e = np.asarray(ellipses, np.float32)
     xs = np.clip((e[:, 0:1] + e[:, 2:3] * DISC[None, :, 0]).astype(np.int32), 0, w - 1)
     ys = np.clip((e[:, 1:2] + e[:, 3:4] * DISC[None, :, 1]).astype(np.int32), 0, h - 1)
     idx = bins[ys, xs] + (np.arange(len(e), dtype=np.int32) * nb)[:, None]
-    hist = np.bincount(idx.ravel(), weights=np.broadcast_to(_DISC_K, idx.shape).ravel(),
-                       minlength=len(e) * nb).reshape(len(e), nb)
-    return hist / hist.sum(axis=1, keepdims=True)
+    return np.bincount(idx.ravel(), weights=_disc_weights(len(e)), minlength=len(e) * nb).reshape(len(e), nb)
+
+
+def batch_histograms(bins: np.ndarray, ellipses: np.ndarray, nb: int) -> np.ndarray:
+    """Kernel-weighted histograms of many ellipses ``(x, y, hx, hy)`` rows: shape (N, nb), rows sum to 1."""
+    hist = _batch_counts(bins, ellipses, nb)
+    hist /= hist.sum(axis=1, keepdims=True)
+    return hist
+
+
+def batch_similarity(bins: np.ndarray, ellipses: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """``bhattacharyya(batch_histograms(bins, ellipses, len(q)), q)`` (the same numbers) without
+    the copies: the histograms are normalised and square-rooted in place."""
+    hist = batch_histograms(bins, ellipses, len(q))
+    np.sqrt(hist, out=hist)         # the histograms are ≥ 0: bhattacharyya's clip changes nothing
+    return hist @ np.sqrt(np.clip(q, 0, None))
 
 
 def ellipse_histogram(bins: np.ndarray, centre, axes, nb: int) -> np.ndarray:

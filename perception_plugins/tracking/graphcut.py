@@ -17,13 +17,12 @@ from dataclasses import dataclass
 import cv2
 import maxflow
 import numpy as np
-from scipy import ndimage
 
 from reasoner.errors import PerceptionError
 
 from ..attention.torque import colour_gradient
 
-__all__ = ["CutParams", "probabilistic_edges", "cut_window", "graph_cut"]
+__all__ = ["CutParams", "probabilistic_edges", "cut_window", "fill_holes", "graph_cut"]
 
 _RIGHT = np.array([[0, 0, 0], [0, 0, 1], [0, 0, 0]])
 _DOWN = np.array([[0, 0, 0], [0, 0, 0], [0, 1, 0]])
@@ -51,6 +50,16 @@ def probabilistic_edges(image: np.ndarray, low: float = 30, high: float = 170, b
     return np.where(edges, np.clip((mag - low) / (high - low), 0.0, 1.0), 0.0).astype(np.float32)
 
 
+def fill_holes(mask: np.ndarray) -> np.ndarray:
+    """``scipy.ndimage.binary_fill_holes`` (background not 4-connected to the border becomes
+    inside), by one flood fill from a one-pixel frame of background around the mask."""
+    h, w = mask.shape
+    bg = np.ones((h + 2, w + 2), np.uint8)
+    bg[1:-1, 1:-1] = ~mask
+    cv2.floodFill(bg, None, (0, 0), 2, flags=4)
+    return bg[1:-1, 1:-1] != 2
+
+
 def cut_window(size: tuple[int, int], centre, extent, margin: float = 1.6, min_half: int = 6):
     """The window (x0, y0, x1, y1) of half-size ``margin·extent`` around ``centre``, clipped."""
     w, h = size
@@ -75,11 +84,14 @@ def graph_cut(edges: np.ndarray, points: np.ndarray, weights: np.ndarray, centre
     ww, wh = x1 - x0, y1 - y0
     step = max(1, int(np.ceil(np.sqrt(ww * wh / max(params.max_nodes, 16)))))
     gh, gw = -(-wh // step), -(-ww // step)
-    pad = np.zeros((gh * step, gw * step), np.float32)
-    pad[:wh, :ww] = edges[y0:y1, x0:x1]
-    pb = pad.reshape(gh, step, gw, step).max(axis=(1, 3))
-    gy, gx = np.mgrid[0:gh, 0:gw].astype(np.float32)
-    px, py = x0 + (gx + 0.5) * step, y0 + (gy + 0.5) * step
+    if step == 1:
+        pb = edges[y0:y1, x0:x1]
+    else:   # max-pooled over step×step cells (rows, then columns: contiguous reductions)
+        pad = np.zeros((gh * step, gw * step), np.float32)
+        pad[:wh, :ww] = edges[y0:y1, x0:x1]
+        pb = pad.reshape(gh, step, gw * step).max(axis=1).reshape(gh, gw, step).max(axis=2)
+    px = x0 + (np.arange(gw, dtype=np.float32) + 0.5) * step             # cell centres, 1×gw
+    py = y0 + (np.arange(gh, dtype=np.float32)[:, None] + 0.5) * step    # and gh×1
     R = np.maximum(np.hypot(px - centre[0], py - centre[1]), 1.0)
     ie = pb / R
     ie_r = np.zeros_like(ie)
@@ -89,13 +101,15 @@ def graph_cut(edges: np.ndarray, points: np.ndarray, weights: np.ndarray, centre
     scale = params.lam * step
     v_r = (np.exp(-params.eta * ie_r) + params.k) * scale
     v_d = (np.exp(-params.eta * ie_d) + params.k) * scale
-    src = np.zeros((gh, gw), np.float64)
     pts = np.asarray(points, np.float32)
-    if len(pts):
+    if len(pts):    # the seeds' weights summed per cell (in order, as np.add.at would)
         ix = ((pts[:, 0] - x0) // step).astype(np.int64)
         iy = ((pts[:, 1] - y0) // step).astype(np.int64)
         ok = (ix >= 0) & (ix < gw) & (iy >= 0) & (iy < gh)
-        np.add.at(src, (iy[ok], ix[ok]), np.asarray(weights, np.float64)[ok])
+        src = np.bincount(iy[ok] * gw + ix[ok], weights=np.asarray(weights, np.float64)[ok],
+                          minlength=gh * gw).reshape(gh, gw)
+    else:
+        src = np.zeros((gh, gw), np.float64)
     sink = np.zeros((gh, gw), np.float64)
     if y0 > 0 or frame_border:
         sink[0, :] = params.border_weight
@@ -113,7 +127,7 @@ def graph_cut(edges: np.ndarray, points: np.ndarray, weights: np.ndarray, centre
     g.maxflow()
     inside = ~g.get_grid_segments(ids)
     if params.fill_holes and inside.any():
-        inside = ndimage.binary_fill_holes(inside)
+        inside = fill_holes(inside)
     if step > 1:
         inside = np.repeat(np.repeat(inside, step, axis=0), step, axis=1)
     return inside[:wh, :ww]

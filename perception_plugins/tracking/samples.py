@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .colour import batch_histograms, bhattacharyya
+from .colour import batch_similarity
 
 __all__ = ["X", "Y", "VX", "VY", "HX", "HY", "VHX", "VHY", "init_samples", "samples_in_mask", "select", "propagate",
            "observe", "transition_matrix"]
@@ -95,9 +95,7 @@ def propagate(rng: np.random.Generator, samples: np.ndarray, size: tuple[int, in
 
 def observe(samples: np.ndarray, bins: np.ndarray, model_hist: np.ndarray, sigma: float = 0.2):
     """Bhattacharyya ρ of every sample and the normalised weights π (returns ``(rho, pi)``)."""
-    nb = len(model_hist)
-    hists = batch_histograms(bins, samples[:, [X, Y, HX, HY]], nb)
-    rho = np.clip(bhattacharyya(hists, model_hist), 0.0, 1.0)
+    rho = np.clip(batch_similarity(bins, samples[:, [X, Y, HX, HY]], model_hist), 0.0, 1.0)
     pi = np.exp(-(1.0 - rho) / (2 * sigma * sigma)) / (np.sqrt(2 * np.pi) * sigma)
     total = pi.sum()
     pi = pi / total if total > 0 else np.full(len(pi), 1.0 / len(pi))
