@@ -24,6 +24,7 @@ __all__ = [
     "parse_robot_grasp", "Belief", "Triplet", "VisualSentence", "ConsequenceKind", "Consequence",
     "Command", "Plan", "Observation", "Episode", "CommandResult", "ExecutionReport",
     "json_schemas", "validation_message", "parse_observation", "json_kind", "json_text",
+    "belief_from_json", "visual_sentence_from_json",
 ]
 
 _FROZEN = ConfigDict(frozen=True, extra="forbid")
@@ -252,9 +253,7 @@ class Belief(BaseModel):
             return {label: (p[label] / peak) / total for label in sorted(p)}
         if total <= 0:
             raise ValueError("belief has zero total mass")
-        if abs(total - 1.0) <= 1e-9:  # already normalised: keep the values exactly (lossless JSON round trip)
-            return {label: float(p[label]) for label in sorted(p)}
-        return {label: p[label] / total for label in sorted(p)}
+        return _normalised(p, total)
 
     def __hash__(self) -> int:
         return hash(tuple(self.p.items()))
@@ -297,7 +296,72 @@ class Belief(BaseModel):
 
 
 _JSON_NUMBERS = frozenset({float, int})
+_FLOAT = frozenset({float})
 _STR = frozenset({str})
+_EXACT_INT = 2 ** 53   # an int up to this size is the float of the same value
+
+
+def _normalised(p: dict[str, float], total: float) -> dict[str, float]:
+    """``p`` (float masses, checked, summing to the positive finite ``total``) with its labels
+    sorted and its masses divided by the total; already normalised (within 1e-9), the masses are
+    kept exactly (a lossless JSON round trip)."""
+    labels = list(p)
+    if labels != sorted(labels):   # JSON written by a Belief is in order already
+        p = {label: p[label] for label in sorted(labels)}
+    if abs(total - 1.0) <= 1e-9:
+        return dict(p)
+    return {label: mass / total for label, mass in p.items()}
+
+
+_new, _set = object.__new__, object.__setattr__
+
+
+def _construct(cls: type, state: dict, fields_set: set):
+    """An instance of the pydantic model ``cls`` holding ``state`` (every field, in declaration
+    order, each value already what validation makes of it), set as ``model_construct`` sets a
+    model's state but without its per-field default handling. Only for values checked here."""
+    obj = _new(cls)
+    _set(obj, "__dict__", state)
+    _set(obj, "__pydantic_fields_set__", fields_set)
+    _set(obj, "__pydantic_extra__", None)
+    _set(obj, "__pydantic_private__", None)
+    return obj
+
+
+_P = frozenset({"p"})
+
+
+def belief_from_json(p: Any) -> Belief:
+    """``Belief(p)`` for a decoded JSON value: the same value and the same errors.
+
+    A plainly valid mapping (non-empty string labels, finite non-negative numbers with a positive
+    sum: what perception and ``model_dump_json`` write) is checked and normalised here, as the
+    validators do, without pydantic's per-call machinery; anything else goes to ``Belief(p)``."""
+    b = _plain_belief(p)
+    return b if b is not None else Belief(p)
+
+
+def _plain_belief(p: Any) -> Belief | None:
+    """The Belief that ``Belief(p)`` makes of a plainly valid mapping ``p``, or None (then
+    ``Belief(p)`` is the judge: it makes the value or raises its error)."""
+    if type(p) is not dict or not p or ("p" in p and len(p) == 1):   # {"p": {...}} is the model's form
+        return None
+    masses = p.values()
+    kinds = set(map(type, masses))
+    if kinds != _FLOAT:   # ints as pydantic makes them floats; a boolean, a string, … are refused there
+        if not kinds <= _JSON_NUMBERS or any(type(m) is int and not -_EXACT_INT <= m <= _EXACT_INT for m in masses):
+            return None
+        p = {label: float(m) for label, m in p.items()}
+        masses = p.values()
+    if not (set(map(type, p)) <= _STR and "" not in p and min(masses) >= 0):
+        return None
+    try:
+        total = math.fsum(masses)
+    except (OverflowError, ValueError):   # finite masses of a sum past 1e308 (scaled there), inf - inf
+        return None
+    if not 0 < total < math.inf:   # a NaN or an infinite mass (NaN compares false), or all zero
+        return None
+    return _construct(Belief, {"p": _normalised(p, total)}, set(_P))
 
 
 def _check_masses(p: dict) -> None:
@@ -316,6 +380,9 @@ def _as_belief(v: Any) -> Any:
     """A belief field's value built here, so that a bad mass is reported under the field's name
     (a nested ``Belief`` raising on its own would lose it)."""
     if isinstance(v, dict):
+        plain = _plain_belief(v)   # the value Belief(v) makes, when v is plainly valid
+        if plain is not None:
+            return plain
         try:
             return Belief(v)
         except ValidationError as exc:
@@ -414,6 +481,44 @@ class VisualSentence(_Spanned):
     def __str__(self) -> str:
         return (f"LeftHand {self.left_grasp.argmax()} {self.left_object.argmax()} "
                 f"{self.action.argmax()} RightHand {self.right_grasp.argmax()} {self.right_object.argmax()}")
+
+
+_SENTENCE_BELIEFS = ("left_grasp", "left_object", "action", "right_grasp", "right_object")
+_SENTENCE_KEYS = frozenset(VisualSentence.model_fields)
+_TYPE = frozenset({"type"})
+
+
+def visual_sentence_from_json(record: dict) -> VisualSentence:
+    """``VisualSentence.model_validate({"type": "visual_sentence", **record})`` for a decoded
+    JSONL record: the same value and the same errors.
+
+    A plainly valid record (five plainly valid beliefs, a span of non-negative ints in order or
+    none, a string id or none, no other field) is checked here once and built without pydantic's
+    per-field validation; anything else goes to ``model_validate``, which makes it or names the
+    problem."""
+    vs = _plain_visual_sentence(record)
+    return vs if vs is not None else VisualSentence.model_validate({"type": "visual_sentence", **record})
+
+
+def _plain_visual_sentence(record: Any) -> VisualSentence | None:
+    if type(record) is not dict or not _SENTENCE_KEYS.issuperset(record):
+        return None
+    get = record.get
+    kind, start, end, ident = get("type", "visual_sentence"), get("start"), get("end"), get("id")
+    if (type(kind) is not str or kind != "visual_sentence"
+            or not (start is None or (type(start) is int and start >= 0))
+            or not (end is None or (type(end) is int and end >= 0))
+            or (start is not None and end is not None and end < start)
+            or not (ident is None or type(ident) is str)):
+        return None
+    state = {"start": start, "end": end, "type": "visual_sentence"}
+    for name in _SENTENCE_BELIEFS:
+        belief = _plain_belief(get(name))
+        if belief is None:
+            return None
+        state[name] = belief
+    state["id"] = ident
+    return _construct(VisualSentence, state, _TYPE.union(record))
 
 
 class ConsequenceKind(str, enum.Enum):

@@ -8,18 +8,36 @@ from __future__ import annotations
 import csv
 import io
 import json
-import re
 import sys
+from collections.abc import Iterable, Iterator
 from pathlib import Path
-from typing import Iterable, Iterator
 
 from .errors import MirrorError, ParseError, ValidationError
 from .fileio import atomic_write, read_text
-from .observations import (Command, Plan, Triplet, VisualSentence, parse_observation)
+from .observations import (
+    Command,
+    Plan,
+    Triplet,
+    VisualSentence,
+    _construct,
+    parse_observation,
+    visual_sentence_from_json,
+)
 
-__all__ = ["parse_triplet_line", "read_triplets", "iter_triplets", "read_visual_sentences",
-           "read_observations", "read_plan", "write_jsonl", "triplets_from_text", "iter_triplets_from_text", "iter_visual_sentences", "sniff_format",
-           "load_json"]
+__all__ = [
+    "iter_triplets",
+    "iter_triplets_from_text",
+    "iter_visual_sentences",
+    "load_json",
+    "parse_triplet_line",
+    "read_observations",
+    "read_plan",
+    "read_triplets",
+    "read_visual_sentences",
+    "sniff_format",
+    "triplets_from_text",
+    "write_jsonl",
+]
 
 
 def parse_triplet_line(line: str, *, source: str | None = None, lineno: int | None = None,
@@ -60,20 +78,12 @@ def parse_triplet_line(line: str, *, source: str | None = None, lineno: int | No
     return _with_span(template, start, end) if template.start != start else template
 
 
-_new, _set = object.__new__, object.__setattr__
-
-
 def _with_span(t: Triplet, start: int | None, end: int | None) -> Triplet:
     """A copy of the validated ``t`` with another span, set as pydantic's ``model_construct`` sets
     a model's state (``model_copy(update=...)`` costs 3x as much, for the same value)."""
-    new = _new(Triplet)
     state = t.__dict__.copy()
     state["start"], state["end"] = start, end
-    _set(new, "__dict__", state)
-    _set(new, "__pydantic_fields_set__", set(t.__pydantic_fields_set__))
-    _set(new, "__pydantic_extra__", None)
-    _set(new, "__pydantic_private__", None)
-    return new
+    return _construct(Triplet, state, set(t.__pydantic_fields_set__))
 
 
 # (subject, action, patient) of text lines -> the Triplet they validated to (bounded)
@@ -126,16 +136,21 @@ try:
     from orjson import loads as _orjson_loads
 except ImportError:  # pragma: no cover - orjson is a dependency; json alone gives the same values
     _orjson_loads = None
-# an integer literal of 19 digits or more, which orjson might read as a float (past 64 bits): a
-# run of 19 digits where JSON lets a number start (after whitespace : , [ - or at the start); a
-# fraction's digits follow '.', an exponent's 'e'; a string's only cost the fast path. (A
-# look-behind or an alternation in the pattern made the search 10x slower.)
-_LONG_INTEGER = re.compile(r"[ \t\n\r:,\[\-][0-9]{19}")
-_LEADING_INTEGER = re.compile(r"[ \t\n\r]*-?[0-9]{19}")
+# an integer literal of 19 digits or more, which orjson might read as a float (past 64 bits),
+# found in the text's shape: each digit a '0', '.' a '.', 'e'/'E' an 'e', any other byte a space
+# (bytes.translate: a table look-up per byte). Such a literal starts the text (after blanks or a
+# '-') or follows a space, ':', ',', '[' or '-', all spaces in the shape, so it shows as a space
+# and 19 zeros or as 19 zeros at the start; a fraction's digits follow '.' or a digit, an
+# exponent's an 'e' (after 'e+'/'e-' they are a space: read by json, harmlessly). Digits in a
+# string cost only the fast path. (The two regular expressions this replaced were slower than
+# orjson's whole parse of a belief record: the search stops at every ':' and ',' of it.)
+_SHAPE = bytes(48 if 48 <= b <= 57 else 46 if b == 46 else 101 if b in (69, 101) else 32 for b in range(256))
+_LONG_RUN = b" " + b"0" * 19
 
 
 def _long_integer(text: str) -> bool:
-    return _LONG_INTEGER.search(text) is not None or _LEADING_INTEGER.match(text) is not None
+    shape = text.encode("utf-8", "surrogatepass").translate(_SHAPE)
+    return _LONG_RUN in shape or shape.startswith(_LONG_RUN[1:])
 
 
 def _lines(text: str, block: int = 1 << 20) -> Iterator[str]:
@@ -239,7 +254,7 @@ def iter_visual_sentences(text: str, source: str = "<text>") -> Iterator[VisualS
     """Visual sentences of JSONL ``text`` one at a time (a long file is never held as a list)."""
     for lineno, record in _jsonl_records(text, source):
         try:
-            yield VisualSentence.model_validate({"type": "visual_sentence", **record})
+            yield visual_sentence_from_json(record)
         except ValidationError as exc:
             raise ValidationError(exc.message, source=source, line=lineno) from None
 
