@@ -11,9 +11,14 @@ Reported: wall and CPU seconds of ``train`` (GENLEX + SGD epochs), their split, 
 and the growth exponent b of time ≈ a·N^b (least squares on log–log). There is no peer: NLTK
 has a CCG parser but no lexicon learner, so no ratio is printed.
 
-Curves: trained on the first k ∈ {1, 2, 4, 8, 15} versions of each action of
-``corpora/maniac/train.jsonl``; exact-match accuracy on the held-out ``test_chains.jsonl``
-(90 triplets) and on the training versions not used (none for k = 15).
+Curves: trained (``learner.train``, the one learner) on the first k ∈ {1, 2, 4, 8, 15} versions
+of each action of ``corpora/maniac/train.jsonl``; coverage, exact match and logical equivalence
+on the held-out ``test_chains.jsonl`` (90 triplets, 21 with verbs training never shows, read
+through the learned lexicon's ``generalize wordnet`` as ``mirror evaluate`` reads them), and
+exact match on the training versions not used (none for k = 15); then the same learner with
+``update="perceptron"`` on all 120 pairs. The MANIAC figures of issue 24 (k = 15: test_chains
+coverage, exact, equivalence; the curve; the perceptron's test_chains figures) end the output
+as lines ``TABLE24<TAB>figure<TAB>value``.
 """
 from __future__ import annotations
 
@@ -105,9 +110,13 @@ def curves() -> None:
     seed = Lexicon.load(CORPUS / "seed-syntax.ccg")
     data = read_examples(CORPUS / "train.jsonl")
     test = read_examples(CORPUS / "test_chains.jsonl")
-    print("learning curve (exact match; held-out = test_chains.jsonl, 90 triplets; "
-          "unused = the training versions not trained on)")
-    print(f"{'versions':>8} {'pairs':>5} {'held-out':>9} {'unused':>12} {'train s':>8}")
+    print("learning curve (learner.train, the one learner: SGD update, 10 epochs; held-out = "
+          "test_chains.jsonl, 90 triplets, parsed as 'mirror evaluate' parses them, unseen "
+          "verbs by the learned lexicon's 'generalize wordnet'; unused = the training versions "
+          "not trained on)")
+    print(f"{'versions':>8} {'pairs':>5} {'coverage':>9} {'exact':>9} {'equiv.':>9} "
+          f"{'general.':>9} {'unused':>12} {'train s':>8}")
+    table = []
     for k in (1, 2, 4, 8, 15):
         used = [e for e in data if int(e.id.rsplit("-", 1)[1]) <= k]
         rest = [e for e in data if int(e.id.rsplit("-", 1)[1]) > k]
@@ -117,7 +126,34 @@ def curves() -> None:
         held = summary(evaluate(lex, test))
         un = summary(evaluate(lex, rest)) if rest else None
         un_s = f"{un['exact']}/{un['examples']}" if un else "-"
-        print(f"{k:>8} {len(used):>5} {held['exact']:>4}/{held['examples']:<4} {un_s:>12} {dt:>8.1f}", flush=True)
+        n = held["examples"]
+        print(f"{k:>8} {len(used):>5} {held['parsed']:>5}/{n:<3} {held['exact']:>5}/{n:<3} "
+              f"{held['equivalent']:>5}/{n:<3} {held['generalised_examples']:>5}/{n:<3} "
+              f"{un_s:>12} {dt:>8.1f}", flush=True)
+        table.append((f"learning curve held-out exact, {k} version(s) ({len(used)} pairs)",
+                      f"{held['exact']}/{n}"))
+        if un is not None:
+            table.append((f"learning curve unused training exact, {k} version(s)",
+                          f"{un['exact']}/{un['examples']}"))
+        if k == 15:
+            table[:0] = [("test_chains coverage", f"{held['parsed']}/{n}"),
+                         ("test_chains exact match", f"{held['exact']}/{n}"),
+                         ("test_chains logical equivalence", f"{held['equivalent']}/{n}"),
+                         ("test_chains with generalised entries",
+                          f"{held['generalised_examples']}/{n} ({held['generalised_exact']} exact)")]
+    t0 = time.perf_counter()      # the same learner with the perceptron update, all 120 pairs
+    lex = train(data, seed, LearnConfig(epochs=10, update="perceptron")).lexicon
+    dt = time.perf_counter() - t0
+    held = summary(evaluate(lex, test))
+    n = held["examples"]
+    print(f"perceptron update (120 pairs, 10 epochs, {dt:.1f} s): coverage {held['parsed']}/{n}, "
+          f"exact {held['exact']}/{n}, equivalence {held['equivalent']}/{n}, generalised "
+          f"{held['generalised_examples']}/{n}", flush=True)
+    table += [("test_chains coverage, perceptron update", f"{held['parsed']}/{n}"),
+              ("test_chains exact match, perceptron update", f"{held['exact']}/{n}"),
+              ("test_chains logical equivalence, perceptron update", f"{held['equivalent']}/{n}")]
+    for figure, value in table:     # the issue-24 table: one line per figure
+        print(f"TABLE24\t{figure}\t{value}")
 
 
 def main() -> None:
