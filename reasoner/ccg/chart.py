@@ -11,6 +11,23 @@ bottom-up for the category items that take part in a complete parse; items that 
 a complete parse contribute nothing to any probability, so they get no meaning
 (``prune=False`` computes them all).
 
+**Normal form.** When the lexicon gives meanings, the chart builds only *normal-form*
+derivations (Eisner 1996): the result of a forward composition ``>B`` is never the primary
+(left) functor of ``>`` or ``>B``, and the result of ``<B`` never the primary (right) functor
+of ``<`` or ``<B``. ``(f >B g) > a`` is then built only as ``f > (g > a)``, ``(f >B g) >B h``
+only as ``f >B (g >B h)``: the same category and, after β-reduction, the same meaning, so the
+set of (category, meaning) items at every root is unchanged (checked by
+``tests/ccg/test_chart_normal_form.py`` against the unconstrained chart and NLTK's). Crossed
+composition is left unconstrained: with slash modes, its right-branching alternative can need
+a crossing that a ``.`` mode forbids. To honour the constraint the chart keeps an item made by
+``>B`` (or ``<B``) apart from an equal item made otherwise (the third part of
+:attr:`Item.key`). The probabilistic model (:mod:`.pccg`) therefore sums over normal-form
+derivations, the standard choice: a composition chain counts once, not once per bracketing.
+Type raising keeps its spurious twin (``a >T`` applied to ``v`` beside ``v`` applied backward
+to ``a``): both are built (that meaning is computed and type checked once). A chart without
+meanings (no entry has one, NLTK-style syntax-only lexicons) keeps every derivation: there
+a derivation *is* the result. ``normal_form=`` of :func:`build_chart` overrides the choice.
+
 Bounds (``ResourceLimitError``, raised as soon as one is passed): ``max_items`` chart items in
 either pass, and ``max_nodes`` λ-term nodes over all the meanings the chart makes (each
 combination's β-normal form, unary and type-raised meanings, counted once when made). The
@@ -21,10 +38,13 @@ bracketing in each cell, each as long as its span, so memory and time follow the
 A multi-word entry (``"new york" := NP``) is a lexical item over its whole span; a token that
 only such an entry covers needs no entry of its own.
 
-The same builder fills a *beam* chart when :class:`ChartPolicy` sets ``beam`` (the on-line
-learner's, :mod:`.online`): Viterbi items with a linear score from a weight dict, the best
+One CKY loop (:func:`_fill`) fills both kinds of chart; a fill policy supplies what differs.
+The exact chart's first pass (:class:`_Categories`) is one policy; the *beam* chart
+(:class:`_Beam`, when :class:`ChartPolicy` sets ``beam``: the on-line learner's,
+:mod:`.online`) is the other: Viterbi items with a linear score from a weight dict, the best
 ``beam`` per span, optional word skipping, a type test on meanings, type-shifting rules and a
-target constraint (see :class:`ChartPolicy`).
+target constraint (see :class:`ChartPolicy`). The beam chart builds every derivation its
+rules allow (no normal form: its items keep only their best derivation anyway).
 """
 from __future__ import annotations
 
@@ -34,7 +54,7 @@ from ..errors import CCGParseError, ResourceLimitError
 from . import semantics as sem
 from . import typecheck as tc
 from .category import substitute, unify
-from .combinators import BINARY_RULES, combine, combine_all, raise_against, expand_rules
+from .combinators import BINARY_RULES, combine, combine_all, expand_rules, raise_against
 from .lexicon import Lexicon, UnaryRule
 
 __all__ = ["Item", "Back", "Chart", "build_chart", "tokenize", "MAX_ITEMS", "MAX_NODES",
@@ -44,7 +64,6 @@ __all__ = ["Item", "Back", "Chart", "build_chart", "tokenize", "MAX_ITEMS", "MAX
 MAX_ITEMS = 500_000
 #: Default bound on the λ-term nodes of all meanings the chart makes (about 200 MB of terms).
 MAX_NODES = 500_000
-
 
 class Back:
     """One way of deriving an item: ``rule`` applied to ``children``, with local features."""
@@ -60,9 +79,11 @@ class Back:
 
 
 class Item:
-    """A chart item: a category with a meaning over the span [start, end)."""
+    """A chart item: a category with a meaning over the span [start, end). ``key`` is
+    ``(category, meaning key, normal-form tag)`` (the tag: 1 when made by ``>B``, 2 by
+    ``<B``, else 0; see the module docstring)."""
 
-    __slots__ = ("cat", "sem", "key", "start", "end", "backs", "index", "bp_keys", "info", "free")
+    __slots__ = ("cat", "sem", "key", "start", "end", "backs", "index", "info", "free")
 
     def __init__(self, cat, term, key, start, end, index, info=None, free=frozenset()):
         self.cat = cat
@@ -72,8 +93,7 @@ class Item:
         self.key = key
         self.start = start
         self.end = end
-        self.backs: list[Back] = []
-        self.bp_keys: set = set()
+        self.backs: list = []
         self.index = index
 
     def __repr__(self):
@@ -82,13 +102,16 @@ class Item:
 
 @dataclass
 class Chart:
-    """The packed chart of one token sequence (``cells[(i, j)]``: key → Item)."""
+    """The packed chart of one token sequence (``cells[(i, j)]``: key → Item). ``ordered``:
+    ``items`` are in dependency order (children before parents), as the meaning pass makes
+    them."""
     tokens: tuple[str, ...]
     lexicon: Lexicon
     rules: tuple[str, ...]
     cells: dict
     items: list
     rejected: int = 0
+    ordered: bool = False
 
     def cell(self, i: int, j: int) -> list[Item]:
         return list(self.cells.get((i, j), {}).values())
@@ -115,12 +138,31 @@ def tokenize(tokens_or_text) -> tuple[str, ...]:
     return tuple(toks)
 
 
-class _Builder:
-    def __init__(self, lexicon: Lexicon, tokens, rules, max_items, syntactic=False,
-                 max_nodes=MAX_NODES):
-        self.syntactic = syntactic
-        self.max_nodes = max_nodes
-        self.nodes = 0
+# ============================================================================ the one CKY loop
+
+def _fill(n: int, policy) -> None:
+    """CKY over ``n`` tokens, shortest spans first: each span gets its lexical items
+    (``policy.open``), the combinations of each split (``policy.pair``; a false return stops
+    the span's splits), then ``policy.close`` (unary rules; the beam's cut)."""
+    for length in range(1, n + 1):
+        for i in range(n - length + 1):
+            j = i + length
+            policy.open(i, j)
+            for k in range(i + 1, j):
+                if policy.pair(i, k, j) is False:
+                    break
+            policy.close(i, j)
+
+
+#: Normal form: the tag of an item made by a rule (Eisner's: forward and backward composition).
+_NF_TAG = {">B": 1, "<B": 2}
+
+
+class _Categories:
+    """The fill policy of the exact chart's first pass: categories only, every derivation in
+    normal form (``normal_form``) or all of them. A back is ``(rule, children, entry)``."""
+
+    def __init__(self, lexicon: Lexicon, tokens, rules, max_items, normal_form=None):
         self.lex = lexicon
         self.tokens = tokens
         self.rules = rules
@@ -128,84 +170,69 @@ class _Builder:
         self.fwd_raise = ">T" in rules
         self.bwd_raise = "<T" in rules
         self.max_items = max_items
-        self.cells: dict = {}
-        self.by_cat: dict = {}
+        self.cells: dict = {}           # span -> {key: Item}
+        self.by_cat: dict = {}          # span -> {category: [Item]}
         self.items: list = []
-        self.rw = lexicon.rule_weight
-        self.sem_memo: dict = {}
-        self.rejected = 0
         self.raised_done: set = set()
+        self.entries = self._lexical_entries()
+        if normal_form is None:         # normal form when there are meanings to keep
+            normal_form = any(e.semantics is not None for es in self.entries.values() for e in es)
+        self.normal_form = normal_form
+        self.tag = _NF_TAG if normal_form else {}
 
-    # -------------------------------------------------------------- item store
-    def made(self, term, i, j):
-        """Count a meaning just made for span [i, j) against the node bound."""
-        if term is None:
-            return term
-        self.nodes += term._size
-        if self.nodes > self.max_nodes:
-            raise ResourceLimitError(
-                f"chart meanings exceed {self.max_nodes:,} λ-term nodes for {len(self.tokens)} "
-                f"tokens (at tokens {i + 1}-{j}): the sentence is too ambiguous; parse a shorter "
-                f"one, restrict the combinators or raise max_nodes")
-        return term
-
-    def _rule_back(self, rule, children, default=0.0):
-        return Back(rule, children, None, ((("rule", rule), 1),), self.rw.get(rule, default))
-
-    def add(self, i, j, cat, term, info, back: Back, free=None, skey=False) -> Item | None:
-        if term is not None and info is None:
-            self.rejected += 1       # an ill-typed meaning
-            return None
-        key = (cat, sem.key(term) if skey is False else skey)
-        cell = self.cells.setdefault((i, j), {})
-        item = cell.get(key)
-        new = item is None
-        if new:
-            if len(self.items) >= self.max_items:
-                raise ResourceLimitError(
-                    f"chart exceeds {self.max_items} items for {len(self.tokens)} tokens; "
-                    f"restrict the combinators or raise max_items")
-            if free is None:
-                free = sem.free_names(term) if term is not None else frozenset()
-            item = Item(cat, term, key, i, j, len(self.items), info, free)
-            cell[key] = item
-            self.items.append(item)
-            self.by_cat.setdefault((i, j), {}).setdefault(cat, []).append(item)
-        bk = (back.rule, tuple(c.index for c in back.children), id(back.entry) if back.entry else None)
-        if bk in item.bp_keys:
-            return item if new else None
-        item.bp_keys.add(bk)
-        item.backs.append(back)
-        return item if new else None
-
-    # -------------------------------------------------------------- phases
-    def lexical(self):
+    def _lexical_entries(self) -> dict:
+        """span -> the entries over it; an unknown token not inside a multi-word entry raises
+        ``CCGParseError``."""
         n = len(self.tokens)
+        out: dict = {}
         covered: set = set()     # tokens inside a multi-word entry
         for length in range(2, min(n, self.lex.longest) + 1):
-            for i in range(0, n - length + 1):
-                for e in self.lex.phrase(self.tokens[i:i + length]):
-                    self._add_entry(i, i + length, e)
+            for i in range(n - length + 1):
+                found = self.lex.phrase(self.tokens[i:i + length])
+                if found:
+                    out[(i, i + length)] = found
                     covered.update(range(i, i + length))
         for i, tok in enumerate(self.tokens):
             try:
-                found = self.lex.lookup(tok)
+                out[(i, i + 1)] = self.lex.lookup(tok)
             except CCGParseError:
                 if i in covered:
                     continue
                 raise
-            for e in found:
-                self._add_entry(i, i + 1, e)
-            self.close_unary(i, i + 1)
+        return out
 
-    def _add_entry(self, i, j, e):
-        feats = tuple((f, 1) for f in e.feats)
-        if self.syntactic:
-            self.add(i, j, e.category, None, None, Back("lex", (), e, feats, e.weight))
-        else:
-            self.add(i, j, e.category, e.semantics, e.type_info, Back("lex", (), e, feats, e.weight))
+    def add(self, i, j, cat, back, tag=0) -> Item | None:
+        """Add a back to the item (span, category, tag); the item when it is new."""
+        key = (cat, None, tag)
+        cell = self.cells.get((i, j))
+        if cell is None:
+            cell = self.cells[(i, j)] = {}
+            self.by_cat[(i, j)] = {}
+        item = cell.get(key)
+        if item is None:
+            if len(self.items) >= self.max_items:
+                raise ResourceLimitError(
+                    f"chart exceeds {self.max_items} items for {len(self.tokens)} tokens; "
+                    f"restrict the combinators or raise max_items")
+            item = cell[key] = Item(cat, None, key, i, j, len(self.items))
+            self.items.append(item)
+            self.by_cat[(i, j)].setdefault(cat, []).append(item)
+            item.backs.append(back)
+            return item
+        item.backs.append(back)
+        return None
 
-    def close_unary(self, i, j):
+    # -------------------------------------------------------------- the policy
+    def open(self, i, j):
+        entries = self.entries.get((i, j))
+        if entries:
+            seen: set = set()
+            for e in entries:
+                if id(e) not in seen:
+                    seen.add(id(e))
+                    self.add(i, j, e.category, ("lex", (), e))
+
+    def close(self, i, j):
         if not self.lex.unary:
             return
         cell = self.cells.get((i, j), {})
@@ -217,17 +244,10 @@ class _Builder:
                 if s is None:
                     continue
                 target = substitute(u.target, s)
-                term = info = None
-                if item.sem is not None:
-                    term = self.made(sem.apply_unary(u.semantics, item.sem), i, j)
-                    info = item.info if u.semantics is None else tc.combine("app<", u.type_info, item.info)
-                key = (target, sem.key(term))
-                existing = cell.get(key)
+                existing = cell.get((target, None, 0))
                 if existing is not None and (existing is item or self._reaches(item, existing)):
                     continue  # would make a unary cycle
-                back = self._rule_back(u.name, (item,), u.weight)
-                back.entry = u
-                new = self.add(i, j, target, term, info, back)
+                new = self.add(i, j, target, (u.name, (item,), u))
                 if new is not None:
                     queue.append(new)
 
@@ -243,26 +263,12 @@ class _Builder:
                 continue
             seen.add(it.index)
             for b in it.backs:
-                if len(b.children) == 1 and b.children[0].start == src.start and b.children[0].end == src.end:
-                    stack.append(b.children[0])
+                kids = b[1]
+                if len(kids) == 1 and kids[0].start == src.start and kids[0].end == src.end:
+                    stack.append(kids[0])
         return False
 
-    def combined(self, op, li, ri, i, j, fcache=None):
-        """The meaning of ``li`` and ``ri`` combined by ``op`` over [i, j), memoised by their
-        meanings: ``(term, info, free names, key)``; ``info`` None when ill-typed."""
-        mk = (op, li.key[1], ri.key[1])
-        got = self.sem_memo.get(mk)
-        if got is None:
-            info = tc.combine(op, li.info, ri.info)
-            free = li.free | ri.free
-            term = None if info is None else sem.combine(op, li.sem, ri.sem, free, fcache)
-            self.made(term, i, j)
-            got = self.sem_memo[mk] = (term, info, free, sem.key(term))
-        return got
-
-    def raise_types(self, lspan, rspan):
-        lcats = self.by_cat.get(lspan, {})
-        rcats = self.by_cat.get(rspan, {})
+    def raise_types(self, lspan, rspan, lcats, rcats):
         for rule, on, own, other, span in ((">T", self.fwd_raise, lcats, rcats, lspan),
                                            ("<T", self.bwd_raise, rcats, lcats, rspan)):
             if not on:
@@ -272,147 +278,227 @@ class _Builder:
                     raised = raise_against(rule, cat, ocat)
                     if raised is not None:
                         for it in list(own[cat]):
-                            self._add_raised(span, raised, it, rule)
+                            mk = (it.index, raised, rule)
+                            if mk not in self.raised_done:
+                                self.raised_done.add(mk)
+                                self.add(*span, raised, (rule, (it,), None))
 
-    def _add_raised(self, span, cat, it, rule):
-        mk = (it.index, cat, rule)
-        if mk in self.raised_done:
+    def pair(self, i, k, j):
+        lcats = self.by_cat.get((i, k))
+        if not lcats:
             return
-        self.raised_done.add(mk)
-        if it.sem is None:
-            self.add(*span, cat, None, None, self._rule_back(rule, (it,)))
-        else:
-            self.add(*span, cat, self.made(sem.type_raise(it.sem, it.free), *span), tc.raised(it.info),
-                     self._rule_back(rule, (it,)), it.free)
-
-    def combine_cells(self, i, k, j):
-        lspan, rspan = (i, k), (k, j)
-        if lspan not in self.by_cat or rspan not in self.by_cat:
+        rcats = self.by_cat.get((k, j))
+        if not rcats:
             return
         if self.fwd_raise or self.bwd_raise:
-            self.raise_types(lspan, rspan)
-        lcats = list(self.by_cat[lspan].items())
-        rcats = list(self.by_cat[rspan].items())
+            self.raise_types((i, k), (k, j), lcats, rcats)
+        tag = self.tag
+        add = self.add
         binary = self.binary
-        for lcat, litems in lcats:
-            for rcat, ritems in rcats:
-                for rule, cat, op in combine_all(binary, lcat, rcat):
-                    for li in litems:
-                        for ri in ritems:
-                            if li.sem is None or ri.sem is None:
-                                term = info = skey = None
-                                free = frozenset()
-                            else:
-                                term, info, free, skey = self.combined(op, li, ri, i, j)
-                                if info is None:
-                                    self.rejected += 1
-                                    continue
-                            self.add(i, j, cat, term, info, self._rule_back(rule, (li, ri)), free, skey)
+        for lcat, litems in list(lcats.items()):
+            for rcat, ritems in list(rcats.items()):
+                for rule, cat, _op in combine_all(binary, lcat, rcat):
+                    t = tag.get(rule, 0)
+                    if tag and rule in _FWD_PRIMARY:
+                        ls, rs = [li for li in litems if li.key[2] != 1], ritems
+                    elif tag and rule in _BWD_PRIMARY:
+                        ls, rs = litems, [ri for ri in ritems if ri.key[2] != 2]
+                    else:
+                        ls, rs = litems, ritems
+                    for li in ls:
+                        for ri in rs:
+                            add(i, j, cat, (rule, (li, ri), None), t)
 
-    def run(self):
-        n = len(self.tokens)
-        self.lexical()
-        for length in range(2, n + 1):
-            for i in range(0, n - length + 1):
-                j = i + length
-                for k in range(i + 1, j):
-                    self.combine_cells(i, k, j)
-                self.close_unary(i, j)
-        return Chart(self.tokens, self.lex, self.rules, self.cells, self.items, self.rejected)
+    def run(self) -> Chart:
+        _fill(len(self.tokens), self)
+        return Chart(self.tokens, self.lex, self.rules, self.cells, self.items)
+
+
+_FWD_PRIMARY = frozenset((">", ">B"))
+_BWD_PRIMARY = frozenset(("<", "<B"))
 
 
 def build_chart(lexicon: Lexicon, tokens_or_text, *, rules=None, max_items: int = MAX_ITEMS,
-                prune: bool = True, max_nodes: int = MAX_NODES, policy: "ChartPolicy | None" = None,
-                weights=None, extra=None) -> Chart:
+                prune: bool = True, max_nodes: int = MAX_NODES, policy: ChartPolicy | None = None,
+                weights=None, extra=None, normal_form: bool | None = None) -> Chart:
     """Fill the chart for a token sequence (``rules`` overrides the lexicon's).
 
     Without a ``policy`` (or one without a beam): the exact packed chart, in two passes: CKY
     over categories (the syntactic chart), then meanings, bottom-up, for the category items
     that belong to a complete parse (all of them with ``prune=False``). ``ResourceLimitError``
     when either pass makes more than ``max_items`` items or the meanings made have more than
-    ``max_nodes`` λ-term nodes in all (see the module docstring).
+    ``max_nodes`` λ-term nodes in all (see the module docstring). ``normal_form``: build only
+    normal-form derivations (default: when some entry has a meaning; see the module
+    docstring).
 
     With ``policy.beam``: the beam chart (:class:`ChartPolicy`), scored by ``weights`` (feature
     → weight) over the entries of ``lexicon`` and ``extra`` (more entries for this sentence)."""
     if policy is not None and policy.beam is not None:
-        return _beam_chart(lexicon, tuple(tokens_or_text), policy, weights or {}, extra,
-                           lexicon.rules if rules is None else expand_rules(rules))
+        return _Beam(lexicon, tuple(tokens_or_text), policy, weights or {}, extra,
+                     lexicon.rules if rules is None else expand_rules(rules)).run()
     tokens = tokenize(tokens_or_text)
     active = lexicon.rules if rules is None else expand_rules(rules)
-    syn = _Builder(lexicon, tokens, active, max_items, syntactic=True).run()
-    return _meanings(syn, lexicon, active, max_items, prune, max_nodes)
+    syn = _Categories(lexicon, tokens, active, max_items, normal_form).run()
+    return _Meanings(syn, lexicon, active, max_items, max_nodes).run(prune)
 
 
-def _meanings(syn: Chart, lexicon: Lexicon, rules, max_items: int, prune: bool,
-              max_nodes: int = MAX_NODES) -> Chart:
-    from .pccg import topological
-    if prune:
-        keep: set = set()
-        stack = list(syn.roots())
-        while stack:
-            it = stack.pop()
-            if it.index in keep:
-                continue
-            keep.add(it.index)
-            for b in it.backs:
-                stack.extend(b.children)
-    else:
-        keep = {it.index for it in syn.items}
-    out = _Builder(lexicon, syn.tokens, rules, max_items, max_nodes=max_nodes)
-    of: dict = {}            # syntactic item index -> its meaning items
-    fcache: dict = {}        # free names of subterms, for substitution
-    for s_item in topological(syn):
-        if s_item.index not in keep:
-            continue
-        i, j = s_item.start, s_item.end
+class _Meanings:
+    """The second pass: the meaning items of the category items (those of a complete parse
+    when pruning), children before parents, each back of a category item giving the backs of
+    its meaning items. Meaning items are made in dependency order (``Chart.ordered``)."""
+
+    def __init__(self, syn: Chart, lexicon: Lexicon, rules, max_items: int, max_nodes: int):
+        self.syn = syn
+        self.lex = lexicon
+        self.rules = rules
+        self.max_items = max_items
+        self.max_nodes = max_nodes
+        self.nodes = 0
+        self.rw = lexicon.rule_weight
+        self.cells: dict = {}
+        self.items: list = []
+        self.memo: dict = {}        # (op, left key, right key) -> (term, info, free, key)
+        self.fcache: dict = {}      # free names of subterms, for substitution
+        self.rejected = 0
+
+    def made(self, term, i, j):
+        """Count a meaning just made for span [i, j) against the node bound."""
+        if term is None:
+            return term
+        self.nodes += term._size
+        if self.nodes > self.max_nodes:
+            raise ResourceLimitError(
+                f"chart meanings exceed {self.max_nodes:,} λ-term nodes for {len(self.syn.tokens)} "
+                f"tokens (at tokens {i + 1}-{j}): the sentence is too ambiguous; parse a shorter "
+                f"one, restrict the combinators or raise max_nodes")
+        return term
+
+    def put(self, s_item, term, skey, info, free, back, made: dict):
+        """Add ``back`` to the meaning item of ``s_item`` with meaning ``term``."""
+        if term is not None and info is None:
+            self.rejected += 1       # an ill-typed meaning
+            return
+        key = (s_item.cat, skey, s_item.key[2])
+        item = made.get(key)
+        if item is None:
+            if len(self.items) >= self.max_items:
+                raise ResourceLimitError(
+                    f"chart exceeds {self.max_items} items for {len(self.syn.tokens)} tokens; "
+                    f"restrict the combinators or raise max_items")
+            span = (s_item.start, s_item.end)
+            item = made[key] = Item(s_item.cat, term, key, span[0], span[1], len(self.items),
+                                    info, free)
+            self.items.append(item)
+            cell = self.cells.get(span)
+            if cell is None:
+                cell = self.cells[span] = {}
+            cell[key] = item
+        item.backs.append(back)
+
+    def combined(self, op, li, ri, i, j):
+        """The meaning of ``li`` and ``ri`` combined by ``op`` over [i, j), memoised by their
+        meanings: ``(term, info, free names, key)``; ``info`` None when ill-typed."""
+        mk = (op, li.key[1], ri.key[1])
+        got = self.memo.get(mk)
+        if got is None:
+            info = tc.combine(op, li.info, ri.info)
+            free = li.free | ri.free
+            term = None if info is None else sem.combine(op, li.sem, ri.sem, free, self.fcache)
+            self.made(term, i, j)
+            got = self.memo[mk] = (term, info, free, sem.key(term))
+        return got
+
+    def _apply_raised(self, op, li, ri, i, j):
+        """``(λF.F(a))(g)`` is ``g(a)``: a raised item applied is computed (and type checked)
+        as the backward (forward) application of its argument to the item it raised."""
+        if op == "app<" and li.backs[0].rule == ">T":
+            return self.combined("app>", li.backs[0].children[0], ri, i, j)
+        if op == "app>" and ri.backs[0].rule == "<T":
+            return self.combined("app<", li, ri.backs[0].children[0], i, j)
+        return self.combined(op, li, ri, i, j)
+
+    def run(self, prune: bool) -> Chart:
+        syn = self.syn
+        if prune:
+            keep: set = set()
+            stack = list(syn.roots())
+            while stack:
+                it = stack.pop()
+                if it.index in keep:
+                    continue
+                keep.add(it.index)
+                for b in it.backs:
+                    stack.extend(b[1])
+        else:
+            keep = None
+        n = len(syn.tokens)
+        rw = self.rw
+        of: dict = {}            # category item index -> its meaning items
+        cells = syn.cells
+        for length in range(1, n + 1):
+            for i in range(n - length + 1):
+                j = i + length
+                cell = cells.get((i, j))
+                if not cell:
+                    continue
+                for s_item in sorted(cell.values(), key=_index) if len(cell) > 1 else cell.values():
+                    if keep is None or s_item.index in keep:
+                        of[s_item.index] = self._item(s_item, of, rw, i, j)
+        return Chart(syn.tokens, self.lex, self.rules, self.cells, self.items, self.rejected,
+                     ordered=True)
+
+    def _item(self, s_item, of, rw, i, j) -> list:
         made: dict = {}
-        for b in s_item.backs:
-            if b.rule == "lex":
-                e = b.entry
-                got = out.add(i, j, s_item.cat, e.semantics, e.type_info,
-                              Back("lex", (), e, b.features, b.score))
-                _note(made, got, out, i, j, s_item.cat, e.semantics)
+        put = self.put
+        for rule, children, entry in s_item.backs:
+            if rule == "lex":
+                e = entry
+                feats = tuple((f, 1) for f in e.feats)
+                put(s_item, e.semantics, sem.key(e.semantics), e.type_info,
+                    sem.free_names(e.semantics) if e.semantics is not None else frozenset(),
+                    Back("lex", (), e, feats, e.weight), made)
                 continue
-            if len(b.children) == 1:
-                child = b.children[0]
-                for m in of.get(child.index, ()):
-                    back = Back(b.rule, (m,), b.entry, b.features, b.score)
+            if len(children) == 1:
+                feats = ((("rule", rule), 1),)
+                score = rw.get(rule, 0.0 if entry is None else entry.weight)
+                for m in of.get(children[0].index, ()):
+                    back = Back(rule, (m,), entry, feats, score)
                     if m.sem is None:
-                        term = info = None
-                    elif b.rule in (">T", "<T"):
-                        term, info = out.made(sem.type_raise(m.sem, m.free), i, j), tc.raised(m.info)
+                        put(s_item, None, None, None, frozenset(), back, made)
+                        continue
+                    if entry is None:       # type raising
+                        term, info = self.made(sem.type_raise(m.sem, m.free), i, j), tc.raised(m.info)
                     else:
-                        u = b.entry
-                        term = out.made(sem.apply_unary(u.semantics, m.sem), i, j)
-                        info = m.info if u.semantics is None else tc.combine("app<", u.type_info, m.info)
-                    got = out.add(i, j, s_item.cat, term, info, back, m.free if term is not None else None)
-                    _note(made, got, out, i, j, s_item.cat, term)
+                        term = self.made(sem.apply_unary(entry.semantics, m.sem), i, j)
+                        info = (m.info if entry.semantics is None
+                                else tc.combine("app<", entry.type_info, m.info))
+                    put(s_item, term, sem.key(term), info, m.free, back, made)
                 continue
-            lc, rc = b.children
-            _, op = combine(b.rule, lc.cat, rc.cat)
+            lc, rc = children
+            op = combine(rule, lc.cat, rc.cat)[1]
+            feats = ((("rule", rule), 1),)
+            score = rw.get(rule, 0.0)
+            raised = ((op == "app<" and any(b[0] == ">T" for b in lc.backs))
+                      or (op == "app>" and any(b[0] == "<T" for b in rc.backs)))
             for li in of.get(lc.index, ()):
                 for ri in of.get(rc.index, ()):
-                    back = Back(b.rule, (li, ri), None, b.features, b.score)
+                    back = Back(rule, (li, ri), None, feats, score)
                     if li.sem is None or ri.sem is None:
-                        got = out.add(i, j, s_item.cat, None, None, back, frozenset(), None)
-                        _note(made, got, out, i, j, s_item.cat, None)
+                        put(s_item, None, None, None, frozenset(), back, made)
                         continue
-                    term, info, free, skey = out.combined(op, li, ri, i, j, fcache)
+                    if raised:
+                        term, info, free, skey = self._apply_raised(op, li, ri, i, j)
+                    else:
+                        term, info, free, skey = self.combined(op, li, ri, i, j)
                     if info is None:
-                        out.rejected += 1
+                        self.rejected += 1
                         continue
-                    got = out.add(i, j, s_item.cat, term, info, back, free, skey)
-                    _note(made, got, out, i, j, s_item.cat, term, skey)
-        of[s_item.index] = list(made.values())
-    return Chart(syn.tokens, lexicon, rules, out.cells, out.items, out.rejected)
+                    put(s_item, term, skey, info, free, back, made)
+        return list(made.values())
 
 
-def _note(made: dict, new, out, i, j, cat, term, skey=False):
-    """Record the meaning item (new or existing) that a back was added to."""
-    key = (cat, sem.key(term) if skey is False else skey)
-    item = out.cells[(i, j)].get(key) if (i, j) in out.cells else None
-    if item is not None:
-        made[key] = item
+def _index(item: Item) -> int:
+    return item.index
 
 
 # ============================================================================ the beam chart
@@ -509,125 +595,142 @@ def _type_shifts() -> dict:
 TYPE_SHIFTS = _type_shifts()
 
 
-def _beam_chart(lexicon, tokens: tuple, policy: ChartPolicy, weights, extra, rules) -> Chart:
-    """CKY with a beam per span (see :class:`ChartPolicy`); ``chart.cell(0, n)`` lists the
+class _Beam:
+    """The beam chart's fill policy (see :class:`ChartPolicy`); ``chart.cell(0, n)`` lists the
     full-span items, best first."""
-    from collections import Counter
 
-    from ..logic import constant_counts
-    n = len(tokens)
-    target = policy.target
-    limit = Counter() if target is None else constant_counts(target)
-    w = weights.get
-    skip_w = w(SKIP, -1.0)
-    beam, typed, skip, max_items = policy.beam, policy.typed, policy.skip, policy.max_items
-    unary = tuple(policy.unary) + tuple(getattr(lexicon, "unary", ()))   # the lexicon's too
-    cells: dict[tuple[int, int], dict] = {}
-    made = 0
-    constrained = target is not None
-    lex_counts: dict = {}
-    skip_feats = ((SKIP, 1),)
-    rule_feats = {u: ((("rule", u.name), 1),) for u in unary}
+    def __init__(self, lexicon, tokens: tuple, policy: ChartPolicy, weights, extra, rules):
+        from collections import Counter
 
-    def fits(counts) -> bool:
+        from ..logic import constant_counts
+        self.constant_counts = constant_counts
+        self.lexicon, self.extra, self.tokens, self.rules = lexicon, extra, tokens, rules
+        target = policy.target
+        self.limit = Counter() if target is None else constant_counts(target)
+        self.w = w = weights.get
+        self.skip_w = w(SKIP, -1.0)
+        self.beam, self.typed, self.skip, self.max_items = (policy.beam, policy.typed, policy.skip,
+                                                            policy.max_items)
+        self.unary = tuple(policy.unary) + tuple(getattr(lexicon, "unary", ()))   # the lexicon's too
+        self.cells: dict[tuple[int, int], dict] = {}
+        self.made = 0
+        self.constrained = target is not None
+        self.lex_counts: dict = {}
+        self.rule_feats = {u: ((("rule", u.name), 1),) for u in self.unary}
+        self.longest = max(lexicon.longest, extra.longest if extra is not None else 1)
+        self.cell: dict = {}
+        self.span = (0, 0)
+
+    def fits(self, counts) -> bool:
+        limit = self.limit
         for c, k in counts.items():
             if limit.get(c, 0) < k:
                 return False
         return True
 
-    longest = max(lexicon.longest, extra.longest if extra is not None else 1)
-    for length in range(1, n + 1):
-        for i in range(0, n - length + 1):
-            j = i + length
-            cell: dict = {}
+    def add(self, cat, meaning, score, back, counts=None):
+        key = (cat, meaning)   # structural (hash-consed names make most merges)
+        old = self.cell.get(key)
+        if old is None or score > old.score:
+            self.cell[key] = BeamItem(cat, meaning, self.span[0], self.span[1], back, score, counts)
 
-            def add(cat, meaning, score, back, counts=None, _cell=cell, _i=i, _j=j):
-                key = (cat, meaning)   # structural (hash-consed names make most merges)
-                old = _cell.get(key)
-                if old is None or score > old.score:
-                    _cell[key] = BeamItem(cat, meaning, _i, _j, back, score, counts)
-
-            if length <= longest:
-                words = tokens[i:j]
-                for lex in (lexicon, extra):
-                    if lex is None:
-                        continue
-                    for e in lex.phrase(words):
-                        counts = None
-                        if constrained:
-                            counts = lex_counts.get(e.semantics)
-                            if counts is None:
-                                counts = lex_counts[e.semantics] = dict(constant_counts(e.semantics))
-                            if not fits(counts):
-                                continue
-                        feats = e.feats
-                        score = 0.0
-                        for f in feats:
-                            score += w(f, 0.0)
-                        add(e.category, e.semantics, score,
-                            Back("lex", (), e, tuple((f, 1) for f in feats), score), counts)
-            if skip and length > 1:
-                for it in cells[(i + 1, j)].values():
-                    add(it.cat, it.sem, it.score + skip_w, Back("skip", (it,), None, skip_feats, skip_w),
-                        it.counts)
-                for it in cells[(i, j - 1)].values():
-                    add(it.cat, it.sem, it.score + skip_w, Back("skip", (it,), None, skip_feats, skip_w),
-                        it.counts)
-            for k in range(i + 1, j):
-                left, right = cells[(i, k)], cells[(k, j)]
-                if not left or not right:
+    def open(self, i, j):
+        self.cell, self.span = {}, (i, j)
+        add, w = self.add, self.w
+        if j - i <= self.longest:
+            words = self.tokens[i:j]
+            for lex in (self.lexicon, self.extra):
+                if lex is None:
                     continue
-                lcats: dict = {}
-                for it in left.values():
-                    lcats.setdefault(it.cat, []).append(it)
-                rcats: dict = {}
-                for it in right.values():
-                    rcats.setdefault(it.cat, []).append(it)
-                for lc, litems in lcats.items():
-                    for rc, ritems in rcats.items():
-                        for rule, cat, op in combine_all(rules, lc, rc):
-                            for a in litems:
-                                for b in ritems:
-                                    counts = None
-                                    if constrained:   # upper bound: the sum of the parts
-                                        ac = a.counts
-                                        bad = False
-                                        for c, k2 in b.counts.items():
-                                            if limit.get(c, 0) < k2 + ac.get(c, 0):
-                                                bad = True
-                                                break
-                                        if bad:
-                                            continue
-                                        counts = dict(ac)
-                                        for c, k2 in b.counts.items():
-                                            counts[c] = counts.get(c, 0) + k2
-                                    made += 1
-                                    try:   # meanings are closed: no name can be captured
-                                        m = sem.combine(op, a.sem, b.sem, avoid=())
-                                    except Exception:   # noqa: BLE001 - ill-formed meaning
-                                        continue
-                                    add(cat, m, a.score + b.score, Back(rule, (a, b), None, (), 0.0),
-                                        counts)
-                if made > max_items:
-                    break
-            for rule in unary:
-                rw = w(("rule", rule.name), 0.0)
-                for it in [it for it in cell.values() if it.cat == rule.source]:
-                    try:
-                        m = sem.apply_unary(rule.semantics, it.sem)
-                    except Exception:   # noqa: BLE001 - ill-formed meaning
-                        continue
-                    add(rule.target, m, it.score + rw,
-                        Back(rule.name, (it,), rule, rule_feats[rule], rw), it.counts)
-            items = sorted(cell.values(), key=lambda it: -it.score)
-            if typed is None:
-                kept = items[:beam]
-            else:
-                kept = []
-                for it in items:
-                    if typed(it.sem):
-                        kept.append(it)
-                        if len(kept) == beam:
-                            break
-            cells[(i, j)] = {it.key: it for it in kept}
-    return Chart(tokens, lexicon, tuple(rules), cells, [])
+                for e in lex.phrase(words):
+                    counts = None
+                    if self.constrained:
+                        counts = self.lex_counts.get(e.semantics)
+                        if counts is None:
+                            counts = self.lex_counts[e.semantics] = dict(
+                                self.constant_counts(e.semantics))
+                        if not self.fits(counts):
+                            continue
+                    feats = e.feats
+                    score = 0.0
+                    for f in feats:
+                        score += w(f, 0.0)
+                    add(e.category, e.semantics, score,
+                        Back("lex", (), e, tuple((f, 1) for f in feats), score), counts)
+        if self.skip and j - i > 1:
+            skip_w, skip_feats = self.skip_w, _SKIP_FEATS
+            for it in self.cells[(i + 1, j)].values():
+                add(it.cat, it.sem, it.score + skip_w, Back("skip", (it,), None, skip_feats, skip_w),
+                    it.counts)
+            for it in self.cells[(i, j - 1)].values():
+                add(it.cat, it.sem, it.score + skip_w, Back("skip", (it,), None, skip_feats, skip_w),
+                    it.counts)
+
+    def pair(self, i, k, j):
+        left, right = self.cells[(i, k)], self.cells[(k, j)]
+        if not left or not right:
+            return None
+        add, limit, constrained, rules = self.add, self.limit, self.constrained, self.rules
+        lcats: dict = {}
+        for it in left.values():
+            lcats.setdefault(it.cat, []).append(it)
+        rcats: dict = {}
+        for it in right.values():
+            rcats.setdefault(it.cat, []).append(it)
+        for lc, litems in lcats.items():
+            for rc, ritems in rcats.items():
+                for rule, cat, op in combine_all(rules, lc, rc):
+                    for a in litems:
+                        for b in ritems:
+                            counts = None
+                            if constrained:   # upper bound: the sum of the parts
+                                ac = a.counts
+                                bad = False
+                                for c, k2 in b.counts.items():
+                                    if limit.get(c, 0) < k2 + ac.get(c, 0):
+                                        bad = True
+                                        break
+                                if bad:
+                                    continue
+                                counts = dict(ac)
+                                for c, k2 in b.counts.items():
+                                    counts[c] = counts.get(c, 0) + k2
+                            self.made += 1
+                            try:   # meanings are closed: no name can be captured
+                                m = sem.combine(op, a.sem, b.sem, avoid=())
+                            except Exception:   # noqa: BLE001 - ill-formed meaning
+                                continue
+                            add(cat, m, a.score + b.score, Back(rule, (a, b), None, (), 0.0),
+                                counts)
+        return self.made <= self.max_items
+
+    def close(self, i, j):
+        cell, add, w = self.cell, self.add, self.w
+        for rule in self.unary:
+            rw = w(("rule", rule.name), 0.0)
+            for it in [it for it in cell.values() if it.cat == rule.source]:
+                try:
+                    m = sem.apply_unary(rule.semantics, it.sem)
+                except Exception:   # noqa: BLE001 - ill-formed meaning
+                    continue
+                add(rule.target, m, it.score + rw,
+                    Back(rule.name, (it,), rule, self.rule_feats[rule], rw), it.counts)
+        items = sorted(cell.values(), key=lambda it: -it.score)
+        beam, typed = self.beam, self.typed
+        if typed is None:
+            kept = items[:beam]
+        else:
+            kept = []
+            for it in items:
+                if typed(it.sem):
+                    kept.append(it)
+                    if len(kept) == beam:
+                        break
+        self.cells[(i, j)] = {it.key: it for it in kept}
+
+    def run(self) -> Chart:
+        _fill(len(self.tokens), self)
+        return Chart(self.tokens, self.lexicon, tuple(self.rules), self.cells, [])
+
+
+_SKIP_FEATS = ((SKIP, 1),)

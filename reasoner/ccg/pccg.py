@@ -101,7 +101,10 @@ def _cell_order(items: list[Item]) -> list[Item]:
 
 
 def topological(chart: Chart) -> list[Item]:
-    """All items, children before parents (shorter spans first, unary order within a span)."""
+    """All items, children before parents (shorter spans first, unary order within a span;
+    an ``ordered`` chart's own item list)."""
+    if chart.ordered:
+        return chart.items
     order: list = []
     for (i, j) in sorted(chart.cells, key=lambda s: (s[1] - s[0], s[0])):
         order.extend(_cell_order(list(chart.cells[(i, j)].values())))
@@ -287,8 +290,8 @@ def expected_features(lexicon, tokens, target=None, *, rules=None, chart: Chart 
     """Inside–outside for one example: ``log Z``, feature expectations, and (with a target
     meaning, a Term or text) the same conditioned on that meaning. Features are the
     ``LexicalEntry`` values used and ``('rule', name)``."""
-    from .chart import build_chart
     from .. import logic
+    from .chart import build_chart
     if chart is None:
         chart = build_chart(lexicon, tokens, rules=rules)
     sc = score_chart(chart)
