@@ -48,7 +48,7 @@ from .lexicon import LexicalEntry, Lexicon
 
 __all__ = ["Generalisation", "GeneralizationWarning", "generalise", "generalise_word",
            "generalised", "generalised_entries", "is_generalised", "parse_generalised",
-           "similarity", "Borrower", "borrowed"]
+           "similarity", "Borrower", "borrowed", "resource"]
 
 
 @dataclass(frozen=True)
@@ -162,7 +162,7 @@ class GeneralizationWarning(UserWarning):
 _UNAVAILABLE: dict = {}    # resource key -> the reason, warned about once per process
 
 
-def _resource(name: str, what: str = "the lexicon's 'generalize wordnet'",
+def resource(name: str, what: str = "the lexicon's 'generalize wordnet'",
               consequence: str = "words with no entry are errors"):
     """The resource a ``generalize NAME`` directive (or a beam model's WordNet borrowing)
     names, or None when it is not available: warned once per process and resource (``what``
@@ -192,7 +192,7 @@ def generalised_entries(lexicon: Lexicon, token: str) -> tuple[LexicalEntry, ...
     cache = lexicon.generalisation_cache
     if token in cache:
         return cache[token]
-    wordnet = _resource(lexicon.generalize)
+    wordnet = resource(lexicon.generalize)
     if wordnet is None:
         return ()
     if "\0templates" not in cache:
@@ -316,7 +316,7 @@ def borrowed(model, tokens) -> tuple[list[LexicalEntry], dict]:
     if not model.settings.wordnet:
         return [], {}
     if model.borrower is None:
-        wn = _resource("wordnet", "WordNet borrowing for unseen words (Settings.wordnet)",
+        wn = resource("wordnet", "WordNet borrowing for unseen words (Settings.wordnet)",
                        "unseen words are skipped (Settings.wordnet=False: no WordNet)")
         model.borrower = (Borrower(model.lexicon, model.weights, wn,
                                    cost=model.settings.wordnet_cost) if wn is not None else False)

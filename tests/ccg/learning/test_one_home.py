@@ -176,3 +176,15 @@ def test_a_factored_lexicon_pickles_the_same_and_names_both_versions(monkeypatch
     msg = unpickling_another_version(lex, monkeypatch)
     assert "lexicon pickle format 0" in msg and "re-learn it" in msg
     assert f"lexicon pickle format {lexicon_module.PICKLE_FORMAT}" in msg
+
+
+def test_resource_is_the_one_warn_once_wordnet_opener(monkeypatch, tmp_path):
+    from reasoner.ccg.generalize import resource
+    assert resource("thesaurus") is None                     # not a resource generalisation knows
+    monkeypatch.setenv("MIRROR_WORDNET", str(tmp_path / "none"))
+    with pytest.warns(GeneralizationWarning) as got:
+        assert resource("wordnet", "instruct's generalisation", "unseen verbs stay unknown") is None
+        assert resource("wordnet") is None
+    assert len(got) == 1
+    assert "instruct's generalisation needs WordNet, which is not available" in str(got[0].message)
+    assert str(got[0].message).endswith("unseen verbs stay unknown")
