@@ -91,6 +91,8 @@ def _skeleton_read(readings):
     model = default_skeleton_model(3)
     best = None
     for r in readings:
+        if r.hand.world is None:                 # placed by the body pose: no keypoints
+            continue
         proba, ok = model.predict_proba(r.hand.world)
         if not ok[0]:
             continue
@@ -212,7 +214,7 @@ def _failures(results) -> None:
 
 SECTIONS = {"photos": photos, "frames": frames}
 # the video sections (fps at native resolution, calibration/ECE, consequence P/R per generator)
-from real_video import SECTIONS as _VIDEO_SECTIONS  # noqa: E402  (benchmarks/real_video.py)
+from real_video import SECTIONS as _VIDEO_SECTIONS
 
 SECTIONS.update(_VIDEO_SECTIONS)
 

@@ -34,21 +34,22 @@ __all__ = [
 
 @dataclass(frozen=True)
 class HandReading:
-    """A detected hand and its grasp (None when its keypoints are unusable)."""
+    """A detected hand and its grasp (None when it has no keypoints or they are unusable)."""
     hand: DetectedHand
     grasp: GraspEstimate | None
 
     def to_json(self) -> dict:
         h, g = self.hand, self.grasp
-        return {"side": h.side.value, "box": list(h.box),
-                "keypoints": [[round(float(x), 1), round(float(y), 1)] for x, y in h.keypoints[:, :2]],
+        kp = None if h.keypoints is None else [[round(float(x), 1), round(float(y), 1)] for x, y in h.keypoints[:, :2]]
+        return {"side": h.side.value, "box": list(h.box), "keypoints": kp,
                 "holding": bool(g.holding) if g else None, "p_holding": round(g.p_holding, 3) if g else None,
                 "grasp": g.grasp if g else None, "p": round(g.p, 3) if g else None,
-                "score": round(h.score, 3), "views": h.votes}
+                "score": round(h.score, 3), "views": h.votes, "found_by": h.view}
 
 
 def read_hands(image: np.ndarray, detector: HandDetector) -> tuple[HandReading, ...]:
-    """Every hand in a BGR image with its grasp (from MediaPipe's metric 3-D world keypoints)."""
+    """Every hand in a BGR image with its grasp (from MediaPipe's metric 3-D world keypoints; None for
+    a hand only the body pose placed, which has no keypoints)."""
     from .grasp import default_grasp_model
     model = default_grasp_model()
-    return tuple(HandReading(h, model.estimate(h.world)) for h in detector.detect(image))
+    return tuple(HandReading(h, None if h.world is None else model.estimate(h.world)) for h in detector.detect(image))

@@ -62,7 +62,8 @@ def _run(args) -> int:
             for r in readings:
                 g = r.grasp
                 what = (f"{'holding' if g.holding else 'not holding'} (p {g.p_holding:.2f}), grasp {g.grasp} "
-                        f"(p {g.p:.2f})") if g else "keypoints unusable"
+                        f"(p {g.p:.2f})") if g else ("placed by the body pose, no keypoints"
+                                                      if r.hand.keypoints is None else "keypoints unusable")
                 print(f"  {r.hand.side.value:9s} box {list(r.hand.box)}  {what}")
             sys.stdout.flush()
         if out_dir is not None:
@@ -91,11 +92,12 @@ def draw_hands(image, readings, path) -> Path:
         colour = (255, 128, 0) if r.hand.side.value == "LeftHand" else (0, 128, 255)
         x0, y0, x1, y1 = r.hand.box
         cv2.rectangle(canvas, (x0, y0), (x1, y1), colour, thick)
-        pts = np.round(r.hand.keypoints[:, :2]).astype(int)
-        for a, b in _BONES:
-            cv2.line(canvas, tuple(map(int, pts[a])), tuple(map(int, pts[b])), (0, 255, 0), thick)
-        for x, y in pts:
-            cv2.circle(canvas, (int(x), int(y)), thick + 1, (0, 0, 255), -1)
+        if r.hand.keypoints is not None:
+            pts = np.round(r.hand.keypoints[:, :2]).astype(int)
+            for a, b in _BONES:
+                cv2.line(canvas, tuple(map(int, pts[a])), tuple(map(int, pts[b])), (0, 255, 0), thick)
+            for x, y in pts:
+                cv2.circle(canvas, (int(x), int(y)), thick + 1, (0, 0, 255), -1)
         g = r.grasp
         label = f"{r.hand.side.short} {g.grasp} {g.p:.2f}{' holding' if g.holding else ''}" if g else r.hand.side.short
         scale = 0.4 * thick

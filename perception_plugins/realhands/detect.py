@@ -22,8 +22,18 @@ give it more chances, each a square crop warped to ``VIEW_SIZE`` pixels:
 - ``flip``: all the other passes again on the left-right mirrored image (its hands mapped back, their
   side swapped): the models are not mirror-symmetric. On the 28 real photographs it found one more
   hand (one holding a plate) and one hand that is not there, for twice the calls: not a default.
+- ``pose``: MediaPipe Pose (its person detector and 33-landmark model, bundled in the wheel) on the
+  whole image, again with each person found painted over (up to ``MAX_PERSONS``). Each wrist it sees
+  (visibility at least ``POSE_VISIBLE``) that no other pass found a hand at is a hand: first the
+  keypoint model is tried on crops placed by the pose's wrist, index and pinky points (kept as for
+  ``crops``); failing that the hand is kept with the pose's box and no keypoints (``keypoints`` and
+  ``world`` None, no grasp). The keypoint model scores gloved and 15-25 px hands near 0 even on such
+  crops (COCO skiers and batters, signers on a dark stage), while the body model still places their
+  wrists: on the 28 real photographs this pass found 7 of the 15 hands the others missed, and one
+  hand too many on the semi-synthetic ContactPose composite.
 
-The default is ``full`` + ``tiles`` + ``crops`` (``DEFAULT_PASSES``). On the 28 real photographs
+The default is ``full`` + ``tiles`` + ``crops`` + ``pose`` (``DEFAULT_PASSES``; before ``pose`` was
+added the figures were these). On the 28 real photographs
 of ``../shared/realdata`` and ``../shared/realdata_extra`` (45 labelled hands) ``full`` + ``tiles``
 found 29, adding ``crops`` 32 (about 110 more keypoint-model calls per image, ~12 ms each), none a
 false count; the misses are gloved or ~15-pixel hands (COCO skiers, baseball), a hand behind
@@ -45,13 +55,21 @@ import numpy as np
 from reasoner.errors import PerceptionError
 from reasoner.observations import Hand
 
-from .landmarker import CROP_SIZE, CropLandmarker, Landmarker, RawHand, quiet
+from .landmarker import (
+    CROP_SIZE,
+    POSE_HANDS,
+    CropLandmarker,
+    Landmarker,
+    PoseLandmarker,
+    RawHand,
+    quiet,
+)
 
 __all__ = ["DEFAULT_PASSES", "MEDIAPIPE_ALONE", "PASSES", "DetectedHand", "HandDetector"]
 
-PASSES = ("full", "rotated", "tiles", "fine", "skin", "crops", "flip")
+PASSES = ("full", "rotated", "tiles", "fine", "skin", "crops", "pose", "flip")
 #: the default views (see the module doc for what the others add and cost)
-DEFAULT_PASSES = ("full", "tiles", "crops")
+DEFAULT_PASSES = ("full", "tiles", "crops", "pose")
 MEDIAPIPE_ALONE = ("full",)
 VIEW_SIZE = 384
 SAME_HAND = 0.35
@@ -73,17 +91,24 @@ _ROI_POINTS = (0, 1, 2, 3, 5, 6, 9, 10, 13, 14, 17, 18)
 #: ...their extent in the hand's frame times ROI_SCALE, shifted by ROI_SHIFT of it towards the fingers
 ROI_SCALE = 2.0
 ROI_SHIFT = 0.1
+#: ``pose``: people looked for per image, the visibility a pose wrist needs to count as a hand
+MAX_PERSONS = 4
+POSE_VISIBLE = 0.8
+#: ``pose``: a pose wrist inside a found hand's box grown by this fraction of its size is that hand
+POSE_SAME = 0.25
 
 
 @dataclass(frozen=True, eq=False)
 class DetectedHand:
     """One hand: the person's ``side``, ``box`` (x0, y0, x1, y1) pixels around its keypoints,
     ``keypoints`` (21, 2) image pixels in MediaPipe's layout (``hands.kinematics.LANDMARK_NAMES``),
-    ``world`` (21, 3) metres, the handedness ``score``, how many views found it and the first."""
+    ``world`` (21, 3) metres, the handedness ``score`` (the pose's wrist visibility for a ``pose``
+    hand), how many views found it and the first. A hand only the body pose placed has no keypoints
+    (``keypoints`` and ``world`` None)."""
     side: Hand
     box: tuple[int, int, int, int]
-    keypoints: np.ndarray = field(repr=False)
-    world: np.ndarray = field(repr=False)
+    keypoints: np.ndarray | None = field(repr=False)
+    world: np.ndarray | None = field(repr=False)
     score: float
     votes: int
     view: str
@@ -215,7 +240,7 @@ class HandDetector:
     """Detect hands in BGR images with the views of ``passes`` (a subset of ``PASSES``)."""
 
     def __init__(self, passes=DEFAULT_PASSES, *, landmarker: Landmarker | None = None,
-                 crop_landmarker: CropLandmarker | None = None):
+                 crop_landmarker: CropLandmarker | None = None, pose_landmarker: PoseLandmarker | None = None):
         bad = sorted(set(passes) - set(PASSES))
         if bad or not passes:
             raise PerceptionError(f"hand detector: unknown passes {bad} (known: {', '.join(PASSES)})")
@@ -223,7 +248,8 @@ class HandDetector:
             raise PerceptionError("hand detector: the 'full' pass is always needed")
         self.passes = tuple(p for p in PASSES if p in passes)
         self.landmarker = landmarker or Landmarker()
-        self.crop_landmarker = crop_landmarker or (CropLandmarker() if "crops" in self.passes else None)
+        self.crop_landmarker = crop_landmarker or (CropLandmarker() if {"crops", "pose"} & set(self.passes) else None)
+        self.pose_landmarker = pose_landmarker or (PoseLandmarker() if "pose" in self.passes else None)
 
     def views(self, image: np.ndarray) -> list[_View]:
         h, w = image.shape[:2]
@@ -250,7 +276,52 @@ class HandDetector:
         if "flip" in self.passes:
             found += [("flipped", _mirrored(raw), _mirror_x(pts, image.shape[1]), conf)
                       for _, raw, pts, conf in self._found(image[:, ::-1], np.ascontiguousarray(rgb[:, ::-1]))]
-        return _merge(found, image.shape[1], image.shape[0])
+        hands = _merge(found, image.shape[1], image.shape[0])
+        if "pose" in self.passes:
+            hands = tuple(sorted(hands + self._pose_hands(rgb, hands), key=lambda d: (d.box[0], d.box[1])))
+        return hands
+
+    def _pose_hands(self, rgb: np.ndarray, hands: tuple[DetectedHand, ...]) -> tuple[DetectedHand, ...]:
+        """The ``pose`` pass: a hand at each well-seen pose wrist where no hand was found yet."""
+        h, w = rgb.shape[:2]
+        added: list[DetectedHand] = []
+        for lm in self.pose_landmarker.persons(rgb, MAX_PERSONS):
+            for side, idx in POSE_HANDS.items():
+                pts = lm[list(idx)]
+                wrist, vis = pts[0, :2], float(pts[0, 2])
+                d = pts[1:3, :2].mean(axis=0) - wrist          # wrist → between the pinky and index points
+                span = max(float(np.linalg.norm(d)), 2.0)
+                centre = wrist + 0.9 * d
+                if vis < POSE_VISIBLE or not (0 <= centre[0] < w and 0 <= centre[1] < h):
+                    continue
+                # a hand another pass found; or this wrist again (a person found twice): one person's two
+                # wrists may lie together (both hands on a bat) and are two hands
+                if any(_inside(centre, other.box, POSE_SAME * other.size) for other in hands) or any(
+                        other.side == side and _inside(centre, other.box, 0.0) for other in added):
+                    continue
+                hand = self._pose_crop(rgb, wrist, d, span, side, vis)
+                if hand is None:
+                    corners = np.vstack([pts[:, :2], wrist + 2.0 * d])
+                    hand = DetectedHand(side, _box(corners, w, h, pad=span), None, None, vis, 1, "pose")
+                if hand.box[2] > hand.box[0] and hand.box[3] > hand.box[1]:
+                    added.append(hand)
+        return tuple(added)
+
+    def _pose_crop(self, rgb, wrist, d, span, side, vis) -> DetectedHand | None:
+        """The keypoint model on crops placed by a pose hand (4 and 6 times its wrist-knuckle span,
+        turned fingers up), re-cut around its keypoints as in ``crops``; None when it finds no hand."""
+        angle = 90.0 - float(np.degrees(np.arctan2(-d[1], d[0])))
+        cx, cy = wrist + 1.2 * d
+        for scale in (4.0, 6.0):
+            first = self._crop(rgb, cx, cy, scale * span, angle)
+            if first is None or first[0] < CROP_SEED or not np.isfinite(first[2]).all():
+                continue
+            second = self._crop(rgb, *roi_from_keypoints(first[2]))
+            if second is not None and second[0] >= CROP_PRESENCE and np.isfinite(second[2]).all():
+                _, raw, pts = second
+                if float(max(np.ptp(pts, axis=0))) >= MIN_HAND_PX:
+                    return DetectedHand(side, _box(pts, rgb.shape[1], rgb.shape[0]), pts, raw.world, vis, 1, "pose")
+        return None
 
     def _found(self, image: np.ndarray, rgb: np.ndarray) -> list[tuple[str, RawHand, np.ndarray, float]]:
         """Every detection of every view (but ``flip``) of one image: (view, raw hand, image keypoints,
@@ -313,9 +384,14 @@ def _mirrored(raw: RawHand) -> RawHand:
     return RawHand(raw.keypoints, world, side, raw.score)
 
 
-def _box(pts: np.ndarray, w: int, h: int) -> tuple[int, int, int, int]:
+def _inside(point, box, margin: float) -> bool:
+    x0, y0, x1, y1 = box
+    return x0 - margin <= point[0] <= x1 + margin and y0 - margin <= point[1] <= y1 + margin
+
+
+def _box(pts: np.ndarray, w: int, h: int, pad: float | None = None) -> tuple[int, int, int, int]:
     lo, hi = pts.min(axis=0), pts.max(axis=0)
-    pad = 0.1 * float(max(hi - lo))
+    pad = 0.1 * float(max(hi - lo)) if pad is None else pad
     x0, y0 = np.floor(lo - pad).astype(int)
     x1, y1 = np.ceil(hi + pad).astype(int)
     return (int(np.clip(x0, 0, w)), int(np.clip(y0, 0, h)), int(np.clip(x1, 0, w)), int(np.clip(y1, 0, h)))

@@ -399,3 +399,96 @@ def test_a_hand_of_the_mirrored_image_maps_back_with_its_side_swapped():
     from perception_plugins.realhands.grasp import grasp_features
     f, g = grasp_features(world[None]), grasp_features(back.world[None])
     assert np.allclose(f, g, equal_nan=True)
+
+
+# ------------------------------------------------------------------ the body-pose pass
+
+class _FakePose:
+    """Stands in for ``PoseLandmarker``: fixed people (33, 3 landmarks each)."""
+    def __init__(self, people):
+        self.people = people
+
+    def persons(self, rgb, max_persons):
+        return self.people[:max_persons]
+
+
+class _NoHandCrop:
+    """Stands in for ``CropLandmarker``: the keypoint model finds nothing (a gloved or tiny hand)."""
+    def __call__(self, crop):
+        return None
+
+
+def _person(wrists):
+    """33 pose landmarks, all unseen but the hands: ``wrists`` maps 15/16 to (x, y, visibility)."""
+    lm = np.zeros((33, 3))
+    for wrist, (x, y, vis) in wrists.items():
+        # wrist, pinky, index, thumb: the three points 10 px up from the wrist
+        lm[wrist] = (x, y, vis)
+        for k, dx in zip((2, 4, 6), (-3.0, 3.0, -6.0)):
+            lm[wrist + k] = (x + dx, y - 10, vis)
+    return lm
+
+
+def _pose_detector(people):
+    d = det.HandDetector.__new__(det.HandDetector)
+    d.passes, d.pose_landmarker, d.crop_landmarker = ("full", "pose"), _FakePose(people), _NoHandCrop()
+    return d
+
+
+def test_pose_wrists_where_no_hand_was_found_are_hands_without_keypoints():
+    rgb = np.zeros((200, 300, 3), np.uint8)
+    found = det.DetectedHand(Hand.LEFT, (40, 40, 80, 80), np.zeros((21, 2)), np.zeros((21, 3)), 0.9, 1, "full")
+    people = [_person({15: (60, 75, 0.95),          # inside the found hand's box: that hand
+                       16: (200, 150, 0.9)}),       # a hand no other pass found
+              _person({15: (250, 100, 0.5),         # barely seen: no hand
+                       16: (290, 230, 0.99)})]      # its hand lies below the image: no hand
+    (hand,) = _pose_detector(people)._pose_hands(rgb, (found,))
+    assert hand.view == "pose" and hand.side == Hand.RIGHT and hand.keypoints is None and hand.world is None
+    x0, y0, x1, y1 = hand.box
+    assert x0 < 200 < x1 and y0 < 141 < y1 and hand.score == pytest.approx(0.9)
+    # one person's two wrists together (both hands on a bat) are two hands; one wrist found twice is one
+    together = [_person({15: (150, 100, 0.95), 16: (153, 101, 0.95)}), _person({15: (151, 100, 0.9)})]
+    hands = _pose_detector(together)._pose_hands(rgb, ())
+    assert sorted(h.side for h in hands) == [Hand.LEFT, Hand.RIGHT]
+
+
+def test_a_pose_hand_reads_prints_and_draws_without_keypoints(tmp_path):
+    from perception_plugins.realhands import HandReading
+    from perception_plugins.realhands.cli import draw_hands
+    hand = det.DetectedHand(Hand.RIGHT, (10, 20, 40, 50), None, None, 0.93, 1, "pose")
+    reading = HandReading(hand, None)
+    obj = json.loads(json.dumps(reading.to_json()))
+    assert obj["keypoints"] is None and obj["grasp"] is None and obj["holding"] is None
+    assert obj["found_by"] == "pose" and obj["box"] == [10, 20, 40, 50] and obj["side"] == "RightHand"
+    image = np.zeros((64, 64, 3), np.uint8)
+    path = draw_hands(image, (reading,), tmp_path / "pose.png")
+    drawn = cv2.imread(str(path))
+    assert drawn.shape == image.shape and drawn[20:50, 10].any()          # its box is drawn
+
+
+@needs_mediapipe
+@needs_realdata
+@pytest.mark.slow
+def test_the_body_pose_finds_gloved_hands_the_hand_models_miss():
+    """COCO skier, gloved fists around the pole grips (~20 px): the palm detector and the keypoint model
+    find neither; the body pose places both wrists."""
+    image = read_image(REALDATA / "images" / "mmpose_coco_000000000785.jpg")
+    assert det.HandDetector(("full", "tiles", "crops")).detect(image) == ()
+    hands = det.HandDetector(("full", "pose")).detect(image)
+    assert sorted(h.side for h in hands) == [Hand.LEFT, Hand.RIGHT] and {h.view for h in hands} == {"pose"}
+    # the skier's right hand is on the left of the photograph (she faces the camera)
+    right = next(h for h in hands if h.side == Hand.RIGHT)
+    left = next(h for h in hands if h.side == Hand.LEFT)
+    assert right.box[0] < left.box[0]
+
+
+@needs_mediapipe
+@pytest.mark.parametrize("kind", ["grey", "16-bit"])
+def test_mirror_hands_reads_grey_and_16_bit_images_with_a_warning(tmp_path, capsys, kind):
+    path = tmp_path / f"{kind}.png"
+    cv2.imwrite(str(path), np.full((64, 80), 120, np.uint8) if kind == "grey"
+                else np.full((64, 80, 3), 40000, np.uint16))
+    with pytest.warns(UserWarning, match="grey-scale" if kind == "grey" else "16-bit"):
+        assert main(["hands", str(path), "--json"]) == 0
+    obj = json.loads(capsys.readouterr().out)
+    assert obj == {"image": str(path), "hands": []}
