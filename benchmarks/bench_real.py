@@ -104,9 +104,9 @@ def _skeleton_read(readings):
     return (True, best[1]) if best else (False, "rest")
 
 
-def photos(data: Path, quick: bool) -> int:
-    """The photographs of MANIFEST.tsv, and of ``realdata_extra`` beside it when present (further real
-    photographs labelled the same way; their sources are marked ``[extra]``)."""
+def _photo_items(data: Path):
+    """(items, description): the photographs of MANIFEST.tsv, and of ``realdata_extra`` beside it when
+    present (further real photographs labelled the same way; their sources are marked ``[extra]``)."""
     from dataclasses import replace
 
     from perception_plugins.realhands.evaluate import read_manifest
@@ -119,16 +119,83 @@ def photos(data: Path, quick: bool) -> int:
                 for label in read_manifest(extra)]
         items += more
         what += f" and {len(more)} from {extra}"
+    return items, what
+
+
+def _frame_items(data: Path):
+    """(items, description): still frames of the real clips, labelled by us (``bench_real_frames.tsv``)."""
+    from perception_plugins.realhands.evaluate import read_frame, read_frame_labels
+    rows = read_frame_labels(HERE / "bench_real_frames.tsv", data)
+    items = [(label, lambda v=video, i=index: read_frame(v, i)) for label, video, index in rows]
+    return items, (f"{len(items)} frames of {len({str(v) for _, v, _ in rows})} real clips, labelled in "
+                   "benchmarks/bench_real_frames.tsv")
+
+
+def photos(data: Path, quick: bool) -> int:
+    """The photographs of MANIFEST.tsv and ``realdata_extra``."""
+    items, what = _photo_items(data)
     return _still_images("photos", what, items, quick)
 
 
 def frames(data: Path, quick: bool) -> int:
     """Still frames of the real clips, labelled by us (``bench_real_frames.tsv``)."""
-    from perception_plugins.realhands.evaluate import read_frame, read_frame_labels
-    rows = read_frame_labels(HERE / "bench_real_frames.tsv", data)
-    items = [(label, lambda v=video, i=index: read_frame(v, i)) for label, video, index in rows]
-    return _still_images("frames", f"{len(items)} frames of {len({str(v) for _, v, _ in rows})} real clips, labelled in "
-                         "benchmarks/bench_real_frames.tsv", items, quick)
+    items, what = _frame_items(data)
+    return _still_images("frames", what, items, quick)
+
+
+def holding(data: Path, quick: bool) -> int:
+    """Can holding be learnt from real hands? The cues of ``realhands.evidence`` (finger geometry from
+    the 3-D keypoints; object evidence in the image next to the hand) of every hand ``ours`` finds in
+    the photographs and the clips' frames, a logistic regression fitted on the hands of all but one
+    repository and scored on that one's images (leave-one-source-out), and fitted on all but the
+    ``[extra]`` photographs and scored on them; beside it, on the same images, the generated-hands
+    classifier ``ours`` uses and the always-no answer."""
+    from perception_plugins.realhands import DEFAULT_PASSES, HandDetector, read_hands
+    from perception_plugins.realhands.evaluate import leave_one_source_out, repository
+    from perception_plugins.realhands.evidence import (
+        FEATURE_NAMES,
+        GEOMETRY,
+        IMAGE,
+        hand_features,
+    )
+    from perception_plugins.realhands.landmarker import mediapipe_available
+    if not mediapipe_available():
+        print("holding: skipped (MediaPipe not installed: make setup installs it)")
+        return 0
+    photo_items, what = _photo_items(data)
+    frame_items, what2 = _frame_items(data)
+    detector = HandDetector(DEFAULT_PASSES)
+    images, ours = [], {}
+    for label, load in photo_items + frame_items:
+        image = load()
+        readings = read_hands(image, detector)
+        images.append((label, [hand_features(image, r.hand.keypoints, r.hand.world) for r in readings
+                               if r.hand.keypoints is not None]))
+        if label.holding is not None:
+            t = ours.setdefault(repository(label.source), [0, 0])
+            t[0] += any(r.grasp is not None and r.grasp.holding for r in readings) == label.holding
+            t[1] += 1
+    print(f"holding: {what}; {what2}; {sum(len(rows) for _, rows in images)} hands with keypoints")
+    sets = {"geometry": [FEATURE_NAMES.index(n) for n in GEOMETRY], "image": [FEATURE_NAMES.index(n) for n in IMAGE],
+            "both": list(range(len(FEATURE_NAMES))), "flex_thumb": [FEATURE_NAMES.index("flex_thumb")]}
+    print(f"{'held-out fold':36s} {'images':>6s} {'always-no':>10s} {'ours (generated)':>17s} "
+          + " ".join(f"{name:>12s}" for name in sets))
+    for title, fold in (("leave one repository out", None),
+                        ("[extra] held out", lambda label: "[extra]" if "[extra]" in label.source else "the rest")):
+        tables = {name: leave_one_source_out(images, cols, fold=fold) for name, cols in sets.items()}
+        print(f"-- {title}")
+        rows = [(h.fold, h.total, h.always_no) for h in tables["both"]]
+        for i, (name, total, no) in enumerate(rows):
+            gen = ours.get(name) if fold is None else None
+            print(f"{name[:36]:36s} {total:6d} {_pct(no, total):>10s} {_pct(*gen) if gen else '':>17s} "
+                  + " ".join(f"{_pct(t[i].correct, t[i].total):>12s}" for t in tables.values()))
+        total, no = sum(r[1] for r in rows), sum(r[2] for r in rows)
+        gen_all = [sum(v[0] for v in ours.values()), sum(v[1] for v in ours.values())] if fold is None else None
+        print(f"{'ALL (sum of folds)':36s} {total:6d} {_pct(no, total):>10s} {_pct(*gen_all) if gen_all else '':>17s} "
+              + " ".join(f"{_pct(sum(h.correct for h in t), total):>12s}" for t in tables.values()))
+    print("(an image holds when any hand's p >= 0.5; training hands: every hand of a not-holding image, the one "
+          "hand of a holding image that has one; the semi-synthetic ContactPose composite is a fold of its own)")
+    return 0
 
 
 def _still_images(section: str, what: str, items, quick: bool) -> int:
@@ -212,7 +279,7 @@ def _failures(results) -> None:
     print("\n".join(bad) if bad else "  nowhere")
 
 
-SECTIONS = {"photos": photos, "frames": frames}
+SECTIONS = {"photos": photos, "frames": frames, "holding": holding}
 # the video sections (fps at native resolution, calibration/ECE, consequence P/R per generator)
 from real_video import SECTIONS as _VIDEO_SECTIONS
 

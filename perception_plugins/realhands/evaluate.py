@@ -16,9 +16,12 @@ import csv
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from reasoner.errors import PerceptionError
 
-__all__ = ["ImageResult", "PhotoLabel", "Score", "image_truth", "read_manifest", "score"]
+__all__ = ["HeldOut", "ImageResult", "PhotoLabel", "Score", "holding_training_rows", "image_truth", "leave_one_source_out",
+           "read_manifest", "repository", "score"]
 
 
 @dataclass(frozen=True)
@@ -160,3 +163,66 @@ def score(results) -> Score:
                  sum(r.grasp_class == r.label.grasp_class for r in cls), len(cls),
                  sum(r.grasp_class == r.label.grasp_class for r in pp), len(pp),
                  sum(r.seconds for r in results))
+
+
+@dataclass(frozen=True)
+class HeldOut:
+    """Holding accuracy on the images of one held-out fold, of a model fitted on the other folds, and
+    of the always-no answer on the same images."""
+    fold: str
+    correct: int
+    total: int
+    always_no: int
+    train_hands: int
+
+
+def repository(source: str) -> str:
+    """The repository a source names (``owner/name``, without the ``[extra]``/``(video frames)`` marks):
+    the leave-one-source-out fold."""
+    return source.split()[0] if source.strip() else "?"
+
+
+def holding_training_rows(images, columns):
+    """(X, y) hand rows from ``images`` = [(PhotoLabel, [feature row per hand])...]: every hand of an image
+    labelled not holding is a negative; the hand of a holding image with one hand is a positive (in a
+    holding image of several hands which one holds is not labelled: those are left out)."""
+    x, y = [], []
+    for label, rows in images:
+        rows = [np.asarray(r, dtype=float)[list(columns)] for r in rows]
+        rows = [r for r in rows if np.isfinite(r).all()]
+        if label.holding is False:
+            x += rows
+            y += [0] * len(rows)
+        elif label.holding is True and len(rows) == 1:
+            x += rows
+            y += [1]
+    return np.array(x, dtype=float).reshape(-1, len(columns)), np.array(y, dtype=int)
+
+
+def leave_one_source_out(images, columns, *, fold=None) -> tuple[HeldOut, ...]:
+    """Holding per image, each fold (``repository`` of its source, or ``fold(label)``) predicted by a
+    scaler + class-balanced logistic regression fitted on the hands of the other folds (an image holds
+    when any of its hands has p >= 0.5; no usable hand: not holding). ``images`` as for
+    ``holding_training_rows``; only images with a holding label are scored."""
+    from sklearn.linear_model import LogisticRegression
+    from sklearn.preprocessing import StandardScaler
+    fold = fold or (lambda label: repository(label.source))
+    images = [(label, rows) for label, rows in images if label.holding is not None]
+    out = []
+    for name in sorted({fold(label) for label, _ in images}):
+        test = [(label, rows) for label, rows in images if fold(label) == name]
+        x, y = holding_training_rows([(label, rows) for label, rows in images if fold(label) != name], columns)
+        correct = 0
+        model = None
+        if len(set(y.tolist())) == 2:
+            scaler = StandardScaler().fit(x)
+            model = (scaler, LogisticRegression(class_weight="balanced").fit(scaler.transform(x), y))
+        for label, rows in test:
+            rows = [np.asarray(r, dtype=float)[list(columns)] for r in rows]
+            rows = [r for r in rows if np.isfinite(r).all()]
+            held = False
+            if model is not None and rows:
+                held = bool((model[1].predict_proba(model[0].transform(np.array(rows)))[:, 1] >= 0.5).any())
+            correct += held == label.holding
+        out.append(HeldOut(name, correct, len(test), sum(label.holding is False for label, _ in test), len(y)))
+    return tuple(out)

@@ -492,3 +492,89 @@ def test_mirror_hands_reads_grey_and_16_bit_images_with_a_warning(tmp_path, caps
         assert main(["hands", str(path), "--json"]) == 0
     obj = json.loads(capsys.readouterr().out)
     assert obj == {"image": str(path), "hands": []}
+
+
+# ------------------------------------------------------------------ holding cues and held-out scoring
+
+def _flat_hand(curl: float = 0.0) -> np.ndarray:
+    """(21, 3) metres: a right hand in the x-y plane, fingers up; each finger joint bent by ``curl``°."""
+    pts = np.zeros((21, 3))
+    for digit, x in enumerate((-0.04, -0.02, 0.0, 0.02, 0.04)):
+        base = np.array([x, 0.09 if digit else 0.03, 0.0])
+        direction, step = np.array([0.0, 1.0, 0.0]), 0.025
+        idx = [1 + 4 * digit + k for k in range(4)]
+        pts[idx[0]] = base
+        p = base
+        for k in idx[1:]:
+            t = np.radians(curl)
+            direction = np.array([0.0, direction[1] * np.cos(t) - direction[2] * np.sin(t),
+                                  direction[1] * np.sin(t) + direction[2] * np.cos(t)])
+            p = p + step * direction
+            pts[k] = p
+    return pts
+
+
+def test_finger_geometry_reads_flexion_and_pinch():
+    from perception_plugins.realhands.evidence import GEOMETRY, finger_geometry
+    straight, curled = finger_geometry(_flat_hand(0.0)), finger_geometry(_flat_hand(60.0))
+    assert straight.shape == (len(GEOMETRY),)
+    flex = [GEOMETRY.index(f"flex_{d}") for d in ("index", "middle", "ring", "pinky")]
+    assert np.all(curled[flex] > straight[flex] + 60)
+    assert curled[GEOMETRY.index("tips_palm")] < straight[GEOMETRY.index("tips_palm")]
+    assert np.isnan(finger_geometry(np.full((21, 3), np.nan))).all()
+
+
+def _drawn_hand(with_object: bool):
+    """A skin-coloured hand drawn open (fingers spread) on grey, optionally a blue object in its grasp."""
+    from perception_plugins.realhands.evidence import _BONES
+    image = np.full((200, 200, 3), 128, np.uint8)
+    kp = np.zeros((21, 2))
+    kp[0] = (100, 170)
+    for digit, angle in enumerate((-60, -14, -5, 5, 14)):
+        t = np.radians(angle)
+        d = np.array([np.sin(t), -np.cos(t)])
+        for k in range(4):
+            kp[1 + 4 * digit + k] = kp[0] + d * (40 + 22 * k if digit else 15 + 18 * k)
+    if with_object:
+        cv2.circle(image, (100, 112), 40, (200, 60, 20), -1)
+    for a, b in _BONES:
+        cv2.line(image, tuple(map(int, kp[a])), tuple(map(int, kp[b])), (120, 160, 220), 9)
+    cv2.fillPoly(image, [np.round(kp[[0, 1, 5, 9, 13, 17]]).astype(np.int32)], (120, 160, 220))
+    return image, kp
+
+
+def test_image_evidence_sees_an_object_in_the_hand():
+    from perception_plugins.realhands.evidence import IMAGE, image_evidence
+    empty, kp = _drawn_hand(False)
+    held, _ = _drawn_hand(True)
+    a, b = image_evidence(empty, kp), image_evidence(held, kp)
+    assert a.shape == (len(IMAGE),) and np.isfinite(a).all() and np.isfinite(b).all()
+    i = IMAGE.index("gap_vs_ring")
+    assert b[i] > a[i] + 0.5               # the gap's colour is the object's, not the background's
+    assert np.isnan(image_evidence(empty, np.full((21, 2), 5.0))).all()    # a 0-pixel hand: nothing to measure
+
+
+def test_leave_one_source_out_fits_on_the_other_sources_only():
+    from perception_plugins.realhands.evaluate import (
+        PhotoLabel,
+        holding_training_rows,
+        leave_one_source_out,
+    )
+    rng = np.random.default_rng(3)
+
+    def image(source, holds, n=1):
+        rows = [np.array([(2.0 if holds else -2.0) + rng.normal(0, 0.3), rng.normal()]) for _ in range(n)]
+        return PhotoLabel("x", source, n, holds, None), rows
+    images = [image(f"{s}/repo{tail}", holds) for s in ("a", "b", "c") for holds in (True, False, False)
+              for tail in ("", " [extra]")]
+    images.append((PhotoLabel("u", "a/repo", 1, None, None), [np.zeros(2)]))           # no label: not scored
+    images.append((PhotoLabel("v", "c/repo", 2, True, None), [np.zeros(2), np.ones(2)]))  # which hand holds?
+    x, y = holding_training_rows(images, [0, 1])
+    assert len(x) == len(y) == 18 and y.sum() == 6                    # the two-hand holding image gives no row
+    table = leave_one_source_out(images, [0])
+    assert [h.fold for h in table] == ["a/repo", "b/repo", "c/repo"]
+    assert [(h.total, h.always_no, h.train_hands) for h in table] == [(6, 4, 12), (6, 4, 12), (7, 4, 12)]
+    assert [h.correct for h in table[:2]] == [6, 6]
+    # a fold with a single class to train on predicts nothing held
+    only = [image("a/r", False), image("b/r", True)]
+    assert [h.correct for h in leave_one_source_out(only, [0])] == [1, 0]
