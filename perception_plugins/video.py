@@ -28,8 +28,8 @@ from reasoner.fileio import regular_file
 
 from .image_header import image_size
 
-__all__ = ["Frame", "TruncatedVideoError", "Video", "open_video", "read_frames", "write_video", "check_image_file",
-           "IMAGE_SUFFIXES"]
+__all__ = ["IMAGE_SUFFIXES", "Frame", "TruncatedVideoError", "Video", "check_image_file", "open_video", "read_ahead",
+           "read_frames", "write_video"]
 
 
 class TruncatedVideoError(PerceptionError):
@@ -302,6 +302,56 @@ def open_video(source, depth=None, fps: float | None = None) -> Video:
         raise PerceptionError(f"depth stream has {dstream.length} frames, video has {count}", source=name)
     return Video(name, float(rate), (int(first.shape[1]), int(first.shape[0])), count, frames, first, dstream,
                  _announced=announced, _slack=slack)
+
+
+def read_ahead(items: Iterable, size: int = 4) -> Iterator:
+    """``items`` iterated by a reader thread at most ``size`` items ahead of the caller: decoding
+    (and whatever the iterable does per item, e.g. a resize) runs on another core while the
+    caller works, since OpenCV releases the GIL. The items and any error come in the same order
+    as without it (a ``TruncatedVideoError`` after the frames read); closing the iterator stops
+    the thread."""
+    import queue
+    import threading
+    q: queue.Queue = queue.Queue(maxsize=max(1, int(size)))
+    stop = threading.Event()
+    end = object()
+
+    def put(entry) -> bool:
+        while not stop.is_set():
+            try:
+                q.put(entry, timeout=0.1)
+                return True
+            except queue.Full:
+                continue
+        return False
+
+    def produce() -> None:
+        it = iter(items)
+        try:
+            for item in it:
+                if not put((item, None)):
+                    return
+            put((end, None))
+        except BaseException as exc:     # noqa: BLE001 — handed to the caller, raised there
+            put((end, exc))
+        finally:
+            close = getattr(it, "close", None)
+            if close is not None and stop.is_set():
+                close()
+
+    thread = threading.Thread(target=produce, name="mirror-read-ahead", daemon=True)
+    thread.start()
+    try:
+        while True:
+            item, exc = q.get()
+            if item is end:
+                if exc is not None:
+                    raise exc
+                return
+            yield item
+    finally:
+        stop.set()
+        thread.join(timeout=5)
 
 
 def read_frames(source, depth=None, fps: float | None = None) -> list[Frame]:

@@ -53,18 +53,20 @@ from ..hands.events import GraspEventStream
 from ..hands.trajectory import trajectory_features
 from ..hands.video_hands import HandTracker, hand_patch
 from ..objects.colour_knn import nearest_object, object_map
-from ..video import Frame, TruncatedVideoError, open_video
+from ..video import TruncatedVideoError, open_video, read_ahead
 from .assembly import HandEventObs, ToolAction, assemble_triplets
-from .confidence import ObjectViews, grasp_name, naming_calibration, object_names
+from .confidence import grasp_name, naming_calibration
 from .training import LabModels, default_lab_models
+from .worker import Consequences, ConsequenceWorker, worker_helps
 
 PALM_RADIUS_M = 0.043   # half the palm breadth of a 19 cm hand (0.45 × 0.19 / 2)
 _OPTIONS = ("seed", "window", "min_run", "reach", "contact_px", "min_contact", "cache", "models", "consequences",
-            "work_pixels", "progress")
+            "work_pixels", "progress", "workers")
 _HANDS = (Hand.LEFT, Hand.RIGHT)
 _GAP = 10                 # frames without contact that still continue a contact run
 _VOTE_FRAMES = 5          # frames from a grasp's first over which its object is voted
 _BATCH = 8                # hand patches classified together
+_WORKER_FRAMES = 60       # videos announcing fewer frames keep the consequence stream in this process
 
 
 def _as_int(name, value, lo):
@@ -123,7 +125,8 @@ class _Action:
 class LabStream:
     """The lab pipeline one frame at a time: ``step(image)`` (a frame at working resolution)
     returns the triplets that are settled, ``finish()`` the rest. ``consequences``: a
-    ``ConsequenceStream`` fed the same frames (or None)."""
+    ``ConsequenceStream`` fed the same frames, or a ``worker.ConsequenceWorker`` running one in
+    a child process (or None)."""
 
     def __init__(self, models: LabModels, *, window: int = 5, min_run: int = 8, reach: float = 3.0,
                  contact_px: int = 3, min_contact: int = 3, consequences=None, calibration=None):
@@ -150,13 +153,12 @@ class LabStream:
         self._runs: dict[tuple, list] = {}                      # (hold a, hold b) -> [start, last]
         self._actions: list[ToolAction] = []                    # awaiting the consequences of their span
         self.actions: list[ToolAction] = []                     # every tool action reported
-        self.consequences = consequences
         self.consequence_cal = None
         if consequences is not None:
             self.consequence_cal = consequence_calibration()
-        self.views = ObjectViews()
-        if consequences is not None:
-            consequences.on_frame = self.views
+            if not hasattr(consequences, "submit"):
+                consequences = Consequences(consequences, models, self.cal)
+        self.consequences = consequences
         self._named: list[Consequence] = []
         self._merges: list[Consequence] = []
         self._heap: list = []
@@ -171,12 +173,14 @@ class LabStream:
         self.images.pop(t - self.keep, None)
         for key in [k for k in self._maps if k[0] <= t - self.keep]:
             del self._maps[key]
+        if self.consequences is not None:     # a worker tracks the objects while the hands are found
+            self.consequences.submit(t, image)
         for hand, obs in self.hands.step(image, t).items():
             if obs is not None:
                 self.tracks[hand][t] = obs
                 self._patches.append((hand, t, hand_patch(image, obs, 32, skin_only=True)))
         if self.consequences is not None:
-            self._consequences(self.consequences.step(Frame(t, image)))
+            self._consequences(*self.consequences.collect())
         if (t + 1) % _BATCH == 0:
             self._classify(t + 1)
         self._advance(final=False)
@@ -187,7 +191,7 @@ class LabStream:
             raise PerceptionError("lab: the video has no frames")
         self._classify(self.t + 1)
         if self.consequences is not None:
-            self._consequences(self.consequences.finish())
+            self._consequences(*self.consequences.finish())
         for hand in _HANDS:
             self._raw[hand] += self.events[hand].finish()
         self._advance(final=True)
@@ -364,14 +368,12 @@ class LabStream:
         self._actions = keep
 
     # ------------------------------------------------------------------ consequences
-    def _consequences(self, found) -> None:
-        """Consequences renamed to object names (``object_names`` over the views so far: the
-        colour kNN's calibrated majority, else ``unknown_<id>_<colour>_<shape>``), the score
-        the calibrated probability (``consequences.calibrate``) times the naming confidence."""
-        found = list(found)
+    def _consequences(self, found, names) -> None:
+        """Consequences renamed to object names (``names``: ``object_names`` over the views so
+        far, the colour kNN's calibrated majority, else ``unknown_<id>_<colour>_<shape>``), the
+        score the calibrated probability (``consequences.calibrate``) times the naming confidence."""
         if not found:
             return
-        names = object_names(self.views, self.models, self.cal, ids={o for c in found for o in c.objects})
         for c in calibrated(found, self.consequence_cal):
             objs = tuple(dict.fromkeys(names[o][0] for o in c.objects if o in names))
             if not objs:
@@ -445,7 +447,7 @@ def analyse(frames, models: LabModels, *, consequences: bool = False, **params) 
     return out + lab.finish()
 
 
-def _consequence_stream(work, wanted: bool, required: bool):
+def _consequence_stream(work, wanted: bool, required: bool, worker: bool = False):
     if not wanted:
         return None
     try:
@@ -454,14 +456,17 @@ def _consequence_stream(work, wanted: bool, required: bool):
         if required:
             raise PerceptionError("lab: consequences=on but the consequences package is not importable") from None
         return None
-    return ConsequenceStream(work)
+    return ConsequenceWorker(work) if worker else ConsequenceStream(work)
 
 
 class LabPipeline:
     """``mirror observe lab VIDEO``: Triplets from a lab video, streamed as they are found
     (options: seed, window, min_run, reach, contact_px, min_contact, cache = folder for the
     trained grasp CNN, consequences = auto/on/off, work_pixels = working resolution in pixels,
-    0 = native, progress = a progress line on stderr even when it is not a terminal)."""
+    0 = native, progress = a progress line on stderr even when it is not a terminal, workers =
+    auto/0/1: the consequence stream in a second process, ``worker.ConsequenceWorker``; auto =
+    when a core is idle and the video has 60 frames or more; the triplets are the same). The
+    video is decoded and scaled a few frames ahead in a reader thread (``video.read_ahead``)."""
     name = "lab"
     api_version = 1
 
@@ -480,26 +485,51 @@ class LabPipeline:
             raise PerceptionError(f"lab: option consequences must be auto, on or off, got {mode!r}")
         work_pixels = _as_int("work_pixels", options.get("work_pixels", WORK_PIXELS), 0)
         progress = str(options.get("progress", "0")).lower() in ("1", "true", "yes", "on")
+        workers = str(options.get("workers", "auto"))
+        if workers not in ("auto", "0", "1"):
+            raise PerceptionError(f"lab: option workers must be auto, 0 or 1, got {workers!r}")
         video = open_video(source)          # checked before any model is loaded
         scale, work = working_size(video.size, work_pixels)
+        # a second process tracks the objects (most of the work) on another core, when one is
+        # idle and the video long enough to repay its start-up (worker_helps)
+        worker = workers == "1" or (workers == "auto" and worker_helps(video.frame_count, _WORKER_FRAMES))
         bar = Progress(video.frame_count, "lab", force=progress)
         bar.say("loading models")
-        models = options.get("models") or default_lab_models(
-            seed, cache=options.get("cache", os.environ.get("MIRROR_CACHE", ".mirror-cache")))
-        lab = LabStream(models, consequences=_consequence_stream(work, mode != "off", mode == "on"), **params)
-        bar.restart()
-        n = 0
-        with single_threaded():
+        stream = _consequence_stream(work, mode != "off", mode == "on", worker=worker)
+        try:
+            models = options.get("models") or default_lab_models(
+                seed, cache=options.get("cache", os.environ.get("MIRROR_CACHE", ".mirror-cache")))
+            if isinstance(stream, ConsequenceWorker):
+                stream.configure(models, naming_calibration())
+            lab = LabStream(models, consequences=stream, **params)
+            yield from _run(lab, video, scale, bar)
+        finally:
+            if stream is not None and hasattr(stream, "close"):
+                stream.close()
+            # what the benchmark adds to this process's figures: the child's CPU and peak memory
+            self.last_run = {"worker": isinstance(stream, ConsequenceWorker),
+                             "worker_cpu": float(getattr(stream, "cpu", 0.0) or 0.0),
+                             "worker_rss_mb": float(getattr(stream, "rss_mb", 0.0) or 0.0)}
+
+
+def _run(lab: LabStream, video, scale: float, bar: Progress) -> Iterator[Triplet]:
+    """Feed the video (decoded and scaled a few frames ahead in a reader thread) to ``lab``."""
+    bar.restart()
+    c0, worker_cpu = bar.c0, (lambda: lab.consequences.cpu if lab.consequences is not None else 0.0)
+    w0 = worker_cpu()
+    n = 0
+    with single_threaded():
+        try:
             try:
-                try:
-                    for frame in video:
-                        yield from lab.step(scaled_frame(frame, scale).image)
-                        n += 1
-                        bar.update(n, lab.found, "tracking hands and objects")
-                except TruncatedVideoError:
-                    yield from lab.finish()    # what the frames read show, then the error
-                    raise
-                bar.update(n, lab.found, "finishing")
-                yield from lab.finish()
-            finally:
-                bar.done(lab.found)
+                for image in read_ahead(scaled_frame(frame, scale).image for frame in video):
+                    yield from lab.step(image)
+                    n += 1
+                    bar.c0 = c0 - (worker_cpu() - w0)     # the rate per CPU second counts the worker's too
+                    bar.update(n, lab.found, "tracking hands and objects")
+            except TruncatedVideoError:
+                yield from lab.finish()    # what the frames read show, then the error
+                raise
+            bar.update(n, lab.found, "finishing")
+            yield from lab.finish()
+        finally:
+            bar.done(lab.found)

@@ -143,3 +143,74 @@ def test_truncated_video_consequences_report_the_frames_read_then_the_error(tmp_
     with pytest.raises(PerceptionError, match="ended early") as err:
         list(stream_consequences(str(cut), stats=stats))
     assert stats["frames"] == err.value.frames and 0 < stats["frames"] < 60
+
+
+def test_read_ahead_keeps_order_and_raises_where_the_iteration_did():
+    import threading
+
+    from perception_plugins.video import read_ahead
+
+    def items():
+        yield from range(50)
+        raise TruncatedVideoErrorLike("ended early")
+
+    class TruncatedVideoErrorLike(PerceptionError):
+        pass
+
+    got = []
+    with pytest.raises(TruncatedVideoErrorLike, match="ended early"):
+        for x in read_ahead(items(), size=3):
+            got.append(x)
+    assert got == list(range(50))
+    assert list(read_ahead(iter([]))) == []
+    before = threading.active_count()
+    it = read_ahead(iter(range(10**9)), size=2)      # the caller stops early: the thread stops too
+    assert [next(it) for _ in range(5)] == [0, 1, 2, 3, 4]
+    it.close()
+    assert threading.active_count() <= before
+
+
+def test_read_ahead_video_is_the_video(tmp_path):
+    from perception_plugins.video import open_video, read_ahead
+    path = write_video(tmp_path / "clip.avi", _frames(30))
+    direct = [f.image for f in open_video(str(path))]
+    ahead = [f.image for f in read_ahead(open_video(str(path)))]
+    assert len(direct) == len(ahead) == 30 and all(np.array_equal(a, b) for a, b in zip(direct, ahead))
+
+
+def _scene_video(tmp_path, frames=70):
+    from perception_plugins.synth import render_scene
+    return write_video(tmp_path / "assemble.avi", list(render_scene("assemble", seed=1, frames=frames).frames))
+
+
+def test_consequence_worker_gives_the_triplets_of_the_stream_in_process(tmp_path):
+    """The consequence stream in a child process (workers=1) yields exactly what it yields in
+    this process (workers=0): the lab sees each frame's consequences at the same step."""
+    path = _scene_video(tmp_path)
+    pipe = LabPipeline()
+    here = [(str(t), t.start, t.end, t.confidence) for t in pipe.observe(str(path), models=_models(),
+                                                                         consequences="on", workers="0")]
+    assert pipe.last_run["worker"] is False
+    there = [(str(t), t.start, t.end, t.confidence) for t in pipe.observe(str(path), models=_models(),
+                                                                          consequences="on", workers="1")]
+    assert pipe.last_run["worker"] is True and pipe.last_run["worker_cpu"] > 0
+    assert here == there
+    assert any("Assemble" in s for s, *_ in here)      # the scene's assembly is seen (a real comparison)
+
+
+def test_consequence_worker_that_dies_is_one_clear_error():
+    from perception_plugins.pipelines.worker import ConsequenceWorker
+    w = ConsequenceWorker((64, 48))
+    w.configure(_models(), None)
+    w.proc.kill()
+    w.proc.wait()
+    with pytest.raises(PerceptionError, match="worker process stopped"):
+        w.submit(0, np.zeros((48, 64, 3), np.uint8))
+        w.collect()
+    w.close()
+
+
+def test_workers_option_is_checked(tmp_path):
+    path = write_video(tmp_path / "clip.avi", _frames(5))
+    with pytest.raises(PerceptionError, match="workers must be auto, 0 or 1"):
+        list(LabPipeline().observe(str(path), models=_models(), workers="2"))

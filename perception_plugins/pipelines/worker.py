@@ -1,0 +1,196 @@
+"""The lab pipeline's consequence stream on a second core (issue 23 item 5).
+
+The consequence stream (tracker, measurer, decider: about two thirds of the lab's work per
+frame) and the object views it feeds run in a child process (``python -m
+perception_plugins.pipelines.worker``, started before the models load so its imports overlap
+theirs; no torch there). The lab sends each working-resolution frame before it tracks the
+hands of that frame and takes the frame's consequences after, so the two run at once and the
+lab sees every frame's consequences exactly where the in-process stream gives them: the
+triplets are the same. Requests and replies alternate over the child's stdin and a private
+copy of its stdout (pickled), so at most one frame is in flight: memory stays bounded.
+
+``Consequences`` (in this process) and ``ConsequenceWorker`` (the child) have one interface:
+``submit(t, image)``, ``collect()`` → ``(consequences, names)``, ``finish()`` → the same for
+the end of the video, ``delay``, ``cpu`` (the child's CPU seconds so far), ``rss_mb`` (its peak
+resident memory) and ``close()``;
+``names`` maps each tracked id of the consequences to ``object_names``' (name, probability).
+"""
+from __future__ import annotations
+
+import os
+import pickle
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from reasoner.errors import PerceptionError
+
+__all__ = ["ConsequenceWorker", "Consequences", "named", "worker_helps"]
+
+
+def worker_helps(frames: int | None, min_frames: int = 60) -> bool:
+    """Whether a second process is worth starting: two cores or more, one of them idle (the
+    1-minute load average at least one below the core count: on a busy machine the child only
+    adds its start-up and hand-over costs), and a video of ``min_frames`` or more (or of
+    unknown length)."""
+    cores = os.cpu_count() or 1
+    try:
+        load = os.getloadavg()[0]
+    except OSError:
+        load = float(cores)
+    return cores >= 2 and load <= cores - 1 and (frames is None or frames >= min_frames)
+
+
+def named(found, views, models, calibration) -> tuple[list, dict]:
+    """The consequences ``found`` and ``object_names`` of the objects they involve (from the views
+    collected so far); nothing is named when nothing was found."""
+    from .confidence import object_names
+    found = list(found)
+    if not found:
+        return [], {}
+    return found, object_names(views, models, calibration, ids={o for c in found for o in c.objects})
+
+
+class Consequences:
+    """A ``ConsequenceStream`` in this process, feeding an ``ObjectViews``."""
+
+    def __init__(self, stream, models, calibration):
+        from .confidence import ObjectViews
+        self.stream, self.models, self.cal = stream, models, calibration
+        self.views = ObjectViews()
+        stream.on_frame = self.views
+        self.delay = stream.delay
+        self.cpu = self.rss_mb = 0.0
+        self._pending = None
+
+    def submit(self, t: int, image) -> None:
+        self._pending = (t, image)
+
+    def collect(self) -> tuple[list, dict]:
+        from ..video import Frame
+        t, image = self._pending
+        self._pending = None
+        return named(self.stream.step(Frame(t, image)), self.views, self.models, self.cal)
+
+    def finish(self) -> tuple[list, dict]:
+        return named(self.stream.finish(), self.views, self.models, self.cal)
+
+    def close(self) -> None:
+        pass
+
+
+class ConsequenceWorker:
+    """``Consequences`` in a child process: ``ConsequenceWorker(work)`` starts it (the models and
+    calibration follow with ``configure``, once loaded)."""
+
+    def __init__(self, work: tuple[int, int]):
+        env = os.environ.copy()
+        root = str(Path(__file__).resolve().parents[2])
+        env["PYTHONPATH"] = os.pathsep.join([root] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
+        self.proc = subprocess.Popen([sys.executable, "-m", "perception_plugins.pipelines.worker"],
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                                     env=env)
+        self.cpu, self.rss_mb, self.delay = 0.0, 0.0, None
+        self._send(("start", tuple(work)))
+
+    def configure(self, models, calibration) -> None:
+        """Send the colour kNN and the naming calibration; returns once the child's stream is built."""
+        from types import SimpleNamespace
+        self._send(("models", SimpleNamespace(objects=models.objects), calibration))
+        self.delay = self._reply()          # the stream's delay, from "start"
+        self._reply()                       # "models" taken
+
+    def submit(self, t: int, image) -> None:
+        self._send(("step", t, image))
+
+    def collect(self) -> tuple[list, dict]:
+        return self._reply()
+
+    def finish(self) -> tuple[list, dict]:
+        self._send(("finish",))
+        return self._reply()
+
+    def close(self) -> None:
+        """Stop the child (at once: its state is of no further use)."""
+        if self.proc.poll() is None:
+            try:
+                self.proc.stdin.close()
+            except OSError:
+                pass
+            try:
+                self.proc.wait(timeout=2)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        for f in (self.proc.stdin, self.proc.stdout):
+            try:
+                f.close()
+            except OSError:
+                pass
+
+    def _send(self, msg) -> None:
+        try:
+            pickle.dump(msg, self.proc.stdin, protocol=pickle.HIGHEST_PROTOCOL)
+            self.proc.stdin.flush()
+        except (BrokenPipeError, OSError):
+            self._died()
+
+    def _reply(self):
+        try:
+            kind, payload, (self.cpu, self.rss_mb) = pickle.load(self.proc.stdout)
+        except (EOFError, OSError, pickle.UnpicklingError):
+            self._died()
+        if kind == "error":
+            raise PerceptionError(f"lab: the consequence stream failed: {payload}")
+        return payload
+
+    def _died(self):
+        code = self.proc.poll()
+        raise PerceptionError(f"lab: the consequence worker process stopped (exit code {code})")
+
+
+def _serve(inp, out) -> None:
+    """The child's loop: requests from ``inp``, one reply each on ``out``."""
+    from ..consequences.pipeline import ConsequenceStream, single_threaded
+
+    def reply(kind, payload):
+        usage = (time.process_time(), resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+        pickle.dump((kind, payload, usage), out, protocol=pickle.HIGHEST_PROTOCOL)
+        out.flush()
+
+    local = None
+    with single_threaded():
+        while True:
+            try:
+                msg = pickle.load(inp)
+            except EOFError:
+                return
+            try:
+                if msg[0] == "start":
+                    stream = ConsequenceStream(msg[1])
+                    reply("ok", stream.delay)
+                elif msg[0] == "models":
+                    local = Consequences(stream, msg[1], msg[2])
+                    reply("ok", None)
+                elif msg[0] == "step":
+                    local.submit(msg[1], msg[2])
+                    reply("ok", local.collect())
+                elif msg[0] == "finish":
+                    reply("ok", local.finish())
+                    return
+            except Exception as exc:  # noqa: BLE001 — reported to the parent, which raises it as a PerceptionError
+                reply("error", f"{type(exc).__name__}: {exc}")
+                return
+
+
+def main() -> int:
+    out = os.fdopen(os.dup(1), "wb")     # replies on a private copy of stdout; stray prints go to stderr
+    os.dup2(2, 1)
+    _serve(sys.stdin.buffer, out)
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
