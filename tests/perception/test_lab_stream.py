@@ -159,8 +159,7 @@ def test_read_ahead_keeps_order_and_raises_where_the_iteration_did():
 
     got = []
     with pytest.raises(TruncatedVideoErrorLike, match="ended early"):
-        for x in read_ahead(items(), size=3):
-            got.append(x)
+        got.extend(read_ahead(items(), size=3))
     assert got == list(range(50))
     assert list(read_ahead(iter([]))) == []
     before = threading.active_count()

@@ -4,7 +4,12 @@ bhattacharyya over batch_histograms, and the bincount seeds are np.add.at's sums
 import numpy as np
 from scipy import ndimage
 
-from perception_plugins.tracking.colour import batch_histograms, batch_similarity, bhattacharyya, n_bins
+from perception_plugins.tracking.colour import (
+    batch_histograms,
+    batch_similarity,
+    bhattacharyya,
+    n_bins,
+)
 from perception_plugins.tracking.graphcut import fill_holes, graph_cut
 
 
