@@ -22,10 +22,6 @@ from __future__ import annotations
 from ..errors import NormalizationError
 from .ops import free_names
 from .terms import (
-    _APP_ARG,
-    _APP_FN,
-    _HASH,
-    _SIZE,
     SHARED_MIN_SIZE,
     App,
     Binder,
@@ -34,6 +30,7 @@ from .terms import (
     Not,
     Term,
     Var,
+    _AppM,
     mk_app,
     mk_binary,
     mk_binder,
@@ -195,7 +192,7 @@ def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
     avoid = None   # the input's free names, computed when a binder is first read back
     steps = built = 0
     Closure = _Closure
-    new, set_fn, set_arg, set_hash, set_size = object.__new__, _APP_FN, _APP_ARG, _HASH, _SIZE
+    AppM = _AppM   # the mutable twin of App (terms.mk_app)
 
     def nf(t, env, depth):
         nonlocal steps, built, avoid
@@ -226,6 +223,28 @@ def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
                 a = t.arg
                 f = t.fn
                 count = 1
+                if type(f) is not App and type(a) is App:
+                    # a chain of unary applications of neutral heads, f(g(h(…))): the heads in
+                    # one loop (each waits for the normal form of its argument, as below)
+                    heads = [h]
+                    while True:
+                        g = a.fn
+                        tg = type(g)
+                        if tg is Var:
+                            v = env.get(g.name)
+                            if v is not None:
+                                if type(v) is not Var:
+                                    break       # a bound argument: not neutral
+                                g = v
+                        elif tg is not Const:
+                            break
+                        heads.append(g)
+                        a = a.arg
+                        if type(a) is not App:
+                            break
+                    h = heads.pop()
+                    if heads:
+                        pending.append(heads)
                 if type(f) is App:      # the arguments before the last, in order
                     spine = []
                     while type(f) is App:
@@ -345,14 +364,27 @@ def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
                 r = head
                 break
         while pending:
-            h, c, k = pending.pop()
+            p = pending.pop()
+            if type(p) is list:     # the heads of a unary chain, outermost first
+                for h in reversed(p):
+                    a = AppM()    # mk_app(h, r), inlined
+                    a.fn = h
+                    a.arg = r
+                    a._hash = hash((3, h._hash, r._hash))
+                    a._size = 1 + h._size + r._size
+                    a.__class__ = App
+                    r = a
+                built += len(p)
+                continue
+            h, c, k = p
             if c is not None:
                 c.nf = r
-            a = new(App)    # mk_app(h, r), inlined
-            set_fn(a, h)
-            set_arg(a, r)
-            set_hash(a, hash((3, h._hash, r._hash)))
-            set_size(a, 1 + h._size + r._size)
+            a = AppM()    # mk_app(h, r), inlined
+            a.fn = h
+            a.arg = r
+            a._hash = hash((3, h._hash, r._hash))
+            a._size = 1 + h._size + r._size
+            a.__class__ = App
             r = a
             built += k
         if built > max_size:

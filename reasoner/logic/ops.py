@@ -55,41 +55,44 @@ _EXIT = object()
 
 def free_names(term: Term) -> set[str]:
     """Names of the free variables of ``term``."""
-    bound: dict[str, int] = {}
     free: set[str] = set()
-    stack: list = [term]
-    pop, push = stack.pop, stack.append
-    while stack:
-        t = pop()
-        if t is _EXIT:
-            name = pop()
-            c = bound[name] - 1
-            if c:
-                bound[name] = c
-            else:
-                del bound[name]
-            continue
+    _free_into(term, frozenset(), free)
+    return free
+
+
+def _free_into(t: Term, bound: frozenset, free: set) -> None:
+    """Add the names of ``t``'s free variables (outside ``bound``) to ``free``. Of a node's two
+    children the smaller is a call and the larger the next turn of the loop (sizes are cached), so
+    the nesting of calls is at most log2 of the size, whatever the shape; leaf children are
+    looked at where they stand (no call)."""
+    while True:
         tt = type(t)
-        if tt is Var:
+        if tt is App:
+            a, b = t.fn, t.arg
+        elif tt is Var:
             if t.name not in bound:
                 free.add(t.name)
+            return
         elif tt is Const:
-            pass
-        elif tt is App:
-            push(t.arg)
-            push(t.fn)
-        elif isinstance(t, Binder):
-            name = t.var.name
-            bound[name] = bound.get(name, 0) + 1
-            push(name)
-            push(_EXIT)
-            push(t.body)
+            return
         elif tt is Not:
-            push(t.body)
+            t = t.body
+            continue
+        elif isinstance(t, Binder):
+            bound = bound | {t.var.name}
+            t = t.body
+            continue
         else:
-            push(t.right)
-            push(t.left)
-    return free
+            a, b = t.left, t.right
+        if a._size > b._size:
+            a, b = b, a
+        ta = type(a)
+        if ta is Var:
+            if a.name not in bound:
+                free.add(a.name)
+        elif ta is not Const:
+            _free_into(a, bound, free)
+        t = b
 
 
 def free_variables(term: Term) -> frozenset[Var]:

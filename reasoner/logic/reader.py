@@ -26,15 +26,12 @@ import re
 
 from ..errors import ParseError
 from .terms import (
-    _BIN_LEFT,
-    _BIN_RIGHT,
-    _HASH,
-    _SIZE,
     RESERVED,
     SHARED_MIN_SIZE,
     VARIABLE_NAME,
     All,
     And,
+    App,
     Const,
     Eq,
     Exists,
@@ -44,6 +41,9 @@ from .terms import (
     Or,
     Term,
     Var,
+    _AppM,
+    _BinaryM,
+    _BinderM,
     mk_app,
     mk_binary,
     mk_binder,
@@ -53,7 +53,6 @@ from .terms import (
 
 __all__ = ["name_leaf", "read"]
 
-_new = object.__new__
 _AND_TAG = And._tag
 
 _WS = r"[ \t\f\r\n]*"   # lark's common.WS
@@ -71,7 +70,14 @@ _FLAT_ARGS = rf"\({_PWS}{_PNAME}{_PWS}(?:,{_PWS}{_PNAME}{_PWS})*\)"
 # A run of white space no token follows (at the end, or before a character no token matches) is
 # one match of its own (an empty token, dropped): else findall would try it again from each of its
 # characters, a quadratic scan ('x' and 40,000 spaces took 46 s).
-_TOKENS = re.compile(f"{_PWS}({_PNAME}(?:{_FLAT_ARGS}(?:{_PWS}&{_PWS}{_PNAME}{_FLAT_ARGS})*|{_PWS}\\()?|{_OPS})"
+# A chain of unary predications with the ')' after it, ``f(g(h(x)))`` or ``F(F(x)))`` (no white
+# space inside), is one token too: its names split by '(', then its ')'s, which may close more
+# than it opened (the surplus closes what is open before it) or fewer (the heads left open wait
+# for their other arguments, as after ``f(``). A run of ')' is one token (up to 32: each run is a
+# key of _KIND).
+_NEST = rf"(?:\({_PNAME})+\)++"
+_TOKENS = re.compile(f"{_PWS}({_PNAME}(?:{_FLAT_ARGS}(?:{_PWS}&{_PWS}{_PNAME}{_FLAT_ARGS})+|{_NEST}|{_FLAT_ARGS}"
+                     f"|{_PWS}\\()?|\\){{1,32}}|{_OPS})"
                      r"|[ \t\f\r\n]++")
 
 
@@ -146,6 +152,8 @@ _KIND = {"(": _K_LPAR, ")": _K_RPAR, ",": _K_COMMA, ".": _K_DOT,
          "exists": _K_EXISTS, "exist": _K_EXISTS, "some": _K_EXISTS, "∃": _K_EXISTS}
 for _t in _BIN:
     _KIND[_t] = _K_BIN
+for _k in range(2, 33):
+    _KIND[")" * _k] = _K_RPAR
 
 # operator-stack entries: (tag, level, payload, names); a prefix entry's payload is None for '-'
 # or the binder's class, its names the binder's variables (leaves)
@@ -158,11 +166,19 @@ def _prefix(entry, body, bind):
     if cls is None:
         return mk_not(body)
     leaves = entry[3]
-    if all(type(v) is Var for v in leaves):
-        for v in reversed(leaves):
-            body = mk_binder(cls, v, body)
-        return body
-    return bind(cls, [v.name for v in leaves], body)   # a constant-like name bound
+    for v in leaves:
+        if type(v) is not Var:
+            return bind(cls, [v.name for v in leaves], body)   # a constant-like name bound
+    tag = cls._tag
+    for v in reversed(leaves):
+        t = _BinderM()   # mk_binder(cls, v, body), inlined
+        t.var = v
+        t.body = body
+        t._hash = hash((tag, v._hash, body._hash))
+        t._size = 1 + body._size
+        t.__class__ = cls
+        body = t
+    return body
 
 
 def read(text: str, wide: bool = False):
@@ -184,7 +200,7 @@ def read(text: str, wide: bool = False):
         return body
     kind_of = _KIND.get
     leaf = _LEAVES.get
-    new, set_left, set_right, set_hash, set_size = _new, _BIN_LEFT, _BIN_RIGHT, _HASH, _SIZE
+    AppM, BinM = _AppM, _BinaryM   # the mutable twins (terms.mk_app)
     flats: dict = {}   # the predications of names read so far (terms are immutable: shared)
     binder_level = 1 if wide else 7
     quant_level = 1 if wide else 5
@@ -214,6 +230,37 @@ def read(text: str, wide: bool = False):
             else:
                 return
 
+    def close(count):
+        """``count`` ')'s: each reduces down to the innermost '(' and closes it (a call's last
+        argument joins it). False when one has no '(' to close."""
+        for _ in range(count):
+            while ops:                          # reduce down to the innermost '('
+                top = ops[-1]
+                tag = top[0]
+                if tag == _T_BIN:
+                    opop()
+                    right = vpop()
+                    values[-1] = _binary(top[2], values[-1], right)
+                elif tag == _T_PRE:
+                    opop()
+                    leaves = top[3]
+                    if leaves is not None and len(leaves) == 1 and type(leaves[0]) is Var:
+                        values[-1] = mk_binder(top[2], leaves[0], values[-1])   # \x. (the commonest)
+                    else:
+                        values[-1] = _prefix(top, values[-1], _bind)
+                else:
+                    break
+            else:
+                return False
+            opop()
+            if tag == _T_CALL:
+                fn = top[2]
+                for a in top[3]:
+                    fn = mk_app(fn, a)
+                values[-1] = mk_app(fn, values[-1])
+            # a group closes: its value stays
+        return True
+
     while i < n:
         tok = toks[i]
         i += 1
@@ -240,14 +287,43 @@ def read(text: str, wide: bool = False):
                                     opush((_T_BIN, 4, And, None))
                             elif k < len(parts) - 1:    # whole: the same operator follows it
                                 left = values[-1]   # mk_binary(And, left, fn), inlined
-                                t = new(And)
-                                set_left(t, left)
-                                set_right(t, fn)
-                                set_hash(t, hash((_AND_TAG, left._hash, fn._hash)))
-                                set_size(t, 1 + left._size + fn._size)
+                                t = BinM()
+                                t.left = left
+                                t.right = fn
+                                t._hash = hash((_AND_TAG, left._hash, fn._hash))
+                                t._size = 1 + left._size + fn._size
+                                t.__class__ = And
                                 values[-1] = t
                             else:               # the last: an operand, as any other
                                 vpush(fn)
+                    elif tok[-2] == ")" or tok.count("(") > 1:   # a chain f(g(x))), its ')'s
+                        parts = tok.split("(")
+                        name = parts.pop()
+                        closes = len(name)
+                        name = name.rstrip(")")
+                        closes -= len(name)
+                        if name in RESERVED or not RESERVED.isdisjoint(parts):
+                            return None         # a keyword is no name
+                        opens = len(parts)
+                        shut = opens - closes if closes < opens else 0   # heads left open
+                        for k in range(shut):   # outermost first, as f( would push them
+                            opush((_T_CALL, 0, leaf(parts[k]) or name_leaf(parts[k]), []))
+                        key = parts[-1] + "(" + name + ")"   # the innermost, shared as a flat one
+                        fn = flats.get(key) or _flat(key, flats)
+                        for k in range(opens - 2, shut - 1, -1):
+                            h = leaf(parts[k]) or name_leaf(parts[k])
+                            t = AppM()        # mk_app(h, fn), inlined
+                            t.fn = h
+                            t.arg = fn
+                            t._hash = hash((3, h._hash, fn._hash))
+                            t._size = 1 + h._size + fn._size
+                            t.__class__ = App
+                            fn = t
+                        vpush(fn)
+                        operand = prev_name = False
+                        if closes > opens and not close(closes - opens):
+                            return None         # unbalanced ')'
+                        continue
                     else:
                         fn = flats.get(tok) or _flat(tok, flats)
                         if fn is None:
@@ -316,45 +392,25 @@ def read(text: str, wide: bool = False):
                     if kind_of(f) is not None or f[-1] == "(" or "&" in f:   # not a run of '&' either
                         break
                     if f[-1] == ")":
+                        if f[-2] == ")" or f.count("(") > 1:
+                            break               # a chain f(g(x))): as any operand
                         f = flats.get(f) or _flat(f, flats)
                         if f is None:
                             return None
                     else:
                         f = leaf(f) or name_leaf(f)
                     left = values[-1]    # mk_binary(cls, left, f), inlined
-                    t = new(cls)
-                    set_left(t, left)
-                    set_right(t, f)
-                    set_hash(t, hash((tag, left._hash, f._hash)))
-                    set_size(t, 1 + left._size + f._size)
+                    t = BinM()
+                    t.left = left
+                    t.right = f
+                    t._hash = hash((tag, left._hash, f._hash))
+                    t._size = 1 + left._size + f._size
+                    t.__class__ = cls
                     values[-1] = t
                     i += 2
         elif kind == _K_RPAR:
-            while ops:                          # reduce down to the innermost '('
-                top = ops[-1]
-                tag = top[0]
-                if tag == _T_BIN:
-                    opop()
-                    right = vpop()
-                    values[-1] = _binary(top[2], values[-1], right)
-                elif tag == _T_PRE:
-                    opop()
-                    leaves = top[3]
-                    if leaves is not None and len(leaves) == 1 and type(leaves[0]) is Var:
-                        values[-1] = mk_binder(top[2], leaves[0], values[-1])   # \x. (the commonest)
-                    else:
-                        values[-1] = _prefix(top, values[-1], _bind)
-                else:
-                    break
-            else:
+            if not close(len(tok)):
                 return None                     # unbalanced ')'
-            opop()
-            if tag == _T_CALL:
-                fn = top[2]
-                for a in top[3]:
-                    fn = mk_app(fn, a)
-                values[-1] = mk_app(fn, values[-1])
-            # a group closes: its value stays
         elif kind == _K_LPAR:
             if not prev:                        # application of a finished primary
                 reduce(_APP_LEVEL)

@@ -347,8 +347,36 @@ def _struct_eq(a: Term, b: Term) -> bool:
 
 
 # Unchecked constructors for the library's own hot loops (arguments are known to be Terms).
-# The slots' own descriptors set the fields (no attribute lookup per field): ~40% faster than
-# object.__setattr__, the same values.
+# A node is made as an instance of a mutable twin of its class (the same slots, the generic
+# ``__setattr__``: each field a plain slot store) and then given its class (``__class__``
+# assignment, allowed between classes of the same layout): about half the cost of setting the
+# fields of an immutable instance through the slots' descriptors (5k instructions a node then,
+# 2.6k now), the same values. Nothing outside these constructors ever holds a twin.
+class _LeafM(Term):
+    __slots__ = ("name",)
+    __setattr__, __delattr__ = object.__setattr__, object.__delattr__
+
+
+class _AppM(Term):
+    __slots__ = ("fn", "arg")  # noqa: RUF023 (the order of App's: the same layout)
+    __setattr__, __delattr__ = object.__setattr__, object.__delattr__
+
+
+class _BinderM(Term):
+    __slots__ = ("var", "body")  # noqa: RUF023 (the order of Binder's: the same layout)
+    __setattr__, __delattr__ = object.__setattr__, object.__delattr__
+
+
+class _NotM(Term):
+    __slots__ = ("body",)
+    __setattr__, __delattr__ = object.__setattr__, object.__delattr__
+
+
+class _BinaryM(Term):
+    __slots__ = ("left", "right")
+    __setattr__, __delattr__ = object.__setattr__, object.__delattr__
+
+
 _new = object.__new__
 _APP_FN, _APP_ARG = App.fn.__set__, App.arg.__set__
 _BIN_LEFT, _BIN_RIGHT = Binary.left.__set__, Binary.right.__set__
@@ -358,43 +386,48 @@ _HASH, _SIZE = Term._hash.__set__, Term._size.__set__
 
 
 def mk_app(fn: Term, arg: Term) -> App:
-    t = _new(App)
-    _APP_FN(t, fn)
-    _APP_ARG(t, arg)
-    _HASH(t, hash((3, fn._hash, arg._hash)))
-    _SIZE(t, 1 + fn._size + arg._size)
+    t = _AppM()
+    t.fn = fn
+    t.arg = arg
+    t._hash = hash((3, fn._hash, arg._hash))
+    t._size = 1 + fn._size + arg._size
+    t.__class__ = App
     return t
 
 
 def mk_binary(cls, left: Term, right: Term) -> Binary:
-    t = _new(cls)
-    _BIN_LEFT(t, left)
-    _BIN_RIGHT(t, right)
-    _HASH(t, hash((cls._tag, left._hash, right._hash)))
-    _SIZE(t, 1 + left._size + right._size)
+    t = _BinaryM()
+    t.left = left
+    t.right = right
+    t._hash = hash((cls._tag, left._hash, right._hash))
+    t._size = 1 + left._size + right._size
+    t.__class__ = cls
     return t
 
 
 def mk_binder(cls, var: Var, body: Term) -> Binder:
-    t = _new(cls)
-    _BINDER_VAR(t, var)
-    _BINDER_BODY(t, body)
-    _HASH(t, hash((cls._tag, var._hash, body._hash)))
-    _SIZE(t, 1 + body._size)
+    t = _BinderM()
+    t.var = var
+    t.body = body
+    t._hash = hash((cls._tag, var._hash, body._hash))
+    t._size = 1 + body._size
+    t.__class__ = cls
     return t
 
 
 def mk_leaf(cls, name: str) -> Term:
-    t = _new(cls)
-    cls.name.__set__(t, name)
-    _HASH(t, hash((cls.__name__, name)))
-    _SIZE(t, 1)
+    t = _LeafM()
+    t.name = name
+    t._hash = hash((cls.__name__, name))
+    t._size = 1
+    t.__class__ = cls
     return t
 
 
 def mk_not(body: Term) -> Not:
-    t = _new(Not)
-    _NOT_BODY(t, body)
-    _HASH(t, hash((7, body._hash)))
-    _SIZE(t, 1 + body._size)
+    t = _NotM()
+    t.body = body
+    t._hash = hash((7, body._hash))
+    t._size = 1 + body._size
+    t.__class__ = Not
     return t

@@ -106,6 +106,13 @@ TRICKY = [
     "p(x) ^ q(x) & r(x)", "p(x) & q(x) -> r(x) & s(x)", "all x.p(x) & q(x) & r(x)", "a != p(x) & q(x)",
     "p(x) & q(x, all) & r(x)", "(p(x) & q(x)) & r(x) & s(x)", "a & p(x) & q(x)", "p( x ) &\tq(y ,z) & r()",
     "exists y.p(y) & q(y) & r(y)", "p(x) & q(x) = r(x) & s(x)", "f(p(x) & q(x), r(x) & s(x))", "p(x) && q(x)",
+    # a chain of unary predications with its ')'s as one token, and runs of ')'
+    "f(g(h(x)))", "f(g(h(x))))", "(f(g(x)))", "((f(g(x))))", "f(g(h(x)), y)", "f(g(h(x)),", "f(g(h(x))",
+    "f(a, g(h(x)))", "f(g(h(x)))(y)", "(\\x.f(g(x)))(a)", "a | f(g(x)) | b", "a & f(g(x)) & b & c",
+    "f(g(all))", "all(g(x))", "f(some(x))", "f(g(x')))", "F(F(x)) & G(G(y)) & z", "f(g(x)) = h(k(y))",
+    "\\x.F(F(x)))", "-f(g(x))", "f(g(x)) g(x)", "(\\M N F.M(N(F)))(\\F x.F(F(x)),\\F x.F(F(F(x))))",
+    "f(" * 40 + "x" + ")" * 40, "f(" * 40 + "x" + ")" * 41, "(" * 40 + "x" + ")" * 40, "(" * 40 + "x" + ")" * 39,
+    "f(" * 5 + "x" + ")" * 3 + ", y" * 2 + ")" * 2, "((x)) )", ") )", "x ))", "f(x) )",
 ]
 
 
