@@ -134,6 +134,13 @@ def _church(n: int) -> str:
     return "(\\F x." + "F(" * n + "x" + ")" * n + ")"
 
 
+# the rows of issue 26's table these are (its TABLE26 lines name them so)
+TABLE26_WORK = {
+    "chain of 60 applications": "λ parse + β-normalise, chain of 60 applications",
+    "8 x 150-conjunct wide terms": "λ parse + normalise, 8 × 150-conjunct wide terms",
+    "Church numerals 6 x 6": "λ parse + normalise, Church numerals 6 × 6",
+}
+
 ISSUE_ROWS = {
     "chain of 60 applications": [r"(\x.ff(x))(" * 60 + "obj" + ")" * 60],
     "8 x 150-conjunct wide terms": [r"(\x.(" + " & ".join(f"pr{i}_{k}(x)" for i in range(150)) + f"))(obj{k})"
@@ -152,6 +159,7 @@ def issue_rows(repeat: int, profile_dir: str | None) -> None:
             f"{'peak KiB ours/nltk':>19}  goal")
     print(head)
     print("-" * len(head))
+    table = []
     for name, texts in ISSUE_ROWS.items():
         gc.collect()  # each row starts with no garbage of the previous (either side's)
         for t in texts:   # the same normal form on both sides
@@ -169,12 +177,16 @@ def issue_rows(repeat: int, profile_dir: str | None) -> None:
         print(f"{name:<30} {ours_t * 1e3:>9.3f} {parse_t * 1e3:>8.3f} {norm_t * 1e3:>8.3f} "
               f"{theirs_t * 1e3:>9.3f} {ratio:>6.1f}x {f'{ours_m:.0f} / {theirs_m:.0f}':>19}  "
               f"{'met' if ratio >= 10 else 'not met'} (>= 10x)", flush=True)
+        table.append(f"TABLE26\t{TABLE26_WORK[name]}\tnltk.sem.logic {theirs_t * 1e3:.3f} ms\t{ours_t * 1e3:.3f} ms\t"
+                     f"{ratio:.1f}x\t{ours_m / 1024:.3f} (nltk {theirs_m / 1024:.3f})\t"
+                     f">= 10x: {'met' if ratio >= 10 else 'not met'}")
         if profile_dir:
             import cProfile
             Path(profile_dir).mkdir(parents=True, exist_ok=True)
             slug = name.split()[0].lower()
             cProfile.runctx("for _ in range(200): [normalize(parse(t)) for t in texts]", globals(),
                             {"texts": texts}, str(Path(profile_dir) / f"logic_{slug}.prof"))
+    print("\n".join(table))   # the rows of issue 26's table (collected by run_all.py)
     print()
 
 
