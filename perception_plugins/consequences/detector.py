@@ -39,7 +39,7 @@ class DetectorConfig:
     """Thresholds (on measures normalised to [0, 1]) and debouncing."""
     divide: float = 0.2            # balance of the two largest pieces, 2·a2/(a1 + a2)
     assemble: float = 0.9          # contour proximity 1 − d/D (D = proximity_range · diagonal)
-    create: float = 0.5            # new object's score
+    create: float = 0.35           # new object's score (how much its place changed: late acquisitions score ~0.1)
     consume: float = 0.3           # share of the object gone when lost
     transfer: float = 0.5          # speed / (speed_range · diagonal per frame), capped at 1
     deform: float = 0.35           # max(√(1 − ρ) colour, shape-context cost) against deform_lag earlier
@@ -48,6 +48,7 @@ class DetectorConfig:
     deform_lag: int = 10
     shape_weight: float = 1.0
     edge_frames: int = 4           # an edge must appear/vanish for this long
+    edge_hysteresis: float = 0.15  # ... and once it does, a proximity this far under ``assemble`` keeps it
     min_frames: int = 3
     deform_frames: int = 4
     gap: int = 3
@@ -77,6 +78,7 @@ class FrameMeasures:
     size: dict = field(default_factory=dict)           # id -> √area
     objects: int = 0
     descriptors: dict = field(default_factory=dict)    # id -> (hue–sat hist, (x, y), √area, contour) at CREATE/CONSUME
+    handled: frozenset = frozenset()                   # ids lost here while (or just after) a hand touched them
 
 
 class Measurer:
@@ -94,6 +96,7 @@ class Measurer:
         self.lineage: dict[str, tuple[str, ...]] = {}
         self.last_seen: dict[str, tuple] = {}
         self.sizes: dict[str, deque] = {}
+        self.touched: dict[str, int] = {}      # id -> last frame a hand touched it
 
     def add(self, tf: TrackFrame) -> FrameMeasures:
         config, lineage, prev = self.config, self.lineage, self.prev
@@ -111,20 +114,21 @@ class Measurer:
                 topo.append(("CONSUME", ev.objects, ev.start, ev.score))
         for o in tf.objects:
             lineage.setdefault(o.id, o.parents)
-        desc = {}
+        desc, handled = {}, set()
+        for o in tf.objects:
+            if o.touching_hand:
+                self.touched[o.id] = tf.index
         for ev in tf.events:
             if ev.kind == "lost":
                 desc.update({v: self.last_seen[v] for v in ev.objects if v in self.last_seen})
+                handled.update(v for v in ev.objects if tf.index - self.touched.get(v, -10 ** 9) <= 2 * config.edge_frames)
             elif ev.kind == "new":
                 for v in ev.result:
                     if v not in g.nodes:
                         continue
                     desc[v] = self._descriptor(g, v)
-                    x, y = g.nodes[v]["location"]
-                    reach = 4.0 * np.sqrt(max(g.nodes[v]["area"], 1.0))
-                    for u in g.nodes:   # its neighbours: a tracked object it may have come off
-                        ux, uy = g.nodes[u]["location"]
-                        if u != v and not g.nodes[u]["missing"] and np.hypot(ux - x, uy - y) <= reach:
+                    for u in g.nodes:   # the tracked objects: one it may have come off (a hand carried it away)
+                        if u != v and not g.nodes[u]["missing"]:
                             desc.setdefault(u, self._descriptor(g, u))
         prox = {}
         related = set()
@@ -144,17 +148,22 @@ class Measurer:
             sizes = self.sizes.setdefault(v, deque(maxlen=2 * config.deform_lag))
             sizes.append(size_)
             if data["occluded"] > config.max_occlusion and v in self.last_seen:
-                shape_ = self.last_seen[v][3]      # its shape as last seen whole
+                # its colours and shape as last seen whole: what a hand leaves of it mixes the
+                # hand's edge and shadow into its histogram (the re-identification compares it)
+                hist_, shape_ = self.last_seen[v][0], self.last_seen[v][3]
             self.last_seen[v] = (hist_, loc_, max(sizes), shape_)   # its size before a hand hid part of it
             hq = self.history.setdefault(v, deque(maxlen=config.deform_lag + 1))
-            hq.append((hue_saturation(data["hist"]), shape_of(g, v), data["occluded"]))
+            hq.append((hue_saturation(data["hist"]), shape_of(g, v), data["occluded"], data["area"]))
             if prev is not None and v in prev.nodes and corr.get(v) == (v,) and not prev.nodes[v]["missing"]:
                 (x0, y0), (x1, y1) = prev.nodes[v]["location"], data["location"]
                 q = self.speeds.setdefault(v, deque(maxlen=3))
                 q.append(float(np.hypot(x1 - x0, y1 - y0)))
                 speed[v] = float(min(1.0, np.mean(q) / max(v_ref, 1e-9)))
-            if len(hq) > config.deform_lag and max(data["occluded"], hq[0][2]) <= config.max_occlusion:
-                h0, s0, _ = hq[0]
+            if (len(hq) > config.deform_lag and max(data["occluded"], hq[0][2]) <= config.max_occlusion
+                    and 1 / 1.6 <= data["area"] / max(hq[0][3], 1.0) <= 1.6):
+                # (an object that grew or shrank by more is being revealed or hidden: a hand that
+                # let it go or covers it, not a deformation)
+                h0, s0, _, _ = hq[0]
                 colour = float(np.sqrt(max(0.0, 1.0 - float(bhattacharyya(hq[-1][0], h0)))))
                 shape = config.shape_weight * shape_distance(shape_of(g, v), s0) if config.shape_weight else 0.0
                 appearance[v] = float(np.clip(max(colour, shape), 0.0, 1.0))
@@ -165,9 +174,10 @@ class Measurer:
         for v in [k for k in self.last_seen if k not in alive]:
             self.last_seen.pop(v)
             self.sizes.pop(v, None)
+            self.touched.pop(v, None)
         self.prev = g
         return FrameMeasures(tf.index, tuple(topo), prox, frozenset(related), speed, appearance, loc, sz,
-                             g.number_of_nodes(), desc)
+                             g.number_of_nodes(), desc, frozenset(handled))
 
     @staticmethod
     def _descriptor(g, v) -> tuple:
@@ -235,9 +245,19 @@ def _reconciled(measures: list[FrameMeasures], config: DetectorConfig, final: bo
             else:
                 events.append(e)
     used: set[int] = set()
+    alias: dict[str, str] = {}      # a new id -> the object it is (a DEFORM the tracker took for a new object)
+    deforms: dict[str, list] = {}
+    refound: dict[str, tuple] = {}   # a new id -> (the lost id it is, the loss, the new event)
     for c in lost:
         oid = c[1][0]
         hist, loc, size, shape = c[5].descriptors[oid]
+        if oid in alias and deforms.get(alias[oid]) is not None:
+            j = _in_place(c, new, used, config, other_colours=False)
+            if j is not None:     # the changing object lost again and found in place: the DEFORM goes on
+                used.add(j)
+                alias[new[j][1][0]] = alias[oid]
+                deforms[alias[oid]][3] = new[j][3]
+                continue
         cands = []
         for j, n in enumerate(new):
             if j in used or not (c[3] < n[3] <= c[3] + config.reid_frames):
@@ -262,38 +282,109 @@ def _reconciled(measures: list[FrameMeasures], config: DetectorConfig, final: bo
                 events.append(["TRANSFER", (oid,), c[2], n[3], float(min(1.0, rho * moved / (2 * size))), None])
             change = max(float(np.sqrt(max(0.0, 1.0 - rho))),
                          config.shape_weight * shape_distance(shape, n[5].descriptors[n[1][0]][3]))
-            if moved < config.min_displacement * size and change >= config.deform:
-                # it came back in place looking different: deformed while hidden (a moved one is
-                # a TRANSFER: its first view after the hand is often partial)
+            if (moved < config.min_displacement * size and change >= config.deform and oid in c[5].handled
+                    and s2 >= 0.75 * size):
+                # it came back in place, whole, looking different: deformed while a hand hid it (a
+                # moved one is a TRANSFER: its first view after the hand is often partial)
                 events.append(["DEFORM", (oid,), c[2], n[3], float(min(1.0, change)), None])
-            fm_n = by_index[n[3]]
-            nid = n[1][0]
-            for (a, b), p in fm_n.proximity.items():
-                if nid in (a, b) and p >= config.assemble:
-                    other = b if a == nid else a
-                    if c[5].proximity.get((oid, other), c[5].proximity.get((other, oid), 0.0)) < config.assemble:
-                        events.append(["ASSEMBLE", (oid, other), max(c[2], n[3] - config.edge_frames), n[3], p, None])
+            refound[n[1][0]] = (oid, c, n)
+            continue
+        j = _in_place(c, new, used, config)
+        if j is not None:
+            # something of its place and size but of other colours took its place at once: the
+            # object changed its appearance (a DEFORM), the tracker took it for a new one; a chain
+            # of such changes (new, lost again, new...) is one DEFORM
+            used.add(j)
+            n = new[j]
+            root = alias.get(oid, oid)
+            alias[n[1][0]] = root
+            change = float(np.sqrt(max(0.0, 1.0 - bhattacharyya(hist, n[5].descriptors[n[1][0]][0]))))
+            e = deforms.get(root)
+            if e is not None:
+                e[3], e[4] = n[3], max(e[4], change)
+            else:
+                deforms[root] = e = ["DEFORM", (root,), c[2], n[3], min(1.0, change), None]
+                events.append(e)
             continue
         if final or c[3] + config.reid_frames <= last:
             events.append(c)
+    # a re-found object that, within 3·edge_frames of its return, lies at an object (itself
+    # perhaps re-found) it was not at when it was lost, was put to it: an ASSEMBLE. A hand put
+    # it down there, so "at" is the edge's hysteresis band (proximity ≥ assemble − edge_hysteresis)
+    near = config.assemble - config.edge_hysteresis
+    paired = set()
+    for nid, (oid, c, n) in refound.items():
+        for fm in measures:
+            if not n[3] <= fm.index <= n[3] + 3 * config.edge_frames:
+                continue
+            for (a, b), p in fm.proximity.items():
+                if nid not in (a, b) or p < near:
+                    continue
+                other = b if a == nid else a
+                other = refound[other][0] if other in refound else other
+                key = frozenset((oid, other))
+                if key in paired or other == oid:
+                    continue
+                if c[5].proximity.get((oid, other), c[5].proximity.get((other, oid), 0.0)) < near:
+                    paired.add(key)
+                    score = config.assemble + (p - near) * (1.0 - config.assemble) / max(1.0 - near, 1e-9)
+                    events.append(["ASSEMBLE", (oid, other), max(c[2], n[3] - config.edge_frames), fm.index,
+                                   float(min(1.0, score)), None])
     for j, n in enumerate(new):
         if j in used:
             continue
-        nid = n[1][0]
-        h2 = n[5].descriptors[nid][0]
-        came_off = None
-        for u, (hu, _, su, _) in n[5].descriptors.items():
-            if u == nid or float(bhattacharyya(h2, hu)) < config.reid_similarity:
-                continue
-            before = [fm.size[u] for fm in measures if u in fm.size and n[2] - 2 * config.deform_lag <= fm.index < n[2]]
-            if before and su * su < 0.75 * max(before) ** 2:
-                came_off = u
-                break
-        if came_off is not None:
-            events.append(["DIVIDE", (came_off, nid), n[2], n[3], 1.0, None])
+        piece = _came_off(n, measures, config)
+        if piece is not None:
+            u, start = piece
+            events.append(["DIVIDE", (u, n[1][0]), start, n[3], 1.0, None])
         else:
             events.append(n)
     return [tuple(e[:5]) for e in events]
+
+
+def _in_place(c, new, used, config: DetectorConfig, other_colours: bool = True):
+    """The index in ``new`` of the first object found at most 2·``deform_lag`` frames after the loss
+    ``c``, in its place (centroids within half its size) and of about its size (areas within a
+    factor 1.6), and (``other_colours``) of other colours (ρ under ``reid_similarity``) changed
+    by at least ``deform``; None."""
+    oid = c[1][0]
+    hist, loc, size, _ = c[5].descriptors[oid]
+    for j, n in enumerate(new):
+        if j in used or not c[3] <= n[3] <= c[3] + 2 * config.deform_lag:
+            continue
+        h2, l2, s2, _ = n[5].descriptors[n[1][0]]
+        rho = float(bhattacharyya(hist, h2))
+        if (np.hypot(l2[0] - loc[0], l2[1] - loc[1]) <= 0.5 * size and 1 / 1.6 <= (s2 / size) ** 2 <= 1.6
+                and (not other_colours or (rho < config.reid_similarity
+                                           and np.sqrt(max(0.0, 1.0 - rho)) >= config.deform))):
+            return j
+    return None
+
+
+def _came_off(n, measures: list[FrameMeasures], config: DetectorConfig):
+    """(u, start) when the new object of ``n`` is a piece of a tracked object ``u`` of its colour
+    that lost about the piece's area for good within ``reid_frames`` before (a hand broke it and
+    carried the piece away; ``start``: when ``u`` began to shrink), else None."""
+    nid = n[1][0]
+    h2, _, s2, _ = n[5].descriptors[nid]
+    best = None
+    for u, (hu, _, su, _) in n[5].descriptors.items():
+        if u == nid or float(bhattacharyya(h2, hu)) < config.reid_similarity:
+            continue
+        series = [(fm.index, fm.size[u]) for fm in measures
+                  if u in fm.size and n[2] - config.reid_frames <= fm.index <= n[3]]
+        if len(series) < 4 * config.min_frames:
+            continue
+        tail = np.median([v for _, v in series[-config.min_frames * 2:]])
+        head = series[:-config.min_frames * 2]
+        peak = max(v for _, v in head) if head else 0.0
+        lost_area = peak ** 2 - tail ** 2
+        if tail ** 2 >= 0.75 * peak ** 2 or not 0.25 * lost_area <= s2 ** 2 <= 2.0 * lost_area:
+            continue     # it did not shrink for good, or not by about the piece's area
+        start = next(t for t, v in reversed(head) if v >= 0.92 * peak) + 1
+        if best is None or start > best[1]:
+            best = (u, start)
+    return best
 
 
 def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfig(), final: bool = True) -> list[Consequence]:
@@ -316,11 +407,16 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
         state, since, count, peak = None, None, 0, 0.0
         for fm in measures:
             a, b = pair
-            if a not in fm.location or b not in fm.location or pair in fm.related:
+            if pair in fm.related:
                 state, since, count = None, None, 0
                 continue
+            if a not in fm.location or b not in fm.location:
+                continue        # one is not seen now (under a hand): the edge keeps its state
             m = fm.proximity.get(pair, 0.0)
-            adj = m >= config.assemble
+            # hysteresis: a proximity within ``edge_hysteresis`` under the threshold keeps the
+            # state it is going to (segment borders flicker by a pixel or two)
+            adj = m >= config.assemble or (m >= config.assemble - config.edge_hysteresis
+                                           and bool(state if since is None else not state))
             if state is None:
                 state = adj
             elif adj == state:
@@ -350,8 +446,32 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
         for start, end, peak in _runs(ap, config.deform, config.deform_frames, config.gap):
             found.append(Consequence(kind="DEFORM", objects=(v,), start=max(0, start - config.deform_lag // 2),
                                      end=end, score=float(peak)))
+    found = _merge_repeats(found, config)
     found.sort(key=lambda c: (c.start, c.kind.value, c.objects))
     return found
+
+
+def _merge_repeats(found: list[Consequence], config: DetectorConfig) -> list[Consequence]:
+    """A consequence of the kind and objects of one that ended at most ``3 · edge_frames`` frames
+    before it began is that one going on (a flickering edge, a DEFORM the tracker followed as a
+    run and then as a chain of new objects): one consequence from the first start to the last
+    end. CREATE and CONSUME are never repeats (their object ids are new each time)."""
+    groups: dict = {}
+    out = []
+    for c in sorted(found, key=lambda c: (c.start, c.end)):
+        if c.kind.value in ("CREATE", "CONSUME"):
+            out.append(c)
+            continue
+        key = (c.kind.value, frozenset(c.objects))
+        prev = groups.get(key)
+        if prev is not None and c.start <= out[prev].end + 3 * config.edge_frames:
+            p = out[prev]
+            out[prev] = Consequence(kind=p.kind, objects=p.objects, start=p.start, end=max(p.end, c.end),
+                                    score=max(p.score, c.score))
+            continue
+        groups[key] = len(out)
+        out.append(c)
+    return out
 
 
 def _drop_echoes(found: list[Consequence], config: DetectorConfig) -> list[Consequence]:
