@@ -24,7 +24,7 @@ __all__ = [
     "parse_robot_grasp", "Belief", "Triplet", "VisualSentence", "ConsequenceKind", "Consequence",
     "Command", "Plan", "Observation", "Episode", "CommandResult", "ExecutionReport",
     "json_schemas", "validation_message", "parse_observation", "json_kind", "json_text",
-    "belief_from_json", "visual_sentence_from_json",
+    "belief_from_json", "visual_sentence_from_json", "command_from_parts",
 ]
 
 _FROZEN = ConfigDict(frozen=True, extra="forbid")
@@ -313,7 +313,11 @@ def _normalised(p: dict[str, float], total: float) -> dict[str, float]:
     return {label: mass / total for label, mass in p.items()}
 
 
-_new, _set = object.__new__, object.__setattr__
+_new = object.__new__
+# the model's four slots, set through their own descriptors (a frozen model refuses setattr)
+_SET_STATE, _SET_FIELDS, _SET_EXTRA, _SET_PRIVATE = (
+    _PydanticModel.__dict__[name].__set__
+    for name in ("__dict__", "__pydantic_fields_set__", "__pydantic_extra__", "__pydantic_private__"))
 
 
 def _construct(cls: type, state: dict, fields_set: set):
@@ -321,10 +325,10 @@ def _construct(cls: type, state: dict, fields_set: set):
     order, each value already what validation makes of it), set as ``model_construct`` sets a
     model's state but without its per-field default handling. Only for values checked here."""
     obj = _new(cls)
-    _set(obj, "__dict__", state)
-    _set(obj, "__pydantic_fields_set__", fields_set)
-    _set(obj, "__pydantic_extra__", None)
-    _set(obj, "__pydantic_private__", None)
+    _SET_STATE(obj, state)
+    _SET_FIELDS(obj, fields_set)
+    _SET_EXTRA(obj, None)
+    _SET_PRIVATE(obj, None)
     return obj
 
 
@@ -355,12 +359,17 @@ def _plain_belief(p: Any) -> Belief | None:
         masses = p.values()
     if not (set(map(type, p)) <= _STR and "" not in p and min(masses) >= 0):
         return None
-    try:
-        total = math.fsum(masses)
-    except (OverflowError, ValueError):   # finite masses of a sum past 1e308 (scaled there), inf - inf
-        return None
-    if not 0 < total < math.inf:   # a NaN or an infinite mass (NaN compares false), or all zero
-        return None
+    if len(p) <= 100_000 and abs(sum(masses) - 1.0) <= 5e-10:
+        # non-negative masses: the float sum is within len(p) * 2**-53 of the exact one, which is
+        # then within 1e-9 of 1 as well: normalised, kept as they are (fsum, 3x dearer, not needed)
+        total = 1.0
+    else:
+        try:
+            total = math.fsum(masses)
+        except (OverflowError, ValueError):   # finite masses of a sum past 1e308 (scaled there), inf - inf
+            return None
+        if not 0 < total < math.inf:   # a NaN or an infinite mass (NaN compares false), or all zero
+            return None
     return _construct(Belief, {"p": _normalised(p, total)}, set(_P))
 
 
@@ -626,6 +635,29 @@ def _command_fields(text: str) -> dict:
     if suffix:
         name = f"{name}_{suffix}"
     return {"action": name, "args": args}
+
+
+_HANDS = frozenset({"LeftHand", "RightHand"})
+_COMMAND_FIELDS = frozenset({"action", "args"})
+_GRASP_FIELDS = frozenset({"action", "args", "grasp"})
+
+
+def command_from_parts(action: str, args: tuple[str, ...], grasp: RobotGrasp | None = None) -> Command:
+    """``Command(action=action, args=args)`` (``grasp=grasp`` as well when given): the same value
+    and the same errors. Parts that are plainly right (names, a tuple of names, a Grasp with its
+    robot grasp and a hand's full name, no grasp on any other action) are checked here and the
+    command built without pydantic's per-call machinery; anything else goes to ``Command``."""
+    if (type(action) is str and type(args) is tuple and _NAME.match(action)
+            and all(type(a) is str and _NAME.match(a) for a in args)):
+        if action == "Grasp" or action == "Ungrasp":
+            plain = (len(args) == 2 and args[0] in _HANDS
+                     and (type(grasp) is RobotGrasp if action == "Grasp" else grasp is None))
+        else:
+            plain = grasp is None
+        if plain:
+            return _construct(Command, {"action": action, "args": args, "grasp": grasp},
+                              set(_COMMAND_FIELDS if grasp is None else _GRASP_FIELDS))
+    return Command(action=action, args=args) if grasp is None else Command(action=action, args=args, grasp=grasp)
 
 
 class Plan(BaseModel):

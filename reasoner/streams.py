@@ -105,7 +105,8 @@ def sniff_format(text: str) -> str:
 
 
 def load_json(text: str, source: str | None = None, *, line: int | None = None, full_text: str | None = None,
-              error: type[MirrorError] = ParseError, what: str = "not valid JSON"):
+              error: type[MirrorError] = ParseError, what: str = "not valid JSON",
+              long_integers: bool | None = None):
     """``json.loads`` whose every failure is one ``error`` naming the source, line and column:
     a syntax error, nesting too deep (``RecursionError``) or an integer past Python's digit limit
     (a ``ValueError``). ``line``: the line ``text`` starts on in ``full_text`` (JSONL records).
@@ -113,8 +114,9 @@ def load_json(text: str, source: str | None = None, *, line: int | None = None, 
     orjson reads it when it can (5x faster on belief records); whatever orjson refuses (bad JSON,
     NaN, 1e400, lone surrogates, deep nesting) is read by ``json.loads``, and so is any text
     with a run of 19 digits or more (orjson reads an integer past 64 bits as a float), so the
-    values and the errors are ``json``'s."""
-    if _orjson_loads is not None and not _long_integer(text):
+    values and the errors are ``json``'s. ``long_integers=False``: the caller found no such run
+    in a text holding this one (``_long_integer`` of a whole block of JSONL lines)."""
+    if _orjson_loads is not None and not (_long_integer(text) if long_integers is None else long_integers):
         try:
             return _orjson_loads(text)
         except ValueError:  # orjson.JSONDecodeError
@@ -153,26 +155,39 @@ def _long_integer(text: str) -> bool:
     return _LONG_RUN in shape or shape.startswith(_LONG_RUN[1:])
 
 
-def _lines(text: str, block: int = 1 << 20) -> Iterator[str]:
-    """``text.splitlines()`` one line at a time: blocks of about ``block`` characters cut after a
-    '\n' (so a '\r\n' stays whole and every block but the last ends a line), each split alone."""
+def _blocks(text: str, block: int = 1 << 20) -> Iterator[str]:
+    """``text`` in blocks of about ``block`` characters cut after a '\n' (so a '\r\n' stays
+    whole and every block but the last ends a line): their ``splitlines()`` are the text's."""
     start, n = 0, len(text)
     while start < n:
         end = text.find("\n", start + block)
         end = n if end < 0 else end + 1
-        yield from text[start:end].splitlines()
+        yield text[start:end]
         start = end
 
 
-def _jsonl_records(text: str, source: str) -> Iterator[tuple[int, dict]]:
-    for lineno, line in enumerate(_lines(text), 1):
-        s = line.strip()
-        if not s or s.startswith("#"):
-            continue
-        record = load_json(s, source, line=lineno, full_text=text)
-        if not isinstance(record, dict):
-            raise ParseError(f"expected a JSON object, got {type(record).__name__}", source=source, line=lineno)
-        yield lineno, record
+def _lines(text: str, block: int = 1 << 20) -> Iterator[str]:
+    """``text.splitlines()`` one line at a time (a block at a time: see ``_blocks``)."""
+    for part in _blocks(text, block):
+        yield from part.splitlines()
+
+
+def _jsonl_records(text: str, source: str, block: int = 1 << 20) -> Iterator[tuple[int, dict]]:
+    lineno = 0
+    for part in _blocks(text, block):
+        # one look for a 19-digit integer over the block: a line holding one shows it in the
+        # block's shape too (its separators are all spaces there), so a block without is read by
+        # orjson line by line unchecked
+        long_integers = None if _long_integer(part) else False
+        for line in part.splitlines():
+            lineno += 1
+            s = line.strip()
+            if not s or s.startswith("#"):
+                continue
+            record = load_json(s, source, line=lineno, full_text=text, long_integers=long_integers)
+            if not isinstance(record, dict):
+                raise ParseError(f"expected a JSON object, got {type(record).__name__}", source=source, line=lineno)
+            yield lineno, record
 
 
 def triplets_from_text(text: str, source: str = "<text>", fmt: str | None = None) -> list[Triplet]:

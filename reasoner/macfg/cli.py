@@ -2,6 +2,7 @@
 (Viterbi trees of visual sentences, reverse-parsed into robot commands)."""
 from __future__ import annotations
 
+import gc
 import json
 import math
 import shutil
@@ -15,7 +16,7 @@ from ..errors import MACFGError, MirrorError, ValidationError
 from ..fileio import read_stdin, read_text
 from ..streams import iter_triplets_from_text, iter_visual_sentences, triplets_from_text
 
-__all__ = ["register", "cmd_trees", "cmd_commands", "cmd_treebank", "cmd_grammar"]
+__all__ = ["cmd_commands", "cmd_grammar", "cmd_treebank", "cmd_trees", "register"]
 
 _json_string = json.encoder.encode_basestring_ascii   # json.dumps's string encoder (ensure_ascii)
 
@@ -48,6 +49,20 @@ def _spooled_stdout():
         yield spool
         spool.seek(0)
         shutil.copyfileobj(spool, sys.stdout, 1 << 16)
+
+
+@contextmanager
+def _start_up_frozen():
+    """The objects made so far (modules, grammar, parser tables) left out of the garbage
+    collector's passes while a long input is read (``gc.freeze``; unfrozen after): a full
+    collection scans every tracked object, and start-up's were most of those during
+    ``mirror commands`` (about 10% of its time). Collection of the batch's own objects is
+    unchanged."""
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
 
 
 def _format_step(step, fmt: str, ids: bool) -> list[str]:
@@ -93,7 +108,13 @@ def _iter_triplets(path: str):
 
 
 def cmd_trees(args) -> int:
-    from . import OnlineParser, Treebank, episode_from_parser, load_grammar, write_treebank
+    from . import (
+        OnlineParser,
+        Treebank,
+        episode_from_parser,
+        load_grammar,
+        write_treebank,
+    )
     from .actions import load_action_table
     from .commands import commands_from_forests
     grammar = load_grammar(args.grammar) if args.grammar else None
@@ -113,7 +134,7 @@ def cmd_trees(args) -> int:
     parser = OnlineParser(grammar, table, lenient=args.lenient, max_history=None if keep else 1)
     source = args.file if args.file != "-" else "<stdin>"
     fmt, ids = args.format, args.ids
-    with _spooled_stdout() as out:
+    with _spooled_stdout() as out, _start_up_frozen():
         write = out.write
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # reported below from parser.warnings
@@ -166,7 +187,17 @@ def cmd_commands(args) -> int:
         sentences = iter_visual_sentences(read_text(args.file), args.file)
     k, as_json = args.k, args.json
     parse = parser.parse
-    with _spooled_stdout() as spool:
+    texts: dict[int, tuple] = {}   # a command's text by the command (shared values: see reverse_parse)
+
+    def text(c) -> str:
+        hit = texts.get(id(c))
+        if hit is None or hit[0] is not c:
+            if len(texts) >= 4096:
+                texts.clear()
+            hit = texts[id(c)] = (c, str(c))
+        return hit[1]
+
+    with _spooled_stdout() as spool, _start_up_frozen():
         write = spool.write
         for n, vs in enumerate(sentences, 1):
             try:
@@ -179,7 +210,7 @@ def cmd_commands(args) -> int:
                 raise type(exc)(f"sentence {n}{f' ({vs.id})' if vs.id else ''}: {exc.message}", source=args.file) from None
             best, cmds = results[0]
             if as_json and k == 1:   # the common case: one line
-                write(_json_line(best.tree.to_penn(), best.probability, [str(c) for c in cmds]))
+                write(_json_line(best.tree.to_penn(), best.probability, [text(c) for c in cmds]))
                 continue
             out = []
             if as_json:
@@ -218,7 +249,14 @@ def _check_action_labels(vs) -> None:
 
 
 def cmd_treebank(args) -> int:
-    from . import OnlineParser, Treebank, episode_from_parser, load_grammar, read_treebank, write_treebank
+    from . import (
+        OnlineParser,
+        Treebank,
+        episode_from_parser,
+        load_grammar,
+        read_treebank,
+        write_treebank,
+    )
     from .actions import load_action_table
     grammar = load_grammar(args.grammar) if args.grammar else None
     table = load_action_table(args.actions) if args.actions else None

@@ -6,20 +6,34 @@ grasps, any other ``AP → A X`` is ``Action(tool, patient)`` with the patient t
 """
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping, Sequence
 from functools import lru_cache
-from typing import Iterable, Mapping, Sequence
 
 from ..errors import MACFGError, ValidationError
-from ..observations import Belief, Command, RobotGrasp, Triplet, parse_robot_grasp
+from ..observations import (
+    Belief,
+    Command,
+    RobotGrasp,
+    Triplet,
+    command_from_parts,
+    parse_robot_grasp,
+)
 from .actions import ActionTable, action_name, default_action_table
 from .tree import Forest, Tree
 
-__all__ = ["reverse_parse", "commands_from_forests", "triplets_from_commands", "commands_from_triplets",
-           "forests_from_commands", "action_labels"]
+__all__ = [
+    "action_labels",
+    "commands_from_forests",
+    "commands_from_triplets",
+    "forests_from_commands",
+    "reverse_parse",
+    "triplets_from_commands",
+]
 
 GRASP = "Grasp"
 UNGRASP = "Ungrasp"
 GraspSource = Mapping[str, RobotGrasp | str] | None
+_MEMO = 4096   # subtrees whose reverse parse a reverse parser remembers
 
 
 @lru_cache(maxsize=4096)
@@ -35,7 +49,7 @@ def _grasp_code(word: str) -> RobotGrasp | None:
 def _command(action: str, args: tuple[str, ...], grasp: RobotGrasp | None = None) -> Command:
     """The validated ``Command`` (an immutable value, so one is made per distinct command and
     shared; a bad one raises every time, as ``Command`` does)."""
-    return Command(action=action, args=args) if grasp is None else Command(action=action, args=args, grasp=grasp)
+    return command_from_parts(action, args, grasp)
 
 
 class _Reverse:
@@ -44,6 +58,11 @@ class _Reverse:
         self.grasp_types = grasp_types or {}
         self.default = parse_robot_grasp(default_grasp) if isinstance(default_grasp, str) else default_grasp
         self.action_labels = action_labels if action_labels is not None else _default_action_labels()
+        # what a subtree reverse-parses to, by the subtree's identity (trees are immutable values
+        # and the parsers share subtrees: the Viterbi parser's layout plans, the on-line forests),
+        # each entry holding its trees so that their ids stay theirs; bounded
+        self._heads: dict[int, tuple[Tree, str]] = {}
+        self._done: dict[tuple[int, int], tuple[Tree, Tree | None, tuple[Command, ...]]] = {}
 
     # structure ----------------------------------------------------------
     def is_action_leaf(self, t) -> bool:
@@ -73,14 +92,22 @@ class _Reverse:
         kids = t.children
         if len(kids) == 1 and isinstance(kids[0], str):   # a preterminal
             return kids[0]
+        hit = self._heads.get(id(t))
+        if hit is not None and hit[0] is t:
+            return hit[1]
         if len(kids) != 2 or not (isinstance(kids[0], Tree) and isinstance(kids[1], Tree)):
             raise MACFGError(f"cannot reverse-parse {t.to_penn()}")
         first, second = kids
         if self.is_action_leaf(first):
-            return self.head(second)
-        if self.is_action_phrase(second) and self.is_grasp(second):
-            return self.head(second.children[1])
-        return self.head(first)
+            word = self.head(second)
+        elif self.is_action_phrase(second) and self.is_grasp(second):
+            word = self.head(second.children[1])
+        else:
+            word = self.head(first)
+        if len(self._heads) >= _MEMO:
+            self._heads.clear()
+        self._heads[id(t)] = (t, word)
+        return word
 
     def grasp_of(self, phrase: Tree, hand: str, obj: str) -> RobotGrasp:
         word = phrase.children[0].children[0]
@@ -104,16 +131,27 @@ class _Reverse:
         return _command(action_name(first.children[0]), (self.head(agent), patient))
 
     def commands(self, t: Tree, agent: Tree | None = None) -> list[Command]:
+        return list(self._commands(t, agent))
+
+    def _commands(self, t: Tree, agent: Tree | None) -> tuple[Command, ...]:
         kids = t.children
         if not kids or (len(kids) == 1 and isinstance(kids[0], str)):   # a leaf or preterminal
-            return []
+            return ()
+        key = (id(t), id(agent))
+        hit = self._done.get(key)
+        if hit is not None and hit[0] is t and hit[1] is agent:
+            return hit[2]
         if len(kids) != 2 or not (isinstance(kids[0], Tree) and isinstance(kids[1], Tree)):
             raise MACFGError(f"cannot reverse-parse {t.label} with children {[str(c) for c in t.children]}")
         first, second = kids
         if self.is_action_leaf(first):  # an action phrase (A X) / (G O)
-            return self.commands(second) + [self.phrase_command(t, agent)]
-        # a hand phrase (Y AP)
-        return self.commands(first) + self.commands(second, agent=first)
+            out = self._commands(second, None) + (self.phrase_command(t, agent),)
+        else:   # a hand phrase (Y AP)
+            out = self._commands(first, None) + self._commands(second, first)
+        if len(self._done) >= _MEMO:
+            self._done.clear()
+        self._done[key] = (t, agent, out)
+        return out
 
 
 def reverse_parse(tree: Tree | Forest, *, grasp_types: GraspSource = None,
@@ -123,12 +161,20 @@ def reverse_parse(tree: Tree | Forest, *, grasp_types: GraspSource = None,
     Grasp types come from the tree (``(G1 PoS)``), else ``grasp_types`` (keyed by action leaf
     ``Grasp1`` or ``"LeftHand:Knife"``), else ``default_grasp``; otherwise ``MACFGError``.
     """
-    rev = _Reverse(grasp_types, default_grasp, action_labels(grammar) if grammar is not None else None)
+    labels = action_labels(grammar) if grammar is not None else None
+    rev = _Reverse(grasp_types, default_grasp, labels) if grasp_types else _shared_reverse(labels, default_grasp)
     trees = tree.trees if isinstance(tree, Forest) else (tree,)
-    return [c for t in trees for c in rev.commands(t)]
+    return [c for t in trees for c in rev._commands(t, None)]
 
 
-def _action_phrases(rev: "_Reverse", tree: Tree, agent: Tree | None = None):
+@lru_cache(maxsize=32)
+def _shared_reverse(labels: frozenset[str] | None, default_grasp: RobotGrasp | str | None) -> _Reverse:
+    """One reverse parser per (action labels, default grasp) without grasp types (a mapping the
+    caller could change between calls), its memo of subtrees kept from call to call."""
+    return _Reverse(None, default_grasp, labels)
+
+
+def _action_phrases(rev: _Reverse, tree: Tree, agent: Tree | None = None):
     """(action word, its phrase, the phrase's agent) for every action leaf of a tree."""
     if tree.is_preterminal or len(tree.children) != 2:
         return

@@ -9,17 +9,26 @@ A tree's probability is the product of its rule probabilities and beliefs, which
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Sequence
 
 from ..errors import MACFGError, ResourceLimitError, ValidationError
 from ..observations import Belief, RobotGrasp, VisualSentence, parse_robot_grasp
-from .grammar import Grammar, PMACFG
+from .grammar import PMACFG, Grammar
 from .tree import Tree
 
-__all__ = ["Position", "Parse", "ViterbiParser", "viterbi_parse", "kbest_parse", "sentence_positions",
-           "nltk_equivalent", "from_nltk_tree", "MAX_POSITIONS"]
+__all__ = [
+    "MAX_POSITIONS",
+    "Parse",
+    "Position",
+    "ViterbiParser",
+    "from_nltk_tree",
+    "kbest_parse",
+    "nltk_equivalent",
+    "sentence_positions",
+    "viterbi_parse",
+]
 
 MAX_POSITIONS = 256
 _CODES = frozenset(g.code for g in RobotGrasp)
@@ -34,7 +43,7 @@ class Position:
     slot: str | None = None
 
     @classmethod
-    def word(cls, word: str) -> "Position":
+    def word(cls, word: str) -> Position:
         return cls(Belief.certain(word))
 
     @classmethod
@@ -245,18 +254,52 @@ class ViterbiParser:
                     cells[i, j] = cell
         root = cells.get((0, n), {}).get(self.grammar.start)
         if ok and root is not None:
-            template = (self.grammar.start, root)
+            template = self._compile(self.grammar.start, root, positions)
         if len(self._templates) >= 64:
             self._templates.clear()
         self._templates[key] = template
         return template
+
+    def _compile(self, label: str, root, positions: tuple[Position, ...]):
+        """A layout's one derivation as (its tree plan, its scorer), or None when the derivation is
+        nested too deeply for one expression (the chart then parses the layout).
+
+        The plan gives each node its label, its span and a memo of the subtrees made for the words
+        of that span (immutable trees: a subtree seen before is shared, not built again; a literal
+        leaf's one tree is made here). The scorer adds the leaves' log masses up exactly as the
+        chart does (an entry's score is ``(rule + left) + right``, a leaf's its lexical entry's),
+        written out once as one expression of the rules' log probabilities (``repr`` of a float
+        reads back as the same float): the same float as the chart's, without a call per node."""
+        depth, constants = 0, []
+
+        def plan(label, node, level):
+            nonlocal depth
+            depth = max(depth, level)
+            if len(node) == 1:   # a leaf: the position's index
+                i = node[0]
+                if positions[i].slot is not None:
+                    return (label, i, i + 1, None, None, {}), f"L[{i}]"
+                score, w = self._literal_cells[id(positions[i])][label]
+                memo = {(None,): Tree.make(label, (w,), penn=f"({label} {w})")}   # its only key
+                constants.append(score)
+                return (label, i, i + 1, None, None, memo), repr(score)
+            _, lp, (b, sub_b), (c, sub_c) = node
+            constants.append(lp)
+            left, left_score = plan(b, sub_b, level + 1)
+            right, right_score = plan(c, sub_c, level + 1)
+            return (label, left[1], right[2], left, right, {}), f"(({lp!r} + {left_score}) + {right_score})"
+
+        tree_plan, expression = plan(label, root, 0)
+        if depth > 40 or not all(map(math.isfinite, constants)):   # Python's parser nests 200 brackets at most
+            return None
+        return tree_plan, eval(f"lambda L: {expression}", {"__builtins__": {}})   # floats and indices only
 
     def _parse1(self, positions: tuple[Position, ...]) -> list[Parse]:
         """The exact 1-best chart (same result as ``parse(k=1)``'s general path, less bookkeeping)."""
         if all(pos.slot is not None or id(pos) in self._literal_cells for pos in positions):
             template = self._layout_template(positions)
             if template is not None:
-                leaves = []
+                scores, words = [], []
                 for pos in positions:
                     if pos.slot is not None:
                         p = pos.belief.p
@@ -264,12 +307,14 @@ class ViterbiParser:
                         m = p[w]
                         if m <= 0:
                             break
-                        leaves.append((math.log(m), w))
+                        scores.append(math.log(m))
+                        words.append(w)
                     else:
-                        leaves.append(None)   # the literal's entry, by label
+                        scores.append(None)   # the literal's score is the scorer's constant
+                        words.append(None)
                 else:
-                    tree, score = self._replay(template[0], template[1], leaves, positions)
-                    return [Parse(tree, score)]
+                    plan, scorer = template
+                    return [Parse(_planned_tree(plan, tuple(words)), scorer(scores))]
         n, log = len(positions), math.log
         chart: dict[tuple[int, int], dict] = {}
         for i, pos in enumerate(positions):
@@ -324,19 +369,6 @@ class ViterbiParser:
             return []
         return [Parse(self._tree1(chart, 0, n, self.grammar.start), root[0])]
 
-    def _replay(self, label: str, node, leaves: list, positions) -> tuple[Tree, float]:
-        """A template's tree for these leaves, and its score added up as the chart adds it
-        (an entry's score is ``rule + left + right``; a leaf's is its lexical entry's)."""
-        if len(node) == 1:   # a leaf: the position's index
-            i = node[0]
-            entry = leaves[i] or self._literal_cells[id(positions[i])][label]
-            w = entry[1]
-            return Tree.make(label, (w,), penn=f"({label} {w})"), entry[0]
-        _, lp, (b, sub_b), (c, sub_c) = node
-        left, sb = self._replay(b, sub_b, leaves, positions)
-        right, sc = self._replay(c, sub_c, leaves, positions)
-        return Tree.make(label, (left, right), penn=f"({label} {left._penn} {right._penn})"), lp + sb + sc
-
     def _tree1(self, chart, i: int, j: int, label: str) -> Tree:
         """The best tree of the span with its Penn brackets, made on the way (``to_penn`` then
         costs nothing; printing the tree is what ``mirror commands`` does with it)."""
@@ -353,6 +385,27 @@ class ViterbiParser:
             return Tree(label, (back,))
         m, b, ib, c, ic = back
         return Tree(label, (self._tree(chart, i, m, b, ib), self._tree(chart, m, j, c, ic)))
+
+
+_MEMO = 2048   # subtrees remembered per node of a layout's plan
+
+
+def _planned_tree(plan, words: tuple) -> Tree:
+    """The tree of a layout's plan (see ``ViterbiParser._compile``) for the words of its slots."""
+    label, i, j, left, right, memo = plan
+    key = words[i:j]
+    tree = memo.get(key)
+    if tree is None:
+        if left is None:
+            w = words[i]
+            tree = Tree.make(label, (w,), penn=f"({label} {w})")
+        else:
+            a, b = _planned_tree(left, words), _planned_tree(right, words)
+            tree = Tree.make(label, (a, b), penn=f"({label} {a._penn} {b._penn})")
+        if len(memo) >= _MEMO:
+            memo.clear()
+        memo[key] = tree
+    return tree
 
 
 def _mass(item: tuple[str, float]) -> float:

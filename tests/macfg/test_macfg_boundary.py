@@ -16,8 +16,11 @@ from reasoner.cli import main
 from reasoner.errors import MirrorError, ValidationError
 from reasoner.observations import (
     Belief,
+    Command,
+    RobotGrasp,
     VisualSentence,
     belief_from_json,
+    command_from_parts,
     visual_sentence_from_json,
 )
 from reasoner.streams import iter_visual_sentences, load_json
@@ -278,3 +281,35 @@ def test_digit_limit_error_names_the_line(tmp_path):
 def test_validation_error_type_is_kept():
     with pytest.raises(ValidationError, match="negative"):
         visual_sentence_from_json({**GOOD, "action": {"Cut": -1.0}})
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.dictionaries(st.text(max_size=2), json_values, max_size=3), min_size=1, max_size=8),
+       st.integers(1, 80), st.sampled_from(["\n", "\r\n"]))
+def test_jsonl_blocks_checked_once_read_as_json_reads_each_line(records, block, newline):
+    """The guard looks at a block of lines at once; every line still reads as json.loads reads it."""
+    text = newline.join(json.dumps(r) for r in records) + newline
+    got = list(streams._jsonl_records(text, "<t>", block))
+    assert [(n, repr(r)) for n, r in got] == [(i, repr(json.loads(json.dumps(r)))) for i, r in enumerate(records, 1)]
+
+
+names = st.one_of(st.sampled_from(["Grasp", "Ungrasp", "Cut", "LeftHand", "RightHand", "LH", "RH", "knife",
+                                   "my knife", "", "3d", "Knife\n", "a-b", "_x"]), st.text(max_size=3))
+grasps = st.one_of(st.none(), st.sampled_from(list(RobotGrasp)), st.sampled_from(["PoS", "power_small", "bad", 3]))
+
+
+@settings(max_examples=500, deadline=None)
+@given(names, st.one_of(st.tuples(names, names), st.tuples(names), st.tuples(names, names, names),
+                        st.lists(names, max_size=2)), grasps)
+@example("Grasp", ("LeftHand", "knife"), RobotGrasp.POWER_SMALL).via("a grasp")
+@example("Grasp", ("LH", "knife"), RobotGrasp.POWER_SMALL).via("a hand's short name")
+@example("Ungrasp", ("RightHand", "knife"), None).via("an ungrasp")
+@example("Cut", ("knife", "tofu"), RobotGrasp.REST).via("a grasp on another action")
+@example("Grasp", ("LeftHand", "knife"), None).via("a grasp without its type")
+def test_command_from_parts_is_command(action, args, grasp):
+    def strict(action, args, grasp):
+        return Command(action=action, args=args) if grasp is None else Command(action=action, args=args, grasp=grasp)
+    fast, slow = _outcome(command_from_parts, action, args, grasp), _outcome(strict, action, args, grasp)
+    _same(fast, slow)
+    if fast[0] == "value":
+        assert str(fast[1]) == str(slow[1]) and fast[1].hand == slow[1].hand
