@@ -2,21 +2,32 @@
 notation, with semantics, loaded by both), the same sentences of 3 to 30 tokens, the same rule
 set (NLTK's DefaultRuleSet: application, composition, substitution, type raising).
 
-    .venv/bin/python benchmarks/bench_ccg.py [--repeat 3] [--max-length 30] [--rules nltk]
+    .venv/bin/python benchmarks/bench_ccg.py [--repeat 20] [--max-length 30] [--quick]
+                                             [--profile DIR]
 
-What is timed, per sentence (best of ``--repeat``, both in this process, interleaved):
-- ours: ``parse(lexicon, tokens, k=10)``: the packed chart with every meaning β-normalised and
-  type checked, inside and Viterbi scores, P(L | M) of the 10 best meanings and their best
-  derivations. Grammar-level category caches stay warm (as when parsing a corpus); meanings are
-  never cached across calls.
+What is timed, per sentence (process CPU time, best of ``--repeat``, both in this process,
+interleaved; CPU time because the machine is shared: wall-clock under load mostly measures the
+scheduler):
+- ours: ``parse(lexicon, tokens, k=10)``: the packed chart in normal form with every meaning
+  of an item that reaches a root β-normalised and type checked, inside and Viterbi scores,
+  P(L | M) of the 10 best meanings and their best derivations. Grammar-level caches stay warm
+  (category combinations, each lexical entry's meaning key), as when parsing a corpus; no
+  meaning a parse builds is kept for the next.
 - NLTK chart: ``CCGChartParser.parse(tokens)``, which fills its chart eagerly: categories only,
-  no semantics, no probabilities (the ratio column is NLTK chart / ours).
+  no semantics, no probabilities. The ratio column is NLTK chart / ours: ours *with* meanings
+  against NLTK *without* them (issue 26's row).
 - NLTK + meaning: the chart plus the first derivation tree with its semantics (NLTK builds all
-  trees of the first root edge to give it, which grows exponentially); measured while it stays
-  under ``--tree-cap`` seconds and up to ``--tree-max-length`` tokens, then skipped.
+  trees of the first root edge to give it, which grows exponentially); measured once while it
+  stays under ``--tree-cap`` seconds and up to ``--tree-max-length`` tokens, then skipped.
 - ours, syntax only: the same lexicon without its semantics (categories and probabilities only,
-  like NLTK's chart), for a like-for-like view of the chart itself.
-Peak memory: a separate, untimed run of each (tracemalloc; NLTK's chart only).
+  like NLTK's chart; such a chart keeps every derivation), for a like-for-like view of the chart.
+Peak memory: a separate, untimed run of each (tracemalloc).
+
+The last line is issue 26's table row (``TABLE26``, tab-separated: work, the peer and its time,
+ours, the ratio, our peak MiB, the goal), at the length with the worst ratio.
+``--profile DIR`` writes ``DIR/ccg_parse_<n>.prof`` (cProfile of ``--profile-runs`` parses of
+the longest sentence and of the shortest; read with ``python -m pstats``) and a text summary
+``DIR/ccg_parse.txt``.
 """
 from __future__ import annotations
 
@@ -46,6 +57,8 @@ ACTIONS = {
 }
 OBJECTS = ["knife", "cucumber", "spoon", "bowl", "hand", "box", "bucket", "ball", "cup", "apple"]
 MODIFIERS = ["big", "red", "wet"]
+GOAL = 10.0
+WORK = "CCG chart with meanings, lengths {lo}-{hi}"
 
 
 def lexicon_text() -> str:
@@ -80,11 +93,12 @@ def sentence(length: int) -> list[str]:
 
 
 def best_of(fn, repeat: int) -> float:
+    """The least process CPU time of ``repeat`` calls (seconds)."""
     times = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         fn()
-        times.append(time.perf_counter() - t0)
+        times.append(time.process_time() - t0)
     return min(times)
 
 
@@ -96,17 +110,44 @@ def peak_kib(fn) -> float:
     return peak / 1024
 
 
+def profile(ours, lengths, runs: int, out_dir: str) -> None:
+    """cProfile of ``runs`` parses of the shortest and the longest sentence, saved in
+    ``out_dir`` (``ccg_parse_<n>.prof``) with a text summary (``ccg_parse.txt``)."""
+    import cProfile
+    import io
+    import pstats
+    folder = Path(out_dir)
+    folder.mkdir(parents=True, exist_ok=True)
+    report = io.StringIO()
+    for n in sorted({lengths[0], lengths[-1]}):
+        toks = sentence(n)
+        path = folder / f"ccg_parse_{n}.prof"
+        cProfile.runctx("for _ in range(runs): parse(ours, toks, k=10)", globals(),
+                        {"ours": ours, "toks": toks, "runs": runs}, str(path))
+        report.write(f"== {runs} parses of {n} tokens ({path.name}), by own time\n")
+        pstats.Stats(str(path), stream=report).sort_stats("tottime").print_stats(25)
+        report.write("== the same, by cumulative time\n")
+        pstats.Stats(str(path), stream=report).sort_stats("cumulative").print_stats(25)
+    (folder / "ccg_parse.txt").write_text(report.getvalue(), encoding="utf-8")
+    print(f"profiles written to {folder}/ (ccg_parse_<n>.prof, ccg_parse.txt)")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=20)
     ap.add_argument("--min-length", type=int, default=3)
     ap.add_argument("--max-length", type=int, default=30)
     ap.add_argument("--step", type=int, default=3)
-    ap.add_argument("--tree-cap", type=float, default=2.0,
+    ap.add_argument("--quick", action="store_true", help="lengths 3 to 15, best of 5")
+    ap.add_argument("--tree-cap", type=float, default=1.0,
                     help="stop timing NLTK's first tree once it takes longer than this (s)")
-    ap.add_argument("--tree-max-length", type=int, default=15,
+    ap.add_argument("--tree-max-length", type=int, default=12,
                     help="never time NLTK's first tree beyond this many tokens (it is exponential)")
+    ap.add_argument("--profile", metavar="DIR", help="save cProfile output of our parses here")
+    ap.add_argument("--profile-runs", type=int, default=50)
     args = ap.parse_args(argv)
+    if args.quick:
+        args.max_length, args.repeat = min(args.max_length, 15), min(args.repeat, 5)
 
     text = lexicon_text()
     ours = Lexicon.from_text(text, notation="nltk")
@@ -115,58 +156,69 @@ def main(argv=None) -> int:
     parser = nltk_chart.CCGChartParser(theirs, nltk_chart.DefaultRuleSet, max_time=None)
 
     print("reasoner.ccg vs nltk.ccg.chart.CCGChartParser — DefaultRuleSet, same lexicon "
-          f"({len(ours.entries)} entries), best of {args.repeat}")
-    print(f"{'tokens':>6} {'ours s':>9} {'nltk s':>9} {'ratio':>7} {'nltk+sem s':>11} {'ratio':>8} "
-          f"{'syn s':>8} {'ratio':>7} {'ours KiB':>9} {'nltk KiB':>9}  best meaning (P)")
+          f"({len(ours.entries)} entries); process CPU time, best of {args.repeat}")
+    print(f"{'tokens':>6} {'nltk ms':>9} {'ours ms':>9} {'ratio':>7} {'nltk+sem ms':>12} {'ratio':>8} "
+          f"{'syn ms':>8} {'ratio':>7} {'ours KiB':>9} {'nltk KiB':>9}  best meaning (P, derivations)")
     lengths = list(range(args.min_length, args.max_length + 1, args.step))
     if lengths[-1] != args.max_length:
         lengths.append(args.max_length)
-    worst, tree_ok = None, True
+    worst, tree_ok, peak_ours = None, True, 0.0
     for n in lengths:
         toks = sentence(n)
         result = {}
 
-        def run_ours():
+        def run_ours(toks=toks, result=result):
             result["p"] = parse(ours, toks, k=10)
 
-        def run_nltk_chart():
+        def run_nltk_chart(toks=toks):
             parser.parse(toks)
 
-        def run_nltk_first():
+        def run_nltk_first(toks=toks, result=result):
             first = next(iter(parser.parse(toks)), None)
             result["n"] = first.label()[0].semantics() if first is not None else None
 
-        def run_ours_syntax():
+        def run_ours_syntax(toks=toks):
             parse(ours_syntax, toks, k=10)
 
         run_ours()  # the grammar-level caches (categories) are warm from here on
         run_ours_syntax()
+        t_nltk = best_of(run_nltk_chart, args.repeat)
         t_ours = best_of(run_ours, args.repeat)
         t_syn = best_of(run_ours_syntax, args.repeat)
-        t_nltk = best_of(run_nltk_chart, args.repeat)
         t_first = None
         if tree_ok and n <= args.tree_max_length:
             t_first = best_of(run_nltk_first, 1)
             tree_ok = t_first < args.tree_cap
         m_ours = peak_kib(run_ours)
         m_nltk = peak_kib(run_nltk_chart)
+        peak_ours = max(peak_ours, m_ours)
         best = result["p"][0]
         ratio = t_nltk / t_ours
-        worst = ratio if worst is None else min(worst, ratio)
-        first = (f"{t_first:>11.4f} {t_first / t_ours:>7.1f}x" if t_first is not None
-                 else f"{'skipped':>11} {'':>8}")
+        if worst is None or ratio < worst[0]:
+            worst = (ratio, n, t_nltk, t_ours)
+        first = (f"{t_first * 1e3:>12.2f} {t_first / t_ours:>7.1f}x" if t_first is not None
+                 else f"{'skipped':>12} {'':>8}")
         sem = str(best.semantics)
-        shown = sem if len(sem) <= 50 else sem[:47] + "..."
-        print(f"{n:>6} {t_ours:>9.4f} {t_nltk:>9.4f} {ratio:>6.2f}x {first} {t_syn:>8.4f} "
-              f"{t_nltk / t_syn:>6.2f}x {m_ours:>9.0f} {m_nltk:>9.0f}  {shown} "
-              f"({best.probability:.3g})", flush=True)
+        shown = sem if len(sem) <= 44 else sem[:41] + "..."
+        print(f"{n:>6} {t_nltk * 1e3:>9.3f} {t_ours * 1e3:>9.3f} {ratio:>6.2f}x {first} "
+              f"{t_syn * 1e3:>8.3f} {t_nltk / t_syn:>6.2f}x {m_ours:>9.0f} {m_nltk:>9.0f}  {shown} "
+              f"({best.probability:.3g}, {best.derivation_count})", flush=True)
         if t_first is not None and result.get("n") is not None:
             from reasoner import logic
             from reasoner.ccg import semantics as S
             mine = {S.key(p.semantics) for p in result["p"]}
             if S.key(S.normalize(logic.parse(str(result["n"])))) not in mine:
                 print(f"       NLTK's first meaning is not among ours: {result['n']}")
-    print(f"slowest ratio, NLTK chart (no semantics) / ours: {worst:.2f}x  (target >= 10x)")
+    ratio, n, t_nltk, t_ours = worst
+    met = "met" if ratio >= GOAL else "not met"
+    print(f"slowest ratio, NLTK chart (no semantics) / ours (with meanings): {ratio:.2f}x at {n} "
+          f"tokens (goal >= {GOAL:g}x at every length: {met})")
+    if args.profile:
+        profile(ours, lengths, args.profile_runs, args.profile)
+    work = WORK.format(lo=lengths[0], hi=lengths[-1])
+    print(f"TABLE26\t{work}\tNLTK CCGChartParser (no meanings) {t_nltk * 1e3:.3f} ms at {n} tokens\t"
+          f"{t_ours * 1e3:.3f} ms\t{ratio:.2f}x (worst length, {n} tokens)\t{peak_ours / 1024:.2f}\t"
+          f">= {GOAL:g}x at every length: {met}")
     return 0
 
 

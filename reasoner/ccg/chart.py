@@ -142,13 +142,14 @@ def tokenize(tokens_or_text) -> tuple[str, ...]:
 
 def _fill(n: int, policy) -> None:
     """CKY over ``n`` tokens, shortest spans first: each span gets its lexical items
-    (``policy.open``), the combinations of each split (``policy.pair``; a false return stops
-    the span's splits), then ``policy.close`` (unary rules; the beam's cut)."""
+    (``policy.open``), the combinations of each split point ``policy.splits`` gives
+    (``policy.pair``; a false return stops the span's splits), then ``policy.close`` (unary
+    rules; the beam's cut)."""
     for length in range(1, n + 1):
         for i in range(n - length + 1):
             j = i + length
             policy.open(i, j)
-            for k in range(i + 1, j):
+            for k in policy.splits(i, j):
                 if policy.pair(i, k, j) is False:
                     break
             policy.close(i, j)
@@ -174,6 +175,9 @@ class _Categories:
         self.by_cat: dict = {}          # span -> {category: [Item]}
         self.items: list = []
         self.raised_done: set = set()
+        self.raised_against: dict = {}  # (rule, span) -> ids of the categories raised against
+        self.combos: dict = {}          # (id(left), id(right)) -> combine_all(...)
+        self.ends: list = [[] for _ in range(len(tokens) + 1)]   # i -> ends of the cells (i, k)
         self.entries = self._lexical_entries()
         if normal_form is None:         # normal form when there are meanings to keep
             normal_form = any(e.semantics is not None for es in self.entries.values() for e in es)
@@ -208,6 +212,7 @@ class _Categories:
         if cell is None:
             cell = self.cells[(i, j)] = {}
             self.by_cat[(i, j)] = {}
+            self.ends[i].append(j)      # (cells starting at i are made in order of their end)
         item = cell.get(key)
         if item is None:
             if len(self.items) >= self.max_items:
@@ -223,6 +228,11 @@ class _Categories:
         return None
 
     # -------------------------------------------------------------- the policy
+    def splits(self, i, j):
+        """The split points k of [i, j) with both cells (i, k) and (k, j) filled."""
+        cells = self.cells
+        return [k for k in self.ends[i] if k < j and (k, j) in cells]
+
     def open(self, i, j):
         entries = self.entries.get((i, j))
         if entries:
@@ -295,9 +305,14 @@ class _Categories:
         tag = self.tag
         add = self.add
         binary = self.binary
+        combos = self.combos     # (the categories live in the chart: their ids are stable)
         for lcat, litems in list(lcats.items()):
+            lid = id(lcat)
             for rcat, ritems in list(rcats.items()):
-                for rule, cat, _op in combine_all(binary, lcat, rcat):
+                got = combos.get((lid, id(rcat)))
+                if got is None:
+                    got = combos[(lid, id(rcat))] = combine_all(binary, lcat, rcat)
+                for rule, cat, _op in got:
                     t = tag.get(rule, 0)
                     if tag and rule in _FWD_PRIMARY:
                         ls, rs = [li for li in litems if li.key[2] != 1], ritems
@@ -453,10 +468,9 @@ class _Meanings:
         for rule, children, entry in s_item.backs:
             if rule == "lex":
                 e = entry
-                feats = tuple((f, 1) for f in e.feats)
-                put(s_item, e.semantics, sem.key(e.semantics), e.type_info,
-                    sem.free_names(e.semantics) if e.semantics is not None else frozenset(),
-                    Back("lex", (), e, feats, e.weight), made)
+                skey, free, feats = _lexical(e)
+                put(s_item, e.semantics, skey, e.type_info, free, Back("lex", (), e, feats, e.weight),
+                    made)
                 continue
             if len(children) == 1:
                 feats = ((("rule", rule), 1),)
@@ -499,6 +513,24 @@ class _Meanings:
 
 def _index(item: Item) -> int:
     return item.index
+
+
+_LEXICAL: dict = {}
+
+
+def _lexical(e) -> tuple:
+    """A lexical entry's meaning key, free names and features: facts of the lexicon, kept
+    across parses (keyed by the entry object, which the memo holds)."""
+    hit = _LEXICAL.get(id(e))
+    if hit is not None and hit[0] is e:
+        return hit[1]
+    got = (sem.key(e.semantics),
+           sem.free_names(e.semantics) if e.semantics is not None else frozenset(),
+           tuple((f, 1) for f in e.feats))
+    if len(_LEXICAL) >= 200_000:
+        _LEXICAL.clear()
+    _LEXICAL[id(e)] = (e, got)
+    return got
 
 
 # ============================================================================ the beam chart
@@ -633,6 +665,10 @@ class _Beam:
         old = self.cell.get(key)
         if old is None or score > old.score:
             self.cell[key] = BeamItem(cat, meaning, self.span[0], self.span[1], back, score, counts)
+
+    @staticmethod
+    def splits(i, j):
+        return range(i + 1, j)
 
     def open(self, i, j):
         self.cell, self.span = {}, (i, j)

@@ -194,21 +194,24 @@ def parses(chart: Chart, k: int | None = 10) -> list[Parse]:
     if not sc.roots or sc.log_z == NEG_INF:
         return []
     groups: dict = {}
+    exported: dict = {}
     for r in sc.roots:
-        groups.setdefault(_root_key(r), []).append(r)
+        s = exported[r.index] = _root_sem(r)
+        groups.setdefault(_root_key(r, s, chart), []).append(r)
     results = []
     counts = _counts(chart)
-    for key, items in groups.items():
+    for items in groups.values():
         lp = logsumexp(sc.inside[i.index] for i in items) - sc.log_z
         best_item = max(items, key=lambda i: (sc.best[i.index], -i.index))
-        results.append((lp, str(best_item.sem), best_item, items))
-    results.sort(key=lambda r: (-r[0], r[1]))
+        results.append((lp, best_item, items))
+    if len(results) > 1:
+        results.sort(key=lambda r: (-r[0], str(r[1].sem)))
     if k is not None:
         results = results[:k]
     out = []
-    for lp, _s, item, items in results:
-        out.append(Parse(chart.tokens, _root_sem(item), math.exp(lp), lp, _viterbi(sc, item, chart.tokens),
-                         tuple(sorted({str(i.cat) for i in items})),
+    for lp, item, items in results:
+        out.append(Parse(chart.tokens, exported[item.index], math.exp(lp), lp,
+                         _viterbi(sc, item, chart.tokens), tuple(sorted({str(i.cat) for i in items})),
                          sum(counts[i.index] for i in items)))
     return out
 
@@ -218,8 +221,14 @@ def _root_sem(item: Item):
     return None if item.sem is None else sem.export_implications(item.sem)
 
 
-def _root_key(item: Item):
-    return sem.key(_root_sem(item))
+def _root_key(item: Item, exported=None, chart: Chart | None = None):
+    """The key of a root's canonical meaning (``exported``: that meaning, when known); an exact
+    chart's item key when exporting changed nothing."""
+    if exported is None:
+        exported = _root_sem(item)
+    if exported is item.sem and chart is not None and chart.ordered:
+        return item.key[1]
+    return sem.key(exported)
 
 
 def _counts(chart: Chart) -> dict:
@@ -301,7 +310,7 @@ def expected_features(lexicon, tokens, target=None, *, rules=None, chart: Chart 
     if isinstance(target, str):
         target = logic.parse(target)
     tkey = sem.key(sem.normalize(target))
-    troots = [r for r in sc.roots if _root_key(r) == tkey]
+    troots = [r for r in sc.roots if _root_key(r, None, chart) == tkey]
     tz = logsumexp(sc.inside[r.index] for r in troots)
     return Expectations(sc.log_z, expected, tz, _expect(sc, troots, tz))
 
