@@ -18,8 +18,9 @@ __all__ = ["draw_hands", "register"]
 def register(subparsers) -> None:
     p = subparsers.add_parser("hands", help="find hands in photographs: keypoints, holding, grasp type",
                               description="Find hands in photographs with MediaPipe's pretrained hand landmarker "
-                                          "(run on the whole image and on overlapping windows, and its keypoint model alone on "
-                                          "turned crops; --all-views adds more) "
+                                          "(run on the whole image and on overlapping windows, its keypoint model alone on "
+                                          "turned crops, and MediaPipe Pose for hands at the wrists it sees; --all-views adds "
+                                          "more) "
                                           "and say for each hand its side, box, 21 keypoints, whether it holds "
                                           "something and its grasp type (PoS PoL PoP PrS PrL Rest).")
     p.add_argument("images", nargs="+", metavar="IMAGE", help="image files (PNG, JPEG, BMP, TIFF, PNM, WebP)")
@@ -30,7 +31,7 @@ def register(subparsers) -> None:
     p.add_argument("--all-views", action="store_true",
                    help="also the whole image rotated, zoomed out and downscaled, finer windows and skin "
                         "regions for the palm detector, and everything again on the mirrored image (about 3× "
-                        "slower; on the project's 28 real photographs: 3 more of 45 hands, 2 false)")
+                        "slower; on the project's 29 real photographs: 4 more of 56 hands, 3 false)")
     p.set_defaults(func=_run)
 
 

@@ -29,15 +29,18 @@ give it more chances, each a square crop warped to ``VIEW_SIZE`` pixels:
   ``crops``); failing that the hand is kept with the pose's box and no keypoints (``keypoints`` and
   ``world`` None, no grasp). The keypoint model scores gloved and 15-25 px hands near 0 even on such
   crops (COCO skiers and batters, signers on a dark stage), while the body model still places their
-  wrists: on the 28 real photographs this pass found 7 of the 15 hands the others missed, and one
-  hand too many on the semi-synthetic ContactPose composite.
+  wrists. Tried and not kept: the pose model on windows of half the image (9 more calls) placed no
+  further wrist on 28 of the real photographs and the 18 clip frames.
 
-The default is ``full`` + ``tiles`` + ``crops`` + ``pose`` (``DEFAULT_PASSES``; before ``pose`` was
-added the figures were these). On the 28 real photographs
-of ``../shared/realdata`` and ``../shared/realdata_extra`` (45 labelled hands) ``full`` + ``tiles``
-found 29, adding ``crops`` 32 (about 110 more keypoint-model calls per image, ~12 ms each), none a
-false count; the misses are gloved or ~15-pixel hands (COCO skiers, baseball), a hand behind
-another and hands interlocked (see ``benchmarks/bench_real.py``).
+The default is ``full`` + ``tiles`` + ``crops`` + ``pose`` (``DEFAULT_PASSES``). On the 29 real
+photographs of ``../shared/realdata`` and ``../shared/realdata_extra`` (56 labelled hands; count
+match, ``benchmarks/bench_real.py``) MediaPipe alone finds 22, ``full`` + ``tiles`` + ``crops``
+34 and the default 42 (``pose`` adds the gloved skiers' and batter's fists and the signers' 20-px
+hands), none a false count; ``--all-views`` (``PASSES``) 46 with 3 false. The misses are 10-25 px
+gloved hands the pose model does not see well (five of the seven skiers' hands, the batter's
+second and the catcher's), a hand behind another (prayer, interlocked fingers, two hands under one plate, a hand behind a Go
+board) and one of two thumbs-up from arms without a body. (Before ``pose``, on the 28 photographs
+then labelled, 45 hands: ``full`` + ``tiles`` found 29, adding ``crops`` 32.)
 
 A detection in any view is mapped back to image pixels; detections of one hand (mean keypoint
 distance under ``SAME_HAND`` of its size) are merged, keeping the one with the best handedness

@@ -11,14 +11,20 @@ postures of ``hands.poses.ROBOT_POSTURES``); the Rest class also gets the gestur
 nothing. Scaler → Gaussian naive Bayes (the skeleton classifier's model). ``holding`` is the mass
 off Rest. Nothing here was fitted to a real photograph.
 
-On real photographs this does not transfer (``benchmarks/bench_real.py``, 26 real photographs with a
-holding label, 10 of them holding): MediaPipe's keypoints of hands that hold a spoon, a phone, a
-purse or a fork fall among those of relaxed hands and gestures in these 12 features, and the
-holding accuracy (17/26) is that of answering "not holding" every time (16/26). Even a logistic
-regression fitted on the real hands themselves, left out one image at a time, reaches only 11-14 of
-26 with these features, finger curl and a colour "object between fingers and palm" cue: the signal
-is not in the keypoints. What the classifier does tell apart is a fist or thumbs-up (not holding)
-from a hand around something large.
+On real photographs this does not transfer (``benchmarks/bench_real.py``): MediaPipe's keypoints of
+hands that hold a spoon, a phone, a purse or a fork fall among those of relaxed hands and gestures in
+these 12 features, and on the 40 holding-labelled real images (29 photographs, 18 clip frames; 16
+holding) the holding accuracy is 24/40, that of answering "not holding" every time. Fitting on the
+real hands themselves does no better once the test source is held out (section ``holding``: a
+logistic regression on the cues of ``evidence`` fitted on the other repositories' hands): finger
+geometry from the 3-D keypoints 26/40, object evidence next to the hand (the gap between fingers and
+palm unlike the hand's colour, its edges, its colour against the background ring) 19/40, both 21/40,
+thumb flexion alone 27/40; with the 12 ``[extra]`` photographs held out, 8-10 of 12 against 8 for
+always-no. Power vs precision is no more separable: on the 12 labelled power/precision images the
+thumb-index distance and finger flexion of cup-wrapping hands (power) and block- or stone-pinching
+hands (precision) overlap. The signal is not in these keypoints or these colour cues: telling an
+object in the hand needs an object detector or segmentation, and none ships offline. What the
+classifier does tell apart is a fist or thumbs-up (not holding) from a hand around something large.
 """
 from __future__ import annotations
 
