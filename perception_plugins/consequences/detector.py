@@ -79,6 +79,7 @@ class FrameMeasures:
     objects: int = 0
     descriptors: dict = field(default_factory=dict)    # id -> (hue–sat hist, (x, y), √area, contour) at CREATE/CONSUME
     handled: frozenset = frozenset()                   # ids lost here while (or just after) a hand touched them
+    apart: frozenset | None = None                     # ids seen here, no hand touching them (None: not recorded)
 
 
 class Measurer:
@@ -176,8 +177,9 @@ class Measurer:
             self.sizes.pop(v, None)
             self.touched.pop(v, None)
         self.prev = g
+        apart = frozenset(o.id for o in tf.objects if not o.touching_hand and not o.missing and o.area > 0)
         return FrameMeasures(tf.index, tuple(topo), prox, frozenset(related), speed, appearance, loc, sz,
-                             g.number_of_nodes(), desc, frozenset(handled))
+                             g.number_of_nodes(), desc, frozenset(handled), apart)
 
     @staticmethod
     def _descriptor(g, v) -> tuple:
@@ -328,7 +330,7 @@ def _reconciled(measures: list[FrameMeasures], config: DetectorConfig, final: bo
                 if c[5].proximity.get((oid, other), c[5].proximity.get((other, oid), 0.0)) < near:
                     paired.add(key)
                     score = config.assemble + (p - near) * (1.0 - config.assemble) / max(1.0 - near, 1e-9)
-                    events.append(["ASSEMBLE", (oid, other), max(c[2], n[3] - config.edge_frames), fm.index,
+                    events.append(["ASSEMBLE", (oid, other), c[2], fm.index,
                                    float(min(1.0, score)), None])
     for j, n in enumerate(new):
         if j in used:
@@ -394,7 +396,17 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
     topo_frames: set[int] = set()
     thr = {"DIVIDE": config.divide, "ASSEMBLE": config.assemble, "CREATE": config.create, "CONSUME": config.consume,
            "TRANSFER": config.transfer, "DEFORM": config.deform}
+    created = {v for fm in measures for kind, objects, _, score in fm.topological
+               if kind == "CREATE" and score >= config.create for v in objects}
+    apart = {}          # id -> the first frame it was seen with no hand on it (when recorded)
+    for fm in measures:
+        for v in (fm.apart if fm.apart is not None else ()):
+            apart.setdefault(v, fm.index)
+    if not any(fm.apart is not None for fm in measures):
+        apart = None    # measures that do not record it: the test is off
     for kind, objects, start, end, score in _reconciled(measures, config, final):
+        if apart is not None and kind == "CONSUME" and objects[0] not in created and apart.get(objects[0], end + 1) > start:
+            continue    # it was never seen apart from a hand: (part of) the hand, not an object it took
         if score >= thr[kind]:
             found.append(Consequence(kind=kind, objects=objects, start=start, end=end,
                                      score=float(np.clip(score, 0, 1))))
@@ -439,6 +451,11 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
         size = {fm.index: fm.size[v] for fm in measures if v in fm.size}
         for start, end, peak in _runs(sp, config.transfer, config.min_frames, config.gap):
             a, b = loc.get(max(start - 1, min(loc)), loc[start]), loc[end]
+            if apart is not None and v not in created and apart.get(v, end + 1) > start:
+                # a segment that moves with a hand and was never apart from one is (part of) the
+                # hand or its shadow, not an object carried — unless it was created (brought in
+                # by the hand: its place changed, ``create``)
+                continue
             if np.hypot(b[0] - a[0], b[1] - a[1]) >= config.min_displacement * size.get(start, 1.0):
                 found.append(Consequence(kind="TRANSFER", objects=(v,), start=start, end=end, score=float(peak)))
         ap = {fm.index: (None if fm.index in topo_frames else fm.appearance[v]) for fm in measures
