@@ -206,7 +206,12 @@ def _still_images(section: str, what: str, items, quick: bool) -> int:
         HandDetector,
         read_hands,
     )
-    from perception_plugins.realhands.evaluate import ImageResult, image_truth, score
+    from perception_plugins.realhands.evaluate import (
+        ImageResult,
+        image_truth,
+        power_or_precision,
+        score,
+    )
     from perception_plugins.realhands.landmarker import mediapipe_available
     if not mediapipe_available():
         print(f"{section}: skipped (MediaPipe not installed: make setup installs it)")
@@ -229,7 +234,7 @@ def _still_images(section: str, what: str, items, quick: bool) -> int:
             readings = read_hands(image, det)
             seconds = time.perf_counter() - t
             holding, cls = image_truth(readings)
-            results[name].append(ImageResult(label, len(readings), holding, cls, seconds))
+            results[name].append(ImageResult(label, len(readings), holding, cls, seconds, power_or_precision(readings)))
             if name == "ours":
                 results["always-no"].append(ImageResult(label, 0, False, "rest", 0.0))
                 t = time.perf_counter()
@@ -244,7 +249,8 @@ def _still_images(section: str, what: str, items, quick: bool) -> int:
     real = [s for s in sources if "semi-synthetic" not in s]
     print(f"{section}: {what} (HoG baseline trained in {hog_train:.1f} s on rendered patches)")
     head = (f"{'source':44s} {'method':10s} {'hands found/labelled':>21s} {'precision':>9s} {'recall':>7s} "
-            f"{'holding acc':>16s} {'pow/prec/rest acc':>17s} {'power/prec acc':>15s} {'s/image':>8s}")
+            f"{'holding acc':>16s} {'pow/prec/rest acc':>17s} {'power/prec acc':>15s} {'given holding':>14s} "
+            f"{'s/image':>8s}")
     print(head)
     groups = [(s, [s]) for s in sources] + [("ALL REAL", real)] * (len(real) > 1 or len(sources) > 1)
     for title, members in groups:
@@ -254,9 +260,11 @@ def _still_images(section: str, what: str, items, quick: bool) -> int:
             print(f"{title[:44]:44s} {method:10s} {sc.true_pos:>4d} of {sc.found:>3d} / {sc.labelled_hands:>3d} "
                   f"{_fmt(sc.precision):>12s} {_fmt(sc.recall):>7s} {_pct(sc.holding_correct, sc.holding_total):>16s} "
                   f"{_pct(sc.class_correct, sc.class_total):>17s} {_pct(sc.pp_correct, sc.pp_total):>15s} "
-                  f"{sc.seconds / max(sc.images, 1):8.2f}")
+                  f"{_pct(sc.given_correct, sc.given_total):>14s} {sc.seconds / max(sc.images, 1):8.2f}")
     _failures(results["ours"])
     print("goals on real photographs: hand recall >= 85%, holding accuracy >= 85%, power/precision >= 80%")
+    print("('given holding': power vs precision on the labelled power/precision images, from the hand most likely to "
+          "hold whether or not it was judged to hold: the grasp type apart from holding; grasp-model rows only)")
     print("(skeleton4 and hog classify the hands 'ours' found: their detection columns repeat ours, their time "
           "adds their own; times are wall-clock on this machine, whatever else runs on it)")
     return 0

@@ -21,7 +21,7 @@ import numpy as np
 from reasoner.errors import PerceptionError
 
 __all__ = ["HeldOut", "ImageResult", "PhotoLabel", "Score", "holding_training_rows", "image_truth", "leave_one_source_out",
-           "read_manifest", "repository", "score"]
+           "power_or_precision", "read_manifest", "repository", "score"]
 
 
 @dataclass(frozen=True)
@@ -112,12 +112,15 @@ def read_frame(video: Path, index: int):
 
 @dataclass(frozen=True)
 class ImageResult:
-    """What one method said of one photograph: hands found, holding, grasp class, seconds."""
+    """What one method said of one photograph: hands found, holding, grasp class, seconds, and
+    ``given_holding``: power or precision for the hand most likely to hold, whether or not it was
+    judged to hold (None when no hand could say: the grasp-type question apart from the holding one)."""
     label: PhotoLabel
     found: int
     holding: bool
     grasp_class: str
     seconds: float
+    given_holding: str | None = None
 
 
 def image_truth(readings) -> tuple[bool, str]:
@@ -127,6 +130,21 @@ def image_truth(readings) -> tuple[bool, str]:
         return False, "rest"
     best = max(holders, key=lambda g: g.p_holding)
     return True, best.grasp_class.value
+
+
+def power_or_precision(readings) -> str | None:
+    """Power or precision for the hand whose grasp is most likely to hold (``p_holding``), by its
+    belief summed over the power and over the precision codes; None when no hand has a grasp."""
+    from reasoner.observations import GraspClass, RobotGrasp, grasp_class
+    graded = [r.grasp for r in readings if r.grasp is not None]
+    if not graded:
+        return None
+    best = max(graded, key=lambda g: g.p_holding)
+    mass = {GraspClass.POWER: 0.0, GraspClass.PRECISION: 0.0}
+    for g in RobotGrasp:
+        if grasp_class(g) in mass:
+            mass[grasp_class(g)] += best.belief[g.code]
+    return max(mass, key=lambda c: (mass[c], c.value)).value
 
 
 @dataclass(frozen=True)
@@ -142,6 +160,8 @@ class Score:
     pp_correct: int                  # power/precision images whose class is right
     pp_total: int
     seconds: float
+    given_correct: int = 0           # power/precision images whose ``given_holding`` is right
+    given_total: int = 0             # ... of those where a hand could say
 
     @property
     def precision(self) -> float:
@@ -162,7 +182,9 @@ def score(results) -> Score:
                  sum(r.holding == r.label.holding for r in hold), len(hold),
                  sum(r.grasp_class == r.label.grasp_class for r in cls), len(cls),
                  sum(r.grasp_class == r.label.grasp_class for r in pp), len(pp),
-                 sum(r.seconds for r in results))
+                 sum(r.seconds for r in results),
+                 sum(r.given_holding == r.label.grasp_class for r in pp if r.given_holding is not None),
+                 sum(r.given_holding is not None for r in pp))
 
 
 @dataclass(frozen=True)

@@ -578,3 +578,29 @@ def test_leave_one_source_out_fits_on_the_other_sources_only():
     # a fold with a single class to train on predicts nothing held
     only = [image("a/r", False), image("b/r", True)]
     assert [h.correct for h in leave_one_source_out(only, [0])] == [1, 0]
+
+
+def test_power_or_precision_apart_from_holding():
+    """The grasp type of the hand most likely to hold, even when no hand was judged to hold, and its
+    column in the score (images with no graded hand are left out of it)."""
+    from types import SimpleNamespace
+
+    from perception_plugins.realhands.evaluate import PhotoLabel, power_or_precision
+    from perception_plugins.realhands.grasp import GraspEstimate
+    from reasoner.observations import Belief
+
+    def reading(**p):
+        b = Belief({c: p.get(c, 0.0) for c in CODES})
+        rest = b["Rest"]
+        return SimpleNamespace(grasp=GraspEstimate(b.argmax(), max(b.p.values()), rest < 0.5, 1 - rest, b))
+    # mostly rest (not holding), but of the rest its mass is precision's
+    quiet = reading(Rest=0.7, PrS=0.2, PoL=0.1)
+    firm = reading(Rest=0.1, PoL=0.5, PoS=0.3, PrS=0.1)
+    assert power_or_precision([quiet]) == "precision"
+    assert power_or_precision([quiet, firm]) == "power"                 # the likelier holder decides
+    assert power_or_precision([SimpleNamespace(grasp=None)]) is None
+    pw = PhotoLabel("p", "r", 1, True, "power")
+    pr = PhotoLabel("q", "r", 1, True, "precision")
+    sc = score([ImageResult(pw, 1, False, "rest", 0.1, "power"), ImageResult(pr, 1, False, "rest", 0.1, "power"),
+                ImageResult(pr, 0, False, "rest", 0.1, None)])
+    assert (sc.pp_correct, sc.pp_total, sc.given_correct, sc.given_total) == (0, 3, 1, 2)
