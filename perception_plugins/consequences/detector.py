@@ -17,8 +17,8 @@ Two stages, so that thresholds can be swept without tracking again (the ROC):
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
-from typing import Iterable
 
 import numpy as np
 
@@ -29,7 +29,7 @@ from ..tracking import TrackFrame, bhattacharyya, hue_saturation
 from .shape import shape_distance
 from .vsg import build_graph, correspondence, shape_of
 
-__all__ = ["DetectorConfig", "FrameMeasures", "Measurer", "measure", "decide", "OnlineDecider", "KINDS"]
+__all__ = ["KINDS", "DetectorConfig", "FrameMeasures", "Measurer", "OnlineDecider", "decide", "measure"]
 
 KINDS = ("DIVIDE", "ASSEMBLE", "CREATE", "CONSUME", "TRANSFER", "DEFORM")
 
@@ -58,7 +58,7 @@ class DetectorConfig:
     reid_frames: int = 90          # an object lost and one of its colour found within this many frames: the same
     reid_similarity: float = 0.7   # ρ of their hue–saturation histograms to be taken for the same object
 
-    def scaled(self, factor: float, kinds=KINDS) -> "DetectorConfig":
+    def scaled(self, factor: float, kinds=KINDS) -> DetectorConfig:
         """All thresholds of ``kinds`` multiplied by ``factor`` (a threshold above 1 passes nothing,
         as every measure is at most 1): the ROC sweep."""
         return replace(self, **{k.lower(): float(max(0.0, getattr(self, k.lower()) * factor))
@@ -235,7 +235,6 @@ def _reconciled(measures: list[FrameMeasures], config: DetectorConfig, final: bo
     neighbour that shrank meanwhile came off it (DIVIDE). A loss is a CONSUME only when nothing
     took it up within ``reid_frames`` (while the video lasts: not yet, unless ``final``)."""
     events, lost, new = [], [], []
-    by_index = {fm.index: fm for fm in measures}
     last = measures[-1].index if measures else 0
     for fm in measures:
         for kind, objects, start, score in fm.topological:

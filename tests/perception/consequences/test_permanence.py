@@ -1,0 +1,158 @@
+"""Object permanence and edge stability in the consequence decider (issue 23, item 7): the cases
+the detector got wrong on the second generator's dev scenes, as per-frame measures."""
+import numpy as np
+
+from perception_plugins.consequences import DetectorConfig, decide
+from perception_plugins.consequences.detector import FrameMeasures, Measurer
+from perception_plugins.tracking import TrackFrame, hue_saturation
+from perception_plugins.tracking.colour import HSV_BINS
+from perception_plugins.tracking.tracker import TrackedObject, TrackEvent
+
+SQUARE = np.array([[0, 0], [10, 0], [10, 10], [0, 10]], float)
+
+
+def _hist(k, n=64):
+    h = np.zeros(n)
+    h[k] = 1.0
+    return h
+
+
+def _fm(i, topo=(), desc=None, loc=None, size=None, prox=None, apart=None, handled=()):
+    loc = loc or {}
+    return FrameMeasures(i, tuple(topo), proximity=prox or {}, location=loc,
+                         size=size if size is not None else {k: 10.0 for k in loc},
+                         descriptors=desc or {}, handled=frozenset(handled), apart=apart)
+
+
+def _kinds(found):
+    return sorted((c.kind.value, c.objects) for c in found)
+
+
+def test_lost_and_new_in_place_of_other_colours_is_one_deform_chain():
+    """The tracker lost an object changing colour and took it for a new one, twice: one DEFORM."""
+    ms = [_fm(i, loc={"o1": (20.0, 20.0)}) for i in range(10)] + [_fm(i) for i in range(10, 60)]
+    ms[10] = _fm(10, [("CONSUME", ("o1",), 9, 1.0)], {"o1": (_hist(3), (20.0, 20.0), 10.0, SQUARE)})
+    ms[14] = _fm(14, [("CREATE", ("o2",), 13, 1.0)], {"o2": (_hist(9), (21.0, 20.0), 10.0, SQUARE)})
+    ms[22] = _fm(22, [("CONSUME", ("o2",), 21, 1.0)], {"o2": (_hist(10), (21.0, 20.0), 10.0, SQUARE)})
+    ms[24] = _fm(24, [("CREATE", ("o3",), 24, 1.0)], {"o3": (_hist(11), (20.0, 21.0), 10.0, SQUARE)})
+    found = decide(ms)
+    assert _kinds(found) == [("DEFORM", ("o1",))]
+    assert found[0].start == 9 and found[0].end == 24
+    # far from its place it is another object: a CONSUME and a CREATE (nothing took the first up)
+    ms[14] = _fm(14, [("CREATE", ("o2",), 13, 1.0)], {"o2": (_hist(9), (90.0, 20.0), 10.0, SQUARE)})
+    ms[22] = ms[24] = _fm(22)
+    ms[24] = _fm(24)
+    assert _kinds(decide(ms)) == [("CONSUME", ("o1",)), ("CREATE", ("o2",))]
+
+
+def test_hidden_then_found_in_place_changed_is_a_deform_only_after_a_hand():
+    shape2 = np.array([[0, 0], [20, 0], [20, 4], [0, 4]], float)
+    ms = [_fm(i) for i in range(40)]
+    ms[10] = _fm(10, [("CONSUME", ("o1",), 9, 1.0)], {"o1": (_hist(3), (20.0, 20.0), 10.0, SQUARE)},
+                 handled=("o1",))
+    ms[30] = _fm(30, [("CREATE", ("o2",), 29, 0.1)], {"o2": (_hist(3), (21.0, 21.0), 10.0, shape2)})
+    assert _kinds(decide(ms)) == [("DEFORM", ("o1",))]
+    ms[10] = _fm(10, [("CONSUME", ("o1",), 9, 1.0)], {"o1": (_hist(3), (20.0, 20.0), 10.0, SQUARE)})
+    assert _kinds(decide(ms)) == []          # no hand hid it: the tracker lost and found it again
+    # a partial first view (a hand still over it) is no evidence of a new shape
+    ms[10] = _fm(10, [("CONSUME", ("o1",), 9, 1.0)], {"o1": (_hist(3), (20.0, 20.0), 10.0, SQUARE)},
+                 handled=("o1",))
+    ms[30] = _fm(30, [("CREATE", ("o2",), 29, 0.1)], {"o2": (_hist(3), (21.0, 21.0), 5.0, shape2)})
+    assert _kinds(decide(ms)) == []
+
+
+def test_a_new_piece_of_an_object_that_shrank_for_good_is_a_divide():
+    """A hand broke a piece off and carried it away under it; the piece appears far away."""
+    big, small = 20.0, 20.0 / np.sqrt(2)
+    ms = [_fm(i, loc={"o1": (50.0, 50.0)}, size={"o1": big if i < 30 else small}) for i in range(70)]
+    ms[60] = _fm(60, [("CREATE", ("o2",), 59, 0.9)],
+                 {"o2": (_hist(3), (200.0, 50.0), small, SQUARE), "o1": (_hist(3), (50.0, 50.0), small, SQUARE)},
+                 loc={"o1": (50.0, 50.0), "o2": (200.0, 50.0)}, size={"o1": small, "o2": small})
+    found = decide(ms)
+    assert _kinds(found) == [("DIVIDE", ("o1", "o2"))]
+    assert found[0].start == 30
+    # one of another colour is a CREATE; an object that only dipped (a hand over it) gave no piece
+    ms[60] = _fm(60, [("CREATE", ("o2",), 59, 0.9)],
+                 {"o2": (_hist(8), (200.0, 50.0), small, SQUARE), "o1": (_hist(3), (50.0, 50.0), small, SQUARE)},
+                 loc={"o1": (50.0, 50.0), "o2": (200.0, 50.0)}, size={"o1": small, "o2": small})
+    assert _kinds(decide(ms)) == [("CREATE", ("o2",))]
+    ms = [_fm(i, loc={"o1": (50.0, 50.0)}, size={"o1": small if 30 <= i < 40 else big}) for i in range(70)]
+    ms[60] = _fm(60, [("CREATE", ("o2",), 59, 0.9)],
+                 {"o2": (_hist(3), (200.0, 50.0), small, SQUARE), "o1": (_hist(3), (50.0, 50.0), big, SQUARE)},
+                 loc={"o1": (50.0, 50.0), "o2": (200.0, 50.0)}, size={"o1": big, "o2": small})
+    assert _kinds(decide(ms)) == [("CREATE", ("o2",))]
+
+
+def test_both_hidden_and_found_next_to_each_other_is_an_assemble():
+    """A hand put A next to B and hid B while doing it: both were lost and found again."""
+    ms = [_fm(i, loc={"o1": (20.0, 20.0), "o2": (120.0, 20.0)}) for i in range(10)] + [_fm(i) for i in range(10, 50)]
+    ms[10] = _fm(10, [("CONSUME", ("o1",), 9, 1.0)], {"o1": (_hist(3), (20.0, 20.0), 10.0, SQUARE)})
+    ms[20] = _fm(20, [("CONSUME", ("o2",), 19, 1.0)], {"o2": (_hist(7), (120.0, 20.0), 10.0, SQUARE)})
+    ms[30] = _fm(30, [("CREATE", ("o3",), 29, 0.9)], {"o3": (_hist(3), (105.0, 20.0), 10.0, SQUARE)},
+                 loc={"o3": (105.0, 20.0)})
+    for i in range(32, 40):
+        ms[i] = _fm(i, [("CREATE", ("o4",), 31, 0.1)] if i == 32 else (),
+                    {"o4": (_hist(7), (120.0, 20.0), 10.0, SQUARE)} if i == 32 else None,
+                    loc={"o3": (105.0, 20.0), "o4": (120.0, 20.0)}, prox={("o3", "o4"): 0.8})
+    found = decide(ms)
+    assert ("ASSEMBLE", ("o1", "o2")) in _kinds(found)
+    assert [k for k, _ in _kinds(found)].count("ASSEMBLE") == 1
+    a = next(c for c in found if c.kind.value == "ASSEMBLE")
+    assert a.start == 9                     # from when A went out of sight
+
+
+def test_a_flickering_edge_is_one_assemble_and_survives_unseen_frames():
+    prox = [0.3, 0.5, 0.7, 0.92, 0.85, 0.95, 0.84, None, None, 0.93, 0.82, 0.95, 0.88, 0.84, 0.92, 0.86, 0.95, 0.84]
+    ms = []
+    for i, p in enumerate(prox):
+        loc = {"o1": (10.0, 10.0)} if p is None else {"o1": (10.0, 10.0), "o2": (30.0, 10.0)}
+        ms.append(_fm(i, loc=loc, prox={} if p is None else {("o1", "o2"): p}))
+    found = decide(ms)
+    assert _kinds(found) == [("ASSEMBLE", ("o1", "o2"))]
+    # without the hysteresis band, each dip under the threshold restarted the count
+    assert _kinds(decide(ms, DetectorConfig(edge_hysteresis=0.0))) == []
+
+
+def _moving(apart_from):
+    return [FrameMeasures(t, (), speed={"o1": 1.0}, location={"o1": (10.0 + 5 * t, 10.0)}, size={"o1": 5.0},
+                          apart=frozenset({"o1"} if t >= apart_from else ())) for t in range(12)]
+
+
+def test_a_segment_never_apart_from_a_hand_is_not_carried_or_consumed():
+    """A pale arm or a hand's shadow the tracker took for an object moves and vanishes with the hand."""
+    assert _kinds(decide(_moving(100))) == []
+    assert _kinds(decide(_moving(0))) == [("TRANSFER", ("o1",))]
+    none = frozenset()
+    lost = [_fm(i, loc={"o1": (10.0, 10.0)}, apart=none) for i in range(10)] + [_fm(i, apart=none)
+                                                                                for i in range(10, 120)]
+    lost[10] = _fm(10, [("CONSUME", ("o1",), 9, 1.0)], {"o1": (_hist(3), (10.0, 10.0), 10.0, None)}, apart=none)
+    assert _kinds(decide(lost)) == []
+    lost[2] = _fm(2, loc={"o1": (10.0, 10.0)}, apart=frozenset({"o1"}))
+    assert _kinds(decide(lost)) == [("CONSUME", ("o1",))]
+
+
+def _obj(oid, mask, hist, occluded=0.0, touching=False, missing=False):
+    ys, xs = np.nonzero(mask)
+    return TrackedObject(oid, mask, (float(xs.mean()), float(ys.mean())), float(mask.sum()),
+                         (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1), hist, (), 0, 1.0,
+                         occluded, touching, hist, missing)
+
+
+def test_a_lost_object_is_remembered_by_its_last_whole_view():
+    """Its colours under a hand's edge and shadow are not what re-identifies it."""
+    nb = int(np.prod(HSV_BINS))
+    whole, shaded = np.zeros(nb), np.zeros(nb)
+    whole[5] = 1.0
+    shaded[5], shaded[nb - 1] = 0.5, 0.5
+    mask = np.zeros((60, 80), bool)
+    mask[20:40, 20:40] = True
+    half = mask.copy()
+    half[:, 30:] = False
+    m = Measurer((80, 60))
+    m.add(TrackFrame(0, (_obj("o1", mask, whole),), ()))
+    m.add(TrackFrame(1, (_obj("o1", half, shaded, occluded=0.5, touching=True),), ()))
+    fm = m.add(TrackFrame(2, (), (TrackEvent("lost", ("o1",), (), 2, 1),)))
+    hist, _, size, _ = fm.descriptors["o1"]
+    assert np.allclose(hist, hue_saturation(whole))
+    assert size == 20.0                     # its size before the hand hid part of it
+    assert "o1" in fm.handled               # a hand touched it just before it was lost
