@@ -16,9 +16,10 @@ from __future__ import annotations
 
 import json
 import warnings
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any
 
 from .errors import MirrorError, ValidationError
 from .fileio import atomic_write, read_text
@@ -27,7 +28,7 @@ from .observations import Consequence, ExecutionReport, Plan, Triplet
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_LEXICON = ROOT / "corpora" / "maniac" / "seed.ccg"
 
-__all__ = ["Mind", "EpisodeResult", "QueryResult", "PlanOutcome"]
+__all__ = ["EpisodeResult", "Mind", "PlanOutcome", "QueryResult"]
 
 
 @dataclass(frozen=True)
@@ -115,6 +116,7 @@ class Mind:
         self.generalize = generalize
         self._domain = None
         self.episode: EpisodeResult | None = None
+        self.learned = None             # the last learn()'s LearnResult
 
     # ------------------------------------------------------------------ parts
     @property
@@ -141,10 +143,10 @@ class Mind:
         ``source`` may also be an iterable of observations already made; ``init`` holds facts
         known of the scene before the first action (``on_top(cucumber,board)``); ``options`` go
         to the plugin."""
+        from . import plugins
         from .axioms import World
         from .axioms.world import observations_from_triplets
         from .macfg import MACFGWarning, OnlineParser, default_action_table
-        from . import plugins
         if isinstance(source, (str, Path)):
             observations = tuple(plugins.get_perception(plugin).observe(source, **options))
         else:
@@ -237,15 +239,27 @@ class Mind:
 
     # ------------------------------------------------------------------ learning
     def learn(self, examples, **options):
-        """Learn the lexicon from training examples (a JSONL path or parsed examples), starting
-        from the current lexicon as the seed; the Mind then uses the learned lexicon."""
-        from . import ccg
-        if not hasattr(ccg, "learn"):
-            raise MirrorError("the lexicon learner is not built yet")
+        """Learn the lexicon from training examples (a JSONL path or parsed examples, e.g. the
+        GeoQuery folds ``reasoner.spf.load_examples`` reads), starting from the current lexicon
+        as the seed, with the one learner (``reasoner.ccg.learner.train``); ``options`` are
+        ``LearnConfig``'s fields (``update="perceptron", online=Settings(…), hierarchy=…`` for
+        the on-line learner the GeoQuery benchmark runs). The Mind then uses the learned
+        lexicon; the whole result (epochs, underivable examples and, for the perceptron, its
+        model with every feature weight) is kept in ``learned``."""
+        from dataclasses import fields
+
+        from .ccg.learner import LearnConfig, train
+        known = {f.name for f in fields(LearnConfig)}
+        unknown = sorted(set(options) - known)
+        if unknown:
+            raise ValidationError(f"Mind.learn: unknown option {unknown[0]!r} (known: "
+                                  f"{', '.join(sorted(known))})")
         if isinstance(examples, (str, Path)):
             from .ccg.training import read_examples
             examples = read_examples(examples)
-        self.lexicon = ccg.learn(examples, self._lexicon, **options)
+        result = train(examples, self._lexicon, LearnConfig(**options))
+        self.learned = result
+        self.lexicon = result.lexicon
         return self.lexicon
 
     # ------------------------------------------------------------------ configuration
@@ -256,7 +270,7 @@ class Mind:
         return atomic_write(path, json.dumps(config, indent=2) + "\n")
 
     @classmethod
-    def load(cls, path) -> "Mind":
+    def load(cls, path) -> Mind:
         from .ccg import Lexicon
         text = read_text(path)
         from .streams import load_json
@@ -329,7 +343,7 @@ def _meaning(observed):
 
 def _mentions(formula: str, fact: str, bindings: list) -> bool:
     """Whether ``fact`` is an instance of one of the formula's atoms under the bindings."""
-    from .logic import literals, parse, substitute_many, Var, Const
+    from .logic import Const, Var, literals, parse, substitute_many
     try:
         term = parse(formula)
         atoms = [a for _, a in literals(term)]

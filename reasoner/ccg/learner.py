@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import math
 import random
+import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 
@@ -50,8 +51,19 @@ from .genlex import genlex, split_seed
 from .lexicon import GENERALIZERS, LexicalEntry, Lexicon
 from .pccg import expected_features, parses
 
-__all__ = ["UPDATES", "ChartModel", "LearnConfig", "EpochStats", "Underivable", "Contradiction", "LearnResult", "train",
-           "learn", "sgd_step", "example_gradient"]
+__all__ = [
+    "UPDATES",
+    "ChartModel",
+    "Contradiction",
+    "EpochStats",
+    "LearnConfig",
+    "LearnResult",
+    "Underivable",
+    "example_gradient",
+    "learn",
+    "sgd_step",
+    "train",
+]
 
 
 #: The updates :func:`train` knows (``LearnConfig.update``).
@@ -205,7 +217,7 @@ def _update(theta: dict, exp, rate: float, l2: float) -> None:
     _apply(theta, _lexical(exp.gradient()), rate, l2)
 
 
-def example_gradient(model: "ChartModel", tokens, target, theta: dict):
+def example_gradient(model: ChartModel, tokens, target, theta: dict):
     """``(log P(L | M), {lexical entry: gradient})`` of one example under ``theta``, or None
     when no parse yields the annotation (what a ``map_fn`` of :func:`train` computes)."""
     exp = model.expectations(tokens, target, theta)
@@ -238,7 +250,12 @@ def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
     epoch's shuffled order, the answer one :func:`example_gradient` value per job, all from the
     weights at the epoch's start (synchronous SGD; pruning after each epoch only). The updates
     are applied in that order, so any ``map_fn`` computing the same values gives the same
-    lexicon bit for bit."""
+    lexicon bit for bit.
+
+    Both updates run the one epoch loop, :func:`run_epochs` (SGD: an order shuffled by
+    ``random.Random(config.seed)`` each epoch; the perceptron: the given order). With
+    ``budget_s``, training stops before the next example once that many seconds have passed
+    (the last epoch's statistics cover the examples seen)."""
     examples = tuple(examples)
     if not examples:
         raise LearningError("no training examples")
@@ -273,41 +290,82 @@ def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
     lexicon = base.with_entries(*learned)
     model = ChartModel(lexicon)
     theta: dict = {e: e.weight for e in lexicon.entries}
-    rng = random.Random(config.seed)
-    order = list(range(len(examples)))
     stats: list[EpochStats] = []
-    pruned = 0
+    state = {"lexicon": lexicon, "learned": learned, "model": model, "pruned": 0, "ll": 0.0}
     n_proposed = len(learned)
-    for epoch in range(config.epochs):
-        rate = config.rate / (1.0 + config.decay * epoch)
-        rng.shuffle(order)
-        ll = 0.0
-        if map_fn is not None:
-            jobs = [(examples[i].tokens, examples[i].semantics) for i in order]
-            for got in map_fn(lexicon, theta, jobs):
-                if got is not None:
-                    ll += got[0]
-                    _apply(theta, got[1], rate, config.l2)
-        for n, i in enumerate(order if map_fn is None else (), 1):
-            ex = examples[i]
-            exp = model.expectations(ex.tokens, ex.semantics, theta)
-            if exp is not None and exp.log_z_target is not None and exp.log_z_target != -math.inf:
-                ll += exp.log_probability
-                _update(theta, exp, rate, config.l2)
-            if config.prune_every and n % config.prune_every == 0 and n < len(order):
-                lexicon, learned, model, k = _prune(lexicon, learned, model, theta, config)
-                pruned += k
-        acc = _accuracy(model, examples, theta)
-        lexicon, learned, model, k = _prune(lexicon, learned, model, theta, config)
-        pruned += k
-        st = EpochStats(epoch + 1, ll, acc, rate)
+    total = len(examples)
+
+    def rate_of(epoch):
+        return config.rate / (1.0 + config.decay * epoch)
+
+    def step(epoch, n, i):
+        ex = examples[i]
+        exp = state["model"].expectations(ex.tokens, ex.semantics, theta)
+        if exp is not None and exp.log_z_target is not None and exp.log_z_target != -math.inf:
+            state["ll"] += exp.log_probability
+            _update(theta, exp, rate_of(epoch), config.l2)
+        if config.prune_every and (n + 1) % config.prune_every == 0 and n + 1 < total:
+            _prune_state(state, theta, config)
+
+    def whole(epoch, order):        # distributed: every gradient from the epoch's first weights
+        jobs = [(examples[i].tokens, examples[i].semantics) for i in order]
+        for got in map_fn(state["lexicon"], theta, jobs):
+            if got is not None:
+                state["ll"] += got[0]
+                _apply(theta, got[1], rate_of(epoch), config.l2)
+
+    def end(epoch, stopped_at):
+        acc = _accuracy(state["model"], examples, theta)
+        _prune_state(state, theta, config)
+        st = EpochStats(epoch + 1, state["ll"], acc, rate_of(epoch))
+        state["ll"] = 0.0
         stats.append(st)
         if progress is not None:
             progress(st)
+
+    run_epochs(total, config.epochs, step, end, rng=random.Random(config.seed),
+               budget_s=budget_s, whole_epoch=whole if map_fn is not None else None)
+    learned, model, pruned = state["learned"], state["model"], state["pruned"]
     final = _finish(base, learned, theta).with_generalize(config.generalize)
     underivable = _underivable(examples, model, theta, reasons)
     contradictions = _contradictions(examples, final)
     return LearnResult(final, tuple(stats), underivable, contradictions, n_proposed, pruned)
+
+
+def run_epochs(n: int, epochs: int, step, end_epoch, *, rng=None, budget_s: float | None = None,
+               whole_epoch=None, start: float | None = None) -> int | None:
+    """The one epoch loop of both updates (SGD here, the perceptron in :mod:`.online`):
+    ``epochs`` passes over examples ``0 … n-1``, in an order shuffled by ``rng`` at the start of
+    each epoch (None: the given order, every epoch); ``step(epoch, position, index)`` for each
+    example, or ``whole_epoch(epoch, order)`` once for the whole epoch (a distributed map);
+    ``end_epoch(epoch, stopped_at)`` after each epoch. With ``budget_s``, the loop stops before
+    the next example once that many seconds have passed since ``start`` (default: the call);
+    ``stopped_at`` is then the position it stopped at (None otherwise) and is returned."""
+    start = time.perf_counter() if start is None else start
+    order = list(range(n))
+    for epoch in range(epochs):
+        if rng is not None:
+            rng.shuffle(order)
+        stopped = None
+        if whole_epoch is not None:
+            whole_epoch(epoch, order)
+        else:
+            for pos, i in enumerate(order):
+                if budget_s is not None and time.perf_counter() - start > budget_s:
+                    stopped = pos
+                    break
+                step(epoch, pos, i)
+        end_epoch(epoch, stopped)
+        if stopped is not None:
+            return stopped
+    return None
+
+
+def _prune_state(state: dict, theta: dict, config) -> None:
+    """:func:`_prune` on the SGD loop's state (lexicon, learned entries, chart model)."""
+    state["lexicon"], state["learned"], state["model"], k = _prune(
+        state["lexicon"], state["learned"], state["model"], theta, config)
+    state["pruned"] += k
 
 
 def _train_online(examples, seed: Lexicon, config: LearnConfig, progress, budget_s) -> LearnResult:

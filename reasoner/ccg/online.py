@@ -51,12 +51,23 @@ from .cooccurrence import association
 from .factored import FactoredLexicon, Lexeme, Template, factor, instantiate
 from .generalize import Borrower
 from .genlex import inverse_genlex, is_identity, template_genlex
+from .learner import run_epochs
 from .lexicon import LexicalEntry, Lexicon
 from .lf_features import lf_features, lf_score
 from .training import Example
 
-__all__ = ["Settings", "Model", "train", "predict", "evaluate", "Result", "answer_types",
-           "unary_rules", "RULES", "parse"]
+__all__ = [
+    "RULES",
+    "Model",
+    "Result",
+    "Settings",
+    "answer_types",
+    "evaluate",
+    "parse",
+    "predict",
+    "train",
+    "unary_rules",
+]
 
 #: The combinators of the beam chart.
 RULES = (">", "<", ">B", "<B")
@@ -189,7 +200,7 @@ def _total(item, lf_weights) -> float:
     return item.score + (lf_score(item.sem, lf_weights) if lf_weights is not None else 0.0)
 
 
-def _features(item, s: "Settings"):
+def _features(item, s: Settings):
     """What the perceptron updates for a full parse: its lexical features, and its
     logical-form features when ``s.lf_features``; the skip count unless ``s.learn_skip`` is
     off."""
@@ -202,7 +213,7 @@ def _features(item, s: "Settings"):
     return f
 
 
-def unary_rules(s: "Settings") -> tuple:
+def unary_rules(s: Settings) -> tuple:
     """The type-shifting rules ``s.unary`` names (:data:`.chart.TYPE_SHIFTS`)."""
     unknown = [n for n in s.unary.split() if n not in TYPE_SHIFTS]
     if unknown:
@@ -222,7 +233,7 @@ class _Init:
     """First weights of what GENLEX proposes: IBM Model 1 association of the words with the
     constants, less a cost per word and per slash; and the aggregate filter."""
 
-    def __init__(self, examples, s: "Settings"):
+    def __init__(self, examples, s: Settings):
         self.t = (association(examples) if (s.cooc_weight or s.aggregate_floor or s.assoc_floor)
                   else {})
         self.s = s
@@ -284,7 +295,7 @@ def _openers(tokens, openers, max_words: int) -> list[LexicalEntry]:
             for j in range(1, min(len(tokens), max_words) + 1) for cat, m in openers]
 
 
-def _candidates(kind, lex, ex, weights, s: "Settings", factored: bool, memo: dict,
+def _candidates(kind, lex, ex, weights, s: Settings, factored: bool, memo: dict,
                 openers=(), typed=None, unary=()) -> list[LexicalEntry]:
     """GENLEX entries of one kind for one pair (``memo``: kind → entries, for this pair)."""
     if kind in memo:
@@ -310,7 +321,7 @@ def _candidates(kind, lex, ex, weights, s: "Settings", factored: bool, memo: dic
     return out
 
 
-def _initialise(e: LexicalEntry, w: dict, init: _Init, s: "Settings", fresh: list):
+def _initialise(e: LexicalEntry, w: dict, init: _Init, s: Settings, fresh: list):
     """Give ``e``'s features their first weights where they have none (noted in ``fresh``):
     a lexeme its association score, a template ``template_weight``, an entry without a
     lexeme (unfactored, or slot-free) the entry score, a factored entry 0."""
@@ -371,66 +382,79 @@ def train(examples: list[Example], seed, hierarchy: TypeHierarchy,
     openers = list({(e.category, lf_key(e.semantics)): (e.category, e.semantics) for e in seed
                     if not constant_counts(e.semantics) and not e.category.is_atom
                     and e.category.result.is_atom and e.category.result.name == "S"}.values())
-    for epoch in range(s.epochs):
-        stats = {"epoch": epoch, "right": 0, "added": 0, "updates": 0, "unreachable": 0}
-        unreachable: list[int] = []
-        for n, ex in enumerate(examples):
-            if budget_s is not None and time.perf_counter() - start > budget_s:
-                stats["stopped_at"] = n
-                break
-            key = lf_key(ex.semantics)
-            lfw = avg.w if s.lf_features else None
-            ranked = _roots(parse(lex, ex.tokens, avg.w, beam=s.beam, typed=typed, unary=unary),
-                            roots, lfw)
-            pred = ranked[0] if ranked else None
-            if pred is not None and lf_key(pred.sem) == key:
-                stats["right"] += 1
-                if s.margin > 0:
-                    rival = next((it for it in ranked[1:] if lf_key(it.sem) != key), None)
-                    if rival is not None and (_total(pred, lfw) - _total(rival, lfw) < s.margin):
-                        avg.update(_features(pred, s), _features(rival, s), s.rate)
-                        stats["margin_updates"] = stats.get("margin_updates", 0) + 1
-                avg.tick()
-                continue
-            good = []
-            memo: dict = {}
-            for kind in _KINDS[s.genlex]:
-                cands = [e for e in _candidates(kind, lex, ex, avg.w, s, factored, memo, openers,
-                                                typed, unary)
-                         if e not in lex and init.plausible(e) and (
-                             s.combinators or constant_counts(e.semantics)
-                             or (e.category, lf_key(e.semantics)) in combinators)]
-                fresh: list = []
-                for e in cands:
-                    _initialise(e, avg.w, init, s, fresh)
-                good = _correct(parse(lex, ex.tokens, avg.w, beam=s.genlex_beam, typed=typed,
-                                      unary=unary, target=ex.semantics, extra=_extra(cands)),
-                                key, roots)
-                keep = set(good[0].features()) if good else set()
-                for f in fresh:
-                    if f not in keep:
-                        del avg.w[f]
-                if good:
-                    break
-            if good:
-                new = [e for e in good[0].entries() if e not in lex]
-                if new:
-                    lex = lex.with_entries(*new)
-                    stats["added"] += len(new)
-                avg.update(_features(good[0], s), _features(pred, s) if pred is not None else {},
-                           s.rate)
-                stats["updates"] += 1
-            else:
-                stats["unreachable"] += 1
-                unreachable.append(n)
+    state = {"lex": lex}
+    stats: dict = {}
+    unreachable: list[int] = []
+
+    def begin(epoch):
+        stats.clear()
+        stats.update({"epoch": epoch, "right": 0, "added": 0, "updates": 0, "unreachable": 0})
+        unreachable.clear()
+
+    def step(epoch, n, i):
+        ex = examples[i]
+        lex = state["lex"]
+        key = lf_key(ex.semantics)
+        lfw = avg.w if s.lf_features else None
+        ranked = _roots(parse(lex, ex.tokens, avg.w, beam=s.beam, typed=typed, unary=unary),
+                        roots, lfw)
+        pred = ranked[0] if ranked else None
+        if pred is not None and lf_key(pred.sem) == key:
+            stats["right"] += 1
+            if s.margin > 0:
+                rival = next((it for it in ranked[1:] if lf_key(it.sem) != key), None)
+                if rival is not None and (_total(pred, lfw) - _total(rival, lfw) < s.margin):
+                    avg.update(_features(pred, s), _features(rival, s), s.rate)
+                    stats["margin_updates"] = stats.get("margin_updates", 0) + 1
             avg.tick()
-            if progress is not None and n % 50 == 0:
-                progress(epoch, n, stats)
+            return
+        good = []
+        memo: dict = {}
+        for kind in _KINDS[s.genlex]:
+            cands = [e for e in _candidates(kind, lex, ex, avg.w, s, factored, memo, openers,
+                                            typed, unary)
+                     if e not in lex and init.plausible(e) and (
+                         s.combinators or constant_counts(e.semantics)
+                         or (e.category, lf_key(e.semantics)) in combinators)]
+            fresh: list = []
+            for e in cands:
+                _initialise(e, avg.w, init, s, fresh)
+            good = _correct(parse(lex, ex.tokens, avg.w, beam=s.genlex_beam, typed=typed,
+                                  unary=unary, target=ex.semantics, extra=_extra(cands)),
+                            key, roots)
+            keep = set(good[0].features()) if good else set()
+            for f in fresh:
+                if f not in keep:
+                    del avg.w[f]
+            if good:
+                break
+        if good:
+            new = [e for e in good[0].entries() if e not in lex]
+            if new:
+                state["lex"] = lex.with_entries(*new)
+                stats["added"] += len(new)
+            avg.update(_features(good[0], s), _features(pred, s) if pred is not None else {},
+                       s.rate)
+            stats["updates"] += 1
+        else:
+            stats["unreachable"] += 1
+            unreachable.append(n)
+        avg.tick()
+        if progress is not None and n % 50 == 0:
+            progress(epoch, n, stats)
+
+    def end(epoch, stopped_at):
+        if stopped_at is not None:
+            stats["stopped_at"] = stopped_at
         log.append(dict(stats, unreachable_at=tuple(unreachable)))
         if on_epoch is not None:
             on_epoch(log[-1])
-        if "stopped_at" in stats:
-            break
+        begin(epoch + 1)
+
+    begin(0)
+
+    run_epochs(len(examples), s.epochs, step, end, budget_s=budget_s, start=start)
+    lex = state["lex"]
     return Model(lex, avg.averaged(), hierarchy, s, log,
                  answer_types=answer_types(examples, hierarchy))
 
