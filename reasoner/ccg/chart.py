@@ -170,13 +170,13 @@ class _Categories:
         self.binary = tuple(r for r in rules if r in BINARY_RULES)
         self.fwd_raise = ">T" in rules
         self.bwd_raise = "<T" in rules
+        self.raising = self.fwd_raise or self.bwd_raise
         self.max_items = max_items
         self.cells: dict = {}           # span -> {key: Item}
-        self.by_cat: dict = {}          # span -> {category: [Item]}
         self.items: list = []
         self.raised_done: set = set()
         self.raised_against: dict = {}  # (rule, span) -> ids of the categories raised against
-        self.combos: dict = {}          # (id(left), id(right)) -> combine_all(...)
+        self.combos: dict = {}          # (id(left), tag, id(right), tag) -> _combos(...)
         self.ends: list = [[] for _ in range(len(tokens) + 1)]   # i -> ends of the cells (i, k)
         self.entries = self._lexical_entries()
         if normal_form is None:         # normal form when there are meanings to keep
@@ -211,7 +211,6 @@ class _Categories:
         cell = self.cells.get((i, j))
         if cell is None:
             cell = self.cells[(i, j)] = {}
-            self.by_cat[(i, j)] = {}
             self.ends[i].append(j)      # (cells starting at i are made in order of their end)
         item = cell.get(key)
         if item is None:
@@ -221,7 +220,6 @@ class _Categories:
                     f"restrict the combinators or raise max_items")
             item = cell[key] = Item(cat, None, key, i, j, len(self.items))
             self.items.append(item)
-            self.by_cat[(i, j)].setdefault(cat, []).append(item)
             item.backs.append(back)
             return item
         item.backs.append(back)
@@ -278,51 +276,58 @@ class _Categories:
                     stack.append(kids[0])
         return False
 
-    def raise_types(self, lspan, rspan, lcats, rcats):
-        for rule, on, own, other, span in ((">T", self.fwd_raise, lcats, rcats, lspan),
-                                           ("<T", self.bwd_raise, rcats, lcats, rspan)):
+    def raise_types(self, lspan, rspan, lcell, rcell):
+        for rule, on, own, other, span in ((">T", self.fwd_raise, lcell, rcell, lspan),
+                                           ("<T", self.bwd_raise, rcell, lcell, rspan)):
             if not on:
                 continue
-            for cat in [c for c in own if c.is_atom]:
-                for ocat in list(other):      # (raised items join the cells as they are made)
-                    raised = raise_against(rule, cat, ocat)
+            atoms = [it for it in own.values() if it.cat.is_atom]   # (one item per atom)
+            if not atoms:
+                continue
+            # (raised items join the cells as they are made)
+            others = list(dict.fromkeys(it.cat for it in other.values()))
+            for it in atoms:
+                for ocat in others:
+                    raised = raise_against(rule, it.cat, ocat)
                     if raised is not None:
-                        for it in list(own[cat]):
-                            mk = (it.index, raised, rule)
-                            if mk not in self.raised_done:
-                                self.raised_done.add(mk)
-                                self.add(*span, raised, (rule, (it,), None))
+                        mk = (it.index, raised, rule)
+                        if mk not in self.raised_done:
+                            self.raised_done.add(mk)
+                            self.add(*span, raised, (rule, (it,), None))
+
+    def _combos(self, lcat, ltag, rcat, rtag) -> tuple:
+        """``(rule, result, the result's tag)`` for each rule combining an item of ``lcat``
+        made with tag ``ltag`` and one of ``rcat`` with ``rtag`` (normal form)."""
+        tag = self.tag
+        out = []
+        for rule, cat, _op in combine_all(self.binary, lcat, rcat):
+            if tag and ((ltag == 1 and rule in _FWD_PRIMARY) or (rtag == 2 and rule in _BWD_PRIMARY)):
+                continue
+            out.append((rule, cat, tag.get(rule, 0)))
+        return tuple(out)
 
     def pair(self, i, k, j):
-        lcats = self.by_cat.get((i, k))
-        if not lcats:
+        cells = self.cells
+        lcell = cells.get((i, k))
+        if not lcell:
             return
-        rcats = self.by_cat.get((k, j))
-        if not rcats:
+        rcell = cells.get((k, j))
+        if not rcell:
             return
-        if self.fwd_raise or self.bwd_raise:
-            self.raise_types((i, k), (k, j), lcats, rcats)
-        tag = self.tag
+        if self.raising:
+            self.raise_types((i, k), (k, j), lcell, rcell)
         add = self.add
-        binary = self.binary
         combos = self.combos     # (the categories live in the chart: their ids are stable)
-        for lcat, litems in list(lcats.items()):
-            lid = id(lcat)
-            for rcat, ritems in list(rcats.items()):
-                got = combos.get((lid, id(rcat)))
+        rights = [(ri, id(ri.cat), ri.key[2]) for ri in rcell.values()]
+        for li in list(lcell.values()):
+            lid, lt = id(li.cat), li.key[2]
+            for ri, rid, rt in rights:
+                key = (lid, lt, rid, rt)
+                got = combos.get(key)
                 if got is None:
-                    got = combos[(lid, id(rcat))] = combine_all(binary, lcat, rcat)
-                for rule, cat, _op in got:
-                    t = tag.get(rule, 0)
-                    if tag and rule in _FWD_PRIMARY:
-                        ls, rs = [li for li in litems if li.key[2] != 1], ritems
-                    elif tag and rule in _BWD_PRIMARY:
-                        ls, rs = litems, [ri for ri in ritems if ri.key[2] != 2]
-                    else:
-                        ls, rs = litems, ritems
-                    for li in ls:
-                        for ri in rs:
-                            add(i, j, cat, (rule, (li, ri), None), t)
+                    got = combos[key] = self._combos(li.cat, lt, ri.cat, rt)
+                for rule, cat, t in got:
+                    add(i, j, cat, (rule, (li, ri), None), t)
 
     def run(self) -> Chart:
         _fill(len(self.tokens), self)
