@@ -54,7 +54,7 @@ from ..errors import CCGParseError, ResourceLimitError
 from . import semantics as sem
 from . import typecheck as tc
 from .category import substitute, unify
-from .combinators import BINARY_RULES, combine, combine_all, expand_rules, raise_against
+from .combinators import BINARY_RULES, combine_all, expand_rules, raise_against
 from .lexicon import Lexicon, UnaryRule
 
 __all__ = ["Item", "Back", "Chart", "build_chart", "tokenize", "MAX_ITEMS", "MAX_NODES",
@@ -161,7 +161,8 @@ _NF_TAG = {">B": 1, "<B": 2}
 
 class _Categories:
     """The fill policy of the exact chart's first pass: categories only, every derivation in
-    normal form (``normal_form``) or all of them. A back is ``(rule, children, entry)``."""
+    normal form (``normal_form``) or all of them. A back is ``(rule, children, x)``: ``x`` the
+    entry of a lexical or unary back, the semantic operation of a binary one."""
 
     def __init__(self, lexicon: Lexicon, tokens, rules, max_items, normal_form=None):
         self.lex = lexicon
@@ -296,14 +297,14 @@ class _Categories:
                             self.add(*span, raised, (rule, (it,), None))
 
     def _combos(self, lcat, ltag, rcat, rtag) -> tuple:
-        """``(rule, result, the result's tag)`` for each rule combining an item of ``lcat``
+        """``(rule, result, the result's tag, semantic operation)`` for each rule combining an item of ``lcat``
         made with tag ``ltag`` and one of ``rcat`` with ``rtag`` (normal form)."""
         tag = self.tag
         out = []
-        for rule, cat, _op in combine_all(self.binary, lcat, rcat):
+        for rule, cat, op in combine_all(self.binary, lcat, rcat):
             if tag and ((ltag == 1 and rule in _FWD_PRIMARY) or (rtag == 2 and rule in _BWD_PRIMARY)):
                 continue
-            out.append((rule, cat, tag.get(rule, 0)))
+            out.append((rule, cat, tag.get(rule, 0), op))
         return tuple(out)
 
     def pair(self, i, k, j):
@@ -326,8 +327,8 @@ class _Categories:
                 got = combos.get(key)
                 if got is None:
                     got = combos[key] = self._combos(li.cat, lt, ri.cat, rt)
-                for rule, cat, t in got:
-                    add(i, j, cat, (rule, (li, ri), None), t)
+                for rule, cat, t, op in got:
+                    add(i, j, cat, (rule, (li, ri), op), t)
 
     def run(self) -> Chart:
         _fill(len(self.tokens), self)
@@ -461,7 +462,7 @@ class _Meanings:
                 cell = cells.get((i, j))
                 if not cell:
                     continue
-                for s_item in sorted(cell.values(), key=_index) if len(cell) > 1 else cell.values():
+                for s_item in cell.values():      # (made in this order: children first)
                     if keep is None or s_item.index in keep:
                         of[s_item.index] = self._item(s_item, of, rw, i, j)
         return Chart(syn.tokens, self.lex, self.rules, self.cells, self.items, self.rejected,
@@ -494,7 +495,7 @@ class _Meanings:
                     put(s_item, term, sem.key(term), info, m.free, back, made)
                 continue
             lc, rc = children
-            op = combine(rule, lc.cat, rc.cat)[1]
+            op = entry                      # (a binary back holds its semantic operation)
             feats = ((("rule", rule), 1),)
             score = rw.get(rule, 0.0)
             raised = ((op == "app<" and any(b[0] == ">T" for b in lc.backs))
@@ -514,10 +515,6 @@ class _Meanings:
                         continue
                     put(s_item, term, skey, info, free, back, made)
         return list(made.values())
-
-
-def _index(item: Item) -> int:
-    return item.index
 
 
 _LEXICAL: dict = {}
