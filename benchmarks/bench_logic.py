@@ -17,7 +17,8 @@ Families (size n):
 Parsing times both parsers on the same text. NLTK's parser refuses nesting deeper than its
 MAX_PARSE_DEPTH (200 in this NLTK), so for the normalisation rows both terms are built directly
 from constructors, the same structure on both sides; normalisation is ours ``normalize`` vs
-NLTK's ``simplify()``. Time is process CPU time, best of ``--repeat`` runs; peak memory (ours,
+NLTK's ``simplify()``. Time is process CPU time per call, best of ``--repeat`` samples (a
+sample: as many calls as fill 2 ms, so the clock's own cost is divided out); peak memory (ours,
 then NLTK's) is measured in a separate untimed run with tracemalloc. A failing NLTK run (e.g.
 RecursionError at Python's default limit) is shown as such.
 """
@@ -97,15 +98,29 @@ def nltk_term(family: str, n: int):
     return body
 
 
+#: a sample runs the work this long at least (as many calls as fill it; one call when a call is
+#: longer): reading the process clock is a system call (~1-5 µs here, against a Church row of
+#: ~0.1 ms), so a sample of one short call would be mostly clock; a batch of calls divides it out.
+SAMPLE_S = 0.002
+
+
 def timed(fn, repeat: int):
-    best = None
-    for _ in range(repeat):
+    """(the best of ``repeat`` samples of process CPU time per call of ``fn``, None), or (None, the
+    error's name) when a call fails. Every call does the whole work afresh (nothing of one call is
+    kept for the next); a sample is a batch of calls filling ``SAMPLE_S``."""
+    try:
         t0 = time.process_time()
-        try:
+        fn()
+        once = time.process_time() - t0
+    except (RecursionError, nl.LogicalExpressionException) as exc:
+        return None, type(exc).__name__
+    calls = max(1, int(SAMPLE_S / once)) if once > 0 else 1000
+    best = once if calls == 1 else None   # a long call: its first run is a sample
+    for _ in range(repeat - (calls == 1)):
+        t0 = time.process_time()
+        for _ in range(calls):
             fn()
-        except (RecursionError, nl.LogicalExpressionException) as exc:
-            return None, type(exc).__name__
-        dt = time.process_time() - t0
+        dt = (time.process_time() - t0) / calls
         best = dt if best is None else min(best, dt)
     return best, None
 
@@ -151,10 +166,11 @@ ISSUE_ROWS = {
 
 def issue_rows(repeat: int, profile_dir: str | None) -> None:
     """Parse + normalise from text, ours and NLTK's, alternating in one run (CPU time, best of)."""
-    # best of at least 20: the cyclic collector runs every 700 allocations, deterministically, so
-    # with a handful of runs every one of them can hold a collection (the first row's did)
+    # best of at least 20 samples; a sample is a batch of calls (>= 2 ms), so the cyclic collector's
+    # runs (every 700 allocations) fall in every sample, in proportion to each side's allocations
     runs = max(repeat, 20)
-    print(f"parse + normalise from text (process CPU ms, best of {runs}, garbage collector on; goal >= 10x)")
+    print(f"parse + normalise from text (process CPU ms per call, best of {runs} samples of >= "
+          f"{SAMPLE_S * 1e3:.0f} ms, garbage collector on; goal >= 10x)")
     head = (f"{'work':<30} {'ours ms':>9} {'(parse':>8} {'normal)':>8} {'nltk ms':>9} {'ratio':>7} "
             f"{'peak KiB ours/nltk':>19}  goal")
     print(head)

@@ -46,13 +46,10 @@ DEFAULT_MAX_SIZE = 2_000_000
 _EMPTY: dict = {}
 
 
-class _Closure:
-    __slots__ = ("env", "nf", "term")
-
-    def __init__(self, term, env):
-        self.term = term
-        self.env = env
-        self.nf = None
+# A closure (an argument not yet normalised, in the environment it was met in) is a list
+# ``[term, env, normal form or None]``: three fields, no class to instantiate (a list is made by
+# one instruction; a closure object cost ~1.5k machine instructions). No term is a list.
+_CLOSURE = list
 
 
 # task codes
@@ -153,17 +150,17 @@ def _whnf(t: Term, env: dict, steps: int, max_steps: int) -> tuple:
             elif ta is Const:
                 args.append(a)
             else:
-                args.append(_Closure(a, env))
+                args.append([a, env, None])
             t = t.fn
         elif tt is Var:
             v = env.get(t.name)
             if v is None:
                 break
-            if type(v) is _Closure:
-                if v.nf is not None:
-                    t, env = v.nf, _EMPTY
+            if type(v) is _CLOSURE:
+                if v[2] is not None:
+                    t, env = v[2], _EMPTY
                 else:
-                    t, env = v.term, v.env
+                    t, env = v[0], v[1]
             else:
                 t, env = v, _EMPTY
                 if type(t) is Var:
@@ -191,7 +188,7 @@ def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
     inscope: dict[str, int] = {}
     avoid = None   # the input's free names, computed when a binder is first read back
     steps = built = 0
-    Closure = _Closure
+    Closure = _CLOSURE
     AppM = _AppM   # the mutable twin of App (terms.mk_app)
 
     def nf(t, env, depth):
@@ -227,18 +224,23 @@ def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
                     # a chain of unary applications of neutral heads, f(g(h(…))): the heads in
                     # one loop (each waits for the normal form of its argument, as below)
                     heads = [h]
+                    last, known = f, h  # the last head met and what it stands for (F(F(F(x))))
                     while True:
                         g = a.fn
-                        tg = type(g)
-                        if tg is Var:
-                            v = env.get(g.name)
-                            if v is not None:
-                                if type(v) is not Var:
+                        if g is not last:
+                            tg = type(g)
+                            if tg is Var:
+                                v = env.get(g.name)
+                                if v is None:
+                                    v = g
+                                elif type(v) is not Var:
                                     break       # a bound argument: not neutral
-                                g = v
-                        elif tg is not Const:
-                            break
-                        heads.append(g)
+                            elif tg is Const:
+                                v = g
+                            else:
+                                break
+                            last, known = g, v
+                        heads.append(known)
                         a = a.arg
                         if type(a) is not App:
                             break
@@ -257,9 +259,9 @@ def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
                             v = env.get(b.name)
                             if v is not None:
                                 if type(v) is Closure:
-                                    b = v.nf
+                                    b = v[2]
                                     if b is None:
-                                        b = v.nf = nf(v.term, v.env, depth + 1)
+                                        b = v[2] = nf(v[0], v[1], depth + 1)
                                 else:
                                     b = v
                         elif tb is not Const:
@@ -271,10 +273,10 @@ def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
                     v = env.get(a.name)
                     if v is not None:
                         if type(v) is Closure:
-                            a = v.nf
+                            a = v[2]
                             if a is None:
                                 pending.append((h, v, count))
-                                t, env = v.term, v.env
+                                t, env = v[0], v[1]
                                 continue
                         else:
                             a = v
@@ -295,16 +297,18 @@ def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
             elif isinstance(t, Binder):
                 names = []
                 while type(t) is tt:
-                    names.append(t.var.name)
+                    names.append(t.var)
                     t = t.body
                 env = dict(env)
                 if avoid is None:
                     avoid = free_names(term)
                 chosen = []
-                for x in names:
+                for v in names:
+                    x = v.name
                     y = _fresh(x, inscope, avoid)
                     inscope[y] = inscope.get(y, 0) + 1
-                    v = mk_leaf(Var, y)
+                    if y is not x:      # renamed (else the source's own variable, immutable)
+                        v = mk_leaf(Var, y)
                     env[x] = v
                     chosen.append(v)
                 head = nf(t, env, depth + 1)
@@ -349,13 +353,13 @@ def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
             for k in range(len(args) - 1, -1, -1):
                 c = args[k]
                 if type(c) is Closure:
-                    a = c.nf
+                    a = c[2]
                     if a is None:
                         if k == 0:
                             pending.append((head, c, len(args)))
-                            t, env = c.term, c.env
+                            t, env = c[0], c[1]
                             break
-                        a = c.nf = nf(c.term, c.env, depth + 1)
+                        a = c[2] = nf(c[0], c[1], depth + 1)
                     head = mk_app(head, a)
                 else:
                     head = mk_app(head, c)
@@ -378,7 +382,7 @@ def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
                 continue
             h, c, k = p
             if c is not None:
-                c.nf = r
+                c[2] = r
             a = AppM()    # mk_app(h, r), inlined
             a.fn = h
             a.arg = r
@@ -411,7 +415,7 @@ def _normalize(term: Term, max_steps: int, max_size: int) -> Term:
             t, env, args, steps = _whnf(t, env, steps, max_steps)
             tt = type(t)
             if args:
-                if (tt is Var or tt is Const) and not any(type(c) is _Closure for c in args):
+                if (tt is Var or tt is Const) and not any(type(c) is _CLOSURE for c in args):
                     # a predication of normal arguments: build it at once
                     for c in reversed(args):
                         t = mk_app(t, c)
@@ -428,14 +432,14 @@ def _normalize(term: Term, max_steps: int, max_size: int) -> Term:
             elif isinstance(t, Binder):
                 names = []
                 while type(t) is tt:
-                    names.append(t.var.name)
+                    names.append(t.var)
                     t = t.body
                 chosen = []
                 env = dict(env)
                 if avoid_free is None:
                     avoid_free = free_names(term)
-                for x in names:
-                    y = x
+                for v in names:
+                    x = y = v.name
                     if y in inscope or y in avoid_free:
                         i = 1
                         stem = x.rstrip("0123456789") or x
@@ -443,7 +447,8 @@ def _normalize(term: Term, max_steps: int, max_size: int) -> Term:
                             i += 1
                         y = f"{stem}{i}"
                     inscope[y] = inscope.get(y, 0) + 1
-                    v = Var(y)
+                    if y is not x:
+                        v = Var(y)
                     env[x] = v
                     chosen.append(v)
                 push((_BIND, tt, chosen))
@@ -465,15 +470,15 @@ def _normalize(term: Term, max_steps: int, max_size: int) -> Term:
                 push((_EVAL, left, env))
         elif code == _CLOS:
             c = task[1]
-            if type(c) is not _Closure:
+            if type(c) is not _CLOSURE:
                 out.append(c)  # an already normal term (a variable, constant or shared result)
-            elif c.nf is not None:
-                out.append(c.nf)
+            elif c[2] is not None:
+                out.append(c[2])
             else:
                 push((_MEMO, c))
-                push((_EVAL, c.term, c.env))
+                push((_EVAL, c[0], c[1]))
         elif code == _MEMO:
-            task[1].nf = out[-1]
+            task[1][2] = out[-1]
         elif code == _APP:
             n = task[1]
             base = len(out) - n - 1

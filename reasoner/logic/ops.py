@@ -68,7 +68,17 @@ def _free_into(t: Term, bound: frozenset, free: set) -> None:
     while True:
         tt = type(t)
         if tt is App:
-            a, b = t.fn, t.arg
+            a = t.fn
+            ta = type(a)
+            if ta is Const:     # f(…): a constant head (the commonest), then its argument
+                t = t.arg
+                continue
+            if ta is Var:
+                if a.name not in bound:
+                    free.add(a.name)
+                t = t.arg
+                continue
+            b = t.arg
         elif tt is Var:
             if t.name not in bound:
                 free.add(t.name)

@@ -70,13 +70,16 @@ _FLAT_ARGS = rf"\({_PWS}{_PNAME}{_PWS}(?:,{_PWS}{_PNAME}{_PWS})*\)"
 # A run of white space no token follows (at the end, or before a character no token matches) is
 # one match of its own (an empty token, dropped): else findall would try it again from each of its
 # characters, a quadratic scan ('x' and 40,000 spaces took 46 s).
-# A chain of unary predications with the ')' after it, ``f(g(h(x)))`` or ``F(F(x)))`` (no white
+# A chain of two or more unary predications with the ')' after it, ``f(g(h(x)))`` or ``F(F(x)))`` (no white
 # space inside), is one token too: its names split by '(', then its ')'s, which may close more
 # than it opened (the surplus closes what is open before it) or fewer (the heads left open wait
 # for their other arguments, as after ``f(``). A run of ')' is one token (up to 32: each run is a
 # key of _KIND).
-_NEST = rf"(?:\({_PNAME})+\)++"
-_TOKENS = re.compile(f"{_PWS}({_PNAME}(?:{_FLAT_ARGS}(?:{_PWS}&{_PWS}{_PNAME}{_FLAT_ARGS})+|{_NEST}|{_FLAT_ARGS}"
+_NEST = rf"(?:\({_PNAME}){{2,}}\)++"
+# A λ and its variables up to the '.', ``\x y.``, are one token as well (every lexical meaning
+# starts so): the names split by white space, the '.' last.
+_LAMBDA_HEAD = rf"[\\λ]{_PWS}{_PNAME}(?:[ \t\f\r\n]++{_PNAME})*{_PWS}\."
+_TOKENS = re.compile(f"{_PWS}({_LAMBDA_HEAD}|{_PNAME}(?:{_FLAT_ARGS}(?:{_PWS}&{_PWS}{_PNAME}{_FLAT_ARGS})+|{_NEST}|{_FLAT_ARGS}"
                      f"|{_PWS}\\()?|\\){{1,32}}|{_OPS})"
                      r"|[ \t\f\r\n]++")
 
@@ -296,7 +299,7 @@ def read(text: str, wide: bool = False):
                                 values[-1] = t
                             else:               # the last: an operand, as any other
                                 vpush(fn)
-                    elif tok[-2] == ")" or tok.count("(") > 1:   # a chain f(g(x))), its ')'s
+                    elif tok.count("(") > 1:    # a chain f(g(x))), its ')'s
                         parts = tok.split("(")
                         name = parts.pop()
                         closes = len(name)
@@ -336,6 +339,12 @@ def read(text: str, wide: bool = False):
                         return None             # a keyword is no name
                     opush((_T_CALL, 0, leaf(name) or name_leaf(name), []))
                     continue                    # an operand follows
+                elif last == ".":               # \x y. : a λ and its variables
+                    names = tok[1:-1].split()
+                    if not RESERVED.isdisjoint(names):
+                        return None             # a keyword is no variable
+                    opush((_T_PRE, binder_level, Lam, [leaf(v) or name_leaf(v) for v in names]))
+                    continue                    # its body follows
                 else:
                     vpush(leaf(tok) or name_leaf(tok))
                     prev_name = True
@@ -392,7 +401,7 @@ def read(text: str, wide: bool = False):
                     if kind_of(f) is not None or f[-1] == "(" or "&" in f:   # not a run of '&' either
                         break
                     if f[-1] == ")":
-                        if f[-2] == ")" or f.count("(") > 1:
+                        if f.count("(") > 1:
                             break               # a chain f(g(x))): as any operand
                         f = flats.get(f) or _flat(f, flats)
                         if f is None:
