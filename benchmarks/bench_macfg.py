@@ -4,6 +4,7 @@ generated triplet stream (no peer: NLTK has no on-line MACFG parser).
 
     .venv/bin/python benchmarks/bench_macfg.py [--sentences 300] [--triplets 100000] [--seed 0]
         [--cli-sentences 4000] [--cli-observations 100002] [--million] [--quick] [--profile DIR]
+        [--baseline DIR] [--cli-only]
 
 Prints our time, the peer's time, their ratio and peak memory (tracemalloc) for the Viterbi
 parser; triplets per second, per-window cost and peak RSS for the on-line parser.
@@ -16,6 +17,14 @@ its own process (CPU time and peak RSS of that process from ``wait4``):
 - ``mirror trees FILE`` on 100,002 generated observations (observations/s, start-up included),
   and with ``--million`` on 10^6 as well: the same rate and a bounded RSS show a flat cost.
 ``--profile DIR`` saves a cProfile of each CLI run (in-process) as ``macfg_<command>.prof``.
+``--baseline DIR`` runs the CLI rows a second time with the ``reasoner`` package of DIR (a copy of
+an earlier commit: ``git archive COMMIT reasoner | tar -x -C DIR``), in the same run, for figures
+before and after a change against the same peer.
+
+The rows of issue 26's table are printed last, one line each, tab-separated, for ``make bench``
+(``benchmarks/run_all.py`` collects them)::
+
+    TABLE26<TAB>work<TAB>peer and its time<TAB>ours<TAB>ratio<TAB>peak MiB<TAB>goal
 """
 from __future__ import annotations
 
@@ -23,22 +32,28 @@ import argparse
 import gc
 import itertools
 import os
-import tempfile
 import random
 import resource
 import statistics
 import sys
+import tempfile
 import time
 import tracemalloc
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import nltk  # noqa: E402
+import nltk
 
-from reasoner.macfg import OnlineParser, ViterbiParser, nltk_equivalent, random_visual_sentence, simulate_episode  # noqa: E402
-from reasoner.macfg.generate import iter_episode  # noqa: E402
-from reasoner.macfg.viterbi import from_nltk_tree  # noqa: E402
+from reasoner.macfg import (
+    OnlineParser,
+    ViterbiParser,
+    nltk_equivalent,
+    random_visual_sentence,
+    simulate_episode,
+)
+from reasoner.macfg.generate import iter_episode
+from reasoner.macfg.viterbi import from_nltk_tree
 
 
 def peak_kib(fn) -> float:
@@ -167,14 +182,21 @@ sys.exit(main(sys.argv[1:]))
 MIRROR = [sys.executable, "-c", _CHILD]
 
 
-def run_cli(args: list[str]) -> tuple[float, float, int]:
+def _mirror(root: str | None) -> list[str]:
+    """The command line of a ``mirror`` process, its ``reasoner`` package from ``root`` if given."""
+    if root is None:
+        return MIRROR
+    return [sys.executable, "-c", f"import sys; sys.path.insert(0, {str(Path(root).resolve())!r})\n" + _CHILD]
+
+
+def run_cli(args: list[str], root: str | None = None) -> tuple[float, float, int]:
     """CPU seconds (user + sys), wall seconds and peak RSS (KiB) of one ``mirror`` process; its
     stdout goes to /dev/null. Started with posix_spawn and reaped with wait4 for its own usage."""
     with tempfile.TemporaryFile() as err:
         actions = [(os.POSIX_SPAWN_OPEN, 1, os.devnull, os.O_WRONLY, 0),
                    (os.POSIX_SPAWN_DUP2, err.fileno(), 2)]
         t0 = time.perf_counter()
-        pid = os.posix_spawn(sys.executable, MIRROR + args, os.environ, file_actions=actions)
+        pid = os.posix_spawn(sys.executable, _mirror(root) + args, os.environ, file_actions=actions)
         _, status, usage = os.wait4(pid, 0)
         wall = time.perf_counter() - t0
         code = os.waitstatus_to_exitcode(status)
@@ -190,6 +212,7 @@ def profile_cli(args: list[str], path: Path) -> None:
     import contextlib
     import cProfile
     import io
+
     from reasoner.cli import main as mirror_main
     with contextlib.redirect_stdout(io.StringIO()):
         cProfile.runctx("mirror_main(args)", {"mirror_main": mirror_main, "args": args}, {}, str(path))
@@ -199,54 +222,80 @@ def write_sentences(path: Path, n: int, seed: int) -> list:
     rng = random.Random(seed)
     sentences = [random_visual_sentence(rng) for _ in range(n)]
     with open(path, "w", encoding="utf-8") as f:
-        for vs in sentences:
-            f.write(vs.model_dump_json(exclude={"type"}) + "\n")
+        f.writelines(vs.model_dump_json(exclude={"type"}) + "\n" for vs in sentences)
     return sentences
 
 
+def _per_sentence(tmp: Path, n: int, runs: int, root: str | None) -> tuple[float, float, int]:
+    """Our CPU seconds per sentence of ``mirror commands FILE --json`` with start-up excluded (the
+    best of ``runs`` on n sentences minus the best of ``runs`` on one, alternating: the difference
+    of two process times, so one slow run of either moves it by its whole delay), the start-up,
+    and the peak RSS (KiB) of the n-sentence runs."""
+    big, one = [], []
+    for _ in range(runs):
+        big.append(run_cli(["commands", str(tmp / "vs.jsonl"), "--json"], root))
+        one.append(run_cli(["commands", str(tmp / "one.jsonl"), "--json"], root))
+    start = min(o[0] for o in one)
+    return (min(r[0] for r in big) - start) / (n - 1), start, max(r[2] for r in big)
+
+
+def _trees_rate(tmp: Path, n: int, seed: int, root: str | None) -> tuple[float, float, float, float, int]:
+    """``mirror trees FILE`` on n generated observations (best CPU of 2): observations/s with and
+    without start-up, wall-clock observations/s, CPU us per observation, peak RSS (KiB)."""
+    path = tmp / f"trip{n}.txt"
+    if not path.exists():
+        with open(path, "w", encoding="utf-8") as f:
+            f.writelines(f"{t.subject} {t.action} {t.patient}\n" for t in iter_episode(n, seed=seed))
+    start = min(run_cli(["trees", str(tmp / "trip1.txt")], root)[0] for _ in range(2))
+    cpu, wall, rss = min((run_cli(["trees", str(path)], root) for _ in range(2)), key=lambda r: r[0])
+    return n / cpu, n / (cpu - start), n / wall, (cpu - start) / n * 1e6, rss
+
+
 def bench_cli(n_sentences: int, n_obs: int, million: bool, seed: int, peer_sentences: int,
-              profile_dir: str | None) -> None:
+              profile_dir: str | None, baseline: str | None = None, runs: int = 3) -> list[str]:
+    """The end-to-end rows; returns issue 26's table rows (TABLE26 lines) for them."""
     print(f"End to end through the CLI (one process per run; CPU = user + sys of that process; "
           f"load {os.getloadavg()[0]:.1f} at start)")
+    table = []
+    roots = [(None, "ours")] + ([(baseline, f"before ({baseline})")] if baseline else [])
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         sentences = write_sentences(tmp / "vs.jsonl", n_sentences, seed)
         write_sentences(tmp / "one.jsonl", 1, seed)
-        # our per-sentence cost: n sentences minus one (start-up excluded), best of 3 each (the
-        # difference of two process times: one slow run of either moves it by its whole delay)
-        runs, ones = [], []
-        for _ in range(3):
-            runs.append(run_cli(["commands", str(tmp / "vs.jsonl"), "--json"]))
-            ones.append(run_cli(["commands", str(tmp / "one.jsonl"), "--json"]))
-        ours = (min(r[0] for r in runs) - min(o[0] for o in ones)) / (n_sentences - 1)
-        rss = max(r[2] for r in runs)
-        # the peer on the first sentences, in this process (its grammar built per sentence)
+        # the peer on the first sentences, in this process: its PCFG built per sentence, and
+        # parse only (best of runs, as ours)
         subset = sentences[:peer_sentences]
         t_full = best_of(lambda: [next(nltk.ViterbiParser(nltk_equivalent(vs)[0]).parse(nltk_equivalent(vs)[1]))
-                                  for vs in subset], 1)[1] / len(subset)
+                                  for vs in subset], runs)[1] / len(subset)
         prepared = [nltk_equivalent(vs) for vs in subset]
-        t_parse = best_of(lambda: [next(nltk.ViterbiParser(g).parse(toks)) for g, toks in prepared], 1)[1] / len(subset)
+        t_parse = best_of(lambda: [next(nltk.ViterbiParser(g).parse(toks)) for g, toks in prepared], runs)[1] / len(subset)
         print(f"  mirror commands FILE --json, {n_sentences} visual sentences (48 objects, 10 actions, 6 grasps):")
-        print(f"    ours {ours * 1e3:.3f} ms/sentence CPU (start-up {min(o[0] for o in ones):.2f} s excluded), "
-              f"peak RSS {rss / 1024:.0f} MiB")
         print(f"    peer nltk.ViterbiParser on {len(subset)} of them: {t_full * 1e3:.2f} ms/sentence building the "
-              f"sentence PCFG, {t_parse * 1e3:.2f} ms parse only")
-        print(f"    ratio {t_full / ours:.1f}x (with the PCFG), {t_parse / ours:.1f}x (parse only); goal >= 50x: "
-              f"{'met' if t_full / ours >= 50 else 'not met'}", flush=True)
+              f"sentence PCFG, {t_parse * 1e3:.2f} ms parse only (CPU, best of {runs})")
+        for root, who in roots:
+            ours, start, rss = _per_sentence(tmp, n_sentences, runs, root)
+            ratio = t_full / ours
+            print(f"    {who}: {ours * 1e3:.3f} ms/sentence CPU (start-up {start:.2f} s excluded), peak RSS "
+                  f"{rss / 1024:.0f} MiB; ratio {ratio:.1f}x (with the PCFG), {t_parse / ours:.1f}x (parse only); "
+                  f"goal >= 50x: {'met' if ratio >= 50 else 'not met'}", flush=True)
+            if root is None:
+                table.append(f"TABLE26\tmirror commands --json, {n_sentences} sentences, per sentence\t"
+                             f"nltk ViterbiParser {t_full * 1e3:.2f} ms (its PCFG built; parse only "
+                             f"{t_parse * 1e3:.2f} ms)\t{ours * 1e3:.3f} ms\t{ratio:.1f}x\t{rss / 1024:.0f}\t"
+                             f">= 50x: {'met' if ratio >= 50 else 'not met'}")
         sizes = [n_obs] + ([1_000_000] if million else [])
         (tmp / "trip1.txt").write_text("LeftHand Grasp Knife\n", encoding="utf-8")
-        start = min(run_cli(["trees", str(tmp / "trip1.txt")])[0] for _ in range(2))
-        for n in sizes:
-            path = tmp / f"trip{n}.txt"
-            with open(path, "w", encoding="utf-8") as f:
-                for t in iter_episode(n, seed=seed):
-                    f.write(f"{t.subject} {t.action} {t.patient}\n")
-            cpu, wall, rss = min((run_cli(["trees", str(path)]) for _ in range(2)), key=lambda r: r[0])
-            print(f"  mirror trees FILE, {n:,} observations (penn out): {n / cpu:,.0f} obs/s CPU with start-up, "
-                  f"{n / (cpu - start):,.0f} without ({start:.2f} s); {n / wall:,.0f} obs/s wall; "
-                  f"{(cpu - start) / n * 1e6:.1f} us/observation; peak RSS {rss / 1024:.0f} MiB; goal >= 30,000 obs/s: "
-                  f"{'met' if n / cpu >= 30_000 else 'met without start-up' if n / (cpu - start) >= 30_000 else 'not met'}",
-                  flush=True)
+        for root, who in roots:
+            for n in sizes:
+                rate, rate_run, rate_wall, us, rss = _trees_rate(tmp, n, seed, root)
+                verdict = ("met" if rate >= 30_000 else "met without start-up" if rate_run >= 30_000 else "not met")
+                print(f"  mirror trees FILE, {n:,} observations (penn out), {who}: {rate:,.0f} obs/s CPU with "
+                      f"start-up, {rate_run:,.0f} without; {rate_wall:,.0f} obs/s wall; {us:.1f} us/observation; "
+                      f"peak RSS {rss / 1024:.0f} MiB; goal >= 30,000 obs/s: {verdict}", flush=True)
+                if root is None:
+                    table.append(f"TABLE26\tmirror trees on-line MACFG, {n} observations\t—\t{rate:,.0f} obs/s "
+                                 f"({us:.1f} us/observation after start-up)\t—\t{rss / 1024:.0f}\t"
+                                 f">= 30000 obs/s: {verdict}")
         if profile_dir:
             out = Path(profile_dir)
             out.mkdir(parents=True, exist_ok=True)
@@ -254,6 +303,7 @@ def bench_cli(n_sentences: int, n_obs: int, million: bool, seed: int, peer_sente
             profile_cli(["trees", str(tmp / f"trip{n_obs}.txt")], out / "macfg_trees.prof")
             print(f"  profiles saved in {out}/macfg_commands.prof, macfg_trees.prof")
     print()
+    return table
 
 
 def main(argv=None) -> int:
@@ -268,12 +318,19 @@ def main(argv=None) -> int:
     ap.add_argument("--million", action="store_true", help="also run mirror trees on 10^6 observations")
     ap.add_argument("--quick", action="store_true", help="smaller CLI runs")
     ap.add_argument("--profile", metavar="DIR", help="save cProfiles of the CLI runs")
+    ap.add_argument("--baseline", metavar="DIR", help="also run the CLI rows with DIR's reasoner package (before)")
+    ap.add_argument("--cli-only", action="store_true", help="only the end-to-end CLI rows")
     args = ap.parse_args(argv)
     if args.quick:
         args.cli_sentences, args.cli_observations, args.peer_sentences = 1000, 30_000, 60
-    bench_cli(args.cli_sentences, args.cli_observations, args.million, args.seed, args.peer_sentences, args.profile)
-    bench_viterbi(args.sentences, args.seed, args.repeat)
-    bench_online(args.triplets, args.seed)
+    if args.baseline and not (Path(args.baseline) / "reasoner" / "__init__.py").is_file():
+        ap.error(f"--baseline {args.baseline}: no reasoner package there")
+    table = bench_cli(args.cli_sentences, args.cli_observations, args.million, args.seed, args.peer_sentences,
+                      args.profile, args.baseline, args.repeat)
+    if not args.cli_only:
+        bench_viterbi(args.sentences, args.seed, args.repeat)
+        bench_online(args.triplets, args.seed)
+    print("\n".join(table))   # the rows of issue 26's table (collected by run_all.py)
     return 0
 
 

@@ -92,7 +92,7 @@ _VALIDATED: dict[tuple[str, str, str], Triplet] = {}
 
 def sniff_format(text: str) -> str:
     """``jsonl``, ``csv`` or ``text`` by the first non-comment line."""
-    for line in text.splitlines():
+    for line in _lines(text, 1 << 16):   # the lines up to that one (not a list of all: memory)
         s = line.strip()
         if not s or s.startswith("#"):
             continue

@@ -134,10 +134,32 @@ class ViterbiParser:
         self._literal_cells = {id(pos): {lhs: entries[0] for lhs, entries in self._lexical(pos, 1).items()}
                                for pos in self._literals.values()}
         self._templates: dict[tuple, tuple | None] = {}   # by layout: see _layout_template
+        # the sentence layout as (literal position, or a visual sentence's belief field and
+        # whether it is a grasp slot), when every slot names a belief field (else None: then
+        # sentence_positions says what is wrong, sentence by sentence)
+        fields = {name for name, f in VisualSentence.model_fields.items() if f.annotation in (Belief, "Belief")}
+        self._layout = (tuple((self._literals[s.name], None, False) if s.kind == "terminal"
+                              else (None, s.name, s.name.endswith("grasp")) for s in grammar.sentence)
+                        if grammar.sentence and all(s.kind == "terminal" or s.name in fields for s in grammar.sentence)
+                        else None)
 
     def positions(self, sentence) -> tuple[Position, ...]:
         if isinstance(sentence, VisualSentence):
-            return sentence_positions(sentence, self.grammar, self._literals)
+            if self._layout is None:
+                return sentence_positions(sentence, self.grammar, self._literals)
+            # sentence_positions by the layout read once: each field a Belief (the model's type)
+            state, make, out = sentence.__dict__, Position._make, []
+            for literal, name, grasp in self._layout:
+                if literal is not None:
+                    out.append(literal)
+                elif grasp:
+                    belief = state[name]
+                    if not _CODES.issuperset(belief.p):
+                        return sentence_positions(sentence, self.grammar, self._literals)   # synonyms, or its error
+                    out.append(make(belief, name))
+                else:
+                    out.append(make(state[name], name))
+            return tuple(out)
         out = tuple(Position.word(p) if isinstance(p, str) else p for p in sentence)
         if not all(isinstance(p, Position) for p in out):
             raise MACFGError("a sentence is a VisualSentence or a sequence of Positions / words")
@@ -303,12 +325,12 @@ class ViterbiParser:
                 for pos in positions:
                     if pos.slot is not None:
                         p = pos.belief.p
-                        w = max(p, key=p.get)  # ties: the first label (labels are sorted)
-                        m = p[w]
+                        masses = list(p.values())
+                        m = max(masses)   # the first label of the largest mass (labels are sorted)
                         if m <= 0:
                             break
                         scores.append(math.log(m))
-                        words.append(w)
+                        words.append(list(p)[masses.index(m)])
                     else:
                         scores.append(None)   # the literal's score is the scorer's constant
                         words.append(None)

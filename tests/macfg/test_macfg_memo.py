@@ -113,3 +113,31 @@ def test_commands_leave_the_garbage_collector_unfrozen(tmp_path, capsys):
     trip = tmp_path / "t.txt"
     trip.write_text("LeftHand Grasp Knife\nKnife Cut Tofu\n", encoding="utf-8")
     assert main(["trees", str(trip)]) == 0 and gc.get_freeze_count() == before
+
+
+def test_positions_by_the_parsers_layout_are_sentence_positions():
+    from reasoner.errors import ValidationError
+    from reasoner.macfg.viterbi import sentence_positions
+    from reasoner.observations import Belief
+    parser = ViterbiParser()
+    sentences = _sentences(40, 26)
+    sentences.append(sentences[0].model_copy(update={"left_grasp": Belief({"power_small": 0.25, "PoS": 0.25, "rest": 0.5})}))
+    for vs in sentences:
+        ours = parser.positions(vs)
+        assert ours == sentence_positions(vs, parser.grammar, parser._literals)
+        assert [p.slot for p in ours] == [None, "left_grasp", "left_object", "action", None, "right_grasp", "right_object"]
+    assert parser.positions(sentences[-1])[1].belief == Belief({"PoS": 0.5, "Rest": 0.5})
+    bad = sentences[0].model_copy(update={"right_grasp": Belief({"sideways": 1.0})})
+    with pytest.raises(ValidationError, match="right_grasp: unknown robot grasp type 'sideways'"):
+        parser.positions(bad)
+
+
+def test_argmax_ties_go_to_the_first_label():
+    from reasoner.observations import Belief
+    parser = ViterbiParser()
+    vs = _sentences(1, 27)[0].model_copy(update={"left_object": Belief({"apple": 0.5, "bowl": 0.5}),
+                                                "action": Belief({"Cut": 0.2, "Peel": 0.4, "Pour": 0.4})})
+    best = parser.parse(vs)[0]
+    assert "(O1 apple)" in best.tree.to_penn() and "(A Peel)" in best.tree.to_penn()
+    general = parser.parse(vs, k=1, beam=float("inf"))[0]
+    assert best.tree == general.tree and best.log_probability == general.log_probability
