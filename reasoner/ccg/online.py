@@ -36,7 +36,6 @@ head categories) is tried, and its answer taken if it skips fewer words.
 from __future__ import annotations
 
 import time
-import warnings
 from collections import ChainMap
 from dataclasses import dataclass, field, fields, replace
 
@@ -45,12 +44,11 @@ from ..logic import FunctionType, constant_counts, free_variables
 from ..spf.logical_form import WellTyped, check_types, lf_key
 from ..spf.templates import templates as geo_templates
 from ..spf.types import TypeHierarchy, decode_constant
-from ..wordnet import WordNetError
 from .chart import SKIP, TYPE_SHIFTS, ChartPolicy, build_chart
 from .cooccurrence import association
-from .factored import FactoredLexicon, Lexeme, Template, factor, instantiate
-from .generalize import Borrower
-from .genlex import inverse_genlex, is_identity, template_genlex
+from .factored import FactoredLexicon, Lexeme, Template, factor
+from .generalize import borrowed
+from .genlex import KINDS, candidates, is_identity, slashes
 from .learner import run_epochs
 from .lexicon import LexicalEntry, Lexicon
 from .lf_features import lf_features, lf_score
@@ -179,10 +177,6 @@ class _Averaged:
         return {f: v - self.u.get(f, 0.0) / self.c for f, v in self.w.items()}
 
 
-_KINDS = {"inverse": ("inverse",), "template": ("template",),
-          "inverse+template": ("inverse", "inverse|template"),
-          "factored": ("factored", "inverse", "template")}
-
 
 def _roots(items, roots, weights=None):
     """Full-span items that can be an answer: one of the ``roots`` categories (Settings.roots)
@@ -219,10 +213,6 @@ def unary_rules(s: Settings) -> tuple:
     if unknown:
         raise ValueError(f"unknown unary rule(s) {unknown} (known: {sorted(TYPE_SHIFTS)})")
     return tuple(TYPE_SHIFTS[n] for n in s.unary.split())
-
-
-def _slashes(cat) -> int:
-    return 0 if cat.is_atom else 1 + _slashes(cat.result) + _slashes(cat.arg)
 
 
 AGGREGATES = frozenset({"count", "argmax", "argmin", "sum"})
@@ -269,56 +259,11 @@ class _Init:
     def entry(self, e: LexicalEntry) -> float:
         consts = list(constant_counts(e.semantics))
         return (self.s.cooc_weight * self.assoc(e.words, consts) + self.s.new_weight * len(e.words)
-                - 0.5 * max(0, _slashes(e.category) - 1))
+                - 0.5 * max(0, slashes(e.category) - 1))
 
 
 def _correct(items, key, roots):
     return [it for it in _roots(items, roots) if lf_key(it.sem) == key]
-
-
-def _as_factored(entries, origin: str) -> list[LexicalEntry]:
-    """GENLEX entries in factored form (features: entry, lexeme, template)."""
-    out = []
-    for e in entries:
-        lx, t = factor(e)
-        f = instantiate(lx, t, origin) if t.shapes else LexicalEntry(
-            e.word, e.category, t.meaning, provenance=origin, parts=(t,))
-        if f is not None:
-            out.append(f)
-    return out
-
-
-def _openers(tokens, openers, max_words: int) -> list[LexicalEntry]:
-    """The seed's constant-free sentence heads (``show :- S/N : λf.f``) for the first one to
-    ``max_words`` tokens: "name", "give me", "can you tell me" open a sentence."""
-    return [LexicalEntry(" ".join(tokens[:j]), cat, m, provenance="opener")
-            for j in range(1, min(len(tokens), max_words) + 1) for cat, m in openers]
-
-
-def _candidates(kind, lex, ex, weights, s: Settings, factored: bool, memo: dict,
-                openers=(), typed=None, unary=()) -> list[LexicalEntry]:
-    """GENLEX entries of one kind for one pair (``memo``: kind → entries, for this pair)."""
-    if kind in memo:
-        return memo[kind]
-    if kind == "inverse|template":   # both at once: one word by a split, another by a template
-        out = (_candidates("inverse", lex, ex, weights, s, factored, memo, typed=typed,
-                           unary=unary)
-               + _candidates("template", lex, ex, weights, s, factored, memo)
-               + _openers(ex.tokens, openers, s.max_words))
-    elif kind == "factored":
-        out = lex.entries_for(lex.candidate_lexemes(ex.tokens, ex.semantics, s.max_words))
-    else:
-        if kind == "template":
-            cands = template_genlex(ex.tokens, geo_templates(ex.semantics), s.max_words)
-        else:
-            cands = [e for e in inverse_genlex(lex, ex.tokens, ex.semantics, weights,
-                                               max_words=s.max_words, depth=s.inverse_depth,
-                                               typed=typed, unary=unary, rules=RULES,
-                                               roots=tuple(s.roots.split()))
-                     if _slashes(e.category) <= s.max_slashes]
-        out = _as_factored(cands, kind) if factored else cands
-    memo[kind] = out
-    return out
 
 
 def _initialise(e: LexicalEntry, w: dict, init: _Init, s: Settings, fresh: list):
@@ -353,8 +298,8 @@ def train(examples: list[Example], seed, hierarchy: TypeHierarchy,
     s = settings
     base = replace(seed, rules=RULES, generators=(), generalize=None) if isinstance(seed, Lexicon) else None
     seed = list(seed.entries) if base is not None else list(seed)
-    if s.genlex not in _KINDS:
-        raise ValueError(f"unknown GENLEX {s.genlex!r} (one of {sorted(_KINDS)})")
+    if s.genlex not in KINDS:
+        raise ValueError(f"unknown GENLEX {s.genlex!r} (one of {sorted(KINDS)})")
     factored = s.genlex == "factored"
     init = _Init(examples, s)
     if factored:
@@ -410,9 +355,9 @@ def train(examples: list[Example], seed, hierarchy: TypeHierarchy,
             return
         good = []
         memo: dict = {}
-        for kind in _KINDS[s.genlex]:
-            cands = [e for e in _candidates(kind, lex, ex, avg.w, s, factored, memo, openers,
-                                            typed, unary)
+        for kind in KINDS[s.genlex]:
+            cands = [e for e in candidates(kind, lex, ex, avg.w, s, factored, memo, openers,
+                                           typed, unary, templates=geo_templates, rules=RULES)
                      if e not in lex and init.plausible(e) and (
                          s.combinators or constant_counts(e.semantics)
                          or (e.category, lf_key(e.semantics)) in combinators)]
@@ -562,19 +507,8 @@ class _Backoff:
 
 def _borrowed(model: Model, tokens):
     """The extra lexicon of WordNet-borrowed entries for ``tokens`` (None when nothing is
-    borrowed) and the weights to parse with. The borrower is built on first need; without a
-    WordNet database that is said once and unseen words are skipped."""
-    if not model.settings.wordnet:
-        return None, model.weights
-    if model.borrower is None:
-        try:
-            model.borrower = Borrower(model.lexicon, model.weights,
-                                      cost=model.settings.wordnet_cost)
-        except WordNetError as e:
-            warnings.warn(f"{e}; unseen words are skipped (Settings.wordnet=False: no WordNet)",
-                          stacklevel=3)
-            model.borrower = False
-    new, w = model.borrower.borrow(tokens) if model.borrower else ((), {})
+    borrowed) and the weights to parse with (:func:`.generalize.borrowed`)."""
+    new, w = borrowed(model, tokens)
     return (_extra(new), ChainMap(w, model.weights)) if new else (None, model.weights)
 
 

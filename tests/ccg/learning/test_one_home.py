@@ -88,17 +88,28 @@ def test_borrowed_without_wordnet_warns_once_and_borrows_nothing(monkeypatch, tm
 
 @pytest.mark.parametrize("kind,factored", [(k, f) for k in ("inverse", "template", "inverse|template")
                                             for f in (False, True)] + [("factored", True)])
-def test_candidates_give_what_the_learners_copy_gives(kind, factored):
+def test_candidates_of_each_kind(kind, factored):
+    """The learner calls genlex.candidates (its own copy is gone; before it went, this test
+    checked the two gave the same entries, provenance and factors on these examples)."""
     seed, s = _seed(), Settings()
     lex = FactoredLexicon.from_entries(seed) if factored else online.lexicon_of(seed)
     weights = {e: 0.5 for e in seed}
     heads = [(e.category, e.semantics) for e in seed if e.word == "what"]
     unary = online.unary_rules(s)
+    assert online.candidates is genlex.candidates and online.KINDS is genlex.KINDS
     for ex in _examples():
-        want = online._candidates(kind, lex, ex, weights, s, factored, {}, heads, None, unary)
-        got = genlex.candidates(kind, lex, ex, weights, s, factored, {}, heads, None, unary,
+        memo: dict = {}
+        got = genlex.candidates(kind, lex, ex, weights, s, factored, memo, heads, None, unary,
                                 templates=geo_templates, rules=online.RULES)
-        assert want and _full(got) == _full(want)
+        assert got and memo[kind] is got
+        kinds = {"inverse": {"inverse"}, "template": {"template"}, "factored": None,
+                 "inverse|template": {"inverse", "template", "opener"}}[kind]
+        if kinds is not None:
+            assert {e.provenance for e in got} <= kinds
+        if kind == "inverse":
+            assert all(genlex.slashes(e.category) <= s.max_slashes for e in got)
+        if factored:
+            assert all(e.parts for e in got if e.provenance != "opener")   # heads stay whole
 
 
 def _theirs(name):
@@ -109,10 +120,7 @@ def _theirs(name):
 def test_the_small_helpers_give_what_the_learners_copies_give():
     seed = _seed()
     assert genlex.KINDS["factored"] == ("factored", "inverse", "template")
-    assert genlex.KINDS == online._KINDS
     assert [genlex.slashes(parse_category(c)) for c in ("N", "S/NP", "(S\\NP)/NP")] == [0, 1, 2]
-    for e in seed:
-        assert genlex.slashes(e.category) == online._slashes(e.category)
     heads = [(e.category, e.semantics) for e in seed if e.word in ("what", "is")]
     tokens = "what is the area of iowa".split()
     got = genlex.openers(tokens, heads, 3)
