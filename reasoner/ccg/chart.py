@@ -529,7 +529,7 @@ def _lexical(e) -> tuple:
     got = (sem.key(e.semantics),
            sem.free_names(e.semantics) if e.semantics is not None else frozenset(),
            tuple((f, 1) for f in e.feats))
-    if len(_LEXICAL) >= 200_000:
+    if len(_LEXICAL) >= 20_000:
         _LEXICAL.clear()
     _LEXICAL[id(e)] = (e, got)
     return got

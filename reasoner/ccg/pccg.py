@@ -5,6 +5,13 @@ A derivation T of meaning L scores ``θ·f(L, T, M)``: ``f`` counts the lexical 
 the packed chart gives ``log Z = log Σ_{L,T} exp(θ·f)``, the marginal
 ``P(L | M) = Σ_T exp(θ·f(L,T,M)) / Z`` and feature expectations; the Viterbi pass gives each
 meaning's best derivation. Sums are log-sum-exp, so long chains do not underflow.
+
+The derivations summed over are the chart's: with meanings, the *normal-form* derivations
+(Eisner's constraints on composition chains, :mod:`.chart`), so a chain like "big red knife"
+counts once, not once per bracketing, and P(L | M), Z, the expectations and
+``Parse.derivation_count`` are over those; a syntax-only chart holds every derivation.
+Type raising keeps its twin derivations (``a >T`` applied to ``v`` beside ``v`` applied to
+``a``): both are counted.
 """
 from __future__ import annotations
 

@@ -204,3 +204,36 @@ def test_syntax_only_charts_keep_every_derivation():
     assert count_derivations(every, every.roots()) == 2     # (big red) knife, big (red knife)
     nf = build_chart(lex, toks, rules=rules, normal_form=True)
     assert count_derivations(nf, nf.roots()) == 1
+
+
+def test_raised_application_is_the_plain_application():
+    """The meaning pass computes ``(λF.F(a))(g)`` as ``g(a)`` (one β-reduction and type check
+    for both twins): each such back's item has the meaning and a type the direct
+    combination gives."""
+    from reasoner.ccg import typecheck as tc
+    lex = Lexicon.from_text(CHAINED, notation="nltk")
+    ch = build_chart(lex, "big knife cut red cucumber before spoon stir bowl".split())
+    seen = 0
+    for it in ch.items:
+        for b in it.backs:
+            if b.rule not in (">", "<"):
+                continue
+            left, right = b.children
+            if b.rule == ">" and left.backs[0].rule == ">T":
+                op = "app<"
+            elif b.rule == "<" and right.backs[0].rule == "<T":
+                op = "app>"
+            else:
+                continue
+            seen += 1
+            assert S.key(it.sem) == S.key(S.combine(op, left.sem, right.sem))
+            assert tc.combine(op, left.info, right.info) is not None
+    assert seen >= 4
+
+
+def test_meaning_items_come_children_first():
+    lex = Lexicon.load(MANIAC / "seed.ccg")
+    ch = build_chart(lex, "knife cut cucumber before spoon stir bowl".split())
+    assert ch.ordered and ch.items
+    for it in ch.items:
+        assert all(c.index < it.index for b in it.backs for c in b.children)
