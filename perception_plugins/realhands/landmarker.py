@@ -64,6 +64,17 @@ class RawHand:
     score: float
 
 
+def _process(model, rgb: np.ndarray, name: str):
+    """One call of ``model._graph`` on an H×W×3 uint8 RGB image (refused otherwise), counted, quiet."""
+    if not isinstance(rgb, np.ndarray) or rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
+        raise PerceptionError(f"{name}: need an H×W×3 uint8 RGB image, got {getattr(rgb, 'shape', None)} "
+                              f"{getattr(rgb, 'dtype', None)}")
+    with quiet():
+        result = model._graph.process(np.ascontiguousarray(rgb))
+    model.calls += 1
+    return result
+
+
 class Landmarker:
     """A MediaPipe ``Hands`` graph in static-image mode (one per instance; not thread-safe)."""
 
@@ -81,12 +92,8 @@ class Landmarker:
         self.calls = 0
 
     def __call__(self, rgb: np.ndarray) -> list[RawHand]:
-        if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
-            raise PerceptionError(f"landmarker: need an H×W×3 uint8 RGB image, got {rgb.shape} {rgb.dtype}")
+        result = _process(self, rgb, "landmarker")
         h, w = rgb.shape[:2]
-        with quiet():
-            result = self._graph.process(np.ascontiguousarray(rgb))
-        self.calls += 1
         out = []
         for lm, world, hd in zip(result.multi_hand_landmarks or (), result.multi_hand_world_landmarks or (),
                                  result.multi_handedness or ()):
@@ -191,12 +198,8 @@ class PoseLandmarker:
 
     def __call__(self, rgb: np.ndarray) -> np.ndarray | None:
         """(33, 3) landmarks of one person: x, y pixels and visibility; None when none was found."""
-        if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
-            raise PerceptionError(f"pose landmarker: need an H×W×3 uint8 RGB image, got {rgb.shape} {rgb.dtype}")
+        result = _process(self, rgb, "pose landmarker")
         h, w = rgb.shape[:2]
-        with quiet():
-            result = self._graph.process(np.ascontiguousarray(rgb))
-        self.calls += 1
         if result.pose_landmarks is None:
             return None
         return np.array([(p.x * w, p.y * h, p.visibility) for p in result.pose_landmarks.landmark], dtype=float)

@@ -604,3 +604,13 @@ def test_power_or_precision_apart_from_holding():
     sc = score([ImageResult(pw, 1, False, "rest", 0.1, "power"), ImageResult(pr, 1, False, "rest", 0.1, "power"),
                 ImageResult(pr, 0, False, "rest", 0.1, None)])
     assert (sc.pp_correct, sc.pp_total, sc.given_correct, sc.given_total) == (0, 3, 1, 2)
+
+
+@needs_mediapipe
+def test_pose_landmarker_refuses_a_non_rgb_image_and_finds_no_one_in_a_blank():
+    from perception_plugins.realhands.landmarker import PoseLandmarker
+    pose = PoseLandmarker()
+    with pytest.raises(PerceptionError, match="pose landmarker: need an H×W×3 uint8"):
+        pose(np.zeros((64, 64), np.uint8))
+    assert pose(np.zeros((96, 128, 3), np.uint8)) is None
+    assert pose.persons(np.zeros((96, 128, 3), np.uint8)) == []
