@@ -107,3 +107,15 @@ def test_lab_names_no_knife_in_the_cups_clip():
     triplets = list(LabPipeline().observe(frames))
     sure = [t for t in triplets if t.confidence >= 0.5]
     assert not [t for t in sure if "Knife" in (t.subject, t.patient)], sure
+
+
+def test_naming_calibration_was_fitted_on_seeds_the_benchmark_holds_out():
+    """Honest calibration (issue 23 item 6): the stored fit names its seeds, and none of them is a
+    seed the benchmark's ECE is measured on (renderer 3000.., synth2 test split 5000..)."""
+    from perception_plugins.pipelines.confidence import naming_calibration
+    from perception_plugins.synth2 import split_seeds
+    prov = naming_calibration().provenance
+    synth, synth2 = set(prov["synth_seeds"]), set(prov["synth2_dev_seeds"])
+    assert synth and synth2 and prov["examples"] > prov["right"] > 0
+    assert not synth & set(range(3000, 3100)) and not synth & set(range(1000, 1003))   # test seeds, training seeds
+    assert not synth2 & set(split_seeds("test", 100))
