@@ -8,7 +8,35 @@ First the rows of issue 26, parsing *and* normalising from text on both sides (o
 - chain:  a chain of 60 applications ``(\\x.ff(x))((\\x.ff(x))(…(obj)))``;
 - wide:   8 terms ``(\\x.(p0(x) & … & p149(x)))(obj)`` of 150 conjuncts each (distinct names);
 - church: Church numerals, 6 × 6 (``mult`` applied to the numerals six and six).
-``--profile DIR`` saves a cProfile of our side of each row there (``logic_<row>.prof``).
+``--profile DIR`` saves a cProfile of our side of each row there (``logic_<row>.prof``, and
+``logic_<row>.txt``: the functions by own time); ``benchmarks/profiles/`` keeps the Church row's.
+
+Where the Church row's time goes (issue 26: ≥ 10x not reached; 8-9x measured). The timings on the
+shared 2-core machine swing by 2x with the load, so the work is counted in machine instructions
+(``valgrind --tool=cachegrind``, one process, 1,000 calls less 0 calls, PYTHONHASHSEED=0; CPython
+3.11.7). One ``normalize(parse(text))`` of the 71-character text costs 611k instructions
+(952k before this round of work); NLTK's ``fromstring`` + ``simplify()`` 5.73M: 9.4x. 10x needs
+573k. The 611k:
+
+- parse, 241k: the tokenising regex 36k (11 tokens: ``(``, ``\\M N F.``, ``M(N(F)))``, …, each a
+  C-level match, ~3k a token); the 20 nodes of the term 52k (2.6k a node: the object, its four
+  fields, the hash of its children's hashes, its class; the same for every node of the library);
+  the reader's loop over the tokens, its operator stack and the binders ~152k.
+- normalise, 354k: the 38 nodes of the normal form ``\\F x.F(…(F(x))…)`` (36 applications) 99k;
+  the free names of the input 39k (one walk of its 45 nodes, needed so that no read-back binder
+  captures a free variable: the renaming rule of ``normal.py``); the machine itself ~216k
+  (20 β-steps, 8 weak-head reductions, 14 closures, 8 copies of an environment, the pending
+  applications of the neutral chains ``F(F(…))``).
+- the calls and freeing the input and the normal form, ~16k.
+
+What was not the algorithm is gone: node construction through the slots' descriptors (5k a node,
+now a mutable twin given its class, 2.6k), a token per character of ``F(F(F(x)))`` and of
+``\\F x.`` (now one token each), closures as objects (now lists), a second walk of each unary chain
+(one loop, the head resolved once), a fresh leaf for every read-back binder, the clock's own cost
+in each sample (a sample is a batch of calls now). What is left is Python bytecode doing the
+algorithm's steps; the next 7% would need the term nodes or the machine in C. Nothing is cached
+from one call to the next except what the library always keeps: the compiled regex and the
+reader's table of leaves (one immutable ``Var``/``Const`` per name).
 
 Families (size n):
 - deep:  n nested redexes ``(\\x.ff(x))((\\x.ff(x))(…(a)))``, normal form ``ff(ff(…(a)))``;
@@ -200,8 +228,15 @@ def issue_rows(repeat: int, profile_dir: str | None) -> None:
             import cProfile
             Path(profile_dir).mkdir(parents=True, exist_ok=True)
             slug = name.split()[0].lower()
+            out = Path(profile_dir) / f"logic_{slug}.prof"
             cProfile.runctx("for _ in range(200): [normalize(parse(t)) for t in texts]", globals(),
-                            {"texts": texts}, str(Path(profile_dir) / f"logic_{slug}.prof"))
+                            {"texts": texts}, str(out))
+            import io
+            import pstats
+            text = io.StringIO()
+            pstats.Stats(str(out), stream=text).strip_dirs().sort_stats("tottime").print_stats(30)
+            out.with_suffix(".txt").write_text(f"200 x parse + normalise, {name}\n{text.getvalue()}",
+                                               encoding="utf-8")
     print("\n".join(table))   # the rows of issue 26's table (collected by run_all.py)
     print()
 
