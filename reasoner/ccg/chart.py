@@ -155,6 +155,11 @@ def _fill(n: int, policy) -> None:
             policy.close(i, j)
 
 
+def _too_many(max_items: int, tokens) -> ResourceLimitError:
+    return ResourceLimitError(f"chart exceeds {max_items} items for {len(tokens)} tokens; "
+                              f"restrict the combinators or raise max_items")
+
+
 #: Normal form: the tag of an item made by a rule (Eisner's: forward and backward composition).
 _NF_TAG = {">B": 1, "<B": 2}
 
@@ -216,9 +221,7 @@ class _Categories:
         item = cell.get(key)
         if item is None:
             if len(self.items) >= self.max_items:
-                raise ResourceLimitError(
-                    f"chart exceeds {self.max_items} items for {len(self.tokens)} tokens; "
-                    f"restrict the combinators or raise max_items")
+                raise _too_many(self.max_items, self.tokens)
             item = cell[key] = Item(cat, None, key, i, j, len(self.items))
             self.items.append(item)
             item.backs.append(back)
@@ -403,9 +406,7 @@ class _Meanings:
         item = made.get(key)
         if item is None:
             if len(self.items) >= self.max_items:
-                raise ResourceLimitError(
-                    f"chart exceeds {self.max_items} items for {len(self.syn.tokens)} tokens; "
-                    f"restrict the combinators or raise max_items")
+                raise _too_many(self.max_items, self.syn.tokens)
             span = (s_item.start, s_item.end)
             item = made[key] = Item(s_item.cat, term, key, span[0], span[1], len(self.items),
                                     info, free)

@@ -14,6 +14,8 @@ from reasoner.ccg import Lexicon, build_chart, derivations, parse
 from reasoner.ccg import semantics as S
 from reasoner.ccg.pccg import count_derivations
 
+from .test_parse import WEIGHTED  # forward raising and composition, a unary rule
+
 ROOT = Path(__file__).resolve().parents[2]
 MANIAC = ROOT / "corpora" / "maniac"
 
@@ -41,19 +43,6 @@ CHAINED_SENTENCES = [
     "knife cut cucumber before spoon stir bowl before big red bowl cut wet knife",
 ]
 
-# The weighted grammar of test_parse (forward raising and composition, a unary rule).
-WEIGHTED = r"""
-start AP
-unary N => NP @ 0.1
-rule >T @ -0.7
-rule >B @ 0.3
-knife := N : knife @ 0.2
-cucumber := N : cucumber
-spoon := N : spoon @ -0.4
-cut := (AP\NP)/NP : \y.\x.(cut(x,y) -> divided(y)) @ 0.5
-cut := (AP\NP)/NP : \y.\x.slice(x,y) @ -0.2
-before := (AP\AP)/AP : \g.\f.before(f,g) @ 0.05
-"""
 
 
 def roots(lex, tokens, rules=None, normal_form=None) -> set:
@@ -191,7 +180,7 @@ def test_probabilities_sum_over_normal_form_derivations():
             rows.append((S.key(root.sem), score))
     z = sum(math.exp(s) for _, s in rows)
     ps = parse(lex, sentence, k=None)
-    assert len(ps) == len({k for k, _ in rows}) == 4
+    assert len(ps) == len({k for k, _ in rows}) == 9
     for p in ps:
         want = sum(math.exp(s) for k, s in rows if k == S.key(p.semantics)) / z
         assert p.probability == pytest.approx(want, rel=1e-9)
