@@ -50,7 +50,8 @@ class Term:
     def __setattr__(self, key, value):
         raise AttributeError(f"{type(self).__name__} is immutable")
 
-    __delattr__ = __setattr__
+    def __delattr__(self, key):
+        raise AttributeError(f"{type(self).__name__} is immutable")
 
     def __hash__(self) -> int:
         return self._hash
@@ -351,7 +352,8 @@ def _struct_eq(a: Term, b: Term) -> bool:
 # ``__setattr__``: each field a plain slot store) and then given its class (``__class__``
 # assignment, allowed between classes of the same layout): about half the cost of setting the
 # fields of an immutable instance through the slots' descriptors (5k instructions a node then,
-# 2.6k now), the same values. Nothing outside these constructors ever holds a twin.
+# 2.6k now), the same values. Only these constructors (and their inlined copies in reader.py and
+# normal.py) ever hold a twin, and only until its class is set.
 class _LeafM(Term):
     __slots__ = ("name",)
     __setattr__, __delattr__ = object.__setattr__, object.__delattr__
@@ -375,14 +377,6 @@ class _NotM(Term):
 class _BinaryM(Term):
     __slots__ = ("left", "right")
     __setattr__, __delattr__ = object.__setattr__, object.__delattr__
-
-
-_new = object.__new__
-_APP_FN, _APP_ARG = App.fn.__set__, App.arg.__set__
-_BIN_LEFT, _BIN_RIGHT = Binary.left.__set__, Binary.right.__set__
-_BINDER_VAR, _BINDER_BODY = Binder.var.__set__, Binder.body.__set__
-_NOT_BODY = Not.body.__set__
-_HASH, _SIZE = Term._hash.__set__, Term._size.__set__
 
 
 def mk_app(fn: Term, arg: Term) -> App:
