@@ -177,6 +177,8 @@ class _Categories:
         self.fwd_raise = ">T" in rules
         self.bwd_raise = "<T" in rules
         self.raising = self.fwd_raise or self.bwd_raise
+        self.atoms: dict = {}           # span -> its items of atomic category
+        self.cats: dict = {}            # span -> (its size, its distinct categories)
         self.max_items = max_items
         self.cells: dict = {}           # span -> {key: Item}
         self.items: list = []
@@ -285,11 +287,10 @@ class _Categories:
                                            ("<T", self.bwd_raise, rcell, lcell, rspan)):
             if not on:
                 continue
-            atoms = [it for it in own.values() if it.cat.is_atom]   # (one item per atom)
+            atoms = self._atoms(span, own)
             if not atoms:
                 continue
-            # (raised items join the cells as they are made)
-            others = list(dict.fromkeys(it.cat for it in other.values()))
+            others = self._cats(rspan if span == lspan else lspan, other)
             for it in atoms:
                 for ocat in others:
                     raised = raise_against(rule, it.cat, ocat)
@@ -298,6 +299,22 @@ class _Categories:
                         if mk not in self.raised_done:
                             self.raised_done.add(mk)
                             self.add(*span, raised, (rule, (it,), None))
+
+    def _atoms(self, span, cell) -> list:
+        """The items of atomic category of a closed cell (one per atom; raised items, made
+        later, are not atomic)."""
+        got = self.atoms.get(span)
+        if got is None:
+            got = self.atoms[span] = [it for it in cell.values() if it.cat.is_atom]
+        return got
+
+    def _cats(self, span, cell) -> list:
+        """The distinct categories of a cell, in order (raised items join it as they are made:
+        recomputed when it has grown)."""
+        got = self.cats.get(span)
+        if got is None or got[0] != len(cell):
+            got = self.cats[span] = (len(cell), list(dict.fromkeys(it.cat for it in cell.values())))
+        return got[1]
 
     def _combos(self, lcat, ltag, rcat, rtag) -> tuple:
         """``(rule, result, the result's tag, semantic operation)`` for each rule combining an item of ``lcat``
