@@ -63,11 +63,16 @@ if pipeline == 'lab':
 else:
     from perception_plugins.consequences import ConsequencesPlugin as P
 r0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+load0 = os.getloadavg()[0]
+plugin = P()
 c0, w0 = time.process_time(), time.perf_counter()
-out = list(P().observe(src))
+out = list(plugin.observe(src))
 cpu, wall = time.process_time() - c0, time.perf_counter() - w0
-print(json.dumps(dict(cpu=cpu, wall=wall, rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-                      rss_before_mb=r0 / 1024, load=os.getloadavg()[0],
+run = getattr(plugin, 'last_run', None) or {{}}
+print(json.dumps(dict(cpu=cpu + run.get('worker_cpu', 0.0), wall=wall, worker=bool(run.get('worker')),
+                      rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+                      worker_rss_mb=run.get('worker_rss_mb', 0.0),
+                      rss_before_mb=r0 / 1024, load=max(load0, os.getloadavg()[0]),
                       found=[[str(o), o.start, o.end, getattr(o, 'confidence', getattr(o, 'score', None)),
                               getattr(o, 'subject', None), getattr(o, 'patient', None)] for o in out])))
 """
@@ -86,6 +91,7 @@ def video(data: Path, quick: bool) -> int:
     limit = 90 if quick else None
     print(f"{'clip':28s} {'size':>9s} {'frames':>6s} {'pipeline':>12s} {'fps wall':>8s} {'fps cpu':>8s} "
           f"{'load1':>5s} {'peak MB':>7s}  found")
+    table = []
     slow = []
     for clip in _clips(data):
         v = open_video(clip)
@@ -98,8 +104,12 @@ def video(data: Path, quick: bool) -> int:
             m = _measure(str(clip), pipeline, limit)
             found = m["found"]
             text = ("; ".join(f"{s}@{a}-{b}:{c:.2f}" for s, a, b, c, _, _ in found) or "nothing")
+            peak = m["rss_mb"] + m.get("worker_rss_mb", 0.0)
             print(f"{clip.name:28s} {size:>9s} {n:6d} {pipeline:>12s} {n / m['wall']:8.1f} {n / m['cpu']:8.1f} "
-                  f"{m['load']:5.1f} {m['rss_mb']:7.0f}  {text}")
+                  f"{m['load']:5.1f} {peak:7.0f}  {text}")
+            if pipeline == "lab":
+                table.append(f"TABLE23\tlab fps {clip.name}\t{n / m['wall']:.1f}\t{n / m['cpu']:.1f}\t{m['load']:.1f}"
+                             + ("\t(consequence stream in a second process)" if m.get("worker") else ""))
             if v.size[0] * v.size[1] >= 960 * 540 and n / m["cpu"] < 10:
                 slow.append(f"{clip.name} {pipeline}")
             if pipeline == "lab":
@@ -107,12 +117,16 @@ def video(data: Path, quick: bool) -> int:
                 if wrong:
                     failed += 1
                     print(f"{'':28s} FAIL: {len(wrong)} wrong triplet(s) with confidence >= 0.5")
+    for line in table:
+        print(line)
     if slow:
         failed += 1
         print(f"FAIL: under 10 frames per CPU second at >= 960x540: {', '.join(slow)}")
     print("(fps: frames / seconds from the file, models loaded before the clock; cpu = process CPU time, which "
           "a shared machine's load does not inflate — the goal is checked on it; wall fps is CPU fps only when "
-          "load1 < the number of cores; peak MB = the process's peak RSS, libraries and models included; "
+          "load1 < the number of cores; the lab's CPU includes its consequence worker's when one ran "
+          "(workers=auto: a core idle); peak MB = the process's peak RSS (plus the worker's), libraries and models "
+          "included; TABLE23 = clip, wall fps, frames per CPU second, load1 (the higher of before and after); "
           "the consequences plugin reports calibrated scores and abstains below 0.5)")
     return failed
 

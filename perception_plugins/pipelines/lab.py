@@ -57,7 +57,7 @@ from ..video import TruncatedVideoError, open_video, read_ahead
 from .assembly import HandEventObs, ToolAction, assemble_triplets
 from .confidence import grasp_name, naming_calibration
 from .training import LabModels, default_lab_models
-from .worker import Consequences, ConsequenceWorker, worker_helps
+from .worker import Consequences, ConsequenceWorker, core_idle, worker_helps
 
 PALM_RADIUS_M = 0.043   # half the palm breadth of a 19 cm hand (0.45 × 0.19 / 2)
 _OPTIONS = ("seed", "window", "min_run", "reach", "contact_px", "min_contact", "cache", "models", "consequences",
@@ -465,8 +465,9 @@ class LabPipeline:
     trained grasp CNN, consequences = auto/on/off, work_pixels = working resolution in pixels,
     0 = native, progress = a progress line on stderr even when it is not a terminal, workers =
     auto/0/1: the consequence stream in a second process, ``worker.ConsequenceWorker``; auto =
-    when a core is idle and the video has 60 frames or more; the triplets are the same). The
-    video is decoded and scaled a few frames ahead in a reader thread (``video.read_ahead``)."""
+    when a core is idle and the video has 60 frames or more; the triplets are the same). With a
+    worker, or when a core is idle, the video is decoded and scaled a few frames ahead in a
+    reader thread (``video.read_ahead``)."""
     name = "lab"
     api_version = 1
 
@@ -502,7 +503,7 @@ class LabPipeline:
             if isinstance(stream, ConsequenceWorker):
                 stream.configure(models, naming_calibration())
             lab = LabStream(models, consequences=stream, **params)
-            yield from _run(lab, video, scale, bar)
+            yield from _run(lab, video, scale, bar, workers == "1" or (workers == "auto" and core_idle()))
         finally:
             if stream is not None and hasattr(stream, "close"):
                 stream.close()
@@ -512,8 +513,9 @@ class LabPipeline:
                              "worker_rss_mb": float(getattr(stream, "rss_mb", 0.0) or 0.0)}
 
 
-def _run(lab: LabStream, video, scale: float, bar: Progress) -> Iterator[Triplet]:
-    """Feed the video (decoded and scaled a few frames ahead in a reader thread) to ``lab``."""
+def _run(lab: LabStream, video, scale: float, bar: Progress, ahead: bool) -> Iterator[Triplet]:
+    """Feed the video to ``lab`` (decoded and scaled a few frames ahead in a reader thread when
+    ``ahead``)."""
     bar.restart()
     c0, worker_cpu = bar.c0, (lambda: lab.consequences.cpu if lab.consequences is not None else 0.0)
     w0 = worker_cpu()
@@ -521,7 +523,8 @@ def _run(lab: LabStream, video, scale: float, bar: Progress) -> Iterator[Triplet
     with single_threaded():
         try:
             try:
-                for image in read_ahead(scaled_frame(frame, scale).image for frame in video):
+                frames = (scaled_frame(frame, scale).image for frame in video)
+                for image in (read_ahead(frames) if ahead else frames):
                     yield from lab.step(image)
                     n += 1
                     bar.c0 = c0 - (worker_cpu() - w0)     # the rate per CPU second counts the worker's too

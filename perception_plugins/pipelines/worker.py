@@ -27,20 +27,26 @@ from pathlib import Path
 
 from reasoner.errors import PerceptionError
 
-__all__ = ["ConsequenceWorker", "Consequences", "named", "worker_helps"]
+__all__ = ["ConsequenceWorker", "Consequences", "core_idle", "named", "worker_helps"]
 
 
-def worker_helps(frames: int | None, min_frames: int = 60) -> bool:
-    """Whether a second process is worth starting: two cores or more, one of them idle (the
-    1-minute load average at least one below the core count: on a busy machine the child only
-    adds its start-up and hand-over costs), and a video of ``min_frames`` or more (or of
-    unknown length)."""
+def core_idle() -> bool:
+    """Whether this machine has a core to spare: two or more, and the 1-minute load average at
+    least one below their number. Only then does a second thread or process shorten the wall
+    time; on a busy machine it adds hand-over costs (measured on the 2-core machine at load 15:
+    the reader thread costs sam2_03_blocks 14 % more CPU, the worker ~20 %)."""
     cores = os.cpu_count() or 1
     try:
         load = os.getloadavg()[0]
     except OSError:
         load = float(cores)
-    return cores >= 2 and load <= cores - 1 and (frames is None or frames >= min_frames)
+    return cores >= 2 and load <= cores - 1
+
+
+def worker_helps(frames: int | None, min_frames: int = 60) -> bool:
+    """Whether a second process is worth starting: a core idle (``core_idle``) and a video of
+    ``min_frames`` or more (or of unknown length), long enough to repay its start-up."""
+    return core_idle() and (frames is None or frames >= min_frames)
 
 
 def named(found, views, models, calibration) -> tuple[list, dict]:
