@@ -8,6 +8,13 @@
 3. Speed: frames per second of the whole pipeline and per stage at 320×240 and 640×480, against
    OpenCV's CamShift on a hue back-projection (a plain colour tracker; the peer's time per frame).
 4. A real video: Debian's opencv-doc ``vtest.avi`` (people walking), tracker and TRANSFER.
+5. Generators (issue 23, items 6-7): per-kind precision/recall on held-out seeds never used for
+   tuning — the second generator ``synth2`` (test seeds 5000..; MJPG and H.264) and the project's
+   renderer (seeds 3000..) — raw and as the plugin reports them (calibrated, abstaining below
+   0.5); the reliability diagram (bins: count, mean confidence, accuracy) and ECE of the raw and
+   the calibrated scores on those seeds, what abstaining drops (wrong and right); the real clips
+   of ``--real`` per clip against the kinds their MANIFEST action implies, with frames per CPU
+   second at their own resolution. Rendered videos are cached in ``--cache``.
 
 Prints our time, the peer's time, the ratio and peak memory (ru_maxrss); figures go to ``--out``.
 """
@@ -188,12 +195,139 @@ def real_video(max_frames: int) -> dict:
             "transfers": [(c.objects[0], c.start, c.end) for c in transfers]}
 
 
+def _verdicts(events, dets):
+    from perception_plugins.synth2 import judge_detections
+    return [(d, v) for d, v in zip(dets, judge_detections(events, dets))]
+
+
+def _synth2_scenes(seeds, codec: str, cache: Path):
+    from perception_plugins.consequences import stream_consequences
+    from perception_plugins.synth2 import KINDS as S2
+    from perception_plugins.synth2 import load_truth, make_scene, write_scene
+    cache.mkdir(parents=True, exist_ok=True)
+    for seed in seeds:
+        for kind in S2:
+            path = cache / f"{kind}_{seed}.{'avi' if codec == 'mjpg' else 'mp4'}"
+            if not (path.exists() and path.with_name(path.name + ".json").exists()):
+                write_scene(make_scene(kind, seed), path, codec)
+            yield load_truth(path), list(stream_consequences(str(path)))
+
+
+def _renderer_scenes(seeds):
+    from perception_plugins.consequences import stream_consequences
+    from perception_plugins.synth import render_scene
+    from perception_plugins.synth2 import GTEvent
+    for seed in seeds:
+        for kind in ("divide", "assemble", "create", "consume", "transfer", "deform"):
+            r = render_scene(kind, seed=seed)
+            yield [GTEvent(e.kind, e.objects, e.start, e.end) for e in r.truth.events], list(stream_consequences(list(r.frames)))
+
+
+def _pr(title: str, runs, keep=lambda d: True) -> dict:
+    from perception_plugins.synth2 import KINDS as S2
+    from perception_plugins.synth2 import score_scene
+    tot = {k: [0, 0, 0] for k in S2}
+    for events, dets in runs:
+        for k, v in score_scene(events, [d for d in dets if keep(d)]).items():
+            for i in range(3):
+                tot[k][i] += v[i]
+    print(f"  {title}")
+    print(f"    {'kind':9s} {'hits':>4s} {'false':>5s} {'missed':>6s} {'precision':>9s} {'recall':>6s}")
+    out = {}
+    for k, (h, fa, m) in tot.items():
+        prec, rec = (h / (h + fa) if h + fa else float("nan")), (h / (h + m) if h + m else float("nan"))
+        out[k] = {"hits": h, "false": fa, "missed": m, "precision": prec, "recall": rec}
+        print(f"    {k:9s} {h:4d} {fa:5d} {m:6d} {prec:9.2f} {rec:6.2f}"
+              + ("" if prec >= 0.8 and rec >= 0.8 else "   < 0.8"))
+    return out
+
+
+def _reliability(title: str, p, y) -> float:
+    from perception_plugins.pipelines.calibrate import reliability
+    ece, rows = reliability(np.asarray(p, float), np.asarray(y, bool), 10)
+    print(f"    {title}: n={len(y)}, right={int(np.sum(y))}, ECE={ece:.3f}")
+    print(f"      {'bin':>7s} {'count':>5s} {'mean conf':>9s} {'accuracy':>8s}")
+    for lo, conf, acc, n in rows:
+        print(f"      {lo:.1f}-{lo + 0.1:.1f} {n:5d} {conf:9.2f} {acc:8.2f}  " + "#" * round(20 * acc))
+    return ece
+
+
+def generators(n: int, cache: Path, real: Path) -> dict:
+    from perception_plugins.consequences.calibrate import consequence_calibration
+    from perception_plugins.synth2 import h264_available
+    cal = consequence_calibration()
+    prov = cal.provenance
+    print(f"\n== generators: held-out seeds (synth2 test 5000..{5000 + n - 1}, renderer 3000..{3000 + n - 1}; the "
+          f"calibration was fitted on {prov.get('examples', '?')} detections of dev seeds "
+          f"{prov.get('synth2_dev_seeds', '?')} / {prov.get('renderer_seeds', '?')}) ==")
+    t0 = time.process_time()
+    gens = {"synth2 MJPG": lambda: _synth2_scenes(range(5000, 5000 + n), "mjpg", cache)}
+    if h264_available():
+        gens["synth2 H.264"] = lambda: _synth2_scenes(range(5000, 5000 + n), "h264", cache)
+    else:
+        print("  synth2 H.264: skipped (PyAV with libx264 not installed)")
+    gens["renderer"] = lambda: _renderer_scenes(range(3000, 3000 + n))
+    out, judged = {}, []
+    reported = lambda d: float(cal(d.kind.value, d.score, d.end - d.start)) >= 0.5
+    for name, make in gens.items():
+        runs = list(make())
+        print(f" {name}: {len(runs)} scenes")
+        out[name] = {"raw": _pr("raw detections", runs), "reported": _pr("as reported (calibrated p >= 0.5)", runs, reported)}
+        judged += [(name, d, v) for events, dets in runs for d, v in _verdicts(events, dets) if v is not None]
+    print(f"  ({time.process_time() - t0:.0f} CPU s; load {os.getloadavg()[0]:.1f})")
+    y = np.array([v for _, _, v in judged], bool)
+    raw = np.array([d.score for _, d, _ in judged], float)
+    p = np.array([float(cal(d.kind.value, d.score, d.end - d.start)) for _, d, _ in judged], float)
+    print("  calibration on the held-out detections of all generators:")
+    out["ece_raw"] = _reliability("raw detector scores", raw, y)
+    out["ece_calibrated"] = _reliability("calibrated", p, y)
+    drop = p < 0.5
+    print(f"    abstaining below 0.5 drops {int(drop.sum())} of {len(p)}: {int((drop & ~y).sum())} wrong, "
+          f"{int((drop & y).sum())} right; keeps {int((~drop & y).sum())} right, {int((~drop & ~y).sum())} wrong")
+    out["abstained"] = {"wrong": int((drop & ~y).sum()), "right": int((drop & y).sum())}
+    out["real"] = real_clips(real, cal)
+    return out
+
+
+def real_clips(real: Path, cal) -> dict:
+    import sys
+
+    from perception_plugins.consequences import stream_consequences
+    sys.path.insert(0, str(Path(__file__).parent))
+    from real_video import REAL_KINDS
+    print(f"  real clips ({real}; clip level: the kinds the MANIFEST action implies)")
+    out = {}
+    for name, want in sorted(REAL_KINDS.items()):
+        clip = real / "videos" / name
+        if not clip.exists():
+            print(f"    {name}: absent")
+            continue
+        stats: dict = {}
+        raw = list(stream_consequences(str(clip), stats=stats))
+        rep = [d for d in raw if float(cal(d.kind.value, d.score, d.end - d.start)) >= 0.5]
+        fps = stats["frames"] / max(stats["cpu_seconds"], 1e-9)
+        print(f"    {name} {stats['size'][0]}x{stats['size'][1]}, {stats['frames']} frames, {fps:.1f} frames per "
+              f"CPU second (load {os.getloadavg()[0]:.1f}); expected {sorted(want) or 'nothing'}")
+        for label, dets in (("raw", raw), ("reported", rep)):
+            wrong = [d for d in dets if d.kind.value not in want]
+            print(f"      {label:8s} {len(dets):3d} found, {len(wrong)} of a kind the clip does not show: "
+                  + ", ".join(f"{d.kind.value}({','.join(d.objects)}) {d.start}-{d.end}" for d in dets[:12])
+                  + (" ..." if len(dets) > 12 else ""))
+        out[name] = {"raw": len(raw), "reported": len(rep), "fps_cpu": fps,
+                     "reported_wrong": sum(1 for d in rep if d.kind.value not in want)}
+    return out
+
+
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--videos", type=int, default=10, help="generated videos per kind (default 10)")
     p.add_argument("--quick", action="store_true", help="a smoke run: 2 videos per kind, fewer frames")
     p.add_argument("--out", default="bench-out/consequences", help="folder for figures and the JSON summary")
-    p.add_argument("--skip", action="append", default=[], choices=["detection", "segmentation", "speed", "real"])
+    p.add_argument("--skip", action="append", default=[],
+                   choices=["detection", "segmentation", "speed", "real", "generators"])
+    p.add_argument("--cache", default="/tmp/mirror-bench-consequences", help="rendered synth2 videos (generators)")
+    p.add_argument("--real-data", default=str(Path(__file__).resolve().parents[2] / "shared" / "realdata"),
+                   help="the real clips' folder (videos/, MANIFEST.tsv)")
     args = p.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -207,6 +341,8 @@ def main(argv=None) -> None:
         summary["segmentation"] = segmentation(2 if args.quick else 5)
     if "real" not in args.skip:
         summary["vtest"] = real_video(60 if args.quick else 300)
+    if "generators" not in args.skip:
+        summary["generators"] = generators(2 if args.quick else 8, Path(args.cache), Path(args.real_data))
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=str))
     print(f"\nfigures and summary in {out}/")
 

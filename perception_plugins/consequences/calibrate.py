@@ -34,34 +34,54 @@ __all__ = ["CALIBRATION_PATH", "ConsequenceCalibration", "calibrated", "conseque
            "consequence_examples", "fit", "main"]
 
 CALIBRATION_PATH = Path(__file__).with_name("consequence_calibration.json")
+BORDER_CAP = 0.25       # P of a consequence whose segment touched the frame's border (outside the fit's support)
 RENDERER_KINDS = ("divide", "assemble", "create", "consume", "transfer", "deform")
 
 
 class ConsequenceCalibration:
     """P(right) = 1 / (1 + exp(−(a_kind + b · score + c · log(1 + frames)))), ``frames`` the
-    consequence's span (end − start)."""
+    consequence's span (end − start).
 
-    def __init__(self, intercepts: dict, slope: float, provenance: dict | None = None, duration: float = 0.0):
+    ``churn_max``: the highest tracker churn (``OnlineDecider.churn``: topological changes per 100
+    frames) among the detections it was fitted on. Beyond it the fit has seen nothing — the
+    tracker is unstable in a way the training scenes never were (on the real clips, segments of
+    shadows, reflections and hands come and go) — so it does not vouch for a detection there:
+    P is at most ½ · churn_max / churn, under the abstention threshold and falling as the
+    churn grows. Likewise for a consequence of a segment that touched the frame's border
+    (``border``, ``detector.touches_border``; the generators keep every object in view): P is
+    at most ¼."""
+
+    def __init__(self, intercepts: dict, slope: float, provenance: dict | None = None, duration: float = 0.0,
+                 churn_max: float | None = None):
         missing = sorted(set(KINDS) - set(intercepts))
         if missing:
             raise PerceptionError(f"consequence calibration lacks the kinds {', '.join(missing)}")
         self.intercepts = {k: float(intercepts[k]) for k in KINDS}
         self.slope, self.duration, self.provenance = float(slope), float(duration), provenance or {}
+        self.churn_max = None if churn_max is None else float(churn_max)
 
-    def __call__(self, kind: str, score, frames=0) -> np.ndarray:
+    def __call__(self, kind: str, score, frames=0, churn=None, border=None) -> np.ndarray:
         z = self.intercepts[kind] + self.slope * np.asarray(score, float) \
             + self.duration * np.log1p(np.maximum(np.asarray(frames, float), 0))
-        return 1.0 / (1.0 + np.exp(-z))
+        p = 1.0 / (1.0 + np.exp(-z))
+        if churn is not None and self.churn_max is not None:
+            churn = np.asarray(churn, float)
+            cap = 0.5 * self.churn_max / np.maximum(churn, 1e-9)
+            p = np.where(churn > self.churn_max, np.minimum(p, cap), p)
+        if border is not None:
+            p = np.where(np.asarray(border, bool), np.minimum(p, BORDER_CAP), p)
+        return p
 
     def to_json(self) -> str:
         return json.dumps({"intercepts": self.intercepts, "slope": self.slope, "duration": self.duration,
-                           "provenance": self.provenance}, indent=1)
+                           "churn_max": self.churn_max, "provenance": self.provenance}, indent=1)
 
     @classmethod
     def load(cls, path=CALIBRATION_PATH) -> ConsequenceCalibration:
         try:
             data = json.loads(read_text(path))
-            return cls(data["intercepts"], data["slope"], data.get("provenance"), data.get("duration", 0.0))
+            return cls(data["intercepts"], data["slope"], data.get("provenance"), data.get("duration", 0.0),
+                       data.get("churn_max"))
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise PerceptionError(f"consequence calibration is malformed: {exc}", source=str(path)) from None
 
@@ -75,18 +95,26 @@ def consequence_calibration() -> ConsequenceCalibration:
     return ConsequenceCalibration.load()
 
 
-def calibrated(found, calibration: ConsequenceCalibration | None = None, min_confidence: float = 0.0):
+def calibrated(found, calibration: ConsequenceCalibration | None = None, min_confidence: float = 0.0,
+               churn=None, border=None):
     """``found`` (consequences) with their score replaced by the calibrated probability; those
-    under ``min_confidence`` are left out (an abstention)."""
+    under ``min_confidence`` are left out (an abstention). ``churn``, ``border``: the tracker's
+    churn when each was settled and whether it touched the frame's border (sequences in the
+    order of ``found``; ``stream_consequences`` records them in its ``stats``), None when not
+    known (then no cap)."""
     cal = calibration or consequence_calibration()
+    churn = iter(churn) if churn is not None else None
+    border = iter(border) if border is not None else None
     for c in found:
-        p = float(cal(c.kind.value, c.score, c.end - c.start))
+        p = float(cal(c.kind.value, c.score, c.end - c.start, next(churn) if churn is not None else None,
+                      next(border) if border is not None else None))
         if p >= min_confidence:
             yield Consequence(kind=c.kind, objects=c.objects, start=c.start, end=c.end, score=p)
 
 
 def _runs(synth2_seeds, renderer_seeds, codec: str = "mjpg"):
-    """(source, events, detections) of every scene: synth2 through a video file, the renderer's frames directly."""
+    """(source, events, detections, churn at each) of every scene: synth2 through a video file,
+    the renderer's frames directly."""
     from ..synth import render_scene
     from ..synth2 import KINDS as S2_KINDS
     from ..synth2 import GTEvent, make_scene, write_scene
@@ -96,21 +124,23 @@ def _runs(synth2_seeds, renderer_seeds, codec: str = "mjpg"):
             for kind in S2_KINDS:
                 s = make_scene(kind, seed)
                 path = write_scene(s, Path(tmp) / f"{kind}_{seed}.{'avi' if codec == 'mjpg' else 'mp4'}", codec)
-                yield "synth2", s.events, list(stream_consequences(str(path)))
+                st: dict = {}
+                yield "synth2", s.events, list(stream_consequences(str(path), stats=st)), st["churn"]
     for seed in renderer_seeds:
         for kind in RENDERER_KINDS:
             r = render_scene(kind, seed=seed)
             events = [GTEvent(e.kind, e.objects, e.start, e.end) for e in r.truth.events]
-            yield "renderer", events, list(stream_consequences(list(r.frames)))
+            st = {}
+            yield "renderer", events, list(stream_consequences(list(r.frames), stats=st)), st["churn"]
 
 
-def consequence_examples(synth2_seeds, renderer_seeds, codec: str = "mjpg"):
-    """(kinds N, raw scores N, spans N (end − start), right N bool, source N): every judged
-    detection (ignored ones left out)."""
+def consequence_examples(synth2_seeds, renderer_seeds, codec: str = "mjpg", with_churn: bool = False):
+    """(kinds N, raw scores N, spans N (end − start), right N bool, source N[, churn N]): every
+    judged detection (ignored ones left out)."""
     from ..synth2 import judge_detections
-    kinds, scores, spans, right, source = [], [], [], [], []
-    for src, events, dets in _runs(synth2_seeds, renderer_seeds, codec):
-        for d, ok in zip(dets, judge_detections(events, dets)):
+    kinds, scores, spans, right, source, churns = [], [], [], [], [], []
+    for src, events, dets, churn in _runs(synth2_seeds, renderer_seeds, codec):
+        for d, ok, ch in zip(dets, judge_detections(events, dets), churn):
             if ok is None:
                 continue
             kinds.append(d.kind.value)
@@ -118,12 +148,16 @@ def consequence_examples(synth2_seeds, renderer_seeds, codec: str = "mjpg"):
             spans.append(int(d.end - d.start))
             right.append(bool(ok))
             source.append(src)
-    return np.array(kinds), np.array(scores, float), np.array(spans, int), np.array(right, bool), np.array(source)
+            churns.append(float(ch))
+    out = (np.array(kinds), np.array(scores, float), np.array(spans, int), np.array(right, bool), np.array(source))
+    return out + (np.array(churns, float),) if with_churn else out
 
 
-def fit(kinds, scores, spans, right, provenance: dict | None = None, c: float = 1.0) -> ConsequenceCalibration:
+def fit(kinds, scores, spans, right, provenance: dict | None = None, c: float = 1.0,
+        churn=None) -> ConsequenceCalibration:
     """The logistic fit (one intercept per kind, one slope for the score and one for the log
-    span; L2 with ``c``); a kind with no example gets the pooled intercept."""
+    span; L2 with ``c``); a kind with no example gets the pooled intercept. ``churn``: the
+    examples' churn (its maximum bounds what the fit vouches for)."""
     from sklearn.linear_model import LogisticRegression
     if len(set(right.tolist())) < 2:
         raise PerceptionError("consequence calibration needs right and wrong detections")
@@ -134,7 +168,8 @@ def fit(kinds, scores, spans, right, provenance: dict | None = None, c: float = 
     intercepts = {k: b0 for k in KINDS}
     for i, k in enumerate(present):
         intercepts[k] = b0 + float(model.coef_[0][2 + i])
-    return ConsequenceCalibration(intercepts, slope, provenance, duration)
+    churn_max = float(np.max(churn)) if churn is not None and len(churn) else None
+    return ConsequenceCalibration(intercepts, slope, provenance, duration, churn_max)
 
 
 def main(argv=None) -> int:
@@ -146,20 +181,28 @@ def main(argv=None) -> int:
     from ..synth2 import split_seeds
     s2 = split_seeds("dev", args.seeds)
     rend = list(range(2000, 2000 + args.seeds))
+    codecs = ["mjpg"]
     if args.examples and Path(args.examples).exists():
         with np.load(args.examples) as z:
             kinds, scores, spans, right, source = z["kinds"], z["scores"], z["spans"], z["right"], z["source"]
+            churn = z.get("churn")
+            # the seeds (and codecs) the examples came from, when the file records them
+            s2 = [int(v) for v in z["synth2_seeds"]] if "synth2_seeds" in z else s2
+            rend = [int(v) for v in z["renderer_seeds"]] if "renderer_seeds" in z else rend
+            codecs = [str(v) for v in z["codecs"]] if "codecs" in z else codecs
     else:
-        kinds, scores, spans, right, source = consequence_examples(s2, rend)
+        kinds, scores, spans, right, source, churn = consequence_examples(s2, rend, with_churn=True)
         if args.examples:
-            np.savez(args.examples, kinds=kinds, scores=scores, spans=spans, right=right, source=source)
-    cal = fit(kinds, scores, spans, right, provenance={
-        "synth2_dev_seeds": s2, "renderer_seeds": rend, "codec": "mjpg", "examples": int(len(right)),
+            np.savez(args.examples, kinds=kinds, scores=scores, spans=spans, right=right, source=source, churn=churn,
+                     synth2_seeds=s2, renderer_seeds=rend, codecs=codecs)
+    cal = fit(kinds, scores, spans, right, churn=churn, provenance={
+        "synth2_dev_seeds": s2, "renderer_seeds": rend, "codec": ",".join(codecs), "examples": len(right),
         "right": int(right.sum()), "per_kind": {k: [int(((kinds == k) & right).sum()), int((kinds == k).sum())]
                                                 for k in KINDS},
-        "made_by": "python -m perception_plugins.consequences.calibrate"})
+        "made_by": "python -m perception_plugins.consequences.calibrate"
+                   + (f" --examples {Path(args.examples).name}" if args.examples else f" --seeds {args.seeds}")})
     atomic_write(CALIBRATION_PATH, cal.to_json() + "\n")
-    print(f"{len(right)} detections ({int(right.sum())} right) -> {CALIBRATION_PATH}")
+    print(f"{len(right)} detections ({int(right.sum())} right; churn at most {cal.churn_max}) -> {CALIBRATION_PATH}")
     for k in KINDS:
         sel = kinds == k
         print(f"  {k:9s} n={int(sel.sum()):3d} right={int(right[sel].sum()):3d}  P(score 1, 3 frames)="

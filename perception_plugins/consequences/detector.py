@@ -49,6 +49,7 @@ class DetectorConfig:
     shape_weight: float = 1.0
     edge_frames: int = 4           # an edge must appear/vanish for this long
     edge_hysteresis: float = 0.15  # ... and once it does, a proximity this far under ``assemble`` keeps it
+    settle_frames: int = 20        # edges of an object tracked for fewer frames do not count yet
     min_frames: int = 3
     deform_frames: int = 4
     gap: int = 3
@@ -80,6 +81,7 @@ class FrameMeasures:
     descriptors: dict = field(default_factory=dict)    # id -> (hue–sat hist, (x, y), √area, contour) at CREATE/CONSUME
     handled: frozenset = frozenset()                   # ids lost here while (or just after) a hand touched them
     apart: frozenset | None = None                     # ids seen here, no hand touching them (None: not recorded)
+    border: frozenset = frozenset()                    # ids whose segment touches the frame's border here
 
 
 class Measurer:
@@ -87,7 +89,7 @@ class Measurer:
     ``FrameMeasures`` (state: the previous graph and short per-object histories only)."""
 
     def __init__(self, size: tuple[int, int], config: DetectorConfig = DetectorConfig()):
-        self.config = config
+        self.config, self.size = config, tuple(size)
         diag = float(np.hypot(*size))
         self.d_range = config.proximity_range * diag
         self.v_ref = config.speed_range * diag
@@ -178,8 +180,12 @@ class Measurer:
             self.touched.pop(v, None)
         self.prev = g
         apart = frozenset(o.id for o in tf.objects if not o.touching_hand and not o.missing and o.area > 0)
+        w, h = self.size
+        mx, my = max(2.0, 0.01 * w), max(2.0, 0.01 * h)
+        border = frozenset(o.id for o in tf.objects if o.area > 0 and not o.missing and (
+            o.bbox[0] <= mx or o.bbox[1] <= my or o.bbox[2] >= w - mx or o.bbox[3] >= h - my))
         return FrameMeasures(tf.index, tuple(topo), prox, frozenset(related), speed, appearance, loc, sz,
-                             g.number_of_nodes(), desc, frozenset(handled), apart)
+                             g.number_of_nodes(), desc, frozenset(handled), apart, border)
 
     @staticmethod
     def _descriptor(g, v) -> tuple:
@@ -414,10 +420,16 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
     # edges appearing (ASSEMBLE) or vanishing (DIVIDE) between two tracked objects
     pairs = sorted({p for fm in measures for p in fm.proximity} |
                    {p for fm in measures for p in _present_pairs(fm)})
+    first_seen: dict[str, int] = {}
+    for fm in measures:
+        for v in fm.location:
+            first_seen.setdefault(v, fm.index)
     for pair in pairs:
         state, since, count, peak = None, None, 0, 0.0
         for fm in measures:
             a, b = pair
+            if fm.index - max(first_seen[a], first_seen[b]) < config.settle_frames:
+                continue        # a new segment settles (grows to its object's outline) before its edges count
             if pair in fm.related:
                 state, since, count = None, None, 0
                 continue
@@ -522,6 +534,15 @@ def check_config(config: DetectorConfig) -> DetectorConfig:
     return config
 
 
+def touches_border(c: Consequence, measures) -> bool:
+    """Whether a segment of ``c`` touched the frame's border between its start and end: part of
+    it may lie out of view (or it is background, a sleeve, a shadow cut by the frame), so its
+    measures are not those of an object in view. No scene the calibration was fitted on has
+    one (``calibrate.py``)."""
+    ids = set(c.objects)
+    return any(ids & fm.border for fm in measures if c.start <= fm.index <= c.end)
+
+
 class OnlineDecider:
     """``decide`` while the video is read: ``add(measures)`` returns the consequences that are
     settled, i.e. that no later frame can change (their end lies more than ``settle`` frames
@@ -556,6 +577,18 @@ class OnlineDecider:
             self.reported.add(key)
             out.append(c)
         return out
+
+    @property
+    def churn(self) -> float:
+        """The tracker's topological changes (new, lost, split, merge) per 100 frames over the
+        window (at least 100 frames counted): how unstable the tracking is. The calibration
+        vouches only for the churn it was fitted on (``calibrate.py``)."""
+        n = sum(len(fm.topological) for fm in self.window)
+        return 100.0 * n / max(len(self.window), 100)
+
+    def touches_border(self, c: Consequence) -> bool:
+        """``touches_border`` over the window."""
+        return touches_border(c, self.window)
 
     def add(self, fm: FrameMeasures) -> list[Consequence]:
         self.window.append(fm)

@@ -194,15 +194,26 @@ class ConsequenceStream:
     def finish(self) -> list[Consequence]:
         return self.decider.finish()
 
+    @property
+    def churn(self) -> float:
+        """``OnlineDecider.churn`` now."""
+        return self.decider.churn
+
 
 def stream_consequences(source, depth=None, tracker: TrackerConfig = TrackerConfig(),
                         detector: DetectorConfig = DetectorConfig(), seed: int = 0, hands=None,
                         work_pixels: int | None = WORK_PIXELS, progress: bool = False,
-                        on_frame: Callable | None = None, stats: dict | None = None) -> Iterator[Consequence]:
+                        on_frame: Callable | None = None, stats: dict | None = None,
+                        calibration=None, min_confidence: float = 0.0) -> Iterator[Consequence]:
     """Consequences of ``source`` (any ``open_video`` source) in the order they are settled.
     ``hands``: optional per-frame hand masks (video size). ``on_frame(track_frame, image)`` is
     called for every frame (the image at working resolution). ``stats`` (a dict) receives
-    ``frames``, ``size``, ``work_size``, ``scale``, ``fps``, ``cpu_seconds`` and ``wall_seconds``."""
+    ``frames``, ``size``, ``work_size``, ``scale``, ``fps``, ``cpu_seconds`` and ``wall_seconds``,
+    and ``churn`` and ``border``: the tracker's churn (``OnlineDecider.churn``) when each
+    consequence was settled and whether one of its segments touched the frame's border
+    (``detector.touches_border``), in the order yielded. ``calibration`` (a ``ConsequenceCalibration``): yield
+    calibrated scores (with the churn) and leave out those under ``min_confidence`` (an
+    abstention: ``stats["abstained"]`` gets them, with their calibrated score)."""
     cpu0, wall0 = time.process_time(), time.perf_counter()
     video = open_video(source, depth)
     scale, work = working_size(video.size, work_pixels)
@@ -210,23 +221,35 @@ def stream_consequences(source, depth=None, tracker: TrackerConfig = TrackerConf
     hand_iter = iter(hands) if hands is not None else None
     bar = Progress(video.frame_count, "consequences", force=progress)
     found = 0
+    churns = stats.setdefault("churn", []) if stats is not None else []
+    abstained = stats.setdefault("abstained", []) if stats is not None else []
+    borders = stats.setdefault("border", []) if stats is not None else []
+
+    def out(settled):
+        nonlocal found
+        for c in settled:
+            churn, border = cs.churn, cs.decider.touches_border(c)
+            if calibration is not None:
+                p = float(calibration(c.kind.value, c.score, c.end - c.start, churn, border))
+                if p < min_confidence:
+                    abstained.append(Consequence(kind=c.kind, objects=c.objects, start=c.start, end=c.end, score=p))
+                    continue
+                c = Consequence(kind=c.kind, objects=c.objects, start=c.start, end=c.end, score=p)
+            found += 1
+            churns.append(churn)
+            borders.append(border)
+            yield c
     try:
         with single_threaded():
             try:
                 for frame in video:
                     hmask = next(hand_iter, None) if hand_iter is not None else None
-                    for c in cs.step(scaled_frame(frame, scale), hmask):
-                        found += 1
-                        yield c
+                    yield from out(cs.step(scaled_frame(frame, scale), hmask))
                     bar.update(cs.frames, found)
             except TruncatedVideoError:
-                for c in cs.finish():      # what the frames read show, then the error
-                    found += 1
-                    yield c
+                yield from out(cs.finish())      # what the frames read show, then the error
                 raise
-            for c in cs.finish():
-                found += 1
-                yield c
+            yield from out(cs.finish())
     finally:
         bar.done(found)
         if stats is not None:

@@ -9,7 +9,7 @@ from reasoner.errors import PerceptionError
 
 from ..tracking import TrackerConfig
 from .calibrate import calibrated, consequence_calibration
-from .detector import DetectorConfig, check_config
+from .detector import DetectorConfig, check_config, touches_border
 from .pipeline import WORK_PIXELS, run_pipeline, stream_consequences
 
 __all__ = ["ConsequencesPlugin", "parse_options"]
@@ -103,9 +103,31 @@ class ConsequencesPlugin:
         elif "min_confidence" in run:
             raise PerceptionError("consequences: min_confidence needs calibrated scores (calibrated=on)")
         if run.get("debug_dir") is not None:
-            found = run_pipeline(source, run.get("depth"), tracker=tracker, detector=detector,
-                                 seed=run.get("seed", 0), debug_dir=run.get("debug_dir"), work_pixels=work).consequences
-        else:
-            found = stream_consequences(source, run.get("depth"), tracker=tracker, detector=detector,
-                                        seed=run.get("seed", 0), work_pixels=work, progress=run.get("progress", False))
-        yield from calibrated(found, cal, floor) if run.get("calibrated", True) else found
+            res = run_pipeline(source, run.get("depth"), tracker=tracker, detector=detector,
+                               seed=run.get("seed", 0), debug_dir=run.get("debug_dir"), work_pixels=work)
+            found = res.consequences
+            if run.get("calibrated", True):   # the churn of the whole run (the stream's is of its window)
+                churn = 100.0 * sum(len(fm.topological) for fm in res.measures) / max(len(res.measures), 100)
+                every = list(calibrated(found, cal, 0.0, churn=[churn] * len(found),
+                                        border=[touches_border(c, res.measures) for c in found]))
+                found = [c for c in every if c.score >= floor]
+                _say_abstained([c for c in every if c.score < floor], floor)
+            yield from found
+            return
+        stats: dict = {}
+        yield from stream_consequences(source, run.get("depth"), tracker=tracker, detector=detector,
+                                       seed=run.get("seed", 0), work_pixels=work, progress=run.get("progress", False),
+                                       calibration=cal if run.get("calibrated", True) else None,
+                                       min_confidence=floor if run.get("calibrated", True) else 0.0, stats=stats)
+        _say_abstained(stats.get("abstained", ()), floor if run.get("calibrated", True) else 0.0)
+
+
+def _say_abstained(abstained, floor: float) -> None:
+    """A warning (one line on stderr) naming what the detector abstained on: not reported as events."""
+    if not abstained:
+        return
+    import warnings
+    shown = ", ".join(f"{c.kind.value}({','.join(c.objects)}) {c.start}-{c.end} p={c.score:.2f}" for c in abstained[:8])
+    more = f" and {len(abstained) - 8} more" if len(abstained) > 8 else ""
+    warnings.warn(f"consequences: abstained on {len(abstained)} detection(s) with calibrated probability under "
+                  f"{floor:g} (unknown, not reported): {shown}{more}", stacklevel=2)

@@ -77,3 +77,48 @@ def test_plugin_options_for_calibration():
         parse_options({"min_confidence": "2"})
     with pytest.raises(PerceptionError, match="needs calibrated"):
         list(ConsequencesPlugin().observe([np.zeros((20, 20, 3), np.uint8)], calibrated="off", min_confidence="0.2"))
+
+
+def test_outside_the_fitted_support_the_calibration_does_not_vouch(tmp_path):
+    """An unstable tracker (churn beyond what the fit saw) or a segment at the frame's border:
+    the probability is capped under the abstention threshold."""
+    cal = ConsequenceCalibration({k: 3.0 for k in KINDS}, 1.0, churn_max=6.0)
+    inside = float(cal("TRANSFER", 1.0, 10, churn=5.0, border=False))
+    assert inside > 0.95 and inside == pytest.approx(float(cal("TRANSFER", 1.0, 10)))
+    assert float(cal("TRANSFER", 1.0, 10, churn=12.0)) == pytest.approx(0.25)      # ½ · 6 / 12
+    assert float(cal("TRANSFER", 1.0, 10, churn=60.0)) == pytest.approx(0.05)
+    assert float(cal("TRANSFER", 1.0, 10, churn=1.0, border=True)) == pytest.approx(0.25)
+    path = tmp_path / "cal.json"
+    path.write_text(cal.to_json(), encoding="utf-8")
+    assert ConsequenceCalibration.load(path).churn_max == 6.0
+    found = [_c("TRANSFER", 0, 5), _c("CREATE", 3, 4)]
+    out = list(calibrated(found, cal, 0.5, churn=[1.0, 20.0], border=[False, False]))
+    assert [c.kind.value for c in out] == ["TRANSFER"]
+    # a fit records the highest churn of its examples
+    kinds = np.array([KINDS[i % 6] for i in range(60)])
+    right = np.arange(60) % 3 > 0
+    assert fit(kinds, np.ones(60), np.full(60, 5), right, churn=np.linspace(0, 4, 60)).churn_max == 4.0
+
+
+def test_the_stream_abstains_and_records_what_it_dropped():
+    from perception_plugins.consequences import stream_consequences
+    from perception_plugins.synth2 import make_scene
+    s = make_scene("TRANSFER", 1, width=240, height=136, frames=72)
+    stats: dict = {}
+    raw = list(stream_consequences(list(s.frames), stats=stats))
+    assert raw and len(stats["churn"]) == len(raw) and len(stats["border"]) == len(raw)
+    never = ConsequenceCalibration({k: -20.0 for k in KINDS}, 0.0)
+    st2: dict = {}
+    assert list(stream_consequences(list(s.frames), calibration=never, min_confidence=0.5, stats=st2)) == []
+    assert [(c.kind, c.objects, c.start) for c in st2["abstained"]] == [(c.kind, c.objects, c.start) for c in raw]
+    assert all(c.score < 0.5 for c in st2["abstained"])
+    always = ConsequenceCalibration({k: 20.0 for k in KINDS}, 0.0)
+    kept = list(stream_consequences(list(s.frames), calibration=always, min_confidence=0.5))
+    # (a segment at the frame's border is capped at 0.25 even so)
+    assert [(c.kind, c.start) for c in kept] == [(c.kind, c.start) for c, b in zip(raw, stats["border"]) if not b]
+
+
+def test_abstentions_are_said_not_reported():
+    from perception_plugins.consequences.plugin import _say_abstained
+    with pytest.warns(UserWarning, match=r"abstained on 2 detection\(s\).*CREATE\(o1\) 3-4 p=0.20"):
+        _say_abstained([_c("CREATE", 3, 4, 0.2), _c("DIVIDE", 8, 9, 0.1)], 0.5)

@@ -107,10 +107,10 @@ def test_a_flickering_edge_is_one_assemble_and_survives_unseen_frames():
     for i, p in enumerate(prox):
         loc = {"o1": (10.0, 10.0)} if p is None else {"o1": (10.0, 10.0), "o2": (30.0, 10.0)}
         ms.append(_fm(i, loc=loc, prox={} if p is None else {("o1", "o2"): p}))
-    found = decide(ms)
+    found = decide(ms, DetectorConfig(settle_frames=0))
     assert _kinds(found) == [("ASSEMBLE", ("o1", "o2"))]
     # without the hysteresis band, each dip under the threshold restarted the count
-    assert _kinds(decide(ms, DetectorConfig(edge_hysteresis=0.0))) == []
+    assert _kinds(decide(ms, DetectorConfig(edge_hysteresis=0.0, settle_frames=0))) == []
 
 
 def _moving(apart_from):
@@ -156,3 +156,27 @@ def test_a_lost_object_is_remembered_by_its_last_whole_view():
     assert np.allclose(hist, hue_saturation(whole))
     assert size == 20.0                     # its size before the hand hid part of it
     assert "o1" in fm.handled               # a hand touched it just before it was lost
+
+
+def test_edges_of_a_settling_segment_do_not_count():
+    """A new segment grows to its object's outline over its first frames (on the real clips it
+    touched and left its neighbours: ASSEMBLE/DIVIDE in the first 30 frames)."""
+    prox = [0.3] * 6 + [0.95] * 6 + [0.3] * 30 + [0.95] * 6
+    ms = [_fm(i, loc={"o1": (10.0, 10.0), "o2": (30.0, 10.0)}, prox={("o1", "o2"): p}) for i, p in enumerate(prox)]
+    found = decide(ms)
+    assert _kinds(found) == [("ASSEMBLE", ("o1", "o2"))] and found[0].start == 42
+    assert len(decide(ms, DetectorConfig(settle_frames=0))) == 3
+
+
+def test_touches_border():
+    from perception_plugins.consequences.detector import touches_border
+    from reasoner.observations import Consequence
+    ms = [FrameMeasures(i, (), border=frozenset({"o2"} if i == 5 else ())) for i in range(10)]
+    assert touches_border(Consequence(kind="TRANSFER", objects=("o2",), start=3, end=6), ms)
+    assert not touches_border(Consequence(kind="TRANSFER", objects=("o2",), start=6, end=9), ms)
+    assert not touches_border(Consequence(kind="TRANSFER", objects=("o1",), start=0, end=9), ms)
+    mask = np.zeros((60, 80), bool)
+    mask[0:10, 30:40] = True                     # at the top border
+    m = Measurer((80, 60))
+    fm = m.add(TrackFrame(0, (_obj("o1", mask, np.ones(int(np.prod(HSV_BINS))) / 256),), ()))
+    assert fm.border == {"o1"}
