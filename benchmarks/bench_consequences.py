@@ -195,6 +195,19 @@ def real_video(max_frames: int) -> dict:
             "transfers": [(c.objects[0], c.start, c.end) for c in transfers]}
 
 
+def _with_p(dets, stats):
+    """The raw detections, each with the plugin's calibrated probability (churn and border as the
+    stream recorded them) in ``P`` (by id: a Consequence is immutable)."""
+    from perception_plugins.consequences.calibrate import consequence_calibration
+    cal = consequence_calibration()
+    for d, churn, border in zip(dets, stats["churn"], stats["border"]):
+        P[id(d)] = float(cal(d.kind.value, d.score, d.end - d.start, churn, border))
+    return dets
+
+
+P: dict = {}
+
+
 def _verdicts(events, dets):
     from perception_plugins.synth2 import judge_detections
     return [(d, v) for d, v in zip(dets, judge_detections(events, dets))]
@@ -210,7 +223,9 @@ def _synth2_scenes(seeds, codec: str, cache: Path):
             path = cache / f"{kind}_{seed}.{'avi' if codec == 'mjpg' else 'mp4'}"
             if not (path.exists() and path.with_name(path.name + ".json").exists()):
                 write_scene(make_scene(kind, seed), path, codec)
-            yield load_truth(path), list(stream_consequences(str(path)))
+            st: dict = {}
+            dets = list(stream_consequences(str(path), stats=st))
+            yield load_truth(path), _with_p(dets, st)
 
 
 def _renderer_scenes(seeds):
@@ -220,7 +235,9 @@ def _renderer_scenes(seeds):
     for seed in seeds:
         for kind in ("divide", "assemble", "create", "consume", "transfer", "deform"):
             r = render_scene(kind, seed=seed)
-            yield [GTEvent(e.kind, e.objects, e.start, e.end) for e in r.truth.events], list(stream_consequences(list(r.frames)))
+            st: dict = {}
+            dets = list(stream_consequences(list(r.frames), stats=st))
+            yield [GTEvent(e.kind, e.objects, e.start, e.end) for e in r.truth.events], _with_p(dets, st)
 
 
 def _pr(title: str, runs, keep=lambda d: True) -> dict:
@@ -268,7 +285,7 @@ def generators(n: int, cache: Path, real: Path) -> dict:
         print("  synth2 H.264: skipped (PyAV with libx264 not installed)")
     gens["renderer"] = lambda: _renderer_scenes(range(3000, 3000 + n))
     out, judged = {}, []
-    reported = lambda d: float(cal(d.kind.value, d.score, d.end - d.start)) >= 0.5
+    reported = lambda d: P[id(d)] >= 0.5
     for name, make in gens.items():
         runs = list(make())
         print(f" {name}: {len(runs)} scenes")
@@ -277,7 +294,7 @@ def generators(n: int, cache: Path, real: Path) -> dict:
     print(f"  ({time.process_time() - t0:.0f} CPU s; load {os.getloadavg()[0]:.1f})")
     y = np.array([v for _, _, v in judged], bool)
     raw = np.array([d.score for _, d, _ in judged], float)
-    p = np.array([float(cal(d.kind.value, d.score, d.end - d.start)) for _, d, _ in judged], float)
+    p = np.array([P[id(d)] for _, d, _ in judged], float)
     print("  calibration on the held-out detections of all generators:")
     out["ece_raw"] = _reliability("raw detector scores", raw, y)
     out["ece_calibrated"] = _reliability("calibrated", p, y)
@@ -303,15 +320,16 @@ def real_clips(real: Path, cal) -> dict:
             print(f"    {name}: absent")
             continue
         stats: dict = {}
-        raw = list(stream_consequences(str(clip), stats=stats))
-        rep = [d for d in raw if float(cal(d.kind.value, d.score, d.end - d.start)) >= 0.5]
+        raw = _with_p(list(stream_consequences(str(clip), stats=stats)), stats)
+        rep = [d for d in raw if P[id(d)] >= 0.5]
         fps = stats["frames"] / max(stats["cpu_seconds"], 1e-9)
         print(f"    {name} {stats['size'][0]}x{stats['size'][1]}, {stats['frames']} frames, {fps:.1f} frames per "
               f"CPU second (load {os.getloadavg()[0]:.1f}); expected {sorted(want) or 'nothing'}")
         for label, dets in (("raw", raw), ("reported", rep)):
             wrong = [d for d in dets if d.kind.value not in want]
             print(f"      {label:8s} {len(dets):3d} found, {len(wrong)} of a kind the clip does not show: "
-                  + ", ".join(f"{d.kind.value}({','.join(d.objects)}) {d.start}-{d.end}" for d in dets[:12])
+                  + ", ".join(f"{d.kind.value}({','.join(d.objects)}) {d.start}-{d.end} p={P[id(d)]:.2f}"
+                              for d in dets[:12])
                   + (" ..." if len(dets) > 12 else ""))
         out[name] = {"raw": len(raw), "reported": len(rep), "fps_cpu": fps,
                      "reported_wrong": sum(1 for d in rep if d.kind.value not in want)}

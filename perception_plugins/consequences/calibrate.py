@@ -3,9 +3,9 @@ perception_plugins.consequences.calibrate [--seeds N]`` fits them on held-out da
 
 The detector's raw score of a consequence (how far its measure went past the kind's
 threshold) is not a probability: on real clips it said 1.0 for events that did not happen.
-Examples are the detections of the streaming pipeline on the *dev* scenes of both generators
-(the second generator ``synth2``, MJPG, dev seeds 0..; the project's renderer, seeds 2000..,
-which neither tuning nor training used), each judged right or wrong by
+Examples are the detections of the streaming pipeline on *dev* scenes of both generators that
+did not tune the detector (the second generator ``synth2``, MJPG, dev seeds 8..; the project's
+renderer, seeds 2004..), each judged right or wrong by
 ``synth2.judge_detections`` (one to one, ±8 frames). P(right | kind, score) is a logistic
 regression on the raw score with one intercept per kind (one slope: a kind has a few dozen
 examples), written with its provenance to ``consequence_calibration.json`` beside this
@@ -34,6 +34,7 @@ __all__ = ["CALIBRATION_PATH", "ConsequenceCalibration", "calibrated", "conseque
            "consequence_examples", "fit", "main"]
 
 CALIBRATION_PATH = Path(__file__).with_name("consequence_calibration.json")
+CALIBRATION_FIRST = 8   # the first synth2 dev seed of the calibration examples (0-7 tuned the detector)
 BORDER_CAP = 0.25       # P of a consequence whose segment touched the frame's border (outside the fit's support)
 RENDERER_KINDS = ("divide", "assemble", "create", "consume", "transfer", "deform")
 
@@ -179,8 +180,10 @@ def main(argv=None) -> int:
     ap.add_argument("--examples", help="also write the examples to this .npz (or, when it exists, fit from it)")
     args = ap.parse_args(argv)
     from ..synth2 import split_seeds
-    s2 = split_seeds("dev", args.seeds)
-    rend = list(range(2000, 2000 + args.seeds))
+    # dev seeds the detector was not tuned on (it was on synth2 0-7 and renderer 2000-2003: a fit
+    # on those saw 105 of 106 detections right and was over-confident on held-out seeds)
+    s2 = split_seeds("dev", CALIBRATION_FIRST + args.seeds)[CALIBRATION_FIRST:]
+    rend = list(range(2004, 2004 + args.seeds))
     codecs = ["mjpg"]
     if args.examples and Path(args.examples).exists():
         with np.load(args.examples) as z:

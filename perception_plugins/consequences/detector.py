@@ -49,7 +49,7 @@ class DetectorConfig:
     shape_weight: float = 1.0
     edge_frames: int = 4           # an edge must appear/vanish for this long
     edge_hysteresis: float = 0.15  # ... and once it does, a proximity this far under ``assemble`` keeps it
-    settle_frames: int = 20        # edges of an object tracked for fewer frames do not count yet
+    settle_frames: int = 20        # edges (and a late-acquired segment's appearance) count after this many frames
     min_frames: int = 3
     deform_frames: int = 4
     gap: int = 3
@@ -424,6 +424,7 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
     for fm in measures:
         for v in fm.location:
             first_seen.setdefault(v, fm.index)
+    first_frame = measures[0].index if measures else 0
     for pair in pairs:
         state, since, count, peak = None, None, 0, 0.0
         for fm in measures:
@@ -469,8 +470,12 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
                 continue
             if np.hypot(b[0] - a[0], b[1] - a[1]) >= config.min_displacement * size.get(start, 1.0):
                 found.append(Consequence(kind="TRANSFER", objects=(v,), start=start, end=end, score=float(peak)))
+        # a segment acquired after the first frame (under a hand, out of a shadow) grows into
+        # its outline: its appearance counts after settle_frames (those of the first frame
+        # were acquired in a full view)
+        settled = first_seen[v] if first_seen[v] > first_frame else -config.settle_frames
         ap = {fm.index: (None if fm.index in topo_frames else fm.appearance[v]) for fm in measures
-              if v in fm.appearance}
+              if v in fm.appearance and fm.index - settled >= config.settle_frames}
         for start, end, peak in _runs(ap, config.deform, config.deform_frames, config.gap):
             found.append(Consequence(kind="DEFORM", objects=(v,), start=max(0, start - config.deform_lag // 2),
                                      end=end, score=float(peak)))
