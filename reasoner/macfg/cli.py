@@ -27,20 +27,6 @@ def _read_triplets(path: str):
     return triplets_from_text(read_text(path), source=path)
 
 
-def _visual_sentences(text: str, source: str):
-    from ..observations import VisualSentence
-    out = []
-    for lineno, line in enumerate(text.splitlines(), 1):
-        line = line.strip()
-        if not line or line.startswith("#"):
-            continue
-        try:
-            out.append(VisualSentence.model_validate_json(line))
-        except MirrorError as exc:
-            raise ValidationError(exc.message, source=source, line=lineno) from None
-    return out
-
-
 @contextmanager
 def _spooled_stdout():
     """A text spool (in memory up to 4 MiB, then a temporary file) written to standard output
@@ -181,9 +167,11 @@ def cmd_commands(args) -> int:
     parser = ViterbiParser(grammar)
     if args.k < 1:
         raise ValidationError(f"--k must be at least 1, got {args.k}")
+    # one at a time through the one JSONL reader (file or stdin: the same checks and messages),
+    # the output spooled (bounded memory) and written when all parsed
     if args.file == "-":
-        sentences = _visual_sentences(read_stdin(), "<stdin>")
-    else:  # one at a time, the output spooled (bounded memory) and written when all parsed
+        sentences = iter_visual_sentences(read_stdin(), "<stdin>")
+    else:
         sentences = iter_visual_sentences(read_text(args.file), args.file)
     k, as_json = args.k, args.json
     parse = parser.parse

@@ -166,3 +166,28 @@ def test_empty_inputs_agree(tmp_path, capsys):
     assert (code, err) == (0, "") and out == "state after 0 of 0 actions: 0 facts, 0 observed, 0 hidden\n"
     code, out, err = run(capsys, "deduce", str(empty), "--json")
     assert code == 0 and json.loads(out) == {"observed": [], "hidden": [], "final": []}
+
+
+@pytest.mark.parametrize("text", [
+    None,                                                      # the corpus itself
+    'not json\n',
+    '{"left_grasp": {"PoS": 1.5}, "left_object": "knife"}\n',
+    ('# a comment\n\n{"left_grasp": {"PoS": 1}, "left_object": {"Knife": 1}, "action": {"Cut": 1}, '
+     '"right_grasp": {"PrS": 1}, "right_object": {"Tofu": NaN}}\n'),
+])
+def test_commands_from_stdin_read_like_a_file(capsys, monkeypatch, tmp_path, text):
+    """`mirror commands -` goes through the same JSONL reader as a file: same output, and the
+    same message for bad input (only the source name differs)."""
+    import io
+    path = SEQUENCES / "visual_sentences.jsonl" if text is None else tmp_path / "in.jsonl"
+    if text is not None:
+        path.write_text(text, encoding="utf-8")
+    rc_file = main(["commands", str(path), "--json"])
+    from_file = capsys.readouterr()
+    monkeypatch.setattr("sys.stdin", io.StringIO(path.read_text(encoding="utf-8")))
+    rc_stdin = main(["commands", "-", "--json"])
+    from_stdin = capsys.readouterr()
+    assert rc_file == rc_stdin
+    assert from_stdin.out == from_file.out
+    assert from_stdin.err == from_file.err.replace(str(path), "<stdin>")
+    assert (text is None) == (rc_file == 0)
