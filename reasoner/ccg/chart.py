@@ -164,10 +164,36 @@ def _too_many(max_items: int, tokens) -> ResourceLimitError:
 _NF_TAG = {">B": 1, "<B": 2}
 
 
+#: Codes of (category, normal-form tag) pairs, shared by all charts: ``(cat, tag) -> int``
+#: (categories are values; equal ones share a code). The category pass keys its tables by them.
+_CODES: dict = {}
+#: Per (binary rules, normal form): ``lcode << 32 | rcode`` -> the combinations of an item of
+#: code ``lcode`` with one of ``rcode`` (see ``_Categories._combos``). Grammar-level facts, kept.
+_COMBOS: dict = {}
+#: Per raising rule: ``atom code << 32 | other code`` -> the raised category (and its code) or
+#: None (codes of tag 0).
+_RAISES: dict = {">T": {}, "<T": {}}
+_MISS = object()
+
+
+def _code(cat, tag: int = 0) -> int:
+    key = (cat, tag)
+    code = _CODES.get(key)
+    if code is None:
+        code = _CODES[key] = len(_CODES)
+    return code
+
+
 class _Categories:
     """The fill policy of the exact chart's first pass: categories only, every derivation in
     normal form (``normal_form``) or all of them. A back is ``(rule, children, x)``: ``x`` the
-    entry of a lexical or unary back, the semantic operation of a binary one."""
+    entry of a lexical or unary back, the semantic operation of a binary one.
+
+    Each item has the code of its (category, tag) (:data:`_CODES`); what two codes combine
+    into and what a category raises to against another are grammar-level tables
+    (:data:`_COMBOS`, :data:`_RAISES`), so a pair of cells costs a table look-up per pair of
+    items. Each span keeps its items with their codes (``seq``), its atomic items and its
+    distinct categories, updated as items are added (type raising adds to closed cells)."""
 
     def __init__(self, lexicon: Lexicon, tokens, rules, max_items, normal_form=None):
         self.lex = lexicon
@@ -177,20 +203,26 @@ class _Categories:
         self.fwd_raise = ">T" in rules
         self.bwd_raise = "<T" in rules
         self.raising = self.fwd_raise or self.bwd_raise
-        self.atoms: dict = {}           # span -> its items of atomic category
-        self.cats: dict = {}            # span -> (its size, its distinct categories)
         self.max_items = max_items
-        self.cells: dict = {}           # span -> {key: Item}
+        self.cells: dict = {}           # span -> {code: Item}
+        self.seq: dict = {}             # span -> [(item, code)] in the cell's order
+        self.atoms: dict = {}           # span -> [(item, category code)] of atomic category
+        self.dcats: dict = {}           # span -> [(category, category code)], distinct, in order
         self.items: list = []
         self.raised_done: set = set()
-        self.raised_against: dict = {}  # (rule, span) -> ids of the categories raised against
-        self.combos: dict = {}          # (id(left), tag, id(right), tag) -> _combos(...)
         self.ends: list = [[] for _ in range(len(tokens) + 1)]   # i -> ends of the cells (i, k)
         self.entries = self._lexical_entries()
         if normal_form is None:         # normal form when there are meanings to keep
             normal_form = any(e.semantics is not None for es in self.entries.values() for e in es)
         self.normal_form = normal_form
         self.tag = _NF_TAG if normal_form else {}
+        table = (self.binary, bool(normal_form))
+        got = _COMBOS.get(table)
+        if got is None:
+            if len(_COMBOS) >= 64:
+                _COMBOS.clear()
+            got = _COMBOS[table] = {}
+        self.table = got
 
     def _lexical_entries(self) -> dict:
         """span -> the entries over it; an unknown token not inside a multi-word entry raises
@@ -213,20 +245,33 @@ class _Categories:
                 raise
         return out
 
-    def add(self, i, j, cat, back, tag=0) -> Item | None:
-        """Add a back to the item (span, category, tag); the item when it is new."""
-        key = (cat, None, tag)
-        cell = self.cells.get((i, j))
+    def add(self, i, j, cat, back, tag=0, code=None) -> Item | None:
+        """Add a back to the item (span, category, tag); the item when it is new. ``code``:
+        that of (cat, tag) when the caller knows it."""
+        if code is None:
+            code = _code(cat, tag)
+        span = (i, j)
+        cell = self.cells.get(span)
         if cell is None:
-            cell = self.cells[(i, j)] = {}
+            cell = self.cells[span] = {}
+            self.seq[span] = []
+            self.atoms[span] = []
+            self.dcats[span] = []
             self.ends[i].append(j)      # (cells starting at i are made in order of their end)
-        item = cell.get(key)
+        item = cell.get(code)
         if item is None:
             if len(self.items) >= self.max_items:
                 raise _too_many(self.max_items, self.tokens)
-            item = cell[key] = Item(cat, None, key, i, j, len(self.items))
+            item = cell[code] = Item(cat, None, (cat, None, tag), i, j, len(self.items))
             self.items.append(item)
             item.backs.append(back)
+            self.seq[span].append((item, code))
+            ccode = code if tag == 0 else _code(cat, 0)
+            dcats = self.dcats[span]
+            if all(c != ccode for _, c in dcats):
+                dcats.append((cat, ccode))
+            if cat.is_atom:
+                self.atoms[span].append((item, ccode))
             return item
         item.backs.append(back)
         return None
@@ -258,7 +303,7 @@ class _Categories:
                 if s is None:
                     continue
                 target = substitute(u.target, s)
-                existing = cell.get((target, None, 0))
+                existing = cell.get(_code(target, 0))
                 if existing is not None and (existing is item or self._reaches(item, existing)):
                     continue  # would make a unary cycle
                 new = self.add(i, j, target, (u.name, (item,), u))
@@ -282,73 +327,62 @@ class _Categories:
                     stack.append(kids[0])
         return False
 
-    def raise_types(self, lspan, rspan, lcell, rcell):
-        for rule, on, own, other, span in ((">T", self.fwd_raise, lcell, rcell, lspan),
-                                           ("<T", self.bwd_raise, rcell, lcell, rspan)):
-            if not on:
-                continue
-            atoms = self._atoms(span, own)
-            if not atoms:
-                continue
-            others = self._cats(rspan if span == lspan else lspan, other)
-            for it in atoms:
-                for ocat in others:
+    def _raise(self, rule, atoms, others, span):
+        """Raise each atomic item of ``span`` against each category of its neighbour."""
+        table = _RAISES[rule]
+        done = self.raised_done
+        for it, acode in atoms:
+            base = acode << 32
+            for ocat, ocode in others:
+                got = table.get(base | ocode, _MISS)
+                if got is _MISS:
                     raised = raise_against(rule, it.cat, ocat)
-                    if raised is not None:
-                        mk = (it.index, raised, rule)
-                        if mk not in self.raised_done:
-                            self.raised_done.add(mk)
-                            self.add(*span, raised, (rule, (it,), None))
-
-    def _atoms(self, span, cell) -> list:
-        """The items of atomic category of a closed cell (one per atom; raised items, made
-        later, are not atomic)."""
-        got = self.atoms.get(span)
-        if got is None:
-            got = self.atoms[span] = [it for it in cell.values() if it.cat.is_atom]
-        return got
-
-    def _cats(self, span, cell) -> list:
-        """The distinct categories of a cell, in order (raised items join it as they are made:
-        recomputed when it has grown)."""
-        got = self.cats.get(span)
-        if got is None or got[0] != len(cell):
-            got = self.cats[span] = (len(cell), list(dict.fromkeys(it.cat for it in cell.values())))
-        return got[1]
+                    got = table[base | ocode] = (None if raised is None
+                                                 else (raised, _code(raised, 0)))
+                if got is not None:
+                    mk = (it.index, got[1], rule)
+                    if mk not in done:
+                        done.add(mk)
+                        self.add(span[0], span[1], got[0], (rule, (it,), None), 0, got[1])
 
     def _combos(self, lcat, ltag, rcat, rtag) -> tuple:
-        """``(rule, result, the result's tag, semantic operation)`` for each rule combining an item of ``lcat``
-        made with tag ``ltag`` and one of ``rcat`` with ``rtag`` (normal form)."""
+        """``(rule, result, the result's tag, semantic operation, the result's code)`` for each
+        rule combining an item of ``lcat`` made with tag ``ltag`` and one of ``rcat`` with
+        ``rtag`` (normal form)."""
         tag = self.tag
         out = []
         for rule, cat, op in combine_all(self.binary, lcat, rcat):
             if tag and ((ltag == 1 and rule in _FWD_PRIMARY) or (rtag == 2 and rule in _BWD_PRIMARY)):
                 continue
-            out.append((rule, cat, tag.get(rule, 0), op))
+            t = tag.get(rule, 0)
+            out.append((rule, cat, t, op, _code(cat, t)))
         return tuple(out)
 
     def pair(self, i, k, j):
-        cells = self.cells
-        lcell = cells.get((i, k))
-        if not lcell:
-            return
-        rcell = cells.get((k, j))
-        if not rcell:
+        lspan, rspan = (i, k), (k, j)
+        seq = self.seq
+        lseq, rseq = seq.get(lspan), seq.get(rspan)
+        if not lseq or not rseq:
             return
         if self.raising:
-            self.raise_types((i, k), (k, j), lcell, rcell)
+            if self.fwd_raise:
+                atoms = self.atoms[lspan]
+                if atoms:
+                    self._raise(">T", atoms, self.dcats[rspan], lspan)
+            if self.bwd_raise:
+                atoms = self.atoms[rspan]
+                if atoms:
+                    self._raise("<T", atoms, self.dcats[lspan], rspan)
         add = self.add
-        combos = self.combos     # (the categories live in the chart: their ids are stable)
-        rights = [(ri, id(ri.cat), ri.key[2]) for ri in rcell.values()]
-        for li in list(lcell.values()):
-            lid, lt = id(li.cat), li.key[2]
-            for ri, rid, rt in rights:
-                key = (lid, lt, rid, rt)
-                got = combos.get(key)
+        table = self.table
+        for li, lc in lseq:     # (the cells of a pair do not change while it combines)
+            base = lc << 32
+            for ri, rc in rseq:
+                got = table.get(base | rc)
                 if got is None:
-                    got = combos[key] = self._combos(li.cat, lt, ri.cat, rt)
-                for rule, cat, t, op in got:
-                    add(i, j, cat, (rule, (li, ri), op), t)
+                    got = table[base | rc] = self._combos(li.cat, li.key[2], ri.cat, ri.key[2])
+                for rule, cat, t, op, code in got:
+                    add(i, j, cat, (rule, (li, ri), op), t, code)
 
     def run(self) -> Chart:
         _fill(len(self.tokens), self)
