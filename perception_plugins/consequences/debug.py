@@ -12,7 +12,7 @@ from reasoner.errors import PerceptionError
 
 from .detector import KINDS
 
-__all__ = ["write_debug", "overlay", "plot_timeline"]
+__all__ = ["overlay", "plot_timeline", "write_debug"]
 
 _COLOURS = [(0, 0, 255), (255, 80, 0), (0, 200, 255), (255, 0, 255), (0, 255, 0), (255, 255, 0), (128, 0, 255)]
 

@@ -19,13 +19,12 @@ import numpy as np
 from reasoner.errors import MirrorError
 
 from ..evaluation import read_evaluator_args
-
 from ..synth.groundtruth import Event, load_ground_truth
 from .detector import KINDS, DetectorConfig, decide
 from .pipeline import run_pipeline
 from .plugin import parse_options
 
-__all__ = ["match", "Score", "score", "sweep", "plot_roc", "evaluate", "DEFAULT_FACTORS"]
+__all__ = ["DEFAULT_FACTORS", "Score", "evaluate", "match", "plot_roc", "score", "sweep"]
 
 DEFAULT_FACTORS = tuple(float(f) for f in np.round(np.geomspace(0.25, 3.0, 15), 3))
 
@@ -45,7 +44,7 @@ class Score:
     def recall(self) -> float:
         return self.tp / self.truth if self.truth else 1.0
 
-    def __add__(self, other: "Score") -> "Score":
+    def __add__(self, other: Score) -> Score:
         return Score(self.tp + other.tp, self.detected + other.detected, self.truth + other.truth)
 
 
