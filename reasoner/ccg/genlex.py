@@ -250,19 +250,29 @@ def _known(lexicon, tokens, target, weights, beam, typed=None, unary=(), rules=N
     return {span: list(cell.values())[:8] for span, cell in chart.cells.items() if cell}
 
 
-def _split(h: Term, cat, known, known_left: bool):
-    """Categories and meanings for the unknown side, given the known neighbour."""
+def _split(h: Term, cat, known, known_left: bool, solved=None):
+    """Categories and meanings for the unknown side, given the known neighbour. ``solved``: a
+    dict remembering the inverse-λ solutions per (H, G) (one search meets the same pair under
+    many categories and spans)."""
     out = []
     kc, g = known.cat, known.sem
     slash = "\\" if known_left else "/"
+    fns = args = None
+    if solved is not None:
+        fns, args = solved.get((h, g), (None, None))
     # unknown side is the function, known side its argument: F(G) = H
-    for fn in solve_function(h, g)[:2]:
+    if fns is None:
+        fns = solve_function(h, g)[:2]
+    for fn in fns:
         out.append((Functor(cat, slash, kc), fn))
     # known side is the function X/Y (or X\Y) whose result is cat: F(G') = H
     if kc.is_functor and kc.result == cat and kc.slash == ("/" if known_left else "\\"):
-        arg = solve_argument(h, g)
-        if arg is not None:
-            out.append((kc.arg, arg))
+        if args is None:
+            args = (solve_argument(h, g),)
+        if args[0] is not None:
+            out.append((kc.arg, args[0]))
+    if solved is not None:
+        solved[(h, g)] = (fns, args)
     return out
 
 
@@ -284,6 +294,7 @@ def inverse_genlex(lexicon, tokens, target: Term, weights: dict, *, max_words: i
     known = _known(lexicon, tokens, target, weights, beam, typed, unary, rules)
     out: dict[LexicalEntry, None] = {}
     seen = set()
+    solved: dict = {}   # (H, G) -> inverse-λ solutions, for this search
 
     def go(i, j, cat, h, d):
         key = (i, j, cat, sem.key(h))
@@ -299,7 +310,7 @@ def inverse_genlex(lexicon, tokens, target: Term, weights: dict, *, max_words: i
                 items = known.get((ki, kj), ())
                 for it in items[:3]:
                     try:
-                        splits = _split(h, cat, it, known_left=(ki == i))
+                        splits = _split(h, cat, it, ki == i, solved)
                     except (MirrorError, RecursionError, ValueError):
                         continue
                     # passing through an identity (the, of, is) costs no depth

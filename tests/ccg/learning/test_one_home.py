@@ -196,3 +196,30 @@ def test_resource_is_the_one_warn_once_wordnet_opener(monkeypatch, tmp_path):
     assert len(got) == 1
     assert "instruct's generalisation needs WordNet, which is not available" in str(got[0].message)
     assert str(got[0].message).endswith("unseen verbs stay unknown")
+
+
+def test_inverse_genlex_remembers_solutions_without_changing_them(monkeypatch):
+    """inverse_genlex solves each (H, G) pair once per search; its entries are those of the
+    unremembered search, in the same order, from fewer inverse-λ solutions."""
+    seed = _seed()
+    lex = online.lexicon_of(seed)
+    weights = {e: 0.5 for e in seed}
+    plain, solve = genlex._split, genlex.solve_function
+    calls = {"remembered": 0, "fresh": 0}
+    run = ["remembered"]
+
+    def counted(h, g):
+        calls[run[0]] += 1
+        return solve(h, g)
+
+    monkeypatch.setattr(genlex, "solve_function", counted)
+    for ex in _examples()[:6]:
+        run[0] = "remembered"
+        remembered = genlex.inverse_genlex(lex, ex.tokens, ex.semantics, weights)
+        with monkeypatch.context() as m:
+            m.setattr(genlex, "_split", lambda h, cat, known, known_left, solved=None:
+                      plain(h, cat, known, known_left))
+            run[0] = "fresh"
+            fresh = genlex.inverse_genlex(lex, ex.tokens, ex.semantics, weights)
+        assert _full(remembered) == _full(fresh) and remembered
+    assert calls["remembered"] < calls["fresh"]
