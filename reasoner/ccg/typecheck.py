@@ -27,14 +27,18 @@ def _fresh() -> TypeVar:
 class TypeInfo:
     """A meaning's type, its free names' types, and (a superset of) the type variables in them
     (immutable). Infos over disjoint material have disjoint variables, so combining them needs
-    no renaming; overlapping ones (an entry used twice) are renamed apart."""
+    no renaming; overlapping ones (an entry used twice) are renamed apart. ``open``: the names
+    whose types have type variables (the only ones a combination can refine)."""
 
-    __slots__ = ("type", "names", "vars")
+    __slots__ = ("type", "names", "vars", "open")
 
-    def __init__(self, type_, names: dict, vars_: frozenset = frozenset()):
+    def __init__(self, type_, names: dict, vars_: frozenset = frozenset(), open_=None):
+        if open_ is None:
+            open_ = frozenset(k for k, v in names.items() if not _ground(v))
         object.__setattr__(self, "type", type_)
         object.__setattr__(self, "names", names)
         object.__setattr__(self, "vars", vars_)
+        object.__setattr__(self, "open", open_)
 
     def __setattr__(self, k, v):
         raise AttributeError("TypeInfo is immutable")
@@ -92,51 +96,78 @@ def _rename(t, m: dict):
     return FunctionType(_rename(t.arg, m), _rename(t.res, m))
 
 
+def _refined(t, s: dict):
+    """``t`` under the substitution ``s`` (variable name → type), ``t`` itself when ``s``
+    binds none of its variables."""
+    tt = type(t)
+    if tt is TypeVar:
+        b = s.get(t.name)
+        return t if b is None else _refined(b, s)
+    if tt is FunctionType:
+        a, r = _refined(t.arg, s), _refined(t.res, s)
+        return t if a is t.arg and r is t.res else FunctionType(a, r)
+    return t
+
+
 def _resolve(t, s: dict):
-    return t if _ground(t) else resolve_type(t, s)
+    """``t`` under ``s`` (``t`` when nothing in it is bound)."""
+    try:
+        return _refined(t, s)
+    except RecursionError:      # a very deep type: the iterative resolver
+        return resolve_type(t, s)
 
 
-def _merge(left: TypeInfo, right: TypeInfo, s: dict):
-    """The infos' types (the right one renamed apart when their variables overlap) and their
-    names with the shared ones unified; returns (ltype, rtype, names, vars)."""
-    lt, rt = left.type, right.type
-    rename = bool(left.vars & right.vars)
-    vars_ = left.vars | right.vars
-    mr: dict = {}
-    if rename:
-        rt = _rename(rt, mr)
-    names = dict(left.names)
-    for k, v in right.names.items():
-        if rename:
-            v = _rename(v, mr)
-        old = names.get(k)
-        if old is not None and old == v:
-            continue
-        if old is not None:
-            if not unify_types(old, v, s):
-                return None
-        else:
-            names[k] = v
-    if mr:
-        vars_ = vars_ | frozenset(mr.values())
-    return lt, rt, names, vars_
+def _variables(t, out: set) -> None:
+    stack = [t]
+    while stack:
+        x = stack.pop()
+        tx = type(x)
+        if tx is TypeVar:
+            out.add(x)
+        elif tx is FunctionType:
+            stack.append(x.arg)
+            stack.append(x.res)
 
 
 def combine(op: str, left: TypeInfo, right: TypeInfo) -> TypeInfo | None:
-    """The info of a binary combination (``op`` as in :mod:`.combinators`), or None on a clash."""
+    """The info of a binary combination (``op`` as in :mod:`.combinators`), or None on a clash.
+
+    The names of both sides are merged (a name on both sides: its types unified; ground types
+    must be equal); only the names whose types have variables (``open``) are resolved under
+    the substitution, so a combination costs the open names, not every name of the span."""
     s: dict = {}
-    merged = _merge(left, right, s)
-    if merged is None:
-        return None
-    lt, rt, names, vars_ = merged
+    lt, rt = left.type, right.type
+    mr = None
+    if left.vars and right.vars and not left.vars.isdisjoint(right.vars):
+        mr = {}                     # (an entry used on both sides: rename the right apart)
+        rt = _rename(rt, mr)
+    names = dict(left.names)
+    lopen, ropen = left.open, right.open
+    opened = set(lopen)
+    for k, v in right.names.items():
+        vopen = k in ropen
+        if vopen and mr is not None:
+            v = _rename(v, mr)
+        old = names.get(k)
+        if old is None:
+            names[k] = v
+            if vopen:
+                opened.add(k)
+            continue
+        if old is v:
+            continue
+        if not vopen and k not in lopen:    # both ground
+            if old == v:
+                continue
+            return None
+        if not unify_types(old, v, s):
+            return None
     f, g = (lt, rt) if op.endswith("<") else (rt, lt)
     if op.startswith("app"):
         res = _fresh()
-        new = (res,)
         ok = unify_types(f, FunctionType(g, res), s)
     else:
         a, b, c = _fresh(), _fresh(), _fresh()
-        new = (a, b, c)
         if op.startswith("comp"):      # λz.f(g(z))
             ok = unify_types(g, FunctionType(a, b), s) and unify_types(f, FunctionType(b, c), s)
         else:                          # λz.f(z)(g(z))
@@ -145,13 +176,28 @@ def combine(op: str, left: TypeInfo, right: TypeInfo) -> TypeInfo | None:
         res = FunctionType(a, c)
     if not ok:
         return None
-    if s:
-        names = {k: _resolve(v, s) for k, v in names.items()}
-    return TypeInfo(_resolve(res, s), names, vars_.union(new))
+    res = _resolve(res, s)
+    vars_: set = set()
+    _variables(res, vars_)
+    still = []
+    for k in opened:                # (only these can change; the ground names stay as they are)
+        v = names[k]
+        if s:
+            v2 = _resolve(v, s)
+            if v2 is not v:
+                names[k] = v = v2
+        got: set = set()
+        _variables(v, got)
+        if got:
+            still.append(k)
+            vars_ |= got
+    opened = frozenset(still)
+    return TypeInfo(res, names, frozenset(vars_), opened)
 
 
 def raised(info: TypeInfo) -> TypeInfo:
     """The info of ``λF.F(a)``: ``<<type(a),r>,r>``."""
     r = _fresh()
-    return TypeInfo(FunctionType(FunctionType(info.type, r), r), info.names, info.vars | {r})
+    return TypeInfo(FunctionType(FunctionType(info.type, r), r), info.names, info.vars | {r},
+                    info.open)
 
