@@ -388,7 +388,7 @@ def _train_online(examples, seed: Lexicon, config: LearnConfig, progress, budget
     w = model.weights
     entries = tuple(replace(e, weight=round(sum(w.get(f, 0.0) for f in e.feats), 6), parts=())
                     for e in model.lexicon.entries)
-    final = replace(seed, entries=()).with_entries(*entries).with_generalize(config.generalize)
+    final = replace(split_seed(seed)[0], entries=()).with_entries(*entries).with_generalize(config.generalize)
     stats = tuple(EpochStats(s["epoch"] + 1, math.nan, s["right"] / n, settings.rate)
                   for s in model.log)
     last = model.log[-1] if model.log else {"unreachable_at": ()}

@@ -166,3 +166,21 @@ def test_a_word_spelt_like_the_keyword_is_quoted_and_round_trips():
     assert '"generalize" := N : generalize_thing' in lex.to_text()
     back = Lexicon.from_text(lex.to_text())
     assert back == lex and back.generalize is None
+
+
+def test_the_perceptron_update_generalises_too(small, tmp_path, capsys):
+    """`mirror learn --update perceptron` keeps no template-less generator of the seed (an
+    unseen verb would take its syntax with no meaning, '1. AP', before WordNet is tried)."""
+    wordnet_or_skip()
+    from reasoner.ccg.training import write_examples
+    write_examples(tmp_path / "train.jsonl", small)
+    out = tmp_path / "P.ccg"
+    assert main(["learn", str(tmp_path / "train.jsonl"), "--seed-lexicon", str(CORPUS / "seed-syntax.ccg"),
+                 "-o", str(out), "--update", "perceptron", "--epochs", "2"]) == 0
+    learned = Lexicon.load(out)
+    assert all(g.template is not None for g in learned.generators)
+    capsys.readouterr()
+    assert main(["parse", "--lexicon", str(out), SENTENCE]) == 0
+    text = capsys.readouterr().out
+    assert "1. slicing(object_9,object_10) -> divided(object_10)" in text
+    assert "slicing: generalised from" in text
