@@ -27,7 +27,7 @@ def generated(tmp_path_factory):
     out = []
     for seed in (1, 2):
         p = d / f"kitchen{seed}.avi"
-        synth.render_kitchen_episode(p, seed=seed, width=160, height=120, frames=40)
+        synth.render_kitchen_episode(p, seed=seed, width=160, height=120, frames=80)   # 40 frames: every detection of seed 1 abstained (p < 0.5)
         out.append(p)
     return out
 
