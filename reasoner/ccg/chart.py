@@ -184,6 +184,20 @@ def _code(cat, tag: int = 0) -> int:
     return code
 
 
+_ENTRY_CODES: dict = {}   # id(entry) -> (entry, the code of its category)
+
+
+def _entry_code(e) -> int:
+    hit = _ENTRY_CODES.get(id(e))
+    if hit is not None and hit[0] is e:
+        return hit[1]
+    if len(_ENTRY_CODES) >= 100_000:
+        _ENTRY_CODES.clear()
+    code = _code(e.category, 0)
+    _ENTRY_CODES[id(e)] = (e, code)
+    return code
+
+
 class _Categories:
     """The fill policy of the exact chart's first pass: categories only, every derivation in
     normal form (``normal_form``) or all of them. A back is ``(rule, children, x)``: ``x`` the
@@ -208,6 +222,7 @@ class _Categories:
         self.seq: dict = {}             # span -> [(item, code)] in the cell's order
         self.atoms: dict = {}           # span -> [(item, category code)] of atomic category
         self.dcats: dict = {}           # span -> [(category, category code)], distinct, in order
+        self.dseen: set = set()         # (span, category code) in dcats
         self.items: list = []
         self.raised_done: set = set()
         self.ends: list = [[] for _ in range(len(tokens) + 1)]   # i -> ends of the cells (i, k)
@@ -267,9 +282,10 @@ class _Categories:
             item.backs.append(back)
             self.seq[span].append((item, code))
             ccode = code if tag == 0 else _code(cat, 0)
-            dcats = self.dcats[span]
-            if all(c != ccode for _, c in dcats):
-                dcats.append((cat, ccode))
+            seen = self.dseen
+            if (span, ccode) not in seen:
+                seen.add((span, ccode))
+                self.dcats[span].append((cat, ccode))
             if cat.is_atom:
                 self.atoms[span].append((item, ccode))
             return item
@@ -289,7 +305,7 @@ class _Categories:
             for e in entries:
                 if id(e) not in seen:
                     seen.add(id(e))
-                    self.add(i, j, e.category, ("lex", (), e))
+                    self.add(i, j, e.category, ("lex", (), e), 0, _entry_code(e))
 
     def close(self, i, j):
         if not self.lex.unary:

@@ -28,13 +28,19 @@ class TypeInfo:
     """A meaning's type, its free names' types, and (a superset of) the type variables in them
     (immutable). Infos over disjoint material have disjoint variables, so combining them needs
     no renaming; overlapping ones (an entry used twice) are renamed apart. ``open``: the names
-    whose types have type variables (the only ones a combination can refine)."""
+    whose types have type variables, each with those variables (a combination refines only
+    the names whose variables its substitution binds)."""
 
     __slots__ = ("type", "names", "vars", "open")
 
     def __init__(self, type_, names: dict, vars_: frozenset = frozenset(), open_=None):
         if open_ is None:
-            open_ = frozenset(k for k, v in names.items() if not _ground(v))
+            open_ = {}
+            for k, v in names.items():
+                got: set = set()
+                _variables(v, got)
+                if got:
+                    open_[k] = frozenset(got)
         object.__setattr__(self, "type", type_)
         object.__setattr__(self, "names", names)
         object.__setattr__(self, "vars", vars_)
@@ -133,8 +139,9 @@ def combine(op: str, left: TypeInfo, right: TypeInfo) -> TypeInfo | None:
     """The info of a binary combination (``op`` as in :mod:`.combinators`), or None on a clash.
 
     The names of both sides are merged (a name on both sides: its types unified; ground types
-    must be equal); only the names whose types have variables (``open``) are resolved under
-    the substitution, so a combination costs the open names, not every name of the span."""
+    must be equal); a name is resolved under the substitution only when the substitution binds
+    one of its variables (``TypeInfo.open``), so a combination costs the names it touches, not
+    every name of the span."""
     s: dict = {}
     lt, rt = left.type, right.type
     mr = None
@@ -143,20 +150,23 @@ def combine(op: str, left: TypeInfo, right: TypeInfo) -> TypeInfo | None:
         rt = _rename(rt, mr)
     names = dict(left.names)
     lopen, ropen = left.open, right.open
-    opened = set(lopen)
+    opened = dict(lopen)
     for k, v in right.names.items():
-        vopen = k in ropen
-        if vopen and mr is not None:
+        vvars = ropen.get(k)
+        if vvars is not None and mr is not None:
             v = _rename(v, mr)
+            got: set = set()
+            _variables(v, got)
+            vvars = frozenset(got)
         old = names.get(k)
         if old is None:
             names[k] = v
-            if vopen:
-                opened.add(k)
+            if vvars is not None:
+                opened[k] = vvars
             continue
         if old is v:
             continue
-        if not vopen and k not in lopen:    # both ground
+        if vvars is None and k not in lopen:    # both ground
             if old == v:
                 continue
             return None
@@ -179,19 +189,19 @@ def combine(op: str, left: TypeInfo, right: TypeInfo) -> TypeInfo | None:
     res = _resolve(res, s)
     vars_: set = set()
     _variables(res, vars_)
-    still = []
-    for k in opened:                # (only these can change; the ground names stay as they are)
-        v = names[k]
-        if s:
-            v2 = _resolve(v, s)
-            if v2 is not v:
-                names[k] = v = v2
-        got: set = set()
-        _variables(v, got)
-        if got:
-            still.append(k)
-            vars_ |= got
-    opened = frozenset(still)
+    if s and opened:
+        bound = frozenset(TypeVar(n) for n in s)
+        touched = [k for k, vs in opened.items() if not vs.isdisjoint(bound)]
+        for k in touched:
+            v = names[k] = _resolve(names[k], s)
+            got = set()
+            _variables(v, got)
+            if got:
+                opened[k] = frozenset(got)
+            else:
+                del opened[k]
+    if opened:
+        vars_.update(*opened.values())
     return TypeInfo(res, names, frozenset(vars_), opened)
 
 
