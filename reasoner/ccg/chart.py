@@ -142,16 +142,13 @@ def tokenize(tokens_or_text) -> tuple[str, ...]:
 
 def _fill(n: int, policy) -> None:
     """CKY over ``n`` tokens, shortest spans first: each span gets its lexical items
-    (``policy.open``), the combinations of each split point ``policy.splits`` gives
-    (``policy.pair``; a false return stops the span's splits), then ``policy.close`` (unary
-    rules; the beam's cut)."""
+    (``policy.open``), the combinations of its split points (``policy.combine``: the pairs of
+    cells (i, k), (k, j)), then ``policy.close`` (unary rules; the beam's cut)."""
     for length in range(1, n + 1):
         for i in range(n - length + 1):
             j = i + length
             policy.open(i, j)
-            for k in policy.splits(i, j):
-                if policy.pair(i, k, j) is False:
-                    break
+            policy.combine(i, j)
             policy.close(i, j)
 
 
@@ -293,11 +290,6 @@ class _Categories:
         return None
 
     # -------------------------------------------------------------- the policy
-    def splits(self, i, j):
-        """The split points k of [i, j) with both cells (i, k) and (k, j) filled."""
-        cells = self.cells
-        return [k for k in self.ends[i] if k < j and (k, j) in cells]
-
     def open(self, i, j):
         entries = self.entries.get((i, j))
         if entries:
@@ -374,31 +366,37 @@ class _Categories:
             out.append((rule, cat, t, op, _code(cat, t)))
         return tuple(out)
 
-    def pair(self, i, k, j):
-        lspan, rspan = (i, k), (k, j)
-        seq = self.seq
-        lseq, rseq = seq.get(lspan), seq.get(rspan)
-        if not lseq or not rseq:
-            return
-        if self.raising:
-            if self.fwd_raise:
-                atoms = self.atoms[lspan]
-                if atoms:
-                    self._raise(">T", atoms, self.dcats[rspan], lspan)
-            if self.bwd_raise:
-                atoms = self.atoms[rspan]
-                if atoms:
-                    self._raise("<T", atoms, self.dcats[lspan], rspan)
-        add = self.add
-        table = self.table
-        for li, lc in lseq:     # (the cells of a pair do not change while it combines)
-            base = lc << 32
-            for ri, rc in rseq:
-                got = table.get(base | rc)
-                if got is None:
-                    got = table[base | rc] = self._combos(li.cat, li.key[2], ri.cat, ri.key[2])
-                for rule, cat, t, op, code in got:
-                    add(i, j, cat, (rule, (li, ri), op), t, code)
+    def combine(self, i, j):
+        """Every pair of filled cells (i, k), (k, j): type raising triggered across the split,
+        then each pair of items by the table of their codes."""
+        seq, add, table = self.seq, self.add, self.table
+        fwd, bwd = self.fwd_raise, self.bwd_raise
+        atoms, dcats = self.atoms, self.dcats
+        for k in self.ends[i]:          # (increasing: cells from i are made shortest first)
+            if k >= j:
+                break
+            rspan = (k, j)
+            rseq = seq.get(rspan)
+            if rseq is None:
+                continue
+            lspan = (i, k)
+            if fwd:
+                got = atoms[lspan]
+                if got:
+                    self._raise(">T", got, dcats[rspan], lspan)
+            if bwd:
+                got = atoms[rspan]
+                if got:
+                    self._raise("<T", got, dcats[lspan], rspan)
+            for li, lc in seq[lspan]:   # (the cells of a pair do not change while it combines)
+                base = lc << 32
+                for ri, rc in rseq:
+                    got = table.get(base | rc)
+                    if got is None:
+                        got = table[base | rc] = self._combos(li.cat, li.key[2], ri.cat,
+                                                              ri.key[2])
+                    for rule, cat, t, op, code in got:
+                        add(i, j, cat, (rule, (li, ri), op), t, code)
 
     def run(self) -> Chart:
         _fill(len(self.tokens), self)
@@ -736,9 +734,10 @@ class _Beam:
         if old is None or score > old.score:
             self.cell[key] = BeamItem(cat, meaning, self.span[0], self.span[1], back, score, counts)
 
-    @staticmethod
-    def splits(i, j):
-        return range(i + 1, j)
+    def combine(self, i, j):
+        for k in range(i + 1, j):
+            if self.pair(i, k, j) is False:    # (past max_items: stop the span's splits)
+                break
 
     def open(self, i, j):
         self.cell, self.span = {}, (i, j)
