@@ -15,7 +15,7 @@ import itertools
 
 from ..logic.types import FunctionType, TypeVar, resolve_type, unify_types
 
-__all__ = ["TypeInfo", "from_result", "combine", "raised"]
+__all__ = ["TypeInfo", "combine", "from_result", "raised"]
 
 _ids = itertools.count()
 
@@ -25,15 +25,16 @@ def _fresh() -> TypeVar:
 
 
 class TypeInfo:
-    """A meaning's type, its free names' types, and (a superset of) the type variables in them
-    (immutable). Infos over disjoint material have disjoint variables, so combining them needs
-    no renaming; overlapping ones (an entry used twice) are renamed apart. ``open``: the names
-    whose types have type variables, each with those variables (a combination refines only
-    the names whose variables its substitution binds)."""
+    """A meaning's type and its free names' types (immutable). ``open``: the names whose types
+    have type variables, each with the names of those variables (a combination refines only the
+    names whose variables its substitution binds); ``vnames``: the names of all the variables
+    in the info (``vars``: those variables). Infos over disjoint material have disjoint
+    variables, so combining them needs no renaming; overlapping ones (an entry used twice) are
+    renamed apart."""
 
-    __slots__ = ("type", "names", "vars", "open")
+    __slots__ = ("names", "open", "type", "vnames")
 
-    def __init__(self, type_, names: dict, vars_: frozenset = frozenset(), open_=None):
+    def __init__(self, type_, names: dict, vnames: frozenset | None = None, open_=None):
         if open_ is None:
             open_ = {}
             for k, v in names.items():
@@ -41,10 +42,29 @@ class TypeInfo:
                 _variables(v, got)
                 if got:
                     open_[k] = frozenset(got)
+        if vnames is None:
+            got = set()
+            _variables(type_, got)
+            got.update(*open_.values())
+            vnames = frozenset(got)
         object.__setattr__(self, "type", type_)
         object.__setattr__(self, "names", names)
-        object.__setattr__(self, "vars", vars_)
+        object.__setattr__(self, "vnames", vnames)
         object.__setattr__(self, "open", open_)
+
+    @property
+    def vars(self) -> frozenset:
+        """The type variables of the info (its type's and its names')."""
+        out: set = set()
+        stack = [self.type, *self.names.values()]
+        while stack:
+            x = stack.pop()
+            if type(x) is TypeVar:
+                out.add(x)
+            elif type(x) is FunctionType:
+                stack.append(x.arg)
+                stack.append(x.res)
+        return frozenset(out)
 
     def __setattr__(self, k, v):
         raise AttributeError("TypeInfo is immutable")
@@ -62,8 +82,7 @@ def _unpickled(type_, names: dict, vars_: frozenset) -> TypeInfo:
     m: dict = {}
     for v in sorted(vars_, key=lambda v: v.name):
         _rename(v, m)
-    return TypeInfo(_rename(type_, m), {k: _rename(v, m) for k, v in names.items()},
-                    frozenset(_rename(v, m) for v in vars_))
+    return TypeInfo(_rename(type_, m), {k: _rename(v, m) for k, v in names.items()})
 
 
 def from_result(term_type, constants: dict, free_variables: dict) -> TypeInfo:
@@ -72,7 +91,7 @@ def from_result(term_type, constants: dict, free_variables: dict) -> TypeInfo:
     names = {("c", k): _rename(v, m) for k, v in constants.items()}
     names.update({("v", k): _rename(v, m) for k, v in free_variables.items()})
     t = _rename(term_type, m)
-    return TypeInfo(t, names, frozenset(m.values()))
+    return TypeInfo(t, names)
 
 
 _GROUND: dict = {}   # a cache: type → whether it has no type variable
@@ -124,12 +143,13 @@ def _resolve(t, s: dict):
 
 
 def _variables(t, out: set) -> None:
+    """Add the names of the type variables of ``t`` to ``out``."""
     stack = [t]
     while stack:
         x = stack.pop()
         tx = type(x)
         if tx is TypeVar:
-            out.add(x)
+            out.add(x.name)
         elif tx is FunctionType:
             stack.append(x.arg)
             stack.append(x.res)
@@ -145,7 +165,7 @@ def combine(op: str, left: TypeInfo, right: TypeInfo) -> TypeInfo | None:
     s: dict = {}
     lt, rt = left.type, right.type
     mr = None
-    if left.vars and right.vars and not left.vars.isdisjoint(right.vars):
+    if left.vnames and right.vnames and not left.vnames.isdisjoint(right.vnames):
         mr = {}                     # (an entry used on both sides: rename the right apart)
         rt = _rename(rt, mr)
     names = dict(left.names)
@@ -190,8 +210,7 @@ def combine(op: str, left: TypeInfo, right: TypeInfo) -> TypeInfo | None:
     vars_: set = set()
     _variables(res, vars_)
     if s and opened:
-        bound = frozenset(TypeVar(n) for n in s)
-        touched = [k for k, vs in opened.items() if not vs.isdisjoint(bound)]
+        touched = [k for k, vs in opened.items() if not vs.isdisjoint(s)]
         for k in touched:
             v = names[k] = _resolve(names[k], s)
             got = set()
@@ -208,6 +227,5 @@ def combine(op: str, left: TypeInfo, right: TypeInfo) -> TypeInfo | None:
 def raised(info: TypeInfo) -> TypeInfo:
     """The info of ``λF.F(a)``: ``<<type(a),r>,r>``."""
     r = _fresh()
-    return TypeInfo(FunctionType(FunctionType(info.type, r), r), info.names, info.vars | {r},
-                    info.open)
-
+    return TypeInfo(FunctionType(FunctionType(info.type, r), r), info.names,
+                    info.vnames | {r.name}, info.open)

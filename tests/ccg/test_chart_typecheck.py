@@ -43,7 +43,7 @@ def test_an_entry_used_on_both_sides_is_renamed_apart():
     ident = tc.from_result(FunctionType(a, a), {}, {})        # \x.x, polymorphic
     got = tc.combine("comp<", ident, ident)
     assert isinstance(got.type, FunctionType) and got.type.arg == got.type.res
-    assert got.vars == {got.type.arg}
+    assert got.vars == {got.type.arg} and got.vnames == {got.type.arg.name}
     # used at two different types on the two sides: still fine (each use has its own ?a)
     app = tc.combine("app<", ident, tc.from_result(E, {}, {}))
     assert app.type == E and tc.combine("app<", ident, tc.from_result(T, {}, {})).type == T
@@ -67,9 +67,10 @@ def _check_infos(ch) -> int:
         if info is None:
             continue
         # open: exactly the names with variables, each with exactly its variables
-        assert info.open == {k: _variables(v) for k, v in info.names.items() if _variables(v)}
+        assert info.open == {k: {x.name for x in _variables(v)} for k, v in info.names.items()
+                             if _variables(v)}
         used = _variables(info.type).union(*map(_variables, info.names.values()))
-        assert used <= info.vars                  # vars: a superset of those in use
+        assert info.vars == used and info.vnames == {x.name for x in used}
         checked += 1
     return checked
 
