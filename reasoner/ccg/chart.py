@@ -540,7 +540,9 @@ class _Meanings:
         for rule, children, entry in s_item.backs:
             if rule == "lex":
                 e = entry
-                skey, free, feats = _lexical(e)
+                skey, free, feats, fpairs = _lexical(e)
+                if fpairs:          # (the free names of its subterms, for substitution)
+                    self.fcache.update(fpairs)
                 put(s_item, e.semantics, skey, e.type_info, free, Back("lex", (), e, feats, e.weight),
                     made)
                 continue
@@ -587,14 +589,18 @@ _LEXICAL: dict = {}
 
 
 def _lexical(e) -> tuple:
-    """A lexical entry's meaning key, free names and features: facts of the lexicon, kept
-    across parses (keyed by the entry object, which the memo holds)."""
+    """A lexical entry's meaning key, free names, features and the free names of its meaning's
+    subterms (entries of a substitution cache, :func:`.semantics.beta_apply`): facts of the
+    lexicon, kept across parses (keyed by the entry object, which the memo holds)."""
     hit = _LEXICAL.get(id(e))
     if hit is not None and hit[0] is e:
         return hit[1]
+    fcache: dict = {}
+    if e.semantics is not None:
+        sem._free(e.semantics, fcache)
     got = (sem.key(e.semantics),
            sem.free_names(e.semantics) if e.semantics is not None else frozenset(),
-           tuple((f, 1) for f in e.feats))
+           tuple((f, 1) for f in e.feats), tuple(fcache.items()))
     if len(_LEXICAL) >= 20_000:
         _LEXICAL.clear()
     _LEXICAL[id(e)] = (e, got)
