@@ -97,6 +97,19 @@ def _contact(omap, a: int, b: int, px: int) -> bool:
     return bool((grown & (omap == b)).any())
 
 
+def tool_contact(pair: set, tool: str, patient: str) -> bool:
+    """Whether an ASSEMBLE of the objects ``pair`` is a tool action's contact: the tool and its
+    patient, or one of them and an object the lab abstained from naming (``unknown_``: the
+    tracker's segment of a tool the naming calibration did not trust, a knife's blade on the
+    cucumber it cuts, or a part of the tool, its handle, tracked apart). The action's tool and
+    patient are named from the hands' object votes, the consequence's objects from the
+    tracker's views, so one object can carry a name in one and an abstention in the other."""
+    if pair == {tool, patient}:
+        return True
+    rest = pair - {tool, patient}
+    return len(pair) == 2 and len(rest) == 1 and next(iter(rest)).startswith("unknown_")
+
+
 class _Hold:
     """One hand holding one object from ``start`` to ``end`` (None while held): the colour kNN's
     name ``obj`` (for the object maps) and the reported ``name`` with its probability ``p``."""
@@ -385,17 +398,17 @@ class LabStream:
                 self._merges.append(named)
 
     def _settle_merges(self, final: bool) -> None:
-        """An ASSEMBLE makes a triplet unless it is a tool action's contact between the same
-        objects (decided once no contact run that could be one is open)."""
+        """An ASSEMBLE makes a triplet unless it is a tool action's contact (``tool_contact``)
+        (decided once no contact run that could be one is open)."""
         keep = []
         for c in self._merges:
             pair = {c.objects[0], c.objects[1]}
-            pending = self._checked <= c.end or any({a.obj, b.obj} == pair for a, b in self._runs) \
-                or any({x.action.tool, x.action.patient} == pair for x in self._actions)
+            pending = self._checked <= c.end or any(tool_contact(pair, a.obj, b.obj) for a, b in self._runs) \
+                or any(tool_contact(pair, x.action.tool, x.action.patient) for x in self._actions)
             if pending and not final:
                 keep.append(c)
                 continue
-            if not any({c.objects[0], c.objects[1]} == {a.tool, a.patient} and c.start <= a.end and a.start <= c.end
+            if not any(tool_contact(pair, a.tool, a.patient) and c.start <= a.end and a.start <= c.end
                        for a in self.actions):
                 self._push_all(assemble_triplets([], [], [c]))
         self._merges = keep

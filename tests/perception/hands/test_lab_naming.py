@@ -1,4 +1,5 @@
-"""grasp_name (the lab's name for a grasped object) reads the whole object the hand holds.
+"""The lab's names on the synthetic kitchen episodes: grasp_name reads the whole object the hand
+holds; an ASSEMBLE of a tool with its patient under an abstained name is the tool action's contact.
 
 Regression (issue 23, lab on the synthetic kitchen episodes, 60/60 until e455406): a
 hand-covered knife's per-pixel object map was a few Knife pixels (the handle's edge beside the
@@ -78,3 +79,16 @@ def test_no_component_of_the_class_is_unseen():
     omap[omap == CLASSES.index("Knife")] = BACKGROUND
     assert grasp_name([(img, omap, obs)], "Knife", models, calibration=CAL) == ("unknown_g21_unseen", 0.0)
     assert grasp_name([], "Knife", models, calibration=CAL, frame=7) == ("unknown_g7_unseen", 0.0)
+
+
+def test_a_tool_touching_its_patient_is_the_tool_action_not_an_assemble():
+    """Regression (kitchen episodes, consequences on: 22 extra Assemble/FinishedAssemble
+    triplets): the tracker's knife blade, its name abstained, touching the cucumber it cuts, and
+    the knife's handle tracked apart, were ASSEMBLEs because only {tool, patient} by name matched."""
+    from perception_plugins.pipelines.lab import tool_contact
+    assert tool_contact({"Knife", "Cucumber"}, "Knife", "Cucumber")
+    assert tool_contact({"Cucumber", "unknown_o3_white_long"}, "Knife", "Cucumber")
+    assert tool_contact({"unknown_o1_black_long", "Knife"}, "Knife", "Cucumber")
+    assert not tool_contact({"Cup", "Cucumber"}, "Knife", "Cucumber")              # a named third object
+    assert not tool_contact({"unknown_o1_red_round", "unknown_o2_grey_square"}, "Knife", "Cucumber")
+    assert not tool_contact({"Cucumber"}, "Knife", "Cucumber")
