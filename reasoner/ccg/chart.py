@@ -726,6 +726,26 @@ class _Beam:
         self.longest = max(lexicon.longest, extra.longest if extra is not None else 1)
         self.cell: dict = {}
         self.span = (0, 0)
+        # Skipped items copy their neighbour's meaning objects, so the same pair of meanings
+        # is combined again at every skip level: each combination is made once per chart.
+        # (op, id(left meaning), id(right meaning)) -> (left, right, meaning or _FAILED); the
+        # value holds both terms (their ids stay theirs) and a hit is checked with ``is``.
+        self.combos: dict = {}
+        self.fcache: dict = {}      # free names of subterms, for substitution (one per chart)
+
+    def combination(self, op, left, right):
+        """``sem.combine(op, left, right)`` of two closed meanings, memoised for the chart
+        by identity; ``_FAILED`` when the meaning is ill-formed."""
+        mk = (op, id(left), id(right))
+        got = self.combos.get(mk)
+        if got is not None and got[0] is left and got[1] is right:
+            return got[2]
+        try:   # meanings are closed: no name can be captured
+            m = sem.combine(op, left, right, (), self.fcache)
+        except Exception:   # noqa: BLE001 - ill-formed meaning
+            m = _FAILED
+        self.combos[mk] = (left, right, m)
+        return m
 
     def fits(self, counts) -> bool:
         limit = self.limit
@@ -782,6 +802,7 @@ class _Beam:
         if not left or not right:
             return None
         add, limit, constrained, rules = self.add, self.limit, self.constrained, self.rules
+        combination = self.combination
         lcats: dict = {}
         for it in left.values():
             lcats.setdefault(it.cat, []).append(it)
@@ -807,9 +828,8 @@ class _Beam:
                                 for c, k2 in b.counts.items():
                                     counts[c] = counts.get(c, 0) + k2
                             self.made += 1
-                            try:   # meanings are closed: no name can be captured
-                                m = sem.combine(op, a.sem, b.sem, avoid=())
-                            except Exception:   # noqa: BLE001 - ill-formed meaning
+                            m = combination(op, a.sem, b.sem)
+                            if m is _FAILED:
                                 continue
                             add(cat, m, a.score + b.score, Back(rule, (a, b), None, (), 0.0),
                                 counts)
@@ -845,3 +865,4 @@ class _Beam:
 
 
 _SKIP_FEATS = ((SKIP, 1),)
+_FAILED = object()   # a memoised combination whose meaning is ill-formed

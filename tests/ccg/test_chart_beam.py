@@ -1,0 +1,55 @@
+"""The beam chart's memos: each combination of two meanings is made once per chart (skipped
+items share their neighbour's meaning objects), with the same chart as without the memo."""
+from __future__ import annotations
+
+from collections import Counter
+
+from reasoner.ccg import Lexicon, build_chart
+from reasoner.ccg import chart as chart_mod
+from reasoner.ccg import semantics as sem
+from reasoner.ccg.chart import ChartPolicy
+
+from .test_parse import WEIGHTED
+
+SENTENCE = ("knife", "cut", "cucumber", "before", "spoon", "cut", "knife")
+
+
+def _listing(ch) -> list:
+    return [(span, [(str(it.cat), str(it.sem), round(it.score, 9), it.backs[0].rule)
+                    for it in cell.values()])
+            for span, cell in sorted(ch.cells.items())]
+
+
+def test_a_pair_of_meanings_is_combined_once_per_beam_chart(monkeypatch):
+    lex = Lexicon.from_text(WEIGHTED)
+    policy = ChartPolicy(beam=20, skip=True)
+    plain = build_chart(lex, SENTENCE, policy=policy, weights={"SKIP": -0.5})
+
+    calls: Counter = Counter()
+    real = sem.combine
+
+    def counting(op, left, right, avoid=None, cache=None):
+        calls[(op, id(left), id(right))] += 1
+        return real(op, left, right, avoid, cache)
+
+    monkeypatch.setattr(chart_mod.sem, "combine", counting)
+    counted = build_chart(lex, SENTENCE, policy=policy, weights={"SKIP": -0.5})
+    monkeypatch.undo()
+    assert calls and max(calls.values()) == 1     # (without the memo: up to once per skip level)
+    assert _listing(counted) == _listing(plain)
+
+
+def test_the_memo_is_per_chart_and_keeps_ill_formed_combinations_out(monkeypatch):
+    lex = Lexicon.from_text(WEIGHTED)
+    policy = ChartPolicy(beam=20, skip=True)
+    first = build_chart(lex, SENTENCE, policy=policy)
+
+    def failing(op, left, right, avoid=None, cache=None):
+        raise ValueError("ill-formed")
+
+    monkeypatch.setattr(chart_mod.sem, "combine", failing)
+    broken = build_chart(lex, SENTENCE, policy=policy)   # nothing remembered from `first`
+    assert all(it.backs[0].rule in ("lex", "skip") or len(it.backs[0].children) == 1
+               for cell in broken.cells.values() for it in cell.values())
+    assert any(len(it.backs[0].children) == 2 for cell in first.cells.values()
+               for it in cell.values())
