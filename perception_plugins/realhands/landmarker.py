@@ -228,20 +228,38 @@ class PoseLandmarker:
         self._graph.close()
 
 
-def _flush_c_stdio() -> None:
-    """Flush C's stdio buffers (the graph's log lines may sit there until after fd 2 is restored)."""
+@lru_cache(maxsize=1)
+def _libc():
+    """The process's C library (opened once: ``ctypes.CDLL`` per call cost more than the flush), or None."""
     try:
         import ctypes
-        ctypes.CDLL(None).fflush(None)
+        return ctypes.CDLL(None)
     except (OSError, AttributeError):
+        return None
+
+
+def _flush_c_stdio() -> None:
+    """Flush C's stdio buffers (the graph's log lines may sit there until after fd 2 is restored)."""
+    libc = _libc()
+    try:
+        if libc is not None:
+            libc.fflush(None)
+    except AttributeError:
         pass
+
+
+#: how many ``quiet`` blocks are open (an inner one, per graph call inside a detector's whole-image
+#: block, has nothing left to do)
+_QUIET_DEPTH = 0
 
 
 @contextlib.contextmanager
 def quiet():
     """Silence C++ stderr (fd 2) for the duration: MediaPipe's glog/TFLite lines are not ours. The
-    graph's worker threads may log just after a call returns: wrap a whole batch of calls."""
-    if os.environ.get("MIRROR_MEDIAPIPE_LOGS"):
+    graph's worker threads may log just after a call returns: wrap a whole batch of calls. Inside
+    another ``quiet`` block it does nothing (fd 2 is already silenced until the outer one ends)."""
+    global _QUIET_DEPTH
+    if os.environ.get("MIRROR_MEDIAPIPE_LOGS") or _QUIET_DEPTH:
         yield
         return
     try:
@@ -250,11 +268,13 @@ def quiet():
         yield
         return
     devnull = os.open(os.devnull, os.O_WRONLY)
+    _QUIET_DEPTH += 1
     try:
         with contextlib.redirect_stderr(io.StringIO()):
             os.dup2(devnull, 2)
             yield
     finally:
+        _QUIET_DEPTH -= 1
         _flush_c_stdio()
         os.dup2(fd, 2)
         os.close(fd)
