@@ -44,7 +44,10 @@ The exact chart's first pass (:class:`_Categories`) is one policy; the *beam* ch
 :mod:`.online`) is the other: Viterbi items with a linear score from a weight dict, the best
 ``beam`` per span, optional word skipping, a type test on meanings, type-shifting rules and a
 target constraint (see :class:`ChartPolicy`). The beam chart builds every derivation its
-rules allow (no normal form: its items keep only their best derivation anyway).
+rules allow (no normal form: its items keep only their best derivation anyway). Its equal
+meanings share one object per chart, and each combination of two meanings and each unary
+rule's application to a meaning is made once per chart (memoised by identity): skipped items
+carry their neighbour's meanings, so the same pairs recur at every skip level.
 """
 from __future__ import annotations
 
@@ -732,6 +735,12 @@ class _Beam:
         # value holds both terms (their ids stay theirs) and a hit is checked with ``is``.
         self.combos: dict = {}
         self.fcache: dict = {}      # free names of subterms, for substitution (one per chart)
+        # One object per distinct meaning in the chart (meaning -> itself): equal meanings made
+        # by different derivations share it, so the (category, meaning) keys of ``add`` compare
+        # by identity and the memos above and below hit across derivations.
+        self.terms: dict = {}
+        # (id(rule), id(meaning)) -> (rule, meaning, the rule applied or _FAILED), as above.
+        self.unaries: dict = {}
 
     def combination(self, op, left, right):
         """``sem.combine(op, left, right)`` of two closed meanings, memoised for the chart
@@ -744,7 +753,25 @@ class _Beam:
             m = sem.combine(op, left, right, (), self.fcache)
         except Exception:   # noqa: BLE001 - ill-formed meaning
             m = _FAILED
+        else:
+            m = self.terms.setdefault(m, m)
         self.combos[mk] = (left, right, m)
+        return m
+
+    def unary_applied(self, rule, term):
+        """``sem.apply_unary(rule.semantics, term)``, memoised for the chart like
+        :meth:`combination`."""
+        mk = (id(rule), id(term))
+        got = self.unaries.get(mk)
+        if got is not None and got[0] is rule and got[1] is term:
+            return got[2]
+        try:
+            m = sem.apply_unary(rule.semantics, term)
+        except Exception:   # noqa: BLE001 - ill-formed meaning
+            m = _FAILED
+        else:
+            m = self.terms.setdefault(m, m)
+        self.unaries[mk] = (rule, term, m)
         return m
 
     def fits(self, counts) -> bool:
@@ -767,7 +794,7 @@ class _Beam:
 
     def open(self, i, j):
         self.cell, self.span = {}, (i, j)
-        add, w = self.add, self.w
+        add, w, terms = self.add, self.w, self.terms
         if j - i <= self.longest:
             words = self.tokens[i:j]
             for lex in (self.lexicon, self.extra):
@@ -786,7 +813,9 @@ class _Beam:
                     score = 0.0
                     for f in feats:
                         score += w(f, 0.0)
-                    add(e.category, e.semantics, score,
+                    m = e.semantics
+                    m = terms.setdefault(m, m)
+                    add(e.category, m, score,
                         Back("lex", (), e, tuple((f, 1) for f in feats), score), counts)
         if self.skip and j - i > 1:
             skip_w, skip_feats = self.skip_w, _SKIP_FEATS
@@ -840,9 +869,8 @@ class _Beam:
         for rule in self.unary:
             rw = w(("rule", rule.name), 0.0)
             for it in [it for it in cell.values() if it.cat == rule.source]:
-                try:
-                    m = sem.apply_unary(rule.semantics, it.sem)
-                except Exception:   # noqa: BLE001 - ill-formed meaning
+                m = self.unary_applied(rule, it.sem)
+                if m is _FAILED:
                     continue
                 add(rule.target, m, it.score + rw,
                     Back(rule.name, (it,), rule, self.rule_feats[rule], rw), it.counts)

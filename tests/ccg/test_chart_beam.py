@@ -53,3 +53,28 @@ def test_the_memo_is_per_chart_and_keeps_ill_formed_combinations_out(monkeypatch
                for cell in broken.cells.values() for it in cell.values())
     assert any(len(it.backs[0].children) == 2 for cell in first.cells.values()
                for it in cell.values())
+
+
+def test_equal_meanings_share_one_object_and_a_rule_is_applied_once_per_meaning(monkeypatch):
+    lex = Lexicon.from_text(WEIGHTED)      # its unary rule N => NP has no meaning: identity
+    from reasoner.ccg.chart import TYPE_SHIFTS
+    policy = ChartPolicy(beam=20, skip=True, unary=tuple(TYPE_SHIFTS.values()))
+    plain = build_chart(lex, SENTENCE, policy=policy)
+
+    calls: Counter = Counter()
+    real = sem.apply_unary
+
+    def counting(fn, term):
+        calls[(id(fn), id(term))] += 1
+        return real(fn, term)
+
+    monkeypatch.setattr(chart_mod.sem, "apply_unary", counting)
+    ch = build_chart(lex, SENTENCE, policy=policy)
+    monkeypatch.undo()
+    assert calls and max(calls.values()) == 1
+    assert _listing(ch) == _listing(plain)
+    objects: dict = {}
+    for cell in ch.cells.values():
+        for it in cell.values():
+            objects.setdefault(it.sem, set()).add(id(it.sem))
+    assert len(objects) > 1 and all(len(ids) == 1 for ids in objects.values())
