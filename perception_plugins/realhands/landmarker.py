@@ -145,6 +145,9 @@ node { calculator: "TensorsToLandmarksCalculator" input_stream: "TENSORS:world_t
 """.replace("%(size)d", str(CROP_SIZE))
 
 
+_CROP_OUTPUTS = ("presence", "handedness", "landmarks", "world")
+
+
 class CropLandmarker:
     """MediaPipe's 21-keypoint model on one ``CROP_SIZE``-pixel square RGB crop per call (no palm
     detector): returns (presence score, ``RawHand`` in crop pixels) or None when the model gave nothing."""
@@ -155,7 +158,7 @@ class CropLandmarker:
         from mediapipe.python.solution_base import SolutionBase
         with quiet():
             self._graph = SolutionBase(graph_config=_CROP_GRAPH, side_inputs={"model_complexity": complexity},
-                                       outputs=["presence", "handedness", "landmarks", "world"])
+                                       outputs=list(_CROP_OUTPUTS))
             self._graph.process({"image": np.zeros((CROP_SIZE, CROP_SIZE, 3), np.uint8)})
         self.calls = 0
 
@@ -164,15 +167,30 @@ class CropLandmarker:
             raise PerceptionError(f"crop landmarker: need a {CROP_SIZE}×{CROP_SIZE}×3 uint8 RGB crop, "
                                   f"got {crop.shape} {crop.dtype}")
         with quiet():
-            out = self._graph.process({"image": np.ascontiguousarray(crop)})
+            out = self._run(np.ascontiguousarray(crop))
         self.calls += 1
-        if out.presence is None or out.landmarks is None or out.world is None or out.handedness is None:
+        presence, handedness, lms, world = (out.get(name) for name in _CROP_OUTPUTS)
+        if presence is None or lms is None or world is None or handedness is None:
             return None
-        kp = np.array([(p.x * CROP_SIZE, p.y * CROP_SIZE, p.z * CROP_SIZE) for p in out.landmarks.landmark], float)
-        wd = np.array([(p.x, p.y, p.z) for p in out.world.landmark], dtype=float)
-        left = float(out.handedness)                  # the model's P("Left"), in its mirrored convention
+        kp = np.array([(p.x * CROP_SIZE, p.y * CROP_SIZE, p.z * CROP_SIZE) for p in lms.landmark], float)
+        wd = np.array([(p.x, p.y, p.z) for p in world.landmark], dtype=float)
+        left = float(handedness)                      # the model's P("Left"), in its mirrored convention
         side = Hand.RIGHT if left >= 0.5 else Hand.LEFT
-        return float(out.presence), RawHand(kp, wd, side, max(left, 1.0 - left))
+        return float(presence), RawHand(kp, wd, side, max(left, 1.0 - left))
+
+    def _run(self, crop: np.ndarray) -> dict:
+        """One graph run: what ``SolutionBase.process`` does (same timestamps, packets and output
+        conversion) without building a new ``namedtuple`` class per call (~0.3 ms of Python a crop,
+        ~100 crops a photo): {output stream: content} for the streams that produced a packet."""
+        sb = self._graph
+        sb._graph_outputs.clear()
+        sb._simulated_timestamp += 33333
+        kind = sb._input_stream_type_info["image"]
+        sb._graph.add_packet_to_input_stream(stream="image",
+                                             packet=sb._make_packet(kind, crop).at(sb._simulated_timestamp))
+        sb._graph.wait_until_idle()
+        types = sb._output_stream_type_info
+        return {name: sb._get_packet_content(types[name], packet) for name, packet in sb._graph_outputs.items()}
 
     def close(self) -> None:
         self._graph.close()
