@@ -310,6 +310,22 @@ def test_crop_landmarker_needs_its_crop_size():
 
 
 @needs_mediapipe
+def test_crop_landmarker_run_matches_mediapipes_own_process():
+    """``CropLandmarker._run`` stands in for ``SolutionBase.process`` (private fields of the pinned
+    wheel): the same outputs, bit for bit, as the stock call on one graph, and the quiet block nests."""
+    from perception_plugins.realhands import landmarker as lmk
+    lm = lmk.CropLandmarker()
+    crop = np.random.default_rng(3).integers(0, 256, size=(lmk.CROP_SIZE, lmk.CROP_SIZE, 3), dtype=np.uint8)
+    with lmk.quiet():
+        with lmk.quiet():
+            ours = lm._run(crop)
+        stock = lm._graph.process({"image": crop})
+    assert set(ours) == set(lmk._CROP_OUTPUTS)
+    for name in lmk._CROP_OUTPUTS:
+        assert ours[name] == getattr(stock, name), name
+
+
+@needs_mediapipe
 @needs_realdata
 def test_crops_find_a_hand_the_palm_detector_misses():
     """A V sign filling a 1500×2000 photo: MediaPipe's palm detector proposes nothing at any scale or
