@@ -24,6 +24,7 @@ import numpy as np
 from reasoner.errors import PerceptionError
 from reasoner.fileio import read_text
 
+from ..objects.colour_knn import BACKGROUND
 from ..tracking.colour import bin_image, mask_histogram, n_bins
 
 __all__ = [
@@ -174,20 +175,40 @@ def _describe_hist(hist: np.ndarray, mask: np.ndarray) -> str:
     return describe(patch, mask)
 
 
-def grasp_name(image: np.ndarray, omap: np.ndarray, obs, obj: str, models, holding: float = 1.0,
-               calibration: NamingCalibration | None = None) -> tuple[str, float]:
-    """The name of the object a hand grasps, and P(it is right), at the grasp's first frame: the
-    component of ``obj``'s class (in ``omap``) nearest the palm is recognised again from its own
-    pixels; P = the naming calibration of its distance times ``holding`` (the grasp CNN's
-    probability that the hand holds). Below P = ½ the name is ``unknown_g<frame>_<description>``."""
+def grasp_name(views, obj: str, models, holding: float = 1.0,
+               calibration: NamingCalibration | None = None, frame: int | None = None) -> tuple[str, float]:
+    """The name of the object a hand grasps, and P(it is right), from the grasp's first frames:
+    ``views`` holds (image, object map, hand observation) of each, the grasp's own frame first
+    (``frame``, default the first view's, names an abstention).
+    In each, the component of ``obj``'s class (in the map) nearest the palm, with the object
+    pixels of any class joined to it (the per-pixel map splits one object into classes: a
+    hand-covered knife's handle edge is Knife, its pale blade Book; the edge alone, a few
+    pixels, gave a histogram far from every example), is recognised again from its own pixels;
+    the views vote as in ``object_names`` (``name_votes``: majority, median distance, share:
+    the features the calibration was fitted on, over a few views). P = the naming calibration
+    times ``holding`` (the grasp CNN's probability that the hand holds) when the majority is
+    ``obj``, else 0. Below P = ½ the name is ``unknown_g<frame>_<description>``."""
     cal = calibration or naming_calibration()
     names = models.objects.classes
-    comp = _component_near(omap == names.index(obj), obs.centre) if obj in names else None
-    if comp is None:
-        return f"unknown_g{obs.frame}_unseen", 0.0
-    (_, d), = models.objects.recognise(mask_histogram(bin_image(image), comp, n_bins(False))[None])
-    p = float(cal(d)) * holding
-    return (obj, p) if p >= 0.5 else (f"unknown_g{obs.frame}_{describe(image, comp)}", p)
+    regions = []
+    for image, omap, obs in views:
+        frame = obs.frame if frame is None else frame
+        comp = _component_near(omap == names.index(obj), obs.centre) if obj in names else None
+        if comp is not None:
+            regions.append((image, _object_region(omap, comp)))
+    if not regions:
+        return f"unknown_g{frame}_unseen", 0.0
+    nb = n_bins(False)
+    name, d, share = name_votes([mask_histogram(bin_image(im), r, nb) for im, r in regions], models)
+    p = float(cal(d, share)) * holding if name == obj else 0.0
+    return (obj, p) if p >= 0.5 else (f"unknown_g{frame}_{describe(*regions[0])}", p)
+
+
+def _object_region(omap: np.ndarray, comp: np.ndarray) -> np.ndarray:
+    """The 8-connected region of object pixels (any class, not BACKGROUND) that holds ``comp``."""
+    _, lab = cv2.connectedComponents((omap != BACKGROUND).astype(np.uint8), connectivity=8)
+    ids = np.unique(lab[comp])
+    return np.isin(lab, ids[ids > 0]) | comp
 
 
 def _component_near(mask: np.ndarray, point) -> np.ndarray | None:

@@ -251,21 +251,21 @@ class LabStream:
     def _hand_event(self, hand: Hand, e) -> None:
         if e.kind == "Grasp":
             votes: Counter = Counter()
+            views = []
             for t in range(e.frame, min(self.t + 1, e.frame + _VOTE_FRAMES)):
                 o, omap = self.tracks[hand].get(t), self._omap(t)
                 if o is not None and omap is not None:
+                    views.append((self.images[t], omap, o))
                     name, _ = nearest_object(o.centre, omap, self.names, self.reach * o.radius)
                     if name:
                         votes[name] += 1
             if not votes:
                 return       # a grasp with no object in reach: no triplet (documented)
             obj = votes.most_common(1)[0][0]
-            obs, omap = self.tracks[hand].get(e.frame), self._omap(e.frame)
-            if obs is None or omap is None:
+            if self.tracks[hand].get(e.frame) is None:
                 name, p = f"unknown_g{e.frame}_unseen", 0.0
             else:
-                name, p = grasp_name(self.images[e.frame], omap, obs, obj, self.models, self._holding(hand, e.frame),
-                                     self.cal)
+                name, p = grasp_name(views, obj, self.models, self._holding(hand, e.frame), self.cal, e.frame)
             hold = _Hold(hand, obj, name, p, e.frame)
             self.current[hand] = hold
             self.holds.append(hold)

@@ -4,7 +4,9 @@
   synthetic scenes (``perception_plugins.synth``, seeds from 1000, all scene kinds; each frame
   JPEG-compressed, patch scale jittered), labelled with the generator's per-frame grasp type
   mapped to the 6 robot types; only the hand's own skin component is kept in a patch;
-- the colour kNN: kernel-weighted HSV histograms of the scenes' object masks, every 6th frame;
+- the colour kNN: kernel-weighted HSV histograms of the scenes' object masks, every 6th frame
+  (the class models), and, as neighbours only, of their parts beside a hand that touches them
+  (``covered_examples``: a grasped object seen with its handle under the palm);
 - the action classifier: generated trajectories seen in the image plane (x across, z up).
 Evaluation videos use other seeds (the kitchen episode with seeds 0…), so no test frame is
 trained on; they share the renderer, which makes the task easier than real video (said in the
@@ -75,6 +77,38 @@ def scene_training_data(seeds, kinds=TRAIN_KINDS, frames: int = 60, object_every
     return np.stack(patches), labels, np.stack(hists), names
 
 
+def covered_examples(seeds, kinds=TRAIN_KINDS, frames: int = 60, object_every: int = 6, reach: int = 12):
+    """(histograms, names) of objects as a hand touching them leaves them seen: the object's
+    visible pixels within ``reach`` px of a hand's mask (the part the lab reads a grasped object
+    from, beside the palm), where a hand touches the object and that part is 30 px or more and
+    under 80 % of the object; every ``object_every``-th frame, through the same JPEG round trip."""
+    from ..synth import render_scene
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * reach + 1, 2 * reach + 1))
+    hists, names = [], []
+    for seed in seeds:
+        rng = np.random.default_rng(int(seed) + 7919)
+        for kind in kinds:
+            r = render_scene(kind, seed=int(seed), frames=frames)
+            hands = [m for n, m in r.masks.items() if n.endswith("Hand")]
+            for t in range(0, frames, object_every):
+                near = np.zeros(r.frames[t].shape[:2], bool)
+                for m in hands:
+                    if m[t].any():
+                        near |= cv2.dilate(m[t].astype(np.uint8), kernel) > 0
+                if not near.any():
+                    continue
+                image = None
+                for name, masks in sorted(r.masks.items()):
+                    if name.endswith("Hand"):
+                        continue
+                    part = masks[t] & near
+                    if part.sum() >= 30 and part.sum() < 0.8 * masks[t].sum():
+                        image = _codec(r.frames[t], int(rng.integers(70, 96))) if image is None else image
+                        hists.append(mask_histogram(bin_image(image), part, n_bins(False)))
+                        names.append(name)
+    return np.stack(hists) if hists else np.zeros((0, n_bins(False))), names
+
+
 @lru_cache(maxsize=2)
 def default_lab_models(seed: int = 0, n_scene_seeds: int = 3, epochs: int = 8,
                        cache: str | None = None) -> LabModels:
@@ -97,5 +131,26 @@ def default_lab_models(seed: int = 0, n_scene_seeds: int = 3, epochs: int = 8,
             buf = io.BytesIO()
             np.savez(buf, hists=hists, names=np.array(names))
             atomic_write(examples, buf.getvalue())
+    covered = path.with_name(path.name.replace("grasp6-v5", "covered-v1")).with_suffix(".npz") if path else None
+    if covered is not None and covered.exists():
+        with np.load(covered) as data:
+            chists, cnames = data["hists"], [str(n) for n in data["names"]]
+    else:
+        chists, cnames = covered_examples(seeds)
+        if covered is not None:
+            buf = io.BytesIO()
+            np.savez(buf, hists=chists, names=np.array(cnames))
+            atomic_write(covered, buf.getvalue())
     x, y = generated_action_set(LAB_ACTIONS, 40, seed=seed, plane="xz", frames=(20, 91))
-    return LabModels(grasp, fit_colour_knn(hists, names), fit_action_classifier(x, y, seed=seed))
+    return LabModels(grasp, lab_colour_knn(hists, names, chists, cnames), fit_action_classifier(x, y, seed=seed))
+
+
+def lab_colour_knn(hists, names, covered_hists=(), covered_names=()) -> ColourKNN:
+    """The lab's colour kNN: class models (the per-pixel object maps) from the whole objects'
+    examples, nearest neighbours also among their hand-covered parts (``covered_examples``)."""
+    knn = fit_colour_knn(hists, names)
+    if not len(covered_names):
+        return knn
+    both = fit_colour_knn(np.concatenate([np.asarray(hists), np.asarray(covered_hists)]),
+                          list(names) + list(covered_names))
+    return ColourKNN(both.knn, knn.classes, knn.models, knn.max_distance)

@@ -1,10 +1,22 @@
-"""The lab's names on the synthetic kitchen episodes: an ASSEMBLE of a tool with its patient
-under an abstained name is the tool action's contact.
+"""The lab's names on the synthetic kitchen episodes.
 
-(A grasp named from the whole touched object region over its first frames, f13b34f, named two
-more of the ten 120-frame episodes but abstained on the 72-frame episode of
-test_pipelines.test_lab_pipeline_yields_an_ordered_triplet_stream and on one it named before:
-reverted, the case stays open in issue 23's note.)"""
+- An ASSEMBLE of a tool with its patient under an abstained name is the tool action's contact.
+- A grasp is named from the whole object region the hand touches over its first frames
+  (grasp_name), against colour examples that include objects' hand-covered parts
+  (training.covered_examples / lab_colour_knn). Regression (issue 23, 60/60 until e455406): a
+  hand-covered knife's object map was a few Knife pixels (the handle's edge beside the palm) and
+  a pale blade labelled Book; named from the Knife pixels alone (P 0.02-0.12) the lab abstained
+  on 6 of 10 episodes; the whole region alone (f13b34f, reverted) still sat at kNN distance
+  0.38-0.45 from the knife's examples (which include its black handle, covered in a grasp) and
+  abstained on the 72-frame episode of test_pipelines."""
+from types import SimpleNamespace
+
+import numpy as np
+
+from perception_plugins.objects.colour_knn import BACKGROUND, fit_colour_knn
+from perception_plugins.pipelines.confidence import NamingCalibration, grasp_name
+from perception_plugins.pipelines.training import lab_colour_knn
+from perception_plugins.tracking.colour import bin_image, mask_histogram, n_bins
 
 
 def test_a_tool_touching_its_patient_is_the_tool_action_not_an_assemble():
@@ -18,3 +30,90 @@ def test_a_tool_touching_its_patient_is_the_tool_action_not_an_assemble():
     assert not tool_contact({"Cup", "Cucumber"}, "Knife", "Cucumber")              # a named third object
     assert not tool_contact({"unknown_o1_red_round", "unknown_o2_grey_square"}, "Knife", "Cucumber")
     assert not tool_contact({"Cucumber"}, "Knife", "Cucumber")
+
+
+CLASSES = ("Book", "Knife")
+CAL = NamingCalibration(a=6.0, b=-20.0)            # P = 1/2 at distance 0.3, no share term
+
+
+def _knife(offset=0):
+    """A knife on a grey table: a black handle (rows 20-30) and a white blade (rows 30-80)."""
+    img = np.full((100, 60, 3), 120, np.uint8)
+    img[20 + offset:30 + offset, 25:35] = (20, 20, 20)
+    img[30 + offset:80 + offset, 27:33] = (235, 235, 235)
+    knife = np.zeros(img.shape[:2], bool)
+    knife[20 + offset:30 + offset, 25:35] = True
+    knife[30 + offset:80 + offset, 27:33] = True
+    return img, knife
+
+
+def _models():
+    img, knife = _knife()
+    nb = n_bins(False)
+    blade_only = np.zeros_like(knife)
+    blade_only[30:80, 27:33] = True
+    book = np.full((100, 60, 3), 120, np.uint8)
+    book[10:90, 5:55] = (40, 40, 200)
+    book_mask = np.zeros(knife.shape, bool)
+    book_mask[10:90, 5:55] = True
+    hists = [mask_histogram(bin_image(img), knife, nb), mask_histogram(bin_image(book), book_mask, nb)]
+    return SimpleNamespace(objects=fit_colour_knn(hists, ["Knife", "Book"], k=1))
+
+
+def _view(offset=0, frame=21):
+    """The map the lab saw: the hand covers the handle but for 4 px of its edge (Knife), the
+    blade is claimed by Book."""
+    img, knife = _knife(offset)
+    omap = np.full(knife.shape, BACKGROUND, np.int32)
+    omap[30 + offset:80 + offset, 27:33] = CLASSES.index("Book")
+    omap[28 + offset:30 + offset, 29:31] = CLASSES.index("Knife")
+    omap[20 + offset:28 + offset, 25:35] = BACKGROUND           # under the hand (skin)
+    return img, omap, SimpleNamespace(frame=frame, centre=(30.0, 22.0 + offset))
+
+
+def test_a_grasped_object_split_by_the_map_is_named_from_all_its_pixels():
+    models = _models()
+    assert tuple(models.objects.classes) == CLASSES
+    views = [_view(k, 21 + k) for k in range(3)]
+    name, p = grasp_name(views, "Knife", models, calibration=CAL)
+    assert name == "Knife" and p > 0.5
+    # the Knife-class pixels alone are far from the knife's example: the old reading abstained
+    img, omap, _ = views[0]
+    (_, d), = models.objects.recognise(mask_histogram(bin_image(img), omap == CLASSES.index("Knife"), n_bins(False))[None])
+    assert float(CAL(d)) < 0.5
+
+
+def test_holding_and_a_majority_of_another_name_lower_the_belief():
+    models = _models()
+    views = [_view(k, 21 + k) for k in range(3)]
+    name, p = grasp_name(views, "Knife", models, holding=0.4, calibration=CAL)
+    assert name == "unknown_g21_white_long" and p < 0.5       # the description of the first view
+    name, p = grasp_name(views, "Book", models, calibration=CAL)   # the pixels say Knife
+    assert name.startswith("unknown_g21_") and p == 0.0
+
+
+def test_no_component_of_the_class_is_unseen():
+    models = _models()
+    img, omap, obs = _view()
+    omap[omap == CLASSES.index("Knife")] = BACKGROUND
+    assert grasp_name([(img, omap, obs)], "Knife", models, calibration=CAL) == ("unknown_g21_unseen", 0.0)
+    assert grasp_name([], "Knife", models, calibration=CAL, frame=7) == ("unknown_g7_unseen", 0.0)
+
+
+def test_hand_covered_parts_are_neighbours_not_class_models():
+    """A blade-only view (the handle under the hand) is far from the whole knife's example and
+    at distance 0 from a covered example; the class models (the object maps) stay the whole
+    objects' means."""
+    img, knife = _knife()
+    nb = n_bins(False)
+    blade = np.zeros_like(knife)
+    blade[30:80, 27:33] = True
+    whole = _models().objects
+    hists = [mask_histogram(bin_image(img), knife, nb)]
+    covered = lab_colour_knn(hists, ["Knife"], [mask_histogram(bin_image(img), blade, nb)], ["Knife"])
+    q = mask_histogram(bin_image(img), blade, nb)[None]
+    (_, d_whole), = whole.recognise(q)
+    (name, d_cov), = covered.recognise(q)
+    assert name == "Knife" and d_cov < 1e-6 < d_whole
+    assert np.allclose(covered.models[0].hist, fit_colour_knn(hists, ["Knife"]).models[0].hist)
+    assert lab_colour_knn(hists, ["Knife"]).knn.n_samples_fit_ == 1

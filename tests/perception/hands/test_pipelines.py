@@ -9,19 +9,21 @@ from perception_plugins.grasp.patches import grasp_classes, object_classes, rend
 from perception_plugins.hands.trajectory import fit_action_classifier, generated_action_set
 from perception_plugins.objects.colour_knn import fit_colour_knn
 from perception_plugins.pipelines.lab import LabPipeline
-from perception_plugins.pipelines.training import LAB_ACTIONS, LabModels, scene_training_data
+from perception_plugins.pipelines.training import (LAB_ACTIONS, LabModels, covered_examples, lab_colour_knn,
+                                                   scene_training_data)
 from perception_plugins.pipelines.web import WebPipeline, sentence_of_frames
 from perception_plugins.synth import render_kitchen_episode
 
 
 @pytest.fixture(scope="module")
 def models():
-    """Small models: grasp CNN on two training scenes (2 epochs), colour kNN, action SVM."""
+    """Small models: grasp CNN on one training scene, colour kNN (with hand-covered parts), action SVM."""
     patches, labels, hists, names = scene_training_data([1000], kinds=("kitchen",), frames=60)
+    chists, cnames = covered_examples([1000], kinds=("kitchen",), frames=60)
     grasp = train_cnn("grasp6", patches, labels, classes=grasp_classes("robot6"), epochs=10, batch_size=32,
                       lr=0.03, balance=True)
     x, y = generated_action_set(LAB_ACTIONS, 15, seed=0, plane="xz", frames=(20, 91))
-    return LabModels(grasp, fit_colour_knn(hists, names), fit_action_classifier(x, y))
+    return LabModels(grasp, lab_colour_knn(hists, names, chists, cnames), fit_action_classifier(x, y))
 
 
 @pytest.fixture(scope="module")
