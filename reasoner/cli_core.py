@@ -10,6 +10,7 @@ from pathlib import Path
 
 from . import plugins as registry
 from .errors import MirrorError, PluginError, ValidationError
+from .fileio import is_terminal
 from .observations import Plan, json_schemas
 
 
@@ -50,8 +51,8 @@ def cmd_observe(args) -> int:
     is cleared first, so the two do not mix); otherwise only a complete stream is printed."""
     plugin = registry.get_perception(args.plugin)
     options = _options(args.option)
-    stream = args.stream or _is_terminal(sys.stdout)
-    clear = stream and _is_terminal(sys.stderr)
+    stream = args.stream or is_terminal(sys.stdout)
+    clear = stream and is_terminal(sys.stderr)
     lines = []   # held back until the stream is complete (when not streaming)
     count = 0
     try:
@@ -76,13 +77,6 @@ def cmd_observe(args) -> int:
                           f"{type(exc).__name__}: {exc}") from exc
     sys.stdout.write("".join(line + "\n" for line in lines))  # only a complete stream is printed
     return 0
-
-
-def _is_terminal(stream) -> bool:
-    try:
-        return bool(stream.isatty())
-    except (AttributeError, ValueError):
-        return False
 
 
 def cmd_execute(args) -> int:

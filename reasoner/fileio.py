@@ -17,7 +17,7 @@ from pathlib import Path
 
 from .errors import MirrorError, ResourceLimitError
 
-__all__ = ["MAX_TEXT_BYTES", "max_text_bytes", "read_text", "read_bytes", "read_stdin", "regular_file",
+__all__ = ["MAX_TEXT_BYTES", "max_text_bytes", "read_text", "read_bytes", "read_stdin", "is_terminal", "regular_file",
            "atomic_write", "check_writable"]
 
 #: Largest text file read (bytes; 64 MiB). ``MIRROR_MAX_TEXT_BYTES`` in the environment overrides it.
@@ -132,6 +132,14 @@ def read_text(path: str | os.PathLike) -> str:
     beyond); FIFOs and devices (``/dev/zero``) are refused. Standard input: :func:`read_stdin`."""
     path = Path(path)
     return _decode(read_bytes(path), str(path))
+
+
+def is_terminal(stream) -> bool:
+    """Is ``stream`` a terminal (progress lines go there; a pipe or file gets results only)?"""
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError):
+        return False
 
 
 def read_stdin(stream=None, source: str = "<stdin>") -> str:

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from ..errors import MirrorError, PlanningError, ReasoningError
-from ..fileio import read_stdin, read_text
+from ..fileio import is_terminal, read_stdin, read_text
 from ..observations import json_kind
 
 __all__ = ["register", "cmd_deduce", "cmd_plan", "cmd_asp", "read_sequence", "read_init"]
@@ -305,7 +305,7 @@ def cmd_plan(args) -> int:
         result = plan(domain, args.goal, init=init, objects=objects, horizon=args.horizon,
                       time_limit=time_limit, n_plans=args.plans, actions=actions, feasible=feasible,
                       optimal=True if args.optimal else (False if args.fast else None),
-                      progress=_progress_after(2.0))
+                      progress=_progress_after(2.0) if is_terminal(sys.stderr) else None)
     except PlanningError as exc:
         if args.json:
             print(json.dumps({"plan": None, "steps": None, "optimal": False, "reason": exc.message}))

@@ -195,3 +195,25 @@ def test_any_other_free_goal_variable_is_an_error_pointing_to_exists(kitchen, ca
     assert code == 2 and out == "" and "'x1' reads as a variable" in err and len(err.strip().splitlines()) == 1
     # the existential is how "any object" is written, and it still plans over every object
     assert plan(kitchen, "exists x1.divided(x1)", objects=["knife", "cucumber"], actions=["cut"]).steps == 2
+
+
+@pytest.mark.parametrize("terminal", [False, True])
+def test_progress_lines_only_on_a_terminal(capsys, monkeypatch, terminal):
+    """`mirror plan` reports horizons on stderr (after 2 s) only when stderr is a terminal:
+    piped, stderr is the result's one message whatever the machine's speed (under load the
+    search above took past 2 s and its one-line message came after four progress lines)."""
+    import reasoner.axioms.cli as plan_cli
+    from reasoner.axioms import planner
+    seen = []
+    real = planner.plan
+
+    def recorded(*args, progress=None, **kwargs):
+        seen.append(progress)
+        return real(*args, progress=progress, **kwargs)
+
+    monkeypatch.setattr(planner, "plan", recorded)
+    monkeypatch.setattr(plan_cli, "is_terminal", lambda stream: terminal)
+    code, out, err = run(capsys, "plan", "--objects", "knife,cucumber,bowl", "--goal", "contained(cucumber,bowl)")
+    assert code == 1 and out == ""
+    assert callable(seen[0]) if terminal else seen[0] is None
+    assert err.strip().splitlines()[-1].startswith("mirror: no plan of at most 30 steps")
