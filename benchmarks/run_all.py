@@ -5,7 +5,8 @@ our time, the peer's time, the ratio and peak memory.
     python benchmarks/run_all.py [--only NAME ...] [--quick] [--dir FOLDER]
 
 ``--quick`` is passed to the benchmarks that accept it (smaller sizes). The GeoQuery benchmark
-(``geoquery.py``) is run with ``--quick`` when ``../shared/geoquery`` is present. ``--dir`` runs
+(``geoquery.py``) runs when ``../shared/geoquery`` is present: the main learner on the whole
+split (600 training pairs × 3 epochs, test on 280), or 40 pairs with ``--quick``. ``--dir`` runs
 the benchmarks of another folder (the tests use a folder of fake ones).
 
 Each benchmark's output is echoed as it comes and read line by line: a line
@@ -115,7 +116,9 @@ def main(argv: list[str] | None = None) -> int:
             if not data.exists():
                 print(f"\n=== {script.stem}: skipped ({data} not present)")
                 continue
-            cmd += ["--data", str(data), "--quick"]
+            # the full Geo880 split with the main learner (issue 24's figures, issue 26's
+            # training row: ~4-5 min here); --quick: 40 pairs, one epoch
+            cmd += ["--data", str(data)] + (["--quick"] if args.quick else ["--only", "inverse"])
         elif args.quick and accepts_quick(script):
             cmd.append("--quick")
         print(f"\n=== {script.stem} ({' '.join(cmd[2:]) or 'full'})", flush=True)
