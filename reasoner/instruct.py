@@ -358,12 +358,11 @@ def _generalise(lexicon, words: list[str]):
     unknown = [w for w in dict.fromkeys(words) if w not in PRONOUNS and not _entries(lexicon, w)]
     if not unknown or lexicon.generalize != "wordnet":
         return lexicon, False
-    from .ccg.generalize import generalise_word
-    from .wordnet import WordNetError, open_wordnet
-    try:
-        wordnet = open_wordnet()
-    except (WordNetError, OSError):
-        return lexicon, False   # without WordNet an unseen word stays unknown (the error says so)
+    from .ccg.generalize import generalise_word, resource
+    wordnet = resource("wordnet", "the instruction grammar's 'generalize wordnet'",
+                       "an unseen verb stays unknown")
+    if wordnet is None:      # warned once; the unknown word's error says the rest
+        return lexicon, False
     templates = _verb_templates(lexicon)
     made = [g for w in unknown for g in generalise_word(lexicon, w, wordnet, templates=templates)
             if g.source is not None]   # a relative's entry; not the bare template or a noun guess

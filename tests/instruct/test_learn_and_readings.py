@@ -88,6 +88,24 @@ def test_no_generalisation_without_the_directive(mind, learned):
         read_instruction(mind, "dice the onion", grammar=learned.lexicon.with_generalize(None))
 
 
+def test_without_wordnet_one_warning_and_the_verb_stays_unknown(mind, learned, monkeypatch, tmp_path):
+    """The directive naming an unavailable WordNet: one warning (the generalisation's one opener),
+    then the unseen verb is an unknown word as without the directive."""
+    import warnings
+
+    from reasoner.ccg import generalize
+    from reasoner.ccg.generalize import GeneralizationWarning
+    monkeypatch.setenv("MIRROR_WORDNET", str(tmp_path / "no-wordnet"))
+    monkeypatch.setattr(generalize, "_UNAVAILABLE", {})
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for _ in range(2):
+            with pytest.raises(InstructionError, match="unknown word 'dice'"):
+                read_instruction(mind, "dice the onion", grammar=learned.lexicon)
+    said = [w for w in caught if issubclass(w.category, GeneralizationWarning)]
+    assert len(said) == 1 and "needs WordNet, which is not available" in str(said[0].message)
+
+
 def test_ambiguous_place_lists_both_readings_and_takes_the_afforded_one(mind):
     ins = read_instruction(mind, "move the cup to the tray")
     assert ins.readings == 2 and len(ins.alternatives) == 2
