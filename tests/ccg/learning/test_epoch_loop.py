@@ -10,7 +10,9 @@ from reasoner.ccg import Lexicon
 from reasoner.ccg.learner import LearnConfig, run_epochs, train
 from reasoner.ccg.online import RULES, Settings
 from reasoner.errors import ValidationError
-from reasoner.spf import TypeHierarchy, read_examples, read_lexicon
+from reasoner.spf import read_examples, read_lexicon
+
+from .test_one_learner import SEED, TRAIN, H
 
 
 def _trace(n, epochs, **kw):
@@ -54,24 +56,8 @@ def test_sgd_budget_stops_training(seed, small):
     assert len(full.epochs) == 3 and len(cut.epochs) == 1
 
 
-H = TypeHierarchy.parse("(\n(i e)\n(lo e)\n(s lo)\n(c lo)\n(r lo)\n)")
-SEED = """
-what :- S/NP : (lambda $0:e $0)
-is :- NP/NP : (lambda $0:e $0)
-the :- NP/NP : (lambda $0:e $0)
-of :- NP/NP : (lambda $0:e $0)
-ohio :- NP : ohio:s
-iowa :- NP : iowa:s
-"""
-TRAIN = """what is the population of ohio
-(population:<lo,i> ohio:s)
-
-what is the area of iowa
-(area:<lo,i> iowa:s)
-"""
-
-
 def _geo():
+    """The GeoQuery fixture of test_one_learner (one copy of its seed and pairs)."""
     seed = Lexicon(rules=RULES).with_entries(*read_lexicon(SEED, H).items)
     return seed, read_examples(TRAIN, H).items
 
