@@ -37,8 +37,9 @@ from ..errors import CCGParseError, LexiconError, MirrorError
 from ..logic import Lam, Term, Var, free_variables
 from ..logic.unify import solve_argument, solve_function
 from . import semantics as sem
+from .beam import ChartPolicy
 from .category import Functor, parse_category
-from .chart import ChartPolicy, build_chart
+from .chart import build_chart
 from .inverse import canonical, inverse_left, inverse_right
 from .lexicon import LexicalEntry, Lexicon
 from .pccg import derivations
@@ -289,7 +290,7 @@ def inverse_genlex(lexicon, tokens, target: Term, weights: dict, *, max_words: i
     target, recursively (``depth`` splits), keeping spans of ≤ ``max_words`` tokens; at most
     ``max_nodes`` (span, category, meaning) goals are expanded (a bound on the search).
     ``typed``, ``unary``, ``rules``: for the known items' beam chart (see
-    :class:`.chart.ChartPolicy`)."""
+    :class:`.beam.ChartPolicy`)."""
     tokens = tuple(tokens)
     known = _known(lexicon, tokens, target, weights, beam, typed, unary, rules)
     out: dict[LexicalEntry, None] = {}

@@ -44,7 +44,8 @@ from ..logic import FunctionType, constant_counts, free_variables
 from ..spf.logical_form import WellTyped, check_types, lf_key
 from ..spf.templates import templates as geo_templates
 from ..spf.types import TypeHierarchy, decode_constant
-from .chart import SKIP, TYPE_SHIFTS, ChartPolicy, build_chart
+from .beam import SKIP, TYPE_SHIFTS, ChartPolicy
+from .chart import build_chart
 from .cooccurrence import association
 from .factored import FactoredLexicon, Lexeme, Template, factor
 from .generalize import borrowed
@@ -73,7 +74,7 @@ RULES = (">", "<", ">B", "<B")
 
 def parse(lexicon, tokens, weights: dict, *, beam: int = 40, skip: bool = True, target=None,
           extra=None, typed=None, unary=()) -> list:
-    """The full-span items of a beam chart (:class:`.chart.ChartPolicy`) of ``tokens``, best
+    """The full-span items of a beam chart (:class:`.beam.ChartPolicy`) of ``tokens``, best
     first."""
     tokens = tuple(tokens)
     chart = build_chart(lexicon, tokens, rules=RULES, weights=weights, extra=extra,
@@ -128,7 +129,7 @@ class Settings:
     wordnet_cost: float = 1.0        # relatives' entries (generalize.Borrower), at this cost
     typed: bool = True               # test parses keep only well-typed items in each span
     typed_learning: bool = False     # … and so do the learner's parses
-    unary: str = "pp tr"             # type-shifting rules (chart.TYPE_SHIFTS names: "pp vp tr")
+    unary: str = "pp tr"             # type-shifting rules (beam.TYPE_SHIFTS names: "pp vp tr")
     unary_weight: float = 0.0        # their initial weight (then learned)
 
 
@@ -208,7 +209,7 @@ def _features(item, s: Settings):
 
 
 def unary_rules(s: Settings) -> tuple:
-    """The type-shifting rules ``s.unary`` names (:data:`.chart.TYPE_SHIFTS`)."""
+    """The type-shifting rules ``s.unary`` names (:data:`.beam.TYPE_SHIFTS`)."""
     unknown = [n for n in s.unary.split() if n not in TYPE_SHIFTS]
     if unknown:
         raise ValueError(f"unknown unary rule(s) {unknown} (known: {sorted(TYPE_SHIFTS)})")

@@ -3,7 +3,7 @@
 the type hierarchy, GeoQuery's GENLEX templates (:mod:`.templates`) and the benchmark's error
 kinds. Parsing and learning are the one CCG stack's: lexicons are ``reasoner.ccg.Lexicon``
 values of ``LexicalEntry``, examples ``reasoner.ccg.training.Example``, the chart
-``reasoner.ccg.chart.build_chart`` with a beam ``ChartPolicy``, the learner
+``reasoner.ccg.chart.build_chart`` with a beam ``reasoner.ccg.beam.ChartPolicy``, the learner
 ``reasoner.ccg.learner.train`` with ``update="perceptron"`` (:mod:`reasoner.ccg.online`)."""
 from __future__ import annotations
 

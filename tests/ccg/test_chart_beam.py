@@ -7,7 +7,7 @@ from collections import Counter
 from reasoner.ccg import Lexicon, build_chart
 from reasoner.ccg import chart as chart_mod
 from reasoner.ccg import semantics as sem
-from reasoner.ccg.chart import ChartPolicy
+from reasoner.ccg.beam import ChartPolicy
 
 from .test_parse import WEIGHTED
 
@@ -57,7 +57,7 @@ def test_the_memo_is_per_chart_and_keeps_ill_formed_combinations_out(monkeypatch
 
 def test_equal_meanings_share_one_object_and_a_rule_is_applied_once_per_meaning(monkeypatch):
     lex = Lexicon.from_text(WEIGHTED)      # its unary rule N => NP has no meaning: identity
-    from reasoner.ccg.chart import TYPE_SHIFTS
+    from reasoner.ccg.beam import TYPE_SHIFTS
     policy = ChartPolicy(beam=20, skip=True, unary=tuple(TYPE_SHIFTS.values()))
     plain = build_chart(lex, SENTENCE, policy=policy)
 

@@ -1,7 +1,7 @@
 """The factored lexicon (lexemes × templates) and the IBM Model 1 association, on inline data."""
+from reasoner.ccg.beam import SKIP
 from reasoner.ccg.category import parse_category
 from reasoner.spf import TypeHierarchy, read_examples, read_logical_form, same_meaning
-from reasoner.ccg.chart import SKIP
 from reasoner.ccg.cooccurrence import association, ibm_model1
 from reasoner.ccg.factored import (FactoredLexicon, Lexeme, factor, instantiate, shape,
                                    slot_constants)

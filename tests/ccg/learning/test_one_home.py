@@ -11,7 +11,7 @@ from reasoner.ccg import factored as factored_module
 from reasoner.ccg import genlex, online
 from reasoner.ccg import lexicon as lexicon_module
 from reasoner.ccg.category import parse_category
-from reasoner.ccg.chart import SKIP
+from reasoner.ccg.beam import SKIP
 from reasoner.ccg.factored import FactoredLexicon, as_factored
 from reasoner.ccg.generalize import GeneralizationWarning, borrowed
 from reasoner.ccg.lexicon import LexicalEntry, Lexicon

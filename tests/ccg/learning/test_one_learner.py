@@ -6,8 +6,9 @@ import pickle
 import pytest
 
 from reasoner.ccg import Lexicon, learn, parse
+from reasoner.ccg.beam import SKIP, ChartPolicy
 from reasoner.ccg.category import parse_category
-from reasoner.ccg.chart import SKIP, ChartPolicy, build_chart
+from reasoner.ccg.chart import build_chart
 from reasoner.ccg.learner import LearnConfig, train
 from reasoner.ccg.lexicon import LexicalEntry
 from reasoner.ccg.online import RULES, Model, Settings, predict

@@ -2,8 +2,8 @@
 for these tests (not GeoQuery), read by the GeoQuery adapter (reasoner.spf)."""
 import pytest
 
+from reasoner.ccg.beam import SKIP, TYPE_SHIFTS
 from reasoner.ccg.category import parse_category
-from reasoner.ccg.chart import SKIP, TYPE_SHIFTS
 from reasoner.ccg.genlex import inverse_genlex, template_genlex
 from reasoner.ccg.lexicon import LexicalEntry
 from reasoner.ccg.online import Settings, evaluate, parse, predict, train

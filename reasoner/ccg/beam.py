@@ -1,0 +1,304 @@
+"""The beam chart: the on-line learner's fill policy for :func:`.chart.build_chart`.
+
+Viterbi items with a linear score from a weight dict, the best ``beam`` per span, optional
+word skipping, a type test on meanings, type-shifting rules and a target constraint (see
+:class:`ChartPolicy`), filled by the chart's one CKY loop (:func:`.chart._fill`). The beam chart
+builds every derivation its rules allow (no normal form: its items keep only their best
+derivation anyway). Its equal meanings share one object per chart, and each combination of two
+meanings and each unary rule's application to a meaning is made once per chart (memoised by
+identity): skipped items carry their neighbour's meanings, so the same pairs recur at every
+skip level.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from . import semantics as sem
+from .chart import Back, Chart, Item, _fill
+from .combinators import combine_all
+from .lexicon import UnaryRule
+
+__all__ = ["ChartPolicy", "BeamItem", "SKIP", "TYPE_SHIFTS", "best_features", "best_entries"]
+
+#: The feature of a skipped token (its weight is the cost of skipping; -1 when unset).
+SKIP = "SKIP"
+
+
+@dataclass(frozen=True)
+class ChartPolicy:
+    """How :func:`build_chart` fills a chart. ``beam`` None: the exact packed chart (every
+    derivation; inside–outside in :mod:`.pccg`; the other fields are not used: it has the
+    lexicon's unary rules and type raising, and never skips). With ``beam``: each span keeps the ``beam``
+    best items by linear score (items merged by category and meaning, keeping the best
+    derivation: Viterbi on a packed chart), and
+
+    * ``skip``: a token may be skipped, at the weight of the feature :data:`SKIP`;
+    * ``typed``: meaning → bool; a span keeps the ``beam`` best items whose meanings pass it
+      (ill-typed items do not take the places of well-typed ones);
+    * ``unary``: type-shifting rules (:class:`UnaryRule`, e.g. :data:`TYPE_SHIFTS`) applied to
+      each span's items before the cut, after them the lexicon's own unary rules (``N => NP``),
+      each use counting the feature ``('rule', name)`` (a rule's source must equal the item's
+      category; each rule is applied once, in order);
+    * ``target``: an item survives only when every constant occurs in it no more often than in
+      the target (the learner's constrained parse);
+    * ``max_items``: a span stops combining once this many combinations were made in all.
+    """
+    beam: int | None = None
+    skip: bool = True
+    typed: object = None
+    unary: tuple = ()
+    target: object = None
+    max_items: int = 60_000
+
+
+class BeamItem(Item):
+    """An item of a beam chart: its best derivation only (``backs[0]``) and its score."""
+    __slots__ = ("score", "counts")
+
+    def __init__(self, cat, term, start, end, back: Back, score: float, counts):
+        self.cat, self.sem, self.key = cat, term, (cat, term)
+        self.start, self.end, self.index, self.info = start, end, -1, None
+        self.backs = [back]
+        self.score, self.counts = score, counts
+
+    def features(self):
+        return best_features(self)
+
+    def entries(self):
+        return best_entries(self)
+
+
+def _best_backs(item: Item):
+    """The backs of an item's best derivation (``backs[0]`` at every node), top down."""
+    stack = [item]
+    while stack:
+        b = stack.pop().backs[0]
+        yield b
+        stack.extend(b.children)
+
+
+def best_features(item: Item):
+    """Feature counts (entries and their factors, ``SKIP``, ``('rule', name)``) of a beam
+    item's derivation."""
+    from collections import Counter
+    out: Counter = Counter()
+    for b in _best_backs(item):
+        for f, k in b.features:
+            out[f] += k
+    return out
+
+
+def best_entries(item: Item) -> list:
+    """The lexical entries of a beam item's derivation (each once)."""
+    return list(dict.fromkeys(b.entry for b in _best_backs(item) if b.rule == "lex"))
+
+
+def _type_shifts() -> dict:
+    from ..logic import And, App, Lam, Var
+    from .category import parse_category
+    g, f, x, a = Var("ug"), Var("uf"), Var("ux"), Var("ua")
+    modifier = Lam(g, Lam(f, Lam(x, And(App(f, x), App(g, x)))))
+    raise_ = Lam(a, Lam(g, App(g, a)))
+    return {"pp": UnaryRule(parse_category("PP"), parse_category("N\\N"), modifier),
+            "vp": UnaryRule(parse_category("S\\NP"), parse_category("N\\N"), modifier),
+            "tr": UnaryRule(parse_category("NP"), parse_category("S/(S\\NP)"), raise_)}
+
+
+#: Type-shifting rules for a beam chart (``ChartPolicy.unary``), by name: a prepositional
+#: phrase or a verb phrase modifies a noun ("states [that border texas]", "rivers [in texas]",
+#: "states [bordering texas]"): PP or S\NP : g  ⇒  N\N : λf.λx.f(x) ∧ g(x); and forward type
+#: raising, so that a subject composes with a transitive verb ("states [that [alabama
+#: borders]]"): NP : a  ⇒  S/(S\NP) : λg.g(a).
+TYPE_SHIFTS = _type_shifts()
+
+
+class _Beam:
+    """The beam chart's fill policy (see :class:`ChartPolicy`); ``chart.cell(0, n)`` lists the
+    full-span items, best first."""
+
+    def __init__(self, lexicon, tokens: tuple, policy: ChartPolicy, weights, extra, rules):
+        from collections import Counter
+
+        from ..logic import constant_counts
+        self.constant_counts = constant_counts
+        self.lexicon, self.extra, self.tokens, self.rules = lexicon, extra, tokens, rules
+        target = policy.target
+        self.limit = Counter() if target is None else constant_counts(target)
+        self.w = w = weights.get
+        self.skip_w = w(SKIP, -1.0)
+        self.beam, self.typed, self.skip, self.max_items = (policy.beam, policy.typed, policy.skip,
+                                                            policy.max_items)
+        self.unary = tuple(policy.unary) + tuple(getattr(lexicon, "unary", ()))   # the lexicon's too
+        self.cells: dict[tuple[int, int], dict] = {}
+        self.made = 0
+        self.constrained = target is not None
+        self.lex_counts: dict = {}
+        self.rule_feats = {u: ((("rule", u.name), 1),) for u in self.unary}
+        self.longest = max(lexicon.longest, extra.longest if extra is not None else 1)
+        self.cell: dict = {}
+        self.span = (0, 0)
+        # Skipped items copy their neighbour's meaning objects, so the same pair of meanings
+        # is combined again at every skip level: each combination is made once per chart.
+        # (op, id(left meaning), id(right meaning)) -> (left, right, meaning or _FAILED); the
+        # value holds both terms (their ids stay theirs) and a hit is checked with ``is``.
+        self.combos: dict = {}
+        self.fcache: dict = {}      # free names of subterms, for substitution (one per chart)
+        # One object per distinct meaning in the chart (meaning -> itself): equal meanings made
+        # by different derivations share it, so the (category, meaning) keys of ``add`` compare
+        # by identity and the memos above and below hit across derivations.
+        self.terms: dict = {}
+        # (id(rule), id(meaning)) -> (rule, meaning, the rule applied or _FAILED), as above.
+        self.unaries: dict = {}
+
+    def combination(self, op, left, right):
+        """``sem.combine(op, left, right)`` of two closed meanings, memoised for the chart
+        by identity; ``_FAILED`` when the meaning is ill-formed."""
+        mk = (op, id(left), id(right))
+        got = self.combos.get(mk)
+        if got is not None and got[0] is left and got[1] is right:
+            return got[2]
+        try:   # meanings are closed: no name can be captured
+            m = sem.combine(op, left, right, (), self.fcache)
+        except Exception:   # noqa: BLE001 - ill-formed meaning
+            m = _FAILED
+        else:
+            m = self.terms.setdefault(m, m)
+        self.combos[mk] = (left, right, m)
+        return m
+
+    def unary_applied(self, rule, term):
+        """``sem.apply_unary(rule.semantics, term)``, memoised for the chart like
+        :meth:`combination`."""
+        mk = (id(rule), id(term))
+        got = self.unaries.get(mk)
+        if got is not None and got[0] is rule and got[1] is term:
+            return got[2]
+        try:
+            m = sem.apply_unary(rule.semantics, term)
+        except Exception:   # noqa: BLE001 - ill-formed meaning
+            m = _FAILED
+        else:
+            m = self.terms.setdefault(m, m)
+        self.unaries[mk] = (rule, term, m)
+        return m
+
+    def fits(self, counts) -> bool:
+        limit = self.limit
+        for c, k in counts.items():
+            if limit.get(c, 0) < k:
+                return False
+        return True
+
+    def add(self, cat, meaning, score, back, counts=None):
+        key = (cat, meaning)   # structural (hash-consed names make most merges)
+        old = self.cell.get(key)
+        if old is None or score > old.score:
+            self.cell[key] = BeamItem(cat, meaning, self.span[0], self.span[1], back, score, counts)
+
+    def combine(self, i, j):
+        for k in range(i + 1, j):
+            if self.pair(i, k, j) is False:    # (past max_items: stop the span's splits)
+                break
+
+    def open(self, i, j):
+        self.cell, self.span = {}, (i, j)
+        add, w, terms = self.add, self.w, self.terms
+        if j - i <= self.longest:
+            words = self.tokens[i:j]
+            for lex in (self.lexicon, self.extra):
+                if lex is None:
+                    continue
+                for e in lex.phrase(words):
+                    counts = None
+                    if self.constrained:
+                        counts = self.lex_counts.get(e.semantics)
+                        if counts is None:
+                            counts = self.lex_counts[e.semantics] = dict(
+                                self.constant_counts(e.semantics))
+                        if not self.fits(counts):
+                            continue
+                    feats = e.feats
+                    score = 0.0
+                    for f in feats:
+                        score += w(f, 0.0)
+                    m = e.semantics
+                    m = terms.setdefault(m, m)
+                    add(e.category, m, score,
+                        Back("lex", (), e, tuple((f, 1) for f in feats), score), counts)
+        if self.skip and j - i > 1:
+            skip_w, skip_feats = self.skip_w, _SKIP_FEATS
+            for it in self.cells[(i + 1, j)].values():
+                add(it.cat, it.sem, it.score + skip_w, Back("skip", (it,), None, skip_feats, skip_w),
+                    it.counts)
+            for it in self.cells[(i, j - 1)].values():
+                add(it.cat, it.sem, it.score + skip_w, Back("skip", (it,), None, skip_feats, skip_w),
+                    it.counts)
+
+    def pair(self, i, k, j):
+        left, right = self.cells[(i, k)], self.cells[(k, j)]
+        if not left or not right:
+            return None
+        add, limit, constrained, rules = self.add, self.limit, self.constrained, self.rules
+        combination = self.combination
+        lcats: dict = {}
+        for it in left.values():
+            lcats.setdefault(it.cat, []).append(it)
+        rcats: dict = {}
+        for it in right.values():
+            rcats.setdefault(it.cat, []).append(it)
+        for lc, litems in lcats.items():
+            for rc, ritems in rcats.items():
+                for rule, cat, op in combine_all(rules, lc, rc):
+                    for a in litems:
+                        for b in ritems:
+                            counts = None
+                            if constrained:   # upper bound: the sum of the parts
+                                ac = a.counts
+                                bad = False
+                                for c, k2 in b.counts.items():
+                                    if limit.get(c, 0) < k2 + ac.get(c, 0):
+                                        bad = True
+                                        break
+                                if bad:
+                                    continue
+                                counts = dict(ac)
+                                for c, k2 in b.counts.items():
+                                    counts[c] = counts.get(c, 0) + k2
+                            self.made += 1
+                            m = combination(op, a.sem, b.sem)
+                            if m is _FAILED:
+                                continue
+                            add(cat, m, a.score + b.score, Back(rule, (a, b), None, (), 0.0),
+                                counts)
+        return self.made <= self.max_items
+
+    def close(self, i, j):
+        cell, add, w = self.cell, self.add, self.w
+        for rule in self.unary:
+            rw = w(("rule", rule.name), 0.0)
+            for it in [it for it in cell.values() if it.cat == rule.source]:
+                m = self.unary_applied(rule, it.sem)
+                if m is _FAILED:
+                    continue
+                add(rule.target, m, it.score + rw,
+                    Back(rule.name, (it,), rule, self.rule_feats[rule], rw), it.counts)
+        items = sorted(cell.values(), key=lambda it: -it.score)
+        beam, typed = self.beam, self.typed
+        if typed is None:
+            kept = items[:beam]
+        else:
+            kept = []
+            for it in items:
+                if typed(it.sem):
+                    kept.append(it)
+                    if len(kept) == beam:
+                        break
+        self.cells[(i, j)] = {it.key: it for it in kept}
+
+    def run(self) -> Chart:
+        _fill(len(self.tokens), self)
+        return Chart(self.tokens, self.lexicon, tuple(self.rules), self.cells, [])
+
+
+_SKIP_FEATS = ((SKIP, 1),)
+_FAILED = object()   # a memoised combination whose meaning is ill-formed
