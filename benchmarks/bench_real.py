@@ -3,7 +3,8 @@
     python benchmarks/bench_real.py [--data ../shared/realdata] [--quick] [--section photos ...]
 
 Section ``photos`` (real photographs of ``images/`` in MANIFEST.tsv, and of ``../realdata_extra``
-beside it when present) and section ``frames`` (still
+beside it when present, labelled in the project's ``benchmarks/realdata_extra.tsv``: that file's
+header says how to rebuild the folder from the source repositories) and section ``frames`` (still
 frames of the real clips of ``videos/``, labelled by us in ``bench_real_frames.tsv`` the way
 MANIFEST.tsv labels photographs), per source: hands found /
 labelled (precision, recall; count match, see ``perception_plugins.realhands.evaluate``), holding
@@ -41,8 +42,10 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
 DEFAULT_DATA = HERE.parent.parent / "shared" / "realdata"
-#: further labelled real photographs, beside the data folder (same MANIFEST.tsv columns; never committed)
+#: further labelled real photographs: the images beside the data folder (never committed), their labels
+#: in the project (MANIFEST.tsv's columns plus commit and sha256; its header says how to rebuild the folder)
 EXTRA_NAME = "realdata_extra"
+EXTRA_LABELS = HERE / "realdata_extra.tsv"
 
 
 def _pct(a: int, b: int) -> str:
@@ -114,11 +117,16 @@ def _photo_items(data: Path):
     items = [(label, lambda label=label: read_image(data / label.file)) for label in read_manifest(data)]
     what = f"{len(items)} labelled photographs from {data}"
     extra = data.parent / EXTRA_NAME
-    if (extra / "MANIFEST.tsv").is_file():
+    labels = read_manifest(extra, EXTRA_LABELS)
+    present = [label for label in labels if (extra / label.file).is_file()]
+    if present:
         more = [(replace(label, source=f"{label.source} [extra]"), lambda label=label: read_image(extra / label.file))
-                for label in read_manifest(extra)]
+                for label in present]
         items += more
         what += f" and {len(more)} from {extra}"
+    if len(present) < len(labels):
+        what += (f" ({len(labels) - len(present)} of the {len(labels)} extra photographs missing: see "
+                 f"{EXTRA_LABELS.name}'s header to rebuild {extra})")
     return items, what
 
 

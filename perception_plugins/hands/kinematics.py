@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import math
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
-import torch
+if TYPE_CHECKING:                       # torch is imported where the chain is built or run
+    import torch
 
 DIGITS = ("thumb", "index", "middle", "ring", "pinky")
 # Buchholz et al. (1992), segment length / hand length.
@@ -92,6 +94,7 @@ def hand_urdf(hand_length: float = 1.0) -> str:
 def hand_chain():
     """The pytorch-kinematics chain of the unit-length hand (float64, CPU)."""
     import pytorch_kinematics as pk
+    import torch
     chain = pk.build_chain_from_urdf(hand_urdf(1.0).encode()).to(dtype=torch.float64)
     names = tuple(chain.get_joint_parameter_names())
     if set(names) != set(JOINTS):
@@ -102,6 +105,7 @@ def hand_chain():
 def landmarks(joint_angles: torch.Tensor) -> torch.Tensor:
     """Forward kinematics: (B, 20) joint angles in ``JOINTS`` order → (B, 21, 3) landmarks of a
     unit-length hand in the hand frame."""
+    import torch
     chain, names = hand_chain()
     th = torch.as_tensor(joint_angles, dtype=torch.float64)
     if th.ndim != 2 or th.shape[1] != len(JOINTS):

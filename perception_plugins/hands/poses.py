@@ -16,7 +16,6 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
-import torch
 
 from reasoner.observations import ImageGrasp, RobotGrasp, SkeletonGrasp
 
@@ -100,6 +99,7 @@ def generate_poses(taxonomy: dict, n_per_class: int, *, seed: int = 0, dims: int
         names += [options[i] for i in picks]
         labels += [grasp] * n_per_class
     angles = sample_angles(names, rng, noise.joint_noise_deg)
+    import torch
     unit = landmarks(torch.from_numpy(angles)).numpy()
     return place(unit, rng, noise, dims), labels
 
@@ -137,6 +137,7 @@ def generate_sequence(segments, *, transition: int = 8, seed: int = 0, dims: int
             elif grasp != rest and nxt == rest:
                 events.append((mid, "Ungrasp"))
     angles = np.stack(frames) + rng.normal(scale=math.radians(2.0), size=(len(frames), len(JOINTS)))
+    import torch
     unit = landmarks(torch.from_numpy(angles)).numpy()
     n = len(frames)
     axis = rng.normal(size=3)

@@ -11,18 +11,20 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
-from sklearn.cluster import KMeans
-from sklearn.decomposition import PCA
-from sklearn.naive_bayes import GaussianNB
-from sklearn.preprocessing import StandardScaler
 
 from reasoner.errors import PerceptionError
 from reasoner.observations import SkeletonGrasp
 
 from .kinematics import LANDMARK_NAMES
+
+if TYPE_CHECKING:                       # scikit-learn and SciPy are imported where a model is fitted
+    from sklearn.cluster import KMeans
+    from sklearn.decomposition import PCA
+    from sklearn.naive_bayes import GaussianNB
+    from sklearn.preprocessing import StandardScaler
 
 N_LANDMARKS = len(LANDMARK_NAMES)
 _L = {name: i for i, name in enumerate(LANDMARK_NAMES)}
@@ -105,6 +107,11 @@ class SkeletonGraspModel:
 def fit_skeleton_classifier(keypoints, labels, *, n_components: int = 4, seed: int = 0) -> SkeletonGraspModel:
     """PCA on arch features, k-means (k=4) discovery, clusters named by one-to-one matching with the
     given labels (Hungarian on the contingency table), naive Bayes on the cluster assignments."""
+    from scipy.optimize import linear_sum_assignment
+    from sklearn.cluster import KMeans
+    from sklearn.decomposition import PCA
+    from sklearn.naive_bayes import GaussianNB
+    from sklearn.preprocessing import StandardScaler
     feats = arch_features(keypoints)
     ok = np.isfinite(feats).all(axis=1)
     if ok.sum() < 8:

@@ -53,14 +53,21 @@ def _grasp_class(kind: str, holding: bool | None) -> str | None:
     return None
 
 
-def read_manifest(root) -> tuple[PhotoLabel, ...]:
-    """The labelled photographs (``images/…``) of a realdata folder, sorted by file."""
-    path = Path(root) / "MANIFEST.tsv"
+def read_manifest(root, manifest=None) -> tuple[PhotoLabel, ...]:
+    """The labelled photographs (``images/…``) of a realdata folder, sorted by file: its
+    ``MANIFEST.tsv``, or ``manifest`` (a label file kept elsewhere, e.g. the project's
+    ``benchmarks/realdata_extra.tsv``, whose files lie under ``root``). Lines starting with ``#``
+    are comments."""
+    path = Path(manifest) if manifest is not None else Path(root) / "MANIFEST.tsv"
     if not path.is_file():
-        raise PerceptionError("no MANIFEST.tsv in the real-data folder", source=str(root))
+        raise PerceptionError("no such label file" if manifest is not None else
+                              "no MANIFEST.tsv in the real-data folder", source=str(path if manifest else root))
     out = []
     with path.open(encoding="utf-8", newline="") as f:
-        for i, row in enumerate(csv.DictReader(f, delimiter="\t"), start=2):
+        lines = [(n, line) for n, line in enumerate(f, start=1) if not line.startswith("#")]
+        numbers = [n for n, _ in lines]
+        for k, row in enumerate(csv.DictReader((line for _, line in lines), delimiter="\t"), start=1):
+            i = numbers[min(k, len(numbers) - 1)]                         # the row's line in the file
             if not row.get("file", "").startswith("images/"):
                 continue
             try:

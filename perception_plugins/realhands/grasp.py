@@ -28,28 +28,28 @@ classifier does tell apart is a fist or thumbs-up (not holding) from a hand arou
 """
 from __future__ import annotations
 
+import hashlib
+import io
 import json
+import os
+import warnings
+import zipfile
 from dataclasses import dataclass
 from functools import lru_cache
+from importlib import metadata
 from pathlib import Path
 
 import numpy as np
-import torch
-from sklearn.naive_bayes import GaussianNB
-from sklearn.preprocessing import StandardScaler
 
+from reasoner.errors import MirrorError
+from reasoner.fileio import atomic_write, read_bytes
 from reasoner.observations import Belief, GraspClass, RobotGrasp, grasp_class
 
-from ..hands.kinematics import DIGITS, LANDMARK_NAMES, landmarks
-from ..hands.poses import (
-    ROBOT_POSTURES,
-    PoseNoise,
-    generate_poses,
-    place,
-)
+from ..hands.kinematics import DIGITS, LANDMARK_NAMES
 from ..hands.skeleton import arch_features, check_keypoints
 
-__all__ = ["GraspEstimate", "KeypointGraspModel", "closure_features", "default_grasp_model", "grasp_features"]
+__all__ = ["GraspEstimate", "KeypointGraspModel", "cache_dir", "closure_features", "default_grasp_model",
+           "grasp_features", "grasp_model", "training_key"]
 
 _L = {n: i for i, n in enumerate(LANDMARK_NAMES)}
 _TIPS = ("index_tip", "middle_tip", "ring_tip", "pinky_tip")
@@ -80,8 +80,13 @@ def gesture_postures() -> dict[str, np.ndarray]:
             for name, digits in raw.items() if not name.startswith("_")}
 
 
-def _gesture_poses(n: int, seed: int, noise: PoseNoise) -> np.ndarray:
-    """n generated gesture poses (3-D), drawn uniformly among ``gestures.json``."""
+def _gesture_poses(n: int, seed: int, noise) -> np.ndarray:
+    """n generated gesture poses (3-D), drawn uniformly among ``gestures.json`` (``noise``: a
+    ``hands.poses.PoseNoise``)."""
+    import torch
+
+    from ..hands.kinematics import landmarks
+    from ..hands.poses import place
     rng = np.random.default_rng(seed)
     table = gesture_postures()
     names = sorted(table)
@@ -107,8 +112,34 @@ class GraspEstimate:
 
 @dataclass(frozen=True, eq=False)
 class KeypointGraspModel:
-    scaler: StandardScaler
-    bayes: GaussianNB
+    """Scaler → Gaussian naive Bayes as plain arrays (scikit-learn's ``StandardScaler`` and
+    ``GaussianNB`` fitted, then read out), so that a cached model predicts without importing
+    scikit-learn: ``mean``/``scale`` (F,), per class ``theta``/``var`` (C, F) and ``log_prior`` (C,),
+    ``classes`` the C codes."""
+    mean: np.ndarray
+    scale: np.ndarray
+    theta: np.ndarray
+    var: np.ndarray
+    log_prior: np.ndarray
+    classes: tuple[str, ...]
+
+    @classmethod
+    def fit(cls, x: np.ndarray, y: np.ndarray) -> KeypointGraspModel:
+        from sklearn.naive_bayes import GaussianNB
+        from sklearn.preprocessing import StandardScaler
+        scaler = StandardScaler().fit(x)
+        bayes = GaussianNB().fit(scaler.transform(x), y)
+        return cls(scaler.mean_.copy(), scaler.scale_.copy(), bayes.theta_.copy(), bayes.var_.copy(),
+                   np.log(bayes.class_prior_), tuple(str(c) for c in bayes.classes_))
+
+    def _proba(self, f: np.ndarray) -> np.ndarray:
+        """GaussianNB.predict_proba on the scaled rows (the same sums, in numpy)."""
+        z = (f - self.mean) / self.scale
+        jll = (self.log_prior - 0.5 * np.log(2.0 * np.pi * self.var).sum(axis=1))[None, :] \
+            - 0.5 * (((z[:, None, :] - self.theta[None]) ** 2) / self.var[None]).sum(axis=2)
+        top = jll.max(axis=1, keepdims=True)
+        log_norm = top + np.log(np.exp(jll - top).sum(axis=1, keepdims=True))
+        return np.exp(jll - log_norm)
 
     def predict_proba(self, keypoints) -> np.ndarray:
         """(T, 6) beliefs over ``CODES`` (NaN rows where the keypoints are unusable)."""
@@ -116,9 +147,8 @@ class KeypointGraspModel:
         ok = np.isfinite(f).all(axis=1)
         out = np.full((len(f), len(CODES)), np.nan)
         if ok.any():
-            p = self.bayes.predict_proba(self.scaler.transform(f[ok]))
-            order = [list(self.bayes.classes_).index(c) for c in CODES]
-            out[ok] = p[:, order]
+            p = self._proba(f[ok])
+            out[ok] = p[:, [self.classes.index(c) for c in CODES]]
         return out
 
     def estimate(self, keypoints) -> GraspEstimate | None:
@@ -131,16 +161,103 @@ class KeypointGraspModel:
         return GraspEstimate(CODES[i], float(p[i]), rest < 0.5, 1.0 - rest,
                              Belief({c: float(v) for c, v in zip(CODES, p)}))
 
+    def to_bytes(self, key: str) -> bytes:
+        buf = io.BytesIO()
+        np.savez(buf, key=np.array(key), classes=np.array(self.classes), mean=self.mean, scale=self.scale,
+                 theta=self.theta, var=self.var, log_prior=self.log_prior)
+        return buf.getvalue()
 
-@lru_cache(maxsize=2)
-def default_grasp_model(seed: int = 0, n_per_class: int = 400) -> KeypointGraspModel:
-    """Trained on generated 3-D hands (``ROBOT_POSTURES`` + gestures as Rest), cached per process."""
+    @classmethod
+    def from_bytes(cls, data: bytes, key: str) -> KeypointGraspModel:
+        """The model of a cache file written by ``to_bytes`` with the same ``key``; ``ValueError``
+        saying what is wrong otherwise (another key, missing or malformed arrays, not an .npz)."""
+        try:
+            with np.load(io.BytesIO(data), allow_pickle=False) as z:
+                arrays = {name: z[name] for name in ("key", "classes", "mean", "scale", "theta", "var", "log_prior")}
+        except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+            raise ValueError(f"not a grasp model file ({exc})") from None
+        if str(arrays["key"]) != key:
+            raise ValueError("trained from other inputs (key differs)")
+        classes = tuple(str(c) for c in arrays["classes"].reshape(-1))
+        mean, scale, theta, var, prior = (np.asarray(arrays[n], dtype=float)
+                                          for n in ("mean", "scale", "theta", "var", "log_prior"))
+        n, f = len(classes), N_FEATURES
+        if (sorted(classes) != sorted(CODES) or mean.shape != (f,) or scale.shape != (f,) or theta.shape != (n, f)
+                or var.shape != (n, f) or prior.shape != (n,)):
+            raise ValueError("arrays of the wrong shape or classes")
+        if not all(np.isfinite(a).all() for a in (mean, scale, theta, var, prior)) or (var <= 0).any() \
+                or (scale <= 0).any():
+            raise ValueError("non-finite or non-positive values")
+        return cls(mean, scale, theta, var, prior, classes)
+
+
+#: the files the default model is trained from (postures, gestures, the kinematic chain, the pose
+#: generator, the features, this trainer): a change to any of them retrains it
+_TRAINED_FROM = ("realhands/grasp.py", "realhands/gestures.json", "hands/poses.py", "hands/postures.json",
+                 "hands/kinematics.py", "hands/skeleton.py")
+_LIBRARIES = ("numpy", "torch", "pytorch-kinematics", "scikit-learn")
+N_FEATURES = 12
+
+
+def cache_dir() -> Path:
+    """``$MIRROR_CACHE/realhands`` or ``~/.cache/mirror/realhands`` (the rule of ``language.stats``)."""
+    base = os.environ.get("MIRROR_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "mirror")
+    return Path(base) / "realhands"
+
+
+def training_key(seed: int, n_per_class: int) -> str:
+    """sha256 of what the default model is trained from: the bytes of ``_TRAINED_FROM``, the
+    libraries' versions (their numbers can differ), the seed and the size."""
+    h = hashlib.sha256(f"grasp-keypoints-v1 seed={seed} n={n_per_class}\n".encode())
+    root = Path(__file__).resolve().parents[1]
+    for rel in _TRAINED_FROM:
+        h.update(rel.encode() + b"\0" + (root / rel).read_bytes() + b"\0")
+    for lib in _LIBRARIES:
+        try:
+            version = metadata.version(lib)
+        except metadata.PackageNotFoundError:
+            version = "absent"
+        h.update(f"{lib}={version}\n".encode())
+    return h.hexdigest()
+
+
+def _train(seed: int, n_per_class: int) -> KeypointGraspModel:
+    from ..hands.poses import ROBOT_POSTURES, PoseNoise, generate_poses
     noise = PoseNoise(max_rotation_deg=180.0)
     kp, labels = generate_poses(ROBOT_POSTURES, n_per_class, seed=seed, dims=3, noise=noise)
     gestures = _gesture_poses(n_per_class, seed + 1, noise)
     x = grasp_features(np.concatenate([kp, gestures]))
     y = np.array([g.code for g in labels] + ["Rest"] * len(gestures))
     ok = np.isfinite(x).all(axis=1)
-    scaler = StandardScaler().fit(x[ok])
-    bayes = GaussianNB().fit(scaler.transform(x[ok]), y[ok])
-    return KeypointGraspModel(scaler, bayes)
+    return KeypointGraspModel.fit(x[ok], y[ok])
+
+
+def grasp_model(seed: int = 0, n_per_class: int = 400, *, cache: str | os.PathLike | bool | None = None
+                ) -> KeypointGraspModel:
+    """The model trained on generated 3-D hands (``ROBOT_POSTURES`` + gestures as Rest), read from
+    the cache file of its ``training_key`` in ``cache`` (default ``cache_dir()``; ``False``: no
+    cache) when there is one, else trained (torch, scikit-learn: a few CPU seconds) and written there
+    atomically. A cache file that cannot be read back (corrupt, truncated, other inputs) is retrained
+    over with a warning; a cache folder that cannot be written only warns."""
+    if cache is False:
+        return _train(seed, n_per_class)
+    key = training_key(seed, n_per_class)
+    path = Path(cache_dir() if cache in (None, True) else cache) / f"grasp-keypoints-{key[:24]}.npz"
+    if path.exists():
+        try:
+            return KeypointGraspModel.from_bytes(read_bytes(path), key)
+        except (MirrorError, ValueError) as exc:
+            warnings.warn(f"grasp model cache {path}: {exc}; retraining", RuntimeWarning, stacklevel=2)
+    model = _train(seed, n_per_class)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write(path, model.to_bytes(key))
+    except (OSError, MirrorError) as exc:
+        warnings.warn(f"grasp model cache {path}: not written ({exc})", RuntimeWarning, stacklevel=2)
+    return model
+
+
+@lru_cache(maxsize=2)
+def default_grasp_model(seed: int = 0, n_per_class: int = 400) -> KeypointGraspModel:
+    """``grasp_model`` with the default cache, once per process."""
+    return grasp_model(seed, n_per_class)
