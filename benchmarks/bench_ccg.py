@@ -9,10 +9,17 @@ What is timed, per sentence (process CPU time, best of ``--repeat``, both in thi
 interleaved; CPU time because the machine is shared: wall-clock under load mostly measures the
 scheduler):
 - ours: ``parse(lexicon, tokens, k=10)``: the packed chart in normal form with every meaning
-  of an item that reaches a root β-normalised and type checked, inside and Viterbi scores,
-  P(L | M) of the 10 best meanings and their best derivations. Grammar-level caches stay warm
-  (category combinations, each lexical entry's meaning key), as when parsing a corpus; no
-  meaning a parse builds is kept for the next.
+  of an item that reaches a root β-normalised and well typed, inside and Viterbi scores,
+  P(L | M) of the 10 best meanings and their best derivations. The headline ("ours ms") is
+  *cold*: ``reasoner.ccg.chart.clear_caches()`` empties every memo a parse fills and later
+  parses use (category codes and combinations, type raising, each entry's facts, the
+  category-level memos of ``combinators``/``category``) before each timed parse, outside the
+  timed region, so a repeated sentence gets nothing from its earlier parses. What survives is
+  one fact of the lexicon alone, computed on its first parse: whether one typing fits all its
+  entries (then no combination can be ill-typed and none is type checked, see
+  ``reasoner.ccg.typecheck.consistent``). "warm ms" is the same parse with those memos kept
+  from the previous parses of the sentence, as when parsing a corpus (labelled so; not the
+  headline). No meaning a parse builds is kept for the next in either.
 - NLTK chart: ``CCGChartParser.parse(tokens)``, which fills its chart eagerly: categories only,
   no semantics, no probabilities. The ratio column is NLTK chart / ours: ours *with* meanings
   against NLTK *without* them (issue 26's row).
@@ -20,13 +27,14 @@ scheduler):
   trees of the first root edge to give it, which grows exponentially); measured once while it
   stays under ``--tree-cap`` seconds and up to ``--tree-max-length`` tokens, then skipped.
 - ours, syntax only: the same lexicon without its semantics (categories and probabilities only,
-  like NLTK's chart; such a chart keeps every derivation), for a like-for-like view of the chart.
+  like NLTK's chart; such a chart keeps every derivation), for a like-for-like view of the chart
+  (cold, as the headline).
 Peak memory: a separate, untimed run of each (tracemalloc).
 
 The last line is issue 26's table row (``TABLE26``, tab-separated: work, the peer and its time,
 ours, the ratio, our peak MiB, the goal), at the length with the worst ratio.
-``--profile DIR`` writes ``DIR/ccg_parse_<n>.prof`` (cProfile of ``--profile-runs`` parses of
-the longest sentence and of the shortest; read with ``python -m pstats``) and a text summary
+``--profile DIR`` writes ``DIR/ccg_parse_<n>.prof`` (cProfile of ``--profile-runs`` cold parses
+of the longest sentence and of the shortest; read with ``python -m pstats``) and a text summary
 ``DIR/ccg_parse.txt``.
 """
 from __future__ import annotations
@@ -44,6 +52,7 @@ from nltk.ccg import chart as nltk_chart  # noqa: E402
 from nltk.ccg import lexicon as nltk_lexicon  # noqa: E402
 
 from reasoner.ccg import Lexicon, parse  # noqa: E402
+from reasoner.ccg.chart import clear_caches  # noqa: E402
 
 # The MANIAC actions with their Table 6.1 meanings; a chain of triplets joined by 'before'
 # ("a before b before c" = before(a, before(b, c))), and 'sharp'-style modifiers of objects.
@@ -92,10 +101,13 @@ def sentence(length: int) -> list[str]:
     return out
 
 
-def best_of(fn, repeat: int) -> float:
-    """The least process CPU time of ``repeat`` calls (seconds)."""
+def best_of(fn, repeat: int, before=None) -> float:
+    """The least process CPU time of ``repeat`` calls (seconds); ``before()`` runs before each
+    call, untimed."""
     times = []
     for _ in range(repeat):
+        if before is not None:
+            before()
         t0 = time.process_time()
         fn()
         times.append(time.process_time() - t0)
@@ -111,7 +123,7 @@ def peak_kib(fn) -> float:
 
 
 def profile(ours, lengths, runs: int, out_dir: str) -> None:
-    """cProfile of ``runs`` parses of the shortest and the longest sentence, saved in
+    """cProfile of ``runs`` cold parses (as the headline) of the shortest and the longest sentence, saved in
     ``out_dir`` (``ccg_parse_<n>.prof``) with a text summary (``ccg_parse.txt``)."""
     import cProfile
     import io
@@ -122,8 +134,8 @@ def profile(ours, lengths, runs: int, out_dir: str) -> None:
     for n in sorted({lengths[0], lengths[-1]}):
         toks = sentence(n)
         path = folder / f"ccg_parse_{n}.prof"
-        cProfile.runctx("for _ in range(runs): parse(ours, toks, k=10)", globals(),
-                        {"ours": ours, "toks": toks, "runs": runs}, str(path))
+        cProfile.runctx("for _ in range(runs):\n    clear_caches()\n    parse(ours, toks, k=10)",
+                        globals(), {"ours": ours, "toks": toks, "runs": runs}, str(path))
         report.write(f"== {runs} parses of {n} tokens ({path.name}), by own time\n")
         pstats.Stats(str(path), stream=report).sort_stats("tottime").print_stats(25)
         report.write("== the same, by cumulative time\n")
@@ -157,7 +169,10 @@ def main(argv=None) -> int:
 
     print("reasoner.ccg vs nltk.ccg.chart.CCGChartParser — DefaultRuleSet, same lexicon "
           f"({len(ours.entries)} entries); process CPU time, best of {args.repeat}")
-    print(f"{'tokens':>6} {'nltk ms':>9} {'ours ms':>9} {'ratio':>7} {'nltk+sem ms':>12} {'ratio':>8} "
+    print("ours ms: cold (every memo a parse fills emptied before each timed parse); "
+          "warm ms: those memos kept (labelled, not the headline)")
+    print(f"{'tokens':>6} {'nltk ms':>9} {'ours ms':>9} {'ratio':>7} {'warm ms':>9} {'ratio':>7} "
+          f"{'nltk+sem ms':>12} {'ratio':>8} "
           f"{'syn ms':>8} {'ratio':>7} {'ours KiB':>9} {'nltk KiB':>9}  best meaning (P, derivations)")
     lengths = list(range(args.min_length, args.max_length + 1, args.step))
     if lengths[-1] != args.max_length:
@@ -183,12 +198,14 @@ def main(argv=None) -> int:
         run_ours()  # the grammar-level caches (categories) are warm from here on
         run_ours_syntax()
         t_nltk = best_of(run_nltk_chart, args.repeat)
-        t_ours = best_of(run_ours, args.repeat)
-        t_syn = best_of(run_ours_syntax, args.repeat)
+        t_ours = best_of(run_ours, args.repeat, clear_caches)
+        t_warm = best_of(run_ours, args.repeat)
+        t_syn = best_of(run_ours_syntax, args.repeat, clear_caches)
         t_first = None
         if tree_ok and n <= args.tree_max_length:
             t_first = best_of(run_nltk_first, 1)
             tree_ok = t_first < args.tree_cap
+        clear_caches()
         m_ours = peak_kib(run_ours)
         m_nltk = peak_kib(run_nltk_chart)
         peak_ours = max(peak_ours, m_ours)
@@ -200,7 +217,8 @@ def main(argv=None) -> int:
                  else f"{'skipped':>12} {'':>8}")
         sem = str(best.semantics)
         shown = sem if len(sem) <= 44 else sem[:41] + "..."
-        print(f"{n:>6} {t_nltk * 1e3:>9.3f} {t_ours * 1e3:>9.3f} {ratio:>6.2f}x {first} "
+        print(f"{n:>6} {t_nltk * 1e3:>9.3f} {t_ours * 1e3:>9.3f} {ratio:>6.2f}x "
+              f"{t_warm * 1e3:>9.3f} {t_nltk / t_warm:>6.2f}x {first} "
               f"{t_syn * 1e3:>8.3f} {t_nltk / t_syn:>6.2f}x {m_ours:>9.0f} {m_nltk:>9.0f}  {shown} "
               f"({best.probability:.3g}, {best.derivation_count})", flush=True)
         if t_first is not None and result.get("n") is not None:
@@ -211,13 +229,13 @@ def main(argv=None) -> int:
                 print(f"       NLTK's first meaning is not among ours: {result['n']}")
     ratio, n, t_nltk, t_ours = worst
     met = "met" if ratio >= GOAL else "not met"
-    print(f"slowest ratio, NLTK chart (no semantics) / ours (with meanings): {ratio:.2f}x at {n} "
+    print(f"slowest ratio, NLTK chart (no semantics) / ours (with meanings, cold): {ratio:.2f}x at {n} "
           f"tokens (goal >= {GOAL:g}x at every length: {met})")
     if args.profile:
         profile(ours, lengths, args.profile_runs, args.profile)
     work = WORK.format(lo=lengths[0], hi=lengths[-1])
     print(f"TABLE26\t{work}\tNLTK CCGChartParser (no meanings) {t_nltk * 1e3:.3f} ms at {n} tokens\t"
-          f"{t_ours * 1e3:.3f} ms\t{ratio:.2f}x (worst length, {n} tokens)\t{peak_ours / 1024:.2f}\t"
+          f"{t_ours * 1e3:.3f} ms (cold)\t{ratio:.2f}x (worst length, {n} tokens)\t{peak_ours / 1024:.2f}\t"
           f">= {GOAL:g}x at every length: {met}")
     return 0
 

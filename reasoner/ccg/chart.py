@@ -58,7 +58,8 @@ from .lexicon import Lexicon
 if TYPE_CHECKING:
     from .beam import ChartPolicy
 
-__all__ = ["Item", "Back", "Chart", "build_chart", "tokenize", "MAX_ITEMS", "MAX_NODES"]
+__all__ = ["Item", "Back", "Chart", "build_chart", "tokenize", "meaning_key", "clear_caches",
+           "MAX_ITEMS", "MAX_NODES"]
 
 #: Default bound on the number of chart items (``ResourceLimitError`` beyond it).
 MAX_ITEMS = 500_000
@@ -81,7 +82,8 @@ class Back:
 class Item:
     """A chart item: a category with a meaning over the span [start, end). ``key`` is
     ``(category, meaning key, normal-form tag)`` (the tag: 1 when made by ``>B``, 2 by
-    ``<B``, else 0; see the module docstring)."""
+    ``<B``, else 0; see the module docstring); a meaning item of the exact chart has
+    :data:`UNKEYED` for its meaning key until :func:`meaning_key` computes it."""
 
     __slots__ = ("cat", "sem", "key", "start", "end", "backs", "index", "info", "free")
 
@@ -156,6 +158,9 @@ def _too_many(max_items: int, tokens) -> ResourceLimitError:
     return ResourceLimitError(f"chart exceeds {max_items} items for {len(tokens)} tokens; "
                               f"restrict the combinators or raise max_items")
 
+
+#: The meaning-key place of a meaning item's ``key`` until :func:`meaning_key` computes it.
+UNKEYED = object()
 
 #: Normal form: the tag of an item made by a rule (Eisner's: forward and backward composition).
 _NF_TAG = {">B": 1, "<B": 2}
@@ -409,7 +414,8 @@ _BWD_PRIMARY = frozenset(("<", "<B"))
 
 def build_chart(lexicon: Lexicon, tokens_or_text, *, rules=None, max_items: int = MAX_ITEMS,
                 prune: bool = True, max_nodes: int = MAX_NODES, policy: ChartPolicy | None = None,
-                weights=None, extra=None, normal_form: bool | None = None) -> Chart:
+                weights=None, extra=None, normal_form: bool | None = None,
+                typecheck: bool | None = None) -> Chart:
     """Fill the chart for a token sequence (``rules`` overrides the lexicon's).
 
     Without a ``policy`` (or one without a beam): the exact packed chart, in two passes: CKY
@@ -418,7 +424,9 @@ def build_chart(lexicon: Lexicon, tokens_or_text, *, rules=None, max_items: int 
     when either pass makes more than ``max_items`` items or the meanings made have more than
     ``max_nodes`` λ-term nodes in all (see the module docstring). ``normal_form``: build only
     normal-form derivations (default: when some entry has a meaning; see the module
-    docstring).
+    docstring). ``typecheck``: type check every combination of meanings (default: unless the
+    lexicon has one typing for all its entries and the sentence uses only those,
+    :func:`.typecheck.consistent`, where no combination can fail).
 
     With ``policy.beam``: the beam chart (:class:`ChartPolicy`), scored by ``weights`` (feature
     → weight) over the entries of ``lexicon`` and ``extra`` (more entries for this sentence)."""
@@ -428,26 +436,80 @@ def build_chart(lexicon: Lexicon, tokens_or_text, *, rules=None, max_items: int 
                      lexicon.rules if rules is None else expand_rules(rules)).run()
     tokens = tokenize(tokens_or_text)
     active = lexicon.rules if rules is None else expand_rules(rules)
-    syn = _Categories(lexicon, tokens, active, max_items, normal_form).run()
-    return _Meanings(syn, lexicon, active, max_items, max_nodes).run(prune)
+    first = _Categories(lexicon, tokens, active, max_items, normal_form)
+    syn = first.run()
+    if typecheck is None:
+        typecheck = not _typed_once(lexicon, first.entries)
+    return _Meanings(syn, lexicon, active, max_items, max_nodes, typecheck).run(prune)
+
+
+#: Per lexicon (by identity, holding it): whether one typing fits all its entries
+#: (:func:`.typecheck.consistent`) and the ids of its entries. A fact of the lexicon alone
+#: (the same for every sentence), computed on its first parse.
+_TYPED: dict = {}
+
+
+def _typed_once(lexicon: Lexicon, entries: dict) -> bool:
+    """Whether the combinations of a chart over ``entries`` (span -> lexical entries) need no
+    type check: the lexicon has one typing for all its entries and the chart uses only
+    those (an entry a generator made for an unknown word is not covered)."""
+    hit = _TYPED.get(id(lexicon))
+    if hit is None or hit[0] is not lexicon:
+        if len(_TYPED) >= 256:
+            _TYPED.clear()
+        ok = tc.consistent(lexicon.entries, lexicon.unary, lexicon.types)
+        hit = _TYPED[id(lexicon)] = (lexicon, ok, frozenset(map(id, lexicon.entries)))
+    if not hit[1]:
+        return False
+    ids = hit[2]
+    return all(id(e) in ids for es in entries.values() for e in es)
+
+
+def clear_caches() -> None:
+    """Empty every memo the exact chart keeps across parses and fills from the sentences it
+    parses (category codes and combinations, type raising, each entry's facts, and the
+    category-level memos of :mod:`.combinators` and :mod:`.category`), so that the next parse
+    computes them again, as on a sentence never seen. Kept: :data:`_TYPED`, a fact of each
+    lexicon alone. For benchmarks (``benchmarks/bench_ccg.py`` times its headline row so)."""
+    from . import category, combinators
+    _CODES.clear()
+    _COMBOS.clear()
+    for table in _RAISES.values():
+        table.clear()
+    _ENTRY_CODES.clear()
+    _LEXICAL.clear()
+    tc._GROUND.clear()
+    combinators.combine.cache_clear()
+    combinators.combine_all.cache_clear()
+    combinators.raise_against.cache_clear()
+    combinators._INTERNED.clear()
+    category._match_ground.cache_clear()
 
 
 class _Meanings:
     """The second pass: the meaning items of the category items (those of a complete parse
     when pruning), children before parents, each back of a category item giving the backs of
-    its meaning items. Meaning items are made in dependency order (``Chart.ordered``)."""
+    its meaning items. Meaning items are made in dependency order (``Chart.ordered``).
 
-    def __init__(self, syn: Chart, lexicon: Lexicon, rules, max_items: int, max_nodes: int):
+    Each combination of two meanings is made once per chart (memoised by the two terms, and
+    their infos when type checking). ``check``: type check every combination (False when the
+    lexicon has one typing for all its entries, :func:`.typecheck.consistent`: no combination
+    can fail, and items carry no info). A category item's meanings are told apart by their
+    terms; α-keys are computed only when an item meets two different terms (or for the roots,
+    see :func:`meaning_key`)."""
+
+    def __init__(self, syn: Chart, lexicon: Lexicon, rules, max_items: int, max_nodes: int,
+                 check: bool = True):
         self.syn = syn
         self.lex = lexicon
         self.rules = rules
         self.max_items = max_items
         self.max_nodes = max_nodes
+        self.check = check
         self.nodes = 0
-        self.rw = lexicon.rule_weight
         self.cells: dict = {}
         self.items: list = []
-        self.memo: dict = {}        # (op, left key, right key) -> (term, info, free, key)
+        self.memo: dict = {}        # (op, left term, right term[, infos]) -> (term, info, free)
         self.fcache: dict = {}      # free names of subterms, for substitution
         self.rejected = 0
 
@@ -463,37 +525,25 @@ class _Meanings:
                 f"one, restrict the combinators or raise max_nodes")
         return term
 
-    def put(self, s_item, term, skey, info, free, back, made: dict):
-        """Add ``back`` to the meaning item of ``s_item`` with meaning ``term``."""
-        if term is not None and info is None:
-            self.rejected += 1       # an ill-typed meaning
-            return
-        key = (s_item.cat, skey, s_item.key[2])
-        item = made.get(key)
-        if item is None:
-            if len(self.items) >= self.max_items:
-                raise _too_many(self.max_items, self.syn.tokens)
-            span = (s_item.start, s_item.end)
-            item = made[key] = Item(s_item.cat, term, key, span[0], span[1], len(self.items),
-                                    info, free)
-            self.items.append(item)
-            cell = self.cells.get(span)
-            if cell is None:
-                cell = self.cells[span] = {}
-            cell[key] = item
-        item.backs.append(back)
-
     def combined(self, op, li, ri, i, j):
-        """The meaning of ``li`` and ``ri`` combined by ``op`` over [i, j), memoised by their
-        meanings: ``(term, info, free names, key)``; ``info`` None when ill-typed."""
-        mk = (op, li.key[1], ri.key[1])
+        """The meaning of ``li`` and ``ri`` combined by ``op`` over [i, j), memoised:
+        ``(term, info, free names)``; ``term`` None when ill-typed."""
+        if self.check:
+            mk = (op, li.sem, ri.sem, id(li.info), id(ri.info))
+        else:
+            mk = (op, li.sem, ri.sem)
         got = self.memo.get(mk)
         if got is None:
-            info = tc.combine(op, li.info, ri.info)
             free = li.free | ri.free
-            term = None if info is None else sem.combine(op, li.sem, ri.sem, free, self.fcache)
-            self.made(term, i, j)
-            got = self.memo[mk] = (term, info, free, sem.key(term))
+            if self.check:
+                info = tc.combine(op, li.info, ri.info)
+                if info is None:
+                    got = self.memo[mk] = (None, None, free, li.info, ri.info)
+                    return got
+            else:
+                info = None
+            term = self.made(sem.combine(op, li.sem, ri.sem, free, self.fcache), i, j)
+            got = self.memo[mk] = (term, info, free, li.info, ri.info)   # (holds the infos)
         return got
 
     def _apply_raised(self, op, li, ri, i, j):
@@ -520,7 +570,7 @@ class _Meanings:
         else:
             keep = None
         n = len(syn.tokens)
-        rw = self.rw
+        rw = self.lex.rule_weight
         of: dict = {}            # category item index -> its meaning items
         cells = syn.cells
         for length in range(1, n + 1):
@@ -536,16 +586,52 @@ class _Meanings:
                      ordered=True)
 
     def _item(self, s_item, of, rw, i, j) -> list:
-        made: dict = {}
-        put = self.put
+        """The meaning items of ``s_item``: its backs' meanings, equal terms one item, α-equal
+        ones one item (keys made once two different terms meet)."""
+        out: list = []
+        by_term: dict = {}          # term -> its item
+        by_key: dict | None = None  # α-key -> item, once there are two terms
+        cat, tag = s_item.cat, s_item.key[2]
+        span = (i, j)
+        check = self.check
+
+        def put(term, info, free, back):
+            nonlocal by_key
+            item = by_term.get(term)
+            if item is None:
+                if out:
+                    if by_key is None:
+                        by_key = {meaning_key(x): x for x in out}
+                    k = sem.key(term)
+                    item = by_key.get(k)
+                else:
+                    k = None
+                if item is None:
+                    if len(self.items) >= self.max_items:
+                        raise _too_many(self.max_items, self.syn.tokens)
+                    if k is None:
+                        item = Item(cat, term, (cat, UNKEYED, tag), i, j, len(self.items),
+                                    info, free)
+                    else:
+                        item = Item(cat, term, (cat, k, tag), i, j, len(self.items), info, free)
+                        by_key[k] = item
+                    self.items.append(item)
+                    cell = self.cells.get(span)
+                    if cell is None:
+                        cell = self.cells[span] = {}
+                    cell[item.index] = item
+                    out.append(item)
+                by_term[term] = item
+            item.backs.append(back)
+
         for rule, children, entry in s_item.backs:
             if rule == "lex":
                 e = entry
-                skey, free, feats, fpairs = _lexical(e)
+                free, feats, fpairs = _lexical(e)
                 if fpairs:          # (the free names of its subterms, for substitution)
                     self.fcache.update(fpairs)
-                put(s_item, e.semantics, skey, e.type_info, free, Back("lex", (), e, feats, e.weight),
-                    made)
+                put(e.semantics, e.type_info if check else None, free,
+                    Back("lex", (), e, feats, e.weight))
                 continue
             if len(children) == 1:
                 feats = ((("rule", rule), 1),)
@@ -553,15 +639,21 @@ class _Meanings:
                 for m in of.get(children[0].index, ()):
                     back = Back(rule, (m,), entry, feats, score)
                     if m.sem is None:
-                        put(s_item, None, None, None, frozenset(), back, made)
+                        put(None, None, frozenset(), back)
                         continue
                     if entry is None:       # type raising
-                        term, info = self.made(sem.type_raise(m.sem, m.free), i, j), tc.raised(m.info)
+                        term = self.made(sem.type_raise(m.sem, m.free), i, j)
+                        info = tc.raised(m.info) if check else None
                     else:
                         term = self.made(sem.apply_unary(entry.semantics, m.sem), i, j)
-                        info = (m.info if entry.semantics is None
-                                else tc.combine("app<", entry.type_info, m.info))
-                    put(s_item, term, sem.key(term), info, m.free, back, made)
+                        if not check or entry.semantics is None:
+                            info = m.info
+                        else:
+                            info = tc.combine("app<", entry.type_info, m.info)
+                            if info is None:
+                                self.rejected += 1
+                                continue
+                    put(term, info, m.free, back)
                 continue
             lc, rc = children
             op = entry                      # (a binary back holds its semantic operation)
@@ -569,38 +661,49 @@ class _Meanings:
             score = rw.get(rule, 0.0)
             raised = ((op == "app<" and any(b[0] == ">T" for b in lc.backs))
                       or (op == "app>" and any(b[0] == "<T" for b in rc.backs)))
+            rights = of.get(rc.index, ())
             for li in of.get(lc.index, ()):
-                for ri in of.get(rc.index, ()):
+                for ri in rights:
                     back = Back(rule, (li, ri), None, feats, score)
                     if li.sem is None or ri.sem is None:
-                        put(s_item, None, None, None, frozenset(), back, made)
+                        put(None, None, frozenset(), back)
                         continue
                     if raised:
-                        term, info, free, skey = self._apply_raised(op, li, ri, i, j)
+                        term, info, free = self._apply_raised(op, li, ri, i, j)[:3]
                     else:
-                        term, info, free, skey = self.combined(op, li, ri, i, j)
-                    if info is None:
+                        term, info, free = self.combined(op, li, ri, i, j)[:3]
+                    if term is None:
                         self.rejected += 1
                         continue
-                    put(s_item, term, skey, info, free, back, made)
-        return list(made.values())
+                    put(term, info, free, back)
+        return out
+
+
+def meaning_key(item: Item):
+    """The α-key of a meaning item of an exact chart (computed on first use, then kept in
+    ``item.key``: ``(category, key, normal-form tag)``)."""
+    k = item.key
+    if k[1] is UNKEYED:
+        got = sem.key(item.sem)
+        item.key = (k[0], got, k[2])
+        return got
+    return k[1]
 
 
 _LEXICAL: dict = {}
 
 
 def _lexical(e) -> tuple:
-    """A lexical entry's meaning key, free names, features and the free names of its meaning's
-    subterms (entries of a substitution cache, :func:`.semantics.beta_apply`): facts of the
-    lexicon, kept across parses (keyed by the entry object, which the memo holds)."""
+    """A lexical entry's free names, features and the free names of its meaning's subterms
+    (entries of a substitution cache, :func:`.semantics.beta_apply`): facts of the entry, kept
+    across parses (keyed by the entry object, which the memo holds; :func:`clear_caches`)."""
     hit = _LEXICAL.get(id(e))
     if hit is not None and hit[0] is e:
         return hit[1]
     fcache: dict = {}
     if e.semantics is not None:
         sem._free(e.semantics, fcache)
-    got = (sem.key(e.semantics),
-           sem.free_names(e.semantics) if e.semantics is not None else frozenset(),
+    got = (sem.free_names(e.semantics) if e.semantics is not None else frozenset(),
            tuple((f, 1) for f in e.feats), tuple(fcache.items()))
     if len(_LEXICAL) >= 20_000:
         _LEXICAL.clear()

@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass
 
 from . import semantics as sem
-from .chart import Chart, Item
+from .chart import Chart, Item, meaning_key
 from .derivation import Derivation
 
 __all__ = ["Parse", "Scores", "Expectations", "score_chart", "parses", "expected_features",
@@ -234,7 +234,7 @@ def _root_key(item: Item, exported=None, chart: Chart | None = None):
     if exported is None:
         exported = _root_sem(item)
     if exported is item.sem and chart is not None and chart.ordered:
-        return item.key[1]
+        return meaning_key(item)
     return sem.key(exported)
 
 

@@ -15,7 +15,7 @@ import itertools
 
 from ..logic.types import FunctionType, TypeVar, resolve_type, unify_types
 
-__all__ = ["TypeInfo", "combine", "from_result", "raised"]
+__all__ = ["TypeInfo", "combine", "from_result", "raised", "consistent"]
 
 _ids = itertools.count()
 
@@ -229,3 +229,68 @@ def raised(info: TypeInfo) -> TypeInfo:
     r = _fresh()
     return TypeInfo(FunctionType(FunctionType(info.type, r), r), info.names,
                     info.vnames | {r.name}, info.open)
+
+
+# ------------------------------------------------------------------ a lexicon-wide typing
+
+def _category_type(cat, atom_types: dict, atoms: dict):
+    """The type of ``cat`` with one type per atom name (its declared type, else one variable
+    per name, kept in ``atoms``); None for a category with a variable."""
+    if cat.is_atom:
+        t = atom_types.get(cat.name)
+        if t is None:
+            t = atoms.get(cat.name)
+            if t is None:
+                t = atoms[cat.name] = _fresh()
+        return t
+    if cat.is_var:
+        return None
+    a = _category_type(cat.arg, atom_types, atoms)
+    r = _category_type(cat.result, atom_types, atoms)
+    return None if a is None or r is None else FunctionType(a, r)
+
+
+def consistent(entries, unary, atom_types: dict) -> bool:
+    """Whether one typing fits every entry and unary rule at once: each atomic category one
+    type (its declared one, else a variable shared by the whole lexicon), each constant and
+    free variable one type, every meaning the type of its category.
+
+    Then no combination of meanings the category rules allow can fail :func:`combine`: a
+    derivation's constraints (each use of an entry a copy of its info, names unified across
+    uses, each combination's function type) are all met by that one typing, since by
+    induction every item's meaning has the type of its category under it and every name its
+    one type. The exact chart skips the per-combination check for such a lexicon (the same
+    items, none rejected: ``tests/ccg/test_chart_typecheck.py`` compares the two). False for
+    a category variable (a polymorphic category), an unchecked meaning or a unary rule whose
+    source has a variable."""
+    s: dict = {}
+    atoms: dict = {}
+    names: dict = {}
+
+    def fits(info, cat_type) -> bool:
+        if info is None or cat_type is None or not unify_types(info.type, cat_type, s):
+            return False
+        for k, v in info.names.items():
+            old = names.get(k)
+            if old is None:
+                names[k] = v
+            elif not unify_types(old, v, s):
+                return False
+        return True
+
+    for e in entries:
+        if e.semantics is None:
+            continue
+        if not fits(e.type_info, _category_type(e.category, atom_types, atoms)):
+            return False
+    for u in unary:
+        if u.source.has_var or u.target.has_var:
+            return False
+        src = _category_type(u.source, atom_types, atoms)
+        tgt = _category_type(u.target, atom_types, atoms)
+        if u.semantics is None:
+            if not unify_types(src, tgt, s):
+                return False
+        elif not fits(u.type_info, FunctionType(src, tgt)):
+            return False
+    return True

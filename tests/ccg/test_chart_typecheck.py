@@ -77,9 +77,76 @@ def _check_infos(ch) -> int:
 
 def test_chart_infos_keep_open_exactly_the_names_with_variables():
     lex = Lexicon.load(MANIAC / "seed.ccg")
-    assert _check_infos(build_chart(lex, ["knife", "cut", "cucumber", "before", "spoon", "stir", "bowl"])) > 10
+    assert _check_infos(build_chart(lex, ["knife", "cut", "cucumber", "before", "spoon", "stir", "bowl"],
+                                    typecheck=True)) > 10
     # a lexicon without a signature: every name stays polymorphic (open) in every item
     sys.path.insert(0, str(MANIAC.parents[1] / "benchmarks"))
     import bench_ccg
     lex = Lexicon.from_text(bench_ccg.lexicon_text(), notation="nltk")
-    assert _check_infos(build_chart(lex, bench_ccg.sentence(12))) > 10
+    assert _check_infos(build_chart(lex, bench_ccg.sentence(12), typecheck=True)) > 10
+
+
+# ------------------------------------------------- a lexicon-wide typing: no per-item checks
+
+def _chart_items(ch) -> list:
+    """Every meaning item as (span, category, α-key, derivation count of its backs), sorted."""
+    from reasoner.ccg import semantics as S
+    return sorted((it.start, it.end, str(it.cat), repr(S.key(it.sem)), str(it.sem),
+                   len(it.backs)) for it in ch.items)
+
+
+def test_a_consistent_lexicon_needs_no_per_item_check():
+    """Where one typing fits every entry (tc.consistent), the chart skips the type check of
+    each combination: the same meaning items, with the same backs, as the checked chart, and
+    none rejected (the benchmark's chained grammar under NLTK's rules, a weighted grammar with
+    raising, composition and a unary rule, with and without pruning)."""
+    from tests.ccg.test_chart_normal_form import CHAINED, CHAINED_SENTENCES
+    from tests.ccg.test_parse import WEIGHTED
+    chained = Lexicon.from_text(CHAINED, notation="nltk")
+    weighted = Lexicon.from_text(WEIGHTED)
+    cases = [(chained, s.split()) for s in CHAINED_SENTENCES]
+    cases += [(weighted, s.split()) for s in ("knife cut cucumber", "spoon cut knife before "
+                                              "knife cut cucumber", "cucumber cut spoon")]
+    for lex in (chained, weighted):
+        assert tc.consistent(lex.entries, lex.unary, lex.types)
+    for lex, toks in cases:
+        for prune in (True, False):
+            fast = build_chart(lex, toks, prune=prune)
+            checked = build_chart(lex, toks, prune=prune, typecheck=True)
+            assert fast.items and all(it.info is None for it in fast.items)   # (no check made)
+            assert all(it.info is not None for it in checked.items)
+            assert checked.rejected == fast.rejected == 0
+            assert _chart_items(fast) == _chart_items(checked), " ".join(toks)
+
+
+def test_an_inconsistent_lexicon_is_checked_per_item():
+    """One constant at two types (``p`` a predicate and an entity): no lexicon-wide typing,
+    so each combination is checked and the ill-typed one is rejected. The MANIAC seed has
+    such names (``apple`` an NP and a CN): its charts are checked per item."""
+    lex = Lexicon.from_text("a := S/NP : \\x.p(x)\nb := NP : p\n")
+    assert not tc.consistent(lex.entries, lex.unary, lex.types)
+    ch = build_chart(lex, "a b", rules=[">"])
+    assert ch.rejected == 1 and ch.roots() == []
+    ok = Lexicon.from_text("a := S/NP : \\x.p(x)\nb := NP : q\n")
+    assert tc.consistent(ok.entries, ok.unary, ok.types)
+    assert [str(r.sem) for r in build_chart(ok, "a b", rules=[">"]).roots()] == ["p(q)"]
+    seed = Lexicon.load(MANIAC / "seed.ccg")
+    assert not tc.consistent(seed.entries, seed.unary, seed.types)
+    assert all(it.info is not None for it in build_chart(seed, "knife cut cucumber".split()).items)
+
+
+def test_consistency_covers_category_variables_and_unary_rules():
+    # a category variable (coordination) is polymorphic: checked per item
+    conj = Lexicon.from_text("and := (var\\var)/var : \\p q.(p & q)\nx := S : x\n")
+    assert not tc.consistent(conj.entries, conj.unary, conj.types)
+    # a unary rule's meaning using a constant at another type than an entry does
+    text = "type N : e\ntype NP : e\nunary N => NP : \\x.f(x)\na := NP : f\nb := N : b\n"
+    clash = Lexicon.from_text(text)
+    assert not tc.consistent(clash.entries, clash.unary, clash.types)
+    assert tc.consistent(clash.entries[1:], clash.unary, clash.types)
+    # an entry a generator makes for an unknown word is not covered: that chart is checked
+    gen = Lexicon.from_text("type NP : e\ntype S : t\ngenerator /obj_.*/ := NP : <token>\n"
+                            "p := S\\NP : \\x.p(x)\n")
+    ch = build_chart(gen, "obj_1 p".split())
+    assert [str(r.sem) for r in ch.roots()] == ["p(obj_1)"]
+    assert all(it.info is not None for it in ch.items)
