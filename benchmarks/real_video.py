@@ -166,12 +166,15 @@ def calibration(data: Path, quick: bool) -> int:
     from perception_plugins.synth2 import KINDS
     ccal = consequence_calibration()
     seeds = 1 if quick else 3
-    kinds, raw, spans, right, source = consequence_examples(split_seeds("test", seeds), range(3000, 3000 + seeds))
+    kinds, raw, spans, right, source, churn = consequence_examples(split_seeds("test", seeds),
+                                                                   range(3000, 3000 + seeds), with_churn=True)
     print(f"consequence scores, held out (synth2 test seeds 5000.., renderer seeds 3000..; fitted on the dev "
           f"seeds: {ccal.provenance.get('examples', '?')} detections)")
     _print_reliability("  raw detector scores", raw, right)
-    p = np.array([float(ccal(k, s, n)) for k, s, n in zip(kinds, raw, spans)])
-    cece = _print_reliability("  calibrated", p, right)
+    # with the tracker's churn when each was settled (the cap outside the fit's support, as the
+    # plugin applies it; the generators keep every object in view, so no border flag is set)
+    p = np.array([float(ccal(k, s, n, ch)) for k, s, n, ch in zip(kinds, raw, spans, churn)])
+    cece = _print_reliability("  calibrated (with the churn cap)", p, right)
     kept = p >= 0.5
     print(f"  reported (p >= 0.5): {int(kept.sum())} of {len(p)}, right {int(right[kept].sum())} "
           f"(precision {right[kept].mean() if kept.any() else float('nan'):.2f} against "
@@ -188,16 +191,30 @@ def calibration(data: Path, quick: bool) -> int:
     return int(ece > 0.15) + int(cece > 0.15)
 
 
-def _synth2_runs(split: str, n: int, codec: str):
-    """(events, detections) of every synth2 scene of ``split`` (n seeds × 6 kinds), via a file."""
+def _streamed(source):
+    """(detections, stats) of ``stream_consequences`` on ``source``: the stats hold the churn and
+    border flag of each detection, which the calibration caps P with (as the plugin does)."""
     from perception_plugins.consequences import stream_consequences
+    stats: dict = {}
+    return list(stream_consequences(source, stats=stats)), stats
+
+
+def _reported(dets, stats):
+    """The detections as the plugin reports them: calibrated with the tracker's churn and the
+    border flags, those under 0.5 left out."""
+    from perception_plugins.consequences.calibrate import calibrated
+    return list(calibrated(dets, min_confidence=0.5, churn=stats["churn"], border=stats["border"]))
+
+
+def _synth2_runs(split: str, n: int, codec: str):
+    """(events, detections, stats) of every synth2 scene of ``split`` (n seeds × 6 kinds), via a file."""
     from perception_plugins.synth2 import KINDS, make_scene, split_seeds, write_scene
     with tempfile.TemporaryDirectory() as tmp:
         for seed in split_seeds(split, n):
             for kind in KINDS:
                 s = make_scene(kind, seed)
                 path = write_scene(s, Path(tmp) / f"{kind}_{seed}.{'avi' if codec == 'mjpg' else 'mp4'}", codec)
-                yield s.events, list(stream_consequences(str(path)))
+                yield (s.events, *_streamed(str(path)))
 
 
 def _pr_table(title: str, runs) -> dict:
@@ -220,19 +237,18 @@ def _pr_table(title: str, runs) -> dict:
 
 def consequences(data: Path, quick: bool) -> int:
     """Per-kind precision and recall per generator (held-out seeds) and on the real clips."""
-    from perception_plugins.consequences import stream_consequences
-    from perception_plugins.consequences.calibrate import calibrated
     from perception_plugins.synth import render_scene
     from perception_plugins.synth2 import GTEvent, h264_available
     n = 2 if quick else 5
     failed = 0
 
     def both(title, runs):
-        """The raw detections' table, then the plugin's (calibrated, abstaining below 0.5)."""
+        """The raw detections' table, then the plugin's (calibrated with churn and border caps,
+        abstaining below 0.5)."""
         runs = list(runs)
-        _pr_table(f"{title}: raw detections", runs)
+        _pr_table(f"{title}: raw detections", [(events, dets) for events, dets, _ in runs])
         return _pr_table(f"{title}: as reported (calibrated p >= 0.5)",
-                         [(events, list(calibrated(dets, min_confidence=0.5))) for events, dets in runs])
+                         [(events, _reported(dets, stats)) for events, dets, stats in runs])
     res = both(f"synth2 test split (seeds 5000..{5000 + n - 1}, MJPG)", _synth2_runs("test", n, "mjpg"))
     failed += sum(1 for p, r in res.values() if not (p >= 0.8 and r >= 0.8))
     if h264_available():
@@ -245,15 +261,15 @@ def consequences(data: Path, quick: bool) -> int:
             for kind in ("divide", "assemble", "create", "consume", "transfer", "deform"):
                 r = render_scene(kind, seed=seed)
                 events = [GTEvent(e.kind, e.objects, e.start, e.end) for e in r.truth.events]
-                yield events, list(stream_consequences(list(r.frames)))
+                yield (events, *_streamed(list(r.frames)))
     both(f"project renderer (perception_plugins.synth, seeds 3000..{3000 + n - 1})", synth_runs())
     print("real clips (clip level: the kinds the MANIFEST action implies, see REAL_KINDS)")
     for clip in _clips(data):
         want = REAL_KINDS.get(clip.name)
         if want is None:
             continue
-        raw = list(stream_consequences(str(clip)))
-        for label, dets in (("raw", raw), ("reported", list(calibrated(raw, min_confidence=0.5)))):
+        raw, stats = _streamed(str(clip))
+        for label, dets in (("raw", raw), ("reported", _reported(raw, stats))):
             kinds = sorted({d.kind.value for d in dets})
             right = [d for d in dets if d.kind.value in want]
             prec = len(right) / len(dets) if dets else float("nan")

@@ -33,6 +33,7 @@ __all__ = [
     "ObjectViews",
     "describe",
     "grasp_name",
+    "grasp_regions",
     "name_votes",
     "naming_calibration",
     "object_names",
@@ -113,14 +114,24 @@ def naming_calibration() -> NamingCalibration:
 
 class ObjectViews:
     """What the lab keeps of each tracked object: colour histograms of some of its frames (every
-    second one, thinned to at most ``cap``) and its largest mask (for the description)."""
+    second one, thinned to at most ``cap``), its largest mask and its description (fixed when
+    first asked for: one name per unnamed object, ``unknown_<id>_<description>``, whichever
+    triplet names it); and, for the last ``keep`` frames, where each object was (a label map
+    thinned to about ``MAP_PIXELS`` pixels), so that a grasp can be matched to the tracked object
+    it takes (``track_of``)."""
 
-    def __init__(self, cap: int = 300):
+    MAP_PIXELS = 20000
+
+    def __init__(self, cap: int = 300, keep: int = 96):
         self.hists: dict[str, list] = {}
         self.masks: dict[str, tuple[float, np.ndarray]] = {}
-        self.cap = cap
+        self.cap, self.keep = cap, keep
+        self.described: dict[str, str] = {}
+        self.maps: dict[int, tuple[np.ndarray, tuple[str, ...]]] = {}
+        self.stride = None
 
     def __call__(self, tf, image=None) -> None:
+        self._record(tf)
         if tf.index % 2:
             return
         for o in tf.objects:
@@ -132,6 +143,54 @@ class ObjectViews:
                 del hs[::2]
             if o.area > self.masks.get(o.id, (0.0, None))[0]:
                 self.masks[o.id] = (float(o.area), o.mask)
+
+    def _record(self, tf) -> None:
+        """Frame ``tf.index``'s label map (1 + the index of the object in its id tuple; 0 none)."""
+        seen = [o for o in tf.objects if not o.missing][:255]
+        if self.stride is None:
+            if not seen:
+                return
+            h, w = seen[0].mask.shape
+            self.stride = max(1, round(float(np.sqrt(h * w / self.MAP_PIXELS))))
+        s = self.stride
+        lab = None
+        for i, o in enumerate(seen, start=1):
+            m = o.mask[::s, ::s]
+            if lab is None:
+                lab = np.zeros(m.shape, np.uint8)
+            lab[m] = i
+        if lab is not None:
+            self.maps[tf.index] = (lab, tuple(o.id for o in seen))
+        self.maps.pop(tf.index - self.keep, None)
+
+    def description(self, oid: str) -> str:
+        """``<colour>_<shape>`` of a tracked object, from its views when first asked for, then fixed."""
+        if oid not in self.described:
+            self.described[oid] = _describe_hist(np.mean(self.hists[oid], axis=0), self.masks[oid][1])
+        return self.described[oid]
+
+    def track_of(self, queries, min_share: float = 0.3) -> tuple[str, str] | None:
+        """(id, description) of the tracked object that covers most of the regions ``queries``
+        ((frame, mask at the tracker's size) pairs: a grasped object's region over the grasp's
+        first frames), when it covers ``min_share`` of them or more and has views; else None."""
+        overlap: Counter = Counter()
+        total = 0
+        for t, region in queries:
+            if t not in self.maps or self.stride is None:
+                continue
+            lab, ids = self.maps[t]
+            r = np.asarray(region, bool)[::self.stride, ::self.stride]
+            if r.shape != lab.shape:
+                continue
+            total += int(r.sum())
+            for i, n in zip(*np.unique(lab[r], return_counts=True)):
+                if i:
+                    overlap[ids[i - 1]] += int(n)
+        best = [(n, oid) for oid, n in overlap.items() if oid in self.hists]
+        if not best or total == 0:
+            return None
+        n, oid = max(best)
+        return (oid, self.description(oid)) if n >= min_share * total else None
 
 
 def name_votes(hists, models) -> tuple[str | None, float, float]:
@@ -158,7 +217,7 @@ def object_names(seen: ObjectViews, models, calibration: NamingCalibration | Non
         if name is not None and p >= 0.5:
             out[oid] = (name, p)
         else:
-            out[oid] = (f"unknown_{oid}_{_describe_hist(np.mean(hists, axis=0), seen.masks[oid][1])}", p)
+            out[oid] = (f"unknown_{oid}_{seen.description(oid)}", p)
     return out
 
 
@@ -175,8 +234,21 @@ def _describe_hist(hist: np.ndarray, mask: np.ndarray) -> str:
     return describe(patch, mask)
 
 
+def grasp_regions(views, obj: str, classes) -> list[tuple[np.ndarray, np.ndarray, int]]:
+    """(image, region, frame) of each view (image, object map, hand observation) in which
+    ``obj``'s class has a component: the one nearest the palm joined with the object pixels of
+    any class touching it (``grasp_name``)."""
+    regions = []
+    for image, omap, obs in views:
+        comp = _component_near(omap == classes.index(obj), obs.centre) if obj in classes else None
+        if comp is not None:
+            regions.append((image, _object_region(omap, comp), obs.frame))
+    return regions
+
+
 def grasp_name(views, obj: str, models, holding: float = 1.0,
-               calibration: NamingCalibration | None = None, frame: int | None = None) -> tuple[str, float]:
+               calibration: NamingCalibration | None = None, frame: int | None = None,
+               track: tuple[str, str] | None = None) -> tuple[str, float]:
     """The name of the object a hand grasps, and P(it is right), from the grasp's first frames:
     ``views`` holds (image, object map, hand observation) of each, the grasp's own frame first
     (``frame``, default the first view's, names an abstention).
@@ -187,21 +259,22 @@ def grasp_name(views, obj: str, models, holding: float = 1.0,
     the views vote as in ``object_names`` (``name_votes``: majority, median distance, share:
     the features the calibration was fitted on, over a few views). P = the naming calibration
     times ``holding`` (the grasp CNN's probability that the hand holds) when the majority is
-    ``obj``, else 0. Below P = ½ the name is ``unknown_g<frame>_<description>``."""
+    ``obj``, else 0. Below P = ½ the name is an abstention: ``unknown_<id>_<description>`` of
+    ``track`` ((id, description): the tracked object under the region, ``ObjectViews.track_of``,
+    so the grasp and the consequences of that object give it one name), else
+    ``unknown_g<frame>_<description>`` (no tracker: the grasp is its only sighting)."""
     cal = calibration or naming_calibration()
-    names = models.objects.classes
-    regions = []
-    for image, omap, obs in views:
-        frame = obs.frame if frame is None else frame
-        comp = _component_near(omap == names.index(obj), obs.centre) if obj in names else None
-        if comp is not None:
-            regions.append((image, _object_region(omap, comp)))
+    if frame is None and views:
+        frame = views[0][2].frame
+    regions = grasp_regions(views, obj, models.objects.classes)
     if not regions:
-        return f"unknown_g{frame}_unseen", 0.0
+        return (f"unknown_{track[0]}_{track[1]}" if track else f"unknown_g{frame}_unseen"), 0.0
     nb = n_bins(False)
-    name, d, share = name_votes([mask_histogram(bin_image(im), r, nb) for im, r in regions], models)
+    name, d, share = name_votes([mask_histogram(bin_image(im), r, nb) for im, r, _ in regions], models)
     p = float(cal(d, share)) * holding if name == obj else 0.0
-    return (obj, p) if p >= 0.5 else (f"unknown_g{frame}_{describe(*regions[0])}", p)
+    if p >= 0.5:
+        return obj, p
+    return (f"unknown_{track[0]}_{track[1]}" if track else f"unknown_g{frame}_{describe(*regions[0][:2])}"), p
 
 
 def _object_region(omap: np.ndarray, comp: np.ndarray) -> np.ndarray:

@@ -55,7 +55,7 @@ from ..hands.video_hands import HandTracker, hand_patch
 from ..objects.colour_knn import nearest_object, object_map
 from ..video import TruncatedVideoError, open_video, read_ahead
 from .assembly import HandEventObs, ToolAction, assemble_triplets
-from .confidence import grasp_name, naming_calibration
+from .confidence import grasp_name, grasp_regions, naming_calibration
 from .training import LabModels, default_lab_models
 from .worker import Consequences, ConsequenceWorker, core_idle, worker_helps
 
@@ -265,7 +265,8 @@ class LabStream:
             if self.tracks[hand].get(e.frame) is None:
                 name, p = f"unknown_g{e.frame}_unseen", 0.0
             else:
-                name, p = grasp_name(views, obj, self.models, self._holding(hand, e.frame), self.cal, e.frame)
+                name, p = grasp_name(views, obj, self.models, self._holding(hand, e.frame), self.cal, e.frame,
+                                     self._track_of(views, obj))
             hold = _Hold(hand, obj, name, p, e.frame)
             self.current[hand] = hold
             self.holds.append(hold)
@@ -278,6 +279,14 @@ class LabStream:
             self.current[hand] = None
             self._push(e.frame, 3, assemble_triplets([HandEventObs(hand, "Ungrasp", hold.name, e.frame, float(hold.p))],
                                                      [])[0])
+
+    def _track_of(self, views, obj: str):
+        """(id, description) of the tracked object under the grasped region of ``views`` (the
+        consequence stream's tracker), None without consequences or when none covers it."""
+        if self.consequences is None:
+            return None
+        queries = [(frame, region) for _, region, frame in grasp_regions(views, obj, self.names)]
+        return self.consequences.track_of(queries) if queries else None
 
     def _holding(self, hand: Hand, start: int) -> float:
         """The grasp CNN's mean probability that the hand is not at rest over the first ``min_run``
@@ -381,13 +390,15 @@ class LabStream:
         self._actions = keep
 
     # ------------------------------------------------------------------ consequences
-    def _consequences(self, found, names) -> None:
+    def _consequences(self, found, names, churn, border) -> None:
         """Consequences renamed to object names (``names``: ``object_names`` over the views so
         far, the colour kNN's calibrated majority, else ``unknown_<id>_<colour>_<shape>``), the
-        score the calibrated probability (``consequences.calibrate``) times the naming confidence."""
+        score the calibrated probability (``consequences.calibrate``, capped by the tracker's
+        ``churn`` and the ``border`` flag of each as ``mirror observe consequences`` caps it)
+        times the naming confidence."""
         if not found:
             return
-        for c in calibrated(found, self.consequence_cal):
+        for c in calibrated(found, self.consequence_cal, churn=churn, border=border):
             objs = tuple(dict.fromkeys(names[o][0] for o in c.objects if o in names))
             if not objs:
                 continue

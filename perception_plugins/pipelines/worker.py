@@ -10,10 +10,14 @@ triplets are the same. Requests and replies alternate over the child's stdin and
 copy of its stdout (pickled), so at most one frame is in flight: memory stays bounded.
 
 ``Consequences`` (in this process) and ``ConsequenceWorker`` (the child) have one interface:
-``submit(t, image)``, ``collect()`` → ``(consequences, names)``, ``finish()`` → the same for
-the end of the video, ``delay``, ``cpu`` (the child's CPU seconds so far), ``rss_mb`` (its peak
-resident memory) and ``close()``;
-``names`` maps each tracked id of the consequences to ``object_names``' (name, probability).
+``submit(t, image)``, ``collect()`` → ``Settled(consequences, names, churn, border)``,
+``finish()`` → the same for the end of the video, ``track_of(queries)`` (the tracked object
+under a grasped region, ``ObjectViews.track_of``), ``delay``, ``cpu`` (the child's CPU seconds so
+far), ``rss_mb`` (its peak resident memory) and ``close()``; ``names`` maps each tracked id of
+the consequences to ``object_names``' (name, probability); ``churn`` and ``border`` are the
+tracker's churn when each consequence was settled and whether one of its segments touched the
+frame's border, as ``stream_consequences`` records them, so the lab's calibration caps a
+consequence as ``mirror observe consequences`` does (``calibrate.calibrated``).
 """
 from __future__ import annotations
 
@@ -24,10 +28,11 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 from reasoner.errors import PerceptionError
 
-__all__ = ["ConsequenceWorker", "Consequences", "core_idle", "named", "worker_helps"]
+__all__ = ["ConsequenceWorker", "Consequences", "Settled", "core_idle", "named", "worker_helps"]
 
 
 def core_idle() -> bool:
@@ -49,14 +54,27 @@ def worker_helps(frames: int | None, min_frames: int = 60) -> bool:
     return core_idle() and (frames is None or frames >= min_frames)
 
 
-def named(found, views, models, calibration) -> tuple[list, dict]:
-    """The consequences ``found`` and ``object_names`` of the objects they involve (from the views
-    collected so far); nothing is named when nothing was found."""
+class Settled(NamedTuple):
+    """Consequences settled at one step, the names of their objects (tracked id -> (name, P)),
+    and per consequence the tracker's churn then and whether it touched the frame's border."""
+    found: list
+    names: dict
+    churn: list
+    border: list
+
+
+def named(found, views, models, calibration, stream=None) -> Settled:
+    """The consequences ``found`` (just settled by ``stream``, whose churn and border flags they
+    get) and ``object_names`` of the objects they involve (from the views collected so far);
+    nothing is named when nothing was found."""
     from .confidence import object_names
     found = list(found)
     if not found:
-        return [], {}
-    return found, object_names(views, models, calibration, ids={o for c in found for o in c.objects})
+        return Settled([], {}, [], [])
+    churn = [stream.churn if stream is not None else None for _ in found]
+    border = [stream.decider.touches_border(c) if stream is not None else None for c in found]
+    return Settled(found, object_names(views, models, calibration, ids={o for c in found for o in c.objects}),
+                   churn, border)
 
 
 class Consequences:
@@ -74,14 +92,18 @@ class Consequences:
     def submit(self, t: int, image) -> None:
         self._pending = (t, image)
 
-    def collect(self) -> tuple[list, dict]:
+    def collect(self) -> Settled:
         from ..video import Frame
         t, image = self._pending
         self._pending = None
-        return named(self.stream.step(Frame(t, image)), self.views, self.models, self.cal)
+        return named(self.stream.step(Frame(t, image)), self.views, self.models, self.cal, self.stream)
 
-    def finish(self) -> tuple[list, dict]:
-        return named(self.stream.finish(), self.views, self.models, self.cal)
+    def finish(self) -> Settled:
+        return named(self.stream.finish(), self.views, self.models, self.cal, self.stream)
+
+    def track_of(self, queries):
+        """``ObjectViews.track_of`` of the views kept here."""
+        return self.views.track_of(queries)
 
     def close(self) -> None:
         pass
@@ -111,11 +133,16 @@ class ConsequenceWorker:
     def submit(self, t: int, image) -> None:
         self._send(("step", t, image))
 
-    def collect(self) -> tuple[list, dict]:
-        return self._reply()
+    def collect(self) -> Settled:
+        return Settled(*self._reply())
 
-    def finish(self) -> tuple[list, dict]:
+    def finish(self) -> Settled:
         self._send(("finish",))
+        return Settled(*self._reply())
+
+    def track_of(self, queries):
+        """``ObjectViews.track_of`` in the child (between a ``collect`` and the next ``submit``)."""
+        self._send(("track", list(queries)))
         return self._reply()
 
     def close(self) -> None:
@@ -182,9 +209,11 @@ def _serve(inp, out) -> None:
                     reply("ok", None)
                 elif msg[0] == "step":
                     local.submit(msg[1], msg[2])
-                    reply("ok", local.collect())
+                    reply("ok", tuple(local.collect()))
+                elif msg[0] == "track":
+                    reply("ok", local.track_of(msg[1]))
                 elif msg[0] == "finish":
-                    reply("ok", local.finish())
+                    reply("ok", tuple(local.finish()))
                     return
             except Exception as exc:  # noqa: BLE001 — reported to the parent, which raises it as a PerceptionError
                 reply("error", f"{type(exc).__name__}: {exc}")

@@ -213,3 +213,76 @@ def test_workers_option_is_checked(tmp_path):
     path = write_video(tmp_path / "clip.avi", _frames(5))
     with pytest.raises(PerceptionError, match="workers must be auto, 0 or 1"):
         list(LabPipeline().observe(str(path), models=_models(), workers="2"))
+
+
+def test_the_lab_gets_the_churn_and_border_flags_stream_consequences_records():
+    """Regression (issue 23): the lab calibrated its consequences without the tracker's churn
+    and border flags, so it got the logistic but not the caps ``mirror observe consequences``
+    applies. The in-process stream settles the same consequences with the same flags as
+    ``stream_consequences`` (the scene is at the working size: no scaling)."""
+    from perception_plugins.consequences import stream_consequences
+    from perception_plugins.consequences.pipeline import ConsequenceStream
+    from perception_plugins.pipelines.confidence import NamingCalibration
+    from perception_plugins.pipelines.worker import Consequences
+    from perception_plugins.synth import render_scene
+    frames = list(render_scene("assemble", seed=1, frames=70).frames)
+    stats: dict = {}
+    want = list(stream_consequences(frames, stats=stats))
+    assert want                                            # the scene's assembly (a real comparison)
+    here = Consequences(ConsequenceStream(tuple(frames[0].shape[1::-1])), _models(), NamingCalibration(0.0, -1.0))
+    got, churn, border = [], [], []
+    for t, image in enumerate(frames):
+        here.submit(t, image)
+        s = here.collect()
+        got += s.found
+        churn += s.churn
+        border += s.border
+    s = here.finish()
+    got, churn, border = got + s.found, churn + s.churn, border + s.border
+    assert got == want and churn == stats["churn"] and border == stats["border"]
+
+
+def test_the_lab_caps_a_consequence_on_the_border_or_under_churn():
+    """A consequence whose segment touched the frame's border is at most 1/4, one settled while
+    the tracker churned beyond what the calibration saw is capped below 1/2 (as the plugin)."""
+    from perception_plugins.consequences.calibrate import BORDER_CAP, consequence_calibration
+    from reasoner.observations import Consequence, ConsequenceKind
+    cal = consequence_calibration()
+    c = Consequence(kind=ConsequenceKind.ASSEMBLE, objects=("o1", "o2"), start=5, end=40, score=1.0)
+    names = {"o1": ("Cup", 1.0), "o2": ("Plate", 1.0)}
+    scores = []
+    for churn, border in ((None, False), (None, True), (10 * cal.churn_max, False)):
+        lab = LabStream(_models())
+        lab.consequence_cal = cal
+        lab._consequences([c], names, [churn], [border])
+        assert [n.objects for n in lab._named] == [("Cup", "Plate")]
+        scores.append(lab._named[0].score)
+    free, on_border, churned = scores
+    assert free >= 0.5                                     # the logistic alone: a confident ASSEMBLE
+    assert on_border <= BORDER_CAP and churned <= 0.05 + 1e-9          # 1/2 · churn_max / churn
+
+
+def test_the_worker_finds_the_track_under_a_region_as_the_stream_in_process_does():
+    """``track_of`` through the child process answers what the in-process views answer (a grasp
+    named by the track id whichever runs the consequences)."""
+    from perception_plugins.consequences.pipeline import ConsequenceStream
+    from perception_plugins.pipelines.confidence import NamingCalibration
+    from perception_plugins.pipelines.worker import ConsequenceWorker, Consequences
+    from perception_plugins.synth import render_scene
+    r = render_scene("assemble", seed=1, frames=30)
+    frames, work = list(r.frames), tuple(r.frames[0].shape[1::-1])
+    cal = NamingCalibration(0.0, -1.0)
+    here, there = Consequences(ConsequenceStream(work), _models(), cal), ConsequenceWorker(work)
+    try:
+        there.configure(_models(), cal)
+        for t, image in enumerate(frames):
+            for side in (here, there):
+                side.submit(t, image)
+                side.collect()
+        objects = [n for n in sorted(r.masks) if not n.endswith("Hand")]
+        answers = [tuple(side.track_of([(t, r.masks[n][t]) for t in (27, 28, 29)]) for side in (here, there))
+                   for n in objects]
+    finally:
+        there.close()
+    assert all(a == b for a, b in answers)
+    assert sum(a is not None for a, _ in answers) >= 1     # some object is tracked (a real comparison)

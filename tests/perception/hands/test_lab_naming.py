@@ -117,3 +117,71 @@ def test_hand_covered_parts_are_neighbours_not_class_models():
     assert name == "Knife" and d_cov < 1e-6 < d_whole
     assert np.allclose(covered.models[0].hist, fit_colour_knn(hists, ["Knife"]).models[0].hist)
     assert lab_colour_knn(hists, ["Knife"]).knn.n_samples_fit_ == 1
+
+
+def _tracked(oid, mask, image):
+    from perception_plugins.tracking.tracker import TrackedObject
+    h = mask_histogram(bin_image(image), mask, n_bins(False))
+    ys, xs = np.nonzero(mask)
+    return TrackedObject(id=oid, mask=mask, centroid=(float(xs.mean()), float(ys.mean())), area=float(mask.sum()),
+                         bbox=(int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1), hist=h,
+                         parents=(), born=0, rho=1.0, occluded=0.0, segment_hist=h)
+
+
+def _tracked_views(frames=range(20, 26)):
+    """The tracker's views of a knife (o4) and a book (o7) in the frames of a grasp."""
+    from perception_plugins.pipelines.confidence import ObjectViews
+    from perception_plugins.tracking.tracker import TrackFrame
+    img, knife = _knife()
+    book = np.zeros_like(knife)
+    book[85:98, 5:55] = True
+    img[book] = (40, 40, 200)
+    views = ObjectViews()
+    for t in frames:
+        views(TrackFrame(index=t, objects=(_tracked("o4", knife, img), _tracked("o7", book, img)), events=()))
+    return views, img, knife
+
+
+def test_an_unnamed_grasped_object_has_the_name_its_track_has():
+    """Regression (issue 23): a grasp the lab abstained on was named by the grasp's frame
+    (``unknown_g21_...``), the consequences of the same object by its track
+    (``unknown_o4_...``): one object, two names. The grasp now takes the tracked object under
+    its region and the track's description, fixed when first given."""
+    from perception_plugins.pipelines.confidence import grasp_regions, object_names
+    views, img, knife = _tracked_views()
+    models = _models()
+    grasp = [_view(0, 21), _view(0, 22)]
+    regions = grasp_regions(grasp, "Knife", models.objects.classes)
+    assert [f for _, _, f in regions] == [21, 22]
+    track = views.track_of([(f, r) for _, r, f in regions])
+    assert track is not None and track[0] == "o4"
+    name, p = grasp_name(grasp, "Knife", models, holding=0.4, calibration=CAL, track=track)
+    assert p < 0.5 and name == f"unknown_o4_{track[1]}"
+    far = NamingCalibration(a=-50.0, b=0.0)                # the consequences abstain on o4 too
+    assert object_names(views, models, far, ids={"o4"})["o4"][0] == name
+    # the description stays what it was first given, whatever the views add later
+    first = views.description("o4")
+    views.hists["o4"].append(views.hists["o7"][0])
+    assert views.description("o4") == first and object_names(views, models, far, ids={"o4"})["o4"][0] == name
+    # a grasp the lab names keeps its name; with no tracker the grasp's frame is the id
+    assert grasp_name(grasp, "Knife", models, calibration=CAL, track=track)[0] == "Knife"
+    assert grasp_name(grasp, "Knife", models, holding=0.4, calibration=CAL)[0].startswith("unknown_g21_")
+
+
+def test_a_region_no_track_covers_has_no_track():
+    views, img, knife = _tracked_views()
+    empty = np.zeros_like(knife)
+    empty[2:10, 2:10] = True                               # table only
+    assert views.track_of([(21, empty)]) is None
+    assert views.track_of([(99, knife)]) is None           # a frame the views never saw
+    assert views.track_of([(21, knife[::2])]) is None      # another size: not this tracker's frame
+    part = np.zeros_like(knife)
+    part[30:80, 27:33] = True                              # the blade: o4 covers all of it
+    assert views.track_of([(21, part)])[0] == "o4"
+
+
+def test_object_views_keep_a_bounded_window_of_track_maps():
+    views, _, _ = _tracked_views(range(0, 300))
+    assert len(views.maps) <= views.keep and min(views.maps) == 300 - views.keep
+    lab, ids = views.maps[299]
+    assert ids == ("o4", "o7") and lab.size * views.stride ** 2 >= 100 * 60 // 4
