@@ -15,10 +15,10 @@ from dataclasses import dataclass
 
 from . import semantics as sem
 from .chart import Back, Chart, Item, _fill
-from .combinators import combine_all
+from .combinators import combine_all, intern
 from .lexicon import UnaryRule
 
-__all__ = ["ChartPolicy", "BeamItem", "SKIP", "TYPE_SHIFTS", "best_features", "best_entries"]
+__all__ = ["SKIP", "TYPE_SHIFTS", "BeamItem", "ChartPolicy", "best_entries", "best_features"]
 
 #: The feature of a skipped token (its weight is the cost of skipping; -1 when unset).
 SKIP = "SKIP"
@@ -53,7 +53,7 @@ class ChartPolicy:
 
 class BeamItem(Item):
     """An item of a beam chart: its best derivation only (``backs[0]``) and its score."""
-    __slots__ = ("score", "counts")
+    __slots__ = ("counts", "score")
 
     def __init__(self, cat, term, start, end, back: Back, score: float, counts):
         self.cat, self.sem, self.key = cat, term, (cat, term)
@@ -114,7 +114,14 @@ TYPE_SHIFTS = _type_shifts()
 
 class _Beam:
     """The beam chart's fill policy (see :class:`ChartPolicy`); ``chart.cell(0, n)`` lists the
-    full-span items, best first."""
+    full-span items, best first.
+
+    Every category in the chart is the shared object of :func:`.combinators.intern` and every
+    meaning the chart's own object for it (``terms``), so a (category, meaning) pair is told
+    by the objects' ids: the working cell, the combination memos and the category table are
+    keyed by ids (no Python-level hashing or equality per pair); the objects stay alive for
+    the chart's life (``terms`` holds every meaning, ``intern`` every category), so no id is
+    reused. The published cells are keyed by ``(category, meaning)`` as every chart's are."""
 
     def __init__(self, lexicon, tokens: tuple, policy: ChartPolicy, weights, extra, rules):
         from collections import Counter
@@ -129,42 +136,47 @@ class _Beam:
         self.beam, self.typed, self.skip, self.max_items = (policy.beam, policy.typed, policy.skip,
                                                             policy.max_items)
         self.unary = tuple(policy.unary) + tuple(getattr(lexicon, "unary", ()))   # the lexicon's too
+        # each rule with its source and target categories interned (compared by identity)
+        self.unary_cats = tuple((rule, intern(rule.source), intern(rule.target))
+                                for rule in self.unary)
         self.cells: dict[tuple[int, int], dict] = {}
+        # (i, j) -> the cell's items grouped by category, in the cell's order: [(cat, [items])]
+        self.groups: dict[tuple[int, int], list] = {}
         self.made = 0
         self.constrained = target is not None
         self.lex_counts: dict = {}
         self.rule_feats = {u: ((("rule", u.name), 1),) for u in self.unary}
         self.longest = max(lexicon.longest, extra.longest if extra is not None else 1)
-        self.cell: dict = {}
+        self.cell: dict = {}        # the open span's items: (id(category), id(meaning)) -> item
         self.span = (0, 0)
         # Skipped items copy their neighbour's meaning objects, so the same pair of meanings
         # is combined again at every skip level: each combination is made once per chart.
-        # (op, id(left meaning), id(right meaning)) -> (left, right, meaning or _FAILED); the
-        # value holds both terms (their ids stay theirs) and a hit is checked with ``is``.
+        # op -> id(left meaning) -> id(right meaning) -> meaning or _FAILED.
         self.combos: dict = {}
         self.fcache: dict = {}      # free names of subterms, for substitution (one per chart)
         # One object per distinct meaning in the chart (meaning -> itself): equal meanings made
-        # by different derivations share it, so the (category, meaning) keys of ``add`` compare
-        # by identity and the memos above and below hit across derivations.
+        # by different derivations share it, so the memos hit across derivations.
         self.terms: dict = {}
-        # (id(rule), id(meaning)) -> (rule, meaning, the rule applied or _FAILED), as above.
+        # (id(rule), id(meaning)) -> (rule, meaning, the rule applied or _FAILED).
         self.unaries: dict = {}
+        # (id(left category), id(right category)) -> combine_all(rules, left, right)
+        self.cat_combos: dict = {}
 
     def combination(self, op, left, right):
-        """``sem.combine(op, left, right)`` of two closed meanings, memoised for the chart
-        by identity; ``_FAILED`` when the meaning is ill-formed."""
-        mk = (op, id(left), id(right))
-        got = self.combos.get(mk)
-        if got is not None and got[0] is left and got[1] is right:
-            return got[2]
+        """``sem.combine(op, left, right)`` of two closed meanings of the chart, memoised for
+        the chart by the meanings' ids; ``_FAILED`` when the meaning is ill-formed."""
+        row = self.combos.setdefault(op, {}).setdefault(id(left), {})
+        m = row.get(id(right), _MISS)
+        if m is _MISS:
+            m = row[id(right)] = self._combined(op, left, right)
+        return m
+
+    def _combined(self, op, left, right):
         try:   # meanings are closed: no name can be captured
             m = sem.combine(op, left, right, (), self.fcache)
         except Exception:   # noqa: BLE001 - ill-formed meaning
-            m = _FAILED
-        else:
-            m = self.terms.setdefault(m, m)
-        self.combos[mk] = (left, right, m)
-        return m
+            return _FAILED
+        return self.terms.setdefault(m, m)
 
     def unary_applied(self, rule, term):
         """``sem.apply_unary(rule.semantics, term)``, memoised for the chart like
@@ -190,7 +202,9 @@ class _Beam:
         return True
 
     def add(self, cat, meaning, score, back, counts=None):
-        key = (cat, meaning)   # structural (hash-consed names make most merges)
+        """Keep ``back`` for (``cat``, ``meaning``) — both the chart's shared objects — when
+        it scores better than the span's item of that key (the first of equal scores stays)."""
+        key = (id(cat), id(meaning))
         old = self.cell.get(key)
         if old is None or score > old.score:
             self.cell[key] = BeamItem(cat, meaning, self.span[0], self.span[1], back, score, counts)
@@ -223,37 +237,45 @@ class _Beam:
                         score += w(f, 0.0)
                     m = e.semantics
                     m = terms.setdefault(m, m)
-                    add(e.category, m, score,
+                    add(intern(e.category), m, score,
                         Back("lex", (), e, tuple((f, 1) for f in feats), score), counts)
         if self.skip and j - i > 1:
-            skip_w, skip_feats = self.skip_w, _SKIP_FEATS
-            for it in self.cells[(i + 1, j)].values():
-                add(it.cat, it.sem, it.score + skip_w, Back("skip", (it,), None, skip_feats, skip_w),
-                    it.counts)
-            for it in self.cells[(i, j - 1)].values():
-                add(it.cat, it.sem, it.score + skip_w, Back("skip", (it,), None, skip_feats, skip_w),
-                    it.counts)
+            cell, skip_w = self.cell, self.skip_w
+            for side in ((i + 1, j), (i, j - 1)):
+                for it in self.cells[side].values():
+                    score = it.score + skip_w
+                    key = (id(it.cat), id(it.sem))
+                    old = cell.get(key)
+                    if old is None or score > old.score:
+                        cell[key] = BeamItem(it.cat, it.sem, i, j,
+                                             Back("skip", (it,), None, _SKIP_FEATS, skip_w),
+                                             score, it.counts)
 
     def pair(self, i, k, j):
-        left, right = self.cells[(i, k)], self.cells[(k, j)]
+        left, right = self.groups[(i, k)], self.groups[(k, j)]
         if not left or not right:
             return None
-        add, limit, constrained, rules = self.add, self.limit, self.constrained, self.rules
-        combination = self.combination
-        lcats: dict = {}
-        for it in left.values():
-            lcats.setdefault(it.cat, []).append(it)
-        rcats: dict = {}
-        for it in right.values():
-            rcats.setdefault(it.cat, []).append(it)
-        for lc, litems in lcats.items():
-            for rc, ritems in rcats.items():
-                for rule, cat, op in combine_all(rules, lc, rc):
+        limit, constrained, rules = self.limit, self.constrained, self.rules
+        cell, cat_combos, memo, made = self.cell, self.cat_combos, self.combos, self.made
+        combined = self._combined
+        for lc, litems in left:
+            for rc, ritems in right:
+                ck = (id(lc), id(rc))
+                cc = cat_combos.get(ck)
+                if cc is None:
+                    cc = cat_combos[ck] = combine_all(rules, lc, rc)
+                for rule, cat, op in cc:
+                    kc = id(cat)
+                    memo_op = memo.get(op)
+                    if memo_op is None:
+                        memo_op = memo[op] = {}
                     for a in litems:
+                        asem, ascore, ac = a.sem, a.score, a.counts
+                        row = memo_op.get(id(asem))
+                        if row is None:
+                            row = memo_op[id(asem)] = {}
                         for b in ritems:
-                            counts = None
                             if constrained:   # upper bound: the sum of the parts
-                                ac = a.counts
                                 bad = False
                                 for c, k2 in b.counts.items():
                                     if limit.get(c, 0) < k2 + ac.get(c, 0):
@@ -261,26 +283,37 @@ class _Beam:
                                         break
                                 if bad:
                                     continue
-                                counts = dict(ac)
-                                for c, k2 in b.counts.items():
-                                    counts[c] = counts.get(c, 0) + k2
-                            self.made += 1
-                            m = combination(op, a.sem, b.sem)
+                            made += 1
+                            bsem = b.sem
+                            m = row.get(id(bsem), _MISS)
+                            if m is _MISS:
+                                m = row[id(bsem)] = combined(op, asem, bsem)
                             if m is _FAILED:
                                 continue
-                            add(cat, m, a.score + b.score, Back(rule, (a, b), None, (), 0.0),
-                                counts)
-        return self.made <= self.max_items
+                            score = ascore + b.score
+                            key = (kc, id(m))
+                            old = cell.get(key)
+                            if old is None or score > old.score:
+                                counts = None
+                                if constrained:
+                                    counts = dict(ac)
+                                    for c, k2 in b.counts.items():
+                                        counts[c] = counts.get(c, 0) + k2
+                                cell[key] = BeamItem(cat, m, i, j,
+                                                     Back(rule, (a, b), None, (), 0.0), score,
+                                                     counts)
+        self.made = made
+        return made <= self.max_items
 
     def close(self, i, j):
         cell, add, w = self.cell, self.add, self.w
-        for rule in self.unary:
+        for rule, source, target in self.unary_cats:
             rw = w(("rule", rule.name), 0.0)
-            for it in [it for it in cell.values() if it.cat == rule.source]:
+            for it in [it for it in cell.values() if it.cat is source]:
                 m = self.unary_applied(rule, it.sem)
                 if m is _FAILED:
                     continue
-                add(rule.target, m, it.score + rw,
+                add(target, m, it.score + rw,
                     Back(rule.name, (it,), rule, self.rule_feats[rule], rw), it.counts)
         items = sorted(cell.values(), key=lambda it: -it.score)
         beam, typed = self.beam, self.typed
@@ -294,6 +327,14 @@ class _Beam:
                     if len(kept) == beam:
                         break
         self.cells[(i, j)] = {it.key: it for it in kept}
+        groups: dict = {}
+        for it in kept:
+            g = groups.get(id(it.cat))
+            if g is None:
+                groups[id(it.cat)] = (it.cat, [it])
+            else:
+                g[1].append(it)
+        self.groups[(i, j)] = list(groups.values())
 
     def run(self) -> Chart:
         _fill(len(self.tokens), self)
@@ -302,3 +343,4 @@ class _Beam:
 
 _SKIP_FEATS = ((SKIP, 1),)
 _FAILED = object()   # a memoised combination whose meaning is ill-formed
+_MISS = object()     # not in a memo yet

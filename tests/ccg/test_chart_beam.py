@@ -78,3 +78,32 @@ def test_equal_meanings_share_one_object_and_a_rule_is_applied_once_per_meaning(
         for it in cell.values():
             objects.setdefault(it.sem, set()).add(id(it.sem))
     assert len(objects) > 1 and all(len(ids) == 1 for ids in objects.values())
+
+
+def test_equal_categories_from_distinct_objects_make_one_item():
+    """The beam chart tells (category, meaning) pairs by the ids of shared objects: an entry of
+    the sentence's extra lexicon whose category and meaning equal, as values, a lexicon entry's
+    (separate objects) merges with it into one item keeping the better score, and every item's
+    category is the interned object."""
+    from reasoner.ccg.category import parse_category
+    from reasoner.ccg.combinators import intern
+    from reasoner.ccg.lexicon import LexicalEntry
+    from reasoner.logic import Const
+
+    lex = Lexicon.from_text(WEIGHTED)
+    mine = lex.phrase(("knife",))[0]
+    twin = LexicalEntry("knife", parse_category("N"), Const("knife"), provenance="twin")
+    assert twin.category == mine.category and twin.category is not mine.category
+    extra = Lexicon(entries=(twin,), rules=lex.rules)
+    policy = ChartPolicy(beam=20, skip=True)
+    for w_twin in (5.0, -5.0):
+        ch = build_chart(lex, SENTENCE, policy=policy, extra=extra,
+                         weights={mine: 0.2, twin: w_twin, "SKIP": -0.5})
+        first = [it for it in ch.cells[(0, 1)].values() if str(it.cat) == "N"]
+        assert len(first) == 1
+        assert first[0].score == max(0.2, w_twin)
+        assert first[0].backs[0].entry is (twin if w_twin > 0.2 else mine)
+        for cell in ch.cells.values():
+            for it in cell.values():
+                assert it.cat is intern(it.cat)
+                assert it.key == (it.cat, it.sem)
