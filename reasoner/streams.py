@@ -7,13 +7,14 @@ from __future__ import annotations
 
 import csv
 import io
+import itertools
 import json
 import sys
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 from .errors import MirrorError, ParseError, ValidationError
-from .fileio import atomic_write, read_text
+from .fileio import TextBlocks, atomic_write, read_text, stdin_blocks, text_blocks
 from .observations import (
     Command,
     Plan,
@@ -26,10 +27,13 @@ from .observations import (
 
 __all__ = [
     "iter_triplets",
+    "iter_triplets_from_blocks",
     "iter_triplets_from_text",
     "iter_visual_sentences",
+    "iter_visual_sentences_from_blocks",
     "load_json",
     "parse_triplet_line",
+    "path_blocks",
     "read_observations",
     "read_plan",
     "read_triplets",
@@ -92,7 +96,12 @@ _VALIDATED: dict[tuple[str, str, str], Triplet] = {}
 
 def sniff_format(text: str) -> str:
     """``jsonl``, ``csv`` or ``text`` by the first non-comment line."""
-    for line in _lines(text, 1 << 16):   # the lines up to that one (not a list of all: memory)
+    return _sniff_lines(_lines(text, 1 << 16)) or "text"   # the lines up to that one (not a list of all)
+
+
+def _sniff_lines(lines: Iterable[str]) -> str | None:
+    """``sniff_format`` of the first non-comment line of ``lines``; None when there is none."""
+    for line in lines:
         s = line.strip()
         if not s or s.startswith("#"):
             continue
@@ -101,7 +110,27 @@ def sniff_format(text: str) -> str:
         if "," in s and not s.startswith("Grasp_") and "(" not in s:
             return "csv"
         return "text"
-    return "text"
+    return None
+
+
+def _sniff_blocks(blocks: Iterable[str]) -> tuple[str, Iterator[str]]:
+    """``sniff_format`` of a text given in blocks, and the blocks again (those read to decide
+    kept, the rest still to be read)."""
+    it, seen = iter(blocks), []
+    for part in it:
+        seen.append(part)
+        fmt = _sniff_lines(part.splitlines())
+        if fmt is not None:
+            return fmt, itertools.chain(seen, it)
+    return "text", iter(seen)
+
+
+def path_blocks(path: str | Path, block: int | None = None) -> tuple[TextBlocks, str]:
+    """The text of the file ``path`` (``-``: standard input) streamed in blocks of lines
+    (``fileio.text_blocks``/``stdin_blocks``: their checks and messages), and its source name."""
+    if str(path) == "-":
+        return stdin_blocks(block=block), "<stdin>"
+    return text_blocks(path, block), str(path)
 
 
 def load_json(text: str, source: str | None = None, *, line: int | None = None, full_text: str | None = None,
@@ -172,9 +201,11 @@ def _lines(text: str, block: int = 1 << 20) -> Iterator[str]:
         yield from part.splitlines()
 
 
-def _jsonl_records(text: str, source: str, block: int = 1 << 20) -> Iterator[tuple[int, dict]]:
+def _jsonl_records(blocks: Iterable[str], source: str) -> Iterator[tuple[int, dict]]:
+    """``(line number, object)`` of each JSONL record of a text given in blocks of whole lines
+    (``_blocks``, ``fileio.text_blocks``)."""
     lineno = 0
-    for part in _blocks(text, block):
+    for part in blocks:
         # one look for a 19-digit integer over the block: a line holding one shows it in the
         # block's shape too (its separators are all spaces there), so a block without is read by
         # orjson line by line unchecked
@@ -184,10 +215,22 @@ def _jsonl_records(text: str, source: str, block: int = 1 << 20) -> Iterator[tup
             s = line.strip()
             if not s or s.startswith("#"):
                 continue
-            record = load_json(s, source, line=lineno, full_text=text, long_integers=long_integers)
+            try:
+                record = load_json(s, source, line=lineno, long_integers=long_integers)
+            except ParseError as exc:
+                raise _shown_on(exc, line) from None
             if not isinstance(record, dict):
                 raise ParseError(f"expected a JSON object, got {type(record).__name__}", source=source, line=lineno)
             yield lineno, record
+
+
+def _shown_on(exc: ParseError, line: str) -> ParseError:
+    """``exc`` (of one JSONL record) with its caret under ``line``, the record's line as the text
+    has it (the whole text is not kept: the error's text is that line at its line number)."""
+    if exc.line is None or exc.column is None:
+        return exc
+    return type(exc)(exc.message, source=exc.source, line=exc.line, column=exc.column,
+                     text="\n" * (exc.line - 1) + line)
 
 
 def triplets_from_text(text: str, source: str = "<text>", fmt: str | None = None) -> list[Triplet]:
@@ -197,9 +240,16 @@ def triplets_from_text(text: str, source: str = "<text>", fmt: str | None = None
 
 def iter_triplets_from_text(text: str, source: str = "<text>", fmt: str | None = None) -> Iterator[Triplet]:
     """``triplets_from_text`` one at a time (a long stream is never held as a list of triplets)."""
-    fmt = fmt or sniff_format(text)
+    return iter_triplets_from_blocks(_blocks(text), source, fmt or sniff_format(text))
+
+
+def iter_triplets_from_blocks(blocks: Iterable[str], source: str = "<text>", fmt: str | None = None) -> Iterator[Triplet]:
+    """``iter_triplets_from_text`` of a text given in blocks of whole lines (``path_blocks``):
+    the same triplets and errors, with only a block of the text in memory at a time."""
+    if fmt is None:
+        fmt, blocks = _sniff_blocks(blocks)
     if fmt == "jsonl":
-        for lineno, record in _jsonl_records(text, source):
+        for lineno, record in _jsonl_records(blocks, source):
             try:
                 record = {"type": "triplet", **record}
                 obs = parse_observation(record)
@@ -209,14 +259,24 @@ def iter_triplets_from_text(text: str, source: str = "<text>", fmt: str | None =
                 raise ValidationError(f"expected a triplet record, got {obs.type}", source=source, line=lineno)
             yield obs
     elif fmt == "csv":
-        reader = csv.reader(io.StringIO(text))
-        try:
-            rows = list(reader)
-        except csv.Error as exc:
-            raise ParseError(f"malformed CSV: {exc}", source=source, line=reader.line_num) from None
-        header = [h.strip() for h in rows[0]] if rows else []
+        # the lines io.StringIO(text) gives (cut after each '\n'), one block at a time
+        reader = csv.reader(itertools.chain.from_iterable(map(io.StringIO, blocks)))
+
+        def rows():
+            while True:
+                try:
+                    yield next(reader)
+                except StopIteration:
+                    return
+                except csv.Error as exc:
+                    raise ParseError(f"malformed CSV: {exc}", source=source, line=reader.line_num) from None
+
+        body = rows()
+        first = next(body, None)
+        header = [h.strip() for h in first] if first is not None else []
         has_header = {"subject", "action", "patient"} <= set(header)
-        body = rows[1:] if has_header else rows
+        if not has_header and first is not None:
+            body = itertools.chain([first], body)
         first_line = 2 if has_header else 1
         for offset, row in enumerate(body):
             lineno = first_line + offset
@@ -237,7 +297,7 @@ def iter_triplets_from_text(text: str, source: str = "<text>", fmt: str | None =
                 raise ValidationError(exc.message, source=source, line=lineno) from None
     else:
         index = 0
-        for lineno, line in enumerate(_lines(text), 1):
+        for lineno, line in enumerate(itertools.chain.from_iterable(part.splitlines() for part in blocks), 1):
             s = line.split("#", 1)[0].strip()
             if not s:
                 continue
@@ -267,7 +327,12 @@ def read_visual_sentences(path: str | Path) -> list[VisualSentence]:
 
 def iter_visual_sentences(text: str, source: str = "<text>") -> Iterator[VisualSentence]:
     """Visual sentences of JSONL ``text`` one at a time (a long file is never held as a list)."""
-    for lineno, record in _jsonl_records(text, source):
+    return iter_visual_sentences_from_blocks(_blocks(text), source)
+
+
+def iter_visual_sentences_from_blocks(blocks: Iterable[str], source: str = "<text>") -> Iterator[VisualSentence]:
+    """``iter_visual_sentences`` of a text given in blocks of whole lines (``path_blocks``)."""
+    for lineno, record in _jsonl_records(blocks, source):
         try:
             yield visual_sentence_from_json(record)
         except ValidationError as exc:
@@ -278,7 +343,7 @@ def read_observations(path: str | Path) -> list:
     """Read a JSONL stream of mixed observations (each with a ``type`` field)."""
     text, source = read_text(path), str(path)
     out = []
-    for lineno, record in _jsonl_records(text, source):
+    for lineno, record in _jsonl_records(_blocks(text), source):
         try:
             out.append(parse_observation(record))
         except ValidationError as exc:

@@ -13,18 +13,25 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from ..errors import MACFGError, MirrorError, ValidationError
-from ..fileio import read_stdin, read_text
-from ..streams import iter_triplets_from_text, iter_visual_sentences, triplets_from_text
+from ..fileio import iter_lines
+from ..streams import (
+    iter_triplets_from_blocks,
+    iter_visual_sentences_from_blocks,
+    path_blocks,
+)
 
 __all__ = ["cmd_commands", "cmd_grammar", "cmd_treebank", "cmd_trees", "register"]
 
 _json_string = json.encoder.encode_basestring_ascii   # json.dumps's string encoder (ensure_ascii)
 
 
-def _read_triplets(path: str):
-    if path == "-":
-        return triplets_from_text(read_stdin(), source="<stdin>")
-    return triplets_from_text(read_text(path), source=path)
+@contextmanager
+def _triplets_of(path: str):
+    """The triplets of the file ``path`` (``-``: standard input), read a block of lines at a time;
+    an error in the block is reported as if the whole input had been read first (``TextBlocks``)."""
+    blocks, source = path_blocks(path)
+    with blocks:
+        yield iter_triplets_from_blocks(blocks, source)
 
 
 @contextmanager
@@ -68,7 +75,7 @@ def _follow(args, parser) -> int:
     """Print each forest as soon as its observation arrives (a live pipe from perception)."""
     from ..streams import iter_triplets
     source = "<stdin>" if args.file == "-" else args.file
-    lines = sys.stdin if args.file == "-" else read_text(args.file).splitlines()
+    lines = sys.stdin if args.file == "-" else iter_lines(args.file)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         for t in iter_triplets(lines, source=source):
@@ -85,12 +92,6 @@ def _follow(args, parser) -> int:
             sys.stdout.write("".join(line + "\n" for line in _format_step(step, args.format, args.ids)))
             sys.stdout.flush()
     return 1 if parser.errors else 0
-
-
-def _iter_triplets(path: str):
-    if path == "-":
-        return iter_triplets_from_text(read_stdin(), source="<stdin>")
-    return iter_triplets_from_text(read_text(path), source=path)
 
 
 def cmd_trees(args) -> int:
@@ -120,12 +121,12 @@ def cmd_trees(args) -> int:
     parser = OnlineParser(grammar, table, lenient=args.lenient, max_history=None if keep else 1)
     source = args.file if args.file != "-" else "<stdin>"
     fmt, ids = args.format, args.ids
-    with _spooled_stdout() as out, _start_up_frozen():
+    with _triplets_of(args.file) as triplets, _spooled_stdout() as out, _start_up_frozen():
         write = out.write
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # reported below from parser.warnings
             feed = parser.feed
-            for t in _iter_triplets(args.file):
+            for t in triplets:
                 try:
                     feed(t)
                 except MirrorError as exc:
@@ -167,12 +168,10 @@ def cmd_commands(args) -> int:
     parser = ViterbiParser(grammar)
     if args.k < 1:
         raise ValidationError(f"--k must be at least 1, got {args.k}")
-    # one at a time through the one JSONL reader (file or stdin: the same checks and messages),
-    # the output spooled (bounded memory) and written when all parsed
-    if args.file == "-":
-        sentences = iter_visual_sentences(read_stdin(), "<stdin>")
-    else:
-        sentences = iter_visual_sentences(read_text(args.file), args.file)
+    # one at a time through the one JSONL reader, a block of lines read at a time (file or stdin:
+    # the same checks and messages), the output spooled (bounded memory) and written when all parsed
+    blocks, source = path_blocks(args.file)
+    sentences = iter_visual_sentences_from_blocks(blocks, source)
     k, as_json = args.k, args.json
     parse = parser.parse
     texts: dict[int, tuple] = {}   # a command's text by the command (shared values: see reverse_parse)
@@ -185,7 +184,7 @@ def cmd_commands(args) -> int:
             hit = texts[id(c)] = (c, str(c))
         return hit[1]
 
-    with _spooled_stdout() as spool, _start_up_frozen():
+    with blocks, _spooled_stdout() as spool, _start_up_frozen():
         write = spool.write
         for n, vs in enumerate(sentences, 1):
             try:
@@ -269,11 +268,12 @@ def cmd_treebank(args) -> int:
     episodes = []
     for path in args.files:
         parser = OnlineParser(grammar, table, lenient=args.lenient)
-        for t in _read_triplets(path):
-            try:
-                parser.feed(t)
-            except MirrorError as exc:
-                raise type(exc)(exc.message, source=path) from None
+        with _triplets_of(path) as triplets:
+            for t in triplets:
+                try:
+                    parser.feed(t)
+                except MirrorError as exc:
+                    raise type(exc)(exc.message, source=path) from None
         from .treebank import episode_name
         episodes.append(episode_from_parser(episode_name(Path(path).stem), parser, {"source": Path(path).name}))
     write_treebank(args.output, Treebank(tuple(episodes)))

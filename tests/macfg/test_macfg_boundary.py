@@ -289,7 +289,7 @@ def test_validation_error_type_is_kept():
 def test_jsonl_blocks_checked_once_read_as_json_reads_each_line(records, block, newline):
     """The guard looks at a block of lines at once; every line still reads as json.loads reads it."""
     text = newline.join(json.dumps(r) for r in records) + newline
-    got = list(streams._jsonl_records(text, "<t>", block))
+    got = list(streams._jsonl_records(streams._blocks(text, block), "<t>"))
     assert [(n, repr(r)) for n, r in got] == [(i, repr(json.loads(json.dumps(r)))) for i, r in enumerate(records, 1)]
 
 
