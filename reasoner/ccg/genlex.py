@@ -44,9 +44,22 @@ from .inverse import canonical, inverse_left, inverse_right
 from .lexicon import LexicalEntry, Lexicon
 from .pccg import derivations
 
-__all__ = ["GenlexResult", "genlex", "split_seed", "unknown_tokens", "inverse_genlex",
-           "template_genlex", "is_identity", "slashes", "openers", "candidates", "KINDS",
-           "MAX_DERIVATIONS", "MAX_SPLITS", "MAX_PROPOSALS"]
+__all__ = [
+    "KINDS",
+    "MAX_DERIVATIONS",
+    "MAX_PROPOSALS",
+    "MAX_SPLITS",
+    "GenlexResult",
+    "candidates",
+    "genlex",
+    "inverse_genlex",
+    "is_identity",
+    "openers",
+    "slashes",
+    "split_seed",
+    "template_genlex",
+    "unknown_tokens",
+]
 
 MAX_DERIVATIONS = 64
 MAX_SPLITS = 6
@@ -195,7 +208,7 @@ def _splits(m: Term) -> list[Term]:
     while queue:
         t = queue.popleft()
         if type(t) is logic.App:
-            head, args = logic.uncurry(t)
+            _head, args = logic.uncurry(t)
             for a in args:
                 if not logic.free_names(a) and a not in seen:
                     seen.append(a)
@@ -285,17 +298,20 @@ def is_identity(t: Term) -> bool:
 def inverse_genlex(lexicon, tokens, target: Term, weights: dict, *, max_words: int = 3,
                    beam: int = 20, depth: int = 3, roots=("S",),
                    max_nodes: int = 400, typed=None, unary=(),
-                   rules=(">", "<", ">B", "<B")) -> list[LexicalEntry]:
+                   rules=(">", "<", ">B", "<B"), solved: dict | None = None) -> list[LexicalEntry]:
     """Inverse-λ GENLEX: entries for unknown spans found by splitting known items off the
     target, recursively (``depth`` splits), keeping spans of ≤ ``max_words`` tokens; at most
     ``max_nodes`` (span, category, meaning) goals are expanded (a bound on the search).
     ``typed``, ``unary``, ``rules``: for the known items' beam chart (see
-    :class:`.beam.ChartPolicy`)."""
+    :class:`.beam.ChartPolicy`). ``solved``: a dict the caller keeps across searches, of the
+    inverse-λ solutions per (H, G) (``solve_function`` and ``solve_argument`` are functions of
+    the two terms alone; default: one for this search)."""
     tokens = tuple(tokens)
     known = _known(lexicon, tokens, target, weights, beam, typed, unary, rules)
     out: dict[LexicalEntry, None] = {}
     seen = set()
-    solved: dict = {}   # (H, G) -> inverse-λ solutions, for this search
+    if solved is None:
+        solved = {}   # (H, G) -> inverse-λ solutions
 
     def go(i, j, cat, h, d):
         key = (i, j, cat, sem.key(h))
@@ -349,7 +365,8 @@ def openers(tokens, heads, max_words: int) -> list[LexicalEntry]:
 
 
 def candidates(kind: str, lex, ex, weights, s, factored: bool, memo: dict, heads=(),
-               typed=None, unary=(), *, templates, rules) -> list[LexicalEntry]:
+               typed=None, unary=(), *, templates, rules,
+               solved: dict | None = None) -> list[LexicalEntry]:
     """The on-line learner's GENLEX entries of one ``kind`` (see :data:`KINDS`) for one
     example ``ex`` (``tokens``, ``semantics``): ``inverse`` (:func:`inverse_genlex` over the
     beam chart of ``lex`` with ``rules``, ``typed``, ``unary``; categories of at most
@@ -358,12 +375,13 @@ def candidates(kind: str, lex, ex, weights, s, factored: bool, memo: dict, heads
     ``heads`` as :func:`openers`), ``factored`` (new lexemes of a factored ``lex``
     with its templates). ``s``: the learner's settings (``max_words``, ``max_slashes``,
     ``inverse_depth``, ``roots``); ``factored``: give the entries in factored form
-    (:func:`.factored.as_factored`); ``memo``: kind → entries, for this example."""
+    (:func:`.factored.as_factored`); ``memo``: kind → entries, for this example; ``solved``:
+    :func:`inverse_genlex`'s memo of inverse-λ solutions, kept by the caller across examples."""
     if kind in memo:
         return memo[kind]
     if kind == "inverse|template":   # both at once: one word by a split, another by a template
         out = (candidates("inverse", lex, ex, weights, s, factored, memo, typed=typed,
-                          unary=unary, templates=templates, rules=rules)
+                          unary=unary, templates=templates, rules=rules, solved=solved)
                + candidates("template", lex, ex, weights, s, factored, memo,
                             templates=templates, rules=rules)
                + openers(ex.tokens, heads, s.max_words))
@@ -376,10 +394,11 @@ def candidates(kind: str, lex, ex, weights, s, factored: bool, memo: dict, heads
             cands = [e for e in inverse_genlex(lex, ex.tokens, ex.semantics, weights,
                                                max_words=s.max_words, depth=s.inverse_depth,
                                                typed=typed, unary=unary, rules=rules,
-                                               roots=tuple(s.roots.split()))
+                                               roots=tuple(s.roots.split()), solved=solved)
                      if slashes(e.category) <= s.max_slashes]
         if factored:
-            from .factored import as_factored   # late: it reads the GeoQuery adapter (spf)
+            # late: it reads the GeoQuery adapter (spf)
+            from .factored import as_factored
             out = as_factored(cands, kind)
         else:
             out = cands

@@ -329,6 +329,9 @@ def train(examples: list[Example], seed, hierarchy: TypeHierarchy,
                     if not constant_counts(e.semantics) and not e.category.is_atom
                     and e.category.result.is_atom and e.category.result.name == "S"}.values())
     state = {"lex": lex}
+    # inverse-λ solutions per (H, G), for every search of the training (the same pairs recur
+    # when an example is searched again in a later epoch; the solutions depend on them alone)
+    solved: dict = {}
     stats: dict = {}
     unreachable: list[int] = []
 
@@ -358,7 +361,8 @@ def train(examples: list[Example], seed, hierarchy: TypeHierarchy,
         memo: dict = {}
         for kind in KINDS[s.genlex]:
             cands = [e for e in candidates(kind, lex, ex, avg.w, s, factored, memo, openers,
-                                           typed, unary, templates=geo_templates, rules=RULES)
+                                           typed, unary, templates=geo_templates, rules=RULES,
+                                           solved=solved)
                      if e not in lex and init.plausible(e) and (
                          s.combinators or constant_counts(e.semantics)
                          or (e.category, lf_key(e.semantics)) in combinators)]

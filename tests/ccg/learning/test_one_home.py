@@ -10,8 +10,8 @@ import pytest
 from reasoner.ccg import factored as factored_module
 from reasoner.ccg import genlex, online
 from reasoner.ccg import lexicon as lexicon_module
-from reasoner.ccg.category import parse_category
 from reasoner.ccg.beam import SKIP
+from reasoner.ccg.category import parse_category
 from reasoner.ccg.factored import FactoredLexicon, as_factored
 from reasoner.ccg.generalize import GeneralizationWarning, borrowed
 from reasoner.ccg.lexicon import LexicalEntry, Lexicon
@@ -122,7 +122,7 @@ def test_the_small_helpers_give_what_the_learners_copies_give():
     assert genlex.KINDS["factored"] == ("factored", "inverse", "template")
     assert [genlex.slashes(parse_category(c)) for c in ("N", "S/NP", "(S\\NP)/NP")] == [0, 1, 2]
     heads = [(e.category, e.semantics) for e in seed if e.word in ("what", "is")]
-    tokens = "what is the area of iowa".split()
+    tokens = ["what", "is", "the", "area", "of", "iowa"]
     got = genlex.openers(tokens, heads, 3)
     assert [(e.word, str(e.category), e.provenance) for e in got] == [
         (w, c, "opener") for w in ("what", "what is", "what is the") for c in ("S/NP", "NP/NP")]
@@ -223,3 +223,33 @@ def test_inverse_genlex_remembers_solutions_without_changing_them(monkeypatch):
             fresh = genlex.inverse_genlex(lex, ex.tokens, ex.semantics, weights)
         assert _full(remembered) == _full(fresh) and remembered
     assert calls["remembered"] < calls["fresh"]
+
+
+def test_inverse_genlex_solutions_kept_across_searches(monkeypatch):
+    """A ``solved`` dict the caller keeps (the on-line learner: one per training) carries the
+    inverse-λ solutions from search to search: the same entries as a search with its own
+    memo, and a search repeated (an example of a later epoch) solves nothing again."""
+    seed = _seed()
+    lex = online.lexicon_of(seed)
+    weights = {e: 0.5 for e in seed}
+    solve = genlex.solve_function
+    calls = []
+
+    def counted(h, g):
+        calls.append((h, g))
+        return solve(h, g)
+
+    monkeypatch.setattr(genlex, "solve_function", counted)
+    kept: dict = {}
+    firsts = []
+    for ex in _examples()[:6]:
+        own = genlex.inverse_genlex(lex, ex.tokens, ex.semantics, weights)
+        shared = genlex.inverse_genlex(lex, ex.tokens, ex.semantics, weights, solved=kept)
+        assert _full(shared) == _full(own) and shared
+        firsts.append(_full(own))
+    assert kept
+    calls.clear()
+    for ex, first in zip(_examples()[:6], firsts):
+        again = genlex.inverse_genlex(lex, ex.tokens, ex.semantics, weights, solved=kept)
+        assert _full(again) == first
+    assert calls == []
