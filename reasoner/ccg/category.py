@@ -24,9 +24,11 @@ __all__ = ["Category", "Atom", "CatVar", "Functor", "parse_category", "unify", "
 
 
 class Category:
-    """Base of the three category kinds; values are immutable and hashable."""
+    """Base of the three category kinds; values are immutable and hashable. ``has_var``: a
+    category variable occurs in it; ``plain``: neither a variable nor a feature does (two
+    plain categories unify exactly when they are equal)."""
 
-    __slots__ = ("_hash", "has_var")
+    __slots__ = ("_hash", "has_var", "plain")
 
     def __setattr__(self, name, value):
         raise AttributeError(f"{type(self).__name__} is immutable")
@@ -57,6 +59,7 @@ class Atom(Category):
         object.__setattr__(self, "name", name)
         object.__setattr__(self, "features", feats)
         object.__setattr__(self, "has_var", False)
+        object.__setattr__(self, "plain", not feats)
         object.__setattr__(self, "_hash", hash(("A", name, feats)))
 
     def __eq__(self, other):
@@ -81,6 +84,7 @@ class CatVar(Category):
     def __init__(self, ident: int | str = 0):
         object.__setattr__(self, "ident", ident)
         object.__setattr__(self, "has_var", True)
+        object.__setattr__(self, "plain", False)
         object.__setattr__(self, "_hash", hash(("V", ident)))
 
     def __eq__(self, other):
@@ -109,6 +113,7 @@ class Functor(Category):
         object.__setattr__(self, "arg", arg)
         object.__setattr__(self, "modes", modes)
         object.__setattr__(self, "has_var", result.has_var or arg.has_var)
+        object.__setattr__(self, "plain", result.plain and arg.plain)
         object.__setattr__(self, "_hash", hash(("F", result._hash, slash, arg._hash, modes)))
 
     @property
@@ -195,6 +200,10 @@ def _resolve(cat: Category, subs: dict) -> Category:
 def unify(pattern: Category, target: Category, subs: dict | None = None) -> dict | None:
     """Match ``pattern`` (a function's argument) against ``target``; return the variable
     bindings (a new dict) or ``None``. Features: the pattern's must all be on the target."""
+    if pattern.plain and target.plain:
+        if pattern is target or pattern == target:
+            return {} if subs is None else subs
+        return None
     if not pattern.has_var and not target.has_var:
         return ({} if subs is None else subs) if _match_ground(pattern, target) else None
     out = dict(subs) if subs else {}

@@ -52,7 +52,7 @@ from ..errors import CCGParseError, ResourceLimitError
 from . import semantics as sem
 from . import typecheck as tc
 from .category import substitute, unify
-from .combinators import BINARY_RULES, combine_all, expand_rules, raise_against
+from .combinators import BINARY_RULES, combinations, expand_rules, raised_against
 from .lexicon import Lexicon
 
 if TYPE_CHECKING:
@@ -349,7 +349,7 @@ class _Categories:
             for ocat, ocode in others:
                 got = table.get(base | ocode, _MISS)
                 if got is _MISS:
-                    raised = raise_against(rule, it.cat, ocat)
+                    raised = raised_against(rule, it.cat, ocat)
                     got = table[base | ocode] = (None if raised is None
                                                  else (raised, _code(raised, 0)))
                 if got is not None:
@@ -364,7 +364,7 @@ class _Categories:
         ``rtag`` (normal form)."""
         tag = self.tag
         out = []
-        for rule, cat, op in combine_all(self.binary, lcat, rcat):
+        for rule, cat, op in combinations(self.binary, lcat, rcat):
             if tag and ((ltag == 1 and rule in _FWD_PRIMARY) or (rtag == 2 and rule in _BWD_PRIMARY)):
                 continue
             t = tag.get(rule, 0)

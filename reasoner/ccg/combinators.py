@@ -88,69 +88,161 @@ def combine(rule: str, left: Category, right: Category) -> tuple[Category, str] 
 
 @lru_cache(maxsize=200_000)
 def combine_all(rules: tuple, left: Category, right: Category) -> tuple:
-    """``(rule, result, op)`` for every rule of ``rules`` that combines (left, right)."""
+    """``(rule, result, op)`` for every rule of ``rules`` that combines (left, right)
+    (:func:`combinations`, memoised)."""
+    return combinations(rules, left, right)
+
+
+#: What each binary rule needs of the pair before it is tried: 1 a forward left functor, 2 a
+#: backward right functor, 4 both categories functors (see :func:`_combine`).
+_NEEDS = {">": 1, "<": 2, ">B": 5, ">Bx": 5, ">S": 5, "<Sx": 5, "<B": 6, "<Bx": 6}
+
+
+def combinations(rules: tuple, left: Category, right: Category) -> tuple:
+    """``(rule, result, op)`` for every rule of ``rules`` that combines (left, right), in the
+    order of ``rules`` (results interned); not memoised. Each rule needs a forward functor on
+    the left or a backward one on the right, so a pair with neither is answered at once."""
+    lf, rf = left.is_functor, right.is_functor
+    have = ((1 if lf and left.slash == "/" else 0) | (2 if rf and right.slash == "\\" else 0))
+    if not have:
+        return ()
+    if left.plain and right.plain:
+        return _plain_combinations(rules, left, right, have, lf, rf)
+    if lf and rf:
+        have |= 4
     out = []
     for rule in rules:
-        res = combine(rule, left, right)
+        need = _NEEDS.get(rule)
+        if need is None or need & have != need:
+            continue
+        res = _RULES[rule](left, right)
         if res is not None:
-            out.append((rule, res[0], res[1]))
+            out.append((rule, intern(res[0]), res[1]))
     return tuple(out)
 
 
+def _plain_combinations(rules, left, right, have, lf, rf) -> tuple:
+    """:func:`combinations` of two plain categories (no variable, no feature: unifying is
+    equality, substituting the identity), the rules of :func:`_combine` in one pass (checked
+    against it by ``tests/ccg/test_chart_combinations.py``)."""
+    found = {}
+    if have & 1:                                  # X/Y on the left
+        y = left.arg
+        if y == right:
+            found[">"] = (left.result, APP_LEFT_FN)
+        if rf:
+            compose = "," not in left.modes and "," not in right.modes
+            cross = "." not in left.modes and "." not in right.modes
+            if compose and y == right.result:
+                if right.slash == "/":
+                    found[">B"] = (Functor(left.result, "/", right.arg, right.modes), COMP_LEFT_FN)
+                elif cross:
+                    found[">Bx"] = (Functor(left.result, "\\", right.arg, right.modes),
+                                    COMP_LEFT_FN)
+            if compose and right.slash == "/":
+                fr = left.result                  # >S: (X/Y)/Z  Y/Z
+                if (fr.is_functor and fr.slash == "/" and y.is_atom and fr.arg == right.result
+                        and y == right.arg):
+                    found[">S"] = (Functor(fr.result, "/", right.arg, right.modes), SUB_LEFT_FN)
+                fr = right.result                 # <Sx: Y/Z  (X\Y)/Z
+                if (cross and fr.is_functor and fr.slash == "\\" and right.arg.is_atom
+                        and fr.arg == left.result and right.arg == y):
+                    found["<Sx"] = (Functor(fr.result, "/", y, left.modes), SUB_RIGHT_FN)
+    if have & 2:                                  # X\Y on the right
+        y = right.arg
+        if y == left:
+            found["<"] = (right.result, APP_RIGHT_FN)
+        if lf and y == left.result and "," not in left.modes and "," not in right.modes:
+            if left.slash == "\\":
+                found["<B"] = (Functor(right.result, "\\", left.arg, left.modes), COMP_RIGHT_FN)
+            elif "." not in left.modes and "." not in right.modes:
+                found["<Bx"] = (Functor(right.result, "/", left.arg, left.modes), COMP_RIGHT_FN)
+    if not found:
+        return ()
+    return tuple((r, intern(found[r][0]), found[r][1]) for r in rules if r in found)
+
+
 def _combine(rule: str, left: Category, right: Category):
-    if rule == ">":
-        if left.is_functor and left.slash == "/":
-            s = unify(left.arg, right)
-            if s is not None:
-                return substitute(left.result, s), APP_LEFT_FN
-        return None
-    if rule == "<":
-        if right.is_functor and right.slash == "\\":
-            s = unify(right.arg, left)
-            if s is not None:
-                return substitute(right.result, s), APP_RIGHT_FN
-        return None
-    if not (left.is_functor and right.is_functor):
-        return None
-    if rule in (">B", ">Bx"):  # function on the left: X/Y  Y|Z
-        if left.slash != "/" or not (left.can_compose and right.can_compose):
-            return None
-        crossed = right.slash == "\\"
-        if crossed != (rule == ">Bx") or (crossed and not (left.can_cross and right.can_cross)):
-            return None
-        s = unify(left.arg, right.result)
-        if s is None:
-            return None
-        return Functor(substitute(left.result, s), right.slash, substitute(right.arg, s),
-                       right.modes), COMP_LEFT_FN
-    if rule in ("<B", "<Bx"):  # function on the right: Y|Z  X\Y
-        if right.slash != "\\" or not (left.can_compose and right.can_compose):
-            return None
-        crossed = left.slash == "/"
-        if crossed != (rule == "<Bx") or (crossed and not (left.can_cross and right.can_cross)):
-            return None
-        s = unify(right.arg, left.result)
-        if s is None:
-            return None
-        return Functor(substitute(right.result, s), left.slash, substitute(left.arg, s),
-                       left.modes), COMP_RIGHT_FN
-    if rule == ">S":  # (X/Y)/Z  Y/Z  ⇒ X/Z
-        f, g = left, right
-        if not (f.slash == "/" and g.slash == "/" and f.result.is_functor
-                and f.result.slash == "/" and f.arg.is_atom):
-            return None
-        if _substitutable(f, g):
-            return Functor(f.result.result, g.slash, g.arg, g.modes), SUB_LEFT_FN
-        return None
-    if rule == "<Sx":  # Y/Z  (X\Y)/Z  ⇒ X/Z
-        f, g = right, left
-        if not (f.slash == "/" and g.slash == "/" and f.result.is_functor
-                and f.result.slash == "\\" and f.arg.is_atom and left.can_cross and right.can_cross):
-            return None
-        if _substitutable(f, g):
-            return Functor(f.result.result, g.slash, g.arg, g.modes), SUB_RIGHT_FN
-        return None
+    fn = _RULES.get(rule)
+    return None if fn is None else fn(left, right)
+
+
+def _fwd_app(left, right):                  # >: X/Y  Y  ⇒ X
+    if left.is_functor and left.slash == "/":
+        s = unify(left.arg, right)
+        if s is not None:
+            return substitute(left.result, s), APP_LEFT_FN
     return None
+
+
+def _bwd_app(left, right):                  # <: Y  X\Y  ⇒ X
+    if right.is_functor and right.slash == "\\":
+        s = unify(right.arg, left)
+        if s is not None:
+            return substitute(right.result, s), APP_RIGHT_FN
+    return None
+
+
+def _fwd_comp(left, right, crossed_rule: bool):   # >B, >Bx: X/Y  Y|Z  ⇒ X|Z
+    if not (left.is_functor and right.is_functor) or left.slash != "/":
+        return None
+    if not (left.can_compose and right.can_compose):
+        return None
+    crossed = right.slash == "\\"
+    if crossed != crossed_rule or (crossed and not (left.can_cross and right.can_cross)):
+        return None
+    s = unify(left.arg, right.result)
+    if s is None:
+        return None
+    return Functor(substitute(left.result, s), right.slash, substitute(right.arg, s),
+                   right.modes), COMP_LEFT_FN
+
+
+def _bwd_comp(left, right, crossed_rule: bool):   # <B, <Bx: Y|Z  X\Y  ⇒ X|Z
+    if not (left.is_functor and right.is_functor) or right.slash != "\\":
+        return None
+    if not (left.can_compose and right.can_compose):
+        return None
+    crossed = left.slash == "/"
+    if crossed != crossed_rule or (crossed and not (left.can_cross and right.can_cross)):
+        return None
+    s = unify(right.arg, left.result)
+    if s is None:
+        return None
+    return Functor(substitute(right.result, s), left.slash, substitute(left.arg, s),
+                   left.modes), COMP_RIGHT_FN
+
+
+def _fwd_sub(left, right):                  # >S: (X/Y)/Z  Y/Z  ⇒ X/Z
+    f, g = left, right
+    if not (f.is_functor and g.is_functor):
+        return None
+    if not (f.slash == "/" and g.slash == "/" and f.result.is_functor
+            and f.result.slash == "/" and f.arg.is_atom):
+        return None
+    if _substitutable(f, g):
+        return Functor(f.result.result, g.slash, g.arg, g.modes), SUB_LEFT_FN
+    return None
+
+
+def _bwd_sub(left, right):                  # <Sx: Y/Z  (X\Y)/Z  ⇒ X/Z
+    f, g = right, left
+    if not (f.is_functor and g.is_functor):
+        return None
+    if not (f.slash == "/" and g.slash == "/" and f.result.is_functor
+            and f.result.slash == "\\" and f.arg.is_atom and left.can_cross and right.can_cross):
+        return None
+    if _substitutable(f, g):
+        return Functor(f.result.result, g.slash, g.arg, g.modes), SUB_RIGHT_FN
+    return None
+
+
+_RULES = {
+    ">": _fwd_app, "<": _bwd_app,
+    ">B": lambda a, b: _fwd_comp(a, b, False), ">Bx": lambda a, b: _fwd_comp(a, b, True),
+    "<B": lambda a, b: _bwd_comp(a, b, False), "<Bx": lambda a, b: _bwd_comp(a, b, True),
+    ">S": _fwd_sub, "<Sx": _bwd_sub,
+}
 
 
 def _substitutable(f: Functor, g: Functor) -> bool:
@@ -162,7 +254,13 @@ def raise_against(rule: str, x: Category, other: Category) -> Category | None:
     """Type raising triggered by a neighbour: ``>T`` raises the left ``x`` against the right
     ``other``, ``<T`` the right ``x`` against the left ``other``. ``x`` must be primitive and
     ``other`` take at least two arguments; the raised category targets ``other``'s innermost
-    functor ``T|X``: the result is ``T‾|(T|X)`` with the opposite outer slash."""
+    functor ``T|X``: the result is ``T‾|(T|X)`` with the opposite outer slash
+    (:func:`raised_against`, memoised)."""
+    return raised_against(rule, x, other)
+
+
+def raised_against(rule: str, x: Category, other: Category) -> Category | None:
+    """:func:`raise_against`, not memoised."""
     if not x.is_atom or not (other.is_functor and other.result.is_functor):
         return None
     inner = innermost(other)

@@ -1,0 +1,80 @@
+"""The chart's category combinations: ``combinators.combinations`` (one pass over the rules a
+pair can meet, a fused path for plain categories) gives exactly what each rule of
+``combinators._combine`` gives, in the order of the rules, on every pair of a systematic set
+of categories (slashes, modes, nesting, features and variables)."""
+from __future__ import annotations
+
+import itertools
+import random
+
+from reasoner.ccg import Atom, CatVar, Functor, parse_category
+from reasoner.ccg.category import rename_vars, unify
+from reasoner.ccg.combinators import (BINARY_RULES, NLTK_RULES, _combine, combinations,
+                                      raise_against, raised_against)
+
+
+def _reference(rules, left, right) -> tuple:
+    out = []
+    for rule in rules:
+        if rule not in BINARY_RULES:
+            continue
+        res = _combine(rule, left, right)
+        if res is not None:
+            out.append((rule, res[0], res[1]))
+    return tuple(out)
+
+
+def _categories() -> list:
+    atoms = [Atom("NP"), Atom("S"), Atom("S", ("dcl",)), CatVar(0)]
+    small = list(atoms)
+    for res, arg in itertools.product(atoms, repeat=2):
+        for slash, modes in itertools.product("/\\", ("", ",", ".", "_")):
+            small.append(Functor(res, slash, arg, modes))
+    big = []
+    rng = random.Random(7)
+    for _ in range(400):
+        res, arg = rng.choice(small), rng.choice(small)
+        big.append(Functor(res, rng.choice("/\\"), arg, rng.choice(("", ",", "."))))
+    return small + big
+
+
+def test_combinations_equal_the_rules_one_by_one():
+    cats = _categories()
+    rng = random.Random(11)
+    pairs = [(a, b) for a in cats[:40] for b in cats[:40]]
+    pairs += [(rng.choice(cats), rng.choice(cats)) for _ in range(20_000)]
+    # pairs that do combine, built on purpose: X/Y with Y, Y|Z, and substitution shapes
+    for a, b in itertools.product(cats[:40], repeat=2):
+        pairs += [(Functor(a, "/", b), b), (b, Functor(a, "\\", b)),
+                  (Functor(a, "/", b), Functor(b, "/", a)), (Functor(b, "\\", a), Functor(a, "\\", b)),
+                  (Functor(a, "/", b), Functor(b, "\\", a)), (Functor(b, "/", a), Functor(a, "\\", b)),
+                  (Functor(Functor(a, "/", b), "/", Atom("NP")), Functor(b, "/", Atom("NP"))),
+                  (Functor(b, "/", Atom("NP")), Functor(Functor(a, "\\", b), "/", Atom("NP")))]
+    # (as in a chart: each entry owns its category variable, so the two sides never share one)
+    pairs = [(rename_vars(a, 1), rename_vars(b, 2)) for a, b in pairs]
+    made = 0
+    for rules in (BINARY_RULES, NLTK_RULES, (">", "<"), ("<B", ">B"), ("<Sx", ">S", ">Bx")):
+        for left, right in pairs:
+            got = combinations(rules, left, right)
+            assert got == _reference(rules, left, right), (rules, str(left), str(right))
+            made += bool(got)
+    assert made > 5_000           # (the set exercises every rule)
+    for rule in BINARY_RULES:      # each rule met by plain pairs (the fused path) and others
+        assert any(a.plain and b.plain and combinations((rule,), a, b) for a, b in pairs), rule
+        assert any(not (a.plain and b.plain) and combinations((rule,), a, b)
+                   for a, b in pairs), rule
+
+
+def test_plain_categories_unify_by_equality():
+    np_, s = parse_category("NP"), parse_category("S\\NP")
+    assert np_.plain and s.plain and not parse_category("S[dcl]").plain
+    assert not CatVar(0).plain and not Functor(CatVar(0), "/", np_).plain
+    assert unify(np_, parse_category("NP")) == {} and unify(np_, s) is None
+    assert unify(parse_category("S"), parse_category("S[dcl]")) == {}     # (features: not plain)
+
+
+def test_raising_unmemoised_equals_memoised():
+    cats = _categories()
+    for rule in (">T", "<T"):
+        for x, other in itertools.product(cats[:12], cats):
+            assert raised_against(rule, x, other) == raise_against(rule, x, other)
