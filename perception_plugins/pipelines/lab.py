@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import heapq
 import os
+import warnings
 from collections import Counter
 from collections.abc import Iterator
 from typing import Any
@@ -67,6 +68,8 @@ _GAP = 10                 # frames without contact that still continue a contact
 _VOTE_FRAMES = 5          # frames from a grasp's first over which its object is voted
 _BATCH = 8                # hand patches classified together
 _WORKER_FRAMES = 60       # videos announcing fewer frames keep the consequence stream in this process
+_MIN_SIDE = 32            # working frames with a smaller side cannot show a hand (see _check_input)
+_COLOUR_EVERY = 30        # frames between the checks that the video has colour at all
 
 
 def _as_int(name, value, lo):
@@ -515,6 +518,7 @@ class LabPipeline:
             raise PerceptionError(f"lab: option workers must be auto, 0 or 1, got {workers!r}")
         video = open_video(source)          # checked before any model is loaded
         scale, work = working_size(video.size, work_pixels)
+        _check_size(work)
         # a second process tracks the objects (most of the work) on another core, when one is
         # idle and the video long enough to repay its start-up (worker_helps)
         worker = workers == "1" or (workers == "auto" and worker_helps(video.frame_count, _WORKER_FRAMES))
@@ -537,18 +541,48 @@ class LabPipeline:
                              "worker_rss_mb": float(getattr(stream, "rss_mb", 0.0) or 0.0)}
 
 
+def _check_size(work: tuple[int, int]) -> None:
+    """A warning when the working frames are too small to show a hand: the lab finds a hand as a
+    skin region of 80 pixels or more (``HandTracker``) and reads its grasp from a 32×32 patch."""
+    if min(work) < _MIN_SIDE:
+        warnings.warn(f"lab: frames are {work[0]}×{work[1]} pixels, too small to show a hand (a skin region of "
+                      f"80 pixels or more, its grasp read from a {_MIN_SIDE}×{_MIN_SIDE} patch): expect no triplets",
+                      stacklevel=3)
+
+
+def has_colour(image: np.ndarray, spread: int = 24, share: float = 1e-3) -> bool:
+    """Whether a BGR frame has colour: more than ``share`` of its pixels with channels ``spread``
+    or more apart (a grey-scale video decodes to three equal channels, compression aside)."""
+    img = image[::2, ::2]
+    return bool(np.mean((img.max(axis=2).astype(np.int16) - img.min(axis=2)) >= spread) > share)
+
+
+def _warn_input(frames: int, colour: bool, min_run: int) -> None:
+    """Warnings for a video the lab can find nothing in (its triplets, none, are still reported):
+    fewer frames than a grasp needs, or no colour (hands are found by skin colour, objects named
+    by colour)."""
+    if frames < min_run:
+        warnings.warn(f"lab: {frames} frame(s) read; a grasp needs {min_run} frames in a row (option min_run), so "
+                      f"nothing can be found (a single image is no video)", stacklevel=3)
+    elif not colour:
+        warnings.warn("lab: the video is grey-scale: the lab finds hands by skin colour and names objects by "
+                      "colour, so it can find nothing in it", stacklevel=3)
+
+
 def _run(lab: LabStream, video, scale: float, bar: Progress, ahead: bool) -> Iterator[Triplet]:
     """Feed the video to ``lab`` (decoded and scaled a few frames ahead in a reader thread when
     ``ahead``)."""
     bar.restart()
     c0, worker_cpu = bar.c0, (lambda: lab.consequences.cpu if lab.consequences is not None else 0.0)
     w0 = worker_cpu()
-    n = 0
+    n, colour = 0, False
     with single_threaded():
         try:
             try:
                 frames = (scaled_frame(frame, scale).image for frame in video)
                 for image in (read_ahead(frames) if ahead else frames):
+                    if not colour and n % _COLOUR_EVERY == 0:
+                        colour = has_colour(image)
                     yield from lab.step(image)
                     n += 1
                     bar.c0 = c0 - (worker_cpu() - w0)     # the rate per CPU second counts the worker's too
@@ -558,5 +592,6 @@ def _run(lab: LabStream, video, scale: float, bar: Progress, ahead: bool) -> Ite
                 raise
             bar.update(n, lab.found, "finishing")
             yield from lab.finish()
+            _warn_input(n, colour, lab.min_run)
         finally:
             bar.done(lab.found)

@@ -286,3 +286,28 @@ def test_the_worker_finds_the_track_under_a_region_as_the_stream_in_process_does
         there.close()
     assert all(a == b for a, b in answers)
     assert sum(a is not None for a, _ in answers) >= 1     # some object is tracked (a real comparison)
+
+
+def test_input_the_lab_can_find_nothing_in_gets_one_warning_each(tmp_path):
+    """A newcomer's inputs (issue 23, bad input): a single image, a grey-scale video, frames too
+    small for a hand ran to no triplet in silence; now each says why (and exits 0: the frames
+    were read)."""
+    import warnings
+    from perception_plugins.pipelines.lab import has_colour
+    photo = tmp_path / "photo.png"
+    cv2.imwrite(str(photo), _frames(1)[0])
+    grey = write_video(tmp_path / "grey.avi", [cv2.cvtColor(cv2.cvtColor(f, cv2.COLOR_BGR2GRAY), cv2.COLOR_GRAY2BGR)
+                                               for f in _frames(20)])
+    tiny = write_video(tmp_path / "tiny.avi", [f[30:46, 2:26] for f in _frames(20)])
+    colour = write_video(tmp_path / "colour.avi", _frames(20))
+    said = {}
+    for name, path in (("photo", photo), ("grey", grey), ("tiny", tiny), ("colour", colour)):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            assert list(LabPipeline().observe(str(path), models=_models(), consequences="off")) == []
+        said[name] = [str(w.message) for w in caught if str(w.message).startswith("lab:")]
+    assert len(said["photo"]) == 1 and "1 frame(s) read" in said["photo"][0]
+    assert len(said["grey"]) == 1 and "grey-scale" in said["grey"][0]
+    assert any("too small to show a hand" in m and "24×16" in m for m in said["tiny"])
+    assert said["colour"] == []                            # a colour video of the same length: no warning
+    assert has_colour(_frames(1)[0]) and not has_colour(np.full((40, 40, 3), 90, np.uint8))
