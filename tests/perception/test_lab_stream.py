@@ -245,7 +245,10 @@ def test_the_lab_gets_the_churn_and_border_flags_stream_consequences_records():
 def test_the_lab_caps_a_consequence_on_the_border_or_under_churn():
     """A consequence whose segment touched the frame's border is at most 1/4, one settled while
     the tracker churned beyond what the calibration saw is capped below 1/2 (as the plugin)."""
-    from perception_plugins.consequences.calibrate import BORDER_CAP, consequence_calibration
+    from perception_plugins.consequences.calibrate import (
+        BORDER_CAP,
+        consequence_calibration,
+    )
     from reasoner.observations import Consequence, ConsequenceKind
     cal = consequence_calibration()
     c = Consequence(kind=ConsequenceKind.ASSEMBLE, objects=("o1", "o2"), start=5, end=40, score=1.0)
@@ -267,7 +270,7 @@ def test_the_worker_finds_the_track_under_a_region_as_the_stream_in_process_does
     named by the track id whichever runs the consequences)."""
     from perception_plugins.consequences.pipeline import ConsequenceStream
     from perception_plugins.pipelines.confidence import NamingCalibration
-    from perception_plugins.pipelines.worker import ConsequenceWorker, Consequences
+    from perception_plugins.pipelines.worker import Consequences, ConsequenceWorker
     from perception_plugins.synth import render_scene
     r = render_scene("assemble", seed=1, frames=30)
     frames, work = list(r.frames), tuple(r.frames[0].shape[1::-1])
@@ -293,6 +296,7 @@ def test_input_the_lab_can_find_nothing_in_gets_one_warning_each(tmp_path):
     small for a hand ran to no triplet in silence; now each says why (and exits 0: the frames
     were read)."""
     import warnings
+
     from perception_plugins.pipelines.lab import has_colour
     photo = tmp_path / "photo.png"
     cv2.imwrite(str(photo), _frames(1)[0])

@@ -148,7 +148,7 @@ def test_an_unnamed_grasped_object_has_the_name_its_track_has():
     (``unknown_o4_...``): one object, two names. The grasp now takes the tracked object under
     its region and the track's description, fixed when first given."""
     from perception_plugins.pipelines.confidence import grasp_regions, object_names
-    views, img, knife = _tracked_views()
+    views, _, _ = _tracked_views()
     models = _models()
     grasp = [_view(0, 21), _view(0, 22)]
     regions = grasp_regions(grasp, "Knife", models.objects.classes)
@@ -169,7 +169,7 @@ def test_an_unnamed_grasped_object_has_the_name_its_track_has():
 
 
 def test_a_region_no_track_covers_has_no_track():
-    views, img, knife = _tracked_views()
+    views, _, knife = _tracked_views()
     empty = np.zeros_like(knife)
     empty[2:10, 2:10] = True                               # table only
     assert views.track_of([(21, empty)]) is None
@@ -181,7 +181,7 @@ def test_a_region_no_track_covers_has_no_track():
 
 
 def test_object_views_keep_a_bounded_window_of_track_maps():
-    views, _, _ = _tracked_views(range(0, 300))
+    views, _, _ = _tracked_views(range(300))
     assert len(views.maps) <= views.keep and min(views.maps) == 300 - views.keep
     lab, ids = views.maps[299]
     assert ids == ("o4", "o7") and lab.size * views.stride ** 2 >= 100 * 60 // 4
