@@ -287,8 +287,51 @@ def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
                 r = mk_app(h, a)
                 built += count
                 break
-            t, env, args, steps = _whnf(t, env, steps, max_steps)
-            tt = type(t)
+            # _whnf, inlined; it stops early when a β-step leaves no arguments and an application
+            # (its head may be neutral: then the loop above normalises it in place, without the
+            # closures the unwinding would make for arguments it then forces at once)
+            args = []
+            while True:
+                tt = type(t)
+                if tt is App:
+                    a = t.arg
+                    ta = type(a)
+                    if ta is Var:
+                        v = env.get(a.name)
+                        args.append(a if v is None else v)
+                    elif ta is Const:
+                        args.append(a)
+                    else:
+                        args.append([a, env, None])
+                    t = t.fn
+                elif tt is Var:
+                    v = env.get(t.name)
+                    if v is None:
+                        break
+                    if type(v) is Closure:
+                        if v[2] is not None:
+                            t, env = v[2], _EMPTY
+                        else:
+                            t, env = v[0], v[1]
+                    else:
+                        t, env = v, _EMPTY
+                        if type(t) is Var:
+                            tt = Var
+                            break
+                elif tt is Lam and args:
+                    env = dict(env)
+                    while type(t) is Lam and args:
+                        env[t.var.name] = args.pop()
+                        t = t.body
+                        steps += 1
+                    if steps > max_steps:
+                        raise _too_many_steps(max_steps)
+                    if not args and type(t) is App:
+                        break
+                else:
+                    break
+            if tt is Lam and not args and type(t) is App:
+                continue
             if tt is Var or tt is Const:
                 head = t
             elif tt is Not:

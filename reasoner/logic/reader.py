@@ -3,7 +3,7 @@
 ``syntax.lark`` (nltk scope) and ``syntax_wide.lark`` (wide scope) are the specification; this
 reader accepts exactly the texts they accept and builds exactly the terms their rules build (the
 same builders, ``parser._BUILDERS``), without lark's per-token machinery: one C-level regex pass
-splits the text (a count of the characters it covers checks it), one loop over the tokens builds
+splits the text (what lies between its matches must be empty), one loop over the tokens builds
 the term (a run of one operator over names and predications of names in an inner loop). Nothing
 recurses, whatever the nesting depth. It reports no errors itself: ``read`` returns ``None`` for a text the grammar
 rejects, and ``parser.parse`` then asks lark's parser, which finds and describes the error (so an
@@ -84,10 +84,6 @@ _TOKENS = re.compile(f"{_PWS}({_LAMBDA_HEAD}|{_PNAME}(?:{_FLAT_ARGS}(?:{_PWS}&{_
                      r"|[ \t\f\r\n]++")
 
 
-def _solid(s: str) -> int:
-    """The characters of ``s`` that are not lark's white space (``common.WS``)."""
-    return len(s) - s.count(" ") - s.count("\n") - s.count("\t") - s.count("\r") - s.count("\f")
-
 # token kinds
 (_K_LPAR, _K_RPAR, _K_COMMA, _K_DOT, _K_NOT, _K_LAMBDA, _K_ALL, _K_EXISTS, _K_BIN) = range(9)
 
@@ -164,14 +160,22 @@ _T_BIN, _T_PRE, _T_GROUP, _T_CALL = range(4)
 _APP_LEVEL = 6
 
 
-def _prefix(entry, body, bind):
+def _bind(cls, names, body, deferred):
+    """A binder of constant-like names (``deferred`` notes that the term needs its renaming pass)."""
+    for name in reversed(names):
+        body = mk_binder(cls, name_leaf(name) if VARIABLE_NAME.match(name) else mk_leaf(Var, name), body)
+    deferred.append(True)
+    return body
+
+
+def _prefix(entry, body, deferred):
     cls = entry[2]
     if cls is None:
         return mk_not(body)
     leaves = entry[3]
     for v in leaves:
         if type(v) is not Var:
-            return bind(cls, [v.name for v in leaves], body)   # a constant-like name bound
+            return _bind(cls, [v.name for v in leaves], body, deferred)   # a constant-like name bound
     tag = cls._tag
     for v in reversed(leaves):
         t = _BinderM()   # mk_binder(cls, v, body), inlined
@@ -184,23 +188,69 @@ def _prefix(entry, body, bind):
     return body
 
 
+def _reduce(level, ops, values, deferred):
+    """Pop the operators that bind tighter than an operator of ``level`` arriving."""
+    while ops:
+        top = ops[-1]
+        tag = top[0]
+        if tag == _T_BIN:
+            if top[1] < level:
+                return
+            ops.pop()
+            right = values.pop()
+            values[-1] = _binary(top[2], values[-1], right)
+        elif tag == _T_PRE:
+            if top[1] <= level:
+                return
+            ops.pop()
+            values[-1] = _prefix(top, values[-1], deferred)
+        else:
+            return
+
+
+def _close(count, ops, values, deferred):
+    """``count`` ')'s: each reduces down to the innermost '(' and closes it (a call's last
+    argument joins it). False when one has no '(' to close."""
+    for _ in range(count):
+        while ops:                          # reduce down to the innermost '('
+            top = ops.pop()
+            tag = top[0]
+            if tag == _T_BIN:
+                right = values.pop()
+                values[-1] = _binary(top[2], values[-1], right)
+            elif tag == _T_PRE:
+                leaves = top[3]
+                if leaves is not None and len(leaves) == 1 and type(leaves[0]) is Var:
+                    values[-1] = mk_binder(top[2], leaves[0], values[-1])   # \x. (the commonest)
+                else:
+                    values[-1] = _prefix(top, values[-1], deferred)
+            else:
+                break
+        else:
+            return False
+        if tag == _T_CALL:
+            fn = top[2]
+            for a in top[3]:
+                fn = mk_app(fn, a)
+            values[-1] = mk_app(fn, values[-1])
+        # a group closes: its value stays
+    return True
+
+
 def read(text: str, wide: bool = False):
     """The term ``text`` denotes under the grammar (``wide``: syntax_wide.lark), or ``None`` when
     the grammar rejects the text (the caller asks lark why)."""
-    toks = _TOKENS.findall(text)
-    if "" in toks:
-        toks = [t for t in toks if t]
-    # the tokens cover every character but white space, or lark's lexer fails on one: findall
-    # skips what no token matches, so the counts of the other characters tell
-    if _solid("".join(toks)) != _solid(text):
+    # split: the tokens at the odd places (None for a match of white space alone), at the even
+    # places what lies between two matches; the tokens cover every character but white space, or
+    # lark's lexer fails on one, and white space between tokens is inside a match: so anything
+    # between two matches is a character no token covers
+    parts = _TOKENS.split(text)
+    if "".join(parts[::2]):
         return None
+    toks = parts[1::2]
+    if None in toks:
+        toks = [t for t in toks if t is not None]
     deferred = []   # a binder bound a constant-like name: one renaming pass at the end
-
-    def _bind(cls, names, body):
-        for name in reversed(names):
-            body = mk_binder(cls, name_leaf(name) if VARIABLE_NAME.match(name) else mk_leaf(Var, name), body)
-        deferred.append(True)
-        return body
     kind_of = _KIND.get
     leaf = _LEAVES.get
     AppM, BinM = _AppM, _BinaryM   # the mutable twins (terms.mk_app)
@@ -209,60 +259,10 @@ def read(text: str, wide: bool = False):
     quant_level = 1 if wide else 5
     values: list = []
     ops: list = []
-    vpush, vpop, opush, opop = values.append, values.pop, ops.append, ops.pop
+    vpush, vpop, opush = values.append, values.pop, ops.append
     operand = True          # expecting an operand (else an operator, ')' ',' or the end)
     prev_name = False       # the last token was a bare NAME operand (so '(' makes a pred)
     i, n = 0, len(toks)
-
-    def reduce(level):
-        """Pop the operators that bind tighter than an operator of ``level`` arriving."""
-        while ops:
-            top = ops[-1]
-            tag = top[0]
-            if tag == _T_BIN:
-                if top[1] < level:
-                    return
-                opop()
-                right = vpop()
-                values[-1] = _binary(top[2], values[-1], right)
-            elif tag == _T_PRE:
-                if top[1] <= level:
-                    return
-                opop()
-                values[-1] = _prefix(top, values[-1], _bind)
-            else:
-                return
-
-    def close(count):
-        """``count`` ')'s: each reduces down to the innermost '(' and closes it (a call's last
-        argument joins it). False when one has no '(' to close."""
-        for _ in range(count):
-            while ops:                          # reduce down to the innermost '('
-                top = ops[-1]
-                tag = top[0]
-                if tag == _T_BIN:
-                    opop()
-                    right = vpop()
-                    values[-1] = _binary(top[2], values[-1], right)
-                elif tag == _T_PRE:
-                    opop()
-                    leaves = top[3]
-                    if leaves is not None and len(leaves) == 1 and type(leaves[0]) is Var:
-                        values[-1] = mk_binder(top[2], leaves[0], values[-1])   # \x. (the commonest)
-                    else:
-                        values[-1] = _prefix(top, values[-1], _bind)
-                else:
-                    break
-            else:
-                return False
-            opop()
-            if tag == _T_CALL:
-                fn = top[2]
-                for a in top[3]:
-                    fn = mk_app(fn, a)
-                values[-1] = mk_app(fn, values[-1])
-            # a group closes: its value stays
-        return True
 
     while i < n:
         tok = toks[i]
@@ -286,7 +286,7 @@ def read(text: str, wide: bool = False):
                                     right = vpop()
                                     values[-1] = mk_binary(top[2], values[-1], right)   # level 4: And
                                 else:
-                                    reduce(4)
+                                    _reduce(4, ops, values, deferred)
                                     opush((_T_BIN, 4, And, None))
                             elif k < len(parts) - 1:    # whole: the same operator follows it
                                 left = values[-1]   # mk_binary(And, left, fn), inlined
@@ -324,7 +324,7 @@ def read(text: str, wide: bool = False):
                             fn = t
                         vpush(fn)
                         operand = prev_name = False
-                        if closes > opens and not close(closes - opens):
+                        if closes > opens and not _close(closes - opens, ops, values, deferred):
                             return None         # unbalanced ')'
                         continue
                     else:
@@ -388,7 +388,7 @@ def read(text: str, wide: bool = False):
                 if prev_cls is not cls:
                     ops[-1] = (_T_BIN, level, cls, None)
             else:
-                reduce(level)
+                _reduce(level, ops, values, deferred)
                 opush((_T_BIN, level, cls, None))
             operand = True
             if cls is not None and i + 1 < n and toks[i + 1] == tok:
@@ -418,15 +418,15 @@ def read(text: str, wide: bool = False):
                     values[-1] = t
                     i += 2
         elif kind == _K_RPAR:
-            if not close(len(tok)):
+            if not _close(len(tok), ops, values, deferred):
                 return None                     # unbalanced ')'
         elif kind == _K_LPAR:
             if not prev:                        # application of a finished primary
-                reduce(_APP_LEVEL)
+                _reduce(_APP_LEVEL, ops, values, deferred)
             opush((_T_CALL, 0, vpop(), []))
             operand = True
         elif kind == _K_COMMA:
-            reduce(0)
+            _reduce(0, ops, values, deferred)
             if not ops or ops[-1][0] != _T_CALL:
                 return None                     # ',' outside an argument list
             ops[-1][3].append(vpop())
@@ -435,7 +435,7 @@ def read(text: str, wide: bool = False):
             return None
     if operand:
         return None
-    reduce(0)
+    _reduce(0, ops, values, deferred)
     if ops:
         return None                             # an unclosed '('
     if deferred:
