@@ -153,11 +153,13 @@ def frames(data: Path, quick: bool) -> int:
 
 def holding(data: Path, quick: bool) -> int:
     """Can holding be learnt from real hands? The cues of ``realhands.evidence`` (finger geometry from
-    the 3-D keypoints; object evidence in the image next to the hand) of every hand ``ours`` finds in
-    the photographs and the clips' frames, a logistic regression fitted on the hands of all but one
-    repository and scored on that one's images (leave-one-source-out), and fitted on all but the
-    ``[extra]`` photographs and scored on them; beside it, on the same images, the generated-hands
-    classifier ``ours`` uses and the always-no answer."""
+    the 3-D keypoints; object evidence in the image next to the hand; the share of person pixels around
+    the hand in MediaPipe's selfie segmentation) of every hand ``ours`` finds in the photographs and the
+    clips' frames, a logistic regression fitted on the hands of all but one repository and scored on
+    that one's images (leave-one-source-out; photographs and frames counted apart, each fold fitted on
+    both kinds of the other repositories), and fitted on all but the ``[extra]`` photographs and scored
+    on them; beside it, on the same images, the generated-hands classifier ``ours`` uses and the
+    always-no answer."""
     from perception_plugins.realhands import DEFAULT_PASSES, HandDetector, read_hands
     from perception_plugins.realhands.evaluate import leave_one_source_out, repository
     from perception_plugins.realhands.evidence import (
@@ -166,44 +168,66 @@ def holding(data: Path, quick: bool) -> int:
         IMAGE,
         hand_features,
     )
-    from perception_plugins.realhands.landmarker import mediapipe_available
+    from perception_plugins.realhands.landmarker import (
+        PersonSegmenter,
+        mediapipe_available,
+    )
     if not mediapipe_available():
         print("holding: skipped (MediaPipe not installed: make setup installs it)")
         return 0
     photo_items, what = _photo_items(data)
     frame_items, what2 = _frame_items(data)
     detector = HandDetector(DEFAULT_PASSES)
+    segmenter = PersonSegmenter()
     images, ours = [], {}
     for label, load in photo_items + frame_items:
         image = load()
         readings = read_hands(image, detector)
-        images.append((label, [hand_features(image, r.hand.keypoints, r.hand.world) for r in readings
+        mask = segmenter(image[:, :, ::-1].copy())
+        images.append((label, [hand_features(image, r.hand.keypoints, r.hand.world, mask) for r in readings
                                if r.hand.keypoints is not None]))
         if label.holding is not None:
-            t = ours.setdefault(repository(label.source), [0, 0])
+            key = (repository(label.source), _kind(label))
+            t = ours.setdefault(key, [0, 0])
             t[0] += any(r.grasp is not None and r.grasp.holding for r in readings) == label.holding
             t[1] += 1
     print(f"holding: {what}; {what2}; {sum(len(rows) for _, rows in images)} hands with keypoints")
-    sets = {"geometry": [FEATURE_NAMES.index(n) for n in GEOMETRY], "image": [FEATURE_NAMES.index(n) for n in IMAGE],
-            "both": list(range(len(FEATURE_NAMES))), "flex_thumb": [FEATURE_NAMES.index("flex_thumb")]}
-    print(f"{'held-out fold':36s} {'images':>6s} {'always-no':>10s} {'ours (generated)':>17s} "
-          + " ".join(f"{name:>12s}" for name in sets))
-    for title, fold in (("leave one repository out", None),
-                        ("[extra] held out", lambda label: "[extra]" if "[extra]" in label.source else "the rest")):
-        tables = {name: leave_one_source_out(images, cols, fold=fold) for name, cols in sets.items()}
+    col = FEATURE_NAMES.index
+    sets = {"geometry": [col(n) for n in GEOMETRY], "image": [col(n) for n in IMAGE],
+            "all cues": list(range(len(FEATURE_NAMES))), "flex_thumb": [col("flex_thumb")],
+            "person": [col("person_ring")], "person+thumb": [col("person_ring"), col("flex_thumb")]}
+    print(f"{'held-out fold':44s} {'images':>6s} {'always-no':>10s} {'ours (generated)':>17s} "
+          + " ".join(f"{name:>13s}" for name in sets))
+    runs = [("leave one repository out: " + kind, None, lambda label, kind=kind: _kind(label) == kind)
+            for kind in ("photographs", "clip frames")]
+    runs.append(("[extra] held out", lambda label: "[extra]" if "[extra]" in label.source else "the rest",
+                 lambda label: "[extra]" in label.source))
+    for title, fold, scored in runs:
+        tables = {name: leave_one_source_out(images, cols, fold=fold, scored=scored) for name, cols in sets.items()}
         print(f"-- {title}")
-        rows = [(h.fold, h.total, h.always_no) for h in tables["both"]]
+        rows = [(h.fold, h.total, h.always_no) for h in tables["all cues"]]
+        kind = title.rsplit(": ", 1)[-1]
+        gen_all = [0, 0]
         for i, (name, total, no) in enumerate(rows):
-            gen = ours.get(name) if fold is None else None
-            print(f"{name[:36]:36s} {total:6d} {_pct(no, total):>10s} {_pct(*gen) if gen else '':>17s} "
-                  + " ".join(f"{_pct(t[i].correct, t[i].total):>12s}" for t in tables.values()))
+            if not total:
+                continue
+            gen = ours.get((name, kind)) if fold is None else None
+            if gen:
+                gen_all = [gen_all[0] + gen[0], gen_all[1] + gen[1]]
+            print(f"{name[:44]:44s} {total:6d} {_pct(no, total):>10s} {_pct(*gen) if gen else '':>17s} "
+                  + " ".join(f"{_pct(t[i].correct, t[i].total):>13s}" for t in tables.values()))
         total, no = sum(r[1] for r in rows), sum(r[2] for r in rows)
-        gen_all = [sum(v[0] for v in ours.values()), sum(v[1] for v in ours.values())] if fold is None else None
-        print(f"{'ALL (sum of folds)':36s} {total:6d} {_pct(no, total):>10s} {_pct(*gen_all) if gen_all else '':>17s} "
-              + " ".join(f"{_pct(sum(h.correct for h in t), total):>12s}" for t in tables.values()))
+        print(f"{'ALL (sum of folds)':44s} {total:6d} {_pct(no, total):>10s} "
+              f"{_pct(*gen_all) if fold is None else '':>17s} "
+              + " ".join(f"{_pct(sum(h.correct for h in t), total):>13s}" for t in tables.values()))
     print("(an image holds when any hand's p >= 0.5; training hands: every hand of a not-holding image, the one "
-          "hand of a holding image that has one; the semi-synthetic ContactPose composite is a fold of its own)")
+          "hand of a holding image that has one; the semi-synthetic ContactPose composite is a fold of its own; "
+          "'person': the share of selfie-segmentation person pixels in a ring around the hand)")
     return 0
+
+
+def _kind(label) -> str:
+    return "clip frames" if label.source.endswith("(video frames)") else "photographs"
 
 
 def _still_images(section: str, what: str, items, quick: bool) -> int:

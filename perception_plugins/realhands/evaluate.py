@@ -228,18 +228,20 @@ def holding_training_rows(images, columns):
     return np.array(x, dtype=float).reshape(-1, len(columns)), np.array(y, dtype=int)
 
 
-def leave_one_source_out(images, columns, *, fold=None) -> tuple[HeldOut, ...]:
+def leave_one_source_out(images, columns, *, fold=None, scored=None) -> tuple[HeldOut, ...]:
     """Holding per image, each fold (``repository`` of its source, or ``fold(label)``) predicted by a
     scaler + class-balanced logistic regression fitted on the hands of the other folds (an image holds
     when any of its hands has p >= 0.5; no usable hand: not holding). ``images`` as for
-    ``holding_training_rows``; only images with a holding label are scored."""
+    ``holding_training_rows``; only images with a holding label, and for which ``scored(label)`` is
+    true when given (e.g. photographs apart from clip frames; the fit still uses all other folds), are
+    scored."""
     from sklearn.linear_model import LogisticRegression
     from sklearn.preprocessing import StandardScaler
     fold = fold or (lambda label: repository(label.source))
     images = [(label, rows) for label, rows in images if label.holding is not None]
     out = []
     for name in sorted({fold(label) for label, _ in images}):
-        test = [(label, rows) for label, rows in images if fold(label) == name]
+        test = [(label, rows) for label, rows in images if fold(label) == name and (scored is None or scored(label))]
         x, y = holding_training_rows([(label, rows) for label, rows in images if fold(label) != name], columns)
         correct = 0
         model = None

@@ -26,13 +26,15 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-__all__ = ["FEATURE_NAMES", "GEOMETRY", "IMAGE", "finger_geometry", "hand_features", "image_evidence"]
+__all__ = ["FEATURE_NAMES", "GEOMETRY", "IMAGE", "PERSON", "finger_geometry", "hand_features", "image_evidence",
+           "person_ring"]
 
 GEOMETRY = ("flex_thumb", "flex_index", "flex_middle", "flex_ring", "flex_pinky", "thumb_index", "thumb_tips",
             "tips_palm")
 IMAGE = ("gap", "gap_unlike_hand", "ring_unlike_hand", "gap_vs_ring", "gap_edges", "pinch_unlike_hand",
          "pinch_gap")
-FEATURE_NAMES = GEOMETRY + IMAGE
+PERSON = ("person_ring",)
+FEATURE_NAMES = GEOMETRY + IMAGE + PERSON
 
 _CHAINS = ((0, 1, 2, 3, 4), (0, 5, 6, 7, 8), (0, 9, 10, 11, 12), (0, 13, 14, 15, 16), (0, 17, 18, 19, 20))
 _BONES = ((0, 1), (1, 2), (2, 3), (3, 4), (0, 5), (5, 6), (6, 7), (7, 8), (5, 9), (9, 10), (10, 11), (11, 12),
@@ -43,6 +45,10 @@ _TIPS = (8, 12, 16, 20)
 BONE_WIDTH = 0.22
 #: a pixel is unlike the hand when its robust z-distance to the hand's colour exceeds this
 UNLIKE = 3.0
+#: ``person_ring``: the ring's width, × palm length (wrist to middle knuckle; half the box's side without
+#: keypoints), and the mask value from which a pixel is person
+RING = 0.5
+PERSON_MASK = 0.5
 
 
 def _bend(a, b, c) -> float:
@@ -121,6 +127,32 @@ def image_evidence(image: np.ndarray, keypoints) -> np.ndarray:
     ])
 
 
-def hand_features(image: np.ndarray, keypoints, world) -> np.ndarray:
-    """(len(FEATURE_NAMES),): ``finger_geometry`` then ``image_evidence`` of one hand."""
-    return np.concatenate([finger_geometry(world), image_evidence(image, keypoints)])
+def person_ring(mask: np.ndarray, keypoints=None, box=None) -> float:
+    """The share of person pixels (``mask`` >= ``PERSON_MASK``, an (H, W) person mask) in a ring
+    ``RING`` × palm length wide around the hand: outside the convex hull of its (21, 2) pixel
+    ``keypoints``, or outside its ``box`` (x0, y0, x1, y1) when it has none. NaN when the ring has no
+    pixel in the image or neither is given."""
+    h, w = mask.shape[:2]
+    hull = np.zeros((h, w), np.uint8)
+    if keypoints is not None and np.isfinite(np.asarray(keypoints, dtype=float)[:, :2]).all():
+        kp = np.asarray(keypoints, dtype=float)[:, :2]
+        cv2.fillConvexPoly(hull, cv2.convexHull(np.round(kp).astype(np.int32)), 1)
+        palm = float(np.linalg.norm(kp[9] - kp[0]))
+    elif box is not None:
+        x0, y0, x1, y1 = (int(v) for v in box)
+        cv2.rectangle(hull, (x0, y0), (x1, y1), 1, -1)
+        palm = max(x1 - x0, y1 - y0, 4) / 2.0
+    else:
+        return float("nan")
+    r = max(2, int(RING * palm))
+    ring = (cv2.dilate(hull, np.ones((2 * r + 1, 2 * r + 1), np.uint8)) > 0) & (hull == 0)
+    if not ring.any():
+        return float("nan")
+    return float((mask[ring] >= PERSON_MASK).mean())
+
+
+def hand_features(image: np.ndarray, keypoints, world, mask: np.ndarray | None = None) -> np.ndarray:
+    """(len(FEATURE_NAMES),): ``finger_geometry``, ``image_evidence``, then ``person_ring`` of one hand
+    (NaN without a person ``mask`` of the image)."""
+    person = person_ring(mask, keypoints) if mask is not None else float("nan")
+    return np.concatenate([finger_geometry(world), image_evidence(image, keypoints), [person]])

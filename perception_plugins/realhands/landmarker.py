@@ -246,6 +246,30 @@ class PoseLandmarker:
         self._graph.close()
 
 
+class PersonSegmenter:
+    """MediaPipe's selfie segmentation (the general 256×256 model bundled in the wheel): a person mask
+    of an RGB image, (H, W) float32 in [0, 1] (1: person). What a person holds is mostly masked as
+    person too (a cup, a ball, a fork in hand), the background around an isolated hand is not."""
+
+    def __init__(self):
+        _solution()
+        from mediapipe.python.solutions import selfie_segmentation
+        with quiet():
+            self._graph = selfie_segmentation.SelfieSegmentation(model_selection=0)
+            self._graph.process(np.zeros((64, 64, 3), np.uint8))
+        self.calls = 0
+
+    def __call__(self, rgb: np.ndarray) -> np.ndarray:
+        result = _process(self, rgb, "person segmenter")
+        mask = result.segmentation_mask
+        if mask is None or mask.shape[:2] != rgb.shape[:2]:
+            raise PerceptionError("person segmenter: no mask of the image's size came back")
+        return np.asarray(mask, dtype=np.float32)
+
+    def close(self) -> None:
+        self._graph.close()
+
+
 @lru_cache(maxsize=1)
 def _libc():
     """The process's C library (opened once: ``ctypes.CDLL`` per call cost more than the flush), or None."""

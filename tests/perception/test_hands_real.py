@@ -749,3 +749,53 @@ def test_mirror_hands_imports_neither_torch_nor_sklearn_with_a_cached_model(tmp_
     assert "torch" in first.stdout                                       # the first run trains
     second = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     assert second.stdout.strip() == "[]", second.stdout
+
+
+# ------------------------------------------------------------------ the person around a hand
+
+def _hand_keypoints(cx=50.0, cy=50.0, s=10.0):
+    """A flat hand's (21, 2) keypoints: wrist at the bottom, fingers up, palm length ``s``."""
+    pts = [(cx, cy + s)]
+    for f, dx in enumerate((-0.8, -0.4, 0.0, 0.4, 0.8)):
+        pts += [(cx + dx * s, cy - k * 0.4 * s) for k in range(4)]
+    return np.array(pts, dtype=float)
+
+
+def test_person_ring_is_the_person_share_around_the_hand():
+    from perception_plugins.realhands.evidence import person_ring
+    kp = _hand_keypoints()
+    person = np.ones((100, 100), np.float32)
+    assert person_ring(person, kp) == 1.0 and person_ring(np.zeros_like(person), kp) == 0.0
+    left = np.zeros_like(person)
+    left[:, :50] = 1.0                                   # the person on the left half only
+    assert 0.3 < person_ring(left, kp) < 0.7
+    inside = np.zeros((100, 100), np.uint8)              # person only under the hand itself: the ring is not
+    cv2.fillConvexPoly(inside, cv2.convexHull(np.round(kp).astype(np.int32)), 1)
+    assert person_ring(inside.astype(np.float32), kp) < 0.1
+    assert person_ring(person, None, (40, 40, 60, 60)) == 1.0           # a hand without keypoints: its box
+    assert np.isnan(person_ring(person))
+    assert np.isnan(person_ring(np.ones((10, 10), np.float32), None, (0, 0, 9, 9)))   # no ring inside the image
+
+
+@needs_mediapipe
+def test_person_segmenter_gives_a_mask_of_the_image_and_refuses_grey():
+    from perception_plugins.realhands.landmarker import PersonSegmenter
+    seg = PersonSegmenter()
+    mask = seg(np.full((90, 120, 3), 200, np.uint8))
+    assert mask.shape == (90, 120) and mask.dtype == np.float32 and 0.0 <= mask.min() <= mask.max() <= 1.0
+    with pytest.raises(PerceptionError, match="person segmenter: need an H×W×3 uint8"):
+        seg(np.zeros((64, 64), np.uint8))
+
+
+def test_leave_one_source_out_scores_only_what_it_is_asked_to():
+    from perception_plugins.realhands.evaluate import PhotoLabel, leave_one_source_out
+    rng = np.random.default_rng(4)
+
+    def image(source, holds):
+        return PhotoLabel("x", source, 1, holds, None), [np.array([(2.0 if holds else -2.0) + rng.normal(0, 0.3)])]
+    images = [image(f"{s}/r{tail}", holds) for s in "abc" for holds in (True, False)
+              for tail in ("", " (video frames)")]
+    frames = leave_one_source_out(images, [0], scored=lambda label: label.source.endswith("(video frames)"))
+    everything = leave_one_source_out(images, [0])
+    assert [h.total for h in frames] == [2, 2, 2] and [h.total for h in everything] == [4, 4, 4]
+    assert [h.train_hands for h in frames] == [h.train_hands for h in everything] == [8, 8, 8]
