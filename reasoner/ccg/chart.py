@@ -221,7 +221,8 @@ class _Categories:
         self.raising = self.fwd_raise or self.bwd_raise
         self.max_items = max_items
         self.cells: dict = {}           # span -> {code: Item}
-        self.seq: dict = {}             # span -> [(item, code)] in the cell's order
+        self.seq: dict = {}             # span -> [(item, code, forward)] in the cell's order
+        self.bseq: dict = {}            # span -> those of seq with a backward functor category
         self.atoms: dict = {}           # span -> [(item, category code)] of atomic category
         self.dcats: dict = {}           # span -> [(category, category code)], distinct, in order
         self.dseen: set = set()         # (span, category code) in dcats
@@ -272,6 +273,7 @@ class _Categories:
         if cell is None:
             cell = self.cells[span] = {}
             self.seq[span] = []
+            self.bseq[span] = []
             self.atoms[span] = []
             self.dcats[span] = []
             self.ends[i].append(j)      # (cells starting at i are made in order of their end)
@@ -282,7 +284,15 @@ class _Categories:
             item = cell[code] = Item(cat, None, (cat, None, tag), i, j, len(self.items))
             self.items.append(item)
             item.backs.append(back)
-            self.seq[span].append((item, code))
+            if cat.is_functor:
+                if cat.slash == "/":
+                    self.seq[span].append((item, code, True))
+                else:
+                    got = (item, code, False)
+                    self.seq[span].append(got)
+                    self.bseq[span].append(got)
+            else:
+                self.seq[span].append((item, code, False))
             ccode = code if tag == 0 else _code(cat, 0)
             seen = self.dseen
             if (span, ccode) not in seen:
@@ -373,8 +383,11 @@ class _Categories:
 
     def combine(self, i, j):
         """Every pair of filled cells (i, k), (k, j): type raising triggered across the split,
-        then each pair of items by the table of their codes."""
-        seq, add, table = self.seq, self.add, self.table
+        then each pair of items by the table of their codes. Every binary rule needs a forward
+        functor on the left or a backward one on the right, so a left item that is not a
+        forward functor meets only the right cell's backward functors (``bseq``; the pairs
+        skipped combine into nothing, and the order of those made is unchanged)."""
+        seq, bseq, add, table = self.seq, self.bseq, self.add, self.table
         fwd, bwd = self.fwd_raise, self.bwd_raise
         atoms, dcats = self.atoms, self.dcats
         for k in self.ends[i]:          # (increasing: cells from i are made shortest first)
@@ -393,9 +406,10 @@ class _Categories:
                 got = atoms[rspan]
                 if got:
                     self._raise("<T", got, dcats[lspan], rspan)
-            for li, lc in seq[lspan]:   # (the cells of a pair do not change while it combines)
+            rback = bseq[rspan]
+            for li, lc, lfwd in seq[lspan]:   # (the cells of a pair do not change meanwhile)
                 base = lc << 32
-                for ri, rc in rseq:
+                for ri, rc, _ in (rseq if lfwd else rback):
                     got = table.get(base | rc)
                     if got is None:
                         got = table[base | rc] = self._combos(li.cat, li.key[2], ri.cat,
@@ -701,10 +715,8 @@ def _lexical(e) -> tuple:
     if hit is not None and hit[0] is e:
         return hit[1]
     fcache: dict = {}
-    if e.semantics is not None:
-        sem._free(e.semantics, fcache)
-    got = (sem.free_names(e.semantics) if e.semantics is not None else frozenset(),
-           tuple((f, 1) for f in e.feats), tuple(fcache.items()))
+    free = frozenset() if e.semantics is None else sem._free(e.semantics, fcache)
+    got = (free, tuple((f, 1) for f in e.feats), tuple(fcache.items()))
     if len(_LEXICAL) >= 20_000:
         _LEXICAL.clear()
     _LEXICAL[id(e)] = (e, got)
