@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import cProfile
 import json
+import os
 import resource
 import sys
 import time
@@ -74,11 +75,11 @@ def load(data: Path, quick: bool):
     return h, seed, train_ex, test_ex, skipped
 
 
-def learn_config(settings: Settings, h) -> LearnConfig:
+def learn_config(settings: Settings, h, workers: int = 1) -> LearnConfig:
     """The one learner's settings for a benchmark learner (``Mind.learn(**fields)`` takes the
-    same)."""
+    same); ``workers`` 2: the speculative second process (same results)."""
     return LearnConfig(update="perceptron", epochs=settings.epochs, online=settings,
-                       hierarchy=h, generalize=None)
+                       hierarchy=h, generalize=None, workers=workers)
 
 
 def seed_lexicon(seed) -> Lexicon:
@@ -86,24 +87,32 @@ def seed_lexicon(seed) -> Lexicon:
     return Lexicon(rules=RULES).with_entries(*seed)
 
 
-def run(name, settings, h, seed, train_ex, test_ex, verbose, budget=None, profile=None):
+def run(name, settings, h, seed, train_ex, test_ex, verbose, budget=None, profile=None,
+        workers=1):
     """Train with the one learner (``reasoner.ccg.learner.train``, perceptron update) and test:
     ``(model, test result, training seconds, training CPU seconds)``; ``profile``: a file to
-    save a cProfile of the training to."""
+    save a cProfile of the training to; ``workers`` 2: a second, speculative process (the
+    training CPU seconds then count both processes)."""
     prof = cProfile.Profile() if profile else None
-    t0, c0 = time.perf_counter(), time.process_time()
+    t0, c0 = time.perf_counter(), time.process_time() - _children_cpu()
     if prof is not None:
         prof.enable()
-    result = train(train_ex, seed_lexicon(seed), learn_config(settings, h), budget_s=budget,
+    result = train(train_ex, seed_lexicon(seed), learn_config(settings, h, workers), budget_s=budget,
                    progress=(lambda st: print(f"  [{name}] {st}", file=sys.stderr, flush=True))
                    if verbose else None)
     if prof is not None:
         prof.disable()
         prof.dump_stats(profile)
-    train_s, train_cpu = time.perf_counter() - t0, time.process_time() - c0
+    train_s, train_cpu = time.perf_counter() - t0, time.process_time() - c0 + _children_cpu()
     model = result.model
     res = evaluate(model, test_ex)
     return model, res, train_s, train_cpu
+
+
+def _children_cpu() -> float:
+    """CPU seconds of the finished child processes (the speculative worker)."""
+    t = os.times()
+    return t.children_user + t.children_system
 
 
 def table_row(n_pairs: int, epochs: int, res, train_s: float, train_cpu: float,
@@ -136,6 +145,9 @@ def main(argv=None) -> int:
                     help="stop training after this many seconds (the report says where)")
     ap.add_argument("--limit", type=int, default=0, help="use only the first N train/test pairs")
     ap.add_argument("--save", default=None, help="write the full report (text) to this file too")
+    ap.add_argument("--workers", type=int, default=2,
+                    help="processes for the main learner's training (2: a second one runs later "
+                         "steps speculatively, the same results; 1: one process)")
     ap.add_argument("--profile", default=None, metavar="FILE",
                     help="save a cProfile (pstats) of the main learner's training to FILE")
     args = ap.parse_args(argv)
@@ -158,7 +170,8 @@ def main(argv=None) -> int:
     out, peaks = {}, {}
     for k, (name, st) in enumerate(learners):
         out[name] = run(name, st, h, seed, train_ex, test_ex, args.verbose, args.budget,
-                        args.profile if k == 0 else None)
+                        args.profile if k == 0 else None,
+                        workers=args.workers if name == "inverse" else 1)
         peaks[name] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     if args.json:
         _, res, train_s, _ = out[learners[0][0]]

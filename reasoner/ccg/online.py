@@ -53,6 +53,7 @@ from .genlex import KINDS, candidates, is_identity, slashes
 from .learner import run_epochs
 from .lexicon import LexicalEntry, Lexicon
 from .lf_features import lf_features, lf_score
+from .speculative import run_speculative
 from .training import Example
 
 __all__ = [
@@ -216,6 +217,8 @@ def unary_rules(s: Settings) -> tuple:
     return tuple(TYPE_SHIFTS[n] for n in s.unary.split())
 
 
+_ABSENT = object()   # a weight a record's undo removes
+
 AGGREGATES = frozenset({"count", "argmax", "argmin", "sum"})
 STRUCTURAL = frozenset({"exists", "equals", "the", "not", "true", "forall"})   # no word of their own
 
@@ -287,14 +290,15 @@ def _initialise(e: LexicalEntry, w: dict, init: _Init, s: Settings, fresh: list)
 
 def train(examples: list[Example], seed, hierarchy: TypeHierarchy,
           settings: Settings = Settings(), progress=None, budget_s: float | None = None,
-          on_epoch=None) -> Model:
+          on_epoch=None, workers: int = 1) -> Model:
     """Learn a lexicon and weights from ``examples`` starting from ``seed``: entries, or a
     ``Lexicon`` whose unary rules (``N => NP``) the beam chart applies too (its generators
     are not used: GENLEX proposes entries for any span). With
     ``budget_s``, training stops (after the current example) once that many seconds have
     passed; ``Model.log`` then records how far it got. ``progress(epoch, n, stats)`` is called
     every 50 examples, ``on_epoch(stats)`` after each epoch (``stats``: its ``Model.log``
-    record)."""
+    record). ``workers`` > 1 (without ``budget_s``): a second process runs later examples'
+    steps speculatively (:mod:`.speculative`), with the same log, lexicon and weights."""
     start = time.perf_counter()
     s = settings
     base = replace(seed, rules=RULES, generators=(), generalize=None) if isinstance(seed, Lexicon) else None
@@ -340,27 +344,28 @@ def train(examples: list[Example], seed, hierarchy: TypeHierarchy,
         stats.update({"epoch": epoch, "right": 0, "added": 0, "updates": 0, "unreachable": 0})
         unreachable.clear()
 
-    def step(epoch, n, i):
+    def compute(i):
+        """Example ``i``'s step on the current lexicon and weights, as a record (kind, new
+        entries, GENLEX weights kept (feature, weight), good features, bad features; the last
+        two None when nothing is updated); the weights are left as they were."""
         ex = examples[i]
-        lex = state["lex"]
+        lex, w = state["lex"], avg.w
         key = lf_key(ex.semantics)
-        lfw = avg.w if s.lf_features else None
-        ranked = _roots(parse(lex, ex.tokens, avg.w, beam=s.beam, typed=typed, unary=unary),
+        lfw = w if s.lf_features else None
+        ranked = _roots(parse(lex, ex.tokens, w, beam=s.beam, typed=typed, unary=unary),
                         roots, lfw)
         pred = ranked[0] if ranked else None
         if pred is not None and lf_key(pred.sem) == key:
-            stats["right"] += 1
             if s.margin > 0:
                 rival = next((it for it in ranked[1:] if lf_key(it.sem) != key), None)
                 if rival is not None and (_total(pred, lfw) - _total(rival, lfw) < s.margin):
-                    avg.update(_features(pred, s), _features(rival, s), s.rate)
-                    stats["margin_updates"] = stats.get("margin_updates", 0) + 1
-            avg.tick()
-            return
+                    return ("right", (), (), _features(pred, s), _features(rival, s))
+            return ("right", (), (), None, None)
         good = []
+        kept: list = []
         memo: dict = {}
         for kind in KINDS[s.genlex]:
-            cands = [e for e in candidates(kind, lex, ex, avg.w, s, factored, memo, openers,
+            cands = [e for e in candidates(kind, lex, ex, w, s, factored, memo, openers,
                                            typed, unary, templates=geo_templates, rules=RULES,
                                            solved=solved)
                      if e not in lex and init.plausible(e) and (
@@ -368,23 +373,65 @@ def train(examples: list[Example], seed, hierarchy: TypeHierarchy,
                          or (e.category, lf_key(e.semantics)) in combinators)]
             fresh: list = []
             for e in cands:
-                _initialise(e, avg.w, init, s, fresh)
-            good = _correct(parse(lex, ex.tokens, avg.w, beam=s.genlex_beam, typed=typed,
+                _initialise(e, w, init, s, fresh)
+            good = _correct(parse(lex, ex.tokens, w, beam=s.genlex_beam, typed=typed,
                                   unary=unary, target=ex.semantics, extra=_extra(cands)),
                             key, roots)
             keep = set(good[0].features()) if good else set()
+            kept = [(f, w[f]) for f in fresh if f in keep]
             for f in fresh:
-                if f not in keep:
-                    del avg.w[f]
+                del w[f]
             if good:
                 break
         if good:
-            new = [e for e in good[0].entries() if e not in lex]
+            return ("update", tuple(e for e in good[0].entries() if e not in lex), tuple(kept),
+                    _features(good[0], s), _features(pred, s) if pred is not None else {})
+        return ("unreachable", (), (), None, None)
+
+    def changed(rec) -> bool:
+        return rec[3] is not None
+
+    def apply(rec):
+        """Apply a changing record to the lexicon and weights (``avg``); a token for
+        :func:`undo` (the speculative worker's replica)."""
+        _, new, kept, good, bad = rec
+        before = {}
+        for f in (*(f for f, _ in kept), *good, *bad):
+            if f not in before:
+                before[f] = avg.w.get(f, _ABSENT)
+        token = (state["lex"], before)
+        if new:
+            state["lex"] = state["lex"].with_entries(*new)
+        for f, v in kept:
+            avg.w[f] = v
+        avg.update(good, bad, s.rate)
+        return token
+
+    def undo(token):
+        lex, before = token
+        state["lex"] = lex
+        for f, v in before.items():
+            if v is _ABSENT:
+                avg.w.pop(f, None)
+            else:
+                avg.w[f] = v
+
+    def commit(epoch, n, i, rec):
+        kind, new, kept, good, bad = rec
+        if kind == "right":
+            stats["right"] += 1
+            if good is not None:
+                avg.update(good, bad, s.rate)
+                stats["margin_updates"] = stats.get("margin_updates", 0) + 1
+            avg.tick()
+            return
+        if kind == "update":
             if new:
-                state["lex"] = lex.with_entries(*new)
+                state["lex"] = state["lex"].with_entries(*new)
                 stats["added"] += len(new)
-            avg.update(_features(good[0], s), _features(pred, s) if pred is not None else {},
-                       s.rate)
+            for f, v in kept:
+                avg.w[f] = v
+            avg.update(good, bad, s.rate)
             stats["updates"] += 1
         else:
             stats["unreachable"] += 1
@@ -392,6 +439,9 @@ def train(examples: list[Example], seed, hierarchy: TypeHierarchy,
         avg.tick()
         if progress is not None and n % 50 == 0:
             progress(epoch, n, stats)
+
+    def step(epoch, n, i):
+        commit(epoch, n, i, compute(i))
 
     def end(epoch, stopped_at):
         if stopped_at is not None:
@@ -403,7 +453,11 @@ def train(examples: list[Example], seed, hierarchy: TypeHierarchy,
 
     begin(0)
 
-    run_epochs(len(examples), s.epochs, step, end, budget_s=budget_s, start=start)
+    if workers > 1 and budget_s is None:
+        run_speculative(len(examples), s.epochs, compute=compute, changed=changed,
+                        commit=commit, apply=apply, undo=undo, end_epoch=end)
+    else:
+        run_epochs(len(examples), s.epochs, step, end, budget_s=budget_s, start=start)
     lex = state["lex"]
     return Model(lex, avg.averaged(), hierarchy, s, log,
                  answer_types=answer_types(examples, hierarchy))

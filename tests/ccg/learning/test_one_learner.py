@@ -13,7 +13,13 @@ from reasoner.ccg.learner import LearnConfig, train
 from reasoner.ccg.lexicon import LexicalEntry
 from reasoner.ccg.online import RULES, Model, Settings, predict
 from reasoner.errors import LearningError
-from reasoner.spf import TypeHierarchy, read_examples, read_lexicon, read_logical_form, same_meaning
+from reasoner.spf import (
+    TypeHierarchy,
+    read_examples,
+    read_lexicon,
+    read_logical_form,
+    same_meaning,
+)
 
 H = TypeHierarchy.parse("(\n(i e)\n(lo e)\n(s lo)\n(c lo)\n(r lo)\n)")
 SEED = """
@@ -57,7 +63,7 @@ def test_perceptron_update_learns_through_the_one_train(result, examples):
     assert [s.epoch for s in result.epochs] == [1, 2] and result.epochs[-1].accuracy == 1.0
     assert result.proposed > 0 and result.underivable == ()
     assert result.lexicon.generalize == "wordnet"          # LearnConfig.generalize, as for SGD
-    got = predict(result.model, "what is the area of ohio".split())
+    got = predict(result.model, ["what", "is", "the", "area", "of", "ohio"])
     assert got is not None and str(got.sem) == "area@Llo_iR(ohio@s)"
     learned = {e.word for e in result.lexicon.entries} - {e.word for e in read_lexicon(SEED, H).items}
     assert {"population", "area"} <= learned
@@ -95,7 +101,8 @@ def test_perceptron_settings_are_checked(geo_seed, examples):
     with pytest.raises(LearningError, match="unknown update 'adagrad'"):
         LearnConfig(update="adagrad")
     with pytest.raises(LearningError, match="distributed epochs"):
-        train(examples, geo_seed, LearnConfig(update="perceptron", workers=2, hierarchy=H))
+        train(examples, geo_seed, LearnConfig(update="perceptron", hierarchy=H),
+              map_fn=lambda *a: None)
     assert learn(examples, geo_seed, update="perceptron", epochs=1, hierarchy=H,
                  online=Settings(wordnet=False)).entries
 
