@@ -23,6 +23,9 @@ __all__ = ["Category", "Atom", "CatVar", "Functor", "parse_category", "unify", "
            "semantic_type", "innermost", "arity"]
 
 
+_set = object.__setattr__
+
+
 class Category:
     """Base of the three category kinds; values are immutable and hashable. ``has_var``: a
     category variable occurs in it; ``plain``: neither a variable nor a feature does (two
@@ -56,15 +59,15 @@ class Atom(Category):
 
     def __init__(self, name: str, features: tuple[str, ...] | list[str] = ()):
         feats = tuple(features)
-        object.__setattr__(self, "name", name)
-        object.__setattr__(self, "features", feats)
-        object.__setattr__(self, "has_var", False)
-        object.__setattr__(self, "plain", not feats)
-        object.__setattr__(self, "_hash", hash(("A", name, feats)))
+        _set(self, "name", name)
+        _set(self, "features", feats)
+        _set(self, "has_var", False)
+        _set(self, "plain", not feats)
+        _set(self, "_hash", hash(("A", name, feats)))
 
     def __eq__(self, other):
-        return self is other or (isinstance(other, Atom) and self.name == other.name
-                                 and self.features == other.features)
+        return self is other or (type(other) is Atom and self._hash == other._hash
+                                 and self.name == other.name and self.features == other.features)
 
     __hash__ = Category.__hash__
 
@@ -82,10 +85,10 @@ class CatVar(Category):
     is_var = True
 
     def __init__(self, ident: int | str = 0):
-        object.__setattr__(self, "ident", ident)
-        object.__setattr__(self, "has_var", True)
-        object.__setattr__(self, "plain", False)
-        object.__setattr__(self, "_hash", hash(("V", ident)))
+        _set(self, "ident", ident)
+        _set(self, "has_var", True)
+        _set(self, "plain", False)
+        _set(self, "_hash", hash(("V", ident)))
 
     def __eq__(self, other):
         return self is other or (isinstance(other, CatVar) and self.ident == other.ident)
@@ -108,13 +111,13 @@ class Functor(Category):
     def __init__(self, result: Category, slash: str, arg: Category, modes: str = ""):
         if slash not in ("/", "\\"):
             raise ValueError(f"slash must be '/' or '\\\\', not {slash!r}")
-        object.__setattr__(self, "result", result)
-        object.__setattr__(self, "slash", slash)
-        object.__setattr__(self, "arg", arg)
-        object.__setattr__(self, "modes", modes)
-        object.__setattr__(self, "has_var", result.has_var or arg.has_var)
-        object.__setattr__(self, "plain", result.plain and arg.plain)
-        object.__setattr__(self, "_hash", hash(("F", result._hash, slash, arg._hash, modes)))
+        _set(self, "result", result)
+        _set(self, "slash", slash)
+        _set(self, "arg", arg)
+        _set(self, "modes", modes)
+        _set(self, "has_var", result.has_var or arg.has_var)
+        _set(self, "plain", result.plain and arg.plain)
+        _set(self, "_hash", hash(("F", result._hash, slash, arg._hash, modes)))
 
     @property
     def forward(self) -> bool:
@@ -129,7 +132,7 @@ class Functor(Category):
         return "." not in self.modes
 
     def __eq__(self, other):
-        return self is other or (isinstance(other, Functor) and self._hash == other._hash
+        return self is other or (type(other) is Functor and self._hash == other._hash
                                  and self.slash == other.slash and self.modes == other.modes
                                  and self.arg == other.arg and self.result == other.result)
 

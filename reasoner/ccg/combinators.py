@@ -124,42 +124,55 @@ def combinations(rules: tuple, left: Category, right: Category) -> tuple:
 def _plain_combinations(rules, left, right, have, lf, rf) -> tuple:
     """:func:`combinations` of two plain categories (no variable, no feature: unifying is
     equality, substituting the identity), the rules of :func:`_combine` in one pass (checked
-    against it by ``tests/ccg/test_chart_combinations.py``)."""
-    found = {}
+    against it by ``tests/ccg/test_chart_combinations.py``). Equality is tested on the cached
+    hashes first (most pairs differ)."""
+    found = []
     if have & 1:                                  # X/Y on the left
         y = left.arg
-        if y == right:
-            found[">"] = (left.result, APP_LEFT_FN)
+        yh = y._hash
+        if yh == right._hash and y == right:
+            found.append((">", left.result, APP_LEFT_FN))
         if rf:
+            rr = right.result
             compose = "," not in left.modes and "," not in right.modes
-            cross = "." not in left.modes and "." not in right.modes
-            if compose and y == right.result:
+            if compose and yh == rr._hash and y == rr:
                 if right.slash == "/":
-                    found[">B"] = (Functor(left.result, "/", right.arg, right.modes), COMP_LEFT_FN)
-                elif cross:
-                    found[">Bx"] = (Functor(left.result, "\\", right.arg, right.modes),
-                                    COMP_LEFT_FN)
+                    found.append((">B", Functor(left.result, "/", right.arg, right.modes),
+                                  COMP_LEFT_FN))
+                elif "." not in left.modes and "." not in right.modes:
+                    found.append((">Bx", Functor(left.result, "\\", right.arg, right.modes),
+                                  COMP_LEFT_FN))
             if compose and right.slash == "/":
                 fr = left.result                  # >S: (X/Y)/Z  Y/Z
-                if (fr.is_functor and fr.slash == "/" and y.is_atom and fr.arg == right.result
+                if (fr.is_functor and fr.slash == "/" and y.is_atom and fr.arg == rr
                         and y == right.arg):
-                    found[">S"] = (Functor(fr.result, "/", right.arg, right.modes), SUB_LEFT_FN)
-                fr = right.result                 # <Sx: Y/Z  (X\Y)/Z
-                if (cross and fr.is_functor and fr.slash == "\\" and right.arg.is_atom
-                        and fr.arg == left.result and right.arg == y):
-                    found["<Sx"] = (Functor(fr.result, "/", y, left.modes), SUB_RIGHT_FN)
+                    found.append((">S", Functor(fr.result, "/", right.arg, right.modes),
+                                  SUB_LEFT_FN))
+                if (rr.is_functor and rr.slash == "\\" and right.arg.is_atom  # <Sx: Y/Z (X\Y)/Z
+                        and "." not in left.modes and "." not in right.modes
+                        and rr.arg == left.result and right.arg == y):
+                    found.append(("<Sx", Functor(rr.result, "/", y, left.modes), SUB_RIGHT_FN))
     if have & 2:                                  # X\Y on the right
         y = right.arg
-        if y == left:
-            found["<"] = (right.result, APP_RIGHT_FN)
-        if lf and y == left.result and "," not in left.modes and "," not in right.modes:
-            if left.slash == "\\":
-                found["<B"] = (Functor(right.result, "\\", left.arg, left.modes), COMP_RIGHT_FN)
-            elif "." not in left.modes and "." not in right.modes:
-                found["<Bx"] = (Functor(right.result, "/", left.arg, left.modes), COMP_RIGHT_FN)
+        yh = y._hash
+        if yh == left._hash and y == left:
+            found.append(("<", right.result, APP_RIGHT_FN))
+        if lf:
+            lr = left.result
+            if (yh == lr._hash and y == lr and "," not in left.modes
+                    and "," not in right.modes):
+                if left.slash == "\\":
+                    found.append(("<B", Functor(right.result, "\\", left.arg, left.modes),
+                                  COMP_RIGHT_FN))
+                elif "." not in left.modes and "." not in right.modes:
+                    found.append(("<Bx", Functor(right.result, "/", left.arg, left.modes),
+                                  COMP_RIGHT_FN))
     if not found:
         return ()
-    return tuple((r, intern(found[r][0]), found[r][1]) for r in rules if r in found)
+    if len(found) > 1:
+        order = {r: n for n, r in enumerate(rules)}
+        found.sort(key=lambda f: order.get(f[0], len(order)))
+    return tuple((r, intern(c), op) for r, c, op in found if r in rules)
 
 
 def _combine(rule: str, left: Category, right: Category):
