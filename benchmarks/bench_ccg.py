@@ -48,11 +48,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from nltk.ccg import chart as nltk_chart  # noqa: E402
-from nltk.ccg import lexicon as nltk_lexicon  # noqa: E402
+from nltk.ccg import chart as nltk_chart
+from nltk.ccg import lexicon as nltk_lexicon
 
-from reasoner.ccg import Lexicon, parse  # noqa: E402
-from reasoner.ccg.chart import clear_caches  # noqa: E402
+from reasoner.ccg import Lexicon, parse
+from reasoner.ccg.chart import clear_caches
 
 # The MANIAC actions with their Table 6.1 meanings; a chain of triplets joined by 'before'
 # ("a before b before c" = before(a, before(b, c))), and 'sharp'-style modifiers of objects.
@@ -140,8 +140,43 @@ def profile(ours, lengths, runs: int, out_dir: str) -> None:
         pstats.Stats(str(path), stream=report).sort_stats("tottime").print_stats(25)
         report.write("== the same, by cumulative time\n")
         pstats.Stats(str(path), stream=report).sort_stats("cumulative").print_stats(25)
+    report.write(phases(ours, lengths))
     (folder / "ccg_parse.txt").write_text(report.getvalue(), encoding="utf-8")
     print(f"profiles written to {folder}/ (ccg_parse_<n>.prof, ccg_parse.txt)")
+
+
+def phases(ours, lengths, repeat: int = 200) -> str:
+    """Where a cold parse's time goes, per pass (process CPU time, best of ``repeat``, memos
+    cleared before each): the category pass with its set-up (lexical look-up, the category
+    tables filled cold), the meaning pass, scoring (inside, Viterbi, the 10 best meanings with
+    their derivations), and the whole ``parse``; at the shortest and the longest length."""
+    return "".join(_phases_of(ours, n, repeat) for n in sorted({lengths[0], lengths[-1]}))
+
+
+def _phases_of(ours, n: int, repeat: int) -> str:
+    from reasoner.ccg import chart as C
+    from reasoner.ccg import pccg
+    toks, rules = tuple(sentence(n)), ours.rules
+
+    def categories():
+        return C._Categories(ours, toks, rules, C.MAX_ITEMS, None).run()
+
+    syn = categories()
+    typed = C._typed_once(ours, C._Categories(ours, toks, rules, C.MAX_ITEMS, None).entries)
+
+    def meanings():
+        return C._Meanings(syn, ours, rules, C.MAX_ITEMS, C.MAX_NODES, not typed).run(True)
+
+    chart = meanings()
+    times = {"categories (cold tables)": best_of(categories, repeat, clear_caches),
+             "meanings": best_of(meanings, repeat, clear_caches),
+             "scoring (pccg.parses)": best_of(lambda: pccg.parses(chart, 10), repeat),
+             "whole parse (cold)": best_of(lambda: parse(ours, toks, k=10), repeat, clear_caches)}
+    head = (f"== phases of a cold parse of {n} tokens: {len(syn.items)} category items, "
+            f"{len(chart.items)} meaning items (type checked: {not typed})")
+    lines = [head]
+    lines += [f"  {k:28s} {v * 1e6:9.1f} us" for k, v in times.items()]
+    return "\n".join(lines) + "\n"
 
 
 def main(argv=None) -> int:

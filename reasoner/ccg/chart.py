@@ -3,8 +3,17 @@
 Each item keeps every way of deriving it (backpointers), so derivations whose β-normal
 semantics are α-equivalent share one item: the chart is the packed forest over which
 :mod:`.pccg` sums (SPEC eq. 6.5). Every new meaning is β-normalised and type checked
-(:mod:`.typecheck`); an ill-typed combination is dropped. Type raising is triggered by a
+(:mod:`.typecheck`); an ill-typed combination is dropped. When one typing fits every entry of
+the lexicon (:func:`.typecheck.consistent`: each atomic category and each name one type) no
+combination can be ill-typed, and the chart checks none (``typecheck=True`` checks anyway;
+the same items either way). An item's meanings are told apart by their terms, and by α-keys
+only once two different terms meet (:func:`meaning_key`). Type raising is triggered by a
 neighbour (see :mod:`.combinators`); declared unary rules close each cell.
+
+No memo a parse fills is needed for the next: the tables of category codes, combinations
+and type raising and each entry's facts are kept across parses for speed (a corpus repeats
+categories), and :func:`clear_caches` empties them (``benchmarks/bench_ccg.py`` times its
+headline so).
 
 Two passes: CKY over categories alone (any sentence length, O(n³) cell pairs), then meanings
 bottom-up for the category items that take part in a complete parse; items that cannot reach

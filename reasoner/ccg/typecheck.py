@@ -15,7 +15,7 @@ import itertools
 
 from ..logic.types import FunctionType, TypeVar, resolve_type, unify_types
 
-__all__ = ["TypeInfo", "combine", "from_result", "raised", "consistent"]
+__all__ = ["TypeInfo", "combine", "consistent", "from_result", "raised"]
 
 _ids = itertools.count()
 

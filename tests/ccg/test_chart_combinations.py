@@ -9,8 +9,14 @@ import random
 
 from reasoner.ccg import Atom, CatVar, Functor, parse_category
 from reasoner.ccg.category import rename_vars, unify
-from reasoner.ccg.combinators import (BINARY_RULES, NLTK_RULES, _combine, combinations,
-                                      raise_against, raised_against)
+from reasoner.ccg.combinators import (
+    BINARY_RULES,
+    NLTK_RULES,
+    _combine,
+    combinations,
+    raise_against,
+    raised_against,
+)
 
 
 def _reference(rules, left, right) -> tuple:

@@ -201,8 +201,8 @@ def test_raised_application_is_the_plain_application():
     combination gives."""
     from reasoner.ccg import typecheck as tc
     lex = Lexicon.from_text(CHAINED, notation="nltk")
-    ch = build_chart(lex, "big knife cut red cucumber before spoon stir bowl".split(),
-                     typecheck=True)
+    toks = ["big", "knife", "cut", "red", "cucumber", "before", "spoon", "stir", "bowl"]
+    ch = build_chart(lex, toks, typecheck=True)
     seen = 0
     for it in ch.items:
         for b in it.backs:

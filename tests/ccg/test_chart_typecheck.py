@@ -105,8 +105,8 @@ def test_a_consistent_lexicon_needs_no_per_item_check():
     chained = Lexicon.from_text(CHAINED, notation="nltk")
     weighted = Lexicon.from_text(WEIGHTED)
     cases = [(chained, s.split()) for s in CHAINED_SENTENCES]
-    cases += [(weighted, s.split()) for s in ("knife cut cucumber", "spoon cut knife before "
-                                              "knife cut cucumber", "cucumber cut spoon")]
+    more = ("knife cut cucumber", "spoon cut knife before knife cut cucumber", "cucumber cut spoon")
+    cases += [(weighted, s.split()) for s in more]
     for lex in (chained, weighted):
         assert tc.consistent(lex.entries, lex.unary, lex.types)
     for lex, toks in cases:
@@ -132,7 +132,7 @@ def test_an_inconsistent_lexicon_is_checked_per_item():
     assert [str(r.sem) for r in build_chart(ok, "a b", rules=[">"]).roots()] == ["p(q)"]
     seed = Lexicon.load(MANIAC / "seed.ccg")
     assert not tc.consistent(seed.entries, seed.unary, seed.types)
-    assert all(it.info is not None for it in build_chart(seed, "knife cut cucumber".split()).items)
+    assert all(it.info is not None for it in build_chart(seed, ["knife", "cut", "cucumber"]).items)
 
 
 def test_consistency_covers_category_variables_and_unary_rules():
@@ -147,6 +147,6 @@ def test_consistency_covers_category_variables_and_unary_rules():
     # an entry a generator makes for an unknown word is not covered: that chart is checked
     gen = Lexicon.from_text("type NP : e\ntype S : t\ngenerator /obj_.*/ := NP : <token>\n"
                             "p := S\\NP : \\x.p(x)\n")
-    ch = build_chart(gen, "obj_1 p".split())
+    ch = build_chart(gen, ["obj_1", "p"])
     assert [str(r.sem) for r in ch.roots()] == ["p(obj_1)"]
     assert all(it.info is not None for it in ch.items)
