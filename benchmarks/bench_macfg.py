@@ -4,7 +4,7 @@ generated triplet stream (no peer: NLTK has no on-line MACFG parser).
 
     .venv/bin/python benchmarks/bench_macfg.py [--sentences 300] [--triplets 100000] [--seed 0]
         [--cli-sentences 4000] [--cli-observations 100002] [--million] [--quick] [--profile DIR]
-        [--baseline DIR] [--cli-only]
+        [--baseline DIR] [--cli-only] [--rss 10000,100000,1000000]
 
 Prints our time, the peer's time, their ratio and peak memory (tracemalloc) for the Viterbi
 parser; triplets per second, per-window cost and peak RSS for the on-line parser.
@@ -16,6 +16,11 @@ its own process (CPU time and peak RSS of that process from ``wait4``):
   same sentences in this process (its per-sentence PCFG built, and parse only);
 - ``mirror trees FILE`` on 100,002 generated observations (observations/s, start-up included),
   and with ``--million`` on 10^6 as well: the same rate and a bounded RSS show a flat cost.
+``--rss SIZES`` (comma-separated line counts) reports the peak RSS of ``mirror commands FILE --json``
+and ``mirror trees FILE`` on inputs of those lengths (visual sentences over a small vocabulary,
+4 objects, 3 actions, 3 grasps, about 0.4 KiB a line, so that 10^6 lines is a 0.4 GB file; the
+text bound is raised for the runs so the longest file is read): a flat peak shows the input
+streamed, one growing with the file shows it held whole.
 ``--profile DIR`` saves a cProfile of each CLI run (in-process) as ``macfg_<command>.prof``.
 ``--baseline DIR`` runs the CLI rows a second time with the ``reasoner`` package of DIR (a copy of
 an earlier commit: ``git archive COMMIT reasoner | tar -x -C DIR``), in the same run, for figures
@@ -52,7 +57,7 @@ from reasoner.macfg import (
     random_visual_sentence,
     simulate_episode,
 )
-from reasoner.macfg.generate import iter_episode
+from reasoner.macfg.generate import Vocabulary, default_vocabulary, iter_episode
 from reasoner.macfg.viterbi import from_nltk_tree
 
 
@@ -189,14 +194,15 @@ def _mirror(root: str | None) -> list[str]:
     return [sys.executable, "-c", f"import sys; sys.path.insert(0, {str(Path(root).resolve())!r})\n" + _CHILD]
 
 
-def run_cli(args: list[str], root: str | None = None) -> tuple[float, float, int]:
+def run_cli(args: list[str], root: str | None = None, env: dict | None = None) -> tuple[float, float, int]:
     """CPU seconds (user + sys), wall seconds and peak RSS (KiB) of one ``mirror`` process; its
     stdout goes to /dev/null. Started with posix_spawn and reaped with wait4 for its own usage."""
     with tempfile.TemporaryFile() as err:
         actions = [(os.POSIX_SPAWN_OPEN, 1, os.devnull, os.O_WRONLY, 0),
                    (os.POSIX_SPAWN_DUP2, err.fileno(), 2)]
         t0 = time.perf_counter()
-        pid = os.posix_spawn(sys.executable, _mirror(root) + args, os.environ, file_actions=actions)
+        pid = os.posix_spawn(sys.executable, _mirror(root) + args, {**os.environ, **(env or {})},
+                             file_actions=actions)
         _, status, usage = os.wait4(pid, 0)
         wall = time.perf_counter() - t0
         code = os.waitstatus_to_exitcode(status)
@@ -306,6 +312,41 @@ def bench_cli(n_sentences: int, n_obs: int, million: bool, seed: int, peer_sente
     return table
 
 
+def bench_rss(sizes: list[int], seed: int, baseline: str | None) -> list[str]:
+    """Peak RSS of ``mirror commands FILE --json`` and ``mirror trees FILE`` by input length."""
+    v = default_vocabulary()
+    small = Vocabulary(v.objects[:4], v.actions[:3], v.grasps[:3])
+    roots = [(None, "ours")] + ([(baseline, "before")] if baseline else [])
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        rng = random.Random(seed)
+        for n in sizes:
+            with open(tmp / f"vs{n}.jsonl", "w", encoding="utf-8") as f:
+                for start in range(0, n, 10_000):
+                    f.writelines(random_visual_sentence(rng, small).model_dump_json(exclude={"type"}) + "\n"
+                                 for _ in range(min(10_000, n - start)))
+            with open(tmp / f"trip{n}.txt", "w", encoding="utf-8") as f:
+                f.writelines(f"{t.subject} {t.action} {t.patient}\n" for t in iter_episode(n, seed=seed))
+        biggest = max((tmp / name).stat().st_size for name in os.listdir(tmp))
+        env = {"MIRROR_MAX_TEXT_BYTES": str(max(biggest + 1, 64 << 20))}
+        print(f"Peak RSS by input length (VmHWM of the mirror process; text bound raised to {int(env['MIRROR_MAX_TEXT_BYTES']):,} "
+              f"bytes; load {os.getloadavg()[0]:.1f} at start)")
+        for command, name in (("commands", "vs{}.jsonl"), ("trees", "trip{}.txt")):
+            for root, who in roots:
+                cells = []
+                for n in sizes:
+                    path = tmp / name.format(n)
+                    argv = [command, str(path)] + (["--json"] if command == "commands" else [])
+                    cpu, _, rss = run_cli(argv, root, env)
+                    cells.append(f"{n:,} lines ({path.stat().st_size / 2**20:,.0f} MiB): {rss / 1024:,.0f} MiB "
+                                 f"({cpu / n * 1e6:.1f} us/line CPU)")
+                    rows.append(f"RSS\t{command}\t{who}\t{n}\t{path.stat().st_size}\t{rss}\t{cpu:.2f}")
+                print(f"  mirror {command}, {who}: " + "; ".join(cells), flush=True)
+    print(f"  load {os.getloadavg()[0]:.1f} at end")
+    return rows
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sentences", type=int, default=300)
@@ -320,11 +361,15 @@ def main(argv=None) -> int:
     ap.add_argument("--profile", metavar="DIR", help="save cProfiles of the CLI runs")
     ap.add_argument("--baseline", metavar="DIR", help="also run the CLI rows with DIR's reasoner package (before)")
     ap.add_argument("--cli-only", action="store_true", help="only the end-to-end CLI rows")
+    ap.add_argument("--rss", metavar="SIZES", help="only the peak RSS rows, at these line counts (e.g. 10000,100000)")
     args = ap.parse_args(argv)
     if args.quick:
         args.cli_sentences, args.cli_observations, args.peer_sentences = 1000, 30_000, 60
     if args.baseline and not (Path(args.baseline) / "reasoner" / "__init__.py").is_file():
         ap.error(f"--baseline {args.baseline}: no reasoner package there")
+    if args.rss:
+        print("\n".join(bench_rss([int(n) for n in args.rss.split(",")], args.seed, args.baseline)))
+        return 0
     table = bench_cli(args.cli_sentences, args.cli_observations, args.million, args.seed, args.peer_sentences,
                       args.profile, args.baseline, args.repeat)
     if not args.cli_only:

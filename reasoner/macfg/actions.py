@@ -11,17 +11,23 @@ from pathlib import Path
 from ..errors import MACFGError, ParseError
 from ..fileio import atomic_write, read_text
 
-__all__ = ["ActionTable", "load_action_table", "default_action_table", "action_name"]
+__all__ = ["ActionTable", "action_name", "default_action_table", "load_action_table"]
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")
 _NUMBERED = re.compile(r"^(.*?[^0-9])([0-9]+)$")
 
 
-@lru_cache(maxsize=65536)
 def action_name(word: str) -> str:
-    """The action of a numbered action leaf: ``Grasp2`` → ``Grasp`` (unnumbered words pass through)."""
-    m = _NUMBERED.match(word)
-    return m.group(1) if m else word
+    """The action of a numbered action leaf: ``Grasp2`` → ``Grasp`` (unnumbered words pass through).
+
+    ``_NUMBERED``'s reading, without a cache: the on-line parser numbers every action, so the
+    words of a long stream are nearly all new (a cache of them grew to its bound, 65,536 words
+    and ~12 MiB, over 10^5 observations, and hit little)."""
+    if "\n" in word:   # the pattern's own reading ('.' stops at a line break, '$' before a last one)
+        m = _NUMBERED.match(word)
+        return m.group(1) if m else word
+    stem = word.rstrip("0123456789")
+    return stem if stem else word
 
 
 def _key(name: str) -> str:
@@ -99,7 +105,7 @@ class ActionTable:
                 raise MACFGError(f"{name!r} is given twice")
 
     def with_pair(self, constructive: str, destructive: str, *, undo: bool = False,
-                  forms: tuple[str, ...] = ()) -> "ActionTable":
+                  forms: tuple[str, ...] = ()) -> ActionTable:
         """A new table with ``destructive`` ending (``undo``: undoing) ``constructive``, which may
         have other ``forms`` (run-time extension)."""
         self._check_new(constructive, destructive, *forms)
@@ -111,7 +117,7 @@ class ActionTable:
         undo_set = (self.undo - {destructive}) | ({destructive} if undo else set())
         return ActionTable(self.constructive | {name}, pairs, self._more_forms(name, forms), frozenset(undo_set))
 
-    def with_constructive(self, constructive: str, *, forms: tuple[str, ...] = ()) -> "ActionTable":
+    def with_constructive(self, constructive: str, *, forms: tuple[str, ...] = ()) -> ActionTable:
         self._check_new(constructive, *forms)
         if "destructive" in {self.kind(n) for n in (constructive, *forms)}:
             raise MACFGError(f"{constructive!r} is already a destructive action")

@@ -5,12 +5,15 @@ a NUL byte of a later block is still a binary file; stdin past the bound is past
 from __future__ import annotations
 
 import io
+import itertools
 import random
 
 import pytest
+from hypothesis import example, given, settings
+from hypothesis import strategies as st
 
 from reasoner.cli import main
-from reasoner.macfg import random_visual_sentence
+from reasoner.macfg import action_name, random_visual_sentence
 from reasoner.macfg.generate import iter_episode
 
 
@@ -84,3 +87,44 @@ def test_treebank_of_a_streamed_file(tmp_path, capsys, monkeypatch):
     code, out, _ = run(capsys, "treebank", str(path), "-o", str(bank))
     assert code == 0 and "1 episodes, 25 observations" in out
     assert run(capsys, "treebank", "--check", str(bank))[0] == 0
+
+
+_NUMBERED = __import__("re").compile(r"^(.*?[^0-9])([0-9]+)$")
+
+
+@settings(max_examples=500, deadline=None)
+@given(st.text(alphabet=st.sampled_from("Ga9_0\n12-x٣"), max_size=8))
+@example('Grasp12')
+@example('12')
+@example('Grasp')
+@example('Grasp2\n')
+@example('a\nb2')
+@example('')
+def test_action_name_reads_the_numbered_pattern(word):
+    """``action_name`` (no cache since a long stream's words are nearly all new) as the pattern reads it."""
+    m = _NUMBERED.match(word)
+    assert action_name(word) == (m.group(1) if m else word)
+
+
+def test_a_long_stream_keeps_no_word_of_it():
+    """Once its tree is gone an action word (``Grasp31415``) is held nowhere: the on-line parser's
+    memory does not grow with the stream (the cache of action_name held 65,536 of them, ~12 MiB)."""
+    import gc
+    import tracemalloc
+
+    from reasoner.macfg import OnlineParser
+    parser = OnlineParser(max_history=1)
+    stream = iter_episode(12_000, seed=1)
+    tracemalloc.start()
+    try:
+        for t in itertools.islice(stream, 2000):
+            parser.feed(t)
+        gc.collect()
+        early = tracemalloc.get_traced_memory()[0]
+        for t in stream:
+            parser.feed(t)
+        gc.collect()
+        late = tracemalloc.get_traced_memory()[0]
+    finally:
+        tracemalloc.stop()
+    assert late - early < 200_000, late - early   # 10,000 more observations; a word kept each was ~2 MB
