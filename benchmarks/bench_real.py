@@ -139,16 +139,80 @@ def _frame_items(data: Path):
                    "benchmarks/bench_real_frames.tsv")
 
 
+@lru_cache(maxsize=2)
+def _ours_detections(data: Path) -> dict:
+    """file → (hands, person mask as 0/1 uint8, detection seconds) of ``ours`` (``DEFAULT_PASSES``) on every
+    labelled photograph and clip frame, detected once for every section (and the holding folds)."""
+    import numpy as np
+
+    from perception_plugins.realhands import DEFAULT_PASSES, HandDetector
+    from perception_plugins.realhands.holding import person_mask
+    detector = HandDetector(DEFAULT_PASSES)
+    out = {}
+    for label, load in _photo_items(data)[0] + _frame_items(data)[0]:
+        image = load()
+        t = time.perf_counter()
+        hands = detector.detect(image)
+        seconds = time.perf_counter() - t
+        out[label.file] = (hands, (person_mask(image) >= 0.5).astype(np.uint8), seconds)
+    return out
+
+
+@lru_cache(maxsize=2)
+def _fold_holding(data: Path) -> dict:
+    """repository → the holding model (``realhands.holding``) fitted on the hands of every *other*
+    repository's labelled photographs and frames (None when those lack a class): what ``ours`` is scored
+    with, so that no image is judged by a model fitted on its own repository."""
+    from perception_plugins.realhands.evaluate import holding_training_rows, repository
+    from perception_plugins.realhands.holding import HoldingModel, hand_cues
+    found = _ours_detections(data)
+    images = [(label, [hand_cues(h.keypoints, h.world, found[label.file][1]) for h in found[label.file][0]
+                       if h.keypoints is not None])
+              for label, _ in _photo_items(data)[0] + _frame_items(data)[0]]
+    models = {}
+    for repo in sorted({repository(label.source) for label, _ in images}):
+        x, y = holding_training_rows([(label, rows) for label, rows in images if repository(label.source) != repo],
+                                     [0, 1])
+        models[repo] = HoldingModel.fit(x, y, note=f"without {repo}") if len(set(y.tolist())) == 2 else None
+    return models
+
+
+def write_holding_model(data: Path) -> int:
+    """Fit the holding model on the hands of all labelled photographs and frames and write it to
+    ``perception_plugins/realhands/holding.json`` (what ``mirror hands`` uses)."""
+    import numpy as np
+
+    from perception_plugins.realhands.evaluate import holding_training_rows
+    from perception_plugins.realhands.holding import (
+        MODEL_FILE,
+        HoldingModel,
+        hand_cues,
+        write_model,
+    )
+    found = _ours_detections(data)
+    images = [(label, [hand_cues(h.keypoints, h.world, found[label.file][1]) for h in found[label.file][0]
+                       if h.keypoints is not None])
+              for label, _ in _photo_items(data)[0] + _frame_items(data)[0]]
+    x, y = holding_training_rows(images, [0, 1])
+    model = HoldingModel.fit(x, y, note=f"fitted by benchmarks/bench_real.py --write-holding on {len(y)} hands "
+                                        f"({int(y.sum())} holding) of {len(images)} labelled real photographs and clip "
+                                        f"frames of ../shared/{data.name} and ../shared/{EXTRA_NAME}")
+    write_model(model)
+    print(f"wrote {MODEL_FILE}: {model.note}; coef {np.round(model.coef, 3).tolist()}, "
+          f"intercept {model.intercept:.3f}")
+    return 0
+
+
 def photos(data: Path, quick: bool) -> int:
     """The photographs of MANIFEST.tsv and ``realdata_extra``."""
     items, what = _photo_items(data)
-    return _still_images("photos", what, items, quick)
+    return _still_images("photos", what, items, quick, data)
 
 
 def frames(data: Path, quick: bool) -> int:
     """Still frames of the real clips, labelled by us (``bench_real_frames.tsv``)."""
     items, what = _frame_items(data)
-    return _still_images("frames", what, items, quick)
+    return _still_images("frames", what, items, quick, data)
 
 
 def holding(data: Path, quick: bool) -> int:
@@ -160,7 +224,7 @@ def holding(data: Path, quick: bool) -> int:
     both kinds of the other repositories), and fitted on all but the ``[extra]`` photographs and scored
     on them; beside it, on the same images, the generated-hands classifier ``ours`` uses and the
     always-no answer."""
-    from perception_plugins.realhands import DEFAULT_PASSES, HandDetector, read_hands
+    from perception_plugins.realhands import hand_readings
     from perception_plugins.realhands.evaluate import leave_one_source_out, repository
     from perception_plugins.realhands.evidence import (
         FEATURE_NAMES,
@@ -168,25 +232,21 @@ def holding(data: Path, quick: bool) -> int:
         IMAGE,
         hand_features,
     )
-    from perception_plugins.realhands.landmarker import (
-        PersonSegmenter,
-        mediapipe_available,
-    )
+    from perception_plugins.realhands.landmarker import mediapipe_available
     if not mediapipe_available():
         print("holding: skipped (MediaPipe not installed: make setup installs it)")
         return 0
     photo_items, what = _photo_items(data)
     frame_items, what2 = _frame_items(data)
-    detector = HandDetector(DEFAULT_PASSES)
-    segmenter = PersonSegmenter()
+    found = _ours_detections(data)
     images, ours = [], {}
     for label, load in photo_items + frame_items:
         image = load()
-        readings = read_hands(image, detector)
-        mask = segmenter(image[:, :, ::-1].copy())
-        images.append((label, [hand_features(image, r.hand.keypoints, r.hand.world, mask) for r in readings
-                               if r.hand.keypoints is not None]))
+        hands, mask, _ = found[label.file]
+        images.append((label, [hand_features(image, h.keypoints, h.world, mask) for h in hands
+                               if h.keypoints is not None]))
         if label.holding is not None:
+            readings = hand_readings(image, hands, holding=False)          # the generated-hands classifier
             key = (repository(label.source), _kind(label))
             t = ours.setdefault(key, [0, 0])
             t[0] += any(r.grasp is not None and r.grasp.holding for r in readings) == label.holding
@@ -230,18 +290,19 @@ def _kind(label) -> str:
     return "clip frames" if label.source.endswith("(video frames)") else "photographs"
 
 
-def _still_images(section: str, what: str, items, quick: bool) -> int:
+def _still_images(section: str, what: str, items, quick: bool, data: Path) -> int:
     from perception_plugins.realhands import (
-        DEFAULT_PASSES,
         MEDIAPIPE_ALONE,
         PASSES,
         HandDetector,
+        hand_readings,
         read_hands,
     )
     from perception_plugins.realhands.evaluate import (
         ImageResult,
         image_truth,
         power_or_precision,
+        repository,
         score,
     )
     from perception_plugins.realhands.landmarker import mediapipe_available
@@ -256,27 +317,33 @@ def _still_images(section: str, what: str, items, quick: bool) -> int:
     t0 = time.perf_counter()
     hog = _hog_model(quick)
     hog_train = time.perf_counter() - t0
-    detectors = {"ours": HandDetector(DEFAULT_PASSES), "ours-all": HandDetector(PASSES),
-                 "mediapipe": HandDetector(MEDIAPIPE_ALONE)}
+    detectors = {"ours-all": HandDetector(PASSES), "mediapipe": HandDetector(MEDIAPIPE_ALONE)}
+    found = _ours_detections(data)
+    folds = _fold_holding(data)
     results = defaultdict(list)
     for label, load in items:
         image = load()
+        hands, mask, seconds = found[label.file]
+        fold = folds.get(repository(label.source)) or False
+        t = time.perf_counter()
+        readings = hand_readings(image, hands, holding=fold, mask=mask)
+        seconds += time.perf_counter() - t
+        runs = [("ours", readings, seconds),
+                ("ours-gen", hand_readings(image, hands, holding=False), seconds)]
         for name, det in detectors.items():
             t = time.perf_counter()
-            readings = read_hands(image, det)
-            seconds = time.perf_counter() - t
-            holding, cls = image_truth(readings)
-            results[name].append(ImageResult(label, len(readings), holding, cls, seconds, power_or_precision(readings)))
-            if name == "ours":
-                results["always-no"].append(ImageResult(label, 0, False, "rest", 0.0))
-                t = time.perf_counter()
-                holding, cls = _hog_read(hog, image, [r.hand for r in readings])
-                results["hog"].append(ImageResult(label, len(readings), holding, cls,
-                                                  seconds + time.perf_counter() - t))
-                t = time.perf_counter()
-                holding, cls = _skeleton_read(readings)
-                results["skeleton4"].append(ImageResult(label, len(readings), holding, cls,
-                                                        seconds + time.perf_counter() - t))
+            runs.append((name, read_hands(image, det, holding=fold, mask=mask), time.perf_counter() - t))
+        for name, rs, secs in runs:
+            holding, cls = image_truth(rs)
+            results[name].append(ImageResult(label, len(rs), holding, cls, secs, power_or_precision(rs)))
+        results["always-no"].append(ImageResult(label, 0, False, "rest", 0.0))
+        t = time.perf_counter()
+        holding, cls = _hog_read(hog, image, [r.hand for r in readings])
+        results["hog"].append(ImageResult(label, len(readings), holding, cls, seconds + time.perf_counter() - t))
+        t = time.perf_counter()
+        holding, cls = _skeleton_read(readings)
+        results["skeleton4"].append(ImageResult(label, len(readings), holding, cls,
+                                                seconds + time.perf_counter() - t))
     sources = sorted({lab.source for lab in labels})
     real = [s for s in sources if "semi-synthetic" not in s]
     print(f"{section}: {what} (HoG baseline trained in {hog_train:.1f} s on rendered patches)")
@@ -286,7 +353,7 @@ def _still_images(section: str, what: str, items, quick: bool) -> int:
     print(head)
     groups = [(s, [s]) for s in sources] + [("ALL REAL", real)] * (len(real) > 1 or len(sources) > 1)
     for title, members in groups:
-        for method in ("ours", "ours-all", "mediapipe", "skeleton4", "hog", "always-no"):
+        for method in ("ours", "ours-gen", "ours-all", "mediapipe", "skeleton4", "hog", "always-no"):
             rs = [r for r in results[method] if r.label.source in members]
             sc = score(rs)
             print(f"{title[:44]:44s} {method:10s} {sc.true_pos:>4d} of {sc.found:>3d} / {sc.labelled_hands:>3d} "
@@ -331,10 +398,14 @@ def main() -> int:
     ap.add_argument("--data", type=Path, default=DEFAULT_DATA)
     ap.add_argument("--quick", action="store_true", help="smaller baseline training set")
     ap.add_argument("--section", nargs="*", choices=sorted(SECTIONS), default=None)
+    ap.add_argument("--write-holding", action="store_true",
+                    help="fit the holding model on all labelled photographs and frames, write holding.json, stop")
     args = ap.parse_args()
     if not (args.data / "MANIFEST.tsv").is_file():
         print(f"bench_real: skipped ({args.data} has no MANIFEST.tsv)")
         return 0
+    if args.write_holding:
+        return write_holding_model(args.data)
     failed = 0
     for name in args.section or list(SECTIONS):
         print(f"\n--- {name}")

@@ -28,6 +28,7 @@ __all__ = [
     "GraspEstimate",
     "HandDetector",
     "HandReading",
+    "hand_readings",
     "read_hands",
 ]
 
@@ -47,9 +48,30 @@ class HandReading:
                 "score": round(h.score, 3), "views": h.votes, "found_by": h.view}
 
 
-def read_hands(image: np.ndarray, detector: HandDetector) -> tuple[HandReading, ...]:
-    """Every hand in a BGR image with its grasp (from MediaPipe's metric 3-D world keypoints; None for
-    a hand only the body pose placed, which has no keypoints)."""
+def read_hands(image: np.ndarray, detector: HandDetector, *, holding=None,
+               mask: np.ndarray | None = None) -> tuple[HandReading, ...]:
+    """Every hand in a BGR image with its grasp: the type from MediaPipe's metric 3-D world keypoints
+    (``grasp``, generated hands), holding from the person around the hand and the thumb
+    (``holding``: the default model when None, another ``HoldingModel``, or False for the
+    generated-hands classifier's own holding); None for a hand only the body pose placed (no
+    keypoints). ``mask``: the image's person mask when already at hand."""
+    return hand_readings(image, detector.detect(image), holding=holding, mask=mask)
+
+
+def hand_readings(image: np.ndarray, hands, *, holding=None, mask: np.ndarray | None = None
+                  ) -> tuple[HandReading, ...]:
+    """``read_hands`` for hands already detected in ``image``."""
     from .grasp import default_grasp_model
     model = default_grasp_model()
-    return tuple(HandReading(h, None if h.world is None else model.estimate(h.world)) for h in detector.detect(image))
+    out = []
+    for h in hands:
+        g = None if h.world is None else model.estimate(h.world)
+        if g is not None and holding is not False:
+            from .holding import combine, default_holding_model, hand_cues, person_mask
+            if mask is None:
+                mask = person_mask(image)
+            p = (holding or default_holding_model()).p(hand_cues(h.keypoints, h.world, mask))
+            if p is not None:
+                g = combine(g, p)
+        out.append(HandReading(h, g))
+    return tuple(out)

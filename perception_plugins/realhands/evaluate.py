@@ -235,8 +235,7 @@ def leave_one_source_out(images, columns, *, fold=None, scored=None) -> tuple[He
     ``holding_training_rows``; only images with a holding label, and for which ``scored(label)`` is
     true when given (e.g. photographs apart from clip frames; the fit still uses all other folds), are
     scored."""
-    from sklearn.linear_model import LogisticRegression
-    from sklearn.preprocessing import StandardScaler
+    from .holding import HoldingModel
     fold = fold or (lambda label: repository(label.source))
     images = [(label, rows) for label, rows in images if label.holding is not None]
     out = []
@@ -246,14 +245,13 @@ def leave_one_source_out(images, columns, *, fold=None, scored=None) -> tuple[He
         correct = 0
         model = None
         if len(set(y.tolist())) == 2:
-            scaler = StandardScaler().fit(x)
-            model = (scaler, LogisticRegression(class_weight="balanced").fit(scaler.transform(x), y))
+            model = HoldingModel.fit(x, y, tuple(map(str, columns)))
         for label, rows in test:
             rows = [np.asarray(r, dtype=float)[list(columns)] for r in rows]
             rows = [r for r in rows if np.isfinite(r).all()]
             held = False
             if model is not None and rows:
-                held = bool((model[1].predict_proba(model[0].transform(np.array(rows)))[:, 1] >= 0.5).any())
+                held = bool((model.p_many(np.array(rows)) >= 0.5).any())
             correct += held == label.holding
         out.append(HeldOut(name, correct, len(test), sum(label.holding is False for label, _ in test), len(y)))
     return tuple(out)

@@ -799,3 +799,75 @@ def test_leave_one_source_out_scores_only_what_it_is_asked_to():
     everything = leave_one_source_out(images, [0])
     assert [h.total for h in frames] == [2, 2, 2] and [h.total for h in everything] == [4, 4, 4]
     assert [h.train_hands for h in frames] == [h.train_hands for h in everything] == [8, 8, 8]
+
+
+# ------------------------------------------------------------------ holding from the person around the hand
+
+def test_holding_model_fits_predicts_and_reads_back_as_scikit_learn_would(tmp_path):
+    from sklearn.linear_model import LogisticRegression
+    from sklearn.preprocessing import StandardScaler
+
+    from perception_plugins.realhands.holding import COLUMNS, HoldingModel
+    rng = np.random.default_rng(1)
+    y = np.array([0] * 30 + [1] * 10)
+    x = np.column_stack([rng.normal(0.4, 0.2, 40) + 0.4 * y, rng.normal(70, 30, 40)])
+    model = HoldingModel.fit(x, y, note="test")
+    scaler = StandardScaler().fit(x)
+    ref = LogisticRegression(class_weight="balanced").fit(scaler.transform(x), y)
+    assert np.allclose(model.p_many(x), ref.predict_proba(scaler.transform(x))[:, 1], atol=1e-12)
+    assert model.p([0.9, 70.0]) > model.p([0.1, 70.0]) and model.p([np.nan, 70.0]) is None
+    back = HoldingModel.from_json(model.to_json())
+    assert back.columns == COLUMNS and np.array_equal(back.p_many(x), model.p_many(x)) and back.note == "test"
+    with pytest.raises(PerceptionError, match="both labels"):
+        HoldingModel.fit(x, np.zeros(40, int))
+    with pytest.raises(PerceptionError, match="not a holding model") as e:
+        HoldingModel.from_json('{"format": "other"}', "h.json")
+    assert e.value.source == "h.json"
+    with pytest.raises(PerceptionError, match="wrong shape"):
+        HoldingModel.from_json(model.to_json().replace('"coef": [', '"coef": [1.0, '))
+
+
+def test_the_committed_holding_model_reads():
+    from perception_plugins.realhands.holding import COLUMNS, default_holding_model
+    model = default_holding_model()
+    assert model.columns == COLUMNS and "bench_real.py --write-holding" in model.note
+    assert model.p([1.0, 120.0]) > model.p([0.0, 120.0])          # more person around the hand: more likely held
+
+
+def test_combine_puts_holding_on_the_keypoint_belief():
+    from perception_plugins.realhands.grasp import GraspEstimate
+    from perception_plugins.realhands.holding import combine
+    from reasoner.observations import Belief
+    b = Belief({"PoS": 0.02, "PoL": 0.0, "PoP": 0.0, "PrS": 0.06, "PrL": 0.0, "Rest": 0.92})
+    est = GraspEstimate("Rest", 0.92, False, 0.08, b)
+    held = combine(est, 0.8)
+    assert held.holding and held.p_holding == 0.8 and held.grasp == "PrS"
+    assert held.belief["Rest"] == pytest.approx(0.2) and held.belief["PrS"] == pytest.approx(0.6)
+    assert held.belief["PoS"] == pytest.approx(0.2) and held.p == pytest.approx(0.6)
+    free = combine(est, 0.3)
+    assert not free.holding and free.grasp == "Rest" and free.p == pytest.approx(0.7)
+    nothing = combine(GraspEstimate("Rest", 1.0, False, 0.0, Belief({"Rest": 1.0})), 0.6)
+    assert nothing.belief["PoS"] == pytest.approx(0.12) and nothing.holding            # no type said: uniform
+
+
+def test_hand_readings_take_holding_from_the_holding_model():
+    from perception_plugins.hands.poses import ROBOT_POSTURES, PoseNoise, generate_poses
+    from perception_plugins.realhands import hand_readings
+    from perception_plugins.realhands.detect import DetectedHand
+    from perception_plugins.realhands.holding import HoldingModel, hand_cues
+    world = generate_poses(ROBOT_POSTURES, 1, seed=2, dims=3, noise=PoseNoise(max_rotation_deg=30.0))[0][0] * 0.08
+    kp = _hand_keypoints(60.0, 60.0, 15.0)
+    hands = [DetectedHand(Hand.LEFT, (40, 40, 80, 80), kp, world, 0.9, 1, "full"),
+             DetectedHand(Hand.RIGHT, (90, 10, 110, 30), None, None, 0.9, 1, "pose")]
+    image = np.zeros((120, 120, 3), np.uint8)
+    person = np.ones((120, 120), np.float32)
+    model = HoldingModel(("person_ring", "flex_thumb"), np.array([0.5, 60.0]), np.array([0.3, 30.0]),
+                         np.array([3.0, 0.0]), 0.0)
+    on_person, pose_hand = hand_readings(image, hands, holding=model, mask=person)
+    assert pose_hand.grasp is None                                      # no keypoints: no grasp, no holding
+    assert on_person.grasp.p_holding == pytest.approx(model.p(hand_cues(kp, world, person)))
+    assert on_person.grasp.holding
+    (free, _) = hand_readings(image, hands, holding=model, mask=np.zeros_like(person))
+    assert not free.grasp.holding
+    (generated, _) = hand_readings(image, hands, holding=False)
+    assert generated.grasp == default_grasp_model().estimate(world)      # the generated-hands classifier alone

@@ -1,0 +1,138 @@
+"""Does a hand hold something? A logistic regression on two cues of one real hand, fitted on the
+project's labelled real photographs and clip frames (``benchmarks/bench_real.py``):
+
+- ``person_ring`` (``evidence.person_ring``): the share of person pixels in MediaPipe's selfie
+  segmentation in a ring around the hand. A held cup, ball, fork or bag is mostly masked with the
+  person; the background around a hand held up to show a gesture is not;
+- ``flex_thumb`` (``evidence.finger_geometry``): the thumb's flexion from the 3-D keypoints.
+
+The generated-hands classifier (``grasp``) alone does no better than answering "not holding" on real
+photographs; what it still says is the grasp type, so ``combine`` keeps its belief over the five
+holding types and puts this model's probability on holding. Out of sample (leave one repository out:
+fitted on the other repositories' hands, ``bench_real.py --section holding``) the two cues give 19/28
+photographs (always-no 18/28) and 10/12 clip frames (5/12): better, not good. The coefficients in
+``holding.json`` are the fit on all labelled hands (``fit_default``; the figures above are what a fit
+that has not seen a repository does on it).
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from reasoner.errors import PerceptionError
+from reasoner.fileio import atomic_write, read_text
+from reasoner.observations import Belief
+
+from .evidence import GEOMETRY, finger_geometry, person_ring
+
+__all__ = ["COLUMNS", "HoldingModel", "combine", "default_holding_model", "hand_cues", "person_mask"]
+
+COLUMNS = ("person_ring", "flex_thumb")
+MODEL_FILE = Path(__file__).with_name("holding.json")
+
+
+def hand_cues(keypoints, world, mask: np.ndarray | None) -> np.ndarray:
+    """(len(COLUMNS),) cues of one hand: NaN where a cue cannot be measured (no keypoints, no mask)."""
+    ring = person_ring(mask, keypoints) if mask is not None and keypoints is not None else float("nan")
+    geometry = finger_geometry(world) if world is not None else np.full(len(GEOMETRY), np.nan)
+    return np.array([ring, geometry[GEOMETRY.index("flex_thumb")]], dtype=float)
+
+
+@dataclass(frozen=True, eq=False)
+class HoldingModel:
+    """Standardised cues → logistic regression: ``p(row)`` the probability that the hand holds."""
+    columns: tuple[str, ...]
+    mean: np.ndarray
+    scale: np.ndarray
+    coef: np.ndarray
+    intercept: float
+    note: str = ""
+
+    @classmethod
+    def fit(cls, x, y, columns=COLUMNS, note: str = "") -> HoldingModel:
+        """Scaler + class-balanced logistic regression (scikit-learn's defaults otherwise) on hand rows
+        ``x`` (n, len(columns)) and labels ``y`` (1: holds)."""
+        from sklearn.linear_model import LogisticRegression
+        from sklearn.preprocessing import StandardScaler
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=int)
+        if x.ndim != 2 or x.shape[1] != len(columns) or len(x) != len(y) or len(set(y.tolist())) != 2:
+            raise PerceptionError(f"holding model: need rows of {len(columns)} cues and both labels, got "
+                                  f"{x.shape} and labels {sorted(set(y.tolist()))}")
+        scaler = StandardScaler().fit(x)
+        lr = LogisticRegression(class_weight="balanced").fit(scaler.transform(x), y)
+        return cls(tuple(columns), scaler.mean_.copy(), scaler.scale_.copy(), lr.coef_[0].copy(),
+                   float(lr.intercept_[0]), note)
+
+    def p_many(self, x) -> np.ndarray:
+        """(n,) probabilities of (n, len(columns)) rows; NaN for a row with a NaN cue."""
+        x = np.asarray(x, dtype=float).reshape(-1, len(self.columns))
+        z = ((x - self.mean) / self.scale) @ self.coef + self.intercept
+        return 1.0 / (1.0 + np.exp(-z))
+
+    def p(self, row) -> float | None:
+        """The probability that a hand with these cues holds something; None when a cue is missing."""
+        row = np.asarray(row, dtype=float)
+        if row.shape != (len(self.columns),) or not np.isfinite(row).all():
+            return None
+        return float(self.p_many(row)[0])
+
+    def to_json(self) -> str:
+        return json.dumps({"format": "mirror-holding-1", "columns": list(self.columns), "mean": self.mean.tolist(),
+                           "scale": self.scale.tolist(), "coef": self.coef.tolist(), "intercept": self.intercept,
+                           "note": self.note}, indent=1) + "\n"
+
+    @classmethod
+    def from_json(cls, text: str, source: str = "<holding model>") -> HoldingModel:
+        try:
+            d = json.loads(text)
+            if d.get("format") != "mirror-holding-1":
+                raise ValueError(f"format {d.get('format')!r}, expected 'mirror-holding-1'")
+            columns = tuple(d["columns"])
+            arrays = [np.asarray(d[k], dtype=float) for k in ("mean", "scale", "coef")]
+            intercept = float(d["intercept"])
+        except (ValueError, KeyError, TypeError, AttributeError) as exc:
+            raise PerceptionError(f"not a holding model: {exc}", source=source) from None
+        if any(a.shape != (len(columns),) or not np.isfinite(a).all() for a in arrays) or (arrays[1] <= 0).any():
+            raise PerceptionError("holding model: arrays of the wrong shape or values", source=source)
+        return cls(columns, *arrays, intercept, str(d.get("note", "")))
+
+
+@lru_cache(maxsize=1)
+def default_holding_model() -> HoldingModel:
+    """The model of ``holding.json`` (the fit on all the project's labelled real hands)."""
+    model = HoldingModel.from_json(read_text(MODEL_FILE), str(MODEL_FILE))
+    if model.columns != COLUMNS:
+        raise PerceptionError(f"holding model: columns {model.columns}, expected {COLUMNS}", source=str(MODEL_FILE))
+    return model
+
+
+def write_model(model: HoldingModel, path=MODEL_FILE) -> Path:
+    return atomic_write(path, model.to_json())
+
+
+@lru_cache(maxsize=1)
+def _segmenter():
+    from .landmarker import PersonSegmenter
+    return PersonSegmenter()
+
+
+def person_mask(image: np.ndarray) -> np.ndarray:
+    """The person mask of a BGR uint8 image (``landmarker.PersonSegmenter``, one per process)."""
+    return _segmenter()(np.ascontiguousarray(image[:, :, ::-1]))
+
+
+def combine(estimate, p_holding: float):
+    """A ``grasp.GraspEstimate`` whose holding is ``p_holding`` (this model's) and whose belief over the
+    five holding types is the keypoint classifier's, renormalised (uniform when it gave them nothing):
+    Rest gets 1 - p_holding."""
+    from .grasp import CODES, GraspEstimate
+    held = [c for c in CODES if c != "Rest"]
+    mass = np.array([estimate.belief[c] for c in held], dtype=float)
+    share = mass / mass.sum() if mass.sum() > 0 and np.isfinite(mass).all() else np.full(len(held), 1.0 / len(held))
+    belief = {"Rest": 1.0 - p_holding, **{c: float(p_holding * s) for c, s in zip(held, share)}}
+    code = max(CODES, key=lambda c: (belief[c], -CODES.index(c)))
+    return GraspEstimate(code, float(belief[code]), p_holding >= 0.5, float(p_holding), Belief(belief))
