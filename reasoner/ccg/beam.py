@@ -131,6 +131,19 @@ class _Beam:
         self.lexicon, self.extra, self.tokens, self.rules = lexicon, extra, tokens, rules
         target = policy.target
         self.limit = Counter() if target is None else constant_counts(target)
+        # An item's constant counts (constrained charts) packed in one int: a field per constant
+        # of the target, wide enough for its limit plus a guard bit. Two items' counts add
+        # field by field without carries (each is within the limits); adding ``slack`` (each
+        # field: 2^(width-1) - 1 - limit) sets a guard bit exactly where a sum passes its limit.
+        self.fields: dict = {}
+        self.slack = self.guard = 0
+        off = 0
+        for c, k in self.limit.items():
+            width = k.bit_length() + 1
+            self.fields[c] = off
+            self.slack |= ((1 << (width - 1)) - 1 - k) << off
+            self.guard |= 1 << (off + width - 1)
+            off += width
         self.w = w = weights.get
         self.skip_w = w(SKIP, -1.0)
         self.beam, self.typed, self.skip, self.max_items = (policy.beam, policy.typed, policy.skip,
@@ -140,11 +153,12 @@ class _Beam:
         self.unary_cats = tuple((rule, intern(rule.source), intern(rule.target))
                                 for rule in self.unary)
         self.cells: dict[tuple[int, int], dict] = {}
-        # (i, j) -> the cell's items grouped by category, in the cell's order: [(cat, [items])]
+        # (i, j) -> the cell's items grouped by category, in the cell's order:
+        # [(cat, [(item, id(meaning), score, counts)])]
         self.groups: dict[tuple[int, int], list] = {}
         self.made = 0
         self.constrained = target is not None
-        self.lex_counts: dict = {}
+        self.lex_counts: dict = {}  # meaning -> its packed counts, or None: past the limits
         self.rule_feats = {u: ((("rule", u.name), 1),) for u in self.unary}
         self.longest = max(lexicon.longest, extra.longest if extra is not None else 1)
         self.cell: dict = {}        # the open span's items: (id(category), id(meaning)) -> item
@@ -194,12 +208,20 @@ class _Beam:
         self.unaries[mk] = (rule, term, m)
         return m
 
-    def fits(self, counts) -> bool:
-        limit = self.limit
-        for c, k in counts.items():
-            if limit.get(c, 0) < k:
-                return False
-        return True
+    def packed(self, meaning):
+        """``meaning``'s constant counts packed (see ``fields``), or None when some constant
+        occurs more often than in the target (or not in it)."""
+        got = self.lex_counts.get(meaning, _MISS)
+        if got is _MISS:
+            got = 0
+            limit, fields = self.limit, self.fields
+            for c, k in self.constant_counts(meaning).items():
+                if limit.get(c, 0) < k:
+                    got = None
+                    break
+                got += k << fields[c]
+            self.lex_counts[meaning] = got
+        return got
 
     def add(self, cat, meaning, score, back, counts=None):
         """Keep ``back`` for (``cat``, ``meaning``) — both the chart's shared objects — when
@@ -225,11 +247,8 @@ class _Beam:
                 for e in lex.phrase(words):
                     counts = None
                     if self.constrained:
-                        counts = self.lex_counts.get(e.semantics)
+                        counts = self.packed(e.semantics)
                         if counts is None:
-                            counts = self.lex_counts[e.semantics] = dict(
-                                self.constant_counts(e.semantics))
-                        if not self.fits(counts):
                             continue
                     feats = e.feats
                     score = 0.0
@@ -255,8 +274,10 @@ class _Beam:
         left, right = self.groups[(i, k)], self.groups[(k, j)]
         if not left or not right:
             return None
-        limit, constrained, rules = self.limit, self.constrained, self.rules
+        constrained, rules = self.constrained, self.rules
+        slack, guard = self.slack, self.guard
         cell, cat_combos, memo, made = self.cell, self.cat_combos, self.combos, self.made
+        cell_get = cell.get
         combined = self._combined
         for lc, litems in left:
             for rc, ritems in right:
@@ -269,39 +290,26 @@ class _Beam:
                     memo_op = memo.get(op)
                     if memo_op is None:
                         memo_op = memo[op] = {}
-                    for a in litems:
-                        asem, ascore, ac = a.sem, a.score, a.counts
-                        row = memo_op.get(id(asem))
+                    for a, aid, ascore, ac in litems:
+                        row = memo_op.get(aid)
                         if row is None:
-                            row = memo_op[id(asem)] = {}
-                        for b in ritems:
-                            if constrained:   # upper bound: the sum of the parts
-                                bad = False
-                                for c, k2 in b.counts.items():
-                                    if limit.get(c, 0) < k2 + ac.get(c, 0):
-                                        bad = True
-                                        break
-                                if bad:
-                                    continue
+                            row = memo_op[aid] = {}
+                        for b, bid, bscore, bc in ritems:
+                            if constrained and (ac + bc + slack) & guard:
+                                continue    # a constant more often than in the target
                             made += 1
-                            bsem = b.sem
-                            m = row.get(id(bsem), _MISS)
+                            m = row.get(bid, _MISS)
                             if m is _MISS:
-                                m = row[id(bsem)] = combined(op, asem, bsem)
+                                m = row[bid] = combined(op, a.sem, b.sem)
                             if m is _FAILED:
                                 continue
-                            score = ascore + b.score
+                            score = ascore + bscore
                             key = (kc, id(m))
-                            old = cell.get(key)
+                            old = cell_get(key)
                             if old is None or score > old.score:
-                                counts = None
-                                if constrained:
-                                    counts = dict(ac)
-                                    for c, k2 in b.counts.items():
-                                        counts[c] = counts.get(c, 0) + k2
                                 cell[key] = BeamItem(cat, m, i, j,
                                                      Back(rule, (a, b), None, (), 0.0), score,
-                                                     counts)
+                                                     ac + bc if constrained else None)
         self.made = made
         return made <= self.max_items
 
@@ -327,13 +335,14 @@ class _Beam:
                     if len(kept) == beam:
                         break
         self.cells[(i, j)] = {it.key: it for it in kept}
-        groups: dict = {}
+        groups: dict = {}   # id(category) -> (category, [(item, id(meaning), score, counts)])
         for it in kept:
+            row = (it, id(it.sem), it.score, it.counts)
             g = groups.get(id(it.cat))
             if g is None:
-                groups[id(it.cat)] = (it.cat, [it])
+                groups[id(it.cat)] = (it.cat, [row])
             else:
-                g[1].append(it)
+                g[1].append(row)
         self.groups[(i, j)] = list(groups.values())
 
     def run(self) -> Chart:

@@ -107,3 +107,35 @@ def test_equal_categories_from_distinct_objects_make_one_item():
             for it in cell.values():
                 assert it.cat is intern(it.cat)
                 assert it.key == (it.cat, it.sem)
+
+
+def test_constrained_beam_chart_counts_constants_as_the_sum_of_the_parts():
+    """With a target, an item survives only while each constant occurs in its derivation's
+    entries no more often than in the target (the counts are packed in one int per item)."""
+    from collections import Counter
+
+    from reasoner.ccg.beam import _best_backs
+    from reasoner.logic import constant_counts
+    from reasoner.logic import parse as parse_term
+
+    lex = Lexicon.from_text(WEIGHTED)
+    target = parse_term("before(cut(knife,cucumber) -> divided(cucumber), cut(spoon,knife))")
+    limit = constant_counts(target)
+    assert limit["knife"] == 2 and limit["cut"] == 2
+    ch = build_chart(lex, SENTENCE, policy=ChartPolicy(beam=50, skip=True, target=target))
+    tight = build_chart(lex, SENTENCE, policy=ChartPolicy(
+        beam=50, skip=True, target=parse_term("cut(knife,cucumber)")))
+    for chart, lim in ((ch, limit), (tight, Counter({"cut": 1, "knife": 1, "cucumber": 1}))):
+        spans = 0
+        for cell in chart.cells.values():
+            for it in cell.values():
+                used: Counter = Counter()     # every lexical leaf of the derivation
+                for b in _best_backs(it):
+                    if b.rule == "lex":
+                        used.update(constant_counts(b.entry.semantics))
+                assert all(used[c] <= lim.get(c, 0) for c in used), (str(it.sem), used)
+                spans += 1
+        assert spans
+    full = [str(it.sem) for it in ch.cell(0, len(SENTENCE)) if not it.features()["SKIP"]]
+    assert full                                    # both knives and both cuts fit the target
+    assert not [it for it in tight.cell(0, len(SENTENCE)) if not it.features()["SKIP"]]
