@@ -242,6 +242,9 @@ def _normalize_fast(term: Term, max_steps: int, max_size: int) -> Term:
                             last, known = g, v
                         heads.append(known)
                         a = a.arg
+                        while type(a) is App and a.fn is last:   # the same head again: no look-up
+                            heads.append(known)
+                            a = a.arg
                         if type(a) is not App:
                             break
                     h = heads.pop()

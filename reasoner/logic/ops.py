@@ -77,6 +77,8 @@ def _free_into(t: Term, bound: frozenset, free: set) -> None:
                 if a.name not in bound:
                     free.add(a.name)
                 t = t.arg
+                while type(t) is App and t.fn is a:     # the same head again, F(F(F(x)))
+                    t = t.arg
                 continue
             b = t.arg
         elif tt is Var:

@@ -272,6 +272,11 @@ def read(text: str, wide: bool = False):
             if kind is None:                    # a name, or a flat predication
                 last = tok[-1]
                 if last == ")":
+                    fn = flats.get(tok)
+                    if fn is not None:          # a predication of names read before
+                        vpush(fn)
+                        prev_name = operand = False
+                        continue
                     if "&" in tok:              # a run p(x) & q(x) & …, as its tokens one by one
                         parts = tok.split("&")
                         for k, part in enumerate(parts):
@@ -299,8 +304,7 @@ def read(text: str, wide: bool = False):
                                 values[-1] = t
                             else:               # the last: an operand, as any other
                                 vpush(fn)
-                    elif tok.count("(") > 1:    # a chain f(g(x))), its ')'s
-                        parts = tok.split("(")
+                    elif len(parts := tok.split("(")) > 2:    # a chain f(g(x))), its ')'s
                         name = parts.pop()
                         closes = len(name)
                         name = name.rstrip(")")
@@ -308,27 +312,36 @@ def read(text: str, wide: bool = False):
                         if name in RESERVED or not RESERVED.isdisjoint(parts):
                             return None         # a keyword is no name
                         opens = len(parts)
-                        shut = opens - closes if closes < opens else 0   # heads left open
-                        for k in range(shut):   # outermost first, as f( would push them
-                            opush((_T_CALL, 0, leaf(parts[k]) or name_leaf(parts[k]), []))
-                        key = parts[-1] + "(" + name + ")"   # the innermost, shared as a flat one
-                        fn = flats.get(key) or _flat(key, flats)
-                        for k in range(opens - 2, shut - 1, -1):
-                            h = leaf(parts[k]) or name_leaf(parts[k])
-                            t = AppM()        # mk_app(h, fn), inlined
-                            t.fn = h
-                            t.arg = fn
-                            t._hash = hash((3, h._hash, fn._hash))
-                            t._size = 1 + h._size + fn._size
-                            t.__class__ = App
-                            fn = t
+                        if closes >= opens:     # the chain closed in the token: shared as a flat one
+                            whole = tok[:len(tok) - closes + opens] if closes > opens else tok
+                            fn = flats.get(whole)
+                            shut = 0
+                        else:
+                            fn = None
+                            shut = opens - closes   # heads left open
+                            for k in range(shut):   # outermost first, as f( would push them
+                                opush((_T_CALL, 0, leaf(parts[k]) or name_leaf(parts[k]), []))
+                        if fn is None:
+                            key = parts[-1] + "(" + name + ")"   # the innermost, shared as a flat one
+                            fn = flats.get(key) or _flat(key, flats)
+                            for k in range(opens - 2, shut - 1, -1):
+                                h = leaf(parts[k]) or name_leaf(parts[k])
+                                t = AppM()        # mk_app(h, fn), inlined
+                                t.fn = h
+                                t.arg = fn
+                                t._hash = hash((3, h._hash, fn._hash))
+                                t._size = 1 + h._size + fn._size
+                                t.__class__ = App
+                                fn = t
+                            if not shut and fn._size < SHARED_MIN_SIZE:
+                                flats[whole] = fn
                         vpush(fn)
                         operand = prev_name = False
                         if closes > opens and not _close(closes - opens, ops, values, deferred):
                             return None         # unbalanced ')'
                         continue
                     else:
-                        fn = flats.get(tok) or _flat(tok, flats)
+                        fn = _flat(tok, flats)
                         if fn is None:
                             return None         # a keyword is no name
                         vpush(fn)
