@@ -134,7 +134,8 @@ class Functor(Category):
     def __eq__(self, other):
         return self is other or (type(other) is Functor and self._hash == other._hash
                                  and self.slash == other.slash and self.modes == other.modes
-                                 and self.arg == other.arg and self.result == other.result)
+                                 and (self.arg is other.arg or self.arg == other.arg)
+                                 and (self.result is other.result or self.result == other.result))
 
     __hash__ = Category.__hash__
 

@@ -61,7 +61,7 @@ from ..errors import CCGParseError, ResourceLimitError
 from . import semantics as sem
 from . import typecheck as tc
 from .category import substitute, unify
-from .combinators import BINARY_RULES, combinations, expand_rules, raised_against
+from .combinators import BINARY_RULES, combinations, expand_rules, intern, raised_against
 from .lexicon import Lexicon
 
 if TYPE_CHECKING:
@@ -195,18 +195,21 @@ def _code(cat, tag: int = 0) -> int:
     return code
 
 
-_ENTRY_CODES: dict = {}   # id(entry) -> (entry, the code of its category)
+_ENTRY_CODES: dict = {}   # id(entry) -> (entry, (its category interned, the code of it))
 
 
-def _entry_code(e) -> int:
+def _entry_code(e) -> tuple:
+    """``(category, code)`` of a lexical entry: its category interned
+    (:func:`.combinators.intern`: the chart's equal categories are one object) and the code."""
     hit = _ENTRY_CODES.get(id(e))
     if hit is not None and hit[0] is e:
         return hit[1]
     if len(_ENTRY_CODES) >= 100_000:
         _ENTRY_CODES.clear()
-    code = _code(e.category, 0)
-    _ENTRY_CODES[id(e)] = (e, code)
-    return code
+    cat = intern(e.category)
+    got = (cat, _code(cat, 0))
+    _ENTRY_CODES[id(e)] = (e, got)
+    return got
 
 
 class _Categories:
@@ -237,6 +240,7 @@ class _Categories:
         self.dseen: set = set()         # (span, category code) in dcats
         self.items: list = []
         self.raised_done: set = set()
+        self.pairs: dict = {}           # (left, right category) -> their combinations
         self.ends: list = [[] for _ in range(len(tokens) + 1)]   # i -> ends of the cells (i, k)
         self.entries = self._lexical_entries()
         if normal_form is None:         # normal form when there are meanings to keep
@@ -321,7 +325,8 @@ class _Categories:
             for e in entries:
                 if id(e) not in seen:
                     seen.add(id(e))
-                    self.add(i, j, e.category, ("lex", (), e), 0, _entry_code(e))
+                    cat, code = _entry_code(e)
+                    self.add(i, j, cat, ("lex", (), e), 0, code)
 
     def close(self, i, j):
         if not self.lex.unary:
@@ -383,7 +388,11 @@ class _Categories:
         ``rtag`` (normal form)."""
         tag = self.tag
         out = []
-        for rule, cat, op in combinations(self.binary, lcat, rcat):
+        pair = (lcat, rcat)             # (the same categories under other tags: one answer)
+        made = self.pairs.get(pair)
+        if made is None:
+            made = self.pairs[pair] = combinations(self.binary, lcat, rcat)
+        for rule, cat, op in made:
             if tag and ((ltag == 1 and rule in _FWD_PRIMARY) or (rtag == 2 and rule in _BWD_PRIMARY)):
                 continue
             t = tag.get(rule, 0)

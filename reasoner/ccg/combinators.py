@@ -130,12 +130,12 @@ def _plain_combinations(rules, left, right, have, lf, rf) -> tuple:
     if have & 1:                                  # X/Y on the left
         y = left.arg
         yh = y._hash
-        if yh == right._hash and y == right:
+        if yh == right._hash and (y is right or y == right):
             found.append((">", left.result, APP_LEFT_FN))
         if rf:
             rr = right.result
             compose = "," not in left.modes and "," not in right.modes
-            if compose and yh == rr._hash and y == rr:
+            if compose and yh == rr._hash and (y is rr or y == rr):
                 if right.slash == "/":
                     found.append((">B", Functor(left.result, "/", right.arg, right.modes),
                                   COMP_LEFT_FN))
@@ -155,11 +155,11 @@ def _plain_combinations(rules, left, right, have, lf, rf) -> tuple:
     if have & 2:                                  # X\Y on the right
         y = right.arg
         yh = y._hash
-        if yh == left._hash and y == left:
+        if yh == left._hash and (y is left or y == left):
             found.append(("<", right.result, APP_RIGHT_FN))
         if lf:
             lr = left.result
-            if (yh == lr._hash and y == lr and "," not in left.modes
+            if (yh == lr._hash and (y is lr or y == lr) and "," not in left.modes
                     and "," not in right.modes):
                 if left.slash == "\\":
                     found.append(("<B", Functor(right.result, "\\", left.arg, left.modes),
