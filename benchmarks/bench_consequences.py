@@ -196,12 +196,12 @@ def real_video(max_frames: int) -> dict:
 
 
 def _with_p(dets, stats):
-    """The raw detections, each with the plugin's calibrated probability (churn and border as the
-    stream recorded them) in ``P`` (by id: a Consequence is immutable)."""
+    """The raw detections, each with the plugin's calibrated probability (churn, border and border
+    load as the stream recorded them) in ``P`` (by id: a Consequence is immutable)."""
     from perception_plugins.consequences.calibrate import consequence_calibration
     cal = consequence_calibration()
-    for d, churn, border in zip(dets, stats["churn"], stats["border"]):
-        P[id(d)] = float(cal(d.kind.value, d.score, d.end - d.start, churn, border))
+    for d, churn, border, load in zip(dets, stats["churn"], stats["border"], stats["border_load"]):
+        P[id(d)] = float(cal(d.kind.value, d.score, d.end - d.start, churn, border, load))
     return dets
 
 
@@ -269,21 +269,23 @@ def _reliability(title: str, p, y) -> float:
     return ece
 
 
-def generators(n: int, cache: Path, real: Path) -> dict:
+def generators(n: int, cache: Path, real: Path, first: int = 5000, renderer_first: int = 3000,
+               with_real: bool = True) -> dict:
     from perception_plugins.consequences.calibrate import consequence_calibration
     from perception_plugins.synth2 import h264_available
     cal = consequence_calibration()
     prov = cal.provenance
-    print(f"\n== generators: held-out seeds (synth2 test 5000..{5000 + n - 1}, renderer 3000..{3000 + n - 1}; the "
-          f"calibration was fitted on {prov.get('examples', '?')} detections of dev seeds "
+    print(f"\n== generators: held-out seeds (synth2 test {first}..{first + n - 1}, renderer {renderer_first}.."
+          f"{renderer_first + n - 1}; the calibration was fitted on {prov.get('examples', '?')} detections of dev seeds "
           f"{prov.get('synth2_dev_seeds', '?')} / {prov.get('renderer_seeds', '?')}) ==")
     t0 = time.process_time()
-    gens = {"synth2 MJPG": lambda: _synth2_scenes(range(5000, 5000 + n), "mjpg", cache)}
+    gens = {"synth2 MJPG": lambda: _synth2_scenes(range(first, first + n), "mjpg", cache)}
     if h264_available():
-        gens["synth2 H.264"] = lambda: _synth2_scenes(range(5000, 5000 + n), "h264", cache)
+        gens["synth2 H.264"] = lambda: _synth2_scenes(range(first, first + n), "h264", cache)
     else:
         print("  synth2 H.264: skipped (PyAV with libx264 not installed)")
-    gens["renderer"] = lambda: _renderer_scenes(range(3000, 3000 + n))
+    if renderer_first >= 0:
+        gens["renderer"] = lambda: _renderer_scenes(range(renderer_first, renderer_first + n))
     out, judged = {}, []
     reported = lambda d: P[id(d)] >= 0.5
     for name, make in gens.items():
@@ -302,7 +304,8 @@ def generators(n: int, cache: Path, real: Path) -> dict:
     print(f"    abstaining below 0.5 drops {int(drop.sum())} of {len(p)}: {int((drop & ~y).sum())} wrong, "
           f"{int((drop & y).sum())} right; keeps {int((~drop & y).sum())} right, {int((~drop & ~y).sum())} wrong")
     out["abstained"] = {"wrong": int((drop & ~y).sum()), "right": int((drop & y).sum())}
-    out["real"] = real_clips(real, cal)
+    if with_real:
+        out["real"] = real_clips(real, cal)
     return out
 
 
@@ -344,6 +347,12 @@ def main(argv=None) -> None:
     p.add_argument("--skip", action="append", default=[],
                    choices=["detection", "segmentation", "speed", "real", "generators"])
     p.add_argument("--cache", default="/tmp/mirror-bench-consequences", help="rendered synth2 videos (generators)")
+    p.add_argument("--test-first", type=int, default=5000,
+                   help="first held-out synth2 seed of the generators section (5000: the first held-out set; "
+                        "7000: a second one, kept unseen while the detector of issue 23 was tuned)")
+    p.add_argument("--renderer-first", type=int, default=3000,
+                   help="first held-out renderer seed of the generators section (-1: no renderer scenes)")
+    p.add_argument("--no-real-clips", action="store_true", help="generators section without the real clips")
     p.add_argument("--real-data", default=str(Path(__file__).resolve().parents[2] / "shared" / "realdata"),
                    help="the real clips' folder (videos/, MANIFEST.tsv)")
     args = p.parse_args(argv)
@@ -360,7 +369,8 @@ def main(argv=None) -> None:
     if "real" not in args.skip:
         summary["vtest"] = real_video(60 if args.quick else 300)
     if "generators" not in args.skip:
-        summary["generators"] = generators(2 if args.quick else 8, Path(args.cache), Path(args.real_data))
+        summary["generators"] = generators(2 if args.quick else 8, Path(args.cache), Path(args.real_data),
+                                           args.test_first, args.renderer_first, not args.no_real_clips)
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=str))
     print(f"\nfigures and summary in {out}/")
 

@@ -36,6 +36,7 @@ __all__ = ["CALIBRATION_PATH", "ConsequenceCalibration", "calibrated", "conseque
 CALIBRATION_PATH = Path(__file__).with_name("consequence_calibration.json")
 CALIBRATION_FIRST = 8   # the first synth2 dev seed of the calibration examples (0-7 tuned the detector)
 BORDER_CAP = 0.25       # P of a consequence whose segment touched the frame's border (outside the fit's support)
+BORDER_LOAD_FLOOR = 0.25    # the border load under which the cap never bites (a fit that saw none)
 RENDERER_KINDS = ("divide", "assemble", "create", "consume", "transfer", "deform")
 
 
@@ -50,18 +51,22 @@ class ConsequenceCalibration:
     P is at most ½ · churn_max / churn, under the abstention threshold and falling as the
     churn grows. Likewise for a consequence of a segment that touched the frame's border
     (``border``, ``detector.touches_border``; the generators keep every object in view): P is
-    at most ¼."""
+    at most ¼. ``border_load_max``: the highest ``OnlineDecider.border_load`` (segments touching
+    the frame's border per frame) among the fitted detections; beyond it the tracker follows the
+    frame's surround (background, a sleeve, a shirt cut by the border) as no fitted scene had it,
+    so P is at most ½ · max(border_load_max, ¼) / border_load."""
 
     def __init__(self, intercepts: dict, slope: float, provenance: dict | None = None, duration: float = 0.0,
-                 churn_max: float | None = None):
+                 churn_max: float | None = None, border_load_max: float | None = None):
         missing = sorted(set(KINDS) - set(intercepts))
         if missing:
             raise PerceptionError(f"consequence calibration lacks the kinds {', '.join(missing)}")
         self.intercepts = {k: float(intercepts[k]) for k in KINDS}
         self.slope, self.duration, self.provenance = float(slope), float(duration), provenance or {}
         self.churn_max = None if churn_max is None else float(churn_max)
+        self.border_load_max = None if border_load_max is None else float(border_load_max)
 
-    def __call__(self, kind: str, score, frames=0, churn=None, border=None) -> np.ndarray:
+    def __call__(self, kind: str, score, frames=0, churn=None, border=None, border_load=None) -> np.ndarray:
         z = self.intercepts[kind] + self.slope * np.asarray(score, float) \
             + self.duration * np.log1p(np.maximum(np.asarray(frames, float), 0))
         p = 1.0 / (1.0 + np.exp(-z))
@@ -71,18 +76,23 @@ class ConsequenceCalibration:
             p = np.where(churn > self.churn_max, np.minimum(p, cap), p)
         if border is not None:
             p = np.where(np.asarray(border, bool), np.minimum(p, BORDER_CAP), p)
+        if border_load is not None and self.border_load_max is not None:
+            load = np.asarray(border_load, float)
+            cap = 0.5 * max(self.border_load_max, BORDER_LOAD_FLOOR) / np.maximum(load, 1e-9)
+            p = np.where(load > self.border_load_max, np.minimum(p, cap), p)
         return p
 
     def to_json(self) -> str:
         return json.dumps({"intercepts": self.intercepts, "slope": self.slope, "duration": self.duration,
-                           "churn_max": self.churn_max, "provenance": self.provenance}, indent=1)
+                           "churn_max": self.churn_max, "border_load_max": self.border_load_max,
+                           "provenance": self.provenance}, indent=1)
 
     @classmethod
     def load(cls, path=CALIBRATION_PATH) -> ConsequenceCalibration:
         try:
             data = json.loads(read_text(path))
             return cls(data["intercepts"], data["slope"], data.get("provenance"), data.get("duration", 0.0),
-                       data.get("churn_max"))
+                       data.get("churn_max"), data.get("border_load_max"))
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise PerceptionError(f"consequence calibration is malformed: {exc}", source=str(path)) from None
 
@@ -97,25 +107,27 @@ def consequence_calibration() -> ConsequenceCalibration:
 
 
 def calibrated(found, calibration: ConsequenceCalibration | None = None, min_confidence: float = 0.0,
-               churn=None, border=None):
+               churn=None, border=None, border_load=None):
     """``found`` (consequences) with their score replaced by the calibrated probability; those
-    under ``min_confidence`` are left out (an abstention). ``churn``, ``border``: the tracker's
-    churn when each was settled and whether it touched the frame's border (sequences in the
-    order of ``found``; ``stream_consequences`` records them in its ``stats``), None when not
-    known (then no cap)."""
+    under ``min_confidence`` are left out (an abstention). ``churn``, ``border``, ``border_load``:
+    the tracker's churn when each was settled, whether it touched the frame's border and the
+    border load then (sequences in the order of ``found``; ``stream_consequences`` records them
+    in its ``stats``), None when not known (then no cap)."""
     cal = calibration or consequence_calibration()
     churn = iter(churn) if churn is not None else None
     border = iter(border) if border is not None else None
+    border_load = iter(border_load) if border_load is not None else None
     for c in found:
         p = float(cal(c.kind.value, c.score, c.end - c.start, next(churn) if churn is not None else None,
-                      next(border) if border is not None else None))
+                      next(border) if border is not None else None,
+                      next(border_load) if border_load is not None else None))
         if p >= min_confidence:
             yield Consequence(kind=c.kind, objects=c.objects, start=c.start, end=c.end, score=p)
 
 
 def _runs(synth2_seeds, renderer_seeds, codec: str = "mjpg"):
-    """(source, events, detections, churn at each) of every scene: synth2 through a video file,
-    the renderer's frames directly."""
+    """(source, events, detections, churn at each, border load at each) of every scene: synth2
+    through a video file, the renderer's frames directly."""
     from ..synth import render_scene
     from ..synth2 import KINDS as S2_KINDS
     from ..synth2 import GTEvent, make_scene, write_scene
@@ -126,22 +138,25 @@ def _runs(synth2_seeds, renderer_seeds, codec: str = "mjpg"):
                 s = make_scene(kind, seed)
                 path = write_scene(s, Path(tmp) / f"{kind}_{seed}.{'avi' if codec == 'mjpg' else 'mp4'}", codec)
                 st: dict = {}
-                yield "synth2", s.events, list(stream_consequences(str(path), stats=st)), st["churn"]
+                dets = list(stream_consequences(str(path), stats=st))
+                yield "synth2", s.events, dets, st["churn"], st["border_load"]
     for seed in renderer_seeds:
         for kind in RENDERER_KINDS:
             r = render_scene(kind, seed=seed)
             events = [GTEvent(e.kind, e.objects, e.start, e.end) for e in r.truth.events]
             st = {}
-            yield "renderer", events, list(stream_consequences(list(r.frames), stats=st)), st["churn"]
+            dets = list(stream_consequences(list(r.frames), stats=st))
+            yield "renderer", events, dets, st["churn"], st["border_load"]
 
 
-def consequence_examples(synth2_seeds, renderer_seeds, codec: str = "mjpg", with_churn: bool = False):
-    """(kinds N, raw scores N, spans N (end − start), right N bool, source N[, churn N]): every
-    judged detection (ignored ones left out)."""
+def consequence_examples(synth2_seeds, renderer_seeds, codec: str = "mjpg", with_churn: bool = False,
+                         with_load: bool = False):
+    """(kinds N, raw scores N, spans N (end − start), right N bool, source N[, churn N][, border
+    load N]): every judged detection (ignored ones left out)."""
     from ..synth2 import judge_detections
-    kinds, scores, spans, right, source, churns = [], [], [], [], [], []
-    for src, events, dets, churn in _runs(synth2_seeds, renderer_seeds, codec):
-        for d, ok, ch in zip(dets, judge_detections(events, dets), churn):
+    kinds, scores, spans, right, source, churns, loads = [], [], [], [], [], [], []
+    for src, events, dets, churn, load in _runs(synth2_seeds, renderer_seeds, codec):
+        for d, ok, ch, bl in zip(dets, judge_detections(events, dets), churn, load):
             if ok is None:
                 continue
             kinds.append(d.kind.value)
@@ -150,15 +165,18 @@ def consequence_examples(synth2_seeds, renderer_seeds, codec: str = "mjpg", with
             right.append(bool(ok))
             source.append(src)
             churns.append(float(ch))
+            loads.append(float(bl))
     out = (np.array(kinds), np.array(scores, float), np.array(spans, int), np.array(right, bool), np.array(source))
-    return out + (np.array(churns, float),) if with_churn else out
+    out += (np.array(churns, float),) if with_churn else ()
+    return out + (np.array(loads, float),) if with_load else out
 
 
 def fit(kinds, scores, spans, right, provenance: dict | None = None, c: float = 1.0,
-        churn=None) -> ConsequenceCalibration:
+        churn=None, border_load=None) -> ConsequenceCalibration:
     """The logistic fit (one intercept per kind, one slope for the score and one for the log
-    span; L2 with ``c``); a kind with no example gets the pooled intercept. ``churn``: the
-    examples' churn (its maximum bounds what the fit vouches for)."""
+    span; L2 with ``c``); a kind with no example gets the pooled intercept. ``churn``,
+    ``border_load``: the examples' churn and border load (their maxima bound what the fit
+    vouches for)."""
     from sklearn.linear_model import LogisticRegression
     if len(set(right.tolist())) < 2:
         raise PerceptionError("consequence calibration needs right and wrong detections")
@@ -170,7 +188,8 @@ def fit(kinds, scores, spans, right, provenance: dict | None = None, c: float = 
     for i, k in enumerate(present):
         intercepts[k] = b0 + float(model.coef_[0][2 + i])
     churn_max = float(np.max(churn)) if churn is not None and len(churn) else None
-    return ConsequenceCalibration(intercepts, slope, provenance, duration, churn_max)
+    load_max = float(np.max(border_load)) if border_load is not None and len(border_load) else None
+    return ConsequenceCalibration(intercepts, slope, provenance, duration, churn_max, load_max)
 
 
 def main(argv=None) -> int:
@@ -188,24 +207,26 @@ def main(argv=None) -> int:
     if args.examples and Path(args.examples).exists():
         with np.load(args.examples) as z:
             kinds, scores, spans, right, source = z["kinds"], z["scores"], z["spans"], z["right"], z["source"]
-            churn = z.get("churn")
+            churn, load = z.get("churn"), z.get("border_load")
             # the seeds (and codecs) the examples came from, when the file records them
             s2 = [int(v) for v in z["synth2_seeds"]] if "synth2_seeds" in z else s2
             rend = [int(v) for v in z["renderer_seeds"]] if "renderer_seeds" in z else rend
             codecs = [str(v) for v in z["codecs"]] if "codecs" in z else codecs
     else:
-        kinds, scores, spans, right, source, churn = consequence_examples(s2, rend, with_churn=True)
+        kinds, scores, spans, right, source, churn, load = consequence_examples(s2, rend, with_churn=True,
+                                                                                with_load=True)
         if args.examples:
             np.savez(args.examples, kinds=kinds, scores=scores, spans=spans, right=right, source=source, churn=churn,
-                     synth2_seeds=s2, renderer_seeds=rend, codecs=codecs)
-    cal = fit(kinds, scores, spans, right, churn=churn, provenance={
+                     border_load=load, synth2_seeds=s2, renderer_seeds=rend, codecs=codecs)
+    cal = fit(kinds, scores, spans, right, churn=churn, border_load=load, provenance={
         "synth2_dev_seeds": s2, "renderer_seeds": rend, "codec": ",".join(codecs), "examples": len(right),
         "right": int(right.sum()), "per_kind": {k: [int(((kinds == k) & right).sum()), int((kinds == k).sum())]
                                                 for k in KINDS},
         "made_by": "python -m perception_plugins.consequences.calibrate"
                    + (f" --examples {Path(args.examples).name}" if args.examples else f" --seeds {args.seeds}")})
     atomic_write(CALIBRATION_PATH, cal.to_json() + "\n")
-    print(f"{len(right)} detections ({int(right.sum())} right; churn at most {cal.churn_max}) -> {CALIBRATION_PATH}")
+    print(f"{len(right)} detections ({int(right.sum())} right; churn at most {cal.churn_max}, border load at most "
+          f"{cal.border_load_max}) -> {CALIBRATION_PATH}")
     for k in KINDS:
         sel = kinds == k
         print(f"  {k:9s} n={int(sel.sum()):3d} right={int(right[sel].sum()):3d}  P(score 1, 3 frames)="

@@ -13,6 +13,14 @@ Two stages, so that thresholds can be swept without tracking again (the ROC):
   spanned by one do not test TRANSFER or DEFORM (and end a run of them); a TRANSFER/DEFORM must hold ``min_frames``
   frames, ends after ``gap`` frames below the threshold, and a TRANSFER must also carry the
   object at least ``min_displacement`` of its size.
+
+What the hand touches is read with care (``FrameMeasures.apart``: the segments seen with no hand
+on them): a segment never seen apart from a hand is the hand's — an arm the skin model missed, a
+sleeve, a patch of background or table beside the hand — so it is carried (TRANSFER), consumed,
+deformed, created or attached/detached (an edge) by no one; a CREATE counts once its object is
+seen let go of. A split or merge of a segment acquired late and tracked under ``settle_frames``
+is the tracker's (a segment leaking over a textured ground merges in a cascade), not the
+objects'.
 """
 from __future__ import annotations
 
@@ -29,7 +37,8 @@ from ..tracking import TrackFrame, bhattacharyya, hue_saturation
 from .shape import shape_distance
 from .vsg import build_graph, correspondence, shape_of
 
-__all__ = ["KINDS", "DetectorConfig", "FrameMeasures", "Measurer", "OnlineDecider", "decide", "measure"]
+__all__ = ["KINDS", "DetectorConfig", "FrameMeasures", "Measurer", "OnlineDecider", "border_load", "churn", "decide",
+           "measure"]
 
 KINDS = ("DIVIDE", "ASSEMBLE", "CREATE", "CONSUME", "TRANSFER", "DEFORM")
 
@@ -409,9 +418,26 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
             apart.setdefault(v, fm.index)
     if not any(fm.apart is not None for fm in measures):
         apart = None    # measures that do not record it: the test is off
+    first_seen: dict[str, int] = {}
+    for fm in measures:
+        for v in fm.location:
+            first_seen.setdefault(v, fm.index)
+    first_frame = measures[0].index if measures else 0
+
+    def unsettled(v: str, t: int) -> bool:
+        """A segment acquired after the first frame, tracked under ``settle_frames`` at ``t``."""
+        return first_seen.get(v, first_frame) > first_frame and t - first_seen[v] < config.settle_frames
+
     for kind, objects, start, end, score in _reconciled(measures, config, final):
         if apart is not None and kind == "CONSUME" and objects[0] not in created and apart.get(objects[0], end + 1) > start:
             continue    # it was never seen apart from a hand: (part of) the hand, not an object it took
+        if apart is not None and kind == "CREATE" and objects[0] not in apart:
+            continue    # not (yet) seen apart from a hand: a hand sets down what it brings and lets go
+            #             of it; a segment that comes and goes with the hand is (part of) the hand
+        if kind in ("DIVIDE", "ASSEMBLE") and len(objects) >= 3 and any(
+                unsettled(v, start) for v in objects[:1 if kind == "DIVIDE" else 2]):
+            continue    # a split or merge of a segment still growing to its outline (a cascade of
+            #             merges as a segment leaks over a textured ground): not the objects' doing
         if score >= thr[kind]:
             found.append(Consequence(kind=kind, objects=objects, start=start, end=end,
                                      score=float(np.clip(score, 0, 1))))
@@ -420,11 +446,6 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
     # edges appearing (ASSEMBLE) or vanishing (DIVIDE) between two tracked objects
     pairs = sorted({p for fm in measures for p in fm.proximity} |
                    {p for fm in measures for p in _present_pairs(fm)})
-    first_seen: dict[str, int] = {}
-    for fm in measures:
-        for v in fm.location:
-            first_seen.setdefault(v, fm.index)
-    first_frame = measures[0].index if measures else 0
     for pair in pairs:
         state, since, count, peak = None, None, 0, 0.0
         for fm in measures:
@@ -451,9 +472,13 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
                 count += 1
                 peak = max(peak, m if adj else 1.0 - m)
                 if count >= config.edge_frames:
-                    found.append(Consequence(kind="ASSEMBLE" if adj else "DIVIDE", objects=pair, start=since,
-                                             end=fm.index, score=float(np.clip(peak, 0, 1))))
-                    topo_frames.update(range(since, fm.index + 1))
+                    if not (apart is not None and any(v not in created and apart.get(v, fm.index + 1) > fm.index
+                                                      for v in pair)):
+                        # (an edge of a segment never yet seen apart from a hand is the hand's: a
+                        # patch of sleeve or background beside it, not an object attached or detached)
+                        found.append(Consequence(kind="ASSEMBLE" if adj else "DIVIDE", objects=pair, start=since,
+                                                 end=fm.index, score=float(np.clip(peak, 0, 1))))
+                        topo_frames.update(range(since, fm.index + 1))
                     state, since, count = adj, None, 0
     found = _drop_echoes(found, config)
     ids = sorted({v for fm in measures for v in fm.location}, key=_id_key)
@@ -477,6 +502,8 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
         ap = {fm.index: (None if fm.index in topo_frames else fm.appearance[v]) for fm in measures
               if v in fm.appearance and fm.index - settled >= config.settle_frames}
         for start, end, peak in _runs(ap, config.deform, config.deform_frames, config.gap):
+            if apart is not None and v not in created and apart.get(v, end + 1) > start:
+                continue    # (the hand's segment, or one that has always been under it: see TRANSFER)
             found.append(Consequence(kind="DEFORM", objects=(v,), start=max(0, start - config.deform_lag // 2),
                                      end=end, score=float(peak)))
     found = _merge_repeats(found, config)
@@ -548,6 +575,23 @@ def touches_border(c: Consequence, measures) -> bool:
     return any(ids & fm.border for fm in measures if c.start <= fm.index <= c.end)
 
 
+def churn(measures) -> float:
+    """The tracker's topological changes (new, lost, split, merge) per 100 frames of ``measures``
+    (at least 100 frames counted): how unstable the tracking is. The calibration vouches only
+    for the churn it was fitted on (``calibrate.py``)."""
+    measures = list(measures)
+    return 100.0 * sum(len(fm.topological) for fm in measures) / max(len(measures), 100)
+
+
+def border_load(measures) -> float:
+    """Segments touching the frame's border per frame of ``measures`` (at least 100 frames
+    counted, as ``churn``): how much of what the tracker follows is the frame's surround cut by
+    the border (background, a sleeve, a shirt) rather than objects in view. The calibration
+    vouches only for the load it was fitted on (``calibrate.py``)."""
+    measures = list(measures)
+    return sum(len(fm.border) for fm in measures) / max(len(measures), 100)
+
+
 class OnlineDecider:
     """``decide`` while the video is read: ``add(measures)`` returns the consequences that are
     settled, i.e. that no later frame can change (their end lies more than ``settle`` frames
@@ -585,11 +629,13 @@ class OnlineDecider:
 
     @property
     def churn(self) -> float:
-        """The tracker's topological changes (new, lost, split, merge) per 100 frames over the
-        window (at least 100 frames counted): how unstable the tracking is. The calibration
-        vouches only for the churn it was fitted on (``calibrate.py``)."""
-        n = sum(len(fm.topological) for fm in self.window)
-        return 100.0 * n / max(len(self.window), 100)
+        """``churn`` over the window."""
+        return churn(self.window)
+
+    @property
+    def border_load(self) -> float:
+        """``border_load`` over the window."""
+        return border_load(self.window)
 
     def touches_border(self, c: Consequence) -> bool:
         """``touches_border`` over the window."""

@@ -210,9 +210,10 @@ def stream_consequences(source, depth=None, tracker: TrackerConfig = TrackerConf
     called for every frame (the image at working resolution). ``stats`` (a dict) receives
     ``frames``, ``size``, ``work_size``, ``scale``, ``fps``, ``cpu_seconds`` and ``wall_seconds``,
     and ``churn`` and ``border``: the tracker's churn (``OnlineDecider.churn``) when each
-    consequence was settled and whether one of its segments touched the frame's border
-    (``detector.touches_border``), in the order yielded. ``calibration`` (a ``ConsequenceCalibration``): yield
-    calibrated scores (with the churn) and leave out those under ``min_confidence`` (an
+    consequence was settled, whether one of its segments touched the frame's border
+    (``detector.touches_border``) and ``border_load`` (``OnlineDecider.border_load``), in the order
+    yielded. ``calibration`` (a ``ConsequenceCalibration``): yield calibrated scores (with the
+    churn, border flag and border load) and leave out those under ``min_confidence`` (an
     abstention: ``stats["abstained"]`` gets them, with their calibrated score)."""
     cpu0, wall0 = time.process_time(), time.perf_counter()
     video = open_video(source, depth)
@@ -224,13 +225,14 @@ def stream_consequences(source, depth=None, tracker: TrackerConfig = TrackerConf
     churns = stats.setdefault("churn", []) if stats is not None else []
     abstained = stats.setdefault("abstained", []) if stats is not None else []
     borders = stats.setdefault("border", []) if stats is not None else []
+    loads = stats.setdefault("border_load", []) if stats is not None else []
 
     def out(settled):
         nonlocal found
         for c in settled:
-            churn, border = cs.churn, cs.decider.touches_border(c)
+            churn, border, load = cs.churn, cs.decider.touches_border(c), cs.decider.border_load
             if calibration is not None:
-                p = float(calibration(c.kind.value, c.score, c.end - c.start, churn, border))
+                p = float(calibration(c.kind.value, c.score, c.end - c.start, churn, border, load))
                 if p < min_confidence:
                     abstained.append(Consequence(kind=c.kind, objects=c.objects, start=c.start, end=c.end, score=p))
                     continue
@@ -238,6 +240,7 @@ def stream_consequences(source, depth=None, tracker: TrackerConfig = TrackerConf
             found += 1
             churns.append(churn)
             borders.append(border)
+            loads.append(load)
             yield c
     try:
         with single_threaded():

@@ -9,7 +9,8 @@ from reasoner.errors import PerceptionError
 
 from ..tracking import TrackerConfig
 from .calibrate import calibrated, consequence_calibration
-from .detector import DetectorConfig, check_config, touches_border
+from .detector import DetectorConfig, border_load, check_config, touches_border
+from .detector import churn as churn_of
 from .pipeline import WORK_PIXELS, run_pipeline, stream_consequences
 
 __all__ = ["ConsequencesPlugin", "parse_options"]
@@ -107,9 +108,10 @@ class ConsequencesPlugin:
                                seed=run.get("seed", 0), debug_dir=run.get("debug_dir"), work_pixels=work)
             found = res.consequences
             if run.get("calibrated", True):   # the churn of the whole run (the stream's is of its window)
-                churn = 100.0 * sum(len(fm.topological) for fm in res.measures) / max(len(res.measures), 100)
+                churn, load = churn_of(res.measures), border_load(res.measures)
                 every = list(calibrated(found, cal, 0.0, churn=[churn] * len(found),
-                                        border=[touches_border(c, res.measures) for c in found]))
+                                        border=[touches_border(c, res.measures) for c in found],
+                                        border_load=[load] * len(found)))
                 found = [c for c in every if c.score >= floor]
                 _say_abstained([c for c in every if c.score < floor], floor)
             yield from found

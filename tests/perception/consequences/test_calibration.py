@@ -106,7 +106,7 @@ def test_the_stream_abstains_and_records_what_it_dropped():
     s = make_scene("TRANSFER", 1, width=240, height=136, frames=72)
     stats: dict = {}
     raw = list(stream_consequences(list(s.frames), stats=stats))
-    assert raw and len(stats["churn"]) == len(raw) and len(stats["border"]) == len(raw)
+    assert raw and len(stats["churn"]) == len(raw) and len(stats["border"]) == len(raw) == len(stats["border_load"])
     never = ConsequenceCalibration({k: -20.0 for k in KINDS}, 0.0)
     st2: dict = {}
     assert list(stream_consequences(list(s.frames), calibration=never, min_confidence=0.5, stats=st2)) == []
@@ -122,3 +122,31 @@ def test_abstentions_are_said_not_reported():
     from perception_plugins.consequences.plugin import _say_abstained
     with pytest.warns(UserWarning, match=r"abstained on 2 detection\(s\).*CREATE\(o1\) 3-4 p=0.20"):
         _say_abstained([_c("CREATE", 3, 4, 0.2), _c("DIVIDE", 8, 9, 0.1)], 0.5)
+
+
+def test_a_tracker_following_the_frames_surround_is_outside_the_fitted_support(tmp_path):
+    """Real clip (cups before a shirt and a garden): 3 to 4 segments a frame were background cut
+    by the frame's border, where no fitted scene had more than one; the fit does not vouch there."""
+    from perception_plugins.consequences.detector import FrameMeasures, OnlineDecider, border_load
+    cal = ConsequenceCalibration({k: 3.0 for k in KINDS}, 1.0, churn_max=6.0, border_load_max=0.5)
+    assert float(cal("TRANSFER", 1.0, 10, border_load=0.5)) == pytest.approx(float(cal("TRANSFER", 1.0, 10)))
+    assert float(cal("TRANSFER", 1.0, 10, border_load=2.0)) == pytest.approx(0.125)     # ½ · 0.5 / 2
+    low = ConsequenceCalibration({k: 3.0 for k in KINDS}, 1.0, border_load_max=0.0)     # a fit that saw none
+    # (under ¼ a frame the cap is above the fitted P: it does not bite)
+    assert float(low("TRANSFER", 1.0, 10, border_load=0.1)) == pytest.approx(float(low("TRANSFER", 1.0, 10)))
+    assert float(low("TRANSFER", 1.0, 10, border_load=1.0)) == pytest.approx(0.125)
+    path = tmp_path / "cal.json"
+    path.write_text(cal.to_json(), encoding="utf-8")
+    assert ConsequenceCalibration.load(path).border_load_max == 0.5
+    out = list(calibrated([_c("TRANSFER", 0, 5), _c("CREATE", 3, 4)], cal, 0.5, border_load=[0.2, 3.0]))
+    assert [c.kind.value for c in out] == ["TRANSFER"]
+    kinds = np.array([KINDS[i % 6] for i in range(60)])
+    right = np.arange(60) % 3 > 0
+    assert fit(kinds, np.ones(60), np.full(60, 5), right, border_load=np.linspace(0, 0.7, 60)).border_load_max == 0.7
+    # the load: border segments per frame over at least 100 frames
+    ms = [FrameMeasures(i, (), border=frozenset({"o1", "o2"} if i < 50 else ())) for i in range(200)]
+    assert border_load(ms) == pytest.approx(0.5) and border_load(ms[:10]) == pytest.approx(0.2)
+    od = OnlineDecider()
+    for fm in ms[:60]:
+        od.add(fm)
+    assert od.border_load == pytest.approx(1.0)

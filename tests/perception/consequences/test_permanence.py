@@ -180,3 +180,62 @@ def test_touches_border():
     m = Measurer((80, 60))
     fm = m.add(TrackFrame(0, (_obj("o1", mask, np.ones(int(np.prod(HSV_BINS))) / 256),), ()))
     assert fm.border == {"o1"}
+
+
+def _pair(prox, apart):
+    """Two objects whose edge appears after they settled; ``apart``: the ids seen with no hand."""
+    return [_fm(i, loc={"o1": (10.0, 10.0 + (2 * i if i < 30 else 60)), "o2": (30.0, 80.0)},
+                prox={("o1", "o2"): p}, apart=frozenset(apart)) for i, p in enumerate(prox)]
+
+
+def test_an_edge_of_a_segment_never_apart_from_a_hand_is_the_hands():
+    """Real clips (a laptop's screen and keyboard on a skin-coloured table, a sliver of background
+    beside an arm): an edge appearing or vanishing beside a segment no one saw apart from a hand
+    is no ASSEMBLE or DIVIDE of objects."""
+    prox = [0.3] * 30 + [0.95] * 10
+    assert _kinds(decide(_pair(prox, {"o1", "o2"}))) == [("ASSEMBLE", ("o1", "o2"))]
+    assert _kinds(decide(_pair(prox, {"o1"}))) == []
+    vanish = [0.95] * 30 + [0.3] * 10
+    assert _kinds(decide(_pair(vanish, {"o1", "o2"}))) == [("DIVIDE", ("o1", "o2"))]
+    assert _kinds(decide(_pair(vanish, {"o2"}))) == []
+
+
+def _changing(apart):
+    return [FrameMeasures(t, (), appearance={"o1": 0.0 if t < 10 else 0.6}, location={"o1": (10.0, 10.0)},
+                          size={"o1": 5.0}, apart=frozenset(apart)) for t in range(30)]
+
+
+def test_a_deform_needs_the_object_seen_apart_from_a_hand():
+    assert _kinds(decide(_changing({"o1"}))) == [("DEFORM", ("o1",))]
+    assert _kinds(decide(_changing(()))) == []
+
+
+def test_a_create_needs_the_new_object_seen_apart_from_a_hand():
+    """A pale arm the skin model missed, cut into segments that come and go with the hand, is
+    no CREATE: a hand sets down what it brings and lets go of it."""
+    def scene(apart_from):
+        ms = [_fm(i, apart=frozenset()) for i in range(10)]
+        ms += [_fm(i, loc={"o2": (40.0, 40.0)}, apart=frozenset({"o2"} if i >= apart_from else ()))
+               for i in range(10, 40)]
+        ms[12] = _fm(12, [("CREATE", ("o2",), 10, 0.9)], {"o2": (_hist(4), (40.0, 40.0), 10.0, SQUARE)},
+                     {"o2": (40.0, 40.0)}, apart=frozenset())
+        return ms
+    assert _kinds(decide(scene(20))) == [("CREATE", ("o2",))]
+    assert _kinds(decide(scene(100))) == []
+
+
+def test_a_merge_of_a_settling_segment_is_no_assemble():
+    """Real clip (letter blocks on a gridded mat): segments leaking over the mat merged in a
+    cascade (o4 + o5 -> o11 at frame 5, o1 + o11 -> o12 at frame 7); nothing was put together."""
+    def scene(born):
+        ms = [_fm(i, loc={"o1": (10.0, 10.0)} | ({"o2": (20.0, 10.0)} if i >= born else {}))
+              for i in range(60)]
+        ms[born + 25] = _fm(born + 25, [("ASSEMBLE", ("o1", "o2", "o3"), born + 24, 1.0)],
+                            loc={"o3": (15.0, 10.0)})
+        return ms
+    assert _kinds(decide(scene(0))) == [("ASSEMBLE", ("o1", "o2", "o3"))]      # both there from the start
+    assert _kinds(decide(scene(10))) == [("ASSEMBLE", ("o1", "o2", "o3"))]     # o2 tracked 24 frames
+    late = scene(10)
+    late[20] = _fm(20, [("ASSEMBLE", ("o1", "o2", "o3"), 19, 1.0)], loc={"o3": (15.0, 10.0)})
+    late[35] = _fm(35, loc={"o3": (15.0, 10.0)})
+    assert _kinds(decide(late)) == []                                         # o2 tracked 9 frames
