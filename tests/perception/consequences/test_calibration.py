@@ -127,7 +127,12 @@ def test_abstentions_are_said_not_reported():
 def test_a_tracker_following_the_frames_surround_is_outside_the_fitted_support(tmp_path):
     """Real clip (cups before a shirt and a garden): 3 to 4 segments a frame were background cut
     by the frame's border, where no fitted scene had more than one; the fit does not vouch there."""
-    from perception_plugins.consequences.detector import FrameMeasures, OnlineDecider, border_load
+    from perception_plugins.consequences.detector import (
+        FrameMeasures,
+        OnlineDecider,
+        border_load,
+    )
+
     cal = ConsequenceCalibration({k: 3.0 for k in KINDS}, 1.0, churn_max=6.0, border_load_max=0.5)
     assert float(cal("TRANSFER", 1.0, 10, border_load=0.5)) == pytest.approx(float(cal("TRANSFER", 1.0, 10)))
     assert float(cal("TRANSFER", 1.0, 10, border_load=2.0)) == pytest.approx(0.125)     # ½ · 0.5 / 2
