@@ -149,9 +149,12 @@ class _Beam:
         self.beam, self.typed, self.skip, self.max_items = (policy.beam, policy.typed, policy.skip,
                                                             policy.max_items)
         self.unary = tuple(policy.unary) + tuple(getattr(lexicon, "unary", ()))   # the lexicon's too
-        # each rule with its source and target categories interned (compared by identity)
-        self.unary_cats = tuple((rule, intern(rule.source), intern(rule.target))
-                                for rule in self.unary)
+        # each rule with its source and target categories interned (compared by identity), its
+        # name, weight and features (the weights do not change while a chart is built)
+        self.unary_cats = tuple(
+            (rule, intern(rule.source), intern(rule.target), rule.name,
+             w(("rule", rule.name), 0.0), ((("rule", rule.name), 1),))
+            for rule in self.unary)
         self.cells: dict[tuple[int, int], dict] = {}
         # (i, j) -> the cell's items grouped by category, in the cell's order:
         # [(cat, [(item, id(meaning), score, counts)])]
@@ -159,7 +162,6 @@ class _Beam:
         self.made = 0
         self.constrained = target is not None
         self.lex_counts: dict = {}  # meaning -> its packed counts, or None: past the limits
-        self.rule_feats = {u: ((("rule", u.name), 1),) for u in self.unary}
         self.longest = max(lexicon.longest, extra.longest if extra is not None else 1)
         self.cell: dict = {}        # the open span's items: (id(category), id(meaning)) -> item
         self.span = (0, 0)
@@ -314,15 +316,13 @@ class _Beam:
         return made <= self.max_items
 
     def close(self, i, j):
-        cell, add, w = self.cell, self.add, self.w
-        for rule, source, target in self.unary_cats:
-            rw = w(("rule", rule.name), 0.0)
+        cell, add = self.cell, self.add
+        for rule, source, target, name, rw, feats in self.unary_cats:
             for it in [it for it in cell.values() if it.cat is source]:
                 m = self.unary_applied(rule, it.sem)
                 if m is _FAILED:
                     continue
-                add(target, m, it.score + rw,
-                    Back(rule.name, (it,), rule, self.rule_feats[rule], rw), it.counts)
+                add(target, m, it.score + rw, Back(name, (it,), rule, feats, rw), it.counts)
         items = sorted(cell.values(), key=lambda it: -it.score)
         beam, typed = self.beam, self.typed
         if typed is None:
