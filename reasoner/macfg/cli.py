@@ -49,12 +49,17 @@ def _start_up_frozen():
     """The objects made so far (modules, grammar, parser tables) left out of the garbage
     collector's passes while a long input is read (``gc.freeze``; unfrozen after): a full
     collection scans every tracked object, and start-up's were most of those during
-    ``mirror commands`` (about 10% of its time). Collection of the batch's own objects is
-    unchanged."""
+    ``mirror commands`` (about 10% of its time). The youngest generation is collected every
+    50,000 allocations of containers instead of 700: a record's dicts, beliefs and trees are freed
+    by their reference counts (they hold no cycles), so the passes over them found nothing and
+    cost ~5% of ``mirror commands``; what cycles there are still go, a bounded number at a time."""
     gc.freeze()
+    thresholds = gc.get_threshold()
+    gc.set_threshold(max(thresholds[0], 50_000), *thresholds[1:])
     try:
         yield
     finally:
+        gc.set_threshold(*thresholds)
         gc.unfreeze()
 
 
@@ -162,7 +167,8 @@ def cmd_trees(args) -> int:
 
 
 def cmd_commands(args) -> int:
-    from . import load_grammar, reverse_parse
+    from . import load_grammar
+    from .commands import reverse_parser
     from .viterbi import ViterbiParser
     grammar = load_grammar(args.grammar) if args.grammar else load_grammar("pmacfg")
     parser = ViterbiParser(grammar)
@@ -173,7 +179,7 @@ def cmd_commands(args) -> int:
     blocks, source = path_blocks(args.file)
     sentences = iter_visual_sentences_from_blocks(blocks, source)
     k, as_json = args.k, args.json
-    parse = parser.parse
+    parse, reverse = parser.parse, reverse_parser(grammar)
     texts: dict[int, tuple] = {}   # a command's text by the command (shared values: see reverse_parse)
 
     def text(c) -> str:
@@ -185,19 +191,23 @@ def cmd_commands(args) -> int:
         return hit[1]
 
     with blocks, _spooled_stdout() as spool, _start_up_frozen():
-        write = spool.write
+        pending: list[str] = []   # lines given to the spool 256 at a time (its write is Python code)
+        write, add = spool.write, pending.append
         for n, vs in enumerate(sentences, 1):
             try:
                 _check_action_labels(vs)
                 parses = parse(vs, k=k)
                 if not parses:
                     raise MirrorError("the grammar has no parse for this sentence")
-                results = [(p, reverse_parse(p.tree, grammar=grammar)) for p in parses]
+                results = [(p, reverse(p.tree)) for p in parses]
             except MirrorError as exc:
                 raise type(exc)(f"sentence {n}{f' ({vs.id})' if vs.id else ''}: {exc.message}", source=args.file) from None
             best, cmds = results[0]
             if as_json and k == 1:   # the common case: one line
-                write(_json_line(best.tree.to_penn(), best.probability, [text(c) for c in cmds]))
+                add(_json_line(best.tree.to_penn(), best.probability, [text(c) for c in cmds]))
+                if len(pending) >= 256:
+                    write("".join(pending))
+                    pending.clear()
                 continue
             out = []
             if as_json:
@@ -212,7 +222,11 @@ def cmd_commands(args) -> int:
                     out.append(f"{prefix}tree: {p.tree.to_penn()}")
                     out.append(f"{' ' * len(prefix)}probability: {p.probability:.6g}")
                     out.append(f"{' ' * len(prefix)}commands: {'; '.join(str(c) for c in c_)}")
-            write("".join(line + "\n" for line in out))
+            add("".join(line + "\n" for line in out))
+            if len(pending) >= 256:
+                write("".join(pending))
+                pending.clear()
+        write("".join(pending))
     return 0
 
 

@@ -27,6 +27,7 @@ __all__ = [
     "commands_from_triplets",
     "forests_from_commands",
     "reverse_parse",
+    "reverse_parser",
     "triplets_from_commands",
 ]
 
@@ -165,6 +166,20 @@ def reverse_parse(tree: Tree | Forest, *, grasp_types: GraspSource = None,
     rev = _Reverse(grasp_types, default_grasp, labels) if grasp_types else _shared_reverse(labels, default_grasp)
     trees = tree.trees if isinstance(tree, Forest) else (tree,)
     return [c for t in trees for c in rev._commands(t, None)]
+
+
+def reverse_parser(grammar=None, default_grasp: RobotGrasp | str | None = None):
+    """``lambda tree: reverse_parse(tree, grammar=grammar, default_grasp=default_grasp)`` with the
+    grammar's action labels and the shared reverse parser looked up once (for a stream of trees:
+    ``mirror commands``)."""
+    labels = action_labels(grammar) if grammar is not None else None
+    commands = _shared_reverse(labels, default_grasp)._commands
+
+    def parse(tree: Tree | Forest) -> list[Command]:
+        if isinstance(tree, Forest):
+            return [c for t in tree.trees for c in commands(t, None)]
+        return list(commands(tree, None))
+    return parse
 
 
 @lru_cache(maxsize=32)

@@ -66,6 +66,15 @@ class Parse:
     def probability(self) -> float:
         return math.exp(self.log_probability)
 
+    @classmethod
+    def _make(cls, tree: Tree, log_probability: float) -> Parse:
+        """``Parse(tree, log_probability)`` without the frozen dataclass's ``__init__`` (one per
+        sentence of ``mirror commands``)."""
+        parse = object.__new__(cls)
+        object.__setattr__(parse, "tree", tree)
+        object.__setattr__(parse, "log_probability", log_probability)
+        return parse
+
     def __str__(self) -> str:
         return f"{self.tree.to_penn()}  p={self.probability:.6g}"
 
@@ -142,6 +151,10 @@ class ViterbiParser:
                               else (None, s.name, s.name.endswith("grasp")) for s in grammar.sentence)
                         if grammar.sentence and all(s.kind == "terminal" or s.name in fields for s in grammar.sentence)
                         else None)
+        # the layout's one derivation when the layout has one (``_layout_template``; found on the
+        # first visual sentence parsed, False until then): the 1-best parse of a visual sentence
+        # is then read off its beliefs (``_visual1``)
+        self._visual_template = False if self._layout is not None and len(self._layout) <= MAX_POSITIONS else None
 
     def positions(self, sentence) -> tuple[Position, ...]:
         if isinstance(sentence, VisualSentence):
@@ -187,6 +200,10 @@ class ViterbiParser:
         Ties keep the derivation found first (shorter left parts first, rules in file order).
         ``beam`` (a log-probability margin) prunes each chart cell; ``None`` is exact.
         """
+        if k == 1 and beam is None and self._visual_template and type(sentence) is VisualSentence:
+            parses = self._visual1(sentence)
+            if parses is not None:
+                return parses
         positions = self.positions(sentence)
         n = len(positions)
         if n == 0:
@@ -196,6 +213,8 @@ class ViterbiParser:
         if k < 1:
             raise MACFGError(f"k must be at least 1, got {k}")
         if k == 1 and beam is None:
+            if self._visual_template is False and isinstance(sentence, VisualSentence):
+                self._visual_template = self._layout_template(positions) or None
             return self._parse1(positions)
         chart: list[list[dict]] = [[{} for _ in range(n + 1)] for _ in range(n + 1)]
         for i, pos in enumerate(positions):
@@ -235,6 +254,31 @@ class ViterbiParser:
         roots = chart[0][n].get(self.grammar.start, [])
         return [Parse(self._tree(chart, 0, n, self.grammar.start, r), score)
                 for r, (score, _) in enumerate(roots)]
+
+    def _visual1(self, sentence: VisualSentence) -> list[Parse] | None:
+        """``_parse1``'s template path for a visual sentence, read from its beliefs by the layout
+        (no positions made): the same tree and float. None where ``_parse1`` leaves the template
+        (a grasp belief with synonyms to normalise, a belief without a positive mass): then the
+        general path decides."""
+        state, scores, words, log = sentence.__dict__, [], [], math.log
+        for literal, name, grasp in self._layout:
+            if literal is not None:
+                scores.append(None)   # the literal's score is the scorer's constant
+                words.append(None)
+                continue
+            p = state[name].p
+            if grasp and not _CODES.issuperset(p):
+                return None
+            m = max(p.values())
+            if m <= 0:
+                return None
+            for w, mass in p.items():   # the first label of the largest mass (labels are sorted)
+                if mass == m:
+                    break
+            scores.append(log(m))
+            words.append(w)
+        plan, scorer = self._visual_template
+        return [Parse._make(_planned_tree(plan, tuple(words)), scorer(scores))]
 
     def _layout_template(self, positions: tuple[Position, ...]):
         """The one derivation of a sentence of this layout, or None.
@@ -336,7 +380,7 @@ class ViterbiParser:
                         words.append(None)
                 else:
                     plan, scorer = template
-                    return [Parse(_planned_tree(plan, tuple(words)), scorer(scores))]
+                    return [Parse._make(_planned_tree(plan, tuple(words)), scorer(scores))]
         n, log = len(positions), math.log
         chart: dict[tuple[int, int], dict] = {}
         for i, pos in enumerate(positions):

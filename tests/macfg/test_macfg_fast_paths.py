@@ -240,3 +240,44 @@ def test_commands_json_line_is_json_dumps(tree, probability, commands):
     from reasoner.macfg.cli import _json_line
     want = json.dumps({"tree": tree, "probability": probability, "commands": commands}) + "\n"
     assert _json_line(tree, probability, commands) == want
+
+
+_MASSES = st.sampled_from([0.0, 0.25, 0.5, 0.5, 1.0, 1e-300, 3.0])
+
+
+def _belief_of(labels):
+    return st.lists(_MASSES, min_size=len(labels), max_size=len(labels)).filter(lambda ms: sum(ms) > 0).map(
+        lambda ms: dict(zip(labels, ms)))
+
+
+@settings(max_examples=300, deadline=None)
+@given(_belief_of(["PoS", "PrL", "Rest"]), _belief_of(["knife", "bowl", "tofu"]), _belief_of(["Cut", "Stir"]),
+       st.one_of(_belief_of(["PrS", "PoL"]), _belief_of(["power_small", "PoS", "rest"])), _belief_of(["tofu", "knife"]))
+def test_visual_sentences_read_off_their_beliefs_are_the_charts(lg, lo, ac, rg, ro):
+    """The 1-best parse of a visual sentence read from its beliefs by the layout's one derivation
+    (ties, zero masses, grasp synonyms) is the chart's: the same tree and the same float."""
+    from reasoner.macfg import ViterbiParser
+    from reasoner.observations import Belief, VisualSentence
+    vs = VisualSentence(left_grasp=Belief(lg), left_object=Belief(lo), action=Belief(ac),
+                        right_grasp=Belief(rg), right_object=Belief(ro))
+    parser = ViterbiParser()
+    parser.parse(_random_sentences(1, 3)[0])          # finds the layout's derivation
+    assert parser._visual_template
+    fast = parser.parse(vs)
+    chart = parser.parse(vs, k=1, beam=float("inf"))  # the general chart
+    positions = parser.parse(parser.positions(vs))    # positions, not a visual sentence
+    assert [(p.tree, p.log_probability) for p in fast] == [(p.tree, p.log_probability) for p in chart] \
+        == [(p.tree, p.log_probability) for p in positions]
+    assert [p.tree.to_penn() for p in fast] == [p.tree.to_penn() for p in chart]
+
+
+def test_reverse_parser_is_reverse_parse():
+    from reasoner.macfg import ViterbiParser, load_grammar, reverse_parse
+    from reasoner.macfg.commands import reverse_parser
+    from reasoner.macfg.tree import Forest
+    grammar = load_grammar("pmacfg")
+    parser, reverse = ViterbiParser(grammar), reverse_parser(grammar)
+    trees = [parser.parse(vs)[0].tree for vs in _random_sentences(50, 11)]
+    for tree in trees:
+        assert reverse(tree) == reverse_parse(tree, grammar=grammar)
+    assert reverse(Forest(tuple(trees[:3]))) == reverse_parse(Forest(tuple(trees[:3])), grammar=grammar)
