@@ -37,13 +37,14 @@ import os
 import traceback
 from collections import deque
 
-__all__ = ["DEPTH", "RECENT", "run_speculative"]
+__all__ = ["DEPTH", "RECENT", "UNSEEN", "run_speculative"]
 
 #: Most jobs queued on the worker at once.
-DEPTH = 8
-#: An example not seen yet is expected to change nothing when at most a quarter of the last
-#: RECENT steps did.
+DEPTH = 32
+#: An example not seen yet is expected to change nothing when at most a share UNSEEN of the
+#: last RECENT steps did.
 RECENT = 8
+UNSEEN = 0.25
 
 
 def run_speculative(n: int, epochs: int, *, compute, changed, commit, apply, undo,
@@ -66,7 +67,7 @@ def run_speculative(n: int, epochs: int, *, compute, changed, commit, apply, und
         def __getitem__(self, i):
             v = seen[i]
             if v is None:
-                return len(recent) < RECENT or sum(recent) * 4 > RECENT
+                return len(recent) < RECENT or sum(recent) > UNSEEN * RECENT
             return v
 
     likely = _Likely()
