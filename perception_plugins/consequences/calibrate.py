@@ -11,7 +11,9 @@ regression on the raw score with one intercept per kind (one slope: a kind has a
 examples), written with its provenance to ``consequence_calibration.json`` beside this
 module. The benchmark reports its reliability diagram and ECE on the *test* seeds. A
 consequence whose calibrated probability is under ``min_confidence`` (default ½) is not
-reported by the plugin: it abstains.
+reported by the plugin: it abstains. Outside the fit's support the calibration does not vouch
+(caps under ½): tracker churn or a border load (segments cut by the frame's border) beyond the
+highest the examples had, or a segment of the consequence on the border.
 """
 from __future__ import annotations
 

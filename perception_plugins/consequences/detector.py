@@ -188,7 +188,10 @@ class Measurer:
             self.sizes.pop(v, None)
             self.touched.pop(v, None)
         self.prev = g
-        apart = frozenset(o.id for o in tf.objects if not o.touching_hand and not o.missing and o.area > 0)
+        # (a split's piece or a merge is born with no hand test: it is not seen apart in the frame
+        # it is born in; segments in view at the first frame count, acquired away from hands)
+        apart = frozenset(o.id for o in tf.objects if not o.touching_hand and not o.missing and o.area > 0
+                          and (o.born < tf.index or prev is None))
         w, h = self.size
         mx, my = max(2.0, 0.01 * w), max(2.0, 0.01 * h)
         border = frozenset(o.id for o in tf.objects if o.area > 0 and not o.missing and (

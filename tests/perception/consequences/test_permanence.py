@@ -131,10 +131,10 @@ def test_a_segment_never_apart_from_a_hand_is_not_carried_or_consumed():
     assert _kinds(decide(lost)) == [("CONSUME", ("o1",))]
 
 
-def _obj(oid, mask, hist, occluded=0.0, touching=False, missing=False):
+def _obj(oid, mask, hist, occluded=0.0, touching=False, missing=False, born=0):
     ys, xs = np.nonzero(mask)
     return TrackedObject(oid, mask, (float(xs.mean()), float(ys.mean())), float(mask.sum()),
-                         (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1), hist, (), 0, 1.0,
+                         (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1), hist, (), born, 1.0,
                          occluded, touching, hist, missing)
 
 
@@ -239,3 +239,16 @@ def test_a_merge_of_a_settling_segment_is_no_assemble():
     late[20] = _fm(20, [("ASSEMBLE", ("o1", "o2", "o3"), 19, 1.0)], loc={"o3": (15.0, 10.0)})
     late[35] = _fm(35, loc={"o3": (15.0, 10.0)})
     assert _kinds(decide(late)) == []                                         # o2 tracked 9 frames
+
+
+def test_a_piece_or_merge_is_not_seen_apart_in_the_frame_it_is_born_in():
+    """The tracker makes a split's pieces and a merge with no hand test (synth2 dev: a pale arm's
+    segments merged read as 'apart' for one frame, and then carried and consumed)."""
+    hist = np.ones(int(np.prod(HSV_BINS))) / 256
+    mask = np.zeros((60, 80), bool)
+    mask[20:40, 20:40] = True
+    m = Measurer((80, 60))
+    assert m.add(TrackFrame(0, (_obj("o1", mask, hist, born=0),), ())).apart == {"o1"}     # in view at the start
+    fm = m.add(TrackFrame(1, (_obj("o1", mask, hist, born=0), _obj("o2", mask, hist, born=1)), ()))
+    assert fm.apart == {"o1"}
+    assert m.add(TrackFrame(2, (_obj("o2", mask, hist, born=1),), ())).apart == {"o2"}
