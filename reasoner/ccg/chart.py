@@ -61,7 +61,13 @@ from ..errors import CCGParseError, ResourceLimitError
 from . import semantics as sem
 from . import typecheck as tc
 from .category import substitute, unify
-from .combinators import BINARY_RULES, combinations, expand_rules, intern, raised_against
+from .combinators import (
+    BINARY_RULES,
+    combinations,
+    expand_rules,
+    intern,
+    raised_against,
+)
 from .lexicon import Lexicon
 
 if TYPE_CHECKING:
@@ -220,8 +226,10 @@ class _Categories:
     Each item has the code of its (category, tag) (:data:`_CODES`); what two codes combine
     into and what a category raises to against another are grammar-level tables
     (:data:`_COMBOS`, :data:`_RAISES`), so a pair of cells costs a table look-up per pair of
-    items. Each span keeps its items with their codes (``seq``), its atomic items and its
-    distinct categories, updated as items are added (type raising adds to closed cells)."""
+    items. Each span keeps its items with their codes (``seq``, its backward functors
+    ``bseq``), and under raising rules its atomic items and its distinct categories of two or
+    more arguments (those that trigger raising), updated as items are added (type raising adds
+    to closed cells)."""
 
     def __init__(self, lexicon: Lexicon, tokens, rules, max_items, normal_form=None):
         self.lex = lexicon
@@ -236,7 +244,9 @@ class _Categories:
         self.seq: dict = {}             # span -> [(item, code, forward)] in the cell's order
         self.bseq: dict = {}            # span -> those of seq with a backward functor category
         self.atoms: dict = {}           # span -> [(item, category code)] of atomic category
-        self.dcats: dict = {}           # span -> [(category, category code)], distinct, in order
+        self.dcats: dict = {}           # span -> [(category, category code)], distinct, in order,
+        #                                 of the categories that can trigger raising (two or
+        #                                 more arguments: raised_against is None for the others)
         self.dseen: set = set()         # (span, category code) in dcats
         self.items: list = []
         self.raised_done: set = set()
@@ -306,13 +316,15 @@ class _Categories:
                     self.bseq[span].append(got)
             else:
                 self.seq[span].append((item, code, False))
-            ccode = code if tag == 0 else _code(cat, 0)
-            seen = self.dseen
-            if (span, ccode) not in seen:
-                seen.add((span, ccode))
-                self.dcats[span].append((cat, ccode))
-            if cat.is_atom:
-                self.atoms[span].append((item, ccode))
+            if self.raising:
+                if cat.is_atom:
+                    self.atoms[span].append((item, code if tag == 0 else _code(cat, 0)))
+                elif cat.is_functor and cat.result.is_functor:   # (can trigger raising)
+                    ccode = code if tag == 0 else _code(cat, 0)
+                    seen = self.dseen
+                    if (span, ccode) not in seen:
+                        seen.add((span, ccode))
+                        self.dcats[span].append((cat, ccode))
             return item
         item.backs.append(back)
         return None
@@ -418,11 +430,11 @@ class _Categories:
             lspan = (i, k)
             if fwd:
                 got = atoms[lspan]
-                if got:
+                if got and dcats[rspan]:
                     self._raise(">T", got, dcats[rspan], lspan)
             if bwd:
                 got = atoms[rspan]
-                if got:
+                if got and dcats[lspan]:
                     self._raise("<T", got, dcats[lspan], rspan)
             rback = bseq[rspan]
             for li, lc, lfwd in seq[lspan]:   # (the cells of a pair do not change meanwhile)
