@@ -499,7 +499,7 @@ def _typed_once(lexicon: Lexicon, entries: dict) -> bool:
     those (an entry a generator made for an unknown word is not covered)."""
     hit = _TYPED.get(id(lexicon))
     if hit is None or hit[0] is not lexicon:
-        if len(_TYPED) >= 256:
+        if len(_TYPED) >= 8:        # (a learner makes lexicon after lexicon: keep few)
             _TYPED.clear()
         ok = tc.consistent(lexicon.entries, lexicon.unary, lexicon.types)
         hit = _TYPED[id(lexicon)] = (lexicon, ok, frozenset(map(id, lexicon.entries)))
