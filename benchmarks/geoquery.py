@@ -1,7 +1,7 @@
 """GeoQuery (Geo880) benchmark: train on folds 0–9 (600), test on test.ccg (280).
 
     .venv/bin/python benchmarks/geoquery.py [--data DIR] [--json] [--quick] [--only LEARNER]
-                                            [--profile FILE]
+                                            [--profile FILE] [--workers N]
 
 Prints precision (correct / parsed), recall (correct / all), F1, training and test time for
 the inverse-λ learner and the ZC05 template-GENLEX baseline, the published figures, and the
@@ -13,6 +13,9 @@ together where inverse-λ alone reaches no correct parse (``reasoner.ccg.learner
 ``--only factored`` runs the experimental factored-lexicon learner instead. The data (GPL) is
 read from ``../shared/geoquery`` relative to the repository root unless ``--data`` is given.
 ``--profile FILE`` saves a cProfile (``pstats``) of the main learner's training to FILE.
+``--workers`` (default 2): the main learner's training on two processes, a forked worker running
+later steps speculatively (``reasoner.ccg.speculative``: the same log, lexicon and weights as
+``--workers 1``); its training CPU seconds count both processes.
 
 The main learner's row of issue 26's table is printed last, tab-separated, for ``make bench``
 (``benchmarks/run_all.py`` collects it); its goal (≤ 120 s, the closing figures of the GeoQuery
