@@ -12,8 +12,13 @@ accuracy, power/precision/rest accuracy and seconds per image, then the images w
 and how, for
 
 - ``ours``: MediaPipe's landmarker on the default views (``realhands.detect.DEFAULT_PASSES``: whole
-  image, windows, and its keypoint model alone on turned crops) + the keypoint grasp classifier
-  (``realhands.grasp``, trained on generated hands only);
+  image, windows, its keypoint model alone on turned crops, the body pose's wrists) + the keypoint
+  grasp classifier (``realhands.grasp``, trained on generated hands only) for the grasp type +
+  holding from the person around the hand and the thumb (``realhands.holding``), the holding model
+  fitted on the hands of the *other* repositories' labelled photographs and frames (leave one
+  repository out; ``mirror hands`` uses the fit on all of them, ``--write-holding`` writes it);
+- ``ours-gen``: the same hands with the generated-hands classifier's own holding (before
+  ``realhands.holding``);
 - ``ours-all``: the same on all views (``PASSES``: rotations, finer windows, skin regions too);
 - ``mediapipe``: MediaPipe on the whole image only, same grasp classifier;
 - ``skeleton4``: the project's 4-type skeleton-arch classifier (``hands.skeleton``) on the hands
@@ -23,8 +28,9 @@ and how, for
 - ``always-no``: the trivial answer (no hand, never holding, class rest): a holding accuracy no
   better than its own says the method has not learnt holding.
 
-Nothing is fitted to a real photograph (all models are trained on generated data, the thresholds
-are fixed at 0.5), so no per-source cross-validation is needed: every figure is held-out.
+The one model fitted on real photographs is the holding model; its figures here are leave one
+repository out (each image judged by a fit that has not seen its repository). Everything else is
+trained on generated data with thresholds fixed at 0.5.
 Video sections (fps at native resolution, calibration error) belong in this file as further
 entries of ``SECTIONS``. The data folder is never copied into the project; a missing one skips.
 """

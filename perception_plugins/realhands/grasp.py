@@ -25,6 +25,8 @@ thumb-index distance and finger flexion of cup-wrapping hands (power) and block-
 hands (precision) overlap. The signal is not in these keypoints or these colour cues: telling an
 object in the hand needs an object detector or segmentation, and none ships offline. What the
 classifier does tell apart is a fist or thumbs-up (not holding) from a hand around something large.
+``mirror hands`` therefore takes holding from ``holding`` (the person mask around the hand and the
+thumb's flexion, fitted on real hands) and keeps this belief for the type given holding.
 """
 from __future__ import annotations
 
