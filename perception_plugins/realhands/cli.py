@@ -31,7 +31,7 @@ def register(subparsers) -> None:
     p.add_argument("--all-views", action="store_true",
                    help="also the whole image rotated, zoomed out and downscaled, finer windows and skin "
                         "regions for the palm detector, and everything again on the mirrored image (about 3× "
-                        "slower; on the project's 29 real photographs: 4 more of 56 hands, 3 false)")
+                        "slower; on the project's 28 real photographs: 5 more of 52 hands, 2 false)")
     p.set_defaults(func=_run)
 
 

@@ -32,15 +32,18 @@ give it more chances, each a square crop warped to ``VIEW_SIZE`` pixels:
   wrists. Tried and not kept: the pose model on windows of half the image (9 more calls) placed no
   further wrist on 28 of the real photographs and the 18 clip frames.
 
-The default is ``full`` + ``tiles`` + ``crops`` + ``pose`` (``DEFAULT_PASSES``). On the 29 real
-photographs of ``../shared/realdata`` and ``../shared/realdata_extra`` (56 labelled hands; count
-match, ``benchmarks/bench_real.py``) MediaPipe alone finds 22, ``full`` + ``tiles`` + ``crops``
-34 and the default 42 (``pose`` adds the gloved skiers' and batter's fists and the signers' 20-px
-hands), none a false count; ``--all-views`` (``PASSES``) 46 with 3 false. The misses are 10-25 px
-gloved hands the pose model does not see well (five of the seven skiers' hands, the batter's
-second and the catcher's), a hand behind another (prayer, interlocked fingers, two hands under one plate, a hand behind a Go
-board) and one of two thumbs-up from arms without a body. (Before ``pose``, on the 28 photographs
-then labelled, 45 hands: ``full`` + ``tiles`` found 29, adding ``crops`` 32.)
+The default is ``full`` + ``tiles`` + ``crops`` + ``pose`` (``DEFAULT_PASSES``). On the 28 real
+photographs of ``../shared/realdata`` and ``../shared/realdata_extra`` (52 labelled hands, the
+semi-synthetic ContactPose composite left out; count match, ``benchmarks/bench_real.py``; the extra
+set as rebuilt from ``benchmarks/realdata_extra.tsv``) MediaPipe alone finds 23 and the default 39,
+none a false count; ``--all-views`` (``PASSES``) 44 with 2 false. The misses are 10-25 px gloved
+hands the pose model does not see well (the skiers', the batter's second and the catcher's), a hand
+behind another (prayer, interlocked fingers, a hand behind a Go board, a coach's hand on a player's
+arm), one of two thumbs-up from arms without a body, and hands of 20 px and less (a 215-px photo).
+Lowering ``POSE_VISIBLE`` to MediaPipe's own 0.5 adds two pose hands, one of them placed where a
+hand is hidden behind the Go board: not taken. (On the set as labelled before: MediaPipe alone 22 of
+56, the default 42, ``--all-views`` 46 with 3 false; before ``pose``, 28 photographs then labelled,
+45 hands: ``full`` + ``tiles`` found 29, adding ``crops`` 32.)
 
 A detection in any view is mapped back to image pixels; detections of one hand (mean keypoint
 distance under ``SAME_HAND`` of its size) are merged, keeping the one with the best handedness

@@ -744,6 +744,8 @@ def test_mirror_hands_imports_neither_torch_nor_sklearn_with_a_cached_model(tmp_
             "from perception_plugins.realhands import read_hands\n"
             "import perception_plugins.realhands.cli, perception_plugins.realhands.detect\n"
             "default_grasp_model()\n"
+            "from perception_plugins.realhands.holding import default_holding_model\n"
+            "default_holding_model().p([0.5, 60.0])\n"
             "print(sorted(m for m in ('torch', 'sklearn', 'scipy', 'pytorch_kinematics') if m in sys.modules))\n")
     first = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     assert "torch" in first.stdout                                       # the first run trains
