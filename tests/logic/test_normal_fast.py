@@ -131,3 +131,54 @@ def test_a_caller_near_the_recursion_limit_gets_the_machine():
     def deep(k):
         return repr(normalize(term)) if k == 0 else deep(k - 1)
     assert deep(sys.getrecursionlimit() - depth - 60) == want
+
+
+def _church(n):
+    return r"(\F x." + "F(" * n + "x" + ")" * n + ")"
+
+
+# β-steps that leave an application and no arguments, where the fast path's weak-head loop stops
+# and goes back to its test for a neutral head (issue 26): Church arithmetic (the body of a numeral
+# under a read-back F), a body whose head is a closure, arguments left after the λs, a variable
+# bound to a read-back variable, a redex inside an argument
+EARLY_STOP = [
+    rf"(\M N F.M(N(F)))({_church(6)},{_church(6)})",
+    rf"(\M N F.M(N(F)))({_church(2)},{_church(3)})(g)(a)",
+    rf"(\M N.N(M))({_church(2)}, {_church(3)})",
+    rf"(\M N F x.M(F)(N(F)(x)))({_church(2)}, {_church(3)})",
+    r"(\x.x(a))(\y.y)", r"(\f.f(f(a)))(\y.g(y, y))", r"(\f x.f(x))(\y.y)(b)",
+    r"(\x.\y.x(y))(\z.h(z))(c)", r"(\x.x)(\y.f(y))(c)", r"(\x y.y(x))(a)(\z.z(z))",
+    r"(\F.F(F(\x.x)))(\g.\y.g(g(y)))", r"\y.(\f.f(y, f(y, y)))(\u v.k(u, (\w.w)(v)))",
+    r"(\x.(\y.y(x))(\z.z))(a) & (\p.p(b))(\q.-q)",
+]
+
+
+def _steps_needed(term):
+    """The least step bound under which the stack machine normalises ``term``."""
+    bound = 1
+    while True:
+        try:
+            _normalize(term, bound, SIZE)
+            return bound
+        except NormalizationError:
+            bound += 1
+
+
+@pytest.mark.parametrize("text", EARLY_STOP)
+def test_a_step_that_leaves_an_application(text):
+    """Both normalisers give the same normal form and count the same β-steps: each succeeds under
+    the least bound the machine needs and fails, with the same message, under one step less."""
+    term = parse(text)
+    same(term)
+    same(parse(text, scope="wide"))
+    need = _steps_needed(term)
+    same(term, max_steps=need)
+    fast, machine = both(term, max_steps=need - 1)
+    assert fast == machine and fast[2] is not None and "exceeded" in fast[2]
+
+
+def test_church_product():
+    """6 × 6 by Church numerals (the benchmark's row): F applied 36 times, the binders F and x."""
+    nf = normalize(parse(EARLY_STOP[0]))
+    assert str(nf) == r"\F x." + "F(" * 36 + "x" + ")" * 36
+    assert nf == _normalize(parse(EARLY_STOP[0]), STEPS, SIZE)

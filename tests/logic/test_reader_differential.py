@@ -118,6 +118,11 @@ TRICKY = [
     "\\x'.x'", "\\P.P(\\x.x)", "a & \\x.f(x) & b", "\\x.\\y.", "f(\\x.x)", "\\x. x . y", "f \\x.x",
     "\\x some.x", "\\knife.cut(knife)", "\\x\t\ny.\tf(x,y)", "(\\x.x)(\\y.y)", "\\x.-\\y.x", "-\\x.p(x)",
     "\\exists.x", "\\x(y).z", "\\ .x", "λ.x",
+    # a chain closed in its token shared within the parse; open chains and other heads not
+    "F(F(x)) & F(F(x))", "(F(F(x))) & F(F(x)) & ((F(F(x))))", "f(g(x)) & f(g(x), y) & f(g(x))",
+    "f(g(h(x))) = f(g(h(y)))", "f(g(x))) & f(g(x))", "\\F.F(F(x)) & \\F.F(F(x))", "F(F(all)) & F(F(x))",
+    # characters no token covers (a match of the tokens either side of them), at every place
+    "#f(x)", "f(x)#", "f(x) # g(x)", "\\x #.x", "f(#)", "F(F(x)))#", "x\u2028", "\u00a0x", "p(x) &\v q(x)",
 ]
 
 
@@ -171,3 +176,18 @@ def test_repeated_predications_share_only_small_terms():
     large = parse(rf"(\x.f({args})) & (\x.f({args}))")
     assert large.left.body == large.right.body and large.left.body is not large.right.body
     assert large.left.body._size >= 32
+
+
+def test_closed_chains_are_shared_within_one_parse():
+    """A chain of unary predications closed within its token (``F(F(F(x)))`` and the ')'s after
+    it) is one term wherever its text recurs in the parse, as a predication of names is; a chain
+    whose heads wait for further arguments is made at each place. Equal trees either way (the
+    differential cases above), and nothing is shared from one parse to the next."""
+    church = r"(\F x." + "F(" * 6 + "x" + ")" * 6 + ")"
+    t = parse(rf"(\M N F.M(N(F)))({church},{church})")
+    first, second = t.fn.arg, t.arg
+    assert first == second and first is not second        # the binders are made at each place
+    assert first.body.body is second.body.body             # F(F(F(F(F(F(x)))))) once
+    assert parse(church).body.body is not first.body.body  # a new parse, new terms
+    open_ = parse("f(g(h(x)), y) & f(g(h(x)), y)")
+    assert open_.left == open_.right and open_.left.fn.arg is not open_.right.fn.arg
