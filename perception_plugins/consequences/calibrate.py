@@ -38,7 +38,8 @@ __all__ = ["CALIBRATION_PATH", "ConsequenceCalibration", "calibrated", "conseque
 CALIBRATION_PATH = Path(__file__).with_name("consequence_calibration.json")
 CALIBRATION_FIRST = 8   # the first synth2 dev seed of the calibration examples (0-7 tuned the detector)
 BORDER_CAP = 0.25       # P of a consequence whose segment touched the frame's border (outside the fit's support)
-BORDER_LOAD_FLOOR = 0.25    # the border load under which the cap never bites (a fit that saw none)
+BORDER_LOAD_FLOOR = 1.0     # border load under which the cap never bites: one segment a frame cut by the
+#                            border is a hand's arm entering the view, which every manipulation scene has
 RENDERER_KINDS = ("divide", "assemble", "create", "consume", "transfer", "deform")
 
 
@@ -56,7 +57,8 @@ class ConsequenceCalibration:
     at most ¼. ``border_load_max``: the highest ``OnlineDecider.border_load`` (segments touching
     the frame's border per frame) among the fitted detections; beyond it the tracker follows the
     frame's surround (background, a sleeve, a shirt cut by the border) as no fitted scene had it,
-    so P is at most ½ · max(border_load_max, ¼) / border_load."""
+    so P is at most ½ · max(border_load_max, 1) / border_load (one segment a frame on the border
+    is a hand's arm: the cap bites only beyond it)."""
 
     def __init__(self, intercepts: dict, slope: float, provenance: dict | None = None, duration: float = 0.0,
                  churn_max: float | None = None, border_load_max: float | None = None):
@@ -81,7 +83,7 @@ class ConsequenceCalibration:
         if border_load is not None and self.border_load_max is not None:
             load = np.asarray(border_load, float)
             cap = 0.5 * max(self.border_load_max, BORDER_LOAD_FLOOR) / np.maximum(load, 1e-9)
-            p = np.where(load > self.border_load_max, np.minimum(p, cap), p)
+            p = np.where(load > max(self.border_load_max, BORDER_LOAD_FLOOR), np.minimum(p, cap), p)
         return p
 
     def to_json(self) -> str:

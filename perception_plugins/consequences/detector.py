@@ -587,12 +587,15 @@ def churn(measures) -> float:
 
 
 def border_load(measures) -> float:
-    """Segments touching the frame's border per frame of ``measures`` (at least 100 frames
-    counted, as ``churn``): how much of what the tracker follows is the frame's surround cut by
-    the border (background, a sleeve, a shirt) rather than objects in view. The calibration
-    vouches only for the load it was fitted on (``calibrate.py``)."""
+    """Segments touching the frame's border per frame of ``measures`` (a mean over the frames:
+    the count is a state of each frame, not an event as the churn's): how much of what the
+    tracker follows is the frame's surround cut by the border (background, a sleeve, a shirt)
+    rather than objects in view. A hand's arm entering the view is one such segment; on the
+    generators' dev scenes it was at most 0.8 at any detection, on the real cups clip 2.5-3.5
+    (shirt, garden and wooden deck). The calibration vouches only for the load it was fitted on
+    (``calibrate.py``)."""
     measures = list(measures)
-    return sum(len(fm.border) for fm in measures) / max(len(measures), 100)
+    return sum(len(fm.border) for fm in measures) / max(len(measures), 1)
 
 
 class OnlineDecider:

@@ -133,25 +133,25 @@ def test_a_tracker_following_the_frames_surround_is_outside_the_fitted_support(t
         border_load,
     )
 
-    cal = ConsequenceCalibration({k: 3.0 for k in KINDS}, 1.0, churn_max=6.0, border_load_max=0.5)
-    assert float(cal("TRANSFER", 1.0, 10, border_load=0.5)) == pytest.approx(float(cal("TRANSFER", 1.0, 10)))
-    assert float(cal("TRANSFER", 1.0, 10, border_load=2.0)) == pytest.approx(0.125)     # ½ · 0.5 / 2
-    low = ConsequenceCalibration({k: 3.0 for k in KINDS}, 1.0, border_load_max=0.0)     # a fit that saw none
-    # (under ¼ a frame the cap is above the fitted P: it does not bite)
-    assert float(low("TRANSFER", 1.0, 10, border_load=0.1)) == pytest.approx(float(low("TRANSFER", 1.0, 10)))
-    assert float(low("TRANSFER", 1.0, 10, border_load=1.0)) == pytest.approx(0.125)
+    cal = ConsequenceCalibration({k: 3.0 for k in KINDS}, 1.0, churn_max=6.0, border_load_max=1.5)
+    assert float(cal("TRANSFER", 1.0, 10, border_load=1.5)) == pytest.approx(float(cal("TRANSFER", 1.0, 10)))
+    assert float(cal("TRANSFER", 1.0, 10, border_load=3.0)) == pytest.approx(0.25)      # ½ · 1.5 / 3
+    low = ConsequenceCalibration({k: 3.0 for k in KINDS}, 1.0, border_load_max=0.25)
+    # one segment a frame on the border is a hand's arm: up to it the cap does not bite
+    assert float(low("TRANSFER", 1.0, 10, border_load=1.0)) == pytest.approx(float(low("TRANSFER", 1.0, 10)))
+    assert float(low("TRANSFER", 1.0, 10, border_load=2.5)) == pytest.approx(0.2)       # ½ · 1 / 2.5
     path = tmp_path / "cal.json"
     path.write_text(cal.to_json(), encoding="utf-8")
-    assert ConsequenceCalibration.load(path).border_load_max == 0.5
-    out = list(calibrated([_c("TRANSFER", 0, 5), _c("CREATE", 3, 4)], cal, 0.5, border_load=[0.2, 3.0]))
+    assert ConsequenceCalibration.load(path).border_load_max == 1.5
+    out = list(calibrated([_c("TRANSFER", 0, 5), _c("CREATE", 3, 4)], cal, 0.5, border_load=[0.2, 3.5]))
     assert [c.kind.value for c in out] == ["TRANSFER"]
     kinds = np.array([KINDS[i % 6] for i in range(60)])
     right = np.arange(60) % 3 > 0
     assert fit(kinds, np.ones(60), np.full(60, 5), right, border_load=np.linspace(0, 0.7, 60)).border_load_max == 0.7
-    # the load: border segments per frame over at least 100 frames
+    # the load: border segments per frame, a mean over the frames
     ms = [FrameMeasures(i, (), border=frozenset({"o1", "o2"} if i < 50 else ())) for i in range(200)]
-    assert border_load(ms) == pytest.approx(0.5) and border_load(ms[:10]) == pytest.approx(0.2)
+    assert border_load(ms) == pytest.approx(0.5) and border_load(ms[:10]) == pytest.approx(2.0)
     od = OnlineDecider()
     for fm in ms[:60]:
         od.add(fm)
-    assert od.border_load == pytest.approx(1.0)
+    assert od.border_load == pytest.approx(100 / 60)
