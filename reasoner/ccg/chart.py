@@ -73,7 +73,8 @@ from .lexicon import Lexicon
 if TYPE_CHECKING:
     from .beam import ChartPolicy
 
-__all__ = ["Item", "Back", "Chart", "build_chart", "tokenize", "meaning_key", "clear_caches",
+__all__ = ["Item", "Back", "Chart", "build_chart", "tokenize", "meaning_key", "cell_order",
+           "clear_caches",
            "MAX_ITEMS", "MAX_NODES"]
 
 #: Default bound on the number of chart items (``ResourceLimitError`` beyond it).
@@ -617,13 +618,17 @@ class _Meanings:
         rw = self.lex.rule_weight
         of: dict = {}            # category item index -> its meaning items
         cells = syn.cells
+        unary = bool(self.lex.unary)
         for length in range(1, n + 1):
             for i in range(n - length + 1):
                 j = i + length
                 cell = cells.get((i, j))
                 if not cell:
                     continue
-                for s_item in cell.values():      # (made in this order: children first)
+                order = cell.values()
+                if unary and len(cell) > 1:     # (a unary source made after its target)
+                    order = cell_order(list(order), _tuple_children)
+                for s_item in order:
                     if keep is None or s_item.index in keep:
                         of[s_item.index] = self._item(s_item, of, rw, i, j)
         return Chart(syn.tokens, self.lex, self.rules, self.cells, self.items, self.rejected,
@@ -721,6 +726,38 @@ class _Meanings:
                         continue
                     put(term, info, free, back)
         return out
+
+
+def cell_order(items: list, children=lambda b: b.children) -> list:
+    """Items of one span in dependency order: by index, but each after its children in the
+    span (a unary rule's source can be made after an equal target already there, which then
+    gets a back from it). ``children(back)``: a back's children (a category item's back is
+    a tuple, ``back[1]``)."""
+    span_ids = {it.index for it in items}
+    done: set = set()
+    out: list = []
+    for root in sorted(items, key=lambda it: it.index):
+        if root.index in done:
+            continue
+        stack = [(root, False)]
+        while stack:
+            it, expanded = stack.pop()
+            if it.index in done:
+                continue
+            if expanded:
+                done.add(it.index)
+                out.append(it)
+                continue
+            stack.append((it, True))
+            for b in it.backs:
+                for c in children(b):
+                    if c.index in span_ids and c.index not in done:
+                        stack.append((c, False))
+    return out
+
+
+def _tuple_children(b):
+    return b[1]
 
 
 def meaning_key(item: Item):

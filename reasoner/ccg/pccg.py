@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass
 
 from . import semantics as sem
-from .chart import Chart, Item, meaning_key
+from .chart import Chart, Item, cell_order, meaning_key
 from .derivation import Derivation
 
 __all__ = ["Parse", "Scores", "Expectations", "score_chart", "parses", "expected_features",
@@ -82,31 +82,6 @@ class Parse:
         return d
 
 
-def _cell_order(items: list[Item]) -> list[Item]:
-    """Items of one span in dependency order (unary children before parents)."""
-    span_ids = {it.index for it in items}
-    done: set = set()
-    out: list = []
-    for root in sorted(items, key=lambda it: it.index):
-        if root.index in done:
-            continue
-        stack = [(root, False)]
-        while stack:
-            it, expanded = stack.pop()
-            if it.index in done:
-                continue
-            if expanded:
-                done.add(it.index)
-                out.append(it)
-                continue
-            stack.append((it, True))
-            for b in it.backs:
-                for c in b.children:
-                    if c.index in span_ids and c.index not in done:
-                        stack.append((c, False))
-    return out
-
-
 def topological(chart: Chart) -> list[Item]:
     """All items, children before parents (shorter spans first, unary order within a span;
     an ``ordered`` chart's own item list)."""
@@ -114,7 +89,7 @@ def topological(chart: Chart) -> list[Item]:
         return chart.items
     order: list = []
     for (i, j) in sorted(chart.cells, key=lambda s: (s[1] - s[0], s[0])):
-        order.extend(_cell_order(list(chart.cells[(i, j)].values())))
+        order.extend(cell_order(list(chart.cells[(i, j)].values())))
     return order
 
 

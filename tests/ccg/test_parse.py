@@ -236,3 +236,22 @@ def test_long_chain_does_not_underflow():
     assert p.probability == pytest.approx(1.0) and p.log_probability == pytest.approx(0.0, abs=1e-9)
     assert ex.log_z == pytest.approx(-20 * len(tokens))   # exp() of it is 0.0 in floating point
     assert math.exp(ex.log_z) == 0.0
+
+
+def test_unary_source_made_after_its_target_counts():
+    """A unary rule's source made after an equal target already in the span (``knife := NP``
+    listed before ``knife := N`` with ``N => NP``): the target's derivation through the rule
+    is counted whatever the order of the entries (it was dropped when NP came first)."""
+    head = "type N : e\ntype NP : e\ntype S : t\nunary N => NP @ 0.3\nfell := S\\NP : \\x.fell(x)\n"
+    np_ = "knife := NP : knife @ 0.5\nknife := NP : blade @ -0.2\n"
+    n = "knife := N : knife @ 0.1\n"
+    first, second = Lexicon.from_text(head + np_ + n), Lexicon.from_text(head + n + np_)
+    got = [[(str(p.semantics), round(p.probability, 12), p.derivation_count)
+            for p in parse(lex, "knife fell")] for lex in (first, second)]
+    assert got[0] == got[1]
+    assert {s: c for s, _, c in got[0]} == {"fell(knife)": 2, "fell(blade)": 1}
+    # P(fell(knife)) sums both derivations: exp(0.5) + exp(0.1 + 0.3) against exp(-0.2)
+    import math
+    z = math.exp(0.5) + math.exp(0.4) + math.exp(-0.2)
+    p_knife = {s: p for s, p, _ in got[0]}["fell(knife)"]
+    assert p_knife == pytest.approx((math.exp(0.5) + math.exp(0.4)) / z)
