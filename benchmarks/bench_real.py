@@ -164,17 +164,23 @@ def _ours_detections(data: Path) -> dict:
     return out
 
 
+def _holding_rows(data: Path) -> list:
+    """[(label, [holding cues of each hand with keypoints])] of every labelled photograph and frame."""
+    from perception_plugins.realhands.holding import hand_cues
+    found = _ours_detections(data)
+    return [(label, [hand_cues(h.keypoints, h.world, found[label.file][1]) for h in found[label.file][0]
+                     if h.keypoints is not None])
+            for label, _ in _photo_items(data)[0] + _frame_items(data)[0]]
+
+
 @lru_cache(maxsize=2)
 def _fold_holding(data: Path) -> dict:
     """repository → the holding model (``realhands.holding``) fitted on the hands of every *other*
     repository's labelled photographs and frames (None when those lack a class): what ``ours`` is scored
     with, so that no image is judged by a model fitted on its own repository."""
     from perception_plugins.realhands.evaluate import holding_training_rows, repository
-    from perception_plugins.realhands.holding import HoldingModel, hand_cues
-    found = _ours_detections(data)
-    images = [(label, [hand_cues(h.keypoints, h.world, found[label.file][1]) for h in found[label.file][0]
-                       if h.keypoints is not None])
-              for label, _ in _photo_items(data)[0] + _frame_items(data)[0]]
+    from perception_plugins.realhands.holding import HoldingModel
+    images = _holding_rows(data)
     models = {}
     for repo in sorted({repository(label.source) for label, _ in images}):
         x, y = holding_training_rows([(label, rows) for label, rows in images if repository(label.source) != repo],
@@ -192,13 +198,9 @@ def write_holding_model(data: Path) -> int:
     from perception_plugins.realhands.holding import (
         MODEL_FILE,
         HoldingModel,
-        hand_cues,
         write_model,
     )
-    found = _ours_detections(data)
-    images = [(label, [hand_cues(h.keypoints, h.world, found[label.file][1]) for h in found[label.file][0]
-                       if h.keypoints is not None])
-              for label, _ in _photo_items(data)[0] + _frame_items(data)[0]]
+    images = _holding_rows(data)
     x, y = holding_training_rows(images, [0, 1])
     model = HoldingModel.fit(x, y, note=f"fitted by benchmarks/bench_real.py --write-holding on {len(y)} hands "
                                         f"({int(y.sum())} holding) of {len(images)} labelled real photographs and clip "

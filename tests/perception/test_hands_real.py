@@ -873,3 +873,38 @@ def test_hand_readings_take_holding_from_the_holding_model():
     assert not free.grasp.holding
     (generated, _) = hand_readings(image, hands, holding=False)
     assert generated.grasp == default_grasp_model().estimate(world)      # the generated-hands classifier alone
+
+
+def test_bench_real_judges_each_image_by_a_holding_model_fitted_without_its_repository(monkeypatch, tmp_path):
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[2] / "benchmarks"))
+    import bench_real
+
+    from perception_plugins.realhands.detect import DetectedHand
+    from perception_plugins.realhands.evaluate import PhotoLabel
+    from perception_plugins.realhands.holding import HoldingModel
+    rng = np.random.default_rng(8)
+    labels, found = [], {}
+    for repo in ("a/one", "b/two", "c/three"):
+        for k, holds in enumerate((True, False, False, True, False)):
+            label = PhotoLabel(f"{repo}/{k}.jpg", repo, 1, holds, None)
+            labels.append(label)
+            kp = _hand_keypoints(50.0, 50.0, 12.0)
+            world = np.zeros((21, 3))
+            world[:, :2] = (kp - 50.0) / 500.0
+            world[2:5, 2] = rng.uniform(0.0, 0.02, 3)                      # a thumb bent a little, varying
+            mask = np.zeros((100, 100), np.uint8)
+            mask[:, : (90 if holds else 20) + int(rng.integers(0, 10))] = 1   # more person beside a holding hand
+            found[label.file] = ((DetectedHand(Hand.LEFT, (38, 30, 62, 62), kp, world, 0.9, 1, "full"),), mask, 0.1)
+    monkeypatch.setattr(bench_real, "_photo_items", lambda data: ([(label, None) for label in labels], ""))
+    monkeypatch.setattr(bench_real, "_frame_items", lambda data: ([], ""))
+    monkeypatch.setattr(bench_real, "_ours_detections", lambda data: found)
+    bench_real._fold_holding.cache_clear()
+    models = bench_real._fold_holding(tmp_path)
+    rows = dict(bench_real._holding_rows(tmp_path))
+    for repo, model in models.items():
+        others = [label for label in labels if label.source != repo]
+        x = np.array([rows[label][0] for label in others])
+        ref = HoldingModel.fit(x, np.array([int(label.holding) for label in others]))
+        assert np.allclose(model.coef, ref.coef) and model.intercept == pytest.approx(ref.intercept)
+        assert repo in model.note
+    bench_real._fold_holding.cache_clear()
