@@ -286,6 +286,8 @@ class TextBlocks:
             self._handle.close()
 
     def _read(self):
+        if self._close and self._handle.closed:   # a file read to its end (closed there)
+            return self._carry[:0]
         try:
             chunk = self._handle.read(self._size)
         except OSError as exc:
@@ -306,6 +308,8 @@ class TextBlocks:
             carry = self._carry
             if not chunk:   # the end: the last line, without a line break
                 self._done = True
+                if self._close:
+                    self._handle.close()
                 if not carry:
                     raise StopIteration
                 self._carry = b""

@@ -201,3 +201,12 @@ def test_memory_is_a_block_not_the_file(tmp_path):
         tracemalloc.stop()
     assert n == 64 * 8192
     assert peak < 2 << 20, peak   # a few blocks of 256 KiB, not 11 MiB
+
+
+def test_a_file_read_to_its_end_is_closed(tmp_path):
+    path = tmp_path / "t.txt"
+    path.write_text("a\nb\n")
+    blocks = text_blocks(path, block=2)
+    assert list(blocks) == ["a\n", "b\n"] and blocks.stream.closed
+    with pytest.raises(MirrorError, match="the work's"), blocks:   # nothing more to read: the work's error stands
+        raise MirrorError("the work's own error")
