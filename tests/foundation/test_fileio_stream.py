@@ -48,6 +48,14 @@ def _streamed(path, work_blocks, block):
     return _outcome(run)
 
 
+def _assert_streamed_is_whole(path, data: bytes, of_text, of_blocks, block):
+    """The values or the error of ``of_blocks`` over ``data`` streamed are ``of_text``'s of it read whole."""
+    path.write_bytes(data)
+    source = str(path)
+    assert _streamed(path, lambda blocks: list(of_blocks(blocks, source)), block) == \
+        _whole(path, lambda text: list(of_text(text, source)))
+
+
 # pieces of a file: good and bad lines, bytes that are not UTF-8, NUL bytes, line breaks of all kinds
 PIECES = ["LeftHand Grasp Knife\n", "LeftHand Ungrasp Knife\n", "RightHand Grasp Bowl\r\n", "# note\n", "\n",
           "Lefthand\n", "a b c d\n", "caf\u00e9 Grasp Knife\n", "\u2028", "\r", "x"]
@@ -63,11 +71,7 @@ content = st.lists(piece, max_size=30).map(b"".join)
 @example(b"Lefthand\n" + b"a" * 50 + b"caf\xe9\n", 4)                      # invalid UTF-8 after it
 @example(b"caf\xe9\n\x00", 2)                                               # NUL wins over UTF-8
 def test_triplet_text_streamed_is_read_whole(tmp_path, data, block):
-    path = tmp_path / "t.txt"
-    path.write_bytes(data)
-    whole = _whole(path, lambda text: list(iter_triplets_from_text(text, str(path))))
-    streamed = _streamed(path, lambda blocks: list(iter_triplets_from_blocks(blocks, str(path))), block)
-    assert streamed == whole
+    _assert_streamed_is_whole(tmp_path / "t.txt", data, iter_triplets_from_text, iter_triplets_from_blocks, block)
 
 
 def _sentence(i: int) -> str:
@@ -84,11 +88,8 @@ record_piece = st.one_of(st.sampled_from(RECORDS).map(lambda s: (s + "\n").encod
 @given(st.lists(record_piece, max_size=12).map(b"".join), st.integers(1, 200))
 @example(b'{"a": [1, }\n', 3)   # a JSON syntax error: its caret under the line, as in the whole text
 def test_visual_sentences_streamed_are_read_whole(tmp_path, data, block):
-    path = tmp_path / "vs.jsonl"
-    path.write_bytes(data)
-    whole = _whole(path, lambda text: list(iter_visual_sentences(text, str(path))))
-    streamed = _streamed(path, lambda blocks: list(iter_visual_sentences_from_blocks(blocks, str(path))), block)
-    assert streamed == whole
+    _assert_streamed_is_whole(tmp_path / "vs.jsonl", data, iter_visual_sentences, iter_visual_sentences_from_blocks,
+                              block)
 
 
 @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -96,11 +97,8 @@ def test_visual_sentences_streamed_are_read_whole(tmp_path, data, block):
                                  '"LeftHand","Ungrasp",Knife\n', 'a,"b\nc",d\n', "a,b\n", ",,\n", "# x,y\n"]),
                 min_size=1, max_size=10).map("".join), st.integers(1, 30))
 def test_csv_streamed_is_read_whole(tmp_path, text, block):
-    path = tmp_path / "t.csv"
-    path.write_text(text, encoding="utf-8", newline="")
-    whole = _whole(path, lambda t: list(iter_triplets_from_text(t, str(path), "csv")))
-    streamed = _streamed(path, lambda blocks: list(iter_triplets_from_blocks(blocks, str(path), "csv")), block)
-    assert streamed == whole
+    _assert_streamed_is_whole(tmp_path / "t.csv", text.encode(), lambda t, source: iter_triplets_from_text(t, source, "csv"),
+                              lambda blocks, source: iter_triplets_from_blocks(blocks, source, "csv"), block)
 
 
 def test_an_error_of_the_work_gives_way_to_an_error_of_the_input(tmp_path):
