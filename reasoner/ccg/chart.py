@@ -488,9 +488,10 @@ def build_chart(lexicon: Lexicon, tokens_or_text, *, rules=None, max_items: int 
     return _Meanings(syn, lexicon, active, max_items, max_nodes, typecheck).run(prune)
 
 
-#: Per lexicon (by identity, holding it): whether one typing fits all its entries
-#: (:func:`.typecheck.consistent`) and the ids of its entries. A fact of the lexicon alone
-#: (the same for every sentence), computed on its first parse.
+#: Per lexicon's entries, unary rules and atom types (by identity, holding them: a lexicon
+#: made by ``with_generalize`` or ``with_rules`` shares them): whether one typing fits all
+#: its entries (:func:`.typecheck.consistent`) and the ids of its entries. A fact of the
+#: lexicon alone (the same for every sentence), computed on its first parse.
 _TYPED: dict = {}
 
 
@@ -498,12 +499,14 @@ def _typed_once(lexicon: Lexicon, entries: dict) -> bool:
     """Whether the combinations of a chart over ``entries`` (span -> lexical entries) need no
     type check: the lexicon has one typing for all its entries and the chart uses only
     those (an entry a generator made for an unknown word is not covered)."""
-    hit = _TYPED.get(id(lexicon))
-    if hit is None or hit[0] is not lexicon:
+    parts = (lexicon.entries, lexicon.unary, lexicon.atom_types)
+    key = tuple(map(id, parts))
+    hit = _TYPED.get(key)
+    if hit is None or any(a is not b for a, b in zip(hit[0], parts)):
         if len(_TYPED) >= 8:        # (a learner makes lexicon after lexicon: keep few)
             _TYPED.clear()
         ok = tc.consistent(lexicon.entries, lexicon.unary, lexicon.types)
-        hit = _TYPED[id(lexicon)] = (lexicon, ok, frozenset(map(id, lexicon.entries)))
+        hit = _TYPED[key] = (parts, ok, frozenset(map(id, lexicon.entries)))
     if not hit[1]:
         return False
     ids = hit[2]
