@@ -11,32 +11,43 @@ First the rows of issue 26, parsing *and* normalising from text on both sides (o
 ``--profile DIR`` saves a cProfile of our side of each row there (``logic_<row>.prof``, and
 ``logic_<row>.txt``: the functions by own time); ``benchmarks/profiles/`` keeps the Church row's.
 
-Where the Church row's time goes (issue 26: ≥ 10x not reached; 8-9x measured). The timings on the
-shared 2-core machine swing by 2x with the load, so the work is counted in machine instructions
-(``valgrind --tool=cachegrind``, one process, 1,000 calls less 0 calls, PYTHONHASHSEED=0; CPython
-3.11.7). One ``normalize(parse(text))`` of the 71-character text costs 611k instructions
-(952k before this round of work); NLTK's ``fromstring`` + ``simplify()`` 5.73M: 9.4x. 10x needs
-573k. The 611k:
+Where the Church row's time goes (issue 26: >= 10x by instructions, 9.4-9.6x by CPU time on this
+loaded machine). The timings on the shared 2-core machine swing by 2x with the load, so the work is
+counted in machine instructions beside them (``valgrind --tool=cachegrind``, one process, 1,000
+calls less 0 calls, PYTHONHASHSEED=0; CPython 3.11.7). One ``normalize(parse(text))`` of the
+71-character text costs 523k instructions (952k two rounds ago, 608k before this one); NLTK's
+``fromstring`` + ``simplify()`` 5.69M: 10.9x. By CPU time the ratio is lower (9.4x at load 13):
+ours retires fewer instructions per cycle than NLTK's (parse alone 31 us + normalise alone 38 us,
+but 84 us the two in turn, for 2% more instructions), so 10x by time needs about 475k. The 523k:
 
-- parse, 241k: the tokenising regex 36k (11 tokens: ``(``, ``\\M N F.``, ``M(N(F)))``, …, each a
-  C-level match, ~3k a token); the 20 nodes of the term 52k (2.6k a node: the object, its four
-  fields, the hash of its children's hashes, its class; the same for every node of the library);
-  the reader's loop over the tokens, its operator stack and the binders ~152k.
-- normalise, 354k: the 38 nodes of the normal form ``\\F x.F(…(F(x))…)`` (36 applications) 99k;
-  the free names of the input 39k (one walk of its 45 nodes, needed so that no read-back binder
-  captures a free variable: the renaming rule of ``normal.py``); the machine itself ~216k
-  (20 β-steps, 8 weak-head reductions, 14 closures, 8 copies of an environment, the pending
-  applications of the neutral chains ``F(F(…))``).
-- the calls and freeing the input and the normal form, ~16k.
+- parse, 200k: the tokenising regex 35k (11 tokens, ``(``, ``\\M N F.``, ``M(N(F)))``, …; the
+  coverage check is the split's own output, the text between matches empty); the 17 nodes of the
+  term 49k (2.9k a node, made and freed: the object, its four fields, the hash of its children's
+  hashes, its class; the same for every node of the library); the reader's loop over the tokens,
+  its operator stack and the binders ~116k. The numeral's body ``F(F(F(F(F(F(x))))))`` is made
+  once: a chain closed within its token is shared within the parse, as flat predications are.
+- normalise, 309k: the 38 nodes of the normal form ``\\F x.F(…(F(x))…)`` (36 applications) 110k;
+  the free names of the input 31k (one walk, needed so that no read-back binder captures a free
+  variable: the renaming rule of ``normal.py``); the machine itself ~168k (15 β-steps, 8
+  weak-head reductions, 8 closures, 10 copies of an environment, the pending applications of the
+  neutral chains ``F(F(…))``).
+- the calls and freeing the input and the normal form, ~14k.
 
-What was not the algorithm is gone: node construction through the slots' descriptors (5k a node,
-now a mutable twin given its class, 2.6k), a token per character of ``F(F(F(x)))`` and of
-``\\F x.`` (now one token each), closures as objects (now lists), a second walk of each unary chain
-(one loop, the head resolved once), a fresh leaf for every read-back binder, the clock's own cost
-in each sample (a sample is a batch of calls now). What is left is Python bytecode doing the
-algorithm's steps; the next 7% would need the term nodes or the machine in C. Nothing is cached
-from one call to the next except what the library always keeps: the compiled regex and the
-reader's table of leaves (one immutable ``Var``/``Const`` per name).
+This round: the fast normaliser's weak-head loop is inlined and stops where a β-step leaves an
+application and no arguments, so a numeral's body under a read-back ``F`` is normalised in place as
+a neutral chain (before, the unwinding made a closure for ``F(…(x))`` and forced it at once: -38k);
+the reader's coverage check by ``re.split`` (was ten ``str.count`` calls, -13k) and no closures made
+per parse (-6k); closed chains shared within a parse (-22k); a chain's repeated head walked without
+look-ups (-4k), a predication read before found first (-3k). Measured and not kept: ``env.copy()``
+for ``dict(env)``, ``list(map(...))`` for the λ head's leaves (+9k), the free names asked name by
+name (two walks cost what one does), hashes by integer arithmetic (no cheaper than a tuple's hash in
+CPython). What is left is Python bytecode doing the algorithm's steps and the nodes themselves (160k
+of the 523k); the two levers left are outside this file's reach: a node's hash computed when first
+asked rather than at construction (-~50k here, but every consumer that hashes its terms, the CCG
+chart's interning of meanings, would pay a walk per node instead, 2-4x the eager cost), or the
+nodes/the machine in C. Nothing is cached from one call to the next except what the library always
+keeps: the compiled regex and the reader's table of leaves (one immutable ``Var``/``Const`` per
+name).
 
 Families (size n):
 - deep:  n nested redexes ``(\\x.ff(x))((\\x.ff(x))(…(a)))``, normal form ``ff(ff(…(a)))``;
