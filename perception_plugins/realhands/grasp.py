@@ -47,11 +47,12 @@ from reasoner.errors import MirrorError
 from reasoner.fileio import atomic_write, read_bytes
 from reasoner.observations import Belief, GraspClass, RobotGrasp, grasp_class
 
+from ..cachedir import user_cache_dir
 from ..hands.kinematics import DIGITS, LANDMARK_NAMES
 from ..hands.skeleton import arch_features, check_keypoints
 
 __all__ = ["GraspEstimate", "KeypointGraspModel", "cache_dir", "closure_features", "default_grasp_model",
-           "grasp_features", "grasp_model", "training_key"]
+           "grasp_code", "grasp_features", "grasp_model", "training_key"]
 
 _L = {n: i for i, n in enumerate(LANDMARK_NAMES)}
 _TIPS = ("index_tip", "middle_tip", "ring_tip", "pinky_tip")
@@ -96,6 +97,15 @@ def _gesture_poses(n: int, seed: int, noise) -> np.ndarray:
     angles = np.clip(mean + rng.normal(scale=np.radians(noise.joint_noise_deg), size=mean.shape),
                      np.radians(-30), np.radians(120))
     return place(landmarks(torch.from_numpy(angles)).numpy(), rng, noise, 3)
+
+
+def grasp_code(belief, holding: bool) -> str:
+    """The grasp type said for a hand: the most likely of the five holding types when it holds (ties:
+    the first in ``CODES``), else Rest. (The most likely of all six can be Rest for a hand judged to
+    hold when the holding mass is spread over several types: Rest 0.43 against PrS 0.30.)"""
+    if not holding:
+        return "Rest"
+    return max((c for c in CODES if c != "Rest"), key=lambda c: (belief[c], -CODES.index(c)))
 
 
 @dataclass(frozen=True)
@@ -158,10 +168,10 @@ class KeypointGraspModel:
         p = self.predict_proba(keypoints)[0]
         if not np.isfinite(p).all():
             return None
-        i = int(np.argmax(p))
         rest = float(p[CODES.index("Rest")])
-        return GraspEstimate(CODES[i], float(p[i]), rest < 0.5, 1.0 - rest,
-                             Belief({c: float(v) for c, v in zip(CODES, p)}))
+        belief = {c: float(v) for c, v in zip(CODES, p)}
+        code = grasp_code(belief, rest < 0.5)
+        return GraspEstimate(code, belief[code], rest < 0.5, 1.0 - rest, Belief(belief))
 
     def to_bytes(self, key: str) -> bytes:
         buf = io.BytesIO()
@@ -181,8 +191,11 @@ class KeypointGraspModel:
         if str(arrays["key"]) != key:
             raise ValueError("trained from other inputs (key differs)")
         classes = tuple(str(c) for c in arrays["classes"].reshape(-1))
-        mean, scale, theta, var, prior = (np.asarray(arrays[n], dtype=float)
-                                          for n in ("mean", "scale", "theta", "var", "log_prior"))
+        numbers = ("mean", "scale", "theta", "var", "log_prior")
+        odd = [n for n in numbers if arrays[n].dtype.kind not in "fiu"]      # complex, text, records, ...
+        if odd:
+            raise ValueError(f"arrays not of real numbers ({', '.join(odd)})")
+        mean, scale, theta, var, prior = (np.asarray(arrays[n], dtype=float) for n in numbers)
         n, f = len(classes), N_FEATURES
         if (sorted(classes) != sorted(CODES) or mean.shape != (f,) or scale.shape != (f,) or theta.shape != (n, f)
                 or var.shape != (n, f) or prior.shape != (n,)):
@@ -202,9 +215,8 @@ N_FEATURES = 12
 
 
 def cache_dir() -> Path:
-    """``$MIRROR_CACHE/realhands`` or ``~/.cache/mirror/realhands`` (the rule of ``language.stats``)."""
-    base = os.environ.get("MIRROR_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "mirror")
-    return Path(base) / "realhands"
+    """``$MIRROR_CACHE/realhands`` or ``~/.cache/mirror/realhands`` (``perception_plugins.cachedir``)."""
+    return user_cache_dir("realhands")
 
 
 def training_key(seed: int, n_per_class: int) -> str:

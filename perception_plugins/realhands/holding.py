@@ -11,7 +11,7 @@ photographs; what it still says is the grasp type, so ``combine`` keeps its beli
 holding types and puts this model's probability on holding. Out of sample (leave one repository out:
 fitted on the other repositories' hands, ``bench_real.py --section holding``) the two cues give 19/28
 photographs (always-no 18/28) and 10/12 clip frames (5/12): better, not good. The coefficients in
-``holding.json`` are the fit on all labelled hands (``fit_default``; the figures above are what a fit
+``holding.json`` are the fit on all labelled hands (``bench_real.py --write-holding``; the figures above are what a fit
 that has not seen a repository does on it).
 """
 from __future__ import annotations
@@ -128,11 +128,11 @@ def person_mask(image: np.ndarray) -> np.ndarray:
 def combine(estimate, p_holding: float):
     """A ``grasp.GraspEstimate`` whose holding is ``p_holding`` (this model's) and whose belief over the
     five holding types is the keypoint classifier's, renormalised (uniform when it gave them nothing):
-    Rest gets 1 - p_holding."""
-    from .grasp import CODES, GraspEstimate
+    Rest gets 1 - p_holding; the type said is ``grasp.grasp_code``'s (one of the five when holding)."""
+    from .grasp import CODES, GraspEstimate, grasp_code
     held = [c for c in CODES if c != "Rest"]
     mass = np.array([estimate.belief[c] for c in held], dtype=float)
     share = mass / mass.sum() if mass.sum() > 0 and np.isfinite(mass).all() else np.full(len(held), 1.0 / len(held))
     belief = {"Rest": 1.0 - p_holding, **{c: float(p_holding * s) for c, s in zip(held, share)}}
-    code = max(CODES, key=lambda c: (belief[c], -CODES.index(c)))
+    code = grasp_code(belief, p_holding >= 0.5)
     return GraspEstimate(code, float(belief[code]), p_holding >= 0.5, float(p_holding), Belief(belief))

@@ -908,3 +908,79 @@ def test_bench_real_judges_each_image_by_a_holding_model_fitted_without_its_repo
         assert np.allclose(model.coef, ref.coef) and model.intercept == pytest.approx(ref.intercept)
         assert repo in model.note
     bench_real._fold_holding.cache_clear()
+
+
+# ------------------------------------------------------------------ review fixes (grasp type, cache)
+
+def test_a_hand_judged_to_hold_is_given_one_of_the_five_holding_types():
+    """Holding 0.57 spread over the holding types left Rest (0.43) the most likely of all six: the
+    hand was printed 'holding, grasp Rest' (mmpose_onehand10k_9.jpg) and its image scored as class rest."""
+    from perception_plugins.realhands.grasp import (
+        GraspEstimate,
+        KeypointGraspModel,
+        grasp_code,
+    )
+    from perception_plugins.realhands.holding import combine
+    from reasoner.observations import Belief
+    spread = Belief({"PoS": 0.2, "PoL": 0.2, "PoP": 0.2, "PrS": 0.3, "PrL": 0.1, "Rest": 0.0})
+    held = combine(GraspEstimate("PrS", 0.3, True, 1.0, spread), 0.57)
+    assert held.holding and held.grasp == "PrS" and held.p == pytest.approx(0.57 * 0.3)
+    assert held.grasp_class.value == "precision"
+    assert combine(GraspEstimate("PrS", 0.3, True, 1.0, spread), 0.43).grasp == "Rest"
+    # the generated-hands classifier's own estimate: holding (Rest 0.4 < 0.5), so not Rest either
+    assert grasp_code({"PoS": 0.3, "PoL": 0.0, "PoP": 0.0, "PrS": 0.3, "PrL": 0.0, "Rest": 0.4}, True) == "PoS"
+    assert grasp_code({"PoS": 0.3, "PoL": 0.0, "PoP": 0.0, "PrS": 0.3, "PrL": 0.0, "Rest": 0.4}, False) == "Rest"
+    # every estimate of the generated-hands model: the type agrees with holding
+    model = KeypointGraspModel.fit(*_random_grasp_rows(np.random.default_rng(5)))
+    kp = np.random.default_rng(6).normal(size=(200, 21, 3))
+    for k in kp:
+        g = model.estimate(k)
+        if g is not None:
+            assert (g.grasp != "Rest") == g.holding and g.p == pytest.approx(g.belief[g.grasp])
+
+
+def _random_grasp_rows(rng):
+    from perception_plugins.realhands import grasp as gm
+    x = rng.normal(size=(300, gm.N_FEATURES))
+    y = np.array(gm.CODES)[rng.integers(0, len(gm.CODES), 300)]
+    return x, y
+
+
+@pytest.mark.parametrize("bad", ["structured", "complex", "text", "boolean"])
+def test_a_cache_file_of_odd_arrays_is_retrained_over_not_a_crash(tmp_path, monkeypatch, bad):
+    """A structured array under a right key raised TypeError out of ``grasp_model`` (a traceback from
+    ``mirror hands``); complex values were cast to real with only numpy's warning."""
+    import io
+
+    from perception_plugins.realhands import grasp as gm
+    model = gm.KeypointGraspModel.fit(*_random_grasp_rows(np.random.default_rng(1)))
+    key = gm.training_key(0, 60)
+    odd = {"structured": np.zeros(gm.N_FEATURES, dtype=[("a", "f8"), ("b", "i4")]),
+           "complex": model.mean + 1j, "text": np.array(["1.0"] * gm.N_FEATURES),
+           "boolean": np.ones(gm.N_FEATURES, bool)}[bad]
+    buf = io.BytesIO()
+    np.savez(buf, key=np.array(key), classes=np.array(model.classes), mean=odd, scale=model.scale,
+             theta=model.theta, var=model.var, log_prior=model.log_prior)
+    with pytest.raises(ValueError, match=r"not of real numbers \(mean\)"):
+        gm.KeypointGraspModel.from_bytes(buf.getvalue(), key)
+    path = tmp_path / f"grasp-keypoints-{key[:24]}.npz"
+    path.write_bytes(buf.getvalue())
+    calls = []
+    monkeypatch.setattr(gm, "_train", lambda *a: calls.append(a) or model)
+    with pytest.warns(RuntimeWarning, match="not of real numbers") as record:
+        assert gm.grasp_model(0, 60, cache=tmp_path) is model
+    assert calls == [(0, 60)] and [str(w.message) for w in record if "Casting" in str(w.message)] == []
+    assert np.array_equal(gm.KeypointGraspModel.from_bytes(path.read_bytes(), key).mean, model.mean)   # rewritten
+
+
+def test_the_user_cache_folder_has_one_rule(monkeypatch, tmp_path):
+    from perception_plugins.cachedir import user_cache_dir
+    from perception_plugins.realhands import grasp as gm
+    monkeypatch.setenv("MIRROR_CACHE", str(tmp_path))
+    assert gm.cache_dir() == user_cache_dir("realhands") == tmp_path / "realhands"
+    monkeypatch.setenv("MIRROR_CACHE", "")                                # empty: the default
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    assert user_cache_dir("realhands") == tmp_path / "home" / ".cache" / "mirror" / "realhands"
+    for bad in ("", "..", "a/b"):
+        with pytest.raises(ValueError, match="one folder name"):
+            user_cache_dir(bad)
