@@ -147,7 +147,7 @@ def _frame_items(data: Path):
 
 @lru_cache(maxsize=2)
 def _ours_detections(data: Path) -> dict:
-    """file → (hands, person mask as 0/1 uint8, detection seconds) of ``ours`` (``DEFAULT_PASSES``) on every
+    """label → (hands, person mask as 0/1 uint8, detection seconds) of ``ours`` (``DEFAULT_PASSES``) on every
     labelled photograph and clip frame, detected once for every section (and the holding folds)."""
     import numpy as np
 
@@ -160,7 +160,7 @@ def _ours_detections(data: Path) -> dict:
         t = time.perf_counter()
         hands = detector.detect(image)
         seconds = time.perf_counter() - t
-        out[label.file] = (hands, (person_mask(image) >= 0.5).astype(np.uint8), seconds)
+        out[label] = (hands, (person_mask(image) >= 0.5).astype(np.uint8), seconds)
     return out
 
 
@@ -168,7 +168,7 @@ def _holding_rows(data: Path) -> list:
     """[(label, [holding cues of each hand with keypoints])] of every labelled photograph and frame."""
     from perception_plugins.realhands.holding import hand_cues
     found = _ours_detections(data)
-    return [(label, [hand_cues(h.keypoints, h.world, found[label.file][1]) for h in found[label.file][0]
+    return [(label, [hand_cues(h.keypoints, h.world, found[label][1]) for h in found[label][0]
                      if h.keypoints is not None])
             for label, _ in _photo_items(data)[0] + _frame_items(data)[0]]
 
@@ -250,7 +250,7 @@ def holding(data: Path, quick: bool) -> int:
     images, ours = [], {}
     for label, load in photo_items + frame_items:
         image = load()
-        hands, mask, _ = found[label.file]
+        hands, mask, _ = found[label]
         images.append((label, [hand_features(image, h.keypoints, h.world, mask) for h in hands
                                if h.keypoints is not None]))
         if label.holding is not None:
@@ -331,7 +331,7 @@ def _still_images(section: str, what: str, items, quick: bool, data: Path) -> in
     results = defaultdict(list)
     for label, load in items:
         image = load()
-        hands, mask, seconds = found[label.file]
+        hands, mask, seconds = found[label]
         fold = folds.get(repository(label.source)) or False
         t = time.perf_counter()
         readings = hand_readings(image, hands, holding=fold, mask=mask)

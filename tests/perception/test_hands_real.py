@@ -894,7 +894,7 @@ def test_bench_real_judges_each_image_by_a_holding_model_fitted_without_its_repo
             world[2:5, 2] = rng.uniform(0.0, 0.02, 3)                      # a thumb bent a little, varying
             mask = np.zeros((100, 100), np.uint8)
             mask[:, : (90 if holds else 20) + int(rng.integers(0, 10))] = 1   # more person beside a holding hand
-            found[label.file] = ((DetectedHand(Hand.LEFT, (38, 30, 62, 62), kp, world, 0.9, 1, "full"),), mask, 0.1)
+            found[label] = ((DetectedHand(Hand.LEFT, (38, 30, 62, 62), kp, world, 0.9, 1, "full"),), mask, 0.1)
     monkeypatch.setattr(bench_real, "_photo_items", lambda data: ([(label, None) for label in labels], ""))
     monkeypatch.setattr(bench_real, "_frame_items", lambda data: ([], ""))
     monkeypatch.setattr(bench_real, "_ours_detections", lambda data: found)
@@ -984,3 +984,36 @@ def test_the_user_cache_folder_has_one_rule(monkeypatch, tmp_path):
     for bad in ("", "..", "a/b"):
         with pytest.raises(ValueError, match="one folder name"):
             user_cache_dir(bad)
+
+
+def test_bench_real_keeps_apart_two_photographs_of_one_file_name(monkeypatch):
+    """The detections were keyed by the label's file (``images/…``), which a photograph of
+    ``realdata`` and one of ``realdata_extra`` can share: the second image was scored with the first's hands."""
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[2] / "benchmarks"))
+    import bench_real
+
+    import perception_plugins.realhands as rh
+    import perception_plugins.realhands.holding as holding_mod
+    from perception_plugins.realhands.evaluate import PhotoLabel
+    main_label = PhotoLabel("images/a.jpg", "x/one", 1, False, "rest")
+    extra_label = PhotoLabel("images/a.jpg", "x/two [extra]", 2, True, None)
+    images = {main_label: np.zeros((20, 20, 3), np.uint8), extra_label: np.full((20, 20, 3), 200, np.uint8)}
+
+    class Detector:
+        def __init__(self, passes):
+            pass
+
+        def detect(self, image):
+            return (int(image[0, 0, 0]),)                                 # tells the two images apart
+
+    monkeypatch.setattr(rh, "HandDetector", Detector, raising=False)
+    monkeypatch.setattr(holding_mod, "person_mask", lambda image: np.zeros(image.shape[:2], np.float32))
+    monkeypatch.setattr(bench_real, "_photo_items",
+                        lambda data: ([(lab, lambda lab=lab: images[lab]) for lab in images], ""))
+    monkeypatch.setattr(bench_real, "_frame_items", lambda data: ([], ""))
+    bench_real._ours_detections.cache_clear()
+    try:
+        found = bench_real._ours_detections(Path("/nonexistent"))
+    finally:
+        bench_real._ours_detections.cache_clear()
+    assert found[main_label][0] == (0,) and found[extra_label][0] == (200,)
