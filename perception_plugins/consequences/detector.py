@@ -421,6 +421,8 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
             apart.setdefault(v, fm.index)
     if not any(fm.apart is not None for fm in measures):
         apart = None    # measures that do not record it: the test is off
+    else:               # (what was never let go of was not created either: see CREATE below)
+        created = {v for v in created if v in apart}
     first_seen: dict[str, int] = {}
     for fm in measures:
         for v in fm.location:

@@ -252,3 +252,18 @@ def test_a_piece_or_merge_is_not_seen_apart_in_the_frame_it_is_born_in():
     fm = m.add(TrackFrame(1, (_obj("o1", mask, hist, born=0), _obj("o2", mask, hist, born=1)), ()))
     assert fm.apart == {"o1"}
     assert m.add(TrackFrame(2, (_obj("o2", mask, hist, born=1),), ())).apart == {"o2"}
+
+
+def test_what_was_never_let_go_of_was_not_created_nor_carried():
+    """A segment that appeared with the hand and moved with it (the cups clip's ball, still
+    held as the cup was lifted) is neither created nor carried: the created objects' exemption
+    from the apart test holds for CREATEs that count only."""
+    def scene(apart):
+        ms = [FrameMeasures(i, (), apart=frozenset()) for i in range(10)]
+        ms += [FrameMeasures(i, (), speed={"o2": 1.0}, location={"o2": (10.0 + 5 * i, 10.0)}, size={"o2": 5.0},
+                             apart=frozenset(apart)) for i in range(10, 30)]
+        ms[10] = FrameMeasures(10, (("CREATE", ("o2",), 9, 1.0),), location={"o2": (60.0, 10.0)}, size={"o2": 5.0},
+                               descriptors={"o2": (_hist(4), (60.0, 10.0), 5.0, SQUARE)}, apart=frozenset(apart))
+        return ms
+    assert _kinds(decide(scene({"o2"}))) == [("CREATE", ("o2",)), ("TRANSFER", ("o2",))]
+    assert _kinds(decide(scene(()))) == []
