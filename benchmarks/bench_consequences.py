@@ -9,8 +9,9 @@
    OpenCV's CamShift on a hue back-projection (a plain colour tracker; the peer's time per frame).
 4. A real video: Debian's opencv-doc ``vtest.avi`` (people walking), tracker and TRANSFER.
 5. Generators (issue 23, items 6-7): per-kind precision/recall on held-out seeds never used for
-   tuning — the second generator ``synth2`` (test seeds 5000..; MJPG and H.264) and the project's
-   renderer (seeds 3000..) — raw and as the plugin reports them (calibrated, abstaining below
+   tuning — the second generator ``synth2`` (test seeds 5000.., or ``--test-first 7000``: a second
+   held-out set; MJPG and H.264) and the project's renderer (seeds 3000..) — raw and as the plugin
+   reports them (calibrated, abstaining below
    0.5); the reliability diagram (bins: count, mean confidence, accuracy) and ECE of the raw and
    the calibrated scores on those seeds, what abstaining drops (wrong and right); the real clips
    of ``--real`` per clip against the kinds their MANIFEST action implies, with frames per CPU
