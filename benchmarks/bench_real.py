@@ -229,9 +229,8 @@ def holding(data: Path, quick: bool) -> int:
     the hand in MediaPipe's selfie segmentation) of every hand ``ours`` finds in the photographs and the
     clips' frames, a logistic regression fitted on the hands of all but one repository and scored on
     that one's images (leave-one-source-out; photographs and frames counted apart, each fold fitted on
-    both kinds of the other repositories), and fitted on all but the ``[extra]`` photographs and scored
-    on them; beside it, on the same images, the generated-hands classifier ``ours`` uses and the
-    always-no answer."""
+    both kinds of the other repositories); beside it, on the same images, the generated-hands classifier
+    ``ours`` uses and the always-no answer."""
     from perception_plugins.realhands import hand_readings
     from perception_plugins.realhands.evaluate import leave_one_source_out, repository
     from perception_plugins.realhands.evidence import (
@@ -268,8 +267,8 @@ def holding(data: Path, quick: bool) -> int:
           + " ".join(f"{name:>13s}" for name in sets))
     runs = [("leave one repository out: " + kind, None, lambda label, kind=kind: _kind(label) == kind)
             for kind in ("photographs", "clip frames")]
-    runs.append(("[extra] held out", lambda label: "[extra]" if "[extra]" in label.source else "the rest",
-                 lambda label: "[extra]" in label.source))
+    # (no "[extra] held out" run: the extra photographs come from repositories the rest has too,
+    # open-mmlab/mmpose and google-ai-edge/mediapipe-samples, so a fit on the rest has seen their sources)
     for title, fold, scored in runs:
         tables = {name: leave_one_source_out(images, cols, fold=fold, scored=scored) for name, cols in sets.items()}
         print(f"-- {title}")

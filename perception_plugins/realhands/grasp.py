@@ -19,8 +19,8 @@ real hands themselves does no better once the test source is held out (section `
 logistic regression on the cues of ``evidence`` fitted on the other repositories' hands): finger
 geometry from the 3-D keypoints 26/40, object evidence next to the hand (the gap between fingers and
 palm unlike the hand's colour, its edges, its colour against the background ring) 19/40, both 21/40,
-thumb flexion alone 27/40; with the 12 ``[extra]`` photographs held out, 8-10 of 12 against 8 for
-always-no. Power vs precision is no more separable: on the 12 labelled power/precision images the
+thumb flexion alone 27/40. (The 8-10 of 12 against 8 for always-no once given for the 12 ``[extra]``
+photographs held out was not leave one repository out: their repositories are in the rest.) Power vs precision is no more separable: on the 12 labelled power/precision images the
 thumb-index distance and finger flexion of cup-wrapping hands (power) and block- or stone-pinching
 hands (precision) overlap. The signal is not in these keypoints or these colour cues: telling an
 object in the hand needs an object detector or segmentation, and none ships offline. What the

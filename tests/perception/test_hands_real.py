@@ -1017,3 +1017,38 @@ def test_bench_real_keeps_apart_two_photographs_of_one_file_name(monkeypatch):
     finally:
         bench_real._ours_detections.cache_clear()
     assert found[main_label][0] == (0,) and found[extra_label][0] == (200,)
+
+
+def test_bench_real_holding_scores_only_held_out_repositories(monkeypatch, capsys):
+    """The holding section had an "[extra] held out" run fitted on the rest, whose repositories are the
+    extra photographs' own (open-mmlab/mmpose, google-ai-edge/mediapipe-samples): not leave one
+    repository out. Every fold it prints is now one repository, scored by a fit without it."""
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[2] / "benchmarks"))
+    import bench_real
+
+    import perception_plugins.realhands as rh
+    from perception_plugins.realhands import evidence, landmarker
+    from perception_plugins.realhands.evaluate import PhotoLabel
+    rng = np.random.default_rng(3)
+    labels = [PhotoLabel(f"images/{repo[0]}{k}.jpg", repo + extra, 1, holds, None)
+              for repo in ("a/one", "b/two") for extra in ("", " [extra]")
+              for k, holds in enumerate((True, False, False))]
+    hand = type("H", (), {"keypoints": np.zeros((21, 2)), "world": None})()
+    found = {label: ((hand,), None, 0.0) for label in labels}
+    cues = {label: rng.normal(size=len(evidence.FEATURE_NAMES)) + 2.0 * label.holding for label in labels}
+    current = {}
+
+    def load(label):
+        current["label"] = label
+        return np.zeros((4, 4, 3), np.uint8)
+
+    monkeypatch.setattr(landmarker, "mediapipe_available", lambda: True)
+    monkeypatch.setattr(evidence, "hand_features", lambda image, kp, world, mask: cues[current["label"]])
+    monkeypatch.setattr(rh, "hand_readings", lambda image, hands, **kw: ())
+    monkeypatch.setattr(bench_real, "_photo_items", lambda data: ([(lab, lambda lab=lab: load(lab)) for lab in labels], ""))
+    monkeypatch.setattr(bench_real, "_frame_items", lambda data: ([], ""))
+    monkeypatch.setattr(bench_real, "_ours_detections", lambda data: found)
+    assert bench_real.holding(Path("/nonexistent"), True) == 0
+    out = capsys.readouterr().out
+    folds = [line.split()[0] for line in out.splitlines() if line[:1].isalpha() and "/" in line.split()[0]]
+    assert "[extra] held out" not in out and sorted(set(folds)) == ["a/one", "b/two"]
