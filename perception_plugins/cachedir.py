@@ -1,6 +1,6 @@
 """Where plugins keep what they compute once and read back (trained models, corpus counts): the one
 rule, ``$MIRROR_CACHE/<part>`` when ``MIRROR_CACHE`` is set and not empty, else
-``~/.cache/mirror/<part>``. Callers create the folder when they write (``reasoner.fileio.atomic_write``)
+``~/.cache/mirror/<part>``. Callers create the folder when they write (then ``reasoner.fileio.atomic_write`` the file)
 and treat a file they cannot read back as absent."""
 from __future__ import annotations
 
