@@ -28,7 +28,7 @@ import os
 import warnings
 from collections import Counter
 from collections.abc import Iterator
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import cv2
 import numpy as np
@@ -57,8 +57,10 @@ from ..objects.colour_knn import nearest_object, object_map
 from ..video import TruncatedVideoError, open_video, read_ahead
 from .assembly import HandEventObs, ToolAction, assemble_triplets
 from .confidence import grasp_name, grasp_regions, naming_calibration
-from .training import LabModels, default_lab_models
 from .worker import Consequences, ConsequenceWorker, core_idle, worker_helps
+
+if TYPE_CHECKING:     # the models (torch) are imported when they load, after the video is checked
+    from .training import LabModels
 
 PALM_RADIUS_M = 0.043   # half the palm breadth of a 19 cm hand (0.45 × 0.19 / 2)
 _OPTIONS = ("seed", "window", "min_run", "reach", "contact_px", "min_contact", "cache", "models", "consequences",
@@ -176,6 +178,7 @@ class LabStream:
                 consequences = Consequences(consequences, models, self.cal)
         self.consequences = consequences
         self._named: list[Consequence] = []
+        self.track_names: dict[str, tuple[str, float]] = {}     # tracked id -> a grasp's name of it
         self._merges: list[Consequence] = []
         self._heap: list = []
         self._seq = 0
@@ -268,8 +271,10 @@ class LabStream:
             if self.tracks[hand].get(e.frame) is None:
                 name, p = f"unknown_g{e.frame}_unseen", 0.0
             else:
-                name, p = grasp_name(views, obj, self.models, self._holding(hand, e.frame), self.cal, e.frame,
-                                     self._track_of(views, obj))
+                track = self._track_of(views, obj)
+                name, p = grasp_name(views, obj, self.models, self._holding(hand, e.frame), self.cal, e.frame, track)
+                if track is not None and not name.startswith("unknown_"):
+                    self.track_names[track[0]] = (name, p)
             hold = _Hold(hand, obj, name, p, e.frame)
             self.current[hand] = hold
             self.holds.append(hold)
@@ -355,7 +360,7 @@ class LabStream:
         """The action of the contact ``rs``..``re_`` between the objects of holds a (left hand) and b."""
         tr_a, ra = self._track_xy(a.hand, rs, re_)
         tr_b, rb = self._track_xy(b.hand, rs, re_)
-        move = lambda tr: float(np.nansum(np.linalg.norm(np.diff(tr, axis=0), axis=1)))  # noqa: E731
+        move = lambda tr: float(np.nansum(np.linalg.norm(np.diff(tr, axis=0), axis=1)))
         if move(tr_a) >= move(tr_b):
             tool, patient, tool_tr, other_tr, r = a, b, tr_a, tr_b, ra
         else:
@@ -364,7 +369,7 @@ class LabStream:
                 or np.isfinite(other_tr).all(axis=1).sum() < 2:
             return None
         m_per_px = PALM_RADIUS_M / r
-        to_world = lambda tr: np.stack([tr[:, 0], -tr[:, 1]], axis=1) * m_per_px  # noqa: E731  x across, z up
+        to_world = lambda tr: np.stack([tr[:, 0], -tr[:, 1]], axis=1) * m_per_px
         left, right = (to_world(tool_tr), to_world(other_tr)) if tool.hand == Hand.LEFT else \
             (to_world(other_tr), to_world(tool_tr))
         # the classifier was trained with the tool in the right hand: mirror a left-hand tool
@@ -398,9 +403,14 @@ class LabStream:
         far, the colour kNN's calibrated majority, else ``unknown_<id>_<colour>_<shape>``), the
         score the calibrated probability (``consequences.calibrate``, capped by the tracker's
         ``churn`` and the ``border`` flag of each as ``mirror observe consequences`` caps it)
-        times the naming confidence."""
+        times the naming confidence; a tracked object a grasp named (``track_names``) has the grasp's
+        name where its own views abstain."""
         if not found:
             return
+        # a tracked object the colour views abstain on but a grasp named (its region over the
+        # grasp's first frames, ``track_of``) is that name: one object, one name
+        names = {o: self.track_names[o] if o in self.track_names and v[0].startswith("unknown_") else v
+                 for o, v in names.items()}
         for c in calibrated(found, self.consequence_cal, churn=churn, border=border):
             objs = tuple(dict.fromkeys(names[o][0] for o in c.objects if o in names))
             if not objs:
@@ -526,6 +536,7 @@ class LabPipeline:
         bar.say("loading models")
         stream = _consequence_stream(work, mode != "off", mode == "on", worker=worker)
         try:
+            from .training import default_lab_models
             models = options.get("models") or default_lab_models(
                 seed, cache=options.get("cache", os.environ.get("MIRROR_CACHE", ".mirror-cache")))
             if isinstance(stream, ConsequenceWorker):

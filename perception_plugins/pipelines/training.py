@@ -6,7 +6,8 @@
   mapped to the 6 robot types; only the hand's own skin component is kept in a patch;
 - the colour kNN: kernel-weighted HSV histograms of the scenes' object masks, every 6th frame
   (the class models), and, as neighbours only, of their parts beside a hand that touches them
-  (``covered_examples``: a grasped object seen with its handle under the palm);
+  (``covered_examples``: a grasped object seen with its handle under the palm), from 6 scene
+  seeds (the CNN's 3 and 3 more: ``colour_examples``, ``COLOUR_SEEDS``);
 - the action classifier: generated trajectories seen in the image plane (x across, z up).
 Evaluation videos use other seeds (the kitchen episode with seeds 0…), so no test frame is
 trained on; they share the renderer, which makes the task easier than real video (said in the
@@ -27,12 +28,17 @@ from reasoner.observations import ImageGrasp, image_to_robot
 
 from ..grasp.cnn import TrainedCNN, load_cnn, train_cnn
 from ..grasp.patches import grasp_classes
-from ..hands.trajectory import ActionClassifier, fit_action_classifier, generated_action_set
+from ..hands.trajectory import (
+    ActionClassifier,
+    fit_action_classifier,
+    generated_action_set,
+)
 from ..hands.video_hands import hand_patch, track_hands
 from ..objects.colour_knn import ColourKNN, fit_colour_knn
 from ..tracking.colour import bin_image, mask_histogram, n_bins
 
 TRAIN_KINDS = ("kitchen", "divide", "assemble", "transfer", "deform", "create", "consume")
+COLOUR_SEEDS = 6          # scene seeds of the colour kNN's examples (the grasp CNN's 3 and 3 more)
 LAB_ACTIONS = ("Cut", "Saw", "Stir", "Spread", "Pour", "Transfer")
 
 
@@ -67,14 +73,19 @@ def scene_training_data(seeds, kinds=TRAIN_KINDS, frames: int = 60, object_every
                         continue
                     patches.append(hand_patch(images[t], o, 32, scale=float(rng.uniform(0.85, 1.15)), skin_only=True))
                     labels.append(image_to_robot(ImageGrasp(truth[t])).value)
-            for name, masks in sorted(r.masks.items()):
-                if name.endswith("Hand"):
-                    continue
-                for t in range(0, frames, object_every):
-                    if masks[t].sum() >= 30:
-                        hists.append(mask_histogram(bin_image(images[t]), masks[t], n_bins(False)))
-                        names.append(name)
+            _object_views(r, images, frames, object_every, hists, names)
     return np.stack(patches), labels, np.stack(hists), names
+
+
+def _object_views(r, images, frames: int, object_every: int, hists: list, names: list) -> None:
+    """Append the histograms of every object's visible mask (30 px or more), every ``object_every``-th frame."""
+    for name, masks in sorted(r.masks.items()):
+        if name.endswith("Hand"):
+            continue
+        for t in range(0, frames, object_every):
+            if masks[t].sum() >= 30:
+                hists.append(mask_histogram(bin_image(images[t]), masks[t], n_bins(False)))
+                names.append(name)
 
 
 def covered_examples(seeds, kinds=TRAIN_KINDS, frames: int = 60, object_every: int = 6, reach: int = 12):
@@ -83,37 +94,63 @@ def covered_examples(seeds, kinds=TRAIN_KINDS, frames: int = 60, object_every: i
     from, beside the palm), where a hand touches the object and that part is 30 px or more and
     under 80 % of the object; every ``object_every``-th frame, through the same JPEG round trip."""
     from ..synth import render_scene
-    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * reach + 1, 2 * reach + 1))
     hists, names = [], []
     for seed in seeds:
         rng = np.random.default_rng(int(seed) + 7919)
         for kind in kinds:
-            r = render_scene(kind, seed=int(seed), frames=frames)
-            hands = [m for n, m in r.masks.items() if n.endswith("Hand")]
-            for t in range(0, frames, object_every):
-                near = np.zeros(r.frames[t].shape[:2], bool)
-                for m in hands:
-                    if m[t].any():
-                        near |= cv2.dilate(m[t].astype(np.uint8), kernel) > 0
-                if not near.any():
-                    continue
-                image = None
-                for name, masks in sorted(r.masks.items()):
-                    if name.endswith("Hand"):
-                        continue
-                    part = masks[t] & near
-                    if part.sum() >= 30 and part.sum() < 0.8 * masks[t].sum():
-                        image = _codec(r.frames[t], int(rng.integers(70, 96))) if image is None else image
-                        hists.append(mask_histogram(bin_image(image), part, n_bins(False)))
-                        names.append(name)
+            _covered_views(render_scene(kind, seed=int(seed), frames=frames), rng, frames, object_every, reach,
+                           hists, names)
     return np.stack(hists) if hists else np.zeros((0, n_bins(False))), names
+
+
+def _covered_views(r, rng, frames: int, object_every: int, reach: int, hists: list, names: list) -> None:
+    """Append ``covered_examples``' histograms of one rendered scene."""
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * reach + 1, 2 * reach + 1))
+    hands = [m for n, m in r.masks.items() if n.endswith("Hand")]
+    for t in range(0, frames, object_every):
+        near = np.zeros(r.frames[t].shape[:2], bool)
+        for m in hands:
+            if m[t].any():
+                near |= cv2.dilate(m[t].astype(np.uint8), kernel) > 0
+        if not near.any():
+            continue
+        image = None
+        for name, masks in sorted(r.masks.items()):
+            if name.endswith("Hand"):
+                continue
+            part = masks[t] & near
+            if part.sum() >= 30 and part.sum() < 0.8 * masks[t].sum():
+                image = _codec(r.frames[t], int(rng.integers(70, 96))) if image is None else image
+                hists.append(mask_histogram(bin_image(image), part, n_bins(False)))
+                names.append(name)
+
+
+def colour_examples(seeds, kinds=TRAIN_KINDS, frames: int = 60, object_every: int = 6, reach: int = 12):
+    """(histograms, names, covered histograms, covered names): the colour kNN's examples of more
+    scenes than the grasp CNN is trained on (``scene_training_data``'s object views and
+    ``covered_examples``, the same frames and JPEG round trips, each scene rendered once)."""
+    from ..synth import render_scene
+    hists, names, chists, cnames = [], [], [], []
+    for seed in seeds:
+        rng, crng = np.random.default_rng(int(seed)), np.random.default_rng(int(seed) + 7919)
+        for kind in kinds:
+            r = render_scene(kind, seed=int(seed), frames=frames)
+            images = [_codec(f, int(rng.integers(70, 96))) for f in r.frames]
+            _object_views(r, images, frames, object_every, hists, names)
+            _covered_views(r, crng, frames, object_every, reach, chists, cnames)
+    empty = np.zeros((0, n_bins(False)))
+    return (np.stack(hists) if hists else empty), names, (np.stack(chists) if chists else empty), cnames
 
 
 @lru_cache(maxsize=2)
 def default_lab_models(seed: int = 0, n_scene_seeds: int = 3, epochs: int = 8,
-                       cache: str | None = None) -> LabModels:
+                       cache: str | None = None, colour_seeds: int = COLOUR_SEEDS) -> LabModels:
     """Train the lab pipeline's models; with ``cache`` (a folder) the grasp CNN and the colour
-    examples are saved there and loaded on later calls (the action SVM is refitted: < 1 s)."""
+    examples are saved there and loaded on later calls (the action SVM is refitted: < 1 s).
+    The colour kNN's examples come from ``colour_seeds`` scene seeds (at least the CNN's
+    ``n_scene_seeds``; the rest through ``colour_examples``): a thin object's histogram takes in
+    the table's colour at its edges, and three tables left a knife on another table 0.4-0.5
+    from every knife example (issue 23: the kitchen episodes' hand-covered knife abstained)."""
     seeds = range(1000 + 10 * seed, 1000 + 10 * seed + n_scene_seeds)
     path = Path(cache) / f"lab-grasp6-v5-s{seed}-n{n_scene_seeds}-e{epochs}.pt" if cache else None
     examples = path.with_suffix(".objects.npz") if path is not None else None
@@ -141,6 +178,21 @@ def default_lab_models(seed: int = 0, n_scene_seeds: int = 3, epochs: int = 8,
             buf = io.BytesIO()
             np.savez(buf, hists=chists, names=np.array(cnames))
             atomic_write(covered, buf.getvalue())
+    more = range(1000 + 10 * seed + n_scene_seeds, 1000 + 10 * seed + max(colour_seeds, n_scene_seeds))
+    if len(more):
+        extra = path.with_name(f"lab-colour-v1-s{seed}-{more.start}-{more.stop - 1}.npz") if path else None
+        if extra is not None and extra.exists():
+            with np.load(extra) as data:
+                eh, en, ech, ecn = data["hists"], [str(n) for n in data["names"]], data["chists"], \
+                    [str(n) for n in data["cnames"]]
+        else:
+            eh, en, ech, ecn = colour_examples(more)
+            if extra is not None:
+                buf = io.BytesIO()
+                np.savez(buf, hists=eh, names=np.array(en), chists=ech, cnames=np.array(ecn))
+                atomic_write(extra, buf.getvalue())
+        hists, names = np.concatenate([hists, eh]), list(names) + en
+        chists, cnames = np.concatenate([np.asarray(chists).reshape(-1, eh.shape[1]), ech]), list(cnames) + ecn
     x, y = generated_action_set(LAB_ACTIONS, 40, seed=seed, plane="xz", frames=(20, 91))
     return LabModels(grasp, lab_colour_knn(hists, names, chists, cnames), fit_action_classifier(x, y, seed=seed))
 

@@ -315,3 +315,36 @@ def test_input_the_lab_can_find_nothing_in_gets_one_warning_each(tmp_path):
     assert any("too small to show a hand" in m and "24×16" in m for m in said["tiny"])
     assert said["colour"] == []                            # a colour video of the same length: no warning
     assert has_colour(_frames(1)[0]) and not has_colour(np.full((40, 40, 3), 90, np.uint8))
+
+
+def test_a_file_that_is_no_video_is_refused_before_the_models_import(tmp_path):
+    """A newcomer's wrong file waited for torch (~5 CPU s, half the lab's import) before its one
+    line of error: the models' modules are imported once the video is checked."""
+    import subprocess
+    import sys
+    bad = tmp_path / "notes.mp4"
+    bad.write_text("this is not a video\n", encoding="utf-8")
+    code = ("import sys\nfrom perception_plugins.pipelines.lab import LabPipeline\n"
+            f"try:\n    list(LabPipeline().observe({str(bad)!r}))\nexcept Exception as exc:\n    print(type(exc).__name__)\n"
+            "print('torch' in sys.modules)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["PerceptionError", "False"]
+
+
+def test_a_tracked_object_a_grasp_named_has_that_name_in_the_consequences():
+    """Regression (kitchen seed 1, consequences on, issue 23): the left hand's grasp named the
+    knife, the tracker's views of the same object (o7) abstained, so an ASSEMBLE of it with an
+    arm segment was ``unknown_o1_red_long Assemble unknown_o7_white_long`` instead of a contact
+    of the tool. A track a grasp named (``track_names``, from ``track_of``) keeps the grasp's
+    name where its own views abstain; a confident name of its own stays."""
+    from perception_plugins.consequences.calibrate import consequence_calibration
+    from reasoner.observations import Consequence, ConsequenceKind
+    c = Consequence(kind=ConsequenceKind.ASSEMBLE, objects=("o1", "o7"), start=17, end=40, score=1.0)
+    got = []
+    for own in (("unknown_o7_white_long", 0.3), ("Plate", 0.9)):
+        lab = LabStream(_models())
+        lab.consequence_cal = consequence_calibration()
+        lab.track_names["o7"] = ("Knife", 0.8)
+        lab._consequences([c], {"o1": ("unknown_o1_red_long", 0.2), "o7": own}, [None], [False])
+        got.append(lab._named[0].objects)
+    assert got == [("unknown_o1_red_long", "Knife"), ("unknown_o1_red_long", "Plate")]

@@ -185,3 +185,19 @@ def test_object_views_keep_a_bounded_window_of_track_maps():
     assert len(views.maps) <= views.keep and min(views.maps) == 300 - views.keep
     lab, ids = views.maps[299]
     assert ids == ("o4", "o7") and lab.size * views.stride ** 2 >= 100 * 60 // 4
+
+
+def test_colour_examples_of_more_seeds_are_the_training_functions_examples():
+    """The colour kNN's examples of the seeds beyond the grasp CNN's (``colour_examples``, each
+    scene rendered once) are what ``scene_training_data`` and ``covered_examples`` give for those
+    seeds: the same frames, JPEG round trips and hand-covered parts."""
+    from perception_plugins.pipelines.training import (
+        colour_examples,
+        covered_examples,
+        scene_training_data,
+    )
+    _, _, hists, names = scene_training_data([1003], kinds=("kitchen",), frames=24)
+    chists, cnames = covered_examples([1003], kinds=("kitchen",), frames=24)
+    eh, en, ech, ecn = colour_examples([1003], kinds=("kitchen",), frames=24)
+    assert en == names and np.array_equal(eh, hists) and len(en) >= 4
+    assert ecn == cnames and np.array_equal(ech, chists) and "Knife" in ecn
