@@ -13,9 +13,12 @@ together where inverse-λ alone reaches no correct parse (``reasoner.ccg.learner
 ``--only factored`` runs the experimental factored-lexicon learner instead. The data (GPL) is
 read from ``../shared/geoquery`` relative to the repository root unless ``--data`` is given.
 ``--profile FILE`` saves a cProfile (``pstats``) of the main learner's training to FILE.
-``--workers`` (default 2): the main learner's training on two processes, a forked worker running
-later steps speculatively (``reasoner.ccg.speculative``: the same log, lexicon and weights as
-``--workers 1``); its training CPU seconds count both processes.
+``--workers 2``: the main learner's training on two processes, a forked worker running later
+steps speculatively (``reasoner.ccg.speculative``: the same log, lexicon and weights as the
+default ``--workers 1``); its training CPU seconds count both processes. Not the default: on
+the shared 2-core machine (load 8-12) it was no faster in wall time (150 pairs x 3 epochs:
+46.5 s against 46.9 s; 600 x 3: 499 s against 375 s before its last two fixes) and took 7-18 %
+more CPU.
 
 The main learner's row of issue 26's table is printed last, tab-separated, for ``make bench``
 (``benchmarks/run_all.py`` collects it); its goal (≤ 120 s, the closing figures of the GeoQuery
@@ -148,7 +151,7 @@ def main(argv=None) -> int:
                     help="stop training after this many seconds (the report says where)")
     ap.add_argument("--limit", type=int, default=0, help="use only the first N train/test pairs")
     ap.add_argument("--save", default=None, help="write the full report (text) to this file too")
-    ap.add_argument("--workers", type=int, default=2,
+    ap.add_argument("--workers", type=int, default=1,
                     help="processes for the main learner's training (2: a second one runs later "
                          "steps speculatively, the same results; 1: one process)")
     ap.add_argument("--profile", default=None, metavar="FILE",

@@ -143,9 +143,10 @@ def run_speculative(n: int, epochs: int, *, compute, changed, commit, apply, und
             if conn is not None and not any(v[1] is not None and changed(v[0]) for v in known.values()):
                 while len(queued) < DEPTH:
                     j = max([c - 1, *known, *live, f if mine else -1]) + 1
-                    # only past steps expected to change nothing (the one M computes included)
+                    # only a step expected to change nothing, past steps expected to change
+                    # nothing (M's included): M keeps the steps expected to change the state
                     if j >= total or not all(k in known or not likely[k % n]
-                                             for k in range(c, j)):
+                                             for k in range(c, j + 1)):
                         break
                     send(("job", j, gen, c - 1))
                     if conn is None:
@@ -171,17 +172,55 @@ def run_speculative(n: int, epochs: int, *, compute, changed, commit, apply, und
 
 
 def _poll(conn) -> bool:
-    try:
-        return conn.poll()
-    except (OSError, EOFError):
-        return False
+    return conn.poll()
 
 
 def _recv(conn):
-    try:
-        return conn.recv()
-    except (OSError, EOFError):
-        return None
+    return conn.recv()
+
+
+class _Inbox:
+    """The main process's end of the pipe, drained by a reader thread into a queue, so the
+    worker never waits on a full pipe while the main process computes a long step."""
+
+    def __init__(self, conn):
+        import threading
+        self.conn, self.queue, self.closed = conn, deque(), False
+        self.ready = threading.Condition()
+        self.thread = threading.Thread(target=self._read, daemon=True)
+        self.thread.start()
+
+    def _read(self):
+        while True:
+            try:
+                msg = self.conn.recv()
+            except (OSError, EOFError):
+                msg = None
+            with self.ready:
+                if msg is None:
+                    self.closed = True
+                else:
+                    self.queue.append(msg)
+                self.ready.notify()
+            if msg is None:
+                return
+
+    def poll(self) -> bool:
+        return bool(self.queue)
+
+    def recv(self):
+        """The next message, or None once the worker's end is closed."""
+        with self.ready:
+            while not self.queue and not self.closed:
+                self.ready.wait()
+            return self.queue.popleft() if self.queue else None
+
+    def send(self, msg):
+        self.conn.send(msg)
+
+    def close(self):
+        self.conn.close()
+        self.thread.join(timeout=5)
 
 
 def _start_worker(compute, changed, apply, undo, n):
@@ -198,7 +237,7 @@ def _start_worker(compute, changed, apply, undo, n):
     except OSError:
         return None, None
     theirs.close()
-    return mine, proc
+    return _Inbox(mine), proc
 
 
 def _stop(conn, proc) -> None:
