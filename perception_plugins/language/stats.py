@@ -31,6 +31,7 @@ from reasoner.fileio import atomic_write, read_bytes
 from reasoner.observations import Belief
 from reasoner.wordnet import WordNet, open_wordnet
 
+from ..cachedir import user_cache_dir
 from .corpus import Counts, Matcher, corpus_files, count, file_units, wordnet_units
 from .vocabulary import (ACTIONS, NULL_LABELS, SPEC_ACTIONS, LanguageError, Vocabulary, canonical,
                          default_vocabulary)
@@ -47,9 +48,8 @@ def default_corpus_dir() -> Path:
 
 
 def cache_dir() -> Path:
-    """``$MIRROR_CACHE/language`` or ``~/.cache/mirror/language``."""
-    base = os.environ.get("MIRROR_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "mirror")
-    return Path(base) / "language"
+    """``$MIRROR_CACHE/language`` or ``~/.cache/mirror/language`` (:mod:`perception_plugins.cachedir`)."""
+    return user_cache_dir("language")
 
 
 @dataclass(frozen=True)
