@@ -1,7 +1,7 @@
 """GeoQuery (Geo880) benchmark: train on folds 0–9 (600), test on test.ccg (280).
 
     .venv/bin/python benchmarks/geoquery.py [--data DIR] [--json] [--quick] [--only LEARNER]
-                                            [--profile FILE] [--workers N]
+                                            [--profile FILE]
 
 Prints precision (correct / parsed), recall (correct / all), F1, training and test time for
 the inverse-λ learner and the ZC05 template-GENLEX baseline, the published figures, and the
@@ -13,12 +13,6 @@ together where inverse-λ alone reaches no correct parse (``reasoner.ccg.learner
 ``--only factored`` runs the experimental factored-lexicon learner instead. The data (GPL) is
 read from ``../shared/geoquery`` relative to the repository root unless ``--data`` is given.
 ``--profile FILE`` saves a cProfile (``pstats``) of the main learner's training to FILE.
-``--workers 2``: the main learner's training on two processes, a forked worker running later
-steps speculatively (``reasoner.ccg.speculative``: the same log, lexicon and weights as the
-default ``--workers 1``); its training CPU seconds count both processes. Not the default: on
-the shared 2-core machine (load 8-12) it was no faster in wall time (150 pairs x 3 epochs:
-46.5 s against 46.9 s; 600 x 3: 499 s against 375 s before its last two fixes) and took 7-18 %
-more CPU.
 
 The main learner's row of issue 26's table is printed last, tab-separated, for ``make bench``
 (``benchmarks/run_all.py`` collects it); its goal (≤ 120 s, the closing figures of the GeoQuery
@@ -31,7 +25,6 @@ from __future__ import annotations
 import argparse
 import cProfile
 import json
-import os
 import resource
 import sys
 import time
@@ -81,11 +74,11 @@ def load(data: Path, quick: bool):
     return h, seed, train_ex, test_ex, skipped
 
 
-def learn_config(settings: Settings, h, workers: int = 1) -> LearnConfig:
+def learn_config(settings: Settings, h) -> LearnConfig:
     """The one learner's settings for a benchmark learner (``Mind.learn(**fields)`` takes the
-    same); ``workers`` 2: the speculative second process (same results)."""
+    same)."""
     return LearnConfig(update="perceptron", epochs=settings.epochs, online=settings,
-                       hierarchy=h, generalize=None, workers=workers)
+                       hierarchy=h, generalize=None)
 
 
 def seed_lexicon(seed) -> Lexicon:
@@ -93,32 +86,24 @@ def seed_lexicon(seed) -> Lexicon:
     return Lexicon(rules=RULES).with_entries(*seed)
 
 
-def run(name, settings, h, seed, train_ex, test_ex, verbose, budget=None, profile=None,
-        workers=1):
+def run(name, settings, h, seed, train_ex, test_ex, verbose, budget=None, profile=None):
     """Train with the one learner (``reasoner.ccg.learner.train``, perceptron update) and test:
     ``(model, test result, training seconds, training CPU seconds)``; ``profile``: a file to
-    save a cProfile of the training to; ``workers`` 2: a second, speculative process (the
-    training CPU seconds then count both processes)."""
+    save a cProfile of the training to."""
     prof = cProfile.Profile() if profile else None
-    t0, c0 = time.perf_counter(), time.process_time() - _children_cpu()
+    t0, c0 = time.perf_counter(), time.process_time()
     if prof is not None:
         prof.enable()
-    result = train(train_ex, seed_lexicon(seed), learn_config(settings, h, workers), budget_s=budget,
+    result = train(train_ex, seed_lexicon(seed), learn_config(settings, h), budget_s=budget,
                    progress=(lambda st: print(f"  [{name}] {st}", file=sys.stderr, flush=True))
                    if verbose else None)
     if prof is not None:
         prof.disable()
         prof.dump_stats(profile)
-    train_s, train_cpu = time.perf_counter() - t0, time.process_time() - c0 + _children_cpu()
+    train_s, train_cpu = time.perf_counter() - t0, time.process_time() - c0
     model = result.model
     res = evaluate(model, test_ex)
     return model, res, train_s, train_cpu
-
-
-def _children_cpu() -> float:
-    """CPU seconds of the finished child processes (the speculative worker)."""
-    t = os.times()
-    return t.children_user + t.children_system
 
 
 def table_row(n_pairs: int, epochs: int, res, train_s: float, train_cpu: float,
@@ -151,9 +136,6 @@ def main(argv=None) -> int:
                     help="stop training after this many seconds (the report says where)")
     ap.add_argument("--limit", type=int, default=0, help="use only the first N train/test pairs")
     ap.add_argument("--save", default=None, help="write the full report (text) to this file too")
-    ap.add_argument("--workers", type=int, default=1,
-                    help="processes for the main learner's training (2: a second one runs later "
-                         "steps speculatively, the same results; 1: one process)")
     ap.add_argument("--profile", default=None, metavar="FILE",
                     help="save a cProfile (pstats) of the main learner's training to FILE")
     args = ap.parse_args(argv)
@@ -176,8 +158,7 @@ def main(argv=None) -> int:
     out, peaks = {}, {}
     for k, (name, st) in enumerate(learners):
         out[name] = run(name, st, h, seed, train_ex, test_ex, args.verbose, args.budget,
-                        args.profile if k == 0 else None,
-                        workers=args.workers if name == "inverse" else 1)
+                        args.profile if k == 0 else None)
         peaks[name] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     if args.json:
         _, res, train_s, _ = out[learners[0][0]]

@@ -262,10 +262,9 @@ def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
     # training sees only the written entries; the learned lexicon records how it generalises
     seed_lexicon = seed_lexicon.with_generalize(None)
     if config.update == "perceptron":
-        if map_fn is not None:
-            raise LearningError("distributed epochs (map_fn) are for update='sgd'; the "
-                                "perceptron is order-dependent (workers > 1: a second process "
-                                "runs later steps speculatively, reasoner.ccg.speculative)")
+        if map_fn is not None or config.workers > 1:
+            raise LearningError("distributed epochs (map_fn, workers > 1) are for update='sgd'; "
+                                "the perceptron learns on one process")
         return _train_online(examples, seed_lexicon, config, progress, budget_s)
     base, syntax = split_seed(seed_lexicon)
     # GENLEX is a function of (tokens, meaning): repeated pairs are induced once.
@@ -385,8 +384,7 @@ def _train_online(examples, seed: Lexicon, config: LearnConfig, progress, budget
             progress(EpochStats(log["epoch"] + 1, math.nan, log["right"] / n, settings.rate))
 
     model = online_train(list(examples), seed, config.hierarchy or TypeHierarchy(),
-                         settings, budget_s=budget_s, on_epoch=on_epoch,
-                         workers=config.workers)
+                         settings, budget_s=budget_s, on_epoch=on_epoch)
     w = model.weights
     entries = tuple(replace(e, weight=round(sum(w.get(f, 0.0) for f in e.feats), 6), parts=())
                     for e in model.lexicon.entries)

@@ -53,7 +53,6 @@ from .genlex import KINDS, candidates, is_identity, slashes
 from .learner import run_epochs
 from .lexicon import LexicalEntry, Lexicon
 from .lf_features import lf_features, lf_score
-from .speculative import run_speculative
 from .training import Example
 
 __all__ = [
@@ -217,8 +216,6 @@ def unary_rules(s: Settings) -> tuple:
     return tuple(TYPE_SHIFTS[n] for n in s.unary.split())
 
 
-_ABSENT = object()   # a weight a record's undo removes
-
 AGGREGATES = frozenset({"count", "argmax", "argmin", "sum"})
 STRUCTURAL = frozenset({"exists", "equals", "the", "not", "true", "forall"})   # no word of their own
 
@@ -290,15 +287,14 @@ def _initialise(e: LexicalEntry, w: dict, init: _Init, s: Settings, fresh: list)
 
 def train(examples: list[Example], seed, hierarchy: TypeHierarchy,
           settings: Settings = Settings(), progress=None, budget_s: float | None = None,
-          on_epoch=None, workers: int = 1) -> Model:
+          on_epoch=None) -> Model:
     """Learn a lexicon and weights from ``examples`` starting from ``seed``: entries, or a
     ``Lexicon`` whose unary rules (``N => NP``) the beam chart applies too (its generators
     are not used: GENLEX proposes entries for any span). With
     ``budget_s``, training stops (after the current example) once that many seconds have
     passed; ``Model.log`` then records how far it got. ``progress(epoch, n, stats)`` is called
     every 50 examples, ``on_epoch(stats)`` after each epoch (``stats``: its ``Model.log``
-    record). ``workers`` > 1 (without ``budget_s``): a second process runs later examples'
-    steps speculatively (:mod:`.speculative`), with the same log, lexicon and weights."""
+    record)."""
     start = time.perf_counter()
     s = settings
     base = replace(seed, rules=RULES, generators=(), generalize=None) if isinstance(seed, Lexicon) else None
@@ -388,34 +384,6 @@ def train(examples: list[Example], seed, hierarchy: TypeHierarchy,
                     _features(good[0], s), _features(pred, s) if pred is not None else {})
         return ("unreachable", (), (), None, None)
 
-    def changed(rec) -> bool:
-        return rec[3] is not None
-
-    def apply(rec):
-        """Apply a changing record to the lexicon and weights (``avg``); a token for
-        :func:`undo` (the speculative worker's replica)."""
-        _, new, kept, good, bad = rec
-        before = {}
-        for f in (*(f for f, _ in kept), *good, *bad):
-            if f not in before:
-                before[f] = avg.w.get(f, _ABSENT)
-        token = (state["lex"], before)
-        if new:
-            state["lex"] = state["lex"].with_entries(*new)
-        for f, v in kept:
-            avg.w[f] = v
-        avg.update(good, bad, s.rate)
-        return token
-
-    def undo(token):
-        lex, before = token
-        state["lex"] = lex
-        for f, v in before.items():
-            if v is _ABSENT:
-                avg.w.pop(f, None)
-            else:
-                avg.w[f] = v
-
     def commit(epoch, n, i, rec):
         kind, new, kept, good, bad = rec
         if kind == "right":
@@ -453,11 +421,7 @@ def train(examples: list[Example], seed, hierarchy: TypeHierarchy,
 
     begin(0)
 
-    if workers > 1 and budget_s is None:
-        run_speculative(len(examples), s.epochs, compute=compute, changed=changed,
-                        commit=commit, apply=apply, undo=undo, end_epoch=end)
-    else:
-        run_epochs(len(examples), s.epochs, step, end, budget_s=budget_s, start=start)
+    run_epochs(len(examples), s.epochs, step, end, budget_s=budget_s, start=start)
     lex = state["lex"]
     return Model(lex, avg.averaged(), hierarchy, s, log,
                  answer_types=answer_types(examples, hierarchy))

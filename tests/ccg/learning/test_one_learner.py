@@ -101,6 +101,8 @@ def test_perceptron_settings_are_checked(geo_seed, examples):
     with pytest.raises(LearningError, match="unknown update 'adagrad'"):
         LearnConfig(update="adagrad")
     with pytest.raises(LearningError, match="distributed epochs"):
+        train(examples, geo_seed, LearnConfig(update="perceptron", workers=2, hierarchy=H))
+    with pytest.raises(LearningError, match="distributed epochs"):
         train(examples, geo_seed, LearnConfig(update="perceptron", hierarchy=H),
               map_fn=lambda *a: None)
     assert learn(examples, geo_seed, update="perceptron", epochs=1, hierarchy=H,
