@@ -276,7 +276,7 @@ def _split(h: Term, cat, known, known_left: bool, solved=None):
         fns, args = solved.get((h, g), (None, None))
     # unknown side is the function, known side its argument: F(G) = H
     if fns is None:
-        fns = solve_function(h, g)[:2]
+        fns = solve_function(h, g, limit=2)
     for fn in fns:
         out.append((Functor(cat, slash, kc), fn))
     # known side is the function X/Y (or X\Y) whose result is cat: F(G') = H

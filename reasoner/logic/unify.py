@@ -9,11 +9,13 @@ abstracts every occurrence of each argument is chosen. The target must be free o
 """
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import Iterable
 
 from ..errors import UnificationError
 from .normal import normalize
-from .ops import alpha_equivalent, alpha_key, fresh_name, free_names, names, substitute_many, uncurry
+from .ops import (alpha_equivalent, alpha_key, fresh_name, free_names, names, size, subterms,
+                  substitute_many, uncurry)
 from .terms import App, Binder, Const, Lam, Not, Term, Var
 
 __all__ = ["match", "unify_pattern", "solve_function", "solve_argument", "abstract_occurrences",
@@ -34,7 +36,7 @@ def abstract_occurrences(term: Term, sub: Term, var: Var) -> Term:
     free variables) replaced by ``var``."""
     key = alpha_key(sub)
     sub_free = free_names(sub)
-    from .ops import _Build, _assemble, size
+    from .ops import _Build, _assemble
     n_sub = size(sub)
     out: list[Term] = []
     stack: list = [(term, frozenset())]
@@ -184,26 +186,37 @@ def unify_pattern(pattern: Term, target: Term, metavars: Iterable[Var | str] | N
     return result
 
 
-def solve_function(h: Term, g: Term) -> list[Term]:
+@lru_cache(maxsize=4096)
+def _function_candidates(h: Term) -> tuple[Term, ...]:
+    """The distinct (up to α) subterms of the normal term ``h`` that mention no variable bound
+    inside ``h``, largest first (ties: in the pre-order of first occurrence): ``solve_function``'s candidates, a function of
+    ``h`` alone, remembered for the last 4096 ``h`` (by structural equality: exact)."""
+    h_free = free_names(h)
+    distinct = sorted({alpha_key(s): s for s in subterms(h)}.values(), key=lambda s: -size(s))
+    return tuple(s for s in distinct if not (free_names(s) - h_free))
+
+
+def solve_function(h: Term, g: Term, limit: int | None = None) -> list[Term]:
     """Inverse-λ for an unknown function: every ``F`` found with ``F(G) ≡β H``.
 
     For each subterm of ``H`` that is an instance of ``G`` (``G`` itself, or ``G``'s body with its
     λ-variables instantiated), ``F = \\v.H[that instance := v(…)]`` abstracts all occurrences.
-    Results are distinct up to α, most specific (largest instance) first, and all checked."""
+    Results are distinct up to α, most specific (largest instance) first, and all checked.
+    ``limit``: stop after that many (exactly the first ``limit`` of the full list)."""
+    if limit is not None and (type(limit) is not int or limit < 0):
+        raise ValueError(f"solve_function: limit must be a non-negative int or None, not {limit!r}")
     h, g = normalize(h), normalize(g)
+    results: list[Term] = []
+    if limit == 0:
+        return results
     avoid = names(h) | names(g)
     v = Var(fresh_name("v" if "v" not in avoid else "f", avoid))
     gvars, gbody = [], g
     while type(gbody) is Lam:
         gvars.append(gbody.var)
         gbody = gbody.body
-    results: list[Term] = []
     seen = set()
-    from .ops import size, subterms
-    candidates = sorted({alpha_key(s): s for s in subterms(h)}.values(), key=lambda s: -size(s))
-    for s in candidates:
-        if free_names(s) - free_names(h):
-            continue  # mentions a variable bound inside H
+    for s in _function_candidates(h):
         if gvars:
             try:
                 sigma = match(gbody, s, gvars)
@@ -227,6 +240,8 @@ def solve_function(h: Term, g: Term) -> list[Term]:
         if alpha_equivalent(normalize(App(f, g)), h):
             seen.add(key)
             results.append(f)
+            if limit is not None and len(results) >= limit:
+                break
     return results
 
 

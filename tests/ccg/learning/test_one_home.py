@@ -208,9 +208,9 @@ def test_inverse_genlex_remembers_solutions_without_changing_them(monkeypatch):
     calls = {"remembered": 0, "fresh": 0}
     run = ["remembered"]
 
-    def counted(h, g):
+    def counted(h, g, **kw):
         calls[run[0]] += 1
-        return solve(h, g)
+        return solve(h, g, **kw)
 
     monkeypatch.setattr(genlex, "solve_function", counted)
     for ex in _examples()[:6]:
@@ -235,9 +235,9 @@ def test_inverse_genlex_solutions_kept_across_searches(monkeypatch):
     solve = genlex.solve_function
     calls = []
 
-    def counted(h, g):
+    def counted(h, g, **kw):
         calls.append((h, g))
-        return solve(h, g)
+        return solve(h, g, **kw)
 
     monkeypatch.setattr(genlex, "solve_function", counted)
     kept: dict = {}
