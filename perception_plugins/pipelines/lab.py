@@ -398,11 +398,12 @@ class LabStream:
         self._actions = keep
 
     # ------------------------------------------------------------------ consequences
-    def _consequences(self, found, names, churn, border) -> None:
+    def _consequences(self, found, names, churn, border, border_load=None) -> None:
         """Consequences renamed to object names (``names``: ``object_names`` over the views so
         far, the colour kNN's calibrated majority, else ``unknown_<id>_<colour>_<shape>``), the
         score the calibrated probability (``consequences.calibrate``, capped by the tracker's
-        ``churn`` and the ``border`` flag of each as ``mirror observe consequences`` caps it)
+        ``churn``, the ``border`` flag and the ``border_load`` of each as ``mirror observe
+        consequences`` caps it)
         times the naming confidence; a tracked object a grasp named (``track_names``) has the grasp's
         name where its own views abstain."""
         if not found:
@@ -411,7 +412,8 @@ class LabStream:
         # grasp's first frames, ``track_of``) is that name: one object, one name
         names = {o: self.track_names[o] if o in self.track_names and v[0].startswith("unknown_") else v
                  for o, v in names.items()}
-        for c in calibrated(found, self.consequence_cal, churn=churn, border=border):
+        for c in calibrated(found, self.consequence_cal, churn=churn, border=border,
+                            border_load=border_load):
             objs = tuple(dict.fromkeys(names[o][0] for o in c.objects if o in names))
             if not objs:
                 continue

@@ -230,21 +230,24 @@ def test_the_lab_gets_the_churn_and_border_flags_stream_consequences_records():
     want = list(stream_consequences(frames, stats=stats))
     assert want                                            # the scene's assembly (a real comparison)
     here = Consequences(ConsequenceStream(tuple(frames[0].shape[1::-1])), _models(), NamingCalibration(0.0, -1.0))
-    got, churn, border = [], [], []
+    got, churn, border, load = [], [], [], []
     for t, image in enumerate(frames):
         here.submit(t, image)
         s = here.collect()
         got += s.found
         churn += s.churn
         border += s.border
+        load += s.border_load
     s = here.finish()
-    got, churn, border = got + s.found, churn + s.churn, border + s.border
+    got, churn, border, load = got + s.found, churn + s.churn, border + s.border, load + s.border_load
     assert got == want and churn == stats["churn"] and border == stats["border"]
+    assert load == stats["border_load"]
 
 
 def test_the_lab_caps_a_consequence_on_the_border_or_under_churn():
     """A consequence whose segment touched the frame's border is at most 1/4, one settled while
-    the tracker churned beyond what the calibration saw is capped below 1/2 (as the plugin)."""
+    the tracker churned, or with more segments on the border, beyond what the calibration saw is
+    capped below 1/2 (as the plugin)."""
     from perception_plugins.consequences.calibrate import (
         BORDER_CAP,
         consequence_calibration,
@@ -254,15 +257,18 @@ def test_the_lab_caps_a_consequence_on_the_border_or_under_churn():
     c = Consequence(kind=ConsequenceKind.ASSEMBLE, objects=("o1", "o2"), start=5, end=40, score=1.0)
     names = {"o1": ("Cup", 1.0), "o2": ("Plate", 1.0)}
     scores = []
-    for churn, border in ((None, False), (None, True), (10 * cal.churn_max, False)):
+    crowded = 10 * max(cal.border_load_max, 1.0)           # ten times the border load the fit saw
+    for churn, border, load in ((None, False, None), (None, True, None), (10 * cal.churn_max, False, None),
+                                (None, False, crowded)):
         lab = LabStream(_models())
         lab.consequence_cal = cal
-        lab._consequences([c], names, [churn], [border])
+        lab._consequences([c], names, [churn], [border], [load])
         assert [n.objects for n in lab._named] == [("Cup", "Plate")]
         scores.append(lab._named[0].score)
-    free, on_border, churned = scores
+    free, on_border, churned, loaded = scores
     assert free >= 0.5                                     # the logistic alone: a confident ASSEMBLE
     assert on_border <= BORDER_CAP and churned <= 0.05 + 1e-9          # 1/2 · churn_max / churn
+    assert loaded <= 0.05 + 1e-9                           # 1/2 · max(border_load_max, 1) / load
 
 
 def test_the_worker_finds_the_track_under_a_region_as_the_stream_in_process_does():
