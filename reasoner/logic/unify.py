@@ -186,14 +186,31 @@ def unify_pattern(pattern: Term, target: Term, metavars: Iterable[Var | str] | N
     return result
 
 
+def _rigid_key(t: Term) -> tuple:
+    """What ``match`` compares first of a pattern with a rigid head and a target ``t``: the
+    name of a variable or constant; of an application, its head's and its number of arguments;
+    else the node's class. A target whose key differs from the pattern's does not match."""
+    tt = type(t)
+    if tt is Var or tt is Const:
+        return tt, t.name
+    if tt is App:
+        n = 0
+        while type(t) is App:
+            t, n = t.fn, n + 1
+        head = type(t)
+        return App, n, head, (t.name if head is Var or head is Const else None)
+    return (tt,)
+
+
 @lru_cache(maxsize=4096)
-def _function_candidates(h: Term) -> tuple[Term, ...]:
+def _function_candidates(h: Term) -> tuple[tuple[Term, tuple], ...]:
     """The distinct (up to α) subterms of the normal term ``h`` that mention no variable bound
-    inside ``h``, largest first (ties: in the pre-order of first occurrence): ``solve_function``'s candidates, a function of
-    ``h`` alone, remembered for the last 4096 ``h`` (by structural equality: exact)."""
+    inside ``h``, largest first (ties: in the pre-order of first occurrence), each with its
+    ``_rigid_key``: ``solve_function``'s candidates, a function of ``h`` alone, remembered for
+    the last 4096 ``h`` (by structural equality: exact)."""
     h_free = free_names(h)
     distinct = sorted({alpha_key(s): s for s in subterms(h)}.values(), key=lambda s: -size(s))
-    return tuple(s for s in distinct if not (free_names(s) - h_free))
+    return tuple((s, _rigid_key(s)) for s in distinct if not (free_names(s) - h_free))
 
 
 def solve_function(h: Term, g: Term, limit: int | None = None) -> list[Term]:
@@ -216,8 +233,13 @@ def solve_function(h: Term, g: Term, limit: int | None = None) -> list[Term]:
         gvars.append(gbody.var)
         gbody = gbody.body
     seen = set()
-    for s in _function_candidates(h):
+    head = uncurry(gbody)[0]
+    # where G's body has a rigid head, match fails at its first step on a candidate of another key
+    gkey = None if type(head) is Var and head in gvars else _rigid_key(gbody)
+    for s, skey in _function_candidates(h):
         if gvars:
+            if gkey is not None and skey != gkey:
+                continue
             try:
                 sigma = match(gbody, s, gvars)
             except UnificationError:

@@ -87,7 +87,7 @@ def test_candidates_remembered_give_the_same_solutions():
     again = [str(f) for f in solve_function(normalize(parse(HS[1])), g)]  # equal H, another object
     assert fresh == again and fresh
     assert _function_candidates.cache_info().hits >= 1
-    cands = _function_candidates(h)
+    cands = [s for s, _ in _function_candidates(h)]
     assert len({alpha_key(s) for s in cands}) == len(cands)  # distinct up to α
     assert [s._size for s in cands] == sorted((s._size for s in cands), reverse=True)
 
@@ -96,3 +96,32 @@ def test_candidates_remembered_give_the_same_solutions():
 def test_limit_must_be_a_non_negative_int(bad):
     with pytest.raises(ValueError, match="limit"):
         solve_function(parse("divided(cucumber)"), parse("cucumber"), limit=bad)
+
+
+@SETTINGS
+@given(terms(), st.data())
+def test_candidates_skipped_by_their_key_do_not_match(h, data):
+    """solve_function skips a candidate whose rigid key differs from G's body's: match would
+    have failed on it (None or outside the fragment)."""
+    from reasoner.errors import UnificationError
+    from reasoner.logic.ops import uncurry
+    from reasoner.logic.unify import _rigid_key, match
+    h = normalize(h)
+    g = data.draw(st.sampled_from(list(subterms(h))))
+    leaves = [c for c in subterms(g) if not c.children()]
+    c = data.draw(st.sampled_from(leaves))
+    g = normalize(Lam(Var("z9"), abstract_occurrences(g, c, Var("z9"))))
+    gvars, body = [], g
+    while isinstance(body, Lam):
+        gvars.append(body.var)
+        body = body.body
+    head = uncurry(body)[0]
+    if not gvars or (isinstance(head, Var) and head in gvars):
+        return
+    for s, key in _function_candidates(h):
+        assert key == _rigid_key(s)
+        if key != _rigid_key(body):
+            try:
+                assert match(body, s, gvars) is None
+            except UnificationError:
+                pass
