@@ -12,9 +12,9 @@ set ``OPENCV_FFMPEG_LOGLEVEL=16`` (errors) in the environment to see them.
 from __future__ import annotations
 
 import os
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterable, Iterator
 
 # FFmpeg's raw log lines on stderr say nothing a user can act on; a short read is reported as a
 # PerceptionError instead. Read when OpenCV first opens a file with FFmpeg; the user's setting wins.
@@ -233,6 +233,27 @@ def _folder_frames(files: list[Path]) -> Iterator[np.ndarray]:
         yield img
 
 
+_SCAN_CHUNK = 1 << 20
+
+
+def _mp4_without_index(path: Path) -> bool:
+    """Whether ``path`` is an ISO-BMFF file (MP4/MOV: an ``ftyp`` box first) whose bytes nowhere hold
+    ``moov`` (its index). Read in 1 MiB chunks, never whole; False when it cannot be read."""
+    try:
+        with open(path, "rb") as handle:
+            head = handle.read(8)
+            if len(head) < 8 or head[4:8] != b"ftyp":
+                return False
+            tail = head[-3:]
+            while chunk := handle.read(_SCAN_CHUNK):
+                if b"moov" in tail + chunk:     # a 'moov' split across two chunks is still found
+                    return False
+                tail = chunk[-3:]
+            return True
+    except OSError:
+        return False
+
+
 def open_video(source, depth=None, fps: float | None = None) -> Video:
     """Open ``source`` (path to a video file or image folder, or an iterable of frames).
 
@@ -256,10 +277,15 @@ def open_video(source, depth=None, fps: float | None = None) -> Video:
             count = len(files)
             rate = fps or DEFAULT_FPS
         else:
+            if path.is_file() and path.stat().st_size == 0:
+                raise PerceptionError("the video file is empty (0 bytes)", source=name)
             check_image_file(path, "frame 0")   # a single image read as a video
             cap = cv2.VideoCapture(name)
             if not cap.isOpened():
                 cap.release()
+                if _mp4_without_index(path):
+                    raise PerceptionError("this MP4/MOV file has no index (no 'moov' box): it is truncated, "
+                                          "cut before its index was written", source=name)
                 raise PerceptionError("OpenCV cannot read this file as a video", source=name)
             width, height = int(cap.get(cv2.CAP_PROP_FRAME_WIDTH) or 0), int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT) or 0)
             if width * height > MAX_PIXELS:     # the container's header: refuse before decoding a frame
