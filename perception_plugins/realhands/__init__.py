@@ -1,6 +1,13 @@
 """Hands in real photographs: MediaPipe's pretrained landmarker on several views (``detect``), grasp
 type and holding from the 21 keypoints with a classifier trained on generated hands (``grasp``),
-and ``mirror hands IMAGE...`` (``cli``)."""
+and ``mirror hands IMAGE...`` (``cli``).
+
+A reading says where its holding came from (``HandReading.holding_from``, ``"holding_from"`` in its
+JSON): ``"person+thumb"`` when the holding model (``holding``: the person ring of the selfie
+segmentation and the thumb's flexion) answered; ``"generated"`` when one of those cues could not be
+measured (or the caller asked for it) and the generated-hands classifier's own holding stands, which
+on real photographs is no better than always answering "not holding"; None when the hand has no
+grasp (no keypoints) and so no holding."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -22,6 +29,7 @@ __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
 
 __all__ = [
     "DEFAULT_PASSES",
+    "HOLDING_FROM",
     "MEDIAPIPE_ALONE",
     "PASSES",
     "DetectedHand",
@@ -33,17 +41,35 @@ __all__ = [
 ]
 
 
+#: Where a reading's holding came from: the holding model on the person ring and the thumb, or the
+#: generated-hands classifier alone (see the module docstring).
+HOLDING_FROM = ("person+thumb", "generated")
+
+
 @dataclass(frozen=True)
 class HandReading:
-    """A detected hand and its grasp (None when it has no keypoints or they are unusable)."""
+    """A detected hand and its grasp (None when it has no keypoints or they are unusable).
+    ``holding_from``: one of ``HOLDING_FROM`` when there is a grasp (left None with a grasp, it is
+    ``"generated"``: a bare ``GraspEstimate`` is the generated-hands classifier's), None without."""
     hand: DetectedHand
     grasp: GraspEstimate | None
+    holding_from: str | None = None
+
+    def __post_init__(self):
+        if self.grasp is None:
+            if self.holding_from is not None:
+                raise ValueError(f"holding_from {self.holding_from!r} for a hand without a grasp")
+        elif self.holding_from is None:
+            object.__setattr__(self, "holding_from", "generated")
+        elif self.holding_from not in HOLDING_FROM:
+            raise ValueError(f"holding_from {self.holding_from!r}, expected one of {HOLDING_FROM}")
 
     def to_json(self) -> dict:
         h, g = self.hand, self.grasp
         kp = None if h.keypoints is None else [[round(float(x), 1), round(float(y), 1)] for x, y in h.keypoints[:, :2]]
         return {"side": h.side.value, "box": list(h.box), "keypoints": kp,
                 "holding": bool(g.holding) if g else None, "p_holding": round(g.p_holding, 3) if g else None,
+                "holding_from": self.holding_from,
                 "grasp": g.grasp if g else None, "p": round(g.p, 3) if g else None,
                 "score": round(h.score, 3), "views": h.votes, "found_by": h.view}
 
@@ -53,7 +79,8 @@ def read_hands(image: np.ndarray, detector: HandDetector, *, holding=None,
     """Every hand in a BGR image with its grasp: the type from MediaPipe's metric 3-D world keypoints
     (``grasp``, generated hands), holding from the person around the hand and the thumb
     (``holding``: the default model when None, another ``HoldingModel``, or False for the
-    generated-hands classifier's own holding); None for a hand only the body pose placed (no
+    generated-hands classifier's own holding, also used when a cue cannot be measured; each reading's
+    ``holding_from`` says which answered); None for a hand only the body pose placed (no
     keypoints). ``mask``: the image's person mask when already at hand."""
     return hand_readings(image, detector.detect(image), holding=holding, mask=mask)
 
@@ -66,12 +93,13 @@ def hand_readings(image: np.ndarray, hands, *, holding=None, mask: np.ndarray | 
     out = []
     for h in hands:
         g = None if h.world is None else model.estimate(h.world)
+        source = None if g is None else "generated"
         if g is not None and holding is not False:
             from .holding import combine, default_holding_model, hand_cues, person_mask
             if mask is None:
                 mask = person_mask(image)
             p = (holding or default_holding_model()).p(hand_cues(h.keypoints, h.world, mask))
             if p is not None:
-                g = combine(g, p)
-        out.append(HandReading(h, g))
+                g, source = combine(g, p), "person+thumb"
+        out.append(HandReading(h, g, source))
     return tuple(out)

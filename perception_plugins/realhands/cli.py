@@ -4,7 +4,11 @@ photographs (MediaPipe's landmarker on several views; see ``perception_plugins.r
 Every path is checked (exists, a readable image header, size limits) before any result is printed:
 a bad one is one error line naming it (exit 2) and nothing on stdout. ``--json`` prints one JSON
 object per image and line: ``{"image": PATH, "hands": [{"side", "box", "keypoints", "holding",
-"grasp", "p", ...}]}`` (``grasp`` a code of PoS PoL PoP PrS PrL Rest, ``p`` its belief).
+"p_holding", "holding_from", "grasp", "p", ...}]}`` (``grasp`` a code of PoS PoL PoP PrS PrL Rest, ``p``
+its belief; ``holding_from`` ``"person+thumb"`` when the holding model on the person around the hand and
+the thumb's flexion answered, ``"generated"`` when a cue could not be measured and the generated-hands
+classifier's holding stands (no better than always "not holding" on real photographs), null without a
+grasp). The text output says the same after each hand's holding.
 """
 from __future__ import annotations
 
@@ -62,8 +66,8 @@ def _run(args) -> int:
             print(f"{path}: {len(readings)} hand{'s' if len(readings) != 1 else ''}")
             for r in readings:
                 g = r.grasp
-                what = (f"{'holding' if g.holding else 'not holding'} (p {g.p_holding:.2f}), grasp {g.grasp} "
-                        f"(p {g.p:.2f})") if g else ("placed by the body pose, no keypoints"
+                what = (f"{'holding' if g.holding else 'not holding'} (p {g.p_holding:.2f}, "
+                        f"{_FROM_TEXT[r.holding_from]}), grasp {g.grasp} (p {g.p:.2f})") if g else ("placed by the body pose, no keypoints"
                                                       if r.hand.keypoints is None else "keypoints unusable")
                 print(f"  {r.hand.side.value:9s} box {list(r.hand.box)}  {what}")
             sys.stdout.flush()
@@ -74,6 +78,9 @@ def _run(args) -> int:
             draw_hands(image, readings, out_dir / (f"{stem}.hands.png" if n == 0 else f"{stem}.{n}.hands.png"))
     return 0
 
+
+_FROM_TEXT = {"person+thumb": "from the person and the thumb",
+              "generated": "from the generated-hands classifier: person or thumb not measurable"}
 
 _BONES = ((0, 1), (1, 2), (2, 3), (3, 4), (0, 5), (5, 6), (6, 7), (7, 8), (5, 9), (9, 10), (10, 11), (11, 12),
           (9, 13), (13, 14), (14, 15), (15, 16), (13, 17), (0, 17), (17, 18), (18, 19), (19, 20))

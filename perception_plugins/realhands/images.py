@@ -3,8 +3,8 @@
 Refused (``PerceptionError``/``ResourceLimitError``, naming the file): a missing file, a folder, a
 file OpenCV cannot decode, a header claiming more than ``video.MAX_PIXELS`` pixels (checked before
 decoding), an image under ``MIN_SIDE`` pixels a side. Accepted with a warning: grey-scale (made
-3-channel; skin colour is then unavailable) and 16-bit or floating-point images (scaled to 8 bits
-by their maximum). An alpha channel is dropped; EXIF orientation is applied.
+3-channel; the default views use no colour, but ``--all-views``' skin regions find none in it) and
+16-bit or floating-point images (scaled to 8 bits by their maximum). An alpha channel is dropped; EXIF orientation is applied.
 """
 from __future__ import annotations
 
@@ -73,8 +73,8 @@ def to_bgr8(img: np.ndarray, source: str = "image") -> np.ndarray:
         scale = 255.0 / top if top > 0 else 0.0
         img = np.clip(np.nan_to_num(img.astype(np.float64)) * scale, 0, 255).astype(np.uint8)
     if img.ndim == 2 or img.shape[2] == 1:
-        warnings.warn(f"{source}: grey-scale image: hands are found from shape alone (no skin colour)",
-                      stacklevel=2)
+        warnings.warn(f"{source}: grey-scale image, read as 3 equal channels: the default views use no "
+                      "colour; --all-views' skin-colour regions find nothing in it", stacklevel=2)
         img = cv2.cvtColor(img.reshape(h, w), cv2.COLOR_GRAY2BGR)
     elif img.shape[2] == 4:
         img = cv2.cvtColor(img, cv2.COLOR_BGRA2BGR)

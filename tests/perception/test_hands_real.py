@@ -76,8 +76,10 @@ def test_grey_and_16_bit_images_are_read_with_a_warning(tmp_path):
     deep = tmp_path / "deep.png"
     ramp = np.tile(np.linspace(0, 60000, 50).astype(np.uint16), (40, 1))
     cv2.imwrite(str(deep), ramp)
-    with pytest.warns(UserWarning, match="grey-scale"):
+    with pytest.warns(UserWarning, match="grey-scale") as caught:
         img = read_image(grey)
+    said = str(caught[0].message)                    # what is true: the default views use no colour at all
+    assert "default views use no colour" in said and "skin" in said and "shape alone" not in said
     assert img.shape == (40, 50, 3) and img.dtype == np.uint8 and int(img[0, 0, 0]) == 90
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -509,6 +511,7 @@ def test_a_pose_hand_reads_prints_and_draws_without_keypoints(tmp_path):
     reading = HandReading(hand, None)
     obj = json.loads(json.dumps(reading.to_json()))
     assert obj["keypoints"] is None and obj["grasp"] is None and obj["holding"] is None
+    assert obj["holding_from"] is None                                   # no grasp: no holding, from nowhere
     assert obj["found_by"] == "pose" and obj["box"] == [10, 20, 40, 50] and obj["side"] == "RightHand"
     image = np.zeros((64, 64, 3), np.uint8)
     path = draw_hands(image, (reading,), tmp_path / "pose.png")
@@ -873,6 +876,54 @@ def test_hand_readings_take_holding_from_the_holding_model():
     assert not free.grasp.holding
     (generated, _) = hand_readings(image, hands, holding=False)
     assert generated.grasp == default_grasp_model().estimate(world)      # the generated-hands classifier alone
+    assert on_person.holding_from == free.holding_from == "person+thumb" and generated.holding_from == "generated"
+    assert pose_hand.holding_from is None
+
+
+def test_a_hand_whose_holding_cues_cannot_be_measured_says_its_holding_is_the_generated_classifiers(capsys):
+    """No 2-D keypoints, so no person ring: the generated-hands classifier's holding stands, and the
+    reading, its JSON and the text of ``mirror hands`` say so instead of passing it off as the model's."""
+    from perception_plugins.hands.poses import ROBOT_POSTURES, PoseNoise, generate_poses
+    from perception_plugins.realhands import HandReading, hand_readings
+    from perception_plugins.realhands.cli import _FROM_TEXT
+    from perception_plugins.realhands.detect import DetectedHand
+    from perception_plugins.realhands.holding import default_holding_model
+    world = generate_poses(ROBOT_POSTURES, 1, seed=3, dims=3, noise=PoseNoise(max_rotation_deg=30.0))[0][0] * 0.08
+    hand = DetectedHand(Hand.LEFT, (40, 40, 80, 80), None, world, 0.9, 1, "full")
+    person = np.ones((120, 120), np.float32)
+    (reading,) = hand_readings(np.zeros((120, 120, 3), np.uint8), [hand], holding=default_holding_model(),
+                               mask=person)
+    assert reading.grasp == default_grasp_model().estimate(world) and reading.holding_from == "generated"
+    obj = json.loads(json.dumps(reading.to_json()))
+    assert obj["holding_from"] == "generated" and obj["holding"] == bool(reading.grasp.holding)
+    assert {"side", "box", "keypoints", "holding", "p_holding", "grasp", "p", "score", "views",
+            "found_by"} <= set(obj)                                      # every earlier field is still there
+    assert "generated-hands classifier" in _FROM_TEXT["generated"] and "thumb" in _FROM_TEXT["person+thumb"]
+    assert HandReading(hand, reading.grasp).holding_from == "generated"  # a bare estimate is the classifier's
+    with pytest.raises(ValueError, match="holding_from"):
+        HandReading(hand, reading.grasp, "guess")
+    with pytest.raises(ValueError, match="without a grasp"):
+        HandReading(hand, None, "generated")
+
+
+def test_mirror_hands_text_and_json_say_where_holding_came_from(tmp_path, capsys, monkeypatch):
+    from perception_plugins import realhands
+    from perception_plugins.hands.poses import ROBOT_POSTURES, PoseNoise, generate_poses
+    from perception_plugins.realhands.detect import DetectedHand
+    world = generate_poses(ROBOT_POSTURES, 1, seed=4, dims=3, noise=PoseNoise(max_rotation_deg=30.0))[0][0] * 0.08
+    hand = DetectedHand(Hand.RIGHT, (4, 4, 30, 30), None, world, 0.9, 1, "full")
+    grasp = default_grasp_model().estimate(world)
+    readings = (realhands.HandReading(hand, grasp, "generated"), realhands.HandReading(hand, grasp, "person+thumb"))
+    monkeypatch.setattr(realhands, "HandDetector", lambda passes: None, raising=False)
+    monkeypatch.setattr(realhands, "read_hands", lambda image, detector: readings)
+    path = tmp_path / "a.png"
+    cv2.imwrite(str(path), np.full((64, 80, 3), 120, np.uint8))
+    assert main(["hands", str(path)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert "from the generated-hands classifier" in lines[1] and "from the person and the thumb" in lines[2]
+    assert main(["hands", str(path), "--json"]) == 0
+    said = [h["holding_from"] for h in json.loads(capsys.readouterr().out)["hands"]]
+    assert said == ["generated", "person+thumb"]
 
 
 def test_bench_real_judges_each_image_by_a_holding_model_fitted_without_its_repository(monkeypatch, tmp_path):
