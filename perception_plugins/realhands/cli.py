@@ -1,8 +1,13 @@
 """``mirror hands IMAGE... [--json] [--draw DIR]``: hands, keypoints, holding and grasp type in
 photographs (MediaPipe's landmarker on several views; see ``perception_plugins.realhands``).
 
-Every path is checked (exists, a readable image header, size limits) before any result is printed:
-a bad one is one error line naming it (exit 2) and nothing on stdout. ``--json`` prints one JSON
+Every path is checked (exists, a readable image header, size limits) before any result is printed.
+One image: a bad one is one error line naming it (exit 2) and nothing on stdout. Several: each image
+that cannot be read (checked up front, or failing to decode later) is one ``mirror: warning:`` line on
+stderr naming it and why (the message the single-image error gives), the others are read, and the exit
+status is 2 when any image failed, 0 when all were read. A bad ``--draw`` folder is an error before
+anything is read. ``--draw`` labels end in ``P`` when the holding came from the person and the thumb, ``G``
+when it is the generated-hands classifier's. ``--json`` prints one JSON
 object per image and line: ``{"image": PATH, "hands": [{"side", "box", "keypoints", "holding",
 "p_holding", "holding_from", "grasp", "p", ...}]}`` (``grasp`` a code of PoS PoL PoP PrS PrL Rest, ``p``
 its belief; ``holding_from`` ``"person+thumb"`` when the holding model on the person around the hand and
@@ -26,10 +31,14 @@ def register(subparsers) -> None:
                                           "turned crops, and MediaPipe Pose for hands at the wrists it sees; --all-views adds "
                                           "more) "
                                           "and say for each hand its side, box, 21 keypoints, whether it holds "
-                                          "something and its grasp type (PoS PoL PoP PrS PrL Rest).")
+                                          "something and its grasp type (PoS PoL PoP PrS PrL Rest). With several "
+                                          "images, one that cannot be read is a warning line naming it, the others "
+                                          "are read, and the exit status is 2; with one, it is an error.")
     p.add_argument("images", nargs="+", metavar="IMAGE", help="image files (PNG, JPEG, BMP, TIFF, PNM, WebP)")
     p.add_argument("--json", action="store_true", help="one JSON object per image and line")
-    p.add_argument("--draw", metavar="DIR", help="write each image with its hands drawn to DIR/<name>.hands.png")
+    p.add_argument("--draw", metavar="DIR", help="write each image with its hands drawn to DIR/<name>.hands.png "
+                                                 "(label: side, grasp, p, holding, and where the holding came "
+                                                 "from: P person and thumb, G generated-hands classifier)")
     p.add_argument("--mediapipe-only", action="store_true",
                    help="run MediaPipe on the whole image only (no extra views: faster, finds fewer hands)")
     p.add_argument("--all-views", action="store_true",
@@ -40,12 +49,28 @@ def register(subparsers) -> None:
 
 
 def _run(args) -> int:
-    from reasoner.errors import PerceptionError
+    from reasoner.errors import MirrorError, PerceptionError
 
     from . import DEFAULT_PASSES, MEDIAPIPE_ALONE, PASSES, HandDetector, read_hands
     from .images import check_image_path, read_image
+    batch = len(args.images) > 1
+    failed = 0
+
+    def unreadable(exc: MirrorError) -> None:
+        nonlocal failed
+        if not batch:
+            raise exc
+        failed += 1
+        print(f"mirror: warning: {exc}", file=sys.stderr, flush=True)
+
+    paths = []
     for path in args.images:
-        check_image_path(path)
+        try:
+            check_image_path(path)
+        except MirrorError as exc:
+            unreadable(exc)
+        else:
+            paths.append(path)
     out_dir = None
     if args.draw:
         out_dir = Path(args.draw)
@@ -55,10 +80,16 @@ def _run(args) -> int:
             out_dir.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise PerceptionError(f"--draw: cannot create the folder: {exc.strerror}", source=str(out_dir)) from None
+    if not paths:
+        return 2
     detector = HandDetector(MEDIAPIPE_ALONE if args.mediapipe_only else PASSES if args.all_views else DEFAULT_PASSES)
     names: dict[str, int] = {}
-    for path in args.images:
-        image = read_image(path)
+    for path in paths:
+        try:
+            image = read_image(path)
+        except MirrorError as exc:
+            unreadable(exc)
+            continue
         readings = read_hands(image, detector)
         if args.json:
             print(json.dumps({"image": str(path), "hands": [r.to_json() for r in readings]}), flush=True)
@@ -76,11 +107,12 @@ def _run(args) -> int:
             n = names.get(stem, 0)
             names[stem] = n + 1
             draw_hands(image, readings, out_dir / (f"{stem}.hands.png" if n == 0 else f"{stem}.{n}.hands.png"))
-    return 0
+    return 2 if failed else 0
 
 
 _FROM_TEXT = {"person+thumb": "from the person and the thumb",
               "generated": "from the generated-hands classifier: person or thumb not measurable"}
+_FROM_MARK = {"person+thumb": "P", "generated": "G"}   # --draw's label: where the holding came from
 
 _BONES = ((0, 1), (1, 2), (2, 3), (3, 4), (0, 5), (5, 6), (6, 7), (7, 8), (5, 9), (9, 10), (10, 11), (11, 12),
           (9, 13), (13, 14), (14, 15), (15, 16), (13, 17), (0, 17), (17, 18), (18, 19), (19, 20))
@@ -107,7 +139,8 @@ def draw_hands(image, readings, path) -> Path:
             for x, y in pts:
                 cv2.circle(canvas, (int(x), int(y)), thick + 1, (0, 0, 255), -1)
         g = r.grasp
-        label = f"{r.hand.side.short} {g.grasp} {g.p:.2f}{' holding' if g.holding else ''}" if g else r.hand.side.short
+        label = (f"{r.hand.side.short} {g.grasp} {g.p:.2f}{' holding' if g.holding else ''} "
+                 f"{_FROM_MARK[r.holding_from]}") if g else r.hand.side.short
         scale = 0.4 * thick
         (tw, th), _ = cv2.getTextSize(label, cv2.FONT_HERSHEY_SIMPLEX, scale, thick)
         ty = y0 - 4 if y0 - th - 4 >= 0 else min(y1 + th + 4, h - 1)

@@ -90,20 +90,116 @@ def test_grey_and_16_bit_images_are_read_with_a_warning(tmp_path):
         to_bgr8(np.zeros((20, 20, 2), np.uint8))
 
 
-@pytest.mark.parametrize("make", ["text", "tiny", "huge"])
-def test_mirror_hands_bad_input_exits_2_with_nothing_on_stdout(tmp_path, capsys, make):
-    good = tmp_path / "good.png"
-    cv2.imwrite(str(good), np.zeros((64, 64, 3), np.uint8))
-    bad = tmp_path / "bad.png"
+def _bad_image(path: Path, make: str) -> Path:
     if make == "text":
-        bad.write_text("hello")
+        path.write_text("hello")
     elif make == "tiny":
-        cv2.imwrite(str(bad), np.zeros((1, 1), np.uint8))
-    else:
-        bad.write_bytes(b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", struct.pack(">IIBBBBB", 20000, 20000, 8, 2, 0, 0, 0)))
-    assert main(["hands", str(good), str(bad), "--json"]) == 2
+        cv2.imwrite(str(path), np.zeros((12, 12), np.uint8))          # as small as skimage's smallest samples
+    elif make == "huge":
+        path.write_bytes(b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", struct.pack(">IIBBBBB", 20000, 20000, 8, 2, 0, 0, 0)))
+    else:                                                   # a sound 64×64 header, no pixel data: fails to decode
+        path.write_bytes(b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", struct.pack(">IIBBBBB", 64, 64, 8, 2, 0, 0, 0))
+                         + _chunk(b"IEND", b""))
+    return path
+
+
+@pytest.mark.parametrize("make", ["text", "tiny", "huge", "undecodable"])
+def test_mirror_hands_one_bad_image_exits_2_with_nothing_on_stdout(tmp_path, capsys, monkeypatch, make):
+    from perception_plugins import realhands
+    monkeypatch.setattr(realhands, "HandDetector", lambda passes: None, raising=False)
+    monkeypatch.setattr(realhands, "read_hands", lambda image, detector: ())
+    bad = _bad_image(tmp_path / "bad.png", make)
+    assert main(["hands", str(bad), "--json"]) == 2
     out, err = capsys.readouterr()
-    assert out == "" and str(bad) in err and err.count("\n") == 1
+    assert out == "" and err.startswith("mirror: error: ") and str(bad) in err and err.count("\n") == 1
+
+
+def _generated_world() -> np.ndarray:
+    """(21, 3) metres: one hand of the generated poses."""
+    from perception_plugins.hands.poses import ROBOT_POSTURES, PoseNoise, generate_poses
+    return generate_poses(ROBOT_POSTURES, 1, seed=4, dims=3, noise=PoseNoise(max_rotation_deg=30.0))[0][0] * 0.08
+
+
+def _fake_hands(monkeypatch) -> list:
+    """``mirror hands`` without MediaPipe: no detector, one hand of the generated poses in every image."""
+    from perception_plugins import realhands
+    world = _generated_world()
+    hand = det.DetectedHand(Hand.RIGHT, (4, 4, 30, 30), None, world, 0.9, 1, "full")
+    reading = realhands.HandReading(hand, default_grasp_model().estimate(world), "person+thumb")
+    seen = []
+    monkeypatch.setattr(realhands, "HandDetector", lambda passes: None, raising=False)
+    monkeypatch.setattr(realhands, "read_hands", lambda image, detector: seen.append(image.shape) or (reading,))
+    return seen
+
+
+@pytest.mark.parametrize("json_out", [True, False])
+def test_mirror_hands_batch_warns_of_each_unreadable_image_and_reads_the_others(tmp_path, capsys, monkeypatch,
+                                                                                json_out):
+    seen = _fake_hands(monkeypatch)
+    goods = []
+    for i in range(2):
+        goods.append(tmp_path / f"good{i}.png")
+        cv2.imwrite(str(goods[-1]), np.full((64, 80, 3), 120, np.uint8))
+    bads = {make: _bad_image(tmp_path / f"{make}.png", make) for make in ("text", "tiny", "huge", "undecodable")}
+    absent = tmp_path / "absent.jpg"
+    args = ["hands", str(goods[0]), *map(str, bads.values()), str(absent), str(goods[1])] + (["--json"] * json_out)
+    assert main(args) == 2
+    out, err = capsys.readouterr()
+    warned = err.splitlines()
+    assert len(warned) == 5 and all(line.startswith("mirror: warning: ") for line in warned)
+    for path in [*bads.values(), absent]:                # each named once, with the single-image error's message
+        (line,) = [w for w in warned if str(path) in w]
+        assert main(["hands", str(path)]) == 2
+        assert capsys.readouterr().err == line.replace("mirror: warning: ", "mirror: error: ") + "\n"
+    assert "too small" in next(w for w in warned if str(bads["tiny"]) in w)
+    assert len(seen) == 2                                 # both good images were read
+    if json_out:
+        assert [json.loads(line)["image"] for line in out.splitlines()] == [str(g) for g in goods]
+    else:
+        assert [line for line in out.splitlines() if not line.startswith(" ")] == [f"{g}: 1 hand" for g in goods]
+
+
+def test_mirror_hands_batch_of_readable_images_exits_0_and_of_unreadable_ones_2(tmp_path, capsys, monkeypatch):
+    seen = _fake_hands(monkeypatch)
+    goods = [tmp_path / "a.png", tmp_path / "b.png"]
+    for g in goods:
+        cv2.imwrite(str(g), np.full((64, 80, 3), 120, np.uint8))
+    assert main(["hands", *map(str, goods), "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert err == "" and len(out.splitlines()) == 2
+    bads = [_bad_image(tmp_path / "t.png", "text"), _bad_image(tmp_path / "s.png", "tiny")]
+    assert main(["hands", *map(str, bads)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.splitlines()) == 2 and len(seen) == 2   # nothing more was read
+
+
+def test_mirror_hands_bad_draw_folder_is_an_error_before_anything_is_read(tmp_path, capsys, monkeypatch):
+    seen = _fake_hands(monkeypatch)
+    good = tmp_path / "good.png"
+    cv2.imwrite(str(good), np.full((64, 80, 3), 120, np.uint8))
+    plain = tmp_path / "plain.txt"
+    plain.write_text("a file")
+    assert main(["hands", str(good), str(good), "--draw", str(plain)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err == f"mirror: error: {plain}: --draw: not a folder\n" and seen == []
+
+
+def test_drawn_labels_say_where_the_holding_came_from(tmp_path, monkeypatch):
+    from perception_plugins.realhands import HandReading
+    from perception_plugins.realhands.cli import draw_hands
+    world = _generated_world()
+    hand = det.DetectedHand(Hand.LEFT, (10, 20, 40, 50), None, world, 0.9, 1, "full")
+    grasp = default_grasp_model().estimate(world)
+    pose_hand = det.DetectedHand(Hand.RIGHT, (50, 20, 60, 50), None, None, 0.9, 1, "pose")
+    readings = (HandReading(hand, grasp, "person+thumb"), HandReading(hand, grasp, "generated"),
+                HandReading(pose_hand, None))
+    labels = []
+    real_put = cv2.putText
+    monkeypatch.setattr(cv2, "putText", lambda img, text, *a, **k: labels.append(text) or real_put(img, text, *a, **k))
+    path = draw_hands(np.zeros((64, 80, 3), np.uint8), readings, tmp_path / "d.png")
+    assert cv2.imread(str(path)).shape == (64, 80, 3)
+    assert labels[0].endswith(" P") and labels[1].endswith(" G") and labels[0][:-2] == labels[1][:-2]
+    assert labels[0].startswith(f"{Hand.LEFT.short} {grasp.grasp} ") and labels[2] == Hand.RIGHT.short
 
 
 # ------------------------------------------------------------------ grasp from keypoints
