@@ -337,6 +337,27 @@ def test_a_file_that_is_no_video_is_refused_before_the_models_import(tmp_path):
     assert out == ["PerceptionError", "False"]
 
 
+def test_mirror_observe_lab_refuses_a_non_video_before_sklearn_scipy_or_torch_import(tmp_path):
+    """Issue 23: scikit-learn and SciPy (~3 CPU s under load) were imported with the lab plugin,
+    before the video was checked: now ``mirror observe lab`` refuses a wrong file (exit 2, one
+    line) with none of sklearn, scipy or torch in ``sys.modules``; the analysis (``labstream``)
+    is imported once the video opens, its names still reachable from ``lab``."""
+    import subprocess
+    import sys
+    bad = tmp_path / "notes.mp4"
+    bad.write_text("this is not a video\n", encoding="utf-8")
+    code = ("import sys\nfrom reasoner.cli import main\n"
+            f"print('exit', main(['observe', 'lab', {str(bad)!r}]))\n"
+            "print(sorted(m for m in ('sklearn', 'scipy', 'torch') if m in sys.modules))\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.splitlines() == ["exit 2", "[]"]
+    error = done.stderr.splitlines()[-1]        # (a plugin-registry note may come before it)
+    assert error.startswith("mirror: error: ") and "notes.mp4" in error and "video" in error
+    assert "Traceback" not in done.stderr
+    from perception_plugins.pipelines import lab, labstream
+    assert lab.LabStream is labstream.LabStream and lab.analyse is labstream.analyse
+
+
 def test_a_tracked_object_a_grasp_named_has_that_name_in_the_consequences():
     """Regression (kitchen seed 1, consequences on, issue 23): the left hand's grasp named the
     knife, the tracker's views of the same object (o7) abstained, so an ASSEMBLE of it with an
