@@ -242,18 +242,11 @@ def _renderer_scenes(seeds):
 
 
 def _pr(title: str, runs, keep=lambda d: True) -> dict:
-    from perception_plugins.synth2 import KINDS as S2
-    from perception_plugins.synth2 import score_scene
-    tot = {k: [0, 0, 0] for k in S2}
-    for events, dets in runs:
-        for k, v in score_scene(events, [d for d in dets if keep(d)]).items():
-            for i in range(3):
-                tot[k][i] += v[i]
+    from perception_plugins.synth2 import score_runs
     print(f"  {title}")
     print(f"    {'kind':9s} {'hits':>4s} {'false':>5s} {'missed':>6s} {'precision':>9s} {'recall':>6s}")
     out = {}
-    for k, (h, fa, m) in tot.items():
-        prec, rec = (h / (h + fa) if h + fa else float("nan")), (h / (h + m) if h + m else float("nan"))
+    for k, (h, fa, m, prec, rec) in score_runs((events, [d for d in dets if keep(d)]) for events, dets in runs).items():
         out[k] = {"hits": h, "false": fa, "missed": m, "precision": prec, "recall": rec}
         print(f"    {k:9s} {h:4d} {fa:5d} {m:6d} {prec:9.2f} {rec:6.2f}"
               + ("" if prec >= 0.8 and rec >= 0.8 else "   < 0.8"))

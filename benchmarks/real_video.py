@@ -218,18 +218,11 @@ def _synth2_runs(split: str, n: int, codec: str):
 
 
 def _pr_table(title: str, runs) -> dict:
-    from perception_plugins.synth2 import KINDS, score_scene
-    tot = {k: [0, 0, 0] for k in KINDS}
-    for events, dets in runs:
-        for k, v in score_scene(events, dets).items():
-            for i in range(3):
-                tot[k][i] += v[i]
+    from perception_plugins.synth2 import score_runs
     print(f"{title}")
     print(f"  {'kind':9s} {'hits':>4s} {'false':>5s} {'missed':>6s} {'precision':>9s} {'recall':>6s}")
     out = {}
-    for k, (h, fa, m) in tot.items():
-        prec = h / (h + fa) if h + fa else float("nan")
-        rec = h / (h + m) if h + m else float("nan")
+    for k, (h, fa, m, prec, rec) in score_runs(runs).items():
         out[k] = (prec, rec)
         print(f"  {k:9s} {h:4d} {fa:5d} {m:6d} {prec:9.2f} {rec:6.2f}")
     return out

@@ -13,7 +13,8 @@ libx264, when ``av`` is importable).
 events that happen in it. Each scene shows one of the six consequences (SPEC §6) done by a hand,
 with one or two bystander objects. Events a scene also shows as a side effect (the TRANSFER of
 an object that a hand carries into an ASSEMBLE) are listed as ``optional``: a detection of one
-is neither a hit nor a false alarm. ``score_scene`` scores detections against a scene.
+is neither a hit nor a false alarm. ``score_scene`` scores detections against a scene,
+``score_runs`` sums it over scenes with each kind's precision and recall.
 """
 from __future__ import annotations
 
@@ -36,6 +37,7 @@ __all__ = [
     "judge_detections",
     "load_truth",
     "make_scene",
+    "score_runs",
     "score_scene",
     "split_seeds",
     "write_scene",
@@ -582,6 +584,18 @@ def score_scene(events, detections, tolerance: int = 8) -> dict[str, tuple[int, 
         required = sum(1 for e in events if e.kind == kind and not e.optional)
         out[kind] = (hits, sum(1 for v in mine if v is False), required - hits)
     return out
+
+
+def score_runs(runs, tolerance: int = 8) -> dict[str, tuple[int, int, int, float, float]]:
+    """Per kind (hits, false alarms, misses, precision, recall) of ``score_scene`` summed over
+    ``runs`` of (events, detections); a ratio with nothing to count is NaN."""
+    tot = {k: [0, 0, 0] for k in KINDS}
+    for events, detections in runs:
+        for k, v in score_scene(events, detections, tolerance).items():
+            for i in range(3):
+                tot[k][i] += v[i]
+    return {k: (h, fa, m, h / (h + fa) if h + fa else float("nan"), h / (h + m) if h + m else float("nan"))
+            for k, (h, fa, m) in tot.items()}
 
 
 def _kind(d) -> str:

@@ -1,5 +1,7 @@
 """The second scene generator (synth2), its scoring, object permanence in the detector and the
 streaming decider (issue 23, item 7)."""
+import math
+
 import numpy as np
 import pytest
 
@@ -16,6 +18,7 @@ from perception_plugins.synth2 import (
     h264_available,
     load_truth,
     make_scene,
+    score_runs,
     score_scene,
     split_seeds,
     write_scene,
@@ -82,6 +85,15 @@ def test_scoring_ignores_optional_events_and_counts_false_alarms():
     sc = score_scene(events, dets)
     assert sc["ASSEMBLE"] == (1, 1, 0) and sc["TRANSFER"] == (0, 0, 0) and sc["CREATE"] == (0, 1, 0)
     assert score_scene(events, [])["ASSEMBLE"] == (0, 0, 1)
+
+
+def test_score_runs_sums_the_scenes_with_precision_and_recall():
+    events = (GTEvent("ASSEMBLE", ("A", "B"), 50, 60),)
+    hit = Consequence(kind="ASSEMBLE", objects=("o1", "o2"), start=55, end=58)
+    false = Consequence(kind="CREATE", objects=("o3",), start=5, end=7)
+    got = score_runs([(events, [hit, false]), (events, [])])
+    assert got["ASSEMBLE"] == (1, 0, 1, 1.0, 0.5) and got["CREATE"][:4] == (0, 1, 0, 0.0)
+    assert math.isnan(got["CREATE"][4]) and math.isnan(got["DIVIDE"][3])     # nothing to count
 
 
 def _fm(i, topo=(), desc=None, loc=None):
