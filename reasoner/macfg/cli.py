@@ -205,24 +205,22 @@ def cmd_commands(args) -> int:
             best, cmds = results[0]
             if as_json and k == 1:   # the common case: one line
                 add(_json_line(best.tree.to_penn(), best.probability, [text(c) for c in cmds]))
-                if len(pending) >= 256:
-                    write("".join(pending))
-                    pending.clear()
-                continue
-            out = []
-            if as_json:
-                record = {"tree": best.tree.to_penn(), "probability": best.probability, "commands": [str(c) for c in cmds]}
-                record["kbest"] = [{"tree": p.tree.to_penn(), "probability": p.probability,
-                                    "commands": [str(c) for c in c_]} for p, c_ in results]
-                out.append(json.dumps(record))
             else:
-                out.append(f"# sentence {n}" + (f" ({vs.id})" if vs.id else ""))
-                for rank, (p, c_) in enumerate(results, 1):
-                    prefix = f"{rank}. " if args.k > 1 else ""
-                    out.append(f"{prefix}tree: {p.tree.to_penn()}")
-                    out.append(f"{' ' * len(prefix)}probability: {p.probability:.6g}")
-                    out.append(f"{' ' * len(prefix)}commands: {'; '.join(str(c) for c in c_)}")
-            add("".join(line + "\n" for line in out))
+                out = []
+                if as_json:
+                    record = {"tree": best.tree.to_penn(), "probability": best.probability,
+                              "commands": [str(c) for c in cmds]}
+                    record["kbest"] = [{"tree": p.tree.to_penn(), "probability": p.probability,
+                                        "commands": [str(c) for c in c_]} for p, c_ in results]
+                    out.append(json.dumps(record))
+                else:
+                    out.append(f"# sentence {n}" + (f" ({vs.id})" if vs.id else ""))
+                    for rank, (p, c_) in enumerate(results, 1):
+                        prefix = f"{rank}. " if args.k > 1 else ""
+                        out.append(f"{prefix}tree: {p.tree.to_penn()}")
+                        out.append(f"{' ' * len(prefix)}probability: {p.probability:.6g}")
+                        out.append(f"{' ' * len(prefix)}commands: {'; '.join(str(c) for c in c_)}")
+                add("".join(line + "\n" for line in out))
             if len(pending) >= 256:
                 write("".join(pending))
                 pending.clear()
