@@ -49,6 +49,7 @@ _LIMIT_ENV = "MIRROR_MAX_TEXT_BYTES"
 #: costing it.
 MAX_LINE_BYTES = 64 * 1024 * 1024
 _BLOCK = 1 << 20   # bytes read at a time by the streaming readers (unless told)
+_BOM = b"\xef\xbb\xbf"   # UTF-8's byte-order mark, dropped where a text starts
 
 
 def max_text_bytes() -> int:
@@ -150,8 +151,7 @@ def read_bytes(path: str | os.PathLike, limit: int | None = None) -> bytes:
 
 def _decode(raw: bytes, source: str) -> str:
     """UTF-8 text; a leading byte-order mark (``EF BB BF``, as some editors write) is dropped."""
-    if raw.startswith(b"\xef\xbb\xbf"):
-        raw = raw[3:]
+    raw = raw.removeprefix(_BOM)
     if b"\x00" in raw:
         raise _binary(source)
     try:
@@ -419,7 +419,6 @@ class TextBlocks:
         return utf8 if utf8 is not None else error
 
 
-_BOM = b"\xef\xbb\xbf"
 
 
 def _binary(source: str) -> MirrorError:
