@@ -169,32 +169,31 @@ def default_lab_models(seed: int = 0, n_scene_seeds: int = 3, epochs: int = 8,
             np.savez(buf, hists=hists, names=np.array(names))
             atomic_write(examples, buf.getvalue())
     covered = path.with_name(path.name.replace("grasp6-v5", "covered-v1")).with_suffix(".npz") if path else None
-    if covered is not None and covered.exists():
-        with np.load(covered) as data:
-            chists, cnames = data["hists"], [str(n) for n in data["names"]]
-    else:
-        chists, cnames = covered_examples(seeds)
-        if covered is not None:
-            buf = io.BytesIO()
-            np.savez(buf, hists=chists, names=np.array(cnames))
-            atomic_write(covered, buf.getvalue())
+    got = _cached_npz(covered, lambda: dict(zip(("hists", "names"), covered_examples(seeds))))
+    chists, cnames = got["hists"], [str(n) for n in got["names"]]
     more = range(1000 + 10 * seed + n_scene_seeds, 1000 + 10 * seed + max(colour_seeds, n_scene_seeds))
     if len(more):
         extra = path.with_name(f"lab-colour-v1-s{seed}-{more.start}-{more.stop - 1}.npz") if path else None
-        if extra is not None and extra.exists():
-            with np.load(extra) as data:
-                eh, en, ech, ecn = data["hists"], [str(n) for n in data["names"]], data["chists"], \
-                    [str(n) for n in data["cnames"]]
-        else:
-            eh, en, ech, ecn = colour_examples(more)
-            if extra is not None:
-                buf = io.BytesIO()
-                np.savez(buf, hists=eh, names=np.array(en), chists=ech, cnames=np.array(ecn))
-                atomic_write(extra, buf.getvalue())
+        got = _cached_npz(extra, lambda: dict(zip(("hists", "names", "chists", "cnames"), colour_examples(more))))
+        eh, en, ech, ecn = got["hists"], [str(n) for n in got["names"]], got["chists"], [str(n) for n in got["cnames"]]
         hists, names = np.concatenate([hists, eh]), list(names) + en
         chists, cnames = np.concatenate([np.asarray(chists).reshape(-1, eh.shape[1]), ech]), list(cnames) + ecn
     x, y = generated_action_set(LAB_ACTIONS, 40, seed=seed, plane="xz", frames=(20, 91))
     return LabModels(grasp, lab_colour_knn(hists, names, chists, cnames), fit_action_classifier(x, y, seed=seed))
+
+
+def _cached_npz(path: Path | None, compute) -> dict:
+    """The arrays ``compute()`` gives (a dict of name -> array or list), read from the ``.npz`` file
+    ``path`` when it is there, else computed and written there atomically (``path`` None: no cache)."""
+    if path is not None and path.exists():
+        with np.load(path) as data:
+            return {k: data[k] for k in data.files}
+    got = compute()
+    if path is not None:
+        buf = io.BytesIO()
+        np.savez(buf, **{k: np.asarray(v) for k, v in got.items()})
+        atomic_write(path, buf.getvalue())
+    return got
 
 
 def lab_colour_knn(hists, names, covered_hists=(), covered_names=()) -> ColourKNN:
