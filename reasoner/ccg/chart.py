@@ -527,7 +527,6 @@ def clear_caches() -> None:
     _ENTRY_CODES.clear()
     _LEXICAL.clear()
     tc._GROUND.clear()
-    combinators.combine.cache_clear()
     combinators.combine_all.cache_clear()
     combinators.raise_against.cache_clear()
     combinators._INTERNED.clear()

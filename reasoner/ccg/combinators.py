@@ -80,13 +80,6 @@ def expand_rules(names) -> tuple[str, ...]:
 
 
 @lru_cache(maxsize=200_000)
-def combine(rule: str, left: Category, right: Category) -> tuple[Category, str] | None:
-    """The result category of ``rule`` on (left, right) and its semantic operation, or None."""
-    res = _combine(rule, left, right)
-    return None if res is None else (intern(res[0]), res[1])
-
-
-@lru_cache(maxsize=200_000)
 def combine_all(rules: tuple, left: Category, right: Category) -> tuple:
     """``(rule, result, op)`` for every rule of ``rules`` that combines (left, right)
     (:func:`combinations`, memoised)."""
