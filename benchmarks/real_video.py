@@ -20,7 +20,6 @@ returns the number of failed goals it checks.
 from __future__ import annotations
 
 import csv
-import os
 import tempfile
 from pathlib import Path
 
@@ -58,7 +57,8 @@ clip, pipeline, limit = {clip!r}, {pipeline!r}, {limit!r}
 src = [f.image for f in islice(open_video(clip), limit)] if limit else clip
 if pipeline == 'lab':
     from perception_plugins.pipelines.training import default_lab_models
-    default_lab_models(0, cache=os.environ.get('MIRROR_CACHE', '.mirror-cache'))   # loaded before the clock
+    from perception_plugins.pipelines.lab import cache_folder
+    default_lab_models(0, cache=cache_folder({{}}, 'lab'))   # loaded before the clock (the plugin's cache)
     from perception_plugins.pipelines.lab import LabPipeline as P
 else:
     from perception_plugins.consequences import ConsequencesPlugin as P
@@ -149,9 +149,10 @@ def calibration(data: Path, quick: bool) -> int:
     """Reliability diagrams and ECE on held-out scenes."""
     from perception_plugins.pipelines.calibrate import naming_examples
     from perception_plugins.pipelines.confidence import naming_calibration
+    from perception_plugins.pipelines.lab import cache_folder
     from perception_plugins.pipelines.training import default_lab_models
     from perception_plugins.synth2 import split_seeds
-    models = default_lab_models(0, cache=os.environ.get("MIRROR_CACHE", ".mirror-cache"))
+    models = default_lab_models(0, cache=cache_folder({}, "lab"))
     cal = naming_calibration()
     x, y, _ = naming_examples(models, [3000] if quick else [3000, 3001], split_seeds("test", 1 if quick else 2))
     p = cal(x[:, 0], x[:, 1])

@@ -105,10 +105,11 @@ def main(argv=None) -> int:
     # 0.7 and its ECE on the held-out test seeds 0.161; with these 0.138 (C = 10 as before)
     ap.add_argument("--synth-seeds", type=int, default=6, help="held-out renderer seeds 2000..")
     ap.add_argument("--synth2-seeds", type=int, default=6, help="synth2 dev seeds 0..")
-    ap.add_argument("--cache", default=".mirror-cache")
+    ap.add_argument("--cache", default=None, help="folder of the trained lab models (default: lab.cache_folder)")
     args = ap.parse_args(argv)
     from ..synth2 import split_seeds
-    models = default_lab_models(0, cache=args.cache)
+    from .lab import cache_folder
+    models = default_lab_models(0, cache=cache_folder({"cache": args.cache}, "lab"))
     s1 = list(range(2000, 2000 + args.synth_seeds))
     s2 = split_seeds("dev", args.synth2_seeds)
     x, y, _ = naming_examples(models, s1, s2)

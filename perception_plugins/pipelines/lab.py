@@ -23,13 +23,13 @@ ordered by start frame (consequences, settled with their own delay, may rarely p
 """
 from __future__ import annotations
 
-import os
 import warnings
 from collections.abc import Iterator
 from typing import Any
 
 from reasoner.errors import PerceptionError
 
+from ..cachedir import user_cache_dir
 from ..lazy import lazy_exports
 from ..video import open_video
 from .worker import core_idle, worker_helps
@@ -66,7 +66,7 @@ def _as_float(name, value) -> float:
 class LabPipeline:
     """``mirror observe lab VIDEO``: Triplets from a lab video, streamed as they are found
     (options: seed, window, min_run, reach, contact_px, min_contact, cache = folder for the
-    trained grasp CNN, consequences = auto/on/off, work_pixels = working resolution in pixels,
+    trained models, default ``$MIRROR_CACHE/lab`` or ``~/.cache/mirror/lab`` (``cache_folder``), consequences = auto/on/off, work_pixels = working resolution in pixels,
     0 = native, progress = a progress line on stderr even when it is not a terminal, workers =
     auto/0/1: the consequence stream in a second process, ``worker.ConsequenceWorker``; auto =
     when a core is idle and the video has 60 frames or more; the triplets are the same). With a
@@ -109,8 +109,7 @@ class LabPipeline:
         stream = consequence_stream(work, mode != "off", mode == "on", worker=worker)
         try:
             from .training import default_lab_models
-            models = options.get("models") or default_lab_models(
-                seed, cache=options.get("cache", os.environ.get("MIRROR_CACHE", ".mirror-cache")))
+            models = options.get("models") or default_lab_models(seed, cache=cache_folder(options, "lab"))
             if isinstance(stream, ConsequenceWorker):
                 stream.configure(models, naming_calibration())
             lab = LabStream(models, consequences=stream, **params)
@@ -122,6 +121,16 @@ class LabPipeline:
             self.last_run = {"worker": isinstance(stream, ConsequenceWorker),
                              "worker_cpu": float(getattr(stream, "cpu", 0.0) or 0.0),
                              "worker_rss_mb": float(getattr(stream, "rss_mb", 0.0) or 0.0)}
+
+
+def cache_folder(options: dict, part: str) -> str:
+    """The folder the trained default models of ``part`` are kept in: the ``cache`` option when it
+    is given (not empty), else the project's one rule, ``perception_plugins.cachedir.user_cache_dir``
+    (``$MIRROR_CACHE/<part>`` or ``~/.cache/mirror/<part>``). Before this rule the lab and web
+    models went to ``$MIRROR_CACHE`` itself or ``.mirror-cache`` in the working directory; a cache
+    left there is not read: the models are trained again once (about a minute) into the new place."""
+    given = options.get("cache")
+    return str(given) if given not in (None, "") else str(user_cache_dir(part))
 
 
 def _check_size(work: tuple[int, int]) -> None:

@@ -10,10 +10,10 @@ sentence's id says ``uniform-action-prior``).
 """
 from __future__ import annotations
 
-import os
+from collections.abc import Iterator
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 
@@ -26,6 +26,7 @@ from ..grasp.patches import object_classes, render_object_patches
 from ..hands.video_hands import hand_patch, track_hands
 from ..objects.regions import region_patch, salient_regions
 from ..video import open_video
+from .lab import cache_folder
 
 SPEC_ACTIONS = ("Cut", "Pour", "Transfer", "Spread", "Grip", "Stir", "Sprinkle", "Chop", "Peel", "Mix")
 _OPTIONS = ("seed", "grasp_model", "object_model", "cache", "top_objects", "id")
@@ -52,7 +53,7 @@ def language_action_prior(left: Belief, right: Belief, top: int = 5) -> tuple[Be
         from ..language.stats import action_prior
     except ImportError:
         return Belief({a: 1.0 for a in SPEC_ACTIONS}), "uniform-action-prior"
-    cut = lambda b: Belief({k.lower(): v for k, v in b.top(top)})  # noqa: E731
+    cut = lambda b: Belief({k.lower(): v for k, v in b.top(top)})
     return action_prior(cut(left), cut(right), SPEC_ACTIONS), "language-prior"
 
 
@@ -98,7 +99,11 @@ def sentence_of_frames(frames: list[np.ndarray], grasp: TrainedCNN, objects: Tra
 
 class WebPipeline:
     """``mirror observe web CLIP``: one VisualSentence per clip (options: seed, grasp_model,
-    object_model = saved CNN files, cache = folder for trained defaults, top_objects, id)."""
+    object_model = saved CNN files, cache = folder for trained defaults, top_objects, id). Without
+    ``cache`` the defaults follow ``perception_plugins.cachedir``: the grasp CNN is the lab's
+    (``$MIRROR_CACHE/lab`` or ``~/.cache/mirror/lab``), the object CNN in ``.../web``; a cache at
+    the old place (``$MIRROR_CACHE`` itself or ``./.mirror-cache``) is not read, the models are
+    trained again once (``lab.cache_folder``)."""
     name = "web"
     api_version = 1
 
@@ -107,13 +112,13 @@ class WebPipeline:
         if unknown:
             raise PerceptionError(f"web: unknown options {', '.join(unknown)} (known: {', '.join(_OPTIONS)})")
         seed = int(options.get("seed", 0))
-        cache = options.get("cache", os.environ.get("MIRROR_CACHE", ".mirror-cache"))
         if options.get("grasp_model"):
             grasp = load_cnn(options["grasp_model"])
         else:
             from .training import default_lab_models
-            grasp = default_lab_models(seed, cache=cache).grasp
-        objects = load_cnn(options["object_model"]) if options.get("object_model") else default_object_model(seed, cache=cache)
+            grasp = default_lab_models(seed, cache=cache_folder(options, "lab")).grasp
+        objects = load_cnn(options["object_model"]) if options.get("object_model") else \
+            default_object_model(seed, cache=cache_folder(options, "web"))
         if grasp.arch != "grasp6" or objects.arch != "object48":
             raise PerceptionError(f"web: needs a grasp6 and an object48 network, got {grasp.arch} and {objects.arch}")
         frames = [f.image for f in open_video(source)]
