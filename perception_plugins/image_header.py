@@ -1,22 +1,32 @@
 """An image file's width and height from its header, without decoding it.
 
-``image_size(path)`` knows PNG, JPEG, BMP, TIFF and the PNM family (PBM/PGM/PPM/PAM), whatever
-the file's suffix (the magic bytes decide). It reads at most a few KiB (JPEG: its segment headers,
-seeking past their bodies), so a 2.6 MB PNG that claims 30000×30000 pixels is measured in
-microseconds instead of being decoded into gigabytes. It returns ``None`` for another format or a
-header it cannot read: the decoder then reports the file as unreadable as before.
+``image_size(path)`` knows every format this OpenCV build decodes: PNG, JPEG, BMP, TIFF, the PNM
+family (PBM/PGM/PPM/PAM) and PFM, WebP (lossy ``VP8 ``, lossless ``VP8L`` and extended ``VP8X``),
+GIF, Sun raster, Radiance HDR, JPEG 2000 (a raw codestream or a JP2 file) and AVIF, whatever the
+file's suffix (the magic bytes decide). It reads at most a few KiB (JPEG, JP2, AVIF: their segment
+or box headers, seeking past their bodies), so a 2.6 MB PNG that claims 30000×30000 pixels, or a
+70-byte GIF whose screen is 20000×20000 (3 GB and 4 s in OpenCV's decoder), is measured in
+microseconds instead of being decoded into gigabytes. Where a file states two sizes (a JP2 file's
+header box and its codestream; an AVIF's image and its alpha or thumbnail) the largest is given.
+It returns ``None`` for another format or a header it cannot read: the decoder then reports the
+file as unreadable as before.
 """
 from __future__ import annotations
 
 import os
+import re
 import struct
 
-__all__ = ["image_size"]
+__all__ = ["image_size", "png_profile_chunks"]
 
 _PNG = b"\x89PNG\r\n\x1a\n"
 #: JPEG start-of-frame markers (the baseline, progressive, lossless and arithmetic variants).
 _SOF = {0xC0, 0xC1, 0xC2, 0xC3, 0xC5, 0xC6, 0xC7, 0xC9, 0xCA, 0xCB, 0xCD, 0xCE, 0xCF}
 _MAX_SEGMENTS = 4096
+_JP2 = b"\x00\x00\x00\x0cjP  \r\n\x87\n"
+_SUN_RASTER = b"\x59\xa6\x6a\x95"
+#: The resolution line that ends a Radiance HDR header ("-Y 480 +X 640"; either axis first, either sign).
+_HDR_SIZE = re.compile(rb"^[-+]([XY]) +(\d+) +[-+]([XY]) +(\d+)\s*$", re.MULTILINE)
 
 
 def image_size(path: str | os.PathLike) -> tuple[int, int] | None:
@@ -32,12 +42,55 @@ def image_size(path: str | os.PathLike) -> tuple[int, int] | None:
                 return _bmp(head)
             if head[:4] in (b"II*\x00", b"MM\x00*"):
                 return _tiff(f, head)
-            if len(head) > 2 and head[:1] == b"P" and head[1:2] in b"1234567" and head[2:3].isspace():
+            if len(head) > 2 and head[:1] == b"P" and head[1:2] in b"1234567Ff" and head[2:3].isspace():
                 f.seek(0)
-                return _pnm(f.read(4096))
-    except (OSError, struct.error, ValueError):
+                return _pnm(f.read(4096))     # PFM ("PF"/"Pf", then width and height) reads like a PNM
+            if head[:4] == b"RIFF" and head[8:12] == b"WEBP":
+                return _webp(head)
+            if head[:6] in (b"GIF87a", b"GIF89a") and len(head) >= 13:      # all of the screen descriptor
+                return struct.unpack("<HH", head[6:10])    # the logical screen: what the decoder allocates
+            if head.startswith(_SUN_RASTER):
+                return struct.unpack(">II", head[4:12])
+            if head.startswith(b"#?"):
+                f.seek(0)
+                return _hdr(f.read(4096))
+            if head.startswith(b"\xff\x4f\xff\x51"):
+                return _j2k_siz(head)
+            if head.startswith(_JP2):
+                return _jp2(f)
+            if head[4:8] == b"ftyp":
+                return _avif(f, head)
+    except (OSError, struct.error, ValueError, IndexError):
         return None
     return None
+
+
+def png_profile_chunks(path: str | os.PathLike) -> list[tuple[int, int]]:
+    """The ``(start, end)`` byte ranges of the colour-profile chunks (``iCCP``) of the PNG file at
+    ``path``, read from the chunk headers before the image data (seeking past their bodies); ``[]``
+    for a PNG without one, another format or a file that cannot be read. OpenCV applies no colour
+    profile, so a decoder given the file without them yields the same pixels, and libpng's check of a
+    damaged profile (``libpng warning: iCCP: ...`` on stderr) has nothing left to say."""
+    spans = []
+    try:
+        with open(path, "rb") as f:
+            if f.read(8) != _PNG:
+                return []
+            pos = 8
+            for _ in range(_MAX_SEGMENTS):
+                header = f.read(8)
+                if len(header) < 8:
+                    break
+                length, kind = struct.unpack(">I4s", header)
+                if kind in (b"IDAT", b"IEND"):
+                    break
+                if kind == b"iCCP":
+                    spans.append((pos, pos + 12 + length))
+                pos += 12 + length
+                f.seek(pos)
+    except (OSError, struct.error):
+        return []
+    return spans
 
 
 def _png(head: bytes) -> tuple[int, int] | None:
@@ -111,3 +164,111 @@ def _pnm(data: bytes) -> tuple[int, int] | None:
         if len(tokens) >= 2:
             return int(tokens[0]), int(tokens[1])
     return None
+
+
+def _webp(head: bytes) -> tuple[int, int] | None:
+    kind = head[12:16]
+    if kind == b"VP8 ":                       # a key frame's start code, then 14-bit width and height
+        if head[23:26] != b"\x9d\x01\x2a":
+            return None
+        width, height = struct.unpack("<HH", head[26:30])
+        return width & 0x3FFF, height & 0x3FFF
+    if kind == b"VP8L":                       # signature 0x2f, then width-1 and height-1 in 14 bits each
+        if head[20] != 0x2F:
+            return None
+        (bits,) = struct.unpack("<I", head[21:25])
+        return (bits & 0x3FFF) + 1, ((bits >> 14) & 0x3FFF) + 1
+    if kind == b"VP8X":                       # flags, 3 reserved bytes, canvas width-1 and height-1 in 24 bits
+        return (int.from_bytes(head[24:27], "little") + 1, int.from_bytes(head[27:30], "little") + 1)
+    return None
+
+
+def _hdr(data: bytes) -> tuple[int, int] | None:
+    end = data.find(b"\n\n")                # the header ends with an empty line, the resolution line follows
+    if end < 0:
+        return None
+    m = _HDR_SIZE.match(data, end + 2)
+    if m is None or m.group(1) == m.group(3):
+        return None
+    sizes = {m.group(1): int(m.group(2)), m.group(3): int(m.group(4))}
+    return sizes[b"X"], sizes[b"Y"]
+
+
+def _j2k_siz(data: bytes) -> tuple[int, int] | None:
+    """A JPEG 2000 codestream's SIZ segment (it must follow the SOC marker): the image area is
+    Xsiz − XOsiz by Ysiz − YOsiz."""
+    if len(data) < 24 or data[:4] != b"\xff\x4f\xff\x51":
+        return None
+    xsiz, ysiz, xo, yo = struct.unpack(">IIII", data[8:24])
+    return (xsiz - xo, ysiz - yo) if xsiz > xo and ysiz > yo else None
+
+
+def _boxes(f, start: int, end: int | None):
+    """(type, body offset, body end) of each ISO base media box from ``start`` to ``end`` (the end
+    of the file when None), seeking past their bodies; at most ``_MAX_SEGMENTS`` boxes."""
+    pos = start
+    for _ in range(_MAX_SEGMENTS):
+        if end is not None and pos + 8 > end:
+            return
+        f.seek(pos)
+        header = f.read(8)
+        if len(header) < 8:
+            return
+        size, kind = struct.unpack(">I4s", header)
+        body = pos + 8
+        if size == 1:                         # a 64-bit size follows the type
+            (size,) = struct.unpack(">Q", f.read(8))
+            body += 8
+        elif size == 0:                       # the box runs to the end of its parent (or of the file)
+            size = (end if end is not None else f.seek(0, os.SEEK_END)) - pos
+        if size < body - pos:
+            return
+        yield kind, body, pos + size
+        pos += size
+
+
+def _largest(sizes) -> tuple[int, int] | None:
+    sizes = [s for s in sizes if s is not None]
+    return max(sizes, key=lambda s: s[0] * s[1]) if sizes else None
+
+
+def _jp2(f) -> tuple[int, int] | None:
+    """A JP2 file: the header box's ``ihdr`` (height, then width) and the codestream's SIZ."""
+    sizes = []
+    for kind, body, end in _boxes(f, 0, None):
+        if kind == b"jp2h":
+            for sub, sub_body, _ in _boxes(f, body, end):
+                if sub == b"ihdr":
+                    f.seek(sub_body)
+                    height, width = struct.unpack(">II", f.read(8))
+                    sizes.append((width, height))
+        elif kind == b"jp2c":
+            f.seek(body)
+            sizes.append(_j2k_siz(f.read(24)))
+            break                             # the codestream is the last box that matters
+    return _largest(sizes)
+
+
+def _avif(f, head: bytes) -> tuple[int, int] | None:
+    """An AVIF (HEIF) file: every ``ispe`` (image spatial extent) property in ``meta/iprp/ipco``."""
+    (ftyp_size,) = struct.unpack(">I", head[:4])
+    f.seek(8)
+    brands = f.read(max(0, min(ftyp_size, 1024) - 8))
+    if not any(brands[i:i + 4] in (b"avif", b"avis") for i in range(0, len(brands) - 3, 4)):
+        return None
+    sizes = []
+    for kind, body, end in _boxes(f, 0, None):
+        if kind != b"meta":
+            continue
+        for sub, sub_body, sub_end in _boxes(f, body + 4, end):          # meta is a full box: skip version, flags
+            if sub != b"iprp":
+                continue
+            for prop, prop_body, prop_end in _boxes(f, sub_body, sub_end):
+                if prop != b"ipco":
+                    continue
+                for item, item_body, _ in _boxes(f, prop_body, prop_end):
+                    if item == b"ispe":
+                        f.seek(item_body + 4)                             # a full box too
+                        sizes.append(struct.unpack(">II", f.read(8)))
+        break
+    return _largest(sizes)
