@@ -26,10 +26,10 @@ import numpy as np
 from reasoner.errors import PerceptionError, ResourceLimitError
 from reasoner.fileio import regular_file
 
-from .image_header import image_size
+from .image_header import image_size, png_profile_chunks
 
-__all__ = ["IMAGE_SUFFIXES", "Frame", "TruncatedVideoError", "Video", "check_image_file", "open_video", "read_ahead",
-           "read_frames", "write_video"]
+__all__ = ["IMAGE_SUFFIXES", "Frame", "TruncatedVideoError", "Video", "check_image_file", "imread", "open_video",
+           "read_ahead", "read_frames", "write_video"]
 
 
 class TruncatedVideoError(PerceptionError):
@@ -75,6 +75,24 @@ def check_image_file(path, what: str = "image") -> tuple[int, int] | None:
         raise ResourceLimitError(f"{what} is {size[0]}×{size[1]} (from its header), more than the limit of "
                                  f"{MAX_PIXELS} pixels (downscale it)", source=str(path))
     return size
+
+
+def imread(path, flags: int = cv2.IMREAD_COLOR) -> np.ndarray | None:
+    """``cv2.imread(path, flags)``, except that a PNG's colour-profile chunks are left out before it
+    is decoded (``image_header.png_profile_chunks``): OpenCV applies no colour profile, so the pixels
+    are the same, and libpng's complaint about a damaged one (scikit-image's ``page.png``: ``libpng
+    warning: iCCP: profile 'ICC Profile': 1000000h: invalid rendering intent``) is not printed on
+    stderr. None when OpenCV cannot decode the file, as ``cv2.imread``."""
+    spans = png_profile_chunks(path)
+    if not spans:
+        return cv2.imread(str(path), flags)
+    data = Path(path).read_bytes()
+    kept, last = bytearray(), 0
+    for start, end in spans:
+        kept += data[last:start]
+        last = end
+    kept += data[last:]
+    return cv2.imdecode(np.frombuffer(bytes(kept), np.uint8), flags)
 
 
 def _check_image(img, source: str, index: int) -> np.ndarray:
@@ -136,7 +154,7 @@ class _DepthStream:
     @staticmethod
     def _read_png(p: Path) -> np.ndarray:
         check_image_file(p, "depth image")
-        img = cv2.imread(str(p), cv2.IMREAD_ANYDEPTH)
+        img = imread(p, cv2.IMREAD_ANYDEPTH)
         if img is None:
             raise PerceptionError("unreadable depth image", source=str(p))
         return img.astype(np.float32)
@@ -227,7 +245,7 @@ def _capture_frames(cap) -> Iterator[np.ndarray]:
 def _folder_frames(files: list[Path]) -> Iterator[np.ndarray]:
     for i, p in enumerate(files):
         check_image_file(p, f"frame {i}")
-        img = cv2.imread(str(p), cv2.IMREAD_COLOR)
+        img = imread(p, cv2.IMREAD_COLOR)
         if img is None:
             raise PerceptionError("unreadable image in the sequence", source=str(p))
         yield img

@@ -4,7 +4,9 @@ Refused (``PerceptionError``/``ResourceLimitError``, naming the file): a missing
 file OpenCV cannot decode, a header claiming more than ``video.MAX_PIXELS`` pixels (checked before
 decoding), an image under ``MIN_SIDE`` pixels a side. Accepted with a warning: grey-scale (made
 3-channel; the default views use no colour, but ``--all-views``' skin regions find none in it) and
-16-bit or floating-point images (scaled to 8 bits by their maximum). An alpha channel is dropped; EXIF orientation is applied.
+16-bit or floating-point images (scaled to 8 bits by their maximum). An alpha channel is dropped; EXIF
+orientation is applied; a PNG's colour profile is ignored, as OpenCV always does (``video.imread``: libpng's
+warning about a damaged one is not printed).
 """
 from __future__ import annotations
 
@@ -16,7 +18,7 @@ import numpy as np
 
 from reasoner.errors import PerceptionError, ResourceLimitError
 
-from ..video import MAX_PIXELS, check_image_file
+from ..video import MAX_PIXELS, check_image_file, imread
 
 __all__ = ["MIN_SIDE", "check_image_path", "read_image", "to_bgr8"]
 
@@ -44,7 +46,7 @@ def read_image(path) -> np.ndarray:
     """The image at ``path`` as H×W×3 uint8 BGR (see the module doc for what is refused)."""
     p = check_image_path(path)
     try:
-        img = cv2.imread(str(p), cv2.IMREAD_ANYDEPTH | cv2.IMREAD_ANYCOLOR)
+        img = imread(p, cv2.IMREAD_ANYDEPTH | cv2.IMREAD_ANYCOLOR)
     except cv2.error as exc:
         raise PerceptionError(f"cannot decode the image: {exc.msg.strip() if hasattr(exc, 'msg') else exc}",
                               source=str(path)) from None
