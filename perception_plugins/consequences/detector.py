@@ -244,14 +244,17 @@ def _runs(series: dict[int, float], threshold: float, min_frames: int, gap: int)
         yield start, end, peak
 
 
-def _reconciled(measures: list[FrameMeasures], config: DetectorConfig, final: bool) -> list[tuple]:
+def _reconciled(measures: list[FrameMeasures], config: DetectorConfig, final: bool,
+                identity: dict | None = None) -> list[tuple]:
     """The tracker's topological changes, (kind, objects, start, end, score), read with object
     permanence: an object lost (under a hand, say) and an object of its colour found within
     ``reid_frames`` are one object — a TRANSFER when it moved by ``min_displacement`` of its
     size (and an ASSEMBLE when it came back touching an object it did not touch before), a
     DIVIDE when two such objects come back smaller; a new object of the colour of a tracked
     neighbour that shrank meanwhile came off it (DIVIDE). A loss is a CONSUME only when nothing
-    took it up within ``reid_frames`` (while the video lasts: not yet, unless ``final``)."""
+    took it up within ``reid_frames`` (while the video lasts: not yet, unless ``final``).
+    ``identity`` (when given) receives, per new id taken for an object already tracked (re-found,
+    or the same object changed), the id it was known by before."""
     events, lost, new = [], [], []
     last = measures[-1].index if measures else 0
     for fm in measures:
@@ -358,6 +361,9 @@ def _reconciled(measures: list[FrameMeasures], config: DetectorConfig, final: bo
             events.append(["DIVIDE", (u, n[1][0]), start, n[3], 1.0, None])
         else:
             events.append(n)
+    if identity is not None:
+        identity.update(alias)
+        identity.update({nid: oid for nid, (oid, _, _) in refound.items()})
     return [tuple(e[:5]) for e in events]
 
 
@@ -433,7 +439,8 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
         """A segment acquired after the first frame, tracked under ``settle_frames`` at ``t``."""
         return first_seen.get(v, first_frame) > first_frame and t - first_seen[v] < config.settle_frames
 
-    for kind, objects, start, end, score in _reconciled(measures, config, final):
+    identity: dict[str, str] = {}
+    for kind, objects, start, end, score in _reconciled(measures, config, final, identity):
         if apart is not None and kind == "CONSUME" and objects[0] not in created and apart.get(objects[0], end + 1) > start:
             continue    # it was never seen apart from a hand: (part of) the hand, not an object it took
         if apart is not None and kind == "CREATE" and objects[0] not in apart:
@@ -511,29 +518,58 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
                 continue    # (the hand's segment, or one that has always been under it: see TRANSFER)
             found.append(Consequence(kind="DEFORM", objects=(v,), start=max(0, start - config.deform_lag // 2),
                                      end=end, score=float(peak)))
-    found = _merge_repeats(found, config)
+    found = _merge_repeats(found, config, _canonical(identity))
     found.sort(key=lambda c: (c.start, c.kind.value, c.objects))
     return found
 
 
-def _merge_repeats(found: list[Consequence], config: DetectorConfig) -> list[Consequence]:
+def _canonical(identity: dict[str, str]):
+    """id -> the id its object was first tracked by (following re-findings and changes)."""
+    def root(v: str) -> str:
+        seen = set()
+        while v in identity and v not in seen:
+            seen.add(v)
+            v = identity[v]
+        return v
+    return root
+
+
+def _merge_repeats(found: list[Consequence], config: DetectorConfig, root=lambda v: v) -> list[Consequence]:
     """A consequence of the kind and objects of one that ended at most ``3 · edge_frames`` frames
     before it began is that one going on (a flickering edge, a DEFORM the tracker followed as a
     run and then as a chain of new objects): one consequence from the first start to the last
-    end. CREATE and CONSUME are never repeats (their object ids are new each time)."""
+    end. Objects are compared as ``root`` names them (the id an object was first tracked by: a
+    re-found or changed object keeps its identity); a DEFORM of an object the tracker took for a
+    new one as it changed may begin up to ``settle_frames`` later still (the new segment's
+    appearance counts only once it settled). Two objects attached (an ASSEMBLE) are not
+    attached again before they come apart (a DIVIDE), nor detached twice: such a second one is
+    the tracker finding the pair again (segments re-acquired after a hand let go of them), not a
+    second event. CREATE and CONSUME are never repeats (their object ids are new each time)."""
     groups: dict = {}
+    pairs: dict = {}     # frozenset of two roots -> the kind of the last ASSEMBLE/DIVIDE between them
     out = []
     for c in sorted(found, key=lambda c: (c.start, c.end)):
-        if c.kind.value in ("CREATE", "CONSUME"):
+        kind = c.kind.value
+        if kind in ("CREATE", "CONSUME"):
             out.append(c)
             continue
-        key = (c.kind.value, frozenset(c.objects))
+        key = (kind, frozenset(root(v) for v in c.objects))
         prev = groups.get(key)
-        if prev is not None and c.start <= out[prev].end + 3 * config.edge_frames:
+        reach = 3 * config.edge_frames
+        if kind == "DEFORM" and any(root(v) != v for v in c.objects):
+            reach += config.settle_frames
+        if prev is not None and c.start <= out[prev].end + reach:
             p = out[prev]
             out[prev] = Consequence(kind=p.kind, objects=p.objects, start=p.start, end=max(p.end, c.end),
                                     score=max(p.score, c.score))
             continue
+        if kind in ("ASSEMBLE", "DIVIDE"):
+            # the pair an edge or a merge joins (a split's parent and piece, or the two pieces)
+            pair = frozenset(root(v) for v in (c.objects[:2] if kind == "ASSEMBLE" else c.objects[-2:]))
+            if len(pair) == 2:
+                if pairs.get(pair) == kind:
+                    continue
+                pairs[pair] = kind
         groups[key] = len(out)
         out.append(c)
     return out

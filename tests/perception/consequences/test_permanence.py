@@ -1,5 +1,7 @@
 """Object permanence and edge stability in the consequence decider (issue 23, item 7): the cases
 the detector got wrong on the second generator's dev scenes, as per-frame measures."""
+from dataclasses import replace
+
 import numpy as np
 
 from perception_plugins.consequences import DetectorConfig, decide
@@ -267,3 +269,44 @@ def test_what_was_never_let_go_of_was_not_created_nor_carried():
         return ms
     assert _kinds(decide(scene({"o2"}))) == [("CREATE", ("o2",)), ("TRANSFER", ("o2",))]
     assert _kinds(decide(scene(()))) == []
+
+
+def test_a_pair_found_again_after_an_assemble_is_not_assembled_twice():
+    """synth2 dev (MJPG 15): a hand put A to B and hid both; re-found as new segments (one
+    ASSEMBLE), whose edge then appeared once they settled, 20 frames later: the same two objects,
+    still attached, not a second ASSEMBLE."""
+    ms = [_fm(i, loc={"o1": (20.0, 20.0), "o2": (120.0, 20.0)}) for i in range(10)] + [_fm(i) for i in range(10, 90)]
+    ms[10] = _fm(10, [("CONSUME", ("o1",), 9, 1.0)], {"o1": (_hist(3), (20.0, 20.0), 10.0, SQUARE)})
+    ms[20] = _fm(20, [("CONSUME", ("o2",), 19, 1.0)], {"o2": (_hist(7), (120.0, 20.0), 10.0, SQUARE)})
+    ms[30] = _fm(30, [("CREATE", ("o3",), 29, 0.9)], {"o3": (_hist(3), (105.0, 20.0), 10.0, SQUARE)},
+                 loc={"o3": (105.0, 20.0)})
+    for i in range(32, 90):
+        ms[i] = _fm(i, [("CREATE", ("o4",), 31, 0.1)] if i == 32 else (),
+                    {"o4": (_hist(7), (120.0, 20.0), 10.0, SQUARE)} if i == 32 else None,
+                    loc={"o3": (105.0, 20.0), "o4": (120.0, 20.0)},
+                    prox={("o3", "o4"): 0.8 if i < 40 else 0.3 if i < 65 else 0.95})
+    found = decide(ms)
+    assert [k for k, _ in _kinds(found)].count("ASSEMBLE") == 1
+    # two objects the hand did not bring together: their edge appearing is an ASSEMBLE
+    ms[30] = _fm(30, [("CREATE", ("o3",), 29, 0.9)], {"o3": (_hist(5), (105.0, 20.0), 10.0, SQUARE)},
+                 loc={"o3": (105.0, 20.0)})
+    ms[32] = replace(ms[32], descriptors={"o4": (_hist(6), (120.0, 20.0), 10.0, SQUARE)})
+    found = decide(ms)
+    assert ("ASSEMBLE", ("o3", "o4")) in _kinds(found)
+    assert not any(k == "ASSEMBLE" and set(o) == {"o1", "o2"} for k, o in _kinds(found))
+
+
+def test_the_change_of_an_object_taken_for_a_new_one_goes_on_as_one_deform():
+    """synth2 dev (MJPG 8): an object changing colour was lost and found in its place as a new
+    segment (a DEFORM chain); its colour kept changing, which the new segment's appearance shows
+    once it settled: the same DEFORM, not a second one."""
+    ms = [_fm(i, loc={"o1": (20.0, 20.0)}) for i in range(37)]
+    ms.append(_fm(37, [("CONSUME", ("o1",), 36, 1.0)], {"o1": (_hist(3), (20.0, 20.0), 10.0, SQUARE)}))
+    ms += [_fm(i) for i in (38, 39)]
+    ms.append(_fm(40, [("CREATE", ("o4",), 39, 1.0)], {"o4": (_hist(9), (20.0, 21.0), 10.0, SQUARE)},
+                  loc={"o4": (20.0, 21.0)}))
+    ms += [replace(_fm(i, loc={"o4": (20.0, 21.0)}), appearance={"o4": 0.6 if 60 <= i <= 72 else 0.0})
+           for i in range(41, 96)]
+    found = decide(ms)
+    assert _kinds(found) == [("DEFORM", ("o1",))]
+    assert found[0].start == 36 and found[0].end == 72
