@@ -250,13 +250,17 @@ def _reconciled(measures: list[FrameMeasures], config: DetectorConfig, final: bo
     permanence: an object lost (under a hand, say) and an object of its colour found within
     ``reid_frames`` are one object — a TRANSFER when it moved by ``min_displacement`` of its
     size (and an ASSEMBLE when it came back touching an object it did not touch before), a
-    DIVIDE when two such objects come back smaller; a new object of the colour of a tracked
+    DIVIDE when two such objects come back smaller, both in view at once; a new object of the colour of a tracked
     neighbour that shrank meanwhile came off it (DIVIDE). A loss is a CONSUME only when nothing
     took it up within ``reid_frames`` (while the video lasts: not yet, unless ``final``).
     ``identity`` (when given) receives, per new id taken for an object already tracked (re-found,
     or the same object changed), the id it was known by before."""
     events, lost, new = [], [], []
     last = measures[-1].index if measures else 0
+    seen: dict[str, list[int]] = {}      # id -> [first, last] frame it is in view
+    for fm in measures:
+        for v in fm.location:
+            seen.setdefault(v, [fm.index, fm.index])[1] = fm.index
     for fm in measures:
         for kind, objects, start, score in fm.topological:
             e = [kind, tuple(objects), min(start, fm.index), fm.index, float(score), fm]
@@ -289,7 +293,8 @@ def _reconciled(measures: list[FrameMeasures], config: DetectorConfig, final: bo
             if rho >= config.reid_similarity:
                 cands.append((rho, j, l2, s2))
         pieces = sorted(cands, reverse=True)[:2]
-        if len(pieces) == 2 and pieces[0][3] ** 2 + pieces[1][3] ** 2 <= 1.6 * size ** 2:
+        if (len(pieces) == 2 and pieces[0][3] ** 2 + pieces[1][3] ** 2 <= 1.6 * size ** 2
+                and _together(new[pieces[0][1]][1][0], new[pieces[1][1]][1][0], seen)):
             (_, j1, _, _), (_, j2, _, _) = pieces
             used.update((j1, j2))
             ids = (oid, new[j1][1][0], new[j2][1][0])
@@ -365,6 +370,12 @@ def _reconciled(measures: list[FrameMeasures], config: DetectorConfig, final: bo
         identity.update(alias)
         identity.update({nid: oid for nid, (oid, _, _) in refound.items()})
     return [tuple(e[:5]) for e in events]
+
+
+def _together(a: str, b: str, seen: dict) -> bool:
+    """Whether ``a`` and ``b`` were in view at the same time (the pieces of a division are: one
+    found after the other was lost again is the same object found twice)."""
+    return a in seen and b in seen and max(seen[a][0], seen[b][0]) <= min(seen[a][1], seen[b][1])
 
 
 def _in_place(c, new, used, config: DetectorConfig, other_colours: bool = True):

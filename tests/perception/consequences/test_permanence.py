@@ -310,3 +310,28 @@ def test_the_change_of_an_object_taken_for_a_new_one_goes_on_as_one_deform():
     found = decide(ms)
     assert _kinds(found) == [("DEFORM", ("o1",))]
     assert found[0].start == 36 and found[0].end == 72
+
+
+def test_two_pieces_of_a_division_are_in_view_at_once():
+    """synth2 dev (H.264 4): an object carried under a hand was found as a small part of it, lost
+    again, and found whole beside another object: one object found twice (the second finding
+    goes on from the first), not two pieces of a DIVIDE."""
+    def scene(second_from, first_until):
+        small = 10.0 / np.sqrt(2.2)
+        ms = [_fm(i, loc={"o1": (20.0, 20.0)}) for i in range(10)] + [_fm(i) for i in range(10, 90)]
+        ms[10] = _fm(10, [("CONSUME", ("o1",), 9, 1.0)], {"o1": (_hist(3), (20.0, 20.0), 10.0, SQUARE)})
+        for i in range(20, 90):
+            loc = {}
+            if i <= first_until:
+                loc["o2"] = (60.0, 20.0)
+            if i >= second_from:
+                loc["o3"] = (90.0, 20.0)
+            topo, desc = (), None
+            if i == 20:
+                topo, desc = [("CREATE", ("o2",), 19, 0.1)], {"o2": (_hist(3), (60.0, 20.0), small, SQUARE)}
+            elif i == second_from:
+                topo, desc = [("CREATE", ("o3",), i - 1, 0.1)], {"o3": (_hist(3), (90.0, 20.0), small, SQUARE)}
+            ms[i] = _fm(i, topo, desc, loc=loc)
+        return [c.kind.value for c in decide(ms)]
+    assert scene(30, 80) == ["DIVIDE"]               # both in view from frame 30 to 80
+    assert "DIVIDE" not in scene(60, 45)             # the first lost at 45, the second found at 60
