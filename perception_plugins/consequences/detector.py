@@ -251,7 +251,8 @@ def _reconciled(measures: list[FrameMeasures], config: DetectorConfig, final: bo
     ``reid_frames`` are one object — a TRANSFER when it moved by ``min_displacement`` of its
     size (and an ASSEMBLE when it came back touching an object it did not touch before), a
     DIVIDE when two such objects come back smaller, both in view at once; a new object of the colour of a tracked
-    neighbour that shrank meanwhile came off it (DIVIDE). A loss is a CONSUME only when nothing
+    neighbour that shrank meanwhile came off it (DIVIDE); a lost object whose area a tracked
+    neighbour took in for good was put to it (ASSEMBLE). A loss is a CONSUME only when nothing
     took it up within ``reid_frames`` (while the video lasts: not yet, unless ``final``).
     ``identity`` (when given) receives, per new id taken for an object already tracked (re-found,
     or the same object changed), the id it was known by before."""
@@ -334,7 +335,11 @@ def _reconciled(measures: list[FrameMeasures], config: DetectorConfig, final: bo
                 events.append(e)
             continue
         if final or c[3] + config.reid_frames <= last:
-            events.append(c)
+            took = _taken_in(c, measures, config)
+            if took is not None:
+                events.append(["ASSEMBLE", (oid, took[0]), c[2], took[1], 1.0, None])
+            else:
+                events.append(c)
     # a re-found object that, within 3·edge_frames of its return, lies at an object (itself
     # perhaps re-found) it was not at when it was lost, was put to it: an ASSEMBLE. A hand put
     # it down there, so "at" is the edge's hysteresis band (proximity ≥ assemble − edge_hysteresis)
@@ -395,6 +400,36 @@ def _in_place(c, new, used, config: DetectorConfig, other_colours: bool = True):
                                            and np.sqrt(max(0.0, 1.0 - rho)) >= config.deform))):
             return j
     return None
+
+
+def _taken_in(c, measures: list[FrameMeasures], config: DetectorConfig):
+    """(u, frame) when the object lost in ``c`` was set down against a tracked object ``u`` and
+    the tracker took the two for one segment: within ``reid_frames`` after the loss ``u`` grew,
+    for good, by about the lost object's area (``frame``: when it did), else None. (The
+    inverse of ``_came_off``: a hand carried the object away under it and put it to ``u``.)"""
+    oid = c[1][0]
+    lost_area = c[5].descriptors[oid][2] ** 2
+    k = 2 * config.min_frames
+    best = None
+    for u in c[5].location:
+        if u == oid:
+            continue
+        before = [fm.size[u] for fm in measures if u in fm.size and fm.size[u] > 1.5
+                  and c[2] - 2 * config.deform_lag <= fm.index <= c[3]]
+        after = [(fm.index, fm.size[u]) for fm in measures if u in fm.size and fm.size[u] > 1.5
+                 and c[3] < fm.index <= c[3] + config.reid_frames]
+        if len(before) < config.min_frames or len(after) < 2 * k:
+            continue
+        base = float(np.median(before)) ** 2
+        t = next((i for i, (_, v) in enumerate(after) if v ** 2 - base >= 0.5 * lost_area), None)
+        if t is None or len(after) - t < k:
+            continue
+        grown = float(np.median([v for _, v in after[t:]])) ** 2 - base
+        tail = float(np.median([v for _, v in after[-k:]])) ** 2 - base
+        if 0.5 * lost_area <= grown <= 1.6 * lost_area and tail >= 0.5 * lost_area and (
+                best is None or after[t][0] < best[1]):
+            best = (u, after[t][0])
+    return best
 
 
 def _came_off(n, measures: list[FrameMeasures], config: DetectorConfig):
@@ -506,9 +541,11 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
     found = _drop_echoes(found, config)
     ids = sorted({v for fm in measures for v in fm.location}, key=_id_key)
     for v in ids:
-        sp = {fm.index: (None if fm.index in topo_frames else fm.speed[v]) for fm in measures if v in fm.speed}
         loc = {fm.index: fm.location[v] for fm in measures if v in fm.location}
         size = {fm.index: fm.size[v] for fm in measures if v in fm.size}
+        jumps = _size_jumps(size, config)
+        sp = {fm.index: (None if fm.index in topo_frames else fm.speed[v]) for fm in measures
+              if v in fm.speed and fm.index not in jumps}
         for start, end, peak in _runs(sp, config.transfer, config.min_frames, config.gap):
             a, b = loc.get(max(start - 1, min(loc)), loc[start]), loc[end]
             if apart is not None and v not in created and apart.get(v, end + 1) > start:
@@ -543,6 +580,26 @@ def _canonical(identity: dict[str, str]):
             v = identity[v]
         return v
     return root
+
+
+SIZE_JUMP = 1.2     # √area changing by more than this factor from one frame to the next: the segment changed
+
+
+def _size_jumps(size: dict[int, float], config: DetectorConfig) -> set[int]:
+    """Frames whose speed is no evidence of motion: the segment's size (√area) changed by more than
+    ``SIZE_JUMP`` from the frame before (a hand covering or uncovering part of it, a neighbour
+    taken into it), which moves its centroid though the object stays, and the ``min_frames`` − 1
+    frames after it (the speed is a mean over ``min_frames``)."""
+    out: set[int] = set()
+    prev = None
+    for t in sorted(size):
+        v = size[t]
+        if v <= 1.5:     # not segmented this frame
+            continue
+        if prev is not None and not 1 / SIZE_JUMP <= v / prev <= SIZE_JUMP:
+            out.update(range(t, t + config.min_frames))
+        prev = v
+    return out
 
 
 def _merge_repeats(found: list[Consequence], config: DetectorConfig, root=lambda v: v) -> list[Consequence]:

@@ -335,3 +335,40 @@ def test_two_pieces_of_a_division_are_in_view_at_once():
         return [c.kind.value for c in decide(ms)]
     assert scene(30, 80) == ["DIVIDE"]               # both in view from frame 30 to 80
     assert "DIVIDE" not in scene(60, 45)             # the first lost at 45, the second found at 60
+
+
+def test_a_lost_object_a_neighbour_took_in_was_put_to_it():
+    """synth2 dev (ASSEMBLE 11, both codecs): A was lost as the hand took it, carried under the
+    hand and set down against B, whose segment took A in (B's area grew by A's for good): an
+    ASSEMBLE, not a CONSUME of A."""
+    def scene(grown):
+        ms = []
+        for i in range(100):
+            loc = {"o2": (60.0, 20.0)} | ({"o1": (20.0, 20.0)} if i < 10 else {})
+            size = {"o2": 10.0 if i < 50 else grown} | ({"o1": 10.0} if i < 10 else {})
+            ms.append(_fm(i, loc=loc, size=size))
+        ms[10] = _fm(10, [("CONSUME", ("o1",), 9, 1.0)], {"o1": (_hist(3), (20.0, 20.0), 10.0, SQUARE)},
+                     loc={"o2": (60.0, 20.0)}, size={"o2": 10.0})
+        return decide(ms)
+    found = scene(np.sqrt(200.0))
+    assert _kinds(found) == [("ASSEMBLE", ("o1", "o2"))]
+    assert (found[0].start, found[0].end) == (9, 50)
+    assert _kinds(scene(10.0)) == [("CONSUME", ("o1",))]            # nothing took it in
+    assert _kinds(scene(np.sqrt(500.0))) == [("CONSUME", ("o1",))]   # B's segment leaked: 4 times A's area
+
+
+def test_a_centroid_moved_by_a_hand_covering_half_the_object_is_no_transfer():
+    """synth2 dev (MJPG DEFORM 9): a hand pressing a yellow bar covered half of it; the segment
+    shrank to what was left, its centroid moved by half its size in a frame, and the speed (a
+    mean over 3 frames) was high for 3 frames: not a carry."""
+    def scene(halved):
+        ms = []
+        for t in range(30):
+            small = halved and t >= 10
+            x = 10.0 + (6.0 if small else 0.0) + (0.0 if halved else 4.0 * t)
+            ms.append(FrameMeasures(t, (), speed={"o1": 1.0 if (not halved or 10 <= t <= 12) else 0.0},
+                                    location={"o1": (x, 10.0)}, size={"o1": 7.0 if small else 10.0},
+                                    apart=frozenset({"o1"})))
+        return _kinds(decide(ms))
+    assert scene(False) == [("TRANSFER", ("o1",))]       # carried at a steady size
+    assert scene(True) == []
