@@ -5,7 +5,8 @@ chain, random size and orientation).
 Features: the 8 skeleton arch features of ``hands.skeleton`` (finger longitudinal arches, thumb
 oblique arches) plus 4 palm-closure features (each fingertip's distance to the palm centre over
 palm length): a fist and a hand closed around a handle share their arches, they differ in how far
-the fingertips stay from the palm. Classes: the 6 robot grasp types (PoS PoL PoP PrS PrL Rest, the
+the fingertips stay from the palm. Both are computed on the keypoints ``retarget``-ed to the generated
+hand's bone proportions (MediaPipe's real fingers are shorter and more even: see ``retarget``). Classes: the 6 robot grasp types (PoS PoL PoP PrS PrL Rest, the
 postures of ``hands.poses.ROBOT_POSTURES``); the Rest class also gets the gestures of
 ``gestures.json`` (fist, thumbs-up, OK sign, victory, pointing), which close the fingers but hold
 nothing. Scaler → Gaussian naive Bayes (the skeleton classifier's model). ``holding`` is the mass
@@ -39,6 +40,7 @@ import zipfile
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import metadata
+from itertools import pairwise
 from pathlib import Path
 
 import numpy as np
@@ -48,16 +50,52 @@ from reasoner.fileio import atomic_write, read_bytes
 from reasoner.observations import Belief, GraspClass, RobotGrasp, grasp_class
 
 from ..cachedir import user_cache_dir
-from ..hands.kinematics import DIGITS, LANDMARK_NAMES
+from ..hands.kinematics import DIGITS, LANDMARK_NAMES, SEGMENT_PROPORTIONS
 from ..hands.skeleton import arch_features, check_keypoints
 
 __all__ = ["GraspEstimate", "KeypointGraspModel", "cache_dir", "closure_features", "default_grasp_model",
-           "grasp_code", "grasp_features", "grasp_model", "training_key"]
+           "grasp_code", "grasp_features", "grasp_model", "retarget", "training_key"]
 
 _L = {n: i for i, n in enumerate(LANDMARK_NAMES)}
 _TIPS = ("index_tip", "middle_tip", "ring_tip", "pinky_tip")
 _PALM = ("wrist", "index_mcp", "middle_mcp", "ring_mcp", "pinky_mcp")
 CODES = tuple(g.code for g in RobotGrasp)
+
+
+#: each digit's chain of landmarks past the palm (thumb: CMC, MCP, IP, tip; fingers: MCP, PIP, DIP, tip)
+_CHAINS = tuple(tuple(_L[f"{d}_{j}"] for j in (("cmc", "mcp", "ip", "tip") if d == "thumb" else ("mcp", "pip", "dip", "tip")))
+                for d in DIGITS)
+#: the generated hand's length of the bone ending at each chain landmark over its palm length (wrist to middle
+#: MCP, which the kinematic chain sets to the middle metacarpal): the phalanges of ``SEGMENT_PROPORTIONS``
+#: (the thumb's metacarpal too: CMC to MCP)
+CANONICAL_BONES = {chain[k + 1]: SEGMENT_PROPORTIONS[d][k + (d != "thumb")] / SEGMENT_PROPORTIONS["middle"][0]
+                   for d, chain in zip(DIGITS, _CHAINS) for k in range(3)}
+
+
+def retarget(keypoints) -> np.ndarray:
+    """(T, 21, D) keypoints with each digit's bones past the palm set to the generated hand's proportions
+    (``CANONICAL_BONES`` × the hand's own palm length), each bone keeping its direction; the wrist, the
+    thumb's CMC and the finger MCPs stay where they are.
+
+    MediaPipe's metric world keypoints of real hands have shorter, more even phalanges than the generated
+    hands (measured on the 55 real hands of the project's photographs and clip frames, over palm length:
+    index 0.28/0.26/0.26 against 0.55/0.32/0.22, middle 0.35/0.28/0.31 against 0.60/0.38/0.24, thumb
+    0.33/0.36/0.30 against 0.56/0.44/0.35; palm bones alike): features that mix bone lengths into a
+    pose (the arch chord/path ratios, fingertip distances) put real hands outside every generated class,
+    where naive Bayes answers Rest with ~1e-30 left for the grasp types. Retargeted, the features say the
+    pose (the joint directions) alone. Unusable (NaN or zero-length) frames come back as they are."""
+    kp, ok = check_keypoints(keypoints)
+    out = kp.copy()
+    palm = np.linalg.norm(kp[:, _L["middle_mcp"]] - kp[:, _L["wrist"]], axis=1)
+    for chain in _CHAINS:
+        for a, b in pairwise(chain):
+            d = kp[:, b] - kp[:, a]
+            n = np.linalg.norm(d, axis=1)
+            ok &= (n > 1e-12) & (palm > 1e-12)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                out[:, b] = out[:, a] + d / n[:, None] * (CANONICAL_BONES[b] * palm)[:, None]
+    out[~ok] = kp[~ok]
+    return out
 
 
 def closure_features(keypoints) -> np.ndarray:
@@ -72,8 +110,10 @@ def closure_features(keypoints) -> np.ndarray:
 
 
 def grasp_features(keypoints) -> np.ndarray:
-    """(T, 12): arch features then closure features."""
-    return np.concatenate([arch_features(keypoints), closure_features(keypoints)], axis=1)
+    """(T, 12): arch features then closure features of the ``retarget``-ed keypoints (generated and real
+    hands alike)."""
+    kp = retarget(keypoints)
+    return np.concatenate([arch_features(kp), closure_features(kp)], axis=1)
 
 
 @lru_cache(maxsize=1)

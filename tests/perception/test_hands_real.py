@@ -5,6 +5,7 @@ Tests that need MediaPipe skip when it is not installed (``make setup`` installs
 need the real photographs skip when ``../shared/realdata`` is absent (it is never committed)."""
 from __future__ import annotations
 
+import itertools
 import json
 import struct
 import warnings
@@ -222,6 +223,33 @@ def test_grasp_model_on_held_out_generated_hands():
     assert est.grasp in CODES and 0.0 <= est.p <= 1.0 and est.holding == (est.grasp != "Rest" or est.p_holding >= 0.5)
     nan = np.full((21, 3), np.nan)
     assert model.estimate(nan) is None
+
+
+def test_retarget_gives_real_hands_the_generated_bone_proportions():
+    """MediaPipe's real hands have shorter, more even phalanges than the generated ones: retargeting keeps
+    each bone's direction and the palm, sets the digits' bones to the generated proportions, so a hand whose
+    fingers were shortened comes back as it was, and a generated hand is left as it is."""
+    from perception_plugins.hands.poses import ROBOT_POSTURES, PoseNoise, generate_poses
+    from perception_plugins.hands.skeleton import arch_features
+    from perception_plugins.realhands.grasp import _CHAINS, grasp_features, retarget
+    kp, _ = generate_poses(ROBOT_POSTURES, 2, seed=3, dims=3, noise=PoseNoise(keypoint_noise=0.0))
+    assert np.allclose(retarget(kp), kp, atol=1e-5 * np.abs(kp).max())       # the chain's own proportions
+    short = kp.copy()
+    rng = np.random.default_rng(0)
+    for chain in _CHAINS:                                   # each phalanx scaled on its own, the palm kept
+        for a, b in itertools.pairwise(chain):
+            bone = kp[:, b] - kp[:, a]
+            short[:, b] = short[:, a] + bone * rng.uniform(0.4, 0.9, size=(len(kp), 1))
+    assert not np.allclose(arch_features(kp), arch_features(short), atol=1e-3)    # the features did see it
+    assert np.allclose(retarget(short), retarget(kp), atol=1e-5 * np.abs(kp).max())
+    assert np.allclose(grasp_features(short * 7.0), grasp_features(kp), atol=1e-4)     # size does not matter
+    palm = [0, 1, 5, 9, 13, 17]
+    assert np.array_equal(retarget(short)[:, palm], short[:, palm])
+    bad = kp[0].copy()
+    bad[8] = np.nan
+    out = retarget(np.stack([bad, kp[1]]))
+    assert np.isnan(out[0, 8]).all() and np.allclose(out[1], retarget(kp[1])[0])
+    assert np.isnan(grasp_features(bad)).all()
 
 
 # ------------------------------------------------------------------ merging views
