@@ -28,6 +28,11 @@ and how, for
 - ``always-no``: the trivial answer (no hand, never holding, class rest): a holding accuracy no
   better than its own says the method has not learnt holding.
 
+Section ``heldout`` (only when named: ``--section heldout``) scores the photographs of
+``benchmarks/realdata_heldout.tsv`` (images in ``../realdata_heldout`` beside the data folder; other
+repositories, labelled blind) the way ``photos`` does, holding judged by the shipped ``holding.json``
+(fitted on the development set only: ``--write-holding`` and the folds never read the held-out images).
+
 The one model fitted on real photographs is the holding model; its figures here are leave one
 repository out (each image judged by a fit that has not seen its repository). Everything else is
 trained on generated data with thresholds fixed at 0.5.
@@ -52,6 +57,11 @@ DEFAULT_DATA = HERE.parent.parent / "shared" / "realdata"
 #: in the project (MANIFEST.tsv's columns plus commit and sha256; its header says how to rebuild the folder)
 EXTRA_NAME = "realdata_extra"
 EXTRA_LABELS = HERE / "realdata_extra.tsv"
+#: the held-out photographs (other repositories, labelled blind): images beside the data folder, labels in the
+#: project; scored by section ``heldout`` only, never part of a fit (``--write-holding`` and the folds read
+#: ``_photo_items`` and ``_frame_items``, which do not include them)
+HELDOUT_NAME = "realdata_heldout"
+HELDOUT_LABELS = HERE / "realdata_heldout.tsv"
 
 
 def _pct(a: int, b: int) -> str:
@@ -145,23 +155,49 @@ def _frame_items(data: Path):
                    "benchmarks/bench_real_frames.tsv")
 
 
-@lru_cache(maxsize=2)
-def _ours_detections(data: Path) -> dict:
-    """label → (hands, person mask as 0/1 uint8, detection seconds) of ``ours`` (``DEFAULT_PASSES``) on every
-    labelled photograph and clip frame, detected once for every section (and the holding folds)."""
+def _heldout_items(data: Path):
+    """(items, description): the held-out photographs of ``benchmarks/realdata_heldout.tsv`` whose images
+    lie in ``realdata_heldout`` beside the data folder (sources marked ``[held out]``); no items when the
+    label file or the images are absent."""
+    from dataclasses import replace
+
+    from perception_plugins.realhands.evaluate import read_manifest
+    from perception_plugins.realhands.images import read_image
+    folder = data.parent / HELDOUT_NAME
+    if not HELDOUT_LABELS.is_file():
+        return [], f"no {HELDOUT_LABELS.name}"
+    labels = read_manifest(folder, HELDOUT_LABELS)
+    present = [label for label in labels if (folder / label.file).is_file()]
+    items = [(replace(label, source=f"{label.source} [held out]"), lambda label=label: read_image(folder / label.file))
+             for label in present]
+    what = f"{len(items)} held-out photographs from {folder}"
+    if len(present) < len(labels):
+        what += f" ({len(labels) - len(present)} of the {len(labels)} labelled in {HELDOUT_LABELS.name} missing)"
+    return items, what
+
+
+def _detect_all(items) -> dict:
+    """label → (hands, person mask as 0/1 uint8, detection seconds) of ``ours`` (``DEFAULT_PASSES``) on ``items``."""
     import numpy as np
 
     from perception_plugins.realhands import DEFAULT_PASSES, HandDetector
     from perception_plugins.realhands.holding import person_mask
     detector = HandDetector(DEFAULT_PASSES)
     out = {}
-    for label, load in _photo_items(data)[0] + _frame_items(data)[0]:
+    for label, load in items:
         image = load()
         t = time.perf_counter()
         hands = detector.detect(image)
         seconds = time.perf_counter() - t
         out[label] = (hands, (person_mask(image) >= 0.5).astype(np.uint8), seconds)
     return out
+
+
+@lru_cache(maxsize=2)
+def _ours_detections(data: Path) -> dict:
+    """``_detect_all`` on every labelled photograph and clip frame of the development set, detected once for
+    every section (and the holding folds)."""
+    return _detect_all(_photo_items(data)[0] + _frame_items(data)[0])
 
 
 def _holding_rows(data: Path) -> list:
@@ -221,6 +257,30 @@ def frames(data: Path, quick: bool) -> int:
     """Still frames of the real clips, labelled by us (``bench_real_frames.tsv``)."""
     items, what = _frame_items(data)
     return _still_images("frames", what, items, quick, data)
+
+
+def heldout(data: Path, quick: bool) -> int:
+    """The held-out photographs (``realdata_heldout.tsv``: other repositories, labelled blind), scored as
+    section ``photos`` is (same detector, grasp model and baselines) except for holding: every image is
+    judged by the shipped ``holding.json``, the fit on the development set (``--write-holding``), which
+    never saw these images."""
+    from perception_plugins.realhands.evaluate import repository
+    from perception_plugins.realhands.holding import MODEL_FILE, default_holding_model
+    from perception_plugins.realhands.landmarker import mediapipe_available
+    items, what = _heldout_items(data)
+    if not items:
+        print(f"heldout: skipped ({what})")
+        return 0
+    if not mediapipe_available():
+        print("heldout: skipped (MediaPipe not installed: make setup installs it)")
+        return 0
+    model = default_holding_model()
+    dev = {repository(label.source) for label, _ in _photo_items(data)[0] + _frame_items(data)[0]}
+    shared = sorted({repository(label.source) for label, _ in items} & dev)
+    what += f"; holding from the shipped {MODEL_FILE.name} ({model.note})"
+    if shared:
+        what += f"; NOT independent of the development set: {', '.join(shared)} in both"
+    return _still_images("heldout", what, items, quick, data, found=_detect_all(items), holding_for=lambda label: model)
 
 
 def holding(data: Path, quick: bool) -> int:
@@ -297,7 +357,10 @@ def _kind(label) -> str:
     return "clip frames" if label.source.endswith("(video frames)") else "photographs"
 
 
-def _still_images(section: str, what: str, items, quick: bool, data: Path) -> int:
+def _still_images(section: str, what: str, items, quick: bool, data: Path, *, found=None, holding_for=None) -> int:
+    """Score ``items`` per source. ``found``: their detections (``_detect_all``; default the development
+    set's, ``_ours_detections``); ``holding_for(label)``: the holding model that judges an image (default the
+    fold fitted without its repository, ``_fold_holding``)."""
     from perception_plugins.realhands import (
         MEDIAPIPE_ALONE,
         PASSES,
@@ -325,13 +388,18 @@ def _still_images(section: str, what: str, items, quick: bool, data: Path) -> in
     hog = _hog_model(quick)
     hog_train = time.perf_counter() - t0
     detectors = {"ours-all": HandDetector(PASSES), "mediapipe": HandDetector(MEDIAPIPE_ALONE)}
-    found = _ours_detections(data)
-    folds = _fold_holding(data)
+    if found is None:
+        found = _ours_detections(data)
+    if holding_for is None:
+        folds = _fold_holding(data)
+
+        def holding_for(label):
+            return folds.get(repository(label.source)) or False
     results = defaultdict(list)
     for label, load in items:
         image = load()
         hands, mask, seconds = found[label]
-        fold = folds.get(repository(label.source)) or False
+        fold = holding_for(label)
         t = time.perf_counter()
         readings = hand_readings(image, hands, holding=fold, mask=mask)
         seconds += time.perf_counter() - t
@@ -393,20 +461,24 @@ def _failures(results) -> None:
     print("\n".join(bad) if bad else "  nowhere")
 
 
-SECTIONS = {"photos": photos, "frames": frames, "holding": holding}
+SECTIONS = {"photos": photos, "frames": frames, "holding": holding, "heldout": heldout}
 # the video sections (fps at native resolution, calibration/ECE, consequence P/R per generator)
 from real_video import SECTIONS as _VIDEO_SECTIONS
 
 SECTIONS.update(_VIDEO_SECTIONS)
+#: sections run only when named (``--section heldout``): the held-out photographs are scored once, on purpose
+ON_REQUEST = ("heldout",)
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", type=Path, default=DEFAULT_DATA)
     ap.add_argument("--quick", action="store_true", help="smaller baseline training set")
-    ap.add_argument("--section", nargs="*", choices=sorted(SECTIONS), default=None)
+    ap.add_argument("--section", nargs="*", choices=sorted(SECTIONS), default=None,
+                    help=f"default: all but {', '.join(ON_REQUEST)} (run only when named)")
     ap.add_argument("--write-holding", action="store_true",
-                    help="fit the holding model on all labelled photographs and frames, write holding.json, stop")
+                    help="fit the holding model on all labelled photographs and frames of the development set "
+                         "(never the held-out ones), write holding.json, stop")
     args = ap.parse_args()
     if not (args.data / "MANIFEST.tsv").is_file():
         print(f"bench_real: skipped ({args.data} has no MANIFEST.tsv)")
@@ -414,7 +486,7 @@ def main() -> int:
     if args.write_holding:
         return write_holding_model(args.data)
     failed = 0
-    for name in args.section or list(SECTIONS):
+    for name in args.section or [name for name in SECTIONS if name not in ON_REQUEST]:
         print(f"\n--- {name}")
         failed += SECTIONS[name](args.data, args.quick)
     return failed

@@ -1227,3 +1227,100 @@ def test_bench_real_holding_scores_only_held_out_repositories(monkeypatch, capsy
     out = capsys.readouterr().out
     folds = [line.split()[0] for line in out.splitlines() if line[:1].isalpha() and "/" in line.split()[0]]
     assert "[extra] held out" not in out and sorted(set(folds)) == ["a/one", "b/two"]
+
+
+def _heldout_setup(monkeypatch, tmp_path):
+    """bench_real with a development set of two labelled images and a held-out folder of two, the detector,
+    the person mask and the image reader faked: which images each step reads is recorded."""
+    import bench_real
+
+    import perception_plugins.realhands as rh
+    import perception_plugins.realhands.holding as holding_mod
+    from perception_plugins.realhands.evaluate import PhotoLabel
+    header = (Path(__file__).resolve().parents[2] / "benchmarks" / "realdata_extra.tsv").read_text(encoding="utf-8")
+    columns = next(line for line in header.splitlines() if line.startswith("file\t")).split("\t")
+    rows = []
+    for name, holds in (("h1.jpg", "yes"), ("h2.jpg", "no")):
+        row = dict.fromkeys(columns, "x")
+        row.update(file=f"images/{name}", source_repo="z/held", n_hands="1", hand_grasps_object=holds,
+                   grasp_kind="power" if holds == "yes" else "n/a", realism="real photo")
+        rows.append("\t".join(row[c] for c in columns))
+    tsv = tmp_path / "heldout.tsv"
+    tsv.write_text("# held out\n" + "\t".join(columns) + "\n" + "\n".join(rows) + "\n", encoding="utf-8")
+    data = tmp_path / "realdata"
+    (tmp_path / bench_real.HELDOUT_NAME / "images").mkdir(parents=True)
+    for name in ("h1.jpg", "h2.jpg"):
+        (tmp_path / bench_real.HELDOUT_NAME / "images" / name).write_bytes(b"")
+    monkeypatch.setattr(bench_real, "HELDOUT_LABELS", tsv)
+    read = []
+    import perception_plugins.realhands.images as images_mod
+    monkeypatch.setattr(images_mod, "read_image", lambda path: read.append(Path(path).name) or np.zeros((8, 8, 3), np.uint8))
+    dev = [PhotoLabel(f"images/d{k}.jpg", "a/dev", 1, holds, None) for k, holds in enumerate((True, False))]
+    monkeypatch.setattr(bench_real, "_photo_items",
+                        lambda data: ([(lab, lambda lab=lab: read.append(lab.file) or np.zeros((8, 8, 3), np.uint8))
+                                       for lab in dev], ""))
+    monkeypatch.setattr(bench_real, "_frame_items", lambda data: ([], ""))
+
+    class Detector:
+        def __init__(self, passes):
+            pass
+
+        def detect(self, image):
+            return ()
+
+    monkeypatch.setattr(rh, "HandDetector", Detector, raising=False)
+    monkeypatch.setattr(holding_mod, "person_mask", lambda image: np.zeros(image.shape[:2], np.float32))
+    bench_real._ours_detections.cache_clear()
+    bench_real._fold_holding.cache_clear()
+    return bench_real, data, read
+
+
+def test_bench_real_heldout_is_scored_by_the_shipped_holding_model_and_never_fitted_on(monkeypatch, tmp_path, capsys):
+    """Section ``heldout`` scores the held-out photographs with the shipped holding model (the fit on the
+    development set); ``--write-holding`` and the per-repository folds never read a held-out image."""
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[2] / "benchmarks"))
+    bench_real, data, read = _heldout_setup(monkeypatch, tmp_path)
+    import perception_plugins.realhands as rh
+    import perception_plugins.realhands.grasp as grasp_mod
+    import perception_plugins.realhands.holding as holding_mod
+    from perception_plugins.hands import skeleton
+    from perception_plugins.realhands import landmarker
+    items, _ = bench_real._heldout_items(data)
+    assert [label.file for label, _ in items] == ["images/h1.jpg", "images/h2.jpg"]
+    assert all(label.source == "z/held [held out]" for label, _ in items)
+    try:
+        rows = bench_real._holding_rows(data)                         # what --write-holding and the folds fit on
+        assert [label.file for label, _ in rows] == ["images/d0.jpg", "images/d1.jpg"] and "h1.jpg" not in read
+        shipped = type("Model", (), {"note": "fitted on the development set"})()
+        used = []
+        monkeypatch.setattr(landmarker, "mediapipe_available", lambda: True)
+        monkeypatch.setattr(holding_mod, "default_holding_model", lambda: shipped)
+        monkeypatch.setattr(grasp_mod, "default_grasp_model", lambda *a: None)
+        monkeypatch.setattr(skeleton, "default_skeleton_model", lambda dims: None)
+        monkeypatch.setattr(bench_real, "_hog_model", lambda quick: None)
+        monkeypatch.setattr(bench_real, "_fold_holding", lambda data: pytest.fail("a fold fit in the held-out section"))
+        monkeypatch.setattr(rh, "hand_readings", lambda image, hands, holding=None, mask=None: used.append(holding) or ())
+        monkeypatch.setattr(rh, "read_hands", lambda image, det, holding=None, mask=None: used.append(holding) or ())
+        read.clear()
+        assert bench_real.heldout(data, True) == 0
+    finally:
+        bench_real._ours_detections.cache_clear()
+    out = capsys.readouterr().out
+    assert "2 held-out photographs" in out and "fitted on the development set" in out
+    assert "z/held [held out]" in out and "NOT independent" not in out
+    assert {name for name in read if name.startswith("h")} == {"h1.jpg", "h2.jpg"}
+    assert used and all(h is shipped or h is False for h in used) and shipped in used
+    assert "heldout" in bench_real.ON_REQUEST
+
+
+def test_bench_real_heldout_says_so_when_a_repository_is_also_in_the_development_set(monkeypatch, tmp_path, capsys):
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[2] / "benchmarks"))
+    bench_real, data, _ = _heldout_setup(monkeypatch, tmp_path)
+    from perception_plugins.realhands import landmarker
+    from perception_plugins.realhands.evaluate import PhotoLabel
+    monkeypatch.setattr(landmarker, "mediapipe_available", lambda: True)
+    dev = [PhotoLabel("images/d.jpg", "z/held", 1, False, None)]
+    monkeypatch.setattr(bench_real, "_photo_items", lambda data: ([(lab, None) for lab in dev], ""))
+    monkeypatch.setattr(bench_real, "_still_images", lambda section, what, *a, **kw: print(what) or 0)
+    assert bench_real.heldout(data, True) == 0
+    assert "NOT independent of the development set: z/held" in capsys.readouterr().out
