@@ -58,7 +58,13 @@ class ConsequenceCalibration:
     the frame's border per frame) among the fitted detections; beyond it the tracker follows the
     frame's surround (background, a sleeve, a shirt cut by the border) as no fitted scene had it,
     so P is at most ½ · max(border_load_max, 1) / border_load (one segment a frame on the border
-    is a hand's arm: the cap bites only beyond it)."""
+    is a hand's arm: the cap bites only beyond it). The load cap spares a TRANSFER of segments known
+    not to touch the border (``border`` False): the surround cut by the border stands still, and
+    what it makes the tracker do — slivers of background between an arm and a shirt that come and
+    go (CREATE, CONSUME), touch and leave other segments (ASSEMBLE, DIVIDE), one segment sliding
+    over several like objects (DEFORM) — is no segment followed inside the view, apart from a
+    hand, over its own size (on the real cups clip the TRANSFERs were of cups moved by hands, the
+    other kinds none of the clip's). Churn beyond the fit still caps it."""
 
     def __init__(self, intercepts: dict, slope: float, provenance: dict | None = None, duration: float = 0.0,
                  churn_max: float | None = None, border_load_max: float | None = None):
@@ -83,7 +89,10 @@ class ConsequenceCalibration:
         if border_load is not None and self.border_load_max is not None:
             load = np.asarray(border_load, float)
             cap = 0.5 * max(self.border_load_max, BORDER_LOAD_FLOOR) / np.maximum(load, 1e-9)
-            p = np.where(load > max(self.border_load_max, BORDER_LOAD_FLOOR), np.minimum(p, cap), p)
+            capped = load > max(self.border_load_max, BORDER_LOAD_FLOOR)
+            if kind == "TRANSFER" and border is not None:
+                capped = capped & np.asarray(border, bool)     # (see the class doc)
+            p = np.where(capped, np.minimum(p, cap), p)
         return p
 
     def to_json(self) -> str:

@@ -134,17 +134,18 @@ def test_a_tracker_following_the_frames_surround_is_outside_the_fitted_support(t
     )
 
     cal = ConsequenceCalibration({k: 3.0 for k in KINDS}, 1.0, churn_max=6.0, border_load_max=1.5)
-    assert float(cal("TRANSFER", 1.0, 10, border_load=1.5)) == pytest.approx(float(cal("TRANSFER", 1.0, 10)))
-    assert float(cal("TRANSFER", 1.0, 10, border_load=3.0)) == pytest.approx(0.25)      # ½ · 1.5 / 3
+    assert float(cal("DIVIDE", 1.0, 10, border_load=1.5)) == pytest.approx(float(cal("DIVIDE", 1.0, 10)))
+    assert float(cal("DIVIDE", 1.0, 10, border_load=3.0)) == pytest.approx(0.25)      # ½ · 1.5 / 3
+    assert float(cal("TRANSFER", 1.0, 10, border_load=3.0)) == pytest.approx(0.25)    # its border not known
     low = ConsequenceCalibration({k: 3.0 for k in KINDS}, 1.0, border_load_max=0.25)
     # one segment a frame on the border is a hand's arm: up to it the cap does not bite
-    assert float(low("TRANSFER", 1.0, 10, border_load=1.0)) == pytest.approx(float(low("TRANSFER", 1.0, 10)))
-    assert float(low("TRANSFER", 1.0, 10, border_load=2.5)) == pytest.approx(0.2)       # ½ · 1 / 2.5
+    assert float(low("CREATE", 1.0, 10, border_load=1.0)) == pytest.approx(float(low("CREATE", 1.0, 10)))
+    assert float(low("CREATE", 1.0, 10, border_load=2.5)) == pytest.approx(0.2)       # ½ · 1 / 2.5
     path = tmp_path / "cal.json"
     path.write_text(cal.to_json(), encoding="utf-8")
     assert ConsequenceCalibration.load(path).border_load_max == 1.5
-    out = list(calibrated([_c("TRANSFER", 0, 5), _c("CREATE", 3, 4)], cal, 0.5, border_load=[0.2, 3.5]))
-    assert [c.kind.value for c in out] == ["TRANSFER"]
+    out = list(calibrated([_c("DEFORM", 0, 5), _c("CREATE", 3, 4)], cal, 0.5, border_load=[0.2, 3.5]))
+    assert [c.kind.value for c in out] == ["DEFORM"]
     kinds = np.array([KINDS[i % 6] for i in range(60)])
     right = np.arange(60) % 3 > 0
     assert fit(kinds, np.ones(60), np.full(60, 5), right, border_load=np.linspace(0, 0.7, 60)).border_load_max == 0.7
@@ -155,3 +156,18 @@ def test_a_tracker_following_the_frames_surround_is_outside_the_fitted_support(t
     for fm in ms[:60]:
         od.add(fm)
     assert od.border_load == pytest.approx(100 / 60)
+
+
+def test_a_carry_inside_the_view_is_not_capped_by_the_surround():
+    """Real cups clip: the cups moved by hands (TRANSFERs of segments off the border) abstained
+    at p <= 0.20 because the shirt and the garden kept 2.5-3.5 segments a frame on the border."""
+    cal = ConsequenceCalibration({k: 3.0 for k in KINDS}, 1.0, churn_max=6.0, border_load_max=0.5)
+    free = float(cal("TRANSFER", 1.0, 10))
+    assert float(cal("TRANSFER", 1.0, 10, border=False, border_load=3.0)) == pytest.approx(free)
+    assert float(cal("TRANSFER", 1.0, 10, border=True, border_load=3.0)) == pytest.approx(0.5 / 3.0)
+    for kind in ("DIVIDE", "ASSEMBLE", "CREATE", "CONSUME", "DEFORM"):      # the surround makes these
+        assert float(cal(kind, 1.0, 10, border=False, border_load=3.0)) == pytest.approx(0.5 / 3.0)
+    assert float(cal("TRANSFER", 1.0, 10, churn=12.0, border=False, border_load=3.0)) == pytest.approx(0.25)
+    out = list(calibrated([_c("TRANSFER", 0, 5), _c("DIVIDE", 3, 4)], cal, 0.5, border=[False, False],
+                          border_load=[3.0, 3.0]))
+    assert [c.kind.value for c in out] == ["TRANSFER"]
