@@ -396,6 +396,7 @@ def _still_images(section: str, what: str, items, quick: bool, data: Path, *, fo
         def holding_for(label):
             return folds.get(repository(label.source)) or False
     results = defaultdict(list)
+    ours = {}
     for label, load in items:
         image = load()
         hands, mask, seconds = found[label]
@@ -403,6 +404,7 @@ def _still_images(section: str, what: str, items, quick: bool, data: Path, *, fo
         t = time.perf_counter()
         readings = hand_readings(image, hands, holding=fold, mask=mask)
         seconds += time.perf_counter() - t
+        ours[label] = readings
         runs = [("ours", readings, seconds),
                 ("ours-gen", hand_readings(image, hands, holding=False), seconds)]
         for name, det in detectors.items():
@@ -435,7 +437,7 @@ def _still_images(section: str, what: str, items, quick: bool, data: Path, *, fo
                   f"{_fmt(sc.precision):>12s} {_fmt(sc.recall):>7s} {_pct(sc.holding_correct, sc.holding_total):>16s} "
                   f"{_pct(sc.class_correct, sc.class_total):>17s} {_pct(sc.pp_correct, sc.pp_total):>15s} "
                   f"{_pct(sc.given_correct, sc.given_total):>14s} {sc.seconds / max(sc.images, 1):8.2f}")
-    _failures(results["ours"])
+    _failures(results["ours"], ours)
     print("goals on real photographs: hand recall >= 85%, holding accuracy >= 85%, power/precision >= 80%")
     print("('given holding': power vs precision on the labelled power/precision images, from the hand most likely to "
           "hold whether or not it was judged to hold: the grasp type apart from holding; grasp-model rows only)")
@@ -444,9 +446,25 @@ def _still_images(section: str, what: str, items, quick: bool, data: Path, *, fo
     return 0
 
 
-def _failures(results) -> None:
-    """Per image, what 'ours' got wrong: hands missed or extra (count match), holding, class."""
-    bad = []
+def _hand_line(reading) -> str:
+    """One hand of 'ours' in the failure list: size, the view that found it, holding p (and from what),
+    the grasp type said and P(power | holding) of its belief."""
+    from reasoner.observations import GraspClass, RobotGrasp, grasp_class
+    h, g = reading.hand, reading.grasp
+    where = f"{int(h.size)} px ({h.view})"
+    if g is None:
+        return f"{where}: no keypoints, no grasp"
+    power = sum(g.belief[t.code] for t in RobotGrasp if grasp_class(t) == GraspClass.POWER)
+    precision = sum(g.belief[t.code] for t in RobotGrasp if grasp_class(t) == GraspClass.PRECISION)
+    share = power / (power + precision) if power + precision > 0 else float("nan")
+    return (f"{where}: p_holding {g.p_holding:.2f} ({reading.holding_from}) {g.grasp}, "
+            f"P(power|holding) {share:.2f}")
+
+
+def _failures(results, readings=None) -> None:
+    """Per image, what 'ours' got wrong: hands missed or extra (count match), holding, class; with
+    ``readings`` (label → ours' hand readings) each found hand's size, holding p and grasp below it."""
+    bad, lines = [], []
     for r in results:
         lab, why = r.label, []
         if r.found != lab.hands:
@@ -456,9 +474,11 @@ def _failures(results) -> None:
         if lab.grasp_class is not None and r.grasp_class != lab.grasp_class:
             why.append(f"class {r.grasp_class} (label {lab.grasp_class})")
         if why:
-            bad.append(f"  {Path(lab.file).name:44s} {'; '.join(why)}  [{lab.source}]")
+            bad.append(lab)
+            lines.append(f"  {Path(lab.file).name:44s} {'; '.join(why)}  [{lab.source}]")
+            lines += [f"      hand {k}: {_hand_line(reading)}" for k, reading in enumerate((readings or {}).get(lab, ()), 1)]
     print(f"where 'ours' fails ({len(bad)} of {len(results)} images):")
-    print("\n".join(bad) if bad else "  nowhere")
+    print("\n".join(lines) if lines else "  nowhere")
 
 
 SECTIONS = {"photos": photos, "frames": frames, "holding": holding, "heldout": heldout}

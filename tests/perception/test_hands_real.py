@@ -1324,3 +1324,26 @@ def test_bench_real_heldout_says_so_when_a_repository_is_also_in_the_development
     monkeypatch.setattr(bench_real, "_still_images", lambda section, what, *a, **kw: print(what) or 0)
     assert bench_real.heldout(data, True) == 0
     assert "NOT independent of the development set: z/held" in capsys.readouterr().out
+
+
+def test_bench_real_failure_list_says_where_each_hand_of_a_wrong_image_fails(monkeypatch, capsys):
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[2] / "benchmarks"))
+    import bench_real
+
+    from perception_plugins.realhands import HandReading
+    from perception_plugins.realhands.detect import DetectedHand
+    from perception_plugins.realhands.evaluate import PhotoLabel
+    from perception_plugins.realhands.grasp import GraspEstimate
+    from reasoner.observations import Belief
+    label = PhotoLabel("images/a.jpg", "x/one", 2, True, "precision")
+    right = PhotoLabel("images/b.jpg", "x/one", 0, False, "rest")
+    belief = Belief({"PoS": 0.1, "PoL": 0.1, "PoP": 0.1, "PrS": 0.2, "PrL": 0.0, "Rest": 0.5})
+    hands = (HandReading(DetectedHand(Hand.LEFT, (0, 0, 40, 30), np.zeros((21, 2)), np.zeros((21, 3)), 0.9, 1, "tiles"),
+                         GraspEstimate("Rest", 0.5, False, 0.45, belief), "person+thumb"),
+             HandReading(DetectedHand(Hand.RIGHT, (50, 0, 70, 25), None, None, 0.6, 1, "pose"), None))
+    bench_real._failures([ImageResult(label, 2, False, "rest", 0.0), ImageResult(right, 0, False, "rest", 0.0)],
+                         {label: hands})
+    out = capsys.readouterr().out
+    assert "(1 of 2 images)" in out and "b.jpg" not in out
+    assert "hand 1: 40 px (tiles): p_holding 0.45 (person+thumb) Rest, P(power|holding) 0.60" in out
+    assert "hand 2: 25 px (pose): no keypoints, no grasp" in out
