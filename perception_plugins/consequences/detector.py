@@ -486,7 +486,11 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
         return first_seen.get(v, first_frame) > first_frame and t - first_seen[v] < config.settle_frames
 
     identity: dict[str, str] = {}
-    for kind, objects, start, end, score in _reconciled(measures, config, final, identity):
+    reconciled = _reconciled(measures, config, final, identity)
+    scenery = _scenery(measures, config, identity)
+    for kind, objects, start, end, score in reconciled:
+        if scenery & set(objects):
+            continue    # (see _scenery)
         if apart is not None and kind == "CONSUME" and objects[0] not in created and apart.get(objects[0], end + 1) > start:
             continue    # it was never seen apart from a hand: (part of) the hand, not an object it took
         if apart is not None and kind == "CREATE" and objects[0] not in apart:
@@ -505,6 +509,8 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
     pairs = sorted({p for fm in measures for p in fm.proximity} |
                    {p for fm in measures for p in _present_pairs(fm)})
     for pair in pairs:
+        if scenery & set(pair):
+            continue
         state, since, count, peak = None, None, 0, 0.0
         for fm in measures:
             a, b = pair
@@ -539,7 +545,7 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
                         topo_frames.update(range(since, fm.index + 1))
                     state, since, count = adj, None, 0
     found = _drop_echoes(found, config)
-    ids = sorted({v for fm in measures for v in fm.location}, key=_id_key)
+    ids = sorted({v for fm in measures for v in fm.location} - scenery, key=_id_key)
     for v in ids:
         loc = {fm.index: fm.location[v] for fm in measures if v in fm.location}
         size = {fm.index: fm.size[v] for fm in measures if v in fm.size}
@@ -564,11 +570,44 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
         for start, end, peak in _runs(ap, config.deform, config.deform_frames, config.gap):
             if apart is not None and v not in created and apart.get(v, end + 1) > start:
                 continue    # (the hand's segment, or one that has always been under it: see TRANSFER)
+            if end - start <= config.deform_lag and _untouched(measures, v, start - config.deform_lag, end):
+                # a change no hand made that came in one step (the measure, against deform_lag
+                # frames before, stays up for deform_lag frames after a step): the light or the
+                # camera changed, not the object — what changes by itself changes gradually
+                continue
             found.append(Consequence(kind="DEFORM", objects=(v,), start=max(0, start - config.deform_lag // 2),
                                      end=end, score=float(peak)))
     found = _merge_repeats(found, config, _canonical(identity))
     found.sort(key=lambda c: (c.start, c.kind.value, c.objects))
     return found
+
+
+SCENERY_AREA = 2.0   # × the area of the largest segment in view at the first frame
+
+
+def _scenery(measures: list[FrameMeasures], config: DetectorConfig, identity: dict[str, str]) -> set[str]:
+    """Segments that are the scene's surface, not objects: found after the first frame, neither
+    created (their place did not change: the tracker's ``new`` score under ``create``) nor an
+    object found again (``identity``), and larger than ``SCENERY_AREA`` times the largest segment
+    in view at the first frame — a patch of the table the tracker took up late (synth2 dev: 3,000
+    to 17,000 pixels of table beside objects under 1,100, read as carried, consumed and attached).
+    They take part in no consequence. (An object the first look missed is no larger than those it
+    found; a piece of one is smaller than it.)"""
+    if not measures:
+        return set()
+    first = measures[0]
+    base = max((first.size[v] ** 2 for v in first.location if v in first.size), default=0.0)
+    if base <= 0:
+        return set()
+    appeared = {v for fm in measures for kind, objects, _, score in fm.topological
+                if kind == "CREATE" and score >= config.create for v in objects}
+    largest: dict[str, float] = {}
+    for fm in measures[1:]:
+        for v, sz in fm.size.items():
+            if v not in first.location:
+                largest[v] = max(largest.get(v, 0.0), sz * sz)
+    return {v for v, a in largest.items()
+            if a > SCENERY_AREA * base and v not in appeared and v not in identity}
 
 
 def _canonical(identity: dict[str, str]):
@@ -580,6 +619,13 @@ def _canonical(identity: dict[str, str]):
             v = identity[v]
         return v
     return root
+
+
+def _untouched(measures: list[FrameMeasures], v: str, a: int, b: int) -> bool:
+    """Whether ``v`` was seen with no hand on it in every frame of ``a..b`` it was in view (the
+    measures record it: ``apart``)."""
+    frames = [fm for fm in measures if a <= fm.index <= b and v in fm.location]
+    return bool(frames) and all(fm.apart is not None and v in fm.apart for fm in frames)
 
 
 SIZE_JUMP = 1.2     # √area changing by more than this factor from one frame to the next: the segment changed

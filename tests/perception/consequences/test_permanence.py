@@ -372,3 +372,42 @@ def test_a_centroid_moved_by_a_hand_covering_half_the_object_is_no_transfer():
         return _kinds(decide(ms))
     assert scene(False) == [("TRANSFER", ("o1",))]       # carried at a steady size
     assert scene(True) == []
+
+
+def test_a_patch_of_table_taken_up_late_takes_part_in_nothing():
+    """synth2 dev (MJPG TRANSFER 14, DIVIDE 17; H.264 DIVIDE 8): the tracker took up a patch of the
+    table (3,000-17,000 pixels beside objects under 1,100) after the first frame; its centroid
+    slid (TRANSFER), it was lost (CONSUME), a carried object came back beside it (ASSEMBLE)."""
+    def scene(area, appeared):
+        side = float(np.sqrt(area))
+        ms = [_fm(i, loc={"o1": (20.0, 20.0)}, size={"o1": 30.0}, apart=frozenset({"o1"})) for i in range(20)]
+        for i in range(20, 80):
+            ms.append(FrameMeasures(i, (("CREATE", ("o2",), 19, appeared),) if i == 20 else (),
+                                    speed={"o2": 1.0 if 40 <= i < 60 else 0.0},
+                                    location={"o1": (20.0, 20.0), "o2": (100.0 + (3.0 * (i - 40) if 40 <= i < 60 else
+                                                                               0.0 if i < 40 else 60.0), 50.0)},
+                                    size={"o1": 30.0, "o2": side},
+                                    descriptors={"o2": (_hist(4), (100.0, 50.0), side, SQUARE)} if i == 20 else {},
+                                    apart=frozenset({"o1", "o2"})))
+        ms.append(_fm(80, [("CONSUME", ("o2",), 79, 1.0)], {"o2": (_hist(4), (160.0, 50.0), side, SQUARE)},
+                      loc={"o1": (20.0, 20.0)}, size={"o1": 30.0}, apart=frozenset({"o1"})))
+        ms += [_fm(i, loc={"o1": (20.0, 20.0)}, size={"o1": 30.0}, apart=frozenset({"o1"})) for i in range(81, 200)]
+        return sorted(c.kind.value for c in decide(ms))
+    assert scene(900.0, 0.02) == ["CONSUME", "TRANSFER"]      # an object the first look missed
+    assert scene(5000.0, 0.02) == []                          # the table: 5.6 times the largest object
+    assert scene(5000.0, 0.9) == ["CONSUME", "CREATE", "TRANSFER"]   # brought in: its place changed
+
+
+def test_a_change_in_one_step_no_hand_made_is_the_light_not_a_deform():
+    """synth2 dev (H.264 CREATE 8, DIVIDE 6, CREATE 14): a bystander's colours stepped at one frame
+    (against 10 frames before, the measure stayed at 0.37-0.42 for 9-10 frames): no DEFORM. A
+    change going on longer (a tint over 30 frames: the measure up for 36), or with a hand on it,
+    is one."""
+    def scene(last, touched):
+        return _kinds(decide([FrameMeasures(t, (), appearance={"o1": 0.4 if 30 <= t <= last else 0.05},
+                                            location={"o1": (10.0, 10.0)}, size={"o1": 10.0},
+                                            apart=frozenset(() if touched and 25 <= t <= 45 else {"o1"}))
+                              for t in range(80)]))
+    assert scene(39, False) == []
+    assert scene(39, True) == [("DEFORM", ("o1",))]
+    assert scene(65, False) == [("DEFORM", ("o1",))]
