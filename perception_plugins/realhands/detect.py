@@ -73,9 +73,9 @@ from .landmarker import (
 
 __all__ = ["DEFAULT_PASSES", "MEDIAPIPE_ALONE", "PASSES", "DetectedHand", "HandDetector"]
 
-PASSES = ("full", "rotated", "tiles", "fine", "skin", "crops", "pose", "flip")
+PASSES = ("full", "rotated", "tiles", "fine", "skin", "crops", "pose", "posewin", "flip")
 #: the default views (see the module doc for what the others add and cost)
-DEFAULT_PASSES = ("full", "tiles", "crops", "pose")
+DEFAULT_PASSES = ("full", "tiles", "fine", "crops", "pose", "posewin")
 MEDIAPIPE_ALONE = ("full",)
 VIEW_SIZE = 384
 SAME_HAND = 0.35
@@ -84,7 +84,7 @@ MAX_SKIN_REGIONS = 6
 PART_OF = 0.6
 #: smallest hand kept (longer side of its keypoint box, pixels): below it the 21 keypoints are a pixel
 #: or two apart, and magnified skin crops (a face, an elbow) turn into hands
-MIN_HAND_PX = 24
+MIN_HAND_PX = 20
 TILE_SIDES = (0.75, 0.5)
 FINE_SIDES = (0.35,)
 CROP_SIDES = (1.0, 0.6, 0.4)
@@ -102,6 +102,10 @@ MAX_PERSONS = 4
 POSE_VISIBLE = 0.8
 #: ``pose``: a pose wrist inside a found hand's box grown by this fraction of its size is that hand
 POSE_SAME = 0.25
+#: ``posewin``: windows (x0, y0, x1, y1 as fractions of the image) the body pose is run on, for people the
+#: whole-image call misses (a crouching catcher behind a batter): the four corner windows of 0.6 × 0.6
+POSE_WINDOWS: tuple[tuple[float, float, float, float], ...] = (
+    (0.0, 0.0, 0.6, 0.6), (0.4, 0.0, 1.0, 0.6), (0.0, 0.4, 0.6, 1.0), (0.4, 0.4, 1.0, 1.0))
 
 
 @dataclass(frozen=True, eq=False)
@@ -254,8 +258,9 @@ class HandDetector:
             raise PerceptionError("hand detector: the 'full' pass is always needed")
         self.passes = tuple(p for p in PASSES if p in passes)
         self.landmarker = landmarker or Landmarker()
-        self.crop_landmarker = crop_landmarker or (CropLandmarker() if {"crops", "pose"} & set(self.passes) else None)
-        self.pose_landmarker = pose_landmarker or (PoseLandmarker() if "pose" in self.passes else None)
+        self.crop_landmarker = crop_landmarker or (CropLandmarker() if {"crops", "pose", "posewin"} & set(self.passes)
+                                                   else None)
+        self.pose_landmarker = pose_landmarker or (PoseLandmarker() if {"pose", "posewin"} & set(self.passes) else None)
 
     def views(self, image: np.ndarray) -> list[_View]:
         h, w = image.shape[:2]
@@ -283,15 +288,15 @@ class HandDetector:
             found += [("flipped", _mirrored(raw), _mirror_x(pts, image.shape[1]), conf)
                       for _, raw, pts, conf in self._found(image[:, ::-1], np.ascontiguousarray(rgb[:, ::-1]))]
         hands = _merge(found, image.shape[1], image.shape[0])
-        if "pose" in self.passes:
+        if {"pose", "posewin"} & set(self.passes):
             hands = tuple(sorted(hands + self._pose_hands(rgb, hands), key=lambda d: (d.box[0], d.box[1])))
         return hands
 
     def _pose_hands(self, rgb: np.ndarray, hands: tuple[DetectedHand, ...]) -> tuple[DetectedHand, ...]:
-        """The ``pose`` pass: a hand at each well-seen pose wrist where no hand was found yet."""
+        """The ``pose`` and ``posewin`` passes: a hand at each well-seen pose wrist where no hand was found yet."""
         h, w = rgb.shape[:2]
         added: list[DetectedHand] = []
-        for lm in self.pose_landmarker.persons(rgb, MAX_PERSONS):
+        for lm in self._persons(rgb):
             for side, idx in POSE_HANDS.items():
                 pts = lm[list(idx)]
                 wrist, vis = pts[0, :2], float(pts[0, 2])
@@ -312,6 +317,21 @@ class HandDetector:
                 if hand.box[2] > hand.box[0] and hand.box[3] > hand.box[1]:
                     added.append(hand)
         return tuple(added)
+
+    def _persons(self, rgb: np.ndarray) -> list[np.ndarray]:
+        """Body landmarks ((33, 3): image x, y, visibility) of the people in the whole image (``pose``), then
+        (``posewin``) of those found in ``POSE_WINDOWS`` that are not one of them again (``_same_person``)."""
+        h, w = rgb.shape[:2]
+        out = list(self.pose_landmarker.persons(rgb, MAX_PERSONS)) if "pose" in self.passes else []
+        for fx0, fy0, fx1, fy1 in (POSE_WINDOWS if "posewin" in self.passes else ()):
+            x0, y0, x1, y1 = round(fx0 * w), round(fy0 * h), round(fx1 * w), round(fy1 * h)
+            if x1 - x0 < 32 or y1 - y0 < 32:
+                continue
+            for lm in self.pose_landmarker.persons(np.ascontiguousarray(rgb[y0:y1, x0:x1]), MAX_PERSONS):
+                lm = lm + np.array([x0, y0, 0.0])
+                if not any(_same_person(lm, other) for other in out):
+                    out.append(lm)
+        return out
 
     def _pose_crop(self, rgb, wrist, d, span, side, vis) -> DetectedHand | None:
         """The keypoint model on crops placed by a pose hand (4 and 6 times its wrist-knuckle span,
@@ -388,6 +408,19 @@ def _mirrored(raw: RawHand) -> RawHand:
     world[:, 0] = -world[:, 0]
     side = Hand.LEFT if raw.side == Hand.RIGHT else Hand.RIGHT
     return RawHand(raw.keypoints, world, side, raw.score)
+
+
+#: two body poses are one person when their shoulders and hips lie within this fraction of the torso's size
+SAME_PERSON = 0.25
+_TORSO = (11, 12, 23, 24)
+
+
+def _same_person(a: np.ndarray, b: np.ndarray) -> bool:
+    """Two (33, 3) pose landmark sets of one person (a window sees someone the whole image saw): mean
+    distance of the shoulders and hips under ``SAME_PERSON`` of the larger torso's extent."""
+    ta, tb = a[list(_TORSO), :2], b[list(_TORSO), :2]
+    scale = max(float(max(np.ptp(ta, axis=0))), float(max(np.ptp(tb, axis=0))), 1.0)
+    return float(np.linalg.norm(ta - tb, axis=1).mean()) < SAME_PERSON * scale
 
 
 def _inside(point, box, margin: float) -> bool:

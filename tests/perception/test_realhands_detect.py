@@ -1,0 +1,126 @@
+"""Issue 23 §1: the hand detector's views (``perception_plugins.realhands.detect``) that find hands the
+whole-image landmarker misses: the body pose run again on windows (``posewin``), small hands, and hands
+behind another hand (``behind``). The models are stood in for: these tests need neither MediaPipe nor the
+real photographs."""
+from __future__ import annotations
+
+import pytest
+
+np = pytest.importorskip("numpy")
+cv2 = pytest.importorskip("cv2")
+
+from perception_plugins.realhands import detect as det
+from perception_plugins.realhands.landmarker import RawHand
+from reasoner.observations import Hand
+
+
+def _person(wrists, torso=((100, 40), (140, 40), (105, 110), (135, 110))):
+    """33 pose landmarks: the shoulders and hips at ``torso`` (seen), the hands of ``wrists`` (15/16 →
+    x, y, visibility: wrist, and the pinky, index and thumb points 10 px up from it), the rest unseen."""
+    lm = np.zeros((33, 3))
+    for i, (x, y) in zip(det._TORSO, torso):
+        lm[i] = (x, y, 0.99)
+    for wrist, (x, y, vis) in wrists.items():
+        lm[wrist] = (x, y, vis)
+        for k, dx in zip((2, 4, 6), (-3.0, 3.0, -6.0)):
+            lm[wrist + k] = (x + dx, y - 10, vis)
+    return lm
+
+
+def _coded_image(h, w):
+    """An RGB image whose pixels spell their own (x, y): a window cut from it says where it was cut."""
+    y, x = np.mgrid[0:h, 0:w]
+    return np.stack([x & 255, y & 255, (x >> 8) | ((y >> 8) << 4)], axis=-1).astype(np.uint8)
+
+
+def _origin(window):
+    p = window[0, 0].astype(int)
+    return p[0] + ((p[2] & 15) << 8), p[1] + ((p[2] >> 4) << 8)
+
+
+class _WindowPose:
+    """Stands in for ``PoseLandmarker`` on a ``_coded_image``: the people of ``people`` whose seen landmarks
+    all fall inside the image it is given (the whole image or a window of it), in that image's pixels, as a
+    pose model sees them; ``seen`` records ((x0, y0), (height, width)) of every image it was given."""
+
+    def __init__(self, people):
+        self.people, self.seen = people, []
+
+    def persons(self, rgb, max_persons):
+        x0, y0 = _origin(rgb)
+        self.seen.append(((x0, y0), rgb.shape[:2]))
+        out = []
+        for lm in self.people:
+            local = lm - np.array([x0, y0, 0.0])
+            inside = (local[:, 0] >= 0) & (local[:, 0] < rgb.shape[1]) & (local[:, 1] >= 0) & (local[:, 1] < rgb.shape[0])
+            if inside[lm[:, 2] > 0].all():
+                out.append(local)
+        return out[:max_persons]
+
+
+class _NoHandCrop:
+    """Stands in for ``CropLandmarker``: the keypoint model finds nothing (a gloved or tiny hand)."""
+
+    def __call__(self, crop):
+        return None
+
+
+def _window_detector(pose, passes=("full", "pose", "posewin")):
+    d = det.HandDetector.__new__(det.HandDetector)
+    d.passes, d.pose_landmarker, d.crop_landmarker = passes, pose, _NoHandCrop()
+    return d
+
+
+def test_posewin_finds_a_person_the_whole_image_missed_in_image_pixels():
+    h, w = 200, 300
+    rgb = _coded_image(h, w)
+    # the whole image sees both people; the first one's wrist is also seen by every window holding it: one
+    # hand for each wrist, not one per window
+    first = _person({16: (120, 100, 0.95)})
+    second = _person({15: (250, 170, 0.9)}, torso=((230, 130), (260, 130), (232, 175), (258, 175)))
+    pose = _WindowPose([first, second])
+    hands = _window_detector(pose)._pose_hands(rgb, ())
+    assert pose.seen[0] == ((0, 0), (h, w)) and len(pose.seen) == 1 + len(det.POSE_WINDOWS)
+    assert sorted(hd.side for hd in hands) == [Hand.LEFT, Hand.RIGHT]
+    # the second person cut by the whole image's pose call (here: only the windows see it) is found in image pixels
+    pose = _WindowPose([second])
+    only = _window_detector(pose, ("full", "posewin"))._pose_hands(rgb, ())
+    assert all(shape != (h, w) for _, shape in pose.seen) and len(pose.seen) == len(det.POSE_WINDOWS)
+    assert len(only) == 1 and only[0].side == Hand.LEFT and only[0].view == "pose" and only[0].keypoints is None
+    x0, y0, x1, y1 = only[0].box
+    assert x0 < 250 < x1 and y0 < 165 < y1
+
+
+def test_pose_alone_runs_only_on_the_whole_image():
+    rgb = _coded_image(200, 300)
+    pose = _WindowPose([_person({16: (120, 100, 0.95)})])
+    hands = _window_detector(pose, ("full", "pose"))._pose_hands(rgb, ())
+    assert pose.seen == [((0, 0), (200, 300))] and [hd.side for hd in hands] == [Hand.RIGHT]
+
+
+def test_same_person_compares_shoulders_and_hips():
+    a = _person({})
+    b = a.copy()
+    b[:, :2] += 5.0                                         # 5 px off, torso 70 px tall: the same person
+    c = a.copy()
+    c[:, :2] += 40.0                                        # beside it: another
+    assert det._same_person(a, b) and not det._same_person(a, c)
+
+
+def _raw(pts, score=0.9, side=Hand.LEFT):
+    kp = np.concatenate([pts, np.zeros((21, 1))], axis=1)
+    return RawHand(kp, np.zeros((21, 3)), side, score)
+
+
+def _hand(x, y, size, seed=0):
+    rng = np.random.default_rng(seed)
+    return np.array([x, y]) + rng.uniform(0, size, size=(21, 2))
+
+
+def test_a_hand_over_min_hand_px_is_kept_and_one_under_it_dropped():
+    big = _hand(50, 50, det.MIN_HAND_PX + 2)
+    small = _hand(150, 50, det.MIN_HAND_PX - 6, seed=1)
+    found = [(view, _raw(pts + 0.2 * k), pts + 0.2 * k, 0.95) for pts in (big, small)
+             for k, view in enumerate(("full", "tiles"))]
+    hands = det._merge(found, 300, 200)
+    assert len(hands) == 1 and hands[0].box[0] < 60
