@@ -9,13 +9,14 @@
    OpenCV's CamShift on a hue back-projection (a plain colour tracker; the peer's time per frame).
 4. A real video: Debian's opencv-doc ``vtest.avi`` (people walking), tracker and TRANSFER.
 5. Generators (issue 23, items 6-7): per-kind precision/recall on held-out seeds never used for
-   tuning — the second generator ``synth2`` (test seeds 5000.., or ``--test-first 7000``: a second
-   held-out set; MJPG and H.264) and the project's renderer (seeds 3000..) — raw and as the plugin
+   tuning — the second generator ``synth2`` (test seeds 5000.., or ``--test-first 7000`` / ``8000``:
+   later held-out sets; MJPG and H.264) and the project's renderer (seeds 3000..) — raw and as the plugin
    reports them (calibrated, abstaining below
    0.5); the reliability diagram (bins: count, mean confidence, accuracy) and ECE of the raw and
    the calibrated scores on those seeds, what abstaining drops (wrong and right); the real clips
    of ``--real`` per clip against the kinds their MANIFEST action implies, with frames per CPU
-   second at their own resolution. Rendered videos are cached in ``--cache``.
+   second at their own resolution; ``--errors`` lists each scene's false and missed events. Rendered
+   videos are cached in ``--cache``.
 
 Prints our time, the peer's time, the ratio and peak memory (ru_maxrss); figures go to ``--out``.
 """
@@ -226,7 +227,7 @@ def _synth2_scenes(seeds, codec: str, cache: Path):
                 write_scene(make_scene(kind, seed), path, codec)
             st: dict = {}
             dets = list(stream_consequences(str(path), stats=st))
-            yield load_truth(path), _with_p(dets, st)
+            yield load_truth(path), _with_p(dets, st), f"{kind}_{seed}"
 
 
 def _renderer_scenes(seeds):
@@ -238,7 +239,7 @@ def _renderer_scenes(seeds):
             r = render_scene(kind, seed=seed)
             st: dict = {}
             dets = list(stream_consequences(list(r.frames), stats=st))
-            yield [GTEvent(e.kind, e.objects, e.start, e.end) for e in r.truth.events], _with_p(dets, st)
+            yield [GTEvent(e.kind, e.objects, e.start, e.end) for e in r.truth.events], _with_p(dets, st), f"{kind}_{seed}"
 
 
 def _pr(title: str, runs, keep=lambda d: True) -> dict:
@@ -253,6 +254,19 @@ def _pr(title: str, runs, keep=lambda d: True) -> dict:
     return out
 
 
+def _errors(runs) -> None:
+    """Per scene, its false detections (with the calibrated p) and the events it missed."""
+    for events, dets, name in runs:
+        verdicts = _verdicts(events, dets)
+        false = [f"{d.kind.value}({','.join(d.objects)}) {d.start}-{d.end} raw {d.score:.2f} p={P[id(d)]:.2f}"
+                 for d, v in verdicts if v is False]
+        hits = [d for d, v in verdicts if v]
+        missed = [f"{e.kind} {e.start}-{e.end}" for e in events if not e.optional and not any(
+            d.kind.value == e.kind and d.start <= e.end + 8 and d.end >= e.start - 8 for d in hits)]
+        if false or missed:
+            print(f"    {name}: false [{'; '.join(false)}] missed [{'; '.join(missed)}]")
+
+
 def _reliability(title: str, p, y) -> float:
     from perception_plugins.pipelines.calibrate import reliability
     ece, rows = reliability(np.asarray(p, float), np.asarray(y, bool), 10)
@@ -264,7 +278,7 @@ def _reliability(title: str, p, y) -> float:
 
 
 def generators(n: int, cache: Path, real: Path, first: int = 5000, renderer_first: int = 3000,
-               with_real: bool = True) -> dict:
+               with_real: bool = True, errors: bool = False) -> dict:
     from perception_plugins.consequences.calibrate import consequence_calibration
     from perception_plugins.synth2 import h264_available
     cal = consequence_calibration()
@@ -283,9 +297,13 @@ def generators(n: int, cache: Path, real: Path, first: int = 5000, renderer_firs
     out, judged = {}, []
     reported = lambda d: P[id(d)] >= 0.5
     for name, make in gens.items():
-        runs = list(make())
+        named = list(make())
+        runs = [(events, dets) for events, dets, _ in named]
         print(f" {name}: {len(runs)} scenes")
         out[name] = {"raw": _pr("raw detections", runs), "reported": _pr("as reported (calibrated p >= 0.5)", runs, reported)}
+        if errors:
+            print("  wrong and missed (raw):")
+            _errors(named)
         judged += [(name, d, v) for events, dets in runs for d, v in _verdicts(events, dets) if v is not None]
     print(f"  ({time.process_time() - t0:.0f} CPU s; load {os.getloadavg()[0]:.1f})")
     y = np.array([v for _, _, v in judged], bool)
@@ -347,6 +365,8 @@ def main(argv=None) -> None:
     p.add_argument("--renderer-first", type=int, default=3000,
                    help="first held-out renderer seed of the generators section (-1: no renderer scenes)")
     p.add_argument("--no-real-clips", action="store_true", help="generators section without the real clips")
+    p.add_argument("--errors", action="store_true",
+                   help="generators section: list each scene's false detections and missed events")
     p.add_argument("--real-data", default=str(Path(__file__).resolve().parents[2] / "shared" / "realdata"),
                    help="the real clips' folder (videos/, MANIFEST.tsv)")
     args = p.parse_args(argv)
@@ -364,7 +384,8 @@ def main(argv=None) -> None:
         summary["vtest"] = real_video(60 if args.quick else 300)
     if "generators" not in args.skip:
         summary["generators"] = generators(2 if args.quick else 8, Path(args.cache), Path(args.real_data),
-                                           args.test_first, args.renderer_first, not args.no_real_clips)
+                                           args.test_first, args.renderer_first, not args.no_real_clips,
+                                           args.errors)
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=str))
     print(f"\nfigures and summary in {out}/")
 
