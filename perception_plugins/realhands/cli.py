@@ -21,7 +21,7 @@ import json
 import sys
 from pathlib import Path
 
-__all__ = ["draw_hands", "register"]
+__all__ = ["draw_hands", "label_origin", "register"]
 
 
 def register(subparsers) -> None:
@@ -34,7 +34,7 @@ def register(subparsers) -> None:
                                           "something and its grasp type (PoS PoL PoP PrS PrL Rest). With several "
                                           "images, one that cannot be read is a warning line naming it, the others "
                                           "are read, and the exit status is 2; with one, it is an error.")
-    p.add_argument("images", nargs="+", metavar="IMAGE", help="image files (PNG, JPEG, BMP, TIFF, PNM, WebP)")
+    p.add_argument("images", nargs="+", metavar="IMAGE", help="image files (PNG, JPEG, WebP, GIF, BMP, TIFF, PNM, JPEG 2000, AVIF: what OpenCV reads)")
     p.add_argument("--json", action="store_true", help="one JSON object per image and line")
     p.add_argument("--draw", metavar="DIR", help="write each image with its hands drawn to DIR/<name>.hands.png "
                                                  "(label: side, grasp, p, holding, and where the holding came "
@@ -118,6 +118,16 @@ _BONES = ((0, 1), (1, 2), (2, 3), (3, 4), (0, 5), (5, 6), (6, 7), (7, 8), (5, 9)
           (9, 13), (13, 14), (14, 15), (15, 16), (13, 17), (0, 17), (17, 18), (18, 19), (19, 20))
 
 
+def label_origin(box, text_size, image_size) -> tuple[int, int]:
+    """Where ``draw_hands`` puts a hand's label (the text's bottom-left corner): above its box, or
+    below it when there is no room above, moved left as far as needed to stay in the image (a hand
+    at the right edge had its label cut off), never left of the image's edge."""
+    x0, y0, _, y1 = box
+    (tw, th), (w, h) = text_size, image_size
+    ty = y0 - 4 if y0 - th - 4 >= 0 else min(y1 + th + 4, h - 3)
+    return max(0, min(x0, w - tw - 3)), max(th + 2, ty)
+
+
 def draw_hands(image, readings, path) -> Path:
     """Write ``image`` with each hand's box, skeleton and label drawn (PNG, atomically)."""
     import cv2
@@ -143,9 +153,9 @@ def draw_hands(image, readings, path) -> Path:
                  f"{_FROM_MARK[r.holding_from]}") if g else r.hand.side.short
         scale = 0.4 * thick
         (tw, th), _ = cv2.getTextSize(label, cv2.FONT_HERSHEY_SIMPLEX, scale, thick)
-        ty = y0 - 4 if y0 - th - 4 >= 0 else min(y1 + th + 4, h - 1)
-        cv2.rectangle(canvas, (x0, ty - th - 2), (x0 + tw + 2, ty + 2), colour, -1)
-        cv2.putText(canvas, label, (x0 + 1, ty), cv2.FONT_HERSHEY_SIMPLEX, scale, (255, 255, 255), thick, cv2.LINE_AA)
+        tx, ty = label_origin(r.hand.box, (tw, th), (w, h))
+        cv2.rectangle(canvas, (tx, ty - th - 2), (tx + tw + 2, ty + 2), colour, -1)
+        cv2.putText(canvas, label, (tx + 1, ty), cv2.FONT_HERSHEY_SIMPLEX, scale, (255, 255, 255), thick, cv2.LINE_AA)
     ok, data = cv2.imencode(".png", canvas)
     if not ok:
         raise PerceptionError("cannot encode the drawing as PNG", source=str(path))

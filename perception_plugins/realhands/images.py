@@ -37,7 +37,7 @@ def check_image_path(path) -> Path:
         raise PerceptionError(f"image is {size[0]}×{size[1]}, too small to show a hand "
                               f"(at least {MIN_SIDE} pixels a side)", source=str(path))
     if size is None and not cv2.haveImageReader(str(p)):
-        raise PerceptionError("not an image file OpenCV can read (PNG, JPEG, BMP, TIFF, PNM, WebP)",
+        raise PerceptionError("not an image file OpenCV can read (PNG, JPEG, WebP, GIF, BMP, TIFF, PNM, JPEG 2000, AVIF)",
                               source=str(path))
     return p
 

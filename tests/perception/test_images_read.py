@@ -151,3 +151,27 @@ def test_mirror_hands_refuses_a_huge_gif_or_webp_from_its_header(tmp_path, capsy
     assert main(["hands", str(bad), str(good), "--json"]) == 2    # in a batch: a warning, the others read
     out, err = capsys.readouterr()
     assert out.count("\n") == 1 and str(good) in out and err.startswith("mirror: warning: ") and str(bad) in err
+
+
+def test_a_hand_label_stays_inside_the_image_at_every_edge():
+    from perception_plugins.realhands.cli import label_origin
+    w, h, tw, th = 200, 120, 90, 12
+    for box in [(0, 0, 30, 30), (190, 40, 199, 60), (150, 0, 199, 10), (0, 100, 20, 119), (185, 105, 199, 119),
+                (60, 50, 80, 70)]:
+        tx, ty = label_origin(box, (tw, th), (w, h))
+        assert 0 <= tx and tx + tw + 2 < w and 0 <= ty - th - 2 and ty + 2 < h, box   # the filled label box
+    assert label_origin((60, 50, 80, 70), (tw, th), (w, h)) == (60, 46)               # room above: unchanged
+
+
+def test_a_hand_at_the_right_edge_is_drawn_with_its_whole_label(tmp_path):
+    from perception_plugins.realhands import HandReading
+    from perception_plugins.realhands.cli import draw_hands
+    from perception_plugins.realhands.detect import DetectedHand
+    from reasoner.observations import Hand
+    image = np.zeros((120, 200, 3), np.uint8)
+    hand = DetectedHand(Hand.RIGHT, (194, 50, 199, 70), None, None, 0.9, 1, "pose")    # label "RH", no grasp
+    out = cv2.imread(str(draw_hands(image, [HandReading(hand, None)], tmp_path / "drawn.png")))
+    (tw, _), _ = cv2.getTextSize("RH", cv2.FONT_HERSHEY_SIMPLEX, 0.4, 1)
+    label = np.all(out == (0, 128, 255), axis=2)          # the right hand's colour: box and label background
+    columns = np.flatnonzero(label[:50].any(axis=0))       # above the box: the label alone
+    assert columns.size and columns[-1] < 200 and columns[-1] - columns[0] + 1 >= tw + 3
