@@ -561,6 +561,7 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
                 continue
             if np.hypot(b[0] - a[0], b[1] - a[1]) >= config.min_displacement * size.get(start, 1.0):
                 found.append(Consequence(kind="TRANSFER", objects=(v,), start=start, end=end, score=float(peak)))
+                found += _set_down_at(measures, v, start, end, config, scenery, apart, created)
         # a segment acquired after the first frame (under a hand, out of a shadow) grows into
         # its outline: its appearance counts after settle_frames (those of the first frame
         # were acquired in a full view)
@@ -619,6 +620,40 @@ def _canonical(identity: dict[str, str]):
             v = identity[v]
         return v
     return root
+
+
+def _set_down_at(measures: list[FrameMeasures], v: str, start: int, end: int, config: DetectorConfig,
+                 scenery: set, apart, created: set) -> list[Consequence]:
+    """ASSEMBLEs of ``v``, carried over ``start..end``, with each object it lies at within
+    ``3 · edge_frames`` of the carry's end and did not lie at when the carry began (a hand put
+    it down there, so "at" is the edge's hysteresis band, as for an object found again: the
+    segments' borders keep a few pixels apart where the objects touch), for ``edge_frames``
+    frames in a row."""
+    near = config.assemble - config.edge_hysteresis
+    before = next((fm for fm in measures if fm.index >= start - 1), None)
+    out, done, runs = [], set(), {}
+    for fm in measures:
+        if not end <= fm.index <= end + 3 * config.edge_frames:
+            continue
+        for pair in [q for q in runs if fm.proximity.get(q, 0.0) < near]:
+            runs.pop(pair)          # (the edge must hold edge_frames frames in a row, as an edge's)
+        for pair, p in fm.proximity.items():
+            if v not in pair or p < near or pair in fm.related:
+                continue
+            other = pair[1] if pair[0] == v else pair[0]
+            if other in done or other in scenery or (before is not None and before.proximity.get(pair, 0.0) >= near):
+                continue
+            if apart is not None and other not in created and apart.get(other, fm.index + 1) > fm.index:
+                continue    # (a segment never yet seen apart from a hand is the hand's)
+            runs[pair] = runs.get(pair, 0) + 1
+            if runs[pair] < config.edge_frames:
+                continue
+            done.add(other)
+            first = next(f.index for f in measures if f.index >= start and f.proximity.get(pair, 0.0) >= near)
+            score = config.assemble + (p - near) * (1.0 - config.assemble) / max(1.0 - near, 1e-9)
+            out.append(Consequence(kind="ASSEMBLE", objects=pair, start=first, end=fm.index,
+                                   score=float(min(1.0, score))))
+    return out
 
 
 def _untouched(measures: list[FrameMeasures], v: str, a: int, b: int) -> bool:

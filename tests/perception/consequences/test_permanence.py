@@ -411,3 +411,23 @@ def test_a_change_in_one_step_no_hand_made_is_the_light_not_a_deform():
     assert scene(39, False) == []
     assert scene(39, True) == [("DEFORM", ("o1",))]
     assert scene(65, False) == [("DEFORM", ("o1",))]
+
+
+def test_an_object_carried_and_set_down_at_another_is_assembled_to_it():
+    """synth2 dev (ASSEMBLE 14, MJPG and H.264): A was carried to B and set down against it; the
+    segments' borders stayed 6-7 pixels apart (proximity 0.80-0.87, under the edge's 0.9): A hand
+    put it there, so "at" is the hysteresis band, as for an object found again."""
+    def scene(settled, held=12):
+        ms = []
+        for t in range(90):
+            x = 10.0 + 4.0 * min(max(t - 20, 0), 20)          # carried from frame 20 to 40
+            carried = 20 <= t <= 40
+            p = 0.3 if t < 40 else settled if t < 40 + held else 0.3
+            ms.append(FrameMeasures(t, (), proximity={("o1", "o2"): p}, speed={"o1": 1.0 if carried else 0.0,
+                                                                                "o2": 0.0},
+                                    location={"o1": (x, 10.0), "o2": (100.0, 10.0)}, size={"o1": 10.0, "o2": 10.0},
+                                    apart=frozenset({"o1", "o2"})))
+        return _kinds(decide(ms))
+    assert scene(0.84) == [("ASSEMBLE", ("o1", "o2")), ("TRANSFER", ("o1",))]
+    assert scene(0.5) == [("TRANSFER", ("o1",))]                  # set down near B, not at it
+    assert scene(0.84, held=2) == [("TRANSFER", ("o1",))]        # at it for two frames only
