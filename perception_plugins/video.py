@@ -11,6 +11,7 @@ set ``OPENCV_FFMPEG_LOGLEVEL=16`` (errors) in the environment to see them.
 """
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
@@ -28,8 +29,8 @@ from reasoner.fileio import regular_file
 
 from .image_header import image_size, png_profile_chunks
 
-__all__ = ["IMAGE_SUFFIXES", "Frame", "TruncatedVideoError", "Video", "check_image_file", "imread", "open_video",
-           "read_ahead", "read_frames", "write_video"]
+__all__ = ["IMAGE_SUFFIXES", "MAX_PIXELS", "PIXEL_LIMIT", "Frame", "TruncatedVideoError", "Video", "check_image_file",
+           "imread", "open_video", "read_ahead", "read_frames", "write_video"]
 
 
 class TruncatedVideoError(PerceptionError):
@@ -44,6 +45,8 @@ IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pg
 DEFAULT_FPS = 30.0
 #: Largest frame accepted (pixels; 4096×4096): bigger frames raise ``ResourceLimitError``.
 MAX_PIXELS = 4096 * 4096
+#: The limit as its messages say it: "16777216 pixels (4096×4096)".
+PIXEL_LIMIT = f"{MAX_PIXELS} pixels" + (f" ({_side}×{_side})" if (_side := math.isqrt(MAX_PIXELS)) ** 2 == MAX_PIXELS else "")
 #: Containers whose header counts the frames exactly; for others OpenCV estimates the count from
 #: the duration, and a read one frame short of it is not taken for a truncated file.
 _COUNTED = (".avi", ".mp4", ".m4v", ".mov")
@@ -73,7 +76,7 @@ def check_image_file(path, what: str = "image") -> tuple[int, int] | None:
     size = image_size(path)
     if size is not None and size[0] * size[1] > MAX_PIXELS:
         raise ResourceLimitError(f"{what} is {size[0]}×{size[1]} (from its header), more than the limit of "
-                                 f"{MAX_PIXELS} pixels (downscale it)", source=str(path))
+                                 f"{PIXEL_LIMIT}: downscale it", source=str(path))
     return size
 
 
@@ -100,7 +103,7 @@ def _check_image(img, source: str, index: int) -> np.ndarray:
         raise PerceptionError(f"frame {index} is a {type(img).__name__}, expected a numpy array", source=source)
     if img.ndim >= 2 and img.shape[0] * img.shape[1] > MAX_PIXELS:
         raise ResourceLimitError(f"frame {index} is {img.shape[1]}×{img.shape[0]}, more than the limit of "
-                                 f"{MAX_PIXELS} pixels (downscale the video)", source=source)
+                                 f"{PIXEL_LIMIT}: downscale the video", source=source)
     if img.ndim == 2:
         img = cv2.cvtColor(img.astype(np.uint8), cv2.COLOR_GRAY2BGR)
     if img.ndim != 3 or img.shape[2] not in (3, 4):
@@ -308,8 +311,8 @@ def open_video(source, depth=None, fps: float | None = None) -> Video:
             width, height = int(cap.get(cv2.CAP_PROP_FRAME_WIDTH) or 0), int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT) or 0)
             if width * height > MAX_PIXELS:     # the container's header: refuse before decoding a frame
                 cap.release()
-                raise ResourceLimitError(f"frames are {width}×{height}, more than the limit of {MAX_PIXELS} "
-                                         f"pixels (downscale the video)", source=name)
+                raise ResourceLimitError(f"frames are {width}×{height}, more than the limit of {PIXEL_LIMIT}: "
+                                         f"downscale the video", source=name)
             rate = fps or float(cap.get(cv2.CAP_PROP_FPS) or 0.0) or DEFAULT_FPS
             reported = int(cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0)
             count = reported if reported > 0 else None

@@ -1,11 +1,12 @@
 """Reading a photograph for the hand detector: one clear error or a warning for odd files.
 
 Refused (``PerceptionError``/``ResourceLimitError``, naming the file): a missing file, a folder, a
-file OpenCV cannot decode, a header claiming more than ``video.MAX_PIXELS`` pixels (checked before
-decoding), an image under ``MIN_SIDE`` pixels a side. Accepted with a warning: grey-scale (made
-3-channel; the default views use no colour, but ``--all-views``' skin regions find none in it) and
-16-bit or floating-point images (scaled to 8 bits by their maximum). An alpha channel is dropped; EXIF
-orientation is applied; a PNG's colour profile is ignored, as OpenCV always does (``video.imread``: libpng's
+video (the error says so and names ``mirror observe``), a file OpenCV cannot decode, a header
+claiming more than ``video.MAX_PIXELS`` pixels (checked before decoding), an image under
+``MIN_SIDE`` pixels a side. Accepted with a warning: grey-scale (made 3-channel; the default views
+use no colour, but ``--all-views``' skin regions find none in it) and 16-bit or floating-point
+images (scaled to 8 bits by their maximum). An alpha channel is dropped; EXIF orientation is
+applied; a PNG's colour profile is ignored, as OpenCV always does (``video.imread``: libpng's
 warning about a damaged one is not printed).
 """
 from __future__ import annotations
@@ -18,7 +19,7 @@ import numpy as np
 
 from reasoner.errors import PerceptionError, ResourceLimitError
 
-from ..video import MAX_PIXELS, check_image_file, imread
+from ..video import MAX_PIXELS, PIXEL_LIMIT, check_image_file, imread
 
 __all__ = ["MIN_SIDE", "check_image_path", "read_image", "to_bgr8"]
 
@@ -37,9 +38,22 @@ def check_image_path(path) -> Path:
         raise PerceptionError(f"image is {size[0]}×{size[1]}, too small to show a hand "
                               f"(at least {MIN_SIDE} pixels a side)", source=str(path))
     if size is None and not cv2.haveImageReader(str(p)):
+        frames = _video_frames(p)
+        if frames > 1:
+            raise PerceptionError(f"a video ({frames} frames), not an image: `mirror observe lab|consequences VIDEO` "
+                                  "reads videos", source=str(path))
         raise PerceptionError("not an image file OpenCV can read (PNG, JPEG, WebP, GIF, BMP, TIFF, PNM, JPEG 2000, AVIF)",
                               source=str(path))
     return p
+
+
+def _video_frames(p: Path) -> int:
+    """How many frames OpenCV's video reader finds in ``p`` (0: not a video it can open)."""
+    cap = cv2.VideoCapture(str(p))
+    try:
+        return int(cap.get(cv2.CAP_PROP_FRAME_COUNT) or 0) if cap.isOpened() else 0
+    finally:
+        cap.release()
 
 
 def read_image(path) -> np.ndarray:
@@ -63,7 +77,7 @@ def to_bgr8(img: np.ndarray, source: str = "image") -> np.ndarray:
                               source=source)
     h, w = img.shape[:2]
     if h * w > MAX_PIXELS:
-        raise ResourceLimitError(f"image is {w}×{h}, more than the limit of {MAX_PIXELS} pixels (downscale it)",
+        raise ResourceLimitError(f"image is {w}×{h}, more than the limit of {PIXEL_LIMIT}: downscale it",
                                  source=source)
     if min(h, w) < MIN_SIDE:
         raise PerceptionError(f"image is {w}×{h}, too small to show a hand (at least {MIN_SIDE} pixels a side)",

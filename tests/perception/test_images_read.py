@@ -19,7 +19,7 @@ from perception_plugins.image_header import png_profile_chunks
 from perception_plugins.realhands.images import read_image
 from perception_plugins.video import imread, open_video
 from reasoner.cli import main
-from reasoner.errors import ResourceLimitError
+from reasoner.errors import PerceptionError, ResourceLimitError
 
 ANY = cv2.IMREAD_ANYDEPTH | cv2.IMREAD_ANYCOLOR
 
@@ -175,3 +175,25 @@ def test_a_hand_at_the_right_edge_is_drawn_with_its_whole_label(tmp_path):
     label = np.all(out == (0, 128, 255), axis=2)          # the right hand's colour: box and label background
     columns = np.flatnonzero(label[:50].any(axis=0))       # above the box: the label alone
     assert columns.size and columns[-1] < 200 and columns[-1] - columns[0] + 1 >= tw + 3
+
+
+def test_a_video_given_as_an_image_is_told_where_videos_go(tmp_path, capsys, monkeypatch):
+    from perception_plugins.video import write_video
+    clip = write_video(tmp_path / "clip.avi", [np.full((48, 64, 3), i * 40, np.uint8) for i in range(5)])
+    with pytest.raises(PerceptionError, match=r"a video \(5 frames\), not an image: `mirror observe"):
+        read_image(clip)
+    text = tmp_path / "notes.avi"
+    text.write_text("not a video either\n")
+    with pytest.raises(PerceptionError, match="not an image file OpenCV can read"):
+        read_image(text)
+    _no_detector(monkeypatch)
+    assert main(["hands", str(clip)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.count("\n") == 1 and "mirror observe" in err
+
+
+def test_the_size_limit_is_said_in_pixels_and_as_a_square(tmp_path):
+    from perception_plugins.video import MAX_PIXELS, PIXEL_LIMIT
+    assert PIXEL_LIMIT == f"{MAX_PIXELS} pixels (4096×4096)"
+    with pytest.raises(ResourceLimitError, match=r"limit of 16777216 pixels \(4096×4096\): downscale it"):
+        read_image(_huge("gif", tmp_path / "huge.gif"))
