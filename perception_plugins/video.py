@@ -41,7 +41,7 @@ class TruncatedVideoError(PerceptionError):
         super().__init__(message, **kw)
         self.frames = frames
 
-IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm")
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".webp", ".bmp", ".tif", ".tiff", ".ppm", ".pgm")
 DEFAULT_FPS = 30.0
 #: Largest frame accepted (pixels; 4096×4096): bigger frames raise ``ResourceLimitError``.
 MAX_PIXELS = 4096 * 4096

@@ -86,3 +86,12 @@ def test_cli_exits_2_with_one_line(command, case, message, cut_mp4, tmp_path, ca
     assert out.out == ""
     lines = out.err.strip().splitlines()
     assert len(lines) == 1 and message in lines[0] and str(path) in lines[0], out.err
+
+
+def test_a_folder_of_webp_frames_is_a_video(tmp_path):
+    """WebP frames (what many tools export now) are read like PNG and JPEG ones, in name order."""
+    for i in range(3):
+        assert cv2.imwrite(str(tmp_path / f"{i:02d}.webp"), np.full((24, 32, 3), 60 * i, np.uint8),
+                           [cv2.IMWRITE_WEBP_QUALITY, 101])
+    frames = list(open_video(tmp_path))
+    assert [int(f.image[0, 0, 0]) for f in frames] == [0, 60, 120] and frames[0].size == (32, 24)
