@@ -1,15 +1,15 @@
 """An image file's width and height from its header, without decoding it.
 
-``image_size(path)`` knows every format this OpenCV build decodes: PNG, JPEG, BMP, TIFF, the PNM
-family (PBM/PGM/PPM/PAM) and PFM, WebP (lossy ``VP8 ``, lossless ``VP8L`` and extended ``VP8X``),
-GIF, Sun raster, Radiance HDR, JPEG 2000 (a raw codestream or a JP2 file) and AVIF, whatever the
-file's suffix (the magic bytes decide). It reads at most a few KiB (JPEG, JP2, AVIF: their segment
-or box headers, seeking past their bodies), so a 2.6 MB PNG that claims 30000×30000 pixels, or a
-70-byte GIF whose screen is 20000×20000 (3 GB and 4 s in OpenCV's decoder), is measured in
-microseconds instead of being decoded into gigabytes. Where a file states two sizes (a JP2 file's
-header box and its codestream; an AVIF's image and its alpha or thumbnail) the largest is given.
-It returns ``None`` for another format or a header it cannot read: the decoder then reports the
-file as unreadable as before.
+``image_size(path)`` knows every format this OpenCV build decodes: PNG, JPEG, BMP, TIFF (and
+BigTIFF), the PNM family (PBM/PGM/PPM/PAM) and PFM, WebP (lossy ``VP8 ``, lossless ``VP8L`` and
+extended ``VP8X``), GIF, Sun raster, Radiance HDR, JPEG 2000 (a raw codestream or a JP2 file) and
+AVIF, whatever the file's suffix (the magic bytes decide). It reads at most a few KiB (JPEG, TIFF,
+JP2, AVIF: their segment, directory or box headers, seeking past their bodies), so a 2.6 MB PNG
+that claims 30000×30000 pixels, or a 40-byte GIF whose screen is 20000×20000 (3 GB and 4 s in
+OpenCV's decoder), is measured in microseconds instead of being decoded into gigabytes. Where a
+file states two sizes (a JP2 file's header box and its codestream; an AVIF's image and its alpha
+or thumbnail) the largest is given. It returns ``None`` for another format or a header it cannot
+read: the decoder then reports the file as unreadable as before.
 """
 from __future__ import annotations
 
@@ -40,7 +40,7 @@ def image_size(path: str | os.PathLike) -> tuple[int, int] | None:
                 return _jpeg(f)
             if head.startswith(b"BM"):
                 return _bmp(head)
-            if head[:4] in (b"II*\x00", b"MM\x00*"):
+            if head[:4] in (b"II*\x00", b"MM\x00*", b"II+\x00", b"MM\x00+"):     # TIFF, BigTIFF
                 return _tiff(f, head)
             if len(head) > 2 and head[:1] == b"P" and head[1:2] in b"1234567Ff" and head[2:3].isspace():
                 f.seek(0)
@@ -136,15 +136,26 @@ def _bmp(head: bytes) -> tuple[int, int] | None:
 
 
 def _tiff(f, head: bytes) -> tuple[int, int] | None:
+    """The first image file directory's ImageWidth and ImageLength (classic TIFF, or BigTIFF: 64-bit
+    offsets and counts, 20-byte entries)."""
     end = "<" if head[:2] == b"II" else ">"
-    (offset,) = struct.unpack(end + "I", head[4:8])
+    big = head[2:4] in (b"+\x00", b"\x00+")
+    if big:
+        (offset,) = struct.unpack(end + "Q", head[8:16])
+    else:
+        (offset,) = struct.unpack(end + "I", head[4:8])
     f.seek(offset)
-    (count,) = struct.unpack(end + "H", f.read(2))
+    (count,) = struct.unpack(end + ("Q" if big else "H"), f.read(8 if big else 2))
+    entry = end + ("HHQ8s" if big else "HHI4s")
+    size = struct.calcsize(entry)
     found = {}
     for _ in range(min(count, _MAX_SEGMENTS)):
-        tag, kind, _, value = struct.unpack(end + "HHI4s", f.read(12))
-        if tag in (256, 257):                 # ImageWidth, ImageLength: SHORT or LONG
-            found[tag] = struct.unpack(end + ("H" if kind == 3 else "I"), value[:2 if kind == 3 else 4])[0]
+        tag, kind, _, value = struct.unpack(entry, f.read(size))
+        if tag in (256, 257):                 # ImageWidth, ImageLength: SHORT, LONG or (BigTIFF) LONG8
+            code = {3: "H", 4: "I", 16: "Q"}.get(kind)
+            if code is None:
+                return None
+            found[tag] = struct.unpack(end + code, value[:struct.calcsize(code)])[0]
     return (found[256], found[257]) if 256 in found and 257 in found else None
 
 

@@ -184,7 +184,14 @@ def crafted_avif(width, height):
 
 JP2_SIGNATURE = b"\x00\x00\x00\x0cjP  \r\n\x87\n"
 
+def crafted_bigtiff(width, height):
+    """A little-endian BigTIFF: 64-bit offset to one directory of two LONG8 entries."""
+    entries = b"".join(struct.pack("<HHQQ", tag, 16, 1, value) for tag, value in ((256, width), (257, height)))
+    return b"II+\x00" + struct.pack("<HHQ", 8, 0, 16) + struct.pack("<Q", 2) + entries + struct.pack("<Q", 0)
+
+
 CRAFTED = {
+    "bigtiff": (crafted_bigtiff, 20000, 20000),
     "webp-vp8": (crafted_vp8, 16383, 16383),          # 14 bits: the largest a lossy WebP can say
     "webp-vp8l": (crafted_vp8l, 16384, 16384),
     "webp-vp8x": (crafted_vp8x, 20000, 20000),
@@ -268,6 +275,7 @@ REAL = {   # name: (suffix, writer), each a file made by a real encoder
     "hdr": (".hdr", []),
     "jp2": (".jp2", []),
     "avif": (".avif", []),
+    "bigtiff (Pillow)": (".tif", {"big_tiff": True}),
 }
 
 
@@ -287,6 +295,8 @@ def test_size_of_real_files_matches_the_decoder(tmp_path, name):
     decoded = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
     assert decoded is not None
     assert image_size(path) == (decoded.shape[1], decoded.shape[0]) == (53, 37)
+    if name.startswith("bigtiff") and path.read_bytes()[:4] != b"II+\x00":
+        pytest.skip("this Pillow writes no BigTIFF")
     if suffix == ".webp":
         chunk = path.read_bytes()[12:16]
         assert chunk == {"VP8": b"VP8 ", "VP8L": b"VP8L", "VP8X": b"VP8X"}[name.split("(")[1].split(",")[0].rstrip(")")]
