@@ -571,10 +571,11 @@ def decide(measures: list[FrameMeasures], config: DetectorConfig = DetectorConfi
         for start, end, peak in _runs(ap, config.deform, config.deform_frames, config.gap):
             if apart is not None and v not in created and apart.get(v, end + 1) > start:
                 continue    # (the hand's segment, or one that has always been under it: see TRANSFER)
-            if end - start <= config.deform_lag and _untouched(measures, v, start - config.deform_lag, end):
-                # a change no hand made that came in one step (the measure, against deform_lag
-                # frames before, stays up for deform_lag frames after a step): the light or the
-                # camera changed, not the object — what changes by itself changes gradually
+            if (end - start <= config.deform_lag and peak < STEP_CHANGE
+                    and _untouched(measures, v, start - config.deform_lag, end)):
+                # a weak change no hand made that came in one step (the measure, against
+                # deform_lag frames before, stays up for deform_lag frames after a step): the light
+                # or the codec changed, not the object (a strong one is the object's colour)
                 continue
             found.append(Consequence(kind="DEFORM", objects=(v,), start=max(0, start - config.deform_lag // 2),
                                      end=end, score=float(peak)))
@@ -654,6 +655,9 @@ def _set_down_at(measures: list[FrameMeasures], v: str, start: int, end: int, co
             out.append(Consequence(kind="ASSEMBLE", objects=pair, start=first, end=fm.index,
                                    score=float(min(1.0, score))))
     return out
+
+
+STEP_CHANGE = 0.5   # a one-step change no hand made is the object's only from this appearance measure on
 
 
 def _untouched(measures: list[FrameMeasures], v: str, a: int, b: int) -> bool:

@@ -403,14 +403,17 @@ def test_a_change_in_one_step_no_hand_made_is_the_light_not_a_deform():
     (against 10 frames before, the measure stayed at 0.37-0.42 for 9-10 frames): no DEFORM. A
     change going on longer (a tint over 30 frames: the measure up for 36), or with a hand on it,
     is one."""
-    def scene(last, touched):
-        return _kinds(decide([FrameMeasures(t, (), appearance={"o1": 0.4 if 30 <= t <= last else 0.05},
+    def scene(last, touched, level=0.4):
+        return _kinds(decide([FrameMeasures(t, (), appearance={"o1": level if 30 <= t <= last else 0.05},
                                             location={"o1": (10.0, 10.0)}, size={"o1": 10.0},
                                             apart=frozenset(() if touched and 25 <= t <= 45 else {"o1"}))
                               for t in range(80)]))
     assert scene(39, False) == []
     assert scene(39, True) == [("DEFORM", ("o1",))]
     assert scene(65, False) == [("DEFORM", ("o1",))]
+    # a strong change in one step is the object's colour (synth2 5003: a tint whose hue crossed
+    # the histogram's bins within 10 frames, the measure at 1.0)
+    assert scene(39, False, level=1.0) == [("DEFORM", ("o1",))]
 
 
 def test_an_object_carried_and_set_down_at_another_is_assembled_to_it():
