@@ -7,7 +7,9 @@ forbids crossed (permuting) combination, ``_`` is a variable mode.
 
 Unification follows NLTK's rule, so that imported NLTK lexicons parse the same: an argument
 pattern ``X[f]`` accepts ``X`` with at least the features ``f``; variables bind to whatever
-they meet (an unbound variable on the *other* side binds only to a complex category).
+they meet (an unbound variable on the *other* side binds only to a complex category), except
+a category they occur in (the occurs check; the chart renames entries apart, so NLTK's lexicons
+never meet it).
 """
 from __future__ import annotations
 
@@ -196,21 +198,38 @@ def parse_category(text: str, *, source: str | None = None, line: int = 1, colum
 # ---------------------------------------------------------------------------- unification
 
 def _resolve(cat: Category, subs: dict) -> Category:
-    while cat.is_var and cat.ident in subs:
+    """``cat`` with a bound variable followed to what it is bound to. The walk is bounded by
+    ``len(subs)`` steps: a longer chain goes round a cycle of variables (:func:`unify` never
+    makes one and refuses one given; :func:`substitute` may be given one), whose members are
+    all the same unbound variable, so the variable reached then stands for it."""
+    steps = len(subs)
+    while cat.is_var and cat.ident in subs and steps:
         cat = subs[cat.ident]
+        steps -= 1
     return cat
 
 
 def unify(pattern: Category, target: Category, subs: dict | None = None) -> dict | None:
     """Match ``pattern`` (a function's argument) against ``target``; return the variable
-    bindings (a new dict) or ``None``. Features: the pattern's must all be on the target."""
+    bindings (a new dict) or ``None``. Features: the pattern's must all be on the target.
+    A variable is never bound to a category it occurs in (the occurs check: ``var`` against
+    ``NP/var`` fails), so the bindings are never cyclic and :func:`substitute` ends. Given
+    bindings ``subs`` must be acyclic too: when a variable is met, a cyclic set (which would make
+    unification go round it for ever) is a ``ValueError`` naming a variable that occurs in what
+    it is bound to."""
     if pattern.plain and target.plain:
         if pattern is target or pattern == target:
             return {} if subs is None else subs
         return None
     if not pattern.has_var and not target.has_var:
         return ({} if subs is None else subs) if _match_ground(pattern, target) else None
-    out = dict(subs) if subs else {}
+    if subs:
+        for ident, cat in subs.items():
+            if occurs_in(ident, cat, subs):
+                raise ValueError(f"cyclic bindings: variable {ident!r} occurs in what it is bound to ({cat})")
+        out = dict(subs)
+    else:
+        out = {}
     return out if _unify(pattern, target, out) else None
 
 
@@ -227,23 +246,62 @@ def _match_ground(p: Category, t: Category) -> bool:
 
 
 def _unify(p: Category, t: Category, subs: dict) -> bool:
-    p = _resolve(p, subs)
-    t = _resolve(t, subs)
-    if p.is_var:
-        if not (t.is_var and t.ident == p.ident):
-            subs[p.ident] = t
-        return True
-    if p.is_atom:
-        return t.is_atom and p.name == t.name and all(f in t.features for f in p.features)
-    # p is a functor
-    if t.is_var:
-        subs[t.ident] = p
-        return True
-    if not t.is_functor:
-        return False
-    modes_ok = (p.modes == t.modes or p.modes == "_" or t.modes == "_")
-    return p.slash == t.slash and modes_ok and _unify(p.result, t.result, subs) and \
-        _unify(p.arg, t.arg, subs)
+    """Unify ``p`` with ``t``, extending ``subs``; False on a clash or a failed occurs check
+    (the bindings made before it stay). Iterative: a functor's result is unified next, its
+    argument kept on a stack for after (the order of a recursive descent), so a deep category
+    cannot overflow."""
+    stack: list = []
+    while True:
+        if p.is_var:
+            p = _resolve(p, subs)
+        if t.is_var:
+            t = _resolve(t, subs)
+        if p.is_var:
+            if t.is_var:
+                if t.ident != p.ident:
+                    subs[p.ident] = t
+            elif t.has_var and occurs_in(p.ident, t, subs):
+                return False
+            else:
+                subs[p.ident] = t
+        elif p.is_atom:
+            if not (t.is_atom and p.name == t.name and all(f in t.features for f in p.features)):
+                return False
+        elif t.is_var:   # p is a functor
+            if p.has_var and occurs_in(t.ident, p, subs):
+                return False
+            subs[t.ident] = p
+        elif not t.is_functor or p.slash != t.slash or not (
+                p.modes == t.modes or p.modes == "_" or t.modes == "_"):
+            return False
+        else:
+            stack.append((p.arg, t.arg))
+            p, t = p.result, t.result
+            continue
+        if not stack:
+            return True
+        p, t = stack.pop()
+
+
+def occurs_in(ident, cat: Category, subs: dict) -> bool:
+    """Whether the variable ``ident`` occurs in ``cat`` under the bindings ``subs`` (the occurs
+    check). Iterative, and each binding is looked into once, so it ends on any ``subs``."""
+    stack = [cat]
+    seen: set = set()
+    while stack:
+        c = stack.pop()
+        if not c.has_var:
+            continue
+        if c.is_var:
+            if c.ident == ident:
+                return True
+            if c.ident in subs and c.ident not in seen:
+                seen.add(c.ident)
+                stack.append(subs[c.ident])
+            continue
+        stack.append(c.arg)
+        stack.append(c.result)
+    return False
 
 
 def substitute(cat: Category, subs: dict) -> Category:
@@ -251,10 +309,7 @@ def substitute(cat: Category, subs: dict) -> Category:
     if not subs or not cat.has_var:
         return cat
     if cat.is_var:
-        seen = 0
-        while cat.is_var and cat.ident in subs and seen < 64:
-            cat = subs[cat.ident]
-            seen += 1
+        cat = _resolve(cat, subs)
         return substitute(cat, subs) if cat.has_var and not cat.is_var else cat
     if cat.is_functor:
         return Functor(substitute(cat.result, subs), cat.slash, substitute(cat.arg, subs), cat.modes)
