@@ -16,6 +16,7 @@ from __future__ import annotations
 import os
 import re
 import struct
+from itertools import islice
 
 __all__ = ["image_size", "png_profile_chunks"]
 
@@ -26,7 +27,9 @@ _MAX_SEGMENTS = 4096
 _JP2 = b"\x00\x00\x00\x0cjP  \r\n\x87\n"
 _SUN_RASTER = b"\x59\xa6\x6a\x95"
 #: The resolution line that ends a Radiance HDR header ("-Y 480 +X 640"; either axis first, either sign).
-_HDR_SIZE = re.compile(rb"^[-+]([XY]) +(\d+) +[-+]([XY]) +(\d+)\s*$", re.MULTILINE)
+_HDR_SIZE = re.compile(rb"[-+]([XY]) +(\d+) +[-+]([XY]) +(\d+)[ \t\r]*\n")
+#: A PNM header's tokens: a comment to the end of its line (skipped), or a word whitespace ends.
+_PNM_TOKEN = re.compile(rb"#[^\n]*\n|(\S+)(?=\s)")
 
 
 def image_size(path: str | os.PathLike) -> tuple[int, int] | None:
@@ -160,25 +163,27 @@ def _tiff(f, head: bytes) -> tuple[int, int] | None:
 
 
 def _pnm(data: bytes) -> tuple[int, int] | None:
+    """PNM/PFM: the first two numbers after the magic; PAM: its WIDTH and HEIGHT lines, read only
+    once its ENDHDR line is there. A number counts only when whitespace follows it, so a file cut
+    inside its header ("53" cut to "5") gives None, not a wrong size."""
     if data[1:2] == b"7":                     # PAM: "WIDTH n" / "HEIGHT n" lines
         fields = {}
-        for line in data.split(b"\n")[1:]:
+        for line in data.split(b"\n")[1:-1]:  # the last piece is not a whole line
             parts = line.split()
             if parts and parts[0] == b"ENDHDR":
-                break
+                return (int(fields[b"WIDTH"]), int(fields[b"HEIGHT"])) if b"WIDTH" in fields and b"HEIGHT" in fields \
+                    else None
             if len(parts) == 2:
                 fields[parts[0]] = parts[1]
-        return (int(fields[b"WIDTH"]), int(fields[b"HEIGHT"])) if b"WIDTH" in fields and b"HEIGHT" in fields else None
-    tokens = []
-    for line in data[2:].split(b"\n"):
-        tokens += line.split(b"#", 1)[0].split()
-        if len(tokens) >= 2:
-            return int(tokens[0]), int(tokens[1])
-    return None
+        return None
+    tokens = list(islice((m.group(1) for m in _PNM_TOKEN.finditer(data, 2) if m.group(1) is not None), 2))
+    return (int(tokens[0]), int(tokens[1])) if len(tokens) == 2 else None
 
 
 def _webp(head: bytes) -> tuple[int, int] | None:
     kind = head[12:16]
+    if len(head) < 30:                        # every kind's sizes end by byte 30
+        return None
     if kind == b"VP8 ":                       # a key frame's start code, then 14-bit width and height
         if head[23:26] != b"\x9d\x01\x2a":
             return None

@@ -2,6 +2,7 @@
 is decoded (a 2.6 MB PNG of 30000×30000 cost 5.6 GB and 42 s before the frame-size check)."""
 from __future__ import annotations
 
+import os
 import struct
 import zlib
 
@@ -311,3 +312,23 @@ def test_a_real_webp_over_the_limit_is_refused_before_decoding(tmp_path, monkeyp
     monkeypatch.setattr(images, "imread", lambda *a: pytest.fail("decoded an image refused from its header"))
     with pytest.raises(ResourceLimitError, match="4097×4096 \\(from its header\\)"):
         images.read_image(path)
+
+
+CLASSIC = {suffix[1:]: (suffix, []) for suffix in (".png", ".jpg", ".bmp", ".tif", ".ppm", ".pgm")}
+
+
+@pytest.mark.parametrize("name", sorted(REAL) + sorted(CLASSIC))
+def test_a_real_file_cut_anywhere_gives_its_size_or_none(tmp_path, name):
+    """Every prefix of a real file (a download cut short) is measured right or not at all: never an
+    exception, never a wrong size (a PFM or HDR header cut inside a number gave 5×37 for 53×37, a
+    VP8X one cut at 16 bytes 1×1)."""
+    suffix, writer = {**REAL, **CLASSIC}[name]
+    img = np.random.default_rng(0).integers(0, 255, (37, 53, 3), np.uint8)
+    whole = tmp_path / f"whole{suffix}"
+    if writer in ("alpha", "animated"):
+        writer = [cv2.IMWRITE_WEBP_QUALITY, 80] if suffix == ".webp" else {}
+    _write(whole, img[:, :, 0] if suffix == ".pgm" else img, writer)
+    size = whole.stat().st_size
+    for n in sorted({*range(min(size, 400)), *range(400, size, 97)}, reverse=True):
+        os.truncate(whole, n)                          # shorter and shorter
+        assert image_size(whole) in (None, (53, 37)), n
