@@ -121,6 +121,7 @@ class ObjectViews:
     it takes (``track_of``)."""
 
     MAP_PIXELS = 20000
+    REACQUIRED = 30        # frames: a track first seen this soon after another was last seen may continue it
 
     def __init__(self, cap: int = 300, keep: int = 96):
         self.hists: dict[str, list] = {}
@@ -129,9 +130,17 @@ class ObjectViews:
         self.described: dict[str, str] = {}
         self.maps: dict[int, tuple[np.ndarray, tuple[str, ...]]] = {}
         self.stride = None
+        self.first: dict[str, tuple] = {}      # id -> (frame, centroid, bbox, area) where first seen
+        self.last: dict[str, tuple] = {}       # id -> the same where last seen
+        self._votes: dict[str, tuple[int, str | None]] = {}
 
     def __call__(self, tf, image=None) -> None:
         self._record(tf)
+        for o in tf.objects:
+            if not o.missing:
+                seen = (tf.index, tuple(o.centroid), tuple(o.bbox), float(o.area))
+                self.first.setdefault(o.id, seen)
+                self.last[o.id] = seen
         if tf.index % 2:
             return
         for o in tf.objects:
@@ -162,6 +171,41 @@ class ObjectViews:
         if lab is not None:
             self.maps[tf.index] = (lab, tuple(o.id for o in seen))
         self.maps.pop(tf.index - self.keep, None)
+
+    def _class(self, oid: str, models) -> str | None:
+        """The colour kNN's majority name over the views of ``oid`` (before any calibration)."""
+        n = len(self.hists.get(oid, ()))
+        if oid not in self._votes or self._votes[oid][0] != n:
+            self._votes[oid] = (n, name_votes(self.hists[oid], models)[0] if n else None)
+        return self._votes[oid][1]
+
+    def lineage(self, models) -> dict[str, str]:
+        """id -> the id of the earliest track it continues: a track first seen where another of the
+        same colour class (``_class``) was last seen, lost (not seen since) at most
+        ``REACQUIRED`` frames before, is that object tracked again (the tracker gives an object it
+        lost and finds again a new id: a knife after the cut it hid). "Where": the new track's
+        first centroid within the longer side of the lost one's last box, its area within a
+        factor 2. One-to-one: tracks in order of first sight, each takes the most recently lost
+        candidate not yet taken (ties: the nearer)."""
+        links: dict[str, str] = {}
+        taken: set[str] = set()
+        for b in sorted(self.first, key=lambda k: (self.first[k][0], k)):
+            fb, cb, _, ab = self.first[b]
+            best = None
+            for a, (fa, ca, (x0, y0, x1, y1), aa) in self.last.items():
+                if a == b or a in taken or not 0 < fb - fa <= self.REACQUIRED:
+                    continue
+                d = float(np.hypot(cb[0] - ca[0], cb[1] - ca[1]))
+                if d > max(x1 - x0, y1 - y0) or not 0.5 <= ab / max(aa, 1e-9) <= 2.0:
+                    continue
+                key = (-fa, d)
+                if (best is None or key < best[0]) and self._class(a, models) is not None \
+                        and self._class(a, models) == self._class(b, models):
+                    best = (key, a)
+            if best is not None:
+                taken.add(best[1])
+                links[b] = links.get(best[1], best[1])
+        return links
 
     def description(self, oid: str) -> str:
         """``<colour>_<shape>`` of a tracked object, from its views when first asked for, then fixed."""

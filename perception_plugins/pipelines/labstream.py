@@ -43,6 +43,7 @@ if TYPE_CHECKING:     # the models (torch) are imported when they load, after th
 PALM_RADIUS_M = 0.043   # half the palm breadth of a 19 cm hand (0.45 × 0.19 / 2)
 _HANDS = (Hand.LEFT, Hand.RIGHT)
 _GAP = 10                 # frames without contact that still continue a contact run
+_HOLE = 1                 # frames without contact that still continue a stretch of contact
 _VOTE_FRAMES = 5          # frames from a grasp's first over which its object is voted
 _BATCH = 8                # hand patches classified together
 _COLOUR_EVERY = 30        # frames between the checks that the video has colour at all
@@ -122,7 +123,8 @@ class LabStream:
         self.holds: list[_Hold] = []
         self.in_scene: set[str] = set()
         self._checked = 0                                       # frames whose contacts are tested
-        self._runs: dict[tuple, list] = {}                      # (hold a, hold b) -> [start, last]
+        # (hold a, hold b) -> [first contact, last contact, this stretch from, lasting stretches from, to]
+        self._runs: dict[tuple, list] = {}
         self._actions: list[ToolAction] = []                    # awaiting the consequences of their span
         self.actions: list[ToolAction] = []                     # every tool action reported
         self.consequence_cal = None
@@ -281,24 +283,37 @@ class LabStream:
                     omap = self._omap(t, self.in_scene)
                     if omap is not None and _contact(omap, self.names.index(left.obj), self.names.index(right.obj),
                                                      self.contact_px):
-                        run = self._runs.get((left, right))
-                        if run is not None and t - run[1] > _GAP + 1:
-                            self._close(left, right, run)
-                            run = None
-                        if run is None:
-                            self._runs[(left, right)] = [t, t]
-                        else:
-                            run[1] = t
+                        self._touch(left, right, t)
         self._checked = max(self._checked, upto)
         for (a, b), run in list(self._runs.items()):
             over = min(e if e is not None else np.inf for e in (a.end, b.end))
             if final or self._checked - 1 - run[1] > _GAP + 1 or self._checked - 1 >= over:
                 self._close(a, b, run)
 
+    def _touch(self, a: _Hold, b: _Hold, t: int) -> None:
+        """The objects of holds ``a`` and ``b`` touch in frame ``t``: their contact run goes on
+        (a new one after more than ``_GAP`` frames apart); a stretch of contact goes on over
+        ``_HOLE`` frames apart at most and counts once it has lasted ``min_contact`` frames."""
+        run = self._runs.get((a, b))
+        if run is not None and t - run[1] > _GAP + 1:
+            self._close(a, b, run)
+            run = None
+        if run is None:
+            run = self._runs[(a, b)] = [t, t, t, None, None]
+        elif t - run[1] > _HOLE + 1:
+            run[2] = t                              # a new stretch of contact
+        run[1] = t
+        if t - run[2] + 1 >= self.min_contact:      # this stretch has lasted
+            run[3] = run[2] if run[3] is None else run[3]
+            run[4] = t
+
     def _close(self, a: _Hold, b: _Hold, run) -> None:
+        """A contact run ends: its action spans its stretches of contact that lasted
+        ``min_contact`` frames (a touch of a frame or two across a gap, as a knife put down
+        beside the cut cucumber, neither starts nor prolongs it; none that lasted: no action)."""
         del self._runs[(a, b)]
-        rs, re_ = run
-        if re_ - rs + 1 < self.min_contact:
+        rs, re_ = run[3], run[4]
+        if rs is None:
             return
         action = self._tool_action(a, b, rs, re_)
         if action is not None:
@@ -352,20 +367,32 @@ class LabStream:
         self._actions = keep
 
     # ------------------------------------------------------------------ consequences
-    def _consequences(self, found, names, churn, border, border_load=None) -> None:
+    def _consequences(self, found, names, churn, border, border_load=None, lineage=None) -> None:
         """Consequences renamed to object names (``names``: ``object_names`` over the views so
         far, the colour kNN's calibrated majority, else ``unknown_<id>_<colour>_<shape>``), the
         score the calibrated probability (``consequences.calibrate``, capped by the tracker's
         ``churn``, the ``border`` flag and the ``border_load`` of each as ``mirror observe
         consequences`` caps it)
         times the naming confidence; a tracked object a grasp named (``track_names``) has the grasp's
-        name where its own views abstain."""
+        name where its own views abstain, and so has a track that continues it (``lineage``: the
+        object lost and tracked again under a new id), else the name of the track it continues."""
         if not found:
             return
-        # a tracked object the colour views abstain on but a grasp named (its region over the
-        # grasp's first frames, ``track_of``) is that name: one object, one name
-        names = {o: self.track_names[o] if o in self.track_names and v[0].startswith("unknown_") else v
-                 for o, v in names.items()}
+        # one object, one name: a tracked object the colour views abstain on but a grasp named
+        # (its region over the grasp's first frames, ``track_of``) is that name; a track that
+        # continues an earlier one (``ObjectViews.lineage``) is named as that one where its own
+        # views abstain
+        lineage = lineage or {}
+
+        def one_name(o, v):
+            if not v[0].startswith("unknown_"):
+                return v
+            root = lineage.get(o, o)
+            for k in (o, root):
+                if k in self.track_names:
+                    return self.track_names[k]
+            return names.get(root, v)
+        names = {o: one_name(o, v) for o, v in names.items()}
         for c in calibrated(found, self.consequence_cal, churn=churn, border=border,
                             border_load=border_load):
             objs = tuple(dict.fromkeys(names[o][0] for o in c.objects if o in names))

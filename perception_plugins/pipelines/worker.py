@@ -10,7 +10,7 @@ triplets are the same. Requests and replies alternate over the child's stdin and
 copy of its stdout (pickled), so at most one frame is in flight: memory stays bounded.
 
 ``Consequences`` (in this process) and ``ConsequenceWorker`` (the child) have one interface:
-``submit(t, image)``, ``collect()`` → ``Settled(consequences, names, churn, border, border_load)``,
+``submit(t, image)``, ``collect()`` → ``Settled(consequences, names, churn, border, border_load, lineage)``,
 ``finish()`` → the same for the end of the video, ``track_of(queries)`` (the tracked object
 under a grasped region, ``ObjectViews.track_of``), ``delay``, ``cpu`` (the child's CPU seconds so
 far), ``rss_mb`` (its peak resident memory) and ``close()``; ``names`` maps each tracked id of
@@ -56,13 +56,15 @@ def worker_helps(frames: int | None, min_frames: int = 60) -> bool:
 
 class Settled(NamedTuple):
     """Consequences settled at one step, the names of their objects (tracked id -> (name, P)),
-    and per consequence the tracker's churn then, whether it touched the frame's border and the
-    border load then (``OnlineDecider.border_load``)."""
+    per consequence the tracker's churn then, whether it touched the frame's border and the
+    border load then (``OnlineDecider.border_load``), and the lineage of their objects (id ->
+    the earlier track it continues, ``ObjectViews.lineage``; ``names`` has those tracks too)."""
     found: list
     names: dict
     churn: list
     border: list
     border_load: list
+    lineage: dict
 
 
 def named(found, views, models, calibration, stream=None) -> Settled:
@@ -72,12 +74,15 @@ def named(found, views, models, calibration, stream=None) -> Settled:
     from .confidence import object_names
     found = list(found)
     if not found:
-        return Settled([], {}, [], [], [])
+        return Settled([], {}, [], [], [], {})
     churn = [stream.churn if stream is not None else None for _ in found]
     border = [stream.decider.touches_border(c) if stream is not None else None for c in found]
     load = [stream.decider.border_load if stream is not None else None for _ in found]
-    return Settled(found, object_names(views, models, calibration, ids={o for c in found for o in c.objects}),
-                   churn, border, load)
+    ids = {o for c in found for o in c.objects}
+    links = views.lineage(models)
+    lineage = {o: links[o] for o in sorted(ids) if o in links}
+    return Settled(found, object_names(views, models, calibration, ids=ids | set(lineage.values())),
+                   churn, border, load, lineage)
 
 
 class Consequences:
