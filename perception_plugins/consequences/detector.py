@@ -795,7 +795,8 @@ class OnlineDecider:
     back: runs close after ``gap`` frames, echoes are dropped within 2·``edge_frames``);
     ``finish()`` returns the rest. Decisions are re-made every ``every`` frames over the last
     ``window`` frames of measures (memory and time stay bounded on a long video); a consequence
-    is reported once."""
+    is reported once (one of its kind and objects within ``3 · edge_frames`` of one reported is
+    that one decided again with more frames: its start moved)."""
 
     def __init__(self, config: DetectorConfig = DetectorConfig(), window: int = 900, every: int = 10):
         self.config = config
@@ -803,6 +804,7 @@ class OnlineDecider:
         self.every = max(1, every)
         self.settle = max(config.gap, 2 * config.edge_frames, config.deform_frames, config.min_frames) + 2
         self.reported: set = set()
+        self._spans: dict = {}      # (kind, objects as a set) -> [(start, end)] reported
         self._since = 0
 
     def _new(self, final: bool) -> list[Consequence]:
@@ -812,6 +814,7 @@ class OnlineDecider:
         now, first = ms[-1].index, ms[0].index
         full = len(ms) == self.window.maxlen
         out = []
+        reach = 3 * self.config.edge_frames      # as _merge_repeats
         for c in decide(ms, self.config, final=final):
             key = (c.kind, c.objects, c.start)
             if key in self.reported:
@@ -820,7 +823,11 @@ class OnlineDecider:
                 continue     # may still grow or be dropped as an echo
             if full and c.start <= first + self.settle:
                 continue     # may be cut by the window (reported while it was whole)
+            spans = self._spans.setdefault((c.kind, frozenset(c.objects)), [])
+            if any(c.start <= e + reach and s <= c.end + reach for s, e in spans):
+                continue     # the one reported, decided again with more frames (its start moved)
             self.reported.add(key)
+            spans.append((c.start, c.end))
             out.append(c)
         return out
 

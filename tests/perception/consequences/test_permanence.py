@@ -434,3 +434,17 @@ def test_an_object_carried_and_set_down_at_another_is_assembled_to_it():
     assert scene(0.84) == [("ASSEMBLE", ("o1", "o2")), ("TRANSFER", ("o1",))]
     assert scene(0.5) == [("TRANSFER", ("o1",))]                  # set down near B, not at it
     assert scene(0.84, held=2) == [("TRANSFER", ("o1",))]        # at it for two frames only
+
+
+def test_an_event_decided_again_with_more_frames_is_reported_once(monkeypatch):
+    """synth2 7002 (MJPG): the online decider reported ASSEMBLE(o1, o2) 56-68 (a set-down) and,
+    at the video's end, decided with every loss settled, the same pair's edge 65-68: one event."""
+    import perception_plugins.consequences.detector as det
+    from reasoner.observations import Consequence
+    first = Consequence(kind="ASSEMBLE", objects=("o1", "o2"), start=56, end=68, score=1.0)
+    again = Consequence(kind="ASSEMBLE", objects=("o2", "o1"), start=65, end=68, score=1.0)
+    later = Consequence(kind="ASSEMBLE", objects=("o1", "o2"), start=120, end=130, score=1.0)
+    monkeypatch.setattr(det, "decide", lambda ms, config, final: [again, later] if final else [first])
+    od = det.OnlineDecider(every=1)
+    out = [c for t in range(100) for c in od.add(FrameMeasures(t, ()))] + od.finish()
+    assert [(c.start, c.end) for c in out] == [(56, 68), (120, 130)]
