@@ -6,6 +6,9 @@ from __future__ import annotations
 
 import itertools
 import random
+import re
+
+import pytest
 
 from reasoner.ccg import Atom, CatVar, Functor, parse_category
 from reasoner.ccg.category import rename_vars, unify
@@ -14,7 +17,6 @@ from reasoner.ccg.combinators import (
     NLTK_RULES,
     _combine,
     combinations,
-    raise_against,
     raised_against,
 )
 
@@ -79,8 +81,40 @@ def test_plain_categories_unify_by_equality():
     assert unify(parse_category("S"), parse_category("S[dcl]")) == {}     # (features: not plain)
 
 
-def test_raising_unmemoised_equals_memoised():
+def _nltk_text(c) -> str:
+    if c.is_atom:
+        return c.name + (f"[{','.join(c.features)}]" if c.features else "")
+    if c.is_var:
+        return "var"
+    return f"({_nltk_text(c.result)}{c.slash}{c.modes}{_nltk_text(c.arg)})"
+
+
+def test_raising_equals_nltks_type_raise():
+    """``raised_against`` (what the chart calls) against NLTK's own type raising
+    (``UndirectedTypeRaise.combine``: the raised category, before the direction constraint of
+    ``ForwardT``/``BackwardT``, whose ``can_combine`` cannot run: it names undefined variables)
+    on every primitive-or-variable category against every category of the set (variables,
+    features, modes, nesting), for both rules (the raised category does not depend on it)."""
+    combinator = pytest.importorskip("nltk.ccg.combinator")
+    lexicon = pytest.importorskip("nltk.ccg.lexicon")
+    raise_type = combinator.UndirectedTypeRaise()
+
+    made: dict = {}
+
+    def nltk_cat(c):
+        if c not in made:
+            made[c] = lexicon.augParseCategory(_nltk_text(c), ["NP", "S"], {})[0]
+        return made[c]
+
+    def clean(text: str) -> str:   # NLTK names each variable _varN, quotes features
+        return re.sub(r"_var\d+", "var", text.replace("'", ""))
+
     cats = _categories()
-    for rule in (">T", "<T"):
-        for x, other in itertools.product(cats[:12], cats):
-            assert raised_against(rule, x, other) == raise_against(rule, x, other)
+    raised = 0
+    for x, other in itertools.product(cats[:12], cats):
+        theirs = [clean(str(r)) for r in raise_type.combine(nltk_cat(x), nltk_cat(other))]
+        for rule in (">T", "<T"):
+            ours = raised_against(rule, x, other)
+            assert ([] if ours is None else [_nltk_text(ours)]) == theirs, (rule, str(x), str(other))
+        raised += bool(theirs)
+    assert raised > 300            # (the set raises often)
