@@ -73,9 +73,9 @@ from .landmarker import (
 
 __all__ = ["DEFAULT_PASSES", "MEDIAPIPE_ALONE", "PASSES", "DetectedHand", "HandDetector"]
 
-PASSES = ("full", "rotated", "tiles", "fine", "skin", "crops", "pose", "posewin", "flip")
+PASSES = ("full", "rotated", "tiles", "fine", "skin", "crops", "behind", "pose", "posewin", "flip")
 #: the default views (see the module doc for what the others add and cost)
-DEFAULT_PASSES = ("full", "tiles", "fine", "crops", "pose", "posewin")
+DEFAULT_PASSES = ("full", "tiles", "fine", "crops", "behind", "pose", "posewin")
 MEDIAPIPE_ALONE = ("full",)
 VIEW_SIZE = 384
 SAME_HAND = 0.35
@@ -97,6 +97,18 @@ _ROI_POINTS = (0, 1, 2, 3, 5, 6, 9, 10, 13, 14, 17, 18)
 #: ...their extent in the hand's frame times ROI_SCALE, shifted by ROI_SHIFT of it towards the fingers
 ROI_SCALE = 2.0
 ROI_SHIFT = 0.1
+#: ``behind``: the views around each found hand with all of them painted out (grey over their keypoint hulls grown
+#: by ``BEHIND_GROW``): squares of ``BEHIND_SIDE`` × its size, at each of ``CROP_ANGLES``
+BEHIND_GROW = 0.1
+BEHIND_SIDE = 2.5
+#: ``behind``: a hand found there has at least this share of its keypoints off the painted hulls, ...
+BEHIND_OFF = 0.75
+#: ... is at least this fraction of the painted hand's size (a finger of the painted hand left at the hull's
+#: edge is smaller; a hand beside or behind it, as far from the camera, is about as large) ...
+BEHIND_SIZE = 0.5
+#: ... and two of the views find it with at least this handedness score (one alone, even at 0.98, was a
+#: forearm above a hand on a chair back)
+BEHIND_SCORE = 0.5
 #: ``pose``: people looked for per image, the visibility a pose wrist needs to count as a hand
 MAX_PERSONS = 4
 POSE_VISIBLE = 0.8
@@ -288,9 +300,57 @@ class HandDetector:
             found += [("flipped", _mirrored(raw), _mirror_x(pts, image.shape[1]), conf)
                       for _, raw, pts, conf in self._found(image[:, ::-1], np.ascontiguousarray(rgb[:, ::-1]))]
         hands = _merge(found, image.shape[1], image.shape[0])
+        if "behind" in self.passes:
+            hands = tuple(sorted(hands + self._behind_hands(rgb, hands), key=lambda d: (d.box[0], d.box[1])))
         if {"pose", "posewin"} & set(self.passes):
             hands = tuple(sorted(hands + self._pose_hands(rgb, hands), key=lambda d: (d.box[0], d.box[1])))
         return hands
+
+    def _behind_hands(self, rgb: np.ndarray, hands: tuple[DetectedHand, ...]) -> tuple[DetectedHand, ...]:
+        """The ``behind`` pass: a hand partly hidden behind a found one (a second thumbs-up behind the first,
+        a hand reaching past another). The palm detector proposes one palm where two overlap; with the found
+        hands painted out the one behind is seen in views around each. Kept as the ``BEHIND_*`` rules say
+        (its keypoints mostly off every painted hull), and when it is not a hand already found (other than
+        the one whose view found it, which it overlaps by its nature)."""
+        h, w = rgb.shape[:2]
+        added: list[DetectedHand] = []
+        seen = [hand for hand in hands if hand.keypoints is not None]
+        mask = np.zeros((h, w), np.uint8)
+        for hand in seen:                          # every found hand painted out: none is found again
+            hull = cv2.convexHull(hand.keypoints[:, :2].astype(np.float32)).reshape(-1, 2)
+            centre = hull.mean(axis=0)
+            cv2.fillConvexPoly(mask, np.round(centre + (hull - centre) * (1.0 + BEHIND_GROW)).astype(np.int32), 1)
+        painted = rgb.copy()
+        painted[mask > 0] = 127
+        for hand in seen:
+            cx, cy = (hand.box[0] + hand.box[2]) / 2.0, (hand.box[1] + hand.box[3]) / 2.0
+            found = []
+            for angle in CROP_ANGLES:
+                view = _square(cx, cy, BEHIND_SIDE * hand.size, "behind", angle)
+                warped = cv2.warpAffine(painted, view.matrix, view.size, flags=cv2.INTER_LINEAR,
+                                        borderMode=cv2.BORDER_CONSTANT, borderValue=(0, 0, 0))
+                inverse = cv2.invertAffineTransform(view.matrix)
+                for raw in self.landmarker(warped):
+                    pts = raw.keypoints[:, :2] @ inverse[:, :2].T + inverse[:, 2]
+                    if not np.isfinite(pts).all():
+                        continue
+                    size = float(max(np.ptp(pts, axis=0)))
+                    if size < max(MIN_HAND_PX, BEHIND_SIZE * hand.size) or _share_on(mask, pts) > 1.0 - BEHIND_OFF:
+                        continue
+                    found.append(("behind", raw, pts, raw.score))
+            for g in _groups(found):
+                scores = sorted((item[3] for item in g), reverse=True)
+                if len(scores) < 2 or scores[1] < BEHIND_SCORE:
+                    continue
+                best = max(g, key=lambda it: it[3])
+                pts = best[2]
+                if any(other is not hand and other.keypoints is not None and _same_hand(pts, other.keypoints[:, :2])
+                       for other in hands + tuple(added)):
+                    continue
+                if not (pts[:, 0].max() > 0 and pts[:, 0].min() < w and pts[:, 1].max() > 0 and pts[:, 1].min() < h):
+                    continue
+                added.append(DetectedHand(_side(g), _box(pts, w, h), pts, best[1].world, best[1].score, len(g), "behind"))
+        return tuple(added)
 
     def _pose_hands(self, rgb: np.ndarray, hands: tuple[DetectedHand, ...]) -> tuple[DetectedHand, ...]:
         """The ``pose`` and ``posewin`` passes: a hand at each well-seen pose wrist where no hand was found yet."""
@@ -467,7 +527,9 @@ def _same_hand(pts: np.ndarray, ref: np.ndarray) -> bool:
     return float(np.linalg.norm(pts - ref, axis=1).mean()) < SAME_HAND * scale
 
 
-def _merge(found, w: int, h: int) -> tuple[DetectedHand, ...]:
+def _groups(found) -> list[list[tuple[str, RawHand, np.ndarray, float]]]:
+    """Detections (view, raw hand, image keypoints, confidence) grouped by hand: each joins the first group
+    whose first detection is ``_same_hand``."""
     groups: list[list[tuple[str, RawHand, np.ndarray, float]]] = []
     for item in found:
         for g in groups:
@@ -476,18 +538,34 @@ def _merge(found, w: int, h: int) -> tuple[DetectedHand, ...]:
                 break
         else:
             groups.append([item])
-    groups = _drop_parts(groups)
+    return groups
+
+
+def _side(group) -> Hand:
+    """The side of a group of detections: handedness scores summed over them (views disagree on hard hands)."""
+    votes = {Hand.LEFT: 0.0, Hand.RIGHT: 0.0}
+    for item in group:
+        votes[item[1].side] += item[1].score
+    return max(votes, key=lambda s: (votes[s], s.value))
+
+
+def _share_on(mask: np.ndarray, pts: np.ndarray) -> float:
+    """The share of (21, 2) image keypoints that fall on ``mask`` (those off the image do not)."""
+    h, w = mask.shape
+    x, y = np.round(pts[:, 0]).astype(int), np.round(pts[:, 1]).astype(int)
+    ok = (x >= 0) & (x < w) & (y >= 0) & (y < h)
+    return float(mask[y[ok], x[ok]].astype(bool).sum()) / len(pts)
+
+
+def _merge(found, w: int, h: int) -> tuple[DetectedHand, ...]:
+    groups = _drop_parts(_groups(found))
     hands = []
     for g in groups:
         views = {item[0] for item in g}
         best = max(g, key=lambda it: (it[0] == "full", it[0] == "crops", it[3]))
         if len(views) == 1 and "full" not in views and max(it[3] for it in g) < LONE_SCORE:
             continue
-        # the side: handedness scores summed over the group's detections (views disagree on hard hands)
-        votes = {Hand.LEFT: 0.0, Hand.RIGHT: 0.0}
-        for item in g:
-            votes[item[1].side] += item[1].score
-        side = max(votes, key=lambda s: (votes[s], s.value))
+        side = _side(g)
         pts = best[2]
         if float(max(np.ptp(pts, axis=0))) < MIN_HAND_PX:
             continue

@@ -124,3 +124,87 @@ def test_a_hand_over_min_hand_px_is_kept_and_one_under_it_dropped():
              for k, view in enumerate(("full", "tiles"))]
     hands = det._merge(found, 300, 200)
     assert len(hands) == 1 and hands[0].box[0] < 60
+
+
+class _RedHands:
+    """Stands in for ``Landmarker`` on a ``_hand_image``: a "hand" wherever a view shows a red region of at
+    least 200 pixels, its 21 keypoints on a 7 × 3 grid over the region's extent in the *image* (the view's
+    pixels spell where they came from, so a keypoint is the same point of the hand in every turned view, as
+    the model's are); ``views`` limits how many calls may see anything."""
+
+    def __init__(self, score=0.9, views=99):
+        self.score, self.views, self.calls = score, views, 0
+
+    def __call__(self, rgb):
+        self.calls += 1
+        if self.calls > self.views:
+            return []
+        n, labels = cv2.connectedComponents((rgb[..., 0] > 200).astype(np.uint8))
+        out = []
+        for i in range(1, n):
+            ys, xs = np.nonzero(labels == i)
+            if len(xs) < 200:
+                continue
+            ox, oy = rgb[ys, xs, 1].astype(float), rgb[ys, xs, 2].astype(float)
+            gx, gy = np.meshgrid(np.linspace(ox.min(), ox.max(), 7), np.linspace(oy.min(), oy.max(), 3))
+            near = [int(np.argmin((ox - tx) ** 2 + (oy - ty) ** 2)) for tx, ty in zip(gx.ravel(), gy.ravel())]
+            out.append(_raw(np.stack([xs[near], ys[near]], axis=1).astype(float), self.score))
+        return out
+
+
+def _hand_image(*rects):
+    """A 240 × 250 RGB image, black but for red rectangles (x0, y0, x1, y1) whose green and blue channels
+    spell each pixel's x and y."""
+    rgb = np.zeros((240, 250, 3), np.uint8)
+    y, x = np.mgrid[0:240, 0:250]
+    for x0, y0, x1, y1 in rects:
+        rgb[y0:y1, x0:x1, 0] = 255
+        rgb[y0:y1, x0:x1, 1] = x[y0:y1, x0:x1]
+        rgb[y0:y1, x0:x1, 2] = y[y0:y1, x0:x1]
+    return rgb
+
+
+def _grid_hand(x0, y0, x1, y1):
+    gx, gy = np.meshgrid(np.linspace(x0, x1, 7), np.linspace(y0, y1, 3))
+    pts = np.stack([gx.ravel(), gy.ravel()], axis=1)
+    return det.DetectedHand(Hand.RIGHT, det._box(pts, 250, 240), pts, np.zeros((21, 3)), 0.99, 5, "full")
+
+
+def _behind_detector(landmarker):
+    d = det.HandDetector.__new__(det.HandDetector)
+    d.passes, d.landmarker = ("full", "behind"), landmarker
+    return d
+
+
+def test_behind_finds_a_hand_partly_hidden_by_a_found_one():
+    # the hand behind (its right part under the front one) and the front hand (found: its keypoints cover it)
+    rgb = _hand_image((40, 110, 110, 190), (100, 90, 160, 200))
+    front = _grid_hand(100, 90, 159, 199)
+    lm = _RedHands()
+    (hand,) = _behind_detector(lm)._behind_hands(rgb, (front,))
+    assert lm.calls == len(det.CROP_ANGLES) and hand.view == "behind" and hand.votes == len(det.CROP_ANGLES)
+    x0, y0, x1, y1 = hand.box
+    assert x0 <= 45 and 85 <= x1 <= 110 and y0 <= 115 and y1 >= 185       # the part of it that shows
+    # seen by one view only: not kept (one view alone saw a forearm above a hand on a chair back)
+    assert _behind_detector(_RedHands(views=1))._behind_hands(rgb, (front,)) == ()
+    # two views under BEHIND_SCORE: not kept
+    assert _behind_detector(_RedHands(score=det.BEHIND_SCORE - 0.1))._behind_hands(rgb, (front,)) == ()
+
+
+def test_behind_keeps_no_finger_left_at_the_hull_and_no_hand_found_already():
+    rgb = _hand_image((100, 90, 160, 200), (75, 140, 100, 165))    # a piece beside the front hand: 1/4 its size
+    front = _grid_hand(100, 90, 159, 199)
+    assert _behind_detector(_RedHands())._behind_hands(rgb, (front,)) == ()
+    # a second hand another view found already is not found again
+    rgb = _hand_image((100, 90, 160, 200), (20, 110, 90, 190))
+    other = _grid_hand(20, 110, 89, 189)
+    assert _behind_detector(_RedHands())._behind_hands(rgb, (front, other)) == ()
+    (again,) = _behind_detector(_RedHands())._behind_hands(rgb, (front,))
+    assert det._same_hand(again.keypoints, other.keypoints)
+
+
+def test_share_on_counts_keypoints_off_the_image_as_off_the_mask():
+    mask = np.zeros((10, 10), np.uint8)
+    mask[:, :5] = 1
+    pts = np.array([[1.0, 1.0], [8.0, 8.0], [-3.0, 2.0], [2.0, 40.0]] + [[7.0, 7.0]] * 17)
+    assert det._share_on(mask, pts) == pytest.approx(1 / 21)
