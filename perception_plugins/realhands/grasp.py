@@ -6,8 +6,9 @@ Features: the 8 skeleton arch features of ``hands.skeleton`` (finger longitudina
 oblique arches) plus 4 palm-closure features (each fingertip's distance to the palm centre over
 palm length): a fist and a hand closed around a handle share their arches, they differ in how far
 the fingertips stay from the palm. Both are computed on the keypoints ``retarget``-ed to the generated
-hand's bone proportions (MediaPipe's real fingers are shorter and more even: see ``retarget``). Classes: the 6 robot grasp types (PoS PoL PoP PrS PrL Rest, the
-postures of ``hands.poses.ROBOT_POSTURES``); the Rest class also gets the gestures of
+hand's bone proportions (MediaPipe's real fingers are shorter and more even: see ``retarget``).
+Classes: the 6 robot grasp types (PoS PoL PoP PrS PrL Rest, the postures of
+``hands.poses.ROBOT_POSTURES``); the Rest class also gets the gestures of
 ``gestures.json`` (fist, thumbs-up, OK sign, victory, pointing), which close the fingers but hold
 nothing. Scaler → Gaussian naive Bayes (the skeleton classifier's model). ``holding`` is the mass
 off Rest. Nothing here was fitted to a real photograph.
@@ -28,6 +29,12 @@ object in the hand needs an object detector or segmentation, and none ships offl
 classifier does tell apart is a fist or thumbs-up (not holding) from a hand around something large.
 ``mirror hands`` therefore takes holding from ``holding`` (the person mask around the hand and the
 thumb's flexion, fitted on real hands) and keeps this belief for the type given holding.
+(The figures above are from before ``retarget``. Before -> with it, on the same detected hands (the
+39-hand default views of c10c6c1's parent), holding leave one repository out as in ``bench_real``:
+power/precision on the 8 labelled real photographs 2/8 -> 1/8 (of the 6 where a hand
+has keypoints, 2 either way), on the 7 labelled clip frames 3/7 -> 5/7 (given holding 4/7 -> 6/7); this
+classifier's own holding on the clip frames 7/12 -> 10/12, on the photographs 18/27 -> 17/27; the three
+precision photographs (forks, a Go stone, glasses) still read as power.)
 """
 from __future__ import annotations
 
