@@ -9,7 +9,8 @@ give it more chances, each a square crop warped to ``VIEW_SIZE`` pixels:
 - ``rotated``: the whole image turned by 90°, 180° and 270° (hands pointing down or sideways),
   zoomed out (1.5× its side, for a hand filling the frame) and downscaled to 256 and 512 pixels;
 - ``tiles``: square windows of 0.75 and 0.5 of the longer side, half a window apart (small hands);
-- ``fine``: windows of 0.35 of the longer side (smaller hands; as many calls as all the rest);
+- ``fine``: windows of 0.35 of the longer side (smaller hands: a hand on a chair back, a plate held at
+  the chest, a coach's fist; 9-25 more palm-detector calls, about 0.3 CPU s an image);
 - ``skin``: a square around each skin-coloured region (``attention.skin_mask``), at 0° and 180°;
 - ``crops``: MediaPipe's keypoint model alone (``landmarker.CropLandmarker``, no palm detector) on
   square windows of 1, 0.6 and 0.4 of the longer side, half a window apart, and around each skin
@@ -19,6 +20,14 @@ give it more chances, each a square crop warped to ``VIEW_SIZE`` pixels:
   wrist is below the middle knuckle, 2× the palm's extent) and kept when the presence score of that
   second crop reaches ``CROP_PRESENCE``. It finds hands the palm detector never proposes (a V sign
   filling the frame, a fist around a spoon handle);
+- ``behind``: every hand found so far painted grey (its keypoint hull grown by ``BEHIND_GROW``) and the
+  landmarker run again on squares of ``BEHIND_SIDE`` × each hand's size around it, turned by 0°, 90°,
+  180° and 270°: where two hands overlap the palm detector proposes one palm, and the hand behind shows
+  once the front one is gone (a thumbs-up behind another). A hand found there is kept when at least
+  ``BEHIND_OFF`` of its keypoints lie off the painted hulls, it is at least ``BEHIND_SIZE`` of the
+  painted hand's size (a finger left at a hull's edge is smaller) and two views agree with a score of at
+  least ``BEHIND_SCORE``: the one lone view kept at first (score 0.98) was a forearm above a hand on a
+  chair back;
 - ``flip``: all the other passes again on the left-right mirrored image (its hands mapped back, their
   side swapped): the models are not mirror-symmetric. On the 28 real photographs it found one more
   hand (one holding a plate) and one hand that is not there, for twice the calls: not a default.
@@ -29,21 +38,37 @@ give it more chances, each a square crop warped to ``VIEW_SIZE`` pixels:
   ``crops``); failing that the hand is kept with the pose's box and no keypoints (``keypoints`` and
   ``world`` None, no grasp). The keypoint model scores gloved and 15-25 px hands near 0 even on such
   crops (COCO skiers and batters, signers on a dark stage), while the body model still places their
-  wrists. Tried and not kept: the pose model on windows of half the image (9 more calls) placed no
-  further wrist on 28 of the real photographs and the 18 clip frames.
+  wrists.
+- ``posewin``: the body pose again on the four corner windows of 0.6 × 0.6 of the image
+  (``POSE_WINDOWS``; people the whole image found again dropped by ``_same_person``), its wrists taken
+  as for ``pose``: it finds a crouching catcher the whole-image call misses. Tried and not kept: the
+  left and right halves (the wrist it added was on a background spectator's chest, not a labelled hand);
+  a wrist under ``POSE_VISIBLE`` down to 0.5 kept when the keypoint model confirms it on the pose's
+  crops (the keypoint model confirmed none).
 
-The default is ``full`` + ``tiles`` + ``crops`` + ``pose`` (``DEFAULT_PASSES``). On the 28 real
-photographs of ``../shared/realdata`` and ``../shared/realdata_extra`` (52 labelled hands, the
-semi-synthetic ContactPose composite left out; count match, ``benchmarks/bench_real.py``; the extra
-set as rebuilt from ``benchmarks/realdata_extra.tsv``) MediaPipe alone finds 23 and the default 39,
-none a false count; ``--all-views`` (``PASSES``) 44 with 2 false. The misses are 10-25 px gloved
-hands the pose model does not see well (the skiers', the batter's second and the catcher's), a hand
-behind another (prayer, interlocked fingers, a hand behind a Go board, a coach's hand on a player's
-arm), one of two thumbs-up from arms without a body, and hands of 20 px and less (a 215-px photo).
-Lowering ``POSE_VISIBLE`` to MediaPipe's own 0.5 adds two pose hands, one of them placed where a
-hand is hidden behind the Go board: not taken. (On the set as labelled before: MediaPipe alone 22 of
-56, the default 42, ``--all-views`` 46 with 3 false; before ``pose``, 28 photographs then labelled,
-45 hands: ``full`` + ``tiles`` found 29, adding ``crops`` 32.)
+The default is ``full`` + ``tiles`` + ``fine`` + ``crops`` + ``behind`` + ``pose`` + ``posewin``
+(``DEFAULT_PASSES``). On the 28 real photographs of ``../shared/realdata`` and
+``../shared/realdata_extra`` (52 labelled hands, the semi-synthetic ContactPose composite left out;
+count match, ``benchmarks/bench_real.py``; the extra set as rebuilt from
+``benchmarks/realdata_extra.tsv``) MediaPipe alone finds 23 and the default 45 (open-mmlab/mmpose
+35 of 42, google-ai-edge/mediapipe-samples 10 of 10), none a false count and each added hand checked
+by eye to be a hand; the 27 hands of the clips' 18 labelled frames: 21, as before. Each pass's share
+(added in this order): ``full`` + ``tiles`` + ``crops`` + ``pose`` 39; ``fine`` 42 (a hand on a chair
+back, a plate held at the chest, the second of two interlocked hands); ``MIN_HAND_PX`` 24 → 20 43 (a
+coach's 21-px fist; 8 to 20 give the same on the default views, while ``--all-views``' skin regions
+make a 16-px hand of a skier's face); ``posewin`` 44 (the catcher's mitt); ``behind`` 45 (a
+thumbs-up behind another). They cost about 1.4× the CPU time of the views before (1.41 → 1.99 CPU s
+an image over the 29 photographs, same run). The misses: gloved hands the models do not see (the
+batter's second, the catcher's bare hand), a hand hidden but for its wrist (prayer), a hand behind a
+laptop screen, a hand at the side behind the body in a 1000-px studio frame, the second of two hands
+on a ball, a hand closed around a clutch bag whose keypoints span 15 px. Tried and not kept: merging
+views of one hand more strictly (``SAME_HAND`` 0.25 or 0.2, ``PART_OF`` 0.8) splits one hand into two
+on the ContactPose composite and the clip frames (1 to 7 false hands). Lowering ``POSE_VISIBLE`` to
+MediaPipe's own 0.5 adds two pose hands, one of them placed where a hand is hidden behind the Go
+board: not taken. (Before this: the default 39, ``--all-views`` 44 with 2 false; on the set as
+labelled before: MediaPipe alone 22 of 56, the default 42, ``--all-views`` 46 with 3 false; before
+``pose``, 28 photographs then labelled, 45 hands: ``full`` + ``tiles`` found 29, adding ``crops``
+32.)
 
 A detection in any view is mapped back to image pixels; detections of one hand (mean keypoint
 distance under ``SAME_HAND`` of its size) are merged, keeping the one with the best handedness
