@@ -9,10 +9,13 @@ imports a plugin (torch, OpenCV); ``mirror --help``, no command or an unknown on
 parser (an unknown command gets the nearest names suggested). A subcommand's handler takes the
 parsed ``argparse.Namespace`` and returns an exit code: 0 ok, 1 a failed result, 2 bad input.
 A ``MirrorError`` prints one message on stderr and exits 2; ``--verbose`` shows the traceback.
+Every warning the CLI prints, Python's while a command runs and its own, is one line
+``mirror: warning: MESSAGE`` (``warning_line``).
 """
 from __future__ import annotations
 
 import argparse
+import contextlib
 import difflib
 import importlib
 import sys
@@ -81,11 +84,41 @@ def _add_module(sub, name: str) -> None:
     module.register(sub)
 
 
+WARNING_PREFIX = "mirror: warning: "
+
+
+def warning_line(message) -> str:
+    """A warning as the CLI prints it: one ``mirror: warning: `` prefix (a message that already
+    starts with it, or with ``mirror: ``, is not prefixed twice), ending in a newline."""
+    text = str(message).rstrip("\n")
+    for own in (WARNING_PREFIX, "mirror: "):
+        if text.startswith(own):
+            text = text[len(own):]
+            break
+    return f"{WARNING_PREFIX}{text}\n"
+
+
+def _format_warning(message, category, filename, lineno, line=None) -> str:
+    return warning_line(message)
+
+
+@contextlib.contextmanager
+def _cli_warnings():
+    """While a command runs, Python warnings are printed as ``warning_line`` says (one line, no
+    category or source line); Python's own format is put back afterwards."""
+    previous = warnings.formatwarning
+    warnings.formatwarning = _format_warning
+    try:
+        yield
+    finally:
+        warnings.formatwarning = previous
+
+
 def _add_plugin_commands(sub, ep) -> None:
     try:
         ep.load()(sub)
-    except Exception as exc:  # a broken plugin must not take the CLI down
-        print(f"mirror: warning: plugin commands {ep.name!r} skipped: {exc}", file=sys.stderr)
+    except Exception as exc:  # noqa: BLE001 (a broken plugin must not take the CLI down)
+        sys.stderr.write(warning_line(f"plugin commands {ep.name!r} skipped: {exc}"))
 
 
 def _plugin_commands() -> list:
@@ -123,7 +156,11 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     verbose = "--verbose" in argv
-    warnings.formatwarning = lambda message, category, *a, **k: f"{message}\n"
+    with _cli_warnings():
+        return _run(argv, verbose)
+
+
+def _run(argv: list[str], verbose: bool) -> int:
     try:
         parser = build_parser(command_of(argv))
         args = parser.parse_args(argv)

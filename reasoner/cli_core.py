@@ -2,15 +2,22 @@
 from __future__ import annotations
 
 import argparse
+import ast
 import importlib
+import importlib.util
+import inspect
 import json
+import re
+import shutil
 import sys
+import textwrap
+import warnings
 from importlib import metadata
 from pathlib import Path
 
 from . import plugins as registry
 from .errors import MirrorError, PluginError, ValidationError
-from .fileio import is_terminal
+from .fileio import is_terminal, read_text
 from .observations import Plan, json_schemas
 
 
@@ -29,7 +36,6 @@ def _options(pairs: list[str] | None) -> dict:
 
 
 def cmd_plugins(args) -> int:
-    import warnings
     with warnings.catch_warnings():  # the table itself says what was skipped and why
         warnings.simplefilter("ignore", RuntimeWarning)
         infos = registry.list_plugins(load=args.check)
@@ -43,6 +49,173 @@ def cmd_plugins(args) -> int:
     for r in rows:
         print("  ".join(r[c].ljust(widths[c]) for c in range(4)) + ("  " + r[4] if r[4] else ""))
     return 0
+
+
+# ---- mirror observe --help: the installed perception plugins, and one plugin's own help ----
+
+def _plain(text: str) -> str:
+    """A docstring's reST literals (````x````) as plain text."""
+    return re.sub(r"``([^`]*)``", r"\1", text)
+
+
+def _first_sentence(doc: str | None) -> str:
+    """The first sentence of a docstring's first paragraph, on one line."""
+    if not doc:
+        return ""
+    paragraph = re.sub(r"\s+", " ", _plain(inspect.cleandoc(doc)).split("\n\n", 1)[0]).strip()
+    end = re.search(r"[.!?](\s|$)", paragraph)
+    return paragraph[:end.start() + 1] if end else paragraph
+
+
+def _one_line(text: str, width: int) -> str:
+    """``text`` cut at a word to at most ``width`` characters (an ellipsis says it was cut)."""
+    if len(text) <= width:
+        return text
+    cut = text[:width - 1].rsplit(" ", 1)[0].rstrip(",;:(")
+    return cut + "…"
+
+
+def _module_source(module: str) -> Path:
+    """The source file of ``module``, found without importing it or its packages (only the
+    top-level name is looked up, which imports nothing)."""
+    parts = module.split(".")
+    try:
+        spec = importlib.util.find_spec(parts[0])
+    except (ImportError, ValueError) as exc:
+        raise PluginError(f"module {parts[0]!r} cannot be looked up: {exc}") from None
+    if spec is None:
+        raise PluginError(f"module {parts[0]!r} is not installed")
+    if len(parts) == 1:
+        if not spec.origin or not spec.origin.endswith(".py"):
+            raise PluginError(f"module {module!r} has no Python source")
+        return Path(spec.origin)
+    folders = [Path(f) for f in (spec.submodule_search_locations or ())]
+    for i, part in enumerate(parts[1:], start=2):
+        last = i == len(parts)
+        found = None
+        for folder in folders:
+            if last and (folder / f"{part}.py").is_file():
+                return folder / f"{part}.py"
+            if (folder / part / "__init__.py").is_file() or (not last and (folder / part).is_dir()):
+                found = folder / part
+                break
+        if found is None:
+            raise PluginError(f"module {'.'.join(parts[:i])!r} is not installed")
+        if last:
+            return found / "__init__.py"
+        folders = [found]
+    raise AssertionError("unreachable")  # pragma: no cover (the loop returns or raises)
+
+
+def _source_summary(value: str) -> str:
+    """The first sentence of the docstring of entry point ``value`` (``module:Class``), read from
+    the source with ``ast`` (the plugin is not imported: torch, OpenCV); the module's docstring
+    when the class has none or is not a class defined in the module."""
+    module, _, attr = value.partition(":")
+    attr = attr.split("[", 1)[0].strip()
+    path = _module_source(module.strip())
+    try:
+        tree = ast.parse(read_text(path), filename=str(path))
+    except SyntaxError as exc:
+        raise PluginError(f"{path}:{exc.lineno}: syntax error: {exc.msg}") from None
+    classes = [n for n in tree.body if isinstance(n, (ast.ClassDef, ast.FunctionDef)) and n.name == attr]
+    return _first_sentence(ast.get_docstring(classes[-1]) if classes else None) \
+        or _first_sentence(ast.get_docstring(tree)) or "(no description)"
+
+
+def _perception_infos() -> list:
+    with warnings.catch_warnings():  # duplicates and skipped plugins are said in the listing itself
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return [i for i in registry.list_plugins() if i.kind == "perception"]
+
+
+def plugins_listing(width: int | None = None) -> str:
+    """The installed perception plugins, one line each: name and the first sentence of its
+    description, read from the entry points and the plugins' sources without importing them; a
+    plugin skipped (a duplicate) or whose source cannot be read says so and why."""
+    width = width or max(60, shutil.get_terminal_size().columns - 2)
+    infos = _perception_infos()
+    if not infos:
+        return "installed perception plugins: none (entry-point group mirror.perception)\n"
+    column = max(len(i.name) for i in infos) + 2
+    lines = ["installed perception plugins (entry-point group mirror.perception):"]
+    for info in infos:
+        if info.status == "skipped":   # the reason in full: it is what the line is for
+            lines.append(f"  {info.name.ljust(column)}skipped ({info.origin}): {info.reason}")
+            continue
+        if info.cls is not None:   # already loaded (or added with register())
+            text = _first_sentence(info.cls.__doc__) or _first_sentence(
+                getattr(sys.modules.get(info.cls.__module__), "__doc__", None)) or "(no description)"
+        else:
+            try:
+                text = _source_summary(info.origin.split(":", 1)[1])
+            except MirrorError as exc:
+                lines.append(f"  {info.name.ljust(column)}description could not be read: {exc}")
+                continue
+        lines.append(_one_line(f"  {info.name.ljust(column)}{text}", width))
+    lines += textwrap.wrap("Descriptions are read from the plugins' sources, nothing is imported: "
+                           "'mirror observe PLUGIN --help' loads that plugin and shows its description "
+                           "and options; 'mirror plugins --check' says whether each one loads.", width)
+    return "\n".join(lines) + "\n"
+
+
+def _indent(text: str) -> str:
+    return "\n".join(("  " + line).rstrip() for line in text.splitlines())
+
+
+def plugin_help(name: str) -> str:
+    """The help of perception plugin ``name``, which is imported: its description (the class's
+    docstring, else its module's), its ``observe()`` docstring and the option keys ``observe()``
+    declares as keyword parameters. A plugin that cannot be loaded gives one line saying why; an
+    unknown name is a ``PluginError``."""
+    infos = _perception_infos()
+    usable = [i for i in infos if i.name == name and i.status != "skipped"]
+    if not usable:
+        known = sorted({i.name for i in infos if i.status != "skipped"})
+        raise PluginError(f"no perception plugin named {name!r}; available: {', '.join(known) or 'none'}")
+    origin = usable[0].origin
+    try:
+        with warnings.catch_warnings():   # the reason is said below, once
+            warnings.simplefilter("ignore", RuntimeWarning)
+            plugin = registry.get_perception(name)
+    except PluginError as exc:
+        skipped = [i for i in _perception_infos() if i.name == name and i.status == "skipped"
+                   and i.origin == origin]
+        reason = skipped[-1].reason if skipped else str(exc)
+        return f"perception plugin {name!r} ({origin}) could not be loaded: {reason}\n"
+    cls = type(plugin)
+    version = usable[0].version
+    head = f"perception plugin {name!r} ({origin}" + (f", version {version}" if version not in ("-", "?") else "") + "):"
+    parts = [head]
+    doc = inspect.getdoc(cls) if cls.__doc__ else getattr(sys.modules.get(cls.__module__), "__doc__", None)
+    parts.append(_indent(_plain(inspect.cleandoc(doc))) if doc else "  (no description)")
+    observe = getattr(cls, "observe", None)
+    if observe is not None and observe.__doc__:
+        parts.append("  observe(source, ...): " + _indent(_plain(inspect.cleandoc(observe.__doc__))).lstrip())
+    try:
+        params = list(inspect.signature(observe).parameters.values())[2:]   # self, source
+    except (TypeError, ValueError):
+        params = []
+    keys = [p.name + ("" if p.default is inspect.Parameter.empty else f"={p.default!r}")
+            for p in params if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+    if keys:
+        parts.append(f"  option keys declared by observe() (give them as -o KEY=VALUE): {', '.join(keys)}")
+    return "\n".join(parts) + "\n"
+
+
+class _ObserveHelp(argparse.Action):
+    """``-h/--help`` of ``mirror observe``: the usage and, after a plugin name (``mirror observe
+    PLUGIN --help``), that plugin's help, else the list of installed plugins."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        name = getattr(namespace, "plugin", None)
+        extra = plugin_help(name) if name else plugins_listing()   # an unknown name raises: exit 2
+        sys.stdout.write(parser.format_help() + "\n" + extra)
+        sys.stdout.flush()
+        parser.exit()
 
 
 def cmd_observe(args) -> int:
@@ -165,9 +338,18 @@ def register(sub) -> None:
                    help="import every plugin and check its protocol and api_version (slow: torch, OpenCV)")
     p.set_defaults(func=cmd_plugins)
 
-    p = sub.add_parser("observe", help="run a perception plugin on a source; prints observations as JSONL")
-    p.add_argument("plugin")
-    p.add_argument("source")
+    p = sub.add_parser("observe", help="run a perception plugin on a source; prints observations as JSONL",
+                       description="Run the perception plugin PLUGIN on SOURCE and print its observations "
+                                   "(Triplet, VisualSentence, Consequence) as JSON lines.",
+                       add_help=False)
+    p.add_argument("-h", "--help", action=_ObserveHelp,
+                   help="show this help and the installed plugins; after PLUGIN: that plugin's "
+                        "description and options")
+    p.add_argument("plugin", metavar="PLUGIN",
+                   help="a perception plugin (entry-point group mirror.perception; listed below)")
+    p.add_argument("source", metavar="SOURCE",
+                   help="what the plugin reads: a video, an image folder, an observation file "
+                        "(mirror observe PLUGIN --help says which)")
     p.add_argument("--option", "-o", action="append", metavar="KEY=VALUE", help="plugin option (repeatable)")
     p.add_argument("--partial", action="store_true", help="on a plugin crash, still print what came before")
     p.add_argument("--stream", action="store_true",
