@@ -8,6 +8,8 @@ at 82, 31 px away), so the ASSEMBLE of the knife's handle with it was not seen a
 contact. Kitchen seed 7: the knife put down beside the cut cucumber touched it for one frame
 (92) eight frames after the contact ended (84), and the cut's run went on to 92 (FinishedCut at
 92, truth 74)."""
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -18,7 +20,6 @@ from perception_plugins.pipelines.labstream import LabStream
 from perception_plugins.pipelines.training import LabModels
 from perception_plugins.tracking.colour import bin_image, mask_histogram, n_bins
 from perception_plugins.tracking.tracker import TrackedObject, TrackFrame
-from reasoner.observations import RobotGrasp
 
 SIZE = (120, 160)
 COLOURS = {"Knife": (200, 200, 205), "Cup": (30, 30, 220)}
@@ -84,18 +85,10 @@ def test_a_track_first_seen_where_one_of_its_class_was_lost_continues_it():
     assert _views(two).lineage(models) == {"o7": "o3"}
 
 
-class _Grasp:
-    classes = grasp_classes("robot6")
-
-    def predict_proba(self, x):
-        p = np.zeros((len(x), len(self.classes)))
-        p[:, self.classes.index(RobotGrasp.REST.value)] = 1.0
-        return p
-
-
 def _stub_models():
-    """A grasp CNN that sees every hand at rest and the two-class colour kNN (no action model)."""
-    return LabModels(_Grasp(), _models().objects, None)
+    """What a LabStream that is fed no frame reads of its models: the grasp classes and the
+    colour kNN (the grasp CNN and the action model are never called here)."""
+    return LabModels(SimpleNamespace(classes=grasp_classes("robot6")), _models().objects, None)
 
 
 def test_a_continued_track_has_the_name_of_the_track_it_continues():
