@@ -143,6 +143,10 @@ POSE_SAME = 0.25
 #: whole-image call misses (a crouching catcher behind a batter): the four corner windows of 0.6 × 0.6
 POSE_WINDOWS: tuple[tuple[float, float, float, float], ...] = (
     (0.0, 0.0, 0.6, 0.6), (0.4, 0.0, 1.0, 0.6), (0.0, 0.4, 0.6, 1.0), (0.4, 0.4, 1.0, 1.0))
+#: ``posewin``: a window's person is one the whole image (or another window) found when their shoulders and
+#: hips lie within this fraction of the torso's size (``_same_person``)
+SAME_PERSON = 0.25
+_TORSO = (11, 12, 23, 24)
 
 
 @dataclass(frozen=True, eq=False)
@@ -493,11 +497,6 @@ def _mirrored(raw: RawHand) -> RawHand:
     world[:, 0] = -world[:, 0]
     side = Hand.LEFT if raw.side == Hand.RIGHT else Hand.RIGHT
     return RawHand(raw.keypoints, world, side, raw.score)
-
-
-#: two body poses are one person when their shoulders and hips lie within this fraction of the torso's size
-SAME_PERSON = 0.25
-_TORSO = (11, 12, 23, 24)
 
 
 def _same_person(a: np.ndarray, b: np.ndarray) -> bool:
