@@ -301,13 +301,14 @@ _STR = frozenset({str})
 _EXACT_INT = 2 ** 53   # an int up to this size is the float of the same value
 
 
-def _normalised(p: dict[str, float], total: float) -> dict[str, float]:
+def _normalised(p: dict[str, float], total: float, ordered: bool = False) -> dict[str, float]:
     """``p`` (float masses, checked, summing to the positive finite ``total``) with its labels
     sorted and its masses divided by the total; already normalised (within 1e-9), the masses are
-    kept exactly (a lossless JSON round trip)."""
-    labels = list(p)
-    if labels != sorted(labels):   # JSON written by a Belief is in order already
-        p = {label: p[label] for label in sorted(labels)}
+    kept exactly (a lossless JSON round trip). ``ordered``: the labels are known to be sorted."""
+    if not ordered:
+        labels = list(p)
+        if labels != sorted(labels):   # JSON written by a Belief is in order already
+            p = {label: p[label] for label in sorted(labels)}
     if abs(total - 1.0) <= 1e-9:
         return dict(p)
     return {label: mass / total for label, mass in p.items()}
@@ -332,22 +333,32 @@ def _construct(cls: type, state: dict, fields_set: set):
     return obj
 
 
-_P = frozenset({"p"})
-
-
 def belief_from_json(p: Any) -> Belief:
     """``Belief(p)`` for a decoded JSON value: the same value and the same errors.
 
     A plainly valid mapping (non-empty string labels, finite non-negative numbers with a positive
     sum: what perception and ``model_dump_json`` write) is checked and normalised here, as the
     validators do, without pydantic's per-call machinery; anything else goes to ``Belief(p)``."""
-    b = _plain_belief(p)
+    b = _plain_belief(p, decoded=True)
     return b if b is not None else Belief(p)
 
 
-def _plain_belief(p: Any) -> Belief | None:
+#: Label tuples found to be non-empty ``str`` labels in sorted order (as a Belief writes them), so
+#: that a decoded belief with one of them (a stream's beliefs range over a few vocabularies) skips
+#: those checks: at most ``_KNOWN_LABELS_MAX`` tuples of at most ``_KNOWN_LABELS_CHARS``
+#: characters in all, kept for the process (the first ones found).
+_KNOWN_LABELS: dict[tuple, None] = {}
+_KNOWN_LABELS_MAX = 1024
+_KNOWN_LABELS_CHARS = 1 << 16
+
+
+def _plain_belief(p: Any, decoded: bool = False) -> Belief | None:
     """The Belief that ``Belief(p)`` makes of a plainly valid mapping ``p``, or None (then
-    ``Belief(p)`` is the judge: it makes the value or raises its error)."""
+    ``Belief(p)`` is the judge: it makes the value or raises its error).
+
+    ``decoded``: ``p`` was decoded from JSON, whose object keys are ``str`` itself, so labels
+    equal to a tuple of :data:`_KNOWN_LABELS` are those labels (a ``str`` subclass, which pydantic
+    would make a ``str``, or an object claiming equality with a string cannot come from JSON)."""
     if type(p) is not dict or not p or ("p" in p and len(p) == 1):   # {"p": {...}} is the model's form
         return None
     masses = p.values()
@@ -357,7 +368,12 @@ def _plain_belief(p: Any) -> Belief | None:
             return None
         p = {label: float(m) for label, m in p.items()}
         masses = p.values()
-    if not (set(map(type, p)) <= _STR and "" not in p and min(masses) >= 0):
+    if decoded:
+        labels = tuple(p)
+        known = labels in _KNOWN_LABELS
+    else:
+        known = False
+    if not ((known or (set(map(type, p)) <= _STR and "" not in p)) and min(masses) >= 0):
         return None
     if len(p) <= 100_000 and abs(sum(masses) - 1.0) <= 5e-10:
         # non-negative masses: the float sum is within len(p) * 2**-53 of the exact one, which is
@@ -370,7 +386,11 @@ def _plain_belief(p: Any) -> Belief | None:
             return None
         if not 0 < total < math.inf:   # a NaN or an infinite mass (NaN compares false), or all zero
             return None
-    return _construct(Belief, {"p": _normalised(p, total)}, set(_P))
+    if decoded and not known and len(_KNOWN_LABELS) < _KNOWN_LABELS_MAX and labels == tuple(sorted(labels)) \
+            and sum(map(len, labels)) <= _KNOWN_LABELS_CHARS:
+        _KNOWN_LABELS[labels] = None
+        known = True
+    return _construct(Belief, {"p": _normalised(p, total, known)}, {"p"})
 
 
 def _check_masses(p: dict) -> None:
@@ -522,7 +542,7 @@ def _plain_visual_sentence(record: Any) -> VisualSentence | None:
         return None
     state = {"start": start, "end": end, "type": "visual_sentence"}
     for name in _SENTENCE_BELIEFS:
-        belief = _plain_belief(get(name))
+        belief = _plain_belief(get(name), decoded=True)
         if belief is None:
             return None
         state[name] = belief
