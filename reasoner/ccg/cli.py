@@ -14,8 +14,9 @@ def register(subparsers) -> None:
         description="Parse a token sequence (e.g. 'knife cut cucumber') into its most probable "
                     "meanings. Without TEXT, each line of stdin is parsed and its result printed "
                     "at once; a line that fails (a token with no entry, not UTF-8, a bound "
-                    "passed) is reported on stderr as '<stdin>:LINE: ...', the other lines are "
-                    "still parsed, and the exit status is 1. A word with no entry gets one by "
+                    "passed) is reported on stderr as '<stdin>:LINE: ...' ('<stdin>:LINE:COLUMN: "
+                    "...' for a byte that is not UTF-8), the other lines are still parsed, and "
+                    "the exit status is 1. A word with no entry gets one by "
                     "the lexicon's 'generalize' directive when it has one ('generalize "
                     "wordnet', written by 'mirror learn': an unseen verb borrows the entry of "
                     "its nearest known WordNet relative at a lower weight); such entries are "
@@ -57,32 +58,49 @@ def _render(tokens, parses, args) -> str:
 _HINT = "print the CCG layout (no --tree)"
 
 
+_SOURCE = "<stdin>"
+
+
 def _stdin_lines(stream=None):
     """``(line number, text or None, error or None)`` for each line of standard input, read as
-    bytes and decoded line by line (a leading byte-order mark dropped), so that a line that is
-    not UTF-8 is reported by number; a line longer than the text-file bound stops the reading."""
-    from ..fileio import max_text_bytes
+    bytes and decoded line by line, so that a line that is not UTF-8 is an error of its own
+    (named ``<stdin>:LINE:COLUMN``, with its byte offset, as ``fileio.read_text`` names one) and
+    the next lines are still read, and so that each line is given as soon as it arrives (the
+    block readers of :mod:`reasoner.fileio`, ``stdin_blocks``/``stdin_lines``, stop at the first
+    bad byte and wait for a whole block). From ``fileio`` too: a leading byte-order mark is
+    dropped, and a line longer than its line bound stops the reading with its message."""
+    from ..fileio import _BOM, MAX_LINE_BYTES, _not_utf8, _size, max_text_bytes
     stream = sys.stdin if stream is None else stream
     binary = getattr(stream, "buffer", None)
-    limit = max_text_bytes()
-    lineno = 0
+    limit = min(max_text_bytes(), MAX_LINE_BYTES)
+    reader = binary if binary is not None else stream
+    lineno = offset = 0
     while True:
-        raw = binary.readline(limit + 1) if binary is not None else stream.readline(limit + 1)
+        raw = reader.readline(limit + 1)
         if not raw:
             return
         lineno += 1
         if len(raw) > limit:
-            raise ResourceLimitError(f"<stdin>:{lineno}: line longer than the limit of {limit} "
-                                     f"bytes for text input (docs/limits.md)")
+            raise ResourceLimitError(f"a line longer than the limit of {_size(limit)} for a line of text "
+                                     f"(docs/limits.md)", source=_SOURCE, line=lineno)
         if lineno == 1:
-            raw = raw.removeprefix(b"\xef\xbb\xbf" if binary is not None else "\ufeff")
+            raw = raw.removeprefix(_BOM if binary is not None else "\ufeff")
         if binary is None:
             yield lineno, raw, None
             continue
         try:
             yield lineno, raw.decode("utf-8"), None
         except UnicodeDecodeError as exc:
-            yield lineno, None, MirrorError(f"not valid UTF-8 text (byte {exc.start + 1} of the line)")
+            yield lineno, None, _not_utf8(raw, exc.start, _SOURCE, offset, lineno - 1)
+        offset += len(raw)
+
+
+def _stdin_error(lineno: int, exc: MirrorError) -> str:
+    """The stderr line of a failed stdin line: the error's own location when it names this line
+    (a byte that is not UTF-8: line and column), else ``<stdin>:LINE:`` before it."""
+    if exc.source == _SOURCE and exc.line == lineno:
+        return f"mirror: error: {exc}"
+    return f"mirror: error: {_SOURCE}:{lineno}: {exc}"
 
 
 def cmd_parse(args) -> int:
@@ -115,11 +133,11 @@ def cmd_parse(args) -> int:
             parses = parse(lex, tokens, k=args.k)
             text = _render(tokens, parses, args)
         except MirrorError as exc:
-            print(f"mirror: error: <stdin>:{lineno}: {exc}", file=sys.stderr, flush=True)
+            print(_stdin_error(lineno, exc), file=sys.stderr, flush=True)
             status = 1
             if args.json:
                 emit(json.dumps({"line": lineno, "tokens": list(tokens), "parses": [],
-                                 "error": str(exc)}))
+                                 "error": exc.message if exc.source == _SOURCE else str(exc)}))
             continue
         emit(text, hint=_HINT if args.tree else "")
         sys.stdout.flush()

@@ -161,7 +161,7 @@ def test_stdin_failing_line_is_named_and_the_others_parsed(monkeypatch, capsys):
     assert code == 1
     assert out.splitlines()[0].startswith("1. cut(knife,cucumber)")
     assert out.splitlines()[1].startswith("1. stir(spoon,bowl)")
-    assert err == "mirror: error: <stdin>:2: not valid UTF-8 text (byte 1 of the line)\n"
+    assert err == "mirror: error: <stdin>:2:1: not valid UTF-8 text (byte 19)\n"   # (the mark not counted)
 
 
 def test_stdin_json_error_records_carry_the_line(monkeypatch, capsys):
