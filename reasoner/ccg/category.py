@@ -30,8 +30,8 @@ _set = object.__setattr__
 
 class Category:
     """Base of the three category kinds; values are immutable and hashable. ``has_var``: a
-    category variable occurs in it; ``plain``: neither a variable nor a feature does (two
-    plain categories unify exactly when they are equal)."""
+    category variable occurs in it; ``plain``: neither a variable, a feature nor the variable
+    mode ``_`` does (two plain categories unify exactly when they are equal)."""
 
     __slots__ = ("_hash", "has_var", "plain")
 
@@ -118,7 +118,7 @@ class Functor(Category):
         _set(self, "arg", arg)
         _set(self, "modes", modes)
         _set(self, "has_var", result.has_var or arg.has_var)
-        _set(self, "plain", result.plain and arg.plain)
+        _set(self, "plain", result.plain and arg.plain and modes != "_")
         _set(self, "_hash", hash(("F", result._hash, slash, arg._hash, modes)))
 
     @property
@@ -240,8 +240,8 @@ def _match_ground(p: Category, t: Category) -> bool:
     if p.is_atom:
         return t.is_atom and p.name == t.name and all(f in t.features for f in p.features)
     if p.is_functor and t.is_functor:
-        return (p.slash == t.slash and p.modes == t.modes and _match_ground(p.result, t.result)
-                and _match_ground(p.arg, t.arg))
+        return (p.slash == t.slash and (p.modes == t.modes or p.modes == "_" or t.modes == "_")
+                and _match_ground(p.result, t.result) and _match_ground(p.arg, t.arg))
     return False
 
 

@@ -19,7 +19,8 @@ V0, V1 = CatVar(0), CatVar(1)
 
 def _reference(p, t, subs: dict) -> bool:
     """The recursive unification without an occurs check (what ``unify`` did before it on
-    categories with a variable)."""
+    categories with a variable; without one, unify's ground and plain paths must agree with it:
+    the variable mode ``_`` meets any mode there too)."""
     while p.is_var and p.ident in subs:
         p = subs[p.ident]
     while t.is_var and t.ident in subs:
@@ -67,6 +68,27 @@ def test_variables_that_do_not_occur_still_bind():
     assert s is not None and substitute(V1, s) == Functor(S, "/", NP)
 
 
+def test_the_variable_mode_meets_any_mode_with_or_without_variables():
+    for other in ("S/NP", "S/,NP", "S/.NP", "S/_NP"):
+        assert unify(parse_category("S/_NP"), parse_category(other)) == {}, other
+        assert unify(parse_category(other), parse_category("S/_NP")) == {}, other
+        assert unify(parse_category("S/_var"), parse_category(other)) == {0: NP}, other
+    assert unify(parse_category("S/_NP"), parse_category("S\\NP")) is None      # the direction still counts
+    assert unify(parse_category("S/,NP"), parse_category("S/.NP")) is None
+    assert not parse_category("S/_NP").plain and parse_category("S/,NP").plain
+
+
+def test_a_variable_mode_argument_parses_as_in_nltk():
+    chart = pytest.importorskip("nltk.ccg.chart")
+    nltk_lexicon = pytest.importorskip("nltk.ccg.lexicon")
+    from reasoner.ccg import Lexicon, parse
+    text = ":- S, NP\nf => S/(S/_NP)\ng => S/NP\nh => S/(S/NP)\nk => S/_NP\n"
+    ours = Lexicon.from_text(text)
+    parser = chart.CCGChartParser(nltk_lexicon.fromstring(text), chart.DefaultRuleSet)
+    for words in (["f", "g"], ["h", "k"], ["f", "k"], ["h", "g"]):
+        assert len(parse(ours, words, k=5)) == len(list(parser.parse(words))) == 1, words
+
+
 def test_unify_equals_the_recursive_reference_where_nothing_occurs():
     atoms = [NP, S, Atom("S", ("dcl",)), V0, V1]
     small = list(atoms)
@@ -78,8 +100,6 @@ def test_unify_equals_the_recursive_reference_where_nothing_occurs():
     failed_occurs = agreed = 0
     for p, t in [(rng.choice(cats), rng.choice(cats)) for _ in range(20_000)] + list(
             itertools.product(small, repeat=2)):
-        if not (p.has_var or t.has_var):   # (no variable: the ground paths, which bind nothing)
-            continue
         ref: dict = {}
         try:
             ok = _reference(p, t, ref)
