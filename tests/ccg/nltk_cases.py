@@ -27,6 +27,21 @@ class Case:
     tokens: tuple
 
 
+def nltk_text(c) -> str:
+    """Our category ``c`` as NLTK prints one (every functor parenthesised)."""
+    if c.is_atom:
+        return c.name + (f"[{','.join(c.features)}]" if c.features else "")
+    if c.is_var:
+        return "var"
+    return f"({nltk_text(c.result)}{c.slash}{c.modes}{nltk_text(c.arg)})"
+
+
+def nltk_clean(text: str) -> str:
+    """An NLTK category as printed, in ``nltk_text``'s form (NLTK quotes features and numbers
+    each variable ``_varN``)."""
+    return re.sub(r"_var\d+", "var", text.replace("'", ""))
+
+
 def doctest_path(name: str) -> Path | None:
     try:
         import nltk

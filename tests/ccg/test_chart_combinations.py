@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import itertools
 import random
-import re
 
 import pytest
 
@@ -19,6 +18,8 @@ from reasoner.ccg.combinators import (
     combinations,
     raised_against,
 )
+
+from .nltk_cases import nltk_clean, nltk_text
 
 
 def _reference(rules, left, right) -> tuple:
@@ -81,14 +82,6 @@ def test_plain_categories_unify_by_equality():
     assert unify(parse_category("S"), parse_category("S[dcl]")) == {}     # (features: not plain)
 
 
-def _nltk_text(c) -> str:
-    if c.is_atom:
-        return c.name + (f"[{','.join(c.features)}]" if c.features else "")
-    if c.is_var:
-        return "var"
-    return f"({_nltk_text(c.result)}{c.slash}{c.modes}{_nltk_text(c.arg)})"
-
-
 def test_raising_equals_nltks_type_raise():
     """``raised_against`` (what the chart calls) against NLTK's own type raising
     (``UndirectedTypeRaise.combine``: the raised category, before the direction constraint of
@@ -103,18 +96,15 @@ def test_raising_equals_nltks_type_raise():
 
     def nltk_cat(c):
         if c not in made:
-            made[c] = lexicon.augParseCategory(_nltk_text(c), ["NP", "S"], {})[0]
+            made[c] = lexicon.augParseCategory(nltk_text(c), ["NP", "S"], {})[0]
         return made[c]
-
-    def clean(text: str) -> str:   # NLTK names each variable _varN, quotes features
-        return re.sub(r"_var\d+", "var", text.replace("'", ""))
 
     cats = _categories()
     raised = 0
     for x, other in itertools.product(cats[:12], cats):
-        theirs = [clean(str(r)) for r in raise_type.combine(nltk_cat(x), nltk_cat(other))]
+        theirs = [nltk_clean(str(r)) for r in raise_type.combine(nltk_cat(x), nltk_cat(other))]
         for rule in (">T", "<T"):
             ours = raised_against(rule, x, other)
-            assert ([] if ours is None else [_nltk_text(ours)]) == theirs, (rule, str(x), str(other))
+            assert ([] if ours is None else [nltk_text(ours)]) == theirs, (rule, str(x), str(other))
         raised += bool(theirs)
     assert raised > 300            # (the set raises often)

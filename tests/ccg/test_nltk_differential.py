@@ -8,8 +8,6 @@ from that. The equality test runs NLTK with the direction compared too (one meth
 a second test checks, against NLTK as shipped, that ours are a subset."""
 from __future__ import annotations
 
-import re
-
 import pytest
 
 nltk = pytest.importorskip("nltk")
@@ -19,7 +17,7 @@ from reasoner.ccg import Lexicon, build_chart, derivations, parse  # noqa: E402
 from reasoner.ccg import semantics as S  # noqa: E402
 from reasoner.ccg.pccg import parses as chart_parses  # noqa: E402
 
-from .nltk_cases import doctest_path, our_rules, record  # noqa: E402
+from .nltk_cases import doctest_path, nltk_clean, nltk_text, our_rules, record  # noqa: E402
 
 DOCTESTS = ["ccg.doctest", "ccg_semantics.doctest"]
 CASES = [c for name in DOCTESTS for c in record(name)]
@@ -28,26 +26,14 @@ CASES = [c for name in DOCTESTS for c in record(name)]
 def _nltk_tree_key(t):
     lab = t.label()
     if isinstance(lab, tuple) and lab[1] == "Leaf":
-        return ("lex", _clean(str(lab[0].categ())))
-    return (_clean(str(lab[0].categ())), tuple(_nltk_tree_key(c) for c in t))
-
-
-def _clean(s: str) -> str:
-    return re.sub(r"_var\d+", "var", s.replace("'", ""))
-
-
-def _nltk_str(c) -> str:
-    if c.is_atom:
-        return c.name + (f"[{','.join(c.features)}]" if c.features else "")
-    if c.is_var:
-        return "var"
-    return f"({_nltk_str(c.result)}{c.slash}{c.modes}{_nltk_str(c.arg)})"
+        return ("lex", nltk_clean(str(lab[0].categ())))
+    return (nltk_clean(str(lab[0].categ())), tuple(_nltk_tree_key(c) for c in t))
 
 
 def _our_tree_key(d):
     if d.rule == "lex":
-        return ("lex", _nltk_str(d.category))
-    return (_nltk_str(d.category), tuple(_our_tree_key(c) for c in d.children))
+        return ("lex", nltk_text(d.category))
+    return (nltk_text(d.category), tuple(_our_tree_key(c) for c in d.children))
 
 
 def test_doctests_found():
