@@ -346,10 +346,10 @@ def belief_from_json(p: Any) -> Belief:
 #: Label tuples found to be non-empty ``str`` labels in sorted order (as a Belief writes them), so
 #: that a decoded belief with one of them (a stream's beliefs range over a few vocabularies) skips
 #: those checks: at most ``_KNOWN_LABELS_MAX`` tuples of at most ``_KNOWN_LABELS_CHARS``
-#: characters in all, kept for the process (the first ones found).
+#: characters each (1 Mi characters in all), kept for the process (the first ones found).
 _KNOWN_LABELS: dict[tuple, None] = {}
-_KNOWN_LABELS_MAX = 1024
-_KNOWN_LABELS_CHARS = 1 << 16
+_KNOWN_LABELS_MAX = 64
+_KNOWN_LABELS_CHARS = 1 << 14
 
 
 def _plain_belief(p: Any, decoded: bool = False) -> Belief | None:
