@@ -218,18 +218,19 @@ def _jsonl_records(blocks: Iterable[str], source: str) -> Iterator[tuple[int, di
             try:
                 record = load_json(s, source, line=lineno, long_integers=long_integers)
             except ParseError as exc:
-                raise _shown_on(exc, line) from None
+                raise _shown_on(exc, line, len(line) - len(line.lstrip())) from None
             if not isinstance(record, dict):
                 raise ParseError(f"expected a JSON object, got {type(record).__name__}", source=source, line=lineno)
             yield lineno, record
 
 
-def _shown_on(exc: ParseError, line: str) -> ParseError:
-    """``exc`` (of one JSONL record) with its caret under ``line``, the record's line as the text
-    has it (the whole text is not kept: the error's text is that line at its line number)."""
+def _shown_on(exc: ParseError, line: str, indent: int = 0) -> ParseError:
+    """``exc`` (of one JSONL record, read with its leading ``indent`` characters stripped) with
+    its column counted in ``line``, the record's line as the text has it, and its caret under it
+    there (the whole text is not kept: the error's text is that line at its line number)."""
     if exc.line is None or exc.column is None:
         return exc
-    return type(exc)(exc.message, source=exc.source, line=exc.line, column=exc.column,
+    return type(exc)(exc.message, source=exc.source, line=exc.line, column=exc.column + indent,
                      text="\n" * (exc.line - 1) + line)
 
 

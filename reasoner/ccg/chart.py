@@ -528,7 +528,6 @@ def clear_caches() -> None:
     _LEXICAL.clear()
     tc._GROUND.clear()
     combinators.combine_all.cache_clear()
-    combinators.raise_against.cache_clear()
     combinators._INTERNED.clear()
     category._match_ground.cache_clear()
 

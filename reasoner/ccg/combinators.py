@@ -255,24 +255,14 @@ def _substitutable(f: Functor, g: Functor) -> bool:
     return (f.can_compose and g.can_compose and f.result.arg == g.result and f.arg == g.arg)
 
 
-@lru_cache(maxsize=200_000)
-def raise_against(rule: str, x: Category, other: Category) -> Category | None:
+def raised_against(rule: str, x: Category, other: Category) -> Category | None:
     """Type raising triggered by a neighbour: ``>T`` raises the left ``x`` against the right
     ``other``, ``<T`` the right ``x`` against the left ``other``. ``x`` must be primitive and
     ``other`` take at least two arguments; the raised category targets ``other``'s innermost
-    functor ``T|X``: the result is ``T‾|(T|X)`` with the opposite outer slash
-    (:func:`raised_against`, memoised).
-
-    Nothing calls it: the chart calls :func:`raised_against` and keeps its own tables of the
-    results (``chart._RAISES``). It stays only because ``chart.clear_caches`` empties its memo
-    by name; it goes with that line."""
-    return raised_against(rule, x, other)
-
-
-def raised_against(rule: str, x: Category, other: Category) -> Category | None:
-    """:func:`raise_against`, not memoised (what the chart calls). The raised category is
-    NLTK's (``UndirectedTypeRaise.combine``); ``rule`` does not change it (the chart tries the
-    raised category against its neighbour with the other rules)."""
+    functor ``T|X``: the result is ``T‾|(T|X)`` with the opposite outer slash. It is NLTK's
+    (``UndirectedTypeRaise.combine``); ``rule`` does not change it (the chart tries the raised
+    category against its neighbour with the other rules, and keeps its results in
+    ``chart._RAISES``)."""
     if not x.is_atom or not (other.is_functor and other.result.is_functor):
         return None
     inner = innermost(other)

@@ -91,9 +91,9 @@ def parse_examples(text: str, source: str = "<text>") -> tuple[Example, ...]:
             obj = json.loads(line)
         except RecursionError:
             raise ValidationError("bad JSON: nested too deeply", source=source, line=lineno) from None
-        except json.JSONDecodeError as exc:
+        except json.JSONDecodeError as exc:   # the column in the line as written (indented)
             raise ValidationError(f"bad JSON: {exc.msg}", source=source, line=lineno,
-                                  column=exc.colno) from None
+                                  column=exc.colno + len(raw) - len(raw.lstrip())) from None
         made: list[Example] = []
         if isinstance(obj, dict) and "triplets" in obj:
             cid = obj.get("id", f"{source}:{lineno}")
