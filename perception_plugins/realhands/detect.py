@@ -27,7 +27,10 @@ give it more chances, each a square crop warped to ``VIEW_SIZE`` pixels:
   ``BEHIND_OFF`` of its keypoints lie off the painted hulls, it is at least ``BEHIND_SIZE`` of the
   painted hand's size (a finger left at a hull's edge is smaller) and two views agree with a score of at
   least ``BEHIND_SCORE``: the one lone view kept at first (score 0.98) was a forearm above a hand on a
-  chair back;
+  chair back. On the 28 photographs and 18 clip frames ``BEHIND_SIZE`` 0.5-0.7, ``BEHIND_OFF`` 0.5-0.75
+  and ``BEHIND_SCORE`` 0.3-0.5 give the same hands; ``BEHIND_SIZE`` 0-0.3 adds a cellist's fingers left
+  at a painted hull (3 views, 0.74); ``BEHIND_OFF`` 0.9 or ``BEHIND_SCORE`` 0.7 lose the one hand the
+  pass finds (4 views at 0.56-0.64): a thin margin, on one photograph;
 - ``flip``: all the other passes again on the left-right mirrored image (its hands mapped back, their
   side swapped): the models are not mirror-symmetric. On the 28 real photographs it found one more
   hand (one holding a plate) and one hand that is not there, for twice the calls: not a default.
@@ -57,8 +60,8 @@ by eye to be a hand; the 27 hands of the clips' 18 labelled frames: 21, as befor
 back, a plate held at the chest, the second of two interlocked hands); ``MIN_HAND_PX`` 24 → 20 43 (a
 coach's 21-px fist; 8 to 20 give the same on the default views, while ``--all-views``' skin regions
 make a 16-px hand of a skier's face); ``posewin`` 44 (the catcher's mitt); ``behind`` 45 (a
-thumbs-up behind another). They cost about 1.4× the CPU time of the views before (1.41 → 1.99 CPU s
-an image over the 29 photographs, same run). The misses: gloved hands the models do not see (the
+thumbs-up behind another). They cost about 1.4× the time of the views before (the 29 photographs
+and 18 frames, same run, load 2.5-8: 1.53 → 2.17 CPU s, 1.91 → 2.70 wall s an image). The misses: gloved hands the models do not see (the
 batter's second, the catcher's bare hand), a hand hidden but for its wrist (prayer), a hand behind a
 laptop screen, a hand at the side behind the body in a 1000-px studio frame, the second of two hands
 on a ball, a hand closed around a clutch bag whose keypoints span 15 px. Tried and not kept: merging
