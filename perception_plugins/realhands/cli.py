@@ -28,7 +28,8 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("hands", help="find hands in photographs: keypoints, holding, grasp type",
                               description="Find hands in photographs with MediaPipe's pretrained hand landmarker "
                                           "(run on the whole image and on overlapping windows, its keypoint model alone on "
-                                          "turned crops, and MediaPipe Pose for hands at the wrists it sees; --all-views adds "
+                                          "turned crops, again around each found hand for one hidden behind it, and MediaPipe Pose "
+                                          "(whole image and corner windows) for hands at the wrists it sees; --all-views adds "
                                           "more) "
                                           "and say for each hand its side, box, 21 keypoints, whether it holds "
                                           "something and its grasp type (PoS PoL PoP PrS PrL Rest). With several "
@@ -42,9 +43,10 @@ def register(subparsers) -> None:
     p.add_argument("--mediapipe-only", action="store_true",
                    help="run MediaPipe on the whole image only (no extra views: faster, finds fewer hands)")
     p.add_argument("--all-views", action="store_true",
-                   help="also the whole image rotated, zoomed out and downscaled, finer windows and skin "
-                        "regions for the palm detector, and everything again on the mirrored image (about 3× "
-                        "slower; on the project's 28 real photographs: 5 more of 52 hands, 2 false)")
+                   help="also the whole image rotated, zoomed out and downscaled and skin regions for the "
+                        "palm detector, and everything again on the mirrored image (about 3× slower; on the "
+                        "project's 28 real development photographs: 46 of 52 hands with 2 false, against 45 "
+                        "with none by default)")
     p.set_defaults(func=_run)
 
 
