@@ -8,7 +8,9 @@ returns the number of failed goals it checks.
   confidence ≥ 0.5 whose object is a vocabulary name that the clip's MANIFEST objects do not
   include (goal: none); goal ≥ 10 frames per CPU second at 960×540 and above.
 - ``calibration``: reliability diagrams and expected calibration error (ECE) on held-out
-  scenes (renderer seeds 3000 + i, synth2 test split) of the naming calibration and of the
+  scenes (renderer seeds 3000 + i, synth2 test split) of the naming calibration, of the grasp
+  triplets' calibration (renderer seeds 4500 + i as rendered and with tinted objects, synth2
+  test; against the naming calibration's P as the lab used it before), and of the
   consequence scores, raw and calibrated (``consequences/calibrate.py``, fitted on the dev
   seeds; a detection is right when ``synth2.judge_detections`` says so), with what abstaining
   below 0.5 keeps.
@@ -160,6 +162,7 @@ def calibration(data: Path, quick: bool) -> int:
     named = p >= 0.5
     print(f"  named (p >= 0.5): {int(named.sum())}, of which right {int(y[named].sum())}; "
           f"abstained: {int((~named).sum())}, of which a right name was withheld {int(y[~named].sum())}")
+    gece = _grasp_reliability(models, cal, quick)
     from perception_plugins.consequences.calibrate import (
         consequence_calibration,
         consequence_examples,
@@ -189,7 +192,34 @@ def calibration(data: Path, quick: bool) -> int:
     print("  per kind (n, right, mean calibrated p): " + ", ".join(
         f"{k} {int((kinds == k).sum())}/{int(right[kinds == k].sum())}/"
         f"{p[kinds == k].mean() if (kinds == k).any() else float('nan'):.2f}" for k in KINDS))
-    return int(ece > 0.15) + int(cece > 0.15)
+    return int(ece > 0.15) + int(cece > 0.15) + int(gece > 0.15)
+
+
+def _grasp_reliability(models, naming, quick: bool) -> float:
+    """The grasp triplets' calibration on held-out episodes (``calibrate.GRASP_HELD_OUT``: renderer
+    seeds 4500.., as rendered and tinted, synth2 test), against the naming calibration's P as the
+    lab gave it before (naming P x holding x agreement)."""
+    from perception_plugins.pipelines.calibrate import GRASP_HELD_OUT, grasp_examples, grasp_scenes
+    from perception_plugins.pipelines.confidence import grasp_calibration
+    gcal = grasp_calibration()
+    kitchen, other, split = GRASP_HELD_OUT
+    scenes = grasp_scenes(kitchen[:8] if quick else kitchen, other[:1] if quick else other, split, 2 if quick else 6)
+    with tempfile.TemporaryDirectory(prefix="bench-grasp-") as tmp:
+        x, y, src, cand = grasp_examples(models, scenes, tmp)
+    agrees = cand != ""
+    p = np.where(agrees, gcal(*x.T), 0.0)
+    before = np.where(agrees, naming(x[:, 0], x[:, 1]) * x[:, 2] * x[:, 3], 0.0)
+    print(f"grasp triplets (held out: {len(scenes)} episodes, renderer {kitchen.start}.. as rendered and tinted, "
+          f"synth2 {split}; fitted on {gcal.provenance.get('examples', '?')} grasps of other seeds)")
+    _print_reliability("  before: naming calibration x holding x agreement", before, y)
+    gece = _print_reliability("  grasp calibration", p, y)
+    for s_ in ("synth", "tinted", "synth2"):
+        sel = src == s_
+        if sel.any():
+            print(f"  {s_}: n={int(sel.sum())}, right={int(y[sel].sum())}, named (p >= 0.5) {int((p[sel] >= 0.5).sum())} "
+                  f"of which right {int(y[sel & (p >= 0.5)].sum())}; before: named {int((before[sel] >= 0.5).sum())} "
+                  f"of which right {int(y[sel & (before >= 0.5)].sum())}")
+    return gece
 
 
 def _streamed(source):

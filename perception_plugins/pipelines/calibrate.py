@@ -10,6 +10,16 @@ is wrong. A logistic regression of
 "right" on (distance, vote share) is written to ``naming_calibration.json``. ``reliability``
 computes the reliability diagram and expected calibration error (ECE) the benchmark prints on
 the test seeds (3000 + i, synth2 test split).
+
+``--grasp`` fits the grasp calibration instead (``grasp_naming_calibration.json``,
+``confidence.GraspCalibration``): ``grasp_examples`` runs the lab (``LabStream``, consequences
+off) over episodes written to video files — the renderer's kitchen, transfer, assemble and
+divide scenes with seeds nothing else uses (fit 4000.., scored by the benchmark on 4500..) and
+synth2's scenes (dev seeds to fit, test seeds to score) — and takes each grasp it names with its
+``GraspEvidence``; the name (the candidate class ``obj``) is right when the scene's truth has
+that hand start holding that object within 15 frames (the triplet scorer's tolerance);
+synth2 shows no object of the vocabulary, so every grasp there is wrong, and so does each
+renderer episode again with its objects tinted colours the vocabulary lacks (``tinted``).
 """
 from __future__ import annotations
 
@@ -24,9 +34,16 @@ from ..tracking.colour import bin_image, mask_histogram, n_bins
 from .confidence import CALIBRATION_PATH, NamingCalibration, name_votes
 from .training import default_lab_models
 
-__all__ = ["fit_naming", "main", "naming_examples", "reliability"]
+__all__ = ["GRASP_FIT", "GRASP_HELD_OUT", "fit_grasp", "fit_naming", "grasp_examples", "grasp_scenes", "main",
+           "naming_examples", "reliability"]
 
 SYNTH_KINDS = ("kitchen", "transfer", "assemble", "divide")
+GRASP_SYNTH2_KINDS = ("TRANSFER", "ASSEMBLE", "DIVIDE", "DEFORM")
+#: (renderer kitchen seeds, other renderer scenes' seeds, synth2 split) of the grasp fit and of its held-out score
+GRASP_FIT = (range(4000, 4040), range(4000, 4006), "dev")
+GRASP_HELD_OUT = (range(4500, 4540), range(4500, 4506), "test")
+GRASP_TOLERANCE = 15
+GRASP_CS = (0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
 
 
 def _examples(views_by_name: dict, models, truth_of, group: int):
@@ -76,6 +93,145 @@ def naming_examples(models, synth_seeds, synth2_seeds, synth2_kinds=("TRANSFER",
     return np.asarray(feats, float).reshape(-1, 2), np.asarray(right, bool), np.asarray(source)
 
 
+def grasp_scenes(kitchen_seeds, other_seeds, synth2_split: str, synth2_seeds: int = 6) -> list[tuple[str, str, int]]:
+    """(generator, kind, seed) of the episodes ``grasp_examples`` runs the lab on: the renderer's
+    scenes as rendered (``synth``) and with their objects tinted (``tinted``: the same motions
+    with objects the vocabulary lacks, half the renderer's episodes — real video shows such
+    objects, the renderer alone never), and synth2's."""
+    from ..synth2 import split_seeds
+    renderer = [("kitchen", int(s)) for s in kitchen_seeds] + [(k, int(s)) for k in SYNTH_KINDS[1:] for s in other_seeds]
+    return ([("synth", k, s) for k, s in renderer] + [("tinted", k, s) for k, s in renderer]
+            + [("synth2", k, int(s)) for k in GRASP_SYNTH2_KINDS for s in split_seeds(synth2_split, synth2_seeds)])
+
+
+def _truth_grasps(truth) -> list[tuple[str, str, int]]:
+    """(hand, object, frame) where a hand of a rendered scene starts holding an object."""
+    out = []
+    for side, h in sorted(truth.hands.items()):
+        prev = None
+        for t, held in enumerate(h.holding):
+            if held and held != prev:
+                out.append((side, held, t))
+            prev = held
+    return out
+
+
+def grasp_examples(models, scenes, folder, progress=None):
+    """(features N×4 (``GRASP_FEATURES``), right N bool, source N str, candidate N str) of every
+    grasp the lab names on ``scenes`` ((generator, kind, seed), ``grasp_scenes``), each written
+    to a video under ``folder`` first (kept: a second run reads them) and read back as the plugin
+    reads a file (every kind at the renderer's default length, 60 frames: the kitchen episodes the
+    lab is evaluated on are 120, ``render_kitchen_episode``; at 120 an episode took 30 s of the
+    shared machine, at 60 about 8). Grasps with no region of their class (P 0 whatever the fit) are left out;
+    ``candidate`` is "" where the kNN's majority is not the candidate class (P 0 too, but the
+    grasp counts: it is right when the candidate was the object held)."""
+    from pathlib import Path
+
+    from ..consequences.pipeline import WORK_PIXELS, scaled_frame, working_size
+    from ..synth import load_ground_truth, render_scene, write_scene
+    from ..synth2 import make_scene
+    from ..video import open_video, write_video
+    from .labstream import LabStream
+    folder = Path(folder)
+    feats, right, source, cand = [], [], [], []
+    for gen, kind, seed in scenes:
+        path = folder / {"synth": f"{kind}_{seed}.avi", "tinted": f"tint_{kind}_{seed}.avi"}.get(gen, f"s2_{kind}_{seed}.avi")
+        if gen == "synth":
+            if not path.exists() or not path.with_name(path.stem + ".json").exists():
+                write_scene(path, kind, seed)
+            truth = _truth_grasps(load_ground_truth(path.with_name(path.stem + ".json")))
+        elif gen == "tinted":            # objects the vocabulary does not have: every name is wrong
+            if not path.exists():
+                r = render_scene(kind, seed)
+                write_video(path, list(tinted(r, seed)), r.truth.fps)
+            truth = []
+        else:
+            if not path.exists():
+                sc = make_scene(kind, seed)
+                write_video(path, list(sc.frames), sc.fps)
+            truth = []
+        video = open_video(str(path))
+        scale, _ = working_size(video.size, WORK_PIXELS)
+        lab = LabStream(models, consequences=None, grasp_cal=_FLAT)
+        for frame in video:
+            lab.step(scaled_frame(frame, scale).image)
+        lab.finish()
+        for t, hand, ev in lab.grasp_evidence:
+            if ev.views == 0:
+                continue
+            ok = any(h == hand.value and o == ev.obj and abs(f - t) <= GRASP_TOLERANCE
+                                          for h, o, f in truth)
+            feats.append(ev.features())
+            right.append(ok)
+            source.append(gen)
+            cand.append(ev.obj if ev.knn == ev.obj else "")
+        if progress:
+            progress(f"{gen} {kind} {seed}: {len(lab.grasp_evidence)} grasps")
+    return (np.asarray(feats, float).reshape(-1, 4), np.asarray(right, bool), np.asarray(source),
+            np.asarray(cand))
+
+
+def tinted(rendered, seed: int) -> np.ndarray:
+    """The frames of a rendered scene with every object (not the hands) tinted a colour no
+    class of the vocabulary has — a grasp of an object the models never saw, as on real video:
+    each object's pixels blended 70/30 with a colour of a seeded random hue, saturation 0–255
+    and value 60–240 (greys and whites too: a pale object that is not the knife; its texture and
+    shading kept)."""
+    import cv2
+    rng = np.random.default_rng(int(seed))
+    frames = rendered.frames.copy()
+    for name in sorted(rendered.masks):
+        if name.endswith("Hand"):
+            continue
+        hsv = np.array([[[rng.integers(0, 180), rng.integers(0, 256), rng.integers(60, 241)]]], np.uint8)
+        colour = cv2.cvtColor(hsv, cv2.COLOR_HSV2BGR)[0, 0].astype(np.float32)
+        m = rendered.masks[name]
+        frames[m] = np.clip(0.3 * frames[m].astype(np.float32) + 0.7 * colour, 0, 255).astype(np.uint8)
+    return frames
+
+
+class _Flat:
+    """A stand-in grasp calibration while examples are gathered (P = ½: the evidence is what counts)."""
+    provenance: dict = {}
+
+    def __call__(self, *features):
+        return 0.5
+
+
+_FLAT = _Flat()
+
+
+def fit_grasp(x: np.ndarray, y: np.ndarray, agrees: np.ndarray, provenance: dict):
+    """The ``GraspCalibration`` (logistic regression) of ``right`` on the evidence of the grasps
+    whose kNN majority is their candidate (``agrees``; the others get P 0 whatever the fit), on
+    standardised features, its regularisation C chosen among ``GRASP_CS`` by 5-fold
+    cross-validated log loss (folds shuffled, seed 0: the examples come ordered by generator),
+    the weights stored on the features' own scale. (C = 1 on the raw features, a few tenths
+    wide, was far too flat: P 0.6-0.7 for everything; unshuffled folds chose C = 0.1 by putting
+    all the tinted episodes in one fold.)"""
+    from sklearn.linear_model import LogisticRegression, LogisticRegressionCV
+    from sklearn.model_selection import StratifiedKFold
+
+    from .confidence import GRASP_FEATURES, GraspCalibration
+    xs, ys = np.asarray(x, float)[agrees], np.asarray(y, bool)[agrees]
+    if len(set(ys.tolist())) < 2:
+        raise SystemExit("calibrate: the grasp examples need both right and wrong names")
+    mu, sd = xs.mean(axis=0), xs.std(axis=0)
+    sd = np.where(sd > 1e-9, sd, 1.0)              # a constant feature (every share 1) gets weight 0
+    z = (xs - mu) / sd
+    folds = min(5, int(ys.sum()), int((~ys).sum()))
+    c = 1.0
+    if folds >= 2:
+        cv = StratifiedKFold(folds, shuffle=True, random_state=0)
+        c = float(LogisticRegressionCV(Cs=list(GRASP_CS), cv=cv, scoring="neg_log_loss").fit(z, ys).C_[0])
+    lr = LogisticRegression(C=c).fit(z, ys)
+    w = lr.coef_[0] / sd
+    a = float(lr.intercept_[0] - np.sum(lr.coef_[0] * mu / sd))
+    return GraspCalibration(a, [float(v) for v in w],
+                            {**provenance, "features": list(GRASP_FEATURES), "examples": int(len(ys)),
+                             "right": int(ys.sum()), "C": c, "standardised": True})
+
+
 def fit_naming(x: np.ndarray, y: np.ndarray, provenance: dict) -> NamingCalibration:
     from sklearn.linear_model import LogisticRegression
     if len(set(y.tolist())) < 2:
@@ -106,10 +262,15 @@ def main(argv=None) -> int:
     ap.add_argument("--synth-seeds", type=int, default=6, help="held-out renderer seeds 2000..")
     ap.add_argument("--synth2-seeds", type=int, default=6, help="synth2 dev seeds 0..")
     ap.add_argument("--cache", default=None, help="folder of the trained lab models (default: lab.cache_folder)")
+    ap.add_argument("--grasp", action="store_true", help="fit the grasp calibration instead (grasp_naming_calibration.json)")
+    ap.add_argument("--videos", default=None, help="folder the --grasp episodes are written to and read from "
+                                                     "(default: a temporary folder)")
     args = ap.parse_args(argv)
     from ..synth2 import split_seeds
     from .lab import cache_folder
     models = default_lab_models(0, cache=cache_folder({"cache": args.cache}, "lab"))
+    if args.grasp:
+        return _main_grasp(models, args.videos)
     s1 = list(range(2000, 2000 + args.synth_seeds))
     s2 = split_seeds("dev", args.synth2_seeds)
     x, y, _ = naming_examples(models, s1, s2)
@@ -118,6 +279,30 @@ def main(argv=None) -> int:
     ece, _ = reliability(cal(x[:, 0], x[:, 1]), y)
     print(f"{len(y)} examples ({int(y.sum())} right); a={cal.a:.3f} b={cal.b:.3f} c={cal.c:.3f}; "
           f"ECE on the fitting data {ece:.3f}; wrote {CALIBRATION_PATH}")
+    return 0
+
+
+def _main_grasp(models, videos) -> int:
+    import tempfile
+
+    from .confidence import GRASP_CALIBRATION_PATH
+    kitchen, other, split = GRASP_FIT
+    scenes = grasp_scenes(kitchen, other, split)
+    with tempfile.TemporaryDirectory(prefix="mirror-grasp-") as tmp:
+        x, y, src, cand = grasp_examples(models, scenes, videos or tmp,
+                                         progress=lambda line: print(line, file=sys.stderr, flush=True))
+    agrees = cand != ""
+    cal = fit_grasp(x, y, agrees, {"renderer_kitchen_seeds": [kitchen.start, kitchen.stop - 1],
+                                   "renderer_other_seeds": [other.start, other.stop - 1],
+                                   "renderer_kinds": list(SYNTH_KINDS), "synth2_split": split,
+                                   "synth2_kinds": list(GRASP_SYNTH2_KINDS), "synth2_seeds": 6,
+                                   "tinted": "each renderer episode again with its objects tinted (calibrate.tinted)",
+                                   "held_out_for_the_benchmark": "renderer 4500.., synth2 test"})
+    atomic_write(GRASP_CALIBRATION_PATH, cal.to_json() + "\n")
+    p = np.where(agrees, cal(*x.T), 0.0)
+    ece, _ = reliability(p, y)
+    print(f"{len(y)} grasps ({int(y.sum())} right, {int(agrees.sum())} fitted); a={cal.a:.3f} "
+          f"weights={[round(w, 3) for w in cal.weights]}; ECE on the fitting data {ece:.3f}; wrote {GRASP_CALIBRATION_PATH}")
     return 0
 
 

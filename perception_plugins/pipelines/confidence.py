@@ -10,11 +10,22 @@ function of the Hellinger distance to the nearest example, fitted on held-out da
 this module (with its provenance); a triplet's confidence is its event confidence times the
 naming probability of its objects, so a triplet about an ``unknown_`` object (an abstention)
 keeps a low confidence.
+
+A grasp triplet's object has its own calibration (``grasp_naming_calibration.json``,
+``GraspCalibration``): a logistic function of all the evidence the lab has at a grasp — the
+kNN distance and vote share of the grasped region's views, the grasp CNN's belief that the hand
+holds, and the share of the views whose object map puts that class within reach of the palm —
+fitted by ``calibrate --grasp`` on lab runs over generated episodes (renderer seeds 4000..,
+synth2 dev seeds) and scored on others (renderer 4500.., synth2 test). The naming calibration,
+fitted on whole objects' views, was under-confident on grasps it named rightly (0.5–0.8 for
+grasps right 95–100 % of the time) and over-confident on a short spurious grasp of a hand
+passing by (0.5–0.6 for grasps never right): ECE 0.28 on 99 grasps of the fitting episodes.
 """
 from __future__ import annotations
 
 import json
 from collections import Counter
+from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
@@ -29,9 +40,15 @@ from ..tracking.colour import bin_image, mask_histogram, n_bins
 
 __all__ = [
     "CALIBRATION_PATH",
+    "GRASP_CALIBRATION_PATH",
+    "GRASP_FEATURES",
+    "GraspCalibration",
+    "GraspEvidence",
     "NamingCalibration",
     "ObjectViews",
     "describe",
+    "grasp_calibration",
+    "grasp_evidence",
     "grasp_name",
     "grasp_regions",
     "name_votes",
@@ -40,6 +57,9 @@ __all__ = [
 ]
 
 CALIBRATION_PATH = Path(__file__).with_name("naming_calibration.json")
+GRASP_CALIBRATION_PATH = Path(__file__).with_name("grasp_naming_calibration.json")
+#: the evidence a grasp's name is judged on, in the order of ``GraspCalibration.weights``
+GRASP_FEATURES = ("distance", "share", "holding", "agreement")
 
 
 # --------------------------------------------------------------------------- descriptions
@@ -110,6 +130,48 @@ def naming_calibration() -> NamingCalibration:
         raise PerceptionError("the naming calibration is missing: run python -m perception_plugins.pipelines.calibrate",
                               source=str(CALIBRATION_PATH))
     return NamingCalibration.load()
+
+
+class GraspCalibration:
+    """P(a grasp triplet's object is right | evidence) = 1 / (1 + exp(−(a + w·x))), ``x`` the
+    ``GRASP_FEATURES`` of a ``GraspEvidence`` (distance, share, holding, agreement); fitted on
+    lab runs over held-out episodes (``calibrate --grasp``)."""
+
+    def __init__(self, a: float, weights, provenance: dict | None = None):
+        w = tuple(float(v) for v in weights)
+        if len(w) != len(GRASP_FEATURES) or not all(np.isfinite([a, *w])):
+            raise PerceptionError(f"grasp calibration needs {len(GRASP_FEATURES)} finite weights "
+                                  f"({', '.join(GRASP_FEATURES)}) and a finite intercept, got a={a!r}, weights={weights!r}")
+        self.a, self.weights, self.provenance = float(a), w, provenance or {}
+
+    def __call__(self, distance, share, holding, agreement) -> np.ndarray:
+        x = (distance, share, holding, agreement)
+        z = self.a + sum(w * np.asarray(v, float) for w, v in zip(self.weights, x))
+        return 1.0 / (1.0 + np.exp(-z))
+
+    def to_json(self) -> str:
+        return json.dumps({"a": self.a, "weights": dict(zip(GRASP_FEATURES, self.weights)),
+                           "provenance": self.provenance}, indent=1)
+
+    @classmethod
+    def load(cls, path=GRASP_CALIBRATION_PATH) -> GraspCalibration:
+        try:
+            data = json.loads(read_text(path))
+            w = data["weights"]
+            return cls(data["a"], [w[k] for k in GRASP_FEATURES], data.get("provenance"))
+        except PerceptionError as exc:
+            raise PerceptionError(f"grasp calibration is malformed: {exc.args[0]}", source=str(path)) from None
+        except (KeyError, TypeError, ValueError) as exc:
+            raise PerceptionError(f"grasp calibration is malformed: {exc!r}", source=str(path)) from None
+
+
+@lru_cache(maxsize=1)
+def grasp_calibration() -> GraspCalibration:
+    """The stored grasp calibration (an error naming the file and the command that makes it if absent)."""
+    if not GRASP_CALIBRATION_PATH.exists():
+        raise PerceptionError("the grasp calibration is missing: run python -m perception_plugins.pipelines.calibrate "
+                              "--grasp", source=str(GRASP_CALIBRATION_PATH))
+    return GraspCalibration.load()
 
 
 class ObjectViews:
@@ -290,35 +352,63 @@ def grasp_regions(views, obj: str, classes) -> list[tuple[np.ndarray, np.ndarray
     return regions
 
 
+@dataclass(frozen=True)
+class GraspEvidence:
+    """What the lab knows when it names the object a hand grasps: ``obj`` the class the object
+    maps put within reach of the palm (the candidate), ``knn`` the colour kNN's majority over the
+    grasped region's views (``name_votes``; None when no view shows a region of ``obj``),
+    ``distance`` and ``share`` of those votes, ``holding`` the grasp CNN's probability that the
+    hand holds, ``agreement`` the share of the views whose map put ``obj`` in reach, ``views``
+    how many views showed a region."""
+    obj: str
+    knn: str | None
+    distance: float
+    share: float
+    holding: float
+    agreement: float
+    views: int
+
+    def features(self) -> tuple[float, float, float, float]:
+        return (self.distance, self.share, self.holding, self.agreement)
+
+
+def grasp_evidence(regions, obj: str, models, holding: float = 1.0, agreement: float = 1.0) -> GraspEvidence:
+    """The ``GraspEvidence`` of a grasp from its ``grasp_regions``."""
+    if not regions:
+        return GraspEvidence(obj, None, float("inf"), 0.0, float(holding), float(agreement), 0)
+    nb = n_bins(False)
+    name, d, share = name_votes([mask_histogram(bin_image(im), r, nb) for im, r, _ in regions], models)
+    return GraspEvidence(obj, name, float(d), float(share), float(holding), float(agreement), len(regions))
+
+
 def grasp_name(views, obj: str, models, holding: float = 1.0,
-               calibration: NamingCalibration | None = None, frame: int | None = None,
-               track: tuple[str, str] | None = None) -> tuple[str, float]:
-    """The name of the object a hand grasps, and P(it is right), from the grasp's first frames:
-    ``views`` holds (image, object map, hand observation) of each, the grasp's own frame first
-    (``frame``, default the first view's, names an abstention).
+               calibration: GraspCalibration | None = None, frame: int | None = None,
+               track: tuple[str, str] | None = None, agreement: float = 1.0) -> tuple[str, float, GraspEvidence]:
+    """The name of the object a hand grasps, P(it is right) and the evidence, from the grasp's
+    first frames: ``views`` holds (image, object map, hand observation) of each, the grasp's own
+    frame first (``frame``, default the first view's, names an abstention).
     In each, the component of ``obj``'s class (in the map) nearest the palm, with the object
     pixels of any class joined to it (the per-pixel map splits one object into classes: a
     hand-covered knife's handle edge is Knife, its pale blade Book; the edge alone, a few
     pixels, gave a histogram far from every example), is recognised again from its own pixels;
-    the views vote as in ``object_names`` (``name_votes``: majority, median distance, share:
-    the features the calibration was fitted on, over a few views). P = the naming calibration
-    times ``holding`` (the grasp CNN's probability that the hand holds) when the majority is
-    ``obj``, else 0. Below P = ½ the name is an abstention: ``unknown_<id>_<description>`` of
-    ``track`` ((id, description): the tracked object under the region, ``ObjectViews.track_of``,
-    so the grasp and the consequences of that object give it one name), else
-    ``unknown_g<frame>_<description>`` (no tracker: the grasp is its only sighting)."""
-    cal = calibration or naming_calibration()
+    the views vote as in ``object_names`` (``name_votes``: majority, median distance, share).
+    P = the grasp calibration of that, ``holding`` (the grasp CNN's probability that the hand
+    holds) and ``agreement`` (the share of the views whose map put ``obj`` in reach) when the
+    kNN's majority is ``obj``, else 0. Below P = ½ the name is an abstention:
+    ``unknown_<id>_<description>`` of ``track`` ((id, description): the tracked object under the
+    region, ``ObjectViews.track_of``, so the grasp and the consequences of that object give it
+    one name), else ``unknown_g<frame>_<description>`` (no tracker: the grasp is its only sighting)."""
+    cal = calibration or grasp_calibration()
     if frame is None and views:
         frame = views[0][2].frame
     regions = grasp_regions(views, obj, models.objects.classes)
+    ev = grasp_evidence(regions, obj, models, holding, agreement)
     if not regions:
-        return (f"unknown_{track[0]}_{track[1]}" if track else f"unknown_g{frame}_unseen"), 0.0
-    nb = n_bins(False)
-    name, d, share = name_votes([mask_histogram(bin_image(im), r, nb) for im, r, _ in regions], models)
-    p = float(cal(d, share)) * holding if name == obj else 0.0
+        return (f"unknown_{track[0]}_{track[1]}" if track else f"unknown_g{frame}_unseen"), 0.0, ev
+    p = float(cal(*ev.features())) if ev.knn == obj else 0.0
     if p >= 0.5:
-        return obj, p
-    return (f"unknown_{track[0]}_{track[1]}" if track else f"unknown_g{frame}_{describe(*regions[0][:2])}"), p
+        return obj, p, ev
+    return (f"unknown_{track[0]}_{track[1]}" if track else f"unknown_g{frame}_{describe(*regions[0][:2])}"), p, ev
 
 
 def _object_region(omap: np.ndarray, comp: np.ndarray) -> np.ndarray:

@@ -34,7 +34,7 @@ from ..hands.video_hands import HandTracker, hand_patch
 from ..objects.colour_knn import nearest_object, object_map
 from ..video import TruncatedVideoError, read_ahead
 from .assembly import HandEventObs, ToolAction, assemble_triplets
-from .confidence import grasp_name, grasp_regions, naming_calibration
+from .confidence import grasp_calibration, grasp_name, grasp_regions, naming_calibration
 from .worker import Consequences, ConsequenceWorker
 
 if TYPE_CHECKING:     # the models (torch) are imported when they load, after the video is checked
@@ -102,10 +102,13 @@ class LabStream:
     a child process (or None)."""
 
     def __init__(self, models: LabModels, *, window: int = 5, min_run: int = 8, reach: float = 3.0,
-                 contact_px: int = 3, min_contact: int = 3, consequences=None, calibration=None):
+                 contact_px: int = 3, min_contact: int = 3, consequences=None, calibration=None,
+                 grasp_cal=None):
         self.models, self.reach, self.contact_px, self.min_contact = models, reach, contact_px, min_contact
         self.min_run = min_run
-        self.cal = calibration or naming_calibration()
+        self.cal = calibration or naming_calibration()         # tracked objects' names
+        self.grasp_cal = grasp_cal or grasp_calibration()       # grasped objects' names
+        self.grasp_evidence: list[tuple[int, Hand, Any]] = []   # (frame, hand, GraspEvidence) per grasp named
         self.classes = list(models.grasp.classes)
         self.rest_index = self.classes.index(RobotGrasp.REST.value) if RobotGrasp.REST.value in self.classes else None
         self.names = list(models.objects.classes)
@@ -224,19 +227,22 @@ class LabStream:
             if not votes:
                 return       # a grasp with no object in reach: no triplet (documented)
             obj = votes.most_common(1)[0][0]
+            agreement = votes[obj] / sum(votes.values())
             if self.tracks[hand].get(e.frame) is None:
                 name, p = f"unknown_g{e.frame}_unseen", 0.0
             else:
                 track = self._track_of(views, obj)
-                name, p = grasp_name(views, obj, self.models, self._holding(hand, e.frame), self.cal, e.frame, track)
+                name, p, evidence = grasp_name(views, obj, self.models, self._holding(hand, e.frame), self.grasp_cal,
+                                               e.frame, track, agreement)
+                self.grasp_evidence.append((e.frame, hand, evidence))
                 if track is not None and not name.startswith("unknown_"):
                     self.track_names[track[0]] = (name, p)
             hold = _Hold(hand, obj, name, p, e.frame)
             self.current[hand] = hold
             self.holds.append(hold)
             self.in_scene.add(obj)
-            share = votes[obj] / sum(votes.values())
-            self._push(e.frame, 0, assemble_triplets([HandEventObs(hand, "Grasp", name, e.frame, float(share * p))], [])[0])
+            # P is calibrated on all the evidence, the views' agreement included (it multiplied P before)
+            self._push(e.frame, 0, assemble_triplets([HandEventObs(hand, "Grasp", name, e.frame, float(p))], [])[0])
         elif self.current[hand] is not None:
             hold = self.current[hand]
             hold.end = e.frame
