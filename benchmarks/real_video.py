@@ -199,7 +199,11 @@ def _grasp_reliability(models, naming, quick: bool) -> float:
     """The grasp triplets' calibration on held-out episodes (``calibrate.GRASP_HELD_OUT``: renderer
     seeds 4500.., as rendered and tinted, synth2 test), against the naming calibration's P as the
     lab gave it before (naming P x holding x agreement)."""
-    from perception_plugins.pipelines.calibrate import GRASP_HELD_OUT, grasp_examples, grasp_scenes
+    from perception_plugins.pipelines.calibrate import (
+        GRASP_HELD_OUT,
+        grasp_examples,
+        grasp_scenes,
+    )
     from perception_plugins.pipelines.confidence import grasp_calibration
     gcal = grasp_calibration()
     kitchen, other, split = GRASP_HELD_OUT

@@ -152,7 +152,7 @@ def grasp_examples(models, scenes, folder, progress=None):
             truth = []
         video = open_video(str(path))
         scale, _ = working_size(video.size, WORK_PIXELS)
-        lab = LabStream(models, consequences=None, grasp_cal=_FLAT)
+        lab = LabStream(models, consequences=None, grasp_cal=_flat)
         for frame in video:
             lab.step(scaled_frame(frame, scale).image)
         lab.finish()
@@ -190,15 +190,9 @@ def tinted(rendered, seed: int) -> np.ndarray:
     return frames
 
 
-class _Flat:
+def _flat(*features) -> float:
     """A stand-in grasp calibration while examples are gathered (P = ½: the evidence is what counts)."""
-    provenance: dict = {}
-
-    def __call__(self, *features):
-        return 0.5
-
-
-_FLAT = _Flat()
+    return 0.5
 
 
 def fit_grasp(x: np.ndarray, y: np.ndarray, agrees: np.ndarray, provenance: dict):
@@ -228,7 +222,7 @@ def fit_grasp(x: np.ndarray, y: np.ndarray, agrees: np.ndarray, provenance: dict
     w = lr.coef_[0] / sd
     a = float(lr.intercept_[0] - np.sum(lr.coef_[0] * mu / sd))
     return GraspCalibration(a, [float(v) for v in w],
-                            {**provenance, "features": list(GRASP_FEATURES), "examples": int(len(ys)),
+                            {**provenance, "features": list(GRASP_FEATURES), "examples": len(ys),
                              "right": int(ys.sum()), "C": c, "standardised": True})
 
 
@@ -282,6 +276,17 @@ def main(argv=None) -> int:
     return 0
 
 
+def grasp_fit_provenance() -> dict:
+    """What the stored grasp calibration says it was fitted on (``GRASP_FIT``)."""
+    kitchen, other, split = GRASP_FIT
+    return {"renderer_kitchen_seeds": [kitchen.start, kitchen.stop - 1],
+            "renderer_other_seeds": [other.start, other.stop - 1],
+            "renderer_kinds": list(SYNTH_KINDS), "synth2_split": split,
+            "synth2_kinds": list(GRASP_SYNTH2_KINDS), "synth2_seeds": 6,
+            "tinted": "each renderer episode again with its objects tinted (calibrate.tinted)",
+            "held_out_for_the_benchmark": "renderer 4500.., synth2 test"}
+
+
 def _main_grasp(models, videos) -> int:
     import tempfile
 
@@ -289,15 +294,10 @@ def _main_grasp(models, videos) -> int:
     kitchen, other, split = GRASP_FIT
     scenes = grasp_scenes(kitchen, other, split)
     with tempfile.TemporaryDirectory(prefix="mirror-grasp-") as tmp:
-        x, y, src, cand = grasp_examples(models, scenes, videos or tmp,
+        x, y, _, cand = grasp_examples(models, scenes, videos or tmp,
                                          progress=lambda line: print(line, file=sys.stderr, flush=True))
     agrees = cand != ""
-    cal = fit_grasp(x, y, agrees, {"renderer_kitchen_seeds": [kitchen.start, kitchen.stop - 1],
-                                   "renderer_other_seeds": [other.start, other.stop - 1],
-                                   "renderer_kinds": list(SYNTH_KINDS), "synth2_split": split,
-                                   "synth2_kinds": list(GRASP_SYNTH2_KINDS), "synth2_seeds": 6,
-                                   "tinted": "each renderer episode again with its objects tinted (calibrate.tinted)",
-                                   "held_out_for_the_benchmark": "renderer 4500.., synth2 test"})
+    cal = fit_grasp(x, y, agrees, grasp_fit_provenance())
     atomic_write(GRASP_CALIBRATION_PATH, cal.to_json() + "\n")
     p = np.where(agrees, cal(*x.T), 0.0)
     ece, _ = reliability(p, y)

@@ -110,7 +110,7 @@ def test_stored_grasp_calibration_names_its_episodes_and_none_is_held_out_or_eva
     fitted = set(range(lo, hi + 1)) | set(range(prov["renderer_other_seeds"][0], prov["renderer_other_seeds"][1] + 1))
     kitchen, other, split = calibrate.GRASP_HELD_OUT
     assert not fitted & (set(kitchen) | set(other))
-    assert not fitted & (set(range(0, 30)) | set(range(1000, 1006)) | set(range(2000, 2010)) | set(range(3000, 3010)))
+    assert not fitted & (set(range(30)) | set(range(1000, 1006)) | set(range(2000, 2010)) | set(range(3000, 3010)))
     assert prov["synth2_split"] == "dev" and split == "test"
     assert prov["examples"] >= 100 and 0 < prov["right"] < prov["examples"]
     assert len(cal.weights) == len(GRASP_FEATURES)
