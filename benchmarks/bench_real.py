@@ -17,6 +17,13 @@ and how, for
   holding from the person around the hand and the thumb (``realhands.holding``), the holding model
   fitted on the hands of the *other* repositories' labelled photographs and frames (leave one
   repository out; ``mirror hands`` uses the fit on all of them, ``--write-holding`` writes it);
+- ``appearance``: the same hands, grasp type and holding from each hand's crop
+  (``hand_readings(grasp_from="appearance")``: ``realhands.grasp.AppearanceGraspModel``, the ``hog`` row's
+  baseline trained on rendered patches only, answering per hand; an image holds when a hand does, its class
+  that of the hand with the highest holding score). The rule chosen from the first held-out set (``hog``
+  13/19 power/precision and 24/36 holding there against ``ours`` 7/19 and 20/36) and fixed before the
+  second (section ``heldout2``) was scored; differs from ``hog`` in the image's class (``hog``: the first
+  holding hand's) and in SVM vote ties (one-vs-rest decision values break them);
 - ``ours-gen``: the same hands with the generated-hands classifier's own holding (before
   ``realhands.holding``);
 - ``ours-all``: the same on all views (``PASSES``: rotations, finer windows, skin regions too);
@@ -32,6 +39,8 @@ Section ``heldout`` (only when named: ``--section heldout``) scores the photogra
 ``benchmarks/realdata_heldout.tsv`` (images in ``../realdata_heldout`` beside the data folder; other
 repositories, labelled blind) the way ``photos`` does, holding judged by the shipped ``holding.json``
 (fitted on the development set only: ``--write-holding`` and the folds never read the held-out images).
+Section ``heldout2`` (``--section heldout2``) scores the second held-out set the same way:
+``benchmarks/realdata_heldout2.tsv``, images in ``../realdata_heldout2``.
 
 The one model fitted on real photographs is the holding model; its figures here are leave one
 repository out (each image judged by a fit that has not seen its repository). Everything else is
@@ -62,6 +71,10 @@ EXTRA_LABELS = HERE / "realdata_extra.tsv"
 #: ``_photo_items`` and ``_frame_items``, which do not include them)
 HELDOUT_NAME = "realdata_heldout"
 HELDOUT_LABELS = HERE / "realdata_heldout.tsv"
+#: the second held-out set (built after the appearance rule was fixed on the first: ``realhands.grasp``),
+#: scored by section ``heldout2`` the same way
+HELDOUT2_NAME = "realdata_heldout2"
+HELDOUT2_LABELS = HERE / "realdata_heldout2.tsv"
 
 
 def _pct(a: int, b: int) -> str:
@@ -83,21 +96,13 @@ def _hog_model(quick: bool):
 
 
 def _hog_read(model, image, hands):
-    """(holding, class) of an image from the HoG baseline on each found hand's crop."""
+    """(holding, class) of an image from the HoG baseline on each found hand's crop (``realhands.grasp.hand_crop``)."""
     import cv2
 
+    from perception_plugins.realhands.grasp import hand_crop
     from reasoner.observations import grasp_class, parse_robot_grasp
     grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
-    classes = []
-    for h in hands:
-        x0, y0, x1, y1 = h.box
-        side = max(x1 - x0, y1 - y0, 16)
-        cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
-        m = cv2.getRotationMatrix2D((cx, cy), 0, 64.0 / side)
-        m[0, 2] += 32 - cx
-        m[1, 2] += 32 - cy
-        crop = cv2.warpAffine(grey, m, (64, 64), borderMode=cv2.BORDER_REPLICATE)
-        classes.append(grasp_class(parse_robot_grasp(model.predict([crop])[0])).value)
+    classes = [grasp_class(parse_robot_grasp(model.predict([hand_crop(grey, h.box)])[0])).value for h in hands]
     held = [c for c in classes if c != "rest"]
     return (True, held[0]) if held else (False, "rest")
 
@@ -155,24 +160,24 @@ def _frame_items(data: Path):
                    "benchmarks/bench_real_frames.tsv")
 
 
-def _heldout_items(data: Path):
-    """(items, description): the held-out photographs of ``benchmarks/realdata_heldout.tsv`` whose images
-    lie in ``realdata_heldout`` beside the data folder (sources marked ``[held out]``); no items when the
-    label file or the images are absent."""
+def _heldout_items(data: Path, name: str = HELDOUT_NAME, labels_file: Path = HELDOUT_LABELS, mark: str = "held out"):
+    """(items, description): the held-out photographs of ``labels_file`` (default
+    ``benchmarks/realdata_heldout.tsv``) whose images lie in folder ``name`` beside the data folder (sources
+    marked ``[mark]``); no items when the label file or the images are absent."""
     from dataclasses import replace
 
     from perception_plugins.realhands.evaluate import read_manifest
     from perception_plugins.realhands.images import read_image
-    folder = data.parent / HELDOUT_NAME
-    if not HELDOUT_LABELS.is_file():
-        return [], f"no {HELDOUT_LABELS.name}"
-    labels = read_manifest(folder, HELDOUT_LABELS)
+    folder = data.parent / name
+    if not labels_file.is_file():
+        return [], f"no {labels_file.name}"
+    labels = read_manifest(folder, labels_file)
     present = [label for label in labels if (folder / label.file).is_file()]
-    items = [(replace(label, source=f"{label.source} [held out]"), lambda label=label: read_image(folder / label.file))
+    items = [(replace(label, source=f"{label.source} [{mark}]"), lambda label=label: read_image(folder / label.file))
              for label in present]
     what = f"{len(items)} held-out photographs from {folder}"
     if len(present) < len(labels):
-        what += f" ({len(labels) - len(present)} of the {len(labels)} labelled in {HELDOUT_LABELS.name} missing)"
+        what += f" ({len(labels) - len(present)} of the {len(labels)} labelled in {labels_file.name} missing)"
     return items, what
 
 
@@ -259,7 +264,8 @@ def frames(data: Path, quick: bool) -> int:
     return _still_images("frames", what, items, quick, data)
 
 
-def heldout(data: Path, quick: bool) -> int:
+def heldout(data: Path, quick: bool, *, section: str = "heldout", name: str = HELDOUT_NAME,
+            labels_file: Path = HELDOUT_LABELS, mark: str = "held out") -> int:
     """The held-out photographs (``realdata_heldout.tsv``: other repositories, labelled blind), scored as
     section ``photos`` is (same detector, grasp model and baselines) except for holding: every image is
     judged by the shipped ``holding.json``, the fit on the development set (``--write-holding``), which
@@ -267,12 +273,12 @@ def heldout(data: Path, quick: bool) -> int:
     from perception_plugins.realhands.evaluate import repository
     from perception_plugins.realhands.holding import MODEL_FILE, default_holding_model
     from perception_plugins.realhands.landmarker import mediapipe_available
-    items, what = _heldout_items(data)
+    items, what = _heldout_items(data, name, labels_file, mark)
     if not items:
-        print(f"heldout: skipped ({what})")
+        print(f"{section}: skipped ({what})")
         return 0
     if not mediapipe_available():
-        print("heldout: skipped (MediaPipe not installed: make setup installs it)")
+        print(f"{section}: skipped (MediaPipe not installed: make setup installs it)")
         return 0
     model = default_holding_model()
     dev = {repository(label.source) for label, _ in _photo_items(data)[0] + _frame_items(data)[0]}
@@ -280,7 +286,13 @@ def heldout(data: Path, quick: bool) -> int:
     what += f"; holding from the shipped {MODEL_FILE.name} ({model.note})"
     if shared:
         what += f"; NOT independent of the development set: {', '.join(shared)} in both"
-    return _still_images("heldout", what, items, quick, data, found=_detect_all(items), holding_for=lambda label: model)
+    return _still_images(section, what, items, quick, data, found=_detect_all(items), holding_for=lambda label: model)
+
+
+def heldout2(data: Path, quick: bool) -> int:
+    """The second held-out set (``realdata_heldout2.tsv``, images in ``../realdata_heldout2``), scored by
+    ``heldout``'s code: row ``appearance`` is the rule fixed on the first set before this one was scored."""
+    return heldout(data, quick, section="heldout2", name=HELDOUT2_NAME, labels_file=HELDOUT2_LABELS, mark="held out 2")
 
 
 def holding(data: Path, quick: bool) -> int:
@@ -381,8 +393,12 @@ def _still_images(section: str, what: str, items, quick: bool, data: Path, *, fo
         return 0
     labels = [label for label, _ in items]
     from perception_plugins.hands.skeleton import default_skeleton_model
-    from perception_plugins.realhands.grasp import default_grasp_model
+    from perception_plugins.realhands.grasp import (
+        default_appearance_model,
+        default_grasp_model,
+    )
     default_grasp_model()                 # trained once on generated hands, outside the timings
+    default_appearance_model()            # trained once on rendered patches (or read from the cache), likewise
     default_skeleton_model(3)
     t0 = time.perf_counter()
     hog = _hog_model(quick)
@@ -405,7 +421,10 @@ def _still_images(section: str, what: str, items, quick: bool, data: Path, *, fo
         readings = hand_readings(image, hands, holding=fold, mask=mask)
         seconds += time.perf_counter() - t
         ours[label] = readings
-        runs = [("ours", readings, seconds),
+        t = time.perf_counter()
+        look = hand_readings(image, hands, grasp_from="appearance")
+        look_seconds = seconds + time.perf_counter() - t
+        runs = [("ours", readings, seconds), ("appearance", look, look_seconds),
                 ("ours-gen", hand_readings(image, hands, holding=False), seconds)]
         for name, det in detectors.items():
             t = time.perf_counter()
@@ -430,7 +449,7 @@ def _still_images(section: str, what: str, items, quick: bool, data: Path, *, fo
     print(head)
     groups = [(s, [s]) for s in sources] + [("ALL REAL", real)] * (len(real) > 1 or len(sources) > 1)
     for title, members in groups:
-        for method in ("ours", "ours-gen", "ours-all", "mediapipe", "skeleton4", "hog", "always-no"):
+        for method in ("ours", "appearance", "ours-gen", "ours-all", "mediapipe", "skeleton4", "hog", "always-no"):
             rs = [r for r in results[method] if r.label.source in members]
             sc = score(rs)
             print(f"{title[:44]:44s} {method:10s} {sc.true_pos:>4d} of {sc.found:>3d} / {sc.labelled_hands:>3d} "
@@ -481,13 +500,13 @@ def _failures(results, readings=None) -> None:
     print("\n".join(lines) if lines else "  nowhere")
 
 
-SECTIONS = {"photos": photos, "frames": frames, "holding": holding, "heldout": heldout}
+SECTIONS = {"photos": photos, "frames": frames, "holding": holding, "heldout": heldout, "heldout2": heldout2}
 # the video sections (fps at native resolution, calibration/ECE, consequence P/R per generator)
 from real_video import SECTIONS as _VIDEO_SECTIONS
 
 SECTIONS.update(_VIDEO_SECTIONS)
 #: sections run only when named (``--section heldout``): the held-out photographs are scored once, on purpose
-ON_REQUEST = ("heldout",)
+ON_REQUEST = ("heldout", "heldout2")
 
 
 def main() -> int:

@@ -7,7 +7,14 @@ JSON): ``"person+thumb"`` when the holding model (``holding``: the person ring o
 segmentation and the thumb's flexion) answered; ``"generated"`` when one of those cues could not be
 measured (or the caller asked for it) and the generated-hands classifier's own holding stands, which
 on real photographs is no better than always answering "not holding"; None when the hand has no
-grasp (no keypoints) and so no holding."""
+grasp (no keypoints) and so no holding; ``"appearance"`` when the grasp type and the holding both
+came from the hand's crop (``grasp_from="appearance"``: ``grasp.AppearanceGraspModel``, the HoG + bag of
+words + SVM baseline trained on rendered hand patches; the rule chosen from the first held-out set of
+real photographs, see ``grasp``), which gives a grasp to a hand the body pose placed too.
+
+``grasp_from`` defaults to ``"keypoints"`` until ``cli.py`` (not this module's owner's file) names
+``"appearance"`` in its ``_FROM_TEXT``/``_FROM_MARK`` and passes it: ``mirror hands`` text and ``--draw``
+look the source up there."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -23,12 +30,14 @@ if TYPE_CHECKING:
 
 # Imported on first use: MediaPipe, torch and scikit-learn stay out of ``mirror`` start-up.
 _EXPORTS = {**dict.fromkeys(("DEFAULT_PASSES", "MEDIAPIPE_ALONE", "PASSES",
-                             "DetectedHand", "HandDetector"), ".detect"),
-            **dict.fromkeys(("GraspEstimate", "default_grasp_model"), ".grasp")}
+                             "GRASP_FROM",
+    "DetectedHand", "HandDetector"), ".detect"),
+            **dict.fromkeys(("GraspEstimate", "default_appearance_model", "default_grasp_model"), ".grasp")}
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
 
 __all__ = [
     "DEFAULT_PASSES",
+    "GRASP_FROM",
     "HOLDING_FROM",
     "MEDIAPIPE_ALONE",
     "PASSES",
@@ -42,8 +51,10 @@ __all__ = [
 
 
 #: Where a reading's holding came from: the holding model on the person ring and the thumb, or the
-#: generated-hands classifier alone (see the module docstring).
-HOLDING_FROM = ("person+thumb", "generated")
+#: generated-hands classifier alone, or the appearance model on the hand's crop (see the module docstring).
+HOLDING_FROM = ("person+thumb", "generated", "appearance")
+#: what a reading's grasp is read from: the 21 keypoints (type; holding as ``holding`` says) or the crop
+GRASP_FROM = ("keypoints", "appearance")
 
 
 @dataclass(frozen=True)
@@ -75,19 +86,26 @@ class HandReading:
 
 
 def read_hands(image: np.ndarray, detector: HandDetector, *, holding=None,
-               mask: np.ndarray | None = None) -> tuple[HandReading, ...]:
+               mask: np.ndarray | None = None, grasp_from: str = "keypoints") -> tuple[HandReading, ...]:
     """Every hand in a BGR image with its grasp: the type from MediaPipe's metric 3-D world keypoints
     (``grasp``, generated hands), holding from the person around the hand and the thumb
     (``holding``: the default model when None, another ``HoldingModel``, or False for the
     generated-hands classifier's own holding, also used when a cue cannot be measured; each reading's
     ``holding_from`` says which answered); None for a hand only the body pose placed (no
-    keypoints). ``mask``: the image's person mask when already at hand."""
-    return hand_readings(image, detector.detect(image), holding=holding, mask=mask)
+    keypoints). ``mask``: the image's person mask when already at hand. ``grasp_from="appearance"``:
+    every hand's type and holding from its crop instead (``holding`` and ``mask`` unused)."""
+    return hand_readings(image, detector.detect(image), holding=holding, mask=mask, grasp_from=grasp_from)
 
 
-def hand_readings(image: np.ndarray, hands, *, holding=None, mask: np.ndarray | None = None
-                  ) -> tuple[HandReading, ...]:
+def hand_readings(image: np.ndarray, hands, *, holding=None, mask: np.ndarray | None = None,
+                  grasp_from: str = "keypoints") -> tuple[HandReading, ...]:
     """``read_hands`` for hands already detected in ``image``."""
+    if grasp_from not in GRASP_FROM:
+        raise ValueError(f"grasp_from {grasp_from!r}, expected one of {GRASP_FROM}")
+    if grasp_from == "appearance":
+        from .grasp import default_appearance_model
+        look = default_appearance_model()
+        return tuple(HandReading(h, look.estimate(image, h.box), "appearance") for h in hands)
     from .grasp import default_grasp_model
     model = default_grasp_model()
     out = []

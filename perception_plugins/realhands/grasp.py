@@ -60,8 +60,9 @@ from ..cachedir import user_cache_dir
 from ..hands.kinematics import DIGITS, LANDMARK_NAMES, SEGMENT_PROPORTIONS
 from ..hands.skeleton import arch_features, check_keypoints
 
-__all__ = ["GraspEstimate", "KeypointGraspModel", "cache_dir", "closure_features", "default_grasp_model",
-           "grasp_code", "grasp_features", "grasp_model", "retarget", "training_key"]
+__all__ = ["AppearanceGraspModel", "GraspEstimate", "KeypointGraspModel", "appearance_key", "appearance_model",
+           "cache_dir", "closure_features", "default_appearance_model", "default_grasp_model", "grasp_code",
+           "grasp_features", "grasp_model", "hand_crop", "retarget", "training_key"]
 
 _L = {n: i for i, n in enumerate(LANDMARK_NAMES)}
 _TIPS = ("index_tip", "middle_tip", "ring_tip", "pinky_tip")
@@ -322,3 +323,154 @@ def grasp_model(seed: int = 0, n_per_class: int = 400, *, cache: str | os.PathLi
 def default_grasp_model(seed: int = 0, n_per_class: int = 400) -> KeypointGraspModel:
     """``grasp_model`` with the default cache, once per process."""
     return grasp_model(seed, n_per_class)
+
+
+# --- the grasp type and holding from the hand's appearance (issue 23) -------------------------------------
+#
+# Chosen from the first held-out set of real photographs (benchmarks/realdata_heldout.tsv, scored once at
+# 07:22 UTC, /tmp/team/r5/B_heldout.txt; nothing fitted on it): on the hands 'ours' found there the HoG +
+# bag-of-words + SVM baseline of ``grasp.hog_baseline`` (trained on the rendered robot6 hand patches only)
+# on each hand's crop scored power/precision 13/19 and holding 24/36 (always-no 16/36), the keypoint
+# classifier + person+thumb holding 7/19 and 20/36 (its P(power|holding) ~1.00 for nearly every hand). The
+# rule fixed here, before the second held-out set is scored: a hand's grasp type AND its holding are the
+# baseline's answer on its crop (``hand_crop``), the keypoints and the person mask are not used; a hand
+# the body pose placed (no keypoints) gets one too, as the baseline's did. ``p_holding`` is a score, not
+# a calibrated probability: sigmoid(best holding type's one-vs-rest decision value - Rest's), >= 0.5
+# exactly when the SVM's one-vs-rest answer is a holding type (its ``predict`` but for ovo vote ties).
+
+#: the crop side the appearance model reads (the rendered patches' size)
+APPEARANCE_SIZE = 64
+#: what the appearance model is trained from (a change retrains it)
+_APPEARANCE_FROM = ("realhands/grasp.py", "grasp/patches.py", "grasp/hog_baseline.py", "hands/poses.py",
+                    "hands/postures.json", "hands/kinematics.py")
+_APPEARANCE_LIBRARIES = ("numpy", "torch", "pytorch-kinematics", "scikit-learn", "scikit-image",
+                         "opencv-python", "opencv-python-headless", "opencv-contrib-python")
+
+
+def hand_crop(grey: np.ndarray, box, size: int = APPEARANCE_SIZE) -> np.ndarray:
+    """(size, size) uint8 crop of a grey image: the square around a hand's box (side the box's longer
+    side, at least 16 px), centred on it, scaled to ``size``; edges replicated past the image."""
+    import cv2
+    x0, y0, x1, y1 = box
+    side = max(x1 - x0, y1 - y0, 16)
+    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+    m = cv2.getRotationMatrix2D((cx, cy), 0, float(size) / side)
+    m[0, 2] += size / 2 - cx
+    m[1, 2] += size / 2 - cy
+    return cv2.warpAffine(grey, m, (size, size), borderMode=cv2.BORDER_REPLICATE)
+
+
+@dataclass(frozen=True, eq=False)
+class _Codebook:
+    """The k-means codebook read back from the cache: each descriptor's nearest centre (what
+    ``MiniBatchKMeans.predict`` answers), so ``HogBowSvm.histograms`` runs on it unchanged."""
+    centres: np.ndarray
+
+    @property
+    def n_clusters(self) -> int:
+        return len(self.centres)
+
+    def predict(self, x) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        d = (x * x).sum(axis=1)[:, None] - 2.0 * x @ self.centres.T + (self.centres ** 2).sum(axis=1)[None, :]
+        return d.argmin(axis=1)
+
+
+@dataclass(frozen=True, eq=False)
+class AppearanceGraspModel:
+    """``grasp.hog_baseline.HogBowSvm`` trained on rendered 6-type hand patches, answering for a hand crop."""
+    hog: object
+
+    def estimate_crop(self, crop: np.ndarray) -> GraspEstimate:
+        """The grasp of one (64, 64) grey crop (``hand_crop``): see the rule above."""
+        hist = self.hog.histograms([crop])
+        d = np.asarray(self.hog.svm.decision_function(hist), dtype=float).reshape(-1)
+        classes = [str(c) for c in self.hog.svm.classes_]
+        score = dict(zip(classes, d))
+        held = [c for c in CODES if c != "Rest"]
+        top = max(score[c] for c in held)
+        p_holding = float(1.0 / (1.0 + np.exp(-(top - score["Rest"]))))
+        e = np.exp(np.array([score[c] for c in held]) - top)
+        belief = {"Rest": 1.0 - p_holding, **{c: float(p_holding * v / e.sum()) for c, v in zip(held, e)}}
+        code = grasp_code(belief, p_holding >= 0.5)
+        return GraspEstimate(code, float(belief[code]), p_holding >= 0.5, p_holding, Belief(belief))
+
+    def estimate(self, image: np.ndarray, box) -> GraspEstimate:
+        """The grasp of the hand in ``box`` of a BGR (H, W, 3) or grey (H, W) uint8 image."""
+        import cv2
+        grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY) if image.ndim == 3 else image
+        return self.estimate_crop(hand_crop(grey, box))
+
+
+def appearance_key(n_per_class: int, seed: int = 0) -> str:
+    """sha256 of what the appearance model is trained from (``_APPEARANCE_FROM``'s bytes, the libraries'
+    versions, the size and seed)."""
+    h = hashlib.sha256(f"grasp-appearance-v1 seed={seed} n={n_per_class} words=64\n".encode())
+    root = Path(__file__).resolve().parents[1]
+    for rel in _APPEARANCE_FROM:
+        h.update(rel.encode() + b"\0" + (root / rel).read_bytes() + b"\0")
+    for lib in _APPEARANCE_LIBRARIES:
+        try:
+            version = metadata.version(lib)
+        except metadata.PackageNotFoundError:
+            version = "absent"
+        h.update(f"{lib}={version}\n".encode())
+    return h.hexdigest()
+
+
+def _svm_on(hist: np.ndarray, labels, seed: int):
+    """The baseline's SVM (``train_hog_bow_svm``'s settings) fitted on its training histograms."""
+    from sklearn.svm import SVC
+    return SVC(kernel="rbf", C=10.0, gamma="scale", random_state=seed).fit(hist, [str(v) for v in labels])
+
+
+def _appearance_train(n_per_class: int, seed: int):
+    """(model, codebook centres, training histograms, labels): ``bench_real``'s HoG baseline."""
+    from ..grasp.hog_baseline import train_hog_bow_svm
+    from ..grasp.patches import render_hand_patches
+    patches, labels = render_hand_patches("robot6", n_per_class, size=APPEARANCE_SIZE, seed=seed)
+    codes = {g.value: g.code for g in RobotGrasp}
+    y = [codes[label] for label in labels]
+    hog = train_hog_bow_svm(list(patches), y, words=64, seed=seed)
+    return hog, np.asarray(hog.codebook.cluster_centers_, dtype=float), hog.histograms(list(patches)), y
+
+
+def appearance_model(n_per_class: int = 120, seed: int = 0, *, cache: str | os.PathLike | bool | None = None
+                     ) -> AppearanceGraspModel:
+    """The appearance model, its codebook and training histograms read from the cache file of its
+    ``appearance_key`` in ``cache`` (default ``cache_dir()``; ``False``: none) and the SVM refitted on
+    them (deterministic: the same SVM as trained), else trained (patches rendered, k-means, SVM: several
+    CPU seconds) and cached. An unreadable cache file is retrained over with a warning."""
+    from ..grasp.hog_baseline import HogBowSvm
+    if cache is False:
+        return AppearanceGraspModel(_appearance_train(n_per_class, seed)[0])
+    key = appearance_key(n_per_class, seed)
+    path = Path(cache_dir() if cache in (None, True) else cache) / f"grasp-appearance-{key[:24]}.npz"
+    if path.exists():
+        try:
+            with np.load(io.BytesIO(read_bytes(path)), allow_pickle=False) as z:
+                if str(z["key"]) != key:
+                    raise ValueError("trained from other inputs (key differs)")
+                centres, hist, y = (np.asarray(z["centres"], dtype=float), np.asarray(z["hist"], dtype=float),
+                                    [str(v) for v in z["labels"].reshape(-1)])
+            if (centres.ndim != 2 or centres.shape[1] != 36 or hist.shape != (len(y), len(centres))
+                    or sorted(set(y)) != sorted(CODES) or not (np.isfinite(centres).all() and np.isfinite(hist).all())):
+                raise ValueError("arrays of the wrong shape, classes or values")
+            return AppearanceGraspModel(HogBowSvm(_Codebook(centres), _svm_on(hist, y, seed), tuple(sorted(set(y))), 8))
+        except (MirrorError, ValueError, OSError, KeyError, EOFError, zipfile.BadZipFile) as exc:
+            warnings.warn(f"appearance model cache {path}: {exc}; retraining", RuntimeWarning, stacklevel=2)
+    hog, centres, hist, y = _appearance_train(n_per_class, seed)
+    buf = io.BytesIO()
+    np.savez(buf, key=np.array(key), centres=centres, hist=hist, labels=np.array(y))
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write(path, buf.getvalue())
+    except (OSError, MirrorError) as exc:
+        warnings.warn(f"appearance model cache {path}: not written ({exc})", RuntimeWarning, stacklevel=2)
+    return AppearanceGraspModel(hog)
+
+
+@lru_cache(maxsize=2)
+def default_appearance_model(n_per_class: int = 120, seed: int = 0) -> AppearanceGraspModel:
+    """``appearance_model`` with the default cache, once per process."""
+    return appearance_model(n_per_class, seed)
