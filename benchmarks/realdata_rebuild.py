@@ -2,7 +2,8 @@
 
     python benchmarks/realdata_rebuild.py [LABELS FOLDER] [--mirror DIR]
 
-A label file (``benchmarks/realdata_extra.tsv``, ``benchmarks/realdata_heldout.tsv``: the columns of
+A label file (``benchmarks/realdata_extra.tsv``, ``benchmarks/realdata_heldout.tsv``,
+``benchmarks/realdata_heldout2.tsv``: the columns of
 ``../shared/realdata/MANIFEST.tsv`` plus ``commit`` and ``sha256``; lines starting with ``#`` are
 comments) names for each photograph where it came from. For each row this takes the bytes of
 ``<commit>:<path_in_repo>`` out of the snapshot of ``source_repo`` (the ``fetch`` tool brings
@@ -12,10 +13,11 @@ sha256 against the row's and writes them to ``FOLDER/<file>``. No image is edite
 Every row is read and checked before anything is written: a missing snapshot, a commit or path
 the snapshot lacks, a sha256 that differs or a malformed row is one error line naming the label
 file's line (exit 2), and the folder stays as it was. A file already there with the right bytes
-is left alone. With no LABELS FOLDER it rebuilds both project sets:
-``benchmarks/realdata_extra.tsv`` into ``../shared/realdata_extra`` and
-``benchmarks/realdata_heldout.tsv`` into ``../shared/realdata_heldout`` (the held-out set: build
-it, never tune on it).
+is left alone. With no LABELS FOLDER it rebuilds the three project sets:
+``benchmarks/realdata_extra.tsv`` into ``../shared/realdata_extra``,
+``benchmarks/realdata_heldout.tsv`` into ``../shared/realdata_heldout`` and
+``benchmarks/realdata_heldout2.tsv`` into ``../shared/realdata_heldout2`` (the two held-out sets:
+build them, never tune on them).
 """
 from __future__ import annotations
 
@@ -36,7 +38,8 @@ from reasoner.fileio import atomic_write, read_text
 SHARED = HERE.parent.parent / "shared"
 #: (label file, folder) pairs rebuilt when no LABELS FOLDER is given
 KNOWN = ((HERE / "realdata_extra.tsv", SHARED / "realdata_extra"),
-         (HERE / "realdata_heldout.tsv", SHARED / "realdata_heldout"))
+         (HERE / "realdata_heldout.tsv", SHARED / "realdata_heldout"),
+         (HERE / "realdata_heldout2.tsv", SHARED / "realdata_heldout2"))
 DEFAULT_MIRROR = Path("/work/.mirror")
 REQUIRED = ("file", "source_repo", "path_in_repo", "commit", "sha256")
 MAX_BLOB = 64 * 1024 * 1024          # a snapshot holds no file of 4 MiB or more; refuse what no photo is

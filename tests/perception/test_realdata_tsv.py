@@ -1,5 +1,5 @@
 """The committed label files of real photographs (benchmarks/realdata_extra.tsv, the development
-set's extra photographs, and benchmarks/realdata_heldout.tsv, the held-out set) and
+set's extra photographs, and benchmarks/realdata_heldout.tsv and benchmarks/realdata_heldout2.tsv, the two held-out sets) and
 benchmarks/realdata_rebuild.py, which rebuilds their folders from the repositories' snapshots.
 
 Only labels and bytes are checked here: no detector runs on the held-out images (they measure,
@@ -22,7 +22,9 @@ ROOT = Path(__file__).resolve().parents[2]
 SHARED = ROOT.parent / "shared"
 EXTRA = ROOT / "benchmarks" / "realdata_extra.tsv"
 HELDOUT = ROOT / "benchmarks" / "realdata_heldout.tsv"
-SETS = {"extra": (EXTRA, SHARED / "realdata_extra"), "heldout": (HELDOUT, SHARED / "realdata_heldout")}
+HELDOUT2 = ROOT / "benchmarks" / "realdata_heldout2.tsv"
+SETS = {"extra": (EXTRA, SHARED / "realdata_extra"), "heldout": (HELDOUT, SHARED / "realdata_heldout"),
+        "heldout2": (HELDOUT2, SHARED / "realdata_heldout2")}
 SCRIPT = ROOT / "benchmarks" / "realdata_rebuild.py"
 MIRROR = Path("/work/.mirror")
 #: ../shared/realdata/MANIFEST.tsv's columns; the committed label files add commit and sha256
@@ -94,6 +96,28 @@ def test_heldout_set_is_large_varied_and_from_other_repositories():
         dev_digests = {hashlib.sha256(f.read_bytes()).hexdigest() for f in (dev / "images").iterdir() if f.is_file()}
         assert not {r["sha256"] for r in _rows(HELDOUT)} & dev_digests
 
+
+
+def test_second_heldout_set_is_fresh_and_from_repositories_of_neither_other_set():
+    """realdata_heldout2.tsv checks what was decided after realdata_heldout.tsv was scored and looked at:
+    no repository (and no image, by bytes or by name) of the development set or the first held-out set."""
+    photos = read_manifest(SHARED / "realdata_heldout2", HELDOUT2)
+    repos = {repository(p.source) for p in photos}
+    assert len(photos) >= 20 and sum(p.hands for p in photos) >= 25
+    assert len(repos) >= 3 and not repos & DEVELOPMENT_REPOS
+    others = {r["source_repo"] for r in _rows(EXTRA) + _rows(HELDOUT)}
+    assert not repos & others
+    assert any(p.holding is True for p in photos) and any(p.holding is False for p in photos)
+    kinds = {p.grasp_class for p in photos if p.holding}
+    assert {"power", "precision"} <= kinds
+    digests = {r["sha256"] for r in _rows(HELDOUT2)}
+    assert not digests & {r["sha256"] for r in _rows(EXTRA) + _rows(HELDOUT)}
+    manifest = SHARED / "realdata" / "MANIFEST.tsv"
+    if manifest.is_file():                                  # no development photo again (by name and by bytes)
+        dev = SHARED / "realdata"
+        assert not {Path(p.file).name for p in photos} & {Path(p.file).name for p in read_manifest(dev)}
+        dev_digests = {hashlib.sha256(f.read_bytes()).hexdigest() for f in (dev / "images").iterdir() if f.is_file()}
+        assert not digests & dev_digests
 
 @pytest.mark.parametrize("name", sorted(SETS))
 def test_images_are_the_files_their_labels_name(name):
