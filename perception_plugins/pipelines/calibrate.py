@@ -205,7 +205,7 @@ def fit_grasp(x: np.ndarray, y: np.ndarray, agrees: np.ndarray, provenance: dict
     all the tinted episodes in one fold.) Tried and not kept: the naming calibration's logit,
     holding, agreement and logit x holding as the terms (nested cross-validation on these
     grasps preferred it, log loss 0.369 against 0.399; held out it was worse, ECE 0.137 against
-    0.123 on renderer 4500.. + tinted + synth2 test, and it gave the white block the right hand
+    0.123 on 167 grasps of renderer 4500.. + tinted + synth2 test (0.121 on all 169), and it gave the white block the right hand
     takes at frame 239 of sam2_03_blocks.mp4 P(Knife) 0.71 where this fit gives 0.34)."""
     from sklearn.linear_model import LogisticRegression, LogisticRegressionCV
     from sklearn.model_selection import StratifiedKFold
