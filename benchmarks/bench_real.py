@@ -24,6 +24,10 @@ and how, for
   13/19 power/precision and 24/36 holding there against ``ours`` 7/19 and 20/36) and fixed before the
   second (section ``heldout2``) was scored; differs from ``hog`` in the image's class (``hog``: the first
   holding hand's) and in SVM vote ties (one-vs-rest decision values break them);
+- ``app+person``: the type from the crop as in ``appearance``, holding from ``ours``' holding model where
+  its cues are measured (``grasp_from="appearance+person"``): a second candidate, reported beside the
+  fixed rule, not the rule (on the development set it held as ``ours`` and typed worse: 4/15 power/precision
+  on photographs and frames against ``ours`` 6/15 and ``appearance`` 5/15);
 - ``ours-gen``: the same hands with the generated-hands classifier's own holding (before
   ``realhands.holding``);
 - ``ours-all``: the same on all views (``PASSES``: rotations, finer windows, skin regions too);
@@ -160,15 +164,16 @@ def _frame_items(data: Path):
                    "benchmarks/bench_real_frames.tsv")
 
 
-def _heldout_items(data: Path, name: str = HELDOUT_NAME, labels_file: Path = HELDOUT_LABELS, mark: str = "held out"):
+def _heldout_items(data: Path, name: str | None = None, labels_file: Path | None = None, mark: str = "held out"):
     """(items, description): the held-out photographs of ``labels_file`` (default
     ``benchmarks/realdata_heldout.tsv``) whose images lie in folder ``name`` beside the data folder (sources
-    marked ``[mark]``); no items when the label file or the images are absent."""
+    marked ``[mark]``); no items when the label file or the images are absent. (Defaults read at call time.)"""
     from dataclasses import replace
 
     from perception_plugins.realhands.evaluate import read_manifest
     from perception_plugins.realhands.images import read_image
-    folder = data.parent / name
+    folder = data.parent / (name or HELDOUT_NAME)
+    labels_file = labels_file or HELDOUT_LABELS
     if not labels_file.is_file():
         return [], f"no {labels_file.name}"
     labels = read_manifest(folder, labels_file)
@@ -264,8 +269,8 @@ def frames(data: Path, quick: bool) -> int:
     return _still_images("frames", what, items, quick, data)
 
 
-def heldout(data: Path, quick: bool, *, section: str = "heldout", name: str = HELDOUT_NAME,
-            labels_file: Path = HELDOUT_LABELS, mark: str = "held out") -> int:
+def heldout(data: Path, quick: bool, *, section: str = "heldout", name: str | None = None,
+            labels_file: Path | None = None, mark: str = "held out") -> int:
     """The held-out photographs (``realdata_heldout.tsv``: other repositories, labelled blind), scored as
     section ``photos`` is (same detector, grasp model and baselines) except for holding: every image is
     judged by the shipped ``holding.json``, the fit on the development set (``--write-holding``), which
@@ -424,7 +429,10 @@ def _still_images(section: str, what: str, items, quick: bool, data: Path, *, fo
         t = time.perf_counter()
         look = hand_readings(image, hands, grasp_from="appearance")
         look_seconds = seconds + time.perf_counter() - t
-        runs = [("ours", readings, seconds), ("appearance", look, look_seconds),
+        t = time.perf_counter()
+        mixed = hand_readings(image, hands, holding=fold, mask=mask, grasp_from="appearance+person")
+        mixed_seconds = seconds + time.perf_counter() - t
+        runs = [("ours", readings, seconds), ("appearance", look, look_seconds), ("app+person", mixed, mixed_seconds),
                 ("ours-gen", hand_readings(image, hands, holding=False), seconds)]
         for name, det in detectors.items():
             t = time.perf_counter()
@@ -449,7 +457,7 @@ def _still_images(section: str, what: str, items, quick: bool, data: Path, *, fo
     print(head)
     groups = [(s, [s]) for s in sources] + [("ALL REAL", real)] * (len(real) > 1 or len(sources) > 1)
     for title, members in groups:
-        for method in ("ours", "appearance", "ours-gen", "ours-all", "mediapipe", "skeleton4", "hog", "always-no"):
+        for method in ("ours", "appearance", "app+person", "ours-gen", "ours-all", "mediapipe", "skeleton4", "hog", "always-no"):
             rs = [r for r in results[method] if r.label.source in members]
             sc = score(rs)
             print(f"{title[:44]:44s} {method:10s} {sc.true_pos:>4d} of {sc.found:>3d} / {sc.labelled_hands:>3d} "

@@ -54,7 +54,8 @@ __all__ = [
 #: generated-hands classifier alone, or the appearance model on the hand's crop (see the module docstring).
 HOLDING_FROM = ("person+thumb", "generated", "appearance")
 #: what a reading's grasp is read from: the 21 keypoints (type; holding as ``holding`` says) or the crop
-GRASP_FROM = ("keypoints", "appearance")
+#: or the crop for the type and the holding model where its cues are measured (``"appearance+person"``)
+GRASP_FROM = ("keypoints", "appearance", "appearance+person")
 
 
 @dataclass(frozen=True)
@@ -93,7 +94,9 @@ def read_hands(image: np.ndarray, detector: HandDetector, *, holding=None,
     generated-hands classifier's own holding, also used when a cue cannot be measured; each reading's
     ``holding_from`` says which answered); None for a hand only the body pose placed (no
     keypoints). ``mask``: the image's person mask when already at hand. ``grasp_from="appearance"``:
-    every hand's type and holding from its crop instead (``holding`` and ``mask`` unused)."""
+    every hand's type and holding from its crop instead (``holding`` and ``mask`` unused);
+    ``"appearance+person"``: the type from the crop, the holding from ``holding`` where its cues are
+    measured (``holding_from`` ``"person+thumb"``), from the crop elsewhere."""
     return hand_readings(image, detector.detect(image), holding=holding, mask=mask, grasp_from=grasp_from)
 
 
@@ -106,6 +109,19 @@ def hand_readings(image: np.ndarray, hands, *, holding=None, mask: np.ndarray | 
         from .grasp import default_appearance_model
         look = default_appearance_model()
         return tuple(HandReading(h, look.estimate(image, h.box), "appearance") for h in hands)
+    if grasp_from == "appearance+person":
+        from .grasp import default_appearance_model
+        from .holding import combine, default_holding_model, hand_cues, person_mask
+        look = default_appearance_model()
+        if mask is None:
+            mask = person_mask(image)
+        out = []
+        for h in hands:
+            g = look.estimate(image, h.box)
+            p = None if holding is False or h.keypoints is None else \
+                (holding or default_holding_model()).p(hand_cues(h.keypoints, h.world, mask))
+            out.append(HandReading(h, g, "appearance") if p is None else HandReading(h, combine(g, p), "person+thumb"))
+        return tuple(out)
     from .grasp import default_grasp_model
     model = default_grasp_model()
     out = []

@@ -1299,8 +1299,12 @@ def test_bench_real_heldout_is_scored_by_the_shipped_holding_model_and_never_fit
         monkeypatch.setattr(skeleton, "default_skeleton_model", lambda dims: None)
         monkeypatch.setattr(bench_real, "_hog_model", lambda quick: None)
         monkeypatch.setattr(bench_real, "_fold_holding", lambda data: pytest.fail("a fold fit in the held-out section"))
-        monkeypatch.setattr(rh, "hand_readings", lambda image, hands, holding=None, mask=None: used.append(holding) or ())
-        monkeypatch.setattr(rh, "read_hands", lambda image, det, holding=None, mask=None: used.append(holding) or ())
+        def record(image, hands, holding=None, mask=None, grasp_from="keypoints"):
+            if grasp_from != "appearance":                            # the appearance rule reads no holding model
+                used.append(holding)
+            return ()
+        monkeypatch.setattr(rh, "hand_readings", record)
+        monkeypatch.setattr(rh, "read_hands", record)
         read.clear()
         assert bench_real.heldout(data, True) == 0
     finally:

@@ -138,3 +138,33 @@ def test_the_second_held_out_set_absent_is_a_skip(tmp_path, monkeypatch, bench, 
     monkeypatch.setattr(bench, "HELDOUT2_LABELS", tmp_path / "realdata_heldout2.tsv")
     assert bench.heldout2(tmp_path / "realdata", True) == 0
     assert capsys.readouterr().out == "heldout2: skipped (no realdata_heldout2.tsv)\n"
+
+
+def test_appearance_plus_person_takes_holding_from_the_holding_model_where_it_answers(small, monkeypatch):
+    from perception_plugins.hands.poses import ROBOT_POSTURES, PoseNoise, generate_poses
+    from perception_plugins.realhands import detect as det
+    from perception_plugins.realhands import hand_readings
+    from perception_plugins.realhands.holding import COLUMNS, HoldingModel, hand_cues
+    _, model = small
+    monkeypatch.setattr(gm, "default_appearance_model", lambda: model)
+    world = generate_poses(ROBOT_POSTURES, 1, seed=4, dims=3, noise=PoseNoise(max_rotation_deg=30.0))[0][0] * 0.08
+    keypoints = world[:, :2] * 400 + 60
+    image = np.full((120, 160, 3), 90, np.uint8)
+    mask = np.zeros((120, 160), np.uint8)
+    mask[:, :80] = 1
+    box = (int(keypoints[:, 0].min()), int(keypoints[:, 1].min()), int(keypoints[:, 0].max()) + 1,
+           int(keypoints[:, 1].max()) + 1)
+    hands = [det.DetectedHand(Hand.RIGHT, box, keypoints, world, 0.9, 1, "full"),
+             det.DetectedHand(Hand.LEFT, (100, 20, 140, 60), None, None, 0.9, 1, "pose")]
+    holding = HoldingModel(COLUMNS, np.zeros(2), np.ones(2), np.array([4.0, 0.0]), -1.0)
+    kp_hand, pose_hand = hand_readings(image, hands, holding=holding, mask=mask, grasp_from="appearance+person")
+    p = holding.p(hand_cues(keypoints, world, mask))
+    look = model.estimate(image, box)
+    assert kp_hand.holding_from == "person+thumb" and kp_hand.grasp.p_holding == pytest.approx(p)
+    assert kp_hand.grasp.holding == (p >= 0.5)
+    held = [c for c in gm.CODES if c != "Rest"]
+    if kp_hand.grasp.holding:                                  # the type is the crop's best holding type
+        assert kp_hand.grasp.grasp == max(held, key=lambda c: look.belief[c])
+    assert pose_hand.holding_from == "appearance" and pose_hand.grasp == model.estimate(image, hands[1].box)
+    off = hand_readings(image, hands, holding=False, mask=mask, grasp_from="appearance+person")
+    assert [r.holding_from for r in off] == ["appearance", "appearance"]
