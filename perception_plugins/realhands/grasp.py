@@ -28,7 +28,9 @@ hands (precision) overlap. The signal is not in these keypoints or these colour 
 object in the hand needs an object detector or segmentation, and none ships offline. What the
 classifier does tell apart is a fist or thumbs-up (not holding) from a hand around something large.
 ``mirror hands`` therefore takes holding from ``holding`` (the person mask around the hand and the
-thumb's flexion, fitted on real hands) and keeps this belief for the type given holding.
+thumb's flexion, fitted on real hands) and keeps this belief for the type given holding. (On the first
+held-out set this saturates, P(power | holding) ~1.00 for nearly every hand: see the appearance model at
+the end of this module, the rule chosen there.)
 (The figures above are from before ``retarget``. Before -> with it, on the same detected hands (the
 39-hand default views of c10c6c1's parent), holding leave one repository out as in ``bench_real``:
 power/precision on the 8 labelled real photographs 2/8 -> 1/8 (of the 6 where a hand
@@ -336,7 +338,16 @@ def default_grasp_model(seed: int = 0, n_per_class: int = 400) -> KeypointGraspM
 # baseline's answer on its crop (``hand_crop``), the keypoints and the person mask are not used; a hand
 # the body pose placed (no keypoints) gets one too, as the baseline's did. ``p_holding`` is a score, not
 # a calibrated probability: sigmoid(best holding type's one-vs-rest decision value - Rest's), >= 0.5
-# exactly when the SVM's one-vs-rest answer is a holding type (its ``predict`` but for ovo vote ties).
+# exactly when the SVM's one-vs-rest answer is a holding type (its ``predict`` but for ovo vote ties:
+# 89 of 90 rendered check patches agree with ``bench_real._hog_model``'s predict). Read through
+# ``hand_readings(grasp_from="appearance")``; ``"appearance+person"`` is the type from here with holding
+# from ``holding`` where its cues are measured (a second candidate, not the rule).
+# On the development set (bench_real photos + frames, 07:38-07:45 UTC, load ~1-2, the same run as 'ours'
+# with leave-one-repository-out holding): holding 11/27 photos + 9/12 frames (ours 19/27 + 10/12,
+# always-no 18/27 + 5/12), power/precision 2/8 + 3/7 (ours 1/8 + 5/7): the development set does not
+# agree with held-out set 1; both are small. Cost (one photo, 2 hands, cache warm, load ~1): 4.3 s ->
+# 6.7 s a process, of which 1.7 s is importing scikit-learn's SVC (``grasp.hog_baseline`` imports it at
+# module level) and 0.4 s rebuilding the SVM from the cached histograms; a cold cache trains once (7.4 s).
 
 #: the crop side the appearance model reads (the rendered patches' size)
 APPEARANCE_SIZE = 64
