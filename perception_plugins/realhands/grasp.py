@@ -40,7 +40,6 @@ precision photographs (forks, a Go stone, glasses) still read as power.)
 """
 from __future__ import annotations
 
-import hashlib
 import io
 import json
 import os
@@ -48,7 +47,6 @@ import warnings
 import zipfile
 from dataclasses import dataclass
 from functools import lru_cache
-from importlib import metadata
 from itertools import pairwise
 from pathlib import Path
 
@@ -58,7 +56,7 @@ from reasoner.errors import MirrorError
 from reasoner.fileio import atomic_write, read_bytes
 from reasoner.observations import Belief, GraspClass, RobotGrasp, grasp_class
 
-from ..cachedir import user_cache_dir
+from ..cachedir import source_key, user_cache_dir
 from ..hands.kinematics import DIGITS, LANDMARK_NAMES, SEGMENT_PROPORTIONS
 from ..hands.skeleton import arch_features, check_keypoints
 
@@ -272,17 +270,8 @@ def cache_dir() -> Path:
 def training_key(seed: int, n_per_class: int) -> str:
     """sha256 of what the default model is trained from: the bytes of ``_TRAINED_FROM``, the
     libraries' versions (their numbers can differ), the seed and the size."""
-    h = hashlib.sha256(f"grasp-keypoints-v1 seed={seed} n={n_per_class}\n".encode())
-    root = Path(__file__).resolve().parents[1]
-    for rel in _TRAINED_FROM:
-        h.update(rel.encode() + b"\0" + (root / rel).read_bytes() + b"\0")
-    for lib in _LIBRARIES:
-        try:
-            version = metadata.version(lib)
-        except metadata.PackageNotFoundError:
-            version = "absent"
-        h.update(f"{lib}={version}\n".encode())
-    return h.hexdigest()
+    return source_key(f"grasp-keypoints-v1 seed={seed} n={n_per_class}", Path(__file__).resolve().parents[1],
+                      _TRAINED_FROM, _LIBRARIES)
 
 
 def _train(seed: int, n_per_class: int) -> KeypointGraspModel:
@@ -416,17 +405,8 @@ class AppearanceGraspModel:
 def appearance_key(n_per_class: int, seed: int = 0) -> str:
     """sha256 of what the appearance model is trained from (``_APPEARANCE_FROM``'s bytes, the libraries'
     versions, the size and seed)."""
-    h = hashlib.sha256(f"grasp-appearance-v1 seed={seed} n={n_per_class} words=64\n".encode())
-    root = Path(__file__).resolve().parents[1]
-    for rel in _APPEARANCE_FROM:
-        h.update(rel.encode() + b"\0" + (root / rel).read_bytes() + b"\0")
-    for lib in _APPEARANCE_LIBRARIES:
-        try:
-            version = metadata.version(lib)
-        except metadata.PackageNotFoundError:
-            version = "absent"
-        h.update(f"{lib}={version}\n".encode())
-    return h.hexdigest()
+    return source_key(f"grasp-appearance-v1 seed={seed} n={n_per_class} words=64",
+                      Path(__file__).resolve().parents[1], _APPEARANCE_FROM, _APPEARANCE_LIBRARIES)
 
 
 def _svm_on(hist: np.ndarray, labels, seed: int):
