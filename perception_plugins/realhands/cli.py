@@ -113,8 +113,9 @@ def _run(args) -> int:
 
 
 _FROM_TEXT = {"person+thumb": "from the person and the thumb",
-              "generated": "from the generated-hands classifier: person or thumb not measurable"}
-_FROM_MARK = {"person+thumb": "P", "generated": "G"}   # --draw's label: where the holding came from
+              "generated": "from the generated-hands classifier: person or thumb not measurable",
+              "appearance": "from the hand's appearance (HoG on its crop)"}
+_FROM_MARK = {"person+thumb": "P", "generated": "G", "appearance": "A"}   # --draw's label: where the holding came from
 
 _BONES = ((0, 1), (1, 2), (2, 3), (3, 4), (0, 5), (5, 6), (6, 7), (7, 8), (5, 9), (9, 10), (10, 11), (11, 12),
           (9, 13), (13, 14), (14, 15), (15, 16), (13, 17), (0, 17), (17, 18), (18, 19), (19, 20))
