@@ -12,9 +12,10 @@ came from the hand's crop (``grasp_from="appearance"``: ``grasp.AppearanceGraspM
 words + SVM baseline trained on rendered hand patches; the rule chosen from the first held-out set of
 real photographs, see ``grasp``), which gives a grasp to a hand the body pose placed too.
 
-``grasp_from`` defaults to ``"keypoints"`` until ``cli.py`` (not this module's owner's file) names
-``"appearance"`` in its ``_FROM_TEXT``/``_FROM_MARK`` and passes it: ``mirror hands`` text and ``--draw``
-look the source up there."""
+``mirror hands`` reads with ``CLI_GRASP_FROM`` (``"appearance"``, its ``--grasp-from`` option): the
+rule fixed from the first held-out set and checked, as registered beforehand, on the second (see
+``benchmarks/bench_real.py``); these functions keep ``"keypoints"`` as their default so that the
+benchmark's ``ours`` row stays the keypoint method it has always been."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -56,6 +57,8 @@ HOLDING_FROM = ("person+thumb", "generated", "appearance")
 #: what a reading's grasp is read from: the 21 keypoints (type; holding as ``holding`` says) or the crop
 #: or the crop for the type and the holding model where its cues are measured (``"appearance+person"``)
 GRASP_FROM = ("keypoints", "appearance", "appearance+person")
+#: what ``mirror hands`` reads grasps with
+CLI_GRASP_FROM = "appearance"
 
 
 @dataclass(frozen=True)

@@ -6,11 +6,13 @@ One image: a bad one is one error line naming it (exit 2) and nothing on stdout.
 that cannot be read (checked up front, or failing to decode later) is one ``mirror: warning:`` line on
 stderr naming it and why (the message the single-image error gives), the others are read, and the exit
 status is 2 when any image failed, 0 when all were read. A bad ``--draw`` folder is an error before
-anything is read. ``--draw`` labels end in ``P`` when the holding came from the person and the thumb, ``G``
-when it is the generated-hands classifier's. ``--json`` prints one JSON
+anything is read. Grasp type and holding come from the hand's appearance by default (``--grasp-from``;
+see ``perception_plugins.realhands``). ``--draw`` labels end in ``A`` when they came from the appearance,
+``P`` when the holding came from the person and the thumb, ``G`` when it is the generated-hands
+classifier's. ``--json`` prints one JSON
 object per image and line: ``{"image": PATH, "hands": [{"side", "box", "keypoints", "holding",
 "p_holding", "holding_from", "grasp", "p", ...}]}`` (``grasp`` a code of PoS PoL PoP PrS PrL Rest, ``p``
-its belief; ``holding_from`` ``"person+thumb"`` when the holding model on the person around the hand and
+its belief; ``holding_from`` ``"appearance"`` when the crop's model answered, ``"person+thumb"`` when the holding model on the person around the hand and
 the thumb's flexion answered, ``"generated"`` when a cue could not be measured and the generated-hands
 classifier's holding stands (no better than always "not holding" on real photographs), null without a
 grasp). The text output says the same after each hand's holding.
@@ -20,6 +22,8 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
+
+from . import CLI_GRASP_FROM, GRASP_FROM
 
 __all__ = ["draw_hands", "label_origin", "register"]
 
@@ -39,7 +43,7 @@ def register(subparsers) -> None:
     p.add_argument("--json", action="store_true", help="one JSON object per image and line")
     p.add_argument("--draw", metavar="DIR", help="write each image with its hands drawn to DIR/<name>.hands.png "
                                                  "(label: side, grasp, p, holding, and where the holding came "
-                                                 "from: P person and thumb, G generated-hands classifier)")
+                                                 "from: A appearance, P person and thumb, G generated-hands classifier)")
     p.add_argument("--mediapipe-only", action="store_true",
                    help="run MediaPipe on the whole image only (no extra views: faster, finds fewer hands)")
     p.add_argument("--all-views", action="store_true",
@@ -47,6 +51,12 @@ def register(subparsers) -> None:
                         "palm detector, and everything again on the mirrored image (about 3× slower; on the "
                         "project's 28 real development photographs: 46 of 52 hands with 2 false, against 45 "
                         "with none by default)")
+    p.add_argument("--grasp-from", choices=GRASP_FROM, default=CLI_GRASP_FROM,
+                   help="where each hand's grasp type and holding come from: 'appearance' (default; the "
+                        "HoG + bag-of-words + SVM model on the hand's crop, trained on rendered hands), "
+                        "'keypoints' (the 21 keypoints' classifier trained on generated hands, holding from "
+                        "the person around the hand and the thumb), 'appearance+person' (type from the "
+                        "crop, holding from the person and the thumb)")
     p.set_defaults(func=_run)
 
 
@@ -92,7 +102,7 @@ def _run(args) -> int:
         except MirrorError as exc:
             unreadable(exc)
             continue
-        readings = read_hands(image, detector)
+        readings = read_hands(image, detector, grasp_from=args.grasp_from)
         if args.json:
             print(json.dumps({"image": str(path), "hands": [r.to_json() for r in readings]}), flush=True)
         else:

@@ -108,7 +108,7 @@ def _bad_image(path: Path, make: str) -> Path:
 def test_mirror_hands_one_bad_image_exits_2_with_nothing_on_stdout(tmp_path, capsys, monkeypatch, make):
     from perception_plugins import realhands
     monkeypatch.setattr(realhands, "HandDetector", lambda passes: None, raising=False)
-    monkeypatch.setattr(realhands, "read_hands", lambda image, detector: ())
+    monkeypatch.setattr(realhands, "read_hands", lambda image, detector, **kw: ())
     bad = _bad_image(tmp_path / "bad.png", make)
     assert main(["hands", str(bad), "--json"]) == 2
     out, err = capsys.readouterr()
@@ -129,7 +129,7 @@ def _fake_hands(monkeypatch) -> list:
     reading = realhands.HandReading(hand, default_grasp_model().estimate(world), "person+thumb")
     seen = []
     monkeypatch.setattr(realhands, "HandDetector", lambda passes: None, raising=False)
-    monkeypatch.setattr(realhands, "read_hands", lambda image, detector: seen.append(image.shape) or (reading,))
+    monkeypatch.setattr(realhands, "read_hands", lambda image, detector, **kw: seen.append(image.shape) or (reading,))
     return seen
 
 
@@ -1039,7 +1039,7 @@ def test_mirror_hands_text_and_json_say_where_holding_came_from(tmp_path, capsys
     grasp = default_grasp_model().estimate(world)
     readings = (realhands.HandReading(hand, grasp, "generated"), realhands.HandReading(hand, grasp, "person+thumb"))
     monkeypatch.setattr(realhands, "HandDetector", lambda passes: None, raising=False)
-    monkeypatch.setattr(realhands, "read_hands", lambda image, detector: readings)
+    monkeypatch.setattr(realhands, "read_hands", lambda image, detector, **kw: readings)
     path = tmp_path / "a.png"
     cv2.imwrite(str(path), np.full((64, 80, 3), 120, np.uint8))
     assert main(["hands", str(path)]) == 0

@@ -123,7 +123,7 @@ def test_scikit_images_page_png_reads_without_a_libpng_line(capfd):
 def _no_detector(monkeypatch):
     from perception_plugins import realhands
     monkeypatch.setattr(realhands, "HandDetector", lambda passes: None, raising=False)
-    monkeypatch.setattr(realhands, "read_hands", lambda image, detector: ())
+    monkeypatch.setattr(realhands, "read_hands", lambda image, detector, **kw: ())
 
 
 def _huge(kind: str, path: Path) -> Path:
