@@ -14,7 +14,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from perception_plugins.objects.colour_knn import BACKGROUND, fit_colour_knn
-from perception_plugins.pipelines.confidence import NamingCalibration, grasp_name
+from perception_plugins.pipelines.confidence import GraspCalibration, NamingCalibration, grasp_name
 from perception_plugins.pipelines.training import lab_colour_knn
 from perception_plugins.tracking.colour import bin_image, mask_histogram, n_bins
 
@@ -34,6 +34,9 @@ def test_a_tool_touching_its_patient_is_the_tool_action_not_an_assemble():
 
 CLASSES = ("Book", "Knife")
 CAL = NamingCalibration(a=6.0, b=-20.0)            # P = 1/2 at distance 0.3, no share term
+# the grasps' own calibration (distance, share, holding, agreement): the same P = 1/2 at distance 0.3
+# when the grasp CNN is sure the hand holds, under 1/2 at any distance when it says 0.4
+GCAL = GraspCalibration(-14.0, (-20.0, 0.0, 20.0, 0.0))
 
 
 def _knife(offset=0):
@@ -75,7 +78,7 @@ def test_a_grasped_object_split_by_the_map_is_named_from_all_its_pixels():
     models = _models()
     assert tuple(models.objects.classes) == CLASSES
     views = [_view(k, 21 + k) for k in range(3)]
-    name, p = grasp_name(views, "Knife", models, calibration=CAL)
+    name, p, _ = grasp_name(views, "Knife", models, calibration=GCAL)
     assert name == "Knife" and p > 0.5
     # the Knife-class pixels alone are far from the knife's example: the old reading abstained
     img, omap, _ = views[0]
@@ -86,9 +89,9 @@ def test_a_grasped_object_split_by_the_map_is_named_from_all_its_pixels():
 def test_holding_and_a_majority_of_another_name_lower_the_belief():
     models = _models()
     views = [_view(k, 21 + k) for k in range(3)]
-    name, p = grasp_name(views, "Knife", models, holding=0.4, calibration=CAL)
+    name, p, _ = grasp_name(views, "Knife", models, holding=0.4, calibration=GCAL)
     assert name == "unknown_g21_white_long" and p < 0.5       # the description of the first view
-    name, p = grasp_name(views, "Book", models, calibration=CAL)   # the pixels say Knife
+    name, p, _ = grasp_name(views, "Book", models, calibration=GCAL)   # the pixels say Knife
     assert name.startswith("unknown_g21_") and p == 0.0
 
 
@@ -96,8 +99,8 @@ def test_no_component_of_the_class_is_unseen():
     models = _models()
     img, omap, obs = _view()
     omap[omap == CLASSES.index("Knife")] = BACKGROUND
-    assert grasp_name([(img, omap, obs)], "Knife", models, calibration=CAL) == ("unknown_g21_unseen", 0.0)
-    assert grasp_name([], "Knife", models, calibration=CAL, frame=7) == ("unknown_g7_unseen", 0.0)
+    assert grasp_name([(img, omap, obs)], "Knife", models, calibration=GCAL)[:2] == ("unknown_g21_unseen", 0.0)
+    assert grasp_name([], "Knife", models, calibration=GCAL, frame=7)[:2] == ("unknown_g7_unseen", 0.0)
 
 
 def test_hand_covered_parts_are_neighbours_not_class_models():
@@ -155,7 +158,7 @@ def test_an_unnamed_grasped_object_has_the_name_its_track_has():
     assert [f for _, _, f in regions] == [21, 22]
     track = views.track_of([(f, r) for _, r, f in regions])
     assert track is not None and track[0] == "o4"
-    name, p = grasp_name(grasp, "Knife", models, holding=0.4, calibration=CAL, track=track)
+    name, p, _ = grasp_name(grasp, "Knife", models, holding=0.4, calibration=GCAL, track=track)
     assert p < 0.5 and name == f"unknown_o4_{track[1]}"
     far = NamingCalibration(a=-50.0, b=0.0)                # the consequences abstain on o4 too
     assert object_names(views, models, far, ids={"o4"})["o4"][0] == name
@@ -164,8 +167,8 @@ def test_an_unnamed_grasped_object_has_the_name_its_track_has():
     views.hists["o4"].append(views.hists["o7"][0])
     assert views.description("o4") == first and object_names(views, models, far, ids={"o4"})["o4"][0] == name
     # a grasp the lab names keeps its name; with no tracker the grasp's frame is the id
-    assert grasp_name(grasp, "Knife", models, calibration=CAL, track=track)[0] == "Knife"
-    assert grasp_name(grasp, "Knife", models, holding=0.4, calibration=CAL)[0].startswith("unknown_g21_")
+    assert grasp_name(grasp, "Knife", models, calibration=GCAL, track=track)[0] == "Knife"
+    assert grasp_name(grasp, "Knife", models, holding=0.4, calibration=GCAL)[0].startswith("unknown_g21_")
 
 
 def test_a_region_no_track_covers_has_no_track():
