@@ -220,9 +220,8 @@ def _serve(inp, out) -> None:
                     reply("ok", tuple(local.collect()))
                 elif msg[0] == "track":
                     reply("ok", local.track_of(msg[1]))
-                elif msg[0] == "finish":
+                elif msg[0] == "finish":         # "track" may still follow: a grasp decided at the end
                     reply("ok", tuple(local.finish()))
-                    return
             except Exception as exc:  # noqa: BLE001 — reported to the parent, which raises it as a PerceptionError
                 reply("error", f"{type(exc).__name__}: {exc}")
                 return

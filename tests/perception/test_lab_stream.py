@@ -291,10 +291,17 @@ def test_the_worker_finds_the_track_under_a_region_as_the_stream_in_process_does
         objects = [n for n in sorted(r.masks) if not n.endswith("Hand")]
         answers = [tuple(side.track_of([(t, r.masks[n][t]) for t in (27, 28, 29)]) for side in (here, there))
                    for n in objects]
+        # regression: a grasp decided at the end of the video asks after "finish" (the child had
+        # exited then: "the consequence worker process stopped" on the real open-hand clip)
+        for side in (here, there):
+            side.finish()
+        after = [tuple(side.track_of([(t, r.masks[n][t]) for t in (27, 28, 29)]) for side in (here, there))
+                 for n in objects]
     finally:
         there.close()
-    assert all(a == b for a, b in answers)
+    assert all(a == b for a, b in answers) and all(a == b for a, b in after)
     assert sum(a is not None for a, _ in answers) >= 1     # some object is tracked (a real comparison)
+    assert there.proc.poll() is not None                   # close() still ends the child
 
 
 def test_input_the_lab_can_find_nothing_in_gets_one_warning_each(tmp_path):
