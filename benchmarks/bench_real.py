@@ -91,12 +91,10 @@ def _fmt(x: float) -> str:
 
 @lru_cache(maxsize=2)
 def _hog_model(quick: bool):
-    from perception_plugins.grasp.hog_baseline import train_hog_bow_svm
-    from perception_plugins.grasp.patches import render_hand_patches
-    from reasoner.observations import RobotGrasp
-    patches, labels = render_hand_patches("robot6", 40 if quick else 120, size=64, seed=0)
-    codes = {g.value: g.code for g in RobotGrasp}
-    return train_hog_bow_svm(list(patches), [codes[label] for label in labels], words=64, seed=0)
+    """The HoG baseline: the appearance model's training (``realhands.grasp.appearance_model``, rendered
+    6-type patches), 40 a type with ``--quick``, else 120; not cached, as before."""
+    from perception_plugins.realhands.grasp import appearance_model
+    return appearance_model(40 if quick else 120, 0, cache=False).hog
 
 
 def _hog_read(model, image, hands):

@@ -58,7 +58,12 @@ def train_hog_bow_svm(images, labels, *, words: int = 64, cell: int = 8, seed: i
     if len(descs) > max_descriptors:
         descs = descs[rng.choice(len(descs), max_descriptors, replace=False)]
     codebook = MiniBatchKMeans(n_clusters=words, random_state=seed, n_init=3, batch_size=2048).fit(descs)
-    model = HogBowSvm(codebook, SVC(kernel="rbf", C=10.0, gamma="scale", random_state=seed),
-                      tuple(sorted(set(map(str, labels)))), cell)
+    model = HogBowSvm(codebook, new_svm(seed), tuple(sorted(set(map(str, labels)))), cell)
     model.svm.fit(model.histograms(images), [str(l) for l in labels])
     return model
+
+
+def new_svm(seed: int = 0) -> SVC:
+    """The baseline's SVM, not yet fitted (the one home of its settings: ``train_hog_bow_svm`` fits it
+    on the histograms; a model whose codebook and histograms were kept is rebuilt with it)."""
+    return SVC(kernel="rbf", C=10.0, gamma="scale", random_state=seed)

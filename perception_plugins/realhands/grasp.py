@@ -409,12 +409,6 @@ def appearance_key(n_per_class: int, seed: int = 0) -> str:
                       Path(__file__).resolve().parents[1], _APPEARANCE_FROM, _APPEARANCE_LIBRARIES)
 
 
-def _svm_on(hist: np.ndarray, labels, seed: int):
-    """The baseline's SVM (``train_hog_bow_svm``'s settings) fitted on its training histograms."""
-    from sklearn.svm import SVC
-    return SVC(kernel="rbf", C=10.0, gamma="scale", random_state=seed).fit(hist, [str(v) for v in labels])
-
-
 def _appearance_train(n_per_class: int, seed: int):
     """(model, codebook centres, training histograms, labels): ``bench_real``'s HoG baseline."""
     from ..grasp.hog_baseline import train_hog_bow_svm
@@ -432,7 +426,7 @@ def appearance_model(n_per_class: int = 120, seed: int = 0, *, cache: str | os.P
     ``appearance_key`` in ``cache`` (default ``cache_dir()``; ``False``: none) and the SVM refitted on
     them (deterministic: the same SVM as trained), else trained (patches rendered, k-means, SVM: several
     CPU seconds) and cached. An unreadable cache file is retrained over with a warning."""
-    from ..grasp.hog_baseline import HogBowSvm
+    from ..grasp.hog_baseline import HogBowSvm, new_svm
     if cache is False:
         return AppearanceGraspModel(_appearance_train(n_per_class, seed)[0])
     key = appearance_key(n_per_class, seed)
@@ -447,7 +441,7 @@ def appearance_model(n_per_class: int = 120, seed: int = 0, *, cache: str | os.P
             if (centres.ndim != 2 or centres.shape[1] != 36 or hist.shape != (len(y), len(centres))
                     or sorted(set(y)) != sorted(CODES) or not (np.isfinite(centres).all() and np.isfinite(hist).all())):
                 raise ValueError("arrays of the wrong shape, classes or values")
-            return AppearanceGraspModel(HogBowSvm(_Codebook(centres), _svm_on(hist, y, seed), tuple(sorted(set(y))), 8))
+            return AppearanceGraspModel(HogBowSvm(_Codebook(centres), new_svm(seed).fit(hist, [str(v) for v in y]), tuple(sorted(set(y))), 8))
         except (MirrorError, ValueError, OSError, KeyError, EOFError, zipfile.BadZipFile) as exc:
             warnings.warn(f"appearance model cache {path}: {exc}; retraining", RuntimeWarning, stacklevel=2)
     hog, centres, hist, y = _appearance_train(n_per_class, seed)
