@@ -61,6 +61,7 @@ def register(subparsers) -> None:
 
 
 def _run(args) -> int:
+    from reasoner.cli import warning_line
     from reasoner.errors import MirrorError, PerceptionError
 
     from . import DEFAULT_PASSES, MEDIAPIPE_ALONE, PASSES, HandDetector, read_hands
@@ -73,7 +74,7 @@ def _run(args) -> int:
         if not batch:
             raise exc
         failed += 1
-        print(f"mirror: warning: {exc}", file=sys.stderr, flush=True)
+        print(warning_line(exc), end="", file=sys.stderr, flush=True)
 
     paths = []
     for path in args.images:
