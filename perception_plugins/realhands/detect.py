@@ -358,12 +358,7 @@ class HandDetector:
             cx, cy = (hand.box[0] + hand.box[2]) / 2.0, (hand.box[1] + hand.box[3]) / 2.0
             found = []
             for angle in CROP_ANGLES:
-                view = _square(cx, cy, BEHIND_SIDE * hand.size, "behind", angle)
-                warped = cv2.warpAffine(painted, view.matrix, view.size, flags=cv2.INTER_LINEAR,
-                                        borderMode=cv2.BORDER_CONSTANT, borderValue=(0, 0, 0))
-                inverse = cv2.invertAffineTransform(view.matrix)
-                for raw in self.landmarker(warped):
-                    pts = raw.keypoints[:, :2] @ inverse[:, :2].T + inverse[:, 2]
+                for raw, pts in self._view_hands(painted, _square(cx, cy, BEHIND_SIDE * hand.size, "behind", angle)):
                     if not np.isfinite(pts).all():
                         continue
                     size = float(max(np.ptp(pts, axis=0)))
@@ -446,18 +441,18 @@ class HandDetector:
         confidence)."""
         found: list[tuple[str, RawHand, np.ndarray, float]] = []
         for view in self.views(image):
-            if view.name == "full":
-                warped = rgb
-            else:
-                warped = cv2.warpAffine(rgb, view.matrix, view.size, flags=cv2.INTER_LINEAR,
-                                        borderMode=cv2.BORDER_CONSTANT, borderValue=(0, 0, 0))
-            inverse = cv2.invertAffineTransform(view.matrix)
-            for raw in self.landmarker(warped):
-                pts = raw.keypoints[:, :2] @ inverse[:, :2].T + inverse[:, 2]
-                found.append((view.name, raw, pts, raw.score))
+            found += [(view.name, raw, pts, raw.score) for raw, pts in self._view_hands(rgb, view)]
         if "crops" in self.passes:
             found += self._crops(rgb)
         return found
+
+    def _view_hands(self, rgb: np.ndarray, view: _View) -> list[tuple[RawHand, np.ndarray]]:
+        """The landmarker's hands in ``view`` of ``rgb`` (the whole image itself for ``full``), each
+        with its keypoints mapped back to image pixels."""
+        warped = rgb if view.name == "full" else cv2.warpAffine(
+            rgb, view.matrix, view.size, flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=(0, 0, 0))
+        inverse = cv2.invertAffineTransform(view.matrix)
+        return [(raw, raw.keypoints[:, :2] @ inverse[:, :2].T + inverse[:, 2]) for raw in self.landmarker(warped)]
 
     def _crop(self, rgb: np.ndarray, cx: float, cy: float, side: float, angle: float):
         """(presence, raw hand, image keypoints) of one crop, or None."""
