@@ -188,9 +188,9 @@ _CODES: dict = {}
 #: Per (binary rules, normal form): ``lcode << 32 | rcode`` -> the combinations of an item of
 #: code ``lcode`` with one of ``rcode`` (see ``_Categories._combos``). Grammar-level facts, kept.
 _COMBOS: dict = {}
-#: Per raising rule: ``atom code << 32 | other code`` -> the raised category (and its code) or
-#: None (codes of tag 0).
-_RAISES: dict = {">T": {}, "<T": {}}
+#: ``atom code << 32 | other code`` -> the atom raised against the other category (and its
+#: code) or None (codes of tag 0); the same for both raising rules (``raised_against``).
+_RAISES: dict = {}
 _MISS = object()
 
 
@@ -379,14 +379,14 @@ class _Categories:
 
     def _raise(self, rule, atoms, others, span):
         """Raise each atomic item of ``span`` against each category of its neighbour."""
-        table = _RAISES[rule]
+        table = _RAISES
         done = self.raised_done
         for it, acode in atoms:
             base = acode << 32
             for ocat, ocode in others:
                 got = table.get(base | ocode, _MISS)
                 if got is _MISS:
-                    raised = raised_against(rule, it.cat, ocat)
+                    raised = raised_against(it.cat, ocat)
                     got = table[base | ocode] = (None if raised is None
                                                  else (raised, _code(raised, 0)))
                 if got is not None:
@@ -522,8 +522,7 @@ def clear_caches() -> None:
     from . import category, combinators
     _CODES.clear()
     _COMBOS.clear()
-    for table in _RAISES.values():
-        table.clear()
+    _RAISES.clear()
     _ENTRY_CODES.clear()
     _LEXICAL.clear()
     tc._GROUND.clear()

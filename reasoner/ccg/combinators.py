@@ -255,14 +255,17 @@ def _substitutable(f: Functor, g: Functor) -> bool:
     return (f.can_compose and g.can_compose and f.result.arg == g.result and f.arg == g.arg)
 
 
-def raised_against(rule: str, x: Category, other: Category) -> Category | None:
-    """Type raising triggered by a neighbour: ``>T`` raises the left ``x`` against the right
-    ``other``, ``<T`` the right ``x`` against the left ``other``. ``x`` must be primitive and
-    ``other`` take at least two arguments; the raised category targets ``other``'s innermost
+def raised_against(x: Category, other: Category) -> Category | None:
+    """Type raising triggered by a neighbour: the primitive ``x`` raised against ``other``, a
+    category of at least two arguments; the raised category targets ``other``'s innermost
     functor ``T|X``: the result is ``T‾|(T|X)`` with the opposite outer slash. It is NLTK's
-    (``UndirectedTypeRaise.combine``); ``rule`` does not change it (the chart tries the raised
-    category against its neighbour with the other rules, and keeps its results in
-    ``chart._RAISES``)."""
+    (``UndirectedTypeRaise.combine``). Which of the two rules raises decides only which
+    neighbour is ``x``: ``>T`` raises the left category against the right one, ``<T`` the right
+    against the left (``ForwardT.combine(left, right)``, ``BackwardT.combine(left, right)``);
+    the direction constraints NLTK defines for them (``forwardTConstraint``) are not applied
+    by its chart (``ForwardTypeRaiseRule.apply`` calls ``combine`` alone), nor here. The chart tries
+    the raised category against its neighbour with the other rules and keeps its results in
+    ``chart._RAISES``."""
     if not x.is_atom or not (other.is_functor and other.result.is_functor):
         return None
     inner = innermost(other)

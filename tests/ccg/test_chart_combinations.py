@@ -83,14 +83,15 @@ def test_plain_categories_unify_by_equality():
 
 
 def test_raising_equals_nltks_type_raise():
-    """``raised_against`` (what the chart calls) against NLTK's own type raising
-    (``UndirectedTypeRaise.combine``: the raised category, before the direction constraint of
-    ``ForwardT``/``BackwardT``, whose ``can_combine`` cannot run: it names undefined variables)
-    on every primitive-or-variable category against every category of the set (variables,
-    features, modes, nesting), for both rules (the raised category does not depend on it)."""
+    """``raised_against`` (what the chart calls) against NLTK's own type raising as its chart
+    applies it (``ForwardTypeRaiseRule``/``BackwardTypeRaiseRule`` call ``ForwardT.combine(left,
+    right)`` and ``BackwardT.combine(left, right)``, never their ``can_combine``, which names
+    undefined variables): ``>T`` raises the left category against the right one, ``<T`` the
+    right against the left, on every primitive-or-variable category against every category of
+    the set (variables, features, modes, nesting). The rule decides only which neighbour is
+    raised: ``raised_against`` takes no rule."""
     combinator = pytest.importorskip("nltk.ccg.combinator")
     lexicon = pytest.importorskip("nltk.ccg.lexicon")
-    raise_type = combinator.UndirectedTypeRaise()
 
     made: dict = {}
 
@@ -99,12 +100,16 @@ def test_raising_equals_nltks_type_raise():
             made[c] = lexicon.augParseCategory(nltk_text(c), ["NP", "S"], {})[0]
         return made[c]
 
+    def theirs(rule, left, right):
+        fn = combinator.ForwardT if rule == ">T" else combinator.BackwardT
+        return [nltk_clean(str(r)) for r in fn.combine(nltk_cat(left), nltk_cat(right))]
+
     cats = _categories()
     raised = 0
     for x, other in itertools.product(cats[:12], cats):
-        theirs = [nltk_clean(str(r)) for r in raise_type.combine(nltk_cat(x), nltk_cat(other))]
-        for rule in (">T", "<T"):
-            ours = raised_against(rule, x, other)
-            assert ([] if ours is None else [nltk_text(ours)]) == theirs, (rule, str(x), str(other))
-        raised += bool(theirs)
+        ours = raised_against(x, other)
+        ours = [] if ours is None else [nltk_text(ours)]
+        assert ours == theirs(">T", x, other), (">T", str(x), str(other))
+        assert ours == theirs("<T", other, x), ("<T", str(other), str(x))
+        raised += bool(ours)
     assert raised > 300            # (the set raises often)
