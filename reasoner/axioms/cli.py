@@ -7,6 +7,7 @@ import re
 import sys
 from pathlib import Path
 
+from ..cli import warning_line
 from ..errors import MirrorError, PlanningError, ReasoningError
 from ..fileio import is_terminal, read_stdin, read_text
 from ..observations import json_kind
@@ -275,8 +276,8 @@ def _check_objects(args, lexicon, objects, init) -> None:
     check_goal_objects(term_text(args.goal), known, declared, source=f"the lexicon {args.lexicon}")
     for o in objects:
         if o not in known:
-            print(f"mirror: warning: object {o!r} (--objects) is not in the lexicon {args.lexicon}; "
-                  f"planned as a plain object{suggest(o, known)}", file=sys.stderr)
+            sys.stderr.write(warning_line(f"object {o!r} (--objects) is not in the lexicon {args.lexicon}; "
+                                          f"planned as a plain object{suggest(o, known)}"))
 
 
 def cmd_plan(args) -> int:

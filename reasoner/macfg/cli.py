@@ -12,6 +12,7 @@ import warnings
 from contextlib import contextmanager
 from pathlib import Path
 
+from ..cli import warning_line
 from ..errors import MACFGError, MirrorError, ValidationError
 from ..fileio import iter_lines
 from ..streams import (
@@ -89,7 +90,7 @@ def _follow(args, parser) -> int:
             except MirrorError as exc:
                 raise type(exc)(exc.message, source=source) from None
             for w in caught:
-                print(f"mirror: warning: {w.message}", file=sys.stderr)
+                sys.stderr.write(warning_line(w.message))
             caught.clear()
             step = parser.latest
             if step.error is not None:
@@ -143,7 +144,7 @@ def cmd_trees(args) -> int:
                     else:
                         write("".join(line + "\n" for line in _format_step(parser.latest, fmt, ids)))
         for msg in parser.warnings:
-            print(f"mirror: warning: {msg}", file=sys.stderr)
+            sys.stderr.write(warning_line(msg))
         for err in parser.errors:
             print(f"mirror: error (lenient, skipped): {err.message}", file=sys.stderr)
         if args.treebank:

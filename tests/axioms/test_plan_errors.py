@@ -9,7 +9,7 @@ import pytest
 from reasoner.axioms import Domain, plan
 from reasoner.axioms.diagnose import lp_warnings
 from reasoner.axioms.domain import ReasoningWarning
-from reasoner.cli import main
+from reasoner.cli import WARNING_PREFIX, main, warning_line
 from reasoner.errors import PlanningError, ReasoningError
 
 SEED = "corpora/maniac/seed.ccg"
@@ -73,6 +73,12 @@ def test_a_declared_object_the_lexicon_does_not_know_is_planned_with_a_warning(c
     code, out, err = run(capsys, "plan", "--lexicon", SEED, "--objects", "knife,gizmo", "--goal", "divided(gizmo)", "--json")
     assert code in (0, 1) and "plan" in json.loads(out)
     assert "warning: object 'gizmo' (--objects) is not in the lexicon" in err
+    want = warning_line(f"object 'gizmo' (--objects) is not in the lexicon {SEED}; planned as a plain object")
+    assert err.splitlines(keepends=True)[0] == want
+    from pathlib import Path
+
+    from reasoner.axioms import cli as axioms_cli      # the prefix has one home: warning_line
+    assert WARNING_PREFIX not in Path(axioms_cli.__file__).read_text(encoding="utf-8")
     code, out, err = run(capsys, "plan", "--lexicon", SEED, "--init", "on_top(gizmo,plate)", "--goal",
                          "on_top(gizmo,plate)", "--json")
     assert code == 0 and json.loads(out)["steps"] == 0 and "warning" not in err   # declared by an initial fact

@@ -191,3 +191,19 @@ def test_commands_from_stdin_read_like_a_file(capsys, monkeypatch, tmp_path, tex
     assert from_stdin.out == from_file.out
     assert from_stdin.err == from_file.err.replace(str(path), "<stdin>")
     assert (text is None) == (rc_file == 0)
+
+
+def test_trees_warnings_are_the_clis_warning_lines(tmp_path, capsys):
+    """An action the look-up table lacks is warned once, as ``reasoner.cli.warning_line`` words
+    it (the CLI's one home for the prefix), in batch and --follow; the module never writes the
+    prefix itself."""
+    from reasoner.cli import WARNING_PREFIX, warning_line
+    from reasoner.macfg import cli as macfg_cli
+    path = tmp_path / "paint.txt"
+    path.write_text("LeftHand Grasp Brush\nBrush Paint Wall\nBrush Paint Door\n")
+    want = warning_line("action 'Paint' is not in the look-up table; treated as constructive")
+    for extra in ((), ("--follow",)):
+        code, out, err = run(capsys, "trees", str(path), "--format", "penn", *extra)
+        assert code == 0 and len(out.splitlines()) == 3, extra
+        assert err == want, extra
+    assert WARNING_PREFIX not in Path(macfg_cli.__file__).read_text(encoding="utf-8")
