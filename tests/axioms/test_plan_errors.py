@@ -3,10 +3,12 @@ no lexicon knows, an .lp file that contributes nothing, a time limit with its ho
 mirror deduce --init."""
 import json
 import warnings
+from pathlib import Path
 
 import pytest
 
 from reasoner.axioms import Domain, plan
+from reasoner.axioms import cli as axioms_cli
 from reasoner.axioms.diagnose import lp_warnings
 from reasoner.axioms.domain import ReasoningWarning
 from reasoner.cli import WARNING_PREFIX, main, warning_line
@@ -75,9 +77,7 @@ def test_a_declared_object_the_lexicon_does_not_know_is_planned_with_a_warning(c
     assert "warning: object 'gizmo' (--objects) is not in the lexicon" in err
     want = warning_line(f"object 'gizmo' (--objects) is not in the lexicon {SEED}; planned as a plain object")
     assert err.splitlines(keepends=True)[0] == want
-    from pathlib import Path
-
-    from reasoner.axioms import cli as axioms_cli      # the prefix has one home: warning_line
+    # the prefix has one home, warning_line: the module never writes it itself
     assert WARNING_PREFIX not in Path(axioms_cli.__file__).read_text(encoding="utf-8")
     code, out, err = run(capsys, "plan", "--lexicon", SEED, "--init", "on_top(gizmo,plate)", "--goal",
                          "on_top(gizmo,plate)", "--json")
