@@ -8,7 +8,7 @@ import numpy as np
 
 from reasoner.errors import PerceptionError
 
-from ..video import check_image_file
+from ..video import check_image_file, imread
 
 SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm")
 
@@ -37,7 +37,7 @@ def load_image_folder(root, size: int, grey: bool, classes=None) -> tuple[np.nda
                                   source=str(folder))
         for f in files:
             check_image_file(f)
-            img = cv2.imread(str(f), cv2.IMREAD_GRAYSCALE if grey else cv2.IMREAD_COLOR)
+            img = imread(f, cv2.IMREAD_GRAYSCALE if grey else cv2.IMREAD_COLOR)   # (no libpng iCCP line)
             if img is None:
                 raise PerceptionError("unreadable image", source=str(f))
             images.append(cv2.resize(img, (size, size), interpolation=cv2.INTER_AREA))
