@@ -4,17 +4,23 @@ Local descriptors: scikit-image HOG blocks (9 orientations, 8×8-pixel cells, 2�
 L2-Hys), every block one word candidate; a k-means codebook (MiniBatchKMeans, seeded); each
 image a normalised histogram of nearest words; an RBF SVM on the histograms (chi²-like
 behaviour via the square-root "Hellinger" map).
+
+scikit-learn is imported where it is used (``train_hog_bow_svm``, ``new_svm``), not with the module:
+importing it costs seconds, and a model read back from a cache (``realhands.grasp``) needs no k-means.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from skimage.feature import hog
-from sklearn.cluster import MiniBatchKMeans
-from sklearn.svm import SVC
 
 from reasoner.errors import PerceptionError
+
+if TYPE_CHECKING:
+    from sklearn.cluster import MiniBatchKMeans
+    from sklearn.svm import SVC
 
 
 def hog_blocks(image: np.ndarray, cell: int = 8) -> np.ndarray:
@@ -53,6 +59,7 @@ def train_hog_bow_svm(images, labels, *, words: int = 64, cell: int = 8, seed: i
                       max_descriptors: int = 20000) -> HogBowSvm:
     if len(images) != len(labels) or len(images) == 0:
         raise PerceptionError(f"HoG baseline: {len(images)} images, {len(labels)} labels")
+    from sklearn.cluster import MiniBatchKMeans
     rng = np.random.default_rng(seed)
     descs = np.concatenate([hog_blocks(img, cell) for img in images])
     if len(descs) > max_descriptors:
@@ -66,4 +73,5 @@ def train_hog_bow_svm(images, labels, *, words: int = 64, cell: int = 8, seed: i
 def new_svm(seed: int = 0) -> SVC:
     """The baseline's SVM, not yet fitted (the one home of its settings: ``train_hog_bow_svm`` fits it
     on the histograms; a model whose codebook and histograms were kept is rebuilt with it)."""
+    from sklearn.svm import SVC
     return SVC(kernel="rbf", C=10.0, gamma="scale", random_state=seed)
