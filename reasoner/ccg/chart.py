@@ -74,8 +74,19 @@ if TYPE_CHECKING:
     from .beam import ChartPolicy
 
 __all__ = ["Item", "Back", "Chart", "build_chart", "tokenize", "meaning_key", "cell_order",
-           "clear_caches",
+           "clear_caches", "UnknownTokenError",
            "MAX_ITEMS", "MAX_NODES"]
+
+
+class UnknownTokenError(CCGParseError):
+    """A token with no lexical entry (none written, generated or generalised) and inside no
+    multi-word entry: ``token``, at ``index`` of the parsed tokens (``mirror parse`` turns the
+    index into the column of the token on its input line)."""
+
+    def __init__(self, message: str, *, token: str | None = None, index: int | None = None, **kw):
+        self.token = token
+        self.index = index
+        super().__init__(message, **kw)
 
 #: Default bound on the number of chart items (``ResourceLimitError`` beyond it).
 MAX_ITEMS = 500_000
@@ -268,7 +279,7 @@ class _Categories:
 
     def _lexical_entries(self) -> dict:
         """span -> the entries over it; an unknown token not inside a multi-word entry raises
-        ``CCGParseError``."""
+        :class:`UnknownTokenError` (a ``CCGParseError``) naming its index."""
         n = len(self.tokens)
         out: dict = {}
         covered: set = set()     # tokens inside a multi-word entry
@@ -281,10 +292,10 @@ class _Categories:
         for i, tok in enumerate(self.tokens):
             try:
                 out[(i, i + 1)] = self.lex.lookup(tok)
-            except CCGParseError:
+            except CCGParseError as exc:
                 if i in covered:
                     continue
-                raise
+                raise UnknownTokenError(exc.message, token=tok, index=i) from None
         return out
 
     def add(self, i, j, cat, back, tag=0, code=None) -> Item | None:

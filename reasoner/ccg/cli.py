@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import re
 import sys
 
 from ..errors import MirrorError, ResourceLimitError
@@ -15,7 +16,8 @@ def register(subparsers) -> None:
                     "meanings. Without TEXT, each line of stdin is parsed and its result printed "
                     "at once; a line that fails (a token with no entry, not UTF-8, a bound "
                     "passed) is reported on stderr as '<stdin>:LINE: ...' ('<stdin>:LINE:COLUMN: "
-                    "...' for a byte that is not UTF-8), the other lines are still parsed, and "
+                    "...' for a byte that is not UTF-8, and for a token with no entry, then the "
+                    "line and a caret under the token), the other lines are still parsed, and "
                     "the exit status is 1. A word with no entry gets one by "
                     "the lexicon's 'generalize' directive when it has one ('generalize "
                     "wordnet', written by 'mirror learn': an unseen verb borrows the entry of "
@@ -95,6 +97,21 @@ def _stdin_lines(stream=None):
         offset += len(raw)
 
 
+def _located(exc: MirrorError, lineno: int, line: str) -> MirrorError:
+    """A token with no entry, named ``<stdin>:LINE:COLUMN`` (the column of the token on the line,
+    in characters, as ``tokenize`` split it) with the line and a caret under the token; any other
+    error as it is."""
+    from .chart import UnknownTokenError
+    if not isinstance(exc, UnknownTokenError) or exc.index is None:
+        return exc
+    starts = [m.start() for m in re.finditer(r"\S+", line)]
+    if exc.index >= len(starts):
+        return exc
+    text = "\n" * (lineno - 1) + line.rstrip("\r\n")     # (the caret is drawn under line LINE)
+    return UnknownTokenError(exc.message, token=exc.token, index=exc.index, source=_SOURCE,
+                             line=lineno, column=starts[exc.index] + 1, text=text)
+
+
 def _stdin_error(lineno: int, exc: MirrorError) -> str:
     """The stderr line of a failed stdin line: the error's own location when it names this line
     (a byte that is not UTF-8: line and column), else ``<stdin>:LINE:`` before it."""
@@ -133,6 +150,8 @@ def cmd_parse(args) -> int:
             parses = parse(lex, tokens, k=args.k)
             text = _render(tokens, parses, args)
         except MirrorError as exc:
+            if line is not None:
+                exc = _located(exc, lineno, line)
             print(_stdin_error(lineno, exc), file=sys.stderr, flush=True)
             status = 1
             if args.json:

@@ -93,3 +93,48 @@ def test_a_line_is_answered_before_stdin_ends():
         proc.stdout.close()
         proc.stderr.close()
     assert proc.returncode == 0
+
+
+SMALL = ("type NP : e\ntype AP : t\nstart AP\nknife := NP : knife\ncucumber := NP : cucumber\n"
+         "cut := (AP\\NP)/NP : \\y.\\x.cut(x,y)\n\"cutting board\" := NP : board\n")
+
+
+@pytest.mark.parametrize("data,where,caret,parsed", [
+    (b"knife cut cucumber\n  knife  zork cucumber\n", "2:10", "    knife  zork cucumber\n           ^", 1),
+    (b"\xef\xbb\xbfzork cut knife\nknife cut knife\n", "1:1", "  zork cut knife\n  ^", 1),  # (the mark not counted)
+    (b"knife cut cucumber\r\n\xc3\xa9\xe2\x82\xac cut knife\r\n", "2:1", "  \u00e9\u20ac cut knife\n  ^", 1),
+    (b"knife cut \xc3\xa9\xe2\x82\xacx\r\n", "1:11", "  knife cut \u00e9\u20acx\n            ^", 0),  # columns in characters
+])
+def test_a_token_with_no_entry_is_named_by_line_and_column_with_a_caret(data, where, caret, parsed, monkeypatch,
+                                                                      capsys, tmp_path):
+    lexicon = tmp_path / "small.ccg"
+    lexicon.write_text(SMALL)
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(data), encoding="utf-8"))
+    code = main(["parse", "-l", str(lexicon), "--no-derivation"])
+    out, err = capsys.readouterr()
+    assert code == 1
+    head, rest = err.split("\n", 1)
+    assert head.startswith(f"mirror: error: <stdin>:{where}: no lexical entry for ")
+    assert rest == caret + "\n"
+    assert len(out.splitlines()) == parsed and out.count("1. cut(knife,") == parsed   # the others parsed
+
+
+def test_a_token_inside_a_multi_word_entry_is_no_error_and_json_keeps_the_message(monkeypatch, capsys,
+                                                                                tmp_path):
+    from reasoner.ccg import Lexicon, parse
+    from reasoner.ccg.chart import UnknownTokenError
+    from reasoner.errors import CCGParseError
+    lexicon = tmp_path / "small.ccg"
+    lexicon.write_text(SMALL)
+    lex = Lexicon.load(lexicon)
+    assert parse(lex, ["knife", "cut", "cutting", "board"])      # 'board' alone has no entry
+    with pytest.raises(UnknownTokenError) as info:
+        parse(lex, ["knife", "cut", "cucumbr"])
+    assert isinstance(info.value, CCGParseError) and (info.value.token, info.value.index) == ("cucumbr", 2)
+    assert info.value.line is None and "near matches: cucumber" in info.value.message
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(b"knife cut cucumbr\n"), encoding="utf-8"))
+    assert main(["parse", "-l", str(lexicon), "--json"]) == 1
+    out, err = capsys.readouterr()
+    record = json.loads(out)
+    assert record["line"] == 1 and record["error"] == info.value.message
+    assert err.startswith("mirror: error: <stdin>:1:11: no lexical entry for 'cucumbr'")
