@@ -73,6 +73,13 @@ labelled before: MediaPipe alone 22 of 56, the default 42, ``--all-views`` 46 wi
 ``pose``, 28 photographs then labelled, 45 hands: ``full`` + ``tiles`` found 29, adding ``crops``
 32.)
 
+Side (the person's left or right hand): the keypoint model's handedness, its mirrored (selfie) convention undone
+in ``landmarker``. On the 28 development photographs' hands labelled by eye (``benchmarks/realdata_sides.tsv``,
+``benchmarks/hand_sides.py``) it is right on 37 of the 39 matched hands of high or medium confidence: the flip is
+right (without it, 2 of 39). Where its handedness score is under ``POSE_SIDE_SCORE`` (an open hand seen edge-on:
+messi5.jpg's left hand came out RightHand at 0.50) the side of the body pose's wrist the hand hangs from is taken
+instead (``_pose_sides``, ``side_from`` "pose"); a hand placed by the pose alone has the pose's side.
+
 A detection in any view is mapped back to image pixels; detections of one hand (mean keypoint
 distance under ``SAME_HAND`` of its size) are merged, keeping the one with the best handedness
 score, and counted as ``votes``. A hand that only one extra view found must have a confidence
@@ -81,7 +88,7 @@ detections on skin-like texture are the common false alarm).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
@@ -140,6 +147,11 @@ BEHIND_SCORE = 0.5
 #: ``pose``: people looked for per image, the visibility a pose wrist needs to count as a hand
 MAX_PERSONS = 4
 POSE_VISIBLE = 0.8
+#: ``pose``: the smallest hand placed by the body pose alone (its box's longer side, pixels). The labels of all three
+#: photograph sets leave out hands under about 15 px (spectators clapping, a distant pitcher, police riders' gloves):
+#: the pose's 8-12 px hands were a pitcher 50 m off, a figure on a shelf, a passer-by's coat (held-out sets 1 and 2);
+#: its smallest true ones 16-18 px (skiers' gloves)
+POSE_MIN_PX = 15
 #: ``pose``: a pose wrist inside a found hand's box grown by this fraction of its size is that hand
 POSE_SAME = 0.25
 #: ``posewin``: windows (x0, y0, x1, y1 as fractions of the image) the body pose is run on, for people the
@@ -150,6 +162,13 @@ POSE_WINDOWS: tuple[tuple[float, float, float, float], ...] = (
 #: hips lie within this fraction of the torso's size (``_same_person``)
 SAME_PERSON = 0.25
 _TORSO = (11, 12, 23, 24)
+#: side from the body pose (``_pose_sides``): for a hand whose handedness score is under ``POSE_SIDE_SCORE``, a pose
+#: wrist seen at ``POSE_SIDE_VISIBLE`` of a person with both shoulders seen at ``POSE_SIDE_TORSO``, within
+#: ``POSE_SIDE_NEAR`` × the hand's size of its wrist keypoint
+POSE_SIDE_SCORE = 0.8
+POSE_SIDE_VISIBLE = 0.8
+POSE_SIDE_TORSO = 0.9
+POSE_SIDE_NEAR = 0.35
 
 
 @dataclass(frozen=True, eq=False)
@@ -166,6 +185,8 @@ class DetectedHand:
     score: float
     votes: int
     view: str
+    #: what said the ``side``: ``"landmarker"`` (the keypoint model's handedness) or ``"pose"`` (the body pose's wrist)
+    side_from: str = "landmarker"
 
     @property
     def size(self) -> float:
@@ -335,7 +356,9 @@ class HandDetector:
         if "behind" in self.passes:
             hands = tuple(sorted(hands + self._behind_hands(rgb, hands), key=lambda d: (d.box[0], d.box[1])))
         if {"pose", "posewin"} & set(self.passes):
-            hands = tuple(sorted(hands + self._pose_hands(rgb, hands), key=lambda d: (d.box[0], d.box[1])))
+            persons = self._persons(rgb)
+            hands = tuple(sorted(_pose_sides(hands, persons) + self._pose_hands(rgb, hands, persons),
+                                 key=lambda d: (d.box[0], d.box[1])))
         return hands
 
     def _behind_hands(self, rgb: np.ndarray, hands: tuple[DetectedHand, ...]) -> tuple[DetectedHand, ...]:
@@ -379,11 +402,13 @@ class HandDetector:
                 added.append(DetectedHand(_side(g), _box(pts, w, h), pts, best[1].world, best[1].score, len(g), "behind"))
         return tuple(added)
 
-    def _pose_hands(self, rgb: np.ndarray, hands: tuple[DetectedHand, ...]) -> tuple[DetectedHand, ...]:
-        """The ``pose`` and ``posewin`` passes: a hand at each well-seen pose wrist where no hand was found yet."""
+    def _pose_hands(self, rgb: np.ndarray, hands: tuple[DetectedHand, ...],
+                    persons: list[np.ndarray] | None = None) -> tuple[DetectedHand, ...]:
+        """The ``pose`` and ``posewin`` passes: a hand at each well-seen pose wrist where no hand was found yet
+        (``persons``: the body landmarks of ``_persons``, found again when not given)."""
         h, w = rgb.shape[:2]
         added: list[DetectedHand] = []
-        for lm in self._persons(rgb):
+        for lm in self._persons(rgb) if persons is None else persons:
             for side, idx in POSE_HANDS.items():
                 pts = lm[list(idx)]
                 wrist, vis = pts[0, :2], float(pts[0, 2])
@@ -400,8 +425,8 @@ class HandDetector:
                 hand = self._pose_crop(rgb, wrist, d, span, side, vis)
                 if hand is None:
                     corners = np.vstack([pts[:, :2], wrist + 2.0 * d])
-                    hand = DetectedHand(side, _box(corners, w, h, pad=span), None, None, vis, 1, "pose")
-                if hand.box[2] > hand.box[0] and hand.box[3] > hand.box[1]:
+                    hand = DetectedHand(side, _box(corners, w, h, pad=span), None, None, vis, 1, "pose", "pose")
+                if hand.box[2] > hand.box[0] and hand.box[3] > hand.box[1] and hand.size >= POSE_MIN_PX:
                     added.append(hand)
         return tuple(added)
 
@@ -433,7 +458,8 @@ class HandDetector:
             if second is not None and second[0] >= CROP_PRESENCE and np.isfinite(second[2]).all():
                 _, raw, pts = second
                 if float(max(np.ptp(pts, axis=0))) >= MIN_HAND_PX:
-                    return DetectedHand(side, _box(pts, rgb.shape[1], rgb.shape[0]), pts, raw.world, vis, 1, "pose")
+                    return DetectedHand(side, _box(pts, rgb.shape[1], rgb.shape[0]), pts, raw.world, vis, 1, "pose",
+                                        "pose")
         return None
 
     def _found(self, image: np.ndarray, rgb: np.ndarray) -> list[tuple[str, RawHand, np.ndarray, float]]:
@@ -495,6 +521,38 @@ def _mirrored(raw: RawHand) -> RawHand:
     world[:, 0] = -world[:, 0]
     side = Hand.LEFT if raw.side == Hand.RIGHT else Hand.RIGHT
     return RawHand(raw.keypoints, world, side, raw.score)
+
+
+def _pose_sides(hands: tuple[DetectedHand, ...], persons: list[np.ndarray]) -> tuple[DetectedHand, ...]:
+    """``hands`` with the side of the body pose's wrist each hangs from where the keypoint model could not tell
+    (``side_from`` "pose").
+
+    The keypoint model's handedness is a guess between a palm and a back seen the other way round; on an open
+    hand seen edge-on it says 0.5 (messi5.jpg's left hand: RightHand at 0.50). The body pose knows which arm a
+    hand hangs from when it sees the person. A hand with keypoints whose handedness score is under
+    ``POSE_SIDE_SCORE`` takes the side of a pose wrist seen at ``POSE_SIDE_VISIBLE`` at least, of a person whose
+    shoulders are both seen at ``POSE_SIDE_TORSO`` (not a pose fitted on a lone hand), when the hand's wrist
+    keypoint lies within ``POSE_SIDE_NEAR`` × its size of that wrist and the person's other wrist is not that
+    near too (hands together: either could be it); nearest pairs first, each hand and wrist used once."""
+    wrists = []
+    for k, lm in enumerate(persons):
+        if min(lm[11, 2], lm[12, 2]) < POSE_SIDE_TORSO:
+            continue
+        wrists += [(side, lm[idx[0], :2], k) for side, idx in POSE_HANDS.items() if lm[idx[0], 2] >= POSE_SIDE_VISIBLE]
+    pairs = []
+    for i, hand in enumerate(hands):
+        if hand.keypoints is None or hand.side_from != "landmarker" or hand.score >= POSE_SIDE_SCORE:
+            continue
+        near = [(float(np.linalg.norm(hand.keypoints[0, :2] - xy)), j) for j, (_, xy, _) in enumerate(wrists)]
+        near = [(d, j) for d, j in near if d <= POSE_SIDE_NEAR * hand.size]
+        if len({wrists[j][2] for _, j in near}) == len(near):       # no person with both wrists at this hand
+            pairs += [(d, i, j) for d, j in near]
+    out, used = list(hands), set()
+    for _, i, j in sorted(pairs):
+        if i not in used and ("wrist", j) not in used:
+            used |= {i, ("wrist", j)}
+            out[i] = replace(hands[i], side=wrists[j][0], side_from="pose")
+    return tuple(out)
 
 
 def _same_person(a: np.ndarray, b: np.ndarray) -> bool:

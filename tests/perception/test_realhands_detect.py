@@ -208,3 +208,72 @@ def test_share_on_counts_keypoints_off_the_image_as_off_the_mask():
     mask[:, :5] = 1
     pts = np.array([[1.0, 1.0], [8.0, 8.0], [-3.0, 2.0], [2.0, 40.0]] + [[7.0, 7.0]] * 17)
     assert det._share_on(mask, pts) == pytest.approx(1 / 21)
+
+
+def _kp_hand(wrist, size=40.0, side=Hand.RIGHT, score=0.5):
+    """A found hand whose wrist keypoint is at ``wrist``, its keypoints spread ``size`` pixels above it."""
+    x, y = wrist
+    pts = np.array([[x, y]] + [[x - size / 2 + size * (k % 5) / 4, y - size * (1 + k // 5) / 4] for k in range(20)])
+    return det.DetectedHand(side, det._box(pts, 1000, 1000), pts, np.zeros((21, 3)), score, 3, "full")
+
+
+def test_pose_sides_takes_the_pose_wrists_side_where_the_keypoint_model_could_not_tell():
+    # messi5.jpg: his left hand (image right) came out RightHand at 0.50; the body pose's left wrist is at it
+    person = _person({15: (300, 200, 0.9), 16: (100, 200, 0.95)})
+    unsure = _kp_hand((302, 203), score=0.5)
+    sure = _kp_hand((102, 198), side=Hand.LEFT, score=0.97)           # a confident handedness stays
+    (a, b) = det._pose_sides((unsure, sure), [person])
+    assert a.side == Hand.LEFT and a.side_from == "pose" and a.box == unsure.box
+    assert b.side == Hand.LEFT and b.side_from == "landmarker"
+    # a hand away from every pose wrist keeps its side
+    (far,) = det._pose_sides((_kp_hand((500, 500)),), [person])
+    assert far.side == Hand.RIGHT and far.side_from == "landmarker"
+
+
+def test_pose_sides_skips_hands_together_an_unseen_torso_and_a_faint_wrist():
+    # both wrists of one person at the hand (both hands on a bat): either could be it
+    together = _person({15: (300, 200, 0.9), 16: (306, 204, 0.9)})
+    assert det._pose_sides((_kp_hand((302, 202)),), [together])[0].side_from == "landmarker"
+    # a pose fitted on a lone hand (shoulders not seen) says nothing of the side
+    lone = _person({15: (300, 200, 0.9)})
+    lone[11, 2] = lone[12, 2] = det.POSE_SIDE_TORSO - 0.2
+    assert det._pose_sides((_kp_hand((302, 202)),), [lone])[0].side_from == "landmarker"
+    faint = _person({15: (300, 200, det.POSE_SIDE_VISIBLE - 0.1)})
+    assert det._pose_sides((_kp_hand((302, 202)),), [faint])[0].side_from == "landmarker"
+    # one wrist gives its side to one hand: the nearer
+    person = _person({15: (300, 200, 0.9)})
+    near, nearer = _kp_hand((310, 200)), _kp_hand((301, 200))
+    out = det._pose_sides((near, nearer), [person])
+    assert [h.side_from for h in out] == ["landmarker", "pose"]
+
+
+def test_a_pose_hand_under_pose_min_px_is_not_kept():
+    rgb = _coded_image(400, 600)
+    # the wrist's pinky/index points 10 px up: a box of ~30 px; the far one's 2 px up: ~8 px (a pitcher 50 m off)
+    big = _person({16: (120, 100, 0.95)})
+    tiny = _person({15: (450, 300, 0.95)}, torso=((440, 280), (460, 280), (442, 310), (458, 310)))
+    for k, dx in zip((2, 4, 6), (-0.6, 0.6, -1.2)):
+        tiny[15 + k] = (450 + dx, 298, 0.95)
+    hands = _window_detector(_WindowPose([big, tiny]), ("full", "pose"))._pose_hands(rgb, ())
+    assert [h.side for h in hands] == [Hand.RIGHT] and hands[0].size >= det.POSE_MIN_PX
+
+
+class _OneHand:
+    """Stands in for ``Landmarker``: one hand (wrist at (302, 203)) at handedness ``score`` in the whole image."""
+
+    def __init__(self, score):
+        self.score = score
+
+    def __call__(self, rgb):
+        hand = _kp_hand((302, 203))
+        return [_raw(hand.keypoints, self.score, Hand.RIGHT)]
+
+
+@pytest.mark.parametrize("score, side", [(0.5, Hand.LEFT), (0.95, Hand.RIGHT)])
+def test_detect_gives_an_unsure_hand_the_side_of_the_pose_wrist_it_hangs_from(score, side):
+    d = _window_detector(_WindowPose([_person({15: (300, 200, 0.9), 16: (100, 200, 0.95)})]), ("full", "pose"))
+    d.landmarker = _OneHand(score)
+    hands = d.detect(np.ascontiguousarray(_coded_image(400, 600)[..., ::-1]))
+    found = [h for h in hands if h.keypoints is not None]
+    assert len(found) == 1 and found[0].side == side
+    assert found[0].side_from == ("pose" if side == Hand.LEFT else "landmarker")

@@ -1,0 +1,91 @@
+"""Hand detection on the three labelled photograph sets at once (issue 23): the development photographs
+(``../shared/realdata`` + ``realdata_extra``), held-out sets 1 and 2 (``benchmarks/realdata_heldout.tsv``,
+``realdata_heldout2.tsv``; both seen and now development data). Held-out set 3 is never read here.
+
+    python benchmarks/hands_sets.py [--data ../shared/realdata] [--sets dev h1 h2] [--out FILE.json] [--passes ...]
+
+Prints per set and per source: hands found / labelled, precision and recall (count match, as
+``bench_real.py``: ``realhands.evaluate``), and the detector's CPU seconds a photograph (``time.process_time``:
+all of MediaPipe's threads, so not inflated by other users' load as wall time is). ``--out`` writes every
+image's hands (box, view, votes, score, side) as JSON, for looking at each false and missed hand.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+
+DEFAULT_DATA = HERE.parent.parent / "shared" / "realdata"
+#: set name → (image folder beside the data folder or None for the data folder itself, label file or None
+#: for its MANIFEST.tsv)
+SETS = {"dev": [(None, None), ("realdata_extra", HERE / "realdata_extra.tsv")],
+        "h1": [("realdata_heldout", HERE / "realdata_heldout.tsv")],
+        "h2": [("realdata_heldout2", HERE / "realdata_heldout2.tsv")]}
+
+
+def set_items(data: Path, name: str):
+    """[(label, image path)] of one set (images present only; semi-synthetic files left out)."""
+    from perception_plugins.realhands.evaluate import read_manifest
+    out = []
+    for folder, labels in SETS[name]:
+        root = data if folder is None else data.parent / folder
+        if labels is not None and not labels.is_file():
+            continue
+        for label in read_manifest(root, labels):
+            if "semi-synthetic" not in label.source and (root / label.file).is_file():
+                out.append((label, root / label.file))
+    return out
+
+
+def hand_record(hand) -> dict:
+    return {"box": list(hand.box), "view": hand.view, "votes": hand.votes, "score": round(hand.score, 3),
+            "side": hand.side.value, "side_from": hand.side_from, "size": int(hand.size), "keypoints": hand.keypoints is not None}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--data", type=Path, default=DEFAULT_DATA)
+    ap.add_argument("--sets", nargs="*", choices=sorted(SETS), default=sorted(SETS))
+    ap.add_argument("--passes", nargs="*", default=None, help="detector passes (default: DEFAULT_PASSES)")
+    ap.add_argument("--out", type=Path, help="write every image's hands as JSON here")
+    args = ap.parse_args()
+    from perception_plugins.realhands import DEFAULT_PASSES, HandDetector
+    from perception_plugins.realhands.images import read_image
+    detector = HandDetector(tuple(args.passes) if args.passes else DEFAULT_PASSES)
+    records = {}
+    print(f"{'set':4s} {'source':44s} {'photos':>6s} {'found':>6s} {'labelled':>8s} {'false':>5s} "
+          f"{'precision':>9s} {'recall':>7s} {'CPU s/photo':>11s}")
+    for name in args.sets:
+        per = {}
+        for label, path in set_items(args.data, name):
+            image = read_image(path)
+            t = time.process_time()
+            hands = detector.detect(image)
+            cpu = time.process_time() - t
+            records[f"{name}:{label.file}"] = {"labelled": label.hands, "cpu": round(cpu, 3),
+                                               "hands": [hand_record(h) for h in hands]}
+            p = per.setdefault(label.source, [0, 0, 0, 0, 0.0])
+            p[0] += 1
+            p[1] += len(hands)
+            p[2] += label.hands
+            p[3] += min(len(hands), label.hands)
+            p[4] += cpu
+        rows = sorted(per.items()) + [("ALL", [sum(v[i] for v in per.values()) for i in range(5)])]
+        for source, (n, found, labelled, tp, cpu) in rows:
+            prec = f"{100 * tp / found:5.1f}%" if found else "  n/a"
+            rec = f"{100 * tp / labelled:5.1f}%" if labelled else "  n/a"
+            print(f"{name:4s} {source[:44]:44s} {n:6d} {found:6d} {labelled:8d} {found - tp:5d} {prec:>9s} "
+                  f"{rec:>7s} {cpu / max(n, 1):11.2f}")
+    if args.out:
+        from reasoner.fileio import atomic_write
+        atomic_write(args.out, json.dumps(records, indent=1, sort_keys=True))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
