@@ -3,7 +3,7 @@
     python benchmarks/realdata_rebuild.py [LABELS FOLDER] [--mirror DIR]
 
 A label file (``benchmarks/realdata_extra.tsv``, ``benchmarks/realdata_heldout.tsv``,
-``benchmarks/realdata_heldout2.tsv``: the columns of
+``benchmarks/realdata_heldout2.tsv``, ``benchmarks/realdata_heldout3.tsv``: the columns of
 ``../shared/realdata/MANIFEST.tsv`` plus ``commit`` and ``sha256``; lines starting with ``#`` are
 comments) names for each photograph where it came from. For each row this takes the bytes of
 ``<commit>:<path_in_repo>`` out of the snapshot of ``source_repo`` (the ``fetch`` tool brings
@@ -13,10 +13,17 @@ sha256 against the row's and writes them to ``FOLDER/<file>``. No image is edite
 Every row is read and checked before anything is written: a missing snapshot, a commit or path
 the snapshot lacks, a sha256 that differs or a malformed row is one error line naming the label
 file's line (exit 2), and the folder stays as it was. A file already there with the right bytes
-is left alone. With no LABELS FOLDER it rebuilds the three project sets:
+is left alone.
+
+An image belongs to one set only: a row whose sha256 is that of a row of another project label
+file (``KNOWN``) or of a file of the development folder ``../shared/realdata/images`` is refused the
+same way, naming both.
+
+With no LABELS FOLDER it rebuilds the four project sets:
 ``benchmarks/realdata_extra.tsv`` into ``../shared/realdata_extra``,
-``benchmarks/realdata_heldout.tsv`` into ``../shared/realdata_heldout`` and
-``benchmarks/realdata_heldout2.tsv`` into ``../shared/realdata_heldout2`` (the two held-out sets:
+``benchmarks/realdata_heldout.tsv`` into ``../shared/realdata_heldout``,
+``benchmarks/realdata_heldout2.tsv`` into ``../shared/realdata_heldout2`` and
+``benchmarks/realdata_heldout3.tsv`` into ``../shared/realdata_heldout3`` (the held-out sets:
 build them, never tune on them).
 """
 from __future__ import annotations
@@ -39,7 +46,10 @@ SHARED = HERE.parent.parent / "shared"
 #: (label file, folder) pairs rebuilt when no LABELS FOLDER is given
 KNOWN = ((HERE / "realdata_extra.tsv", SHARED / "realdata_extra"),
          (HERE / "realdata_heldout.tsv", SHARED / "realdata_heldout"),
-         (HERE / "realdata_heldout2.tsv", SHARED / "realdata_heldout2"))
+         (HERE / "realdata_heldout2.tsv", SHARED / "realdata_heldout2"),
+         (HERE / "realdata_heldout3.tsv", SHARED / "realdata_heldout3"))
+#: the development photographs (``../shared/realdata/MANIFEST.tsv`` has no sha256 column: their bytes are hashed)
+DEVELOPMENT_IMAGES = SHARED / "realdata" / "images"
 DEFAULT_MIRROR = Path("/work/.mirror")
 REQUIRED = ("file", "source_repo", "path_in_repo", "commit", "sha256")
 MAX_BLOB = 64 * 1024 * 1024          # a snapshot holds no file of 4 MiB or more; refuse what no photo is
@@ -155,6 +165,42 @@ def blob(git_dir: Path, src: Source, labels: Path) -> bytes:
     return shown.stdout
 
 
+def taken_digests(labels: Path, others=None, folders=None) -> dict[str, str]:
+    """sha256 -> where that image already is, over the label files ``others`` (default: the project's
+    ``KNOWN`` label files) other than ``labels`` itself and the files of ``folders`` (default: the development
+    images, when that folder exists). A label file of ``others`` that does not exist is skipped (a set not
+    made yet); one that is malformed is a ``RebuildError`` naming it."""
+    others = [k for k, _ in KNOWN] if others is None else list(others)
+    folders = [DEVELOPMENT_IMAGES] if folders is None else list(folders)
+    own = Path(labels).resolve()
+    taken: dict[str, str] = {}
+    for other in others:
+        other = Path(other)
+        if not other.is_file() or other.resolve() == own:
+            continue
+        for src in read_sources(other):
+            taken.setdefault(src.sha256, f"{src.file} of {other.name} (line {src.line})")
+    for folder in folders:
+        folder = Path(folder)
+        if not folder.is_dir():
+            continue
+        for f in sorted(folder.iterdir()):
+            if f.is_file():
+                try:
+                    data = f.read_bytes()
+                except OSError as exc:
+                    raise RebuildError(f"cannot read {f} to compare its bytes: {exc.strerror or exc}") from exc
+                taken.setdefault(hashlib.sha256(data).hexdigest(), str(f))
+    return taken
+
+
+def _check_fresh(sources: tuple[Source, ...], labels: Path, taken: dict[str, str]) -> None:
+    for src in sources:
+        if src.sha256 in taken:
+            raise RebuildError(f"{src.file} has the bytes of {taken[src.sha256]}: an image belongs to one set only "
+                               "(nothing written)", source=str(labels), line=src.line)
+
+
 @dataclass(frozen=True)
 class Rebuilt:
     folder: Path
@@ -163,11 +209,13 @@ class Rebuilt:
     repositories: int
 
 
-def rebuild(labels: Path, folder: Path, mirror: Path = DEFAULT_MIRROR) -> Rebuilt:
-    """Check every row of ``labels`` against the snapshots, then write the files into ``folder``
-    (only those missing or different). Nothing is written when any row fails."""
+def rebuild(labels: Path, folder: Path, mirror: Path = DEFAULT_MIRROR, others=None, folders=None) -> Rebuilt:
+    """Check every row of ``labels`` against the snapshots and against the images of the other sets
+    (``taken_digests(labels, others, folders)``), then write the files into ``folder`` (only those missing
+    or different). Nothing is written when any row fails."""
     labels, folder = Path(labels), Path(folder)
     sources = read_sources(labels)
+    _check_fresh(sources, labels, taken_digests(labels, others, folders))
     git_dirs: dict[str, Path] = {}
     for src in sources:
         if src.repo not in git_dirs:
@@ -198,7 +246,7 @@ def main(argv: list[str] | None = None) -> int:
                     help=f"where the snapshots are (<owner>+<name>/repo; default {DEFAULT_MIRROR})")
     args = ap.parse_args(argv)
     if (args.labels is None) != (args.folder is None):
-        ap.error("give both LABELS and FOLDER, or neither (both project sets)")
+        ap.error("give both LABELS and FOLDER, or neither (all the project sets)")
     pairs = KNOWN if args.labels is None else ((args.labels, args.folder),)
     try:
         done = [rebuild(labels, folder, args.mirror) for labels, folder in pairs]

@@ -1,6 +1,6 @@
 """The committed label files of real photographs (benchmarks/realdata_extra.tsv, the development
-set's extra photographs, and benchmarks/realdata_heldout.tsv and benchmarks/realdata_heldout2.tsv, the two held-out sets) and
-benchmarks/realdata_rebuild.py, which rebuilds their folders from the repositories' snapshots.
+set's extra photographs, and benchmarks/realdata_heldout.tsv, realdata_heldout2.tsv and realdata_heldout3.tsv, the
+held-out sets) and benchmarks/realdata_rebuild.py, which rebuilds their folders from the repositories' snapshots.
 
 Only labels and bytes are checked here: no detector runs on the held-out images (they measure,
 once, what was tuned on the others)."""
@@ -12,6 +12,7 @@ import re
 import shutil
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -23,8 +24,9 @@ SHARED = ROOT.parent / "shared"
 EXTRA = ROOT / "benchmarks" / "realdata_extra.tsv"
 HELDOUT = ROOT / "benchmarks" / "realdata_heldout.tsv"
 HELDOUT2 = ROOT / "benchmarks" / "realdata_heldout2.tsv"
+HELDOUT3 = ROOT / "benchmarks" / "realdata_heldout3.tsv"
 SETS = {"extra": (EXTRA, SHARED / "realdata_extra"), "heldout": (HELDOUT, SHARED / "realdata_heldout"),
-        "heldout2": (HELDOUT2, SHARED / "realdata_heldout2")}
+        "heldout2": (HELDOUT2, SHARED / "realdata_heldout2"), "heldout3": (HELDOUT3, SHARED / "realdata_heldout3")}
 SCRIPT = ROOT / "benchmarks" / "realdata_rebuild.py"
 MIRROR = Path("/work/.mirror")
 #: ../shared/realdata/MANIFEST.tsv's columns; the committed label files add commit and sha256
@@ -76,48 +78,67 @@ def test_label_file_has_the_manifest_columns_plus_commit_and_sha256(name):
     assert any(p.hands == 0 for p in photos)               # photos without a hand: false alarms count
 
 
-def test_heldout_set_is_large_varied_and_from_other_repositories():
-    photos = read_manifest(SHARED / "realdata_heldout", HELDOUT)
+@dataclass(frozen=True)
+class HeldOutRules:
+    """What a held-out set was built to: its size, the sets made before it (none of whose repositories or
+    images it may use), the largest share one repository may have, and how many photos hold / do not hold
+    and show a power / a precision grip at least."""
+    photos: int
+    hands: int
+    earlier: tuple[str, ...]
+    repos: int = 3
+    max_share: float | None = None
+    held: int = 1
+    not_held: int = 1
+    power: int = 1
+    precision: int = 1
+
+
+#: set 1: none of the development set's repositories; set 2 (built after set 1 was scored): none of set 1's either;
+#: set 3 (built after both were scored and looked at): none of any set's, at least 8 precision grips
+HELDOUT_RULES = {
+    "heldout": HeldOutRules(30, 40, ("extra",), max_share=1 / 3, held=15, not_held=10, power=5, precision=5),
+    "heldout2": HeldOutRules(20, 25, ("extra", "heldout")),
+    "heldout3": HeldOutRules(35, 50, ("extra", "heldout", "heldout2"), repos=6, max_share=0.30, held=15, not_held=15,
+                             power=8, precision=8),
+}
+
+
+@pytest.mark.parametrize("name", sorted(HELDOUT_RULES))
+def test_heldout_set_is_fresh_varied_and_from_repositories_of_no_earlier_set(name):
+    rules = HELDOUT_RULES[name]
+    labels, folder = SETS[name]
+    photos = read_manifest(folder, labels)
     repos = {repository(p.source) for p in photos}
-    assert len(photos) >= 30 and sum(p.hands for p in photos) >= 40
-    assert len(repos) >= 3 and not repos & DEVELOPMENT_REPOS
-    assert not repos & {r["source_repo"] for r in _rows(EXTRA)}
-    per_repo = {r: sum(repository(p.source) == r for p in photos) for r in repos}
-    assert max(per_repo.values()) <= len(photos) // 3         # a few from many, not many from one
-    held = sum(p.holding is True for p in photos)
-    assert held >= 15 and sum(p.holding is False for p in photos) >= 10
+    assert len(photos) >= rules.photos and sum(p.hands for p in photos) >= rules.hands
+    assert len(repos) >= rules.repos and not repos & DEVELOPMENT_REPOS
+    earlier = [r for e in rules.earlier for r in _rows(SETS[e][0])]
+    assert not repos & {r["source_repo"] for r in earlier}
+    if rules.max_share is not None:                         # a few from many, not many from one
+        per_repo = {r: sum(repository(p.source) == r for p in photos) for r in repos}
+        assert max(per_repo.values()) <= int(len(photos) * rules.max_share)
+    assert sum(p.holding is True for p in photos) >= rules.held
+    assert sum(p.holding is False for p in photos) >= rules.not_held
     kinds = [p.grasp_class for p in photos if p.holding]
-    assert kinds.count("power") >= 5 and kinds.count("precision") >= 5
-    assert not {r["sha256"] for r in _rows(HELDOUT)} & {r["sha256"] for r in _rows(EXTRA)}
-    manifest = SHARED / "realdata" / "MANIFEST.tsv"
-    if manifest.is_file():                                  # no development photo again (by name and by bytes)
-        dev = SHARED / "realdata"
-        assert not {Path(p.file).name for p in photos} & {Path(p.file).name for p in read_manifest(dev)}
-        dev_digests = {hashlib.sha256(f.read_bytes()).hexdigest() for f in (dev / "images").iterdir() if f.is_file()}
-        assert not {r["sha256"] for r in _rows(HELDOUT)} & dev_digests
-
-
-
-def test_second_heldout_set_is_fresh_and_from_repositories_of_neither_other_set():
-    """realdata_heldout2.tsv checks what was decided after realdata_heldout.tsv was scored and looked at:
-    no repository (and no image, by bytes or by name) of the development set or the first held-out set."""
-    photos = read_manifest(SHARED / "realdata_heldout2", HELDOUT2)
-    repos = {repository(p.source) for p in photos}
-    assert len(photos) >= 20 and sum(p.hands for p in photos) >= 25
-    assert len(repos) >= 3 and not repos & DEVELOPMENT_REPOS
-    others = {r["source_repo"] for r in _rows(EXTRA) + _rows(HELDOUT)}
-    assert not repos & others
-    assert any(p.holding is True for p in photos) and any(p.holding is False for p in photos)
-    kinds = {p.grasp_class for p in photos if p.holding}
-    assert {"power", "precision"} <= kinds
-    digests = {r["sha256"] for r in _rows(HELDOUT2)}
-    assert not digests & {r["sha256"] for r in _rows(EXTRA) + _rows(HELDOUT)}
+    assert kinds.count("power") >= rules.power and kinds.count("precision") >= rules.precision
+    digests = {r["sha256"] for r in _rows(labels)}
+    assert not digests & {r["sha256"] for r in earlier}
     manifest = SHARED / "realdata" / "MANIFEST.tsv"
     if manifest.is_file():                                  # no development photo again (by name and by bytes)
         dev = SHARED / "realdata"
         assert not {Path(p.file).name for p in photos} & {Path(p.file).name for p in read_manifest(dev)}
         dev_digests = {hashlib.sha256(f.read_bytes()).hexdigest() for f in (dev / "images").iterdir() if f.is_file()}
         assert not digests & dev_digests
+
+
+def test_no_image_is_in_two_sets():
+    """Every label file's images against every other's, by bytes (the rebuild refuses such a row too)."""
+    seen: dict[str, str] = {}
+    for name in sorted(SETS):
+        for r in _rows(SETS[name][0]):
+            assert r["sha256"] not in seen, f"{name} {r['file']} is {seen.get(r['sha256'])}"
+            seen[r["sha256"]] = f"{name} {r['file']}"
+
 
 @pytest.mark.parametrize("name", sorted(SETS))
 def test_images_are_the_files_their_labels_name(name):
@@ -261,3 +282,30 @@ def test_the_script_exits_2_with_one_line_and_no_traceback(tmp_path):
     assert run.returncode == 2 and run.stdout == ""
     assert run.stderr.startswith("realdata_rebuild: error: ") and run.stderr.count("\n") == 1, run.stderr
     assert "Traceback" not in run.stderr and "fetch tool: github:someone/photos" in run.stderr
+
+
+def test_a_row_with_the_bytes_of_another_sets_image_is_refused(tmp_path, snapshot):
+    """An image belongs to one set: a row whose sha256 another label file names, or a file of the development
+    folder has, is refused with both named, and nothing is written."""
+    mirror, commit = snapshot
+    labels = _label_file(tmp_path, _row(file="images/good.jpg", commit=commit), _row(commit=commit))
+    other = tmp_path / "other" / "set_b.tsv"
+    other.parent.mkdir()
+    other.write_text(HEADER + "\n" + _row(file="images/b.jpg", commit=commit) + "\n", encoding="utf-8")
+    script = _script()
+    with pytest.raises(script.RebuildError) as err:
+        script.rebuild(labels, tmp_path / "out", mirror, others=[other], folders=[])
+    assert str(err.value).startswith(f"{labels}:3: images/good.jpg has the bytes of images/b.jpg of set_b.tsv (line 2)")
+    assert "an image belongs to one set only" in str(err.value)
+    dev = tmp_path / "dev_images"
+    dev.mkdir()
+    (dev / "x.jpg").write_bytes(PHOTO)
+    with pytest.raises(script.RebuildError, match=r"has the bytes of .*dev_images/x\.jpg"):
+        script.rebuild(labels, tmp_path / "out", mirror, others=[], folders=[dev])
+    assert not (tmp_path / "out").exists()
+    done = script.rebuild(labels, tmp_path / "out", mirror, others=[labels, tmp_path / "absent.tsv"], folders=[])
+    assert done.written == 2                                # its own rows and a set not made yet are no conflict
+
+
+def test_the_script_rebuilds_the_third_heldout_set_by_default():
+    assert (HELDOUT3, SHARED / "realdata_heldout3") in {(Path(a), Path(b)) for a, b in _script().KNOWN}
