@@ -35,10 +35,26 @@ class HandObservation:
 
 
 def _components(mask: np.ndarray, min_area: int):
-    n, lab, stats, cents = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
+    """(pixel rows, pixel columns, each pixel's distance to the nearest pixel outside the component,
+    area, centroid) of every 8-connected component of ``mask`` of ``min_area`` pixels or more. The
+    pixels are found within the component's bounding box, in the row-major order ``np.nonzero`` of
+    the whole frame gives them. One distance transform of the whole mask serves every component:
+    a component's pixels have no 8-neighbour in another component, so their distances to the
+    nearest zero of the mask are those to the nearest pixel outside the component (OpenCV gives
+    the same float32 values as for the component alone; a transform of the box alone can differ
+    in the last bit, another code path)."""
+    m = mask.astype(np.uint8)
+    n, lab, stats, cents = cv2.connectedComponentsWithStats(m, connectivity=8)
+    dist = None
     for i in range(1, n):
-        if stats[i, cv2.CC_STAT_AREA] >= min_area:
-            yield lab == i, cents[i]
+        x, y, bw, bh, area = (int(v) for v in stats[i])
+        if area < min_area:
+            continue
+        if dist is None:
+            dist = cv2.distanceTransform(m, cv2.DIST_L2, 3)
+        yl, xl = np.nonzero(lab[y:y + bh, x:x + bw] == i)
+        ys, xs = yl + y, xl + x
+        yield ys, xs, dist[ys, xs], area, cents[i]
 
 
 def locate_hands(image: np.ndarray, *, min_area: int = 80, index: int = 0) -> dict[Hand, HandObservation]:
@@ -48,12 +64,11 @@ def locate_hands(image: np.ndarray, *, min_area: int = 80, index: int = 0) -> di
     h, w = image.shape[:2]
     skin = skin_mask(image)
     found: dict[Hand, tuple[int, HandObservation]] = {}
-    for comp, centroid in _components(skin, min_area):
-        border = np.zeros_like(comp)
-        border[0, :], border[-1, :], border[:, 0], border[:, -1] = comp[0, :], comp[-1, :], comp[:, 0], comp[:, -1]
-        ys, xs = np.nonzero(comp)
-        if border.any():
-            by, bx = np.nonzero(border)
+    for ys, xs, depth, area, centroid in _components(skin, min_area):
+        # the component's pixels on the frame's border (row-major, as np.nonzero of a border mask)
+        on_border = (ys == 0) | (ys == h - 1) | (xs == 0) | (xs == w - 1)
+        if on_border.any():
+            by, bx = ys[on_border], xs[on_border]
             ex, ey = bx.mean(), by.mean()
             far = np.argmax((xs - ex) ** 2 + (ys - ey) ** 2)
             px, py = float(xs[far]), float(ys[far])
@@ -61,21 +76,24 @@ def locate_hands(image: np.ndarray, *, min_area: int = 80, index: int = 0) -> di
         else:
             px, py = float(centroid[0]), float(centroid[1])
             side_x = px
-        # palm radius: the largest inscribed circle of the skin near the extremity
-        dist = cv2.distanceTransform(comp.astype(np.uint8), cv2.DIST_L2, 3)
+        # palm radius: the largest inscribed circle of the skin near the extremity (``depth``: each
+        # pixel's distance to the nearest pixel outside the component)
         win = 0.08 * max(h, w)
         near = ((xs - px) ** 2 + (ys - py) ** 2) <= (3 * win) ** 2
-        r = float(dist[ys[near], xs[near]].max()) if near.any() else 3.0
+        r = float(depth[near].max()) if near.any() else 3.0
         # move the extremity inward to the palm centre: the deepest point within 2r of it
         sel = ((xs - px) ** 2 + (ys - py) ** 2) <= (2.5 * r) ** 2
-        k = np.argmax(dist[ys[sel], xs[sel]])
+        if not sel.any():    # a ring or a C inside the frame, its centroid off it: from its pixel nearest that
+            j = np.argmin((xs - px) ** 2 + (ys - py) ** 2)
+            sel = ((xs - xs[j]) ** 2 + (ys - ys[j]) ** 2) <= (2.5 * r) ** 2
+        k = np.argmax(depth[sel])
         cx, cy = float(xs[sel][k]), float(ys[sel][k])
         half = 2.2 * r
         box = (max(0, int(cx - half)), max(0, int(cy - half)), min(w, int(cx + half) + 1), min(h, int(cy + half) + 1))
         hand = Hand.LEFT if side_x < w / 2 else Hand.RIGHT
         obs = HandObservation(hand, index, (cx, cy), box, r, "skin")
-        if hand not in found or found[hand][0] < comp.sum():
-            found[hand] = (int(comp.sum()), obs)
+        if hand not in found or found[hand][0] < area:
+            found[hand] = (area, obs)
     return {hd: o for hd, (_, o) in found.items()}
 
 
@@ -159,15 +177,28 @@ def hand_patch(image: np.ndarray, obs: HandObservation, size: int = 32, scale: f
     x0, y0, x1, y1 = obs.box
     cx, cy = obs.centre
     half = max(x1 - x0, y1 - y0) * scale / 2
-    grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY) if image.ndim == 3 else image
+    h, w = image.shape[:2]
+    # the crop of the frame padded by ``pad`` pixels on every side (replicated edge pixels; the skin
+    # mask padded with zeros), read from the window of the frame it covers: the rows and columns
+    # of the padded frame it takes, as frame indices (outside the frame: clipped to its edge)
     pad = int(half) + 2
-    xa, ya = int(round(cx - half)) + pad, int(round(cy - half)) + pad
-    side = max(2, int(round(2 * half)))
-    crop = cv2.copyMakeBorder(grey, pad, pad, pad, pad, cv2.BORDER_REPLICATE)[ya:ya + side, xa:xa + side]
+    side = max(2, round(2 * half))
+    ya, xa = round(cy - half) + pad, round(cx - half) + pad
+    rows = np.arange(ya, min(ya + side, h + 2 * pad)) - pad
+    cols = np.arange(xa, min(xa + side, w + 2 * pad)) - pad
+    r0, r1 = int(np.clip(rows[0], 0, h - 1)), int(np.clip(rows[-1], 0, h - 1)) + 1
+    c0, c1 = int(np.clip(cols[0], 0, w - 1)), int(np.clip(cols[-1], 0, w - 1)) + 1
+    ri, ci = np.clip(rows, 0, h - 1) - r0, np.clip(cols, 0, w - 1) - c0
+    win = image[r0:r1, c0:c1]
+    grey = cv2.cvtColor(win, cv2.COLOR_BGR2GRAY) if image.ndim == 3 else win
+    crop = grey[np.ix_(ri, ci)]
     if skin_only and image.ndim == 3:
         # no opening and a 1-pixel dilation: thin fingers survive video compression's chroma blur
-        skin = cv2.dilate(skin_mask(image, open_px=0).astype(np.uint8), np.ones((3, 3), np.uint8))
-        skin = cv2.copyMakeBorder(skin, pad, pad, pad, pad, cv2.BORDER_CONSTANT, value=0)[ya:ya + side, xa:xa + side]
+        # (the window and a 1-pixel margin, clipped to the frame: the dilation sees what it sees in the whole frame)
+        m0, m1, n0, n1 = max(0, r0 - 1), min(h, r1 + 1), max(0, c0 - 1), min(w, c1 + 1)
+        skin = cv2.dilate(skin_mask(image[m0:m1, n0:n1], open_px=0).astype(np.uint8), np.ones((3, 3), np.uint8))
+        inside = ((rows >= 0) & (rows < h))[:, None] & ((cols >= 0) & (cols < w))[None, :]
+        skin = np.where(inside, skin[np.ix_(ri + r0 - m0, ci + c0 - n0)], np.uint8(0)).astype(np.uint8)
         crop = np.where(_own_component(skin), crop, np.uint8(128))
     return cv2.resize(crop, (size, size), interpolation=cv2.INTER_AREA)
 
