@@ -9,7 +9,10 @@ Unification follows NLTK's rule, so that imported NLTK lexicons parse the same: 
 pattern ``X[f]`` accepts ``X`` with at least the features ``f``; variables bind to whatever
 they meet (an unbound variable on the *other* side binds only to a complex category), except
 a category they occur in (the occurs check; the chart renames entries apart, so NLTK's lexicons
-never meet it).
+never meet it). The variable mode ``_`` is one variable too, as in NLTK (``Direction.can_unify``
+and ``substitute``): a ``_`` slash meeting a slash of other modes binds it to them (the bindings
+carry it under :data:`MODE`), and :func:`substitute` writes the first mode bound in place of
+every ``_`` of the category it is given (see :func:`unify`).
 """
 from __future__ import annotations
 
@@ -22,7 +25,7 @@ from lark.exceptions import UnexpectedEOF, UnexpectedToken
 from ..errors import ParseError
 
 __all__ = ["Category", "Atom", "CatVar", "Functor", "parse_category", "unify", "substitute",
-           "semantic_type", "innermost", "arity"]
+           "semantic_type", "innermost", "arity", "MODE"]
 
 
 _set = object.__setattr__
@@ -30,10 +33,11 @@ _set = object.__setattr__
 
 class Category:
     """Base of the three category kinds; values are immutable and hashable. ``has_var``: a
-    category variable occurs in it; ``plain``: neither a variable, a feature nor the variable
-    mode ``_`` does (two plain categories unify exactly when they are equal)."""
+    category variable occurs in it; ``has_vmode``: a slash of the variable mode ``_`` does;
+    ``plain``: neither a variable, a feature nor the variable mode does (two plain categories
+    unify exactly when they are equal)."""
 
-    __slots__ = ("_hash", "has_var", "plain")
+    __slots__ = ("_hash", "has_var", "has_vmode", "plain")
 
     def __setattr__(self, name, value):
         raise AttributeError(f"{type(self).__name__} is immutable")
@@ -64,6 +68,7 @@ class Atom(Category):
         _set(self, "name", name)
         _set(self, "features", feats)
         _set(self, "has_var", False)
+        _set(self, "has_vmode", False)
         _set(self, "plain", not feats)
         _set(self, "_hash", hash(("A", name, feats)))
 
@@ -89,6 +94,7 @@ class CatVar(Category):
     def __init__(self, ident: int | str = 0):
         _set(self, "ident", ident)
         _set(self, "has_var", True)
+        _set(self, "has_vmode", False)
         _set(self, "plain", False)
         _set(self, "_hash", hash(("V", ident)))
 
@@ -118,6 +124,7 @@ class Functor(Category):
         _set(self, "arg", arg)
         _set(self, "modes", modes)
         _set(self, "has_var", result.has_var or arg.has_var)
+        _set(self, "has_vmode", modes == "_" or result.has_vmode or arg.has_vmode)
         _set(self, "plain", result.plain and arg.plain and modes != "_")
         _set(self, "_hash", hash(("F", result._hash, slash, arg._hash, modes)))
 
@@ -209,6 +216,11 @@ def _resolve(cat: Category, subs: dict) -> Category:
     return cat
 
 
+#: The key of the variable mode's binding in :func:`unify`'s bindings: the modes the first
+#: ``_`` slash met were bound to (``""``, ``","``, ...; ``"_"`` when it met another ``_``).
+MODE = ("mode", "_")
+
+
 def unify(pattern: Category, target: Category, subs: dict | None = None) -> dict | None:
     """Match ``pattern`` (a function's argument) against ``target``; return the variable
     bindings (a new dict) or ``None``. Features: the pattern's must all be on the target.
@@ -216,21 +228,32 @@ def unify(pattern: Category, target: Category, subs: dict | None = None) -> dict
     ``NP/var`` fails), so the bindings are never cyclic and :func:`substitute` ends. Given
     bindings ``subs`` must be acyclic too: when a variable is met, a cyclic set (which would make
     unification go round it for ever) is a ``ValueError`` naming a variable that occurs in what
-    it is bound to."""
+    it is bound to.
+
+    The variable mode ``_`` is NLTK's: a ``_`` slash against one of modes ``m`` binds the mode
+    variable to ``m`` (a concrete slash against a ``_`` one binds it to the concrete modes); the
+    first binding made, in the order of NLTK's recursion (a functor's result, then its slash,
+    then its argument), is the one kept, under :data:`MODE`, and where the result and slash of
+    a functor bound it, the ``_`` slashes of both arguments are read as that binding before
+    they are unified (so ``S/_(NP/_NP)`` does not unify with ``S/,(NP/.NP)``)."""
     if pattern.plain and target.plain:
         if pattern is target or pattern == target:
             return {} if subs is None else subs
         return None
-    if not pattern.has_var and not target.has_var:
+    vmode = pattern.has_vmode or target.has_vmode
+    if not vmode and not pattern.has_var and not target.has_var:
         return ({} if subs is None else subs) if _match_ground(pattern, target) else None
     if subs:
         for ident, cat in subs.items():
-            if occurs_in(ident, cat, subs):
+            if ident != MODE and occurs_in(ident, cat, subs):
                 raise ValueError(f"cyclic bindings: variable {ident!r} occurs in what it is bound to ({cat})")
         out = dict(subs)
+        vmode = vmode or any(ident != MODE and cat.has_vmode for ident, cat in subs.items())
     else:
         out = {}
-    return out if _unify(pattern, target, out) else None
+    if not vmode:
+        return out if _unify(pattern, target, out) else None
+    return out if _unify_modes(pattern, target, out) else None
 
 
 @lru_cache(maxsize=65536)
@@ -283,6 +306,70 @@ def _unify(p: Category, t: Category, subs: dict) -> bool:
         p, t = stack.pop()
 
 
+def _read_modes(cat: Category, mode) -> Category:
+    """``cat`` with its own ``_`` slashes read as ``mode`` (none when ``mode`` is None)."""
+    if mode is None or not cat.has_vmode:
+        return cat
+    return _subst(cat, {}, mode)
+
+
+def _unify_modes(p: Category, t: Category, subs: dict) -> bool:
+    """:func:`_unify` where a ``_`` slash occurs: the variable mode bound as NLTK binds it (see
+    :func:`unify`). Iterative: a pair's task, then after its result the slash's task, which
+    reads both arguments' ``_`` slashes as the mode this functor's result and slash bound
+    (``po``/``to``: the reading a side's categories are under; a bound variable's category is
+    read as bound)."""
+    binds: list = []
+    stack: list = [(True, p, t, None, None, 0)]
+    while stack:
+        pair, p, t, po, to, mark = stack.pop()
+        if pair:
+            if p.is_var:
+                q = _resolve(p, subs)
+                if q is not p:
+                    p, po = q, None
+            if t.is_var:
+                q = _resolve(t, subs)
+                if q is not t:
+                    t, to = q, None
+            if p.is_var:
+                if t.is_var:
+                    if t.ident != p.ident:
+                        subs[p.ident] = t
+                elif t.has_var and occurs_in(p.ident, t, subs):
+                    return False
+                else:
+                    subs[p.ident] = _read_modes(t, to)
+            elif p.is_atom:
+                if not (t.is_atom and p.name == t.name and all(f in t.features for f in p.features)):
+                    return False
+            elif t.is_var:   # p is a functor
+                if p.has_var and occurs_in(t.ident, p, subs):
+                    return False
+                subs[t.ident] = _read_modes(p, po)
+            elif not t.is_functor or p.slash != t.slash:
+                return False
+            else:
+                stack.append((False, p, t, po, to, len(binds)))     # its slash, after its result
+                stack.append((True, p.result, t.result, po, to, 0))
+            continue
+        pm = po if po is not None and p.modes == "_" else p.modes
+        tm = to if to is not None and t.modes == "_" else t.modes
+        if tm == "_":
+            binds.append(pm)
+        elif pm == "_":
+            binds.append(tm)
+        elif pm != tm:
+            return False
+        bound = binds[mark] if len(binds) > mark else None
+        if bound is not None and bound != "_":
+            po = to = bound
+        stack.append((True, p.arg, t.arg, po, to, 0))
+    if binds and MODE not in subs:
+        subs[MODE] = binds[0]
+    return True
+
+
 def occurs_in(ident, cat: Category, subs: dict) -> bool:
     """Whether the variable ``ident`` occurs in ``cat`` under the bindings ``subs`` (the occurs
     check). Iterative, and each binding is looked into once, so it ends on any ``subs``."""
@@ -305,14 +392,26 @@ def occurs_in(ident, cat: Category, subs: dict) -> bool:
 
 
 def substitute(cat: Category, subs: dict) -> Category:
-    """``cat`` with its bound variables replaced (recursively)."""
-    if not subs or not cat.has_var:
+    """``cat`` with its bound variables replaced (recursively) and, where the bindings bound the
+    variable mode (:data:`MODE`) to modes other than ``_``, its own ``_`` slashes given those
+    modes (a variable's category is put in as bound, as NLTK's ``CCGVar.substitute`` does)."""
+    if not subs:
         return cat
+    mode = subs.get(MODE)
+    if mode == "_" or not cat.has_vmode:
+        mode = None
+    if mode is None and not cat.has_var:
+        return cat
+    return _subst(cat, subs, mode)
+
+
+def _subst(cat: Category, subs: dict, mode) -> Category:
     if cat.is_var:
         cat = _resolve(cat, subs)
-        return substitute(cat, subs) if cat.has_var and not cat.is_var else cat
-    if cat.is_functor:
-        return Functor(substitute(cat.result, subs), cat.slash, substitute(cat.arg, subs), cat.modes)
+        return _subst(cat, subs, None) if cat.has_var and not cat.is_var else cat
+    if cat.is_functor and (cat.has_var or (mode is not None and cat.has_vmode)):
+        modes = mode if mode is not None and cat.modes == "_" else cat.modes
+        return Functor(_subst(cat.result, subs, mode), cat.slash, _subst(cat.arg, subs, mode), modes)
     return cat
 
 

@@ -113,3 +113,63 @@ def test_raising_equals_nltks_type_raise():
         assert ours == theirs("<T", other, x), ("<T", str(other), str(x))
         raised += bool(ours)
     assert raised > 300            # (the set raises often)
+
+
+def test_the_variable_mode_carries_into_results_as_in_nltk(monkeypatch):
+    """Where a ``_`` slash meets a slash of concrete modes, the mode variable is bound and the
+    result's ``_`` slashes get the modes (``(S/_NP)/(NP/_NP)`` applied to ``NP/,NP`` is ``S/,NP``),
+    and an argument read under a mode bound before it refuses other modes: our application and
+    composition give what NLTK's combinators give (``can_combine`` then ``combine``, as its chart
+    calls them), on pairs of categories without variables (NLTK's differ there only by its lack of
+    an occurs check and of bindings followed through variables) of every mode, nested, made to
+    combine. NLTK compared with the slash's direction checked too (see ``test_nltk_differential``);
+    its forward and backward composition also compose crossed where a ``.`` forbids it, so there
+    ours are a subset of its."""
+    api = pytest.importorskip("nltk.ccg.api")
+    combinator = pytest.importorskip("nltk.ccg.combinator")
+    lexicon = pytest.importorskip("nltk.ccg.lexicon")
+    shipped = api.Direction.can_unify
+    monkeypatch.setattr(api.Direction, "can_unify",
+                        lambda self, other: None if self.dir() != other.dir() else shipped(self, other))
+    theirs_of = {">": combinator.ForwardApplication, "<": combinator.BackwardApplication,
+                 ">B": combinator.ForwardComposition, "<B": combinator.BackwardComposition}
+    ours_of = {">": (">",), "<": ("<",), ">B": (">B", ">Bx"), "<B": ("<B", "<Bx")}
+    made: dict = {}
+
+    def nltk_cat(c):
+        if c not in made:
+            made[c] = lexicon.augParseCategory(nltk_text(c), ["NP", "S"], {})[0]
+        return made[c]
+
+    atoms = [Atom("NP"), Atom("S"), Atom("S", ("dcl",))]
+    modes = ("", ",", ".", "_")
+    small = atoms + [Functor(r, sl, a, m) for r, a in itertools.product(atoms, repeat=2)
+                     for sl, m in itertools.product("/\\", modes)]
+    rng = random.Random(13)
+
+    def variant(c):
+        if not c.is_functor:
+            return c
+        return Functor(variant(c.result), c.slash, variant(c.arg), rng.choice(modes) if rng.random() < 0.5 else c.modes)
+
+    pairs = []
+    for _ in range(3_000):
+        x, y, z = rng.choice(small), rng.choice(small), rng.choice(small)
+        m1, m2 = rng.choice(modes), rng.choice(modes)
+        pairs += [(Functor(x, "/", y, m1), variant(y)), (variant(y), Functor(x, "\\", y, m1)),
+                  (Functor(x, "/", y, m1), Functor(variant(y), rng.choice("/\\"), z, m2)),
+                  (Functor(variant(y), rng.choice("/\\"), z, m2), Functor(x, "\\", y, m1))]
+    carried = refused = 0
+    for left, right in pairs:
+        for rule, comb in theirs_of.items():
+            nl, nr = nltk_cat(left), nltk_cat(right)
+            theirs = ({nltk_clean(str(c)) for c in comb.combine(nl, nr)} if comb.can_combine(nl, nr)
+                      else set())
+            ours = {nltk_text(res[0]) for r in ours_of[rule] if (res := _combine(r, left, right))}
+            if rule in (">", "<"):
+                assert ours == theirs, (rule, str(left), str(right))
+            else:
+                assert ours <= theirs, (rule, str(left), str(right))
+            carried += any("_" not in c for c in ours) and "_" in str(left) + str(right)
+        refused += not combinations(NLTK_RULES, left, right) and (left.has_vmode or right.has_vmode)
+    assert carried > 500 and refused > 500         # (the set binds the mode often, and refuses)

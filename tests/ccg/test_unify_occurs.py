@@ -11,7 +11,7 @@ import random
 import pytest
 
 from reasoner.ccg import Atom, CatVar, Functor, parse_category
-from reasoner.ccg.category import occurs_in, substitute, unify
+from reasoner.ccg.category import MODE, occurs_in, substitute, unify
 
 NP, S = Atom("NP"), Atom("S")
 V0, V1 = CatVar(0), CatVar(1)
@@ -19,8 +19,9 @@ V0, V1 = CatVar(0), CatVar(1)
 
 def _reference(p, t, subs: dict) -> bool:
     """The recursive unification without an occurs check (what ``unify`` did before it on
-    categories with a variable; without one, unify's ground and plain paths must agree with it:
-    the variable mode ``_`` meets any mode there too)."""
+    categories with a variable; without one, unify's ground and plain paths must agree with it).
+    Its ``_`` meets any mode without binding the mode variable: it is the reference on categories
+    without a ``_`` slash only (``_`` is checked against NLTK in ``test_chart_combinations``)."""
     while p.is_var and p.ident in subs:
         p = subs[p.ident]
     while t.is_var and t.ident in subs:
@@ -42,7 +43,7 @@ def _reference(p, t, subs: dict) -> bool:
 
 
 def _cyclic(subs: dict) -> bool:
-    return any(occurs_in(v, c, subs) for v, c in subs.items() if not c.is_var)
+    return any(occurs_in(v, c, subs) for v, c in subs.items() if v != MODE and not c.is_var)
 
 
 def test_a_variable_never_binds_to_a_category_it_occurs_in():
@@ -69,10 +70,12 @@ def test_variables_that_do_not_occur_still_bind():
 
 
 def test_the_variable_mode_meets_any_mode_with_or_without_variables():
-    for other in ("S/NP", "S/,NP", "S/.NP", "S/_NP"):
-        assert unify(parse_category("S/_NP"), parse_category(other)) == {}, other
-        assert unify(parse_category(other), parse_category("S/_NP")) == {}, other
-        assert unify(parse_category("S/_var"), parse_category(other)) == {0: NP}, other
+    # (it binds the mode variable, as NLTK's Direction.can_unify does: to the other side's modes,
+    # '_' when both are '_')
+    for other, mode in (("S/NP", ""), ("S/,NP", ","), ("S/.NP", "."), ("S/_NP", "_")):
+        assert unify(parse_category("S/_NP"), parse_category(other)) == {MODE: mode}, other
+        assert unify(parse_category(other), parse_category("S/_NP")) == {MODE: mode}, other
+        assert unify(parse_category("S/_var"), parse_category(other)) == {0: NP, MODE: mode}, other
     assert unify(parse_category("S/_NP"), parse_category("S\\NP")) is None      # the direction still counts
     assert unify(parse_category("S/,NP"), parse_category("S/.NP")) is None
     assert not parse_category("S/_NP").plain and parse_category("S/,NP").plain
@@ -93,7 +96,7 @@ def test_unify_equals_the_recursive_reference_where_nothing_occurs():
     atoms = [NP, S, Atom("S", ("dcl",)), V0, V1]
     small = list(atoms)
     for res, arg in itertools.product(atoms, repeat=2):
-        for slash, modes in itertools.product("/\\", ("", ",", "_")):
+        for slash, modes in itertools.product("/\\", ("", ",", ".")):
             small.append(Functor(res, slash, arg, modes))
     rng = random.Random(5)
     cats = small + [Functor(rng.choice(small), rng.choice("/\\"), rng.choice(small)) for _ in range(300)]
@@ -119,6 +122,63 @@ def test_unify_equals_the_recursive_reference_where_nothing_occurs():
             assert not _cyclic(got)
             assert not any(occurs_in(v, substitute(c, got), {}) for v in got for c in (p, t))
     assert agreed > 1_000 and failed_occurs > 50      # (the set exercises both)
+
+
+def test_the_variable_mode_binds_alike_with_and_without_variables():
+    """Every path of ``unify`` gives one answer where a ``_`` slash occurs: a pair of ground
+    categories, and the same pair as the results of functors whose arguments bind a variable
+    (``X/var`` against ``Y/NP``), bind the mode variable alike and accept alike."""
+    atoms = [NP, S, Atom("S", ("dcl",))]
+    small = list(atoms)
+    for res, arg in itertools.product(atoms, repeat=2):
+        for slash, modes in itertools.product("/\\", ("", ",", ".", "_")):
+            small.append(Functor(res, slash, arg, modes))
+    rng = random.Random(9)
+    cats = small + [Functor(rng.choice(small), rng.choice("/\\"), rng.choice(small), rng.choice(("", "_", ",")))
+                    for _ in range(300)]
+
+    def variant(c):        # c with some of its slashes' modes changed: pairs that often unify
+        if not c.is_functor:
+            return c
+        modes = rng.choice(("", ",", ".", "_")) if rng.random() < 0.5 else c.modes
+        return Functor(variant(c.result), c.slash, variant(c.arg), modes)
+
+    bound = refused = 0
+    pairs = [(rng.choice(cats), rng.choice(cats)) for _ in range(3_000)]
+    pairs += [(c, variant(c)) for c in cats for _ in range(8)]
+    for p, t in pairs:
+        got = unify(p, t)
+        with_var = unify(Functor(p, "/", V0), Functor(t, "/", NP))
+        assert (got is None) == (with_var is None), (str(p), str(t))
+        if got is not None:
+            assert with_var == {**got, 0: NP}, (str(p), str(t))
+            bound += MODE in got
+        refused += got is None and (p.has_vmode or t.has_vmode)
+    assert bound > 500 and refused > 500
+
+
+def test_a_bound_variable_mode_is_written_in_place_of_every_variable_mode():
+    """As NLTK: the first mode bound (result, slash, then argument) is the one kept; where a
+    functor's result and slash bound it, its argument's ``_`` slashes are read as bound; the
+    category substituted gets it for every ``_`` of its own, not inside a variable's category."""
+    cat = parse_category
+    s = unify(cat("(S/_NP)/_NP"), cat("(S/,NP)/.NP"))
+    assert s == {MODE: ","} and substitute(cat("S\\_NP"), s) == cat("S\\,NP")
+    assert unify(cat("S/_(NP/_NP)"), cat("S/,(NP/.NP)")) is None       # the argument read as bound
+    assert unify(cat("S/_(NP/_NP)"), cat("S/,(NP/,NP)")) == {MODE: ","}
+    assert unify(cat("S/(NP/_NP)"), cat("S/(NP/.NP)")) == {MODE: "."}
+    assert unify(cat("S/_NP"), cat("S/_NP")) == {MODE: "_"}
+    assert substitute(cat("S\\_NP"), {MODE: "_"}) == cat("S\\_NP")
+    # (the values NLTK gives, ``FunctionalCategory.can_unify`` and ``substitute`` on the same
+    # categories): a variable met after the binding is bound to its category read as bound ...
+    s = unify(cat("S/_var"), cat("S/,(NP/_NP)"))
+    assert s == {0: cat("NP/,NP"), MODE: ","}
+    assert substitute(cat("(S\\_var)/_NP"), s) == cat("(S\\,(NP/,NP))/,NP")
+    # ... one met before it to the category as it is, which substitute puts in as it is
+    s = unify(cat("var/_NP"), cat("(NP/_NP)/,NP"))
+    assert s == {0: cat("NP/_NP"), MODE: ","}
+    assert substitute(cat("var\\_NP"), s) == cat("(NP/_NP)\\,NP")
+    assert substitute(cat("S/_NP"), {}) == cat("S/_NP") and substitute(cat("S/NP"), s) == cat("S/NP")
 
 
 def test_deep_categories_do_not_overflow():
