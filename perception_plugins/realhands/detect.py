@@ -42,6 +42,11 @@ give it more chances, each a square crop warped to ``VIEW_SIZE`` pixels:
   ``world`` None, no grasp). The keypoint model scores gloved and 15-25 px hands near 0 even on such
   crops (COCO skiers and batters, signers on a dark stage), while the body model still places their
   wrists.
+  Not kept: a pose hand under ``POSE_MIN_PX`` (the labels leave such hands out: they were a pitcher 50 m off,
+  a figure on a shelf, a passer-by's coat), and the hands of a pose whose two shoulders lie on one found hand
+  (``_on_a_hand``: a window's pose read zidane.jpg's pointing hand as a torso and put a wrist past its
+  fingertips). On held-out sets 1 and 2 these removed 2 false hands of set 1 and 3 of set 2 that the count
+  match had scored as right (each looked at), and no hand of the development set.
 - ``posewin``: the body pose again on the four corner windows of 0.6 × 0.6 of the image
   (``POSE_WINDOWS``; people the whole image found again dropped by ``_same_person``), its wrists taken
   as for ``pose``: it finds a crouching catcher the whole-image call misses. Tried and not kept: the
@@ -409,6 +414,8 @@ class HandDetector:
         h, w = rgb.shape[:2]
         added: list[DetectedHand] = []
         for lm in self._persons(rgb) if persons is None else persons:
+            if _on_a_hand(lm, hands):
+                continue
             for side, idx in POSE_HANDS.items():
                 pts = lm[list(idx)]
                 wrist, vis = pts[0, :2], float(pts[0, 2])
@@ -553,6 +560,13 @@ def _pose_sides(hands: tuple[DetectedHand, ...], persons: list[np.ndarray]) -> t
             used |= {i, ("wrist", j)}
             out[i] = replace(hands[i], side=wrists[j][0], side_from="pose")
     return tuple(out)
+
+
+def _on_a_hand(lm: np.ndarray, hands) -> bool:
+    """Whether a pose's two shoulders both lie on one found hand (its box grown by ``POSE_SAME`` of its size): the
+    body model read that hand as a person (a pointing hand seen as a torso, its "wrist" past the fingertips)."""
+    return any(hand.keypoints is not None and all(_inside(lm[i, :2], hand.box, POSE_SAME * hand.size) for i in (11, 12))
+               for hand in hands)
 
 
 def _same_person(a: np.ndarray, b: np.ndarray) -> bool:

@@ -277,3 +277,18 @@ def test_detect_gives_an_unsure_hand_the_side_of_the_pose_wrist_it_hangs_from(sc
     found = [h for h in hands if h.keypoints is not None]
     assert len(found) == 1 and found[0].side == side
     assert found[0].side_from == ("pose" if side == Hand.LEFT else "landmarker")
+
+
+def test_a_pose_whose_shoulders_lie_on_a_found_hand_places_no_hand():
+    # yolov7's zidane.jpg: a window's body pose read the pointing hand as a torso (both shoulders on it) and put a
+    # "wrist" past its fingertips, at 0.96
+    rgb = _coded_image(400, 600)
+    found = _kp_hand((300, 260), size=80.0, score=0.98)
+    x0, y0, x1, y1 = found.box
+    on_hand = _person({16: (x1 + 30, 230, 0.96)}, torso=((x0 + 20, y0 + 20), (x0 + 20, y0 + 50), (x0 + 5, y1), (x0 + 10, y1)))
+    assert det._on_a_hand(on_hand, (found,))
+    assert _window_detector(_WindowPose([on_hand]), ("full", "pose"))._pose_hands(rgb, (found,)) == ()
+    # a person with a hand on one shoulder (a girl's hand on a boy's shoulder) is still a person
+    beside = _person({16: (520, 330, 0.95)}, torso=((x0 + 20, y0 + 20), (480, 200), (420, 330), (470, 330)))
+    assert not det._on_a_hand(beside, (found,))
+    assert len(_window_detector(_WindowPose([beside]), ("full", "pose"))._pose_hands(rgb, (found,))) == 1
