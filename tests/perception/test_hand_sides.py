@@ -31,6 +31,7 @@ def sides():
 def _labelled_files() -> set[str]:
     files = {label.file for label in read_manifest(ROOT, BENCH / "realdata_extra.tsv")}
     files |= {label.file for label in read_manifest(ROOT, BENCH / "realdata_heldout.tsv")}
+    files |= {label.file for label in read_manifest(ROOT, BENCH / "realdata_heldout2.tsv")}
     manifest = ROOT.parent / "shared" / "realdata" / "MANIFEST.tsv"
     if manifest.is_file():
         files |= {label.file for label in read_manifest(manifest.parent)}
