@@ -240,20 +240,16 @@ def unify(pattern: Category, target: Category, subs: dict | None = None) -> dict
         if pattern is target or pattern == target:
             return {} if subs is None else subs
         return None
-    vmode = pattern.has_vmode or target.has_vmode
-    if not vmode and not pattern.has_var and not target.has_var:
+    if not (pattern.has_var or target.has_var or pattern.has_vmode or target.has_vmode):
         return ({} if subs is None else subs) if _match_ground(pattern, target) else None
     if subs:
         for ident, cat in subs.items():
             if ident != MODE and occurs_in(ident, cat, subs):
                 raise ValueError(f"cyclic bindings: variable {ident!r} occurs in what it is bound to ({cat})")
         out = dict(subs)
-        vmode = vmode or any(ident != MODE and cat.has_vmode for ident, cat in subs.items())
     else:
         out = {}
-    if not vmode:
-        return out if _unify(pattern, target, out) else None
-    return out if _unify_modes(pattern, target, out) else None
+    return out if _unify(pattern, target, out) else None
 
 
 @lru_cache(maxsize=65536)
@@ -262,48 +258,10 @@ def _match_ground(p: Category, t: Category) -> bool:
         return True
     if p.is_atom:
         return t.is_atom and p.name == t.name and all(f in t.features for f in p.features)
-    if p.is_functor and t.is_functor:
-        return (p.slash == t.slash and (p.modes == t.modes or p.modes == "_" or t.modes == "_")
+    if p.is_functor and t.is_functor:     # (no '_' slash here: unify's other path has them)
+        return (p.slash == t.slash and p.modes == t.modes
                 and _match_ground(p.result, t.result) and _match_ground(p.arg, t.arg))
     return False
-
-
-def _unify(p: Category, t: Category, subs: dict) -> bool:
-    """Unify ``p`` with ``t``, extending ``subs``; False on a clash or a failed occurs check
-    (the bindings made before it stay). Iterative: a functor's result is unified next, its
-    argument kept on a stack for after (the order of a recursive descent), so a deep category
-    cannot overflow."""
-    stack: list = []
-    while True:
-        if p.is_var:
-            p = _resolve(p, subs)
-        if t.is_var:
-            t = _resolve(t, subs)
-        if p.is_var:
-            if t.is_var:
-                if t.ident != p.ident:
-                    subs[p.ident] = t
-            elif t.has_var and occurs_in(p.ident, t, subs):
-                return False
-            else:
-                subs[p.ident] = t
-        elif p.is_atom:
-            if not (t.is_atom and p.name == t.name and all(f in t.features for f in p.features)):
-                return False
-        elif t.is_var:   # p is a functor
-            if p.has_var and occurs_in(t.ident, p, subs):
-                return False
-            subs[t.ident] = p
-        elif not t.is_functor or p.slash != t.slash or not (
-                p.modes == t.modes or p.modes == "_" or t.modes == "_"):
-            return False
-        else:
-            stack.append((p.arg, t.arg))
-            p, t = p.result, t.result
-            continue
-        if not stack:
-            return True
-        p, t = stack.pop()
 
 
 def _read_modes(cat: Category, mode) -> Category:
@@ -313,12 +271,13 @@ def _read_modes(cat: Category, mode) -> Category:
     return _subst(cat, {}, mode)
 
 
-def _unify_modes(p: Category, t: Category, subs: dict) -> bool:
-    """:func:`_unify` where a ``_`` slash occurs: the variable mode bound as NLTK binds it (see
-    :func:`unify`). Iterative: a pair's task, then after its result the slash's task, which
-    reads both arguments' ``_`` slashes as the mode this functor's result and slash bound
-    (``po``/``to``: the reading a side's categories are under; a bound variable's category is
-    read as bound)."""
+def _unify(p: Category, t: Category, subs: dict) -> bool:
+    """Unify ``p`` with ``t``, extending ``subs`` (and binding the variable mode as NLTK does, see
+    :func:`unify`); False on a clash or a failed occurs check (the bindings made before it stay).
+    Iterative, in the order of a recursive descent, so a deep category cannot overflow: a pair's
+    task, then, after its result's, its slash's task, which reads both arguments' ``_`` slashes
+    as the mode this functor's result and slash bound (``po``/``to``: the reading each side's
+    categories are under; a bound variable's category is read as bound)."""
     binds: list = []
     stack: list = [(True, p, t, None, None, 0)]
     while stack:
