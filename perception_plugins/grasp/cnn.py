@@ -79,10 +79,23 @@ class TrainedCNN:
         net.load_state_dict(self.state)
         return net.eval()
 
+    def _eval_network(self) -> nn.Module:
+        """``network()`` built once and kept for inference (the lab classifies a batch of hand
+        patches every 8 frames; building it cost about as much as a third of a batch). Not
+        pickled (``__getstate__``); never trained: the weights stay ``state``'s."""
+        net = self.__dict__.get("_net")
+        if net is None:
+            net = self.network()
+            object.__setattr__(self, "_net", net)
+        return net
+
+    def __getstate__(self) -> dict:
+        return {k: v for k, v in self.__dict__.items() if k != "_net"}
+
     def predict_proba(self, images, batch: int = 256) -> np.ndarray:
         """(N, classes) softmax outputs, on CPU."""
         x = (as_batch(images, self.arch) - self.mean[None]) / self.scale
-        net = self.network()
+        net = self._eval_network()
         out = []
         with torch.no_grad():
             for i in range(0, len(x), batch):

@@ -57,12 +57,14 @@ def _components(mask: np.ndarray, min_area: int):
         yield ys, xs, dist[ys, xs], area, cents[i]
 
 
-def locate_hands(image: np.ndarray, *, min_area: int = 80, index: int = 0) -> dict[Hand, HandObservation]:
-    """Skin-colour hand localisation in one BGR frame (see the module doc)."""
+def locate_hands(image: np.ndarray, *, min_area: int = 80, index: int = 0,
+                 skin: np.ndarray | None = None) -> dict[Hand, HandObservation]:
+    """Skin-colour hand localisation in one BGR frame (see the module doc); ``skin``: the frame's
+    ``skin_mask`` when the caller has it already (computed here otherwise)."""
     if not isinstance(image, np.ndarray) or image.ndim != 3 or image.shape[2] != 3:
         raise PerceptionError(f"hand localisation needs an H×W×3 BGR image, got {getattr(image, 'shape', None)}")
     h, w = image.shape[:2]
-    skin = skin_mask(image)
+    skin = skin_mask(image) if skin is None else skin
     found: dict[Hand, tuple[int, HandObservation]] = {}
     for ys, xs, depth, area, centroid in _components(skin, min_area):
         # the component's pixels on the frame's border (row-major, as np.nonzero of a border mask)
@@ -97,11 +99,11 @@ def locate_hands(image: np.ndarray, *, min_area: int = 80, index: int = 0) -> di
     return {hd: o for hd, (_, o) in found.items()}
 
 
-def _skin_hist(image: np.ndarray, box) -> np.ndarray:
+def _skin_hist(image: np.ndarray, box, skin: np.ndarray | None = None) -> np.ndarray:
     hsv = cv2.cvtColor(image, cv2.COLOR_BGR2HSV)
     x0, y0, x1, y1 = box
     mask = np.zeros(image.shape[:2], np.uint8)
-    mask[y0:y1, x0:x1] = skin_mask(image)[y0:y1, x0:x1].astype(np.uint8)
+    mask[y0:y1, x0:x1] = (skin_mask(image) if skin is None else skin)[y0:y1, x0:x1].astype(np.uint8)
     hist = cv2.calcHist([hsv], [0, 1], mask, [16, 16], [0, 180, 0, 256])
     cv2.normalize(hist, hist, 0, 255, cv2.NORM_MINMAX)
     return hist
@@ -119,10 +121,11 @@ class HandTracker:
         self.last: dict[Hand, HandObservation] = {}
         self.frames = 0
 
-    def step(self, image: np.ndarray, t: int) -> dict[Hand, HandObservation | None]:
+    def step(self, image: np.ndarray, t: int, skin: np.ndarray | None = None) -> dict[Hand, HandObservation | None]:
+        """``skin``: the frame's ``skin_mask`` when the caller has it (the lab shares it with the tracker)."""
         crit = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 10, 1)
         self.frames += 1
-        found = locate_hands(image, min_area=self.min_area, index=t)
+        found = locate_hands(image, min_area=self.min_area, index=t, skin=skin)
         hists, windows = self.hists, self.windows
         out: dict[Hand, HandObservation | None] = {}
         hsv = None
@@ -130,7 +133,7 @@ class HandTracker:
             obs = found.get(hand)
             if obs is not None:
                 if hand not in hists:
-                    hists[hand] = _skin_hist(image, obs.box)
+                    hists[hand] = _skin_hist(image, obs.box, skin)
                 x0, y0, x1, y1 = obs.box
                 windows[hand] = (x0, y0, max(1, x1 - x0), max(1, y1 - y0))
                 out[hand] = self.last[hand] = obs

@@ -1,23 +1,28 @@
 """The lab pipeline's consequence stream on a second core (issue 23 item 5).
 
-The consequence stream (tracker, measurer, decider: about two thirds of the lab's work per
-frame) and the object views it feeds run in a child process (``python -m
-perception_plugins.pipelines.worker``, started before the models load so its imports overlap
-theirs; no torch there). The lab sends each working-resolution frame before it tracks the
-hands of that frame and takes the frame's consequences after, so the two run at once and the
+The consequence stream (tracker, measurer, decider: about three quarters of the lab's work per
+frame) runs in a child process (``python -m perception_plugins.pipelines.worker``, started
+before the models load; no torch, scikit-learn or colour kNN there: its start-up is its imports
+of the stream alone). The lab sends each working-resolution frame, with its skin mask (the lab
+computes it for the hands; the tracker's hand regions are that mask), before it tracks the
+hands of that frame, and takes the frame's consequences after, so the two run at once and the
 lab sees every frame's consequences exactly where the in-process stream gives them: the
-triplets are the same. Requests and replies alternate over the child's stdin and a private
+triplets are the same. With the consequences the child sends what the lab keeps of each tracked
+object in that frame (``sightings``: id, place, colour histogram, mask packed to bits); the
+lab's ``ObjectViews`` and the naming (colour kNN, calibration) stay in this process, which has
+the models loaded already. Requests and replies alternate over the child's stdin and a private
 copy of its stdout (pickled), so at most one frame is in flight: memory stays bounded.
 
-``Consequences`` (in this process) and ``ConsequenceWorker`` (the child) have one interface:
-``submit(t, image)``, ``collect()`` → ``Settled(consequences, names, churn, border, border_load, lineage)``,
-``finish()`` → the same for the end of the video, ``track_of(queries)`` (the tracked object
-under a grasped region, ``ObjectViews.track_of``), ``delay``, ``cpu`` (the child's CPU seconds so
-far), ``rss_mb`` (its peak resident memory) and ``close()``; ``names`` maps each tracked id of
-the consequences to ``object_names``' (name, probability); ``churn`` and ``border`` are the
-tracker's churn when each consequence was settled and whether one of its segments touched the
-frame's border, as ``stream_consequences`` records them, so the lab's calibration caps a
-consequence as ``mirror observe consequences`` does (``calibrate.calibrated``).
+``Consequences`` (the stream in this process) and ``ConsequenceWorker`` (in the child) have one
+interface: ``submit(t, image, skin=None)``, ``collect()`` → ``Settled(consequences, names, churn,
+border, border_load, lineage)``, ``finish()`` → the same for the end of the video,
+``track_of(queries)`` (the tracked object under a grasped region, ``ObjectViews.track_of``),
+``delay``, ``cpu`` (the child's CPU seconds so far), ``rss_mb`` (its peak resident memory) and
+``close()``; ``names`` maps each tracked id of the consequences to ``object_names``' (name,
+probability); ``churn`` and ``border`` are the tracker's churn when each consequence was settled
+and whether one of its segments touched the frame's border, as ``stream_consequences`` records
+them, so the lab's calibration caps a consequence as ``mirror observe consequences`` does
+(``calibrate.calibrated``).
 """
 from __future__ import annotations
 
@@ -28,11 +33,12 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 from reasoner.errors import PerceptionError
 
-__all__ = ["ConsequenceWorker", "Consequences", "Settled", "core_idle", "named", "worker_helps"]
+__all__ = ["ConsequenceWorker", "Consequences", "Settled", "Sighting", "Sightings", "core_idle", "named", "settle",
+           "sightings", "stream_flags", "unpack_sightings", "worker_helps"]
 
 
 def core_idle() -> bool:
@@ -67,22 +73,87 @@ class Settled(NamedTuple):
     lineage: dict
 
 
-def named(found, views, models, calibration, stream=None) -> Settled:
-    """The consequences ``found`` (just settled by ``stream``, whose churn and border flags they
-    get) and ``object_names`` of the objects they involve (from the views collected so far);
-    nothing is named when nothing was found."""
+def stream_flags(found, stream) -> tuple[list, list, list]:
+    """Per consequence just settled by ``stream``: the tracker's churn then, whether one of its
+    segments touched the frame's border, and the border load then (None each without a stream)."""
+    churn = [stream.churn if stream is not None else None for _ in found]
+    border = [stream.decider.touches_border(c) if stream is not None else None for c in found]
+    load = [stream.decider.border_load if stream is not None else None for _ in found]
+    return churn, border, load
+
+
+def settle(found, flags, views, models, calibration) -> Settled:
+    """The consequences ``found`` with their ``stream_flags`` and ``object_names`` of the objects
+    they involve (and of the tracks those continue) from the views collected so far; nothing is
+    named when nothing was found."""
     from .confidence import object_names
     found = list(found)
     if not found:
         return Settled([], {}, [], [], [], {})
-    churn = [stream.churn if stream is not None else None for _ in found]
-    border = [stream.decider.touches_border(c) if stream is not None else None for c in found]
-    load = [stream.decider.border_load if stream is not None else None for _ in found]
+    churn, border, load = flags
     ids = {o for c in found for o in c.objects}
     links = views.lineage(models)
     lineage = {o: links[o] for o in sorted(ids) if o in links}
     return Settled(found, object_names(views, models, calibration, ids=ids | set(lineage.values())),
                    churn, border, load, lineage)
+
+
+def named(found, views, models, calibration, stream=None) -> Settled:
+    """The consequences ``found`` (just settled by ``stream``, whose churn and border flags they
+    get) and ``object_names`` of the objects they involve (``settle``)."""
+    found = list(found)
+    return settle(found, stream_flags(found, stream), views, models, calibration)
+
+
+class Sighting(NamedTuple):
+    """What ``ObjectViews`` reads of one tracked object in one frame (``TrackedObject``'s fields of
+    those names): ``hist`` only where the views keep it (even frames, a segment seen: float32),
+    ``segment_hist`` only whether there was a segment (True or None), ``mask`` None when missing."""
+    id: str
+    missing: bool
+    centroid: tuple
+    bbox: tuple
+    area: float
+    segment_hist: bool | None
+    hist: Any
+    mask: Any
+
+
+class Sightings(NamedTuple):
+    """A ``TrackFrame`` as ``ObjectViews`` reads it: its ``index`` and its objects' ``Sighting``."""
+    index: int
+    objects: tuple
+
+
+def sightings(tf) -> tuple:
+    """``tf`` (a ``TrackFrame``) as the child sends it: (index, per object (id, missing, centroid,
+    bbox, area, segment seen, hist or None, mask packed to bits or None), mask shape)."""
+    import numpy as np
+    keep = tf.index % 2 == 0
+    shape = None
+    objects = []
+    for o in tf.objects:
+        seen = o.segment_hist is not None
+        mask = None
+        if not o.missing:
+            shape = o.mask.shape
+            mask = np.packbits(o.mask, axis=None)
+        hist = np.asarray(o.hist, np.float32) if keep and seen and not o.missing else None
+        objects.append((o.id, bool(o.missing), tuple(o.centroid), tuple(o.bbox), o.area, seen, hist, mask))
+    return tf.index, tuple(objects), shape
+
+
+def unpack_sightings(packed) -> Sightings:
+    """The ``Sightings`` of what ``sightings`` sent (masks unpacked to H×W bool)."""
+    import numpy as np
+    index, objects, shape = packed
+    n = shape[0] * shape[1] if shape is not None else 0
+    out = []
+    for oid, missing, centroid, bbox, area, seen, hist, mask in objects:
+        if mask is not None:
+            mask = np.unpackbits(mask, count=n).reshape(shape).astype(bool)
+        out.append(Sighting(oid, missing, centroid, bbox, area, True if seen else None, hist, mask))
+    return Sightings(index, tuple(out))
 
 
 class Consequences:
@@ -97,14 +168,17 @@ class Consequences:
         self.cpu = self.rss_mb = 0.0
         self._pending = None
 
-    def submit(self, t: int, image) -> None:
-        self._pending = (t, image)
+    def submit(self, t: int, image, skin=None) -> None:
+        """Frame ``t`` (``skin``: its skin mask, ``attention.skin_mask(image)``, which the tracker
+        would compute again; its hand regions)."""
+        self._pending = (t, image, skin)
 
     def collect(self) -> Settled:
         from ..video import Frame
-        t, image = self._pending
+        t, image, skin = self._pending
         self._pending = None
-        return named(self.stream.step(Frame(t, image)), self.views, self.models, self.cal, self.stream)
+        return named(self.stream.step(Frame(t, image), hand_mask=skin), self.views, self.models, self.cal,
+                     self.stream)
 
     def finish(self) -> Settled:
         return named(self.stream.finish(), self.views, self.models, self.cal, self.stream)
@@ -118,8 +192,9 @@ class Consequences:
 
 
 class ConsequenceWorker:
-    """``Consequences`` in a child process: ``ConsequenceWorker(work)`` starts it (the models and
-    calibration follow with ``configure``, once loaded)."""
+    """``Consequences`` with the stream in a child process: ``ConsequenceWorker(work)`` starts it
+    (the models and calibration follow with ``configure``, once loaded; they stay here, with
+    the ``ObjectViews`` the child's sightings feed)."""
 
     def __init__(self, work: tuple[int, int]):
         env = os.environ.copy()
@@ -129,29 +204,35 @@ class ConsequenceWorker:
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
                                      env=env)
         self.cpu, self.rss_mb, self.delay = 0.0, 0.0, None
+        self.views = self.models = self.cal = None
         self._send(("start", tuple(work)))
 
     def configure(self, models, calibration) -> None:
-        """Send the colour kNN and the naming calibration; returns once the child's stream is built."""
-        from types import SimpleNamespace
-        self._send(("models", SimpleNamespace(objects=models.objects), calibration))
+        """Keep the colour kNN and the naming calibration; returns once the child's stream is built."""
+        from .confidence import ObjectViews
+        self.models, self.cal, self.views = models, calibration, ObjectViews()
         self.delay = self._reply()          # the stream's delay, from "start"
-        self._reply()                       # "models" taken
 
-    def submit(self, t: int, image) -> None:
-        self._send(("step", t, image))
+    def submit(self, t: int, image, skin=None) -> None:
+        """Frame ``t`` to the child (``skin``, its skin mask, packed to bits)."""
+        import numpy as np
+        self._send(("step", t, image, None if skin is None else np.packbits(skin, axis=None)))
 
     def collect(self) -> Settled:
-        return Settled(*self._reply())
+        return self._settled(*self._reply())
 
     def finish(self) -> Settled:
         self._send(("finish",))
-        return Settled(*self._reply())
+        return self._settled(*self._reply())
+
+    def _settled(self, found, flags, packed) -> Settled:
+        if packed is not None:
+            self.views(unpack_sightings(packed))
+        return settle(found, flags, self.views, self.models, self.cal)
 
     def track_of(self, queries):
-        """``ObjectViews.track_of`` in the child (between a ``collect`` and the next ``submit``)."""
-        self._send(("track", list(queries)))
-        return self._reply()
+        """``ObjectViews.track_of`` of the views kept here (fed by the child's sightings)."""
+        return self.views.track_of(queries)
 
     def close(self) -> None:
         """Stop the child (at once: its state is of no further use)."""
@@ -193,15 +274,21 @@ class ConsequenceWorker:
 
 
 def _serve(inp, out) -> None:
-    """The child's loop: requests from ``inp``, one reply each on ``out``."""
+    """The child's loop: requests from ``inp``, one reply each on ``out``: a step's reply is the
+    consequences it settled, their ``stream_flags`` and the frame's ``sightings``."""
     from ..consequences.pipeline import ConsequenceStream, single_threaded
+    from ..video import Frame
 
     def reply(kind, payload):
         usage = (time.process_time(), resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
         pickle.dump((kind, payload, usage), out, protocol=pickle.HIGHEST_PROTOCOL)
         out.flush()
 
-    local = None
+    seen = []
+
+    def record(tf, image=None):
+        seen.append(sightings(tf))
+
     with single_threaded():
         while True:
             try:
@@ -210,18 +297,19 @@ def _serve(inp, out) -> None:
                 return
             try:
                 if msg[0] == "start":
-                    stream = ConsequenceStream(msg[1])
+                    stream = ConsequenceStream(msg[1], on_frame=record)
                     reply("ok", stream.delay)
-                elif msg[0] == "models":
-                    local = Consequences(stream, msg[1], msg[2])
-                    reply("ok", None)
                 elif msg[0] == "step":
-                    local.submit(msg[1], msg[2])
-                    reply("ok", tuple(local.collect()))
-                elif msg[0] == "track":
-                    reply("ok", local.track_of(msg[1]))
-                elif msg[0] == "finish":         # "track" may still follow: a grasp decided at the end
-                    reply("ok", tuple(local.finish()))
+                    import numpy as np
+                    _, t, image, skin = msg
+                    if skin is not None:
+                        skin = np.unpackbits(skin, count=image.shape[0] * image.shape[1]).reshape(
+                            image.shape[:2]).astype(bool)
+                    found = stream.step(Frame(t, image), hand_mask=skin)
+                    reply("ok", (found, stream_flags(found, stream), seen.pop() if seen else None))
+                elif msg[0] == "finish":
+                    found = stream.finish()
+                    reply("ok", (found, stream_flags(found, stream), seen.pop() if seen else None))
             except Exception as exc:  # noqa: BLE001 — reported to the parent, which raises it as a PerceptionError
                 reply("error", f"{type(exc).__name__}: {exc}")
                 return
