@@ -78,12 +78,30 @@ labelled before: MediaPipe alone 22 of 56, the default 42, ``--all-views`` 46 wi
 ``pose``, 28 photographs then labelled, 45 hands: ``full`` + ``tiles`` found 29, adding ``crops``
 32.)
 
+Beyond the development set (``benchmarks/hands_sets.py``, the same count match on held-out sets 1 and 2, both
+seen now): set 1 49 of 61 hands, 8 false → 6 (precision 86.0 → 89.1 %: ``POSE_MIN_PX`` and ``_on_a_hand``); set 2
+50 → 47 of 75 by the count match, with no false hand either way: the 3 it lost were pose hands at wrong places (a
+distant pitcher's 8-10 px, a spot by a bus) that the count match had scored as right. The development set is
+unchanged (45 of 52, none false), and so is the cost: the same model calls (4 photos, before/after interleaved
+twice at load 14-17: 3.24, 3.08 → 3.01, 2.93 CPU s a photo). Precision ≥ 95 % on set 1 is not reached: its 6 false hands are a drawn farmer on a
+game box (2, the body pose sees a person in it), a hidden hand the pose placed under a sheet of paper, a wrist
+in a hoodie's pocket seen by a window's second pose, a dog's paw and a chocolate wrapper (windows seen by one
+view, at 0.98 and 0.88). Looked at and not counted by the count match: set 2's crouching man's face found as a
+hand (one window, 0.92). Tried and not kept: windows of 0.25 of the longer side for the palm detector as well
+(the development set 45 → 44 hands, CPU +60 %); a found hand on the outer half of a pose's forearm taken as the
+pose's hand (changed nothing); a higher ``LONE_SCORE`` (0.93 would drop the wrapper and the face, keeping a true
+hand at 0.94: a margin too thin to call a rule). The misses on both sets are hands the models do not see at all:
+gloves (pruning shears, cyclists, police), hands around a trumpet, distant crowds' hands under 20 px.
+
 Side (the person's left or right hand): the keypoint model's handedness, its mirrored (selfie) convention undone
 in ``landmarker``. On the 28 development photographs' hands labelled by eye (``benchmarks/realdata_sides.tsv``,
-``benchmarks/hand_sides.py``) it is right on 37 of the 39 matched hands of high or medium confidence: the flip is
-right (without it, 2 of 39). Where its handedness score is under ``POSE_SIDE_SCORE`` (an open hand seen edge-on:
+``benchmarks/hand_sides.py``) it is right on 35 of the 37 matched hands of high or medium confidence, 24 of 26 on held-out set 1 and 6 of 6
+on set 2 (labelled the same way): the flip is right (without it, 2 of 37). The misses: interlocked fingers, a girl's
+hand on a boy's shoulder seen from its back, a hand on a knee, a palm up under a starter motor. Where its handedness score is under ``POSE_SIDE_SCORE`` (an open hand seen edge-on:
 messi5.jpg's left hand came out RightHand at 0.50) the side of the body pose's wrist the hand hangs from is taken
-instead (``_pose_sides``, ``side_from`` "pose"); a hand placed by the pose alone has the pose's side.
+instead (``_pose_sides``, ``side_from`` "pose"); a hand placed by the pose alone has the pose's side. That rule
+changes no side of the 147 hands found on the three labelled sets (messi5.jpg is its one known case): the
+keypoint model's misses above are confident ones (0.98-0.99), where the pose is not asked.
 
 A detection in any view is mapped back to image pixels; detections of one hand (mean keypoint
 distance under ``SAME_HAND`` of its size) are merged, keeping the one with the best handedness
