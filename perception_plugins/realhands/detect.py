@@ -89,7 +89,8 @@ in a hoodie's pocket seen by a window's second pose, a dog's paw and a chocolate
 view, at 0.98 and 0.88). Looked at and not counted by the count match: set 2's crouching man's face found as a
 hand (one window, 0.92). Tried and not kept: windows of 0.25 of the longer side for the palm detector as well
 (the development set 45 → 44 hands, CPU +60 %); a found hand on the outer half of a pose's forearm taken as the
-pose's hand (changed nothing); a higher ``LONE_SCORE`` (0.93 would drop the wrapper and the face, keeping a true
+pose's hand (changed nothing); ``_on_a_hand`` with one shoulder on a found hand, not both
+(drops the hoodie's false hand and a signer's true one on the development set); a higher ``LONE_SCORE`` (0.93 would drop the wrapper and the face, keeping a true
 hand at 0.94: a margin too thin to call a rule). The misses on both sets are hands the models do not see at all:
 gloves (pruning shears, cyclists, police), hands around a trumpet, distant crowds' hands under 20 px.
 
