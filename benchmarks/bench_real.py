@@ -28,6 +28,10 @@ and how, for
   its cues are measured (``grasp_from="appearance+person"``): a second candidate, reported beside the
   fixed rule, not the rule (on the development set it held as ``ours`` and typed worse: 4/15 power/precision
   on photographs and frames against ``ours`` 6/15 and ``appearance`` 5/15);
+- ``learnt``: the same hands, holding and power/precision from ``realhands.learnt`` (logistic regressions on
+  each hand's cues: the appearance SVM's decision values, keypoint geometry, the object-in-hand cue, the
+  person around the hand), fitted per fold without the image's repository as ``ours``' holding is;
+- ``always-yes``: holding every time, class power (the majority holding class);
 - ``ours-gen``: the same hands with the generated-hands classifier's own holding (before
   ``realhands.holding``);
 - ``ours-all``: the same on all views (``PASSES``: rotations, finer windows, skin regions too);
@@ -44,10 +48,20 @@ Section ``heldout`` (only when named: ``--section heldout``) scores the photogra
 repositories, labelled blind) the way ``photos`` does, holding judged by the shipped ``holding.json``
 (fitted on the development set only: ``--write-holding`` and the folds never read the held-out images).
 Section ``heldout2`` (``--section heldout2``) scores the second held-out set the same way:
-``benchmarks/realdata_heldout2.tsv``, images in ``../realdata_heldout2``.
+``benchmarks/realdata_heldout2.tsv``, images in ``../realdata_heldout2``. Both have since been seen and
+scored: they are now part of the *pool* every fit and fold reads (``_pool_items``: development photographs
+and frames + held-out sets 1 and 2), and their sections, still on request, say so. Section ``heldout3``
+(``--section heldout3``, on request) scores the third held-out set (``benchmarks/realdata_heldout3.tsv``,
+images in ``../realdata_heldout3``) with the shipped ``holding.json`` and ``learnt_hands.json``; nothing
+else reads it.
 
-The one model fitted on real photographs is the holding model; its figures here are leave one
-repository out (each image judged by a fit that has not seen its repository). Everything else is
+Section ``learnt``: holding and power/precision measured leave one repository out over the whole pool,
+per set (dev photos, dev frames, held-out 1, held-out 2), for always-no, always-yes, ``ours``, ``appearance``
+and the learnt model with its stored columns and with each column set tried (``LEARNT_TRIED``): the
+figures the learnt model's columns and ``mirror hands``' default were chosen on.
+
+The models fitted on real photographs are the holding model and the learnt model; their figures here are
+leave one repository out (each image judged by a fit that has not seen its repository). Everything else is
 trained on generated data with thresholds fixed at 0.5.
 Video sections (fps at native resolution, calibration error) belong in this file as further
 entries of ``SECTIONS``. The data folder is never copied into the project; a missing one skips.
@@ -79,6 +93,10 @@ HELDOUT_LABELS = HERE / "realdata_heldout.tsv"
 #: scored by section ``heldout2`` the same way
 HELDOUT2_NAME = "realdata_heldout2"
 HELDOUT2_LABELS = HERE / "realdata_heldout2.tsv"
+#: the third held-out set (built while the learnt holding model was chosen on the other three by grouped
+#: cross-validation): scored by section ``heldout3`` only, never read by a fit or a fold
+HELDOUT3_NAME = "realdata_heldout3"
+HELDOUT3_LABELS = HERE / "realdata_heldout3.tsv"
 
 
 def _pct(a: int, b: int) -> str:
@@ -201,26 +219,47 @@ def _detect_all(items) -> dict:
     return out
 
 
+def _seen_heldout_items(data: Path):
+    """The two former held-out sets' items (seen and scored, now used for development: fits and folds read
+    them), sources marked ``[held out]`` and ``[held out 2]``; absent images are left out. (Read at call time.)"""
+    return (_heldout_items(data)[0]
+            + _heldout_items(data, HELDOUT2_NAME, HELDOUT2_LABELS, "held out 2")[0])
+
+
+def _pool_items(data: Path):
+    """Every labelled image a fit or a fold may read: the development photographs and clip frames and the
+    two former held-out sets (never held-out set 3)."""
+    return _photo_items(data)[0] + _frame_items(data)[0] + _seen_heldout_items(data)
+
+
+def _set_of(label) -> str:
+    """Which labelled set an image is of: dev photos, dev frames, held-out 1, held-out 2 (by its source's mark)."""
+    if label.source.endswith("[held out 2]"):
+        return "held-out 2"
+    if label.source.endswith("[held out]"):
+        return "held-out 1"
+    return "dev frames" if label.source.endswith("(video frames)") else "dev photos"
+
+
 @lru_cache(maxsize=2)
 def _ours_detections(data: Path) -> dict:
-    """``_detect_all`` on every labelled photograph and clip frame of the development set, detected once for
-    every section (and the holding folds)."""
-    return _detect_all(_photo_items(data)[0] + _frame_items(data)[0])
+    """``_detect_all`` on every image of ``_pool_items``, detected once for every section (and the folds)."""
+    return _detect_all(_pool_items(data))
 
 
 def _holding_rows(data: Path) -> list:
-    """[(label, [holding cues of each hand with keypoints])] of every labelled photograph and frame."""
+    """[(label, [holding cues of each hand with keypoints])] of every image of ``_pool_items``."""
     from perception_plugins.realhands.holding import hand_cues
     found = _ours_detections(data)
     return [(label, [hand_cues(h.keypoints, h.world, found[label][1]) for h in found[label][0]
                      if h.keypoints is not None])
-            for label, _ in _photo_items(data)[0] + _frame_items(data)[0]]
+            for label, _ in _pool_items(data)]
 
 
 @lru_cache(maxsize=2)
 def _fold_holding(data: Path) -> dict:
     """repository → the holding model (``realhands.holding``) fitted on the hands of every *other*
-    repository's labelled photographs and frames (None when those lack a class): what ``ours`` is scored
+    repository's labelled images of ``_pool_items`` (None when those lack a class): what ``ours`` is scored
     with, so that no image is judged by a model fitted on its own repository."""
     from perception_plugins.realhands.evaluate import holding_training_rows, repository
     from perception_plugins.realhands.holding import HoldingModel
@@ -233,25 +272,74 @@ def _fold_holding(data: Path) -> dict:
     return models
 
 
+@lru_cache(maxsize=2)
+def _learnt_rows(data: Path) -> tuple:
+    """((label, (hands, len(learnt.FEATURES)) cue rows)...) of every image of ``_pool_items``, its hands those
+    ``ours`` found (``realhands.learnt.hand_rows``)."""
+    from perception_plugins.realhands.learnt import hand_rows
+    found = _ours_detections(data)
+    return tuple((label, hand_rows(load(), found[label][0], found[label][1])) for label, load in _pool_items(data))
+
+
+def _fit_learnt(images, holding_columns=None, power_columns=None, holder=None, note: str = ""):
+    """``learnt.fit_learnt`` with the stored fit's columns, holder choice and regularisation unless others are
+    given; None when ``images`` lack a label one of its parts needs."""
+    from perception_plugins.realhands import learnt
+    from reasoner.errors import PerceptionError
+    try:
+        return learnt.fit_learnt(images, holding_columns or learnt.HOLDING_COLUMNS,
+                                 power_columns or learnt.POWER_COLUMNS, C_holding=learnt.C_HOLDING,
+                                 C_power=learnt.C_POWER, holder=holder or learnt.HOLDER, note=note)
+    except PerceptionError:
+        return None
+
+
+@lru_cache(maxsize=2)
+def _fold_learnt(data: Path) -> dict:
+    """repository → the learnt model (``realhands.learnt``, the stored fit's columns) fitted on the images of
+    every *other* repository of ``_pool_items`` (None when those lack a label)."""
+    from perception_plugins.realhands.evaluate import repository
+    images = _learnt_rows(data)
+    return {repo: _fit_learnt([(label, rows) for label, rows in images if repository(label.source) != repo],
+                              note=f"without {repo}")
+            for repo in sorted({repository(label.source) for label, _ in images})}
+
+
 def write_holding_model(data: Path) -> int:
-    """Fit the holding model on the hands of all labelled photographs and frames and write it to
-    ``perception_plugins/realhands/holding.json`` (what ``mirror hands`` uses)."""
+    """Fit the holding model (person + thumb: ``realhands/holding.json``) and the learnt holding and
+    power/precision model (``realhands/learnt_hands.json``) on the hands of every image of ``_pool_items``
+    (development photographs and frames, the two former held-out sets; never held-out set 3) and write them
+    (what ``mirror hands`` uses)."""
     import numpy as np
 
-    from perception_plugins.realhands.evaluate import holding_training_rows
+    from perception_plugins.realhands import learnt
+    from perception_plugins.realhands.evaluate import holding_training_rows, repository
     from perception_plugins.realhands.holding import (
         MODEL_FILE,
         HoldingModel,
         write_model,
     )
     images = _holding_rows(data)
+    sets = sorted({_set_of(label) for label, _ in images})
+    where = (f"{len(images)} labelled real images ({', '.join(sets)}; "
+             f"{len({repository(label.source) for label, _ in images})} repositories)")
     x, y = holding_training_rows(images, [0, 1])
     model = HoldingModel.fit(x, y, note=f"fitted by benchmarks/bench_real.py --write-holding on {len(y)} hands "
-                                        f"({int(y.sum())} holding) of {len(images)} labelled real photographs and clip "
-                                        f"frames of ../shared/{data.name} and ../shared/{EXTRA_NAME}")
+                                        f"({int(y.sum())} holding) of {where}")
     write_model(model)
     print(f"wrote {MODEL_FILE}: {model.note}; coef {np.round(model.coef, 3).tolist()}, "
           f"intercept {model.intercept:.3f}")
+    fitted = _fit_learnt(list(_learnt_rows(data)))
+    if fitted is None:
+        print("learnt model: not written (a part lacks one of its labels)")
+        return 1
+    fitted = learnt.LearntHands(fitted.holding, fitted.power,
+                                f"fitted by benchmarks/bench_real.py --write-holding on {where}; "
+                                f"{fitted.holding.note}; {fitted.power.note}")
+    learnt.write_learnt(fitted)
+    for part in (fitted.holding, fitted.power):
+        print(f"wrote {learnt.MODEL_FILE} {part.note}: {dict(zip(part.columns, np.round(part.coef, 3).tolist()))}, "
+              f"intercept {part.intercept:.3f}")
     return 0
 
 
@@ -270,12 +358,14 @@ def frames(data: Path, quick: bool) -> int:
 def heldout(data: Path, quick: bool, *, section: str = "heldout", name: str | None = None,
             labels_file: Path | None = None, mark: str = "held out") -> int:
     """The held-out photographs (``realdata_heldout.tsv``: other repositories, labelled blind), scored as
-    section ``photos`` is (same detector, grasp model and baselines) except for holding: every image is
-    judged by the shipped ``holding.json``, the fit on the development set (``--write-holding``), which
-    never saw these images."""
+    section ``photos`` is (same detector, grasp model and baselines) except for the fitted models: every image
+    is judged by the shipped ``holding.json`` and ``learnt_hands.json`` (``--write-holding``: the fits on
+    ``_pool_items``, which include the first two held-out sets, now seen, and never the third)."""
     from perception_plugins.realhands.evaluate import repository
     from perception_plugins.realhands.holding import MODEL_FILE, default_holding_model
     from perception_plugins.realhands.landmarker import mediapipe_available
+    from perception_plugins.realhands.learnt import MODEL_FILE as LEARNT_FILE
+    from perception_plugins.realhands.learnt import default_learnt_model
     items, what = _heldout_items(data, name, labels_file, mark)
     if not items:
         print(f"{section}: skipped ({what})")
@@ -283,19 +373,28 @@ def heldout(data: Path, quick: bool, *, section: str = "heldout", name: str | No
     if not mediapipe_available():
         print(f"{section}: skipped (MediaPipe not installed: make setup installs it)")
         return 0
-    model = default_holding_model()
-    dev = {repository(label.source) for label, _ in _photo_items(data)[0] + _frame_items(data)[0]}
+    model, learnt = default_holding_model(), default_learnt_model()
+    dev = {repository(label.source) for label, _ in _pool_items(data)}
     shared = sorted({repository(label.source) for label, _ in items} & dev)
-    what += f"; holding from the shipped {MODEL_FILE.name} ({model.note})"
+    what += (f"; holding from the shipped {MODEL_FILE.name} ({model.note}); row learnt from the shipped "
+             f"{LEARNT_FILE.name} ({learnt.note})")
     if shared:
-        what += f"; NOT independent of the development set: {', '.join(shared)} in both"
-    return _still_images(section, what, items, quick, data, found=_detect_all(items), holding_for=lambda label: model)
+        what += f"; NOT independent of the sets the models were fitted on: {', '.join(shared)} in both"
+    return _still_images(section, what, items, quick, data, found=_detect_all(items), holding_for=lambda label: model,
+                         learnt_for=lambda label: learnt)
 
 
 def heldout2(data: Path, quick: bool) -> int:
     """The second held-out set (``realdata_heldout2.tsv``, images in ``../realdata_heldout2``), scored by
     ``heldout``'s code: row ``appearance`` is the rule fixed on the first set before this one was scored."""
     return heldout(data, quick, section="heldout2", name=HELDOUT2_NAME, labels_file=HELDOUT2_LABELS, mark="held out 2")
+
+
+def heldout3(data: Path, quick: bool) -> int:
+    """The third held-out set (``realdata_heldout3.tsv``, images in ``../realdata_heldout3``), scored by
+    ``heldout``'s code with the shipped models (fitted on the development set and the first two held-out
+    sets): the check of the method ``mirror hands`` uses by default, registered before this set was scored."""
+    return heldout(data, quick, section="heldout3", name=HELDOUT3_NAME, labels_file=HELDOUT3_LABELS, mark="held out 3")
 
 
 def holding(data: Path, quick: bool) -> int:
@@ -367,15 +466,166 @@ def holding(data: Path, quick: bool) -> int:
           "'person': the share of selfie-segmentation person pixels in a ring around the hand)")
     return 0
 
+#: the learnt model's column sets tried by section ``learnt`` (each under leave one repository out, the other
+#: part at the stored fit's columns); the stored fit's own are ``realhands.learnt.HOLDING_COLUMNS`` and
+#: ``POWER_COLUMNS``
+LEARNT_TRIED = {
+    "holding": {
+        "appearance": ("app_hold",),
+        "app+kp": ("app_hold", "kp_hold"),
+        "app+kp+object": ("app_hold", "kp_hold", "gap_object", "pinch_object"),
+        "app+kp+person": ("app_hold", "kp_hold", "person_ring"),
+        "app+kp+size": ("app_hold", "kp_hold", "rel_size"),
+        "person+thumb": ("person_ring", "flex_thumb"),
+        "app+person": ("app_hold", "person_ring"),
+        "app+person+thumb": ("app_hold", "person_ring", "flex_thumb"),
+        "object cue": ("gap_object", "pinch_object"),
+        "app+object": ("app_hold", "gap_object", "pinch_object"),
+        "app+person+object": ("app_hold", "person_ring", "gap_object", "pinch_object"),
+        "geometry": ("flex_thumb", "flex_index", "flex_middle", "flex_ring", "flex_pinky", "thumb_index",
+                     "thumb_tips", "tips_palm"),
+        "keypoint classifier": ("kp_hold",),
+        "image cues": ("gap", "gap_unlike_hand", "ring_unlike_hand", "gap_vs_ring", "gap_edges",
+                       "pinch_unlike_hand", "pinch_gap", "gap_object", "pinch_object", "gap_texture"),
+    },
+    "power": {
+        "appearance": ("app_power",),
+        "keypoint classifier": ("kp_power",),
+        "app+kp": ("app_power", "kp_power"),
+        "thumb gap": ("thumb_index", "thumb_tips"),
+        "geometry": ("flex_thumb", "flex_index", "flex_middle", "flex_ring", "flex_pinky", "thumb_index",
+                     "thumb_tips", "tips_palm"),
+        "app+geometry": ("app_power", "flex_thumb", "flex_index", "flex_middle", "flex_ring", "flex_pinky",
+                         "thumb_index", "thumb_tips", "tips_palm"),
+    },
+}
+_CV_SETS = ("dev photos", "dev frames", "held-out 1", "held-out 2")
+#: the grid the stored fit was chosen from (``_choose_learnt``): holding column sets x holder choices, then
+#: power column sets; the stored fit is its choice on the whole pool, and the nested row of section ``learnt``
+#: that choice made again inside each outer fold
+LEARNT_GRID = {"holding": ("appearance", "app+kp", "app+object", "app+kp+object", "object cue"),
+               "holder": ("one", "largest"), "power": ("appearance", "thumb gap", "keypoint classifier")}
+
+
+def _choose_learnt(images, folds: int = 4) -> tuple:
+    """(holding columns, holder, power columns) of ``LEARNT_GRID`` with the most right answers under grouped
+    cross-validation on ``images`` (repositories dealt into ``folds`` folds in sorted order): first the
+    holding set and holder by holding accuracy (ties: power/precision), then the power set, with them, by
+    power/precision accuracy (ties: holding); ties left in the grid's order."""
+    from perception_plugins.realhands import learnt
+    from perception_plugins.realhands.evaluate import leave_one_group_out, repository
+    repos = sorted({repository(label.source) for label, _ in images})
+    deal = {repo: k % folds for k, repo in enumerate(repos)}
+
+    def right(holding_columns, holder, power_columns):
+        answers = leave_one_group_out(images, lambda train: _fit_learnt(train, holding_columns, power_columns, holder),
+                                      lambda model, r: learnt.image_answer(model, r) if model else (False, "rest"),
+                                      group=lambda label: deal[repository(label.source)])
+        return (sum(h == label.holding for label, (h, _) in answers if label.holding is not None),
+                sum(c == label.grasp_class for label, (_, c) in answers if label.grasp_class in ("power", "precision")))
+
+    tried, power = LEARNT_TRIED["holding"], LEARNT_TRIED["power"]
+    first = [(tried[h], holder, power["thumb gap"]) for h in LEARNT_GRID["holding"] for holder in LEARNT_GRID["holder"]]
+    score = {c: right(*c) for c in first}
+    h_cols, holder, _ = max(first, key=lambda c: (score[c], -first.index(c)))
+    second = [(h_cols, holder, power[p]) for p in LEARNT_GRID["power"]]
+    score = {c: right(*c)[::-1] for c in second}
+    return max(second, key=lambda c: (score[c], -second.index(c)))
+
+
+def _cv_line(name: str, answers: dict) -> str:
+    """One row of section ``learnt``: holding and power/precision per set and over all (``evaluate.score``
+    of the per-image answers label → (holding, class))."""
+    from perception_plugins.realhands.evaluate import ImageResult, score
+    cells = []
+    for which in _CV_SETS + ("ALL",):
+        sc = score(ImageResult(label, 0, h, c, 0.0) for label, (h, c) in answers.items()
+                   if which == "ALL" or _set_of(label) == which)
+        cells.append(f"{_pct(sc.holding_correct, sc.holding_total):>12s} {_pct(sc.pp_correct, sc.pp_total):>12s}")
+    return f"{name[:30]:30s} " + " | ".join(cells)
+
+
+def learnt_cv(data: Path, quick: bool) -> int:
+    """Holding and power/precision learnt from real photographs, measured leave one repository out over the
+    development photographs and frames and the two former held-out sets together (``_pool_items``; group =
+    ``source_repo``): each image answered by a model fitted on the other repositories' images only
+    (``evaluate.leave_one_group_out``), per set, beside always-no, always-yes (power), ``ours`` (keypoint
+    types, person+thumb holding fitted per fold the same way) and ``appearance`` (nothing fitted) on the same
+    hands; then each tried column set (``LEARNT_TRIED``). An image's answer is ``evaluate.image_truth``'s rule."""
+    from perception_plugins.realhands import hand_readings, learnt
+    from perception_plugins.realhands.evaluate import (
+        image_truth,
+        leave_one_group_out,
+        repository,
+    )
+    from perception_plugins.realhands.landmarker import mediapipe_available
+    if not mediapipe_available():
+        print("learnt: skipped (MediaPipe not installed: make setup installs it)")
+        return 0
+    items = _pool_items(data)
+    found = _ours_detections(data)
+    folds = _fold_holding(data)
+    rows = _learnt_rows(data)
+    base = {"always-no": {}, "always-yes": {}, "ours": {}, "appearance": {}}
+    for label, load in items:
+        image = load()
+        hands, mask, _ = found[label]
+        base["always-no"][label], base["always-yes"][label] = (False, "rest"), (True, "power")
+        base["ours"][label] = image_truth(hand_readings(image, hands, holding=folds.get(repository(label.source))
+                                                        or False, mask=mask))
+        base["appearance"][label] = image_truth(hand_readings(image, hands, grasp_from="appearance"))
+
+    def cv(holding_columns, power_columns):
+        return dict(leave_one_group_out(rows, lambda train: _fit_learnt(train, holding_columns, power_columns),
+                                        lambda model, r: learnt.image_answer(model, r) if model else (False, "rest")))
+
+    counts = {which: sum(_set_of(label) == which for label, _ in items) for which in _CV_SETS}
+    print(f"learnt: leave one repository out over {len(items)} images "
+          f"({', '.join(f'{k} {v}' for k, v in counts.items())}; "
+          f"{len({repository(label.source) for label, _ in items})} repositories, "
+          f"{sum(len(r) for _, r in rows)} hands); each cell holding, power/precision")
+    print(f"{'method':30s} " + " | ".join(f"{which:>25s}" for which in _CV_SETS + ("ALL",)))
+    for name, answers in base.items():
+        print(_cv_line(name, answers))
+    print(_cv_line("learnt (stored columns)", cv(learnt.HOLDING_COLUMNS, learnt.POWER_COLUMNS)))
+    chosen = {}
+
+    def nested_fit(train):
+        choice = _choose_learnt(train)
+        chosen[choice] = chosen.get(choice, 0) + 1
+        return _fit_learnt(train, choice[0], choice[2], choice[1])
+
+    nested = dict(leave_one_group_out(rows, nested_fit, lambda model, r: learnt.image_answer(model, r) if model
+                                      else (False, "rest")))
+    print(_cv_line("learnt, chosen in each fold", nested))
+    print("  (nested: each outer fold's columns and holder chosen from LEARNT_GRID by 4-fold grouped CV on its own "
+          "training repositories; chosen: " + "; ".join(f"{'+'.join(h)} / {holder} / {'+'.join(p)} x{n}"
+                                                       for (h, holder, p), n in sorted(chosen.items(), key=lambda kv: -kv[1]))
+          + ")")
+    whole = _choose_learnt(list(rows))
+    print(f"  the grid's choice on the whole pool: holding {', '.join(whole[0])}, holder {whole[1]}, power "
+          f"{', '.join(whole[2])} (stored: {', '.join(learnt.HOLDING_COLUMNS)}, {learnt.HOLDER}, "
+          f"{', '.join(learnt.POWER_COLUMNS)})")
+    print(f"-- holding columns tried (power/precision from {', '.join(learnt.POWER_COLUMNS)})")
+    for name, columns in LEARNT_TRIED["holding"].items():
+        print(_cv_line(name, cv(columns, learnt.POWER_COLUMNS)))
+    print(f"-- power/precision columns tried (holding from {', '.join(learnt.HOLDING_COLUMNS)})")
+    for name, columns in LEARNT_TRIED["power"].items():
+        print(_cv_line(name, cv(learnt.HOLDING_COLUMNS, columns)))
+    print(f"stored columns: holding {', '.join(learnt.HOLDING_COLUMNS)}; power {', '.join(learnt.POWER_COLUMNS)}")
+    return 0
+
 
 def _kind(label) -> str:
     return "clip frames" if label.source.endswith("(video frames)") else "photographs"
 
 
-def _still_images(section: str, what: str, items, quick: bool, data: Path, *, found=None, holding_for=None) -> int:
-    """Score ``items`` per source. ``found``: their detections (``_detect_all``; default the development
-    set's, ``_ours_detections``); ``holding_for(label)``: the holding model that judges an image (default the
-    fold fitted without its repository, ``_fold_holding``)."""
+def _still_images(section: str, what: str, items, quick: bool, data: Path, *, found=None, holding_for=None,
+                  learnt_for=None) -> int:
+    """Score ``items`` per source. ``found``: their detections (``_detect_all``; default the pool's,
+    ``_ours_detections``); ``holding_for(label)`` / ``learnt_for(label)``: the holding model and the learnt
+    model that judge an image (default the folds fitted without its repository, ``_fold_holding`` and
+    ``_fold_learnt``)."""
     from perception_plugins.realhands import (
         MEDIAPIPE_ALONE,
         PASSES,
@@ -391,6 +641,7 @@ def _still_images(section: str, what: str, items, quick: bool, data: Path, *, fo
         score,
     )
     from perception_plugins.realhands.landmarker import mediapipe_available
+    from perception_plugins.realhands.learnt import learnt_readings
     if not mediapipe_available():
         print(f"{section}: skipped (MediaPipe not installed: make setup installs it)")
         return 0
@@ -414,6 +665,11 @@ def _still_images(section: str, what: str, items, quick: bool, data: Path, *, fo
 
         def holding_for(label):
             return folds.get(repository(label.source)) or False
+    if learnt_for is None:
+        learnt_folds = _fold_learnt(data)
+
+        def learnt_for(label):
+            return learnt_folds.get(repository(label.source))
     results = defaultdict(list)
     ours = {}
     for label, load in items:
@@ -430,7 +686,12 @@ def _still_images(section: str, what: str, items, quick: bool, data: Path, *, fo
         t = time.perf_counter()
         mixed = hand_readings(image, hands, holding=fold, mask=mask, grasp_from="appearance+person")
         mixed_seconds = seconds + time.perf_counter() - t
+        t = time.perf_counter()
+        chosen = learnt_for(label)
+        learnt = learnt_readings(image, hands, mask=mask, model=chosen) if chosen is not None else ()
+        learnt_seconds = seconds + time.perf_counter() - t
         runs = [("ours", readings, seconds), ("appearance", look, look_seconds), ("app+person", mixed, mixed_seconds),
+                ("learnt", learnt, learnt_seconds),
                 ("ours-gen", hand_readings(image, hands, holding=False), seconds)]
         for name, det in detectors.items():
             t = time.perf_counter()
@@ -439,6 +700,7 @@ def _still_images(section: str, what: str, items, quick: bool, data: Path, *, fo
             holding, cls = image_truth(rs)
             results[name].append(ImageResult(label, len(rs), holding, cls, secs, power_or_precision(rs)))
         results["always-no"].append(ImageResult(label, 0, False, "rest", 0.0))
+        results["always-yes"].append(ImageResult(label, 0, True, "power", 0.0))
         t = time.perf_counter()
         holding, cls = _hog_read(hog, image, [r.hand for r in readings])
         results["hog"].append(ImageResult(label, len(readings), holding, cls, seconds + time.perf_counter() - t))
@@ -455,7 +717,8 @@ def _still_images(section: str, what: str, items, quick: bool, data: Path, *, fo
     print(head)
     groups = [(s, [s]) for s in sources] + [("ALL REAL", real)] * (len(real) > 1 or len(sources) > 1)
     for title, members in groups:
-        for method in ("ours", "appearance", "app+person", "ours-gen", "ours-all", "mediapipe", "skeleton4", "hog", "always-no"):
+        for method in ("ours", "appearance", "app+person", "learnt", "ours-gen", "ours-all", "mediapipe", "skeleton4", "hog", "always-no",
+                       "always-yes"):
             rs = [r for r in results[method] if r.label.source in members]
             sc = score(rs)
             print(f"{title[:44]:44s} {method:10s} {sc.true_pos:>4d} of {sc.found:>3d} / {sc.labelled_hands:>3d} "
@@ -506,13 +769,14 @@ def _failures(results, readings=None) -> None:
     print("\n".join(lines) if lines else "  nowhere")
 
 
-SECTIONS = {"photos": photos, "frames": frames, "holding": holding, "heldout": heldout, "heldout2": heldout2}
+SECTIONS = {"photos": photos, "frames": frames, "holding": holding, "learnt": learnt_cv, "heldout": heldout,
+            "heldout2": heldout2, "heldout3": heldout3}
 # the video sections (fps at native resolution, calibration/ECE, consequence P/R per generator)
 from real_video import SECTIONS as _VIDEO_SECTIONS
 
 SECTIONS.update(_VIDEO_SECTIONS)
 #: sections run only when named (``--section heldout``): the held-out photographs are scored once, on purpose
-ON_REQUEST = ("heldout", "heldout2")
+ON_REQUEST = ("heldout", "heldout2", "heldout3")
 
 
 def main() -> int:
@@ -522,14 +786,17 @@ def main() -> int:
     ap.add_argument("--section", nargs="*", choices=sorted(SECTIONS), default=None,
                     help=f"default: all but {', '.join(ON_REQUEST)} (run only when named)")
     ap.add_argument("--write-holding", action="store_true",
-                    help="fit the holding model on all labelled photographs and frames of the development set "
-                         "(never the held-out ones), write holding.json, stop")
+                    help="fit the holding model and the learnt model on every labelled image of the development "
+                         "set and the first two held-out sets (never held-out set 3), write holding.json and "
+                         "learnt_hands.json, then stop, or run the --section named (detections shared)")
     args = ap.parse_args()
     if not (args.data / "MANIFEST.tsv").is_file():
         print(f"bench_real: skipped ({args.data} has no MANIFEST.tsv)")
         return 0
     if args.write_holding:
-        return write_holding_model(args.data)
+        wrote = write_holding_model(args.data)
+        if wrote or args.section is None:
+            return wrote
     failed = 0
     for name in args.section or [name for name in SECTIONS if name not in ON_REQUEST]:
         print(f"\n--- {name}")

@@ -10,12 +10,16 @@ on real photographs is no better than always answering "not holding"; None when 
 grasp (no keypoints) and so no holding; ``"appearance"`` when the grasp type and the holding both
 came from the hand's crop (``grasp_from="appearance"``: ``grasp.AppearanceGraspModel``, the HoG + bag of
 words + SVM baseline trained on rendered hand patches; the rule chosen from the first held-out set of
-real photographs, see ``grasp``), which gives a grasp to a hand the body pose placed too.
+real photographs, see ``grasp``), which gives a grasp to a hand the body pose placed too; ``"learnt"`` when
+holding and power/precision came from the model fitted on real photographs (``grasp_from="learnt"``:
+``learnt``, logistic regressions on each hand's cues, ``learnt_hands.json``).
 
-``mirror hands`` reads with ``CLI_GRASP_FROM`` (``"appearance"``, its ``--grasp-from`` option): the
-rule fixed from the first held-out set and checked, as registered beforehand, on the second (see
-``benchmarks/bench_real.py``); these functions keep ``"keypoints"`` as their default so that the
-benchmark's ``ours`` row stays the keypoint method it has always been."""
+``mirror hands`` reads with ``CLI_GRASP_FROM`` (``"learnt"``, its ``--grasp-from`` option): chosen on the
+leave-one-repository-out figures over the development set and the first two held-out sets
+(``benchmarks/bench_real.py`` section ``learnt``) and registered before the third held-out set was scored
+(it was ``"appearance"``, the rule fixed from the first held-out set and checked on the second); these
+functions keep ``"keypoints"`` as their default so that the benchmark's ``ours`` row stays the keypoint
+method it has always been."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -53,12 +57,14 @@ __all__ = [
 
 #: Where a reading's holding came from: the holding model on the person ring and the thumb, or the
 #: generated-hands classifier alone, or the appearance model on the hand's crop (see the module docstring).
-HOLDING_FROM = ("person+thumb", "generated", "appearance")
+HOLDING_FROM = ("person+thumb", "generated", "appearance", "learnt")
 #: what a reading's grasp is read from: the 21 keypoints (type; holding as ``holding`` says) or the crop
-#: or the crop for the type and the holding model where its cues are measured (``"appearance+person"``)
-GRASP_FROM = ("keypoints", "appearance", "appearance+person")
+#: or the crop for the type and the holding model where its cues are measured (``"appearance+person"``), or the
+#: model learnt on real photographs (``"learnt"``: ``learnt``, holding and power/precision from the cues of
+#: each hand)
+GRASP_FROM = ("keypoints", "appearance", "appearance+person", "learnt")
 #: what ``mirror hands`` reads grasps with
-CLI_GRASP_FROM = "appearance"
+CLI_GRASP_FROM = "learnt"
 
 
 @dataclass(frozen=True)
@@ -108,6 +114,9 @@ def hand_readings(image: np.ndarray, hands, *, holding=None, mask: np.ndarray | 
     """``read_hands`` for hands already detected in ``image``."""
     if grasp_from not in GRASP_FROM:
         raise ValueError(f"grasp_from {grasp_from!r}, expected one of {GRASP_FROM}")
+    if grasp_from == "learnt":
+        from .learnt import learnt_readings
+        return learnt_readings(image, hands, mask=mask)
     if grasp_from == "appearance":
         from .grasp import default_appearance_model
         look = default_appearance_model()

@@ -6,13 +6,14 @@ One image: a bad one is one error line naming it (exit 2) and nothing on stdout.
 that cannot be read (checked up front, or failing to decode later) is one ``mirror: warning:`` line on
 stderr naming it and why (the message the single-image error gives), the others are read, and the exit
 status is 2 when any image failed, 0 when all were read. A bad ``--draw`` folder is an error before
-anything is read. Grasp type and holding come from the hand's appearance by default (``--grasp-from``;
-see ``perception_plugins.realhands``). ``--draw`` labels end in ``A`` when they came from the appearance,
-``P`` when the holding came from the person and the thumb, ``G`` when it is the generated-hands
-classifier's. ``--json`` prints one JSON
+anything is read. Holding and power/precision come from the model learnt on real photographs by default
+(``--grasp-from learnt``: ``realhands.learnt``; see ``perception_plugins.realhands``). ``--draw`` labels end
+in ``L`` when they came from the learnt model, ``A`` from the appearance, ``P`` when the holding came from
+the person and the thumb, ``G`` when it is the generated-hands classifier's. ``--json`` prints one JSON
 object per image and line: ``{"image": PATH, "hands": [{"side", "box", "keypoints", "holding",
 "p_holding", "holding_from", "grasp", "p", ...}]}`` (``grasp`` a code of PoS PoL PoP PrS PrL Rest, ``p``
-its belief; ``holding_from`` ``"appearance"`` when the crop's model answered, ``"person+thumb"`` when the holding model on the person around the hand and
+its belief; ``holding_from`` ``"learnt"`` when the learnt model answered, ``"appearance"`` when the crop's
+model answered, ``"person+thumb"`` when the holding model on the person around the hand and
 the thumb's flexion answered, ``"generated"`` when a cue could not be measured and the generated-hands
 classifier's holding stands (no better than always "not holding" on real photographs), null without a
 grasp). The text output says the same after each hand's holding.
@@ -43,7 +44,8 @@ def register(subparsers) -> None:
     p.add_argument("--json", action="store_true", help="one JSON object per image and line")
     p.add_argument("--draw", metavar="DIR", help="write each image with its hands drawn to DIR/<name>.hands.png "
                                                  "(label: side, grasp, p, holding, and where the holding came "
-                                                 "from: A appearance, P person and thumb, G generated-hands classifier)")
+                                                 "from: L learnt, A appearance, P person and thumb, G generated-hands "
+                                                 "classifier)")
     p.add_argument("--mediapipe-only", action="store_true",
                    help="run MediaPipe on the whole image only (no extra views: faster, finds fewer hands)")
     p.add_argument("--all-views", action="store_true",
@@ -52,7 +54,9 @@ def register(subparsers) -> None:
                         "project's 28 real development photographs: 46 of 52 hands with 2 false, against 45 "
                         "with none by default)")
     p.add_argument("--grasp-from", choices=GRASP_FROM, default=CLI_GRASP_FROM,
-                   help="where each hand's grasp type and holding come from: 'appearance' (default; the "
+                   help="where each hand's grasp type and holding come from: 'learnt' (default; logistic "
+                        "regressions fitted on the project's labelled real photographs, on the crop model's and "
+                        "the keypoint classifier's answers), 'appearance' (the "
                         "HoG + bag-of-words + SVM model on the hand's crop, trained on rendered hands), "
                         "'keypoints' (the 21 keypoints' classifier trained on generated hands, holding from "
                         "the person around the hand and the thumb), 'appearance+person' (type from the "
@@ -125,8 +129,9 @@ def _run(args) -> int:
 
 _FROM_TEXT = {"person+thumb": "from the person and the thumb",
               "generated": "from the generated-hands classifier: person or thumb not measurable",
-              "appearance": "from the hand's appearance (HoG on its crop)"}
-_FROM_MARK = {"person+thumb": "P", "generated": "G", "appearance": "A"}   # --draw's label: where the holding came from
+              "appearance": "from the hand's appearance (HoG on its crop)",
+              "learnt": "from the model learnt on real photographs"}
+_FROM_MARK = {"person+thumb": "P", "generated": "G", "appearance": "A", "learnt": "L"}   # --draw's label: where the holding came from
 
 _BONES = ((0, 1), (1, 2), (2, 3), (3, 4), (0, 5), (5, 6), (6, 7), (7, 8), (5, 9), (9, 10), (10, 11), (11, 12),
           (9, 13), (13, 14), (14, 15), (15, 16), (13, 17), (0, 17), (17, 18), (18, 19), (19, 20))

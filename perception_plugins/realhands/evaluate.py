@@ -20,7 +20,7 @@ import numpy as np
 
 from reasoner.errors import PerceptionError
 
-__all__ = ["HeldOut", "ImageResult", "PhotoLabel", "Score", "holding_training_rows", "image_truth", "leave_one_source_out",
+__all__ = ["HeldOut", "ImageResult", "PhotoLabel", "Score", "holding_training_rows", "image_truth", "leave_one_group_out", "leave_one_source_out",
            "power_or_precision", "read_manifest", "repository", "score"]
 
 
@@ -228,6 +228,20 @@ def holding_training_rows(images, columns):
     return np.array(x, dtype=float).reshape(-1, len(columns)), np.array(y, dtype=int)
 
 
+def leave_one_group_out(items, fit, predict, *, group=None) -> tuple:
+    """Grouped cross-validation: ``items`` = [(PhotoLabel, x)...]; for each group (``repository`` of the
+    label's source, or ``group(label)``), in sorted order, ``model = fit(the other groups' items)`` and each of
+    the group's items gets ``predict(model, x)``. Returns ((label, prediction)...) in group order, then
+    ``items``' order. ``fit`` never sees an item of the group it is used on."""
+    group = group or (lambda label: repository(label.source))
+    items = list(items)
+    out = []
+    for name in sorted({group(label) for label, _ in items}):
+        model = fit([(label, x) for label, x in items if group(label) != name])
+        out += [(label, predict(model, x)) for label, x in items if group(label) == name]
+    return tuple(out)
+
+
 def leave_one_source_out(images, columns, *, fold=None, scored=None) -> tuple[HeldOut, ...]:
     """Holding per image, each fold (``repository`` of its source, or ``fold(label)``) predicted by a
     scaler + class-balanced logistic regression fitted on the hands of the other folds (an image holds
@@ -238,20 +252,22 @@ def leave_one_source_out(images, columns, *, fold=None, scored=None) -> tuple[He
     from .holding import HoldingModel
     fold = fold or (lambda label: repository(label.source))
     images = [(label, rows) for label, rows in images if label.holding is not None]
+
+    def fit(train):
+        x, y = holding_training_rows(train, columns)
+        return (HoldingModel.fit(x, y, tuple(map(str, columns))) if len(set(y.tolist())) == 2 else None), len(y)
+
+    def predict(fitted, rows):
+        model = fitted[0]
+        rows = [np.asarray(r, dtype=float)[list(columns)] for r in rows]
+        rows = [r for r in rows if np.isfinite(r).all()]
+        return bool(model is not None and rows and (model.p_many(np.array(rows)) >= 0.5).any()), fitted[1]
+
+    judged = leave_one_group_out(images, fit, predict, group=fold)
     out = []
     for name in sorted({fold(label) for label, _ in images}):
-        test = [(label, rows) for label, rows in images if fold(label) == name and (scored is None or scored(label))]
-        x, y = holding_training_rows([(label, rows) for label, rows in images if fold(label) != name], columns)
-        correct = 0
-        model = None
-        if len(set(y.tolist())) == 2:
-            model = HoldingModel.fit(x, y, tuple(map(str, columns)))
-        for label, rows in test:
-            rows = [np.asarray(r, dtype=float)[list(columns)] for r in rows]
-            rows = [r for r in rows if np.isfinite(r).all()]
-            held = False
-            if model is not None and rows:
-                held = bool((model.p_many(np.array(rows)) >= 0.5).any())
-            correct += held == label.holding
-        out.append(HeldOut(name, correct, len(test), sum(label.holding is False for label, _ in test), len(y)))
+        test = [(label, p) for label, p in judged if fold(label) == name and (scored is None or scored(label))]
+        train = next(p[1] for label, p in judged if fold(label) == name)
+        out.append(HeldOut(name, sum(p[0] == label.holding for label, p in test), len(test),
+                           sum(label.holding is False for label, _ in test), train))
     return tuple(out)

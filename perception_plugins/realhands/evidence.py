@@ -16,7 +16,10 @@ Two kinds, per hand with 21 keypoints:
   hull (the background, or the object's far side). Measured: the gap's share of the hull, the share
   of gap and ring pixels unlike the hand's colour, the gap's colour distance to the ring over the
   hand's distance to it, the Canny edge density of the gap minus the ring's, and the same unlike-hand
-  share and gap share for the region between thumb and index finger.
+  share and gap share for the region between thumb and index finger; the *object* shares: gap and
+  thumb-index pixels unlike both the hand's colour and the ring's (robust median and spread of the ring in
+  CIELAB: something neither hand nor local background), and the gap's texture against the ring's (log of
+  mean Sobel gradient magnitude, gap over ring).
 
 Nothing here is fitted; what a model fitted on these cues does on real photographs from sources it
 was not fitted on is in ``benchmarks/bench_real.py`` (section ``holding``).
@@ -32,7 +35,7 @@ __all__ = ["FEATURE_NAMES", "GEOMETRY", "IMAGE", "PERSON", "finger_geometry", "h
 GEOMETRY = ("flex_thumb", "flex_index", "flex_middle", "flex_ring", "flex_pinky", "thumb_index", "thumb_tips",
             "tips_palm")
 IMAGE = ("gap", "gap_unlike_hand", "ring_unlike_hand", "gap_vs_ring", "gap_edges", "pinch_unlike_hand",
-         "pinch_gap")
+         "pinch_gap", "gap_object", "pinch_object", "gap_texture")
 PERSON = ("person_ring",)
 FEATURE_NAMES = GEOMETRY + IMAGE + PERSON
 
@@ -111,8 +114,13 @@ def image_evidence(image: np.ndarray, keypoints) -> np.ndarray:
     spread = 1.4826 * np.median(np.abs(skin - mu), axis=0) + 4.0
     unlike = np.sqrt((((lab - mu) / spread) ** 2).sum(axis=-1)) > UNLIKE
     ring_mu = np.median(lab[ring], axis=0)
+    ring_spread = 1.4826 * np.median(np.abs(lab[ring] - ring_mu), axis=0) + 4.0
+    unlike_ring = np.sqrt((((lab - ring_mu) / ring_spread) ** 2).sum(axis=-1)) > UNLIKE
+    thing = unlike & unlike_ring                           # neither the hand's colour nor the local background's
     gap_mu = np.median(lab[gap], axis=0) if gap.any() else mu
-    edges = cv2.Canny(cv2.cvtColor(patch, cv2.COLOR_BGR2GRAY), 50, 150) > 0
+    grey = cv2.cvtColor(patch, cv2.COLOR_BGR2GRAY)
+    edges = cv2.Canny(grey, 50, 150) > 0
+    grad = np.hypot(cv2.Sobel(grey, cv2.CV_32F, 1, 0), cv2.Sobel(grey, cv2.CV_32F, 0, 1))
     pinch = np.zeros(shape, np.uint8)
     cv2.fillConvexPoly(pinch, cv2.convexHull(pts[[2, 3, 4, 8, 7, 6, 5]]), 1)
     pinch_gap = (pinch > 0) & (hand == 0)
@@ -124,6 +132,9 @@ def image_evidence(image: np.ndarray, keypoints) -> np.ndarray:
         (edges[gap].mean() if gap.any() else 0.0) - edges[ring].mean(),
         unlike[pinch_gap].mean() if pinch_gap.any() else 0.0,
         pinch_gap.sum() / max(int(pinch.sum()), 1),
+        thing[gap].mean() if gap.any() else 0.0,
+        thing[pinch_gap].mean() if pinch_gap.any() else 0.0,
+        np.log((grad[gap].mean() + 1.0) / (grad[ring].mean() + 1.0)) if gap.any() else 0.0,
     ])
 
 

@@ -53,9 +53,9 @@ class HoldingModel:
     note: str = ""
 
     @classmethod
-    def fit(cls, x, y, columns=COLUMNS, note: str = "") -> HoldingModel:
-        """Scaler + class-balanced logistic regression (scikit-learn's defaults otherwise) on hand rows
-        ``x`` (n, len(columns)) and labels ``y`` (1: holds)."""
+    def fit(cls, x, y, columns=COLUMNS, note: str = "", C: float = 1.0) -> HoldingModel:
+        """Scaler + class-balanced logistic regression (L2, inverse strength ``C``; scikit-learn's defaults
+        otherwise) on hand rows ``x`` (n, len(columns)) and labels ``y`` (1: holds)."""
         from sklearn.linear_model import LogisticRegression
         from sklearn.preprocessing import StandardScaler
         x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=int)
@@ -63,7 +63,7 @@ class HoldingModel:
             raise PerceptionError(f"holding model: need rows of {len(columns)} cues and both labels, got "
                                   f"{x.shape} and labels {sorted(set(y.tolist()))}")
         scaler = StandardScaler().fit(x)
-        lr = LogisticRegression(class_weight="balanced").fit(scaler.transform(x), y)
+        lr = LogisticRegression(class_weight="balanced", C=C).fit(scaler.transform(x), y)
         return cls(tuple(columns), scaler.mean_.copy(), scaler.scale_.copy(), lr.coef_[0].copy(),
                    float(lr.intercept_[0]), note)
 

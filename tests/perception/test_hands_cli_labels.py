@@ -15,7 +15,8 @@ def test_every_holding_source_has_text_and_mark():
 
 
 @pytest.mark.parametrize("argv, expected", [([], CLI_GRASP_FROM), (["--grasp-from", "keypoints"], "keypoints"),
-                                            (["--grasp-from", "appearance+person"], "appearance+person")])
+                                            (["--grasp-from", "appearance+person"], "appearance+person"),
+                                            (["--grasp-from", "appearance"], "appearance")])
 def test_mirror_hands_reads_grasps_as_asked(tmp_path, monkeypatch, capsys, argv, expected):
     import cv2
 
@@ -27,7 +28,7 @@ def test_mirror_hands_reads_grasps_as_asked(tmp_path, monkeypatch, capsys, argv,
     monkeypatch.setattr(realhands, "HandDetector", lambda passes: None, raising=False)
     monkeypatch.setattr(realhands, "read_hands", lambda image, detector, grasp_from: seen.append(grasp_from) or ())
     assert main(["hands", str(image), "--json", *argv]) == 0
-    assert seen == [expected] and CLI_GRASP_FROM == "appearance"
+    assert seen == [expected] and CLI_GRASP_FROM == "learnt"      # registered before held-out set 3 was scored
     assert json.loads(capsys.readouterr().out)["hands"] == []
 
 

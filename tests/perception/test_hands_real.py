@@ -1245,13 +1245,13 @@ def _heldout_setup(monkeypatch, tmp_path):
         row.update(file=f"images/{name}", source_repo="z/held", n_hands="1", hand_grasps_object=holds,
                    grasp_kind="power" if holds == "yes" else "n/a", realism="real photo")
         rows.append("\t".join(row[c] for c in columns))
-    tsv = tmp_path / "heldout.tsv"
+    tsv = tmp_path / "heldout3.tsv"
     tsv.write_text("# held out\n" + "\t".join(columns) + "\n" + "\n".join(rows) + "\n", encoding="utf-8")
     data = tmp_path / "realdata"
-    (tmp_path / bench_real.HELDOUT_NAME / "images").mkdir(parents=True)
+    (tmp_path / bench_real.HELDOUT3_NAME / "images").mkdir(parents=True)
     for name in ("h1.jpg", "h2.jpg"):
-        (tmp_path / bench_real.HELDOUT_NAME / "images" / name).write_bytes(b"")
-    monkeypatch.setattr(bench_real, "HELDOUT_LABELS", tsv)
+        (tmp_path / bench_real.HELDOUT3_NAME / "images" / name).write_bytes(b"")
+    monkeypatch.setattr(bench_real, "HELDOUT3_LABELS", tsv)
     read = []
     import perception_plugins.realhands.images as images_mod
     monkeypatch.setattr(images_mod, "read_image", lambda path: read.append(Path(path).name) or np.zeros((8, 8, 3), np.uint8))
@@ -1272,29 +1272,38 @@ def _heldout_setup(monkeypatch, tmp_path):
     monkeypatch.setattr(holding_mod, "person_mask", lambda image: np.zeros(image.shape[:2], np.float32))
     bench_real._ours_detections.cache_clear()
     bench_real._fold_holding.cache_clear()
+    bench_real._fold_learnt.cache_clear()
+    bench_real._learnt_rows.cache_clear()
     return bench_real, data, read
 
 
 def test_bench_real_heldout_is_scored_by_the_shipped_holding_model_and_never_fitted_on(monkeypatch, tmp_path, capsys):
-    """Section ``heldout`` scores the held-out photographs with the shipped holding model (the fit on the
-    development set); ``--write-holding`` and the per-repository folds never read a held-out image."""
+    """Section ``heldout3`` scores the third held-out set's photographs with the shipped holding and learnt
+    models (the fits on the development set and the first two held-out sets); ``--write-holding`` and the
+    per-repository folds never read one of its images."""
     monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[2] / "benchmarks"))
     bench_real, data, read = _heldout_setup(monkeypatch, tmp_path)
     import perception_plugins.realhands as rh
     import perception_plugins.realhands.grasp as grasp_mod
     import perception_plugins.realhands.holding as holding_mod
+    import perception_plugins.realhands.learnt as learnt_mod
     from perception_plugins.hands import skeleton
     from perception_plugins.realhands import landmarker
-    items, _ = bench_real._heldout_items(data)
+    items, _ = bench_real._heldout_items(data, bench_real.HELDOUT3_NAME, bench_real.HELDOUT3_LABELS, "held out 3")
     assert [label.file for label, _ in items] == ["images/h1.jpg", "images/h2.jpg"]
-    assert all(label.source == "z/held [held out]" for label, _ in items)
+    assert all(label.source == "z/held [held out 3]" for label, _ in items)
     try:
         rows = bench_real._holding_rows(data)                         # what --write-holding and the folds fit on
         assert [label.file for label, _ in rows] == ["images/d0.jpg", "images/d1.jpg"] and "h1.jpg" not in read
         shipped = type("Model", (), {"note": "fitted on the development set"})()
-        used = []
+        shipped_learnt = type("Learnt", (), {"note": "learnt on the pool"})()
+        used, used_learnt = [], []
         monkeypatch.setattr(landmarker, "mediapipe_available", lambda: True)
         monkeypatch.setattr(holding_mod, "default_holding_model", lambda: shipped)
+        monkeypatch.setattr(learnt_mod, "default_learnt_model", lambda: shipped_learnt)
+        monkeypatch.setattr(learnt_mod, "learnt_readings", lambda image, hands, mask=None, model=None:
+                            used_learnt.append(model) or ())
+        monkeypatch.setattr(bench_real, "_fold_learnt", lambda data: pytest.fail("a learnt fold in the held-out section"))
         monkeypatch.setattr(grasp_mod, "default_grasp_model", lambda *a: None)
         monkeypatch.setattr(skeleton, "default_skeleton_model", lambda dims: None)
         monkeypatch.setattr(bench_real, "_hog_model", lambda quick: None)
@@ -1306,28 +1315,31 @@ def test_bench_real_heldout_is_scored_by_the_shipped_holding_model_and_never_fit
         monkeypatch.setattr(rh, "hand_readings", record)
         monkeypatch.setattr(rh, "read_hands", record)
         read.clear()
-        assert bench_real.heldout(data, True) == 0
+        assert bench_real.heldout3(data, True) == 0
     finally:
         bench_real._ours_detections.cache_clear()
     out = capsys.readouterr().out
-    assert "2 held-out photographs" in out and "fitted on the development set" in out
-    assert "z/held [held out]" in out and "NOT independent" not in out
+    assert "2 held-out photographs" in out and "fitted on the development set" in out and "learnt on the pool" in out
+    assert "z/held [held out 3]" in out and "NOT independent" not in out
     assert {name for name in read if name.startswith("h")} == {"h1.jpg", "h2.jpg"}
     assert used and all(h is shipped or h is False for h in used) and shipped in used
-    assert "heldout" in bench_real.ON_REQUEST
+    assert used_learnt == [shipped_learnt, shipped_learnt]
+    assert "heldout" in bench_real.ON_REQUEST and "heldout3" in bench_real.ON_REQUEST
 
 
 def test_bench_real_heldout_says_so_when_a_repository_is_also_in_the_development_set(monkeypatch, tmp_path, capsys):
     monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[2] / "benchmarks"))
     bench_real, data, _ = _heldout_setup(monkeypatch, tmp_path)
+    import perception_plugins.realhands.learnt as learnt_mod
     from perception_plugins.realhands import landmarker
     from perception_plugins.realhands.evaluate import PhotoLabel
     monkeypatch.setattr(landmarker, "mediapipe_available", lambda: True)
+    monkeypatch.setattr(learnt_mod, "default_learnt_model", lambda: type("Learnt", (), {"note": ""})())
     dev = [PhotoLabel("images/d.jpg", "z/held", 1, False, None)]
     monkeypatch.setattr(bench_real, "_photo_items", lambda data: ([(lab, None) for lab in dev], ""))
     monkeypatch.setattr(bench_real, "_still_images", lambda section, what, *a, **kw: print(what) or 0)
-    assert bench_real.heldout(data, True) == 0
-    assert "NOT independent of the development set: z/held" in capsys.readouterr().out
+    assert bench_real.heldout3(data, True) == 0
+    assert "NOT independent of the sets the models were fitted on: z/held" in capsys.readouterr().out
 
 
 def test_bench_real_failure_list_says_where_each_hand_of_a_wrong_image_fails(monkeypatch, capsys):

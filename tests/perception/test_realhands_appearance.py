@@ -116,7 +116,7 @@ def test_the_second_held_out_set_is_scored_by_the_first_ones_code(tmp_path, monk
     monkeypatch.setattr(bench, "HELDOUT2_LABELS", labels)
     seen = {}
 
-    def still(section, what, items, quick, data_, *, found=None, holding_for=None):
+    def still(section, what, items, quick, data_, *, found=None, holding_for=None, learnt_for=None):
         seen.update(section=section, what=what, sources=[label.source for label, _ in items],
                     shapes=[load().shape for _, load in items], found=found)
         return 0

@@ -1,0 +1,274 @@
+"""Holding and power/precision learnt from real photographs (issue 23): two small logistic regressions
+(``holding.HoldingModel``: scaler + class-balanced, L2-regularised) on cues of each found hand, fitted by
+``benchmarks/bench_real.py --write-holding`` on the development photographs and clip frames and the two
+former held-out sets, stored as plain JSON in ``learnt_hands.json`` (no pickle).
+
+A hand's cues (``FEATURES``; NaN where one cannot be measured: a hand the body pose placed has no
+keypoints) are
+
+- ``app_hold``, ``app_power``: the appearance SVM's one-vs-rest decision values on the hand's crop
+  (``grasp.AppearanceGraspModel``, rendered hands only): best holding type minus Rest, best power type
+  minus best precision type;
+- ``kp_hold``, ``kp_power``: the generated-hands keypoint classifier's belief (``grasp.KeypointGraspModel``):
+  the logit of its mass off Rest (clipped to ±20), and P(power | holding);
+- finger geometry of the ``grasp.retarget``-ed metric keypoints (``evidence.GEOMETRY``: flexions,
+  thumb-index gap, thumb-to-tips and tips-to-palm over palm length);
+- the image next to the hand (``evidence.IMAGE``, among them the object-in-hand cue: gap and thumb-index
+  pixels unlike both the hand's colour and the local background ring's);
+- ``person_ring`` (``evidence.person_ring``), ``rel_size`` (the box's side over the image's longer side).
+
+A model uses the columns it names; a NaN cue is replaced by the fit's mean of it (a standardised 0).
+The image's answer is ``evaluate.image_truth``'s rule as for every other method (holds when any hand
+holds; the class that of the hand most likely to hold). Which columns the stored fit uses, and the
+figures of every tried set under leave-one-repository-out, are in ``bench_real.py`` (section ``learnt``).
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from reasoner.errors import PerceptionError
+from reasoner.fileio import atomic_write, read_text
+from reasoner.observations import Belief, GraspClass, RobotGrasp, grasp_class
+
+from .evidence import GEOMETRY, IMAGE, finger_geometry, image_evidence, person_ring
+from .holding import HoldingModel
+
+__all__ = [
+    "FEATURES",
+    "MODEL_FILE",
+    "LearntHands",
+    "default_learnt_model",
+    "fit_learnt",
+    "hand_rows",
+    "image_answer",
+    "learnt_estimate",
+    "learnt_readings",
+    "training_hands",
+    "write_learnt",
+]
+
+FEATURES = ("app_hold", "app_power", "kp_hold", "kp_power") + GEOMETRY + IMAGE + ("person_ring", "rel_size")
+MODEL_FILE = Path(__file__).with_name("learnt_hands.json")
+#: the stored fit's columns and regularisation (inverse L2 strength), chosen on the leave-one-repository-out
+#: figures of ``bench_real.py`` section ``learnt`` only
+HOLDING_COLUMNS = ("app_hold", "kp_hold")
+POWER_COLUMNS = ("kp_power",)
+C_HOLDING = 1.0
+C_POWER = 1.0
+#: which hand of a holding image is taken as the holder when fitting (``training_hands``)
+HOLDERS = ("one", "largest")
+HOLDER = "largest"
+FORMAT = "mirror-learnt-hands-1"
+_POWER = tuple(g.code for g in RobotGrasp if grasp_class(g) == GraspClass.POWER)
+_PRECISION = tuple(g.code for g in RobotGrasp if grasp_class(g) == GraspClass.PRECISION)
+
+
+def appearance_scores(look, image: np.ndarray, box) -> dict[str, float]:
+    """The appearance SVM's one-vs-rest decision value of each code on the crop of ``box``."""
+    import cv2
+
+    from .grasp import hand_crop
+    grey = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY) if image.ndim == 3 else image
+    d = np.asarray(look.hog.svm.decision_function(look.hog.histograms([hand_crop(grey, box)])), float).reshape(-1)
+    return dict(zip((str(c) for c in look.hog.svm.classes_), d.tolist()))
+
+
+def hand_rows(image: np.ndarray, hands, mask: np.ndarray | None, *, look=None, keypoint_model=None,
+              scores=None) -> np.ndarray:
+    """(len(hands), len(FEATURES)) cues of the found ``hands`` of a BGR uint8 ``image`` (``mask``: its person
+    mask, 0/1 or probabilities; None: ``person_ring`` is NaN). ``look``/``keypoint_model``: the appearance and
+    keypoint models (default: the cached ones); ``scores``: each hand's ``appearance_scores`` when at hand."""
+    from .grasp import CODES, default_appearance_model, default_grasp_model, retarget
+    look = look or default_appearance_model()
+    keypoint_model = keypoint_model or default_grasp_model()
+    side = float(max(image.shape[:2]))
+    if scores is None:
+        scores = [appearance_scores(look, image, h.box) for h in hands]
+    rows = []
+    for h, s in zip(hands, scores):
+        app = [max(s[c] for c in CODES if c != "Rest") - s["Rest"], max(s[c] for c in _POWER) - max(s[c] for c in _PRECISION)]
+        kp, geometry = [np.nan, np.nan], np.full(len(GEOMETRY), np.nan)
+        evidence, ring = np.full(len(IMAGE), np.nan), np.nan
+        if h.keypoints is not None and h.world is not None:
+            p = keypoint_model.predict_proba(h.world)[0]
+            if np.isfinite(p).all():
+                held = float(np.clip(1.0 - p[CODES.index("Rest")], 1e-9, 1 - 1e-9))
+                power = sum(p[CODES.index(c)] for c in _POWER)
+                precision = sum(p[CODES.index(c)] for c in _PRECISION)
+                kp = [float(np.clip(np.log(held / (1 - held)), -20, 20)),
+                      power / (power + precision) if power + precision > 0 else 0.5]
+            geometry = finger_geometry(retarget(np.asarray(h.world, float))[0])
+            evidence = image_evidence(image, h.keypoints)
+            if mask is not None:
+                ring = person_ring(mask, h.keypoints)
+        elif mask is not None:
+            ring = person_ring(mask, box=h.box)
+        rows.append(np.concatenate([app, kp, geometry, evidence, [ring, h.size / side]]))
+    return np.array(rows, dtype=float).reshape(-1, len(FEATURES))
+
+
+def training_hands(images, part: str, holder: str = "one") -> tuple[np.ndarray, np.ndarray]:
+    """(X (n, len(FEATURES)), y) hand rows of ``images`` = [(PhotoLabel, (hands, len(FEATURES)) rows)...] for
+    ``part`` ``"holding"`` (every hand of an image labelled not holding: 0; the hand that holds in a holding
+    image: 1) or ``"power"`` (the hand that holds in an image labelled power (1) or precision (0)). Which hand
+    holds is not labelled: ``holder`` ``"one"`` takes only images with one found hand, ``"largest"`` also
+    takes the largest found hand (``rel_size``) of an image with several (the others left out)."""
+    if holder not in HOLDERS:
+        raise PerceptionError(f"learnt hands model: holder {holder!r}, expected one of {HOLDERS}")
+    x, y = [], []
+    size = FEATURES.index("rel_size")
+    for label, rows in images:
+        rows = np.asarray(rows, dtype=float).reshape(-1, len(FEATURES))
+        if part == "holding" and label.holding is False:
+            x += list(rows)
+            y += [0] * len(rows)
+            continue
+        if not len(rows) or (len(rows) > 1 and holder == "one"):
+            continue
+        hand = rows[int(np.argmax(rows[:, size]))]
+        if part == "holding" and label.holding is True:
+            x.append(hand)
+            y.append(1)
+        elif part == "power" and label.grasp_class in ("power", "precision"):
+            x.append(hand)
+            y.append(int(label.grasp_class == "power"))
+    return np.array(x, dtype=float).reshape(-1, len(FEATURES)), np.array(y, dtype=int)
+
+
+def _fit_part(x, y, columns, C: float, note: str) -> HoldingModel:
+    """``HoldingModel.fit`` on ``columns`` of rows ``x``, a NaN cue replaced by its column's mean (0 when
+    no row has it)."""
+    x = x[:, [FEATURES.index(c) for c in columns]]
+    with np.errstate(all="ignore"):
+        fill = np.nanmean(np.where(np.isfinite(x), x, np.nan), axis=0) if len(x) else np.zeros(len(columns))
+    fill = np.where(np.isfinite(fill), fill, 0.0)
+    return HoldingModel.fit(np.where(np.isfinite(x), x, fill), y, tuple(columns), note, C=C)
+
+
+def fit_learnt(images, holding_columns, power_columns, *, C_holding: float = 1.0, C_power: float = 1.0,
+               holder: str = "one", note: str = "") -> LearntHands:
+    """The two models fitted on ``images`` (see ``training_hands``); ``PerceptionError`` when a part lacks
+    one of its two labels."""
+    parts = []
+    for part, columns, C in (("holding", holding_columns, C_holding), ("power", power_columns, C_power)):
+        bad = [c for c in columns if c not in FEATURES]
+        if bad or not columns:
+            raise PerceptionError(f"learnt hands model ({part}): unknown columns {bad}" if bad else
+                                  f"learnt hands model ({part}): no columns")
+        x, y = training_hands(images, part, holder)
+        if len(set(y.tolist())) != 2:
+            raise PerceptionError(f"learnt hands model ({part}): {len(y)} training hands, need both labels")
+        parts.append(_fit_part(x, y, columns, C, f"{part}: {len(y)} hands, {int(y.sum())} positive"))
+    return LearntHands(*parts, note)
+
+
+def image_answer(model: LearntHands, rows) -> tuple[bool, str]:
+    """(holding, class) of an image from its hands' rows: ``evaluate.image_truth``'s rule on
+    ``learnt_estimate``s (holds when a hand has P >= 0.5; class power/precision of the likeliest holder)."""
+    rows = np.asarray(rows, dtype=float).reshape(-1, len(FEATURES))
+    if not len(rows):
+        return False, "rest"
+    ph, pp = model.p_holding(rows), model.p_power(rows)
+    if not (ph >= 0.5).any():
+        return False, "rest"
+    best = int(np.argmax(np.where(ph >= 0.5, ph, -1.0)))
+    return True, "power" if pp[best] >= 0.5 else "precision"
+
+
+def _select(rows, model: HoldingModel) -> np.ndarray:
+    """The model's columns of (n, len(FEATURES)) rows, a NaN cue replaced by the fit's mean."""
+    x = np.asarray(rows, dtype=float).reshape(-1, len(FEATURES))[:, [FEATURES.index(c) for c in model.columns]]
+    return np.where(np.isfinite(x), x, model.mean)
+
+
+@dataclass(frozen=True, eq=False)
+class LearntHands:
+    """``holding``: P(a hand holds) from its cues; ``power``: P(power | holding)."""
+    holding: HoldingModel
+    power: HoldingModel
+    note: str = ""
+
+    def p_holding(self, rows) -> np.ndarray:
+        return self.holding.p_many(_select(rows, self.holding))
+
+    def p_power(self, rows) -> np.ndarray:
+        return self.power.p_many(_select(rows, self.power))
+
+    def to_json(self) -> str:
+        return json.dumps({"format": FORMAT, "note": self.note, "holding": json.loads(self.holding.to_json()),
+                           "power": json.loads(self.power.to_json())}, indent=1) + "\n"
+
+    @classmethod
+    def from_json(cls, text: str, source: str = "<learnt hands model>") -> LearntHands:
+        """The model of ``to_json``'s text; ``PerceptionError`` naming ``source`` and what is wrong otherwise."""
+        try:
+            d = json.loads(text)
+        except ValueError as exc:
+            raise PerceptionError(f"not JSON: {exc}", source=source) from None
+        if not isinstance(d, dict) or d.get("format") != FORMAT:
+            got = d.get("format") if isinstance(d, dict) else type(d).__name__
+            raise PerceptionError(f"not a learnt hands model: format {got!r}, expected {FORMAT!r}", source=source)
+        parts = {}
+        for part in ("holding", "power"):
+            if not isinstance(d.get(part), dict):
+                raise PerceptionError(f"learnt hands model: no {part!r} model", source=source)
+            model = HoldingModel.from_json(json.dumps(d[part]), f"{source} ({part})")
+            unknown = [c for c in model.columns if c not in FEATURES]
+            if unknown or not model.columns:
+                raise PerceptionError(f"learnt hands model ({part}): unknown columns {unknown}" if unknown else
+                                      f"learnt hands model ({part}): no columns", source=source)
+            parts[part] = model
+        return cls(parts["holding"], parts["power"], str(d.get("note", "")))
+
+
+@lru_cache(maxsize=1)
+def default_learnt_model() -> LearntHands:
+    """The model of ``learnt_hands.json``."""
+    return LearntHands.from_json(read_text(MODEL_FILE), str(MODEL_FILE))
+
+
+def write_learnt(model: LearntHands, path=MODEL_FILE) -> Path:
+    return atomic_write(path, model.to_json())
+
+
+def learnt_estimate(p_holding: float, p_power: float, scores: dict[str, float]):
+    """A ``grasp.GraspEstimate`` of one hand: Rest gets 1 - ``p_holding``; the holding mass goes
+    ``p_power`` to the power types and the rest to the precision types, shared within each class by the
+    softmax of the appearance SVM's decision ``scores``; the code said is the best type of the likelier
+    class when holding (so the image's class and ``evaluate.power_or_precision`` agree with ``p_power``)."""
+    from .grasp import GraspEstimate
+    belief = {"Rest": 1.0 - p_holding}
+    for codes, mass in ((_POWER, p_holding * p_power), (_PRECISION, p_holding * (1.0 - p_power))):
+        e = np.exp(np.array([scores[c] for c in codes]) - max(scores[c] for c in codes))
+        belief.update({c: float(mass * v / e.sum()) for c, v in zip(codes, e)})
+    holding = p_holding >= 0.5
+    if holding:
+        codes = _POWER if p_power >= 0.5 else _PRECISION
+        code = max(codes, key=lambda c: (belief[c], -codes.index(c)))
+    else:
+        code = "Rest"
+    return GraspEstimate(code, float(belief[code]), holding, float(p_holding), Belief(belief))
+
+
+def learnt_readings(image: np.ndarray, hands, *, mask: np.ndarray | None = None, model: LearntHands | None = None):
+    """``HandReading`` of each found hand, holding and type from ``model`` (default ``learnt_hands.json``)
+    on its cues (``holding_from`` ``"learnt"``). ``mask``: the image's person mask when at hand."""
+    from . import HandReading
+    from .grasp import default_appearance_model
+    from .holding import person_mask
+    hands = tuple(hands)
+    if not hands:
+        return ()
+    model = model or default_learnt_model()
+    if mask is None:
+        mask = person_mask(image)
+    look = default_appearance_model()
+    scores = [appearance_scores(look, image, h.box) for h in hands]
+    rows = hand_rows(image, hands, mask, look=look, scores=scores)
+    ph, pp = model.p_holding(rows), model.p_power(rows)
+    return tuple(HandReading(h, learnt_estimate(float(a), float(b), s), "learnt") for h, a, b, s in zip(hands, ph, pp, scores))
