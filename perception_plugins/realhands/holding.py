@@ -12,7 +12,11 @@ holding types and puts this model's probability on holding. Out of sample (leave
 fitted on the other repositories' hands, ``bench_real.py --section holding``) the two cues give 19/28
 photographs (always-no 18/28) and 10/12 clip frames (5/12): better, not good. The coefficients in
 ``holding.json`` are the fit on all labelled hands (``bench_real.py --write-holding``; the figures above are what a fit
-that has not seen a repository does on it).
+that has not seen a repository does on it). (Those figures were on the development set alone. Fitted on the
+development set and the first two held-out sets together (``bench_real._pool_items``), the two cues separate
+nothing: coefficients ~0.00 and 0.02, p ~0.5 for every hand, and under leave one repository out over the three
+sets the keypoint method holds 36/103 images right against always-no 47/103 (``bench_real.py --section learnt``);
+``realhands.learnt`` is what ``mirror hands`` reads by default.)
 """
 from __future__ import annotations
 
