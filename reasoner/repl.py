@@ -346,8 +346,26 @@ class Session:
         if not goal.strip():
             raise ValidationError("usage: plan GOAL [with obj1,obj2,...]")
         init = self.world.final.all if self.world is not None else ()
+        warnings = self._check_plan_objects(goal.strip(), objects, init)
         result = plan(Domain.from_lexicon(self.lexicon), goal.strip(), init=init, objects=objects, time_limit=30)
-        return "\n".join(f"{i + 1}. {c}" for i, c in enumerate(result.plan.commands)) or "(the goal already holds)"
+        steps = [f"{i + 1}. {c}" for i, c in enumerate(result.plan.commands)] or ["(the goal already holds)"]
+        return "\n".join(warnings + steps)
+
+    def _check_plan_objects(self, goal: str, objects: list[str], init) -> list[str]:
+        """What ``mirror plan`` checks (reasoner/axioms/diagnose.py): a goal object neither the
+        lexicon knows nor 'with'/the observed state declares is refused; a 'with' object the
+        lexicon does not know is planned with, with a warning (returned). A lexicon naming no
+        objects is not checked against."""
+        from .axioms.compiler import ground_atom, term_text
+        from .axioms.diagnose import check_goal_objects, lexicon_objects, suggest
+        known = lexicon_objects(self.lexicon)
+        if not known:
+            return []
+        source = f"the lexicon {self.path}" if self.path else "the lexicon"
+        declared = set(objects) | {x for f in init for x in ground_atom(f).args}
+        check_goal_objects(term_text(goal), known, declared, source=source)
+        return [f"warning: object {o!r} (with) is not in {source}; planned as a plain object{suggest(o, known)}"
+                for o in objects if o not in known]
 
     def cmd_instruct(self, rest: str) -> str:
         """Read an instruction with the instruction grammar (reasoner/instruct.py) and plan it;

@@ -1,0 +1,32 @@
+"""REPL defects a newcomer found (task I): the plan object check shared with ``mirror plan``,
+an unclosed '(' in a script named at the script line where it was opened."""
+import io
+from pathlib import Path
+
+import pytest
+
+from reasoner.errors import MirrorError
+from reasoner.repl import Session, run_script
+
+ROOT = Path(__file__).resolve().parents[2]
+SEED = ROOT / "corpora" / "maniac" / "seed.ccg"
+
+
+@pytest.fixture
+def session():
+    return Session.start(str(SEED))
+
+
+def test_plan_refuses_a_goal_object_the_lexicon_does_not_know(session):
+    """As ``mirror plan --goal 'divided(cucumbr)'``: one error naming it, with a suggestion."""
+    with pytest.raises(MirrorError, match=r"does not know: tomatoo \(did you mean tomato\?\)"):
+        session.run("plan divided(tomatoo) with knife,tomato")
+
+
+def test_plan_warns_of_a_with_object_the_lexicon_does_not_know(session):
+    out = session.run("plan divided(tomato) with knife,spaceship")
+    lines = out.splitlines()
+    assert lines[0].startswith("warning: object 'spaceship' (with) is not in the lexicon")
+    assert "planned as a plain object" in lines[0]
+    assert "Cut(knife, tomato)" in out
+    assert "warning" not in session.run("plan divided(tomato) with knife,tomato")
