@@ -15,6 +15,7 @@ a binder's body extends as far right as it can (``\\x.p(x) -> q(x)`` is one λ-t
 """
 from __future__ import annotations
 
+import math
 import os
 import re
 import sys
@@ -70,7 +71,7 @@ class Session:
             self.saved = self.lexicon
 
     @classmethod
-    def start(cls, lexicon_path: str | None = None, generalize: bool = True) -> "Session":
+    def start(cls, lexicon_path: str | None = None, generalize: bool = True) -> Session:
         from .ccg import Lexicon
         path = Path(lexicon_path) if lexicon_path else (DEFAULT_LEXICON if DEFAULT_LEXICON.exists() else None)
         lexicon = Lexicon.load(path) if path else Lexicon()
@@ -197,7 +198,7 @@ class Session:
             value = float(parts[2])
         except ValueError:
             raise ValidationError(f"weight must be a number, got {parts[2]!r}") from None
-        if value != value or value in (float("inf"), float("-inf")):
+        if not math.isfinite(value):
             raise ValidationError(f"weight must be finite, got {parts[2]!r}")
         self._change(self.lexicon.with_weights({entry: value}),
                      f"weight of {entry.word} #{parts[1]} {entry.weight} -> {value}")
@@ -437,32 +438,74 @@ def _incomplete(text: str) -> bool:
     return text.endswith("\\") or text.count("(") > text.count(")")
 
 
-def _logical_lines(lines):
+def _logical_lines(lines, source: str = "<script>"):
     """Join continuation lines (trailing backslash or unclosed parenthesis); an empty line ends
     an unfinished one as it stands (its error then says what is missing)."""
-    buf = ""
-    for raw in lines:
+    return (text for _, text in _numbered_lines(lines, source))
+
+
+def _starts_command(line: str) -> bool:
+    """Does a script line read as a command or an entry of its own (``why p(x)``, ``a := N``),
+    not as the rest of an unclosed '(' (``-> q(x))``, ``load(x))``)?"""
+    word = line.split(None, 1)[0] if line.strip() else ""
+    return (word in COMMANDS and (line.strip() == word or line.lstrip()[len(word)].isspace())) \
+        or bool(_ENTRY.match(line))
+
+
+def _unclosed(parts: list[tuple[int, str]]) -> tuple[int, int]:
+    """(line number, column) of the last '(' left open in the physical lines ``parts``."""
+    stack = []
+    for n, text in parts:
+        for col, ch in enumerate(text, 1):
+            if ch == "(":
+                stack.append((n, col))
+            elif ch == ")" and stack:
+                stack.pop()
+    return stack[-1]
+
+
+def _numbered_lines(lines, source: str = "<script>"):
+    """(number of its first script line, logical line) for each logical line of a script. A line
+    left with an unclosed '(' whose next line starts a command of its own is an error naming the
+    script line and column of that '(' (the next line is not swallowed as its continuation)."""
+    buf, parts, seen = "", [], []
+    for n, raw in enumerate(lines, 1):
         line = raw.rstrip("\n")
+        seen.append(line)
         if buf and not line.strip():
-            yield buf.removesuffix("\\")
-            buf = ""
+            yield parts[0][0], buf.removesuffix("\\")
+            buf, parts = "", []
             continue
+        if buf and not buf.endswith("\\") and _starts_command(line):
+            at, col = _unclosed(parts)
+            raise ValidationError(f"unclosed '(' (line {n} starts a command of its own: "
+                                  "close the '(' or end the line with '\\' to go on)",
+                                  source=source, line=at, column=col, text="\n".join(seen))
         if buf:
             buf = buf.removesuffix("\\").rstrip() + " " + line.strip()
         else:
             buf = line
+        parts.append((n, line))
         if _incomplete(buf):
             continue
-        yield buf
-        buf = ""
+        yield parts[0][0], buf
+        buf, parts = "", []
     if buf:
-        yield buf
+        yield parts[0][0], buf
 
 
-def run_script(session: Session, lines, out=None) -> int:
+def run_script(session: Session, lines, out=None, source: str = "<stdin>") -> int:
     """Run commands non-interactively; stop at the first error (exit status 2)."""
     out = sys.stdout if out is None else out  # looked up per call: sys.stdout may be replaced
-    for n, line in enumerate(_logical_lines(lines), 1):
+    commands = enumerate(_numbered_lines(lines, source), 1)
+    while True:
+        try:
+            n, (_, line) = next(commands)
+        except StopIteration:
+            return 0
+        except MirrorError as exc:  # a script line that cannot be a command (an unclosed '(')
+            print(f"mirror repl: error: {exc}", file=sys.stderr)
+            return 2
         if not line.strip() or line.strip().startswith("#"):
             continue
         try:
@@ -475,7 +518,6 @@ def run_script(session: Session, lines, out=None) -> int:
         print(f"> {line}", file=out)
         if result:
             print(result, file=out)
-    return 0
 
 
 def _completer(session: Session):
@@ -575,7 +617,7 @@ def cmd_repl(args) -> int:
     session = Session.start(args.lexicon, generalize=not args.no_generalize)
     if args.script:
         from .fileio import read_text
-        return run_script(session, read_text(args.script).splitlines(keepends=True))
+        return run_script(session, read_text(args.script).splitlines(keepends=True), source=args.script)
     if not sys.stdin.isatty():
         return run_script(session, sys.stdin)
     return interactive(session)
