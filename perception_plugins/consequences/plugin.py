@@ -115,6 +115,7 @@ class ConsequencesPlugin:
                 found = [c for c in every if c.score >= floor]
                 _say_abstained([c for c in every if c.score < floor], floor)
             yield from found
+            _warn_short(res.frames, detector)
             return
         stats: dict = {}
         yield from stream_consequences(source, run.get("depth"), tracker=tracker, detector=detector,
@@ -122,6 +123,18 @@ class ConsequencesPlugin:
                                        calibration=cal if run.get("calibrated", True) else None,
                                        min_confidence=floor if run.get("calibrated", True) else 0.0, stats=stats)
         _say_abstained(stats.get("abstained", ()), floor if run.get("calibrated", True) else 0.0)
+        _warn_short(stats.get("frames", 0), detector)
+
+
+def _warn_short(frames: int, detector: DetectorConfig) -> None:
+    """A warning (one line on stderr) for a video too short to show a consequence (as ``lab`` warns):
+    a change must hold ``min_frames`` frames, seen against as many frames before it."""
+    need = 2 * detector.min_frames
+    if frames < need:
+        import warnings
+        warnings.warn(f"consequences: {frames} frame(s) read; a consequence is a change that must hold "
+                      f"{detector.min_frames} frames (option min_frames) after as many without it, so nothing "
+                      f"can be found in fewer than {need} (a single image is no video)", stacklevel=3)
 
 
 def _say_abstained(abstained, floor: float) -> None:

@@ -51,3 +51,33 @@ def test_unknown_plugin_option(tmp_path, capsys):
     capsys.readouterr()
     assert main(["observe", "consequences", str(video), "--option", "frobnicate=1"]) == 2
     assert "unknown option 'frobnicate'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("frames", [1, 5])
+def test_an_image_or_a_few_frames_warn_that_nothing_can_be_found(tmp_path, capsys, frames):
+    """Regression (issue 23): ``mirror observe consequences IMAGE`` exited 0 in silence where
+    ``mirror observe lab`` warns; now the same kind of one-line warning, nothing on stdout."""
+    import cv2
+    import numpy as np
+    folder = tmp_path / "frames"
+    folder.mkdir()
+    img = np.full((48, 64, 3), (120, 125, 130), np.uint8)
+    cv2.circle(img, (30, 24), 8, (30, 150, 230), -1)
+    for i in range(frames):
+        cv2.imwrite(str(folder / f"{i:03d}.png"), img)
+    source = folder / "000.png" if frames == 1 else folder
+    with pytest.warns(UserWarning, match=rf"^consequences: {frames} frame\(s\) read; .*single image is no video") as got:
+        assert main(["observe", "consequences", str(source)]) == 0
+    assert capsys.readouterr().out == ""
+    assert len([w for w in got if "frame(s) read" in str(w.message)]) == 1
+
+
+def test_a_video_long_enough_gets_no_short_warning(tmp_path, capsys):
+    video = tmp_path / "l.avi"
+    assert main(["synth", "divide", str(video), "--size", "96x72", "--frames", "14"]) == 0
+    capsys.readouterr()
+    import warnings
+    with warnings.catch_warnings(record=True) as got:
+        warnings.simplefilter("always")
+        assert main(["observe", "consequences", str(video), "--option", "min_confidence=0"]) == 0
+    assert not [w for w in got if "frame(s) read" in str(w.message)]
