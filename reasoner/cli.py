@@ -43,7 +43,49 @@ _TOP_OPTIONS = {"--version", "--verbose", "--quiet", "-h", "--help"}
 
 
 class _Parser(argparse.ArgumentParser):
+    _words: tuple[str, ...] = ()   # the arguments this parser was last given (for error())
+
+    def parse_known_args(self, args=None, namespace=None):
+        self._words = tuple(sys.argv[1:] if args is None else args)
+        return super().parse_known_args(args, namespace)
+
+    def parse_args(self, args=None, namespace=None):
+        """As argparse's, but arguments no parser took are refused by the subcommand they were
+        given to (its usage; a misspelt option named, with the nearest of its options)."""
+        args, extras = self.parse_known_args(args, namespace)
+        if extras:
+            target = self._subparser(getattr(args, "command", None)) or self
+            unknown = target._unknown_option(extras)
+            target.error(unknown or f"unrecognised arguments: {' '.join(extras)}")
+        return args
+
+    def _subparser(self, command):
+        for action in self._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                return action.choices.get(command)
+        return None
+
+    def _unknown_option(self, words) -> str | None:
+        """``unrecognised option '--jsn' (did you mean --json?)`` for the first of ``words`` that
+        is an option this parser does not know (not even as an abbreviation), or None."""
+        for word in words:
+            if word == "--":
+                return None
+            name = word.split("=", 1)[0]
+            if not name.startswith("-") or name == "-" or name[1:].replace(".", "", 1).isdigit():
+                continue
+            known = list(self._option_string_actions)
+            if name in known or (name.startswith("--") and any(k.startswith(name) for k in known)):
+                continue
+            close = difflib.get_close_matches(name, [k for k in known if k.startswith("--")] or known,
+                                              n=1, cutoff=0.6)
+            return f"unrecognised option {name!r}" + (f" (did you mean {close[0]}?)" if close else "")
+        return None
+
     def error(self, message):  # argparse's default also exits 2; keep the message to one line
+        if message.startswith("the following arguments are required"):
+            # a misspelt option (--lexicn) leaves its option missing: name the misspelling
+            message = self._unknown_option(self._words) or message
         self.print_usage(sys.stderr)
         print(f"{self.prog}: error: {message}", file=sys.stderr)
         sys.exit(2)
