@@ -79,7 +79,9 @@ def _batch_counts(bins: np.ndarray, ellipses: np.ndarray, nb: int) -> np.ndarray
     e = np.asarray(ellipses, np.float32)
     xs = np.clip((e[:, 0:1] + e[:, 2:3] * DISC[None, :, 0]).astype(np.int32), 0, w - 1)
     ys = np.clip((e[:, 1:2] + e[:, 3:4] * DISC[None, :, 1]).astype(np.int32), 0, h - 1)
-    idx = bins[ys, xs] + (np.arange(len(e), dtype=np.int32) * nb)[:, None]
+    # one gather from the flat bins (the same values as bins[ys, xs], without 2-D fancy indexing)
+    flat = bins.reshape(-1)
+    idx = flat.take(ys * np.int32(w) + xs) + (np.arange(len(e), dtype=np.int32) * nb)[:, None]
     return np.bincount(idx.ravel(), weights=_disc_weights(len(e)), minlength=len(e) * nb).reshape(len(e), nb)
 
 
@@ -117,9 +119,22 @@ def ellipse_histogram(bins: np.ndarray, centre, axes, nb: int) -> np.ndarray:
     return hist / total
 
 
+def mask_pixels(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.nonzero(mask)`` of a 2-D mask (the same arrays, in the same row-major order), found in
+    the mask's bounding box: a segment covers a small part of the frame."""
+    m8 = np.ascontiguousarray(mask != 0 if mask.dtype != np.bool_ else mask).view(np.uint8)
+    x, y, w, h = cv2.boundingRect(m8)
+    if w == 0 or h == 0:
+        return np.nonzero(mask)
+    ys, xs = np.nonzero(mask[y:y + h, x:x + w])
+    ys += y
+    xs += x
+    return ys, xs
+
+
 def mask_histogram(bins: np.ndarray, mask: np.ndarray, nb: int) -> np.ndarray:
     """Kernel-weighted histogram of a segment: the kernel is its moment ellipse (2σ half-axes)."""
-    ys, xs = np.nonzero(mask)
+    ys, xs = mask_pixels(mask)
     if len(xs) == 0:
         raise PerceptionError("empty segment: cannot build a colour model")
     cx, cy = xs.mean(), ys.mean()

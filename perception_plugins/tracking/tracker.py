@@ -24,6 +24,7 @@ from .colour import (ColourModel, bhattacharyya, bin_image, ellipse_histogram, h
                      n_bins)
 from .graphcut import CutParams, cut_window, graph_cut, probabilistic_edges
 from .samples import HX, HY, X, Y, init_samples, observe, propagate, samples_in_mask, select
+from .skin import SkinBackground, skin_hands
 
 __all__ = ["TrackerConfig", "FrameContext", "make_context", "ObjectState", "TrackedObject", "TrackEvent",
            "TrackFrame", "MultiTracker", "segment_at", "region_stats"]
@@ -58,6 +59,13 @@ class TrackerConfig:
     fixation_nodes: int = 8000         # grid budget of the cut that segments a new fixation
     torque_aspects: tuple[float, ...] = (1.0, 2.5, 0.4)
     hands_from_skin: bool = True       # exclude skin-coloured regions (no hand track given)
+    # a skin-coloured table (skin.skin_hands): static skin covering this share of the first
+    # frames is background, not hand (0 or None: the plain skin mask)
+    skin_table_frac: float | None = 0.05
+    skin_warmup: int = 3               # frames that decide which pixels are static
+    skin_chroma_tol: float = 0.06      # L1 distance in normalised rgb still "the background"
+    skin_luma_ratio: float = 1.25      # ... and luma within this factor of it
+    skin_bg_rate: float = 0.05         # the background follows the light where no hand is
     memory_lag: int = 8                # frames the scene memory lags behind (a new object is compared with it)
     depth_range: tuple[float, float] | None = None
 
@@ -73,6 +81,7 @@ class FrameContext:
     flow: np.ndarray | None
     grey: np.ndarray
     depth: bool
+    skin_background: SkinBackground | None = None   # skin.skin_hands' state (hands from skin colour)
 
     @property
     def size(self) -> tuple[int, int]:
@@ -91,14 +100,20 @@ def make_context(frame: Frame, cfg: TrackerConfig, previous: FrameContext | None
         scale = float(np.percentile(d, 99) - np.percentile(d, 1)) or 1.0
         dn = np.clip((d - d.min()) / scale * 255.0, 0, 255).astype(np.uint8)
         edges = np.maximum(edges, (cv2.Canny(dn, 30, 90) > 0).astype(np.float32))
+    background = None
     if hands is None:
-        hands = skin_mask(img) if cfg.hands_from_skin else np.zeros(grey.shape, bool)
+        if not cfg.hands_from_skin:
+            hands = np.zeros(grey.shape, bool)
+        elif cfg.skin_table_frac:
+            hands, background = skin_hands(img, skin_mask(img), previous.skin_background if previous else None, cfg)
+        else:
+            hands = skin_mask(img)
     elif hands.shape != grey.shape:
         raise PerceptionError(f"hand mask is {hands.shape[1]}×{hands.shape[0]}, frame is {img.shape[1]}×{img.shape[0]}")
     flow = None
     if cfg.flow and previous is not None:
         flow = cv2.calcOpticalFlowFarneback(previous.grey, grey, None, 0.5, 3, 15, 3, 5, 1.2, 0)
-    return FrameContext(frame.index, img, bins, edges, hands, flow, grey, frame.depth is not None)
+    return FrameContext(frame.index, img, bins, edges, hands, flow, grey, frame.depth is not None, background)
 
 
 @dataclass(frozen=True, eq=False)
@@ -563,12 +578,21 @@ class MultiTracker:
         # merges
         ids = sorted(self.objects, key=lambda s: int(s[1:]))
         seen = set()
+        boxes: dict[str, tuple[int, int, int, int]] = {}
+
+        def box(oid: str, mask: np.ndarray) -> tuple[int, int, int, int]:
+            if oid not in boxes:
+                boxes[oid] = cv2.boundingRect(np.ascontiguousarray(mask, dtype=np.bool_).view(np.uint8))
+            return boxes[oid]
+
         for i, a in enumerate(ids):
             for b in ids[i + 1:]:
                 oa, ob = self.objects.get(a), self.objects.get(b)
                 if oa is None or ob is None or not (oa.confirmed and ob.confirmed):
                     continue
-                inter = float((oa.mask & ob.mask).sum())
+                (xa, ya, wa, ha), (xb, yb, wb, hb) = box(a, oa.mask), box(b, ob.mask)
+                apart = xa >= xb + wb or xb >= xa + wa or ya >= yb + hb or yb >= ya + ha
+                inter = 0.0 if apart else float((oa.mask & ob.mask).sum())   # disjoint boxes share no pixel
                 small = max(1.0, min(oa.area, ob.area))
                 key = (a, b)
                 seen.add(key)
