@@ -424,14 +424,8 @@ def _read_nltk_entry(text: str):
 
 def _generated_notes(derivation) -> list[str]:
     """Notes for the words of a parse that no written entry supplied (a generator made them)."""
-    out = []
-    for leaf in derivation.leaves():
-        entry = leaf.entry
-        pattern = getattr(entry, "generator", None)
-        if pattern is not None:
-            out.append(f"note: {leaf.word!r} has no entry: generator /{pattern}/ supplied "
-                       f"{leaf.category} : {leaf.semantics} (a misspelling? 'lexicon' lists the words)")
-    return out
+    from .ccg.cli import generated_words
+    return [f"note: {n}" for n in generated_words(derivation, "a misspelling? 'lexicon' lists the words")]
 
 
 def _incomplete(text: str) -> bool:

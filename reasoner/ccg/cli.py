@@ -60,6 +60,31 @@ def _render(tokens, parses, args) -> str:
 _HINT = "print the CCG layout (no --tree)"
 
 
+def generated_words(derivation, hint: str = "a misspelling?") -> list[str]:
+    """What to tell of each word of a parse that no written entry supplied (a generator of the
+    lexicon made its entry: a misspelt word parses so): ``'cutt' has no entry: generator /RE/
+    supplied CATEGORY : SEMANTICS (a misspelling?)`` (``hint`` in the parentheses).
+    ``mirror parse`` prints them as warnings, the REPL as notes."""
+    out = []
+    for leaf in derivation.leaves():
+        pattern = getattr(leaf.entry, "generator", None)
+        if pattern is not None:
+            out.append(f"{leaf.word!r} has no entry: generator /{pattern}/ supplied "
+                       f"{leaf.category} : {leaf.semantics} ({hint})")
+    return out
+
+
+def _warn_generated(parses, where: str = "") -> None:
+    """``mirror: warning: [<stdin>:LINE: ]'cutt' has no entry: ...`` on stderr for the generated
+    words of the parses (each once)."""
+    from ..cli import warning_line
+    seen = []
+    for p in parses:
+        seen += [n for n in generated_words(p.derivation) if n not in seen]
+    for n in seen:
+        sys.stderr.write(warning_line(where + n))
+
+
 _SOURCE = "<stdin>"
 
 
@@ -136,6 +161,7 @@ def cmd_parse(args) -> int:
     if args.text:
         tokens = tokenize(" ".join(args.text))
         parses = parse(lex, tokens, k=args.k)
+        _warn_generated(parses)
         emit(_render(tokens, parses, args), hint=_HINT if args.tree else "")
         return 0 if parses else 1
     status = 0
@@ -158,6 +184,7 @@ def cmd_parse(args) -> int:
                 emit(json.dumps({"line": lineno, "tokens": list(tokens), "parses": [],
                                  "error": exc.message if exc.source == _SOURCE else str(exc)}))
             continue
+        _warn_generated(parses, f"{_SOURCE}:{lineno}: ")
         emit(text, hint=_HINT if args.tree else "")
         sys.stdout.flush()
         if not parses:
