@@ -6,11 +6,11 @@ the table. ``skin_hands`` keeps a per-video background for that case:
 
 - warm-up: over the first ``skin_warmup`` frames, a pixel whose colour stays put (normalised
   rgb within ``skin_chroma_tol`` in L1, luma within a factor ``skin_luma_ratio`` of the first
-  frame, both on a 5×5 box blur) is *static*. When static skin-coloured regions of at least the
-  tracker's smallest object (``min_area_frac``) cover ``skin_table_frac`` of the frame or more,
-  the video is in *table mode*; otherwise the hand mask is ``skin_mask`` unchanged, every frame
-  (the decision can only be taken from the first frame's skin, so a video whose first frame is
-  not skin-coloured gets exactly the old mask).
+  frame, both on a 5×5 box blur) is *static*. When the first frame's skin pixels that stay
+  static cover ``skin_table_frac`` of the frame or more, the video is in *table mode*; otherwise
+  the hand mask is ``skin_mask`` unchanged, every frame (a first frame under ``skin_table_frac``
+  skin decides it at once, so such a video gets exactly the old mask: the lab's kitchen episodes,
+  and every synth2 and renderer scene whose table is not skin-coloured).
 - table mode: a skin pixel is hand when it is not static or no longer looks like its background
   (colour or luma moved past the tolerances); of those, only components that reach the frame
   border (after a 7×7 bridging dilation) are hands — a hand comes into view with its arm, a
@@ -18,8 +18,13 @@ the table. ``skin_hands`` keeps a per-video background for that case:
   the light (their background moves ``skin_bg_rate`` of the way to the frame), so a patch left
   behind is absorbed.
 
-Measured on the synth2 development scenes whose first frame is 17–97 % skin (issue 23 note):
-hand pixel precision 0.03–0.09 → 0.57–0.82 at recall 0.93–0.99 (MJPG and H.264).
+Measured with this rule's prototype (hand pixels against synth2's drawn hand, working
+resolution) on the development and seen scenes in table mode (first frame 35-97 % skin):
+precision 0.03-0.09 -> 0.57-0.82 at recall 0.89-0.99 (MJPG and H.264). Consequences found there
+now: TRANSFER_5, CREATE_12 (dev), DEFORM_5006, ASSEMBLE_5007 (seen); their false CONSUMEs and
+DEFORM_7000's are gone.
+Tried and not kept: the first frame's skin pixels alone as background (precision 0.12-0.46: the
+table's pixels at the edge of the skin box flicker in and out of it, and were not background).
 """
 from __future__ import annotations
 
@@ -73,7 +78,7 @@ def skin_hands(image: np.ndarray, skin: np.ndarray, background: SkinBackground |
                cfg) -> tuple[np.ndarray, SkinBackground]:
     """(hand mask, background for the next frame) of ``image`` whose plain skin mask is ``skin``
     (``attention.skin_mask``); ``background`` is the previous frame's (None on the first);
-    ``cfg`` a ``TrackerConfig`` (its ``skin_*`` fields and ``min_area_frac``)."""
+    ``cfg`` a ``TrackerConfig`` (its ``skin_*`` fields)."""
     bg = background or SkinBackground(0)
     n = bg.frames + 1
     if bg.table is False or not cfg.skin_table_frac:
