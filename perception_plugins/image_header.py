@@ -10,6 +10,10 @@ OpenCV's decoder), is measured in microseconds instead of being decoded into gig
 file states two sizes (a JP2 file's header box and its codestream; an AVIF's image and its alpha
 or thumbnail) the largest is given. It returns ``None`` for another format or a header it cannot
 read: the decoder then reports the file as unreadable as before.
+
+``jpeg_truncated(path)`` tells a JPEG file that ends before its end-of-image marker (cut inside a
+segment or inside its compressed data): libjpeg decodes such a file only in part, and says so on
+stderr itself (``Premature end of JPEG file``).
 """
 from __future__ import annotations
 
@@ -18,7 +22,7 @@ import re
 import struct
 from itertools import islice
 
-__all__ = ["image_size", "png_profile_chunks"]
+__all__ = ["image_size", "jpeg_truncated", "png_profile_chunks"]
 
 _PNG = b"\x89PNG\r\n\x1a\n"
 #: JPEG start-of-frame markers (the baseline, progressive, lossless and arithmetic variants).
@@ -94,6 +98,65 @@ def png_profile_chunks(path: str | os.PathLike) -> list[tuple[int, int]]:
     except (OSError, struct.error):
         return []
     return spans
+
+
+def jpeg_truncated(path: str | os.PathLike) -> bool:
+    """Does the JPEG file at ``path`` end before its end-of-image marker (``FF D9``)? Its segment
+    headers are walked to the first scan (seeking past their bodies: an EXIF thumbnail's own
+    marker is not taken for the image's), then the compressed data is searched from the end back
+    (a whole file is read only when it is truncated). A segment running past the end of the file
+    is truncation too. False for another format, an image with its marker (trailing bytes after it
+    allowed) or a file that cannot be read."""
+    try:
+        with open(path, "rb") as f:
+            if f.read(2) != b"\xff\xd8":
+                return False
+            scan = _jpeg_scan_start(f)
+            if scan is None:
+                return True
+            if scan < 0:        # an end-of-image marker before any scan: not cut short
+                return False
+            end = f.seek(0, os.SEEK_END)
+            while end > scan:
+                start = max(scan, end - 65536)
+                f.seek(start)
+                if b"\xff\xd9" in f.read(end - start + 1):   # (+1: a marker across two chunks)
+                    return False
+                end = start
+            return True
+    except OSError:
+        return False
+
+
+def _jpeg_scan_start(f) -> int | None:
+    """The offset of a JPEG's first compressed data (after its start-of-scan header), ``-1`` when
+    the end-of-image marker comes first, ``None`` when the file ends (or a length runs past its
+    end) before either."""
+    size = os.fstat(f.fileno()).st_size
+    f.seek(2)
+    for _ in range(_MAX_SEGMENTS):
+        byte = f.read(1)
+        while byte and byte != b"\xff":
+            byte = f.read(1)
+        while byte == b"\xff":
+            byte = f.read(1)
+        if not byte:
+            return None
+        marker = byte[0]
+        if marker == 0xD9:
+            return -1
+        if 0xD0 <= marker <= 0xD7 or marker == 0x01:
+            continue
+        head = f.read(2)
+        if len(head) < 2:
+            return None
+        (length,) = struct.unpack(">H", head)
+        if f.tell() + length - 2 > size:
+            return None
+        f.seek(length - 2, os.SEEK_CUR)
+        if marker == 0xDA:
+            return f.tell()
+    return None
 
 
 def _png(head: bytes) -> tuple[int, int] | None:

@@ -7,10 +7,13 @@ claiming more than ``video.MAX_PIXELS`` pixels (checked before decoding), an ima
 use no colour, but ``--all-views``' skin regions find none in it) and 16-bit or floating-point
 images (scaled to 8 bits by their maximum). An alpha channel is dropped; EXIF orientation is
 applied; a PNG's colour profile is ignored, as OpenCV always does (``video.imread``: libpng's
-warning about a damaged one is not printed).
+warning about a damaged one is not printed). A truncated JPEG (``image_header.jpeg_truncated``: it
+ends before its end-of-image marker) is read with a warning, as far as it decodes (libjpeg's own
+``Premature end of JPEG file`` line is not printed), or refused when nothing of it decodes.
 """
 from __future__ import annotations
 
+import contextlib
 import warnings
 from pathlib import Path
 
@@ -19,6 +22,7 @@ import numpy as np
 
 from reasoner.errors import PerceptionError, ResourceLimitError
 
+from ..image_header import jpeg_truncated
 from ..video import MAX_PIXELS, PIXEL_LIMIT, check_image_file, imread
 
 __all__ = ["MIN_SIDE", "check_image_path", "read_image", "to_bgr8"]
@@ -59,15 +63,26 @@ def _video_frames(p: Path) -> int:
 def read_image(path) -> np.ndarray:
     """The image at ``path`` as H×W×3 uint8 BGR (see the module doc for what is refused)."""
     p = check_image_path(path)
+    truncated = jpeg_truncated(p)
+    if truncated:
+        from .landmarker import quiet  # the one silencer of C libraries' stderr lines
     try:
-        img = imread(p, cv2.IMREAD_ANYDEPTH | cv2.IMREAD_ANYCOLOR)
+        with quiet() if truncated else contextlib.nullcontext():
+            img = imread(p, cv2.IMREAD_ANYDEPTH | cv2.IMREAD_ANYCOLOR)
     except cv2.error as exc:
         raise PerceptionError(f"cannot decode the image: {exc.msg.strip() if hasattr(exc, 'msg') else exc}",
                               source=str(path)) from None
     if img is None:
-        raise PerceptionError("not an image OpenCV can decode (unknown format, truncated or damaged)",
+        raise PerceptionError(_TRUNCATED + ": nothing of it decodes" if truncated else
+                              "not an image OpenCV can decode (unknown format, truncated or damaged)",
                               source=str(path))
+    if truncated:
+        warnings.warn(f"{path}: {_TRUNCATED}: read as far as it decodes (the rest of the picture is "
+                      "the decoder's filling: hands there are not found)", stacklevel=2)
     return to_bgr8(img, str(path))
+
+
+_TRUNCATED = "truncated JPEG (the file ends before its end-of-image marker)"
 
 
 def to_bgr8(img: np.ndarray, source: str = "image") -> np.ndarray:
