@@ -280,9 +280,17 @@ def _check_objects(args, lexicon, objects, init) -> None:
                                           f"planned as a plain object{suggest(o, known)}"))
 
 
+def _check_goal_syntax(goal: str) -> None:
+    """A --goal that is no formula is refused naming the option: ``--goal:1:17: ...`` with the
+    caret (as ``mirror normalize`` names its ``<term>``), read as the planner reads goals."""
+    from ..logic import parse
+    parse(goal, source="--goal", scope="wide")
+
+
 def cmd_plan(args) -> int:
     from .planner import check_time_limit, plan, plan_trees
     time_limit = check_time_limit(_seconds(args.time_limit, "--time-limit"))
+    _check_goal_syntax(args.goal)
     lexicon = _lexicon(args.lexicon)
     domain = _domain(args, lexicon)
     init = read_init(args.init, lexicon, domain)
