@@ -22,7 +22,6 @@ from reasoner.observations import (
     Triplet,
 )
 
-from ..attention import skin_mask
 from ..consequences.calibrate import calibrated, consequence_calibration
 from ..consequences.pipeline import (
     Progress,
@@ -152,11 +151,9 @@ class LabStream:
         self.images.pop(t - self.keep, None)
         for key in [k for k in self._maps if k[0] <= t - self.keep]:
             del self._maps[key]
-        # one skin mask for the hands and the tracker's hand regions (it would compute the same)
-        skin = skin_mask(image)
         if self.consequences is not None:     # a worker tracks the objects while the hands are found
-            self.consequences.submit(t, image, skin)
-        for hand, obs in self.hands.step(image, t, skin).items():
+            self.consequences.submit(t, image)  # (its hand regions are the tracker's own: skin_hands)
+        for hand, obs in self.hands.step(image, t).items():
             if obs is not None:
                 self.tracks[hand][t] = obs
                 self._patches.append((hand, t, hand_patch(image, obs, 32, skin_only=True)))

@@ -3,9 +3,9 @@
 The consequence stream (tracker, measurer, decider: about three quarters of the lab's work per
 frame) runs in a child process (``python -m perception_plugins.pipelines.worker``, started
 before the models load; no torch, scikit-learn or colour kNN there: its start-up is its imports
-of the stream alone). The lab sends each working-resolution frame, with its skin mask (the lab
-computes it for the hands; the tracker's hand regions are that mask), before it tracks the
-hands of that frame, and takes the frame's consequences after, so the two run at once and the
+of the stream alone). The lab sends each working-resolution frame before it tracks the hands
+of that frame (the tracker finds its own hand regions: ``tracking.skin.skin_hands``), and
+takes the frame's consequences after, so the two run at once and the
 lab sees every frame's consequences exactly where the in-process stream gives them: the
 triplets are the same. With the consequences the child sends what the lab keeps of each tracked
 object in that frame (``sightings``: id, place, colour histogram, mask packed to bits); the
@@ -14,7 +14,7 @@ the models loaded already. Requests and replies alternate over the child's stdin
 copy of its stdout (pickled), so at most one frame is in flight: memory stays bounded.
 
 ``Consequences`` (the stream in this process) and ``ConsequenceWorker`` (in the child) have one
-interface: ``submit(t, image, skin=None)``, ``collect()`` → ``Settled(consequences, names, churn,
+interface: ``submit(t, image)``, ``collect()`` → ``Settled(consequences, names, churn,
 border, border_load, lineage)``, ``finish()`` → the same for the end of the video,
 ``track_of(queries)`` (the tracked object under a grasped region, ``ObjectViews.track_of``),
 ``delay``, ``cpu`` (the child's CPU seconds so far), ``rss_mb`` (its peak resident memory) and
@@ -168,17 +168,14 @@ class Consequences:
         self.cpu = self.rss_mb = 0.0
         self._pending = None
 
-    def submit(self, t: int, image, skin=None) -> None:
-        """Frame ``t`` (``skin``: its skin mask, ``attention.skin_mask(image)``, which the tracker
-        would compute again; its hand regions)."""
-        self._pending = (t, image, skin)
+    def submit(self, t: int, image) -> None:
+        self._pending = (t, image)
 
     def collect(self) -> Settled:
         from ..video import Frame
-        t, image, skin = self._pending
+        t, image = self._pending
         self._pending = None
-        return named(self.stream.step(Frame(t, image), hand_mask=skin), self.views, self.models, self.cal,
-                     self.stream)
+        return named(self.stream.step(Frame(t, image)), self.views, self.models, self.cal, self.stream)
 
     def finish(self) -> Settled:
         return named(self.stream.finish(), self.views, self.models, self.cal, self.stream)
@@ -213,10 +210,8 @@ class ConsequenceWorker:
         self.models, self.cal, self.views = models, calibration, ObjectViews()
         self.delay = self._reply()          # the stream's delay, from "start"
 
-    def submit(self, t: int, image, skin=None) -> None:
-        """Frame ``t`` to the child (``skin``, its skin mask, packed to bits)."""
-        import numpy as np
-        self._send(("step", t, image, None if skin is None else np.packbits(skin, axis=None)))
+    def submit(self, t: int, image) -> None:
+        self._send(("step", t, image))
 
     def collect(self) -> Settled:
         return self._settled(*self._reply())
@@ -300,12 +295,7 @@ def _serve(inp, out) -> None:
                     stream = ConsequenceStream(msg[1], on_frame=record)
                     reply("ok", stream.delay)
                 elif msg[0] == "step":
-                    import numpy as np
-                    _, t, image, skin = msg
-                    if skin is not None:
-                        skin = np.unpackbits(skin, count=image.shape[0] * image.shape[1]).reshape(
-                            image.shape[:2]).astype(bool)
-                    found = stream.step(Frame(t, image), hand_mask=skin)
+                    found = stream.step(Frame(msg[1], msg[2]))
                     reply("ok", (found, stream_flags(found, stream), seen.pop() if seen else None))
                 elif msg[0] == "finish":
                     found = stream.finish()

@@ -1,19 +1,17 @@
 """The lab's consequence worker (issue 23, speed): the child runs the stream alone and sends what
 the views keep of each tracked object (``worker.sightings``); the views and the naming stay in
 the lab's process. The views fed those sightings hold what views fed the tracker's frames hold;
-the tracker's hand regions, given the lab's skin mask, are those it computes itself; the grasp
-CNN kept for inference answers what a freshly built one answers."""
+the lab leaves the tracker's hand regions to the tracker; the grasp CNN kept for inference
+answers what a freshly built one answers."""
 import pickle
 
 import numpy as np
 import pytest
 
-from perception_plugins.attention import skin_mask
 from perception_plugins.consequences.pipeline import ConsequenceStream
 from perception_plugins.pipelines.confidence import ObjectViews
 from perception_plugins.pipelines.worker import (
     sightings,
-    stream_flags,
     unpack_sightings,
 )
 from perception_plugins.synth import render_scene
@@ -51,22 +49,27 @@ def test_views_fed_sightings_hold_what_views_fed_track_frames_hold(scene):
     assert direct.track_of(queries) == remote.track_of(queries)
 
 
-def test_the_trackers_hand_regions_are_the_labs_skin_mask(scene):
-    """The lab hands the tracker its skin mask (``hand_mask``) instead of letting it compute the
-    same again: the consequences, their flags and the tracked frames are those without it."""
+def test_the_lab_leaves_the_hand_regions_to_the_tracker(scene, monkeypatch):
+    """Regression: the lab gave the tracker its plain skin mask as the hand regions (to spare it
+    computing the mask again); since the tracker keeps a skin-coloured table out of its hand
+    regions (``tracking.skin.skin_hands``) that is no longer the same mask, so the lab's
+    consequence stream, in process or in the worker's child, lets the tracker find them."""
+    from perception_plugins.consequences import pipeline
+    from perception_plugins.pipelines.labstream import LabStream
+
+    from .test_lab_stream import _models
     frames, work = scene
-    runs = []
-    for give in (False, True):
-        seen = []
-        stream = ConsequenceStream(work, on_frame=lambda tf, image=None, seen=seen: seen.append(sightings(tf)))
-        found = []
-        for t, image in enumerate(frames):
-            got = stream.step(Frame(t, image), hand_mask=skin_mask(image) if give else None)
-            found.append((got, stream_flags(got, stream)))
-        got = stream.finish()
-        found.append((got, stream_flags(got, stream)))
-        runs.append((found, pickle.dumps(seen)))
-    assert runs[0] == runs[1]
+    given = []
+    real = pipeline.make_context
+
+    def spy(frame, cfg, previous=None, hands=None):
+        given.append(hands)
+        return real(frame, cfg, previous, hands)
+    monkeypatch.setattr(pipeline, "make_context", spy)
+    lab = LabStream(_models(), consequences=ConsequenceStream(work))
+    for image in frames[:3]:
+        lab.step(image)
+    assert len(given) == 3 and all(h is None for h in given)
 
 
 def test_the_kept_grasp_network_answers_as_a_fresh_one():
