@@ -26,17 +26,18 @@ Chosen and measured leave one repository out (``bench_real.py --section learnt``
 development photos and clip frames and held-out sets 1 and 2, 19 repositories; each image answered by a
 fit without its repository). The stored columns (holding ``app_hold`` + ``kp_hold``, power ``kp_power``)
 are the choice of ``bench_real.LEARNT_GRID`` on the whole pool by 4-fold grouped CV. Holding, then
-power/precision, over all 103 / 53 labelled images (detections of 09:20 UTC): this fit 66/103 and 27/53;
-the same choice made again inside each outer fold (nested: the honest figure of choosing) 58/103 and
-17/53; always-yes 56/103 and 38/53 (power every time), always-no 47/103 and 0/53, the appearance rule
-55/103 and 14/53, the keypoint method with person+thumb holding fitted the same way 36/103 and 11/53. So
-holding beats both trivial answers pooled but not on every set (development photos 18/28 tie always-no;
-held-out 2 16/27 against always-yes 19/27), and on power/precision nothing beats always-yes. Tried and not
-kept (same runs): the object-in-hand cue alone 67/103 but 15/28 on the development photos and 23/53, with
-app+kp 70/103 and 29/53 (chosen in 1 of 19 nested folds); the person ring (app+kp+person 63/103), the
-appearance model alone (55/103), finger geometry (51/103), all image cues (49/103), hand size; power from
-the thumb gap (23/53), geometry (22/53), the appearance margin (20/53); one-hand images only as holders
-(59/103). Weak all the same: the stored coefficients are small and most real hands get p 0.45-0.6.
+power/precision, over all 103 / 53 labelled images (detector of 10:25 UTC, detect.py as of 77c8e4a): this
+fit 66/103 and 26/53; the same choice made again inside each outer fold (nested: the honest figure of
+choosing; it picked these columns in 15 of 19 folds) 63/103 and 20/53; always-yes 56/103 and 38/53 (power
+every time), always-no 47/103 and 0/53, the appearance rule 55/103 and 14/53, the keypoint method with
+person+thumb holding fitted the same way 36/103 and 11/53. So holding beats both trivial answers pooled but
+not on every set (development photos 18/28 tie always-no; held-out 2 17/27 against always-yes 19/27), and on
+power/precision nothing beats always-yes. Tried and not kept (same run): the object-in-hand cue alone 66/103
+but 15/28 on the development photos, 21/53; with app+kp 70/103 and 29/53, chosen in 1 of 19 nested folds;
+the person ring (app+kp+person 59/103), the appearance model alone (55/103), finger geometry (50/103), all
+image cues (49/103), hand size (64/103); power from the thumb gap or geometry (22/53), the appearance margin
+(19/53); one-hand images only as holders (59/103 with app+kp, 09:20 detections). Weak all the same: the
+stored coefficients are small and most real hands get p 0.45-0.65.
 """
 from __future__ import annotations
 
