@@ -19,7 +19,8 @@ the table. ``skin_hands`` keeps a per-video background for that case:
   behind is absorbed.
 
 Measured with this rule's prototype (hand pixels against synth2's drawn hand, working
-resolution) on the development and seen scenes in table mode (first frame 35-97 % skin):
+resolution) on the development and seen scenes in table mode (first frame 35-97 % skin; at
+``skin_table_frac`` 0.05, the first setting, TRANSFER_5's H.264 copy (17 %) was one too):
 precision 0.03-0.09 -> 0.57-0.82 at recall 0.89-0.99 (MJPG and H.264). Consequences found there
 now: TRANSFER_5, CREATE_12 (dev), DEFORM_5006, ASSEMBLE_5007 (seen); their false CONSUMEs and
 DEFORM_7000's are gone.

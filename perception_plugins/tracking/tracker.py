@@ -60,8 +60,10 @@ class TrackerConfig:
     torque_aspects: tuple[float, ...] = (1.0, 2.5, 0.4)
     hands_from_skin: bool = True       # exclude skin-coloured regions (no hand track given)
     # a skin-coloured table (skin.skin_hands): static skin covering this share of the first
-    # frames is background, not hand (0 or None: the plain skin mask)
-    skin_table_frac: float | None = 0.05
+    # frames is background, not hand (0 or None: the plain skin mask). 0.3, not 0.05: the real
+    # clips' first frames are 7-26 % skin (clothes, arms, a wood floor), and table mode there cost
+    # the cups clip its 4 TRANSFERs and gave the typing clip a wrong ASSEMBLE at p 0.95
+    skin_table_frac: float | None = 0.3
     skin_warmup: int = 3               # frames that decide which pixels are static
     skin_chroma_tol: float = 0.06      # L1 distance in normalised rgb still "the background"
     skin_luma_ratio: float = 1.25      # ... and luma within this factor of it

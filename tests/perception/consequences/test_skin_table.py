@@ -153,3 +153,16 @@ def test_a_create_on_a_skin_coloured_synth2_table_is_found():
     found = [c.kind.value for c in stream_consequences(frames)]
     assert found == ["CREATE"]
     assert [c.kind.value for c in stream_consequences(frames, tracker=TrackerConfig(skin_table_frac=None))] == []
+
+
+def test_a_frame_a_fifth_skin_coloured_keeps_the_plain_mask():
+    """Regression (issue 23, real clips): clothes, arms or a wood floor make 7-26 % of the real
+    clips' first frames skin-coloured; table mode there (at 5 %) lost the cups clip's TRANSFERs and
+    gave the typing clip a wrong ASSEMBLE at p 0.95. Under ``skin_table_frac`` (0.3): plain mask."""
+    frames, _ = _frames(table=(120, 125, 130))
+    for f in frames:
+        f[:24] = TABLE                      # a skin-coloured band over a fifth of the frame
+    masks, bg = _run(frames)
+    assert 0.15 < skin_mask(frames[0]).mean() < TrackerConfig().skin_table_frac
+    assert bg.table is False
+    assert all(np.array_equal(m, skin_mask(f)) for m, f in zip(masks, frames))
