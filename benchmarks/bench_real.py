@@ -154,14 +154,14 @@ def _photo_items(data: Path):
     from dataclasses import replace
 
     from perception_plugins.realhands.evaluate import read_manifest
-    from perception_plugins.realhands.images import read_image
-    items = [(label, lambda label=label: read_image(data / label.file)) for label in read_manifest(data)]
+    from perception_plugins.realhands.images import read_photo
+    items = [(label, lambda label=label: read_photo(data / label.file).image) for label in read_manifest(data)]
     what = f"{len(items)} labelled photographs from {data}"
     extra = data.parent / EXTRA_NAME
     labels = read_manifest(extra, EXTRA_LABELS)
     present = [label for label in labels if (extra / label.file).is_file()]
     if present:
-        more = [(replace(label, source=f"{label.source} [extra]"), lambda label=label: read_image(extra / label.file))
+        more = [(replace(label, source=f"{label.source} [extra]"), lambda label=label: read_photo(extra / label.file).image)
                 for label in present]
         items += more
         what += f" and {len(more)} from {extra}"
@@ -187,14 +187,14 @@ def _heldout_items(data: Path, name: str | None = None, labels_file: Path | None
     from dataclasses import replace
 
     from perception_plugins.realhands.evaluate import read_manifest
-    from perception_plugins.realhands.images import read_image
+    from perception_plugins.realhands.images import read_photo
     folder = data.parent / (name or HELDOUT_NAME)
     labels_file = labels_file or HELDOUT_LABELS
     if not labels_file.is_file():
         return [], f"no {labels_file.name}"
     labels = read_manifest(folder, labels_file)
     present = [label for label in labels if (folder / label.file).is_file()]
-    items = [(replace(label, source=f"{label.source} [{mark}]"), lambda label=label: read_image(folder / label.file))
+    items = [(replace(label, source=f"{label.source} [{mark}]"), lambda label=label: read_photo(folder / label.file).image)
              for label in present]
     what = f"{len(items)} held-out photographs from {folder}"
     if len(present) < len(labels):

@@ -29,8 +29,21 @@ from reasoner.fileio import regular_file
 
 from .image_header import image_size, png_profile_chunks
 
-__all__ = ["IMAGE_SUFFIXES", "MAX_PIXELS", "PIXEL_LIMIT", "Frame", "TruncatedVideoError", "Video", "check_image_file",
-           "imread", "open_video", "read_ahead", "read_frames", "write_video"]
+__all__ = [
+    "IMAGE_SUFFIXES",
+    "MAX_PIXELS",
+    "PIXEL_LIMIT",
+    "Frame",
+    "TruncatedVideoError",
+    "Video",
+    "check_image_file",
+    "imread",
+    "jpeg_reduction",
+    "open_video",
+    "read_ahead",
+    "read_frames",
+    "write_video",
+]
 
 
 class TruncatedVideoError(PerceptionError):
@@ -67,14 +80,27 @@ class Frame:
         return int(self.image.shape[1]), int(self.image.shape[0])
 
 
-def check_image_file(path, what: str = "image") -> tuple[int, int] | None:
+def jpeg_reduction(path, size: tuple[int, int] | None) -> int:
+    """How many times smaller a side (1, 2, 4 or 8) the JPEG at ``path`` of header ``size`` must be
+    decoded to stay within ``MAX_PIXELS`` (libjpeg scales while decoding: the full image is never in
+    memory); 1 within the limit, 0 when it is no JPEG or even 1/8 a side is over it."""
+    if size is None or size[0] * size[1] <= MAX_PIXELS:
+        return 1
+    with open(path, "rb") as f:
+        if f.read(3) != b"\xff\xd8\xff":
+            return 0
+    return next((k for k in (2, 4, 8) if -(-size[0] // k) * -(-size[1] // k) <= MAX_PIXELS), 0)
+
+
+def check_image_file(path, what: str = "image", *, reducible: bool = False) -> tuple[int, int] | None:
     """Refuse an image file whose header gives more than ``MAX_PIXELS`` pixels, before it is
-    decoded (a small PNG can claim 30000×30000: gigabytes once decoded). Anything but a regular
+    decoded (a small PNG can claim 30000×30000: gigabytes once decoded) — unless ``reducible`` and
+    it is a JPEG that ``jpeg_reduction`` can decode within the limit. Anything but a regular
     file (a FIFO nobody writes to, a device) is refused before it is opened. Returns the header's
     ``(width, height)``, or ``None`` when ``image_header.image_size`` cannot read it."""
     regular_file(path)
     size = image_size(path)
-    if size is not None and size[0] * size[1] > MAX_PIXELS:
+    if size is not None and size[0] * size[1] > MAX_PIXELS and not (reducible and jpeg_reduction(path, size)):
         raise ResourceLimitError(f"{what} is {size[0]}×{size[1]} (from its header), more than the limit of "
                                  f"{PIXEL_LIMIT}: downscale it", source=str(path))
     return size

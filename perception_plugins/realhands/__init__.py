@@ -22,7 +22,7 @@ functions keep ``"keypoints"`` as their default so that the benchmark's ``ours``
 method it has always been."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 from ..lazy import lazy_exports
@@ -84,6 +84,10 @@ class HandReading:
             object.__setattr__(self, "holding_from", "generated")
         elif self.holding_from not in HOLDING_FROM:
             raise ValueError(f"holding_from {self.holding_from!r}, expected one of {HOLDING_FROM}")
+
+    def scaled(self, sx: float, sy: float) -> HandReading:
+        """The same reading with its hand in an image ``sx`` × ``sy`` times larger (``DetectedHand.scaled``)."""
+        return replace(self, hand=self.hand.scaled(sx, sy))
 
     def to_json(self) -> dict:
         h, g = self.hand, self.grasp

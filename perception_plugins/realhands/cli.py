@@ -69,7 +69,7 @@ def _run(args) -> int:
     from reasoner.errors import MirrorError, PerceptionError
 
     from . import DEFAULT_PASSES, MEDIAPIPE_ALONE, PASSES, HandDetector, read_hands
-    from .images import check_image_path, read_image
+    from .images import check_image_path, read_photo
     batch = len(args.images) > 1
     failed = 0
 
@@ -83,7 +83,7 @@ def _run(args) -> int:
     paths = []
     for path in args.images:
         try:
-            check_image_path(path)
+            check_image_path(path, reducible=True)
         except MirrorError as exc:
             unreadable(exc)
         else:
@@ -103,11 +103,12 @@ def _run(args) -> int:
     names: dict[str, int] = {}
     for path in paths:
         try:
-            image = read_image(path)
+            image, scale = read_photo(path)
         except MirrorError as exc:
             unreadable(exc)
             continue
-        readings = read_hands(image, detector, grasp_from=args.grasp_from)
+        found = read_hands(image, detector, grasp_from=args.grasp_from)
+        readings = found if scale == (1.0, 1.0) else tuple(r.scaled(*scale) for r in found)
         if args.json:
             print(json.dumps({"image": str(path), "hands": [r.to_json() for r in readings]}), flush=True)
         else:
@@ -123,7 +124,8 @@ def _run(args) -> int:
             stem = Path(path).stem
             n = names.get(stem, 0)
             names[stem] = n + 1
-            draw_hands(image, readings, out_dir / (f"{stem}.hands.png" if n == 0 else f"{stem}.{n}.hands.png"))
+            # drawn on the image as decoded (a large JPEG: smaller than the original)
+            draw_hands(image, found, out_dir / (f"{stem}.hands.png" if n == 0 else f"{stem}.{n}.hands.png"))
     return 2 if failed else 0
 
 

@@ -217,6 +217,16 @@ class DetectedHand:
         x0, y0, x1, y1 = self.box
         return float(max(x1 - x0, y1 - y0, 1))
 
+    def scaled(self, sx: float, sy: float) -> DetectedHand:
+        """The same hand in an image ``sx`` × ``sy`` times larger (a photo decoded smaller, mapped back)."""
+        x0, y0, x1, y1 = self.box
+        kp = None
+        if self.keypoints is not None:
+            kp = self.keypoints.astype(float, copy=True)
+            kp[:, 0] *= sx
+            kp[:, 1] *= sy
+        return replace(self, box=(round(x0 * sx), round(y0 * sy), round(x1 * sx), round(y1 * sy)), keypoints=kp)
+
 
 @dataclass(frozen=True)
 class _View:

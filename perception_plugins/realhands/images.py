@@ -2,7 +2,8 @@
 
 Refused (``PerceptionError``/``ResourceLimitError``, naming the file): a missing file, a folder, a
 video (the error says so and names ``mirror observe``), a file OpenCV cannot decode, a header
-claiming more than ``video.MAX_PIXELS`` pixels (checked before decoding), an image under
+claiming more than ``video.MAX_PIXELS`` pixels (checked before decoding; ``read_photo`` decodes such a
+JPEG 2, 4 or 8 times smaller a side instead, with a warning, as a phone's 24-megapixel photo), an image under
 ``MIN_SIDE`` pixels a side. Accepted with a warning: grey-scale (made 3-channel; the default views
 use no colour, but ``--all-views``' skin regions find none in it) and 16-bit or floating-point
 images (scaled to 8 bits by their maximum). An alpha channel is dropped; EXIF orientation is
@@ -16,28 +17,30 @@ from __future__ import annotations
 import contextlib
 import warnings
 from pathlib import Path
+from typing import NamedTuple
 
 import cv2
 import numpy as np
 
 from reasoner.errors import PerceptionError, ResourceLimitError
 
-from ..image_header import jpeg_truncated
-from ..video import MAX_PIXELS, PIXEL_LIMIT, check_image_file, imread
+from ..image_header import image_size, jpeg_truncated
+from ..video import MAX_PIXELS, PIXEL_LIMIT, check_image_file, imread, jpeg_reduction
 
-__all__ = ["MIN_SIDE", "check_image_path", "read_image", "to_bgr8"]
+__all__ = ["MIN_SIDE", "Photo", "check_image_path", "read_image", "read_photo", "to_bgr8"]
 
 MIN_SIDE = 16
 
 
-def check_image_path(path) -> Path:
-    """Everything that can be said of ``path`` without decoding it (raises on a bad one)."""
+def check_image_path(path, *, reducible: bool = False) -> Path:
+    """Everything that can be said of ``path`` without decoding it (raises on a bad one;
+    ``reducible``: a JPEG over the pixel limit that ``read_photo`` decodes smaller passes)."""
     p = Path(path)
     if not p.exists():
         raise PerceptionError("no such file", source=str(path))
     if p.is_dir():
         raise PerceptionError("is a folder, not an image file", source=str(path))
-    size = check_image_file(p)
+    size = check_image_file(p, reducible=reducible)
     if size is not None and min(size) < MIN_SIDE:
         raise PerceptionError(f"image is {size[0]}×{size[1]}, too small to show a hand "
                               f"(at least {MIN_SIDE} pixels a side)", source=str(path))
@@ -60,15 +63,46 @@ def _video_frames(p: Path) -> int:
         cap.release()
 
 
+class Photo(NamedTuple):
+    """A decoded photograph: ``image`` H×W×3 uint8 BGR and ``scale`` (sx, sy), the original's pixels
+    per decoded pixel ((1, 1) unless a large JPEG was decoded smaller)."""
+    image: np.ndarray
+    scale: tuple[float, float] = (1.0, 1.0)
+
+
+_REDUCED = {2: cv2.IMREAD_REDUCED_COLOR_2, 4: cv2.IMREAD_REDUCED_COLOR_4, 8: cv2.IMREAD_REDUCED_COLOR_8}
+
+
+def read_photo(path) -> Photo:
+    """``read_image``, except that a JPEG over ``MAX_PIXELS`` is decoded 2, 4 or 8 times smaller a
+    side (the least that fits; libjpeg scales while decoding), with a warning; ``Photo.scale``
+    maps the decoded image's pixels back to the original's."""
+    p = check_image_path(path, reducible=True)
+    size = image_size(p)
+    k = jpeg_reduction(p, size)
+    if k <= 1:
+        return Photo(read_image(p))
+    img = _decode(p, _REDUCED[k], str(path))
+    h, w = img.shape[:2]
+    ow, oh = (size[1], size[0]) if (w > h) != (size[0] > size[1]) and w != h else size   # EXIF turned it
+    warnings.warn(f"{path}: {size[0]}×{size[1]} is over the limit of {PIXEL_LIMIT}: decoded at 1/{k} a side "
+                  f"({w}×{h}); boxes and keypoints are in the original's pixels", stacklevel=2)
+    return Photo(to_bgr8(img, str(path)), (ow / w, oh / h))
+
+
 def read_image(path) -> np.ndarray:
     """The image at ``path`` as H×W×3 uint8 BGR (see the module doc for what is refused)."""
     p = check_image_path(path)
+    return to_bgr8(_decode(p, cv2.IMREAD_ANYDEPTH | cv2.IMREAD_ANYCOLOR, str(path)), str(path))
+
+
+def _decode(p: Path, flags: int, path: str) -> np.ndarray:
     truncated = jpeg_truncated(p)
     if truncated:
         from .landmarker import quiet  # the one silencer of C libraries' stderr lines
     try:
         with quiet() if truncated else contextlib.nullcontext():
-            img = imread(p, cv2.IMREAD_ANYDEPTH | cv2.IMREAD_ANYCOLOR)
+            img = imread(p, flags)
     except cv2.error as exc:
         raise PerceptionError(f"cannot decode the image: {exc.msg.strip() if hasattr(exc, 'msg') else exc}",
                               source=str(path)) from None
@@ -78,8 +112,8 @@ def read_image(path) -> np.ndarray:
                               source=str(path))
     if truncated:
         warnings.warn(f"{path}: {_TRUNCATED}: read as far as it decodes (the rest of the picture is "
-                      "the decoder's filling: hands there are not found)", stacklevel=2)
-    return to_bgr8(img, str(path))
+                      "the decoder's filling: hands there are not found)", stacklevel=3)
+    return img
 
 
 _TRUNCATED = "truncated JPEG (the file ends before its end-of-image marker)"
