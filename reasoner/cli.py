@@ -85,7 +85,11 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message):  # argparse's default also exits 2; keep the message to one line
         if message.startswith("the following arguments are required"):
             # a misspelt option (--lexicn) leaves its option missing: name the misspelling
-            message = self._unknown_option(self._words) or message
+            # (a hint a wrapper appended in parentheses, as logic.cli.dash_hint's, is kept)
+            unknown = self._unknown_option(self._words)
+            if unknown:
+                _, paren, hint = message.partition(" (")
+                message = unknown + paren + hint
         self.print_usage(sys.stderr)
         print(f"{self.prog}: error: {message}", file=sys.stderr)
         sys.exit(2)
