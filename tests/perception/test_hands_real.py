@@ -1255,6 +1255,8 @@ def _heldout_setup(monkeypatch, tmp_path):
     read = []
     import perception_plugins.realhands.images as images_mod
     monkeypatch.setattr(images_mod, "read_image", lambda path: read.append(Path(path).name) or np.zeros((8, 8, 3), np.uint8))
+    monkeypatch.setattr(images_mod, "read_photo",
+                        lambda path: images_mod.Photo(read.append(Path(path).name) or np.zeros((8, 8, 3), np.uint8)))
     dev = [PhotoLabel(f"images/d{k}.jpg", "a/dev", 1, holds, None) for k, holds in enumerate((True, False))]
     monkeypatch.setattr(bench_real, "_photo_items",
                         lambda data: ([(lab, lambda lab=lab: read.append(lab.file) or np.zeros((8, 8, 3), np.uint8))
