@@ -310,7 +310,7 @@ def open_video(source, depth=None, fps: float | None = None) -> Video:
     """
     if isinstance(source, Video):
         return source
-    announced, slack = None, 0
+    announced, slack, image_name = None, 0, False
     if isinstance(source, (str, os.PathLike)):
         path = Path(source)
         name = str(path)
@@ -327,6 +327,7 @@ def open_video(source, depth=None, fps: float | None = None) -> Video:
             if path.is_file() and path.stat().st_size == 0:
                 raise PerceptionError("the video file is empty (0 bytes)", source=name)
             check_image_file(path, "frame 0")   # a single image read as a video
+            image_name = path.suffix.lower() in IMAGE_SUFFIXES
             cap = cv2.VideoCapture(name)
             if not cap.isOpened():
                 cap.release()
@@ -361,6 +362,9 @@ def open_video(source, depth=None, fps: float | None = None) -> Video:
     try:
         first = next(frames)
     except StopIteration:
+        if image_name:   # named as an image, and no frame of it decodes: say so, as `mirror hands` does
+            raise PerceptionError("not an image file OpenCV can read (its name says image; nor is it a video "
+                                  "OpenCV reads)", source=name) from None
         if announced:
             raise PerceptionError(f"the video file ended early: none of the {announced} frames its header "
                                   f"announces could be read (a truncated or damaged file)", source=name) from None

@@ -95,3 +95,14 @@ def test_a_folder_of_webp_frames_is_a_video(tmp_path):
                            [cv2.IMWRITE_WEBP_QUALITY, 101])
     frames = list(open_video(tmp_path))
     assert [int(f.image[0, 0, 0]) for f in frames] == [0, 60, 120] and frames[0].size == (32, 24)
+
+
+@pytest.mark.parametrize("content", [b"hello world\n", b"\xff\xd8\xff\xe0garbage"])
+def test_a_file_named_as_an_image_that_is_none_says_so(tmp_path, content):
+    """A .jpg that is text or a cut JPEG header: the message `mirror hands` gives, not one about
+    the frames a video header announces (it has none)."""
+    path = tmp_path / "text.jpg"
+    path.write_bytes(content)
+    with pytest.raises(PerceptionError, match="not an image file OpenCV can read") as err:
+        open_video(path)
+    assert "header announces" not in str(err.value)
