@@ -66,7 +66,8 @@ def _as_float(name, value) -> float:
 class LabPipeline:
     """``mirror observe lab VIDEO``: Triplets from a lab video, streamed as they are found
     (options: seed, window, min_run, reach, contact_px, min_contact, cache = folder for the
-    trained models, default ``$MIRROR_CACHE/lab`` or ``~/.cache/mirror/lab`` (``cache_folder``), consequences = auto/on/off, work_pixels = working resolution in pixels,
+    trained models, default ``$MIRROR_CACHE/lab`` or ``~/.cache/mirror/lab`` (``cache_folder``), models = trained
+    ``training.LabModels`` to use instead (Python API only), consequences = auto/on/off, work_pixels = working resolution in pixels,
     0 = native, progress = a progress line on stderr even when it is not a terminal, workers =
     auto/0/1: the consequence stream in a second process, ``worker.ConsequenceWorker``; auto =
     when a core is idle and the video has 60 frames or more; the triplets are the same). With a
@@ -94,6 +95,11 @@ class LabPipeline:
         workers = str(options.get("workers", "auto"))
         if workers not in ("auto", "0", "1"):
             raise PerceptionError(f"lab: option workers must be auto, 0 or 1, got {workers!r}")
+        models = options.get("models")
+        if models is not None and not all(hasattr(models, f) for f in ("grasp", "objects", "actions")):
+            raise PerceptionError(f"lab: option models takes trained models (training.LabModels, from the Python "
+                                  f"API), got {type(models).__name__} {models!r:.40}; from the command line, "
+                                  "cache=FOLDER says where the trained models are kept")
         video = open_video(source)          # checked before any model, scikit-learn or SciPy is loaded
         from ..consequences.pipeline import WORK_PIXELS, Progress, working_size
         from .confidence import naming_calibration
@@ -109,7 +115,7 @@ class LabPipeline:
         stream = consequence_stream(work, mode != "off", mode == "on", worker=worker)
         try:
             from .training import default_lab_models
-            models = options.get("models") or default_lab_models(seed, cache=cache_folder(options, "lab"))
+            models = models or default_lab_models(seed, cache=cache_folder(options, "lab"))
             if isinstance(stream, ConsequenceWorker):
                 stream.configure(models, naming_calibration())
             lab = LabStream(models, consequences=stream, **params)

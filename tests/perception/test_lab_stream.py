@@ -3,6 +3,7 @@ decided one label at a time, a bounded frame window, progress with stage and ETA
 truncated video read as far as it goes."""
 import io
 import random
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -382,3 +383,15 @@ def test_a_tracked_object_a_grasp_named_has_that_name_in_the_consequences():
         lab._consequences([c], {"o1": ("unknown_o1_red_long", 0.2), "o7": own}, [None], [False])
         got.append(lab._named[0].objects)
     assert got == [("unknown_o1_red_long", "Knife"), ("unknown_o1_red_long", "Plate")]
+
+
+def test_the_models_option_from_the_command_line_is_a_clear_error(tmp_path, capsys):
+    """`-o models=x` (the option takes trained LabModels, from the Python API) was an AttributeError
+    reported as the plugin failing; it is refused before any model loads, naming `cache=FOLDER`."""
+    from reasoner.cli import main
+    video = "/usr/share/doc/opencv-doc/examples/data/vtest.avi"
+    if not Path(video).is_file():
+        pytest.skip("opencv-doc's vtest.avi is not installed")
+    assert main(["observe", "lab", video, "-o", "models=x"]) == 2
+    err = capsys.readouterr().err
+    assert "option models takes trained models" in err and "cache=FOLDER" in err and "AttributeError" not in err
