@@ -81,7 +81,7 @@ def read_photo(path) -> Photo:
     size = image_size(p)
     k = jpeg_reduction(p, size)
     if k <= 1:
-        return Photo(read_image(p))
+        return Photo(_read_checked(p, str(path)))
     img = _decode(p, _REDUCED[k], str(path))
     h, w = img.shape[:2]
     ow, oh = (size[1], size[0]) if (w > h) != (size[0] > size[1]) and w != h else size   # EXIF turned it
@@ -92,8 +92,12 @@ def read_photo(path) -> Photo:
 
 def read_image(path) -> np.ndarray:
     """The image at ``path`` as H×W×3 uint8 BGR (see the module doc for what is refused)."""
-    p = check_image_path(path)
-    return to_bgr8(_decode(p, cv2.IMREAD_ANYDEPTH | cv2.IMREAD_ANYCOLOR, str(path)), str(path))
+    return _read_checked(check_image_path(path), str(path))
+
+
+def _read_checked(p: Path, path: str) -> np.ndarray:
+    """Decode ``p``, already checked by ``check_image_path``, at full size to H×W×3 uint8 BGR."""
+    return to_bgr8(_decode(p, cv2.IMREAD_ANYDEPTH | cv2.IMREAD_ANYCOLOR, path), path)
 
 
 def _decode(p: Path, flags: int, path: str) -> np.ndarray:
