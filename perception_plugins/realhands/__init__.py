@@ -35,8 +35,7 @@ if TYPE_CHECKING:
 
 # Imported on first use: MediaPipe, torch and scikit-learn stay out of ``mirror`` start-up.
 _EXPORTS = {**dict.fromkeys(("DEFAULT_PASSES", "MEDIAPIPE_ALONE", "PASSES",
-                             "GRASP_FROM",
-    "DetectedHand", "HandDetector"), ".detect"),
+                             "DetectedHand", "HandDetector"), ".detect"),
             **dict.fromkeys(("GraspEstimate", "default_appearance_model", "default_grasp_model"), ".grasp")}
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
 
