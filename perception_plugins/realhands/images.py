@@ -1,7 +1,7 @@
 """Reading a photograph for the hand detector: one clear error or a warning for odd files.
 
-Refused (``PerceptionError``/``ResourceLimitError``, naming the file): a missing file, a folder, a
-video (the error says so and names ``mirror observe``), a file OpenCV cannot decode, a header
+Refused (``PerceptionError``/``ResourceLimitError``, naming the file): a missing file, a folder, an
+empty (0-byte) file, a video (the error says so and names ``mirror observe``), a file OpenCV cannot decode, a header
 claiming more than ``video.MAX_PIXELS`` pixels (checked before decoding; ``read_photo`` decodes such a
 JPEG 2, 4 or 8 times smaller a side instead, with a warning, as a phone's 24-megapixel photo), an image under
 ``MIN_SIDE`` pixels a side. Accepted with a warning: grey-scale (made 3-channel; the default views
@@ -41,6 +41,8 @@ def check_image_path(path, *, reducible: bool = False) -> Path:
     if p.is_dir():
         raise PerceptionError("is a folder, not an image file", source=str(path))
     size = check_image_file(p, reducible=reducible)
+    if p.stat().st_size == 0:             # as ``video.open_video`` says of an empty video
+        raise PerceptionError("the image file is empty (0 bytes)", source=str(path))
     if size is not None and min(size) < MIN_SIDE:
         raise PerceptionError(f"image is {size[0]}×{size[1]}, too small to show a hand "
                               f"(at least {MIN_SIDE} pixels a side)", source=str(path))
