@@ -337,6 +337,9 @@ def default_grasp_model(seed: int = 0, n_per_class: int = 400) -> KeypointGraspM
 # agree with held-out set 1; both are small. Cost (one photo, 2 hands, cache warm, load ~1): 4.3 s ->
 # 6.7 s a process, of which 1.7 s is importing scikit-learn's SVC (``grasp.hog_baseline`` imports it at
 # module level) and 0.4 s rebuilding the SVM from the cached histograms; a cold cache trains once (7.4 s).
+# Since then the cache holds the fitted SVM's arrays (``grasp.hog_baseline.RbfSvm``, decided in numpy): a warm
+# cache imports no scikit-learn; `mirror hands` on one development photo (mmpose_coco_000000000785.jpg, default
+# --grasp-from learnt, same JSON out) 5.7 -> 3.9 CPU s a process, back to back at load 10.6.
 
 #: the crop side the appearance model reads (the rendered patches' size)
 APPEARANCE_SIZE = 64
@@ -422,15 +425,20 @@ def _appearance_train(n_per_class: int, seed: int):
 
 def appearance_model(n_per_class: int = 120, seed: int = 0, *, cache: str | os.PathLike | bool | None = None
                      ) -> AppearanceGraspModel:
-    """The appearance model, its codebook and training histograms read from the cache file of its
-    ``appearance_key`` in ``cache`` (default ``cache_dir()``; ``False``: none) and the SVM refitted on
-    them (deterministic: the same SVM as trained), else trained (patches rendered, k-means, SVM: several
-    CPU seconds) and cached. An unreadable cache file is retrained over with a warning."""
-    from ..grasp.hog_baseline import HogBowSvm, new_svm
+    """The appearance model read from the cache file of its ``appearance_key`` in ``cache`` (default
+    ``cache_dir()``; ``False``: none): the k-means codebook's centres and the fitted SVM's arrays
+    (``grasp.hog_baseline.RbfSvm``: support vectors, dual coefficients, intercepts, gamma, classes), so that a
+    warm cache decides in numpy and never imports scikit-learn; a cache file of the previous layout
+    (centres and training histograms only) gets its SVM refitted on the histograms (deterministic: the same
+    SVM as trained) and is rewritten with the arrays. No cache file: trained (patches rendered, k-means, SVM:
+    several CPU seconds) and cached. An unreadable cache file is retrained over with a warning. ``cache=False``
+    returns the freshly trained scikit-learn model."""
+    from ..grasp.hog_baseline import HogBowSvm, RbfSvm, new_svm
     if cache is False:
         return AppearanceGraspModel(_appearance_train(n_per_class, seed)[0])
     key = appearance_key(n_per_class, seed)
     path = Path(cache_dir() if cache in (None, True) else cache) / f"grasp-appearance-{key[:24]}.npz"
+    arrays = None
     if path.exists():
         try:
             with np.load(io.BytesIO(read_bytes(path)), allow_pickle=False) as z:
@@ -438,21 +446,29 @@ def appearance_model(n_per_class: int = 120, seed: int = 0, *, cache: str | os.P
                     raise ValueError("trained from other inputs (key differs)")
                 centres, hist, y = (np.asarray(z["centres"], dtype=float), np.asarray(z["hist"], dtype=float),
                                     [str(v) for v in z["labels"].reshape(-1)])
+                svm = RbfSvm.from_arrays(z) if "svm_support" in z.files else None
             if (centres.ndim != 2 or centres.shape[1] != 36 or hist.shape != (len(y), len(centres))
                     or sorted(set(y)) != sorted(CODES) or not (np.isfinite(centres).all() and np.isfinite(hist).all())):
                 raise ValueError("arrays of the wrong shape, classes or values")
-            return AppearanceGraspModel(HogBowSvm(_Codebook(centres), new_svm(seed).fit(hist, [str(v) for v in y]), tuple(sorted(set(y))), 8))
+            if svm is not None and (sorted(svm.classes_.tolist()) != sorted(CODES) or svm.support.shape[1] != len(centres)):
+                raise ValueError("SVM arrays of other classes or another codebook size")
+            if svm is not None:
+                return AppearanceGraspModel(HogBowSvm(_Codebook(centres), svm, tuple(sorted(set(y))), 8))
+            arrays = centres, hist, y, RbfSvm.from_svc(new_svm(seed).fit(hist, y))      # the previous layout
         except (MirrorError, ValueError, OSError, KeyError, EOFError, zipfile.BadZipFile) as exc:
             warnings.warn(f"appearance model cache {path}: {exc}; retraining", RuntimeWarning, stacklevel=2)
-    hog, centres, hist, y = _appearance_train(n_per_class, seed)
+    if arrays is None:
+        hog, centres, hist, y = _appearance_train(n_per_class, seed)
+        arrays = centres, hist, y, RbfSvm.from_svc(hog.svm)
+    centres, hist, y, svm = arrays
     buf = io.BytesIO()
-    np.savez(buf, key=np.array(key), centres=centres, hist=hist, labels=np.array(y))
+    np.savez(buf, key=np.array(key), centres=centres, hist=hist, labels=np.array(y), **svm.arrays())
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         atomic_write(path, buf.getvalue())
     except (OSError, MirrorError) as exc:
         warnings.warn(f"appearance model cache {path}: not written ({exc})", RuntimeWarning, stacklevel=2)
-    return AppearanceGraspModel(hog)
+    return AppearanceGraspModel(HogBowSvm(_Codebook(centres), svm, tuple(sorted(set(y))), 8))
 
 
 @lru_cache(maxsize=2)

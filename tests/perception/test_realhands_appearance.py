@@ -66,6 +66,73 @@ def test_the_cached_model_answers_as_the_trained_one_and_bad_files_retrain(small
         gm.appearance_model(8, 0, cache=blocker / "sub")
 
 
+def test_the_numpy_svm_decides_as_scikit_learns_svc(patches):
+    from perception_plugins.grasp.hog_baseline import RbfSvm
+    trained = gm.appearance_model(8, 0, cache=False).hog                 # scikit-learn's SVC, freshly fitted
+    svm = RbfSvm.from_svc(trained.svm)
+    images, _ = patches
+    hist = trained.histograms(list(images))
+    assert np.abs(svm.ovo(hist) - trained.svm._decision_function(hist)).max() < 1e-9
+    assert np.abs(svm.decision_function(hist) - trained.svm.decision_function(hist)).max() < 1e-9
+    for k in range(len(hist)):                                           # one crop at a time, as the model asks
+        assert np.abs(svm.decision_function(hist[k:k + 1]) - trained.svm.decision_function(hist[k:k + 1])).max() < 1e-9
+    assert svm.predict(hist).tolist() == [str(c) for c in trained.svm.predict(hist)]
+    assert svm.classes_.tolist() == [str(c) for c in trained.svm.classes_]
+    back = RbfSvm.from_arrays(svm.arrays())
+    assert np.array_equal(back.decision_function(hist), svm.decision_function(hist))
+    from reasoner.errors import PerceptionError
+    with pytest.raises(PerceptionError, match="missing: svm_gamma"):
+        RbfSvm.from_arrays({k: v for k, v in svm.arrays().items() if k != "svm_gamma"})
+    with pytest.raises(PerceptionError, match="wrong shape"):
+        RbfSvm.from_arrays({**svm.arrays(), "svm_dual": svm.dual[:, :-1]})
+
+
+def test_a_warm_cache_decides_without_importing_scikit_learn(small, tmp_path):
+    import subprocess
+    folder, model = small
+    code = (f"import sys, numpy as np\n"
+            f"from perception_plugins.realhands import grasp\n"
+            f"m = grasp.appearance_model(8, 0, cache={str(folder)!r})\n"
+            f"crop = (np.arange(64 * 64) % 251).astype(np.uint8).reshape(64, 64)\n"
+            f"e = m.estimate_crop(crop)\n"
+            f"from perception_plugins.realhands.learnt import appearance_scores\n"
+            f"s = appearance_scores(m, np.dstack([crop] * 3), (0, 0, 64, 64))\n"
+            f"print(e.grasp, round(e.p_holding, 12), sorted(s), 'sklearn' in sys.modules)\n")
+    out = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=120,
+                         cwd=Path(__file__).resolve().parents[2])
+    assert out.returncode == 0, out.stderr
+    crop = (np.arange(64 * 64) % 251).astype(np.uint8).reshape(64, 64)
+    e = model.estimate_crop(crop)
+    assert out.stdout.split() == [e.grasp, str(round(e.p_holding, 12)), *str(sorted(gm.CODES)).split(), "False"]
+
+
+def test_a_cache_of_the_previous_layout_is_refitted_once_and_rewritten(small, patches, tmp_path, monkeypatch):
+    import io
+    folder, model = small
+    (path,) = folder.glob("grasp-appearance-*.npz")
+    with np.load(path, allow_pickle=False) as z:
+        assert {"svm_support", "svm_dual", "svm_intercept", "svm_n_support", "svm_gamma", "svm_classes"} <= set(z.files)
+        old = {k: z[k] for k in ("key", "centres", "hist", "labels")}
+    buf = io.BytesIO()
+    np.savez(buf, **old)
+    (tmp_path / path.name).write_bytes(buf.getvalue())
+    monkeypatch.setattr(gm, "_appearance_train", lambda *a: pytest.fail("retrained"))
+    upgraded = gm.appearance_model(8, 0, cache=tmp_path)                  # SVM refitted on the histograms
+    images, _ = patches
+    assert [upgraded.estimate_crop(c) for c in images] == [model.estimate_crop(c) for c in images]
+    assert (tmp_path / path.name).read_bytes() == path.read_bytes()      # rewritten with the SVM's arrays
+    with np.load(path, allow_pickle=False) as z:                         # arrays of another codebook: retrained
+        bad = {k: z[k] for k in z.files}
+    bad["svm_support"] = bad["svm_support"][:, :-1]
+    buf = io.BytesIO()
+    np.savez(buf, **bad)
+    (tmp_path / path.name).write_bytes(buf.getvalue())
+    monkeypatch.undo()
+    with pytest.warns(RuntimeWarning, match="retraining"):
+        gm.appearance_model(8, 0, cache=tmp_path)
+    assert (tmp_path / path.name).read_bytes() == path.read_bytes()
+
+
 def test_the_crop_is_the_square_around_the_box_scaled_to_64():
     grey = np.zeros((100, 200), np.uint8)
     grey[40:60, 150:170] = 255                                       # a 20-px square
