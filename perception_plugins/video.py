@@ -11,6 +11,7 @@ set ``OPENCV_FFMPEG_LOGLEVEL=16`` (errors) in the environment to see them.
 """
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from collections.abc import Iterable, Iterator
@@ -215,7 +216,8 @@ class Video:
     """A readable frame source; iterate it (once per ``open_video``) for ``Frame`` values.
 
     ``fps`` comes from the container (or ``DEFAULT_FPS`` for folders and iterators), ``size`` is
-    (width, height) of the first frame; every later frame must have that size.
+    (width, height) of the first frame; every later frame must have that size. ``limit``: at most
+    that many frames are read (``open_video(..., max_frames=N)``; ``frame_count`` is then at most N).
     """
     source: str
     fps: float
@@ -227,6 +229,7 @@ class Video:
     _used: bool = field(repr=False, default=False)
     _announced: int | None = field(repr=False, default=None)   # a video file's header frame count
     _slack: int = field(repr=False, default=0)                 # frames short of it still complete
+    limit: int | None = None                                   # frames read at most (None: all)
 
     def __iter__(self) -> Iterator[Frame]:
         if self._used:
@@ -234,14 +237,20 @@ class Video:
         self._used = True
         w, h = self.size
         n = 0
-        for img in _chain(self._first, self._frames):
-            img = _check_image(img, self.source, n)
-            if img.shape[:2] != (h, w):
-                raise PerceptionError(f"frame {n} is {img.shape[1]}×{img.shape[0]}, earlier frames are {w}×{h}",
-                                      source=self.source)
-            depth = self._depth.next(n, (h, w)) if self._depth is not None else None
-            yield Frame(n, img, depth, n / self.fps)
-            n += 1
+        source = _chain(self._first, self._frames)
+        try:
+            for img in source if self.limit is None else itertools.islice(source, self.limit):
+                img = _check_image(img, self.source, n)
+                if img.shape[:2] != (h, w):
+                    raise PerceptionError(f"frame {n} is {img.shape[1]}×{img.shape[0]}, earlier frames are {w}×{h}",
+                                          source=self.source)
+                depth = self._depth.next(n, (h, w)) if self._depth is not None else None
+                yield Frame(n, img, depth, n / self.fps)
+                n += 1
+        finally:
+            source.close()      # the decoder (a capture) is released at once, also after the limit
+        if self.limit is not None and n >= self.limit:
+            return              # the frames asked for were read: the rest (and the depth's) is not looked at
         if self._announced is not None and n < self._announced - self._slack:
             raise TruncatedVideoError(f"the video file ended early: {n} of the {self._announced} frames its header "
                                       f"announces were read (a truncated or damaged file)", frames=n,
@@ -301,15 +310,20 @@ def _mp4_without_index(path: Path) -> bool:
         return False
 
 
-def open_video(source, depth=None, fps: float | None = None) -> Video:
+def open_video(source, depth=None, fps: float | None = None, max_frames: int | None = None) -> Video:
     """Open ``source`` (path to a video file or image folder, or an iterable of frames).
 
     ``depth``: optional aligned depth stream (PNG folder, ``.npy`` T×H×W, array or iterable).
-    ``fps`` overrides the frame rate. Raises ``PerceptionError`` for missing, unreadable or empty
-    sources.
+    ``fps`` overrides the frame rate. ``max_frames``: read at most the first that many frames (to
+    try a long clip on its start; the frames are streamed as always, so memory does not grow with
+    it); ``frame_count`` is then at most that, and the file's end is not checked. Raises
+    ``PerceptionError`` for missing, unreadable or empty sources.
     """
+    if max_frames is not None and (isinstance(max_frames, bool) or not isinstance(max_frames, int)
+                                   or max_frames < 1):
+        raise PerceptionError(f"max_frames must be a whole number >= 1, got {max_frames!r}")
     if isinstance(source, Video):
-        return source
+        return source if max_frames is None else _limited(source, max_frames)
     announced, slack, image_name = None, 0, False
     if isinstance(source, (str, os.PathLike)):
         path = Path(source)
@@ -377,8 +391,20 @@ def open_video(source, depth=None, fps: float | None = None) -> Video:
     exact = not (isinstance(source, (str, os.PathLike)) and Path(source).is_file())  # containers estimate
     if dstream is not None and exact and count is not None and dstream.length is not None and count != dstream.length:
         raise PerceptionError(f"depth stream has {dstream.length} frames, video has {count}", source=name)
-    return Video(name, float(rate), (int(first.shape[1]), int(first.shape[0])), count, frames, first, dstream,
-                 _announced=announced, _slack=slack)
+    video = Video(name, float(rate), (int(first.shape[1]), int(first.shape[0])), count, frames, first, dstream,
+                  _announced=announced, _slack=slack)
+    return video if max_frames is None else _limited(video, max_frames)
+
+
+def _limited(video: Video, max_frames: int) -> Video:
+    """``video`` read to at most ``max_frames`` frames (not yet read: it is the one returned)."""
+    if video._used:
+        raise PerceptionError("this video was already read; open it again", source=video.source)
+    limit = max_frames if video.limit is None else min(video.limit, max_frames)
+    video.limit = limit
+    if video.frame_count is not None:
+        video.frame_count = min(video.frame_count, limit)
+    return video
 
 
 def read_ahead(items: Iterable, size: int = 4) -> Iterator:

@@ -39,14 +39,16 @@ __getattr__, __dir__ = lazy_exports(__name__, {name: f"{__package__}.labstream" 
     "LabStream", "analyse", "tool_contact", "has_colour", "PALM_RADIUS_M")})
 
 _OPTIONS = ("seed", "window", "min_run", "reach", "contact_px", "min_contact", "cache", "models", "consequences",
-            "work_pixels", "progress", "workers")
+            "work_pixels", "progress", "workers", "frames")
 _WORKER_FRAMES = 60       # videos announcing fewer frames keep the consequence stream in this process
 _MIN_SIDE = 32            # working frames with a smaller side cannot show a hand (see _check_input)
 
 def _as_int(name, value, lo):
-    try:
+    try:   # a bool or a fraction (frames=2.5, read from the command line as JSON) is no whole number
+        if isinstance(value, bool) or (isinstance(value, float) and not value.is_integer()):
+            raise ValueError(value)
         v = int(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise PerceptionError(f"lab: option {name} must be an integer, got {value!r}") from None
     if v < lo:
         raise PerceptionError(f"lab: option {name} must be >= {lo}, got {v}")
@@ -70,7 +72,9 @@ class LabPipeline:
     ``training.LabModels`` to use instead (Python API only), consequences = auto/on/off, work_pixels = working resolution in pixels,
     0 = native, progress = a progress line on stderr even when it is not a terminal, workers =
     auto/0/1: the consequence stream in a second process, ``worker.ConsequenceWorker``; auto =
-    when a core is idle and the video has 60 frames or more; the triplets are the same). With a
+    when a core is idle and the video has 60 frames or more; the triplets are the same; frames = N:
+    read only the first N frames, to try a long clip; the frames are streamed, memory stays as it
+    is). With a
     worker, or when a core is idle, the video is decoded and scaled a few frames ahead in a
     reader thread (``video.read_ahead``)."""
     name = "lab"
@@ -100,7 +104,9 @@ class LabPipeline:
             raise PerceptionError(f"lab: option models takes trained models (training.LabModels, from the Python "
                                   f"API), got {type(models).__name__} {models!r:.40}; from the command line, "
                                   "cache=FOLDER says where the trained models are kept")
-        video = open_video(source)          # checked before any model, scikit-learn or SciPy is loaded
+        frames = options.get("frames")
+        frames = None if frames is None else _as_int("frames", frames, 1)
+        video = open_video(source, max_frames=frames)   # checked before any model, scikit-learn or SciPy is loaded
         from ..consequences.pipeline import WORK_PIXELS, Progress, working_size
         from .confidence import naming_calibration
         from .labstream import LabStream, consequence_stream, run
