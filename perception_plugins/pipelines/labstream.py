@@ -143,6 +143,8 @@ class LabStream:
         self._seq = 0
         self.t = -1
         self.found = 0
+        self.hand_frames = 0      # frames in which a hand was seen (said when nothing is found)
+        self.grasps = 0           # grasp events, with or without an object in reach
 
     # ------------------------------------------------------------------ per frame
     def step(self, image: np.ndarray) -> list[Triplet]:
@@ -153,10 +155,13 @@ class LabStream:
             del self._maps[key]
         if self.consequences is not None:     # a worker tracks the objects while the hands are found
             self.consequences.submit(t, image)  # (its hand regions are the tracker's own: skin_hands)
+        seen = False
         for hand, obs in self.hands.step(image, t).items():
             if obs is not None:
+                seen = True
                 self.tracks[hand][t] = obs
                 self._patches.append((hand, t, hand_patch(image, obs, 32, skin_only=True)))
+        self.hand_frames += seen
         if self.consequences is not None:
             self._consequences(*self.consequences.collect())
         if (t + 1) % _BATCH == 0:
@@ -215,6 +220,7 @@ class LabStream:
 
     def _hand_event(self, hand: Hand, e) -> None:
         if e.kind == "Grasp":
+            self.grasps += 1
             votes: Counter = Counter()
             views = []
             for t in range(e.frame, min(self.t + 1, e.frame + _VOTE_FRAMES)):
@@ -493,16 +499,27 @@ def has_colour(image: np.ndarray, spread: int = 24, share: float = 1e-3) -> bool
     return bool(np.mean((img.max(axis=2).astype(np.int16) - img.min(axis=2)) >= spread) > share)
 
 
-def _warn_input(frames: int, colour: bool, min_run: int) -> None:
-    """Warnings for a video the lab can find nothing in (its triplets, none, are still reported):
-    fewer frames than a grasp needs, or no colour (hands are found by skin colour, objects named
-    by colour)."""
-    if frames < min_run:
-        warnings.warn(f"lab: {frames} frame(s) read; a grasp needs {min_run} frames in a row (option min_run), so "
-                      f"nothing can be found (a single image is no video)", stacklevel=3)
+def _warn_input(frames: int, colour: bool, lab: LabStream) -> None:
+    """One warning for a video the lab found nothing in (its triplets, none, are still reported):
+    fewer frames than a grasp needs, no colour (hands are found by skin colour, objects named by
+    colour), or else what it saw: no hand, no grasp (``min_run`` frames in a row), grasps with no
+    object in reach. Nothing is said when something was found."""
+    if frames < lab.min_run:
+        warnings.warn(f"lab: {frames} frame(s) read; a grasp needs {lab.min_run} frames in a row (option min_run), "
+                      f"so nothing can be found (a single image is no video)", stacklevel=3)
     elif not colour:
         warnings.warn("lab: the video is grey-scale: the lab finds hands by skin colour and names objects by "
                       "colour, so it can find nothing in it", stacklevel=3)
+    elif not lab.found:
+        if not lab.hand_frames:
+            seen = "no hand was seen (hands are found as skin-coloured regions)"
+        elif not lab.grasps:
+            seen = (f"a hand was seen in {lab.hand_frames} of them, never grasping for {lab.min_run} frames in a "
+                    f"row (option min_run)")
+        else:
+            seen = (f"a hand was seen in {lab.hand_frames} of them and grasped {lab.grasps} time(s), with no "
+                    f"object within reach (option reach)")
+        warnings.warn(f"lab: nothing found in {frames} frames: {seen}", stacklevel=3)
 
 
 def run(lab: LabStream, video, scale: float, bar: Progress, ahead: bool) -> Iterator[Triplet]:
@@ -528,6 +545,6 @@ def run(lab: LabStream, video, scale: float, bar: Progress, ahead: bool) -> Iter
                 raise
             bar.update(n, lab.found, "finishing")
             yield from lab.finish()
-            _warn_input(n, colour, lab.min_run)
+            _warn_input(n, colour, lab)
         finally:
             bar.done(lab.found)

@@ -1,5 +1,5 @@
 """`mirror observe lab` in a newcomer's first hour (issue 23): a frame limit to try a long clip
-(``-o frames=N``)."""
+(``-o frames=N``), and one line when nothing was found."""
 from __future__ import annotations
 
 import warnings
@@ -34,12 +34,13 @@ def test_open_video_reads_at_most_max_frames(clip, tmp_path):
 
 
 def test_frames_option_reads_only_the_first_frames(clip, capsys):
-    with warnings.catch_warnings(record=True):
+    with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         assert list(LabPipeline().observe(str(clip), models=_models(), consequences="off", frames=20,
                                           progress="1")) == []
     err = capsys.readouterr().err
     assert "frame 20/20" in err and "frame 21" not in err and "/60" not in err
+    assert any(str(w.message).startswith("lab: nothing found in 20 frames") for w in caught)
 
 
 @pytest.mark.parametrize("value,message", [(0, "frames must be >= 1, got 0"), ("abc", "frames must be an integer"),
@@ -63,3 +64,27 @@ def test_the_frame_limit_from_the_command_line(clip, capsys):
     text = " ".join(capsys.readouterr().out.split())
     assert "frames = N: read only the first N frames, to try a long clip" in text
     assert "models = trained" in text
+
+
+def test_a_colour_clip_with_nothing_found_says_so_in_one_line(clip):
+    """vtest.avi's first 150 frames (people walking) ran to no triplet in silence, exit 0; now one
+    line says nothing was found in how many frames, and what was seen."""
+    from perception_plugins.pipelines.labstream import LabStream, _warn_input
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        assert list(LabPipeline().observe(str(clip), models=_models(), consequences="off")) == []
+    said = [str(w.message) for w in caught if str(w.message).startswith("lab:")]
+    assert len(said) == 1 and said[0].startswith("lab: nothing found in 60 frames: a hand was seen in ")
+    assert "never grasping for 8 frames in a row (option min_run)" in said[0]
+    lab = LabStream(_models())
+    for grasps, hands, words in ((0, 0, "no hand was seen"), (2, 40, "grasped 2 time(s), with no object")):
+        lab.grasps, lab.hand_frames = grasps, hands
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            _warn_input(50, True, lab)
+        assert len(caught) == 1 and words in str(caught[0].message)
+    lab.found = 1
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        _warn_input(50, True, lab)
+    assert caught == []                         # something found: nothing to say

@@ -327,7 +327,7 @@ def test_input_the_lab_can_find_nothing_in_gets_one_warning_each(tmp_path):
     assert len(said["photo"]) == 1 and "1 frame(s) read" in said["photo"][0]
     assert len(said["grey"]) == 1 and "grey-scale" in said["grey"][0]
     assert any("too small to show a hand" in m and "24×16" in m for m in said["tiny"])
-    assert said["colour"] == []                            # a colour video of the same length: no warning
+    assert len(said["colour"]) == 1 and "nothing found in 20 frames" in said["colour"][0]   # one line, no input warning
     assert has_colour(_frames(1)[0]) and not has_colour(np.full((40, 40, 3), 90, np.uint8))
 
 
