@@ -43,20 +43,17 @@ and how, for
 - ``always-no``: the trivial answer (no hand, never holding, class rest): a holding accuracy no
   better than its own says the method has not learnt holding.
 
-Section ``heldout`` (only when named: ``--section heldout``) scores the photographs of
-``benchmarks/realdata_heldout.tsv`` (images in ``../realdata_heldout`` beside the data folder; other
-repositories, labelled blind) the way ``photos`` does, holding judged by the shipped ``holding.json``
-(fitted on the development set only: ``--write-holding`` and the folds never read the held-out images).
-Section ``heldout2`` (``--section heldout2``) scores the second held-out set the same way:
-``benchmarks/realdata_heldout2.tsv``, images in ``../realdata_heldout2``. Both have since been seen and
-scored: they are now part of the *pool* every fit and fold reads (``_pool_items``: development photographs
-and frames + held-out sets 1 and 2), and their sections, still on request, say so. Section ``heldout3``
-(``--section heldout3``, on request) scores the third held-out set (``benchmarks/realdata_heldout3.tsv``,
-images in ``../realdata_heldout3``) with the shipped ``holding.json`` and ``learnt_hands.json``; nothing
-else reads it.
+The held-out sets are one table, ``HELDOUT_SETS`` (section, folder beside the data folder, label file, mark,
+pooled), each scored by its own section, only when named (``--section heldout``, ``heldout2``, ``heldout3``,
+``heldout4``), the way ``photos`` is, holding and learnt rows judged by the shipped ``holding.json`` and
+``learnt_hands.json``. Sets 1, 2 and 3 (``benchmarks/realdata_heldout.tsv``, ``realdata_heldout2.tsv``,
+``realdata_heldout3.tsv``) have been seen and scored: they are part of the *pool* every fit and fold reads
+(``_pool_items``: development photographs and frames + held-out sets 1, 2 and 3) and their sections say they are
+NOT independent. Set 4 (``benchmarks/realdata_heldout4.tsv``, images in ``../realdata_heldout4``) is read by
+section ``heldout4`` only: never by a fit, a fold or ``--write-holding``.
 
 Section ``learnt``: holding and power/precision measured leave one repository out over the whole pool,
-per set (dev photos, dev frames, held-out 1, held-out 2), for always-no, always-yes, ``ours``, ``appearance``
+per set (dev photos, dev frames, held-out 1, 2 and 3), for always-no, always-yes, ``ours``, ``appearance``
 and the learnt model with its stored columns and with each column set tried (``LEARNT_TRIED``): the
 figures the learnt model's columns and ``mirror hands``' default were chosen on.
 
@@ -73,7 +70,7 @@ import math
 import sys
 import time
 from collections import defaultdict
-from functools import lru_cache
+from functools import lru_cache, partial
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -84,19 +81,22 @@ DEFAULT_DATA = HERE.parent.parent / "shared" / "realdata"
 #: in the project (MANIFEST.tsv's columns plus commit and sha256; its header says how to rebuild the folder)
 EXTRA_NAME = "realdata_extra"
 EXTRA_LABELS = HERE / "realdata_extra.tsv"
-#: the held-out photographs (other repositories, labelled blind): images beside the data folder, labels in the
-#: project; scored by section ``heldout`` only, never part of a fit (``--write-holding`` and the folds read
-#: ``_photo_items`` and ``_frame_items``, which do not include them)
-HELDOUT_NAME = "realdata_heldout"
-HELDOUT_LABELS = HERE / "realdata_heldout.tsv"
-#: the second held-out set (built after the appearance rule was fixed on the first: ``realhands.grasp``),
-#: scored by section ``heldout2`` the same way
-HELDOUT2_NAME = "realdata_heldout2"
-HELDOUT2_LABELS = HERE / "realdata_heldout2.tsv"
-#: the third held-out set (built while the learnt holding model was chosen on the other three by grouped
-#: cross-validation): scored by section ``heldout3`` only, never read by a fit or a fold
-HELDOUT3_NAME = "realdata_heldout3"
-HELDOUT3_LABELS = HERE / "realdata_heldout3.tsv"
+#: the held-out photograph sets, one row each: (section, folder beside the data folder, label file in the project,
+#: the mark their sources get, pooled). Each was built from other repositories and labelled blind; a *pooled*
+#: set has been seen and scored and is part of the pool every fit and fold reads (``_pool_items``), its section
+#: (on request) saying it is NOT independent; an unpooled set is read by its own section only, never by a fit,
+#: a fold or ``--write-holding``.
+HELDOUT_SETS = (
+    ("heldout", "realdata_heldout", HERE / "realdata_heldout.tsv", "held out", True),
+    ("heldout2", "realdata_heldout2", HERE / "realdata_heldout2.tsv", "held out 2", True),
+    ("heldout3", "realdata_heldout3", HERE / "realdata_heldout3.tsv", "held out 3", True),
+    ("heldout4", "realdata_heldout4", HERE / "realdata_heldout4.tsv", "held out 4", False),
+)
+
+
+def _held_out_set(section: str) -> tuple:
+    """The row of ``HELDOUT_SETS`` of ``section`` (read at call time)."""
+    return next(row for row in HELDOUT_SETS if row[0] == section)
 
 
 def _pct(a: int, b: int) -> str:
@@ -180,16 +180,16 @@ def _frame_items(data: Path):
                    "benchmarks/bench_real_frames.tsv")
 
 
-def _heldout_items(data: Path, name: str | None = None, labels_file: Path | None = None, mark: str = "held out"):
-    """(items, description): the held-out photographs of ``labels_file`` (default
-    ``benchmarks/realdata_heldout.tsv``) whose images lie in folder ``name`` beside the data folder (sources
-    marked ``[mark]``); no items when the label file or the images are absent. (Defaults read at call time.)"""
+def _heldout_items(data: Path, section: str = "heldout"):
+    """(items, description): the photographs of held-out set ``section`` (its row of ``HELDOUT_SETS``: label file,
+    images in its folder beside the data folder, sources marked ``[mark]``); no items when the label file or the
+    images are absent."""
     from dataclasses import replace
 
     from perception_plugins.realhands.evaluate import read_manifest
     from perception_plugins.realhands.images import read_photo
-    folder = data.parent / (name or HELDOUT_NAME)
-    labels_file = labels_file or HELDOUT_LABELS
+    _, name, labels_file, mark, _ = _held_out_set(section)
+    folder = data.parent / name
     if not labels_file.is_file():
         return [], f"no {labels_file.name}"
     labels = read_manifest(folder, labels_file)
@@ -202,42 +202,41 @@ def _heldout_items(data: Path, name: str | None = None, labels_file: Path | None
     return items, what
 
 
-def _detect_all(items) -> dict:
-    """label → (hands, person mask as 0/1 uint8, detection seconds) of ``ours`` (``DEFAULT_PASSES``) on ``items``."""
+def _detect_one(detector, image) -> tuple:
+    """(hands, person mask as 0/1 uint8, detection seconds) of ``ours`` on one image."""
     import numpy as np
 
-    from perception_plugins.realhands import DEFAULT_PASSES, HandDetector
     from perception_plugins.realhands.holding import person_mask
+    t = time.perf_counter()
+    hands = detector.detect(image)
+    seconds = time.perf_counter() - t
+    return hands, (person_mask(image) >= 0.5).astype(np.uint8), seconds
+
+
+def _detect_all(items) -> dict:
+    """label → ``_detect_one`` of ``ours`` (``DEFAULT_PASSES``) on each of ``items``."""
+    from perception_plugins.realhands import DEFAULT_PASSES, HandDetector
     detector = HandDetector(DEFAULT_PASSES)
-    out = {}
-    for label, load in items:
-        image = load()
-        t = time.perf_counter()
-        hands = detector.detect(image)
-        seconds = time.perf_counter() - t
-        out[label] = (hands, (person_mask(image) >= 0.5).astype(np.uint8), seconds)
-    return out
+    return {label: _detect_one(detector, load()) for label, load in items}
 
 
 def _seen_heldout_items(data: Path):
-    """The two former held-out sets' items (seen and scored, now used for development: fits and folds read
-    them), sources marked ``[held out]`` and ``[held out 2]``; absent images are left out. (Read at call time.)"""
-    return (_heldout_items(data)[0]
-            + _heldout_items(data, HELDOUT2_NAME, HELDOUT2_LABELS, "held out 2")[0])
+    """The pooled held-out sets' items (``HELDOUT_SETS``: seen and scored, now used for development: fits and
+    folds read them), sources marked with their sets' marks; absent images are left out. (Read at call time.)"""
+    return [item for section, *_, pooled in HELDOUT_SETS if pooled for item in _heldout_items(data, section)[0]]
 
 
 def _pool_items(data: Path):
     """Every labelled image a fit or a fold may read: the development photographs and clip frames and the
-    two former held-out sets (never held-out set 3)."""
+    pooled held-out sets (1, 2 and 3; never an unpooled one: held-out set 4)."""
     return _photo_items(data)[0] + _frame_items(data)[0] + _seen_heldout_items(data)
 
 
 def _set_of(label) -> str:
-    """Which labelled set an image is of: dev photos, dev frames, held-out 1, held-out 2 (by its source's mark)."""
-    if label.source.endswith("[held out 2]"):
-        return "held-out 2"
-    if label.source.endswith("[held out]"):
-        return "held-out 1"
+    """Which labelled set an image is of: dev photos, dev frames, held-out 1, 2, ... (by its source's mark)."""
+    for section, _, _, mark, _ in HELDOUT_SETS:
+        if label.source.endswith(f"[{mark}]"):
+            return "held-out " + (section.removeprefix("heldout") or "1")
     return "dev frames" if label.source.endswith("(video frames)") else "dev photos"
 
 
@@ -308,7 +307,7 @@ def _fold_learnt(data: Path) -> dict:
 def write_holding_model(data: Path) -> int:
     """Fit the holding model (person + thumb: ``realhands/holding.json``) and the learnt holding and
     power/precision model (``realhands/learnt_hands.json``) on the hands of every image of ``_pool_items``
-    (development photographs and frames, the two former held-out sets; never held-out set 3) and write them
+    (development photographs and frames, the pooled held-out sets 1-3; never held-out set 4) and write them
     (what ``mirror hands`` uses)."""
     import numpy as np
 
@@ -355,18 +354,20 @@ def frames(data: Path, quick: bool) -> int:
     return _still_images("frames", what, items, quick, data)
 
 
-def heldout(data: Path, quick: bool, *, section: str = "heldout", name: str | None = None,
-            labels_file: Path | None = None, mark: str = "held out") -> int:
-    """The held-out photographs (``realdata_heldout.tsv``: other repositories, labelled blind), scored as
+def heldout(data: Path, quick: bool, *, section: str = "heldout") -> int:
+    """A held-out set's photographs (its row of ``HELDOUT_SETS``: other repositories, labelled blind), scored as
     section ``photos`` is (same detector, grasp model and baselines) except for the fitted models: every image
     is judged by the shipped ``holding.json`` and ``learnt_hands.json`` (``--write-holding``: the fits on
-    ``_pool_items``, which include the first two held-out sets, now seen, and never the third)."""
+    ``_pool_items``). A pooled set is in those fits and its section says it is NOT independent (as it does when
+    a repository of the set is in the pool); each photograph is decoded once (detected and scored from the same
+    decode)."""
     from perception_plugins.realhands.evaluate import repository
     from perception_plugins.realhands.holding import MODEL_FILE, default_holding_model
     from perception_plugins.realhands.landmarker import mediapipe_available
     from perception_plugins.realhands.learnt import MODEL_FILE as LEARNT_FILE
     from perception_plugins.realhands.learnt import default_learnt_model
-    items, what = _heldout_items(data, name, labels_file, mark)
+    *_, mark, pooled = _held_out_set(section)
+    items, what = _heldout_items(data, section)
     if not items:
         print(f"{section}: skipped ({what})")
         return 0
@@ -374,27 +375,16 @@ def heldout(data: Path, quick: bool, *, section: str = "heldout", name: str | No
         print(f"{section}: skipped (MediaPipe not installed: make setup installs it)")
         return 0
     model, learnt = default_holding_model(), default_learnt_model()
-    dev = {repository(label.source) for label, _ in _pool_items(data)}
+    dev = {repository(label.source) for label, _ in _pool_items(data) if not label.source.endswith(f"[{mark}]")}
     shared = sorted({repository(label.source) for label, _ in items} & dev)
     what += (f"; holding from the shipped {MODEL_FILE.name} ({model.note}); row learnt from the shipped "
              f"{LEARNT_FILE.name} ({learnt.note})")
+    if pooled:
+        what += "; NOT independent: this set is in the pool the shipped models were fitted and chosen on"
     if shared:
         what += f"; NOT independent of the sets the models were fitted on: {', '.join(shared)} in both"
-    return _still_images(section, what, items, quick, data, found=_detect_all(items), holding_for=lambda label: model,
+    return _still_images(section, what, items, quick, data, found="detect", holding_for=lambda label: model,
                          learnt_for=lambda label: learnt)
-
-
-def heldout2(data: Path, quick: bool) -> int:
-    """The second held-out set (``realdata_heldout2.tsv``, images in ``../realdata_heldout2``), scored by
-    ``heldout``'s code: row ``appearance`` is the rule fixed on the first set before this one was scored."""
-    return heldout(data, quick, section="heldout2", name=HELDOUT2_NAME, labels_file=HELDOUT2_LABELS, mark="held out 2")
-
-
-def heldout3(data: Path, quick: bool) -> int:
-    """The third held-out set (``realdata_heldout3.tsv``, images in ``../realdata_heldout3``), scored by
-    ``heldout``'s code with the shipped models (fitted on the development set and the first two held-out
-    sets): the check of the method ``mirror hands`` uses by default, registered before this set was scored."""
-    return heldout(data, quick, section="heldout3", name=HELDOUT3_NAME, labels_file=HELDOUT3_LABELS, mark="held out 3")
 
 
 def holding(data: Path, quick: bool) -> int:
@@ -499,7 +489,7 @@ LEARNT_TRIED = {
                          "thumb_index", "thumb_tips", "tips_palm"),
     },
 }
-_CV_SETS = ("dev photos", "dev frames", "held-out 1", "held-out 2")
+_CV_SETS = ("dev photos", "dev frames", "held-out 1", "held-out 2", "held-out 3")
 #: the grid the stored fit was chosen from (``_choose_learnt``): holding column sets x holder choices, then
 #: power column sets; the stored fit is its choice on the whole pool, and the nested row of section ``learnt``
 #: that choice made again inside each outer fold
@@ -623,7 +613,7 @@ def _kind(label) -> str:
 def _still_images(section: str, what: str, items, quick: bool, data: Path, *, found=None, holding_for=None,
                   learnt_for=None) -> int:
     """Score ``items`` per source. ``found``: their detections (``_detect_all``; default the pool's,
-    ``_ours_detections``); ``holding_for(label)`` / ``learnt_for(label)``: the holding model and the learnt
+    ``_ours_detections``; ``"detect"``: each image detected here, from the decode it is scored on); ``holding_for(label)`` / ``learnt_for(label)``: the holding model and the learnt
     model that judge an image (default the folds fitted without its repository, ``_fold_holding`` and
     ``_fold_learnt``)."""
     from perception_plugins.realhands import (
@@ -660,6 +650,10 @@ def _still_images(section: str, what: str, items, quick: bool, data: Path, *, fo
     detectors = {"ours-all": HandDetector(PASSES), "mediapipe": HandDetector(MEDIAPIPE_ALONE)}
     if found is None:
         found = _ours_detections(data)
+    elif found == "detect":
+        from perception_plugins.realhands import DEFAULT_PASSES
+        ours_detector = HandDetector(DEFAULT_PASSES)
+        found = None
     if holding_for is None:
         folds = _fold_holding(data)
 
@@ -674,7 +668,7 @@ def _still_images(section: str, what: str, items, quick: bool, data: Path, *, fo
     ours = {}
     for label, load in items:
         image = load()
-        hands, mask, seconds = found[label]
+        hands, mask, seconds = found[label] if found is not None else _detect_one(ours_detector, image)
         fold = holding_for(label)
         t = time.perf_counter()
         readings = hand_readings(image, hands, holding=fold, mask=mask)
@@ -769,14 +763,14 @@ def _failures(results, readings=None) -> None:
     print("\n".join(lines) if lines else "  nowhere")
 
 
-SECTIONS = {"photos": photos, "frames": frames, "holding": holding, "learnt": learnt_cv, "heldout": heldout,
-            "heldout2": heldout2, "heldout3": heldout3}
+SECTIONS = {"photos": photos, "frames": frames, "holding": holding, "learnt": learnt_cv,
+            **{row[0]: partial(heldout, section=row[0]) for row in HELDOUT_SETS}}
 # the video sections (fps at native resolution, calibration/ECE, consequence P/R per generator)
 from real_video import SECTIONS as _VIDEO_SECTIONS
 
 SECTIONS.update(_VIDEO_SECTIONS)
-#: sections run only when named (``--section heldout``): the held-out photographs are scored once, on purpose
-ON_REQUEST = ("heldout", "heldout2", "heldout3")
+#: sections run only when named (``--section heldout``): the held-out photographs are scored on purpose only
+ON_REQUEST = tuple(row[0] for row in HELDOUT_SETS)
 
 
 def main() -> int:
@@ -787,7 +781,7 @@ def main() -> int:
                     help=f"default: all but {', '.join(ON_REQUEST)} (run only when named)")
     ap.add_argument("--write-holding", action="store_true",
                     help="fit the holding model and the learnt model on every labelled image of the development "
-                         "set and the first two held-out sets (never held-out set 3), write holding.json and "
+                         "set and held-out sets 1-3 (never held-out set 4), write holding.json and "
                          "learnt_hands.json, then stop, or run the --section named (detections shared)")
     args = ap.parse_args()
     if not (args.data / "MANIFEST.tsv").is_file():

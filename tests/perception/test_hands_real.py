@@ -1230,8 +1230,9 @@ def test_bench_real_holding_scores_only_held_out_repositories(monkeypatch, capsy
 
 
 def _heldout_setup(monkeypatch, tmp_path):
-    """bench_real with a development set of two labelled images and a held-out folder of two, the detector,
-    the person mask and the image reader faked: which images each step reads is recorded."""
+    """bench_real with a development set of two labelled images and a held-out folder of two (held-out set 4's
+    row of ``HELDOUT_SETS``, the set no fit reads), the detector, the person mask and the image reader faked:
+    which images each step reads is recorded."""
     import bench_real
 
     import perception_plugins.realhands as rh
@@ -1245,13 +1246,15 @@ def _heldout_setup(monkeypatch, tmp_path):
         row.update(file=f"images/{name}", source_repo="z/held", n_hands="1", hand_grasps_object=holds,
                    grasp_kind="power" if holds == "yes" else "n/a", realism="real photo")
         rows.append("\t".join(row[c] for c in columns))
-    tsv = tmp_path / "heldout3.tsv"
+    tsv = tmp_path / "heldout4.tsv"
     tsv.write_text("# held out\n" + "\t".join(columns) + "\n" + "\n".join(rows) + "\n", encoding="utf-8")
     data = tmp_path / "realdata"
-    (tmp_path / bench_real.HELDOUT3_NAME / "images").mkdir(parents=True)
+    folder = bench_real._held_out_set("heldout4")[1]
+    (tmp_path / folder / "images").mkdir(parents=True)
     for name in ("h1.jpg", "h2.jpg"):
-        (tmp_path / bench_real.HELDOUT3_NAME / "images" / name).write_bytes(b"")
-    monkeypatch.setattr(bench_real, "HELDOUT3_LABELS", tsv)
+        (tmp_path / folder / "images" / name).write_bytes(b"")
+    monkeypatch.setattr(bench_real, "HELDOUT_SETS", tuple(r[:2] + (tsv,) + r[3:] if r[0] == "heldout4" else r[:4] + (False,)
+                                                          for r in bench_real.HELDOUT_SETS))
     read = []
     import perception_plugins.realhands.images as images_mod
     monkeypatch.setattr(images_mod, "read_image", lambda path: read.append(Path(path).name) or np.zeros((8, 8, 3), np.uint8))
@@ -1280,9 +1283,9 @@ def _heldout_setup(monkeypatch, tmp_path):
 
 
 def test_bench_real_heldout_is_scored_by_the_shipped_holding_model_and_never_fitted_on(monkeypatch, tmp_path, capsys):
-    """Section ``heldout3`` scores the third held-out set's photographs with the shipped holding and learnt
-    models (the fits on the development set and the first two held-out sets); ``--write-holding`` and the
-    per-repository folds never read one of its images."""
+    """Section ``heldout4`` scores the fourth held-out set's photographs with the shipped holding and learnt
+    models (the fits on the pool); ``--write-holding`` and the per-repository folds never read one of its images,
+    and the section decodes each photograph once."""
     monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[2] / "benchmarks"))
     bench_real, data, read = _heldout_setup(monkeypatch, tmp_path)
     import perception_plugins.realhands as rh
@@ -1291,9 +1294,9 @@ def test_bench_real_heldout_is_scored_by_the_shipped_holding_model_and_never_fit
     import perception_plugins.realhands.learnt as learnt_mod
     from perception_plugins.hands import skeleton
     from perception_plugins.realhands import landmarker
-    items, _ = bench_real._heldout_items(data, bench_real.HELDOUT3_NAME, bench_real.HELDOUT3_LABELS, "held out 3")
+    items, _ = bench_real._heldout_items(data, "heldout4")
     assert [label.file for label, _ in items] == ["images/h1.jpg", "images/h2.jpg"]
-    assert all(label.source == "z/held [held out 3]" for label, _ in items)
+    assert all(label.source == "z/held [held out 4]" for label, _ in items)
     try:
         rows = bench_real._holding_rows(data)                         # what --write-holding and the folds fit on
         assert [label.file for label, _ in rows] == ["images/d0.jpg", "images/d1.jpg"] and "h1.jpg" not in read
@@ -1317,16 +1320,16 @@ def test_bench_real_heldout_is_scored_by_the_shipped_holding_model_and_never_fit
         monkeypatch.setattr(rh, "hand_readings", record)
         monkeypatch.setattr(rh, "read_hands", record)
         read.clear()
-        assert bench_real.heldout3(data, True) == 0
+        assert bench_real.SECTIONS["heldout4"](data, True) == 0
     finally:
         bench_real._ours_detections.cache_clear()
     out = capsys.readouterr().out
     assert "2 held-out photographs" in out and "fitted on the development set" in out and "learnt on the pool" in out
-    assert "z/held [held out 3]" in out and "NOT independent" not in out
-    assert {name for name in read if name.startswith("h")} == {"h1.jpg", "h2.jpg"}
+    assert "z/held [held out 4]" in out and "NOT independent" not in out
+    assert sorted(name for name in read if name.startswith("h")) == ["h1.jpg", "h2.jpg"]      # each decoded once
     assert used and all(h is shipped or h is False for h in used) and shipped in used
     assert used_learnt == [shipped_learnt, shipped_learnt]
-    assert "heldout" in bench_real.ON_REQUEST and "heldout3" in bench_real.ON_REQUEST
+    assert "heldout" in bench_real.ON_REQUEST and "heldout4" in bench_real.ON_REQUEST
 
 
 def test_bench_real_heldout_says_so_when_a_repository_is_also_in_the_development_set(monkeypatch, tmp_path, capsys):
@@ -1340,8 +1343,14 @@ def test_bench_real_heldout_says_so_when_a_repository_is_also_in_the_development
     dev = [PhotoLabel("images/d.jpg", "z/held", 1, False, None)]
     monkeypatch.setattr(bench_real, "_photo_items", lambda data: ([(lab, None) for lab in dev], ""))
     monkeypatch.setattr(bench_real, "_still_images", lambda section, what, *a, **kw: print(what) or 0)
-    assert bench_real.heldout3(data, True) == 0
+    assert bench_real.SECTIONS["heldout4"](data, True) == 0
     assert "NOT independent of the sets the models were fitted on: z/held" in capsys.readouterr().out
+    pooled = tuple(r[:4] + (True,) if r[0] == "heldout4" else r for r in bench_real.HELDOUT_SETS)
+    monkeypatch.setattr(bench_real, "HELDOUT_SETS", pooled)                 # a seen set, in the pool: said too
+    monkeypatch.setattr(bench_real, "_photo_items", lambda data: ([], ""))
+    assert bench_real.SECTIONS["heldout4"](data, True) == 0
+    out = capsys.readouterr().out
+    assert "NOT independent: this set is in the pool" in out and "z/held in both" not in out
 
 
 def test_bench_real_failure_list_says_where_each_hand_of_a_wrong_image_fails(monkeypatch, capsys):

@@ -180,7 +180,8 @@ def test_the_second_held_out_set_is_scored_by_the_first_ones_code(tmp_path, monk
     rows = [["images/a.jpg", "r/one", "real photo", "1", "yes", "power"], ["images/b.jpg", "r/two", "real photo", "0", "no", "n/a"]]
     labels.write_text("\n".join("\t".join(r) for r in [cols] + rows) + "\n", encoding="utf-8")
     cv2.imwrite(str(folder / "images" / "a.jpg"), np.full((32, 32, 3), 128, np.uint8))       # b.jpg absent
-    monkeypatch.setattr(bench, "HELDOUT2_LABELS", labels)
+    monkeypatch.setattr(bench, "HELDOUT_SETS", tuple(r[:2] + (labels,) + r[3:] if r[0] == "heldout2" else r
+                                                    for r in bench.HELDOUT_SETS))
     seen = {}
 
     def still(section, what, items, quick, data_, *, found=None, holding_for=None, learnt_for=None):
@@ -189,21 +190,21 @@ def test_the_second_held_out_set_is_scored_by_the_first_ones_code(tmp_path, monk
         return 0
 
     monkeypatch.setattr(bench, "_still_images", still)
-    monkeypatch.setattr(bench, "_detect_all", lambda items: {"n": len(items)})
     monkeypatch.setattr(bench, "_photo_items", lambda d: ([], ""))
     monkeypatch.setattr(bench, "_frame_items", lambda d: ([], ""))
     import perception_plugins.realhands.landmarker as lmk
     monkeypatch.setattr(lmk, "mediapipe_available", lambda: True)
     assert bench.SECTIONS["heldout2"](data, True) == 0
     assert seen["section"] == "heldout2" and seen["sources"] == ["r/one [held out 2]"]
-    assert seen["shapes"] == [(32, 32, 3)] and seen["found"] == {"n": 1}
+    assert seen["shapes"] == [(32, 32, 3)] and seen["found"] == "detect"       # detected from the decode it is scored on
     assert "1 of the 2 labelled in heldout2.tsv missing" in seen["what"] and str(folder) in seen["what"]
     assert "heldout2" in bench.ON_REQUEST and "heldout" in bench.ON_REQUEST
 
 
 def test_the_second_held_out_set_absent_is_a_skip(tmp_path, monkeypatch, bench, capsys):
-    monkeypatch.setattr(bench, "HELDOUT2_LABELS", tmp_path / "realdata_heldout2.tsv")
-    assert bench.heldout2(tmp_path / "realdata", True) == 0
+    monkeypatch.setattr(bench, "HELDOUT_SETS", tuple(r[:2] + (tmp_path / "realdata_heldout2.tsv",) + r[3:]
+                                                    if r[0] == "heldout2" else r for r in bench.HELDOUT_SETS))
+    assert bench.SECTIONS["heldout2"](tmp_path / "realdata", True) == 0
     assert capsys.readouterr().out == "heldout2: skipped (no realdata_heldout2.tsv)\n"
 
 

@@ -184,7 +184,8 @@ def test_the_third_held_out_set_is_on_request_and_scored_by_the_heldout_code(tmp
     rows = [["images/a.jpg", "r/one", "real photo", "1", "yes", "power"]]
     labels.write_text("\n".join("\t".join(r) for r in [cols] + rows) + "\n", encoding="utf-8")
     cv2.imwrite(str(folder / "images" / "a.jpg"), np.full((32, 32, 3), 128, np.uint8))
-    monkeypatch.setattr(bench, "HELDOUT3_LABELS", labels)
+    monkeypatch.setattr(bench, "HELDOUT_SETS", tuple(r[:2] + (labels,) + r[3:] if r[0] == "heldout3" else r
+                                                    for r in bench.HELDOUT_SETS))
     seen = {}
 
     def still(section, what, items, quick, data_, *, found=None, holding_for=None, learnt_for=None):
@@ -208,19 +209,23 @@ def test_the_third_held_out_set_is_on_request_and_scored_by_the_heldout_code(tmp
     assert "heldout3" in bench.ON_REQUEST
 
 
-def test_no_fit_reads_the_third_held_out_set(tmp_path, monkeypatch, bench):
-    """The pool every fit and fold reads is the development set and the first two held-out sets."""
+def test_no_fit_reads_the_fourth_held_out_set(tmp_path, monkeypatch, bench):
+    """The pool every fit and fold reads is the development set and held-out sets 1, 2 and 3, never set 4."""
     from perception_plugins.realhands.evaluate import PhotoLabel
     read = []
 
     def items(mark):
         return [(PhotoLabel(f"images/{mark}.jpg", f"r/{mark} [{mark}]", 1, True, "power"), lambda: read.append(mark))]
 
+    marks = {row[0]: row[3] for row in bench.HELDOUT_SETS}
     monkeypatch.setattr(bench, "_photo_items", lambda d: (items("dev"), ""))
     monkeypatch.setattr(bench, "_frame_items", lambda d: ([], ""))
-    monkeypatch.setattr(bench, "_heldout_items", lambda d, name=None, labels_file=None, mark="held out":
-                        ((items(mark), "") if labels_file != bench.HELDOUT3_LABELS and name != bench.HELDOUT3_NAME
-                         else pytest.fail("held-out set 3 read by the pool")))
+    monkeypatch.setattr(bench, "_heldout_items", lambda d, section="heldout":
+                        (items(marks[section]), "") if section != "heldout4"
+                        else pytest.fail("held-out set 4 read by the pool"))
     pool = bench._pool_items(tmp_path)
-    assert [label.source for label, _ in pool] == ["r/dev [dev]", "r/held out [held out]", "r/held out 2 [held out 2]"]
-    assert [bench._set_of(label) for label, _ in pool] == ["dev photos", "held-out 1", "held-out 2"]
+    assert [label.source for label, _ in pool] == ["r/dev [dev]", "r/held out [held out]", "r/held out 2 [held out 2]",
+                                                   "r/held out 3 [held out 3]"]
+    assert [bench._set_of(label) for label, _ in pool] == ["dev photos", "held-out 1", "held-out 2", "held-out 3"]
+    assert bench.ON_REQUEST == ("heldout", "heldout2", "heldout3", "heldout4")
+    assert [row[4] for row in bench.HELDOUT_SETS] == [True, True, True, False]
