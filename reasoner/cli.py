@@ -9,6 +9,10 @@ imports a plugin (torch, OpenCV); ``mirror --help``, no command or an unknown on
 parser (an unknown command gets the nearest names suggested). A subcommand's handler takes the
 parsed ``argparse.Namespace`` and returns an exit code: 0 ok, 1 a failed result, 2 bad input.
 A ``MirrorError`` prints one message on stderr and exits 2; ``--verbose`` shows the traceback.
+A run stopped by Ctrl-C (SIGINT) or SIGTERM/SIGHUP (``Stopped``) unwinds as Ctrl-C does (its
+``finally`` blocks run: a worker process is stopped, what was found is printed), prints one
+line ``mirror: stopped by SIGTERM (...)`` on stderr with what the command noted (``add_note``:
+how far it got, what it printed) and exits 128 + the signal's number (130 for Ctrl-C).
 Every warning the CLI prints, Python's while a command runs and its own, is one line
 ``mirror: warning: MESSAGE`` (``warning_line``).
 """
@@ -18,6 +22,7 @@ import argparse
 import contextlib
 import difflib
 import importlib
+import signal
 import sys
 import traceback
 import warnings
@@ -199,10 +204,50 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+class Stopped(KeyboardInterrupt):
+    """The run was stopped by the signal ``signum`` (SIGTERM, SIGHUP; Ctrl-C is Python's own
+    KeyboardInterrupt): raised in the main thread by the handler ``main`` installs. A
+    KeyboardInterrupt, so whatever cleans up after Ctrl-C cleans up after it; what Ctrl-C only
+    interrupts (the REPL's current command) lets it through."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = int(signum)
+
+
+def _raise_stopped(signum, frame):
+    raise Stopped(signum)
+
+
+@contextlib.contextmanager
+def _stop_on_signals():
+    """While a command runs, SIGTERM and SIGHUP raise ``Stopped`` (the previous handlers are put
+    back afterwards; outside the main thread nothing is installed)."""
+    previous = {}
+    try:
+        for sig in (signal.SIGTERM, getattr(signal, "SIGHUP", signal.SIGTERM)):
+            previous[sig] = signal.signal(sig, _raise_stopped)
+    except ValueError:      # not the main thread: signals are the caller's business
+        pass
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def stopped_line(exc: KeyboardInterrupt) -> str:
+    """``mirror: stopped by SIGTERM (lab: 175 of 795 frames read; ...)``: the signal and the notes
+    the command added on the way out."""
+    signum = getattr(exc, "signum", signal.SIGINT)
+    notes = "; ".join(getattr(exc, "__notes__", ()))
+    return f"mirror: stopped by {signal.Signals(signum).name}" + (f" ({notes})" if notes else "")
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     verbose = "--verbose" in argv
-    with _cli_warnings():
+    with _cli_warnings(), _stop_on_signals():
         return _run(argv, verbose)
 
 
@@ -219,9 +264,11 @@ def _run(argv: list[str], verbose: bool) -> int:
             traceback.print_exc()
         print(f"mirror: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("mirror: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:     # Ctrl-C, or a signal (Stopped): 128 + its number
+        with contextlib.suppress(OSError, ValueError):
+            sys.stdout.flush()            # what was printed goes out before the last line
+        print(stopped_line(exc), file=sys.stderr)
+        return 128 + getattr(exc, "signum", signal.SIGINT)
     except BrokenPipeError:
         return 0
 

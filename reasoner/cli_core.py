@@ -221,15 +221,18 @@ class _ObserveHelp(argparse.Action):
 def cmd_observe(args) -> int:
     """Observations as JSONL. With ``--stream``, or when stdout is a terminal, each line is
     printed as soon as the plugin yields it (on a terminal the plugin's progress line on stderr
-    is cleared first, so the two do not mix); otherwise only a complete stream is printed."""
+    is cleared first, so the two do not mix); otherwise only a complete stream is printed, or,
+    when the run is stopped (Ctrl-C, SIGTERM: ``cli.Stopped``), what was found until then."""
     plugin = registry.get_perception(args.plugin)
     options = _options(args.option)
     stream = args.stream or is_terminal(sys.stdout)
     clear = stream and is_terminal(sys.stderr)
     lines = []   # held back until the stream is complete (when not streaming)
     count = 0
+    found = None   # the plugin's generator (a stop is thrown into it: _stop_plugin)
     try:
-        for obs in plugin.observe(args.source, **options):
+        found = plugin.observe(args.source, **options)
+        for obs in found:
             if stream:  # each observation as soon as the plugin yields it
                 if clear:
                     sys.stderr.write("\r\x1b[K")
@@ -239,6 +242,12 @@ def cmd_observe(args) -> int:
             else:
                 lines.append(obs.model_dump_json())
             count += 1   # observations serialised (a malformed one raises above)
+    except KeyboardInterrupt as exc:
+        exc = _stop_plugin(found, exc)
+        sys.stdout.write("".join(line + "\n" for line in lines))
+        sys.stdout.flush()
+        exc.add_note(f"{count} observation(s) found so far printed" if count else "nothing found so far")
+        raise exc from None
     except MirrorError:
         if stream and count:
             sys.stderr.write(f"mirror observe: {count} observations were printed before the error\n")
@@ -250,6 +259,22 @@ def cmd_observe(args) -> int:
                           f"{type(exc).__name__}: {exc}") from exc
     sys.stdout.write("".join(line + "\n" for line in lines))  # only a complete stream is printed
     return 0
+
+
+def _stop_plugin(found, exc: KeyboardInterrupt) -> KeyboardInterrupt:
+    """A stop (``exc``) that came while the plugin's generator ``found`` waited at a ``yield``
+    (this loop was printing) is thrown into it, so it cleans up and notes how far it got as it
+    does when the stop comes inside it; the exception it ends with is returned."""
+    if getattr(found, "gi_frame", None) is None or getattr(found, "gi_running", False):
+        return exc           # the stop came inside the plugin (it has unwound), or it is no generator
+    try:
+        found.throw(exc)
+    except KeyboardInterrupt as raised:
+        return raised
+    except Exception:        # noqa: BLE001 — a plugin failing as it stops: the stop is what is said
+        return exc
+    found.close()            # it yielded again: it is closed
+    return exc
 
 
 def cmd_execute(args) -> int:

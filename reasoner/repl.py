@@ -22,6 +22,7 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .cli import Stopped
 from .errors import MirrorError, ValidationError
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -564,6 +565,8 @@ def interactive(session: Session) -> int:
                     text = text.removesuffix("\\")
                     break
                 text = text.removesuffix("\\") + " " + more
+        except Stopped:            # SIGTERM/SIGHUP end the REPL (Ctrl-C only what it interrupts)
+            raise
         except KeyboardInterrupt:  # cancels the current input, not the REPL
             print("(cancelled)")
             continue
@@ -580,6 +583,8 @@ def interactive(session: Session) -> int:
         except MirrorError as exc:
             print(f"error: {exc}")
             continue
+        except Stopped:            # SIGTERM/SIGHUP end the REPL (Ctrl-C only what it interrupts)
+            raise
         except KeyboardInterrupt:  # Ctrl-C during a long command (a plan, a parse): the REPL goes on
             print("(interrupted: the lexicon is as it was before the command)")
             continue
@@ -599,6 +604,8 @@ def _may_quit(session: Session, prompt) -> bool:
         answer = prompt.prompt("quit without saving? [y/N] ", completer=None)
     except EOFError:
         answer = "y"
+    except Stopped:            # SIGTERM/SIGHUP end the REPL (Ctrl-C only what it interrupts)
+        raise
     except KeyboardInterrupt:
         answer = ""
     if answer.strip().lower() in ("y", "yes"):

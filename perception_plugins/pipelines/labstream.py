@@ -522,13 +522,23 @@ def _warn_input(frames: int, colour: bool, lab: LabStream) -> None:
         warnings.warn(f"lab: nothing found in {frames} frames: {seen}", stacklevel=3)
 
 
+def _end_stopped(bar: Progress, n: int, found: int) -> None:
+    """The progress line's last state, ``stopped``, ended with a newline (a stopped run's last
+    line on stderr comes after it)."""
+    if bar.on:
+        bar.every = 0.0
+        bar.update(n, found, "stopped")
+        bar.stream.write("\n")
+        bar.stream.flush()
+
+
 def run(lab: LabStream, video, scale: float, bar: Progress, ahead: bool) -> Iterator[Triplet]:
     """Feed the video to ``lab`` (decoded and scaled a few frames ahead in a reader thread when
     ``ahead``)."""
     bar.restart()
     c0, worker_cpu = bar.c0, (lambda: lab.consequences.cpu if lab.consequences is not None else 0.0)
     w0 = worker_cpu()
-    n, colour = 0, False
+    n, colour, stopped = 0, False, False
     with single_threaded():
         try:
             try:
@@ -546,5 +556,12 @@ def run(lab: LabStream, video, scale: float, bar: Progress, ahead: bool) -> Iter
             bar.update(n, lab.found, "finishing")
             yield from lab.finish()
             _warn_input(n, colour, lab)
+        except KeyboardInterrupt as exc:    # Ctrl-C or SIGTERM (reasoner.cli.Stopped): say how far it got
+            stopped = True
+            exc.add_note(f"lab: at frame {n}" + (f" of {video.frame_count}" if video.frame_count else ""))
+            raise
         finally:
-            bar.done(lab.found)
+            if stopped:
+                _end_stopped(bar, n, lab.found)
+            else:
+                bar.done(lab.found)

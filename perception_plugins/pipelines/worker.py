@@ -29,6 +29,7 @@ from __future__ import annotations
 import os
 import pickle
 import resource
+import signal
 import subprocess
 import sys
 import time
@@ -230,22 +231,20 @@ class ConsequenceWorker:
         return self.views.track_of(queries)
 
     def close(self) -> None:
-        """Stop the child (at once: its state is of no further use)."""
-        if self.proc.poll() is None:
-            try:
-                self.proc.stdin.close()
-            except OSError:
-                pass
-            try:
-                self.proc.wait(timeout=2)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
+        """Stop the child (at once: its state is of no further use). Both pipes are closed first:
+        the child ends at its next read (end of input) or its next reply (a broken pipe), also
+        when this process was stopped while a frame was in flight; it is killed after 2 s."""
         for f in (self.proc.stdin, self.proc.stdout):
             try:
                 f.close()
             except OSError:
                 pass
+        if self.proc.poll() is None:
+            try:
+                self.proc.wait(timeout=2)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
 
     def _send(self, msg) -> None:
         try:
@@ -306,6 +305,10 @@ def _serve(inp, out) -> None:
 
 
 def main() -> int:
+    # Ctrl-C and SIGTERM reach the whole process group (a terminal, ``timeout``): the parent stops
+    # this child itself (``ConsequenceWorker.close``), after it has printed what it found
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
     out = os.fdopen(os.dup(1), "wb")     # replies on a private copy of stdout; stray prints go to stderr
     os.dup2(2, 1)
     _serve(sys.stdin.buffer, out)

@@ -88,3 +88,31 @@ def test_a_colour_clip_with_nothing_found_says_so_in_one_line(clip):
         warnings.simplefilter("always")
         _warn_input(50, True, lab)
     assert caught == []                         # something found: nothing to say
+
+
+def test_a_stop_notes_the_frame_and_ends_the_progress_line(clip, capsys, monkeypatch):
+    """A stop (Ctrl-C, SIGTERM: a KeyboardInterrupt) inside the lab notes how far it got and ends
+    the progress line with a newline; the worker child is stopped."""
+    import signal
+
+    from perception_plugins.pipelines import labstream
+    from reasoner.cli import Stopped
+    scaled_frame, workers = labstream.scaled_frame, []
+
+    def scaled(frame, scale):
+        if frame.index == 10:
+            raise Stopped(signal.SIGTERM)
+        return scaled_frame(frame, scale)
+    monkeypatch.setattr(labstream, "scaled_frame", scaled)
+    started = labstream.ConsequenceWorker
+
+    def worker(work):
+        workers.append(started(work))
+        return workers[-1]
+    monkeypatch.setattr(labstream, "ConsequenceWorker", worker)
+    with pytest.raises(Stopped) as stop:
+        list(LabPipeline().observe(str(clip), models=_models(), consequences="on", workers="1", progress="1"))
+    assert stop.value.__notes__ == ["lab: at frame 10 of 60"]
+    err = capsys.readouterr().err
+    assert err.endswith("\n") and err.rsplit("\r", 1)[-1].startswith("lab: stopped, frame 10/60, 0 found")
+    assert len(workers) == 1 and workers[0].proc.poll() is not None
