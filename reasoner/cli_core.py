@@ -294,6 +294,9 @@ def cmd_execute(args) -> int:
             options[key] = getattr(args, key)
     if args.json and args.executor == "log":
         options.setdefault("stream", sys.stderr)
+    shown = CommandLines(args.executor, len(plan.commands), sys.stderr if args.json else sys.stdout,
+                         quiet=getattr(args, "quiet", False))
+    options.update(shown.options(executor))
     try:
         report = executor.execute(plan, **options)
     except MirrorError:
@@ -303,12 +306,49 @@ def cmd_execute(args) -> int:
     if args.json:
         print(json.dumps(report.to_json(), indent=2))
     else:
-        for c in report.commands:
-            mark = "ok  " if c.success else "FAIL"
-            extra = f"  ({c.reason})" if c.reason else ""
-            print(f"{mark} {c.command}  {c.duration_s:.3f}s{extra}")
+        for c in report.commands[shown.printed:]:   # those not printed as they ended
+            print(result_line(c))
         print(_summary(report))
     return 0 if report.success else 1
+
+
+def result_line(c) -> str:
+    """A command's line in ``mirror execute``'s output: ``ok   Cut(Knife, Tofu)  1.234s`` or
+    ``FAIL ...  (reason)``."""
+    mark = "ok  " if c.success else "FAIL"
+    extra = f"  ({c.reason})" if c.reason else ""
+    return f"{mark} {c.command}  {c.duration_s:.3f}s{extra}"
+
+
+class CommandLines:
+    """What ``mirror execute`` and ``mirror instruct --execute`` say while a plan runs on an
+    executor whose ``execute()`` takes ``progress`` (the baxter executor: seconds per command):
+    a line on stderr as each command starts (``baxter: command 2/3: Cut(Knife, Tofu) ...``, not
+    with ``--quiet``) and its ``result_line`` on ``results`` as it ends, both flushed at once, also
+    when piped (``printed`` counts those). The log executor prints its own lines."""
+
+    def __init__(self, executor: str, total: int, results, quiet: bool = False):
+        self.executor, self.total, self.results, self.quiet = executor, total, results, quiet
+        self.printed = 0
+
+    def options(self, plugin) -> dict:
+        """``{"progress": self}`` for an executor whose ``execute()`` takes it, else nothing."""
+        try:
+            takes = "progress" in inspect.signature(plugin.execute).parameters
+        except (TypeError, ValueError):
+            takes = False
+        return {"progress": self} if takes else {}
+
+    def __call__(self, index: int, command: str, result) -> None:
+        if result is None:
+            if not self.quiet:
+                sys.stderr.write(f"{self.executor}: command {index + 1}/{self.total}: {command} ...\n")
+                sys.stderr.flush()
+            return
+        if self.results is sys.stdout or not self.quiet:
+            self.results.write(result_line(result) + "\n")
+            self.results.flush()
+        self.printed = index + 1
 
 
 def _summary(report) -> str:

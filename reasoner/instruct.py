@@ -673,8 +673,9 @@ def _cmd_recipe(args, mind, objects, grammar) -> int:
     report = None
     if args.execute:
         from . import plugins
-        report = plugins.get_executor(args.execute).execute(recipe.plan, **(
-            {"stream": sys.stderr} if args.execute == "log" else {}))
+        plugin = plugins.get_executor(args.execute)
+        report = plugin.execute(recipe.plan, **(
+            {"stream": sys.stderr} if args.execute == "log" else _shown(args, recipe.plan, plugin)))
     if args.treebank:
         store_recipes(args.treebank, [recipe])
     if args.json:
@@ -704,6 +705,17 @@ def _cmd_recipe(args, mind, objects, grammar) -> int:
     return 0 if report is None or report.success else 1
 
 
+def _shown(args, plan, plugin=None) -> dict:
+    """The executor options that make the run say each command as it starts and ends, on stderr
+    (``cli_core.CommandLines``; stdout keeps the plan and the summary): for an executor taking
+    ``progress`` (baxter), nothing for the others (the log executor prints its own lines)."""
+    from . import plugins
+    from .cli_core import CommandLines
+    plugin = plugin if plugin is not None else plugins.get_executor(args.execute)
+    return CommandLines(args.execute, len(plan.commands), sys.stderr,
+                        quiet=getattr(args, "quiet", False)).options(plugin)
+
+
 def cmd_instruct(args) -> int:
     from .mind import Mind
     mind = Mind(args.lexicon) if args.lexicon else Mind()
@@ -724,7 +736,7 @@ def cmd_instruct(args) -> int:
     out = instruct(mind, args.instruction, objects, time_limit=args.time_limit, grammar=grammar)
     if args.json:
         if args.execute:
-            out = run(out, args.execute, stream=sys.stderr)
+            out = run(out, args.execute, stream=sys.stderr, **_shown(args, out.plan))
         print(json.dumps(out.to_json(), indent=2))
     else:
         ins = out.instruction
@@ -736,7 +748,7 @@ def cmd_instruct(args) -> int:
                 print(f"  {c}")
         if args.execute:
             sys.stdout.flush()
-            out = run(out, args.execute)
+            out = run(out, args.execute, **_shown(args, out.plan))
             from .cli_core import _summary
             print(_summary(out.report))
     return 0 if out.report is None or out.report.success else 1

@@ -431,13 +431,25 @@ def check_arms(arm: Arm, traj: Trajectory, other: Arm, q_other: np.ndarray) -> s
             f"(spheres overlap by {-gap[k].min():.3f} m)")
 
 
-def run(engine: Engine, world: World, commands, backend) -> tuple[World, list[CommandResult], list[Sample], list[dict]]:
+def run(engine: Engine, world: World, commands, backend,
+        progress=None) -> tuple[World, list[CommandResult], list[Sample], list[dict]]:
     """Execute commands in order on a backend; returns the final world, the per-command results,
-    the samples (for plots and the log) and one log record per command."""
+    the samples (for plots and the log) and one log record per command. ``progress(index,
+    command, result)``, when given, is called as each command starts (``result`` None) and once
+    it has ended (its ``CommandResult``; said before the next one starts), so a caller can say
+    so while the plan runs."""
     results, samples, records = [], [], []
     failed = False
+
+    def ended() -> None:          # the command just run has its result (each path appends one)
+        if progress is not None and results:
+            progress(len(results) - 1, results[-1].command, results[-1])
+
     for cmd in commands:
+        ended()
         text = str(cmd)
+        if progress is not None:
+            progress(len(results), text, None)
         if failed and engine.config.stop_on_failure:
             results.append(CommandResult(command=text, success=False, reason="not attempted: an earlier command failed"))
             records.append({"command": text, "success": False})
@@ -466,4 +478,5 @@ def run(engine: Engine, world: World, commands, backend) -> tuple[World, list[Co
                         "duration_s": step.traj.duration, "consequence": step.consequence,
                         "t": [round(float(v), 4) for v in step.traj.t],
                         "q": [[round(float(x), 6) for x in row] for row in step.traj.q]})
+    ended()
     return world, results, samples, records

@@ -141,8 +141,13 @@ class BaxterExecutor:
                            config=_config(options),
                            motions=motions, threads=_number("threads", options.get("threads", 1), 1, 256, int))
 
-    def execute(self, plan: Plan, **options: Any) -> ExecutionReport:
+    def execute(self, plan: Plan, progress=None, **options: Any) -> ExecutionReport:
+        """Run ``plan`` (options: the module's docstring). ``progress(index, command, result)``
+        (Python only; ``mirror execute`` passes one) is called as each command starts (``result``
+        None) and ends (its ``CommandResult``): a command takes seconds of planning."""
         _check_options(options)
+        if progress is not None and not callable(progress):
+            raise ExecutionError(f"baxter executor: progress takes a function (from Python), got {progress!r:.40}")
         if not isinstance(plan, Plan):
             raise ExecutionError("baxter executor: expected a Plan")
         import torch
@@ -180,7 +185,7 @@ class BaxterExecutor:
             robot = load_robot()
             engine = Engine(robot, scene, motions, config)
             world0 = initial_world(scene)
-            world, results, samples, records = run(engine, world0, plan.commands, backend)
+            world, results, samples, records = run(engine, world0, plan.commands, backend, progress)
         finally:
             torch.set_num_threads(old_threads)
         details = {"backend": backend_name, "scene": scene.source, "mirror": str(config.mirror).lower(),
