@@ -4,7 +4,8 @@ photographs (MediaPipe's landmarker on several views; see ``perception_plugins.r
 Every path is checked (exists, a readable image header, size limits) before any result is printed.
 One image: a bad one is one error line naming it (exit 2) and nothing on stdout. Several: each image
 that cannot be read (checked up front, or failing to decode later) is one ``mirror: warning:`` line on
-stderr naming it and why (the message the single-image error gives), the others are read, and the exit
+stderr naming it and why (the message the single-image error gives), said in its turn among the images'
+output, as every warning about an image comes with that image's result; the others are read, and the exit
 status is 2 when any image failed, 0 when all were read. A bad ``--draw`` folder is an error before
 anything is read. Holding and power/precision come from the model learnt on real photographs by default
 (``--grasp-from learnt``: ``realhands.learnt``; see ``perception_plugins.realhands``). ``--draw`` labels end
@@ -80,14 +81,14 @@ def _run(args) -> int:
         failed += 1
         print(warning_line(exc), end="", file=sys.stderr, flush=True)
 
-    paths = []
-    for path in args.images:
+    refused = {}     # index -> why that image cannot be read (said in its turn, with the others' warnings)
+    for i, path in enumerate(args.images):
         try:
             check_image_path(path, reducible=True)
         except MirrorError as exc:
-            unreadable(exc)
-        else:
-            paths.append(path)
+            if not batch:
+                raise
+            refused[i] = exc
     out_dir = None
     if args.draw:
         out_dir = Path(args.draw)
@@ -97,11 +98,15 @@ def _run(args) -> int:
             out_dir.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise PerceptionError(f"--draw: cannot create the folder: {exc.strerror}", source=str(out_dir)) from None
-    if not paths:
-        return 2
-    detector = HandDetector(MEDIAPIPE_ALONE if args.mediapipe_only else PASSES if args.all_views else DEFAULT_PASSES)
+    detector = None     # loaded for the first image that can be read
     names: dict[str, int] = {}
-    for path in paths:
+    for i, path in enumerate(args.images):
+        if i in refused:
+            unreadable(refused[i])
+            continue
+        if detector is None:
+            detector = HandDetector(MEDIAPIPE_ALONE if args.mediapipe_only else PASSES if args.all_views
+                                    else DEFAULT_PASSES)
         try:
             image, scale = read_photo(path)
         except MirrorError as exc:
