@@ -272,23 +272,34 @@ def _fold_holding(data: Path) -> dict:
 
 
 @lru_cache(maxsize=2)
-def _learnt_rows(data: Path) -> tuple:
-    """((label, (hands, len(learnt.FEATURES)) cue rows)...) of every image of ``_pool_items``, its hands those
-    ``ours`` found (``realhands.learnt.hand_rows``)."""
+def _pool_cues(data: Path) -> tuple:
+    """((label, (hands, len(learnt.FEATURES)) cue rows, the appearance rule's (holding, class))...) of every image
+    of ``_pool_items``, its hands those ``ours`` found (``realhands.learnt.hand_rows``; ``hand_readings`` with
+    ``grasp_from="appearance"``), each image decoded once."""
+    from perception_plugins.realhands import hand_readings
+    from perception_plugins.realhands.evaluate import image_truth
     from perception_plugins.realhands.learnt import hand_rows
     found = _ours_detections(data)
-    return tuple((label, hand_rows(load(), found[label][0], found[label][1])) for label, load in _pool_items(data))
+    out = []
+    for label, load in _pool_items(data):
+        image = load()
+        hands, mask, _ = found[label]
+        out.append((label, hand_rows(image, hands, mask), image_truth(hand_readings(image, hands, grasp_from="appearance"))))
+    return tuple(out)
 
 
-def _fit_learnt(images, holding_columns=None, power_columns=None, holder=None, note: str = ""):
-    """``learnt.fit_learnt`` with the stored fit's columns, holder choice and regularisation unless others are
-    given; None when ``images`` lack a label one of its parts needs."""
+def _learnt_rows(data: Path) -> tuple:
+    """((label, (hands, len(learnt.FEATURES)) cue rows)...) of every image of ``_pool_items`` (``_pool_cues``)."""
+    return tuple((label, rows) for label, rows, _ in _pool_cues(data))
+
+
+def _fit_learnt(images, choice=None, note: str = ""):
+    """``learnt.LearntChoice.fit`` of ``choice`` (default the stored fit's, ``learnt.STORED``); None when
+    ``images`` lack a label one of its parts needs."""
     from perception_plugins.realhands import learnt
     from reasoner.errors import PerceptionError
     try:
-        return learnt.fit_learnt(images, holding_columns or learnt.HOLDING_COLUMNS,
-                                 power_columns or learnt.POWER_COLUMNS, C_holding=learnt.C_HOLDING,
-                                 C_power=learnt.C_POWER, holder=holder or learnt.HOLDER, note=note)
+        return (choice or learnt.STORED).fit(images, note)
     except PerceptionError:
         return None
 
@@ -334,11 +345,12 @@ def write_holding_model(data: Path) -> int:
         return 1
     fitted = learnt.LearntHands(fitted.holding, fitted.power,
                                 f"fitted by benchmarks/bench_real.py --write-holding on {where}; "
-                                f"{fitted.holding.note}; {fitted.power.note}")
+                                f"{learnt.STORED.describe()}; {fitted.holding.note}; {fitted.power.note}")
     learnt.write_learnt(fitted)
     for part in (fitted.holding, fitted.power):
-        print(f"wrote {learnt.MODEL_FILE} {part.note}: {dict(zip(part.columns, np.round(part.coef, 3).tolist()))}, "
-              f"intercept {part.intercept:.3f}")
+        said = (f"{dict(zip(part.columns, np.round(part.coef, 3).tolist()))}, intercept {part.intercept:.3f}"
+                if hasattr(part, "coef") else f"tree of {len(part.value)} nodes on {', '.join(part.columns)}")
+        print(f"wrote {learnt.MODEL_FILE} {part.note}: {said}")
     return 0
 
 
@@ -466,6 +478,9 @@ LEARNT_TRIED = {
         "app+kp+object": ("app_hold", "kp_hold", "gap_object", "pinch_object"),
         "app+kp+person": ("app_hold", "kp_hold", "person_ring"),
         "app+kp+size": ("app_hold", "kp_hold", "rel_size"),
+        "app+kp+geometry": ("app_hold", "kp_hold", "flex_thumb", "flex_index", "flex_middle", "flex_ring", "flex_pinky",
+                            "thumb_index", "thumb_tips", "tips_palm"),
+        "app+kp+object+person": ("app_hold", "kp_hold", "gap_object", "pinch_object", "person_ring"),
         "person+thumb": ("person_ring", "flex_thumb"),
         "app+person": ("app_hold", "person_ring"),
         "app+person+thumb": ("app_hold", "person_ring", "flex_thumb"),
@@ -490,36 +505,58 @@ LEARNT_TRIED = {
     },
 }
 _CV_SETS = ("dev photos", "dev frames", "held-out 1", "held-out 2", "held-out 3")
-#: the grid the stored fit was chosen from (``_choose_learnt``): holding column sets x holder choices, then
-#: power column sets; the stored fit is its choice on the whole pool, and the nested row of section ``learnt``
-#: that choice made again inside each outer fold
-LEARNT_GRID = {"holding": ("appearance", "app+kp", "app+object", "app+kp+object", "object cue"),
-               "holder": ("one", "largest"), "power": ("appearance", "thumb gap", "keypoint classifier")}
+#: the grid the stored fit is chosen from (``_choose_learnt``): holding column sets (``LEARNT_TRIED``) x holder
+#: rules x holding model (kind, class-balanced), then power column sets x power model (kind, class-balanced,
+#: threshold: power where P(power) >= it, so a threshold under 0.5 says precision only when the fit is sure);
+#: the stored fit is its choice on the whole pool, and the nested row of section ``learnt`` that choice made
+#: again inside each outer fold
+LEARNT_GRID = {"holding": ("appearance", "app+kp", "app+object", "app+kp+object", "object cue", "app+kp+geometry"),
+               "holder": ("one", "largest"),
+               "holding model": (("logistic", True), ("logistic", False), ("tree", True)),
+               "power": ("appearance", "thumb gap", "keypoint classifier", "app+kp"),
+               "power model": (("logistic", True, 0.5), ("logistic", False, 0.5), ("logistic", False, 0.3),
+                               ("logistic", False, 0.15), ("tree", False, 0.5))}
 
 
-def _choose_learnt(images, folds: int = 4) -> tuple:
-    """(holding columns, holder, power columns) of ``LEARNT_GRID`` with the most right answers under grouped
-    cross-validation on ``images`` (repositories dealt into ``folds`` folds in sorted order): first the
-    holding set and holder by holding accuracy (ties: power/precision), then the power set, with them, by
-    power/precision accuracy (ties: holding); ties left in the grid's order."""
+def _grid_answers(images, choice, group) -> dict:
+    """label → (holding, class) of each of ``images`` from a fit of ``choice`` on the other groups' images."""
     from perception_plugins.realhands import learnt
-    from perception_plugins.realhands.evaluate import leave_one_group_out, repository
+    from perception_plugins.realhands.evaluate import leave_one_group_out
+    return dict(leave_one_group_out(images, lambda train: _fit_learnt(train, choice),
+                                    lambda model, r: learnt.image_answer(model, r) if model else (False, "rest"),
+                                    group=group))
+
+
+def _right(answers) -> tuple[int, int]:
+    """(holding right, power/precision right) of per-image answers label → (holding, class)."""
+    return (sum(h == label.holding for label, (h, _) in answers.items() if label.holding is not None),
+            sum(c == label.grasp_class for label, (_, c) in answers.items() if label.grasp_class in ("power", "precision")))
+
+
+def _choose_learnt(images, folds: int = 4):
+    """The ``learnt.LearntChoice`` of ``LEARNT_GRID`` with the most right answers under grouped cross-validation
+    on ``images`` (repositories dealt into ``folds`` folds in sorted order): first the holding columns, holder
+    and model by holding accuracy (ties: power/precision; the power part the stored fit's), then, with them,
+    the power columns and model by power/precision accuracy (ties: holding); ties left in the grid's order."""
+    from dataclasses import replace
+
+    from perception_plugins.realhands import learnt
+    from perception_plugins.realhands.evaluate import repository
     repos = sorted({repository(label.source) for label, _ in images})
     deal = {repo: k % folds for k, repo in enumerate(repos)}
 
-    def right(holding_columns, holder, power_columns):
-        answers = leave_one_group_out(images, lambda train: _fit_learnt(train, holding_columns, power_columns, holder),
-                                      lambda model, r: learnt.image_answer(model, r) if model else (False, "rest"),
-                                      group=lambda label: deal[repository(label.source)])
-        return (sum(h == label.holding for label, (h, _) in answers if label.holding is not None),
-                sum(c == label.grasp_class for label, (_, c) in answers if label.grasp_class in ("power", "precision")))
+    def group(label):
+        return deal[repository(label.source)]
 
     tried, power = LEARNT_TRIED["holding"], LEARNT_TRIED["power"]
-    first = [(tried[h], holder, power["thumb gap"]) for h in LEARNT_GRID["holding"] for holder in LEARNT_GRID["holder"]]
-    score = {c: right(*c) for c in first}
-    h_cols, holder, _ = max(first, key=lambda c: (score[c], -first.index(c)))
-    second = [(h_cols, holder, power[p]) for p in LEARNT_GRID["power"]]
-    score = {c: right(*c)[::-1] for c in second}
+    first = [replace(learnt.STORED, holding=tried[h], holder=holder, holding_kind=kind, holding_balanced=balanced)
+             for h in LEARNT_GRID["holding"] for holder in LEARNT_GRID["holder"]
+             for kind, balanced in LEARNT_GRID["holding model"]]
+    score = {c: _right(_grid_answers(images, c, group)) for c in first}
+    best = max(first, key=lambda c: (score[c], -first.index(c)))
+    second = [replace(best, power=power[p], power_kind=kind, power_balanced=balanced, power_threshold=t)
+              for p in LEARNT_GRID["power"] for kind, balanced, t in LEARNT_GRID["power model"]]
+    score = {c: _right(_grid_answers(images, c, group))[::-1] for c in second}
     return max(second, key=lambda c: (score[c], -second.index(c)))
 
 
@@ -535,13 +572,36 @@ def _cv_line(name: str, answers: dict) -> str:
     return f"{name[:30]:30s} " + " | ".join(cells)
 
 
+def _nested_answers(rows) -> tuple[dict, dict]:
+    """(label → (holding, class), choice → how many outer folds chose it): leave one repository out over
+    ``rows`` = [(label, hand rows)...], each outer fold's ``learnt.LearntChoice`` made by ``_choose_learnt`` on
+    that fold's training images only (its inner folds deal the training repositories), then fitted on them."""
+    from perception_plugins.realhands import learnt
+    from perception_plugins.realhands.evaluate import leave_one_group_out
+    chosen = {}
+
+    def nested_fit(train):
+        choice = _choose_learnt(train)
+        chosen[choice] = chosen.get(choice, 0) + 1
+        return _fit_learnt(train, choice)
+
+    answers = dict(leave_one_group_out(rows, nested_fit, lambda model, r: learnt.image_answer(model, r) if model
+                                       else (False, "rest")))
+    return answers, chosen
+
+
 def learnt_cv(data: Path, quick: bool) -> int:
     """Holding and power/precision learnt from real photographs, measured leave one repository out over the
-    development photographs and frames and the two former held-out sets together (``_pool_items``; group =
+    development photographs and frames and the pooled held-out sets 1-3 together (``_pool_items``; group =
     ``source_repo``): each image answered by a model fitted on the other repositories' images only
     (``evaluate.leave_one_group_out``), per set, beside always-no, always-yes (power), ``ours`` (keypoint
-    types, person+thumb holding fitted per fold the same way) and ``appearance`` (nothing fitted) on the same
-    hands; then each tried column set (``LEARNT_TRIED``). An image's answer is ``evaluate.image_truth``'s rule."""
+    types, person+thumb holding fitted per fold the same way), ``appearance`` (nothing fitted) and the shipped
+    ``learnt_hands.json`` (in sample wherever its fit read the set: its note says which) on the same hands; the
+    stored choice (``learnt.STORED``); the NESTED row, the honest figure of choosing: ``_choose_learnt`` made
+    again inside each outer fold on its own training repositories; then each tried column set and model
+    (``LEARNT_TRIED``, ``LEARNT_GRID``). An image's answer is ``evaluate.image_truth``'s rule."""
+    from dataclasses import replace
+
     from perception_plugins.realhands import hand_readings, learnt
     from perception_plugins.realhands.evaluate import (
         image_truth,
@@ -555,18 +615,20 @@ def learnt_cv(data: Path, quick: bool) -> int:
     items = _pool_items(data)
     found = _ours_detections(data)
     folds = _fold_holding(data)
+    cues = _pool_cues(data)
     rows = _learnt_rows(data)
-    base = {"always-no": {}, "always-yes": {}, "ours": {}, "appearance": {}}
-    for label, load in items:
-        image = load()
+    shipped = learnt.default_learnt_model()
+    base = {"always-no": {}, "always-yes": {}, "keypoints (ours)": {}, "appearance": {}, "learnt as shipped": {}}
+    for label, r, look in cues:
         hands, mask, _ = found[label]
         base["always-no"][label], base["always-yes"][label] = (False, "rest"), (True, "power")
-        base["ours"][label] = image_truth(hand_readings(image, hands, holding=folds.get(repository(label.source))
-                                                        or False, mask=mask))
-        base["appearance"][label] = image_truth(hand_readings(image, hands, grasp_from="appearance"))
+        base["keypoints (ours)"][label] = image_truth(hand_readings(None, hands, mask=mask,
+                                                                    holding=folds.get(repository(label.source)) or False))
+        base["appearance"][label] = look
+        base["learnt as shipped"][label] = learnt.image_answer(shipped, r)
 
-    def cv(holding_columns, power_columns):
-        return dict(leave_one_group_out(rows, lambda train: _fit_learnt(train, holding_columns, power_columns),
+    def cv(choice):
+        return dict(leave_one_group_out(rows, lambda train: _fit_learnt(train, choice),
                                         lambda model, r: learnt.image_answer(model, r) if model else (False, "rest")))
 
     counts = {which: sum(_set_of(label) == which for label, _ in items) for which in _CV_SETS}
@@ -577,32 +639,28 @@ def learnt_cv(data: Path, quick: bool) -> int:
     print(f"{'method':30s} " + " | ".join(f"{which:>25s}" for which in _CV_SETS + ("ALL",)))
     for name, answers in base.items():
         print(_cv_line(name, answers))
-    print(_cv_line("learnt (stored columns)", cv(learnt.HOLDING_COLUMNS, learnt.POWER_COLUMNS)))
-    chosen = {}
-
-    def nested_fit(train):
-        choice = _choose_learnt(train)
-        chosen[choice] = chosen.get(choice, 0) + 1
-        return _fit_learnt(train, choice[0], choice[2], choice[1])
-
-    nested = dict(leave_one_group_out(rows, nested_fit, lambda model, r: learnt.image_answer(model, r) if model
-                                      else (False, "rest")))
-    print(_cv_line("learnt, chosen in each fold", nested))
-    print("  (nested: each outer fold's columns and holder chosen from LEARNT_GRID by 4-fold grouped CV on its own "
-          "training repositories; chosen: " + "; ".join(f"{'+'.join(h)} / {holder} / {'+'.join(p)} x{n}"
-                                                       for (h, holder, p), n in sorted(chosen.items(), key=lambda kv: -kv[1]))
-          + ")")
+    print(f"  (learnt as shipped: {shipped.note})")
+    print(_cv_line("learnt (stored choice)", cv(learnt.STORED)))
+    nested, chosen = _nested_answers(rows)
+    print(_cv_line("NESTED (chosen in each fold)", nested))
+    print("  (nested: each outer fold's choice made from LEARNT_GRID by 4-fold grouped CV on its own training "
+          "repositories; chosen: " + "; ".join(f"{c.describe()} x{n}"
+                                               for c, n in sorted(chosen.items(), key=lambda kv: -kv[1])) + ")")
     whole = _choose_learnt(list(rows))
-    print(f"  the grid's choice on the whole pool: holding {', '.join(whole[0])}, holder {whole[1]}, power "
-          f"{', '.join(whole[2])} (stored: {', '.join(learnt.HOLDING_COLUMNS)}, {learnt.HOLDER}, "
-          f"{', '.join(learnt.POWER_COLUMNS)})")
-    print(f"-- holding columns tried (power/precision from {', '.join(learnt.POWER_COLUMNS)})")
+    print(f"  the grid's choice on the whole pool: {whole.describe()}")
+    print(f"  stored: {learnt.STORED.describe()}")
+    print(f"-- holding columns tried (the rest as stored: {learnt.STORED.describe()})")
     for name, columns in LEARNT_TRIED["holding"].items():
-        print(_cv_line(name, cv(columns, learnt.POWER_COLUMNS)))
-    print(f"-- power/precision columns tried (holding from {', '.join(learnt.HOLDING_COLUMNS)})")
+        print(_cv_line(name, cv(replace(learnt.STORED, holding=columns))))
+    for kind, balanced in LEARNT_GRID["holding model"]:
+        print(_cv_line(f"holding {kind}{' balanced' if balanced else ''}",
+                       cv(replace(learnt.STORED, holding_kind=kind, holding_balanced=balanced))))
+    print("-- power/precision tried (the rest as stored)")
     for name, columns in LEARNT_TRIED["power"].items():
-        print(_cv_line(name, cv(learnt.HOLDING_COLUMNS, columns)))
-    print(f"stored columns: holding {', '.join(learnt.HOLDING_COLUMNS)}; power {', '.join(learnt.POWER_COLUMNS)}")
+        print(_cv_line(name, cv(replace(learnt.STORED, power=columns))))
+    for kind, balanced, t in LEARNT_GRID["power model"]:
+        print(_cv_line(f"power {kind}{' balanced' if balanced else ''} t={t:g}",
+                       cv(replace(learnt.STORED, power_kind=kind, power_balanced=balanced, power_threshold=t))))
     return 0
 
 

@@ -57,9 +57,9 @@ class HoldingModel:
     note: str = ""
 
     @classmethod
-    def fit(cls, x, y, columns=COLUMNS, note: str = "", C: float = 1.0) -> HoldingModel:
-        """Scaler + class-balanced logistic regression (L2, inverse strength ``C``; scikit-learn's defaults
-        otherwise) on hand rows ``x`` (n, len(columns)) and labels ``y`` (1: holds)."""
+    def fit(cls, x, y, columns=COLUMNS, note: str = "", C: float = 1.0, balanced: bool = True) -> HoldingModel:
+        """Scaler + logistic regression (L2, inverse strength ``C``; class-balanced unless ``balanced`` is False;
+        scikit-learn's defaults otherwise) on hand rows ``x`` (n, len(columns)) and labels ``y`` (1: holds)."""
         from sklearn.linear_model import LogisticRegression
         from sklearn.preprocessing import StandardScaler
         x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=int)
@@ -67,7 +67,7 @@ class HoldingModel:
             raise PerceptionError(f"holding model: need rows of {len(columns)} cues and both labels, got "
                                   f"{x.shape} and labels {sorted(set(y.tolist()))}")
         scaler = StandardScaler().fit(x)
-        lr = LogisticRegression(class_weight="balanced", C=C).fit(scaler.transform(x), y)
+        lr = LogisticRegression(class_weight="balanced" if balanced else None, C=C).fit(scaler.transform(x), y)
         return cls(tuple(columns), scaler.mean_.copy(), scaler.scale_.copy(), lr.coef_[0].copy(),
                    float(lr.intercept_[0]), note)
 
@@ -76,6 +76,14 @@ class HoldingModel:
         x = np.asarray(x, dtype=float).reshape(-1, len(self.columns))
         z = ((x - self.mean) / self.scale) @ self.coef + self.intercept
         return 1.0 / (1.0 + np.exp(-z))
+
+    def shifted(self, threshold: float) -> HoldingModel:
+        """The same model with its decision moved: the new p is >= 0.5 exactly where the old one is >=
+        ``threshold`` (the intercept less logit(threshold)); a score, no longer a calibrated probability."""
+        if not 0.0 < threshold < 1.0:
+            raise PerceptionError(f"holding model: threshold {threshold} is not between 0 and 1")
+        return HoldingModel(self.columns, self.mean, self.scale, self.coef,
+                            self.intercept - float(np.log(threshold / (1.0 - threshold))), self.note)
 
     def p(self, row) -> float | None:
         """The probability that a hand with these cues holds something; None when a cue is missing."""

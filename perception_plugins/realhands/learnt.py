@@ -58,7 +58,9 @@ from .holding import HoldingModel
 __all__ = [
     "FEATURES",
     "MODEL_FILE",
+    "LearntChoice",
     "LearntHands",
+    "TreeModel",
     "default_learnt_model",
     "fit_learnt",
     "hand_rows",
@@ -71,15 +73,46 @@ __all__ = [
 
 FEATURES = ("app_hold", "app_power", "kp_hold", "kp_power") + GEOMETRY + IMAGE + ("person_ring", "rel_size")
 MODEL_FILE = Path(__file__).with_name("learnt_hands.json")
-#: the stored fit's columns and regularisation (inverse L2 strength), chosen on the leave-one-repository-out
-#: figures of ``bench_real.py`` section ``learnt`` only
-HOLDING_COLUMNS = ("app_hold", "kp_hold")
-POWER_COLUMNS = ("kp_power",)
+#: the regularisation (inverse L2 strength) of the logistic parts
 C_HOLDING = 1.0
 C_POWER = 1.0
 #: which hand of a holding image is taken as the holder when fitting (``training_hands``)
 HOLDERS = ("one", "largest")
-HOLDER = "largest"
+
+
+@dataclass(frozen=True)
+class LearntChoice:
+    """What a learnt model is fitted as: each part's columns, kind (``KINDS``) and class balance, the holder
+    rule, and the power part's threshold (power where its P(power) >= it: see ``fit_learnt``)."""
+    holding: tuple[str, ...]
+    power: tuple[str, ...]
+    holder: str = "largest"
+    holding_kind: str = "logistic"
+    holding_balanced: bool = True
+    power_kind: str = "logistic"
+    power_balanced: bool = True
+    power_threshold: float = 0.5
+
+    def fit(self, images, note: str = "") -> LearntHands:
+        """``fit_learnt`` on ``images`` with this choice."""
+        return fit_learnt(images, self.holding, self.power, C_holding=C_HOLDING, C_power=C_POWER, holder=self.holder,
+                          note=note, holding_kind=self.holding_kind, power_kind=self.power_kind,
+                          holding_balanced=self.holding_balanced, power_balanced=self.power_balanced,
+                          power_threshold=self.power_threshold)
+
+    def describe(self) -> str:
+        def part(columns, kind, balanced):
+            return f"{'+'.join(columns)} ({kind}{', balanced' if balanced else ''})"
+        return (f"holding {part(self.holding, self.holding_kind, self.holding_balanced)}, holder {self.holder}; "
+                f"power {part(self.power, self.power_kind, self.power_balanced)}, threshold {self.power_threshold:g}")
+
+
+#: the stored fit's choice, made on the leave-one-repository-out figures of ``bench_real.py`` section ``learnt``
+#: only (``bench_real.LEARNT_GRID``)
+STORED = LearntChoice(("app_hold", "kp_hold"), ("kp_power",), "largest")
+HOLDING_COLUMNS = STORED.holding
+POWER_COLUMNS = STORED.power
+HOLDER = STORED.holder
 FORMAT = "mirror-learnt-hands-1"
 _POWER = tuple(g.code for g in RobotGrasp if grasp_class(g) == GraspClass.POWER)
 _PRECISION = tuple(g.code for g in RobotGrasp if grasp_class(g) == GraspClass.PRECISION)
@@ -157,30 +190,144 @@ def training_hands(images, part: str, holder: str = "one") -> tuple[np.ndarray, 
     return np.array(x, dtype=float).reshape(-1, len(FEATURES)), np.array(y, dtype=int)
 
 
-def _fit_part(x, y, columns, C: float, note: str) -> HoldingModel:
-    """``HoldingModel.fit`` on ``columns`` of rows ``x``, a NaN cue replaced by its column's mean (0 when
+#: what a part of the model is: ``"logistic"`` (``holding.HoldingModel``: scaler + L2 logistic regression) or
+#: ``"tree"`` (``TreeModel``: a decision tree of depth 2)
+KINDS = ("logistic", "tree")
+TREE_FORMAT = "mirror-tree-1"
+#: the tree's depth and its smallest leaf (hands): few hands, so small trees
+TREE_DEPTH = 2
+TREE_MIN_LEAF = 5
+
+
+def _logit(p: np.ndarray) -> np.ndarray:
+    p = np.clip(np.asarray(p, dtype=float), 1e-6, 1 - 1e-6)
+    return np.log(p / (1.0 - p))
+
+
+@dataclass(frozen=True, eq=False)
+class TreeModel:
+    """A decision tree on a hand's cues as plain arrays: node ``k`` splits on ``columns[feature[k]]`` at
+    ``threshold[k]`` (``<=`` goes to ``left[k]``, else ``right[k]``; a leaf has ``left[k] == -1``) and ``value[k]``
+    is its P(class 1). ``mean``: what a NaN cue is replaced by (the fit's column means)."""
+    columns: tuple[str, ...]
+    mean: np.ndarray
+    feature: np.ndarray
+    threshold: np.ndarray
+    left: np.ndarray
+    right: np.ndarray
+    value: np.ndarray
+    note: str = ""
+
+    def __post_init__(self):
+        n = len(self.value)
+        arrays = (self.feature, self.threshold, self.left, self.right, self.value)
+        if (n < 1 or any(np.shape(a) != (n,) for a in arrays) or np.shape(self.mean) != (len(self.columns),)
+                or not all(np.isfinite(np.asarray(a, dtype=float)).all() for a in (self.mean, *arrays))
+                or ((np.asarray(self.value) < 0) | (np.asarray(self.value) > 1)).any()):
+            raise PerceptionError(f"tree model: arrays of the wrong shape or values ({n} nodes, {len(self.columns)} columns)")
+        inner = np.asarray(self.left) >= 0
+        if (np.asarray(self.right)[inner] < 0).any() or (np.asarray(self.left)[inner] >= n).any() \
+                or (np.asarray(self.right)[inner] >= n).any() \
+                or ((np.asarray(self.feature)[inner] < 0) | (np.asarray(self.feature)[inner] >= len(self.columns))).any() \
+                or (np.asarray(self.left)[inner] <= np.nonzero(inner)[0]).any() \
+                or (np.asarray(self.right)[inner] <= np.nonzero(inner)[0]).any():
+            raise PerceptionError("tree model: a node points outside the tree, backwards or at an unknown column")
+
+    @classmethod
+    def fit(cls, x, y, columns, note: str = "", balanced: bool = True, depth: int = TREE_DEPTH,
+            min_leaf: int = TREE_MIN_LEAF) -> TreeModel:
+        """scikit-learn's ``DecisionTreeClassifier`` (class-balanced unless ``balanced`` is False, seeded) on rows
+        ``x`` (n, len(columns)), read out."""
+        from sklearn.tree import DecisionTreeClassifier
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=int)
+        if x.ndim != 2 or x.shape[1] != len(columns) or len(x) != len(y) or len(set(y.tolist())) != 2:
+            raise PerceptionError(f"tree model: need rows of {len(columns)} cues and both labels, got {x.shape}")
+        tree = DecisionTreeClassifier(max_depth=depth, min_samples_leaf=min_leaf, random_state=0,
+                                      class_weight="balanced" if balanced else None).fit(x, y).tree_
+        value = tree.value[:, 0, :]
+        value = value[:, 1] / np.maximum(value.sum(axis=1), 1e-12)
+        return cls(tuple(columns), x.mean(axis=0), np.maximum(tree.feature, 0).astype(int), tree.threshold.astype(float),
+                   tree.children_left.astype(int), tree.children_right.astype(int), value.astype(float), note)
+
+    def p_many(self, x) -> np.ndarray:
+        """(n,) P(class 1) of (n, len(columns)) rows (NaN cues are the caller's to fill)."""
+        x = np.asarray(x, dtype=float).reshape(-1, len(self.columns))
+        node = np.zeros(len(x), dtype=int)
+        for _ in range(len(self.value)):
+            inner = self.left[node] >= 0
+            if not inner.any():
+                break
+            go_left = x[np.arange(len(x)), self.feature[node]] <= self.threshold[node]
+            node = np.where(inner, np.where(go_left, self.left[node], self.right[node]), node)
+        return self.value[node].astype(float)
+
+    def shifted(self, threshold: float) -> TreeModel:
+        """The same tree, each leaf's p moved so that it is >= 0.5 exactly where it was >= ``threshold``."""
+        if not 0.0 < threshold < 1.0:
+            raise PerceptionError(f"tree model: threshold {threshold} is not between 0 and 1")
+        value = 1.0 / (1.0 + np.exp(-(_logit(self.value) - float(_logit(threshold)))))
+        return TreeModel(self.columns, self.mean, self.feature, self.threshold, self.left, self.right, value, self.note)
+
+    def to_json(self) -> str:
+        return json.dumps({"format": TREE_FORMAT, "columns": list(self.columns), "mean": self.mean.tolist(),
+                           "feature": self.feature.tolist(), "threshold": self.threshold.tolist(),
+                           "left": self.left.tolist(), "right": self.right.tolist(), "value": self.value.tolist(),
+                           "note": self.note}, indent=1) + "\n"
+
+    @classmethod
+    def from_json(cls, text: str, source: str = "<tree model>") -> TreeModel:
+        try:
+            d = json.loads(text)
+            if d.get("format") != TREE_FORMAT:
+                raise ValueError(f"format {d.get('format')!r}, expected {TREE_FORMAT!r}")
+            ints = [np.asarray(d[k]) for k in ("feature", "left", "right")]
+            if any(a.dtype.kind not in "iu" and a.size for a in ints):
+                raise ValueError("node indices are not whole numbers")
+            return cls(tuple(d["columns"]), np.asarray(d["mean"], dtype=float), ints[0].astype(int),
+                       np.asarray(d["threshold"], dtype=float), ints[1].astype(int), ints[2].astype(int),
+                       np.asarray(d["value"], dtype=float), str(d.get("note", "")))
+        except PerceptionError as exc:
+            raise PerceptionError(exc.message, source=source) from None
+        except (ValueError, KeyError, TypeError, AttributeError) as exc:
+            raise PerceptionError(f"not a tree model: {exc}", source=source) from None
+
+
+def _fit_part(x, y, columns, C: float, note: str, kind: str = "logistic", balanced: bool = True):
+    """A model of ``kind`` fitted on ``columns`` of rows ``x``, a NaN cue replaced by its column's mean (0 when
     no row has it)."""
     x = x[:, [FEATURES.index(c) for c in columns]]
     with np.errstate(all="ignore"):
         fill = np.nanmean(np.where(np.isfinite(x), x, np.nan), axis=0) if len(x) else np.zeros(len(columns))
     fill = np.where(np.isfinite(fill), fill, 0.0)
-    return HoldingModel.fit(np.where(np.isfinite(x), x, fill), y, tuple(columns), note, C=C)
+    x = np.where(np.isfinite(x), x, fill)
+    if kind == "tree":
+        return TreeModel.fit(x, y, tuple(columns), note, balanced=balanced)
+    return HoldingModel.fit(x, y, tuple(columns), note, C=C, balanced=balanced)
 
 
 def fit_learnt(images, holding_columns, power_columns, *, C_holding: float = 1.0, C_power: float = 1.0,
-               holder: str = "one", note: str = "") -> LearntHands:
-    """The two models fitted on ``images`` (see ``training_hands``); ``PerceptionError`` when a part lacks
-    one of its two labels."""
+               holder: str = "one", note: str = "", holding_kind: str = "logistic", power_kind: str = "logistic",
+               holding_balanced: bool = True, power_balanced: bool = True, power_threshold: float = 0.5
+               ) -> LearntHands:
+    """The two models fitted on ``images`` (see ``training_hands``), each of its ``KINDS`` (class-balanced or
+    not); the power part ``shifted`` to ``power_threshold`` (power where the fit's P(power) >= it, so that a
+    threshold above 0.5 says precision only when the fit is sure enough). ``PerceptionError`` when a part
+    lacks one of its two labels."""
     parts = []
-    for part, columns, C in (("holding", holding_columns, C_holding), ("power", power_columns, C_power)):
+    for part, columns, C, kind, balanced in (("holding", holding_columns, C_holding, holding_kind, holding_balanced),
+                                             ("power", power_columns, C_power, power_kind, power_balanced)):
         bad = [c for c in columns if c not in FEATURES]
         if bad or not columns:
             raise PerceptionError(f"learnt hands model ({part}): unknown columns {bad}" if bad else
                                   f"learnt hands model ({part}): no columns")
+        if kind not in KINDS:
+            raise PerceptionError(f"learnt hands model ({part}): kind {kind!r}, expected one of {KINDS}")
         x, y = training_hands(images, part, holder)
         if len(set(y.tolist())) != 2:
             raise PerceptionError(f"learnt hands model ({part}): {len(y)} training hands, need both labels")
-        parts.append(_fit_part(x, y, columns, C, f"{part}: {len(y)} hands, {int(y.sum())} positive"))
+        parts.append(_fit_part(x, y, columns, C, f"{part}: {len(y)} hands, {int(y.sum())} positive", kind, balanced))
+    if power_threshold != 0.5:
+        parts[1] = parts[1].shifted(power_threshold)
     return LearntHands(*parts, note)
 
 
@@ -197,7 +344,7 @@ def image_answer(model: LearntHands, rows) -> tuple[bool, str]:
     return True, "power" if pp[best] >= 0.5 else "precision"
 
 
-def _select(rows, model: HoldingModel) -> np.ndarray:
+def _select(rows, model) -> np.ndarray:
     """The model's columns of (n, len(FEATURES)) rows, a NaN cue replaced by the fit's mean."""
     x = np.asarray(rows, dtype=float).reshape(-1, len(FEATURES))[:, [FEATURES.index(c) for c in model.columns]]
     return np.where(np.isfinite(x), x, model.mean)
@@ -205,9 +352,10 @@ def _select(rows, model: HoldingModel) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class LearntHands:
-    """``holding``: P(a hand holds) from its cues; ``power``: P(power | holding)."""
-    holding: HoldingModel
-    power: HoldingModel
+    """``holding``: P(a hand holds) from its cues; ``power``: P(power | holding) (a ``holding.HoldingModel`` or a
+    ``TreeModel`` each; >= 0.5 says power, see ``fit_learnt``'s threshold)."""
+    holding: HoldingModel | TreeModel
+    power: HoldingModel | TreeModel
     note: str = ""
 
     def p_holding(self, rows) -> np.ndarray:
@@ -234,7 +382,8 @@ class LearntHands:
         for part in ("holding", "power"):
             if not isinstance(d.get(part), dict):
                 raise PerceptionError(f"learnt hands model: no {part!r} model", source=source)
-            model = HoldingModel.from_json(json.dumps(d[part]), f"{source} ({part})")
+            reader = TreeModel if d[part].get("format") == TREE_FORMAT else HoldingModel
+            model = reader.from_json(json.dumps(d[part]), f"{source} ({part})")
             unknown = [c for c in model.columns if c not in FEATURES]
             if unknown or not model.columns:
                 raise PerceptionError(f"learnt hands model ({part}): unknown columns {unknown}" if unknown else
