@@ -365,7 +365,8 @@ class Session:
             return []
         source = f"the lexicon {self.path}" if self.path else "the lexicon"
         declared = set(objects) | {x for f in init for x in ground_atom(f).args}
-        check_goal_objects(term_text(goal), known, declared, source=source)
+        check_goal_objects(term_text(goal), known, declared, source=source,
+                           declare="'plan GOAL with OBJECT,...' (or observe a stream in which it is)")
         return [f"warning: object {o!r} (with) is not in {source}; planned as a plain object{suggest(o, known)}"
                 for o in objects if o not in known]
 
@@ -625,7 +626,12 @@ def cmd_repl(args) -> int:
 
 
 def register(sub) -> None:
-    p = sub.add_parser("repl", help="compose lexicon entries interactively (or run a REPL script from stdin)")
+    p = sub.add_parser("repl", help="compose lexicon entries interactively (or run a REPL script from stdin)",
+                       description="An interactive session over a lexicon: add and try CCG entries (Word := "
+                                   "CATEGORY : λ-term), parse, normalize, observe a triplet file, deduce, ask why a "
+                                   "fact holds, plan a goal, read an instruction, save the lexicon ('help' in the "
+                                   "REPL lists the commands). With --script or standard input that is not a "
+                                   "terminal, the commands are run one per line; the first error stops it (exit 2).")
     p.add_argument("--lexicon", help="start from this lexicon (default: corpora/maniac/seed.ccg)")
     p.add_argument("--script", help="run the commands of this file and exit")
     p.add_argument("--no-generalize", action="store_true",

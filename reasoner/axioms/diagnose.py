@@ -99,9 +99,11 @@ def lexicon_objects(lexicon) -> frozenset[str]:
     return frozenset(out)
 
 
-def check_goal_objects(goal, known: Iterable[str], declared: Iterable[str], source: str = "the lexicon") -> None:
+def check_goal_objects(goal, known: Iterable[str], declared: Iterable[str], source: str = "the lexicon",
+                       declare: str = "--objects (or an initial fact)") -> None:
     """Refuse a goal naming an object that is neither known (to the lexicon) nor declared
-    present (``--objects``, ``--init``): one error naming every such object."""
+    present (``--objects``, ``--init``): one error naming every such object. ``declare``: how the
+    caller declares an object present (the REPL's 'plan GOAL with ...')."""
     known, declared = set(known), set(declared)
     unknown = []
     for lit in goal_literals(goal):
@@ -113,7 +115,7 @@ def check_goal_objects(goal, known: Iterable[str], declared: Iterable[str], sour
                           .replace("?", "?)") for u in unknown)
         raise ReasoningError(f"the goal names {'an object' if len(unknown) == 1 else 'objects'} "
                              f"{source} does not know: {names}; declare an object that is present with "
-                             "--objects (or an initial fact)")
+                             f"{declare}")
 
 
 # --------------------------------------------------------------------------- .lp files

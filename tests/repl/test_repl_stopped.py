@@ -41,3 +41,14 @@ def test_a_stop_ends_the_interactive_repl(where, tmp_path, monkeypatch):
             repl.interactive(session)
     assert "(interrupted" not in out.getvalue() and "(cancelled)" not in out.getvalue()
     assert "g(b)" not in out.getvalue()
+
+
+def test_the_repl_plan_error_names_the_repls_own_way_to_declare_an_object():
+    """The check is mirror plan's (axioms.diagnose.check_goal_objects); its advice was '--objects',
+    a flag the REPL has not got."""
+    from reasoner.errors import MirrorError
+    session = Session.start(SEED)
+    with pytest.raises(MirrorError) as err:
+        session.run("plan divided(tomatoo) with knife,tomato")
+    assert "tomatoo (did you mean tomato?)" in str(err.value)
+    assert "'plan GOAL with OBJECT,...'" in str(err.value) and "--objects" not in str(err.value)
