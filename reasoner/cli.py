@@ -49,6 +49,10 @@ _TOP_OPTIONS = {"--version", "--verbose", "--quiet", "-h", "--help"}
 
 class _Parser(argparse.ArgumentParser):
     _words: tuple[str, ...] = ()   # the arguments this parser was last given (for error())
+    #: What a positional argument is called when it may start with '-' (``"TERM"``, set by
+    #: ``logic.cli.dash_hint``): a usage error about a missing one, or an option no parser knows
+    #: (``-p(x)``), says it goes after '--'.
+    dash_hint: str | None = None
 
     def parse_known_args(self, args=None, namespace=None):
         self._words = tuple(sys.argv[1:] if args is None else args)
@@ -56,8 +60,20 @@ class _Parser(argparse.ArgumentParser):
 
     def parse_args(self, args=None, namespace=None):
         """As argparse's, but arguments no parser took are refused by the subcommand they were
-        given to (its usage; a misspelt option named, with the nearest of its options)."""
-        args, extras = self.parse_known_args(args, namespace)
+        given to (its usage; a misspelt option named, with the nearest of its options), and a
+        misspelt top-level option before the command (``mirror --vrebose parse ...``) by this
+        parser, before the subcommand reports what it then lacks."""
+        words = tuple(sys.argv[1:] if args is None else args)
+        if any(isinstance(a, argparse._SubParsersAction) for a in self._actions):
+            ahead = []
+            for word in words:              # the top-level options: every word before the command
+                if not word.startswith("-") or word == "--":
+                    break
+                ahead.append(word)
+            unknown = self._unknown_option(ahead)
+            if unknown:
+                self.error(unknown)
+        args, extras = self.parse_known_args(words, namespace)
         if extras:
             target = self._subparser(getattr(args, "command", None)) or self
             unknown = target._unknown_option(extras)
@@ -90,11 +106,10 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message):  # argparse's default also exits 2; keep the message to one line
         if message.startswith("the following arguments are required"):
             # a misspelt option (--lexicn) leaves its option missing: name the misspelling
-            # (a hint a wrapper appended in parentheses, as logic.cli.dash_hint's, is kept)
-            unknown = self._unknown_option(self._words)
-            if unknown:
-                _, paren, hint = message.partition(" (")
-                message = unknown + paren + hint
+            message = self._unknown_option(self._words) or message
+        if self.dash_hint and ("required" in message or (message.startswith("unrecognised option '-")
+                                                         and "did you mean" not in message)):
+            message += f" (a {self.dash_hint} starting with '-' goes after '--': {self.prog} -- '-p(x)')"
         self.print_usage(sys.stderr)
         print(f"{self.prog}: error: {message}", file=sys.stderr)
         sys.exit(2)

@@ -398,7 +398,9 @@ def register(sub) -> None:
                                    "mirror.executors from their metadata, without importing them (status "
                                    "'available'); --check imports and checks each one (status 'loaded', "
                                    "or 'skipped' with the reason).")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true",
+                   help="a JSON list, one object per plugin: name, kind, version, status, origin (its entry "
+                        "point), reason (why skipped)")
     p.add_argument("--check", action="store_true",
                    help="import every plugin and check its protocol and api_version (slow: torch, OpenCV)")
     p.set_defaults(func=cmd_plugins)
@@ -423,14 +425,26 @@ def register(sub) -> None:
                         "lines printed before an error stay printed)")
     p.set_defaults(func=cmd_observe)
 
-    p = sub.add_parser("execute", help="run a plan on an executor (exit 0 all done, 1 a command failed)")
-    p.add_argument("executor")
-    p.add_argument("plan", nargs="?", help="plan file (JSON {'commands': [...]} or one command per line)")
+    p = sub.add_parser("execute", help="run a plan on an executor (exit 0 all done, 1 a command failed)",
+                       description="Run a plan (a file, or --commands) on an executor plugin (entry-point group "
+                                   "mirror.executors: 'log' records the commands, 'baxter' performs them on a "
+                                   "simulated Baxter) and print one line per command as it ends (ok or FAIL, "
+                                   "its duration, why it failed) and a summary. An executor that takes seconds "
+                                   "per command (baxter) also says on stderr each command as it starts. Exit 0 "
+                                   "when every command was done, 1 when one failed, 2 for bad input.")
+    p.add_argument("executor", metavar="EXECUTOR",
+                   help="the executor plugin: log, baxter, ... ('mirror plugins' lists them)")
+    p.add_argument("plan", nargs="?", help="plan file (JSON {'commands': [...]}, e.g. mirror plan --json's output, "
+                                           "or one command per line)")
     p.add_argument("--commands", help="commands separated by ';' instead of a plan file")
     p.add_argument("--scene", help="scene file (executors that model one)")
     p.add_argument("--out", help="output folder or log file")
-    p.add_argument("--option", "-o", action="append", metavar="KEY=VALUE")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--option", "-o", action="append", metavar="KEY=VALUE",
+                   help="executor option (repeatable; e.g. baxter: speed=0.8, stop_on_failure=true; "
+                        "an unknown key is refused with the list of known ones)")
+    p.add_argument("--json", action="store_true",
+                   help="the execution report as JSON on stdout (per command: success, duration, reason; "
+                        "the executor's details) instead of the lines; those go to stderr")
     p.set_defaults(func=cmd_execute)
 
     p = sub.add_parser(
@@ -453,12 +467,24 @@ def register(sub) -> None:
                    help="LEXICON TEST.jsonl [options], or EVALUATOR [ARGS...] (see below)")
     p.set_defaults(func=cmd_evaluate)
 
-    p = sub.add_parser("demo", help="the end-to-end demo: video → trees → meanings → plan → robot (writes a report)")
-    p.add_argument("--out", default="demo-out")
-    p.add_argument("--seed", type=int, default=3)
+    p = sub.add_parser("demo", help="the end-to-end demo: video → trees → meanings → plan → robot (writes a report)",
+                       description="From nothing to a robot imitating a goal: generate a kitchen video, perceive "
+                                   "it (lab and consequences plugins), parse the triplets into trees and "
+                                   "meanings, deduce the final state, plan the goal for the robot with other "
+                                   "objects and run it on the simulated Baxter; writes OUT/index.html (offline) "
+                                   "with every stage (what make demo runs).")
+    p.add_argument("--out", default="demo-out", metavar="DIR",
+                   help="folder for the report, the video and the overlays (default demo-out)")
+    p.add_argument("--seed", type=int, default=3,
+                   help="seed of the generated kitchen video (default 3): another seed, another scene")
     p.set_defaults(func=lambda a: __import__("reasoner.demo", fromlist=["main"]).main(
         ["--out", a.out, "--seed", str(a.seed)] + (["--quiet"] if a.quiet else [])))
 
-    p = sub.add_parser("schema", help="print the JSON Schemas of the data model")
-    p.add_argument("name", nargs="?")
+    p = sub.add_parser("schema", help="print the JSON Schemas of the data model",
+                       description="Print the JSON Schema of one value of the data model (reasoner/observations.py), "
+                                   "or of all of them as one JSON object keyed by name (docs/schemas holds the "
+                                   "same files).")
+    p.add_argument("name", nargs="?", metavar="NAME",
+                   help="Triplet, VisualSentence, Consequence, Belief, Command, Plan, Episode or "
+                        "ExecutionReport (none: all)")
     p.set_defaults(func=cmd_schema)

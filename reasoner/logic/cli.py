@@ -20,15 +20,9 @@ DASH_NOTE = ("A TERM starting with '-' (a negation) goes after '--', which ends 
 
 def dash_hint(parser, what: str = "TERM") -> None:
     """Make ``parser``'s usage errors say how to pass an argument starting with ``-``: argparse
-    takes ``-p(x)`` for an option and then reports the argument missing."""
-    error = parser.error
-
-    def hinted(message):
-        if "required" in message or "unrecognized arguments: -" in message:
-            message += f" (a {what} starting with '-' goes after '--': {parser.prog} -- '-p(x)')"
-        error(message)
-
-    parser.error = hinted
+    takes ``-p(x)`` for an option and then reports the argument missing. The hint is added by the
+    CLI's parser (``reasoner.cli._Parser.error``, with its other rewrites of argparse's errors)."""
+    parser.dash_hint = what
 
 
 def emit(text: str, stream=None, hint: str = "") -> None:
