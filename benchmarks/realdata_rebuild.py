@@ -3,7 +3,8 @@
     python benchmarks/realdata_rebuild.py [LABELS FOLDER] [--mirror DIR]
 
 A label file (``benchmarks/realdata_extra.tsv``, ``benchmarks/realdata_heldout.tsv``,
-``benchmarks/realdata_heldout2.tsv``, ``benchmarks/realdata_heldout3.tsv``: the columns of
+``benchmarks/realdata_heldout2.tsv``, ``benchmarks/realdata_heldout3.tsv``,
+``benchmarks/realdata_heldout4.tsv``: the columns of
 ``../shared/realdata/MANIFEST.tsv`` plus ``commit`` and ``sha256``; lines starting with ``#`` are
 comments) names for each photograph where it came from. For each row this takes the bytes of
 ``<commit>:<path_in_repo>`` out of the snapshot of ``source_repo`` (the ``fetch`` tool brings
@@ -19,11 +20,12 @@ An image belongs to one set only: a row whose sha256 is that of a row of another
 file (``KNOWN``) or of a file of the development folder ``../shared/realdata/images`` is refused the
 same way, naming both.
 
-With no LABELS FOLDER it rebuilds the four project sets:
+With no LABELS FOLDER it rebuilds the five project sets:
 ``benchmarks/realdata_extra.tsv`` into ``../shared/realdata_extra``,
 ``benchmarks/realdata_heldout.tsv`` into ``../shared/realdata_heldout``,
-``benchmarks/realdata_heldout2.tsv`` into ``../shared/realdata_heldout2`` and
-``benchmarks/realdata_heldout3.tsv`` into ``../shared/realdata_heldout3`` (the held-out sets:
+``benchmarks/realdata_heldout2.tsv`` into ``../shared/realdata_heldout2``,
+``benchmarks/realdata_heldout3.tsv`` into ``../shared/realdata_heldout3`` and
+``benchmarks/realdata_heldout4.tsv`` into ``../shared/realdata_heldout4`` (the held-out sets:
 build them, never tune on them).
 """
 from __future__ import annotations
@@ -47,7 +49,8 @@ SHARED = HERE.parent.parent / "shared"
 KNOWN = ((HERE / "realdata_extra.tsv", SHARED / "realdata_extra"),
          (HERE / "realdata_heldout.tsv", SHARED / "realdata_heldout"),
          (HERE / "realdata_heldout2.tsv", SHARED / "realdata_heldout2"),
-         (HERE / "realdata_heldout3.tsv", SHARED / "realdata_heldout3"))
+         (HERE / "realdata_heldout3.tsv", SHARED / "realdata_heldout3"),
+         (HERE / "realdata_heldout4.tsv", SHARED / "realdata_heldout4"))
 #: the development photographs (``../shared/realdata/MANIFEST.tsv`` has no sha256 column: their bytes are hashed)
 DEVELOPMENT_IMAGES = SHARED / "realdata" / "images"
 DEFAULT_MIRROR = Path("/work/.mirror")

@@ -1,6 +1,7 @@
 """The committed label files of real photographs (benchmarks/realdata_extra.tsv, the development
-set's extra photographs, and benchmarks/realdata_heldout.tsv, realdata_heldout2.tsv and realdata_heldout3.tsv, the
-held-out sets) and benchmarks/realdata_rebuild.py, which rebuilds their folders from the repositories' snapshots.
+set's extra photographs, and benchmarks/realdata_heldout.tsv, realdata_heldout2.tsv, realdata_heldout3.tsv and
+realdata_heldout4.tsv, the held-out sets) and benchmarks/realdata_rebuild.py, which rebuilds their folders from the
+repositories' snapshots.
 
 Only labels and bytes are checked here: no detector runs on the held-out images (they measure,
 once, what was tuned on the others)."""
@@ -25,8 +26,10 @@ EXTRA = ROOT / "benchmarks" / "realdata_extra.tsv"
 HELDOUT = ROOT / "benchmarks" / "realdata_heldout.tsv"
 HELDOUT2 = ROOT / "benchmarks" / "realdata_heldout2.tsv"
 HELDOUT3 = ROOT / "benchmarks" / "realdata_heldout3.tsv"
+HELDOUT4 = ROOT / "benchmarks" / "realdata_heldout4.tsv"
 SETS = {"extra": (EXTRA, SHARED / "realdata_extra"), "heldout": (HELDOUT, SHARED / "realdata_heldout"),
-        "heldout2": (HELDOUT2, SHARED / "realdata_heldout2"), "heldout3": (HELDOUT3, SHARED / "realdata_heldout3")}
+        "heldout2": (HELDOUT2, SHARED / "realdata_heldout2"), "heldout3": (HELDOUT3, SHARED / "realdata_heldout3"),
+        "heldout4": (HELDOUT4, SHARED / "realdata_heldout4")}
 SCRIPT = ROOT / "benchmarks" / "realdata_rebuild.py"
 MIRROR = Path("/work/.mirror")
 #: ../shared/realdata/MANIFEST.tsv's columns; the committed label files add commit and sha256
@@ -95,12 +98,16 @@ class HeldOutRules:
 
 
 #: set 1: none of the development set's repositories; set 2 (built after set 1 was scored): none of set 1's either;
-#: set 3 (built after both were scored and looked at): none of any set's, at least 8 precision grips
+#: set 3 (built after both were scored and looked at): none of any set's, at least 8 precision grips; set 4 (built after
+#: set 3 was scored): none of any set's, no repository over a quarter, at least 10 power grips (10 precision were aimed
+#: for, 9 found: the rule says what the set holds)
 HELDOUT_RULES = {
     "heldout": HeldOutRules(30, 40, ("extra",), max_share=1 / 3, held=15, not_held=10, power=5, precision=5),
     "heldout2": HeldOutRules(20, 25, ("extra", "heldout")),
     "heldout3": HeldOutRules(35, 50, ("extra", "heldout", "heldout2"), repos=6, max_share=0.30, held=15, not_held=15,
                              power=8, precision=8),
+    "heldout4": HeldOutRules(40, 100, ("extra", "heldout", "heldout2", "heldout3"), repos=8, max_share=0.25, held=20,
+                             not_held=15, power=10, precision=9),
 }
 
 
@@ -307,5 +314,6 @@ def test_a_row_with_the_bytes_of_another_sets_image_is_refused(tmp_path, snapsho
     assert done.written == 2                                # its own rows and a set not made yet are no conflict
 
 
-def test_the_script_rebuilds_the_third_heldout_set_by_default():
-    assert (HELDOUT3, SHARED / "realdata_heldout3") in {(Path(a), Path(b)) for a, b in _script().KNOWN}
+@pytest.mark.parametrize("name", ["heldout3", "heldout4"])
+def test_the_script_rebuilds_the_newer_heldout_sets_by_default(name):
+    assert SETS[name] in {(Path(a), Path(b)) for a, b in _script().KNOWN}
