@@ -51,7 +51,7 @@ INSTRUCTION_LEXICON = ROOT / "corpora" / "instructions" / "english.ccg"
 #: object of the lexicon of that kind, alphabetically).
 DEFAULT_TOOLS = {"edge_tool": "knife", "stirrer": "spoon"}
 PRONOUNS = frozenset({"it", "them"})
-_TOKEN = re.compile(r"[A-Za-z_][A-Za-z0-9_'-]*|[,.;]|\S+")
+_TOKEN = re.compile(r"[^\W\d][\w'-]*|[,.;]|\S+")     # a word is letters (café too), digits, _ ' -
 
 __all__ = [
     "Instruction",
@@ -355,7 +355,11 @@ def _verb_templates(lexicon) -> dict:
 def _generalise(lexicon, words: list[str]):
     """The lexicon with entries for the words it lacks that WordNet relates to one of its verbs
     (see the module's doc), and whether it made any."""
-    unknown = [w for w in dict.fromkeys(words) if w not in PRONOUNS and not _entries(lexicon, w)]
+    from .logic.terms import NAME
+    # a word no constant can be named after ('!', ':', '&', 'café') is no verb to borrow a meaning
+    # for: it stays unknown, and the unknown word's error names it with its column
+    unknown = [w for w in dict.fromkeys(words) if w not in PRONOUNS and not _entries(lexicon, w)
+               and NAME.match(w.lower())]
     if not unknown or lexicon.generalize != "wordnet":
         return lexicon, False
     from .ccg.generalize import generalise_word, resource
