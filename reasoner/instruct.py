@@ -42,7 +42,7 @@ from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
 
-from .errors import MirrorError, ParseError, PluginError, ValidationError
+from .errors import MirrorError, ParseError, PlanningError, PluginError, ValidationError
 
 ROOT = Path(__file__).resolve().parent.parent
 INSTRUCTION_LEXICON = ROOT / "corpora" / "instructions" / "english.ccg"
@@ -673,7 +673,10 @@ def _cmd_recipe(args, mind, objects, grammar) -> int:
     from .recipes import read_recipe, store_recipes
     if args.treebank:
         check_writable(args.treebank)
-    recipe = read_recipe(mind, args.recipe, objects=objects, grammar=grammar, time_limit=args.time_limit)
+    try:
+        recipe = read_recipe(mind, args.recipe, objects=objects, grammar=grammar, time_limit=args.time_limit)
+    except PlanningError as exc:
+        return _no_plan(args, exc)
     report = None
     if args.execute:
         from . import plugins
@@ -709,6 +712,16 @@ def _cmd_recipe(args, mind, objects, grammar) -> int:
     return 0 if report is None or report.success else 1
 
 
+def _no_plan(args, exc: PlanningError) -> int:
+    """A goal no plan reaches is a failed result, said as ``mirror plan`` says it: one line
+    ``mirror: no plan ...`` on stderr (with ``--json`` also ``{"plan": null, "reason": ...}``),
+    exit 1 (docs/cli.md), not a bad-input error (exit 2)."""
+    if args.json:
+        print(json.dumps({"plan": None, "steps": None, "reason": str(exc)}))
+    print(f"mirror: {exc}", file=sys.stderr)
+    return 1
+
+
 def _shown(args, plan, plugin=None) -> dict:
     """The executor options that make the run say each command as it starts and ends, on stderr
     (``cli_core.CommandLines``; stdout keeps the plan and the summary): for an executor taking
@@ -737,7 +750,10 @@ def cmd_instruct(args) -> int:
         raise ValidationError("--treebank goes with --recipe")
     if args.recipe:
         return _cmd_recipe(args, mind, objects, grammar)
-    out = instruct(mind, args.instruction, objects, time_limit=args.time_limit, grammar=grammar)
+    try:
+        out = instruct(mind, args.instruction, objects, time_limit=args.time_limit, grammar=grammar)
+    except PlanningError as exc:
+        return _no_plan(args, exc)
     if args.json:
         if args.execute:
             out = run(out, args.execute, stream=sys.stderr, **_shown(args, out.plan))

@@ -1,7 +1,9 @@
 """`mirror instruct` in a newcomer's first hour (issue 23, round 7 walkthrough): punctuation or an
 accented letter in an instruction was a traceback (the WordNet generaliser made a constant of
-'!')."""
+'!'); a goal no plan reaches was a bad-input error (exit 2) where `mirror plan` says it and exits 1."""
 from __future__ import annotations
+
+import json
 
 import pytest
 
@@ -30,3 +32,13 @@ def test_the_python_api_and_a_recipe_get_the_same_error(tmp_path, capsys):
     assert main(["instruct", "--recipe", str(recipe)]) == 2
     err = capsys.readouterr().err
     assert err.startswith(f"mirror: error: {recipe}:4:6: unknown word ':'") and "Traceback" not in err
+
+
+@pytest.mark.parametrize("text,goal", [("cut the knife", "divided(knife)"), ("put the plate on the plate", "on_top(plate,plate)")])
+def test_no_plan_is_a_failed_result_as_mirror_plan_says_it(text, goal, capsys):
+    assert main(["instruct", text]) == 1
+    out, err = capsys.readouterr()
+    assert out == "" and err == f"mirror: no plan of at most 30 steps reaches {goal}\n"
+    assert main(["instruct", text, "--json"]) == 1
+    out, err = capsys.readouterr()
+    assert json.loads(out) == {"plan": None, "steps": None, "reason": f"no plan of at most 30 steps reaches {goal}"}
