@@ -437,7 +437,7 @@ def _incomplete(text: str) -> bool:
 def _logical_lines(lines, source: str = "<script>"):
     """Join continuation lines (trailing backslash or unclosed parenthesis); an empty line ends
     an unfinished one as it stands (its error then says what is missing)."""
-    return (text for _, text in _numbered_lines(lines, source))
+    return (text for _, text, _ in _numbered_lines(lines, source))
 
 
 def _starts_command(line: str) -> bool:
@@ -461,15 +461,16 @@ def _unclosed(parts: list[tuple[int, str]]) -> tuple[int, int]:
 
 
 def _numbered_lines(lines, source: str = "<script>"):
-    """(number of its first script line, logical line) for each logical line of a script. A line
-    left with an unclosed '(' whose next line starts a command of its own is an error naming the
-    script line and column of that '(' (the next line is not swallowed as its continuation)."""
+    """(number of its first script line, logical line, whether it is that one line as written)
+    for each logical line of a script. A line left with an unclosed '(' whose next line starts a
+    command of its own is an error naming the script line and column of that '(' (the next line
+    is not swallowed as its continuation)."""
     buf, parts, seen = "", [], []
     for n, raw in enumerate(lines, 1):
         line = raw.rstrip("\n")
         seen.append(line)
         if buf and not line.strip():
-            yield parts[0][0], buf.removesuffix("\\")
+            yield parts[0][0], buf.removesuffix("\\"), False
             buf, parts = "", []
             continue
         if buf and not buf.endswith("\\") and _starts_command(line):
@@ -484,19 +485,19 @@ def _numbered_lines(lines, source: str = "<script>"):
         parts.append((n, line))
         if _incomplete(buf):
             continue
-        yield parts[0][0], buf
+        yield parts[0][0], buf, len(parts) == 1
         buf, parts = "", []
     if buf:
-        yield parts[0][0], buf
+        yield parts[0][0], buf, False
 
 
 def run_script(session: Session, lines, out=None, source: str = "<stdin>") -> int:
     """Run commands non-interactively; stop at the first error (exit status 2)."""
     out = sys.stdout if out is None else out  # looked up per call: sys.stdout may be replaced
-    commands = enumerate(_numbered_lines(lines, source), 1)
+    commands = _numbered_lines(lines, source)
     while True:
         try:
-            n, (_, line) = next(commands)
+            first, line, whole = next(commands)
         except StopIteration:
             return 0
         except MirrorError as exc:  # a script line that cannot be a command (an unclosed '(')
@@ -509,11 +510,27 @@ def run_script(session: Session, lines, out=None, source: str = "<stdin>") -> in
         except EOFError:
             return 0
         except MirrorError as exc:  # a failed command prints nothing on stdout, only the error
-            print(f"mirror repl: error in command {n}: {exc}", file=sys.stderr)
+            print(f"mirror repl: error: {_in_script(exc, line, first, whole, source)}", file=sys.stderr)
             return 2
         print(f"> {line}", file=out)
         if result:
             print(result, file=out)
+
+
+def _in_script(exc: MirrorError, line: str, first: int, whole: bool, source: str) -> MirrorError:
+    """``exc``, raised by the command ``line`` of a script (its first line ``first``; ``whole``:
+    it is that one line as written), placed in the script: ``SOURCE:LINE:COLUMN`` with the caret
+    under the script line when it points into the command's own text (``<repl>:1:4`` of the
+    argument of ``type NP : e`` is ``<stdin>:1:9``), else ``SOURCE:LINE:`` before the message
+    (which keeps a file's own location: ``load``)."""
+    inner = exc.text.splitlines()[exc.line - 1] if exc.source == "<repl>" and exc.text and exc.line \
+        and exc.column and 1 <= exc.line <= len(exc.text.splitlines()) else None
+    at = line.find(inner) if inner else -1
+    if whole and at >= 0:
+        return MirrorError(exc.message, source=source, line=first, column=exc.column + at,
+                           text="\n" * (first - 1) + line)
+    message = exc.message if exc.source == "<repl>" else str(exc)
+    return MirrorError(message, source=source, line=first)
 
 
 def _completer(session: Session):

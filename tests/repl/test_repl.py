@@ -78,7 +78,7 @@ def test_piped_script_stops_at_first_error(tmp_path):
                        input=script, capture_output=True, text=True)
     assert r.returncode == 2
     assert "f(a)" in r.stdout and "> normalize b" not in r.stdout
-    assert "error in command 2" in r.stderr
+    assert "mirror repl: error: <stdin>:2: unknown command 'frobnicate'" in r.stderr
     ok = subprocess.run([sys.executable, "-m", "reasoner.cli", "repl", "--lexicon", str(SEED)],
                         input="normalize (\\x.f(x))(a)\n", capture_output=True, text=True)
     assert ok.returncode == 0 and "f(a)" in ok.stdout
@@ -319,7 +319,7 @@ def test_piped_unclosed_parenthesis_is_reported_in_the_notations_words():
     script = "normalize (\\x.f(x)\n\nnormalize b\n"
     r = subprocess.run([sys.executable, "-m", "reasoner.cli", "repl", "--lexicon", str(SEED)],
                        input=script, capture_output=True, text=True, check=False)
-    assert r.returncode == 2 and "error in command 1" in r.stderr
+    assert r.returncode == 2 and "mirror repl: error: <stdin>:1: " in r.stderr
     assert "unclosed '('" in r.stderr and "__ANON" not in r.stderr and "_RPAR" not in r.stderr
     bad = subprocess.run([sys.executable, "-m", "reasoner.cli", "repl", "--lexicon", str(SEED)],
                          input="Cut := (AP\\NP\n\nparse knife cut cucumber\n", capture_output=True, text=True, check=False)
