@@ -230,6 +230,7 @@ class Video:
     _announced: int | None = field(repr=False, default=None)   # a video file's header frame count
     _slack: int = field(repr=False, default=0)                 # frames short of it still complete
     limit: int | None = None                                   # frames read at most (None: all)
+    _files: tuple = field(repr=False, default=())              # an image folder's files, in order
 
     def __iter__(self) -> Iterator[Frame]:
         if self._used:
@@ -240,10 +241,12 @@ class Video:
         source = _chain(self._first, self._frames)
         try:
             for img in source if self.limit is None else itertools.islice(source, self.limit):
-                img = _check_image(img, self.source, n)
+                where = str(self._files[n]) if n < len(self._files) else self.source   # a folder's frame: its file
+                img = _check_image(img, where, n)
                 if img.shape[:2] != (h, w):
-                    raise PerceptionError(f"frame {n} is {img.shape[1]}×{img.shape[0]}, earlier frames are {w}×{h}",
-                                          source=self.source)
+                    raise PerceptionError(f"frame {n} is {img.shape[1]}×{img.shape[0]}, earlier frames are {w}×{h}"
+                                          + (f" (as {self._files[0].name}, the folder's first image)" if self._files
+                                             else ""), source=where)
                 depth = self._depth.next(n, (h, w)) if self._depth is not None else None
                 yield Frame(n, img, depth, n / self.fps)
                 n += 1
@@ -324,7 +327,7 @@ def open_video(source, depth=None, fps: float | None = None, max_frames: int | N
         raise PerceptionError(f"max_frames must be a whole number >= 1, got {max_frames!r}")
     if isinstance(source, Video):
         return source if max_frames is None else _limited(source, max_frames)
-    announced, slack, image_name = None, 0, False
+    announced, slack, image_name, files = None, 0, False, ()
     if isinstance(source, (str, os.PathLike)):
         path = Path(source)
         name = str(path)
@@ -336,6 +339,7 @@ def open_video(source, depth=None, fps: float | None = None, max_frames: int | N
                 raise PerceptionError(f"image folder holds no images ({', '.join(IMAGE_SUFFIXES)})", source=name)
             frames = _folder_frames(files)
             count = len(files)
+            files = tuple(files)
             rate = fps or DEFAULT_FPS
         else:
             if path.is_file() and path.stat().st_size == 0:
@@ -392,7 +396,7 @@ def open_video(source, depth=None, fps: float | None = None, max_frames: int | N
     if dstream is not None and exact and count is not None and dstream.length is not None and count != dstream.length:
         raise PerceptionError(f"depth stream has {dstream.length} frames, video has {count}", source=name)
     video = Video(name, float(rate), (int(first.shape[1]), int(first.shape[0])), count, frames, first, dstream,
-                  _announced=announced, _slack=slack)
+                  _announced=announced, _slack=slack, _files=files)
     return video if max_frames is None else _limited(video, max_frames)
 
 

@@ -116,3 +116,16 @@ def test_a_stop_notes_the_frame_and_ends_the_progress_line(clip, capsys, monkeyp
     err = capsys.readouterr().err
     assert err.endswith("\n") and err.rsplit("\r", 1)[-1].startswith("lab: stopped, frame 10/60, 0 found")
     assert len(workers) == 1 and workers[0].proc.poll() is not None
+
+
+def test_a_folder_frame_of_another_size_is_named_by_its_file(tmp_path):
+    """`mirror observe consequences frames/` said 'frames: frame 1 is 600×400, earlier frames are
+    512×512': neither the file nor which one the earlier frames are."""
+    import cv2
+    import numpy as np
+    for name, (w, h) in (("a.png", (512, 512)), ("b.png", (600, 400)), ("c.png", (512, 512))):
+        cv2.imwrite(str(tmp_path / name), np.full((h, w, 3), 120, np.uint8))
+    with pytest.raises(PerceptionError) as err:
+        list(open_video(str(tmp_path)))
+    assert str(err.value) == (f"{tmp_path / 'b.png'}: frame 1 is 600×400, earlier frames are 512×512 "
+                              "(as a.png, the folder's first image)")
