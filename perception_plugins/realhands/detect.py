@@ -171,6 +171,12 @@ BEHIND_SCORE = 0.5
 #: ``pose``: people looked for per image, the visibility a pose wrist needs to count as a hand
 MAX_PERSONS = 4
 POSE_VISIBLE = 0.8
+#: ``pose``: a wrist under ``POSE_VISIBLE`` (down to this) is a hand only when the keypoint model finds one on the
+#: pose's crops (``_pose_crop``). On the four photograph sets that kept 4 hands, each looked at and each a hand
+#: (a raised hand, a hand on a knee, a hand under a cap, hands in a lap: wrists at 0.06-0.70), and no false one;
+#: kept without that confirmation (``POSE_VISIBLE`` 0.6) the faint wrists gave 31 hands of which about 14 were
+#: on faces, chests, hair or another object, which the count match had mostly scored as right
+POSE_CONFIRMED = 0.0
 #: ``pose``: the smallest hand placed by the body pose alone (its box's longer side, pixels). The labels of all three
 #: photograph sets leave out hands under about 15 px (spectators clapping, a distant pitcher, police riders' gloves):
 #: the pose's 8-12 px hands were a pitcher 50 m off, a figure on a shelf, a passer-by's coat (held-out sets 1 and 2);
@@ -186,6 +192,20 @@ POSE_WINDOWS: tuple[tuple[float, float, float, float], ...] = (
 #: hips lie within this fraction of the torso's size (``_same_person``)
 SAME_PERSON = 0.25
 _TORSO = (11, 12, 23, 24)
+#: ``posewin``: ... or when their faces (the pose's points 0-10: nose, eyes, ears, mouth, those seen at ``FACE_VISIBLE``
+#: in both) lie within this fraction of the wider shoulder line of each other: two people have no head in common
+#: (a window that sees a person's head but not their hips reads the same person with another left shoulder)
+SAME_FACE = 0.25
+FACE_VISIBLE = 0.8
+_FACE = tuple(range(11))
+#: ``pose``: a pose read upside down (its nose below its shoulders and its hips above them) places no hand: on the four
+#: photograph sets every such pose was a fit on clutter (a shop front, a bystander at the image's edge) beside
+#: upright people
+POSE_UPRIGHT = True
+#: a hand one view alone found (``votes`` 1) whose box holds a pose's seen ankle, heel or toe point is that foot
+#: (toes read as fingers by the palm detector)
+FOOT_POINTS = (27, 28, 29, 30, 31, 32)
+DROP_FEET = True
 #: side from the body pose (``_pose_sides``): for a hand whose handedness score is under ``POSE_SIDE_SCORE``, a pose
 #: wrist seen at ``POSE_SIDE_VISIBLE`` of a person with both shoulders seen at ``POSE_SIDE_TORSO``, within
 #: ``POSE_SIDE_NEAR`` × the hand's size of its wrist keypoint
@@ -391,6 +411,7 @@ class HandDetector:
             hands = tuple(sorted(hands + self._behind_hands(rgb, hands), key=lambda d: (d.box[0], d.box[1])))
         if {"pose", "posewin"} & set(self.passes):
             persons = self._persons(rgb)
+            hands = _feet_dropped(hands, persons)
             hands = tuple(sorted(_pose_sides(hands, persons) + self._pose_hands(rgb, hands, persons),
                                  key=lambda d: (d.box[0], d.box[1])))
         return hands
@@ -443,7 +464,7 @@ class HandDetector:
         h, w = rgb.shape[:2]
         added: list[DetectedHand] = []
         for lm in self._persons(rgb) if persons is None else persons:
-            if _on_a_hand(lm, hands):
+            if _on_a_hand(lm, hands) or (POSE_UPRIGHT and _upside_down(lm)):
                 continue
             for side, idx in POSE_HANDS.items():
                 pts = lm[list(idx)]
@@ -451,7 +472,7 @@ class HandDetector:
                 d = pts[1:3, :2].mean(axis=0) - wrist          # wrist → between the pinky and index points
                 span = max(float(np.linalg.norm(d)), 2.0)
                 centre = wrist + 0.9 * d
-                if vis < POSE_VISIBLE or not (0 <= centre[0] < w and 0 <= centre[1] < h):
+                if vis < min(POSE_VISIBLE, POSE_CONFIRMED) or not (0 <= centre[0] < w and 0 <= centre[1] < h):
                     continue
                 # a hand another pass found; or this wrist again (a person found twice): one person's two
                 # wrists may lie together (both hands on a bat) and are two hands
@@ -459,6 +480,8 @@ class HandDetector:
                         other.side == side and _inside(centre, other.box, 0.0) for other in added):
                     continue
                 hand = self._pose_crop(rgb, wrist, d, span, side, vis)
+                if hand is None and vis < POSE_VISIBLE:
+                    continue
                 if hand is None:
                     corners = np.vstack([pts[:, :2], wrist + 2.0 * d])
                     hand = DetectedHand(side, _box(corners, w, h, pad=span), None, None, vis, 1, "pose", "pose")
@@ -600,10 +623,41 @@ def _on_a_hand(lm: np.ndarray, hands) -> bool:
 
 def _same_person(a: np.ndarray, b: np.ndarray) -> bool:
     """Two (33, 3) pose landmark sets of one person (a window sees someone the whole image saw): mean
-    distance of the shoulders and hips under ``SAME_PERSON`` of the larger torso's extent."""
+    distance of the shoulders and hips under ``SAME_PERSON`` of the larger torso's extent, or of the face
+    points seen in both under ``SAME_FACE`` of the wider shoulder line (``_same_face``)."""
     ta, tb = a[list(_TORSO), :2], b[list(_TORSO), :2]
     scale = max(float(max(np.ptp(ta, axis=0))), float(max(np.ptp(tb, axis=0))), 1.0)
-    return float(np.linalg.norm(ta - tb, axis=1).mean()) < SAME_PERSON * scale
+    return float(np.linalg.norm(ta - tb, axis=1).mean()) < SAME_PERSON * scale or _same_face(a, b)
+
+
+def _same_face(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two poses' face points (``_FACE``) seen at ``FACE_VISIBLE`` in both lie within ``SAME_FACE`` of the
+    wider of their shoulder lines of each other (at least 3 such points)."""
+    if not SAME_FACE:
+        return False
+    face = [i for i in _FACE if min(a[i, 2], b[i, 2]) >= FACE_VISIBLE]
+    if len(face) < 3:
+        return False
+    width = max(float(np.linalg.norm(a[11, :2] - a[12, :2])), float(np.linalg.norm(b[11, :2] - b[12, :2])), 1.0)
+    return float(np.linalg.norm(a[face, :2] - b[face, :2], axis=1).mean()) < SAME_FACE * width
+
+
+def _upside_down(lm: np.ndarray) -> bool:
+    """Whether a (33, 3) pose is read head down: its nose below the middle of its shoulders, and the middle of its
+    hips above that by more than it lies beside it (a body lying sideways, as a pose fitted on a close-up hand
+    can be, is not head down; image y grows downwards)."""
+    shoulders, hips = lm[[11, 12], :2].mean(axis=0), lm[[23, 24], :2].mean(axis=0)
+    return bool(lm[0, 1] > shoulders[1] and shoulders[1] - hips[1] > abs(shoulders[0] - hips[0]))
+
+
+def _feet_dropped(hands: tuple[DetectedHand, ...], persons: list[np.ndarray]) -> tuple[DetectedHand, ...]:
+    """``hands`` without those one view alone found whose box holds a pose's foot point (``FOOT_POINTS``) seen at
+    ``POSE_VISIBLE``: the palm detector reads toes as fingers."""
+    if not DROP_FEET:
+        return hands
+    feet = [lm[i, :2] for lm in persons for i in FOOT_POINTS if lm[i, 2] >= POSE_VISIBLE]
+    return tuple(hand for hand in hands
+                 if hand.votes > 1 or hand.view == "pose" or not any(_inside(xy, hand.box, 0.0) for xy in feet))
 
 
 def _inside(point, box, margin: float) -> bool:

@@ -292,3 +292,100 @@ def test_a_pose_whose_shoulders_lie_on_a_found_hand_places_no_hand():
     beside = _person({16: (520, 330, 0.95)}, torso=((x0 + 20, y0 + 20), (480, 200), (420, 330), (470, 330)))
     assert not det._on_a_hand(beside, (found,))
     assert len(_window_detector(_WindowPose([beside]), ("full", "pose"))._pose_hands(rgb, (found,))) == 1
+
+
+# --- rules of 12:30 (four seen photograph sets; each false hand removed was looked at) ---
+
+def _head_down(x=500, y=100):
+    """A pose read head down: hips above the shoulders, the nose below them (pixie's shop front, a bystander at
+    tfjs_tie_with_beer's edge)."""
+    return _person({16: (x + 30, y + 120, 0.95), 15: (x - 10, y + 120, 0.95)},
+                   torso=((x, y + 60), (x + 20, y + 60), (x + 2, y), (x + 18, y))) + _nose(x + 10, y + 90)
+
+
+def _nose(x, y):
+    out = np.zeros((33, 3))
+    out[0] = (x, y, 0.99)
+    return out
+
+
+def test_a_head_down_pose_places_no_hand_and_one_lying_sideways_does():
+    rgb = _coded_image(400, 700)
+    down = _head_down()
+    assert det._upside_down(down)
+    upright = _person({16: (120, 100, 0.95)}) + _nose(120, 20)
+    assert not det._upside_down(upright)
+    # handmesh_126: a pose fitted on a close-up hand lies sideways (hips far left of the shoulders): not head down
+    lying = _person({}, torso=((300, 300), (300, 260), (140, 290), (150, 250))) + _nose(320, 290)
+    lying[0, 1] = 300
+    assert not det._upside_down(lying)
+    hands = _window_detector(_WindowPose([upright, down]), ("full", "pose"))._pose_hands(rgb, ())
+    assert [h.side for h in hands] == [Hand.RIGHT] and hands[0].box[0] < 200
+    kept = det.POSE_UPRIGHT
+    try:
+        det.POSE_UPRIGHT = False
+        assert len(_window_detector(_WindowPose([upright, down]), ("full", "pose"))._pose_hands(rgb, ())) == 3
+    finally:
+        det.POSE_UPRIGHT = kept
+
+
+def _faced(lm, x, y, vis=0.99):
+    out = lm.copy()
+    for i in det._FACE:
+        out[i] = (x + 4 * (i % 4), y + 3 * (i // 4), vis)
+    return out
+
+
+def test_a_window_person_with_the_same_face_is_the_same_person():
+    # tfpose_hand1: a window saw the man's head and shoulders but not his hips, and put his left shoulder 190 px
+    # off the whole image's: the same person again (its left wrist on his chin was a second hand)
+    a = _faced(_person({}, torso=((100, 100), (220, 100), (110, 300), (210, 300))), 150, 40)
+    b = a.copy()
+    b[11] = (100, 60, 0.99)                  # another left shoulder...
+    b[[23, 24], :2] += (0, 200)              # ...and hips far off: not the same by the torso
+    assert not (np.linalg.norm(a[list(det._TORSO), :2] - b[list(det._TORSO), :2], axis=1).mean()
+                < det.SAME_PERSON * 200)
+    assert det._same_face(a, b) and det._same_person(a, b)
+    other = _faced(b, 300, 40)               # another head: another person
+    assert not det._same_face(a, other) and not det._same_person(a, other)
+    unseen = _faced(b, 150, 40, vis=0.3)     # a face the window does not see proves nothing
+    assert not det._same_face(a, unseen)
+
+
+def test_a_hand_one_view_found_on_a_pose_foot_is_dropped():
+    # tfjs_pose: a yoga pose's bare foot found as a hand by one window at 0.90
+    person = _person({})
+    person[27] = (300, 400, 0.99)            # left ankle
+    person[31] = (320, 410, 0.98)            # left toes
+    foot = _kp_hand((310, 420), size=30.0, score=0.9)
+    foot = det.replace(foot, votes=1, view="tiles")
+    hand = det.replace(_kp_hand((120, 200)), votes=1, view="tiles")
+    seen_twice = det.replace(foot, votes=2)
+    assert det._feet_dropped((foot, hand, seen_twice), [person]) == (hand, seen_twice)
+    faint = person.copy()
+    faint[[27, 31], 2] = 0.3                 # the pose does not see the foot: nothing is dropped
+    assert det._feet_dropped((foot, hand), [faint]) == (foot, hand)
+
+
+class _ConfirmCrop:
+    """Stands in for ``CropLandmarker``: every crop shows a hand filling its middle, presence 0.95."""
+
+    def __call__(self, crop):
+        size = det.CROP_SIZE
+        x, y, s = size / 2, size * 0.85, size * 0.6
+        pts = np.array([[x, y]] + [[x - s / 2 + s * (k % 5) / 4, y - s * (1 + k // 5) / 4] for k in range(20)])
+        return 0.95, _raw(pts, 0.9, Hand.RIGHT)
+
+
+def test_a_faint_pose_wrist_is_a_hand_only_where_the_keypoint_model_confirms_it():
+    # mediapipe_coco_431's raised hand, graphormer_3dpw_test4's hand on a knee: the body pose gives the wrist
+    # 0.66 and 0.06, the keypoint model on the pose's crop finds the hand
+    rgb = _coded_image(400, 600)
+    faint = _person({16: (120, 100, 0.3)})
+    d = _window_detector(_WindowPose([faint]), ("full", "pose"))
+    assert d._pose_hands(rgb, ()) == ()                      # no keypoints: a faint wrist alone is no hand
+    d.crop_landmarker = _ConfirmCrop()
+    (hand,) = d._pose_hands(rgb, ())
+    assert hand.keypoints is not None and hand.view == "pose" and hand.side == Hand.RIGHT
+    x0, y0, x1, y1 = hand.box
+    assert x0 - 20 < 120 < x1 + 20 and y0 - 40 < 100 < y1 + 20
