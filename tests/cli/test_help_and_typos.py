@@ -7,6 +7,7 @@ from __future__ import annotations
 import pytest
 
 from reasoner.cli import build_parser, main
+from tests.cli.test_unknown_options import _refused
 
 
 @pytest.mark.parametrize("command", ["execute", "demo", "schema", "plugins", "repl"])
@@ -22,14 +23,6 @@ def test_execute_help_says_what_executor_and_json_are(capsys):
         main(["execute", "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert "EXECUTOR the executor plugin: log, baxter" in text and "the execution report as JSON" in text
-
-
-def _refused(argv, capsys) -> str:
-    with pytest.raises(SystemExit) as info:
-        main(argv)
-    out, err = capsys.readouterr()
-    assert info.value.code == 2 and out == ""
-    return err
 
 
 @pytest.mark.parametrize("argv,named", [(["--vrebose", "parse", "knife cut cucumber"], "'--vrebose' (did you mean --verbose?)"),
