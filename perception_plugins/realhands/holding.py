@@ -58,18 +58,49 @@ class HoldingModel:
 
     @classmethod
     def fit(cls, x, y, columns=COLUMNS, note: str = "", C: float = 1.0, balanced: bool = True) -> HoldingModel:
-        """Scaler + logistic regression (L2, inverse strength ``C``; class-balanced unless ``balanced`` is False;
-        scikit-learn's defaults otherwise) on hand rows ``x`` (n, len(columns)) and labels ``y`` (1: holds)."""
-        from sklearn.linear_model import LogisticRegression
-        from sklearn.preprocessing import StandardScaler
+        """Standardised cues (scikit-learn's ``StandardScaler``: a constant column gets scale 1) + logistic
+        regression on hand rows ``x`` (n, len(columns)) and labels ``y`` (1: holds): the minimum of
+        C · Σ weight · log-loss + ½‖coef‖² (L2 on the coefficients, not the intercept; weights
+        n / (2 · count of the row's class) when ``balanced``, else 1): scikit-learn's ``LogisticRegression``
+        objective (``class_weight="balanced"``), solved here by Newton's method in numpy (a few milliseconds:
+        the grouped cross-validation fits it thousands of times; ``test_realhands_learnt_choice`` checks it
+        against scikit-learn's to 1e-6)."""
         x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=int)
         if x.ndim != 2 or x.shape[1] != len(columns) or len(x) != len(y) or len(set(y.tolist())) != 2:
             raise PerceptionError(f"holding model: need rows of {len(columns)} cues and both labels, got "
                                   f"{x.shape} and labels {sorted(set(y.tolist()))}")
-        scaler = StandardScaler().fit(x)
-        lr = LogisticRegression(class_weight="balanced" if balanced else None, C=C).fit(scaler.transform(x), y)
-        return cls(tuple(columns), scaler.mean_.copy(), scaler.scale_.copy(), lr.coef_[0].copy(),
-                   float(lr.intercept_[0]), note)
+        if not np.isfinite(x).all() or not C > 0:
+            raise PerceptionError(f"holding model: cues must be finite and C > 0 (C {C})")
+        mean = x.mean(axis=0)
+        scale = x.std(axis=0)
+        scale = np.where(scale > 10 * np.finfo(float).eps * np.maximum(np.abs(mean), 1.0), scale, 1.0)
+        z = np.hstack([(x - mean) / scale, np.ones((len(x), 1))])
+        counts = np.bincount(y, minlength=2).astype(float)
+        weight = len(y) / (2.0 * counts[y]) if balanced else np.ones(len(y))
+        reg = np.eye(z.shape[1])
+        reg[-1, -1] = 0.0
+        theta = np.zeros(z.shape[1])
+
+        def loss(t):
+            m = z @ t
+            return C * float(weight @ (np.logaddexp(0.0, m) - y * m)) + 0.5 * float(t[:-1] @ t[:-1])
+
+        current = loss(theta)
+        for _ in range(100):
+            p = 1.0 / (1.0 + np.exp(-(z @ theta)))
+            grad = C * z.T @ (weight * (p - y)) + reg @ theta
+            if np.abs(grad).max() < 1e-10:
+                break
+            hess = C * (z * (weight * p * (1 - p))[:, None]).T @ z + reg
+            step = np.linalg.solve(hess + 1e-12 * np.eye(len(theta)), grad)
+            for _ in range(50):                                   # halve the step until the loss falls
+                trial = theta - step
+                value = loss(trial)
+                if value <= current:
+                    break
+                step = step / 2.0
+            theta, current = trial, value
+        return cls(tuple(columns), mean, scale, theta[:-1].copy(), float(theta[-1]), note)
 
     def p_many(self, x) -> np.ndarray:
         """(n,) probabilities of (n, len(columns)) rows; NaN for a row with a NaN cue."""

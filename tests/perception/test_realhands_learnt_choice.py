@@ -176,3 +176,26 @@ def test_class_balance_is_a_choice():
     assert bal.holding.intercept > raw.holding.intercept           # balancing raises the rare class
     with pytest.raises(PerceptionError, match="kind 'forest'"):
         learnt.fit_learnt(images, ("app_hold",), ("app_power",), holding_kind="forest")
+
+
+def test_the_logistic_fit_is_scikit_learns_optimum():
+    from sklearn.linear_model import LogisticRegression
+    from sklearn.preprocessing import StandardScaler
+
+    from perception_plugins.realhands.holding import HoldingModel
+    rng = np.random.default_rng(0)
+    for k in range(12):
+        n, f = 30 + 15 * k, 1 + k % 5
+        x = rng.normal(size=(n, f)) * rng.uniform(0.1, 30, size=f) + rng.normal(size=f) * 5
+        y = (x[:, 0] * (1 if k % 2 else -1) + rng.normal(size=n) * 2 * x[:, 0].std() > 0).astype(int)
+        for balanced in (True, False):
+            model = HoldingModel.fit(x, y, tuple(f"c{i}" for i in range(f)), C=0.5 + k % 2, balanced=balanced)
+            scaler = StandardScaler().fit(x)
+            lr = LogisticRegression(class_weight="balanced" if balanced else None, C=0.5 + k % 2, tol=1e-12,
+                                    max_iter=10000).fit(scaler.transform(x), y)
+            assert np.allclose(model.mean, scaler.mean_) and np.allclose(model.scale, scaler.scale_)
+            assert np.abs(model.coef - lr.coef_[0]).max() < 1e-6 and abs(model.intercept - lr.intercept_[0]) < 1e-6
+    with pytest.raises(PerceptionError, match="both labels"):
+        HoldingModel.fit(np.zeros((4, 1)), [1, 1, 1, 1], ("a",))
+    const = HoldingModel.fit(np.c_[np.ones(6), np.arange(6)], [0, 0, 0, 1, 1, 1], ("a", "b"))
+    assert const.scale[0] == 1.0 and np.isfinite(const.coef).all()              # a constant cue: scale 1, as the scaler
