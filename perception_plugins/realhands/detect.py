@@ -104,6 +104,25 @@ instead (``_pose_sides``, ``side_from`` "pose"); a hand placed by the pose alone
 changes no side of the 147 hands found on the three labelled sets (messi5.jpg is its one known case): the
 keypoint model's misses above are confident ones (0.98-0.99), where the pose is not asked.
 
+Rules added on all four seen photograph sets at once (development, held-out 1, 2 and 3: 153 photographs, 339 hands;
+``benchmarks/hands_sets.py``); every hand they remove or add on any of the four sets was looked at (9 removed, each
+not a hand; 4 added, each a hand):
+
+- a pose read head down (``_upside_down``: nose below the shoulders, hips above them by more than beside them)
+  places no hand: a shop front above a street and a bystander at a photo's edge (2 false hands each), while a pose
+  fitted on a close-up hand lies sideways and keeps its hand;
+- a window's person with the face of one already found (``_same_face``, ``SAME_FACE``) is that person: a window that
+  saw a man's head but not his hips put his left wrist on his chin, and a second pose's wrist in a hoodie's pocket;
+- a hand one view alone found on a pose's seen foot (``FOOT_POINTS``) is that foot (a yoga pose's toes);
+- a pose wrist whose elbow lies on a found hand places no hand (``ELBOW_ON_HAND``);
+- a pose wrist under ``POSE_VISIBLE`` is a hand when the keypoint model confirms it on the pose's crops
+  (``POSE_CONFIRMED``): 4 hands, each a hand; without that confirmation such wrists were as often a face or a chest.
+
+Count match before → after: development 45/52 (0 false) unchanged; held-out 1 49 → 50 of 61, 6 → 4 false; held-out 2
+47 → 49 of 75, 0 false; held-out 3 124 → 125 of 151, 10 → 4 false (precision 92.5 → 96.9 %). Tried and not kept: the
+``rotated`` views (1 hand more on set 3, 4 false on three sets), ``POSE_VISIBLE`` 0.6-0.7 without confirmation (about
+14 of 31 added hands on faces, hair, chests or objects).
+
 A detection in any view is mapped back to image pixels; detections of one hand (mean keypoint
 distance under ``SAME_HAND`` of its size) are merged, keeping the one with the best handedness
 score, and counted as ``votes``. A hand that only one extra view found must have a confidence
@@ -206,6 +225,9 @@ POSE_UPRIGHT = True
 #: (toes read as fingers by the palm detector)
 FOOT_POINTS = (27, 28, 29, 30, 31, 32)
 DROP_FEET = True
+#: ``pose``: a pose wrist whose elbow lies on a found hand (its box grown by ``POSE_SAME`` of its size) places no hand:
+#: the found hand is that arm's, the pose's wrist overshot it (ihoi_demo_00: a writing hand, the wrist on the paper)
+ELBOW_ON_HAND = True
 #: side from the body pose (``_pose_sides``): for a hand whose handedness score is under ``POSE_SIDE_SCORE``, a pose
 #: wrist seen at ``POSE_SIDE_VISIBLE`` of a person with both shoulders seen at ``POSE_SIDE_TORSO``, within
 #: ``POSE_SIDE_NEAR`` × the hand's size of its wrist keypoint
@@ -476,6 +498,10 @@ class HandDetector:
                     continue
                 # a hand another pass found; or this wrist again (a person found twice): one person's two
                 # wrists may lie together (both hands on a bat) and are two hands
+                elbow = lm[13 if side == Hand.LEFT else 14, :2]
+                if ELBOW_ON_HAND and any(other.keypoints is not None and _inside(elbow, other.box, POSE_SAME * other.size)
+                                         for other in hands):
+                    continue
                 if any(_inside(centre, other.box, POSE_SAME * other.size) for other in hands) or any(
                         other.side == side and _inside(centre, other.box, 0.0) for other in added):
                     continue

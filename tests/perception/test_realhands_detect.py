@@ -389,3 +389,23 @@ def test_a_faint_pose_wrist_is_a_hand_only_where_the_keypoint_model_confirms_it(
     assert hand.keypoints is not None and hand.view == "pose" and hand.side == Hand.RIGHT
     x0, y0, x1, y1 = hand.box
     assert x0 - 20 < 120 < x1 + 20 and y0 - 40 < 100 < y1 + 20
+
+
+def test_a_pose_wrist_whose_elbow_lies_on_a_found_hand_places_no_hand():
+    # ihoi_demo_00: a writing hand found (383 px); the body pose's forearm runs through it and its wrist lands past
+    # the fingers, on the paper: the found hand is that arm's hand
+    rgb = _coded_image(400, 600)
+    found = _kp_hand((300, 300), size=80.0, score=0.98)
+    _, y0, x1, y1 = found.box
+    through = _person({15: (x1 + 60, y0 + 20, 0.9)})
+    through[13] = (x1 - 10, y0 + 10, 0.9)                  # its left elbow on the found hand
+    assert _window_detector(_WindowPose([through]), ("full", "pose"))._pose_hands(rgb, (found,)) == ()
+    away = through.copy()
+    away[13] = (x1 + 60, y1 + 40, 0.9)                     # the elbow elsewhere: the wrist is a hand of its own
+    assert len(_window_detector(_WindowPose([away]), ("full", "pose"))._pose_hands(rgb, (found,))) == 1
+    kept = det.ELBOW_ON_HAND
+    try:
+        det.ELBOW_ON_HAND = False
+        assert len(_window_detector(_WindowPose([through]), ("full", "pose"))._pose_hands(rgb, (found,))) == 1
+    finally:
+        det.ELBOW_ON_HAND = kept
