@@ -138,8 +138,10 @@ def main() -> int:
     records = {}
     print(f"{'set':4s} {'source':44s} {'photos':>6s} {'found':>6s} {'labelled':>8s} {'false':>5s} "
           f"{'precision':>9s} {'recall':>7s} {'CPU s/photo':>11s}")
+    models = [m for m in (detector.landmarker, detector.crop_landmarker, detector.pose_landmarker) if m is not None]
     for name in args.sets:
         per = {}
+        calls0 = [m.calls for m in models]
         for label, path in set_items(args.data, name):
             hands, cpu = detect_photo(detector, path)
             records[f"{name}:{label.file}"] = {"labelled": label.hands, "cpu": round(cpu, 3),
@@ -156,6 +158,9 @@ def main() -> int:
             rec = f"{100 * tp / labelled:5.1f}%" if labelled else "  n/a"
             print(f"{name:4s} {source[:44]:44s} {n:6d} {found:6d} {labelled:8d} {found - tp:5d} {prec:>9s} "
                   f"{rec:>7s} {cpu / max(n, 1):11.2f}", flush=True)
+        n_photos = max(sum(v[0] for v in per.values()), 1)
+        print(f"{name:4s} model calls a photo (palm+keypoints, keypoints on a crop, body pose): " + ", ".join(
+            f"{(m.calls - c) / n_photos:.1f}" for m, c in zip(models, calls0)), flush=True)
         if cache is not None:
             cache.save()
     if cache is not None:
