@@ -106,7 +106,7 @@ keypoint model's misses above are confident ones (0.98-0.99), where the pose is 
 
 Rules added on all four seen photograph sets at once (development, held-out 1, 2 and 3: 153 photographs, 339 hands;
 ``benchmarks/hands_sets.py``); every hand they remove or add on any of the four sets was looked at (8 removed, each
-not a hand; 6 added, each a hand):
+not a hand; 4 added, each a hand):
 
 - a pose read head down (``_upside_down``: nose below the shoulders, hips above them by more than beside them)
   places no hand: a shop front above a street and a bystander at a photo's edge (2 false hands each), while a pose
@@ -116,12 +116,11 @@ not a hand; 6 added, each a hand):
 - a hand one view alone found on a pose's seen foot (``FOOT_POINTS``) is that foot (a yoga pose's toes);
 - a pose wrist whose elbow lies on a found hand places no hand (``ELBOW_ON_HAND``);
 - a pose wrist under ``POSE_VISIBLE`` is a hand when the keypoint model confirms it on the pose's crops
-  (``POSE_CONFIRMED``): 4 hands, each a hand; without that confirmation such wrists were as often a face or a chest;
-- up to 8 people, not 4 (``MAX_PERSONS``): 2 hands of a street scene's fifth and sixth people.
+  (``POSE_CONFIRMED``): 4 hands, each a hand; without that confirmation such wrists were as often a face or a chest.
 
 Count match before → after: development 45/52 (0 false) unchanged; held-out 1 49 → 50 of 61, 6 → 4 false; held-out 2
-47 → 49 of 75, 0 false; held-out 3 124 → 127 of 151, 10 → 4 false (precision 92.5 → 96.9 %). Tried and not kept: the
-``rotated`` views (1 hand more on set 3, 4 false on three sets), ``POSE_VISIBLE`` 0.6-0.7 without confirmation (about
+47 → 49 of 75, 0 false; held-out 3 124 → 125 of 151, 10 → 4 false (precision 92.5 → 96.9 %). Tried and not kept: ``MAX_PERSONS``
+8 (above); the ``rotated`` views (1 hand more on set 3, 4 false on three sets), ``POSE_VISIBLE`` 0.6-0.7 without confirmation (about
 14 of 31 added hands on faces, hair, chests or objects).
 
 A detection in any view is mapped back to image pixels; detections of one hand (mean keypoint
@@ -189,9 +188,9 @@ BEHIND_SIZE = 0.5
 #: forearm above a hand on a chair back)
 BEHIND_SCORE = 0.5
 #: ``pose``: people looked for per image (and per ``posewin`` window), the visibility a pose wrist needs to count as a
-#: hand. 4 left the fifth and sixth people of a street scene out (held-out set 3's ROMP photo: 2 hands more at 6,
-#: each a hand; no other photo of the four sets has more people the pose model finds)
-MAX_PERSONS = 8
+#: hand. 8 (tried) adds 2 hands on one photo of the four sets (held-out 3's street scene): real hands, of a man on the
+#: top step whose hands the labels leave out (10-18 px), which the count match scored as right: not taken
+MAX_PERSONS = 4
 POSE_VISIBLE = 0.8
 #: ``pose``: a wrist under ``POSE_VISIBLE`` (down to this) is a hand only when the keypoint model finds one on the
 #: pose's crops (``_pose_crop``). On the four photograph sets that kept 4 hands, each looked at and each a hand

@@ -410,13 +410,3 @@ def test_a_pose_wrist_whose_elbow_lies_on_a_found_hand_places_no_hand():
     finally:
         det.ELBOW_ON_HAND = kept
 
-
-def test_the_pose_passes_look_for_more_than_four_people():
-    # romp_3dpw_sit_on_street: the fifth and sixth people on the steps had their hands found only past 4
-    rgb = _coded_image(400, 700)
-    people = [_person({16: (60 + 100 * k, 100, 0.95)},
-                      torso=((40 + 100 * k, 40), (80 + 100 * k, 40), (45 + 100 * k, 110), (75 + 100 * k, 110)))
-              for k in range(6)]
-    assert det.MAX_PERSONS >= 6
-    hands = _window_detector(_WindowPose(people), ("full", "pose"))._pose_hands(rgb, ())
-    assert len(hands) == 6
