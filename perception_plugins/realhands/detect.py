@@ -106,7 +106,7 @@ keypoint model's misses above are confident ones (0.98-0.99), where the pose is 
 
 Rules added on all four seen photograph sets at once (development, held-out 1, 2 and 3: 153 photographs, 339 hands;
 ``benchmarks/hands_sets.py``); every hand they remove or add on any of the four sets was looked at (8 removed, each
-not a hand; 4 added, each a hand):
+not a hand; 3 added, each a hand):
 
 - a pose read head down (``_upside_down``: nose below the shoulders, hips above them by more than beside them)
   places no hand: a shop front above a street and a bystander at a photo's edge (2 false hands each), while a pose
@@ -116,10 +116,12 @@ not a hand; 4 added, each a hand):
 - a hand one view alone found on a pose's seen foot (``FOOT_POINTS``) is that foot (a yoga pose's toes);
 - a pose wrist whose elbow lies on a found hand places no hand (``ELBOW_ON_HAND``);
 - a pose wrist under ``POSE_VISIBLE`` is a hand when the keypoint model confirms it on the pose's crops
-  (``POSE_CONFIRMED``): 4 hands, each a hand; without that confirmation such wrists were as often a face or a chest.
+  (``POSE_CONFIRMED``): 3 hands, each a hand (2 counted by the labels, 1 a phone hand they leave out); without that
+  confirmation such wrists were as often a face or a chest. A pose-crop hand the keypoint model found already (from the
+  person's other wrist: one fist counted twice) is not added again; the better-seen wrist goes first.
 
 Count match before → after: development 45/52 (0 false) unchanged; held-out 1 49 → 50 of 61, 6 → 4 false; held-out 2
-47 → 49 of 75, 0 false; held-out 3 124 → 125 of 151, 10 → 4 false (precision 92.5 → 96.9 %). Tried and not kept: ``MAX_PERSONS``
+47 → 48 of 75, 0 false; held-out 3 124 → 125 of 151, 10 → 4 false (precision 92.5 → 96.9 %). Tried and not kept: ``MAX_PERSONS``
 8 (above); the ``rotated`` views (1 hand more on set 3, 4 false on three sets), ``POSE_VISIBLE`` 0.6-0.7 without confirmation (about
 14 of 31 added hands on faces, hair, chests or objects).
 
@@ -193,8 +195,9 @@ BEHIND_SCORE = 0.5
 MAX_PERSONS = 4
 POSE_VISIBLE = 0.8
 #: ``pose``: a wrist under ``POSE_VISIBLE`` (down to this) is a hand only when the keypoint model finds one on the
-#: pose's crops (``_pose_crop``). On the four photograph sets that kept 4 hands, each looked at and each a hand
-#: (a raised hand, a hand on a knee, a hand under a cap, hands in a lap: wrists at 0.06-0.70), and no false one;
+#: pose's crops (``_pose_crop``). On the four photograph sets that kept 3 hands, each looked at and each a hand
+#: (a raised hand, a hand under a cap, a phone hand in a lap the labels leave out: wrists at 0.40-0.70), and no false
+#: one (a fourth, a knee's fist at 0.06, was the same hand as the other wrist's: now merged);
 #: kept without that confirmation (``POSE_VISIBLE`` 0.6) the faint wrists gave 31 hands of which about 14 were
 #: on faces, chests, hair or another object, which the count match had mostly scored as right
 POSE_CONFIRMED = 0.0
@@ -490,7 +493,8 @@ class HandDetector:
         for lm in self._persons(rgb) if persons is None else persons:
             if _on_a_hand(lm, hands) or (POSE_UPRIGHT and _upside_down(lm)):
                 continue
-            for side, idx in POSE_HANDS.items():
+            # the better-seen wrist first: where both wrists' crops find one hand, it keeps that wrist's side
+            for side, idx in sorted(POSE_HANDS.items(), key=lambda item: -float(lm[item[1][0], 2])):
                 pts = lm[list(idx)]
                 wrist, vis = pts[0, :2], float(pts[0, 2])
                 d = pts[1:3, :2].mean(axis=0) - wrist          # wrist → between the pinky and index points
@@ -509,6 +513,12 @@ class HandDetector:
                     continue
                 hand = self._pose_crop(rgb, wrist, d, span, side, vis)
                 if hand is None and vis < POSE_VISIBLE:
+                    continue
+                # the keypoint model, cut around a wrist, can find the hand another wrist's crop (or another pass)
+                # found already: one hand, not two (graphormer_3dpw_test4: a man's fist found from both his wrists)
+                if hand is not None and hand.keypoints is not None and any(
+                        other.keypoints is not None and _same_hand(hand.keypoints[:, :2], other.keypoints[:, :2])
+                        for other in hands + tuple(added)):
                     continue
                 if hand is None:
                     corners = np.vstack([pts[:, :2], wrist + 2.0 * d])

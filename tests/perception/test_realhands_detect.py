@@ -410,3 +410,17 @@ def test_a_pose_wrist_whose_elbow_lies_on_a_found_hand_places_no_hand():
     finally:
         det.ELBOW_ON_HAND = kept
 
+
+
+def test_both_wrists_crops_finding_one_hand_give_one_hand_with_the_better_seen_wrists_side():
+    # graphormer_3dpw_test4: the keypoint model cut around a man's right wrist (0.90) and around his hidden left one
+    # (0.06, placed at the same knee) found the same fist: it was counted twice
+    rgb = _coded_image(400, 600)
+    person = _person({16: (120, 100, 0.9), 15: (123, 101, 0.06)})
+    d = _window_detector(_WindowPose([person]), ("full", "pose"))
+    d.crop_landmarker = _ConfirmCrop()
+    (hand,) = d._pose_hands(rgb, ())
+    assert hand.side == Hand.RIGHT and hand.score == pytest.approx(0.9)
+    # without keypoints (the keypoint model sees nothing) two well-seen wrists together are two hands (both on a bat)
+    bat = _person({16: (120, 100, 0.9), 15: (124, 100, 0.9)})
+    assert len(_window_detector(_WindowPose([bat]), ("full", "pose"))._pose_hands(rgb, ())) == 2
