@@ -34,7 +34,7 @@ from reasoner.errors import PerceptionError
 from reasoner.observations import Consequence
 
 from ..tracking import TrackFrame, bhattacharyya, hue_saturation
-from .shape import shape_distance
+from .shape import elongation, shape_distance
 from .vsg import build_graph, correspondence, shape_of
 
 __all__ = ["KINDS", "DetectorConfig", "FrameMeasures", "Measurer", "OnlineDecider", "border_load", "churn", "decide",
@@ -55,6 +55,8 @@ class DetectorConfig:
     proximity_range: float = 0.1
     speed_range: float = 0.012
     deform_lag: int = 10
+    deform_aspect: float = 1.25    # an object found again in place with its proportions (elongation) changed
+    #                                this many times was pressed into another shape (a DEFORM)
     shape_weight: float = 1.0
     edge_frames: int = 4           # an edge must appear/vanish for this long
     edge_hysteresis: float = 0.15  # ... and once it does, a proximity this far under ``assemble`` keeps it
@@ -91,6 +93,7 @@ class FrameMeasures:
     handled: frozenset = frozenset()                   # ids lost here while (or just after) a hand touched them
     apart: frozenset | None = None                     # ids seen here, no hand touching them (None: not recorded)
     border: frozenset = frozenset()                    # ids whose segment touches the frame's border here
+    released: dict = field(default_factory=dict)       # id -> descriptor of its first whole view with no hand on it
 
 
 class Measurer:
@@ -109,6 +112,7 @@ class Measurer:
         self.last_seen: dict[str, tuple] = {}
         self.sizes: dict[str, deque] = {}
         self.touched: dict[str, int] = {}      # id -> last frame a hand touched it
+        self.released: set[str] = set()        # ids whose first whole view apart from a hand was recorded
 
     def add(self, tf: TrackFrame) -> FrameMeasures:
         config, lineage, prev = self.config, self.lineage, self.prev
@@ -187,17 +191,25 @@ class Measurer:
             self.last_seen.pop(v)
             self.sizes.pop(v, None)
             self.touched.pop(v, None)
+        self.released &= alive
         self.prev = g
         # (a split's piece or a merge is born with no hand test: it is not seen apart in the frame
         # it is born in; segments in view at the first frame count, acquired away from hands)
         apart = frozenset(o.id for o in tf.objects if not o.touching_hand and not o.missing and o.area > 0
                           and (o.born < tf.index or prev is None))
+        # an object's first whole view with no hand on it: where and as what a hand set it down (a
+        # segment found again under the hand that holds it is a partial view, off its centre)
+        released = {}
+        for v in sorted(apart - self.released):
+            if v in g.nodes and not g.nodes[v]["missing"] and g.nodes[v]["occluded"] <= config.max_occlusion:
+                released[v] = self._descriptor(g, v)
+                self.released.add(v)
         w, h = self.size
         mx, my = max(2.0, 0.01 * w), max(2.0, 0.01 * h)
         border = frozenset(o.id for o in tf.objects if o.area > 0 and not o.missing and (
             o.bbox[0] <= mx or o.bbox[1] <= my or o.bbox[2] >= w - mx or o.bbox[3] >= h - my))
         return FrameMeasures(tf.index, tuple(topo), prox, frozenset(related), speed, appearance, loc, sz,
-                             g.number_of_nodes(), desc, frozenset(handled), apart, border)
+                             g.number_of_nodes(), desc, frozenset(handled), apart, border, released)
 
     @staticmethod
     def _descriptor(g, v) -> tuple:
@@ -305,13 +317,22 @@ def _reconciled(measures: list[FrameMeasures], config: DetectorConfig, final: bo
             rho, j, l2, s2 = max(cands)
             used.add(j)
             n = new[j]
+            # compared as it lies once let go of (found again under the hand, it is a part of itself)
+            h2, l2, s2, shape2 = _let_go(n, measures, config)
             moved = float(np.hypot(l2[0] - loc[0], l2[1] - loc[1]))
             if moved >= config.min_displacement * size:
                 events.append(["TRANSFER", (oid,), c[2], n[3], float(min(1.0, rho * moved / (2 * size))), None])
-            change = max(float(np.sqrt(max(0.0, 1.0 - rho))),
-                         config.shape_weight * shape_distance(shape, n[5].descriptors[n[1][0]][3]))
-            if (moved < config.min_displacement * size and change >= config.deform and oid in c[5].handled
-                    and s2 >= 0.75 * size):
+            change = max(float(np.sqrt(max(0.0, 1.0 - float(bhattacharyya(hist, h2))))),
+                         config.shape_weight * shape_distance(shape, shape2))
+            # a press changes the proportions (synth2's squashed objects came back 1.36-2.3 times as
+            # elongated or as round as lost, their shape-context cost a little under ``deform`` on
+            # some: 0.34); on the scale of the other measures: ``deform`` at ``deform_aspect``
+            e1, e2 = elongation(shape), elongation(shape2)
+            if config.deform_aspect > 1:
+                change = max(change, config.deform * float(np.log(max(e1, e2) / min(e1, e2)))
+                             / float(np.log(config.deform_aspect)))
+            if (moved < config.min_displacement * size and change >= config.deform
+                    and oid in c[5].handled and s2 >= 0.75 * size):
                 # it came back in place, whole, looking different: deformed while a hand hid it (a
                 # moved one is a TRANSFER: its first view after the hand is often partial)
                 events.append(["DEFORM", (oid,), c[2], n[3], float(min(1.0, change)), None])
@@ -375,6 +396,16 @@ def _reconciled(measures: list[FrameMeasures], config: DetectorConfig, final: bo
         identity.update(alias)
         identity.update({nid: oid for nid, (oid, _, _) in refound.items()})
     return [tuple(e[:5]) for e in events]
+
+
+def _let_go(n, measures: list[FrameMeasures], config: DetectorConfig) -> tuple:
+    """The descriptor of the object of the new-object event ``n`` at its first whole view with no
+    hand on it (``FrameMeasures.released``) within ``reid_frames`` of the event, else the event's own."""
+    nid = n[1][0]
+    for fm in measures:
+        if n[3] <= fm.index <= n[3] + config.reid_frames and nid in fm.released:
+            return fm.released[nid]
+    return n[5].descriptors[nid]
 
 
 def _together(a: str, b: str, seen: dict) -> bool:
@@ -590,8 +621,8 @@ SCENERY_AREA = 2.0   # × the area of the largest segment in view at the first f
 def _scenery(measures: list[FrameMeasures], config: DetectorConfig, identity: dict[str, str]) -> set[str]:
     """Segments that are the scene's surface, not objects: found after the first frame, neither
     created (their place did not change: the tracker's ``new`` score under ``create``) nor an
-    object found again (``identity``), and larger than ``SCENERY_AREA`` times the largest segment
-    in view at the first frame — a patch of the table the tracker took up late (synth2 dev: 3,000
+    object found again (``identity``), and that kept an area (``_held_area``) larger than
+    ``SCENERY_AREA`` times the largest segment in view at the first frame — a patch of the table the tracker took up late (synth2 dev: 3,000
     to 17,000 pixels of table beside objects under 1,100, read as carried, consumed and attached).
     They take part in no consequence. (An object the first look missed is no larger than those it
     found; a piece of one is smaller than it.)"""
@@ -603,13 +634,25 @@ def _scenery(measures: list[FrameMeasures], config: DetectorConfig, identity: di
         return set()
     appeared = {v for fm in measures for kind, objects, _, score in fm.topological
                 if kind == "CREATE" and score >= config.create for v in objects}
-    largest: dict[str, float] = {}
+    areas: dict[str, list[float]] = {}
     for fm in measures[1:]:
         for v, sz in fm.size.items():
-            if v not in first.location:
-                largest[v] = max(largest.get(v, 0.0), sz * sz)
-    return {v for v, a in largest.items()
-            if a > SCENERY_AREA * base and v not in appeared and v not in identity}
+            if v not in first.location and v in fm.location:
+                areas.setdefault(v, []).append(sz * sz)
+    return {v for v, a in areas.items()
+            if _held_area(a) > SCENERY_AREA * base and v not in appeared and v not in identity}
+
+
+def _held_area(areas: list[float], k: int = 5) -> float:
+    """The largest area a segment kept for ``k`` frames in a row (the largest median of ``k``
+    consecutive frames; of all when fewer), not its largest: its area jumps for a frame or two
+    where a hand's edge or a shadow joins it (synth2 H.264 ASSEMBLE_9000: B, found at frame 6, is
+    1,060 pixels and 1,840 for one frame as the hand sets A against it). A patch of table growing
+    over the ground keeps its size, and its largest such median only grows as frames come."""
+    a = np.asarray(areas, float)
+    if len(a) <= k:
+        return float(np.median(a)) if len(a) else 0.0
+    return float(np.median(np.lib.stride_tricks.sliding_window_view(a, k), axis=1).max())
 
 
 def _canonical(identity: dict[str, str]):

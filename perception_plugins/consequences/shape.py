@@ -7,7 +7,7 @@ import cv2
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-__all__ = ["contour_points", "shape_context", "shape_distance"]
+__all__ = ["contour_points", "elongation", "shape_context", "shape_distance"]
 
 
 def contour_points(mask: np.ndarray, n: int = 32) -> np.ndarray | None:
@@ -56,3 +56,11 @@ def shape_distance(a: np.ndarray | None, b: np.ndarray | None) -> float:
     cost = 0.5 * np.where(den > 0, num / np.maximum(den, 1e-12), 0.0).sum(axis=2)
     rows, cols = linear_sum_assignment(cost)
     return float(np.clip(cost[rows, cols].mean(), 0.0, 1.0))
+
+
+def elongation(points: np.ndarray | None) -> float:
+    """√(λ₁/λ₂) of the contour points' covariance (1: as wide as long; None or a degenerate set: 1)."""
+    if points is None or len(points) < 3:
+        return 1.0
+    lo, hi = np.linalg.eigvalsh(np.cov((points - points.mean(axis=0)).T))
+    return float(np.sqrt(hi / lo)) if lo > 1e-9 else 1.0
