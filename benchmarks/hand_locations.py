@@ -26,9 +26,9 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 sys.path.insert(0, str(HERE))
 
-from hand_sides import LABELS as SIDE_LABELS  # noqa: E402
-from hand_sides import match, read_sides  # noqa: E402
-from hands_sets import DEFAULT_DATA, SETS, set_items  # noqa: E402
+from hand_sides import LABELS as SIDE_LABELS
+from hand_sides import match, read_sides
+from hands_sets import DEFAULT_DATA, SETS, set_items
 
 CENTRES = HERE / "realdata_hand_xy.tsv"
 

@@ -70,7 +70,7 @@ def test_a_hand_on_a_face_counts_for_the_count_match_but_not_by_location(locatio
     monkeypatch.setattr(sys, "argv", ["hand_locations.py", "--records", str(records), "--centres", str(xy),
                                       "--sides", str(sides), "--sets", "h3"])
     assert locations.main() == 0
-    row = [line for line in capsys.readouterr().out.splitlines() if line.startswith("h3   ALL")][0].split()
+    row = next(line for line in capsys.readouterr().out.splitlines() if line.startswith("h3   ALL")).split()
     # photos 1 of 1, hands 2, found 2, at a hand 1, false 1, recall 50 %, precision 50 % | count match 2/2 100 %, 0 false
     assert row[2:5] == ["1", "of", "1"] and row[5:10] == ["2", "2", "1", "1", "50.0%"] and row[10] == "50.0%"
     assert row[12] == "2/2" and row[-1] == "0"
