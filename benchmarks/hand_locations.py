@@ -13,6 +13,13 @@ found hand's size of its box's centre. Prints per set (and per source with ``--b
 labelled, found hands at a labelled hand, found hands at none (false by location), recall and precision by
 location, and the count match's figures on the same photographs. ``--records``: the detections written by
 ``benchmarks/hands_sets.py --out``.
+
+Figures (12:51 UTC, detector of d686f59 against that of 6450371, the same MediaPipe calls, ``hands_sets.py --cache``;
+147 of the 153 seen photographs, 299 hands): by location, development 43/52 at a hand (82.7 %), 2 false, both
+commits (the count match: 45/52, 0 false); held-out 1 46 → 47 of 53, 6 → 4 false (count match 46 → 47, 6 → 4);
+held-out 2 44 → 45 of 70, 2 false (count match 46 → 47 of 70, 0 false); held-out 3 102 of 124, 13 → 7 false (count
+match 105 of 124, 10 → 4 false). The count match overstates recall by 2-3 hands a set and hides 2-3 false hands a set
+(a face, a sleeve or a foot taken for a hand where a labelled hand was missed).
 """
 from __future__ import annotations
 
