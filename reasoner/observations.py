@@ -321,13 +321,16 @@ _SET_STATE, _SET_FIELDS, _SET_EXTRA, _SET_PRIVATE = (
     for name in ("__dict__", "__pydantic_fields_set__", "__pydantic_extra__", "__pydantic_private__"))
 
 
-def _construct(cls: type, state: dict, fields_set: set):
+def _construct(cls: type, state: dict, fields_set: set[str] | frozenset[str]):
     """An instance of the pydantic model ``cls`` holding ``state`` (every field, in declaration
     order, each value already what validation makes of it), set as ``model_construct`` sets a
-    model's state but without its per-field default handling. Only for values checked here."""
+    model's state but without its per-field default handling. Only for values checked here.
+
+    The fields set is always a fresh mutable ``set`` of its own, as pydantic makes it:
+    ``model_copy(update=...)`` adds to it in place (a shared or frozen set would fail or leak)."""
     obj = _new(cls)
     _SET_STATE(obj, state)
-    _SET_FIELDS(obj, fields_set)
+    _SET_FIELDS(obj, set(fields_set))
     _SET_EXTRA(obj, None)
     _SET_PRIVATE(obj, None)
     return obj
@@ -676,7 +679,7 @@ def command_from_parts(action: str, args: tuple[str, ...], grasp: RobotGrasp | N
             plain = grasp is None
         if plain:
             return _construct(Command, {"action": action, "args": args, "grasp": grasp},
-                              set(_COMMAND_FIELDS if grasp is None else _GRASP_FIELDS))
+                              _COMMAND_FIELDS if grasp is None else _GRASP_FIELDS)
     return Command(action=action, args=args) if grasp is None else Command(action=action, args=args, grasp=grasp)
 
 
