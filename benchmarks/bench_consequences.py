@@ -10,7 +10,7 @@
 4. A real video: Debian's opencv-doc ``vtest.avi`` (people walking), tracker and TRANSFER.
 5. Generators (issue 23, items 6-7): per-kind precision/recall on held-out seeds never used for
    tuning — the second generator ``synth2`` (test seeds 5000.., or ``--test-first 7000`` / ``8000`` /
-   ``9000``: later held-out sets; MJPG and H.264) and the project's renderer (seeds 3000..) — raw and as the plugin
+   ``9000`` / ``10000``: later held-out sets; MJPG and H.264) and the project's renderer (seeds 3000..) — raw and as the plugin
    reports them (calibrated, abstaining below
    0.5); the reliability diagram (bins: count, mean confidence, accuracy) and ECE of the raw and
    the calibrated scores on those seeds, what abstaining drops (wrong and right); the real clips
@@ -362,7 +362,8 @@ def main(argv=None) -> None:
     p.add_argument("--test-first", type=int, default=5000,
                    help="first held-out synth2 seed of the generators section (5000: the first held-out set; "
                         "7000, 8000: later ones, now seen; 9000: kept unseen while the skin-coloured-table "
-                        "hand mask of issue 23 was tuned)")
+                        "hand mask of issue 23 was tuned, now seen; 10000: kept unseen while objects "
+                        "found again were compared once let go of)")
     p.add_argument("--renderer-first", type=int, default=3000,
                    help="first held-out renderer seed of the generators section (-1: no renderer scenes)")
     p.add_argument("--no-real-clips", action="store_true", help="generators section without the real clips")
