@@ -18,7 +18,7 @@ from pathlib import Path
 from . import plugins as registry
 from .errors import MirrorError, PluginError, ValidationError
 from .fileio import is_terminal, read_text
-from .observations import Plan, json_schemas
+from .observations import Consequence, Plan, Triplet, VisualSentence, json_schemas
 
 
 def _options(pairs: list[str] | None) -> dict:
@@ -233,6 +233,8 @@ def cmd_observe(args) -> int:
     try:
         found = plugin.observe(args.source, **options)
         for obs in found:
+            if not isinstance(obs, (Triplet, VisualSentence, Consequence)):
+                raise _NotAnObservation(obs, count + 1)
             if stream:  # each observation as soon as the plugin yields it
                 if clear:
                     sys.stderr.write("\r\x1b[K")
@@ -255,10 +257,19 @@ def cmd_observe(args) -> int:
     except Exception as exc:  # a plugin's own crash: report it, keep what came before
         if lines and args.partial:
             sys.stdout.write("".join(line + "\n" for line in lines))
-        raise PluginError(f"perception plugin {args.plugin!r} failed after {count} observations: "
-                          f"{type(exc).__name__}: {exc}") from exc
+        what = str(exc) if isinstance(exc, _NotAnObservation) else f"{type(exc).__name__}: {exc}"
+        raise PluginError(f"perception plugin {args.plugin!r} failed after {count} observations: {what}") from exc
     sys.stdout.write("".join(line + "\n" for line in lines))  # only a complete stream is printed
     return 0
+
+
+class _NotAnObservation(Exception):
+    """A perception plugin yielded something that is no observation value (a dict, a number)."""
+
+    def __init__(self, value, index: int):
+        super().__init__(f"it yielded a {type(value).__name__} (observation {index}), not an observation: a "
+                         "perception plugin yields Triplet, VisualSentence or Consequence values (mirror schema "
+                         "Triplet; reasoner.observations)")
 
 
 def _stop_plugin(found, exc: KeyboardInterrupt) -> KeyboardInterrupt:
