@@ -51,6 +51,7 @@ __all__ = [
     "MAX_SPLITS",
     "GenlexResult",
     "candidates",
+    "generated_tokens",
     "genlex",
     "inverse_genlex",
     "is_identity",
@@ -96,11 +97,29 @@ def unknown_tokens(base: Lexicon, tokens) -> list[str]:
     return out
 
 
+def generated_tokens(base: Lexicon, tokens) -> list[str]:
+    """Distinct tokens (in order) with no written entry that only ``base``'s templated
+    generators give entries: a generator is the parser's fallback for a word, not knowledge of
+    it, so GENLEX may learn such a word (see :func:`genlex`)."""
+    out: list[str] = []
+    for t in tokens:
+        if t not in out and not base.entries_for(t) and base.generated(t):
+            out.append(t)
+    return out
+
+
 def genlex(seed: Lexicon, tokens, meaning, *, max_unknown: int = 2,
            syntax: tuple | None = None) -> GenlexResult:
     """Propose entries for the unknown tokens of ``tokens`` so that the sequence can mean
     ``meaning`` (see the module docstring). ``seed`` may still hold its template-less
-    generators; ``syntax`` overrides them."""
+    generators; ``syntax`` overrides them.
+
+    The unknown tokens are those with no entry at all. When every token has one but some only
+    from a templated generator (``generator /…/ := (AP\\NP)/NP : \\y.\\x.<lower>(x,y)``, the
+    parser's fallback), the smallest sets of those tokens (one, then two … up to
+    ``max_unknown``) whose generated entries are replaced by unknowns are tried, each token
+    with the categories of the generators that match it: so a seed whose generators cover
+    every word still learns a new verb's meaning."""
     if syntax is None:
         base, syntax = split_seed(seed)
     else:
@@ -109,7 +128,7 @@ def genlex(seed: Lexicon, tokens, meaning, *, max_unknown: int = 2,
     target = sem.normalize(logic.parse(meaning) if isinstance(meaning, str) else meaning)
     unknown = unknown_tokens(base, tokens)
     if not unknown:
-        return GenlexResult((), "no unknown token: every token already has entries")
+        return _genlex_generated(base, tokens, target, max_unknown, syntax)
     if len(unknown) > max_unknown:
         return GenlexResult((), f"{len(unknown)} unknown tokens ({', '.join(unknown)}); "
                                 f"GENLEX splits at most {max_unknown}")
@@ -120,11 +139,54 @@ def genlex(seed: Lexicon, tokens, meaning, *, max_unknown: int = 2,
             return GenlexResult((), f"no category for the unknown token {tok!r} "
                                     f"(no template-less generator matches it)")
         options.append(sorted(set(cats), key=str))
+    found = _induce(base, tokens, target, unknown, options)
+    if not found:
+        return GenlexResult((), "inverse-λ found no meaning for "
+                                + ", ".join(repr(t) for t in unknown) + " that derives the annotation")
+    return _result(found)
+
+
+def _genlex_generated(base: Lexicon, tokens, target, max_unknown: int, syntax) -> GenlexResult:
+    """:func:`genlex` when every token has an entry: over the tokens only generators cover."""
+    generated = generated_tokens(base, tokens)
+    if not generated:
+        return GenlexResult((), "no unknown token: every token already has entries")
+
+    def categories(tok):
+        cats = {g.category for g in syntax if g.regex.fullmatch(tok)}
+        cats.update(e.category for e in base.generated(tok))
+        return sorted(cats, key=str)
+
+    for size in range(1, min(max_unknown, len(generated)) + 1):
+        found: dict = {}
+        for subset in itertools.combinations(generated, size):
+            for key, e in _induce(base, tokens, target, list(subset), [categories(t) for t in subset]).items():
+                found.setdefault(key, e)
+        if found:
+            return _result(found)
+    gens = "; ".join(f"{t!r} by " + " and ".join(str(g) for g in base.generators
+                                                 if g.generate(t, base.types) is not None)
+                     for t in generated)
+    return GenlexResult((), "every token has an entry, "
+                            + ", ".join(repr(t) for t in generated) + " only a generated one ("
+                            + gens + "), and inverse-λ found no meaning for "
+                            + ("it" if len(generated) == 1 else f"any {min(max_unknown, len(generated))} of them")
+                            + " that derives the annotation")
+
+
+def _result(found: dict) -> GenlexResult:
+    kept = list(found.values())[:MAX_PROPOSALS]          # discovery order: most general first
+    return GenlexResult(tuple(sorted(kept, key=lambda e: (e.word, str(e.category), str(e.semantics)))))
+
+
+def _induce(base: Lexicon, tokens, target, unknown: list, options: list) -> dict:
+    """Entries for the ``unknown`` tokens (each with its candidate categories in ``options``)
+    found by inverse-λ, keyed (word, category, semantics), in discovery order."""
     found: dict = {}
     for cats in itertools.product(*options):
         metas = {}
         placeholders = []
-        for n, (tok, cat) in enumerate(zip(unknown, cats)):
+        for n, (tok, cat) in enumerate(zip(unknown, cats, strict=True)):
             v = Var(f"U{n}")
             metas[v.name] = (tok, cat)
             placeholders.append(LexicalEntry(tok, cat, v))
@@ -147,11 +209,7 @@ def genlex(seed: Lexicon, tokens, meaning, *, max_unknown: int = 2,
                             found.setdefault((e.word, str(e.category), str(e.semantics)), e)
                     if len(found) >= MAX_PROPOSALS:
                         break
-    if not found:
-        return GenlexResult((), "inverse-λ found no meaning for "
-                                + ", ".join(repr(t) for t in unknown) + " that derives the annotation")
-    kept = list(found.values())[:MAX_PROPOSALS]          # discovery order: most general first
-    return GenlexResult(tuple(sorted(kept, key=lambda e: (e.word, str(e.category), str(e.semantics)))))
+    return found
 
 
 def _invertible(d) -> bool:

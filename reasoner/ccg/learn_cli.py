@@ -38,7 +38,7 @@ def register(subparsers) -> None:
 
 def cmd_learn(args) -> int:
     from ..fileio import check_writable
-    from .learner import LearnConfig, train
+    from .learner import LearnConfig, nothing_learned, train
     from .lexicon import Lexicon
     from .training import read_examples
     check_writable(args.output)   # an unwritable path fails now, not after training
@@ -76,4 +76,5 @@ def cmd_learn(args) -> int:
         print(f"underivable annotations: {len(result.underivable)}")
         for u in result.underivable:
             print(f"  {u.id} {' '.join(u.tokens)} => {u.semantics}: {u.reason}")
-    return 0
+    # every example underivable: train warned (on stderr); the written lexicon is the seed's
+    return 1 if nothing_learned(result, len(examples)) else 0

@@ -40,6 +40,7 @@ from __future__ import annotations
 import math
 import random
 import time
+import warnings
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 
@@ -61,6 +62,7 @@ __all__ = [
     "Underivable",
     "example_gradient",
     "learn",
+    "nothing_learned",
     "sgd_step",
     "train",
 ]
@@ -265,7 +267,7 @@ def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
         if map_fn is not None or config.workers > 1:
             raise LearningError("distributed epochs (map_fn, workers > 1) are for update='sgd'; "
                                 "the perceptron learns on one process")
-        return _train_online(examples, seed_lexicon, config, progress, budget_s)
+        return _warn_if_nothing(_train_online(examples, seed_lexicon, config, progress, budget_s), len(examples))
     base, syntax = split_seed(seed_lexicon)
     # GENLEX is a function of (tokens, meaning): repeated pairs are induced once.
     first: dict = {}
@@ -329,7 +331,25 @@ def train(examples, seed_lexicon: Lexicon, config: LearnConfig = LearnConfig(),
     final = _finish(base, learned, theta).with_generalize(config.generalize)
     underivable = _underivable(examples, model, theta, reasons)
     contradictions = _contradictions(examples, final)
-    return LearnResult(final, tuple(stats), underivable, contradictions, n_proposed, pruned)
+    return _warn_if_nothing(LearnResult(final, tuple(stats), underivable, contradictions, n_proposed, pruned),
+                            total)
+
+
+def nothing_learned(result: LearnResult, n_examples: int) -> str | None:
+    """Why ``result`` learned nothing, when no example of the ``n_examples`` was derivable
+    (the lexicon then is the seed's): the count and the first example's reason; else None."""
+    if n_examples == 0 or len(result.underivable) < n_examples:
+        return None
+    first = result.underivable[0]
+    return (f"learned nothing: all {n_examples} examples are underivable (first: {first.id}: "
+            f"{' '.join(first.tokens)} => {first.semantics}: {first.reason})")
+
+
+def _warn_if_nothing(result: LearnResult, n_examples: int) -> LearnResult:
+    message = nothing_learned(result, n_examples)
+    if message is not None:
+        warnings.warn(message, stacklevel=3)
+    return result
 
 
 def run_epochs(n: int, epochs: int, step, end_epoch, *, rng=None, budget_s: float | None = None,
