@@ -1,7 +1,8 @@
 """The ``replay`` perception plugin: replays recorded observation files.
 
 Accepts triplet streams (``LeftHand Grasp Knife`` one per line, JSONL of Triplet, or CSV),
-visual-sentence JSONL and mixed observation JSONL (records with a ``type`` field). Every record
+visual-sentence JSONL and mixed observation JSONL (records told apart by ``type``; a JSONL stream
+is read as mixed whatever its first record: ``-o format=jsonl`` keeps it to triplets). Every record
 is validated; the first bad one raises an error naming file, line and field.
 """
 from __future__ import annotations
@@ -46,10 +47,11 @@ class ReplayPlugin:
                     record = json.loads(s)
                 except (json.JSONDecodeError, RecursionError):
                     return "jsonl"  # the reader reports the bad line
-                if isinstance(record, dict) and "type" in record and record["type"] != "triplet":
-                    return "mixed"
-                if isinstance(record, dict) and "left_grasp" in record:
+                if isinstance(record, dict) and "type" not in record and "left_grasp" in record:
                     return "visual"
-                return "jsonl"
+                # JSON records are read as a mixed stream whatever the first one is: a record
+                # without ``type`` is a triplet (or, with ``left_grasp``, a visual sentence), so a
+                # triplet first and a consequence after is as valid as the other order
+                return "mixed" if isinstance(record, dict) else "jsonl"
             return "csv" if "," in s else "text"
         return "text"
