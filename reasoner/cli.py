@@ -116,11 +116,18 @@ class _Parser(argparse.ArgumentParser):
 
     def _check_value(self, action, value):
         if isinstance(action, argparse._SubParsersAction) and value not in action.choices:
-            close = difflib.get_close_matches(value, list(action.choices), n=3, cutoff=0.6)
-            hint = (f"; did you mean {' or '.join(repr(c) for c in close)}?" if close
-                    else f" (known: {', '.join(sorted(action.choices))})")
+            close = did_you_mean(value, action.choices)
+            hint = f"; {close}" if close else f" (known: {', '.join(sorted(action.choices))})"
             raise argparse.ArgumentError(action, f"unknown command {value!r}{hint}")
         super()._check_value(action, value)
+
+
+def did_you_mean(name: str, known, n: int = 3) -> str:
+    """``did you mean 'x'?`` (``'x' or 'y'`` when several are as close) for the names of
+    ``known`` close to a misspelt ``name``, or an empty string: the one wording of the CLI's
+    suggestions (commands, plugins, scenes), the caller placing it in its message."""
+    close = difflib.get_close_matches(name, sorted(set(known)), n=n, cutoff=0.6)
+    return f"did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
 
 
 def version() -> str:

@@ -8,8 +8,10 @@ first used, or by ``infos(load=True)``) with a warning naming it and the reason,
 keeps working; set ``MIRROR_STRICT_PLUGINS=1`` to make that an error (for plugin developers).
 
 Duplicate names: the first entry point in (distribution name, entry-point value) order wins and
-the others are reported as skipped ("duplicate of ..."); a plugin added with ``register()``
-replaces a discovered one of the same name (tests use this to inject plugins).
+the others are reported as skipped ("duplicate of ..."), except the same entry point of the same
+distribution found twice (a stale ``*.egg-info`` beside the installed metadata), which is one
+plugin; a plugin added with ``register()`` replaces a discovered one of the same name, with a
+warning (tests use this to inject plugins).
 """
 from __future__ import annotations
 
@@ -109,7 +111,12 @@ class Registry:
                 entry = _Entry(ep.name, kind, f"{dist}:{ep.value}", version, ep)
                 if (kind, ep.name) in found:
                     first = found[(kind, ep.name)]
-                    self._problem(entry.info("skipped", f"duplicate of {first.origin} (first in distribution order wins)"))
+                    if first.origin == entry.origin:
+                        # the same distribution found twice (a stale mirror.egg-info in a checkout
+                        # on sys.path beside the editable install): one plugin, no conflict
+                        continue
+                    self._problem(entry.info("skipped", f"{entry.origin} is a duplicate of {first.origin} "
+                                                        "(first in distribution order wins)"))
                     continue
                 found[(kind, ep.name)] = entry
         self._entries = found
@@ -141,7 +148,12 @@ class Registry:
         reason = _check(cls, kind)
         if reason:
             raise PluginError(f"{kind} plugin {getattr(cls, 'name', cls)!r}: {reason}")
-        self._discover().pop((kind, cls.name), None)
+        key = (kind, cls.name)
+        before = self._discover().get(key) or self._loaded.get(key)
+        if before is not None and before.origin != "register()":
+            warnings.warn(f"mirror: {kind} plugin {cls.name!r} added by register() replaces the installed "
+                          f"one ({before.origin})", RuntimeWarning, stacklevel=3)
+        self._discover().pop(key, None)
         self._loaded[(kind, cls.name)] = PluginInfo(cls.name, kind, "register()", "-", "loaded", "", cls)
         self._instances.pop((kind, cls.name), None)
 
@@ -158,7 +170,12 @@ class Registry:
         if key not in self._loaded:
             skipped = [i for i in self._skipped if i.kind == kind and i.name == name]
             why = f" (it was skipped: {skipped[-1].reason})" if skipped else ""
-            raise PluginError(f"no {kind} plugin named {name!r}{why}; available: {', '.join(self.names(kind)) or 'none'}")
+            # the CLI's wording of suggestions (imported on this error only)
+            from .cli import did_you_mean
+
+            close = did_you_mean(name, self.names(kind))
+            raise PluginError(f"no {kind} plugin named {name!r}{why}{f' ({close})' if close else ''}; "
+                              f"available: {', '.join(self.names(kind)) or 'none'}")
         if key not in self._instances:
             try:
                 self._instances[key] = self._loaded[key].cls()

@@ -31,3 +31,58 @@ def test_replay_reads_a_mixed_stream_whatever_its_first_record(capsys, tmp_path)
     # asked for triplets, a consequence is still refused at its line
     code, out, err = run(capsys, "observe", "replay", str(tmp_path / "t_first.jsonl"), "-o", "format=jsonl")
     assert code == 2 and out == "" and "t_first.jsonl:2" in err
+
+
+def test_unknown_plugin_gets_did_you_mean(capsys, tmp_path):
+    code, out, err = run(capsys, "observe", "consequnces", str(tmp_path / "x.avi"))
+    assert code == 2 and out == ""
+    assert "no perception plugin named 'consequnces' (did you mean 'consequences'?); available:" in err
+
+
+def test_the_same_distribution_found_twice_is_no_duplicate(monkeypatch):
+    from importlib import metadata
+
+    from reasoner import plugins
+    real = metadata.entry_points
+
+    def twice(group):   # the installed metadata and a stale mirror.egg-info, both on sys.path
+        eps = list(real(group=group))
+        return eps + [ep for ep in eps if ep.dist is not None and ep.dist.name == "mirror"]
+
+    monkeypatch.setattr(plugins.metadata, "entry_points", twice)
+    import warnings
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        infos = plugins.Registry().infos()
+    messages = [str(w.message) for w in caught]
+    # the test package's own 'replay' is still a duplicate, and its warning names which one is skipped
+    assert any("mirror-testplugin:mirror_testplugin.good:Countdown is a duplicate of "
+               "mirror:perception_plugins.replay:ReplayPlugin" in m for m in messages), messages
+    assert not any(m.count("mirror:perception_plugins") == 2 for m in messages), messages
+    assert [i.origin for i in infos if i.name == "replay" and i.status == "skipped"] == [
+        "mirror-testplugin:mirror_testplugin.good:Countdown"]
+
+
+def test_register_under_an_installed_name_warns():
+    import warnings
+
+    import pytest
+
+    from reasoner import plugins
+
+    class Lab:
+        name, api_version = "lab", 1
+
+        def observe(self, source, **options):
+            yield from ()
+
+    reg = plugins.Registry()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        reg.infos()   # the test package's duplicates warn on discovery
+    with pytest.warns(RuntimeWarning, match=r"perception plugin 'lab' added by register\(\) replaces the installed "
+                                            r"one \(mirror:perception_plugins.pipelines.lab:LabPipeline\)"):
+        reg.register(Lab, "perception")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        reg.register(Lab, "perception")   # replacing one's own registration again is not news
