@@ -5,11 +5,13 @@ import json
 import re
 from pathlib import Path
 
+from reasoner.cli import did_you_mean
 from reasoner.errors import PerceptionError
 
 __all__ = ["register"]
 
 _SIZE = re.compile(r"^(\d+)[x×](\d+)$")
+VIDEO_SUFFIXES = (".avi", ".mp4", ".mkv")   # the files video.write_video writes (else a PNG folder)
 
 
 def register(subparsers) -> None:
@@ -18,7 +20,8 @@ def register(subparsers) -> None:
                                           "kitchen, or 'all' for the six consequence kinds) as a video plus "
                                           "<name>.json ground truth.")
     p.add_argument("kind", help="scene kind, or 'all'")
-    p.add_argument("output", help="video path (.avi/.mp4, or a folder for PNGs); with --count or 'all': a folder")
+    p.add_argument("output", help="video path (.avi/.mp4/.mkv, or a path without a suffix: a folder for PNGs); "
+                                     "with --count or 'all': a folder")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--count", type=int, default=1, help="videos per kind, seeds seed..seed+count-1")
     p.add_argument("--size", default="320x240", help="WIDTHxHEIGHT (default 320x240)")
@@ -44,12 +47,18 @@ def _run(args) -> int:
     kinds = [k for k in SCENE_KINDS if k != "kitchen"] if args.kind == "all" else [args.kind]
     for k in kinds:
         if k not in SCENE_KINDS:
-            raise PerceptionError(f"synth: unknown scene kind {k!r} (known: {', '.join(SCENE_KINDS)}, all)")
+            close = did_you_mean(k, [*SCENE_KINDS, "all"])
+            raise PerceptionError(f"synth: unknown scene kind {k!r}{f'; {close}' if close else ''} "
+                                  f"(known: {', '.join(SCENE_KINDS)}, all)")
     # every option checked before anything is written (--frames 0 is refused, not the default)
     SceneOptions(width=w, height=h, frames=60 if args.frames is None else args.frames, fps=args.fps,
                  noise=args.noise, drift=args.drift)
     out = Path(args.output)
     many = args.count > 1 or len(kinds) > 1
+    if not many and out.suffix and out.suffix.lower() not in VIDEO_SUFFIXES and not out.is_dir():
+        # a typo (k.mp5) would otherwise become a folder of PNG frames named like a video
+        raise PerceptionError(f"unknown video suffix {out.suffix} ({', '.join(VIDEO_SUFFIXES)}; a path "
+                              "without a suffix is a folder of PNG frames)", source=str(out))
     if many:
         out.mkdir(parents=True, exist_ok=True)
     written = []

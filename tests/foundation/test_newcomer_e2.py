@@ -86,3 +86,13 @@ def test_register_under_an_installed_name_warns():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         reg.register(Lab, "perception")   # replacing one's own registration again is not news
+
+
+def test_synth_refuses_an_unknown_video_suffix_and_suggests_a_kind(capsys, tmp_path):
+    code, out, err = run(capsys, "synth", "kitchen", str(tmp_path / "k.mp5"))
+    assert code == 2 and out == ""
+    assert "k.mp5: unknown video suffix .mp5 (.avi, .mp4, .mkv; a path without a suffix is a folder" in err
+    assert list(tmp_path.iterdir()) == []   # nothing written (it was a folder of 120 PNGs)
+    code, out, err = run(capsys, "synth", "kitchn", str(tmp_path / "k.avi"))
+    assert code == 2 and "unknown scene kind 'kitchn'; did you mean 'kitchen'?" in err
+    assert list(tmp_path.iterdir()) == []
