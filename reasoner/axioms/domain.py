@@ -11,6 +11,7 @@ from pathlib import Path
 import clingo
 from clingo import ast
 
+from ..ccg.category import is_action_category
 from ..errors import MirrorError, ReasoningError
 from ..fileio import read_text
 from ..kinds import Kinds
@@ -80,7 +81,10 @@ class Domain:
         for a in self.actions:
             if a.name == name:
                 return a
-        raise ReasoningError(f"no action {name!r} in the domain (known: {', '.join(a.name for a in self.actions)})")
+        why = [s for s in self.skipped if s.split(" ", 1)[0].lower() == name.lower() and " := " in s]
+        note = f"; its entry {why[0]} was skipped" if why else ""
+        raise ReasoningError(f"no action {name!r} in the domain{note} (known: "
+                             f"{', '.join(a.name for a in self.actions)})")
 
     def axiom_program(self) -> str:
         """The time layer and every axiom: the program deduction grounds."""
@@ -415,16 +419,6 @@ def lexicon_entries(lexicon) -> list:
     return sorted(entries, key=lambda e: (e.word, str(e.category), str(e.semantics)))
 
 
-def is_action_category(category) -> bool:
-    """True for categories of actions: ``AP`` after taking noun phrases (``(AP\\NP)/NP``, ``AP\\NP``)."""
-    cat, args = category, 0
-    while hasattr(cat, "result") and hasattr(cat, "arg"):
-        if getattr(cat.arg, "name", None) not in ("NP", "N"):
-            return False
-        cat, args = cat.result, args + 1
-    return args > 0 and getattr(cat, "name", None) == "AP"
-
-
 def actions_from_lexicon(lexicon) -> tuple[tuple[ActionSchema, ...], tuple[str, ...]]:
     """Every λ-entry of the lexicon that compiles to an action, one schema per predicate.
 
@@ -440,7 +434,9 @@ def actions_from_lexicon(lexicon) -> tuple[tuple[ActionSchema, ...], tuple[str, 
         try:
             schema = compile_action(entry.semantics, word=entry.word)
         except ReasoningError as exc:
-            skipped.append(f"{entry.word} := {entry.category} : {entry.semantics}  ({exc.message})")
+            where = getattr(entry, "location", None)
+            skipped.append(f"{entry.word} := {entry.category} : {entry.semantics}"
+                           + (f" at {where}" if where is not None else "") + f"  ({exc.message})")
             continue
         weight = float(getattr(entry, "weight", 0.0) or 0.0)
         key = (-weight, str(entry.semantics))

@@ -25,7 +25,7 @@ from lark.exceptions import UnexpectedEOF, UnexpectedToken
 from ..errors import ParseError
 
 __all__ = ["Category", "Atom", "CatVar", "Functor", "parse_category", "unify", "substitute",
-           "semantic_type", "innermost", "arity", "MODE"]
+           "semantic_type", "innermost", "arity", "MODE", "atoms", "is_action_category"]
 
 
 _set = object.__setattr__
@@ -408,6 +408,21 @@ def atoms(cat: Category) -> set[str]:
     if cat.is_functor:
         return atoms(cat.result) | atoms(cat.arg)
     return set()
+
+
+#: The atoms of action categories: the result ``AP`` and the arguments ``NP``, ``N``.
+ACTION_RESULT, ACTION_ARGUMENTS = "AP", ("NP", "N")
+
+
+def is_action_category(category) -> bool:
+    """True for categories of actions: ``AP`` after taking noun phrases (``(AP\\NP)/NP``,
+    ``AP\\NP``): the entries the planner's domain compiles to actions (SPEC §5)."""
+    cat, args = category, 0
+    while hasattr(cat, "result") and hasattr(cat, "arg"):
+        if getattr(cat.arg, "name", None) not in ACTION_ARGUMENTS:
+            return False
+        cat, args = cat.result, args + 1
+    return args > 0 and getattr(cat, "name", None) == ACTION_RESULT
 
 
 def semantic_type(cat: Category, atom_types: dict, fresh):

@@ -10,6 +10,7 @@ from __future__ import annotations
 import difflib
 import math
 import re
+import warnings
 from dataclasses import dataclass, field, fields, replace
 from functools import cached_property, lru_cache
 from pathlib import Path
@@ -25,13 +26,17 @@ from .category import Atom, CatVar, Category, Functor, rename_vars, semantic_typ
 from .combinators import DEFAULT_RULES, NLTK_RULES, expand_rules, intern
 
 __all__ = ["LexicalEntry", "UnaryRule", "Generator", "Lexicon", "KEYWORDS", "GENERALIZERS",
-           "PICKLE_FORMAT", "pickle_version", "check_pickle_version"]
+           "PICKLE_FORMAT", "pickle_version", "check_pickle_version", "LexiconWarning", "entry_warnings"]
 
 KEYWORDS = frozenset({"include", "combinators", "type", "start", "unary", "rule", "generator",
                       "kind", "argkinds", "generalize"})
 #: What a ``generalize NAME`` statement may name (see :mod:`.generalize`).
 GENERALIZERS = ("wordnet",)
 _HERE = Path(__file__).parent
+
+
+class LexiconWarning(UserWarning):
+    """An entry that loads but that a typo probably made (see :func:`entry_warnings`)."""
 
 
 @dataclass(frozen=True)
@@ -208,7 +213,10 @@ class Lexicon:
         """Read a lexicon file (``.ccg``, or NLTK notation: detected, or ``notation='nltk'``)."""
         path = Path(path)
         text = read_text(path)
-        return cls.from_text(text, source=str(path), notation=notation, base=path.parent)
+        lexicon = cls.from_text(text, source=str(path), notation=notation, base=path.parent)
+        for message in entry_warnings(lexicon, text=text, source=str(path)):
+            warnings.warn(message, LexiconWarning, stacklevel=2)
+        return lexicon
 
     @classmethod
     def from_text(cls, text: str, *, source: str = "<text>", notation: str | None = None,
@@ -618,6 +626,110 @@ def _read_ccg(text: str, source: str, base: Path, _stack: tuple = (),
             state.add_entry(word, cat, term, weight, Location(source, line),
                             column=(ttok.column if ttok is not None else 1))
     return state.build()
+
+
+def entry_warnings(lexicon: Lexicon, entries=None, *, text: str | None = None,
+                   source: str | None = None) -> list[str]:
+    """Warnings for written entries that load but that a typo probably made; one home for the
+    file loader (``Lexicon.load`` warns each, ``LexiconWarning``) and the REPL (the entries
+    it adds). ``entries``: those to check (default every written entry of ``lexicon``, which
+    holds them). Each is ``SOURCE:LINE:COLUMN: message`` where the entry's location is known
+    (the column from ``text``, the text of the file ``source``; entries an included file
+    gives are named by their file and line):
+
+    * an atomic category that no other entry and no ``type``, ``start``, ``unary`` or
+      ``generator`` line uses, nor the planner's (AP, NP, N) (``Np`` for ``NP``: the entry
+      then never combines);
+    * a free variable in the meaning (``\\y.\\x.slice(x,z)``: ``z`` is bound by no λ);
+    * an action's meaning (``\\y.\\x.slice(x,y) -> divided(y)``) under a category that is no
+      action category (``(S\\NP)/NP``): the planner takes only ``AP`` after NP arguments."""
+    from .category import ACTION_ARGUMENTS, ACTION_RESULT, atoms, is_action_category
+    checked = list(lexicon.entries if entries is None else entries)
+    declared = set(dict(lexicon.atom_types)) | {ACTION_RESULT, *ACTION_ARGUMENTS}   # the planner's
+    for c in lexicon.starts:
+        declared |= atoms(c)
+    for rule in (*lexicon.unary, *lexicon.generators):
+        declared |= atoms(rule.category) if hasattr(rule, "category") else atoms(rule.source) | atoms(rule.target)
+    uses: dict[str, int] = {}
+    for e in lexicon.entries:
+        for a in atoms(e.category):
+            uses[a] = uses.get(a, 0) + 1
+    lines = text.splitlines() if text is not None else []
+    out = []
+    for e in checked:
+        own = atoms(e.category)
+        known = declared | {a for a, n in uses.items() if n > (a in own)}
+        where = _entry_place(e, lines if e.location is not None and e.location.source == source else [])
+        for name in sorted(own - known):
+            near = [k for k in sorted(known) if k.casefold() == name.casefold()] or \
+                difflib.get_close_matches(name, sorted(known), n=1)
+            hint = f" (did you mean {near[0]}?)" if near else ""
+            out.append(where(name, "category") + f"the atomic category {name!r} in {e.word}'s entry is new: "
+                       f"no other entry or 'type' line of the lexicon uses it{hint}")
+        if e.semantics is None:
+            continue
+        free = sorted(v.name for v in logic.free_variables(e.semantics))
+        if free:
+            bound = _lambda_names(e.semantics)
+            hint = f"; bound: {', '.join(bound)}" if bound else ""
+            names = ", ".join(free[:5]) + (f" and {len(free) - 5} more" if len(free) > 5 else "")
+            out.append(where(free[0], "semantics") + f"{e.word}'s meaning {_short(e.semantics)} has the free "
+                       f"variable{'s' if len(free) > 1 else ''} {names}: no λ binds "
+                       f"{'them' if len(free) > 1 else 'it'}{hint} (a typo? a one-letter name is a variable)")
+        if _means_action(e.semantics) and not is_action_category(e.category):
+            out.append(where(None, "category") + f"{e.word}'s meaning {_short(e.semantics)} is an action's, but its "
+                       f"category {e.category} is no action category, so the planner will not use it: an "
+                       f"action's category is AP after its NP arguments, e.g. (AP\\NP)/NP")
+    return out
+
+
+def _short(term, limit: int = 80) -> str:
+    text = str(term)
+    return text if len(text) <= limit else text[:limit - 1] + "…"
+
+
+def _lambda_names(term) -> list[str]:
+    names = []
+    while isinstance(term, logic.Lam):
+        names.append(term.var.name)
+        term = term.body
+    return names
+
+
+def _means_action(term) -> bool:
+    """A λ-abstraction whose body is an implication (action -> effects): an action's meaning."""
+    if not isinstance(term, logic.Lam):
+        return False
+    while isinstance(term, logic.Lam):
+        term = term.body
+    return isinstance(term, logic.Imp)
+
+
+def _entry_place(entry: LexicalEntry, lines: list[str]):
+    """``where(name, part)``: the entry's ``SOURCE:LINE:COLUMN: `` prefix, the column that of
+    ``name`` in the entry's category or meaning on its line (when the line is known)."""
+    loc = entry.location
+
+    def where(name, part) -> str:
+        if loc is None:
+            return ""
+        column = None
+        if 1 <= loc.line <= len(lines):
+            src = lines[loc.line - 1]
+            start = src.find(":=")
+            if start >= 0:
+                start += 2
+                colon = src.find(" : ", start)
+                if part == "semantics" and colon >= 0:
+                    start = colon + 3
+                if name is None:
+                    column = len(src[:start]) + len(src[start:]) - len(src[start:].lstrip()) + 1
+                else:
+                    m = re.compile(rf"(?<![A-Za-z0-9_]){re.escape(name)}(?![A-Za-z0-9_])").search(src, start)
+                    column = m.start() + 1 if m else None
+        return f"{loc.source}:{loc.line}" + (f":{column}" if column else "") + ": "
+
+    return where
 
 
 def _as_cat(cats: _Cat, node):
