@@ -1,7 +1,8 @@
 """The ``log`` executor: records a plan's commands with timing and reports each as done.
 
 It performs no motion; it is the executor for dry runs and for checking what a plan would ask
-of a robot. Options: ``out`` (a file to append the log to, JSONL), ``stream`` (a text stream to
+of a robot. A command no executor can perform (an action without its ``(tool, patient)``:
+``reasoner.plugins.command_problem``) is reported failed with that reason, as baxter does. Options: ``out`` (a file to append the log to, JSONL), ``stream`` (a text stream to
 print to; default stdout), ``delay_s`` (pause per command, for pacing demos).
 """
 from __future__ import annotations
@@ -13,6 +14,7 @@ from typing import Any
 
 from reasoner.errors import ExecutionError
 from reasoner.observations import CommandResult, ExecutionReport, Plan
+from reasoner.plugins import command_problem
 
 
 class LogExecutor:
@@ -33,8 +35,11 @@ class LogExecutor:
             if stream is not False:
                 print(f"[{start - t0:8.3f}s] {i + 1:3d}. {command}", file=stream)
             duration = time.perf_counter() - start
-            results.append(CommandResult(command=str(command), success=True, duration_s=duration))
-            records.append({"index": i, "command": str(command), "t_s": start - t0, "duration_s": duration})
+            problem = command_problem(command)   # what any executor refuses (baxter's check too)
+            results.append(CommandResult(command=str(command), success=problem is None, reason=problem,
+                                         duration_s=duration))
+            records.append({"index": i, "command": str(command), "t_s": start - t0, "duration_s": duration,
+                            **({"success": False, "reason": problem} if problem else {})})
         if out:
             from reasoner.fileio import atomic_write
             atomic_write(out, "".join(json.dumps(r) + "\n" for r in records))

@@ -22,13 +22,13 @@ from importlib import metadata
 from typing import Any, Iterator, Protocol, runtime_checkable
 
 from .errors import PluginError
-from .observations import ExecutionReport, Plan
+from .observations import Command, ExecutionReport, Plan
 
 API_VERSION = 1
 GROUPS = {"perception": "mirror.perception", "executor": "mirror.executors"}
 
 __all__ = ["API_VERSION", "PerceptionPlugin", "Executor", "PluginInfo", "Registry", "registry",
-           "get_perception", "get_executor", "register", "list_plugins"]
+           "get_perception", "get_executor", "register", "list_plugins", "command_problem"]
 
 
 @runtime_checkable
@@ -61,6 +61,16 @@ class PluginInfo:
     status: str            # "loaded", "available" (not imported yet) or "skipped"
     reason: str = ""
     cls: Any = field(default=None, compare=False, repr=False)
+
+
+def command_problem(command: Command) -> str | None:
+    """Why no executor can perform ``command`` although it parsed, or None: an action (not a
+    Grasp/Ungrasp, whose ``(hand, object)`` the data model checks) takes ``(tool, patient)``.
+    The one check of a command's arity every executor makes (``log``, ``baxter``)."""
+    if command.action not in ("Grasp", "Ungrasp") and len(command.args) != 2:
+        n = len(command.args)
+        return f"{command.action} takes (tool, patient), got {n} argument{'' if n == 1 else 's'}"
+    return None
 
 
 def _strict() -> bool:

@@ -24,6 +24,7 @@ from reasoner.observations import (
     Hand,
     grasp_class,
 )
+from reasoner.plugins import command_problem
 
 from . import ik
 from .model import SIDES, Arm, Robot
@@ -219,8 +220,9 @@ class Engine:
         motion = self.motions.get(cmd.action)
         if motion is None:
             raise Refusal(f"no motion pattern for action {cmd.action!r} (known: {', '.join(self.motions.actions)})")
-        if len(cmd.args) != 2:
-            raise Refusal(f"{cmd.action} takes (tool, patient), got {len(cmd.args)} arguments")
+        problem = command_problem(cmd)
+        if problem:
+            raise Refusal(problem)
         if cmd.args[0] not in HAND_ALIASES:
             if _HANDLIKE.match(cmd.args[0]):
                 raise Refusal(f"Baxter has two arms (LeftHand, RightHand); {cmd.args[0]!r} would be a third")
