@@ -191,7 +191,9 @@ class Mind:
         """A shortest plan reaching ``goal`` from ``init`` (facts; default: nothing holds).
 
         The objects present are ``objects`` plus those the goal and ``init`` name; the robot's two
-        hands start empty. Pass ``init=mind.episode.final.all`` to continue from an observation.
+        hands start empty. As ``mirror plan``: a goal object that neither the lexicon knows nor
+        ``objects``/``init`` declares is refused (``ReasoningError``, with did-you-mean: a typo), and an object of ``objects`` the lexicon does not know is planned
+        with, with a ``ReasoningWarning``. Pass ``init=mind.episode.final.all`` to continue from an observation.
         ``executor`` (e.g. ``"baxter"``): plan only what that executor's body can do — its
         feasibility check is consulted (``executor_options`` as for ``execute``, e.g. ``scene``);
         ``feasible``: a check of your own instead. ``actions``: the lexicon's action predicates
@@ -202,6 +204,13 @@ class Mind:
         if isinstance(objects, str) or isinstance(init, str) or isinstance(actions, str):
             # a string would be read letter by letter
             raise ValidationError("Mind.plan: objects, init and actions are lists of names/facts, not one string")
+        from .axioms.diagnose import check_plan_objects
+        from .axioms.domain import ReasoningWarning
+        objects = tuple(objects)
+        # as mirror plan and the REPL: a goal object nobody knows or declared is refused (a typo)
+        for message in check_plan_objects(self._lexicon, goal, objects, tuple(init or ()),
+                                          declare="objects=[...] (or a fact of init=[...])", what="objects"):
+            warnings.warn(message, ReasoningWarning, stacklevel=2)
         init = tuple(f for f in (init or ()) if not f.startswith("holding("))  # the robot starts empty-handed
         if executor is not None and feasible is None:
             from .axioms.reach import executor_feasibility

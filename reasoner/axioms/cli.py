@@ -267,17 +267,11 @@ def _check_objects(args, lexicon, objects, init) -> None:
     """A goal over objects neither the lexicon knows nor --objects/--init declares is refused
     (one error naming them); a declared object the lexicon does not know is planned with, with
     a warning. A lexicon that names no objects at all is not checked against."""
-    from .compiler import ground_atom, term_text
-    from .diagnose import check_goal_objects, lexicon_objects, suggest
-    known = lexicon_objects(lexicon)
-    if not known:  # a lexicon of actions only names no objects: nothing to check against
-        return
-    declared = set(objects) | {x for f in init for x in ground_atom(f).args}
-    check_goal_objects(term_text(args.goal), known, declared, source=f"the lexicon {args.lexicon}")
-    for o in objects:
-        if o not in known:
-            sys.stderr.write(warning_line(f"object {o!r} (--objects) is not in the lexicon {args.lexicon}; "
-                                          f"planned as a plain object{suggest(o, known)}"))
+    from .compiler import term_text
+    from .diagnose import check_plan_objects
+    for message in check_plan_objects(lexicon, term_text(args.goal), objects, init,
+                                      source=f"the lexicon {args.lexicon}"):
+        sys.stderr.write(warning_line(message))
 
 
 def _check_goal_syntax(goal: str) -> None:

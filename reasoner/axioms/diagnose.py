@@ -15,7 +15,7 @@ from ..errors import ReasoningError
 from .compiler import ActionSchema, Atom, goal_literals
 from .domain import Domain, derivable, lexicon_entries
 
-__all__ = ["check_goal", "check_goal_objects", "lexicon_objects", "lp_warnings", "producers", "suggest",
+__all__ = ["check_goal", "check_goal_objects", "check_plan_objects", "lexicon_objects", "lp_warnings", "producers", "suggest",
            "vocabulary"]
 
 # What the axioms can make true, and from what, is read from their programs
@@ -116,6 +116,25 @@ def check_goal_objects(goal, known: Iterable[str], declared: Iterable[str], sour
         raise ReasoningError(f"the goal names {'an object' if len(unknown) == 1 else 'objects'} "
                              f"{source} does not know: {names}; declare an object that is present with "
                              f"{declare}")
+
+
+def check_plan_objects(lexicon, goal: str, objects: Iterable[str], init: Iterable[str] = (), *,
+                       source: str = "the lexicon", declare: str = "--objects (or an initial fact)",
+                       what: str = "--objects") -> list[str]:
+    """What a plan request is checked for, one home for ``mirror plan``, the REPL and
+    ``Mind.plan``: a goal object neither the lexicon knows nor ``objects``/``init`` declares is
+    refused (:func:`check_goal_objects`, one error naming each, with did-you-mean); a declared
+    object the lexicon does not know is planned with: the warnings are returned (``what``: how
+    the caller's objects are named). A lexicon naming no objects is not checked against."""
+    from .compiler import ground_atom, term_text
+    known = lexicon_objects(lexicon)
+    if not known:  # a lexicon of actions only names no objects: nothing to check against
+        return []
+    objects = tuple(objects)
+    declared = set(objects) | {x for f in init for x in ground_atom(f).args}
+    check_goal_objects(term_text(goal), known, declared, source=source, declare=declare)
+    return [f"object {o!r} ({what}) is not in {source}; planned as a plain object{suggest(o, known)}"
+            for o in objects if o not in known]
 
 
 # --------------------------------------------------------------------------- .lp files
