@@ -4,6 +4,7 @@ A term that starts with ``-`` (a negation) must come after ``--``, which ends th
 ``mirror normalize -- '-p(x)'``; otherwise it is read as an option."""
 from __future__ import annotations
 
+import contextlib
 import json
 import sys
 
@@ -41,11 +42,24 @@ def emit(text: str, stream=None, hint: str = "") -> None:
     print(text, file=stream)
 
 
+@contextlib.contextmanager
+def _on_term():
+    """An error about the term that names no place (a type clash, a step bound) is given the
+    ``<term>`` source its parse errors carry."""
+    try:
+        yield
+    except MirrorError as exc:
+        if exc.source is not None:
+            raise
+        raise type(exc)(exc.message, source="<term>", line=exc.line, column=exc.column, text=exc.text) from None
+
+
 def _normalize(args) -> int:
     if args.max_steps < 1:
         raise MirrorError(f"--max-steps must be at least 1, got {args.max_steps}")
     term = parse(args.term, source="<term>")
-    nf = normalize(term, max_steps=args.max_steps)
+    with _on_term():
+        nf = normalize(term, max_steps=args.max_steps)
     if args.json:
         emit(json.dumps({"input": str(term), "normal_form": str(nf), "unicode": nf.unicode()}))
     else:
@@ -56,7 +70,8 @@ def _normalize(args) -> int:
 def _type(args) -> int:
     term = parse(args.term, source="<term>")
     sig = Signature.parse(args.signature, source="--signature") if args.signature else None
-    result = infer_types(term, sig)
+    with _on_term():
+        result = infer_types(term, sig)
     if args.json:
         emit(json.dumps({"term": str(term), "type": str(result.type),
                          "constants": {k: str(v) for k, v in result.constants.items()},
@@ -64,7 +79,8 @@ def _type(args) -> int:
     else:
         lines = [f"{term} : {result.type}"]
         for name, ty in {**result.constants, **result.free_variables}.items():
-            lines.append(f"  {name} : {ty}")
+            if name != str(term):   # a term that is one name: its line says it already
+                lines.append(f"  {name} : {ty}")
         emit("\n".join(lines))
     return 0
 

@@ -168,3 +168,14 @@ def test_parse_error_contract_is_the_documented_one(capsys):
     assert code == 2 and out == ""
     assert err == block
     assert err.splitlines()[2].index("^") == 2 + 8   # column 9, under the end of the input
+
+
+def test_cli_type_of_one_name_prints_it_once_and_errors_name_the_term(capsys):
+    code, out, err = _cli(["type", "knife"], capsys)
+    assert code == 0 and out == "knife : ?a\n"
+    code, out, err = _cli(["type", "cut(knife,x)"], capsys)
+    assert code == 0 and out.splitlines() == ["cut(knife,x) : ?a", "  cut : <?b,<?c,?a>>", "  knife : ?b", "  x : ?c"]
+    code, out, err = _cli(["type", "knife(knife)"], capsys)
+    assert code == 2 and out == "" and err.startswith("mirror: error: <term>: type clash in knife(knife)")
+    code, out, err = _cli(["normalize", "--max-steps", "3", "(\\x.x(x))(\\x.x(x))"], capsys)
+    assert code == 2 and out == "" and err.startswith("mirror: error: <term>: β-normalisation exceeded 3 steps")
