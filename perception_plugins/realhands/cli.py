@@ -48,7 +48,9 @@ def register(subparsers) -> None:
                                                  "from: L learnt, A appearance, P person and thumb, G generated-hands "
                                                  "classifier)")
     p.add_argument("--mediapipe-only", action="store_true",
-                   help="run MediaPipe on the whole image only (no extra views: faster, finds fewer hands)")
+                   help="run MediaPipe on the whole image only (no extra views: faster, finds fewer hands; "
+                        "no body pose either, so each hand's side is MediaPipe's handedness alone, "
+                        "which the pose otherwise corrects when unsure)")
     p.add_argument("--all-views", action="store_true",
                    help="also the whole image rotated, zoomed out and downscaled and skin regions for the "
                         "palm detector, and everything again on the mirrored image (about 3× slower; on the "

@@ -96,3 +96,10 @@ def test_synth_refuses_an_unknown_video_suffix_and_suggests_a_kind(capsys, tmp_p
     code, out, err = run(capsys, "synth", "kitchn", str(tmp_path / "k.avi"))
     assert code == 2 and "unknown scene kind 'kitchn'; did you mean 'kitchen'?" in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_hands_help_says_mediapipe_only_sides_are_mediapipes(capsys):
+    code, out, err = run(capsys, "hands", "--help")
+    assert code == 0
+    text = " ".join(out.split())
+    assert "no body pose either, so each hand's side is MediaPipe's handedness alone" in text
