@@ -101,10 +101,12 @@ class Registry:
         self._skipped: list[PluginInfo] = []
         self._instances: dict[tuple[str, str], Any] = {}
 
-    def _problem(self, info: PluginInfo) -> None:
+    def _problem(self, info: PluginInfo, warn: bool = True) -> None:
         if _strict():
             raise PluginError(f"{info.kind} plugin {info.name!r} ({info.origin}): {info.reason}")
-        warnings.warn(f"mirror: {info.kind} plugin {info.name!r} skipped: {info.reason}", RuntimeWarning, stacklevel=4)
+        if warn:
+            warnings.warn(f"mirror: {info.kind} plugin {info.name!r} skipped: {info.reason}", RuntimeWarning,
+                          stacklevel=4)
         self._skipped.append(info)
 
     def _discover(self) -> dict[tuple[str, str], _Entry]:
@@ -132,8 +134,9 @@ class Registry:
         self._entries = found
         return found
 
-    def _load(self, key: tuple[str, str]) -> PluginInfo | None:
-        """Import and check one discovered plugin (once); None when it had to be skipped."""
+    def _load(self, key: tuple[str, str], warn: bool = True) -> PluginInfo | None:
+        """Import and check one discovered plugin (once); None when it had to be skipped (with a
+        warning unless ``warn`` is false: the caller's error says why)."""
         if key in self._loaded:
             return self._loaded[key]
         entry = self._discover()[key]
@@ -145,7 +148,7 @@ class Registry:
             reason = _check(cls, entry.kind)
         del self._discover()[key]
         if reason:
-            self._problem(entry.info("skipped", reason))
+            self._problem(entry.info("skipped", reason), warn)
             return None
         info = entry.info("loaded", "", cls)
         self._loaded[key] = info
@@ -176,14 +179,14 @@ class Registry:
         """An instance of the named plugin (imported and created once)."""
         key = (kind, name)
         if key in self._discover():
-            self._load(key)
+            self._load(key, warn=False)   # a plugin that cannot load is said once, by the error below
         if key not in self._loaded:
             skipped = [i for i in self._skipped if i.kind == kind and i.name == name]
             why = f" (it was skipped: {skipped[-1].reason})" if skipped else ""
-            # the CLI's wording of suggestions (imported on this error only)
+            # the CLI's wording of suggestions (imported on this error only), for a misspelt name
             from .cli import did_you_mean
 
-            close = did_you_mean(name, self.names(kind))
+            close = "" if skipped else did_you_mean(name, self.names(kind))
             raise PluginError(f"no {kind} plugin named {name!r}{why}{f' ({close})' if close else ''}; "
                               f"available: {', '.join(self.names(kind)) or 'none'}")
         if key not in self._instances:

@@ -201,10 +201,11 @@ def test_registry_skip_warning_is_prefixed_once():
     r = run("observe", "countdown_oldapi", "x")
     assert r.returncode == 2 and r.stdout == ""
     *warned, error = r.stderr.splitlines()
-    assert ("mirror: warning: perception plugin 'countdown_oldapi' skipped: "
-            "api_version 0 is incompatible (this host speaks 1)") in warned
+    # the plugin asked for is said once, by the error (F item 19: a warning repeated it)
+    assert not any("'countdown_oldapi'" in line for line in warned), warned
     assert all(line.startswith("mirror: warning: perception plugin ") for line in warned)   # was 'mirror: perception ...'
-    assert error.startswith("mirror: error: no perception plugin named 'countdown_oldapi'")
+    assert error.startswith("mirror: error: no perception plugin named 'countdown_oldapi' (it was skipped: "
+                            "api_version 0 is incompatible (this host speaks 1))")
 
 
 def test_warning_line():

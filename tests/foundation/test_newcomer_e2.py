@@ -99,7 +99,27 @@ def test_synth_refuses_an_unknown_video_suffix_and_suggests_a_kind(capsys, tmp_p
 
 
 def test_hands_help_says_mediapipe_only_sides_are_mediapipes(capsys):
-    code, out, err = run(capsys, "hands", "--help")
+    code, out, _ = run(capsys, "hands", "--help")
     assert code == 0
     text = " ".join(out.split())
     assert "no body pose either, so each hand's side is MediaPipe's handedness alone" in text
+
+
+def test_a_plugin_that_fails_to_import_is_said_once(capsys):
+    import warnings
+
+    from reasoner import plugins
+    reg = plugins.Registry()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        reg.infos()   # the test package's duplicates warn on discovery
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")   # no warning repeating what the error says
+        try:
+            reg.get("perception", "countdown_broken")
+        except plugins.PluginError as exc:
+            message = str(exc)
+    assert message.startswith("no perception plugin named 'countdown_broken' (it was skipped: failed to import: "
+                              "ImportError: this plugin needs the 'frobnicate' package")
+    assert "did you mean" not in message   # the name is right; the plugin is broken
+    assert [i.name for i in reg.infos() if i.status == "skipped" and i.name == "countdown_broken"] == ["countdown_broken"]
