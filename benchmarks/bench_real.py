@@ -648,6 +648,7 @@ def learnt_cv(data: Path, quick: bool) -> int:
                                                for c, n in sorted(chosen.items(), key=lambda kv: -kv[1])) + ")")
     whole = _choose_learnt(list(rows))
     print(f"  the grid's choice on the whole pool: {whole.describe()}")
+    print(_cv_line("whole-pool choice (not nested)", cv(whole)))
     print(f"  stored: {learnt.STORED.describe()}")
     print(f"-- holding columns tried (the rest as stored: {learnt.STORED.describe()})")
     for name, columns in LEARNT_TRIED["holding"].items():

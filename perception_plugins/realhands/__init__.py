@@ -15,11 +15,12 @@ holding and power/precision came from the model fitted on real photographs (``gr
 ``learnt``, logistic regressions on each hand's cues, ``learnt_hands.json``).
 
 ``mirror hands`` reads with ``CLI_GRASP_FROM`` (``"learnt"``, its ``--grasp-from`` option): chosen on the
-leave-one-repository-out figures over the development set and the first two held-out sets
-(``benchmarks/bench_real.py`` section ``learnt``) and registered before the third held-out set was scored
-(it was ``"appearance"``, the rule fixed from the first held-out set and checked on the second); these
-functions keep ``"keypoints"`` as their default so that the benchmark's ``ours`` row stays the keypoint
-method it has always been."""
+nested leave-one-repository-out figures over the development set and held-out sets 1-3
+(``benchmarks/bench_real.py`` section ``learnt``: 172 images, 41 repositories) and registered before the fourth
+held-out set was scored (``/tmp/team/r7/prereg4.txt``; before it, on the first two held-out sets, registered before
+the third); it was ``"appearance"``, the rule fixed from the first held-out set and checked on the second. These
+functions keep ``"keypoints"`` as their default so that the benchmark's ``ours`` row stays the keypoint method it
+has always been."""
 from __future__ import annotations
 
 from dataclasses import dataclass, replace

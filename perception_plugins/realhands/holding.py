@@ -16,7 +16,9 @@ that has not seen a repository does on it). (Those figures were on the developme
 development set and the first two held-out sets together (``bench_real._pool_items``), the two cues separate
 nothing: coefficients ~0.00 and 0.02, p ~0.5 for every hand, and under leave one repository out over the three
 sets the keypoint method holds 36/103 images right against always-no 47/103 (``bench_real.py --section learnt``);
-``realhands.learnt`` is what ``mirror hands`` reads by default.)
+``realhands.learnt`` is what ``mirror hands`` reads by default. Refitted on held-out set 3 too (172 images, 41
+repositories, 13:10 UTC): coefficients 0.07 and 0.19, still weak; keypoint method under leave one repository out
+83/159 against always-no 68/159 and always-yes 91/159.)
 """
 from __future__ import annotations
 

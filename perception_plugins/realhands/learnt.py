@@ -1,7 +1,8 @@
-"""Holding and power/precision learnt from real photographs (issue 23): two small logistic regressions
-(``holding.HoldingModel``: scaler + class-balanced, L2-regularised) on cues of each found hand, fitted by
-``benchmarks/bench_real.py --write-holding`` on the development photographs and clip frames and the two
-former held-out sets, stored as plain JSON in ``learnt_hands.json`` (no pickle).
+"""Holding and power/precision learnt from real photographs (issue 23): two small models (each a logistic
+regression, ``holding.HoldingModel``: scaler + L2, class-balanced or not, or a depth-2 ``TreeModel``, as
+``STORED`` says) on cues of each found hand, fitted by
+``benchmarks/bench_real.py --write-holding`` on the development photographs and clip frames and held-out
+sets 1, 2 and 3 (never set 4), stored as plain JSON in ``learnt_hands.json`` (no pickle).
 
 A hand's cues (``FEATURES``; NaN where one cannot be measured: a hand the body pose placed has no
 keypoints) are
@@ -22,22 +23,31 @@ The image's answer is ``evaluate.image_truth``'s rule as for every other method 
 holds; the class that of the hand most likely to hold). Which hand of a holding image holds is not
 labelled: the fit takes the largest found hand as the holder (``HOLDER``; one-hand images only: worse).
 
-Chosen and measured leave one repository out (``bench_real.py --section learnt``: 112 images of the
-development photos and clip frames and held-out sets 1 and 2, 19 repositories; each image answered by a
-fit without its repository). The stored columns (holding ``app_hold`` + ``kp_hold``, power ``kp_power``)
-are the choice of ``bench_real.LEARNT_GRID`` on the whole pool by 4-fold grouped CV. Holding, then
-power/precision, over all 103 / 53 labelled images (detector of 10:25 UTC, detect.py as of 77c8e4a): this
-fit 66/103 and 26/53; the same choice made again inside each outer fold (nested: the honest figure of
-choosing; it picked these columns in 15 of 19 folds) 63/103 and 20/53; always-yes 56/103 and 38/53 (power
-every time), always-no 47/103 and 0/53, the appearance rule 55/103 and 14/53, the keypoint method with
-person+thumb holding fitted the same way 36/103 and 11/53. So holding beats both trivial answers pooled but
-not on every set (development photos 18/28 tie always-no; held-out 2 17/27 against always-yes 19/27), and on
-power/precision nothing beats always-yes. Tried and not kept (same run): the object-in-hand cue alone 66/103
-but 15/28 on the development photos, 21/53; with app+kp 70/103 and 29/53, chosen in 1 of 19 nested folds;
-the person ring (app+kp+person 59/103), the appearance model alone (55/103), finger geometry (50/103), all
-image cues (49/103), hand size (64/103); power from the thumb gap or geometry (22/53), the appearance margin
-(19/53); one-hand images only as holders (59/103 with app+kp, 09:20 detections). Weak all the same: the
-stored coefficients are small and most real hands get p 0.45-0.65.
+Chosen and measured leave one repository out (``bench_real.py --section learnt``, 13:04 UTC, detector frozen by
+task B at d686f59: 172 images of the development photos and clip frames and held-out sets 1, 2 and 3, 41
+repositories; each image answered by a fit without its repository). What a model is fitted as is a
+``LearntChoice``; ``STORED`` is the choice of ``bench_real.LEARNT_GRID`` (holding columns x holder x logistic
+balanced / unbalanced / depth-2 tree, then power columns x logistic balanced / unbalanced at thresholds 0.5, 0.3,
+0.15 / tree) on the whole pool by 4-fold grouped CV: holding ``app_hold`` + ``kp_hold`` + the object-in-hand cue
+(``gap_object``, ``pinch_object``), class-balanced logistic, largest hand as holder; power ``app_power`` +
+``kp_power``, logistic without class balance, threshold 0.5. Holding, then power/precision, over all 159 / 77
+labelled images: the same choice made again inside each outer fold (NESTED: the honest figure of choosing)
+103/159 = 64.8 % and 39/77 = 50.6 %; the stored choice's own grouped CV 105/159 and 38/77 (chosen on these
+folds); always-yes 91/159 and 54/77 (power every time), always-no 68/159 and 0/77, the appearance rule 92/159
+and 23/77, the keypoint method with person+thumb holding fitted per fold 83/159 and 24/77, the model shipped
+before (dev + held-out 1 + 2, in sample there) 108/159 and 36/77. Per set (nested, holding): development photos
+15/28 (always-no 18/28), frames 6/12, held-out 1 25/36, held-out 2 17/27 (always-yes 19/27), held-out 3 40/56.
+So holding beats both trivial answers pooled but not on every set, and on power/precision nothing beats
+always-yes: an image's class counts only when its holding is said too (``evaluate.image_truth``), and always-yes
+says holding everywhere. Tried and not kept (same run, grouped CV, the rest as the previous app+kp choice, ALL
+holding / power): the previous app+kp itself 108/159 and 39/77 (as good under leave-one-out; the 4-fold grid on
+the whole pool preferred the object cue, and choosing between them on these folds would be the selection the
+nested row prices); all image cues 108/159 and app+kp+object+person 108/159 likewise; a depth-2 tree for
+holding 97/159 (41/77); logistic without class balance 89/159; finger geometry with app+kp 96/159; the person
+ring with app+kp 91/159; the object cue alone 101/159; power thresholds 0.3 / 0.15 38/77, the thumb gap 38/77, a
+power tree 37/77, the unbalanced kp_power logistic 35/77. The nested choice varied between folds
+(app+kp+object or app+kp, logistic or tree): a weak, unstable signal (largest holding AUC of one cue on a
+hand, ``gap_vs_ring``, 0.68). The holding figure is far from the 85 % goal; most real hands get p 0.4-0.65.
 """
 from __future__ import annotations
 
@@ -109,7 +119,8 @@ class LearntChoice:
 
 #: the stored fit's choice, made on the leave-one-repository-out figures of ``bench_real.py`` section ``learnt``
 #: only (``bench_real.LEARNT_GRID``)
-STORED = LearntChoice(("app_hold", "kp_hold"), ("kp_power",), "largest")
+STORED = LearntChoice(("app_hold", "kp_hold", "gap_object", "pinch_object"), ("app_power", "kp_power"), "largest",
+                      "logistic", True, "logistic", False, 0.5)
 HOLDING_COLUMNS = STORED.holding
 POWER_COLUMNS = STORED.power
 HOLDER = STORED.holder

@@ -125,10 +125,14 @@ def test_the_model_reads_back_and_bad_json_is_a_clear_error(tmp_path):
         assert exc.value.source == "models/x.json" or "models/x.json" in str(exc.value), what
 
 
-def test_the_stored_model_reads_and_uses_its_stated_columns():
+def test_the_stored_model_reads_and_uses_its_stated_choice():
     model = learnt.default_learnt_model()
-    assert model.holding.columns == learnt.HOLDING_COLUMNS and model.power.columns == learnt.POWER_COLUMNS
-    assert "bench_real.py --write-holding" in model.note and "held-out 3" not in model.note
+    stored = learnt.STORED
+    assert model.holding.columns == stored.holding and model.power.columns == stored.power
+    assert isinstance(model.holding, learnt.TreeModel) == (stored.holding_kind == "tree")
+    assert isinstance(model.power, learnt.TreeModel) == (stored.power_kind == "tree")
+    assert "bench_real.py --write-holding" in model.note and stored.describe() in model.note
+    assert "held-out 3" in model.note and "held-out 4" not in model.note        # fitted on the five pools, never set 4
 
 
 @needs_mediapipe
