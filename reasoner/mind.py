@@ -161,10 +161,12 @@ class Mind:
         # destructive end markers (FinishedCut, ...) end a contact: they carry no meaning of their
         # own; destructive actions that undo one (Ungrasp, take_down) keep theirs
         table = default_action_table()
-        meaningful = [t for t in triplets if table.kind(t.action) != "destructive" or t.action == "Ungrasp"
-                      or table.undoes(t.action)]
+        meaningful = [t for t in triplets if not table.end_marker(t.action)]
         lexicon = self._lexicon if self.generalize else self._lexicon.with_generalize(None)
-        observed = observations_from_triplets(meaningful, lexicon)
+        index = {id(t): k for k, t in enumerate(triplets, 1)}
+        named = f"{source}: " if isinstance(source, (str, Path)) else ""
+        observed = observations_from_triplets(meaningful, lexicon,
+                                              [f"{named}triplet {index[id(t)]}" for t in meaningful])
         by_triplet = dict(zip(map(id, meaningful), observed))
         semantics = tuple(None if id(t) not in by_triplet or by_triplet[id(t)].action.pred in ("grasp", "ungrasp")
                           else _meaning(by_triplet[id(t)]) for t in triplets)

@@ -135,7 +135,9 @@ def read_sequence(text: str, source: str, lexicon):
         return out
     if lexicon is None:
         raise ReasoningError("a triplet stream needs --lexicon to give the actions their meanings", source=source)
-    return observations_from_triplets(triplets_from_text(text, source=source), lexicon)
+    triplets = triplets_from_text(text, source=source)
+    places = [f"{source}:{lineno}" for lineno, _ in lines]
+    return observations_from_triplets(triplets, lexicon, places if len(places) == len(triplets) else None)
 
 
 # a robot command: a capitalised name and its arguments (meanings' predicates are lower case)

@@ -576,9 +576,12 @@ def _entity_constant(word: str, lexicon) -> str:
     return word[:1].lower() + word[1:]
 
 
-def observations_from_triplets(triplets: Iterable, lexicon) -> list[Observed]:
+def observations_from_triplets(triplets: Iterable, lexicon, places: Sequence[str] | None = None) -> list[Observed]:
     """Observed actions from triplets: Grasp/Ungrasp as the body's actions, the rest parsed by the
-    CCG lexicon into their meanings (the best parse)."""
+    CCG lexicon into their meanings (the best parse). An action the lexicon has no entry for (a
+    generator made its meaning: ``Cutt``) has no known effects: a ``ReasoningWarning`` names it,
+    where it is (``places[i]``, e.g. ``FILE:LINE``, else its observation number) and the nearest
+    written words."""
     out = []
     for i, trip in enumerate(triplets, 1):
         subject, action, patient = trip.subject, trip.action, trip.patient
@@ -591,7 +594,9 @@ def observations_from_triplets(triplets: Iterable, lexicon) -> list[Observed]:
             out.append(Observed(atom, (held,), (), str(trip)) if _BODY_ACTIONS[base] == "grasp"
                        else Observed(atom, (), (held,), str(trip)))
             continue
-        meaning = _parse_triplet(trip, lexicon, i)
+        meaning, derivation = _parse_triplet(trip, lexicon, i)
+        where = places[i - 1] if places is not None and i <= len(places) else f"observation {i}"
+        _warn_generated_action(trip, derivation, lexicon, where)
         try:
             out.append(observation_from_semantics(meaning, f"{trip} => {meaning}"))
         except ReasoningError as exc:
@@ -599,7 +604,32 @@ def observations_from_triplets(triplets: Iterable, lexicon) -> list[Observed]:
     return out
 
 
+def _warn_generated_action(trip, derivation, lexicon, where: str) -> None:
+    """The warning for an action word whose entry a generator made (the lexicon has none)."""
+    import difflib
+    import warnings
+
+    from ..ccg.category import is_action_category
+    from .domain import ReasoningWarning
+    from ..macfg.actions import default_action_table
+    if default_action_table().end_marker(trip.action):
+        return          # FinishedCut ends a contact: it has no meaning of its own to miss
+    for leaf in derivation.leaves():
+        if leaf.word != trip.action or getattr(leaf.entry, "generator", None) is None:
+            continue
+        actions = {e.word.lower(): e.word for e in lexicon_entries(lexicon)
+                   if e.generator is None and is_action_category(e.category)}
+        near = [actions[w] for w in difflib.get_close_matches(trip.action.lower(), sorted(actions), n=1)]
+        if near and trip.action[:1].isupper():
+            near = [near[0][:1].upper() + near[0][1:]]     # as the stream writes actions: Cut
+        hint = f" (did you mean {near[0]}?)" if near else ""
+        warnings.warn(f"{where}: action {trip.action!r} has no meaning in the lexicon{hint}: generator "
+                      f"/{leaf.entry.generator}/ supplied {leaf.semantics}, so its effects are unknown",
+                      ReasoningWarning, stacklevel=3)
+
+
 def _parse_triplet(trip, lexicon, index: int):
+    """The best parse's meaning of a triplet, and its derivation."""
     from ..ccg import parse as ccg_parse
     from ..errors import MirrorError
     tokens = [trip.subject, trip.action, trip.patient]
@@ -611,6 +641,6 @@ def _parse_triplet(trip, lexicon, index: int):
             last = exc
             continue
         if parses:
-            return parses[0].semantics
+            return parses[0].semantics, parses[0].derivation
     msg = last.message if isinstance(last, MirrorError) else "no parse"
     raise ReasoningError(f"observation {index} ({trip}): the lexicon gives no meaning: {msg}")

@@ -97,6 +97,11 @@ class ActionTable:
         name = self.name_of(action)
         return name is not None and name in self.undo
 
+    def end_marker(self, action: str) -> bool:
+        """Whether ``action`` only ends its partner's contact (``FinishedCut``): destructive,
+        neither undoing its partner nor ``Ungrasp``; it carries no meaning of its own."""
+        return self.kind(action) == "destructive" and action != "Ungrasp" and not self.undoes(action)
+
     def _check_new(self, *names: str) -> None:
         for name in names:
             if not _NAME.match(name):
