@@ -942,8 +942,8 @@ def test_holding_model_fits_predicts_and_reads_back_as_scikit_learn_would(tmp_pa
     x = np.column_stack([rng.normal(0.4, 0.2, 40) + 0.4 * y, rng.normal(70, 30, 40)])
     model = HoldingModel.fit(x, y, note="test")
     scaler = StandardScaler().fit(x)
-    ref = LogisticRegression(class_weight="balanced").fit(scaler.transform(x), y)
-    assert np.allclose(model.p_many(x), ref.predict_proba(scaler.transform(x))[:, 1], atol=1e-12)
+    ref = LogisticRegression(class_weight="balanced", tol=1e-12, max_iter=10000).fit(scaler.transform(x), y)
+    assert np.allclose(model.p_many(x), ref.predict_proba(scaler.transform(x))[:, 1], atol=1e-7)   # the same optimum
     assert model.p([0.9, 70.0]) > model.p([0.1, 70.0]) and model.p([np.nan, 70.0]) is None
     back = HoldingModel.from_json(model.to_json())
     assert back.columns == COLUMNS and np.array_equal(back.p_many(x), model.p_many(x)) and back.note == "test"
@@ -1278,7 +1278,7 @@ def _heldout_setup(monkeypatch, tmp_path):
     bench_real._ours_detections.cache_clear()
     bench_real._fold_holding.cache_clear()
     bench_real._fold_learnt.cache_clear()
-    bench_real._learnt_rows.cache_clear()
+    bench_real._pool_cues.cache_clear()
     return bench_real, data, read
 
 
