@@ -3,19 +3,10 @@ from __future__ import annotations
 
 import json
 
-from reasoner.cli import main
+from tests.foundation.test_first_hour import run
 
 TRIPLET = {"type": "triplet", "subject": "LeftHand", "action": "Grasp", "patient": "Knife"}
 CONSEQUENCE = {"type": "consequence", "kind": "DIVIDE", "objects": ["cucumber"], "start": 3, "end": 5, "score": 0.9}
-
-
-def run(capsys, *argv):
-    try:
-        code = main(list(argv))
-    except SystemExit as exc:
-        code = exc.code
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def test_replay_reads_a_mixed_stream_whatever_its_first_record(capsys, tmp_path):
