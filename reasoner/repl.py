@@ -354,21 +354,14 @@ class Session:
         return "\n".join(warnings + steps)
 
     def _check_plan_objects(self, goal: str, objects: list[str], init) -> list[str]:
-        """What ``mirror plan`` checks (reasoner/axioms/diagnose.py): a goal object neither the
-        lexicon knows nor 'with'/the observed state declares is refused; a 'with' object the
-        lexicon does not know is planned with, with a warning (returned). A lexicon naming no
-        objects is not checked against."""
-        from .axioms.compiler import ground_atom, term_text
-        from .axioms.diagnose import check_goal_objects, lexicon_objects, suggest
-        known = lexicon_objects(self.lexicon)
-        if not known:
-            return []
+        """What ``mirror plan`` checks (``axioms.diagnose.check_plan_objects``, its one home): a
+        goal object neither the lexicon knows nor 'with'/the observed state declares is refused;
+        a 'with' object the lexicon does not know is planned with, with a warning (returned)."""
+        from .axioms.diagnose import check_plan_objects
         source = f"the lexicon {self.path}" if self.path else "the lexicon"
-        declared = set(objects) | {x for f in init for x in ground_atom(f).args}
-        check_goal_objects(term_text(goal), known, declared, source=source,
-                           declare="'plan GOAL with OBJECT,...' (or observe a stream in which it is)")
-        return [f"warning: object {o!r} (with) is not in {source}; planned as a plain object{suggest(o, known)}"
-                for o in objects if o not in known]
+        found = check_plan_objects(self.lexicon, goal, objects, init, source=source, what="with",
+                                   declare="'plan GOAL with OBJECT,...' (or observe a stream in which it is)")
+        return [f"warning: {w}" for w in found]
 
     def cmd_instruct(self, rest: str) -> str:
         """Read an instruction with the instruction grammar (reasoner/instruct.py) and plan it;
