@@ -181,6 +181,9 @@ class Mind:
             raise ValidationError("nothing observed yet: call observe() first")
         world = self.episode.world
         time = world.steps if t is None else t
+        if isinstance(formula, str):    # a syntax error names its source, as mirror normalize's <term>
+            from .logic import parse
+            parse(formula, source="<query>", scope="wide")
         bindings = world.holds(formula, time)
         state = world.state(time)
         why = tuple(f for f in state.facts if _mentions(formula, f.fact, bindings))

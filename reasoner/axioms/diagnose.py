@@ -15,7 +15,7 @@ from ..errors import ReasoningError
 from .compiler import ActionSchema, Atom, goal_literals
 from .domain import Domain, derivable, lexicon_entries
 
-__all__ = ["check_goal", "check_goal_objects", "check_plan_objects", "lexicon_objects", "lp_warnings", "producers", "suggest",
+__all__ = ["check_goal", "check_goal_objects", "check_query", "check_plan_objects", "lexicon_objects", "lp_warnings", "producers", "suggest",
            "vocabulary"]
 
 # What the axioms can make true, and from what, is read from their programs
@@ -87,6 +87,29 @@ def check_goal(domain: Domain, goal, init: Sequence[Atom], schemas: Sequence[Act
             left_out = f" (the actions planned with leave out {', '.join(by)}, which can lead to it)" if by else ""
             raise ReasoningError(f"goal fluent '{pred}' ({lit}) is produced by no action or axiom"
                                  f"{left_out} and does not hold initially{'' if by else suggest(pred, made)}")
+
+
+def check_query(domain: Domain, query, atoms: Iterable[Atom] = ()) -> None:
+    """Refuse a query literal whose predicate neither the domain nor ``atoms`` (the episode's
+    facts) mentions (a typo: it could only answer 'no'), or that is written with another number
+    of arguments than they use; as :func:`check_goal` does for goals, with did-you-mean.
+    Skipped for a domain without actions (a world of hand-made observations: no vocabulary to
+    hold a query to) and for domains with ASP axioms the table cannot describe."""
+    if not domain.actions or domain.dependencies() is None:
+        return
+    known = vocabulary(domain, atoms)
+    for lit in goal_literals(query):
+        if lit.atom is None:
+            continue
+        pred, n = lit.atom.pred, len(lit.atom.args)
+        if pred not in known:
+            raise ReasoningError(f"query predicate '{pred}' ({lit}) is mentioned nowhere in the domain or the "
+                                 f"episode, so it can never hold{suggest(pred, known)} (known: "
+                                 f"{', '.join(sorted(known))})")
+        if n not in known[pred]:
+            arities = " or ".join(str(k) for k in sorted(known[pred]))
+            raise ReasoningError(f"query {lit}: {pred} takes {arities} argument"
+                                 f"{'s' if arities != '1' else ''} in the domain, not {n}")
 
 
 def lexicon_objects(lexicon) -> frozenset[str]:

@@ -432,12 +432,24 @@ class World:
     def final(self) -> State:
         return self.state()
 
+    def _atoms(self) -> list[Atom]:
+        """The atoms of the initial state and of every observation's effects (the state's
+        vocabulary: an action atom is no fact of a state)."""
+        out = [ground_atom(f) for f in self.init]
+        for o in self.observations:
+            out += [*o.adds, *o.dels]
+        return out
+
     def holds(self, formula, t: int | None = None) -> list[dict[str, str]]:
         """Bindings of the formula's free variables that make it true after ``t`` actions.
 
-        A ground formula gives ``[{}]`` when it holds and ``[]`` when it does not.
+        A ground formula gives ``[{}]`` when it holds and ``[]`` when it does not. A predicate
+        that neither the domain nor the episode mentions, or one with another number of
+        arguments, is refused (``diagnose.check_query``): it could only answer no.
         """
         t = len(self._deltas) if t is None else t
+        from .diagnose import check_query
+        check_query(self.domain, term_text(formula), self._atoms())
         rules, names = compile_query(term_text(formula), time="0")
         state = self.state(t)
         ctl = new_control()
