@@ -88,13 +88,15 @@ def _follow(args, parser) -> int:
             try:
                 parser.feed(t)
             except MirrorError as exc:
+                for w in caught:      # a warning may explain the error
+                    sys.stderr.write(warning_line(w.message))
                 raise type(exc)(exc.message, source=source) from None
             for w in caught:
                 sys.stderr.write(warning_line(w.message))
             caught.clear()
             step = parser.latest
             if step.error is not None:
-                print(f"mirror: error (lenient, skipped): {step.error.message}", file=sys.stderr)
+                print(f"mirror: error (lenient, skipped): {source}: {step.error.message}", file=sys.stderr)
             sys.stdout.write("".join(line + "\n" for line in _format_step(step, args.format, args.ids)))
             sys.stdout.flush()
     return 1 if parser.errors else 0
@@ -136,6 +138,8 @@ def cmd_trees(args) -> int:
                 try:
                     feed(t)
                 except MirrorError as exc:
+                    for msg in parser.warnings:   # they may explain the error ('treated as constructive')
+                        sys.stderr.write(warning_line(msg))
                     raise type(exc)(exc.message, source=source) from None
                 if not keep:
                     if fmt == "penn" and not ids:
@@ -146,7 +150,7 @@ def cmd_trees(args) -> int:
         for msg in parser.warnings:
             sys.stderr.write(warning_line(msg))
         for err in parser.errors:
-            print(f"mirror: error (lenient, skipped): {err.message}", file=sys.stderr)
+            print(f"mirror: error (lenient, skipped): {source}: {err.message}", file=sys.stderr)
         if args.treebank:
             from .treebank import episode_name
             name = args.episode or episode_name("stdin" if args.file == "-" else Path(args.file).stem)
