@@ -279,7 +279,7 @@ class TreeBankDB:
         from .. import logic
         from ..logic.terms import App, Const, Exists, Var
         from ..logic.walk import literals
-        term = logic.parse(text)
+        term = logic.parse(text, source="<query>")
         while isinstance(term, Exists):
             term = term.body
         atoms = []
@@ -298,6 +298,7 @@ class TreeBankDB:
         if len(atoms) > MAX_CONJUNCTS:
             raise ResourceLimitError(f"tree-bank formula of {len(atoms)} conjuncts, more than the limit of "
                                      f"{MAX_CONJUNCTS} (docs/limits.md)")
+        self._warn_unknown_predicates(atoms)
         names = sorted({a.name for _, args in atoms for a in args if isinstance(a, Var)})
         column = {v: f"v{i}" for i, v in enumerate(names)}   # SQL-safe column names
         # SQLite joins at most 64 tables: a group of JOIN_WIDTH atoms is one self-join over facts
@@ -311,6 +312,28 @@ class TreeBankDB:
                f"ON e.id = r.episode ORDER BY {', '.join(['e.key'] + cols)}" + self._limit(limit))
         rows = self._run(sql, params)
         return QueryAnswer(text, "formula", ("episode", "source", *names), tuple(rows))
+
+
+    def _warn_unknown_predicates(self, atoms) -> None:
+        """A warning for each predicate (or arity) no fact of the store has: a typo answers
+        nothing ('divded': did you mean divided?; the known ones listed)."""
+        import difflib
+        import warnings
+        stored: dict[str, set[int]] = {}
+        for pred, arity in self._run("SELECT DISTINCT pred, arity FROM facts", []):
+            stored.setdefault(pred, set()).add(int(arity))
+        if not stored:
+            return
+        for pred, args in atoms:
+            if pred not in stored:
+                near = difflib.get_close_matches(pred, sorted(stored), n=1)
+                hint = f"; did you mean {near[0]}?" if near else ""
+                warnings.warn(f"no fact of the tree bank has the predicate {pred!r}{hint} (known: "
+                              f"{', '.join(sorted(stored))})", stacklevel=4)
+            elif len(args) not in stored[pred]:
+                arities = " or ".join(str(k) for k in sorted(stored[pred]))
+                warnings.warn(f"{pred} takes {arities} argument{'s' if arities != '1' else ''} in the tree "
+                              f"bank's facts, not {len(args)}", stacklevel=4)
 
 
 def _atoms_sql(atoms, column: dict) -> tuple[str, list, list]:
