@@ -15,8 +15,17 @@ from ..errors import ReasoningError
 from .compiler import ActionSchema, Atom, goal_literals
 from .domain import Domain, derivable, lexicon_entries
 
-__all__ = ["check_goal", "check_goal_objects", "check_query", "check_plan_objects", "lexicon_objects", "lp_warnings", "producers", "suggest",
-           "vocabulary"]
+__all__ = [
+    "check_goal",
+    "check_goal_objects",
+    "check_plan_objects",
+    "check_query",
+    "lexicon_objects",
+    "lp_warnings",
+    "producers",
+    "suggest",
+    "vocabulary",
+]
 
 # What the axioms can make true, and from what, is read from their programs
 # (Domain.dependencies, domain.program_laws).

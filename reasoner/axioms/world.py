@@ -18,11 +18,25 @@ import clingo
 
 from ..errors import InconsistencyError, ReasoningError
 from .asp import check_object, hand_constant, new_control, parse_symbol
-from .compiler import Atom, check_atom, compile_query, ground_atom, ground_effects, term_text
+from .compiler import (
+    Atom,
+    check_atom,
+    compile_query,
+    ground_atom,
+    ground_effects,
+    term_text,
+)
 from .domain import Domain, lexicon_entries
 
-__all__ = ["Observed", "Fact", "State", "World", "observations_from_semantics",
-           "observations_from_triplets", "observation_from_semantics"]
+__all__ = [
+    "Fact",
+    "Observed",
+    "State",
+    "World",
+    "observation_from_semantics",
+    "observations_from_semantics",
+    "observations_from_triplets",
+]
 
 
 @dataclass(frozen=True)
@@ -622,8 +636,8 @@ def _warn_generated_action(trip, derivation, lexicon, where: str) -> None:
     import warnings
 
     from ..ccg.category import is_action_category
-    from .domain import ReasoningWarning
     from ..macfg.actions import default_action_table
+    from .domain import ReasoningWarning
     if default_action_table().end_marker(trip.action):
         return          # FinishedCut ends a contact: it has no meaning of its own to miss
     for leaf in derivation.leaves():

@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 from reasoner import Mind
-from reasoner.cli import main
 from reasoner.axioms.domain import ReasoningWarning
+from reasoner.cli import main
 
 SEED = str(Path(__file__).parents[2] / "corpora" / "maniac" / "seed.ccg")
 STREAM = "LeftHand Grasp Knife\n# a comment\n\nKnife Cutt Apple\nKnife FinishedCut Apple\nKnife Cut Apple\n"
@@ -22,8 +22,8 @@ def test_deduce_names_an_action_without_meaning(tmp_path, capsys):
         warnings.simplefilter("always")
         assert main(["deduce", "--lexicon", SEED, str(path)]) == 0
     assert [str(w.message) for w in got if w.category is ReasoningWarning] == [
-        f"{path}:4: action 'Cutt' has no meaning in the lexicon (did you mean Cut?): generator "
-        r"/[A-Za-z][A-Za-z_][A-Za-z0-9_]*/ supplied \y x.cutt(x,y), so its effects are unknown"]
+        (f"{path}:4: action 'Cutt' has no meaning in the lexicon (did you mean Cut?): generator "
+        r"/[A-Za-z][A-Za-z_][A-Za-z0-9_]*/ supplied \y x.cutt(x,y), so its effects are unknown")]
     out = capsys.readouterr().out
     assert "divided(apple)" in out        # the known Cut still counts
 

@@ -35,18 +35,18 @@ def test_typos_in_a_lexicon_file_are_named_with_their_place(tmp_path):
     assert len(lexicon.entries_for("slice")) == 1          # loaded all the same
     src = str(path)
     assert got == [
-        f"{src}:2:37: slice's meaning \\y x.(slice(x,z) -> divided(y)) has the free variable z: no λ binds it; "
-        "bound: y, x (a typo? a one-letter name is a variable)",
-        f"{src}:3:17: the atomic category 'Np' in peel's entry is new: no other entry or 'type' line of the "
-        "lexicon uses it (did you mean NP?)",
-        f"{src}:3:9: peel's meaning \\y x.(peel(x,y) -> peeled(y)) is an action's, but its category "
+        (f"{src}:2:37: slice's meaning \\y x.(slice(x,z) -> divided(y)) has the free variable z: no λ binds it; "
+        "bound: y, x (a typo? a one-letter name is a variable)"),
+        (f"{src}:3:17: the atomic category 'Np' in peel's entry is new: no other entry or 'type' line of the "
+        "lexicon uses it (did you mean NP?)"),
+        (f"{src}:3:9: peel's meaning \\y x.(peel(x,y) -> peeled(y)) is an action's, but its category "
         "(AP\\NP)/Np is no action category, so the planner will not use it: an action's category is AP "
-        "after its NP arguments, e.g. (AP\\NP)/NP",
-        f"{src}:4:10: the atomic category 'S' in dice's entry is new: no other entry or 'type' line of the "
-        "lexicon uses it",
-        f"{src}:4:9: dice's meaning \\y x.(dice(x,y) -> divided(y)) is an action's, but its category "
+        "after its NP arguments, e.g. (AP\\NP)/NP"),
+        (f"{src}:4:10: the atomic category 'S' in dice's entry is new: no other entry or 'type' line of the "
+        "lexicon uses it"),
+        (f"{src}:4:9: dice's meaning \\y x.(dice(x,y) -> divided(y)) is an action's, but its category "
         "(S\\NP)/NP is no action category, so the planner will not use it: an action's category is AP "
-        "after its NP arguments, e.g. (AP\\NP)/NP"]
+        "after its NP arguments, e.g. (AP\\NP)/NP")]
     # the REPL's question for one entry it adds: the same check
     [peel] = lexicon.entries_for("peel")
     assert [w.split(": ", 1)[1] for w in entry_warnings(lexicon, [peel])] == [got[1].split(": ", 1)[1], got[2].split(": ", 1)[1]]

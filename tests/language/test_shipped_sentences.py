@@ -9,8 +9,17 @@ from pathlib import Path
 
 from perception_plugins.language.plugin import LanguagePlugin
 from perception_plugins.language.stats import action_prior, build_stats
-from perception_plugins.language.vocabulary import NULL_LABELS, canonical, default_vocabulary
-from reasoner.observations import Belief, VisualSentence, belief_from_json, visual_sentence_from_json
+from perception_plugins.language.vocabulary import (
+    NULL_LABELS,
+    canonical,
+    default_vocabulary,
+)
+from reasoner.observations import (
+    Belief,
+    VisualSentence,
+    belief_from_json,
+    visual_sentence_from_json,
+)
 from reasoner.streams import read_visual_sentences
 
 SHIPPED = Path(__file__).parents[2] / "corpora" / "sequences" / "visual_sentences.jsonl"
