@@ -165,8 +165,9 @@ def run(out: Path, seed: int = 3, quiet: bool = False) -> int:
     mind = Mind()
     episode = mind.observe(video, plugin="lab", init=SCENE_FACTS, cache=str(cache))
     frames_dir = out / "frames"
-    events = [c for c in plugins.get_perception("consequences").observe(str(video), debug_dir=str(frames_dir))
-              if isinstance(c, Consequence)]
+    # debug_dir only adds the overlays: the events are those of `mirror observe consequences VIDEO`
+    events = sorted((c for c in plugins.get_perception("consequences").observe(str(video), debug_dir=str(frames_dir))
+                     if isinstance(c, Consequence)), key=lambda c: (c.start or 0, c.end or 0))
     timings["perceive"] = time.perf_counter() - t
     correct, found, true = triplet_scores(list(episode.triplets), with_partners(list(truth.triplets)))
     for trip in episode.triplets:

@@ -61,9 +61,9 @@ def working_size(size: tuple[int, int], work_pixels: int | None) -> tuple[float,
     return scale, (max(2, round(size[0] * scale)), max(2, round(size[1] * scale)))
 
 
-def _start(source, depth, tracker, detector, seed, work_pixels):
+def _start(source, depth, tracker, detector, seed, work_pixels, max_frames=None):
     """The opened video, its working scale and size, a tracker and a measurer at that size."""
-    video = open_video(source, depth)
+    video = open_video(source, depth, max_frames=max_frames)
     scale, work = working_size(video.size, work_pixels)
     return video, scale, work, MultiTracker(work, tracker, seed, depth=video.has_depth), Measurer(work, detector)
 
@@ -154,9 +154,11 @@ class Progress:
         return (f"{self.label}: {stage}frame {self.n}{of}, {found} found, {rate:.1f} fps "
                 f"({self.n / max(cpu, 1e-9):.1f} per CPU second){eta}")
 
-    def done(self, found: int = 0) -> None:
+    def done(self, found: int = 0, stage: str = "done") -> None:
+        """The last state of the line, ``stage`` (``done``; ``stopped`` for a stopped run), ended
+        with a newline."""
         if self.on:
-            self.stage = "done"
+            self.stage = stage
             self._write(self._line(found))
             self.stream.write("\n")
             self.stream.flush()
@@ -177,6 +179,7 @@ class ConsequenceStream:
         self.on_frame = on_frame
         self._ctx = None
         self.frames = 0
+        self.measures = None      # the last frame's FrameMeasures
 
     @property
     def delay(self) -> int:
@@ -189,7 +192,8 @@ class ConsequenceStream:
         if self.on_frame is not None:
             self.on_frame(tf, small.image)
         self.frames += 1
-        return self.decider.add(self.measurer.add(tf))
+        self.measures = self.measurer.add(tf)
+        return self.decider.add(self.measures)
 
     def finish(self) -> list[Consequence]:
         return self.decider.finish()
@@ -204,7 +208,8 @@ def stream_consequences(source, depth=None, tracker: TrackerConfig = TrackerConf
                         detector: DetectorConfig = DetectorConfig(), seed: int = 0, hands=None,
                         work_pixels: int | None = WORK_PIXELS, progress: bool = False,
                         on_frame: Callable | None = None, stats: dict | None = None,
-                        calibration=None, min_confidence: float = 0.0) -> Iterator[Consequence]:
+                        calibration=None, min_confidence: float = 0.0, max_frames: int | None = None,
+                        debug_dir=None) -> Iterator[Consequence]:
     """Consequences of ``source`` (any ``open_video`` source) in the order they are settled.
     ``hands``: optional per-frame hand masks (video size). ``on_frame(track_frame, image)`` is
     called for every frame (the image at working resolution). ``stats`` (a dict) receives
@@ -214,14 +219,28 @@ def stream_consequences(source, depth=None, tracker: TrackerConfig = TrackerConf
     (``detector.touches_border``) and ``border_load`` (``OnlineDecider.border_load``), in the order
     yielded. ``calibration`` (a ``ConsequenceCalibration``): yield calibrated scores (with the
     churn, border flag and border load) and leave out those under ``min_confidence`` (an
-    abstention: ``stats["abstained"]`` gets them, with their calibrated score)."""
+    abstention: ``stats["abstained"]`` gets them, with their calibrated score). ``max_frames``:
+    read only the first N frames. ``debug_dir``: once the video is read, write the overlays and
+    the measures timeline of what was yielded there (``debug.write_debug``); it changes nothing
+    of what is yielded (the same calibration, per window). A stop (``KeyboardInterrupt``: Ctrl-C,
+    SIGTERM as ``reasoner.cli.Stopped``) gets the note "consequences: at frame N of M" and ends
+    the progress line with the stage ``stopped``."""
     cpu0, wall0 = time.process_time(), time.perf_counter()
-    video = open_video(source, depth)
+    video = open_video(source, depth, max_frames=max_frames)
     scale, work = working_size(video.size, work_pixels)
-    cs = ConsequenceStream(work, tracker, detector, seed, depth=video.has_depth, on_frame=on_frame)
     hand_iter = iter(hands) if hands is not None else None
     bar = Progress(video.frame_count, "consequences", force=progress)
-    found = 0
+    found, stopped, yielded = 0, False, []
+    kept, images, ms = [], [], []
+    if debug_dir is not None:
+        user_on_frame = on_frame
+
+        def on_frame(tf, image):
+            kept.append(tf)
+            images.append(image)
+            if user_on_frame is not None:
+                user_on_frame(tf, image)
+    cs = ConsequenceStream(work, tracker, detector, seed, depth=video.has_depth, on_frame=on_frame)
     churns = stats.setdefault("churn", []) if stats is not None else []
     abstained = stats.setdefault("abstained", []) if stats is not None else []
     borders = stats.setdefault("border", []) if stats is not None else []
@@ -241,6 +260,8 @@ def stream_consequences(source, depth=None, tracker: TrackerConfig = TrackerConf
             churns.append(churn)
             borders.append(border)
             loads.append(load)
+            if debug_dir is not None:
+                yielded.append(c)
             yield c
     try:
         with single_threaded():
@@ -248,13 +269,25 @@ def stream_consequences(source, depth=None, tracker: TrackerConfig = TrackerConf
                 for frame in video:
                     hmask = next(hand_iter, None) if hand_iter is not None else None
                     yield from out(cs.step(scaled_frame(frame, scale), hmask))
+                    if debug_dir is not None:
+                        ms.append(cs.measures)
                     bar.update(cs.frames, found)
             except TruncatedVideoError:
                 yield from out(cs.finish())      # what the frames read show, then the error
                 raise
+            except KeyboardInterrupt as exc:     # Ctrl-C or SIGTERM (reasoner.cli.Stopped)
+                stopped = True
+                exc.add_note(f"consequences: at frame {cs.frames}"
+                             + (f" of {video.frame_count}" if video.frame_count else ""))
+                raise
             yield from out(cs.finish())
+        if debug_dir is not None:
+            from .debug import write_debug
+            write_debug(Path(debug_dir), images, PipelineResult(
+                tuple(sorted(yielded, key=lambda c: c.start)), tuple(ms), work, cs.frames, video.fps,
+                track_frames=tuple(kept)), detector)
     finally:
-        bar.done(found)
+        bar.done(found, stage="stopped" if stopped else "done")
         if stats is not None:
             stats.update(frames=cs.frames, size=video.size, work_size=work, scale=scale, fps=video.fps,
                          cpu_seconds=time.process_time() - cpu0, wall_seconds=time.perf_counter() - wall0)
@@ -282,13 +315,14 @@ class PipelineResult:
 
 def run_pipeline(source, depth=None, tracker: TrackerConfig = TrackerConfig(),
                  detector: DetectorConfig = DetectorConfig(), seed: int = 0, hands=None,
-                 keep_frames: bool = False, debug_dir=None, work_pixels: int | None = None) -> PipelineResult:
+                 keep_frames: bool = False, debug_dir=None, work_pixels: int | None = None,
+                 max_frames: int | None = None) -> PipelineResult:
     """Run the pipeline on any ``open_video`` source. ``hands``: optional per-frame hand masks.
     ``debug_dir``: write overlays and the measures timeline there (implies keeping frames).
     ``work_pixels``: downscale larger frames to about this many pixels (None: native; the
     tracker's masks are then at the working size)."""
     cpu0 = time.process_time()
-    video, scale, work, mt, measurer = _start(source, depth, tracker, detector, seed, work_pixels)
+    video, scale, work, mt, measurer = _start(source, depth, tracker, detector, seed, work_pixels, max_frames)
     hand_iter = iter(hands) if hands is not None else None
     t_frame = t_track = t_vsg = 0.0
     ctx = None

@@ -8,10 +8,9 @@ from typing import Any
 from reasoner.errors import PerceptionError
 
 from ..tracking import TrackerConfig
-from .calibrate import calibrated, consequence_calibration
-from .detector import DetectorConfig, border_load, check_config, touches_border
-from .detector import churn as churn_of
-from .pipeline import WORK_PIXELS, run_pipeline, stream_consequences
+from .calibrate import consequence_calibration
+from .detector import DetectorConfig, check_config
+from .pipeline import WORK_PIXELS, stream_consequences
 
 __all__ = ["ConsequencesPlugin", "parse_options"]
 
@@ -31,7 +30,8 @@ def _coerce(name: str, value: Any, default: Any) -> Any:
         if isinstance(default, float):
             return float(value)
     except ValueError:
-        raise PerceptionError(f"consequences: option {name}={value!r} is not a {type(default).__name__}") from None
+        what = {bool: "on or off", int: "a whole number", float: "a number"}[type(default)]
+        raise PerceptionError(f"consequences: option {name}={value!r} is not {what}") from None
     return value
 
 
@@ -40,6 +40,11 @@ def _run_option(key: str, name: str, value: Any) -> Any:
         v = _coerce(key, value, 0)
         if not isinstance(v, int) or isinstance(v, bool) or v < 0:
             raise PerceptionError(f"consequences: option {key}={value!r} must be a whole number >= 0")
+        return v
+    if name == "frames":
+        v = value if isinstance(value, str) and not value.strip().isdigit() else _coerce(key, value, 0)
+        if not isinstance(v, int) or isinstance(v, bool) or v < 1:
+            raise PerceptionError(f"consequences: option {key}={value!r} must be a whole number >= 1")
         return v
     if name in ("progress", "calibrated"):
         return _coerce(key, value, False)
@@ -51,7 +56,7 @@ def _run_option(key: str, name: str, value: Any) -> Any:
     return value
 
 
-_RUN = ("depth", "debug_dir", "seed", "work_pixels", "progress", "calibrated", "min_confidence")
+_RUN = ("depth", "debug_dir", "frames", "seed", "work_pixels", "progress", "calibrated", "min_confidence")
 
 
 def parse_options(options: dict) -> tuple[dict, TrackerConfig, DetectorConfig]:
@@ -83,7 +88,9 @@ class ConsequencesPlugin:
     """Detects DIVIDE, ASSEMBLE, CREATE, CONSUME, TRANSFER and DEFORM in a video (SPEC §6).
 
     ``source``: a video file, an image folder or an iterable of frames. Options: ``depth`` (aligned
-    depth: PNG folder or .npy), ``debug_dir`` (overlays and the measures timeline), ``seed``,
+    depth: PNG folder or .npy), ``debug_dir`` (overlays and the measures timeline, written once the
+    video is read; the consequences are the same as without it), ``frames`` (read only the first
+    N frames, to try a long clip), ``seed``,
     ``flow`` (Farnebäck flow), ``work_pixels`` (frames larger than this are tracked downscaled;
     default 320×240, 0 = native), ``progress`` (a progress line on stderr even when it is not a
     terminal), any threshold (``divide``, ``assemble``, ``create``, ``consume``, ``transfer``,
@@ -91,7 +98,7 @@ class ConsequencesPlugin:
     score is the calibrated probability that the consequence is right, ``calibrate.py``) and
     ``min_confidence`` (default 0.5: a consequence less likely than that is not reported — the
     detector abstains; 0 reports all). Consequences are yielded as soon as they are settled,
-    while the video is read (with ``debug_dir``: once it is read, by start).
+    while the video is read.
     """
     name = "consequences"
     api_version = 1
@@ -103,25 +110,12 @@ class ConsequencesPlugin:
             cal, floor = consequence_calibration(), run.get("min_confidence", 0.5)
         elif "min_confidence" in run:
             raise PerceptionError("consequences: min_confidence needs calibrated scores (calibrated=on)")
-        if run.get("debug_dir") is not None:
-            res = run_pipeline(source, run.get("depth"), tracker=tracker, detector=detector,
-                               seed=run.get("seed", 0), debug_dir=run.get("debug_dir"), work_pixels=work)
-            found = res.consequences
-            if run.get("calibrated", True):   # the churn of the whole run (the stream's is of its window)
-                churn, load = churn_of(res.measures), border_load(res.measures)
-                every = list(calibrated(found, cal, 0.0, churn=[churn] * len(found),
-                                        border=[touches_border(c, res.measures) for c in found],
-                                        border_load=[load] * len(found)))
-                found = [c for c in every if c.score >= floor]
-                _say_abstained([c for c in every if c.score < floor], floor)
-            yield from found
-            _warn_short(res.frames, detector)
-            return
         stats: dict = {}
         yield from stream_consequences(source, run.get("depth"), tracker=tracker, detector=detector,
                                        seed=run.get("seed", 0), work_pixels=work, progress=run.get("progress", False),
                                        calibration=cal if run.get("calibrated", True) else None,
-                                       min_confidence=floor if run.get("calibrated", True) else 0.0, stats=stats)
+                                       min_confidence=floor if run.get("calibrated", True) else 0.0, stats=stats,
+                                       max_frames=run.get("frames"), debug_dir=run.get("debug_dir"))
         _say_abstained(stats.get("abstained", ()), floor if run.get("calibrated", True) else 0.0)
         _warn_short(stats.get("frames", 0), detector)
 

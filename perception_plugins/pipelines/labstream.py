@@ -525,11 +525,8 @@ def _warn_input(frames: int, colour: bool, lab: LabStream) -> None:
 def _end_stopped(bar: Progress, n: int, found: int) -> None:
     """The progress line's last state, ``stopped``, ended with a newline (a stopped run's last
     line on stderr comes after it)."""
-    if bar.on:
-        bar.every = 0.0
-        bar.update(n, found, "stopped")
-        bar.stream.write("\n")
-        bar.stream.flush()
+    bar.n = n
+    bar.done(found, stage="stopped")
 
 
 def run(lab: LabStream, video, scale: float, bar: Progress, ahead: bool) -> Iterator[Triplet]:
