@@ -4,7 +4,6 @@ centres as its label file's ``n_hands``; a found hand counts where a labelled ce
 MediaPipe nor the photographs."""
 from __future__ import annotations
 
-import importlib.util
 import json
 import sys
 from pathlib import Path
@@ -19,16 +18,9 @@ BENCH = ROOT / "benchmarks"
 LABEL_FILES = {"h1": "realdata_heldout.tsv", "h2": "realdata_heldout2.tsv", "h3": "realdata_heldout3.tsv"}
 
 
-@pytest.fixture(scope="module")
-def locations():
-    sys.path.insert(0, str(BENCH))
-    try:
-        spec = importlib.util.spec_from_file_location("hand_locations", BENCH / "hand_locations.py")
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        yield module
-    finally:
-        sys.path.remove(str(BENCH))
+@pytest.fixture
+def locations(load_benchmark):
+    return load_benchmark("hand_locations")
 
 
 def test_the_committed_centres_list_every_counted_hand_of_their_photographs(locations):

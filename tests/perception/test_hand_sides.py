@@ -3,8 +3,6 @@ script that reads them (``benchmarks/hand_sides.py``): the committed file parses
 and a found hand is scored against the label at it. Needs neither MediaPipe nor the photographs."""
 from __future__ import annotations
 
-import importlib.util
-import sys
 from pathlib import Path
 
 import pytest
@@ -16,16 +14,9 @@ ROOT = Path(__file__).resolve().parents[2]
 BENCH = ROOT / "benchmarks"
 
 
-@pytest.fixture(scope="module")
-def sides():
-    sys.path.insert(0, str(BENCH))
-    try:
-        spec = importlib.util.spec_from_file_location("hand_sides", BENCH / "hand_sides.py")
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        yield module
-    finally:
-        sys.path.remove(str(BENCH))
+@pytest.fixture
+def sides(load_benchmark):
+    return load_benchmark("hand_sides")
 
 
 def _labelled_files() -> set[str]:

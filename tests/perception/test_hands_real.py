@@ -1050,9 +1050,8 @@ def test_mirror_hands_text_and_json_say_where_holding_came_from(tmp_path, capsys
     assert said == ["generated", "person+thumb"]
 
 
-def test_bench_real_judges_each_image_by_a_holding_model_fitted_without_its_repository(monkeypatch, tmp_path):
-    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[2] / "benchmarks"))
-    import bench_real
+def test_bench_real_judges_each_image_by_a_holding_model_fitted_without_its_repository(load_benchmark, monkeypatch, tmp_path):
+    bench_real = load_benchmark("bench_real")
 
     from perception_plugins.realhands.detect import DetectedHand
     from perception_plugins.realhands.evaluate import PhotoLabel
@@ -1161,11 +1160,10 @@ def test_the_user_cache_folder_has_one_rule(monkeypatch, tmp_path):
             user_cache_dir(bad)
 
 
-def test_bench_real_keeps_apart_two_photographs_of_one_file_name(monkeypatch):
+def test_bench_real_keeps_apart_two_photographs_of_one_file_name(load_benchmark, monkeypatch):
     """The detections were keyed by the label's file (``images/…``), which a photograph of
     ``realdata`` and one of ``realdata_extra`` can share: the second image was scored with the first's hands."""
-    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[2] / "benchmarks"))
-    import bench_real
+    bench_real = load_benchmark("bench_real")
 
     import perception_plugins.realhands as rh
     import perception_plugins.realhands.holding as holding_mod
@@ -1194,12 +1192,11 @@ def test_bench_real_keeps_apart_two_photographs_of_one_file_name(monkeypatch):
     assert found[main_label][0] == (0,) and found[extra_label][0] == (200,)
 
 
-def test_bench_real_holding_scores_only_held_out_repositories(monkeypatch, capsys):
+def test_bench_real_holding_scores_only_held_out_repositories(load_benchmark, monkeypatch, capsys):
     """The holding section had an "[extra] held out" run fitted on the rest, whose repositories are the
     extra photographs' own (open-mmlab/mmpose, google-ai-edge/mediapipe-samples): not leave one
     repository out. Every fold it prints is now one repository, scored by a fit without it."""
-    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[2] / "benchmarks"))
-    import bench_real
+    bench_real = load_benchmark("bench_real")
 
     import perception_plugins.realhands as rh
     from perception_plugins.realhands import evidence, landmarker
@@ -1229,11 +1226,10 @@ def test_bench_real_holding_scores_only_held_out_repositories(monkeypatch, capsy
     assert "[extra] held out" not in out and sorted(set(folds)) == ["a/one", "b/two"]
 
 
-def _heldout_setup(monkeypatch, tmp_path):
+def _heldout_setup(monkeypatch, tmp_path, bench_real):
     """bench_real with a development set of two labelled images and a held-out folder of two (held-out set 4's
     row of ``HELDOUT_SETS``, the set no fit reads), the detector, the person mask and the image reader faked:
     which images each step reads is recorded."""
-    import bench_real
 
     import perception_plugins.realhands as rh
     import perception_plugins.realhands.holding as holding_mod
@@ -1282,12 +1278,11 @@ def _heldout_setup(monkeypatch, tmp_path):
     return bench_real, data, read
 
 
-def test_bench_real_heldout_is_scored_by_the_shipped_holding_model_and_never_fitted_on(monkeypatch, tmp_path, capsys):
+def test_bench_real_heldout_is_scored_by_the_shipped_holding_model_and_never_fitted_on(load_benchmark, monkeypatch, tmp_path, capsys):
     """Section ``heldout4`` scores the fourth held-out set's photographs with the shipped holding and learnt
     models (the fits on the pool); ``--write-holding`` and the per-repository folds never read one of its images,
     and the section decodes each photograph once."""
-    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[2] / "benchmarks"))
-    bench_real, data, read = _heldout_setup(monkeypatch, tmp_path)
+    bench_real, data, read = _heldout_setup(monkeypatch, tmp_path, load_benchmark("bench_real"))
     import perception_plugins.realhands as rh
     import perception_plugins.realhands.grasp as grasp_mod
     import perception_plugins.realhands.holding as holding_mod
@@ -1332,9 +1327,8 @@ def test_bench_real_heldout_is_scored_by_the_shipped_holding_model_and_never_fit
     assert "heldout" in bench_real.ON_REQUEST and "heldout4" in bench_real.ON_REQUEST
 
 
-def test_bench_real_heldout_says_so_when_a_repository_is_also_in_the_development_set(monkeypatch, tmp_path, capsys):
-    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[2] / "benchmarks"))
-    bench_real, data, _ = _heldout_setup(monkeypatch, tmp_path)
+def test_bench_real_heldout_says_so_when_a_repository_is_also_in_the_development_set(load_benchmark, monkeypatch, tmp_path, capsys):
+    bench_real, data, _ = _heldout_setup(monkeypatch, tmp_path, load_benchmark("bench_real"))
     import perception_plugins.realhands.learnt as learnt_mod
     from perception_plugins.realhands import landmarker
     from perception_plugins.realhands.evaluate import PhotoLabel
@@ -1353,9 +1347,8 @@ def test_bench_real_heldout_says_so_when_a_repository_is_also_in_the_development
     assert "NOT independent: this set is in the pool" in out and "z/held in both" not in out
 
 
-def test_bench_real_failure_list_says_where_each_hand_of_a_wrong_image_fails(monkeypatch, capsys):
-    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[2] / "benchmarks"))
-    import bench_real
+def test_bench_real_failure_list_says_where_each_hand_of_a_wrong_image_fails(load_benchmark, monkeypatch, capsys):
+    bench_real = load_benchmark("bench_real")
 
     from perception_plugins.realhands import HandReading
     from perception_plugins.realhands.detect import DetectedHand

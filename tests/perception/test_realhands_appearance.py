@@ -162,11 +162,8 @@ def test_hand_readings_from_appearance_give_every_hand_a_grasp(small, monkeypatc
 
 
 @pytest.fixture
-def bench(monkeypatch):
-    monkeypatch.syspath_prepend(str(BENCH))
-    import bench_real
-    yield bench_real
-    sys.modules.pop("bench_real", None)
+def bench(load_benchmark):
+    return load_benchmark("bench_real")
 
 
 def test_the_second_held_out_set_is_scored_by_the_first_ones_code(tmp_path, monkeypatch, bench, capsys):

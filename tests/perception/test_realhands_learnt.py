@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import re
-import sys
 from pathlib import Path
 
 import pytest
@@ -170,11 +169,8 @@ def test_hand_rows_of_a_pose_hand_have_the_crop_cues_only():
 
 
 @pytest.fixture
-def bench(monkeypatch):
-    monkeypatch.syspath_prepend(str(ROOT / "benchmarks"))
-    import bench_real
-    yield bench_real
-    sys.modules.pop("bench_real", None)
+def bench(load_benchmark):
+    return load_benchmark("bench_real")
 
 
 def test_the_third_held_out_set_is_on_request_and_scored_by_the_heldout_code(tmp_path, monkeypatch, bench):

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import re
-import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -41,11 +40,8 @@ def _images(seed: int = 0, n_repos: int = 5, per_repo: int = 8):
 
 
 @pytest.fixture
-def bench(monkeypatch):
-    monkeypatch.syspath_prepend(str(ROOT / "benchmarks"))
-    import bench_real
-    yield bench_real
-    sys.modules.pop("bench_real", None)
+def bench(load_benchmark):
+    return load_benchmark("bench_real")
 
 
 def test_the_nested_cv_never_fits_on_the_group_it_scores(bench, monkeypatch):
