@@ -69,6 +69,16 @@ def vocabulary(domain: Domain, init: Iterable[Atom] = ()) -> dict[str, set[int]]
     return out
 
 
+def _check_arity(what: str, lit, known) -> None:
+    """Refuse ``lit`` (its predicate in ``known``) written with a number of arguments ``known`` never
+    gives its predicate: the one wording of that error for goals and queries."""
+    pred, n = lit.atom.pred, len(lit.atom.args)
+    if n not in known[pred]:
+        arities = " or ".join(str(k) for k in sorted(known[pred]))
+        raise ReasoningError(f"{what} {lit}: {pred} takes {arities} argument"
+                             f"{'s' if arities != '1' else ''} in the domain, not {n}")
+
+
 def check_goal(domain: Domain, goal, init: Sequence[Atom], schemas: Sequence[ActionSchema]) -> None:
     """Refuse a goal literal whose fluent nothing can make true (and that does not hold
     initially), or that is written with another number of arguments than the domain uses.
@@ -85,10 +95,7 @@ def check_goal(domain: Domain, goal, init: Sequence[Atom], schemas: Sequence[Act
         if pred not in known:
             raise ReasoningError(f"goal fluent '{pred}' ({lit}) is produced by no action or axiom and "
                                  f"mentioned nowhere in the domain{suggest(pred, known)}")
-        if n not in known[pred]:
-            arities = " or ".join(str(k) for k in sorted(known[pred]))
-            raise ReasoningError(f"goal fluent {lit}: {pred} takes {arities} argument"
-                                 f"{'s' if arities != '1' else ''} in the domain, not {n}")
+        _check_arity("goal fluent", lit, known)
         if lit.positive and n not in made.get(pred, ()):
             planned = {s.name for s in schemas}
             by = sorted(a.name for a in domain.actions if a.name not in planned
@@ -110,15 +117,12 @@ def check_query(domain: Domain, query, atoms: Iterable[Atom] = ()) -> None:
     for lit in goal_literals(query):
         if lit.atom is None:
             continue
-        pred, n = lit.atom.pred, len(lit.atom.args)
+        pred = lit.atom.pred
         if pred not in known:
             raise ReasoningError(f"query predicate '{pred}' ({lit}) is mentioned nowhere in the domain or the "
                                  f"episode, so it can never hold{suggest(pred, known)} (known: "
                                  f"{', '.join(sorted(known))})")
-        if n not in known[pred]:
-            arities = " or ".join(str(k) for k in sorted(known[pred]))
-            raise ReasoningError(f"query {lit}: {pred} takes {arities} argument"
-                                 f"{'s' if arities != '1' else ''} in the domain, not {n}")
+        _check_arity("query", lit, known)
 
 
 def lexicon_objects(lexicon) -> frozenset[str]:
