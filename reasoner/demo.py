@@ -23,9 +23,9 @@ from importlib import metadata
 from pathlib import Path
 
 from . import plugins
+from . import report as rp
 from .errors import MirrorError, PluginError
 from .observations import Consequence, Triplet
-from . import report as rp
 
 ROOT = Path(__file__).resolve().parent.parent
 # what the person had in the scene, and what the robot has instead (imitating the goal)
@@ -259,7 +259,7 @@ def write_demo_report(out, truth, episode, events, frames_dir, goal, reached, ou
              f"consequences plugin works on tracked segments of its own (named o1, o2, … by the tracker, not by "
              f"the objects the lab pipeline recognised); each event is shown with the tool action it happened "
              f"during. It reports every change it measures — a segment split or merged by the tracker, a hand "
-             f"moving an object — so it finds more events than the scene's scripted consequences"
+             f"moving an object — so it can find more events than the scene's scripted consequences"
              f"{'' if len(events) <= len(truth.events) else ' (here ' + str(len(events) - len(truth.events)) + ' more)'}.</p>")
     if timeline_png is not None:
         body += rp.image(timeline_png, out, "measures of the consequence detector over time")
