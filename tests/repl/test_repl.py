@@ -15,11 +15,6 @@ ROOT = Path(__file__).resolve().parents[2]
 SEED = ROOT / "corpora" / "maniac" / "seed.ccg"
 
 
-@pytest.fixture
-def session():
-    return Session.start(str(SEED))
-
-
 def test_entry_parse_and_undo(session):
     n = len(session.lexicon.entries)
     out = session.run(r"Slice := (AP\NP)/NP : \y.\x.(slice(x,y) -> divided(y)) @ 0.5")

@@ -1,20 +1,11 @@
 """REPL defects a newcomer found (task I): the plan object check shared with ``mirror plan``,
 an unclosed '(' in a script named at the script line where it was opened."""
 import io
-from pathlib import Path
 
 import pytest
 
 from reasoner.errors import MirrorError
-from reasoner.repl import Session, run_script
-
-ROOT = Path(__file__).resolve().parents[2]
-SEED = ROOT / "corpora" / "maniac" / "seed.ccg"
-
-
-@pytest.fixture
-def session():
-    return Session.start(str(SEED))
+from reasoner.repl import run_script
 
 
 def test_plan_refuses_a_goal_object_the_lexicon_does_not_know(session):
