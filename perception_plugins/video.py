@@ -34,6 +34,7 @@ __all__ = [
     "IMAGE_SUFFIXES",
     "MAX_PIXELS",
     "PIXEL_LIMIT",
+    "VIDEO_FOURCC",
     "Frame",
     "TruncatedVideoError",
     "Video",
@@ -55,6 +56,8 @@ class TruncatedVideoError(PerceptionError):
         super().__init__(message, **kw)
         self.frames = frames
 
+#: the video files ``write_video`` writes, by suffix, and their codec (any other path: a folder of PNGs)
+VIDEO_FOURCC = {".avi": "MJPG", ".mp4": "mp4v", ".mkv": "MJPG"}
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".webp", ".bmp", ".tif", ".tiff", ".ppm", ".pgm")
 DEFAULT_FPS = 30.0
 #: Largest frame accepted (pixels; 4096×4096): bigger frames raise ``ResourceLimitError``.
@@ -477,8 +480,8 @@ def write_video(path, frames: Iterable[np.ndarray], fps: float = DEFAULT_FPS) ->
         raise PerceptionError("no frames to write", source=str(path)) from None
     h, w = first.shape[:2]
     suffix = path.suffix.lower()
-    if suffix in (".avi", ".mp4", ".mkv"):
-        fourcc = {".avi": "MJPG", ".mp4": "mp4v", ".mkv": "MJPG"}[suffix]
+    if suffix in VIDEO_FOURCC:
+        fourcc = VIDEO_FOURCC[suffix]
         tmp = path.with_name(f".{path.stem}.tmp{suffix}")
         writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*fourcc), float(fps), (w, h))
         if not writer.isOpened():

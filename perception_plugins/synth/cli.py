@@ -11,7 +11,6 @@ from reasoner.errors import PerceptionError
 __all__ = ["register"]
 
 _SIZE = re.compile(r"^(\d+)[x×](\d+)$")
-VIDEO_SUFFIXES = (".avi", ".mp4", ".mkv")   # the files video.write_video writes (else a PNG folder)
 
 
 def register(subparsers) -> None:
@@ -36,6 +35,7 @@ def register(subparsers) -> None:
 
 
 def _run(args) -> int:
+    from ..video import VIDEO_FOURCC
     from . import SCENE_KINDS, write_scene
     from .scenes import SceneOptions
     m = _SIZE.match(args.size)
@@ -55,9 +55,9 @@ def _run(args) -> int:
                  noise=args.noise, drift=args.drift)
     out = Path(args.output)
     many = args.count > 1 or len(kinds) > 1
-    if not many and out.suffix and out.suffix.lower() not in VIDEO_SUFFIXES and not out.is_dir():
+    if not many and out.suffix and out.suffix.lower() not in VIDEO_FOURCC and not out.is_dir():
         # a typo (k.mp5) would otherwise become a folder of PNG frames named like a video
-        raise PerceptionError(f"unknown video suffix {out.suffix} ({', '.join(VIDEO_SUFFIXES)}; a path "
+        raise PerceptionError(f"unknown video suffix {out.suffix} ({', '.join(VIDEO_FOURCC)}; a path "
                               "without a suffix is a folder of PNG frames)", source=str(out))
     if many:
         out.mkdir(parents=True, exist_ok=True)
